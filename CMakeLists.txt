@@ -1,0 +1,54 @@
+cmake_minimum_required(VERSION 3.25)
+project(isac_uav VERSION 0.1.0 LANGUAGES CXX)
+
+# ISAC-UAV: trajectory design for integrated sensing and communication, on a
+# small symbolic optimisation framework (expr/). Layering, bottom to top:
+#   expr/        expression graph, exact sparse derivatives, compiled functions
+#   problems/    NLPs written with expr/ (generic Nlp type, ISAC model, scenario)
+#   solvers/     Ipopt adapter, SCA driver
+#   estimation/  range measurements, MLE, Monte Carlo, the multi-stage mission
+#   app/         the `isac` command-line program
+# Each library folder compiles every .cpp it holds (see isac_add_library).
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(ISAC_BUILD_TESTS "Build the unit tests" ON)
+option(ISAC_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(ISAC_BUILD_EXAMPLES "Build the examples" ON)
+
+include(GNUInstallDirs)
+include(cmake/IsacHelpers.cmake)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+find_package(fmt REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+add_subdirectory(expr)
+add_subdirectory(problems)
+add_subdirectory(solvers)
+add_subdirectory(estimation)
+add_subdirectory(app)
+
+if(ISAC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(ISAC_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(ISAC_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+
+include(cmake/IsacInstall.cmake)

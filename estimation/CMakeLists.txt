@@ -1,0 +1,1 @@
+isac_add_library(isac_estimation DEPS isac_solvers isac_problems)

@@ -1,0 +1,129 @@
+// Function: a list of expressions compiled once into a flat instruction list, replayed often.
+//
+// Contract
+//  - Inputs are named vectors of symbols (say "x" the decision variables, "p" the
+//    parameters); outputs are named vectors of expressions, dense or with a sparsity pattern
+//    (then the output holds the values of the structural nonzeros, in pattern order).
+//  - Every symbol an output depends on must be an input: otherwise construction throws
+//    std::invalid_argument naming the symbol and the function, and how to fix it.
+//  - Compilation sorts the graph once (topologically, iteratively) and assigns work slots with
+//    reuse; `eval` then replays the instructions without allocating.
+//  - `eval` uses the Function's own work vector: one Function must not be evaluated from two
+//    threads at once. Copies are independent (copy one per thread).
+//  - `eval_generic` replays the same instructions with another scalar type (for example
+//    Eigen's AutoDiffScalar, which the derivative checker uses).
+#pragma once
+
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "expr/derivatives.hpp"
+#include "expr/expr.hpp"
+
+namespace isac::expr {
+
+struct FunctionInput {
+  std::string name;
+  std::vector<Expr> symbols;
+};
+
+struct FunctionOutput {
+  std::string name;
+  std::vector<Expr> values;  // dense: all entries; sparse: the nonzeros in pattern order
+  int n_rows = 0;            // dense vectors: values.size() x 1
+  int n_cols = 1;
+  bool sparse = false;
+  std::vector<int> rows, cols;  // the pattern when sparse (0-based)
+
+  static FunctionOutput dense(std::string name, std::vector<Expr> values);
+  static FunctionOutput scalar(std::string name, const Expr& value);
+  static FunctionOutput sparse_matrix(std::string name, const SparseExpr& m);
+};
+
+// One step of the program: w[out] = op(w[a], w[b]). For Op::constant, w[out] = value; for
+// Op::variable / Op::parameter (an input load), w[out] = inputs[a][b].
+struct Instruction {
+  Op op;
+  int out;
+  int a;
+  int b;
+  double value;
+};
+
+class Function {
+ public:
+  Function() = default;
+  Function(std::string name, std::vector<FunctionInput> inputs,
+           std::vector<FunctionOutput> outputs);
+
+  const std::string& name() const { return name_; }
+  int n_inputs() const { return static_cast<int>(input_names_.size()); }
+  int n_outputs() const { return static_cast<int>(outputs_.size()); }
+  int input_size(int i) const { return input_sizes_[i]; }
+  int output_size(int i) const { return static_cast<int>(outputs_[i].size); }  // values held
+  const std::string& input_name(int i) const { return input_names_[i]; }
+  const std::string& output_name(int i) const { return outputs_[i].name; }
+  int input_index(const std::string& name) const;   // throws std::out_of_range if absent
+  int output_index(const std::string& name) const;  // throws std::out_of_range if absent
+  // The pattern of a sparse output (rows, cols, shape); for a dense one rows/cols are empty.
+  bool output_is_sparse(int i) const { return outputs_[i].sparse; }
+  const std::vector<int>& output_rows(int i) const { return outputs_[i].rows; }
+  const std::vector<int>& output_cols(int i) const { return outputs_[i].cols; }
+  int output_n_rows(int i) const { return outputs_[i].n_rows; }
+  int output_n_cols(int i) const { return outputs_[i].n_cols; }
+
+  // inputs[i] points to input_size(i) numbers, outputs[i] to output_size(i) numbers; an
+  // output pointer may be null (not wanted). No allocation.
+  void eval(const double* const* inputs, double* const* outputs) const;
+  // Convenience, allocating: one vector per input, returns one vector per output.
+  std::vector<std::vector<double>> operator()(const std::vector<std::vector<double>>& inputs) const;
+
+  template <class T>
+  void eval_generic(const T* const* inputs, T* const* outputs, std::vector<T>& work) const;
+
+  const std::vector<Instruction>& instructions() const { return program_; }
+  std::size_t work_size() const { return work_size_; }
+  // The instruction list, one line each ("w3 = w1 * w2"), and the output copies.
+  void print(std::ostream& os) const;
+
+ private:
+  struct OutputInfo {
+    std::string name;
+    std::size_t size = 0;
+    bool sparse = false;
+    int n_rows = 0, n_cols = 1;
+    std::vector<int> rows, cols;
+  };
+  struct OutputCopy {
+    int output;
+    int element;
+    int slot;
+  };
+  std::string name_;
+  std::vector<std::string> input_names_;
+  std::vector<int> input_sizes_;
+  std::vector<OutputInfo> outputs_;
+  std::vector<Instruction> program_;
+  std::vector<OutputCopy> copies_;
+  std::size_t work_size_ = 0;
+  mutable std::vector<double> work_;
+};
+
+template <class T>
+void Function::eval_generic(const T* const* inputs, T* const* outputs, std::vector<T>& work) const {
+  work.resize(work_size_);
+  for (const Instruction& ins : program_) {
+    switch (ins.op) {
+      case Op::constant: work[ins.out] = T(ins.value); break;
+      case Op::variable:
+      case Op::parameter: work[ins.out] = inputs[ins.a][ins.b]; break;
+      default: work[ins.out] = op_value<T>(ins.op, work[ins.a], work[ins.b < 0 ? ins.a : ins.b]);
+    }
+  }
+  for (const OutputCopy& c : copies_) {
+    if (outputs[c.output]) outputs[c.output][c.element] = work[c.slot];
+  }
+}
+
+}  // namespace isac::expr

@@ -1,0 +1,99 @@
+// The ISAC-UAV scenario: every parameter of ../shared/MODEL.md's key table, in SI units.
+//
+// Contract
+//  - Fields hold SI values (m, s, W, J, Hz); decibel keys of the table are kept in dB
+//    (their key names say so) and converted by the derived accessors below.
+//  - `default_scenario()` is the embedded default (Tables I and II of the paper, the
+//    Fig. 4 setting). Scenario files (TOML) and `--set section.key=value` overrides use
+//    the key names of the MODEL.md table; see scenario_io.hpp.
+//  - A Scenario is plain data: validate it with `validate_scenario` (scenario_io.hpp)
+//    before use; the model code assumes a valid one.
+#pragma once
+
+#include <array>
+#include <string>
+
+namespace isac {
+
+using Vec2 = std::array<double, 2>;  // a ground position [x, y] in m
+
+// Rotary-wing propulsion model of eq. (29), Table I.
+struct PropulsionParams {
+  double p0 = 80.0;     // blade profile power in hover, W
+  double pi = 88.6;     // induced power in hover, W
+  double utip = 120.0;  // rotor blade tip speed, m/s
+  double v0 = 4.03;     // mean rotor induced velocity in hover, m/s
+  double d0 = 0.6;      // fuselage drag ratio, dimensionless
+  double rho = 1.225;   // air density, kg/m^3
+  double s = 0.05;      // rotor solidity, dimensionless (clarification 1: not m^3)
+  double a = 0.503;     // rotor disc area, m^2
+};
+
+struct ChannelParams {
+  double alpha0_db = -50.0;        // comm reference channel gain at 1 m, dB
+  double beta0_db = -47.0;         // radar reference channel gain at 1 m, dB
+  double n0_dbm_per_hz = -170.0;   // noise power spectral density, dBm/Hz
+  double bandwidth_hz = 1e6;       // B, Hz
+  double power_dbm = 20.0;         // transmit power P, dBm
+  double processing_gain = 0.1;    // Gp as a fraction of B (Gp = processing_gain * B)
+  double a = 10.0;                 // range-noise constant a of eq. (19), dimensionless
+};
+
+struct UavParams {
+  double altitude_m = 200.0;  // H
+  double vmax_mps = 30.0;     // Vmax
+  double flight_s = 1.5;      // Tf, flight time between consecutive waypoints
+  double hover_s = 1.0;       // Th, hover time at a hovering point
+  double vstr_mps = 20.0;     // Vstr, speed of the straight initial path
+  int mu = 5;                 // every mu-th waypoint is a hovering point
+  Vec2 base{100.0, 100.0};    // charging base b, m
+  double energy_j = 35000.0;  // E_tot, J
+  PropulsionParams power;
+};
+
+struct AreaParams {
+  double lx_m = 1500.0;
+  double ly_m = 1500.0;
+};
+
+struct SceneParams {
+  Vec2 user{1300.0, 1200.0};         // communication user c, m
+  Vec2 target{200.0, 1300.0};        // true target t, m (used for evaluation only)
+  Vec2 target_guess{1200.0, 700.0};  // initial target estimate, m (used for design)
+};
+
+struct DesignParams {
+  double eta = 0.8;                // weight of the CRB in the objective, [0, 1]
+  int n_stage = 25;                // N_stg, waypoints per stage
+  std::string method = "sca";      // "sca" or "direct"
+  std::string scaling = "paper";   // "paper" or "reference" (clarification 3)
+};
+
+struct EstimationParams {
+  int runs = 100;  // Monte Carlo runs
+  int seed = 1;    // RNG seed
+};
+
+struct Scenario {
+  ChannelParams channel;
+  UavParams uav;
+  AreaParams area;
+  SceneParams scene;
+  DesignParams design;
+  EstimationParams estimation;
+
+  // Derived quantities (linear units). dB -> linear is 10^(dB/10); dBm -> W is 10^((dBm-30)/10).
+  double noise_power_w() const;      // sigma0^2 = N0 B, W (N0 in W/Hz)
+  double tx_power_w() const;         // P, W
+  double alpha0() const;             // comm gain at 1 m, linear (a gain times m^2)
+  double beta0() const;              // radar gain at 1 m, linear (a gain times m^4)
+  double processing_gain() const;    // Gp = processing_gain * B, dimensionless
+  double comm_snr_at_1m() const;     // P alpha0 / sigma0^2, m^2: R(n) = B log2(1 + this / d_c^2)
+  double sensing_gamma() const;      // gamma = P Gp beta0 / (a sigma0^2), m^4: w_k = gamma/d^6+8/d^4
+  double range_noise_coeff() const;  // 1/gamma = a sigma0^2 / (P Gp beta0), 1/m^4: sigma_k^2 =
+                                     // this * d_k^4 in m^2 (eq. 19)
+};
+
+Scenario default_scenario();
+
+}  // namespace isac
