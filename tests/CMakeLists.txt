@@ -1,0 +1,25 @@
+# Every tests/*_test.cpp is its own GoogleTest executable; its tests are found by
+# gtest_discover_tests and run by ctest (see the `release` and `asan` presets).
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# All isac libraries this tree builds (isac_estimation pulls the others anyway).
+get_property(_isac_libs GLOBAL PROPERTY ISAC_EXPORTED_TARGETS)
+set(isac_test_libs "")
+foreach(_lib IN LISTS _isac_libs)
+  if(TARGET ${_lib})
+    list(APPEND isac_test_libs ${_lib})
+  endif()
+endforeach()
+
+file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+foreach(src IN LISTS test_sources)
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE ${isac_test_libs} GTest::gmock GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE ISAC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_compile_options(${name} PRIVATE -Wall -Wextra)
+  gtest_discover_tests(${name}
+    DISCOVERY_TIMEOUT 60
+    PROPERTIES TIMEOUT 300)
+endforeach()
