@@ -83,15 +83,18 @@ struct Scenario {
   EstimationParams estimation;
 
   // Derived quantities (linear units). dB -> linear is 10^(dB/10); dBm -> W is 10^((dBm-30)/10).
+  // The paper leaves the reference-distance units of alpha0, beta0 and a implicit; the units
+  // below are the ones that make eqs. (3), (19) and w_k dimensionally consistent.
   double noise_power_w() const;      // sigma0^2 = N0 B, W (N0 in W/Hz)
   double tx_power_w() const;         // P, W
-  double alpha0() const;             // comm gain at 1 m, linear (a gain times m^2)
-  double beta0() const;              // radar gain at 1 m, linear (a gain times m^4)
+  double alpha0() const;             // comm gain at the 1 m reference distance, m^2
+  double beta0() const;              // radar gain at the 1 m reference distance, linear
   double processing_gain() const;    // Gp = processing_gain * B, dimensionless
   double comm_snr_at_1m() const;     // P alpha0 / sigma0^2, m^2: R(n) = B log2(1 + this / d_c^2)
-  double sensing_gamma() const;      // gamma = P Gp beta0 / (a sigma0^2), m^4: w_k = gamma/d^6+8/d^4
-  double range_noise_coeff() const;  // 1/gamma = a sigma0^2 / (P Gp beta0), 1/m^4: sigma_k^2 =
-                                     // this * d_k^4 in m^2 (eq. 19)
+  double sensing_gamma() const;      // gamma = P Gp beta0 / (a sigma0^2), m^2:
+                                     // w_k = gamma / d_k^6 + 8 / d_k^4 in 1/m^4
+  double range_noise_coeff() const;  // 1 / gamma = a sigma0^2 / (P Gp beta0), 1/m^2:
+                                     // sigma_k^2 = this * d_k^4 in m^2 (eq. 19)
 };
 
 Scenario default_scenario();

@@ -1,0 +1,111 @@
+// The ISAC-UAV model, written once for numbers and for expressions.
+//
+// Every formula is a template on the scalar T: with T = double it evaluates a trajectory
+// (metrics, feasibility), with T = expr::Expr it builds the graphs that the optimisation
+// problems differentiate. There is no second hand-written copy that can drift.
+//
+// Units: positions m, speeds m/s, powers W, energies J, rates bit/s, CRB m^2.
+// Equation numbers are those of ../shared/paper/isac-from-the-sky.tex; "clarification k"
+// refers to ../shared/MODEL.md.
+#pragma once
+
+#include <cmath>
+#include <vector>
+
+#include "problems/propulsion.hpp"
+#include "problems/scenario.hpp"
+
+namespace isac {
+
+// The numbers the formulas need, derived once from a (validated) Scenario.
+struct ModelConstants {
+  double altitude_sq = 0.0;      // H^2, m^2
+  double bandwidth_hz = 0.0;     // B
+  double comm_snr_at_1m = 0.0;   // P alpha0 / sigma0^2 (SNR at 1 m), m^2
+  double gamma = 0.0;            // P Gp beta0 / (a sigma0^2), m^2 (eqs. 23-25)
+  double range_noise_coeff = 0.0;  // sigma_k^2 = coeff d_k^4 (eq. 19), 1/m^2
+  double flight_s = 0.0;         // Tf
+  double hover_s = 0.0;          // Th
+  double vmax_mps = 0.0;
+  int mu = 1;
+  Vec2 user{};
+  double lx = 0.0, ly = 0.0;
+  double prior_information = 0.0;  // 1 / L^2, L = max(Lx, Ly) (clarification 10), 1/m^2
+  PropulsionParams power;
+  // Smoothing of V^3 = (V^2)^(3/2) in the optimisation graphs (clarification 5): the graphs
+  // use ((V^2 + eps^2)^(3/2) - eps^3), an upper bound of V^3 with finite second derivatives
+  // at V = 0; exact energy checks use eps = 0.
+  double cubic_smoothing_mps = 1e-3;
+
+  static ModelConstants from(const Scenario& s);
+  double hover_power_w() const { return power.p0 + power.pi; }  // P(0)
+};
+
+// Rate at a waypoint, eq. (6): B log2(1 + P alpha0 / (sigma0^2 (H^2 + ||s - c||^2))), bit/s.
+template <class T>
+T rate_bps(const ModelConstants& k, const T& x, const T& y) {
+  using std::log2;
+  const T dist_sq = (x - k.user[0]) * (x - k.user[0]) + (y - k.user[1]) * (y - k.user[1]);
+  return k.bandwidth_hz * log2(1.0 + k.comm_snr_at_1m / (k.altitude_sq + dist_sq));
+}
+
+// The 2x2 Fisher information of the target position, eqs. (22)-(25):
+//   [a c; c b] = sum_k w_k [dx^2, dx dy; dx dy, dy^2],  w_k = gamma / d_k^6 + 8 / d_k^4.
+template <class T>
+struct Fim {
+  T a = T(0.0), b = T(0.0), c = T(0.0);
+  Fim& operator+=(const Fim& o) {
+    a += o.a, b += o.b, c += o.c;
+    return *this;
+  }
+};
+
+// Information of one hovering point (x, y) about a target at (tx, ty).
+template <class T, class U>
+Fim<T> fim_of_hover_point(const ModelConstants& k, const T& x, const T& y, const U& tx,
+                          const U& ty) {
+  const T dx = x - tx;
+  const T dy = y - ty;
+  const T d2 = k.altitude_sq + dx * dx + dy * dy;  // d_k^2
+  const T d4 = d2 * d2;
+  const T w = k.gamma / (d4 * d2) + 8.0 / d4;
+  return {w * (dx * dx), w * (dy * dy), w * (dx * dy)};
+}
+
+// CRB_x + CRB_y = (a + b) / (a b - c^2), eq. (28), m^2.
+template <class T>
+T crb_of_fim(const Fim<T>& f) {
+  return (f.a + f.b) / (f.a * f.b - f.c * f.c);
+}
+
+// The FIM with the weak design prior I / L^2 of clarification 10 added.
+template <class T>
+Fim<T> with_design_prior(const ModelConstants& k, Fim<T> f) {
+  f.a += k.prior_information;
+  f.b += k.prior_information;
+  return f;
+}
+
+// ---- Evaluation with numbers ---------------------------------------------------------------
+
+// Hovering points of a path of n waypoints counted from 1: waypoints mu, 2 mu, ... (eq. 2).
+// Returns 0-based indices into the path.
+std::vector<int> hover_indices(int n_waypoints, int mu);
+
+// Flight energy of a path from `start` through `waypoints` with `n_hover` hovers, exact P(V):
+//   Tf sum_n P(||s(n) - s(n-1)|| / Tf) + Th n_hover P(0), J.
+double path_energy_j(const ModelConstants& k, const Vec2& start, const std::vector<Vec2>& waypoints,
+                     int n_hover);
+
+// Sum of R(n) over the waypoints, bit/s (divide by the count for the mean rate).
+double rate_sum_bps(const ModelConstants& k, const std::vector<Vec2>& waypoints);
+
+// FIM of hovering points about a target (no prior).
+Fim<double> fim_of_points(const ModelConstants& k, const std::vector<Vec2>& hover_points,
+                          const Vec2& target);
+
+// CRB without prior: +infinity when the FIM is singular (fewer than three points, or all in
+// line with the target), as clarification 10 asks of reported CRBs.
+double reported_crb(const Fim<double>& f);
+
+}  // namespace isac

@@ -1,0 +1,154 @@
+#include "problems/sca_stage_problem.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "expr/derivatives.hpp"
+#include "problems/direct_stage_nlp.hpp"
+
+namespace isac {
+
+using expr::Expr;
+
+namespace {
+
+// First-order expansion of R in z = ||s - c||^2 at z' (clarification 4):
+//   R(z) >= R(z') + dR/dz(z') (z - z'),  dR/dz = -B g / ((H^2 + z)(H^2 + z + g) ln 2),
+// a global under-estimate because B log2(1 + g / (H^2 + z)) is convex in z.
+Expr rate_lower_bound(const ModelConstants& k, const Expr& x, const Expr& y, const Expr& x_lin,
+                      const Expr& y_lin) {
+  const auto dist_sq = [&](const Expr& a, const Expr& b) {
+    return (a - k.user[0]) * (a - k.user[0]) + (b - k.user[1]) * (b - k.user[1]);
+  };
+  const Expr z = dist_sq(x, y);
+  const Expr z_lin = dist_sq(x_lin, y_lin);
+  const Expr r_lin = rate_bps(k, x_lin, y_lin);
+  const Expr d = k.altitude_sq + z_lin;
+  const Expr slope = -(k.bandwidth_hz * k.comm_snr_at_1m / M_LN2) / (d * (d + k.comm_snr_at_1m));
+  return r_lin + slope * (z - z_lin);
+}
+
+}  // namespace
+
+ScaStageProblem::ScaStageProblem(const ModelConstants& k, const StageSetup& setup)
+    : k_(k),
+      setup_(setup),
+      data_(stage_data(k, setup)),
+      nlp_("sca_P2'''"),
+      symbols_(nlp_, k,
+               setup.initial_waypoints.empty() ? initial_stage_path(k, setup)
+                                               : setup.initial_waypoints) {
+  const StageSymbols& s = symbols_;
+  const int n = s.n();
+  const double length = s.length_scale_m();
+  const std::vector<Vec2> start_path = s.waypoints(nlp_.x_start().data());
+
+  std::vector<Expr> delta, xi;
+  for (int i = 0; i < n; ++i) {
+    const Vec2 prev = i == 0 ? setup.start : start_path[i - 1];
+    const double vx = (start_path[i][0] - prev[0]) / k.flight_s;
+    const double vy = (start_path[i][1] - prev[1]) / k.flight_s;
+    const double d0 = induced_factor(k.power, vx * vx + vy * vy);
+    delta.push_back(nlp_.add_variable("delta" + std::to_string(i + 1), kDeltaMin, kInfinity, d0));
+  }
+  for (int i = 0; i < n; ++i) {
+    xi.push_back(nlp_.add_variable("xi" + std::to_string(i + 1), 0.0, kInfinity,
+                                   nlp_.x_start()[2 * n + i] * nlp_.x_start()[2 * n + i]));
+  }
+  stage_parameters_ = s.parameter_values(setup, data_);
+  // The linearisation point: waypoints (units of L) and delta.
+  std::vector<Expr> px, py, pdelta;
+  for (int i = 0; i < n; ++i) {
+    px.push_back(length * nlp_.add_parameter("lin_x" + std::to_string(i + 1), 0.0));
+    py.push_back(length * nlp_.add_parameter("lin_y" + std::to_string(i + 1), 0.0));
+  }
+  for (int i = 0; i < n; ++i) {
+    pdelta.push_back(nlp_.add_parameter("lin_delta" + std::to_string(i + 1), 0.0));
+  }
+
+  // Objective: CRB~ linearised in the hovering points (eq. 53), rate by its lower bound.
+  std::vector<Expr> hx, hy, hx_lin, hy_lin;
+  for (int i : hover_indices(n, k.mu)) {
+    hx.push_back(s.x(i)), hy.push_back(s.y(i));
+    hx_lin.push_back(px[i]), hy_lin.push_back(py[i]);
+  }
+  const Expr crb_lin = s.crb_of(hx_lin, hy_lin);
+  std::vector<Expr> lin_symbols;  // d/d(lin point) through the symbols px = L * lin_x
+  for (std::size_t j = 0; j < hx_lin.size(); ++j) {
+    lin_symbols.push_back(hx_lin[j].arg(hx_lin[j].arg(0).is_symbol() ? 0 : 1));
+    lin_symbols.push_back(hy_lin[j].arg(hy_lin[j].arg(0).is_symbol() ? 0 : 1));
+  }
+  const std::vector<Expr> grad = expr::gradient(crb_lin, lin_symbols);
+  std::vector<Expr> crb_terms{crb_lin};
+  for (std::size_t j = 0; j < hx.size(); ++j) {
+    crb_terms.push_back(grad[2 * j] * (hx[j] - hx_lin[j]) / length);
+    crb_terms.push_back(grad[2 * j + 1] * (hy[j] - hy_lin[j]) / length);
+  }
+  std::vector<Expr> rate_lb;
+  for (int i = 0; i < n; ++i) rate_lb.push_back(rate_lower_bound(k, s.x(i), s.y(i), px[i], py[i]));
+  nlp_.minimize(s.objective(expr::sum(crb_terms), s.rate_avg_of(rate_lb)));
+
+  const double vmax_sq = k.vmax_mps * k.vmax_mps;
+  const double v0_sq = k.power.v0 * k.power.v0;
+  for (int i = 0; i < n; ++i) {
+    nlp_.add_constraint(s.speed_sq(i) / vmax_sq, -kInfinity, 1.0, "speed_" + std::to_string(i + 1));
+  }
+  nlp_.add_constraint((s.energy(&delta) - s.energy_budget()) / kEnergyScaleJ, -kInfinity, 0.0,
+                      "energy");
+  for (int i = 0; i < n; ++i) {
+    const Expr vx = (s.x(i) - (i == 0 ? s.start_x() : s.x(i - 1))) / k.flight_s;
+    const Expr vy = (s.y(i) - (i == 0 ? s.start_y() : s.y(i - 1))) / k.flight_s;
+    const Expr lvx = (px[i] - (i == 0 ? s.start_x() : px[i - 1])) / k.flight_s;
+    const Expr lvy = (py[i] - (i == 0 ? s.start_y() : py[i - 1])) / k.flight_s;
+    const Expr lin = (lvx * lvx + lvy * lvy + 2.0 * (lvx * (vx - lvx) + lvy * (vy - lvy))) / v0_sq;
+    nlp_.add_constraint(lin - 1.0 / (delta[i] * delta[i]) + xi[i], 0.0, kInfinity,
+                        "lifting_51a_" + std::to_string(i + 1));
+  }
+  for (int i = 0; i < n; ++i) {
+    nlp_.add_constraint(pdelta[i] * pdelta[i] + 2.0 * pdelta[i] * (delta[i] - pdelta[i]) - xi[i],
+                        0.0, kInfinity, "lifting_51b_" + std::to_string(i + 1));
+  }
+  initial_ = nlp_.x_start();
+  nlp_.p_values() = subproblem_parameters(initial_);
+}
+
+std::vector<double> ScaStageProblem::subproblem_parameters(const std::vector<double>& z) const {
+  const int n = symbols_.n();
+  std::vector<double> p = stage_parameters_;
+  p.insert(p.end(), z.begin(), z.begin() + 3 * n);  // waypoints (2n) then delta (n)
+  return p;
+}
+
+std::vector<Vec2> ScaStageProblem::waypoints(const std::vector<double>& z) const {
+  return symbols_.waypoints(z.data());
+}
+
+std::vector<double> ScaStageProblem::point_of(const std::vector<Vec2>& waypoints) const {
+  const int n = symbols_.n();
+  std::vector<double> z(static_cast<std::size_t>(4 * n));
+  symbols_.store(waypoints, z.data());
+  for (int i = 0; i < n; ++i) {
+    const Vec2 prev = i == 0 ? setup_.start : waypoints[i - 1];
+    const double vx = (waypoints[i][0] - prev[0]) / k_.flight_s;
+    const double vy = (waypoints[i][1] - prev[1]) / k_.flight_s;
+    const double d = induced_factor(k_.power, vx * vx + vy * vy);
+    z[2 * n + i] = d;
+    z[3 * n + i] = d * d;
+  }
+  return z;
+}
+
+double ScaStageProblem::objective(const std::vector<double>& z) const {
+  return evaluate_stage(k_, setup_, data_, waypoints(z)).objective;
+}
+
+std::map<std::string, double> ScaStageProblem::metrics(const std::vector<double>& z) const {
+  const StageMetrics m = evaluate_stage(k_, setup_, data_, waypoints(z));
+  return {{"crb_m2", m.crb_design_m2}, {"rate_avg_bps", m.rate_avg_bps}, {"energy_j", m.energy_j}};
+}
+
+double ScaStageProblem::violation(const std::vector<double>& z) const {
+  return evaluate_stage(k_, setup_, data_, waypoints(z)).max_relative_violation;
+}
+
+}  // namespace isac

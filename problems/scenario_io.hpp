@@ -1,0 +1,75 @@
+// Reading, checking and writing scenarios: TOML files, `--set section.key=value` overrides,
+// validation, and the JSON/TOML dumps.
+//
+// Contract
+//  - One key table (scenario_io.cpp) names every parameter of MODEL.md's key table as
+//    "section.key" (e.g. "uav.vmax_mps", "uav.power.p0"). It drives loading, overrides,
+//    validation, the key listing and both dumps, so they cannot disagree.
+//  - Every bad input throws ScenarioError. The message names the key, the offending value and
+//    what is allowed: "scene.user = [1600, 0] lies outside the area [0, 1500] x [0, 1500]".
+//    Errors found in a file start with "file:line:column: ".
+//  - Value kinds: number (double; TOML integers are accepted), integer (a float with an
+//    integral value is accepted), point ([x, y], two numbers, m) and string.
+//  - Loading and overriding do not validate (an override may repair a file); call
+//    validate_scenario, or use load_scenario, before handing a Scenario to the model.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "problems/scenario.hpp"
+
+namespace isac {
+
+class ScenarioError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// default_scenario() with the keys of the TOML file at `path` applied. A missing file, a TOML
+// syntax error ("path:line:column: message"), an unknown key (with the nearest valid key as a
+// suggestion) or a value of the wrong kind throws ScenarioError.
+Scenario load_scenario_file(const std::string& path);
+
+// Same as load_scenario_file for TOML text in memory; `source_name` stands for the file name
+// in error messages.
+Scenario parse_scenario_toml(std::string_view toml_text, std::string_view source_name = "<string>");
+
+// Applies one "section.key=value" assignment as given on a command line. The value is TOML
+// ("20000", "1e6", "[1300, 1200]", "\"direct\""); a string key also takes its value unquoted
+// ("design.method=direct").
+void apply_override(Scenario& scenario, std::string_view assignment);
+
+// Throws ScenarioError naming the first parameter that is out of range: non-finite numbers,
+// non-positive physical constants, positions outside the area, eta outside [0, 1], mu < 1,
+// n_stage < mu, unknown method or scaling, runs < 1, seed < 0, vstr > vmax, and an energy
+// budget that cannot buy three hovering points (MODEL.md clarification 6).
+void validate_scenario(const Scenario& scenario);
+
+// The usual front door: defaults, then the file (if `path` is not empty), then the overrides
+// in order, then validation.
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides);
+
+// {"channel": {"alpha0_db": -50, ...}, "uav": {..., "power": {"p0": 80, ...}}, ...} with every
+// key of the table; points are [x, y] arrays. For result.json's "scenario" field.
+nlohmann::json scenario_to_json(const Scenario& scenario);
+
+// A TOML file with every key, one commented line each; load_scenario_file reads it back to an
+// identical Scenario (doubles are written with round-trip precision).
+std::string scenario_to_toml(const Scenario& scenario);
+
+// Every key name of the table, in table order ("channel.alpha0_db", ...).
+std::vector<std::string> scenario_keys();
+
+// The value of one key as written in TOML ("30", "[100, 100]", "\"sca\""); throws
+// ScenarioError for an unknown key.
+std::string scenario_value(const Scenario& scenario, std::string_view key);
+
+// A listing of every key with its kind, default value and description, one per line, for a
+// `--help`-style listing.
+std::string scenario_key_help();
+
+}  // namespace isac

@@ -1,0 +1,102 @@
+#include "problems/stage.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "problems/propulsion.hpp"
+
+namespace isac {
+namespace {
+
+Vec2 midpoint(const Vec2& a, const Vec2& b) { return {(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0}; }
+
+// Waypoints i = 1..n at distance min(i step, length) from start along the line to goal; with
+// `bounce`, every step has exactly `step_m` length: after the last full step towards the goal
+// the path alternates between that point and the one before it.
+std::vector<Vec2> straight_path(const Vec2& start, const Vec2& goal, double step_m, int n,
+                                bool bounce) {
+  const double dx = goal[0] - start[0], dy = goal[1] - start[1];
+  const double length = std::hypot(dx, dy);
+  // A start on the goal has no direction: fly along x (any direction would do).
+  const Vec2 u = length > 0.0 ? Vec2{dx / length, dy / length} : Vec2{1.0, 0.0};
+  const int full_steps = static_cast<int>(std::floor(length / step_m));
+  std::vector<Vec2> path;
+  for (int i = 1; i <= n; ++i) {
+    double along = std::min(i * step_m, length);
+    if (bounce && i > full_steps) {
+      const int last = std::max(full_steps, 1);
+      along = ((i - last) % 2 == 0 ? last : last - 1) * step_m;
+    }
+    path.push_back({start[0] + along * u[0], start[1] + along * u[1]});
+  }
+  return path;
+}
+
+}  // namespace
+
+std::vector<Vec2> initial_stage_path(const ModelConstants& k, const StageSetup& setup) {
+  const Vec2 goal = midpoint(setup.target_estimate, k.user);
+  const int n = setup.n_waypoints;
+  const int n_hover = static_cast<int>(hover_indices(n, k.mu).size());
+  std::vector<Vec2> path = straight_path(setup.start, goal, setup.vstr_mps * k.flight_s, n, false);
+  if (path_energy_j(k, setup.start, path, n_hover) <= setup.energy_budget_j) return path;
+  double v_best = 0.0;
+  min_propulsion_power_w(k.power, k.vmax_mps, &v_best);
+  return straight_path(setup.start, goal, v_best * k.flight_s, n, true);
+}
+
+ObjectiveWeights objective_weights(const ModelConstants& k, const StageSetup& setup) {
+  if (setup.scaling != "reference") {
+    return {setup.eta, (1.0 - setup.eta) / k.bandwidth_hz};
+  }
+  const std::vector<Vec2> path = initial_stage_path(k, setup);
+  std::vector<Vec2> hovers = setup.earlier_hover_points;
+  for (int i : hover_indices(setup.n_waypoints, k.mu)) hovers.push_back(path[i]);
+  const double crb_ref =
+      crb_of_fim(with_design_prior(k, fim_of_points(k, hovers, setup.target_estimate)));
+  const double rate_ref =
+      (rate_sum_bps(k, setup.earlier_waypoints) + rate_sum_bps(k, path)) /
+      static_cast<double>(setup.earlier_waypoints.size() + path.size());
+  return {setup.eta / crb_ref, (1.0 - setup.eta) / rate_ref};
+}
+
+StageData stage_data(const ModelConstants& k, const StageSetup& setup) {
+  StageData d;
+  d.earlier_fim =
+      with_design_prior(k, fim_of_points(k, setup.earlier_hover_points, setup.target_estimate));
+  d.earlier_rate_sum_bps = rate_sum_bps(k, setup.earlier_waypoints);
+  d.earlier_count = static_cast<int>(setup.earlier_waypoints.size());
+  d.weights = objective_weights(k, setup);
+  return d;
+}
+
+StageMetrics evaluate_stage(const ModelConstants& k, const StageSetup& setup, const StageData& data,
+                            const std::vector<Vec2>& waypoints) {
+  StageMetrics m;
+  const std::vector<int> hovers = hover_indices(static_cast<int>(waypoints.size()), k.mu);
+  Fim<double> fim = data.earlier_fim;
+  for (int i : hovers) {
+    fim += fim_of_hover_point(k, waypoints[i][0], waypoints[i][1], setup.target_estimate[0],
+                              setup.target_estimate[1]);
+  }
+  m.crb_design_m2 = crb_of_fim(fim);
+  m.rate_avg_bps = (data.earlier_rate_sum_bps + rate_sum_bps(k, waypoints)) /
+                   static_cast<double>(data.earlier_count + waypoints.size());
+  m.objective = data.weights.crb * m.crb_design_m2 - data.weights.rate * m.rate_avg_bps;
+  m.energy_j = path_energy_j(k, setup.start, waypoints, static_cast<int>(hovers.size()));
+
+  double worst = std::max(0.0, m.energy_j / setup.energy_budget_j - 1.0);
+  Vec2 prev = setup.start;
+  for (const Vec2& s : waypoints) {
+    const double speed = std::hypot(s[0] - prev[0], s[1] - prev[1]) / k.flight_s;
+    m.max_speed_mps = std::max(m.max_speed_mps, speed);
+    worst = std::max({worst, speed / k.vmax_mps - 1.0, -s[0] / k.lx, s[0] / k.lx - 1.0,
+                      -s[1] / k.ly, s[1] / k.ly - 1.0});
+    prev = s;
+  }
+  m.max_relative_violation = std::isfinite(m.objective) ? worst : INFINITY;
+  m.feasible = m.max_relative_violation <= kFeasibilityTolerance;
+  return m;
+}
+
+}  // namespace isac

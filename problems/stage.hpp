@@ -1,0 +1,73 @@
+// One stage of the mission: the data of P2(m) (eq. 40) and its evaluation with numbers.
+//
+// Stage m designs N_m waypoints from `start` (the base, or the last waypoint of stage m-1)
+// with the energy left E_m. Earlier stages are fixed data: their waypoints count in the mean
+// rate (eq. 33) and their hovering points in the FIM (eqs. 35-39), evaluated at the current
+// target estimate. The objective is
+//     J = w_crb CRB~ - w_rate Rbar,
+// with the weights of clarification 3 ("paper": w_crb = eta, w_rate = (1 - eta) / B;
+// "reference": w_crb = eta / CRB_ref, w_rate = (1 - eta) / Rbar_ref, the refs evaluated on the
+// stage's initial straight path). CRB~ carries the weak design prior of clarification 10.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "problems/isac_model.hpp"
+
+namespace isac {
+
+struct StageSetup {
+  Vec2 start{};                    // s(0) of the stage, m
+  int n_waypoints = 0;             // N_m
+  double energy_budget_j = 0.0;    // E_m
+  Vec2 target_estimate{};          // the target position used in design, m
+  std::vector<Vec2> earlier_waypoints;    // all waypoints of earlier stages, in flight order
+  std::vector<Vec2> earlier_hover_points;  // all hovering points of earlier stages
+  double eta = 0.5;                // weight of the CRB, [0, 1]
+  std::string scaling = "paper";   // "paper" or "reference" (clarification 3)
+  double vstr_mps = 20.0;          // speed of the initial straight path (eq. 60)
+  std::vector<Vec2> initial_waypoints;  // optional start path for the solver (empty: straight)
+};
+
+struct ObjectiveWeights {
+  double crb = 0.0;   // 1/m^2
+  double rate = 0.0;  // s/bit
+};
+
+// Numbers the stage problems take as parameters (everything that is not a waypoint).
+struct StageData {
+  Fim<double> earlier_fim;    // FIM of earlier hovering points at the estimate, plus the prior
+  double earlier_rate_sum_bps = 0.0;
+  int earlier_count = 0;      // waypoints flown before this stage
+  ObjectiveWeights weights;
+};
+
+// The straight initial path of eq. (60) with clarification 2: from the start towards the
+// midpoint m of the target estimate and the user, s0(i) = start + min(i Vstr Tf, L) u.
+// When that path needs more energy than E_m (late, short stages), the path flies at the
+// power-minimising speed instead and, once at m, goes back and forth along u: every segment
+// then costs exactly the least power, so the path fits whenever any path of N_m waypoints does.
+std::vector<Vec2> initial_stage_path(const ModelConstants& k, const StageSetup& setup);
+
+ObjectiveWeights objective_weights(const ModelConstants& k, const StageSetup& setup);
+StageData stage_data(const ModelConstants& k, const StageSetup& setup);
+
+// The stage evaluated with the exact model (P(V) without smoothing).
+struct StageMetrics {
+  double objective = 0.0;          // J at the design target estimate
+  double crb_design_m2 = 0.0;      // CRB~ with prior, all hovering points so far, at the estimate
+  double rate_avg_bps = 0.0;       // Rbar over all waypoints so far
+  double energy_j = 0.0;           // this stage's energy
+  double max_speed_mps = 0.0;
+  double max_relative_violation = 0.0;  // of speed, box and energy (0 when feasible)
+  bool feasible = false;           // violation <= 1e-6 relative
+};
+
+StageMetrics evaluate_stage(const ModelConstants& k, const StageSetup& setup,
+                            const StageData& data, const std::vector<Vec2>& waypoints);
+
+// Relative tolerance of the exact feasibility checks.
+constexpr double kFeasibilityTolerance = 1e-6;
+
+}  // namespace isac

@@ -1,0 +1,66 @@
+// The symbolic form of one stage, shared by the direct NLP and the SCA subproblem.
+//
+// Waypoints are decision variables in units of the area size L = max(Lx, Ly) (so they lie in
+// [0, 1]: gradients of order one for the solver); everything else about the stage is a
+// parameter, so one compiled problem serves any stage of the same length: a new target
+// estimate, start or energy budget only changes parameter values.
+#pragma once
+
+#include <vector>
+
+#include "expr/expr.hpp"
+#include "problems/nlp.hpp"
+#include "problems/stage.hpp"
+
+namespace isac {
+
+class StageSymbols {
+ public:
+  // Adds the waypoint variables (start: `start_path`, m) and the stage parameters to nlp.
+  StageSymbols(Nlp& nlp, const ModelConstants& k, const std::vector<Vec2>& start_path);
+
+  int n() const { return static_cast<int>(x_.size()); }
+  double length_scale_m() const { return length_; }
+  const ModelConstants& constants() const { return k_; }
+
+  // Waypoint i in m, as expressions of the variables.
+  const expr::Expr& x(int i) const { return x_[i]; }
+  const expr::Expr& y(int i) const { return y_[i]; }
+  // ||s(i) - s(i-1)||^2 / Tf^2, s(-1) the stage start, m^2/s^2.
+  expr::Expr speed_sq(int i) const;
+
+  expr::Expr crb() const;       // CRB~ of all hovering points so far, with prior, m^2
+  expr::Expr rate_avg() const;  // Rbar over all waypoints so far, bit/s
+  // The same two with this stage's hovering points / per-waypoint rates given (m, bit/s).
+  expr::Expr crb_of(const std::vector<expr::Expr>& hover_x,
+                    const std::vector<expr::Expr>& hover_y) const;
+  expr::Expr rate_avg_of(const std::vector<expr::Expr>& rates_bps) const;
+  // Tf sum P(V_i) + Th K P(0) with smoothed V^3 (clarification 5); `induced` replaces the
+  // induced-power terms when given (the SCA's delta lifting: PI delta_i per waypoint).
+  expr::Expr energy(const std::vector<expr::Expr>* induced_factor = nullptr) const;
+  expr::Expr objective(const expr::Expr& crb, const expr::Expr& rate) const;
+
+  // Parameter values of the stage, in the order the constructor added them.
+  std::vector<double> parameter_values(const StageSetup& setup, const StageData& data) const;
+  expr::Expr energy_budget() const { return energy_budget_; }
+
+  // Conversion between variable vectors (interleaved x0, y0, x1, y1, ..., in units of L) and
+  // waypoints in m. The waypoint variables are the first 2n entries of the Nlp.
+  std::vector<Vec2> waypoints(const double* vars) const;
+  void store(const std::vector<Vec2>& waypoints, double* vars) const;
+
+  const expr::Expr& target_x() const { return tx_; }
+  const expr::Expr& target_y() const { return ty_; }
+  const expr::Expr& start_x() const { return sx_; }
+  const expr::Expr& start_y() const { return sy_; }
+
+ private:
+  ModelConstants k_;
+  double length_;
+  std::vector<expr::Expr> x_, y_;
+  expr::Expr sx_, sy_, tx_, ty_, fa_, fb_, fc_, rate_sum_, inv_count_, w_crb_, w_rate_;
+  expr::Expr energy_budget_;
+  int first_parameter_ = 0;
+};
+
+}  // namespace isac

@@ -1,0 +1,444 @@
+// Scenario defaults, derived quantities, propulsion power (Table I reference values), TOML/JSON
+// input and output, overrides, and every validation error.
+#include "problems/scenario.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <string>
+
+#include "problems/propulsion.hpp"
+#include "problems/scenario_io.hpp"
+
+namespace isac {
+namespace {
+
+#ifndef ISAC_SOURCE_DIR
+#define ISAC_SOURCE_DIR "."
+#endif
+
+// The message of the ScenarioError `f` throws; fails the test when it throws nothing.
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no ScenarioError thrown";
+  return {};
+}
+
+bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+std::string override_error(const std::string& assignment) {
+  return error_of([&] {
+    Scenario s = default_scenario();
+    apply_override(s, assignment);
+    validate_scenario(s);
+  });
+}
+
+std::string temp_path(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / name).string();
+}
+
+nlohmann::json::json_pointer json_pointer_of(std::string key) {
+  for (char& c : key)
+    if (c == '.') c = '/';
+  return nlohmann::json::json_pointer("/" + key);
+}
+
+void write_file(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+
+// ---------------------------------------------------------------------------------------------
+// Defaults and derived quantities.
+
+TEST(ScenarioDefaults, MatchTheModelTable) {
+  const Scenario s = default_scenario();
+  EXPECT_EQ(s.channel.alpha0_db, -50);
+  EXPECT_EQ(s.channel.beta0_db, -47);
+  EXPECT_EQ(s.channel.n0_dbm_per_hz, -170);
+  EXPECT_EQ(s.channel.bandwidth_hz, 1e6);
+  EXPECT_EQ(s.channel.power_dbm, 20);
+  EXPECT_EQ(s.channel.processing_gain, 0.1);
+  EXPECT_EQ(s.channel.a, 10);
+  EXPECT_EQ(s.uav.altitude_m, 200);
+  EXPECT_EQ(s.uav.vmax_mps, 30);
+  EXPECT_EQ(s.uav.flight_s, 1.5);
+  EXPECT_EQ(s.uav.hover_s, 1);
+  EXPECT_EQ(s.uav.vstr_mps, 20);
+  EXPECT_EQ(s.uav.mu, 5);
+  EXPECT_EQ(s.uav.base, (Vec2{100, 100}));
+  EXPECT_EQ(s.uav.energy_j, 35000);
+  EXPECT_EQ(s.uav.power.p0, 80);
+  EXPECT_EQ(s.uav.power.pi, 88.6);
+  EXPECT_EQ(s.uav.power.utip, 120);
+  EXPECT_EQ(s.uav.power.v0, 4.03);
+  EXPECT_EQ(s.uav.power.d0, 0.6);
+  EXPECT_EQ(s.uav.power.rho, 1.225);
+  EXPECT_EQ(s.uav.power.s, 0.05);
+  EXPECT_EQ(s.uav.power.a, 0.503);
+  EXPECT_EQ(s.area.lx_m, 1500);
+  EXPECT_EQ(s.area.ly_m, 1500);
+  EXPECT_EQ(s.scene.user, (Vec2{1300, 1200}));
+  EXPECT_EQ(s.scene.target, (Vec2{200, 1300}));
+  EXPECT_EQ(s.scene.target_guess, (Vec2{1200, 700}));
+  EXPECT_EQ(s.design.eta, 0.8);
+  EXPECT_EQ(s.design.n_stage, 25);
+  EXPECT_EQ(s.design.method, "sca");
+  EXPECT_EQ(s.design.scaling, "paper");
+  EXPECT_EQ(s.estimation.runs, 100);
+  EXPECT_EQ(s.estimation.seed, 1);
+  EXPECT_NO_THROW(validate_scenario(s));
+}
+
+TEST(ScenarioDerived, LinearUnits) {
+  const Scenario s = default_scenario();
+  EXPECT_NEAR(s.noise_power_w(), 1e-14, 1e-14 * 1e-12);  // -170 dBm/Hz over 1 MHz
+  EXPECT_NEAR(s.tx_power_w(), 0.1, 1e-15);               // 20 dBm
+  EXPECT_NEAR(s.alpha0(), 1e-5, 1e-5 * 1e-12);
+  EXPECT_NEAR(s.beta0(), std::pow(10.0, -4.7), 1e-17);
+  EXPECT_NEAR(s.processing_gain(), 1e5, 1e-9);
+  EXPECT_NEAR(s.comm_snr_at_1m(), 1e8, 1e8 * 1e-12);
+  const double gamma = 0.1 * 1e5 * std::pow(10.0, -4.7) / (10 * 1e-14);
+  EXPECT_NEAR(s.sensing_gamma(), gamma, gamma * 1e-12);
+  EXPECT_NEAR(s.range_noise_coeff() * s.sensing_gamma(), 1.0, 1e-12);
+}
+
+// MODEL.md check value: five hovering points on a circle of radius 300 m around the target
+// (H = 200, a = 10) give CRB = 4 / (K w r^2) = 0.0097876 m^2; this pins sensing_gamma.
+TEST(ScenarioDerived, ClosedFormCrbCheckValue) {
+  const Scenario s = default_scenario();
+  const double r = 300;
+  const double d2 = s.uav.altitude_m * s.uav.altitude_m + r * r;
+  const double w = s.sensing_gamma() / (d2 * d2 * d2) + 8 / (d2 * d2);
+  EXPECT_NEAR(4 / (5 * w * r * r), 0.0097876, 5e-7);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Propulsion power, eq. 29 and Table I.
+
+TEST(Propulsion, TableOneReferenceValues) {
+  const PropulsionParams p = default_scenario().uav.power;
+  EXPECT_DOUBLE_EQ(propulsion_power_w(p, 0), 168.6);
+  EXPECT_NEAR(propulsion_power_w(p, 10), 126.165, 1e-3);
+  EXPECT_NEAR(propulsion_power_w(p, 20), 178.446, 1e-3);
+  EXPECT_NEAR(propulsion_power_w(p, 30), 356.451, 1e-3);
+}
+
+TEST(Propulsion, MinimumPower) {
+  const PropulsionParams p = default_scenario().uav.power;
+  double v = -1;
+  const double p_min = min_propulsion_power_w(p, 30, &v);
+  EXPECT_NEAR(p_min, 126.14, 5e-3);
+  EXPECT_NEAR(v, 10.2, 0.05);
+  // A true minimum: no speed on a fine grid does better.
+  for (double u = 0; u <= 30; u += 0.01) EXPECT_GE(propulsion_power_w(p, u), p_min - 1e-9);
+  EXPECT_DOUBLE_EQ(min_propulsion_power_w(p, 30), p_min);
+}
+
+TEST(Propulsion, MinimumOnTheBoundWhenVmaxIsSmall) {
+  const PropulsionParams p = default_scenario().uav.power;
+  double v = -1;
+  const double p_min = min_propulsion_power_w(p, 5, &v);
+  EXPECT_DOUBLE_EQ(v, 5);
+  EXPECT_DOUBLE_EQ(p_min, propulsion_power_w(p, 5));
+}
+
+TEST(Propulsion, StableInducedTermMatchesTheTextbookForm) {
+  const PropulsionParams p = default_scenario().uav.power;
+  for (double v : {0.0, 0.5, 3.0, 10.0, 25.0}) {
+    const double x = v * v / (2 * p.v0 * p.v0);
+    const double textbook = p.p0 * (1 + 3 * v * v / (p.utip * p.utip)) +
+                            p.pi * std::sqrt(std::sqrt(1 + x * x) - x) +
+                            0.5 * p.d0 * p.rho * p.s * p.a * v * v * v;
+    EXPECT_NEAR(propulsion_power_w(p, v), textbook, 1e-9) << "V = " << v;
+  }
+  // At high speed the textbook form cancels to round-off; the stable one keeps the induced
+  // power at PI v0 / V (its limit). Profile and parasite terms are switched off to see it.
+  PropulsionParams induced_only = p;
+  induced_only.p0 = 0;
+  induced_only.d0 = 0;
+  const double v = 1e5;
+  EXPECT_NEAR(propulsion_power_w(induced_only, v) / (p.pi * p.v0 / v), 1.0, 1e-12);
+}
+
+TEST(Propulsion, LeastStageEnergy) {
+  const UavParams uav = default_scenario().uav;
+  const double expected = 1.5 * 25 * min_propulsion_power_w(uav.power, 30) + 1.0 * 5 * 168.6;
+  EXPECT_NEAR(least_stage_energy_j(uav, 25), expected, 1e-9);
+  EXPECT_NEAR(least_stage_energy_j(uav, 4), 1.5 * 4 * min_propulsion_power_w(uav.power, 30), 1e-9);
+}
+
+// ---------------------------------------------------------------------------------------------
+// TOML files.
+
+TEST(ScenarioToml, DumpRoundTrips) {
+  Scenario s = default_scenario();
+  s.channel.power_dbm = 0.1 + 0.2;  // needs all 17 digits
+  s.channel.bandwidth_hz = 2.5e7;
+  s.uav.power.rho = 1e-7;
+  s.uav.energy_j = 123456.789;
+  s.uav.mu = 4;
+  s.scene.user = {1234.5678901234567, 0};
+  s.design.method = "direct";
+  s.design.scaling = "reference";
+  s.estimation.seed = 0;
+  const std::string path = temp_path("isac_scenario_round_trip.toml");
+  write_file(path, scenario_to_toml(s));
+  const Scenario back = load_scenario_file(path);
+  EXPECT_EQ(scenario_to_json(back), scenario_to_json(s));
+  EXPECT_EQ(back.channel.power_dbm, s.channel.power_dbm);
+  EXPECT_EQ(back.scene.user, s.scene.user);
+  EXPECT_EQ(back.design.method, "direct");
+  std::filesystem::remove(path);
+}
+
+TEST(ScenarioToml, DumpOfDefaultsListsEveryKeyAndReadsBackToDefaults) {
+  const std::string text = scenario_to_toml(default_scenario());
+  EXPECT_TRUE(contains(text, "[uav.power]"));
+  EXPECT_TRUE(contains(text, "method = \"sca\""));
+  EXPECT_EQ(scenario_to_json(parse_scenario_toml(text)), scenario_to_json(default_scenario()));
+}
+
+TEST(ScenarioToml, SampleFileIsTheDefault) {
+  const Scenario s = load_scenario_file(ISAC_SOURCE_DIR "/scenarios/default.toml");
+  EXPECT_EQ(scenario_to_json(s), scenario_to_json(default_scenario()));
+}
+
+TEST(ScenarioToml, FileKeysOverrideDefaults) {
+  const Scenario s = parse_scenario_toml(R"(
+uav.energy_j = 20000     # a dotted key at top level
+[uav.power]
+p0 = 79.5
+[scene]
+user = [1000, 900.5]
+[design]
+n_stage = 30.0           # an integral float is a fine integer
+method = "direct"
+)");
+  EXPECT_EQ(s.uav.energy_j, 20000);
+  EXPECT_EQ(s.uav.power.p0, 79.5);
+  EXPECT_EQ(s.scene.user, (Vec2{1000, 900.5}));
+  EXPECT_EQ(s.design.n_stage, 30);
+  EXPECT_EQ(s.design.method, "direct");
+  EXPECT_EQ(s.uav.vmax_mps, 30);  // untouched keys keep their defaults
+}
+
+TEST(ScenarioToml, UnknownKeySuggestsTheNearest) {
+  const std::string e = error_of([] { parse_scenario_toml("[uav]\nvmaxx_mps = 3\n", "a.toml"); });
+  EXPECT_TRUE(contains(e, "unknown key 'uav.vmaxx_mps'; did you mean 'uav.vmax_mps'?")) << e;
+  EXPECT_TRUE(contains(e, "a.toml:2:")) << e;
+  const std::string f = error_of([] { parse_scenario_toml("[uavv]\nmu = 3\n"); });
+  EXPECT_TRUE(contains(f, "unknown key 'uavv.mu'; did you mean 'uav.mu'?")) << f;
+}
+
+TEST(ScenarioToml, SectionGivenAsValue) {
+  const std::string e = error_of([] { parse_scenario_toml("uav = 3\n"); });
+  EXPECT_TRUE(contains(e, "'uav' is a section")) << e;
+}
+
+TEST(ScenarioToml, SyntaxErrorHasLineAndColumn) {
+  const std::string e = error_of([] { parse_scenario_toml("[uav]\nvmax_mps = = 3\n", "b.toml"); });
+  EXPECT_EQ(e.rfind("b.toml:2:12: ", 0), 0u) << e;
+}
+
+TEST(ScenarioToml, MissingFileSaysSo) {
+  const std::string e = error_of([] { load_scenario_file("/nonexistent/isac.toml"); });
+  EXPECT_TRUE(contains(e, "/nonexistent/isac.toml")) << e;
+  EXPECT_TRUE(contains(e, "does not exist")) << e;
+}
+
+TEST(ScenarioToml, WrongTypesNameKeyValueAndKind) {
+  const auto load = [](const std::string& text) {
+    return error_of([&] { parse_scenario_toml(text, "c.toml"); });
+  };
+  std::string e = load("[uav]\nvmax_mps = \"fast\"\n");
+  EXPECT_TRUE(contains(e, "c.toml:2:")) << e;
+  EXPECT_TRUE(contains(e, "uav.vmax_mps = \"fast\": expected a number")) << e;
+  e = load("[uav]\nbase = [1, 2, 3]\n");
+  EXPECT_TRUE(contains(e, "uav.base = [1, 2, 3]: expected a point [x, y]")) << e;
+  e = load("[scene]\nuser = [1, \"x\"]\n");
+  EXPECT_TRUE(contains(e, "scene.user = [1, \"x\"]: expected a point")) << e;
+  e = load("[uav]\nmu = 2.5\n");
+  EXPECT_TRUE(contains(e, "uav.mu = 2.5: expected an integer")) << e;
+  e = load("[estimation]\nruns = 1e10\n");
+  EXPECT_TRUE(contains(e, "estimation.runs = 10000000000: expected an integer")) << e;
+  e = load("[design]\nmethod = 3\n");
+  EXPECT_TRUE(contains(e, "design.method = 3: expected a string, one of \"sca\", \"direct\"")) << e;
+  e = load("[design]\neta = true\n");
+  EXPECT_TRUE(contains(e, "design.eta = true: expected a number")) << e;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Overrides.
+
+TEST(ScenarioOverride, NumbersArraysStrings) {
+  Scenario s = default_scenario();
+  apply_override(s, "uav.energy_j=20000");
+  apply_override(s, "channel.bandwidth_hz=2e6");
+  apply_override(s, "  design.eta = 0.25 ");
+  apply_override(s, "uav.mu=4.0");
+  apply_override(s, "scene.user=[1300,1200.5]");
+  apply_override(s, "scene.target= [ 10 , 20 ]");
+  apply_override(s, "design.method=direct");
+  apply_override(s, "design.scaling=\"reference\"");
+  EXPECT_EQ(s.uav.energy_j, 20000);
+  EXPECT_EQ(s.channel.bandwidth_hz, 2e6);
+  EXPECT_EQ(s.design.eta, 0.25);
+  EXPECT_EQ(s.uav.mu, 4);
+  EXPECT_EQ(s.scene.user, (Vec2{1300, 1200.5}));
+  EXPECT_EQ(s.scene.target, (Vec2{10, 20}));
+  EXPECT_EQ(s.design.method, "direct");
+  EXPECT_EQ(s.design.scaling, "reference");
+  apply_override(s, "design.method='sca'");
+  EXPECT_EQ(s.design.method, "sca");
+}
+
+TEST(ScenarioOverride, Errors) {
+  Scenario s = default_scenario();
+  std::string e = error_of([&] { apply_override(s, "uav.vmaxx_mps=3"); });
+  EXPECT_EQ(e, "unknown key 'uav.vmaxx_mps'; did you mean 'uav.vmax_mps'?");
+  e = error_of([&] { apply_override(s, "uav.energy_j"); });
+  EXPECT_TRUE(contains(e, "'uav.energy_j' is not of the form section.key=value")) << e;
+  e = error_of([&] { apply_override(s, "uav.energy_j=lots"); });
+  EXPECT_EQ(e, "uav.energy_j = lots: expected a number");
+  e = error_of([&] { apply_override(s, "scene.user=[1,2,3]"); });
+  EXPECT_TRUE(contains(e, "scene.user = [1, 2, 3]: expected a point")) << e;
+  e = error_of([&] { apply_override(s, "uav.mu=3\nuav.hover_s = 2"); });  // one key per --set
+  EXPECT_TRUE(contains(e, "uav.mu = 3\nuav.hover_s = 2: expected an integer")) << e;
+  EXPECT_EQ(s.uav.mu, 5);  // failed overrides leave the scenario alone
+}
+
+// ---------------------------------------------------------------------------------------------
+// Validation.
+
+struct BadValue {
+  std::string assignment;
+  std::string expected;  // a part of the message: the key, the value and what is wrong
+};
+
+TEST(ScenarioValidate, EveryRuleNamesKeyAndValue) {
+  const std::vector<BadValue> cases = {
+      {"channel.bandwidth_hz=-1", "channel.bandwidth_hz = -1 must be > 0"},
+      {"channel.processing_gain=0", "channel.processing_gain = 0 must be > 0"},
+      {"channel.a=-3", "channel.a = -3 must be > 0"},
+      {"channel.alpha0_db=nan", "channel.alpha0_db = nan must be a finite number"},
+      {"channel.n0_dbm_per_hz=-4000", "channel.n0_dbm_per_hz = -4000 gives 0 in linear units"},
+      {"uav.altitude_m=0", "uav.altitude_m = 0 must be > 0"},
+      {"uav.hover_s=0", "uav.hover_s = 0 must be > 0"},
+      {"uav.power.v0=nan", "uav.power.v0 = nan must be a finite number"},
+      {"uav.power.s=-0.05", "uav.power.s = -0.05 must be > 0"},
+      {"uav.energy_j=inf", "uav.energy_j = inf must be a finite number"},
+      {"area.lx_m=inf", "area.lx_m = inf must be a finite number"},
+      {"scene.user=[1600,0]", "scene.user = [1600, 0] lies outside the area [0, 1500] x [0, 1500]"},
+      {"scene.target=[-1, 5]", "scene.target = [-1, 5] lies outside the area"},
+      {"scene.target_guess=[5, 1500.5]", "scene.target_guess = [5, 1500.5] lies outside"},
+      {"uav.base=[nan, 5]", "uav.base = [nan, 5] must be finite"},
+      {"design.eta=1.5", "design.eta = 1.5 must lie in [0, 1]"},
+      {"design.eta=-0.1", "design.eta = -0.1 must lie in [0, 1]"},
+      {"uav.mu=0", "uav.mu = 0 must be >= 1"},
+      {"design.n_stage=4", "design.n_stage = 4 must be >= uav.mu = 5"},
+      {"design.method=ipopt", "design.method = \"ipopt\" is not allowed; use one of \"sca\""},
+      {"design.scaling=none", "design.scaling = \"none\" is not allowed"},
+      {"estimation.runs=0", "estimation.runs = 0 must be >= 1"},
+      {"estimation.seed=-1", "estimation.seed = -1 must be >= 0"},
+      {"uav.vstr_mps=31", "uav.vstr_mps = 31 must be <= uav.vmax_mps = 30"},
+  };
+  for (const BadValue& c : cases) {
+    const std::string e = override_error(c.assignment);
+    EXPECT_TRUE(contains(e, c.expected)) << c.assignment << " gave: " << e;
+  }
+}
+
+TEST(ScenarioValidate, EveryPhysicalConstantMustBePositive) {
+  for (const std::string key :
+       {"channel.bandwidth_hz", "channel.processing_gain", "channel.a", "uav.altitude_m",
+        "uav.vmax_mps", "uav.flight_s", "uav.hover_s", "uav.vstr_mps", "uav.power.p0",
+        "uav.power.pi", "uav.power.utip", "uav.power.v0", "uav.power.d0", "uav.power.rho",
+        "uav.power.s", "uav.power.a", "area.lx_m", "area.ly_m"}) {
+    const std::string e = override_error(key + "=0");
+    EXPECT_TRUE(contains(e, key + " = 0 must be > 0")) << key << " gave: " << e;
+  }
+}
+
+TEST(ScenarioValidate, EveryNumberMustBeFinite) {
+  const nlohmann::json json = scenario_to_json(default_scenario());
+  int checked = 0;
+  for (const std::string& key : scenario_keys()) {
+    const nlohmann::json& value = json[json_pointer_of(key)];
+    if (!value.is_number_float() && !value.is_array()) continue;  // ints and strings hold no nan
+    const std::string e = override_error(key + "=" + (value.is_array() ? "[nan, 1]" : "nan"));
+    EXPECT_TRUE(contains(e, key + " = ")) << key << " gave: " << e;
+    EXPECT_TRUE(contains(e, "nan")) << key << " gave: " << e;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 34 - 4 - 2);  // all but 4 integer and 2 string keys
+}
+
+TEST(ScenarioValidate, ThreeHoverEnergy) {
+  const Scenario s = default_scenario();
+  // 3 mu = 15 waypoints at the least power plus 3 hovers at P(0): about 3343.9 J.
+  const double needed = 1.5 * 15 * min_propulsion_power_w(s.uav.power, 30) + 1.0 * 3 * 168.6;
+  char needed_text[32];
+  std::snprintf(needed_text, sizeof needed_text, "%.1f J", needed);
+  const std::string e = override_error("uav.energy_j=500");
+  EXPECT_TRUE(contains(e, "uav.energy_j = 500 cannot buy 3 hovering points")) << e;
+  EXPECT_TRUE(contains(e, needed_text)) << e;
+  EXPECT_TRUE(contains(e, "3343.9 J")) << e;
+
+  Scenario enough = s;
+  enough.uav.energy_j = needed + 1e-6;
+  EXPECT_NO_THROW(validate_scenario(enough));
+  enough.uav.energy_j = needed - 1e-6;
+  EXPECT_THROW(validate_scenario(enough), ScenarioError);
+}
+
+TEST(ScenarioValidate, LoadScenarioAppliesFileThenOverridesThenValidates) {
+  const std::string path = temp_path("isac_scenario_layers.toml");
+  write_file(path, "[uav]\nenergy_j = 20000\nmu = 4\n");
+  const Scenario s = load_scenario(path, {"uav.mu=3", "design.eta=0"});
+  EXPECT_EQ(s.uav.energy_j, 20000);
+  EXPECT_EQ(s.uav.mu, 3);
+  EXPECT_EQ(s.design.eta, 0);
+  EXPECT_THROW(load_scenario(path, {"uav.energy_j=100"}), ScenarioError);
+  EXPECT_EQ(load_scenario("", {}).uav.energy_j, 35000);
+  std::filesystem::remove(path);
+}
+
+// ---------------------------------------------------------------------------------------------
+// JSON and the key listing.
+
+TEST(ScenarioJson, NestedObjectWithEveryKey) {
+  const nlohmann::json j = scenario_to_json(default_scenario());
+  for (const std::string& key : scenario_keys())
+    EXPECT_TRUE(j.contains(json_pointer_of(key))) << key;
+  EXPECT_EQ(j.flatten().size(), scenario_keys().size() + 4);  // 4 points count twice
+  EXPECT_EQ(j["uav"]["power"]["p0"], 80.0);
+  EXPECT_EQ(j["scene"]["user"], nlohmann::json::array({1300.0, 1200.0}));
+  EXPECT_EQ(j["design"]["method"], "sca");
+  EXPECT_TRUE(j["uav"]["mu"].is_number_integer());
+}
+
+TEST(ScenarioKeys, TableListsModelKeys) {
+  const std::vector<std::string> keys = scenario_keys();
+  EXPECT_EQ(keys.size(), 34u);
+  EXPECT_EQ(keys.front(), "channel.alpha0_db");
+  EXPECT_EQ(keys.back(), "estimation.seed");
+  const std::string help = scenario_key_help();
+  for (const std::string& key : keys) EXPECT_TRUE(contains(help, key)) << key;
+  EXPECT_TRUE(contains(help, "[1300, 1200]"));
+  EXPECT_EQ(scenario_value(default_scenario(), "design.method"), "\"sca\"");
+  EXPECT_EQ(scenario_value(default_scenario(), "uav.base"), "[100, 100]");
+  EXPECT_THROW(scenario_value(default_scenario(), "uav.nope"), ScenarioError);
+}
+
+}  // namespace
+}  // namespace isac
