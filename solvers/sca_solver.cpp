@@ -1,0 +1,115 @@
+#include "solvers/sca_solver.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+namespace isac {
+namespace {
+
+std::vector<double> along(const std::vector<double>& from, const std::vector<double>& to,
+                          double omega) {
+  std::vector<double> z(from.size());
+  for (std::size_t i = 0; i < z.size(); ++i) z[i] = from[i] + omega * (to[i] - from[i]);
+  return z;
+}
+
+struct Step {
+  double omega = 0.0;
+  double objective = 0.0;
+};
+
+// The best feasible step on [0, 1]: a uniform grid, then golden-section search in the
+// bracket around the best grid point (the objective along the segment is smooth but need not
+// be unimodal, hence the grid first).
+Step line_search(const ScaProblem& problem, const std::vector<double>& from,
+                 const std::vector<double>& to, double j0, const ScaOptions& o) {
+  const auto value = [&](double omega) {
+    const std::vector<double> z = along(from, to, omega);
+    if (problem.violation(z) > o.feasibility_tolerance) {
+      return std::numeric_limits<double>::infinity();
+    }
+    const double j = problem.objective(z);
+    return std::isnan(j) ? std::numeric_limits<double>::infinity() : j;
+  };
+  Step best{0.0, j0};
+  const int grid = std::max(1, o.line_search_grid);
+  for (int k = 1; k <= grid; ++k) {
+    const double omega = static_cast<double>(k) / grid;
+    const double j = value(omega);
+    if (j < best.objective) best = {omega, j};
+  }
+  double lo = std::max(0.0, best.omega - 1.0 / grid);
+  double hi = std::min(1.0, best.omega + 1.0 / grid);
+  const double r = (std::sqrt(5.0) - 1.0) / 2.0;
+  double c = hi - r * (hi - lo), d = lo + r * (hi - lo);
+  double jc = value(c), jd = value(d);
+  for (int k = 0; k < o.line_search_refinements; ++k) {
+    if (jc < jd) {
+      hi = d, d = c, jd = jc, c = hi - r * (hi - lo), jc = value(c);
+    } else {
+      lo = c, c = d, jc = jd, d = lo + r * (hi - lo), jd = value(d);
+    }
+  }
+  if (jc < best.objective) best = {c, jc};
+  if (jd < best.objective) best = {d, jd};
+  return best;
+}
+
+void add_counts(EvaluationCounts& total, const EvaluationCounts& c) {
+  total.objective += c.objective;
+  total.gradient += c.gradient;
+  total.constraints += c.constraints;
+  total.jacobian += c.jacobian;
+  total.hessian += c.hessian;
+}
+
+}  // namespace
+
+ScaResult ScaSolver::solve(const ScaProblem& problem, const NlpSolver& inner) const {
+  const auto t0 = std::chrono::steady_clock::now();
+  ScaResult result;
+  result.status = "Iteration_Limit";
+  CompiledNlp sub(problem.subproblem());  // compiled once; iterations only set parameters
+  std::vector<double> z = problem.initial_point();
+  double j = problem.objective(z);
+  result.history.push_back({j, 0.0, problem.metrics(z), "", 0, 0.0});
+  for (int l = 1; l <= options_.max_iterations; ++l) {
+    sub.set_parameters(problem.subproblem_parameters(z));
+    const SolveResult s = inner.solve(sub, z);
+    add_counts(result.inner_evaluations, s.evaluations);
+    ScaIteration it;
+    it.inner_status = s.status;
+    it.inner_iterations = s.iterations;
+    it.inner_objective = s.objective;
+    // An inner point that is not usable (solver failure without a point) ends the loop; an
+    // inexact one is still a direction to search along, and the line search keeps J monotone.
+    if (s.x.size() != z.size()) {
+      result.status = "Inner_Solver_Failed: " + s.status;
+      break;
+    }
+    const Step step = line_search(problem, z, s.x, j, options_);
+    const double j_old = j;
+    z = along(z, s.x, step.omega);
+    j = step.objective;
+    it.objective = j;
+    it.omega = step.omega;
+    it.metrics = problem.metrics(z);
+    result.history.push_back(it);
+    result.iterations = l;
+    if (!s.success && !s.acceptable && step.omega == 0.0) {
+      result.status = "Inner_Solver_Failed: " + s.status;
+      break;
+    }
+    if (std::abs(j - j_old) <= options_.relative_tolerance * std::abs(j_old)) {
+      result.converged = true;
+      result.status = "Converged";
+      break;
+    }
+  }
+  result.point = z;
+  result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return result;
+}
+
+}  // namespace isac

@@ -1,0 +1,61 @@
+// Successive convex approximation (the paper's Section IV, generic over ScaProblem).
+//
+//   z(0) = problem.initial_point()
+//   repeat l = 1, 2, ...
+//     set the subproblem's parameters to the linearisation at z(l-1) (no rebuild)
+//     z*   = argmin of the convex subproblem, by the inner NLP solver, started at z(l-1)
+//     omega* = argmin over omega in [0, 1] of the true objective at z(l-1) + omega (z* - z(l-1))
+//              among feasible points (eqs. 54-55): a grid, then golden-section refinement
+//     z(l) = z(l-1) + omega* (z* - z(l-1))
+//   until |J(l) - J(l-1)| <= rel_tol |J(l-1)| or l = max_iterations.
+// omega = 0 is always a candidate, so J never increases. An inner solve that fails is
+// reported in the iteration record and in the result; SCA then stops at its last iterate.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "problems/sca_problem.hpp"
+#include "solvers/nlp_solver.hpp"
+
+namespace isac {
+
+struct ScaOptions {
+  int max_iterations = 30;
+  double relative_tolerance = 1e-4;
+  int line_search_grid = 20;       // omega = 0, 1/grid, ..., 1 before refinement
+  int line_search_refinements = 20;  // golden-section steps around the best grid point
+  double feasibility_tolerance = 1e-6;  // relative, for candidate points
+};
+
+struct ScaIteration {
+  double objective = 0.0;  // true objective after the step
+  double omega = 0.0;      // step taken
+  std::map<std::string, double> metrics;
+  std::string inner_status;
+  int inner_iterations = 0;
+  double inner_objective = 0.0;  // the subproblem's optimum
+};
+
+struct ScaResult {
+  std::vector<double> point;
+  bool converged = false;      // the relative-change test was met
+  std::string status;          // "Converged", "Iteration_Limit", "Inner_Solver_Failed: <status>"
+  int iterations = 0;
+  double wall_s = 0.0;
+  std::vector<ScaIteration> history;  // entry 0: the initial point (omega 0, no inner solve)
+  EvaluationCounts inner_evaluations;
+};
+
+class ScaSolver {
+ public:
+  explicit ScaSolver(ScaOptions options = {}) : options_(options) {}
+  ScaResult solve(const ScaProblem& problem, const NlpSolver& inner) const;
+  const ScaOptions& options() const { return options_; }
+
+ private:
+  ScaOptions options_;
+};
+
+}  // namespace isac

@@ -1,0 +1,77 @@
+// StageDesigner: one interface for the methods that solve P2(m); `direct` and `sca` today.
+//
+// Contract
+//  - `design` returns waypoints feasible under the exact model (speed, box, energy with the
+//    exact P(V), within kFeasibilityTolerance relative). When the solver ends on an infeasible
+//    point, the method returns its last feasible iterate instead and sets `fell_back`.
+//  - A solver failure is never hidden: `status` carries the solver's own status text and
+//    `success` is false. design() throws only for invalid input (std::invalid_argument).
+//  - A new method (another NLP solver, another convexification) implements StageDesigner and
+//    registers a name in make_stage_designer.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "problems/stage.hpp"
+#include "solvers/nlp_solver.hpp"
+#include "solvers/sca_solver.hpp"
+
+namespace isac {
+
+struct StageDesign {
+  std::string method;
+  std::vector<Vec2> waypoints;  // s(1..N_m), m
+  StageMetrics metrics;         // exact model, at the design target estimate
+  int iterations = 0;           // SCA iterations, or Ipopt iterations for direct
+  int inner_iterations = 0;     // Ipopt iterations in total
+  std::vector<double> objective_history;  // J at the start and after every iteration
+  std::vector<double> crb_history;        // CRB~ (m^2), same indexing
+  std::vector<double> rate_history;       // Rbar (bit/s), same indexing
+  std::string status;
+  bool success = false;
+  bool fell_back = false;
+  double solve_s = 0.0;
+};
+
+struct DesignOptions {
+  SolverOptions ipopt = default_ipopt_options();
+  ScaOptions sca;
+  bool exact_hessian = true;  // direct: false selects limited-memory quasi-Newton
+  static SolverOptions default_ipopt_options();
+};
+
+class StageDesigner {
+ public:
+  virtual ~StageDesigner() = default;
+  virtual std::string name() const = 0;
+  virtual StageDesign design(const ModelConstants& k, const StageSetup& setup) const = 0;
+};
+
+// "direct" or "sca"; throws std::invalid_argument naming the valid methods otherwise.
+std::unique_ptr<StageDesigner> make_stage_designer(const std::string& method,
+                                                   const DesignOptions& options = {});
+std::vector<std::string> stage_designer_names();
+
+class DirectDesigner : public StageDesigner {
+ public:
+  explicit DirectDesigner(DesignOptions options) : options_(std::move(options)) {}
+  std::string name() const override { return "direct"; }
+  StageDesign design(const ModelConstants& k, const StageSetup& setup) const override;
+
+ private:
+  DesignOptions options_;
+};
+
+class ScaDesigner : public StageDesigner {
+ public:
+  explicit ScaDesigner(DesignOptions options) : options_(std::move(options)) {}
+  std::string name() const override { return "sca"; }
+  StageDesign design(const ModelConstants& k, const StageSetup& setup) const override;
+
+ private:
+  DesignOptions options_;
+};
+
+}  // namespace isac
