@@ -70,6 +70,14 @@ void CompiledNlp::set_parameters(const std::vector<double>& p) {
   p_ = p;
 }
 
+void CompiledNlp::set_parameter(int index, double value) {
+  if (index < 0 || index >= static_cast<int>(p_.size())) {
+    throw std::out_of_range("Nlp '" + nlp_.name() + "': parameter index " + std::to_string(index) +
+                            " outside [0, " + std::to_string(p_.size()) + ")");
+  }
+  p_[static_cast<std::size_t>(index)] = value;
+}
+
 double CompiledNlp::objective(const double* x) const {
   double f = 0.0;
   const double* in[] = {x, p_.data()};
@@ -109,6 +117,7 @@ void CompiledNlp::hessian_values(const double* x, double sigma, const double* la
 double CompiledNlp::max_violation(const double* x) const {
   double worst = 0.0;
   for (int i = 0; i < n(); ++i) {
+    if (std::isnan(x[i])) return kInfinity;
     worst = std::max({worst, nlp_.x_lower()[i] - x[i], x[i] - nlp_.x_upper()[i]});
   }
   std::vector<double> g(static_cast<std::size_t>(m()));

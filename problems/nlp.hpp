@@ -79,7 +79,7 @@ class CompiledNlp {
   // Current parameter values (start as the Nlp's defaults).
   const std::vector<double>& parameters() const { return p_; }
   void set_parameters(const std::vector<double>& p);
-  void set_parameter(int index, double value) { p_.at(static_cast<std::size_t>(index)) = value; }
+  void set_parameter(int index, double value);
 
   double objective(const double* x) const;
   void objective_gradient(const double* x, double* grad) const;
@@ -89,8 +89,13 @@ class CompiledNlp {
 
   const std::vector<int>& jacobian_rows() const { return jac_.output_rows(0); }
   const std::vector<int>& jacobian_cols() const { return jac_.output_cols(0); }
-  const std::vector<int>& hessian_rows() const { return hess_.output_rows(0); }
-  const std::vector<int>& hessian_cols() const { return hess_.output_cols(0); }
+  // Empty when compiled without the Hessian.
+  const std::vector<int>& hessian_rows() const {
+    return has_hessian_ ? hess_.output_rows(0) : no_entries_;
+  }
+  const std::vector<int>& hessian_cols() const {
+    return has_hessian_ ? hess_.output_cols(0) : no_entries_;
+  }
   int jacobian_nnz() const { return static_cast<int>(jacobian_rows().size()); }
   int hessian_nnz() const { return has_hessian_ ? static_cast<int>(hessian_rows().size()) : 0; }
 
@@ -110,6 +115,7 @@ class CompiledNlp {
   std::vector<double> p_;
   bool has_hessian_ = false;
   expr::Function f_, grad_, g_, jac_, hess_;
+  std::vector<int> no_entries_;
 };
 
 }  // namespace isac

@@ -1,0 +1,364 @@
+#include "solvers/ipopt_solver.hpp"
+
+// Ipopt 3.11's headers need this (pkg-config ipopt passes it too; kept for hand builds).
+#ifndef HAVE_CSTDDEF
+#define HAVE_CSTDDEF
+#endif
+#include <coin/IpIpoptApplication.hpp>
+#include <coin/IpIpoptData.hpp>
+#include <coin/IpTNLP.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <variant>
+
+namespace isac {
+namespace {
+
+using Ipopt::Index;
+using Ipopt::Number;
+
+// Ipopt 3.11 + sequential MUMPS is not thread-safe (see the header): one solve at a time.
+// Without this lock, two threads solving HS071 abort in MUMPS ("Attempt to DEALLOCATE
+// unallocated 'load_flops'" in dmumps_load.F) or segfault, in 10 runs out of 10.
+std::mutex& ipopt_mutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+
+// Every ApplicationReturnStatus of Ipopt 3.11 under its own name.
+constexpr std::pair<Ipopt::ApplicationReturnStatus, const char*> kStatusNames[] = {
+    {Ipopt::Solve_Succeeded, "Solve_Succeeded"},
+    {Ipopt::Solved_To_Acceptable_Level, "Solved_To_Acceptable_Level"},
+    {Ipopt::Infeasible_Problem_Detected, "Infeasible_Problem_Detected"},
+    {Ipopt::Search_Direction_Becomes_Too_Small, "Search_Direction_Becomes_Too_Small"},
+    {Ipopt::Diverging_Iterates, "Diverging_Iterates"},
+    {Ipopt::User_Requested_Stop, "User_Requested_Stop"},
+    {Ipopt::Feasible_Point_Found, "Feasible_Point_Found"},
+    {Ipopt::Maximum_Iterations_Exceeded, "Maximum_Iterations_Exceeded"},
+    {Ipopt::Restoration_Failed, "Restoration_Failed"},
+    {Ipopt::Error_In_Step_Computation, "Error_In_Step_Computation"},
+    {Ipopt::Maximum_CpuTime_Exceeded, "Maximum_CpuTime_Exceeded"},
+    {Ipopt::Not_Enough_Degrees_Of_Freedom, "Not_Enough_Degrees_Of_Freedom"},
+    {Ipopt::Invalid_Problem_Definition, "Invalid_Problem_Definition"},
+    {Ipopt::Invalid_Option, "Invalid_Option"},
+    {Ipopt::Invalid_Number_Detected, "Invalid_Number_Detected"},
+    {Ipopt::Unrecoverable_Exception, "Unrecoverable_Exception"},
+    {Ipopt::NonIpopt_Exception_Thrown, "NonIpopt_Exception_Thrown"},
+    {Ipopt::Insufficient_Memory, "Insufficient_Memory"},
+    {Ipopt::Internal_Error, "Internal_Error"},
+};
+
+std::string status_name(Ipopt::ApplicationReturnStatus status) {
+  for (const auto& [code, name] : kStatusNames) {
+    if (code == status) return name;
+  }
+  return "Unknown_Status_" + std::to_string(static_cast<int>(status));
+}
+
+std::string value_text(const OptionValue& value) {
+  std::ostringstream os;
+  std::visit(
+      [&os](const auto& v) {
+        if constexpr (std::is_same_v<std::decay_t<decltype(v)>, std::string>) {
+          os << '"' << v << '"';
+        } else {
+          os << v;
+        }
+      },
+      value);
+  return os.str();
+}
+
+// Sets one option; returns why it was rejected, or "" when Ipopt took it.
+std::string set_option(Ipopt::IpoptApplication& app, const std::string& name,
+                       const OptionValue& value) {
+  const Ipopt::SmartPtr<const Ipopt::RegisteredOption> reg = app.RegOptions()->GetOption(name);
+  if (Ipopt::IsNull(reg)) return "'" + name + "' is not an Ipopt option";
+  const std::string setting = name + " = " + value_text(value);
+  bool ok = false;
+  switch (reg->Type()) {
+    case Ipopt::OT_Integer: {
+      const auto* i = std::get_if<int>(&value);
+      const auto* d = std::get_if<double>(&value);
+      if (i) {
+        ok = app.Options()->SetIntegerValue(name, *i);
+      } else if (d && std::nearbyint(*d) == *d && std::abs(*d) < 2e9) {
+        ok = app.Options()->SetIntegerValue(name, static_cast<Index>(*d));
+      } else {
+        return setting + ": option '" + name + "' takes an integer";
+      }
+      break;
+    }
+    case Ipopt::OT_Number: {
+      if (const auto* i = std::get_if<int>(&value)) {
+        ok = app.Options()->SetNumericValue(name, *i);
+      } else if (const auto* d = std::get_if<double>(&value)) {
+        ok = app.Options()->SetNumericValue(name, *d);
+      } else {
+        return setting + ": option '" + name + "' takes a number";
+      }
+      break;
+    }
+    case Ipopt::OT_String: {
+      const auto* s = std::get_if<std::string>(&value);
+      if (!s) return setting + ": option '" + name + "' takes a string";
+      ok = app.Options()->SetStringValue(name, *s);
+      if (!ok) {
+        std::string valid;
+        for (const auto& entry : reg->GetValidStrings()) {
+          valid += (valid.empty() ? "" : ", ") + entry.value_;
+        }
+        return setting + ": not one of the valid values (" + valid + ")";
+      }
+      break;
+    }
+    default:
+      break;
+  }
+  return ok ? "" : setting + ": value out of the option's range";
+}
+
+// True when the user asks for Ipopt's output (print_level above 0).
+bool verbose(const SolverOptions& options) {
+  const auto it = options.find("print_level");
+  if (it == options.end()) return false;
+  if (const auto* i = std::get_if<int>(&it->second)) return *i > 0;
+  if (const auto* d = std::get_if<double>(&it->second)) return *d > 0.0;
+  return true;  // a malformed value: let Ipopt's own error message show
+}
+
+// This solver's defaults, then the user's options; returns the first rejection, or "".
+std::string configure(Ipopt::IpoptApplication& app, const SolverOptions& user, bool has_hessian) {
+  SolverOptions options = {{"print_level", 0}, {"acceptable_iter", 0}};
+  if (!verbose(user)) options["sb"] = std::string("yes");
+  options["hessian_approximation"] = std::string(has_hessian ? "exact" : "limited-memory");
+  for (const auto& [name, value] : user) options[name] = value;
+
+  const auto* approx = std::get_if<std::string>(&options["hessian_approximation"]);
+  if (!has_hessian && approx && *approx == "exact") {
+    return "hessian_approximation = \"exact\" needs the Hessian: compile the CompiledNlp with "
+           "CompileOptions{.hessian = true}, or use \"limited-memory\"";
+  }
+  for (const auto& [name, value] : options) {
+    if (std::string why = set_option(app, name, value); !why.empty()) return why;
+  }
+  return "";
+}
+
+// Ipopt's no-bound marker: bounds at or beyond it count as absent.
+double bound_marker(const SolverOptions& options, const std::string& name, double fallback) {
+  const auto it = options.find(name);
+  if (it == options.end()) return fallback;
+  if (const auto* d = std::get_if<double>(&it->second)) return *d;
+  if (const auto* i = std::get_if<int>(&it->second)) return *i;
+  return fallback;
+}
+
+template <class F>
+double evaluate_or_nan(F f) {
+  try {
+    return f();
+  } catch (const std::exception&) {
+    return std::nan("");
+  }
+}
+
+// The TNLP view of a CompiledNlp. Evaluations go straight to the compiled functions (no
+// caching, so new_x needs no bookkeeping); structures are copied from the CompiledNlp.
+class Adapter : public Ipopt::TNLP {
+ public:
+  Adapter(const CompiledNlp& nlp, std::vector<double> x0, double lower_inf, double upper_inf)
+      : nlp_(nlp), x0_(std::move(x0)), lower_inf_(lower_inf), upper_inf_(upper_inf) {}
+
+  bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag,
+                    IndexStyleEnum& index_style) override {
+    n = nlp_.n();
+    m = nlp_.m();
+    nnz_jac_g = nlp_.jacobian_nnz();
+    nnz_h_lag = nlp_.hessian_nnz();
+    index_style = C_STYLE;
+    return true;
+  }
+
+  bool get_bounds_info(Index n, Number* x_l, Number* x_u, Index m, Number* g_l,
+                       Number* g_u) override {
+    const Nlp& p = nlp_.nlp();
+    for (Index i = 0; i < n; ++i) {
+      x_l[i] = std::max(p.x_lower()[i], lower_inf_);
+      x_u[i] = std::min(p.x_upper()[i], upper_inf_);
+    }
+    for (Index i = 0; i < m; ++i) {
+      g_l[i] = std::max(p.g_lower()[i], lower_inf_);
+      g_u[i] = std::min(p.g_upper()[i], upper_inf_);
+    }
+    return true;
+  }
+
+  bool get_starting_point(Index n, bool init_x, Number* x, bool init_z, Number*, Number*, Index,
+                          bool init_lambda, Number*) override {
+    if (init_z || init_lambda) return false;  // no multipliers to warm start from
+    if (init_x) std::copy(x0_.begin(), x0_.begin() + n, x);
+    return true;
+  }
+
+  bool eval_f(Index, const Number* x, bool, Number& f) override {
+    ++counts_.objective;
+    f = nlp_.objective(x);
+    return std::isfinite(f);  // false: Ipopt cuts the step back
+  }
+
+  bool eval_grad_f(Index, const Number* x, bool, Number* grad) override {
+    ++counts_.gradient;
+    nlp_.objective_gradient(x, grad);
+    return true;
+  }
+
+  bool eval_g(Index, const Number* x, bool, Index m, Number* g) override {
+    ++counts_.constraints;
+    nlp_.constraints(x, g);
+    return std::all_of(g, g + m, [](double v) { return std::isfinite(v); });
+  }
+
+  bool eval_jac_g(Index, const Number* x, bool, Index, Index nele_jac, Index* rows, Index* cols,
+                  Number* values) override {
+    if (!values) {
+      std::copy_n(nlp_.jacobian_rows().begin(), nele_jac, rows);
+      std::copy_n(nlp_.jacobian_cols().begin(), nele_jac, cols);
+      return true;
+    }
+    ++counts_.jacobian;
+    nlp_.jacobian_values(x, values);
+    return true;
+  }
+
+  bool eval_h(Index, const Number* x, bool, Number obj_factor, Index, const Number* lambda, bool,
+              Index nele_hess, Index* rows, Index* cols, Number* values) override {
+    if (!nlp_.has_hessian()) return false;
+    if (!values) {
+      std::copy_n(nlp_.hessian_rows().begin(), nele_hess, rows);
+      std::copy_n(nlp_.hessian_cols().begin(), nele_hess, cols);
+      return true;
+    }
+    ++counts_.hessian;
+    nlp_.hessian_values(x, obj_factor, lambda, values);
+    return true;
+  }
+
+  void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number* z_L,
+                         const Number* z_U, Index m, const Number*, const Number* lambda,
+                         Number obj_value, const Ipopt::IpoptData* ip_data,
+                         Ipopt::IpoptCalculatedQuantities*) override {
+    finalized_ = true;
+    x_.assign(x, x + n);
+    z_lower_.assign(z_L, z_L + n);
+    z_upper_.assign(z_U, z_U + n);
+    lambda_.assign(lambda, lambda + m);
+    objective_ = obj_value;
+    iterations_ = ip_data ? ip_data->iter_count() : 0;
+  }
+
+  // Moves what Ipopt reported into `result` (the start and zero multipliers if nothing was),
+  // with the violation at the final point. An evaluation that throws leaves NaN, not an
+  // exception: a failed solve never throws.
+  void fill(SolveResult& result) {
+    result.evaluations = counts_;
+    if (!finalized_) {
+      result.x = x0_;
+      result.lambda.assign(static_cast<std::size_t>(nlp_.m()), 0.0);
+      result.z_lower.assign(static_cast<std::size_t>(nlp_.n()), 0.0);
+      result.z_upper.assign(static_cast<std::size_t>(nlp_.n()), 0.0);
+      result.objective = evaluate_or_nan([&] { return nlp_.objective(x0_.data()); });
+    } else {
+      result.x = std::move(x_);
+      result.lambda = std::move(lambda_);
+      result.z_lower = std::move(z_lower_);
+      result.z_upper = std::move(z_upper_);
+      result.objective = objective_;
+      result.iterations = iterations_;
+    }
+    result.max_violation = evaluate_or_nan([&] { return nlp_.max_violation(result.x.data()); });
+  }
+
+ private:
+  const CompiledNlp& nlp_;
+  std::vector<double> x0_;
+  double lower_inf_, upper_inf_;
+  EvaluationCounts counts_;
+  bool finalized_ = false;
+  std::vector<double> x_, z_lower_, z_upper_, lambda_;
+  double objective_ = 0.0;
+  int iterations_ = 0;
+};
+
+// Runs Ipopt on the adapter; returns the status text and sets success / acceptable.
+std::string run_ipopt(Ipopt::IpoptApplication& app, const SolverOptions& options,
+                      const Ipopt::SmartPtr<Adapter>& adapter, bool has_hessian,
+                      SolveResult& result) {
+  if (std::string why = configure(app, options, has_hessian); !why.empty()) {
+    return "Invalid_Option: " + why;
+  }
+  const auto file = options.find("option_file_name");
+  const auto* file_name = file == options.end() ? nullptr : std::get_if<std::string>(&file->second);
+  Ipopt::ApplicationReturnStatus status = app.Initialize(file_name ? *file_name : "");
+  if (status == Ipopt::Solve_Succeeded) {
+    try {
+      status = app.OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(Ipopt::GetRawPtr(adapter)));
+    } catch (const std::exception& e) {
+      return status_name(Ipopt::NonIpopt_Exception_Thrown) + ": " + e.what();
+    }
+  }
+  result.success = status == Ipopt::Solve_Succeeded;
+  result.acceptable = status == Ipopt::Solved_To_Acceptable_Level;
+  return status_name(status);
+}
+
+}  // namespace
+
+SolveResult IpoptSolver::solve(const CompiledNlp& nlp, const std::vector<double>& x0) const {
+  const std::vector<double>& start = x0.empty() ? nlp.nlp().x_start() : x0;
+  if (static_cast<int>(start.size()) != nlp.n()) {
+    throw std::invalid_argument("IpoptSolver: the start point has " + std::to_string(start.size()) +
+                                " entries, but Nlp '" + nlp.nlp().name() + "' has " +
+                                std::to_string(nlp.n()) + " variables");
+  }
+  const double lower_inf = bound_marker(options_, "nlp_lower_bound_inf", -1e19);
+  const double upper_inf = bound_marker(options_, "nlp_upper_bound_inf", 1e19);
+  Ipopt::SmartPtr<Adapter> adapter = new Adapter(nlp, start, lower_inf, upper_inf);
+
+  SolveResult result;
+  std::lock_guard<std::mutex> lock(ipopt_mutex());
+  const auto t0 = std::chrono::steady_clock::now();
+  {
+    // A console journal only when output is asked for: otherwise nothing reaches stdout.
+    Ipopt::SmartPtr<Ipopt::IpoptApplication> app = new Ipopt::IpoptApplication(verbose(options_));
+    app->RethrowNonIpoptException(true);
+    result.status = run_ipopt(*app, options_, adapter, nlp.has_hessian(), result);
+  }
+  adapter->fill(result);
+  result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return result;
+}
+
+std::string describe(const SolveResult& r) {
+  std::ostringstream os;
+  os.precision(9);
+  os << r.status << ": f = " << r.objective << ", " << r.iterations << " iterations";
+  os.precision(2);
+  os << ", max violation " << r.max_violation;
+  os.precision(3);
+  os << ", " << r.wall_s << " s (evaluations: f " << r.evaluations.objective << ", grad "
+     << r.evaluations.gradient << ", g " << r.evaluations.constraints << ", jac "
+     << r.evaluations.jacobian << ", hess " << r.evaluations.hessian << ")";
+  return os.str();
+}
+
+}  // namespace isac
