@@ -82,7 +82,9 @@ StageDesign ScaDesigner::design(const ModelConstants& k, const StageSetup& setup
   StageDesign d;
   d.method = name();
   d.status = r.status;
-  d.success = r.converged;
+  // Reaching the iteration cap is not a failure: every iterate is feasible and no worse than the
+  // one before. Only an inner solver failure is.
+  d.success = r.converged || r.status == "Iteration_Limit";
   d.iterations = r.iterations;
   for (const ScaIteration& it : r.history) {
     d.objective_history.push_back(it.objective);

@@ -1,0 +1,86 @@
+// `isac check`: the derivative checker on the scenario's problems (stage 1, direct NLP and the
+// SCA subproblem), at the initial path and at seeded random feasible-ish points.
+#include <fmt/format.h>
+
+#include <iostream>
+#include <memory>
+#include <random>
+
+#include "app/cli_common.hpp"
+#include "problems/direct_stage_nlp.hpp"
+#include "problems/nlp_checker.hpp"
+#include "problems/sca_stage_problem.hpp"
+
+namespace isac::app {
+
+namespace {
+
+struct CheckFlags {
+  ScenarioFlags scenario;
+  int points = 3;
+  std::uint64_t seed = 1;
+  double tolerance = 1e-5;
+};
+
+// A point near the start, inside the bounds, and multipliers of both signs.
+std::vector<double> perturbed(const Nlp& nlp, const std::vector<double>& x, std::mt19937_64& rng,
+                              double scale) {
+  std::vector<double> z = x;
+  std::normal_distribution<double> n(0.0, scale);
+  for (std::size_t i = 0; i < z.size(); ++i) {
+    z[i] = std::clamp(z[i] + n(rng), nlp.x_lower()[i], std::min(nlp.x_upper()[i], 1e6));
+  }
+  return z;
+}
+
+bool check_problem(const std::string& title, const Nlp& nlp, const CheckFlags& f,
+                   std::mt19937_64& rng) {
+  const CompiledNlp compiled(nlp);
+  bool ok = true;
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int k = 0; k < f.points; ++k) {
+    const std::vector<double> x = k == 0 ? nlp.x_start() : perturbed(nlp, nlp.x_start(), rng, 0.01);
+    std::vector<double> lambda(static_cast<std::size_t>(nlp.n_constraints()));
+    for (double& l : lambda) l = u(rng);
+    std::cout << fmt::format("\n{} ({} variables, {} constraints), point {}{}:\n", title,
+                             nlp.n_variables(), nlp.n_constraints(), k,
+                             k == 0 ? " (the start)" : " (seeded perturbation)");
+    const auto reports = check_nlp(compiled, x, lambda, 1.0, f.tolerance);
+    print_reports(std::cout, reports);
+    for (const auto& r : reports) ok = ok && r.passed;
+  }
+  return ok;
+}
+
+}  // namespace
+
+Command add_check_command(CLI::App& root) {
+  auto f = std::make_shared<CheckFlags>();
+  CLI::App* cmd = root.add_subcommand(
+      "check", "Derivative checker (finite differences and AutoDiff) on the scenario's problems");
+  add_scenario_flags(*cmd, f->scenario);
+  cmd->add_option("--points", f->points, "Points per problem")->check(CLI::PositiveNumber);
+  cmd->add_option("--seed", f->seed, "Seed of the random points");
+  cmd->add_option("--tol", f->tolerance, "Relative tolerance against finite differences");
+  return {cmd, [f] {
+            const Scenario s = load_scenario(f->scenario);
+            const ModelConstants k = ModelConstants::from(s);
+            StageSetup setup;
+            setup.start = s.uav.base;
+            setup.n_waypoints = s.design.n_stage;
+            setup.energy_budget_j = s.uav.energy_j;
+            setup.target_estimate = s.scene.target_guess;
+            setup.eta = s.design.eta;
+            setup.scaling = s.design.scaling;
+            setup.vstr_mps = s.uav.vstr_mps;
+            std::mt19937_64 rng(f->seed);
+            const DirectStageNlp direct(k, setup, initial_stage_path(k, setup));
+            const ScaStageProblem sca(k, setup);
+            bool ok = check_problem("direct P2(1)", direct.nlp(), *f, rng);
+            ok = check_problem("SCA subproblem P2'''(1)", sca.subproblem(), *f, rng) && ok;
+            std::cout << (ok ? "\nall derivative checks passed\n" : "\nSOME CHECKS FAILED\n");
+            return ok ? kExitOk : kExitSolverFailure;
+          }};
+}
+
+}  // namespace isac::app

@@ -1,0 +1,99 @@
+// `isac solve` (one stage, the target known to the designer) and `isac mission`.
+#include <fmt/format.h>
+
+#include <iostream>
+#include <memory>
+
+#include "app/cli_common.hpp"
+#include "app/output.hpp"
+#include "estimation/result_json.hpp"
+
+namespace isac::app {
+
+namespace {
+
+struct SolveFlags {
+  ScenarioFlags scenario;
+  MissionFlags mission;
+  int n = 0;
+  std::string out;
+};
+
+struct MissionCommandFlags {
+  ScenarioFlags scenario;
+  MissionFlags mission;
+  int n_total = 0;
+  std::string out = "results/mission";
+};
+
+int exit_code(const MissionResult& r) { return r.solver_failure ? kExitSolverFailure : kExitOk; }
+
+void report_problems(const MissionResult& r) {
+  for (const std::string& w : r.warnings) std::cerr << "isac: warning: " << w << "\n";
+  for (std::size_t i = 0; i < r.stages.size(); ++i) {
+    if (!r.stages[i].design.success) {
+      std::cerr << "isac: solver failure in stage " << i + 1 << ": " << r.stages[i].design.status
+                << "\n";
+    }
+  }
+}
+
+}  // namespace
+
+Command add_solve_command(CLI::App& root) {
+  auto f = std::make_shared<SolveFlags>();
+  CLI::App* cmd = root.add_subcommand(
+      "solve", "Design one stage from the base: design with scene.target_guess, evaluate with "
+               "scene.target");
+  add_scenario_flags(*cmd, f->scenario);
+  add_mission_flags(*cmd, f->mission, false);
+  cmd->add_option("--n", f->n, "Waypoints (default: design.n_stage); energy from uav.energy_j")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--out", f->out, "Write the result (MODEL.md schema) to this JSON file");
+  return {cmd, [f] {
+            const Scenario s = load_scenario(f->scenario);
+            MissionOptions o = mission_options(s, f->mission);
+            o.approach = "one-stage";
+            o.total_waypoints = f->n > 0 ? f->n : s.design.n_stage;
+            const MissionResult r = run_mission(s, o);
+            const StageDesign& d = r.stages.front().design;
+            std::cout << fmt::format(
+                "{} on {} waypoints (eta {}): {}\n"
+                "  CRB {:.6g} m^2 (design estimate {:.6g} m^2), mean rate {:.6g} bit/s\n"
+                "  energy {:.1f} of {:.1f} J, {} iterations ({} Ipopt), {:.3f} s\n",
+                d.method, r.waypoints.size(), r.eta, d.status, r.metrics.crb_m2,
+                d.metrics.crb_design_m2, r.metrics.rate_avg_bps, r.metrics.energy_j,
+                s.uav.energy_j, d.iterations, d.inner_iterations, d.solve_s);
+            if (!f->out.empty()) write_file_atomically(f->out, mission_to_json(r, s).dump(2) + "\n");
+            report_problems(r);
+            return exit_code(r);
+          }};
+}
+
+Command add_mission_command(CLI::App& root) {
+  auto f = std::make_shared<MissionCommandFlags>();
+  CLI::App* cmd = root.add_subcommand(
+      "mission", "Fly one multi-stage mission (Algorithm 1) or a benchmark approach");
+  add_scenario_flags(*cmd, f->scenario);
+  add_mission_flags(*cmd, f->mission, true);
+  cmd->add_option("--n-total", f->n_total,
+                  "Total waypoints N_tot (default 0: as many as the energy allows)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--out", f->out, "Output folder: result.json, trajectory.csv, trajectory.png")
+      ->capture_default_str();
+  return {cmd, [f] {
+            const Scenario s = load_scenario(f->scenario);
+            MissionOptions o = mission_options(s, f->mission);
+            o.total_waypoints = f->n_total;
+            const MissionResult r = run_mission(s, o);
+            const std::filesystem::path dir(f->out);
+            write_file_atomically(dir / "result.json", mission_to_json(r, s).dump(2) + "\n");
+            write_file_atomically(dir / "trajectory.csv", trajectory_csv(r));
+            plot_mission(r, s, dir / "trajectory.png");
+            std::cout << mission_summary(r) << "\n  results in " << dir.string() << "/\n";
+            report_problems(r);
+            return exit_code(r);
+          }};
+}
+
+}  // namespace isac::app

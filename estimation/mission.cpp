@@ -1,0 +1,218 @@
+#include "estimation/mission.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <stdexcept>
+
+#include "problems/propulsion.hpp"
+#include "problems/scenario_io.hpp"
+
+namespace isac {
+namespace {
+
+double distance(const Vec2& a, const Vec2& b) { return std::hypot(a[0] - b[0], a[1] - b[1]); }
+
+double approach_eta(const MissionOptions& o) {
+  if (o.approach == "comm-only") return 0.0;
+  if (o.approach == "sensing-only") return 1.0;
+  return o.eta;
+}
+
+void check_options(const MissionOptions& o) {
+  const auto approaches = mission_approaches();
+  if (std::find(approaches.begin(), approaches.end(), o.approach) == approaches.end()) {
+    throw std::invalid_argument("approach = '" + o.approach +
+                                "' is not one of: tradeoff, comm-only, sensing-only, straight, "
+                                "one-stage");
+  }
+  if (!(o.eta >= 0.0 && o.eta <= 1.0)) {
+    throw std::invalid_argument("eta = " + std::to_string(o.eta) + " must lie in [0, 1]");
+  }
+  if (o.total_waypoints < 0) {
+    throw std::invalid_argument("total waypoints = " + std::to_string(o.total_waypoints) +
+                                " must be >= 0 (0: as many as the energy allows)");
+  }
+  make_stage_designer(o.method, o.design);  // throws for an unknown method
+}
+
+// Where the mission stands between stages.
+struct Flight {
+  Vec2 position{};
+  double energy_left_j = 0.0;
+  Vec2 estimate{};
+  std::vector<Vec2> waypoints;
+  std::vector<Vec2> hover_points;
+  std::vector<int> hover_indices;  // 1-based into waypoints; counted inside each stage (eq. 32)
+  std::vector<RangeMeasurement> measurements;
+};
+
+// Flies one designed stage: appends its points, measures, re-estimates.
+void fly_stage(const ModelConstants& k, const Scenario& sc, const MissionOptions& o,
+               const std::vector<Vec2>& path, Flight& f, StageRecord& rec, std::mt19937_64& rng,
+               MissionResult& result) {
+  std::vector<Vec2> hovers;
+  for (int i : hover_indices(static_cast<int>(path.size()), k.mu)) {
+    hovers.push_back(path[i]);
+    f.hover_indices.push_back(static_cast<int>(f.waypoints.size()) + i + 1);
+  }
+  rec.waypoints = static_cast<int>(path.size());
+  rec.hover_points = static_cast<int>(hovers.size());
+  rec.energy_j = path_energy_j(k, f.position, path, rec.hover_points);
+  rec.target_estimate_before = f.estimate;
+  f.energy_left_j -= rec.energy_j;
+  f.position = path.empty() ? f.position : path.back();
+  f.waypoints.insert(f.waypoints.end(), path.begin(), path.end());
+  f.hover_points.insert(f.hover_points.end(), hovers.begin(), hovers.end());
+  const auto m = measure_ranges(k, hovers, sc.scene.target, rng);
+  f.measurements.insert(f.measurements.end(), m.begin(), m.end());
+  const MleResult mle = estimate_target(k, f.measurements, o.mle);
+  if (!mle.identifiable) {
+    result.warnings.push_back("after stage " + std::to_string(result.stages.size() + 1) + ": " +
+                              mle.geometry_warning);
+  }
+  f.estimate = mle.estimate;
+  rec.target_estimate_after = mle.estimate;
+  rec.grid_estimate_after = mle.grid_estimate;
+  result.grid_estimate = mle.grid_estimate;
+}
+
+StageSetup stage_setup(const Scenario& sc, const Flight& f, int n, double budget, double eta) {
+  StageSetup s;
+  s.start = f.position;
+  s.n_waypoints = n;
+  s.energy_budget_j = budget;
+  s.target_estimate = f.estimate;
+  s.earlier_waypoints = f.waypoints;
+  s.earlier_hover_points = f.hover_points;
+  s.eta = eta;
+  s.scaling = sc.design.scaling;
+  s.vstr_mps = sc.uav.vstr_mps;
+  return s;
+}
+
+void design_and_fly(const ModelConstants& k, const Scenario& sc, const MissionOptions& o,
+                    const StageDesigner& designer, int n, double reserve_j, Flight& f,
+                    std::mt19937_64& rng, MissionResult& result) {
+  StageRecord rec;
+  rec.energy_budget_j = f.energy_left_j - reserve_j - kEnergyMarginJ;
+  rec.design = designer.design(k, stage_setup(sc, f, n, rec.energy_budget_j, result.eta));
+  if (!rec.design.success) result.solver_failure = true;
+  if (rec.design.fell_back) {
+    result.warnings.push_back("stage " + std::to_string(result.stages.size() + 1) + ": " +
+                              rec.design.method + " ended infeasible (" + rec.design.status +
+                              "); its last feasible iterate was used");
+  }
+  fly_stage(k, sc, o, rec.design.waypoints, f, rec, rng, result);
+  result.stages.push_back(std::move(rec));
+}
+
+// Clarification 7: towards the midpoint at Vstr, then stay, every mu-th waypoint a hover,
+// until the next waypoint no longer fits in the energy.
+std::vector<Vec2> straight_benchmark_path(const ModelConstants& k, const Scenario& sc) {
+  const Vec2 goal{(sc.scene.target_guess[0] + k.user[0]) / 2, (sc.scene.target_guess[1] + k.user[1]) / 2};
+  const Vec2 base = sc.uav.base;
+  const double length = distance(goal, base);
+  const Vec2 u = length > 0 ? Vec2{(goal[0] - base[0]) / length, (goal[1] - base[1]) / length}
+                            : Vec2{0.0, 0.0};
+  std::vector<Vec2> path;
+  double energy = 0.0;
+  Vec2 prev = base;
+  for (int i = 1;; ++i) {
+    const double along = std::min(i * sc.uav.vstr_mps * k.flight_s, length);
+    const Vec2 s{base[0] + along * u[0], base[1] + along * u[1]};
+    const double speed = distance(s, prev) / k.flight_s;
+    double step = k.flight_s * propulsion_power_w(k.power, speed);
+    if (i % k.mu == 0) step += k.hover_s * k.hover_power_w();
+    if (energy + step > sc.uav.energy_j) break;
+    energy += step;
+    path.push_back(s);
+    prev = s;
+  }
+  return path;
+}
+
+void finish(const ModelConstants& k, const Scenario& sc, const Flight& f, MissionResult& r) {
+  r.waypoints = f.waypoints;
+  r.hover_indices = f.hover_indices;
+  for (const RangeMeasurement& m : f.measurements) r.measurements.push_back(m.range_m);
+  r.target_true = sc.scene.target;
+  r.target_estimate = f.estimate;
+  r.metrics.crb_m2 = reported_crb(fim_of_points(k, f.hover_points, sc.scene.target));
+  r.metrics.rate_avg_bps =
+      f.waypoints.empty() ? 0.0 : rate_sum_bps(k, f.waypoints) / f.waypoints.size();
+  r.metrics.energy_j = 0.0;
+  for (const StageRecord& s : r.stages) r.metrics.energy_j += s.energy_j;
+  r.metrics.estimate_error_m = distance(f.estimate, sc.scene.target);
+  r.metrics.grid_estimate_error_m = distance(r.grid_estimate, sc.scene.target);
+  if (!std::isfinite(r.metrics.crb_m2)) {
+    r.warnings.push_back("the FIM at the true target is singular: the CRB is infinite");
+  }
+}
+
+}  // namespace
+
+std::vector<std::string> mission_approaches() {
+  return {"tradeoff", "comm-only", "sensing-only", "straight", "one-stage"};
+}
+
+int largest_affordable_stage(const UavParams& uav, double energy_j) {
+  int n = 0;
+  while (least_stage_energy_j(uav, n + 1) <= energy_j) ++n;
+  return n;
+}
+
+MissionResult run_mission(const Scenario& sc, const MissionOptions& o) {
+  validate_scenario(sc);
+  check_options(o);
+  const ModelConstants k = ModelConstants::from(sc);
+  MissionResult result;
+  result.approach = o.approach;
+  result.eta = approach_eta(o);
+  result.method = o.method;
+  result.seed = o.seed;
+  std::mt19937_64 rng(o.seed);
+  Flight f;
+  f.position = sc.uav.base;
+  f.energy_left_j = sc.uav.energy_j;
+  f.estimate = sc.scene.target_guess;
+
+  if (o.approach == "straight") {
+    StageRecord rec;
+    rec.energy_budget_j = sc.uav.energy_j;
+    rec.design.method = "straight";
+    rec.design.status = "Not_Optimised";
+    rec.design.success = true;
+    fly_stage(k, sc, o, straight_benchmark_path(k, sc), f, rec, rng, result);
+    result.stages.push_back(std::move(rec));
+    finish(k, sc, f, result);
+    return result;
+  }
+
+  const auto designer = make_stage_designer(o.method, o.design);
+  const int n_stage = sc.design.n_stage;
+  if (o.approach == "one-stage") {
+    const int n = o.total_waypoints > 0 ? o.total_waypoints
+                                        : largest_affordable_stage(sc.uav, sc.uav.energy_j);
+    design_and_fly(k, sc, o, *designer, n, 0.0, f, rng, result);
+  } else if (o.total_waypoints > 0) {
+    for (int done = 0; done < o.total_waypoints;) {
+      const int n = std::min(n_stage, o.total_waypoints - done);
+      const int rest = o.total_waypoints - done - n;
+      const double reserve = rest > 0 ? least_stage_energy_j(sc.uav, rest) : 0.0;
+      design_and_fly(k, sc, o, *designer, n, reserve, f, rng, result);
+      done += n;
+    }
+  } else {
+    const double e_min = least_stage_energy_j(sc.uav, n_stage);
+    while (f.energy_left_j > e_min) {
+      design_and_fly(k, sc, o, *designer, n_stage, 0.0, f, rng, result);
+    }
+    const int n_last = largest_affordable_stage(sc.uav, f.energy_left_j - kEnergyMarginJ);
+    if (n_last > 0) design_and_fly(k, sc, o, *designer, n_last, 0.0, f, rng, result);
+  }
+  finish(k, sc, f, result);
+  return result;
+}
+
+}  // namespace isac

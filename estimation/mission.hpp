@@ -1,0 +1,87 @@
+// The multi-stage mission (the paper's Algorithm 1) and its benchmarks (Section V).
+//
+// Algorithm 1 with clarification 6: stages of N_stg waypoints, each designed by P2(m) with the
+// energy left E_m, flown, measured at its hovering points, and followed by an MLE update of the
+// target estimate, until E_m <= E_min = least energy of an N_stg stage; then a last stage of
+// N_lst waypoints, the largest N whose least energy fits in what is left.
+// With a total waypoint count given (Fig. 9), stages of N_stg waypoints until N_tot is reached,
+// each stage keeping back the least energy of the waypoints still to come.
+//
+// Approaches:  tradeoff (the given eta), comm-only (eta = 0), sensing-only (eta = 1), straight
+// (clarification 7: fly at Vstr towards the midpoint of the initial estimate and the user,
+// then stay, until the energy runs out), one-stage (all waypoints designed at once, no update).
+//
+// Energy accounting: every stage's energy is evaluated with the exact P(V); the stage budget
+// handed to the designer is the energy left minus kEnergyMarginJ, so round-off in a solver's
+// constraint never makes the sum of the stages exceed E_tot.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "estimation/measurements.hpp"
+#include "estimation/mle.hpp"
+#include "problems/scenario.hpp"
+#include "solvers/stage_design.hpp"
+
+namespace isac {
+
+constexpr double kEnergyMarginJ = 1e-2;
+
+struct MissionOptions {
+  std::string approach = "tradeoff";  // tradeoff | comm-only | sensing-only | straight | one-stage
+  double eta = 0.8;                   // for tradeoff (the others fix their own)
+  std::string method = "sca";         // sca | direct
+  std::uint64_t seed = 1;             // measurement noise
+  int total_waypoints = 0;            // N_tot; 0: as many as the energy allows
+  DesignOptions design;
+  MleOptions mle;
+};
+
+std::vector<std::string> mission_approaches();
+
+struct StageRecord {
+  int waypoints = 0;     // N_m
+  int hover_points = 0;  // K_m
+  Vec2 target_estimate_before{};
+  Vec2 target_estimate_after{};
+  Vec2 grid_estimate_after{};
+  double energy_budget_j = 0.0;
+  double energy_j = 0.0;
+  StageDesign design;  // iterations, histories, status, solve time
+};
+
+struct MissionMetrics {
+  double crb_m2 = 0.0;  // at the true target over all hovering points, no prior (inf if singular)
+  double rate_avg_bps = 0.0;
+  double energy_j = 0.0;
+  double estimate_error_m = 0.0;       // refined MLE
+  double grid_estimate_error_m = 0.0;  // grid-only MLE
+};
+
+struct MissionResult {
+  std::string approach;
+  double eta = 0.0;
+  std::string method;
+  std::uint64_t seed = 0;
+  std::vector<Vec2> waypoints;     // s(1..N_tot), base excluded
+  std::vector<int> hover_indices;  // 1-based indices into waypoints
+  std::vector<double> measurements;  // one range per hovering point, in flight order, m
+  Vec2 target_true{};
+  Vec2 target_estimate{};
+  Vec2 grid_estimate{};
+  std::vector<StageRecord> stages;
+  MissionMetrics metrics;
+  bool solver_failure = false;  // a stage's solver did not report success
+  std::vector<std::string> warnings;
+};
+
+// Throws ScenarioError for a scenario that cannot fly a mission (less energy than three
+// hovering points need) and std::invalid_argument for bad options.
+MissionResult run_mission(const Scenario& scenario, const MissionOptions& options);
+
+// N_lst: the largest number of waypoints whose least energy fits in `energy_j` (0 if none).
+int largest_affordable_stage(const UavParams& uav, double energy_j);
+
+}  // namespace isac

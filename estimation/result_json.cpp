@@ -1,0 +1,113 @@
+#include "estimation/result_json.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "problems/scenario_io.hpp"
+
+namespace isac {
+
+using nlohmann::json;
+
+json finite_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+namespace {
+
+json point(const Vec2& p) { return json::array({p[0], p[1]}); }
+
+json numbers(const std::vector<double>& v) {
+  json a = json::array();
+  for (double x : v) a.push_back(finite_or_null(x));
+  return a;
+}
+
+}  // namespace
+
+json stage_design_to_json(const StageDesign& d) {
+  json w = json::array();
+  for (const Vec2& p : d.waypoints) w.push_back(point(p));
+  return {{"method", d.method},
+          {"status", d.status},
+          {"success", d.success},
+          {"fell_back", d.fell_back},
+          {"iterations", d.iterations},
+          {"inner_iterations", d.inner_iterations},
+          {"objective_history", numbers(d.objective_history)},
+          {"crb_history_m2", numbers(d.crb_history)},
+          {"rate_history_bps", numbers(d.rate_history)},
+          {"solve_s", d.solve_s},
+          {"objective", finite_or_null(d.metrics.objective)},
+          {"crb_design_m2", finite_or_null(d.metrics.crb_design_m2)},
+          {"rate_avg_bps", d.metrics.rate_avg_bps},
+          {"energy_j", d.metrics.energy_j},
+          {"max_speed_mps", d.metrics.max_speed_mps},
+          {"max_relative_violation", d.metrics.max_relative_violation},
+          {"feasible", d.metrics.feasible},
+          {"waypoints", w}};
+}
+
+json mission_to_json(const MissionResult& r, const Scenario& scenario) {
+  json waypoints = json::array();
+  for (const Vec2& p : r.waypoints) waypoints.push_back(point(p));
+  json stages = json::array();
+  for (const StageRecord& s : r.stages) {
+    stages.push_back({{"waypoints", s.waypoints},
+                      {"hover_points", s.hover_points},
+                      {"target_estimate_before", point(s.target_estimate_before)},
+                      {"target_estimate_after", point(s.target_estimate_after)},
+                      {"grid_estimate_after", point(s.grid_estimate_after)},
+                      {"energy_budget_j", s.energy_budget_j},
+                      {"energy_j", s.energy_j},
+                      {"iterations", s.design.iterations},
+                      {"objective_history", numbers(s.design.objective_history)},
+                      {"crb_history_m2", numbers(s.design.crb_history)},
+                      {"rate_history_bps", numbers(s.design.rate_history)},
+                      {"solve_s", s.design.solve_s},
+                      {"method", s.design.method},
+                      {"status", s.design.status},
+                      {"success", s.design.success},
+                      {"fell_back", s.design.fell_back}});
+  }
+  return {{"approach", r.approach},
+          {"eta", r.eta},
+          {"method", r.method},
+          {"seed", r.seed},
+          {"scenario", scenario_to_json(scenario)},
+          {"waypoints", waypoints},
+          {"hover_indices", r.hover_indices},
+          {"measurements", r.measurements},
+          {"target_true", point(r.target_true)},
+          {"target_estimate", point(r.target_estimate)},
+          {"target_grid_estimate", point(r.grid_estimate)},
+          {"stages", stages},
+          {"metrics",
+           {{"crb_m2", finite_or_null(r.metrics.crb_m2)},
+            {"rate_avg_bps", r.metrics.rate_avg_bps},
+            {"energy_j", r.metrics.energy_j},
+            {"estimate_error_m", r.metrics.estimate_error_m},
+            {"grid_estimate_error_m", r.metrics.grid_estimate_error_m},
+            {"waypoints", r.waypoints.size()},
+            {"hover_points", r.hover_indices.size()}}},
+          {"solver_failure", r.solver_failure},
+          {"warnings", r.warnings}};
+}
+
+std::string trajectory_csv(const MissionResult& r) {
+  std::ostringstream os;
+  os.precision(10);
+  os << "index,x_m,y_m,stage,hover,range_m\n";
+  std::size_t i = 0, hover = 0;
+  for (std::size_t s = 0; s < r.stages.size(); ++s) {
+    for (int j = 0; j < r.stages[s].waypoints; ++j, ++i) {
+      const bool is_hover = hover < r.hover_indices.size() &&
+                            static_cast<std::size_t>(r.hover_indices[hover]) == i + 1;
+      os << i + 1 << "," << r.waypoints[i][0] << "," << r.waypoints[i][1] << "," << s + 1 << ","
+         << (is_hover ? 1 : 0) << ",";
+      if (is_hover) os << r.measurements[hover++];
+      os << "\n";
+    }
+  }
+  return os.str();
+}
+
+}  // namespace isac
