@@ -176,7 +176,7 @@ Command add_montecarlo_command(CLI::App& root) {
             nlohmann::json j = summary_json(r.summary);
             j["approach"] = o.approach;
             j["method"] = o.method;
-            j["eta"] = r.first_run.eta;
+            j["eta"] = r.eta;
             j["seed"] = o.seed;
             j["scenario"] = scenario_to_json(s);
             write_file_atomically(dir / "summary.json", j.dump(2) + "\n");
@@ -236,7 +236,7 @@ Command add_sweep_command(CLI::App& root) {
                   run_monte_carlo(scenarios[vi], o, runs, f->threads, &progress);
               failures += r.summary.solver_failures;
               table.rows.push_back(
-                  sweep_row(p, f->key, values[vi], o, r.first_run.eta, r.summary));
+                  sweep_row(p, f->key, values[vi], o, r.eta, r.summary));
             }
             const std::filesystem::path dir(f->out.empty() ? "results/sweep" : f->out);
             if (shards == 1) {

@@ -13,12 +13,6 @@ namespace {
 
 double distance(const Vec2& a, const Vec2& b) { return std::hypot(a[0] - b[0], a[1] - b[1]); }
 
-double approach_eta(const MissionOptions& o) {
-  if (o.approach == "comm-only") return 0.0;
-  if (o.approach == "sensing-only") return 1.0;
-  return o.eta;
-}
-
 void check_options(const MissionOptions& o) {
   const auto approaches = mission_approaches();
   if (std::find(approaches.begin(), approaches.end(), o.approach) == approaches.end()) {
@@ -96,7 +90,8 @@ void design_and_fly(const ModelConstants& k, const Scenario& sc, const MissionOp
                     std::mt19937_64& rng, MissionResult& result) {
   StageRecord rec;
   rec.energy_budget_j = f.energy_left_j - reserve_j - kEnergyMarginJ;
-  rec.design = designer.design(k, stage_setup(sc, f, n, rec.energy_budget_j, result.eta));
+  const StageSetup setup = stage_setup(sc, f, n, rec.energy_budget_j, result.eta);
+  rec.design = o.cache ? o.cache->design(designer, k, setup) : designer.design(k, setup);
   if (!rec.design.success) result.solver_failure = true;
   if (rec.design.fell_back) {
     result.warnings.push_back("stage " + std::to_string(result.stages.size() + 1) + ": " +
@@ -151,6 +146,12 @@ void finish(const ModelConstants& k, const Scenario& sc, const Flight& f, Missio
 }
 
 }  // namespace
+
+double approach_eta(const MissionOptions& o) {
+  if (o.approach == "comm-only") return 0.0;
+  if (o.approach == "sensing-only") return 1.0;
+  return o.eta;
+}
 
 std::vector<std::string> mission_approaches() {
   return {"tradeoff", "comm-only", "sensing-only", "straight", "one-stage"};

@@ -17,12 +17,14 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "estimation/measurements.hpp"
 #include "estimation/mle.hpp"
 #include "problems/scenario.hpp"
+#include "solvers/design_cache.hpp"
 #include "solvers/stage_design.hpp"
 
 namespace isac {
@@ -37,9 +39,15 @@ struct MissionOptions {
   int total_waypoints = 0;            // N_tot; 0: as many as the energy allows
   DesignOptions design;
   MleOptions mle;
+  // Optional memo of stage designs shared by missions of one scenario (a Monte Carlo point);
+  // it must only ever see the same scenario and design options.
+  std::shared_ptr<DesignCache> cache;
 };
 
 std::vector<std::string> mission_approaches();
+// The weight an approach designs with: 0 for comm-only, 1 for sensing-only, else options.eta
+// (straight does not design; its eta is reported as given).
+double approach_eta(const MissionOptions& options);
 
 struct StageRecord {
   int waypoints = 0;     // N_m

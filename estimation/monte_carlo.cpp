@@ -1,41 +1,76 @@
 #include "estimation/monte_carlo.hpp"
 
+#include <cstdio>
 #include <sstream>
 #include <stdexcept>
 
+#include "estimation/process_pool.hpp"
+#include "problems/scenario_io.hpp"
+
 namespace isac {
+
+RunRow run_row(int run, const MissionResult& m) {
+  RunRow row;
+  row.run = run;
+  row.seed = m.seed;
+  row.error_sq_m2 = m.metrics.estimate_error_m * m.metrics.estimate_error_m;
+  row.grid_error_sq_m2 = m.metrics.grid_estimate_error_m * m.metrics.grid_estimate_error_m;
+  row.crb_m2 = m.metrics.crb_m2;
+  row.rate_avg_bps = m.metrics.rate_avg_bps;
+  row.energy_j = m.metrics.energy_j;
+  row.waypoints = static_cast<int>(m.waypoints.size());
+  row.hover_points = static_cast<int>(m.hover_indices.size());
+  row.stages = static_cast<int>(m.stages.size());
+  for (const StageRecord& s : m.stages) {
+    row.iterations += s.design.iterations;
+    if (!s.design.from_cache) row.solve_s += s.design.solve_s;
+  }
+  row.solver_failure = m.solver_failure;
+  return row;
+}
+
+std::string serialise(const RunRow& r) {
+  char buf[512];
+  std::snprintf(buf, sizeof buf, "%d %llu %a %a %a %a %a %d %d %d %d %a %d", r.run,
+                static_cast<unsigned long long>(r.seed), r.error_sq_m2, r.grid_error_sq_m2,
+                r.crb_m2, r.rate_avg_bps, r.energy_j, r.waypoints, r.hover_points, r.stages,
+                r.iterations, r.solve_s, r.solver_failure ? 1 : 0);
+  return buf;
+}
+
+RunRow deserialise_run_row(const std::string& text) {
+  RunRow r;
+  unsigned long long seed = 0;
+  int failure = 0;
+  if (std::sscanf(text.c_str(), "%d %llu %la %la %la %la %la %d %d %d %d %la %d", &r.run, &seed,
+                  &r.error_sq_m2, &r.grid_error_sq_m2, &r.crb_m2, &r.rate_avg_bps, &r.energy_j,
+                  &r.waypoints, &r.hover_points, &r.stages, &r.iterations, &r.solve_s,
+                  &failure) != 13) {
+    throw std::runtime_error("malformed Monte Carlo row: " + text);
+  }
+  r.seed = seed;
+  r.solver_failure = failure != 0;
+  return r;
+}
 
 MonteCarloResult run_monte_carlo(const Scenario& scenario, const MissionOptions& options, int runs,
                                  int threads, ProgressReporter* progress) {
   if (runs < 1) throw std::invalid_argument("runs = " + std::to_string(runs) + " must be >= 1");
-  MonteCarloResult result;
-  result.rows.resize(static_cast<std::size_t>(runs));
-  run_parallel(
+  validate_scenario(scenario);  // bad input fails here, with its own type, not in a worker
+  MissionOptions shared = options;
+  if (!shared.cache) shared.cache = std::make_shared<DesignCache>();
+  const auto texts = run_in_processes(
       runs, threads,
       [&](int r) {
-        MissionOptions o = options;
+        MissionOptions o = shared;
         o.seed = task_seed(options.seed, r);
-        const MissionResult m = run_mission(scenario, o);
-        RunRow& row = result.rows[r];
-        row.run = r;
-        row.seed = o.seed;
-        row.error_sq_m2 = m.metrics.estimate_error_m * m.metrics.estimate_error_m;
-        row.grid_error_sq_m2 = m.metrics.grid_estimate_error_m * m.metrics.grid_estimate_error_m;
-        row.crb_m2 = m.metrics.crb_m2;
-        row.rate_avg_bps = m.metrics.rate_avg_bps;
-        row.energy_j = m.metrics.energy_j;
-        row.waypoints = static_cast<int>(m.waypoints.size());
-        row.hover_points = static_cast<int>(m.hover_indices.size());
-        row.stages = static_cast<int>(m.stages.size());
-        for (const StageRecord& s : m.stages) {
-          row.iterations += s.design.iterations;
-          row.solve_s += s.design.solve_s;
-        }
-        row.solver_failure = m.solver_failure;
-        if (r == 0) result.first_run = m;
+        return serialise(run_row(r, run_mission(scenario, o)));
       },
       progress);
+  MonteCarloResult result;
+  for (const std::string& t : texts) result.rows.push_back(deserialise_run_row(t));
   result.summary = summarise(result.rows);
+  result.eta = approach_eta(options);
   return result;
 }
 

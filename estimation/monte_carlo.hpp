@@ -1,6 +1,10 @@
 // Monte Carlo over missions (clarification 9): each run flies the whole mission anew with its
 // own noise; run r uses the seed task_seed(base seed, r), so results do not depend on the
-// number of threads.
+// number of workers.
+//
+// Workers are processes (estimation/process_pool.hpp: Ipopt 3.11's MUMPS is not thread-safe);
+// `threads` is their number (<= 0: one per core, 1: this process). Stage designs are memoised
+// per worker (solvers/design_cache.hpp): the first stage of every run is the same problem.
 #pragma once
 
 #include <cstdint>
@@ -24,7 +28,7 @@ struct RunRow {
   int hover_points = 0;
   int stages = 0;
   int iterations = 0;      // design iterations summed over stages
-  double solve_s = 0.0;    // design time summed over stages
+  double solve_s = 0.0;    // design time summed over the stages designed (not from the cache)
   bool solver_failure = false;
 };
 
@@ -44,13 +48,16 @@ struct MonteCarloSummary {
 struct MonteCarloResult {
   std::vector<RunRow> rows;  // in run order
   MonteCarloSummary summary;
-  MissionResult first_run;   // run 0, for plots
+  double eta = 0.0;          // the weight the approach used
 };
 
 MonteCarloResult run_monte_carlo(const Scenario& scenario, const MissionOptions& options, int runs,
                                  int threads, ProgressReporter* progress);
 
 MonteCarloSummary summarise(const std::vector<RunRow>& rows);
+RunRow run_row(int run, const MissionResult& m);
+std::string serialise(const RunRow& row);   // exact (hexadecimal floats), one line
+RunRow deserialise_run_row(const std::string& text);
 std::string runs_csv(const std::vector<RunRow>& rows);
 
 }  // namespace isac

@@ -10,20 +10,44 @@ namespace {
 
 Vec2 midpoint(const Vec2& a, const Vec2& b) { return {(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0}; }
 
-// Waypoints i = 1..n at distance min(i step, length) from start along the line to goal; with
-// `bounce`, every step has exactly `step_m` length: after the last full step towards the goal
-// the path alternates between that point and the one before it.
-std::vector<Vec2> straight_path(const Vec2& start, const Vec2& goal, double step_m, int n,
-                                bool bounce) {
-  const double dx = goal[0] - start[0], dy = goal[1] - start[1];
-  const double length = std::hypot(dx, dy);
+Vec2 unit(const Vec2& from, const Vec2& to, double& length) {
+  const double dx = to[0] - from[0], dy = to[1] - from[1];
+  length = std::hypot(dx, dy);
   // A start on the goal has no direction: fly along x (any direction would do).
-  const Vec2 u = length > 0.0 ? Vec2{dx / length, dy / length} : Vec2{1.0, 0.0};
+  return length > 0.0 ? Vec2{dx / length, dy / length} : Vec2{1.0, 0.0};
+}
+
+// Clarification 2: waypoints at distance min(i step, length) from start towards goal, except
+// that once at the goal the path keeps moving, back and forth by `hold_step_m`, instead of
+// standing still. A stationary waypoint makes the SCA's linearisation (51a) at v' = 0 a zero
+// lower bound, which pins delta = xi = 1: a feasible set without interior, on which Ipopt's
+// restoration phase fails. Moving slowly also costs less power than hovering.
+std::vector<Vec2> straight_path(const Vec2& start, const Vec2& goal, double step_m, int n,
+                                double hold_step_m) {
+  double length = 0.0;
+  const Vec2 u = unit(start, goal, length);
+  // Back towards the start when there is room, else beyond the goal.
+  const double back = length >= hold_step_m ? -hold_step_m : hold_step_m;
+  std::vector<Vec2> path;
+  int at_goal = 0;
+  for (int i = 1; i <= n; ++i) {
+    double along = i * step_m;
+    if (along >= length) along = length + (at_goal++ % 2 == 1 ? back : 0.0);
+    path.push_back({start[0] + along * u[0], start[1] + along * u[1]});
+  }
+  return path;
+}
+
+// Every step exactly step_m long: towards the goal, then alternating between the last two
+// points, so every segment is flown at the speed step_m / Tf.
+std::vector<Vec2> even_step_path(const Vec2& start, const Vec2& goal, double step_m, int n) {
+  double length = 0.0;
+  const Vec2 u = unit(start, goal, length);
   const int full_steps = static_cast<int>(std::floor(length / step_m));
   std::vector<Vec2> path;
   for (int i = 1; i <= n; ++i) {
-    double along = std::min(i * step_m, length);
-    if (bounce && i > full_steps) {
+    double along = i * step_m;
+    if (i > full_steps) {
       const int last = std::max(full_steps, 1);
       along = ((i - last) % 2 == 0 ? last : last - 1) * step_m;
     }
@@ -38,11 +62,13 @@ std::vector<Vec2> initial_stage_path(const ModelConstants& k, const StageSetup& 
   const Vec2 goal = midpoint(setup.target_estimate, k.user);
   const int n = setup.n_waypoints;
   const int n_hover = static_cast<int>(hover_indices(n, k.mu).size());
-  std::vector<Vec2> path = straight_path(setup.start, goal, setup.vstr_mps * k.flight_s, n, false);
-  if (path_energy_j(k, setup.start, path, n_hover) <= setup.energy_budget_j) return path;
   double v_best = 0.0;
   min_propulsion_power_w(k.power, k.vmax_mps, &v_best);
-  return straight_path(setup.start, goal, v_best * k.flight_s, n, true);
+  const double slow_step = v_best * k.flight_s;
+  std::vector<Vec2> path =
+      straight_path(setup.start, goal, setup.vstr_mps * k.flight_s, n, slow_step);
+  if (path_energy_j(k, setup.start, path, n_hover) <= setup.energy_budget_j) return path;
+  return even_step_path(setup.start, goal, slow_step, n);
 }
 
 ObjectiveWeights objective_weights(const ModelConstants& k, const StageSetup& setup) {

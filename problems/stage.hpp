@@ -44,10 +44,12 @@ struct StageData {
 };
 
 // The straight initial path of eq. (60) with clarification 2: from the start towards the
-// midpoint m of the target estimate and the user, s0(i) = start + min(i Vstr Tf, L) u.
-// When that path needs more energy than E_m (late, short stages), the path flies at the
-// power-minimising speed instead and, once at m, goes back and forth along u: every segment
-// then costs exactly the least power, so the path fits whenever any path of N_m waypoints does.
+// midpoint m of the target estimate and the user, s0(i) = start + min(i Vstr Tf, L) u, except
+// that waypoints past m move back and forth along u at the power-minimising speed instead of
+// standing on m (a project rule: a zero velocity makes the SCA's lifting degenerate, see
+// stage.cpp). When that path needs more energy than E_m (late, short stages), every segment is
+// flown at the power-minimising speed instead: the path then costs exactly the least energy,
+// so it fits whenever any path of N_m waypoints does.
 std::vector<Vec2> initial_stage_path(const ModelConstants& k, const StageSetup& setup);
 
 ObjectiveWeights objective_weights(const ModelConstants& k, const StageSetup& setup);

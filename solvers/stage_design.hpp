@@ -32,6 +32,7 @@ struct StageDesign {
   std::string status;
   bool success = false;
   bool fell_back = false;
+  bool from_cache = false;  // returned by a DesignCache (solve_s is the original design's)
   double solve_s = 0.0;
 };
 

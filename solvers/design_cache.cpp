@@ -1,0 +1,75 @@
+#include "solvers/design_cache.hpp"
+
+#include <cstdio>
+
+namespace isac {
+namespace {
+
+void put(std::string& key, double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%a,", v);
+  key += buf;
+}
+
+void put(std::string& key, const Vec2& p) {
+  put(key, p[0]);
+  put(key, p[1]);
+}
+
+}  // namespace
+
+std::string design_key(const std::string& method, const ModelConstants& k, const StageSetup& s) {
+  std::string key = method + "|";
+  for (double v : {k.altitude_sq, k.bandwidth_hz, k.comm_snr_at_1m, k.gamma, k.range_noise_coeff,
+                   k.flight_s, k.hover_s, k.vmax_mps, k.lx, k.ly, k.prior_information,
+                   k.cubic_smoothing_mps, k.power.p0, k.power.pi, k.power.utip, k.power.v0,
+                   k.power.d0, k.power.rho, k.power.s, k.power.a, static_cast<double>(k.mu)}) {
+    put(key, v);
+  }
+  put(key, k.user);
+  key += "|";
+  put(key, s.start);
+  put(key, static_cast<double>(s.n_waypoints));
+  put(key, s.energy_budget_j);
+  put(key, s.target_estimate);
+  put(key, s.eta);
+  put(key, s.vstr_mps);
+  key += s.scaling + "|";
+  for (const Vec2& p : s.earlier_waypoints) put(key, p);
+  key += "|";
+  for (const Vec2& p : s.earlier_hover_points) put(key, p);
+  key += "|";
+  for (const Vec2& p : s.initial_waypoints) put(key, p);
+  return key;
+}
+
+StageDesign DesignCache::design(const StageDesigner& designer, const ModelConstants& k,
+                                const StageSetup& setup) {
+  const std::string key = design_key(designer.name(), k, setup);
+  {
+    std::lock_guard lock(mutex_);
+    auto it = designs_.find(key);
+    if (it != designs_.end()) {
+      ++hits_;
+      StageDesign d = it->second;
+      d.from_cache = true;
+      return d;
+    }
+  }
+  StageDesign d = designer.design(k, setup);
+  std::lock_guard lock(mutex_);
+  designs_.emplace(key, d);
+  return d;
+}
+
+std::size_t DesignCache::size() const {
+  std::lock_guard lock(mutex_);
+  return designs_.size();
+}
+
+int DesignCache::hits() const {
+  std::lock_guard lock(mutex_);
+  return hits_;
+}
+
+}  // namespace isac
