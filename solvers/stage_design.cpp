@@ -1,6 +1,8 @@
 #include "solvers/stage_design.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <stdexcept>
 
 #include "problems/direct_stage_nlp.hpp"
@@ -21,6 +23,17 @@ void check_setup(const StageSetup& setup) {
                                 " initial waypoints for a stage of " +
                                 std::to_string(setup.n_waypoints));
   }
+}
+
+// Ipopt's tolerances are absolute, and the objective's size varies by orders of magnitude
+// (a CRB of 1e-3 m^2 at eta = 1, a rate term of 10 at eta = 0): scale it to order one at the
+// start, unless the user set a scaling.
+SolverOptions scaled_for(SolverOptions options, double objective_at_start) {
+  if (!options.count("obj_scaling_factor") && std::isfinite(objective_at_start)) {
+    const double scale = std::abs(objective_at_start);
+    if (scale > 0.0) options["obj_scaling_factor"] = std::clamp(1.0 / scale, 1e-4, 1e6);
+  }
+  return options;
 }
 
 void record(StageDesign& d, const StageMetrics& m) {
@@ -52,22 +65,44 @@ StageDesign DirectDesigner::design(const ModelConstants& k, const StageSetup& se
   const StageData data = stage_data(k, setup);
   const DirectStageNlp problem(k, setup, start);
   const CompiledNlp compiled(problem.nlp(), {.hessian = options_.exact_hessian});
-  const SolveResult s = IpoptSolver(options_.ipopt).solve(compiled, problem.variables(start));
+  const StageMetrics m0 = evaluate_stage(k, setup, data, start);
 
   StageDesign d;
   d.method = name();
-  const StageMetrics m0 = evaluate_stage(k, setup, data, start);
   record(d, m0);
-  d.status = s.status;
-  d.success = s.success;
-  d.iterations = d.inner_iterations = s.iterations;
-  d.waypoints = s.x.empty() ? start : problem.waypoints(s.x);
-  d.metrics = evaluate_stage(k, setup, data, d.waypoints);
-  if (!d.metrics.feasible && m0.feasible) {
-    d.waypoints = start;
-    d.metrics = m0;
-    d.fell_back = true;
+  d.waypoints = start;
+  d.metrics = m0;
+  // P2(m) is not convex and Ipopt's monotone barrier update sometimes stalls on it (tiny steps
+  // under heavy regularisation, then the iteration limit or a failed restoration). When it
+  // does, one retry with the adaptive update from the same start; the status names every
+  // attempt. The best feasible point found is kept (the start if none is better).
+  const SolverOptions first = scaled_for(options_.ipopt, m0.objective);
+  std::vector<SolverOptions> attempts{first};
+  if (!first.count("mu_strategy")) {
+    SolverOptions adaptive = first;
+    adaptive["mu_strategy"] = std::string("adaptive");
+    attempts.push_back(adaptive);
   }
+  bool improved = false;
+  for (const SolverOptions& o : attempts) {
+    const SolveResult s = IpoptSolver(o).solve(compiled, problem.variables(start));
+    d.iterations += s.iterations;
+    d.status += (d.status.empty() ? "" : ", then ") + s.status;
+    if (&o != &attempts.front()) d.status += " (mu_strategy adaptive)";
+    if (!s.x.empty()) {
+      const std::vector<Vec2> w = problem.waypoints(s.x);
+      const StageMetrics m = evaluate_stage(k, setup, data, w);
+      if (m.feasible && (!improved || m.objective < d.metrics.objective || s.success)) {
+        d.waypoints = w;
+        d.metrics = m;
+        improved = true;
+      }
+    }
+    d.success = s.success;
+    if (s.success) break;
+  }
+  d.inner_iterations = d.iterations;
+  d.fell_back = !improved;
   record(d, d.metrics);
   d.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return d;
@@ -77,7 +112,13 @@ StageDesign ScaDesigner::design(const ModelConstants& k, const StageSetup& setup
   check_setup(setup);
   const auto t0 = std::chrono::steady_clock::now();
   const ScaStageProblem problem(k, setup);
-  const ScaResult r = ScaSolver(options_.sca).solve(problem, IpoptSolver(options_.ipopt));
+  const double j0 = problem.objective(problem.initial_point());
+  SolverOptions inner = scaled_for(options_.ipopt, j0);
+  // Each subproblem starts from the previous iterate, a feasible point near its solution: a
+  // small initial barrier parameter (unless set) halves Ipopt's iterations on the default
+  // scenario at the same optima (measured: 1546 -> 893 inner iterations per mission).
+  if (!inner.count("mu_init")) inner["mu_init"] = 1e-3;
+  const ScaResult r = ScaSolver(options_.sca).solve(problem, IpoptSolver(inner));
 
   StageDesign d;
   d.method = name();

@@ -1,0 +1,54 @@
+// Simulated range measurements of the target, eqs. (17)-(19).
+//
+// Contract
+//  - The UAV hovers at h_k (altitude H) and measures the slant range to the ground target t:
+//      d_k = sqrt(H^2 + ||h_k - t||^2),  dhat_k = d_k + w_k,  w_k ~ N(0, sigma_k^2),
+//      sigma_k^2 = range_noise_coeff * d_k^4  (eq. 19; ModelConstants::range_noise_coeff).
+//    Noise draws are independent across hovering points.
+//  - Random numbers: the generator is std::mt19937_64 (fully specified by the C++ standard) and
+//    the noise is drawn with std::normal_distribution<double>, one fresh distribution object
+//    per call, one draw per hovering point in the given order. The standard leaves the
+//    algorithm of normal_distribution to the implementation, so the same seed gives the same
+//    numbers with every build on libstdc++ (GCC's library, used by this project) but may give
+//    other numbers with libc++ or MSVC. Statistics do not depend on this; golden values do.
+//  - Units: m.
+#pragma once
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "problems/isac_model.hpp"
+#include "problems/scenario.hpp"
+
+namespace isac {
+
+// One range measurement taken while hovering.
+struct RangeMeasurement {
+  Vec2 hover_point{};  // h_k, the UAV's ground position while hovering, m
+  double range_m = 0;  // dhat_k, the measured slant range, m
+  // The standard deviation the noise was drawn with, sqrt(coeff) d_k^2 at the true range
+  // (simulation truth, for diagnostics). The estimator does not read it: a receiver does not
+  // know d_k, so estimate_target weighs by eq. (19) at the measured range instead.
+  double sigma_m = 0;
+};
+
+// d_k = sqrt(H^2 + (hx - tx)^2 + (hy - ty)^2), eq. (17). Templated so that the estimator's
+// grid (double) and its symbolic residuals (expr::Expr) use this one formula.
+template <class T>
+T slant_range(const ModelConstants& k, const T& hx, const T& hy, const T& tx, const T& ty) {
+  using std::sqrt;
+  const T dx = hx - tx;
+  const T dy = hy - ty;
+  return sqrt(k.altitude_sq + dx * dx + dy * dy);
+}
+
+// sigma = sqrt(coeff) d^2, the range-noise standard deviation at range d, eq. (19), m.
+double range_noise_sigma_m(const ModelConstants& k, double range_m);
+
+// One noisy range per hovering point, in the order given (see the contract above).
+std::vector<RangeMeasurement> measure_ranges(const ModelConstants& k,
+                                             const std::vector<Vec2>& hover_points,
+                                             const Vec2& true_target, std::mt19937_64& rng);
+
+}  // namespace isac
