@@ -14,7 +14,11 @@ endforeach()
 # ADOL-C. Debian's libadolc-dev ships the headers in /usr/include/adolc, the
 # library libadolc and an adolc.pc; that .pc also asks for -lboost_system, which
 # libadolc does not need and Debian does not pull in, so pkg-config only serves
-# as a hint here and the library itself is linked directly.
+# as a hint here and the library itself is linked directly. Debian's libadolc
+# is also configured without ColPack: sparse_hess()/sparse_jac() abort at run
+# time ("can only be used if linked with ColPack"), while hess_pat(),
+# hov_wk_forward() and hos_ov_reverse() work (objective_bench builds its sparse
+# Hessian from those).
 set(isac_adolc "")
 pkg_check_modules(ADOLC_PC QUIET adolc)
 find_library(ADOLC_LIBRARY NAMES adolc HINTS ${ADOLC_PC_LIBRARY_DIRS})
