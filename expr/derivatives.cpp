@@ -30,7 +30,7 @@ void reverse_sweep(const Expr& f, const SymbolIndex& x, Emit&& emit) {
   std::unordered_map<const Node*, int> pos;
   pos.reserve(order.size());
   for (std::size_t i = 0; i < order.size(); ++i) pos.emplace(order[i], static_cast<int>(i));
-  std::vector<Expr> adj(order.size());
+  std::vector<Expr> adj(order.size());  // cheap: the shared constant 0
   std::vector<char> has(order.size(), 0);
   adj.back() = Expr(1.0);
   has.back() = 1;

@@ -1,6 +1,7 @@
 #include "expr/expr.hpp"
 
 #include <bit>
+#include <cmath>
 #include <mutex>
 #include <ostream>
 #include <unordered_map>
@@ -28,6 +29,7 @@ const char* op_name(Op op) {
     case Op::tanh: return "tanh";
     case Op::abs: return "abs";
     case Op::sign: return "sign";
+    case Op::output: return "output";
   }
   return "?";
 }
@@ -195,8 +197,22 @@ bool simplify(Op op, const Expr& a, const Expr& b, Expr& out) {
 
 }  // namespace
 
-Expr::Expr() : Expr(0.0) {}
-Expr::Expr(double value) : node_(intern(Op::constant, nullptr, nullptr, value)) {}
+namespace {
+// The constants 0 and 1 are made very often (default Exprs, partials): keep one reference to
+// each for the life of the process so that making them is a reference-count increment.
+Node* common_constant(double value) {
+  static Node* const zero = intern(Op::constant, nullptr, nullptr, 0.0);
+  static Node* const one = intern(Op::constant, nullptr, nullptr, 1.0);
+  if (value == 0.0 && !std::signbit(value)) return retain(zero), zero;
+  if (value == 1.0) return retain(one), one;
+  return nullptr;
+}
+}  // namespace
+
+Expr::Expr() : node_(common_constant(0.0)) {}
+Expr::Expr(double value) : node_(common_constant(value)) {
+  if (!node_) node_ = intern(Op::constant, nullptr, nullptr, value);
+}
 Expr::Expr(const Expr& other) : node_(other.node_) { retain(node_); }
 Expr::Expr(Expr&& other) noexcept : node_(other.node_) { other.node_ = nullptr; }
 Expr& Expr::operator=(const Expr& other) {

@@ -1,5 +1,7 @@
 #include "expr/function.hpp"
 
+#include <bit>
+#include <cmath>
 #include <ostream>
 #include <stdexcept>
 #include <unordered_map>
@@ -72,24 +74,29 @@ Function::Function(std::string name, std::vector<FunctionInput> inputs,
   }
   const std::vector<const Node*> order = topological_order(roots);
 
-  // Last instruction that reads each node; outputs stay live to the end.
-  std::unordered_map<const Node*, int> position, last_use;
+  // Where each root goes: (output, element) pairs, in output order.
+  std::unordered_map<const Node*, std::vector<std::pair<int, int>>> destinations;
+  for (int o = 0; o < static_cast<int>(outputs.size()); ++o) {
+    for (int e = 0; e < static_cast<int>(outputs[o].values.size()); ++e) {
+      destinations[outputs[o].values[e].node()].emplace_back(o, e);
+    }
+  }
+  // Last instruction that reads each node as an argument.
+  std::unordered_map<const Node*, int> last_use;
   for (int i = 0; i < static_cast<int>(order.size()); ++i) {
-    position[order[i]] = i;
     for (const Node* c : {order[i]->a, order[i]->b}) {
       if (c) last_use[c] = i;
     }
   }
-  const int end = static_cast<int>(order.size());
-  for (const Expr& r : roots) last_use[r.node()] = end;
 
   std::unordered_map<const Node*, int> slot;
+  std::unordered_map<std::uint64_t, int> constant_index;  // by bits: one entry per number
   std::vector<int> free_slots;
   int n_slots = 0;
-  program_.reserve(order.size());
-  for (int i = 0; i < end; ++i) {
+  program_.reserve(order.size() + roots.size());
+  for (int i = 0; i < static_cast<int>(order.size()); ++i) {
     const Node* n = order[i];
-    Instruction ins{n->op, -1, -1, -1, 0.0};
+    Instruction ins{n->op, -1, -1, -1};
     if (n->op == Op::variable || n->op == Op::parameter) {
       auto it = input_of.find(n);
       if (it == input_of.end()) {
@@ -101,14 +108,17 @@ Function::Function(std::string name, std::vector<FunctionInput> inputs,
       ins.a = it->second.first;
       ins.b = it->second.second;
     } else if (n->op == Op::constant) {
-      ins.value = n->value;
+      const auto bits = std::bit_cast<std::uint64_t>(n->value);
+      auto [it, added] = constant_index.emplace(bits, static_cast<int>(constants_.size()));
+      if (added) constants_.push_back(n->value);
+      ins.a = it->second;
     } else {
       ins.a = slot.at(n->a);
       if (n->b) ins.b = slot.at(n->b);
     }
     // Arguments read for the last time free their slots before the result takes one.
     for (const Node* c : {n->a, n->b != n->a ? n->b : nullptr}) {
-      if (c && last_use[c] == i) free_slots.push_back(slot[c]);
+      if (c && last_use[c] == i && !destinations.count(c)) free_slots.push_back(slot[c]);
     }
     if (free_slots.empty()) {
       ins.out = n_slots++;
@@ -117,12 +127,18 @@ Function::Function(std::string name, std::vector<FunctionInput> inputs,
       free_slots.pop_back();
     }
     slot[n] = ins.out;
-    if (!last_use.count(n)) free_slots.push_back(ins.out);  // never read (cannot happen for roots)
     program_.push_back(ins);
-  }
-  for (int o = 0, k = 0; o < static_cast<int>(outputs.size()); ++o) {
-    for (int e = 0; e < static_cast<int>(outputs[o].values.size()); ++e, ++k) {
-      copies_.push_back({o, e, slot.at(roots[k].node())});
+    auto dest = destinations.find(n);
+    if (dest != destinations.end()) {
+      for (auto [o, e] : dest->second) program_.push_back({kOutput, ins.out, o, e});
+    }
+    // A value nobody reads later (a root, or an unused argument) gives its slot back now.
+    auto use = last_use.find(n);
+    if (use == last_use.end()) {
+      free_slots.push_back(ins.out);
+    } else if (dest != destinations.end()) {
+      // A root that is also an argument stays until its last reader; mark it for release then.
+      destinations.erase(dest);
     }
   }
   work_size_ = static_cast<std::size_t>(n_slots);
@@ -144,23 +160,28 @@ int Function::output_index(const std::string& name) const {
 }
 
 void Function::eval(const double* const* inputs, double* const* outputs) const {
+  using std::abs, std::cos, std::exp, std::log, std::sin, std::sqrt, std::tanh;
   double* w = work_.data();
+  const double* c = constants_.data();
   for (const Instruction& ins : program_) {
     switch (ins.op) {
-      case Op::constant: w[ins.out] = ins.value; break;
+      case Op::constant: w[ins.out] = c[ins.a]; break;
       case Op::variable:
       case Op::parameter: w[ins.out] = inputs[ins.a][ins.b]; break;
+      case kOutput:
+        if (outputs[ins.a]) outputs[ins.a][ins.b] = w[ins.out];
+        break;
       case Op::add: w[ins.out] = w[ins.a] + w[ins.b]; break;
       case Op::sub: w[ins.out] = w[ins.a] - w[ins.b]; break;
       case Op::mul: w[ins.out] = w[ins.a] * w[ins.b]; break;
       case Op::div: w[ins.out] = w[ins.a] / w[ins.b]; break;
       case Op::neg: w[ins.out] = -w[ins.a]; break;
       case Op::square: w[ins.out] = w[ins.a] * w[ins.a]; break;
+      case Op::sqrt: w[ins.out] = sqrt(w[ins.a]); break;
+      case Op::exp: w[ins.out] = exp(w[ins.a]); break;
+      case Op::log: w[ins.out] = log(w[ins.a]); break;
       default: w[ins.out] = op_value<double>(ins.op, w[ins.a], ins.b < 0 ? 0.0 : w[ins.b]);
     }
-  }
-  for (const OutputCopy& c : copies_) {
-    if (outputs[c.output]) outputs[c.output][c.element] = w[c.slot];
   }
 }
 
@@ -193,9 +214,13 @@ void Function::print(std::ostream& os) const {
   os << "Function " << name_ << ": " << program_.size() << " instructions, " << work_size_
      << " work slots\n";
   for (const Instruction& ins : program_) {
+    if (ins.op == kOutput) {
+      os << "  " << outputs_[ins.a].name << "[" << ins.b << "] = w" << ins.out << "\n";
+      continue;
+    }
     os << "  w" << ins.out << " = ";
     switch (ins.op) {
-      case Op::constant: os << ins.value; break;
+      case Op::constant: os << constants_[ins.a]; break;
       case Op::variable:
       case Op::parameter: os << input_names_[ins.a] << "[" << ins.b << "]"; break;
       case Op::add: os << "w" << ins.a << " + w" << ins.b; break;
@@ -207,9 +232,6 @@ void Function::print(std::ostream& os) const {
       default: os << op_name(ins.op) << "(w" << ins.a << ")";
     }
     os << "\n";
-  }
-  for (const OutputCopy& c : copies_) {
-    os << "  " << outputs_[c.output].name << "[" << c.element << "] = w" << c.slot << "\n";
   }
 }
 

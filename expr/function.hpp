@@ -14,6 +14,7 @@
 //    Eigen's AutoDiffScalar, which the derivative checker uses).
 #pragma once
 
+#include <cstdint>
 #include <iosfwd>
 #include <string>
 #include <vector>
@@ -41,15 +42,17 @@ struct FunctionOutput {
   static FunctionOutput sparse_matrix(std::string name, const SparseExpr& m);
 };
 
-// One step of the program: w[out] = op(w[a], w[b]). For Op::constant, w[out] = value; for
-// Op::variable / Op::parameter (an input load), w[out] = inputs[a][b].
+// One step of the program (16 bytes): w[out] = op(w[a], w[b]). For Op::constant,
+// w[out] = constants()[a]; for Op::variable / Op::parameter (an input load),
+// w[out] = inputs[a][b]; for kOutput, outputs[a][b] = w[out] (the copy follows the instruction
+// that computed the value, so its work slot can be reused at once).
 struct Instruction {
   Op op;
-  int out;
-  int a;
-  int b;
-  double value;
+  std::int32_t out;
+  std::int32_t a;
+  std::int32_t b;
 };
+constexpr Op kOutput = Op::output;
 
 class Function {
  public:
@@ -83,6 +86,7 @@ class Function {
   void eval_generic(const T* const* inputs, T* const* outputs, std::vector<T>& work) const;
 
   const std::vector<Instruction>& instructions() const { return program_; }
+  const std::vector<double>& constants() const { return constants_; }
   std::size_t work_size() const { return work_size_; }
   // The instruction list, one line each ("w3 = w1 * w2"), and the output copies.
   void print(std::ostream& os) const;
@@ -95,17 +99,12 @@ class Function {
     int n_rows = 0, n_cols = 1;
     std::vector<int> rows, cols;
   };
-  struct OutputCopy {
-    int output;
-    int element;
-    int slot;
-  };
   std::string name_;
   std::vector<std::string> input_names_;
   std::vector<int> input_sizes_;
   std::vector<OutputInfo> outputs_;
   std::vector<Instruction> program_;
-  std::vector<OutputCopy> copies_;
+  std::vector<double> constants_;
   std::size_t work_size_ = 0;
   mutable std::vector<double> work_;
 };
@@ -115,14 +114,14 @@ void Function::eval_generic(const T* const* inputs, T* const* outputs, std::vect
   work.resize(work_size_);
   for (const Instruction& ins : program_) {
     switch (ins.op) {
-      case Op::constant: work[ins.out] = T(ins.value); break;
+      case Op::constant: work[ins.out] = T(constants_[ins.a]); break;
       case Op::variable:
       case Op::parameter: work[ins.out] = inputs[ins.a][ins.b]; break;
+      case kOutput:
+        if (outputs[ins.a]) outputs[ins.a][ins.b] = work[ins.out];
+        break;
       default: work[ins.out] = op_value<T>(ins.op, work[ins.a], work[ins.b < 0 ? ins.a : ins.b]);
     }
-  }
-  for (const OutputCopy& c : copies_) {
-    if (outputs[c.output]) outputs[c.output][c.element] = work[c.slot];
   }
 }
 

@@ -32,6 +32,8 @@ enum class Op : std::uint8_t {
   tanh,
   abs,
   sign,  // -1, 0 or 1; its derivative is zero
+  // Not an expression: the instruction "copy a value to an output" of a compiled Function.
+  output,
 };
 
 constexpr int op_arity(Op op) {

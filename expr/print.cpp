@@ -68,7 +68,12 @@ std::string to_string(const Expr& e) {
         const int k = static_cast<int>(n->op) - static_cast<int>(Op::add);
         // Left-associative: the right operand of - and / needs parentheses at equal precedence.
         const bool strict = n->op == Op::sub || n->op == Op::div;
-        out.text = wrap(done[n->a], prec) + sym[k] + wrap(done[n->b], strict ? prec + 1 : prec);
+        // A sum reads better with its constant last (x + 1); operands are stored by creation
+        // order, which puts long-lived constants first.
+        const bool swap = n->op == Op::add && n->a->op == Op::constant && n->b->op != Op::constant;
+        const Node* left = swap ? n->b : n->a;
+        const Node* right = swap ? n->a : n->b;
+        out.text = wrap(done[left], prec) + sym[k] + wrap(done[right], strict ? prec + 1 : prec);
         break;
       }
       case Op::neg: out.text = "-" + wrap(done[n->a], prec + 1); break;

@@ -116,7 +116,8 @@ TEST(Function, PrintShowsTheInstructions) {
   EXPECT_NE(s.find("sin(w"), std::string::npos) << s;
   EXPECT_NE(s.find(" * w"), std::string::npos) << s;
   EXPECT_NE(s.find("y[0] = w"), std::string::npos) << s;
-  EXPECT_EQ(static_cast<int>(f.instructions().size()), 4);  // x0, x1, sin, mul
+  // x0, x1, sin, mul, and the copy of the result to y[0]
+  EXPECT_EQ(static_cast<int>(f.instructions().size()), 5);
 }
 
 TEST(Function, SlotReuseKeepsTheWorkVectorSmallForALongChain) {
