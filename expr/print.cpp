@@ -76,7 +76,10 @@ std::string to_string(const Expr& e) {
         out.text = wrap(done[left], prec) + sym[k] + wrap(done[right], strict ? prec + 1 : prec);
         break;
       }
-      case Op::neg: out.text = "-" + wrap(done[n->a], prec + 1); break;
+      case Op::neg:
+        out.text = "-";  // (appending avoids a GCC 12 -Wrestrict false positive on "-" + s)
+        out.text += wrap(done[n->a], prec + 1);
+        break;
       case Op::pow: out.text = wrap(done[n->a], prec + 1) + "^" + wrap(done[n->b], prec); break;
       default: out.text = std::string(op_name(n->op)) + "(" + done[n->a].text + ")"; break;
     }

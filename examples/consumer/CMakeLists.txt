@@ -11,4 +11,4 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 find_package(isac REQUIRED)
 
 add_executable(consumer main.cpp)
-target_link_libraries(consumer PRIVATE isac::isac_expr)
+target_link_libraries(consumer PRIVATE isac::isac_solvers)
