@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -48,7 +49,8 @@ void add_monte_carlo_flags(CLI::App& cmd, MonteCarloFlags& f) {
       ->check(CLI::NonNegativeNumber);
   cmd.add_option("--runs", f.runs, "Monte Carlo runs (default: estimation.runs)")
       ->check(CLI::PositiveNumber);
-  cmd.add_option("--threads", f.threads, "Worker threads (default: all cores)")
+  cmd.add_option("--threads", f.threads,
+                 "Worker processes (default 0: one per core; 1: run in this process)")
       ->check(CLI::NonNegativeNumber);
   cmd.add_flag("--quiet", f.quiet, "No progress on stderr");
 }
@@ -73,9 +75,10 @@ std::vector<std::string> parse_values(const std::string& text) {
       throw UsageError("--values = '" + text +
                        "': a range is first:last:step with step > 0 and last >= first");
     }
-    for (double v = first; v <= last + 1e-9 * std::abs(step); v += step) {
-      out.push_back(fmt::format("{}", v));
-    }
+    // first + i step, not a running sum (which drifts: 0:1:0.1 gave 0.30000000000000004 and
+    // 0.9999999999999999), written with 12 significant digits so that 0.1 steps stay 0.3, 1.
+    const auto n = static_cast<long>(std::floor((last - first) / step + 1e-9));
+    for (long i = 0; i <= n; ++i) out.push_back(fmt::format("{:.12g}", first + i * step));
     return out;
   }
   std::stringstream ss(text);

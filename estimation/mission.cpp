@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <stdexcept>
 
@@ -28,6 +29,31 @@ void check_options(const MissionOptions& o) {
                                 " must be >= 0 (0: as many as the energy allows)");
   }
   make_stage_designer(o.method, o.design);  // throws for an unknown method
+}
+
+// The least energy of N_tot waypoints as the mission splits them: the first stage of
+// min(n_first, N_tot) waypoints plus the reserve the loop below keeps for the rest. The first
+// stage's budget is only positive when this fits in E_tot - kEnergyMarginJ (later stages then
+// fit too, as the reserve of the rest covers each next stage and its own reserve).
+double least_total_energy_j(const UavParams& uav, int total, int n_first) {
+  const int n = std::min(n_first, total);
+  return least_stage_energy_j(uav, n) + (total > n ? least_stage_energy_j(uav, total - n) : 0.0);
+}
+
+// An N_tot that E_tot cannot fly is bad input, not a design problem with a negative budget.
+void check_total_affordable(const UavParams& uav, int total, int n_first) {
+  const double usable = uav.energy_j - kEnergyMarginJ;
+  const double needed = least_total_energy_j(uav, total, n_first);
+  if (needed <= usable) return;
+  int most = 0;
+  while (least_total_energy_j(uav, most + 1, n_first) <= usable) ++most;
+  char text[400];
+  std::snprintf(text, sizeof text,
+                "total waypoints = %d need at least %.1f J (flown at the least power, with their "
+                "hovers), more than uav.energy_j = %g J; at most %d waypoints fit (0: as many as "
+                "the energy allows)",
+                total, needed, uav.energy_j, most);
+  throw std::invalid_argument(text);
 }
 
 // Where the mission stands between stages.
@@ -192,9 +218,15 @@ MissionResult run_mission(const Scenario& sc, const MissionOptions& o) {
 
   const auto designer = make_stage_designer(o.method, o.design);
   const int n_stage = sc.design.n_stage;
+  if (o.total_waypoints > 0) {
+    check_total_affordable(sc.uav, o.total_waypoints,
+                           o.approach == "one-stage" ? o.total_waypoints : n_stage);
+  }
   if (o.approach == "one-stage") {
-    const int n = o.total_waypoints > 0 ? o.total_waypoints
-                                        : largest_affordable_stage(sc.uav, sc.uav.energy_j);
+    // The same margin as the stage budget, so the least-energy path of n fits the budget.
+    const int n = o.total_waypoints > 0
+                      ? o.total_waypoints
+                      : largest_affordable_stage(sc.uav, sc.uav.energy_j - kEnergyMarginJ);
     design_and_fly(k, sc, o, *designer, n, 0.0, f, rng, result);
   } else if (o.total_waypoints > 0) {
     for (int done = 0; done < o.total_waypoints;) {

@@ -107,6 +107,11 @@ void autodiff_columns(const VectorMap& map, const std::vector<double>& x, Use&& 
   for (int j = 0; j < map.n; ++j) xs[j] = AutoDiff(x[j]);
   for (int first = 0; first < map.n; first += kDirections) {
     const int k = std::min(kDirections, map.n - first);
+    // Every input gets a derivative vector of this sweep's width (zero when unseeded). With
+    // empty vectors for the unseeded inputs, the second sweep of a 50-variable stage problem
+    // lost Hessian entries (Eigen reconciles an empty derivative vector with a full one only
+    // in some of its operations); explicit zeros leave nothing to reconcile.
+    for (int j = 0; j < map.n; ++j) xs[j] = AutoDiff(x[j], Eigen::VectorXd::Zero(k));
     for (int d = 0; d < k; ++d) xs[first + d] = AutoDiff(x[first + d], k, d);
     map.eval_autodiff(xs.data(), ys.data());
     for (int d = 0; d < k; ++d) {

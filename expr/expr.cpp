@@ -207,6 +207,8 @@ Node* common_constant(double value) {
   if (value == 1.0) return retain(one), one;
   return nullptr;
 }
+// Made at start-up, so that live_node_count() does not change when they first appear.
+[[maybe_unused]] const bool common_constants_made = (Expr(), true);
 }  // namespace
 
 Expr::Expr() : node_(common_constant(0.0)) {}

@@ -60,6 +60,13 @@ CompiledNlp::CompiledNlp(const Nlp& nlp, CompileOptions options)
     hess_ = Function(name + ".hess_lag", {{"x", x}, {"p", p}, {"sigma", {sigma}}, {"lambda", lambda}},
                      {FunctionOutput::sparse_matrix("hess_lag", h)});
   }
+  if (options.jit) {
+    f_jit_ = std::make_shared<expr::JitFunction>(f_);
+    grad_jit_ = std::make_shared<expr::JitFunction>(grad_);
+    g_jit_ = std::make_shared<expr::JitFunction>(g_);
+    jac_jit_ = std::make_shared<expr::JitFunction>(jac_);
+    if (has_hessian_) hess_jit_ = std::make_shared<expr::JitFunction>(hess_);
+  }
 }
 
 void CompiledNlp::set_parameters(const std::vector<double>& p) {
@@ -82,26 +89,42 @@ double CompiledNlp::objective(const double* x) const {
   double f = 0.0;
   const double* in[] = {x, p_.data()};
   double* out[] = {&f};
-  f_.eval(in, out);
+  if (f_jit_) {
+    f_jit_->eval(in, out);
+  } else {
+    f_.eval(in, out);
+  }
   return f;
 }
 
 void CompiledNlp::objective_gradient(const double* x, double* grad) const {
   const double* in[] = {x, p_.data()};
   double* out[] = {grad};
-  grad_.eval(in, out);
+  if (grad_jit_) {
+    grad_jit_->eval(in, out);
+  } else {
+    grad_.eval(in, out);
+  }
 }
 
 void CompiledNlp::constraints(const double* x, double* g) const {
   const double* in[] = {x, p_.data()};
   double* out[] = {g};
-  g_.eval(in, out);
+  if (g_jit_) {
+    g_jit_->eval(in, out);
+  } else {
+    g_.eval(in, out);
+  }
 }
 
 void CompiledNlp::jacobian_values(const double* x, double* values) const {
   const double* in[] = {x, p_.data()};
   double* out[] = {values};
-  jac_.eval(in, out);
+  if (jac_jit_) {
+    jac_jit_->eval(in, out);
+  } else {
+    jac_.eval(in, out);
+  }
 }
 
 void CompiledNlp::hessian_values(const double* x, double sigma, const double* lambda,
@@ -111,7 +134,11 @@ void CompiledNlp::hessian_values(const double* x, double sigma, const double* la
   }
   const double* in[] = {x, p_.data(), &sigma, lambda};
   double* out[] = {values};
-  hess_.eval(in, out);
+  if (hess_jit_) {
+    hess_jit_->eval(in, out);
+  } else {
+    hess_.eval(in, out);
+  }
 }
 
 double CompiledNlp::max_violation(const double* x) const {

@@ -16,9 +16,11 @@
 #pragma once
 
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "expr/codegen.hpp"
 #include "expr/function.hpp"
 
 namespace isac {
@@ -65,6 +67,10 @@ class Nlp {
 
 struct CompileOptions {
   bool hessian = true;  // false: no Hessian (for limited-memory quasi-Newton solvers)
+  // true: also generate C for every function, compile it at run time and evaluate through it
+  // (expr/codegen.hpp): several times faster per evaluation, seconds of compilation for large
+  // Hessians. Needs a C compiler on the machine at run time.
+  bool jit = false;
 };
 
 class CompiledNlp {
@@ -115,6 +121,8 @@ class CompiledNlp {
   std::vector<double> p_;
   bool has_hessian_ = false;
   expr::Function f_, grad_, g_, jac_, hess_;
+  // Generated code for the same functions when compiled with jit (shared: immutable).
+  std::shared_ptr<const expr::JitFunction> f_jit_, grad_jit_, g_jit_, jac_jit_, hess_jit_;
   std::vector<int> no_entries_;
 };
 

@@ -19,6 +19,10 @@ foreach(src IN LISTS test_sources)
   target_link_libraries(${name} PRIVATE ${isac_test_libs} GTest::gmock GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE ISAC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_compile_options(${name} PRIVATE -Wall -Wextra)
+  if(name STREQUAL "cli_test" AND TARGET isac)  # cli_test runs the isac program
+    target_compile_definitions(${name} PRIVATE ISAC_BINARY="$<TARGET_FILE:isac>")
+    add_dependencies(${name} isac)
+  endif()
   gtest_discover_tests(${name}
     DISCOVERY_TIMEOUT 60
     PROPERTIES TIMEOUT 300)

@@ -1,0 +1,417 @@
+// The multi-stage mission (Algorithm 1), its benchmark approaches and the Monte Carlo over
+// missions: energy accounting, stage chaining, hovering points counted inside each stage,
+// measurements, estimates, the benchmarks' rules (MODEL.md clarifications 6, 7, 9) and
+// reproducibility.
+//
+// Missions are kept short (a few kJ, stages of 10-12 waypoints) so the file runs in seconds.
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "estimation/mission.hpp"
+#include "estimation/mle.hpp"
+#include "estimation/monte_carlo.hpp"
+#include "problems/isac_model.hpp"
+#include "problems/propulsion.hpp"
+#include "problems/scenario_io.hpp"
+
+namespace isac {
+namespace {
+
+Scenario scenario_with(const std::vector<std::string>& overrides) {
+  return load_scenario("", overrides);
+}
+
+double distance(const Vec2& a, const Vec2& b) { return std::hypot(a[0] - b[0], a[1] - b[1]); }
+
+// First waypoint index (0-based into result.waypoints) of each stage.
+std::vector<int> stage_offsets(const MissionResult& r) {
+  std::vector<int> offsets;
+  int offset = 0;
+  for (const StageRecord& s : r.stages) {
+    offsets.push_back(offset);
+    offset += s.waypoints;
+  }
+  return offsets;
+}
+
+// The invariants every mission must satisfy, whatever the approach.
+void expect_consistent_mission(const Scenario& sc, const MissionResult& r) {
+  const ModelConstants k = ModelConstants::from(sc);
+  ASSERT_FALSE(r.stages.empty());
+
+  // Energy: the stages add up to the total, which stays within E_tot.
+  double sum = 0.0;
+  for (const StageRecord& s : r.stages) sum += s.energy_j;
+  EXPECT_NEAR(r.metrics.energy_j, sum, 1e-9 * sum);
+  EXPECT_LE(r.metrics.energy_j, sc.uav.energy_j);
+
+  // The stages' waypoints, concatenated, are the mission's; each stage starts where the
+  // previous one ended: its energy is that of the path from there, and its first segment
+  // respects Vmax from there.
+  const std::vector<int> offsets = stage_offsets(r);
+  int total = 0;
+  for (const StageRecord& s : r.stages) total += s.waypoints;
+  ASSERT_EQ(total, static_cast<int>(r.waypoints.size()));
+  for (std::size_t m = 0; m < r.stages.size(); ++m) {
+    const StageRecord& s = r.stages[m];
+    const auto first = r.waypoints.begin() + offsets[m];
+    const std::vector<Vec2> path(first, first + s.waypoints);
+    const Vec2 start = m == 0 ? sc.uav.base : r.waypoints[offsets[m] - 1];
+    if (r.approach != "straight") {
+      EXPECT_EQ(s.design.waypoints, path) << "stage " << m + 1;
+    }
+    EXPECT_NEAR(path_energy_j(k, start, path, s.hover_points), s.energy_j, 1e-9 * s.energy_j)
+        << "stage " << m + 1;
+    if (!path.empty()) {
+      EXPECT_LE(distance(start, path.front()), sc.uav.vmax_mps * sc.uav.flight_s * (1 + 1e-6))
+          << "stage " << m + 1 << " does not start where stage " << m << " ended";
+    }
+  }
+
+  // Hovering points: every mu-th waypoint counted inside each stage (eq. 32).
+  std::vector<int> expected_hovers;
+  int hover_total = 0;
+  for (std::size_t m = 0; m < r.stages.size(); ++m) {
+    EXPECT_EQ(r.stages[m].hover_points, r.stages[m].waypoints / sc.uav.mu) << "stage " << m + 1;
+    hover_total += r.stages[m].hover_points;
+    for (int i = sc.uav.mu; i <= r.stages[m].waypoints; i += sc.uav.mu) {
+      expected_hovers.push_back(offsets[m] + i);
+    }
+  }
+  EXPECT_EQ(r.hover_indices, expected_hovers);
+  EXPECT_EQ(static_cast<int>(r.hover_indices.size()), hover_total);
+
+  // One measurement per hovering point, in flight order: each is the true slant range from
+  // its hovering point plus noise of standard deviation sigma_k (eq. 19); 8 sigma is far out.
+  ASSERT_EQ(r.measurements.size(), r.hover_indices.size());
+  std::vector<Vec2> hover_points;
+  for (std::size_t i = 0; i < r.hover_indices.size(); ++i) {
+    const Vec2& h = r.waypoints[r.hover_indices[i] - 1];
+    hover_points.push_back(h);
+    const double d = slant_range(k, h[0], h[1], sc.scene.target[0], sc.scene.target[1]);
+    EXPECT_NEAR(r.measurements[i], d, 8 * range_noise_sigma_m(k, d)) << "measurement " << i;
+  }
+
+  // Estimates: the initial guess before stage 1, each stage's "after" is the next one's
+  // "before", the last is the mission's estimate, and each is the MLE of the measurements
+  // taken so far.
+  EXPECT_EQ(r.stages.front().target_estimate_before, sc.scene.target_guess);
+  for (std::size_t m = 1; m < r.stages.size(); ++m) {
+    EXPECT_EQ(r.stages[m].target_estimate_before, r.stages[m - 1].target_estimate_after);
+  }
+  EXPECT_EQ(r.stages.back().target_estimate_after, r.target_estimate);
+  std::vector<RangeMeasurement> so_far;
+  std::size_t next = 0;
+  for (std::size_t m = 0; m < r.stages.size(); ++m) {
+    for (int j = 0; j < r.stages[m].hover_points; ++j, ++next) {
+      so_far.push_back({hover_points[next], r.measurements[next], 0.0});
+    }
+    const MleResult mle = estimate_target(k, so_far);
+    EXPECT_NEAR(mle.estimate[0], r.stages[m].target_estimate_after[0], 1e-9) << "stage " << m + 1;
+    EXPECT_NEAR(mle.estimate[1], r.stages[m].target_estimate_after[1], 1e-9) << "stage " << m + 1;
+  }
+
+  // Metrics are those of the flown path at the true target.
+  EXPECT_EQ(r.target_true, sc.scene.target);
+  EXPECT_NEAR(r.metrics.estimate_error_m, distance(r.target_estimate, sc.scene.target), 1e-12);
+  const double crb = reported_crb(fim_of_points(k, hover_points, sc.scene.target));
+  if (std::isfinite(crb)) {
+    EXPECT_NEAR(r.metrics.crb_m2, crb, 1e-9 * crb);
+  } else {
+    EXPECT_FALSE(std::isfinite(r.metrics.crb_m2));
+  }
+  EXPECT_NEAR(r.metrics.rate_avg_bps, rate_sum_bps(k, r.waypoints) / r.waypoints.size(),
+              1e-9 * r.metrics.rate_avg_bps);
+}
+
+// ---- Algorithm 1 -------------------------------------------------------------------------
+
+// E_tot = 8.5 kJ, N_stg = 12, mu = 5: one full stage (about 6.8 kJ), then a last stage whose
+// N_lst (8) is not a multiple of mu. Hovering points: 5, 10 in stage 1 and 12 + 5 = 17 in
+// stage 2 (not a multiple of mu as a mission index).
+TEST(Mission, EnergyLimitedStagesAddUpAndChain) {
+  const Scenario sc = scenario_with({"uav.energy_j=8500", "design.n_stage=12"});
+  MissionOptions o;
+  o.eta = sc.design.eta;
+  const MissionResult r = run_mission(sc, o);
+  expect_consistent_mission(sc, r);
+  EXPECT_FALSE(r.solver_failure);
+
+  ASSERT_GE(r.stages.size(), 2u);
+  const StageRecord& last = r.stages.back();
+  ASSERT_NE(last.waypoints % sc.uav.mu, 0)
+      << "the scenario no longer produces a last stage that is not a multiple of mu; pick another "
+         "uav.energy_j";
+  EXPECT_EQ(r.hover_indices, (std::vector<int>{5, 10, 17}));
+
+  // Algorithm 1 with clarification 6: full stages while the energy left exceeds E_min, then
+  // the largest stage that fits in what is left.
+  const double e_min = least_stage_energy_j(sc.uav, sc.design.n_stage);
+  double left = sc.uav.energy_j;
+  for (std::size_t m = 0; m + 1 < r.stages.size(); ++m) {
+    EXPECT_EQ(r.stages[m].waypoints, sc.design.n_stage);
+    EXPECT_GT(left, e_min);
+    left -= r.stages[m].energy_j;
+  }
+  EXPECT_LE(left, e_min);
+  EXPECT_EQ(last.waypoints, largest_affordable_stage(sc.uav, left - kEnergyMarginJ));
+  EXPECT_LT(last.waypoints, sc.design.n_stage);
+}
+
+TEST(Mission, RefusesEnergyBelowThreeHoveringPoints) {
+  const Scenario ok = scenario_with({"uav.energy_j=20000"});
+  const double needed = least_stage_energy_j(ok.uav, 3 * ok.uav.mu);  // about 3344 J
+  Scenario sc = default_scenario();
+  sc.uav.energy_j = 3000;
+  ASSERT_LT(sc.uav.energy_j, needed);
+  try {
+    run_mission(sc, MissionOptions{});
+    FAIL() << "a mission with E_tot = 3000 J < " << needed << " J was accepted";
+  } catch (const ScenarioError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("uav.energy_j"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("3 hovering points"), std::string::npos) << msg;
+    EXPECT_NE(msg.find(fmt::format("{:.1f} J", needed)), std::string::npos)
+        << "the message should say how much is needed (" << needed << " J): " << msg;
+  }
+
+  // Just above the bound the mission flies: one short stage with exactly three hovers.
+  sc.uav.energy_j = needed + 0.5;
+  const MissionResult r = run_mission(sc, MissionOptions{});
+  expect_consistent_mission(sc, r);
+  EXPECT_EQ(r.hover_indices.size(), 3u);
+}
+
+// N_tot beyond what E_tot can fly is refused up front (it used to be designed with negative
+// stage budgets and flown far beyond E_tot); the largest N_tot that fits flies within E_tot.
+TEST(Mission, RefusesMoreWaypointsThanTheEnergyBuys) {
+  const Scenario sc = scenario_with({"uav.energy_j=12000"});
+  const int n_stage = sc.design.n_stage;
+  // The least energy of N waypoints split as the mission splits them (first stage, rest).
+  const auto least = [&](int n, int first) {
+    const int a = std::min(n, first);
+    return least_stage_energy_j(sc.uav, a) + (n > a ? least_stage_energy_j(sc.uav, n - a) : 0.0);
+  };
+  int most = 0;
+  while (least(most + 1, n_stage) <= sc.uav.energy_j - kEnergyMarginJ) ++most;
+  for (const char* approach : {"tradeoff", "one-stage"}) {
+    SCOPED_TRACE(approach);
+    MissionOptions o;
+    o.approach = approach;
+    o.total_waypoints = 1000;
+    try {
+      run_mission(sc, o);
+      FAIL() << "1000 waypoints on 12 kJ were accepted";
+    } catch (const std::invalid_argument& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find("total waypoints = 1000"), std::string::npos) << msg;
+      EXPECT_NE(msg.find("uav.energy_j"), std::string::npos) << msg;
+    }
+  }
+  MissionOptions o;
+  o.approach = "one-stage";
+  o.total_waypoints = most + 1;
+  if (least(most + 1, most + 1) > sc.uav.energy_j - kEnergyMarginJ) {
+    EXPECT_THROW(run_mission(sc, o), std::invalid_argument);
+  }
+  o.total_waypoints = most;
+  const MissionResult r = run_mission(sc, o);
+  expect_consistent_mission(sc, r);
+  EXPECT_EQ(static_cast<int>(r.waypoints.size()), most);
+}
+
+// One-stage without N_tot takes the largest N whose least energy fits the stage budget
+// (E_tot - kEnergyMarginJ): with E_tot just 5 mJ above the least energy of 20 waypoints,
+// 20 would not fit the budget, so it flies 19.
+TEST(Mission, OneStageSizeLeavesTheEnergyMargin) {
+  Scenario sc = default_scenario();
+  sc.uav.energy_j = least_stage_energy_j(sc.uav, 20) + 0.5 * kEnergyMarginJ;
+  MissionOptions o;
+  o.approach = "one-stage";
+  const MissionResult r = run_mission(sc, o);
+  expect_consistent_mission(sc, r);
+  EXPECT_EQ(r.waypoints.size(), 19u);
+  EXPECT_FALSE(r.solver_failure);
+}
+
+// ---- Approaches --------------------------------------------------------------------------
+
+TEST(Mission, ApproachesFixTheirWeight) {
+  const Scenario sc = scenario_with({"uav.energy_j=9000", "design.n_stage=10"});
+  MissionOptions o;
+  o.eta = 0.3;  // ignored by comm-only and sensing-only
+  o.approach = "comm-only";
+  const MissionResult comm = run_mission(sc, o);
+  o.approach = "sensing-only";
+  const MissionResult sensing = run_mission(sc, o);
+  o.approach = "tradeoff";
+  const MissionResult tradeoff = run_mission(sc, o);
+  EXPECT_EQ(comm.approach, "comm-only");
+  EXPECT_EQ(comm.eta, 0.0);
+  EXPECT_EQ(sensing.approach, "sensing-only");
+  EXPECT_EQ(sensing.eta, 1.0);
+  EXPECT_EQ(tradeoff.eta, 0.3);
+  for (const MissionResult* r : {&comm, &sensing, &tradeoff}) {
+    SCOPED_TRACE(r->approach);
+    expect_consistent_mission(sc, *r);
+  }
+  // Serving the user alone gives the best rate.
+  EXPECT_GT(comm.metrics.rate_avg_bps, sensing.metrics.rate_avg_bps);
+  EXPECT_GE(comm.metrics.rate_avg_bps, tradeoff.metrics.rate_avg_bps);
+
+  o.approach = "hover-forever";
+  EXPECT_THROW(run_mission(sc, o), std::invalid_argument);
+  o.approach = "tradeoff";
+  o.eta = 1.5;
+  EXPECT_THROW(run_mission(sc, o), std::invalid_argument);
+}
+
+// Clarification 7 on the default scenario (35 kJ): fly at Vstr towards the midpoint of the
+// initial estimate and the user, stay there, every mu-th waypoint a hover, until the next
+// waypoint no longer fits in the energy.
+TEST(Mission, StraightFliesToTheMidpointAndStaysUntilTheEnergyRunsOut) {
+  const Scenario sc = default_scenario();
+  const ModelConstants k = ModelConstants::from(sc);
+  MissionOptions o;
+  o.approach = "straight";
+  const MissionResult r = run_mission(sc, o);
+  expect_consistent_mission(sc, r);
+  ASSERT_EQ(r.stages.size(), 1u);
+
+  const Vec2 goal{(sc.scene.target_guess[0] + sc.scene.user[0]) / 2,
+                  (sc.scene.target_guess[1] + sc.scene.user[1]) / 2};
+  const double length = distance(sc.uav.base, goal);
+  const double step = sc.uav.vstr_mps * sc.uav.flight_s;
+  const int arrival = static_cast<int>(std::ceil(length / step));  // first waypoint on the goal
+  ASSERT_GT(static_cast<int>(r.waypoints.size()), arrival) << "35 kJ reaches the midpoint";
+  for (int i = 1; i <= static_cast<int>(r.waypoints.size()); ++i) {
+    const Vec2& s = r.waypoints[i - 1];
+    const double along = std::min(i * step, length);
+    EXPECT_NEAR(distance(s, sc.uav.base), along, 1e-9) << "waypoint " << i;
+    EXPECT_NEAR(distance(s, goal), length - along, 1e-9) << "waypoint " << i;
+  }
+  EXPECT_EQ(r.waypoints.back(), r.waypoints[arrival - 1]);  // stays on the midpoint
+
+  // The energy runs out: the next (stationary) waypoint would cost Tf P(0), plus a hover if it
+  // is a hovering point, and that no longer fits.
+  const int n = static_cast<int>(r.waypoints.size());
+  const double next_cost =
+      k.flight_s * k.hover_power_w() + ((n + 1) % sc.uav.mu == 0 ? k.hover_s * k.hover_power_w() : 0);
+  EXPECT_LE(r.metrics.energy_j, sc.uav.energy_j);
+  EXPECT_GT(r.metrics.energy_j + next_cost, sc.uav.energy_j);
+}
+
+TEST(Mission, OneStageDesignsTheGivenWaypointsAtOnce) {
+  const Scenario sc = scenario_with({"uav.energy_j=12000"});
+  MissionOptions o;
+  o.approach = "one-stage";
+  o.total_waypoints = 30;
+  const MissionResult r = run_mission(sc, o);
+  expect_consistent_mission(sc, r);
+  ASSERT_EQ(r.stages.size(), 1u);
+  EXPECT_EQ(r.stages[0].waypoints, 30);
+  EXPECT_EQ(r.waypoints.size(), 30u);
+  EXPECT_EQ(r.hover_indices, (std::vector<int>{5, 10, 15, 20, 25, 30}));
+  EXPECT_FALSE(r.solver_failure);
+}
+
+// Fig. 9 mode: N_tot = 80 in stages of N_stg = 25 gives 25, 25, 25 and a last stage of 5.
+TEST(Mission, TotalWaypointsSplitIntoStages) {
+  const Scenario sc = default_scenario();
+  MissionOptions o;
+  o.total_waypoints = 80;
+  const MissionResult r = run_mission(sc, o);
+  expect_consistent_mission(sc, r);
+  std::vector<int> sizes;
+  for (const StageRecord& s : r.stages) sizes.push_back(s.waypoints);
+  EXPECT_EQ(sizes, (std::vector<int>{25, 25, 25, 5}));
+  EXPECT_EQ(r.waypoints.size(), 80u);
+  EXPECT_EQ(r.hover_indices.size(), 16u);
+}
+
+// N_tot = 31 in stages of 12: 12, 12, 7, hovering points counted inside each stage.
+TEST(Mission, HoveringPointsAreCountedInsideEachStage) {
+  const Scenario sc = scenario_with({"uav.energy_j=12000", "design.n_stage=12"});
+  MissionOptions o;
+  o.total_waypoints = 31;
+  const MissionResult r = run_mission(sc, o);
+  expect_consistent_mission(sc, r);
+  ASSERT_EQ(r.stages.size(), 3u);
+  EXPECT_EQ(r.stages[2].waypoints, 7);
+  EXPECT_EQ(r.hover_indices, (std::vector<int>{5, 10, 17, 22, 29}));
+  EXPECT_EQ(r.measurements.size(), 5u);
+}
+
+// ---- Reproducibility ---------------------------------------------------------------------
+
+TEST(Mission, SameSeedSameMissionBitForBit) {
+  const Scenario sc = scenario_with({"uav.energy_j=9000", "design.n_stage=10"});
+  MissionOptions o;
+  o.seed = 42;
+  const MissionResult a = run_mission(sc, o);
+  const MissionResult b = run_mission(sc, o);
+  ASSERT_GE(a.stages.size(), 2u);  // the second stage depends on the first stage's noise
+  EXPECT_EQ(a.waypoints, b.waypoints);
+  EXPECT_EQ(a.measurements, b.measurements);
+  EXPECT_EQ(a.target_estimate, b.target_estimate);
+  EXPECT_EQ(a.metrics.energy_j, b.metrics.energy_j);
+  EXPECT_EQ(a.metrics.crb_m2, b.metrics.crb_m2);
+  EXPECT_EQ(a.metrics.rate_avg_bps, b.metrics.rate_avg_bps);
+  for (std::size_t m = 0; m < a.stages.size(); ++m) {
+    EXPECT_EQ(a.stages[m].design.objective_history, b.stages[m].design.objective_history);
+  }
+
+  o.seed = 43;
+  const MissionResult c = run_mission(sc, o);
+  EXPECT_NE(a.measurements, c.measurements);
+  EXPECT_NE(a.target_estimate, c.target_estimate);
+}
+
+bool same_outcome(const RunRow& a, const RunRow& b) {
+  return a.run == b.run && a.seed == b.seed && a.error_sq_m2 == b.error_sq_m2 &&
+         a.grid_error_sq_m2 == b.grid_error_sq_m2 && a.crb_m2 == b.crb_m2 &&
+         a.rate_avg_bps == b.rate_avg_bps && a.energy_j == b.energy_j &&
+         a.waypoints == b.waypoints && a.hover_points == b.hover_points && a.stages == b.stages &&
+         a.iterations == b.iterations && a.solver_failure == b.solver_failure;
+}
+
+// Clarification 9: each run flies the whole mission with its own seed, and the rows do not
+// depend on the number of workers (solve_s, a wall time, is the only field that may differ).
+TEST(MonteCarlo, RowsDoNotDependOnTheWorkerCount) {
+  const Scenario sc = scenario_with({"uav.energy_j=9000", "design.n_stage=10"});
+  MissionOptions o;
+  o.seed = 7;
+  const MonteCarloResult one = run_monte_carlo(sc, o, 3, 1, nullptr);
+  const MonteCarloResult two = run_monte_carlo(sc, o, 3, 2, nullptr);
+  ASSERT_EQ(one.rows.size(), 3u);
+  ASSERT_EQ(two.rows.size(), 3u);
+  for (int r = 0; r < 3; ++r) {
+    SCOPED_TRACE("run " + std::to_string(r));
+    EXPECT_TRUE(same_outcome(one.rows[r], two.rows[r]))
+        << serialise(one.rows[r]) << "\n" << serialise(two.rows[r]);
+    EXPECT_EQ(one.rows[r].run, r);
+    EXPECT_EQ(one.rows[r].seed, task_seed(o.seed, r));
+    // A row is the mission flown alone with that seed.
+    MissionOptions alone = o;
+    alone.seed = task_seed(o.seed, r);
+    EXPECT_TRUE(same_outcome(one.rows[r], run_row(r, run_mission(sc, alone))));
+  }
+  // Fresh noise in every run.
+  EXPECT_NE(one.rows[0].error_sq_m2, one.rows[1].error_sq_m2);
+  EXPECT_NE(one.rows[1].error_sq_m2, one.rows[2].error_sq_m2);
+
+  const MonteCarloSummary& s = one.summary;
+  EXPECT_EQ(s.runs, 3);
+  double mse = 0;
+  for (const RunRow& row : one.rows) mse += row.error_sq_m2 / 3;
+  EXPECT_NEAR(s.mse_m2, mse, 1e-12 * mse);
+  EXPECT_EQ(s.mse_m2, two.summary.mse_m2);
+  EXPECT_EQ(s.crb_m2_mean, two.summary.crb_m2_mean);
+}
+
+}  // namespace
+}  // namespace isac
