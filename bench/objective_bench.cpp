@@ -272,6 +272,8 @@ struct Case {
   std::vector<Vec2> path;
   std::unique_ptr<isac::DirectStageNlp> problem;
   std::unique_ptr<isac::CompiledNlp> compiled;
+  std::unique_ptr<isac::CompiledNlp> jit;  // the same functions as generated, compiled C
+  double jit_compile_s = 0.0;
   PlainStage plain;
   std::vector<double> x, lambda;
   double sigma = 1.0;
@@ -536,6 +538,13 @@ Case make_case(int n, bool with_adolc) {
   c.setup = stage_setup(c.k, sc, c.path);
   c.problem = std::make_unique<isac::DirectStageNlp>(c.k, c.setup, c.path);
   c.compiled = std::make_unique<isac::CompiledNlp>(c.problem->nlp());
+  {
+    const auto t0 = std::chrono::steady_clock::now();
+    c.jit = std::make_unique<isac::CompiledNlp>(c.problem->nlp(),
+                                                isac::CompileOptions{.hessian = true, .jit = true});
+    c.jit_compile_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
   c.plain = plain_stage(c);
   c.x = c.problem->variables(c.path);
   const int m = c.compiled->m();
@@ -638,6 +647,20 @@ void report_structure(const Case& c) {
                  fn.name().c_str(), fn.instructions().size(), arith, loads, constants,
                  fn.work_size());
   };
+  {
+    // The generated code must compute what the interpreter computes.
+    std::vector<double> g1(c.x.size()), g2(c.x.size()), h1(c.hess.size()), h2(c.hess.size());
+    c.compiled->objective_gradient(c.x.data(), g1.data());
+    c.jit->objective_gradient(c.x.data(), g2.data());
+    c.compiled->hessian_values(c.x.data(), c.sigma, c.lambda.data(), h1.data());
+    c.jit->hessian_values(c.x.data(), c.sigma, c.lambda.data(), h2.data());
+    const double eg = relative_error(g2, g1), eh = relative_error(h2, h1);
+    std::fprintf(stderr,
+                 "  N=%d jit (generated C, cc -O2): gradient vs interpreter %.2e, Hessian %.2e "
+                 "relative; code generation and compilation of all functions %.2f s wall\n",
+                 c.n, eg, eh, c.jit_compile_s);
+    if (!(eg <= 1e-12 && eh <= 1e-12)) die("generated code differs from the interpreter");
+  }
   std::fprintf(stderr, "  N=%d: n=%d variables, m=%d constraints, Hessian nnz (lower) %d\n", c.n,
                2 * c.n, c.compiled->m(), c.compiled->hessian_nnz());
   describe(c.compiled->objective_function());
@@ -683,6 +706,7 @@ std::vector<Kernel> kernels(Case& cs) {
   // f
   add("f/project", [c] { benchmark::DoNotOptimize(c->compiled->objective(c->x.data())); })
       .counters = {{"instructions", instruction_count(c->compiled->objective_function())}};
+  add("f/jit", [c] { benchmark::DoNotOptimize(c->jit->objective(c->x.data())); });
   add("f/hand", [c] {
     benchmark::DoNotOptimize(c->x.data());
     benchmark::DoNotOptimize(hand_objective(c->plain, c->x.data()));
@@ -693,6 +717,11 @@ std::vector<Kernel> kernels(Case& cs) {
     benchmark::DoNotOptimize(g->data());
     benchmark::ClobberMemory();
   }).counters = {{"instructions", instruction_count(c->compiled->gradient_function())}};
+  add("grad/jit", [c, g] {
+    c->jit->objective_gradient(c->x.data(), g->data());
+    benchmark::DoNotOptimize(g->data());
+    benchmark::ClobberMemory();
+  });
   add("grad/hand", [c, g] {
     benchmark::DoNotOptimize(c->x.data());
     benchmark::DoNotOptimize(hand_gradient_t(c->plain, c->x.data(), g->data()));
@@ -711,6 +740,11 @@ std::vector<Kernel> kernels(Case& cs) {
     benchmark::ClobberMemory();
   }).counters = {{"instructions", instruction_count(c->compiled->hessian_function())},
                  {"nnz", static_cast<double>(c->hess.size())}};
+  add("hess/jit", [c, h] {
+    c->jit->hessian_values(c->x.data(), c->sigma, c->lambda.data(), h->data());
+    benchmark::DoNotOptimize(h->data());
+    benchmark::ClobberMemory();
+  });
   {
     // Nested AutoDiff: about 0.15 s at N = 80 and (N ratio)^3 more at N = 400; benchmarked at
     // N = 80, and available at N = 400 through --profile=hess/eigen/400 (one-shot timing).

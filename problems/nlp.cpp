@@ -65,7 +65,12 @@ CompiledNlp::CompiledNlp(const Nlp& nlp, CompileOptions options)
     grad_jit_ = std::make_shared<expr::JitFunction>(grad_);
     g_jit_ = std::make_shared<expr::JitFunction>(g_);
     jac_jit_ = std::make_shared<expr::JitFunction>(jac_);
-    if (has_hessian_) hess_jit_ = std::make_shared<expr::JitFunction>(hess_);
+    // Large Hessians are long straight-line programs: -O1 compiles them several times faster
+    // than -O2 for most of the speed.
+    if (has_hessian_) {
+      hess_jit_ = std::make_shared<expr::JitFunction>(
+          hess_, hess_.instructions().size() > 50000 ? "-O1" : "-O2");
+    }
   }
 }
 

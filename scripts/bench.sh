@@ -113,7 +113,7 @@ print(f"objective_bench, {ctx.get('date', '')}: {ctx.get('num_cpus', '?')} CPUs 
       f"median of {max(len(v) for v in runs.values())} interleaved repetitions")
 
 print("\nTimes (median CPU time per call)")
-methods = ["project", "hand", "eigen", "adolc"]
+methods = ["project", "jit", "hand", "eigen", "adolc"]
 header = "| quantity | N | " + " | ".join(methods) + " |"
 print(header)
 print("|" + "---|" * (2 + len(methods)))
@@ -142,6 +142,9 @@ def row(label, a, b, target=None, target_sizes=None):
 
 row("project grad / project f", "grad/project/{n}", "f/project/{n}", 3.0)
 row("project grad / hand grad", "grad/project/{n}", "grad/hand/{n}", 1.5)
+row("project jit grad / hand grad", "grad/jit/{n}", "grad/hand/{n}", 1.5)
+row("project jit grad / project jit f", "grad/jit/{n}", "f/jit/{n}", 3.0)
+row("project jit hess / ADOL-C hess", "hess/jit/{n}", "hess/adolc/{n}", 1.0, [400])
 row("project hess / ADOL-C hess", "hess/project/{n}", "hess/adolc/{n}", 1.0, [400])
 row("project f / hand f", "f/project/{n}", "f/hand/{n}")
 row("hand grad / hand f", "grad/hand/{n}", "f/hand/{n}")
