@@ -26,12 +26,18 @@ void check_setup(const StageSetup& setup) {
 }
 
 // Ipopt's tolerances are absolute, and the objective's size varies by orders of magnitude
-// (a CRB of 1e-3 m^2 at eta = 1, a rate term of 10 at eta = 0): scale it to order one at the
-// start, unless the user set a scaling.
-SolverOptions scaled_for(SolverOptions options, double objective_at_start) {
+// (a CRB of 1e-3 m^2 at eta = 1, a rate term of 10 at eta = 0): scale a small one up to order
+// one at the start, unless the user set a scaling.
+SolverOptions scaled_for(SolverOptions options, double objective_at_start, bool scale_down) {
   if (!options.count("obj_scaling_factor") && std::isfinite(objective_at_start)) {
+    // Measured on default missions: scaling to order one both ways halves the SCA's inner
+    // iterations (convex subproblems), while for the direct NLP scaling an objective of order
+    // one or more down made Ipopt slower (19 -> 562 iterations at N = 25, eta = 0.5); there
+    // only small objectives are scaled up.
     const double scale = std::abs(objective_at_start);
-    if (scale > 0.0) options["obj_scaling_factor"] = std::clamp(1.0 / scale, 1e-4, 1e6);
+    if (scale > 0.0 && (scale_down || scale < 1.0)) {
+      options["obj_scaling_factor"] = std::clamp(1.0 / scale, 1e-4, 1e6);
+    }
   }
   return options;
 }
@@ -76,7 +82,7 @@ StageDesign DirectDesigner::design(const ModelConstants& k, const StageSetup& se
   // under heavy regularisation, then the iteration limit or a failed restoration). When it
   // does, one retry with the adaptive update from the same start; the status names every
   // attempt. The best feasible point found is kept (the start if none is better).
-  const SolverOptions first = scaled_for(options_.ipopt, m0.objective);
+  const SolverOptions first = scaled_for(options_.ipopt, m0.objective, false);
   std::vector<SolverOptions> attempts{first};
   if (!first.count("mu_strategy")) {
     SolverOptions adaptive = first;
@@ -113,7 +119,7 @@ StageDesign ScaDesigner::design(const ModelConstants& k, const StageSetup& setup
   const auto t0 = std::chrono::steady_clock::now();
   const ScaStageProblem problem(k, setup);
   const double j0 = problem.objective(problem.initial_point());
-  SolverOptions inner = scaled_for(options_.ipopt, j0);
+  SolverOptions inner = scaled_for(options_.ipopt, j0, true);
   // Each subproblem starts from the previous iterate, a feasible point near its solution: a
   // small initial barrier parameter (unless set) halves Ipopt's iterations on the default
   // scenario at the same optima (measured: 1546 -> 893 inner iterations per mission).

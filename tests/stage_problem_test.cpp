@@ -1,0 +1,371 @@
+// The two formulations of a stage, P2(m) as one NLP (DirectStageNlp) and the SCA subproblem
+// P2'''(m) (ScaStageProblem): every derivative through the checker (finite differences and
+// AutoDiff) at seeded random feasible points, with and without earlier stages; the exactness
+// of the Hessian and Jacobian patterns; the subproblem's tightness at its own linearisation
+// (eqs. 51a, 51b) and its inner approximation of the energy constraint (eq. 44).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "problems/direct_stage_nlp.hpp"
+#include "problems/nlp_checker.hpp"
+#include "problems/propulsion.hpp"
+#include "problems/sca_stage_problem.hpp"
+#include "solvers/ipopt_solver.hpp"
+#include "solvers/stage_design.hpp"
+
+namespace isac {
+namespace {
+
+ModelConstants default_constants() { return ModelConstants::from(default_scenario()); }
+
+StageSetup first_stage(int n, double eta) {
+  const Scenario s = default_scenario();
+  StageSetup setup;
+  setup.start = s.uav.base;
+  setup.n_waypoints = n;
+  setup.energy_budget_j = s.uav.energy_j;
+  setup.target_estimate = s.scene.target_guess;
+  setup.eta = eta;
+  setup.vstr_mps = s.uav.vstr_mps;
+  return setup;
+}
+
+// Stage 2 after a straight first stage of 25 waypoints: earlier waypoints and hovers as data.
+StageSetup second_stage(int n, double eta) {
+  const ModelConstants k = default_constants();
+  const StageSetup first = first_stage(25, eta);
+  const std::vector<Vec2> path = initial_stage_path(k, first);
+  StageSetup setup = first;
+  setup.earlier_waypoints = path;
+  for (int i : hover_indices(25, k.mu)) setup.earlier_hover_points.push_back(path[i]);
+  setup.start = path.back();
+  setup.n_waypoints = n;
+  setup.energy_budget_j = first.energy_budget_j - path_energy_j(k, first.start, path, 5);
+  setup.target_estimate = {1000.0, 900.0};  // as if the MLE had moved it
+  return setup;
+}
+
+// The straight path with every waypoint moved by N(0, sigma^2) per coordinate, drawn again
+// until the path is feasible under the exact model (speed, box, energy).
+std::vector<Vec2> perturbed_path(const ModelConstants& k, const StageSetup& setup,
+                                 std::mt19937_64& rng, double sigma_m) {
+  const std::vector<Vec2> straight = initial_stage_path(k, setup);
+  const StageData data = stage_data(k, setup);
+  std::normal_distribution<double> noise(0.0, sigma_m);
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    std::vector<Vec2> path = straight;
+    for (Vec2& s : path) {
+      s = {std::clamp(s[0] + noise(rng), 0.0, k.lx), std::clamp(s[1] + noise(rng), 0.0, k.ly)};
+    }
+    if (evaluate_stage(k, setup, data, path).feasible) return path;
+  }
+  ADD_FAILURE() << "no feasible perturbation of the straight path";
+  return straight;
+}
+
+// The same path with every waypoint moved by N(0, sigma^2) (no feasibility asked).
+std::vector<Vec2> jittered(std::vector<Vec2> path, std::mt19937_64& rng, double sigma_m) {
+  std::normal_distribution<double> noise(0.0, sigma_m);
+  for (Vec2& s : path) s = {s[0] + noise(rng), s[1] + noise(rng)};
+  return path;
+}
+
+std::vector<double> random_multipliers(int m, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<double> lambda(static_cast<std::size_t>(m));
+  for (double& l : lambda) l = u(rng);
+  return lambda;
+}
+
+// check_nlp's reports all pass, the AutoDiff ones to round-off, and no entry lies outside the
+// claimed patterns.
+void expect_derivatives_pass(const CompiledNlp& nlp, const std::vector<double>& x,
+                             const std::vector<double>& lambda, double sigma,
+                             const std::string& where) {
+  // 1e-4 against finite differences (errors of ~2e-5 seen on the SCA subproblem's Hessian,
+  // whose AutoDiff check agrees to 1e-12); AutoDiff is held to 1e-9 below.
+  const std::vector<CheckReport> reports = check_nlp(nlp, x, lambda, sigma, 1e-4);
+  ASSERT_EQ(reports.size(), nlp.has_hessian() ? 6u : 4u) << where;
+  for (const CheckReport& r : reports) {
+    EXPECT_TRUE(r.passed) << where << ": " << r.what << ", max rel error " << r.max_rel_error
+                          << " at (" << r.worst.row << ", " << r.worst.col << "): " << r.worst.value
+                          << " vs " << r.worst.reference;
+    EXPECT_EQ(r.pattern_errors, 0) << where << ": " << r.what;
+    EXPECT_GT(r.entries_checked, 0) << where << ": " << r.what;
+    if (r.what.find("AutoDiff") != std::string::npos) {
+      EXPECT_LT(r.max_rel_error, 1e-9) << where << ": " << r.what;
+    }
+  }
+}
+
+struct Case {
+  std::string name;
+  StageSetup setup;
+};
+
+std::vector<Case> cases() {
+  std::vector<Case> c;
+  c.push_back({"stage 1, eta 0.8", first_stage(25, 0.8)});
+  c.push_back({"stage 1, eta 0.3, 12 waypoints", first_stage(12, 0.3)});
+  c.push_back({"stage 2, eta 0.8", second_stage(10, 0.8)});
+  StageSetup ref = second_stage(7, 0.5);
+  ref.scaling = "reference";
+  c.push_back({"stage 2, eta 0.5, reference scaling", ref});
+  return c;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Derivatives.
+
+TEST(DirectStageNlp, DerivativesPassTheCheckerAtRandomFeasiblePoints) {
+  const ModelConstants k = default_constants();
+  std::mt19937_64 rng(2024);
+  for (const Case& c : cases()) {
+    const DirectStageNlp problem(k, c.setup, initial_stage_path(k, c.setup));
+    const CompiledNlp nlp(problem.nlp());
+    const StageData data = stage_data(k, c.setup);
+    for (int trial = 0; trial < 3; ++trial) {
+      const std::vector<Vec2> path = perturbed_path(k, c.setup, rng, 4.0);
+      ASSERT_TRUE(evaluate_stage(k, c.setup, data, path).feasible) << c.name;
+      const double sigma = trial == 0 ? 1.0 : 0.37 * trial;
+      expect_derivatives_pass(nlp, problem.variables(path), random_multipliers(nlp.m(), rng), sigma,
+                              c.name + ", trial " + std::to_string(trial));
+    }
+  }
+}
+
+TEST(ScaStageProblem, SubproblemDerivativesPassTheCheckerAtRandomPoints) {
+  const ModelConstants k = default_constants();
+  std::mt19937_64 rng(99);
+  for (const Case& c : cases()) {
+    const ScaStageProblem sca(k, c.setup);
+    CompiledNlp nlp(sca.subproblem());
+    for (int trial = 0; trial < 3; ++trial) {
+      // Linearise at one feasible path, check at another (delta and xi moved off the curve).
+      const std::vector<double> z_lin = sca.point_of(perturbed_path(k, c.setup, rng, 4.0));
+      nlp.set_parameters(sca.subproblem_parameters(z_lin));
+      std::vector<double> x = sca.point_of(perturbed_path(k, c.setup, rng, 4.0));
+      std::uniform_real_distribution<double> stretch(1.0, 1.2);
+      const int n = c.setup.n_waypoints;
+      for (int i = 2 * n; i < 4 * n; ++i) x[i] *= stretch(rng);
+      expect_derivatives_pass(nlp, x, random_multipliers(nlp.m(), rng), 1.0,
+                              c.name + ", trial " + std::to_string(trial));
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Pattern exactness. The checker finds entries missing from a pattern (pattern_errors above);
+// here every structural entry must be nonzero at a generic point (no pattern is too dense),
+// and the direct problem's Hessian pattern must be exactly the one the model implies.
+
+using Pattern = std::set<std::pair<int, int>>;
+
+Pattern pattern_of(const std::vector<int>& rows, const std::vector<int>& cols) {
+  Pattern p;
+  for (std::size_t i = 0; i < rows.size(); ++i) p.insert({rows[i], cols[i]});
+  return p;
+}
+
+// Structural entries whose value is exactly zero at x (with the multipliers given).
+int zero_hessian_entries(const CompiledNlp& nlp, const std::vector<double>& x,
+                         const std::vector<double>& lambda) {
+  std::vector<double> h(static_cast<std::size_t>(nlp.hessian_nnz()));
+  nlp.hessian_values(x.data(), 1.0, lambda.data(), h.data());
+  return static_cast<int>(std::count(h.begin(), h.end(), 0.0));
+}
+int zero_jacobian_entries(const CompiledNlp& nlp, const std::vector<double>& x) {
+  std::vector<double> j(static_cast<std::size_t>(nlp.jacobian_nnz()));
+  nlp.jacobian_values(x.data(), j.data());
+  return static_cast<int>(std::count(j.begin(), j.end(), 0.0));
+}
+
+TEST(DirectStageNlp, HessianPatternIsExact) {
+  const ModelConstants k = default_constants();
+  std::mt19937_64 rng(5);
+  for (const Case& c : cases()) {
+    const DirectStageNlp problem(k, c.setup, initial_stage_path(k, c.setup));
+    const CompiledNlp nlp(problem.nlp());
+    const int n = c.setup.n_waypoints;
+    // Variables 2i, 2i + 1 are waypoint i. The speed and energy terms couple neighbours, the
+    // rate couples x_i and y_i, and the CRB couples all hovering coordinates.
+    std::set<int> hover;
+    for (int i : hover_indices(n, k.mu)) hover.insert(i);
+    Pattern expected;
+    for (int r = 0; r < 2 * n; ++r) {
+      for (int col = 0; col <= r; ++col) {
+        const int wr = r / 2, wc = col / 2;
+        if (wr - wc <= 1 || (hover.count(wr) && hover.count(wc))) expected.insert({r, col});
+      }
+    }
+    EXPECT_EQ(pattern_of(nlp.hessian_rows(), nlp.hessian_cols()), expected) << c.name;
+    const std::vector<double> x = problem.variables(perturbed_path(k, c.setup, rng, 4.0));
+    EXPECT_EQ(zero_hessian_entries(nlp, x, random_multipliers(nlp.m(), rng)), 0) << c.name;
+    EXPECT_EQ(zero_jacobian_entries(nlp, x), 0) << c.name;
+    // Jacobian: speed i touches waypoints i - 1 and i, energy touches all.
+    EXPECT_EQ(nlp.jacobian_nnz(), (4 * n - 2) + 2 * n) << c.name;
+  }
+}
+
+TEST(ScaStageProblem, SubproblemPatternsHaveNoStructuralZeros) {
+  const ModelConstants k = default_constants();
+  std::mt19937_64 rng(6);
+  for (const Case& c : cases()) {
+    const ScaStageProblem sca(k, c.setup);
+    CompiledNlp nlp(sca.subproblem());
+    const std::vector<double> z_lin = sca.point_of(perturbed_path(k, c.setup, rng, 4.0));
+    nlp.set_parameters(sca.subproblem_parameters(z_lin));
+    const std::vector<double> x = sca.point_of(perturbed_path(k, c.setup, rng, 4.0));
+    EXPECT_EQ(zero_hessian_entries(nlp, x, random_multipliers(nlp.m(), rng)), 0) << c.name;
+    EXPECT_EQ(zero_jacobian_entries(nlp, x), 0) << c.name;
+    // The objective is linear in the hovering points (eq. 53) and the rate bound separable, so
+    // the waypoint block of the Hessian is that of the energy (neighbours only), and delta's
+    // block is diagonal (from 1 / delta^2 in 51a); xi enters linearly.
+    const int n = c.setup.n_waypoints;
+    for (const auto& [r, col] : pattern_of(nlp.hessian_rows(), nlp.hessian_cols())) {
+      if (r < 2 * n) {
+        EXPECT_LE(r / 2 - col / 2, 1) << c.name << ": (" << r << ", " << col << ")";
+      } else {
+        EXPECT_TRUE(r == col && r < 3 * n) << c.name << ": (" << r << ", " << col << ")";
+      }
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The SCA subproblem around its linearisation point.
+
+struct Rows {
+  std::vector<int> speed, lift_a, lift_b;
+  int energy = -1;
+};
+
+Rows rows_of(const Nlp& nlp) {
+  Rows r;
+  const std::vector<std::string>& names = nlp.constraint_names();
+  for (int i = 0; i < static_cast<int>(names.size()); ++i) {
+    if (names[i].rfind("speed_", 0) == 0) r.speed.push_back(i);
+    if (names[i].rfind("lifting_51a_", 0) == 0) r.lift_a.push_back(i);
+    if (names[i].rfind("lifting_51b_", 0) == 0) r.lift_b.push_back(i);
+    if (names[i] == "energy") r.energy = i;
+  }
+  return r;
+}
+
+TEST(ScaStageProblem, PointOfAPathIsTightAtItsOwnLinearisation) {
+  const ModelConstants k = default_constants();
+  std::mt19937_64 rng(17);
+  for (const Case& c : cases()) {
+    const ScaStageProblem sca(k, c.setup);
+    CompiledNlp nlp(sca.subproblem());
+    const Rows rows = rows_of(sca.subproblem());
+    const int n = c.setup.n_waypoints;
+    ASSERT_EQ(static_cast<int>(rows.speed.size()), n);
+    ASSERT_EQ(static_cast<int>(rows.lift_a.size()), n);
+    ASSERT_EQ(static_cast<int>(rows.lift_b.size()), n);
+    ASSERT_GE(rows.energy, 0);
+    for (int trial = 0; trial < 3; ++trial) {
+      const std::vector<Vec2> path = perturbed_path(k, c.setup, rng, 4.0);
+      const std::vector<double> z = sca.point_of(path);
+      ASSERT_EQ(static_cast<int>(z.size()), nlp.n());
+      const std::vector<Vec2> back = sca.waypoints(z);
+      for (int i = 0; i < n; ++i) {
+        EXPECT_NEAR(back[i][0], path[i][0], 1e-9);
+        EXPECT_NEAR(back[i][1], path[i][1], 1e-9);
+      }
+      nlp.set_parameters(sca.subproblem_parameters(z));
+      std::vector<double> g(static_cast<std::size_t>(nlp.m()));
+      nlp.constraints(z.data(), g.data());
+      // 51a: ||v||^2 / v0^2 - 1/delta^2 + delta^2 = 0 on the curve delta = delta(V) (eq. 41);
+      // 51b: delta^2 - xi = 0 with xi = delta^2.
+      for (int i = 0; i < n; ++i) {
+        EXPECT_NEAR(g[rows.lift_a[i]], 0.0, 1e-9) << c.name << ", waypoint " << i + 1;
+        EXPECT_NEAR(g[rows.lift_b[i]], 0.0, 1e-12) << c.name << ", waypoint " << i + 1;
+      }
+      EXPECT_LE(nlp.max_violation(z.data()), 1e-9) << c.name;
+      // The lifted energy (eq. 44) at a tight point is the exact energy (up to the V^3
+      // smoothing of clarification 5, an upper bound).
+      const double exact = evaluate_stage(k, c.setup, sca.data(), path).energy_j;
+      const double lifted = g[rows.energy] * kEnergyScaleJ + c.setup.energy_budget_j;
+      EXPECT_GE(lifted, exact - 1e-9) << c.name;
+      EXPECT_LT(lifted - exact, 1e-3) << c.name;
+      // The subproblem's objective at its own linearisation point is the true objective:
+      // the CRB's linearisation and the rate's lower bound are tight there.
+      EXPECT_NEAR(nlp.objective(z.data()), sca.objective(z),
+                  1e-10 * std::max(1.0, std::abs(sca.objective(z))))
+          << c.name;
+    }
+  }
+}
+
+TEST(ScaStageProblem, LiftedEnergyBoundsTheExactEnergyOnTheFeasibleSet) {
+  // Any (S, delta, xi) that satisfies 51a and 51b at any linearisation point has
+  // delta >= delta(V) (the constraints are inner approximations), so the lifted energy is at
+  // least the exact energy: a subproblem-feasible point is feasible for P2(m).
+  const ModelConstants k = default_constants();
+  std::mt19937_64 rng(23);
+  const StageSetup setup = second_stage(10, 0.8);
+  const ScaStageProblem sca(k, setup);
+  CompiledNlp nlp(sca.subproblem());
+  const Rows rows = rows_of(sca.subproblem());
+  const int n = setup.n_waypoints;
+  int feasible_points = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const std::vector<Vec2> path = perturbed_path(k, setup, rng, 6.0);
+    nlp.set_parameters(sca.subproblem_parameters(sca.point_of(jittered(path, rng, 0.5))));
+    std::vector<double> z = sca.point_of(path);
+    // Raise delta a little; xi as large as 51b allows (the best choice for 51a).
+    std::uniform_real_distribution<double> raise(1.0, 1.05);
+    const std::vector<double> p = nlp.parameters();
+    const int lin_delta0 = static_cast<int>(p.size()) - n;
+    for (int i = 0; i < n; ++i) {
+      const double d_lin = p[lin_delta0 + i];
+      z[2 * n + i] *= raise(rng);
+      z[3 * n + i] = std::max(0.0, d_lin * d_lin + 2.0 * d_lin * (z[2 * n + i] - d_lin));
+    }
+    std::vector<double> g(static_cast<std::size_t>(nlp.m()));
+    nlp.constraints(z.data(), g.data());
+    bool lifting_ok = true;
+    for (int i = 0; i < n; ++i) lifting_ok = lifting_ok && g[rows.lift_a[i]] >= 0.0;
+    if (!lifting_ok) continue;
+    ++feasible_points;
+    for (int i = 0; i < n; ++i) {
+      const Vec2 prev = i == 0 ? setup.start : path[i - 1];
+      const double vx = (path[i][0] - prev[0]) / k.flight_s,
+                   vy = (path[i][1] - prev[1]) / k.flight_s;
+      EXPECT_GE(z[2 * n + i], induced_factor(k.power, vx * vx + vy * vy) * (1.0 - 1e-12));
+    }
+    const double lifted = g[rows.energy] * kEnergyScaleJ + setup.energy_budget_j;
+    EXPECT_GE(lifted, evaluate_stage(k, setup, sca.data(), path).energy_j - 1e-9);
+  }
+  EXPECT_GE(feasible_points, 10);
+}
+
+TEST(ScaStageProblem, SubproblemSolutionIsFeasibleForTheExactProblem) {
+  // With a tight budget (the energy constraint active), one subproblem solved by Ipopt from
+  // the straight path: its waypoints keep the exact energy within the budget.
+  const ModelConstants k = default_constants();
+  StageSetup setup = first_stage(25, 0.8);
+  const std::vector<Vec2> straight = initial_stage_path(k, setup);
+  setup.energy_budget_j = path_energy_j(k, setup.start, straight, 5) + 200.0;
+  const ScaStageProblem sca(k, setup);
+  CompiledNlp nlp(sca.subproblem());
+  const std::vector<double> z0 = sca.initial_point();
+  nlp.set_parameters(sca.subproblem_parameters(z0));
+  const SolveResult s = IpoptSolver(DesignOptions::default_ipopt_options()).solve(nlp, z0);
+  ASSERT_TRUE(s.success) << describe(s);
+  EXPECT_LE(nlp.objective(s.x.data()), nlp.objective(z0.data()));
+  const StageMetrics m = evaluate_stage(k, setup, sca.data(), sca.waypoints(s.x));
+  EXPECT_TRUE(m.feasible) << "violation " << m.max_relative_violation;
+  EXPECT_LE(m.energy_j, setup.energy_budget_j * (1.0 + 1e-9));
+}
+
+}  // namespace
+}  // namespace isac
