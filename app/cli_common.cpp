@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "problems/scenario_io.hpp"
+#include "solvers/stage_design.hpp"
 
 namespace isac::app {
 
@@ -26,8 +27,10 @@ void add_mission_flags(CLI::App& cmd, MissionFlags& flags, bool with_approach) {
   }
   cmd.add_option("--eta", flags.eta, "Weight of the CRB in [0, 1] (default: design.eta)")
       ->check(CLI::Range(0.0, 1.0));
-  cmd.add_option("--method", flags.method, "sca | direct (default: design.method)")
-      ->check(CLI::IsMember({"sca", "direct"}));
+  cmd.add_option("--method", flags.method,
+                 "sca | direct | sca+direct (SCA, then direct from its solution; the better "
+                 "is kept) (default: design.method)")
+      ->check(CLI::IsMember(stage_designer_names()));
   cmd.add_option("--seed", flags.seed, "Measurement-noise seed (default: estimation.seed)");
   cmd.add_flag("--limited-memory", flags.limited_memory,
                "direct: limited-memory quasi-Newton instead of the exact Hessian");

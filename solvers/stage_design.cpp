@@ -54,13 +54,15 @@ SolverOptions DesignOptions::default_ipopt_options() {
   return {{"tol", 1e-8}, {"constr_viol_tol", 1e-9}, {"max_iter", 1000}};
 }
 
-std::vector<std::string> stage_designer_names() { return {"sca", "direct"}; }
+std::vector<std::string> stage_designer_names() { return {"sca", "direct", "sca+direct"}; }
 
 std::unique_ptr<StageDesigner> make_stage_designer(const std::string& method,
                                                    const DesignOptions& options) {
   if (method == "direct") return std::make_unique<DirectDesigner>(options);
   if (method == "sca") return std::make_unique<ScaDesigner>(options);
-  throw std::invalid_argument("unknown design method '" + method + "'; valid: sca, direct");
+  if (method == "sca+direct") return std::make_unique<PolishedDesigner>(options);
+  throw std::invalid_argument("unknown design method '" + method +
+                              "'; valid: sca, direct, sca+direct");
 }
 
 StageDesign DirectDesigner::design(const ModelConstants& k, const StageSetup& setup) const {
@@ -143,6 +145,34 @@ StageDesign ScaDesigner::design(const ModelConstants& k, const StageSetup& setup
   // the previous iterate), so the final point is the last feasible iterate by construction.
   d.waypoints = problem.waypoints(r.point);
   d.metrics = evaluate_stage(k, setup, problem.data(), d.waypoints);
+  d.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return d;
+}
+
+StageDesign PolishedDesigner::design(const ModelConstants& k, const StageSetup& setup) const {
+  const auto t0 = std::chrono::steady_clock::now();
+  StageDesign sca = ScaDesigner(options_).design(k, setup);
+  StageSetup polish = setup;
+  polish.initial_waypoints = sca.waypoints;
+  const StageDesign direct = DirectDesigner(options_).design(k, polish);
+  const bool direct_better = direct.metrics.feasible && (!sca.metrics.feasible ||
+                                                         direct.metrics.objective < sca.metrics.objective);
+  StageDesign d = sca;
+  d.method = name();
+  if (direct_better) {
+    d.waypoints = direct.waypoints;
+    d.metrics = direct.metrics;
+  }
+  // The histories run on: SCA's iterations, then direct's final point.
+  d.objective_history.push_back(direct.metrics.objective);
+  d.crb_history.push_back(direct.metrics.crb_design_m2);
+  d.rate_history.push_back(direct.metrics.rate_avg_bps);
+  d.iterations = sca.iterations + direct.iterations;
+  d.inner_iterations = sca.inner_iterations + direct.inner_iterations;
+  d.status = "sca: " + sca.status + "; direct: " + direct.status +
+             (direct_better ? " (kept)" : " (not better; SCA kept)");
+  d.success = sca.success && direct.success;
+  d.fell_back = sca.fell_back && !direct_better;
   d.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return d;
 }

@@ -50,7 +50,8 @@ class StageDesigner {
   virtual StageDesign design(const ModelConstants& k, const StageSetup& setup) const = 0;
 };
 
-// "direct" or "sca"; throws std::invalid_argument naming the valid methods otherwise.
+// "sca", "direct" or "sca+direct"; throws std::invalid_argument naming the valid methods
+// otherwise.
 std::unique_ptr<StageDesigner> make_stage_designer(const std::string& method,
                                                    const DesignOptions& options = {});
 std::vector<std::string> stage_designer_names();
@@ -59,6 +60,18 @@ class DirectDesigner : public StageDesigner {
  public:
   explicit DirectDesigner(DesignOptions options) : options_(std::move(options)) {}
   std::string name() const override { return "direct"; }
+  StageDesign design(const ModelConstants& k, const StageSetup& setup) const override;
+
+ private:
+  DesignOptions options_;
+};
+
+// SCA, then the direct NLP started from the SCA path; the better feasible design is kept.
+// The SCA gets to a good basin robustly, the exact NLP then finishes it (docs/METHODS.md).
+class PolishedDesigner : public StageDesigner {
+ public:
+  explicit PolishedDesigner(DesignOptions options) : options_(std::move(options)) {}
+  std::string name() const override { return "sca+direct"; }
   StageDesign design(const ModelConstants& k, const StageSetup& setup) const override;
 
  private:
