@@ -24,17 +24,17 @@ struct UsageError : std::runtime_error {
 };
 
 struct ScenarioFlags {
-  std::string file;                // --scenario FILE (empty: the embedded default)
-  std::vector<std::string> sets;   // --set section.key=value, in order
+  std::string file;               // --scenario FILE (empty: the embedded default)
+  std::vector<std::string> sets;  // --set section.key=value, in order
 };
 void add_scenario_flags(CLI::App& cmd, ScenarioFlags& flags);
 Scenario load_scenario(const ScenarioFlags& flags);
 
 struct MissionFlags {
   std::string approach = "tradeoff";
-  std::optional<double> eta;            // default: design.eta
-  std::optional<std::string> method;    // default: design.method
-  std::optional<std::uint64_t> seed;    // default: estimation.seed
+  std::optional<double> eta;          // default: design.eta
+  std::optional<std::string> method;  // default: design.method
+  std::optional<std::uint64_t> seed;  // default: estimation.seed
   bool limited_memory = false;
 };
 void add_mission_flags(CLI::App& cmd, MissionFlags& flags, bool with_approach);

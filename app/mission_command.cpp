@@ -43,8 +43,9 @@ void report_problems(const MissionResult& r) {
 Command add_solve_command(CLI::App& root) {
   auto f = std::make_shared<SolveFlags>();
   CLI::App* cmd = root.add_subcommand(
-      "solve", "Design one stage from the base: design with scene.target_guess, evaluate with "
-               "scene.target");
+      "solve",
+      "Design one stage from the base: design with scene.target_guess, evaluate with "
+      "scene.target");
   add_scenario_flags(*cmd, f->scenario);
   add_mission_flags(*cmd, f->mission, false);
   cmd->add_option("--n", f->n, "Waypoints (default: design.n_stage); energy from uav.energy_j")
@@ -62,9 +63,10 @@ Command add_solve_command(CLI::App& root) {
                 "  CRB {:.6g} m^2 (design estimate {:.6g} m^2), mean rate {:.6g} bit/s\n"
                 "  energy {:.1f} of {:.1f} J, {} iterations ({} Ipopt), {:.3f} s\n",
                 d.method, r.waypoints.size(), r.eta, d.status, r.metrics.crb_m2,
-                d.metrics.crb_design_m2, r.metrics.rate_avg_bps, r.metrics.energy_j,
-                s.uav.energy_j, d.iterations, d.inner_iterations, d.solve_s);
-            if (!f->out.empty()) write_file_atomically(f->out, mission_to_json(r, s).dump(2) + "\n");
+                d.metrics.crb_design_m2, r.metrics.rate_avg_bps, r.metrics.energy_j, s.uav.energy_j,
+                d.iterations, d.inner_iterations, d.solve_s);
+            if (!f->out.empty())
+              write_file_atomically(f->out, mission_to_json(r, s).dump(2) + "\n");
             report_problems(r);
             return exit_code(r);
           }};

@@ -105,11 +105,12 @@ const char* kSweepHeader =
 
 std::string sweep_row(int point, const std::string& key, const std::string& value,
                       const MissionOptions& o, double eta, const MonteCarloSummary& s) {
-  return fmt::format("{},{},{},{},{},{},{},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},"
-                     "{:.6g},{}",
-                     point, key, value, o.approach, o.method, eta, s.runs, s.mse_m2, s.grid_mse_m2,
-                     s.crb_m2_mean, s.rate_avg_bps_mean, s.energy_j_mean, s.hover_points_mean,
-                     s.waypoints_mean, s.solve_s_mean, s.solver_failures);
+  return fmt::format(
+      "{},{},{},{},{},{},{},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},"
+      "{:.6g},{}",
+      point, key, value, o.approach, o.method, eta, s.runs, s.mse_m2, s.grid_mse_m2, s.crb_m2_mean,
+      s.rate_avg_bps_mean, s.energy_j_mean, s.hover_points_mean, s.waypoints_mean, s.solve_s_mean,
+      s.solver_failures);
 }
 
 struct SweepTable {
@@ -164,7 +165,8 @@ void write_sweep(const SweepTable& t, const std::filesystem::path& dir) {
 
 Command add_montecarlo_command(CLI::App& root) {
   auto f = std::make_shared<MonteCarloFlags>();
-  CLI::App* cmd = root.add_subcommand("montecarlo", "Monte Carlo over missions (fresh noise per run)");
+  CLI::App* cmd =
+      root.add_subcommand("montecarlo", "Monte Carlo over missions (fresh noise per run)");
   add_monte_carlo_flags(*cmd, *f);
   add_mission_flags(*cmd, f->mission, true);
   cmd->add_option("--out", f->out, "Output folder: summary.json, runs.csv")->capture_default_str();
@@ -238,8 +240,7 @@ Command add_sweep_command(CLI::App& root) {
               const MonteCarloResult r =
                   run_monte_carlo(scenarios[vi], o, runs, f->threads, &progress);
               failures += r.summary.solver_failures;
-              table.rows.push_back(
-                  sweep_row(p, f->key, values[vi], o, r.eta, r.summary));
+              table.rows.push_back(sweep_row(p, f->key, values[vi], o, r.eta, r.summary));
             }
             const std::filesystem::path dir(f->out.empty() ? "results/sweep" : f->out);
             if (shards == 1) {
@@ -262,41 +263,43 @@ Command add_sweep_command(CLI::App& root) {
 Command add_merge_command(CLI::App& root) {
   auto files = std::make_shared<std::vector<std::string>>();
   auto out = std::make_shared<std::string>("results/sweep");
-  CLI::App* cmd = root.add_subcommand("merge", "Join the shard CSVs of a sweep into sweep.csv/.png");
+  CLI::App* cmd =
+      root.add_subcommand("merge", "Join the shard CSVs of a sweep into sweep.csv/.png");
   cmd->add_option("shards", *files, "Shard CSV files written by isac sweep --shard")
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--out", *out, "Output folder")->capture_default_str();
-  return {cmd, [files, out] {
-            std::map<int, std::string> rows;
-            std::string key;
-            for (const std::string& file : *files) {
-              std::ifstream in(file);
-              std::string line;
-              std::getline(in, line);
-              if (line != kSweepHeader) {
-                throw UsageError(file + " is not a sweep CSV (its header differs from isac sweep's)");
-              }
-              while (std::getline(in, line)) {
-                if (line.empty()) continue;
-                const auto c = split_csv(line);
-                const int point = std::stoi(c.at(0));
-                if (!key.empty() && c.at(1) != key) {
-                  throw UsageError(file + " sweeps '" + c.at(1) + "', the others '" + key + "'");
-                }
-                key = c.at(1);
-                if (!rows.emplace(point, line).second) {
-                  throw UsageError(file + ": point " + c.at(0) + " appears in two shards");
-                }
-              }
+  return {
+      cmd, [files, out] {
+        std::map<int, std::string> rows;
+        std::string key;
+        for (const std::string& file : *files) {
+          std::ifstream in(file);
+          std::string line;
+          std::getline(in, line);
+          if (line != kSweepHeader) {
+            throw UsageError(file + " is not a sweep CSV (its header differs from isac sweep's)");
+          }
+          while (std::getline(in, line)) {
+            if (line.empty()) continue;
+            const auto c = split_csv(line);
+            const int point = std::stoi(c.at(0));
+            if (!key.empty() && c.at(1) != key) {
+              throw UsageError(file + " sweeps '" + c.at(1) + "', the others '" + key + "'");
             }
-            SweepTable t{key, {}};
-            for (auto& [p, r] : rows) t.rows.push_back(r);
-            write_sweep(t, *out);
-            std::cout << "merged " << files->size() << " shards, " << t.rows.size()
-                      << " points; results in " << *out << "/sweep.csv and sweep.png\n";
-            return kExitOk;
-          }};
+            key = c.at(1);
+            if (!rows.emplace(point, line).second) {
+              throw UsageError(file + ": point " + c.at(0) + " appears in two shards");
+            }
+          }
+        }
+        SweepTable t{key, {}};
+        for (auto& [p, r] : rows) t.rows.push_back(r);
+        write_sweep(t, *out);
+        std::cout << "merged " << files->size() << " shards, " << t.rows.size()
+                  << " points; results in " << *out << "/sweep.csv and sweep.png\n";
+        return kExitOk;
+      }};
 }
 
 }  // namespace isac::app

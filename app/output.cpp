@@ -46,7 +46,8 @@ bool run_gnuplot(const std::string& script, const fs::path& png) {
   {
     std::ofstream out(script_path);
     // A script may set its own terminal size first; the output always goes to png_tmp.
-    if (script.rfind("set terminal", 0) != 0) out << "set terminal pngcairo size 900,800 noenhanced\n";
+    if (script.rfind("set terminal", 0) != 0)
+      out << "set terminal pngcairo size 900,800 noenhanced\n";
     const auto first_line_end = script.rfind("set terminal", 0) == 0 ? script.find('\n') + 1 : 0;
     out << script.substr(0, first_line_end) << "set output '" << png_tmp.string() << "'\n"
         << script.substr(first_line_end);
@@ -68,8 +69,8 @@ bool run_gnuplot(const std::string& script, const fs::path& png) {
 bool plot_mission(const MissionResult& r, const Scenario& s, const fs::path& png) {
   std::ostringstream gp;
   gp.precision(10);
-  gp << "set title 'ISAC-UAV mission: " << r.approach << ", eta = " << r.eta << ", "
-     << r.method << "'\n"
+  gp << "set title 'ISAC-UAV mission: " << r.approach << ", eta = " << r.eta << ", " << r.method
+     << "'\n"
      << "set xrange [0:" << s.area.lx_m << "]\nset yrange [0:" << s.area.ly_m << "]\n"
      << "set size ratio -1\nset xlabel 'x (m)'\nset ylabel 'y (m)'\nset key below font ',9'\n"
      << "set grid\n";
@@ -84,7 +85,8 @@ bool plot_mission(const MissionResult& r, const Scenario& s, const fs::path& png
   gp << "EOD\n";
   gp << "plot $path with linespoints lw 1.5 pt 7 ps 0.4 lc rgb '#1f77b4' title 'path', "
      << "$hover with points pt 6 ps 1.6 lc rgb '#d62728' title 'hovering points', "
-     << "$est with linespoints pt 2 ps 1.5 dt 2 lc rgb '#9467bd' title 'estimate (initial, after each stage)', "
+     << "$est with linespoints pt 2 ps 1.5 dt 2 lc rgb '#9467bd' title 'estimate (initial, after "
+        "each stage)', "
      << "'-' with points pt 5 ps 2 lc rgb 'black' title 'base', "
      << "'-' with points pt 9 ps 2.5 lc rgb '#2ca02c' title 'user', "
      << "'-' with points pt 3 ps 2.5 lw 2 lc rgb '#ff7f0e' title 'true target'\n"
@@ -94,8 +96,7 @@ bool plot_mission(const MissionResult& r, const Scenario& s, const fs::path& png
   return run_gnuplot(gp.str(), png);
 }
 
-bool plot_panels(const std::vector<Panel>& panels, const std::string& xlabel,
-                 const fs::path& png) {
+bool plot_panels(const std::vector<Panel>& panels, const std::string& xlabel, const fs::path& png) {
   std::ostringstream gp;
   gp.precision(10);
   int block = 0;
@@ -103,7 +104,8 @@ bool plot_panels(const std::vector<Panel>& panels, const std::string& xlabel,
     for (const Series& s : p.series) {
       gp << "$s" << block++ << " << EOD\n";
       for (std::size_t i = 0; i < s.x.size(); ++i) {
-        if (std::isfinite(s.y[i]) && (!p.log_y || s.y[i] > 0)) gp << s.x[i] << " " << s.y[i] << "\n";
+        if (std::isfinite(s.y[i]) && (!p.log_y || s.y[i] > 0))
+          gp << s.x[i] << " " << s.y[i] << "\n";
       }
       gp << "EOD\n";
     }
@@ -113,7 +115,8 @@ bool plot_panels(const std::vector<Panel>& panels, const std::string& xlabel,
   block = 0;
   for (const Panel& p : panels) {
     gp << "set title '" << p.title << "'\nset ylabel '" << p.ylabel << "'\n"
-       << (p.log_y ? "set logscale y\nset format y '%.0e'\n" : "unset logscale y\nset format y '%g'\n")
+       << (p.log_y ? "set logscale y\nset format y '%.0e'\n"
+                   : "unset logscale y\nset format y '%g'\n")
        << "plot ";
     for (std::size_t k = 0; k < p.series.size(); ++k) {
       gp << (k ? ", " : "") << "$s" << block++ << " with linespoints lw 1.5 pt " << (k % 12) + 1
@@ -122,7 +125,8 @@ bool plot_panels(const std::vector<Panel>& panels, const std::string& xlabel,
     gp << "\n";
   }
   gp << "unset multiplot\n";
-  const std::string size = "set terminal pngcairo size 900," + std::to_string(300 * panels.size() + 100) + " noenhanced\n";
+  const std::string size = "set terminal pngcairo size 900," +
+                           std::to_string(300 * panels.size() + 100) + " noenhanced\n";
   return run_gnuplot(size + gp.str(), png);
 }
 

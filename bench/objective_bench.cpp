@@ -34,7 +34,6 @@
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>  // before AutoDiff, which relies on it
-#include <unsupported/Eigen/AutoDiff>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -44,6 +43,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <unsupported/Eigen/AutoDiff>
 #include <utility>
 #include <vector>
 
@@ -416,13 +416,13 @@ struct AdolcSparseHessian {
   int n = 0;
   int colours = 0;
   double pattern_cpu_s = 0.0, colouring_cpu_s = 0.0;  // hess_pat and the colouring, CPU s
-  std::vector<int> rows, cols;         // lower triangle, row >= col, sorted like the project's
+  std::vector<int> rows, cols;             // lower triangle, row >= col, sorted like the project's
   std::vector<int> from_row, from_colour;  // entry e = (H Seed)[from_row[e]][from_colour[e]]
   std::vector<double> values;
-  double*** seed = nullptr;  // n x p x 1
+  double*** seed = nullptr;    // n x p x 1
   double*** taylor = nullptr;  // 1 x p x 1
-  double*** z = nullptr;     // p x n x 2
-  double** u = nullptr;      // 1 x 2
+  double*** z = nullptr;       // p x n x 2
+  double** u = nullptr;        // 1 x 2
 
   AdolcSparseHessian(short tape, int n_vars, const double* x) : tag(tape), n(n_vars) {
     std::vector<unsigned int*> hp(static_cast<std::size_t>(n), nullptr);
@@ -473,9 +473,7 @@ struct AdolcSparseHessian {
   }
   AdolcSparseHessian(const AdolcSparseHessian&) = delete;
   AdolcSparseHessian& operator=(const AdolcSparseHessian&) = delete;
-  ~AdolcSparseHessian() {
-    myfree3(seed), myfree3(taylor), myfree3(z), myfree2(u);
-  }
+  ~AdolcSparseHessian() { myfree3(seed), myfree3(taylor), myfree3(z), myfree2(u); }
 
   void eval(const double* x) {
     double y = 0.0;
@@ -542,8 +540,7 @@ Case make_case(int n, bool with_adolc) {
     const auto t0 = std::chrono::steady_clock::now();
     c.jit = std::make_unique<isac::CompiledNlp>(c.problem->nlp(),
                                                 isac::CompileOptions{.hessian = true, .jit = true});
-    c.jit_compile_s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    c.jit_compile_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   c.plain = plain_stage(c);
   c.x = c.problem->variables(c.path);
@@ -680,10 +677,10 @@ void report_structure(const Case& c) {
 
 // One timed operation. `run` is called once per benchmark iteration.
 struct Kernel {
-  std::string name;                      // <quantity>/<method>/<N>
+  std::string name;  // <quantity>/<method>/<N>
   std::function<void()> run;
-  bool milliseconds = false;             // report unit
-  int repetitions = 0;                   // > 0: fixed repetitions (one-shot set-up costs)
+  bool milliseconds = false;  // report unit
+  int repetitions = 0;        // > 0: fixed repetitions (one-shot set-up costs)
   std::vector<std::pair<std::string, double>> counters;
 };
 
@@ -704,8 +701,9 @@ std::vector<Kernel> kernels(Case& cs) {
   };
 
   // f
-  add("f/project", [c] { benchmark::DoNotOptimize(c->compiled->objective(c->x.data())); })
-      .counters = {{"instructions", instruction_count(c->compiled->objective_function())}};
+  add("f/project", [c] {
+    benchmark::DoNotOptimize(c->compiled->objective(c->x.data()));
+  }).counters = {{"instructions", instruction_count(c->compiled->objective_function())}};
   add("f/jit", [c] { benchmark::DoNotOptimize(c->jit->objective(c->x.data())); });
   add("f/hand", [c] {
     benchmark::DoNotOptimize(c->x.data());
@@ -734,12 +732,14 @@ std::vector<Kernel> kernels(Case& cs) {
     benchmark::ClobberMemory();
   });
   // Hessian of the Lagrangian
-  add("hess/project", [c, h] {
-    c->compiled->hessian_values(c->x.data(), c->sigma, c->lambda.data(), h->data());
-    benchmark::DoNotOptimize(h->data());
-    benchmark::ClobberMemory();
-  }).counters = {{"instructions", instruction_count(c->compiled->hessian_function())},
-                 {"nnz", static_cast<double>(c->hess.size())}};
+  add("hess/project",
+      [c, h] {
+        c->compiled->hessian_values(c->x.data(), c->sigma, c->lambda.data(), h->data());
+        benchmark::DoNotOptimize(h->data());
+        benchmark::ClobberMemory();
+      })
+      .counters = {{"instructions", instruction_count(c->compiled->hessian_function())},
+                   {"nnz", static_cast<double>(c->hess.size())}};
   add("hess/jit", [c, h] {
     c->jit->hessian_values(c->x.data(), c->sigma, c->lambda.data(), h->data());
     benchmark::DoNotOptimize(h->data());
@@ -770,12 +770,14 @@ std::vector<Kernel> kernels(Case& cs) {
       benchmark::DoNotOptimize(g->data());
       benchmark::ClobberMemory();
     });
-    add("hess/adolc", [c] {
-      c->adolc_hess->eval(c->x.data());
-      benchmark::DoNotOptimize(c->adolc_hess->values.data());
-      benchmark::ClobberMemory();
-    }).counters = {{"nnz", static_cast<double>(c->adolc_hess->values.size())},
-                   {"colours", static_cast<double>(c->adolc_hess->colours)}};
+    add("hess/adolc",
+        [c] {
+          c->adolc_hess->eval(c->x.data());
+          benchmark::DoNotOptimize(c->adolc_hess->values.data());
+          benchmark::ClobberMemory();
+        })
+        .counters = {{"nnz", static_cast<double>(c->adolc_hess->values.size())},
+                     {"colours", static_cast<double>(c->adolc_hess->colours)}};
   }
 #endif
 
@@ -818,12 +820,10 @@ std::vector<Kernel> kernels(Case& cs) {
         nlp.objective(), nlp.constraints(), nlp.variables(), sigma, lambda));
     s = &add("setup_hess_compile/project", [c, hs, sigma, lambda] {
       const isac::Nlp& nl = c->problem->nlp();
-      isac::expr::Function fn("hess",
-                              {{"x", nl.variables()},
-                               {"p", nl.parameters()},
-                               {"sigma", {sigma}},
-                               {"lambda", lambda}},
-                              {isac::expr::FunctionOutput::sparse_matrix("h", *hs)});
+      isac::expr::Function fn(
+          "hess",
+          {{"x", nl.variables()}, {"p", nl.parameters()}, {"sigma", {sigma}}, {"lambda", lambda}},
+          {isac::expr::FunctionOutput::sparse_matrix("h", *hs)});
       benchmark::DoNotOptimize(&fn);
     });
     s->milliseconds = true, s->repetitions = reps_heavy;

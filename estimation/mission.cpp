@@ -131,7 +131,8 @@ void design_and_fly(const ModelConstants& k, const Scenario& sc, const MissionOp
 // Clarification 7: towards the midpoint at Vstr, then stay, every mu-th waypoint a hover,
 // until the next waypoint no longer fits in the energy.
 std::vector<Vec2> straight_benchmark_path(const ModelConstants& k, const Scenario& sc) {
-  const Vec2 goal{(sc.scene.target_guess[0] + k.user[0]) / 2, (sc.scene.target_guess[1] + k.user[1]) / 2};
+  const Vec2 goal{(sc.scene.target_guess[0] + k.user[0]) / 2,
+                  (sc.scene.target_guess[1] + k.user[1]) / 2};
   const Vec2 base = sc.uav.base;
   const double length = distance(goal, base);
   const Vec2 u = length > 0 ? Vec2{(goal[0] - base[0]) / length, (goal[1] - base[1]) / length}

@@ -73,8 +73,8 @@ struct MissionResult {
   double eta = 0.0;
   std::string method;
   std::uint64_t seed = 0;
-  std::vector<Vec2> waypoints;     // s(1..N_tot), base excluded
-  std::vector<int> hover_indices;  // 1-based indices into waypoints
+  std::vector<Vec2> waypoints;       // s(1..N_tot), base excluded
+  std::vector<int> hover_indices;    // 1-based indices into waypoints
   std::vector<double> measurements;  // one range per hovering point, in flight order, m
   Vec2 target_true{};
   Vec2 target_estimate{};

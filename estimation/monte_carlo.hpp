@@ -27,8 +27,8 @@ struct RunRow {
   int waypoints = 0;
   int hover_points = 0;
   int stages = 0;
-  int iterations = 0;      // design iterations summed over stages
-  double solve_s = 0.0;    // design time summed over the stages designed (not from the cache)
+  int iterations = 0;    // design iterations summed over stages
+  double solve_s = 0.0;  // design time summed over the stages designed (not from the cache)
   bool solver_failure = false;
 };
 
@@ -48,7 +48,7 @@ struct MonteCarloSummary {
 struct MonteCarloResult {
   std::vector<RunRow> rows;  // in run order
   MonteCarloSummary summary;
-  double eta = 0.0;          // the weight the approach used
+  double eta = 0.0;  // the weight the approach used
 };
 
 MonteCarloResult run_monte_carlo(const Scenario& scenario, const MissionOptions& options, int runs,
@@ -56,7 +56,7 @@ MonteCarloResult run_monte_carlo(const Scenario& scenario, const MissionOptions&
 
 MonteCarloSummary summarise(const std::vector<RunRow>& rows);
 RunRow run_row(int run, const MissionResult& m);
-std::string serialise(const RunRow& row);   // exact (hexadecimal floats), one line
+std::string serialise(const RunRow& row);  // exact (hexadecimal floats), one line
 RunRow deserialise_run_row(const std::string& text);
 std::string runs_csv(const std::vector<RunRow>& rows);
 

@@ -118,7 +118,8 @@ void stop_workers(std::vector<Worker>& workers, bool kill) {
 std::vector<std::string> run_in_processes(int n_tasks, int n_workers,
                                           const std::function<std::string(int)>& task,
                                           ProgressReporter* progress) {
-  if (n_workers <= 0) n_workers = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (n_workers <= 0)
+    n_workers = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::vector<std::string> results(static_cast<std::size_t>(std::max(0, n_tasks)));
   if (n_workers == 1 || n_tasks <= 1) {
     for (int t = 0; t < n_tasks; ++t) {
@@ -129,7 +130,8 @@ std::vector<std::string> run_in_processes(int n_tasks, int n_workers,
     return results;
   }
   // A worker that exits early must not kill the parent with SIGPIPE.
-  struct sigaction ignore {}, old {};
+  struct sigaction ignore {
+  }, old{};
   ignore.sa_handler = SIG_IGN;
   ::sigaction(SIGPIPE, &ignore, &old);
   std::vector<Worker> workers;

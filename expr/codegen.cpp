@@ -16,15 +16,24 @@ namespace {
 
 const char* c_function(Op op) {
   switch (op) {
-    case Op::sqrt: return "sqrt";
-    case Op::exp: return "exp";
-    case Op::log: return "log";
-    case Op::log2: return "log2";
-    case Op::sin: return "sin";
-    case Op::cos: return "cos";
-    case Op::tanh: return "tanh";
-    case Op::abs: return "fabs";
-    default: return nullptr;
+    case Op::sqrt:
+      return "sqrt";
+    case Op::exp:
+      return "exp";
+    case Op::log:
+      return "log";
+    case Op::log2:
+      return "log2";
+    case Op::sin:
+      return "sin";
+    case Op::cos:
+      return "cos";
+    case Op::tanh:
+      return "tanh";
+    case Op::abs:
+      return "fabs";
+    default:
+      return nullptr;
   }
 }
 
@@ -51,23 +60,43 @@ std::string generate_c(const Function& f, const std::string& symbol) {
     const std::string a = ins.a >= 0 ? w(ins.a) : "", b = ins.b >= 0 ? w(ins.b) : "";
     c << "  ";
     switch (ins.op) {
-      case Op::constant: c << w(ins.out) << " = " << c_number(f.constants()[ins.a]); break;
+      case Op::constant:
+        c << w(ins.out) << " = " << c_number(f.constants()[ins.a]);
+        break;
       case Op::variable:
-      case Op::parameter: c << w(ins.out) << " = in[" << ins.a << "][" << ins.b << "]"; break;
+      case Op::parameter:
+        c << w(ins.out) << " = in[" << ins.a << "][" << ins.b << "]";
+        break;
       case Op::output:
         c << "if (out[" << ins.a << "]) out[" << ins.a << "][" << ins.b << "] = " << w(ins.out);
         break;
-      case Op::add: c << w(ins.out) << " = " << a << " + " << b; break;
-      case Op::sub: c << w(ins.out) << " = " << a << " - " << b; break;
-      case Op::mul: c << w(ins.out) << " = " << a << " * " << b; break;
-      case Op::div: c << w(ins.out) << " = " << a << " / " << b; break;
-      case Op::neg: c << w(ins.out) << " = -" << a; break;
-      case Op::square: c << w(ins.out) << " = " << a << " * " << a; break;
-      case Op::pow: c << w(ins.out) << " = pow(" << a << ", " << b << ")"; break;
+      case Op::add:
+        c << w(ins.out) << " = " << a << " + " << b;
+        break;
+      case Op::sub:
+        c << w(ins.out) << " = " << a << " - " << b;
+        break;
+      case Op::mul:
+        c << w(ins.out) << " = " << a << " * " << b;
+        break;
+      case Op::div:
+        c << w(ins.out) << " = " << a << " / " << b;
+        break;
+      case Op::neg:
+        c << w(ins.out) << " = -" << a;
+        break;
+      case Op::square:
+        c << w(ins.out) << " = " << a << " * " << a;
+        break;
+      case Op::pow:
+        c << w(ins.out) << " = pow(" << a << ", " << b << ")";
+        break;
       case Op::sign:
         c << w(ins.out) << " = (" << a << " > 0) - (" << a << " < 0)";
         break;
-      default: c << w(ins.out) << " = " << c_function(ins.op) << "(" << a << ")"; break;
+      default:
+        c << w(ins.out) << " = " << c_function(ins.op) << "(" << a << ")";
+        break;
     }
     c << ";\n";
   }

@@ -10,26 +10,46 @@ namespace isac::expr {
 
 const char* op_name(Op op) {
   switch (op) {
-    case Op::constant: return "constant";
-    case Op::variable: return "variable";
-    case Op::parameter: return "parameter";
-    case Op::add: return "add";
-    case Op::sub: return "sub";
-    case Op::mul: return "mul";
-    case Op::div: return "div";
-    case Op::neg: return "neg";
-    case Op::pow: return "pow";
-    case Op::square: return "square";
-    case Op::sqrt: return "sqrt";
-    case Op::exp: return "exp";
-    case Op::log: return "log";
-    case Op::log2: return "log2";
-    case Op::sin: return "sin";
-    case Op::cos: return "cos";
-    case Op::tanh: return "tanh";
-    case Op::abs: return "abs";
-    case Op::sign: return "sign";
-    case Op::output: return "output";
+    case Op::constant:
+      return "constant";
+    case Op::variable:
+      return "variable";
+    case Op::parameter:
+      return "parameter";
+    case Op::add:
+      return "add";
+    case Op::sub:
+      return "sub";
+    case Op::mul:
+      return "mul";
+    case Op::div:
+      return "div";
+    case Op::neg:
+      return "neg";
+    case Op::pow:
+      return "pow";
+    case Op::square:
+      return "square";
+    case Op::sqrt:
+      return "sqrt";
+    case Op::exp:
+      return "exp";
+    case Op::log:
+      return "log";
+    case Op::log2:
+      return "log2";
+    case Op::sin:
+      return "sin";
+    case Op::cos:
+      return "cos";
+    case Op::tanh:
+      return "tanh";
+    case Op::abs:
+      return "abs";
+    case Op::sign:
+      return "sign";
+    case Op::output:
+      return "output";
   }
   return "?";
 }

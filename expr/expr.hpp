@@ -30,17 +30,17 @@ namespace isac::expr {
 struct Node {
   std::atomic<std::uint32_t> refs{0};
   Op op = Op::constant;
-  std::uint64_t id = 0;   // creation order: unique, used for ordering and hashing
-  double value = 0.0;     // the number, for Op::constant
-  Node* a = nullptr;      // first argument (arity >= 1)
-  Node* b = nullptr;      // second argument (arity 2)
-  std::string name;       // the symbol's name, for variables and parameters
+  std::uint64_t id = 0;  // creation order: unique, used for ordering and hashing
+  double value = 0.0;    // the number, for Op::constant
+  Node* a = nullptr;     // first argument (arity >= 1)
+  Node* b = nullptr;     // second argument (arity 2)
+  std::string name;      // the symbol's name, for variables and parameters
 };
 
 class Expr {
  public:
-  Expr();                     // the constant 0
-  Expr(double value);         // NOLINT(google-explicit-constructor): a constant, as in x + 1.0
+  Expr();              // the constant 0
+  Expr(double value);  // NOLINT(google-explicit-constructor): a constant, as in x + 1.0
   Expr(const Expr& other);
   Expr(Expr&& other) noexcept;
   Expr& operator=(const Expr& other);
@@ -56,7 +56,7 @@ class Expr {
   bool is_constant() const { return node_->op == Op::constant; }
   bool is_constant(double v) const { return is_constant() && node_->value == v; }
   bool is_symbol() const { return op() == Op::variable || op() == Op::parameter; }
-  double constant_value() const { return node_->value; }  // meaningful for constants only
+  double constant_value() const { return node_->value; }   // meaningful for constants only
   const std::string& name() const { return node_->name; }  // symbols only
   std::uint64_t id() const { return node_->id; }
   Expr arg(int i) const;  // i = 0 or 1, for operations

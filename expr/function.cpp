@@ -64,13 +64,14 @@ Function::Function(std::string name, std::vector<FunctionInput> inputs,
   }
   std::vector<Expr> roots;
   for (const auto& out : outputs) {
-    if (out.sparse && (out.rows.size() != out.values.size() || out.cols.size() != out.values.size())) {
+    if (out.sparse &&
+        (out.rows.size() != out.values.size() || out.cols.size() != out.values.size())) {
       throw std::invalid_argument("Function '" + name_ + "': output '" + out.name +
                                   "' has a pattern that does not match its values");
     }
     roots.insert(roots.end(), out.values.begin(), out.values.end());
-    outputs_.push_back({out.name, out.values.size(), out.sparse, out.n_rows, out.n_cols, out.rows,
-                        out.cols});
+    outputs_.push_back(
+        {out.name, out.values.size(), out.sparse, out.n_rows, out.n_cols, out.rows, out.cols});
   }
   const std::vector<const Node*> order = topological_order(roots);
 
@@ -165,22 +166,45 @@ void Function::eval(const double* const* inputs, double* const* outputs) const {
   const double* c = constants_.data();
   for (const Instruction& ins : program_) {
     switch (ins.op) {
-      case Op::constant: w[ins.out] = c[ins.a]; break;
+      case Op::constant:
+        w[ins.out] = c[ins.a];
+        break;
       case Op::variable:
-      case Op::parameter: w[ins.out] = inputs[ins.a][ins.b]; break;
+      case Op::parameter:
+        w[ins.out] = inputs[ins.a][ins.b];
+        break;
       case kOutput:
         if (outputs[ins.a]) outputs[ins.a][ins.b] = w[ins.out];
         break;
-      case Op::add: w[ins.out] = w[ins.a] + w[ins.b]; break;
-      case Op::sub: w[ins.out] = w[ins.a] - w[ins.b]; break;
-      case Op::mul: w[ins.out] = w[ins.a] * w[ins.b]; break;
-      case Op::div: w[ins.out] = w[ins.a] / w[ins.b]; break;
-      case Op::neg: w[ins.out] = -w[ins.a]; break;
-      case Op::square: w[ins.out] = w[ins.a] * w[ins.a]; break;
-      case Op::sqrt: w[ins.out] = sqrt(w[ins.a]); break;
-      case Op::exp: w[ins.out] = exp(w[ins.a]); break;
-      case Op::log: w[ins.out] = log(w[ins.a]); break;
-      default: w[ins.out] = op_value<double>(ins.op, w[ins.a], ins.b < 0 ? 0.0 : w[ins.b]);
+      case Op::add:
+        w[ins.out] = w[ins.a] + w[ins.b];
+        break;
+      case Op::sub:
+        w[ins.out] = w[ins.a] - w[ins.b];
+        break;
+      case Op::mul:
+        w[ins.out] = w[ins.a] * w[ins.b];
+        break;
+      case Op::div:
+        w[ins.out] = w[ins.a] / w[ins.b];
+        break;
+      case Op::neg:
+        w[ins.out] = -w[ins.a];
+        break;
+      case Op::square:
+        w[ins.out] = w[ins.a] * w[ins.a];
+        break;
+      case Op::sqrt:
+        w[ins.out] = sqrt(w[ins.a]);
+        break;
+      case Op::exp:
+        w[ins.out] = exp(w[ins.a]);
+        break;
+      case Op::log:
+        w[ins.out] = log(w[ins.a]);
+        break;
+      default:
+        w[ins.out] = op_value<double>(ins.op, w[ins.a], ins.b < 0 ? 0.0 : w[ins.b]);
     }
   }
 }
@@ -194,8 +218,8 @@ std::vector<std::vector<double>> Function::operator()(
   std::vector<const double*> in;
   for (int i = 0; i < n_inputs(); ++i) {
     if (static_cast<int>(inputs[i].size()) != input_sizes_[i]) {
-      throw std::invalid_argument("Function '" + name_ + "': input '" + input_names_[i] +
-                                  "' has " + std::to_string(input_sizes_[i]) + " entries, got " +
+      throw std::invalid_argument("Function '" + name_ + "': input '" + input_names_[i] + "' has " +
+                                  std::to_string(input_sizes_[i]) + " entries, got " +
                                   std::to_string(inputs[i].size()));
     }
     in.push_back(inputs[i].data());
@@ -220,16 +244,33 @@ void Function::print(std::ostream& os) const {
     }
     os << "  w" << ins.out << " = ";
     switch (ins.op) {
-      case Op::constant: os << constants_[ins.a]; break;
+      case Op::constant:
+        os << constants_[ins.a];
+        break;
       case Op::variable:
-      case Op::parameter: os << input_names_[ins.a] << "[" << ins.b << "]"; break;
-      case Op::add: os << "w" << ins.a << " + w" << ins.b; break;
-      case Op::sub: os << "w" << ins.a << " - w" << ins.b; break;
-      case Op::mul: os << "w" << ins.a << " * w" << ins.b; break;
-      case Op::div: os << "w" << ins.a << " / w" << ins.b; break;
-      case Op::neg: os << "-w" << ins.a; break;
-      case Op::pow: os << "w" << ins.a << " ^ w" << ins.b; break;
-      default: os << op_name(ins.op) << "(w" << ins.a << ")";
+      case Op::parameter:
+        os << input_names_[ins.a] << "[" << ins.b << "]";
+        break;
+      case Op::add:
+        os << "w" << ins.a << " + w" << ins.b;
+        break;
+      case Op::sub:
+        os << "w" << ins.a << " - w" << ins.b;
+        break;
+      case Op::mul:
+        os << "w" << ins.a << " * w" << ins.b;
+        break;
+      case Op::div:
+        os << "w" << ins.a << " / w" << ins.b;
+        break;
+      case Op::neg:
+        os << "-w" << ins.a;
+        break;
+      case Op::pow:
+        os << "w" << ins.a << " ^ w" << ins.b;
+        break;
+      default:
+        os << op_name(ins.op) << "(w" << ins.a << ")";
     }
     os << "\n";
   }

@@ -114,13 +114,18 @@ void Function::eval_generic(const T* const* inputs, T* const* outputs, std::vect
   work.resize(work_size_);
   for (const Instruction& ins : program_) {
     switch (ins.op) {
-      case Op::constant: work[ins.out] = T(constants_[ins.a]); break;
+      case Op::constant:
+        work[ins.out] = T(constants_[ins.a]);
+        break;
       case Op::variable:
-      case Op::parameter: work[ins.out] = inputs[ins.a][ins.b]; break;
+      case Op::parameter:
+        work[ins.out] = inputs[ins.a][ins.b];
+        break;
       case kOutput:
         if (outputs[ins.a]) outputs[ins.a][ins.b] = work[ins.out];
         break;
-      default: work[ins.out] = op_value<T>(ins.op, work[ins.a], work[ins.b < 0 ? ins.a : ins.b]);
+      default:
+        work[ins.out] = op_value<T>(ins.op, work[ins.a], work[ins.b < 0 ? ins.a : ins.b]);
     }
   }
 }

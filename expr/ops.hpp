@@ -73,23 +73,40 @@ template <class T>
 T op_value(Op op, const T& a, const T& b) {
   using std::abs, std::cos, std::exp, std::log, std::sin, std::sqrt, std::tanh;
   switch (op) {
-    case Op::add: return a + b;                // a + b
-    case Op::sub: return a - b;                // a - b
-    case Op::mul: return a * b;                // a b
-    case Op::div: return a / b;                // a / b
-    case Op::neg: return -a;                   // -a
-    case Op::pow: return ScalarOps<T>::pow(a, b);      // a^b
-    case Op::square: return a * a;             // a^2
-    case Op::sqrt: return sqrt(a);             // sqrt(a)
-    case Op::exp: return exp(a);               // e^a
-    case Op::log: return log(a);               // ln a
-    case Op::log2: return log(a) / M_LN2;      // log2 a = ln a / ln 2
-    case Op::sin: return sin(a);               // sin a
-    case Op::cos: return cos(a);               // cos a
-    case Op::tanh: return tanh(a);             // tanh a
-    case Op::abs: return abs(a);               // |a|
-    case Op::sign: return ScalarOps<T>::sign(a);       // sgn a
-    default: return a;                         // leaves never reach here
+    case Op::add:
+      return a + b;  // a + b
+    case Op::sub:
+      return a - b;  // a - b
+    case Op::mul:
+      return a * b;  // a b
+    case Op::div:
+      return a / b;  // a / b
+    case Op::neg:
+      return -a;  // -a
+    case Op::pow:
+      return ScalarOps<T>::pow(a, b);  // a^b
+    case Op::square:
+      return a * a;  // a^2
+    case Op::sqrt:
+      return sqrt(a);  // sqrt(a)
+    case Op::exp:
+      return exp(a);  // e^a
+    case Op::log:
+      return log(a);  // ln a
+    case Op::log2:
+      return log(a) / M_LN2;  // log2 a = ln a / ln 2
+    case Op::sin:
+      return sin(a);  // sin a
+    case Op::cos:
+      return cos(a);  // cos a
+    case Op::tanh:
+      return tanh(a);  // tanh a
+    case Op::abs:
+      return abs(a);  // |a|
+    case Op::sign:
+      return ScalarOps<T>::sign(a);  // sgn a
+    default:
+      return a;  // leaves never reach here
   }
 }
 
@@ -98,26 +115,61 @@ template <class T>
 void op_partials(Op op, const T& a, const T& b, const T& r, T& da, T& db, bool need_b = true) {
   using std::cos, std::log, std::sin, std::sqrt;
   switch (op) {
-    case Op::add: da = T(1.0); db = T(1.0); return;                  // d(a+b) = da + db
-    case Op::sub: da = T(1.0); db = T(-1.0); return;                 // d(a-b) = da - db
-    case Op::mul: da = b; db = a; return;                            // d(ab) = b da + a db
-    case Op::div: da = T(1.0) / b; db = -(r / b); return;            // d(a/b) = da/b - a/b^2 db
-    case Op::neg: da = T(-1.0); return;                              // d(-a) = -da
-    case Op::pow:                                                    // d(a^b) = b a^(b-1) da
-      da = b * ScalarOps<T>::pow(a, b - T(1.0));                             //        + ln(a) a^b db
+    case Op::add:
+      da = T(1.0);
+      db = T(1.0);
+      return;  // d(a+b) = da + db
+    case Op::sub:
+      da = T(1.0);
+      db = T(-1.0);
+      return;  // d(a-b) = da - db
+    case Op::mul:
+      da = b;
+      db = a;
+      return;  // d(ab) = b da + a db
+    case Op::div:
+      da = T(1.0) / b;
+      db = -(r / b);
+      return;  // d(a/b) = da/b - a/b^2 db
+    case Op::neg:
+      da = T(-1.0);
+      return;                                     // d(-a) = -da
+    case Op::pow:                                 // d(a^b) = b a^(b-1) da
+      da = b * ScalarOps<T>::pow(a, b - T(1.0));  //        + ln(a) a^b db
       if (need_b) db = log(a) * r;
       return;
-    case Op::square: da = T(2.0) * a; return;                        // d(a^2) = 2a da
-    case Op::sqrt: da = T(0.5) / r; return;                          // d sqrt(a) = da / (2 sqrt a)
-    case Op::exp: da = r; return;                                    // d e^a = e^a da
-    case Op::log: da = T(1.0) / a; return;                           // d ln a = da / a
-    case Op::log2: da = T(1.0 / M_LN2) / a; return;                  // d log2 a = da / (a ln 2)
-    case Op::sin: da = cos(a); return;                               // d sin a = cos a da
-    case Op::cos: da = -sin(a); return;                              // d cos a = -sin a da
-    case Op::tanh: da = T(1.0) - r * r; return;                      // d tanh a = (1 - tanh^2 a) da
-    case Op::abs: da = ScalarOps<T>::sign(a); return;                        // d|a| = sgn(a) da
-    case Op::sign: da = T(0.0); return;                              // d sgn a = 0
-    default: return;
+    case Op::square:
+      da = T(2.0) * a;
+      return;  // d(a^2) = 2a da
+    case Op::sqrt:
+      da = T(0.5) / r;
+      return;  // d sqrt(a) = da / (2 sqrt a)
+    case Op::exp:
+      da = r;
+      return;  // d e^a = e^a da
+    case Op::log:
+      da = T(1.0) / a;
+      return;  // d ln a = da / a
+    case Op::log2:
+      da = T(1.0 / M_LN2) / a;
+      return;  // d log2 a = da / (a ln 2)
+    case Op::sin:
+      da = cos(a);
+      return;  // d sin a = cos a da
+    case Op::cos:
+      da = -sin(a);
+      return;  // d cos a = -sin a da
+    case Op::tanh:
+      da = T(1.0) - r * r;
+      return;  // d tanh a = (1 - tanh^2 a) da
+    case Op::abs:
+      da = ScalarOps<T>::sign(a);
+      return;  // d|a| = sgn(a) da
+    case Op::sign:
+      da = T(0.0);
+      return;  // d sgn a = 0
+    default:
+      return;
   }
 }
 

@@ -12,12 +12,17 @@ namespace {
 int precedence(Op op) {
   switch (op) {
     case Op::add:
-    case Op::sub: return 1;
+    case Op::sub:
+      return 1;
     case Op::mul:
-    case Op::div: return 2;
-    case Op::neg: return 3;
-    case Op::pow: return 4;
-    default: return 5;  // atoms and function calls
+    case Op::div:
+      return 2;
+    case Op::neg:
+      return 3;
+    case Op::pow:
+      return 4;
+    default:
+      return 5;  // atoms and function calls
   }
 }
 
@@ -59,7 +64,9 @@ std::string to_string(const Expr& e) {
         if (n->value < 0) out.prec = 3;
         break;
       case Op::variable:
-      case Op::parameter: out.text = n->name; break;
+      case Op::parameter:
+        out.text = n->name;
+        break;
       case Op::add:
       case Op::sub:
       case Op::mul:
@@ -80,8 +87,12 @@ std::string to_string(const Expr& e) {
         out.text = "-";  // (appending avoids a GCC 12 -Wrestrict false positive on "-" + s)
         out.text += wrap(done[n->a], prec + 1);
         break;
-      case Op::pow: out.text = wrap(done[n->a], prec + 1) + "^" + wrap(done[n->b], prec); break;
-      default: out.text = std::string(op_name(n->op)) + "(" + done[n->a].text + ")"; break;
+      case Op::pow:
+        out.text = wrap(done[n->a], prec + 1) + "^" + wrap(done[n->b], prec);
+        break;
+      default:
+        out.text = std::string(op_name(n->op)) + "(" + done[n->a].text + ")";
+        break;
     }
     done[n] = std::move(out);
   }

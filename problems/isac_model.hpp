@@ -19,13 +19,13 @@ namespace isac {
 
 // The numbers the formulas need, derived once from a (validated) Scenario.
 struct ModelConstants {
-  double altitude_sq = 0.0;      // H^2, m^2
-  double bandwidth_hz = 0.0;     // B
-  double comm_snr_at_1m = 0.0;   // P alpha0 / sigma0^2 (SNR at 1 m), m^2
-  double gamma = 0.0;            // P Gp beta0 / (a sigma0^2), m^2 (eqs. 23-25)
+  double altitude_sq = 0.0;        // H^2, m^2
+  double bandwidth_hz = 0.0;       // B
+  double comm_snr_at_1m = 0.0;     // P alpha0 / sigma0^2 (SNR at 1 m), m^2
+  double gamma = 0.0;              // P Gp beta0 / (a sigma0^2), m^2 (eqs. 23-25)
   double range_noise_coeff = 0.0;  // sigma_k^2 = coeff d_k^4 (eq. 19), 1/m^2
-  double flight_s = 0.0;         // Tf
-  double hover_s = 0.0;          // Th
+  double flight_s = 0.0;           // Tf
+  double hover_s = 0.0;            // Th
   double vmax_mps = 0.0;
   int mu = 1;
   Vec2 user{};

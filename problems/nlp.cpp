@@ -57,8 +57,9 @@ CompiledNlp::CompiledNlp(const Nlp& nlp, CompileOptions options)
     const std::vector<Expr> lambda = expr::parameters("lambda", nlp.n_constraints());
     const expr::SparseExpr h =
         expr::hessian_lagrangian(nlp.objective(), nlp.constraints(), x, sigma, lambda);
-    hess_ = Function(name + ".hess_lag", {{"x", x}, {"p", p}, {"sigma", {sigma}}, {"lambda", lambda}},
-                     {FunctionOutput::sparse_matrix("hess_lag", h)});
+    hess_ =
+        Function(name + ".hess_lag", {{"x", x}, {"p", p}, {"sigma", {sigma}}, {"lambda", lambda}},
+                 {FunctionOutput::sparse_matrix("hess_lag", h)});
   }
   if (options.jit) {
     f_jit_ = std::make_shared<expr::JitFunction>(f_);

@@ -37,7 +37,6 @@ inline double induced_factor(const PropulsionParams& p, double v2) {
   return 1.0 / std::sqrt(std::sqrt(1.0 + x * x) + x);
 }
 
-
 // P(V) in W for a speed V >= 0 in m/s.
 double propulsion_power_w(const PropulsionParams& p, double speed_mps);
 

@@ -30,13 +30,13 @@ struct PropulsionParams {
 };
 
 struct ChannelParams {
-  double alpha0_db = -50.0;        // comm reference channel gain at 1 m, dB
-  double beta0_db = -47.0;         // radar reference channel gain at 1 m, dB
-  double n0_dbm_per_hz = -170.0;   // noise power spectral density, dBm/Hz
-  double bandwidth_hz = 1e6;       // B, Hz
-  double power_dbm = 20.0;         // transmit power P, dBm
-  double processing_gain = 0.1;    // Gp as a fraction of B (Gp = processing_gain * B)
-  double a = 10.0;                 // range-noise constant a of eq. (19), dimensionless
+  double alpha0_db = -50.0;       // comm reference channel gain at 1 m, dB
+  double beta0_db = -47.0;        // radar reference channel gain at 1 m, dB
+  double n0_dbm_per_hz = -170.0;  // noise power spectral density, dBm/Hz
+  double bandwidth_hz = 1e6;      // B, Hz
+  double power_dbm = 20.0;        // transmit power P, dBm
+  double processing_gain = 0.1;   // Gp as a fraction of B (Gp = processing_gain * B)
+  double a = 10.0;                // range-noise constant a of eq. (19), dimensionless
 };
 
 struct UavParams {
@@ -63,10 +63,10 @@ struct SceneParams {
 };
 
 struct DesignParams {
-  double eta = 0.8;                // weight of the CRB in the objective, [0, 1]
-  int n_stage = 25;                // N_stg, waypoints per stage
-  std::string method = "sca";      // "sca" or "direct"
-  std::string scaling = "paper";   // "paper" or "reference" (clarification 3)
+  double eta = 0.8;               // weight of the CRB in the objective, [0, 1]
+  int n_stage = 25;               // N_stg, waypoints per stage
+  std::string method = "sca";     // "sca" or "direct"
+  std::string scaling = "paper";  // "paper" or "reference" (clarification 3)
 };
 
 struct EstimationParams {

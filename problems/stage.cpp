@@ -80,9 +80,8 @@ ObjectiveWeights objective_weights(const ModelConstants& k, const StageSetup& se
   for (int i : hover_indices(setup.n_waypoints, k.mu)) hovers.push_back(path[i]);
   const double crb_ref =
       crb_of_fim(with_design_prior(k, fim_of_points(k, hovers, setup.target_estimate)));
-  const double rate_ref =
-      (rate_sum_bps(k, setup.earlier_waypoints) + rate_sum_bps(k, path)) /
-      static_cast<double>(setup.earlier_waypoints.size() + path.size());
+  const double rate_ref = (rate_sum_bps(k, setup.earlier_waypoints) + rate_sum_bps(k, path)) /
+                          static_cast<double>(setup.earlier_waypoints.size() + path.size());
   return {setup.eta / crb_ref, (1.0 - setup.eta) / rate_ref};
 }
 

@@ -18,16 +18,16 @@
 namespace isac {
 
 struct StageSetup {
-  Vec2 start{};                    // s(0) of the stage, m
-  int n_waypoints = 0;             // N_m
-  double energy_budget_j = 0.0;    // E_m
-  Vec2 target_estimate{};          // the target position used in design, m
-  std::vector<Vec2> earlier_waypoints;    // all waypoints of earlier stages, in flight order
+  Vec2 start{};                            // s(0) of the stage, m
+  int n_waypoints = 0;                     // N_m
+  double energy_budget_j = 0.0;            // E_m
+  Vec2 target_estimate{};                  // the target position used in design, m
+  std::vector<Vec2> earlier_waypoints;     // all waypoints of earlier stages, in flight order
   std::vector<Vec2> earlier_hover_points;  // all hovering points of earlier stages
-  double eta = 0.5;                // weight of the CRB, [0, 1]
-  std::string scaling = "paper";   // "paper" or "reference" (clarification 3)
-  double vstr_mps = 20.0;          // speed of the initial straight path (eq. 60)
-  std::vector<Vec2> initial_waypoints;  // optional start path for the solver (empty: straight)
+  double eta = 0.5;                        // weight of the CRB, [0, 1]
+  std::string scaling = "paper";           // "paper" or "reference" (clarification 3)
+  double vstr_mps = 20.0;                  // speed of the initial straight path (eq. 60)
+  std::vector<Vec2> initial_waypoints;     // optional start path for the solver (empty: straight)
 };
 
 struct ObjectiveWeights {
@@ -37,9 +37,9 @@ struct ObjectiveWeights {
 
 // Numbers the stage problems take as parameters (everything that is not a waypoint).
 struct StageData {
-  Fim<double> earlier_fim;    // FIM of earlier hovering points at the estimate, plus the prior
+  Fim<double> earlier_fim;  // FIM of earlier hovering points at the estimate, plus the prior
   double earlier_rate_sum_bps = 0.0;
-  int earlier_count = 0;      // waypoints flown before this stage
+  int earlier_count = 0;  // waypoints flown before this stage
   ObjectiveWeights weights;
 };
 
@@ -57,17 +57,17 @@ StageData stage_data(const ModelConstants& k, const StageSetup& setup);
 
 // The stage evaluated with the exact model (P(V) without smoothing).
 struct StageMetrics {
-  double objective = 0.0;          // J at the design target estimate
-  double crb_design_m2 = 0.0;      // CRB~ with prior, all hovering points so far, at the estimate
-  double rate_avg_bps = 0.0;       // Rbar over all waypoints so far
-  double energy_j = 0.0;           // this stage's energy
+  double objective = 0.0;      // J at the design target estimate
+  double crb_design_m2 = 0.0;  // CRB~ with prior, all hovering points so far, at the estimate
+  double rate_avg_bps = 0.0;   // Rbar over all waypoints so far
+  double energy_j = 0.0;       // this stage's energy
   double max_speed_mps = 0.0;
   double max_relative_violation = 0.0;  // of speed, box and energy (0 when feasible)
-  bool feasible = false;           // violation <= 1e-6 relative
+  bool feasible = false;                // violation <= 1e-6 relative
 };
 
-StageMetrics evaluate_stage(const ModelConstants& k, const StageSetup& setup,
-                            const StageData& data, const std::vector<Vec2>& waypoints);
+StageMetrics evaluate_stage(const ModelConstants& k, const StageSetup& setup, const StageData& data,
+                            const std::vector<Vec2>& waypoints);
 
 // Relative tolerance of the exact feasibility checks.
 constexpr double kFeasibilityTolerance = 1e-6;

@@ -59,7 +59,8 @@ Expr StageSymbols::crb() const {
   return crb_of(hx, hy);
 }
 
-Expr StageSymbols::crb_of(const std::vector<Expr>& hover_x, const std::vector<Expr>& hover_y) const {
+Expr StageSymbols::crb_of(const std::vector<Expr>& hover_x,
+                          const std::vector<Expr>& hover_y) const {
   Fim<Expr> f{fa_, fb_, fc_};
   for (std::size_t j = 0; j < hover_x.size(); ++j) {
     f += fim_of_hover_point(k_, hover_x[j], hover_y[j], tx_, ty_);
@@ -89,8 +90,9 @@ Expr StageSymbols::energy(const std::vector<Expr>* induced_factor) const {
       // P(V) with its induced term PI delta(V) replaced by PI delta_i (eq. 44).
       PropulsionParams no_induced = p;
       no_induced.pi = 0.0;
-      terms.push_back(propulsion_power_from_speed_sq(no_induced, speed_sq(i), k_.cubic_smoothing_mps) +
-                      p.pi * (*induced_factor)[i]);
+      terms.push_back(
+          propulsion_power_from_speed_sq(no_induced, speed_sq(i), k_.cubic_smoothing_mps) +
+          p.pi * (*induced_factor)[i]);
     }
   }
   const int n_hover = static_cast<int>(hover_indices(n(), k_.mu).size());

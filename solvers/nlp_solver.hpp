@@ -31,17 +31,17 @@ struct EvaluationCounts {
 };
 
 struct SolveResult {
-  std::string status;        // the solver's own status name, e.g. "Solve_Succeeded"
-  bool success = false;      // converged to the requested tolerance
-  bool acceptable = false;   // stopped at the solver's "acceptable" level (reported as such)
+  std::string status;       // the solver's own status name, e.g. "Solve_Succeeded"
+  bool success = false;     // converged to the requested tolerance
+  bool acceptable = false;  // stopped at the solver's "acceptable" level (reported as such)
   int iterations = 0;
   double objective = 0.0;
-  std::vector<double> x;         // final point, size n
-  std::vector<double> lambda;    // constraint multipliers, size m
-  std::vector<double> z_lower;   // bound multipliers, size n
+  std::vector<double> x;        // final point, size n
+  std::vector<double> lambda;   // constraint multipliers, size m
+  std::vector<double> z_lower;  // bound multipliers, size n
   std::vector<double> z_upper;
-  double max_violation = 0.0;    // of constraints and bounds at x
-  double wall_s = 0.0;           // wall time of the solve, s
+  double max_violation = 0.0;  // of constraints and bounds at x
+  double wall_s = 0.0;         // wall time of the solve, s
   EvaluationCounts evaluations;
 };
 

@@ -24,8 +24,8 @@ namespace isac {
 struct ScaOptions {
   int max_iterations = 30;
   double relative_tolerance = 1e-4;
-  int line_search_grid = 20;       // omega = 0, 1/grid, ..., 1 before refinement
-  int line_search_refinements = 20;  // golden-section steps around the best grid point
+  int line_search_grid = 20;            // omega = 0, 1/grid, ..., 1 before refinement
+  int line_search_refinements = 20;     // golden-section steps around the best grid point
   double feasibility_tolerance = 1e-6;  // relative, for candidate points
 };
 
@@ -40,8 +40,8 @@ struct ScaIteration {
 
 struct ScaResult {
   std::vector<double> point;
-  bool converged = false;      // the relative-change test was met
-  std::string status;          // "Converged", "Iteration_Limit", "Inner_Solver_Failed: <status>"
+  bool converged = false;  // the relative-change test was met
+  std::string status;      // "Converged", "Iteration_Limit", "Inner_Solver_Failed: <status>"
   int iterations = 0;
   double wall_s = 0.0;
   std::vector<ScaIteration> history;  // entry 0: the initial point (omega 0, no inner solve)

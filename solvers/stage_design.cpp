@@ -14,8 +14,8 @@ namespace {
 
 void check_setup(const StageSetup& setup) {
   if (setup.n_waypoints < 1) {
-    throw std::invalid_argument("stage design: n_waypoints = " +
-                                std::to_string(setup.n_waypoints) + ", must be at least 1");
+    throw std::invalid_argument("stage design: n_waypoints = " + std::to_string(setup.n_waypoints) +
+                                ", must be at least 1");
   }
   if (!setup.initial_waypoints.empty() &&
       static_cast<int>(setup.initial_waypoints.size()) != setup.n_waypoints) {
@@ -155,8 +155,9 @@ StageDesign PolishedDesigner::design(const ModelConstants& k, const StageSetup& 
   StageSetup polish = setup;
   polish.initial_waypoints = sca.waypoints;
   const StageDesign direct = DirectDesigner(options_).design(k, polish);
-  const bool direct_better = direct.metrics.feasible && (!sca.metrics.feasible ||
-                                                         direct.metrics.objective < sca.metrics.objective);
+  const bool direct_better =
+      direct.metrics.feasible &&
+      (!sca.metrics.feasible || direct.metrics.objective < sca.metrics.objective);
   StageDesign d = sca;
   d.method = name();
   if (direct_better) {

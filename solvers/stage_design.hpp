@@ -22,10 +22,10 @@ namespace isac {
 
 struct StageDesign {
   std::string method;
-  std::vector<Vec2> waypoints;  // s(1..N_m), m
-  StageMetrics metrics;         // exact model, at the design target estimate
-  int iterations = 0;           // SCA iterations, or Ipopt iterations for direct
-  int inner_iterations = 0;     // Ipopt iterations in total
+  std::vector<Vec2> waypoints;            // s(1..N_m), m
+  StageMetrics metrics;                   // exact model, at the design target estimate
+  int iterations = 0;                     // SCA iterations, or Ipopt iterations for direct
+  int inner_iterations = 0;               // Ipopt iterations in total
   std::vector<double> objective_history;  // J at the start and after every iteration
   std::vector<double> crb_history;        // CRB~ (m^2), same indexing
   std::vector<double> rate_history;       // Rbar (bit/s), same indexing

@@ -75,7 +75,8 @@ std::vector<std::string> cells_of(const std::string& line) {
 }
 
 // The CSV without the columns named in `drop` (wall times), one string per line.
-std::vector<std::string> csv_without(const std::string& text, const std::vector<std::string>& drop) {
+std::vector<std::string> csv_without(const std::string& text,
+                                     const std::vector<std::string>& drop) {
   const auto lines = lines_of(text);
   if (lines.empty()) return {};
   const auto header = cells_of(lines[0]);
@@ -84,7 +85,8 @@ std::vector<std::string> csv_without(const std::string& text, const std::vector<
     const auto c = cells_of(line);
     std::string kept;
     for (std::size_t i = 0; i < c.size(); ++i) {
-      if (i < header.size() && std::find(drop.begin(), drop.end(), header[i]) != drop.end()) continue;
+      if (i < header.size() && std::find(drop.begin(), drop.end(), header[i]) != drop.end())
+        continue;
       kept += c[i] + ",";
     }
     out.push_back(kept);
@@ -313,7 +315,8 @@ TEST_F(Cli, BadInputIsNamedAndLeavesNoFiles) {
     for (const std::string& s : c.message) {
       EXPECT_NE(r.output.find(s), std::string::npos) << "'" << s << "' missing from: " << r.output;
     }
-    EXPECT_TRUE(std::regex_search(r.output, std::regex(c.pattern))) << c.pattern << ": " << r.output;
+    EXPECT_TRUE(std::regex_search(r.output, std::regex(c.pattern)))
+        << c.pattern << ": " << r.output;
     const fs::path d = dir_ / name;
     EXPECT_FALSE(fs::exists(d / "result.json"));
     if (fs::exists(d)) {
@@ -327,8 +330,9 @@ TEST_F(Cli, BadInputIsNamedAndLeavesNoFiles) {
 // ---- montecarlo --------------------------------------------------------------------------
 
 TEST_F(Cli, MonteCarloWritesSummaryAndRunsIndependentOfThreads) {
-  const std::string common = "montecarlo --runs 3 --quiet --set uav.energy_j=12000 "
-                             "--set design.n_stage=10 --seed 5 ";
+  const std::string common =
+      "montecarlo --runs 3 --quiet --set uav.energy_j=12000 "
+      "--set design.n_stage=10 --seed 5 ";
   const RunResult two = isac(common + "--threads 2 --out " + out("mc2"));
   ASSERT_EQ(two.rc, 0) << two.output;
   const json s = json::parse(read_text(dir_ / "mc2" / "summary.json"));
@@ -413,9 +417,9 @@ TEST_F(Cli, ShardedSweepMergesToTheUnshardedOne) {
 // A range first:last:step gives first + i step, written cleanly (no drift from summing
 // steps: 0.1 + 0.1 + 0.1 once gave 0.30000000000000004 and the last value 0.9999999999999999).
 TEST_F(Cli, SweepRangeValuesDoNotDrift) {
-  const RunResult r = isac(
-      "sweep --key design.eta --values 0:1:0.1 --approaches straight --runs 1 --quiet --out " +
-      out("range"));
+  const RunResult r =
+      isac("sweep --key design.eta --values 0:1:0.1 --approaches straight --runs 1 --quiet --out " +
+           out("range"));
   ASSERT_EQ(r.rc, 0) << r.output;
   const auto rows = lines_of(read_text(dir_ / "range" / "sweep.csv"));
   std::vector<std::string> values;

@@ -299,8 +299,8 @@ TEST(Mission, StraightFliesToTheMidpointAndStaysUntilTheEnergyRunsOut) {
   // The energy runs out: the next (stationary) waypoint would cost Tf P(0), plus a hover if it
   // is a hovering point, and that no longer fits.
   const int n = static_cast<int>(r.waypoints.size());
-  const double next_cost =
-      k.flight_s * k.hover_power_w() + ((n + 1) % sc.uav.mu == 0 ? k.hover_s * k.hover_power_w() : 0);
+  const double next_cost = k.flight_s * k.hover_power_w() +
+                           ((n + 1) % sc.uav.mu == 0 ? k.hover_s * k.hover_power_w() : 0);
   EXPECT_LE(r.metrics.energy_j, sc.uav.energy_j);
   EXPECT_GT(r.metrics.energy_j + next_cost, sc.uav.energy_j);
 }
@@ -391,8 +391,8 @@ TEST(MonteCarlo, RowsDoNotDependOnTheWorkerCount) {
   ASSERT_EQ(two.rows.size(), 3u);
   for (int r = 0; r < 3; ++r) {
     SCOPED_TRACE("run " + std::to_string(r));
-    EXPECT_TRUE(same_outcome(one.rows[r], two.rows[r]))
-        << serialise(one.rows[r]) << "\n" << serialise(two.rows[r]);
+    EXPECT_TRUE(same_outcome(one.rows[r], two.rows[r])) << serialise(one.rows[r]) << "\n"
+                                                        << serialise(two.rows[r]);
     EXPECT_EQ(one.rows[r].run, r);
     EXPECT_EQ(one.rows[r].seed, task_seed(o.seed, r));
     // A row is the mission flown alone with that seed.
