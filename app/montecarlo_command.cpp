@@ -99,7 +99,7 @@ std::pair<int, int> parse_shard(const std::string& text) {
   return {i, n};
 }
 
-const char* kSweepHeader =
+constexpr const char* kSweepHeader =
     "point,key,value,approach,method,eta,runs,mse_m2,grid_mse_m2,crb_m2_mean,rate_avg_bps_mean,"
     "energy_j_mean,hover_points_mean,waypoints_mean,solve_s_mean,solver_failures";
 

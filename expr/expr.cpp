@@ -237,7 +237,8 @@ Expr::Expr(double value) : node_(common_constant(value)) {
 }
 Expr::Expr(const Expr& other) : node_(other.node_) { retain(node_); }
 Expr::Expr(Expr&& other) noexcept : node_(other.node_) { other.node_ = nullptr; }
-Expr& Expr::operator=(const Expr& other) {
+// Self-assignment is handled: the same node means nothing to do.
+Expr& Expr::operator=(const Expr& other) {  // NOLINT(bugprone-unhandled-self-assignment)
   if (node_ != other.node_) {
     retain(other.node_);
     if (node_) release(node_);

@@ -245,9 +245,10 @@ std::optional<double> as_number(const toml::node& node) {
 // An integer, or a float with an integral value (a computed "5.0" means 5), inside int range.
 std::optional<int> as_int(const toml::node& node) {
   const std::optional<double> x = as_number(node);
-  constexpr double lo = std::numeric_limits<int>::min();
-  constexpr double hi = std::numeric_limits<int>::max();
-  if (!x || !std::isfinite(*x) || std::trunc(*x) != *x || *x < lo || *x > hi) return std::nullopt;
+  constexpr double kLowest = std::numeric_limits<int>::min();
+  constexpr double kHighest = std::numeric_limits<int>::max();
+  if (!x || !std::isfinite(*x) || std::trunc(*x) != *x || *x < kLowest || *x > kHighest)
+    return std::nullopt;
   return static_cast<int>(*x);
 }
 

@@ -253,14 +253,14 @@ class Adapter : public Ipopt::TNLP {
     return true;
   }
 
-  void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number* z_L,
-                         const Number* z_U, Index m, const Number*, const Number* lambda,
+  void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number* z_lower,
+                         const Number* z_upper, Index m, const Number*, const Number* lambda,
                          Number obj_value, const Ipopt::IpoptData* ip_data,
                          Ipopt::IpoptCalculatedQuantities*) override {
     finalized_ = true;
     x_.assign(x, x + n);
-    z_lower_.assign(z_L, z_L + n);
-    z_upper_.assign(z_U, z_U + n);
+    z_lower_.assign(z_lower, z_lower + n);
+    z_upper_.assign(z_upper, z_upper + n);
     lambda_.assign(lambda, lambda + m);
     objective_ = obj_value;
     iterations_ = ip_data ? ip_data->iter_count() : 0;
