@@ -8,7 +8,7 @@ packages=(
   libeigen3-dev coinor-libipopt-dev libsuitesparse-dev
   libfmt-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev libadolc-dev
-  gnuplot-nox clang-format clang-tidy
+  gnuplot-nox clang-format clang-tidy python3
 )
 
 missing=()
