@@ -65,14 +65,7 @@ Command add_check_command(CLI::App& root) {
   return {cmd, [f] {
             const Scenario s = load_scenario(f->scenario);
             const ModelConstants k = ModelConstants::from(s);
-            StageSetup setup;
-            setup.start = s.uav.base;
-            setup.n_waypoints = s.design.n_stage;
-            setup.energy_budget_j = s.uav.energy_j;
-            setup.target_estimate = s.scene.target_guess;
-            setup.eta = s.design.eta;
-            setup.scaling = s.design.scaling;
-            setup.vstr_mps = s.uav.vstr_mps;
+            const StageSetup setup = first_stage_setup(s);
             std::mt19937_64 rng(f->seed);
             const DirectStageNlp direct(k, setup, initial_stage_path(k, setup));
             const ScaStageProblem sca(k, setup);

@@ -21,12 +21,8 @@ int main() {
   using namespace isac;
   const Scenario sc = default_scenario();
   const ModelConstants k = ModelConstants::from(sc);
-  StageSetup setup;
-  setup.start = sc.uav.base;
-  setup.n_waypoints = 25;
-  setup.energy_budget_j = sc.uav.energy_j;
-  setup.target_estimate = sc.scene.target_guess;
-  setup.eta = 1.0;  // weights of the stage data: CRB only
+  StageSetup setup = first_stage_setup(sc);  // N = 25 from the base, E = 35 kJ
+  setup.eta = 1.0;                           // weights of the stage data: CRB only
   const std::vector<Vec2> start = initial_stage_path(k, setup);
 
   std::printf("rate floor (Mbit/s)   CRB (m^2)    mean rate (Mbit/s)   status\n");

@@ -71,6 +71,18 @@ std::vector<Vec2> initial_stage_path(const ModelConstants& k, const StageSetup& 
   return even_step_path(setup.start, goal, slow_step, n);
 }
 
+StageSetup first_stage_setup(const Scenario& sc) {
+  StageSetup s;
+  s.start = sc.uav.base;
+  s.n_waypoints = sc.design.n_stage;
+  s.energy_budget_j = sc.uav.energy_j;
+  s.target_estimate = sc.scene.target_guess;
+  s.eta = sc.design.eta;
+  s.scaling = sc.design.scaling;
+  s.vstr_mps = sc.uav.vstr_mps;
+  return s;
+}
+
 ObjectiveWeights objective_weights(const ModelConstants& k, const StageSetup& setup) {
   if (setup.scaling != "reference") {
     return {setup.eta, (1.0 - setup.eta) / k.bandwidth_hz};

@@ -30,6 +30,10 @@ struct StageSetup {
   std::vector<Vec2> initial_waypoints;     // optional start path for the solver (empty: straight)
 };
 
+// Stage 1 of the scenario: from the base with all the energy, the initial target estimate, the
+// scenario's eta, N_stg, scaling and Vstr.
+StageSetup first_stage_setup(const Scenario& scenario);
+
 struct ObjectiveWeights {
   double crb = 0.0;   // 1/m^2
   double rate = 0.0;  // s/bit

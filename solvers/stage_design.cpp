@@ -172,7 +172,9 @@ StageDesign PolishedDesigner::design(const ModelConstants& k, const StageSetup& 
   d.inner_iterations = sca.inner_iterations + direct.inner_iterations;
   d.status = "sca: " + sca.status + "; direct: " + direct.status +
              (direct_better ? " (kept)" : " (not better; SCA kept)");
-  d.success = sca.success && direct.success;
+  // The design returned is the kept one; its solver's outcome is the design's (the status
+  // still names both).
+  d.success = direct_better ? direct.success : sca.success;
   d.fell_back = sca.fell_back && !direct_better;
   d.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return d;
