@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -90,6 +91,9 @@ std::string generate_c(const Function& f, const std::string& symbol) {
         break;
       case Op::pow:
         c << w(ins.out) << " = pow(" << a << ", " << b << ")";
+        break;
+      case Op::log2:  // as the table computes it (ops.hpp), so results are bit-equal
+        c << w(ins.out) << " = log(" << a << ") / " << c_number(M_LN2);
         break;
       case Op::sign:
         c << w(ins.out) << " = (" << a << " > 0) - (" << a << " < 0)";
