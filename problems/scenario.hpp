@@ -65,7 +65,7 @@ struct SceneParams {
 struct DesignParams {
   double eta = 0.8;               // weight of the CRB in the objective, [0, 1]
   int n_stage = 25;               // N_stg, waypoints per stage
-  std::string method = "sca";     // "sca" or "direct"
+  std::string method = "sca";     // "sca", "direct" or "sca+direct"
   std::string scaling = "paper";  // "paper" or "reference" (clarification 3)
 };
 
