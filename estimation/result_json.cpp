@@ -23,30 +23,6 @@ json numbers(const std::vector<double>& v) {
 
 }  // namespace
 
-json stage_design_to_json(const StageDesign& d) {
-  json w = json::array();
-  for (const Vec2& p : d.waypoints) w.push_back(point(p));
-  return {{"method", d.method},
-          {"status", d.status},
-          {"success", d.success},
-          {"fell_back", d.fell_back},
-          {"iterations", d.iterations},
-          {"inner_iterations", d.inner_iterations},
-          {"objective_history", numbers(d.objective_history)},
-          {"crb_history_m2", numbers(d.crb_history)},
-          {"rate_history_bps", numbers(d.rate_history)},
-          {"solve_s", d.solve_s},
-          {"from_cache", d.from_cache},
-          {"objective", finite_or_null(d.metrics.objective)},
-          {"crb_design_m2", finite_or_null(d.metrics.crb_design_m2)},
-          {"rate_avg_bps", d.metrics.rate_avg_bps},
-          {"energy_j", d.metrics.energy_j},
-          {"max_speed_mps", d.metrics.max_speed_mps},
-          {"max_relative_violation", d.metrics.max_relative_violation},
-          {"feasible", d.metrics.feasible},
-          {"waypoints", w}};
-}
-
 json mission_to_json(const MissionResult& r, const Scenario& scenario) {
   json waypoints = json::array();
   for (const Vec2& p : r.waypoints) waypoints.push_back(point(p));

@@ -13,7 +13,6 @@
 namespace isac {
 
 nlohmann::json mission_to_json(const MissionResult& result, const Scenario& scenario);
-nlohmann::json stage_design_to_json(const StageDesign& design);
 
 // One row per waypoint: index (1-based), x_m, y_m, stage (1-based), hover (0/1),
 // measured range (m, empty when not a hovering point).

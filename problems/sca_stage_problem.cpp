@@ -57,10 +57,12 @@ ScaStageProblem::ScaStageProblem(const ModelConstants& k, const StageSetup& setu
   }
   stage_parameters_ = s.parameter_values(setup, data_);
   // The linearisation point: waypoints (units of L) and delta.
-  std::vector<Expr> px, py, pdelta;
+  std::vector<Expr> ux_lin, uy_lin, px, py, pdelta;  // u: units of L, p = L u: m
   for (int i = 0; i < n; ++i) {
-    px.push_back(length * nlp_.add_parameter("lin_x" + std::to_string(i + 1), 0.0));
-    py.push_back(length * nlp_.add_parameter("lin_y" + std::to_string(i + 1), 0.0));
+    ux_lin.push_back(nlp_.add_parameter("lin_x" + std::to_string(i + 1), 0.0));
+    uy_lin.push_back(nlp_.add_parameter("lin_y" + std::to_string(i + 1), 0.0));
+    px.push_back(length * ux_lin.back());
+    py.push_back(length * uy_lin.back());
   }
   for (int i = 0; i < n; ++i) {
     pdelta.push_back(nlp_.add_parameter("lin_delta" + std::to_string(i + 1), 0.0));
@@ -68,16 +70,13 @@ ScaStageProblem::ScaStageProblem(const ModelConstants& k, const StageSetup& setu
 
   // Objective: CRB~ linearised in the hovering points (eq. 53), rate by its lower bound.
   std::vector<Expr> hx, hy, hx_lin, hy_lin;
+  std::vector<Expr> lin_symbols;  // the hovering points' linearisation parameters, units of L
   for (int i : hover_indices(n, k.mu)) {
     hx.push_back(s.x(i)), hy.push_back(s.y(i));
     hx_lin.push_back(px[i]), hy_lin.push_back(py[i]);
+    lin_symbols.push_back(ux_lin[i]), lin_symbols.push_back(uy_lin[i]);
   }
   const Expr crb_lin = s.crb_of(hx_lin, hy_lin);
-  std::vector<Expr> lin_symbols;  // d/d(lin point) through the symbols px = L * lin_x
-  for (std::size_t j = 0; j < hx_lin.size(); ++j) {
-    lin_symbols.push_back(hx_lin[j].arg(hx_lin[j].arg(0).is_symbol() ? 0 : 1));
-    lin_symbols.push_back(hy_lin[j].arg(hy_lin[j].arg(0).is_symbol() ? 0 : 1));
-  }
   const std::vector<Expr> grad = expr::gradient(crb_lin, lin_symbols);
   std::vector<Expr> crb_terms{crb_lin};
   for (std::size_t j = 0; j < hx.size(); ++j) {

@@ -25,14 +25,9 @@ constexpr double kPi = std::numbers::pi;
 ModelConstants default_constants() { return ModelConstants::from(default_scenario()); }
 
 StageSetup first_stage(int n, double eta) {
-  const Scenario s = default_scenario();
-  StageSetup setup;
-  setup.start = s.uav.base;
+  StageSetup setup = first_stage_setup(default_scenario());
   setup.n_waypoints = n;
-  setup.energy_budget_j = s.uav.energy_j;
-  setup.target_estimate = s.scene.target_guess;
   setup.eta = eta;
-  setup.vstr_mps = s.uav.vstr_mps;
   return setup;
 }
 
