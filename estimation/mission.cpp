@@ -190,6 +190,27 @@ int largest_affordable_stage(const UavParams& uav, double energy_j) {
   return n;
 }
 
+std::vector<StageSetup> stage_setups_of(const Scenario& sc, const MissionResult& r) {
+  std::vector<StageSetup> setups;
+  if (r.approach == "straight") return setups;
+  const ModelConstants k = ModelConstants::from(sc);
+  Flight f;
+  f.position = sc.uav.base;
+  std::size_t next = 0;
+  for (const StageRecord& rec : r.stages) {
+    f.estimate = rec.target_estimate_before;
+    setups.push_back(stage_setup(sc, f, rec.waypoints, rec.energy_budget_j, r.eta));
+    const std::vector<Vec2> path(
+        r.waypoints.begin() + static_cast<std::ptrdiff_t>(next),
+        r.waypoints.begin() + static_cast<std::ptrdiff_t>(next + rec.waypoints));
+    for (int i : hover_indices(rec.waypoints, k.mu)) f.hover_points.push_back(path[i]);
+    f.waypoints.insert(f.waypoints.end(), path.begin(), path.end());
+    if (!path.empty()) f.position = path.back();
+    next += static_cast<std::size_t>(rec.waypoints);
+  }
+  return setups;
+}
+
 MissionResult run_mission(const Scenario& sc, const MissionOptions& o) {
   validate_scenario(sc);
   check_options(o);

@@ -89,6 +89,13 @@ struct MissionResult {
 // hovering points need) and std::invalid_argument for bad options.
 MissionResult run_mission(const Scenario& scenario, const MissionOptions& options);
 
+// The stage problems a flown mission solved, in order, rebuilt from its record: stage m starts
+// at the last waypoint of stage m-1 with the budget and target estimate it was designed with,
+// and earlier stages as data. Designing them again with the same method gives the same paths
+// (designs are deterministic); with another method it replays the mission's problems (for
+// benchmarks and regression tests of late, energy-tight stages). Empty for `straight`.
+std::vector<StageSetup> stage_setups_of(const Scenario& scenario, const MissionResult& mission);
+
 // N_lst: the largest number of waypoints whose least energy fits in `energy_j` (0 if none).
 int largest_affordable_stage(const UavParams& uav, double energy_j);
 

@@ -1,6 +1,9 @@
 #include "problems/sca_stage_problem.hpp"
 
+#include <algorithm>
 #include <cmath>
+
+#include <Eigen/Eigenvalues>
 #include <string>
 
 #include "expr/derivatives.hpp"
@@ -30,7 +33,8 @@ Expr rate_lower_bound(const ModelConstants& k, const Expr& x, const Expr& y, con
 
 }  // namespace
 
-ScaStageProblem::ScaStageProblem(const ModelConstants& k, const StageSetup& setup)
+ScaStageProblem::ScaStageProblem(const ModelConstants& k, const StageSetup& setup,
+                                 ScaStageOptions options)
     : k_(k),
       setup_(setup),
       data_(stage_data(k, setup)),
@@ -44,12 +48,19 @@ ScaStageProblem::ScaStageProblem(const ModelConstants& k, const StageSetup& setu
   const std::vector<Vec2> start_path = s.waypoints(nlp_.x_start().data());
 
   std::vector<Expr> delta, xi;
+  // delta >= delta(Vmax): implied by (51a), (51b) and the speed limit (they give
+  // delta^4 + delta^2 V^2 / v0^2 >= 1, so delta >= delta(V) >= delta(Vmax)), so the bound
+  // removes no feasible point; it keeps the curvature 6 / delta^4 of (51a) bounded, which a
+  // bound near 0 did not (1e-3 allowed 6e12: Ipopt then regularised the Hessian by up to 1e2
+  // and crawled, hundreds of iterations per subproblem).
+  const double delta_min = kDeltaMinFraction * induced_factor(k.power, k.vmax_mps * k.vmax_mps);
   for (int i = 0; i < n; ++i) {
     const Vec2 prev = i == 0 ? setup.start : start_path[i - 1];
     const double vx = (start_path[i][0] - prev[0]) / k.flight_s;
     const double vy = (start_path[i][1] - prev[1]) / k.flight_s;
     const double d0 = induced_factor(k.power, vx * vx + vy * vy);
-    delta.push_back(nlp_.add_variable("delta" + std::to_string(i + 1), kDeltaMin, kInfinity, d0));
+    delta.push_back(nlp_.add_variable("delta" + std::to_string(i + 1), delta_min, kInfinity,
+                                      std::max(d0, delta_min)));
   }
   for (int i = 0; i < n; ++i) {
     xi.push_back(nlp_.add_variable("xi" + std::to_string(i + 1), 0.0, kInfinity,
@@ -83,9 +94,46 @@ ScaStageProblem::ScaStageProblem(const ModelConstants& k, const StageSetup& setu
     crb_terms.push_back(grad[2 * j] * (hx[j] - hx_lin[j]) / length);
     crb_terms.push_back(grad[2 * j + 1] * (hy[j] - hy_lin[j]) / length);
   }
+  if (options.crb_curvature && !lin_symbols.empty()) {
+    // 1/2 d^T B d with d = (h - h') / L, as sum_{i >= j} c_ij d_i d_j (c_ii = B_ii / 2,
+    // c_ij = B_ij): B is filled in by subproblem_parameters.
+    const int m = static_cast<int>(lin_symbols.size());
+    n_hover_coordinates_ = m;
+    curvature_parameters_ = nlp_.n_parameters();
+    std::vector<Expr> d;
+    for (std::size_t j = 0; j < hx.size(); ++j) {
+      d.push_back((hx[j] - hx_lin[j]) / length);
+      d.push_back((hy[j] - hy_lin[j]) / length);
+    }
+    for (int i = 0; i < m; ++i) {
+      for (int j = 0; j <= i; ++j) {
+        const Expr c = nlp_.add_parameter(
+            "crb_curvature_" + std::to_string(i + 1) + "_" + std::to_string(j + 1), 0.0);
+        crb_terms.push_back(c * d[i] * d[j]);
+      }
+    }
+    std::vector<Expr> parameters = nlp_.parameters();
+    crb_hessian_ = expr::Function(
+        "crb_hessian", {{"p", parameters}},
+        {expr::FunctionOutput::sparse_matrix("hessian", expr::hessian(crb_lin, lin_symbols))});
+  }
   std::vector<Expr> rate_lb;
   for (int i = 0; i < n; ++i) rate_lb.push_back(rate_lower_bound(k, s.x(i), s.y(i), px[i], py[i]));
-  nlp_.minimize(s.objective(expr::sum(crb_terms), s.rate_avg_of(rate_lb)));
+  Expr objective = s.objective(expr::sum(crb_terms), s.rate_avg_of(rate_lb));
+  if (options.proximal > 0.0) {
+    const Expr weight = nlp_.add_parameter("proximal_weight", 0.0);
+    has_proximal_ = true;
+    std::vector<Expr> squares;
+    for (int i = 0; i < n; ++i) {
+      squares.push_back(expr::square((s.x(i) - px[i]) / length));
+      squares.push_back(expr::square((s.y(i) - py[i]) / length));
+      squares.push_back(expr::square(delta[i] - pdelta[i]));
+    }
+    objective = objective + weight * expr::sum(squares);
+    const StageMetrics m0 = evaluate_stage(k, setup, data_, start_path);
+    proximal_weight_ = options.proximal * objective_magnitude(data_.weights, m0);
+  }
+  nlp_.minimize(objective);
 
   const double vmax_sq = k.vmax_mps * k.vmax_mps;
   const double v0_sq = k.power.v0 * k.power.v0;
@@ -115,6 +163,33 @@ std::vector<double> ScaStageProblem::subproblem_parameters(const std::vector<dou
   const int n = symbols_.n();
   std::vector<double> p = stage_parameters_;
   p.insert(p.end(), z.begin(), z.begin() + 3 * n);  // waypoints (2n) then delta (n)
+  if (curvature_parameters_ >= 0) {
+    // The parameters so far fix the linearisation point; the curvature coefficients (zero
+    // while the Hessian is evaluated: it does not depend on them) follow.
+    const int m = n_hover_coordinates_;
+    const std::size_t first = p.size();
+    p.resize(first + static_cast<std::size_t>(m * (m + 1) / 2), 0.0);
+    std::vector<double> values(static_cast<std::size_t>(crb_hessian_.output_size(0)));
+    const double* in[] = {p.data()};
+    double* out[] = {values.data()};
+    crb_hessian_.eval(in, out);
+    Eigen::MatrixXd h = Eigen::MatrixXd::Zero(m, m);
+    for (std::size_t e = 0; e < values.size(); ++e) {
+      const int r = crb_hessian_.output_rows(0)[e], c = crb_hessian_.output_cols(0)[e];
+      h(r, c) = h(c, r) = values[e];
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(h);
+    Eigen::MatrixXd b = Eigen::MatrixXd::Zero(m, m);
+    if (eig.info() == Eigen::Success && h.allFinite()) {
+      const Eigen::VectorXd lambda = eig.eigenvalues().cwiseMax(0.0);
+      b = eig.eigenvectors() * lambda.asDiagonal() * eig.eigenvectors().transpose();
+    }
+    std::size_t k = first;
+    for (int i = 0; i < m; ++i) {
+      for (int j = 0; j <= i; ++j) p[k++] = i == j ? 0.5 * b(i, i) : b(i, j);
+    }
+  }
+  if (has_proximal_) p.push_back(proximal_weight_);
   return p;
 }
 

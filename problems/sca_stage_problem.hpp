@@ -12,20 +12,40 @@
 //           + Th K P(0) <= E_m                                                      (44)
 //         (||v'||^2 + 2 v'^T (v - v')) / v0^2 - 1/delta^2 + xi >= 0                 (51a)
 //         delta'^2 + 2 delta' (delta - delta') - xi >= 0                            (51b)
-// h are the hovering points, primes the linearisation point. Rbar_lb replaces each R(n) by its
-// first-order expansion in z_n = ||s(n) - c||^2 (a global under-estimate, concave in s).
+// h are the hovering points, primes the linearisation point. With a proximal weight rho > 0
+// (ScaStageOptions, a project option beyond the paper) the objective also has
+//   + rho |J|_ref (||S - S'||^2 / L^2 + ||delta - delta'||^2)
+// |J|_ref = w_crb CRB~ + w_rate Rbar at the stage's start path (the size of the objective's
+// terms). The linearised CRB is linear in the hovering points and delta enters only the energy
+// constraint, so without it the subproblem has no curvature along those directions: its
+// minimiser sits far out on the speed/energy boundary or is not unique, and Ipopt needs hundreds
+// of iterations. The term vanishes at a fixed point, so the limit points are the same. Rbar_lb
+// replaces each R(n) by its first-order expansion in z_n = ||s(n) - c||^2 (a global under-estimate,
+// concave in s).
 #pragma once
 
 #include <vector>
 
+#include "expr/function.hpp"
 #include "problems/sca_problem.hpp"
 #include "problems/stage_symbols.hpp"
 
 namespace isac {
 
+struct ScaStageOptions {
+  double proximal = 0.0;  // rho, dimensionless (0: the paper's subproblem)
+  // Add the convex part of the CRB's curvature at the linearisation point to eq. (53):
+  //   CRB~(h') + grad^T (h - h') + 1/2 (h - h')^T [Hess CRB~(h')]_+ (h - h')
+  // ([.]_+: eigenvalues below 0 set to 0). Without it the model is linear in the hovering
+  // points and SCA crawls where the CRB is curved (27 iterations for 3% at eta = 1). A project
+  // option beyond the paper (docs/METHODS.md); the model still matches the CRB's value and
+  // gradient at h', so the fixed points are the same.
+  bool crb_curvature = false;
+};
+
 class ScaStageProblem : public ScaProblem {
  public:
-  ScaStageProblem(const ModelConstants& k, const StageSetup& setup);
+  ScaStageProblem(const ModelConstants& k, const StageSetup& setup, ScaStageOptions options = {});
 
   const Nlp& subproblem() const override { return nlp_; }
   std::vector<double> initial_point() const override { return initial_; }
@@ -48,10 +68,18 @@ class ScaStageProblem : public ScaProblem {
   StageSymbols symbols_;
   std::vector<double> stage_parameters_;
   std::vector<double> initial_;
+  double proximal_weight_ = 0.0;  // rho |J|_ref
+  bool has_proximal_ = false;
+  // crb_curvature: the CRB's Hessian in the hovering points (units of L) as a function of the
+  // subproblem's parameters, its lower-triangle pattern, and where the model's coefficients
+  // start among the parameters.
+  mutable expr::Function crb_hessian_;
+  int curvature_parameters_ = -1;
+  int n_hover_coordinates_ = 0;
 };
 
-// Lower bound of the induced-power factor delta in the subproblem (delta(Vmax) is ~0.13 for
-// the default UAV; the bound only keeps 1/delta^2 finite).
-constexpr double kDeltaMin = 1e-3;
+// Lower bound of the induced-power factor delta in the subproblem, as a fraction of
+// delta(Vmax) (~0.13 for the default UAV), which the constraints imply (sca_stage_problem.cpp).
+constexpr double kDeltaMinFraction = 0.99;
 
 }  // namespace isac

@@ -107,6 +107,10 @@ StageData stage_data(const ModelConstants& k, const StageSetup& setup) {
   return d;
 }
 
+double objective_magnitude(const ObjectiveWeights& w, const StageMetrics& m) {
+  return std::abs(w.crb * m.crb_design_m2) + std::abs(w.rate * m.rate_avg_bps);
+}
+
 StageMetrics evaluate_stage(const ModelConstants& k, const StageSetup& setup, const StageData& data,
                             const std::vector<Vec2>& waypoints) {
   StageMetrics m;

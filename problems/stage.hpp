@@ -70,6 +70,10 @@ struct StageMetrics {
   bool feasible = false;                // violation <= 1e-6 relative
 };
 
+// The size of the objective's two terms, w_crb CRB~ + w_rate Rbar (> 0 unless both weights are
+// 0): the scale for solver tolerances. J itself can be 0 (reference scaling on its start path).
+double objective_magnitude(const ObjectiveWeights& w, const StageMetrics& m);
+
 StageMetrics evaluate_stage(const ModelConstants& k, const StageSetup& setup, const StageData& data,
                             const std::vector<Vec2>& waypoints);
 

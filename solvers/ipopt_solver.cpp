@@ -1,5 +1,7 @@
 #include "solvers/ipopt_solver.hpp"
 
+#include "solvers/allocator_tuning.hpp"
+
 // Ipopt 3.11's headers need this (pkg-config ipopt passes it too; kept for hand builds).
 #ifndef HAVE_CSTDDEF
 #define HAVE_CSTDDEF
@@ -7,6 +9,7 @@
 #include <coin/IpIpoptApplication.hpp>
 #include <coin/IpIpoptData.hpp>
 #include <coin/IpTNLP.hpp>
+#include <coin/IpTimingStatistics.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -163,6 +166,21 @@ double bound_marker(const SolverOptions& options, const std::string& name, doubl
   return fallback;
 }
 
+// Adds the wall time of the enclosing scope to `total` (the adapter's evaluation time).
+class ScopedTimer {
+ public:
+  explicit ScopedTimer(double& total) : total_(total), t0_(std::chrono::steady_clock::now()) {}
+  ~ScopedTimer() {
+    total_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+  }
+  ScopedTimer(const ScopedTimer&) = delete;
+  ScopedTimer& operator=(const ScopedTimer&) = delete;
+
+ private:
+  double& total_;
+  std::chrono::steady_clock::time_point t0_;
+};
+
 template <class F>
 double evaluate_or_nan(F f) {
   try {
@@ -176,8 +194,14 @@ double evaluate_or_nan(F f) {
 // caching, so new_x needs no bookkeeping); structures are copied from the CompiledNlp.
 class Adapter : public Ipopt::TNLP {
  public:
-  Adapter(const CompiledNlp& nlp, std::vector<double> x0, double lower_inf, double upper_inf)
-      : nlp_(nlp), x0_(std::move(x0)), lower_inf_(lower_inf), upper_inf_(upper_inf) {}
+  Adapter(const CompiledNlp& nlp, WarmStart start, double lower_inf, double upper_inf)
+      : nlp_(nlp),
+        x0_(std::move(start.x)),
+        lambda0_(std::move(start.lambda)),
+        z_lower0_(std::move(start.z_lower)),
+        z_upper0_(std::move(start.z_upper)),
+        lower_inf_(lower_inf),
+        upper_inf_(upper_inf) {}
 
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag,
                     IndexStyleEnum& index_style) override {
@@ -203,27 +227,38 @@ class Adapter : public Ipopt::TNLP {
     return true;
   }
 
-  bool get_starting_point(Index n, bool init_x, Number* x, bool init_z, Number*, Number*, Index,
-                          bool init_lambda, Number*) override {
-    if (init_z || init_lambda) return false;  // no multipliers to warm start from
+  bool get_starting_point(Index n, bool init_x, Number* x, bool init_z, Number* z_l, Number* z_u,
+                          Index m, bool init_lambda, Number* lambda) override {
     if (init_x) std::copy(x0_.begin(), x0_.begin() + n, x);
+    if (init_z) {
+      if (z_lower0_.size() != static_cast<std::size_t>(n)) return false;  // none given
+      std::copy_n(z_lower0_.begin(), n, z_l);
+      std::copy_n(z_upper0_.begin(), n, z_u);
+    }
+    if (init_lambda) {
+      if (lambda0_.size() != static_cast<std::size_t>(m)) return false;
+      std::copy_n(lambda0_.begin(), m, lambda);
+    }
     return true;
   }
 
   bool eval_f(Index, const Number* x, bool, Number& f) override {
     ++counts_.objective;
+    const ScopedTimer timer(evaluation_s_);
     f = nlp_.objective(x);
     return std::isfinite(f);  // false: Ipopt cuts the step back
   }
 
   bool eval_grad_f(Index, const Number* x, bool, Number* grad) override {
     ++counts_.gradient;
+    const ScopedTimer timer(evaluation_s_);
     nlp_.objective_gradient(x, grad);
     return true;
   }
 
   bool eval_g(Index, const Number* x, bool, Index m, Number* g) override {
     ++counts_.constraints;
+    const ScopedTimer timer(evaluation_s_);
     nlp_.constraints(x, g);
     return std::all_of(g, g + m, [](double v) { return std::isfinite(v); });
   }
@@ -236,6 +271,7 @@ class Adapter : public Ipopt::TNLP {
       return true;
     }
     ++counts_.jacobian;
+    const ScopedTimer timer(evaluation_s_);
     nlp_.jacobian_values(x, values);
     return true;
   }
@@ -249,6 +285,7 @@ class Adapter : public Ipopt::TNLP {
       return true;
     }
     ++counts_.hessian;
+    const ScopedTimer timer(evaluation_s_);
     nlp_.hessian_values(x, obj_factor, lambda, values);
     return true;
   }
@@ -264,6 +301,13 @@ class Adapter : public Ipopt::TNLP {
     lambda_.assign(lambda, lambda + m);
     objective_ = obj_value;
     iterations_ = ip_data ? ip_data->iter_count() : 0;
+    if (ip_data) {
+      // TimingStats() is not const in Ipopt 3.11, though reading it changes nothing.
+      Ipopt::TimingStatistics& t = const_cast<Ipopt::IpoptData*>(ip_data)->TimingStats();
+      linear_solver_s_ = t.LinearSystemSymbolicFactorization().TotalWallclockTime() +
+                         t.LinearSystemFactorization().TotalWallclockTime() +
+                         t.LinearSystemBackSolve().TotalWallclockTime();
+    }
   }
 
   // Moves what Ipopt reported into `result` (the start and zero multipliers if nothing was),
@@ -271,6 +315,8 @@ class Adapter : public Ipopt::TNLP {
   // exception: a failed solve never throws.
   void fill(SolveResult& result) {
     result.evaluations = counts_;
+    result.evaluation_s = evaluation_s_;
+    result.linear_solver_s = linear_solver_s_;
     if (!finalized_) {
       result.x = x0_;
       result.lambda.assign(static_cast<std::size_t>(nlp_.m()), 0.0);
@@ -290,13 +336,15 @@ class Adapter : public Ipopt::TNLP {
 
  private:
   const CompiledNlp& nlp_;
-  std::vector<double> x0_;
+  std::vector<double> x0_, lambda0_, z_lower0_, z_upper0_;
   double lower_inf_, upper_inf_;
   EvaluationCounts counts_;
   bool finalized_ = false;
   std::vector<double> x_, z_lower_, z_upper_, lambda_;
   double objective_ = 0.0;
   int iterations_ = 0;
+  double evaluation_s_ = 0.0;
+  double linear_solver_s_ = 0.0;
 };
 
 // Runs Ipopt on the adapter; returns the status text and sets success / acceptable.
@@ -324,24 +372,58 @@ std::string run_ipopt(Ipopt::IpoptApplication& app, const SolverOptions& options
 }  // namespace
 
 SolveResult IpoptSolver::solve(const CompiledNlp& nlp, const std::vector<double>& x0) const {
-  const std::vector<double>& start = x0.empty() ? nlp.nlp().x_start() : x0;
-  if (static_cast<int>(start.size()) != nlp.n()) {
-    throw std::invalid_argument("IpoptSolver: the start point has " + std::to_string(start.size()) +
-                                " entries, but Nlp '" + nlp.nlp().name() + "' has " +
-                                std::to_string(nlp.n()) + " variables");
+  WarmStart start;
+  start.x = x0.empty() ? nlp.nlp().x_start() : x0;
+  return run(nlp, std::move(start), options_);
+}
+
+SolveResult IpoptSolver::solve_warm(const CompiledNlp& nlp, const WarmStart& start) const {
+  const auto size_error = [&](const char* what, std::size_t got, int want) {
+    return std::invalid_argument("IpoptSolver: the warm start's " + std::string(what) + " has " +
+                                 std::to_string(got) + " entries, but Nlp '" + nlp.nlp().name() +
+                                 "' needs " + std::to_string(want));
+  };
+  if (start.lambda.size() != static_cast<std::size_t>(nlp.m())) {
+    throw size_error("lambda", start.lambda.size(), nlp.m());
   }
-  const double lower_inf = bound_marker(options_, "nlp_lower_bound_inf", -1e19);
-  const double upper_inf = bound_marker(options_, "nlp_upper_bound_inf", 1e19);
-  Ipopt::SmartPtr<Adapter> adapter = new Adapter(nlp, start, lower_inf, upper_inf);
+  if (start.z_lower.size() != static_cast<std::size_t>(nlp.n())) {
+    throw size_error("z_lower", start.z_lower.size(), nlp.n());
+  }
+  if (start.z_upper.size() != static_cast<std::size_t>(nlp.n())) {
+    throw size_error("z_upper", start.z_upper.size(), nlp.n());
+  }
+  SolverOptions options = options_;
+  const auto set_default = [&](const char* name, OptionValue value) {
+    if (!options.count(name)) options[name] = std::move(value);
+  };
+  set_default("warm_start_init_point", std::string("yes"));
+  set_default("warm_start_bound_push", 1e-6);
+  set_default("warm_start_mult_bound_push", 1e-6);
+  set_default("mu_init", 1e-6);
+  return run(nlp, start, options);
+}
+
+SolveResult IpoptSolver::run(const CompiledNlp& nlp, WarmStart start,
+                             const SolverOptions& options) const {
+  if (static_cast<int>(start.x.size()) != nlp.n()) {
+    throw std::invalid_argument("IpoptSolver: the start point has " +
+                                std::to_string(start.x.size()) + " entries, but Nlp '" +
+                                nlp.nlp().name() + "' has " + std::to_string(nlp.n()) +
+                                " variables");
+  }
+  tune_allocator_for_solvers();
+  const double lower_inf = bound_marker(options, "nlp_lower_bound_inf", -1e19);
+  const double upper_inf = bound_marker(options, "nlp_upper_bound_inf", 1e19);
+  Ipopt::SmartPtr<Adapter> adapter = new Adapter(nlp, std::move(start), lower_inf, upper_inf);
 
   SolveResult result;
   std::lock_guard<std::mutex> lock(ipopt_mutex());
   const auto t0 = std::chrono::steady_clock::now();
   {
     // A console journal only when output is asked for: otherwise nothing reaches stdout.
-    Ipopt::SmartPtr<Ipopt::IpoptApplication> app = new Ipopt::IpoptApplication(verbose(options_));
+    Ipopt::SmartPtr<Ipopt::IpoptApplication> app = new Ipopt::IpoptApplication(verbose(options));
     app->RethrowNonIpoptException(true);
-    result.status = run_ipopt(*app, options_, adapter, nlp.has_hessian(), result);
+    result.status = run_ipopt(*app, options, adapter, nlp.has_hessian(), result);
   }
   adapter->fill(result);
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

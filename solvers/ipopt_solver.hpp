@@ -35,8 +35,11 @@
 //    same reason). So every solve of the process holds one global mutex while Ipopt runs:
 //    concurrent solves are correct but run one at a time. Parallel Monte Carlo gains only in
 //    the work outside `solve`.
-//  - Multiplier warm starts (warm_start_init_point = yes) are not supported: the interface
-//    has no multipliers to start from, and Ipopt then stops with "Unrecoverable_Exception".
+//  - Warm starts: solve_warm(nlp, WarmStart) hands Ipopt the multipliers too and sets, unless the
+//    user set them, warm_start_init_point = yes, warm_start_bound_push = 1e-6,
+//    warm_start_mult_bound_push = 1e-6 and mu_init = 1e-6 (the start is near the solution; a
+//    large barrier parameter would push it away again). solve(nlp, x0) with
+//    warm_start_init_point = yes gives "Invalid_Option": there are no multipliers to start from.
 #pragma once
 
 #include <string>
@@ -52,11 +55,14 @@ class IpoptSolver : public NlpSolver {
 
   std::string name() const override { return "ipopt"; }
   SolveResult solve(const CompiledNlp& nlp, const std::vector<double>& x0) const override;
+  SolveResult solve_warm(const CompiledNlp& nlp, const WarmStart& start) const override;
 
   const SolverOptions& options() const { return options_; }
   SolverOptions& options() { return options_; }
 
  private:
+  SolveResult run(const CompiledNlp& nlp, WarmStart start, const SolverOptions& options) const;
+
   SolverOptions options_;
 };
 

@@ -42,7 +42,22 @@ struct SolveResult {
   std::vector<double> z_upper;
   double max_violation = 0.0;  // of constraints and bounds at x
   double wall_s = 0.0;         // wall time of the solve, s
+  // Where the wall time went (s; 0 when the solver cannot tell): in this project's function
+  // and derivative evaluations, and in the solver's linear algebra (for Ipopt: MUMPS's
+  // symbolic and numeric factorisations and back-solves). The rest is the solver's own work.
+  double evaluation_s = 0.0;
+  double linear_solver_s = 0.0;
   EvaluationCounts evaluations;
+};
+
+// A primal-dual start: x and the multipliers of an earlier solve of a nearby problem (same
+// sizes, the sign convention of SolveResult). A solver that cannot use multipliers starts from
+// x alone.
+struct WarmStart {
+  std::vector<double> x;        // size n
+  std::vector<double> lambda;   // size m
+  std::vector<double> z_lower;  // size n
+  std::vector<double> z_upper;  // size n
 };
 
 class NlpSolver {
@@ -50,6 +65,11 @@ class NlpSolver {
   virtual ~NlpSolver() = default;
   virtual std::string name() const = 0;
   virtual SolveResult solve(const CompiledNlp& nlp, const std::vector<double>& x0) const = 0;
+  // Starts from a primal-dual point; the default ignores the multipliers. Throws
+  // std::invalid_argument when the sizes do not match the Nlp.
+  virtual SolveResult solve_warm(const CompiledNlp& nlp, const WarmStart& start) const {
+    return solve(nlp, start.x);
+  }
 };
 
 }  // namespace isac

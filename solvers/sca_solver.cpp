@@ -74,10 +74,20 @@ ScaResult ScaSolver::solve(const ScaProblem& problem, const NlpSolver& inner) co
   std::vector<double> z = problem.initial_point();
   double j = problem.objective(z);
   result.history.push_back({j, 0.0, problem.metrics(z), "", 0, 0.0});
+  WarmStart warm;  // multipliers of the last subproblem (empty before the first)
   for (int l = 1; l <= options_.max_iterations; ++l) {
     sub.set_parameters(problem.subproblem_parameters(z));
-    const SolveResult s = inner.solve(sub, z);
+    SolveResult s;
+    if (options_.warm_start && !warm.lambda.empty()) {
+      warm.x = z;
+      s = inner.solve_warm(sub, warm);
+    } else {
+      s = inner.solve(sub, z);
+    }
     add_counts(result.inner_evaluations, s.evaluations);
+    result.inner_wall_s += s.wall_s;
+    result.inner_evaluation_s += s.evaluation_s;
+    result.inner_linear_solver_s += s.linear_solver_s;
     ScaIteration it;
     it.inner_status = s.status;
     it.inner_iterations = s.iterations;
@@ -87,6 +97,11 @@ ScaResult ScaSolver::solve(const ScaProblem& problem, const NlpSolver& inner) co
     if (s.x.size() != z.size()) {
       result.status = "Inner_Solver_Failed: " + s.status;
       break;
+    }
+    if (s.success || s.acceptable) {
+      warm.lambda = s.lambda;
+      warm.z_lower = s.z_lower;
+      warm.z_upper = s.z_upper;
     }
     const Step step = line_search(problem, z, s.x, j, options_);
     const double j_old = j;

@@ -27,6 +27,12 @@ struct ScaOptions {
   int line_search_grid = 20;            // omega = 0, 1/grid, ..., 1 before refinement
   int line_search_refinements = 20;     // golden-section steps around the best grid point
   double feasibility_tolerance = 1e-6;  // relative, for candidate points
+  // Start every subproblem after the first from the new iterate with the previous
+  // subproblem's multipliers (NlpSolver::solve_warm(nlp, WarmStart)). The subproblems change little
+  // from one iteration to the next; a cold start re-estimates the multipliers by least
+  // squares, often with the wrong signs on the concave liftings, and Ipopt then spends its
+  // iterations on regularisation (docs/METHODS.md).
+  bool warm_start = true;
 };
 
 struct ScaIteration {
@@ -46,6 +52,9 @@ struct ScaResult {
   double wall_s = 0.0;
   std::vector<ScaIteration> history;  // entry 0: the initial point (omega 0, no inner solve)
   EvaluationCounts inner_evaluations;
+  double inner_wall_s = 0.0;           // in the inner solver, summed over iterations
+  double inner_evaluation_s = 0.0;     // of which in evaluations
+  double inner_linear_solver_s = 0.0;  // of which in its linear algebra
 };
 
 class ScaSolver {

@@ -27,7 +27,8 @@ void check_setup(const StageSetup& setup) {
 
 // Ipopt's tolerances are absolute, and the objective's size varies by orders of magnitude
 // (a CRB of 1e-3 m^2 at eta = 1, a rate term of 10 at eta = 0): scale a small one up to order
-// one at the start, unless the user set a scaling.
+// one at the start, unless the user set a scaling. The size is objective_magnitude, not |J|:
+// with reference scaling J is 0 at the start (up to rounding), which once gave a factor 1e6.
 SolverOptions scaled_for(SolverOptions options, double objective_at_start, bool scale_down) {
   if (!options.count("obj_scaling_factor") && std::isfinite(objective_at_start)) {
     // Measured on default missions: scaling to order one both ways halves the SCA's inner
@@ -80,23 +81,53 @@ StageDesign DirectDesigner::design(const ModelConstants& k, const StageSetup& se
   record(d, m0);
   d.waypoints = start;
   d.metrics = m0;
-  // P2(m) is not convex and Ipopt's monotone barrier update sometimes stalls on it (tiny steps
-  // under heavy regularisation, then the iteration limit or a failed restoration). When it
-  // does, one retry with the adaptive update from the same start; the status names every
-  // attempt. The best feasible point found is kept (the start if none is better).
-  const SolverOptions first = scaled_for(options_.ipopt, m0.objective, false);
-  std::vector<SolverOptions> attempts{first};
+  // P2(m) is not convex, and from the straight start Ipopt sometimes stalls on it: the first
+  // multiplier estimates give the speed and energy constraints large negative curvature (the
+  // waypoints are in units of L, so a speed constraint's Hessian is ~1e3 lambda), Ipopt
+  // regularises by up to 1e4 and crawls, then hits the iteration limit or a failed restoration
+  // (docs/METHODS.md). The ladder: the monotone barrier update from the start, the adaptive
+  // one from the start, and when both fail, the monotone update from the SCA design of the
+  // same stage (a feasible point near a KKT point, where Ipopt converges in a few iterations).
+  // The status names every attempt; the best feasible point found is kept (the start if none).
+  const SolverOptions first =
+      scaled_for(options_.ipopt, objective_magnitude(data.weights, m0), false);
+  struct Attempt {
+    SolverOptions options;
+    std::string note;
+    bool from_sca = false;
+  };
+  std::vector<Attempt> attempts{{first, "", false}};
   if (!first.count("mu_strategy")) {
     SolverOptions adaptive = first;
     adaptive["mu_strategy"] = std::string("adaptive");
-    attempts.push_back(adaptive);
+    attempts.push_back({adaptive, " (mu_strategy adaptive)", false});
   }
+  if (options_.direct_sca_rescue) attempts.push_back({first, " (from the SCA design)", true});
   bool improved = false;
-  for (const SolverOptions& o : attempts) {
-    const SolveResult s = IpoptSolver(o).solve(compiled, problem.variables(start));
+  for (const Attempt& a : attempts) {
+    std::vector<double> x0 = problem.variables(start);
+    if (a.from_sca) {
+      DesignOptions sca_options = options_;
+      const StageDesign sca = ScaDesigner(sca_options).design(k, setup);
+      d.inner_iterations += sca.inner_iterations;
+      d.inner_solve_s += sca.inner_solve_s;
+      d.evaluation_s += sca.evaluation_s;
+      d.linear_solver_s += sca.linear_solver_s;
+      x0 = problem.variables(sca.waypoints);
+      if (sca.metrics.feasible && (!improved || sca.metrics.objective < d.metrics.objective)) {
+        // Not a direct result yet, but a feasible design no worse than what we have.
+        d.waypoints = sca.waypoints;
+        d.metrics = sca.metrics;
+        improved = true;
+      }
+    }
+    const SolveResult s = IpoptSolver(a.options).solve(compiled, x0);
     d.iterations += s.iterations;
-    d.status += (d.status.empty() ? "" : ", then ") + s.status;
-    if (&o != &attempts.front()) d.status += " (mu_strategy adaptive)";
+    d.inner_iterations += s.iterations;
+    d.inner_solve_s += s.wall_s;
+    d.evaluation_s += s.evaluation_s;
+    d.linear_solver_s += s.linear_solver_s;
+    d.status += (d.status.empty() ? "" : ", then ") + s.status + a.note;
     if (!s.x.empty()) {
       const std::vector<Vec2> w = problem.waypoints(s.x);
       const StageMetrics m = evaluate_stage(k, setup, data, w);
@@ -109,7 +140,6 @@ StageDesign DirectDesigner::design(const ModelConstants& k, const StageSetup& se
     d.success = s.success;
     if (s.success) break;
   }
-  d.inner_iterations = d.iterations;
   d.fell_back = !improved;
   record(d, d.metrics);
   d.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -119,9 +149,12 @@ StageDesign DirectDesigner::design(const ModelConstants& k, const StageSetup& se
 StageDesign ScaDesigner::design(const ModelConstants& k, const StageSetup& setup) const {
   check_setup(setup);
   const auto t0 = std::chrono::steady_clock::now();
-  const ScaStageProblem problem(k, setup);
-  const double j0 = problem.objective(problem.initial_point());
-  SolverOptions inner = scaled_for(options_.ipopt, j0, true);
+  const ScaStageProblem problem(
+      k, setup, {.proximal = options_.sca_proximal, .crb_curvature = options_.sca_crb_curvature});
+  const StageMetrics m0 =
+      evaluate_stage(k, setup, problem.data(), problem.waypoints(problem.initial_point()));
+  SolverOptions inner =
+      scaled_for(options_.ipopt, objective_magnitude(problem.data().weights, m0), true);
   // Each subproblem starts from the previous iterate, a feasible point near its solution: a
   // small initial barrier parameter (unless set) halves Ipopt's iterations on the default
   // scenario at the same optima (measured: 1546 -> 893 inner iterations per mission).
@@ -135,6 +168,9 @@ StageDesign ScaDesigner::design(const ModelConstants& k, const StageSetup& setup
   // one before. Only an inner solver failure is.
   d.success = r.converged || r.status == "Iteration_Limit";
   d.iterations = r.iterations;
+  d.inner_solve_s = r.inner_wall_s;
+  d.evaluation_s = r.inner_evaluation_s;
+  d.linear_solver_s = r.inner_linear_solver_s;
   for (const ScaIteration& it : r.history) {
     d.objective_history.push_back(it.objective);
     d.crb_history.push_back(it.metrics.at("crb_m2"));
@@ -154,7 +190,9 @@ StageDesign PolishedDesigner::design(const ModelConstants& k, const StageSetup& 
   StageDesign sca = ScaDesigner(options_).design(k, setup);
   StageSetup polish = setup;
   polish.initial_waypoints = sca.waypoints;
-  const StageDesign direct = DirectDesigner(options_).design(k, polish);
+  DesignOptions direct_options = options_;
+  direct_options.direct_sca_rescue = false;  // its start is the SCA design already
+  const StageDesign direct = DirectDesigner(direct_options).design(k, polish);
   const bool direct_better =
       direct.metrics.feasible &&
       (!sca.metrics.feasible || direct.metrics.objective < sca.metrics.objective);
@@ -170,6 +208,9 @@ StageDesign PolishedDesigner::design(const ModelConstants& k, const StageSetup& 
   d.rate_history.push_back(direct.metrics.rate_avg_bps);
   d.iterations = sca.iterations + direct.iterations;
   d.inner_iterations = sca.inner_iterations + direct.inner_iterations;
+  d.inner_solve_s = sca.inner_solve_s + direct.inner_solve_s;
+  d.evaluation_s = sca.evaluation_s + direct.evaluation_s;
+  d.linear_solver_s = sca.linear_solver_s + direct.linear_solver_s;
   d.status = "sca: " + sca.status + "; direct: " + direct.status +
              (direct_better ? " (kept)" : " (not better; SCA kept)");
   // The design returned is the kept one; its solver's outcome is the design's (the status

@@ -34,12 +34,22 @@ struct StageDesign {
   bool fell_back = false;
   bool from_cache = false;  // returned by a DesignCache (solve_s is the original design's)
   double solve_s = 0.0;
+  // Where solve_s went (s): inside the NLP solver runs, and of that in the project's
+  // evaluations and in the solver's linear algebra (SolveResult's split, summed).
+  double inner_solve_s = 0.0;
+  double evaluation_s = 0.0;
+  double linear_solver_s = 0.0;
 };
 
 struct DesignOptions {
   SolverOptions ipopt = default_ipopt_options();
   ScaOptions sca;
-  bool exact_hessian = true;  // direct: false selects limited-memory quasi-Newton
+  bool exact_hessian = true;      // direct: false selects limited-memory quasi-Newton
+  double sca_proximal = 0.0;      // sca: proximal weight rho of the subproblem (ScaStageOptions)
+  bool sca_crb_curvature = true;  // sca: the CRB model's convex curvature (ScaStageOptions)
+  // direct: when Ipopt fails from the start path, solve again from the SCA design (the last
+  // rung of DirectDesigner's ladder).
+  bool direct_sca_rescue = true;
   static SolverOptions default_ipopt_options();
 };
 

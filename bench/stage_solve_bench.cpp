@@ -1,0 +1,305 @@
+// Stage-solve benchmark: how reliably and how fast each method designs one stage of P2(m).
+//
+// A timed run that prints tables (not Google Benchmark: one solve is the unit, and the point
+// is the success count and the split of the time, not a statistical timing of a tiny loop).
+//
+// Cases (every case is a StageSetup plus the scenario it belongs to):
+//  - "first":  stage 1 from the base on the default scenario, N = 25, 80, 400 (--sizes), eta = 0,
+//  0.5, 1, budgets 1.1 E_min(N) (tight) and 1.6 E_min(N).
+//  - "mission": every stage of missions flown with `sca` on the default scenario at
+//              E_tot = 10, 20 and 35 kJ, approaches tradeoff (eta 0.8), comm-only and
+//              sensing-only, seeds 1..--seeds: late, energy-tight stages included.
+// For each method it prints the successes, fall-backs and SCA iteration limits, iterations per
+// solve, the wall time per solve and per Ipopt iteration, split into the project's
+// evaluations, MUMPS (factorisations and back-solves) and the rest (Ipopt, set-up), and the
+// growth of the time with N (log-log slope over the "first" cases).
+//
+//   build/release/bench/stage_solve_bench [--methods sca,direct,sca+direct] [--seeds S]
+//       [--sizes 25,80,400,2000] [--families first,mission] [--list-failures]
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "estimation/mission.hpp"
+#include "problems/propulsion.hpp"
+#include "problems/scenario_io.hpp"
+#include "solvers/stage_design.hpp"
+
+namespace {
+
+using namespace isac;
+
+struct Case {
+  std::string family;
+  std::string label;
+  Scenario scenario;
+  StageSetup setup;
+};
+
+std::vector<std::string> split(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream ss(text);
+  for (std::string item; std::getline(ss, item, ',');) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+std::vector<Case> first_stage_cases(const std::vector<int>& sizes) {
+  std::vector<Case> cases;
+  for (int n : sizes) {
+    for (double eta : {0.0, 0.5, 1.0}) {
+      for (double factor : {1.1, 1.6}) {
+        Scenario sc = default_scenario();
+        sc.design.n_stage = n;
+        sc.design.eta = eta;
+        sc.uav.energy_j = factor * least_stage_energy_j(sc.uav, n);
+        char label[96];
+        std::snprintf(label, sizeof label, "N=%d eta=%.1f E=%.1fxEmin", n, eta, factor);
+        cases.push_back({"first", label, sc, first_stage_setup(sc)});
+      }
+    }
+  }
+  return cases;
+}
+
+std::vector<Case> mission_cases(int seeds) {
+  std::vector<Case> cases;
+  for (double energy : {10000.0, 20000.0, 35000.0}) {
+    for (const char* approach : {"tradeoff", "comm-only", "sensing-only"}) {
+      for (int seed = 1; seed <= seeds; ++seed) {
+        Scenario sc = default_scenario();
+        sc.uav.energy_j = energy;
+        MissionOptions o;
+        o.approach = approach;
+        o.eta = sc.design.eta;
+        o.method = "sca";
+        o.seed = static_cast<std::uint64_t>(seed);
+        const MissionResult r = run_mission(sc, o);
+        const std::vector<StageSetup> setups = stage_setups_of(sc, r);
+        for (std::size_t m = 0; m < setups.size(); ++m) {
+          // Stage 1 is the same problem in every seed: keep it once.
+          if (m == 0 && seed > 1) continue;
+          char label[128];
+          std::snprintf(label, sizeof label, "E=%.0fJ %s seed=%d stage=%zu/%zu (N=%d, E_m=%.0fJ)",
+                        energy, approach, seed, m + 1, setups.size(), setups[m].n_waypoints,
+                        setups[m].energy_budget_j);
+          cases.push_back({"mission", label, sc, setups[m]});
+        }
+      }
+    }
+  }
+  return cases;
+}
+
+struct Outcome {
+  const Case* c = nullptr;
+  StageDesign d;
+};
+
+struct Totals {
+  int solves = 0, successes = 0, fell_back = 0, iteration_limits = 0;
+  long inner_iterations = 0;
+  double solve_s = 0, inner_s = 0, eval_s = 0, linear_s = 0;
+  void add(const StageDesign& d) {
+    ++solves;
+    successes += d.success ? 1 : 0;
+    fell_back += d.fell_back ? 1 : 0;
+    iteration_limits += d.status.find("Iteration_Limit") != std::string::npos ? 1 : 0;
+    inner_iterations += d.inner_iterations;
+    solve_s += d.solve_s;
+    inner_s += d.inner_solve_s;
+    eval_s += d.evaluation_s;
+    linear_s += d.linear_solver_s;
+  }
+};
+
+void print_totals_header() {
+  std::printf(
+      "| method | family | solves | success | fell back | SCA it. limit | Ipopt it./solve | "
+      "ms/solve | us/Ipopt it. | evaluations | MUMPS | rest of Ipopt | outside Ipopt |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+}
+
+void print_totals(const std::string& method, const std::string& family, const Totals& t) {
+  const double it = std::max<long>(1, t.inner_iterations);
+  const double per_it_us = 1e6 * t.inner_s / it;
+  const auto share = [&](double part) { return t.solve_s > 0 ? 100.0 * part / t.solve_s : 0.0; };
+  std::printf(
+      "| %s | %s | %d | %d | %d | %d | %.1f | %.1f | %.0f | %.0f%% | %.0f%% | %.0f%% | %.0f%% |\n",
+      method.c_str(), family.c_str(), t.solves, t.successes, t.fell_back, t.iteration_limits,
+      static_cast<double>(t.inner_iterations) / std::max(1, t.solves),
+      1e3 * t.solve_s / std::max(1, t.solves), per_it_us, share(t.eval_s), share(t.linear_s),
+      share(t.inner_s - t.eval_s - t.linear_s), share(t.solve_s - t.inner_s));
+}
+
+// Least-squares slope of log(time) against log(N) over the "first" cases of one method.
+double log_log_slope(const std::vector<Outcome>& outcomes) {
+  std::map<int, std::pair<double, int>> by_n;
+  for (const Outcome& o : outcomes) {
+    if (o.c->family != "first") continue;
+    auto& [sum, count] = by_n[o.c->setup.n_waypoints];
+    sum += o.d.solve_s;
+    ++count;
+  }
+  if (by_n.size() < 2) return NAN;
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (const auto& [n, v] : by_n) {
+    const double x = std::log(static_cast<double>(n)), y = std::log(v.first / v.second);
+    sx += x, sy += y, sxx += x * x, sxy += x * y;
+  }
+  const double m = static_cast<double>(by_n.size());
+  return (m * sxy - sx * sy) / (m * sxx - sx * sx);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> methods{"sca", "direct", "sca+direct"};
+  std::vector<std::string> families{"first", "mission"};
+  int seeds = 3;
+  std::vector<int> sizes{25, 80, 400};
+  std::string only;  // keep the cases whose label contains this
+  std::string csv;   // also write one row per solve here
+  bool list_failures = false;
+  DesignOptions design;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const auto value = [&]() -> std::string {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "stage_solve_bench: %s needs a value\n", a.c_str());
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--methods") {
+      methods = split(value());
+    } else if (a == "--families") {
+      families = split(value());
+    } else if (a == "--seeds") {
+      seeds = std::atoi(value().c_str());
+    } else if (a == "--sca-proximal") {
+      design.sca_proximal = std::atof(value().c_str());
+    } else if (a == "--sca-curvature") {
+      design.sca_crb_curvature = value() == "on";
+    } else if (a == "--sca-warm-start") {
+      design.sca.warm_start = value() == "on";
+    } else if (a == "--ipopt") {
+      // name=value; a number when it parses as one, else a string.
+      const std::string v = value();
+      const auto eq = v.find('=');
+      const std::string name = v.substr(0, eq), text = v.substr(eq + 1);
+      char* end = nullptr;
+      const double number = std::strtod(text.c_str(), &end);
+      if (end && *end == '\0' && !text.empty()) {
+        design.ipopt[name] = number;
+      } else {
+        design.ipopt[name] = text;
+      }
+    } else if (a == "--csv") {
+      csv = value();
+    } else if (a == "--only") {
+      only = value();
+    } else if (a == "--sizes") {
+      sizes.clear();
+      for (const std::string& v : split(value())) sizes.push_back(std::atoi(v.c_str()));
+    } else if (a == "--list-failures") {
+      list_failures = true;
+    } else {
+      std::fprintf(stderr,
+                   "usage: stage_solve_bench [--methods sca,direct,sca+direct] [--families "
+                   "first,mission] [--seeds S] [--sizes 25,80,400] [--sca-proximal RHO] "
+                   "[--sca-curvature on|off] "
+                   "[--sca-warm-start on|off] [--ipopt NAME=VALUE] [--only TEXT] [--csv FILE] "
+                   "[--list-failures]\n");
+      return a == "--help" || a == "-h" ? 0 : 2;
+    }
+  }
+
+  std::vector<Case> cases;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (const std::string& f : families) {
+    std::vector<Case> more = f == "first" ? first_stage_cases(sizes) : mission_cases(seeds);
+    cases.insert(cases.end(), more.begin(), more.end());
+  }
+  if (!only.empty()) {
+    std::erase_if(cases, [&](const Case& c) { return c.label.find(only) == std::string::npos; });
+  }
+  const double collect_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("%zu cases (collected in %.1f s)\n\n", cases.size(), collect_s);
+
+  std::map<std::string, std::vector<Outcome>> results;
+  for (const std::string& method : methods) {
+    const auto designer = make_stage_designer(method, design);
+    for (const Case& c : cases) {
+      const ModelConstants k = ModelConstants::from(c.scenario);
+      results[method].push_back({&c, designer->design(k, c.setup)});
+    }
+  }
+
+  print_totals_header();
+  for (const std::string& method : methods) {
+    Totals all;
+    std::map<std::string, Totals> by_family;
+    std::map<int, Totals> by_n;
+    for (const Outcome& o : results[method]) {
+      all.add(o.d);
+      by_family[o.c->family].add(o.d);
+      if (o.c->family == "first") by_n[o.c->setup.n_waypoints].add(o.d);
+    }
+    for (const auto& [f, t] : by_family) print_totals(method, f, t);
+    for (const auto& [n, t] : by_n) print_totals(method, "first N=" + std::to_string(n), t);
+    print_totals(method, "all", all);
+  }
+  std::printf("\nlog-log slope of the solve time against N (first-stage cases):");
+  for (const std::string& method : methods) {
+    std::printf(" %s %.2f;", method.c_str(), log_log_slope(results[method]));
+  }
+  std::printf("\n");
+
+  if (!csv.empty()) {
+    std::FILE* f = std::fopen(csv.c_str(), "w");
+    if (!f) {
+      std::fprintf(stderr, "stage_solve_bench: cannot write %s\n", csv.c_str());
+      return 1;
+    }
+    std::fprintf(f,
+                 "method,family,case,success,fell_back,status,objective,iterations,"
+                 "inner_iterations,solve_s\n");
+    for (const std::string& method : methods) {
+      for (const Outcome& o : results[method]) {
+        std::fprintf(f, "%s,%s,\"%s\",%d,%d,\"%s\",%.12g,%d,%d,%.6f\n", method.c_str(),
+                     o.c->family.c_str(), o.c->label.c_str(), o.d.success, o.d.fell_back,
+                     o.d.status.c_str(), o.d.metrics.objective, o.d.iterations,
+                     o.d.inner_iterations, o.d.solve_s);
+      }
+    }
+    std::fclose(f);
+  }
+  if (cases.size() == 1) {  // one case: its objective history, for diagnosis
+    for (const std::string& method : methods) {
+      std::printf("\nhistory of %s:", method.c_str());
+      for (double j : results[method][0].d.objective_history) std::printf(" %.9g", j);
+      std::printf("\n");
+    }
+  }
+  if (list_failures) {
+    std::printf("\nFailures:\n");
+    for (const std::string& method : methods) {
+      for (const Outcome& o : results[method]) {
+        const bool limit = o.d.status.find("Iteration_Limit") != std::string::npos;
+        if (o.d.success && !o.d.fell_back && !limit) continue;
+        std::printf("  %s | %s | %s | %.2f s | J %.9g\n", method.c_str(), o.c->label.c_str(),
+                    o.d.status.c_str(), o.d.solve_s, o.d.metrics.objective);
+      }
+    }
+  }
+  return 0;
+}
