@@ -47,3 +47,36 @@ foreach(src IN LISTS bench_sources)
     target_compile_definitions(${name} PRIVATE ISAC_HAVE_ADOLC=1)
   endif()
 endforeach()
+
+# A/B benchmark against a baseline commit (bench/ab/): empty ISAC_BENCH_BASELINE (the
+# default) builds none; scripts/bench_ab.sh sets it to 910c651. The baseline's expr/ and
+# problems/ are extracted with git archive into the build tree and compiled with
+# -Disac=isac_base, so both versions link into one program.
+set(ISAC_BENCH_BASELINE "" CACHE STRING "commit for bench/ab/ab_bench (empty: not built)")
+if(ISAC_BENCH_BASELINE)
+  set(base_src ${CMAKE_CURRENT_BINARY_DIR}/baseline-${ISAC_BENCH_BASELINE})
+  if(NOT EXISTS ${base_src}/expr/expr.cpp)
+    file(MAKE_DIRECTORY ${base_src})
+    execute_process(
+      COMMAND git -C ${PROJECT_SOURCE_DIR} archive --format=tar ${ISAC_BENCH_BASELINE} expr problems
+      COMMAND tar -x -C ${base_src}
+      RESULT_VARIABLE base_rc)
+    if(NOT base_rc EQUAL 0)
+      message(FATAL_ERROR "isac: cannot extract baseline ${ISAC_BENCH_BASELINE} (git archive)")
+    endif()
+  endif()
+  file(GLOB base_sources ${base_src}/expr/*.cpp ${base_src}/problems/*.cpp)
+  add_library(isac_ab_base STATIC ${base_sources} ${CMAKE_CURRENT_SOURCE_DIR}/ab/ab_case.cpp)
+  target_include_directories(isac_ab_base BEFORE PRIVATE ${base_src})
+  target_include_directories(isac_ab_base PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(isac_ab_base PRIVATE isac=isac_base)
+  target_link_libraries(isac_ab_base PRIVATE Eigen3::Eigen fmt::fmt Threads::Threads
+    nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus benchmark::benchmark ${CMAKE_DL_LIBS})
+  add_executable(ab_bench ab/ab_bench.cpp ab/ab_case.cpp)
+  target_include_directories(ab_bench PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(ab_bench PRIVATE isac_ab_base isac_problems isac_expr
+    benchmark::benchmark Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json
+    tomlplusplus::tomlplusplus Threads::Threads ${CMAKE_DL_LIBS})
+  target_compile_options(ab_bench PRIVATE -Wall -Wextra)
+  message(STATUS "isac: bench/ab/ab_bench against ${ISAC_BENCH_BASELINE}")
+endif()
