@@ -1,5 +1,7 @@
 #include "expr/expr.hpp"
 
+#include "expr/graph.hpp"
+
 #include <bit>
 #include <cmath>
 #include <mutex>
@@ -56,35 +58,28 @@ const char* op_name(Op op) {
 
 namespace {
 
-// The hash-consing table. A key is an operation with its argument nodes, or a constant's bits.
+// The hash-consing table: every live operation and constant node, found by its key (the
+// operation with its argument nodes, or a constant's bits). Open addressing with linear
+// probing and backward-shift deletion over an array of node pointers: a look-up is a hash
+// and a few pointer comparisons in one array, with no allocation per entry (std::unordered_map
+// allocated a list node per entry and was half the cost of building a Hessian).
 struct Key {
   Op op;
   const Node* a;
   const Node* b;
   std::uint64_t bits;
-  bool operator==(const Key&) const = default;
 };
 
-struct KeyHash {
-  std::size_t operator()(const Key& k) const {
-    std::uint64_t h = static_cast<std::uint64_t>(k.op) * 0x9E3779B97F4A7C15ULL;
-    h ^= reinterpret_cast<std::uintptr_t>(k.a) + 0x9E3779B97F4A7C15ULL + (h << 6) + (h >> 2);
-    h ^= reinterpret_cast<std::uintptr_t>(k.b) + 0x9E3779B97F4A7C15ULL + (h << 6) + (h >> 2);
-    h ^= k.bits + 0x9E3779B97F4A7C15ULL + (h << 6) + (h >> 2);
-    return static_cast<std::size_t>(h);
-  }
-};
-
-struct Table {
-  std::mutex mutex;
-  std::unordered_map<Key, Node*, KeyHash> nodes;
-  std::uint64_t next_id = 1;
-};
-
-// Leaked on purpose: expressions held in static objects may die after main returns.
-Table& table() {
-  static Table* t = new Table;
-  return *t;
+std::uint64_t hash_of(const Key& k) {
+  std::uint64_t h = static_cast<std::uint64_t>(k.op) * 0x9E3779B97F4A7C15ULL;
+  h ^= reinterpret_cast<std::uintptr_t>(k.a) + 0x9E3779B97F4A7C15ULL + (h << 6) + (h >> 2);
+  h ^= reinterpret_cast<std::uintptr_t>(k.b) + 0x9E3779B97F4A7C15ULL + (h << 6) + (h >> 2);
+  h ^= k.bits + 0x9E3779B97F4A7C15ULL + (h << 6) + (h >> 2);
+  // The finaliser of MurmurHash3, so that the low bits (the slot) depend on every input bit.
+  h ^= h >> 33;
+  h *= 0xFF51AFD7ED558CCDULL;
+  h ^= h >> 33;
+  return h;
 }
 
 Key key_of(const Node* n) {
@@ -92,6 +87,77 @@ Key key_of(const Node* n) {
     return {n->op, nullptr, nullptr, std::bit_cast<std::uint64_t>(n->value)};
   }
   return {n->op, n->a, n->b, 0};
+}
+
+bool matches(const Node* n, const Key& k) {
+  if (n->op != k.op) return false;
+  if (k.op == Op::constant) return std::bit_cast<std::uint64_t>(n->value) == k.bits;
+  return n->a == k.a && n->b == k.b;
+}
+
+class NodeTable {
+ public:
+  NodeTable() : slots_(1024, nullptr), mask_(1023) {}
+
+  // The slot holding the node of key k, or the empty slot where it would go.
+  std::size_t find(const Key& k) const {
+    std::size_t h = hash_of(k) & mask_;
+    while (slots_[h] && !matches(slots_[h], k)) h = (h + 1) & mask_;
+    return h;
+  }
+  Node* at(std::size_t h) const { return slots_[h]; }
+  // Puts n in the empty slot h (from find); may grow the table.
+  void put(std::size_t h, Node* n) {
+    slots_[h] = n;
+    if (2 * ++size_ > slots_.size()) grow();
+  }
+  // Removes n if the table holds it (and not another node of the same key).
+  void erase(const Node* n) {
+    std::size_t h = find(key_of(n));
+    if (slots_[h] != n) return;
+    // Backward-shift deletion: move later entries of the probe run into the hole.
+    std::size_t hole = h;
+    for (std::size_t j = (h + 1) & mask_; slots_[j]; j = (j + 1) & mask_) {
+      const std::size_t home = hash_of(key_of(slots_[j])) & mask_;
+      // Entry j may move to the hole when its home is not in (hole, j] cyclically.
+      const bool stays = hole <= j ? (home > hole && home <= j) : (home > hole || home <= j);
+      if (!stays) {
+        slots_[hole] = slots_[j];
+        hole = j;
+      }
+    }
+    slots_[hole] = nullptr;
+    --size_;
+  }
+  std::size_t size() const { return size_; }
+
+ private:
+  void grow() {
+    std::vector<Node*> old(slots_.size() * 2, nullptr);
+    old.swap(slots_);
+    mask_ = slots_.size() - 1;
+    for (Node* n : old) {
+      if (!n) continue;
+      std::size_t h = hash_of(key_of(n)) & mask_;
+      while (slots_[h]) h = (h + 1) & mask_;
+      slots_[h] = n;
+    }
+  }
+  std::vector<Node*> slots_;
+  std::size_t mask_;
+  std::size_t size_ = 0;
+};
+
+struct Table {
+  std::mutex mutex;
+  NodeTable nodes;
+  std::uint64_t next_id = 1;
+};
+
+// Leaked on purpose: expressions held in static objects may die after main returns.
+Table& table() {
+  static Table* t = new Table;
+  return *t;
 }
 
 void retain(Node* n) { n->refs.fetch_add(1, std::memory_order_relaxed); }
@@ -105,10 +171,7 @@ void release(Node* n) {
   while (!dying.empty()) {
     Node* d = dying.back();
     dying.pop_back();
-    if (d->op != Op::variable && d->op != Op::parameter) {
-      auto it = t.nodes.find(key_of(d));
-      if (it != t.nodes.end() && it->second == d) t.nodes.erase(it);
-    }
+    if (d->op != Op::variable && d->op != Op::parameter) t.nodes.erase(d);
     for (Node* child : {d->a, d->b}) {
       if (child && child->refs.fetch_sub(1, std::memory_order_acq_rel) == 1) {
         dying.push_back(child);
@@ -121,19 +184,17 @@ void release(Node* n) {
 // Returns the unique node for the key, making it if needed; the caller owns one reference.
 Node* intern(Op op, Node* a, Node* b, double value) {
   Table& t = table();
-  Node probe;
-  probe.op = op;
-  probe.a = a;
-  probe.b = b;
-  probe.value = value;
-  const Key key = key_of(&probe);
+  const Key key = op == Op::constant
+                      ? Key{op, nullptr, nullptr, std::bit_cast<std::uint64_t>(value)}
+                      : Key{op, a, b, 0};
   std::lock_guard lock(t.mutex);
-  auto it = t.nodes.find(key);
-  if (it != t.nodes.end()) {
-    Node* n = it->second;
+  std::size_t h = t.nodes.find(key);
+  if (Node* n = t.nodes.at(h)) {
     // A node whose count already reached zero is being freed by another thread: replace it.
     if (n->refs.fetch_add(1, std::memory_order_acq_rel) > 0) return n;
     n->refs.fetch_sub(1, std::memory_order_acq_rel);
+    t.nodes.erase(n);
+    h = t.nodes.find(key);
   }
   Node* n = new Node;
   n->op = op;
@@ -144,7 +205,7 @@ Node* intern(Op op, Node* a, Node* b, double value) {
   n->refs.store(1, std::memory_order_relaxed);
   if (a) retain(a);
   if (b) retain(b);
-  t.nodes[key] = n;
+  t.nodes.put(h, n);
   return n;
 }
 
@@ -322,33 +383,54 @@ Expr sum(const std::vector<Expr>& terms) {
   return level.front();
 }
 
-std::vector<const Node*> topological_order(const std::vector<Expr>& roots) {
-  std::vector<const Node*> order;
-  std::unordered_map<const Node*, bool> seen;  // false: on the stack, true: emitted
+namespace detail {
+
+Dag make_dag(const std::vector<const Node*>& roots) {
+  Dag g;
+  g.position = NodeMap(roots.size() * 4 + 16);
+  // A node is in `position` from when it is first pushed: -2 while on the stack, then its
+  // position once emitted.
   std::vector<std::pair<const Node*, int>> stack;
-  for (const Expr& r : roots) {
-    if (seen.count(r.node())) continue;
-    stack.emplace_back(r.node(), 0);
-    seen[r.node()] = false;
+  for (const Node* r : roots) {
+    if (g.position.find(r) != -1) continue;
+    g.position.insert(r, -2);
+    stack.emplace_back(r, 0);
     while (!stack.empty()) {
       auto& [n, next_child] = stack.back();
       const Node* child = nullptr;
       while (next_child < 2 && !child) {
         const Node* c = next_child == 0 ? n->a : n->b;
         ++next_child;
-        if (c && !seen.count(c)) child = c;
+        if (c && g.position.find(c) == -1) child = c;
       }
       if (child) {
-        seen[child] = false;
+        g.position.insert(child, -2);
         stack.emplace_back(child, 0);
       } else {
-        seen[n] = true;
-        order.push_back(n);
+        const int k = static_cast<int>(g.order.size());
+        g.order.push_back(n);
+        g.position.set(n, k);
         stack.pop_back();
       }
     }
   }
-  return order;
+  g.a.resize(g.order.size(), -1);
+  g.b.resize(g.order.size(), -1);
+  for (int k = 0; k < g.size(); ++k) {
+    const Node* n = g.order[k];
+    if (n->a) g.a[k] = g.position.find(n->a);
+    if (n->b) g.b[k] = g.position.find(n->b);
+  }
+  return g;
+}
+
+}  // namespace detail
+
+std::vector<const Node*> topological_order(const std::vector<Expr>& roots) {
+  std::vector<const Node*> nodes;
+  nodes.reserve(roots.size());
+  for (const Expr& r : roots) nodes.push_back(r.node());
+  return detail::make_dag(nodes).order;
 }
 
 std::size_t count_nodes(const std::vector<Expr>& roots) { return topological_order(roots).size(); }

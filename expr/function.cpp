@@ -1,5 +1,7 @@
 #include "expr/function.hpp"
 
+#include "expr/graph.hpp"
+
 #include <bit>
 #include <cmath>
 #include <ostream>
@@ -73,29 +75,51 @@ Function::Function(std::string name, std::vector<FunctionInput> inputs,
     outputs_.push_back(
         {out.name, out.values.size(), out.sparse, out.n_rows, out.n_cols, out.rows, out.cols});
   }
-  const std::vector<const Node*> order = topological_order(roots);
+  std::vector<const Node*> root_nodes;
+  root_nodes.reserve(roots.size());
+  for (const Expr& r : roots) root_nodes.push_back(r.node());
+  const detail::Dag dag = detail::make_dag(root_nodes);
+  const std::vector<const Node*>& order = dag.order;
+  const int n_nodes = dag.size();
 
-  // Where each root goes: (output, element) pairs, in output order.
-  std::unordered_map<const Node*, std::vector<std::pair<int, int>>> destinations;
-  for (int o = 0; o < static_cast<int>(outputs.size()); ++o) {
-    for (int e = 0; e < static_cast<int>(outputs[o].values.size()); ++e) {
-      destinations[outputs[o].values[e].node()].emplace_back(o, e);
+  // Where each root goes: (output, element) pairs in output order, as a list per position.
+  std::vector<int> first_dest(n_nodes, -1);
+  std::vector<std::pair<int, int>> dest_entry;  // (output, element)
+  std::vector<int> next_dest;
+  {
+    std::vector<int> last_dest(n_nodes, -1);
+    for (int o = 0; o < static_cast<int>(outputs.size()); ++o) {
+      for (int e = 0; e < static_cast<int>(outputs[o].values.size()); ++e) {
+        const int k = dag.position.find(outputs[o].values[e].node());
+        const int d = static_cast<int>(dest_entry.size());
+        dest_entry.emplace_back(o, e);
+        next_dest.push_back(-1);
+        if (last_dest[k] < 0) {
+          first_dest[k] = d;
+        } else {
+          next_dest[last_dest[k]] = d;
+        }
+        last_dest[k] = d;
+      }
     }
   }
-  // Last instruction that reads each node as an argument.
-  std::unordered_map<const Node*, int> last_use;
-  for (int i = 0; i < static_cast<int>(order.size()); ++i) {
-    for (const Node* c : {order[i]->a, order[i]->b}) {
-      if (c) last_use[c] = i;
-    }
+  // Last instruction that reads each node as an argument (-1: none).
+  std::vector<int> last_use(n_nodes, -1);
+  for (int i = 0; i < n_nodes; ++i) {
+    if (dag.a[i] >= 0) last_use[dag.a[i]] = i;
+    if (dag.b[i] >= 0) last_use[dag.b[i]] = i;
   }
+  // A root keeps its slot until its last reader; `pinned` marks roots not yet read for the
+  // last time.
+  std::vector<char> pinned(n_nodes, 0);
+  for (int k = 0; k < n_nodes; ++k) pinned[k] = first_dest[k] >= 0;
 
-  std::unordered_map<const Node*, int> slot;
+  std::vector<int> slot(n_nodes, -1);
   std::unordered_map<std::uint64_t, int> constant_index;  // by bits: one entry per number
   std::vector<int> free_slots;
   int n_slots = 0;
   program_.reserve(order.size() + roots.size());
-  for (int i = 0; i < static_cast<int>(order.size()); ++i) {
+  for (int i = 0; i < n_nodes; ++i) {
     const Node* n = order[i];
     Instruction ins{n->op, -1, -1, -1};
     if (n->op == Op::variable || n->op == Op::parameter) {
@@ -114,12 +138,13 @@ Function::Function(std::string name, std::vector<FunctionInput> inputs,
       if (added) constants_.push_back(n->value);
       ins.a = it->second;
     } else {
-      ins.a = slot.at(n->a);
-      if (n->b) ins.b = slot.at(n->b);
+      ins.a = slot[dag.a[i]];
+      if (dag.b[i] >= 0) ins.b = slot[dag.b[i]];
     }
     // Arguments read for the last time free their slots before the result takes one.
-    for (const Node* c : {n->a, n->b != n->a ? n->b : nullptr}) {
-      if (c && last_use[c] == i && !destinations.count(c)) free_slots.push_back(slot[c]);
+    const int ca = dag.a[i], cb = dag.b[i] != dag.a[i] ? dag.b[i] : -1;
+    for (int c : {ca, cb}) {
+      if (c >= 0 && last_use[c] == i && !pinned[c]) free_slots.push_back(slot[c]);
     }
     if (free_slots.empty()) {
       ins.out = n_slots++;
@@ -127,19 +152,17 @@ Function::Function(std::string name, std::vector<FunctionInput> inputs,
       ins.out = free_slots.back();
       free_slots.pop_back();
     }
-    slot[n] = ins.out;
+    slot[i] = ins.out;
     program_.push_back(ins);
-    auto dest = destinations.find(n);
-    if (dest != destinations.end()) {
-      for (auto [o, e] : dest->second) program_.push_back({kOutput, ins.out, o, e});
+    for (int d = first_dest[i]; d >= 0; d = next_dest[d]) {
+      program_.push_back({kOutput, ins.out, dest_entry[d].first, dest_entry[d].second});
     }
     // A value nobody reads later (a root, or an unused argument) gives its slot back now.
-    auto use = last_use.find(n);
-    if (use == last_use.end()) {
+    if (last_use[i] < 0) {
       free_slots.push_back(ins.out);
-    } else if (dest != destinations.end()) {
-      // A root that is also an argument stays until its last reader; mark it for release then.
-      destinations.erase(dest);
+    } else {
+      // A root that is also an argument stays until its last reader, then is released.
+      pinned[i] = 0;
     }
   }
   work_size_ = static_cast<std::size_t>(n_slots);
