@@ -125,24 +125,34 @@ SparseExpr jacobian(const std::vector<Expr>& g, const std::vector<Expr>& x) {
 
 namespace {
 
-// The Hessian rows: reverse sweeps of the gradient entries over one shared dag, with two
-// savings over differentiating each entry on its own (which is exact too, and what the
-// tests compare against):
+// The Hessian rows: reverse sweeps of the gradient entries over one shared dag (sorted once,
+// nodes addressed by position: no per-row topological sort or hash map), with two savings
+// over differentiating each entry on its own (which is exact too; `jacobian` of the gradient
+// still does that, and tests/hessian_cuts_test.cpp compares the two):
 //
 //  1. Pruning. Only the lower triangle is wanted, so in row i an adjoint is never pushed to a
 //     node whose variables all have indices above i, nor to a node that depends on no
-//     variable.
-//  2. Preaccumulation at narrow nodes ("cuts"). A node u of the Lagrangian's own graph that
-//     depends on few variables (at most kCutWidth) has a gradient grad u with few entries;
-//     when row i's sweep reaches u with adjoint w, the row receives w * du/dx_j for each of
-//     those x_j (j <= i) instead of the sweep going on through u's graph. grad u is built
-//     once (a sweep of u) and serves every row that reaches u. This is the chain rule at a
-//     vertex cut, so the result is exact; what it saves is the per-row re-derivation of u's
-//     graph. For a function of few sums, such as the CRB = phi(Ta, Tb, Tc) with
-//     Ta = sum_k ta(x_k, y_k): a row of the dense block reaches every point's ta, tb, tc with
-//     the row's three adjoints (d^2 phi times the row's Jacobian column), and each entry
-//     (i, j) costs 3 products and 3 sums with the shared dta/dx_j, instead of a sweep through
-//     point j's whole graph per row.
+//     variable. (This saves set-up work; hash-consing already kept such entries out of the
+//     compiled function.)
+//  2. Preaccumulation at narrow shared nodes ("cuts"). Take a node u that depends on few
+//     variables (at most kCutWidth) and that several sweeps reach. Its gradient, the
+//     du/dx_j, is built once; a sweep that reaches u with adjoint w adds w * du/dx_j to its
+//     row for each of those x_j (j <= i) instead of going on through u's graph. This is the
+//     chain rule at a vertex cut, so the result is exact; what it saves is re-deriving u's
+//     graph once per row, with that row's adjoint. A cut is made only where u's graph has
+//     more operations than the 2 |deps(u)| a row pays for the cut. Cuts are decided
+//     top-down (from the roots): the arguments of a cut are reached by the cut's own sweep,
+//     not by the rows above it, so the graph below a cut is shared in turn only where other
+//     sweeps reach it too. The gradients of the cuts are built bottom-up, each by a sweep
+//     that uses the cuts below it.
+//
+// The shapes this is for (DirectStageNlp): the CRB = phi(Ta, Tb, Tc), Ta = sum_k ta(x_k, y_k),
+// has a dense block over the hovering coordinates. Every row of the block reaches every
+// point's ta, tb, tc (narrow: 2 variables, a dozen operations): each becomes a cut, and entry
+// (i, j) costs 3 products and 3 sums with the shared dta/dx_j, where a plain sweep went
+// through point j's whole graph per row (the Hessian at N = 400: 296k -> 161k instructions).
+// The energy's segment terms P(s_k) of s_k = |s(k) - s(k - 1)|^2 / Tf^2: the four rows of a
+// segment share the cut P'(s_k), whose gradient P''(s_k) ds_k/dx is built once.
 class HessianRows {
  public:
   static constexpr int kCutWidth = 8;
