@@ -59,47 +59,57 @@ std::string generate_c(const Function& f, const std::string& symbol) {
   };
   for (const Instruction& ins : f.instructions()) {
     const std::string a = ins.a >= 0 ? w(ins.a) : "", b = ins.b >= 0 ? w(ins.b) : "";
+    std::string dst;  // where the result goes: a work slot, or an output entry
+    if (ins.to_output) {
+      const std::string o = "out[" + std::to_string(ins.o) + "]";
+      dst = "if (" + o + ") " + o + "[" + std::to_string(ins.out) + "]";
+    } else if (ins.op != Op::output) {
+      dst = w(ins.out);
+    }
     c << "  ";
     switch (ins.op) {
       case Op::constant:
-        c << w(ins.out) << " = " << c_number(f.constants()[ins.a]);
+        c << dst << " = " << c_number(f.constants()[ins.a]);
         break;
       case Op::variable:
       case Op::parameter:
-        c << w(ins.out) << " = in[" << ins.a << "][" << ins.b << "]";
+        c << dst << " = in[" << ins.a << "][" << ins.b << "]";
         break;
       case Op::output:
         c << "if (out[" << ins.a << "]) out[" << ins.a << "][" << ins.b << "] = " << w(ins.out);
         break;
       case Op::add:
-        c << w(ins.out) << " = " << a << " + " << b;
+        c << dst << " = " << a << " + " << b;
         break;
       case Op::sub:
-        c << w(ins.out) << " = " << a << " - " << b;
+        c << dst << " = " << a << " - " << b;
         break;
       case Op::mul:
-        c << w(ins.out) << " = " << a << " * " << b;
+        c << dst << " = " << a << " * " << b;
+        break;
+      case Op::muladd:  // two roundings: JitFunction compiles with -ffp-contract=off
+        c << dst << " = " << a << " * " << b << " + " << w(ins.c);
         break;
       case Op::div:
-        c << w(ins.out) << " = " << a << " / " << b;
+        c << dst << " = " << a << " / " << b;
         break;
       case Op::neg:
-        c << w(ins.out) << " = -" << a;
+        c << dst << " = -" << a;
         break;
       case Op::square:
-        c << w(ins.out) << " = " << a << " * " << a;
+        c << dst << " = " << a << " * " << a;
         break;
       case Op::pow:
-        c << w(ins.out) << " = pow(" << a << ", " << b << ")";
+        c << dst << " = pow(" << a << ", " << b << ")";
         break;
       case Op::log2:  // as the table computes it (ops.hpp), so results are bit-equal
-        c << w(ins.out) << " = log(" << a << ") / " << c_number(M_LN2);
+        c << dst << " = log(" << a << ") / " << c_number(M_LN2);
         break;
       case Op::sign:
-        c << w(ins.out) << " = (" << a << " > 0) - (" << a << " < 0)";
+        c << dst << " = (" << a << " > 0) - (" << a << " < 0)";
         break;
       default:
-        c << w(ins.out) << " = " << c_function(ins.op) << "(" << a << ")";
+        c << dst << " = " << c_function(ins.op) << "(" << a << ")";
         break;
     }
     c << ";\n";
@@ -139,8 +149,8 @@ JitFunction::JitFunction(const Function& f, const std::string& compiler_flags) :
   }
   const char* cc = std::getenv("CC");
   const std::string cmd = std::string(cc && *cc ? cc : "cc") + " " + compiler_flags +
-                          " -shared -fPIC -o '" + library.string() + "' '" + source.string() +
-                          "' -lm";
+                          " -ffp-contract=off -shared -fPIC -o '" + library.string() + "' '" +
+                          source.string() + "' -lm";
   int status = 0;
   const std::string log = run_and_capture(cmd, status);
   if (status != 0) {

@@ -52,6 +52,8 @@ const char* op_name(Op op) {
       return "sign";
     case Op::output:
       return "output";
+    case Op::muladd:
+      return "muladd";
   }
   return "?";
 }

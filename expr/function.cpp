@@ -2,6 +2,7 @@
 
 #include "expr/graph.hpp"
 
+#include <array>
 #include <bit>
 #include <cmath>
 #include <ostream>
@@ -103,11 +104,54 @@ Function::Function(std::string name, std::vector<FunctionInput> inputs,
       }
     }
   }
+  // Fusion: a product read once, by a sum, and not an output itself is computed by that sum
+  // (Op::muladd: w = a * b + c). `fused[k]`: node k emits no instruction; `mul_of[i]`: the
+  // product sum i absorbs (-1: none).
+  std::vector<int> uses(n_nodes, 0);
+  for (int i = 0; i < n_nodes; ++i) {
+    if (dag.a[i] >= 0) ++uses[dag.a[i]];
+    if (dag.b[i] >= 0) ++uses[dag.b[i]];
+  }
+  std::vector<char> fused(n_nodes, 0);
+  std::vector<int> mul_of(n_nodes, -1);
+  const auto fusable = [&](int k) {
+    return k >= 0 && order[k]->op == Op::mul && uses[k] == 1 && first_dest[k] < 0;
+  };
+  for (int i = 0; i < n_nodes; ++i) {
+    if (order[i]->op != Op::add) continue;
+    const int m = fusable(dag.a[i]) ? dag.a[i] : (fusable(dag.b[i]) ? dag.b[i] : -1);
+    if (m < 0) continue;
+    mul_of[i] = m;
+    fused[m] = 1;
+  }
+  // The arguments an instruction reads (up to three, distinct; -1 marks the end).
+  const auto arguments = [&](int i) {
+    std::array<int, 3> args{-1, -1, -1};
+    int n = 0;
+    const auto push = [&](int k) {
+      if (k < 0) return;
+      for (int j = 0; j < n; ++j) {
+        if (args[j] == k) return;
+      }
+      args[n++] = k;
+    };
+    if (const int m = mul_of[i]; m >= 0) {
+      push(dag.a[m]);
+      push(dag.b[m]);
+      push(dag.a[i] == m ? dag.b[i] : dag.a[i]);
+    } else {
+      push(dag.a[i]);
+      push(dag.b[i]);
+    }
+    return args;
+  };
   // Last instruction that reads each node as an argument (-1: none).
   std::vector<int> last_use(n_nodes, -1);
   for (int i = 0; i < n_nodes; ++i) {
-    if (dag.a[i] >= 0) last_use[dag.a[i]] = i;
-    if (dag.b[i] >= 0) last_use[dag.b[i]] = i;
+    if (fused[i]) continue;
+    for (int c : arguments(i)) {
+      if (c >= 0) last_use[c] = i;
+    }
   }
   // A root keeps its slot until its last reader; `pinned` marks roots not yet read for the
   // last time.
@@ -120,8 +164,10 @@ Function::Function(std::string name, std::vector<FunctionInput> inputs,
   int n_slots = 0;
   program_.reserve(order.size() + roots.size());
   for (int i = 0; i < n_nodes; ++i) {
+    if (fused[i]) continue;
     const Node* n = order[i];
-    Instruction ins{n->op, -1, -1, -1};
+    Instruction ins{n->op, 0, 0, -1, -1, -1, -1};
+    bool arithmetic = false;
     if (n->op == Op::variable || n->op == Op::parameter) {
       auto it = input_of.find(n);
       if (it == input_of.end()) {
@@ -137,14 +183,30 @@ Function::Function(std::string name, std::vector<FunctionInput> inputs,
       auto [it, added] = constant_index.emplace(bits, static_cast<int>(constants_.size()));
       if (added) constants_.push_back(n->value);
       ins.a = it->second;
+    } else if (const int m = mul_of[i]; m >= 0) {
+      arithmetic = true;
+      ins.op = Op::muladd;
+      ins.a = slot[dag.a[m]];
+      ins.b = slot[dag.b[m]];
+      ins.c = slot[dag.a[i] == m ? dag.b[i] : dag.a[i]];
     } else {
+      arithmetic = true;
       ins.a = slot[dag.a[i]];
       if (dag.b[i] >= 0) ins.b = slot[dag.b[i]];
     }
     // Arguments read for the last time free their slots before the result takes one.
-    const int ca = dag.a[i], cb = dag.b[i] != dag.a[i] ? dag.b[i] : -1;
-    for (int c : {ca, cb}) {
+    for (int c : arguments(i)) {
       if (c >= 0 && last_use[c] == i && !pinned[c]) free_slots.push_back(slot[c]);
+    }
+    // A result that only one output entry wants, and no instruction reads, is written there.
+    const int d0 = first_dest[i];
+    if (arithmetic && d0 >= 0 && next_dest[d0] < 0 && last_use[i] < 0 &&
+        dest_entry[d0].first <= 0xFFFF) {
+      ins.to_output = 1;
+      ins.o = static_cast<std::uint16_t>(dest_entry[d0].first);
+      ins.out = dest_entry[d0].second;
+      program_.push_back(ins);
+      continue;
     }
     if (free_slots.empty()) {
       ins.out = n_slots++;
@@ -155,7 +217,7 @@ Function::Function(std::string name, std::vector<FunctionInput> inputs,
     slot[i] = ins.out;
     program_.push_back(ins);
     for (int d = first_dest[i]; d >= 0; d = next_dest[d]) {
-      program_.push_back({kOutput, ins.out, dest_entry[d].first, dest_entry[d].second});
+      program_.push_back({kOutput, 0, 0, ins.out, dest_entry[d].first, dest_entry[d].second});
     }
     // A value nobody reads later (a root, or an unused argument) gives its slot back now.
     if (last_use[i] < 0) {
@@ -183,55 +245,100 @@ int Function::output_index(const std::string& name) const {
   throw std::out_of_range("Function '" + name_ + "' has no output '" + name + "'");
 }
 
+namespace {
+
+// The dispatch key of an instruction: its operation, and whether it writes to an output.
+constexpr unsigned key(Op op, bool to_output) {
+  return static_cast<unsigned>(op) | (to_output ? 0x80u : 0u);
+}
+
+}  // namespace
+
 // The most frequent operations are spelled out here rather than going through op_value (the
 // table in ops.hpp, which computes the same): measured 8-15% faster gradients (grad/project /
 // grad/hand 5.9 -> 6.4 at N = 80, 5.5 -> 6.5 at N = 400 without them). They must stay equal to
 // the table's entries: the checker tests compare eval with AutoDiff replaying op_value.
+// Op::muladd rounds the product before the sum (two statements: no contraction to a fused
+// multiply-add, so the result is the unfused graph's, bit for bit).
 void Function::eval(const double* const* inputs, double* const* outputs) const {
   using std::abs, std::cos, std::exp, std::log, std::sin, std::sqrt, std::tanh;
   double* w = work_.data();
   const double* c = constants_.data();
+  const auto store = [outputs](const Instruction& ins, double value) {
+    if (double* o = outputs[ins.o]) o[ins.out] = value;
+  };
   for (const Instruction& ins : program_) {
-    switch (ins.op) {
-      case Op::constant:
+    switch (key(ins.op, ins.to_output)) {
+      case key(Op::constant, false):
         w[ins.out] = c[ins.a];
         break;
-      case Op::variable:
-      case Op::parameter:
+      case key(Op::variable, false):
+      case key(Op::parameter, false):
         w[ins.out] = inputs[ins.a][ins.b];
         break;
-      case kOutput:
+      case key(kOutput, false):
         if (outputs[ins.a]) outputs[ins.a][ins.b] = w[ins.out];
         break;
-      case Op::add:
+      case key(Op::add, false):
         w[ins.out] = w[ins.a] + w[ins.b];
         break;
-      case Op::sub:
+      case key(Op::sub, false):
         w[ins.out] = w[ins.a] - w[ins.b];
         break;
-      case Op::mul:
+      case key(Op::mul, false):
         w[ins.out] = w[ins.a] * w[ins.b];
         break;
-      case Op::div:
+      case key(Op::muladd, false): {
+        const double product = w[ins.a] * w[ins.b];
+        w[ins.out] = product + w[ins.c];
+        break;
+      }
+      case key(Op::div, false):
         w[ins.out] = w[ins.a] / w[ins.b];
         break;
-      case Op::neg:
+      case key(Op::neg, false):
         w[ins.out] = -w[ins.a];
         break;
-      case Op::square:
+      case key(Op::square, false):
         w[ins.out] = w[ins.a] * w[ins.a];
         break;
-      case Op::sqrt:
+      case key(Op::sqrt, false):
         w[ins.out] = sqrt(w[ins.a]);
         break;
-      case Op::exp:
+      case key(Op::exp, false):
         w[ins.out] = exp(w[ins.a]);
         break;
-      case Op::log:
+      case key(Op::log, false):
         w[ins.out] = log(w[ins.a]);
         break;
-      default:
-        w[ins.out] = op_value<double>(ins.op, w[ins.a], ins.b < 0 ? 0.0 : w[ins.b]);
+      case key(Op::add, true):
+        store(ins, w[ins.a] + w[ins.b]);
+        break;
+      case key(Op::sub, true):
+        store(ins, w[ins.a] - w[ins.b]);
+        break;
+      case key(Op::mul, true):
+        store(ins, w[ins.a] * w[ins.b]);
+        break;
+      case key(Op::muladd, true): {
+        const double product = w[ins.a] * w[ins.b];
+        store(ins, product + w[ins.c]);
+        break;
+      }
+      case key(Op::div, true):
+        store(ins, w[ins.a] / w[ins.b]);
+        break;
+      case key(Op::neg, true):
+        store(ins, -w[ins.a]);
+        break;
+      default: {
+        const double value = op_value<double>(ins.op, w[ins.a], ins.b < 0 ? 0.0 : w[ins.b]);
+        if (ins.to_output) {
+          store(ins, value);
+        } else {
+          w[ins.out] = value;
+        }
+      }
     }
   }
 }
@@ -269,7 +376,12 @@ void Function::print(std::ostream& os) const {
       os << "  " << outputs_[ins.a].name << "[" << ins.b << "] = w" << ins.out << "\n";
       continue;
     }
-    os << "  w" << ins.out << " = ";
+    os << "  ";
+    if (ins.to_output) {
+      os << outputs_[ins.o].name << "[" << ins.out << "] = ";
+    } else {
+      os << "w" << ins.out << " = ";
+    }
     switch (ins.op) {
       case Op::constant:
         os << constants_[ins.a];
@@ -286,6 +398,9 @@ void Function::print(std::ostream& os) const {
         break;
       case Op::mul:
         os << "w" << ins.a << " * w" << ins.b;
+        break;
+      case Op::muladd:
+        os << "w" << ins.a << " * w" << ins.b << " + w" << ins.c;
         break;
       case Op::div:
         os << "w" << ins.a << " / w" << ins.b;

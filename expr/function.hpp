@@ -42,15 +42,22 @@ struct FunctionOutput {
   static FunctionOutput sparse_matrix(std::string name, const SparseExpr& m);
 };
 
-// One step of the program (16 bytes): w[out] = op(w[a], w[b]). For Op::constant,
+// One step of the program (20 bytes): w[out] = op(w[a], w[b]). For Op::constant,
 // w[out] = constants()[a]; for Op::variable / Op::parameter (an input load),
-// w[out] = inputs[a][b]; for kOutput, outputs[a][b] = w[out] (the copy follows the instruction
-// that computed the value, so its work slot can be reused at once).
+// w[out] = inputs[a][b]; for Op::muladd, w[out] = w[a] * w[b] + w[c] (the product rounded,
+// then the sum: what the graph's add(mul(a, b), c) computes, bit for bit); for kOutput,
+// outputs[a][b] = w[out] (the copy follows the instruction that computed the value, so its
+// work slot can be reused at once).
+// `to_output` = 1 (arithmetic only): the result goes to outputs[o][out] instead of w[out] (an
+// output value that no later instruction reads, wanted by one output entry: no copy).
 struct Instruction {
   Op op;
+  std::uint8_t to_output = 0;
+  std::uint16_t o = 0;
   std::int32_t out;
   std::int32_t a;
   std::int32_t b;
+  std::int32_t c = -1;
 };
 constexpr Op kOutput = Op::output;
 
@@ -113,19 +120,30 @@ template <class T>
 void Function::eval_generic(const T* const* inputs, T* const* outputs, std::vector<T>& work) const {
   work.resize(work_size_);
   for (const Instruction& ins : program_) {
+    T value;
     switch (ins.op) {
       case Op::constant:
-        work[ins.out] = T(constants_[ins.a]);
+        value = T(constants_[ins.a]);
         break;
       case Op::variable:
       case Op::parameter:
-        work[ins.out] = inputs[ins.a][ins.b];
+        value = inputs[ins.a][ins.b];
         break;
       case kOutput:
         if (outputs[ins.a]) outputs[ins.a][ins.b] = work[ins.out];
+        continue;
+      case Op::muladd: {
+        const T product = op_value<T>(Op::mul, work[ins.a], work[ins.b]);
+        value = op_value<T>(Op::add, product, work[ins.c]);
         break;
+      }
       default:
-        work[ins.out] = op_value<T>(ins.op, work[ins.a], work[ins.b < 0 ? ins.a : ins.b]);
+        value = op_value<T>(ins.op, work[ins.a], work[ins.b < 0 ? ins.a : ins.b]);
+    }
+    if (ins.to_output) {
+      if (outputs[ins.o]) outputs[ins.o][ins.out] = value;
+    } else {
+      work[ins.out] = value;
     }
   }
 }

@@ -32,8 +32,9 @@ enum class Op : std::uint8_t {
   tanh,
   abs,
   sign,  // -1, 0 or 1; its derivative is zero
-  // Not an expression: the instruction "copy a value to an output" of a compiled Function.
-  output,
+  // Not expressions: instructions of a compiled Function only.
+  output,  // copy a value to an output
+  muladd,  // a * b + c, as add(mul(a, b), c) computes it: the product rounded, then the sum
 };
 
 constexpr int op_arity(Op op) {

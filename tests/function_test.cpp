@@ -1,5 +1,5 @@
 // Function: named inputs and outputs, sparse outputs, error messages, generic replay,
-// printing and work-slot reuse.
+// printing, work-slot reuse, and the fused and output-writing instructions.
 #include "expr/function.hpp"
 
 #include <gtest/gtest.h>
@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "expr/checker.hpp"
+#include "expr/codegen.hpp"
 #include "expr/derivatives.hpp"
 
 namespace isac::expr {
@@ -116,8 +117,8 @@ TEST(Function, PrintShowsTheInstructions) {
   EXPECT_NE(s.find("sin(w"), std::string::npos) << s;
   EXPECT_NE(s.find(" * w"), std::string::npos) << s;
   EXPECT_NE(s.find("y[0] = w"), std::string::npos) << s;
-  // x0, x1, sin, mul, and the copy of the result to y[0]
-  EXPECT_EQ(static_cast<int>(f.instructions().size()), 5);
+  // x0, x1, sin, and mul, which writes the result to y[0] (no copy)
+  EXPECT_EQ(static_cast<int>(f.instructions().size()), 4);
 }
 
 TEST(Function, SlotReuseKeepsTheWorkVectorSmallForALongChain) {
@@ -125,11 +126,70 @@ TEST(Function, SlotReuseKeepsTheWorkVectorSmallForALongChain) {
   Expr e = x;
   for (int i = 0; i < 10000; ++i) e = sin(e) * 0.5 + x;
   const Function f("chain", {{"x", {x}}}, {FunctionOutput::scalar("e", e)});
-  EXPECT_GT(f.instructions().size(), 30000u);
+  EXPECT_GT(f.instructions().size(), 20000u);  // sin and muladd per step
   EXPECT_LE(f.work_size(), 8u);
   double value = 0.9;
   for (int i = 0; i < 10000; ++i) value = std::sin(value) * 0.5 + 0.9;
   EXPECT_DOUBLE_EQ(f({{0.9}})[0][0], value);
+}
+
+// Products read once by a sum become one Op::muladd; results wanted by one output entry and
+// read by nothing else are written there directly. The other cases keep their copies: a value
+// wanted twice, a value also read later, an input or a constant as an output. Null output
+// pointers are skipped in every case. Interpreter and generated C give the same bits.
+TEST(Function, FusedProductsAndDirectOutputsKeepEveryValue) {
+  const std::vector<Expr> x = variables("x", 4);
+  const Expr m = x[0] * x[1];                // read once, by s: fused
+  const Expr s = m + x[2];                   // an output and read by t: kept in a slot
+  const Expr t = s * x[0];                   // output only: written directly
+  const Expr u = x[1] * x[2] + x[0] * x[3];  // one product fused, the other computed first
+  const Expr shared = x[0] * x[2] - x[1];    // wanted twice: copies
+  const Expr wanted = x[2] * x[3];           // an output and read by v: not fused, copied
+  const Expr v = wanted + 1.5;
+  const Function f("fused", {{"x", x}},
+                   {FunctionOutput::dense("a", {s, t, u, shared, x[1], Expr(2.5)}),
+                    FunctionOutput::dense("b", {shared, v, wanted})});
+  int muladds = 0, direct = 0, copies = 0;
+  for (const Instruction& ins : f.instructions()) {
+    muladds += ins.op == Op::muladd;
+    direct += ins.to_output;
+    copies += ins.op == kOutput;
+  }
+  EXPECT_EQ(muladds, 2) << [&] {
+    std::ostringstream os;
+    f.print(os);
+    return os.str();
+  }();                   // s and u
+  EXPECT_EQ(direct, 3);  // t, u, v
+  EXPECT_EQ(copies, 6);  // s, shared twice, x[1], 2.5, wanted
+
+  const double x0 = 0.7, x1 = -1.3, x2 = 2.1, x3 = 0.45;
+  const auto rounded = [](double a, double b, double c) {
+    const double p = a * b;  // two statements: one rounding each
+    return p + c;
+  };
+  const double es = rounded(x0, x1, x2), esh = x0 * x2 - x1, ew = x2 * x3;
+  const std::vector<double> want_a = {es, es * x0, rounded(x1, x2, x0 * x3), esh, x1, 2.5};
+  const std::vector<double> want_b = {esh, ew + 1.5, ew};
+  const double xs[] = {x0, x1, x2, x3};
+  const double* in[] = {xs};
+  const JitFunction jit(f);
+  for (int wanted = 0; wanted < 4; ++wanted) {  // a and b, a only, b only, neither
+    std::vector<double> a(6, -99.0), b(3, -99.0), ja(6, -99.0), jb(3, -99.0);
+    double* out[] = {wanted == 0 || wanted == 1 ? a.data() : nullptr,
+                     wanted == 0 || wanted == 2 ? b.data() : nullptr};
+    double* jout[] = {out[0] ? ja.data() : nullptr, out[1] ? jb.data() : nullptr};
+    f.eval(in, out);
+    jit.eval(in, jout);
+    EXPECT_EQ(a, out[0] ? want_a : std::vector<double>(6, -99.0)) << wanted;
+    EXPECT_EQ(b, out[1] ? want_b : std::vector<double>(3, -99.0)) << wanted;
+    EXPECT_EQ(ja, a) << wanted;
+    EXPECT_EQ(jb, b) << wanted;
+  }
+  std::ostringstream os;
+  f.print(os);
+  EXPECT_NE(os.str().find(" * w"), std::string::npos);
+  EXPECT_NE(os.str().find("b[1] = w"), std::string::npos) << os.str();
 }
 
 }  // namespace

@@ -4,12 +4,16 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <random>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "expr/checker.hpp"
+#include "expr/codegen.hpp"
 #include "expr/derivatives.hpp"
 #include "expr/function.hpp"
 
@@ -34,6 +38,8 @@ class RandomGraph {
   const Expr& f() const { return f_; }
   const std::vector<Expr>& x() const { return x_; }
   const Expr& p() const { return p_; }
+  const std::vector<double>& x_value() const { return point_; }
+  double p_value() const { return p_value_; }
   std::vector<std::vector<double>> point() const { return {point_, {p_value_}}; }
 
  private:
@@ -195,6 +201,98 @@ TEST(RandomGraphs, GradientsAndHessiansMatchAutoDiffAndFiniteDifferences) {
   EXPECT_GE(hessian_checks, 600);
   EXPECT_GE(hessian_fd_checks, 550);
   EXPECT_LT(skipped, ad_checks / 10);  // the generator keeps most graphs usable
+}
+
+// The graph evaluated node by node, one rounding per operation of the table (no fusion, no
+// work slots): what a compiled program must reproduce bit for bit.
+std::vector<double> graph_values(const std::vector<Expr>& roots, const RandomGraph& graph) {
+  std::unordered_map<const Node*, double> value;
+  for (std::size_t j = 0; j < graph.x().size(); ++j)
+    value[graph.x()[j].node()] = graph.x_value()[j];
+  value[graph.p().node()] = graph.p_value();
+  for (const Node* n : topological_order(roots)) {
+    if (n->op == Op::constant) {
+      value[n] = n->value;
+    } else if (n->op != Op::variable && n->op != Op::parameter) {
+      const double a = value.at(n->a), b = n->b ? value.at(n->b) : 0.0;
+      value[n] = op_value<double>(n->op, a, b);
+    }
+  }
+  std::vector<double> out;
+  for (const Expr& r : roots) out.push_back(value.at(r.node()));
+  return out;
+}
+
+std::uint64_t bits(double v) { return std::bit_cast<std::uint64_t>(v); }
+
+// Compiled programs fuse a product read once by a sum into Op::muladd and write output values
+// from the instruction that computes them. The interpreter, the generated C code and AutoDiff
+// (its values) must all give the unfused graph's numbers, bit for bit, for f, the gradient and
+// the Hessian of random graphs.
+TEST(RandomGraphs, FusedProgramsEqualTheGraphBitForBit) {
+  int graphs = 0, jitted = 0;
+  long muladds = 0, direct = 0;
+  for (unsigned seed = 1; graphs < 400; ++seed) {
+    const RandomGraph graph(seed);
+    if (graph.f().is_constant()) continue;
+    const std::vector<FunctionInput> inputs = {{"x", graph.x()}, {"p", {graph.p()}}};
+    const std::vector<Expr> g = gradient(graph.f(), graph.x());
+    const SparseExpr h = hessian(graph.f(), graph.x());
+    const Function fn("all", inputs,
+                      {FunctionOutput::scalar("f", graph.f()), FunctionOutput::dense("g", g),
+                       FunctionOutput::sparse_matrix("h", h)});
+    std::vector<Expr> roots = {graph.f()};
+    roots.insert(roots.end(), g.begin(), g.end());
+    roots.insert(roots.end(), h.values.begin(), h.values.end());
+    const std::vector<double> expected = graph_values(roots, graph);
+    if (!all_finite(expected)) continue;
+    ++graphs;
+    for (const Instruction& ins : fn.instructions()) {
+      muladds += ins.op == Op::muladd;
+      direct += ins.to_output;
+    }
+    const std::string where = "seed " + std::to_string(seed) + ": f = " + to_string(graph.f());
+    const auto flat = [](const std::vector<std::vector<double>>& outs) {
+      std::vector<double> v;
+      for (const auto& o : outs) v.insert(v.end(), o.begin(), o.end());
+      return v;
+    };
+    const auto expect_bits = [&](const std::vector<double>& got, const char* what) {
+      ASSERT_EQ(got.size(), expected.size()) << where;
+      for (std::size_t e = 0; e < got.size(); ++e) {
+        EXPECT_EQ(bits(got[e]), bits(expected[e]))
+            << where << "\n"
+            << what << ", value " << e << ": " << got[e] << " vs " << expected[e];
+      }
+    };
+    const auto at = graph.point();
+    expect_bits(flat(fn(at)), "interpreter");
+
+    // AutoDiff replays the program with op_value: its values are the same roundings.
+    std::vector<AutoDiff> xa(at[0].begin(), at[0].end()), pa(at[1].begin(), at[1].end()), work;
+    std::vector<AutoDiff> fa(1), ga(g.size()), ha(h.values.size());
+    const AutoDiff* ain[] = {xa.data(), pa.data()};
+    AutoDiff* aout[] = {fa.data(), ga.data(), ha.data()};
+    fn.eval_generic<AutoDiff>(ain, aout, work);
+    std::vector<double> ad;
+    for (const auto* v : {&fa, &ga, &ha}) {
+      for (const AutoDiff& a : *v) ad.push_back(a.value());
+    }
+    expect_bits(ad, "AutoDiff");
+
+    if (graphs % 16 == 0) {  // generated C (one compiler run each)
+      const JitFunction jit(fn);
+      std::vector<double> fj(1), gj(g.size()), hj(h.values.size());
+      const double* in[] = {at[0].data(), at[1].data()};
+      double* out[] = {fj.data(), gj.data(), hj.data()};
+      jit.eval(in, out);
+      expect_bits(flat({fj, gj, hj}), "generated C");
+      ++jitted;
+    }
+  }
+  EXPECT_GE(jitted, 25);
+  EXPECT_GT(muladds, 1000);  // the fused instruction is exercised
+  EXPECT_GT(direct, 1000);   // and so are results written straight to outputs
 }
 
 }  // namespace
