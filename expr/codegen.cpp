@@ -87,8 +87,11 @@ std::string generate_c(const Function& f, const std::string& symbol) {
       case Op::mul:
         c << dst << " = " << a << " * " << b;
         break;
-      case Op::muladd:  // two roundings: JitFunction compiles with -ffp-contract=off
+      case Op::muladd:  // one rounding each: JitFunction compiles with -ffp-contract=off
         c << dst << " = " << a << " * " << b << " + " << w(ins.c);
+        break;
+      case Op::dot2:
+        c << dst << " = " << a << " * " << b << " + " << w(ins.c) << " * " << w(ins.d);
         break;
       case Op::div:
         c << dst << " = " << a << " / " << b;

@@ -54,6 +54,8 @@ const char* op_name(Op op) {
       return "output";
     case Op::muladd:
       return "muladd";
+    case Op::dot2:
+      return "dot2";
   }
   return "?";
 }

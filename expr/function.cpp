@@ -105,15 +105,16 @@ Function::Function(std::string name, std::vector<FunctionInput> inputs,
     }
   }
   // Fusion: a product read once, by a sum, and not an output itself is computed by that sum
-  // (Op::muladd: w = a * b + c). `fused[k]`: node k emits no instruction; `mul_of[i]`: the
-  // product sum i absorbs (-1: none).
+  // (Op::muladd: w = a * b + c; Op::dot2: w = a * b + c * d when both terms are such
+  // products). `fused[k]`: node k emits no instruction; `mul_of[i]`, `mul2_of[i]`: the
+  // products sum i absorbs (-1: none).
   std::vector<int> uses(n_nodes, 0);
   for (int i = 0; i < n_nodes; ++i) {
     if (dag.a[i] >= 0) ++uses[dag.a[i]];
     if (dag.b[i] >= 0) ++uses[dag.b[i]];
   }
   std::vector<char> fused(n_nodes, 0);
-  std::vector<int> mul_of(n_nodes, -1);
+  std::vector<int> mul_of(n_nodes, -1), mul2_of(n_nodes, -1);
   const auto fusable = [&](int k) {
     return k >= 0 && order[k]->op == Op::mul && uses[k] == 1 && first_dest[k] < 0;
   };
@@ -123,10 +124,14 @@ Function::Function(std::string name, std::vector<FunctionInput> inputs,
     if (m < 0) continue;
     mul_of[i] = m;
     fused[m] = 1;
+    if (dag.a[i] == m && fusable(dag.b[i])) {
+      mul2_of[i] = dag.b[i];
+      fused[dag.b[i]] = 1;
+    }
   }
-  // The arguments an instruction reads (up to three, distinct; -1 marks the end).
+  // The arguments an instruction reads (up to four, distinct; -1 marks the end).
   const auto arguments = [&](int i) {
-    std::array<int, 3> args{-1, -1, -1};
+    std::array<int, 4> args{-1, -1, -1, -1};
     int n = 0;
     const auto push = [&](int k) {
       if (k < 0) return;
@@ -135,7 +140,12 @@ Function::Function(std::string name, std::vector<FunctionInput> inputs,
       }
       args[n++] = k;
     };
-    if (const int m = mul_of[i]; m >= 0) {
+    if (const int m = mul_of[i], m2 = mul2_of[i]; m2 >= 0) {
+      push(dag.a[m]);
+      push(dag.b[m]);
+      push(dag.a[m2]);
+      push(dag.b[m2]);
+    } else if (m >= 0) {
       push(dag.a[m]);
       push(dag.b[m]);
       push(dag.a[i] == m ? dag.b[i] : dag.a[i]);
@@ -166,7 +176,7 @@ Function::Function(std::string name, std::vector<FunctionInput> inputs,
   for (int i = 0; i < n_nodes; ++i) {
     if (fused[i]) continue;
     const Node* n = order[i];
-    Instruction ins{n->op, 0, 0, -1, -1, -1, -1};
+    Instruction ins{n->op, 0, 0, -1, -1, -1, -1, -1};
     bool arithmetic = false;
     if (n->op == Op::variable || n->op == Op::parameter) {
       auto it = input_of.find(n);
@@ -183,7 +193,14 @@ Function::Function(std::string name, std::vector<FunctionInput> inputs,
       auto [it, added] = constant_index.emplace(bits, static_cast<int>(constants_.size()));
       if (added) constants_.push_back(n->value);
       ins.a = it->second;
-    } else if (const int m = mul_of[i]; m >= 0) {
+    } else if (const int m = mul_of[i], m2 = mul2_of[i]; m2 >= 0) {
+      arithmetic = true;
+      ins.op = Op::dot2;
+      ins.a = slot[dag.a[m]];
+      ins.b = slot[dag.b[m]];
+      ins.c = slot[dag.a[m2]];
+      ins.d = slot[dag.b[m2]];
+    } else if (m >= 0) {
       arithmetic = true;
       ins.op = Op::muladd;
       ins.a = slot[dag.a[m]];
@@ -258,8 +275,8 @@ constexpr unsigned key(Op op, bool to_output) {
 // table in ops.hpp, which computes the same): measured 8-15% faster gradients (grad/project /
 // grad/hand 5.9 -> 6.4 at N = 80, 5.5 -> 6.5 at N = 400 without them). They must stay equal to
 // the table's entries: the checker tests compare eval with AutoDiff replaying op_value.
-// Op::muladd rounds the product before the sum (two statements: no contraction to a fused
-// multiply-add, so the result is the unfused graph's, bit for bit).
+// Op::muladd and Op::dot2 round the products before the sum (separate statements: no
+// contraction to a fused multiply-add, so the result is the unfused graph's, bit for bit).
 void Function::eval(const double* const* inputs, double* const* outputs) const {
   using std::abs, std::cos, std::exp, std::log, std::sin, std::sqrt, std::tanh;
   double* w = work_.data();
@@ -293,6 +310,11 @@ void Function::eval(const double* const* inputs, double* const* outputs) const {
         w[ins.out] = product + w[ins.c];
         break;
       }
+      case key(Op::dot2, false): {
+        const double p = w[ins.a] * w[ins.b], q = w[ins.c] * w[ins.d];
+        w[ins.out] = p + q;
+        break;
+      }
       case key(Op::div, false):
         w[ins.out] = w[ins.a] / w[ins.b];
         break;
@@ -323,6 +345,11 @@ void Function::eval(const double* const* inputs, double* const* outputs) const {
       case key(Op::muladd, true): {
         const double product = w[ins.a] * w[ins.b];
         store(ins, product + w[ins.c]);
+        break;
+      }
+      case key(Op::dot2, true): {
+        const double p = w[ins.a] * w[ins.b], q = w[ins.c] * w[ins.d];
+        store(ins, p + q);
         break;
       }
       case key(Op::div, true):
@@ -401,6 +428,9 @@ void Function::print(std::ostream& os) const {
         break;
       case Op::muladd:
         os << "w" << ins.a << " * w" << ins.b << " + w" << ins.c;
+        break;
+      case Op::dot2:
+        os << "w" << ins.a << " * w" << ins.b << " + w" << ins.c << " * w" << ins.d;
         break;
       case Op::div:
         os << "w" << ins.a << " / w" << ins.b;

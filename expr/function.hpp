@@ -42,10 +42,11 @@ struct FunctionOutput {
   static FunctionOutput sparse_matrix(std::string name, const SparseExpr& m);
 };
 
-// One step of the program (20 bytes): w[out] = op(w[a], w[b]). For Op::constant,
+// One step of the program (24 bytes): w[out] = op(w[a], w[b]). For Op::constant,
 // w[out] = constants()[a]; for Op::variable / Op::parameter (an input load),
-// w[out] = inputs[a][b]; for Op::muladd, w[out] = w[a] * w[b] + w[c] (the product rounded,
-// then the sum: what the graph's add(mul(a, b), c) computes, bit for bit); for kOutput,
+// w[out] = inputs[a][b]; for Op::muladd, w[out] = w[a] * w[b] + w[c], and for Op::dot2,
+// w[out] = w[a] * w[b] + w[c] * w[d] (the products rounded, then the sum: what the graph's
+// add(mul(a, b), c) and add(mul(a, b), mul(c, d)) compute, bit for bit); for kOutput,
 // outputs[a][b] = w[out] (the copy follows the instruction that computed the value, so its
 // work slot can be reused at once).
 // `to_output` = 1 (arithmetic only): the result goes to outputs[o][out] instead of w[out] (an
@@ -58,6 +59,7 @@ struct Instruction {
   std::int32_t a;
   std::int32_t b;
   std::int32_t c = -1;
+  std::int32_t d = -1;
 };
 constexpr Op kOutput = Op::output;
 
@@ -135,6 +137,12 @@ void Function::eval_generic(const T* const* inputs, T* const* outputs, std::vect
       case Op::muladd: {
         const T product = op_value<T>(Op::mul, work[ins.a], work[ins.b]);
         value = op_value<T>(Op::add, product, work[ins.c]);
+        break;
+      }
+      case Op::dot2: {
+        const T p = op_value<T>(Op::mul, work[ins.a], work[ins.b]);
+        const T q = op_value<T>(Op::mul, work[ins.c], work[ins.d]);
+        value = op_value<T>(Op::add, p, q);
         break;
       }
       default:

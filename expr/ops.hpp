@@ -35,6 +35,7 @@ enum class Op : std::uint8_t {
   // Not expressions: instructions of a compiled Function only.
   output,  // copy a value to an output
   muladd,  // a * b + c, as add(mul(a, b), c) computes it: the product rounded, then the sum
+  dot2,    // a * b + c * d, as add(mul(a, b), mul(c, d)) computes it
 };
 
 constexpr int op_arity(Op op) {

@@ -133,25 +133,27 @@ TEST(Function, SlotReuseKeepsTheWorkVectorSmallForALongChain) {
   EXPECT_DOUBLE_EQ(f({{0.9}})[0][0], value);
 }
 
-// Products read once by a sum become one Op::muladd; results wanted by one output entry and
-// read by nothing else are written there directly. The other cases keep their copies: a value
-// wanted twice, a value also read later, an input or a constant as an output. Null output
-// pointers are skipped in every case. Interpreter and generated C give the same bits.
+// Products read once by a sum become one Op::muladd (one product) or Op::dot2 (two); results wanted
+// by one output entry and read by nothing else are written there directly. The other cases keep
+// their copies: a value wanted twice, a value also read later, an input or a constant as an output.
+// Null output pointers are skipped in every case. Interpreter and generated C give the same bits.
 TEST(Function, FusedProductsAndDirectOutputsKeepEveryValue) {
   const std::vector<Expr> x = variables("x", 4);
-  const Expr m = x[0] * x[1];                // read once, by s: fused
-  const Expr s = m + x[2];                   // an output and read by t: kept in a slot
-  const Expr t = s * x[0];                   // output only: written directly
-  const Expr u = x[1] * x[2] + x[0] * x[3];  // one product fused, the other computed first
-  const Expr shared = x[0] * x[2] - x[1];    // wanted twice: copies
-  const Expr wanted = x[2] * x[3];           // an output and read by v: not fused, copied
+  const Expr m = x[0] * x[1];                         // read once, by s: fused
+  const Expr s = m + x[2];                            // an output and read by t: kept in a slot
+  const Expr t = s * x[0];                            // output only: written directly
+  const Expr u = x[1] * x[2] + x[0] * x[3];           // both products fused: Op::dot2
+  const Expr y = x[1] * x[3] + (x[0] + x[3]) / x[2];  // a product and a quotient: muladd
+  const Expr shared = x[0] * x[2] - x[1];             // wanted twice: copies
+  const Expr wanted = x[2] * x[3];                    // an output and read by v: not fused, copied
   const Expr v = wanted + 1.5;
   const Function f("fused", {{"x", x}},
-                   {FunctionOutput::dense("a", {s, t, u, shared, x[1], Expr(2.5)}),
+                   {FunctionOutput::dense("a", {s, t, u, shared, x[1], Expr(2.5), y}),
                     FunctionOutput::dense("b", {shared, v, wanted})});
-  int muladds = 0, direct = 0, copies = 0;
+  int muladds = 0, dots = 0, direct = 0, copies = 0;
   for (const Instruction& ins : f.instructions()) {
     muladds += ins.op == Op::muladd;
+    dots += ins.op == Op::dot2;
     direct += ins.to_output;
     copies += ins.op == kOutput;
   }
@@ -159,8 +161,9 @@ TEST(Function, FusedProductsAndDirectOutputsKeepEveryValue) {
     std::ostringstream os;
     f.print(os);
     return os.str();
-  }();                   // s and u
-  EXPECT_EQ(direct, 3);  // t, u, v
+  }();                   // s and y
+  EXPECT_EQ(dots, 1);    // u
+  EXPECT_EQ(direct, 4);  // t, u, v, y
   EXPECT_EQ(copies, 6);  // s, shared twice, x[1], 2.5, wanted
 
   const double x0 = 0.7, x1 = -1.3, x2 = 2.1, x3 = 0.45;
@@ -169,19 +172,20 @@ TEST(Function, FusedProductsAndDirectOutputsKeepEveryValue) {
     return p + c;
   };
   const double es = rounded(x0, x1, x2), esh = x0 * x2 - x1, ew = x2 * x3;
-  const std::vector<double> want_a = {es, es * x0, rounded(x1, x2, x0 * x3), esh, x1, 2.5};
+  const double eu = rounded(x1, x2, x0 * x3), ey = rounded(x1, x3, (x0 + x3) / x2);
+  const std::vector<double> want_a = {es, es * x0, eu, esh, x1, 2.5, ey};
   const std::vector<double> want_b = {esh, ew + 1.5, ew};
   const double xs[] = {x0, x1, x2, x3};
   const double* in[] = {xs};
   const JitFunction jit(f);
   for (int wanted = 0; wanted < 4; ++wanted) {  // a and b, a only, b only, neither
-    std::vector<double> a(6, -99.0), b(3, -99.0), ja(6, -99.0), jb(3, -99.0);
+    std::vector<double> a(7, -99.0), b(3, -99.0), ja(7, -99.0), jb(3, -99.0);
     double* out[] = {wanted == 0 || wanted == 1 ? a.data() : nullptr,
                      wanted == 0 || wanted == 2 ? b.data() : nullptr};
     double* jout[] = {out[0] ? ja.data() : nullptr, out[1] ? jb.data() : nullptr};
     f.eval(in, out);
     jit.eval(in, jout);
-    EXPECT_EQ(a, out[0] ? want_a : std::vector<double>(6, -99.0)) << wanted;
+    EXPECT_EQ(a, out[0] ? want_a : std::vector<double>(7, -99.0)) << wanted;
     EXPECT_EQ(b, out[1] ? want_b : std::vector<double>(3, -99.0)) << wanted;
     EXPECT_EQ(ja, a) << wanted;
     EXPECT_EQ(jb, b) << wanted;

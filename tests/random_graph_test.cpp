@@ -225,13 +225,13 @@ std::vector<double> graph_values(const std::vector<Expr>& roots, const RandomGra
 
 std::uint64_t bits(double v) { return std::bit_cast<std::uint64_t>(v); }
 
-// Compiled programs fuse a product read once by a sum into Op::muladd and write output values
-// from the instruction that computes them. The interpreter, the generated C code and AutoDiff
-// (its values) must all give the unfused graph's numbers, bit for bit, for f, the gradient and
-// the Hessian of random graphs.
+// Compiled programs fuse products read once by a sum into Op::muladd / Op::dot2 and write output
+// values from the instruction that computes them. The interpreter, the generated C code and
+// AutoDiff (its values) must all give the unfused graph's numbers, bit for bit, for f, the gradient
+// and the Hessian of random graphs.
 TEST(RandomGraphs, FusedProgramsEqualTheGraphBitForBit) {
   int graphs = 0, jitted = 0;
-  long muladds = 0, direct = 0;
+  long muladds = 0, dots = 0, direct = 0;
   for (unsigned seed = 1; graphs < 400; ++seed) {
     const RandomGraph graph(seed);
     if (graph.f().is_constant()) continue;
@@ -249,6 +249,7 @@ TEST(RandomGraphs, FusedProgramsEqualTheGraphBitForBit) {
     ++graphs;
     for (const Instruction& ins : fn.instructions()) {
       muladds += ins.op == Op::muladd;
+      dots += ins.op == Op::dot2;
       direct += ins.to_output;
     }
     const std::string where = "seed " + std::to_string(seed) + ": f = " + to_string(graph.f());
@@ -291,8 +292,9 @@ TEST(RandomGraphs, FusedProgramsEqualTheGraphBitForBit) {
     }
   }
   EXPECT_GE(jitted, 25);
-  EXPECT_GT(muladds, 1000);  // the fused instruction is exercised
-  EXPECT_GT(direct, 1000);   // and so are results written straight to outputs
+  EXPECT_GT(muladds, 1000);  // the fused instructions are exercised
+  EXPECT_GT(dots, 300);
+  EXPECT_GT(direct, 1000);  // and so are results written straight to outputs
 }
 
 }  // namespace
