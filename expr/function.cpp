@@ -1,5 +1,8 @@
 #include "expr/function.hpp"
 
+#include "expr/graph.hpp"
+
+#include <array>
 #include <bit>
 #include <cmath>
 #include <ostream>
@@ -73,31 +76,108 @@ Function::Function(std::string name, std::vector<FunctionInput> inputs,
     outputs_.push_back(
         {out.name, out.values.size(), out.sparse, out.n_rows, out.n_cols, out.rows, out.cols});
   }
-  const std::vector<const Node*> order = topological_order(roots);
+  std::vector<const Node*> root_nodes;
+  root_nodes.reserve(roots.size());
+  for (const Expr& r : roots) root_nodes.push_back(r.node());
+  const detail::Dag dag = detail::make_dag(root_nodes);
+  const std::vector<const Node*>& order = dag.order;
+  const int n_nodes = dag.size();
 
-  // Where each root goes: (output, element) pairs, in output order.
-  std::unordered_map<const Node*, std::vector<std::pair<int, int>>> destinations;
-  for (int o = 0; o < static_cast<int>(outputs.size()); ++o) {
-    for (int e = 0; e < static_cast<int>(outputs[o].values.size()); ++e) {
-      destinations[outputs[o].values[e].node()].emplace_back(o, e);
+  // Where each root goes: (output, element) pairs in output order, as a list per position.
+  std::vector<int> first_dest(n_nodes, -1);
+  std::vector<std::pair<int, int>> dest_entry;  // (output, element)
+  std::vector<int> next_dest;
+  {
+    std::vector<int> last_dest(n_nodes, -1);
+    for (int o = 0; o < static_cast<int>(outputs.size()); ++o) {
+      for (int e = 0; e < static_cast<int>(outputs[o].values.size()); ++e) {
+        const int k = dag.position.find(outputs[o].values[e].node());
+        const int d = static_cast<int>(dest_entry.size());
+        dest_entry.emplace_back(o, e);
+        next_dest.push_back(-1);
+        if (last_dest[k] < 0) {
+          first_dest[k] = d;
+        } else {
+          next_dest[last_dest[k]] = d;
+        }
+        last_dest[k] = d;
+      }
     }
   }
-  // Last instruction that reads each node as an argument.
-  std::unordered_map<const Node*, int> last_use;
-  for (int i = 0; i < static_cast<int>(order.size()); ++i) {
-    for (const Node* c : {order[i]->a, order[i]->b}) {
-      if (c) last_use[c] = i;
+  // Fusion: a product read once, by a sum, and not an output itself is computed by that sum
+  // (Op::muladd: w = a * b + c; Op::dot2: w = a * b + c * d when both terms are such
+  // products). `fused[k]`: node k emits no instruction; `mul_of[i]`, `mul2_of[i]`: the
+  // products sum i absorbs (-1: none).
+  std::vector<int> uses(n_nodes, 0);
+  for (int i = 0; i < n_nodes; ++i) {
+    if (dag.a[i] >= 0) ++uses[dag.a[i]];
+    if (dag.b[i] >= 0) ++uses[dag.b[i]];
+  }
+  std::vector<char> fused(n_nodes, 0);
+  std::vector<int> mul_of(n_nodes, -1), mul2_of(n_nodes, -1);
+  const auto fusable = [&](int k) {
+    return k >= 0 && order[k]->op == Op::mul && uses[k] == 1 && first_dest[k] < 0;
+  };
+  for (int i = 0; i < n_nodes; ++i) {
+    if (order[i]->op != Op::add) continue;
+    const int m = fusable(dag.a[i]) ? dag.a[i] : (fusable(dag.b[i]) ? dag.b[i] : -1);
+    if (m < 0) continue;
+    mul_of[i] = m;
+    fused[m] = 1;
+    if (dag.a[i] == m && fusable(dag.b[i])) {
+      mul2_of[i] = dag.b[i];
+      fused[dag.b[i]] = 1;
     }
   }
+  // The arguments an instruction reads (up to four, distinct; -1 marks the end).
+  const auto arguments = [&](int i) {
+    std::array<int, 4> args{-1, -1, -1, -1};
+    int n = 0;
+    const auto push = [&](int k) {
+      if (k < 0) return;
+      for (int j = 0; j < n; ++j) {
+        if (args[j] == k) return;
+      }
+      args[n++] = k;
+    };
+    if (const int m = mul_of[i], m2 = mul2_of[i]; m2 >= 0) {
+      push(dag.a[m]);
+      push(dag.b[m]);
+      push(dag.a[m2]);
+      push(dag.b[m2]);
+    } else if (m >= 0) {
+      push(dag.a[m]);
+      push(dag.b[m]);
+      push(dag.a[i] == m ? dag.b[i] : dag.a[i]);
+    } else {
+      push(dag.a[i]);
+      push(dag.b[i]);
+    }
+    return args;
+  };
+  // Last instruction that reads each node as an argument (-1: none).
+  std::vector<int> last_use(n_nodes, -1);
+  for (int i = 0; i < n_nodes; ++i) {
+    if (fused[i]) continue;
+    for (int c : arguments(i)) {
+      if (c >= 0) last_use[c] = i;
+    }
+  }
+  // A root keeps its slot until its last reader; `pinned` marks roots not yet read for the
+  // last time.
+  std::vector<char> pinned(n_nodes, 0);
+  for (int k = 0; k < n_nodes; ++k) pinned[k] = first_dest[k] >= 0;
 
-  std::unordered_map<const Node*, int> slot;
+  std::vector<int> slot(n_nodes, -1);
   std::unordered_map<std::uint64_t, int> constant_index;  // by bits: one entry per number
   std::vector<int> free_slots;
   int n_slots = 0;
   program_.reserve(order.size() + roots.size());
-  for (int i = 0; i < static_cast<int>(order.size()); ++i) {
+  for (int i = 0; i < n_nodes; ++i) {
+    if (fused[i]) continue;
     const Node* n = order[i];
-    Instruction ins{n->op, -1, -1, -1};
+    Instruction ins{n->op, 0, 0, -1, -1, -1, -1, -1};
+    bool arithmetic = false;
     if (n->op == Op::variable || n->op == Op::parameter) {
       auto it = input_of.find(n);
       if (it == input_of.end()) {
@@ -113,13 +193,37 @@ Function::Function(std::string name, std::vector<FunctionInput> inputs,
       auto [it, added] = constant_index.emplace(bits, static_cast<int>(constants_.size()));
       if (added) constants_.push_back(n->value);
       ins.a = it->second;
+    } else if (const int m = mul_of[i], m2 = mul2_of[i]; m2 >= 0) {
+      arithmetic = true;
+      ins.op = Op::dot2;
+      ins.a = slot[dag.a[m]];
+      ins.b = slot[dag.b[m]];
+      ins.c = slot[dag.a[m2]];
+      ins.d = slot[dag.b[m2]];
+    } else if (m >= 0) {
+      arithmetic = true;
+      ins.op = Op::muladd;
+      ins.a = slot[dag.a[m]];
+      ins.b = slot[dag.b[m]];
+      ins.c = slot[dag.a[i] == m ? dag.b[i] : dag.a[i]];
     } else {
-      ins.a = slot.at(n->a);
-      if (n->b) ins.b = slot.at(n->b);
+      arithmetic = true;
+      ins.a = slot[dag.a[i]];
+      if (dag.b[i] >= 0) ins.b = slot[dag.b[i]];
     }
     // Arguments read for the last time free their slots before the result takes one.
-    for (const Node* c : {n->a, n->b != n->a ? n->b : nullptr}) {
-      if (c && last_use[c] == i && !destinations.count(c)) free_slots.push_back(slot[c]);
+    for (int c : arguments(i)) {
+      if (c >= 0 && last_use[c] == i && !pinned[c]) free_slots.push_back(slot[c]);
+    }
+    // A result that only one output entry wants, and no instruction reads, is written there.
+    const int d0 = first_dest[i];
+    if (arithmetic && d0 >= 0 && next_dest[d0] < 0 && last_use[i] < 0 &&
+        dest_entry[d0].first <= 0xFFFF) {
+      ins.to_output = 1;
+      ins.o = static_cast<std::uint16_t>(dest_entry[d0].first);
+      ins.out = dest_entry[d0].second;
+      program_.push_back(ins);
+      continue;
     }
     if (free_slots.empty()) {
       ins.out = n_slots++;
@@ -127,19 +231,17 @@ Function::Function(std::string name, std::vector<FunctionInput> inputs,
       ins.out = free_slots.back();
       free_slots.pop_back();
     }
-    slot[n] = ins.out;
+    slot[i] = ins.out;
     program_.push_back(ins);
-    auto dest = destinations.find(n);
-    if (dest != destinations.end()) {
-      for (auto [o, e] : dest->second) program_.push_back({kOutput, ins.out, o, e});
+    for (int d = first_dest[i]; d >= 0; d = next_dest[d]) {
+      program_.push_back({kOutput, 0, 0, ins.out, dest_entry[d].first, dest_entry[d].second});
     }
     // A value nobody reads later (a root, or an unused argument) gives its slot back now.
-    auto use = last_use.find(n);
-    if (use == last_use.end()) {
+    if (last_use[i] < 0) {
       free_slots.push_back(ins.out);
-    } else if (dest != destinations.end()) {
-      // A root that is also an argument stays until its last reader; mark it for release then.
-      destinations.erase(dest);
+    } else {
+      // A root that is also an argument stays until its last reader, then is released.
+      pinned[i] = 0;
     }
   }
   work_size_ = static_cast<std::size_t>(n_slots);
@@ -160,55 +262,110 @@ int Function::output_index(const std::string& name) const {
   throw std::out_of_range("Function '" + name_ + "' has no output '" + name + "'");
 }
 
+namespace {
+
+// The dispatch key of an instruction: its operation, and whether it writes to an output.
+constexpr unsigned key(Op op, bool to_output) {
+  return static_cast<unsigned>(op) | (to_output ? 0x80u : 0u);
+}
+
+}  // namespace
+
 // The most frequent operations are spelled out here rather than going through op_value (the
 // table in ops.hpp, which computes the same): measured 8-15% faster gradients (grad/project /
 // grad/hand 5.9 -> 6.4 at N = 80, 5.5 -> 6.5 at N = 400 without them). They must stay equal to
 // the table's entries: the checker tests compare eval with AutoDiff replaying op_value.
+// Op::muladd and Op::dot2 round the products before the sum (separate statements: no
+// contraction to a fused multiply-add, so the result is the unfused graph's, bit for bit).
 void Function::eval(const double* const* inputs, double* const* outputs) const {
   using std::abs, std::cos, std::exp, std::log, std::sin, std::sqrt, std::tanh;
   double* w = work_.data();
   const double* c = constants_.data();
+  const auto store = [outputs](const Instruction& ins, double value) {
+    if (double* o = outputs[ins.o]) o[ins.out] = value;
+  };
   for (const Instruction& ins : program_) {
-    switch (ins.op) {
-      case Op::constant:
+    switch (key(ins.op, ins.to_output)) {
+      case key(Op::constant, false):
         w[ins.out] = c[ins.a];
         break;
-      case Op::variable:
-      case Op::parameter:
+      case key(Op::variable, false):
+      case key(Op::parameter, false):
         w[ins.out] = inputs[ins.a][ins.b];
         break;
-      case kOutput:
+      case key(kOutput, false):
         if (outputs[ins.a]) outputs[ins.a][ins.b] = w[ins.out];
         break;
-      case Op::add:
+      case key(Op::add, false):
         w[ins.out] = w[ins.a] + w[ins.b];
         break;
-      case Op::sub:
+      case key(Op::sub, false):
         w[ins.out] = w[ins.a] - w[ins.b];
         break;
-      case Op::mul:
+      case key(Op::mul, false):
         w[ins.out] = w[ins.a] * w[ins.b];
         break;
-      case Op::div:
+      case key(Op::muladd, false): {
+        const double product = w[ins.a] * w[ins.b];
+        w[ins.out] = product + w[ins.c];
+        break;
+      }
+      case key(Op::dot2, false): {
+        const double p = w[ins.a] * w[ins.b], q = w[ins.c] * w[ins.d];
+        w[ins.out] = p + q;
+        break;
+      }
+      case key(Op::div, false):
         w[ins.out] = w[ins.a] / w[ins.b];
         break;
-      case Op::neg:
+      case key(Op::neg, false):
         w[ins.out] = -w[ins.a];
         break;
-      case Op::square:
+      case key(Op::square, false):
         w[ins.out] = w[ins.a] * w[ins.a];
         break;
-      case Op::sqrt:
+      case key(Op::sqrt, false):
         w[ins.out] = sqrt(w[ins.a]);
         break;
-      case Op::exp:
+      case key(Op::exp, false):
         w[ins.out] = exp(w[ins.a]);
         break;
-      case Op::log:
+      case key(Op::log, false):
         w[ins.out] = log(w[ins.a]);
         break;
-      default:
-        w[ins.out] = op_value<double>(ins.op, w[ins.a], ins.b < 0 ? 0.0 : w[ins.b]);
+      case key(Op::add, true):
+        store(ins, w[ins.a] + w[ins.b]);
+        break;
+      case key(Op::sub, true):
+        store(ins, w[ins.a] - w[ins.b]);
+        break;
+      case key(Op::mul, true):
+        store(ins, w[ins.a] * w[ins.b]);
+        break;
+      case key(Op::muladd, true): {
+        const double product = w[ins.a] * w[ins.b];
+        store(ins, product + w[ins.c]);
+        break;
+      }
+      case key(Op::dot2, true): {
+        const double p = w[ins.a] * w[ins.b], q = w[ins.c] * w[ins.d];
+        store(ins, p + q);
+        break;
+      }
+      case key(Op::div, true):
+        store(ins, w[ins.a] / w[ins.b]);
+        break;
+      case key(Op::neg, true):
+        store(ins, -w[ins.a]);
+        break;
+      default: {
+        const double value = op_value<double>(ins.op, w[ins.a], ins.b < 0 ? 0.0 : w[ins.b]);
+        if (ins.to_output) {
+          store(ins, value);
+        } else {
+          w[ins.out] = value;
+        }
+      }
     }
   }
 }
@@ -246,7 +403,12 @@ void Function::print(std::ostream& os) const {
       os << "  " << outputs_[ins.a].name << "[" << ins.b << "] = w" << ins.out << "\n";
       continue;
     }
-    os << "  w" << ins.out << " = ";
+    os << "  ";
+    if (ins.to_output) {
+      os << outputs_[ins.o].name << "[" << ins.out << "] = ";
+    } else {
+      os << "w" << ins.out << " = ";
+    }
     switch (ins.op) {
       case Op::constant:
         os << constants_[ins.a];
@@ -263,6 +425,12 @@ void Function::print(std::ostream& os) const {
         break;
       case Op::mul:
         os << "w" << ins.a << " * w" << ins.b;
+        break;
+      case Op::muladd:
+        os << "w" << ins.a << " * w" << ins.b << " + w" << ins.c;
+        break;
+      case Op::dot2:
+        os << "w" << ins.a << " * w" << ins.b << " + w" << ins.c << " * w" << ins.d;
         break;
       case Op::div:
         os << "w" << ins.a << " / w" << ins.b;
