@@ -67,8 +67,8 @@ ScaStageProblem::ScaStageProblem(const ModelConstants& k, const StageSetup& setu
                                    nlp_.x_start()[2 * n + i] * nlp_.x_start()[2 * n + i]));
   }
   stage_parameters_ = s.parameter_values(setup, data_);
-  // The linearisation point: waypoints (units of L) and delta.
-  std::vector<Expr> ux_lin, uy_lin, px, py, pdelta;  // u: units of L, p = L u: m
+  // The linearisation point: waypoints (units of U) and delta.
+  std::vector<Expr> ux_lin, uy_lin, px, py, pdelta;  // u: units of U, p = U u: m
   for (int i = 0; i < n; ++i) {
     ux_lin.push_back(nlp_.add_parameter("lin_x" + std::to_string(i + 1), 0.0));
     uy_lin.push_back(nlp_.add_parameter("lin_y" + std::to_string(i + 1), 0.0));
@@ -81,7 +81,7 @@ ScaStageProblem::ScaStageProblem(const ModelConstants& k, const StageSetup& setu
 
   // Objective: CRB~ linearised in the hovering points (eq. 53), rate by its lower bound.
   std::vector<Expr> hx, hy, hx_lin, hy_lin;
-  std::vector<Expr> lin_symbols;  // the hovering points' linearisation parameters, units of L
+  std::vector<Expr> lin_symbols;  // the hovering points' linearisation parameters, units of U
   for (int i : hover_indices(n, k.mu)) {
     hx.push_back(s.x(i)), hy.push_back(s.y(i));
     hx_lin.push_back(px[i]), hy_lin.push_back(py[i]);

@@ -1,8 +1,8 @@
 // The paper's SCA for P2(m) (Section IV): the convex subproblem P2'''(m) and its numbers.
 //
-// Variables z = [s(1..N) in units of L, interleaved x, y | delta(1..N) | xi(1..N)].
+// Variables z = [s(1..N) in units of U (StageSymbols), interleaved x, y | delta(1..N) | xi(1..N)].
 // Parameters: the stage's (StageSymbols) followed by the linearisation point: the previous
-// waypoints (units of L) and delta^(l-1).
+// waypoints (units of U) and delta^(l-1).
 //
 //   min   w_crb [Phi(z') + grad Phi(z')^T (h - h')] - w_rate Rbar_lb(S)            (53, clar. 4)
 //   s.t.  ||v(i)||^2 <= Vmax^2                                                      (40a)
@@ -14,7 +14,7 @@
 //         delta'^2 + 2 delta' (delta - delta') - xi >= 0                            (51b)
 // h are the hovering points, primes the linearisation point. With a proximal weight rho > 0
 // (ScaStageOptions, a project option beyond the paper) the objective also has
-//   + rho |J|_ref (||S - S'||^2 / L^2 + ||delta - delta'||^2)
+//   + rho |J|_ref (||S - S'||^2 / U^2 + ||delta - delta'||^2)
 // |J|_ref = w_crb CRB~ + w_rate Rbar at the stage's start path (the size of the objective's
 // terms). The linearised CRB is linear in the hovering points and delta enters only the energy
 // constraint, so without it the subproblem has no curvature along those directions: its
@@ -70,7 +70,7 @@ class ScaStageProblem : public ScaProblem {
   std::vector<double> initial_;
   double proximal_weight_ = 0.0;  // rho |J|_ref
   bool has_proximal_ = false;
-  // crb_curvature: the CRB's Hessian in the hovering points (units of L) as a function of the
+  // crb_curvature: the CRB's Hessian in the hovering points (units of U) as a function of the
   // subproblem's parameters, its lower-triangle pattern, and where the model's coefficients
   // start among the parameters.
   mutable expr::Function crb_hessian_;

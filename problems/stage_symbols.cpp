@@ -8,7 +8,7 @@ namespace isac {
 using expr::Expr;
 
 StageSymbols::StageSymbols(Nlp& nlp, const ModelConstants& k, const std::vector<Vec2>& start_path)
-    : k_(k), length_(std::max(k.lx, k.ly)) {
+    : k_(k), length_(kWaypointUnitSteps * k.vmax_mps * k.flight_s) {
   for (int i = 0; i < static_cast<int>(start_path.size()); ++i) {
     const std::string id = std::to_string(i + 1);
     const Expr ux = nlp.add_variable("x" + id, 0.0, k.lx / length_, start_path[i][0] / length_);

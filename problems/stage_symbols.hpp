@@ -1,7 +1,13 @@
 // The symbolic form of one stage, shared by the direct NLP and the SCA subproblem.
 //
-// Waypoints are decision variables in units of the area size L = max(Lx, Ly) (so they lie in
-// [0, 1]: gradients of order one for the solver); everything else about the stage is a
+// Waypoints are decision variables in units of U = kWaypointUnitSteps Vmax Tf, two of the
+// longest steps (90 m for the default UAV). The unit sets the size of the Hessian the solver
+// sees: a speed constraint ||s(i) - s(i-1)||^2 / (Vmax Tf)^2 <= 1 has curvature 2 (U / (Vmax
+// Tf))^2 lambda in these variables. In units of the area (L = 1500 m, as before) that was
+// ~2200 lambda; with Ipopt's least-squares multiplier estimates of either sign it gave
+// negative curvature of ~1e3-1e4, regularisation and crawling steps (docs/METHODS.md:
+// measured on stage_solve_bench, direct 181 -> 34 Ipopt iterations per solve, SCA 265 -> 116,
+// with the same designs). Everything else about the stage is a
 // parameter, so one compiled problem serves any stage of the same length: a new target
 // estimate, start or energy budget only changes parameter values.
 #pragma once
@@ -13,6 +19,9 @@
 #include "problems/stage.hpp"
 
 namespace isac {
+
+// U in longest steps Vmax Tf (see above; 2 measured best of 1, 2, 3.3, 6.7 and 33).
+constexpr double kWaypointUnitSteps = 2.0;
 
 class StageSymbols {
  public:
@@ -44,7 +53,7 @@ class StageSymbols {
   std::vector<double> parameter_values(const StageSetup& setup, const StageData& data) const;
   expr::Expr energy_budget() const { return energy_budget_; }
 
-  // Conversion between variable vectors (interleaved x0, y0, x1, y1, ..., in units of L) and
+  // Conversion between variable vectors (interleaved x0, y0, x1, y1, ..., in units of U) and
   // waypoints in m. The waypoint variables are the first 2n entries of the Nlp.
   std::vector<Vec2> waypoints(const double* vars) const;
   void store(const std::vector<Vec2>& waypoints, double* vars) const;

@@ -81,13 +81,12 @@ StageDesign DirectDesigner::design(const ModelConstants& k, const StageSetup& se
   record(d, m0);
   d.waypoints = start;
   d.metrics = m0;
-  // P2(m) is not convex, and from the straight start Ipopt sometimes stalls on it: the first
-  // multiplier estimates give the speed and energy constraints large negative curvature (the
-  // waypoints are in units of L, so a speed constraint's Hessian is ~1e3 lambda), Ipopt
-  // regularises by up to 1e4 and crawls, then hits the iteration limit or a failed restoration
-  // (docs/METHODS.md). The ladder: the monotone barrier update from the start, the adaptive
-  // one from the start, and when both fail, the monotone update from the SCA design of the
-  // same stage (a feasible point near a KKT point, where Ipopt converges in a few iterations).
+  // P2(m) is not convex, and Ipopt can stall on it: multiplier estimates of the wrong sign
+  // give the speed and energy constraints negative curvature, Ipopt regularises and crawls,
+  // then hits the iteration limit or a failed restoration (docs/METHODS.md; the waypoint unit
+  // of StageSymbols removed most of it). The ladder: the monotone barrier update from the start,
+  // the adaptive one from the start, and when both fail, the monotone update from the SCA design of
+  // the same stage (a feasible point near a KKT point, where Ipopt converges in a few iterations).
   // The status names every attempt; the best feasible point found is kept (the start if none).
   const SolverOptions first =
       scaled_for(options_.ipopt, objective_magnitude(data.weights, m0), false);
