@@ -188,6 +188,8 @@ int main(int argc, char** argv) {
       design.sca_proximal = std::atof(value().c_str());
     } else if (a == "--sca-curvature") {
       design.sca_crb_curvature = value() == "on";
+    } else if (a == "--starts") {
+      design.starts = split(value());
     } else if (a == "--sca-warm-start") {
       design.sca.warm_start = value() == "on";
     } else if (a == "--ipopt") {
@@ -216,7 +218,8 @@ int main(int argc, char** argv) {
                    "usage: stage_solve_bench [--methods sca,direct,sca+direct] [--families "
                    "first,mission] [--seeds S] [--sizes 25,80,400] [--sca-proximal RHO] "
                    "[--sca-curvature on|off] "
-                   "[--sca-warm-start on|off] [--ipopt NAME=VALUE] [--only TEXT] [--csv FILE] "
+                   "[--sca-warm-start on|off] [--starts straight,user,estimate,loop] [--ipopt "
+                   "NAME=VALUE] [--only TEXT] [--csv FILE] "
                    "[--list-failures]\n");
       return a == "--help" || a == "-h" ? 0 : 2;
     }
@@ -257,6 +260,14 @@ int main(int argc, char** argv) {
     for (const auto& [f, t] : by_family) print_totals(method, f, t);
     for (const auto& [n, t] : by_n) print_totals(method, "first N=" + std::to_string(n), t);
     print_totals(method, "all", all);
+  }
+  std::printf("\nstart kept (multistart):");
+  for (const std::string& method : methods) {
+    std::map<std::string, int> wins;
+    for (const Outcome& o : results[method]) ++wins[o.d.start];
+    std::printf(" %s:", method.c_str());
+    for (const auto& [start, count] : wins) std::printf(" %s %d", start.c_str(), count);
+    std::printf(";");
   }
   std::printf("\nlog-log slope of the solve time against N (first-stage cases):");
   for (const std::string& method : methods) {

@@ -42,6 +42,8 @@ json mission_to_json(const MissionResult& r, const Scenario& scenario) {
                       {"solve_s", s.design.solve_s},
                       {"from_cache", s.design.from_cache},
                       {"method", s.design.method},
+                      {"start", s.design.start},
+                      {"inner_iterations", s.design.inner_iterations},
                       {"status", s.design.status},
                       {"success", s.design.success},
                       {"fell_back", s.design.fell_back}});

@@ -67,6 +67,8 @@ struct DesignParams {
   int n_stage = 25;               // N_stg, waypoints per stage
   std::string method = "sca";     // "sca", "direct" or "sca+direct"
   std::string scaling = "paper";  // "paper" or "reference" (clarification 3)
+  // Multistart: comma-separated start families (problems/stage.hpp start_families()).
+  std::string starts = "straight";
 };
 
 struct EstimationParams {

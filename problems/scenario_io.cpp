@@ -22,7 +22,16 @@ namespace {
 using FieldRef = std::variant<double*, int*, Vec2*, std::string*>;
 
 // The check validate_scenario applies to one key on its own (cross-key checks are separate).
-enum class Rule { finite, positive, nonnegative, unit_interval, at_least_one, in_area, choice };
+enum class Rule {
+  finite,
+  positive,
+  nonnegative,
+  unit_interval,
+  at_least_one,
+  in_area,
+  choice,
+  choice_list  // a comma-separated list of distinct choices, at least one
+};
 
 struct KeyInfo {
   std::string_view name;  // "section.key"
@@ -94,6 +103,11 @@ const std::vector<KeyInfo>& key_table() {
        Rule::choice,
        "objective scaling (clarification 3)",
        {"paper", "reference"}},
+      {"design.starts",
+       ISAC_FIELD(design.starts),
+       Rule::choice_list,
+       "multistart: start families tried per stage design, comma-separated; the best is kept",
+       {"straight", "user", "estimate", "loop"}},
       {"estimation.runs", ISAC_FIELD(estimation.runs), Rule::at_least_one, "Monte Carlo runs"},
       {"estimation.seed", ISAC_FIELD(estimation.seed), Rule::nonnegative, "RNG seed"},
   };
@@ -162,12 +176,16 @@ std::string format_choices(const KeyInfo& key) {
 
 // What a key accepts, for "expected ..." messages.
 std::string expected_text(const KeyInfo& key, const Scenario& s) {
-  return std::visit(
-      Overloaded{[](double*) -> std::string { return "a number"; },
-                 [](int*) -> std::string { return "an integer"; },
-                 [](Vec2*) -> std::string { return "a point [x, y] of two numbers"; },
-                 [&](std::string*) { return "a string, one of " + format_choices(key); }},
-      field_of(key, s));
+  return std::visit(Overloaded{[](double*) -> std::string { return "a number"; },
+                               [](int*) -> std::string { return "an integer"; },
+                               [](Vec2*) -> std::string { return "a point [x, y] of two numbers"; },
+                               [&](std::string*) {
+                                 return std::string(key.rule == Rule::choice_list
+                                                        ? "a comma-separated list of "
+                                                        : "a string, one of ") +
+                                        format_choices(key);
+                               }},
+                    field_of(key, s));
 }
 
 // A TOML value as the user wrote it, in the same style as format_value.
@@ -395,9 +413,23 @@ void check_point(const KeyInfo& key, const Vec2& p, const Scenario& s) {
 }
 
 void check_choice(const KeyInfo& key, const std::string& text, const Scenario& s) {
-  if (key.rule == Rule::choice &&
-      std::find(key.choices.begin(), key.choices.end(), text) == key.choices.end())
+  const auto allowed = [&](std::string_view item) {
+    return std::find(key.choices.begin(), key.choices.end(), item) != key.choices.end();
+  };
+  if (key.rule == Rule::choice && !allowed(text))
     invalid(key, s, "is not allowed; use one of " + format_choices(key));
+  if (key.rule != Rule::choice_list) return;
+  const std::vector<std::string> items = split_list(text);
+  if (items.empty()) invalid(key, s, "is empty; give one or more of " + format_choices(key));
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    if (!allowed(items[i]))
+      invalid(key, s,
+              fmt::format("has '{}', which is not allowed; use a comma-separated list of {}",
+                          items[i], format_choices(key)));
+    if (std::find(items.begin(), items.begin() + static_cast<std::ptrdiff_t>(i), items[i]) !=
+        items.begin() + static_cast<std::ptrdiff_t>(i))
+      invalid(key, s, fmt::format("names '{}' twice", items[i]));
+  }
 }
 
 void check_key(const KeyInfo& key, const Scenario& s) {
@@ -462,6 +494,21 @@ Scenario parse_scenario_toml(std::string_view toml_text, std::string_view source
 
 Scenario load_scenario_file(const std::string& path) {
   return parse_scenario_toml(read_text_file(path), path);
+}
+
+std::vector<std::string> split_list(std::string_view text) {
+  std::vector<std::string> items;
+  std::size_t begin = 0;
+  while (begin <= text.size()) {
+    std::size_t end = text.find(',', begin);
+    if (end == std::string_view::npos) end = text.size();
+    std::string_view item = text.substr(begin, end - begin);
+    while (!item.empty() && item.front() == ' ') item.remove_prefix(1);
+    while (!item.empty() && item.back() == ' ') item.remove_suffix(1);
+    if (!item.empty()) items.emplace_back(item);
+    begin = end + 1;
+  }
+  return items;
 }
 
 void apply_override(Scenario& scenario, std::string_view assignment) {
@@ -546,6 +593,7 @@ std::string scenario_key_help() {
     std::string line = fmt::format("{:<26}{:<9}{:<14}{}", key.name, kind_name(ref),
                                    format_value(ref), key.description);
     if (key.rule == Rule::choice) line += " (" + format_choices(key) + ")";
+    if (key.rule == Rule::choice_list) line += " (comma-separated: " + format_choices(key) + ")";
     out += line + "\n";
   }
   return out;

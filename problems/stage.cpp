@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "problems/propulsion.hpp"
 
@@ -69,6 +70,70 @@ std::vector<Vec2> initial_stage_path(const ModelConstants& k, const StageSetup& 
       straight_path(setup.start, goal, setup.vstr_mps * k.flight_s, n, slow_step);
   if (path_energy_j(k, setup.start, path, n_hover) <= setup.energy_budget_j) return path;
   return even_step_path(setup.start, goal, slow_step, n);
+}
+
+namespace {
+
+// Towards `goal` at Vstr (back and forth once there), or at the power-minimising speed when
+// that does not fit the budget.
+std::vector<Vec2> path_towards(const ModelConstants& k, const StageSetup& setup, const Vec2& goal) {
+  const int n = setup.n_waypoints;
+  const int n_hover = static_cast<int>(hover_indices(n, k.mu).size());
+  double v_best = 0.0;
+  min_propulsion_power_w(k.power, k.vmax_mps, &v_best);
+  const double slow_step = v_best * k.flight_s;
+  std::vector<Vec2> path =
+      straight_path(setup.start, goal, setup.vstr_mps * k.flight_s, n, slow_step);
+  if (path_energy_j(k, setup.start, path, n_hover) <= setup.energy_budget_j) return path;
+  return even_step_path(setup.start, goal, slow_step, n);
+}
+
+// Towards the estimate until a circle of radius H about it, then round it at the
+// power-minimising speed; points outside the area are clamped into it (clamping shortens no
+// step beyond its length, so the speed limit still holds).
+std::vector<Vec2> loop_path(const ModelConstants& k, const StageSetup& setup) {
+  const int n = setup.n_waypoints;
+  const int n_hover = static_cast<int>(hover_indices(n, k.mu).size());
+  double v_best = 0.0;
+  min_propulsion_power_w(k.power, k.vmax_mps, &v_best);
+  const Vec2 c = setup.target_estimate;
+  const double radius = std::sqrt(k.altitude_sq);
+  const double step = setup.vstr_mps * k.flight_s;
+  const double slow_step = v_best * k.flight_s;
+  std::vector<Vec2> path;
+  Vec2 p = setup.start;
+  double angle = std::atan2(p[1] - c[1], p[0] - c[0]);
+  for (int i = 0; i < n; ++i) {
+    const double dist = std::hypot(p[0] - c[0], p[1] - c[1]);
+    if (dist > radius + step) {  // approach
+      p = {p[0] + step * (c[0] - p[0]) / dist, p[1] + step * (c[1] - p[1]) / dist};
+      angle = std::atan2(p[1] - c[1], p[0] - c[0]);
+    } else {  // on (or onto) the circle: a chord of length at most slow_step
+      angle += 2.0 * std::asin(std::min(1.0, slow_step / (2.0 * radius)));
+      Vec2 q{c[0] + radius * std::cos(angle), c[1] + radius * std::sin(angle)};
+      const double jump = std::hypot(q[0] - p[0], q[1] - p[1]);
+      if (jump > step) q = {p[0] + step * (q[0] - p[0]) / jump, p[1] + step * (q[1] - p[1]) / jump};
+      p = q;
+    }
+    p = {std::clamp(p[0], 0.0, k.lx), std::clamp(p[1], 0.0, k.ly)};
+    path.push_back(p);
+  }
+  if (path_energy_j(k, setup.start, path, n_hover) <= setup.energy_budget_j) return path;
+  return even_step_path(setup.start, c, slow_step, n);
+}
+
+}  // namespace
+
+std::vector<std::string> start_families() { return {"straight", "user", "estimate", "loop"}; }
+
+std::vector<Vec2> start_path(const ModelConstants& k, const StageSetup& setup,
+                             const std::string& family) {
+  if (family == "straight") return initial_stage_path(k, setup);
+  if (family == "user") return path_towards(k, setup, k.user);
+  if (family == "estimate") return path_towards(k, setup, setup.target_estimate);
+  if (family == "loop") return loop_path(k, setup);
+  throw std::invalid_argument("start family '" + family +
+                              "' is not one of: straight, user, estimate, loop");
 }
 
 StageSetup first_stage_setup(const Scenario& sc) {

@@ -56,6 +56,20 @@ struct StageData {
 // so it fits whenever any path of N_m waypoints does.
 std::vector<Vec2> initial_stage_path(const ModelConstants& k, const StageSetup& setup);
 
+// Start families for multistart (design.starts). Each gives a path of N_m waypoints from the
+// stage start that keeps the speed limit and the box, and fits the energy budget whenever any
+// path does (when its own flight costs too much, every segment is flown at the
+// power-minimising speed towards its goal instead, the least energy of N_m waypoints):
+//   "straight"  eq. (60): towards the midpoint of the estimate and the user (the default)
+//   "user"      towards the user, then back and forth near it
+//   "estimate"  towards the target estimate, then back and forth near it
+//   "loop"      towards the estimate, then round a circle of radius H about it at the
+//               power-minimising speed (hovering points spread in angle: a well-posed FIM)
+std::vector<std::string> start_families();
+// Throws std::invalid_argument naming the valid families for an unknown one.
+std::vector<Vec2> start_path(const ModelConstants& k, const StageSetup& setup,
+                             const std::string& family);
+
 ObjectiveWeights objective_weights(const ModelConstants& k, const StageSetup& setup);
 StageData stage_data(const ModelConstants& k, const StageSetup& setup);
 

@@ -43,6 +43,12 @@ SolverOptions scaled_for(SolverOptions options, double objective_at_start, bool 
   return options;
 }
 
+std::string join(const std::vector<std::string>& items) {
+  std::string out;
+  for (const std::string& i : items) out += (out.empty() ? "" : ",") + i;
+  return out;
+}
+
 void record(StageDesign& d, const StageMetrics& m) {
   d.objective_history.push_back(m.objective);
   d.crb_history.push_back(m.crb_design_m2);
@@ -57,13 +63,85 @@ SolverOptions DesignOptions::default_ipopt_options() {
 
 std::vector<std::string> stage_designer_names() { return {"sca", "direct", "sca+direct"}; }
 
-std::unique_ptr<StageDesigner> make_stage_designer(const std::string& method,
-                                                   const DesignOptions& options) {
+namespace {
+
+std::unique_ptr<StageDesigner> make_single(const std::string& method,
+                                           const DesignOptions& options) {
   if (method == "direct") return std::make_unique<DirectDesigner>(options);
   if (method == "sca") return std::make_unique<ScaDesigner>(options);
   if (method == "sca+direct") return std::make_unique<PolishedDesigner>(options);
   throw std::invalid_argument("unknown design method '" + method +
                               "'; valid: sca, direct, sca+direct");
+}
+
+}  // namespace
+
+std::unique_ptr<StageDesigner> make_stage_designer(const std::string& method,
+                                                   const DesignOptions& options) {
+  std::unique_ptr<StageDesigner> base = make_single(method, options);
+  const std::vector<std::string> families = start_families();
+  if (options.starts.empty()) {
+    throw std::invalid_argument("design starts: the list is empty; use one or more of: " +
+                                join(families));
+  }
+  for (const std::string& f : options.starts) {
+    if (std::find(families.begin(), families.end(), f) == families.end()) {
+      throw std::invalid_argument("design starts: '" + f + "' is not one of: " + join(families));
+    }
+  }
+  if (options.starts == std::vector<std::string>{"straight"}) return base;
+  return std::make_unique<MultistartDesigner>(std::move(base), options.starts);
+}
+
+MultistartDesigner::MultistartDesigner(std::unique_ptr<StageDesigner> base,
+                                       std::vector<std::string> starts)
+    : base_(std::move(base)), starts_(std::move(starts)) {}
+
+std::string MultistartDesigner::name() const { return base_->name() + "[" + join(starts_) + "]"; }
+
+StageDesign MultistartDesigner::design(const ModelConstants& k, const StageSetup& setup) const {
+  check_setup(setup);
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<std::pair<std::string, std::vector<Vec2>>> paths;
+  if (!setup.initial_waypoints.empty()) paths.emplace_back("given", setup.initial_waypoints);
+  for (const std::string& f : starts_) {
+    StageSetup plain = setup;
+    plain.initial_waypoints.clear();
+    paths.emplace_back(f, start_path(k, plain, f));
+  }
+  StageDesign best;
+  bool have = false;
+  std::string status;
+  int iterations = 0, inner_iterations = 0;
+  double inner_s = 0.0, eval_s = 0.0, linear_s = 0.0;
+  for (const auto& [family, path] : paths) {
+    StageSetup from = setup;
+    from.initial_waypoints = path;
+    StageDesign d = base_->design(k, from);
+    d.start = family;
+    status += (status.empty() ? "" : "; ") + family + ": " + d.status;
+    iterations += d.iterations;
+    inner_iterations += d.inner_iterations;
+    inner_s += d.inner_solve_s;
+    eval_s += d.evaluation_s;
+    linear_s += d.linear_solver_s;
+    const auto rank = [](const StageDesign& x) {
+      return x.metrics.feasible ? (x.success ? 0 : 1) : 2;
+    };
+    if (!have || rank(d) < rank(best) ||
+        (rank(d) == rank(best) && d.metrics.objective < best.metrics.objective)) {
+      best = std::move(d);
+      have = true;
+    }
+  }
+  best.status = "kept " + best.start + " (" + status + ")";
+  best.iterations = iterations;
+  best.inner_iterations = inner_iterations;
+  best.inner_solve_s = inner_s;
+  best.evaluation_s = eval_s;
+  best.linear_solver_s = linear_s;
+  best.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return best;
 }
 
 StageDesign DirectDesigner::design(const ModelConstants& k, const StageSetup& setup) const {
@@ -158,6 +236,14 @@ StageDesign ScaDesigner::design(const ModelConstants& k, const StageSetup& setup
   // small initial barrier parameter (unless set) halves Ipopt's iterations on the default
   // scenario at the same optima (measured: 1546 -> 893 inner iterations per mission).
   if (!inner.count("mu_init")) inner["mu_init"] = 1e-3;
+  // The subproblem is convex, but Ipopt's least-squares multiplier estimate at a cold start
+  // can give its concave liftings (51a) the wrong sign, hence negative curvature and heavy
+  // regularisation (96 Ipopt iterations for the first subproblem of a mission stage, against
+  // 13-27 for the warm-started ones). Starting the multipliers at 0 keeps the Hessian of the
+  // Lagrangian positive semidefinite at the start (measured: 122 -> 94 ms per stage solve on
+  // stage_solve_bench, the same designs). Later subproblems start from the previous
+  // multipliers (ScaOptions::warm_start).
+  if (!inner.count("constr_mult_init_max")) inner["constr_mult_init_max"] = 0.0;
   const ScaResult r = ScaSolver(options_.sca).solve(problem, IpoptSolver(inner));
 
   StageDesign d;

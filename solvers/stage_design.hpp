@@ -36,6 +36,7 @@ struct StageDesign {
   double solve_s = 0.0;
   // Where solve_s went (s): inside the NLP solver runs, and of that in the project's
   // evaluations and in the solver's linear algebra (SolveResult's split, summed).
+  std::string start = "straight";  // the start family of the design kept (multistart)
   double inner_solve_s = 0.0;
   double evaluation_s = 0.0;
   double linear_solver_s = 0.0;
@@ -50,6 +51,11 @@ struct DesignOptions {
   // direct: when Ipopt fails from the start path, solve again from the SCA design (the last
   // rung of DirectDesigner's ladder).
   bool direct_sca_rescue = true;
+  // Multistart (design.starts): the start families tried, in this order (start_families() in
+  // problems/stage.hpp). One entry: a single solve from it. Several: the method runs from
+  // each, and the best feasible design that reports success is kept (ties: the earlier
+  // family), else the best feasible one.
+  std::vector<std::string> starts = {"straight"};
   static SolverOptions default_ipopt_options();
 };
 
@@ -60,7 +66,8 @@ class StageDesigner {
   virtual StageDesign design(const ModelConstants& k, const StageSetup& setup) const = 0;
 };
 
-// "sca", "direct" or "sca+direct"; throws std::invalid_argument naming the valid methods
+// "sca", "direct" or "sca+direct", wrapped in a MultistartDesigner unless options.starts is
+// {"straight"}; throws std::invalid_argument naming the valid methods or start families
 // otherwise.
 std::unique_ptr<StageDesigner> make_stage_designer(const std::string& method,
                                                    const DesignOptions& options = {});
@@ -96,6 +103,20 @@ class ScaDesigner : public StageDesigner {
 
  private:
   DesignOptions options_;
+};
+
+// Runs `base` from every start family of options.starts (setup.initial_waypoints, when given,
+// is tried first under the name "given") and keeps the best (see DesignOptions::starts). The
+// design's status names every start's outcome; its iteration counts and times are the sums.
+class MultistartDesigner : public StageDesigner {
+ public:
+  MultistartDesigner(std::unique_ptr<StageDesigner> base, std::vector<std::string> starts);
+  std::string name() const override;  // e.g. "direct[straight,user]" (distinct cache keys)
+  StageDesign design(const ModelConstants& k, const StageSetup& setup) const override;
+
+ private:
+  std::unique_ptr<StageDesigner> base_;
+  std::vector<std::string> starts_;
 };
 
 }  // namespace isac
