@@ -1,0 +1,262 @@
+// The stage solve engine (issue 8): the failures measured at 910c651 must not come back.
+//
+//  - The reproducers: `isac mission --seed 3992596847233833366` (SCA stage 2 ended
+//    Inner_Solver_Failed: Maximum_Iterations_Exceeded) and `isac mission --method direct --seed
+//    10451216379200822465` (stage 3, budget 6852 J: Maximum_Iterations_Exceeded, then
+//    Search_Direction_Becomes_Too_Small).
+//  - A seeded sample of late, energy-tight stages (the last stages of missions at 10-35 kJ),
+//    designed by every method: success, exact feasibility, no fall-back, no SCA iteration limit.
+//  - The pieces: primal-dual warm starts through NlpSolver, the start families of multistart and
+//    design.starts, the replay of a mission's stage problems.
+// Nothing here times anything (bench/stage_solve_bench.cpp measures).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "estimation/mission.hpp"
+#include "problems/isac_model.hpp"
+#include "problems/propulsion.hpp"
+#include "problems/scenario_io.hpp"
+#include "problems/stage.hpp"
+#include "solvers/allocator_tuning.hpp"
+#include "solvers/ipopt_solver.hpp"
+#include "solvers/stage_design.hpp"
+#include "test_problems.hpp"
+
+namespace isac {
+namespace {
+
+namespace tp = test_problems;
+
+bool contains(const std::string& s, const std::string& part) {
+  return s.find(part) != std::string::npos;
+}
+
+// Every stage of a mission reported success, kept a feasible design and did not stop at the
+// SCA iteration cap.
+void expect_clean(const MissionResult& r, const std::string& what) {
+  EXPECT_FALSE(r.solver_failure) << what;
+  for (std::size_t i = 0; i < r.stages.size(); ++i) {
+    const StageDesign& d = r.stages[i].design;
+    EXPECT_TRUE(d.success) << what << " stage " << i + 1 << ": " << d.status;
+    EXPECT_FALSE(d.fell_back) << what << " stage " << i + 1 << ": " << d.status;
+    EXPECT_FALSE(contains(d.status, "Iteration_Limit")) << what << " stage " << i + 1;
+    EXPECT_TRUE(d.metrics.feasible) << what << " stage " << i + 1;
+    EXPECT_LE(r.stages[i].energy_j, r.stages[i].energy_budget_j * (1 + kFeasibilityTolerance))
+        << what << " stage " << i + 1;
+  }
+}
+
+MissionResult fly(const std::string& method, std::uint64_t seed, double energy_j = 35000.0,
+                  const std::string& approach = "tradeoff") {
+  Scenario sc = default_scenario();
+  sc.uav.energy_j = energy_j;
+  MissionOptions o;
+  o.approach = approach;
+  o.eta = sc.design.eta;
+  o.method = method;
+  o.seed = seed;
+  return run_mission(sc, o);
+}
+
+TEST(StageSolveReproducers, ScaMissionSeed3992596847233833366HasNoFailedStage) {
+  const MissionResult r = fly("sca", 3992596847233833366ull);
+  ASSERT_EQ(r.stages.size(), 3u);
+  expect_clean(r, "sca seed 3992596847233833366");
+}
+
+TEST(StageSolveReproducers, DirectMissionSeed10451216379200822465HasNoFailedStage) {
+  const MissionResult r = fly("direct", 10451216379200822465ull);
+  ASSERT_GE(r.stages.size(), 3u);
+  expect_clean(r, "direct seed 10451216379200822465");
+}
+
+// The last two stages of missions flown at several energies and approaches: the budgets that
+// are tight (the stage after the first takes what is left; the last one is N_lst), replayed
+// with every method.
+std::vector<StageSetup> late_tight_stages() {
+  std::vector<StageSetup> setups;
+  const Scenario base = default_scenario();
+  for (double energy : {10000.0, 20000.0, 35000.0}) {
+    for (const char* approach : {"tradeoff", "comm-only", "sensing-only"}) {
+      for (std::uint64_t seed : {11ull, 12ull}) {
+        Scenario sc = base;
+        sc.uav.energy_j = energy;
+        const MissionResult r = fly("sca", seed, energy, approach);
+        const std::vector<StageSetup> all = stage_setups_of(sc, r);
+        for (std::size_t m = all.size() >= 2 ? all.size() - 2 : 0; m < all.size(); ++m) {
+          if (m > 0) setups.push_back(all[m]);  // stage 1 is not late
+        }
+      }
+    }
+  }
+  return setups;
+}
+
+TEST(StageSolveSample, LateTightStagesSolveWithEveryMethod) {
+  const ModelConstants k = ModelConstants::from(default_scenario());
+  const std::vector<StageSetup> setups = late_tight_stages();
+  ASSERT_GE(setups.size(), 15u);  // 10 kJ missions have one stage only
+  int tight = 0;
+  for (const StageSetup& s : setups) {
+    tight += s.energy_budget_j < 1.5 * least_stage_energy_j(default_scenario().uav, s.n_waypoints);
+  }
+  EXPECT_GE(tight, 5) << "the sample should hold energy-tight stages";
+  for (const std::string& method : stage_designer_names()) {
+    const auto designer = make_stage_designer(method);
+    for (std::size_t i = 0; i < setups.size(); ++i) {
+      const StageDesign d = designer->design(k, setups[i]);
+      const std::string what = method + " case " + std::to_string(i) + " (N = " +
+                               std::to_string(setups[i].n_waypoints) + ", E_m = " +
+                               std::to_string(setups[i].energy_budget_j) + " J): " + d.status;
+      EXPECT_TRUE(d.success) << what;
+      EXPECT_FALSE(d.fell_back) << what;
+      EXPECT_FALSE(contains(d.status, "Iteration_Limit")) << what;
+      const StageMetrics m = evaluate_stage(k, setups[i], stage_data(k, setups[i]), d.waypoints);
+      EXPECT_TRUE(m.feasible) << what << ", violation " << m.max_relative_violation;
+      EXPECT_LE(m.energy_j, setups[i].energy_budget_j * (1 + kFeasibilityTolerance)) << what;
+    }
+  }
+}
+
+TEST(StageSetupsOf, ReplaysTheMissionsOwnStageProblems) {
+  const Scenario sc = default_scenario();
+  const MissionResult r = fly("direct", 5);
+  const std::vector<StageSetup> setups = stage_setups_of(sc, r);
+  ASSERT_EQ(setups.size(), r.stages.size());
+  const ModelConstants k = ModelConstants::from(sc);
+  const auto designer = make_stage_designer("direct");
+  std::size_t offset = 0;
+  for (std::size_t m = 0; m < setups.size(); ++m) {
+    EXPECT_EQ(setups[m].energy_budget_j, r.stages[m].energy_budget_j);
+    EXPECT_EQ(setups[m].earlier_waypoints.size(), offset);
+    // Designs are deterministic: the replay gives the flown path bit for bit.
+    const StageDesign d = designer->design(k, setups[m]);
+    ASSERT_EQ(static_cast<int>(d.waypoints.size()), r.stages[m].waypoints);
+    for (std::size_t i = 0; i < d.waypoints.size(); ++i) {
+      EXPECT_EQ(d.waypoints[i][0], r.waypoints[offset + i][0]);
+      EXPECT_EQ(d.waypoints[i][1], r.waypoints[offset + i][1]);
+    }
+    offset += d.waypoints.size();
+  }
+  EXPECT_TRUE(stage_setups_of(sc, fly("sca", 1, 35000.0, "straight")).empty());
+}
+
+TEST(WarmStart, FromItsOwnSolutionIpoptConvergesAtOnceToTheSamePoint) {
+  const CompiledNlp nlp(tp::hs071());
+  const SolveResult cold = IpoptSolver().solve(nlp, {});
+  ASSERT_TRUE(cold.success) << describe(cold);
+  const WarmStart warm{cold.x, cold.lambda, cold.z_lower, cold.z_upper};
+  const SolveResult again = IpoptSolver().solve_warm(nlp, warm);
+  ASSERT_TRUE(again.success) << describe(again);
+  EXPECT_LT(again.iterations, cold.iterations);
+  EXPECT_LE(again.iterations, 3);
+  for (std::size_t i = 0; i < 4; ++i) EXPECT_NEAR(again.x[i], tp::kHs071X[i], 1e-6);
+  EXPECT_NEAR(again.lambda[0], tp::kHs071Lambda[0], 1e-5);
+}
+
+TEST(WarmStart, WrongSizesThrowNamingTheEntry) {
+  const CompiledNlp nlp(tp::hs071());
+  const SolveResult cold = IpoptSolver().solve(nlp, {});
+  WarmStart warm{cold.x, {1.0}, cold.z_lower, cold.z_upper};
+  try {
+    IpoptSolver().solve_warm(nlp, warm);
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_TRUE(contains(e.what(), "lambda has 1 entries")) << e.what();
+  }
+}
+
+TEST(WarmStart, ScaWithWarmStartsReachesTheSameDesignInFewerInnerIterations) {
+  const Scenario sc = default_scenario();
+  const ModelConstants k = ModelConstants::from(sc);
+  const StageSetup setup = first_stage_setup(sc);
+  DesignOptions cold;
+  cold.sca.warm_start = false;
+  const StageDesign a = make_stage_designer("sca", cold)->design(k, setup);
+  const StageDesign b = make_stage_designer("sca")->design(k, setup);
+  ASSERT_TRUE(a.success && b.success) << a.status << " / " << b.status;
+  EXPECT_NEAR(b.metrics.objective, a.metrics.objective, 1e-4 * std::abs(a.metrics.objective));
+  EXPECT_LT(b.inner_iterations, a.inner_iterations);
+}
+
+// Every start family keeps the speed limit and the box and fits the budget, tight or not.
+TEST(StartFamilies, EveryPathIsFeasibleForLooseAndTightBudgets) {
+  const Scenario sc = default_scenario();
+  const ModelConstants k = ModelConstants::from(sc);
+  for (int n : {10, 25, 80}) {
+    for (double factor : {1.001, 1.2, 3.0}) {
+      StageSetup s = first_stage_setup(sc);
+      s.n_waypoints = n;
+      s.energy_budget_j = factor * least_stage_energy_j(sc.uav, n);
+      for (const Vec2& start : {sc.uav.base, Vec2{1400.0, 1400.0}, Vec2{250.0, 1250.0}}) {
+        s.start = start;
+        for (const std::string& f : start_families()) {
+          const std::vector<Vec2> path = start_path(k, s, f);
+          ASSERT_EQ(static_cast<int>(path.size()), n) << f;
+          const StageMetrics m = evaluate_stage(k, s, stage_data(k, s), path);
+          EXPECT_TRUE(m.feasible) << f << " n " << n << " factor " << factor << " start ("
+                                  << start[0] << ", " << start[1] << "): violation "
+                                  << m.max_relative_violation;
+        }
+      }
+    }
+  }
+  EXPECT_THROW(start_path(k, first_stage_setup(sc), "spiral"), std::invalid_argument);
+}
+
+TEST(Multistart, KeepsTheBestStartAndNamesEveryOutcome) {
+  const Scenario sc = default_scenario();
+  const ModelConstants k = ModelConstants::from(sc);
+  StageSetup setup = first_stage_setup(sc);
+  setup.energy_budget_j = 10000.0;
+  DesignOptions several;
+  several.starts = {"straight", "user", "loop"};
+  const StageDesign single = make_stage_designer("direct")->design(k, setup);
+  const auto multi = make_stage_designer("direct", several);
+  EXPECT_EQ(multi->name(), "direct[straight,user,loop]");
+  const StageDesign best = multi->design(k, setup);
+  ASSERT_TRUE(best.success) << best.status;
+  EXPECT_LE(best.metrics.objective, single.metrics.objective);
+  for (const char* f : {"straight: ", "user: ", "loop: "}) EXPECT_TRUE(contains(best.status, f));
+  EXPECT_TRUE(contains(best.status, "kept " + best.start));
+  EXPECT_GE(best.inner_iterations, single.inner_iterations);
+}
+
+TEST(Multistart, BadStartListsAreRefusedByNameAndAsAScenarioKey) {
+  DesignOptions o;
+  o.starts = {"straight", "spiral"};
+  try {
+    make_stage_designer("sca", o);
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_TRUE(contains(e.what(), "'spiral' is not one of: straight,user,estimate,loop"))
+        << e.what();
+  }
+  o.starts = {};
+  EXPECT_THROW(make_stage_designer("sca", o), std::invalid_argument);
+  for (const auto& [assignment, message] : std::vector<std::pair<std::string, std::string>>{
+           {"design.starts=\"straight,spiral\"", "has 'spiral', which is not allowed"},
+           {"design.starts=\"user,user\"", "names 'user' twice"},
+           {"design.starts=\" , \"", "is empty"}}) {
+    try {
+      load_scenario("", {assignment});
+      ADD_FAILURE() << assignment << " accepted";
+    } catch (const ScenarioError& e) {
+      EXPECT_TRUE(contains(e.what(), message)) << e.what();
+      EXPECT_TRUE(contains(e.what(), "design.starts")) << e.what();
+    }
+  }
+  EXPECT_EQ(split_list(load_scenario("", {"design.starts=\"straight, loop\""}).design.starts),
+            (std::vector<std::string>{"straight", "loop"}));
+}
+
+TEST(AllocatorTuning, AppliesOnceAtMost) {
+  tune_allocator_for_solvers();  // may have run already (an earlier solve in this process)
+  EXPECT_FALSE(tune_allocator_for_solvers());
+}
+
+}  // namespace
+}  // namespace isac
