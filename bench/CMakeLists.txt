@@ -48,23 +48,30 @@ foreach(src IN LISTS bench_sources)
   endif()
 endforeach()
 
-# A/B benchmark against a baseline commit (bench/ab/): empty ISAC_BENCH_BASELINE (the
-# default) builds none; scripts/bench_ab.sh sets it to 910c651. The baseline's expr/ and
-# problems/ are extracted with git archive into the build tree and compiled with
-# -Disac=isac_base, so both versions link into one program.
+# A/B benchmarks against a baseline commit (bench/ab/): empty ISAC_BENCH_BASELINE (the
+# default) builds none; scripts/bench_ab.sh and scripts/bench_stage_ab.sh set it to 910c651.
+# The baseline's expr/, problems/ and solvers/ are extracted with git archive into the build
+# tree and compiled with -Disac=isac_base, so both versions link into one program:
+#   ab_bench        expr/ and problems/ (isac_ab_base): evaluations and set-up
+#   ab_stage_bench  also solvers/ (isac_ab_base_solvers, with Ipopt): whole stage solves
 set(ISAC_BENCH_BASELINE "" CACHE STRING "commit for bench/ab/ab_bench (empty: not built)")
 if(ISAC_BENCH_BASELINE)
   set(base_src ${CMAKE_CURRENT_BINARY_DIR}/baseline-${ISAC_BENCH_BASELINE})
-  if(NOT EXISTS ${base_src}/expr/expr.cpp)
-    file(MAKE_DIRECTORY ${base_src})
-    execute_process(
-      COMMAND git -C ${PROJECT_SOURCE_DIR} archive --format=tar ${ISAC_BENCH_BASELINE} expr problems
-      COMMAND tar -x -C ${base_src}
-      RESULT_VARIABLE base_rc)
-    if(NOT base_rc EQUAL 0)
-      message(FATAL_ERROR "isac: cannot extract baseline ${ISAC_BENCH_BASELINE} (git archive)")
+  # solvers/ is checked apart: build trees configured before ab_stage_bench hold only expr/
+  # and problems/.
+  foreach(base_dir_file IN ITEMS expr/expr.cpp problems/stage.cpp solvers/stage_design.cpp)
+    if(NOT EXISTS ${base_src}/${base_dir_file})
+      get_filename_component(base_dir ${base_dir_file} DIRECTORY)
+      file(MAKE_DIRECTORY ${base_src})
+      execute_process(
+        COMMAND git -C ${PROJECT_SOURCE_DIR} archive --format=tar ${ISAC_BENCH_BASELINE} ${base_dir}
+        COMMAND tar -x -C ${base_src}
+        RESULT_VARIABLE base_rc)
+      if(NOT base_rc EQUAL 0)
+        message(FATAL_ERROR "isac: cannot extract ${base_dir}/ of baseline ${ISAC_BENCH_BASELINE} (git archive)")
+      endif()
     endif()
-  endif()
+  endforeach()
   file(GLOB base_sources ${base_src}/expr/*.cpp ${base_src}/problems/*.cpp)
   add_library(isac_ab_base STATIC ${base_sources} ${CMAKE_CURRENT_SOURCE_DIR}/ab/ab_case.cpp)
   target_include_directories(isac_ab_base BEFORE PRIVATE ${base_src})
@@ -79,4 +86,25 @@ if(ISAC_BENCH_BASELINE)
     tomlplusplus::tomlplusplus Threads::Threads ${CMAKE_DL_LIBS})
   target_compile_options(ab_bench PRIVATE -Wall -Wextra)
   message(STATUS "isac: bench/ab/ab_bench against ${ISAC_BENCH_BASELINE}")
+
+  # The baseline's solvers/ (Ipopt as for isac_solvers: pkg-config ipopt, which also passes
+  # HAVE_CSTDDEF) and the baseline's copy of ab_stage_case.cpp.
+  file(GLOB base_solver_sources ${base_src}/solvers/*.cpp)
+  add_library(isac_ab_base_solvers STATIC ${base_solver_sources}
+    ${CMAKE_CURRENT_SOURCE_DIR}/ab/ab_stage_case.cpp)
+  target_include_directories(isac_ab_base_solvers BEFORE PRIVATE ${base_src})
+  target_include_directories(isac_ab_base_solvers PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(isac_ab_base_solvers PRIVATE isac=isac_base HAVE_CSTDDEF)
+  target_link_libraries(isac_ab_base_solvers PUBLIC isac_ab_base PRIVATE PkgConfig::IPOPT
+    Eigen3::Eigen fmt::fmt Threads::Threads nlohmann_json::nlohmann_json
+    tomlplusplus::tomlplusplus ${CMAKE_DL_LIBS})
+  add_executable(ab_stage_bench ab/ab_stage_bench.cpp ab/ab_stage_case.cpp)
+  target_include_directories(ab_stage_bench PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(ab_stage_bench PRIVATE
+    ISAC_AB_BASELINE_NAME="${ISAC_BENCH_BASELINE}")
+  target_link_libraries(ab_stage_bench PRIVATE isac_ab_base_solvers isac_estimation
+    isac_solvers isac_problems isac_expr Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json
+    tomlplusplus::tomlplusplus Threads::Threads ${CMAKE_DL_LIBS})
+  target_compile_options(ab_stage_bench PRIVATE -Wall -Wextra)
+  message(STATUS "isac: bench/ab/ab_stage_bench against ${ISAC_BENCH_BASELINE}")
 endif()

@@ -3,7 +3,7 @@
 // A timed run that prints tables (not Google Benchmark: one solve is the unit, and the point
 // is the success count and the split of the time, not a statistical timing of a tiny loop).
 //
-// Cases (every case is a StageSetup plus the scenario it belongs to):
+// Cases (bench/stage_cases.hpp; every case is a StageSetup plus the scenario it belongs to):
 //  - "first":  stage 1 from the base on the default scenario, N = 25, 80, 400 (--sizes), eta = 0,
 //  0.5, 1, budgets 1.1 E_min(N) (tight) and 1.6 E_min(N).
 //  - "mission": every stage of missions flown with `sca` on the default scenario at
@@ -26,77 +26,14 @@
 #include <string>
 #include <vector>
 
-#include "estimation/mission.hpp"
-#include "problems/propulsion.hpp"
-#include "problems/scenario_io.hpp"
+#include "bench/stage_cases.hpp"
 #include "solvers/stage_design.hpp"
 
 namespace {
 
 using namespace isac;
-
-struct Case {
-  std::string family;
-  std::string label;
-  Scenario scenario;
-  StageSetup setup;
-};
-
-std::vector<std::string> split(const std::string& text) {
-  std::vector<std::string> out;
-  std::stringstream ss(text);
-  for (std::string item; std::getline(ss, item, ',');) {
-    if (!item.empty()) out.push_back(item);
-  }
-  return out;
-}
-
-std::vector<Case> first_stage_cases(const std::vector<int>& sizes) {
-  std::vector<Case> cases;
-  for (int n : sizes) {
-    for (double eta : {0.0, 0.5, 1.0}) {
-      for (double factor : {1.1, 1.6}) {
-        Scenario sc = default_scenario();
-        sc.design.n_stage = n;
-        sc.design.eta = eta;
-        sc.uav.energy_j = factor * least_stage_energy_j(sc.uav, n);
-        char label[96];
-        std::snprintf(label, sizeof label, "N=%d eta=%.1f E=%.1fxEmin", n, eta, factor);
-        cases.push_back({"first", label, sc, first_stage_setup(sc)});
-      }
-    }
-  }
-  return cases;
-}
-
-std::vector<Case> mission_cases(int seeds) {
-  std::vector<Case> cases;
-  for (double energy : {10000.0, 20000.0, 35000.0}) {
-    for (const char* approach : {"tradeoff", "comm-only", "sensing-only"}) {
-      for (int seed = 1; seed <= seeds; ++seed) {
-        Scenario sc = default_scenario();
-        sc.uav.energy_j = energy;
-        MissionOptions o;
-        o.approach = approach;
-        o.eta = sc.design.eta;
-        o.method = "sca";
-        o.seed = static_cast<std::uint64_t>(seed);
-        const MissionResult r = run_mission(sc, o);
-        const std::vector<StageSetup> setups = stage_setups_of(sc, r);
-        for (std::size_t m = 0; m < setups.size(); ++m) {
-          // Stage 1 is the same problem in every seed: keep it once.
-          if (m == 0 && seed > 1) continue;
-          char label[128];
-          std::snprintf(label, sizeof label, "E=%.0fJ %s seed=%d stage=%zu/%zu (N=%d, E_m=%.0fJ)",
-                        energy, approach, seed, m + 1, setups.size(), setups[m].n_waypoints,
-                        setups[m].energy_budget_j);
-          cases.push_back({"mission", label, sc, setups[m]});
-        }
-      }
-    }
-  }
-  return cases;
-}
+using isac_bench::Case;
+using isac_bench::split;
 
 struct Outcome {
   const Case* c = nullptr;
@@ -225,12 +162,8 @@ int main(int argc, char** argv) {
     }
   }
 
-  std::vector<Case> cases;
   const auto t0 = std::chrono::steady_clock::now();
-  for (const std::string& f : families) {
-    std::vector<Case> more = f == "first" ? first_stage_cases(sizes) : mission_cases(seeds);
-    cases.insert(cases.end(), more.begin(), more.end());
-  }
+  std::vector<Case> cases = isac_bench::stage_cases(families, sizes, seeds);
   if (!only.empty()) {
     std::erase_if(cases, [&](const Case& c) { return c.label.find(only) == std::string::npos; });
   }

@@ -1,0 +1,99 @@
+// The cases of the stage-solve benchmarks (bench/stage_solve_bench.cpp and
+// bench/ab/ab_stage_bench.cpp): every case is a StageSetup plus the scenario it belongs to.
+//  - "first":   stage 1 from the base on the default scenario, N = --sizes, eta = 0, 0.5, 1,
+//               budgets 1.1 E_min(N) (tight) and 1.6 E_min(N).
+//  - "mission": every stage of missions flown with `sca` on the default scenario at
+//               E_tot = 10, 20 and 35 kJ, approaches tradeoff (eta 0.8), comm-only and
+//               sensing-only, seeds 1..--seeds: late, energy-tight stages included.
+#pragma once
+
+#include <cstdint>
+#include <cstdio>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "estimation/mission.hpp"
+#include "problems/propulsion.hpp"
+#include "problems/scenario_io.hpp"
+#include "problems/stage.hpp"
+
+namespace isac_bench {
+
+struct Case {
+  std::string family;
+  std::string label;
+  isac::Scenario scenario;
+  isac::StageSetup setup;
+};
+
+inline std::vector<std::string> split(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream ss(text);
+  for (std::string item; std::getline(ss, item, ',');) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+inline std::vector<Case> first_stage_cases(const std::vector<int>& sizes) {
+  using namespace isac;
+  std::vector<Case> cases;
+  for (int n : sizes) {
+    for (double eta : {0.0, 0.5, 1.0}) {
+      for (double factor : {1.1, 1.6}) {
+        Scenario sc = default_scenario();
+        sc.design.n_stage = n;
+        sc.design.eta = eta;
+        sc.uav.energy_j = factor * least_stage_energy_j(sc.uav, n);
+        char label[96];
+        std::snprintf(label, sizeof label, "N=%d eta=%.1f E=%.1fxEmin", n, eta, factor);
+        cases.push_back({"first", label, sc, first_stage_setup(sc)});
+      }
+    }
+  }
+  return cases;
+}
+
+inline std::vector<Case> mission_cases(int seeds) {
+  using namespace isac;
+  std::vector<Case> cases;
+  for (double energy : {10000.0, 20000.0, 35000.0}) {
+    for (const char* approach : {"tradeoff", "comm-only", "sensing-only"}) {
+      for (int seed = 1; seed <= seeds; ++seed) {
+        Scenario sc = default_scenario();
+        sc.uav.energy_j = energy;
+        MissionOptions o;
+        o.approach = approach;
+        o.eta = sc.design.eta;
+        o.method = "sca";
+        o.seed = static_cast<std::uint64_t>(seed);
+        const MissionResult r = run_mission(sc, o);
+        const std::vector<StageSetup> setups = stage_setups_of(sc, r);
+        for (std::size_t m = 0; m < setups.size(); ++m) {
+          // Stage 1 is the same problem in every seed: keep it once.
+          if (m == 0 && seed > 1) continue;
+          char label[128];
+          std::snprintf(label, sizeof label, "E=%.0fJ %s seed=%d stage=%zu/%zu (N=%d, E_m=%.0fJ)",
+                        energy, approach, seed, m + 1, setups.size(), setups[m].n_waypoints,
+                        setups[m].energy_budget_j);
+          cases.push_back({"mission", label, sc, setups[m]});
+        }
+      }
+    }
+  }
+  return cases;
+}
+
+// The cases of the given families ("first", "mission"), in that order.
+inline std::vector<Case> stage_cases(const std::vector<std::string>& families,
+                                     const std::vector<int>& sizes, int seeds) {
+  std::vector<Case> cases;
+  for (const std::string& f : families) {
+    std::vector<Case> more = f == "first" ? first_stage_cases(sizes) : mission_cases(seeds);
+    cases.insert(cases.end(), more.begin(), more.end());
+  }
+  return cases;
+}
+
+}  // namespace isac_bench
