@@ -67,8 +67,9 @@ struct DesignParams {
   int n_stage = 25;               // N_stg, waypoints per stage
   std::string method = "sca";     // "sca", "direct" or "sca+direct"
   std::string scaling = "paper";  // "paper" or "reference" (clarification 3)
-  // Multistart: comma-separated start families (problems/stage.hpp start_families()).
-  std::string starts = "straight";
+  // Multistart: comma-separated start families (problems/stage.hpp start_families()), or
+  // "auto": the method's default (solvers/stage_design.hpp default_starts).
+  std::string starts = "auto";
 };
 
 struct EstimationParams {

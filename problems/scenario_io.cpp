@@ -106,8 +106,9 @@ const std::vector<KeyInfo>& key_table() {
       {"design.starts",
        ISAC_FIELD(design.starts),
        Rule::choice_list,
-       "multistart: start families tried per stage design, comma-separated; the best is kept",
-       {"straight", "user", "estimate", "loop"}},
+       "multistart: start families tried per stage design, comma-separated (the best is kept), "
+       "or auto (direct: straight,user; sca, sca+direct: straight)",
+       {"auto", "straight", "user", "estimate", "loop"}},
       {"estimation.runs", ISAC_FIELD(estimation.runs), Rule::at_least_one, "Monte Carlo runs"},
       {"estimation.seed", ISAC_FIELD(estimation.seed), Rule::nonnegative, "RNG seed"},
   };
@@ -421,6 +422,8 @@ void check_choice(const KeyInfo& key, const std::string& text, const Scenario& s
   if (key.rule != Rule::choice_list) return;
   const std::vector<std::string> items = split_list(text);
   if (items.empty()) invalid(key, s, "is empty; give one or more of " + format_choices(key));
+  if (items.size() > 1 && std::find(items.begin(), items.end(), "auto") != items.end())
+    invalid(key, s, "mixes \"auto\" with start families; give either \"auto\" or a list");
   for (std::size_t i = 0; i < items.size(); ++i) {
     if (!allowed(items[i]))
       invalid(key, s,

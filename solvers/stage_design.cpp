@@ -80,27 +80,35 @@ std::unique_ptr<StageDesigner> make_stage_designer(const std::string& method,
                                                    const DesignOptions& options) {
   std::unique_ptr<StageDesigner> base = make_single(method, options);
   const std::vector<std::string> families = start_families();
-  if (options.starts.empty()) {
-    throw std::invalid_argument("design starts: the list is empty; use one or more of: " +
-                                join(families));
-  }
-  for (const std::string& f : options.starts) {
+  const std::vector<std::string> starts =
+      options.starts.empty() ? default_starts(method) : options.starts;
+  for (const std::string& f : starts) {
     if (std::find(families.begin(), families.end(), f) == families.end()) {
       throw std::invalid_argument("design starts: '" + f + "' is not one of: " + join(families));
     }
   }
-  if (options.starts == std::vector<std::string>{"straight"}) return base;
-  return std::make_unique<MultistartDesigner>(std::move(base), options.starts);
+  if (starts == std::vector<std::string>{"straight"}) return base;
+  return std::make_unique<MultistartDesigner>(std::move(base), starts, !options.starts.empty());
+}
+
+std::vector<std::string> default_starts(const std::string& method) {
+  if (method == "direct") return {"straight", "user"};
+  return {"straight"};
 }
 
 MultistartDesigner::MultistartDesigner(std::unique_ptr<StageDesigner> base,
-                                       std::vector<std::string> starts)
-    : base_(std::move(base)), starts_(std::move(starts)) {}
+                                       std::vector<std::string> starts, bool explicit_starts)
+    : base_(std::move(base)), starts_(std::move(starts)), explicit_starts_(explicit_starts) {}
 
 std::string MultistartDesigner::name() const { return base_->name() + "[" + join(starts_) + "]"; }
 
 StageDesign MultistartDesigner::design(const ModelConstants& k, const StageSetup& setup) const {
   check_setup(setup);
+  if (!setup.initial_waypoints.empty() && !explicit_starts_) {
+    StageDesign d = base_->design(k, setup);
+    d.start = "given";
+    return d;
+  }
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::pair<std::string, std::vector<Vec2>>> paths;
   if (!setup.initial_waypoints.empty()) paths.emplace_back("given", setup.initial_waypoints);

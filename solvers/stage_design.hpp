@@ -55,7 +55,11 @@ struct DesignOptions {
   // problems/stage.hpp). One entry: a single solve from it. Several: the method runs from
   // each, and the best feasible design that reports success is kept (ties: the earlier
   // family), else the best feasible one.
-  std::vector<std::string> starts = {"straight"};
+  // Empty: the method's default, what measured best (docs/METHODS.md): {"straight"} for sca
+  // and sca+direct, {"straight", "user"} for direct (from the straight start alone, direct
+  // ends in a sensing-heavy local optimum of late, energy-tight stages; the user start finds
+  // the better one at twice the cost).
+  std::vector<std::string> starts;
   static SolverOptions default_ipopt_options();
 };
 
@@ -66,12 +70,14 @@ class StageDesigner {
   virtual StageDesign design(const ModelConstants& k, const StageSetup& setup) const = 0;
 };
 
-// "sca", "direct" or "sca+direct", wrapped in a MultistartDesigner unless options.starts is
-// {"straight"}; throws std::invalid_argument naming the valid methods or start families
-// otherwise.
+// "sca", "direct" or "sca+direct", wrapped in a MultistartDesigner unless the starts
+// (options.starts, or default_starts(method) when empty) are {"straight"}; throws
+// std::invalid_argument naming the valid methods or start families otherwise.
 std::unique_ptr<StageDesigner> make_stage_designer(const std::string& method,
                                                    const DesignOptions& options = {});
 std::vector<std::string> stage_designer_names();
+// The start families a method uses when DesignOptions::starts is empty.
+std::vector<std::string> default_starts(const std::string& method);
 
 class DirectDesigner : public StageDesigner {
  public:
@@ -105,18 +111,22 @@ class ScaDesigner : public StageDesigner {
   DesignOptions options_;
 };
 
-// Runs `base` from every start family of options.starts (setup.initial_waypoints, when given,
-// is tried first under the name "given") and keeps the best (see DesignOptions::starts). The
-// design's status names every start's outcome; its iteration counts and times are the sums.
+// Runs `base` from every start family of `starts` and keeps the best (see
+// DesignOptions::starts). A setup with initial_waypoints given: with `explicit_starts` (the
+// user listed the families) that path is tried first, as "given", beside them; otherwise (the
+// method's default starts) only that path is used, as a plain designer would. The design's
+// status names every start's outcome; its iteration counts and times are the sums.
 class MultistartDesigner : public StageDesigner {
  public:
-  MultistartDesigner(std::unique_ptr<StageDesigner> base, std::vector<std::string> starts);
+  MultistartDesigner(std::unique_ptr<StageDesigner> base, std::vector<std::string> starts,
+                     bool explicit_starts = true);
   std::string name() const override;  // e.g. "direct[straight,user]" (distinct cache keys)
   StageDesign design(const ModelConstants& k, const StageSetup& setup) const override;
 
  private:
   std::unique_ptr<StageDesigner> base_;
   std::vector<std::string> starts_;
+  bool explicit_starts_ = true;
 };
 
 }  // namespace isac

@@ -108,9 +108,9 @@ TEST(StageSolveSample, LateTightStagesSolveWithEveryMethod) {
     const auto designer = make_stage_designer(method);
     for (std::size_t i = 0; i < setups.size(); ++i) {
       const StageDesign d = designer->design(k, setups[i]);
-      const std::string what = method + " case " + std::to_string(i) + " (N = " +
-                               std::to_string(setups[i].n_waypoints) + ", E_m = " +
-                               std::to_string(setups[i].energy_budget_j) + " J): " + d.status;
+      const std::string what =
+          method + " case " + std::to_string(i) + " (N = " + std::to_string(setups[i].n_waypoints) +
+          ", E_m = " + std::to_string(setups[i].energy_budget_j) + " J): " + d.status;
       EXPECT_TRUE(d.success) << what;
       EXPECT_FALSE(d.fell_back) << what;
       EXPECT_FALSE(contains(d.status, "Iteration_Limit")) << what;
@@ -214,7 +214,9 @@ TEST(Multistart, KeepsTheBestStartAndNamesEveryOutcome) {
   setup.energy_budget_j = 10000.0;
   DesignOptions several;
   several.starts = {"straight", "user", "loop"};
-  const StageDesign single = make_stage_designer("direct")->design(k, setup);
+  DesignOptions one;
+  one.starts = {"straight"};
+  const StageDesign single = make_stage_designer("direct", one)->design(k, setup);
   const auto multi = make_stage_designer("direct", several);
   EXPECT_EQ(multi->name(), "direct[straight,user,loop]");
   const StageDesign best = multi->design(k, setup);
@@ -235,12 +237,14 @@ TEST(Multistart, BadStartListsAreRefusedByNameAndAsAScenarioKey) {
     EXPECT_TRUE(contains(e.what(), "'spiral' is not one of: straight,user,estimate,loop"))
         << e.what();
   }
-  o.starts = {};
-  EXPECT_THROW(make_stage_designer("sca", o), std::invalid_argument);
+  o.starts = {};  // the method's default
+  EXPECT_EQ(make_stage_designer("sca", o)->name(), "sca");
+  EXPECT_EQ(make_stage_designer("direct", o)->name(), "direct[straight,user]");
   for (const auto& [assignment, message] : std::vector<std::pair<std::string, std::string>>{
            {"design.starts=\"straight,spiral\"", "has 'spiral', which is not allowed"},
            {"design.starts=\"user,user\"", "names 'user' twice"},
-           {"design.starts=\" , \"", "is empty"}}) {
+           {"design.starts=\" , \"", "is empty"},
+           {"design.starts=\"auto,user\"", "mixes \"auto\""}}) {
     try {
       load_scenario("", {assignment});
       ADD_FAILURE() << assignment << " accepted";
