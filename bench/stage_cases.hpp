@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -95,5 +96,49 @@ inline std::vector<Case> stage_cases(const std::vector<std::string>& families,
   }
   return cases;
 }
+
+// The command-line flags both stage benchmarks share.
+struct CaseFlags {
+  std::vector<std::string> methods{"sca", "direct", "sca+direct"};
+  std::vector<std::string> families{"first", "mission"};
+  int seeds = 3;
+  std::vector<int> sizes{25, 80, 400};
+  std::string only;  // keep the cases whose label contains this
+  std::string csv;   // also write one row per solve here
+  static constexpr const char* kUsage =
+      "[--methods sca,direct,sca+direct] [--families first,mission] [--seeds S] "
+      "[--sizes 25,80,400] [--only TEXT] [--csv FILE]";
+
+  // Takes flag `a` when it is one of these (reading its value with `value()`); false if not.
+  template <class Value>
+  bool parse(const std::string& a, Value&& value) {
+    if (a == "--methods") {
+      methods = split(value());
+    } else if (a == "--families") {
+      families = split(value());
+    } else if (a == "--seeds") {
+      seeds = std::atoi(value().c_str());
+    } else if (a == "--sizes") {
+      sizes.clear();
+      for (const std::string& v : split(value())) sizes.push_back(std::atoi(v.c_str()));
+    } else if (a == "--only") {
+      only = value();
+    } else if (a == "--csv") {
+      csv = value();
+    } else {
+      return false;
+    }
+    return true;
+  }
+
+  // The cases of these flags (stage_cases, then the --only filter).
+  std::vector<Case> cases() const {
+    std::vector<Case> all = stage_cases(families, sizes, seeds);
+    if (!only.empty()) {
+      std::erase_if(all, [&](const Case& c) { return c.label.find(only) == std::string::npos; });
+    }
+    return all;
+  }
+};
 
 }  // namespace isac_bench

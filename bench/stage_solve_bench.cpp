@@ -98,12 +98,7 @@ double log_log_slope(const std::vector<Outcome>& outcomes) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::vector<std::string> methods{"sca", "direct", "sca+direct"};
-  std::vector<std::string> families{"first", "mission"};
-  int seeds = 3;
-  std::vector<int> sizes{25, 80, 400};
-  std::string only;  // keep the cases whose label contains this
-  std::string csv;   // also write one row per solve here
+  isac_bench::CaseFlags flags;
   bool list_failures = false;
   DesignOptions design;
   for (int i = 1; i < argc; ++i) {
@@ -115,13 +110,8 @@ int main(int argc, char** argv) {
       }
       return argv[++i];
     };
-    if (a == "--methods") {
-      methods = split(value());
-    } else if (a == "--families") {
-      families = split(value());
-    } else if (a == "--seeds") {
-      seeds = std::atoi(value().c_str());
-    } else if (a == "--sca-proximal") {
+    if (flags.parse(a, value)) continue;
+    if (a == "--sca-proximal") {
       design.sca_proximal = std::atof(value().c_str());
     } else if (a == "--sca-curvature") {
       design.sca_crb_curvature = value() == "on";
@@ -141,38 +131,26 @@ int main(int argc, char** argv) {
       } else {
         design.ipopt[name] = text;
       }
-    } else if (a == "--csv") {
-      csv = value();
-    } else if (a == "--only") {
-      only = value();
-    } else if (a == "--sizes") {
-      sizes.clear();
-      for (const std::string& v : split(value())) sizes.push_back(std::atoi(v.c_str()));
     } else if (a == "--list-failures") {
       list_failures = true;
     } else {
       std::fprintf(stderr,
-                   "usage: stage_solve_bench [--methods sca,direct,sca+direct] [--families "
-                   "first,mission] [--seeds S] [--sizes 25,80,400] [--sca-proximal RHO] "
-                   "[--sca-curvature on|off] "
+                   "usage: stage_solve_bench %s [--sca-proximal RHO] [--sca-curvature on|off] "
                    "[--sca-warm-start on|off] [--starts straight,user,estimate,loop] [--ipopt "
-                   "NAME=VALUE] [--only TEXT] [--csv FILE] "
-                   "[--list-failures]\n");
+                   "NAME=VALUE] [--list-failures]\n",
+                   isac_bench::CaseFlags::kUsage);
       return a == "--help" || a == "-h" ? 0 : 2;
     }
   }
 
   const auto t0 = std::chrono::steady_clock::now();
-  std::vector<Case> cases = isac_bench::stage_cases(families, sizes, seeds);
-  if (!only.empty()) {
-    std::erase_if(cases, [&](const Case& c) { return c.label.find(only) == std::string::npos; });
-  }
+  const std::vector<Case> cases = flags.cases();
   const double collect_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("%zu cases (collected in %.1f s)\n\n", cases.size(), collect_s);
 
   std::map<std::string, std::vector<Outcome>> results;
-  for (const std::string& method : methods) {
+  for (const std::string& method : flags.methods) {
     const auto designer = make_stage_designer(method, design);
     for (const Case& c : cases) {
       const ModelConstants k = ModelConstants::from(c.scenario);
@@ -181,7 +159,7 @@ int main(int argc, char** argv) {
   }
 
   print_totals_header();
-  for (const std::string& method : methods) {
+  for (const std::string& method : flags.methods) {
     Totals all;
     std::map<std::string, Totals> by_family;
     std::map<int, Totals> by_n;
@@ -195,7 +173,7 @@ int main(int argc, char** argv) {
     print_totals(method, "all", all);
   }
   std::printf("\nstart kept (multistart):");
-  for (const std::string& method : methods) {
+  for (const std::string& method : flags.methods) {
     std::map<std::string, int> wins;
     for (const Outcome& o : results[method]) ++wins[o.d.start];
     std::printf(" %s:", method.c_str());
@@ -203,21 +181,21 @@ int main(int argc, char** argv) {
     std::printf(";");
   }
   std::printf("\nlog-log slope of the solve time against N (first-stage cases):");
-  for (const std::string& method : methods) {
+  for (const std::string& method : flags.methods) {
     std::printf(" %s %.2f;", method.c_str(), log_log_slope(results[method]));
   }
   std::printf("\n");
 
-  if (!csv.empty()) {
-    std::FILE* f = std::fopen(csv.c_str(), "w");
+  if (!flags.csv.empty()) {
+    std::FILE* f = std::fopen(flags.csv.c_str(), "w");
     if (!f) {
-      std::fprintf(stderr, "stage_solve_bench: cannot write %s\n", csv.c_str());
+      std::fprintf(stderr, "stage_solve_bench: cannot write %s\n", flags.csv.c_str());
       return 1;
     }
     std::fprintf(f,
                  "method,family,case,success,fell_back,status,objective,iterations,"
                  "inner_iterations,solve_s\n");
-    for (const std::string& method : methods) {
+    for (const std::string& method : flags.methods) {
       for (const Outcome& o : results[method]) {
         std::fprintf(f, "%s,%s,\"%s\",%d,%d,\"%s\",%.12g,%d,%d,%.6f\n", method.c_str(),
                      o.c->family.c_str(), o.c->label.c_str(), o.d.success, o.d.fell_back,
@@ -228,7 +206,7 @@ int main(int argc, char** argv) {
     std::fclose(f);
   }
   if (cases.size() == 1) {  // one case: its objective history, for diagnosis
-    for (const std::string& method : methods) {
+    for (const std::string& method : flags.methods) {
       std::printf("\nhistory of %s:", method.c_str());
       for (double j : results[method][0].d.objective_history) std::printf(" %.9g", j);
       std::printf("\n");
@@ -236,7 +214,7 @@ int main(int argc, char** argv) {
   }
   if (list_failures) {
     std::printf("\nFailures:\n");
-    for (const std::string& method : methods) {
+    for (const std::string& method : flags.methods) {
       for (const Outcome& o : results[method]) {
         const bool limit = o.d.status.find("Iteration_Limit") != std::string::npos;
         if (o.d.success && !o.d.fell_back && !limit) continue;

@@ -57,23 +57,6 @@ std::vector<Vec2> even_step_path(const Vec2& start, const Vec2& goal, double ste
   return path;
 }
 
-}  // namespace
-
-std::vector<Vec2> initial_stage_path(const ModelConstants& k, const StageSetup& setup) {
-  const Vec2 goal = midpoint(setup.target_estimate, k.user);
-  const int n = setup.n_waypoints;
-  const int n_hover = static_cast<int>(hover_indices(n, k.mu).size());
-  double v_best = 0.0;
-  min_propulsion_power_w(k.power, k.vmax_mps, &v_best);
-  const double slow_step = v_best * k.flight_s;
-  std::vector<Vec2> path =
-      straight_path(setup.start, goal, setup.vstr_mps * k.flight_s, n, slow_step);
-  if (path_energy_j(k, setup.start, path, n_hover) <= setup.energy_budget_j) return path;
-  return even_step_path(setup.start, goal, slow_step, n);
-}
-
-namespace {
-
 // Towards `goal` at Vstr (back and forth once there), or at the power-minimising speed when
 // that does not fit the budget.
 std::vector<Vec2> path_towards(const ModelConstants& k, const StageSetup& setup, const Vec2& goal) {
@@ -87,6 +70,14 @@ std::vector<Vec2> path_towards(const ModelConstants& k, const StageSetup& setup,
   if (path_energy_j(k, setup.start, path, n_hover) <= setup.energy_budget_j) return path;
   return even_step_path(setup.start, goal, slow_step, n);
 }
+
+}  // namespace
+
+std::vector<Vec2> initial_stage_path(const ModelConstants& k, const StageSetup& setup) {
+  return path_towards(k, setup, midpoint(setup.target_estimate, k.user));
+}
+
+namespace {
 
 // Towards the estimate until a circle of radius H about it, then round it at the
 // power-minimising speed; points outside the area are clamped into it (clamping shortens no

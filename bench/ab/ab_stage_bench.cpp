@@ -140,12 +140,7 @@ double load_average() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::vector<std::string> methods{"sca", "direct", "sca+direct"};
-  std::vector<std::string> families{"first", "mission"};
-  int seeds = 3;
-  std::vector<int> sizes{25, 80, 400};
-  std::string only;  // keep the cases whose label contains this
-  std::string csv;   // also write one row per solve here
+  isac_bench::CaseFlags flags;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const auto value = [&]() -> std::string {
@@ -155,25 +150,9 @@ int main(int argc, char** argv) {
       }
       return argv[++i];
     };
-    if (a == "--methods") {
-      methods = split(value());
-    } else if (a == "--families") {
-      families = split(value());
-    } else if (a == "--seeds") {
-      seeds = std::atoi(value().c_str());
-    } else if (a == "--sizes") {
-      sizes.clear();
-      for (const std::string& v : split(value())) sizes.push_back(std::atoi(v.c_str()));
-    } else if (a == "--only") {
-      only = value();
-    } else if (a == "--csv") {
-      csv = value();
-    } else {
-      std::fprintf(stderr,
-                   "usage: ab_stage_bench [--methods sca,direct,sca+direct] [--families "
-                   "first,mission] [--seeds S] [--sizes 25,80,400] [--only TEXT] [--csv FILE]\n");
-      return a == "--help" || a == "-h" ? 0 : 2;
-    }
+    if (flags.parse(a, value)) continue;
+    std::fprintf(stderr, "usage: ab_stage_bench %s\n", isac_bench::CaseFlags::kUsage);
+    return a == "--help" || a == "-h" ? 0 : 2;
   }
 
   // Both versions run in this process: the allocator tuning of this tree (IpoptSolver calls it
@@ -181,10 +160,7 @@ int main(int argc, char** argv) {
   isac::tune_allocator_for_solvers();
 
   const auto t0 = std::chrono::steady_clock::now();
-  std::vector<Case> cases = isac_bench::stage_cases(families, sizes, seeds);
-  if (!only.empty()) {
-    std::erase_if(cases, [&](const Case& c) { return c.label.find(only) == std::string::npos; });
-  }
+  const std::vector<Case> cases = flags.cases();
   std::vector<isac_ab::StageCase> plain;
   for (const Case& c : cases) plain.push_back(to_plain(c));
   const double collect_s =
@@ -192,12 +168,12 @@ int main(int argc, char** argv) {
   const double load_before = load_average();
   std::fprintf(stderr, "ab_stage_bench: %zu cases (collected in %.1f s), methods", cases.size(),
                collect_s);
-  for (const std::string& m : methods) std::fprintf(stderr, " %s", m.c_str());
+  for (const std::string& m : flags.methods) std::fprintf(stderr, " %s", m.c_str());
   std::fprintf(stderr, "\n");
 
   std::map<std::string, std::vector<Pair>> results;
   const auto run0 = std::chrono::steady_clock::now();
-  for (const std::string& method : methods) {
+  for (const std::string& method : flags.methods) {
     for (std::size_t i = 0; i < cases.size(); ++i) {
       Pair p;
       p.c = &cases[i];
@@ -226,12 +202,12 @@ int main(int argc, char** argv) {
   std::printf(
       "Both versions run in this one process, alternating which designs a case first. This "
       "tree's allocator tuning (solvers/allocator_tuning.hpp) applies to the baseline's solves "
-      "too, which can only make the baseline faster: the time ratios are conservative.\n"
+      "too, which can flags.only make the baseline faster: the time ratios are conservative.\n"
       "success: success, not fell back, no Iteration_Limit in the status. Times: the designs' "
       "solve_s (wall). Ratios: totals new / totals base. J compared over the cases where both "
       "designs are feasible (J is minimised: new better = relative difference < -1e-6).\n\n");
   print_header();
-  for (const std::string& method : methods) {
+  for (const std::string& method : flags.methods) {
     Row all;
     std::map<std::string, Row> by_family;
     std::map<int, Row> by_n;
@@ -249,16 +225,16 @@ int main(int argc, char** argv) {
     if (by_family.size() > 1) print_row(method, "all", all);
   }
 
-  if (!csv.empty()) {
-    std::FILE* f = std::fopen(csv.c_str(), "w");
+  if (!flags.csv.empty()) {
+    std::FILE* f = std::fopen(flags.csv.c_str(), "w");
     if (!f) {
-      std::fprintf(stderr, "ab_stage_bench: cannot write %s\n", csv.c_str());
+      std::fprintf(stderr, "ab_stage_bench: cannot write %s\n", flags.csv.c_str());
       return 1;
     }
     std::fprintf(f,
                  "method,family,case,side,first,success,fell_back,status,feasible,objective,"
                  "iterations,inner_iterations,solve_s,wall_s\n");
-    for (const std::string& method : methods) {
+    for (const std::string& method : flags.methods) {
       for (const Pair& p : results[method]) {
         for (const bool is_base : {true, false}) {
           const isac_ab::StageOutcome& o = is_base ? p.base : p.neu;
