@@ -43,7 +43,8 @@ MissionOptions mission_options(const Scenario& s, const MissionFlags& flags) {
   o.method = flags.method.value_or(s.design.method);
   o.seed = flags.seed.value_or(static_cast<std::uint64_t>(s.estimation.seed));
   o.design.exact_hessian = !flags.limited_memory;
-  if (s.design.starts != "auto") o.design.starts = split_list(s.design.starts);
+  const std::vector<std::string> starts = split_list(s.design.starts);
+  if (starts != std::vector<std::string>{"auto"}) o.design.starts = starts;
   return o;
 }
 

@@ -194,6 +194,12 @@ std::vector<StageSetup> stage_setups_of(const Scenario& sc, const MissionResult&
   std::vector<StageSetup> setups;
   if (r.approach == "straight") return setups;
   const ModelConstants k = ModelConstants::from(sc);
+  std::size_t total = 0;
+  for (const StageRecord& rec : r.stages) total += static_cast<std::size_t>(rec.waypoints);
+  if (total != r.waypoints.size()) {
+    throw std::invalid_argument("stage_setups_of: the stages hold " + std::to_string(total) +
+                                " waypoints, the mission " + std::to_string(r.waypoints.size()));
+  }
   Flight f;
   f.position = sc.uav.base;
   std::size_t next = 0;

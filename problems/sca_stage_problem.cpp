@@ -95,7 +95,7 @@ ScaStageProblem::ScaStageProblem(const ModelConstants& k, const StageSetup& setu
     crb_terms.push_back(grad[2 * j + 1] * (hy[j] - hy_lin[j]) / length);
   }
   if (options.crb_curvature && !lin_symbols.empty()) {
-    // 1/2 d^T B d with d = (h - h') / L, as sum_{i >= j} c_ij d_i d_j (c_ii = B_ii / 2,
+    // 1/2 d^T B d with d = (h - h') / U, as sum_{i >= j} c_ij d_i d_j (c_ii = B_ii / 2,
     // c_ij = B_ij): B is filled in by subproblem_parameters.
     const int m = static_cast<int>(lin_symbols.size());
     n_hover_coordinates_ = m;

@@ -40,7 +40,7 @@ struct ScaStageOptions {
   // points and SCA crawls where the CRB is curved (27 iterations for 3% at eta = 1). A project
   // option beyond the paper (docs/METHODS.md); the model still matches the CRB's value and
   // gradient at h', so the fixed points are the same.
-  bool crb_curvature = false;
+  bool crb_curvature = true;  // the default of DesignOptions::sca_crb_curvature too
 };
 
 class ScaStageProblem : public ScaProblem {
@@ -73,6 +73,8 @@ class ScaStageProblem : public ScaProblem {
   // crb_curvature: the CRB's Hessian in the hovering points (units of U) as a function of the
   // subproblem's parameters, its lower-triangle pattern, and where the model's coefficients
   // start among the parameters.
+  // Evaluated in the const subproblem_parameters (Function::eval uses its own work vector):
+  // a ScaStageProblem must not be used from two threads at once (each design makes its own).
   mutable expr::Function crb_hessian_;
   int curvature_parameters_ = -1;
   int n_hover_coordinates_ = 0;

@@ -38,12 +38,12 @@ Scenario load_scenario_file(const std::string& path);
 // in error messages.
 Scenario parse_scenario_toml(std::string_view toml_text, std::string_view source_name = "<string>");
 
-// Applies one "section.key=value" assignment as given on a command line. The value is TOML
-// ("20000", "1e6", "[1300, 1200]", "\"direct\""); a string key also takes its value unquoted
-// ("design.method=direct").
 // "a, b,c" -> {"a", "b", "c"} (items trimmed of spaces, empty items dropped).
 std::vector<std::string> split_list(std::string_view text);
 
+// Applies one "section.key=value" assignment as given on a command line. The value is TOML
+// ("20000", "1e6", "[1300, 1200]", "\"direct\""); a string key also takes its value unquoted
+// ("design.method=direct").
 void apply_override(Scenario& scenario, std::string_view assignment);
 
 // Throws ScenarioError naming the first parameter that is out of range: non-finite numbers,

@@ -67,8 +67,13 @@ std::vector<Vec2> path_towards(const ModelConstants& k, const StageSetup& setup,
   const double slow_step = v_best * k.flight_s;
   std::vector<Vec2> path =
       straight_path(setup.start, goal, setup.vstr_mps * k.flight_s, n, slow_step);
-  if (path_energy_j(k, setup.start, path, n_hover) <= setup.energy_budget_j) return path;
-  return even_step_path(setup.start, goal, slow_step, n);
+  if (path_energy_j(k, setup.start, path, n_hover) > setup.energy_budget_j) {
+    path = even_step_path(setup.start, goal, slow_step, n);
+  }
+  // Stepping past a goal on the boundary can leave the area: clamp back into it (clamping to
+  // a box never lengthens a step, so the speed limit and the energy still hold).
+  for (Vec2& p : path) p = {std::clamp(p[0], 0.0, k.lx), std::clamp(p[1], 0.0, k.ly)};
+  return path;
 }
 
 }  // namespace
@@ -109,8 +114,18 @@ std::vector<Vec2> loop_path(const ModelConstants& k, const StageSetup& setup) {
     p = {std::clamp(p[0], 0.0, k.lx), std::clamp(p[1], 0.0, k.ly)};
     path.push_back(p);
   }
-  if (path_energy_j(k, setup.start, path, n_hover) <= setup.energy_budget_j) return path;
-  return even_step_path(setup.start, c, slow_step, n);
+  // Near a corner of the area, clamped circle points can coincide: a standing waypoint, which
+  // makes the SCA's lifting degenerate (see straight_path). Then, and when the loop costs too
+  // much, fly towards the estimate instead.
+  bool standing = false;
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    const Vec2& prev = i == 0 ? setup.start : path[i - 1];
+    standing = standing || (path[i][0] == prev[0] && path[i][1] == prev[1]);
+  }
+  if (!standing && path_energy_j(k, setup.start, path, n_hover) <= setup.energy_budget_j) {
+    return path;
+  }
+  return path_towards(k, setup, c);
 }
 
 }  // namespace

@@ -21,9 +21,11 @@ bool user_tuned_malloc() {
 bool apply() {
 #if defined(__GLIBC__)
   if (user_tuned_malloc()) return false;
-  const bool ok = mallopt(M_MMAP_THRESHOLD, 256 << 20) == 1 &&
-                  mallopt(M_TRIM_THRESHOLD, 1 << 30) == 1 && mallopt(M_TOP_PAD, 64 << 20) == 1;
-  return ok;
+  // Each setting on its own: one that a C library rejects does not stop the others.
+  const bool mmap = mallopt(M_MMAP_THRESHOLD, 256 << 20) == 1;
+  const bool trim = mallopt(M_TRIM_THRESHOLD, 1 << 30) == 1;
+  const bool pad = mallopt(M_TOP_PAD, 64 << 20) == 1;
+  return mmap || trim || pad;
 #else
   return false;
 #endif

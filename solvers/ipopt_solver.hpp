@@ -39,7 +39,8 @@
 //    user set them, warm_start_init_point = yes, warm_start_bound_push = 1e-6,
 //    warm_start_mult_bound_push = 1e-6 and mu_init = 1e-6 (the start is near the solution; a
 //    large barrier parameter would push it away again). solve(nlp, x0) with
-//    warm_start_init_point = yes gives "Invalid_Option": there are no multipliers to start from.
+//    warm_start_init_point = yes is a failed solve (get_starting_point refuses: there are no
+//    multipliers to start from).
 #pragma once
 
 #include <string>

@@ -74,13 +74,27 @@ ScaResult ScaSolver::solve(const ScaProblem& problem, const NlpSolver& inner) co
   std::vector<double> z = problem.initial_point();
   double j = problem.objective(z);
   result.history.push_back({j, 0.0, problem.metrics(z), "", 0, 0.0});
-  WarmStart warm;  // multipliers of the last subproblem (empty before the first)
+  WarmStart warm;  // multipliers of the last subproblem that succeeded
+  bool have_warm = false;
   for (int l = 1; l <= options_.max_iterations; ++l) {
     sub.set_parameters(problem.subproblem_parameters(z));
     SolveResult s;
-    if (options_.warm_start && !warm.lambda.empty()) {
+    if (options_.warm_start && have_warm) {
       warm.x = z;
       s = inner.solve_warm(sub, warm);
+      // A warm start that fails must not fail where a cold one would not: retry cold once.
+      if (!s.success && !s.acceptable) {
+        const int warm_iterations = s.iterations;
+        const double warm_s = s.wall_s, warm_eval_s = s.evaluation_s,
+                     warm_linear_s = s.linear_solver_s;
+        add_counts(result.inner_evaluations, s.evaluations);
+        s = inner.solve(sub, z);
+        s.iterations += warm_iterations;
+        s.wall_s += warm_s;
+        s.evaluation_s += warm_eval_s;
+        s.linear_solver_s += warm_linear_s;
+        s.status += " (after a failed warm start)";
+      }
     } else {
       s = inner.solve(sub, z);
     }
@@ -98,7 +112,8 @@ ScaResult ScaSolver::solve(const ScaProblem& problem, const NlpSolver& inner) co
       result.status = "Inner_Solver_Failed: " + s.status;
       break;
     }
-    if (s.success || s.acceptable) {
+    have_warm = s.success || s.acceptable;  // no stale multipliers after a failure
+    if (have_warm) {
       warm.lambda = s.lambda;
       warm.z_lower = s.z_lower;
       warm.z_upper = s.z_upper;

@@ -189,6 +189,7 @@ StageDesign DirectDesigner::design(const ModelConstants& k, const StageSetup& se
   }
   if (options_.direct_sca_rescue) attempts.push_back({first, " (from the SCA design)", true});
   bool improved = false;
+  bool kept_sca = false, sca_success = false;  // the kept point is the rescue's SCA design
   for (const Attempt& a : attempts) {
     std::vector<double> x0 = problem.variables(start);
     if (a.from_sca) {
@@ -204,6 +205,8 @@ StageDesign DirectDesigner::design(const ModelConstants& k, const StageSetup& se
         d.waypoints = sca.waypoints;
         d.metrics = sca.metrics;
         improved = true;
+        kept_sca = true;
+        sca_success = sca.success;
       }
     }
     const SolveResult s = IpoptSolver(a.options).solve(compiled, x0);
@@ -220,10 +223,17 @@ StageDesign DirectDesigner::design(const ModelConstants& k, const StageSetup& se
         d.waypoints = w;
         d.metrics = m;
         improved = true;
+        kept_sca = false;
       }
     }
     d.success = s.success;
     if (s.success) break;
+  }
+  if (!d.success && kept_sca) {
+    // Every Ipopt run failed, but the design returned is the rescue's SCA design: its
+    // outcome is the design's.
+    d.success = sca_success;
+    d.status += " (the SCA design kept)";
   }
   d.fell_back = !improved;
   record(d, d.metrics);
@@ -243,6 +253,8 @@ StageDesign ScaDesigner::design(const ModelConstants& k, const StageSetup& setup
   // Each subproblem starts from the previous iterate, a feasible point near its solution: a
   // small initial barrier parameter (unless set) halves Ipopt's iterations on the default
   // scenario at the same optima (measured: 1546 -> 893 inner iterations per mission).
+  // (Warm-started subproblems use it too: it is what was measured; IpoptSolver's own warm-start
+  // default, 1e-6, applies only when no mu_init is set.)
   if (!inner.count("mu_init")) inner["mu_init"] = 1e-3;
   // The subproblem is convex, but Ipopt's least-squares multiplier estimate at a cold start
   // can give its concave liftings (51a) the wrong sign, hence negative curvature and heavy

@@ -213,22 +213,35 @@ TEST(ScaStageProblem, SubproblemPatternsHaveNoStructuralZeros) {
   const ModelConstants k = default_constants();
   std::mt19937_64 rng(6);
   for (const Case& c : cases()) {
-    const ScaStageProblem sca(k, c.setup);
-    CompiledNlp nlp(sca.subproblem());
-    const std::vector<double> z_lin = sca.point_of(perturbed_path(k, c.setup, rng, 4.0));
-    nlp.set_parameters(sca.subproblem_parameters(z_lin));
-    const std::vector<double> x = sca.point_of(perturbed_path(k, c.setup, rng, 4.0));
-    EXPECT_EQ(zero_hessian_entries(nlp, x, random_multipliers(nlp.m(), rng)), 0) << c.name;
-    EXPECT_EQ(zero_jacobian_entries(nlp, x), 0) << c.name;
-    // The objective is linear in the hovering points (eq. 53) and the rate bound separable, so
-    // the waypoint block of the Hessian is that of the energy (neighbours only), and delta's
-    // block is diagonal (from 1 / delta^2 in 51a); xi enters linearly.
-    const int n = c.setup.n_waypoints;
-    for (const auto& [r, col] : pattern_of(nlp.hessian_rows(), nlp.hessian_cols())) {
-      if (r < 2 * n) {
-        EXPECT_LE(r / 2 - col / 2, 1) << c.name << ": (" << r << ", " << col << ")";
+    for (const bool curvature : {false, true}) {
+      const ScaStageProblem sca(k, c.setup, {.crb_curvature = curvature});
+      CompiledNlp nlp(sca.subproblem());
+      const std::vector<double> z_lin = sca.point_of(perturbed_path(k, c.setup, rng, 4.0));
+      nlp.set_parameters(sca.subproblem_parameters(z_lin));
+      const std::vector<double> x = sca.point_of(perturbed_path(k, c.setup, rng, 4.0));
+      EXPECT_EQ(zero_hessian_entries(nlp, x, random_multipliers(nlp.m(), rng)), 0) << c.name;
+      EXPECT_EQ(zero_jacobian_entries(nlp, x), 0) << c.name;
+      // The paper's objective is linear in the hovering points (eq. 53) and the rate bound
+      // separable, so the waypoint block of the Hessian is that of the energy (neighbours
+      // only), and delta's block is diagonal (from 1 / delta^2 in 51a); xi enters linearly.
+      // The CRB curvature adds exactly the block of the hovering points' coordinates.
+      const int n = c.setup.n_waypoints;
+      const auto is_hover = [&](int var) { return var < 2 * n && (var / 2 + 1) % k.mu == 0; };
+      int far = 0;  // waypoint entries beyond neighbours
+      for (const auto& [r, col] : pattern_of(nlp.hessian_rows(), nlp.hessian_cols())) {
+        far += r < 2 * n && r / 2 - col / 2 > 1;
+        const std::string where = c.name + (curvature ? " (curvature)" : "") + ": (" +
+                                  std::to_string(r) + ", " + std::to_string(col) + ")";
+        if (r < 2 * n) {
+          EXPECT_TRUE(r / 2 - col / 2 <= 1 || (curvature && is_hover(r) && is_hover(col))) << where;
+        } else {
+          EXPECT_TRUE(r == col && r < 3 * n) << where;
+        }
+      }
+      if (curvature && n / k.mu >= 2) {
+        EXPECT_GT(far, 0) << c.name;
       } else {
-        EXPECT_TRUE(r == col && r < 3 * n) << c.name << ": (" << r << ", " << col << ")";
+        EXPECT_EQ(far, 0) << c.name;
       }
     }
   }

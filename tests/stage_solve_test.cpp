@@ -193,6 +193,20 @@ TEST(StartFamilies, EveryPathIsFeasibleForLooseAndTightBudgets) {
       s.energy_budget_j = factor * least_stage_energy_j(sc.uav, n);
       for (const Vec2& start : {sc.uav.base, Vec2{1400.0, 1400.0}, Vec2{250.0, 1250.0}}) {
         s.start = start;
+        for (const Vec2& estimate : {Vec2{1200.0, 700.0}, Vec2{0.0, 0.0}, Vec2{1500.0, 1500.0}}) {
+          s.target_estimate = estimate;
+          for (const std::string& f : start_families()) {
+            const std::vector<Vec2> path = start_path(k, s, f);
+            for (std::size_t i = 1; i < path.size(); ++i) {
+              EXPECT_FALSE(path[i] == path[i - 1] && f == "loop") << f << ": a standing waypoint";
+            }
+            const StageMetrics m = evaluate_stage(k, s, stage_data(k, s), path);
+            EXPECT_TRUE(m.feasible)
+                << f << " n " << n << " factor " << factor << " estimate (" << estimate[0] << ", "
+                << estimate[1] << "): violation " << m.max_relative_violation;
+          }
+        }
+        s.target_estimate = sc.scene.target_guess;
         for (const std::string& f : start_families()) {
           const std::vector<Vec2> path = start_path(k, s, f);
           ASSERT_EQ(static_cast<int>(path.size()), n) << f;
