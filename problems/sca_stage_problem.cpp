@@ -118,6 +118,7 @@ ScaStageProblem::ScaStageProblem(const ModelConstants& k, const StageSetup& setu
         {expr::FunctionOutput::sparse_matrix("hessian", expr::hessian(crb_lin, lin_symbols))});
   }
   std::vector<Expr> rate_lb;
+  rate_lb.reserve(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) rate_lb.push_back(rate_lower_bound(k, s.x(i), s.y(i), px[i], py[i]));
   Expr objective = s.objective(expr::sum(crb_terms), s.rate_avg_of(rate_lb));
   if (options.proximal > 0.0) {

@@ -51,7 +51,7 @@ StageSetup second_stage(int n, double eta) {
 // until the path is feasible under the exact model (speed, box, energy).
 std::vector<Vec2> perturbed_path(const ModelConstants& k, const StageSetup& setup,
                                  std::mt19937_64& rng, double sigma_m) {
-  const std::vector<Vec2> straight = initial_stage_path(k, setup);
+  std::vector<Vec2> straight = initial_stage_path(k, setup);
   const StageData data = stage_data(k, setup);
   std::normal_distribution<double> noise(0.0, sigma_m);
   for (int attempt = 0; attempt < 100; ++attempt) {
