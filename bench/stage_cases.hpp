@@ -97,6 +97,25 @@ inline std::vector<Case> stage_cases(const std::vector<std::string>& families,
   return cases;
 }
 
+// Writes a file through `write(FILE*)` to `path`.tmp, then renames it to `path` (no half
+// file). Prints why and returns false when it cannot.
+template <class Write>
+bool write_file(const std::string& path, const char* program, Write&& write) {
+  const std::string tmp = path + ".tmp";
+  std::FILE* f = std::fopen(tmp.c_str(), "w");
+  if (!f) {
+    std::fprintf(stderr, "%s: cannot write %s\n", program, tmp.c_str());
+    return false;
+  }
+  write(f);
+  const bool ok = std::fclose(f) == 0 && std::rename(tmp.c_str(), path.c_str()) == 0;
+  if (!ok) {
+    std::fprintf(stderr, "%s: cannot write %s\n", program, path.c_str());
+    std::remove(tmp.c_str());
+  }
+  return ok;
+}
+
 // The command-line flags both stage benchmarks share.
 struct CaseFlags {
   std::vector<std::string> methods{"sca", "direct", "sca+direct"};

@@ -186,12 +186,7 @@ int main(int argc, char** argv) {
   }
   std::printf("\n");
 
-  if (!flags.csv.empty()) {
-    std::FILE* f = std::fopen(flags.csv.c_str(), "w");
-    if (!f) {
-      std::fprintf(stderr, "stage_solve_bench: cannot write %s\n", flags.csv.c_str());
-      return 1;
-    }
+  const auto write_csv = [&](std::FILE* f) {
     std::fprintf(f,
                  "method,family,case,success,fell_back,status,objective,iterations,"
                  "inner_iterations,solve_s\n");
@@ -203,8 +198,9 @@ int main(int argc, char** argv) {
                      o.d.inner_iterations, o.d.solve_s);
       }
     }
-    std::fclose(f);
-  }
+  };
+  if (!flags.csv.empty() && !isac_bench::write_file(flags.csv, "stage_solve_bench", write_csv))
+    return 1;
   if (cases.size() == 1) {  // one case: its objective history, for diagnosis
     for (const std::string& method : flags.methods) {
       std::printf("\nhistory of %s:", method.c_str());

@@ -99,7 +99,6 @@ ScaStageProblem::ScaStageProblem(const ModelConstants& k, const StageSetup& setu
     // c_ij = B_ij): B is filled in by subproblem_parameters.
     const int m = static_cast<int>(lin_symbols.size());
     n_hover_coordinates_ = m;
-    curvature_parameters_ = nlp_.n_parameters();
     std::vector<Expr> d;
     for (std::size_t j = 0; j < hx.size(); ++j) {
       d.push_back((hx[j] - hx_lin[j]) / length);
@@ -112,9 +111,8 @@ ScaStageProblem::ScaStageProblem(const ModelConstants& k, const StageSetup& setu
         crb_terms.push_back(c * d[i] * d[j]);
       }
     }
-    std::vector<Expr> parameters = nlp_.parameters();
     crb_hessian_ = expr::Function(
-        "crb_hessian", {{"p", parameters}},
+        "crb_hessian", {{"p", nlp_.parameters()}},
         {expr::FunctionOutput::sparse_matrix("hessian", expr::hessian(crb_lin, lin_symbols))});
   }
   std::vector<Expr> rate_lb;
@@ -164,7 +162,7 @@ std::vector<double> ScaStageProblem::subproblem_parameters(const std::vector<dou
   const int n = symbols_.n();
   std::vector<double> p = stage_parameters_;
   p.insert(p.end(), z.begin(), z.begin() + 3 * n);  // waypoints (2n) then delta (n)
-  if (curvature_parameters_ >= 0) {
+  if (n_hover_coordinates_ > 0) {
     // The parameters so far fix the linearisation point; the curvature coefficients (zero
     // while the Hessian is evaluated: it does not depend on them) follow.
     const int m = n_hover_coordinates_;

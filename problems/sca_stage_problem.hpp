@@ -71,12 +71,11 @@ class ScaStageProblem : public ScaProblem {
   double proximal_weight_ = 0.0;  // rho |J|_ref
   bool has_proximal_ = false;
   // crb_curvature: the CRB's Hessian in the hovering points (units of U) as a function of the
-  // subproblem's parameters, its lower-triangle pattern, and where the model's coefficients
-  // start among the parameters.
-  // Evaluated in the const subproblem_parameters (Function::eval uses its own work vector):
-  // a ScaStageProblem must not be used from two threads at once (each design makes its own).
+  // subproblem's parameters, and the number of hovering-point coordinates (0: no curvature
+  // term). Evaluated in the const subproblem_parameters (Function::eval uses its own work
+  // vector): a ScaStageProblem must not be used from two threads at once (each design makes
+  // its own).
   mutable expr::Function crb_hessian_;
-  int curvature_parameters_ = -1;
   int n_hover_coordinates_ = 0;
 };
 

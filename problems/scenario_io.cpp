@@ -13,6 +13,7 @@
 #include <variant>
 
 #include "problems/propulsion.hpp"
+#include "problems/stage.hpp"
 
 namespace isac {
 namespace {
@@ -103,12 +104,14 @@ const std::vector<KeyInfo>& key_table() {
        Rule::choice,
        "objective scaling (clarification 3)",
        {"paper", "reference"}},
-      {"design.starts",
-       ISAC_FIELD(design.starts),
-       Rule::choice_list,
+      {"design.starts", ISAC_FIELD(design.starts), Rule::choice_list,
        "multistart: start families tried per stage design, comma-separated (the best is kept), "
        "or auto (direct: straight,user; sca, sca+direct: straight)",
-       {"auto", "straight", "user", "estimate", "loop"}},
+       [] {
+         std::vector<std::string_view> choices{"auto"};
+         for (const std::string& f : start_families()) choices.emplace_back(f);
+         return choices;
+       }()},
       {"estimation.runs", ISAC_FIELD(estimation.runs), Rule::at_least_one, "Monte Carlo runs"},
       {"estimation.seed", ISAC_FIELD(estimation.seed), Rule::nonnegative, "RNG seed"},
   };

@@ -57,22 +57,38 @@ std::vector<Vec2> even_step_path(const Vec2& start, const Vec2& goal, double ste
   return path;
 }
 
+// One step at the power-minimising speed, m.
+double slow_step_m(const ModelConstants& k) {
+  double v_best = 0.0;
+  min_propulsion_power_w(k.power, k.vmax_mps, &v_best);
+  return v_best * k.flight_s;
+}
+
+// The energy of a start path of the stage, with its hovers, J.
+double stage_path_energy_j(const ModelConstants& k, const StageSetup& setup,
+                           const std::vector<Vec2>& path) {
+  const int n_hover = static_cast<int>(hover_indices(setup.n_waypoints, k.mu).size());
+  return path_energy_j(k, setup.start, path, n_hover);
+}
+
+// Clamping into the area never lengthens a step (a box is convex): the speed limit and the
+// energy of a path still hold after it.
+Vec2 clamped_to_area(const ModelConstants& k, const Vec2& p) {
+  return {std::clamp(p[0], 0.0, k.lx), std::clamp(p[1], 0.0, k.ly)};
+}
+
 // Towards `goal` at Vstr (back and forth once there), or at the power-minimising speed when
 // that does not fit the budget.
 std::vector<Vec2> path_towards(const ModelConstants& k, const StageSetup& setup, const Vec2& goal) {
   const int n = setup.n_waypoints;
-  const int n_hover = static_cast<int>(hover_indices(n, k.mu).size());
-  double v_best = 0.0;
-  min_propulsion_power_w(k.power, k.vmax_mps, &v_best);
-  const double slow_step = v_best * k.flight_s;
+  const double slow_step = slow_step_m(k);
   std::vector<Vec2> path =
       straight_path(setup.start, goal, setup.vstr_mps * k.flight_s, n, slow_step);
-  if (path_energy_j(k, setup.start, path, n_hover) > setup.energy_budget_j) {
+  if (stage_path_energy_j(k, setup, path) > setup.energy_budget_j) {
     path = even_step_path(setup.start, goal, slow_step, n);
   }
-  // Stepping past a goal on the boundary can leave the area: clamp back into it (clamping to
-  // a box never lengthens a step, so the speed limit and the energy still hold).
-  for (Vec2& p : path) p = {std::clamp(p[0], 0.0, k.lx), std::clamp(p[1], 0.0, k.ly)};
+  // Stepping past a goal on the boundary can leave the area.
+  for (Vec2& p : path) p = clamped_to_area(k, p);
   return path;
 }
 
@@ -89,13 +105,10 @@ namespace {
 // step beyond its length, so the speed limit still holds).
 std::vector<Vec2> loop_path(const ModelConstants& k, const StageSetup& setup) {
   const int n = setup.n_waypoints;
-  const int n_hover = static_cast<int>(hover_indices(n, k.mu).size());
-  double v_best = 0.0;
-  min_propulsion_power_w(k.power, k.vmax_mps, &v_best);
   const Vec2 c = setup.target_estimate;
   const double radius = std::sqrt(k.altitude_sq);
   const double step = setup.vstr_mps * k.flight_s;
-  const double slow_step = v_best * k.flight_s;
+  const double slow_step = slow_step_m(k);
   std::vector<Vec2> path;
   Vec2 p = setup.start;
   double angle = std::atan2(p[1] - c[1], p[0] - c[0]);
@@ -111,7 +124,7 @@ std::vector<Vec2> loop_path(const ModelConstants& k, const StageSetup& setup) {
       if (jump > step) q = {p[0] + step * (q[0] - p[0]) / jump, p[1] + step * (q[1] - p[1]) / jump};
       p = q;
     }
-    p = {std::clamp(p[0], 0.0, k.lx), std::clamp(p[1], 0.0, k.ly)};
+    p = clamped_to_area(k, p);
     path.push_back(p);
   }
   // Near a corner of the area, clamped circle points can coincide: a standing waypoint, which
@@ -122,7 +135,7 @@ std::vector<Vec2> loop_path(const ModelConstants& k, const StageSetup& setup) {
     const Vec2& prev = i == 0 ? setup.start : path[i - 1];
     standing = standing || (path[i][0] == prev[0] && path[i][1] == prev[1]);
   }
-  if (!standing && path_energy_j(k, setup.start, path, n_hover) <= setup.energy_budget_j) {
+  if (!standing && stage_path_energy_j(k, setup, path) <= setup.energy_budget_j) {
     return path;
   }
   return path_towards(k, setup, c);
@@ -130,7 +143,10 @@ std::vector<Vec2> loop_path(const ModelConstants& k, const StageSetup& setup) {
 
 }  // namespace
 
-std::vector<std::string> start_families() { return {"straight", "user", "estimate", "loop"}; }
+const std::vector<std::string>& start_families() {
+  static const std::vector<std::string> families{"straight", "user", "estimate", "loop"};
+  return families;
+}
 
 std::vector<Vec2> start_path(const ModelConstants& k, const StageSetup& setup,
                              const std::string& family) {
@@ -138,8 +154,9 @@ std::vector<Vec2> start_path(const ModelConstants& k, const StageSetup& setup,
   if (family == "user") return path_towards(k, setup, k.user);
   if (family == "estimate") return path_towards(k, setup, setup.target_estimate);
   if (family == "loop") return loop_path(k, setup);
-  throw std::invalid_argument("start family '" + family +
-                              "' is not one of: straight, user, estimate, loop");
+  std::string valid;
+  for (const std::string& f : start_families()) valid += (valid.empty() ? "" : ", ") + f;
+  throw std::invalid_argument("start family '" + family + "' is not one of: " + valid);
 }
 
 StageSetup first_stage_setup(const Scenario& sc) {

@@ -65,7 +65,8 @@ std::vector<Vec2> initial_stage_path(const ModelConstants& k, const StageSetup& 
 //   "estimate"  towards the target estimate, then back and forth near it
 //   "loop"      towards the estimate, then round a circle of radius H about it at the
 //               power-minimising speed (hovering points spread in angle: a well-posed FIM)
-std::vector<std::string> start_families();
+// The one list of family names (design.starts' choices are built from it).
+const std::vector<std::string>& start_families();
 // Throws std::invalid_argument naming the valid families for an unknown one.
 std::vector<Vec2> start_path(const ModelConstants& k, const StageSetup& setup,
                              const std::string& family);

@@ -378,19 +378,20 @@ SolveResult IpoptSolver::solve(const CompiledNlp& nlp, const std::vector<double>
 }
 
 SolveResult IpoptSolver::solve_warm(const CompiledNlp& nlp, const WarmStart& start) const {
-  const auto size_error = [&](const char* what, std::size_t got, int want) {
-    return std::invalid_argument("IpoptSolver: the warm start's " + std::string(what) + " has " +
-                                 std::to_string(got) + " entries, but Nlp '" + nlp.nlp().name() +
-                                 "' needs " + std::to_string(want));
-  };
-  if (start.lambda.size() != static_cast<std::size_t>(nlp.m())) {
-    throw size_error("lambda", start.lambda.size(), nlp.m());
-  }
-  if (start.z_lower.size() != static_cast<std::size_t>(nlp.n())) {
-    throw size_error("z_lower", start.z_lower.size(), nlp.n());
-  }
-  if (start.z_upper.size() != static_cast<std::size_t>(nlp.n())) {
-    throw size_error("z_upper", start.z_upper.size(), nlp.n());
+  const struct {
+    const char* what;
+    const std::vector<double>& values;
+    int size;
+  } parts[] = {{"lambda", start.lambda, nlp.m()},
+               {"z_lower", start.z_lower, nlp.n()},
+               {"z_upper", start.z_upper, nlp.n()}};
+  for (const auto& part : parts) {
+    if (part.values.size() != static_cast<std::size_t>(part.size)) {
+      throw std::invalid_argument("IpoptSolver: the warm start's " + std::string(part.what) +
+                                  " has " + std::to_string(part.values.size()) +
+                                  " entries, but Nlp '" + nlp.nlp().name() + "' needs " +
+                                  std::to_string(part.size));
+    }
   }
   SolverOptions options = options_;
   const auto set_default = [&](const char* name, OptionValue value) {

@@ -56,12 +56,18 @@ Step line_search(const ScaProblem& problem, const std::vector<double>& from,
   return best;
 }
 
-void add_counts(EvaluationCounts& total, const EvaluationCounts& c) {
-  total.objective += c.objective;
-  total.gradient += c.gradient;
-  total.constraints += c.constraints;
-  total.jacobian += c.jacobian;
-  total.hessian += c.hessian;
+// What an inner solve cost, added to the result's totals and to the iteration's count.
+void add_cost(ScaResult& result, ScaIteration& it, const SolveResult& s) {
+  EvaluationCounts& total = result.inner_evaluations;
+  total.objective += s.evaluations.objective;
+  total.gradient += s.evaluations.gradient;
+  total.constraints += s.evaluations.constraints;
+  total.jacobian += s.evaluations.jacobian;
+  total.hessian += s.evaluations.hessian;
+  result.inner_wall_s += s.wall_s;
+  result.inner_evaluation_s += s.evaluation_s;
+  result.inner_linear_solver_s += s.linear_solver_s;
+  it.inner_iterations += s.iterations;
 }
 
 }  // namespace
@@ -78,33 +84,22 @@ ScaResult ScaSolver::solve(const ScaProblem& problem, const NlpSolver& inner) co
   bool have_warm = false;
   for (int l = 1; l <= options_.max_iterations; ++l) {
     sub.set_parameters(problem.subproblem_parameters(z));
+    ScaIteration it;
     SolveResult s;
     if (options_.warm_start && have_warm) {
       warm.x = z;
       s = inner.solve_warm(sub, warm);
       // A warm start that fails must not fail where a cold one would not: retry cold once.
       if (!s.success && !s.acceptable) {
-        const int warm_iterations = s.iterations;
-        const double warm_s = s.wall_s, warm_eval_s = s.evaluation_s,
-                     warm_linear_s = s.linear_solver_s;
-        add_counts(result.inner_evaluations, s.evaluations);
+        add_cost(result, it, s);
         s = inner.solve(sub, z);
-        s.iterations += warm_iterations;
-        s.wall_s += warm_s;
-        s.evaluation_s += warm_eval_s;
-        s.linear_solver_s += warm_linear_s;
         s.status += " (after a failed warm start)";
       }
     } else {
       s = inner.solve(sub, z);
     }
-    add_counts(result.inner_evaluations, s.evaluations);
-    result.inner_wall_s += s.wall_s;
-    result.inner_evaluation_s += s.evaluation_s;
-    result.inner_linear_solver_s += s.linear_solver_s;
-    ScaIteration it;
+    add_cost(result, it, s);
     it.inner_status = s.status;
-    it.inner_iterations = s.iterations;
     it.inner_objective = s.objective;
     // An inner point that is not usable (solver failure without a point) ends the loop; an
     // inexact one is still a direction to search along, and the line search keeps J monotone.

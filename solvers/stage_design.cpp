@@ -49,6 +49,21 @@ std::string join(const std::vector<std::string>& items) {
   return out;
 }
 
+// The solver cost of a part (an Ipopt run, or another design) added to a design's totals.
+void add_cost(StageDesign& d, const SolveResult& s) {
+  d.inner_iterations += s.iterations;
+  d.inner_solve_s += s.wall_s;
+  d.evaluation_s += s.evaluation_s;
+  d.linear_solver_s += s.linear_solver_s;
+}
+
+void add_cost(StageDesign& d, const StageDesign& part) {
+  d.inner_iterations += part.inner_iterations;
+  d.inner_solve_s += part.inner_solve_s;
+  d.evaluation_s += part.evaluation_s;
+  d.linear_solver_s += part.linear_solver_s;
+}
+
 void record(StageDesign& d, const StageMetrics& m) {
   d.objective_history.push_back(m.objective);
   d.crb_history.push_back(m.crb_design_m2);
@@ -79,7 +94,7 @@ std::unique_ptr<StageDesigner> make_single(const std::string& method,
 std::unique_ptr<StageDesigner> make_stage_designer(const std::string& method,
                                                    const DesignOptions& options) {
   std::unique_ptr<StageDesigner> base = make_single(method, options);
-  const std::vector<std::string> families = start_families();
+  const std::vector<std::string>& families = start_families();
   const std::vector<std::string> starts =
       options.starts.empty() ? default_starts(method) : options.starts;
   for (const std::string& f : starts) {
@@ -120,19 +135,15 @@ StageDesign MultistartDesigner::design(const ModelConstants& k, const StageSetup
   StageDesign best;
   bool have = false;
   std::string status;
-  int iterations = 0, inner_iterations = 0;
-  double inner_s = 0.0, eval_s = 0.0, linear_s = 0.0;
+  StageDesign cost;  // the sums over all starts
   for (const auto& [family, path] : paths) {
     StageSetup from = setup;
     from.initial_waypoints = path;
     StageDesign d = base_->design(k, from);
     d.start = family;
     status += (status.empty() ? "" : "; ") + family + ": " + d.status;
-    iterations += d.iterations;
-    inner_iterations += d.inner_iterations;
-    inner_s += d.inner_solve_s;
-    eval_s += d.evaluation_s;
-    linear_s += d.linear_solver_s;
+    cost.iterations += d.iterations;
+    add_cost(cost, d);
     const auto rank = [](const StageDesign& x) {
       return x.metrics.feasible ? (x.success ? 0 : 1) : 2;
     };
@@ -143,11 +154,11 @@ StageDesign MultistartDesigner::design(const ModelConstants& k, const StageSetup
     }
   }
   best.status = "kept " + best.start + " (" + status + ")";
-  best.iterations = iterations;
-  best.inner_iterations = inner_iterations;
-  best.inner_solve_s = inner_s;
-  best.evaluation_s = eval_s;
-  best.linear_solver_s = linear_s;
+  best.iterations = cost.iterations;
+  best.inner_iterations = cost.inner_iterations;
+  best.inner_solve_s = cost.inner_solve_s;
+  best.evaluation_s = cost.evaluation_s;
+  best.linear_solver_s = cost.linear_solver_s;
   best.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return best;
 }
@@ -193,12 +204,8 @@ StageDesign DirectDesigner::design(const ModelConstants& k, const StageSetup& se
   for (const Attempt& a : attempts) {
     std::vector<double> x0 = problem.variables(start);
     if (a.from_sca) {
-      DesignOptions sca_options = options_;
-      const StageDesign sca = ScaDesigner(sca_options).design(k, setup);
-      d.inner_iterations += sca.inner_iterations;
-      d.inner_solve_s += sca.inner_solve_s;
-      d.evaluation_s += sca.evaluation_s;
-      d.linear_solver_s += sca.linear_solver_s;
+      const StageDesign sca = ScaDesigner(options_).design(k, setup);
+      add_cost(d, sca);
       x0 = problem.variables(sca.waypoints);
       if (sca.metrics.feasible && (!improved || sca.metrics.objective < d.metrics.objective)) {
         // Not a direct result yet, but a feasible design no worse than what we have.
@@ -211,10 +218,7 @@ StageDesign DirectDesigner::design(const ModelConstants& k, const StageSetup& se
     }
     const SolveResult s = IpoptSolver(a.options).solve(compiled, x0);
     d.iterations += s.iterations;
-    d.inner_iterations += s.iterations;
-    d.inner_solve_s += s.wall_s;
-    d.evaluation_s += s.evaluation_s;
-    d.linear_solver_s += s.linear_solver_s;
+    add_cost(d, s);
     d.status += (d.status.empty() ? "" : ", then ") + s.status + a.note;
     if (!s.x.empty()) {
       const std::vector<Vec2> w = problem.waypoints(s.x);
@@ -273,7 +277,7 @@ StageDesign ScaDesigner::design(const ModelConstants& k, const StageSetup& setup
   // one before. Only an inner solver failure is.
   d.success = r.converged || r.status == "Iteration_Limit";
   d.iterations = r.iterations;
-  d.inner_solve_s = r.inner_wall_s;
+  d.inner_solve_s = r.inner_wall_s;  // inner_iterations: summed over the history below
   d.evaluation_s = r.inner_evaluation_s;
   d.linear_solver_s = r.inner_linear_solver_s;
   for (const ScaIteration& it : r.history) {
@@ -312,10 +316,7 @@ StageDesign PolishedDesigner::design(const ModelConstants& k, const StageSetup& 
   d.crb_history.push_back(direct.metrics.crb_design_m2);
   d.rate_history.push_back(direct.metrics.rate_avg_bps);
   d.iterations = sca.iterations + direct.iterations;
-  d.inner_iterations = sca.inner_iterations + direct.inner_iterations;
-  d.inner_solve_s = sca.inner_solve_s + direct.inner_solve_s;
-  d.evaluation_s = sca.evaluation_s + direct.evaluation_s;
-  d.linear_solver_s = sca.linear_solver_s + direct.linear_solver_s;
+  add_cost(d, direct);  // d started as the SCA design, with its cost
   d.status = "sca: " + sca.status + "; direct: " + direct.status +
              (direct_better ? " (kept)" : " (not better; SCA kept)");
   // The design returned is the kept one; its solver's outcome is the design's (the status

@@ -225,12 +225,7 @@ int main(int argc, char** argv) {
     if (by_family.size() > 1) print_row(method, "all", all);
   }
 
-  if (!flags.csv.empty()) {
-    std::FILE* f = std::fopen(flags.csv.c_str(), "w");
-    if (!f) {
-      std::fprintf(stderr, "ab_stage_bench: cannot write %s\n", flags.csv.c_str());
-      return 1;
-    }
+  const auto write_csv = [&](std::FILE* f) {
     std::fprintf(f,
                  "method,family,case,side,first,success,fell_back,status,feasible,objective,"
                  "iterations,inner_iterations,solve_s,wall_s\n");
@@ -246,7 +241,8 @@ int main(int argc, char** argv) {
         }
       }
     }
-    std::fclose(f);
-  }
+  };
+  if (!flags.csv.empty() && !isac_bench::write_file(flags.csv, "ab_stage_bench", write_csv))
+    return 1;
   return 0;
 }
