@@ -33,6 +33,8 @@
 // callgrind, or as a one-shot timer); it skips the checks and ADOL-C unless the name needs it.
 #include <benchmark/benchmark.h>
 
+#include "bench/derivative_bench_common.hpp"
+
 #include <Eigen/Core>  // before AutoDiff, which relies on it
 #include <algorithm>
 #include <chrono>
@@ -236,18 +238,7 @@ using AD = Eigen::AutoDiffScalar<Eigen::VectorXd>;
 using ADVector = Eigen::Matrix<AD, Eigen::Dynamic, 1>;
 using AD2 = Eigen::AutoDiffScalar<ADVector>;
 
-// A smooth loop from the base out past the user and back, inside the area:
-//   s(theta) = (100 + 375 (1 - cos theta) + 190 sin theta, 100 + 800 sin(theta / 2)),
-// theta_i = 2 pi i / N. Below Vmax at N = 80; hovering points spread around the loop.
-std::vector<Vec2> loop_path(int n) {
-  std::vector<Vec2> path;
-  for (int i = 1; i <= n; ++i) {
-    const double t = 2.0 * M_PI * i / n;
-    path.push_back({100.0 + 375.0 * (1.0 - std::cos(t)) + 190.0 * std::sin(t),
-                    100.0 + 800.0 * std::sin(t / 2.0)});
-  }
-  return path;
-}
+using isac_bench::loop_path;
 
 isac::StageSetup stage_setup(const isac::ModelConstants& k, const isac::Scenario& sc,
                              const std::vector<Vec2>& path) {
@@ -884,24 +875,11 @@ int run_profile(const std::string& name, long iterations) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  // Our own flags first (Google Benchmark rejects unknown ones).
-  std::string profile;
-  long profile_iterations = 1;
-  std::vector<char*> rest;
-  for (int i = 0; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a.rfind("--profile=", 0) == 0) {
-      profile = a.substr(10);
-    } else if (a.rfind("--profile_iterations=", 0) == 0) {
-      profile_iterations = std::atol(a.c_str() + 21);
-    } else {
-      rest.push_back(argv[i]);
-    }
-  }
-  if (!profile.empty()) return run_profile(profile, profile_iterations);
-  int rest_argc = static_cast<int>(rest.size());
-  benchmark::Initialize(&rest_argc, rest.data());
-  if (benchmark::ReportUnrecognizedArguments(rest_argc, rest.data())) return 1;
+  isac_bench::ProfileFlags flags(argc, argv);
+  if (!flags.profile.empty()) return run_profile(flags.profile, flags.iterations);
+  int rest_argc = static_cast<int>(flags.rest.size());
+  benchmark::Initialize(&rest_argc, flags.rest.data());
+  if (benchmark::ReportUnrecognizedArguments(rest_argc, flags.rest.data())) return 1;
 
   static std::vector<std::unique_ptr<Case>> cases;
   static std::vector<Kernel> all;

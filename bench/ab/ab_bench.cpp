@@ -21,6 +21,8 @@
 //   valgrind --tool=callgrind --toggle-collect='*profile_loop*' ab_bench --profile=hess/new/400
 #include <benchmark/benchmark.h>
 
+#include "bench/derivative_bench_common.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -49,11 +51,15 @@ std::vector<isac_ab::Kernel> kernels(const std::string& side, int n) {
 
 void check_hessians(int n) {
   const isac_ab::Hessian a = isac::ab_hessian(n), b = isac_base::ab_hessian(n);
+  // The same Lagrangian in the same positions; the variables' units may differ, and the
+  // Hessian scales with the unit squared.
+  const double unit_ratio = a.variable_unit_m / b.variable_unit_m;
   std::map<std::pair<int, int>, double> base;
   double scale = 0.0;
   for (std::size_t e = 0; e < b.values.size(); ++e) {
-    base[{b.rows[e], b.cols[e]}] = b.values[e];
-    scale = std::max(scale, std::abs(b.values[e]));
+    const double value = b.values[e] * unit_ratio * unit_ratio;
+    base[{b.rows[e], b.cols[e]}] = value;
+    scale = std::max(scale, std::abs(value));
   }
   if (a.values.size() != b.values.size()) die("the Hessians have different numbers of nonzeros");
   double worst = 0.0;
@@ -95,23 +101,11 @@ int run_profile(const std::string& name, long iterations) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string profile;
-  long profile_iterations = 1;
-  std::vector<char*> rest;
-  for (int i = 0; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a.rfind("--profile=", 0) == 0) {
-      profile = a.substr(10);
-    } else if (a.rfind("--profile_iterations=", 0) == 0) {
-      profile_iterations = std::atol(a.c_str() + 21);
-    } else {
-      rest.push_back(argv[i]);
-    }
-  }
-  if (!profile.empty()) return run_profile(profile, profile_iterations);
-  int rest_argc = static_cast<int>(rest.size());
-  benchmark::Initialize(&rest_argc, rest.data());
-  if (benchmark::ReportUnrecognizedArguments(rest_argc, rest.data())) return 1;
+  isac_bench::ProfileFlags flags(argc, argv);
+  if (!flags.profile.empty()) return run_profile(flags.profile, flags.iterations);
+  int rest_argc = static_cast<int>(flags.rest.size());
+  benchmark::Initialize(&rest_argc, flags.rest.data());
+  if (benchmark::ReportUnrecognizedArguments(rest_argc, flags.rest.data())) return 1;
 
   static std::vector<std::pair<std::string, isac_ab::Kernel>> all;
   std::fprintf(stderr, "ab_bench: this tree (new) against the baseline (base)\n");

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <memory>
 
+#include "bench/derivative_bench_common.hpp"
 #include "expr/derivatives.hpp"
 #include "expr/function.hpp"
 #include "problems/direct_stage_nlp.hpp"
@@ -18,16 +19,7 @@
 namespace isac {
 namespace {
 
-// As in bench/objective_bench.cpp: a smooth loop from the base past the user and back.
-std::vector<Vec2> loop_path(int n) {
-  std::vector<Vec2> path;
-  for (int i = 1; i <= n; ++i) {
-    const double t = 2.0 * M_PI * i / n;
-    path.push_back({100.0 + 375.0 * (1.0 - std::cos(t)) + 190.0 * std::sin(t),
-                    100.0 + 800.0 * std::sin(t / 2.0)});
-  }
-  return path;
-}
+using isac_bench::loop_path;
 
 struct Case {
   ModelConstants k;
@@ -132,9 +124,12 @@ std::vector<isac_ab::Kernel> ab_kernels(int n) {
 isac_ab::Hessian ab_hessian(int n) {
   std::shared_ptr<Case> c = make_case(n);
   c->compiled->hessian_values(c->x.data(), c->sigma, c->lambda.data(), c->hess.data());
-  return {c->compiled->hessian_rows(), c->compiled->hessian_cols(), c->hess,
+  return {c->compiled->hessian_rows(),
+          c->compiled->hessian_cols(),
+          c->hess,
           count(c->compiled->hessian_function()),
-          static_cast<double>(c->compiled->hessian_function().work_size())};
+          static_cast<double>(c->compiled->hessian_function().work_size()),
+          c->problem->symbols().length_scale_m()};
 }
 
 }  // namespace isac

@@ -22,12 +22,15 @@ struct Kernel {
   double instructions = 0;  // of the compiled function, when there is one
 };
 
-// The Hessian of the Lagrangian at the benchmark point, as (row, col, value) triplets.
+// The Hessian of the Lagrangian at the benchmark point, as (row, col, value) triplets, with
+// respect to the waypoint variables in units of `variable_unit_m` (StageSymbols: L = 1500 m at
+// 910c651, 2 Vmax Tf = 90 m since; the Hessian scales with the unit squared).
 struct Hessian {
   std::vector<int> rows, cols;
   std::vector<double> values;
   double instructions = 0;
   double work_slots = 0;
+  double variable_unit_m = 1.0;
 };
 
 }  // namespace isac_ab
