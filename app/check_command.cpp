@@ -6,10 +6,10 @@
 #include <memory>
 #include <random>
 
-#include "app/cli_common.hpp"
-#include "problems/direct_stage_nlp.hpp"
-#include "problems/nlp_checker.hpp"
-#include "problems/sca_stage_problem.hpp"
+#include "cli_common.hpp"
+#include "isac/problems/direct_stage_nlp.hpp"
+#include "isac/problems/nlp_checker.hpp"
+#include "isac/problems/sca_stage_problem.hpp"
 
 namespace isac::app {
 

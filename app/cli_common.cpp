@@ -1,9 +1,9 @@
-#include "app/cli_common.hpp"
+#include "cli_common.hpp"
 
 #include <fmt/format.h>
 
-#include "problems/scenario_io.hpp"
-#include "solvers/stage_design.hpp"
+#include "isac/problems/scenario_io.hpp"
+#include "isac/solvers/stage_design.hpp"
 
 namespace isac::app {
 

@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "estimation/mission.hpp"
-#include "problems/scenario.hpp"
+#include "isac/estimation/mission.hpp"
+#include "isac/problems/scenario.hpp"
 
 namespace isac::app {
 

@@ -6,8 +6,8 @@
 #include <iostream>
 #include <stdexcept>
 
-#include "app/cli_common.hpp"
-#include "problems/scenario_io.hpp"
+#include "cli_common.hpp"
+#include "isac/problems/scenario_io.hpp"
 
 int main(int argc, char** argv) {
   using namespace isac::app;

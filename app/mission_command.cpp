@@ -4,9 +4,9 @@
 #include <iostream>
 #include <memory>
 
-#include "app/cli_common.hpp"
-#include "app/output.hpp"
-#include "estimation/result_json.hpp"
+#include "cli_common.hpp"
+#include "isac/estimation/result_json.hpp"
+#include "output.hpp"
 
 namespace isac::app {
 

@@ -10,11 +10,11 @@
 #include <memory>
 #include <sstream>
 
-#include "app/cli_common.hpp"
-#include "app/output.hpp"
-#include "estimation/monte_carlo.hpp"
-#include "estimation/result_json.hpp"
-#include "problems/scenario_io.hpp"
+#include "cli_common.hpp"
+#include "isac/estimation/monte_carlo.hpp"
+#include "isac/estimation/result_json.hpp"
+#include "isac/problems/scenario_io.hpp"
+#include "output.hpp"
 
 namespace isac::app {
 

@@ -1,4 +1,4 @@
-#include "app/output.hpp"
+#include "output.hpp"
 
 #include <unistd.h>
 

@@ -7,7 +7,7 @@
 #include <string_view>
 #include <vector>
 
-#include "estimation/mission.hpp"
+#include "isac/estimation/mission.hpp"
 
 namespace isac::app {
 

@@ -33,7 +33,7 @@
 // callgrind, or as a one-shot timer); it skips the checks and ADOL-C unless the name needs it.
 #include <benchmark/benchmark.h>
 
-#include "bench/derivative_bench_common.hpp"
+#include "derivative_bench_common.hpp"
 
 #include <Eigen/Core>  // before AutoDiff, which relies on it
 #include <algorithm>
@@ -49,13 +49,13 @@
 #include <utility>
 #include <vector>
 
-#include "expr/derivatives.hpp"
-#include "expr/function.hpp"
-#include "problems/direct_stage_nlp.hpp"
-#include "problems/isac_model.hpp"
-#include "problems/nlp.hpp"
-#include "problems/scenario.hpp"
-#include "problems/stage.hpp"
+#include "isac/expr/derivatives.hpp"
+#include "isac/expr/function.hpp"
+#include "isac/problems/direct_stage_nlp.hpp"
+#include "isac/problems/isac_model.hpp"
+#include "isac/problems/nlp.hpp"
+#include "isac/problems/scenario.hpp"
+#include "isac/problems/stage.hpp"
 
 #ifdef ISAC_HAVE_ADOLC
 #include <adolc/adolc.h>

@@ -14,10 +14,10 @@
 #include <string>
 #include <vector>
 
-#include "estimation/mission.hpp"
-#include "problems/propulsion.hpp"
-#include "problems/scenario_io.hpp"
-#include "problems/stage.hpp"
+#include "isac/estimation/mission.hpp"
+#include "isac/problems/propulsion.hpp"
+#include "isac/problems/scenario_io.hpp"
+#include "isac/problems/stage.hpp"
 
 namespace isac_bench {
 

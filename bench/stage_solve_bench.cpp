@@ -26,8 +26,8 @@
 #include <string>
 #include <vector>
 
-#include "bench/stage_cases.hpp"
-#include "solvers/stage_design.hpp"
+#include "isac/solvers/stage_design.hpp"
+#include "stage_cases.hpp"
 
 namespace {
 

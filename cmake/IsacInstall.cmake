@@ -15,19 +15,22 @@ foreach(_t IN LISTS _isac_candidates)
 endforeach()
 list(REMOVE_DUPLICATES _isac_targets)
 
-if(_isac_targets)
-  install(TARGETS ${_isac_targets}
-    EXPORT isacTargets
+# One export set per library, so that find_package(isac COMPONENTS expr) loads
+# isac_expr and the packages it needs, and nothing else (isacConfig.cmake.in).
+foreach(_t IN LISTS _isac_targets)
+  install(TARGETS ${_t}
+    EXPORT ${_t}Targets
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
     RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-  install(EXPORT isacTargets
+  install(EXPORT ${_t}Targets
     NAMESPACE isac::
-    FILE isacTargets.cmake
+    FILE ${_t}Targets.cmake
     DESTINATION ${ISAC_INSTALL_CMAKEDIR})
   # Lets a parent project use this build tree directly as well.
-  export(EXPORT isacTargets NAMESPACE isac:: FILE ${PROJECT_BINARY_DIR}/isacTargets.cmake)
-else()
+  export(EXPORT ${_t}Targets NAMESPACE isac:: FILE ${PROJECT_BINARY_DIR}/${_t}Targets.cmake)
+endforeach()
+if(NOT _isac_targets)
   message(WARNING "isac: no library targets registered; only the executable is installed")
 endif()
 

@@ -1,4 +1,4 @@
-#include "estimation/measurements.hpp"
+#include "isac/estimation/measurements.hpp"
 
 namespace isac {
 

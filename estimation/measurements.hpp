@@ -18,8 +18,8 @@
 #include <random>
 #include <vector>
 
-#include "problems/isac_model.hpp"
-#include "problems/scenario.hpp"
+#include "isac/problems/isac_model.hpp"
+#include "isac/problems/scenario.hpp"
 
 namespace isac {
 

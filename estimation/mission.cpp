@@ -1,4 +1,4 @@
-#include "estimation/mission.hpp"
+#include "isac/estimation/mission.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,8 +6,8 @@
 #include <random>
 #include <stdexcept>
 
-#include "problems/propulsion.hpp"
-#include "problems/scenario_io.hpp"
+#include "isac/problems/propulsion.hpp"
+#include "isac/problems/scenario_io.hpp"
 
 namespace isac {
 namespace {

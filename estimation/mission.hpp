@@ -21,11 +21,11 @@
 #include <string>
 #include <vector>
 
-#include "estimation/measurements.hpp"
-#include "estimation/mle.hpp"
-#include "problems/scenario.hpp"
-#include "solvers/design_cache.hpp"
-#include "solvers/stage_design.hpp"
+#include "isac/estimation/measurements.hpp"
+#include "isac/estimation/mle.hpp"
+#include "isac/problems/scenario.hpp"
+#include "isac/solvers/design_cache.hpp"
+#include "isac/solvers/stage_design.hpp"
 
 namespace isac {
 

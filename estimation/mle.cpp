@@ -1,4 +1,4 @@
-#include "estimation/mle.hpp"
+#include "isac/estimation/mle.hpp"
 
 #include <algorithm>
 #include <array>
@@ -8,9 +8,9 @@
 #include <stdexcept>
 #include <utility>
 
-#include "expr/derivatives.hpp"
-#include "expr/expr.hpp"
-#include "expr/function.hpp"
+#include "isac/expr/derivatives.hpp"
+#include "isac/expr/expr.hpp"
+#include "isac/expr/function.hpp"
 
 namespace isac {
 namespace {

@@ -43,9 +43,9 @@
 #include <string>
 #include <vector>
 
-#include "estimation/measurements.hpp"
-#include "problems/isac_model.hpp"
-#include "problems/scenario.hpp"
+#include "isac/estimation/measurements.hpp"
+#include "isac/problems/isac_model.hpp"
+#include "isac/problems/scenario.hpp"
 
 namespace isac {
 

@@ -1,11 +1,11 @@
-#include "estimation/monte_carlo.hpp"
+#include "isac/estimation/monte_carlo.hpp"
 
 #include <cstdio>
 #include <sstream>
 #include <stdexcept>
 
-#include "estimation/process_pool.hpp"
-#include "problems/scenario_io.hpp"
+#include "isac/estimation/process_pool.hpp"
+#include "isac/problems/scenario_io.hpp"
 
 namespace isac {
 

@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "estimation/mission.hpp"
-#include "estimation/parallel.hpp"
+#include "isac/estimation/mission.hpp"
+#include "isac/estimation/parallel.hpp"
 
 namespace isac {
 

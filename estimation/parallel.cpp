@@ -1,4 +1,4 @@
-#include "estimation/parallel.hpp"
+#include "isac/estimation/parallel.hpp"
 
 #include <unistd.h>
 

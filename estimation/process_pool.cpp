@@ -1,4 +1,4 @@
-#include "estimation/process_pool.hpp"
+#include "isac/estimation/process_pool.hpp"
 
 #include <poll.h>
 #include <signal.h>

@@ -20,7 +20,7 @@
 #include <string>
 #include <vector>
 
-#include "estimation/parallel.hpp"
+#include "isac/estimation/parallel.hpp"
 
 namespace isac {
 

@@ -1,9 +1,9 @@
-#include "estimation/result_json.hpp"
+#include "isac/estimation/result_json.hpp"
 
 #include <cmath>
 #include <sstream>
 
-#include "problems/scenario_io.hpp"
+#include "isac/problems/scenario_io.hpp"
 
 namespace isac {
 

@@ -7,8 +7,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "estimation/mission.hpp"
-#include "problems/scenario.hpp"
+#include "isac/estimation/mission.hpp"
+#include "isac/problems/scenario.hpp"
 
 namespace isac {
 

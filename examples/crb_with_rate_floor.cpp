@@ -12,10 +12,10 @@
 // floor passes the best mean rate a first stage can reach (6.62 Mbit/s, the comm-only optimum).
 #include <cstdio>
 
-#include "problems/direct_stage_nlp.hpp"
-#include "problems/scenario.hpp"
-#include "problems/stage_symbols.hpp"
-#include "solvers/ipopt_solver.hpp"
+#include "isac/problems/direct_stage_nlp.hpp"
+#include "isac/problems/scenario.hpp"
+#include "isac/problems/stage_symbols.hpp"
+#include "isac/solvers/ipopt_solver.hpp"
 
 int main() {
   using namespace isac;

@@ -15,8 +15,8 @@
 #include <string>
 #include <vector>
 
-#include "problems/nlp.hpp"
-#include "solvers/ipopt_solver.hpp"
+#include "isac/problems/nlp.hpp"
+#include "isac/solvers/ipopt_solver.hpp"
 
 namespace {
 

@@ -1,4 +1,4 @@
-#include "expr/checker.hpp"
+#include "isac/expr/checker.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -59,7 +59,7 @@
 #include <string>
 #include <vector>
 
-#include "expr/function.hpp"
+#include "isac/expr/function.hpp"
 
 namespace isac::expr {
 

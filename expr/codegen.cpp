@@ -1,4 +1,4 @@
-#include "expr/codegen.hpp"
+#include "isac/expr/codegen.hpp"
 
 #include <dlfcn.h>
 #include <unistd.h>

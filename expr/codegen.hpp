@@ -21,7 +21,7 @@
 #include <memory>
 #include <string>
 
-#include "expr/function.hpp"
+#include "isac/expr/function.hpp"
 
 namespace isac::expr {
 

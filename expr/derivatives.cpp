@@ -1,11 +1,11 @@
-#include "expr/derivatives.hpp"
+#include "isac/expr/derivatives.hpp"
 
 #include <algorithm>
 #include <queue>
 #include <stdexcept>
 #include <string>
 
-#include "expr/graph.hpp"
+#include "isac/expr/graph.hpp"
 
 namespace isac::expr {
 namespace {

@@ -11,7 +11,7 @@
 
 #include <vector>
 
-#include "expr/expr.hpp"
+#include "isac/expr/expr.hpp"
 
 namespace isac::expr {
 

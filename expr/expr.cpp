@@ -1,6 +1,6 @@
-#include "expr/expr.hpp"
+#include "isac/expr/expr.hpp"
 
-#include "expr/graph.hpp"
+#include "isac/expr/graph.hpp"
 
 #include <bit>
 #include <cmath>

@@ -23,7 +23,7 @@
 #include <string>
 #include <vector>
 
-#include "expr/ops.hpp"
+#include "isac/expr/ops.hpp"
 
 namespace isac::expr {
 

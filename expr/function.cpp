@@ -1,6 +1,6 @@
-#include "expr/function.hpp"
+#include "isac/expr/function.hpp"
 
-#include "expr/graph.hpp"
+#include "isac/expr/graph.hpp"
 
 #include <array>
 #include <bit>

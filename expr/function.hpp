@@ -19,8 +19,8 @@
 #include <string>
 #include <vector>
 
-#include "expr/derivatives.hpp"
-#include "expr/expr.hpp"
+#include "isac/expr/derivatives.hpp"
+#include "isac/expr/expr.hpp"
 
 namespace isac::expr {
 

@@ -10,7 +10,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "expr/expr.hpp"
+#include "isac/expr/expr.hpp"
 
 namespace isac::expr::detail {
 

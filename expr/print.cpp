@@ -3,7 +3,7 @@
 #include <sstream>
 #include <unordered_map>
 
-#include "expr/expr.hpp"
+#include "isac/expr/expr.hpp"
 
 namespace isac::expr {
 namespace {

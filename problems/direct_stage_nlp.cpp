@@ -1,4 +1,4 @@
-#include "problems/direct_stage_nlp.hpp"
+#include "isac/problems/direct_stage_nlp.hpp"
 
 namespace isac {
 

@@ -10,8 +10,8 @@
 
 #include <vector>
 
-#include "problems/nlp.hpp"
-#include "problems/stage_symbols.hpp"
+#include "isac/problems/nlp.hpp"
+#include "isac/problems/stage_symbols.hpp"
 
 namespace isac {
 

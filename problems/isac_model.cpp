@@ -1,4 +1,4 @@
-#include "problems/isac_model.hpp"
+#include "isac/problems/isac_model.hpp"
 
 #include <algorithm>
 #include <limits>

@@ -12,8 +12,8 @@
 #include <cmath>
 #include <vector>
 
-#include "problems/propulsion.hpp"
-#include "problems/scenario.hpp"
+#include "isac/problems/propulsion.hpp"
+#include "isac/problems/scenario.hpp"
 
 namespace isac {
 

@@ -1,4 +1,4 @@
-#include "problems/nlp.hpp"
+#include "isac/problems/nlp.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -20,8 +20,8 @@
 #include <string>
 #include <vector>
 
-#include "expr/codegen.hpp"
-#include "expr/function.hpp"
+#include "isac/expr/codegen.hpp"
+#include "isac/expr/function.hpp"
 
 namespace isac {
 

@@ -1,4 +1,4 @@
-#include "problems/nlp_checker.hpp"
+#include "isac/problems/nlp_checker.hpp"
 
 #include <memory>
 #include <stdexcept>

@@ -18,8 +18,8 @@
 #include <iosfwd>
 #include <vector>
 
-#include "expr/checker.hpp"
-#include "problems/nlp.hpp"
+#include "isac/expr/checker.hpp"
+#include "isac/problems/nlp.hpp"
 
 namespace isac {
 

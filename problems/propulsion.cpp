@@ -1,4 +1,4 @@
-#include "problems/propulsion.hpp"
+#include "isac/problems/propulsion.hpp"
 
 #include <cmath>
 

@@ -12,7 +12,7 @@
 
 #include <cmath>
 
-#include "problems/scenario.hpp"
+#include "isac/problems/scenario.hpp"
 
 namespace isac {
 

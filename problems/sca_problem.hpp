@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "problems/nlp.hpp"
+#include "isac/problems/nlp.hpp"
 
 namespace isac {
 

@@ -1,4 +1,4 @@
-#include "problems/sca_stage_problem.hpp"
+#include "isac/problems/sca_stage_problem.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,8 +6,8 @@
 #include <Eigen/Eigenvalues>
 #include <string>
 
-#include "expr/derivatives.hpp"
-#include "problems/direct_stage_nlp.hpp"
+#include "isac/expr/derivatives.hpp"
+#include "isac/problems/direct_stage_nlp.hpp"
 
 namespace isac {
 

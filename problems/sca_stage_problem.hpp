@@ -26,9 +26,9 @@
 
 #include <vector>
 
-#include "expr/function.hpp"
-#include "problems/sca_problem.hpp"
-#include "problems/stage_symbols.hpp"
+#include "isac/expr/function.hpp"
+#include "isac/problems/sca_problem.hpp"
+#include "isac/problems/stage_symbols.hpp"
 
 namespace isac {
 

@@ -1,4 +1,4 @@
-#include "problems/scenario.hpp"
+#include "isac/problems/scenario.hpp"
 
 #include <cmath>
 

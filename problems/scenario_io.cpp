@@ -1,4 +1,4 @@
-#include "problems/scenario_io.hpp"
+#include "isac/problems/scenario_io.hpp"
 
 #include <fmt/format.h>
 #include <toml++/toml.h>
@@ -12,8 +12,8 @@
 #include <sstream>
 #include <variant>
 
-#include "problems/propulsion.hpp"
-#include "problems/stage.hpp"
+#include "isac/problems/propulsion.hpp"
+#include "isac/problems/stage.hpp"
 
 namespace isac {
 namespace {

@@ -20,7 +20,7 @@
 #include <string_view>
 #include <vector>
 
-#include "problems/scenario.hpp"
+#include "isac/problems/scenario.hpp"
 
 namespace isac {
 

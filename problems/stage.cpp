@@ -1,10 +1,10 @@
-#include "problems/stage.hpp"
+#include "isac/problems/stage.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
-#include "problems/propulsion.hpp"
+#include "isac/problems/propulsion.hpp"
 
 namespace isac {
 namespace {

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "problems/isac_model.hpp"
+#include "isac/problems/isac_model.hpp"
 
 namespace isac {
 

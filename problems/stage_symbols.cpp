@@ -1,4 +1,4 @@
-#include "problems/stage_symbols.hpp"
+#include "isac/problems/stage_symbols.hpp"
 
 #include <algorithm>
 #include <string>

@@ -14,9 +14,9 @@
 
 #include <vector>
 
-#include "expr/expr.hpp"
-#include "problems/nlp.hpp"
-#include "problems/stage.hpp"
+#include "isac/expr/expr.hpp"
+#include "isac/problems/nlp.hpp"
+#include "isac/problems/stage.hpp"
 
 namespace isac {
 

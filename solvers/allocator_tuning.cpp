@@ -1,4 +1,4 @@
-#include "solvers/allocator_tuning.hpp"
+#include "isac/solvers/allocator_tuning.hpp"
 
 #include <cstdlib>
 #include <mutex>

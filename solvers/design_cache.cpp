@@ -1,4 +1,4 @@
-#include "solvers/design_cache.hpp"
+#include "isac/solvers/design_cache.hpp"
 
 #include <cstdio>
 

@@ -13,7 +13,7 @@
 #include <mutex>
 #include <string>
 
-#include "solvers/stage_design.hpp"
+#include "isac/solvers/stage_design.hpp"
 
 namespace isac {
 

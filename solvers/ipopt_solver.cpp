@@ -1,6 +1,6 @@
-#include "solvers/ipopt_solver.hpp"
+#include "isac/solvers/ipopt_solver.hpp"
 
-#include "solvers/allocator_tuning.hpp"
+#include "isac/solvers/allocator_tuning.hpp"
 
 // Ipopt 3.11's headers need this (pkg-config ipopt passes it too; kept for hand builds).
 #ifndef HAVE_CSTDDEF

@@ -46,7 +46,7 @@
 #include <string>
 #include <utility>
 
-#include "solvers/nlp_solver.hpp"
+#include "isac/solvers/nlp_solver.hpp"
 
 namespace isac {
 

@@ -15,7 +15,7 @@
 #include <variant>
 #include <vector>
 
-#include "problems/nlp.hpp"
+#include "isac/problems/nlp.hpp"
 
 namespace isac {
 

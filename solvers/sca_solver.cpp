@@ -1,4 +1,4 @@
-#include "solvers/sca_solver.hpp"
+#include "isac/solvers/sca_solver.hpp"
 
 #include <chrono>
 #include <cmath>

@@ -16,8 +16,8 @@
 #include <string>
 #include <vector>
 
-#include "problems/sca_problem.hpp"
-#include "solvers/nlp_solver.hpp"
+#include "isac/problems/sca_problem.hpp"
+#include "isac/solvers/nlp_solver.hpp"
 
 namespace isac {
 

@@ -1,13 +1,13 @@
-#include "solvers/stage_design.hpp"
+#include "isac/solvers/stage_design.hpp"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
 
-#include "problems/direct_stage_nlp.hpp"
-#include "problems/sca_stage_problem.hpp"
-#include "solvers/ipopt_solver.hpp"
+#include "isac/problems/direct_stage_nlp.hpp"
+#include "isac/problems/sca_stage_problem.hpp"
+#include "isac/solvers/ipopt_solver.hpp"
 
 namespace isac {
 namespace {

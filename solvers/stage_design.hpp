@@ -14,9 +14,9 @@
 #include <string>
 #include <vector>
 
-#include "problems/stage.hpp"
-#include "solvers/nlp_solver.hpp"
-#include "solvers/sca_solver.hpp"
+#include "isac/problems/stage.hpp"
+#include "isac/solvers/nlp_solver.hpp"
+#include "isac/solvers/sca_solver.hpp"
 
 namespace isac {
 

@@ -1,7 +1,7 @@
 // The derivative checker: every operation of the table at several points (domain edges
 // included) against finite differences and AutoDiff; proof that the checker fails on a wrong
 // derivative and on a wrong sparsity pattern; check_nlp over a whole problem.
-#include "expr/checker.hpp"
+#include "isac/expr/checker.hpp"
 
 #include <gtest/gtest.h>
 
@@ -12,10 +12,10 @@
 #include <string>
 #include <vector>
 
-#include "expr/derivatives.hpp"
-#include "expr/function.hpp"
-#include "problems/nlp.hpp"
-#include "problems/nlp_checker.hpp"
+#include "isac/expr/derivatives.hpp"
+#include "isac/expr/function.hpp"
+#include "isac/problems/nlp.hpp"
+#include "isac/problems/nlp_checker.hpp"
 
 namespace isac::expr {
 namespace {

@@ -19,9 +19,9 @@
 #include <string>
 #include <vector>
 
-#include "problems/propulsion.hpp"
-#include "problems/scenario.hpp"
-#include "problems/scenario_io.hpp"
+#include "isac/problems/propulsion.hpp"
+#include "isac/problems/scenario.hpp"
+#include "isac/problems/scenario_io.hpp"
 
 #ifndef ISAC_BINARY
 #error "ISAC_BINARY (the path of the isac program) must be defined by the build"

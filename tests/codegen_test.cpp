@@ -5,11 +5,11 @@
 #include <cstdlib>
 #include <random>
 
-#include "expr/codegen.hpp"
-#include "expr/derivatives.hpp"
-#include "problems/direct_stage_nlp.hpp"
-#include "problems/nlp.hpp"
-#include "problems/scenario.hpp"
+#include "isac/expr/codegen.hpp"
+#include "isac/expr/derivatives.hpp"
+#include "isac/problems/direct_stage_nlp.hpp"
+#include "isac/problems/nlp.hpp"
+#include "isac/problems/scenario.hpp"
 
 namespace isac::expr {
 namespace {

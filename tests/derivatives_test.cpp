@@ -1,6 +1,6 @@
 // Symbolic derivatives: linear cost of gradients, exact sparsity of Jacobians and Hessians,
 // and values checked against finite differences and hand-derived formulas.
-#include "expr/derivatives.hpp"
+#include "isac/expr/derivatives.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,8 +9,8 @@
 #include <utility>
 #include <vector>
 
-#include "expr/checker.hpp"
-#include "expr/function.hpp"
+#include "isac/expr/checker.hpp"
+#include "isac/expr/function.hpp"
 
 namespace isac::expr {
 namespace {

@@ -1,6 +1,6 @@
 // Expr: hash-consing, simplification where nodes are made, printing, Eigen matrices of Exprs,
 // deep graphs (a million nodes) and concurrent building.
-#include "expr/expr.hpp"
+#include "isac/expr/expr.hpp"
 
 #include <gtest/gtest.h>
 
@@ -10,8 +10,8 @@
 #include <thread>
 #include <vector>
 
-#include "expr/derivatives.hpp"
-#include "expr/function.hpp"
+#include "isac/expr/derivatives.hpp"
+#include "isac/expr/function.hpp"
 
 namespace isac::expr {
 namespace {

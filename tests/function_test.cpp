@@ -1,6 +1,6 @@
 // Function: named inputs and outputs, sparse outputs, error messages, generic replay,
 // printing, work-slot reuse, and the fused and output-writing instructions.
-#include "expr/function.hpp"
+#include "isac/expr/function.hpp"
 
 #include <gtest/gtest.h>
 
@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "expr/checker.hpp"
-#include "expr/codegen.hpp"
-#include "expr/derivatives.hpp"
+#include "isac/expr/checker.hpp"
+#include "isac/expr/codegen.hpp"
+#include "isac/expr/derivatives.hpp"
 
 namespace isac::expr {
 namespace {

@@ -13,8 +13,8 @@
 #include <utility>
 #include <vector>
 
-#include "expr/derivatives.hpp"
-#include "expr/function.hpp"
+#include "isac/expr/derivatives.hpp"
+#include "isac/expr/function.hpp"
 
 namespace isac::expr {
 namespace {

@@ -1,6 +1,6 @@
 // IpoptSolver on golden problems (HS071, Rosenbrock, a parametric projection), its status
 // texts, option handling, statistics and concurrent use.
-#include "solvers/ipopt_solver.hpp"
+#include "isac/solvers/ipopt_solver.hpp"
 
 #include <gtest/gtest.h>
 
@@ -10,7 +10,7 @@
 #include <utility>
 #include <vector>
 
-#include "tests/test_problems.hpp"
+#include "test_problems.hpp"
 
 namespace isac {
 namespace {

@@ -11,12 +11,12 @@
 #include <string>
 #include <vector>
 
-#include "estimation/mission.hpp"
-#include "estimation/mle.hpp"
-#include "estimation/monte_carlo.hpp"
-#include "problems/isac_model.hpp"
-#include "problems/propulsion.hpp"
-#include "problems/scenario_io.hpp"
+#include "isac/estimation/mission.hpp"
+#include "isac/estimation/mle.hpp"
+#include "isac/estimation/monte_carlo.hpp"
+#include "isac/problems/isac_model.hpp"
+#include "isac/problems/propulsion.hpp"
+#include "isac/problems/scenario_io.hpp"
 
 namespace isac {
 namespace {

@@ -1,7 +1,7 @@
 // Range measurements and the target MLE: exact recovery without noise, agreement of the
 // branch-and-bound grid search with the exhaustive scan, efficiency against the CRB, the geometry
 // checks, and the speed of one call.
-#include "estimation/mle.hpp"
+#include "isac/estimation/mle.hpp"
 
 #include <gtest/gtest.h>
 
@@ -12,10 +12,10 @@
 #include <random>
 #include <vector>
 
-#include "estimation/measurements.hpp"
-#include "estimation/parallel.hpp"
-#include "problems/isac_model.hpp"
-#include "problems/scenario.hpp"
+#include "isac/estimation/measurements.hpp"
+#include "isac/estimation/parallel.hpp"
+#include "isac/problems/isac_model.hpp"
+#include "isac/problems/scenario.hpp"
 
 namespace isac {
 namespace {

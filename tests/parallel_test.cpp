@@ -1,6 +1,6 @@
 // The Monte Carlo runner: every task once, results independent of the thread count, the first
 // exception rethrown, well-separated task seeds, and the progress reporter's output.
-#include "estimation/parallel.hpp"
+#include "isac/estimation/parallel.hpp"
 
 #include <gtest/gtest.h>
 
@@ -15,10 +15,10 @@
 #include <thread>
 #include <vector>
 
-#include "estimation/measurements.hpp"
-#include "estimation/mle.hpp"
-#include "problems/isac_model.hpp"
-#include "problems/scenario.hpp"
+#include "isac/estimation/measurements.hpp"
+#include "isac/estimation/mle.hpp"
+#include "isac/problems/isac_model.hpp"
+#include "isac/problems/scenario.hpp"
 
 namespace isac {
 namespace {

@@ -12,10 +12,10 @@
 #include <unordered_map>
 #include <vector>
 
-#include "expr/checker.hpp"
-#include "expr/codegen.hpp"
-#include "expr/derivatives.hpp"
-#include "expr/function.hpp"
+#include "isac/expr/checker.hpp"
+#include "isac/expr/codegen.hpp"
+#include "isac/expr/derivatives.hpp"
+#include "isac/expr/function.hpp"
 
 namespace isac::expr {
 namespace {

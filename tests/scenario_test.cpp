@@ -1,6 +1,6 @@
 // Scenario defaults, derived quantities, propulsion power (Table I reference values), TOML/JSON
 // input and output, overrides, and every validation error.
-#include "problems/scenario.hpp"
+#include "isac/problems/scenario.hpp"
 
 #include <gtest/gtest.h>
 
@@ -12,8 +12,8 @@
 #include <limits>
 #include <string>
 
-#include "problems/propulsion.hpp"
-#include "problems/scenario_io.hpp"
+#include "isac/problems/propulsion.hpp"
+#include "isac/problems/scenario_io.hpp"
 
 namespace isac {
 namespace {

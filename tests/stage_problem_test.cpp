@@ -13,12 +13,12 @@
 #include <utility>
 #include <vector>
 
-#include "problems/direct_stage_nlp.hpp"
-#include "problems/nlp_checker.hpp"
-#include "problems/propulsion.hpp"
-#include "problems/sca_stage_problem.hpp"
-#include "solvers/ipopt_solver.hpp"
-#include "solvers/stage_design.hpp"
+#include "isac/problems/direct_stage_nlp.hpp"
+#include "isac/problems/nlp_checker.hpp"
+#include "isac/problems/propulsion.hpp"
+#include "isac/problems/sca_stage_problem.hpp"
+#include "isac/solvers/ipopt_solver.hpp"
+#include "isac/solvers/stage_design.hpp"
 
 namespace isac {
 namespace {

@@ -15,14 +15,14 @@
 #include <string>
 #include <vector>
 
-#include "estimation/mission.hpp"
-#include "problems/isac_model.hpp"
-#include "problems/propulsion.hpp"
-#include "problems/scenario_io.hpp"
-#include "problems/stage.hpp"
-#include "solvers/allocator_tuning.hpp"
-#include "solvers/ipopt_solver.hpp"
-#include "solvers/stage_design.hpp"
+#include "isac/estimation/mission.hpp"
+#include "isac/problems/isac_model.hpp"
+#include "isac/problems/propulsion.hpp"
+#include "isac/problems/scenario_io.hpp"
+#include "isac/problems/stage.hpp"
+#include "isac/solvers/allocator_tuning.hpp"
+#include "isac/solvers/ipopt_solver.hpp"
+#include "isac/solvers/stage_design.hpp"
 #include "test_problems.hpp"
 
 namespace isac {

@@ -7,7 +7,7 @@
 #include <array>
 #include <string>
 
-#include "problems/nlp.hpp"
+#include "isac/problems/nlp.hpp"
 
 namespace isac::test_problems {
 

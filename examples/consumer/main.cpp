@@ -5,8 +5,8 @@
 #include <cmath>
 #include <iostream>
 
-#include <problems/nlp.hpp>
-#include <solvers/ipopt_solver.hpp>
+#include <isac/problems/nlp.hpp>
+#include <isac/solvers/ipopt_solver.hpp>
 
 int main() {
   using isac::expr::Expr;

@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# Installs build/release into a temporary prefix and builds the two out-of-tree consumers
+# against it: examples/consumer (isac::isac_solvers, solves Rosenbrock with Ipopt) and
+# examples/consumer_expr (isac::isac_expr only), the latter with toml++, nlohmann-json and
+# Ipopt made unfindable, which proves find_package(isac COMPONENTS expr) does not ask for them.
+# Usage: scripts/check_package.sh [build-dir]   (default build/release; built already)
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build="${1:-$root/build/release}"
+prefix=$(mktemp -d)
+trap 'rm -rf "$prefix"' EXIT
+
+cmake --install "$build" --prefix "$prefix/install" >/dev/null
+
+cmake -S "$root/examples/consumer" -B "$prefix/consumer-build" \
+  -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="$prefix/install" >/dev/null
+cmake --build "$prefix/consumer-build" -j2 >/dev/null
+"$prefix/consumer-build/consumer"
+
+# pkg-config sees no modules at all (no Ipopt); CMake may not find toml++ or nlohmann-json.
+PKG_CONFIG_LIBDIR=/nonexistent PKG_CONFIG_PATH= \
+  cmake -S "$root/examples/consumer_expr" -B "$prefix/consumer-expr-build" \
+  -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="$prefix/install" \
+  -DCMAKE_DISABLE_FIND_PACKAGE_tomlplusplus=ON -DCMAKE_DISABLE_FIND_PACKAGE_nlohmann_json=ON \
+  -DCMAKE_DISABLE_FIND_PACKAGE_PkgConfig=ON >/dev/null
+cmake --build "$prefix/consumer-expr-build" -j2 >/dev/null
+"$prefix/consumer-expr-build/consumer_expr"
+
+# The include layout: nothing installed is reachable as a bare <expr/...>.
+if grep -rqE '#include [<"](expr|problems|solvers|estimation)/' "$prefix/install/include"; then
+  echo "check_package: an installed header includes a bare <layer/...> path" >&2
+  exit 1
+fi
+echo "check_package: ok"
