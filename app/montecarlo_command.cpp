@@ -3,7 +3,9 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -13,8 +15,10 @@
 #include "cli_common.hpp"
 #include "isac/estimation/monte_carlo.hpp"
 #include "isac/estimation/result_json.hpp"
+#include "isac/estimation/sweep_file.hpp"
 #include "isac/problems/scenario_io.hpp"
 #include "output.hpp"
+#include "slurm_env.hpp"
 
 namespace isac::app {
 
@@ -61,7 +65,7 @@ struct SweepFlags : MonteCarloFlags {
   std::string key = "uav.energy_j";
   std::string values = "10000:40000:5000";
   std::vector<std::string> approaches{"tradeoff", "comm-only", "sensing-only", "straight"};
-  std::string shard;  // "i/n"
+  std::string shard;  // "i/n"; empty: the Slurm job array's task, else the whole sweep
 };
 
 // "a,b,c" or "first:last:step".
@@ -89,7 +93,7 @@ std::vector<std::string> parse_values(const std::string& text) {
   return out;
 }
 
-std::pair<int, int> parse_shard(const std::string& text) {
+SweepShard parse_shard(const std::string& text) {
   int i = 0, n = 0;
   char slash = 0;
   std::istringstream is(text);
@@ -99,56 +103,87 @@ std::pair<int, int> parse_shard(const std::string& text) {
   return {i, n};
 }
 
-constexpr const char* kSweepHeader =
-    "point,key,value,approach,method,eta,runs,mse_m2,grid_mse_m2,crb_m2_mean,rate_avg_bps_mean,"
-    "energy_j_mean,hover_points_mean,waypoints_mean,solve_s_mean,solver_failures";
-
-std::string sweep_row(int point, const std::string& key, const std::string& value,
-                      const MissionOptions& o, double eta, const MonteCarloSummary& s) {
-  return fmt::format(
-      "{},{},{},{},{},{},{},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},"
-      "{:.6g},{}",
-      point, key, value, o.approach, o.method, eta, s.runs, s.mse_m2, s.grid_mse_m2, s.crb_m2_mean,
-      s.rate_avg_bps_mean, s.energy_j_mean, s.hover_points_mean, s.waypoints_mean, s.solve_s_mean,
-      s.solver_failures);
+// The swept values must be numbers: sweep.csv and the plots put them on an axis.
+void check_numeric(const std::string& key, const std::vector<std::string>& values) {
+  for (const std::string& v : values) {
+    double x = 0.0;
+    const auto [p, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
+    if (ec != std::errc() || p != v.data() + v.size() || !std::isfinite(x)) {
+      throw UsageError(
+          fmt::format("--values: '{}' for {} is not a finite number (a sweep plots "
+                      "its values on an axis)",
+                      v.substr(0, 40), key));
+    }
+  }
 }
 
-struct SweepTable {
-  std::string key;
-  std::vector<std::string> rows;  // without the header, sorted by point
-};
-
-std::vector<std::string> split_csv(const std::string& line) {
-  std::vector<std::string> cells;
-  std::stringstream ss(line);
-  for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
-  return cells;
+// Everything that changes a sweep's results, for the sweep id of its shard files (so that
+// merge refuses shards of different sweeps). Not --threads, --quiet or --out.
+std::string sweep_description(const SweepFlags& f, const Scenario& base,
+                              const std::vector<std::string>& values, int runs) {
+  std::string d = scenario_to_json(base).dump();
+  d += "\nkey=" + f.key + "\nruns=" + std::to_string(runs) +
+       "\nn_total=" + std::to_string(f.n_total) + "\nvalues=";
+  for (const std::string& v : values) d += v + ",";
+  d += "\napproaches=";
+  for (const std::string& a : f.approaches) d += a + ",";
+  const MissionFlags& m = f.mission;
+  d += fmt::format("\neta={}\nmethod={}\nseed={}\nlimited_memory={}",
+                   m.eta ? fmt::format("{}", *m.eta) : "-", m.method.value_or("-"),
+                   m.seed ? std::to_string(*m.seed) : "-", m.limited_memory);
+  return d;
 }
 
-void write_sweep(const SweepTable& t, const std::filesystem::path& dir) {
-  std::string csv = std::string(kSweepHeader) + "\n";
-  for (const std::string& r : t.rows) csv += r + "\n";
-  write_file_atomically(dir / "sweep.csv", csv);
-  // One series per approach: sensing (MSE and CRB), rate, hovering points against the value.
+// The shard to run: --shard, else the Slurm job array's task, else the whole sweep.
+SweepShard resolve_shard(const std::string& flag, std::string& note) {
+  const auto slurm = slurm_array_shard([](const char* n) { return std::getenv(n); });
+  if (!flag.empty()) {
+    const SweepShard s = parse_shard(flag);
+    if (slurm) note = "--shard " + flag + " given; the Slurm job array variables are ignored";
+    return s;
+  }
+  if (slurm) {
+    note = fmt::format("shard {}/{} from the Slurm job array ({})", slurm->shard.index,
+                       slurm->shard.count, slurm->description);
+    return slurm->shard;
+  }
+  return {1, 1};
+}
+
+std::vector<SweepRow> read_shard_files(const std::vector<std::string>& files,
+                                       std::vector<std::pair<std::string, SweepShardFile>>& out) {
+  for (const std::string& file : files) {
+    std::ifstream in(file, std::ios::binary);
+    if (!in) throw UsageError(file + ": cannot be opened");
+    out.emplace_back(file, read_sweep_shard(in, file));
+  }
+  return merge_sweep_shards(out);
+}
+
+// sweep.csv, then sweep.png: one series per approach, sensing (MSE and CRB), rate and hovering
+// points against the value. Values were checked to be numbers when read or given.
+void write_sweep(const std::string& key, const std::vector<SweepRow>& rows,
+                 const std::filesystem::path& dir) {
+  const std::string csv = sweep_csv(rows);
   std::map<std::string, Series> mse, crb, rate, hovers;
   std::vector<std::string> order;
-  for (const std::string& r : t.rows) {
-    const auto c = split_csv(r);
-    const std::string name = c[3] + " (" + c[4] + ")";
+  for (const SweepRow& r : rows) {
+    const std::string name = r.approach + " (" + r.method + ")";
     if (!mse.count(name)) order.push_back(name);
-    const double x = std::stod(c[2]);
+    double x = 0.0;
+    std::from_chars(r.value.data(), r.value.data() + r.value.size(), x);
     const auto add = [&](std::map<std::string, Series>& m, const std::string& label, double y) {
       Series& s = m[name];
       s.name = label;
       s.x.push_back(x);
       s.y.push_back(y);
     };
-    const auto num = [](const std::string& s) { return s == "inf" ? INFINITY : std::stod(s); };
-    add(mse, name + " MSE", num(c[7]));
-    add(crb, name + " CRB", num(c[9]));
-    add(rate, name, num(c[10]) / 1e6);
-    add(hovers, name, num(c[12]));
+    add(mse, name + " MSE", r.summary.mse_m2);
+    add(crb, name + " CRB", r.summary.crb_m2_mean);
+    add(rate, name, r.summary.rate_avg_bps_mean / 1e6);
+    add(hovers, name, r.summary.hover_points_mean);
   }
+  write_file_atomically(dir / "sweep.csv", csv);
   Panel sensing{"Sensing: MSE of the MLE and CRB", "m^2", true, {}};
   Panel comm{"Communication: mean rate", "Mbit/s", false, {}};
   Panel hover{"Hovering points", "count", false, {}};
@@ -158,7 +193,7 @@ void write_sweep(const SweepTable& t, const std::filesystem::path& dir) {
     comm.series.push_back(rate[n]);
     hover.series.push_back(hovers[n]);
   }
-  plot_panels({sensing, comm, hover}, t.key, dir / "sweep.png");
+  plot_panels({sensing, comm, hover}, key, dir / "sweep.png");
 }
 
 }  // namespace
@@ -211,10 +246,13 @@ Command add_sweep_command(CLI::App& root) {
   cmd->add_option("--shard", f->shard, "Run only part i of n (i/n), e.g. for a job array");
   cmd->add_option("--out", f->out, "Output folder: sweep.csv and sweep.png (or a shard's CSV)");
   return {cmd, [f] {
+            // Parse and check everything (values, shard, every point's scenario) before the
+            // first (long) run and before any file is written.
             const Scenario base = load_scenario(f->scenario);
             const auto values = parse_values(f->values);
-            const auto [shard, shards] = f->shard.empty() ? std::pair{1, 1} : parse_shard(f->shard);
-            // Check every point's scenario before the first (long) run.
+            check_numeric(f->key, values);
+            std::string shard_note;
+            const SweepShard shard = resolve_shard(f->shard, shard_note);
             std::vector<Scenario> scenarios;
             for (const std::string& v : values) {
               Scenario s = base;
@@ -223,11 +261,12 @@ Command add_sweep_command(CLI::App& root) {
               scenarios.push_back(s);
             }
             const int runs = f->runs > 0 ? f->runs : base.estimation.runs;
-            SweepTable table{f->key, {}};
             const int points = static_cast<int>(values.size() * f->approaches.size());
+            if (!shard_note.empty()) std::cout << shard_note << "\n" << std::flush;
+            std::vector<SweepRow> rows;
             int failures = 0;
             for (int p = 0; p < points; ++p) {
-              if (p % shards != shard - 1) continue;
+              if (!in_shard(p, shard)) continue;
               const std::size_t vi = p / f->approaches.size(), ai = p % f->approaches.size();
               MissionFlags mf = f->mission;
               mf.approach = f->approaches[ai];
@@ -240,19 +279,20 @@ Command add_sweep_command(CLI::App& root) {
               const MonteCarloResult r =
                   run_monte_carlo(scenarios[vi], o, runs, f->threads, &progress);
               failures += r.summary.solver_failures;
-              table.rows.push_back(sweep_row(p, f->key, values[vi], o, r.eta, r.summary));
+              rows.push_back({p, f->key, values[vi], o.approach, o.method, r.eta, r.summary});
             }
             const std::filesystem::path dir(f->out.empty() ? "results/sweep" : f->out);
-            if (shards == 1) {
-              write_sweep(table, dir);
+            if (shard.count == 1) {
+              write_sweep(f->key, rows, dir);
               std::cout << "sweep of " << f->key << ": " << points << " points x " << runs
                         << " runs; results in " << dir.string() << "/sweep.csv and sweep.png\n";
             } else {
-              std::string csv = std::string(kSweepHeader) + "\n";
-              for (const std::string& r : table.rows) csv += r + "\n";
-              const auto name = fmt::format("sweep-shard-{}-of-{}.csv", shard, shards);
-              write_file_atomically(dir / name, csv);
-              std::cout << "shard " << shard << "/" << shards << ": " << table.rows.size()
+              const ShardRecord record{shard, points,
+                                       sweep_id(sweep_description(*f, base, values, runs))};
+              const std::string name = shard_file_name(shard);
+              write_file_atomically(dir / name, sweep_shard_csv(record, rows));
+              std::cout << "shard " << shard.index << "/" << shard.count << " of sweep "
+                        << record.sweep_id << ": " << rows.size() << " of " << points
                         << " points; results in " << (dir / name).string()
                         << " (join with isac merge)\n";
             }
@@ -265,41 +305,21 @@ Command add_merge_command(CLI::App& root) {
   auto out = std::make_shared<std::string>("results/sweep");
   CLI::App* cmd =
       root.add_subcommand("merge", "Join the shard CSVs of a sweep into sweep.csv/.png");
-  cmd->add_option("shards", *files, "Shard CSV files written by isac sweep --shard")
+  cmd->add_option("shards", *files, "Shard CSV files written by isac sweep --shard (all n of them)")
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--out", *out, "Output folder")->capture_default_str();
-  return {
-      cmd, [files, out] {
-        std::map<int, std::string> rows;
-        std::string key;
-        for (const std::string& file : *files) {
-          std::ifstream in(file);
-          std::string line;
-          std::getline(in, line);
-          if (line != kSweepHeader) {
-            throw UsageError(file + " is not a sweep CSV (its header differs from isac sweep's)");
-          }
-          while (std::getline(in, line)) {
-            if (line.empty()) continue;
-            const auto c = split_csv(line);
-            const int point = std::stoi(c.at(0));
-            if (!key.empty() && c.at(1) != key) {
-              throw UsageError(file + " sweeps '" + c.at(1) + "', the others '" + key + "'");
-            }
-            key = c.at(1);
-            if (!rows.emplace(point, line).second) {
-              throw UsageError(file + ": point " + c.at(0) + " appears in two shards");
-            }
-          }
-        }
-        SweepTable t{key, {}};
-        for (auto& [p, r] : rows) t.rows.push_back(r);
-        write_sweep(t, *out);
-        std::cout << "merged " << files->size() << " shards, " << t.rows.size()
-                  << " points; results in " << *out << "/sweep.csv and sweep.png\n";
-        return kExitOk;
-      }};
+  return {cmd, [files, out] {
+            // Every shard is read and checked (complete, one sweep, none missing or twice)
+            // before sweep.csv is written.
+            std::vector<std::pair<std::string, SweepShardFile>> shards;
+            const std::vector<SweepRow> rows = read_shard_files(*files, shards);
+            write_sweep(rows.empty() ? std::string("value") : rows.front().key, rows, *out);
+            std::cout << "merged " << shards.size() << " shards of sweep "
+                      << shards.front().second.record.sweep_id << ", " << rows.size()
+                      << " points; results in " << *out << "/sweep.csv and sweep.png\n";
+            return kExitOk;
+          }};
 }
 
 }  // namespace isac::app

@@ -38,8 +38,8 @@ struct RunResult {
 };
 
 // Runs `isac <args>` through the shell; args are passed as written (quote as needed).
-RunResult isac(const std::string& args) {
-  const std::string cmd = std::string("'") + ISAC_BINARY + "' " + args + " 2>&1";
+RunResult isac_with_prefix(const std::string& prefix, const std::string& args) {
+  const std::string cmd = prefix + "'" + ISAC_BINARY + "' " + args + " 2>&1";
   RunResult r;
   FILE* pipe = ::popen(cmd.c_str(), "r");
   if (pipe == nullptr) return r;
@@ -48,6 +48,12 @@ RunResult isac(const std::string& args) {
   const int status = ::pclose(pipe);
   r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
+}
+RunResult isac(const std::string& args) { return isac_with_prefix("", args); }
+
+// The same with environment assignments `env` ("NAME=value ...", shell words) before it.
+RunResult isac_env(const std::string& env, const std::string& args) {
+  return isac_with_prefix(env + " ", args);
 }
 
 std::string read_text(const fs::path& p) {
@@ -412,6 +418,112 @@ TEST_F(Cli, ShardedSweepMergesToTheUnshardedOne) {
   const RunResult bad = isac(sweep + "--shard 3/2 --out " + out("bad"));
   EXPECT_EQ(bad.rc, 2) << bad.output;
   EXPECT_NE(bad.output.find("3/2"), std::string::npos) << bad.output;
+}
+
+// The shard from a Slurm job array's variables; an explicit --shard wins (and says so); the
+// three array tasks merge to the unsharded sweep.
+TEST_F(Cli, SweepTakesItsShardFromASlurmJobArray) {
+  const std::string sweep =
+      "sweep --key uav.energy_j --values 10000,12000 --approaches straight,comm-only --runs 1 "
+      "--quiet --set design.n_stage=10 ";
+  const RunResult whole = isac(sweep + "--out " + out("whole"));
+  ASSERT_EQ(whole.rc, 0) << whole.output;
+  std::string shards;
+  for (int id = 4; id <= 6; ++id) {  // --array=4-6: tasks 4, 5, 6 are shards 1..3 of 3
+    const RunResult r =
+        isac_env(fmt::format("SLURM_ARRAY_TASK_ID={} SLURM_ARRAY_TASK_MIN=4 SLURM_ARRAY_TASK_MAX=6 "
+                             "SLURM_ARRAY_TASK_COUNT=3",
+                             id),
+                 sweep + "--out " + out("array"));
+    ASSERT_EQ(r.rc, 0) << r.output;
+    EXPECT_NE(r.output.find(fmt::format("shard {}/3 from the Slurm job array", id - 3)),
+              std::string::npos)
+        << r.output;
+    shards += fmt::format(
+        " '{}'", (dir_ / "array" / fmt::format("sweep-shard-{}-of-3.csv", id - 3)).string());
+  }
+  const RunResult merged = isac("merge" + shards + " --out " + out("merged"));
+  ASSERT_EQ(merged.rc, 0) << merged.output;
+  EXPECT_EQ(csv_without(read_text(dir_ / "merged" / "sweep.csv"), {"solve_s_mean"}),
+            csv_without(read_text(dir_ / "whole" / "sweep.csv"), {"solve_s_mean"}));
+
+  const RunResult wins = isac_env(
+      "SLURM_ARRAY_TASK_ID=1 SLURM_ARRAY_TASK_MIN=1 "
+      "SLURM_ARRAY_TASK_MAX=3",
+      sweep + "--shard 2/2 --out " + out("wins"));
+  ASSERT_EQ(wins.rc, 0) << wins.output;
+  EXPECT_NE(wins.output.find("--shard 2/2 given"), std::string::npos) << wins.output;
+  EXPECT_TRUE(fs::exists(dir_ / "wins" / "sweep-shard-2-of-2.csv"));
+
+  const RunResult odd = isac_env(
+      "SLURM_ARRAY_TASK_ID=4 SLURM_ARRAY_TASK_MIN=1 "
+      "SLURM_ARRAY_TASK_MAX=9 SLURM_ARRAY_TASK_COUNT=3",
+      sweep + "--out " + out("odd"));
+  EXPECT_EQ(odd.rc, 2) << odd.output;
+  EXPECT_NE(odd.output.find("pass --shard"), std::string::npos) << odd.output;
+  EXPECT_FALSE(fs::exists(dir_ / "odd"));
+  const RunResult junk = isac_env("SLURM_ARRAY_TASK_ID=x", sweep + "--out " + out("junk"));
+  EXPECT_EQ(junk.rc, 2) << junk.output;
+  EXPECT_NE(junk.output.find("SLURM_ARRAY_TASK_ID = 'x'"), std::string::npos) << junk.output;
+}
+
+// isac merge on a cut-off shard once read past the row's end (SIGSEGV) or merged the broken
+// row silently; missing and duplicate shards went unnoticed. Now: exit 2, the file and line
+// named, no sweep.csv.
+TEST_F(Cli, MergeRefusesCutMissingAndDuplicateShards) {
+  const std::string sweep =
+      "sweep --key uav.energy_j --values 10000,11000,12000 --approaches straight --runs 1 "
+      "--quiet --set design.n_stage=10 --out " +
+      out("s") + " --shard ";
+  std::vector<std::string> files;
+  for (int i = 1; i <= 2; ++i) {
+    const RunResult r = isac(sweep + fmt::format("{}/2", i));
+    ASSERT_EQ(r.rc, 0) << r.output;
+    files.push_back((dir_ / "s" / fmt::format("sweep-shard-{}-of-2.csv", i)).string());
+  }
+  const std::string full = read_text(files[0]);  // points 0 and 2
+  const std::size_t last = full.rfind('\n', full.size() - 2) + 1;
+  for (const std::size_t cut :
+       {last + 1, last + 3, last + 20, last + 40, last + 60, full.size() - 3, full.size() - 1}) {
+    std::ofstream(dir_ / "cut.csv", std::ios::binary) << full.substr(0, cut);
+    const RunResult r = isac(
+        fmt::format("merge '{}' '{}' --out {}", (dir_ / "cut.csv").string(), files[1], out("m")));
+    EXPECT_EQ(r.rc, 2) << "cut at " << cut << ": " << r.output;
+    EXPECT_NE(r.output.find("cut.csv:4:"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir_ / "m")) << "cut at " << cut;
+  }
+  const RunResult missing = isac(fmt::format("merge '{}' --out {}", files[0], out("m")));
+  EXPECT_EQ(missing.rc, 2) << missing.output;
+  EXPECT_NE(missing.output.find("missing: sweep-shard-2-of-2.csv"), std::string::npos)
+      << missing.output;
+  const RunResult twice =
+      isac(fmt::format("merge '{0}' '{1}' '{1}' --out {2}", files[0], files[1], out("m")));
+  EXPECT_EQ(twice.rc, 2) << twice.output;
+  EXPECT_NE(twice.output.find("shard 2/2 given twice"), std::string::npos) << twice.output;
+  const RunResult other = isac(
+      "sweep --key uav.energy_j --values 10000,11000,12000 --approaches straight --runs 2 "
+      "--quiet --set design.n_stage=10 --out " +
+      out("o") + " --shard 2/2");
+  ASSERT_EQ(other.rc, 0) << other.output;
+  const RunResult mixed =
+      isac(fmt::format("merge '{}' '{}' --out {}", files[0],
+                       (dir_ / "o" / "sweep-shard-2-of-2.csv").string(), out("m")));
+  EXPECT_EQ(mixed.rc, 2) << mixed.output;
+  EXPECT_NE(mixed.output.find("different sweeps"), std::string::npos) << mixed.output;
+  EXPECT_FALSE(fs::exists(dir_ / "m"));
+}
+
+// A sweep once wrote sweep.csv and then failed on a value it could not parse: now every value
+// is checked before the first run, and nothing is written.
+TEST_F(Cli, SweepChecksItsValuesBeforeWritingAnything) {
+  const RunResult r = isac(
+      "sweep --key design.method --values sca,direct --approaches straight --runs 1 --quiet "
+      "--out " +
+      out("v"));
+  EXPECT_EQ(r.rc, 2) << r.output;
+  EXPECT_NE(r.output.find("'sca' for design.method is not a finite number"), std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "v"));
 }
 
 // A range first:last:step gives first + i step, written cleanly (no drift from summing
