@@ -38,6 +38,9 @@ import time
 import tomllib
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import reproduce_slurm  # noqa: E402
+
 ROOT = Path(__file__).resolve().parent.parent
 EXPERIMENTS = ROOT / "experiments"
 ALL_FIGURES = [4, 5, 6, 7, 8, 9]
@@ -473,7 +476,8 @@ SWEEP_COLUMNS = ["figure", "sweep", "variant", "label", "key", "value", "approac
 
 
 def collect_sweep(fig: Figure, entry, method, out: Path, n_points: int) -> None:
-    shards = sorted(out.glob("sweep-shard-*-of-*.csv"))
+    # All n shards by name: merge names a missing one instead of merging a partial sweep.
+    shards = [out / f"sweep-shard-{p}-of-{n_points}.csv" for p in range(1, n_points + 1)]
     if n_points > 1 and not fig.args.report_only:
         subprocess.run([str(fig.args.isac), "merge", *map(str, shards), "--out", str(out)],
                        check=True, cwd=ROOT, stdout=subprocess.DEVNULL)
@@ -1505,7 +1509,7 @@ def report(figs: dict, V: Verdicts, args, info: dict, image_prefix: str) -> str:
 # ---- main ------------------------------------------------------------------------------------
 
 def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__,
+    ap = argparse.ArgumentParser(description=__doc__, allow_abbrev=False,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--runs", type=int, default=None,
                     help="Monte Carlo runs per point (default 100; --smoke: 3)")
@@ -1524,7 +1528,21 @@ def main() -> int:
                     help="run nothing: rebuild the CSVs, PNGs and RESULTS.md from the outputs of "
                          "an earlier run in --out (same --runs, --smoke, --figures); its wall "
                          "times come from DIR/run.json")
-    args = ap.parse_args()
+    ap.add_argument("--slurm", action="store_true",
+                    help="submit to Slurm instead of running here: one job array per figure, "
+                         "merge and report jobs after it (docs/CLUSTER.md); arguments this "
+                         "script does not know are passed to every sbatch, e.g. "
+                         "--partition=short --time=02:00:00")
+    ap.add_argument("--no-wait", action="store_true",
+                    help="--slurm: return once the jobs are submitted (default: wait for the "
+                         "report job)")
+    ap.add_argument("--sbatch", default="sbatch", help="--slurm: the sbatch program")
+    args, extra = ap.parse_known_args()
+    if extra and not args.slurm:
+        ap.error(f"unrecognized arguments: {' '.join(extra)} (sbatch options need --slurm)")
+    args.sbatch_options = extra
+    if args.slurm and args.report_only:
+        ap.error("--slurm and --report-only exclude each other")
     try:
         wanted = sorted({int(x) for x in args.figures.split(",") if x.strip()})
     except ValueError:
@@ -1592,6 +1610,7 @@ def main() -> int:
     if not earlier:
         sampler.start()
     figs: dict[int, Figure] = {}
+    planned = []
     V = Verdicts()
     try:
         for n in [x for x in ORDER if x in wanted]:
@@ -1601,6 +1620,10 @@ def main() -> int:
             merges = plan_sweeps(fig, figs)
             missions = plan_missions(fig)
             solves = plan_solves(fig)
+            if args.slurm:  # planned here, run by the cluster (reproduce_slurm.submit below)
+                planned.append((n, fig.tasks, merges))
+                figs[n] = fig
+                continue
             if earlier:
                 seconds = {lab: sec for lab, sec, rc in earlier["figs"][str(n)]["tasks"]}
                 for t in fig.tasks:
@@ -1636,6 +1659,23 @@ def main() -> int:
     except subprocess.CalledProcessError as e:
         print(f"reproduce: {' '.join(e.cmd)} exited with {e.returncode}", file=sys.stderr)
         return 1
+    if args.slurm:
+        sampler.stop.set()
+        # What --report-only (the report job) expects of a run; times are not measured there.
+        keep = ("date", "command", "cores", "machine", "load_start", "isac", "git")
+        run = {k: info[k] for k in keep}
+        run.update({"total_s": 0.0, "load_end": "(Slurm)", "uptime_end": "(Slurm)",
+                    "load_during": "(Slurm: not measured)", "runs": args.runs,
+                    "smoke": args.smoke, "figures": wanted,
+                    "figs": {str(n): {"seconds": 0.0,
+                                      "tasks": [[t.label, 0.0, 0] for t in f.tasks]}
+                             for n, f in figs.items()}})
+        (args.out / "run.json").write_text(json.dumps(run, indent=1) + "\n")
+        try:
+            return reproduce_slurm.submit(planned, args, wanted, ROOT)
+        except reproduce_slurm.SubmitFailed as e:
+            print(f"reproduce: {e}", file=sys.stderr)
+            return 1
     info["total_s"] = time.monotonic() - t_all
     sampler.stop.set()
     info["load_during"] = sampler.summary()
