@@ -27,3 +27,12 @@ foreach(src IN LISTS test_sources)
     DISCOVERY_TIMEOUT 60
     PROPERTIES TIMEOUT 300)
 endforeach()
+
+# scripts/reproduce.py --slurm against a fake sbatch and a fake isac (no Slurm needed); the
+# test against a real single-node Slurm is scripts/test_slurm.sh (.ci/run).
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME reproduce_slurm_dry_run
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/reproduce_slurm_test.py)
+  set_tests_properties(reproduce_slurm_dry_run PROPERTIES TIMEOUT 120)
+endif()
