@@ -3,6 +3,7 @@
 
     python3 scripts/reproduce.py [--runs R] [--figures 4,5,...] [--out DIR] [--smoke]
                                  [--jobs J] [--isac PATH] [--no-docs]
+                                 [--slurm [--no-wait] [SBATCH OPTIONS...]]
 
 Every figure is configured by experiments/figN.toml (scenario overrides and sweep settings,
 see experiments/README.md). For each figure the script runs the `isac` commands (solve,
@@ -16,6 +17,9 @@ output results/smoke) that never touches docs/ and exits 1 when one of the robus
 checks fails (listed in RESULTS.md). Exit 2: bad usage; 1: an isac command failed (exit code
 other than 0 or 3; 3 means "completed with solver failures", which are counted) or a smoke
 check failed.
+
+--slurm submits the same commands to a Slurm cluster instead (scripts/reproduce_slurm.py,
+docs/CLUSTER.md): one job array per figure, merge and report jobs after it.
 
 Python 3.11+ standard library only (tomllib). gnuplot draws the PNGs (skipped with a warning if
 missing).

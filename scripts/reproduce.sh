@@ -5,6 +5,7 @@
 #   scripts/reproduce.sh --runs 100          # everything; writes docs/RESULTS.md, docs/figures/
 #   scripts/reproduce.sh --smoke             # a few minutes; checks the robust claims
 #   scripts/reproduce.sh --figures 4,7 --runs 10
+#   scripts/reproduce.sh --slurm --runs 100 --partition=short   # on a Slurm cluster (docs/CLUSTER.md)
 #
 # See `python3 scripts/reproduce.py --help` and experiments/README.md.
 set -euo pipefail
