@@ -136,12 +136,14 @@ std::string sweep_description(const SweepFlags& f, const Scenario& base,
 
 // The shard to run: --shard, else the Slurm job array's task, else the whole sweep.
 SweepShard resolve_shard(const std::string& flag, std::string& note) {
-  const auto slurm = slurm_array_shard([](const char* n) { return std::getenv(n); });
-  if (!flag.empty()) {
+  if (!flag.empty()) {  // the array variables are not even parsed
     const SweepShard s = parse_shard(flag);
-    if (slurm) note = "--shard " + flag + " given; the Slurm job array variables are ignored";
+    if (std::getenv("SLURM_ARRAY_TASK_ID") != nullptr) {
+      note = "--shard " + flag + " given; the Slurm job array variables are ignored";
+    }
     return s;
   }
+  const auto slurm = slurm_array_shard([](const char* n) { return std::getenv(n); });
   if (slurm) {
     note = fmt::format("shard {}/{} from the Slurm job array ({})", slurm->shard.index,
                        slurm->shard.count, slurm->description);

@@ -390,18 +390,22 @@ std::vector<SweepRow> merge_sweep_shards(
     }
     rows.insert(rows.end(), f.rows.begin(), f.rows.end());
   }
-  std::vector<std::string> missing;
-  for (int i = 1; i <= first.record.shard.count; ++i) {
-    if (!by_index.count(i)) missing.push_back(shard_file_name({i, first.record.shard.count}));
-  }
-  if (!missing.empty()) {
+  const int count = first.record.shard.count;
+  const auto n_missing = count - static_cast<long>(by_index.size());
+  if (n_missing > 0) {
+    // The first few missing names: a record may claim a huge count (this loop stops after
+    // by_index.size() + 5 steps at most).
     std::string list;
-    for (const std::string& m : missing) list += (list.empty() ? "" : ", ") + m;
+    int listed = 0;
+    for (int i = 1; i <= count && listed < 5; ++i) {
+      if (by_index.count(i)) continue;
+      list += (listed++ == 0 ? "" : ", ") + shard_file_name({i, count});
+    }
+    if (n_missing > listed) list += fmt::format(" and {} more", n_missing - listed);
     throw SweepFileError(fmt::format(
         "merge: sweep {} has {} shards, {} missing: {} (no sweep.csv written: rerun the "
         "missing shards, then merge all {})",
-        first.record.sweep_id, first.record.shard.count, missing.size(), list,
-        first.record.shard.count));
+        first.record.sweep_id, count, n_missing, list, count));
   }
   std::sort(rows.begin(), rows.end(),
             [](const SweepRow& a, const SweepRow& b) { return a.point < b.point; });

@@ -465,6 +465,10 @@ TEST_F(Cli, SweepTakesItsShardFromASlurmJobArray) {
   const RunResult junk = isac_env("SLURM_ARRAY_TASK_ID=x", sweep + "--out " + out("junk"));
   EXPECT_EQ(junk.rc, 2) << junk.output;
   EXPECT_NE(junk.output.find("SLURM_ARRAY_TASK_ID = 'x'"), std::string::npos) << junk.output;
+  const RunResult junk_wins =
+      isac_env("SLURM_ARRAY_TASK_ID=x", sweep + "--shard 1/2 --out " + out("junk_wins"));
+  EXPECT_EQ(junk_wins.rc, 0) << junk_wins.output;
+  EXPECT_TRUE(fs::exists(dir_ / "junk_wins" / "sweep-shard-1-of-2.csv"));
 }
 
 // isac merge on a cut-off shard once read past the row's end (SIGSEGV) or merged the broken

@@ -60,6 +60,7 @@ class ReproduceSlurmDryRun(unittest.TestCase):
                "--sbatch", str(self.bin / "sbatch"), *args]
         p = subprocess.run(cmd, cwd=self.tmp, env=self.env, capture_output=True, text=True)
         self.assertEqual(p.returncode, 0, p.stdout + p.stderr)
+        self.assertTrue((self.tmp / "sbatch.json").exists(), p.stdout + p.stderr)
         return json.loads((self.tmp / "sbatch.json").read_text())
 
     def test_jobs_dependencies_and_quoting(self):

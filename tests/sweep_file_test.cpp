@@ -206,6 +206,13 @@ TEST(SweepFile, MergeNamesMissingDuplicateAndForeignShards) {
   sizes.emplace_back("big.csv", read_shard(shard_text(3, 3, kId, kPoints + 3)));
   EXPECT_THAT(merge_error(sizes), HasSubstr("big.csv: shard 3/3 of sweep " + kId + " (10 points)"));
   EXPECT_THAT(merge_error({}), HasSubstr("no shard files"));
+  // A record claiming a huge count: named quickly, the list cut short.
+  std::vector<std::pair<std::string, SweepShardFile>> huge;
+  huge.emplace_back("huge.csv",
+                    read_shard(sweep_shard_csv({{1, 2'000'000'000}, 1, kId}, {row(0)})));
+  EXPECT_THAT(merge_error(huge), HasSubstr("1999999999 missing: sweep-shard-2-of-2000000000.csv, "
+                                           "sweep-shard-3-of-2000000000.csv"));
+  EXPECT_THAT(merge_error(huge), HasSubstr("and 1999999994 more"));
 }
 
 TEST(SweepFile, WriterRefusesFieldsItCouldNotReadBack) {
