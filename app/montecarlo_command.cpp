@@ -245,7 +245,9 @@ Command add_sweep_command(CLI::App& root) {
       ->delimiter(',')
       ->check(CLI::IsMember(mission_approaches()))
       ->capture_default_str();
-  cmd->add_option("--shard", f->shard, "Run only part i of n (i/n), e.g. for a job array");
+  cmd->add_option("--shard", f->shard,
+                  "Run only part i of n (i/n); default: the Slurm job array task's "
+                  "(SLURM_ARRAY_TASK_ID/_MIN/_MAX), else all");
   cmd->add_option("--out", f->out, "Output folder: sweep.csv and sweep.png (or a shard's CSV)");
   return {cmd, [f] {
             // Parse and check everything (values, shard, every point's scenario) before the

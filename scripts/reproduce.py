@@ -1436,14 +1436,22 @@ def report(figs: dict, V: Verdicts, args, info: dict, image_prefix: str) -> str:
     out.append(f"- Date: {info['date']}; isac `{info['isac']}`; git `{info['git']}`"
                + (f" (report regenerated {info['regenerated']} with `--report-only` from that "
                   "run's outputs)" if info.get("regenerated") else ""))
-    out.append(f"- Machine: {info['cores']} cores ({info['machine']}), shared with other work: "
-               f"load average (1, 5, 15 min) {info['load_start']} at the start, {info['load_end']} "
-               f"at the end; 1-minute load during the run {info['load_during']} (this run "
-               f"itself adds about {args.jobs}); `uptime` at the end: {info['uptime_end']}")
-    out.append(f"- Wall time of the whole run: **{info['total_s']:.0f} s "
-               f"({info['total_s'] / 60:.1f} min)**, {args.jobs} isac processes at a time "
-               "(each `--threads 1`; sweeps split into one shard per point, then `isac merge`)")
-    if args.runs < 100 and not smoke:
+    if info.get("scheduler") == "slurm":
+        out.append("- Run on a Slurm cluster (`--slurm`, docs/CLUSTER.md): one job array per "
+                   "figure (each `--threads 1`; sweeps split into one shard per point), then "
+                   "`isac merge` and this report as dependent jobs; wall times are not "
+                   "measured (0 s below)")
+    else:
+        out.append(f"- Machine: {info['cores']} cores ({info['machine']}), shared with other "
+                   f"work: load average (1, 5, 15 min) {info['load_start']} at the start, "
+                   f"{info['load_end']} at the end; 1-minute load during the run "
+                   f"{info['load_during']} (this run itself adds about {args.jobs}); `uptime` "
+                   f"at the end: {info['uptime_end']}")
+        out.append(f"- Wall time of the whole run: **{info['total_s']:.0f} s "
+                   f"({info['total_s'] / 60:.1f} min)**, {args.jobs} isac processes at a time "
+                   "(each `--threads 1`; sweeps split into one shard per point, then `isac "
+                   "merge`)")
+    if args.runs < 100 and not smoke and info.get("scheduler") != "slurm":
         est = sum(sum(t.seconds * (100 / args.runs if t.per_run else 1) for t in f.tasks)
                   for f in figs.values()) / args.jobs
         out.append(f"- Extrapolated to the paper's 100 runs (command times scale with the runs; "
@@ -1670,7 +1678,7 @@ def main() -> int:
         run = {k: info[k] for k in keep}
         run.update({"total_s": 0.0, "load_end": "(Slurm)", "uptime_end": "(Slurm)",
                     "load_during": "(Slurm: not measured)", "runs": args.runs,
-                    "smoke": args.smoke, "figures": wanted,
+                    "smoke": args.smoke, "figures": wanted, "scheduler": "slurm",
                     "figs": {str(n): {"seconds": 0.0,
                                       "tasks": [[t.label, 0.0, 0] for t in f.tasks]}
                              for n, f in figs.items()}})
@@ -1689,6 +1697,7 @@ def main() -> int:
             "load_end", "uptime_end", "load_during")
     if earlier:
         info.update({k: earlier[k] for k in keep})
+        info["scheduler"] = earlier.get("scheduler", "local")
         info["regenerated"] = _dt.datetime.now().strftime("%Y-%m-%d %H:%M")
     else:
         run = {k: info[k] for k in keep}

@@ -3,8 +3,8 @@
 # (scripts/slurm_local.sh: munged, slurmctld, slurmd; all stopped on exit), runs a small sweep
 # as a job array of 3 shards plus a merge job (scripts/slurm_job.sh, afterok), and compares the
 # merged sweep.csv with a local `isac sweep` of the same points (all columns but the wall time
-# solve_s_mean). Then the reproduce step: `reproduce.py --slurm` of a reduced Fig. 5 against
-# the same run done locally (figN.csv without wall times).
+# solve_s_mean). Then `reproduce.py --slurm` of a reduced Fig. 5 against the same run done
+# locally: fig5.csv without wall times, and the report's claims and robust checks.
 #
 #   scripts/test_slurm.sh [--isac PATH] [--no-reproduce]
 #
@@ -35,6 +35,7 @@ cleanup() {
   rm -rf "$tmp"
 }
 trap cleanup EXIT
+trap 'exit 130' INT TERM HUP  # through the EXIT trap: no daemon left behind
 slurm_local_start "$tmp/cluster"
 echo "test_slurm: cluster up ($(sinfo -h -o '%P %D node(s) %c CPUs %T'))"
 
@@ -79,22 +80,28 @@ fi
 echo "test_slurm: the Slurm sweep (3 shards + merge) matches the local sweep ($(($(wc -l <"$tmp/local/sweep.csv") - 1)) points)"
 
 if ((reproduce)); then
-  # reproduce.py --slurm against the local run, one figure, 1 Monte Carlo run per point.
-  args=(--smoke --runs 1 --figures 5 --no-docs)
-  python3 scripts/reproduce.py "${args[@]}" --isac "$isac" --out "$tmp/repro-local" >/dev/null
-  python3 scripts/reproduce.py "${args[@]}" --isac "$isac" --out "$tmp/repro-slurm" --slurm \
-    --output=/dev/null >/dev/null
-  for csv in fig5/fig5.csv; do
-    if ! diff <(no_time "$tmp/repro-local/$csv" | sed 's/repro-local//') \
-              <(no_time "$tmp/repro-slurm/$csv" | sed 's/repro-slurm//'); then
-      echo "test_slurm: FAIL: $csv of reproduce.py --slurm differs from the local run" >&2
-      exit 1
-    fi
-  done
-  grep -q "Robust checks" "$tmp/repro-slurm/RESULTS.md" || grep -q "Fig. 5" "$tmp/repro-slurm/RESULTS.md" || {
-    echo "test_slurm: FAIL: no RESULTS.md from the report job" >&2
+  # reproduce.py --slurm against the local run, one figure, 1 Monte Carlo run per point: the
+  # same fig5.csv (but wall times) and the same claims and robust checks in the report.
+  args=(--smoke --runs 1 --figures 5 --no-docs --isac "$isac")
+  python3 scripts/reproduce.py "${args[@]}" --out "$tmp/repro-local" >"$tmp/repro-local.log"
+  python3 scripts/reproduce.py "${args[@]}" --out "$tmp/repro-slurm" --slurm --time=30 \
+    >"$tmp/repro-slurm.log" || {
+    echo "test_slurm: FAIL: reproduce.py --slurm exited with $?" >&2
+    cat "$tmp/repro-slurm.log" >&2
+    tail -n 20 "$tmp"/repro-slurm/slurm/logs/*.log >&2
     exit 1
   }
-  echo "test_slurm: reproduce.py --slurm (Fig. 5, smoke, 1 run) matches the local run"
+  if ! diff <(no_time "$tmp/repro-local/fig5/fig5.csv") <(no_time "$tmp/repro-slurm/fig5/fig5.csv"); then
+    echo "test_slurm: FAIL: fig5.csv of reproduce.py --slurm differs from the local run" >&2
+    exit 1
+  fi
+  verdicts() { sed -n '/^Claims:/,/^Robust checks/p' "$1"; }
+  if ! diff <(verdicts "$tmp/repro-local.log") <(verdicts "$tmp/repro-slurm/slurm/logs/report.log") ||
+     [[ -z "$(verdicts "$tmp/repro-local.log")" ]]; then
+    echo "test_slurm: FAIL: the claims of the Slurm report differ from the local run's" >&2
+    exit 1
+  fi
+  [[ -s "$tmp/repro-slurm/RESULTS.md" ]] || { echo "test_slurm: FAIL: no RESULTS.md" >&2; exit 1; }
+  echo "test_slurm: reproduce.py --slurm (Fig. 5, smoke, 1 run: $(grep -c . "$tmp/repro-slurm/fig5/fig5.csv") CSV lines) matches the local run (CSV and claims)"
 fi
 echo "test_slurm: OK"
