@@ -1,6 +1,7 @@
 // Flags and conventions shared by the `isac` subcommands.
 //
-// Exit codes: 0 success, 2 bad input (scenario, flags), 3 solver failure (or a failed check).
+// Exit codes: 0 success, 2 bad input (scenario, flags, an output path that cannot be written,
+// a full disk), 3 solver failure (or a failed check).
 #pragma once
 
 #include <CLI/CLI.hpp>

@@ -2,15 +2,21 @@
 //
 //   isac solve | mission | montecarlo | sweep | merge | check  [flags]     (isac --help)
 //
-// Exit codes: 0 success, 2 bad input, 3 solver failure (or a failed derivative check).
+// Exit codes: 0 success, 2 bad input (also an output file that cannot be written), 3 solver
+// failure (or a failed derivative check).
+#include <csignal>
 #include <iostream>
 #include <stdexcept>
 
 #include "cli_common.hpp"
+#include "isac/estimation/atomic_file.hpp"
 #include "isac/problems/scenario_io.hpp"
 
 int main(int argc, char** argv) {
   using namespace isac::app;
+  // Past a file-size limit (ulimit -f) a write fails with EFBIG and is reported like a full
+  // disk, instead of SIGXFSZ ending the program with a core dump.
+  std::signal(SIGXFSZ, SIG_IGN);
   CLI::App root{
       "isac: UAV trajectory design for integrated sensing and communication.\n"
       "Scenario keys (for --set section.key=value and TOML files): isac keys"};
@@ -37,6 +43,9 @@ int main(int argc, char** argv) {
     std::cerr << "isac: error: " << e.what() << "\n";
     return kExitBadInput;
   } catch (const UsageError& e) {
+    std::cerr << "isac: error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const isac::OutputError& e) {  // an output file that cannot be written
     std::cerr << "isac: error: " << e.what() << "\n";
     return kExitBadInput;
   } catch (const std::invalid_argument& e) {

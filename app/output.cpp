@@ -1,14 +1,13 @@
 #include "output.hpp"
 
-#include <unistd.h>
+#include <fmt/format.h>
 
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
-#include <fstream>
 #include <iostream>
 #include <sstream>
 #include <stdexcept>
+
+#include "isac/estimation/subprocess.hpp"
 
 namespace isac::app {
 
@@ -16,61 +15,78 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path temporary_for(const fs::path& path) {
-  return path.parent_path() /
-         (path.filename().string() + ".tmp-" + std::to_string(static_cast<long>(::getpid())));
+// A PNG starts with its 8-byte signature and ends with the IEND chunk (length 0, type, CRC);
+// a file cut short lacks the end.
+bool is_whole_png(std::string_view bytes) {
+  constexpr std::string_view kSignature("\x89PNG\r\n\x1a\n", 8);
+  constexpr std::string_view kEnd("\0\0\0\0IEND\xae\x42\x60\x82", 12);
+  return bytes.size() >= kSignature.size() + kEnd.size() && bytes.starts_with(kSignature) &&
+         bytes.ends_with(kEnd);
+}
+
+// The first line of gnuplot's complaint, for the warning.
+std::string first_line(const std::string& text) {
+  const auto begin = text.find_first_not_of(" \t\r\n");
+  if (begin == std::string::npos) return {};
+  return text.substr(begin, text.find('\n', begin) - begin);
 }
 
 }  // namespace
 
-void write_file_atomically(const fs::path& path, std::string_view content) {
-  if (path.has_parent_path()) fs::create_directories(path.parent_path());
-  const fs::path tmp = temporary_for(path);
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out.write(content.data(), static_cast<std::streamsize>(content.size()));
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw std::runtime_error("cannot write " + path.string());
+std::string gnuplot_quoted(std::string_view text) {
+  std::string out = "'";
+  for (const char c : text) {
+    if (c == '\'') {
+      out += "''";
+    } else if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
+      out += ' ';
+    } else {
+      out += c;
     }
   }
-  fs::rename(tmp, path);
+  return out + "'";
 }
 
 bool run_gnuplot(const std::string& script, const fs::path& png) {
-  if (png.has_parent_path()) fs::create_directories(png.parent_path());
-  const fs::path script_path = temporary_for(png.string() + ".gp");
-  const fs::path png_tmp = temporary_for(png);
-  {
-    std::ofstream out(script_path);
-    // A script may set its own terminal size first; the output always goes to png_tmp.
-    if (script.rfind("set terminal", 0) != 0)
-      out << "set terminal pngcairo size 900,800 noenhanced\n";
-    const auto first_line_end = script.rfind("set terminal", 0) == 0 ? script.find('\n') + 1 : 0;
-    out << script.substr(0, first_line_end) << "set output '" << png_tmp.string() << "'\n"
-        << script.substr(first_line_end);
+  // The output is standard output ("set output" without a file), after the terminal.
+  std::string full;
+  if (script.rfind("set terminal", 0) == 0) {
+    const std::size_t end = script.find('\n') + 1;
+    full = script.substr(0, end) + "set output\n" + script.substr(end);
+  } else {
+    full = "set terminal pngcairo size 900,800 noenhanced\nset output\n" + script;
   }
-  const std::string cmd = "gnuplot '" + script_path.string() + "' 2>/dev/null";
-  const int rc = std::system(cmd.c_str());
+  ProgramOptions options;
+  options.stdin_text = std::move(full);
+  options.timeout_s = kGnuplotTimeoutS;
+  const ProgramResult r = run_program({"gnuplot"}, options);
+  std::string problem;
+  if (!r.started) {
+    problem = r.error + " (is gnuplot-nox installed? scripts/install-deps.sh installs it)";
+  } else if (!r.succeeded()) {
+    problem = "gnuplot: " + r.status_text();
+    if (const std::string why = first_line(r.stderr_text); !why.empty()) problem += ": " + why;
+  } else if (r.stdout_truncated || !is_whole_png(r.stdout_text)) {
+    problem = "gnuplot gave no whole PNG (" + std::to_string(r.stdout_text.size()) + " bytes)";
+  }
+  if (problem.empty()) {
+    write_file_atomically(png, r.stdout_text);
+    return true;
+  }
   std::error_code ec;
-  fs::remove(script_path, ec);
-  if (rc != 0 || !fs::exists(png_tmp)) {
-    fs::remove(png_tmp, ec);
-    std::cerr << "isac: warning: gnuplot could not draw " << png.string()
-              << " (is gnuplot-nox installed? scripts/install-deps.sh installs it)\n";
-    return false;
-  }
-  fs::rename(png_tmp, png);
-  return true;
+  const bool removed = fs::remove(png, ec);
+  std::cerr << "isac: warning: " << png.string() << " not drawn: " << problem
+            << (removed ? " (the older plot of that name was removed)" : "") << "\n";
+  return false;
 }
 
 bool plot_mission(const MissionResult& r, const Scenario& s, const fs::path& png) {
   std::ostringstream gp;
   gp.precision(10);
-  gp << "set title 'ISAC-UAV mission: " << r.approach << ", eta = " << r.eta << ", " << r.method
-     << "'\n"
+  gp << "set title "
+     << gnuplot_quoted(
+            fmt::format("ISAC-UAV mission: {}, eta = {}, {}", r.approach, r.eta, r.method))
+     << "\n"
      << "set xrange [0:" << s.area.lx_m << "]\nset yrange [0:" << s.area.ly_m << "]\n"
      << "set size ratio -1\nset xlabel 'x (m)'\nset ylabel 'y (m)'\nset key below font ',9'\n"
      << "set grid\n";
@@ -111,16 +127,17 @@ bool plot_panels(const std::vector<Panel>& panels, const std::string& xlabel, co
     }
   }
   gp << "set multiplot layout " << panels.size() << ",1\nset grid\nset key outside right\n"
-     << "set xlabel '" << xlabel << "'\n";
+     << "set xlabel " << gnuplot_quoted(xlabel) << "\n";
   block = 0;
   for (const Panel& p : panels) {
-    gp << "set title '" << p.title << "'\nset ylabel '" << p.ylabel << "'\n"
+    gp << "set title " << gnuplot_quoted(p.title) << "\nset ylabel " << gnuplot_quoted(p.ylabel)
+       << "\n"
        << (p.log_y ? "set logscale y\nset format y '%.0e'\n"
                    : "unset logscale y\nset format y '%g'\n")
        << "plot ";
     for (std::size_t k = 0; k < p.series.size(); ++k) {
       gp << (k ? ", " : "") << "$s" << block++ << " with linespoints lw 1.5 pt " << (k % 12) + 1
-         << " title '" << p.series[k].name << "'";
+         << " title " << gnuplot_quoted(p.series[k].name);
     }
     gp << "\n";
   }

@@ -1,5 +1,15 @@
-// Files the `isac` program writes: every file goes to a temporary name first and is renamed
-// into place, so an interrupted run never leaves a half-written result.
+// Files the `isac` program writes: every file goes through isac::write_file_atomically
+// (estimation/atomic_file.hpp), so a failed or interrupted run never leaves a half-written
+// result; the plots are drawn by gnuplot, started through isac::run_program (no shell).
+//
+// Plots: gnuplot gets its script on standard input and writes the PNG to its standard output;
+// no path and no user text other than quoted titles (gnuplot_quoted) is in the script. The PNG
+// is checked to be whole (signature and final IEND chunk) and written atomically. When gnuplot
+// is missing, fails, times out or gives a broken PNG, no PNG is kept (an older one of that name
+// is removed, so it cannot pass for this run's), a warning goes to stderr and the plot function
+// returns false; the command's exit code does not change (the plot is a view of the CSV/JSON
+// results, which are complete). A PNG that cannot be written (disk full) throws OutputError
+// like every other output file (exit 2).
 #pragma once
 
 #include <filesystem>
@@ -7,17 +17,23 @@
 #include <string_view>
 #include <vector>
 
+#include "isac/estimation/atomic_file.hpp"
 #include "isac/estimation/mission.hpp"
 
 namespace isac::app {
 
-// Writes `content` to `path` through `path.tmp-<pid>` and a rename; creates parent folders.
-// Throws std::runtime_error naming the path when the file cannot be written.
-void write_file_atomically(const std::filesystem::path& path, std::string_view content);
+// `text` as a gnuplot single-quoted string: quotes doubled, control characters (which would
+// end the command) replaced by spaces. Single-quoted strings get no backquote, macro or escape
+// processing, so the text is shown as it is.
+std::string gnuplot_quoted(std::string_view text);
 
-// Runs gnuplot on `script` (which must write its PNG to `png_tmp`), then renames png_tmp to
-// png. Returns false (and prints a warning) when gnuplot is missing or fails.
+// Runs gnuplot on `script` (which sets no output: the PNG goes to standard output) and writes
+// the PNG to `png`. See the top of the file for failures; `script` may start with its own
+// "set terminal" line.
 bool run_gnuplot(const std::string& script, const std::filesystem::path& png);
+
+// How long gnuplot may take for one plot before it is killed, s.
+constexpr double kGnuplotTimeoutS = 120.0;
 
 // The mission map: area, base, user, true target, estimates after each stage, the path and
 // its hovering points.

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "isac/estimation/atomic_file.hpp"
 #include "isac/estimation/mission.hpp"
 #include "isac/problems/propulsion.hpp"
 #include "isac/problems/scenario_io.hpp"
@@ -97,23 +98,28 @@ inline std::vector<Case> stage_cases(const std::vector<std::string>& families,
   return cases;
 }
 
-// Writes a file through `write(FILE*)` to `path`.tmp, then renames it to `path` (no half
-// file). Prints why and returns false when it cannot.
+// Writes a file through `write(FILE*)` (into memory) and isac::write_file_atomically, so no
+// half file is left. Prints why and returns false when it cannot.
 template <class Write>
 bool write_file(const std::string& path, const char* program, Write&& write) {
-  const std::string tmp = path + ".tmp";
-  std::FILE* f = std::fopen(tmp.c_str(), "w");
+  char* data = nullptr;
+  std::size_t size = 0;
+  std::FILE* f = ::open_memstream(&data, &size);
   if (!f) {
-    std::fprintf(stderr, "%s: cannot write %s\n", program, tmp.c_str());
+    std::fprintf(stderr, "%s: cannot write %s: out of memory\n", program, path.c_str());
     return false;
   }
   write(f);
-  const bool ok = std::fclose(f) == 0 && std::rename(tmp.c_str(), path.c_str()) == 0;
-  if (!ok) {
-    std::fprintf(stderr, "%s: cannot write %s\n", program, path.c_str());
-    std::remove(tmp.c_str());
+  std::fclose(f);
+  const std::string content(data, size);
+  std::free(data);
+  try {
+    isac::write_file_atomically(path, content);
+  } catch (const isac::OutputError& e) {
+    std::fprintf(stderr, "%s: %s\n", program, e.what());
+    return false;
   }
-  return ok;
+  return true;
 }
 
 // The command-line flags both stage benchmarks share.

@@ -1,5 +1,6 @@
 #include "isac/estimation/process_pool.hpp"
 
+#include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -78,18 +79,35 @@ struct Worker {
   }
 }
 
-Worker start_worker(const std::function<std::string(int)>& task) {
+// Starts a worker. Its pipes are close-on-exec (a program a task starts gets none of them), and
+// the child closes the parent's ends of the workers started before it: a worker holding another
+// worker's pipe ends would keep that worker's input open after the parent closes it, and (with
+// exec) hide its death from the parent.
+Worker start_worker(const std::function<std::string(int)>& task,
+                    const std::vector<Worker>& earlier) {
   int down[2], up[2];
-  if (::pipe(down) != 0 || ::pipe(up) != 0) {
+  if (::pipe2(down, O_CLOEXEC) != 0) {
     throw std::runtime_error(std::string("run_in_processes: pipe failed: ") + std::strerror(errno));
+  }
+  if (::pipe2(up, O_CLOEXEC) != 0) {
+    const int e = errno;
+    ::close(down[0]);
+    ::close(down[1]);
+    throw std::runtime_error(std::string("run_in_processes: pipe failed: ") + std::strerror(e));
   }
   const pid_t pid = ::fork();
   if (pid < 0) {
-    throw std::runtime_error(std::string("run_in_processes: fork failed: ") + std::strerror(errno));
+    const int e = errno;
+    for (int fd : {down[0], down[1], up[0], up[1]}) ::close(fd);
+    throw std::runtime_error(std::string("run_in_processes: fork failed: ") + std::strerror(e));
   }
   if (pid == 0) {
     ::close(down[1]);
     ::close(up[0]);
+    for (const Worker& w : earlier) {
+      ::close(w.to_worker);
+      ::close(w.from_worker);
+    }
     worker_main(down[0], up[1], task);
   }
   ::close(down[0]);
@@ -137,7 +155,8 @@ std::vector<std::string> run_in_processes(int n_tasks, int n_workers,
   std::vector<Worker> workers;
   std::string error;
   try {
-    for (int i = 0; i < std::min(n_workers, n_tasks); ++i) workers.push_back(start_worker(task));
+    for (int i = 0; i < std::min(n_workers, n_tasks); ++i)
+      workers.push_back(start_worker(task, workers));
     int next = 0, done = 0;
     for (Worker& w : workers) {
       if (next < n_tasks && send_message(w.to_worker, next, "")) ++next, w.busy = true;

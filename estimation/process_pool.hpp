@@ -13,6 +13,9 @@
 //  - Call from a process with no other running threads (fork copies only the calling thread).
 //  - An exception in a task stops the pool: the workers are ended and a std::runtime_error
 //    with the task's message is thrown. A worker that dies (signal) is reported the same way.
+//  - A worker holds its own two pipe ends and nothing of the other workers' (it closes their
+//    parent ends after the fork); all pipes are close-on-exec, so a program a task starts
+//    inherits none of them.
 //  - progress (may be null) advances once per finished task and finishes at the end.
 #pragma once
 

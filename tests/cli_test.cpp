@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "isac/estimation/subprocess.hpp"
 #include "isac/problems/propulsion.hpp"
 #include "isac/problems/scenario.hpp"
 #include "isac/problems/scenario_io.hpp"
@@ -280,6 +281,123 @@ TEST_F(Cli, SolveWritesOneStage) {
   EXPECT_EQ(j.at("waypoints").size(), 10u);
   EXPECT_EQ(j.at("stages").size(), 1u);
   EXPECT_EQ(j.at("hover_indices"), json::array({5, 10}));
+}
+
+// ---- output files: no shell, no script text, no half file --------------------------------
+
+// `isac` run with an argument vector (no shell between the test and the program), in `cwd`;
+// `shell_prefix` (e.g. "ulimit -f 20; ") runs before it in sh, with the arguments untouched.
+RunResult isac_argv(const std::vector<std::string>& args, const fs::path& cwd,
+                    const std::string& shell_prefix = "") {
+  std::vector<std::string> argv{"sh", "-c", shell_prefix + "exec \"$0\" \"$@\" 2>&1", ISAC_BINARY};
+  argv.insert(argv.end(), args.begin(), args.end());
+  isac::ProgramOptions o;
+  o.cwd = cwd.string();
+  o.timeout_s = 240;
+  const isac::ProgramResult p = isac::run_program(argv, o);
+  return {p.exit_code, p.stdout_text + p.stderr_text};
+}
+
+std::vector<std::string> leftovers(const fs::path& dir) {
+  std::vector<std::string> tmp;
+  if (!fs::exists(dir)) return tmp;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (e.path().filename().string().find(".tmp-") != std::string::npos)
+      tmp.push_back(e.path().string());
+  }
+  return tmp;
+}
+
+const std::vector<std::string> kSmallMission{"mission", "--set", "uav.energy_j=8000"};
+
+// Issue 12: --out "x'$(touch INJECTED)'y" created ./INJECTED (the path went through
+// std::system and into gnuplot's `set output '...'`). Output folders with quotes, shell
+// syntax, spaces and a newline are now plain names.
+TEST_F(Cli, OutputPathsReachNoShellNorScript) {
+  const std::vector<std::string> names{"x'$(touch INJECTED)'y", "a b\"c`touch INJECTED2`",
+                                       "new\nline; touch INJECTED3"};
+  for (const std::string& name : names) {
+    SCOPED_TRACE(name);
+    std::vector<std::string> args = kSmallMission;
+    args.insert(args.end(), {"--out", name});
+    const RunResult r = isac_argv(args, dir_);
+    ASSERT_EQ(r.rc, 0) << r.output;
+    const fs::path out_dir = dir_ / name;
+    EXPECT_TRUE(fs::exists(out_dir / "result.json")) << r.output;
+    EXPECT_TRUE(fs::exists(out_dir / "trajectory.csv")) << r.output;
+    if (has_gnuplot()) {
+      EXPECT_TRUE(is_png(out_dir / "trajectory.png")) << r.output;
+    }
+    EXPECT_TRUE(leftovers(dir_).empty());
+  }
+  for (const char* f : {"INJECTED", "INJECTED2", "INJECTED3"}) {
+    EXPECT_FALSE(fs::exists(dir_ / f)) << f << " was created: a shell ran";
+    EXPECT_FALSE(fs::exists(fs::current_path() / f)) << f;
+  }
+}
+
+// A result that cannot be written (a full disk, simulated by a file-size limit: result.json
+// and trajectory.csv fit in 20 KiB, the 38 kB PNG does not) is an error naming the file, with
+// exit 2, and leaves neither a temporary nor a cut PNG.
+TEST_F(Cli, AFullDiskLeavesNoHalfFile) {
+  if (!has_gnuplot()) GTEST_SKIP() << "needs gnuplot for the PNG";
+  std::vector<std::string> args = kSmallMission;
+  args.insert(args.end(), {"--out", "full"});
+  const RunResult r = isac_argv(args, dir_, "ulimit -f 20; ");
+  EXPECT_EQ(r.rc, 2) << r.output;
+  EXPECT_NE(r.output.find("cannot write full/trajectory.png"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("File too large"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "full" / "trajectory.png"));
+  EXPECT_TRUE(fs::exists(dir_ / "full" / "result.json"));  // written whole before the plot
+  EXPECT_TRUE(leftovers(dir_).empty());
+
+  const RunResult tiny = isac_argv(args, dir_, "ulimit -f 1; ");  // not even result.json
+  EXPECT_EQ(tiny.rc, 2) << tiny.output;
+  EXPECT_NE(tiny.output.find("result.json"), std::string::npos) << tiny.output;
+  EXPECT_TRUE(leftovers(dir_).empty());
+}
+
+TEST_F(Cli, ADirectoryInPlaceOfAResultFileIsNamed) {
+  fs::create_directories(dir_ / "m" / "trajectory.csv");
+  const RunResult r =
+      isac("mission --set uav.energy_j=8000 --set design.n_stage=10 --out " + out("m"));
+  EXPECT_EQ(r.rc, 2) << r.output;
+  EXPECT_NE(r.output.find("cannot write " + (dir_ / "m" / "trajectory.csv").string()),
+            std::string::npos)
+      << r.output;
+  EXPECT_TRUE(fs::is_directory(dir_ / "m" / "trajectory.csv"));
+  EXPECT_TRUE(leftovers(dir_).empty());
+
+  std::ofstream(dir_ / "plain") << "a file";  // an output folder below a file
+  const RunResult below = isac("solve --n 5 --set uav.energy_j=8000 --out '" +
+                               (dir_ / "plain" / "r.json").string() + "'");
+  EXPECT_EQ(below.rc, 2) << below.output;
+  EXPECT_NE(below.output.find("plain/r.json"), std::string::npos) << below.output;
+}
+
+// gnuplot that fails, or exits 0 with a cut PNG: no PNG is kept (an older one is removed, so it
+// cannot pass for this run's), a warning says why, and the results stand (exit 0).
+TEST_F(Cli, AFailedPlotKeepsNoPngAndSaysSo) {
+  const fs::path bin = dir_ / "bin";
+  fs::create_directories(bin);
+  const fs::path fake = bin / "gnuplot";
+  for (const std::string& body :
+       {std::string("printf '\\211PNG\\r\\n\\032\\n'; exit 0"),
+        std::string("cat > /dev/null; echo 'line 3: boom' >&2; exit 1")}) {
+    SCOPED_TRACE(body);
+    std::ofstream(fake) << "#!/bin/sh\n" << body << "\n";
+    fs::permissions(fake, fs::perms::owner_all);
+    fs::create_directories(dir_ / "p");
+    std::ofstream(dir_ / "p" / "trajectory.png") << "an older plot";
+    std::vector<std::string> args = kSmallMission;
+    args.insert(args.end(), {"--out", "p"});
+    const RunResult r = isac_argv(args, dir_, "PATH='" + bin.string() + "':\"$PATH\"; ");
+    EXPECT_EQ(r.rc, 0) << r.output;
+    EXPECT_NE(r.output.find("warning: p/trajectory.png not drawn"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir_ / "p" / "trajectory.png"));
+    EXPECT_TRUE(fs::exists(dir_ / "p" / "result.json"));
+    EXPECT_TRUE(leftovers(dir_).empty());
+  }
 }
 
 // ---- bad input ---------------------------------------------------------------------------
