@@ -59,7 +59,7 @@ Command add_check_command(CLI::App& root) {
   CLI::App* cmd = root.add_subcommand(
       "check", "Derivative checker (finite differences and AutoDiff) on the scenario's problems");
   add_scenario_flags(*cmd, f->scenario);
-  cmd->add_option("--points", f->points, "Points per problem")->check(CLI::PositiveNumber);
+  cmd->add_option("--points", f->points, "Points per problem, 1 to 100")->check(CLI::Range(1, 100));
   cmd->add_option("--seed", f->seed, "Seed of the random points");
   cmd->add_option("--tol", f->tolerance, "Relative tolerance against finite differences");
   return {cmd, [f] {

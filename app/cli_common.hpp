@@ -19,6 +19,9 @@ constexpr int kExitOk = 0;
 constexpr int kExitBadInput = 2;
 constexpr int kExitSolverFailure = 3;
 
+// --threads: worker processes at most (each is a process with its own solver).
+constexpr int kMaxWorkers = 256;
+
 // A bad-input error raised by a command (exit code 2).
 struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;

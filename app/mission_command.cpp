@@ -6,6 +6,7 @@
 
 #include "cli_common.hpp"
 #include "isac/estimation/result_json.hpp"
+#include "isac/problems/scenario_io.hpp"
 #include "output.hpp"
 
 namespace isac::app {
@@ -23,6 +24,7 @@ struct MissionCommandFlags {
   ScenarioFlags scenario;
   MissionFlags mission;
   int n_total = 0;
+  bool quiet = false;
   std::string out = "results/mission";
 };
 
@@ -48,8 +50,11 @@ Command add_solve_command(CLI::App& root) {
       "scene.target");
   add_scenario_flags(*cmd, f->scenario);
   add_mission_flags(*cmd, f->mission, false);
-  cmd->add_option("--n", f->n, "Waypoints (default: design.n_stage); energy from uav.energy_j")
-      ->check(CLI::PositiveNumber);
+  cmd->add_option("--n", f->n,
+                  fmt::format("Waypoints, 1 to {} (default: design.n_stage); energy from "
+                              "uav.energy_j",
+                              kMaxDesignWaypoints))
+      ->check(CLI::Range(1, kMaxDesignWaypoints));
   cmd->add_option("--out", f->out, "Write the result (MODEL.md schema) to this JSON file");
   return {cmd, [f] {
             const Scenario s = load_scenario(f->scenario);
@@ -79,14 +84,26 @@ Command add_mission_command(CLI::App& root) {
   add_scenario_flags(*cmd, f->scenario);
   add_mission_flags(*cmd, f->mission, true);
   cmd->add_option("--n-total", f->n_total,
-                  "Total waypoints N_tot (default 0: as many as the energy allows)")
-      ->check(CLI::NonNegativeNumber);
+                  fmt::format("Total waypoints N_tot, 0 to {} (default 0: as many as the energy "
+                              "allows)",
+                              kMaxMissionWaypoints))
+      ->check(CLI::Range(0, kMaxMissionWaypoints));
+  cmd->add_flag("--quiet", f->quiet, "No progress on stderr (default: a line per stage)");
   cmd->add_option("--out", f->out, "Output folder: result.json, trajectory.csv, trajectory.png")
       ->capture_default_str();
   return {cmd, [f] {
             const Scenario s = load_scenario(f->scenario);
             MissionOptions o = mission_options(s, f->mission);
             o.total_waypoints = f->n_total;
+            if (!f->quiet) {
+              o.on_stage = [total = s.uav.energy_j](const StageRecord& st, int number,
+                                                    double left_j) {
+                std::cerr << fmt::format(
+                    "mission: stage {} flown ({} waypoints, {} hovering points, {:.3f} s), "
+                    "{:.1f} of {:.1f} J left\n",
+                    number, st.waypoints, st.hover_points, st.design.solve_s, left_j, total);
+              };
+            }
             const MissionResult r = run_mission(s, o);
             const std::filesystem::path dir(f->out);
             write_file_atomically(dir / "result.json", mission_to_json(r, s).dump(2) + "\n");

@@ -45,13 +45,18 @@ nlohmann::json summary_json(const MonteCarloSummary& s) {
 
 void add_monte_carlo_flags(CLI::App& cmd, MonteCarloFlags& f) {
   add_scenario_flags(cmd, f.scenario);
-  cmd.add_option("--n-total", f.n_total, "Total waypoints N_tot (default 0: from the energy)")
-      ->check(CLI::NonNegativeNumber);
-  cmd.add_option("--runs", f.runs, "Monte Carlo runs (default: estimation.runs)")
-      ->check(CLI::PositiveNumber);
+  cmd.add_option("--n-total", f.n_total,
+                 fmt::format("Total waypoints N_tot, 0 to {} (default 0: from the energy)",
+                             kMaxMissionWaypoints))
+      ->check(CLI::Range(0, kMaxMissionWaypoints));
+  cmd.add_option("--runs", f.runs,
+                 fmt::format("Monte Carlo runs, 1 to {} (default: estimation.runs)", kMaxRuns))
+      ->check(CLI::Range(1, kMaxRuns));
   cmd.add_option("--threads", f.threads,
-                 "Worker processes (default 0: one per core; 1: run in this process)")
-      ->check(CLI::NonNegativeNumber);
+                 fmt::format("Worker processes, 0 to {} (default 0: one per core; 1: run in this "
+                             "process)",
+                             kMaxWorkers))
+      ->check(CLI::Range(0, kMaxWorkers));
   cmd.add_flag("--quiet", f.quiet, "No progress on stderr");
 }
 
@@ -64,6 +69,17 @@ struct SweepFlags : MonteCarloFlags {
   std::string shard;  // "i/n"
 };
 
+// Budgets of a sweep (docs/CLI.md "Ranges and budgets"): values of the swept key, and mission
+// runs in all (values x approaches x runs), both refused up front with the count.
+constexpr long kMaxSweepValues = 1000;
+constexpr double kMaxSweepRuns = 1e6;
+
+[[noreturn]] void too_many_values(const std::string& text, double count) {
+  throw UsageError(fmt::format("--values = '{}' gives {:.6g} values, more than the limit of {}",
+                               text.size() > 80 ? text.substr(0, 80) + "..." : text, count,
+                               kMaxSweepValues));
+}
+
 // "a,b,c" or "first:last:step".
 std::vector<std::string> parse_values(const std::string& text) {
   std::vector<std::string> out;
@@ -71,16 +87,22 @@ std::vector<std::string> parse_values(const std::string& text) {
     double first = 0, last = 0, step = 0;
     char c1 = 0, c2 = 0;
     std::istringstream is(text);
-    if (!(is >> first >> c1 >> last >> c2 >> step) || step <= 0 || last < first) {
+    if (!(is >> first >> c1 >> last >> c2 >> step) || !std::isfinite(first) ||
+        !std::isfinite(last) || !std::isfinite(step) || step <= 0 || last < first) {
       throw UsageError("--values = '" + text +
                        "': a range is first:last:step with step > 0 and last >= first");
     }
     // first + i step, not a running sum (which drifts: 0:1:0.1 gave 0.30000000000000004 and
     // 0.9999999999999999), written with 12 significant digits so that 0.1 steps stay 0.3, 1.
-    const auto n = static_cast<long>(std::floor((last - first) / step + 1e-9));
+    // The count is checked before anything is made (0:1e18:1 would fill the memory).
+    const double count = std::floor((last - first) / step + 1e-9) + 1;
+    if (!(count <= kMaxSweepValues)) too_many_values(text, count);
+    const auto n = static_cast<long>(count) - 1;
     for (long i = 0; i <= n; ++i) out.push_back(fmt::format("{:.12g}", first + i * step));
     return out;
   }
+  const auto commas = std::count(text.begin(), text.end(), ',');
+  if (commas >= kMaxSweepValues) too_many_values(text, static_cast<double>(commas + 1));
   std::stringstream ss(text);
   for (std::string item; std::getline(ss, item, ',');) {
     if (!item.empty()) out.push_back(item);
@@ -210,54 +232,61 @@ Command add_sweep_command(CLI::App& root) {
       ->capture_default_str();
   cmd->add_option("--shard", f->shard, "Run only part i of n (i/n), e.g. for a job array");
   cmd->add_option("--out", f->out, "Output folder: sweep.csv and sweep.png (or a shard's CSV)");
-  return {cmd, [f] {
-            const Scenario base = load_scenario(f->scenario);
-            const auto values = parse_values(f->values);
-            const auto [shard, shards] = f->shard.empty() ? std::pair{1, 1} : parse_shard(f->shard);
-            // Check every point's scenario before the first (long) run.
-            std::vector<Scenario> scenarios;
-            for (const std::string& v : values) {
-              Scenario s = base;
-              apply_override(s, f->key + "=" + v);
-              validate_scenario(s);
-              scenarios.push_back(s);
-            }
-            const int runs = f->runs > 0 ? f->runs : base.estimation.runs;
-            SweepTable table{f->key, {}};
-            const int points = static_cast<int>(values.size() * f->approaches.size());
-            int failures = 0;
-            for (int p = 0; p < points; ++p) {
-              if (p % shards != shard - 1) continue;
-              const std::size_t vi = p / f->approaches.size(), ai = p % f->approaches.size();
-              MissionFlags mf = f->mission;
-              mf.approach = f->approaches[ai];
-              MissionOptions o = mission_options(scenarios[vi], mf);
-              o.total_waypoints = f->n_total;
-              ProgressReporter progress(
-                  runs, {.label = fmt::format("sweep point {}/{} ({} = {}, {})", p + 1, points,
-                                              f->key, values[vi], o.approach),
-                         .quiet = f->quiet});
-              const MonteCarloResult r =
-                  run_monte_carlo(scenarios[vi], o, runs, f->threads, &progress);
-              failures += r.summary.solver_failures;
-              table.rows.push_back(sweep_row(p, f->key, values[vi], o, r.eta, r.summary));
-            }
-            const std::filesystem::path dir(f->out.empty() ? "results/sweep" : f->out);
-            if (shards == 1) {
-              write_sweep(table, dir);
-              std::cout << "sweep of " << f->key << ": " << points << " points x " << runs
-                        << " runs; results in " << dir.string() << "/sweep.csv and sweep.png\n";
-            } else {
-              std::string csv = std::string(kSweepHeader) + "\n";
-              for (const std::string& r : table.rows) csv += r + "\n";
-              const auto name = fmt::format("sweep-shard-{}-of-{}.csv", shard, shards);
-              write_file_atomically(dir / name, csv);
-              std::cout << "shard " << shard << "/" << shards << ": " << table.rows.size()
-                        << " points; results in " << (dir / name).string()
-                        << " (join with isac merge)\n";
-            }
-            return failures > 0 ? kExitSolverFailure : kExitOk;
-          }};
+  return {
+      cmd, [f] {
+        const Scenario base = load_scenario(f->scenario);
+        const auto values = parse_values(f->values);
+        const auto [shard, shards] = f->shard.empty() ? std::pair{1, 1} : parse_shard(f->shard);
+        const int runs = f->runs > 0 ? f->runs : base.estimation.runs;
+        const double total_runs = static_cast<double>(values.size()) * f->approaches.size() * runs;
+        if (total_runs > kMaxSweepRuns) {
+          throw UsageError(fmt::format(
+              "sweep of {} values x {} approaches x {} runs = {:.6g} mission runs, more "
+              "than the limit of {:.6g}; sweep fewer values or runs",
+              values.size(), f->approaches.size(), runs, total_runs, kMaxSweepRuns));
+        }
+        // Check every point's scenario before the first (long) run.
+        std::vector<Scenario> scenarios;
+        for (const std::string& v : values) {
+          Scenario s = base;
+          apply_override(s, f->key + "=" + v);
+          validate_scenario(s);
+          scenarios.push_back(s);
+        }
+        SweepTable table{f->key, {}};
+        const int points = static_cast<int>(values.size() * f->approaches.size());
+        int failures = 0;
+        for (int p = 0; p < points; ++p) {
+          if (p % shards != shard - 1) continue;
+          const std::size_t vi = p / f->approaches.size(), ai = p % f->approaches.size();
+          MissionFlags mf = f->mission;
+          mf.approach = f->approaches[ai];
+          MissionOptions o = mission_options(scenarios[vi], mf);
+          o.total_waypoints = f->n_total;
+          ProgressReporter progress(
+              runs, {.label = fmt::format("sweep point {}/{} ({} = {}, {})", p + 1, points, f->key,
+                                          values[vi], o.approach),
+                     .quiet = f->quiet});
+          const MonteCarloResult r = run_monte_carlo(scenarios[vi], o, runs, f->threads, &progress);
+          failures += r.summary.solver_failures;
+          table.rows.push_back(sweep_row(p, f->key, values[vi], o, r.eta, r.summary));
+        }
+        const std::filesystem::path dir(f->out.empty() ? "results/sweep" : f->out);
+        if (shards == 1) {
+          write_sweep(table, dir);
+          std::cout << "sweep of " << f->key << ": " << points << " points x " << runs
+                    << " runs; results in " << dir.string() << "/sweep.csv and sweep.png\n";
+        } else {
+          std::string csv = std::string(kSweepHeader) + "\n";
+          for (const std::string& r : table.rows) csv += r + "\n";
+          const auto name = fmt::format("sweep-shard-{}-of-{}.csv", shard, shards);
+          write_file_atomically(dir / name, csv);
+          std::cout << "shard " << shard << "/" << shards << ": " << table.rows.size()
+                    << " points; results in " << (dir / name).string()
+                    << " (join with isac merge)\n";
+        }
+        return failures > 0 ? kExitSolverFailure : kExitOk;
+      }};
 }
 
 Command add_merge_command(CLI::App& root) {

@@ -24,9 +24,10 @@ void check_options(const MissionOptions& o) {
   if (!(o.eta >= 0.0 && o.eta <= 1.0)) {
     throw std::invalid_argument("eta = " + std::to_string(o.eta) + " must lie in [0, 1]");
   }
-  if (o.total_waypoints < 0) {
+  if (o.total_waypoints < 0 || o.total_waypoints > kMaxMissionWaypoints) {
     throw std::invalid_argument("total waypoints = " + std::to_string(o.total_waypoints) +
-                                " must be >= 0 (0: as many as the energy allows)");
+                                " must lie in [0, " + std::to_string(kMaxMissionWaypoints) +
+                                "] (0: as many as the energy allows)");
   }
   make_stage_designer(o.method, o.design);  // throws for an unknown method
 }
@@ -126,6 +127,8 @@ void design_and_fly(const ModelConstants& k, const Scenario& sc, const MissionOp
   }
   fly_stage(k, sc, o, rec.design.waypoints, f, rec, rng, result);
   result.stages.push_back(std::move(rec));
+  if (o.on_stage)
+    o.on_stage(result.stages.back(), static_cast<int>(result.stages.size()), f.energy_left_j);
 }
 
 // Clarification 7: towards the midpoint at Vstr, then stay, every mu-th waypoint a hover,
@@ -255,6 +258,12 @@ MissionResult run_mission(const Scenario& sc, const MissionOptions& o) {
     const int n = o.total_waypoints > 0
                       ? o.total_waypoints
                       : largest_affordable_stage(sc.uav, sc.uav.energy_j - kEnergyMarginJ);
+    if (n > kMaxDesignWaypoints) {
+      throw std::invalid_argument(
+          "one-stage designs all " + std::to_string(n) + " waypoints at once, more than the " +
+          std::to_string(kMaxDesignWaypoints) + " of the design budget; fly fewer (--n-total <= " +
+          std::to_string(kMaxDesignWaypoints) + ", a smaller uav.energy_j) or use stages");
+    }
     design_and_fly(k, sc, o, *designer, n, 0.0, f, rng, result);
   } else if (o.total_waypoints > 0) {
     for (int done = 0; done < o.total_waypoints;) {

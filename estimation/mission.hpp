@@ -17,6 +17,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -31,6 +32,8 @@ namespace isac {
 
 constexpr double kEnergyMarginJ = 1e-2;
 
+struct StageRecord;
+
 struct MissionOptions {
   std::string approach = "tradeoff";  // tradeoff | comm-only | sensing-only | straight | one-stage
   double eta = 0.8;                   // for tradeoff (the others fix their own)
@@ -42,6 +45,9 @@ struct MissionOptions {
   // Optional memo of stage designs shared by missions of one scenario (a Monte Carlo point);
   // it must only ever see the same scenario and design options.
   std::shared_ptr<DesignCache> cache;
+  // Optional progress: called after each stage is flown with the stage, its 1-based number and
+  // the energy left, J.
+  std::function<void(const StageRecord& stage, int number, double energy_left_j)> on_stage;
 };
 
 std::vector<std::string> mission_approaches();
@@ -86,7 +92,9 @@ struct MissionResult {
 };
 
 // Throws ScenarioError for a scenario that cannot fly a mission (less energy than three
-// hovering points need) and std::invalid_argument for bad options.
+// hovering points need, more waypoints than kMaxMissionWaypoints) and std::invalid_argument for
+// bad options (total_waypoints outside [0, kMaxMissionWaypoints], a one-stage design of more
+// than kMaxDesignWaypoints).
 MissionResult run_mission(const Scenario& scenario, const MissionOptions& options);
 
 // The stage problems a flown mission solved, in order, rebuilt from its record: stage m starts

@@ -34,10 +34,17 @@ enum class Rule {
   choice_list  // a comma-separated list of distinct choices, at least one
 };
 
+constexpr double kNoMax = std::numeric_limits<double>::infinity();
+
 struct KeyInfo {
   std::string_view name;  // "section.key"
   FieldRef (*field)(Scenario&);
   Rule rule;
+  // Upper limit of a number or integer key (kNoMax: none); with the rule's lower limit it is the
+  // key's documented range (docs/CLI.md "Ranges and budgets"). The limits keep every derived
+  // quantity finite; the run's time and memory are bounded by the waypoint budgets
+  // (kMaxMissionWaypoints, kMaxDesignWaypoints), checked in validate_scenario.
+  double max;
   std::string_view description;
   std::vector<std::string_view> choices = {};  // allowed values of a Rule::choice string
 };
@@ -48,63 +55,70 @@ struct KeyInfo {
 // The one key table (MODEL.md "Scenario keys"), in the order of that table.
 const std::vector<KeyInfo>& key_table() {
   static const std::vector<KeyInfo> table = {
-      {"channel.alpha0_db", ISAC_FIELD(channel.alpha0_db), Rule::finite,
+      {"channel.alpha0_db", ISAC_FIELD(channel.alpha0_db), Rule::finite, 300,
        "comm reference channel gain at 1 m, dB"},
-      {"channel.beta0_db", ISAC_FIELD(channel.beta0_db), Rule::finite,
+      {"channel.beta0_db", ISAC_FIELD(channel.beta0_db), Rule::finite, 300,
        "radar reference channel gain at 1 m, dB"},
-      {"channel.n0_dbm_per_hz", ISAC_FIELD(channel.n0_dbm_per_hz), Rule::finite,
+      {"channel.n0_dbm_per_hz", ISAC_FIELD(channel.n0_dbm_per_hz), Rule::finite, 300,
        "noise power spectral density N0, dBm/Hz; sigma0^2 = N0 B"},
-      {"channel.bandwidth_hz", ISAC_FIELD(channel.bandwidth_hz), Rule::positive, "bandwidth B, Hz"},
-      {"channel.power_dbm", ISAC_FIELD(channel.power_dbm), Rule::finite, "transmit power P, dBm"},
-      {"channel.processing_gain", ISAC_FIELD(channel.processing_gain), Rule::positive,
+      {"channel.bandwidth_hz", ISAC_FIELD(channel.bandwidth_hz), Rule::positive, 1e12,
+       "bandwidth B, Hz"},
+      {"channel.power_dbm", ISAC_FIELD(channel.power_dbm), Rule::finite, 300,
+       "transmit power P, dBm"},
+      {"channel.processing_gain", ISAC_FIELD(channel.processing_gain), Rule::positive, 1e6,
        "radar processing gain Gp as a fraction of B"},
-      {"channel.a", ISAC_FIELD(channel.a), Rule::positive, "range-noise constant a of eq. 19"},
-      {"uav.altitude_m", ISAC_FIELD(uav.altitude_m), Rule::positive, "flight altitude H, m"},
-      {"uav.vmax_mps", ISAC_FIELD(uav.vmax_mps), Rule::positive, "maximum speed Vmax, m/s"},
-      {"uav.flight_s", ISAC_FIELD(uav.flight_s), Rule::positive,
+      {"channel.a", ISAC_FIELD(channel.a), Rule::positive, 1e12,
+       "range-noise constant a of eq. 19"},
+      {"uav.altitude_m", ISAC_FIELD(uav.altitude_m), Rule::positive, 1e5, "flight altitude H, m"},
+      {"uav.vmax_mps", ISAC_FIELD(uav.vmax_mps), Rule::positive, 1e4, "maximum speed Vmax, m/s"},
+      {"uav.flight_s", ISAC_FIELD(uav.flight_s), Rule::positive, 1e5,
        "flight time Tf between waypoints, s"},
-      {"uav.hover_s", ISAC_FIELD(uav.hover_s), Rule::positive,
+      {"uav.hover_s", ISAC_FIELD(uav.hover_s), Rule::positive, 1e5,
        "hover time Th at a hovering point, s"},
-      {"uav.vstr_mps", ISAC_FIELD(uav.vstr_mps), Rule::positive,
+      {"uav.vstr_mps", ISAC_FIELD(uav.vstr_mps), Rule::positive, 1e4,
        "speed Vstr of the straight initial path, m/s (<= Vmax)"},
-      {"uav.mu", ISAC_FIELD(uav.mu), Rule::at_least_one,
+      {"uav.mu", ISAC_FIELD(uav.mu), Rule::at_least_one, kMaxDesignWaypoints,
        "every mu-th waypoint is a hovering point"},
-      {"uav.base", ISAC_FIELD(uav.base), Rule::in_area, "charging base b [x, y], m"},
-      {"uav.energy_j", ISAC_FIELD(uav.energy_j), Rule::positive, "mission energy E_tot, J"},
-      {"uav.power.p0", ISAC_FIELD(uav.power.p0), Rule::positive,
+      {"uav.base", ISAC_FIELD(uav.base), Rule::in_area, kNoMax, "charging base b [x, y], m"},
+      {"uav.energy_j", ISAC_FIELD(uav.energy_j), Rule::positive, 1e9, "mission energy E_tot, J"},
+      {"uav.power.p0", ISAC_FIELD(uav.power.p0), Rule::positive, 1e6,
        "blade profile power in hover P0, W"},
-      {"uav.power.pi", ISAC_FIELD(uav.power.pi), Rule::positive, "induced power in hover PI, W"},
-      {"uav.power.utip", ISAC_FIELD(uav.power.utip), Rule::positive,
+      {"uav.power.pi", ISAC_FIELD(uav.power.pi), Rule::positive, 1e6,
+       "induced power in hover PI, W"},
+      {"uav.power.utip", ISAC_FIELD(uav.power.utip), Rule::positive, 1e6,
        "rotor blade tip speed Utip, m/s"},
-      {"uav.power.v0", ISAC_FIELD(uav.power.v0), Rule::positive,
+      {"uav.power.v0", ISAC_FIELD(uav.power.v0), Rule::positive, 1e6,
        "mean rotor induced velocity in hover v0, m/s"},
-      {"uav.power.d0", ISAC_FIELD(uav.power.d0), Rule::positive, "fuselage drag ratio D0"},
-      {"uav.power.rho", ISAC_FIELD(uav.power.rho), Rule::positive, "air density rho, kg/m^3"},
-      {"uav.power.s", ISAC_FIELD(uav.power.s), Rule::positive,
+      {"uav.power.d0", ISAC_FIELD(uav.power.d0), Rule::positive, 1e6, "fuselage drag ratio D0"},
+      {"uav.power.rho", ISAC_FIELD(uav.power.rho), Rule::positive, 1e6, "air density rho, kg/m^3"},
+      {"uav.power.s", ISAC_FIELD(uav.power.s), Rule::positive, 1e6,
        "rotor solidity s (dimensionless, clarification 1)"},
-      {"uav.power.a", ISAC_FIELD(uav.power.a), Rule::positive, "rotor disc area A, m^2"},
-      {"area.lx_m", ISAC_FIELD(area.lx_m), Rule::positive, "area size Lx, m"},
-      {"area.ly_m", ISAC_FIELD(area.ly_m), Rule::positive, "area size Ly, m"},
-      {"scene.user", ISAC_FIELD(scene.user), Rule::in_area, "communication user c [x, y], m"},
-      {"scene.target", ISAC_FIELD(scene.target), Rule::in_area,
+      {"uav.power.a", ISAC_FIELD(uav.power.a), Rule::positive, 1e6, "rotor disc area A, m^2"},
+      {"area.lx_m", ISAC_FIELD(area.lx_m), Rule::positive, 2e4, "area size Lx, m"},
+      {"area.ly_m", ISAC_FIELD(area.ly_m), Rule::positive, 2e4, "area size Ly, m"},
+      {"scene.user", ISAC_FIELD(scene.user), Rule::in_area, kNoMax,
+       "communication user c [x, y], m"},
+      {"scene.target", ISAC_FIELD(scene.target), Rule::in_area, kNoMax,
        "true target t [x, y], m (evaluation only)"},
-      {"scene.target_guess", ISAC_FIELD(scene.target_guess), Rule::in_area,
+      {"scene.target_guess", ISAC_FIELD(scene.target_guess), Rule::in_area, kNoMax,
        "initial target estimate [x, y], m (design)"},
-      {"design.eta", ISAC_FIELD(design.eta), Rule::unit_interval,
+      {"design.eta", ISAC_FIELD(design.eta), Rule::unit_interval, 1,
        "weight of the CRB in the objective, [0, 1]"},
-      {"design.n_stage", ISAC_FIELD(design.n_stage), Rule::at_least_one,
+      {"design.n_stage", ISAC_FIELD(design.n_stage), Rule::at_least_one, kMaxDesignWaypoints,
        "waypoints per stage N_stg (>= mu)"},
       {"design.method",
        ISAC_FIELD(design.method),
        Rule::choice,
+       kNoMax,
        "stage solver: SCA (Section IV), the direct NLP, or SCA then direct",
        {"sca", "direct", "sca+direct"}},
       {"design.scaling",
        ISAC_FIELD(design.scaling),
        Rule::choice,
+       kNoMax,
        "objective scaling (clarification 3)",
        {"paper", "reference"}},
-      {"design.starts", ISAC_FIELD(design.starts), Rule::choice_list,
+      {"design.starts", ISAC_FIELD(design.starts), Rule::choice_list, kNoMax,
        "multistart: start families tried per stage design, comma-separated (the best is kept), "
        "or auto (direct: straight,user; sca, sca+direct: straight)",
        [] {
@@ -112,8 +126,9 @@ const std::vector<KeyInfo>& key_table() {
          for (const std::string& f : start_families()) choices.emplace_back(f);
          return choices;
        }()},
-      {"estimation.runs", ISAC_FIELD(estimation.runs), Rule::at_least_one, "Monte Carlo runs"},
-      {"estimation.seed", ISAC_FIELD(estimation.seed), Rule::nonnegative, "RNG seed"},
+      {"estimation.runs", ISAC_FIELD(estimation.runs), Rule::at_least_one, kMaxRuns,
+       "Monte Carlo runs"},
+      {"estimation.seed", ISAC_FIELD(estimation.seed), Rule::nonnegative, kNoMax, "RNG seed"},
   };
   return table;
 }
@@ -205,6 +220,29 @@ std::string node_text(const toml::node& node) {
   std::ostringstream os;
   os << toml::node_view<const toml::node>(node);
   return os.str();
+}
+
+// The allowed range of a number or integer key, "(0, 1e+09]", from its rule and max; empty for
+// points and strings (their rules say what is allowed).
+std::string range_text(const KeyInfo& key) {
+  const std::string max = key.max == kNoMax ? "inf)" : fmt::format("{:g}]", key.max);
+  switch (key.rule) {
+    case Rule::finite:
+      return key.max == kNoMax ? "" : "(-inf, " + max;
+    case Rule::positive:
+      return "(0, " + max;
+    case Rule::nonnegative:
+      return "[0, " + max;
+    case Rule::unit_interval:
+      return "[0, 1]";
+    case Rule::at_least_one:
+      return "[1, " + max;
+    case Rule::in_area:
+    case Rule::choice:
+    case Rule::choice_list:
+      return "";
+  }
+  return "";
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -401,11 +439,13 @@ void check_number(const KeyInfo& key, double x, const Scenario& s) {
   if (!std::isfinite(x)) invalid(key, s, "must be a finite number");
   if (key.rule == Rule::positive && !(x > 0)) invalid(key, s, "must be > 0");
   if (key.rule == Rule::unit_interval && !(x >= 0 && x <= 1)) invalid(key, s, "must lie in [0, 1]");
+  if (x > key.max) invalid(key, s, fmt::format("must be <= {:g}", key.max));
 }
 
 void check_int(const KeyInfo& key, int n, const Scenario& s) {
   if (key.rule == Rule::at_least_one && n < 1) invalid(key, s, "must be >= 1");
   if (key.rule == Rule::nonnegative && n < 0) invalid(key, s, "must be >= 0");
+  if (n > key.max) invalid(key, s, fmt::format("must be <= {:g}", key.max));
 }
 
 void check_point(const KeyInfo& key, const Vec2& p, const Scenario& s) {
@@ -487,6 +527,18 @@ void check_three_hover_energy(const Scenario& s) {
                       needed, n_fly, p_fly, v_best, uav.flight_s, uav.hover_s, p_hover));
 }
 
+// The mission budget: no approach flies more waypoints than the energy buys at the least power
+// (every waypoint costs at least Tf P_min), so E_tot below the least energy of
+// kMaxMissionWaypoints + 1 waypoints bounds every mission's length, time and memory.
+void check_waypoint_budget(const Scenario& s) {
+  const double too_many = least_stage_energy_j(s.uav, kMaxMissionWaypoints + 1);
+  if (s.uav.energy_j < too_many) return;
+  invalid(key_or_throw("uav.energy_j"), s,
+          fmt::format("buys more than {} waypoints (the mission budget; {} waypoints need only "
+                      "{:.1f} J at the least power): must be < {:.1f} J with these uav keys",
+                      kMaxMissionWaypoints, kMaxMissionWaypoints + 1, too_many, too_many));
+}
+
 }  // namespace
 
 // -------------------------------------------------------------------------------------------
@@ -544,6 +596,7 @@ void validate_scenario(const Scenario& scenario) {
   check_derived(scenario);
   check_cross_keys(scenario);
   check_three_hover_energy(scenario);
+  check_waypoint_budget(scenario);
 }
 
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
@@ -598,6 +651,7 @@ std::string scenario_key_help() {
     const FieldRef ref = field_of(key, defaults);
     std::string line = fmt::format("{:<26}{:<9}{:<14}{}", key.name, kind_name(ref),
                                    format_value(ref), key.description);
+    if (const std::string range = range_text(key); !range.empty()) line += ", range " + range;
     if (key.rule == Rule::choice) line += " (" + format_choices(key) + ")";
     if (key.rule == Rule::choice_list) line += " (comma-separated: " + format_choices(key) + ")";
     out += line + "\n";

@@ -24,6 +24,18 @@
 
 namespace isac {
 
+// Budgets that keep every run finite in time and memory (docs/CLI.md "Ranges and budgets"):
+//  - kMaxMissionWaypoints: a mission flies at most this many waypoints; validate_scenario
+//    refuses an uav.energy_j that buys more at the least power (about 1.1 MJ with the default
+//    propulsion). A mission of 5000 waypoints is about 200 stages of 25.
+//  - kMaxDesignWaypoints: one design (a stage, design.n_stage, or the one-stage approach's
+//    whole path) has at most this many waypoints; a one-stage design of 900 waypoints takes
+//    about 20 s and 190 MB.
+//  - kMaxRuns: Monte Carlo runs per point (estimation.runs, --runs).
+constexpr int kMaxMissionWaypoints = 5000;
+constexpr int kMaxDesignWaypoints = 1000;
+constexpr int kMaxRuns = 100000;
+
 class ScenarioError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
@@ -48,8 +60,9 @@ void apply_override(Scenario& scenario, std::string_view assignment);
 
 // Throws ScenarioError naming the first parameter that is out of range: non-finite numbers,
 // non-positive physical constants, positions outside the area, eta outside [0, 1], mu < 1,
-// n_stage < mu, unknown method or scaling, runs < 1, seed < 0, vstr > vmax, and an energy
-// budget that cannot buy three hovering points (MODEL.md clarification 6).
+// n_stage < mu, unknown method or scaling, runs < 1, seed < 0, vstr > vmax, a value above its
+// key's upper limit (the ranges of `isac keys`), an energy budget that cannot buy three
+// hovering points (MODEL.md clarification 6), and one that buys more than kMaxMissionWaypoints.
 void validate_scenario(const Scenario& scenario);
 
 // The usual front door: defaults, then the file (if `path` is not empty), then the overrides

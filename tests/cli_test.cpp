@@ -445,6 +445,63 @@ TEST_F(Cli, BadInputIsNamedAndLeavesNoFiles) {
   }
 }
 
+// ---- budgets and progress ----------------------------------------------------------------
+
+// Issue 12: `mission --approach tradeoff --set uav.energy_j=1e308` ran forever with no output
+// (the energy left never dropped below a stage's least energy in doubles); a sweep range with
+// billions of values allocated until killed. Each is refused up front, naming the culprit and
+// the limit, in well under the test timeout.
+TEST_F(Cli, UnboundedValuesAreRefusedUpFront) {
+  struct Case {
+    std::string args;
+    std::vector<std::string> message;
+  };
+  const std::vector<Case> cases{
+      {"mission --approach tradeoff --set uav.energy_j=1e308",
+       {"uav.energy_j = 1e+308 must be <= 1e+09"}},
+      {"mission --set uav.energy_j=5e6", {"uav.energy_j = 5000000", "more than 5000 waypoints"}},
+      {"mission --approach one-stage --set uav.energy_j=300000",
+       {"one-stage", "waypoints at once", "1000"}},
+      {"mission --n-total 1000000", {"--n-total", "1000000", "5000"}},
+      {"solve --n 100000", {"--n", "100000", "1000"}},
+      {"montecarlo --runs 100000000", {"--runs", "100000000"}},
+      {"montecarlo --threads 1000000", {"--threads", "1000000"}},
+      {"mission --set area.lx_m=1e7", {"area.lx_m = 10000000 must be <= 20000"}},
+      {"mission --set design.n_stage=100000", {"design.n_stage = 100000 must be <= 1000"}},
+      {"sweep --key design.eta --values 0:1e18:1e-9", {"--values", "1e+27 values", "1000"}},
+      {"sweep --values 10000:40000:1 --runs 1", {"30001 values", "limit of 1000"}},
+      {"sweep --values 10000:40000:100 --runs 1000",
+       {"301 values x 4 approaches x 1000 runs", "1.204e+06", "limit of 1e+06"}},
+  };
+  int i = 0;
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.args);
+    const std::string name = "big" + std::to_string(i++);
+    const RunResult r = isac(c.args + " --out " + out(name));
+    EXPECT_EQ(r.rc, 2) << r.output;
+    for (const std::string& m : c.message)
+      EXPECT_NE(r.output.find(m), std::string::npos) << "'" << m << "' missing from " << r.output;
+    EXPECT_FALSE(fs::exists(dir_ / name)) << "nothing is written";
+  }
+}
+
+TEST_F(Cli, MissionPrintsALinePerStageUnlessQuiet) {
+  const std::string args =
+      "mission --set uav.energy_j=12000 --set design.n_stage=10 --out " + out("m");
+  const RunResult loud = isac(args);
+  ASSERT_EQ(loud.rc, 0) << loud.output;
+  const json j = json::parse(read_text(dir_ / "m" / "result.json"));
+  const std::size_t stages = j.at("stages").size();
+  ASSERT_GE(stages, 2u);
+  std::size_t lines = 0;
+  for (const std::string& l : lines_of(loud.output)) lines += l.rfind("mission: stage ", 0) == 0;
+  EXPECT_EQ(lines, stages) << loud.output;
+  EXPECT_NE(loud.output.find(fmt::format("mission: stage {} flown", stages)), std::string::npos);
+  const RunResult quiet = isac(args + " --quiet");
+  ASSERT_EQ(quiet.rc, 0) << quiet.output;
+  EXPECT_EQ(quiet.output.find("mission: stage"), std::string::npos) << quiet.output;
+}
+
 // ---- montecarlo --------------------------------------------------------------------------
 
 TEST_F(Cli, MonteCarloWritesSummaryAndRunsIndependentOfThreads) {

@@ -238,6 +238,26 @@ TEST(Mission, OneStageSizeLeavesTheEnergyMargin) {
   EXPECT_FALSE(r.solver_failure);
 }
 
+// The budgets (problems/scenario_io.hpp): a one-stage design of more than kMaxDesignWaypoints
+// and a total beyond kMaxMissionWaypoints are refused before any design starts.
+TEST(Mission, OneStageAndTotalWaypointsStayWithinTheBudgets) {
+  Scenario sc = default_scenario();
+  sc.uav.energy_j = least_stage_energy_j(sc.uav, kMaxDesignWaypoints + 1) + 1.0;
+  MissionOptions o;
+  o.approach = "one-stage";
+  try {
+    run_mission(sc, o);
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(std::to_string(kMaxDesignWaypoints + 1) + " waypoints"),
+              std::string::npos)
+        << e.what();
+  }
+  o.approach = "tradeoff";
+  o.total_waypoints = kMaxMissionWaypoints + 1;
+  EXPECT_THROW(run_mission(sc, o), std::invalid_argument);
+}
+
 // ---- Approaches --------------------------------------------------------------------------
 
 TEST(Mission, ApproachesFixTheirWeight) {

@@ -2,6 +2,7 @@
 // input and output, overrides, and every validation error.
 #include "isac/problems/scenario.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,6 +11,7 @@
 #include <fstream>
 #include <functional>
 #include <limits>
+#include <regex>
 #include <string>
 
 #include "isac/problems/propulsion.hpp"
@@ -399,6 +401,61 @@ TEST(ScenarioValidate, ThreeHoverEnergy) {
   EXPECT_NO_THROW(validate_scenario(enough));
   enough.uav.energy_j = needed - 1e-6;
   EXPECT_THROW(validate_scenario(enough), ScenarioError);
+}
+
+// Every number and integer key has a documented finite upper limit (issue 12: 1e308 J made the
+// mission loop forever), shown by `isac keys` as "range (lo, hi]" and enforced with a message
+// naming the key, the value and the limit. The limits are read from the listing itself.
+TEST(ScenarioValidate, EveryNumberHasAnUpperLimit) {
+  const std::string help = scenario_key_help();
+  const nlohmann::json json = scenario_to_json(default_scenario());
+  const std::regex range(", range [\\[(]([-0-9.e+inf]+), ([-0-9.e+inf]+)[\\])]");
+  int checked = 0;
+  for (const std::string& key : scenario_keys()) {
+    const nlohmann::json& value = json[json_pointer_of(key)];
+    if (!value.is_number()) continue;  // points are bounded by the area, strings by choices
+    SCOPED_TRACE(key);
+    const std::size_t at = help.find("\n" + key + " ");
+    ASSERT_NE(at, std::string::npos);
+    const std::string line = help.substr(at + 1, help.find('\n', at + 1) - at - 1);
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(line, m, range)) << line;
+    if (key == "estimation.seed") {  // an int: its type bounds it
+      EXPECT_EQ(m[2].str(), "inf");
+      continue;
+    }
+    const double max = std::stod(m[2].str());
+    ASSERT_TRUE(std::isfinite(max)) << line;
+    const std::string too_big = fmt::format("{}", max == 1 ? 2.0 : max * 2);
+    const std::string e = override_error(key + "=" + too_big);
+    EXPECT_TRUE(contains(e, key + " = " + too_big + " must")) << e;
+    EXPECT_TRUE(contains(e, fmt::format("{:g}", max))) << e;
+    ++checked;
+  }
+  // Every number and integer key but the seed (4 points and 3 strings are the others).
+  EXPECT_EQ(checked, static_cast<int>(scenario_keys().size()) - 4 - 3 - 1);
+  EXPECT_TRUE(
+      contains(override_error("uav.energy_j=1e308"), "uav.energy_j = 1e+308 must be <= 1e+09"));
+}
+
+// The mission budget: an energy that buys more than kMaxMissionWaypoints waypoints at the least
+// power is refused, with the energy that would fit; one that buys exactly that many passes.
+TEST(ScenarioValidate, EnergyWithinTheWaypointBudget) {
+  Scenario s = default_scenario();
+  const double too_many = least_stage_energy_j(s.uav, kMaxMissionWaypoints + 1);
+  s.uav.energy_j = least_stage_energy_j(s.uav, kMaxMissionWaypoints);
+  EXPECT_NO_THROW(validate_scenario(s));
+  s.uav.energy_j = too_many;
+  const std::string e = error_of([&] { validate_scenario(s); });
+  EXPECT_TRUE(contains(e, "uav.energy_j = ")) << e;
+  EXPECT_TRUE(contains(e, fmt::format("buys more than {} waypoints", kMaxMissionWaypoints))) << e;
+  EXPECT_TRUE(contains(e, fmt::format("{:.1f} J", too_many))) << e;
+  // A cheaper waypoint (shorter Tf) lowers the energy that fits: the budget is in waypoints.
+  s.uav.energy_j = 500000;
+  EXPECT_NO_THROW(validate_scenario(s));
+  s.uav.flight_s = 0.1;
+  s.uav.hover_s = 0.1;
+  EXPECT_TRUE(contains(error_of([&] { validate_scenario(s); }), "buys more than")) << e;
 }
 
 TEST(ScenarioValidate, LoadScenarioAppliesFileThenOverridesThenValidates) {
