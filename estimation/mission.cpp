@@ -276,6 +276,12 @@ MissionResult run_mission(const Scenario& sc, const MissionOptions& o) {
   } else {
     const double e_min = least_stage_energy_j(sc.uav, n_stage);
     while (f.energy_left_j > e_min) {
+      // Every stage spends at least e_min > 0, and validate_scenario bounds E_tot by the
+      // mission budget, so this cannot loop forever; the check guards that reasoning (1e308 J
+      // once did: E - e_min == E in doubles).
+      if (result.stages.size() * static_cast<std::size_t>(n_stage) >
+          static_cast<std::size_t>(kMaxMissionWaypoints))
+        throw std::logic_error("run_mission: more stages than the waypoint budget allows");
       design_and_fly(k, sc, o, *designer, n_stage, 0.0, f, rng, result);
     }
     const int n_last = largest_affordable_stage(sc.uav, f.energy_left_j - kEnergyMarginJ);

@@ -485,6 +485,31 @@ TEST_F(Cli, UnboundedValuesAreRefusedUpFront) {
   }
 }
 
+// docs/CLI.md's table of ranges says what `isac keys` (the key table) enforces, for every key.
+TEST_F(Cli, TheDocumentedRangesAreTheKeyTables) {
+  const RunResult keys = isac("keys");
+  ASSERT_EQ(keys.rc, 0) << keys.output;
+  const std::string doc = read_text(fs::path(ISAC_SOURCE_DIR) / "docs" / "CLI.md");
+  const std::regex range(", range ([\\[(][^ ]+, [^ \\])]+[\\])])");
+  for (const std::string& key : isac::scenario_keys()) {
+    SCOPED_TRACE(key);
+    const std::size_t at = keys.output.find("\n" + key + " ");
+    ASSERT_NE(at, std::string::npos);
+    const std::string line = keys.output.substr(at + 1, keys.output.find('\n', at + 1) - at - 1);
+    std::smatch m;
+    const std::string row = "| `" + key + "` | ";
+    const std::size_t doc_at = doc.find(row);
+    ASSERT_NE(doc_at, std::string::npos) << "docs/CLI.md has no range row for " << key;
+    const std::string cell =
+        doc.substr(doc_at + row.size(), doc.find(" |", doc_at + row.size()) - doc_at - row.size());
+    if (std::regex_search(line, m, range)) {
+      EXPECT_EQ(cell, m[1].str()) << line;
+    } else {
+      EXPECT_TRUE(cell == "in the area" || cell.rfind("a ", 0) == 0) << cell;
+    }
+  }
+}
+
 TEST_F(Cli, MissionPrintsALinePerStageUnlessQuiet) {
   const std::string args =
       "mission --set uav.energy_j=12000 --set design.n_stage=10 --out " + out("m");
