@@ -445,6 +445,27 @@ TEST_F(Cli, BadInputIsNamedAndLeavesNoFiles) {
   }
 }
 
+// Text read from a file reaches gnuplot only as a quoted string: a shard's key with a quote
+// and a backquote command is the x label, not a command.
+TEST_F(Cli, TextFromAShardIsQuotedForGnuplot) {
+  if (!has_gnuplot()) GTEST_SKIP() << "needs gnuplot";
+  const std::string key = "k'`touch INJECTED5`'; system('touch INJECTED6') #";
+  std::ofstream(dir_ / "shard.csv")
+      << "point,key,value,approach,method,eta,runs,mse_m2,grid_mse_m2,crb_m2_mean,"
+         "rate_avg_bps_mean,energy_j_mean,hover_points_mean,waypoints_mean,solve_s_mean,"
+         "solver_failures\n"
+      << "0," << key << ",1,straight,sca,0.8,2,1,1,1,1000000,1,1,1,0.1,0\n"
+      << "1," << key << ",2,straight,sca,0.8,2,2,2,2,2000000,2,2,2,0.1,0\n";
+  const RunResult r = isac_argv({"merge", "shard.csv", "--out", "merged"}, dir_);
+  ASSERT_EQ(r.rc, 0) << r.output;
+  EXPECT_TRUE(is_png(dir_ / "merged" / "sweep.png")) << r.output;
+  EXPECT_EQ(r.output.find("warning"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "INJECTED5"));
+  EXPECT_FALSE(fs::exists(dir_ / "INJECTED6"));
+  EXPECT_FALSE(fs::exists(dir_ / "merged" / "INJECTED5"));
+  EXPECT_FALSE(fs::exists(dir_ / "merged" / "INJECTED6"));
+}
+
 // ---- budgets and progress ----------------------------------------------------------------
 
 // Issue 12: `mission --approach tradeoff --set uav.energy_j=1e308` ran forever with no output
