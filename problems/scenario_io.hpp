@@ -29,8 +29,8 @@ namespace isac {
 //    refuses an uav.energy_j that buys more at the least power (about 1.1 MJ with the default
 //    propulsion). A mission of 5000 waypoints is about 200 stages of 25.
 //  - kMaxDesignWaypoints: one design (a stage, design.n_stage, or the one-stage approach's
-//    whole path) has at most this many waypoints; a one-stage design of 900 waypoints takes
-//    about 20 s and 190 MB.
+//    whole path) has at most this many waypoints; a one-stage design of 897 waypoints took
+//    185 MB peak (and 10x the time of 215 waypoints; docs/CLI.md).
 //  - kMaxRuns: Monte Carlo runs per point (estimation.runs, --runs).
 constexpr int kMaxMissionWaypoints = 5000;
 constexpr int kMaxDesignWaypoints = 1000;
