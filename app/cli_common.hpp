@@ -1,6 +1,7 @@
 // Flags and conventions shared by the `isac` subcommands.
 //
-// Exit codes: 0 success, 2 bad input (scenario, flags), 3 solver failure (or a failed check).
+// Exit codes: 0 success, 2 bad input (scenario, flags, an output path that cannot be written,
+// a full disk), 3 solver failure (or a failed check).
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -17,6 +18,9 @@ namespace isac::app {
 constexpr int kExitOk = 0;
 constexpr int kExitBadInput = 2;
 constexpr int kExitSolverFailure = 3;
+
+// --threads: worker processes at most (each is a process with its own solver).
+constexpr int kMaxWorkers = 256;
 
 // A bad-input error raised by a command (exit code 2).
 struct UsageError : std::runtime_error {

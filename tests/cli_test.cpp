@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "isac/estimation/subprocess.hpp"
 #include "isac/problems/propulsion.hpp"
 #include "isac/problems/scenario.hpp"
 #include "isac/problems/scenario_io.hpp"
@@ -288,6 +289,123 @@ TEST_F(Cli, SolveWritesOneStage) {
   EXPECT_EQ(j.at("hover_indices"), json::array({5, 10}));
 }
 
+// ---- output files: no shell, no script text, no half file --------------------------------
+
+// `isac` run with an argument vector (no shell between the test and the program), in `cwd`;
+// `shell_prefix` (e.g. "ulimit -f 20; ") runs before it in sh, with the arguments untouched.
+RunResult isac_argv(const std::vector<std::string>& args, const fs::path& cwd,
+                    const std::string& shell_prefix = "") {
+  std::vector<std::string> argv{"sh", "-c", shell_prefix + "exec \"$0\" \"$@\" 2>&1", ISAC_BINARY};
+  argv.insert(argv.end(), args.begin(), args.end());
+  isac::ProgramOptions o;
+  o.cwd = cwd.string();
+  o.timeout_s = 240;
+  const isac::ProgramResult p = isac::run_program(argv, o);
+  return {p.exit_code, p.stdout_text + p.stderr_text};
+}
+
+std::vector<std::string> leftovers(const fs::path& dir) {
+  std::vector<std::string> tmp;
+  if (!fs::exists(dir)) return tmp;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (e.path().filename().string().find(".tmp-") != std::string::npos)
+      tmp.push_back(e.path().string());
+  }
+  return tmp;
+}
+
+const std::vector<std::string> kSmallMission{"mission", "--set", "uav.energy_j=8000"};
+
+// Issue 12: --out "x'$(touch INJECTED)'y" created ./INJECTED (the path went through
+// std::system and into gnuplot's `set output '...'`). Output folders with quotes, shell
+// syntax, spaces and a newline are now plain names.
+TEST_F(Cli, OutputPathsReachNoShellNorScript) {
+  const std::vector<std::string> names{"x'$(touch INJECTED)'y", "a b\"c`touch INJECTED2`",
+                                       "new\nline; touch INJECTED3"};
+  for (const std::string& name : names) {
+    SCOPED_TRACE(name);
+    std::vector<std::string> args = kSmallMission;
+    args.insert(args.end(), {"--out", name});
+    const RunResult r = isac_argv(args, dir_);
+    ASSERT_EQ(r.rc, 0) << r.output;
+    const fs::path out_dir = dir_ / name;
+    EXPECT_TRUE(fs::exists(out_dir / "result.json")) << r.output;
+    EXPECT_TRUE(fs::exists(out_dir / "trajectory.csv")) << r.output;
+    if (has_gnuplot()) {
+      EXPECT_TRUE(is_png(out_dir / "trajectory.png")) << r.output;
+    }
+    EXPECT_TRUE(leftovers(dir_).empty());
+  }
+  for (const char* f : {"INJECTED", "INJECTED2", "INJECTED3"}) {
+    EXPECT_FALSE(fs::exists(dir_ / f)) << f << " was created: a shell ran";
+    EXPECT_FALSE(fs::exists(fs::current_path() / f)) << f;
+  }
+}
+
+// A result that cannot be written (a full disk, simulated by a file-size limit: result.json
+// and trajectory.csv fit in 20 KiB, the 38 kB PNG does not) is an error naming the file, with
+// exit 2, and leaves neither a temporary nor a cut PNG.
+TEST_F(Cli, AFullDiskLeavesNoHalfFile) {
+  if (!has_gnuplot()) GTEST_SKIP() << "needs gnuplot for the PNG";
+  std::vector<std::string> args = kSmallMission;
+  args.insert(args.end(), {"--out", "full"});
+  const RunResult r = isac_argv(args, dir_, "ulimit -f 20; ");
+  EXPECT_EQ(r.rc, 2) << r.output;
+  EXPECT_NE(r.output.find("cannot write full/trajectory.png"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("File too large"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "full" / "trajectory.png"));
+  EXPECT_TRUE(fs::exists(dir_ / "full" / "result.json"));  // written whole before the plot
+  EXPECT_TRUE(leftovers(dir_).empty());
+
+  const RunResult tiny = isac_argv(args, dir_, "ulimit -f 1; ");  // not even result.json
+  EXPECT_EQ(tiny.rc, 2) << tiny.output;
+  EXPECT_NE(tiny.output.find("result.json"), std::string::npos) << tiny.output;
+  EXPECT_TRUE(leftovers(dir_).empty());
+}
+
+TEST_F(Cli, ADirectoryInPlaceOfAResultFileIsNamed) {
+  fs::create_directories(dir_ / "m" / "trajectory.csv");
+  const RunResult r =
+      isac("mission --set uav.energy_j=8000 --set design.n_stage=10 --out " + out("m"));
+  EXPECT_EQ(r.rc, 2) << r.output;
+  EXPECT_NE(r.output.find("cannot write " + (dir_ / "m" / "trajectory.csv").string()),
+            std::string::npos)
+      << r.output;
+  EXPECT_TRUE(fs::is_directory(dir_ / "m" / "trajectory.csv"));
+  EXPECT_TRUE(leftovers(dir_).empty());
+
+  std::ofstream(dir_ / "plain") << "a file";  // an output folder below a file
+  const RunResult below = isac("solve --n 5 --set uav.energy_j=8000 --out '" +
+                               (dir_ / "plain" / "r.json").string() + "'");
+  EXPECT_EQ(below.rc, 2) << below.output;
+  EXPECT_NE(below.output.find("plain/r.json"), std::string::npos) << below.output;
+}
+
+// gnuplot that fails, or exits 0 with a cut PNG: no PNG is kept (an older one is removed, so it
+// cannot pass for this run's), a warning says why, and the results stand (exit 0).
+TEST_F(Cli, AFailedPlotKeepsNoPngAndSaysSo) {
+  const fs::path bin = dir_ / "bin";
+  fs::create_directories(bin);
+  const fs::path fake = bin / "gnuplot";
+  for (const std::string& body :
+       {std::string("printf '\\211PNG\\r\\n\\032\\n'; exit 0"),
+        std::string("cat > /dev/null; echo 'line 3: boom' >&2; exit 1")}) {
+    SCOPED_TRACE(body);
+    std::ofstream(fake) << "#!/bin/sh\n" << body << "\n";
+    fs::permissions(fake, fs::perms::owner_all);
+    fs::create_directories(dir_ / "p");
+    std::ofstream(dir_ / "p" / "trajectory.png") << "an older plot";
+    std::vector<std::string> args = kSmallMission;
+    args.insert(args.end(), {"--out", "p"});
+    const RunResult r = isac_argv(args, dir_, "PATH='" + bin.string() + "':\"$PATH\"; ");
+    EXPECT_EQ(r.rc, 0) << r.output;
+    EXPECT_NE(r.output.find("warning: p/trajectory.png not drawn"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir_ / "p" / "trajectory.png"));
+    EXPECT_TRUE(fs::exists(dir_ / "p" / "result.json"));
+    EXPECT_TRUE(leftovers(dir_).empty());
+  }
+}
+
 // ---- bad input ---------------------------------------------------------------------------
 
 // Each bad input exits with 2, says what is wrong, and leaves no result (nor a temporary).
@@ -331,6 +449,124 @@ TEST_F(Cli, BadInputIsNamedAndLeavesNoFiles) {
       }
     }
   }
+}
+
+// Text read from a file reaches gnuplot only as a quoted string: a shard's key with a quote
+// and a backquote command is the x label, not a command.
+TEST_F(Cli, TextFromAShardIsQuotedForGnuplot) {
+  if (!has_gnuplot()) GTEST_SKIP() << "needs gnuplot";
+  const auto write_shard = [&](const std::string& key) {
+    std::ofstream(dir_ / "shard.csv")
+        << "#isac-sweep-shard,index=1,count=1,points=2,sweep=0123456789abcdef\n"
+        << "point,key,value,approach,method,eta,runs,mse_m2,grid_mse_m2,crb_m2_mean,"
+           "rate_avg_bps_mean,energy_j_mean,hover_points_mean,waypoints_mean,solve_s_mean,"
+           "solver_failures\n"
+        << "0," << key << ",1,straight,sca,0.8,2,1,1,1,1000000,1,1,1,0.1,0\n"
+        << "1," << key << ",2,straight,sca,0.8,2,2,2,2,2000000,2,2,2,0.1,0\n";
+  };
+  const auto no_injection = [&] {
+    for (const char* f : {"INJECTED5", "INJECTED6"}) {
+      EXPECT_FALSE(fs::exists(dir_ / f)) << f;
+      EXPECT_FALSE(fs::exists(dir_ / "merged" / f)) << f;
+    }
+  };
+  // Quotes and spaces never get as far as a plot: the shard reader refuses such a key.
+  write_shard("k'`touch INJECTED5`'; system('touch INJECTED6') #");
+  RunResult r = isac_argv({"merge", "shard.csv", "--out", "merged"}, dir_);
+  EXPECT_EQ(r.rc, 2) << r.output;
+  EXPECT_NE(r.output.find("column 2 (key)"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "merged" / "sweep.csv"));
+  no_injection();
+  // A key the reader takes, with gnuplot's backquote substitution and system() in it, becomes
+  // a plain label.
+  write_shard("k`touch${IFS}INJECTED5`system(touch${IFS}INJECTED6)");
+  r = isac_argv({"merge", "shard.csv", "--out", "merged"}, dir_);
+  ASSERT_EQ(r.rc, 0) << r.output;
+  EXPECT_TRUE(is_png(dir_ / "merged" / "sweep.png")) << r.output;
+  EXPECT_EQ(r.output.find("warning"), std::string::npos) << r.output;
+  no_injection();
+}
+
+// ---- budgets and progress ----------------------------------------------------------------
+
+// Issue 12: `mission --approach tradeoff --set uav.energy_j=1e308` ran forever with no output
+// (the energy left never dropped below a stage's least energy in doubles); a sweep range with
+// billions of values allocated until killed. Each is refused up front, naming the culprit and
+// the limit, in well under the test timeout.
+TEST_F(Cli, UnboundedValuesAreRefusedUpFront) {
+  struct Case {
+    std::string args;
+    std::vector<std::string> message;
+  };
+  const std::vector<Case> cases{
+      {"mission --approach tradeoff --set uav.energy_j=1e308",
+       {"uav.energy_j = 1e+308 must be <= 1e+09"}},
+      {"mission --set uav.energy_j=5e6", {"uav.energy_j = 5000000", "more than 5000 waypoints"}},
+      {"mission --approach one-stage --set uav.energy_j=300000",
+       {"one-stage", "waypoints at once", "1000"}},
+      {"mission --n-total 1000000", {"--n-total", "1000000", "5000"}},
+      {"solve --n 100000", {"--n", "100000", "1000"}},
+      {"montecarlo --runs 100000000", {"--runs", "100000000"}},
+      {"montecarlo --threads 1000000", {"--threads", "1000000"}},
+      {"mission --set area.lx_m=1e7", {"area.lx_m = 10000000 must be <= 20000"}},
+      {"mission --set design.n_stage=100000", {"design.n_stage = 100000 must be <= 1000"}},
+      {"sweep --key design.eta --values 0:1e18:1e-9", {"--values", "1e+27 values", "1000"}},
+      {"sweep --values 10000:40000:1 --runs 1", {"30001 values", "limit of 1000"}},
+      {"sweep --values 10000:40000:100 --runs 1000",
+       {"301 values x 4 approaches x 1000 runs", "1.204e+06", "limit of 1e+06"}},
+  };
+  int i = 0;
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.args);
+    const std::string name = "big" + std::to_string(i++);
+    const RunResult r = isac(c.args + " --out " + out(name));
+    EXPECT_EQ(r.rc, 2) << r.output;
+    for (const std::string& m : c.message)
+      EXPECT_NE(r.output.find(m), std::string::npos) << "'" << m << "' missing from " << r.output;
+    EXPECT_FALSE(fs::exists(dir_ / name)) << "nothing is written";
+  }
+}
+
+// docs/CLI.md's table of ranges says what `isac keys` (the key table) enforces, for every key.
+TEST_F(Cli, TheDocumentedRangesAreTheKeyTables) {
+  const RunResult keys = isac("keys");
+  ASSERT_EQ(keys.rc, 0) << keys.output;
+  const std::string doc = read_text(fs::path(ISAC_SOURCE_DIR) / "docs" / "CLI.md");
+  const std::regex range(", range ([\\[(][^ ]+, [^ \\])]+[\\])])");
+  for (const std::string& key : isac::scenario_keys()) {
+    SCOPED_TRACE(key);
+    const std::size_t at = keys.output.find("\n" + key + " ");
+    ASSERT_NE(at, std::string::npos);
+    const std::string line = keys.output.substr(at + 1, keys.output.find('\n', at + 1) - at - 1);
+    std::smatch m;
+    const std::string row = "| `" + key + "` | ";
+    const std::size_t doc_at = doc.find(row);
+    ASSERT_NE(doc_at, std::string::npos) << "docs/CLI.md has no range row for " << key;
+    const std::string cell =
+        doc.substr(doc_at + row.size(), doc.find(" |", doc_at + row.size()) - doc_at - row.size());
+    if (std::regex_search(line, m, range)) {
+      EXPECT_EQ(cell, m[1].str()) << line;
+    } else {
+      EXPECT_TRUE(cell == "in the area" || cell.rfind("a ", 0) == 0) << cell;
+    }
+  }
+}
+
+TEST_F(Cli, MissionPrintsALinePerStageUnlessQuiet) {
+  const std::string args =
+      "mission --set uav.energy_j=12000 --set design.n_stage=10 --out " + out("m");
+  const RunResult loud = isac(args);
+  ASSERT_EQ(loud.rc, 0) << loud.output;
+  const json j = json::parse(read_text(dir_ / "m" / "result.json"));
+  const std::size_t stages = j.at("stages").size();
+  ASSERT_GE(stages, 2u);
+  std::size_t lines = 0;
+  for (const std::string& l : lines_of(loud.output)) lines += l.rfind("mission: stage ", 0) == 0;
+  EXPECT_EQ(lines, stages) << loud.output;
+  EXPECT_NE(loud.output.find(fmt::format("mission: stage {} flown", stages)), std::string::npos);
+  const RunResult quiet = isac(args + " --quiet");
+  ASSERT_EQ(quiet.rc, 0) << quiet.output;
+  EXPECT_EQ(quiet.output.find("mission: stage"), std::string::npos) << quiet.output;
 }
 
 // ---- montecarlo --------------------------------------------------------------------------
