@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <random>
 
@@ -59,9 +60,15 @@ Command add_check_command(CLI::App& root) {
   CLI::App* cmd = root.add_subcommand(
       "check", "Derivative checker (finite differences and AutoDiff) on the scenario's problems");
   add_scenario_flags(*cmd, f->scenario);
-  cmd->add_option("--points", f->points, "Points per problem")->check(CLI::PositiveNumber);
-  cmd->add_option("--seed", f->seed, "Seed of the random points");
-  cmd->add_option("--tol", f->tolerance, "Relative tolerance against finite differences");
+  cmd->add_option("--points", f->points, "Points per problem")
+      ->check(integer_in(1, std::numeric_limits<int>::max()));
+  cmd->add_option("--seed", f->seed, "Seed of the random points, 0 to 2^64 - 1")
+      ->check(seed_value());
+  // Below 1e-15 even a perfect derivative fails on rounding; above 1 a wrong one passes.
+  cmd->add_option("--tol", f->tolerance,
+                  "Relative tolerance against finite differences, 1e-15 to 1")
+      ->check(number_in(1e-15, 1.0))
+      ->capture_default_str();
   return {cmd, [f] {
             const Scenario s = load_scenario(f->scenario);
             const ModelConstants k = ModelConstants::from(s);

@@ -2,6 +2,11 @@
 
 #include <fmt/format.h>
 
+#include <charconv>
+#include <cmath>
+#include <limits>
+
+#include "isac/problems/printable.hpp"
 #include "isac/problems/scenario_io.hpp"
 #include "isac/solvers/stage_design.hpp"
 
@@ -15,23 +20,96 @@ void add_scenario_flags(CLI::App& cmd, ScenarioFlags& flags) {
       ->take_all();
 }
 
-Scenario load_scenario(const ScenarioFlags& flags) {
-  return isac::load_scenario(flags.file, flags.sets);
+void add_key_flag(CLI::App& cmd, ScenarioFlags& flags, const std::string& flag,
+                  const std::string& key, const std::string& help) {
+  cmd.add_option_function<std::string>(
+      flag,
+      [&flags, flag, key](const std::string& v) {
+        flags.key_flags.push_back({flag, key, v});
+      },
+      help + " (sets " + key + "; its rules apply)");
 }
 
-void add_mission_flags(CLI::App& cmd, MissionFlags& flags, bool with_approach) {
+Scenario load_scenario(const ScenarioFlags& flags) {
+  Scenario s = isac::load_scenario(flags.file, flags.sets);
+  // The scenario was valid before each flag, so an error after it is the flag's.
+  for (const KeyFlag& f : flags.key_flags) {
+    try {
+      apply_override(s, f.key + "=" + f.value);
+      validate_scenario(s);
+    } catch (const ScenarioError& e) {
+      throw UsageError(fmt::format("{} {}: {}", f.flag, printable(f.value), e.what()));
+    }
+  }
+  return s;
+}
+
+namespace {
+
+// `text` read whole by std::from_chars (no spaces, no '+', no hex, no trailing characters).
+template <class T>
+std::optional<T> read_whole(const std::string& text) {
+  T value{};
+  const char* end = text.data() + text.size();
+  const auto [stop, ec] = std::from_chars(text.data(), end, value);
+  if (text.empty() || ec != std::errc() || stop != end) return std::nullopt;
+  return value;
+}
+
+}  // namespace
+
+std::optional<double> read_number(const std::string& text) {
+  const std::optional<double> x = read_whole<double>(text);
+  if (x && std::isfinite(*x)) return x;
+  return std::nullopt;
+}
+
+CLI::Validator integer_in(long long lo, long long hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& text) -> std::string {
+        const std::optional<long long> n = read_whole<long long>(text);
+        if (n && *n >= lo && *n <= hi) return {};
+        return fmt::format("expected an integer from {} to {}, not '{}'", lo, hi, printable(text));
+      },
+      fmt::format("INT in [{}, {}]", lo, hi));
+}
+
+CLI::Validator seed_value() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        if (read_whole<std::uint64_t>(text)) return {};
+        return fmt::format(
+            "expected an integer from 0 to {} (a seed is a 64-bit unsigned integer), "
+            "not '{}'",
+            std::numeric_limits<std::uint64_t>::max(), printable(text));
+      },
+      "UINT64");
+}
+
+CLI::Validator number_in(double lo, double hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& text) -> std::string {
+        const std::optional<double> x = read_whole<double>(text);
+        if (x && std::isfinite(*x) && *x >= lo && *x <= hi) return {};
+        return fmt::format("expected a number from {} to {}, not '{}'", lo, hi, printable(text));
+      },
+      fmt::format("NUMBER in [{}, {}]", lo, hi));
+}
+
+void add_mission_flags(CLI::App& cmd, MissionFlags& flags, ScenarioFlags& scenario,
+                       bool with_approach) {
   if (with_approach) {
     cmd.add_option("--approach", flags.approach,
                    "tradeoff | comm-only | sensing-only | straight | one-stage")
         ->check(CLI::IsMember(mission_approaches()));
   }
-  cmd.add_option("--eta", flags.eta, "Weight of the CRB in [0, 1] (default: design.eta)")
-      ->check(CLI::Range(0.0, 1.0));
-  cmd.add_option("--method", flags.method,
-                 "sca | direct | sca+direct (SCA, then direct from its solution; the better "
-                 "is kept) (default: design.method)")
-      ->check(CLI::IsMember(stage_designer_names()));
-  cmd.add_option("--seed", flags.seed, "Measurement-noise seed (default: estimation.seed)");
+  add_key_flag(cmd, scenario, "--eta", "design.eta", "Weight of the CRB in [0, 1]");
+  add_key_flag(
+      cmd, scenario, "--method", "design.method",
+      "sca | direct | sca+direct (SCA, then direct from its solution; the better is kept)");
+  cmd.add_option("--seed", flags.seed,
+                 "Measurement-noise seed, 0 to 2^64 - 1 (default: estimation.seed)")
+      ->check(seed_value());
   cmd.add_flag("--limited-memory", flags.limited_memory,
                "direct: limited-memory quasi-Newton instead of the exact Hessian");
 }
@@ -39,13 +117,22 @@ void add_mission_flags(CLI::App& cmd, MissionFlags& flags, bool with_approach) {
 MissionOptions mission_options(const Scenario& s, const MissionFlags& flags) {
   MissionOptions o;
   o.approach = flags.approach;
-  o.eta = flags.eta.value_or(s.design.eta);
-  o.method = flags.method.value_or(s.design.method);
+  o.eta = s.design.eta;
+  o.method = s.design.method;
   o.seed = flags.seed.value_or(static_cast<std::uint64_t>(s.estimation.seed));
   o.design.exact_hessian = !flags.limited_memory;
   const std::vector<std::string> starts = split_list(s.design.starts);
   if (starts != std::vector<std::string>{"auto"}) o.design.starts = starts;
   return o;
+}
+
+void check_mission_flags(const Scenario& s, const MissionOptions& o, std::string_view total_flag) {
+  try {
+    check_mission(s, o);
+  } catch (const MissionOptionError& e) {
+    if (e.option() != "total_waypoints") throw;
+    throw UsageError(fmt::format("{}: {}", total_flag, e.what()));
+  }
 }
 
 std::string mission_summary(const MissionResult& r) {

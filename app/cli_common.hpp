@@ -23,22 +23,55 @@ struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A flag that stands for a scenario key (--eta for design.eta, --n for design.n_stage). Its
+// value is applied as that key's override after the --set ones, so it is read and checked by
+// the key's own rules (one rule for the flag and the key), and an error names the flag too:
+// "--n 2: design.n_stage = 2 must be >= uav.mu = 5 ...".
+struct KeyFlag {
+  std::string flag;  // "--eta"
+  std::string key;   // "design.eta"
+  std::string value;
+};
+
 struct ScenarioFlags {
-  std::string file;               // --scenario FILE (empty: the embedded default)
-  std::vector<std::string> sets;  // --set section.key=value, in order
+  std::string file;                // --scenario FILE (empty: the embedded default)
+  std::vector<std::string> sets;   // --set section.key=value, in order
+  std::vector<KeyFlag> key_flags;  // given flags that stand for keys, in order
 };
 void add_scenario_flags(CLI::App& cmd, ScenarioFlags& flags);
+// Adds `flag` as a stand-in for `key` (see KeyFlag).
+void add_key_flag(CLI::App& cmd, ScenarioFlags& flags, const std::string& flag,
+                  const std::string& key, const std::string& help);
+// The default scenario, the file, the --set overrides, validation, then each key flag (and
+// validation again, so that an error is blamed on the flag that caused it).
 Scenario load_scenario(const ScenarioFlags& flags);
+
+// Flag values are checked as strings before CLI11 converts them, so that "1e3", "-1", "0x10",
+// "nan" or "5 apples" get a message naming the range instead of "Could not convert" or a
+// silent wrap-around (CLI11 reads "-1" as the uint64 2^64 - 1).
+// An integer in decimal digits (an optional '-'), lo <= n <= hi.
+CLI::Validator integer_in(long long lo, long long hi);
+// A decimal integer in [0, 2^64 - 1]: the seeds, which are uint64.
+CLI::Validator seed_value();
+// A finite number, lo <= x <= hi.
+CLI::Validator number_in(double lo, double hi);
+// `text` as a finite number, read whole (no spaces or trailing characters), or nothing.
+std::optional<double> read_number(const std::string& text);
 
 struct MissionFlags {
   std::string approach = "tradeoff";
-  std::optional<double> eta;          // default: design.eta
-  std::optional<std::string> method;  // default: design.method
   std::optional<std::uint64_t> seed;  // default: estimation.seed
   bool limited_memory = false;
 };
-void add_mission_flags(CLI::App& cmd, MissionFlags& flags, bool with_approach);
+// --approach (when with_approach), --seed, --limited-memory, and the key flags --eta
+// (design.eta) and --method (design.method).
+void add_mission_flags(CLI::App& cmd, MissionFlags& flags, ScenarioFlags& scenario,
+                       bool with_approach);
 MissionOptions mission_options(const Scenario& s, const MissionFlags& flags);
+
+// check_mission, with an error about N_tot told as the flag that set it (`total_flag`,
+// e.g. "--n-total"): "--n-total: total waypoints = 1000 need at least ...".
+void check_mission_flags(const Scenario& s, const MissionOptions& o, std::string_view total_flag);
 
 // A subcommand: its CLI11 node and what it does once parsed (returns the exit code).
 struct Command {

@@ -2,15 +2,30 @@
 //
 //   isac solve | mission | montecarlo | sweep | merge | check  [flags]     (isac --help)
 //
-// Exit codes: 0 success, 2 bad input, 3 solver failure (or a failed derivative check).
+// Exit codes: 0 success, 2 bad input, 3 solver failure (or a failed derivative check, or a
+// run-time error such as a file that cannot be written).
+#include <filesystem>
 #include <iostream>
+#include <new>
 #include <stdexcept>
+#include <string>
 
 #include "cli_common.hpp"
+#include "isac/problems/printable.hpp"
 #include "isac/problems/scenario_io.hpp"
 
-int main(int argc, char** argv) {
-  using namespace isac::app;
+namespace {
+
+using namespace isac::app;
+
+int error(const std::string& message, int code) {
+  std::cerr << "isac: error: " << message << "\n";
+  return code;
+}
+
+// Parses the command line and runs the chosen subcommand. Every bad input is meant to be
+// refused by name before this returns; the handlers in main are the backstop.
+int run(int argc, char** argv) {
   CLI::App root{
       "isac: UAV trajectory design for integrated sensing and communication.\n"
       "Scenario keys (for --set section.key=value and TOML files): isac keys"};
@@ -25,26 +40,49 @@ int main(int argc, char** argv) {
     const int rc = root.exit(e);
     return rc == 0 ? kExitOk : kExitBadInput;
   }
-  try {
-    if (keys->parsed()) {
-      std::cout << isac::scenario_key_help();
-      return kExitOk;
-    }
-    for (const Command& c : commands) {
-      if (c.app->parsed()) return c.run();
-    }
-  } catch (const isac::ScenarioError& e) {
-    std::cerr << "isac: error: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const UsageError& e) {
-    std::cerr << "isac: error: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "isac: error: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const std::exception& e) {
-    std::cerr << "isac: error: " << e.what() << "\n";
-    return kExitSolverFailure;
+  if (keys->parsed()) {
+    std::cout << isac::scenario_key_help();
+    return kExitOk;
+  }
+  for (const Command& c : commands) {
+    if (c.app->parsed()) return c.run();
   }
   return kExitBadInput;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const isac::UnknownKeyError& e) {
+    return error(std::string(e.what()) + "; isac keys lists every key", kExitBadInput);
+  } catch (const isac::ScenarioError& e) {
+    return error(e.what(), kExitBadInput);
+  } catch (const UsageError& e) {
+    return error(e.what(), kExitBadInput);
+  } catch (const std::invalid_argument& e) {
+    return error(e.what(), kExitBadInput);
+  } catch (const std::filesystem::filesystem_error& e) {
+    // "filesystem error: cannot create directories: Not a directory [a/b]" without its prefix.
+    std::string what = e.what();
+    if (const std::string prefix = "filesystem error: "; what.rfind(prefix, 0) == 0)
+      what.erase(0, prefix.size());
+    return error("cannot write the output: " + isac::printable(what, 400), kExitSolverFailure);
+  } catch (const std::bad_alloc&) {
+    return error("out of memory: the run asks for more memory than this machine has",
+                 kExitSolverFailure);
+  } catch (const std::length_error& e) {
+    return error("a size beyond what the program can hold (" + isac::printable(e.what()) + ")",
+                 kExitSolverFailure);
+  } catch (const std::logic_error& e) {
+    return error("internal error (a bug; please report it with the command line): " +
+                     isac::printable(e.what()),
+                 kExitSolverFailure);
+  } catch (const std::exception& e) {
+    return error(isac::printable(e.what(), 400), kExitSolverFailure);
+  } catch (...) {
+    return error("internal error: an unknown exception (a bug; please report it)",
+                 kExitSolverFailure);
+  }
 }

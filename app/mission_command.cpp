@@ -1,7 +1,9 @@
 // `isac solve` (one stage, the target known to the designer) and `isac mission`.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <iostream>
+#include <limits>
 #include <memory>
 
 #include "cli_common.hpp"
@@ -15,7 +17,6 @@ namespace {
 struct SolveFlags {
   ScenarioFlags scenario;
   MissionFlags mission;
-  int n = 0;
   std::string out;
 };
 
@@ -47,15 +48,19 @@ Command add_solve_command(CLI::App& root) {
       "Design one stage from the base: design with scene.target_guess, evaluate with "
       "scene.target");
   add_scenario_flags(*cmd, f->scenario);
-  add_mission_flags(*cmd, f->mission, false);
-  cmd->add_option("--n", f->n, "Waypoints (default: design.n_stage); energy from uav.energy_j")
-      ->check(CLI::PositiveNumber);
+  add_mission_flags(*cmd, f->mission, f->scenario, false);
+  add_key_flag(*cmd, f->scenario, "--n", "design.n_stage",
+               "Waypoints of the stage (default: design.n_stage); energy from uav.energy_j");
   cmd->add_option("--out", f->out, "Write the result (MODEL.md schema) to this JSON file");
   return {cmd, [f] {
             const Scenario s = load_scenario(f->scenario);
             MissionOptions o = mission_options(s, f->mission);
             o.approach = "one-stage";
-            o.total_waypoints = f->n > 0 ? f->n : s.design.n_stage;
+            o.total_waypoints = s.design.n_stage;
+            const bool n_given =
+                std::any_of(f->scenario.key_flags.begin(), f->scenario.key_flags.end(),
+                            [](const KeyFlag& k) { return k.flag == "--n"; });
+            check_mission_flags(s, o, n_given ? "--n" : "design.n_stage (the default of --n)");
             const MissionResult r = run_mission(s, o);
             const StageDesign& d = r.stages.front().design;
             std::cout << fmt::format(
@@ -77,16 +82,17 @@ Command add_mission_command(CLI::App& root) {
   CLI::App* cmd = root.add_subcommand(
       "mission", "Fly one multi-stage mission (Algorithm 1) or a benchmark approach");
   add_scenario_flags(*cmd, f->scenario);
-  add_mission_flags(*cmd, f->mission, true);
+  add_mission_flags(*cmd, f->mission, f->scenario, true);
   cmd->add_option("--n-total", f->n_total,
                   "Total waypoints N_tot (default 0: as many as the energy allows)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(integer_in(0, std::numeric_limits<int>::max()));
   cmd->add_option("--out", f->out, "Output folder: result.json, trajectory.csv, trajectory.png")
       ->capture_default_str();
   return {cmd, [f] {
             const Scenario s = load_scenario(f->scenario);
             MissionOptions o = mission_options(s, f->mission);
             o.total_waypoints = f->n_total;
+            check_mission_flags(s, o, "--n-total");
             const MissionResult r = run_mission(s, o);
             const std::filesystem::path dir(f->out);
             write_file_atomically(dir / "result.json", mission_to_json(r, s).dump(2) + "\n");

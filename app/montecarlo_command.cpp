@@ -6,6 +6,7 @@
 #include <cmath>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <sstream>
@@ -13,6 +14,7 @@
 #include "cli_common.hpp"
 #include "isac/estimation/monte_carlo.hpp"
 #include "isac/estimation/result_json.hpp"
+#include "isac/problems/printable.hpp"
 #include "isac/problems/scenario_io.hpp"
 #include "output.hpp"
 
@@ -45,13 +47,14 @@ nlohmann::json summary_json(const MonteCarloSummary& s) {
 
 void add_monte_carlo_flags(CLI::App& cmd, MonteCarloFlags& f) {
   add_scenario_flags(cmd, f.scenario);
+  constexpr int kMost = std::numeric_limits<int>::max();
   cmd.add_option("--n-total", f.n_total, "Total waypoints N_tot (default 0: from the energy)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(integer_in(0, kMost));
   cmd.add_option("--runs", f.runs, "Monte Carlo runs (default: estimation.runs)")
-      ->check(CLI::PositiveNumber);
+      ->check(integer_in(1, kMost));
   cmd.add_option("--threads", f.threads,
                  "Worker processes (default 0: one per core; 1: run in this process)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(integer_in(0, kMost));
   cmd.add_flag("--quiet", f.quiet, "No progress on stderr");
 }
 
@@ -64,28 +67,30 @@ struct SweepFlags : MonteCarloFlags {
   std::string shard;  // "i/n"
 };
 
-// "a,b,c" or "first:last:step".
+// "a,b,c" or "first:last:step" (three finite numbers, read whole).
 std::vector<std::string> parse_values(const std::string& text) {
   std::vector<std::string> out;
   if (std::count(text.begin(), text.end(), ':') == 2) {
-    double first = 0, last = 0, step = 0;
-    char c1 = 0, c2 = 0;
-    std::istringstream is(text);
-    if (!(is >> first >> c1 >> last >> c2 >> step) || step <= 0 || last < first) {
-      throw UsageError("--values = '" + text +
-                       "': a range is first:last:step with step > 0 and last >= first");
+    const std::size_t c1 = text.find(':'), c2 = text.find(':', c1 + 1);
+    const std::optional<double> first = read_number(text.substr(0, c1));
+    const std::optional<double> last = read_number(text.substr(c1 + 1, c2 - c1 - 1));
+    const std::optional<double> step = read_number(text.substr(c2 + 1));
+    if (!first || !last || !step || !(*step > 0) || *last < *first) {
+      throw UsageError("--values = '" + printable(text) +
+                       "': a range is first:last:step of finite numbers with step > 0 and "
+                       "last >= first");
     }
     // first + i step, not a running sum (which drifts: 0:1:0.1 gave 0.30000000000000004 and
     // 0.9999999999999999), written with 12 significant digits so that 0.1 steps stay 0.3, 1.
-    const auto n = static_cast<long>(std::floor((last - first) / step + 1e-9));
-    for (long i = 0; i <= n; ++i) out.push_back(fmt::format("{:.12g}", first + i * step));
+    const auto n = static_cast<long>(std::floor((*last - *first) / *step + 1e-9));
+    for (long i = 0; i <= n; ++i) out.push_back(fmt::format("{:.12g}", *first + i * *step));
     return out;
   }
   std::stringstream ss(text);
   for (std::string item; std::getline(ss, item, ',');) {
     if (!item.empty()) out.push_back(item);
   }
-  if (out.empty()) throw UsageError("--values = '" + text + "' lists no value");
+  if (out.empty()) throw UsageError("--values = '" + printable(text) + "' lists no value");
   return out;
 }
 
@@ -94,7 +99,7 @@ std::pair<int, int> parse_shard(const std::string& text) {
   char slash = 0;
   std::istringstream is(text);
   if (!(is >> i >> slash >> n) || slash != '/' || n < 1 || i < 1 || i > n || !is.eof()) {
-    throw UsageError("--shard = '" + text + "': expected i/n with 1 <= i <= n");
+    throw UsageError("--shard = '" + printable(text) + "': expected i/n with 1 <= i <= n");
   }
   return {i, n};
 }
@@ -168,12 +173,13 @@ Command add_montecarlo_command(CLI::App& root) {
   CLI::App* cmd =
       root.add_subcommand("montecarlo", "Monte Carlo over missions (fresh noise per run)");
   add_monte_carlo_flags(*cmd, *f);
-  add_mission_flags(*cmd, f->mission, true);
+  add_mission_flags(*cmd, f->mission, f->scenario, true);
   cmd->add_option("--out", f->out, "Output folder: summary.json, runs.csv")->capture_default_str();
   return {cmd, [f] {
             const Scenario s = load_scenario(f->scenario);
             MissionOptions o = mission_options(s, f->mission);
             o.total_waypoints = f->n_total;
+            check_mission_flags(s, o, "--n-total");
             const int runs = f->runs > 0 ? f->runs : s.estimation.runs;
             ProgressReporter progress(runs, {.label = "montecarlo", .quiet = f->quiet});
             const MonteCarloResult r = run_monte_carlo(s, o, runs, f->threads, &progress);
@@ -201,7 +207,7 @@ Command add_sweep_command(CLI::App& root) {
   CLI::App* cmd = root.add_subcommand(
       "sweep", "Monte Carlo over the values of one scenario key, for several approaches");
   add_monte_carlo_flags(*cmd, *f);
-  add_mission_flags(*cmd, f->mission, false);
+  add_mission_flags(*cmd, f->mission, f->scenario, false);
   cmd->add_option("--key", f->key, "Scenario key to sweep")->capture_default_str();
   cmd->add_option("--values", f->values, "Values: a,b,c or first:last:step")->capture_default_str();
   cmd->add_option("--approaches", f->approaches, "Approaches to compare")
@@ -212,14 +218,30 @@ Command add_sweep_command(CLI::App& root) {
   cmd->add_option("--out", f->out, "Output folder: sweep.csv and sweep.png (or a shard's CSV)");
   return {cmd, [f] {
             const Scenario base = load_scenario(f->scenario);
+            try {
+              scenario_value(base, f->key);
+            } catch (const UnknownKeyError& e) {
+              throw UsageError(std::string("--key: ") + e.what());
+            }
             const auto values = parse_values(f->values);
             const auto [shard, shards] = f->shard.empty() ? std::pair{1, 1} : parse_shard(f->shard);
-            // Check every point's scenario before the first (long) run.
+            // Check every point before the first (long) run.
             std::vector<Scenario> scenarios;
             for (const std::string& v : values) {
               Scenario s = base;
-              apply_override(s, f->key + "=" + v);
-              validate_scenario(s);
+              try {
+                apply_override(s, f->key + "=" + v);
+                validate_scenario(s);
+              } catch (const ScenarioError& e) {
+                throw UsageError("--values item '" + printable(v) + "': " + e.what());
+              }
+              for (const std::string& a : f->approaches) {
+                MissionFlags mf = f->mission;
+                mf.approach = a;
+                MissionOptions o = mission_options(s, mf);
+                o.total_waypoints = f->n_total;
+                check_mission_flags(s, o, "--n-total");
+              }
               scenarios.push_back(s);
             }
             const int runs = f->runs > 0 ? f->runs : base.estimation.runs;

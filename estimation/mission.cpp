@@ -6,6 +6,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "isac/problems/printable.hpp"
 #include "isac/problems/propulsion.hpp"
 #include "isac/problems/scenario_io.hpp"
 
@@ -17,18 +18,23 @@ double distance(const Vec2& a, const Vec2& b) { return std::hypot(a[0] - b[0], a
 void check_options(const MissionOptions& o) {
   const auto approaches = mission_approaches();
   if (std::find(approaches.begin(), approaches.end(), o.approach) == approaches.end()) {
-    throw std::invalid_argument("approach = '" + o.approach +
-                                "' is not one of: tradeoff, comm-only, sensing-only, straight, "
-                                "one-stage");
+    throw MissionOptionError("approach", "approach = '" + printable(o.approach) +
+                                             "' is not one of: tradeoff, comm-only, "
+                                             "sensing-only, straight, one-stage");
   }
   if (!(o.eta >= 0.0 && o.eta <= 1.0)) {
-    throw std::invalid_argument("eta = " + std::to_string(o.eta) + " must lie in [0, 1]");
+    throw MissionOptionError("eta", "eta = " + std::to_string(o.eta) + " must lie in [0, 1]");
   }
   if (o.total_waypoints < 0) {
-    throw std::invalid_argument("total waypoints = " + std::to_string(o.total_waypoints) +
-                                " must be >= 0 (0: as many as the energy allows)");
+    throw MissionOptionError("total_waypoints",
+                             "total waypoints = " + std::to_string(o.total_waypoints) +
+                                 " must be >= 0 (0: as many as the energy allows)");
   }
-  make_stage_designer(o.method, o.design);  // throws for an unknown method
+  try {
+    make_stage_designer(o.method, o.design);  // throws for an unknown method or start family
+  } catch (const std::invalid_argument& e) {
+    throw MissionOptionError("method", e.what());
+  }
 }
 
 // The least energy of N_tot waypoints as the mission splits them: the first stage of
@@ -53,7 +59,7 @@ void check_total_affordable(const UavParams& uav, int total, int n_first) {
                 "hovers), more than uav.energy_j = %g J; at most %d waypoints fit (0: as many as "
                 "the energy allows)",
                 total, needed, uav.energy_j, most);
-  throw std::invalid_argument(text);
+  throw MissionOptionError("total_waypoints", text);
 }
 
 // Where the mission stands between stages.
@@ -217,9 +223,17 @@ std::vector<StageSetup> stage_setups_of(const Scenario& sc, const MissionResult&
   return setups;
 }
 
-MissionResult run_mission(const Scenario& sc, const MissionOptions& o) {
+void check_mission(const Scenario& sc, const MissionOptions& o) {
   validate_scenario(sc);
   check_options(o);
+  if (o.approach != "straight" && o.total_waypoints > 0) {
+    check_total_affordable(sc.uav, o.total_waypoints,
+                           o.approach == "one-stage" ? o.total_waypoints : sc.design.n_stage);
+  }
+}
+
+MissionResult run_mission(const Scenario& sc, const MissionOptions& o) {
+  check_mission(sc, o);
   const ModelConstants k = ModelConstants::from(sc);
   MissionResult result;
   result.approach = o.approach;
@@ -246,10 +260,6 @@ MissionResult run_mission(const Scenario& sc, const MissionOptions& o) {
 
   const auto designer = make_stage_designer(o.method, o.design);
   const int n_stage = sc.design.n_stage;
-  if (o.total_waypoints > 0) {
-    check_total_affordable(sc.uav, o.total_waypoints,
-                           o.approach == "one-stage" ? o.total_waypoints : n_stage);
-  }
   if (o.approach == "one-stage") {
     // The same margin as the stage budget, so the least-energy path of n fits the budget.
     const int n = o.total_waypoints > 0

@@ -18,6 +18,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -85,8 +86,25 @@ struct MissionResult {
   std::vector<std::string> warnings;
 };
 
-// Throws ScenarioError for a scenario that cannot fly a mission (less energy than three
-// hovering points need) and std::invalid_argument for bad options.
+// An option run_mission refuses. option() names the member ("approach", "eta", "method",
+// "total_waypoints"), so that a front end can name the flag that set it.
+class MissionOptionError : public std::invalid_argument {
+ public:
+  MissionOptionError(std::string option, const std::string& message)
+      : std::invalid_argument(message), option_(std::move(option)) {}
+  const std::string& option() const { return option_; }
+
+ private:
+  std::string option_;
+};
+
+// The checks run_mission makes before it flies, for callers that must fail before they start
+// (run_monte_carlo, before its workers): ScenarioError for the scenario (validate_scenario),
+// MissionOptionError for an unknown approach or method, eta outside [0, 1], N_tot < 0 or an
+// N_tot the energy cannot fly (straight ignores N_tot).
+void check_mission(const Scenario& scenario, const MissionOptions& options);
+
+// Throws as check_mission does.
 MissionResult run_mission(const Scenario& scenario, const MissionOptions& options);
 
 // The stage problems a flown mission solved, in order, rebuilt from its record: stage m starts

@@ -56,7 +56,7 @@ RunRow deserialise_run_row(const std::string& text) {
 MonteCarloResult run_monte_carlo(const Scenario& scenario, const MissionOptions& options, int runs,
                                  int threads, ProgressReporter* progress) {
   if (runs < 1) throw std::invalid_argument("runs = " + std::to_string(runs) + " must be >= 1");
-  validate_scenario(scenario);  // bad input fails here, with its own type, not in a worker
+  check_mission(scenario, options);  // bad input fails here, with its own type, not in a worker
   MissionOptions shared = options;
   if (!shared.cache) shared.cache = std::make_shared<DesignCache>();
   const auto texts = run_in_processes(

@@ -4,6 +4,7 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -12,6 +13,7 @@
 #include <sstream>
 #include <variant>
 
+#include "isac/problems/printable.hpp"
 #include "isac/problems/propulsion.hpp"
 #include "isac/problems/stage.hpp"
 
@@ -238,24 +240,72 @@ std::size_t levenshtein(std::string_view a, std::string_view b) {
   return row[b.size()];
 }
 
-std::string_view nearest_key(std::string_view name) {
-  const KeyInfo* best = &key_table().front();
-  for (const KeyInfo& key : key_table())
-    if (levenshtein(name, key.name) < levenshtein(name, best->name)) best = &key;
-  return best->name;
+// How far `name` is from `key`: the edit distance to the key or to one of its dotted tails
+// ("energy_j" and "power.p0" are tails of "uav.energy_j" and "uav.power.p0"), where a name that
+// a tail starts with counts as one edit ("uav.energy" and "vmax" are cut-short names).
+std::size_t key_distance(std::string_view name, std::string_view key) {
+  std::size_t best = std::numeric_limits<std::size_t>::max();
+  for (std::string_view tail = key;;) {
+    std::size_t d = levenshtein(name, tail);
+    if (tail.size() > name.size() && tail.starts_with(name) && name.size() >= 2)
+      d = std::min<std::size_t>(d, 1);
+    best = std::min(best, d);
+    const std::size_t dot = tail.find('.');
+    if (dot == std::string_view::npos) return best;
+    tail.remove_prefix(dot + 1);
+  }
+}
+
+// The keys nearest to `name` (up to three tied ones, those of the name's own section first),
+// or none when even the nearest differs in more than about half of the name.
+std::vector<std::string_view> nearest_keys(std::string_view name) {
+  std::size_t best = std::numeric_limits<std::size_t>::max();
+  std::vector<std::string_view> keys;
+  for (const KeyInfo& key : key_table()) {
+    const std::size_t d = key_distance(name, key.name);
+    if (d < best) keys.clear(), best = d;
+    if (d == best) keys.push_back(key.name);
+  }
+  if (best > std::max<std::size_t>(2, name.size() / 2)) return {};
+  const std::string_view section = name.substr(0, name.find('.') + 1);
+  std::stable_partition(keys.begin(), keys.end(), [&](std::string_view k) {
+    return !section.empty() && k.starts_with(section);
+  });
+  if (keys.size() > 3) keys.resize(3);
+  return keys;
+}
+
+std::string unknown_key_message(std::string_view name) {
+  if (is_section(name)) {
+    std::string_view first;
+    for (const KeyInfo& key : key_table())
+      if (first.empty() && key.name.starts_with(std::string(name) + ".")) first = key.name;
+    return fmt::format("'{}' is a section of keys, not a key; name one of its keys, e.g. '{}'",
+                       printable(name), first);
+  }
+  const std::vector<std::string_view> near = nearest_keys(name);
+  std::string out = fmt::format("unknown key '{}'", printable(name));
+  if (near.empty()) return out + " (no key has a similar name)";
+  for (std::size_t i = 0; i < near.size(); ++i)
+    out += fmt::format("{}'{}'",
+                       i == 0                ? "; did you mean "
+                       : i + 1 < near.size() ? ", "
+                                             : " or ",
+                       near[i]);
+  return out + "?";
 }
 
 const KeyInfo& key_or_throw(std::string_view name) {
   if (const KeyInfo* key = find_key(name)) return *key;
-  throw ScenarioError(fmt::format("unknown key '{}'; did you mean '{}'?", name, nearest_key(name)));
+  throw UnknownKeyError(unknown_key_message(name));
 }
 
 // ---------------------------------------------------------------------------------------------
 // Assignment of a parsed TOML value to a key.
 
 [[noreturn]] void throw_type_error(const KeyInfo& key, const toml::node& node, const Scenario& s) {
-  throw ScenarioError(
-      fmt::format("{} = {}: expected {}", key.name, node_text(node), expected_text(key, s)));
+  throw ScenarioError(fmt::format("{} = {}: expected {}", key.name, printable(node_text(node)),
+                                  expected_text(key, s)));
 }
 
 std::optional<double> as_number(const toml::node& node) {
@@ -293,7 +343,15 @@ void store(std::optional<T> value, T* field, const KeyInfo& key, const toml::nod
 void assign(const KeyInfo& key, const toml::node& node, Scenario& s) {
   std::visit(
       Overloaded{[&](double* f) { store(as_number(node), f, key, node, s); },
-                 [&](int* f) { store(as_int(node), f, key, node, s); },
+                 [&](int* f) {
+                   if (const auto x = as_number(node);
+                       x && std::isfinite(*x) && std::trunc(*x) == *x && !as_int(node))
+                     throw ScenarioError(fmt::format("{} = {}: expected an integer from {} to {}",
+                                                     key.name, printable(node_text(node)),
+                                                     std::numeric_limits<int>::min(),
+                                                     std::numeric_limits<int>::max()));
+                   store(as_int(node), f, key, node, s);
+                 },
                  [&](Vec2* f) { store(as_point(node), f, key, node, s); },
                  [&](std::string* f) { store(node.value_exact<std::string>(), f, key, node, s); }},
       field_of(key, s));
@@ -303,7 +361,7 @@ void assign(const KeyInfo& key, const toml::node& node, Scenario& s) {
 // Files.
 
 std::string location(const toml::source_region& where, std::string_view source) {
-  return fmt::format("{}:{}:{}: ", source, where.begin.line, where.begin.column);
+  return fmt::format("{}:{}:{}: ", printable(source, 200), where.begin.line, where.begin.column);
 }
 
 void apply_table(const toml::table& table, const std::string& prefix, std::string_view source,
@@ -322,7 +380,7 @@ void apply_node(const std::string& name, const toml::node& node, std::string_vie
   try {
     if (key == nullptr && is_section(name))
       throw ScenarioError(fmt::format("{} = {}: '{}' is a section of keys, not a value", name,
-                                      node_text(node), name));
+                                      printable(node_text(node)), name));
     assign(key_or_throw(name), node, s);
   } catch (const ScenarioError& e) {
     throw ScenarioError(location(node.source(), source) + e.what());
@@ -342,7 +400,7 @@ toml::table parse_toml(std::string_view text, std::string_view source) {
   try {
     return toml::parse(text, source);
   } catch (const toml::parse_error& e) {
-    throw ScenarioError(location(e.source(), source) + std::string(e.description()));
+    throw ScenarioError(location(e.source(), source) + printable(e.description(), 200));
   }
 }
 
@@ -376,8 +434,16 @@ bool is_quoted(std::string_view text) {
 // The value of an override parsed as the TOML value of a one-key document.
 toml::table parse_override_value(const KeyInfo& key, std::string_view text, const Scenario& s) {
   const auto fail = [&] {
-    return ScenarioError(
-        fmt::format("{} = {}: expected {}", key.name, text, expected_text(key, s)));
+    std::string why = expected_text(key, s);
+    // TOML has no literal for a number beyond the doubles, and "expected a number" would puzzle.
+    const std::string copy(text);
+    char* end = nullptr;
+    errno = 0;
+    const double x = std::strtod(copy.c_str(), &end);
+    if (!copy.empty() && end == copy.c_str() + copy.size() && errno == ERANGE && std::isinf(x))
+      why += fmt::format(" (it is beyond the largest double, {:.3g})",
+                         std::numeric_limits<double>::max());
+    return ScenarioError(fmt::format("{} = {}: expected {}", key.name, printable(text), why));
   };
   toml::table doc;
   try {
@@ -394,7 +460,8 @@ toml::table parse_override_value(const KeyInfo& key, std::string_view text, cons
 // Validation.
 
 [[noreturn]] void invalid(const KeyInfo& key, const Scenario& s, std::string_view what) {
-  throw ScenarioError(fmt::format("{} = {} {}", key.name, format_value(field_of(key, s)), what));
+  throw ScenarioError(
+      fmt::format("{} = {} {}", key.name, printable(format_value(field_of(key, s))), what));
 }
 
 void check_number(const KeyInfo& key, double x, const Scenario& s) {
@@ -413,7 +480,8 @@ void check_point(const KeyInfo& key, const Vec2& p, const Scenario& s) {
   const double lx = s.area.lx_m;
   const double ly = s.area.ly_m;
   if (key.rule == Rule::in_area && !(p[0] >= 0 && p[0] <= lx && p[1] >= 0 && p[1] <= ly))
-    invalid(key, s, fmt::format("lies outside the area [0, {}] x [0, {}]", lx, ly));
+    invalid(key, s,
+            fmt::format("lies outside the area [0, {}] x [0, {}] (area.lx_m x area.ly_m)", lx, ly));
 }
 
 void check_choice(const KeyInfo& key, const std::string& text, const Scenario& s) {
@@ -431,10 +499,10 @@ void check_choice(const KeyInfo& key, const std::string& text, const Scenario& s
     if (!allowed(items[i]))
       invalid(key, s,
               fmt::format("has '{}', which is not allowed; use a comma-separated list of {}",
-                          items[i], format_choices(key)));
+                          printable(items[i]), format_choices(key)));
     if (std::find(items.begin(), items.begin() + static_cast<std::ptrdiff_t>(i), items[i]) !=
         items.begin() + static_cast<std::ptrdiff_t>(i))
-      invalid(key, s, fmt::format("names '{}' twice", items[i]));
+      invalid(key, s, fmt::format("names '{}' twice", printable(items[i])));
   }
 }
 
@@ -463,10 +531,20 @@ void check_derived(const Scenario& s) {
 void check_cross_keys(const Scenario& s) {
   if (s.design.n_stage < s.uav.mu)
     invalid(key_or_throw("design.n_stage"), s,
-            fmt::format("must be >= uav.mu = {} (a stage needs a hovering point)", s.uav.mu));
+            fmt::format("must be >= uav.mu = {} (a stage needs a hovering point): raise "
+                        "design.n_stage or lower uav.mu",
+                        s.uav.mu));
   if (s.uav.vstr_mps > s.uav.vmax_mps)
     invalid(key_or_throw("uav.vstr_mps"), s,
-            fmt::format("must be <= uav.vmax_mps = {}", s.uav.vmax_mps));
+            fmt::format("must be <= uav.vmax_mps = {}: lower uav.vstr_mps or raise uav.vmax_mps",
+                        s.uav.vmax_mps));
+}
+
+// `x` with `decimals` fixed decimals, or in exponent form once that would print hundreds of
+// digits (uav.power.p0 = 1e300 is a valid number).
+std::string readable(double x, int decimals) {
+  if (std::abs(x) < 1e9) return fmt::format("{:.{}f}", x, decimals);
+  return fmt::format("{:.6g}", x);
 }
 
 // Clarification 6: the mission must afford 3 hovering points, i.e. 3 mu waypoints flown at the
@@ -481,10 +559,12 @@ void check_three_hover_energy(const Scenario& s) {
   const double needed = uav.flight_s * n_fly * p_fly + uav.hover_s * 3.0 * p_hover;
   if (uav.energy_j >= needed) return;
   invalid(key_or_throw("uav.energy_j"), s,
-          fmt::format("cannot buy 3 hovering points: that needs at least {:.1f} J ({} waypoints "
-                      "at the least power {:.2f} W at {:.1f} m/s for {} s each, plus 3 hovers "
-                      "of {} s at P(0) = {:.1f} W)",
-                      needed, n_fly, p_fly, v_best, uav.flight_s, uav.hover_s, p_hover));
+          fmt::format("cannot buy 3 hovering points: that needs at least {} J ({} waypoints "
+                      "at the least power {} W at {:.4g} m/s for {} s each, plus 3 hovers "
+                      "of {} s at P(0) = {} W); raise uav.energy_j, or lower uav.mu, "
+                      "uav.flight_s, uav.hover_s or the power constants uav.power.*",
+                      readable(needed, 1), n_fly, readable(p_fly, 2), v_best, uav.flight_s,
+                      uav.hover_s, readable(p_hover, 1)));
 }
 
 }  // namespace
@@ -521,7 +601,7 @@ void apply_override(Scenario& scenario, std::string_view assignment) {
   const std::size_t eq = assignment.find('=');
   if (eq == std::string_view::npos || trim(assignment.substr(0, eq)).empty())
     throw ScenarioError(
-        fmt::format("override '{}' is not of the form section.key=value", assignment));
+        fmt::format("override '{}' is not of the form section.key=value", printable(assignment)));
   const KeyInfo& key = key_or_throw(trim(assignment.substr(0, eq)));
   const std::string_view text = trim(assignment.substr(eq + 1));
   // A shell eats the quotes of --set design.method="direct", so bare strings are taken as is.

@@ -7,7 +7,9 @@
 //    validation, the key listing and both dumps, so they cannot disagree.
 //  - Every bad input throws ScenarioError. The message names the key, the offending value and
 //    what is allowed: "scene.user = [1600, 0] lies outside the area [0, 1500] x [0, 1500]".
-//    Errors found in a file start with "file:line:column: ".
+//    Errors found in a file start with "file:line:column: ". User text in a message (keys,
+//    values, file names) goes through printable(): control bytes escaped, at most 60
+//    characters.
 //  - Value kinds: number (double; TOML integers are accepted), integer (a float with an
 //    integral value is accepted), point ([x, y], two numbers, m) and string.
 //  - Loading and overriding do not validate (an override may repair a file); call
@@ -27,6 +29,14 @@ namespace isac {
 class ScenarioError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
+};
+
+// A key name that is not in the table; the message suggests the keys with the nearest names
+// (prefixes and the part after a section count: "energy_j" -> "uav.energy_j"), or says that a
+// section was named instead of a key. A front end may add where the keys are listed.
+class UnknownKeyError : public ScenarioError {
+ public:
+  using ScenarioError::ScenarioError;
 };
 
 // default_scenario() with the keys of the TOML file at `path` applied. A missing file, a TOML

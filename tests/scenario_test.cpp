@@ -313,7 +313,7 @@ TEST(ScenarioOverride, Errors) {
   e = error_of([&] { apply_override(s, "scene.user=[1,2,3]"); });
   EXPECT_TRUE(contains(e, "scene.user = [1, 2, 3]: expected a point")) << e;
   e = error_of([&] { apply_override(s, "uav.mu=3\nuav.hover_s = 2"); });  // one key per --set
-  EXPECT_TRUE(contains(e, "uav.mu = 3\nuav.hover_s = 2: expected an integer")) << e;
+  EXPECT_TRUE(contains(e, "uav.mu = 3\\nuav.hover_s = 2: expected an integer")) << e;  // escaped
   EXPECT_EQ(s.uav.mu, 5);  // failed overrides leave the scenario alone
 }
 
