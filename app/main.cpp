@@ -37,8 +37,11 @@ int run(int argc, char** argv) {
   try {
     root.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int rc = root.exit(e);
-    return rc == 0 ? kExitOk : kExitBadInput;
+    if (e.get_exit_code() == 0) return root.exit(e);  // --help
+    // CLI11 echoes the offending argument as given; it may hold control bytes.
+    std::cerr << "isac: error: " << isac::printable(e.what(), 300)
+              << "\nRun with --help for more information.\n";
+    return kExitBadInput;
   }
   if (keys->parsed()) {
     std::cout << isac::scenario_key_help();
@@ -56,7 +59,9 @@ int main(int argc, char** argv) {
   try {
     return run(argc, argv);
   } catch (const isac::UnknownKeyError& e) {
-    return error(std::string(e.what()) + "; isac keys lists every key", kExitBadInput);
+    const std::string what = e.what();
+    return error(what + (what.ends_with('?') ? " " : "; ") + "isac keys lists every key",
+                 kExitBadInput);
   } catch (const isac::ScenarioError& e) {
     return error(e.what(), kExitBadInput);
   } catch (const UsageError& e) {

@@ -259,6 +259,9 @@ std::size_t key_distance(std::string_view name, std::string_view key) {
 // The keys nearest to `name` (up to three tied ones, those of the name's own section first),
 // or none when even the nearest differs in more than about half of the name.
 std::vector<std::string_view> nearest_keys(std::string_view name) {
+  // Keys are short: a long name is far from all of them, and its edit distances would take
+  // minutes (a 75 MB key from a file).
+  if (name.size() > 100) return {};
   std::size_t best = std::numeric_limits<std::size_t>::max();
   std::vector<std::string_view> keys;
   for (const KeyInfo& key : key_table()) {
@@ -382,6 +385,8 @@ void apply_node(const std::string& name, const toml::node& node, std::string_vie
       throw ScenarioError(fmt::format("{} = {}: '{}' is a section of keys, not a value", name,
                                       printable(node_text(node)), name));
     assign(key_or_throw(name), node, s);
+  } catch (const UnknownKeyError& e) {
+    throw UnknownKeyError(location(node.source(), source) + e.what());
   } catch (const ScenarioError& e) {
     throw ScenarioError(location(node.source(), source) + e.what());
   }
@@ -404,17 +409,29 @@ toml::table parse_toml(std::string_view text, std::string_view source) {
   }
 }
 
+// A scenario is a few kB; a bigger file is a mistake (a data file, /dev/zero), refused before
+// it is read whole.
+constexpr std::size_t kMaxScenarioBytes = 1 << 20;
+
 std::string read_text_file(const std::string& path) {
   std::error_code ec;
+  const std::string shown = printable(path, 200);
   if (!std::filesystem::exists(path, ec))
-    throw ScenarioError(fmt::format("scenario file '{}' does not exist", path));
+    throw ScenarioError(fmt::format("scenario file '{}' does not exist", shown));
   if (std::filesystem::is_directory(path, ec))
-    throw ScenarioError(fmt::format("scenario file '{}' is a directory", path));
+    throw ScenarioError(fmt::format("scenario file '{}' is a directory", shown));
   std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (!in) throw ScenarioError(fmt::format("cannot read scenario file '{}'", path));
-  return text.str();
+  if (!in) throw ScenarioError(fmt::format("cannot read scenario file '{}'", shown));
+  std::string text(kMaxScenarioBytes + 1, '\0');  // read one byte more to see an excess
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  if (in.bad()) throw ScenarioError(fmt::format("cannot read scenario file '{}'", shown));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (text.size() > kMaxScenarioBytes)
+    throw ScenarioError(
+        fmt::format("scenario file '{}' is larger than {} bytes (1 MiB); a "
+                    "scenario is a TOML file of a few kB",
+                    shown, kMaxScenarioBytes));
+  return text;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -460,8 +477,11 @@ toml::table parse_override_value(const KeyInfo& key, std::string_view text, cons
 // Validation.
 
 [[noreturn]] void invalid(const KeyInfo& key, const Scenario& s, std::string_view what) {
-  throw ScenarioError(
-      fmt::format("{} = {} {}", key.name, printable(format_value(field_of(key, s))), what));
+  // A string is shown as typed (escaped and cut by printable), the rest as in a dump.
+  const FieldRef field = field_of(key, s);
+  const std::string* const* text = std::get_if<std::string*>(&field);
+  const std::string value = text != nullptr ? "\"" + printable(**text) + "\"" : format_value(field);
+  throw ScenarioError(fmt::format("{} = {} {}", key.name, value, what));
 }
 
 void check_number(const KeyInfo& key, double x, const Scenario& s) {

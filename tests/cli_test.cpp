@@ -327,6 +327,113 @@ TEST_F(Cli, BadInputIsNamedAndLeavesNoFiles) {
   }
 }
 
+// Flags and --set values as a demanding new user types them (issue 12): each is refused with
+// exit 2 (3 for an output folder that cannot be made), by name, with the allowed range, without
+// a raw standard-library text, a raw control byte or a flood of echoed input, and no result.
+TEST_F(Cli, FlagAndValueErrorsNameTheCulpritAndTheRange) {
+  const fs::path file = dir_ / "a-file";
+  std::ofstream(file) << "x";
+  const fs::path big_toml = dir_ / "big.toml";
+  std::ofstream(big_toml) << "[design]\nmethod = \"" << std::string(2 << 20, 'x') << "\"\n";
+  const std::string long_value(100000, 'x');
+  const std::string esc = "\"$(printf '\\033[2J')\"";  // ESC [ 2 J, through the shell
+  struct Case {
+    std::string args;                  // after the subcommand
+    std::vector<std::string> message;  // substrings the error must contain
+    int rc = 2;
+  };
+  const std::string small = " --set uav.energy_j=12000";
+  const std::vector<std::pair<std::string, Case>> cases{
+      // seeds are uint64: no wrap-around of negatives, no silent reading of "1.5" or 2^64
+      {"solve", {"--seed -1", {"--seed", "'-1'", "from 0 to 18446744073709551615"}}},
+      {"solve", {"--seed 1.5", {"--seed", "'1.5'", "18446744073709551615"}}},
+      {"montecarlo", {"--seed 18446744073709551616", {"--seed", "18446744073709551615"}}},
+      {"mission", {"--seed ''", {"--seed", "''"}}},
+      {"check", {"--seed -5", {"--seed", "'-5'"}}},
+      // --n is design.n_stage: the same rules
+      {"solve", {"--n 2", {"--n 2", "design.n_stage = 2", "uav.mu = 5"}}},
+      {"solve", {"--n 0", {"--n 0", "design.n_stage = 0", ">= 1"}}},
+      {"solve", {"--n 99999999999", {"--n 99999999999", "2147483647"}}},
+      {"solve", {"--n 1000" + small, {"--n:", "total waypoints = 1000", "at most 54"}}},
+      // --tol: positive, finite, at most 1
+      {"check", {"--tol -1", {"--tol", "'-1'", "from 1e-15 to 1"}}},
+      {"check", {"--tol 0", {"--tol", "'0'", "from 1e-15 to 1"}}},
+      {"check", {"--tol nan", {"--tol", "'nan'"}}},
+      {"check", {"--tol 1e999", {"--tol", "'1e999'"}}},
+      {"check", {"--tol 2", {"--tol", "'2'"}}},
+      {"check", {"--tol 1e-6x", {"--tol", "'1e-6x'"}}},
+      // counts: a named integer range, not "Could not convert" or 1.8e308 in 300 digits
+      {"check", {"--points 0", {"--points", "from 1 to 2147483647"}}},
+      {"montecarlo", {"--runs 1e3", {"--runs", "'1e3'", "from 1 to 2147483647"}}},
+      {"montecarlo", {"--runs -1", {"--runs", "'-1'"}}},
+      {"montecarlo", {"--threads -1", {"--threads", "from 0 to 2147483647"}}},
+      {"mission", {"--n-total -1", {"--n-total", "from 0 to 2147483647"}}},
+      {"mission", {"--n-total 0x10", {"--n-total", "'0x10'"}}},
+      // flags that stand for keys are blamed by name, with the key's rule
+      {"mission", {"--eta nan", {"--eta nan", "design.eta", "finite"}}},
+      {"mission", {"--eta 0.5abc", {"--eta 0.5abc", "design.eta", "expected a number"}}},
+      {"mission", {"--eta 2", {"--eta 2", "design.eta = 2", "[0, 1]"}}},
+      {"mission", {"--method foo", {"--method foo", "design.method", "\"sca\""}}},
+      // N_tot that the energy cannot fly: refused before the workers start (was exit 3)
+      {"montecarlo",
+       {"--n-total 1000 --runs 2 --threads 2 --quiet" + small, {"--n-total:", "at most 54"}}},
+      {"sweep",
+       {"--n-total 1000 --values 12000 --approaches tradeoff --runs 1 --quiet",
+        {"--n-total:", "total waypoints = 1000"}}},
+      // suggestions that know sections and prefixes
+      {"mission", {"--set energy_j=1", {"unknown key 'energy_j'", "did you mean 'uav.energy_j'"}}},
+      {"mission", {"--set uav.energy=1", {"did you mean 'uav.energy_j'"}}},
+      {"mission", {"--set vmax=30", {"did you mean 'uav.vmax_mps'"}}},
+      {"mission", {"--set uav=1", {"'uav' is a section", "uav.altitude_m"}}},
+      {"mission", {"--set no.such=1", {"unknown key 'no.such'", "isac keys"}}},
+      // echoed input: control bytes escaped, long values cut with their length
+      {"mission", {"--set " + esc + "=1", {"unknown key '\\x1b[2J'"}}},
+      {"mission", {"--set design.method=" + esc, {"design.method = \"\\x1b[2J\"", "not allowed"}}},
+      {"mission", {"--approach " + esc, {"--approach", "\\x1b[2J"}}},
+      {"mission", {"--set design.method=" + long_value, {"design.method", "(100000 bytes)"}}},
+      {"mission", {"--set uav.energy_j=" + long_value, {"uav.energy_j", "(100000 bytes)"}}},
+      {"mission", {"--set uav.energy_j=1e999", {"uav.energy_j = 1e999", "largest double"}}},
+      {"mission",
+       {"--set estimation.seed=2147483648", {"estimation.seed", "from -2147483648 to 2147483647"}}},
+      {"mission",
+       {"--scenario '" + big_toml.string() + "'", {"big.toml", "larger than 1048576 bytes"}}},
+      // sweep's own flags
+      {"sweep", {"--values 1:2:0.5junk", {"--values = '1:2:0.5junk'", "first:last:step"}}},
+      {"sweep", {"--values nan:1:1", {"--values = 'nan:1:1'", "finite"}}},
+      {"sweep", {"--key energy_j --values 1", {"--key:", "did you mean 'uav.energy_j'"}}},
+      {"sweep", {"--values 12000abc", {"--values item '12000abc'", "expected a number"}}},
+      // an output folder below a file: named, without the "filesystem error:" text
+      {"mission",
+       {"--set uav.energy_j=5000 --set design.n_stage=10 --n-total 5 --out '" +
+            (file / "x").string() + "'",
+        {"cannot write the output", "Not a directory", "a-file"},
+        3}},
+  };
+  int i = 0;
+  for (const auto& [command, c] : cases) {
+    const std::string name = "flag" + std::to_string(i++);
+    const bool has_out = command != "check" && c.args.find("--out") == std::string::npos;
+    const RunResult r =
+        isac(command + " " + c.args + (has_out ? " --out " + out(name) : std::string()));
+    SCOPED_TRACE(command + " " + c.args.substr(0, 120));
+    EXPECT_EQ(r.rc, c.rc) << r.output;
+    for (const std::string& m : c.message) {
+      EXPECT_NE(r.output.find(m), std::string::npos) << "'" << m << "' missing from: " << r.output;
+    }
+    EXPECT_NE(r.output.find("isac: error: "), std::string::npos) << r.output;
+    for (const char* raw : {"Could not convert", "179769313", "filesystem error", "stoi", "stod",
+                            "_M_range_check", "bad_alloc", "basic_string", "terminate"}) {
+      EXPECT_EQ(r.output.find(raw), std::string::npos) << raw << " in: " << r.output;
+    }
+    EXPECT_EQ(r.output.find('\x1b'), std::string::npos) << "a raw ESC reached the terminal";
+    EXPECT_LT(r.output.size(), 1000u) << "the echoed input is not cut";
+    const fs::path d = dir_ / name;
+    EXPECT_FALSE(fs::exists(d / "result.json"));
+    EXPECT_FALSE(fs::exists(d / "summary.json"));
+    EXPECT_FALSE(fs::exists(d / "sweep.csv"));
+  }
+}
+
 // ---- montecarlo --------------------------------------------------------------------------
 
 TEST_F(Cli, MonteCarloWritesSummaryAndRunsIndependentOfThreads) {
