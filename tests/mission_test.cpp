@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -184,6 +185,35 @@ TEST(Mission, RefusesEnergyBelowThreeHoveringPoints) {
   const MissionResult r = run_mission(sc, MissionOptions{});
   expect_consistent_mission(sc, r);
   EXPECT_EQ(r.hover_indices.size(), 3u);
+}
+
+// Bad options are refused before any worker starts, with the option named (issue 12: with
+// worker processes an unaffordable N_tot came back as "task 0: ..." and exit 3).
+TEST(Mission, CheckMissionNamesTheOptionBeforeWorkersStart) {
+  const Scenario sc = scenario_with({"uav.energy_j=12000"});
+  MissionOptions o;
+  o.total_waypoints = 1000;
+  const auto option_of = [&](const std::function<void()>& f) {
+    try {
+      f();
+    } catch (const MissionOptionError& e) {
+      return e.option();
+    }
+    return std::string("(no MissionOptionError)");
+  };
+  EXPECT_EQ(option_of([&] { check_mission(sc, o); }), "total_waypoints");
+  EXPECT_EQ(option_of([&] { run_monte_carlo(sc, o, 2, 2, nullptr); }), "total_waypoints");
+  o.approach = "straight";  // ignores N_tot
+  EXPECT_NO_THROW(check_mission(sc, o));
+  o = MissionOptions{};
+  o.eta = std::nan("");
+  EXPECT_EQ(option_of([&] { check_mission(sc, o); }), "eta");
+  o = MissionOptions{};
+  o.method = "newton";
+  EXPECT_EQ(option_of([&] { check_mission(sc, o); }), "method");
+  o = MissionOptions{};
+  o.approach = "zigzag";
+  EXPECT_EQ(option_of([&] { check_mission(sc, o); }), "approach");
 }
 
 // N_tot beyond what E_tot can fly is refused up front (it used to be designed with negative

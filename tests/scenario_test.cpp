@@ -12,6 +12,7 @@
 #include <limits>
 #include <string>
 
+#include "isac/problems/printable.hpp"
 #include "isac/problems/propulsion.hpp"
 #include "isac/problems/scenario_io.hpp"
 
@@ -411,6 +412,120 @@ TEST(ScenarioValidate, LoadScenarioAppliesFileThenOverridesThenValidates) {
   EXPECT_THROW(load_scenario(path, {"uav.energy_j=100"}), ScenarioError);
   EXPECT_EQ(load_scenario("", {}).uav.energy_j, 35000);
   std::filesystem::remove(path);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Messages: suggestions, echoed input, ranges (issue 12).
+
+TEST(ScenarioMessages, PrintableEscapesControlsAndCutsLongText) {
+  EXPECT_EQ(printable("uav.mu"), "uav.mu");
+  EXPECT_EQ(printable("a\x1b[2Jb"), "a\\x1b[2Jb");
+  EXPECT_EQ(printable("1\n2\t3\r"), "1\\n2\\t3\\r");
+  EXPECT_EQ(printable("\x7f"), "\\x7f");
+  EXPECT_EQ(printable("\xff\xfe"), "\\xff\\xfe");           // not UTF-8
+  EXPECT_EQ(printable("\xc3"), "\\xc3");                    // a cut sequence
+  EXPECT_EQ(printable("\xc0\xaf"), "\\xc0\\xaf");           // an overlong '/'
+  EXPECT_EQ(printable("\xed\xa0\x80"), "\\xed\\xa0\\x80");  // a surrogate
+  EXPECT_EQ(printable("\xc2\x9b"), "\\u009b");              // C1 CSI
+  EXPECT_EQ(printable("\xe2\x80\xae"
+                      "evil"),
+            "\\u202eevil");                                  // right-to-left override
+  EXPECT_EQ(printable("\xc3\xa9nergie"), "\xc3\xa9nergie");  // é kept
+  const std::string long_text(75'000'000, 'x');
+  EXPECT_EQ(printable(long_text), std::string(60, 'x') + "... (75000000 bytes)");
+  EXPECT_EQ(printable(std::string(60, 'y')), std::string(60, 'y'));  // exactly the limit
+  EXPECT_EQ(printable("abcdef", 3), "abc... (6 bytes)");
+}
+
+TEST(ScenarioMessages, SuggestionsKnowSectionsAndPrefixes) {
+  Scenario s = default_scenario();
+  const auto unknown = [&](const std::string& assignment) {
+    try {
+      apply_override(s, assignment);
+    } catch (const UnknownKeyError& e) {
+      return std::string(e.what());
+    }
+    ADD_FAILURE() << assignment << ": no UnknownKeyError";
+    return std::string();
+  };
+  EXPECT_EQ(unknown("energy_j=1"), "unknown key 'energy_j'; did you mean 'uav.energy_j'?");
+  EXPECT_EQ(unknown("uav.energy=1"), "unknown key 'uav.energy'; did you mean 'uav.energy_j'?");
+  EXPECT_EQ(unknown("vmax=1"), "unknown key 'vmax'; did you mean 'uav.vmax_mps'?");
+  EXPECT_EQ(unknown("power.p0=1"), "unknown key 'power.p0'; did you mean 'uav.power.p0'?");
+  EXPECT_EQ(unknown("seed=1"), "unknown key 'seed'; did you mean 'estimation.seed'?");
+  EXPECT_EQ(unknown("a=1"), "unknown key 'a'; did you mean 'channel.a' or 'uav.power.a'?");
+  EXPECT_EQ(unknown("uavv.mu=1"), "unknown key 'uavv.mu'; did you mean 'uav.mu'?");
+  EXPECT_EQ(unknown("no.such=1"), "unknown key 'no.such' (no key has a similar name)");
+  EXPECT_TRUE(contains(unknown("uav=1"), "'uav' is a section of keys, not a key"))
+      << unknown("uav=1");
+  EXPECT_TRUE(contains(unknown("uav.power=1"), "e.g. 'uav.power.p0'"));
+  // A key name from a file is as long as the file allows; no 75 MB search, no 75 MB message.
+  const std::string e = unknown(std::string(10'000'000, 'k') + "=1");
+  EXPECT_TRUE(contains(e, "(10000000 bytes)")) << e.substr(0, 200);
+  EXPECT_LT(e.size(), 200u);
+  const std::string f =
+      error_of([] { parse_scenario_toml("[uav]\n\"mu\\u001b[31m\" = 3\n", "k.toml"); });
+  EXPECT_TRUE(contains(f, "k.toml:2:")) << f;
+  EXPECT_TRUE(contains(f, "unknown key 'uav.mu\\x1b[31m'; did you mean 'uav.mu'?")) << f;
+}
+
+TEST(ScenarioMessages, EchoedValuesAreEscapedAndCut) {
+  std::string e = override_error("design.method=" + std::string(100'000, 'x'));
+  EXPECT_TRUE(contains(e, "design.method = \"" + std::string(60, 'x') + "... (100000 bytes)\""))
+      << e.substr(0, 200);
+  EXPECT_LT(e.size(), 200u);
+  e = override_error("uav.energy_j=" + std::string(100'000, 'x'));
+  EXPECT_TRUE(contains(e, "(100000 bytes): expected a number")) << e.substr(0, 200);
+  e = override_error("design.method=\x1b[2J");
+  EXPECT_EQ(e.find('\x1b'), std::string::npos) << e;
+  EXPECT_TRUE(contains(e, "design.method = \"\\x1b[2J\" is not allowed")) << e;
+  e = override_error("design.starts=user,\x1b[2J");
+  EXPECT_EQ(e.find('\x1b'), std::string::npos) << e;
+  e = override_error("\x1b[2J");  // no '='
+  EXPECT_TRUE(contains(e, "override '\\x1b[2J' is not of the form")) << e;
+  e = error_of([] {
+    validate_scenario(
+        parse_scenario_toml("[design]\nmethod = \"" + std::string(5000, 'm') + "\"\n"));
+  });
+  EXPECT_TRUE(contains(e, "m... (5000 bytes)\" is not allowed")) << e.substr(0, 200);
+}
+
+TEST(ScenarioMessages, NumbersBeyondTheirTypeNameTheRange) {
+  std::string e = override_error("uav.energy_j=1e999");
+  EXPECT_EQ(e,
+            "uav.energy_j = 1e999: expected a number (it is beyond the largest double, 1.8e+308)");
+  e = override_error("estimation.seed=2147483648");
+  EXPECT_EQ(e, "estimation.seed = 2147483648: expected an integer from -2147483648 to 2147483647");
+  e = override_error("uav.mu=-9223372036854775808");
+  EXPECT_TRUE(contains(e, "expected an integer from -2147483648 to 2147483647")) << e;
+  e = override_error("uav.mu=2.5");
+  EXPECT_EQ(e, "uav.mu = 2.5: expected an integer");
+  // A huge power constant is valid as a number; the energy message stays readable.
+  e = override_error("uav.power.p0=1e300");
+  EXPECT_TRUE(contains(e, "uav.energy_j = 35000 cannot buy 3 hovering points")) << e;
+  EXPECT_TRUE(contains(e, "e+301 J")) << e;
+  EXPECT_TRUE(contains(e, "uav.power.*")) << e;
+  EXPECT_LT(e.size(), 400u) << e;
+}
+
+TEST(ScenarioMessages, CrossKeyErrorsSayWhichKeysToChange) {
+  std::string e = override_error("uav.mu=30");
+  EXPECT_TRUE(contains(e, "design.n_stage = 25 must be >= uav.mu = 30")) << e;
+  EXPECT_TRUE(contains(e, "raise design.n_stage or lower uav.mu")) << e;
+  e = override_error("uav.vmax_mps=5");
+  EXPECT_TRUE(contains(e, "lower uav.vstr_mps or raise uav.vmax_mps")) << e;
+  e = override_error("area.lx_m=100");
+  EXPECT_TRUE(contains(e, "outside the area [0, 100] x [0, 1500] (area.lx_m x area.ly_m)")) << e;
+}
+
+TEST(ScenarioMessages, OversizedScenarioFileIsRefusedBeforeReading) {
+  const std::string path = temp_path("isac_scenario_big.toml");
+  write_file(path, "[design]\nmethod = \"" + std::string(2 << 20, 'x') + "\"\n");
+  const std::string e = error_of([&] { load_scenario_file(path); });
+  EXPECT_TRUE(contains(e, "isac_scenario_big.toml' is larger than 1048576 bytes")) << e;
+  std::filesystem::remove(path);
+  const std::string f = error_of([] { load_scenario_file("/nonexistent/\x1b[2J.toml"); });
+  EXPECT_TRUE(contains(f, "'/nonexistent/\\x1b[2J.toml' does not exist")) << f;
 }
 
 // ---------------------------------------------------------------------------------------------
