@@ -223,6 +223,13 @@ Command add_sweep_command(CLI::App& root) {
             } catch (const UnknownKeyError& e) {
               throw UsageError(std::string("--key: ") + e.what());
             }
+            for (const KeyFlag& k : f->scenario.key_flags) {
+              if (k.key == f->key)
+                throw UsageError(
+                    fmt::format("{} sets {}, the key this sweep varies (--key); "
+                                "give one of them",
+                                k.flag, k.key));
+            }
             const auto values = parse_values(f->values);
             const auto [shard, shards] = f->shard.empty() ? std::pair{1, 1} : parse_shard(f->shard);
             // Check every point before the first (long) run.
