@@ -86,6 +86,14 @@ CLI::Validator seed_value() {
       "UINT64");
 }
 
+CLI::Validator non_empty_path() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        return text.empty() ? "expected a path, not ''" : std::string();
+      },
+      "PATH");
+}
+
 CLI::Validator number_in(double lo, double hi) {
   return CLI::Validator(
       [lo, hi](std::string& text) -> std::string {

@@ -53,6 +53,8 @@ Scenario load_scenario(const ScenarioFlags& flags);
 CLI::Validator integer_in(long long lo, long long hi);
 // A decimal integer in [0, 2^64 - 1]: the seeds, which are uint64.
 CLI::Validator seed_value();
+// A path that is not empty ("--out ''" would write into the current folder).
+CLI::Validator non_empty_path();
 // A finite number, lo <= x <= hi.
 CLI::Validator number_in(double lo, double hi);
 // `text` as a finite number, read whole (no spaces or trailing characters), or nothing.

@@ -51,7 +51,8 @@ Command add_solve_command(CLI::App& root) {
   add_mission_flags(*cmd, f->mission, f->scenario, false);
   add_key_flag(*cmd, f->scenario, "--n", "design.n_stage",
                "Waypoints of the stage (default: design.n_stage); energy from uav.energy_j");
-  cmd->add_option("--out", f->out, "Write the result (MODEL.md schema) to this JSON file");
+  cmd->add_option("--out", f->out, "Write the result (MODEL.md schema) to this JSON file")
+      ->check(non_empty_path());
   return {cmd, [f] {
             const Scenario s = load_scenario(f->scenario);
             MissionOptions o = mission_options(s, f->mission);
@@ -87,6 +88,7 @@ Command add_mission_command(CLI::App& root) {
                   "Total waypoints N_tot (default 0: as many as the energy allows)")
       ->check(integer_in(0, std::numeric_limits<int>::max()));
   cmd->add_option("--out", f->out, "Output folder: result.json, trajectory.csv, trajectory.png")
+      ->check(non_empty_path())
       ->capture_default_str();
   return {cmd, [f] {
             const Scenario s = load_scenario(f->scenario);

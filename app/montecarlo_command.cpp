@@ -174,7 +174,9 @@ Command add_montecarlo_command(CLI::App& root) {
       root.add_subcommand("montecarlo", "Monte Carlo over missions (fresh noise per run)");
   add_monte_carlo_flags(*cmd, *f);
   add_mission_flags(*cmd, f->mission, f->scenario, true);
-  cmd->add_option("--out", f->out, "Output folder: summary.json, runs.csv")->capture_default_str();
+  cmd->add_option("--out", f->out, "Output folder: summary.json, runs.csv")
+      ->check(non_empty_path())
+      ->capture_default_str();
   return {cmd, [f] {
             const Scenario s = load_scenario(f->scenario);
             MissionOptions o = mission_options(s, f->mission);
@@ -215,7 +217,8 @@ Command add_sweep_command(CLI::App& root) {
       ->check(CLI::IsMember(mission_approaches()))
       ->capture_default_str();
   cmd->add_option("--shard", f->shard, "Run only part i of n (i/n), e.g. for a job array");
-  cmd->add_option("--out", f->out, "Output folder: sweep.csv and sweep.png (or a shard's CSV)");
+  cmd->add_option("--out", f->out, "Output folder: sweep.csv and sweep.png (or a shard's CSV)")
+      ->check(non_empty_path());
   return {cmd, [f] {
             const Scenario base = load_scenario(f->scenario);
             try {

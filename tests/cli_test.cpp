@@ -403,6 +403,9 @@ TEST_F(Cli, FlagAndValueErrorsNameTheCulpritAndTheRange) {
       {"sweep", {"--key energy_j --values 1", {"--key:", "did you mean 'uav.energy_j'"}}},
       {"sweep", {"--values 12000abc", {"--values item '12000abc'", "expected a number"}}},
       {"sweep", {"--key design.eta --values 0,1 --eta 0.5", {"--eta sets design.eta", "--key"}}},
+      {"mission", {"--out ''", {"--out", "expected a path"}}},
+      {"montecarlo", {"--out ''", {"--out", "expected a path"}}},
+      {"solve", {"--out ''", {"--out", "expected a path"}}},
       // an output folder below a file: named, without the "filesystem error:" text
       {"mission",
        {"--set uav.energy_j=5000 --set design.n_stage=10 --n-total 5 --out '" +
