@@ -3,20 +3,31 @@
 //   isac solve | mission | montecarlo | sweep | merge | check  [flags]     (isac --help)
 //
 // Exit codes: 0 success, 2 bad input (also an output file that cannot be written), 3 solver
-// failure (or a failed derivative check).
+// failure (or a failed derivative check, or another run-time error).
 #include <csignal>
+#include <filesystem>
 #include <iostream>
+#include <new>
 #include <stdexcept>
+#include <string>
 
 #include "cli_common.hpp"
 #include "isac/estimation/atomic_file.hpp"
+#include "isac/problems/printable.hpp"
 #include "isac/problems/scenario_io.hpp"
 
-int main(int argc, char** argv) {
-  using namespace isac::app;
-  // Past a file-size limit (ulimit -f) a write fails with EFBIG and is reported like a full
-  // disk, instead of SIGXFSZ ending the program with a core dump.
-  std::signal(SIGXFSZ, SIG_IGN);
+namespace {
+
+using namespace isac::app;
+
+int error(const std::string& message, int code) {
+  std::cerr << "isac: error: " << message << "\n";
+  return code;
+}
+
+// Parses the command line and runs the chosen subcommand. Every bad input is meant to be
+// refused by name before this returns; the handlers in main are the backstop.
+int run(int argc, char** argv) {
   CLI::App root{
       "isac: UAV trajectory design for integrated sensing and communication.\n"
       "Scenario keys (for --set section.key=value and TOML files): isac keys"};
@@ -28,32 +39,62 @@ int main(int argc, char** argv) {
   try {
     root.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int rc = root.exit(e);
-    return rc == 0 ? kExitOk : kExitBadInput;
+    if (e.get_exit_code() == 0) return root.exit(e);  // --help
+    // CLI11 echoes the offending argument as given; it may hold control bytes.
+    std::cerr << "isac: error: " << isac::printable(e.what(), 300)
+              << "\nRun with --help for more information.\n";
+    return kExitBadInput;
   }
-  try {
-    if (keys->parsed()) {
-      std::cout << isac::scenario_key_help();
-      return kExitOk;
-    }
-    for (const Command& c : commands) {
-      if (c.app->parsed()) return c.run();
-    }
-  } catch (const isac::ScenarioError& e) {
-    std::cerr << "isac: error: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const UsageError& e) {
-    std::cerr << "isac: error: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const isac::OutputError& e) {  // an output file that cannot be written
-    std::cerr << "isac: error: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "isac: error: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const std::exception& e) {
-    std::cerr << "isac: error: " << e.what() << "\n";
-    return kExitSolverFailure;
+  if (keys->parsed()) {
+    std::cout << isac::scenario_key_help();
+    return kExitOk;
+  }
+  for (const Command& c : commands) {
+    if (c.app->parsed()) return c.run();
   }
   return kExitBadInput;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // Past a file-size limit (ulimit -f) a write fails with EFBIG and is reported like a full
+  // disk, instead of SIGXFSZ ending the program with a core dump.
+  std::signal(SIGXFSZ, SIG_IGN);
+  try {
+    return run(argc, argv);
+  } catch (const isac::UnknownKeyError& e) {
+    const std::string what = e.what();
+    return error(what + (what.ends_with('?') ? " " : "; ") + "isac keys lists every key",
+                 kExitBadInput);
+  } catch (const isac::ScenarioError& e) {
+    return error(e.what(), kExitBadInput);
+  } catch (const UsageError& e) {
+    return error(e.what(), kExitBadInput);
+  } catch (const isac::OutputError& e) {  // an output file that cannot be written
+    return error(e.what(), kExitBadInput);
+  } catch (const std::invalid_argument& e) {
+    return error(e.what(), kExitBadInput);
+  } catch (const std::filesystem::filesystem_error& e) {
+    // "filesystem error: cannot create directories: Not a directory [a/b]" without its prefix.
+    std::string what = e.what();
+    if (const std::string prefix = "filesystem error: "; what.rfind(prefix, 0) == 0)
+      what.erase(0, prefix.size());
+    return error("cannot write the output: " + isac::printable(what, 400), kExitBadInput);
+  } catch (const std::bad_alloc&) {
+    return error("out of memory: the run asks for more memory than this machine has",
+                 kExitSolverFailure);
+  } catch (const std::length_error& e) {
+    return error("a size beyond what the program can hold (" + isac::printable(e.what()) + ")",
+                 kExitSolverFailure);
+  } catch (const std::logic_error& e) {
+    return error("internal error (a bug; please report it with the command line): " +
+                     isac::printable(e.what()),
+                 kExitSolverFailure);
+  } catch (const std::exception& e) {
+    return error(isac::printable(e.what(), 400), kExitSolverFailure);
+  } catch (...) {
+    return error("internal error: an unknown exception (a bug; please report it)",
+                 kExitSolverFailure);
+  }
 }

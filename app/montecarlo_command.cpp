@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <sstream>
@@ -16,6 +17,7 @@
 #include "isac/estimation/monte_carlo.hpp"
 #include "isac/estimation/result_json.hpp"
 #include "isac/estimation/sweep_file.hpp"
+#include "isac/problems/printable.hpp"
 #include "isac/problems/scenario_io.hpp"
 #include "output.hpp"
 #include "slurm_env.hpp"
@@ -52,15 +54,15 @@ void add_monte_carlo_flags(CLI::App& cmd, MonteCarloFlags& f) {
   cmd.add_option("--n-total", f.n_total,
                  fmt::format("Total waypoints N_tot, 0 to {} (default 0: from the energy)",
                              kMaxMissionWaypoints))
-      ->check(CLI::Range(0, kMaxMissionWaypoints));
+      ->check(integer_in(0, kMaxMissionWaypoints));
   cmd.add_option("--runs", f.runs,
                  fmt::format("Monte Carlo runs, 1 to {} (default: estimation.runs)", kMaxRuns))
-      ->check(CLI::Range(1, kMaxRuns));
+      ->check(integer_in(1, kMaxRuns));
   cmd.add_option("--threads", f.threads,
                  fmt::format("Worker processes, 0 to {} (default 0: one per core; 1: run in this "
                              "process)",
                              kMaxWorkers))
-      ->check(CLI::Range(0, kMaxWorkers));
+      ->check(integer_in(0, kMaxWorkers));
   cmd.add_flag("--quiet", f.quiet, "No progress on stderr");
 }
 
@@ -80,29 +82,29 @@ constexpr double kMaxSweepRuns = 1e6;
 
 [[noreturn]] void too_many_values(const std::string& text, double count) {
   throw UsageError(fmt::format("--values = '{}' gives {:.6g} values, more than the limit of {}",
-                               text.size() > 80 ? text.substr(0, 80) + "..." : text, count,
-                               kMaxSweepValues));
+                               printable(text), count, kMaxSweepValues));
 }
 
-// "a,b,c" or "first:last:step".
+// "a,b,c" or "first:last:step" (three finite numbers, read whole).
 std::vector<std::string> parse_values(const std::string& text) {
   std::vector<std::string> out;
   if (std::count(text.begin(), text.end(), ':') == 2) {
-    double first = 0, last = 0, step = 0;
-    char c1 = 0, c2 = 0;
-    std::istringstream is(text);
-    if (!(is >> first >> c1 >> last >> c2 >> step) || !std::isfinite(first) ||
-        !std::isfinite(last) || !std::isfinite(step) || step <= 0 || last < first) {
-      throw UsageError("--values = '" + text +
-                       "': a range is first:last:step with step > 0 and last >= first");
+    const std::size_t c1 = text.find(':'), c2 = text.find(':', c1 + 1);
+    const std::optional<double> first = read_number(text.substr(0, c1));
+    const std::optional<double> last = read_number(text.substr(c1 + 1, c2 - c1 - 1));
+    const std::optional<double> step = read_number(text.substr(c2 + 1));
+    if (!first || !last || !step || !(*step > 0) || *last < *first) {
+      throw UsageError("--values = '" + printable(text) +
+                       "': a range is first:last:step of finite numbers with step > 0 and "
+                       "last >= first");
     }
     // first + i step, not a running sum (which drifts: 0:1:0.1 gave 0.30000000000000004 and
     // 0.9999999999999999), written with 12 significant digits so that 0.1 steps stay 0.3, 1.
     // The count is checked before anything is made (0:1e18:1 would fill the memory).
-    const double count = std::floor((last - first) / step + 1e-9) + 1;
+    const double count = std::floor((*last - *first) / *step + 1e-9) + 1;
     if (!(count <= kMaxSweepValues)) too_many_values(text, count);
     const auto n = static_cast<long>(count) - 1;
-    for (long i = 0; i <= n; ++i) out.push_back(fmt::format("{:.12g}", first + i * step));
+    for (long i = 0; i <= n; ++i) out.push_back(fmt::format("{:.12g}", *first + i * *step));
     return out;
   }
   const auto commas = std::count(text.begin(), text.end(), ',');
@@ -111,7 +113,7 @@ std::vector<std::string> parse_values(const std::string& text) {
   for (std::string item; std::getline(ss, item, ',');) {
     if (!item.empty()) out.push_back(item);
   }
-  if (out.empty()) throw UsageError("--values = '" + text + "' lists no value");
+  if (out.empty()) throw UsageError("--values = '" + printable(text) + "' lists no value");
   return out;
 }
 
@@ -120,7 +122,7 @@ SweepShard parse_shard(const std::string& text) {
   char slash = 0;
   std::istringstream is(text);
   if (!(is >> i >> slash >> n) || slash != '/' || n < 1 || i < 1 || i > n || !is.eof()) {
-    throw UsageError("--shard = '" + text + "': expected i/n with 1 <= i <= n");
+    throw UsageError("--shard = '" + printable(text) + "': expected i/n with 1 <= i <= n");
   }
   return {i, n};
 }
@@ -149,10 +151,10 @@ std::string sweep_description(const SweepFlags& f, const Scenario& base,
   for (const std::string& v : values) d += v + ",";
   d += "\napproaches=";
   for (const std::string& a : f.approaches) d += a + ",";
+  // --eta and --method are key flags: already in the scenario (design.eta, design.method).
   const MissionFlags& m = f.mission;
-  d += fmt::format("\neta={}\nmethod={}\nseed={}\nlimited_memory={}",
-                   m.eta ? fmt::format("{}", *m.eta) : "-", m.method.value_or("-"),
-                   m.seed ? std::to_string(*m.seed) : "-", m.limited_memory);
+  d += fmt::format("\nseed={}\nlimited_memory={}", m.seed ? std::to_string(*m.seed) : "-",
+                   m.limited_memory);
   return d;
 }
 
@@ -227,12 +229,15 @@ Command add_montecarlo_command(CLI::App& root) {
   CLI::App* cmd =
       root.add_subcommand("montecarlo", "Monte Carlo over missions (fresh noise per run)");
   add_monte_carlo_flags(*cmd, *f);
-  add_mission_flags(*cmd, f->mission, true);
-  cmd->add_option("--out", f->out, "Output folder: summary.json, runs.csv")->capture_default_str();
+  add_mission_flags(*cmd, f->mission, f->scenario, true);
+  cmd->add_option("--out", f->out, "Output folder: summary.json, runs.csv")
+      ->check(non_empty_path())
+      ->capture_default_str();
   return {cmd, [f] {
             const Scenario s = load_scenario(f->scenario);
             MissionOptions o = mission_options(s, f->mission);
             o.total_waypoints = f->n_total;
+            check_mission_flags(s, o, "--n-total");
             const int runs = f->runs > 0 ? f->runs : s.estimation.runs;
             ProgressReporter progress(runs, {.label = "montecarlo", .quiet = f->quiet});
             const MonteCarloResult r = run_monte_carlo(s, o, runs, f->threads, &progress);
@@ -260,7 +265,7 @@ Command add_sweep_command(CLI::App& root) {
   CLI::App* cmd = root.add_subcommand(
       "sweep", "Monte Carlo over the values of one scenario key, for several approaches");
   add_monte_carlo_flags(*cmd, *f);
-  add_mission_flags(*cmd, f->mission, false);
+  add_mission_flags(*cmd, f->mission, f->scenario, false);
   cmd->add_option("--key", f->key, "Scenario key to sweep")->capture_default_str();
   cmd->add_option("--values", f->values, "Values: a,b,c or first:last:step")->capture_default_str();
   cmd->add_option("--approaches", f->approaches, "Approaches to compare")
@@ -270,12 +275,23 @@ Command add_sweep_command(CLI::App& root) {
   cmd->add_option("--shard", f->shard,
                   "Run only part i of n (i/n); default: the Slurm job array task's "
                   "(SLURM_ARRAY_TASK_ID/_MIN/_MAX), else all");
-  cmd->add_option("--out", f->out, "Output folder: sweep.csv and sweep.png (or a shard's CSV)");
+  cmd->add_option("--out", f->out, "Output folder: sweep.csv and sweep.png (or a shard's CSV)")
+      ->check(non_empty_path());
   return {
       cmd, [f] {
         // Parse and check everything (values, shard, every point's scenario) before the
         // first (long) run and before any file is written.
         const Scenario base = load_scenario(f->scenario);
+        try {
+          scenario_value(base, f->key);
+        } catch (const UnknownKeyError& e) {
+          throw UsageError(std::string("--key: ") + e.what());
+        }
+        for (const KeyFlag& k : f->scenario.key_flags) {
+          if (k.key == f->key)
+            throw UsageError(fmt::format(
+                "{} sets {}, the key this sweep varies (--key); give one of them", k.flag, k.key));
+        }
         const auto values = parse_values(f->values);
         check_numeric(f->key, values);
         std::string shard_note;
@@ -283,8 +299,19 @@ Command add_sweep_command(CLI::App& root) {
         std::vector<Scenario> scenarios;
         for (const std::string& v : values) {
           Scenario s = base;
-          apply_override(s, f->key + "=" + v);
-          validate_scenario(s);
+          try {
+            apply_override(s, f->key + "=" + v);
+            validate_scenario(s);
+          } catch (const ScenarioError& e) {
+            throw UsageError("--values item '" + printable(v) + "': " + e.what());
+          }
+          for (const std::string& a : f->approaches) {
+            MissionFlags mf = f->mission;
+            mf.approach = a;
+            MissionOptions o = mission_options(s, mf);
+            o.total_waypoints = f->n_total;
+            check_mission_flags(s, o, "--n-total");
+          }
           scenarios.push_back(s);
         }
         const int runs = f->runs > 0 ? f->runs : base.estimation.runs;
