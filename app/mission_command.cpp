@@ -26,12 +26,18 @@ struct MissionCommandFlags {
   std::string out = "results/mission";
 };
 
-int exit_code(const MissionResult& r) { return r.solver_failure ? kExitSolverFailure : kExitOk; }
+// A stage that missed its rate floor or CRB cap fails the run like a solver failure (exit 3);
+// the message says which.
+int exit_code(const MissionResult& r) {
+  return r.solver_failure || r.infeasible_stages > 0 ? kExitSolverFailure : kExitOk;
+}
 
 void report_problems(const MissionResult& r) {
   for (const std::string& w : r.warnings) std::cerr << "isac: warning: " << w << "\n";
   for (std::size_t i = 0; i < r.stages.size(); ++i) {
-    if (!r.stages[i].design.success) {
+    if (r.stages[i].design.infeasible) {
+      std::cerr << "isac: infeasible stage " << i + 1 << ": " << r.stages[i].design.status << "\n";
+    } else if (!r.stages[i].design.success) {
       std::cerr << "isac: solver failure in stage " << i + 1 << ": " << r.stages[i].design.status
                 << "\n";
     }

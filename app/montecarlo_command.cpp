@@ -40,7 +40,8 @@ nlohmann::json summary_json(const MonteCarloSummary& s) {
           {"hover_points_mean", s.hover_points_mean},
           {"waypoints_mean", s.waypoints_mean},
           {"solve_s_mean", s.solve_s_mean},
-          {"solver_failures", s.solver_failures}};
+          {"solver_failures", s.solver_failures},
+          {"infeasible_runs", s.infeasible_runs}};
 }
 
 void add_monte_carlo_flags(CLI::App& cmd, MonteCarloFlags& f) {
@@ -101,16 +102,16 @@ std::pair<int, int> parse_shard(const std::string& text) {
 
 constexpr const char* kSweepHeader =
     "point,key,value,approach,method,eta,runs,mse_m2,grid_mse_m2,crb_m2_mean,rate_avg_bps_mean,"
-    "energy_j_mean,hover_points_mean,waypoints_mean,solve_s_mean,solver_failures";
+    "energy_j_mean,hover_points_mean,waypoints_mean,solve_s_mean,solver_failures,infeasible_runs";
 
 std::string sweep_row(int point, const std::string& key, const std::string& value,
                       const MissionOptions& o, double eta, const MonteCarloSummary& s) {
   return fmt::format(
       "{},{},{},{},{},{},{},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},"
-      "{:.6g},{}",
+      "{:.6g},{},{}",
       point, key, value, o.approach, o.method, eta, s.runs, s.mse_m2, s.grid_mse_m2, s.crb_m2_mean,
       s.rate_avg_bps_mean, s.energy_j_mean, s.hover_points_mean, s.waypoints_mean, s.solve_s_mean,
-      s.solver_failures);
+      s.solver_failures, s.infeasible_runs);
 }
 
 struct SweepTable {
@@ -189,10 +190,12 @@ Command add_montecarlo_command(CLI::App& root) {
             const MonteCarloSummary& m = r.summary;
             std::cout << fmt::format(
                 "{} runs of {} ({}): MSE {:.6g} m^2 (grid {:.6g}), mean CRB {:.6g} m^2, mean rate "
-                "{:.6g} bit/s, mean energy {:.1f} J, {} solver failures\n  results in {}/\n",
+                "{:.6g} bit/s, mean energy {:.1f} J, {} solver failures, {} runs infeasible "
+                "(rate floor / CRB cap not met)\n  results in {}/\n",
                 m.runs, o.approach, o.method, m.mse_m2, m.grid_mse_m2, m.crb_m2_mean,
-                m.rate_avg_bps_mean, m.energy_j_mean, m.solver_failures, dir.string());
-            return m.solver_failures > 0 ? kExitSolverFailure : kExitOk;
+                m.rate_avg_bps_mean, m.energy_j_mean, m.solver_failures, m.infeasible_runs,
+                dir.string());
+            return m.solver_failures + m.infeasible_runs > 0 ? kExitSolverFailure : kExitOk;
           }};
 }
 
@@ -239,7 +242,7 @@ Command add_sweep_command(CLI::App& root) {
                          .quiet = f->quiet});
               const MonteCarloResult r =
                   run_monte_carlo(scenarios[vi], o, runs, f->threads, &progress);
-              failures += r.summary.solver_failures;
+              failures += r.summary.solver_failures + r.summary.infeasible_runs;
               table.rows.push_back(sweep_row(p, f->key, values[vi], o, r.eta, r.summary));
             }
             const std::filesystem::path dir(f->out.empty() ? "results/sweep" : f->out);

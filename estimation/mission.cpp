@@ -97,7 +97,14 @@ void fly_stage(const ModelConstants& k, const Scenario& sc, const MissionOptions
   result.grid_estimate = mle.grid_estimate;
 }
 
-StageSetup stage_setup(const Scenario& sc, const Flight& f, int n, double budget, double eta) {
+// The benchmarks comm-only and sensing-only are weighted designs at eta 0 and 1 whatever the
+// scenario's design.objective; tradeoff and one-stage use it.
+bool uses_objective(const std::string& approach) {
+  return approach != "comm-only" && approach != "sensing-only";
+}
+
+StageSetup stage_setup(const Scenario& sc, const Flight& f, int n, double budget, double eta,
+                       const std::string& approach) {
   StageSetup s;
   s.start = f.position;
   s.n_waypoints = n;
@@ -107,6 +114,12 @@ StageSetup stage_setup(const Scenario& sc, const Flight& f, int n, double budget
   s.earlier_hover_points = f.hover_points;
   s.eta = eta;
   s.scaling = sc.design.scaling;
+  if (uses_objective(approach)) {
+    // The floor and cap bind the running mission values at every stage (stage.hpp).
+    s.objective = sc.design.objective;
+    s.rate_floor_bps = sc.design.rate_floor_bps;
+    s.crb_cap_m2 = sc.design.crb_cap_m2;
+  }
   s.vstr_mps = sc.uav.vstr_mps;
   return s;
 }
@@ -116,10 +129,16 @@ void design_and_fly(const ModelConstants& k, const Scenario& sc, const MissionOp
                     std::mt19937_64& rng, MissionResult& result) {
   StageRecord rec;
   rec.energy_budget_j = f.energy_left_j - reserve_j - kEnergyMarginJ;
-  const StageSetup setup = stage_setup(sc, f, n, rec.energy_budget_j, result.eta);
+  const StageSetup setup = stage_setup(sc, f, n, rec.energy_budget_j, result.eta, o.approach);
   rec.design = o.cache ? o.cache->design(designer, k, setup) : designer.design(k, setup);
-  if (!rec.design.success) result.solver_failure = true;
-  if (rec.design.fell_back) {
+  if (rec.design.infeasible) {
+    // Counted apart from solver failures; the best design found is flown (the mission goes on,
+    // so the record shows how far from the bound it stays), and nothing is relaxed.
+    ++result.infeasible_stages;
+  } else if (!rec.design.success) {
+    result.solver_failure = true;
+  }
+  if (rec.design.fell_back && !rec.design.infeasible) {
     result.warnings.push_back("stage " + std::to_string(result.stages.size() + 1) + ": " +
                               rec.design.method + " ended infeasible (" + rec.design.status +
                               "); its last feasible iterate was used");
@@ -205,7 +224,7 @@ std::vector<StageSetup> stage_setups_of(const Scenario& sc, const MissionResult&
   std::size_t next = 0;
   for (const StageRecord& rec : r.stages) {
     f.estimate = rec.target_estimate_before;
-    setups.push_back(stage_setup(sc, f, rec.waypoints, rec.energy_budget_j, r.eta));
+    setups.push_back(stage_setup(sc, f, rec.waypoints, rec.energy_budget_j, r.eta, r.approach));
     const std::vector<Vec2> path(
         r.waypoints.begin() + static_cast<std::ptrdiff_t>(next),
         r.waypoints.begin() + static_cast<std::ptrdiff_t>(next + rec.waypoints));

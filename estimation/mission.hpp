@@ -11,6 +11,11 @@
 // (clarification 7: fly at Vstr towards the midpoint of the initial estimate and the user,
 // then stay, until the energy runs out), one-stage (all waypoints designed at once, no update).
 //
+// Objectives: tradeoff and one-stage design with the scenario's design.objective (weighted, or
+// a rate floor / CRB cap on the running whole-mission Rbar / CRB~ at every stage: earlier
+// stages are data, so the mission meets the bound whenever it ends); comm-only and
+// sensing-only stay weighted at eta 0 and 1.
+//
 // Energy accounting: every stage's energy is evaluated with the exact P(V); the stage budget
 // handed to the designer is the energy left minus kEnergyMarginJ, so round-off in a solver's
 // constraint never makes the sum of the stages exceed E_tot.
@@ -81,7 +86,10 @@ struct MissionResult {
   Vec2 grid_estimate{};
   std::vector<StageRecord> stages;
   MissionMetrics metrics;
-  bool solver_failure = false;  // a stage's solver did not report success
+  bool solver_failure = false;  // a stage's solver did not report success (not infeasible)
+  // Stages whose rate floor or CRB cap (design.objective) could not be met: counted apart
+  // from solver failures, never relaxed (the best design found is flown).
+  int infeasible_stages = 0;
   std::vector<std::string> warnings;
 };
 

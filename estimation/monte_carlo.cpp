@@ -26,30 +26,32 @@ RunRow run_row(int run, const MissionResult& m) {
     if (!s.design.from_cache) row.solve_s += s.design.solve_s;
   }
   row.solver_failure = m.solver_failure;
+  row.infeasible = m.infeasible_stages > 0;
   return row;
 }
 
 std::string serialise(const RunRow& r) {
   char buf[512];
-  std::snprintf(buf, sizeof buf, "%d %llu %a %a %a %a %a %d %d %d %d %a %d", r.run,
+  std::snprintf(buf, sizeof buf, "%d %llu %a %a %a %a %a %d %d %d %d %a %d %d", r.run,
                 static_cast<unsigned long long>(r.seed), r.error_sq_m2, r.grid_error_sq_m2,
                 r.crb_m2, r.rate_avg_bps, r.energy_j, r.waypoints, r.hover_points, r.stages,
-                r.iterations, r.solve_s, r.solver_failure ? 1 : 0);
+                r.iterations, r.solve_s, r.solver_failure ? 1 : 0, r.infeasible ? 1 : 0);
   return buf;
 }
 
 RunRow deserialise_run_row(const std::string& text) {
   RunRow r;
   unsigned long long seed = 0;
-  int failure = 0;
-  if (std::sscanf(text.c_str(), "%d %llu %la %la %la %la %la %d %d %d %d %la %d", &r.run, &seed,
+  int failure = 0, infeasible = 0;
+  if (std::sscanf(text.c_str(), "%d %llu %la %la %la %la %la %d %d %d %d %la %d %d", &r.run, &seed,
                   &r.error_sq_m2, &r.grid_error_sq_m2, &r.crb_m2, &r.rate_avg_bps, &r.energy_j,
-                  &r.waypoints, &r.hover_points, &r.stages, &r.iterations, &r.solve_s,
-                  &failure) != 13) {
+                  &r.waypoints, &r.hover_points, &r.stages, &r.iterations, &r.solve_s, &failure,
+                  &infeasible) != 14) {
     throw std::runtime_error("malformed Monte Carlo row: " + text);
   }
   r.seed = seed;
   r.solver_failure = failure != 0;
+  r.infeasible = infeasible != 0;
   return r;
 }
 
@@ -88,6 +90,7 @@ MonteCarloSummary summarise(const std::vector<RunRow>& rows) {
     s.waypoints_mean += r.waypoints;
     s.solve_s_mean += r.solve_s;
     s.solver_failures += r.solver_failure ? 1 : 0;
+    s.infeasible_runs += r.infeasible ? 1 : 0;
   }
   const double n = static_cast<double>(rows.size());
   s.mse_m2 /= n;
@@ -105,12 +108,12 @@ std::string runs_csv(const std::vector<RunRow>& rows) {
   std::ostringstream os;
   os.precision(10);
   os << "run,seed,error_sq_m2,grid_error_sq_m2,crb_m2,rate_avg_bps,energy_j,waypoints,"
-        "hover_points,stages,iterations,solve_s,solver_failure\n";
+        "hover_points,stages,iterations,solve_s,solver_failure,infeasible\n";
   for (const RunRow& r : rows) {
     os << r.run << "," << r.seed << "," << r.error_sq_m2 << "," << r.grid_error_sq_m2 << ","
        << r.crb_m2 << "," << r.rate_avg_bps << "," << r.energy_j << "," << r.waypoints << ","
        << r.hover_points << "," << r.stages << "," << r.iterations << "," << r.solve_s << ","
-       << (r.solver_failure ? 1 : 0) << "\n";
+       << (r.solver_failure ? 1 : 0) << "," << (r.infeasible ? 1 : 0) << "\n";
   }
   return os.str();
 }

@@ -30,6 +30,7 @@ struct RunRow {
   int iterations = 0;    // design iterations summed over stages
   double solve_s = 0.0;  // design time summed over the stages designed (not from the cache)
   bool solver_failure = false;
+  bool infeasible = false;  // a stage missed its rate floor or CRB cap (counted apart)
 };
 
 struct MonteCarloSummary {
@@ -43,6 +44,7 @@ struct MonteCarloSummary {
   double waypoints_mean = 0.0;
   double solve_s_mean = 0.0;
   int solver_failures = 0;
+  int infeasible_runs = 0;  // runs with a stage that missed its rate floor or CRB cap
 };
 
 struct MonteCarloResult {

@@ -46,7 +46,8 @@ json mission_to_json(const MissionResult& r, const Scenario& scenario) {
                       {"inner_iterations", s.design.inner_iterations},
                       {"status", s.design.status},
                       {"success", s.design.success},
-                      {"fell_back", s.design.fell_back}});
+                      {"fell_back", s.design.fell_back},
+                      {"infeasible", s.design.infeasible}});
   }
   return {{"approach", r.approach},
           {"eta", r.eta},
@@ -69,6 +70,7 @@ json mission_to_json(const MissionResult& r, const Scenario& scenario) {
             {"waypoints", r.waypoints.size()},
             {"hover_points", r.hover_indices.size()}}},
           {"solver_failure", r.solver_failure},
+          {"infeasible_stages", r.infeasible_stages},
           {"warnings", r.warnings}};
 }
 

@@ -4,6 +4,9 @@
 //   s.t.    ||s(i) - s(i-1)||^2 / (Vmax Tf)^2 <= 1        i = 1..N   (40a)
 //           0 <= s(i) <= (Lx, Ly)                                    (40b), as bounds
 //           (E(S) - E_m) / E_scale <= 0                              (40c)
+//           (Rbar(S) - R_min) / B >= 0     objective "rate-floor" (weights: CRB~ only)
+//           CRB~(S) / C_max - 1 <= 0       objective "crb-cap" (weights: Rbar only)
+// With scaling "log" the objective is w_crb ln CRB~ - w_rate ln Rbar (stage.hpp).
 // E(S) uses P(V) in the squared speed with the smoothed V^3 of clarification 5 (an upper bound
 // of the exact energy, so a point feasible here is feasible under the exact model).
 #pragma once

@@ -7,10 +7,14 @@
 //
 // Contract
 //  - Points are full variable vectors of the subproblem (size subproblem().n_variables()).
-//  - `initial_point` is feasible for the original problem.
-//  - The subproblem's feasible set at z contains z and lies inside the original feasible set
-//    (the paper's global lower bounds, eqs. 49-51), so every point on the segment from z to
-//    the subproblem's solution is feasible and the SCA objective never increases.
+//  - `initial_point` is feasible for the original problem, except possibly for constraints
+//    of the design objective (a rate floor or CRB cap that the start path misses): the solver
+//    then reduces `violation` first.
+//  - The subproblem's feasible set at a feasible z contains z and lies inside the original
+//    feasible set (the paper's global lower bounds, eqs. 49-51), so every point on the segment
+//    from z to the subproblem's solution is feasible and the SCA objective never increases. A
+//    constraint whose model is not conservative (the CRB cap on the linearised CRB) is checked
+//    exactly by the line search instead.
 #pragma once
 
 #include <map>

@@ -118,7 +118,12 @@ ScaStageProblem::ScaStageProblem(const ModelConstants& k, const StageSetup& setu
   std::vector<Expr> rate_lb;
   rate_lb.reserve(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) rate_lb.push_back(rate_lower_bound(k, s.x(i), s.y(i), px[i], py[i]));
-  Expr objective = s.objective(expr::sum(crb_terms), s.rate_avg_of(rate_lb));
+  const Expr crb_model = expr::sum(crb_terms);
+  const Expr rate_model = s.rate_avg_of(rate_lb);
+  // The log objective enters as its first-order model, w_crb CRB~ / CRB~' - w_rate Rbar /
+  // Rbar' (weights set per linearisation point in subproblem_parameters): the same value
+  // gradient at the point, so the same fixed points, and the subproblem stays convex.
+  Expr objective = s.objective(crb_model, rate_model);
   if (options.proximal > 0.0) {
     const Expr weight = nlp_.add_parameter("proximal_weight", 0.0);
     has_proximal_ = true;
@@ -150,6 +155,14 @@ ScaStageProblem::ScaStageProblem(const ModelConstants& k, const StageSetup& setu
     nlp_.add_constraint(lin - 1.0 / (delta[i] * delta[i]) + xi[i], 0.0, kInfinity,
                         "lifting_51a_" + std::to_string(i + 1));
   }
+  // The floor on the rate's lower bound is conservative (a point that meets it meets the exact
+  // floor); the cap on the CRB~ model is convex but not conservative (the CRB is not convex),
+  // so the line search checks the exact cap (ScaSolver accepts only exactly feasible points).
+  if (setup.objective == "rate-floor") {
+    nlp_.add_constraint(s.rate_floor_margin(rate_model), 0.0, kInfinity, "rate_floor");
+  } else if (setup.objective == "crb-cap") {
+    nlp_.add_constraint(s.crb_cap_excess(crb_model), -kInfinity, 0.0, "crb_cap");
+  }
   for (int i = 0; i < n; ++i) {
     nlp_.add_constraint(pdelta[i] * pdelta[i] + 2.0 * pdelta[i] * (delta[i] - pdelta[i]) - xi[i],
                         0.0, kInfinity, "lifting_51b_" + std::to_string(i + 1));
@@ -161,6 +174,11 @@ ScaStageProblem::ScaStageProblem(const ModelConstants& k, const StageSetup& setu
 std::vector<double> ScaStageProblem::subproblem_parameters(const std::vector<double>& z) const {
   const int n = symbols_.n();
   std::vector<double> p = stage_parameters_;
+  if (data_.weights.logarithmic) {
+    const StageMetrics m = evaluate_stage(k_, setup_, data_, waypoints(z));
+    symbols_.set_weights(p, data_.weights.crb / m.crb_design_m2,
+                         data_.weights.rate / m.rate_avg_bps);
+  }
   p.insert(p.end(), z.begin(), z.begin() + 3 * n);  // waypoints (2n) then delta (n)
   if (n_hover_coordinates_ > 0) {
     // The parameters so far fix the linearisation point; the curvature coefficients (zero

@@ -12,6 +12,10 @@
 //           + Th K P(0) <= E_m                                                      (44)
 //         (||v'||^2 + 2 v'^T (v - v')) / v0^2 - 1/delta^2 + xi >= 0                 (51a)
 //         delta'^2 + 2 delta' (delta - delta') - xi >= 0                            (51b)
+//         (Rbar_lb(S) - R_min) / B >= 0      objective "rate-floor" (conservative)
+//         CRB~_model(h) / C_max - 1 <= 0     objective "crb-cap" (convex; checked exactly)
+// With scaling "log" the objective is the first-order model of eta ln CRB~ - (1 - eta) ln Rbar
+// at the point: weights eta / CRB~' and (1 - eta) / Rbar', reset at every linearisation.
 // h are the hovering points, primes the linearisation point. With a proximal weight rho > 0
 // (ScaStageOptions, a project option beyond the paper) the objective also has
 //   + rho |J|_ref (||S - S'||^2 / U^2 + ||delta - delta'||^2)

@@ -66,7 +66,14 @@ struct DesignParams {
   double eta = 0.8;               // weight of the CRB in the objective, [0, 1]
   int n_stage = 25;               // N_stg, waypoints per stage
   std::string method = "sca";     // "sca", "direct" or "sca+direct"
-  std::string scaling = "paper";  // "paper" or "reference" (clarification 3)
+  std::string scaling = "paper";  // "paper", "reference" (clarification 3) or "log"
+  // What a stage design optimises (problems/stage.hpp design_objectives()): "weighted" (J of
+  // the scaling above), "rate-floor" (min CRB~ s.t. Rbar >= rate_floor_bps) or "crb-cap"
+  // (max Rbar s.t. CRB~ <= crb_cap_m2); in a mission both bind the running whole-mission
+  // quantities (eqs. 33, 35-39) at every stage.
+  std::string objective = "weighted";
+  double rate_floor_bps = 0.0;  // R_min, bit/s (rate-floor only)
+  double crb_cap_m2 = 1.0;      // C_max, m^2 (crb-cap only)
   // Multistart: comma-separated start families (problems/stage.hpp start_families()), or
   // "auto": the method's default (solvers/stage_design.hpp default_starts).
   std::string starts = "auto";

@@ -99,11 +99,25 @@ const std::vector<KeyInfo>& key_table() {
        Rule::choice,
        "stage solver: SCA (Section IV), the direct NLP, or SCA then direct",
        {"sca", "direct", "sca+direct"}},
-      {"design.scaling",
-       ISAC_FIELD(design.scaling),
-       Rule::choice,
-       "objective scaling (clarification 3)",
-       {"paper", "reference"}},
+      {"design.scaling", ISAC_FIELD(design.scaling), Rule::choice,
+       "weighted objective's scaling (clarification 3; log: eta ln CRB~ - (1 - eta) ln Rbar)",
+       [] {
+         std::vector<std::string_view> choices;
+         for (const std::string& c : objective_scalings()) choices.emplace_back(c);
+         return choices;
+       }()},
+      {"design.objective", ISAC_FIELD(design.objective), Rule::choice,
+       "what a stage design optimises: the weighted objective, min CRB~ under a mean-rate "
+       "floor, or max mean rate under a CRB~ cap (mission: running whole-mission values)",
+       [] {
+         std::vector<std::string_view> choices;
+         for (const std::string& c : design_objectives()) choices.emplace_back(c);
+         return choices;
+       }()},
+      {"design.rate_floor_bps", ISAC_FIELD(design.rate_floor_bps), Rule::nonnegative,
+       "rate-floor: least mean rate Rbar, bit/s"},
+      {"design.crb_cap_m2", ISAC_FIELD(design.crb_cap_m2), Rule::positive,
+       "crb-cap: largest CRB~ at the design estimate, m^2"},
       {"design.starts", ISAC_FIELD(design.starts), Rule::choice_list,
        "multistart: start families tried per stage design, comma-separated (the best is kept), "
        "or auto (direct: straight,user; sca, sca+direct: straight)",
@@ -400,6 +414,7 @@ toml::table parse_override_value(const KeyInfo& key, std::string_view text, cons
 void check_number(const KeyInfo& key, double x, const Scenario& s) {
   if (!std::isfinite(x)) invalid(key, s, "must be a finite number");
   if (key.rule == Rule::positive && !(x > 0)) invalid(key, s, "must be > 0");
+  if (key.rule == Rule::nonnegative && !(x >= 0)) invalid(key, s, "must be >= 0");
   if (key.rule == Rule::unit_interval && !(x >= 0 && x <= 1)) invalid(key, s, "must lie in [0, 1]");
 }
 

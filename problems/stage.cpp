@@ -159,6 +159,54 @@ std::vector<Vec2> start_path(const ModelConstants& k, const StageSetup& setup,
   throw std::invalid_argument("start family '" + family + "' is not one of: " + valid);
 }
 
+const std::vector<std::string>& objective_scalings() {
+  static const std::vector<std::string> scalings{"paper", "reference", "log"};
+  return scalings;
+}
+
+const std::vector<std::string>& design_objectives() {
+  static const std::vector<std::string> objectives{"weighted", "rate-floor", "crb-cap"};
+  return objectives;
+}
+
+namespace {
+
+bool listed(const std::vector<std::string>& list, const std::string& item) {
+  return std::find(list.begin(), list.end(), item) != list.end();
+}
+
+std::string joined(const std::vector<std::string>& list) {
+  std::string out;
+  for (const std::string& i : list) out += (out.empty() ? "" : ", ") + i;
+  return out;
+}
+
+}  // namespace
+
+void check_objective(const StageSetup& s) {
+  if (!listed(design_objectives(), s.objective)) {
+    throw std::invalid_argument("stage design: objective '" + s.objective +
+                                "' is not one of: " + joined(design_objectives()));
+  }
+  if (!listed(objective_scalings(), s.scaling)) {
+    throw std::invalid_argument("stage design: scaling '" + s.scaling +
+                                "' is not one of: " + joined(objective_scalings()));
+  }
+  if (!(std::isfinite(s.rate_floor_bps) && s.rate_floor_bps >= 0.0)) {
+    throw std::invalid_argument("stage design: rate_floor_bps = " +
+                                std::to_string(s.rate_floor_bps) + " must be a number >= 0");
+  }
+  if (!(std::isfinite(s.crb_cap_m2) && s.crb_cap_m2 > 0.0)) {
+    throw std::invalid_argument("stage design: crb_cap_m2 = " + std::to_string(s.crb_cap_m2) +
+                                " must be a number > 0");
+  }
+}
+
+double objective_value(const ObjectiveWeights& w, double crb_m2, double rate_bps) {
+  if (w.logarithmic) return w.crb * std::log(crb_m2) - w.rate * std::log(rate_bps);
+  return w.crb * crb_m2 - w.rate * rate_bps;
+}
+
 StageSetup first_stage_setup(const Scenario& sc) {
   StageSetup s;
   s.start = sc.uav.base;
@@ -167,11 +215,17 @@ StageSetup first_stage_setup(const Scenario& sc) {
   s.target_estimate = sc.scene.target_guess;
   s.eta = sc.design.eta;
   s.scaling = sc.design.scaling;
+  s.objective = sc.design.objective;
+  s.rate_floor_bps = sc.design.rate_floor_bps;
+  s.crb_cap_m2 = sc.design.crb_cap_m2;
   s.vstr_mps = sc.uav.vstr_mps;
   return s;
 }
 
 ObjectiveWeights objective_weights(const ModelConstants& k, const StageSetup& setup) {
+  if (setup.objective == "rate-floor") return {1.0, 0.0};
+  if (setup.objective == "crb-cap") return {0.0, 1.0 / k.bandwidth_hz};
+  if (setup.scaling == "log") return {setup.eta, 1.0 - setup.eta, true};
   if (setup.scaling != "reference") {
     return {setup.eta, (1.0 - setup.eta) / k.bandwidth_hz};
   }
@@ -192,10 +246,15 @@ StageData stage_data(const ModelConstants& k, const StageSetup& setup) {
   d.earlier_rate_sum_bps = rate_sum_bps(k, setup.earlier_waypoints);
   d.earlier_count = static_cast<int>(setup.earlier_waypoints.size());
   d.weights = objective_weights(k, setup);
+  if (setup.objective == "rate-floor") d.rate_floor_bps = setup.rate_floor_bps;
+  if (setup.objective == "crb-cap") d.crb_cap_m2 = setup.crb_cap_m2;
   return d;
 }
 
 double objective_magnitude(const ObjectiveWeights& w, const StageMetrics& m) {
+  // ln CRB~ and ln Rbar can be near 0 (a CRB~ near 1 m^2); the log objective's gradient is
+  // that of w_crb CRB~ / CRB~' - w_rate Rbar / Rbar', whose terms are of size w_crb + w_rate.
+  if (w.logarithmic) return std::abs(w.crb) + std::abs(w.rate);
   return std::abs(w.crb * m.crb_design_m2) + std::abs(w.rate * m.rate_avg_bps);
 }
 
@@ -211,7 +270,7 @@ StageMetrics evaluate_stage(const ModelConstants& k, const StageSetup& setup, co
   m.crb_design_m2 = crb_of_fim(fim);
   m.rate_avg_bps = (data.earlier_rate_sum_bps + rate_sum_bps(k, waypoints)) /
                    static_cast<double>(data.earlier_count + waypoints.size());
-  m.objective = data.weights.crb * m.crb_design_m2 - data.weights.rate * m.rate_avg_bps;
+  m.objective = objective_value(data.weights, m.crb_design_m2, m.rate_avg_bps);
   m.energy_j = path_energy_j(k, setup.start, waypoints, static_cast<int>(hovers.size()));
 
   double worst = std::max(0.0, m.energy_j / setup.energy_budget_j - 1.0);
@@ -223,6 +282,14 @@ StageMetrics evaluate_stage(const ModelConstants& k, const StageSetup& setup, co
                       -s[1] / k.ly, s[1] / k.ly - 1.0});
     prev = s;
   }
+  if (data.rate_floor_bps > 0.0) {
+    m.constraint_violation = 1.0 - m.rate_avg_bps / data.rate_floor_bps;
+  } else if (std::isfinite(data.crb_cap_m2)) {
+    m.constraint_violation = m.crb_design_m2 / data.crb_cap_m2 - 1.0;
+  }
+  if (!std::isfinite(m.constraint_violation)) m.constraint_violation = INFINITY;
+  m.constraint_met = m.constraint_violation <= kFeasibilityTolerance;
+  worst = std::max(worst, m.constraint_violation);
   m.max_relative_violation = std::isfinite(m.objective) ? worst : INFINITY;
   m.feasible = m.max_relative_violation <= kFeasibilityTolerance;
   return m;

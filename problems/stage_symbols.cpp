@@ -1,6 +1,7 @@
 #include "isac/problems/stage_symbols.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 
 namespace isac {
@@ -26,26 +27,34 @@ StageSymbols::StageSymbols(Nlp& nlp, const ModelConstants& k, const std::vector<
   fc_ = nlp.add_parameter("earlier_fim_c", 0.0);
   rate_sum_ = nlp.add_parameter("earlier_rate_sum", 0.0);
   inv_count_ = nlp.add_parameter("inverse_waypoint_count", 0.0);
+  weight_parameter_ = nlp.n_parameters();
   w_crb_ = nlp.add_parameter("weight_crb", 0.0);
   w_rate_ = nlp.add_parameter("weight_rate", 0.0);
   energy_budget_ = nlp.add_parameter("energy_budget", 0.0);
+  rate_floor_ = nlp.add_parameter("rate_floor", 0.0);
+  crb_cap_ = nlp.add_parameter("crb_cap", 1.0);
 }
 
 std::vector<double> StageSymbols::parameter_values(const StageSetup& setup,
                                                    const StageData& data) const {
-  return {setup.start[0],
-          setup.start[1],
-          setup.target_estimate[0],
-          setup.target_estimate[1],
-          data.earlier_fim.a,
-          data.earlier_fim.b,
-          data.earlier_fim.c,
-          data.earlier_rate_sum_bps,
-          1.0 / static_cast<double>(data.earlier_count + n()),
-          data.weights.crb,
-          data.weights.rate,
-          setup.energy_budget_j};
+  return {setup.start[0], setup.start[1], setup.target_estimate[0], setup.target_estimate[1],
+          data.earlier_fim.a, data.earlier_fim.b, data.earlier_fim.c, data.earlier_rate_sum_bps,
+          1.0 / static_cast<double>(data.earlier_count + n()), data.weights.crb, data.weights.rate,
+          setup.energy_budget_j, data.rate_floor_bps,
+          // No cap (weighted objectives): any positive value, the constraint is not stated.
+          std::isfinite(data.crb_cap_m2) ? data.crb_cap_m2 : 1.0};
 }
+
+void StageSymbols::set_weights(std::vector<double>& p, double w_crb, double w_rate) const {
+  p.at(static_cast<std::size_t>(weight_parameter_ - first_parameter_)) = w_crb;
+  p.at(static_cast<std::size_t>(weight_parameter_ - first_parameter_ + 1)) = w_rate;
+}
+
+Expr StageSymbols::rate_floor_margin(const Expr& rate) const {
+  return (rate - rate_floor_) / k_.bandwidth_hz;
+}
+
+Expr StageSymbols::crb_cap_excess(const Expr& crb) const { return crb / crb_cap_ - 1.0; }
 
 Expr StageSymbols::speed_sq(int i) const {
   const Expr dx = i == 0 ? x_[0] - sx_ : x_[i] - x_[i - 1];
@@ -99,7 +108,8 @@ Expr StageSymbols::energy(const std::vector<Expr>* induced_factor) const {
   return k_.flight_s * expr::sum(terms) + k_.hover_s * n_hover * k_.hover_power_w();
 }
 
-Expr StageSymbols::objective(const Expr& crb, const Expr& rate) const {
+Expr StageSymbols::objective(const Expr& crb, const Expr& rate, bool logarithmic) const {
+  if (logarithmic) return w_crb_ * expr::log(crb) - w_rate_ * expr::log(rate);
   return w_crb_ * crb - w_rate_ * rate;
 }
 

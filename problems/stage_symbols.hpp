@@ -47,7 +47,17 @@ class StageSymbols {
   // Tf sum P(V_i) + Th K P(0) with smoothed V^3 (clarification 5); `induced` replaces the
   // induced-power terms when given (the SCA's delta lifting: PI delta_i per waypoint).
   expr::Expr energy(const std::vector<expr::Expr>* induced_factor = nullptr) const;
-  expr::Expr objective(const expr::Expr& crb, const expr::Expr& rate) const;
+  // J of the weights (parameters): w_crb crb - w_rate rate, or with `logarithmic`
+  // (ObjectiveWeights, scaling "log") w_crb ln crb - w_rate ln rate.
+  expr::Expr objective(const expr::Expr& crb, const expr::Expr& rate,
+                       bool logarithmic = false) const;
+  // The constraints of the constrained objectives (stage.hpp), of order one:
+  //   rate floor  (rate - R_min) / B >= 0          crb cap  crb / C_max - 1 <= 0
+  expr::Expr rate_floor_margin(const expr::Expr& rate) const;
+  expr::Expr crb_cap_excess(const expr::Expr& crb) const;
+  // Overwrites the two weight parameters in a vector of parameter_values (the SCA re-weights
+  // its linear model of the log objective at every linearisation point).
+  void set_weights(std::vector<double>& parameters, double w_crb, double w_rate) const;
 
   // Parameter values of the stage, in the order the constructor added them.
   std::vector<double> parameter_values(const StageSetup& setup, const StageData& data) const;
@@ -68,8 +78,9 @@ class StageSymbols {
   double length_;
   std::vector<expr::Expr> x_, y_;
   expr::Expr sx_, sy_, tx_, ty_, fa_, fb_, fc_, rate_sum_, inv_count_, w_crb_, w_rate_;
-  expr::Expr energy_budget_;
+  expr::Expr energy_budget_, rate_floor_, crb_cap_;
   int first_parameter_ = 0;
+  int weight_parameter_ = 0;  // index of weight_crb; weight_rate follows
 };
 
 }  // namespace isac

@@ -37,7 +37,9 @@ std::string design_key(const std::string& method, const ModelConstants& k, const
   put(key, s.target_estimate);
   put(key, s.eta);
   put(key, s.vstr_mps);
-  key += s.scaling + "|";
+  put(key, s.rate_floor_bps);
+  put(key, s.crb_cap_m2);
+  key += s.scaling + "|" + s.objective + "|";
   for (const Vec2& p : s.earlier_waypoints) put(key, p);
   key += "|";
   for (const Vec2& p : s.earlier_hover_points) put(key, p);

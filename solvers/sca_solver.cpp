@@ -1,5 +1,6 @@
 #include "isac/solvers/sca_solver.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -17,42 +18,51 @@ std::vector<double> along(const std::vector<double>& from, const std::vector<dou
 struct Step {
   double omega = 0.0;
   double objective = 0.0;
+  double excess = 0.0;  // violation beyond the tolerance (0: feasible)
 };
 
-// The best feasible step on [0, 1]: a uniform grid, then golden-section search in the
+// Feasible points first, then the smaller violation, then the smaller objective. From a
+// feasible iterate this is "the least objective among feasible points"; from an infeasible one
+// (a rate floor or CRB cap the start path misses) it moves towards feasibility first.
+bool better(const Step& a, const Step& b) {
+  if (a.excess != b.excess) return a.excess < b.excess;
+  return a.objective < b.objective;
+}
+
+// The best step on [0, 1] by `better`: a uniform grid, then golden-section search in the
 // bracket around the best grid point (the objective along the segment is smooth but need not
 // be unimodal, hence the grid first).
 Step line_search(const ScaProblem& problem, const std::vector<double>& from,
-                 const std::vector<double>& to, double j0, const ScaOptions& o) {
+                 const std::vector<double>& to, const Step& start, const ScaOptions& o) {
   const auto value = [&](double omega) {
     const std::vector<double> z = along(from, to, omega);
-    if (problem.violation(z) > o.feasibility_tolerance) {
-      return std::numeric_limits<double>::infinity();
-    }
+    const double v = problem.violation(z);
     const double j = problem.objective(z);
-    return std::isnan(j) ? std::numeric_limits<double>::infinity() : j;
+    if (std::isnan(v) || std::isnan(j)) {
+      return Step{omega, std::numeric_limits<double>::infinity(),
+                  std::numeric_limits<double>::infinity()};
+    }
+    return Step{omega, j, std::max(0.0, v - o.feasibility_tolerance)};
   };
-  Step best{0.0, j0};
+  Step best = start;
   const int grid = std::max(1, o.line_search_grid);
   for (int k = 1; k <= grid; ++k) {
-    const double omega = static_cast<double>(k) / grid;
-    const double j = value(omega);
-    if (j < best.objective) best = {omega, j};
+    const Step c = value(static_cast<double>(k) / grid);
+    if (better(c, best)) best = c;
   }
   double lo = std::max(0.0, best.omega - 1.0 / grid);
   double hi = std::min(1.0, best.omega + 1.0 / grid);
   const double r = (std::sqrt(5.0) - 1.0) / 2.0;
-  double c = hi - r * (hi - lo), d = lo + r * (hi - lo);
-  double jc = value(c), jd = value(d);
+  Step c = value(hi - r * (hi - lo)), d = value(lo + r * (hi - lo));
   for (int k = 0; k < o.line_search_refinements; ++k) {
-    if (jc < jd) {
-      hi = d, d = c, jd = jc, c = hi - r * (hi - lo), jc = value(c);
+    if (better(c, d)) {
+      hi = d.omega, d = c, c = value(hi - r * (hi - lo));
     } else {
-      lo = c, c = d, jc = jd, d = lo + r * (hi - lo), jd = value(d);
+      lo = c.omega, c = d, d = value(lo + r * (hi - lo));
     }
   }
-  if (jc < best.objective) best = {c, jc};
-  if (jd < best.objective) best = {d, jd};
+  if (better(c, best)) best = c;
+  if (better(d, best)) best = d;
   return best;
 }
 
@@ -79,6 +89,8 @@ ScaResult ScaSolver::solve(const ScaProblem& problem, const NlpSolver& inner) co
   CompiledNlp sub(problem.subproblem());  // compiled once; iterations only set parameters
   std::vector<double> z = problem.initial_point();
   double j = problem.objective(z);
+  double excess = std::max(0.0, problem.violation(z) - options_.feasibility_tolerance);
+  if (std::isnan(excess)) excess = std::numeric_limits<double>::infinity();
   result.history.push_back({j, 0.0, problem.metrics(z), "", 0, 0.0});
   WarmStart warm;  // multipliers of the last subproblem that succeeded
   bool have_warm = false;
@@ -113,10 +125,12 @@ ScaResult ScaSolver::solve(const ScaProblem& problem, const NlpSolver& inner) co
       warm.z_lower = s.z_lower;
       warm.z_upper = s.z_upper;
     }
-    const Step step = line_search(problem, z, s.x, j, options_);
+    const Step step = line_search(problem, z, s.x, {0.0, j, excess}, options_);
     const double j_old = j;
+    const bool was_feasible = excess == 0.0;
     z = along(z, s.x, step.omega);
     j = step.objective;
+    excess = step.excess;
     it.objective = j;
     it.omega = step.omega;
     it.metrics = problem.metrics(z);
@@ -126,13 +140,21 @@ ScaResult ScaSolver::solve(const ScaProblem& problem, const NlpSolver& inner) co
       result.status = "Inner_Solver_Failed: " + s.status;
       break;
     }
-    if (std::abs(j - j_old) <= options_.relative_tolerance * std::abs(j_old)) {
+    if (excess > 0.0 && step.omega == 0.0) {
+      result.status = "Infeasible: no step reduces the violation";
+      break;
+    }
+    if (was_feasible && std::abs(j - j_old) <= options_.relative_tolerance * std::abs(j_old)) {
       result.converged = true;
       result.status = "Converged";
       break;
     }
   }
   result.point = z;
+  result.feasible = excess == 0.0;
+  if (!result.feasible && result.status.rfind("Infeasible", 0) != 0) {
+    result.status = "Infeasible: " + result.status;
+  }
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
 }

@@ -8,7 +8,11 @@
 //              among feasible points (eqs. 54-55): a grid, then golden-section refinement
 //     z(l) = z(l-1) + omega* (z* - z(l-1))
 //   until |J(l) - J(l-1)| <= rel_tol |J(l-1)| or l = max_iterations.
-// omega = 0 is always a candidate, so J never increases. An inner solve that fails is
+// omega = 0 is always a candidate, so J never increases once an iterate is feasible. From an
+// infeasible start (a rate floor or CRB cap its start path misses) the line search ranks
+// points by violation first, so the iterates move towards feasibility; the relative-change test
+// applies only between feasible iterates, and an infeasible iterate that no step improves ends
+// the loop ("Infeasible: ...", feasible false). An inner solve that fails is
 // reported in the iteration record and in the result; SCA then stops at its last iterate.
 #pragma once
 
@@ -47,7 +51,9 @@ struct ScaIteration {
 struct ScaResult {
   std::vector<double> point;
   bool converged = false;  // the relative-change test was met
-  std::string status;      // "Converged", "Iteration_Limit", "Inner_Solver_Failed: <status>"
+  bool feasible = true;    // the final point meets the constraints (violation <= tolerance)
+  // "Converged", "Iteration_Limit", "Inner_Solver_Failed: <status>", "Infeasible: <...>"
+  std::string status;
   int iterations = 0;
   double wall_s = 0.0;
   std::vector<ScaIteration> history;  // entry 0: the initial point (omega 0, no inner solve)

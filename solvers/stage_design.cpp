@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #include "isac/problems/direct_stage_nlp.hpp"
@@ -13,6 +14,7 @@ namespace isac {
 namespace {
 
 void check_setup(const StageSetup& setup) {
+  check_objective(setup);
   if (setup.n_waypoints < 1) {
     throw std::invalid_argument("stage design: n_waypoints = " + std::to_string(setup.n_waypoints) +
                                 ", must be at least 1");
@@ -62,6 +64,24 @@ void add_cost(StageDesign& d, const StageDesign& part) {
   d.inner_solve_s += part.inner_solve_s;
   d.evaluation_s += part.evaluation_s;
   d.linear_solver_s += part.linear_solver_s;
+}
+
+// The contract's treatment of a floor or cap that the design returned does not meet.
+void mark_constraint(StageDesign& d, const StageSetup& setup) {
+  d.infeasible = !d.metrics.constraint_met;
+  if (!d.infeasible) return;
+  d.success = false;
+  static const std::string kPrefix = "Infeasible_Constraint: ";
+  if (d.status.rfind(kPrefix, 0) == 0) return;
+  char what[160];
+  if (setup.objective == "rate-floor") {
+    std::snprintf(what, sizeof what, "rate floor %.6g bit/s not met (mean rate %.6g bit/s)",
+                  setup.rate_floor_bps, d.metrics.rate_avg_bps);
+  } else {
+    std::snprintf(what, sizeof what, "CRB cap %.6g m^2 not met (CRB~ %.6g m^2)", setup.crb_cap_m2,
+                  d.metrics.crb_design_m2);
+  }
+  d.status = kPrefix + what + "; " + d.status;
 }
 
 void record(StageDesign& d, const StageMetrics& m) {
@@ -154,6 +174,7 @@ StageDesign MultistartDesigner::design(const ModelConstants& k, const StageSetup
     }
   }
   best.status = "kept " + best.start + " (" + status + ")";
+  mark_constraint(best, setup);
   best.iterations = cost.iterations;
   best.inner_iterations = cost.inner_iterations;
   best.inner_solve_s = cost.inner_solve_s;
@@ -240,6 +261,7 @@ StageDesign DirectDesigner::design(const ModelConstants& k, const StageSetup& se
     d.status += " (the SCA design kept)";
   }
   d.fell_back = !improved;
+  mark_constraint(d, setup);
   record(d, d.metrics);
   d.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return d;
@@ -275,7 +297,7 @@ StageDesign ScaDesigner::design(const ModelConstants& k, const StageSetup& setup
   d.status = r.status;
   // Reaching the iteration cap is not a failure: every iterate is feasible and no worse than the
   // one before. Only an inner solver failure is.
-  d.success = r.converged || r.status == "Iteration_Limit";
+  d.success = r.feasible && (r.converged || r.status == "Iteration_Limit");
   d.iterations = r.iterations;
   d.inner_solve_s = r.inner_wall_s;  // inner_iterations: summed over the history below
   d.evaluation_s = r.inner_evaluation_s;
@@ -286,10 +308,12 @@ StageDesign ScaDesigner::design(const ModelConstants& k, const StageSetup& setup
     d.rate_history.push_back(it.metrics.at("rate_avg_bps"));
     d.inner_iterations += it.inner_iterations;
   }
-  // Every SCA iterate passed the exact feasibility check of the line search (omega = 0 keeps
-  // the previous iterate), so the final point is the last feasible iterate by construction.
+  // Every SCA iterate after a feasible one passed the exact feasibility check of the line
+  // search (omega = 0 keeps the previous iterate), so the final point is the last feasible
+  // iterate by construction; only a floor or cap never met leaves it infeasible (marked).
   d.waypoints = problem.waypoints(r.point);
   d.metrics = evaluate_stage(k, setup, problem.data(), d.waypoints);
+  mark_constraint(d, setup);
   d.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return d;
 }
@@ -323,6 +347,8 @@ StageDesign PolishedDesigner::design(const ModelConstants& k, const StageSetup& 
   // still names both).
   d.success = direct_better ? direct.success : sca.success;
   d.fell_back = sca.fell_back && !direct_better;
+  d.infeasible = false;  // re-judged for the design kept
+  mark_constraint(d, setup);
   d.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return d;
 }

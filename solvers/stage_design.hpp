@@ -6,6 +6,10 @@
 //    point, the method returns its last feasible iterate instead and sets `fell_back`.
 //  - A solver failure is never hidden: `status` carries the solver's own status text and
 //    `success` is false. design() throws only for invalid input (std::invalid_argument).
+//  - Constrained objectives (StageSetup::objective "rate-floor" or "crb-cap"): a design that
+//    does not meet its floor or cap under the exact model is returned as the best point found,
+//    with `infeasible` set, `success` false and a status that starts with
+//    "Infeasible_Constraint: " and names the bound and the value reached. It is never relaxed.
 //  - A new method (another NLP solver, another convexification) implements StageDesigner and
 //    registers a name in make_stage_designer.
 #pragma once
@@ -32,6 +36,7 @@ struct StageDesign {
   std::string status;
   bool success = false;
   bool fell_back = false;
+  bool infeasible = false;  // the objective's rate floor or CRB cap is not met (see above)
   bool from_cache = false;  // returned by a DesignCache (solve_s is the original design's)
   double solve_s = 0.0;
   // Where solve_s went (s): inside the NLP solver runs, and of that in the project's
