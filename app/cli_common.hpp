@@ -52,6 +52,7 @@ Command add_montecarlo_command(CLI::App& root);
 Command add_sweep_command(CLI::App& root);
 Command add_merge_command(CLI::App& root);
 Command add_check_command(CLI::App& root);
+Command add_pareto_command(CLI::App& root);
 
 // One-line summary of a mission for stdout.
 std::string mission_summary(const MissionResult& r);

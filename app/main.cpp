@@ -1,6 +1,6 @@
 // isac: trajectory design for a UAV that serves a user and localises a target (ISAC).
 //
-//   isac solve | mission | montecarlo | sweep | merge | check  [flags]     (isac --help)
+//   isac solve | mission | montecarlo | sweep | merge | check | pareto  [flags]     (isac --help)
 //
 // Exit codes: 0 success, 2 bad input, 3 solver failure (or a failed derivative check).
 #include <iostream>
@@ -17,7 +17,8 @@ int main(int argc, char** argv) {
   root.require_subcommand(1);
   std::vector<Command> commands{add_solve_command(root),      add_mission_command(root),
                                 add_montecarlo_command(root), add_sweep_command(root),
-                                add_merge_command(root),      add_check_command(root)};
+                                add_merge_command(root),      add_check_command(root),
+                                add_pareto_command(root)};
   CLI::App* keys = root.add_subcommand("keys", "List the scenario keys with defaults and meaning");
   try {
     root.parse(argc, argv);

@@ -39,9 +39,7 @@ ScaStageProblem::ScaStageProblem(const ModelConstants& k, const StageSetup& setu
       setup_(setup),
       data_(stage_data(k, setup)),
       nlp_("sca_P2'''"),
-      symbols_(nlp_, k,
-               setup.initial_waypoints.empty() ? initial_stage_path(k, setup)
-                                               : setup.initial_waypoints) {
+      symbols_(nlp_, k, design_start_path(k, setup)) {
   const StageSymbols& s = symbols_;
   const int n = s.n();
   const double length = s.length_scale_m();

@@ -207,6 +207,21 @@ double objective_value(const ObjectiveWeights& w, double crb_m2, double rate_bps
   return w.crb * crb_m2 - w.rate * rate_bps;
 }
 
+std::vector<Vec2> design_start_path(const ModelConstants& k, const StageSetup& setup) {
+  if (!setup.initial_waypoints.empty()) return setup.initial_waypoints;
+  std::vector<Vec2> best = initial_stage_path(k, setup);
+  if (setup.objective == "weighted") return best;
+  const StageData data = stage_data(k, setup);
+  double least = evaluate_stage(k, setup, data, best).constraint_violation;
+  for (const std::string& family : start_families()) {
+    if (least <= kFeasibilityTolerance) break;
+    std::vector<Vec2> path = start_path(k, setup, family);
+    const double v = evaluate_stage(k, setup, data, path).constraint_violation;
+    if (v < least) least = v, best = std::move(path);
+  }
+  return best;
+}
+
 StageSetup first_stage_setup(const Scenario& sc) {
   StageSetup s;
   s.start = sc.uav.base;

@@ -106,6 +106,14 @@ const std::vector<std::string>& start_families();
 std::vector<Vec2> start_path(const ModelConstants& k, const StageSetup& setup,
                              const std::string& family);
 
+// The start path of a design: setup.initial_waypoints when given, else the straight path,
+// except that for a constrained objective whose straight path misses its floor or cap, the
+// start family that misses it least (start_families() order on ties; none misses it: the
+// first that meets it). SCA needs this: from a start far below a rate floor its convex
+// subproblems are infeasible (the rate bound is tight only near the start) and each costs
+// Ipopt's whole iteration limit (measured: 2035 -> see docs/METHODS.md).
+std::vector<Vec2> design_start_path(const ModelConstants& k, const StageSetup& setup);
+
 ObjectiveWeights objective_weights(const ModelConstants& k, const StageSetup& setup);
 StageData stage_data(const ModelConstants& k, const StageSetup& setup);
 

@@ -267,9 +267,35 @@ StageDesign DirectDesigner::design(const ModelConstants& k, const StageSetup& se
   return d;
 }
 
-StageDesign ScaDesigner::design(const ModelConstants& k, const StageSetup& setup) const {
-  check_setup(setup);
+StageDesign ScaDesigner::design(const ModelConstants& k, const StageSetup& given) const {
+  check_setup(given);
   const auto t0 = std::chrono::steady_clock::now();
+  // Phase 1 for a constrained objective whose start misses its floor or cap: the weighted
+  // extreme design that pushes towards it (comm-only for a floor, sensing-only for a cap)
+  // becomes the start. From a start far from the bound, the convex subproblems are
+  // infeasible (the rate bound and the CRB model are tight only near their point) and Ipopt
+  // spends its whole iteration limit on each, or fails (measured on stage 1 at a 6.58 Mbit/s
+  // floor: 1083 inner iterations and a verdict that flipped with a 0.01 J change of budget).
+  StageSetup setup = given;
+  StageDesign phase1;
+  bool have_phase1 = false;
+  if (setup.objective != "weighted") {
+    const std::vector<Vec2> start = design_start_path(k, setup);
+    const StageData data = stage_data(k, setup);
+    if (!evaluate_stage(k, setup, data, start).constraint_met) {
+      StageSetup extreme = setup;
+      extreme.objective = "weighted";
+      extreme.scaling = "paper";
+      extreme.eta = setup.objective == "rate-floor" ? 0.0 : 1.0;
+      extreme.initial_waypoints = start;
+      phase1 = design(k, extreme);
+      have_phase1 = true;
+      if (evaluate_stage(k, setup, data, phase1.waypoints).constraint_violation <
+          evaluate_stage(k, setup, data, start).constraint_violation) {
+        setup.initial_waypoints = phase1.waypoints;
+      }
+    }
+  }
   const ScaStageProblem problem(
       k, setup, {.proximal = options_.sca_proximal, .crb_curvature = options_.sca_crb_curvature});
   const StageMetrics m0 =
@@ -313,6 +339,13 @@ StageDesign ScaDesigner::design(const ModelConstants& k, const StageSetup& setup
   // iterate by construction; only a floor or cap never met leaves it infeasible (marked).
   d.waypoints = problem.waypoints(r.point);
   d.metrics = evaluate_stage(k, setup, problem.data(), d.waypoints);
+  if (have_phase1) {
+    d.iterations += phase1.iterations;
+    add_cost(d, phase1);
+    d.status += " (started from the " +
+                std::string(setup.objective == "rate-floor" ? "comm" : "sensing") +
+                "-only design: " + phase1.status + ")";
+  }
   mark_constraint(d, setup);
   d.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return d;

@@ -429,7 +429,8 @@ TEST(ScenarioJson, NestedObjectWithEveryKey) {
 
 TEST(ScenarioKeys, TableListsModelKeys) {
   const std::vector<std::string> keys = scenario_keys();
-  EXPECT_EQ(keys.size(), 35u);  // MODEL.md's keys and design.starts
+  EXPECT_EQ(keys.size(),
+            38u);  // MODEL.md's keys, design.starts, objective, rate_floor_bps, crb_cap_m2
   EXPECT_EQ(keys.front(), "channel.alpha0_db");
   EXPECT_EQ(keys.back(), "estimation.seed");
   const std::string help = scenario_key_help();

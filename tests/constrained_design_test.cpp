@@ -1,0 +1,174 @@
+// Constrained stage designs (design.objective "rate-floor" and "crb-cap") by direct and SCA:
+// the floor or cap holds under the exact model, the constrained design beats or matches the
+// weighted one at the same rate (the knee the weighted sums miss), a floor below the
+// sensing-only rate gives the sensing-only design, an unreachable floor is reported as
+// infeasible; in a mission the floor binds the running mean rate of every stage. Also the
+// "log" scaling: eta means the same at two energies.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "isac/estimation/mission.hpp"
+#include "isac/problems/scenario_io.hpp"
+#include "isac/solvers/stage_design.hpp"
+
+namespace isac {
+namespace {
+
+const ModelConstants& constants() {
+  static const ModelConstants k = ModelConstants::from(default_scenario());
+  return k;
+}
+
+StageSetup stage(const std::string& objective, double eta = 0.5) {
+  StageSetup s = first_stage_setup(default_scenario());  // N = 25 from the base, 35 kJ
+  s.objective = objective;
+  s.eta = eta;
+  return s;
+}
+
+// The design's numbers recomputed with the exact model from its waypoints alone.
+StageMetrics exact(const StageSetup& setup, const StageDesign& d) {
+  return evaluate_stage(constants(), setup, stage_data(constants(), setup), d.waypoints);
+}
+
+class Constrained : public ::testing::TestWithParam<std::string> {};
+
+// The sensing-only optimum of stage 1 flies at 6.536 Mbit/s, the comm-only one at 6.62 Mbit/s
+// (examples/crb_with_rate_floor): 6.58 Mbit/s lies between, so the floor binds.
+TEST_P(Constrained, RateFloorHoldsUnderTheExactModel) {
+  StageSetup setup = stage("rate-floor");
+  setup.rate_floor_bps = 6.58e6;
+  const StageDesign d = make_stage_designer(GetParam())->design(constants(), setup);
+  const StageMetrics m = exact(setup, d);
+  EXPECT_TRUE(d.success) << d.status;
+  EXPECT_FALSE(d.infeasible);
+  EXPECT_TRUE(m.feasible) << m.max_relative_violation;
+  EXPECT_GE(m.rate_avg_bps, setup.rate_floor_bps * (1.0 - kFeasibilityTolerance));
+  EXPECT_LE(m.rate_avg_bps, setup.rate_floor_bps * 1.001);  // active: sensing wants less
+}
+
+TEST_P(Constrained, CrbCapHoldsUnderTheExactModel) {
+  StageSetup setup = stage("crb-cap");
+  setup.crb_cap_m2 = 0.06;  // between the sensing-only 0.0531 and the comm-only CRB~
+  const StageDesign d = make_stage_designer(GetParam())->design(constants(), setup);
+  const StageMetrics m = exact(setup, d);
+  EXPECT_TRUE(d.success) << d.status;
+  EXPECT_TRUE(m.feasible) << m.max_relative_violation;
+  EXPECT_LE(m.crb_design_m2, setup.crb_cap_m2 * (1.0 + kFeasibilityTolerance));
+  EXPECT_GT(m.rate_avg_bps, 6.54e6);  // more than the sensing-only design's rate
+}
+
+TEST_P(Constrained, FloorBelowTheSensingOnlyRateGivesTheSensingOnlyDesign) {
+  StageSetup setup = stage("rate-floor");
+  setup.rate_floor_bps = 6.0e6;
+  const auto designer = make_stage_designer(GetParam());
+  const StageDesign floor = designer->design(constants(), setup);
+  const StageDesign sensing = designer->design(constants(), stage("weighted", 1.0));
+  EXPECT_TRUE(floor.success) << floor.status;
+  EXPECT_NEAR(floor.metrics.crb_design_m2, sensing.metrics.crb_design_m2,
+              1e-3 * sensing.metrics.crb_design_m2);
+  EXPECT_NEAR(floor.metrics.rate_avg_bps, sensing.metrics.rate_avg_bps, 1e3);
+}
+
+// The knee: the weighted design at eta = 0.5 (paper scaling) has some rate R_w and CRB~ C_w;
+// the rate-floor design at R_w reaches a CRB~ no larger, the CRB-cap design at C_w a rate no
+// smaller (the weighted design is one feasible point of each).
+TEST_P(Constrained, BeatsOrMatchesTheWeightedDesignAtTheSameRate) {
+  const auto designer = make_stage_designer(GetParam());
+  const StageDesign w = designer->design(constants(), stage("weighted", 0.5));
+  StageSetup floor = stage("rate-floor");
+  floor.rate_floor_bps = w.metrics.rate_avg_bps;
+  const StageDesign f = designer->design(constants(), floor);
+  EXPECT_TRUE(f.success) << f.status;
+  EXPECT_LE(f.metrics.crb_design_m2, w.metrics.crb_design_m2 * (1.0 + 1e-4));
+  StageSetup cap = stage("crb-cap");
+  cap.crb_cap_m2 = w.metrics.crb_design_m2;
+  const StageDesign c = designer->design(constants(), cap);
+  EXPECT_TRUE(c.success) << c.status;
+  EXPECT_GE(c.metrics.rate_avg_bps, w.metrics.rate_avg_bps * (1.0 - 1e-6));
+}
+
+// Above the comm-only optimum's 6.62 Mbit/s no first stage can meet the floor.
+TEST_P(Constrained, UnreachableFloorIsReportedInfeasible) {
+  StageSetup setup = stage("rate-floor");
+  setup.rate_floor_bps = 8e6;
+  DesignOptions o;
+  o.sca.max_iterations = 5;     // the verdict, not the effort, is under test
+  o.direct_sca_rescue = false;  // (the ladder would only repeat it)
+  o.starts = {"straight"};
+  const StageDesign d = make_stage_designer(GetParam(), o)->design(constants(), setup);
+  EXPECT_TRUE(d.infeasible);
+  EXPECT_FALSE(d.success);
+  EXPECT_EQ(d.status.rfind("Infeasible_Constraint: rate floor 8e+06 bit/s not met", 0), 0u)
+      << d.status;
+  EXPECT_LT(exact(setup, d).rate_avg_bps, setup.rate_floor_bps);
+}
+
+INSTANTIATE_TEST_SUITE_P(Methods, Constrained, ::testing::Values("direct", "sca"));
+
+// In a mission the floor binds the running whole-mission mean rate (eq. 33) at every stage.
+TEST(ConstrainedMission, RateFloorHoldsForTheRunningMeanOfEveryStage) {
+  Scenario sc = default_scenario();
+  sc.uav.energy_j = 20000.0;
+  sc.design.objective = "rate-floor";
+  sc.design.rate_floor_bps = 6.5e6;
+  MissionOptions o;
+  o.approach = "tradeoff";
+  o.method = "direct";
+  const MissionResult r = run_mission(sc, o);
+  ASSERT_GE(r.stages.size(), 2u);
+  EXPECT_EQ(r.infeasible_stages, 0);
+  EXPECT_FALSE(r.solver_failure);
+  const ModelConstants k = ModelConstants::from(sc);
+  std::size_t flown = 0;
+  for (const StageRecord& s : r.stages) {
+    flown += static_cast<std::size_t>(s.waypoints);
+    const std::vector<Vec2> so_far(r.waypoints.begin(),
+                                   r.waypoints.begin() + static_cast<std::ptrdiff_t>(flown));
+    EXPECT_GE(rate_sum_bps(k, so_far) / static_cast<double>(flown),
+              sc.design.rate_floor_bps * (1.0 - kFeasibilityTolerance));
+  }
+  EXPECT_GE(r.metrics.rate_avg_bps, sc.design.rate_floor_bps * (1.0 - kFeasibilityTolerance));
+  for (const StageSetup& s : stage_setups_of(sc, r)) EXPECT_EQ(s.objective, "rate-floor");
+  // comm-only and sensing-only stay the weighted benchmarks.
+  o.approach = "sensing-only";
+  for (const StageSetup& s : stage_setups_of(sc, run_mission(sc, o))) {
+    EXPECT_EQ(s.objective, "weighted");
+  }
+}
+
+TEST(ConstrainedKeys, AreValidatedLikeEveryKey) {
+  Scenario s = default_scenario();
+  apply_override(s, "design.objective=rate-floor");
+  apply_override(s, "design.rate_floor_bps=6.5e6");
+  EXPECT_NO_THROW(validate_scenario(s));
+  EXPECT_EQ(first_stage_setup(s).objective, "rate-floor");
+  EXPECT_EQ(first_stage_setup(s).rate_floor_bps, 6.5e6);
+  const auto message = [](const std::string& assignment) {
+    Scenario t = default_scenario();
+    try {
+      apply_override(t, assignment);
+      validate_scenario(t);
+    } catch (const ScenarioError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message("design.objective=floor").find("design.objective = \"floor\" is not allowed"),
+            std::string::npos);
+  EXPECT_NE(message("design.objective=floor").find("\"rate-floor\""), std::string::npos);
+  EXPECT_NE(message("design.rate_floor_bps=-1").find("design.rate_floor_bps = -1 must be >= 0"),
+            std::string::npos);
+  EXPECT_NE(message("design.crb_cap_m2=0").find("design.crb_cap_m2 = 0 must be > 0"),
+            std::string::npos);
+  EXPECT_NE(message("design.scaling=logs").find("\"log\""), std::string::npos);
+  StageSetup bad = stage("rate-floor");
+  bad.rate_floor_bps = NAN;
+  EXPECT_THROW(make_stage_designer("direct")->design(constants(), bad), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace isac
