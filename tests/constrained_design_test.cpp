@@ -11,6 +11,7 @@
 #include <string>
 
 #include "isac/estimation/mission.hpp"
+#include "isac/estimation/pareto.hpp"
 #include "isac/problems/scenario_io.hpp"
 #include "isac/solvers/stage_design.hpp"
 
@@ -168,6 +169,73 @@ TEST(ConstrainedKeys, AreValidatedLikeEveryKey) {
   StageSetup bad = stage("rate-floor");
   bad.rate_floor_bps = NAN;
   EXPECT_THROW(make_stage_designer("direct")->design(constants(), bad), std::invalid_argument);
+}
+
+// Where a weighted design sits on the stage's front, by rate: 0 at the sensing-only design,
+// 1 at the comm-only design.
+double front_position(double energy_j, const std::string& scaling, double eta) {
+  Scenario sc = default_scenario();
+  sc.uav.energy_j = energy_j;
+  const ModelConstants k = ModelConstants::from(sc);
+  const auto designer = make_stage_designer("direct");
+  const auto rate = [&](double e, const std::string& scale) {
+    StageSetup s = first_stage_setup(sc);
+    s.eta = e;
+    s.scaling = scale;
+    return designer->design(k, s).metrics.rate_avg_bps;
+  };
+  const double sensing = rate(1.0, "paper"), comm = rate(0.0, "paper");
+  return (rate(eta, scaling) - sensing) / (comm - sensing);
+}
+
+// Measured (docs/METHODS.md): at eta = 0.5 the paper scaling sits at 0.43 of the front at
+// 10 kJ and at 0.88 at 40 kJ; the log scaling at 0.045 and 0.032.
+TEST(LogScaling, EtaMeansTheSameAtTwoEnergies) {
+  const double log_low = front_position(10000.0, "log", 0.5);
+  const double log_high = front_position(40000.0, "log", 0.5);
+  EXPECT_NEAR(log_low, log_high, 0.05);
+  EXPECT_GT(log_low, 0.0);
+  const double paper_low = front_position(10000.0, "paper", 0.5);
+  const double paper_high = front_position(40000.0, "paper", 0.5);
+  EXPECT_GT(std::abs(paper_low - paper_high), 0.3);  // what the log scaling removes
+}
+
+TEST(Pareto, FrontIsMonotoneAndTheCsvHasItsColumns) {
+  StageSetup setup = first_stage_setup(default_scenario());
+  ParetoOptions o;
+  o.points = 5;
+  o.etas = {0.5};
+  o.true_target = default_scenario().scene.target;
+  const ParetoResult r = trace_stage_front(constants(), setup, o);
+  ASSERT_EQ(r.front.size(), 5u);
+  for (std::size_t i = 0; i < r.front.size(); ++i) {
+    const ParetoPoint& p = r.front[i];
+    EXPECT_TRUE(p.success && !p.infeasible) << i << ": " << p.status;
+    EXPECT_GE(p.rate_avg_bps, p.rate_floor_bps * (1.0 - kFeasibilityTolerance));
+    if (i == 0) continue;
+    EXPECT_GT(p.rate_avg_bps, r.front[i - 1].rate_avg_bps);
+    EXPECT_GE(p.crb_m2, r.front[i - 1].crb_m2 * (1.0 - 1e-6));
+  }
+  EXPECT_GT(r.knee, 0);
+  EXPECT_LT(r.knee, 4);
+  // One weighted point per scaling, none better than the front: the front point with the
+  // largest rate not above the weighted point's has a CRB~ no larger (the front is monotone).
+  ASSERT_EQ(r.weighted.size(), objective_scalings().size());
+  for (const ParetoPoint& w : r.weighted) {
+    const ParetoPoint* below = &r.front.front();
+    for (const ParetoPoint& f : r.front) {
+      if (f.rate_avg_bps <= w.rate_avg_bps) below = &f;
+    }
+    EXPECT_LE(below->crb_m2, w.crb_m2 * (1.0 + 1e-4)) << w.kind;
+  }
+  const std::string csv = pareto_csv(r);
+  EXPECT_EQ(csv.substr(0, csv.find('\n')),
+            "kind,eta,rate_floor_bps,rate_avg_bps,crb_m2,crb_true_m2,energy_j,success,infeasible,"
+            "knee");
+  EXPECT_NE(csv.find("\nweighted:log,0.5,"), std::string::npos);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 5 + 3);
+  o.points = 1;
+  EXPECT_THROW(trace_stage_front(constants(), setup, o), std::invalid_argument);
 }
 
 }  // namespace
