@@ -122,7 +122,7 @@ class Cli : public ::testing::Test {
 // ---- help and listings -------------------------------------------------------------------
 
 const std::vector<std::string> kSubcommands{"solve", "mission", "montecarlo", "sweep",
-                                            "merge", "check",   "keys"};
+                                            "merge", "check",   "keys",       "pareto"};
 
 TEST_F(Cli, HelpListsTheSubcommands) {
   const RunResult r = isac("--help");
@@ -141,7 +141,8 @@ TEST_F(Cli, EverySubcommandHasHelp) {
       {"sweep", {"--key", "--values", "--approaches", "--runs", "--threads", "--shard", "--out"}},
       {"merge", {"--out"}},
       {"check", {"--scenario", "--set", "--points", "--tol"}},
-      {"keys", {}}};
+      {"keys", {}},
+      {"pareto", {"--scenario", "--set", "--method", "--n", "--points", "--etas", "--out"}}};
   for (const auto& [command, expected] : flags) {
     const RunResult r = isac(command + " --help");
     EXPECT_EQ(r.rc, 0) << command << ":\n" << r.output;
@@ -280,6 +281,30 @@ TEST_F(Cli, SolveWritesOneStage) {
   EXPECT_EQ(j.at("waypoints").size(), 10u);
   EXPECT_EQ(j.at("stages").size(), 1u);
   EXPECT_EQ(j.at("hover_indices"), json::array({5, 10}));
+}
+
+// A constrained stage that cannot meet its floor exits with 3 and says so; one that can
+// reports the floor met; pareto writes its CSV and plot.
+TEST_F(Cli, ConstrainedSolveAndPareto) {
+  const RunResult ok = isac(
+      "solve --method direct --set design.objective=rate-floor "
+      "--set design.rate_floor_bps=6.58e6");
+  EXPECT_EQ(ok.rc, 0) << ok.output;
+  EXPECT_NE(ok.output.find("mean rate 6.58e+06 bit/s"), std::string::npos) << ok.output;
+  const RunResult bad = isac(
+      "solve --method sca --set design.objective=rate-floor "
+      "--set design.rate_floor_bps=8e6");
+  EXPECT_EQ(bad.rc, 3) << bad.output;
+  EXPECT_NE(bad.output.find("infeasible stage 1: Infeasible_Constraint: rate floor 8e+06"),
+            std::string::npos)
+      << bad.output;
+  const RunResult p = isac("pareto --method direct --points 3 --etas 0.5 --out '" +
+                           (dir_ / "pareto").string() + "'");
+  ASSERT_EQ(p.rc, 0) << p.output;
+  const std::string csv = read_text(dir_ / "pareto" / "pareto.csv");
+  EXPECT_EQ(csv.rfind("kind,eta,rate_floor_bps,rate_avg_bps,crb_m2,", 0), 0u) << csv;
+  EXPECT_NE(csv.find("\nweighted:paper,0.5,"), std::string::npos) << csv;
+  EXPECT_NE(p.output.find("knee:"), std::string::npos) << p.output;
 }
 
 // ---- bad input ---------------------------------------------------------------------------
