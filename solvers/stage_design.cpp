@@ -98,6 +98,9 @@ SolverOptions DesignOptions::default_ipopt_options() {
 
 std::vector<std::string> stage_designer_names() { return {"sca", "direct", "sca+direct"}; }
 
+std::unique_ptr<StageDesigner> make_unconstrained(const std::string& method,
+                                                  const DesignOptions& options);
+
 namespace {
 
 std::unique_ptr<StageDesigner> make_single(const std::string& method,
@@ -111,8 +114,62 @@ std::unique_ptr<StageDesigner> make_single(const std::string& method,
 
 }  // namespace
 
+namespace {
+
+// The constrained objectives around any designer. When the start path misses the floor (cap),
+// the comm-only (sensing-only) design of the same designer is made first: if even it misses
+// the bound, the stage is infeasible and that design, the best rate (CRB~) found, is returned
+// as such without a constrained solve (which would only spend Ipopt's iteration limit on an
+// empty feasible set: a 30 kJ mission with an unreachable floor took 446 s); otherwise the
+// constrained design starts from it.
+class ConstrainedDesigner : public StageDesigner {
+ public:
+  explicit ConstrainedDesigner(std::unique_ptr<StageDesigner> base) : base_(std::move(base)) {}
+  std::string name() const override { return base_->name(); }
+  StageDesign design(const ModelConstants& k, const StageSetup& setup) const override {
+    check_setup(setup);
+    if (setup.objective == "weighted") return base_->design(k, setup);
+    const StageData data = stage_data(k, setup);
+    if (evaluate_stage(k, setup, data, design_start_path(k, setup)).constraint_met) {
+      return base_->design(k, setup);
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    const bool floor = setup.objective == "rate-floor";
+    StageSetup extreme = setup;
+    extreme.objective = "weighted";
+    extreme.scaling = "paper";
+    extreme.eta = floor ? 0.0 : 1.0;
+    StageDesign first = base_->design(k, extreme);
+    const std::string what = floor ? "comm-only" : "sensing-only";
+    first.metrics = evaluate_stage(k, setup, data, first.waypoints);
+    if (!first.metrics.constraint_met) {
+      first.status = "the " + what + " design misses it too (" + first.status + ")";
+      mark_constraint(first, setup);
+      return first;
+    }
+    StageSetup from = setup;
+    from.initial_waypoints = first.waypoints;
+    StageDesign d = base_->design(k, from);
+    d.iterations += first.iterations;
+    add_cost(d, first);
+    d.status += " (started from the " + what + " design)";
+    d.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return d;
+  }
+
+ private:
+  std::unique_ptr<StageDesigner> base_;
+};
+
+}  // namespace
+
 std::unique_ptr<StageDesigner> make_stage_designer(const std::string& method,
                                                    const DesignOptions& options) {
+  return std::make_unique<ConstrainedDesigner>(make_unconstrained(method, options));
+}
+
+std::unique_ptr<StageDesigner> make_unconstrained(const std::string& method,
+                                                  const DesignOptions& options) {
   std::unique_ptr<StageDesigner> base = make_single(method, options);
   const std::vector<std::string>& families = start_families();
   const std::vector<std::string> starts =

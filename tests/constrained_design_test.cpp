@@ -110,6 +110,40 @@ TEST_P(Constrained, UnreachableFloorIsReportedInfeasible) {
 
 INSTANTIATE_TEST_SUITE_P(Methods, Constrained, ::testing::Values("direct", "sca"));
 
+// The SCA designer on its own (without make_stage_designer's comm-only check): its line
+// search ranks violation first, and a floor it never meets ends "Infeasible".
+TEST(ConstrainedSca, UnreachableFloorEndsInfeasibleWithoutTheWrapper) {
+  StageSetup setup = stage("rate-floor");
+  setup.rate_floor_bps = 8e6;
+  DesignOptions o;
+  o.sca.max_iterations = 5;
+  const StageDesign d = ScaDesigner(o).design(constants(), setup);
+  EXPECT_TRUE(d.infeasible);
+  EXPECT_FALSE(d.success);
+  EXPECT_NE(d.status.find("Infeasible_Constraint: rate floor 8e+06"), std::string::npos)
+      << d.status;
+}
+
+// A floor above what stage 1 can reach from the base (6.62 Mbit/s) but below what the whole
+// mission can: stages 1 and 2 are infeasible (flown as their comm-only designs, the most rate
+// found), counted apart from solver failures, and stage 3 brings the mission to the floor.
+TEST(ConstrainedMission, InfeasibleStagesAreCountedApart) {
+  Scenario sc = default_scenario();
+  sc.uav.energy_j = 30000.0;
+  sc.design.objective = "rate-floor";
+  sc.design.rate_floor_bps = 9.05e6;
+  MissionOptions o;
+  o.method = "direct";
+  o.seed = 11;
+  const MissionResult r = run_mission(sc, o);
+  ASSERT_EQ(r.stages.size(), 3u);
+  EXPECT_EQ(r.infeasible_stages, 2);
+  EXPECT_FALSE(r.solver_failure);
+  EXPECT_TRUE(r.stages[0].design.infeasible);
+  EXPECT_FALSE(r.stages[2].design.infeasible) << r.stages[2].design.status;
+  EXPECT_GE(r.metrics.rate_avg_bps, sc.design.rate_floor_bps * (1.0 - kFeasibilityTolerance));
+}
+
 // In a mission the floor binds the running whole-mission mean rate (eq. 33) at every stage.
 TEST(ConstrainedMission, RateFloorHoldsForTheRunningMeanOfEveryStage) {
   Scenario sc = default_scenario();
