@@ -76,12 +76,12 @@ class StageDesigner {
 };
 
 // "sca", "direct" or "sca+direct", wrapped in a MultistartDesigner unless the starts
-// ... (below), and then in the constrained-objective check: for a rate floor (CRB cap) that the
-// start path misses, the comm-only (sensing-only) design is made first; when it misses the
-// bound too the stage is infeasible and that design is returned as such (no constrained solve),
-// else the constrained design starts from it. The starts:
 // (options.starts, or default_starts(method) when empty) are {"straight"}; throws
-// std::invalid_argument naming the valid methods or start families otherwise.
+// std::invalid_argument naming the valid methods or start families otherwise. Every designer
+// it returns handles the constrained objectives the same way: for a rate floor (CRB cap) that
+// the start path misses, the comm-only (sensing-only) design is made first; when it misses the
+// bound too, the stage is infeasible and that design (the most rate, or least CRB~, found) is
+// returned as such without a constrained solve; otherwise the constrained design starts from it.
 std::unique_ptr<StageDesigner> make_stage_designer(const std::string& method,
                                                    const DesignOptions& options = {});
 std::vector<std::string> stage_designer_names();
