@@ -65,12 +65,17 @@ Command add_solve_command(CLI::App& root) {
             const MissionResult r = run_mission(s, o);
             const StageDesign& d = r.stages.front().design;
             std::cout << fmt::format(
-                "{} on {} waypoints (eta {}): {}\n"
+                "{} on {} waypoints ({}): {}\n"
                 "  CRB {:.6g} m^2 (design estimate {:.6g} m^2), mean rate {:.6g} bit/s\n"
                 "  energy {:.1f} of {:.1f} J, {} iterations ({} Ipopt), {:.3f} s\n",
-                d.method, r.waypoints.size(), r.eta, d.status, r.metrics.crb_m2,
-                d.metrics.crb_design_m2, r.metrics.rate_avg_bps, r.metrics.energy_j, s.uav.energy_j,
-                d.iterations, d.inner_iterations, d.solve_s);
+                d.method, r.waypoints.size(),
+                s.design.objective == "rate-floor"
+                    ? fmt::format("rate floor {:.6g} bit/s", s.design.rate_floor_bps)
+                : s.design.objective == "crb-cap"
+                    ? fmt::format("CRB cap {:.6g} m^2", s.design.crb_cap_m2)
+                    : fmt::format("eta {}", r.eta),
+                d.status, r.metrics.crb_m2, d.metrics.crb_design_m2, r.metrics.rate_avg_bps,
+                r.metrics.energy_j, s.uav.energy_j, d.iterations, d.inner_iterations, d.solve_s);
             if (!f->out.empty())
               write_file_atomically(f->out, mission_to_json(r, s).dump(2) + "\n");
             report_problems(r);

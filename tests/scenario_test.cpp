@@ -380,7 +380,7 @@ TEST(ScenarioValidate, EveryNumberMustBeFinite) {
     EXPECT_TRUE(contains(e, "nan")) << key << " gave: " << e;
     ++checked;
   }
-  EXPECT_EQ(checked, 34 - 4 - 2);  // all but 4 integer and 2 string keys
+  EXPECT_EQ(checked, 38 - 4 - 4);  // all but 4 integer and 4 string keys
 }
 
 TEST(ScenarioValidate, ThreeHoverEnergy) {
