@@ -111,7 +111,7 @@ std::vector<Vec2> start_path(const ModelConstants& k, const StageSetup& setup,
 // start family that misses it least (start_families() order on ties; none misses it: the
 // first that meets it). SCA needs this: from a start far below a rate floor its convex
 // subproblems are infeasible (the rate bound is tight only near the start) and each costs
-// Ipopt's whole iteration limit (measured: 2035 -> see docs/METHODS.md).
+// Ipopt's whole iteration limit (docs/METHODS.md, "Constrained designs").
 std::vector<Vec2> design_start_path(const ModelConstants& k, const StageSetup& setup);
 
 ObjectiveWeights objective_weights(const ModelConstants& k, const StageSetup& setup);
