@@ -29,12 +29,18 @@ struct MissionCommandFlags {
   std::string out = "results/mission";
 };
 
-int exit_code(const MissionResult& r) { return r.solver_failure ? kExitSolverFailure : kExitOk; }
+// A stage that missed its rate floor or CRB cap fails the run like a solver failure (exit 3);
+// the message says which.
+int exit_code(const MissionResult& r) {
+  return r.solver_failure || r.infeasible_stages > 0 ? kExitSolverFailure : kExitOk;
+}
 
 void report_problems(const MissionResult& r) {
   for (const std::string& w : r.warnings) std::cerr << "isac: warning: " << w << "\n";
   for (std::size_t i = 0; i < r.stages.size(); ++i) {
-    if (!r.stages[i].design.success) {
+    if (r.stages[i].design.infeasible) {
+      std::cerr << "isac: infeasible stage " << i + 1 << ": " << r.stages[i].design.status << "\n";
+    } else if (!r.stages[i].design.success) {
       std::cerr << "isac: solver failure in stage " << i + 1 << ": " << r.stages[i].design.status
                 << "\n";
     }
@@ -67,12 +73,17 @@ Command add_solve_command(CLI::App& root) {
             const MissionResult r = run_mission(s, o);
             const StageDesign& d = r.stages.front().design;
             std::cout << fmt::format(
-                "{} on {} waypoints (eta {}): {}\n"
+                "{} on {} waypoints ({}): {}\n"
                 "  CRB {:.6g} m^2 (design estimate {:.6g} m^2), mean rate {:.6g} bit/s\n"
                 "  energy {:.1f} of {:.1f} J, {} iterations ({} Ipopt), {:.3f} s\n",
-                d.method, r.waypoints.size(), r.eta, d.status, r.metrics.crb_m2,
-                d.metrics.crb_design_m2, r.metrics.rate_avg_bps, r.metrics.energy_j, s.uav.energy_j,
-                d.iterations, d.inner_iterations, d.solve_s);
+                d.method, r.waypoints.size(),
+                s.design.objective == "rate-floor"
+                    ? fmt::format("rate floor {:.6g} bit/s", s.design.rate_floor_bps)
+                : s.design.objective == "crb-cap"
+                    ? fmt::format("CRB cap {:.6g} m^2", s.design.crb_cap_m2)
+                    : fmt::format("eta {}", r.eta),
+                d.status, r.metrics.crb_m2, d.metrics.crb_design_m2, r.metrics.rate_avg_bps,
+                r.metrics.energy_j, s.uav.energy_j, d.iterations, d.inner_iterations, d.solve_s);
             if (!f->out.empty())
               write_file_atomically(f->out, mission_to_json(r, s).dump(2) + "\n");
             report_problems(r);

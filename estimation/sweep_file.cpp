@@ -51,6 +51,7 @@ const std::vector<Column>& columns() {
       {"waypoints_mean", [](SweepRow& r) -> FieldRef { return &r.summary.waypoints_mean; }, 10},
       {"solve_s_mean", [](SweepRow& r) -> FieldRef { return &r.summary.solve_s_mean; }, 6},
       {"solver_failures", [](SweepRow& r) -> FieldRef { return &r.summary.solver_failures; }},
+      {"infeasible_runs", [](SweepRow& r) -> FieldRef { return &r.summary.infeasible_runs; }},
   };
   return table;
 }
@@ -217,9 +218,17 @@ SweepRow read_row(Lines& in, std::string_view line) {
     }
   }
   if (r.summary.runs < 1) in.fail(starts[6], "column 7 (runs) must be at least 1");
-  if (r.summary.solver_failures > r.summary.runs) {
-    in.fail(starts.back(), fmt::format("column {} (solver_failures) = {} exceeds runs = {}",
-                                       cols.size(), r.summary.solver_failures, r.summary.runs));
+  // Counts of runs cannot exceed the runs (columns found by name, not by position).
+  for (const auto& [name, count] : {std::pair{"solver_failures", r.summary.solver_failures},
+                                    std::pair{"infeasible_runs", r.summary.infeasible_runs}}) {
+    if (count <= r.summary.runs) continue;
+    const auto& table = columns();
+    const auto at = static_cast<std::size_t>(
+        std::find_if(table.begin(), table.end(),
+                     [&](const Column& c) { return std::string_view(c.name) == name; }) -
+        table.begin());
+    in.fail(starts[at], fmt::format("column {} ({}) = {} exceeds runs = {}", at + 1, name, count,
+                                    r.summary.runs));
   }
   return r;
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #include "isac/problems/direct_stage_nlp.hpp"
@@ -13,6 +14,7 @@ namespace isac {
 namespace {
 
 void check_setup(const StageSetup& setup) {
+  check_objective(setup);
   if (setup.n_waypoints < 1) {
     throw std::invalid_argument("stage design: n_waypoints = " + std::to_string(setup.n_waypoints) +
                                 ", must be at least 1");
@@ -64,6 +66,24 @@ void add_cost(StageDesign& d, const StageDesign& part) {
   d.linear_solver_s += part.linear_solver_s;
 }
 
+// The contract's treatment of a floor or cap that the design returned does not meet.
+void mark_constraint(StageDesign& d, const StageSetup& setup) {
+  d.infeasible = !d.metrics.constraint_met;
+  if (!d.infeasible) return;
+  d.success = false;
+  static const std::string kPrefix = "Infeasible_Constraint: ";
+  if (d.status.rfind(kPrefix, 0) == 0) return;
+  char what[160];
+  if (setup.objective == "rate-floor") {
+    std::snprintf(what, sizeof what, "rate floor %.6g bit/s not met (mean rate %.6g bit/s)",
+                  setup.rate_floor_bps, d.metrics.rate_avg_bps);
+  } else {
+    std::snprintf(what, sizeof what, "CRB cap %.6g m^2 not met (CRB~ %.6g m^2)", setup.crb_cap_m2,
+                  d.metrics.crb_design_m2);
+  }
+  d.status = kPrefix + what + "; " + d.status;
+}
+
 void record(StageDesign& d, const StageMetrics& m) {
   d.objective_history.push_back(m.objective);
   d.crb_history.push_back(m.crb_design_m2);
@@ -78,6 +98,9 @@ SolverOptions DesignOptions::default_ipopt_options() {
 
 std::vector<std::string> stage_designer_names() { return {"sca", "direct", "sca+direct"}; }
 
+std::unique_ptr<StageDesigner> make_unconstrained(const std::string& method,
+                                                  const DesignOptions& options);
+
 namespace {
 
 std::unique_ptr<StageDesigner> make_single(const std::string& method,
@@ -91,8 +114,62 @@ std::unique_ptr<StageDesigner> make_single(const std::string& method,
 
 }  // namespace
 
+namespace {
+
+// The constrained objectives around any designer. When the start path misses the floor (cap),
+// the comm-only (sensing-only) design of the same designer is made first: if even it misses
+// the bound, the stage is infeasible and that design, the best rate (CRB~) found, is returned
+// as such without a constrained solve (which would only spend Ipopt's iteration limit on an
+// empty feasible set: a 30 kJ mission with an unreachable floor took 446 s); otherwise the
+// constrained design starts from it.
+class ConstrainedDesigner : public StageDesigner {
+ public:
+  explicit ConstrainedDesigner(std::unique_ptr<StageDesigner> base) : base_(std::move(base)) {}
+  std::string name() const override { return base_->name(); }
+  StageDesign design(const ModelConstants& k, const StageSetup& setup) const override {
+    check_setup(setup);
+    if (setup.objective == "weighted") return base_->design(k, setup);
+    const StageData data = stage_data(k, setup);
+    if (evaluate_stage(k, setup, data, design_start_path(k, setup)).constraint_met) {
+      return base_->design(k, setup);
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    const bool floor = setup.objective == "rate-floor";
+    StageSetup extreme = setup;
+    extreme.objective = "weighted";
+    extreme.scaling = "paper";
+    extreme.eta = floor ? 0.0 : 1.0;
+    StageDesign first = base_->design(k, extreme);
+    const std::string what = floor ? "comm-only" : "sensing-only";
+    first.metrics = evaluate_stage(k, setup, data, first.waypoints);
+    if (!first.metrics.constraint_met) {
+      first.status = "the " + what + " design misses it too (" + first.status + ")";
+      mark_constraint(first, setup);
+      return first;
+    }
+    StageSetup from = setup;
+    from.initial_waypoints = first.waypoints;
+    StageDesign d = base_->design(k, from);
+    d.iterations += first.iterations;
+    add_cost(d, first);
+    d.status += " (started from the " + what + " design)";
+    d.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return d;
+  }
+
+ private:
+  std::unique_ptr<StageDesigner> base_;
+};
+
+}  // namespace
+
 std::unique_ptr<StageDesigner> make_stage_designer(const std::string& method,
                                                    const DesignOptions& options) {
+  return std::make_unique<ConstrainedDesigner>(make_unconstrained(method, options));
+}
+
+std::unique_ptr<StageDesigner> make_unconstrained(const std::string& method,
+                                                  const DesignOptions& options) {
   std::unique_ptr<StageDesigner> base = make_single(method, options);
   const std::vector<std::string>& families = start_families();
   const std::vector<std::string> starts =
@@ -154,6 +231,7 @@ StageDesign MultistartDesigner::design(const ModelConstants& k, const StageSetup
     }
   }
   best.status = "kept " + best.start + " (" + status + ")";
+  mark_constraint(best, setup);
   best.iterations = cost.iterations;
   best.inner_iterations = cost.inner_iterations;
   best.inner_solve_s = cost.inner_solve_s;
@@ -240,14 +318,41 @@ StageDesign DirectDesigner::design(const ModelConstants& k, const StageSetup& se
     d.status += " (the SCA design kept)";
   }
   d.fell_back = !improved;
+  mark_constraint(d, setup);
   record(d, d.metrics);
   d.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return d;
 }
 
-StageDesign ScaDesigner::design(const ModelConstants& k, const StageSetup& setup) const {
-  check_setup(setup);
+StageDesign ScaDesigner::design(const ModelConstants& k, const StageSetup& given) const {
+  check_setup(given);
   const auto t0 = std::chrono::steady_clock::now();
+  // Phase 1 for a constrained objective whose start misses its floor or cap: the weighted
+  // extreme design that pushes towards it (comm-only for a floor, sensing-only for a cap)
+  // becomes the start. From a start far from the bound, the convex subproblems are
+  // infeasible (the rate bound and the CRB model are tight only near their point) and Ipopt
+  // spends its whole iteration limit on each, or fails (measured on stage 1 at a 6.58 Mbit/s
+  // floor: 1083 inner iterations and a verdict that flipped with a 0.01 J change of budget).
+  StageSetup setup = given;
+  StageDesign phase1;
+  bool have_phase1 = false;
+  if (setup.objective != "weighted") {
+    const std::vector<Vec2> start = design_start_path(k, setup);
+    const StageData data = stage_data(k, setup);
+    if (!evaluate_stage(k, setup, data, start).constraint_met) {
+      StageSetup extreme = setup;
+      extreme.objective = "weighted";
+      extreme.scaling = "paper";
+      extreme.eta = setup.objective == "rate-floor" ? 0.0 : 1.0;
+      extreme.initial_waypoints = start;
+      phase1 = design(k, extreme);
+      have_phase1 = true;
+      if (evaluate_stage(k, setup, data, phase1.waypoints).constraint_violation <
+          evaluate_stage(k, setup, data, start).constraint_violation) {
+        setup.initial_waypoints = phase1.waypoints;
+      }
+    }
+  }
   const ScaStageProblem problem(
       k, setup, {.proximal = options_.sca_proximal, .crb_curvature = options_.sca_crb_curvature});
   const StageMetrics m0 =
@@ -275,7 +380,7 @@ StageDesign ScaDesigner::design(const ModelConstants& k, const StageSetup& setup
   d.status = r.status;
   // Reaching the iteration cap is not a failure: every iterate is feasible and no worse than the
   // one before. Only an inner solver failure is.
-  d.success = r.converged || r.status == "Iteration_Limit";
+  d.success = r.feasible && (r.converged || r.status == "Iteration_Limit");
   d.iterations = r.iterations;
   d.inner_solve_s = r.inner_wall_s;  // inner_iterations: summed over the history below
   d.evaluation_s = r.inner_evaluation_s;
@@ -286,10 +391,19 @@ StageDesign ScaDesigner::design(const ModelConstants& k, const StageSetup& setup
     d.rate_history.push_back(it.metrics.at("rate_avg_bps"));
     d.inner_iterations += it.inner_iterations;
   }
-  // Every SCA iterate passed the exact feasibility check of the line search (omega = 0 keeps
-  // the previous iterate), so the final point is the last feasible iterate by construction.
+  // Every SCA iterate after a feasible one passed the exact feasibility check of the line
+  // search (omega = 0 keeps the previous iterate), so the final point is the last feasible
+  // iterate by construction; only a floor or cap never met leaves it infeasible (marked).
   d.waypoints = problem.waypoints(r.point);
   d.metrics = evaluate_stage(k, setup, problem.data(), d.waypoints);
+  if (have_phase1) {
+    d.iterations += phase1.iterations;
+    add_cost(d, phase1);
+    d.status += " (started from the " +
+                std::string(setup.objective == "rate-floor" ? "comm" : "sensing") +
+                "-only design: " + phase1.status + ")";
+  }
+  mark_constraint(d, setup);
   d.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return d;
 }
@@ -323,6 +437,8 @@ StageDesign PolishedDesigner::design(const ModelConstants& k, const StageSetup& 
   // still names both).
   d.success = direct_better ? direct.success : sca.success;
   d.fell_back = sca.fell_back && !direct_better;
+  d.infeasible = false;  // re-judged for the design kept
+  mark_constraint(d, setup);
   d.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return d;
 }

@@ -129,7 +129,7 @@ class Cli : public ::testing::Test {
 // ---- help and listings -------------------------------------------------------------------
 
 const std::vector<std::string> kSubcommands{"solve", "mission", "montecarlo", "sweep",
-                                            "merge", "check",   "keys"};
+                                            "merge", "check",   "keys",       "pareto"};
 
 TEST_F(Cli, HelpListsTheSubcommands) {
   const RunResult r = isac("--help");
@@ -148,7 +148,8 @@ TEST_F(Cli, EverySubcommandHasHelp) {
       {"sweep", {"--key", "--values", "--approaches", "--runs", "--threads", "--shard", "--out"}},
       {"merge", {"--out"}},
       {"check", {"--scenario", "--set", "--points", "--tol"}},
-      {"keys", {}}};
+      {"keys", {}},
+      {"pareto", {"--scenario", "--set", "--method", "--n", "--points", "--etas", "--out"}}};
   for (const auto& [command, expected] : flags) {
     const RunResult r = isac(command + " --help");
     EXPECT_EQ(r.rc, 0) << command << ":\n" << r.output;
@@ -406,6 +407,32 @@ TEST_F(Cli, AFailedPlotKeepsNoPngAndSaysSo) {
   }
 }
 
+// A constrained stage that cannot meet its floor exits with 3 and says so; one that can
+// reports the floor met; pareto writes its CSV and plot.
+TEST_F(Cli, ConstrainedSolveAndPareto) {
+  const RunResult ok = isac(
+      "solve --method direct --set design.objective=rate-floor "
+      "--set design.rate_floor_bps=6.58e6");
+  EXPECT_EQ(ok.rc, 0) << ok.output;
+  EXPECT_NE(ok.output.find("mean rate 6.58e+06 bit/s"), std::string::npos) << ok.output;
+  const RunResult bad = isac(
+      "solve --method sca --set design.objective=rate-floor "
+      "--set design.rate_floor_bps=8e6");
+  EXPECT_EQ(bad.rc, 3) << bad.output;
+  EXPECT_NE(bad.output.find("infeasible stage 1: Infeasible_Constraint: rate floor 8e+06"),
+            std::string::npos)
+      << bad.output;
+  const RunResult p = isac("pareto --method direct --points 3 --etas 0.5 --out '" +
+                           (dir_ / "pareto").string() + "'");
+  ASSERT_EQ(p.rc, 0) << p.output;
+  const std::string csv = read_text(dir_ / "pareto" / "pareto.csv");
+  EXPECT_EQ(csv.rfind("kind,eta,rate_floor_bps,rate_avg_bps,crb_m2,", 0), 0u) << csv;
+  EXPECT_NE(csv.find("\nweighted:paper,0.5,"), std::string::npos) << csv;
+  EXPECT_NE(p.output.find("knee:"), std::string::npos) << p.output;
+}
+
+// ---- bad input ---------------------------------------------------------------------------
+
 // ---- bad input ---------------------------------------------------------------------------
 
 // Each bad input exits with 2, says what is wrong, and leaves no result (nor a temporary).
@@ -460,9 +487,9 @@ TEST_F(Cli, TextFromAShardIsQuotedForGnuplot) {
         << "#isac-sweep-shard,index=1,count=1,points=2,sweep=0123456789abcdef\n"
         << "point,key,value,approach,method,eta,runs,mse_m2,grid_mse_m2,crb_m2_mean,"
            "rate_avg_bps_mean,energy_j_mean,hover_points_mean,waypoints_mean,solve_s_mean,"
-           "solver_failures\n"
-        << "0," << key << ",1,straight,sca,0.8,2,1,1,1,1000000,1,1,1,0.1,0\n"
-        << "1," << key << ",2,straight,sca,0.8,2,2,2,2,2000000,2,2,2,0.1,0\n";
+           "solver_failures,infeasible_runs\n"
+        << "0," << key << ",1,straight,sca,0.8,2,1,1,1,1000000,1,1,1,0.1,0,0\n"
+        << "1," << key << ",2,straight,sca,0.8,2,2,2,2,2000000,2,2,2,0.1,0,0\n";
   };
   const auto no_injection = [&] {
     for (const char* f : {"INJECTED5", "INJECTED6"}) {

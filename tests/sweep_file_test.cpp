@@ -104,7 +104,7 @@ TEST(SweepFile, HeaderIsTheColumnTable) {
   EXPECT_EQ(csv,
             "point,key,value,approach,method,eta,runs,mse_m2,grid_mse_m2,crb_m2_mean,"
             "rate_avg_bps_mean,energy_j_mean,hover_points_mean,waypoints_mean,solve_s_mean,"
-            "solver_failures\n");
+            "solver_failures,infeasible_runs\n");
   std::istringstream in(sweep_csv({row(0), row(1)}));
   const auto rows = read_sweep_csv(in, "sweep.csv");
   ASSERT_EQ(rows.size(), 2u);
@@ -146,8 +146,10 @@ TEST(SweepFile, BadFieldsNameLineAndColumn) {
   EXPECT_THAT(error_of(replaced(",sca,", ",scb,")), HasSubstr("column 5 (method) = 'scb'"));
   EXPECT_THAT(error_of(replaced(",0.125,", ",,")), HasSubstr("column 8 (mse_m2) = ''"));
   EXPECT_THAT(error_of(replaced(",0.125,", ",0.125,9,")), HasSubstr("s.csv:3:"));
-  EXPECT_THAT(error_of(replaced(",0.125,", ",0.125,9,")), HasSubstr("17 columns"));
-  EXPECT_THAT(error_of(replaced(",0.125,0.5,", ",0.5,")), HasSubstr("15 columns"));
+  EXPECT_THAT(error_of(replaced(",0.125,", ",0.125,9,")),
+              HasSubstr("18 columns, a sweep row has 17"));
+  EXPECT_THAT(error_of(replaced(",0.125,0.5,", ",0.5,")),
+              HasSubstr("16 columns, a sweep row has 17"));
   EXPECT_THAT(error_of(replaced("0,uav.energy_j", "-1,uav.energy_j")),
               HasSubstr("column 1 (point) = '-1'"));
   EXPECT_THAT(
