@@ -70,15 +70,18 @@ using AutoDiff = Eigen::AutoDiffScalar<Eigen::VectorXd>;
 template <>
 struct ScalarOps<AutoDiff> {
   // a^b. With a constant exponent (no derivative), Eigen's pow(a, b): d = b a^(b-1) da, valid
-  // for a < 0 and integer b. Otherwise a^b = e^(b ln a): d = a^b (ln a db + b/a da), a > 0;
-  // the value is then std::pow's, as in Function::eval (e^(b ln a) is off by ~|b ln a| eps).
+  // for a < 0 and integer b. Otherwise d = b a^(b-1) da + ln(a) a^b db, the table's rule with
+  // its ln(a) factor taken as 0 at a = 0 (log_or_zero: d(0^b)/db = 0 for b > 0); the value is
+  // std::pow's, as in Function::eval. The da term is left out when a has no derivative, so that
+  // a constant base 0 does not make 0 * inf.
   static AutoDiff pow(const AutoDiff& a, const AutoDiff& b) {
     if ((b.derivatives().array() == 0.0).all()) return Eigen::pow(a, b.value());
-    AutoDiff base = a;  // an empty derivative vector means zero: size it like b's
-    if (base.derivatives().size() == 0) base.derivatives().setZero(b.derivatives().size());
-    AutoDiff r = exp(b * log(base));
-    r.value() = std::pow(a.value(), b.value());
-    return r;
+    const double r = std::pow(a.value(), b.value());
+    Eigen::VectorXd d = (log_or_zero(a.value()) * r) * b.derivatives();
+    if (a.derivatives().size() != 0 && !(a.derivatives().array() == 0.0).all()) {
+      d += (b.value() * std::pow(a.value(), b.value() - 1.0)) * a.derivatives();
+    }
+    return AutoDiff(r, d);
   }
   // sgn a, from the value; its derivative is zero.
   static AutoDiff sign(const AutoDiff& a) {

@@ -1,16 +1,25 @@
 #include "isac/expr/codegen.hpp"
 
 #include <dlfcn.h>
+#include <fcntl.h>
 #include <unistd.h>
 
+#include <spawn.h>
+#include <sys/wait.h>
+
 #include <atomic>
+#include <cerrno>
+#include <cinttypes>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
 namespace isac::expr {
 namespace {
@@ -38,9 +47,18 @@ const char* c_function(Op op) {
   }
 }
 
+// A C expression with exactly the value v. Finite numbers (denormals, -0.0 and DBL_MAX
+// included) print exactly as hexadecimal floating literals; C has no literal for an infinity or
+// a NaN, so those are rebuilt from their bits (which also keeps a NaN's sign and payload).
 std::string c_number(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%a", v);  // exact
+  char buf[48];
+  if (std::isfinite(v)) {
+    std::snprintf(buf, sizeof buf, "%a", v);
+  } else {
+    std::uint64_t bits = 0;
+    std::memcpy(&bits, &v, sizeof bits);
+    std::snprintf(buf, sizeof buf, "isac_from_bits(0x%016" PRIx64 "ULL)", bits);
+  }
   return buf;
 }
 
@@ -49,7 +67,9 @@ std::string c_number(double v) {
 std::string generate_c(const Function& f, const std::string& symbol) {
   std::ostringstream c;
   c << "/* Generated from isac Function '" << f.name() << "': " << f.instructions().size()
-    << " instructions. */\n#include <math.h>\n"
+    << " instructions. */\n#include <math.h>\n#include <stdint.h>\n#include <string.h>\n"
+    << "static inline double isac_from_bits(uint64_t b) {\n"
+    << "  double d;\n  memcpy(&d, &b, sizeof d);\n  return d;\n}\n"
     << "void " << symbol << "(const double* const* in, double* const* out) {\n";
   for (std::size_t s = 0; s < f.work_size(); ++s) c << "  double w" << s << ";\n";
   const auto w = [](int slot) {
@@ -123,16 +143,58 @@ std::string generate_c(const Function& f, const std::string& symbol) {
 
 namespace {
 
-std::string run_and_capture(const std::string& cmd, int& status) {
-  std::string text;
-  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
-  if (!p) {
-    status = -1;
-    return "cannot start: " + cmd;
+// Splits on blanks: $CC ("ccache gcc") and the flags are word lists, never shell text.
+std::vector<std::string> words(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string w; in >> w;) out.push_back(w);
+  return out;
+}
+
+std::string join(const std::vector<std::string>& argv) {
+  std::string s;
+  for (const std::string& a : argv) s += (s.empty() ? "" : " ") + a;
+  return s;
+}
+
+// Runs argv[0] (looked up in PATH) with the argument vector, no shell; its standard output and
+// error go to one pipe, returned as text. status: the wait status, or -1 when it cannot start
+// (the text then says why).
+std::string run_and_capture(const std::vector<std::string>& argv, int& status) {
+  status = -1;
+  std::vector<char*> args;
+  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  int fds[2];
+  if (::pipe2(fds, O_CLOEXEC) != 0)
+    return std::string("cannot make a pipe: ") + std::strerror(errno);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);  // dup2 clears CLOEXEC
+  posix_spawn_file_actions_adddup2(&actions, fds[1], STDERR_FILENO);
+  pid_t pid = -1;
+  const int rc = ::posix_spawnp(&pid, args[0], &actions, nullptr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  ::close(fds[1]);
+  if (rc != 0) {
+    ::close(fds[0]);
+    return "cannot start " + argv[0] + ": " + std::strerror(rc);
   }
-  char buf[512];
-  while (std::fgets(buf, sizeof buf, p)) text += buf;
-  status = ::pclose(p);
+  std::string text;
+  char buf[4096];
+  for (;;) {
+    const ssize_t got = ::read(fds[0], buf, sizeof buf);
+    if (got > 0) {
+      text.append(buf, static_cast<std::size_t>(got));
+    } else if (got == 0 || errno != EINTR) {
+      break;
+    }
+  }
+  ::close(fds[0]);
+  int ws = 0;
+  while (::waitpid(pid, &ws, 0) < 0 && errno == EINTR) {
+  }
+  status = ws;
   return text;
 }
 
@@ -151,13 +213,17 @@ JitFunction::JitFunction(const Function& f, const std::string& compiler_flags) :
     out << generate_c(f, "isac_jit_entry");
   }
   const char* cc = std::getenv("CC");
-  const std::string cmd = std::string(cc && *cc ? cc : "cc") + " " + compiler_flags +
-                          " -ffp-contract=off -shared -fPIC -o '" + library.string() + "' '" +
-                          source.string() + "' -lm";
+  std::vector<std::string> argv = words(cc && *cc ? cc : "cc");
+  if (argv.empty()) argv.emplace_back("cc");
+  for (std::string& w : words(compiler_flags)) argv.push_back(std::move(w));
+  for (const char* w : {"-ffp-contract=off", "-shared", "-fPIC", "-o"}) argv.emplace_back(w);
+  argv.push_back(library.string());
+  argv.push_back(source.string());
+  argv.emplace_back("-lm");
   int status = 0;
-  const std::string log = run_and_capture(cmd, status);
+  const std::string log = run_and_capture(argv, status);
   if (status != 0) {
-    error = "JitFunction '" + name_ + "': the C compiler failed (" + cmd + "):\n" + log;
+    error = "JitFunction '" + name_ + "': the C compiler failed (" + join(argv) + "):\n" + log;
   } else {
     library_ = ::dlopen(library.c_str(), RTLD_NOW | RTLD_LOCAL);
     if (!library_) {

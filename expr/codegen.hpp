@@ -11,10 +11,14 @@
 //        void <symbol>(const double* const* inputs, double* const* outputs);
 //    with the layout of Function::eval (an output pointer may be null).
 //  - `JitFunction(f)` writes that source to a temporary folder, compiles it with the system C
-//    compiler (`cc`, or $CC) at -O2 into a shared library and loads it. Construction throws
+//    compiler (`cc`, or $CC) at -O2 into a shared library and loads it. The compiler runs from
+//    an argument vector, never through a shell: $CC and `compiler_flags` are split on blanks
+//    into words, which are passed as they are (no quoting, no expansion). Construction throws
 //    std::runtime_error, with the compiler's message, when any step fails; the temporary files
 //    are removed either way. Compilation takes from milliseconds to seconds (large Hessians):
 //    use it for functions evaluated many times.
+//  - Every constant is reproduced bit for bit, infinities and NaNs included (C has no literal
+//    for them: they are rebuilt from their bits).
 //  - A JitFunction is immutable after construction and thread-safe to call.
 #pragma once
 

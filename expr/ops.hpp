@@ -70,6 +70,16 @@ struct ScalarOps<double> {
   static double sign(double a) { return a > 0.0 ? 1.0 : (a < 0.0 ? -1.0 : 0.0); }
 };
 
+// ln a for a != 0, and 0 at a = 0: the factor of d(a^b)/db = ln(a) a^b, whose limit at a = 0
+// (b > 0, where a^b is flat at 0) is 0 while ln(0) * 0 is NaN. Written with the table's own
+// operations so that it is one rule for every scalar type: a + (1 - |sgn a|) is exactly a for
+// a != 0 (a + 0) and 1 at a = 0 (either sign of zero).
+template <class T>
+T log_or_zero(const T& a) {
+  using std::abs, std::log;
+  return log(a + (T(1.0) - abs(ScalarOps<T>::sign(a))));
+}
+
 // Value of an operation with arity >= 1.
 template <class T>
 T op_value(Op op, const T& a, const T& b) {
@@ -138,7 +148,7 @@ void op_partials(Op op, const T& a, const T& b, const T& r, T& da, T& db, bool n
       return;                                     // d(-a) = -da
     case Op::pow:                                 // d(a^b) = b a^(b-1) da
       da = b * ScalarOps<T>::pow(a, b - T(1.0));  //        + ln(a) a^b db
-      if (need_b) db = log(a) * r;
+      if (need_b) db = log_or_zero(a) * r;
       return;
     case Op::square:
       da = T(2.0) * a;

@@ -1,7 +1,7 @@
-// Infix printing of expressions, iterative over a topological order (no deep recursion).
+// Infix printing of expressions, iterative (no deep recursion), linear in the output.
 #include <cmath>
 #include <sstream>
-#include <unordered_map>
+#include <vector>
 
 #include "isac/expr/expr.hpp"
 
@@ -41,32 +41,51 @@ std::string number(double v) {
   return s;
 }
 
-struct Printed {
-  std::string text;
-  int prec;
+// One step of the printer: a piece of literal text, or a node to print with at least the
+// given binding strength (parenthesised when it binds more loosely).
+struct Task {
+  const Node* node;  // null: emit `text`
+  int min_prec;
+  const char* text;
 };
-
-std::string wrap(const Printed& p, int min_prec) {
-  return p.prec < min_prec ? "(" + p.text + ")" : p.text;
-}
 
 }  // namespace
 
+// An explicit stack of tasks writes the text left to right into one string, so time and memory
+// are linear in the output (building each node's text from its children's copies every prefix
+// once per level: quadratic in depth), and no depth makes the call stack deeper. A
+// subexpression shared by several parents is printed at each place it occurs, as infix must.
 std::string to_string(const Expr& e) {
-  std::unordered_map<const Node*, Printed> done;
-  for (const Node* n : topological_order({e})) {
-    Printed out;
+  std::string out;
+  std::vector<Task> stack{{e.node(), 0, nullptr}};
+  const auto push_node = [&](const Node* n, int min_prec) {
+    stack.push_back({n, min_prec, nullptr});
+  };
+  const auto push_text = [&](const char* text) { stack.push_back({nullptr, 0, text}); };
+  while (!stack.empty()) {
+    const Task t = stack.back();
+    stack.pop_back();
+    const Node* n = t.node;
+    if (!n) {
+      out += t.text;
+      continue;
+    }
+    if (n->op == Op::constant) {  // a negative number binds as a negation
+      const bool paren = n->value < 0 && 3 < t.min_prec;
+      if (paren) out += '(';
+      out += number(n->value);
+      if (paren) out += ')';
+      continue;
+    }
+    if (n->op == Op::variable || n->op == Op::parameter) {
+      out += n->name;  // atoms bind tightest
+      continue;
+    }
     const int prec = precedence(n->op);
-    out.prec = prec;
+    const bool paren = prec < t.min_prec;
+    // Pushed in reverse: the last pushed is printed first.
+    if (paren) push_text(")");
     switch (n->op) {
-      case Op::constant:
-        out.text = number(n->value);
-        if (n->value < 0) out.prec = 3;
-        break;
-      case Op::variable:
-      case Op::parameter:
-        out.text = n->name;
-        break;
       case Op::add:
       case Op::sub:
       case Op::mul:
@@ -80,23 +99,30 @@ std::string to_string(const Expr& e) {
         const bool swap = n->op == Op::add && n->a->op == Op::constant && n->b->op != Op::constant;
         const Node* left = swap ? n->b : n->a;
         const Node* right = swap ? n->a : n->b;
-        out.text = wrap(done[left], prec) + sym[k] + wrap(done[right], strict ? prec + 1 : prec);
+        push_node(right, strict ? prec + 1 : prec);
+        push_text(sym[k]);
+        push_node(left, prec);
         break;
       }
       case Op::neg:
-        out.text = "-";  // (appending avoids a GCC 12 -Wrestrict false positive on "-" + s)
-        out.text += wrap(done[n->a], prec + 1);
+        push_node(n->a, prec + 1);
+        push_text("-");
         break;
       case Op::pow:
-        out.text = wrap(done[n->a], prec + 1) + "^" + wrap(done[n->b], prec);
+        push_node(n->b, prec);
+        push_text("^");
+        push_node(n->a, prec + 1);
         break;
-      default:
-        out.text = std::string(op_name(n->op)) + "(" + done[n->a].text + ")";
+      default:  // function calls
+        push_text(")");
+        push_node(n->a, 0);
+        push_text("(");
+        push_text(op_name(n->op));
         break;
     }
-    done[n] = std::move(out);
+    if (paren) push_text("(");
   }
-  return done[e.node()].text;
+  return out;
 }
 
 }  // namespace isac::expr
