@@ -6,8 +6,11 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <limits>
 #include <tuple>
+
+#include <unistd.h>
 
 #include "isac/expr/checker.hpp"
 #include "isac/expr/codegen.hpp"
@@ -61,6 +64,24 @@ TEST(ExprEdges, GeneratedCodeHoldsEveryConstantBitExactly) {
   for (std::size_t k = 0; k < std::size(constants); ++k) {
     EXPECT_EQ(bits(b[2 * k]), bits(constants[k])) << k;
   }
+}
+
+// The compiler runs from an argument vector: shell syntax in the flags is passed as words to
+// the compiler (which rejects them), never run; the compiler's own message is in the error.
+TEST(ExprEdges, CompilerFlagsNeverReachAShell) {
+  const Expr x = Expr::variable("x");
+  const Function fn("f", {{"x", {x}}}, {FunctionOutput::scalar("f", x * x)});
+  const std::filesystem::path marker =
+      std::filesystem::temp_directory_path() / ("isac-injected-" + std::to_string(::getpid()));
+  std::filesystem::remove(marker);
+  try {
+    const JitFunction jit(fn, "-O2 ;touch " + marker.string() + "; -fno-such-flag-isac");
+    ADD_FAILURE() << "expected a compiler error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("no-such-flag-isac"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(marker)) << "the flags ran in a shell";
+  std::filesystem::remove(marker);
 }
 
 // d(x^y)/dy = ln(x) x^y, whose limit at x = 0 (y > 0) is 0; ln(0) * 0 was NaN. Checked in
