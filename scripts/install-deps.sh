@@ -9,6 +9,7 @@ packages=(
   libfmt-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev libadolc-dev
   gnuplot-nox clang-format clang-tidy python3
+  clang-14 libclang-rt-14-dev
 )
 
 missing=()
