@@ -35,11 +35,14 @@ class ReportBuilder {
     report_.tolerance = tolerance;
   }
 
-  void add(int row, int col, double value, double reference, bool in_pattern) {
+  // `uncertainty`: how far the reference itself may be off (0 for AutoDiff); only the part of
+  // the error beyond it counts against the claimed value.
+  void add(int row, int col, double value, double reference, bool in_pattern, double uncertainty) {
     double abs_error = std::abs(value - reference);
     if (std::isnan(abs_error)) abs_error = kInf;  // a NaN on either side never passes
+    const double excess = std::max(0.0, abs_error - uncertainty);
     const double rel_error =
-        std::isfinite(abs_error) ? abs_error / std::max(1.0, std::abs(reference)) : kInf;
+        std::isfinite(excess) ? excess / std::max(1.0, std::abs(reference)) : kInf;
     ++report_.entries_checked;
     report_.max_abs_error = std::max(report_.max_abs_error, abs_error);
     if (report_.worst.row < 0 || rel_error > report_.max_rel_error) {
@@ -62,14 +65,22 @@ bool all_finite(const std::vector<double>& v) {
   return std::all_of(v.begin(), v.end(), [](double a) { return std::isfinite(a); });
 }
 
-// Calls use(j, column j of dF/dx) for j = 0 .. n-1, by central differences at h and h/2
-// combined by Richardson extrapolation.
+// Calls use(j, column j of dF/dx, its uncertainty) for j = 0 .. n-1, by central differences at
+// h and h/2 combined by Richardson extrapolation. The uncertainty of entry i bounds the
+// reference's own error: |D(h/2) - D(h)| (the extrapolation's correction, three times the
+// usual estimate of the extrapolated error: it also catches the rounding noise of y, which
+// differs between the two steps) plus 8 eps |y_i| / h (rounding of the differences). It is
+// negligible for a well-scaled y (3e-10 for |y| = 1) and matters where y is large and its
+// variation small: a stage CRB of one hovering point is the prior's 1/p ~ 2e6 m^2 plus a
+// variation of order 1, and differences of it carry 4e-5 of rounding.
 template <class Use>
 void finite_difference_columns(const VectorMap& map, const std::vector<double>& x, Use&& use) {
-  const double root = std::cbrt(std::numeric_limits<double>::epsilon());
+  const double eps = std::numeric_limits<double>::epsilon();
+  const double root = std::cbrt(eps);
   std::vector<double> xs = x, y_up(map.m), y_down(map.m), coarse(map.m), column(map.m);
-  map.eval(x.data(), y_up.data());
-  const bool finite_at_x = all_finite(y_up);
+  std::vector<double> y0(map.m), uncertainty(map.m);
+  map.eval(x.data(), y0.data());
+  const bool finite_at_x = all_finite(y0);
   // (y(x + h e_j) - y(x - h e_j)) / step into `d`, where the step is the distance between the
   // two representable points actually evaluated. Returns whether both values are finite.
   const auto central = [&](int j, double h, std::vector<double>& d) {
@@ -93,8 +104,11 @@ void finite_difference_columns(const VectorMap& map, const std::vector<double>& 
     }
     central(j, h / 2.0, column);
     // D(h) = y' + c h^2 + O(h^4), so (4 D(h/2) - D(h)) / 3 = y' + O(h^4).
-    for (int i = 0; i < map.m; ++i) column[i] = (4.0 * column[i] - coarse[i]) / 3.0;
-    use(j, column);
+    for (int i = 0; i < map.m; ++i) {
+      uncertainty[i] = std::abs(column[i] - coarse[i]) + 8.0 * eps * std::abs(y0[i]) / h;
+      column[i] = (4.0 * column[i] - coarse[i]) / 3.0;
+    }
+    use(j, column, uncertainty);
   }
 }
 
@@ -104,6 +118,7 @@ template <class Use>
 void autodiff_columns(const VectorMap& map, const std::vector<double>& x, Use&& use) {
   std::vector<AutoDiff> xs(map.n), ys(map.m);
   std::vector<double> column(map.m);
+  const std::vector<double> exact(map.m, 0.0);  // no uncertainty beyond rounding
   for (int j = 0; j < map.n; ++j) xs[j] = AutoDiff(x[j]);
   for (int first = 0; first < map.n; first += kDirections) {
     const int k = std::min(kDirections, map.n - first);
@@ -119,7 +134,7 @@ void autodiff_columns(const VectorMap& map, const std::vector<double>& x, Use&& 
         const Eigen::VectorXd& der = ys[i].derivatives();
         column[i] = der.size() == 0 ? 0.0 : der[d];
       }
-      use(first + d, column);
+      use(first + d, column, exact);
     }
     for (int d = 0; d < k; ++d) xs[first + d] = AutoDiff(x[first + d]);
   }
@@ -294,12 +309,15 @@ CheckReport check_derivative(std::string what, const VectorMap& map, const std::
   ReportBuilder builder(std::move(what), tolerance);
   std::vector<double> value(map.m, 0.0);
   std::vector<char> in_pattern(map.m, 0);
-  const auto compare = [&](int j, const std::vector<double>& column) {
+  const auto compare = [&](int j, const std::vector<double>& column,
+                           const std::vector<double>& uncertainty) {
     for (const auto& [r, v] : by_column[j]) {
       value[r] += v;
       in_pattern[r] = 1;
     }
-    for (int i = 0; i < map.m; ++i) builder.add(i, j, value[i], column[i], in_pattern[i] != 0);
+    for (int i = 0; i < map.m; ++i) {
+      builder.add(i, j, value[i], column[i], in_pattern[i] != 0, uncertainty[i]);
+    }
     for (const auto& [r, v] : by_column[j]) value[r] = 0.0, in_pattern[r] = 0;
   };
   if (reference == Reference::finite_differences) {

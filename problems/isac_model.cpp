@@ -58,7 +58,7 @@ Fim<double> fim_of_points(const ModelConstants& k, const std::vector<Vec2>& hove
 }
 
 double reported_crb(const Fim<double>& f) {
-  const double det = f.a * f.b - f.c * f.c;
+  const double det = f.det;
   // Relative to the scale of the entries: below round-off the matrix is singular.
   const double scale = f.a * f.b;
   if (!(det > 1e-12 * scale) || !(scale > 0.0)) return std::numeric_limits<double>::infinity();

@@ -50,11 +50,20 @@ T rate_bps(const ModelConstants& k, const T& x, const T& y) {
 }
 
 // The 2x2 Fisher information of the target position, eqs. (22)-(25):
-//   [a c; c b] = sum_k w_k [dx^2, dx dy; dx dy, dy^2],  w_k = gamma / d_k^6 + 8 / d_k^4.
+//   [a c; c b] = sum_k w_k [dx^2, dx dy; dx dy, dy^2],  w_k = gamma / d_k^6 + 8 / d_k^4,
+// with its determinant `det` = a b - c^2 accumulated alongside. Computed as a b - c^2, the
+// determinant of one point's rank-1 information plus the weak prior is the difference of two
+// nearly equal numbers (w^2 dx^2 dy^2 each, with a true difference of order prior * w |v|^2):
+// rounding dominated it, so the CRB and its derivatives were noise whenever a stage held a
+// single hovering point (n_stage < 2 mu), and `isac check` failed on valid settings. The sum
+// rule det(F + G) = det F + det G + a_F b_G + b_F a_G - 2 c_F c_G is exact, gives 0 for a
+// single point and p (a + b) + p^2 for a point plus the prior p I, without cancellation.
 template <class T>
 struct Fim {
   T a = T(0.0), b = T(0.0), c = T(0.0);
+  T det = T(0.0);  // a b - c^2
   Fim& operator+=(const Fim& o) {
+    det = det + o.det + (a * o.b + b * o.a - T(2.0) * (c * o.c));
     a += o.a, b += o.b, c += o.c;
     return *this;
   }
@@ -72,17 +81,19 @@ Fim<T> fim_of_hover_point(const ModelConstants& k, const T& x, const T& y, const
   return {w * (dx * dx), w * (dy * dy), w * (dx * dy)};
 }
 
-// CRB_x + CRB_y = (a + b) / (a b - c^2), eq. (28), m^2.
+// CRB_x + CRB_y = (a + b) / (a b - c^2), eq. (28), m^2 (the determinant as accumulated).
 template <class T>
 T crb_of_fim(const Fim<T>& f) {
-  return (f.a + f.b) / (f.a * f.b - f.c * f.c);
+  return (f.a + f.b) / f.det;
 }
 
 // The FIM with the weak design prior I / L^2 of clarification 10 added.
 template <class T>
 Fim<T> with_design_prior(const ModelConstants& k, Fim<T> f) {
-  f.a += k.prior_information;
-  f.b += k.prior_information;
+  Fim<T> prior;
+  prior.a = prior.b = T(k.prior_information);
+  prior.det = T(k.prior_information * k.prior_information);
+  f += prior;
   return f;
 }
 

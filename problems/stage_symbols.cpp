@@ -24,6 +24,7 @@ StageSymbols::StageSymbols(Nlp& nlp, const ModelConstants& k, const std::vector<
   fa_ = nlp.add_parameter("earlier_fim_a", 0.0);
   fb_ = nlp.add_parameter("earlier_fim_b", 0.0);
   fc_ = nlp.add_parameter("earlier_fim_c", 0.0);
+  fdet_ = nlp.add_parameter("earlier_fim_det", 0.0);
   rate_sum_ = nlp.add_parameter("earlier_rate_sum", 0.0);
   inv_count_ = nlp.add_parameter("inverse_waypoint_count", 0.0);
   w_crb_ = nlp.add_parameter("weight_crb", 0.0);
@@ -40,6 +41,7 @@ std::vector<double> StageSymbols::parameter_values(const StageSetup& setup,
           data.earlier_fim.a,
           data.earlier_fim.b,
           data.earlier_fim.c,
+          data.earlier_fim.det,
           data.earlier_rate_sum_bps,
           1.0 / static_cast<double>(data.earlier_count + n()),
           data.weights.crb,
@@ -61,7 +63,7 @@ Expr StageSymbols::crb() const {
 
 Expr StageSymbols::crb_of(const std::vector<Expr>& hover_x,
                           const std::vector<Expr>& hover_y) const {
-  Fim<Expr> f{fa_, fb_, fc_};
+  Fim<Expr> f{fa_, fb_, fc_, fdet_};
   for (std::size_t j = 0; j < hover_x.size(); ++j) {
     f += fim_of_hover_point(k_, hover_x[j], hover_y[j], tx_, ty_);
   }

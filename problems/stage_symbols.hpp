@@ -67,7 +67,7 @@ class StageSymbols {
   ModelConstants k_;
   double length_;
   std::vector<expr::Expr> x_, y_;
-  expr::Expr sx_, sy_, tx_, ty_, fa_, fb_, fc_, rate_sum_, inv_count_, w_crb_, w_rate_;
+  expr::Expr sx_, sy_, tx_, ty_, fa_, fb_, fc_, fdet_, rate_sum_, inv_count_, w_crb_, w_rate_;
   expr::Expr energy_budget_;
   int first_parameter_ = 0;
 };
