@@ -40,7 +40,9 @@ class ReportBuilder {
   void add(int row, int col, double value, double reference, bool in_pattern, double uncertainty) {
     double abs_error = std::abs(value - reference);
     if (std::isnan(abs_error)) abs_error = kInf;  // a NaN on either side never passes
-    const double excess = std::max(0.0, abs_error - uncertainty);
+    // (An uncertainty that is not finite allows nothing: a NaN reference never passes.)
+    const double excess =
+        std::isfinite(uncertainty) ? std::max(0.0, abs_error - uncertainty) : abs_error;
     const double rel_error =
         std::isfinite(excess) ? excess / std::max(1.0, std::abs(reference)) : kInf;
     ++report_.entries_checked;
