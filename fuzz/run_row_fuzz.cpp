@@ -25,13 +25,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     return 0;
   }
   const isac::RunRow back = isac::deserialise_run_row(isac::serialise(r));
-  const bool equal = back.run == r.run && back.seed == r.seed &&
-                     same(back.error_sq_m2, r.error_sq_m2) &&
-                     same(back.grid_error_sq_m2, r.grid_error_sq_m2) && same(back.crb_m2, r.crb_m2) &&
-                     same(back.rate_avg_bps, r.rate_avg_bps) && same(back.energy_j, r.energy_j) &&
-                     back.waypoints == r.waypoints && back.hover_points == r.hover_points &&
-                     back.stages == r.stages && back.iterations == r.iterations &&
-                     same(back.solve_s, r.solve_s) && back.solver_failure == r.solver_failure;
+  const bool equal =
+      back.run == r.run && back.seed == r.seed && same(back.error_sq_m2, r.error_sq_m2) &&
+      same(back.grid_error_sq_m2, r.grid_error_sq_m2) && same(back.crb_m2, r.crb_m2) &&
+      same(back.rate_avg_bps, r.rate_avg_bps) && same(back.energy_j, r.energy_j) &&
+      back.waypoints == r.waypoints && back.hover_points == r.hover_points &&
+      back.stages == r.stages && back.iterations == r.iterations && same(back.solve_s, r.solve_s) &&
+      back.solver_failure == r.solver_failure;
   if (!equal) std::abort();  // the writer and the reader disagree
   return 0;
 }

@@ -20,7 +20,8 @@ namespace fs = std::filesystem;
 
 const fs::path& work_dir() {
   static const fs::path dir = [] {
-    const fs::path d = fs::temp_directory_path() / ("isac-fuzz-shard-" + std::to_string(::getpid()));
+    const fs::path d =
+        fs::temp_directory_path() / ("isac-fuzz-shard-" + std::to_string(::getpid()));
     fs::create_directories(d / "out");
     ::setenv("PATH", "/nonexistent", 1);  // no gnuplot: the plot step is not under test
     return d;
