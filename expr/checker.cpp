@@ -71,10 +71,11 @@ bool all_finite(const std::vector<double>& v) {
 // h and h/2 combined by Richardson extrapolation. The uncertainty of entry i bounds the
 // reference's own error: |D(h/2) - D(h)| (the extrapolation's correction, three times the
 // usual estimate of the extrapolated error: it also catches the rounding noise of y, which
-// differs between the two steps) plus 8 eps |y_i| / h (rounding of the differences). It is
-// negligible for a well-scaled y (3e-10 for |y| = 1) and matters where y is large and its
-// variation small: a stage CRB of one hovering point is the prior's 1/p ~ 2e6 m^2 plus a
-// variation of order 1, and differences of it carry 4e-5 of rounding.
+// differs between the two steps) plus 4 eps |y_i| / h (rounding of the differences: the
+// extrapolation combines them into about 3 eps |y_i| / h). It is negligible for a well-scaled y
+// (1.5e-10 for |y| = 1) and matters where y is large and its variation small: a stage CRB of one
+// hovering point is the prior's 1/p ~ 2e6 m^2 plus a variation of order 1, and differences of it
+// carry 4e-5 of rounding.
 template <class Use>
 void finite_difference_columns(const VectorMap& map, const std::vector<double>& x, Use&& use) {
   const double eps = std::numeric_limits<double>::epsilon();
@@ -107,7 +108,7 @@ void finite_difference_columns(const VectorMap& map, const std::vector<double>& 
     central(j, h / 2.0, column);
     // D(h) = y' + c h^2 + O(h^4), so (4 D(h/2) - D(h)) / 3 = y' + O(h^4).
     for (int i = 0; i < map.m; ++i) {
-      uncertainty[i] = std::abs(column[i] - coarse[i]) + 8.0 * eps * std::abs(y0[i]) / h;
+      uncertainty[i] = std::abs(column[i] - coarse[i]) + 4.0 * eps * std::abs(y0[i]) / h;
       column[i] = (4.0 * column[i] - coarse[i]) / 3.0;
     }
     use(j, column, uncertainty);

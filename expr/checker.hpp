@@ -23,11 +23,12 @@
 // where a is the claimed value (0 outside the sparsity pattern), b the reference and u the
 // reference's own uncertainty: absolute for entries below 1, relative above, so neither tiny
 // nor huge entries dominate. u is 0 for AutoDiff; for finite differences it bounds their
-// error, |D(h/2) - D(h)| + 8 eps |y| / h, which is negligible for a well-scaled y and keeps
+// error, |D(h/2) - D(h)| + 4 eps |y| / h, which is negligible for a well-scaled y and keeps
 // the rounding of a large y with a small variation (a CRB near the prior's 1/p ~ 2e6 m^2,
-// whose differences carry 4e-5) from being reported as a wrong derivative. A check passes
-// when every rel_error is <= tolerance; a NaN or infinite entry never passes. An entry outside
-// the claimed sparsity pattern whose reference is not (near) zero is counted in
+// whose differences carry 4e-5) from being reported as a wrong derivative. Such a reference
+// cannot resolve smaller errors (3e-4 at |y| = 2e6): AutoDiff, which has no such floor, can. A
+// check passes when every rel_error is <= tolerance; a NaN or infinite entry never passes. An entry
+// outside the claimed sparsity pattern whose reference is not (near) zero is counted in
 // `pattern_errors`: that is how a wrong (too sparse) pattern is caught.
 //
 // Layouts of the derivative output (output `derivative_output` of the derivative Function):

@@ -316,20 +316,24 @@ TEST(CheckNlp, WithoutHessianAndWithBadSizes) {
 
 // A large value with a small variation (as a stage CRB near the prior's 1/p ~ 2e6 m^2): the
 // rounding of its differences (~4e-5 here) is the reference's own uncertainty, not an error
-// of the derivative, while a wrong derivative of the same function still fails.
+// of the derivative, while a wrong derivative of the same function still fails: 1% against
+// finite differences (whose resolution here is ~3e-4), 0.1% against AutoDiff (no such floor).
 TEST(Checker, FiniteDifferencesOfALargeValueAllowForTheirRounding) {
   const std::vector<Expr> x = variables("x", 2);
   const Expr f = 2.25e6 + 0.3 * sin(x[0]) * x[1] + 1e-3 * square(x[1]);
   const Function fn("big", {{"x", x}}, {FunctionOutput::scalar("f", f)});
   const std::vector<Expr> g = gradient(f, x);
   const Function grad("grad", {{"x", x}}, {FunctionOutput::dense("g", g)});
-  const Function wrong("wrong", {{"x", x}}, {FunctionOutput::dense("g", {g[0] * 1.001, g[1]})});
+  const Function off_1("off_1", {{"x", x}}, {FunctionOutput::dense("g", {g[0] * 1.01, g[1]})});
+  const Function off_01("off_01", {{"x", x}}, {FunctionOutput::dense("g", {g[0] * 1.001, g[1]})});
   for (const std::vector<double>& point : {std::vector<double>{0.4, 1.3}, {-2.0, 0.7}}) {
     const CheckReport ok = check_gradient(fn, grad, 0, {point}, Reference::finite_differences);
     EXPECT_TRUE(ok.passed) << ok.max_rel_error;
-    const CheckReport bad = check_gradient(fn, wrong, 0, {point}, Reference::finite_differences);
+    const CheckReport bad = check_gradient(fn, off_1, 0, {point}, Reference::finite_differences);
     EXPECT_FALSE(bad.passed) << bad.max_rel_error;
-    EXPECT_GT(bad.max_rel_error, 1e-4);
+    EXPECT_GT(bad.max_rel_error, 1e-5);  // the default tolerance
+    EXPECT_TRUE(check_gradient(fn, grad, 0, {point}, Reference::autodiff).passed);
+    EXPECT_FALSE(check_gradient(fn, off_01, 0, {point}, Reference::autodiff).passed);
   }
 }
 
