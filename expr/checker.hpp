@@ -19,11 +19,16 @@
 //    to rounding and independent of the symbolic rules in derivatives.cpp (it takes its rules
 //    from Eigen, through op_value), so tolerances of about 1e-9 are right.
 //
-// Errors. For every entry, abs_error = |a - b| and rel_error = |a - b| / max(1, |b|), where a is
-// the claimed value (0 outside the sparsity pattern) and b the reference: absolute for
-// entries below 1, relative above, so neither tiny nor huge entries dominate. A check passes
-// when every rel_error is <= tolerance; a NaN or infinite entry never passes. An entry outside
-// the claimed sparsity pattern whose reference is not (near) zero is counted in
+// Errors. For every entry, abs_error = |a - b| and rel_error = max(0, |a - b| - u) / max(1, |b|),
+// where a is the claimed value (0 outside the sparsity pattern), b the reference and u the
+// reference's own uncertainty: absolute for entries below 1, relative above, so neither tiny
+// nor huge entries dominate. u is 0 for AutoDiff; for finite differences it bounds their
+// error, |D(h/2) - D(h)| + 4 eps |y| / h, which is negligible for a well-scaled y and keeps
+// the rounding of a large y with a small variation (a CRB near the prior's 1/p ~ 2e6 m^2,
+// whose differences carry 4e-5) from being reported as a wrong derivative. Such a reference
+// cannot resolve smaller errors (3e-4 at |y| = 2e6): AutoDiff, which has no such floor, can. A
+// check passes when every rel_error is <= tolerance; a NaN or infinite entry never passes. An entry
+// outside the claimed sparsity pattern whose reference is not (near) zero is counted in
 // `pattern_errors`: that is how a wrong (too sparse) pattern is caught.
 //
 // Layouts of the derivative output (output `derivative_output` of the derivative Function):
@@ -70,15 +75,18 @@ using AutoDiff = Eigen::AutoDiffScalar<Eigen::VectorXd>;
 template <>
 struct ScalarOps<AutoDiff> {
   // a^b. With a constant exponent (no derivative), Eigen's pow(a, b): d = b a^(b-1) da, valid
-  // for a < 0 and integer b. Otherwise a^b = e^(b ln a): d = a^b (ln a db + b/a da), a > 0;
-  // the value is then std::pow's, as in Function::eval (e^(b ln a) is off by ~|b ln a| eps).
+  // for a < 0 and integer b. Otherwise d = b a^(b-1) da + ln(a) a^b db, the table's rule with
+  // its ln(a) factor taken as 0 at a = 0 (log_or_zero: d(0^b)/db = 0 for b > 0); the value is
+  // std::pow's, as in Function::eval. The da term is left out when a has no derivative, so that
+  // a constant base 0 does not make 0 * inf.
   static AutoDiff pow(const AutoDiff& a, const AutoDiff& b) {
     if ((b.derivatives().array() == 0.0).all()) return Eigen::pow(a, b.value());
-    AutoDiff base = a;  // an empty derivative vector means zero: size it like b's
-    if (base.derivatives().size() == 0) base.derivatives().setZero(b.derivatives().size());
-    AutoDiff r = exp(b * log(base));
-    r.value() = std::pow(a.value(), b.value());
-    return r;
+    const double r = std::pow(a.value(), b.value());
+    Eigen::VectorXd d = (log_or_zero(a.value()) * r) * b.derivatives();
+    if (a.derivatives().size() != 0 && !(a.derivatives().array() == 0.0).all()) {
+      d += (b.value() * std::pow(a.value(), b.value() - 1.0)) * a.derivatives();
+    }
+    return AutoDiff(r, d);
   }
   // sgn a, from the value; its derivative is zero.
   static AutoDiff sign(const AutoDiff& a) {

@@ -25,6 +25,7 @@ StageSymbols::StageSymbols(Nlp& nlp, const ModelConstants& k, const std::vector<
   fa_ = nlp.add_parameter("earlier_fim_a", 0.0);
   fb_ = nlp.add_parameter("earlier_fim_b", 0.0);
   fc_ = nlp.add_parameter("earlier_fim_c", 0.0);
+  fdet_ = nlp.add_parameter("earlier_fim_det", 0.0);
   rate_sum_ = nlp.add_parameter("earlier_rate_sum", 0.0);
   inv_count_ = nlp.add_parameter("inverse_waypoint_count", 0.0);
   weight_parameter_ = nlp.n_parameters();
@@ -38,7 +39,7 @@ StageSymbols::StageSymbols(Nlp& nlp, const ModelConstants& k, const std::vector<
 std::vector<double> StageSymbols::parameter_values(const StageSetup& setup,
                                                    const StageData& data) const {
   return {setup.start[0], setup.start[1], setup.target_estimate[0], setup.target_estimate[1],
-          data.earlier_fim.a, data.earlier_fim.b, data.earlier_fim.c, data.earlier_rate_sum_bps,
+          data.earlier_fim.a, data.earlier_fim.b, data.earlier_fim.c, data.earlier_fim.det, data.earlier_rate_sum_bps,
           1.0 / static_cast<double>(data.earlier_count + n()), data.weights.crb, data.weights.rate,
           setup.energy_budget_j, data.rate_floor_bps,
           // No cap (weighted objectives): any positive value, the constraint is not stated.
@@ -70,7 +71,7 @@ Expr StageSymbols::crb() const {
 
 Expr StageSymbols::crb_of(const std::vector<Expr>& hover_x,
                           const std::vector<Expr>& hover_y) const {
-  Fim<Expr> f{fa_, fb_, fc_};
+  Fim<Expr> f{fa_, fb_, fc_, fdet_};
   for (std::size_t j = 0; j < hover_x.size(); ++j) {
     f += fim_of_hover_point(k_, hover_x[j], hover_y[j], tx_, ty_);
   }

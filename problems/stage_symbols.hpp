@@ -77,7 +77,7 @@ class StageSymbols {
   ModelConstants k_;
   double length_;
   std::vector<expr::Expr> x_, y_;
-  expr::Expr sx_, sy_, tx_, ty_, fa_, fb_, fc_, rate_sum_, inv_count_, w_crb_, w_rate_;
+  expr::Expr sx_, sy_, tx_, ty_, fa_, fb_, fc_, fdet_, rate_sum_, inv_count_, w_crb_, w_rate_;
   expr::Expr energy_budget_, rate_floor_, crb_cap_;
   int first_parameter_ = 0;
   int weight_parameter_ = 0;  // index of weight_crb; weight_rate follows
