@@ -21,6 +21,7 @@ endif()
 option(ISAC_BUILD_TESTS "Build the unit tests" ON)
 option(ISAC_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(ISAC_BUILD_EXAMPLES "Build the examples" ON)
+option(ISAC_WITH_NLOPT "Build the NLopt solvers (nlopt-slsqp, nlopt-mma, nlopt-ccsaq, nlopt-auglag)" ON)
 
 include(GNUInstallDirs)
 include(cmake/IsacHelpers.cmake)
@@ -28,6 +29,26 @@ include(cmake/IsacHelpers.cmake)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+if(ISAC_WITH_NLOPT)
+  pkg_check_modules(NLOPT QUIET IMPORTED_TARGET nlopt_cxx)
+  if(NOT TARGET PkgConfig::NLOPT)
+    message(FATAL_ERROR
+      "ISAC_WITH_NLOPT is ON but NLopt was not found (pkg-config module 'nlopt_cxx'): install "
+      "Debian's libnlopt-cxx-dev (scripts/install-deps.sh does), or configure with "
+      "-DISAC_WITH_NLOPT=OFF to build without the nlopt-* solvers")
+  endif()
+endif()
+# SuiteSparse (SPQR on CHOLMOD) for the optimality certificate; Debian's 5.x ships no CMake
+# package, so the headers and libraries are found directly.
+find_path(ISAC_SUITESPARSE_INCLUDE_DIR SuiteSparseQR.hpp PATH_SUFFIXES suitesparse)
+find_library(ISAC_SPQR_LIBRARY spqr)
+find_library(ISAC_CHOLMOD_LIBRARY cholmod)
+find_library(ISAC_SUITESPARSECONFIG_LIBRARY suitesparseconfig)
+if(NOT ISAC_SUITESPARSE_INCLUDE_DIR OR NOT ISAC_SPQR_LIBRARY OR NOT ISAC_CHOLMOD_LIBRARY
+   OR NOT ISAC_SUITESPARSECONFIG_LIBRARY)
+  message(FATAL_ERROR "SuiteSparse (SuiteSparseQR.hpp, libspqr, libcholmod) not found: install "
+                      "Debian's libsuitesparse-dev (scripts/install-deps.sh does)")
+endif()
 find_package(fmt REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)

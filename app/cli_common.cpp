@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 
 #include "isac/problems/scenario_io.hpp"
+#include "isac/problems/solver_catalog.hpp"
+#include "isac/solvers/solver_registry.hpp"
 #include "isac/solvers/stage_design.hpp"
 
 namespace isac::app {
@@ -31,6 +33,9 @@ void add_mission_flags(CLI::App& cmd, MissionFlags& flags, bool with_approach) {
                  "sca | direct | sca+direct (SCA, then direct from its solution; the better "
                  "is kept) (default: design.method)")
       ->check(CLI::IsMember(stage_designer_names()));
+  cmd.add_option("--solver", flags.solver,
+                 "NLP solver of the method (isac solvers lists them) (default: design.solver)")
+      ->check(CLI::IsMember(solver_names()));
   cmd.add_option("--seed", flags.seed, "Measurement-noise seed (default: estimation.seed)");
   cmd.add_flag("--limited-memory", flags.limited_memory,
                "direct: limited-memory quasi-Newton instead of the exact Hessian");
@@ -43,9 +48,20 @@ MissionOptions mission_options(const Scenario& s, const MissionFlags& flags) {
   o.method = flags.method.value_or(s.design.method);
   o.seed = flags.seed.value_or(static_cast<std::uint64_t>(s.estimation.seed));
   o.design.exact_hessian = !flags.limited_memory;
+  o.design.solver = flags.solver.value_or(s.design.solver);
   const std::vector<std::string> starts = split_list(s.design.starts);
   if (starts != std::vector<std::string>{"auto"}) o.design.starts = starts;
   return o;
+}
+
+std::string solver_list() {
+  std::string out;
+  for (const SolverEntry& e : solver_catalog()) {
+    const std::string name(e.name);
+    out += fmt::format("{:<14} {}{}\n", name, e.description,
+                       solver_available(name) ? "" : " (not in this build)");
+  }
+  return out;
 }
 
 std::string mission_summary(const MissionResult& r) {

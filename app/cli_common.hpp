@@ -34,6 +34,7 @@ struct MissionFlags {
   std::string approach = "tradeoff";
   std::optional<double> eta;          // default: design.eta
   std::optional<std::string> method;  // default: design.method
+  std::optional<std::string> solver;  // default: design.solver
   std::optional<std::uint64_t> seed;  // default: estimation.seed
   bool limited_memory = false;
 };
@@ -52,6 +53,10 @@ Command add_montecarlo_command(CLI::App& root);
 Command add_sweep_command(CLI::App& root);
 Command add_merge_command(CLI::App& root);
 Command add_check_command(CLI::App& root);
+
+// `isac solvers`: one solver a line, its name first, then its description (and "(not in this
+// build)" for a solver whose library the build lacks).
+std::string solver_list();
 
 // One-line summary of a mission for stdout.
 std::string mission_summary(const MissionResult& r);

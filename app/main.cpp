@@ -19,6 +19,8 @@ int main(int argc, char** argv) {
                                 add_montecarlo_command(root), add_sweep_command(root),
                                 add_merge_command(root),      add_check_command(root)};
   CLI::App* keys = root.add_subcommand("keys", "List the scenario keys with defaults and meaning");
+  CLI::App* solvers = root.add_subcommand(
+      "solvers", "List the NLP solvers (for design.solver and --solver), one a line");
   try {
     root.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -28,6 +30,10 @@ int main(int argc, char** argv) {
   try {
     if (keys->parsed()) {
       std::cout << isac::scenario_key_help();
+      return kExitOk;
+    }
+    if (solvers->parsed()) {
+      std::cout << solver_list();
       return kExitOk;
     }
     for (const Command& c : commands) {

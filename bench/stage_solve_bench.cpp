@@ -119,6 +119,8 @@ int main(int argc, char** argv) {
       design.starts = split(value());
     } else if (a == "--sca-warm-start") {
       design.sca.warm_start = value() == "on";
+    } else if (a == "--solver") {
+      design.solver = value();
     } else if (a == "--ipopt") {
       // name=value; a number when it parses as one, else a string.
       const std::string v = value();
@@ -127,9 +129,9 @@ int main(int argc, char** argv) {
       char* end = nullptr;
       const double number = std::strtod(text.c_str(), &end);
       if (end && *end == '\0' && !text.empty()) {
-        design.ipopt[name] = number;
+        design.solver_options[name] = number;
       } else {
-        design.ipopt[name] = text;
+        design.solver_options[name] = text;
       }
     } else if (a == "--list-failures") {
       list_failures = true;

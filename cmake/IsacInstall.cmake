@@ -40,6 +40,11 @@ endif()
 
 list(TRANSFORM _isac_targets PREPEND "isac::" OUTPUT_VARIABLE _isac_names)
 list(JOIN _isac_names " " ISAC_EXPORTED_TARGETS_LIST)
+# The optional packages isac_solvers was built with (isacConfig.cmake.in finds them again).
+set(ISAC_SOLVER_EXTRA_PACKAGES "")
+if(ISAC_WITH_NLOPT)
+  string(APPEND ISAC_SOLVER_EXTRA_PACKAGES " NLopt")
+endif()
 configure_package_config_file(
   ${PROJECT_SOURCE_DIR}/cmake/isacConfig.cmake.in
   ${PROJECT_BINARY_DIR}/isacConfig.cmake

@@ -225,6 +225,7 @@ MissionResult run_mission(const Scenario& sc, const MissionOptions& o) {
   result.approach = o.approach;
   result.eta = approach_eta(o);
   result.method = o.method;
+  result.solver = o.design.solver;
   result.seed = o.seed;
   std::mt19937_64 rng(o.seed);
   Flight f;

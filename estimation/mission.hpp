@@ -72,6 +72,7 @@ struct MissionResult {
   std::string approach;
   double eta = 0.0;
   std::string method;
+  std::string solver;  // the NLP solver of the designs (DesignOptions::solver)
   std::uint64_t seed = 0;
   std::vector<Vec2> waypoints;       // s(1..N_tot), base excluded
   std::vector<int> hover_indices;    // 1-based indices into waypoints

@@ -51,6 +51,7 @@ json mission_to_json(const MissionResult& r, const Scenario& scenario) {
   return {{"approach", r.approach},
           {"eta", r.eta},
           {"method", r.method},
+          {"solver", r.solver},
           {"seed", r.seed},
           {"scenario", scenario_to_json(scenario)},
           {"waypoints", waypoints},

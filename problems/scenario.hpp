@@ -70,6 +70,8 @@ struct DesignParams {
   // Multistart: comma-separated start families (problems/stage.hpp start_families()), or
   // "auto": the method's default (solvers/stage_design.hpp default_starts).
   std::string starts = "auto";
+  // The NLP solver of the stage methods (problems/solver_catalog.hpp).
+  std::string solver = "ipopt";
 };
 
 struct EstimationParams {

@@ -13,6 +13,7 @@
 #include <variant>
 
 #include "isac/problems/propulsion.hpp"
+#include "isac/problems/solver_catalog.hpp"
 #include "isac/problems/stage.hpp"
 
 namespace isac {
@@ -110,6 +111,13 @@ const std::vector<KeyInfo>& key_table() {
        [] {
          std::vector<std::string_view> choices{"auto"};
          for (const std::string& f : start_families()) choices.emplace_back(f);
+         return choices;
+       }()},
+      {"design.solver", ISAC_FIELD(design.solver), Rule::choice,
+       "NLP solver of the stage methods (isac solvers lists them)",
+       [] {
+         std::vector<std::string_view> choices;
+         for (const SolverEntry& e : solver_catalog()) choices.push_back(e.name);
          return choices;
        }()},
       {"estimation.runs", ISAC_FIELD(estimation.runs), Rule::at_least_one, "Monte Carlo runs"},

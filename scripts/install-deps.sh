@@ -5,7 +5,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake pkg-config git
-  libeigen3-dev coinor-libipopt-dev libsuitesparse-dev
+  libeigen3-dev coinor-libipopt-dev libsuitesparse-dev libnlopt-cxx-dev
   libfmt-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev libadolc-dev
   gnuplot-nox clang-format clang-tidy python3

@@ -1,1 +1,10 @@
-isac_add_library(isac_solvers DEPS isac_problems PRIVATE_DEPS PkgConfig::IPOPT)
+set(_isac_solver_deps PkgConfig::IPOPT ${ISAC_SPQR_LIBRARY} ${ISAC_CHOLMOD_LIBRARY}
+    ${ISAC_SUITESPARSECONFIG_LIBRARY})
+if(ISAC_WITH_NLOPT)
+  list(APPEND _isac_solver_deps PkgConfig::NLOPT)
+endif()
+isac_add_library(isac_solvers DEPS isac_problems PRIVATE_DEPS ${_isac_solver_deps})
+target_include_directories(isac_solvers PRIVATE ${ISAC_SUITESPARSE_INCLUDE_DIR})
+if(ISAC_WITH_NLOPT)
+  target_compile_definitions(isac_solvers PRIVATE ISAC_HAVE_NLOPT=1)
+endif()

@@ -130,6 +130,13 @@ std::string set_option(Ipopt::IpoptApplication& app, const std::string& name,
   return ok ? "" : setting + ": value out of the option's range";
 }
 
+// The names every registered solver takes (solver_registry.hpp), and Ipopt's for each.
+constexpr std::pair<const char*, const char*> kGenericNames[] = {
+    {"tolerance", "tol"},
+    {"constraint_tolerance", "constr_viol_tol"},
+    {"max_iterations", "max_iter"},
+};
+
 // True when the user asks for Ipopt's output (print_level above 0).
 bool verbose(const SolverOptions& options) {
   const auto it = options.find("print_level");
@@ -144,7 +151,17 @@ std::string configure(Ipopt::IpoptApplication& app, const SolverOptions& user, b
   SolverOptions options = {{"print_level", 0}, {"acceptable_iter", 0}};
   if (!verbose(user)) options["sb"] = std::string("yes");
   options["hessian_approximation"] = std::string(has_hessian ? "exact" : "limited-memory");
-  for (const auto& [name, value] : user) options[name] = value;
+  for (const auto& [name, value] : user) {
+    const auto generic = std::find_if(std::begin(kGenericNames), std::end(kGenericNames),
+                                      [&](const auto& g) { return name == g.first; });
+    if (generic == std::end(kGenericNames)) {
+      options[name] = value;
+    } else if (user.count(generic->second)) {
+      return "'" + name + "' and '" + generic->second + "' are the same option: give one";
+    } else {
+      options[generic->second] = value;
+    }
+  }
 
   const auto* approx = std::get_if<std::string>(&options["hessian_approximation"]);
   if (!has_hessian && approx && *approx == "exact") {
@@ -371,37 +388,42 @@ std::string run_ipopt(Ipopt::IpoptApplication& app, const SolverOptions& options
 
 }  // namespace
 
-SolveResult IpoptSolver::solve(const CompiledNlp& nlp, const std::vector<double>& x0) const {
-  WarmStart start;
-  start.x = x0.empty() ? nlp.nlp().x_start() : x0;
-  return run(nlp, std::move(start), options_);
+bool IpoptSolver::uses_hessian() const {
+  const auto it = options_.find("hessian_approximation");
+  const auto* approx = it == options_.end() ? nullptr : std::get_if<std::string>(&it->second);
+  return !(approx && *approx == "limited-memory");
 }
 
-SolveResult IpoptSolver::solve_warm(const CompiledNlp& nlp, const WarmStart& start) const {
-  const struct {
-    const char* what;
-    const std::vector<double>& values;
-    int size;
-  } parts[] = {{"lambda", start.lambda, nlp.m()},
-               {"z_lower", start.z_lower, nlp.n()},
-               {"z_upper", start.z_upper, nlp.n()}};
-  for (const auto& part : parts) {
-    if (part.values.size() != static_cast<std::size_t>(part.size)) {
-      throw std::invalid_argument("IpoptSolver: the warm start's " + std::string(part.what) +
-                                  " has " + std::to_string(part.values.size()) +
-                                  " entries, but Nlp '" + nlp.nlp().name() + "' needs " +
-                                  std::to_string(part.size));
-    }
+bool IpoptSolver::is_option(const std::string& name) {
+  for (const auto& [generic, own] : kGenericNames) {
+    if (name == generic) return true;
   }
+  std::lock_guard<std::mutex> lock(ipopt_mutex());
+  const Ipopt::SmartPtr<Ipopt::IpoptApplication> app = new Ipopt::IpoptApplication(false);
+  return Ipopt::IsValid(app->RegOptions()->GetOption(name));
+}
+
+SolveResult IpoptSolver::solve_request(const CompiledNlp& nlp, const SolveRequest& request) const {
+  WarmStart start = request.start;
+  if (start.x.empty()) start.x = nlp.nlp().x_start();
+  check_warm_start(nlp, start, "IpoptSolver", true);
+  const bool warm = !start.lambda.empty() || !start.z_lower.empty();
   SolverOptions options = options_;
   const auto set_default = [&](const char* name, OptionValue value) {
     if (!options.count(name)) options[name] = std::move(value);
   };
-  set_default("warm_start_init_point", std::string("yes"));
-  set_default("warm_start_bound_push", 1e-6);
-  set_default("warm_start_mult_bound_push", 1e-6);
-  set_default("mu_init", 1e-6);
-  return run(nlp, start, options);
+  const SolveHints& h = request.hints;
+  if (h.objective_scale > 0.0) set_default("obj_scaling_factor", h.objective_scale);
+  if (h.initial_barrier > 0.0) set_default("mu_init", h.initial_barrier);
+  if (h.zero_initial_multipliers) set_default("constr_mult_init_max", 0.0);
+  if (h.robust) set_default("mu_strategy", std::string("adaptive"));
+  if (warm) {
+    set_default("warm_start_init_point", std::string("yes"));
+    set_default("warm_start_bound_push", 1e-6);
+    set_default("warm_start_mult_bound_push", 1e-6);
+    set_default("mu_init", 1e-6);
+  }
+  return run(nlp, std::move(start), options);
 }
 
 SolveResult IpoptSolver::run(const CompiledNlp& nlp, WarmStart start,
@@ -429,19 +451,6 @@ SolveResult IpoptSolver::run(const CompiledNlp& nlp, WarmStart start,
   adapter->fill(result);
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
-}
-
-std::string describe(const SolveResult& r) {
-  std::ostringstream os;
-  os.precision(9);
-  os << r.status << ": f = " << r.objective << ", " << r.iterations << " iterations";
-  os.precision(2);
-  os << ", max violation " << r.max_violation;
-  os.precision(3);
-  os << ", " << r.wall_s << " s (evaluations: f " << r.evaluations.objective << ", grad "
-     << r.evaluations.gradient << ", g " << r.evaluations.constraints << ", jac "
-     << r.evaluations.jacobian << ", hess " << r.evaluations.hessian << ")";
-  return os.str();
 }
 
 }  // namespace isac

@@ -6,9 +6,11 @@
 //    structures computed once when the CompiledNlp was built (Ipopt's own sign convention, so
 //    `lambda` in the result is Ipopt's: for HS071, lambda = (-0.5523, 0.1615)). Bounds of
 //    +-kInfinity become "no bound" (Ipopt's nlp_lower_bound_inf / nlp_upper_bound_inf).
-//  - Options are Ipopt's own, passed through by name (see SolverOptions). An int is accepted
-//    for a real-valued option, and an integral double for an integer option. This solver's
-//    defaults, each overridden by setting the option:
+//  - Options are Ipopt's own, passed through by name (see SolverOptions), plus the names every
+//    registered solver takes (solver_registry.hpp): tolerance -> tol, constraint_tolerance ->
+//    constr_viol_tol, max_iterations -> max_iter (giving both spellings is an Invalid_Option).
+//    An int is accepted for a real-valued option, and an integral double for an integer
+//    option. This solver's defaults, each overridden by setting the option:
 //      print_level 0 and sb "yes" (silent: nothing on stdout, not even option errors; a
 //                                   print_level above 0 brings Ipopt's log back on stdout;
 //                                   Ipopt shows its banner at most once per process)
@@ -18,7 +20,12 @@
 //                                   "limited-memory" (asking for "exact" without a Hessian is
 //                                   an Invalid_Option error)
 //    No options file is read unless the option "option_file_name" is given (a stray ipopt.opt
-//    in the working directory does not change results).
+//    in the working directory does not change results). `uses_hessian()` is false when the
+//    options ask for hessian_approximation = "limited-memory" (the registry's ipopt-lbfgs).
+//  - Hints (SolveHints), each applied only when the user did not set the option it maps to:
+//    objective_scale -> obj_scaling_factor, initial_barrier -> mu_init,
+//    zero_initial_multipliers -> constr_mult_init_max = 0, robust -> mu_strategy = adaptive
+//    (has_robust_strategy() is false when the user set mu_strategy).
 //  - Result: `status` is Ipopt's ApplicationReturnStatus name ("Solve_Succeeded",
 //    "Solved_To_Acceptable_Level", "Infeasible_Problem_Detected", "Maximum_Iterations_Exceeded",
 //    "Restoration_Failed", ...). `success` is true for Solve_Succeeded only; `acceptable` is
@@ -35,12 +42,12 @@
 //    same reason). So every solve of the process holds one global mutex while Ipopt runs:
 //    concurrent solves are correct but run one at a time. Parallel Monte Carlo gains only in
 //    the work outside `solve`.
-//  - Warm starts: solve_warm(nlp, WarmStart) hands Ipopt the multipliers too and sets, unless the
-//    user set them, warm_start_init_point = yes, warm_start_bound_push = 1e-6,
-//    warm_start_mult_bound_push = 1e-6 and mu_init = 1e-6 (the start is near the solution; a
-//    large barrier parameter would push it away again). solve(nlp, x0) with
-//    warm_start_init_point = yes is a failed solve (get_starting_point refuses: there are no
-//    multipliers to start from).
+//  - Warm starts (a SolveRequest with multipliers, or solve_warm) hand Ipopt the multipliers too
+//    and set, unless the user set them, warm_start_init_point = yes, warm_start_bound_push =
+//    1e-6, warm_start_mult_bound_push = 1e-6 and mu_init = 1e-6 (or the initial_barrier hint;
+//    the start is near the solution; a large barrier parameter would push it away again). A
+//    cold solve with warm_start_init_point = yes is a failed solve (get_starting_point
+//    refuses: there are no multipliers to start from).
 #pragma once
 
 #include <string>
@@ -52,11 +59,18 @@ namespace isac {
 
 class IpoptSolver : public NlpSolver {
  public:
-  explicit IpoptSolver(SolverOptions options = {}) : options_(std::move(options)) {}
+  // `name` is what name() reports (the registry's "ipopt" or "ipopt-lbfgs").
+  explicit IpoptSolver(SolverOptions options = {}, std::string name = "ipopt")
+      : options_(std::move(options)), name_(std::move(name)) {}
 
-  std::string name() const override { return "ipopt"; }
-  SolveResult solve(const CompiledNlp& nlp, const std::vector<double>& x0) const override;
-  SolveResult solve_warm(const CompiledNlp& nlp, const WarmStart& start) const override;
+  std::string name() const override { return name_; }
+  bool uses_hessian() const override;
+  bool thread_safe() const override { return true; }  // serialised by a global lock
+  bool has_robust_strategy() const override { return !options_.count("mu_strategy"); }
+  SolveResult solve_request(const CompiledNlp& nlp, const SolveRequest& request) const override;
+
+  // True when `name` is one of Ipopt's registered options or a generic name it maps.
+  static bool is_option(const std::string& name);
 
   const SolverOptions& options() const { return options_; }
   SolverOptions& options() { return options_; }
@@ -65,11 +79,7 @@ class IpoptSolver : public NlpSolver {
   SolveResult run(const CompiledNlp& nlp, WarmStart start, const SolverOptions& options) const;
 
   SolverOptions options_;
+  std::string name_;
 };
-
-// One line for logs: status, objective, iterations, violation, time and evaluation counts, e.g.
-// "Solve_Succeeded: f = 17.0140173, 8 iterations, max violation 1.2e-09, 0.004 s
-//  (evaluations: f 9, grad 9, g 9, jac 9, hess 8)".
-std::string describe(const SolveResult& result);
 
 }  // namespace isac

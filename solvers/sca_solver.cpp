@@ -72,11 +72,19 @@ void add_cost(ScaResult& result, ScaIteration& it, const SolveResult& s) {
 
 }  // namespace
 
-ScaResult ScaSolver::solve(const ScaProblem& problem, const NlpSolver& inner) const {
+ScaResult ScaSolver::solve(const ScaProblem& problem, const NlpSolver& inner,
+                           const SolveHints& hints) const {
   const auto t0 = std::chrono::steady_clock::now();
   ScaResult result;
   result.status = "Iteration_Limit";
-  CompiledNlp sub(problem.subproblem());  // compiled once; iterations only set parameters
+  // Compiled once; iterations only set parameters.
+  CompiledNlp sub(problem.subproblem(), {.hessian = inner.uses_hessian()});
+  const auto cold = [&](const std::vector<double>& x0) {
+    SolveRequest request;
+    request.start.x = x0;
+    request.hints = hints;
+    return inner.solve_request(sub, request);
+  };
   std::vector<double> z = problem.initial_point();
   double j = problem.objective(z);
   result.history.push_back({j, 0.0, problem.metrics(z), "", 0, 0.0});
@@ -88,15 +96,15 @@ ScaResult ScaSolver::solve(const ScaProblem& problem, const NlpSolver& inner) co
     SolveResult s;
     if (options_.warm_start && have_warm) {
       warm.x = z;
-      s = inner.solve_warm(sub, warm);
+      s = inner.solve_request(sub, {warm, hints});
       // A warm start that fails must not fail where a cold one would not: retry cold once.
       if (!s.success && !s.acceptable) {
         add_cost(result, it, s);
-        s = inner.solve(sub, z);
+        s = cold(z);
         s.status += " (after a failed warm start)";
       }
     } else {
-      s = inner.solve(sub, z);
+      s = cold(z);
     }
     add_cost(result, it, s);
     it.inner_status = s.status;

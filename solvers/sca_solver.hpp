@@ -60,7 +60,10 @@ struct ScaResult {
 class ScaSolver {
  public:
   explicit ScaSolver(ScaOptions options = {}) : options_(options) {}
-  ScaResult solve(const ScaProblem& problem, const NlpSolver& inner) const;
+  // `hints` go to every inner solve. The subproblem is compiled with its Hessian only when
+  // inner.uses_hessian().
+  ScaResult solve(const ScaProblem& problem, const NlpSolver& inner,
+                  const SolveHints& hints = {}) const;
   const ScaOptions& options() const { return options_; }
 
  private:

@@ -7,7 +7,7 @@
 
 #include "isac/problems/direct_stage_nlp.hpp"
 #include "isac/problems/sca_stage_problem.hpp"
-#include "isac/solvers/ipopt_solver.hpp"
+#include "isac/solvers/solver_registry.hpp"
 
 namespace isac {
 namespace {
@@ -25,22 +25,20 @@ void check_setup(const StageSetup& setup) {
   }
 }
 
-// Ipopt's tolerances are absolute, and the objective's size varies by orders of magnitude
+// Solvers' tolerances are absolute, and the objective's size varies by orders of magnitude
 // (a CRB of 1e-3 m^2 at eta = 1, a rate term of 10 at eta = 0): scale a small one up to order
-// one at the start, unless the user set a scaling. The size is objective_magnitude, not |J|:
-// with reference scaling J is 0 at the start (up to rounding), which once gave a factor 1e6.
-SolverOptions scaled_for(SolverOptions options, double objective_at_start, bool scale_down) {
-  if (!options.count("obj_scaling_factor") && std::isfinite(objective_at_start)) {
-    // Measured on default missions: scaling to order one both ways halves the SCA's inner
-    // iterations (convex subproblems), while for the direct NLP scaling an objective of order
-    // one or more down made Ipopt slower (19 -> 562 iterations at N = 25, eta = 0.5); there
-    // only small objectives are scaled up.
-    const double scale = std::abs(objective_at_start);
-    if (scale > 0.0 && (scale_down || scale < 1.0)) {
-      options["obj_scaling_factor"] = std::clamp(1.0 / scale, 1e-4, 1e6);
-    }
-  }
-  return options;
+// one at the start (the solver's objective_scale intent; a scaling the user set on the solver
+// wins). The size is objective_magnitude, not |J|: with reference scaling J is 0 at the start
+// (up to rounding), which once gave a factor 1e6.
+double objective_scale_for(double objective_at_start, bool scale_down) {
+  if (!std::isfinite(objective_at_start)) return 0.0;
+  // Measured on default missions (Ipopt): scaling to order one both ways halves the SCA's
+  // inner iterations (convex subproblems), while for the direct NLP scaling an objective of
+  // order one or more down made Ipopt slower (19 -> 562 iterations at N = 25, eta = 0.5);
+  // there only small objectives are scaled up.
+  const double scale = std::abs(objective_at_start);
+  if (scale > 0.0 && (scale_down || scale < 1.0)) return std::clamp(1.0 / scale, 1e-4, 1e6);
+  return 0.0;
 }
 
 std::string join(const std::vector<std::string>& items) {
@@ -72,8 +70,8 @@ void record(StageDesign& d, const StageMetrics& m) {
 
 }  // namespace
 
-SolverOptions DesignOptions::default_ipopt_options() {
-  return {{"tol", 1e-8}, {"constr_viol_tol", 1e-9}, {"max_iter", 1000}};
+SolverOptions DesignOptions::default_solver_options() {
+  return {{"tolerance", 1e-8}, {"constraint_tolerance", 1e-9}, {"max_iterations", 1000}};
 }
 
 std::vector<std::string> stage_designer_names() { return {"sca", "direct", "sca+direct"}; }
@@ -170,7 +168,9 @@ StageDesign DirectDesigner::design(const ModelConstants& k, const StageSetup& se
       setup.initial_waypoints.empty() ? initial_stage_path(k, setup) : setup.initial_waypoints;
   const StageData data = stage_data(k, setup);
   const DirectStageNlp problem(k, setup, start);
-  const CompiledNlp compiled(problem.nlp(), {.hessian = options_.exact_hessian});
+  const std::unique_ptr<NlpSolver> solver = make_solver(options_.solver, options_.solver_options);
+  const CompiledNlp compiled(problem.nlp(),
+                             {.hessian = options_.exact_hessian && solver->uses_hessian()});
   const StageMetrics m0 = evaluate_stage(k, setup, data, start);
 
   StageDesign d;
@@ -181,22 +181,23 @@ StageDesign DirectDesigner::design(const ModelConstants& k, const StageSetup& se
   // P2(m) is not convex, and Ipopt can stall on it: multiplier estimates of the wrong sign
   // give the speed and energy constraints negative curvature, Ipopt regularises and crawls,
   // then hits the iteration limit or a failed restoration (docs/METHODS.md; the waypoint unit
-  // of StageSymbols removed most of it). The ladder: the monotone barrier update from the start,
-  // the adaptive one from the start, and when both fail, the monotone update from the SCA design of
-  // the same stage (a feasible point near a KKT point, where Ipopt converges in a few iterations).
-  // The status names every attempt; the best feasible point found is kept (the start if none).
-  const SolverOptions first =
-      scaled_for(options_.ipopt, objective_magnitude(data.weights, m0), false);
+  // of StageSymbols removed most of it). The ladder: the solver's default strategy from the
+  // start, its robust one from the start (Ipopt: the adaptive barrier update; only for a solver
+  // that has one), and when both fail, the default from the SCA design of the same stage (a
+  // feasible point near a KKT point, where Ipopt converges in a few iterations). The status
+  // names every attempt; the best feasible point found is kept (the start if none).
+  SolveHints first;
+  first.objective_scale = objective_scale_for(objective_magnitude(data.weights, m0), false);
   struct Attempt {
-    SolverOptions options;
+    SolveHints hints;
     std::string note;
     bool from_sca = false;
   };
   std::vector<Attempt> attempts{{first, "", false}};
-  if (!first.count("mu_strategy")) {
-    SolverOptions adaptive = first;
-    adaptive["mu_strategy"] = std::string("adaptive");
-    attempts.push_back({adaptive, " (mu_strategy adaptive)", false});
+  if (solver->has_robust_strategy()) {
+    SolveHints robust = first;
+    robust.robust = true;
+    attempts.push_back({robust, " (robust strategy)", false});
   }
   if (options_.direct_sca_rescue) attempts.push_back({first, " (from the SCA design)", true});
   bool improved = false;
@@ -216,7 +217,10 @@ StageDesign DirectDesigner::design(const ModelConstants& k, const StageSetup& se
         sca_success = sca.success;
       }
     }
-    const SolveResult s = IpoptSolver(a.options).solve(compiled, x0);
+    SolveRequest request;
+    request.start.x = std::move(x0);
+    request.hints = a.hints;
+    const SolveResult s = solver->solve_request(compiled, request);
     d.iterations += s.iterations;
     add_cost(d, s);
     d.status += (d.status.empty() ? "" : ", then ") + s.status + a.note;
@@ -234,7 +238,7 @@ StageDesign DirectDesigner::design(const ModelConstants& k, const StageSetup& se
     if (s.success) break;
   }
   if (!d.success && kept_sca) {
-    // Every Ipopt run failed, but the design returned is the rescue's SCA design: its
+    // Every solver run failed, but the design returned is the rescue's SCA design: its
     // outcome is the design's.
     d.success = sca_success;
     d.status += " (the SCA design kept)";
@@ -252,14 +256,14 @@ StageDesign ScaDesigner::design(const ModelConstants& k, const StageSetup& setup
       k, setup, {.proximal = options_.sca_proximal, .crb_curvature = options_.sca_crb_curvature});
   const StageMetrics m0 =
       evaluate_stage(k, setup, problem.data(), problem.waypoints(problem.initial_point()));
-  SolverOptions inner =
-      scaled_for(options_.ipopt, objective_magnitude(problem.data().weights, m0), true);
+  SolveHints hints;
+  hints.objective_scale =
+      objective_scale_for(objective_magnitude(problem.data().weights, m0), true);
   // Each subproblem starts from the previous iterate, a feasible point near its solution: a
-  // small initial barrier parameter (unless set) halves Ipopt's iterations on the default
-  // scenario at the same optima (measured: 1546 -> 893 inner iterations per mission).
-  // (Warm-started subproblems use it too: it is what was measured; IpoptSolver's own warm-start
-  // default, 1e-6, applies only when no mu_init is set.)
-  if (!inner.count("mu_init")) inner["mu_init"] = 1e-3;
+  // small initial barrier parameter halves Ipopt's iterations on the default scenario at the
+  // same optima (measured: 1546 -> 893 inner iterations per mission). (Warm-started
+  // subproblems use it too: it is what was measured.)
+  hints.initial_barrier = 1e-3;
   // The subproblem is convex, but Ipopt's least-squares multiplier estimate at a cold start
   // can give its concave liftings (51a) the wrong sign, hence negative curvature and heavy
   // regularisation (96 Ipopt iterations for the first subproblem of a mission stage, against
@@ -267,8 +271,9 @@ StageDesign ScaDesigner::design(const ModelConstants& k, const StageSetup& setup
   // Lagrangian positive semidefinite at the start (measured: 122 -> 94 ms per stage solve on
   // stage_solve_bench, the same designs). Later subproblems start from the previous
   // multipliers (ScaOptions::warm_start).
-  if (!inner.count("constr_mult_init_max")) inner["constr_mult_init_max"] = 0.0;
-  const ScaResult r = ScaSolver(options_.sca).solve(problem, IpoptSolver(inner));
+  hints.zero_initial_multipliers = true;
+  const std::unique_ptr<NlpSolver> solver = make_solver(options_.solver, options_.solver_options);
+  const ScaResult r = ScaSolver(options_.sca).solve(problem, *solver, hints);
 
   StageDesign d;
   d.method = name();

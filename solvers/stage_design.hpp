@@ -24,8 +24,8 @@ struct StageDesign {
   std::string method;
   std::vector<Vec2> waypoints;            // s(1..N_m), m
   StageMetrics metrics;                   // exact model, at the design target estimate
-  int iterations = 0;                     // SCA iterations, or Ipopt iterations for direct
-  int inner_iterations = 0;               // Ipopt iterations in total
+  int iterations = 0;                     // SCA iterations, or NLP solver iterations for direct
+  int inner_iterations = 0;               // NLP solver iterations in total
   std::vector<double> objective_history;  // J at the start and after every iteration
   std::vector<double> crb_history;        // CRB~ (m^2), same indexing
   std::vector<double> rate_history;       // Rbar (bit/s), same indexing
@@ -43,9 +43,17 @@ struct StageDesign {
 };
 
 struct DesignOptions {
-  SolverOptions ipopt = default_ipopt_options();
+  // The NLP solver of every method (solvers/solver_registry.hpp: the direct NLP, the SCA
+  // subproblems) and its options by the registry's names. The designers ask the solver for
+  // intents only (SolveHints: objective scaling, barrier start, multiplier start, a robust
+  // retry); solver-specific tuning goes into `solver_options`.
+  std::string solver = "ipopt";
+  SolverOptions solver_options = default_solver_options();
   ScaOptions sca;
-  bool exact_hessian = true;      // direct: false selects limited-memory quasi-Newton
+  // direct: false builds no Hessian (a solver that uses one then runs on its quasi-Newton
+  // approximation: Ipopt's limited-memory BFGS). A solver with uses_hessian() false never
+  // gets one.
+  bool exact_hessian = true;
   double sca_proximal = 0.0;      // sca: proximal weight rho of the subproblem (ScaStageOptions)
   bool sca_crb_curvature = true;  // sca: the CRB model's convex curvature (ScaStageOptions)
   // direct: when Ipopt fails from the start path, solve again from the SCA design (the last
@@ -60,7 +68,11 @@ struct DesignOptions {
   // ends in a sensing-heavy local optimum of late, energy-tight stages; the user start finds
   // the better one at twice the cost).
   std::vector<std::string> starts;
-  static SolverOptions default_ipopt_options();
+  // The designs' tolerances, by the generic names every solver takes: tolerance 1e-8,
+  // constraint_tolerance 1e-9, max_iterations 1000.
+  static SolverOptions default_solver_options();
+  // The same (IpoptSolver takes the generic names); the name from before the registry.
+  static SolverOptions default_ipopt_options() { return default_solver_options(); }
 };
 
 class StageDesigner {

@@ -429,7 +429,7 @@ TEST(ScenarioJson, NestedObjectWithEveryKey) {
 
 TEST(ScenarioKeys, TableListsModelKeys) {
   const std::vector<std::string> keys = scenario_keys();
-  EXPECT_EQ(keys.size(), 35u);  // MODEL.md's keys and design.starts
+  EXPECT_EQ(keys.size(), 36u);  // MODEL.md's keys, design.starts and design.solver
   EXPECT_EQ(keys.front(), "channel.alpha0_db");
   EXPECT_EQ(keys.back(), "estimation.seed");
   const std::string help = scenario_key_help();

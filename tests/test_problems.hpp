@@ -71,4 +71,98 @@ inline Nlp infeasible() {
   return nlp;
 }
 
+// More Hock & Schittkowski problems (W. Hock, K. Schittkowski, Test Examples for Nonlinear
+// Programming Codes, Springer 1981), with the optima published there.
+
+// HS006: minimise (1 - x1)^2 subject to 10 (x2 - x1^2) = 0; start (-1.2, 1); f* = 0 at (1, 1).
+inline Nlp hs006() {
+  Nlp nlp("hs006");
+  const expr::Expr x1 = nlp.add_variable("x1", -kInfinity, kInfinity, -1.2);
+  const expr::Expr x2 = nlp.add_variable("x2", -kInfinity, kInfinity, 1.0);
+  nlp.minimize(square(1.0 - x1));
+  nlp.add_constraint(10.0 * (x2 - square(x1)), 0.0, 0.0, "parabola");
+  return nlp;
+}
+
+// HS028: minimise (x1 + x2)^2 + (x2 + x3)^2 subject to x1 + 2 x2 + 3 x3 = 1; start (-4, 1, 1);
+// f* = 0 at (0.5, -0.5, 0.5).
+inline Nlp hs028() {
+  Nlp nlp("hs028");
+  const expr::Expr x1 = nlp.add_variable("x1", -kInfinity, kInfinity, -4.0);
+  const expr::Expr x2 = nlp.add_variable("x2", -kInfinity, kInfinity, 1.0);
+  const expr::Expr x3 = nlp.add_variable("x3", -kInfinity, kInfinity, 1.0);
+  nlp.minimize(square(x1 + x2) + square(x2 + x3));
+  nlp.add_constraint(x1 + 2.0 * x2 + 3.0 * x3, 1.0, 1.0, "plane");
+  return nlp;
+}
+
+// HS035: minimise 9 - 8 x1 - 6 x2 - 4 x3 + 2 x1^2 + 2 x2^2 + x3^2 + 2 x1 x2 + 2 x1 x3
+// subject to x1 + x2 + 2 x3 <= 3, x >= 0; start (0.5, 0.5, 0.5);
+// f* = 1/9 at (4/3, 7/9, 4/9).
+inline Nlp hs035() {
+  Nlp nlp("hs035");
+  const expr::Expr x1 = nlp.add_variable("x1", 0.0, kInfinity, 0.5);
+  const expr::Expr x2 = nlp.add_variable("x2", 0.0, kInfinity, 0.5);
+  const expr::Expr x3 = nlp.add_variable("x3", 0.0, kInfinity, 0.5);
+  nlp.minimize(9.0 - 8.0 * x1 - 6.0 * x2 - 4.0 * x3 + 2.0 * square(x1) + 2.0 * square(x2) +
+               square(x3) + 2.0 * x1 * x2 + 2.0 * x1 * x3);
+  nlp.add_constraint(x1 + x2 + 2.0 * x3, -kInfinity, 3.0, "budget");
+  return nlp;
+}
+
+// HS043 (Rosen-Suzuki): minimise x1^2 + x2^2 + 2 x3^2 + x4^2 - 5 x1 - 5 x2 - 21 x3 + 7 x4
+// subject to three quadratic inequalities; start 0; f* = -44 at (0, 1, 2, -1).
+inline Nlp hs043() {
+  Nlp nlp("hs043");
+  std::array<expr::Expr, 4> x;
+  for (int i = 0; i < 4; ++i) {
+    x[i] = nlp.add_variable(std::string("x").append(std::to_string(i + 1)), -kInfinity, kInfinity,
+                            0.0);
+  }
+  nlp.minimize(square(x[0]) + square(x[1]) + 2.0 * square(x[2]) + square(x[3]) - 5.0 * x[0] -
+               5.0 * x[1] - 21.0 * x[2] + 7.0 * x[3]);
+  nlp.add_constraint(
+      8.0 - square(x[0]) - square(x[1]) - square(x[2]) - square(x[3]) - x[0] + x[1] - x[2] + x[3],
+      0.0, kInfinity, "c1");
+  nlp.add_constraint(
+      10.0 - square(x[0]) - 2.0 * square(x[1]) - square(x[2]) - 2.0 * square(x[3]) + x[0] + x[3],
+      0.0, kInfinity, "c2");
+  nlp.add_constraint(
+      5.0 - 2.0 * square(x[0]) - square(x[1]) - square(x[2]) - 2.0 * x[0] + x[1] + x[3], 0.0,
+      kInfinity, "c3");
+  return nlp;
+}
+inline constexpr std::array<double, 4> kHs043X = {0.0, 1.0, 2.0, -1.0};
+
+// HS076: a quadratic with three linear inequalities and x >= 0; start 0.5;
+// f* = -4.681818181 at (0.2727273, 2.090909, 0, 0.5454545).
+inline Nlp hs076() {
+  Nlp nlp("hs076");
+  std::array<expr::Expr, 4> x;
+  for (int i = 0; i < 4; ++i) {
+    x[i] = nlp.add_variable(std::string("x").append(std::to_string(i + 1)), 0.0, kInfinity, 0.5);
+  }
+  nlp.minimize(square(x[0]) + 0.5 * square(x[1]) + square(x[2]) + 0.5 * square(x[3]) - x[0] * x[2] +
+               x[2] * x[3] - x[0] - 3.0 * x[1] + x[2] - x[3]);
+  nlp.add_constraint(x[0] + 2.0 * x[1] + x[2] + x[3], -kInfinity, 5.0, "c1");
+  nlp.add_constraint(3.0 * x[0] + x[1] + 2.0 * x[2] - x[3], -kInfinity, 4.0, "c2");
+  nlp.add_constraint(x[1] + 4.0 * x[2], 1.5, kInfinity, "c3");
+  return nlp;
+}
+inline constexpr std::array<double, 4> kHs076X = {0.2727273, 2.090909, 0.0, 0.5454545};
+
+// A two-sided range constraint: minimise (x - p)^2 + (y - p)^2 subject to
+// 0.5 <= x + y <= 1 and -10 <= x, y <= 10, start (0, 0). The solution is the projection of
+// (p, p) onto the band: x = y = clamp(p, 0.25, 0.5); the upper side is active for p > 0.5,
+// the lower for p < 0.25.
+inline Nlp two_sided_band() {
+  Nlp nlp("two_sided_band");
+  const expr::Expr x = nlp.add_variable("x", -10.0, 10.0, 0.0);
+  const expr::Expr y = nlp.add_variable("y", -10.0, 10.0, 0.0);
+  const expr::Expr p = nlp.add_parameter("p", 2.0);
+  nlp.minimize(square(x - p) + square(y - p));
+  nlp.add_constraint(x + y, 0.5, 1.0, "band");
+  return nlp;
+}
+
 }  // namespace isac::test_problems
