@@ -76,6 +76,7 @@ nlohmann::json certificate_json(const DesignCertificate& dc) {
           {"multipliers", c.multipliers_estimated ? "least-squares" : "solver"},
           {"objective_scale", dc.objective_scale},
           {"active_constraints", c.active_constraints},
+          {"active_tolerance", c.active_tolerance},
           {"weakly_active", c.weakly_active},
           {"null_space_dimension", c.null_space_dimension},
           // null: the null space is {0} (a vertex), no eigenvalue to report

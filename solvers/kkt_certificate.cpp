@@ -94,9 +94,11 @@ Certificate certify(const CompiledNlp& nlp, const SolveResult& result,
   return certify(nlp, result.x, {}, {}, {}, options);
 }
 
-Certificate certify(const CompiledNlp& compiled, const std::vector<double>& x,
-                    const std::vector<double>& lambda_in, const std::vector<double>& z_lower_in,
-                    const std::vector<double>& z_upper_in, const CertificateOptions& o) {
+namespace {
+
+Certificate certify_at(const CompiledNlp& compiled, const std::vector<double>& x,
+                       const std::vector<double>& lambda_in, const std::vector<double>& z_lower_in,
+                       const std::vector<double>& z_upper_in, const CertificateOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   const int n = compiled.n(), m = compiled.m();
   const Nlp& p = compiled.nlp();
@@ -348,6 +350,29 @@ Certificate certify(const CompiledNlp& compiled, const std::vector<double>& x,
   }
   const bool curved = c.min_reduced_eigenvalue > o.curvature_tolerance * curvature_scale;
   c.verdict = !kkt ? "not-kkt" : (curved ? "strict-local-minimum" : "first-order-point");
+  c.active_tolerance = o.active_tolerance;
+  c.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return c;
+}
+
+}  // namespace
+
+Certificate certify(const CompiledNlp& compiled, const std::vector<double>& x,
+                    const std::vector<double>& lambda, const std::vector<double>& z_lower,
+                    const std::vector<double>& z_upper, const CertificateOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Certificate c = certify_at(compiled, x, lambda, z_lower, z_upper, o);
+  const bool estimated = lambda.empty() && z_lower.empty() && z_upper.empty();
+  // Without the solver's multipliers the active set is a guess: an interior-point solution
+  // keeps slacks of about mu / multiplier (1e-5 for a multiplier of 1e-4 at mu = 1e-9), so a
+  // constraint that bears a small multiplier can sit outside the tightest tolerance. Widen it
+  // (x10 up to 1000 times) until the point certifies; the tolerance used is reported.
+  CertificateOptions wider = o;
+  for (int k = 0; estimated && c.verdict == "not-kkt" && k < 3; ++k) {
+    wider.active_tolerance *= 10.0;
+    Certificate w = certify_at(compiled, x, lambda, z_lower, z_upper, wider);
+    if (w.verdict != "not-kkt") c = w;
+  }
   c.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return c;
 }

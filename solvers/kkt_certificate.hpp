@@ -9,7 +9,10 @@
 //    least-squares multipliers of the active constraints and bounds: mu = argmin
 //    || grad f + A_active^T mu ||_2, by SuiteSparseQR (`multipliers_estimated`).
 //  - Active set: a constraint or bound is active when its slack is at most active_tolerance
-//    (1 + |bound|); equalities always.
+//    (1 + |bound|); equalities always. With estimated multipliers, a point that is not KKT at
+//    that tolerance is tried again at 10, 100 and 1000 times it (an interior-point solution
+//    keeps slacks of about mu / multiplier: 1e-5 for a multiplier of 1e-4, measured on the
+//    N = 80 stage problem); the first that certifies is reported, with `active_tolerance`.
 //  - Residuals (each scaled by s = max(1, ||grad f||_inf), except primal feasibility):
 //      stationarity       ||grad f + J^T lambda - z_lower + z_upper||_inf / s
 //      primal_feasibility max_i violation_i / (1 + |bound_i|)   (constraints and bounds)
@@ -67,6 +70,7 @@ struct Certificate {
   int active_constraints = 0;  // constraints and bounds
   int weakly_active = 0;       // active with |multiplier| <= kkt_tolerance
   int null_space_dimension = 0;
+  double active_tolerance = 0.0;        // the one the verdict was reached with
   double min_reduced_eigenvalue = 0.0;  // +inf for a null space of dimension 0
   double wall_s = 0.0;
 };

@@ -29,9 +29,11 @@
 //    only). `success`: a normal stop (SUCCESS, FTOL, XTOL, STOPVAL) at a feasible point.
 //    `iterations` is NLopt's evaluation count; NLopt returns no multipliers (lambda, z_lower,
 //    z_upper empty: the certificate estimates them). Warm starts use x only.
-//  - Threads: NLopt keeps its state in the nlopt_opt object made per solve, and these
-//    deterministic algorithms touch no global state (only the stochastic ones use NLopt's RNG,
-//    thread-local in Debian's build); solves run concurrently without a lock (thread_safe()).
+//  - Threads: an nlopt_opt object must not be used by two threads at once (users of NLopt.jl
+//    who shared one saw crashes), so this adapter makes one per solve; NLopt's process-wide
+//    state (its timer, and the random generator only the stochastic algorithms use) is
+//    thread-local (NLopt's THREADLOCAL, since 2010). Solves therefore run concurrently without
+//    a lock (thread_safe(); tests/solver_registry_test.cpp runs four at once and compares).
 #pragma once
 
 #include <string>

@@ -178,5 +178,27 @@ TEST(Certificate, StageDesignsOnTheExactProblem) {
   }
 }
 
+TEST(Certificate, InteriorPointSlacksOfSmallMultipliersStillCertifyWithoutThem) {
+  // N = 80: Ipopt's speed constraints with multipliers down to 5e-5 end with slacks up to
+  // 8e-5 (mu / multiplier); at the tightest active tolerance least squares misses them
+  // (stationarity 6e-4, once reported not-kkt). The widened tolerance finds them.
+  const Scenario sc = default_scenario();
+  const ModelConstants k = ModelConstants::from(sc);
+  StageSetup setup = first_stage_setup(sc);
+  setup.n_waypoints = 80;
+  const std::vector<Vec2> start = initial_stage_path(k, setup);
+  const DirectStageNlp problem(k, setup, start);
+  const CompiledNlp nlp(problem.nlp());
+  const SolveResult r =
+      make_solver("ipopt", DesignOptions::default_solver_options())->solve(nlp, {});
+  ASSERT_TRUE(r.success) << describe(r);
+  const Certificate with = certify(nlp, r);
+  const Certificate without = certify(nlp, r.x, {}, {}, {});
+  EXPECT_EQ(with.verdict, "strict-local-minimum") << describe(with);
+  EXPECT_EQ(without.verdict, "strict-local-minimum") << describe(without);
+  EXPECT_GT(without.active_tolerance, 1e-6);
+  EXPECT_EQ(without.active_constraints, with.active_constraints + 4);  // the 4 small ones
+}
+
 }  // namespace
 }  // namespace isac
