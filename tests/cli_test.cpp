@@ -22,6 +22,7 @@
 #include "isac/problems/propulsion.hpp"
 #include "isac/problems/scenario.hpp"
 #include "isac/problems/scenario_io.hpp"
+#include "isac/solvers/solver_registry.hpp"
 
 #ifndef ISAC_BINARY
 #error "ISAC_BINARY (the path of the isac program) must be defined by the build"
@@ -122,7 +123,7 @@ class Cli : public ::testing::Test {
 // ---- help and listings -------------------------------------------------------------------
 
 const std::vector<std::string> kSubcommands{"solve", "mission", "montecarlo", "sweep",
-                                            "merge", "check",   "keys"};
+                                            "merge", "check",   "keys",       "solvers"};
 
 TEST_F(Cli, HelpListsTheSubcommands) {
   const RunResult r = isac("--help");
@@ -134,7 +135,9 @@ TEST_F(Cli, HelpListsTheSubcommands) {
 
 TEST_F(Cli, EverySubcommandHasHelp) {
   const std::vector<std::pair<std::string, std::vector<std::string>>> flags{
-      {"solve", {"--scenario", "--set", "--eta", "--method", "--seed", "--n", "--out"}},
+      {"solve",
+       {"--scenario", "--set", "--eta", "--method", "--solver", "--seed", "--n", "--out",
+        "--certify"}},
       {"mission",
        {"--scenario", "--set", "--approach", "--eta", "--method", "--seed", "--n-total", "--out"}},
       {"montecarlo", {"--scenario", "--set", "--approach", "--runs", "--threads", "--out"}},
@@ -280,6 +283,46 @@ TEST_F(Cli, SolveWritesOneStage) {
   EXPECT_EQ(j.at("waypoints").size(), 10u);
   EXPECT_EQ(j.at("stages").size(), 1u);
   EXPECT_EQ(j.at("hover_indices"), json::array({5, 10}));
+}
+
+TEST_F(Cli, SolversListsOneNameALineFirstWord) {
+  const RunResult r = isac("solvers");
+  ASSERT_EQ(r.rc, 0) << r.output;
+  std::vector<std::string> names;
+  for (const std::string& line : lines_of(r.output)) {
+    names.push_back(line.substr(0, line.find(' ')));
+  }
+  EXPECT_EQ(names, isac::solver_names()) << r.output;
+  EXPECT_EQ(r.output.find("not in this build"), std::string::npos);  // NLopt is built
+}
+
+TEST_F(Cli, SolveWithAnotherSolverCertifiesTheDesign) {
+  const fs::path file = dir_ / "solve.json";
+  const RunResult r = isac(
+      "solve --n 10 --set uav.energy_j=12000 --method direct --solver "
+      "ipopt-lbfgs --certify --out '" +
+      file.string() + "'");
+  ASSERT_EQ(r.rc, 0) << r.output;
+  EXPECT_NE(r.output.find("certificate: strict-local-minimum"), std::string::npos) << r.output;
+  const json j = json::parse(read_text(file));
+  EXPECT_EQ(j.at("solver"), "ipopt-lbfgs");
+  EXPECT_EQ(j.at("scenario").at("design").at("solver"), "ipopt");  // the key; --solver won
+  const json& c = j.at("certificate");
+  EXPECT_EQ(c.at("verdict"), "strict-local-minimum");
+  EXPECT_LT(c.at("stationarity").get<double>(), 1e-6);
+  EXPECT_GT(c.at("min_reduced_eigenvalue").get<double>(), 0.0);
+  // Without --certify there is none.
+  ASSERT_EQ(isac("solve --n 10 --set uav.energy_j=12000 --out '" + file.string() + "'").rc, 0);
+  EXPECT_FALSE(json::parse(read_text(file)).contains("certificate"));
+}
+
+TEST_F(Cli, UnknownSolverIsBadInput) {
+  RunResult r = isac("solve --n 10 --solver snopt");
+  EXPECT_EQ(r.rc, 2) << r.output;
+  EXPECT_NE(r.output.find("--solver"), std::string::npos) << r.output;
+  r = isac("solve --n 10 --set design.solver=snopt");
+  EXPECT_EQ(r.rc, 2) << r.output;
+  EXPECT_NE(r.output.find("design.solver"), std::string::npos) << r.output;
 }
 
 // ---- bad input ---------------------------------------------------------------------------
