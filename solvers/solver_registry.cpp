@@ -1,5 +1,7 @@
 #include "isac/solvers/solver_registry.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <stdexcept>
 
@@ -68,8 +70,8 @@ std::unique_ptr<NlpSolver> make_solver(const std::string& name, const SolverOpti
                         ? IpoptSolver::is_option(option)
                         : std::find(allowed.begin(), allowed.end(), option) != allowed.end();
     if (!ok) {
-      throw std::invalid_argument("solver '" + name + "' has no option '" + option +
-                                  "'; allowed: " + join(allowed));
+      throw std::invalid_argument(
+          fmt::format("solver '{}' has no option '{}'; allowed: {}", name, option, join(allowed)));
     }
   }
   if (name == "ipopt") return std::make_unique<IpoptSolver>(options);
