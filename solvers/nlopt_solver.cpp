@@ -36,6 +36,7 @@ const Algorithm* find_algorithm(const std::string& name) {
   return nullptr;
 }
 
+#if ISAC_HAVE_NLOPT
 // A number option (an int is accepted), or the fallback when not given; throws naming the
 // option for a string.
 double number(const SolverOptions& options, const std::string& name, double fallback) {
@@ -45,6 +46,8 @@ double number(const SolverOptions& options, const std::string& name, double fall
   if (const auto* i = std::get_if<int>(&it->second)) return *i;
   throw std::invalid_argument("option '" + name + "' takes a number");
 }
+
+#endif
 
 }  // namespace
 
