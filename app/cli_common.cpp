@@ -8,6 +8,8 @@
 
 #include "isac/problems/printable.hpp"
 #include "isac/problems/scenario_io.hpp"
+#include "isac/problems/solver_catalog.hpp"
+#include "isac/solvers/solver_registry.hpp"
 #include "isac/solvers/stage_design.hpp"
 
 namespace isac::app {
@@ -115,6 +117,8 @@ void add_mission_flags(CLI::App& cmd, MissionFlags& flags, ScenarioFlags& scenar
   add_key_flag(
       cmd, scenario, "--method", "design.method",
       "sca | direct | sca+direct (SCA, then direct from its solution; the better is kept)");
+  add_key_flag(cmd, scenario, "--solver", "design.solver",
+               "NLP solver of the method (isac solvers lists them)");
   cmd.add_option("--seed", flags.seed,
                  "Measurement-noise seed, 0 to 2^64 - 1 (default: estimation.seed)")
       ->check(seed_value());
@@ -129,6 +133,7 @@ MissionOptions mission_options(const Scenario& s, const MissionFlags& flags) {
   o.method = s.design.method;
   o.seed = flags.seed.value_or(static_cast<std::uint64_t>(s.estimation.seed));
   o.design.exact_hessian = !flags.limited_memory;
+  o.design.solver = s.design.solver;  // --solver is a key flag: already in the scenario
   const std::vector<std::string> starts = split_list(s.design.starts);
   if (starts != std::vector<std::string>{"auto"}) o.design.starts = starts;
   return o;
@@ -141,6 +146,16 @@ void check_mission_flags(const Scenario& s, const MissionOptions& o, std::string
     if (e.option() != "total_waypoints") throw;
     throw UsageError(fmt::format("{}: {}", total_flag, e.what()));
   }
+}
+
+std::string solver_list() {
+  std::string out;
+  for (const SolverEntry& e : solver_catalog()) {
+    const std::string name(e.name);
+    out += fmt::format("{:<14} {}{}\n", name, e.description,
+                       solver_available(name) ? "" : " (not in this build)");
+  }
+  return out;
 }
 
 std::string mission_summary(const MissionResult& r) {

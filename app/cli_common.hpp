@@ -93,6 +93,10 @@ Command add_merge_command(CLI::App& root);
 Command add_check_command(CLI::App& root);
 Command add_pareto_command(CLI::App& root);
 
+// `isac solvers`: one solver a line, its name first, then its description (and "(not in this
+// build)" for a solver whose library the build lacks).
+std::string solver_list();
+
 // One-line summary of a mission for stdout.
 std::string mission_summary(const MissionResult& r);
 

@@ -37,6 +37,8 @@ int run(int argc, char** argv) {
                                 add_merge_command(root),      add_check_command(root),
                                 add_pareto_command(root)};
   CLI::App* keys = root.add_subcommand("keys", "List the scenario keys with defaults and meaning");
+  CLI::App* solvers = root.add_subcommand(
+      "solvers", "List the NLP solvers (for design.solver and --solver), one a line");
   try {
     root.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -48,6 +50,10 @@ int run(int argc, char** argv) {
   }
   if (keys->parsed()) {
     std::cout << isac::scenario_key_help();
+    return kExitOk;
+  }
+  if (solvers->parsed()) {
+    std::cout << solver_list();
     return kExitOk;
   }
   for (const Command& c : commands) {

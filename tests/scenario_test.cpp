@@ -433,9 +433,9 @@ TEST(ScenarioValidate, EveryNumberHasAnUpperLimit) {
     EXPECT_TRUE(contains(e, fmt::format("{:g}", max))) << e;
     ++checked;
   }
-  // Every number and integer key but the seed (4 points and 4 strings are the others:
-  // design.method, design.scaling, design.objective, design.starts).
-  EXPECT_EQ(checked, static_cast<int>(scenario_keys().size()) - 4 - 4 - 1);
+  // Every number and integer key but the seed (4 points and 5 strings are the others:
+  // design.method, design.scaling, design.objective, design.solver, design.starts).
+  EXPECT_EQ(checked, static_cast<int>(scenario_keys().size()) - 4 - 5 - 1);
   EXPECT_TRUE(
       contains(override_error("uav.energy_j=1e308"), "uav.energy_j = 1e+308 must be <= 1e+09"));
 }
@@ -604,8 +604,8 @@ TEST(ScenarioJson, NestedObjectWithEveryKey) {
 
 TEST(ScenarioKeys, TableListsModelKeys) {
   const std::vector<std::string> keys = scenario_keys();
-  EXPECT_EQ(keys.size(),
-            38u);  // MODEL.md's keys, design.starts, objective, rate_floor_bps, crb_cap_m2
+  // MODEL.md's keys, design.starts, objective, rate_floor_bps, crb_cap_m2 and solver
+  EXPECT_EQ(keys.size(), 39u);
   EXPECT_EQ(keys.front(), "channel.alpha0_db");
   EXPECT_EQ(keys.back(), "estimation.seed");
   const std::string help = scenario_key_help();
