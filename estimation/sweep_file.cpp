@@ -219,8 +219,10 @@ SweepRow read_row(Lines& in, std::string_view line) {
   }
   if (r.summary.runs < 1) in.fail(starts[6], "column 7 (runs) must be at least 1");
   // Counts of runs cannot exceed the runs (columns found by name, not by position).
-  for (const auto& [name, count] : {std::pair{"solver_failures", r.summary.solver_failures},
-                                    std::pair{"infeasible_runs", r.summary.infeasible_runs}}) {
+  for (const auto& counted : {std::pair{"solver_failures", r.summary.solver_failures},
+                              std::pair{"infeasible_runs", r.summary.infeasible_runs}}) {
+    const std::string_view name = counted.first;
+    const int count = counted.second;
     if (count <= r.summary.runs) continue;
     const auto& table = columns();
     const auto at = static_cast<std::size_t>(

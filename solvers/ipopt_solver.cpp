@@ -152,8 +152,10 @@ std::string configure(Ipopt::IpoptApplication& app, const SolverOptions& user, b
   if (!verbose(user)) options["sb"] = std::string("yes");
   options["hessian_approximation"] = std::string(has_hessian ? "exact" : "limited-memory");
   for (const auto& [name, value] : user) {
+    // A structured binding cannot be captured before C++20 in clang 14 (the fuzz preset).
+    const std::string& key = name;
     const auto generic = std::find_if(std::begin(kGenericNames), std::end(kGenericNames),
-                                      [&](const auto& g) { return name == g.first; });
+                                      [&](const auto& g) { return key == g.first; });
     if (generic == std::end(kGenericNames)) {
       options[name] = value;
     } else if (user.count(generic->second)) {
