@@ -126,16 +126,22 @@ void add_mission_flags(CLI::App& cmd, MissionFlags& flags, ScenarioFlags& scenar
                "direct: limited-memory quasi-Newton instead of the exact Hessian");
 }
 
+DesignOptions design_options(const Scenario& s, bool limited_memory) {
+  DesignOptions d;
+  d.exact_hessian = !limited_memory;
+  d.solver = s.design.solver;  // --solver is a key flag: already in the scenario
+  const std::vector<std::string> starts = split_list(s.design.starts);
+  if (starts != std::vector<std::string>{"auto"}) d.starts = starts;
+  return d;
+}
+
 MissionOptions mission_options(const Scenario& s, const MissionFlags& flags) {
   MissionOptions o;
   o.approach = flags.approach;
   o.eta = s.design.eta;
   o.method = s.design.method;
   o.seed = flags.seed.value_or(static_cast<std::uint64_t>(s.estimation.seed));
-  o.design.exact_hessian = !flags.limited_memory;
-  o.design.solver = s.design.solver;  // --solver is a key flag: already in the scenario
-  const std::vector<std::string> starts = split_list(s.design.starts);
-  if (starts != std::vector<std::string>{"auto"}) o.design.starts = starts;
+  o.design = design_options(s, flags.limited_memory);
   return o;
 }
 

@@ -73,6 +73,9 @@ struct MissionFlags {
 // (design.eta) and --method (design.method).
 void add_mission_flags(CLI::App& cmd, MissionFlags& flags, ScenarioFlags& scenario,
                        bool with_approach);
+// The stage designers' options of the scenario (design.solver, design.starts), one definition
+// for every subcommand that designs.
+DesignOptions design_options(const Scenario& s, bool limited_memory);
 MissionOptions mission_options(const Scenario& s, const MissionFlags& flags);
 
 // check_mission, with an error about N_tot told as the flag that set it (`total_flag`,

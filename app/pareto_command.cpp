@@ -80,8 +80,7 @@ Command add_pareto_command(CLI::App& root) {
             o.points = f->points;
             o.etas = f->etas;
             o.method = f->method.value_or(s.design.method);
-            const std::vector<std::string> starts = split_list(s.design.starts);
-            if (starts != std::vector<std::string>{"auto"}) o.design.starts = starts;
+            o.design = design_options(s, false);
             o.true_target = s.scene.target;
             const ParetoResult r = trace_stage_front(k, setup, o);
             const std::filesystem::path dir(f->out);
