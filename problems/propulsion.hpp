@@ -2,9 +2,10 @@
 //
 //   P(V) = P0 (1 + 3 V^2 / Utip^2)                      blade profile
 //        + PI (sqrt(1 + V^4 / (4 v0^4)) - V^2 / (2 v0^2))^(1/2)   induced
-//        + 0.5 D0 rho s A V^3                           parasite
+//        + 0.5 D0 rho s A V^e                           parasite, e = 3 (eq. 29) or 2
 //
-// Reference values (Table I parameters): P(0) = P0 + PI = 168.6 W, the minimum is 126.14 W
+// (e = uav.power.parasite_exponent; 2 is the variant of some public code of this system.)
+// Reference values (Table I parameters, e = 3): P(0) = P0 + PI = 168.6 W, the minimum is 126.14 W
 // at about 10.2 m/s, P(10) = 126.165 W, P(20) = 178.446 W, P(30) = 356.451 W.
 // Energy is always checked with this exact P(V) (MODEL.md clarification 5); the expression
 // graphs of the optimisation problems use the same template, `propulsion_power_from_speed_sq`.
@@ -27,8 +28,13 @@ T propulsion_power_from_speed_sq(const PropulsionParams& p, const T& v2, double 
   const T profile = p.p0 * (1.0 + 3.0 * v2 / (p.utip * p.utip));
   const T induced = p.pi / sqrt(sqrt(1.0 + x * x) + x);
   const double e2 = smoothing_mps * smoothing_mps;
-  const T cube = smoothing_mps > 0.0 ? T(pow(v2 + e2, 1.5) - e2 * smoothing_mps) : T(pow(v2, 1.5));
-  return profile + induced + 0.5 * p.d0 * p.rho * p.s * p.a * cube;
+  // V^3 = (V^2)^1.5 has an unbounded second derivative at V = 0 in v2: smoothed as
+  // (v2 + e^2)^1.5 - e^3; V^2 = v2 is smooth as it is.
+  const T speed_power =
+      p.parasite_exponent == 2
+          ? v2
+          : (smoothing_mps > 0.0 ? T(pow(v2 + e2, 1.5) - e2 * smoothing_mps) : T(pow(v2, 1.5)));
+  return profile + induced + 0.5 * p.d0 * p.rho * p.s * p.a * speed_power;
 }
 
 // The induced-power factor delta(V) = (sqrt(1 + x^2) - x)^(1/2) of eq. (41), stable form.

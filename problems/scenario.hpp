@@ -27,6 +27,9 @@ struct PropulsionParams {
   double rho = 1.225;   // air density, kg/m^3
   double s = 0.05;      // rotor solidity, dimensionless (clarification 1: not m^3)
   double a = 0.503;     // rotor disc area, m^2
+  // Speed exponent of the parasite term 0.5 D0 rho s A V^e: 3 as in eq. (29) (drag force ~ V^2
+  // times speed), or 2, the variant of some public code of this system (issue 9 item 5).
+  int parasite_exponent = 3;
 };
 
 struct ChannelParams {

@@ -32,6 +32,7 @@ enum class Rule {
   nonnegative,
   unit_interval,
   at_least_one,
+  two_or_three,  // an integer exponent: 2 or 3 (its range [2, 3])
   in_area,
   choice,
   choice_list  // a comma-separated list of distinct choices, at least one
@@ -97,6 +98,8 @@ const std::vector<KeyInfo>& key_table() {
       {"uav.power.s", ISAC_FIELD(uav.power.s), Rule::positive, 1e6,
        "rotor solidity s (dimensionless, clarification 1)"},
       {"uav.power.a", ISAC_FIELD(uav.power.a), Rule::positive, 1e6, "rotor disc area A, m^2"},
+      {"uav.power.parasite_exponent", ISAC_FIELD(uav.power.parasite_exponent), Rule::two_or_three,
+       3, "speed exponent e of the parasite power 0.5 D0 rho s A V^e: 3 (eq. 29) or 2"},
       {"area.lx_m", ISAC_FIELD(area.lx_m), Rule::positive, 2e4, "area size Lx, m"},
       {"area.ly_m", ISAC_FIELD(area.ly_m), Rule::positive, 2e4, "area size Ly, m"},
       {"scene.user", ISAC_FIELD(scene.user), Rule::in_area, kNoMax,
@@ -260,6 +263,8 @@ std::string range_text(const KeyInfo& key) {
       return "[0, 1]";
     case Rule::at_least_one:
       return "[1, " + max;
+    case Rule::two_or_three:
+      return "[2, " + max;
     case Rule::in_area:
     case Rule::choice:
     case Rule::choice_list:
@@ -553,6 +558,7 @@ void check_number(const KeyInfo& key, double x, const Scenario& s) {
 
 void check_int(const KeyInfo& key, int n, const Scenario& s) {
   if (key.rule == Rule::at_least_one && n < 1) invalid(key, s, "must be >= 1");
+  if (key.rule == Rule::two_or_three && (n < 2 || n > 3)) invalid(key, s, "must be 2 or 3");
   if (key.rule == Rule::nonnegative && n < 0) invalid(key, s, "must be >= 0");
   if (n > key.max) invalid(key, s, fmt::format("must be <= {:g}", key.max));
 }
@@ -768,10 +774,10 @@ std::string scenario_value(const Scenario& scenario, std::string_view key) {
 
 std::string scenario_key_help() {
   const Scenario defaults = default_scenario();
-  std::string out = fmt::format("{:<26}{:<9}{:<14}{}\n", "key", "kind", "default", "meaning");
+  std::string out = fmt::format("{:<30}{:<9}{:<14}{}\n", "key", "kind", "default", "meaning");
   for (const KeyInfo& key : key_table()) {
     const FieldRef ref = field_of(key, defaults);
-    std::string line = fmt::format("{:<26}{:<9}{:<14}{}", key.name, kind_name(ref),
+    std::string line = fmt::format("{:<30}{:<9}{:<14}{}", key.name, kind_name(ref),
                                    format_value(ref), key.description);
     if (const std::string range = range_text(key); !range.empty()) line += ", range " + range;
     if (key.rule == Rule::choice) line += " (" + format_choices(key) + ")";

@@ -20,13 +20,28 @@ void put(std::string& key, const Vec2& p) {
 
 std::string design_key(const std::string& method, const ModelConstants& k, const StageSetup& s) {
   std::string key = method + "|";
-  for (double v : {k.altitude_sq, k.bandwidth_hz,      k.comm_snr_at_1m,
-                   k.gamma,       k.range_noise_coeff, k.flight_s,
-                   k.hover_s,     k.vmax_mps,          k.lx,
-                   k.ly,          k.prior_information, k.cubic_smoothing_mps,
-                   k.power.p0,    k.power.pi,          k.power.utip,
-                   k.power.v0,    k.power.d0,          k.power.rho,
-                   k.power.s,     k.power.a,           static_cast<double>(k.mu)}) {
+  for (double v : {k.altitude_sq,
+                   k.bandwidth_hz,
+                   k.comm_snr_at_1m,
+                   k.gamma,
+                   k.range_noise_coeff,
+                   k.flight_s,
+                   k.hover_s,
+                   k.vmax_mps,
+                   k.lx,
+                   k.ly,
+                   k.prior_information,
+                   k.cubic_smoothing_mps,
+                   k.power.p0,
+                   k.power.pi,
+                   k.power.utip,
+                   k.power.v0,
+                   k.power.d0,
+                   k.power.rho,
+                   k.power.s,
+                   k.power.a,
+                   static_cast<double>(k.mu),
+                   static_cast<double>(k.power.parasite_exponent)}) {
     put(key, v);
   }
   put(key, k.user);

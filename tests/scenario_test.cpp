@@ -173,6 +173,40 @@ TEST(Propulsion, StableInducedTermMatchesTheTextbookForm) {
   EXPECT_NEAR(propulsion_power_w(induced_only, v) / (p.pi * p.v0 / v), 1.0, 1e-12);
 }
 
+// uav.power.parasite_exponent = 2 (issue 9 item 5): the parasite term is c V^2, the rest of
+// eq. (29) unchanged; a cheaper fast flight moves the power-minimising speed up.
+TEST(Propulsion, ParasiteExponentTwo) {
+  PropulsionParams p = default_scenario().uav.power;
+  ASSERT_EQ(p.parasite_exponent, 3);
+  double v_cube = 0, v_square = 0;
+  const double p_cube = min_propulsion_power_w(p, 30, &v_cube);
+  p.parasite_exponent = 2;
+  for (double v : {0.0, 0.5, 3.0, 10.0, 25.0}) {
+    const double x = v * v / (2 * p.v0 * p.v0);
+    const double expected = p.p0 * (1 + 3 * v * v / (p.utip * p.utip)) +
+                            p.pi * std::sqrt(std::sqrt(1 + x * x) - x) +
+                            0.5 * p.d0 * p.rho * p.s * p.a * v * v;
+    EXPECT_NEAR(propulsion_power_w(p, v), expected, 1e-9) << "V = " << v;
+    // The smoothed form of the expression graphs needs no smoothing for V^2: it is exact.
+    EXPECT_NEAR(propulsion_power_from_speed_sq(p, v * v, 1e-3), expected, 1e-9) << "V = " << v;
+  }
+  const double p_square = min_propulsion_power_w(p, 30, &v_square);
+  EXPECT_GT(v_square, v_cube);
+  EXPECT_LT(p_square, p_cube);
+}
+
+TEST(ScenarioValidate, ParasiteExponentIsTwoOrThree) {
+  EXPECT_EQ(override_error("uav.power.parasite_exponent=4"),
+            "uav.power.parasite_exponent = 4 must be 2 or 3");
+  EXPECT_EQ(override_error("uav.power.parasite_exponent=1"),
+            "uav.power.parasite_exponent = 1 must be 2 or 3");
+  EXPECT_TRUE(contains(override_error("uav.power.parasite_exponent=2.5"), "expected an integer"));
+  Scenario s = default_scenario();
+  apply_override(s, "uav.power.parasite_exponent=2");
+  EXPECT_NO_THROW(validate_scenario(s));
+  EXPECT_EQ(s.uav.power.parasite_exponent, 2);
+}
+
 TEST(Propulsion, LeastStageEnergy) {
   const UavParams uav = default_scenario().uav;
   const double expected = 1.5 * 25 * min_propulsion_power_w(uav.power, 30) + 1.0 * 5 * 168.6;
@@ -383,7 +417,7 @@ TEST(ScenarioValidate, EveryNumberMustBeFinite) {
     EXPECT_TRUE(contains(e, "nan")) << key << " gave: " << e;
     ++checked;
   }
-  EXPECT_EQ(checked, 38 - 4 - 4);  // all but 4 integer and 4 string keys
+  EXPECT_EQ(checked, 39 - 5 - 4);  // all but 5 integer and 4 string keys
 }
 
 TEST(ScenarioValidate, ThreeHoverEnergy) {
@@ -604,8 +638,9 @@ TEST(ScenarioJson, NestedObjectWithEveryKey) {
 
 TEST(ScenarioKeys, TableListsModelKeys) {
   const std::vector<std::string> keys = scenario_keys();
-  // MODEL.md's keys, design.starts, objective, rate_floor_bps, crb_cap_m2 and solver
-  EXPECT_EQ(keys.size(), 39u);
+  // MODEL.md's keys, design.starts, objective, rate_floor_bps, crb_cap_m2, solver and
+  // uav.power.parasite_exponent
+  EXPECT_EQ(keys.size(), 40u);
   EXPECT_EQ(keys.front(), "channel.alpha0_db");
   EXPECT_EQ(keys.back(), "estimation.seed");
   const std::string help = scenario_key_help();

@@ -103,7 +103,14 @@ void expect_derivatives_pass(const CompiledNlp& nlp, const std::vector<double>& 
 struct Case {
   std::string name;
   StageSetup setup;
+  int parasite_exponent = 3;  // uav.power.parasite_exponent
 };
+
+ModelConstants constants_of(const Case& c) {
+  ModelConstants k = default_constants();
+  k.power.parasite_exponent = c.parasite_exponent;
+  return k;
+}
 
 std::vector<Case> cases() {
   std::vector<Case> c;
@@ -113,6 +120,8 @@ std::vector<Case> cases() {
   StageSetup ref = second_stage(7, 0.5);
   ref.scaling = "reference";
   c.push_back({"stage 2, eta 0.5, reference scaling", ref});
+  c.push_back({"stage 1, eta 0.8, parasite V^2", first_stage(12, 0.8), 2});
+  c.push_back({"stage 2, eta 0.5, parasite V^2", second_stage(7, 0.5), 2});
   return c;
 }
 
@@ -120,9 +129,9 @@ std::vector<Case> cases() {
 // Derivatives.
 
 TEST(DirectStageNlp, DerivativesPassTheCheckerAtRandomFeasiblePoints) {
-  const ModelConstants k = default_constants();
   std::mt19937_64 rng(2024);
   for (const Case& c : cases()) {
+    const ModelConstants k = constants_of(c);
     const DirectStageNlp problem(k, c.setup, initial_stage_path(k, c.setup));
     const CompiledNlp nlp(problem.nlp());
     const StageData data = stage_data(k, c.setup);
@@ -137,9 +146,9 @@ TEST(DirectStageNlp, DerivativesPassTheCheckerAtRandomFeasiblePoints) {
 }
 
 TEST(ScaStageProblem, SubproblemDerivativesPassTheCheckerAtRandomPoints) {
-  const ModelConstants k = default_constants();
   std::mt19937_64 rng(99);
   for (const Case& c : cases()) {
+    const ModelConstants k = constants_of(c);
     const ScaStageProblem sca(k, c.setup);
     CompiledNlp nlp(sca.subproblem());
     for (int trial = 0; trial < 3; ++trial) {
@@ -183,9 +192,9 @@ int zero_jacobian_entries(const CompiledNlp& nlp, const std::vector<double>& x) 
 }
 
 TEST(DirectStageNlp, HessianPatternIsExact) {
-  const ModelConstants k = default_constants();
   std::mt19937_64 rng(5);
   for (const Case& c : cases()) {
+    const ModelConstants k = constants_of(c);
     const DirectStageNlp problem(k, c.setup, initial_stage_path(k, c.setup));
     const CompiledNlp nlp(problem.nlp());
     const int n = c.setup.n_waypoints;
@@ -210,9 +219,9 @@ TEST(DirectStageNlp, HessianPatternIsExact) {
 }
 
 TEST(ScaStageProblem, SubproblemPatternsHaveNoStructuralZeros) {
-  const ModelConstants k = default_constants();
   std::mt19937_64 rng(6);
   for (const Case& c : cases()) {
+    const ModelConstants k = constants_of(c);
     for (const bool curvature : {false, true}) {
       const ScaStageProblem sca(k, c.setup, {.crb_curvature = curvature});
       CompiledNlp nlp(sca.subproblem());
@@ -268,9 +277,9 @@ Rows rows_of(const Nlp& nlp) {
 }
 
 TEST(ScaStageProblem, PointOfAPathIsTightAtItsOwnLinearisation) {
-  const ModelConstants k = default_constants();
   std::mt19937_64 rng(17);
   for (const Case& c : cases()) {
+    const ModelConstants k = constants_of(c);
     const ScaStageProblem sca(k, c.setup);
     CompiledNlp nlp(sca.subproblem());
     const Rows rows = rows_of(sca.subproblem());
