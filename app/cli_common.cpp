@@ -106,6 +106,14 @@ CLI::Validator number_in(double lo, double hi) {
       fmt::format("NUMBER in [{}, {}]", lo, hi));
 }
 
+void add_design_flags(CLI::App& cmd, ScenarioFlags& scenario) {
+  add_key_flag(
+      cmd, scenario, "--method", "design.method",
+      "sca | direct | sca+direct (SCA, then direct from its solution; the better is kept)");
+  add_key_flag(cmd, scenario, "--solver", "design.solver",
+               "NLP solver of the method (isac solvers lists them)");
+}
+
 void add_mission_flags(CLI::App& cmd, MissionFlags& flags, ScenarioFlags& scenario,
                        bool with_approach) {
   if (with_approach) {
@@ -114,11 +122,7 @@ void add_mission_flags(CLI::App& cmd, MissionFlags& flags, ScenarioFlags& scenar
         ->check(CLI::IsMember(mission_approaches()));
   }
   add_key_flag(cmd, scenario, "--eta", "design.eta", "Weight of the CRB in [0, 1]");
-  add_key_flag(
-      cmd, scenario, "--method", "design.method",
-      "sca | direct | sca+direct (SCA, then direct from its solution; the better is kept)");
-  add_key_flag(cmd, scenario, "--solver", "design.solver",
-               "NLP solver of the method (isac solvers lists them)");
+  add_design_flags(cmd, scenario);
   cmd.add_option("--seed", flags.seed,
                  "Measurement-noise seed, 0 to 2^64 - 1 (default: estimation.seed)")
       ->check(seed_value());

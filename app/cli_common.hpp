@@ -69,8 +69,11 @@ struct MissionFlags {
   std::optional<std::uint64_t> seed;  // default: estimation.seed
   bool limited_memory = false;
 };
-// --approach (when with_approach), --seed, --limited-memory, and the key flags --eta
-// (design.eta) and --method (design.method).
+// The key flags of the stage designers: --method (design.method) and --solver
+// (design.solver); every command that designs has them (add_mission_flags, pareto).
+void add_design_flags(CLI::App& cmd, ScenarioFlags& scenario);
+// --approach (when with_approach), --seed, --limited-memory, the key flag --eta (design.eta)
+// and the design flags.
 void add_mission_flags(CLI::App& cmd, MissionFlags& flags, ScenarioFlags& scenario,
                        bool with_approach);
 // The stage designers' options of the scenario (design.solver, design.starts), one definition

@@ -42,6 +42,7 @@ int exit_code(const MissionResult& r) {
 void report_problems(const MissionResult& r) {
   for (const std::string& w : r.warnings) std::cerr << "isac: warning: " << w << "\n";
   for (std::size_t i = 0; i < r.stages.size(); ++i) {
+    if (r.stages[i].clipped) continue;  // out of the stage's reach: a warning above
     if (r.stages[i].design.infeasible) {
       std::cerr << "isac: infeasible stage " << i + 1 << ": " << r.stages[i].design.status << "\n";
     } else if (!r.stages[i].design.success) {

@@ -1,5 +1,6 @@
-// `isac pareto`: the CRB-rate front of the first stage (estimation/pareto.hpp), with the
-// weighted-sum designs of every scaling, as pareto.csv and pareto.png.
+// `isac pareto`: the CRB-rate fronts (rate floor, CRB cap) of the first stage or of whole
+// missions (estimation/pareto.hpp), with the weighted-sum designs of every scaling, as
+// pareto.csv and pareto.png.
 #include <fmt/format.h>
 
 #include <iostream>
@@ -16,23 +17,33 @@ namespace {
 
 struct ParetoFlags {
   ScenarioFlags scenario;
-  std::optional<std::string> method;
-  int n = 0;
+  std::string scope = "stage";
+  std::vector<std::string> fronts = pareto_bounds();
   int points = 9;
   std::vector<double> etas;
+  std::optional<int> runs;
+  std::optional<std::uint64_t> seed;
+  int threads = 1;
+  bool limited_memory = false;
   std::string out = "results/pareto";
 };
 
-bool plot_front(const ParetoResult& r, const std::filesystem::path& png) {
-  Panel panel{
-      "CRB-rate front of stage 1 (rate-floor designs) and weighted sums", "CRB~ (m^2)", true, {}};
-  Series front{"front (rate floor)", {}, {}};
-  for (const ParetoPoint& p : r.front) {
-    if (p.infeasible) continue;
-    front.x.push_back(p.rate_avg_bps / 1e6);
-    front.y.push_back(p.crb_m2);
+bool plot_fronts(const ParetoResult& r, const std::filesystem::path& png) {
+  const bool mission = r.scope == "mission";
+  Panel panel{mission ? "CRB-rate fronts of whole missions (mean over runs) and weighted sums"
+                      : "CRB-rate fronts of stage 1 and weighted sums",
+              mission ? "CRB at the true target (m^2)" : "CRB~ (m^2)",
+              true,
+              {}};
+  for (const ParetoFront& f : r.fronts) {
+    Series s{"front (" + f.bound + ")", {}, {}};
+    for (const ParetoPoint& p : f.points) {
+      if (p.infeasible) continue;
+      s.x.push_back(p.rate_avg_bps / 1e6);
+      s.y.push_back(p.crb_m2);
+    }
+    panel.series.push_back(s);
   }
-  panel.series.push_back(front);
   for (const std::string& scaling : objective_scalings()) {
     Series s{"weighted:" + scaling, {}, {}};
     for (const ParetoPoint& p : r.weighted) {
@@ -42,11 +53,24 @@ bool plot_front(const ParetoResult& r, const std::filesystem::path& png) {
     }
     panel.series.push_back(s);
   }
-  if (r.knee >= 0) {
-    const ParetoPoint& k = r.front[static_cast<std::size_t>(r.knee)];
-    panel.series.push_back({"knee", {k.rate_avg_bps / 1e6}, {k.crb_m2}});
+  for (const ParetoFront& f : r.fronts) {
+    if (f.knee < 0) continue;
+    const ParetoPoint& k = f.points[static_cast<std::size_t>(f.knee)];
+    panel.series.push_back({"knee (" + f.bound + ")", {k.rate_avg_bps / 1e6}, {k.crb_m2}});
   }
   return plot_panels({panel}, "mean rate (Mbit/s)", png);
+}
+
+// Flags that only mean something for whole missions, refused by name for a stage.
+void check_scope(const ParetoFlags& f) {
+  if (f.scope == "mission") return;
+  const auto refuse = [&](const std::string& flag, const std::string& value) {
+    throw UsageError(fmt::format(
+        "{} {}: needs --scope mission (a stage design has no measurement noise to repeat)", flag,
+        value));
+  };
+  if (f.runs) refuse("--runs", std::to_string(*f.runs));
+  if (f.seed) refuse("--seed", std::to_string(*f.seed));
 }
 
 }  // namespace
@@ -55,57 +79,106 @@ Command add_pareto_command(CLI::App& root) {
   auto f = std::make_shared<ParetoFlags>();
   CLI::App* cmd = root.add_subcommand(
       "pareto",
-      "Trace the CRB-rate front of stage 1 (rate-floor designs from the sensing-only to the "
-      "comm-only design, each warm-started from its neighbour) beside the weighted designs of "
-      "every design.scaling; mark the knee");
+      "Trace the CRB-rate fronts of stage 1 or of whole missions (rate-floor and CRB-cap "
+      "designs between the sensing-only and the comm-only design) beside the weighted designs of "
+      "every design.scaling; mark the knees");
   add_scenario_flags(*cmd, f->scenario);
-  cmd->add_option("--method", f->method,
-                  "Stage designer: sca, direct or sca+direct "
-                  "(default: design.method)");
-  cmd->add_option("--n", f->n, "Waypoints (default: design.n_stage); energy from uav.energy_j")
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--points", f->points, "Front points K, including both ends (>= 2)")
-      ->check(CLI::Range(2, 1000))
+  add_design_flags(*cmd, f->scenario);
+  add_key_flag(*cmd, f->scenario, "--n", "design.n_stage",
+               "Waypoints of a stage (default: design.n_stage); energy from uav.energy_j");
+  cmd->add_option("--scope", f->scope,
+                  "stage: the first stage's designs; mission: whole missions (Monte Carlo "
+                  "points of --runs missions with measurement noise)")
+      ->check(CLI::IsMember({"stage", "mission"}))
+      ->capture_default_str();
+  cmd->add_option("--fronts", f->fronts, "Fronts to trace: rate-floor, crb-cap (default both)")
+      ->delimiter(',')
+      ->check(CLI::IsMember(pareto_bounds()));
+  cmd->add_option("--points", f->points, "Points of each front K, including both ends (>= 2)")
+      ->check(integer_in(2, 1000))
       ->capture_default_str();
   cmd->add_option("--etas", f->etas, "Weights of the weighted points (default 0,0.1,...,1)")
       ->delimiter(',')
-      ->check(CLI::Range(0.0, 1.0));
-  cmd->add_option("--out", f->out, "Output folder: pareto.csv, pareto.png")->capture_default_str();
-  return {cmd, [f] {
-            const Scenario s = load_scenario(f->scenario);
-            const ModelConstants k = ModelConstants::from(s);
-            StageSetup setup = first_stage_setup(s);
-            if (f->n > 0) setup.n_waypoints = f->n;
-            ParetoOptions o;
-            o.points = f->points;
-            o.etas = f->etas;
-            o.method = f->method.value_or(s.design.method);
-            o.design = design_options(s, false);
-            o.true_target = s.scene.target;
-            const ParetoResult r = trace_stage_front(k, setup, o);
-            const std::filesystem::path dir(f->out);
-            write_file_atomically(dir / "pareto.csv", pareto_csv(r));
-            plot_front(r, dir / "pareto.png");
-            int failures = 0;
-            for (const ParetoPoint& p : r.front) failures += p.success ? 0 : 1;
-            for (const ParetoPoint& p : r.weighted) failures += p.success ? 0 : 1;
-            const ParetoPoint& a = r.front.front();
-            const ParetoPoint& b = r.front.back();
+      ->check(number_in(0.0, 1.0));
+  cmd->add_option("--runs", f->runs,
+                  fmt::format("--scope mission: missions per point, 1 to {} (default 1)", kMaxRuns))
+      ->check(integer_in(1, kMaxRuns));
+  cmd->add_option("--seed", f->seed,
+                  "--scope mission: base seed, point i uses task_seed(seed, i) (default: "
+                  "estimation.seed)")
+      ->check(seed_value());
+  cmd->add_option("--threads", f->threads,
+                  fmt::format("--scope mission: worker processes, 0 to {} (default 1: this "
+                              "process; 0: one per core)",
+                              kMaxWorkers))
+      ->check(integer_in(0, kMaxWorkers))
+      ->capture_default_str();
+  cmd->add_flag("--limited-memory", f->limited_memory,
+                "direct: limited-memory quasi-Newton instead of the exact Hessian");
+  cmd->add_option("--out", f->out, "Output folder: pareto.csv, pareto.png")
+      ->check(non_empty_path())
+      ->capture_default_str();
+  return {
+      cmd, [f] {
+        check_scope(*f);
+        const Scenario s = load_scenario(f->scenario);
+        ParetoOptions o;
+        o.points = f->points;
+        o.etas = f->etas;
+        o.bounds = f->fronts;
+        o.method = s.design.method;
+        o.design = design_options(s, f->limited_memory);
+        o.true_target = s.scene.target;
+        ParetoResult r;
+        if (f->scope == "mission") {
+          MissionFlags mf;
+          mf.seed = f->seed;
+          mf.limited_memory = f->limited_memory;
+          const MissionOptions m = mission_options(s, mf);
+          o.runs = f->runs.value_or(1);
+          o.threads = f->threads;
+          r = trace_mission_front(s, m, o);
+        } else {
+          r = trace_stage_front(ModelConstants::from(s), first_stage_setup(s), o);
+        }
+        const std::filesystem::path dir(f->out);
+        write_file_atomically(dir / "pareto.csv", pareto_csv(r));
+        plot_fronts(r, dir / "pareto.png");
+        int failures = 0;
+        int infeasible = 0;
+        for (const ParetoFront& front : r.fronts) {
+          for (const ParetoPoint& p : front.points) {
+            failures += p.success ? 0 : 1;
+            infeasible += p.infeasible ? 1 : 0;
+          }
+        }
+        for (const ParetoPoint& p : r.weighted) failures += p.success ? 0 : 1;
+        const std::string what =
+            r.scope == "mission"
+                ? fmt::format("whole missions ({} runs a point, {})", o.runs, o.method)
+                : fmt::format("stage 1 ({} waypoints, {})", s.design.n_stage, o.method);
+        for (const ParetoFront& front : r.fronts) {
+          const ParetoPoint& a = front.points.front();
+          const ParetoPoint& b = front.points.back();
+          std::cout << fmt::format(
+              "{} front of {}: {} points from {:.6g} m^2 at {:.6g} bit/s (sensing-only) to "
+              "{:.6g} m^2 at {:.6g} bit/s (comm-only)\n",
+              front.bound, what, front.points.size(), a.crb_m2, a.rate_avg_bps, b.crb_m2,
+              b.rate_avg_bps);
+          if (front.knee >= 0) {
+            const ParetoPoint& kp = front.points[static_cast<std::size_t>(front.knee)];
             std::cout << fmt::format(
-                "front of stage 1 ({} waypoints, {}): {} points from {:.6g} m^2 at {:.6g} bit/s "
-                "(sensing-only) to {:.6g} m^2 at {:.6g} bit/s (comm-only)\n",
-                setup.n_waypoints, o.method, r.front.size(), a.crb_m2, a.rate_avg_bps, b.crb_m2,
-                b.rate_avg_bps);
-            if (r.knee >= 0) {
-              const ParetoPoint& kp = r.front[static_cast<std::size_t>(r.knee)];
-              std::cout << fmt::format("  knee: {:.6g} m^2 at {:.6g} bit/s\n", kp.crb_m2,
-                                       kp.rate_avg_bps);
-            }
-            std::cout << fmt::format("  {} weighted points, {} designs without success\n",
-                                     r.weighted.size(), failures)
-                      << "  results in " << dir.string() << "/\n";
-            return failures > 0 ? kExitSolverFailure : kExitOk;
-          }};
+                "  knee: {:.6g} m^2 at {:.6g} bit/s{}\n", kp.crb_m2, kp.rate_avg_bps,
+                std::isnan(kp.mse_m2) ? std::string() : fmt::format(", MSE {:.6g} m^2", kp.mse_m2));
+          }
+        }
+        std::cout << fmt::format(
+                         "  {} weighted points; {} points without success, {} front points "
+                         "missed their bound\n",
+                         r.weighted.size(), failures, infeasible)
+                  << "  results in " << dir.string() << "/\n";
+        return failures > 0 ? kExitSolverFailure : kExitOk;
+      }};
 }
 
 }  // namespace isac::app

@@ -138,7 +138,13 @@ void design_and_fly(const ModelConstants& k, const Scenario& sc, const MissionOp
   rec.energy_budget_j = f.energy_left_j - reserve_j - kEnergyMarginJ;
   const StageSetup setup = stage_setup(sc, f, n, rec.energy_budget_j, result.eta, o.approach);
   rec.design = o.cache ? o.cache->design(designer, k, setup) : designer.design(k, setup);
-  if (rec.design.infeasible) {
+  if (rec.design.bound_unreachable) {
+    // Out of this stage's reach: clipped to the extreme design flown (finish() re-counts it as
+    // infeasible if it is the last stage, whose running value is the mission's).
+    rec.clipped = true;
+    ++result.clipped_stages;
+    if (!rec.design.extreme_success) result.solver_failure = true;
+  } else if (rec.design.infeasible) {
     // Counted apart from solver failures; the best design found is flown (the mission goes on,
     // so the record shows how far from the bound it stays), and nothing is relaxed.
     ++result.infeasible_stages;
@@ -183,6 +189,26 @@ std::vector<Vec2> straight_benchmark_path(const ModelConstants& k, const Scenari
 }
 
 void finish(const ModelConstants& k, const Scenario& sc, const Flight& f, MissionResult& r) {
+  for (std::size_t i = 0; i < r.stages.size(); ++i) {
+    StageRecord& s = r.stages[i];
+    if (!s.clipped) continue;
+    const bool last = i + 1 == r.stages.size();
+    if (last) {
+      // The last stage's running value is the mission's: the mission misses its bound.
+      s.clipped = false;
+      --r.clipped_stages;
+      ++r.infeasible_stages;
+      continue;
+    }
+    // "Infeasible_Constraint: rate floor X bit/s not met (mean rate Y bit/s); ..."
+    const std::string& status = s.design.status;
+    const std::size_t from = status.find(": ") + 2;
+    const std::string what = status.substr(from, status.find(';') - from);
+    r.warnings.push_back("stage " + std::to_string(i + 1) + ": " + what +
+                         ": out of this stage's reach, flown as its " +
+                         (sc.design.objective == "rate-floor" ? "comm-only" : "sensing-only") +
+                         " design (bound clipped)");
+  }
   r.waypoints = f.waypoints;
   r.hover_indices = f.hover_indices;
   for (const RangeMeasurement& m : f.measurements) r.measurements.push_back(m.range_m);

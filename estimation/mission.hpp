@@ -15,6 +15,13 @@
 // a rate floor / CRB cap on the running whole-mission Rbar / CRB~ at every stage: earlier
 // stages are data, so the mission meets the bound whenever it ends); comm-only and
 // sensing-only stay weighted at eta 0 and 1.
+// A stage whose bound is out of its reach (even its comm-only design misses the floor, or its
+// sensing-only design the cap: StageDesign::bound_unreachable) has its bound clipped to what
+// it reaches: it flies that extreme design, which is the optimum of the clipped problem, and
+// is counted in clipped_stages, not as infeasible. The mission's verdict is its last stage's:
+// the last stage's running Rbar (CRB~) is the mission's, so a mission whose last stage cannot
+// reach the bound misses it and that stage counts in infeasible_stages (docs/METHODS.md
+// "Missions: how the bound is shared").
 //
 // Energy accounting: every stage's energy is evaluated with the exact P(V); the stage budget
 // handed to the designer is the energy left minus kEnergyMarginJ, so round-off in a solver's
@@ -70,6 +77,9 @@ struct StageRecord {
   double energy_budget_j = 0.0;
   double energy_j = 0.0;
   StageDesign design;  // iterations, histories, status, solve time
+  // The stage's bound was out of its reach and clipped (see the objectives above): the design
+  // is infeasible for the mission's bound, but no design of the stage could meet it.
+  bool clipped = false;
 };
 
 struct MissionMetrics {
@@ -98,6 +108,8 @@ struct MissionResult {
   // Stages whose rate floor or CRB cap (design.objective) could not be met: counted apart
   // from solver failures, never relaxed (the best design found is flown).
   int infeasible_stages = 0;
+  // Stages before the last whose bound was out of reach and clipped (not infeasible).
+  int clipped_stages = 0;
   std::vector<std::string> warnings;
 };
 

@@ -47,7 +47,8 @@ json mission_to_json(const MissionResult& r, const Scenario& scenario) {
                       {"status", s.design.status},
                       {"success", s.design.success},
                       {"fell_back", s.design.fell_back},
-                      {"infeasible", s.design.infeasible}});
+                      {"infeasible", s.design.infeasible},
+                      {"clipped", s.clipped}});
   }
   return {{"approach", r.approach},
           {"eta", r.eta},
@@ -72,6 +73,7 @@ json mission_to_json(const MissionResult& r, const Scenario& scenario) {
             {"hover_points", r.hover_indices.size()}}},
           {"solver_failure", r.solver_failure},
           {"infeasible_stages", r.infeasible_stages},
+          {"clipped_stages", r.clipped_stages},
           {"warnings", r.warnings}};
 }
 

@@ -142,6 +142,8 @@ class ConstrainedDesigner : public StageDesigner {
     first.metrics = evaluate_stage(k, setup, data, first.waypoints);
     if (!first.metrics.constraint_met) {
       first.status = "the " + what + " design misses it too (" + first.status + ")";
+      first.bound_unreachable = true;
+      first.extreme_success = first.success;
       mark_constraint(first, setup);
       return first;
     }

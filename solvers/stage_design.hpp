@@ -37,6 +37,12 @@ struct StageDesign {
   bool success = false;
   bool fell_back = false;
   bool infeasible = false;  // the objective's rate floor or CRB cap is not met (see above)
+  // Infeasible because even the extreme design (comm-only for a floor, sensing-only for a cap)
+  // misses the bound: no design of this stage reaches it, and that design is returned.
+  // `extreme_success` is its own solver verdict (`success` is false, as for every infeasible
+  // design). A mission clips such a stage's bound to what it reaches (estimation/mission.hpp).
+  bool bound_unreachable = false;
+  bool extreme_success = false;
   bool from_cache = false;  // returned by a DesignCache (solve_s is the original design's)
   double solve_s = 0.0;
   // Where solve_s went (s): inside the NLP solver runs, and of that in the project's

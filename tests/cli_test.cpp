@@ -152,7 +152,9 @@ TEST_F(Cli, EverySubcommandHasHelp) {
       {"merge", {"--out"}},
       {"check", {"--scenario", "--set", "--points", "--tol"}},
       {"keys", {}},
-      {"pareto", {"--scenario", "--set", "--method", "--n", "--points", "--etas", "--out"}}};
+      {"pareto",
+       {"--scenario", "--set", "--method", "--solver", "--n", "--scope", "--fronts", "--points",
+        "--etas", "--runs", "--seed", "--threads", "--out"}}};
   for (const auto& [command, expected] : flags) {
     const RunResult r = isac(command + " --help");
     EXPECT_EQ(r.rc, 0) << command << ":\n" << r.output;
@@ -434,6 +436,31 @@ TEST_F(Cli, ConstrainedSolveAndPareto) {
   EXPECT_NE(p.output.find("knee:"), std::string::npos) << p.output;
 }
 
+// Mission fronts: Monte Carlo points with the MSE and its interval beside the mean CRB, and
+// both fronts (the crb-cap one too) in one file.
+TEST_F(Cli, ParetoOfWholeMissions) {
+  const RunResult p = isac(
+      "pareto --scope mission --runs 2 --points 3 --etas 0.5 --method direct "
+      "--set uav.energy_j=12000 --set design.n_stage=10 --out '" +
+      (dir_ / "pm").string() + "'");
+  ASSERT_TRUE(p.rc == 0 || p.rc == 3) << p.output;
+  EXPECT_NE(p.output.find("rate-floor front of whole missions (2 runs a point, direct)"),
+            std::string::npos)
+      << p.output;
+  EXPECT_NE(p.output.find("crb-cap front of whole missions"), std::string::npos) << p.output;
+  const std::vector<std::string> rows = lines_of(read_text(dir_ / "pm" / "pareto.csv"));
+  ASSERT_EQ(rows.size(), 1u + 3 + 3 + 3) << read_text(dir_ / "pm" / "pareto.csv");
+  EXPECT_NE(rows[0].find(",scope,bound,crb_cap_m2,runs,mse_m2,mse_ci_low_m2,mse_ci_high_m2,"),
+            std::string::npos)
+      << rows[0];
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    EXPECT_NE(rows[i].find(",mission,"), std::string::npos) << rows[i];
+  }
+  if (has_gnuplot()) {
+    EXPECT_TRUE(is_png(dir_ / "pm" / "pareto.png"));
+  }
+}
+
 TEST_F(Cli, SolversListsOneNameALineFirstWord) {
   const RunResult r = isac("solvers");
   ASSERT_EQ(r.rc, 0) << r.output;
@@ -687,6 +714,18 @@ TEST_F(Cli, FlagAndValueErrorsNameTheCulpritAndTheRange) {
       {"mission", {"--eta 0.5abc", {"--eta 0.5abc", "design.eta", "expected a number"}}},
       {"mission", {"--eta 2", {"--eta 2", "design.eta = 2", "[0, 1]"}}},
       {"mission", {"--method foo", {"--method foo", "design.method", "\"sca\""}}},
+      // pareto: the design flags are key flags too; mission-only flags are refused for a stage
+      {"pareto", {"--method foo", {"--method foo", "design.method", "\"sca\""}}},
+      {"pareto", {"--solver nope", {"--solver nope", "design.solver", "\"ipopt\""}}},
+      {"pareto", {"--n 2", {"--n 2", "design.n_stage = 2"}}},
+      {"pareto", {"--runs 3", {"--runs 3", "needs --scope mission"}}},
+      {"pareto", {"--seed 5", {"--seed 5", "needs --scope mission"}}},
+      {"pareto", {"--scope galaxy", {"--scope", "galaxy"}}},
+      {"pareto", {"--fronts rate-floor,knee", {"--fronts", "knee"}}},
+      {"pareto", {"--points 1", {"--points", "from 2 to 1000"}}},
+      {"pareto", {"--scope mission --runs 0", {"--runs", "from 1 to 100000"}}},
+      {"mission",
+       {"--set uav.power.parasite_exponent=4", {"uav.power.parasite_exponent = 4 must be 2 or 3"}}},
       // N_tot that the energy cannot fly: refused before the workers start (was exit 3)
       {"montecarlo",
        {"--n-total 1000 --runs 2 --threads 2 --quiet" + small, {"--n-total:", "at most 54"}}},

@@ -125,9 +125,10 @@ TEST(ConstrainedSca, UnreachableFloorEndsInfeasibleWithoutTheWrapper) {
 }
 
 // A floor above what stage 1 can reach from the base (6.62 Mbit/s) but below what the whole
-// mission can: stages 1 and 2 are infeasible (flown as their comm-only designs, the most rate
-// found), counted apart from solver failures, and stage 3 brings the mission to the floor.
-TEST(ConstrainedMission, InfeasibleStagesAreCountedApart) {
+// mission can: stages 1 and 2 cannot reach it (even their comm-only designs miss it), so their
+// floor is clipped: they fly their comm-only designs, counted as clipped, not infeasible, and
+// stage 3 brings the mission to the floor.
+TEST(ConstrainedMission, StagesOutOfReachAreClippedAndTheMissionMeetsItsFloor) {
   Scenario sc = default_scenario();
   sc.uav.energy_j = 30000.0;
   sc.design.objective = "rate-floor";
@@ -137,11 +138,46 @@ TEST(ConstrainedMission, InfeasibleStagesAreCountedApart) {
   o.seed = 11;
   const MissionResult r = run_mission(sc, o);
   ASSERT_EQ(r.stages.size(), 3u);
-  EXPECT_EQ(r.infeasible_stages, 2);
+  EXPECT_EQ(r.clipped_stages, 2);
+  EXPECT_EQ(r.infeasible_stages, 0);
   EXPECT_FALSE(r.solver_failure);
-  EXPECT_TRUE(r.stages[0].design.infeasible);
+  EXPECT_TRUE(r.stages[0].clipped);
+  EXPECT_TRUE(r.stages[0].design.bound_unreachable);
+  EXPECT_TRUE(r.stages[0].design.infeasible);  // the stage's own verdict is kept
+  EXPECT_FALSE(r.stages[2].clipped);
   EXPECT_FALSE(r.stages[2].design.infeasible) << r.stages[2].design.status;
-  EXPECT_GE(r.metrics.rate_avg_bps, sc.design.rate_floor_bps * (1.0 - kFeasibilityTolerance));
+  std::vector<std::string> clipped;
+  for (const std::string& w : r.warnings) {
+    if (w.find("(bound clipped)") != std::string::npos) clipped.push_back(w);
+  }
+  ASSERT_EQ(clipped.size(), 2u);
+  EXPECT_EQ(clipped[0].rfind("stage 1: rate floor 9.05e+06 bit/s not met (mean rate 6.62", 0), 0u)
+      << clipped[0];
+  EXPECT_NE(clipped[0].find("out of this stage's reach, flown as its comm-only design"),
+            std::string::npos)
+      << clipped[0];
+  // The floor holds at mission level under the exact model.
+  EXPECT_GE(rate_sum_bps(ModelConstants::from(sc), r.waypoints) / r.waypoints.size(),
+            sc.design.rate_floor_bps * (1.0 - kFeasibilityTolerance));
+}
+
+// Above the comm-only mission's 9.53 Mbit/s no stage reaches the floor: the earlier ones are
+// clipped, and the last one, whose running mean is the mission's, makes the mission infeasible.
+TEST(ConstrainedMission, AFloorNoStageReachesMakesTheLastStageInfeasible) {
+  Scenario sc = default_scenario();
+  sc.uav.energy_j = 30000.0;
+  sc.design.objective = "rate-floor";
+  sc.design.rate_floor_bps = 9.6e6;
+  MissionOptions o;
+  o.method = "direct";
+  o.seed = 11;
+  const MissionResult r = run_mission(sc, o);
+  ASSERT_EQ(r.stages.size(), 3u);
+  EXPECT_EQ(r.clipped_stages, 2);
+  EXPECT_EQ(r.infeasible_stages, 1);
+  EXPECT_FALSE(r.stages.back().clipped);
+  EXPECT_TRUE(r.stages.back().design.infeasible);
+  EXPECT_LT(r.metrics.rate_avg_bps, sc.design.rate_floor_bps);
 }
 
 // In a mission the floor binds the running whole-mission mean rate (eq. 33) at every stage.
@@ -234,30 +270,57 @@ TEST(LogScaling, EtaMeansTheSameAtTwoEnergies) {
   EXPECT_GT(std::abs(paper_low - paper_high), 0.3);  // what the log scaling removes
 }
 
-TEST(Pareto, FrontIsMonotoneAndTheCsvHasItsColumns) {
+// Both fronts of stage 1: monotone (more rate, no less CRB~), every bound met under the exact
+// model, the knee inside; the two fronts agree (a cap point's CRB~ is within 1% of the
+// rate-floor front's, interpolated in ln CRB~ at its rate); no weighted design beats them.
+TEST(Pareto, FrontsAreMonotoneAgreeAndTheCsvHasItsColumns) {
   StageSetup setup = first_stage_setup(default_scenario());
   ParetoOptions o;
   o.points = 5;
   o.etas = {0.5};
   o.true_target = default_scenario().scene.target;
   const ParetoResult r = trace_stage_front(constants(), setup, o);
-  ASSERT_EQ(r.front.size(), 5u);
-  for (std::size_t i = 0; i < r.front.size(); ++i) {
-    const ParetoPoint& p = r.front[i];
-    EXPECT_TRUE(p.success && !p.infeasible) << i << ": " << p.status;
-    EXPECT_GE(p.rate_avg_bps, p.rate_floor_bps * (1.0 - kFeasibilityTolerance));
-    if (i == 0) continue;
-    EXPECT_GT(p.rate_avg_bps, r.front[i - 1].rate_avg_bps);
-    EXPECT_GE(p.crb_m2, r.front[i - 1].crb_m2 * (1.0 - 1e-6));
+  ASSERT_EQ(r.fronts.size(), 2u);
+  for (const ParetoFront& f : r.fronts) {
+    SCOPED_TRACE(f.bound);
+    ASSERT_EQ(f.points.size(), 5u);
+    for (std::size_t i = 0; i < f.points.size(); ++i) {
+      const ParetoPoint& p = f.points[i];
+      EXPECT_EQ(p.bound, f.bound);
+      EXPECT_TRUE(p.success && !p.infeasible) << i << ": " << p.status;
+      const StageMetrics m =
+          evaluate_stage(constants(), setup, stage_data(constants(), setup), p.waypoints);
+      EXPECT_TRUE(m.feasible) << i;
+      EXPECT_GE(m.rate_avg_bps, p.rate_floor_bps * (1.0 - kFeasibilityTolerance)) << i;
+      if (p.crb_cap_m2 > 0) {
+        EXPECT_LE(m.crb_design_m2, p.crb_cap_m2 * (1.0 + kFeasibilityTolerance)) << i;
+      }
+      if (i == 0) continue;
+      EXPECT_GT(p.rate_avg_bps, f.points[i - 1].rate_avg_bps) << i;
+      EXPECT_GE(p.crb_m2, f.points[i - 1].crb_m2 * (1.0 - 1e-6)) << i;
+    }
+    EXPECT_GT(f.knee, 0);
+    EXPECT_LT(f.knee, 4);
   }
-  EXPECT_GT(r.knee, 0);
-  EXPECT_LT(r.knee, 4);
-  // One weighted point per scaling, none better than the front: the front point with the
-  // largest rate not above the weighted point's has a CRB~ no larger (the front is monotone).
+  // The two fronts agree: the least CRB~ at a floor equal to a cap point's rate is that point's
+  // CRB~ (both are the front at that rate), designed anew (not from the cap point).
+  const std::vector<ParetoPoint>& floor = r.fronts[0].points;
+  const auto designer = make_stage_designer("direct");
+  for (std::size_t i = 1; i + 1 < r.fronts[1].points.size(); ++i) {
+    const ParetoPoint& cap = r.fronts[1].points[i];
+    StageSetup at = setup;
+    at.objective = "rate-floor";
+    at.rate_floor_bps = cap.rate_avg_bps * (1.0 - kFeasibilityTolerance);
+    const StageDesign d = designer->design(constants(), at);
+    EXPECT_TRUE(d.success) << d.status;
+    EXPECT_NEAR(d.metrics.crb_design_m2 / cap.crb_m2, 1.0, 1e-3) << "cap " << cap.crb_cap_m2;
+  }
+  // One weighted point per scaling, none better than the rate-floor front: the front point with
+  // the largest rate not above the weighted point's has a CRB~ no larger (it is monotone).
   ASSERT_EQ(r.weighted.size(), objective_scalings().size());
   for (const ParetoPoint& w : r.weighted) {
-    const ParetoPoint* below = &r.front.front();
-    for (const ParetoPoint& f : r.front) {
+    const ParetoPoint* below = &floor.front();
+    for (const ParetoPoint& f : floor) {
       if (f.rate_avg_bps <= w.rate_avg_bps) below = &f;
     }
     EXPECT_LE(below->crb_m2, w.crb_m2 * (1.0 + 1e-4)) << w.kind;
@@ -265,11 +328,59 @@ TEST(Pareto, FrontIsMonotoneAndTheCsvHasItsColumns) {
   const std::string csv = pareto_csv(r);
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "kind,eta,rate_floor_bps,rate_avg_bps,crb_m2,crb_true_m2,energy_j,success,infeasible,"
-            "knee");
+            "knee,scope,bound,crb_cap_m2,runs,mse_m2,mse_ci_low_m2,mse_ci_high_m2,solver_failures,"
+            "infeasible_runs");
   EXPECT_NE(csv.find("\nweighted:log,0.5,"), std::string::npos);
-  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 5 + 3);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 5 + 5 + 3);
   o.points = 1;
   EXPECT_THROW(trace_stage_front(constants(), setup, o), std::invalid_argument);
+  o.points = 5;
+  o.bounds = {"rate-floor", "rate-floor"};
+  EXPECT_THROW(trace_stage_front(constants(), setup, o), std::invalid_argument);
+  o.bounds = {};
+  EXPECT_THROW(trace_stage_front(constants(), setup, o), std::invalid_argument);
+}
+
+// The rate-floor front of whole missions (30 kJ, one noisy mission a point): the mean rate rises
+// along it and the CRB at the true target does not fall; every floor is met at mission level
+// under the exact model (the mission's mean rate over all its waypoints) exactly when no run is
+// counted infeasible, so a missed floor is never hidden.
+TEST(Pareto, MissionFrontIsMonotoneAndItsFloorsHoldOrAreCounted) {
+  Scenario sc = default_scenario();
+  sc.uav.energy_j = 30000.0;
+  MissionOptions m;
+  m.method = "direct";
+  m.seed = 11;
+  ParetoOptions o;
+  o.points = 5;
+  o.etas = {0.5};
+  o.bounds = {"rate-floor"};
+  o.runs = 1;
+  const ParetoResult r = trace_mission_front(sc, m, o);
+  EXPECT_EQ(r.scope, "mission");
+  ASSERT_EQ(r.fronts.size(), 1u);
+  const std::vector<ParetoPoint>& f = r.fronts[0].points;
+  ASSERT_EQ(f.size(), 5u);
+  int met = 0;
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    SCOPED_TRACE(i);
+    EXPECT_EQ(f[i].runs, 1);
+    EXPECT_EQ(f[i].solver_failures, 0) << f[i].status;
+    EXPECT_TRUE(std::isfinite(f[i].mse_m2));
+    const bool holds = f[i].rate_avg_bps >= f[i].rate_floor_bps * (1.0 - kFeasibilityTolerance);
+    EXPECT_EQ(holds, f[i].infeasible_runs == 0)
+        << f[i].rate_avg_bps << " vs " << f[i].rate_floor_bps;
+    met += holds ? 1 : 0;
+    if (i == 0) continue;
+    EXPECT_GT(f[i].rate_avg_bps, f[i - 1].rate_avg_bps);
+    EXPECT_GE(f[i].crb_m2, f[i - 1].crb_m2);
+  }
+  EXPECT_GE(met, 4);  // the ends (no floor) and at least two of the three floors
+  ASSERT_EQ(r.weighted.size(), objective_scalings().size());
+  const std::string csv = pareto_csv(r);
+  EXPECT_NE(csv.find(",mission,rate-floor,"), std::string::npos) << csv;
+  o.runs = 0;
+  EXPECT_THROW(trace_mission_front(sc, m, o), std::invalid_argument);
 }
 
 }  // namespace
