@@ -332,19 +332,25 @@ std::vector<std::string> pareto_columns() {
 
 std::string pareto_csv(const ParetoResult& r) {
   std::string out;
-  for (const Column& c : columns()) out += (out.empty() ? "" : ",") + std::string(c.name);
-  out += "\n";
-  const auto row = [&](const ParetoPoint& p, bool knee) {
+  // One line of cells, comma-separated (appended one by one: GCC 12 warns falsely on
+  // `"," + std::string`).
+  const auto line = [&](const std::function<std::string(const Column&)>& cell) {
     bool first = true;
     for (const Column& c : columns()) {
-      out += (first ? "" : ",") + c.cell(r, p, knee);
+      if (!first) out += ',';
+      out += cell(c);
       first = false;
     }
-    out += "\n";
+    out += '\n';
+  };
+  line([](const Column& c) { return std::string(c.name); });
+  const auto row = [&](const ParetoPoint& p, bool knee) {
+    line([&](const Column& c) { return c.cell(r, p, knee); });
   };
   for (const ParetoFront& f : r.fronts) {
-    for (std::size_t i = 0; i < f.points.size(); ++i)
+    for (std::size_t i = 0; i < f.points.size(); ++i) {
       row(f.points[i], static_cast<int>(i) == f.knee);
+    }
   }
   for (const ParetoPoint& p : r.weighted) row(p, false);
   return out;

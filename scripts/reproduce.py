@@ -1515,7 +1515,17 @@ def report(figs: dict, V: Verdicts, args, info: dict, image_prefix: str) -> str:
         if f.notes:
             out.append("\nNotes:\n" + "\n".join(f"- {x}" for x in f.notes))
         out.append("")
+    out += separate_studies()
     return "\n".join(out) + "\n"
+
+
+def separate_studies() -> list[str]:
+    """docs/results/*.md verbatim, in name order: studies run by their own scripts (each file
+    says its command), kept when this report is regenerated."""
+    out = []
+    for path in sorted((ROOT / "docs" / "results").glob("*.md")):
+        out.append(path.read_text().rstrip() + "\n")
+    return out
 
 
 # ---- main ------------------------------------------------------------------------------------
