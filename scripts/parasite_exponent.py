@@ -143,7 +143,7 @@ def fig8_shape(rows: dict) -> list[str]:
             return 100 * (1 - r[-1] / r[0])
         for name, f in [("CRB eta 0 / eta 1", crb_span),
                         ("rate loss eta 0 -> 1 (%)", rate_span),
-                        ("|dlog10 CRB| 0->0.25 over the largest later step", sharp)]:
+                        ("abs(dlog10 CRB) 0->0.25 over the largest later step", sharp)]:
             out.append(f"| {energy // 1000} kJ: {name} | {fmt(f(3), 3)} | {fmt(f(2), 3)} |")
     return out
 
