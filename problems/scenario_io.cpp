@@ -127,7 +127,8 @@ const std::vector<KeyInfo>& key_table() {
        }()},
       {"design.objective", ISAC_FIELD(design.objective), Rule::choice, kNoMax,
        "what a stage design optimises: the weighted objective, min CRB~ under a mean-rate "
-       "floor, or max mean rate under a CRB~ cap (mission: running whole-mission values)",
+       "floor, or max mean rate under a CRB~ cap (mission: running whole-mission values; a stage "
+       "out of reach is clipped)",
        [] {
          std::vector<std::string_view> choices;
          for (const std::string& c : design_objectives()) choices.emplace_back(c);
