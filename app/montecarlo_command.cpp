@@ -36,18 +36,45 @@ struct MonteCarloFlags {
   std::string out = "results/montecarlo";
 };
 
+nlohmann::json interval_json(const Interval& ci) {
+  return {{"lo", finite_or_null(ci.lo)}, {"hi", finite_or_null(ci.hi)}};
+}
+
+// Means over all runs, the counts, the 95% bootstrap intervals (over all runs) and the means
+// over the successful runs (monte_carlo.hpp). Non-finite values are null.
 nlohmann::json summary_json(const MonteCarloSummary& s) {
   return {{"runs", s.runs},
           {"mse_m2", s.mse_m2},
           {"grid_mse_m2", s.grid_mse_m2},
           {"crb_m2_mean", finite_or_null(s.crb_m2_mean)},
+          {"mse_over_crb", finite_or_null(s.mse_over_crb)},
           {"rate_avg_bps_mean", s.rate_avg_bps_mean},
           {"energy_j_mean", s.energy_j_mean},
           {"hover_points_mean", s.hover_points_mean},
           {"waypoints_mean", s.waypoints_mean},
           {"solve_s_mean", s.solve_s_mean},
           {"solver_failures", s.solver_failures},
-          {"infeasible_runs", s.infeasible_runs}};
+          {"infeasible_runs", s.infeasible_runs},
+          {"successful_runs", s.successful_runs},
+          {"confidence_intervals",
+           {{"confidence", kConfidence},
+            {"method", "percentile bootstrap over all runs"},
+            {"resamples", kBootstrapResamples},
+            {"mse_m2", interval_json(s.mse_m2_ci)},
+            {"crb_m2_mean", interval_json(s.crb_m2_mean_ci)},
+            {"mse_over_crb", interval_json(s.mse_over_crb_ci)},
+            {"rate_avg_bps_mean", interval_json(s.rate_avg_bps_mean_ci)}}},
+          {"successful",
+           {{"runs", s.successful_runs},
+            {"mse_m2", finite_or_null(s.mse_m2_successful)},
+            {"crb_m2_mean", finite_or_null(s.crb_m2_mean_successful)},
+            {"mse_over_crb", finite_or_null(s.mse_over_crb_successful)},
+            {"rate_avg_bps_mean", finite_or_null(s.rate_avg_bps_mean_successful)}}}};
+}
+
+// "[lo, hi]" with 4 significant digits, or "[undefined]" (fewer than 2 runs).
+std::string ci_text(const Interval& ci) {
+  return ci.defined() ? fmt::format("[{:.4g}, {:.4g}]", ci.lo, ci.hi) : std::string("[undefined]");
 }
 
 void add_monte_carlo_flags(CLI::App& cmd, MonteCarloFlags& f) {
@@ -73,7 +100,8 @@ struct SweepFlags : MonteCarloFlags {
   std::string key = "uav.energy_j";
   std::string values = "10000:40000:5000";
   std::vector<std::string> approaches{"tradeoff", "comm-only", "sensing-only", "straight"};
-  std::string shard;  // "i/n"; empty: the Slurm job array's task, else the whole sweep
+  std::string shard;          // "i/n"; empty: the Slurm job array's task, else the whole sweep
+  bool common_noise = false;  // every point takes the base seed (common random numbers)
 };
 
 // Budgets of a sweep (docs/CLI.md "Ranges and budgets"): values of the swept key, and mission
@@ -154,8 +182,8 @@ std::string sweep_description(const SweepFlags& f, const Scenario& base,
   for (const std::string& a : f.approaches) d += a + ",";
   // --eta and --method are key flags: already in the scenario (design.eta, design.method).
   const MissionFlags& m = f.mission;
-  d += fmt::format("\nseed={}\nlimited_memory={}", m.seed ? std::to_string(*m.seed) : "-",
-                   m.limited_memory);
+  d += fmt::format("\nseed={}\nlimited_memory={}\ncommon_noise={}",
+                   m.seed ? std::to_string(*m.seed) : "-", m.limited_memory, f.common_noise);
   return d;
 }
 
@@ -252,13 +280,26 @@ Command add_montecarlo_command(CLI::App& root) {
             write_file_atomically(dir / "summary.json", j.dump(2) + "\n");
             write_file_atomically(dir / "runs.csv", runs_csv(r.rows));
             const MonteCarloSummary& m = r.summary;
+            // One line with every mean over all runs and its 95% bootstrap interval (the
+            // first line's layout is what scripts/compare_baseline.sh reads), then the means
+            // over the successful runs when some runs failed.
             std::cout << fmt::format(
-                "{} runs of {} ({}): MSE {:.6g} m^2 (grid {:.6g}), mean CRB {:.6g} m^2, mean rate "
-                "{:.6g} bit/s, mean energy {:.1f} J, {} solver failures, {} runs infeasible "
-                "(rate floor / CRB cap not met)\n  results in {}/\n",
-                m.runs, o.approach, o.method, m.mse_m2, m.grid_mse_m2, m.crb_m2_mean,
-                m.rate_avg_bps_mean, m.energy_j_mean, m.solver_failures, m.infeasible_runs,
-                dir.string());
+                "{} runs of {} ({}): MSE {:.6g} m^2 {} (grid {:.6g}), mean CRB {:.6g} m^2 {}, "
+                "MSE/CRB {:.4g} {}, mean rate {:.6g} bit/s {}, mean energy {:.1f} J, {} solver "
+                "failures, {} runs infeasible (rate floor / CRB cap not met), {} successful; "
+                "[95% bootstrap CI over all runs]\n",
+                m.runs, o.approach, o.method, m.mse_m2, ci_text(m.mse_m2_ci), m.grid_mse_m2,
+                m.crb_m2_mean, ci_text(m.crb_m2_mean_ci), m.mse_over_crb,
+                ci_text(m.mse_over_crb_ci), m.rate_avg_bps_mean, ci_text(m.rate_avg_bps_mean_ci),
+                m.energy_j_mean, m.solver_failures, m.infeasible_runs, m.successful_runs);
+            if (m.successful_runs < m.runs) {
+              std::cout << fmt::format(
+                  "  over the {} successful runs: MSE {:.6g} m^2, mean CRB {:.6g} m^2, MSE/CRB "
+                  "{:.4g}, mean rate {:.6g} bit/s\n",
+                  m.successful_runs, m.mse_m2_successful, m.crb_m2_mean_successful,
+                  m.mse_over_crb_successful, m.rate_avg_bps_mean_successful);
+            }
+            std::cout << "  results in " << dir.string() << "/\n";
             return m.solver_failures + m.infeasible_runs > 0 ? kExitSolverFailure : kExitOk;
           }};
 }
@@ -278,6 +319,10 @@ Command add_sweep_command(CLI::App& root) {
   cmd->add_option("--shard", f->shard,
                   "Run only part i of n (i/n); default: the Slurm job array task's "
                   "(SLURM_ARRAY_TASK_ID/_MIN/_MAX), else all");
+  cmd->add_flag("--common-noise", f->common_noise,
+                "Every point takes the base seed (common random numbers, for a paired comparison "
+                "of the points); default: each point its own seed from the base seed, the key, "
+                "the value and the approach (independent samples)");
   cmd->add_option("--out", f->out, "Output folder: sweep.csv and sweep.png (or a shard's CSV)")
       ->check(non_empty_path());
   return {
@@ -336,13 +381,25 @@ Command add_sweep_command(CLI::App& root) {
           mf.approach = f->approaches[ai];
           MissionOptions o = mission_options(scenarios[vi], mf);
           o.total_waypoints = f->n_total;
+          if (!f->common_noise) {
+            double value = 0.0;  // checked to read whole by check_numeric
+            std::from_chars(values[vi].data(), values[vi].data() + values[vi].size(), value);
+            o.seed = point_seed(o.seed, f->key, value, o.approach);
+          }
           ProgressReporter progress(
               runs, {.label = fmt::format("sweep point {}/{} ({} = {}, {})", p + 1, points, f->key,
                                           values[vi], o.approach),
                      .quiet = f->quiet});
           const MonteCarloResult r = run_monte_carlo(scenarios[vi], o, runs, f->threads, &progress);
           failures += r.summary.solver_failures + r.summary.infeasible_runs;
-          rows.push_back({p, f->key, values[vi], o.approach, o.method, r.eta, r.summary});
+          rows.push_back({.point = p,
+                          .key = f->key,
+                          .value = values[vi],
+                          .approach = o.approach,
+                          .method = o.method,
+                          .eta = r.eta,
+                          .seed = o.seed,
+                          .summary = r.summary});
         }
         const std::filesystem::path dir(f->out.empty() ? "results/sweep" : f->out);
         if (shard.count == 1) {

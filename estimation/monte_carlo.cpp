@@ -1,8 +1,13 @@
 #include "isac/estimation/monte_carlo.hpp"
 
-#include <cstdio>
-#include <sstream>
+#include <fmt/format.h>
+
+#include <charconv>
+#include <limits>
 #include <stdexcept>
+#include <string_view>
+#include <type_traits>
+#include <variant>
 
 #include "isac/estimation/process_pool.hpp"
 #include "isac/problems/scenario_io.hpp"
@@ -30,29 +35,118 @@ RunRow run_row(int run, const MissionResult& m) {
   return row;
 }
 
-std::string serialise(const RunRow& r) {
-  char buf[512];
-  std::snprintf(buf, sizeof buf, "%d %llu %a %a %a %a %a %d %d %d %d %a %d %d", r.run,
-                static_cast<unsigned long long>(r.seed), r.error_sq_m2, r.grid_error_sq_m2,
-                r.crb_m2, r.rate_avg_bps, r.energy_j, r.waypoints, r.hover_points, r.stages,
-                r.iterations, r.solve_s, r.solver_failure ? 1 : 0, r.infeasible ? 1 : 0);
-  return buf;
+namespace {
+
+// ---- the run-row column table --------------------------------------------------------------
+
+using RunField = std::variant<int*, std::uint64_t*, double*, bool*>;
+
+struct RunColumn {
+  const char* name;
+  RunField (*field)(RunRow&);
+};
+
+const std::vector<RunColumn>& run_table() {
+  static const std::vector<RunColumn> table{
+      {"run", [](RunRow& r) -> RunField { return &r.run; }},
+      {"seed", [](RunRow& r) -> RunField { return &r.seed; }},
+      {"error_sq_m2", [](RunRow& r) -> RunField { return &r.error_sq_m2; }},
+      {"grid_error_sq_m2", [](RunRow& r) -> RunField { return &r.grid_error_sq_m2; }},
+      {"crb_m2", [](RunRow& r) -> RunField { return &r.crb_m2; }},
+      {"rate_avg_bps", [](RunRow& r) -> RunField { return &r.rate_avg_bps; }},
+      {"energy_j", [](RunRow& r) -> RunField { return &r.energy_j; }},
+      {"waypoints", [](RunRow& r) -> RunField { return &r.waypoints; }},
+      {"hover_points", [](RunRow& r) -> RunField { return &r.hover_points; }},
+      {"stages", [](RunRow& r) -> RunField { return &r.stages; }},
+      {"iterations", [](RunRow& r) -> RunField { return &r.iterations; }},
+      {"solve_s", [](RunRow& r) -> RunField { return &r.solve_s; }},
+      {"solver_failure", [](RunRow& r) -> RunField { return &r.solver_failure; }},
+      {"infeasible", [](RunRow& r) -> RunField { return &r.infeasible; }},
+  };
+  return table;
 }
 
-RunRow deserialise_run_row(const std::string& text) {
-  RunRow r;
-  unsigned long long seed = 0;
-  int failure = 0, infeasible = 0;
-  if (std::sscanf(text.c_str(), "%d %llu %la %la %la %la %la %d %d %d %d %la %d %d", &r.run, &seed,
-                  &r.error_sq_m2, &r.grid_error_sq_m2, &r.crb_m2, &r.rate_avg_bps, &r.energy_j,
-                  &r.waypoints, &r.hover_points, &r.stages, &r.iterations, &r.solve_s, &failure,
-                  &infeasible) != 14) {
-    throw std::runtime_error("malformed Monte Carlo row: " + text);
+std::string join_row(const RunRow& row, char separator) {
+  RunRow r = row;  // the table hands out mutable references
+  std::string line;
+  for (const RunColumn& c : run_table()) {
+    if (&c != &run_table().front()) line += separator;
+    std::visit(
+        [&](auto* p) {
+          if constexpr (std::is_same_v<decltype(p), bool*>) {
+            line += *p ? '1' : '0';
+          } else {
+            line += fmt::format("{}", *p);  // doubles: shortest exact form, inf, nan
+          }
+        },
+        c.field(r));
   }
-  r.seed = seed;
-  r.solver_failure = failure != 0;
-  r.infeasible = infeasible != 0;
+  return line;
+}
+
+template <class T>
+bool read_whole(std::string_view s, T& out) {
+  if (s.empty()) return false;
+  const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
+  return ec == std::errc() && p == s.data() + s.size();
+}
+
+}  // namespace
+
+const std::vector<std::string>& run_columns() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n;
+    for (const RunColumn& c : run_table()) n.emplace_back(c.name);
+    return n;
+  }();
+  return names;
+}
+
+std::string serialise(const RunRow& r) { return join_row(r, ' '); }
+
+RunRow deserialise_run_row(const std::string& text) {
+  std::vector<std::string_view> cells;
+  const std::string_view line(text);
+  for (std::size_t from = 0;;) {
+    const std::size_t space = line.find(' ', from);
+    cells.push_back(line.substr(from, space == std::string_view::npos ? space : space - from));
+    if (space == std::string_view::npos) break;
+    from = space + 1;
+  }
+  const auto& table = run_table();
+  const auto shown = [&] { return text.substr(0, 200); };
+  if (cells.size() != table.size()) {
+    throw std::runtime_error(fmt::format("malformed Monte Carlo row ({} fields, expected {}): {}",
+                                         cells.size(), table.size(), shown()));
+  }
+  RunRow r;
+  for (std::size_t i = 0; i < table.size(); ++i) {
+    const std::string_view s = cells[i];
+    bool ok = false;
+    std::visit(
+        [&](auto* p) {
+          if constexpr (std::is_same_v<decltype(p), bool*>) {
+            ok = s == "0" || s == "1";
+            *p = s == "1";
+          } else {
+            ok = read_whole(s, *p);
+          }
+        },
+        table[i].field(r));
+    if (!ok) {
+      throw std::runtime_error(fmt::format("malformed Monte Carlo row: field {} ({}) = '{}': {}",
+                                           i + 1, table[i].name, s.substr(0, 40), shown()));
+    }
+  }
   return r;
+}
+
+std::string runs_csv(const std::vector<RunRow>& rows) {
+  std::string csv;
+  for (const std::string& n : run_columns()) csv += (csv.empty() ? "" : ",") + n;
+  csv += '\n';
+  for (const RunRow& r : rows) csv += join_row(r, ',') + '\n';
+  return csv;
 }
 
 MonteCarloResult run_monte_carlo(const Scenario& scenario, const MissionOptions& options, int runs,
@@ -80,6 +174,8 @@ MonteCarloSummary summarise(const std::vector<RunRow>& rows) {
   MonteCarloSummary s;
   s.runs = static_cast<int>(rows.size());
   if (rows.empty()) return s;
+  std::vector<double> err, crb, rate;
+  double ok_err = 0.0, ok_crb = 0.0, ok_rate = 0.0;
   for (const RunRow& r : rows) {
     s.mse_m2 += r.error_sq_m2;
     s.grid_mse_m2 += r.grid_error_sq_m2;
@@ -91,6 +187,14 @@ MonteCarloSummary summarise(const std::vector<RunRow>& rows) {
     s.solve_s_mean += r.solve_s;
     s.solver_failures += r.solver_failure ? 1 : 0;
     s.infeasible_runs += r.infeasible ? 1 : 0;
+    err.push_back(r.error_sq_m2);
+    crb.push_back(r.crb_m2);
+    rate.push_back(r.rate_avg_bps);
+    if (r.solver_failure || r.infeasible) continue;
+    ++s.successful_runs;
+    ok_err += r.error_sq_m2;
+    ok_crb += r.crb_m2;
+    ok_rate += r.rate_avg_bps;
   }
   const double n = static_cast<double>(rows.size());
   s.mse_m2 /= n;
@@ -101,21 +205,21 @@ MonteCarloSummary summarise(const std::vector<RunRow>& rows) {
   s.hover_points_mean /= n;
   s.waypoints_mean /= n;
   s.solve_s_mean /= n;
+  s.mse_over_crb = s.mse_m2 / s.crb_m2_mean;
+  const double k = s.successful_runs;  // 0: the means below are 0/0 = NaN, as documented
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  s.mse_m2_successful = k > 0 ? ok_err / k : nan;
+  s.crb_m2_mean_successful = k > 0 ? ok_crb / k : nan;
+  s.rate_avg_bps_mean_successful = k > 0 ? ok_rate / k : nan;
+  s.mse_over_crb_successful = k > 0 ? ok_err / ok_crb : nan;
+  const auto cis = bootstrap_percentile(
+      rows.size(), {mean_of(err), mean_of(crb), ratio_of_means(err, crb), mean_of(rate)},
+      {.resamples = kBootstrapResamples, .confidence = kConfidence});
+  s.mse_m2_ci = cis[0];
+  s.crb_m2_mean_ci = cis[1];
+  s.mse_over_crb_ci = cis[2];
+  s.rate_avg_bps_mean_ci = cis[3];
   return s;
-}
-
-std::string runs_csv(const std::vector<RunRow>& rows) {
-  std::ostringstream os;
-  os.precision(10);
-  os << "run,seed,error_sq_m2,grid_error_sq_m2,crb_m2,rate_avg_bps,energy_j,waypoints,"
-        "hover_points,stages,iterations,solve_s,solver_failure,infeasible\n";
-  for (const RunRow& r : rows) {
-    os << r.run << "," << r.seed << "," << r.error_sq_m2 << "," << r.grid_error_sq_m2 << ","
-       << r.crb_m2 << "," << r.rate_avg_bps << "," << r.energy_j << "," << r.waypoints << ","
-       << r.hover_points << "," << r.stages << "," << r.iterations << "," << r.solve_s << ","
-       << (r.solver_failure ? 1 : 0) << "," << (r.infeasible ? 1 : 0) << "\n";
-  }
-  return os.str();
 }
 
 }  // namespace isac

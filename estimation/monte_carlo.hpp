@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "isac/estimation/bootstrap.hpp"
 #include "isac/estimation/mission.hpp"
 #include "isac/estimation/parallel.hpp"
 
@@ -33,6 +34,13 @@ struct RunRow {
   bool infeasible = false;  // a stage missed its rate floor or CRB cap (counted apart)
 };
 
+// A run is successful when it had neither a solver failure nor an infeasible stage. Means are
+// given over all runs (the honest figure: a failed run is still a mission flown) and over the
+// successful runs (NaN when there is none); a run with both a failure and an infeasible stage
+// counts in both counts. MSE/CRB is the ratio of the means, mse_m2 / crb_m2_mean, over the
+// same runs. The intervals are 95% percentile bootstrap intervals over all runs
+// (estimation/bootstrap.hpp: kBootstrapResamples resamples of the runs, its fixed seed;
+// undefined, NaN, with fewer than 2 runs).
 struct MonteCarloSummary {
   int runs = 0;
   double mse_m2 = 0.0;
@@ -45,7 +53,20 @@ struct MonteCarloSummary {
   double solve_s_mean = 0.0;
   int solver_failures = 0;
   int infeasible_runs = 0;  // runs with a stage that missed its rate floor or CRB cap
+  int successful_runs = 0;  // runs with neither a solver failure nor an infeasible stage
+  double mse_over_crb = 0.0;
+  Interval mse_m2_ci;
+  Interval crb_m2_mean_ci;
+  Interval mse_over_crb_ci;
+  Interval rate_avg_bps_mean_ci;
+  double mse_m2_successful = 0.0;  // the means over the successful runs only
+  double crb_m2_mean_successful = 0.0;
+  double mse_over_crb_successful = 0.0;
+  double rate_avg_bps_mean_successful = 0.0;
 };
+
+inline constexpr int kBootstrapResamples = 2000;
+inline constexpr double kConfidence = 0.95;
 
 struct MonteCarloResult {
   std::vector<RunRow> rows;  // in run order
@@ -58,8 +79,15 @@ MonteCarloResult run_monte_carlo(const Scenario& scenario, const MissionOptions&
 
 MonteCarloSummary summarise(const std::vector<RunRow>& rows);
 RunRow run_row(int run, const MissionResult& m);
-std::string serialise(const RunRow& row);  // exact (hexadecimal floats), one line
+
+// One column table (monte_carlo.cpp) drives the three below: a worker's record, runs.csv and
+// the reader. Real fields are written in the shortest form that reads back exactly (so a record
+// and a runs.csv row both round-trip), inf and nan as such; flags as 0 or 1.
+const std::vector<std::string>& run_columns();
+std::string serialise(const RunRow& row);  // the fields separated by ' ', one line
+// Reads serialise()'s line: exactly run_columns().size() fields, each read whole; throws
+// std::runtime_error naming the first bad field.
 RunRow deserialise_run_row(const std::string& text);
-std::string runs_csv(const std::vector<RunRow>& rows);
+std::string runs_csv(const std::vector<RunRow>& rows);  // header run_columns(), ',' separated
 
 }  // namespace isac

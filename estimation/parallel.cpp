@@ -1,5 +1,6 @@
 #include "isac/estimation/parallel.hpp"
 
+#include <fmt/format.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -19,6 +20,17 @@ std::uint64_t task_seed(std::uint64_t base_seed, int task) {
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
   z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
   return z ^ (z >> 31);
+}
+
+std::uint64_t point_seed(std::uint64_t base_seed, std::string_view key, double value,
+                         std::string_view approach) {
+  const std::string label = fmt::format("{}={};approach={}", key, value, approach);
+  std::uint64_t h = 0xcbf29ce484222325ULL;  // FNV-1a 64
+  for (const char c : label) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 0x100000001b3ULL;
+  }
+  return task_seed(base_seed ^ h, 0);
 }
 
 // ---- ProgressReporter -------------------------------------------------------------------------

@@ -22,6 +22,7 @@
 #include <iosfwd>
 #include <mutex>
 #include <string>
+#include <string_view>
 
 namespace isac {
 
@@ -31,6 +32,20 @@ namespace isac {
 // the mixing makes neighbouring tasks' seeds unrelated, so std::mt19937_64 streams seeded
 // with them do not overlap in practice.
 std::uint64_t task_seed(std::uint64_t base_seed, int task);
+
+// The base seed of one point of a sweep (isac sweep), from which its runs take
+// task_seed(point_seed, r): task_seed(base_seed ^ h, 0), h the FNV-1a 64 hash of
+//   "<key>=<value>;approach=<approach>"
+// with <value> the shortest decimal that reads back to the value as a double (so "10000",
+// "1e4" and "10000.0" are one point). The seed depends on the point alone, not on its index,
+// the other values or the shard that runs it: a local and a sharded sweep give the same
+// numbers, and a point keeps its numbers when the sweep gains or loses values. Different
+// points (another value or another approach) get unrelated seeds, so their Monte Carlo samples
+// are independent. The method and other scenario keys are not part of the point: two sweeps of
+// the same points with different solvers see the same noise (a paired comparison); give a
+// different --seed for independent sweeps.
+std::uint64_t point_seed(std::uint64_t base_seed, std::string_view key, double value,
+                         std::string_view approach);
 
 struct ProgressOptions {
   std::string label = "progress";  // printed before the counts

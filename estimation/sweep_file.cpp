@@ -20,7 +20,7 @@ namespace {
 
 // ---- the column table ----------------------------------------------------------------------
 
-using FieldRef = std::variant<int*, double*, std::string*>;
+using FieldRef = std::variant<int*, std::uint64_t*, double*, std::string*>;
 
 enum class Text { kAny, kApproach, kMethod, kNumber };  // what a text field must hold
 
@@ -40,6 +40,7 @@ const std::vector<Column>& columns() {
       {"method", [](SweepRow& r) -> FieldRef { return &r.method; }, 0, Text::kMethod},
       {"eta", [](SweepRow& r) -> FieldRef { return &r.eta; }},
       {"runs", [](SweepRow& r) -> FieldRef { return &r.summary.runs; }},
+      {"seed", [](SweepRow& r) -> FieldRef { return &r.seed; }},
       {"mse_m2", [](SweepRow& r) -> FieldRef { return &r.summary.mse_m2; }, 10},
       {"grid_mse_m2", [](SweepRow& r) -> FieldRef { return &r.summary.grid_mse_m2; }, 10},
       {"crb_m2_mean", [](SweepRow& r) -> FieldRef { return &r.summary.crb_m2_mean; }, 10},
@@ -52,6 +53,32 @@ const std::vector<Column>& columns() {
       {"solve_s_mean", [](SweepRow& r) -> FieldRef { return &r.summary.solve_s_mean; }, 6},
       {"solver_failures", [](SweepRow& r) -> FieldRef { return &r.summary.solver_failures; }},
       {"infeasible_runs", [](SweepRow& r) -> FieldRef { return &r.summary.infeasible_runs; }},
+      {"successful_runs", [](SweepRow& r) -> FieldRef { return &r.summary.successful_runs; }},
+      {"mse_over_crb", [](SweepRow& r) -> FieldRef { return &r.summary.mse_over_crb; }, 10},
+      // 95% percentile bootstrap intervals over all runs (nan: fewer than 2 runs)
+      {"mse_m2_ci_lo", [](SweepRow& r) -> FieldRef { return &r.summary.mse_m2_ci.lo; }, 10},
+      {"mse_m2_ci_hi", [](SweepRow& r) -> FieldRef { return &r.summary.mse_m2_ci.hi; }, 10},
+      {"crb_m2_mean_ci_lo", [](SweepRow& r) -> FieldRef { return &r.summary.crb_m2_mean_ci.lo; },
+       10},
+      {"crb_m2_mean_ci_hi", [](SweepRow& r) -> FieldRef { return &r.summary.crb_m2_mean_ci.hi; },
+       10},
+      {"mse_over_crb_ci_lo", [](SweepRow& r) -> FieldRef { return &r.summary.mse_over_crb_ci.lo; },
+       10},
+      {"mse_over_crb_ci_hi", [](SweepRow& r) -> FieldRef { return &r.summary.mse_over_crb_ci.hi; },
+       10},
+      {"rate_avg_bps_mean_ci_lo",
+       [](SweepRow& r) -> FieldRef { return &r.summary.rate_avg_bps_mean_ci.lo; }, 10},
+      {"rate_avg_bps_mean_ci_hi",
+       [](SweepRow& r) -> FieldRef { return &r.summary.rate_avg_bps_mean_ci.hi; }, 10},
+      // means over the successful runs (nan: none)
+      {"mse_m2_successful", [](SweepRow& r) -> FieldRef { return &r.summary.mse_m2_successful; },
+       10},
+      {"crb_m2_mean_successful",
+       [](SweepRow& r) -> FieldRef { return &r.summary.crb_m2_mean_successful; }, 10},
+      {"mse_over_crb_successful",
+       [](SweepRow& r) -> FieldRef { return &r.summary.mse_over_crb_successful; }, 10},
+      {"rate_avg_bps_mean_successful",
+       [](SweepRow& r) -> FieldRef { return &r.summary.rate_avg_bps_mean_successful; }, 10},
   };
   return table;
 }
@@ -73,6 +100,8 @@ std::string format_row(const SweepRow& row) {
     const FieldRef f = c.field(r);
     if (const auto* i = std::get_if<int*>(&f)) {
       line += fmt::format("{}", **i);
+    } else if (const auto* u = std::get_if<std::uint64_t*>(&f)) {
+      line += fmt::format("{}", **u);
     } else if (const auto* d = std::get_if<double*>(&f)) {
       line += c.digits > 0 ? fmt::format("{:.{}g}", **d, c.digits) : fmt::format("{}", **d);
     } else {
@@ -206,6 +235,8 @@ SweepRow read_row(Lines& in, std::string_view line) {
     const FieldRef f = c.field(r);
     if (auto* const* ip = std::get_if<int*>(&f)) {
       if (!parse_whole(s, **ip) || **ip < 0) bad("a non-negative integer");
+    } else if (auto* const* up = std::get_if<std::uint64_t*>(&f)) {
+      if (!parse_whole(s, **up)) bad("an integer from 0 to 2^64 - 1");
     } else if (auto* const* dp = std::get_if<double*>(&f)) {
       if (!parse_whole(s, **dp)) bad("a number");
     } else {
@@ -217,18 +248,25 @@ SweepRow read_row(Lines& in, std::string_view line) {
       *std::get<std::string*>(f) = std::string(s);
     }
   }
-  if (r.summary.runs < 1) in.fail(starts[6], "column 7 (runs) must be at least 1");
-  // Counts of runs cannot exceed the runs (columns found by name, not by position).
+  // Columns found by name, not by position.
+  const auto index_of = [&](std::string_view name) {
+    return static_cast<std::size_t>(
+        std::find_if(cols.begin(), cols.end(),
+                     [&](const Column& c) { return std::string_view(c.name) == name; }) -
+        cols.begin());
+  };
+  if (r.summary.runs < 1) {
+    const std::size_t at = index_of("runs");
+    in.fail(starts[at], fmt::format("column {} (runs) must be at least 1", at + 1));
+  }
+  // Counts of runs cannot exceed the runs.
   for (const auto& counted : {std::pair{"solver_failures", r.summary.solver_failures},
-                              std::pair{"infeasible_runs", r.summary.infeasible_runs}}) {
+                              std::pair{"infeasible_runs", r.summary.infeasible_runs},
+                              std::pair{"successful_runs", r.summary.successful_runs}}) {
     const std::string_view name = counted.first;
     const int count = counted.second;
     if (count <= r.summary.runs) continue;
-    const auto& table = columns();
-    const auto at = static_cast<std::size_t>(
-        std::find_if(table.begin(), table.end(),
-                     [&](const Column& c) { return std::string_view(c.name) == name; }) -
-        table.begin());
+    const std::size_t at = index_of(name);
     in.fail(starts[at], fmt::format("column {} ({}) = {} exceeds runs = {}", at + 1, name, count,
                                     r.summary.runs));
   }

@@ -14,6 +14,7 @@
 // starts "<name>:<line>:<column>:" (line and column 1-based; the column also by name).
 #pragma once
 
+#include <cstdint>
 #include <istream>
 #include <stdexcept>
 #include <string>
@@ -33,6 +34,7 @@ struct SweepRow {
   std::string approach;
   std::string method;
   double eta = 0.0;
+  std::uint64_t seed = 0;  // the point's base seed: run r took task_seed(seed, r)
   MonteCarloSummary summary;
 };
 

@@ -25,6 +25,7 @@ SweepRow row(int point) {
   r.approach = point % 2 == 0 ? "straight" : "tradeoff";
   r.method = "sca";
   r.eta = 0.8;
+  r.seed = 1000 + point;
   r.summary.runs = 3;
   r.summary.mse_m2 = 0.125 + point;
   r.summary.grid_mse_m2 = 0.5;
@@ -102,9 +103,13 @@ TEST(SweepFile, ShardRoundTrips) {
 TEST(SweepFile, HeaderIsTheColumnTable) {
   const std::string csv = sweep_csv({});
   EXPECT_EQ(csv,
-            "point,key,value,approach,method,eta,runs,mse_m2,grid_mse_m2,crb_m2_mean,"
+            "point,key,value,approach,method,eta,runs,seed,mse_m2,grid_mse_m2,crb_m2_mean,"
             "rate_avg_bps_mean,energy_j_mean,hover_points_mean,waypoints_mean,solve_s_mean,"
-            "solver_failures,infeasible_runs\n");
+            "solver_failures,infeasible_runs,successful_runs,mse_over_crb,mse_m2_ci_lo,"
+            "mse_m2_ci_hi,crb_m2_mean_ci_lo,crb_m2_mean_ci_hi,mse_over_crb_ci_lo,"
+            "mse_over_crb_ci_hi,rate_avg_bps_mean_ci_lo,rate_avg_bps_mean_ci_hi,"
+            "mse_m2_successful,crb_m2_mean_successful,mse_over_crb_successful,"
+            "rate_avg_bps_mean_successful\n");
   std::istringstream in(sweep_csv({row(0), row(1)}));
   const auto rows = read_sweep_csv(in, "sweep.csv");
   ASSERT_EQ(rows.size(), 2u);
@@ -136,20 +141,22 @@ TEST(SweepFile, BadFieldsNameLineAndColumn) {
     t.replace(at, from.size(), to);
     return t;
   };
-  // Line 3 is point 0: 0,uav.energy_j,10000,straight,sca,0.8,3,0.125,...
+  // Line 3 is point 0: 0,uav.energy_j,10000,straight,sca,0.8,3,1000,0.125,...
   EXPECT_THAT(error_of(replaced(",0.8,", ",0.8x,")),
               HasSubstr("s.csv:3:35: column 6 (eta) = '0.8x': expected a number"));
-  EXPECT_THAT(error_of(replaced(",3,0.125,", ",3.5,0.125,")),
+  EXPECT_THAT(error_of(replaced(",3,1000,0.125,", ",3.5,1000,0.125,")),
               HasSubstr("s.csv:3:39: column 7 (runs) = '3.5'"));
+  EXPECT_THAT(error_of(replaced(",3,1000,", ",3,-1000,")),
+              HasSubstr("s.csv:3:41: column 8 (seed) = '-1000': expected an integer from 0"));
   EXPECT_THAT(error_of(replaced(",10000,", ",1e4e,")), HasSubstr("column 3 (value) = '1e4e'"));
   EXPECT_THAT(error_of(replaced(",straight,", ",walking,")), HasSubstr("column 4 (approach)"));
   EXPECT_THAT(error_of(replaced(",sca,", ",scb,")), HasSubstr("column 5 (method) = 'scb'"));
-  EXPECT_THAT(error_of(replaced(",0.125,", ",,")), HasSubstr("column 8 (mse_m2) = ''"));
+  EXPECT_THAT(error_of(replaced(",0.125,", ",,")), HasSubstr("column 9 (mse_m2) = ''"));
   EXPECT_THAT(error_of(replaced(",0.125,", ",0.125,9,")), HasSubstr("s.csv:3:"));
   EXPECT_THAT(error_of(replaced(",0.125,", ",0.125,9,")),
-              HasSubstr("18 columns, a sweep row has 17"));
+              HasSubstr("33 columns, a sweep row has 32"));
   EXPECT_THAT(error_of(replaced(",0.125,0.5,", ",0.5,")),
-              HasSubstr("16 columns, a sweep row has 17"));
+              HasSubstr("31 columns, a sweep row has 32"));
   EXPECT_THAT(error_of(replaced("0,uav.energy_j", "-1,uav.energy_j")),
               HasSubstr("column 1 (point) = '-1'"));
   EXPECT_THAT(
@@ -165,7 +172,7 @@ TEST(SweepFile, HeaderAndRecordAreChecked) {
   const std::string full = shard_text(1, 2);
   std::string t = full;
   t.replace(t.find("grid_mse_m2"), 4, "GRID");
-  EXPECT_THAT(error_of(t), HasSubstr("s.csv:2:49: not a sweep header: column 9 is 'GRID_mse_m2'"));
+  EXPECT_THAT(error_of(t), HasSubstr("s.csv:2:54: not a sweep header: column 10 is 'GRID_mse_m2'"));
   EXPECT_THAT(error_of(full.substr(full.find('\n') + 1)),
               HasSubstr("s.csv:1:1: not a sweep shard"));
   EXPECT_THAT(error_of(""), HasSubstr("s.csv:1:1: the file ends here"));
@@ -215,6 +222,34 @@ TEST(SweepFile, MergeNamesMissingDuplicateAndForeignShards) {
   EXPECT_THAT(merge_error(huge), HasSubstr("1999999999 missing: sweep-shard-2-of-2000000000.csv, "
                                            "sweep-shard-3-of-2000000000.csv"));
   EXPECT_THAT(merge_error(huge), HasSubstr("and 1999999994 more"));
+}
+
+// The statistics columns (issue 9) round-trip, nan (no interval) included, and a count of
+// successful runs above the runs is refused by name.
+TEST(SweepFile, StatisticsColumnsRoundTripAndCountsAreChecked) {
+  SweepRow r = row(0);
+  r.seed = 18446744073709551615ULL;
+  r.summary.successful_runs = 2;
+  r.summary.mse_over_crb = 1.0625;
+  r.summary.mse_m2_ci = {0.0625, 0.25};
+  r.summary.rate_avg_bps_mean_ci = {6.0e6, 6.5e6};
+  r.summary.crb_m2_mean_successful = 1.25;
+  std::istringstream in(sweep_csv({r}));
+  const auto rows = read_sweep_csv(in, "sweep.csv");
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_TRUE(same(rows[0], r));
+  EXPECT_EQ(rows[0].seed, r.seed);
+  EXPECT_EQ(rows[0].summary.mse_m2_ci.hi, 0.25);
+  EXPECT_TRUE(std::isnan(rows[0].summary.crb_m2_mean_ci.lo));  // not set: no interval
+  EXPECT_EQ(rows[0].summary.successful_runs, 2);
+  r.summary.successful_runs = 4;
+  std::istringstream bad(sweep_csv({r}));
+  try {
+    read_sweep_csv(bad, "sweep.csv");
+    ADD_FAILURE() << "4 successful runs of 3 were read";
+  } catch (const SweepFileError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("column 19 (successful_runs) = 4 exceeds runs = 3"));
+  }
 }
 
 TEST(SweepFile, WriterRefusesFieldsItCouldNotReadBack) {
