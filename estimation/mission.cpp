@@ -125,6 +125,7 @@ StageSetup stage_setup(const Scenario& sc, const Flight& f, int n, double budget
     // The floor and cap bind the running mission values at every stage (stage.hpp).
     s.objective = sc.design.objective;
     s.rate_floor_bps = sc.design.rate_floor_bps;
+    s.rate_floor_fraction = sc.design.rate_floor_fraction;
     s.crb_cap_m2 = sc.design.crb_cap_m2;
   }
   s.vstr_mps = sc.uav.vstr_mps;

@@ -73,7 +73,11 @@ struct DesignParams {
   // quantities (eqs. 33, 35-39) at every stage.
   std::string objective = "weighted";
   double rate_floor_bps = 0.0;  // R_min, bit/s (rate-floor only)
-  double crb_cap_m2 = 1.0;      // C_max, m^2 (crb-cap only)
+  // rate-floor only, when > 0: each stage's floor is this fraction of the running mean rate of
+  // that stage's comm-only design (the same earlier stages), and rate_floor_bps is ignored. A
+  // floor every stage can meet, unlike a fixed floor above stage 1's comm-only rate.
+  double rate_floor_fraction = 0.0;
+  double crb_cap_m2 = 1.0;  // C_max, m^2 (crb-cap only)
   // Multistart: comma-separated start families (problems/stage.hpp start_families()), or
   // "auto": the method's default (solvers/stage_design.hpp default_starts).
   std::string starts = "auto";

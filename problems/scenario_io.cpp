@@ -132,6 +132,9 @@ const std::vector<KeyInfo>& key_table() {
        }()},
       {"design.rate_floor_bps", ISAC_FIELD(design.rate_floor_bps), Rule::nonnegative, 1e13,
        "rate-floor: least mean rate Rbar, bit/s"},
+      {"design.rate_floor_fraction", ISAC_FIELD(design.rate_floor_fraction), Rule::unit_interval, 1,
+       "rate-floor: when > 0, each stage's floor is this fraction of its comm-only design's "
+       "running mean rate (design.rate_floor_bps ignored); 0: the fixed floor"},
       {"design.crb_cap_m2", ISAC_FIELD(design.crb_cap_m2), Rule::positive, 1e12,
        "crb-cap: largest CRB~ at the design estimate, m^2"},
       {"design.starts", ISAC_FIELD(design.starts), Rule::choice_list, kNoMax,
@@ -768,10 +771,11 @@ std::string scenario_value(const Scenario& scenario, std::string_view key) {
 
 std::string scenario_key_help() {
   const Scenario defaults = default_scenario();
-  std::string out = fmt::format("{:<26}{:<9}{:<14}{}\n", "key", "kind", "default", "meaning");
+  // 28: the longest key (design.rate_floor_fraction, 26 characters) and two spaces.
+  std::string out = fmt::format("{:<28}{:<9}{:<14}{}\n", "key", "kind", "default", "meaning");
   for (const KeyInfo& key : key_table()) {
     const FieldRef ref = field_of(key, defaults);
-    std::string line = fmt::format("{:<26}{:<9}{:<14}{}", key.name, kind_name(ref),
+    std::string line = fmt::format("{:<28}{:<9}{:<14}{}", key.name, kind_name(ref),
                                    format_value(ref), key.description);
     if (const std::string range = range_text(key); !range.empty()) line += ", range " + range;
     if (key.rule == Rule::choice) line += " (" + format_choices(key) + ")";

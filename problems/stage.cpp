@@ -196,6 +196,10 @@ void check_objective(const StageSetup& s) {
     throw std::invalid_argument("stage design: rate_floor_bps = " +
                                 std::to_string(s.rate_floor_bps) + " must be a number >= 0");
   }
+  if (!(s.rate_floor_fraction >= 0.0 && s.rate_floor_fraction <= 1.0)) {
+    throw std::invalid_argument("stage design: rate_floor_fraction = " +
+                                std::to_string(s.rate_floor_fraction) + " must lie in [0, 1]");
+  }
   if (!(std::isfinite(s.crb_cap_m2) && s.crb_cap_m2 > 0.0)) {
     throw std::invalid_argument("stage design: crb_cap_m2 = " + std::to_string(s.crb_cap_m2) +
                                 " must be a number > 0");
@@ -232,6 +236,7 @@ StageSetup first_stage_setup(const Scenario& sc) {
   s.scaling = sc.design.scaling;
   s.objective = sc.design.objective;
   s.rate_floor_bps = sc.design.rate_floor_bps;
+  s.rate_floor_fraction = sc.design.rate_floor_fraction;
   s.crb_cap_m2 = sc.design.crb_cap_m2;
   s.vstr_mps = sc.uav.vstr_mps;
   return s;

@@ -46,6 +46,10 @@ struct StageSetup {
   double crb_cap_m2 = 1.0;                 // C_max of "crb-cap", m^2
   double vstr_mps = 20.0;                  // speed of the initial straight path (eq. 60)
   std::vector<Vec2> initial_waypoints;     // optional start path for the solver (empty: straight)
+
+  // "rate-floor", when > 0: R_min = this fraction of the stage's comm-only design's Rbar
+  // (the designer makes that design first; rate_floor_bps is then ignored), in [0, 1].
+  double rate_floor_fraction = 0.0;
 };
 
 // The one list of each (the scenario keys' choices are built from them).

@@ -38,6 +38,7 @@ std::string design_key(const std::string& method, const ModelConstants& k, const
   put(key, s.eta);
   put(key, s.vstr_mps);
   put(key, s.rate_floor_bps);
+  put(key, s.rate_floor_fraction);
   put(key, s.crb_cap_m2);
   key += s.scaling + "|" + s.objective + "|";
   for (const Vec2& p : s.earlier_waypoints) put(key, p);

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <stdexcept>
 
 #include "isac/problems/direct_stage_nlp.hpp"
@@ -127,30 +128,47 @@ class ConstrainedDesigner : public StageDesigner {
   StageDesign design(const ModelConstants& k, const StageSetup& setup) const override {
     check_setup(setup);
     if (setup.objective == "weighted") return base_->design(k, setup);
-    const StageData data = stage_data(k, setup);
-    if (evaluate_stage(k, setup, data, design_start_path(k, setup)).constraint_met) {
-      return base_->design(k, setup);
-    }
     const auto t0 = std::chrono::steady_clock::now();
     const bool floor = setup.objective == "rate-floor";
     StageSetup extreme = setup;
     extreme.objective = "weighted";
     extreme.scaling = "paper";
     extreme.eta = floor ? 0.0 : 1.0;
-    StageDesign first = base_->design(k, extreme);
-    const std::string what = floor ? "comm-only" : "sensing-only";
-    first.metrics = evaluate_stage(k, setup, data, first.waypoints);
-    if (!first.metrics.constraint_met) {
-      first.status = "the " + what + " design misses it too (" + first.status + ")";
-      mark_constraint(first, setup);
-      return first;
+    extreme.rate_floor_fraction = 0.0;
+    // A relative floor: the comm-only design first, then the absolute floor it gives (which
+    // that design meets, so the stage is never infeasible for want of rate).
+    std::optional<StageDesign> first;
+    StageSetup bound = setup;
+    std::string relative;
+    if (floor && setup.rate_floor_fraction > 0.0) {
+      first = base_->design(k, extreme);
+      const double comm_rate =
+          evaluate_stage(k, extreme, stage_data(k, extreme), first->waypoints).rate_avg_bps;
+      bound.rate_floor_bps = setup.rate_floor_fraction * comm_rate;
+      bound.rate_floor_fraction = 0.0;
+      char text[160];
+      std::snprintf(text, sizeof text, "; floor %.6g bit/s = %g x the comm-only design's %.6g",
+                    bound.rate_floor_bps, setup.rate_floor_fraction, comm_rate);
+      relative = text;
     }
-    StageSetup from = setup;
-    from.initial_waypoints = first.waypoints;
+    const StageData data = stage_data(k, bound);
+    if (!first && evaluate_stage(k, bound, data, design_start_path(k, bound)).constraint_met) {
+      return base_->design(k, bound);
+    }
+    if (!first) first = base_->design(k, extreme);
+    const std::string what = floor ? "comm-only" : "sensing-only";
+    first->metrics = evaluate_stage(k, bound, data, first->waypoints);
+    if (!first->metrics.constraint_met) {
+      first->status = "the " + what + " design misses it too (" + first->status + ")";
+      mark_constraint(*first, bound);
+      return *first;
+    }
+    StageSetup from = bound;
+    from.initial_waypoints = first->waypoints;
     StageDesign d = base_->design(k, from);
-    d.iterations += first.iterations;
-    add_cost(d, first);
-    d.status += " (started from the " + what + " design)";
+    d.iterations += first->iterations;
+    add_cost(d, *first);
+    d.status += " (started from the " + what + " design" + relative + ")";
     d.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return d;
   }

@@ -383,7 +383,7 @@ TEST(ScenarioValidate, EveryNumberMustBeFinite) {
     EXPECT_TRUE(contains(e, "nan")) << key << " gave: " << e;
     ++checked;
   }
-  EXPECT_EQ(checked, 38 - 4 - 4);  // all but 4 integer and 4 string keys
+  EXPECT_EQ(checked, 39 - 4 - 4);  // all but 4 integer and 4 string keys
 }
 
 TEST(ScenarioValidate, ThreeHoverEnergy) {
@@ -604,8 +604,9 @@ TEST(ScenarioJson, NestedObjectWithEveryKey) {
 
 TEST(ScenarioKeys, TableListsModelKeys) {
   const std::vector<std::string> keys = scenario_keys();
-  // MODEL.md's keys, design.starts, objective, rate_floor_bps, crb_cap_m2 and solver
-  EXPECT_EQ(keys.size(), 39u);
+  // MODEL.md's keys, design.starts, objective, rate_floor_bps, rate_floor_fraction, crb_cap_m2
+  // and solver
+  EXPECT_EQ(keys.size(), 40u);
   EXPECT_EQ(keys.front(), "channel.alpha0_db");
   EXPECT_EQ(keys.back(), "estimation.seed");
   const std::string help = scenario_key_help();

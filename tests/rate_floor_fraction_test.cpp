@@ -1,0 +1,102 @@
+// design.rate_floor_fraction (a floor every stage can meet): each stage's floor is a fraction
+// of the running mean rate of its own comm-only design. On stage 1 the design meets it under the
+// exact model, f = 1 gives the comm-only rate, a floor below the sensing-only rate gives the
+// sensing-only design; in a 30 kJ mission, where the fixed floor at 95% of comm-only leaves two
+// stages infeasible (constrained_design_test), no stage is.
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include "isac/estimation/mission.hpp"
+#include "isac/problems/isac_model.hpp"
+#include "isac/problems/scenario_io.hpp"
+#include "isac/solvers/stage_design.hpp"
+
+namespace isac {
+namespace {
+
+const ModelConstants& constants() {
+  static const ModelConstants k = ModelConstants::from(default_scenario());
+  return k;
+}
+
+StageSetup weighted(StageSetup s, double eta) {
+  s.objective = "weighted";
+  s.scaling = "paper";
+  s.eta = eta;
+  s.rate_floor_fraction = 0.0;
+  return s;
+}
+
+StageMetrics exact(const StageSetup& setup, const StageDesign& d) {
+  return evaluate_stage(constants(), setup, stage_data(constants(), setup), d.waypoints);
+}
+
+// Stage 1 (35 kJ): comm-only 6.62 Mbit/s, sensing-only 6.536 Mbit/s (METHODS.md).
+TEST(RateFloorFraction, StageOneMeetsTheFractionOfItsCommOnlyRate) {
+  const auto designer = make_stage_designer("direct");
+  StageSetup setup = first_stage_setup(default_scenario());
+  const StageDesign comm = designer->design(constants(), weighted(setup, 0.0));
+  const StageDesign sensing = designer->design(constants(), weighted(setup, 1.0));
+  const double comm_rate = exact(weighted(setup, 0.0), comm).rate_avg_bps;
+  setup.objective = "rate-floor";
+  setup.rate_floor_bps = 1e12;  // ignored when the fraction is set
+  for (const double f : {0.995, 1.0}) {
+    setup.rate_floor_fraction = f;
+    const StageDesign d = designer->design(constants(), setup);
+    SCOPED_TRACE(d.status);
+    EXPECT_TRUE(d.success);
+    EXPECT_FALSE(d.infeasible);
+    EXPECT_NE(d.status.find("x the comm-only design's"), std::string::npos);
+    const StageMetrics m = exact(weighted(setup, 0.0), d);
+    EXPECT_GE(m.rate_avg_bps, f * comm_rate * (1.0 - kFeasibilityTolerance));
+    EXPECT_LE(m.crb_design_m2, exact(weighted(setup, 0.0), comm).crb_design_m2 * (1 + 1e-6));
+    if (f < 1.0) {  // the floor binds: sensing wants less rate
+      EXPECT_LE(m.rate_avg_bps, f * comm_rate * 1.001);
+    }
+  }
+  // 0.95 x 6.62 Mbit/s lies below the sensing-only rate: the sensing-only design.
+  setup.rate_floor_fraction = 0.95;
+  const StageDesign low = designer->design(constants(), setup);
+  EXPECT_NEAR(low.metrics.crb_design_m2, sensing.metrics.crb_design_m2,
+              1e-3 * sensing.metrics.crb_design_m2);
+  // Out of range.
+  setup.rate_floor_fraction = 1.5;
+  EXPECT_THROW(designer->design(constants(), setup), std::invalid_argument);
+}
+
+// Every stage's running mean rate is at least f times that of the stage's comm-only design
+// (re-made here from the stage's setup as flown), and no stage is infeasible.
+TEST(RateFloorFraction, EveryStageOfAMissionCanMeetIt) {
+  Scenario sc = default_scenario();
+  sc.uav.energy_j = 30000.0;
+  sc.design.objective = "rate-floor";
+  sc.design.rate_floor_fraction = 0.95;
+  MissionOptions o;
+  o.method = "direct";
+  o.seed = 11;
+  const MissionResult r = run_mission(sc, o);
+  ASSERT_GE(r.stages.size(), 2u);
+  EXPECT_EQ(r.infeasible_stages, 0);
+  EXPECT_FALSE(r.solver_failure);
+  const ModelConstants k = ModelConstants::from(sc);
+  const auto designer = make_stage_designer("direct");
+  const std::vector<StageSetup> setups = stage_setups_of(sc, r);
+  std::size_t flown = 0;
+  for (std::size_t i = 0; i < r.stages.size(); ++i) {
+    SCOPED_TRACE("stage " + std::to_string(i + 1) + ": " + r.stages[i].design.status);
+    flown += static_cast<std::size_t>(r.stages[i].waypoints);
+    const std::vector<Vec2> so_far(r.waypoints.begin(),
+                                   r.waypoints.begin() + static_cast<std::ptrdiff_t>(flown));
+    const StageSetup comm_setup = weighted(setups[i], 0.0);
+    const StageDesign comm = designer->design(k, comm_setup);
+    const double comm_rate =
+        evaluate_stage(k, comm_setup, stage_data(k, comm_setup), comm.waypoints).rate_avg_bps;
+    EXPECT_GE(rate_sum_bps(k, so_far) / static_cast<double>(flown),
+              0.95 * comm_rate * (1.0 - kFeasibilityTolerance));
+  }
+}
+
+}  // namespace
+}  // namespace isac
