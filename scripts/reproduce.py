@@ -476,7 +476,47 @@ def plan_solves(fig: Figure) -> list[tuple]:
 SWEEP_COLUMNS = ["figure", "sweep", "variant", "label", "key", "value", "approach", "method", "eta", "runs",
                  "mse_m2", "grid_mse_m2", "crb_m2_mean", "mse_over_crb", "rate_avg_bps_mean",
                  "energy_j_mean", "hover_points_mean", "waypoints_mean", "solve_s_mean",
-                 "solver_failures", "source"]
+                 "solver_failures", "source"] + [
+                     "infeasible_runs", "successful_runs", "seed",
+                     "mse_m2_ci_lo", "mse_m2_ci_hi", "crb_m2_mean_ci_lo", "crb_m2_mean_ci_hi",
+                     "mse_over_crb_ci_lo", "mse_over_crb_ci_hi", "rate_avg_bps_mean_ci_lo",
+                     "rate_avg_bps_mean_ci_hi", "mse_m2_successful", "crb_m2_mean_successful",
+                     "mse_over_crb_successful", "rate_avg_bps_mean_successful"]
+
+
+# ---- the statistics of a sweep row (issue 9: intervals, failures apart) -----------------------
+
+STAT_FIELDS = ["mse_m2_ci_lo", "mse_m2_ci_hi", "crb_m2_mean_ci_lo", "crb_m2_mean_ci_hi",
+               "mse_over_crb_ci_lo", "mse_over_crb_ci_hi", "rate_avg_bps_mean_ci_lo",
+               "rate_avg_bps_mean_ci_hi", "mse_m2_successful", "crb_m2_mean_successful",
+               "mse_over_crb_successful", "rate_avg_bps_mean_successful"]
+
+
+def sweep_stats(r: dict) -> dict:
+    """The counts, 95% bootstrap intervals and successful-run means of an isac sweep row
+    (nan when the row comes from an older sweep.csv without them)."""
+    out = {"infeasible_runs": int(r.get("infeasible_runs") or 0),
+           "successful_runs": int(r["successful_runs"]) if r.get("successful_runs") else -1,
+           "seed": r.get("seed", "")}
+    for f in STAT_FIELDS:
+        out[f] = num(r[f]) if r.get(f) not in (None, "") else math.nan
+    return out
+
+
+def with_ci(value, row: dict, name: str, scale=1.0) -> str:
+    """'value [lo, hi]' with the row's 95% interval of `name` (plain value without one)."""
+    lo, hi = row.get(name + "_ci_lo", math.nan), row.get(name + "_ci_hi", math.nan)
+    text = fmt(value / scale if math.isfinite(value) else value)
+    if isinstance(lo, float) and math.isfinite(lo) and math.isfinite(hi):
+        text += f" [{fmt(lo / scale, 3)}, {fmt(hi / scale, 3)}]"
+    return text
+
+
+def failures_text(row: dict) -> str:
+    """'failures / infeasible (successful)' of a sweep row."""
+    ok = row.get("successful_runs", -1)
+    return (f"{row['solver_failures']} / {row.get('infeasible_runs', 0)}"
+            + (f" ({ok} ok)" if ok is not None and ok >= 0 else ""))
 
 
 def collect_sweep(fig: Figure, entry, method, out: Path, n_points: int) -> None:
@@ -504,7 +544,7 @@ def collect_sweep(fig: Figure, entry, method, out: Path, n_points: int) -> None:
             "hover_points_mean": num(r["hover_points_mean"]),
             "waypoints_mean": num(r["waypoints_mean"]), "solve_s_mean": num(r["solve_s_mean"]),
             "solver_failures": int(r["solver_failures"]),
-            "source": str(out.relative_to(fig.args.out)) + "/sweep.csv"})
+            "source": str(out.relative_to(fig.args.out)) + "/sweep.csv", **sweep_stats(r)})
 
 
 def path_stats(res: dict) -> dict:
@@ -996,13 +1036,17 @@ def claims_fig4(fig: Figure, V: Verdicts) -> str:
 
 
 def sweep_table(rows: list[dict], key_title: str, scale=1.0) -> str:
-    return md_table([key_title, "series", "scaling", "approach", "method", "runs", "MSE (m^2)",
-                     "CRB (m^2)", "MSE/CRB", "rate (Mbit/s)", "hover pts", "waypoints",
-                     "energy (kJ)", "solve s/run", "failures"],
+    return md_table([key_title, "series", "scaling", "approach", "method", "runs",
+                     "MSE (m^2) [95% CI]", "CRB (m^2) [95% CI]", "MSE/CRB [95% CI]",
+                     "rate (Mbit/s) [95% CI]", "hover pts", "waypoints", "energy (kJ)",
+                     "solve s/run", "failures / infeasible (ok)"],
                     [[fmt(float(r["value"]) * scale), r["label"], r["variant"], r["approach"],
-                      r["method"], r["runs"], r["mse_m2"], r["crb_m2_mean"], r["mse_over_crb"],
-                      r["rate_avg_bps_mean"] / 1e6, r["hover_points_mean"], r["waypoints_mean"],
-                      r["energy_j_mean"] / 1e3, r["solve_s_mean"], r["solver_failures"]]
+                      r["method"], r["runs"], with_ci(r["mse_m2"], r, "mse_m2"),
+                      with_ci(r["crb_m2_mean"], r, "crb_m2_mean"),
+                      with_ci(r["mse_over_crb"], r, "mse_over_crb"),
+                      with_ci(r["rate_avg_bps_mean"], r, "rate_avg_bps_mean", 1e6),
+                      r["hover_points_mean"], r["waypoints_mean"],
+                      r["energy_j_mean"] / 1e3, r["solve_s_mean"], failures_text(r)]
                      for r in rows])
 
 
@@ -1413,6 +1457,26 @@ def efficiency_section(figs: dict, V: Verdicts) -> str:
 
 # ---- the report ------------------------------------------------------------------------------
 
+KEPT_BEGIN = "<!-- headline: begin (scripts/headline.py writes this section) -->"
+KEPT_END = "<!-- headline: end -->"
+
+
+def with_kept_sections(text: str, old_path: Path) -> str:
+    """The new report plus the sections other scripts wrote into the old one (scripts/headline.py:
+    its heading, then KEPT_BEGIN ... KEPT_END), which a rerun of the figures does not redo."""
+    try:
+        old = old_path.read_text()
+    except OSError:
+        return text
+    begin = old.find(KEPT_BEGIN)
+    end = old.find(KEPT_END, begin)
+    if begin < 0 or end < 0:
+        return text
+    head = old.rfind("\n## ", 0, begin)
+    kept = old[head + 1 if head >= 0 else begin:end + len(KEPT_END)]
+    return text.rstrip("\n") + "\n\n" + kept + "\n"
+
+
 def report(figs: dict, V: Verdicts, args, info: dict, image_prefix: str) -> str:
     smoke = args.smoke
     out = []
@@ -1430,8 +1494,11 @@ def report(figs: dict, V: Verdicts, args, info: dict, image_prefix: str) -> str:
     out.append("Generated by `scripts/reproduce.py` from the measured CSVs "
                f"(`{args.out_rel}/figN/figN.csv`); do not edit by hand, rerun instead.\n")
     out.append(f"- Command: `{info['command']}` (everything: `scripts/reproduce.sh --runs 100`)")
-    out.append(f"- Monte Carlo runs per point: {args.runs}; noise seed 1 (common random numbers "
-               "across the points of a sweep); both stage solvers, `sca` and `direct`")
+    out.append(f"- Monte Carlo runs per point: {args.runs}; base seed 1, each sweep point its own "
+               "noise (isac sweep's per-point seed from the base seed, the key, the value and the "
+               "approach: docs/CLI.md); both stage solvers, `sca` and `direct`. Brackets: 95% "
+               "percentile bootstrap intervals over the point's runs (2000 resamples); means "
+               "over all runs, solver failures and infeasible runs counted apart")
     out.append(f"- Figures: {', '.join(str(n) for n in sorted(figs))}")
     out.append(f"- Date: {info['date']}; isac `{info['isac']}`; git `{info['git']}`"
                + (f" (report regenerated {info['regenerated']} with `--report-only` from that "
@@ -1723,7 +1790,9 @@ def main() -> int:
             src = args.out / f"fig{n}" / f"fig{n}.png"
             if src.exists():
                 shutil.copy(src, figdir / f"fig{n}.png")
-        (ROOT / "docs" / "RESULTS.md").write_text(report(figs, V, args, info, "figures/"))
+        docs_results = ROOT / "docs" / "RESULTS.md"
+        docs_results.write_text(with_kept_sections(report(figs, V, args, info, "figures/"),
+                                                   docs_results))
         print("reproduce: wrote docs/RESULTS.md and docs/figures/")
 
     print("\nClaims:")
