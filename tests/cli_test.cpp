@@ -6,9 +6,11 @@
 // The binary is ISAC_BINARY (tests/CMakeLists.txt); every test writes to its own temporary
 // folder. Scenarios are small (uav.energy_j = 12 kJ, stages of 10 waypoints) to stay fast.
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -19,7 +21,9 @@
 #include <string>
 #include <vector>
 
+#include "isac/estimation/parallel.hpp"
 #include "isac/estimation/subprocess.hpp"
+#include "isac/estimation/sweep_file.hpp"
 #include "isac/problems/propulsion.hpp"
 #include "isac/problems/scenario.hpp"
 #include "isac/problems/scenario_io.hpp"
@@ -148,7 +152,9 @@ TEST_F(Cli, EverySubcommandHasHelp) {
       {"mission",
        {"--scenario", "--set", "--approach", "--eta", "--method", "--seed", "--n-total", "--out"}},
       {"montecarlo", {"--scenario", "--set", "--approach", "--runs", "--threads", "--out"}},
-      {"sweep", {"--key", "--values", "--approaches", "--runs", "--threads", "--shard", "--out"}},
+      {"sweep",
+       {"--key", "--values", "--approaches", "--runs", "--threads", "--shard", "--common-noise",
+        "--out"}},
       {"merge", {"--out"}},
       {"check", {"--scenario", "--set", "--points", "--tol"}},
       {"keys", {}},
@@ -526,14 +532,14 @@ TEST_F(Cli, BadInputIsNamedAndLeavesNoFiles) {
 // and a backquote command is the x label, not a command.
 TEST_F(Cli, TextFromAShardIsQuotedForGnuplot) {
   if (!has_gnuplot()) GTEST_SKIP() << "needs gnuplot";
+  // The intervals (none: nan) and the means over the successful runs of a row.
+  const std::string stats = ",nan,nan,nan,nan,nan,nan,nan,nan,1,1,1,1000000\n";
   const auto write_shard = [&](const std::string& key) {
     std::ofstream(dir_ / "shard.csv")
         << "#isac-sweep-shard,index=1,count=1,points=2,sweep=0123456789abcdef\n"
-        << "point,key,value,approach,method,eta,runs,mse_m2,grid_mse_m2,crb_m2_mean,"
-           "rate_avg_bps_mean,energy_j_mean,hover_points_mean,waypoints_mean,solve_s_mean,"
-           "solver_failures,infeasible_runs\n"
-        << "0," << key << ",1,straight,sca,0.8,2,1,1,1,1000000,1,1,1,0.1,0,0\n"
-        << "1," << key << ",2,straight,sca,0.8,2,2,2,2,2000000,2,2,2,0.1,0,0\n";
+        << fmt::format("{}\n", fmt::join(isac::sweep_columns(), ",")) << "0," << key
+        << ",1,straight,sca,0.8,2,7,1,1,1,1000000,1,1,1,0.1,0,0,2,1" << stats << "1," << key
+        << ",2,straight,sca,0.8,2,8,2,2,2,2000000,2,2,2,0.1,0,0,2,1" << stats;
   };
   const auto no_injection = [&] {
     for (const char* f : {"INJECTED5", "INJECTED6"}) {
@@ -836,6 +842,40 @@ TEST_F(Cli, ShardedSweepMergesToTheUnshardedOne) {
   const RunResult bad = isac(sweep + "--shard 3/2 --out " + out("bad"));
   EXPECT_EQ(bad.rc, 2) << bad.output;
   EXPECT_NE(bad.output.find("3/2"), std::string::npos) << bad.output;
+}
+
+// Each point takes its own seed (point_seed of the base seed, the key, the value and the
+// approach): distinct between the points, the same when the sweep has other values, and the
+// base seed itself with --common-noise (common random numbers, as before issue 9).
+TEST_F(Cli, SweepPointsTakeTheirOwnSeeds) {
+  const std::string sweep =
+      "sweep --key uav.energy_j --approaches straight --runs 2 --quiet --set design.n_stage=10 "
+      "--seed 4 ";
+  ASSERT_EQ(isac(sweep + "--values 10000,12000 --out " + out("own")).rc, 0);
+  ASSERT_EQ(isac(sweep + "--values 12000 --out " + out("alone")).rc, 0);
+  ASSERT_EQ(isac(sweep + "--values 10000,12000 --common-noise --out " + out("common")).rc, 0);
+  // Column `name` of the data rows of a sweep.csv (found by the header).
+  const auto column = [&](const std::string& folder, const std::string& name) {
+    const auto lines = lines_of(read_text(dir_ / folder / "sweep.csv"));
+    const auto header = cells_of(lines.at(0));
+    const auto at = std::find(header.begin(), header.end(), name) - header.begin();
+    std::vector<std::string> cells;
+    for (std::size_t i = 1; i < lines.size(); ++i) cells.push_back(cells_of(lines[i]).at(at));
+    return cells;
+  };
+  const auto own = column("own", "seed");
+  ASSERT_EQ(own.size(), 2u);
+  EXPECT_EQ(own[0], std::to_string(isac::point_seed(4, "uav.energy_j", 10000, "straight")));
+  EXPECT_EQ(own[1], std::to_string(isac::point_seed(4, "uav.energy_j", 12000, "straight")));
+  EXPECT_NE(column("own", "mse_m2")[0], column("own", "mse_m2")[1]);
+  EXPECT_EQ(column("alone", "seed"), std::vector<std::string>{own[1]});
+  EXPECT_EQ(column("alone", "mse_m2"), std::vector<std::string>{column("own", "mse_m2")[1]});
+  EXPECT_EQ(column("common", "seed"), (std::vector<std::string>{"4", "4"}));
+  for (const char* c :
+       {"successful_runs", "mse_m2_ci_lo", "rate_avg_bps_mean_ci_hi", "mse_over_crb_successful"}) {
+    EXPECT_EQ(column("own", c).size(), 2u) << c;
+  }
+  EXPECT_EQ(column("own", "successful_runs")[0], "2");
 }
 
 // The shard from a Slurm job array's variables; an explicit --shard wins (and says so); the
