@@ -12,6 +12,7 @@
 #include <functional>
 #include <limits>
 #include <regex>
+#include <sstream>
 #include <string>
 
 #include "isac/problems/printable.hpp"
@@ -417,7 +418,14 @@ TEST(ScenarioValidate, EveryNumberMustBeFinite) {
     EXPECT_TRUE(contains(e, "nan")) << key << " gave: " << e;
     ++checked;
   }
-  EXPECT_EQ(checked, 39 - 5 - 4);  // all but 5 integer and 4 string keys
+  // The keys whose C++ field is a double or a point, as `isac keys` lists their kinds (an account
+  // independent of the JSON types the loop above filters on): every one of them was checked.
+  int real_keys = 0;
+  const std::regex row(R"(^\S+\s+(number|\[x, y\])\s)");
+  std::istringstream rows(scenario_key_help());
+  for (std::string line; std::getline(rows, line);) real_keys += std::regex_search(line, row);
+  EXPECT_GT(real_keys, 25);
+  EXPECT_EQ(checked, real_keys);
 }
 
 TEST(ScenarioValidate, ThreeHoverEnergy) {
@@ -638,9 +646,9 @@ TEST(ScenarioJson, NestedObjectWithEveryKey) {
 
 TEST(ScenarioKeys, TableListsModelKeys) {
   const std::vector<std::string> keys = scenario_keys();
-  // MODEL.md's keys, design.starts, objective, rate_floor_bps, crb_cap_m2, solver and
-  // uav.power.parasite_exponent
-  EXPECT_EQ(keys.size(), 40u);
+  // MODEL.md's 34 keys, and design.starts, objective, rate_floor_bps, rate_floor_fraction,
+  // crb_cap_m2, solver and uav.power.parasite_exponent
+  EXPECT_EQ(keys.size(), 34u + 7u);
   EXPECT_EQ(keys.front(), "channel.alpha0_db");
   EXPECT_EQ(keys.back(), "estimation.seed");
   const std::string help = scenario_key_help();
