@@ -95,6 +95,7 @@ Command add_sweep_command(CLI::App& root);
 Command add_merge_command(CLI::App& root);
 Command add_check_command(CLI::App& root);
 Command add_pareto_command(CLI::App& root);
+Command add_compare_command(CLI::App& root);
 
 // `isac solvers`: one solver a line, its name first, then its description (and "(not in this
 // build)" for a solver whose library the build lacks).

@@ -1,6 +1,7 @@
 // isac: trajectory design for a UAV that serves a user and localises a target (ISAC).
 //
-//   isac solve | mission | montecarlo | sweep | merge | check | pareto  [flags]     (isac --help)
+//   isac solve | mission | montecarlo | sweep | merge | check | pareto | compare  [flags]     (isac
+//   --help)
 //
 // Exit codes: 0 success, 2 bad input (also an output file that cannot be written), 3 solver
 // failure (or a failed derivative check, or another run-time error).
@@ -35,7 +36,7 @@ int run(int argc, char** argv) {
   std::vector<Command> commands{add_solve_command(root),      add_mission_command(root),
                                 add_montecarlo_command(root), add_sweep_command(root),
                                 add_merge_command(root),      add_check_command(root),
-                                add_pareto_command(root)};
+                                add_pareto_command(root),     add_compare_command(root)};
   CLI::App* keys = root.add_subcommand("keys", "List the scenario keys with defaults and meaning");
   CLI::App* solvers = root.add_subcommand(
       "solvers", "List the NLP solvers (for design.solver and --solver), one a line");

@@ -347,7 +347,9 @@ class Adapter : public Ipopt::TNLP {
       result.lambda = std::move(lambda_);
       result.z_lower = std::move(z_lower_);
       result.z_upper = std::move(z_upper_);
-      result.objective = objective_;
+      // f at the final point, not Ipopt's obj_value: Ipopt 3.11 passes 0 when it stops on
+      // max_cpu_time (measured on the N = 80 stage problem with ipopt-lbfgs).
+      result.objective = evaluate_or_nan([&] { return nlp_.objective(result.x.data()); });
       result.iterations = iterations_;
     }
     result.max_violation = evaluate_or_nan([&] { return nlp_.max_violation(result.x.data()); });

@@ -55,6 +55,7 @@ class NloptSolver : public NlpSolver {
   std::string name() const override { return name_; }
   bool uses_hessian() const override { return false; }
   bool thread_safe() const override { return true; }
+  bool tests_first_order() const override { return false; }
   SolveResult solve_request(const CompiledNlp& nlp, const SolveRequest& request) const override;
 
   // The option names beside the generic ones.

@@ -108,6 +108,10 @@ class NlpSolver {
   virtual bool thread_safe() const = 0;
   // True when SolveHints::robust changes what this solver does (a retry is worth it).
   virtual bool has_robust_strategy() const { return false; }
+  // False when `success` is no first-order test: NLopt's tests are on changes of f and x, and
+  // SLSQP reports FTOL_REACHED at a start its first steps do not move from. The stage
+  // designers certify such a solver's results (solvers/kkt_certificate.hpp) before they count.
+  virtual bool tests_first_order() const { return true; }
 
   // The one entry point. Multipliers given (any of the three non-empty) make a warm start and
   // must all have their sizes; throws std::invalid_argument otherwise.

@@ -8,6 +8,7 @@
 
 #include "isac/problems/direct_stage_nlp.hpp"
 #include "isac/problems/sca_stage_problem.hpp"
+#include "isac/solvers/kkt_certificate.hpp"
 #include "isac/solvers/solver_registry.hpp"
 
 namespace isac {
@@ -50,7 +51,16 @@ std::string join(const std::vector<std::string>& items) {
 }
 
 // The solver cost of a part (an Ipopt run, or another design) added to a design's totals.
+void add_evaluations(EvaluationCounts& total, const EvaluationCounts& e) {
+  total.objective += e.objective;
+  total.gradient += e.gradient;
+  total.constraints += e.constraints;
+  total.jacobian += e.jacobian;
+  total.hessian += e.hessian;
+}
+
 void add_cost(StageDesign& d, const SolveResult& s) {
+  add_evaluations(d.evaluations, s.evaluations);
   d.inner_iterations += s.iterations;
   d.inner_solve_s += s.wall_s;
   d.evaluation_s += s.evaluation_s;
@@ -58,6 +68,7 @@ void add_cost(StageDesign& d, const SolveResult& s) {
 }
 
 void add_cost(StageDesign& d, const StageDesign& part) {
+  add_evaluations(d.evaluations, part.evaluations);
   d.inner_iterations += part.inner_iterations;
   d.inner_solve_s += part.inner_solve_s;
   d.evaluation_s += part.evaluation_s;
@@ -88,11 +99,36 @@ void record(StageDesign& d, const StageMetrics& m) {
   d.rate_history.push_back(m.rate_avg_bps);
 }
 
+// A solver's success, confirmed where the solver has no first-order test of its own. NLopt's
+// tests are on changes of f and x: SLSQP reports FTOL_REACHED where its first steps are too
+// short to change f, at the start path of the default stage (J = 5.855, stationarity 1:
+// docs/SOLVERS.md). A result without multipliers is therefore certified on the same NLP (at the
+// objective's order-one scale and kDesignKktTolerance) before it counts; a point that is not
+// KKT is a failure, and the status says so. Ipopt's results carry its own KKT test. (SCA:
+// its final design, on the exact stage NLP.)
+constexpr double kDesignKktTolerance = 1e-4;
+
+bool certified(const NlpSolver& solver, const CompiledNlp& nlp, const std::vector<double>& x,
+               double magnitude, std::string& status) {
+  if (solver.tests_first_order()) return true;
+  CertificateOptions o;
+  if (std::isfinite(magnitude) && magnitude > 0.0) o.objective_scale = 1.0 / magnitude;
+  o.kkt_tolerance = kDesignKktTolerance;
+  const Certificate c = certify(nlp, x, {}, {}, {}, o);
+  if (c.verdict != "not-kkt") return true;
+  char note[96];
+  std::snprintf(note, sizeof note, " (not a KKT point: stationarity %.2g)", c.stationarity);
+  status += note;
+  return false;
+}
+
 }  // namespace
 
 SolverOptions DesignOptions::default_solver_options() {
   return {{"tolerance", 1e-8}, {"constraint_tolerance", 1e-9}, {"max_iterations", 1000}};
 }
+
+double direct_objective_scale(double magnitude) { return objective_scale_for(magnitude, false); }
 
 std::vector<std::string> stage_designer_names() { return {"sca", "direct", "sca+direct"}; }
 
@@ -264,8 +300,9 @@ StageDesign DirectDesigner::design(const ModelConstants& k, const StageSetup& se
   // that has one), and when both fail, the default from the SCA design of the same stage (a
   // feasible point near a KKT point, where Ipopt converges in a few iterations). The status
   // names every attempt; the best feasible point found is kept (the start if none).
+  const double magnitude = objective_magnitude(data.weights, m0);
   SolveHints first;
-  first.objective_scale = objective_scale_for(objective_magnitude(data.weights, m0), false);
+  first.objective_scale = direct_objective_scale(magnitude);
   struct Attempt {
     SolveHints hints;
     std::string note;
@@ -302,18 +339,19 @@ StageDesign DirectDesigner::design(const ModelConstants& k, const StageSetup& se
     d.iterations += s.iterations;
     add_cost(d, s);
     d.status += (d.status.empty() ? "" : ", then ") + s.status + a.note;
+    const bool success = s.success && certified(*solver, compiled, s.x, magnitude, d.status);
     if (!s.x.empty()) {
       const std::vector<Vec2> w = problem.waypoints(s.x);
       const StageMetrics m = evaluate_stage(k, setup, data, w);
-      if (m.feasible && (!improved || m.objective < d.metrics.objective || s.success)) {
+      if (m.feasible && (!improved || m.objective < d.metrics.objective || success)) {
         d.waypoints = w;
         d.metrics = m;
         improved = true;
         kept_sca = false;
       }
     }
-    d.success = s.success;
-    if (s.success) break;
+    d.success = success;
+    if (success) break;
   }
   if (!d.success && kept_sca) {
     // Every solver run failed, but the design returned is the rescue's SCA design: its
@@ -386,10 +424,17 @@ StageDesign ScaDesigner::design(const ModelConstants& k, const StageSetup& given
   // Reaching the iteration cap is not a failure: every iterate is feasible and no worse than the
   // one before. Only an inner solver failure is.
   d.success = r.feasible && (r.converged || r.status == "Iteration_Limit");
+  if (d.success && !solver->tests_first_order()) {
+    const DirectStageNlp exact(k, setup, problem.waypoints(r.point));
+    d.success =
+        certified(*solver, CompiledNlp(exact.nlp()), exact.variables(problem.waypoints(r.point)),
+                  objective_magnitude(problem.data().weights, m0), d.status);
+  }
   d.iterations = r.iterations;
   d.inner_solve_s = r.inner_wall_s;  // inner_iterations: summed over the history below
   d.evaluation_s = r.inner_evaluation_s;
   d.linear_solver_s = r.inner_linear_solver_s;
+  d.evaluations = r.inner_evaluations;
   for (const ScaIteration& it : r.history) {
     d.objective_history.push_back(it.objective);
     d.crb_history.push_back(it.metrics.at("crb_m2"));

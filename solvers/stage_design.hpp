@@ -45,6 +45,7 @@ struct StageDesign {
   double inner_solve_s = 0.0;
   double evaluation_s = 0.0;
   double linear_solver_s = 0.0;
+  EvaluationCounts evaluations;  // of the NLP solver runs, summed (SCA: of its subproblems)
 };
 
 struct DesignOptions {
@@ -79,6 +80,13 @@ struct DesignOptions {
   // The same (IpoptSolver takes the generic names); the name from before the registry.
   static SolverOptions default_ipopt_options() { return default_solver_options(); }
 };
+
+// The objective scale the direct designer asks its solver for (SolveHints::objective_scale;
+// 0: none), for an objective whose terms have the size `magnitude` at the start
+// (objective_magnitude): small objectives are scaled up to order one, larger ones left alone.
+// Scaling an objective of order one or more down made Ipopt slower (19 -> 562 iterations at
+// N = 25, eta = 0.5), and did not help SLSQP either (docs/SOLVERS.md, "SLSQP and the scale").
+double direct_objective_scale(double magnitude);
 
 class StageDesigner {
  public:

@@ -18,6 +18,12 @@ foreach(src IN LISTS test_sources)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE ${isac_test_libs} GTest::gmock GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE ISAC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # Whether the build was configured with NLopt (tests of the nlopt-* solvers skip without it).
+  if(ISAC_WITH_NLOPT)
+    target_compile_definitions(${name} PRIVATE ISAC_TEST_WITH_NLOPT=1)
+  else()
+    target_compile_definitions(${name} PRIVATE ISAC_TEST_WITH_NLOPT=0)
+  endif()
   target_compile_options(${name} PRIVATE -Wall -Wextra)
   if(name STREQUAL "cli_test" AND TARGET isac)  # cli_test runs the isac program
     target_compile_definitions(${name} PRIVATE ISAC_BINARY="$<TARGET_FILE:isac>")

@@ -34,6 +34,7 @@ TEST(Certificate, Hs071FromIpoptIsAStrictLocalMinimumWithTheSolversMultipliers) 
 }
 
 TEST(Certificate, Hs071FromSlsqpGetsLeastSquaresMultipliersOfTheRightSign) {
+  if (!solver_available("nlopt-slsqp")) GTEST_SKIP() << "built without NLopt";
   const std::unique_ptr<NlpSolver> s = make_solver("nlopt-slsqp");
   const CompiledNlp nlp(tp::hs071(), {.hessian = false});  // the certificate compiles its own
   const SolveResult r = s->solve(nlp, {});

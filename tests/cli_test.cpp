@@ -129,8 +129,8 @@ class Cli : public ::testing::Test {
 
 // ---- help and listings -------------------------------------------------------------------
 
-const std::vector<std::string> kSubcommands{"solve", "mission", "montecarlo", "sweep",  "merge",
-                                            "check", "keys",    "pareto",     "solvers"};
+const std::vector<std::string> kSubcommands{"solve", "mission", "montecarlo", "sweep",   "merge",
+                                            "check", "keys",    "pareto",     "solvers", "compare"};
 
 TEST_F(Cli, HelpListsTheSubcommands) {
   const RunResult r = isac("--help");
@@ -152,7 +152,10 @@ TEST_F(Cli, EverySubcommandHasHelp) {
       {"merge", {"--out"}},
       {"check", {"--scenario", "--set", "--points", "--tol"}},
       {"keys", {}},
-      {"pareto", {"--scenario", "--set", "--method", "--n", "--points", "--etas", "--out"}}};
+      {"pareto", {"--scenario", "--set", "--method", "--n", "--points", "--etas", "--out"}},
+      {"compare",
+       {"--problems", "--solvers", "--starts", "--time-limit", "--max-evaluations", "--list",
+        "--out"}}};
   for (const auto& [command, expected] : flags) {
     const RunResult r = isac(command + " --help");
     EXPECT_EQ(r.rc, 0) << command << ":\n" << r.output;
@@ -442,7 +445,49 @@ TEST_F(Cli, SolversListsOneNameALineFirstWord) {
     names.push_back(line.substr(0, line.find(' ')));
   }
   EXPECT_EQ(names, isac::solver_names()) << r.output;
-  EXPECT_EQ(r.output.find("not in this build"), std::string::npos);  // NLopt is built
+  // Only a build without NLopt marks its solvers.
+  EXPECT_EQ(r.output.find("not in this build") == std::string::npos, ISAC_TEST_WITH_NLOPT == 1);
+}
+
+TEST_F(Cli, CompareWritesTheTableAndTheProfiles) {
+  const RunResult r =
+      isac("compare --problems hs035,hs071 --solvers ipopt,ipopt-lbfgs --starts 2 --quiet --out " +
+           out("cmp"));
+  ASSERT_EQ(r.rc, 0) << r.output;
+  const std::vector<std::string> rows = lines_of(read_text(dir_ / "cmp" / "compare.csv"));
+  ASSERT_EQ(rows.size(), 9u);  // 2 problems x 2 starts x 2 solvers
+  EXPECT_EQ(rows[0].rfind("problem,solver,start,status,objective,verdict,iterations,evaluations,"
+                          "wall_s,",
+                          0),
+            0u)
+      << rows[0];
+  EXPECT_EQ(rows[1].rfind("hs035,ipopt,0,Solve_Succeeded,", 0), 0u) << rows[1];
+  const std::string profiles = read_text(dir_ / "cmp" / "profiles.csv");
+  EXPECT_EQ(profiles.rfind("family,metric,solver,instances,tau,fraction
+", 0), 0u) << profiles;
+  EXPECT_NE(profiles.find("hock-schittkowski,evaluations,ipopt,4,"), std::string::npos);
+  EXPECT_NE(r.output.find("ipopt          solved 4 of 4"), std::string::npos) << r.output;
+}
+
+TEST_F(Cli, CompareRefusesUnknownNamesListingTheAllowedOnes) {
+  RunResult r = isac("compare --problems hs071,hs999 --out " + out("bad"));
+  EXPECT_EQ(r.rc, 2) << r.output;
+  EXPECT_NE(r.output.find("--problems: unknown name 'hs999'; allowed: hs001, hs005"),
+            std::string::npos)
+      << r.output;
+  r = isac("compare --problems hs071 --solvers ipopt,snopt --out " + out("bad"));
+  EXPECT_EQ(r.rc, 2) << r.output;
+  EXPECT_NE(r.output.find("--solvers: unknown name 'snopt'; allowed: ipopt, ipopt-lbfgs"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find(", sca"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "bad"));  // refused before anything ran
+  r = isac("compare --starts 0");
+  EXPECT_EQ(r.rc, 2) << r.output;
+  r = isac("compare --list");
+  ASSERT_EQ(r.rc, 0) << r.output;
+  EXPECT_EQ(lines_of(r.output).front().rfind("hs001 ", 0), 0u) << r.output;
+  EXPECT_NE(r.output.find("\nstage-n400-eta0.8 "), std::string::npos) << r.output;
 }
 
 TEST_F(Cli, SolveWithAnotherSolverCertifiesTheDesign) {

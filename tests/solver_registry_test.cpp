@@ -6,9 +6,11 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <set>
 #include <string>
 #include <thread>
 
+#include "isac/problems/hock_schittkowski.hpp"
 #include "isac/problems/scenario_io.hpp"
 #include "isac/problems/solver_catalog.hpp"
 #include "isac/solvers/nlopt_solver.hpp"
@@ -33,6 +35,10 @@ std::string invalid_argument_of(const std::function<void()>& f) {
   return "(no exception)";
 }
 
+// The nlopt-* cases skip in a build configured with -DISAC_WITH_NLOPT=OFF.
+#define SKIP_WITHOUT_NLOPT() \
+  if (!nlopt_available()) GTEST_SKIP() << "built without NLopt (ISAC_WITH_NLOPT=OFF)"
+
 SolveResult run(const std::string& solver, const Nlp& nlp, const SolverOptions& options = {}) {
   const std::unique_ptr<NlpSolver> s = make_solver(solver, options);
   const CompiledNlp compiled(nlp, {.hessian = s->uses_hessian()});
@@ -50,10 +56,14 @@ TEST(SolverRegistry, EveryCatalogNameMakesASolverOfThatName) {
   EXPECT_EQ(solver_names().front(), "ipopt");
 }
 
-TEST(SolverRegistry, NloptIsBuiltByDefault) {
-  // ISAC_WITH_NLOPT is ON by default; the test suite runs on the default build.
-  EXPECT_TRUE(nlopt_available());
-  EXPECT_TRUE(solver_available("nlopt-slsqp"));
+TEST(SolverRegistry, NloptIsBuiltExactlyWhenConfigured) {
+  // ISAC_WITH_NLOPT is ON by default; a build without it keeps the names and refuses them.
+  EXPECT_EQ(nlopt_available(), ISAC_TEST_WITH_NLOPT == 1);
+  EXPECT_EQ(solver_available("nlopt-slsqp"), nlopt_available());
+  if (!nlopt_available()) {
+    const std::string e = invalid_argument_of([] { make_solver("nlopt-slsqp"); });
+    EXPECT_TRUE(contains(e, "solver 'nlopt-slsqp' needs NLopt")) << e;
+  }
 }
 
 TEST(SolverRegistry, UnknownSolverNamesTheValidOnes) {
@@ -62,12 +72,23 @@ TEST(SolverRegistry, UnknownSolverNamesTheValidOnes) {
   EXPECT_TRUE(contains(e, "ipopt, ipopt-lbfgs, nlopt-slsqp")) << e;
 }
 
+TEST(SolverRegistry, UnknownNloptOptionNamesTheOptionTheSolverAndTheAllowedNames) {
+  SKIP_WITHOUT_NLOPT();
+  for (const char* name : {"nlopt-slsqp", "nlopt-mma", "nlopt-ccsaq", "nlopt-auglag"}) {
+    const std::string e = invalid_argument_of([&] { make_solver(name, {{"tol", 1e-6}}); });
+    EXPECT_TRUE(contains(e, std::string("solver '") + name + "' has no option 'tol'")) << e;
+    EXPECT_TRUE(contains(e, "allowed: tolerance, constraint_tolerance, max_iterations, xtol_rel"))
+        << e;
+    // An Ipopt option is no NLopt option.
+    EXPECT_TRUE(contains(invalid_argument_of([&] {
+                           make_solver(name, {{"max_cpu_time", 1.0}});
+                         }),
+                         "has no option 'max_cpu_time'"));
+  }
+}
+
 TEST(SolverRegistry, UnknownOptionNamesTheOptionTheSolverAndTheAllowedNames) {
-  std::string e = invalid_argument_of([] { make_solver("nlopt-slsqp", {{"tol", 1e-6}}); });
-  EXPECT_TRUE(contains(e, "solver 'nlopt-slsqp' has no option 'tol'")) << e;
-  EXPECT_TRUE(contains(e, "allowed: tolerance, constraint_tolerance, max_iterations, xtol_rel"))
-      << e;
-  e = invalid_argument_of([] { make_solver("ipopt", {{"no_such_option", 1}}); });
+  std::string e = invalid_argument_of([] { make_solver("ipopt", {{"no_such_option", 1}}); });
   EXPECT_TRUE(contains(e, "solver 'ipopt' has no option 'no_such_option'")) << e;
   EXPECT_TRUE(contains(e, "any Ipopt option")) << e;
   // Ipopt's own names and the generic ones both pass.
@@ -82,8 +103,11 @@ TEST(SolverRegistry, UnknownOptionNamesTheOptionTheSolverAndTheAllowedNames) {
 TEST(SolverRegistry, HessianUseIsDeclared) {
   EXPECT_TRUE(make_solver("ipopt")->uses_hessian());
   EXPECT_FALSE(make_solver("ipopt-lbfgs")->uses_hessian());
+  EXPECT_TRUE(make_solver("ipopt")->tests_first_order());
+  SKIP_WITHOUT_NLOPT();
   for (const char* name : {"nlopt-slsqp", "nlopt-mma", "nlopt-ccsaq", "nlopt-auglag"}) {
     EXPECT_FALSE(make_solver(name)->uses_hessian()) << name;
+    EXPECT_FALSE(make_solver(name)->tests_first_order()) << name;
   }
 }
 
@@ -106,61 +130,58 @@ TEST(SolverRegistry, DesignSolverKeyTakesTheCatalogNames) {
   }
 }
 
-// A problem, a solver, and what it must reach.
-struct Case {
-  const char* solver;
-  Nlp (*problem)();
-  double objective;
-  std::vector<double> x;  // empty: not checked
-};
-
-TEST(SolverConformance, KnownOptimaAreReached) {
-  const std::vector<double> hs071x(tp::kHs071X.begin(), tp::kHs071X.end());
-  const std::vector<double> hs043x(tp::kHs043X.begin(), tp::kHs043X.end());
-  const std::vector<double> hs076x(tp::kHs076X.begin(), tp::kHs076X.end());
-  const std::vector<double> hs035x = {4.0 / 3.0, 7.0 / 9.0, 4.0 / 9.0};
-  const std::vector<Case> cases = {
-      {"ipopt", tp::hs071, tp::kHs071Objective, hs071x},
-      {"ipopt-lbfgs", tp::hs071, tp::kHs071Objective, hs071x},
-      {"nlopt-slsqp", tp::hs071, tp::kHs071Objective, hs071x},
-      {"nlopt-auglag", tp::hs071, tp::kHs071Objective, hs071x},
-      {"nlopt-slsqp", tp::hs006, 0.0, {1.0, 1.0}},
-      {"nlopt-auglag", tp::hs006, 0.0, {1.0, 1.0}},
-      {"nlopt-slsqp", tp::hs028, 0.0, {0.5, -0.5, 0.5}},
-      {"nlopt-auglag", tp::hs028, 0.0, {0.5, -0.5, 0.5}},
-      {"ipopt", tp::hs035, 1.0 / 9.0, hs035x},
-      {"nlopt-slsqp", tp::hs035, 1.0 / 9.0, hs035x},
-      {"nlopt-mma", tp::hs035, 1.0 / 9.0, hs035x},
-      {"nlopt-ccsaq", tp::hs035, 1.0 / 9.0, hs035x},
-      {"nlopt-auglag", tp::hs035, 1.0 / 9.0, hs035x},
-      {"ipopt", tp::hs043, -44.0, hs043x},
-      {"nlopt-slsqp", tp::hs043, -44.0, hs043x},
-      {"nlopt-mma", tp::hs043, -44.0, hs043x},
-      {"nlopt-ccsaq", tp::hs043, -44.0, hs043x},
-      {"nlopt-auglag", tp::hs043, -44.0, hs043x},
-      {"ipopt", tp::hs076, -4.681818181, hs076x},
-      {"nlopt-slsqp", tp::hs076, -4.681818181, hs076x},
-      {"nlopt-mma", tp::hs076, -4.681818181, hs076x},
-      {"nlopt-ccsaq", tp::hs076, -4.681818181, hs076x},
-      {"nlopt-auglag", tp::hs076, -4.681818181, hs076x},
+// Every Hock-Schittkowski problem of the library through every solver that takes it, from the
+// standard start, at the solver's default tolerances: the published optimum is reached
+// (objective within 1e-5 relative, x* within 1e-3 where the minimiser is unique, feasible within
+// the solver's constraint_tolerance: 1e-8 for Ipopt, SLSQP and AUGLAG, 1e-5 for MMA and CCSAQ,
+// which end just outside the constraints), with success reported. MMA and CCSAQ take no
+// equalities (refused: tested below). The measured exceptions are listed, with what happens.
+TEST(SolverConformance, PublishedOptimaAreReachedByEverySolverThatTakesTheProblem) {
+  const std::set<std::pair<std::string, std::string>> exceptions = {
+      // A local minimum, f = -13 at (0, 3, 4, 0) (the collection notes several).
+      {"ipopt", "hs044"},
+      // FTOL_REACHED at f = 690.6, not stationary (the certificate: stationarity 1).
+      {"nlopt-slsqp", "hs100"},
+      // Rosenbrock's valley: MMA and CCSAQ crawl, MAXEVAL_REACHED at f = 4e-6 and 3e-5.
+      {"nlopt-mma", "hs001"},
+      {"nlopt-ccsaq", "hs001"},
+      // CCSAQ: XTOL_REACHED at f = -0.6925, not stationary; and 1.4e-5 outside a constraint.
+      {"nlopt-ccsaq", "hs010"},
+      {"nlopt-ccsaq", "hs044"},
   };
-  for (const Case& c : cases) {
-    const Nlp nlp = c.problem();
-    const SolveResult r = run(c.solver, nlp);
-    SCOPED_TRACE(std::string(c.solver) + " on " + nlp.name() + ": " + describe(r));
-    EXPECT_TRUE(r.success);
-    EXPECT_NEAR(r.objective, c.objective, 1e-5 * std::max(1.0, std::abs(c.objective)));
-    for (std::size_t i = 0; i < c.x.size(); ++i) EXPECT_NEAR(r.x[i], c.x[i], 1e-3);
-    EXPECT_LE(r.max_violation, 1e-5);
-    EXPECT_GT(r.evaluations.objective, 0);
-    EXPECT_EQ(r.evaluations.hessian > 0, c.solver == std::string("ipopt"));
+  int checked = 0;
+  for (const std::string& solver : solver_names()) {
+    if (!solver_available(solver)) continue;
+    const bool outside = solver == "nlopt-mma" || solver == "nlopt-ccsaq";
+    for (const HsProblem& p : hock_schittkowski_problems()) {
+      const Nlp nlp = p.build();
+      const bool has_equality = [&] {
+        for (int i = 0; i < nlp.n_constraints(); ++i) {
+          if (nlp.g_lower()[i] == nlp.g_upper()[i]) return true;
+        }
+        return false;
+      }();
+      if (outside && has_equality) continue;
+      if (exceptions.count({solver, std::string(p.name)})) continue;
+      const SolveResult r = run(solver, nlp);
+      SCOPED_TRACE(solver + " on " + std::string(p.name) + ": " + describe(r));
+      EXPECT_TRUE(r.success);
+      EXPECT_NEAR(r.objective, p.f_star, 1e-5 * std::max(1.0, std::abs(p.f_star)));
+      for (std::size_t i = 0; i < p.x_star.size(); ++i) EXPECT_NEAR(r.x[i], p.x_star[i], 1e-3);
+      EXPECT_LE(r.max_violation, outside ? 1e-5 : 1e-8);
+      EXPECT_GT(r.evaluations.objective, 0);
+      EXPECT_EQ(r.evaluations.hessian > 0, solver == "ipopt");
+      ++checked;
+    }
   }
+  EXPECT_GE(checked, nlopt_available() ? 80 : 38);
 }
 
 TEST(SolverConformance, TwoSidedConstraintsAreSplitIntoBothSides) {
   // The band 0.5 <= x + y <= 1: targets above it end on the upper side, below it on the
   // lower side, inside it at the target.
   for (const std::string& name : solver_names()) {
+    if (!solver_available(name)) continue;
     const std::unique_ptr<NlpSolver> s = make_solver(name);
     CompiledNlp nlp(tp::two_sided_band(), {.hessian = s->uses_hessian()});
     for (const double p : {2.0, -1.0, 0.4}) {
@@ -176,6 +197,7 @@ TEST(SolverConformance, TwoSidedConstraintsAreSplitIntoBothSides) {
 }
 
 TEST(SolverConformance, MmaAndCcsaqRefuseEqualitiesBeforeEvaluating) {
+  SKIP_WITHOUT_NLOPT();
   for (const char* name : {"nlopt-mma", "nlopt-ccsaq"}) {
     const SolveResult r = run(name, tp::hs071());
     EXPECT_FALSE(r.success);
@@ -190,13 +212,25 @@ TEST(SolverConformance, MmaAndCcsaqRefuseEqualitiesBeforeEvaluating) {
 
 TEST(SolverConformance, InfeasibleProblemsAreNotSuccesses) {
   for (const std::string& name : solver_names()) {
+    if (!solver_available(name)) continue;
     const SolveResult r = run(name, tp::infeasible(), {{"max_iterations", 200}});
     EXPECT_FALSE(r.success) << name << ": " << describe(r);
     EXPECT_GT(r.max_violation, 0.5) << name;
   }
 }
 
+TEST(SolverConformance, UnboundedProblemsAreNotSuccesses) {
+  for (const std::string& name : solver_names()) {
+    if (!solver_available(name)) continue;
+    const SolveResult r = run(name, tp::unbounded(), {{"max_iterations", 500}});
+    SCOPED_TRACE(name + ": " + describe(r));
+    EXPECT_FALSE(r.success);
+    EXPECT_LT(r.objective, -1e3);  // it went down the ray
+  }
+}
+
 TEST(SolverConformance, EvaluationLimitIsNotASuccess) {
+  SKIP_WITHOUT_NLOPT();
   for (const char* name : {"nlopt-slsqp", "nlopt-auglag"}) {
     const SolveResult r = run(name, tp::rosenbrock(), {{"max_iterations", 5}});
     EXPECT_FALSE(r.success) << describe(r);
@@ -205,6 +239,7 @@ TEST(SolverConformance, EvaluationLimitIsNotASuccess) {
 }
 
 TEST(SolverConformance, NloptReturnsNoMultipliersAndIgnoresThemInAWarmStart) {
+  SKIP_WITHOUT_NLOPT();
   const std::unique_ptr<NlpSolver> s = make_solver("nlopt-slsqp");
   const CompiledNlp nlp(tp::hs071(), {.hessian = false});
   const SolveResult cold = s->solve(nlp, {});
@@ -220,6 +255,7 @@ TEST(SolverConformance, NloptReturnsNoMultipliersAndIgnoresThemInAWarmStart) {
 
 TEST(SolverConformance, ObjectiveScaleHintLeavesTheSolutionAlone) {
   for (const std::string& name : solver_names()) {
+    if (!solver_available(name)) continue;
     const std::unique_ptr<NlpSolver> s = make_solver(name);
     const CompiledNlp nlp(tp::hs035(), {.hessian = s->uses_hessian()});
     SolveRequest request;
@@ -231,6 +267,7 @@ TEST(SolverConformance, ObjectiveScaleHintLeavesTheSolutionAlone) {
 }
 
 TEST(SolverConformance, ConcurrentNloptSolvesMatchSequential) {
+  SKIP_WITHOUT_NLOPT();
   const std::unique_ptr<NlpSolver> s = make_solver("nlopt-slsqp");
   const CompiledNlp ref_nlp(tp::hs071(), {.hessian = false});
   const SolveResult ref = s->solve(ref_nlp, {});
