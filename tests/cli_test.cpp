@@ -463,8 +463,7 @@ TEST_F(Cli, CompareWritesTheTableAndTheProfiles) {
       << rows[0];
   EXPECT_EQ(rows[1].rfind("hs035,ipopt,0,Solve_Succeeded,", 0), 0u) << rows[1];
   const std::string profiles = read_text(dir_ / "cmp" / "profiles.csv");
-  EXPECT_EQ(profiles.rfind("family,metric,solver,instances,tau,fraction
-", 0), 0u) << profiles;
+  EXPECT_EQ(profiles.rfind("family,metric,solver,instances,tau,fraction\n", 0), 0u) << profiles;
   EXPECT_NE(profiles.find("hock-schittkowski,evaluations,ipopt,4,"), std::string::npos);
   EXPECT_NE(r.output.find("ipopt          solved 4 of 4"), std::string::npos) << r.output;
 }

@@ -54,7 +54,8 @@ TEST(ProblemSet, PublishedMinimisersAreFeasibleAndGiveThePublishedOptimum) {
     ASSERT_EQ(nlp.name(), p.name);
     ASSERT_EQ(static_cast<int>(p.x_star.size()), nlp.n_variables());
     const CompiledNlp c(nlp, {.hessian = false});
-    EXPECT_LE(c.max_violation(p.x_star.data()), 2e-6);
+    // x* has 7 significant digits (HS113: constraints of size 100 then miss by 1.2e-5).
+    EXPECT_LE(c.max_violation(p.x_star.data()), 2e-5);
     EXPECT_NEAR(c.objective(p.x_star.data()), p.f_star, 1e-6 * std::max(1.0, std::abs(p.f_star)));
   }
 }
