@@ -202,4 +202,26 @@ TEST(Certificate, InteriorPointSlacksOfSmallMultipliersStillCertifyWithoutThem) 
 }
 
 }  // namespace
+// A solver whose success is no first-order test (NLopt: tests on changes of f and x) has its
+// stage designs certified before they count: SLSQP's FTOL_REACHED at the start path of the
+// default stage (J = 5.855, not moved) is reported as a failure, by both methods.
+TEST(Certificate, DesignersDoNotCallAStalledSlsqpStartASuccess) {
+  if (!solver_available("nlopt-slsqp")) GTEST_SKIP() << "built without NLopt";
+  const Scenario sc = default_scenario();
+  const ModelConstants k = ModelConstants::from(sc);
+  const StageSetup setup = first_stage_setup(sc);
+  DesignOptions o;
+  o.solver = "nlopt-slsqp";
+  o.starts = {"straight"};
+  o.direct_sca_rescue = false;
+  for (const char* method : {"direct", "sca"}) {
+    const StageDesign d = make_stage_designer(method, o)->design(k, setup);
+    SCOPED_TRACE(std::string(method) + ": " + d.status);
+    EXPECT_FALSE(d.success);
+    EXPECT_NE(d.status.find("(not a KKT point: stationarity 1)"), std::string::npos);
+  }
+  EXPECT_FALSE(make_solver("nlopt-slsqp")->tests_first_order());
+  EXPECT_TRUE(make_solver("ipopt")->tests_first_order());
+}
+
 }  // namespace isac

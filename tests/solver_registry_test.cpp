@@ -229,12 +229,9 @@ TEST(SolverConformance, InfeasibleProblemsAreNotSuccesses) {
 // success.
 TEST(SolverConformance, UnboundedProblemsAreNotSuccesses) {
   const std::map<std::string, std::string> expected = {
-      {"ipopt", "Diverging_Iterates"},
-      {"ipopt-lbfgs", "Maximum_Iterations_Exceeded"},
-      {"nlopt-slsqp", "NLOPT_FAILURE"},
-      {"nlopt-mma", "NLOPT_MAXEVAL_REACHED"},
-      {"nlopt-ccsaq", "NLOPT_MAXEVAL_REACHED"},
-      {"nlopt-auglag", "NLOPT_FAILURE"}};
+      {"ipopt", "Diverging_Iterates"},          {"ipopt-lbfgs", "Maximum_Iterations_Exceeded"},
+      {"nlopt-slsqp", "NLOPT_FAILURE"},         {"nlopt-mma", "NLOPT_MAXEVAL_REACHED"},
+      {"nlopt-ccsaq", "NLOPT_MAXEVAL_REACHED"}, {"nlopt-auglag", "NLOPT_FAILURE"}};
   for (const std::string& name : solver_names()) {
     if (!solver_available(name)) continue;
     const SolveResult r = run(name, tp::unbounded(), {{"max_iterations", 200}});
