@@ -179,7 +179,7 @@ TEST(SolverConformance, PublishedOptimaAreReachedByEverySolverThatTakesTheProble
       ++checked;
     }
   }
-  EXPECT_GE(checked, nlopt_available() ? 80 : 38);
+  EXPECT_EQ(checked, nlopt_available() ? 92 : 37);  // the pairs above, less the exceptions
 }
 
 TEST(SolverConformance, TwoSidedConstraintsAreSplitIntoBothSides) {
