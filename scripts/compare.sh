@@ -6,7 +6,7 @@
 #
 #   scripts/compare.sh [--out DIR] [-- extra isac compare flags]
 #
-# Takes about 25 minutes on the shared 2-core machine (MMA and CCSAQ use their 10 s on every
+# Takes about 20 minutes on the shared 2-core machine (MMA and CCSAQ use their 10 s on every
 # stage problem). Needs a built build/release. Writes DIR/compare.csv, profiles.csv,
 # profiles.png and DIR/tables.md (default DIR: results/compare).
 set -euo pipefail
@@ -33,7 +33,7 @@ def med(v):
 for family in dict.fromkeys(r["family"] for r in rows):
     print(f"\n{family} problems: solves, solved (certified, and f* reached where published), "
           "own success, median time and evaluations of the solved ones\n")
-    print("| solver | solves | solved | own success | success but not solved | median wall s | median evaluations |")
+    print("| solver | solves | solved | own success | success but not solved | median wall s (solved) | median evaluations (solved) |")
     print("|---|---|---|---|---|---|---|")
     for solver in dict.fromkeys(r["solver"] for r in rows if r["family"] == family):
         rs = [r for r in rows if r["family"] == family and r["solver"] == solver]

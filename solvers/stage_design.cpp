@@ -50,7 +50,6 @@ std::string join(const std::vector<std::string>& items) {
   return out;
 }
 
-// The solver cost of a part (an Ipopt run, or another design) added to a design's totals.
 void add_evaluations(EvaluationCounts& total, const EvaluationCounts& e) {
   total.objective += e.objective;
   total.gradient += e.gradient;
@@ -59,6 +58,7 @@ void add_evaluations(EvaluationCounts& total, const EvaluationCounts& e) {
   total.hessian += e.hessian;
 }
 
+// The solver cost of a part (an Ipopt run, or another design) added to a design's totals.
 void add_cost(StageDesign& d, const SolveResult& s) {
   add_evaluations(d.evaluations, s.evaluations);
   d.inner_iterations += s.iterations;
@@ -102,9 +102,10 @@ void record(StageDesign& d, const StageMetrics& m) {
 // A solver's success, confirmed where the solver has no first-order test of its own. NLopt's
 // tests are on changes of f and x: SLSQP reports FTOL_REACHED where its first steps are too
 // short to change f, at the start path of the default stage (J = 5.855, stationarity 1:
-// docs/SOLVERS.md). A result without multipliers is therefore certified on the same NLP (at the
-// objective's order-one scale and kDesignKktTolerance) before it counts; a point that is not
-// KKT is a failure, and the status says so. Ipopt's results carry its own KKT test. (SCA:
+// docs/SOLVERS.md). The result of a solver without a first-order test
+// (NlpSolver::tests_first_order) is therefore certified on the same NLP (at the objective's
+// order-one scale and kDesignKktTolerance) before it counts; a point that is not KKT is a
+// failure, and the status says so. Ipopt's results carry its own KKT test. (SCA:
 // its final design, on the exact stage NLP.)
 constexpr double kDesignKktTolerance = 1e-4;
 
