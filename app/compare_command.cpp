@@ -192,8 +192,9 @@ Command add_compare_command(CLI::App& root) {
           tally[r.solver].first += r.solved ? 1 : 0;
           tally[r.solver].second += 1;
         }
-        std::cout << fmt::format("{} solves ({} problems x starts x solvers):\n", rows.size(),
-                                 o.problems.empty() ? problem_set().size() : o.problems.size());
+        std::cout << fmt::format("{} solves of {} problems, {} starts each:\n", rows.size(),
+                                 o.problems.empty() ? problem_set().size() : o.problems.size(),
+                                 o.starts);
         for (const std::string& s : order) {
           std::cout << fmt::format("  {:<14} solved {} of {}\n", s, tally[s].first,
                                    tally[s].second);

@@ -267,6 +267,14 @@ std::vector<CompareRow> run_comparison(const CompareOptions& o,
     }
   }
 
+  const bool any = std::any_of(problems.begin(), problems.end(), [&](const ProblemEntry* e) {
+    return e->stage || std::any_of(contenders.begin(), contenders.end(),
+                                   [](const std::string& c) { return !compare_is_method(c); });
+  });
+  if (!any) {
+    throw std::invalid_argument(
+        "nothing to run: the method sca takes the stage problems only, and none is selected");
+  }
   std::vector<CompareRow> rows;
   for (const ProblemEntry* e : problems) {
     Compiled p{e, e->build(), std::nullopt, std::nullopt};

@@ -28,7 +28,8 @@
 //    constraints at every trial point; for sca those of its inner solves, on the convex
 //    subproblems).
 //  - run_comparison throws std::invalid_argument (naming the allowed names) for an unknown
-//    problem or contender and for one this build lacks, before any solve.
+//    problem or contender, for one this build lacks, and for a selection with nothing to run
+//    (sca alone on HS problems), before any solve.
 #pragma once
 
 #include <functional>

@@ -124,6 +124,13 @@ TEST(Compare, UnknownNamesAreRefusedWithTheValidOnes) {
   }
 }
 
+TEST(Compare, ScaAloneOnHockSchittkowskiProblemsIsRefused) {
+  CompareOptions o;
+  o.problems = {"hs071"};
+  o.solvers = {"sca"};
+  EXPECT_THROW(run_comparison(o), std::invalid_argument);
+}
+
 // Two problems through two solvers from two starts: every solve certified and counted.
 TEST(Compare, TinyComparisonCertifiesEverySolveAndProfilesIt) {
   CompareOptions o;
