@@ -11,6 +11,8 @@
 #include <coin/IpTNLP.hpp>
 #include <coin/IpTimingStatistics.hpp>
 
+#include <dlfcn.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -137,6 +139,75 @@ constexpr std::pair<const char*, const char*> kGenericNames[] = {
     {"max_iterations", "max_iter"},
 };
 
+#ifdef ISAC_HAVE_LDL_KKT
+extern "C" int isac_ldl_kkt_version();  // solvers/ldl_kkt/ldl_ma27.cpp
+#endif
+
+// True when the project's LDL^T (solvers/ldl_kkt) is what Ipopt's HSL loader will find: linked
+// into this program and loaded under the soname Ipopt asks for.
+bool ldl_kkt_loaded() {
+#ifdef ISAC_HAVE_LDL_KKT
+  static const bool loaded = [] {
+    if (isac_ldl_kkt_version() < 1) return false;  // a reference, so the link keeps the library
+    void* handle = dlopen("libhsl.so", RTLD_LAZY | RTLD_NOLOAD);
+    if (!handle) return false;
+    const bool ours = dlsym(handle, "isac_ldl_kkt_version") != nullptr;
+    dlclose(handle);
+    return ours;
+  }();
+  return loaded;
+#else
+  return false;
+#endif
+}
+
+// linear_solver "ldl" (this project's, the default) becomes Ipopt's MA27 interface with no
+// linear-system scaling (MC19 would be looked up in the same library, which has none), or
+// MUMPS when the LDL^T is not in this program.
+void resolve_linear_solver(SolverOptions& options) {
+  const auto it = options.find("linear_solver");
+  const auto* name = it == options.end() ? nullptr : std::get_if<std::string>(&it->second);
+  if (!name || *name != "ldl") return;
+  if (!ldl_kkt_loaded()) {
+    it->second = std::string("mumps");
+    return;
+  }
+  it->second = std::string("ma27");
+  const auto set_default = [&](const char* key, OptionValue value) {
+    if (!options.count(key)) options[key] = std::move(value);
+  };
+  set_default("linear_system_scaling", std::string("none"));
+  // The pivot test of the LDL^T (relative to the pivot's column): only pivots that are zero up
+  // to rounding count as singular, and Ipopt does not raise the threshold when a residual is
+  // poor (it regularises instead). Measured on stage_solve_bench (37 stages, N = 25): 1e-16
+  // gives MUMPS's iteration counts (96.8 and 48.5 Ipopt iterations per SCA and direct solve,
+  // MUMPS 96.1 and 48.5); MA27's default 1e-8 (raised up to 1e-4) gave 147 per SCA solve,
+  // 1e-6 and 1e-4 made SCA subproblems fail (Restoration_Failed).
+  set_default("ma27_pivtol", 1e-16);
+  set_default("ma27_pivtolmax", 1e-16);
+}
+
+// True when a solve with these options runs on the project's LDL^T ("ldl", the default).
+bool uses_ldl_kkt(const SolverOptions& options) {
+  const auto it = options.find("linear_solver");
+  const auto* name = it == options.end() ? nullptr : std::get_if<std::string>(&it->second);
+  return (!name || *name == "ldl") && ldl_kkt_loaded();
+}
+
+constexpr int kLdlIterationCap = 300;
+constexpr int kIpoptDefaultMaxIter = 3000;
+
+// max_iter (or its generic name) of the options, Ipopt's default when neither is set.
+int max_iterations(const SolverOptions& options) {
+  for (const char* name : {"max_iter", "max_iterations"}) {
+    const auto it = options.find(name);
+    if (it == options.end()) continue;
+    if (const auto* i = std::get_if<int>(&it->second)) return *i;
+    if (const auto* d = std::get_if<double>(&it->second)) return static_cast<int>(*d);
+  }
+  return kIpoptDefaultMaxIter;
+}
+
 // True when the user asks for Ipopt's output (print_level above 0).
 bool verbose(const SolverOptions& options) {
   const auto it = options.find("print_level");
@@ -148,7 +219,8 @@ bool verbose(const SolverOptions& options) {
 
 // This solver's defaults, then the user's options; returns the first rejection, or "".
 std::string configure(Ipopt::IpoptApplication& app, const SolverOptions& user, bool has_hessian) {
-  SolverOptions options = {{"print_level", 0}, {"acceptable_iter", 0}};
+  SolverOptions options = {
+      {"print_level", 0}, {"acceptable_iter", 0}, {"linear_solver", std::string("ldl")}};
   if (!verbose(user)) options["sb"] = std::string("yes");
   options["hessian_approximation"] = std::string(has_hessian ? "exact" : "limited-memory");
   for (const auto& [name, value] : user) {
@@ -165,6 +237,7 @@ std::string configure(Ipopt::IpoptApplication& app, const SolverOptions& user, b
     }
   }
 
+  resolve_linear_solver(options);
   const auto* approx = std::get_if<std::string>(&options["hessian_approximation"]);
   if (!has_hessian && approx && *approx == "exact") {
     return "hessian_approximation = \"exact\" needs the Hessian: compile the CompiledNlp with "
@@ -425,7 +498,32 @@ SolveResult IpoptSolver::solve_request(const CompiledNlp& nlp, const SolveReques
     set_default("warm_start_mult_bound_push", 1e-6);
     set_default("mu_init", 1e-6);
   }
-  return run(nlp, std::move(start), options);
+  if (!uses_ldl_kkt(options)) return run(nlp, std::move(start), options);
+  // The LDL^T without pivoting is fast but can be less accurate than MUMPS on ill-conditioned
+  // systems: a solve that fails with it is solved again with MUMPS from the same start (its
+  // cost counted), so the result is never worse off than MUMPS's alone. Its first attempt
+  // stops after kLdlIterationCap iterations (the solves of the stage designs take 10-300):
+  // one that crawls costs at most that before MUMPS takes over.
+  SolverOptions first = options;
+  const int cap = std::min(max_iterations(options), kLdlIterationCap);
+  first.erase("max_iterations");
+  first["max_iter"] = cap;
+  SolveResult r = run(nlp, start, first);
+  if (r.success || r.acceptable) return r;
+  SolverOptions again = options;
+  again["linear_solver"] = std::string("mumps");
+  SolveResult m = run(nlp, std::move(start), again);
+  m.status += " (MUMPS, after " + r.status + " with the LDL^T)";
+  m.iterations += r.iterations;
+  m.wall_s += r.wall_s;
+  m.evaluation_s += r.evaluation_s;
+  m.linear_solver_s += r.linear_solver_s;
+  m.evaluations.objective += r.evaluations.objective;
+  m.evaluations.gradient += r.evaluations.gradient;
+  m.evaluations.constraints += r.evaluations.constraints;
+  m.evaluations.jacobian += r.evaluations.jacobian;
+  m.evaluations.hessian += r.evaluations.hessian;
+  return m;
 }
 
 SolveResult IpoptSolver::run(const CompiledNlp& nlp, WarmStart start,
