@@ -18,8 +18,8 @@ void put(std::string& key, const Vec2& p) {
 
 }  // namespace
 
-std::string design_key(const std::string& method, const ModelConstants& k, const StageSetup& s) {
-  std::string key = method + "|";
+std::string model_key(const ModelConstants& k) {
+  std::string key;
   for (double v : {k.altitude_sq, k.bandwidth_hz,      k.comm_snr_at_1m,
                    k.gamma,       k.range_noise_coeff, k.flight_s,
                    k.hover_s,     k.vmax_mps,          k.lx,
@@ -30,7 +30,11 @@ std::string design_key(const std::string& method, const ModelConstants& k, const
     put(key, v);
   }
   put(key, k.user);
-  key += "|";
+  return key;
+}
+
+std::string design_key(const std::string& method, const ModelConstants& k, const StageSetup& s) {
+  std::string key = method + "|" + model_key(k) + "|";
   put(key, s.start);
   put(key, static_cast<double>(s.n_waypoints));
   put(key, s.energy_budget_j);

@@ -30,6 +30,10 @@ class DesignCache {
   int hits_ = 0;
 };
 
+// Every number of the model constants, exact (part of the keys here and of the compiled-problem
+// cache of solvers/stage_nlp_cache.hpp).
+std::string model_key(const ModelConstants& k);
+
 // The exact key of a design problem (exposed for tests).
 std::string design_key(const std::string& method, const ModelConstants& k, const StageSetup& setup);
 

@@ -18,6 +18,7 @@
 #include <cmath>
 #include <exception>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -197,15 +198,25 @@ bool uses_ldl_kkt(const SolverOptions& options) {
 constexpr int kLdlIterationCap = 300;
 constexpr int kIpoptDefaultMaxIter = 3000;
 
-// max_iter (or its generic name) of the options, Ipopt's default when neither is set.
-int max_iterations(const SolverOptions& options) {
-  for (const char* name : {"max_iter", "max_iterations"}) {
-    const auto it = options.find(name);
+// The iteration limit of the options: the key it is set under (max_iter or the generic
+// max_iterations; max_iter when neither) and its value (Ipopt's default when unset). Nothing
+// when the value is not an integer (Ipopt rejects the option itself).
+struct Limit {
+  std::string key;
+  int value = 0;
+};
+std::optional<Limit> iteration_limit(const SolverOptions& options) {
+  for (const char* key : {"max_iter", "max_iterations"}) {
+    const auto it = options.find(key);
     if (it == options.end()) continue;
-    if (const auto* i = std::get_if<int>(&it->second)) return *i;
-    if (const auto* d = std::get_if<double>(&it->second)) return static_cast<int>(*d);
+    if (const auto* i = std::get_if<int>(&it->second)) return Limit{key, *i};
+    const auto* d = std::get_if<double>(&it->second);
+    if (d && std::nearbyint(*d) == *d && std::abs(*d) < 2e9) {
+      return Limit{key, static_cast<int>(*d)};
+    }
+    return std::nullopt;
   }
-  return kIpoptDefaultMaxIter;
+  return Limit{"max_iter", kIpoptDefaultMaxIter};
 }
 
 // True when the user asks for Ipopt's output (print_level above 0).
@@ -500,16 +511,21 @@ SolveResult IpoptSolver::solve_request(const CompiledNlp& nlp, const SolveReques
   }
   if (!uses_ldl_kkt(options)) return run(nlp, std::move(start), options);
   // The LDL^T without pivoting is fast but can be less accurate than MUMPS on ill-conditioned
-  // systems: a solve that fails with it is solved again with MUMPS from the same start (its
-  // cost counted), so the result is never worse off than MUMPS's alone. Its first attempt
-  // stops after kLdlIterationCap iterations (the solves of the stage designs take 10-300):
-  // one that crawls costs at most that before MUMPS takes over.
+  // systems: a solve that fails with it in a way the linear algebra can cause is solved again
+  // with MUMPS from the same start (both costs counted; the status then says so), so the
+  // result is never worse off than MUMPS's alone. The first attempt stops after
+  // kLdlIterationCap iterations (the stage designs' solves take 10-300) unless the caller's
+  // own limit is lower: a solve that crawls costs at most that before MUMPS takes over.
   SolverOptions first = options;
-  const int cap = std::min(max_iterations(options), kLdlIterationCap);
-  first.erase("max_iterations");
-  first["max_iter"] = cap;
+  const std::optional<Limit> limit = iteration_limit(options);
+  const bool capped = limit && limit->value > kLdlIterationCap;
+  if (capped) first[limit->key] = kLdlIterationCap;
   SolveResult r = run(nlp, start, first);
-  if (r.success || r.acceptable) return r;
+  const bool retry = r.status == "Restoration_Failed" ||
+                     r.status == "Search_Direction_Becomes_Too_Small" ||
+                     r.status == "Error_In_Step_Computation" || r.status == "Diverging_Iterates" ||
+                     (capped && r.status == "Maximum_Iterations_Exceeded");
+  if (!retry) return r;
   SolverOptions again = options;
   again["linear_solver"] = std::string("mumps");
   SolveResult m = run(nlp, std::move(start), again);

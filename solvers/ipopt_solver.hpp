@@ -1,4 +1,5 @@
-// IpoptSolver: the NlpSolver that hands a CompiledNlp to Ipopt 3.11 (interior point, MUMPS).
+// IpoptSolver: the NlpSolver that hands a CompiledNlp to Ipopt 3.11 (interior point; its
+// linear systems on the project's sparse LDL^T, or MUMPS).
 //
 // Contract
 //  - Ipopt gets the exact derivatives of the CompiledNlp: the gradient, the sparse Jacobian of g
@@ -19,6 +20,21 @@
 //      hessian_approximation      "exact" when the CompiledNlp has its Hessian, otherwise
 //                                   "limited-memory" (asking for "exact" without a Hessian is
 //                                   an Invalid_Option error)
+//      linear_solver "ldl"        (the project's sparse LDL^T, solvers/ldl_kkt/ldl_ma27.cpp,
+//                                   which Ipopt runs through its MA27 interface: 2-3x less
+//                                   time per Ipopt iteration than MUMPS on the stage problems,
+//                                   docs/PERFORMANCE.md; with it linear_system_scaling "none"
+//                                   and ma27_pivtol = ma27_pivtolmax = 1e-16 unless set).
+//                                   "mumps" (or any Ipopt linear solver) by name. Without the
+//                                   LDL^T in the program (SuiteSparse's LDL missing at build
+//                                   time), "ldl" means MUMPS.
+//    With "ldl", a solve whose LDL^T attempt ends in Restoration_Failed,
+//    Search_Direction_Becomes_Too_Small, Error_In_Step_Computation or Diverging_Iterates, or
+//    hits the attempt's limit of 300 iterations (applied only when the caller's limit is
+//    higher), is solved again with MUMPS from the same start: the result is MUMPS's, its
+//    status gets " (MUMPS, after <status> with the LDL^T)", and iterations, times and
+//    evaluations count both runs. (A factorisation without pivoting can be less accurate than
+//    MUMPS's on ill-conditioned systems.)
 //    No options file is read unless the option "option_file_name" is given (a stray ipopt.opt
 //    in the working directory does not change results). `uses_hessian()` is false when the
 //    options ask for hessian_approximation = "limited-memory" (the registry's ipopt-lbfgs).

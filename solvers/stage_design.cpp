@@ -9,6 +9,7 @@
 #include "isac/problems/direct_stage_nlp.hpp"
 #include "isac/problems/sca_stage_problem.hpp"
 #include "isac/solvers/solver_registry.hpp"
+#include "isac/solvers/stage_nlp_cache.hpp"
 
 namespace isac {
 namespace {
@@ -245,10 +246,13 @@ StageDesign DirectDesigner::design(const ModelConstants& k, const StageSetup& se
   const std::vector<Vec2> start =
       setup.initial_waypoints.empty() ? initial_stage_path(k, setup) : setup.initial_waypoints;
   const StageData data = stage_data(k, setup);
-  const DirectStageNlp problem(k, setup, start);
   const std::unique_ptr<NlpSolver> solver = make_solver(options_.solver, options_.solver_options);
-  const CompiledNlp compiled(problem.nlp(),
-                             {.hessian = options_.exact_hessian && solver->uses_hessian()});
+  // The compiled NLP of this stage's shape, shared with every earlier design of it on this
+  // thread (solvers/stage_nlp_cache.hpp); its parameters are this setup's.
+  CachedDirectNlp& cached =
+      direct_stage_nlp(k, setup, options_.exact_hessian && solver->uses_hessian());
+  const DirectStageNlp& problem = cached.problem;
+  const CompiledNlp& compiled = cached.compiled;
   const StageMetrics m0 = evaluate_stage(k, setup, data, start);
 
   StageDesign d;

@@ -1,0 +1,55 @@
+#include "isac/solvers/stage_nlp_cache.hpp"
+
+#include <map>
+#include <memory>
+#include <string>
+
+#include "isac/solvers/design_cache.hpp"
+
+namespace isac {
+namespace {
+
+// Shapes kept per thread before the cache starts afresh (a mission uses two or three: the
+// stage length and the last, shorter stage; one-stage designs of thousands of waypoints are
+// large).
+constexpr std::size_t kMaxShapes = 8;
+
+struct Cache {
+  std::map<std::string, std::unique_ptr<CachedDirectNlp>> entries;
+  int builds = 0;
+};
+
+Cache& cache() {
+  thread_local Cache c;
+  return c;
+}
+
+}  // namespace
+
+CachedDirectNlp& direct_stage_nlp(const ModelConstants& k, const StageSetup& setup, bool hessian) {
+  Cache& c = cache();
+  const std::string key = model_key(k) + "|" + std::to_string(setup.n_waypoints) + "|" +
+                          setup.objective + "|" + setup.scaling + "|" + (hessian ? "H" : "-");
+  auto it = c.entries.find(key);
+  if (it == c.entries.end()) {
+    if (c.entries.size() >= kMaxShapes) c.entries.clear();
+    // The start path only gives the Nlp its x_start, which the designers never use (they pass
+    // their own start to the solver).
+    const std::vector<Vec2> start(static_cast<std::size_t>(setup.n_waypoints), setup.start);
+    DirectStageNlp problem(k, setup, start);
+    CompiledNlp compiled(problem.nlp(), {.hessian = hessian});
+    it = c.entries
+             .emplace(key, std::make_unique<CachedDirectNlp>(
+                               CachedDirectNlp{std::move(problem), std::move(compiled)}))
+             .first;
+    ++c.builds;
+  }
+  CachedDirectNlp& entry = *it->second;
+  entry.compiled.set_parameters(
+      entry.problem.symbols().parameter_values(setup, stage_data(k, setup)));
+  return entry;
+}
+
+int direct_stage_nlp_builds() { return cache().builds; }
+
+}  // namespace isac

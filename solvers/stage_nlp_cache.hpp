@@ -1,0 +1,37 @@
+// The compiled direct NLP of a stage, reused by every design of the same shape.
+//
+// Building P2(m)'s graphs and compiling f, its gradient, g, the Jacobian and the Hessian of
+// the Lagrangian costs as much as a whole Ipopt solve at N = 25 (docs/PERFORMANCE.md), and
+// the direct method did it once per start and per stage. Everything about a stage except its
+// length, the model constants and the objective's form is a parameter of the NLP
+// (problems/stage_symbols.hpp), so one compiled problem serves every stage, start and energy
+// budget of that shape: only the parameter values change (StageSymbols::parameter_values).
+//
+// Contract
+//  - direct_stage_nlp(k, setup, hessian) returns this thread's cached problem for the key
+//    (model_key(k), setup.n_waypoints, setup.objective, setup.scaling, hessian), building it
+//    on first use, with its parameters set to `setup`'s. The reference stays valid until the
+//    next call on the same thread (the cache may be cleared when it holds many shapes).
+//  - Results do not depend on the cache: the compiled functions are those a new build would
+//    make (the same graphs), and every evaluation reads only x and the parameters.
+//  - One cache per thread (a CompiledNlp is one thread's): no locking, no sharing.
+#pragma once
+
+#include "isac/problems/direct_stage_nlp.hpp"
+#include "isac/problems/nlp.hpp"
+#include "isac/problems/stage.hpp"
+
+namespace isac {
+
+struct CachedDirectNlp {
+  DirectStageNlp problem;  // its symbols convert waypoints; its own parameter values are stale
+  CompiledNlp compiled;    // parameters: the last setup's
+};
+
+CachedDirectNlp& direct_stage_nlp(const ModelConstants& k, const StageSetup& setup, bool hessian);
+
+// Compiled problems built so far on this thread (for tests: a second design of the same shape
+// adds none).
+int direct_stage_nlp_builds();
+
+}  // namespace isac
