@@ -26,6 +26,26 @@
 #include <utility>
 #include <variant>
 
+#include <time.h>
+
+// Ipopt's clocks for its timing statistics. Ipopt 3.11 reads CpuTime() and SysTime() (each a
+// getrusage(RUSAGE_SELF) system call, which sums the CPU time of all threads under a lock) at
+// the start and end of every timed task, dozens of times per iteration: measured ~20% of an
+// SCA stage solve once the linear algebra was fast (perf, docs/PERFORMANCE.md). This program
+// reads none of Ipopt's CPU-time statistics (only the wall-clock time of its linear algebra),
+// so these definitions replace Ipopt's (libipopt calls them through its PLT, and a program's
+// own definitions come first in the dynamic symbol lookup): CpuTime() is the monotonic clock
+// (a vDSO read, no system call) and SysTime() is 0. Ipopt's max_cpu_time, if a user sets it,
+// therefore limits wall-clock time.
+namespace Ipopt {
+Number CpuTime() {
+  timespec t{};
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return static_cast<Number>(t.tv_sec) + 1e-9 * static_cast<Number>(t.tv_nsec);
+}
+Number SysTime() { return 0.0; }
+}  // namespace Ipopt
+
 namespace isac {
 namespace {
 
