@@ -216,6 +216,8 @@ bool uses_ldl_kkt(const SolverOptions& options) {
 }
 
 constexpr int kLdlIterationCap = 300;
+// This solver's own option (not Ipopt's): the iteration limit of the LDL^T attempt.
+constexpr const char* kLdlAttemptOption = "ldl_attempt_max_iter";
 constexpr int kIpoptDefaultMaxIter = 3000;
 
 // The iteration limit of the options: the key it is set under (max_iter or the generic
@@ -494,6 +496,8 @@ std::string run_ipopt(Ipopt::IpoptApplication& app, const SolverOptions& options
 
 }  // namespace
 
+bool IpoptSolver::ldl_available() { return ldl_kkt_loaded(); }
+
 bool IpoptSolver::uses_hessian() const {
   const auto it = options_.find("hessian_approximation");
   const auto* approx = it == options_.end() ? nullptr : std::get_if<std::string>(&it->second);
@@ -504,6 +508,7 @@ bool IpoptSolver::is_option(const std::string& name) {
   for (const auto& [generic, own] : kGenericNames) {
     if (name == generic) return true;
   }
+  if (name == kLdlAttemptOption) return true;
   std::lock_guard<std::mutex> lock(ipopt_mutex());
   const Ipopt::SmartPtr<Ipopt::IpoptApplication> app = new Ipopt::IpoptApplication(false);
   return Ipopt::IsValid(app->RegOptions()->GetOption(name));
@@ -529,17 +534,40 @@ SolveResult IpoptSolver::solve_request(const CompiledNlp& nlp, const SolveReques
     set_default("warm_start_mult_bound_push", 1e-6);
     set_default("mu_init", 1e-6);
   }
-  if (!uses_ldl_kkt(options)) return run(nlp, std::move(start), options);
+  if (!uses_ldl_kkt(options)) {
+    options.erase(kLdlAttemptOption);
+    return run(nlp, std::move(start), options);
+  }
   // The LDL^T without pivoting is fast but can be less accurate than MUMPS on ill-conditioned
   // systems: a solve that fails with it in a way the linear algebra can cause is solved again
   // with MUMPS from the same start (both costs counted; the status then says so), so the
   // result is never worse off than MUMPS's alone. The first attempt stops after
   // kLdlIterationCap iterations (the stage designs' solves take 10-300) unless the caller's
   // own limit is lower: a solve that crawls costs at most that before MUMPS takes over.
+  int attempt_cap = kLdlIterationCap;
+  if (const auto it = options.find(kLdlAttemptOption); it != options.end()) {
+    const auto* i = std::get_if<int>(&it->second);
+    const auto* d = std::get_if<double>(&it->second);
+    if (i) attempt_cap = *i;
+    if (d && std::nearbyint(*d) == *d && std::abs(*d) < 2e9) attempt_cap = static_cast<int>(*d);
+    if ((!i && !(d && std::nearbyint(*d) == *d && std::abs(*d) < 2e9)) || attempt_cap < 0) {
+      SolveResult bad;
+      bad.status = "Invalid_Option: " + std::string(kLdlAttemptOption) + " = " +
+                   value_text(it->second) + ": takes an integer >= 0";
+      bad.x = start.x;
+      bad.lambda.assign(static_cast<std::size_t>(nlp.m()), 0.0);
+      bad.z_lower.assign(static_cast<std::size_t>(nlp.n()), 0.0);
+      bad.z_upper.assign(static_cast<std::size_t>(nlp.n()), 0.0);
+      bad.objective = evaluate_or_nan([&] { return nlp.objective(bad.x.data()); });
+      bad.max_violation = evaluate_or_nan([&] { return nlp.max_violation(bad.x.data()); });
+      return bad;
+    }
+    options.erase(it);
+  }
   SolverOptions first = options;
   const std::optional<Limit> limit = iteration_limit(options);
-  const bool capped = limit && limit->value > kLdlIterationCap;
-  if (capped) first[limit->key] = kLdlIterationCap;
+  const bool capped = limit && limit->value > attempt_cap;
+  if (capped) first[limit->key] = attempt_cap;
   SolveResult r = run(nlp, start, first);
   const bool retry = r.status == "Restoration_Failed" ||
                      r.status == "Search_Direction_Becomes_Too_Small" ||

@@ -30,14 +30,14 @@
 //                                   time), "ldl" means MUMPS.
 //    With "ldl", a solve whose LDL^T attempt ends in Restoration_Failed,
 //    Search_Direction_Becomes_Too_Small, Error_In_Step_Computation or Diverging_Iterates, or
-//    hits the attempt's limit of 300 iterations (applied only when the caller's limit is
-//    higher), is solved again with MUMPS from the same start: the result is MUMPS's, its
-//    status gets " (MUMPS, after <status> with the LDL^T)", and iterations, times and
-//    evaluations count both runs. (A factorisation without pivoting can be less accurate than
-//    MUMPS's on ill-conditioned systems.)
-//    No options file is read unless the option "option_file_name" is given (a stray ipopt.opt
-//    in the working directory does not change results). `uses_hessian()` is false when the
-//    options ask for hessian_approximation = "limited-memory" (the registry's ipopt-lbfgs).
+//    hits the attempt's limit (this solver's own option ldl_attempt_max_iter, default 300,
+//    applied only when the caller's limit is higher), is solved again with MUMPS from the same
+//    start: the result is MUMPS's, its status gets " (MUMPS, after <status> with the LDL^T)", and
+//    iterations, times and evaluations count both runs. (A factorisation without pivoting can be
+//    less accurate than MUMPS's on ill-conditioned systems.) No options file is read unless the
+//    option "option_file_name" is given (a stray ipopt.opt in the working directory does not change
+//    results). `uses_hessian()` is false when the options ask for hessian_approximation =
+//    "limited-memory" (the registry's ipopt-lbfgs).
 //  - Hints (SolveHints), each applied only when the user did not set the option it maps to:
 //    objective_scale -> obj_scaling_factor, initial_barrier -> mu_init,
 //    zero_initial_multipliers -> constr_mult_init_max = 0, robust -> mu_strategy = adaptive
@@ -85,8 +85,11 @@ class IpoptSolver : public NlpSolver {
   bool has_robust_strategy() const override { return !options_.count("mu_strategy"); }
   SolveResult solve_request(const CompiledNlp& nlp, const SolveRequest& request) const override;
 
-  // True when `name` is one of Ipopt's registered options or a generic name it maps.
+  // True when `name` is one of Ipopt's registered options, a generic name it maps, or this
+  // solver's own ldl_attempt_max_iter.
   static bool is_option(const std::string& name);
+  // True when linear_solver "ldl" runs the project's LDL^T (it is linked into this program).
+  static bool ldl_available();
 
   const SolverOptions& options() const { return options_; }
   SolverOptions& options() { return options_; }

@@ -27,7 +27,7 @@ namespace isac {
 
 struct ScaOptions {
   int max_iterations = 30;
-  double relative_tolerance = 1e-4;
+  double relative_tolerance = 1e-6;
   int line_search_grid = 20;            // omega = 0, 1/grid, ..., 1 before refinement
   int line_search_refinements = 20;     // golden-section steps around the best grid point
   double feasibility_tolerance = 1e-6;  // relative, for candidate points

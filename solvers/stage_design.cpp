@@ -249,8 +249,10 @@ StageDesign DirectDesigner::design(const ModelConstants& k, const StageSetup& se
   const std::unique_ptr<NlpSolver> solver = make_solver(options_.solver, options_.solver_options);
   // The compiled NLP of this stage's shape, shared with every earlier design of it on this
   // thread (solvers/stage_nlp_cache.hpp); its parameters are this setup's.
-  CachedDirectNlp& cached =
-      direct_stage_nlp(k, setup, options_.exact_hessian && solver->uses_hessian());
+  const bool hessian = options_.exact_hessian && solver->uses_hessian();
+  std::unique_ptr<CachedDirectNlp> own;
+  if (!options_.reuse_compiled_nlp) own = build_direct_stage_nlp(k, setup, hessian);
+  CachedDirectNlp& cached = own ? *own : direct_stage_nlp(k, setup, hessian);
   const DirectStageNlp& problem = cached.problem;
   const CompiledNlp& compiled = cached.compiled;
   const StageMetrics m0 = evaluate_stage(k, setup, data, start);

@@ -61,6 +61,11 @@ struct DesignOptions {
   bool exact_hessian = true;
   double sca_proximal = 0.0;      // sca: proximal weight rho of the subproblem (ScaStageOptions)
   bool sca_crb_curvature = true;  // sca: the CRB model's convex curvature (ScaStageOptions)
+  // direct: reuse this thread's compiled NLP of the stage's shape (length, constants,
+  // objective form) across starts and stages, setting only its parameters
+  // (solvers/stage_nlp_cache.hpp); false compiles one per design. The same functions either
+  // way; measured: the set-up was ~30% of a direct stage solve at N = 25 before (the default).
+  bool reuse_compiled_nlp = true;
   // direct: when Ipopt fails from the start path, solve again from the SCA design (the last
   // rung of DirectDesigner's ladder).
   bool direct_sca_rescue = true;

@@ -33,20 +33,26 @@ CachedDirectNlp& direct_stage_nlp(const ModelConstants& k, const StageSetup& set
   auto it = c.entries.find(key);
   if (it == c.entries.end()) {
     if (c.entries.size() >= kMaxShapes) c.entries.clear();
-    // The start path only gives the Nlp its x_start, which the designers never use (they pass
-    // their own start to the solver).
-    const std::vector<Vec2> start(static_cast<std::size_t>(setup.n_waypoints), setup.start);
-    DirectStageNlp problem(k, setup, start);
-    CompiledNlp compiled(problem.nlp(), {.hessian = hessian});
-    it = c.entries
-             .emplace(key, std::make_unique<CachedDirectNlp>(
-                               CachedDirectNlp{std::move(problem), std::move(compiled)}))
-             .first;
+    it = c.entries.emplace(key, build_direct_stage_nlp(k, setup, hessian)).first;
     ++c.builds;
   }
   CachedDirectNlp& entry = *it->second;
   entry.compiled.set_parameters(
       entry.problem.symbols().parameter_values(setup, stage_data(k, setup)));
+  return entry;
+}
+
+std::unique_ptr<CachedDirectNlp> build_direct_stage_nlp(const ModelConstants& k,
+                                                        const StageSetup& setup, bool hessian) {
+  // The start path only gives the Nlp its x_start, which the designers never use (they pass
+  // their own start to the solver).
+  const std::vector<Vec2> start(static_cast<std::size_t>(setup.n_waypoints), setup.start);
+  DirectStageNlp problem(k, setup, start);
+  CompiledNlp compiled(problem.nlp(), {.hessian = hessian});
+  auto entry =
+      std::make_unique<CachedDirectNlp>(CachedDirectNlp{std::move(problem), std::move(compiled)});
+  entry->compiled.set_parameters(
+      entry->problem.symbols().parameter_values(setup, stage_data(k, setup)));
   return entry;
 }
 

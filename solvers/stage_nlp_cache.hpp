@@ -17,6 +17,8 @@
 //  - One cache per thread (a CompiledNlp is one thread's): no locking, no sharing.
 #pragma once
 
+#include <memory>
+
 #include "isac/problems/direct_stage_nlp.hpp"
 #include "isac/problems/nlp.hpp"
 #include "isac/problems/stage.hpp"
@@ -29,6 +31,11 @@ struct CachedDirectNlp {
 };
 
 CachedDirectNlp& direct_stage_nlp(const ModelConstants& k, const StageSetup& setup, bool hessian);
+
+// A new compiled problem for `setup` (what the cache builds; DesignOptions::reuse_compiled_nlp
+// false uses one per design).
+std::unique_ptr<CachedDirectNlp> build_direct_stage_nlp(const ModelConstants& k,
+                                                        const StageSetup& setup, bool hessian);
 
 // Compiled problems built so far on this thread (for tests: a second design of the same shape
 // adds none).

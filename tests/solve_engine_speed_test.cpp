@@ -1,0 +1,135 @@
+// The stage solve engine's speed options (issue 8, item 3): the project's LDL^T behind
+// Ipopt's MA27 interface (solvers/ldl_kkt), its MUMPS retry, and the reused compiled direct
+// NLP (solvers/stage_nlp_cache.hpp). Each option must give successful, exactly feasible
+// designs that agree with the plain method; nothing here is timed.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "isac/estimation/mission.hpp"
+#include "isac/solvers/ipopt_solver.hpp"
+#include "isac/solvers/stage_design.hpp"
+#include "isac/solvers/stage_nlp_cache.hpp"
+#include "test_problems.hpp"
+
+namespace isac {
+namespace {
+
+namespace tp = test_problems;
+
+ModelConstants constants() { return ModelConstants::from(default_scenario()); }
+
+StageSetup stage(int n, double eta) {
+  StageSetup setup = first_stage_setup(default_scenario());
+  setup.n_waypoints = n;
+  setup.eta = eta;
+  return setup;
+}
+
+void expect_exactly_feasible(const ModelConstants& k, const StageSetup& setup, const StageDesign& d,
+                             const std::string& what) {
+  ASSERT_EQ(static_cast<int>(d.waypoints.size()), setup.n_waypoints) << what;
+  const StageMetrics m = evaluate_stage(k, setup, stage_data(k, setup), d.waypoints);
+  EXPECT_TRUE(d.success) << what << ": " << d.status;
+  EXPECT_FALSE(d.fell_back) << what;
+  EXPECT_EQ(d.status.find("Iteration_Limit"), std::string::npos) << what << ": " << d.status;
+  EXPECT_TRUE(m.feasible) << what << ": violation " << m.max_relative_violation;
+  EXPECT_LE(m.energy_j, setup.energy_budget_j + kEnergyMarginJ) << what;
+  EXPECT_LE(m.max_speed_mps, k.vmax_mps * (1.0 + kFeasibilityTolerance)) << what;
+}
+
+TEST(LdlKkt, IsLinkedAndAgreesWithMumpsOnHs071) {
+  ASSERT_TRUE(IpoptSolver::ldl_available());
+  const CompiledNlp nlp(tp::hs071());
+  const SolveResult ldl = IpoptSolver({{"linear_solver", std::string("ldl")}}).solve(nlp, {});
+  const SolveResult mumps = IpoptSolver({{"linear_solver", std::string("mumps")}}).solve(nlp, {});
+  ASSERT_TRUE(ldl.success) << describe(ldl);
+  ASSERT_TRUE(mumps.success) << describe(mumps);
+  EXPECT_EQ(ldl.status, "Solve_Succeeded");
+  for (std::size_t i = 0; i < ldl.x.size(); ++i) EXPECT_NEAR(ldl.x[i], mumps.x[i], 1e-7) << i;
+  EXPECT_NEAR(ldl.objective, 17.0140173, 1e-6);
+  EXPECT_LE(ldl.max_violation, 1e-6);  // Ipopt's default constr_viol_tol is 1e-4
+}
+
+TEST(LdlKkt, AFailedAttemptIsSolvedAgainWithMumps) {
+  const CompiledNlp nlp(tp::hs071());
+  const SolveResult r = IpoptSolver({{"ldl_attempt_max_iter", 2}}).solve(nlp, {});
+  ASSERT_TRUE(r.success) << describe(r);
+  EXPECT_NE(r.status.find("(MUMPS, after Maximum_Iterations_Exceeded with the LDL^T)"),
+            std::string::npos)
+      << r.status;
+  EXPECT_GT(r.iterations, 2);  // both runs counted
+  EXPECT_NEAR(r.objective, 17.0140173, 1e-6);
+  // The caller's own limit is not the attempt's: no retry, Ipopt's status as it is.
+  const SolveResult limited =
+      IpoptSolver({{"ldl_attempt_max_iter", 2}, {"max_iter", 2}}).solve(nlp, {});
+  EXPECT_EQ(limited.status, "Maximum_Iterations_Exceeded");
+  EXPECT_EQ(limited.iterations, 2);
+}
+
+TEST(LdlKkt, ABadAttemptLimitIsRejectedByName) {
+  const CompiledNlp nlp(tp::hs071());
+  for (const OptionValue& bad :
+       {OptionValue(-1), OptionValue(2.5), OptionValue(std::string("x"))}) {
+    const SolveResult r = IpoptSolver({{"ldl_attempt_max_iter", bad}}).solve(nlp, {});
+    EXPECT_FALSE(r.success);
+    EXPECT_EQ(r.status.rfind("Invalid_Option: ldl_attempt_max_iter = ", 0), 0u) << r.status;
+    EXPECT_EQ(r.x, nlp.nlp().x_start());
+  }
+  EXPECT_TRUE(IpoptSolver::is_option("ldl_attempt_max_iter"));
+}
+
+// Both methods with the LDL^T and with MUMPS: successful, exactly feasible, the same optimum.
+TEST(LdlKkt, StageDesignsMatchMumps) {
+  const ModelConstants k = constants();
+  for (const double eta : {0.0, 0.5, 1.0}) {
+    const StageSetup setup = stage(25, eta);
+    for (const std::string method : {"sca", "direct"}) {
+      DesignOptions ldl, mumps;
+      ldl.solver_options["linear_solver"] = std::string("ldl");
+      mumps.solver_options["linear_solver"] = std::string("mumps");
+      const StageDesign a = make_stage_designer(method, ldl)->design(k, setup);
+      const StageDesign b = make_stage_designer(method, mumps)->design(k, setup);
+      const std::string what = method + " eta " + std::to_string(eta);
+      expect_exactly_feasible(k, setup, a, what + " (ldl)");
+      expect_exactly_feasible(k, setup, b, what + " (mumps)");
+      EXPECT_NEAR(a.metrics.objective, b.metrics.objective, 1e-5 * std::abs(b.metrics.objective))
+          << what;
+    }
+  }
+}
+
+// The reused compiled NLP gives the designs a fresh one gives, and is built once per shape.
+TEST(DirectNlpReuse, SameDesignsAndOneBuildPerShape) {
+  const ModelConstants k = constants();
+  DesignOptions fresh;
+  fresh.reuse_compiled_nlp = false;
+  const auto reuse = make_stage_designer("direct", {});
+  const auto plain = make_stage_designer("direct", fresh);
+  StageSetup first = stage(25, 0.5);
+  StageSetup later = first;  // another stage of the same shape: other start, budget, estimate
+  later.start = {700.0, 600.0};
+  later.energy_budget_j = 0.7 * first.energy_budget_j;
+  later.target_estimate = {1000.0, 800.0};
+  later.earlier_waypoints = {{300.0, 300.0}, {400.0, 380.0}};
+  later.earlier_hover_points = {{400.0, 380.0}};
+  const int builds0 = direct_stage_nlp_builds();
+  for (const StageSetup& setup : {first, later, first}) {
+    const StageDesign a = reuse->design(k, setup);
+    const StageDesign b = plain->design(k, setup);
+    expect_exactly_feasible(k, setup, a, "reused");
+    expect_exactly_feasible(k, setup, b, "fresh");
+    EXPECT_NEAR(a.metrics.objective, b.metrics.objective, 1e-9 * std::abs(b.metrics.objective));
+  }
+  EXPECT_LE(direct_stage_nlp_builds() - builds0, 1);  // one shape (0 if built before)
+  StageSetup shorter = first;
+  shorter.n_waypoints = 20;
+  const int builds1 = direct_stage_nlp_builds();
+  expect_exactly_feasible(k, shorter, reuse->design(k, shorter), "N = 20");
+  EXPECT_EQ(direct_stage_nlp_builds() - builds1, 1);
+}
+
+}  // namespace
+}  // namespace isac
