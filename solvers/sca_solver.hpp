@@ -27,6 +27,11 @@ namespace isac {
 
 struct ScaOptions {
   int max_iterations = 30;
+  // The stop |J(l) - J(l-1)| <= relative_tolerance |J(l-1)|. 1e-6 (the paper and 910c651:
+  // 1e-4): measured on `isac montecarlo --runs 40 --seed 3` (default scenario, eta 0.8), the
+  // mean mission objective eta CRB - (1 - eta) Rbar / B is -1.63884 at 1e-4, -1.64114 at 1e-5,
+  // -1.64171 at 1e-6 (910c651: -1.64145), for 33% (1e-5) and 52% (1e-6) more CPU time; SCA's
+  // steps shrink near its fixed point, so 1e-4 stopped while J still fell (docs/METHODS.md).
   double relative_tolerance = 1e-6;
   int line_search_grid = 20;            // omega = 0, 1/grid, ..., 1 before refinement
   int line_search_refinements = 20;     // golden-section steps around the best grid point
