@@ -11,17 +11,40 @@
 #include <coin/IpTNLP.hpp>
 #include <coin/IpTimingStatistics.hpp>
 
+#include <dlfcn.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <exception>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
 #include <utility>
 #include <variant>
+
+#include <time.h>
+
+// Ipopt's clocks for its timing statistics. Ipopt 3.11 reads CpuTime() and SysTime() (each a
+// getrusage(RUSAGE_SELF) system call, which sums the CPU time of all threads under a lock) at
+// the start and end of every timed task, dozens of times per iteration: measured ~20% of an
+// SCA stage solve once the linear algebra was fast (perf, docs/PERFORMANCE.md). This program
+// reads none of Ipopt's CPU-time statistics (only the wall-clock time of its linear algebra),
+// so these definitions replace Ipopt's (libipopt calls them through its PLT, and a program's
+// own definitions come first in the dynamic symbol lookup): CpuTime() is the monotonic clock
+// (a vDSO read, no system call) and SysTime() is 0. Ipopt's max_cpu_time, if a user sets it,
+// therefore limits wall-clock time.
+namespace Ipopt {
+Number CpuTime() {
+  timespec t{};
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return static_cast<Number>(t.tv_sec) + 1e-9 * static_cast<Number>(t.tv_nsec);
+}
+Number SysTime() { return 0.0; }
+}  // namespace Ipopt
 
 namespace isac {
 namespace {
@@ -137,6 +160,87 @@ constexpr std::pair<const char*, const char*> kGenericNames[] = {
     {"max_iterations", "max_iter"},
 };
 
+#ifdef ISAC_HAVE_LDL_KKT
+extern "C" int isac_ldl_kkt_version();  // solvers/ldl_kkt/ldl_ma27.cpp
+#endif
+
+// True when the project's LDL^T (solvers/ldl_kkt) is what Ipopt's HSL loader will find: linked
+// into this program and loaded under the soname Ipopt asks for.
+bool ldl_kkt_loaded() {
+#ifdef ISAC_HAVE_LDL_KKT
+  static const bool loaded = [] {
+    if (isac_ldl_kkt_version() < 1) return false;  // a reference, so the link keeps the library
+    void* handle = dlopen("libhsl.so", RTLD_LAZY | RTLD_NOLOAD);
+    if (!handle) return false;
+    const bool ours = dlsym(handle, "isac_ldl_kkt_version") != nullptr;
+    dlclose(handle);
+    return ours;
+  }();
+  return loaded;
+#else
+  return false;
+#endif
+}
+
+// linear_solver "ldl" (this project's, the default) becomes Ipopt's MA27 interface with no
+// linear-system scaling (MC19 would be looked up in the same library, which has none), or
+// MUMPS when the LDL^T is not in this program.
+void resolve_linear_solver(SolverOptions& options) {
+  const auto it = options.find("linear_solver");
+  const auto* name = it == options.end() ? nullptr : std::get_if<std::string>(&it->second);
+  if (!name || *name != "ldl") return;
+  if (!ldl_kkt_loaded()) {
+    it->second = std::string("mumps");
+    return;
+  }
+  it->second = std::string("ma27");
+  const auto set_default = [&](const char* key, OptionValue value) {
+    if (!options.count(key)) options[key] = std::move(value);
+  };
+  set_default("linear_system_scaling", std::string("none"));
+  // The pivot test of the LDL^T (relative to the pivot's column): only pivots that are zero up
+  // to rounding count as singular, and Ipopt does not raise the threshold when a residual is
+  // poor (it regularises instead). Measured on stage_solve_bench (37 stages, N = 25): 1e-16
+  // gives MUMPS's iteration counts (96.8 and 48.5 Ipopt iterations per SCA and direct solve,
+  // MUMPS 96.1 and 48.5); MA27's default 1e-8 (raised up to 1e-4) gave 147 per SCA solve,
+  // 1e-6 and 1e-4 made SCA subproblems fail (Restoration_Failed).
+  set_default("ma27_pivtol", 1e-16);
+  set_default("ma27_pivtolmax", 1e-16);
+}
+
+// True when a solve with these options runs on the project's LDL^T ("ldl", the default).
+bool uses_ldl_kkt(const SolverOptions& options) {
+  const auto it = options.find("linear_solver");
+  const auto* name = it == options.end() ? nullptr : std::get_if<std::string>(&it->second);
+  return (!name || *name == "ldl") && ldl_kkt_loaded();
+}
+
+constexpr int kLdlIterationCap = 300;
+// This solver's own option (not Ipopt's): the iteration limit of the LDL^T attempt.
+constexpr const char* kLdlAttemptOption = "ldl_attempt_max_iter";
+constexpr int kIpoptDefaultMaxIter = 3000;
+
+// The iteration limit of the options: the key it is set under (max_iter or the generic
+// max_iterations; max_iter when neither) and its value (Ipopt's default when unset). Nothing
+// when the value is not an integer (Ipopt rejects the option itself).
+struct Limit {
+  std::string key;
+  int value = 0;
+};
+std::optional<Limit> iteration_limit(const SolverOptions& options) {
+  for (const char* key : {"max_iter", "max_iterations"}) {
+    const auto it = options.find(key);
+    if (it == options.end()) continue;
+    if (const auto* i = std::get_if<int>(&it->second)) return Limit{key, *i};
+    const auto* d = std::get_if<double>(&it->second);
+    if (d && std::nearbyint(*d) == *d && std::abs(*d) < 2e9) {
+      return Limit{key, static_cast<int>(*d)};
+    }
+    return std::nullopt;
+  }
+  return Limit{"max_iter", kIpoptDefaultMaxIter};
+}
+
 // True when the user asks for Ipopt's output (print_level above 0).
 bool verbose(const SolverOptions& options) {
   const auto it = options.find("print_level");
@@ -148,7 +252,8 @@ bool verbose(const SolverOptions& options) {
 
 // This solver's defaults, then the user's options; returns the first rejection, or "".
 std::string configure(Ipopt::IpoptApplication& app, const SolverOptions& user, bool has_hessian) {
-  SolverOptions options = {{"print_level", 0}, {"acceptable_iter", 0}};
+  SolverOptions options = {
+      {"print_level", 0}, {"acceptable_iter", 0}, {"linear_solver", std::string("ldl")}};
   if (!verbose(user)) options["sb"] = std::string("yes");
   options["hessian_approximation"] = std::string(has_hessian ? "exact" : "limited-memory");
   for (const auto& [name, value] : user) {
@@ -165,6 +270,7 @@ std::string configure(Ipopt::IpoptApplication& app, const SolverOptions& user, b
     }
   }
 
+  resolve_linear_solver(options);
   const auto* approx = std::get_if<std::string>(&options["hessian_approximation"]);
   if (!has_hessian && approx && *approx == "exact") {
     return "hessian_approximation = \"exact\" needs the Hessian: compile the CompiledNlp with "
@@ -392,6 +498,8 @@ std::string run_ipopt(Ipopt::IpoptApplication& app, const SolverOptions& options
 
 }  // namespace
 
+bool IpoptSolver::ldl_available() { return ldl_kkt_loaded(); }
+
 bool IpoptSolver::uses_hessian() const {
   const auto it = options_.find("hessian_approximation");
   const auto* approx = it == options_.end() ? nullptr : std::get_if<std::string>(&it->second);
@@ -402,6 +510,7 @@ bool IpoptSolver::is_option(const std::string& name) {
   for (const auto& [generic, own] : kGenericNames) {
     if (name == generic) return true;
   }
+  if (name == kLdlAttemptOption) return true;
   std::lock_guard<std::mutex> lock(ipopt_mutex());
   const Ipopt::SmartPtr<Ipopt::IpoptApplication> app = new Ipopt::IpoptApplication(false);
   return Ipopt::IsValid(app->RegOptions()->GetOption(name));
@@ -427,7 +536,60 @@ SolveResult IpoptSolver::solve_request(const CompiledNlp& nlp, const SolveReques
     set_default("warm_start_mult_bound_push", 1e-6);
     set_default("mu_init", 1e-6);
   }
-  return run(nlp, std::move(start), options);
+  if (!uses_ldl_kkt(options)) {
+    options.erase(kLdlAttemptOption);
+    return run(nlp, std::move(start), options);
+  }
+  // The LDL^T without pivoting is fast but can be less accurate than MUMPS on ill-conditioned
+  // systems: a solve that fails with it in a way the linear algebra can cause is solved again
+  // with MUMPS from the same start (both costs counted; the status then says so), so the
+  // result is never worse off than MUMPS's alone. The first attempt stops after
+  // kLdlIterationCap iterations (the stage designs' solves take 10-300) unless the caller's
+  // own limit is lower: a solve that crawls costs at most that before MUMPS takes over.
+  int attempt_cap = kLdlIterationCap;
+  if (const auto it = options.find(kLdlAttemptOption); it != options.end()) {
+    const auto* i = std::get_if<int>(&it->second);
+    const auto* d = std::get_if<double>(&it->second);
+    if (i) attempt_cap = *i;
+    if (d && std::nearbyint(*d) == *d && std::abs(*d) < 2e9) attempt_cap = static_cast<int>(*d);
+    if ((!i && !(d && std::nearbyint(*d) == *d && std::abs(*d) < 2e9)) || attempt_cap < 0) {
+      SolveResult bad;
+      bad.status = "Invalid_Option: " + std::string(kLdlAttemptOption) + " = " +
+                   value_text(it->second) + ": takes an integer >= 0";
+      bad.x = start.x;
+      bad.lambda.assign(static_cast<std::size_t>(nlp.m()), 0.0);
+      bad.z_lower.assign(static_cast<std::size_t>(nlp.n()), 0.0);
+      bad.z_upper.assign(static_cast<std::size_t>(nlp.n()), 0.0);
+      bad.objective = evaluate_or_nan([&] { return nlp.objective(bad.x.data()); });
+      bad.max_violation = evaluate_or_nan([&] { return nlp.max_violation(bad.x.data()); });
+      return bad;
+    }
+    options.erase(it);
+  }
+  SolverOptions first = options;
+  const std::optional<Limit> limit = iteration_limit(options);
+  const bool capped = limit && limit->value > attempt_cap;
+  if (capped) first[limit->key] = attempt_cap;
+  SolveResult r = run(nlp, start, first);
+  const bool retry = r.status == "Restoration_Failed" ||
+                     r.status == "Search_Direction_Becomes_Too_Small" ||
+                     r.status == "Error_In_Step_Computation" || r.status == "Diverging_Iterates" ||
+                     (capped && r.status == "Maximum_Iterations_Exceeded");
+  if (!retry) return r;
+  SolverOptions again = options;
+  again["linear_solver"] = std::string("mumps");
+  SolveResult m = run(nlp, std::move(start), again);
+  m.status += " (MUMPS, after " + r.status + " with the LDL^T)";
+  m.iterations += r.iterations;
+  m.wall_s += r.wall_s;
+  m.evaluation_s += r.evaluation_s;
+  m.linear_solver_s += r.linear_solver_s;
+  m.evaluations.objective += r.evaluations.objective;
+  m.evaluations.gradient += r.evaluations.gradient;
+  m.evaluations.constraints += r.evaluations.constraints;
+  m.evaluations.jacobian += r.evaluations.jacobian;
+  m.evaluations.hessian += r.evaluations.hessian;
+  return m;
 }
 
 SolveResult IpoptSolver::run(const CompiledNlp& nlp, WarmStart start,

@@ -1,4 +1,5 @@
-// IpoptSolver: the NlpSolver that hands a CompiledNlp to Ipopt 3.11 (interior point, MUMPS).
+// IpoptSolver: the NlpSolver that hands a CompiledNlp to Ipopt 3.11 (interior point; its
+// linear systems on the project's sparse LDL^T, or MUMPS).
 //
 // Contract
 //  - Ipopt gets the exact derivatives of the CompiledNlp: the gradient, the sparse Jacobian of g
@@ -19,9 +20,24 @@
 //      hessian_approximation      "exact" when the CompiledNlp has its Hessian, otherwise
 //                                   "limited-memory" (asking for "exact" without a Hessian is
 //                                   an Invalid_Option error)
-//    No options file is read unless the option "option_file_name" is given (a stray ipopt.opt
-//    in the working directory does not change results). `uses_hessian()` is false when the
-//    options ask for hessian_approximation = "limited-memory" (the registry's ipopt-lbfgs).
+//      linear_solver "ldl"        (the project's sparse LDL^T, solvers/ldl_kkt/ldl_ma27.cpp,
+//                                   which Ipopt runs through its MA27 interface: 2-3x less
+//                                   time per Ipopt iteration than MUMPS on the stage problems,
+//                                   docs/PERFORMANCE.md; with it linear_system_scaling "none"
+//                                   and ma27_pivtol = ma27_pivtolmax = 1e-16 unless set).
+//                                   "mumps" (or any Ipopt linear solver) by name. Without the
+//                                   LDL^T in the program (SuiteSparse's LDL missing at build
+//                                   time), "ldl" means MUMPS.
+//    With "ldl", a solve whose LDL^T attempt ends in Restoration_Failed,
+//    Search_Direction_Becomes_Too_Small, Error_In_Step_Computation or Diverging_Iterates, or
+//    hits the attempt's limit (this solver's own option ldl_attempt_max_iter, default 300,
+//    applied only when the caller's limit is higher), is solved again with MUMPS from the same
+//    start: the result is MUMPS's, its status gets " (MUMPS, after <status> with the LDL^T)", and
+//    iterations, times and evaluations count both runs. (A factorisation without pivoting can be
+//    less accurate than MUMPS's on ill-conditioned systems.) No options file is read unless the
+//    option "option_file_name" is given (a stray ipopt.opt in the working directory does not change
+//    results). `uses_hessian()` is false when the options ask for hessian_approximation =
+//    "limited-memory" (the registry's ipopt-lbfgs).
 //  - Hints (SolveHints), each applied only when the user did not set the option it maps to:
 //    objective_scale -> obj_scaling_factor, initial_barrier -> mu_init,
 //    zero_initial_multipliers -> constr_mult_init_max = 0, robust -> mu_strategy = adaptive
@@ -69,8 +85,11 @@ class IpoptSolver : public NlpSolver {
   bool has_robust_strategy() const override { return !options_.count("mu_strategy"); }
   SolveResult solve_request(const CompiledNlp& nlp, const SolveRequest& request) const override;
 
-  // True when `name` is one of Ipopt's registered options or a generic name it maps.
+  // True when `name` is one of Ipopt's registered options, a generic name it maps, or this
+  // solver's own ldl_attempt_max_iter.
   static bool is_option(const std::string& name);
+  // True when linear_solver "ldl" runs the project's LDL^T (it is linked into this program).
+  static bool ldl_available();
 
   const SolverOptions& options() const { return options_; }
   SolverOptions& options() { return options_; }
