@@ -3,7 +3,7 @@
 //   J(u) = eta CRB~(u) - (1 - eta) Rbar(u) / B          (MODEL.md, clarification 3 "paper")
 //   L(u) = sigma J(u) + sum_i lambda_i speed_i(u) + lambda_E energy(u)   (DirectStageNlp)
 //
-// u are the 2N waypoint variables in units of L = max(Lx, Ly) (StageSymbols), the default
+// u are the 2N waypoint variables in the waypoint unit U (TrajectoryBlock), the default
 // scenario, target estimate (1200, 700), every mu = 5th waypoint a hovering point, on a smooth
 // loop from the base past the user and back (inside the area, below Vmax at N = 80).
 //
@@ -68,8 +68,8 @@ using isac::Vec2;
 
 // ---- The problem as plain numbers --------------------------------------------------------
 
-// Everything the plain-C++ objective needs; parameter values are taken from the project's own
-// StageSymbols::parameter_values, so every method sees the same numbers.
+// Everything the plain-C++ objective needs; parameter values are read by handle from the
+// project's compiled stage, so every method sees the same numbers.
 struct PlainStage {
   int n = 0;  // waypoints
   int mu = 5;
@@ -77,7 +77,7 @@ struct PlainStage {
   double h2 = 0.0, bandwidth = 0.0, snr = 0.0, gamma = 0.0;
   double tf = 0.0, th = 0.0, vmax = 0.0;
   double cx = 0.0, cy = 0.0;  // user
-  // Stage parameters, in StageSymbols' order.
+  // Stage parameters (StageSymbols' blocks).
   double sx = 0.0, sy = 0.0, tx = 0.0, ty = 0.0, fa = 0.0, fb = 0.0, fc = 0.0;
   double rate_sum = 0.0, inv_count = 0.0, w_crb = 0.0, w_rate = 0.0, energy_budget = 0.0;
   isac::PropulsionParams power;
@@ -291,15 +291,19 @@ PlainStage plain_stage(const Case& c) {
   d.vmax = k.vmax_mps;
   d.cx = k.user[0];
   d.cy = k.user[1];
-  const std::vector<double>& p = c.compiled->parameters();
-  if (p.size() != 12) {
-    std::fprintf(stderr, "objective_bench: DirectStageNlp has %zu parameters, expected 12\n",
-                 p.size());
-    std::abort();
-  }
-  d.sx = p[0], d.sy = p[1], d.tx = p[2], d.ty = p[3], d.fa = p[4], d.fb = p[5], d.fc = p[6];
-  d.rate_sum = p[7], d.inv_count = p[8], d.w_crb = p[9], d.w_rate = p[10];
-  d.energy_budget = p[11];
+  // The stage's parameters, read by handle.
+  const isac::StageSymbols& s = c.problem->symbols();
+  const isac::ParameterValues p = c.compiled->parameter_values();
+  const auto start = p.get(s.trajectory().start_block());
+  const auto target = p.get(s.sensing().target_block(0));
+  const auto fim = p.get(s.sensing().earlier_fim_block(0));
+  const auto weights = p.get(s.weights_block());
+  d.sx = start[0], d.sy = start[1], d.tx = target[0], d.ty = target[1];
+  d.fa = fim[0], d.fb = fim[1], d.fc = fim[2];
+  d.rate_sum = p.get(s.trajectory().earlier_rate_sum_block())[0];
+  d.inv_count = p.get(s.trajectory().inverse_waypoint_count_block())[0];
+  d.w_crb = weights[0], d.w_rate = weights[1];
+  d.energy_budget = p.get(s.trajectory().energy_budget_block())[0];
   d.power = k.power;
   d.smoothing = k.cubic_smoothing_mps;
   d.n_hover = static_cast<int>(isac::hover_indices(c.n, k.mu).size());

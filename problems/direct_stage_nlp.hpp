@@ -26,17 +26,16 @@ class DirectStageNlp {
 
   const Nlp& nlp() const { return nlp_; }
   const StageSymbols& symbols() const { return symbols_; }
-  std::vector<Vec2> waypoints(const std::vector<double>& x) const {
-    return symbols_.waypoints(x.data());
-  }
+  std::vector<Vec2> waypoints(const std::vector<double>& x) const { return symbols_.waypoints(x); }
   std::vector<double> variables(const std::vector<Vec2>& waypoints) const;
+  // The parameter values of another stage of the same length and objective (by handle), for
+  // reusing one compiled problem: CompiledNlp::set_parameters(parameters(setup)).
+  ParameterValues parameters(const StageSetup& setup) const;
 
  private:
+  ModelConstants k_;
   Nlp nlp_;
   StageSymbols symbols_;
 };
-
-// Scale of the energy constraint (J): constraint values of order one.
-constexpr double kEnergyScaleJ = 1e4;
 
 }  // namespace isac

@@ -17,36 +17,69 @@
 
 namespace isac {
 
-// The numbers the formulas need, derived once from a (validated) Scenario.
-struct ModelConstants {
-  double altitude_sq = 0.0;        // H^2, m^2
+// The numbers the formulas need, derived once from a (validated) Scenario, in two parts: what
+// every UAV of the scene shares (the channel and the signal, the time slots, the area and the
+// target prior) and what is one UAV's own (altitude, speed limit, propulsion, base, battery and
+// the user it serves). A scene with several UAVs has one SceneConstants and a UavConstants per
+// UAV; the model formulas take the parts they need.
+struct SceneConstants {
   double bandwidth_hz = 0.0;       // B
   double comm_snr_at_1m = 0.0;     // P alpha0 / sigma0^2 (SNR at 1 m), m^2
   double gamma = 0.0;              // P Gp beta0 / (a sigma0^2), m^2 (eqs. 23-25)
   double range_noise_coeff = 0.0;  // sigma_k^2 = coeff d_k^4 (eq. 19), 1/m^2
-  double flight_s = 0.0;           // Tf
-  double hover_s = 0.0;            // Th
-  double vmax_mps = 0.0;
+  // The time slots, common to all UAVs (they fly in step: waypoint n of every UAV at the
+  // same time): Tf between waypoints, Th at every mu-th waypoint.
+  double flight_s = 0.0;  // Tf
+  double hover_s = 0.0;   // Th
   int mu = 1;
-  Vec2 user{};
   double lx = 0.0, ly = 0.0;
   double prior_information = 0.0;  // 1 / L^2, L = max(Lx, Ly) (clarification 10), 1/m^2
+
+  static SceneConstants from(const Scenario& s);
+};
+
+struct UavConstants {
+  double altitude_sq = 0.0;  // H^2, m^2
+  double vmax_mps = 0.0;
+  Vec2 user{};  // the user this UAV serves, m
   PropulsionParams power;
   // Smoothing of V^3 = (V^2)^(3/2) in the optimisation graphs (clarification 5): the graphs
   // use ((V^2 + eps^2)^(3/2) - eps^3), an upper bound of V^3 with finite second derivatives
   // at V = 0; exact energy checks use eps = 0.
   double cubic_smoothing_mps = 1e-3;
+  // The mission's data of this UAV (its first stage starts there with all of it). A stage
+  // problem takes its start and budget from StageSetup, so stage designs do not depend on them.
+  Vec2 base{};            // m
+  double energy_j = 0.0;  // E_tot, J
 
-  static ModelConstants from(const Scenario& s);
+  // The scenario's (one) UAV.
+  static UavConstants from(const Scenario& s);
   double hover_power_w() const { return power.p0 + power.pi; }  // P(0)
 };
 
-// Rate at a waypoint, eq. (6): B log2(1 + P alpha0 / (sigma0^2 (H^2 + ||s - c||^2))), bit/s.
+// The single-UAV model: the scene and its one UAV, with the fields of both at hand (k.user,
+// k.flight_s). Pass k.scene() and k.uav() where a formula takes the parts.
+struct ModelConstants : SceneConstants, UavConstants {
+  ModelConstants() = default;
+  ModelConstants(const SceneConstants& scene, const UavConstants& uav)
+      : SceneConstants(scene), UavConstants(uav) {}
+
+  static ModelConstants from(const Scenario& s);
+  const SceneConstants& scene() const { return *this; }
+  const UavConstants& uav() const { return *this; }
+};
+
+// Rate at a waypoint of UAV `u` to its user, eq. (6):
+//   B log2(1 + P alpha0 / (sigma0^2 (H^2 + ||s - c||^2))), bit/s.
+template <class T>
+T rate_bps(const SceneConstants& k, const UavConstants& u, const T& x, const T& y) {
+  using std::log2;
+  const T dist_sq = (x - u.user[0]) * (x - u.user[0]) + (y - u.user[1]) * (y - u.user[1]);
+  return k.bandwidth_hz * log2(1.0 + k.comm_snr_at_1m / (u.altitude_sq + dist_sq));
+}
 template <class T>
 T rate_bps(const ModelConstants& k, const T& x, const T& y) {
-  using std::log2;
-  const T dist_sq = (x - k.user[0]) * (x - k.user[0]) + (y - k.user[1]) * (y - k.user[1]);
-  return k.bandwidth_hz * log2(1.0 + k.comm_snr_at_1m / (k.altitude_sq + dist_sq));
+  return rate_bps(k.scene(), k.uav(), x, y);
 }
 
 // The 2x2 Fisher information of the target position, eqs. (22)-(25):
@@ -69,16 +102,21 @@ struct Fim {
   }
 };
 
-// Information of one hovering point (x, y) about a target at (tx, ty).
+// Information of one hovering point (x, y) of UAV `u` about a target at (tx, ty).
 template <class T, class U>
-Fim<T> fim_of_hover_point(const ModelConstants& k, const T& x, const T& y, const U& tx,
-                          const U& ty) {
+Fim<T> fim_of_hover_point(const SceneConstants& k, const UavConstants& u, const T& x, const T& y,
+                          const U& tx, const U& ty) {
   const T dx = x - tx;
   const T dy = y - ty;
-  const T d2 = k.altitude_sq + dx * dx + dy * dy;  // d_k^2
+  const T d2 = u.altitude_sq + dx * dx + dy * dy;  // d_k^2
   const T d4 = d2 * d2;
   const T w = k.gamma / (d4 * d2) + 8.0 / d4;
   return {w * (dx * dx), w * (dy * dy), w * (dx * dy)};
+}
+template <class T, class U>
+Fim<T> fim_of_hover_point(const ModelConstants& k, const T& x, const T& y, const U& tx,
+                          const U& ty) {
+  return fim_of_hover_point(k.scene(), k.uav(), x, y, tx, ty);
 }
 
 // CRB_x + CRB_y = (a + b) / (a b - c^2), eq. (28), m^2 (the determinant as accumulated).
@@ -89,7 +127,7 @@ T crb_of_fim(const Fim<T>& f) {
 
 // The FIM with the weak design prior I / L^2 of clarification 10 added.
 template <class T>
-Fim<T> with_design_prior(const ModelConstants& k, Fim<T> f) {
+Fim<T> with_design_prior(const SceneConstants& k, Fim<T> f) {
   Fim<T> prior;
   prior.a = prior.b = T(k.prior_information);
   prior.det = T(k.prior_information * k.prior_information);
@@ -103,15 +141,21 @@ Fim<T> with_design_prior(const ModelConstants& k, Fim<T> f) {
 // Returns 0-based indices into the path.
 std::vector<int> hover_indices(int n_waypoints, int mu);
 
-// Flight energy of a path from `start` through `waypoints` with `n_hover` hovers, exact P(V):
-//   Tf sum_n P(||s(n) - s(n-1)|| / Tf) + Th n_hover P(0), J.
+// Flight energy of a path of UAV `u` from `start` through `waypoints` with `n_hover` hovers,
+// exact P(V):   Tf sum_n P(||s(n) - s(n-1)|| / Tf) + Th n_hover P(0), J.
+double path_energy_j(const SceneConstants& k, const UavConstants& u, const Vec2& start,
+                     const std::vector<Vec2>& waypoints, int n_hover);
 double path_energy_j(const ModelConstants& k, const Vec2& start, const std::vector<Vec2>& waypoints,
                      int n_hover);
 
-// Sum of R(n) over the waypoints, bit/s (divide by the count for the mean rate).
+// Sum of R(n) over the waypoints of UAV `u`, bit/s (divide by the count for the mean rate).
+double rate_sum_bps(const SceneConstants& k, const UavConstants& u,
+                    const std::vector<Vec2>& waypoints);
 double rate_sum_bps(const ModelConstants& k, const std::vector<Vec2>& waypoints);
 
-// FIM of hovering points about a target (no prior).
+// FIM of hovering points of UAV `u` about a target (no prior).
+Fim<double> fim_of_points(const SceneConstants& k, const UavConstants& u,
+                          const std::vector<Vec2>& hover_points, const Vec2& target);
 Fim<double> fim_of_points(const ModelConstants& k, const std::vector<Vec2>& hover_points,
                           const Vec2& target);
 

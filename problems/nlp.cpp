@@ -10,23 +10,149 @@ using expr::Expr;
 using expr::Function;
 using expr::FunctionOutput;
 
-Expr Nlp::add_variable(const std::string& name, double lower, double upper, double start) {
-  if (!(lower <= upper)) {
-    throw std::invalid_argument("Nlp '" + name_ + "': variable '" + name + "' has lower bound " +
-                                std::to_string(lower) + " above its upper bound " +
-                                std::to_string(upper));
+namespace {
+
+std::string range_text(int first, int size) {
+  // Appended piece by piece: "[" + std::to_string(...) trips GCC 12's -Wrestrict.
+  std::string r(1, '[');
+  r += std::to_string(first);
+  r += ", ";
+  r += std::to_string(first + size);
+  r += ')';
+  return r;
+}
+
+template <class Block>
+void check_in(const std::vector<Block>& blocks, const Block& block, const std::string& what,
+              const char* kind) {
+  const auto it = std::lower_bound(blocks.begin(), blocks.end(), block.first,
+                                   [](const Block& b, int first) { return b.first < first; });
+  if (it == blocks.end() || it->first != block.first || it->size != block.size ||
+      it->name != block.name) {
+    throw std::invalid_argument(what + ": " + kind + " block '" + block.name + "' " +
+                                range_text(block.first, block.size) + " is not one of its blocks");
   }
-  x_.push_back(Expr::variable(name));
-  x_lower_.push_back(lower);
-  x_upper_.push_back(upper);
-  x_start_.push_back(start);
+}
+
+}  // namespace
+
+std::span<const double> VariableBlock::of(const std::vector<double>& x) const {
+  if (first < 0 || first + size > static_cast<int>(x.size())) {
+    throw std::out_of_range("variable block '" + name + "' " + range_text(first, size) +
+                            " lies outside a vector of " + std::to_string(x.size()) + " entries");
+  }
+  return {x.data() + first, static_cast<std::size_t>(size)};
+}
+
+std::span<double> VariableBlock::of(std::vector<double>& x) const {
+  const std::span<const double> c = of(static_cast<const std::vector<double>&>(x));
+  return {x.data() + (c.data() - x.data()), c.size()};
+}
+
+void check_block(const std::vector<ParameterBlock>& blocks, const ParameterBlock& block,
+                 const std::string& what) {
+  check_in(blocks, block, what, "parameter");
+}
+
+Expr Nlp::new_variable(const VariableSpec& v) {
+  if (!(v.lower <= v.upper)) {
+    throw std::invalid_argument("Nlp '" + name_ + "': variable '" + v.name + "' has lower bound " +
+                                std::to_string(v.lower) + " above its upper bound " +
+                                std::to_string(v.upper));
+  }
+  x_.push_back(Expr::variable(v.name));
+  x_lower_.push_back(v.lower);
+  x_upper_.push_back(v.upper);
+  x_start_.push_back(v.start);
   return x_.back();
 }
 
+VariableBlock Nlp::add_variables(const std::string& name,
+                                 const std::vector<VariableSpec>& entries) {
+  VariableBlock b{name, n_variables(), static_cast<int>(entries.size())};
+  for (const VariableSpec& v : entries) new_variable(v);
+  x_blocks_.push_back(b);
+  return b;
+}
+
+VariableBlock Nlp::add_variables(const std::string& name, int size, double lower, double upper,
+                                 double start) {
+  std::vector<VariableSpec> entries;
+  for (int i = 0; i < size; ++i)
+    entries.push_back({name + std::to_string(i + 1), lower, upper, start});
+  return add_variables(name, entries);
+}
+
+ParameterBlock Nlp::add_parameters(const std::string& name, const std::vector<std::string>& entries,
+                                   const std::vector<double>& defaults) {
+  if (entries.size() != defaults.size()) {
+    throw std::invalid_argument("Nlp '" + name_ + "': parameter block '" + name + "' has " +
+                                std::to_string(entries.size()) + " names but " +
+                                std::to_string(defaults.size()) + " default values");
+  }
+  ParameterBlock b{name, n_parameters(), static_cast<int>(entries.size())};
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    p_.push_back(Expr::parameter(entries[i]));
+    p_values_.push_back(defaults[i]);
+  }
+  p_blocks_.push_back(b);
+  return b;
+}
+
+ParameterBlock Nlp::add_parameters(const std::string& name, int size, double value) {
+  std::vector<std::string> entries;
+  for (int i = 0; i < size; ++i) entries.push_back(size == 1 ? name : name + std::to_string(i + 1));
+  return add_parameters(name, entries, std::vector<double>(static_cast<std::size_t>(size), value));
+}
+
+Expr Nlp::add_variable(const std::string& name, double lower, double upper, double start) {
+  return expr(add_variables(name, {{name, lower, upper, start}})).front();
+}
+
 Expr Nlp::add_parameter(const std::string& name, double value) {
-  p_.push_back(Expr::parameter(name));
-  p_values_.push_back(value);
-  return p_.back();
+  return expr(add_parameters(name, {name}, {value})).front();
+}
+
+std::vector<Expr> Nlp::expr(const VariableBlock& block) const {
+  check_in(x_blocks_, block, "Nlp '" + name_ + "'", "variable");
+  return {x_.begin() + block.first, x_.begin() + block.first + block.size};
+}
+
+std::vector<Expr> Nlp::expr(const ParameterBlock& block) const {
+  check_in(p_blocks_, block, "Nlp '" + name_ + "'", "parameter");
+  return {p_.begin() + block.first, p_.begin() + block.first + block.size};
+}
+
+ParameterValues Nlp::parameter_values() const { return {name_, p_blocks_, p_values_}; }
+
+void Nlp::set_parameter_values(const ParameterValues& values) {
+  for (const ParameterBlock& b : values.blocks())
+    check_in(p_blocks_, b, "Nlp '" + name_ + "'", "parameter");
+  if (values.values().size() != p_values_.size()) {
+    throw std::invalid_argument("Nlp '" + name_ + "' has " + std::to_string(p_values_.size()) +
+                                " parameters, the values of '" + values.nlp_name() + "' " +
+                                std::to_string(values.values().size()));
+  }
+  p_values_ = values.values();
+}
+
+ParameterValues::ParameterValues(std::string nlp_name, std::vector<ParameterBlock> blocks,
+                                 std::vector<double> values)
+    : nlp_name_(std::move(nlp_name)), blocks_(std::move(blocks)), values_(std::move(values)) {}
+
+void ParameterValues::set(const ParameterBlock& block, std::span<const double> values) {
+  check_in(blocks_, block, "parameters of Nlp '" + nlp_name_ + "'", "parameter");
+  if (values.size() != static_cast<std::size_t>(block.size)) {
+    throw std::invalid_argument("parameters of Nlp '" + nlp_name_ + "': block '" + block.name +
+                                "' has " + std::to_string(block.size) + " entries, got " +
+                                std::to_string(values.size()) + " values");
+  }
+  std::copy(values.begin(), values.end(), values_.begin() + block.first);
+}
+
+std::span<const double> ParameterValues::get(const ParameterBlock& block) const {
+  check_in(blocks_, block, "parameters of Nlp '" + nlp_name_ + "'", "parameter");
+  return {values_.data() + block.first, static_cast<std::size_t>(block.size)};
 }
 
 void Nlp::add_constraint(const Expr& g, double lower, double upper, std::string name) {
@@ -81,6 +207,23 @@ void CompiledNlp::set_parameters(const std::vector<double>& p) {
                                 " parameters, got " + std::to_string(p.size()));
   }
   p_ = p;
+}
+
+void CompiledNlp::set_parameters(const ParameterValues& p) {
+  for (const ParameterBlock& b : p.blocks()) {
+    check_block(nlp_.parameter_blocks(), b, "Nlp '" + nlp_.name() + "'");
+  }
+  set_parameters(p.values());
+}
+
+void CompiledNlp::set(const ParameterBlock& block, std::span<const double> values) {
+  check_block(nlp_.parameter_blocks(), block, "Nlp '" + nlp_.name() + "'");
+  if (values.size() != static_cast<std::size_t>(block.size)) {
+    throw std::invalid_argument("Nlp '" + nlp_.name() + "': parameter block '" + block.name +
+                                "' has " + std::to_string(block.size) + " entries, got " +
+                                std::to_string(values.size()) + " values");
+  }
+  std::copy(values.begin(), values.end(), p_.begin() + block.first);
 }
 
 void CompiledNlp::set_parameter(int index, double value) {

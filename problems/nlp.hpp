@@ -13,10 +13,26 @@
 //    `hessian_rows/cols`; value arrays follow that order.
 //  - A CompiledNlp evaluates with internal work vectors: use one per thread (copies are
 //    independent).
+//  - Variables and parameters come in named blocks: `add_variables` / `add_parameters` return
+//    a handle (VariableBlock, ParameterBlock: a name and an index range) by which a block is
+//    read from a solution (`block.of(x)`) and set (`ParameterValues::set`,
+//    `CompiledNlp::set`). Code that builds a problem from pieces never needs to know where a
+//    piece's entries sit in the vectors (they keep construction order).
+//
+//     isac::Nlp nlp("fit");
+//     const isac::VariableBlock w = nlp.add_variables("w", 3, -1.0, 1.0, 0.0);
+//     const isac::ParameterBlock t = nlp.add_parameters("target", 2);
+//     const std::vector<isac::expr::Expr> wx = nlp.expr(w), tx = nlp.expr(t);
+//     nlp.minimize(square(wx[0] - tx[0]) + square(wx[1] - tx[1]) + square(wx[2]));
+//     isac::CompiledNlp c(nlp);
+//     c.set(t, {0.5, -0.25});                      // by handle, not by position
+//     std::span<const double> w_star = w.of(x);    // the block's entries of a solution x
 #pragma once
 
+#include <initializer_list>
 #include <limits>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -27,14 +43,61 @@ namespace isac {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
+// A handle to a block of an Nlp's variables: entries [first, first + size) of x.
+struct VariableBlock {
+  std::string name;
+  int first = 0;
+  int size = 0;
+  // The block's entries of a full variable vector (throws std::out_of_range naming the block
+  // when x is too short to hold it).
+  std::span<const double> of(const std::vector<double>& x) const;
+  std::span<double> of(std::vector<double>& x) const;
+};
+
+// A handle to a block of an Nlp's parameters: entries [first, first + size) of p.
+struct ParameterBlock {
+  std::string name;
+  int first = 0;
+  int size = 0;
+};
+
+// One entry of a variable block: its name (for reports), bounds and start value.
+struct VariableSpec {
+  std::string name;
+  double lower = -std::numeric_limits<double>::infinity();
+  double upper = std::numeric_limits<double>::infinity();
+  double start = 0.0;
+};
+
+class ParameterValues;
+
 class Nlp {
  public:
   explicit Nlp(std::string name = "nlp") : name_(std::move(name)) {}
 
-  // Decision variables with bounds and a start value.
+  // A block of decision variables, one spec per entry.
+  VariableBlock add_variables(const std::string& name, const std::vector<VariableSpec>& entries);
+  // `size` variables with the same bounds and start, named name1, name2, ...
+  VariableBlock add_variables(const std::string& name, int size, double lower, double upper,
+                              double start);
+  // A block of parameters, one entry name and default value each.
+  ParameterBlock add_parameters(const std::string& name, const std::vector<std::string>& entries,
+                                const std::vector<double>& defaults);
+  // `size` parameters with default `value`, named name1, name2, ... (size 1: name).
+  ParameterBlock add_parameters(const std::string& name, int size, double value = 0.0);
+  // One variable / parameter: a block of size 1 whose entry has the block's name.
   expr::Expr add_variable(const std::string& name, double lower, double upper, double start);
-  // Parameters with a default value.
   expr::Expr add_parameter(const std::string& name, double value);
+
+  // The expressions of a block's entries (throws std::invalid_argument for a handle that is
+  // not a block of this Nlp).
+  std::vector<expr::Expr> expr(const VariableBlock& block) const;
+  std::vector<expr::Expr> expr(const ParameterBlock& block) const;
+  const std::vector<VariableBlock>& variable_blocks() const { return x_blocks_; }
+  const std::vector<ParameterBlock>& parameter_blocks() const { return p_blocks_; }
+  // The default parameter values, to be set by handle; and all defaults at once from them.
+  ParameterValues parameter_values() const;
+  void set_parameter_values(const ParameterValues& values);
   // A constraint lower <= g <= upper (equal bounds: an equality). The name is for reports.
   void add_constraint(const expr::Expr& g, double lower, double upper, std::string name = "");
   void minimize(const expr::Expr& f) { objective_ = f; }
@@ -55,15 +118,50 @@ class Nlp {
   const std::vector<double>& g_upper() const { return g_upper_; }
   const std::vector<std::string>& constraint_names() const { return g_names_; }
   std::vector<double>& x_start() { return x_start_; }
+  // By position (kept for the scalar problems of tests and examples): prefer
+  // set_parameter_values with a ParameterValues filled by handle.
   std::vector<double>& p_values() { return p_values_; }
 
  private:
+  expr::Expr new_variable(const VariableSpec& spec);
   std::string name_;
   std::vector<expr::Expr> x_, p_, g_;
   expr::Expr objective_;
   std::vector<double> x_lower_, x_upper_, x_start_, p_values_, g_lower_, g_upper_;
   std::vector<std::string> g_names_;
+  std::vector<VariableBlock> x_blocks_;   // in order of `first`, covering x
+  std::vector<ParameterBlock> p_blocks_;  // in order of `first`, covering p
 };
+
+// Values of every parameter of an Nlp, set and read by block handle. `values()` is the full
+// vector in the Nlp's order, as CompiledNlp::set_parameters and ScaProblem take it. A handle
+// that is not a block of the Nlp the values were made from (same name and range), or a wrong
+// number of values, throws std::invalid_argument naming the block. Copies are independent.
+class ParameterValues {
+ public:
+  ParameterValues() = default;
+  ParameterValues(std::string nlp_name, std::vector<ParameterBlock> blocks,
+                  std::vector<double> values);
+
+  void set(const ParameterBlock& block, std::span<const double> values);
+  void set(const ParameterBlock& block, std::initializer_list<double> values) {
+    set(block, std::span<const double>(values.begin(), values.size()));
+  }
+  std::span<const double> get(const ParameterBlock& block) const;
+  const std::vector<double>& values() const { return values_; }
+  const std::vector<ParameterBlock>& blocks() const { return blocks_; }
+  const std::string& nlp_name() const { return nlp_name_; }
+
+ private:
+  std::string nlp_name_;
+  std::vector<ParameterBlock> blocks_;  // in order of `first`
+  std::vector<double> values_;
+};
+
+// Throws std::invalid_argument unless `block` is one of `blocks` (sorted by `first`): the
+// same name, first and size. `what` names the owner in the message.
+void check_block(const std::vector<ParameterBlock>& blocks, const ParameterBlock& block,
+                 const std::string& what);
 
 struct CompileOptions {
   bool hessian = true;  // false: no Hessian (for limited-memory quasi-Newton solvers)
@@ -82,9 +180,20 @@ class CompiledNlp {
   int m() const { return nlp_.n_constraints(); }
   bool has_hessian() const { return has_hessian_; }
 
-  // Current parameter values (start as the Nlp's defaults).
+  // Current parameter values (start as the Nlp's defaults), in the Nlp's order.
   const std::vector<double>& parameters() const { return p_; }
+  // The same, to be read by handle.
+  ParameterValues parameter_values() const { return {nlp_.name(), nlp_.parameter_blocks(), p_}; }
   void set_parameters(const std::vector<double>& p);
+  // Every parameter, from values made for this Nlp or one built the same way (the blocks must
+  // match by name and range).
+  void set_parameters(const ParameterValues& p);
+  // One block by handle.
+  void set(const ParameterBlock& block, std::span<const double> values);
+  void set(const ParameterBlock& block, std::initializer_list<double> values) {
+    set(block, std::span<const double>(values.begin(), values.size()));
+  }
+  // By position (kept for the scalar problems of tests): prefer set(block, values).
   void set_parameter(int index, double value);
 
   double objective(const double* x) const;

@@ -43,39 +43,44 @@ ScaStageProblem::ScaStageProblem(const ModelConstants& k, const StageSetup& setu
   const StageSymbols& s = symbols_;
   const int n = s.n();
   const double length = s.length_scale_m();
-  const std::vector<Vec2> start_path = s.waypoints(nlp_.x_start().data());
+  const std::vector<Vec2> start_path = s.waypoints(nlp_.x_start());
 
-  std::vector<Expr> delta, xi;
   // delta >= delta(Vmax): implied by (51a), (51b) and the speed limit (they give
   // delta^4 + delta^2 V^2 / v0^2 >= 1, so delta >= delta(V) >= delta(Vmax)), so the bound
   // removes no feasible point; it keeps the curvature 6 / delta^4 of (51a) bounded, which a
   // bound near 0 did not (1e-3 allowed 6e12: Ipopt then regularised the Hessian by up to 1e2
   // and crawled, hundreds of iterations per subproblem).
   const double delta_min = kDeltaMinFraction * induced_factor(k.power, k.vmax_mps * k.vmax_mps);
+  std::vector<VariableSpec> delta_specs, xi_specs;
   for (int i = 0; i < n; ++i) {
     const Vec2 prev = i == 0 ? setup.start : start_path[i - 1];
     const double vx = (start_path[i][0] - prev[0]) / k.flight_s;
     const double vy = (start_path[i][1] - prev[1]) / k.flight_s;
-    const double d0 = induced_factor(k.power, vx * vx + vy * vy);
-    delta.push_back(nlp_.add_variable("delta" + std::to_string(i + 1), delta_min, kInfinity,
-                                      std::max(d0, delta_min)));
+    const double d0 = std::max(induced_factor(k.power, vx * vx + vy * vy), delta_min);
+    delta_specs.push_back({"delta" + std::to_string(i + 1), delta_min, kInfinity, d0});
+    xi_specs.push_back({"xi" + std::to_string(i + 1), 0.0, kInfinity, d0 * d0});
   }
+  delta_ = nlp_.add_variables("delta", delta_specs);
+  xi_ = nlp_.add_variables("xi", xi_specs);
+  const std::vector<Expr> delta = nlp_.expr(delta_), xi = nlp_.expr(xi_);
+  // The linearisation point: waypoints (units of U, interleaved as the variables) and delta.
+  std::vector<std::string> lin_names;
   for (int i = 0; i < n; ++i) {
-    xi.push_back(nlp_.add_variable("xi" + std::to_string(i + 1), 0.0, kInfinity,
-                                   nlp_.x_start()[2 * n + i] * nlp_.x_start()[2 * n + i]));
+    lin_names.push_back("lin_x" + std::to_string(i + 1));
+    lin_names.push_back("lin_y" + std::to_string(i + 1));
   }
-  stage_parameters_ = s.parameter_values(setup, data_);
-  // The linearisation point: waypoints (units of U) and delta.
-  std::vector<Expr> ux_lin, uy_lin, px, py, pdelta;  // u: units of U, p = U u: m
+  lin_waypoints_ =
+      nlp_.add_parameters("lin_waypoints", lin_names, std::vector<double>(lin_names.size(), 0.0));
+  std::vector<Expr> ux_lin, uy_lin, px, py;  // u: units of U, p = U u: m
+  const std::vector<Expr> lin = nlp_.expr(lin_waypoints_);
   for (int i = 0; i < n; ++i) {
-    ux_lin.push_back(nlp_.add_parameter("lin_x" + std::to_string(i + 1), 0.0));
-    uy_lin.push_back(nlp_.add_parameter("lin_y" + std::to_string(i + 1), 0.0));
+    ux_lin.push_back(lin[2 * i]);
+    uy_lin.push_back(lin[2 * i + 1]);
     px.push_back(length * ux_lin.back());
     py.push_back(length * uy_lin.back());
   }
-  for (int i = 0; i < n; ++i) {
-    pdelta.push_back(nlp_.add_parameter("lin_delta" + std::to_string(i + 1), 0.0));
-  }
+  lin_delta_ = nlp_.add_parameters("lin_delta", n);
+  const std::vector<Expr> pdelta = nlp_.expr(lin_delta_);
 
   // Objective: CRB~ linearised in the hovering points (eq. 53), rate by its lower bound.
   std::vector<Expr> hx, hy, hx_lin, hy_lin;
@@ -92,6 +97,7 @@ ScaStageProblem::ScaStageProblem(const ModelConstants& k, const StageSetup& setu
     crb_terms.push_back(grad[2 * j] * (hx[j] - hx_lin[j]) / length);
     crb_terms.push_back(grad[2 * j + 1] * (hy[j] - hy_lin[j]) / length);
   }
+  expr::SparseExpr crb_hessian_expr;  // compiled below, once every parameter exists
   if (options.crb_curvature && !lin_symbols.empty()) {
     // 1/2 d^T B d with d = (h - h') / U, as sum_{i >= j} c_ij d_i d_j (c_ii = B_ii / 2,
     // c_ij = B_ij): B is filled in by subproblem_parameters.
@@ -102,16 +108,20 @@ ScaStageProblem::ScaStageProblem(const ModelConstants& k, const StageSetup& setu
       d.push_back((hx[j] - hx_lin[j]) / length);
       d.push_back((hy[j] - hy_lin[j]) / length);
     }
+    std::vector<std::string> names;
     for (int i = 0; i < m; ++i) {
       for (int j = 0; j <= i; ++j) {
-        const Expr c = nlp_.add_parameter(
-            "crb_curvature_" + std::to_string(i + 1) + "_" + std::to_string(j + 1), 0.0);
-        crb_terms.push_back(c * d[i] * d[j]);
+        names.push_back("crb_curvature_" + std::to_string(i + 1) + "_" + std::to_string(j + 1));
       }
     }
-    crb_hessian_ = expr::Function(
-        "crb_hessian", {{"p", nlp_.parameters()}},
-        {expr::FunctionOutput::sparse_matrix("hessian", expr::hessian(crb_lin, lin_symbols))});
+    curvature_ =
+        nlp_.add_parameters("crb_curvature", names, std::vector<double>(names.size(), 0.0));
+    const std::vector<Expr> c = nlp_.expr(curvature_);
+    std::size_t next = 0;
+    for (int i = 0; i < m; ++i) {
+      for (int j = 0; j <= i; ++j) crb_terms.push_back(c[next++] * d[i] * d[j]);
+    }
+    crb_hessian_expr = expr::hessian(crb_lin, lin_symbols);
   }
   std::vector<Expr> rate_lb;
   rate_lb.reserve(static_cast<std::size_t>(n));
@@ -123,7 +133,8 @@ ScaStageProblem::ScaStageProblem(const ModelConstants& k, const StageSetup& setu
   // gradient at the point, so the same fixed points, and the subproblem stays convex.
   Expr objective = s.objective(crb_model, rate_model);
   if (options.proximal > 0.0) {
-    const Expr weight = nlp_.add_parameter("proximal_weight", 0.0);
+    proximal_block_ = nlp_.add_parameters("proximal_weight", 1);
+    const Expr weight = nlp_.expr(proximal_block_)[0];
     has_proximal_ = true;
     std::vector<Expr> squares;
     for (int i = 0; i < n; ++i) {
@@ -137,13 +148,17 @@ ScaStageProblem::ScaStageProblem(const ModelConstants& k, const StageSetup& setu
   }
   nlp_.minimize(objective);
 
-  const double vmax_sq = k.vmax_mps * k.vmax_mps;
-  const double v0_sq = k.power.v0 * k.power.v0;
-  for (int i = 0; i < n; ++i) {
-    nlp_.add_constraint(s.speed_sq(i) / vmax_sq, -kInfinity, 1.0, "speed_" + std::to_string(i + 1));
+  if (n_hover_coordinates_ > 0) {
+    // Of every parameter (the curvature coefficients' values do not matter: the CRB's Hessian
+    // does not depend on them).
+    crb_hessian_ =
+        expr::Function("crb_hessian", {{"p", nlp_.parameters()}},
+                       {expr::FunctionOutput::sparse_matrix("hessian", crb_hessian_expr)});
   }
-  nlp_.add_constraint((s.energy(&delta) - s.energy_budget()) / kEnergyScaleJ, -kInfinity, 0.0,
-                      "energy");
+
+  const double v0_sq = k.power.v0 * k.power.v0;
+  s.trajectory().add_speed_limits(nlp_);
+  s.trajectory().add_energy_limit(nlp_, &delta);
   for (int i = 0; i < n; ++i) {
     const Expr vx = (s.x(i) - (i == 0 ? s.start_x() : s.x(i - 1))) / k.flight_s;
     const Expr vy = (s.y(i) - (i == 0 ? s.start_y() : s.y(i - 1))) / k.flight_s;
@@ -166,26 +181,31 @@ ScaStageProblem::ScaStageProblem(const ModelConstants& k, const StageSetup& setu
                         0.0, kInfinity, "lifting_51b_" + std::to_string(i + 1));
   }
   initial_ = nlp_.x_start();
-  nlp_.p_values() = subproblem_parameters(initial_);
+  stage_parameters_ = nlp_.parameter_values();
+  s.set_parameters(stage_parameters_, setup, data_);
+  if (has_proximal_) stage_parameters_.set(proximal_block_, {proximal_weight_});
+  nlp_.set_parameter_values(subproblem_parameter_values(initial_));
 }
 
 std::vector<double> ScaStageProblem::subproblem_parameters(const std::vector<double>& z) const {
-  const int n = symbols_.n();
-  std::vector<double> p = stage_parameters_;
+  return subproblem_parameter_values(z).values();
+}
+
+ParameterValues ScaStageProblem::subproblem_parameter_values(const std::vector<double>& z) const {
+  ParameterValues p = stage_parameters_;
   if (data_.weights.logarithmic) {
     const StageMetrics m = evaluate_stage(k_, setup_, data_, waypoints(z));
     symbols_.set_weights(p, data_.weights.crb / m.crb_design_m2,
                          data_.weights.rate / m.rate_avg_bps);
   }
-  p.insert(p.end(), z.begin(), z.begin() + 3 * n);  // waypoints (2n) then delta (n)
+  p.set(lin_waypoints_, symbols_.trajectory().waypoint_block().of(z));
+  p.set(lin_delta_, delta_.of(z));
   if (n_hover_coordinates_ > 0) {
-    // The parameters so far fix the linearisation point; the curvature coefficients (zero
-    // while the Hessian is evaluated: it does not depend on them) follow.
+    // The linearisation point fixes the CRB's Hessian; the curvature coefficients (zero while
+    // it is evaluated: it does not depend on them) follow from it.
     const int m = n_hover_coordinates_;
-    const std::size_t first = p.size();
-    p.resize(first + static_cast<std::size_t>(m * (m + 1) / 2), 0.0);
     std::vector<double> values(static_cast<std::size_t>(crb_hessian_.output_size(0)));
-    const double* in[] = {p.data()};
+    const double* in[] = {p.values().data()};
     double* out[] = {values.data()};
     crb_hessian_.eval(in, out);
     Eigen::MatrixXd h = Eigen::MatrixXd::Zero(m, m);
@@ -199,30 +219,32 @@ std::vector<double> ScaStageProblem::subproblem_parameters(const std::vector<dou
       const Eigen::VectorXd lambda = eig.eigenvalues().cwiseMax(0.0);
       b = eig.eigenvectors() * lambda.asDiagonal() * eig.eigenvectors().transpose();
     }
-    std::size_t k = first;
+    std::vector<double> c;
+    c.reserve(static_cast<std::size_t>(m * (m + 1) / 2));
     for (int i = 0; i < m; ++i) {
-      for (int j = 0; j <= i; ++j) p[k++] = i == j ? 0.5 * b(i, i) : b(i, j);
+      for (int j = 0; j <= i; ++j) c.push_back(i == j ? 0.5 * b(i, i) : b(i, j));
     }
+    p.set(curvature_, c);
   }
-  if (has_proximal_) p.push_back(proximal_weight_);
   return p;
 }
 
 std::vector<Vec2> ScaStageProblem::waypoints(const std::vector<double>& z) const {
-  return symbols_.waypoints(z.data());
+  return symbols_.waypoints(z);
 }
 
 std::vector<double> ScaStageProblem::point_of(const std::vector<Vec2>& waypoints) const {
   const int n = symbols_.n();
-  std::vector<double> z(static_cast<std::size_t>(4 * n));
-  symbols_.store(waypoints, z.data());
+  std::vector<double> z(static_cast<std::size_t>(nlp_.n_variables()));
+  symbols_.store(waypoints, z);
+  const std::span<double> delta = delta_.of(z), xi = xi_.of(z);
   for (int i = 0; i < n; ++i) {
     const Vec2 prev = i == 0 ? setup_.start : waypoints[i - 1];
     const double vx = (waypoints[i][0] - prev[0]) / k_.flight_s;
     const double vy = (waypoints[i][1] - prev[1]) / k_.flight_s;
     const double d = induced_factor(k_.power, vx * vx + vy * vy);
-    z[2 * n + i] = d;
-    z[3 * n + i] = d * d;
+    delta[i] = d;
+    xi[i] = d * d;
   }
   return z;
 }

@@ -1,8 +1,10 @@
 // The paper's SCA for P2(m) (Section IV): the convex subproblem P2'''(m) and its numbers.
 //
-// Variables z = [s(1..N) in units of U (StageSymbols), interleaved x, y | delta(1..N) | xi(1..N)].
-// Parameters: the stage's (StageSymbols) followed by the linearisation point: the previous
-// waypoints (units of U) and delta^(l-1).
+// Variables z: the stage's waypoints s(1..N) (StageSymbols' trajectory block, units of U), then
+// the blocks "delta" (1..N) and "xi" (1..N). Parameters: the stage's (StageSymbols), the
+// linearisation point ("lin_waypoints": the previous waypoints in units of U, "lin_delta":
+// delta^(l-1)), the CRB model's curvature ("crb_curvature") and "proximal_weight"; all set by
+// handle in subproblem_parameter_values.
 //
 //   min   w_crb [Phi(z') + grad Phi(z')^T (h - h')] - w_rate Rbar_lb(S)            (53, clar. 4)
 //   s.t.  ||v(i)||^2 <= Vmax^2                                                      (40a)
@@ -58,6 +60,9 @@ class ScaStageProblem : public ScaProblem {
   std::map<std::string, double> metrics(const std::vector<double>& z) const override;
   double violation(const std::vector<double>& z) const override;
 
+  // The same as subproblem_parameters, by handle.
+  ParameterValues subproblem_parameter_values(const std::vector<double>& z) const;
+
   std::vector<Vec2> waypoints(const std::vector<double>& z) const;
   // A point of the subproblem for a given path: delta and xi tight (delta = delta(V)).
   std::vector<double> point_of(const std::vector<Vec2>& waypoints) const;
@@ -70,7 +75,10 @@ class ScaStageProblem : public ScaProblem {
   StageData data_;
   Nlp nlp_;
   StageSymbols symbols_;
-  std::vector<double> stage_parameters_;
+  VariableBlock delta_, xi_;
+  ParameterBlock lin_waypoints_, lin_delta_, curvature_, proximal_block_;
+  // Every parameter but the linearisation point and the curvature: the stage's and rho |J|_ref.
+  ParameterValues stage_parameters_;
   std::vector<double> initial_;
   double proximal_weight_ = 0.0;  // rho |J|_ref
   bool has_proximal_ = false;

@@ -1,52 +1,57 @@
-// The symbolic form of one stage, shared by the direct NLP and the SCA subproblem.
+// The symbolic form of one single-UAV stage, shared by the direct NLP and the SCA subproblem:
+// one TrajectoryBlock (the UAV's waypoints, speed, energy and rate), one SensingBlock (the
+// target estimate and the earlier FIM) and the objective's parameters (weights, rate floor,
+// CRB cap). A multi-UAV stage composes the same blocks (problems/trajectory_block.hpp,
+// problems/sensing_block.hpp); this is the case of one UAV and one target.
 //
-// Waypoints are decision variables in units of U = kWaypointUnitSteps Vmax Tf, two of the
-// longest steps (90 m for the default UAV). The unit sets the size of the Hessian the solver
-// sees: a speed constraint ||s(i) - s(i-1)||^2 / (Vmax Tf)^2 <= 1 has curvature 2 (U / (Vmax
-// Tf))^2 lambda in these variables. In units of the area (L = 1500 m, as before) that was
-// ~2200 lambda; with Ipopt's least-squares multiplier estimates of either sign it gave
-// negative curvature of ~1e3-1e4, regularisation and crawling steps (docs/METHODS.md:
-// measured on stage_solve_bench, direct 181 -> 34 Ipopt iterations per solve, SCA 265 -> 116,
-// with the same designs). Everything else about the stage is a
-// parameter, so one compiled problem serves any stage of the same length: a new target
-// estimate, start or energy budget only changes parameter values.
+// Every value is set by handle (`set_parameters`), so no code depends on the order in which the
+// blocks were added. Everything but the waypoints is a parameter: one compiled problem serves
+// any stage of the same length (a new target estimate, start or energy budget only changes
+// parameter values).
 #pragma once
 
 #include <vector>
 
 #include "isac/expr/expr.hpp"
 #include "isac/problems/nlp.hpp"
+#include "isac/problems/sensing_block.hpp"
 #include "isac/problems/stage.hpp"
+#include "isac/problems/trajectory_block.hpp"
 
 namespace isac {
 
-// U in longest steps Vmax Tf (see above; 2 measured best of 1, 2, 3.3, 6.7 and 33).
-constexpr double kWaypointUnitSteps = 2.0;
-
 class StageSymbols {
  public:
-  // Adds the waypoint variables (start: `start_path`, m) and the stage parameters to nlp.
+  // Adds the waypoint variables (start: `start_path`, m) and the stage parameters to nlp:
+  // the trajectory block's, the sensing block's (one target), then "weights" (weight_crb,
+  // weight_rate), "rate_floor" and "crb_cap".
   StageSymbols(Nlp& nlp, const ModelConstants& k, const std::vector<Vec2>& start_path);
 
-  int n() const { return static_cast<int>(x_.size()); }
-  double length_scale_m() const { return length_; }
+  const TrajectoryBlock& trajectory() const { return trajectory_; }
+  const SensingBlock& sensing() const { return sensing_; }
+
+  int n() const { return trajectory_.n(); }
+  double length_scale_m() const { return trajectory_.length_scale_m(); }
   const ModelConstants& constants() const { return k_; }
 
   // Waypoint i in m, as expressions of the variables.
-  const expr::Expr& x(int i) const { return x_[i]; }
-  const expr::Expr& y(int i) const { return y_[i]; }
+  const expr::Expr& x(int i) const { return trajectory_.x(i); }
+  const expr::Expr& y(int i) const { return trajectory_.y(i); }
   // ||s(i) - s(i-1)||^2 / Tf^2, s(-1) the stage start, m^2/s^2.
-  expr::Expr speed_sq(int i) const;
+  expr::Expr speed_sq(int i) const { return trajectory_.speed_sq(i); }
 
   expr::Expr crb() const;       // CRB~ of all hovering points so far, with prior, m^2
   expr::Expr rate_avg() const;  // Rbar over all waypoints so far, bit/s
   // The same two with this stage's hovering points / per-waypoint rates given (m, bit/s).
   expr::Expr crb_of(const std::vector<expr::Expr>& hover_x,
                     const std::vector<expr::Expr>& hover_y) const;
-  expr::Expr rate_avg_of(const std::vector<expr::Expr>& rates_bps) const;
-  // Tf sum P(V_i) + Th K P(0) with smoothed V^3 (clarification 5); `induced` replaces the
-  // induced-power terms when given (the SCA's delta lifting: PI delta_i per waypoint).
-  expr::Expr energy(const std::vector<expr::Expr>* induced_factor = nullptr) const;
+  expr::Expr rate_avg_of(const std::vector<expr::Expr>& rates_bps) const {
+    return trajectory_.rate_avg_of(rates_bps);
+  }
+  // TrajectoryBlock::energy.
+  expr::Expr energy(const std::vector<expr::Expr>* induced_factor = nullptr) const {
+    return trajectory_.energy(induced_factor);
+  }
   // J of the weights (parameters): w_crb crb - w_rate rate, or with `logarithmic`
   // (ObjectiveWeights, scaling "log") w_crb ln crb - w_rate ln rate.
   expr::Expr objective(const expr::Expr& crb, const expr::Expr& rate,
@@ -55,32 +60,43 @@ class StageSymbols {
   //   rate floor  (rate - R_min) / B >= 0          crb cap  crb / C_max - 1 <= 0
   expr::Expr rate_floor_margin(const expr::Expr& rate) const;
   expr::Expr crb_cap_excess(const expr::Expr& crb) const;
-  // Overwrites the two weight parameters in a vector of parameter_values (the SCA re-weights
-  // its linear model of the log objective at every linearisation point).
-  void set_weights(std::vector<double>& parameters, double w_crb, double w_rate) const;
 
-  // Parameter values of the stage, in the order the constructor added them.
+  // Sets every parameter of the stage's blocks for `setup` (by handle).
+  void set_parameters(ParameterValues& p, const StageSetup& setup, const StageData& data) const;
+  // Overwrites the two weights (the SCA re-weights its linear model of the log objective at
+  // every linearisation point).
+  void set_weights(ParameterValues& p, double w_crb, double w_rate) const;
+  // The values of the parameters this constructor added, in the Nlp's order (set by handle
+  // inside): all parameters of a DirectStageNlp, for CompiledNlp::set_parameters; the leading
+  // ones of an Nlp that adds more after them.
   std::vector<double> parameter_values(const StageSetup& setup, const StageData& data) const;
-  expr::Expr energy_budget() const { return energy_budget_; }
+  expr::Expr energy_budget() const { return trajectory_.energy_budget(); }
 
-  // Conversion between variable vectors (interleaved x0, y0, x1, y1, ..., in units of U) and
-  // waypoints in m. The waypoint variables are the first 2n entries of the Nlp.
-  std::vector<Vec2> waypoints(const double* vars) const;
-  void store(const std::vector<Vec2>& waypoints, double* vars) const;
+  // Waypoints in m from a full variable vector of the Nlp (interleaved x, y in units of U, at
+  // the trajectory block's place), and back.
+  std::vector<Vec2> waypoints(const std::vector<double>& x) const {
+    return trajectory_.waypoints(x);
+  }
+  void store(const std::vector<Vec2>& waypoints, std::vector<double>& x) const {
+    trajectory_.store(waypoints, x);
+  }
 
-  const expr::Expr& target_x() const { return tx_; }
-  const expr::Expr& target_y() const { return ty_; }
-  const expr::Expr& start_x() const { return sx_; }
-  const expr::Expr& start_y() const { return sy_; }
+  const expr::Expr& target_x() const { return sensing_.target_x(0); }
+  const expr::Expr& target_y() const { return sensing_.target_y(0); }
+  const expr::Expr& start_x() const { return trajectory_.start_x(); }
+  const expr::Expr& start_y() const { return trajectory_.start_y(); }
+
+  const ParameterBlock& weights_block() const { return weights_; }
+  const ParameterBlock& rate_floor_block() const { return rate_floor_block_; }
+  const ParameterBlock& crb_cap_block() const { return crb_cap_block_; }
 
  private:
   ModelConstants k_;
-  double length_;
-  std::vector<expr::Expr> x_, y_;
-  expr::Expr sx_, sy_, tx_, ty_, fa_, fb_, fc_, fdet_, rate_sum_, inv_count_, w_crb_, w_rate_;
-  expr::Expr energy_budget_, rate_floor_, crb_cap_;
-  int first_parameter_ = 0;
-  int weight_parameter_ = 0;  // index of weight_crb; weight_rate follows
+  TrajectoryBlock trajectory_;
+  SensingBlock sensing_;
+  ParameterBlock weights_, rate_floor_block_, crb_cap_block_;
+  expr::Expr w_crb_, w_rate_, rate_floor_, crb_cap_;
+  ParameterValues own_;  // the parameters above, with their defaults
 };
 
 }  // namespace isac
