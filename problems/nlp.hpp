@@ -118,9 +118,6 @@ class Nlp {
   const std::vector<double>& g_upper() const { return g_upper_; }
   const std::vector<std::string>& constraint_names() const { return g_names_; }
   std::vector<double>& x_start() { return x_start_; }
-  // By position (kept for the scalar problems of tests and examples): prefer
-  // set_parameter_values with a ParameterValues filled by handle.
-  std::vector<double>& p_values() { return p_values_; }
 
  private:
   expr::Expr new_variable(const VariableSpec& spec);
