@@ -224,7 +224,8 @@ TEST(SolverConformance, InfeasibleProblemsAreNotSuccesses) {
   }
 }
 
-// What each solver says, measured: Ipopt sees the iterates diverge; the others run into their
+// What each solver says, measured: Ipopt sees the iterates diverge (MUMPS) or f run away past
+// -1e15 within its limit (LDL^T, below); the others run into their
 // limit or fail, with f from -1e2 (ipopt-lbfgs, 200 iterations) to -1e40; none calls it a
 // success.
 TEST(SolverConformance, UnboundedProblemsAreNotSuccesses) {
@@ -237,6 +238,13 @@ TEST(SolverConformance, UnboundedProblemsAreNotSuccesses) {
     const SolveResult r = run(name, tp::unbounded(), {{"max_iterations", 200}});
     SCOPED_TRACE(name + ": " + describe(r));
     EXPECT_FALSE(r.success);
+    // Ipopt on its default linear solver (the project's LDL^T) runs away more slowly than
+    // with MUMPS: at the 200-iteration limit f is about -1.5e18 but |x| is not yet at Ipopt's
+    // diverging_iterates_tol (1e20). Either status says unbounded only with f running away.
+    if (name == "ipopt" && contains(r.status, "Maximum_Iterations_Exceeded")) {
+      EXPECT_LT(r.objective, -1e15);
+      continue;
+    }
     EXPECT_TRUE(contains(r.status, expected.at(name))) << "expected " << expected.at(name);
   }
 }
