@@ -64,20 +64,25 @@ def fmt(x: float, digits: int = 4) -> str:
     return f"{x:.{digits}g}"
 
 
-def fig6_table(rows: dict) -> list[str]:
-    out = ["| E_tot | approach | MSE e=3 (m^2) | MSE e=2 | CRB e=3 (m^2) | CRB e=2 | rate e=3 "
+def paired_table(rows: dict, label: str, values) -> list[str]:
+    """One row per (energy, value): each metric under e = 3 beside e = 2 (Figs. 6 and 8)."""
+    out = [f"| E_tot | {label} | MSE e=3 (m^2) | MSE e=2 | CRB e=3 (m^2) | CRB e=2 | rate e=3 "
            "(Mbit/s) | rate e=2 | hovers e=3 | hovers e=2 |",
            "|---|---|---|---|---|---|---|---|---|---|"]
     for energy in ENERGIES:
-        for a in APPROACHES:
-            r3, r2 = rows[3][(energy, a)], rows[2][(energy, a)]
-            out.append(f"| {energy // 1000} kJ | {a} | {fmt(num(r3, 'mse_m2'))} | "
+        for v in values:
+            r3, r2 = rows[3][(energy, v)], rows[2][(energy, v)]
+            out.append(f"| {energy // 1000} kJ | {v} | {fmt(num(r3, 'mse_m2'))} | "
                        f"{fmt(num(r2, 'mse_m2'))} | {fmt(num(r3, 'crb_m2_mean'))} | "
                        f"{fmt(num(r2, 'crb_m2_mean'))} | "
                        f"{fmt(num(r3, 'rate_avg_bps_mean') / 1e6, 5)} | "
                        f"{fmt(num(r2, 'rate_avg_bps_mean') / 1e6, 5)} | "
                        f"{fmt(num(r3, 'hover_points_mean'))} | {fmt(num(r2, 'hover_points_mean'))} |")
     return out
+
+
+def fig6_table(rows: dict) -> list[str]:
+    return paired_table(rows, "approach", APPROACHES)
 
 
 def fig6_shape(rows: dict) -> list[str]:
@@ -109,19 +114,7 @@ def fig6_shape(rows: dict) -> list[str]:
 
 
 def fig8_table(rows: dict) -> list[str]:
-    out = ["| E_tot | eta | MSE e=3 (m^2) | MSE e=2 | CRB e=3 (m^2) | CRB e=2 | rate e=3 (Mbit/s) "
-           "| rate e=2 | hovers e=3 | hovers e=2 |",
-           "|---|---|---|---|---|---|---|---|---|---|"]
-    for energy in ENERGIES:
-        for eta in ETAS:
-            r3, r2 = rows[3][(energy, eta)], rows[2][(energy, eta)]
-            out.append(f"| {energy // 1000} kJ | {eta} | {fmt(num(r3, 'mse_m2'))} | "
-                       f"{fmt(num(r2, 'mse_m2'))} | {fmt(num(r3, 'crb_m2_mean'))} | "
-                       f"{fmt(num(r2, 'crb_m2_mean'))} | "
-                       f"{fmt(num(r3, 'rate_avg_bps_mean') / 1e6, 5)} | "
-                       f"{fmt(num(r2, 'rate_avg_bps_mean') / 1e6, 5)} | "
-                       f"{fmt(num(r3, 'hover_points_mean'))} | {fmt(num(r2, 'hover_points_mean'))} |")
-    return out
+    return paired_table(rows, "eta", ETAS)
 
 
 def fig8_shape(rows: dict) -> list[str]:
