@@ -13,6 +13,7 @@
 // here: earlier stages, the worst-CRB objective, SCA, the mission and the scenario keys.
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "isac/problems/nlp.hpp"
@@ -23,13 +24,24 @@ namespace isac {
 
 struct MultiUavStage {
   SceneConstants scene;
-  std::vector<UavConstants> uavs;
+  std::vector<UavConstants> uavs;        // UavConstants::user: the user it serves at time 0
   std::vector<Vec2> starts;              // s_u(0), m, one per UAV
   std::vector<double> energy_budgets_j;  // E_u, J, one per UAV
   std::vector<Vec2> target_estimates;    // m, one per target
   int n_waypoints = 0;
   double eta = 0.5;
   double min_separation_m = 0.0;  // 0: no separation constraint
+  // "sum": eta sum_j CRB~_j; "worst": eta max_j CRB~_j (an epigraph variable).
+  std::string target_objective = "sum";
+  // Earlier stages (empty: the first stage). Per target: the FIM of every UAV's earlier
+  // hovering points at its estimate, without the design prior (the NLP adds it). Per UAV: the
+  // sum of R(n) over its earlier waypoints, bit/s. Every UAV flew earlier_waypoints before.
+  std::vector<Fim<double>> earlier_fims;
+  std::vector<double> earlier_rate_sums_bps;
+  int earlier_waypoints = 0;
+  // Moving users (optional): per UAV, its user's position at each of the stage's n_waypoints
+  // slots, m (problems/fleet.hpp user_position_at). Empty: every user at UavConstants::user.
+  std::vector<std::vector<Vec2>> user_tracks;
 };
 
 class MultiUavStageNlp {

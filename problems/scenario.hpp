@@ -12,6 +12,7 @@
 
 #include <array>
 #include <string>
+#include <vector>
 
 namespace isac {
 
@@ -86,6 +87,39 @@ struct DesignParams {
   std::string starts = "auto";
   // The NLP solver of the stage methods (problems/solver_catalog.hpp).
   std::string solver = "ipopt";
+  // Several UAVs (issue 10, problems/fleet.hpp): the least distance between any two UAVs at
+  // every time slot, m (0: none), and the objective over several targets: "sum" of their CRB~
+  // or the "worst" (largest) one.
+  double min_separation_m = 0.0;
+  std::string target_objective = "sum";
+};
+
+// The fleet (issue 10): TOML arrays of tables [[uav]], [[user]] and [[target]]. An empty array
+// stands for the single-UAV keys: no [[uav]] is the one UAV of [uav] serving user 0, no
+// [[user]] the one user scene.user, no [[target]] the one target scene.target with the guess
+// scene.target_guess. So a scenario without arrays is the U = T = 1 case it always was;
+// problems/fleet.hpp resolves either form into one list per kind.
+struct FleetUavParams : UavParams {
+  int user = 0;  // index of the user this UAV serves (0-based into the users)
+};
+
+struct UserParams {
+  Vec2 position{1300.0, 1200.0};  // m, at mission time 0
+  // A moving user with a known track: position + velocity t (t the mission time, s), held
+  // inside the area. {0, 0}: a fixed user.
+  Vec2 velocity_mps{0.0, 0.0};
+};
+
+struct TargetParams {
+  Vec2 position{200.0, 1300.0};  // true position, m (evaluation only)
+  Vec2 guess{1200.0, 700.0};     // initial estimate, m (design)
+};
+
+struct FleetParams {
+  std::vector<FleetUavParams> uavs;
+  std::vector<UserParams> users;
+  std::vector<TargetParams> targets;
+  bool empty() const { return uavs.empty() && users.empty() && targets.empty(); }
 };
 
 struct EstimationParams {
@@ -100,6 +134,7 @@ struct Scenario {
   SceneParams scene;
   DesignParams design;
   EstimationParams estimation;
+  FleetParams fleet;  // empty: the single-UAV scenario above
 
   // Derived quantities (linear units). dB -> linear is 10^(dB/10); dBm -> W is 10^((dBm-30)/10).
   // The paper leaves the reference-distance units of alpha0, beta0 and a implicit; the units

@@ -28,14 +28,15 @@ TEST(MultiUavStage, OneUavIsTheSingleUavDirectNlp) {
   const StageSetup setup = first_stage_setup(sc);  // paper scaling, eta 0.8, N = 25
   const std::vector<Vec2> path = initial_stage_path(k, setup);
   const DirectStageNlp single(k, setup, path);
-  MultiUavStage stage{k.scene(),
-                      {k.uav()},
-                      {setup.start},
-                      {setup.energy_budget_j},
-                      {setup.target_estimate},
-                      setup.n_waypoints,
-                      setup.eta,
-                      0.0};
+  MultiUavStage stage;
+  stage.scene = k.scene();
+  stage.uavs = {k.uav()};
+  stage.starts = {setup.start};
+  stage.energy_budgets_j = {setup.energy_budget_j};
+  stage.target_estimates = {setup.target_estimate};
+  stage.n_waypoints = setup.n_waypoints;
+  stage.eta = setup.eta;
+  stage.min_separation_m = 0.0;
   const MultiUavStageNlp multi(stage, {path});
   const CompiledNlp a(single.nlp()), b(multi.nlp());
   ASSERT_EQ(a.n(), b.n());
@@ -68,14 +69,15 @@ TEST(MultiUavStage, MirrorSymmetricSceneGivesAMirrorSymmetricDesign) {
   const int n = 10;
   // Bases 150 m apart, users 100 m apart, the target on the axis within reach: both UAVs head
   // for the axis and the 200 m separation binds.
-  MultiUavStage stage{k.scene(),
-                      {left, right},
-                      {{675.0, 100.0}, mirrored({675.0, 100.0}, lx)},
-                      {12000.0, 12000.0},
-                      {{lx / 2.0, 450.0}},
-                      n,
-                      0.8,
-                      200.0};
+  MultiUavStage stage;
+  stage.scene = k.scene();
+  stage.uavs = {left, right};
+  stage.starts = {{675.0, 100.0}, mirrored({675.0, 100.0}, lx)};
+  stage.energy_budgets_j = {12000.0, 12000.0};
+  stage.target_estimates = {{lx / 2.0, 450.0}};
+  stage.n_waypoints = n;
+  stage.eta = 0.8;
+  stage.min_separation_m = 200.0;
   // A start path towards the user for the left UAV, and its mirror image for the right one.
   StageSetup s;
   s.start = stage.starts[0];
@@ -116,14 +118,15 @@ TEST(MultiUavStage, DerivativesPassTheChecker) {
   UavConstants other = k.uav();
   other.user = {200.0, 1300.0};
   other.altitude_sq = 150.0 * 150.0;
-  MultiUavStage stage{k.scene(),
-                      {k.uav(), other},
-                      {{100.0, 100.0}, {1400.0, 200.0}},
-                      {9000.0, 9000.0},
-                      {{1200.0, 700.0}, {400.0, 900.0}},
-                      10,
-                      0.6,
-                      150.0};
+  MultiUavStage stage;
+  stage.scene = k.scene();
+  stage.uavs = {k.uav(), other};
+  stage.starts = {{100.0, 100.0}, {1400.0, 200.0}};
+  stage.energy_budgets_j = {9000.0, 9000.0};
+  stage.target_estimates = {{1200.0, 700.0}, {400.0, 900.0}};
+  stage.n_waypoints = 10;
+  stage.eta = 0.6;
+  stage.min_separation_m = 150.0;
   StageSetup s;
   s.n_waypoints = 10;
   s.energy_budget_j = 9000.0;
@@ -146,14 +149,15 @@ TEST(MultiUavStage, DerivativesPassTheChecker) {
 
 TEST(MultiUavStage, MismatchedSizesAreNamedErrors) {
   const ModelConstants k = ModelConstants::from(default_scenario());
-  MultiUavStage stage{k.scene(),
-                      {k.uav(), k.uav()},
-                      {{100.0, 100.0}, {1400.0, 100.0}},
-                      {9000.0, 9000.0},
-                      {{750.0, 700.0}},
-                      2,
-                      0.5,
-                      100.0};
+  MultiUavStage stage;
+  stage.scene = k.scene();
+  stage.uavs = {k.uav(), k.uav()};
+  stage.starts = {{100.0, 100.0}, {1400.0, 100.0}};
+  stage.energy_budgets_j = {9000.0, 9000.0};
+  stage.target_estimates = {{750.0, 700.0}};
+  stage.n_waypoints = 2;
+  stage.eta = 0.5;
+  stage.min_separation_m = 100.0;
   const std::vector<Vec2> two{{110.0, 110.0}, {120.0, 120.0}};
   try {
     MultiUavStageNlp bad(stage, {two, {{1390.0, 110.0}}});
