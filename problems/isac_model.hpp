@@ -36,7 +36,20 @@ struct SceneConstants {
   double prior_information = 0.0;  // 1 / L^2, L = max(Lx, Ly) (clarification 10), 1/m^2
 
   static SceneConstants from(const Scenario& s);
+
+  // Every field, for the keys of the design and compiled-problem caches
+  // (solvers/design_cache.hpp): one list beside the fields, so a new field is keyed where it
+  // is declared (the static_assert below fails until it is listed).
+  template <class F>
+  void for_each_field(F&& f) const {
+    for (double v : {bandwidth_hz, comm_snr_at_1m, gamma, range_noise_coeff, flight_s, hover_s,
+                     static_cast<double>(mu), lx, ly, prior_information}) {
+      f(v);
+    }
+  }
 };
+static_assert(sizeof(SceneConstants) == 10 * sizeof(double),
+              "SceneConstants gained a field: list it in SceneConstants::for_each_field");
 
 struct UavConstants {
   double altitude_sq = 0.0;  // H^2, m^2
@@ -55,7 +68,19 @@ struct UavConstants {
   // The scenario's (one) UAV.
   static UavConstants from(const Scenario& s);
   double hover_power_w() const { return power.p0 + power.pi; }  // P(0)
+
+  // The fields that shape a stage design, for the cache keys (see SceneConstants): all but
+  // base and energy_j, which a stage takes from its StageSetup (start, budget), so designs of
+  // UAVs that differ only there are the same.
+  template <class F>
+  void for_each_design_field(F&& f) const {
+    for (double v : {altitude_sq, vmax_mps, user[0], user[1], cubic_smoothing_mps}) f(v);
+    power.for_each_field(f);
+  }
 };
+static_assert(sizeof(UavConstants) == 8 * sizeof(double) + sizeof(PropulsionParams),
+              "UavConstants gained a field: list it in UavConstants::for_each_design_field (or "
+              "say there why a design does not depend on it)");
 
 // The single-UAV model: the scene and its one UAV, with the fields of both at hand (k.user,
 // k.flight_s). Pass k.scene() and k.uav() where a formula takes the parts.

@@ -31,7 +31,17 @@ struct PropulsionParams {
   // Speed exponent of the parasite term 0.5 D0 rho s A V^e: 3 as in eq. (29) (drag force ~ V^2
   // times speed), or 2, the variant of some public code of this system (issue 9 item 5).
   int parasite_exponent = 3;
+
+  // Every field, as doubles (the cache keys, problems/isac_model.hpp).
+  template <class F>
+  void for_each_field(F&& f) const {
+    for (double v : {p0, pi, utip, v0, d0, rho, s, a, static_cast<double>(parasite_exponent)}) {
+      f(v);
+    }
+  }
 };
+static_assert(sizeof(PropulsionParams) == 9 * sizeof(double),
+              "PropulsionParams gained a field: list it in PropulsionParams::for_each_field");
 
 struct ChannelParams {
   double alpha0_db = -50.0;       // comm reference channel gain at 1 m, dB

@@ -20,31 +20,9 @@ void put(std::string& key, const Vec2& p) {
 
 std::string model_key(const ModelConstants& k) {
   std::string key;
-  for (double v : {k.altitude_sq,
-                   k.bandwidth_hz,
-                   k.comm_snr_at_1m,
-                   k.gamma,
-                   k.range_noise_coeff,
-                   k.flight_s,
-                   k.hover_s,
-                   k.vmax_mps,
-                   k.lx,
-                   k.ly,
-                   k.prior_information,
-                   k.cubic_smoothing_mps,
-                   k.power.p0,
-                   k.power.pi,
-                   k.power.utip,
-                   k.power.v0,
-                   k.power.d0,
-                   k.power.rho,
-                   k.power.s,
-                   k.power.a,
-                   static_cast<double>(k.mu),
-                   static_cast<double>(k.power.parasite_exponent)}) {
-    put(key, v);
-  }
-  put(key, k.user);
+  const auto add = [&key](double v) { put(key, v); };
+  k.scene().for_each_field(add);
+  k.uav().for_each_design_field(add);
   return key;
 }
 

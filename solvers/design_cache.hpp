@@ -30,8 +30,10 @@ class DesignCache {
   int hits_ = 0;
 };
 
-// Every number of the model constants, exact (part of the keys here and of the compiled-problem
-// cache of solvers/stage_nlp_cache.hpp).
+// Every number of the model constants that shapes a design, exact (part of the keys here and of
+// the compiled-problem cache of solvers/stage_nlp_cache.hpp): the fields listed by
+// SceneConstants::for_each_field and UavConstants::for_each_design_field, beside the fields
+// they list (base and energy_j are not: a stage takes its start and budget from the setup).
 std::string model_key(const ModelConstants& k);
 
 // The exact key of a design problem (exposed for tests).
