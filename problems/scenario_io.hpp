@@ -14,6 +14,14 @@
 //    integral value is accepted), point ([x, y], two numbers, m) and string.
 //  - Loading and overriding do not validate (an override may repair a file); call
 //    validate_scenario, or use load_scenario, before handing a Scenario to the model.
+//  - Several UAVs (issue 10, docs/CLI.md "Several UAVs, users and targets"): the arrays of
+//    tables [[uav]] (every uav key, plus user = <index>), [[user]] (position, velocity_mps) and
+//    [[target]] (position, guess) fill Scenario::fleet. The same key table defines their keys
+//    (the uav keys are one definition for [uav] and [[uav]]). An element's field is named
+//    "uav[1].energy_j" (0-based) in --set, in messages and by scenario_value; `isac keys` lists
+//    the element keys as "uav[K].energy_j". With [[uav]] elements the [uav] section is unused
+//    and `--set uav.energy_j=...` sets every element; with [[user]] (or [[target]]) elements
+//    scene.user (or scene.target and scene.target_guess) is refused, in a file and in --set.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -37,6 +45,9 @@ namespace isac {
 constexpr int kMaxMissionWaypoints = 5000;
 constexpr int kMaxDesignWaypoints = 1000;
 constexpr int kMaxRuns = 100000;
+// Elements per array ([[uav]], [[user]], [[target]]): a fleet design couples every pair of UAVs
+// at every slot (the separation) and every UAV with every target (the FIM).
+constexpr int kMaxFleetElements = 16;
 
 class ScenarioError : public std::runtime_error {
  public:
@@ -73,29 +84,48 @@ void apply_override(Scenario& scenario, std::string_view assignment);
 // n_stage < mu, unknown method or scaling, runs < 1, seed < 0, vstr > vmax, a value above its
 // key's upper limit (the ranges of `isac keys`), an energy budget that cannot buy three
 // hovering points (MODEL.md clarification 6), and one that buys more than kMaxMissionWaypoints.
+// A fleet: every rule per element, named "uav[1].energy_j = -3 must be > 0"; at most
+// kMaxFleetElements per array; every UAV's flight_s, hover_s and mu equal to uav[0]'s (common
+// time slots); uav[k].user one of the users; the bases at least design.min_separation_m apart
+// (the UAVs start there); and, unless fleet_of(scenario).single(), design.scaling "paper" and
+// design.objective "weighted" (the fleet designs support only these). Unused single-UAV keys
+// ([uav] with [[uav]] elements, scene.user with [[user]] ones, ...) are not checked.
 void validate_scenario(const Scenario& scenario);
 
 // The usual front door: defaults, then the file (if `path` is not empty), then the overrides
-// in order, then validation.
+// in order, then validation. A fleet that is the single-UAV model (Fleet::single: one [[uav]]
+// serving user 0, one fixed user, one target) is returned in the single-UAV keys, arrays empty,
+// so that single-UAV code reading Scenario::uav and scene sees its UAV.
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides);
 
 // {"channel": {"alpha0_db": -50, ...}, "uav": {..., "power": {"p0": 80, ...}}, ...} with every
-// key of the table; points are [x, y] arrays. For result.json's "scenario" field.
+// key of the table in use; points are [x, y] arrays. An array with elements is a JSON array of
+// objects under its name ("uav": [{"energy_j": 20000, "user": 0, "power": {...}}, ...],
+// "user": [...], "target": [...]) in place of the keys it replaces. For result.json's
+// "scenario" field.
 nlohmann::json scenario_to_json(const Scenario& scenario);
 
-// A TOML file with every key, one commented line each; load_scenario_file reads it back to an
-// identical Scenario (doubles are written with round-trip precision).
+// A TOML file with every key in use, one commented line each, the arrays' [[uav]], [[user]]
+// and [[target]] tables last; load_scenario_file reads it back to an identical Scenario
+// (doubles are written with round-trip precision; the unused single-UAV keys keep their
+// defaults).
 std::string scenario_to_toml(const Scenario& scenario);
 
-// Every key name of the table, in table order ("channel.alpha0_db", ...).
+// Every key name outside the arrays, in table order ("channel.alpha0_db", ...).
 std::vector<std::string> scenario_keys();
 
-// The value of one key as written in TOML ("30", "[100, 100]", "\"sca\""); throws
-// ScenarioError for an unknown key.
+// Every key of the arrays' elements, K for the index: "uav[K].altitude_m", ..., "uav[K].user",
+// "user[K].position", "user[K].velocity_mps", "target[K].position", "target[K].guess".
+std::vector<std::string> scenario_element_keys();
+
+// The value of one key as written in TOML ("30", "[100, 100]", "\"sca\""), or of one element's
+// ("uav[1].energy_j"); throws ScenarioError for an unknown key, an element past the end, an
+// unused single-UAV key, or a uav key whose [[uav]] elements differ.
 std::string scenario_value(const Scenario& scenario, std::string_view key);
 
 // A listing of every key with its kind, default value and description, one per line, for a
-// `--help`-style listing.
+// `--help`-style listing: the section keys, then the element keys ("uav[K].energy_j"; default
+// "required" for a key every element must give).
 std::string scenario_key_help();
 
 }  // namespace isac

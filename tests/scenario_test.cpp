@@ -418,8 +418,29 @@ TEST(ScenarioValidate, EveryNumberMustBeFinite) {
     EXPECT_TRUE(contains(e, "nan")) << key << " gave: " << e;
     ++checked;
   }
+  // The element keys, on a scenario with one element per array ("uav[K].energy_j" as
+  // uav[0].energy_j): the same rule, the message naming the element.
+  Scenario fleet = parse_scenario_toml(
+      "[[uav]]\nuser = 0\n[[user]]\nposition = [1300, 1200]\n"
+      "[[target]]\nposition = [200, 1300]\nguess = [1200, 700]\n");
+  const nlohmann::json fleet_json = scenario_to_json(fleet);
+  for (const std::string& key : scenario_element_keys()) {
+    const std::string array = key.substr(0, key.find('['));
+    const std::string tail = key.substr(key.find("].") + 2);
+    const nlohmann::json& value = fleet_json[array][0][json_pointer_of(tail)];
+    if (!value.is_number_float() && !value.is_array()) continue;
+    const std::string name = array + "[0]." + tail;
+    const std::string e = error_of([&] {
+      Scenario s = fleet;
+      apply_override(s, name + "=" + (value.is_array() ? "[nan, 1]" : "nan"));
+      validate_scenario(s);
+    });
+    EXPECT_TRUE(contains(e, name + " = ")) << name << " gave: " << e;
+    EXPECT_TRUE(contains(e, "nan")) << name << " gave: " << e;
+    ++checked;
+  }
   // The keys whose C++ field is a double or a point, as `isac keys` lists their kinds (an account
-  // independent of the JSON types the loop above filters on): every one of them was checked.
+  // independent of the JSON types the loops above filter on): every one of them was checked.
   int real_keys = 0;
   const std::regex row(R"(^\S+\s+(number|\[x, y\])\s)");
   std::istringstream rows(scenario_key_help());
@@ -475,9 +496,10 @@ TEST(ScenarioValidate, EveryNumberHasAnUpperLimit) {
     EXPECT_TRUE(contains(e, fmt::format("{:g}", max))) << e;
     ++checked;
   }
-  // Every number and integer key but the seed (4 points and 5 strings are the others:
-  // design.method, design.scaling, design.objective, design.solver, design.starts).
-  EXPECT_EQ(checked, static_cast<int>(scenario_keys().size()) - 4 - 5 - 1);
+  // Every number and integer key but the seed (4 points and 6 strings are the others:
+  // design.method, design.scaling, design.objective, design.solver, design.starts,
+  // design.target_objective).
+  EXPECT_EQ(checked, static_cast<int>(scenario_keys().size()) - 4 - 6 - 1);
   EXPECT_TRUE(
       contains(override_error("uav.energy_j=1e308"), "uav.energy_j = 1e+308 must be <= 1e+09"));
 }
@@ -647,8 +669,9 @@ TEST(ScenarioJson, NestedObjectWithEveryKey) {
 TEST(ScenarioKeys, TableListsModelKeys) {
   const std::vector<std::string> keys = scenario_keys();
   // MODEL.md's 34 keys, and design.starts, objective, rate_floor_bps, rate_floor_fraction,
-  // crb_cap_m2, solver and uav.power.parasite_exponent
-  EXPECT_EQ(keys.size(), 34u + 7u);
+  // crb_cap_m2, solver, uav.power.parasite_exponent, and (issue 10) design.min_separation_m and
+  // design.target_objective
+  EXPECT_EQ(keys.size(), 34u + 9u);
   EXPECT_EQ(keys.front(), "channel.alpha0_db");
   EXPECT_EQ(keys.back(), "estimation.seed");
   const std::string help = scenario_key_help();
