@@ -175,5 +175,310 @@ TEST(MultiUavStage, MismatchedSizesAreNamedErrors) {
   EXPECT_THROW(MultiUavStageNlp(stage, {two, two}), std::invalid_argument);
 }
 
+// ---- Earlier stages, worst CRB, moving and shared users, parameters (issue 10, deliverable 2)
+
+// A later single-UAV stage: stage 1's straight path flown, the second stage from its end.
+StageSetup later_stage(const ModelConstants& k, int n_first, int n_second) {
+  StageSetup first = first_stage_setup(default_scenario());
+  first.n_waypoints = n_first;
+  const std::vector<Vec2> flown = initial_stage_path(k, first);
+  StageSetup s = first;
+  s.n_waypoints = n_second;
+  s.start = flown.back();
+  s.earlier_waypoints = flown;
+  for (int i : hover_indices(n_first, k.mu)) s.earlier_hover_points.push_back(flown[i]);
+  const int n_hover = static_cast<int>(s.earlier_hover_points.size());
+  s.energy_budget_j = first.energy_budget_j - path_energy_j(k, first.start, flown, n_hover);
+  s.target_estimate = {1100.0, 800.0};  // a new estimate after stage 1
+  return s;
+}
+
+// The single-UAV later stage as a MultiUavStage (earlier data by field, not by path).
+MultiUavStage as_multi(const ModelConstants& k, const StageSetup& s) {
+  MultiUavStage m;
+  m.scene = k.scene();
+  m.uavs = {k.uav()};
+  m.starts = {s.start};
+  m.energy_budgets_j = {s.energy_budget_j};
+  m.target_estimates = {s.target_estimate};
+  m.n_waypoints = s.n_waypoints;
+  m.eta = s.eta;
+  m.earlier_fims = {fim_of_points(k, s.earlier_hover_points, s.target_estimate)};
+  m.earlier_rate_sums_bps = {rate_sum_bps(k, s.earlier_waypoints)};
+  m.earlier_waypoints = static_cast<int>(s.earlier_waypoints.size());
+  return m;
+}
+
+// f and g of two compiled NLPs agree to `tol` relative at x and at noisy points around it.
+void expect_same_functions(const CompiledNlp& a, const CompiledNlp& b, std::vector<double> x,
+                           double tol) {
+  ASSERT_EQ(a.n(), b.n());
+  ASSERT_EQ(a.m(), b.m());
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.02);
+  for (int trial = 0; trial < 4; ++trial) {
+    EXPECT_LT(relative(b.objective(x.data()), a.objective(x.data())), tol) << trial;
+    std::vector<double> ga(static_cast<std::size_t>(a.m())), gb(ga.size());
+    a.constraints(x.data(), ga.data());
+    b.constraints(x.data(), gb.data());
+    for (std::size_t i = 0; i < ga.size(); ++i) {
+      EXPECT_NEAR(gb[i], ga[i], tol * std::max(1.0, std::abs(ga[i]))) << i;
+    }
+    for (double& v : x) v += noise(rng);
+  }
+}
+
+TEST(MultiUavStage, OneUavWithEarlierStagesIsTheSingleUavDirectNlp) {
+  const ModelConstants k = ModelConstants::from(default_scenario());
+  const StageSetup setup = later_stage(k, 25, 20);
+  ASSERT_GT(setup.earlier_hover_points.size(), 2u);
+  const std::vector<Vec2> path = initial_stage_path(k, setup);
+  const DirectStageNlp single(k, setup, path);
+  const MultiUavStage stage = as_multi(k, setup);
+  const MultiUavStageNlp multi(stage, {path});
+  const CompiledNlp a(single.nlp()), b(multi.nlp());
+  expect_same_functions(a, b, single.nlp().x_start(), 1e-9);
+  // The exact evaluation agrees with the single-UAV one.
+  const StageMetrics m = evaluate_stage(k, setup, stage_data(k, setup), path);
+  const MultiUavStageMetrics mm = evaluate_multi_uav_stage(stage, {path});
+  EXPECT_LT(relative(mm.objective, m.objective), 1e-12);
+  EXPECT_LT(relative(mm.crb_m2[0], m.crb_design_m2), 1e-12);
+  EXPECT_LT(relative(mm.rate_avg_bps[0], m.rate_avg_bps), 1e-12);
+  EXPECT_EQ(mm.energy_j[0], m.energy_j);
+  EXPECT_EQ(mm.feasible, m.feasible);
+  // The NLP's objective at the path is the exact evaluation's (no energy in J).
+  EXPECT_LT(relative(b.objective(multi.variables({path}).data()), mm.objective), 1e-12);
+}
+
+TEST(MultiUavStage, OneCompiledNlpServesEveryStageOfItsShape) {
+  const ModelConstants k = ModelConstants::from(default_scenario());
+  const StageSetup first = [] {
+    StageSetup s = first_stage_setup(default_scenario());
+    s.n_waypoints = 20;
+    return s;
+  }();
+  const StageSetup later = later_stage(k, 25, 20);
+  MultiUavStage a = as_multi(k, first), b = as_multi(k, later);
+  a.earlier_fims.clear(), a.earlier_rate_sums_bps.clear(), a.earlier_waypoints = 0;
+  a.min_separation_m = b.min_separation_m = 0.0;
+  a.eta = 0.3;  // the weights are parameters too
+  EXPECT_EQ(multi_uav_shape_key(a), multi_uav_shape_key(b));
+  const std::vector<Vec2> path = initial_stage_path(k, later);
+  const MultiUavStageNlp built_a(a, {path}), built_b(b, {path});
+  CompiledNlp reused(built_a.nlp());
+  reused.set_parameters(built_a.parameters(b));
+  expect_same_functions(CompiledNlp(built_b.nlp()), reused, built_b.nlp().x_start(), 1e-15);
+  // Another shape is refused by name.
+  MultiUavStage c = b;
+  c.target_objective = "worst";
+  try {
+    built_a.parameters(c);
+    ADD_FAILURE() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("shape"), std::string::npos) << e.what();
+  }
+}
+
+// Two UAVs, two targets, earlier stages: the scene of the checker test below.
+MultiUavStage two_by_two(const ModelConstants& k) {
+  UavConstants other = k.uav();
+  other.user = {200.0, 1300.0};
+  other.altitude_sq = 150.0 * 150.0;
+  MultiUavStage stage;
+  stage.scene = k.scene();
+  stage.uavs = {k.uav(), other};
+  stage.starts = {{300.0, 300.0}, {1300.0, 400.0}};
+  stage.energy_budgets_j = {7000.0, 7000.0};
+  stage.target_estimates = {{1200.0, 700.0}, {400.0, 900.0}};
+  stage.n_waypoints = 8;
+  stage.eta = 0.6;
+  stage.min_separation_m = 150.0;
+  stage.earlier_fims = {fim_of_points(k.scene(), k.uav(), {{200.0, 200.0}, {300.0, 250.0}},
+                                      stage.target_estimates[0]),
+                        fim_of_points(k.scene(), other, {{1400.0, 300.0}, {1300.0, 350.0}},
+                                      stage.target_estimates[1])};
+  stage.earlier_rate_sums_bps = {3.0e7, 2.5e7};
+  stage.earlier_waypoints = 10;
+  return stage;
+}
+
+std::vector<std::vector<Vec2>> straight_paths(const MultiUavStage& stage) {
+  std::vector<std::vector<Vec2>> paths;
+  for (std::size_t u = 0; u < stage.uavs.size(); ++u) {
+    StageSetup s;
+    s.start = stage.starts[u];
+    s.n_waypoints = stage.n_waypoints;
+    s.energy_budget_j = stage.energy_budgets_j[u];
+    s.target_estimate = stage.target_estimates[0];
+    paths.push_back(initial_stage_path(ModelConstants(stage.scene, stage.uavs[u]), s));
+  }
+  return paths;
+}
+
+TEST(MultiUavStage, MovingUserRatesUseTheUserOfEachSlot) {
+  const ModelConstants k = ModelConstants::from(default_scenario());
+  MultiUavStage fixed = two_by_two(k);
+  const std::vector<std::vector<Vec2>> paths = straight_paths(fixed);
+  // Tracks that stand at the fixed users: the same functions as without tracks.
+  MultiUavStage standing = fixed;
+  for (const UavConstants& u : fixed.uavs) {
+    standing.user_tracks.push_back(std::vector<Vec2>(fixed.n_waypoints, u.user));
+  }
+  EXPECT_NE(multi_uav_shape_key(fixed), multi_uav_shape_key(standing));
+  const MultiUavStageNlp a(fixed, paths), b(standing, paths);
+  ASSERT_EQ(b.user_track_blocks().size(), 2u);
+  EXPECT_EQ(b.user_track_blocks()[1].name, "uav2.user_track");
+  expect_same_functions(CompiledNlp(a.nlp()), CompiledNlp(b.nlp()), a.nlp().x_start(), 1e-14);
+  // A moving user: the objective is the sum of the rates to the user where it is at each slot.
+  MultiUavStage moving = fixed;
+  moving.user_tracks.assign(2, {});
+  for (int i = 0; i < fixed.n_waypoints; ++i) {
+    moving.user_tracks[0].push_back({1300.0 - 40.0 * i, 1200.0});
+    moving.user_tracks[1].push_back({200.0, 1300.0 - 30.0 * i});
+  }
+  const MultiUavStageNlp c(moving, paths);
+  const double j = CompiledNlp(c.nlp()).objective(c.variables(paths).data());
+  double rates = 0.0;
+  for (std::size_t u = 0; u < 2; ++u) {
+    double sum = moving.earlier_rate_sums_bps[u];
+    for (int i = 0; i < fixed.n_waypoints; ++i) {
+      UavConstants at = moving.uavs[u];
+      at.user = moving.user_tracks[u][i];
+      sum += rate_sum_bps(moving.scene, at, {paths[u][i]});
+    }
+    rates += sum / (moving.earlier_waypoints + moving.n_waypoints);
+  }
+  const MultiUavStageMetrics m = evaluate_multi_uav_stage(moving, paths);
+  const double expected =
+      moving.eta * (m.crb_m2[0] + m.crb_m2[1]) - (1.0 - moving.eta) / k.bandwidth_hz * rates;
+  EXPECT_LT(relative(j, expected), 1e-12);
+  EXPECT_LT(relative(m.objective, expected), 1e-12);
+  // And it differs from the fixed users' objective (the track is used).
+  EXPECT_GT(relative(j, CompiledNlp(a.nlp()).objective(a.variables(paths).data())), 1e-6);
+}
+
+TEST(MultiUavStage, ASharedUserReceivesTheSumOfBothUavsRates) {
+  const ModelConstants k = ModelConstants::from(default_scenario());
+  MultiUavStage stage = two_by_two(k);
+  stage.uavs[1].user = stage.uavs[0].user;  // both serve user 0, each on its own channel
+  stage.earlier_rate_sums_bps.clear();
+  stage.earlier_waypoints = 0;
+  const std::vector<std::vector<Vec2>> paths = straight_paths(stage);
+  const MultiUavStageNlp problem(stage, paths);
+  const double j = CompiledNlp(problem.nlp()).objective(problem.variables(paths).data());
+  // What the user receives: UAV 1's mean rate plus UAV 2's, each from its own altitude.
+  const double n = stage.n_waypoints;
+  const double received = rate_sum_bps(k.scene(), stage.uavs[0], paths[0]) / n +
+                          rate_sum_bps(k.scene(), stage.uavs[1], paths[1]) / n;
+  const MultiUavStageMetrics m = evaluate_multi_uav_stage(stage, paths);
+  EXPECT_LT(relative(m.rate_avg_bps[0] + m.rate_avg_bps[1], received), 1e-12);
+  const double expected =
+      stage.eta * (m.crb_m2[0] + m.crb_m2[1]) - (1.0 - stage.eta) / k.bandwidth_hz * received;
+  EXPECT_LT(relative(j, expected), 1e-12);
+}
+
+TEST(MultiUavStage, WorstCrbIsAnEpigraphVariable) {
+  const ModelConstants k = ModelConstants::from(default_scenario());
+  MultiUavStage stage = two_by_two(k);
+  stage.target_objective = "worst";
+  const std::vector<std::vector<Vec2>> paths = straight_paths(stage);
+  const MultiUavStageNlp problem(stage, paths);
+  ASSERT_TRUE(problem.worst_crb_block().has_value());
+  EXPECT_EQ(problem.worst_crb_block()->name, "worst_crb");
+  EXPECT_EQ(problem.nlp().n_variables(), 2 * 2 * stage.n_waypoints + 1);
+  const CompiledNlp c(problem.nlp());
+  // The start sets t to the largest CRB~: the epigraph rows are <= 0 there, one of them 0, and
+  // J is the exact evaluation's.
+  const std::vector<double> x = problem.variables(paths);
+  const MultiUavStageMetrics m = evaluate_multi_uav_stage(stage, paths);
+  EXPECT_EQ(problem.worst_crb_block()->of(x)[0], std::max(m.crb_m2[0], m.crb_m2[1]));
+  EXPECT_LT(relative(c.objective(x.data()), m.objective), 1e-12);
+  std::vector<double> g(static_cast<std::size_t>(c.m()));
+  c.constraints(x.data(), g.data());
+  const std::vector<std::string>& names = problem.nlp().constraint_names();
+  int epigraph_rows = 0;
+  double largest = -kInfinity;
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    if (names[i].rfind("worst_crb_", 0) != 0) continue;
+    ++epigraph_rows;
+    EXPECT_LE(g[i], 1e-12 * m.crb_m2[0]) << names[i];
+    largest = std::max(largest, g[i]);
+  }
+  EXPECT_EQ(epigraph_rows, 2);
+  EXPECT_NEAR(largest, 0.0, 1e-12 * std::max(m.crb_m2[0], m.crb_m2[1]));
+}
+
+TEST(MultiUavStage, DerivativesPassTheCheckerWithEarlierStagesWorstCrbAndTracks) {
+  const ModelConstants k = ModelConstants::from(default_scenario());
+  MultiUavStage stage = two_by_two(k);
+  stage.target_objective = "worst";
+  stage.user_tracks.assign(2, {});
+  for (int i = 0; i < stage.n_waypoints; ++i) {
+    stage.user_tracks[0].push_back({1300.0 - 25.0 * i, 1200.0 - 10.0 * i});
+    stage.user_tracks[1].push_back({200.0 + 15.0 * i, 1300.0});
+  }
+  const MultiUavStageNlp problem(stage, straight_paths(stage));
+  const CompiledNlp c(problem.nlp());
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<double> lambda(static_cast<std::size_t>(c.m()));
+  for (double& l : lambda) l = u(rng);
+  std::vector<double> x = problem.nlp().x_start();
+  for (double& v : x) v += 0.01 * u(rng);
+  const std::vector<CheckReport> reports = check_nlp(c, x, lambda, 1.0, 1e-4);
+  EXPECT_EQ(reports.size(), 6u);
+  for (const CheckReport& r : reports) {
+    EXPECT_TRUE(r.passed) << r.what << ": " << r.max_rel_error;
+    EXPECT_GT(r.entries_checked, 0) << r.what;
+  }
+}
+
+TEST(MultiUavStage, BadEarlierDataTracksAndObjectiveAreNamedErrors) {
+  const ModelConstants k = ModelConstants::from(default_scenario());
+  const MultiUavStage good = two_by_two(k);
+  const std::vector<std::vector<Vec2>> paths = straight_paths(good);
+  const auto expect_error = [&](MultiUavStage s, const std::string& needle) {
+    try {
+      MultiUavStageNlp bad(s, paths);
+      ADD_FAILURE() << "no error for " << needle;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  MultiUavStage s = good;
+  s.earlier_fims.pop_back();
+  expect_error(s, "earlier_fims has 1 entries, expected none (first stage) or one per target (2)");
+  s = good;
+  s.earlier_rate_sums_bps = {1.0, 2.0, 3.0};
+  expect_error(s, "earlier_rate_sums_bps has 3 entries");
+  s = good;
+  s.earlier_rate_sums_bps[1] = -1.0;
+  expect_error(s, "earlier_rate_sums_bps[1] = -1: expected >= 0");
+  s = good;
+  s.earlier_waypoints = -2;
+  expect_error(s, "earlier_waypoints = -2: expected >= 0");
+  s = good;
+  s.user_tracks = {std::vector<Vec2>(8), std::vector<Vec2>(7)};
+  expect_error(s, "user_tracks[1] has 7 positions, expected n_waypoints = 8");
+  s = good;
+  s.user_tracks = {std::vector<Vec2>(8)};
+  expect_error(s, "user_tracks has 1 entries");
+  s = good;
+  s.target_objective = "mean";
+  expect_error(s, "target_objective = 'mean': expected sum or worst");
+  s = good;
+  s.eta = 1.5;
+  expect_error(s, "eta = 1.5: expected in [0, 1]");
+  s = good;
+  s.energy_budgets_j[0] = 0.0;
+  expect_error(s, "energy_budgets_j[0] = 0: expected > 0");
+  s = good;
+  s.vstr_mps = {20.0};
+  expect_error(s, "vstr_mps has 1 entries");
+  s = good;
+  s.target_estimates.clear();
+  s.earlier_fims.clear();
+  expect_error(s, "target_estimates is empty");
+}
 }  // namespace
 }  // namespace isac
