@@ -6,8 +6,23 @@
 //    energy with the exact P(V), within kFeasibilityTolerance relative) and keep every pair of
 //    UAVs at least min_separation_m apart at every slot (same tolerance); when a solver ends
 //    on a point that is not, the best feasible point met is returned and `fell_back` is set.
+//    The points met are the start paths (problems/fleet_paths.hpp) and every solver end point;
+//    the solver's inner iterates are not seen. Only when none of them is feasible (a
+//    separation the start paths could not keep and no solve reached) is an infeasible point
+//    returned: the one of least violation, with `feasible` false and `success` false.
 //  - A solver failure is never hidden: `status` carries the solver's status, `success` false.
-//  - Throws std::invalid_argument only for invalid input (the stage's sizes, an unknown method).
+//  - Throws std::invalid_argument only for invalid input (the stage's sizes, an unknown method
+//    or start family).
+//
+// Method "direct": the exact NLP by the solver of options.design.solver (the registry of
+// solvers/solver_registry.hpp; its options by the registry's names) from every start family
+// of options.design.starts (empty: {"straight", "user"}, DirectDesigner's default), each with
+// the objective scale hint of the single-UAV direct designer and, when the solver fails and has
+// one, its robust strategy; the best feasible design that reports success is kept (ties: the
+// earlier family), else the best feasible one. One compiled NLP per stage shape and thread is
+// reused (options.design.reuse_compiled_nlp). With U = 1, T = 1, a fixed user and "sum" it is
+// the single-UAV direct designer without its last rung (the SCA rescue).
+// Method "sca": the fleet SCA (branch fleet-sca; until it is merged, a named error).
 #pragma once
 
 #include <string>
@@ -33,12 +48,19 @@ struct FleetStageDesign {
   bool success = false;
   bool fell_back = false;
   double solve_s = 0.0;
+  // The exact-model check of the design kept (evaluate_multi_uav_stage): false only in the
+  // case the contract names (no feasible point met).
+  bool feasible = false;
+  double max_relative_violation = 0.0;
 };
 
 struct FleetDesignOptions {
   std::string method = "direct";  // "direct" | "sca"
   DesignOptions design;           // solver, its options, SCA options, starts
 };
+
+// The fleet's design methods, "direct" first.
+std::vector<std::string> fleet_design_methods();
 
 FleetStageDesign design_fleet_stage(const MultiUavStage& stage, const FleetDesignOptions& options);
 

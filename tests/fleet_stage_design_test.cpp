@@ -1,0 +1,297 @@
+// design_fleet_stage (solvers/fleet_stage_design.hpp) and the fleet start paths
+// (problems/fleet_paths.hpp): U = 1 is the single-UAV direct design; a mirror-symmetric
+// two-UAV scene gives a mirror-symmetric design whose separation binds and holds under the
+// exact model; a shared user; the worst-CRB objective against the sum; the fall-back on a
+// solver failure; named errors.
+#include "isac/solvers/fleet_stage_design.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "isac/problems/fleet_paths.hpp"
+#include "isac/problems/stage.hpp"
+
+namespace isac {
+namespace {
+
+double relative(double a, double b) { return std::abs(a - b) / std::max(std::abs(b), 1e-300); }
+double distance(const Vec2& a, const Vec2& b) { return std::hypot(a[0] - b[0], a[1] - b[1]); }
+Vec2 mirrored(const Vec2& p, double lx) { return {lx - p[0], p[1]}; }
+
+ModelConstants constants() { return ModelConstants::from(default_scenario()); }
+
+MultiUavStage single_as_fleet(const ModelConstants& k, const StageSetup& s) {
+  MultiUavStage m;
+  m.scene = k.scene();
+  m.uavs = {k.uav()};
+  m.starts = {s.start};
+  m.energy_budgets_j = {s.energy_budget_j};
+  m.target_estimates = {s.target_estimate};
+  m.n_waypoints = s.n_waypoints;
+  m.eta = s.eta;
+  m.vstr_mps = {s.vstr_mps};
+  if (!s.earlier_waypoints.empty()) {
+    m.earlier_fims = {fim_of_points(k, s.earlier_hover_points, s.target_estimate)};
+    m.earlier_rate_sums_bps = {rate_sum_bps(k, s.earlier_waypoints)};
+    m.earlier_waypoints = static_cast<int>(s.earlier_waypoints.size());
+  }
+  return m;
+}
+
+// Stage 2 of a mission whose stage 1 flew its straight path (N = 25), N = 20 here.
+StageSetup second_stage(const ModelConstants& k) {
+  StageSetup first = first_stage_setup(default_scenario());
+  const std::vector<Vec2> flown = initial_stage_path(k, first);
+  StageSetup s = first;
+  s.n_waypoints = 20;
+  s.start = flown.back();
+  s.earlier_waypoints = flown;
+  for (int i : hover_indices(first.n_waypoints, k.mu)) s.earlier_hover_points.push_back(flown[i]);
+  s.energy_budget_j =
+      first.energy_budget_j -
+      path_energy_j(k, first.start, flown, static_cast<int>(s.earlier_hover_points.size()));
+  s.target_estimate = {1100.0, 800.0};
+  return s;
+}
+
+// The mirror scene of tests/multi_uav_stage_test.cpp: bases 150 m apart, users 100 m apart,
+// the target on the axis x = 750 m; both UAVs head for the axis and a 200 m separation binds.
+MultiUavStage mirror_scene(const ModelConstants& k) {
+  const double lx = k.lx;
+  UavConstants left = k.uav(), right = k.uav();
+  left.user = {700.0, 1200.0};
+  right.user = mirrored(left.user, lx);
+  MultiUavStage stage;
+  stage.scene = k.scene();
+  stage.uavs = {left, right};
+  stage.starts = {{675.0, 100.0}, mirrored({675.0, 100.0}, lx)};
+  stage.energy_budgets_j = {12000.0, 12000.0};
+  stage.target_estimates = {{lx / 2.0, 450.0}};
+  stage.n_waypoints = 10;
+  stage.eta = 0.8;
+  stage.min_separation_m = 200.0;
+  return stage;
+}
+
+void expect_exactly_feasible(const MultiUavStage& stage, const FleetStageDesign& d) {
+  const MultiUavStageMetrics m = evaluate_multi_uav_stage(stage, d.waypoints);
+  EXPECT_TRUE(m.feasible) << "violation " << m.max_relative_violation;
+  EXPECT_TRUE(d.feasible);
+  for (std::size_t u = 0; u < stage.uavs.size(); ++u) {
+    EXPECT_LE(m.max_speed_mps[u], stage.uavs[u].vmax_mps * (1.0 + kFeasibilityTolerance)) << u;
+    EXPECT_LE(m.energy_j[u], stage.energy_budgets_j[u] * (1.0 + kFeasibilityTolerance)) << u;
+    EXPECT_EQ(m.energy_j[u], d.energy_j[u]) << u;
+    EXPECT_EQ(m.rate_avg_bps[u], d.rate_avg_bps[u]) << u;
+  }
+  if (stage.uavs.size() > 1 && stage.min_separation_m > 0.0) {
+    EXPECT_GE(m.min_distance_m, stage.min_separation_m * (1.0 - kFeasibilityTolerance));
+  }
+  EXPECT_EQ(m.objective, d.objective);
+  EXPECT_EQ(m.crb_m2, d.crb_m2);
+}
+
+TEST(FleetPaths, OneUavGetsTheSingleUavStartPaths) {
+  const ModelConstants k = constants();
+  const StageSetup s = second_stage(k);
+  const MultiUavStage stage = single_as_fleet(k, s);
+  for (const std::string& family : fleet_start_families()) {
+    const FleetStartPaths p = fleet_start_paths(stage, family);
+    ASSERT_EQ(p.paths.size(), 1u);
+    EXPECT_EQ(p.paths[0], start_path(k, s, family)) << family;
+    EXPECT_TRUE(p.separated);
+    EXPECT_FALSE(p.pushed);
+  }
+  EXPECT_THROW(fleet_start_paths(stage, "loop"), std::invalid_argument);
+}
+
+TEST(FleetPaths, PathsThatMeetArePushedApartWithinTheirLimits) {
+  // Two UAVs 120 m apart serving one user at x = 750 m: their user paths converge on it.
+  const ModelConstants k = constants();
+  MultiUavStage stage = mirror_scene(k);
+  stage.uavs[0].user = stage.uavs[1].user = {750.0, 1200.0};
+  stage.starts = {{690.0, 600.0}, {810.0, 600.0}};
+  stage.n_waypoints = 25;
+  stage.min_separation_m = 100.0;
+  const FleetStartPaths p = fleet_start_paths(stage, "user");
+  EXPECT_TRUE(p.pushed) << p.note;
+  EXPECT_TRUE(p.separated) << p.note;
+  EXPECT_GE(p.min_distance_m, 100.0);
+  const MultiUavStageMetrics m = evaluate_multi_uav_stage(stage, p.paths);
+  EXPECT_TRUE(m.feasible) << m.max_relative_violation;
+  for (std::size_t i = 0; i < p.paths[0].size(); ++i) {  // pushed symmetrically
+    EXPECT_NEAR(p.paths[1][i][0], k.lx - p.paths[0][i][0], 1e-9);
+    EXPECT_NEAR(p.paths[1][i][1], p.paths[0][i][1], 1e-9);
+  }
+  // From one point, 100 m apart after the first 1.5 s step needs 50 m sideways on top of a
+  // 30 m step: more than Vmax Tf = 45 m. The paths stay as the family made them, and say so.
+  stage.starts = {{750.0, 600.0}, {750.0, 600.0}};
+  const FleetStartPaths q = fleet_start_paths(stage, "user");
+  EXPECT_FALSE(q.separated);
+  EXPECT_FALSE(q.pushed);
+  EXPECT_NE(q.note.find("breaks the speed or energy limit of uav[0], uav[1]"), std::string::npos)
+      << q.note;
+}
+
+TEST(FleetStageDesign, OneUavIsTheSingleUavDirectDesign) {
+  // Same NLP values (tests/multi_uav_stage_test.cpp: to 1e-9), same start paths, same solver
+  // options and hints: Ipopt takes the same steps, so the objectives agree to the rounding of
+  // the two graphs' evaluation order, far inside Ipopt's tolerance (1e-8 on the scaled
+  // problem). 1e-9 relative is asserted.
+  const ModelConstants k = constants();
+  for (const StageSetup& s : {first_stage_setup(default_scenario()), second_stage(k)}) {
+    const StageDesign single = make_stage_designer("direct")->design(k, s);
+    ASSERT_TRUE(single.success) << single.status;
+    const MultiUavStage stage = single_as_fleet(k, s);
+    const FleetStageDesign fleet = design_fleet_stage(stage, {});
+    ASSERT_TRUE(fleet.success) << fleet.status;
+    EXPECT_EQ(fleet.method, "direct");
+    EXPECT_EQ(fleet.start, single.start);
+    EXPECT_LT(relative(fleet.objective, single.metrics.objective), 1e-9)
+        << fleet.objective << " vs " << single.metrics.objective;
+    EXPECT_LT(relative(fleet.crb_m2[0], single.metrics.crb_design_m2), 1e-6);
+    EXPECT_LT(relative(fleet.rate_avg_bps[0], single.metrics.rate_avg_bps), 1e-6);
+    EXPECT_TRUE(std::isinf(fleet.min_distance_m));
+    EXPECT_FALSE(fleet.fell_back);
+    EXPECT_GT(fleet.iterations, 0);
+    EXPECT_GT(fleet.solve_s, 0.0);
+    expect_exactly_feasible(stage, fleet);
+  }
+}
+
+TEST(FleetStageDesign, MirrorSymmetricSceneGivesAMirrorSymmetricDesignWithABindingSeparation) {
+  const ModelConstants k = constants();
+  const MultiUavStage stage = mirror_scene(k);
+  const FleetStageDesign d = design_fleet_stage(stage, {});
+  ASSERT_TRUE(d.success) << d.status;
+  expect_exactly_feasible(stage, d);
+  ASSERT_EQ(d.waypoints.size(), 2u);
+  for (int i = 0; i < stage.n_waypoints; ++i) {
+    const Vec2 m = mirrored(d.waypoints[0][i], k.lx);
+    EXPECT_NEAR(d.waypoints[1][i][0], m[0], 1e-4) << "waypoint " << i + 1;
+    EXPECT_NEAR(d.waypoints[1][i][1], m[1], 1e-4) << "waypoint " << i + 1;
+  }
+  EXPECT_NEAR(d.rate_avg_bps[0], d.rate_avg_bps[1], 1e-6 * d.rate_avg_bps[0]);
+  EXPECT_NEAR(d.energy_j[0], d.energy_j[1], 1e-6 * d.energy_j[0]);
+  // The separation binds (to Ipopt's tolerance) and holds under the exact model.
+  EXPECT_GE(d.min_distance_m, 200.0 * (1.0 - kFeasibilityTolerance));
+  EXPECT_LT(d.min_distance_m, 200.0 * (1.0 + 1e-4));
+  // Without it the UAVs come closer: the constraint is what keeps them apart.
+  MultiUavStage free = stage;
+  free.min_separation_m = 0.0;
+  const FleetStageDesign f = design_fleet_stage(free, {});
+  ASSERT_TRUE(f.success) << f.status;
+  EXPECT_LT(f.min_distance_m, 190.0);
+  EXPECT_LT(f.objective, d.objective);
+}
+
+TEST(FleetStageDesign, ASharedUserGetsBothUavsAndTheSeparationHolds) {
+  // Communication only (eta = 0), both UAVs serve the same user: each flies to it on its own
+  // channel, and the separation keeps them apart around it.
+  const ModelConstants k = constants();
+  MultiUavStage stage = mirror_scene(k);
+  const Vec2 user{750.0, 700.0};
+  stage.uavs[0].user = stage.uavs[1].user = user;
+  stage.eta = 0.0;
+  stage.n_waypoints = 15;
+  stage.min_separation_m = 100.0;
+  const FleetStageDesign d = design_fleet_stage(stage, {});
+  ASSERT_TRUE(d.success) << d.status;
+  expect_exactly_feasible(stage, d);
+  EXPECT_GE(d.min_distance_m, 100.0 * (1.0 - kFeasibilityTolerance));
+  EXPECT_LT(d.min_distance_m, 100.0 * (1.0 + 1e-4));  // they would meet on the user otherwise
+  for (const std::vector<Vec2>& w : d.waypoints) {
+    EXPECT_LT(distance(w.back(), user), 50.0 + 1.0);  // at the user, half the separation off
+  }
+  // The user receives the sum; J is minus its 1/B-scaled value.
+  EXPECT_LT(relative(d.objective, -(d.rate_avg_bps[0] + d.rate_avg_bps[1]) / k.bandwidth_hz),
+            1e-12);
+}
+
+TEST(FleetStageDesign, WorstCrbDesignLowersTheLargestCrb) {
+  // Two UAVs, two targets, one far from both starts: the sum design serves the near target
+  // well and leaves the far one with the larger CRB~; the worst-CRB design lowers the largest.
+  const ModelConstants k = constants();
+  UavConstants a = k.uav(), b = k.uav();
+  a.user = {300.0, 1200.0};
+  b.user = {1200.0, 1200.0};
+  MultiUavStage sum;
+  sum.scene = k.scene();
+  sum.uavs = {a, b};
+  sum.starts = {{200.0, 200.0}, {500.0, 200.0}};
+  sum.energy_budgets_j = {12000.0, 12000.0};
+  sum.target_estimates = {{400.0, 500.0}, {1200.0, 700.0}};
+  sum.n_waypoints = 15;
+  sum.eta =
+      1.0;  // CRB~ of 0.01-0.1 m^2 against rate terms of ~8: sensing only, or the rate decides
+  sum.min_separation_m = 50.0;
+  MultiUavStage worst = sum;
+  worst.target_objective = "worst";
+  const FleetStageDesign ds = design_fleet_stage(sum, {}), dw = design_fleet_stage(worst, {});
+  ASSERT_TRUE(ds.success) << ds.status;
+  ASSERT_TRUE(dw.success) << dw.status;
+  expect_exactly_feasible(sum, ds);
+  expect_exactly_feasible(worst, dw);
+  const auto largest = [](const std::vector<double>& v) {
+    return *std::max_element(v.begin(), v.end());
+  };
+  EXPECT_LT(largest(dw.crb_m2), largest(ds.crb_m2));
+  // And each design is the better one under its own objective.
+  EXPECT_LE(dw.objective, evaluate_multi_uav_stage(worst, ds.waypoints).objective);
+  EXPECT_LE(ds.objective, evaluate_multi_uav_stage(sum, dw.waypoints).objective);
+}
+
+TEST(FleetStageDesign, ASolverFailureFallsBackToTheBestFeasiblePointMet) {
+  const ModelConstants k = constants();
+  const MultiUavStage stage = mirror_scene(k);
+  FleetDesignOptions o;
+  o.design.solver_options["max_iterations"] = 2;
+  const FleetStageDesign d = design_fleet_stage(stage, o);
+  EXPECT_FALSE(d.success) << d.status;
+  EXPECT_NE(d.status.find("Maximum_Iterations_Exceeded"), std::string::npos) << d.status;
+  expect_exactly_feasible(stage, d);
+  if (d.fell_back) {  // the kept point is the start path of its family
+    EXPECT_EQ(d.waypoints, fleet_start_paths(stage, d.start).paths);
+  }
+}
+
+TEST(FleetStageDesign, UnknownMethodsStartsAndBadStagesAreNamedErrors) {
+  const ModelConstants k = constants();
+  const MultiUavStage stage = mirror_scene(k);
+  const auto message = [&](const FleetDesignOptions& o, const MultiUavStage& s) {
+    try {
+      design_fleet_stage(s, o);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  FleetDesignOptions o;
+  o.method = "sca";
+  EXPECT_EQ(message(o, stage).rfind("method sca: ", 0), 0u) << message(o, stage);
+  o.method = "gradient";
+  EXPECT_NE(message(o, stage).find("method 'gradient' is not one of: direct, sca"),
+            std::string::npos)
+      << message(o, stage);
+  o.method = "direct";
+  o.design.starts = {"straight", "loop"};
+  EXPECT_NE(message(o, stage).find("start family 'loop' is not one of: straight, user"),
+            std::string::npos)
+      << message(o, stage);
+  MultiUavStage bad = stage;
+  bad.energy_budgets_j.pop_back();
+  EXPECT_NE(message({}, bad).find("starts and energy_budgets_j must have one entry per UAV (2)"),
+            std::string::npos)
+      << message({}, bad);
+  bad = stage;
+  bad.n_waypoints = 0;
+  EXPECT_NE(message({}, bad).find("n_waypoints = 0: expected >= 1"), std::string::npos)
+      << message({}, bad);
+}
+
+}  // namespace
+}  // namespace isac
