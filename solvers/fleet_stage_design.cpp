@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "isac/problems/fleet_paths.hpp"
+#include "isac/solvers/kkt_certificate.hpp"
 #include "isac/solvers/solver_registry.hpp"
 
 namespace isac {
@@ -64,12 +65,26 @@ double magnitude(const MultiUavStage& s, const MultiUavStageMetrics& m) {
   return std::abs(s.eta * sensing) + std::abs((1.0 - s.eta) / s.scene.bandwidth_hz * rates);
 }
 
+// A success of a solver without a first-order test of its own (NLopt's tests are on changes
+// of f and x) counts only when the point is certified KKT on the same NLP, as the single-UAV
+// designers do (solvers/stage_design.cpp, kDesignKktTolerance there).
+bool certified(const NlpSolver& solver, const CompiledNlp& nlp, const std::vector<double>& x,
+               double size, std::string& status) {
+  if (solver.tests_first_order()) return true;
+  CertificateOptions o;
+  if (std::isfinite(size) && size > 0.0) o.objective_scale = 1.0 / size;
+  o.kkt_tolerance = 1e-4;
+  const Certificate c = certify(nlp, x, {}, {}, {}, o);
+  if (c.verdict != "not-kkt") return true;
+  status += " (not a KKT point: stationarity " + std::to_string(c.stationarity) + ")";
+  return false;
+}
+
 // A point met, with what is known of it.
 struct Candidate {
   std::vector<std::vector<Vec2>> waypoints;
   MultiUavStageMetrics metrics;
   bool success = false;  // a solver end point that reported success
-  bool from_solver = false;
   std::string family;
 };
 
@@ -108,7 +123,7 @@ FleetStageDesign design_direct(const MultiUavStage& stage, const DesignOptions& 
   bool best_is_a_start = false;
   for (const std::string& family : families) {
     const FleetStartPaths start = fleet_start_paths(stage, family);
-    Candidate c0{start.paths, evaluate_multi_uav_stage(stage, start.paths), false, false, family};
+    Candidate c0{start.paths, evaluate_multi_uav_stage(stage, start.paths), false, family};
     std::string status = family + ": " + (start.note.empty() ? "" : start.note + "; ");
     SolveHints first;
     first.objective_scale = direct_objective_scale(magnitude(stage, c0.metrics));
@@ -128,9 +143,11 @@ FleetStageDesign design_direct(const MultiUavStage& stage, const DesignOptions& 
       d.iterations += s.iterations;
       d.inner_iterations += s.iterations;
       status += (a == 0 ? "" : ", then ") + s.status + attempts[a].second;
+      const bool success =
+          s.success && certified(*solver, compiled, s.x, magnitude(stage, c0.metrics), status);
       if (!s.x.empty()) {
         const std::vector<std::vector<Vec2>> w = problem.waypoints(s.x);
-        Candidate c{w, evaluate_multi_uav_stage(stage, w), s.success, true, family};
+        Candidate c{w, evaluate_multi_uav_stage(stage, w), success, family};
         // A solver point replaces the family's best point met when it ranks better (a
         // feasible success beats any failure; among feasible points the lower objective).
         if (better(c, kept)) {
@@ -138,7 +155,7 @@ FleetStageDesign design_direct(const MultiUavStage& stage, const DesignOptions& 
           solver_point_kept = true;
         }
       }
-      if (s.success) break;
+      if (success) break;
     }
     if (!solver_point_kept && kept.metrics.feasible) status += " (kept the start path)";
     d.status += (d.status.empty() ? "" : "; ") + status;
