@@ -1,5 +1,7 @@
 // `isac check`: the derivative checker on the scenario's problems (stage 1, direct NLP and the
-// SCA subproblem), at the initial path and at seeded random feasible-ish points.
+// SCA subproblem), at the initial path and at seeded random feasible-ish points. A fleet
+// scenario ([[uav]], [[user]], [[target]]; docs/MULTI_UAV.md) checks its first-stage
+// multi-UAV direct NLP from the straight fleet start paths.
 #include <fmt/format.h>
 
 #include <iostream>
@@ -9,6 +11,9 @@
 
 #include "cli_common.hpp"
 #include "isac/problems/direct_stage_nlp.hpp"
+#include "isac/problems/fleet.hpp"
+#include "isac/problems/fleet_paths.hpp"
+#include "isac/problems/multi_uav_stage_nlp.hpp"
 #include "isac/problems/nlp_checker.hpp"
 #include "isac/problems/sca_stage_problem.hpp"
 
@@ -53,6 +58,36 @@ bool check_problem(const std::string& title, const Nlp& nlp, const CheckFlags& f
   return ok;
 }
 
+// The fleet's first stage: every UAV from its base with all its energy, the targets' guesses,
+// the users where they are at each slot (a moving user's track).
+MultiUavStage first_fleet_stage(const Scenario& s) {
+  const Fleet fleet = fleet_of(s);
+  MultiUavStage stage;
+  stage.scene = scene_constants(s, fleet);
+  bool moving = false;
+  for (const UserParams& user : fleet.users)
+    moving = moving || user.velocity_mps[0] != 0.0 || user.velocity_mps[1] != 0.0;
+  for (int u = 0; u < fleet.n_uavs(); ++u) {
+    const FleetUavParams& p = fleet.uavs[static_cast<std::size_t>(u)];
+    stage.uavs.push_back(uav_constants(fleet, u));
+    stage.starts.push_back(p.base);
+    stage.energy_budgets_j.push_back(p.energy_j);
+    stage.vstr_mps.push_back(p.vstr_mps);
+    if (!moving) continue;
+    std::vector<Vec2> track;
+    for (int n = 1; n <= s.design.n_stage; ++n)
+      track.push_back(user_position_at(fleet.users[static_cast<std::size_t>(p.user)], stage.scene,
+                                       waypoint_time_s(stage.scene, n)));
+    stage.user_tracks.push_back(std::move(track));
+  }
+  for (const TargetParams& target : fleet.targets) stage.target_estimates.push_back(target.guess);
+  stage.n_waypoints = s.design.n_stage;
+  stage.eta = s.design.eta;
+  stage.min_separation_m = fleet.min_separation_m;
+  stage.target_objective = fleet.target_objective;
+  return stage;
+}
+
 }  // namespace
 
 Command add_check_command(CLI::App& root) {
@@ -70,9 +105,21 @@ Command add_check_command(CLI::App& root) {
       ->capture_default_str();
   return {cmd, [f] {
             const Scenario s = load_scenario(f->scenario);
+            std::mt19937_64 rng(f->seed);
+            if (!s.fleet.empty()) {  // load_scenario leaves a one-UAV fleet in the [uav] keys
+              const MultiUavStage stage = first_fleet_stage(s);
+              const MultiUavStageNlp nlp(stage, fleet_start_paths(stage, "straight").paths);
+              const bool ok =
+                  check_problem(fmt::format("multi-UAV direct P2(1) ({} UAVs, {} target{}, {})",
+                                            stage.uavs.size(), stage.target_estimates.size(),
+                                            stage.target_estimates.size() == 1 ? "" : "s",
+                                            stage.target_objective),
+                                nlp.nlp(), *f, rng);
+              std::cout << (ok ? "\nall derivative checks passed\n" : "\nSOME CHECKS FAILED\n");
+              return ok ? kExitOk : kExitSolverFailure;
+            }
             const ModelConstants k = ModelConstants::from(s);
             const StageSetup setup = first_stage_setup(s);
-            std::mt19937_64 rng(f->seed);
             const DirectStageNlp direct(k, setup, initial_stage_path(k, setup));
             const ScaStageProblem sca(k, setup);
             bool ok = check_problem("direct P2(1)", direct.nlp(), *f, rng);
