@@ -870,6 +870,10 @@ void apply_array(Array a, const toml::node& node, std::string_view source, Scena
   const std::string_view an = array_name(a);
   const toml::array* list = node.as_array();
   at_node(node, source, [&] {
+    if (node.is_table())
+      throw ScenarioError(fmt::format(
+          "[{}] is a table: the {}s are an array of tables, write [[{}]] (one table per {})", an,
+          an, an, an));
     if (list == nullptr)
       throw ScenarioError(
           fmt::format("{} = {}: expected an array of tables, one [[{}]] table per {}{}", an,
