@@ -567,6 +567,23 @@ TEST(FleetScenarioKeys, ElementKeysComeFromTheTable) {
   for (const std::string& key : scenario_keys()) EXPECT_FALSE(contains(key, "[")) << key;
 }
 
+// docs/CLI.md's fleet example is a valid scenario, with the elements it describes.
+TEST(FleetScenarioDocs, TheCliExampleLoads) {
+  std::ifstream in(std::string(ISAC_SOURCE_DIR) + "/docs/CLI.md");
+  const std::string doc((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t section = doc.find("### Several UAVs, users and targets");
+  ASSERT_NE(section, std::string::npos);
+  const std::size_t begin = doc.find("```toml\n", section);
+  ASSERT_NE(begin, std::string::npos);
+  const std::size_t end = doc.find("```", begin + 8);
+  const Scenario s = parse_scenario_toml(doc.substr(begin + 8, end - begin - 8), "CLI.md");
+  EXPECT_NO_THROW(validate_scenario(s));
+  ASSERT_EQ(s.fleet.uavs.size(), 2u);
+  EXPECT_EQ(s.fleet.uavs[0].power.p0, 85);
+  EXPECT_EQ(s.fleet.users[1].velocity_mps, (Vec2{1, 0}));
+  EXPECT_EQ(s.fleet.targets.size(), 1u);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Bad input: corrupted fleet files load or throw ScenarioError, never anything else.
 
