@@ -18,7 +18,8 @@ void add_scenario_flags(CLI::App& cmd, ScenarioFlags& flags) {
   cmd.add_option("--scenario", flags.file, "Scenario file (TOML); default: the embedded default")
       ->check(CLI::ExistingFile);
   cmd.add_option("--set", flags.sets,
-                 "Override a scenario key, e.g. --set uav.energy_j=20000 (repeatable)")
+                 "Override a scenario key, e.g. --set uav.energy_j=20000, or a fleet element's, "
+                 "--set 'uav[1].energy_j=20000' (0-based; repeatable)")
       ->take_all();
 }
 
