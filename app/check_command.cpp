@@ -11,8 +11,8 @@
 
 #include "cli_common.hpp"
 #include "isac/problems/direct_stage_nlp.hpp"
-#include "isac/problems/fleet.hpp"
 #include "isac/problems/fleet_paths.hpp"
+#include "isac/problems/fleet_stage.hpp"
 #include "isac/problems/multi_uav_stage_nlp.hpp"
 #include "isac/problems/nlp_checker.hpp"
 #include "isac/problems/sca_stage_problem.hpp"
@@ -56,36 +56,6 @@ bool check_problem(const std::string& title, const Nlp& nlp, const CheckFlags& f
     for (const auto& r : reports) ok = ok && r.passed;
   }
   return ok;
-}
-
-// The fleet's first stage: every UAV from its base with all its energy, the targets' guesses,
-// the users where they are at each slot (a moving user's track).
-MultiUavStage first_fleet_stage(const Scenario& s) {
-  const Fleet fleet = fleet_of(s);
-  MultiUavStage stage;
-  stage.scene = scene_constants(s, fleet);
-  bool moving = false;
-  for (const UserParams& user : fleet.users)
-    moving = moving || user.velocity_mps[0] != 0.0 || user.velocity_mps[1] != 0.0;
-  for (int u = 0; u < fleet.n_uavs(); ++u) {
-    const FleetUavParams& p = fleet.uavs[static_cast<std::size_t>(u)];
-    stage.uavs.push_back(uav_constants(fleet, u));
-    stage.starts.push_back(p.base);
-    stage.energy_budgets_j.push_back(p.energy_j);
-    stage.vstr_mps.push_back(p.vstr_mps);
-    if (!moving) continue;
-    std::vector<Vec2> track;
-    for (int n = 1; n <= s.design.n_stage; ++n)
-      track.push_back(user_position_at(fleet.users[static_cast<std::size_t>(p.user)], stage.scene,
-                                       waypoint_time_s(stage.scene, n)));
-    stage.user_tracks.push_back(std::move(track));
-  }
-  for (const TargetParams& target : fleet.targets) stage.target_estimates.push_back(target.guess);
-  stage.n_waypoints = s.design.n_stage;
-  stage.eta = s.design.eta;
-  stage.min_separation_m = fleet.min_separation_m;
-  stage.target_objective = fleet.target_objective;
-  return stage;
 }
 
 }  // namespace

@@ -14,8 +14,11 @@
 #include <vector>
 
 #include "isac/problems/fleet.hpp"
+#include "isac/problems/fleet_stage.hpp"
 #include "isac/problems/isac_model.hpp"
 #include "isac/problems/scenario_io.hpp"
+#include "isac/problems/stage.hpp"
+#include "isac/solvers/fleet_stage_design.hpp"
 
 namespace isac {
 namespace {
@@ -163,6 +166,65 @@ TEST(FleetScenarioToml, UavElementsTakeEveryUavKey) {
   EXPECT_EQ(uav_constants(f, 0).user, s.scene.user);
   EXPECT_EQ(f.targets[0].guess, s.scene.target_guess);
   EXPECT_EQ(uav_constants(f, 0).altitude_sq, 150.0 * 150.0);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The first stage of a fleet scenario (problems/fleet_stage.hpp), and its design.
+
+TEST(FleetScenarioStage, FirstStageOfTheFiles) {
+  const Scenario two = two_uav();
+  const MultiUavStage a = first_fleet_stage(two);
+  ASSERT_EQ(a.uavs.size(), 2u);
+  EXPECT_EQ(a.starts, (std::vector<Vec2>{{100, 100}, {1400, 100}}));
+  EXPECT_EQ(a.energy_budgets_j, (std::vector<double>{20000, 20000}));
+  EXPECT_EQ(a.uavs[1].user, (Vec2{200, 1200}));
+  EXPECT_EQ(a.target_estimates, (std::vector<Vec2>{{700, 800}}));
+  EXPECT_EQ(a.n_waypoints, 25);
+  EXPECT_EQ(a.min_separation_m, 50);
+  EXPECT_TRUE(a.user_tracks.empty());  // fixed users
+  const Scenario three = load_scenario(scenario_path("three-uav-two-target.toml"), {});
+  const MultiUavStage b = first_fleet_stage(three);
+  ASSERT_EQ(b.user_tracks.size(), 3u);
+  ASSERT_EQ(b.user_tracks[2].size(), 25u);
+  EXPECT_EQ(b.user_tracks[0][0], (Vec2{1300, 1200}));  // user 0 stands still
+  // uav[2] serves user 1, walking east at 1 m/s: at slot 1 (t = Tf = 1.5 s) x = 201.5 m.
+  EXPECT_EQ(b.user_tracks[2][0], (Vec2{201.5, 1200}));
+  EXPECT_EQ(b.target_objective, "worst");
+  EXPECT_EQ(b.target_estimates.size(), 2u);
+  // The single-UAV scenario: its first stage.
+  const Scenario single = default_scenario();
+  const MultiUavStage c = first_fleet_stage(single);
+  const StageSetup setup = first_stage_setup(single);
+  ASSERT_EQ(c.uavs.size(), 1u);
+  EXPECT_EQ(c.starts[0], setup.start);
+  EXPECT_EQ(c.energy_budgets_j[0], setup.energy_budget_j);
+  EXPECT_EQ(c.target_estimates[0], setup.target_estimate);
+  EXPECT_EQ(c.n_waypoints, setup.n_waypoints);
+  EXPECT_EQ(c.eta, setup.eta);
+  EXPECT_EQ(c.vstr_mps[0], setup.vstr_mps);
+}
+
+// Every fleet scenario file designs (direct) to a feasible first stage that keeps its
+// separation; the mirror-symmetric one to a mirror-symmetric design.
+TEST(FleetScenarioStage, TheFilesDesign) {
+  for (const char* name : {"two-uav.toml", "three-uav-two-target.toml", "two-uav-mirror.toml"}) {
+    SCOPED_TRACE(name);
+    const Scenario s = load_scenario(scenario_path(name), {});
+    const MultiUavStage stage = first_fleet_stage(s);
+    const FleetStageDesign d = design_fleet_stage(stage, {});
+    ASSERT_TRUE(d.success) << d.status;
+    EXPECT_TRUE(d.feasible);
+    EXPECT_GE(d.min_distance_m, s.design.min_separation_m * (1.0 - 1e-6));
+    if (std::string(name) != "two-uav-mirror.toml") continue;
+    const double lx = s.area.lx_m;
+    for (int i = 0; i < stage.n_waypoints; ++i) {
+      const Vec2& w0 = d.waypoints[0][static_cast<std::size_t>(i)];
+      const Vec2& w1 = d.waypoints[1][static_cast<std::size_t>(i)];
+      EXPECT_NEAR(w1[0], lx - w0[0], 1e-4) << "waypoint " << i + 1;
+      EXPECT_NEAR(w1[1], w0[1], 1e-4) << "waypoint " << i + 1;
+    }
+    EXPECT_NEAR(d.rate_avg_bps[0], d.rate_avg_bps[1], 1e-6 * d.rate_avg_bps[0]);
+  }
 }
 
 // ---------------------------------------------------------------------------------------------
