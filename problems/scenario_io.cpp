@@ -523,7 +523,7 @@ const KeyInfo* find_element_key(Array a, std::string_view tail) {
   return nullptr;
 }
 
-// Whether `name` is a section of keys ("uav", "uav.power"); prefix_of picks the keys looked at.
+// Whether `name` is a section of the keys `names` ("uav", "uav.power"; "power" in an element).
 template <class Names>
 bool is_prefix_of_any(std::string_view name, const Names& names) {
   for (std::string_view key : names)
