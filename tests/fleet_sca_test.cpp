@@ -1,0 +1,332 @@
+// SCA for several UAVs (solvers/fleet_sca.hpp, problems/multi_uav_sca_problem.hpp): with one
+// UAV it is the single-UAV SCA; with two UAVs and a binding separation every iterate keeps the
+// separation under the exact model and J never increases; SCA and the direct NLP agree on a
+// two-UAV stage; the exact evaluation of a later stage is the single-UAV one; the subproblem's
+// derivatives pass the checker.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "isac/problems/multi_uav_sca_problem.hpp"
+#include "isac/problems/multi_uav_stage_nlp.hpp"
+#include "isac/problems/nlp_checker.hpp"
+#include "isac/solvers/fleet_sca.hpp"
+#include "isac/solvers/ipopt_solver.hpp"
+#include "isac/solvers/stage_design.hpp"
+
+namespace isac {
+namespace {
+
+double relative(double a, double b) { return std::abs(a - b) / std::max(std::abs(b), 1e-300); }
+
+MultiUavStage one_uav_stage(const ModelConstants& k, const StageSetup& setup) {
+  MultiUavStage stage;
+  stage.scene = k.scene();
+  stage.uavs = {k.uav()};
+  stage.starts = {setup.start};
+  stage.energy_budgets_j = {setup.energy_budget_j};
+  stage.target_estimates = {setup.target_estimate};
+  stage.n_waypoints = setup.n_waypoints;
+  stage.eta = setup.eta;
+  return stage;
+}
+
+TEST(FleetSca, OneUavIsTheSingleUavSca) {
+  const Scenario sc = default_scenario();
+  const ModelConstants k = ModelConstants::from(sc);
+  const StageSetup setup = first_stage_setup(sc);  // paper scaling, eta 0.8, N = 25
+  ASSERT_EQ(setup.scaling, "paper");
+  const StageDesign single = make_stage_designer("sca")->design(k, setup);
+  ASSERT_TRUE(single.success) << single.status;
+  const MultiUavStage stage = one_uav_stage(k, setup);
+  ScaResult trace;
+  const FleetStageDesign fleet =
+      design_fleet_stage_sca(stage, {design_start_path(k, setup)}, DesignOptions{}, &trace);
+  ASSERT_TRUE(fleet.success) << fleet.status;
+  // The same subproblem built from the same blocks in the same order: the same iterates up to
+  // rounding. Tolerance 1e-6 relative on J (measured: see docs/MULTI_UAV.md).
+  EXPECT_LT(relative(fleet.objective, single.metrics.objective), 1e-6)
+      << fleet.objective << " vs " << single.metrics.objective;
+  EXPECT_EQ(fleet.iterations, single.iterations);
+  ASSERT_EQ(fleet.crb_m2.size(), 1u);
+  EXPECT_LT(relative(fleet.crb_m2[0], single.metrics.crb_design_m2), 1e-5);
+  EXPECT_LT(relative(fleet.rate_avg_bps[0], single.metrics.rate_avg_bps), 1e-6);
+  EXPECT_TRUE(std::isinf(fleet.min_distance_m));
+  for (int i = 0; i < setup.n_waypoints; ++i) {
+    EXPECT_NEAR(fleet.waypoints[0][i][0], single.waypoints[i][0], 1e-3) << i;
+    EXPECT_NEAR(fleet.waypoints[0][i][1], single.waypoints[i][1], 1e-3) << i;
+  }
+}
+
+// Mirror x -> Lx - x.
+Vec2 mirrored(const Vec2& p, double lx) { return {lx - p[0], p[1]}; }
+
+// Two UAVs from bases 500 m apart towards users 100 m apart, the target on the axis: both
+// head for the axis, and the 300 m separation binds. The start paths are the single-UAV "user"
+// paths kept on their side of the axis (clipped to x <= Lx/2 - 160 m: a projection, so no step
+// gets longer), hence separated.
+struct TwoUavCase {
+  MultiUavStage stage;
+  std::vector<std::vector<Vec2>> paths;
+};
+
+TwoUavCase two_uav_case(const std::string& target_objective, int n_targets) {
+  const Scenario sc = default_scenario();
+  const ModelConstants k = ModelConstants::from(sc);
+  const double lx = k.lx;
+  UavConstants left = k.uav(), right = k.uav();
+  left.user = {700.0, 1200.0};
+  right.user = mirrored(left.user, lx);
+  const int n = 10;
+  TwoUavCase c;
+  MultiUavStage& stage = c.stage;
+  stage.scene = k.scene();
+  stage.uavs = {left, right};
+  stage.starts = {{500.0, 100.0}, mirrored({500.0, 100.0}, lx)};
+  stage.energy_budgets_j = {12000.0, 12000.0};
+  stage.target_estimates = {{lx / 2.0, 450.0}};
+  if (n_targets == 2) stage.target_estimates.push_back({lx / 2.0, 900.0});
+  stage.n_waypoints = n;
+  stage.eta = 0.8;
+  stage.min_separation_m = 300.0;
+  stage.target_objective = target_objective;
+  StageSetup s;
+  s.start = stage.starts[0];
+  s.n_waypoints = n;
+  s.energy_budget_j = 12000.0;
+  s.target_estimate = stage.target_estimates[0];
+  std::vector<Vec2> path_left = start_path(ModelConstants(k.scene(), left), s, "user"),
+                    path_right;
+  for (Vec2& p : path_left) p[0] = std::min(p[0], lx / 2.0 - 160.0);
+  for (const Vec2& p : path_left) path_right.push_back(mirrored(p, lx));
+  c.paths = {path_left, path_right};
+  return c;
+}
+
+TEST(FleetSca, TwoUavsKeepABindingSeparationAndJNeverIncreases) {
+  const TwoUavCase c = two_uav_case("sum", 1);
+  const MultiUavScaProblem problem(c.stage, c.paths);
+  const FleetStageMetrics start = problem.evaluate(c.paths);
+  ASSERT_TRUE(start.feasible) << start.max_relative_violation;  // the test's premise
+  ScaResult trace;
+  const FleetStageDesign d = design_fleet_stage_sca(c.stage, c.paths, DesignOptions{}, &trace);
+  ASSERT_TRUE(d.success) << d.status;
+  EXPECT_EQ(d.status, "Converged");
+  EXPECT_GT(d.iterations, 1);
+  EXPECT_GT(d.inner_iterations, d.iterations);
+  EXPECT_LT(d.objective, start.objective);
+  const double d_min = c.stage.min_separation_m;
+  double closest = kInfinity;
+  for (int i = 0; i < c.stage.n_waypoints; ++i) {
+    const double dist = std::hypot(d.waypoints[0][i][0] - d.waypoints[1][i][0],
+                                   d.waypoints[0][i][1] - d.waypoints[1][i][1]);
+    EXPECT_GE(dist, d_min * (1.0 - 1e-9)) << "slot " << i + 1;
+    closest = std::min(closest, dist);
+  }
+  EXPECT_DOUBLE_EQ(closest, d.min_distance_m);
+  EXPECT_LT(closest, d_min * (1.0 + 1e-3));  // the separation binds
+  EXPECT_TRUE(problem.evaluate(d.waypoints).feasible);
+  // Every iterate: the separation under the exact model (the line search accepts only
+  // exactly feasible points, and the linearised bound is below ||.||^2), J monotone.
+  ASSERT_GE(trace.history.size(), 3u);
+  for (std::size_t l = 1; l < trace.history.size(); ++l) {
+    EXPECT_LE(trace.history[l].objective, trace.history[l - 1].objective) << "iteration " << l;
+    EXPECT_GE(trace.history[l].metrics.at("min_distance_m"), d_min * (1.0 - 1e-9)) << l;
+  }
+  EXPECT_DOUBLE_EQ(trace.history.front().objective, start.objective);
+  EXPECT_DOUBLE_EQ(trace.history.back().objective, d.objective);
+  // Mirror-symmetric data, a mirror-symmetric design (SCA's iterates keep the symmetry).
+  for (int i = 0; i < c.stage.n_waypoints; ++i) {
+    const Vec2 m = mirrored(d.waypoints[0][i], c.stage.scene.lx);
+    EXPECT_NEAR(d.waypoints[1][i][0], m[0], 1e-3) << i;
+    EXPECT_NEAR(d.waypoints[1][i][1], m[1], 1e-3) << i;
+  }
+}
+
+TEST(FleetSca, WorstOfTwoTargetsIsMonotoneAndSeparated) {
+  const TwoUavCase c = two_uav_case("worst", 2);
+  ScaResult trace;
+  const FleetStageDesign d = design_fleet_stage_sca(c.stage, c.paths, DesignOptions{}, &trace);
+  ASSERT_TRUE(d.success) << d.status;
+  ASSERT_EQ(d.crb_m2.size(), 2u);
+  const double worst = std::max(d.crb_m2[0], d.crb_m2[1]);
+  double rates = d.rate_avg_bps[0] + d.rate_avg_bps[1];
+  EXPECT_NEAR(d.objective,
+              c.stage.eta * worst - (1.0 - c.stage.eta) / c.stage.scene.bandwidth_hz * rates,
+              1e-12 * std::abs(d.objective));
+  EXPECT_GE(d.min_distance_m, c.stage.min_separation_m * (1.0 - 1e-9));
+  for (std::size_t l = 1; l < trace.history.size(); ++l) {
+    EXPECT_LE(trace.history[l].objective, trace.history[l - 1].objective) << "iteration " << l;
+  }
+  EXPECT_LT(d.objective, trace.history.front().objective);
+}
+
+TEST(FleetSca, AgreesWithTheDirectNlpOnATwoUavStage) {
+  const TwoUavCase c = two_uav_case("sum", 1);
+  const FleetStageDesign sca = design_fleet_stage_sca(c.stage, c.paths, DesignOptions{});
+  ASSERT_TRUE(sca.success) << sca.status;
+  // The exact NLP (problems/multi_uav_stage_nlp.hpp) solved by Ipopt from the same start.
+  const MultiUavStageNlp direct(c.stage, c.paths);
+  const CompiledNlp compiled(direct.nlp());
+  const SolveResult r = IpoptSolver(DesignOptions::default_solver_options())
+                            .solve(compiled, direct.variables(c.paths));
+  ASSERT_TRUE(r.success) << describe(r);
+  const MultiUavScaProblem problem(c.stage, c.paths);
+  const FleetStageMetrics exact = problem.evaluate(direct.waypoints(r.x));
+  ASSERT_TRUE(exact.feasible);
+  // Both are local solutions of the same stage; 1e-3 relative on J (measured: MULTI_UAV.md).
+  EXPECT_LT(relative(sca.objective, exact.objective), 1e-3)
+      << "sca " << sca.objective << ", direct " << exact.objective;
+}
+
+TEST(FleetSca, LaterStageEvaluationIsTheSingleUavOne) {
+  // One UAV, a second stage: earlier_fims (no prior), earlier_rate_sums_bps and
+  // earlier_waypoints mean what StageSetup's earlier waypoints mean.
+  const Scenario sc = default_scenario();
+  const ModelConstants k = ModelConstants::from(sc);
+  StageSetup first = first_stage_setup(sc);
+  const std::vector<Vec2> flown = initial_stage_path(k, first);
+  StageSetup second = first;
+  second.start = flown.back();
+  second.energy_budget_j = first.energy_budget_j - path_energy_j(k, first.start, flown, 5);
+  second.earlier_waypoints = flown;
+  for (int i : hover_indices(first.n_waypoints, k.mu)) {
+    second.earlier_hover_points.push_back(flown[i]);
+  }
+  second.target_estimate = {first.target_estimate[0] + 20.0, first.target_estimate[1] - 10.0};
+  MultiUavStage stage = one_uav_stage(k, second);
+  stage.earlier_fims = {fim_of_points(k, second.earlier_hover_points, second.target_estimate)};
+  stage.earlier_rate_sums_bps = {rate_sum_bps(k, flown)};
+  stage.earlier_waypoints = static_cast<int>(flown.size());
+  const std::vector<Vec2> path = initial_stage_path(k, second);
+  const MultiUavScaProblem problem(stage, {path});
+  const StageData data = stage_data(k, second);
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> noise(0.0, 15.0);
+  std::vector<Vec2> p = path;
+  for (int trial = 0; trial < 3; ++trial) {
+    const StageMetrics single = evaluate_stage(k, second, data, p);
+    const FleetStageMetrics fleet = problem.evaluate({p});
+    EXPECT_LT(relative(fleet.objective, single.objective), 1e-12) << trial;
+    EXPECT_LT(relative(fleet.crb_m2[0], single.crb_design_m2), 1e-12) << trial;
+    EXPECT_LT(relative(fleet.rate_avg_bps[0], single.rate_avg_bps), 1e-12) << trial;
+    EXPECT_NEAR(fleet.max_relative_violation, single.max_relative_violation, 1e-12) << trial;
+    for (Vec2& w : p) w[0] += noise(rng), w[1] += noise(rng);
+  }
+}
+
+// 2 UAVs (different altitudes and users) x 2 targets, separation, the worst-CRB epigraph, an
+// earlier stage and moving users: every term of the subproblem.
+MultiUavStage checker_stage(const ModelConstants& k, std::vector<std::vector<Vec2>>& paths) {
+  UavConstants other = k.uav();
+  other.user = {200.0, 1300.0};
+  other.altitude_sq = 150.0 * 150.0;
+  MultiUavStage stage;
+  stage.scene = k.scene();
+  stage.uavs = {k.uav(), other};
+  stage.starts = {{100.0, 100.0}, {1400.0, 200.0}};
+  stage.energy_budgets_j = {9000.0, 9000.0};
+  stage.target_estimates = {{1200.0, 700.0}, {400.0, 900.0}};
+  stage.n_waypoints = 10;
+  stage.eta = 0.6;
+  stage.min_separation_m = 150.0;
+  stage.target_objective = "worst";
+  stage.earlier_fims = {fim_of_points(k, {{900.0, 500.0}}, {1200.0, 700.0}),
+                        fim_of_points(k, {{900.0, 500.0}}, {400.0, 900.0})};
+  stage.earlier_rate_sums_bps = {3e6, 2e6};
+  stage.earlier_waypoints = 4;
+  for (const UavConstants& u : stage.uavs) {
+    std::vector<Vec2> track;
+    for (int i = 0; i < stage.n_waypoints; ++i) track.push_back({u.user[0] + 5.0 * i, u.user[1]});
+    stage.user_tracks.push_back(track);
+  }
+  StageSetup s;
+  s.n_waypoints = 10;
+  s.energy_budget_j = 9000.0;
+  s.target_estimate = {1200.0, 700.0};
+  s.start = stage.starts[0];
+  paths = {initial_stage_path(k, s)};
+  s.start = stage.starts[1];
+  paths.push_back(initial_stage_path(ModelConstants(k.scene(), other), s));
+  return stage;
+}
+
+// The reports of check_nlp on the subproblem linearised at a point off the start paths,
+// checked at another one.
+std::vector<CheckReport> subproblem_reports(double proximal, int& n_constraints) {
+  const ModelConstants k = ModelConstants::from(default_scenario());
+  std::vector<std::vector<Vec2>> paths;
+  const MultiUavStage stage = checker_stage(k, paths);
+  const MultiUavScaProblem problem(stage, paths, {.proximal = proximal, .crb_curvature = true});
+  CompiledNlp c(problem.subproblem());
+  std::mt19937_64 rng(13);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<double> z = problem.initial_point(), x = z;
+  for (std::size_t i = 0; i < z.size(); ++i) z[i] += 0.05 * u(rng), x[i] += 0.05 * u(rng);
+  c.set_parameters(problem.subproblem_parameters(z));
+  std::vector<double> lambda(static_cast<std::size_t>(c.m()));
+  for (double& l : lambda) l = u(rng);
+  n_constraints = c.m();
+  return check_nlp(c, x, lambda, 1.0, 1e-4);
+}
+
+void expect_passed(const CheckReport& r) {
+  EXPECT_TRUE(r.passed) << r.what << ": max rel error " << r.max_rel_error << " at ("
+                        << r.worst.row << ", " << r.worst.col << "): " << r.worst.value << " vs "
+                        << r.worst.reference;
+  EXPECT_EQ(r.pattern_errors, 0) << r.what;
+  EXPECT_GT(r.entries_checked, 0) << r.what;
+}
+
+TEST(FleetSca, SubproblemDerivativesPassTheChecker) {
+  int m = 0;
+  const std::vector<CheckReport> reports = subproblem_reports(0.0, m);
+  ASSERT_EQ(reports.size(), 6u);  // with the Hessian
+  for (const CheckReport& r : reports) expect_passed(r);
+  // Per UAV speed, (51a), (51b) per slot and the energy; 10 separations; 2 epigraph rows.
+  EXPECT_EQ(m, 2 * (3 * 10 + 1) + 10 + 2);
+}
+
+TEST(FleetSca, SubproblemWithProximalTermPassesTheFiniteDifferenceChecks) {
+  // Only the finite-difference references: check_nlp's AutoDiff reference of the Hessian
+  // loses the entries of parameter * square(variable - parameter) (the proximal term; the
+  // parameters enter its AutoDiff sweep with empty derivative vectors, which Eigen does not
+  // reconcile in every operation: a checker issue, reported, not this problem's).
+  int m = 0;
+  const std::vector<CheckReport> reports = subproblem_reports(0.1, m);
+  ASSERT_EQ(reports.size(), 6u);
+  int checked = 0;
+  for (const CheckReport& r : reports) {
+    if (r.what.find("finite differences") == std::string::npos) continue;
+    expect_passed(r);
+    ++checked;
+  }
+  EXPECT_EQ(checked, 3);
+}
+
+TEST(FleetSca, BadStagesAreNamedErrors) {
+  const TwoUavCase c = two_uav_case("sum", 1);
+  MultiUavStage bad = c.stage;
+  bad.target_objective = "mean";
+  try {
+    MultiUavScaProblem p(bad, c.paths);
+    FAIL() << "accepted target_objective = mean";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("target_objective"), std::string::npos) << e.what();
+  }
+  bad = c.stage;
+  bad.earlier_fims = {Fim<double>{}, Fim<double>{}};
+  EXPECT_THROW(MultiUavScaProblem(bad, c.paths), std::invalid_argument);
+  bad = c.stage;
+  bad.user_tracks = {std::vector<Vec2>(3)};
+  EXPECT_THROW(MultiUavScaProblem(bad, c.paths), std::invalid_argument);
+  EXPECT_THROW(MultiUavScaProblem(c.stage, {c.paths[0]}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace isac
