@@ -21,49 +21,16 @@ namespace {
   throw std::invalid_argument("multi-UAV SCA stage: " + what);
 }
 
-void check_stage(const MultiUavStage& s, const std::vector<std::vector<Vec2>>& paths) {
-  const std::size_t u = s.uavs.size();
-  const auto count = [](std::size_t n) { return std::to_string(n); };
-  if (u == 0) fail("uavs is empty: expected at least one UAV");
-  if (s.starts.size() != u || s.energy_budgets_j.size() != u || paths.size() != u) {
-    fail("starts, energy_budgets_j and start paths must have one entry per UAV (" + count(u) +
-         "), got " + count(s.starts.size()) + ", " + count(s.energy_budgets_j.size()) + " and " +
-         count(paths.size()));
+void check_paths(const MultiUavStage& s, const std::vector<std::vector<Vec2>>& paths) {
+  if (paths.size() != s.uavs.size()) {
+    fail(std::to_string(paths.size()) + " start paths for " + std::to_string(s.uavs.size()) +
+         " UAVs: expected one per UAV");
   }
-  if (s.n_waypoints < 1) fail("n_waypoints = " + std::to_string(s.n_waypoints) + ": expected >= 1");
-  if (!s.user_tracks.empty() && s.user_tracks.size() != u) {
-    fail("user_tracks has " + count(s.user_tracks.size()) + " entries, expected 0 or " + count(u));
-  }
-  for (std::size_t i = 0; i < u; ++i) {
+  for (std::size_t i = 0; i < paths.size(); ++i) {
     if (static_cast<int>(paths[i].size()) != s.n_waypoints) {
-      fail("start path of uav[" + count(i) + "] has " + count(paths[i].size()) +
+      fail("start path of uav[" + std::to_string(i) + "] has " + std::to_string(paths[i].size()) +
            " waypoints, expected n_waypoints = " + std::to_string(s.n_waypoints));
     }
-    if (!s.user_tracks.empty() && static_cast<int>(s.user_tracks[i].size()) != s.n_waypoints) {
-      fail("user_tracks[" + count(i) + "] has " + count(s.user_tracks[i].size()) +
-           " positions, expected n_waypoints = " + std::to_string(s.n_waypoints));
-    }
-  }
-  if (s.target_estimates.empty()) fail("target_estimates is empty: expected at least one target");
-  if (!s.earlier_fims.empty() && s.earlier_fims.size() != s.target_estimates.size()) {
-    fail("earlier_fims has " + count(s.earlier_fims.size()) + " entries, expected 0 or " +
-         count(s.target_estimates.size()) + " (one per target)");
-  }
-  if (!s.earlier_rate_sums_bps.empty() && s.earlier_rate_sums_bps.size() != u) {
-    fail("earlier_rate_sums_bps has " + count(s.earlier_rate_sums_bps.size()) +
-         " entries, expected 0 or " + count(u) + " (one per UAV)");
-  }
-  if (s.earlier_waypoints < 0) {
-    fail("earlier_waypoints = " + std::to_string(s.earlier_waypoints) + ": expected >= 0");
-  }
-  if (!(s.eta >= 0.0 && s.eta <= 1.0)) {
-    fail("eta = " + std::to_string(s.eta) + ": expected in [0, 1]");
-  }
-  if (!(s.min_separation_m >= 0.0) || !std::isfinite(s.min_separation_m)) {
-    fail("min_separation_m = " + std::to_string(s.min_separation_m) + ": expected >= 0");
-  }
-  if (s.target_objective != "sum" && s.target_objective != "worst") {
-    fail("target_objective = '" + s.target_objective + "': expected sum or worst");
   }
 }
 
@@ -103,20 +70,12 @@ MultiUavScaProblem::MultiUavScaProblem(const MultiUavStage& stage,
                                        const std::vector<std::vector<Vec2>>& start_paths,
                                        MultiUavScaOptions options)
     : stage_(stage), nlp_("multi_uav_sca_P2'''") {
-  check_stage(stage, start_paths);
+  check_multi_uav_stage(stage);
+  check_paths(stage, start_paths);
   const std::size_t n_uav = stage.uavs.size();
   const int n = stage.n_waypoints;
   const int n_targets = static_cast<int>(stage.target_estimates.size());
   const SceneConstants& scene = stage.scene;
-  for (std::size_t u = 0; u < n_uav; ++u) {
-    tracks_.push_back(stage.user_tracks.empty()
-                          ? std::vector<Vec2>(static_cast<std::size_t>(n), stage.uavs[u].user)
-                          : stage.user_tracks[u]);
-  }
-  for (int j = 0; j < n_targets; ++j) {
-    earlier_fims_.push_back(with_design_prior(
-        scene, stage.earlier_fims.empty() ? Fim<double>{} : stage.earlier_fims[j]));
-  }
 
   // Per UAV: its trajectory block, then delta and xi (for one UAV the single-UAV subproblem's
   // order), and its parameters.
@@ -220,7 +179,7 @@ MultiUavScaProblem::MultiUavScaProblem(const MultiUavStage& stage,
   if (!curvature_.empty()) n_hover_coordinates_ = m;
 
   // The exact numbers at the start paths: the epigraph's scale and |J|_ref.
-  const FleetStageMetrics m0 = evaluate(start_paths);
+  const MultiUavStageMetrics m0 = evaluate(start_paths);
   const bool worst = stage.target_objective == "worst";
   const double crb_max0 = *std::max_element(m0.crb_m2.begin(), m0.crb_m2.end());
   crb_ref_m2_ = std::isfinite(crb_max0) && crb_max0 > 0.0 ? crb_max0 : 1.0;
@@ -335,11 +294,15 @@ MultiUavScaProblem::MultiUavScaProblem(const MultiUavStage& stage,
     uavs_[u].trajectory.set(fixed_, stage.starts[u], stage.energy_budgets_j[u], earlier_rate,
                             stage.earlier_waypoints);
     std::vector<double> track;
-    for (const Vec2& c : tracks_[u]) track.push_back(c[0]), track.push_back(c[1]);
+    for (int i = 0; i < n; ++i) {
+      const Vec2 c = stage.user_tracks.empty() ? stage.uavs[u].user : stage.user_tracks[u][i];
+      track.push_back(c[0]), track.push_back(c[1]);
+    }
     fixed_.set(uavs_[u].user_track, track);
   }
   for (int j = 0; j < n_targets; ++j) {
-    sensing_.set(fixed_, j, stage.target_estimates[j], earlier_fims_[j]);
+    const Fim<double> earlier = stage.earlier_fims.empty() ? Fim<double>{} : stage.earlier_fims[j];
+    sensing_.set(fixed_, j, stage.target_estimates[j], with_design_prior(scene, earlier));
   }
   fixed_.set(weights_, {stage.eta, (1.0 - stage.eta) / scene.bandwidth_hz});
   if (has_proximal) fixed_.set(proximal_block_, {options.proximal * magnitude_});
@@ -413,68 +376,10 @@ std::vector<double> MultiUavScaProblem::point_of(
     }
   }
   if (tau_.size > 0) {
-    const FleetStageMetrics m = evaluate(paths);
+    const MultiUavStageMetrics m = evaluate(paths);
     tau_.of(z)[0] = *std::max_element(m.crb_m2.begin(), m.crb_m2.end()) / crb_ref_m2_;
   }
   return z;
-}
-
-FleetStageMetrics MultiUavScaProblem::evaluate(const std::vector<std::vector<Vec2>>& paths) const {
-  const SceneConstants& k = stage_.scene;
-  const std::size_t n_uav = stage_.uavs.size();
-  FleetStageMetrics m;
-  const int n = stage_.n_waypoints;
-  const std::vector<int> hover = hover_indices(n, k.mu);
-  double worst = 0.0;
-  for (std::size_t j = 0; j < stage_.target_estimates.size(); ++j) {
-    Fim<double> f = earlier_fims_[j];
-    const Vec2& t = stage_.target_estimates[j];
-    for (std::size_t u = 0; u < n_uav; ++u) {
-      for (int i : hover) {
-        f += fim_of_hover_point(k, stage_.uavs[u], paths[u][i][0], paths[u][i][1], t[0], t[1]);
-      }
-    }
-    m.crb_m2.push_back(crb_of_fim(f));
-  }
-  for (std::size_t u = 0; u < n_uav; ++u) {
-    const UavConstants& c = stage_.uavs[u];
-    double rate_sum = stage_.earlier_rate_sums_bps.empty() ? 0.0 : stage_.earlier_rate_sums_bps[u];
-    for (int i = 0; i < n; ++i) {
-      rate_sum += rate_to(k, c, paths[u][i][0], paths[u][i][1], tracks_[u][i][0], tracks_[u][i][1]);
-    }
-    m.rate_avg_bps.push_back(rate_sum / static_cast<double>(stage_.earlier_waypoints + n));
-    m.energy_j.push_back(
-        path_energy_j(k, c, stage_.starts[u], paths[u], static_cast<int>(hover.size())));
-    worst = std::max(worst, m.energy_j.back() / stage_.energy_budgets_j[u] - 1.0);
-    Vec2 prev = stage_.starts[u];
-    for (const Vec2& s : paths[u]) {
-      const double speed = std::hypot(s[0] - prev[0], s[1] - prev[1]) / k.flight_s;
-      worst = std::max({worst, speed / c.vmax_mps - 1.0, -s[0] / k.lx, s[0] / k.lx - 1.0,
-                        -s[1] / k.ly, s[1] / k.ly - 1.0});
-      prev = s;
-    }
-  }
-  for (std::size_t a = 0; a < n_uav; ++a) {
-    for (std::size_t b = a + 1; b < n_uav; ++b) {
-      for (int i = 0; i < n; ++i) {
-        const double dist =
-            std::hypot(paths[a][i][0] - paths[b][i][0], paths[a][i][1] - paths[b][i][1]);
-        m.min_distance_m = std::min(m.min_distance_m, dist);
-        if (stage_.min_separation_m > 0.0) {
-          worst = std::max(worst, 1.0 - dist / stage_.min_separation_m);
-        }
-      }
-    }
-  }
-  double crb_term = 0.0, rate_term = 0.0;
-  for (double c : m.crb_m2) {
-    crb_term = stage_.target_objective == "worst" ? std::max(crb_term, c) : crb_term + c;
-  }
-  for (double r : m.rate_avg_bps) rate_term += r;
-  m.objective = stage_.eta * crb_term - (1.0 - stage_.eta) / k.bandwidth_hz * rate_term;
-  m.max_relative_violation = std::isfinite(m.objective) ? worst : kInfinity;
-  m.feasible = m.max_relative_violation <= kFeasibilityTolerance;
-  return m;
 }
 
 double MultiUavScaProblem::objective(const std::vector<double>& z) const {
@@ -486,7 +391,7 @@ double MultiUavScaProblem::violation(const std::vector<double>& z) const {
 }
 
 std::map<std::string, double> MultiUavScaProblem::metrics(const std::vector<double>& z) const {
-  const FleetStageMetrics m = evaluate(waypoints(z));
+  const MultiUavStageMetrics m = evaluate(waypoints(z));
   std::map<std::string, double> out{{"objective", m.objective},
                                     {"min_distance_m", m.min_distance_m}};
   double crb = 0.0, rate = 0.0;

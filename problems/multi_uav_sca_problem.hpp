@@ -34,7 +34,7 @@
 //
 // Supported: the paper's scaling and the weighted objective (the fleet model's only ones:
 // issue 10's plan); the constructor throws std::invalid_argument naming the field for a stage
-// whose sizes do not agree.
+// that check_multi_uav_stage refuses or start paths whose sizes do not agree.
 #pragma once
 
 #include <map>
@@ -50,19 +50,6 @@ namespace isac {
 struct MultiUavScaOptions {
   double proximal = 0.0;      // rho (ScaStageOptions::proximal)
   bool crb_curvature = true;  // the CRB models' convex curvature (ScaStageOptions)
-};
-
-// The stage evaluated with the exact model (P(V) without smoothing, exact separation).
-struct FleetStageMetrics {
-  double objective = 0.0;             // J = eta [sum|max]_j CRB~_j - (1 - eta) / B sum_u Rbar_u
-  std::vector<double> crb_m2;         // per target, with earlier stages and the prior
-  std::vector<double> rate_avg_bps;   // per UAV, over all its waypoints so far
-  std::vector<double> energy_j;       // per UAV, this stage
-  double min_distance_m = kInfinity;  // least distance of two UAVs over the slots
-  // Of speed, box and energy of every UAV (as evaluate_stage) and of the separation
-  // (1 - distance / d_min); 0 when feasible, infinite when J is not finite.
-  double max_relative_violation = 0.0;
-  bool feasible = false;  // violation <= kFeasibilityTolerance
 };
 
 class MultiUavScaProblem : public ScaProblem {
@@ -88,7 +75,10 @@ class MultiUavScaProblem : public ScaProblem {
   // (delta and xi tight, tau = the worst model value).
   std::vector<std::vector<Vec2>> waypoints(const std::vector<double>& z) const;
   std::vector<double> point_of(const std::vector<std::vector<Vec2>>& paths) const;
-  FleetStageMetrics evaluate(const std::vector<std::vector<Vec2>>& paths) const;
+  // evaluate_multi_uav_stage of this stage (the exact model: J, feasibility, separation).
+  MultiUavStageMetrics evaluate(const std::vector<std::vector<Vec2>>& paths) const {
+    return evaluate_multi_uav_stage(stage_, paths);
+  }
   // |J|_ref = eta [sum_j|max_j] CRB~_j + (1 - eta) / B sum_u Rbar_u at the start paths: the
   // size of the objective's terms (the proximal weight's and the solver's objective scale).
   double objective_magnitude() const { return magnitude_; }
@@ -101,8 +91,6 @@ class MultiUavScaProblem : public ScaProblem {
     ParameterBlock user_track, lin_waypoints, lin_delta;
   };
   MultiUavStage stage_;
-  std::vector<std::vector<Vec2>> tracks_;  // per UAV, its user at each slot, m
-  std::vector<Fim<double>> earlier_fims_;  // per target, with the design prior
   Nlp nlp_;
   std::vector<Uav> uavs_;
   SensingBlock sensing_;

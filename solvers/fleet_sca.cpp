@@ -58,7 +58,7 @@ FleetStageDesign design_fleet_stage_sca(const MultiUavStage& stage,
     }
   }
   d.waypoints = problem.waypoints(r.point);
-  const FleetStageMetrics m = problem.evaluate(d.waypoints);
+  const MultiUavStageMetrics m = problem.evaluate(d.waypoints);
   d.objective = m.objective;
   d.crb_m2 = m.crb_m2;
   d.rate_avg_bps = m.rate_avg_bps;

@@ -111,7 +111,7 @@ TwoUavCase two_uav_case(const std::string& target_objective, int n_targets) {
 TEST(FleetSca, TwoUavsKeepABindingSeparationAndJNeverIncreases) {
   const TwoUavCase c = two_uav_case("sum", 1);
   const MultiUavScaProblem problem(c.stage, c.paths);
-  const FleetStageMetrics start = problem.evaluate(c.paths);
+  const MultiUavStageMetrics start = problem.evaluate(c.paths);
   ASSERT_TRUE(start.feasible) << start.max_relative_violation;  // the test's premise
   ScaResult trace;
   const FleetStageDesign d = design_fleet_stage_sca(c.stage, c.paths, DesignOptions{}, &trace);
@@ -177,7 +177,7 @@ TEST(FleetSca, AgreesWithTheDirectNlpOnATwoUavStage) {
                             .solve(compiled, direct.variables(c.paths));
   ASSERT_TRUE(r.success) << describe(r);
   const MultiUavScaProblem problem(c.stage, c.paths);
-  const FleetStageMetrics exact = problem.evaluate(direct.waypoints(r.x));
+  const MultiUavStageMetrics exact = problem.evaluate(direct.waypoints(r.x));
   ASSERT_TRUE(exact.feasible);
   // Both are local solutions of the same stage; 1e-3 relative on J (measured: MULTI_UAV.md).
   EXPECT_LT(relative(sca.objective, exact.objective), 1e-3)
@@ -211,7 +211,7 @@ TEST(FleetSca, LaterStageEvaluationIsTheSingleUavOne) {
   std::vector<Vec2> p = path;
   for (int trial = 0; trial < 3; ++trial) {
     const StageMetrics single = evaluate_stage(k, second, data, p);
-    const FleetStageMetrics fleet = problem.evaluate({p});
+    const MultiUavStageMetrics fleet = problem.evaluate({p});
     EXPECT_LT(relative(fleet.objective, single.objective), 1e-12) << trial;
     EXPECT_LT(relative(fleet.crb_m2[0], single.crb_design_m2), 1e-12) << trial;
     EXPECT_LT(relative(fleet.rate_avg_bps[0], single.rate_avg_bps), 1e-12) << trial;
