@@ -5,7 +5,10 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <stdexcept>
+#include <string>
 
+#include "isac/problems/fleet_paths.hpp"
 #include "isac/problems/multi_uav_sca_problem.hpp"
 #include "isac/solvers/kkt_certificate.hpp"
 #include "isac/solvers/solver_registry.hpp"
@@ -64,12 +67,70 @@ FleetStageDesign design_fleet_stage_sca(const MultiUavStage& stage,
   d.rate_avg_bps = m.rate_avg_bps;
   d.energy_j = m.energy_j;
   d.min_distance_m = m.min_distance_m;
+  d.feasible = m.feasible;
+  d.max_relative_violation = m.max_relative_violation;
   d.iterations = r.iterations;
   for (const ScaIteration& it : r.history) d.inner_iterations += it.inner_iterations;
   d.fell_back = false;
   if (trace) *trace = r;
   d.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return d;
+}
+
+namespace {
+
+// Lower is better: feasible successes, then feasible designs, then the rest by violation.
+int rank(const FleetStageDesign& d) { return d.feasible ? (d.success ? 0 : 1) : 2; }
+
+bool better(const FleetStageDesign& a, const FleetStageDesign& b) {
+  if (rank(a) != rank(b)) return rank(a) < rank(b);
+  if (rank(a) == 2) return a.max_relative_violation < b.max_relative_violation;
+  return a.objective < b.objective;
+}
+
+}  // namespace
+
+FleetStageDesign design_fleet_stage_sca(const MultiUavStage& stage, const DesignOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  check_multi_uav_stage(stage);
+  const std::vector<std::string> families =
+      options.starts.empty() ? std::vector<std::string>{"straight"} : options.starts;
+  const std::vector<std::string>& known = fleet_start_families();
+  for (const std::string& f : families) {
+    if (std::find(known.begin(), known.end(), f) == known.end()) {
+      std::string list;
+      for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
+      throw std::invalid_argument("fleet stage design: start family '" + f + "' is not one of: " +
+                                  list);
+    }
+  }
+  FleetStageDesign best;
+  bool have = false;
+  int iterations = 0, inner_iterations = 0;
+  std::string status;
+  for (const std::string& family : families) {
+    const FleetStartPaths start = fleet_start_paths(stage, family);
+    FleetStageDesign d = design_fleet_stage_sca(stage, start.paths, options);
+    d.start = family;
+    iterations += d.iterations;
+    inner_iterations += d.inner_iterations;
+    status += (status.empty() ? "" : "; ") + family + ": " +
+              (start.note.empty() ? "" : start.note + "; ") + d.status;
+    if (!have || better(d, best)) {
+      best = std::move(d);
+      have = true;
+    }
+  }
+  best.iterations = iterations;
+  best.inner_iterations = inner_iterations;
+  if (families.size() > 1) {
+    best.status = "kept " + best.start + (best.feasible ? "" : " (no feasible point met)") + " (" +
+                  status + ")";
+  } else {
+    best.status = status;
+  }
+  best.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return best;
 }
 
 }  // namespace isac

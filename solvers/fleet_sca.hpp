@@ -30,10 +30,18 @@
 
 namespace isac {
 
-// `trace`, when given, receives the SCA run (every iterate's J, step and metrics: see
-// MultiUavScaProblem::metrics). The design's `start` is "given" (the caller names its family).
+// SCA from the given start paths. `trace`, when given, receives the SCA run (every iterate's
+// J, step and metrics: see MultiUavScaProblem::metrics). The design's `start` is "given".
 FleetStageDesign design_fleet_stage_sca(const MultiUavStage& stage,
                                         const std::vector<std::vector<Vec2>>& start_paths,
                                         const DesignOptions& options, ScaResult* trace = nullptr);
+
+// Method "sca" of design_fleet_stage: SCA from the start paths of every family of
+// options.starts (problems/fleet_paths.hpp; empty: {"straight"}, ScaDesigner's default), the
+// best kept as design_fleet_stage's direct method keeps it (feasible successes first, then
+// feasible points by J, then the least violation; ties: the earlier family). Iterations and
+// times are the sums; the status names every family's outcome. Throws std::invalid_argument
+// for an unknown family or a stage that check_multi_uav_stage refuses.
+FleetStageDesign design_fleet_stage_sca(const MultiUavStage& stage, const DesignOptions& options);
 
 }  // namespace isac

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "isac/problems/fleet_paths.hpp"
+#include "isac/solvers/fleet_sca.hpp"
 #include "isac/solvers/kkt_certificate.hpp"
 #include "isac/solvers/solver_registry.hpp"
 
@@ -187,11 +188,7 @@ FleetStageDesign design_direct(const MultiUavStage& stage, const DesignOptions& 
 std::vector<std::string> fleet_design_methods() { return {"direct", "sca"}; }
 
 FleetStageDesign design_fleet_stage(const MultiUavStage& stage, const FleetDesignOptions& options) {
-  if (options.method == "sca") {
-    throw std::invalid_argument(
-        "method sca: the multi-UAV SCA is not available in this build yet (branch fleet-sca); "
-        "use method direct");
-  }
+  if (options.method == "sca") return design_fleet_stage_sca(stage, options.design);
   if (options.method != "direct") {
     throw std::invalid_argument("fleet stage design: method '" + options.method +
                                 "' is not one of: " + joined(fleet_design_methods()));

@@ -16,6 +16,7 @@
 #include "isac/problems/multi_uav_stage_nlp.hpp"
 #include "isac/problems/nlp_checker.hpp"
 #include "isac/solvers/fleet_sca.hpp"
+#include "isac/solvers/fleet_stage_design.hpp"
 #include "isac/solvers/ipopt_solver.hpp"
 #include "isac/solvers/stage_design.hpp"
 
@@ -131,6 +132,8 @@ TEST(FleetSca, TwoUavsKeepABindingSeparationAndJNeverIncreases) {
   EXPECT_DOUBLE_EQ(closest, d.min_distance_m);
   EXPECT_LT(closest, d_min * (1.0 + 1e-3));  // the separation binds
   EXPECT_TRUE(problem.evaluate(d.waypoints).feasible);
+  EXPECT_TRUE(d.feasible);
+  EXPECT_LE(d.max_relative_violation, kFeasibilityTolerance);
   // Every iterate: the separation under the exact model (the line search accepts only
   // exactly feasible points, and the linearised bound is below ||.||^2), J monotone.
   ASSERT_GE(trace.history.size(), 3u);
@@ -176,12 +179,43 @@ TEST(FleetSca, AgreesWithTheDirectNlpOnATwoUavStage) {
   const SolveResult r = IpoptSolver(DesignOptions::default_solver_options())
                             .solve(compiled, direct.variables(c.paths));
   ASSERT_TRUE(r.success) << describe(r);
-  const MultiUavScaProblem problem(c.stage, c.paths);
-  const MultiUavStageMetrics exact = problem.evaluate(direct.waypoints(r.x));
+  const MultiUavStageMetrics exact = evaluate_multi_uav_stage(c.stage, direct.waypoints(r.x));
   ASSERT_TRUE(exact.feasible);
-  // Both are local solutions of the same stage; 1e-3 relative on J (measured: MULTI_UAV.md).
-  EXPECT_LT(relative(sca.objective, exact.objective), 1e-3)
+  // Both are local solutions of the same stage from the same start; 1e-4 relative on J
+  // (measured 2e-7: bench/fleet_sca_bench, docs/MULTI_UAV.md).
+  EXPECT_LT(relative(sca.objective, exact.objective), 1e-4)
       << "sca " << sca.objective << ", direct " << exact.objective;
+}
+
+TEST(FleetSca, DesignFleetStageDispatchesScaAndAgreesWithDirect) {
+  // Through design_fleet_stage, both methods from the fleet start family "straight"
+  // (problems/fleet_paths.hpp: pushed apart where they meet the separation).
+  const TwoUavCase c = two_uav_case("sum", 1);
+  FleetDesignOptions o;
+  o.design.starts = {"straight"};
+  o.method = "sca";
+  const FleetStageDesign sca = design_fleet_stage(c.stage, o);
+  o.method = "direct";
+  const FleetStageDesign direct = design_fleet_stage(c.stage, o);
+  ASSERT_TRUE(sca.success) << sca.status;
+  ASSERT_TRUE(direct.success) << direct.status;
+  EXPECT_EQ(sca.method, "sca");
+  EXPECT_EQ(sca.start, "straight");
+  EXPECT_TRUE(sca.feasible);
+  EXPECT_GE(sca.min_distance_m, c.stage.min_separation_m * (1.0 - 1e-9));
+  EXPECT_GT(sca.iterations, 1);
+  EXPECT_LT(relative(sca.objective, direct.objective), 1e-3)
+      << "sca " << sca.objective << ", direct " << direct.objective;
+  o.method = "sca";
+  o.design.starts = {"straight", "loop"};
+  try {
+    design_fleet_stage(c.stage, o);
+    FAIL() << "accepted start family loop";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("start family 'loop' is not one of: straight, user"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(FleetSca, LaterStageEvaluationIsTheSingleUavOne) {
