@@ -17,7 +17,10 @@
 // Direct: MultiUavStageNlp by Ipopt (DesignOptions' tolerances) from the same start, with the
 // objective scale hint of the single-UAV direct designer.
 //
-//   build/release/bench/fleet_sca_bench [--repeats R]
+// --trace prints every SCA iterate (J, step omega, Ipopt iterations, status) of the last
+// repeat, above its case's rows.
+//
+//   build/release/bench/fleet_sca_bench [--repeats R] [--trace]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -124,9 +127,18 @@ Case single_case() {
   return c;
 }
 
-Run run_fleet_sca(const Case& c) {
+bool g_trace = false;  // --trace: every SCA iterate of the last repeat
+
+Run run_fleet_sca(const Case& c, bool last) {
   const auto t0 = std::chrono::steady_clock::now();
-  const FleetStageDesign d = design_fleet_stage_sca(c.stage, c.paths, DesignOptions{});
+  ScaResult trace;
+  const FleetStageDesign d = design_fleet_stage_sca(c.stage, c.paths, DesignOptions{}, &trace);
+  if (g_trace && last) {
+    for (const ScaIteration& it : trace.history) {
+      std::printf("   J %.10g omega %.3f inner %d %s\n", it.objective, it.omega,
+                  it.inner_iterations, it.inner_status.c_str());
+    }
+  }
   Run r;
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.objective = d.objective;
@@ -184,8 +196,10 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--repeats") == 0 && i + 1 < argc) {
       repeats = std::atoi(argv[++i]);
+    } else if (std::strcmp(argv[i], "--trace") == 0) {
+      g_trace = true;
     } else {
-      std::fprintf(stderr, "usage: %s [--repeats R]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--repeats R] [--trace]\n", argv[0]);
       return 2;
     }
   }
@@ -193,8 +207,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "--repeats = %d: expected >= 1\n", repeats);
     return 2;
   }
-  const std::vector<Case> cases{single_case(), mirror_case(10, 12000.0),
-                                mirror_case(25, 25000.0), three_uav_case()};
+  const std::vector<Case> cases{single_case(), mirror_case(10, 12000.0), mirror_case(25, 25000.0),
+                                three_uav_case()};
   std::printf("%-28s %-10s %14s %5s %6s %6s %10s %8s %9s\n", "case", "method", "J", "ok", "iter",
               "inner", "median ms", "ratio", "min d m");
   for (const Case& c : cases) {
@@ -202,7 +216,7 @@ int main(int argc, char** argv) {
     std::vector<double> t_sca, t_ref;
     Run sca, ref;
     for (int k = 0; k < repeats; ++k) {
-      sca = run_fleet_sca(c);
+      sca = run_fleet_sca(c, k + 1 == repeats);
       ref = run_reference(c);
       t_sca.push_back(sca.seconds);
       t_ref.push_back(ref.seconds);
@@ -215,14 +229,15 @@ int main(int argc, char** argv) {
     std::printf("%-28s %-10s %14.8g %5s %6d %6d %10.1f %8.2f %9.1f\n", "", "fleet-sca",
                 sca.objective, sca.success ? "yes" : "NO", sca.iterations, sca.inner_iterations,
                 ms_sca, ms_sca / ms_ref, sca.min_distance_m);
-    std::printf("%-28s %-10s %14.8g %5s %6d %6d %10.1f %8.2f %9.1f\n", "", ref_name,
-                ref.objective, ref.success ? "yes" : "NO", ref.iterations, ref.inner_iterations,
-                ms_ref, 1.0, ref.min_distance_m);
+    std::printf("%-28s %-10s %14.8g %5s %6d %6d %10.1f %8.2f %9.1f\n", "", ref_name, ref.objective,
+                ref.success ? "yes" : "NO", ref.iterations, ref.inner_iterations, ms_ref, 1.0,
+                ref.min_distance_m);
     std::printf("%-28s relative J difference (sca - %s) / |%s| = %.3g\n", "", ref_name, ref_name,
                 (sca.objective - ref.objective) / std::abs(ref.objective));
   }
-  std::printf("ratio: median wall time of the method / that of the reference, same run; "
-              "%d alternating repeats\n",
-              repeats);
+  std::printf(
+      "ratio: median wall time of the method / that of the reference, same run; "
+      "%d alternating repeats\n",
+      repeats);
   return 0;
 }

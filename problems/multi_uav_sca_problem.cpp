@@ -165,8 +165,8 @@ MultiUavScaProblem::MultiUavScaProblem(const MultiUavStage& stage,
                           std::to_string(c + 1));
         }
       }
-      curvature_.push_back(nlp_.add_parameters("crb_curvature" + id, names,
-                                               std::vector<double>(names.size(), 0.0)));
+      curvature_.push_back(
+          nlp_.add_parameters("crb_curvature" + id, names, std::vector<double>(names.size(), 0.0)));
       const std::vector<Expr> coef = nlp_.expr(curvature_.back());
       std::size_t next = 0;
       for (int r = 0; r < m; ++r) {
@@ -201,8 +201,8 @@ MultiUavScaProblem::MultiUavScaProblem(const MultiUavStage& stage,
     const std::vector<Expr> user = nlp_.expr(uavs_[u].user_track);
     std::vector<Expr> lb;
     for (int i = 0; i < n; ++i) {
-      lb.push_back(rate_lower_bound(scene, stage.uavs[u], t.x(i), t.y(i), lin_x[u][i],
-                                    lin_y[u][i], user[2 * i], user[2 * i + 1]));
+      lb.push_back(rate_lower_bound(scene, stage.uavs[u], t.x(i), t.y(i), lin_x[u][i], lin_y[u][i],
+                                    user[2 * i], user[2 * i + 1]));
     }
     rate_models.push_back(t.rate_avg_of(lb));
   }
@@ -282,9 +282,9 @@ MultiUavScaProblem::MultiUavScaProblem(const MultiUavStage& stage,
 
   for (const expr::SparseExpr& h : hessian_exprs) {
     // Of every parameter (the curvature coefficients' values do not enter the Hessian).
-    crb_hessians_.emplace_back("crb_hessian", std::vector<expr::FunctionInput>{{"p", nlp_.parameters()}},
-                               std::vector<expr::FunctionOutput>{
-                                   expr::FunctionOutput::sparse_matrix("hessian", h)});
+    crb_hessians_.emplace_back(
+        "crb_hessian", std::vector<expr::FunctionInput>{{"p", nlp_.parameters()}},
+        std::vector<expr::FunctionOutput>{expr::FunctionOutput::sparse_matrix("hessian", h)});
   }
 
   fixed_ = nlp_.parameter_values();

@@ -100,8 +100,8 @@ FleetStageDesign design_fleet_stage_sca(const MultiUavStage& stage, const Design
     if (std::find(known.begin(), known.end(), f) == known.end()) {
       std::string list;
       for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
-      throw std::invalid_argument("fleet stage design: start family '" + f + "' is not one of: " +
-                                  list);
+      throw std::invalid_argument("fleet stage design: start family '" + f +
+                                  "' is not one of: " + list);
     }
   }
   FleetStageDesign best;

@@ -101,8 +101,7 @@ TwoUavCase two_uav_case(const std::string& target_objective, int n_targets) {
   s.n_waypoints = n;
   s.energy_budget_j = 12000.0;
   s.target_estimate = stage.target_estimates[0];
-  std::vector<Vec2> path_left = start_path(ModelConstants(k.scene(), left), s, "user"),
-                    path_right;
+  std::vector<Vec2> path_left = start_path(ModelConstants(k.scene(), left), s, "user"), path_right;
   for (Vec2& p : path_left) p[0] = std::min(p[0], lx / 2.0 - 160.0);
   for (const Vec2& p : path_left) path_right.push_back(mirrored(p, lx));
   c.paths = {path_left, path_right};
@@ -310,8 +309,8 @@ std::vector<CheckReport> subproblem_reports(double proximal, int& n_constraints)
 }
 
 void expect_passed(const CheckReport& r) {
-  EXPECT_TRUE(r.passed) << r.what << ": max rel error " << r.max_rel_error << " at ("
-                        << r.worst.row << ", " << r.worst.col << "): " << r.worst.value << " vs "
+  EXPECT_TRUE(r.passed) << r.what << ": max rel error " << r.max_rel_error << " at (" << r.worst.row
+                        << ", " << r.worst.col << "): " << r.worst.value << " vs "
                         << r.worst.reference;
   EXPECT_EQ(r.pattern_errors, 0) << r.what;
   EXPECT_GT(r.entries_checked, 0) << r.what;
