@@ -50,17 +50,17 @@ TEST(FleetSca, OneUavIsTheSingleUavSca) {
       design_fleet_stage_sca(stage, {design_start_path(k, setup)}, DesignOptions{}, &trace);
   ASSERT_TRUE(fleet.success) << fleet.status;
   // The same subproblem built from the same blocks in the same order: the same iterates up to
-  // rounding. Tolerance 1e-6 relative on J (measured: see docs/MULTI_UAV.md).
-  EXPECT_LT(relative(fleet.objective, single.metrics.objective), 1e-6)
+  // rounding. Tolerance 1e-9 relative on J (measured: 0, the same bits; docs/MULTI_UAV.md).
+  EXPECT_LT(relative(fleet.objective, single.metrics.objective), 1e-9)
       << fleet.objective << " vs " << single.metrics.objective;
   EXPECT_EQ(fleet.iterations, single.iterations);
   ASSERT_EQ(fleet.crb_m2.size(), 1u);
-  EXPECT_LT(relative(fleet.crb_m2[0], single.metrics.crb_design_m2), 1e-5);
-  EXPECT_LT(relative(fleet.rate_avg_bps[0], single.metrics.rate_avg_bps), 1e-6);
+  EXPECT_LT(relative(fleet.crb_m2[0], single.metrics.crb_design_m2), 1e-9);
+  EXPECT_LT(relative(fleet.rate_avg_bps[0], single.metrics.rate_avg_bps), 1e-9);
   EXPECT_TRUE(std::isinf(fleet.min_distance_m));
   for (int i = 0; i < setup.n_waypoints; ++i) {
-    EXPECT_NEAR(fleet.waypoints[0][i][0], single.waypoints[i][0], 1e-3) << i;
-    EXPECT_NEAR(fleet.waypoints[0][i][1], single.waypoints[i][1], 1e-3) << i;
+    EXPECT_NEAR(fleet.waypoints[0][i][0], single.waypoints[i][0], 1e-6) << i;
+    EXPECT_NEAR(fleet.waypoints[0][i][1], single.waypoints[i][1], 1e-6) << i;
   }
 }
 
@@ -180,9 +180,9 @@ TEST(FleetSca, AgreesWithTheDirectNlpOnATwoUavStage) {
   ASSERT_TRUE(r.success) << describe(r);
   const MultiUavStageMetrics exact = evaluate_multi_uav_stage(c.stage, direct.waypoints(r.x));
   ASSERT_TRUE(exact.feasible);
-  // Both are local solutions of the same stage from the same start; 1e-4 relative on J
-  // (measured 2e-7: bench/fleet_sca_bench, docs/MULTI_UAV.md).
-  EXPECT_LT(relative(sca.objective, exact.objective), 1e-4)
+  // Both are local solutions of the same stage from the same start; 1e-6 relative on J
+  // (measured 4e-9: both stop at the same KKT point within their tolerances; docs/MULTI_UAV.md).
+  EXPECT_LT(relative(sca.objective, exact.objective), 1e-6)
       << "sca " << sca.objective << ", direct " << exact.objective;
 }
 
@@ -203,7 +203,7 @@ TEST(FleetSca, DesignFleetStageDispatchesScaAndAgreesWithDirect) {
   EXPECT_TRUE(sca.feasible);
   EXPECT_GE(sca.min_distance_m, c.stage.min_separation_m * (1.0 - 1e-9));
   EXPECT_GT(sca.iterations, 1);
-  EXPECT_LT(relative(sca.objective, direct.objective), 1e-3)
+  EXPECT_LT(relative(sca.objective, direct.objective), 1e-6)  // measured 4e-9
       << "sca " << sca.objective << ", direct " << direct.objective;
   o.method = "sca";
   o.design.starts = {"straight", "loop"};
@@ -215,6 +215,41 @@ TEST(FleetSca, DesignFleetStageDispatchesScaAndAgreesWithDirect) {
               std::string::npos)
         << e.what();
   }
+}
+
+TEST(FleetSca, MovingUsersAndAnEarlierStageAgreeWithDirect) {
+  // A later stage (earlier FIM, earlier rates) with users that move during it: the SCA's
+  // parameters (user_track, earlier FIMs with the prior, the running rate) mean what the
+  // exact NLP's mean, so both methods reach the same design from the same start family.
+  TwoUavCase c = two_uav_case("sum", 1);
+  MultiUavStage& s = c.stage;
+  const UavConstants& u0 = s.uavs[0];
+  s.earlier_fims = {
+      fim_of_points(s.scene, u0, {{600.0, 300.0}, {650.0, 350.0}}, s.target_estimates[0])};
+  s.earlier_rate_sums_bps = {4.0e7, 3.5e7};
+  s.earlier_waypoints = 10;
+  for (const UavConstants& u : s.uavs) {
+    std::vector<Vec2> track;
+    const double dir = u.user[0] < s.scene.lx / 2.0 ? -1.0 : 1.0;  // the users drift apart
+    for (int i = 0; i < s.n_waypoints; ++i) track.push_back({u.user[0] + dir * 8.0 * i, u.user[1]});
+    s.user_tracks.push_back(track);
+  }
+  FleetDesignOptions o;
+  o.design.starts = {"straight"};
+  o.method = "sca";
+  const FleetStageDesign sca = design_fleet_stage(s, o);
+  o.method = "direct";
+  const FleetStageDesign direct = design_fleet_stage(s, o);
+  ASSERT_TRUE(sca.success) << sca.status;
+  ASSERT_TRUE(direct.success) << direct.status;
+  EXPECT_TRUE(sca.feasible);
+  EXPECT_LT(relative(sca.objective, direct.objective), 1e-6)  // measured 4e-9
+      << "sca " << sca.objective << ", direct " << direct.objective;
+  // The tracks matter: the same stage with fixed users has another optimum (measured 1.6e-3
+  // relative apart).
+  MultiUavStage fixed = s;
+  fixed.user_tracks.clear();
+  EXPECT_GT(relative(design_fleet_stage(fixed, o).objective, direct.objective), 1e-4);
 }
 
 TEST(FleetSca, LaterStageEvaluationIsTheSingleUavOne) {
