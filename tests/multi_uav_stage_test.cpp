@@ -480,5 +480,41 @@ TEST(MultiUavStage, BadEarlierDataTracksAndObjectiveAreNamedErrors) {
   s.earlier_fims.clear();
   expect_error(s, "target_estimates is empty");
 }
+
+TEST(MultiUavStage, FirstStageOfAScenario) {
+  // The single-UAV keys: the stage of first_stage_setup.
+  const Scenario sc = default_scenario();
+  const StageSetup single = first_stage_setup(sc);
+  const MultiUavStage one = first_multi_uav_stage(sc);
+  ASSERT_EQ(one.uavs.size(), 1u);
+  EXPECT_EQ(one.starts[0], single.start);
+  EXPECT_EQ(one.energy_budgets_j[0], single.energy_budget_j);
+  EXPECT_EQ(one.target_estimates, std::vector<Vec2>{single.target_estimate});
+  EXPECT_EQ(one.n_waypoints, single.n_waypoints);
+  EXPECT_EQ(one.eta, single.eta);
+  EXPECT_EQ(one.vstr_mps, std::vector<double>{single.vstr_mps});
+  EXPECT_TRUE(one.user_tracks.empty());
+  EXPECT_EQ(one.uavs[0].user, ModelConstants::from(sc).user);
+  // A fleet with a moving user: tracks at the waypoints' times.
+  Scenario f = sc;
+  FleetUavParams a, b;
+  static_cast<UavParams&>(a) = sc.uav;
+  static_cast<UavParams&>(b) = sc.uav;
+  a.user = 0, b.user = 1, b.base = {1400.0, 100.0};
+  f.fleet.uavs = {a, b};
+  f.fleet.users = {UserParams{{1300.0, 1200.0}, {0.0, 0.0}},
+                   UserParams{{200.0, 1300.0}, {2.0, -1.0}}};
+  f.fleet.targets = {TargetParams{{200.0, 1300.0}, {1200.0, 700.0}}};
+  f.design.min_separation_m = 80.0;
+  const MultiUavStage two = first_multi_uav_stage(f);
+  ASSERT_EQ(two.user_tracks.size(), 2u);
+  EXPECT_EQ(two.starts[1], (Vec2{1400.0, 100.0}));
+  EXPECT_EQ(two.min_separation_m, 80.0);
+  EXPECT_EQ(two.user_tracks[0].front(), (Vec2{1300.0, 1200.0}));  // a fixed user stands
+  // Waypoint 6 is at 6 Tf + 1 Th (a hover after waypoint 5) = 10 s.
+  EXPECT_EQ(two.user_tracks[1][5], (Vec2{200.0 + 2.0 * 10.0, 1300.0 - 10.0}));
+  EXPECT_NO_THROW(MultiUavStageNlp(
+      two, std::vector<std::vector<Vec2>>(2, std::vector<Vec2>(two.n_waypoints, {750.0, 750.0}))));
+}
 }  // namespace
 }  // namespace isac
