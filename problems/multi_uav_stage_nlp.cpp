@@ -264,8 +264,9 @@ MultiUavStageMetrics evaluate_multi_uav_stage(const MultiUavStage& s,
 }
 
 MultiUavStageNlp::MultiUavStageNlp(const MultiUavStage& stage,
-                                   const std::vector<std::vector<Vec2>>& start_paths)
-    : stage_(stage), shape_(multi_uav_shape_key(stage)), nlp_("multi_uav_P2") {
+                                   const std::vector<std::vector<Vec2>>& start_paths,
+                                   const std::string& name)
+    : stage_(stage), shape_(multi_uav_shape_key(stage)), nlp_(name) {
   check_multi_uav_stage(stage);
   check_paths(stage, start_paths);
   const std::size_t n_uav = stage.uavs.size();

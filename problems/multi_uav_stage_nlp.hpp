@@ -97,7 +97,9 @@ class MultiUavStageNlp {
  public:
   // start_paths: one path of n_waypoints per UAV (m). Throws std::invalid_argument naming the
   // field when the stage does not pass check_multi_uav_stage or the paths' sizes do not agree.
-  MultiUavStageNlp(const MultiUavStage& stage, const std::vector<std::vector<Vec2>>& start_paths);
+  // `name`: the Nlp's (the problem set names its entries' NLPs after the entry).
+  MultiUavStageNlp(const MultiUavStage& stage, const std::vector<std::vector<Vec2>>& start_paths,
+                   const std::string& name = "multi_uav_P2");
 
   const Nlp& nlp() const { return nlp_; }
   const std::vector<TrajectoryBlock>& trajectories() const { return uavs_; }

@@ -7,7 +7,9 @@
 #include <stdexcept>
 
 #include "isac/problems/direct_stage_nlp.hpp"
+#include "isac/problems/fleet_paths.hpp"
 #include "isac/problems/hock_schittkowski.hpp"
+#include "isac/problems/multi_uav_stage_nlp.hpp"
 #include "isac/problems/propulsion.hpp"
 #include "isac/problems/scenario.hpp"
 
@@ -44,6 +46,51 @@ ProblemEntry stage_entry(int n, double eta) {
   return e;
 }
 
+// A fleet on the default scenario's constants: UAV u from bases[u] serves users[u]; all sense
+// the targets (estimates = positions here); 35 kJ per UAV, separation 100 m.
+MultiUavStage fleet_stage(const std::vector<Vec2>& bases, const std::vector<Vec2>& users,
+                          const std::vector<Vec2>& targets, int n, const std::string& objective) {
+  Scenario s = default_scenario();
+  for (std::size_t u = 0; u < bases.size(); ++u) {
+    FleetUavParams p;
+    static_cast<UavParams&>(p) = s.uav;
+    p.base = bases[u];
+    p.user = static_cast<int>(u);
+    s.fleet.uavs.push_back(p);
+    s.fleet.users.push_back(UserParams{users[u], {0.0, 0.0}});
+  }
+  for (const Vec2& t : targets) s.fleet.targets.push_back(TargetParams{t, t});
+  s.design.n_stage = n;
+  s.design.min_separation_m = 100.0;
+  s.design.target_objective = objective;
+  return first_multi_uav_stage(s);
+}
+
+ProblemEntry fleet_entry(const std::string& name, const MultiUavStage& stage) {
+  ProblemEntry e;
+  e.name = name;
+  e.family = "fleet";
+  const std::size_t u = stage.uavs.size(), t = stage.target_estimates.size();
+  const std::vector<std::vector<Vec2>> start = fleet_start_paths(stage, "straight").paths;
+  const MultiUavStageNlp probe(stage, start, name);
+  e.description = fmt::format(
+      "multi-UAV stage NLP, {} UAVs x {} targets, N = {} each, eta = {}, {} CRB~, separation "
+      "{:.0f} m; {} variables, {} constraints",
+      u, t, stage.n_waypoints, stage.eta, stage.target_objective, stage.min_separation_m,
+      probe.nlp().n_variables(), probe.nlp().n_constraints());
+  const MultiUavStageMetrics m0 = evaluate_multi_uav_stage(stage, start);
+  double rates = 0.0, sensing = 0.0;
+  for (double r : m0.rate_avg_bps) rates += r;
+  for (double c : m0.crb_m2) {
+    sensing = stage.target_objective == "worst" ? std::max(sensing, c) : sensing + c;
+  }
+  const double magnitude =
+      stage.eta * sensing + (1.0 - stage.eta) / stage.scene.bandwidth_hz * rates;
+  e.objective_scale = std::isfinite(magnitude) && magnitude > 0.0 ? 1.0 / magnitude : 1.0;
+  e.build = [stage, start, name] { return MultiUavStageNlp(stage, start, name).nlp(); };
+  return e;
+}
+
 std::vector<ProblemEntry> make_set() {
   std::vector<ProblemEntry> set;
   for (const HsProblem& p : hock_schittkowski_problems()) {
@@ -59,6 +106,16 @@ std::vector<ProblemEntry> make_set() {
   for (const int n : problem_set_stage_sizes()) {
     for (const double eta : problem_set_stage_etas()) set.push_back(stage_entry(n, eta));
   }
+  // Several UAVs (issue 10): the scenes of examples/two_uav_stage.cpp and of
+  // bench/fleet_stage_bench.cpp's 3-UAV case, from the fleet's straight start paths.
+  set.push_back(fleet_entry(
+      "fleet-u2-n25",
+      fleet_stage({{100.0, 100.0}, {1400.0, 100.0}}, {{1300.0, 1200.0}, {200.0, 1300.0}},
+                  {{1200.0, 700.0}, {400.0, 900.0}}, 25, "sum")));
+  set.push_back(fleet_entry("fleet-u3-n25-worst",
+                            fleet_stage({{100.0, 100.0}, {750.0, 100.0}, {1400.0, 100.0}},
+                                        {{1300.0, 1200.0}, {200.0, 1300.0}, {750.0, 1400.0}},
+                                        {{1200.0, 700.0}, {400.0, 900.0}}, 25, "worst")));
   return set;
 }
 

@@ -15,6 +15,10 @@
 //    to 1.25 E_min(N) where that is more (N = 400 needs E_min = 89 kJ: least_stage_energy_j).
 //    `stage` holds the model and the setup, so that a method (the SCA designer) can be run on
 //    the same problem; HS entries have none.
+//  - Fleet entries ("fleet-u2-n25", family "fleet", issue 10) are multi-UAV first stages
+//    (problems/multi_uav_stage_nlp.hpp) on the default scenario's constants, started from the
+//    fleet's straight start paths (problems/fleet_paths.hpp); their Nlp carries the entry's
+//    name. No method runs on them (`stage` is empty): the NLP solvers only.
 //  - objective_scale: the factor that brings the objective to order one at the start (1 for
 //    the HS problems, 1 / (w_crb CRB~ + w_rate Rbar) at the start path for the stage problems,
 //    objective_magnitude): certificates of results are computed at that scale, so that their
@@ -39,7 +43,7 @@ struct StageInstance {
 
 struct ProblemEntry {
   std::string name;         // "hs071", "stage-n80-eta0.5"
-  std::string family;       // "hock-schittkowski" or "stage"
+  std::string family;       // "hock-schittkowski", "stage" or "fleet"
   std::string description;  // one line: sizes, constraint kinds, the source
   std::function<Nlp()> build;
   double f_star = std::numeric_limits<double>::quiet_NaN();
