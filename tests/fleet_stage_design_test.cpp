@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "isac/problems/fleet.hpp"
 #include "isac/problems/fleet_paths.hpp"
 #include "isac/problems/stage.hpp"
 
@@ -210,6 +211,39 @@ TEST(FleetStageDesign, ASharedUserGetsBothUavsAndTheSeparationHolds) {
   // The user receives the sum; J is minus its 1/B-scaled value.
   EXPECT_LT(relative(d.objective, -(d.rate_avg_bps[0] + d.rate_avg_bps[1]) / k.bandwidth_hz),
             1e-12);
+}
+
+TEST(FleetStageDesign, AMovingUserIsFollowed) {
+  // Communication only, one UAV, its user walking +x at 8 m/s: the design follows it (the rate
+  // at slot i is to where the user is then), and serves it better than the design for a user
+  // standing at its first position.
+  const ModelConstants k = constants();
+  MultiUavStage stage;
+  stage.scene = k.scene();
+  stage.uavs = {k.uav()};
+  stage.uavs[0].user = {600.0, 800.0};
+  stage.starts = {{560.0, 760.0}};
+  stage.energy_budgets_j = {12000.0};
+  stage.target_estimates = {{1200.0, 700.0}};
+  stage.n_waypoints = 15;
+  stage.eta = 0.0;
+  UserParams walker{stage.uavs[0].user, {8.0, 0.0}};
+  stage.user_tracks.emplace_back();
+  for (int n = 1; n <= stage.n_waypoints; ++n) {
+    stage.user_tracks[0].push_back(
+        user_position_at(walker, stage.scene, waypoint_time_s(stage.scene, n)));
+  }
+  const FleetStageDesign d = design_fleet_stage(stage, {});
+  ASSERT_TRUE(d.success) << d.status;
+  expect_exactly_feasible(stage, d);
+  for (int i = 4; i < stage.n_waypoints; ++i) {  // caught up after a few slots
+    EXPECT_LT(distance(d.waypoints[0][i], stage.user_tracks[0][i]), 1.0) << "slot " << i + 1;
+  }
+  MultiUavStage standing = stage;
+  standing.user_tracks.clear();
+  const FleetStageDesign s = design_fleet_stage(standing, {});
+  ASSERT_TRUE(s.success) << s.status;
+  EXPECT_GT(d.rate_avg_bps[0], 1.01 * evaluate_multi_uav_stage(stage, s.waypoints).rate_avg_bps[0]);
 }
 
 TEST(FleetStageDesign, WorstCrbDesignLowersTheLargestCrb) {
