@@ -252,6 +252,36 @@ TEST(FleetSca, MovingUsersAndAnEarlierStageAgreeWithDirect) {
   EXPECT_GT(relative(design_fleet_stage(fixed, o).objective, direct.objective), 1e-4);
 }
 
+TEST(FleetSca, CrossingUavsOfAFleetScenarioKeepTheSeparation) {
+  // examples/two_uav_stage.cpp's fleet: each UAV serves the user on the far side, so their
+  // paths cross and the 100 m separation binds; stage 1 from first_multi_uav_stage.
+  Scenario sc = default_scenario();
+  FleetUavParams a, b;
+  static_cast<UavParams&>(a) = sc.uav;
+  static_cast<UavParams&>(b) = sc.uav;
+  a.base = {100.0, 100.0}, a.user = 0;
+  b.base = {1400.0, 100.0}, b.user = 1;
+  sc.fleet.uavs = {a, b};
+  sc.fleet.users = {UserParams{{1300.0, 1200.0}, {0.0, 0.0}},
+                    UserParams{{200.0, 1300.0}, {0.0, 0.0}}};
+  sc.fleet.targets = {TargetParams{{1100.0, 650.0}, {1200.0, 700.0}},
+                      TargetParams{{450.0, 950.0}, {400.0, 900.0}}};
+  sc.design.min_separation_m = 100.0;
+  const MultiUavStage stage = first_multi_uav_stage(sc);
+  FleetDesignOptions o;
+  o.method = "sca";
+  const FleetStageDesign sca = design_fleet_stage(stage, o);
+  o.method = "direct";
+  const FleetStageDesign direct = design_fleet_stage(stage, o);
+  ASSERT_TRUE(sca.success) << sca.status;
+  ASSERT_TRUE(direct.success) << direct.status;
+  EXPECT_TRUE(sca.feasible);
+  EXPECT_GE(sca.min_distance_m, stage.min_separation_m * (1.0 - 1e-9));
+  EXPECT_LT(sca.min_distance_m, stage.min_separation_m * (1.0 + 1e-3));  // it binds
+  EXPECT_LT(relative(sca.objective, direct.objective), 1e-6)
+      << "sca " << sca.objective << ", direct " << direct.objective;
+}
+
 TEST(FleetSca, LaterStageEvaluationIsTheSingleUavOne) {
   // One UAV, a second stage: earlier_fims (no prior), earlier_rate_sums_bps and
   // earlier_waypoints mean what StageSetup's earlier waypoints mean.
