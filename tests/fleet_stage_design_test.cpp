@@ -141,8 +141,8 @@ TEST(FleetPaths, PathsThatMeetArePushedApartWithinTheirLimits) {
 TEST(FleetStageDesign, OneUavIsTheSingleUavDirectDesign) {
   // Same NLP values (tests/multi_uav_stage_test.cpp: to 1e-9), same start paths, same solver
   // options and hints: Ipopt takes the same steps, so the objectives agree to the rounding of
-  // the two graphs' evaluation order, far inside Ipopt's tolerance (1e-8 on the scaled
-  // problem). 1e-9 relative is asserted.
+  // the two graphs' evaluation order (measured: 0 on stage 1, 1.5e-16 relative on stage 2),
+  // far inside Ipopt's tolerance (1e-8 on the scaled problem). 1e-9 relative is asserted.
   const ModelConstants k = constants();
   for (const StageSetup& s : {first_stage_setup(default_scenario()), second_stage(k)}) {
     const StageDesign single = make_stage_designer("direct")->design(k, s);
@@ -280,17 +280,25 @@ TEST(FleetStageDesign, WorstCrbDesignLowersTheLargestCrb) {
 }
 
 TEST(FleetStageDesign, ASolverFailureFallsBackToTheBestFeasiblePointMet) {
+  // Ipopt stopped after a few iterations: its end points are feasible but worse than the start
+  // path (5 iterations here: the start is kept, a fall-back) or better than it (2: kept).
   const ModelConstants k = constants();
   const MultiUavStage stage = mirror_scene(k);
-  FleetDesignOptions o;
-  o.design.solver_options["max_iterations"] = 2;
-  const FleetStageDesign d = design_fleet_stage(stage, o);
-  EXPECT_FALSE(d.success) << d.status;
-  EXPECT_NE(d.status.find("Maximum_Iterations_Exceeded"), std::string::npos) << d.status;
-  expect_exactly_feasible(stage, d);
-  if (d.fell_back) {  // the kept point is the start path of its family
-    EXPECT_EQ(d.waypoints, fleet_start_paths(stage, d.start).paths);
+  int fell_back = 0;
+  for (int iterations : {2, 5}) {
+    FleetDesignOptions o;
+    o.design.solver_options["max_iterations"] = iterations;
+    const FleetStageDesign d = design_fleet_stage(stage, o);
+    EXPECT_FALSE(d.success) << d.status;
+    EXPECT_NE(d.status.find("Maximum_Iterations_Exceeded"), std::string::npos) << d.status;
+    expect_exactly_feasible(stage, d);
+    if (d.fell_back) {  // the kept point is the start path of its family
+      ++fell_back;
+      EXPECT_EQ(d.waypoints, fleet_start_paths(stage, d.start).paths);
+      EXPECT_NE(d.status.find("(kept the start path)"), std::string::npos) << d.status;
+    }
   }
+  EXPECT_GE(fell_back, 1) << "the fall-back was not exercised";
 }
 
 TEST(FleetStageDesign, UnknownMethodsStartsAndBadStagesAreNamedErrors) {
