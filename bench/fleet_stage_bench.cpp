@@ -92,8 +92,9 @@ Case fleet_case(const MultiUavStage& stage, const std::string& reference) {
   c.label = std::to_string(c.uavs) + " UAVs x " + std::to_string(c.targets) + " target" +
             (c.targets > 1 ? "s" : "") + ", N = " + std::to_string(c.n);
   c.reference = reference;
-  const MultiUavStageNlp nlp(stage, std::vector<std::vector<Vec2>>(
-                                        stage.uavs.size(), std::vector<Vec2>(c.n, stage.starts[0])));
+  const MultiUavStageNlp nlp(
+      stage,
+      std::vector<std::vector<Vec2>>(stage.uavs.size(), std::vector<Vec2>(c.n, stage.starts[0])));
   c.variables = nlp.nlp().n_variables();
   c.constraints = nlp.nlp().n_constraints();
   c.design = [stage] {
@@ -134,10 +135,10 @@ int main(int argc, char** argv) {
                                          {{1200.0, 700.0}, {400.0, 900.0}}, 25),
                              cases[0].label));
   cases.push_back(single_case(sc, 80));
-  cases.push_back(fleet_case(fleet_stage(sc, {{100.0, 100.0}, {1400.0, 100.0}},
-                                         {{1300.0, 1200.0}, {200.0, 1300.0}}, {{1200.0, 700.0}},
-                                         80),
-                             cases[2].label));
+  cases.push_back(
+      fleet_case(fleet_stage(sc, {{100.0, 100.0}, {1400.0, 100.0}},
+                             {{1300.0, 1200.0}, {200.0, 1300.0}}, {{1200.0, 700.0}}, 80),
+                 cases[2].label));
 
   for (Case& c : cases) c.first = c.design();  // builds and compiles each shape
   for (int r = 0; r < rounds; ++r) {

@@ -1,7 +1,9 @@
-// The minimal multi-UAV stage (problems/multi_uav_stage_nlp.hpp): with one UAV and one target
-// it is the single-UAV direct NLP (objective and constraints to 1e-9 relative); a
-// mirror-symmetric two-UAV scene gives a mirror-symmetric design that keeps its separation;
-// its derivatives pass the checker.
+// The multi-UAV stage NLP (problems/multi_uav_stage_nlp.hpp): with one UAV and one target it
+// is the single-UAV direct NLP (objective and constraints to 1e-9 relative), also for a later
+// stage with earlier data; one compiled NLP serves every stage of its shape; moving users,
+// a shared user and the worst-CRB epigraph are what the model says; a mirror-symmetric
+// two-UAV scene gives a mirror-symmetric design that keeps its separation; the derivatives
+// pass the checker; bad sizes are named errors.
 #include <gtest/gtest.h>
 
 #include <algorithm>
