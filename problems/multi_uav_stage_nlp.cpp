@@ -179,20 +179,13 @@ std::string multi_uav_shape_key(const MultiUavStage& s) {
         std::string(s.user_tracks.empty() ? "fixed|" : "tracks|")}) {
     key += part;
   }
-  const SceneConstants& k = s.scene;
-  for (double v : {k.bandwidth_hz, k.comm_snr_at_1m, k.gamma, k.range_noise_coeff, k.flight_s,
-                   k.hover_s, static_cast<double>(k.mu), k.lx, k.ly, k.prior_information}) {
-    put(key, v);
-  }
+  // Every constant, from the one field list beside the fields (isac_model.hpp), as model_key
+  // does; with user tracks the user of UavConstants is unused by the graph (a stricter key).
+  const auto add = [&key](double v) { put(key, v); };
+  s.scene.for_each_field(add);
   for (const UavConstants& u : s.uavs) {
     key += "|";
-    const PropulsionParams& p = u.power;
-    for (double v : {u.altitude_sq, u.vmax_mps, u.cubic_smoothing_mps, p.p0, p.pi, p.utip, p.v0,
-                     p.d0, p.rho, p.s, p.a, static_cast<double>(p.parasite_exponent)}) {
-      put(key, v);
-    }
-    // A fixed user is a constant of the graph; with tracks it is a parameter.
-    if (s.user_tracks.empty()) put(key, u.user[0]), put(key, u.user[1]);
+    u.for_each_design_field(add);
   }
   return key;
 }

@@ -317,6 +317,30 @@ std::vector<std::vector<Vec2>> straight_paths(const MultiUavStage& stage) {
   return paths;
 }
 
+TEST(MultiUavStage, ShapeKeyHoldsEveryConstantOfEveryUav) {
+  const ModelConstants k = ModelConstants::from(default_scenario());
+  const MultiUavStage a = two_by_two(k);
+  MultiUavStage b = a;
+  b.uavs[1].power.parasite_exponent = 2;  // once missed by a hand-written key
+  EXPECT_NE(multi_uav_shape_key(a), multi_uav_shape_key(b));
+  b = a;
+  b.uavs[1].vmax_mps = 25.0;
+  EXPECT_NE(multi_uav_shape_key(a), multi_uav_shape_key(b));
+  b = a;
+  b.scene.hover_s = 2.0;
+  EXPECT_NE(multi_uav_shape_key(a), multi_uav_shape_key(b));
+  // Parameters do not change the shape: starts, budgets, estimates, earlier data, eta, d_min.
+  b = a;
+  b.starts[1] = {1000.0, 500.0};
+  b.energy_budgets_j[0] = 5000.0;
+  b.target_estimates[1] = {500.0, 1000.0};
+  b.earlier_fims.clear();
+  b.earlier_waypoints = 30;
+  b.eta = 0.2;
+  b.min_separation_m = 60.0;
+  EXPECT_EQ(multi_uav_shape_key(a), multi_uav_shape_key(b));
+}
+
 TEST(MultiUavStage, MovingUserRatesUseTheUserOfEachSlot) {
   const ModelConstants k = ModelConstants::from(default_scenario());
   MultiUavStage fixed = two_by_two(k);
