@@ -138,6 +138,36 @@ void check_multi_uav_stage(const MultiUavStage& s) {
   }
 }
 
+MultiUavStage first_multi_uav_stage(const Scenario& sc) {
+  const Fleet fleet = fleet_of(sc);
+  MultiUavStage s;
+  s.scene = scene_constants(sc, fleet);
+  bool moving = false;
+  for (const UserParams& user : fleet.users) {
+    moving = moving || user.velocity_mps[0] != 0.0 || user.velocity_mps[1] != 0.0;
+  }
+  s.n_waypoints = sc.design.n_stage;
+  for (int u = 0; u < fleet.n_uavs(); ++u) {
+    const FleetUavParams& p = fleet.uavs[static_cast<std::size_t>(u)];
+    s.uavs.push_back(uav_constants(fleet, u));
+    s.starts.push_back(p.base);
+    s.energy_budgets_j.push_back(p.energy_j);
+    s.vstr_mps.push_back(p.vstr_mps);
+    if (!moving) continue;
+    std::vector<Vec2> track;
+    for (int n = 1; n <= s.n_waypoints; ++n) {
+      track.push_back(user_position_at(fleet.users.at(static_cast<std::size_t>(p.user)), s.scene,
+                                       waypoint_time_s(s.scene, n)));
+    }
+    s.user_tracks.push_back(std::move(track));
+  }
+  for (const TargetParams& t : fleet.targets) s.target_estimates.push_back(t.guess);
+  s.eta = sc.design.eta;
+  s.min_separation_m = fleet.min_separation_m;
+  s.target_objective = fleet.target_objective;
+  return s;
+}
+
 std::string multi_uav_shape_key(const MultiUavStage& s) {
   // Appended piece by piece: GCC 12 warns (-Wrestrict, a false positive) on a chain of
   // operator+ that starts from a literal.
@@ -149,20 +179,13 @@ std::string multi_uav_shape_key(const MultiUavStage& s) {
         std::string(s.user_tracks.empty() ? "fixed|" : "tracks|")}) {
     key += part;
   }
-  const SceneConstants& k = s.scene;
-  for (double v : {k.bandwidth_hz, k.comm_snr_at_1m, k.gamma, k.range_noise_coeff, k.flight_s,
-                   k.hover_s, static_cast<double>(k.mu), k.lx, k.ly, k.prior_information}) {
-    put(key, v);
-  }
+  // Every constant, from the one field list beside the fields (isac_model.hpp), as model_key
+  // does; with user tracks the user of UavConstants is unused by the graph (a stricter key).
+  const auto add = [&key](double v) { put(key, v); };
+  s.scene.for_each_field(add);
   for (const UavConstants& u : s.uavs) {
     key += "|";
-    const PropulsionParams& p = u.power;
-    for (double v : {u.altitude_sq, u.vmax_mps, u.cubic_smoothing_mps, p.p0, p.pi, p.utip, p.v0,
-                     p.d0, p.rho, p.s, p.a, static_cast<double>(p.parasite_exponent)}) {
-      put(key, v);
-    }
-    // A fixed user is a constant of the graph; with tracks it is a parameter.
-    if (s.user_tracks.empty()) put(key, u.user[0]), put(key, u.user[1]);
+    u.for_each_design_field(add);
   }
   return key;
 }
@@ -234,8 +257,9 @@ MultiUavStageMetrics evaluate_multi_uav_stage(const MultiUavStage& s,
 }
 
 MultiUavStageNlp::MultiUavStageNlp(const MultiUavStage& stage,
-                                   const std::vector<std::vector<Vec2>>& start_paths)
-    : stage_(stage), shape_(multi_uav_shape_key(stage)), nlp_("multi_uav_P2") {
+                                   const std::vector<std::vector<Vec2>>& start_paths,
+                                   const std::string& name)
+    : stage_(stage), shape_(multi_uav_shape_key(stage)), nlp_(name) {
   check_multi_uav_stage(stage);
   check_paths(stage, start_paths);
   const std::size_t n_uav = stage.uavs.size();

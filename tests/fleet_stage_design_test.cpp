@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "isac/problems/fleet.hpp"
 #include "isac/problems/fleet_paths.hpp"
 #include "isac/problems/stage.hpp"
 
@@ -140,8 +141,8 @@ TEST(FleetPaths, PathsThatMeetArePushedApartWithinTheirLimits) {
 TEST(FleetStageDesign, OneUavIsTheSingleUavDirectDesign) {
   // Same NLP values (tests/multi_uav_stage_test.cpp: to 1e-9), same start paths, same solver
   // options and hints: Ipopt takes the same steps, so the objectives agree to the rounding of
-  // the two graphs' evaluation order, far inside Ipopt's tolerance (1e-8 on the scaled
-  // problem). 1e-9 relative is asserted.
+  // the two graphs' evaluation order (measured: 0 on stage 1, 1.5e-16 relative on stage 2),
+  // far inside Ipopt's tolerance (1e-8 on the scaled problem). 1e-9 relative is asserted.
   const ModelConstants k = constants();
   for (const StageSetup& s : {first_stage_setup(default_scenario()), second_stage(k)}) {
     const StageDesign single = make_stage_designer("direct")->design(k, s);
@@ -212,6 +213,39 @@ TEST(FleetStageDesign, ASharedUserGetsBothUavsAndTheSeparationHolds) {
             1e-12);
 }
 
+TEST(FleetStageDesign, AMovingUserIsFollowed) {
+  // Communication only, one UAV, its user walking +x at 8 m/s: the design follows it (the rate
+  // at slot i is to where the user is then), and serves it better than the design for a user
+  // standing at its first position.
+  const ModelConstants k = constants();
+  MultiUavStage stage;
+  stage.scene = k.scene();
+  stage.uavs = {k.uav()};
+  stage.uavs[0].user = {600.0, 800.0};
+  stage.starts = {{560.0, 760.0}};
+  stage.energy_budgets_j = {12000.0};
+  stage.target_estimates = {{1200.0, 700.0}};
+  stage.n_waypoints = 15;
+  stage.eta = 0.0;
+  UserParams walker{stage.uavs[0].user, {8.0, 0.0}};
+  stage.user_tracks.emplace_back();
+  for (int n = 1; n <= stage.n_waypoints; ++n) {
+    stage.user_tracks[0].push_back(
+        user_position_at(walker, stage.scene, waypoint_time_s(stage.scene, n)));
+  }
+  const FleetStageDesign d = design_fleet_stage(stage, {});
+  ASSERT_TRUE(d.success) << d.status;
+  expect_exactly_feasible(stage, d);
+  for (int i = 4; i < stage.n_waypoints; ++i) {  // caught up after a few slots
+    EXPECT_LT(distance(d.waypoints[0][i], stage.user_tracks[0][i]), 1.0) << "slot " << i + 1;
+  }
+  MultiUavStage standing = stage;
+  standing.user_tracks.clear();
+  const FleetStageDesign s = design_fleet_stage(standing, {});
+  ASSERT_TRUE(s.success) << s.status;
+  EXPECT_GT(d.rate_avg_bps[0], 1.01 * evaluate_multi_uav_stage(stage, s.waypoints).rate_avg_bps[0]);
+}
+
 TEST(FleetStageDesign, WorstCrbDesignLowersTheLargestCrb) {
   // Two UAVs, two targets, one far from both starts: the sum design serves the near target
   // well and leaves the far one with the larger CRB~; the worst-CRB design lowers the largest.
@@ -246,17 +280,25 @@ TEST(FleetStageDesign, WorstCrbDesignLowersTheLargestCrb) {
 }
 
 TEST(FleetStageDesign, ASolverFailureFallsBackToTheBestFeasiblePointMet) {
+  // Ipopt stopped after a few iterations: its end points are feasible but worse than the start
+  // path (5 iterations here: the start is kept, a fall-back) or better than it (2: kept).
   const ModelConstants k = constants();
   const MultiUavStage stage = mirror_scene(k);
-  FleetDesignOptions o;
-  o.design.solver_options["max_iterations"] = 2;
-  const FleetStageDesign d = design_fleet_stage(stage, o);
-  EXPECT_FALSE(d.success) << d.status;
-  EXPECT_NE(d.status.find("Maximum_Iterations_Exceeded"), std::string::npos) << d.status;
-  expect_exactly_feasible(stage, d);
-  if (d.fell_back) {  // the kept point is the start path of its family
-    EXPECT_EQ(d.waypoints, fleet_start_paths(stage, d.start).paths);
+  int fell_back = 0;
+  for (int iterations : {2, 5}) {
+    FleetDesignOptions o;
+    o.design.solver_options["max_iterations"] = iterations;
+    const FleetStageDesign d = design_fleet_stage(stage, o);
+    EXPECT_FALSE(d.success) << d.status;
+    EXPECT_NE(d.status.find("Maximum_Iterations_Exceeded"), std::string::npos) << d.status;
+    expect_exactly_feasible(stage, d);
+    if (d.fell_back) {  // the kept point is the start path of its family
+      ++fell_back;
+      EXPECT_EQ(d.waypoints, fleet_start_paths(stage, d.start).paths);
+      EXPECT_NE(d.status.find("(kept the start path)"), std::string::npos) << d.status;
+    }
   }
+  EXPECT_GE(fell_back, 1) << "the fall-back was not exercised";
 }
 
 TEST(FleetStageDesign, UnknownMethodsStartsAndBadStagesAreNamedErrors) {
@@ -270,9 +312,10 @@ TEST(FleetStageDesign, UnknownMethodsStartsAndBadStagesAreNamedErrors) {
     }
     return std::string("no error");
   };
+  // (Method sca is the fleet SCA's, tested by tests/fleet_sca_test.cpp once it is wired in;
+  // before that it is a named error starting "method sca: ".)
+  EXPECT_EQ(fleet_design_methods(), (std::vector<std::string>{"direct", "sca"}));
   FleetDesignOptions o;
-  o.method = "sca";
-  EXPECT_EQ(message(o, stage).rfind("method sca: ", 0), 0u) << message(o, stage);
   o.method = "gradient";
   EXPECT_NE(message(o, stage).find("method 'gradient' is not one of: direct, sca"),
             std::string::npos)

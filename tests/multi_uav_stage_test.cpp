@@ -1,7 +1,9 @@
-// The minimal multi-UAV stage (problems/multi_uav_stage_nlp.hpp): with one UAV and one target
-// it is the single-UAV direct NLP (objective and constraints to 1e-9 relative); a
-// mirror-symmetric two-UAV scene gives a mirror-symmetric design that keeps its separation;
-// its derivatives pass the checker.
+// The multi-UAV stage NLP (problems/multi_uav_stage_nlp.hpp): with one UAV and one target it
+// is the single-UAV direct NLP (objective and constraints to 1e-9 relative), also for a later
+// stage with earlier data; one compiled NLP serves every stage of its shape; moving users,
+// a shared user and the worst-CRB epigraph are what the model says; a mirror-symmetric
+// two-UAV scene gives a mirror-symmetric design that keeps its separation; the derivatives
+// pass the checker; bad sizes are named errors.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -315,6 +317,30 @@ std::vector<std::vector<Vec2>> straight_paths(const MultiUavStage& stage) {
   return paths;
 }
 
+TEST(MultiUavStage, ShapeKeyHoldsEveryConstantOfEveryUav) {
+  const ModelConstants k = ModelConstants::from(default_scenario());
+  const MultiUavStage a = two_by_two(k);
+  MultiUavStage b = a;
+  b.uavs[1].power.parasite_exponent = 2;  // once missed by a hand-written key
+  EXPECT_NE(multi_uav_shape_key(a), multi_uav_shape_key(b));
+  b = a;
+  b.uavs[1].vmax_mps = 25.0;
+  EXPECT_NE(multi_uav_shape_key(a), multi_uav_shape_key(b));
+  b = a;
+  b.scene.hover_s = 2.0;
+  EXPECT_NE(multi_uav_shape_key(a), multi_uav_shape_key(b));
+  // Parameters do not change the shape: starts, budgets, estimates, earlier data, eta, d_min.
+  b = a;
+  b.starts[1] = {1000.0, 500.0};
+  b.energy_budgets_j[0] = 5000.0;
+  b.target_estimates[1] = {500.0, 1000.0};
+  b.earlier_fims.clear();
+  b.earlier_waypoints = 30;
+  b.eta = 0.2;
+  b.min_separation_m = 60.0;
+  EXPECT_EQ(multi_uav_shape_key(a), multi_uav_shape_key(b));
+}
+
 TEST(MultiUavStage, MovingUserRatesUseTheUserOfEachSlot) {
   const ModelConstants k = ModelConstants::from(default_scenario());
   MultiUavStage fixed = two_by_two(k);
@@ -479,6 +505,42 @@ TEST(MultiUavStage, BadEarlierDataTracksAndObjectiveAreNamedErrors) {
   s.target_estimates.clear();
   s.earlier_fims.clear();
   expect_error(s, "target_estimates is empty");
+}
+
+TEST(MultiUavStage, FirstStageOfAScenario) {
+  // The single-UAV keys: the stage of first_stage_setup.
+  const Scenario sc = default_scenario();
+  const StageSetup single = first_stage_setup(sc);
+  const MultiUavStage one = first_multi_uav_stage(sc);
+  ASSERT_EQ(one.uavs.size(), 1u);
+  EXPECT_EQ(one.starts[0], single.start);
+  EXPECT_EQ(one.energy_budgets_j[0], single.energy_budget_j);
+  EXPECT_EQ(one.target_estimates, std::vector<Vec2>{single.target_estimate});
+  EXPECT_EQ(one.n_waypoints, single.n_waypoints);
+  EXPECT_EQ(one.eta, single.eta);
+  EXPECT_EQ(one.vstr_mps, std::vector<double>{single.vstr_mps});
+  EXPECT_TRUE(one.user_tracks.empty());
+  EXPECT_EQ(one.uavs[0].user, ModelConstants::from(sc).user);
+  // A fleet with a moving user: tracks at the waypoints' times.
+  Scenario f = sc;
+  FleetUavParams a, b;
+  static_cast<UavParams&>(a) = sc.uav;
+  static_cast<UavParams&>(b) = sc.uav;
+  a.user = 0, b.user = 1, b.base = {1400.0, 100.0};
+  f.fleet.uavs = {a, b};
+  f.fleet.users = {UserParams{{1300.0, 1200.0}, {0.0, 0.0}},
+                   UserParams{{200.0, 1300.0}, {2.0, -1.0}}};
+  f.fleet.targets = {TargetParams{{200.0, 1300.0}, {1200.0, 700.0}}};
+  f.design.min_separation_m = 80.0;
+  const MultiUavStage two = first_multi_uav_stage(f);
+  ASSERT_EQ(two.user_tracks.size(), 2u);
+  EXPECT_EQ(two.starts[1], (Vec2{1400.0, 100.0}));
+  EXPECT_EQ(two.min_separation_m, 80.0);
+  EXPECT_EQ(two.user_tracks[0].front(), (Vec2{1300.0, 1200.0}));  // a fixed user stands
+  // Waypoint 6 is at 6 Tf + 1 Th (a hover after waypoint 5) = 10 s.
+  EXPECT_EQ(two.user_tracks[1][5], (Vec2{200.0 + 2.0 * 10.0, 1300.0 - 10.0}));
+  EXPECT_NO_THROW(MultiUavStageNlp(
+      two, std::vector<std::vector<Vec2>>(2, std::vector<Vec2>(two.n_waypoints, {750.0, 750.0}))));
 }
 }  // namespace
 }  // namespace isac
