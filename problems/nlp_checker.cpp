@@ -30,6 +30,11 @@ expr::VectorMap lagrangian_gradient(const CompiledNlp& nlp, const std::vector<do
   auto work = std::make_shared<std::vector<AutoDiff>>();
   map.eval_autodiff = [&nlp, &lambda, sigma, &rows, &cols, p, work](const AutoDiff* x,
                                                                     AutoDiff* y) {
+    // The parameters are constants of the sweep, with explicit zero derivative vectors of its
+    // width: with empty ones Eigen dropped products such as w (x - p)^2's Hessian entry 2 w
+    // (the reason expr/checker.cpp seeds unseeded inputs with zeros too).
+    const Eigen::Index width = nlp.n() > 0 ? x[0].derivatives().size() : 0;
+    for (AutoDiff& pi : *p) pi.derivatives() = Eigen::VectorXd::Zero(width);
     const AutoDiff* in[] = {x, p->data()};
     AutoDiff* grad_out[] = {y};
     nlp.gradient_function().eval_generic<AutoDiff>(in, grad_out, *work);
@@ -37,8 +42,18 @@ expr::VectorMap lagrangian_gradient(const CompiledNlp& nlp, const std::vector<do
     AutoDiff* jac_out[] = {jac.data()};
     nlp.jacobian_function().eval_generic<AutoDiff>(in, jac_out, *work);
     for (int i = 0; i < nlp.n(); ++i) y[i] = y[i] * sigma;
+    // Accumulated by hand: a constant Jacobian entry has an empty derivative vector, and
+    // Eigen's `y + jac * lambda` (an expression, which its make_coherent cannot resize) then
+    // dropped y's derivatives: the Hessian entries of every variable in a linear constraint
+    // read 0 (found on the multi-UAV SCA subproblem; tests/checker_test.cpp).
     for (std::size_t k = 0; k < rows.size(); ++k) {
-      y[cols[k]] = y[cols[k]] + jac[k] * lambda[rows[k]];
+      AutoDiff& yk = y[cols[k]];
+      const double l = lambda[rows[k]];
+      yk.value() += l * jac[k].value();
+      const Eigen::VectorXd& d = jac[k].derivatives();
+      if (d.size() == 0) continue;
+      if (yk.derivatives().size() == 0) yk.derivatives() = Eigen::VectorXd::Zero(d.size());
+      yk.derivatives() += l * d;
     }
   };
   return map;

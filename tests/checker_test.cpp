@@ -307,6 +307,25 @@ TEST(CheckNlp, AllDerivativesOfHs071Pass) {
   EXPECT_NE(os.str().find("hs071.hess_lag"), std::string::npos) << os.str();
 }
 
+// Parameters times a square of (variable - parameter), and a linear constraint: the AutoDiff
+// reference once gave the parameters and the constant Jacobian entries empty derivative
+// vectors, and Eigen then dropped Hessian entries such as 2 w (they agreed with finite
+// differences only).
+TEST(CheckNlp, ParametersInsideTheHessianReachTheAutoDiffReference) {
+  Nlp nlp("weighted_square");
+  const Expr x = nlp.add_variable("x", -10, 10, 0.5);
+  const Expr y = nlp.add_variable("y", -10, 10, 0.5);
+  const Expr w = nlp.add_parameter("w", 3.0);
+  const Expr p = nlp.add_parameter("p", 2.0);
+  nlp.minimize(w * square(x - p) + x * y + 2.5 * square(y - 1.5) * x);
+  nlp.add_constraint(w * square(y - p) + p * x, -kInfinity, 100.0, "weighted");
+  nlp.add_constraint(x + 2.0 * y, -kInfinity, 50.0, "linear");
+  const CompiledNlp compiled(nlp);
+  const std::vector<CheckReport> reports = check_nlp(compiled, {0.7, -1.2}, {0.4, -0.3}, 1.0, 1e-7);
+  ASSERT_EQ(reports.size(), 6u);
+  for (const CheckReport& r : reports) EXPECT_TRUE(r.passed) << r.what << " " << r.max_rel_error;
+}
+
 TEST(CheckNlp, WithoutHessianAndWithBadSizes) {
   const CompiledNlp compiled(hs071(), {.hessian = false});
   EXPECT_EQ(check_nlp(compiled, {1, 2, 3, 4}, {0, 0}, 1.0, 1e-6).size(), 4u);

@@ -390,21 +390,14 @@ TEST(FleetSca, SubproblemDerivativesPassTheChecker) {
   EXPECT_EQ(m, 2 * (3 * 10 + 1) + 10 + 2);
 }
 
-TEST(FleetSca, SubproblemWithProximalTermPassesTheFiniteDifferenceChecks) {
-  // Only the finite-difference references: check_nlp's AutoDiff reference of the Hessian
-  // loses the entries of parameter * square(variable - parameter) (the proximal term; the
-  // parameters enter its AutoDiff sweep with empty derivative vectors, which Eigen does not
-  // reconcile in every operation: a checker issue, reported, not this problem's).
+TEST(FleetSca, SubproblemWithProximalTermPassesTheChecker) {
+  // The proximal term rho (x - z)^2 has parameters inside the Hessian (z, and rho): both
+  // references, finite differences and AutoDiff (check_nlp seeds the parameters' derivative
+  // vectors with zeros since the AutoDiff reference once lost these entries).
   int m = 0;
   const std::vector<CheckReport> reports = subproblem_reports(0.1, m);
   ASSERT_EQ(reports.size(), 6u);
-  int checked = 0;
-  for (const CheckReport& r : reports) {
-    if (r.what.find("finite differences") == std::string::npos) continue;
-    expect_passed(r);
-    ++checked;
-  }
-  EXPECT_EQ(checked, 3);
+  for (const CheckReport& r : reports) expect_passed(r);
 }
 
 TEST(FleetSca, BadStagesAreNamedErrors) {
