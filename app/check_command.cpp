@@ -1,5 +1,7 @@
 // `isac check`: the derivative checker on the scenario's problems (stage 1, direct NLP and the
-// SCA subproblem), at the initial path and at seeded random feasible-ish points.
+// SCA subproblem), at the initial path and at seeded random feasible-ish points. A fleet
+// scenario ([[uav]], [[user]], [[target]]; docs/MULTI_UAV.md) checks its first-stage
+// multi-UAV direct NLP from the straight fleet start paths.
 #include <fmt/format.h>
 
 #include <iostream>
@@ -9,6 +11,9 @@
 
 #include "cli_common.hpp"
 #include "isac/problems/direct_stage_nlp.hpp"
+#include "isac/problems/fleet_paths.hpp"
+#include "isac/problems/fleet_stage.hpp"
+#include "isac/problems/multi_uav_stage_nlp.hpp"
 #include "isac/problems/nlp_checker.hpp"
 #include "isac/problems/sca_stage_problem.hpp"
 
@@ -70,9 +75,21 @@ Command add_check_command(CLI::App& root) {
       ->capture_default_str();
   return {cmd, [f] {
             const Scenario s = load_scenario(f->scenario);
+            std::mt19937_64 rng(f->seed);
+            if (!s.fleet.empty()) {  // load_scenario leaves a one-UAV fleet in the [uav] keys
+              const MultiUavStage stage = first_fleet_stage(s);
+              const MultiUavStageNlp nlp(stage, fleet_start_paths(stage, "straight").paths);
+              const bool ok =
+                  check_problem(fmt::format("multi-UAV direct P2(1) ({} UAVs, {} target{}, {})",
+                                            stage.uavs.size(), stage.target_estimates.size(),
+                                            stage.target_estimates.size() == 1 ? "" : "s",
+                                            stage.target_objective),
+                                nlp.nlp(), *f, rng);
+              std::cout << (ok ? "\nall derivative checks passed\n" : "\nSOME CHECKS FAILED\n");
+              return ok ? kExitOk : kExitSolverFailure;
+            }
             const ModelConstants k = ModelConstants::from(s);
             const StageSetup setup = first_stage_setup(s);
-            std::mt19937_64 rng(f->seed);
             const DirectStageNlp direct(k, setup, initial_stage_path(k, setup));
             const ScaStageProblem sca(k, setup);
             bool ok = check_problem("direct P2(1)", direct.nlp(), *f, rng);
