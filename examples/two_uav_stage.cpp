@@ -4,11 +4,12 @@
 // [[uav]] / [[user]] / [[target]] tables of a TOML scenario): UAV 1 from (100, 100) serves the
 // user at (1300, 1200), UAV 2 from (1400, 100) the user at (200, 1300); both sense the targets
 // guessed at (1200, 700) and (400, 900), and stay 100 m apart at every time slot.
-// first_multi_uav_stage builds stage 1 (from the bases, all the energy, the guesses) and
+// first_fleet_stage builds stage 1 (from the bases, all the energy, the guesses) and
 // design_fleet_stage designs it: every UAV's hovering points add to every target's FIM, each
 // UAV's rate goes to its own user, J = eta sum_j CRB~_j - (1 - eta) / B sum_u Rbar_u.
 #include <cstdio>
 
+#include "isac/problems/fleet_stage.hpp"
 #include "isac/problems/multi_uav_stage_nlp.hpp"
 #include "isac/solvers/fleet_stage_design.hpp"
 
@@ -27,7 +28,7 @@ int main() {
                       TargetParams{{450.0, 950.0}, {400.0, 900.0}}};
   sc.design.min_separation_m = 100.0;
 
-  const MultiUavStage stage = first_multi_uav_stage(sc);
+  const MultiUavStage stage = first_fleet_stage(sc);
   const FleetStageDesign d = design_fleet_stage(stage, {});  // method "direct"
   std::printf("stage 1, N = %d per UAV: %s, J = %.6g, %.2f s, %d Ipopt iterations\n",
               stage.n_waypoints, d.success ? "success" : d.status.c_str(), d.objective, d.solve_s,

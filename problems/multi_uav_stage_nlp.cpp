@@ -7,6 +7,7 @@
 #include <string>
 
 #include "isac/problems/fleet.hpp"
+#include "isac/problems/fleet_stage.hpp"
 #include "isac/problems/stage.hpp"
 
 namespace isac {
@@ -138,35 +139,7 @@ void check_multi_uav_stage(const MultiUavStage& s) {
   }
 }
 
-MultiUavStage first_multi_uav_stage(const Scenario& sc) {
-  const Fleet fleet = fleet_of(sc);
-  MultiUavStage s;
-  s.scene = scene_constants(sc, fleet);
-  bool moving = false;
-  for (const UserParams& user : fleet.users) {
-    moving = moving || user.velocity_mps[0] != 0.0 || user.velocity_mps[1] != 0.0;
-  }
-  s.n_waypoints = sc.design.n_stage;
-  for (int u = 0; u < fleet.n_uavs(); ++u) {
-    const FleetUavParams& p = fleet.uavs[static_cast<std::size_t>(u)];
-    s.uavs.push_back(uav_constants(fleet, u));
-    s.starts.push_back(p.base);
-    s.energy_budgets_j.push_back(p.energy_j);
-    s.vstr_mps.push_back(p.vstr_mps);
-    if (!moving) continue;
-    std::vector<Vec2> track;
-    for (int n = 1; n <= s.n_waypoints; ++n) {
-      track.push_back(user_position_at(fleet.users.at(static_cast<std::size_t>(p.user)), s.scene,
-                                       waypoint_time_s(s.scene, n)));
-    }
-    s.user_tracks.push_back(std::move(track));
-  }
-  for (const TargetParams& t : fleet.targets) s.target_estimates.push_back(t.guess);
-  s.eta = sc.design.eta;
-  s.min_separation_m = fleet.min_separation_m;
-  s.target_objective = fleet.target_objective;
-  return s;
-}
+MultiUavStage first_multi_uav_stage(const Scenario& sc) { return first_fleet_stage(sc); }
 
 std::string multi_uav_shape_key(const MultiUavStage& s) {
   // Appended piece by piece: GCC 12 warns (-Wrestrict, a false positive) on a chain of

@@ -58,10 +58,8 @@ struct MultiUavStage {
   std::vector<double> vstr_mps;
 };
 
-// Stage 1 of a scenario's fleet (problems/fleet.hpp): every UAV from its base with all its
-// energy, the targets' initial guesses, the scenario's N_stg, eta, Vstr per UAV, separation
-// and target objective; user tracks when any user moves (the user of each UAV at the times
-// of waypoints 1..N, waypoint_time_s / user_position_at), none otherwise.
+// Stage 1 of a scenario's fleet: problems/fleet_stage.hpp first_fleet_stage (the one
+// definition; this name is kept for callers written before it).
 MultiUavStage first_multi_uav_stage(const Scenario& scenario);
 
 // Throws std::invalid_argument naming the field, its value and what is allowed, for a stage

@@ -8,6 +8,7 @@
 
 #include "isac/problems/direct_stage_nlp.hpp"
 #include "isac/problems/fleet_paths.hpp"
+#include "isac/problems/fleet_stage.hpp"
 #include "isac/problems/hock_schittkowski.hpp"
 #include "isac/problems/multi_uav_stage_nlp.hpp"
 #include "isac/problems/propulsion.hpp"
@@ -63,7 +64,7 @@ MultiUavStage fleet_stage(const std::vector<Vec2>& bases, const std::vector<Vec2
   s.design.n_stage = n;
   s.design.min_separation_m = 100.0;
   s.design.target_objective = objective;
-  return first_multi_uav_stage(s);
+  return first_fleet_stage(s);
 }
 
 ProblemEntry fleet_entry(const std::string& name, const MultiUavStage& stage) {

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "isac/problems/direct_stage_nlp.hpp"
+#include "isac/problems/fleet_stage.hpp"
 #include "isac/problems/multi_uav_stage_nlp.hpp"
 #include "isac/problems/nlp_checker.hpp"
 #include "isac/solvers/ipopt_solver.hpp"
@@ -511,7 +512,7 @@ TEST(MultiUavStage, FirstStageOfAScenario) {
   // The single-UAV keys: the stage of first_stage_setup.
   const Scenario sc = default_scenario();
   const StageSetup single = first_stage_setup(sc);
-  const MultiUavStage one = first_multi_uav_stage(sc);
+  const MultiUavStage one = first_fleet_stage(sc);
   ASSERT_EQ(one.uavs.size(), 1u);
   EXPECT_EQ(one.starts[0], single.start);
   EXPECT_EQ(one.energy_budgets_j[0], single.energy_budget_j);
@@ -532,7 +533,7 @@ TEST(MultiUavStage, FirstStageOfAScenario) {
                    UserParams{{200.0, 1300.0}, {2.0, -1.0}}};
   f.fleet.targets = {TargetParams{{200.0, 1300.0}, {1200.0, 700.0}}};
   f.design.min_separation_m = 80.0;
-  const MultiUavStage two = first_multi_uav_stage(f);
+  const MultiUavStage two = first_fleet_stage(f);
   ASSERT_EQ(two.user_tracks.size(), 2u);
   EXPECT_EQ(two.starts[1], (Vec2{1400.0, 100.0}));
   EXPECT_EQ(two.min_separation_m, 80.0);
