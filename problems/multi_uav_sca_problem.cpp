@@ -193,7 +193,8 @@ MultiUavScaProblem::MultiUavScaProblem(const MultiUavStage& stage,
   double crb_size = 0.0, rate_size = 0.0;
   for (double c : m0.crb_m2) crb_size = worst ? std::max(crb_size, c) : crb_size + c;
   for (double r : m0.rate_avg_bps) rate_size += r;
-  magnitude_ = stage.eta * crb_size + (1.0 - stage.eta) / scene.bandwidth_hz * rate_size;
+  const FleetObjectiveWeights weights = objective_weights(stage);
+  magnitude_ = weights.crb * crb_size + weights.rate * rate_size;
 
   std::vector<Expr> rate_models;
   for (std::size_t u = 0; u < n_uav; ++u) {
@@ -304,7 +305,7 @@ MultiUavScaProblem::MultiUavScaProblem(const MultiUavStage& stage,
     const Fim<double> earlier = stage.earlier_fims.empty() ? Fim<double>{} : stage.earlier_fims[j];
     sensing_.set(fixed_, j, stage.target_estimates[j], with_design_prior(scene, earlier));
   }
-  fixed_.set(weights_, {stage.eta, (1.0 - stage.eta) / scene.bandwidth_hz});
+  fixed_.set(weights_, {weights.crb, weights.rate});
   if (has_proximal) fixed_.set(proximal_block_, {options.proximal * magnitude_});
   initial_ = point_of(start_paths);
   nlp_.x_start() = initial_;

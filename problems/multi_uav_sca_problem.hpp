@@ -11,7 +11,7 @@
 // and "lin_delta" (the linearisation point), per target "crb_curvature<j>", "weights" and
 // "proximal_weight".
 //
-//   min   eta [sum_j or max_j] CRB~_j,model(h) - (1 - eta) / B sum_u Rbar_u,lb(S_u)
+//   min   eta [sum_j or max_j] CRB~_j,model(h) - (1 - eta) / (U B) sum_u Rbar_u,lb(S_u)
 //         (+ rho |J|_ref sum_u (||S_u - S_u'||^2 / U_u^2 + ||delta_u - delta_u'||^2))
 //   s.t.  per UAV: speed (40a), box (bounds), energy with PI delta (44), liftings (51a, 51b)
 //         per pair a < b, slot i:
@@ -79,7 +79,7 @@ class MultiUavScaProblem : public ScaProblem {
   MultiUavStageMetrics evaluate(const std::vector<std::vector<Vec2>>& paths) const {
     return evaluate_multi_uav_stage(stage_, paths);
   }
-  // |J|_ref = eta [sum_j|max_j] CRB~_j + (1 - eta) / B sum_u Rbar_u at the start paths: the
+  // |J|_ref = eta [sum_j|max_j] CRB~_j + (1 - eta) / (U B) sum_u Rbar_u at the start paths: the
   // size of the objective's terms (the proximal weight's and the solver's objective scale).
   double objective_magnitude() const { return magnitude_; }
   const MultiUavStage& stage() const { return stage_; }

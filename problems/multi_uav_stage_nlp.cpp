@@ -222,11 +222,16 @@ MultiUavStageMetrics evaluate_multi_uav_stage(const MultiUavStage& s,
   }
   double rates = 0.0;
   for (double r : m.rate_avg_bps) rates += r;
-  m.objective =
-      s.eta * worst_or_sum(s.target_objective, m.crb_m2) - ((1.0 - s.eta) / k.bandwidth_hz) * rates;
+  const FleetObjectiveWeights w = objective_weights(s);
+  m.objective = w.crb * worst_or_sum(s.target_objective, m.crb_m2) - w.rate * rates;
   m.max_relative_violation = std::isfinite(m.objective) ? worst : kInfinity;
   m.feasible = m.max_relative_violation <= kFeasibilityTolerance;
   return m;
+}
+
+FleetObjectiveWeights objective_weights(const MultiUavStage& s) {
+  const double n_uavs = static_cast<double>(std::max<std::size_t>(s.uavs.size(), 1));
+  return {s.eta, (1.0 - s.eta) / (n_uavs * s.scene.bandwidth_hz)};
 }
 
 MultiUavStageNlp::MultiUavStageNlp(const MultiUavStage& stage,
@@ -332,7 +337,8 @@ ParameterValues MultiUavStageNlp::parameters(const MultiUavStage& stage) const {
     sensing_.set(p, j, stage.target_estimates[static_cast<std::size_t>(j)],
                  with_design_prior(stage.scene, earlier));
   }
-  p.set(weights_, {stage.eta, (1.0 - stage.eta) / stage.scene.bandwidth_hz});
+  const FleetObjectiveWeights w = objective_weights(stage);
+  p.set(weights_, {w.crb, w.rate});
   if (!separation_.name.empty()) {
     p.set(separation_, {1.0 / (stage.min_separation_m * stage.min_separation_m)});
   }

@@ -8,7 +8,11 @@
 //   s.t.  per UAV u: speed_1..N, energy (TrajectoryBlock::add_speed_limits / add_energy_limit),
 //         box as bounds
 //         per pair a < b and slot i: ||s_a(i) - s_b(i)||^2 / d_min^2 >= 1  (min_separation_m > 0)
-// with w_crb = eta, w_rate = (1 - eta) / B (the paper scaling; the only one for a fleet).
+// with w_crb = eta, w_rate = (1 - eta) / (U B) (objective_weights): the rate term is the mean
+// over the UAVs of their running mean rates, so that eta weighs the same two quantities for
+// any number of UAVs (with the sum, a second UAV doubled the rate's weight and a fleet's
+// design at eta leaned to communication: docs/MULTI_UAV.md). U = 1 is the paper scaling, the
+// only one for a fleet.
 // CRB~_j sums the hovering points of every UAV about target j (SensingBlock) with the earlier
 // FIM of target j and the design prior. Rbar_u is UAV u's running mean rate to the user it
 // serves, over its earlier waypoints and this stage's; with user_tracks the rate at slot i
@@ -61,6 +65,14 @@ struct MultiUavStage {
 // Stage 1 of a scenario's fleet: problems/fleet_stage.hpp first_fleet_stage (the one
 // definition; this name is kept for callers written before it).
 MultiUavStage first_multi_uav_stage(const Scenario& scenario);
+
+// The weights of the objective above, the one definition every formulation and evaluation
+// uses: crb = eta, rate = (1 - eta) / (U B), 1/(bit/s).
+struct FleetObjectiveWeights {
+  double crb = 0.0;
+  double rate = 0.0;
+};
+FleetObjectiveWeights objective_weights(const MultiUavStage& stage);
 
 // Throws std::invalid_argument naming the field, its value and what is allowed, for a stage
 // whose sizes or values do not fit (uavs empty, one entry per UAV / target / slot, eta in

@@ -63,7 +63,8 @@ double magnitude(const MultiUavStage& s, const MultiUavStageMetrics& m) {
   }
   double rates = 0.0;
   for (double r : m.rate_avg_bps) rates += r;
-  return std::abs(s.eta * sensing) + std::abs((1.0 - s.eta) / s.scene.bandwidth_hz * rates);
+  const FleetObjectiveWeights w = objective_weights(s);
+  return std::abs(w.crb * sensing) + std::abs(w.rate * rates);
 }
 
 // A success of a solver without a first-order test of its own (NLopt's tests are on changes

@@ -158,9 +158,11 @@ TEST(FleetSca, WorstOfTwoTargetsIsMonotoneAndSeparated) {
   ASSERT_EQ(d.crb_m2.size(), 2u);
   const double worst = std::max(d.crb_m2[0], d.crb_m2[1]);
   double rates = d.rate_avg_bps[0] + d.rate_avg_bps[1];
-  EXPECT_NEAR(d.objective,
-              c.stage.eta * worst - (1.0 - c.stage.eta) / c.stage.scene.bandwidth_hz * rates,
-              1e-12 * std::abs(d.objective));
+  EXPECT_NEAR(
+      d.objective,
+      // the rate term is the mean over the two UAVs (MultiUavStage's objective)
+      c.stage.eta * worst - (1.0 - c.stage.eta) / (2.0 * c.stage.scene.bandwidth_hz) * rates,
+      1e-12 * std::abs(d.objective));
   EXPECT_GE(d.min_distance_m, c.stage.min_separation_m * (1.0 - 1e-9));
   for (std::size_t l = 1; l < trace.history.size(); ++l) {
     EXPECT_LE(trace.history[l].objective, trace.history[l - 1].objective) << "iteration " << l;

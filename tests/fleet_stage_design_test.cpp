@@ -208,9 +208,10 @@ TEST(FleetStageDesign, ASharedUserGetsBothUavsAndTheSeparationHolds) {
   for (const std::vector<Vec2>& w : d.waypoints) {
     EXPECT_LT(distance(w.back(), user), 50.0 + 1.0);  // at the user, half the separation off
   }
-  // The user receives the sum; J is minus its 1/B-scaled value.
-  EXPECT_LT(relative(d.objective, -(d.rate_avg_bps[0] + d.rate_avg_bps[1]) / k.bandwidth_hz),
-            1e-12);
+  // The user receives the sum; J is minus the mean over the two UAVs, 1/B-scaled.
+  EXPECT_LT(
+      relative(d.objective, -(d.rate_avg_bps[0] + d.rate_avg_bps[1]) / (2.0 * k.bandwidth_hz)),
+      1e-12);
 }
 
 TEST(FleetStageDesign, AMovingUserIsFollowed) {
@@ -281,11 +282,12 @@ TEST(FleetStageDesign, WorstCrbDesignLowersTheLargestCrb) {
 
 TEST(FleetStageDesign, ASolverFailureFallsBackToTheBestFeasiblePointMet) {
   // Ipopt stopped after a few iterations: its end points are feasible but worse than the start
-  // path (5 iterations here: the start is kept, a fall-back) or better than it (2: kept).
+  // path (the start is kept, a fall-back) or better than it (kept); which, depends on the
+  // iteration count, so a few are tried and the fall-back must happen at least once.
   const ModelConstants k = constants();
   const MultiUavStage stage = mirror_scene(k);
   int fell_back = 0;
-  for (int iterations : {2, 5}) {
+  for (int iterations : {1, 2, 3, 4, 5, 6, 7, 8}) {
     FleetDesignOptions o;
     o.design.solver_options["max_iterations"] = iterations;
     const FleetStageDesign d = design_fleet_stage(stage, o);

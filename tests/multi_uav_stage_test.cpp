@@ -377,7 +377,9 @@ TEST(MultiUavStage, MovingUserRatesUseTheUserOfEachSlot) {
   }
   const MultiUavStageMetrics m = evaluate_multi_uav_stage(moving, paths);
   const double expected =
-      moving.eta * (m.crb_m2[0] + m.crb_m2[1]) - (1.0 - moving.eta) / k.bandwidth_hz * rates;
+      // the rate term is the mean over the UAVs (MultiUavStage's objective)
+      moving.eta * (m.crb_m2[0] + m.crb_m2[1]) -
+      (1.0 - moving.eta) / (static_cast<double>(moving.uavs.size()) * k.bandwidth_hz) * rates;
   EXPECT_LT(relative(j, expected), 1e-12);
   EXPECT_LT(relative(m.objective, expected), 1e-12);
   // And it differs from the fixed users' objective (the track is used).
@@ -400,7 +402,9 @@ TEST(MultiUavStage, ASharedUserReceivesTheSumOfBothUavsRates) {
   const MultiUavStageMetrics m = evaluate_multi_uav_stage(stage, paths);
   EXPECT_LT(relative(m.rate_avg_bps[0] + m.rate_avg_bps[1], received), 1e-12);
   const double expected =
-      stage.eta * (m.crb_m2[0] + m.crb_m2[1]) - (1.0 - stage.eta) / k.bandwidth_hz * received;
+      // the rate term is the mean over the two UAVs: half of what the user receives
+      stage.eta * (m.crb_m2[0] + m.crb_m2[1]) -
+      (1.0 - stage.eta) / (2.0 * k.bandwidth_hz) * received;
   EXPECT_LT(relative(j, expected), 1e-12);
 }
 
