@@ -16,37 +16,71 @@ namespace isac {
 namespace {
 
 // The measurements as the residual Function's parameters, four per measurement:
-// [hx, hy, dhat, 1/sigma] with sigma at the measured range (clarification 8).
+// [hx, hy, dhat, 1/sigma] with sigma at the measured range (clarification 8), and the squared
+// altitude H^2 of the UAV that took each one (one value for a single UAV; the fused estimate
+// mixes UAVs). The arithmetic per measurement is the single-UAV one whatever the mix, so a
+// fused estimate from one UAV is estimate_target's, bit for bit.
 struct Weighted {
   int n = 0;
   std::vector<double> p;
+  std::vector<double> h2;  // H^2 per measurement, m^2
   const double* of(int i) const { return &p[4 * i]; }
   double hx(int i) const { return p[4 * i]; }
   double hy(int i) const { return p[4 * i + 1]; }
   double range(int i) const { return p[4 * i + 2]; }
   double inv_sigma(int i) const { return p[4 * i + 3]; }
+  double altitude_sq(int i) const { return h2[i]; }
 };
+
+// d_k(t) for measurement i: slant_range with that measurement's altitude (the same formula).
+double slant_range_of(const Weighted& w, int i, double tx, double ty) {
+  const double dx = w.hx(i) - tx;
+  const double dy = w.hy(i) - ty;
+  return std::sqrt(w.altitude_sq(i) + dx * dx + dy * dy);
+}
+
+// Appends `ms`, taken at altitude^2 `altitude_sq`, to w; `first` numbers them in errors.
+void add_measurements(double range_noise_coeff, double altitude_sq,
+                      const std::vector<RangeMeasurement>& ms, int first, Weighted& w) {
+  for (std::size_t j = 0; j < ms.size(); ++j) {
+    const RangeMeasurement& m = ms[j];
+    if (!(m.range_m > 0.0)) {
+      throw std::invalid_argument("estimate_target: measurement " +
+                                  std::to_string(first + static_cast<int>(j)) + " has range " +
+                                  std::to_string(m.range_m) +
+                                  " m; ranges must be positive (they weigh the residuals)");
+    }
+    const double inv_sigma = 1.0 / (std::sqrt(range_noise_coeff) * m.range_m * m.range_m);
+    w.p.insert(w.p.end(), {m.hover_point[0], m.hover_point[1], m.range_m, inv_sigma});
+    w.h2.push_back(altitude_sq);
+    ++w.n;
+  }
+}
 
 Weighted weigh(const ModelConstants& k, const std::vector<RangeMeasurement>& ms) {
   Weighted w;
-  w.n = static_cast<int>(ms.size());
-  for (int i = 0; i < w.n; ++i) {
-    const RangeMeasurement& m = ms[i];
-    if (!(m.range_m > 0.0)) {
-      throw std::invalid_argument("estimate_target: measurement " + std::to_string(i) +
-                                  " has range " + std::to_string(m.range_m) +
-                                  " m; ranges must be positive (they weigh the residuals)");
+  add_measurements(k.range_noise_coeff, k.altitude_sq, ms, 0, w);
+  return w;
+}
+
+Weighted weigh(const SceneConstants& scene, const std::vector<UavMeasurements>& by_uav) {
+  Weighted w;
+  for (std::size_t u = 0; u < by_uav.size(); ++u) {
+    const double h2 = by_uav[u].altitude_sq_m2;
+    if (!(h2 > 0.0) || !std::isfinite(h2)) {
+      throw std::invalid_argument("estimate_target_fused: UAV " + std::to_string(u) +
+                                  " has altitude_sq_m2 = " + std::to_string(h2) +
+                                  "; it must be positive and finite");
     }
-    const double inv_sigma = 1.0 / range_noise_sigma_m(k, m.range_m);
-    w.p.insert(w.p.end(), {m.hover_point[0], m.hover_point[1], m.range_m, inv_sigma});
+    add_measurements(scene.range_noise_coeff, h2, by_uav[u].ranges, w.n, w);
   }
   return w;
 }
 
-double cost_at(const ModelConstants& k, const Weighted& w, double tx, double ty) {
+double cost_at(const Weighted& w, double tx, double ty) {
   double c = 0.0;
   for (int i = 0; i < w.n; ++i) {
-    const double r = (w.range(i) - slant_range(k, w.hx(i), w.hy(i), tx, ty)) * w.inv_sigma(i);
+    const double r = (w.range(i) - slant_range_of(w, i, tx, ty)) * w.inv_sigma(i);
     c += r * r;
   }
   return c;
@@ -74,10 +108,9 @@ struct GridPoint {
 };
 
 struct Grid {
-  const ModelConstants& k;
   const Weighted& w;
   Axis x, y;
-  double cost(int i, int j) const { return cost_at(k, w, x.at(i), y.at(j)); }
+  double cost(int i, int j) const { return cost_at(w, x.at(i), y.at(j)); }
 };
 
 // Ties keep the first point of the exhaustive scan (i, then j), so pruning cannot change them.
@@ -101,8 +134,8 @@ double block_bound(const Grid& g, const Block& b) {
     const double hx = g.w.hx(m), hy = g.w.hy(m), dhat = g.w.range(m);
     const double near_x = std::clamp(hx, x0, x1), near_y = std::clamp(hy, y0, y1);
     const double far_x = hx - x0 > x1 - hx ? x0 : x1, far_y = hy - y0 > y1 - hy ? y0 : y1;
-    const double d_min = slant_range(g.k, hx, hy, near_x, near_y);
-    const double d_max = slant_range(g.k, hx, hy, far_x, far_y);
+    const double d_min = slant_range_of(g.w, m, near_x, near_y);
+    const double d_max = slant_range_of(g.w, m, far_x, far_y);
     const double gap = std::max({d_min - dhat, dhat - d_max, 0.0}) - 1e-10 * dhat;
     if (gap > 0.0) bound += gap * gap * g.w.inv_sigma(m) * g.w.inv_sigma(m);
   }
@@ -153,9 +186,11 @@ GridPoint grid_search(const Grid& g, const MleOptions& o) {
 // Hessian restores Newton's quadratic convergence there. One Function serves every
 // measurement count: it is compiled once per altitude and thread (a Function's work vector
 // must not be shared between threads) and replayed K times per evaluation.
-const expr::Function& residual_function(const ModelConstants& k) {
+const expr::Function& residual_function(double altitude_sq) {
   thread_local std::map<double, expr::Function> cache;
-  if (auto it = cache.find(k.altitude_sq); it != cache.end()) return it->second;
+  if (auto it = cache.find(altitude_sq); it != cache.end()) return it->second;
+  ModelConstants k;
+  k.altitude_sq = altitude_sq;  // the only constant slant_range reads
   using expr::Expr;
   const std::vector<Expr> t = {Expr::variable("tx"), Expr::variable("ty")};
   const std::vector<Expr> p = expr::parameters("p", 4);  // hx, hy, dhat, 1/sigma
@@ -169,7 +204,7 @@ const expr::Function& residual_function(const ModelConstants& k) {
   expr::Function f("mle_residual", {{"t", t}, {"p", p}},
                    {expr::FunctionOutput::scalar("r", r), expr::FunctionOutput::dense("jac", row),
                     expr::FunctionOutput::dense("hess", lower)});
-  return cache.emplace(k.altitude_sq, std::move(f)).first->second;
+  return cache.emplace(altitude_sq, std::move(f)).first->second;
 }
 
 // Residuals, the dense row-major K x 2 Jacobian and the Hessian of cost / 2 at one point.
@@ -179,7 +214,19 @@ struct Evaluation {
   double cost = 0;
 };
 
-void evaluate(const expr::Function& f, const Weighted& w, const Vec2& u, Evaluation& e) {
+// The residual Function of each measurement (one per altitude, shared by its measurements).
+std::vector<const expr::Function*> residual_functions(const Weighted& w) {
+  std::vector<const expr::Function*> fs(w.n, nullptr);
+  for (int i = 0; i < w.n; ++i) {
+    fs[i] = i > 0 && w.altitude_sq(i) == w.altitude_sq(i - 1)
+                ? fs[i - 1]
+                : &residual_function(w.altitude_sq(i));
+  }
+  return fs;
+}
+
+void evaluate(const std::vector<const expr::Function*>& f, const Weighted& w, const Vec2& u,
+              Evaluation& e) {
   e.r.resize(w.n);
   e.jac.resize(2 * w.n);
   e.hess[0] = e.hess[1] = e.hess[2] = e.cost = 0.0;
@@ -187,7 +234,7 @@ void evaluate(const expr::Function& f, const Weighted& w, const Vec2& u, Evaluat
   for (int i = 0; i < w.n; ++i) {
     const double* in[] = {u.data(), w.of(i)};
     double* out[] = {&e.r[i], &e.jac[2 * i], h};
-    f.eval(in, out);
+    f[i]->eval(in, out);
     e.hess[0] += h[0], e.hess[1] += h[1], e.hess[2] += h[2];
     e.cost += e.r[i] * e.r[i];
   }
@@ -245,9 +292,8 @@ Vec2 project(const Vec2& u, const AreaParams& area) {
 
 constexpr double kMaxDamping = 1e16;  // beyond this a step is far below any tolerance
 
-void refine(const ModelConstants& k, const Weighted& w, const AreaParams& area, const MleOptions& o,
-            MleResult& res) {
-  const expr::Function& f = residual_function(k);
+void refine(const Weighted& w, const AreaParams& area, const MleOptions& o, MleResult& res) {
+  const std::vector<const expr::Function*> f = residual_functions(w);
   Evaluation cur, trial;
   evaluate(f, w, res.estimate, cur);
   Model model = local_model(cur);
@@ -283,7 +329,7 @@ void refine(const ModelConstants& k, const Weighted& w, const AreaParams& area, 
 
 double mle_cost(const ModelConstants& k, const std::vector<RangeMeasurement>& measurements,
                 const Vec2& u) {
-  return cost_at(k, weigh(k, measurements), u[0], u[1]);
+  return cost_at(weigh(k, measurements), u[0], u[1]);
 }
 
 std::string geometry_warning(const std::vector<Vec2>& pts) {
@@ -311,32 +357,64 @@ std::string geometry_warning(const std::vector<Vec2>& pts) {
          "off the line";
 }
 
+namespace {
+
+// Grid search and refinement of weighted measurements whose hovering points are `hover_points`.
+MleResult estimate(const Weighted& w, const std::vector<Vec2>& hover_points, const AreaParams& area,
+                   const MleOptions& options) {
+  MleResult res;
+  res.geometry_warning = geometry_warning(hover_points);
+  res.identifiable = res.geometry_warning.empty();
+  if (w.n == 0) {  // nothing to fit: every point is as likely; report the centre
+    res.grid_estimate = res.estimate = {0.5 * area.lx_m, 0.5 * area.ly_m};
+    return res;
+  }
+  const Grid g{w, make_axis(area.lx_m, options.grid_step_m),
+               make_axis(area.ly_m, options.grid_step_m)};
+  const GridPoint best = grid_search(g, options);
+  res.grid_estimate = res.estimate = {g.x.at(best.i), g.y.at(best.j)};
+  res.grid_cost = best.cost;
+  refine(w, area, options, res);
+  return res;
+}
+
+}  // namespace
+
 MleResult estimate_target(const ModelConstants& k,
                           const std::vector<RangeMeasurement>& measurements, const AreaParams& area,
                           const MleOptions& options) {
   const Weighted w = weigh(k, measurements);
   std::vector<Vec2> hover_points;
   for (const RangeMeasurement& m : measurements) hover_points.push_back(m.hover_point);
-  MleResult res;
-  res.geometry_warning = geometry_warning(hover_points);
-  res.identifiable = res.geometry_warning.empty();
-  if (measurements.empty()) {  // nothing to fit: every point is as likely; report the centre
-    res.grid_estimate = res.estimate = {0.5 * area.lx_m, 0.5 * area.ly_m};
-    return res;
-  }
-  const Grid g{k, w, make_axis(area.lx_m, options.grid_step_m),
-               make_axis(area.ly_m, options.grid_step_m)};
-  const GridPoint best = grid_search(g, options);
-  res.grid_estimate = res.estimate = {g.x.at(best.i), g.y.at(best.j)};
-  res.grid_cost = best.cost;
-  refine(k, w, area, options, res);
-  return res;
+  return estimate(w, hover_points, area, options);
 }
 
 MleResult estimate_target(const ModelConstants& k,
                           const std::vector<RangeMeasurement>& measurements,
                           const MleOptions& options) {
   return estimate_target(k, measurements, AreaParams{k.lx, k.ly}, options);
+}
+
+MleResult estimate_target_fused(const SceneConstants& scene,
+                                const std::vector<UavMeasurements>& by_uav, const AreaParams& area,
+                                const MleOptions& options) {
+  const Weighted w = weigh(scene, by_uav);
+  std::vector<Vec2> hover_points;
+  for (const UavMeasurements& u : by_uav) {
+    for (const RangeMeasurement& m : u.ranges) hover_points.push_back(m.hover_point);
+  }
+  return estimate(w, hover_points, area, options);
+}
+
+MleResult estimate_target_fused(const SceneConstants& scene,
+                                const std::vector<UavMeasurements>& by_uav,
+                                const MleOptions& options) {
+  return estimate_target_fused(scene, by_uav, AreaParams{scene.lx, scene.ly}, options);
+}
+
+double fused_mle_cost(const SceneConstants& scene, const std::vector<UavMeasurements>& by_uav,
+                      const Vec2& u) {
+  return cost_at(weigh(scene, by_uav), u[0], u[1]);
 }
 
 }  // namespace isac

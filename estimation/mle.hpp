@@ -77,6 +77,30 @@ MleResult estimate_target(const ModelConstants& k,
                           const std::vector<RangeMeasurement>& measurements,
                           const MleOptions& options = {});
 
+// ---- Fused estimation (issue 10: several UAVs) ---------------------------------------------
+// One target's ranges as measured by one UAV, with that UAV's squared altitude H_u^2
+// (UavConstants::altitude_sq): its ranges are d_k = sqrt(H_u^2 + ||h_k - t||^2) and its noise
+// sigma_k^2 = coeff d_k^4 (eq. 19, the scene's coeff, this UAV's geometry).
+struct UavMeasurements {
+  double altitude_sq_m2 = 0.0;
+  std::vector<RangeMeasurement> ranges;
+};
+
+// The fused MLE of one target: the cost above summed over every UAV's measurements, each
+// with its own altitude and weight, minimised by the same grid search and refinement over the
+// area (default: the scene's). The identifiability test looks at all hovering points together
+// (UAVs at other altitudes do not break the mirror symmetry across a common line). With one
+// UAV the estimate is estimate_target's with that UAV's constants, bit for bit (the same
+// arithmetic per measurement, in the same order: UAVs in the order given).
+MleResult estimate_target_fused(const SceneConstants& scene,
+                                const std::vector<UavMeasurements>& by_uav, const AreaParams& area,
+                                const MleOptions& options = {});
+MleResult estimate_target_fused(const SceneConstants& scene,
+                                const std::vector<UavMeasurements>& by_uav,
+                                const MleOptions& options = {});
+double fused_mle_cost(const SceneConstants& scene, const std::vector<UavMeasurements>& by_uav,
+                      const Vec2& u);
+
 // cost(u) = sum_k ((dhat_k - d_k(u)) / sigma_k)^2 with sigma_k at the measured range.
 double mle_cost(const ModelConstants& k, const std::vector<RangeMeasurement>& measurements,
                 const Vec2& u);

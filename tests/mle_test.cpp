@@ -228,5 +228,83 @@ TEST(Mle, OneCallWithFiftyMeasurementsIsFast) {
 #endif
 }
 
+// ---- Fused estimation (several UAVs) -----------------------------------------------------------
+
+// Exact ranges of UAV k's hovering points, as that UAV's measurements.
+UavMeasurements exact_uav_ranges(const ModelConstants& k, const std::vector<Vec2>& hs,
+                                 const Vec2& t) {
+  return {k.altitude_sq, exact_ranges(k, hs, t)};
+}
+
+TEST(FusedMle, NoiseFreeRangesFromTwoAltitudesGiveTheTargetExactly) {
+  ModelConstants low = default_constants(), high = default_constants();
+  low.altitude_sq = 60.0 * 60.0;
+  high.altitude_sq = 250.0 * 250.0;
+  // Each UAV alone sees the targets through 2 hovering points (not identifiable); together
+  // they locate them, each range at its own altitude.
+  const std::vector<Vec2> hs_low = {{300, 300}, {1200, 250}};
+  const std::vector<Vec2> hs_high = {{1250, 1200}, {250, 1150}};
+  const std::vector<Vec2> targets = {{200, 1300},   {1200, 700}, {612.34, 987.65},
+                                     {0.5, 1499.2}, {1499.9, 3}, {0, 0}};
+  for (const Vec2& t : targets) {
+    const std::vector<UavMeasurements> ms = {exact_uav_ranges(low, hs_low, t),
+                                             exact_uav_ranges(high, hs_high, t)};
+    const MleResult r = estimate_target_fused(low.scene(), ms, AreaParams{});
+    EXPECT_LT(distance(r.estimate, t), 1e-6) << "target " << t[0] << ", " << t[1];
+    EXPECT_TRUE(r.converged);
+    EXPECT_TRUE(r.identifiable);
+    EXPECT_LT(r.cost, 1e-12);
+    EXPECT_LT(fused_mle_cost(low.scene(), ms, t), 1e-20);
+    // The altitudes matter: the same ranges read at one altitude miss the target (checked
+    // inside the area, where the miss is not clipped away by its edge).
+    if (t[0] < 100 || t[1] < 100 || t[0] > 1400 || t[1] > 1400) continue;
+    std::vector<UavMeasurements> wrong = ms;
+    wrong[1].altitude_sq_m2 = low.altitude_sq;
+    EXPECT_GT(distance(estimate_target_fused(low.scene(), wrong, AreaParams{}).estimate, t), 1.0);
+  }
+}
+
+TEST(FusedMle, OneUavIsEstimateTargetBitForBit) {
+  const ModelConstants k = default_constants();
+  const Vec2 target{200.0, 1300.0};
+  std::vector<Vec2> hs = circle({400, 1000}, 350.0, 12);
+  std::mt19937_64 rng(11);
+  const auto ms = measure_ranges(k, hs, target, rng);
+  const MleResult single = estimate_target(k, ms);
+  const MleResult fused = estimate_target_fused(k.scene(), {{k.altitude_sq, ms}});
+  EXPECT_EQ(fused.estimate, single.estimate);
+  EXPECT_EQ(fused.grid_estimate, single.grid_estimate);
+  EXPECT_EQ(fused.cost, single.cost);
+  EXPECT_EQ(fused.grid_cost, single.grid_cost);
+  EXPECT_EQ(fused.iterations, single.iterations);
+  EXPECT_EQ(fused_mle_cost(k.scene(), {{k.altitude_sq, ms}}, target), mle_cost(k, ms, target));
+  // Split into two "UAVs" at the same altitude: the same measurements in the same order.
+  const std::vector<RangeMeasurement> first(ms.begin(), ms.begin() + 5),
+      rest(ms.begin() + 5, ms.end());
+  const MleResult split =
+      estimate_target_fused(k.scene(), {{k.altitude_sq, first}, {k.altitude_sq, rest}});
+  EXPECT_EQ(split.estimate, single.estimate);
+}
+
+TEST(FusedMle, BadAltitudeAndRangeAreNamed) {
+  const ModelConstants k = default_constants();
+  const auto ms = exact_ranges(k, {{300, 300}, {1200, 250}, {700, 900}}, {500, 500});
+  try {
+    estimate_target_fused(k.scene(), {{k.altitude_sq, ms}, {0.0, ms}});
+    ADD_FAILURE() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("UAV 1 has altitude_sq_m2 = 0"), std::string::npos)
+        << e.what();
+  }
+  auto bad = ms;
+  bad[1].range_m = -1.0;
+  try {
+    estimate_target_fused(k.scene(), {{k.altitude_sq, ms}, {k.altitude_sq, bad}});
+    ADD_FAILURE() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("measurement 4 has range"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace isac
