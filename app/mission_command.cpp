@@ -8,8 +8,10 @@
 #include <memory>
 
 #include "cli_common.hpp"
+#include "isac/estimation/fleet_mission.hpp"
 #include "isac/estimation/result_json.hpp"
 #include "isac/problems/direct_stage_nlp.hpp"
+#include "isac/problems/fleet.hpp"
 #include "isac/problems/scenario_io.hpp"
 #include "isac/solvers/kkt_certificate.hpp"
 #include "output.hpp"
@@ -93,6 +95,106 @@ nlohmann::json certificate_json(const DesignCertificate& dc) {
           {"min_reduced_eigenvalue", finite_or_null(c.min_reduced_eigenvalue)}};
 }
 
+// ---- Fleets (issue 10) ------------------------------------------------------------------------
+
+// "2 UAVs, 2 users, 1 target", for errors that refuse a fleet.
+std::string fleet_size(const Fleet& fleet) {
+  const auto count = [](std::size_t n, const char* what) {
+    return fmt::format("{} {}{}", n, what, n == 1 ? "" : "s");
+  };
+  return count(fleet.uavs.size(), "UAV") + ", " + count(fleet.users.size(), "user") + ", " +
+         count(fleet.targets.size(), "target");
+}
+
+FleetMissionOptions fleet_mission_options(const MissionOptions& o) {
+  FleetMissionOptions f;
+  f.approach = o.approach;
+  f.eta = o.eta;
+  f.method = o.method;
+  f.seed = o.seed;
+  f.design = o.design;
+  f.mle = o.mle;
+  return f;
+}
+
+int exit_code(const FleetMissionResult& r) {
+  return r.solver_failure ? kExitSolverFailure : kExitOk;
+}
+
+void report_problems(const FleetMissionResult& r) {
+  for (const std::string& w : r.warnings) std::cerr << "isac: warning: " << w << "\n";
+  for (std::size_t i = 0; i < r.stages.size(); ++i) {
+    if (!r.stages[i].design.success) {
+      std::cerr << "isac: solver failure in stage " << i + 1 << ": " << r.stages[i].design.status
+                << "\n";
+    }
+  }
+}
+
+std::string fleet_summary(const FleetMissionResult& r) {
+  int iterations = 0;
+  double solve_s = 0.0;
+  for (const FleetStageRecord& s : r.stages) {
+    iterations += s.design.iterations;
+    solve_s += s.design.solve_s;
+  }
+  std::string out =
+      fmt::format("{} (eta {}, {}): {} UAVs, {} targets, {} stages, {} waypoints each", r.approach,
+                  r.eta, r.method, r.uavs.size(), r.targets.size(), r.stages.size(),
+                  r.uavs.empty() ? 0 : r.uavs[0].waypoints.size());
+  for (std::size_t j = 0; j < r.targets.size(); ++j) {
+    out +=
+        fmt::format("\n  target {}: CRB {:.6g} m^2 at the true position, estimate error {:.4g} m",
+                    j, r.targets[j].crb_m2, r.targets[j].estimate_error_m);
+  }
+  for (std::size_t u = 0; u < r.uavs.size(); ++u) {
+    out += fmt::format("\n  UAV {} (user {}): mean rate {:.6g} bit/s, energy {:.1f} J", u,
+                       r.uavs[u].user, r.uavs[u].rate_avg_bps, r.uavs[u].energy_j);
+  }
+  out += fmt::format("\n  least distance between UAVs {:.4g} m, {} design iterations, {:.3f} s",
+                     r.metrics.min_distance_m, iterations, solve_s);
+  return out;
+}
+
+int run_fleet_mission_command(const Scenario& s, const Fleet& fleet, const MissionOptions& mo,
+                              const MissionCommandFlags& flags) {
+  if (flags.n_total != 0) {
+    throw UsageError(fmt::format(
+        "--n-total = {}: a fleet mission ({}) flies as many waypoints as its energy allows; a "
+        "total waypoint count is single-UAV only (give the UAVs less energy: uav[u].energy_j)",
+        flags.n_total, fleet_size(fleet)));
+  }
+  FleetMissionOptions o = fleet_mission_options(mo);
+  check_fleet_mission(s, o);
+  if (!flags.quiet) {
+    o.on_stage = [](const FleetStageRecord& st, int number, const std::vector<double>& left_j) {
+      std::string left;
+      for (std::size_t u = 0; u < left_j.size(); ++u)
+        left += fmt::format("{}{:.1f}", u ? ", " : "", left_j[u]);
+      std::cerr << fmt::format(
+          "mission: stage {} flown ({} waypoints, {} hovering points per UAV, {:.3f} s), "
+          "J left per UAV: {}\n",
+          number, st.waypoints, st.hover_points, st.design.solve_s, left);
+    };
+  }
+  const FleetMissionResult r = run_fleet_mission(s, o);
+  const std::filesystem::path dir(flags.out);
+  write_file_atomically(dir / "result.json", mission_to_json(r, s).dump(2) + "\n");
+  write_file_atomically(dir / "trajectory.csv", trajectory_csv(r));
+  plot_fleet_mission(r, s, dir / "trajectory.png");
+  std::cout << fleet_summary(r) << "\n  results in " << dir.string() << "/\n";
+  report_problems(r);
+  return exit_code(r);
+}
+
+// A command that designs one UAV refuses a fleet scenario (exit 2), naming what it lacks.
+void refuse_fleet(const Scenario& s, std::string_view command, std::string_view missing) {
+  const Fleet fleet = fleet_of(s);
+  if (fleet.single()) return;
+  throw UsageError(fmt::format("isac {}: the scenario is a fleet ({}); {}", command,
+                               fleet_size(fleet), missing));
+}
+
 }  // namespace
 
 Command add_solve_command(CLI::App& root) {
@@ -113,6 +215,9 @@ Command add_solve_command(CLI::App& root) {
                 "gets it as `certificate`");
   return {cmd, [f] {
             const Scenario s = load_scenario(f->scenario);
+            refuse_fleet(s, "solve",
+                         "solve designs one UAV's stage; fly a fleet with `isac mission` "
+                         "(--approach one-stage designs all its waypoints at once)");
             MissionOptions o = mission_options(s, f->mission);
             o.approach = "one-stage";
             o.total_waypoints = s.design.n_stage;
@@ -164,6 +269,9 @@ Command add_mission_command(CLI::App& root) {
       ->capture_default_str();
   return {cmd, [f] {
             const Scenario s = load_scenario(f->scenario);
+            if (const Fleet fleet = fleet_of(s); !fleet.single()) {
+              return run_fleet_mission_command(s, fleet, mission_options(s, f->mission), *f);
+            }
             MissionOptions o = mission_options(s, f->mission);
             o.total_waypoints = f->n_total;
             check_mission_flags(s, o, "--n-total");

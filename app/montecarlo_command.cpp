@@ -17,6 +17,7 @@
 #include "isac/estimation/monte_carlo.hpp"
 #include "isac/estimation/result_json.hpp"
 #include "isac/estimation/sweep_file.hpp"
+#include "isac/problems/fleet.hpp"
 #include "isac/problems/printable.hpp"
 #include "isac/problems/scenario_io.hpp"
 #include "output.hpp"
@@ -264,6 +265,13 @@ Command add_montecarlo_command(CLI::App& root) {
       ->capture_default_str();
   return {cmd, [f] {
             const Scenario s = load_scenario(f->scenario);
+            if (const Fleet fleet = fleet_of(s); !fleet.single()) {
+              throw UsageError(fmt::format(
+                  "isac montecarlo: the scenario is a fleet ({} UAVs, {} users, {} targets); the "
+                  "Monte Carlo runs single-UAV missions only (run_monte_carlo has no fleet "
+                  "missions yet); fly a fleet mission with `isac mission`",
+                  fleet.uavs.size(), fleet.users.size(), fleet.targets.size()));
+            }
             MissionOptions o = mission_options(s, f->mission);
             o.total_waypoints = f->n_total;
             check_mission_flags(s, o, "--n-total");
@@ -330,6 +338,13 @@ Command add_sweep_command(CLI::App& root) {
         // Parse and check everything (values, shard, every point's scenario) before the
         // first (long) run and before any file is written.
         const Scenario base = load_scenario(f->scenario);
+        if (const Fleet fleet = fleet_of(base); !fleet.single()) {
+          throw UsageError(
+              fmt::format("isac sweep: the scenario is a fleet ({} UAVs, {} users, {} targets); a "
+                          "sweep runs single-UAV Monte Carlo missions only (run_monte_carlo has no "
+                          "fleet missions yet); fly a fleet mission with `isac mission`",
+                          fleet.uavs.size(), fleet.users.size(), fleet.targets.size()));
+        }
         try {
           scenario_value(base, f->key);
         } catch (const UnknownKeyError& e) {

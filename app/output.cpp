@@ -112,6 +112,110 @@ bool plot_mission(const MissionResult& r, const Scenario& s, const fs::path& png
   return run_gnuplot(gp.str(), png);
 }
 
+namespace {
+
+const char* const kUavColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd",
+                                   "#8c564b", "#e377c2", "#17becf", "#bcbd22"};
+const char* const kTargetColours[] = {"#ff7f0e", "#7f7f7f", "#000000", "#aa8800"};
+
+template <std::size_t N>
+const char* cycle(const char* const (&colours)[N], std::size_t i) {
+  return colours[i % N];
+}
+
+}  // namespace
+
+bool plot_fleet_mission(const FleetMissionResult& r, const Scenario& s, const fs::path& png) {
+  const Fleet fleet = fleet_of(s);
+  const SceneConstants scene = scene_constants(s, fleet);
+  std::ostringstream gp;
+  gp.precision(10);
+  gp << "set title "
+     << gnuplot_quoted(fmt::format("ISAC fleet mission: {} UAVs, {} targets; {}, eta = {}, {}",
+                                   r.uavs.size(), r.targets.size(), r.approach, r.eta, r.method))
+     << "\n"
+     << "set xrange [0:" << s.area.lx_m << "]\nset yrange [0:" << s.area.ly_m << "]\n"
+     << "set size ratio -1\nset xlabel 'x (m)'\nset ylabel 'y (m)'\n"
+     << "set key below font ',9' maxrows 6\nset grid\n";
+  std::vector<std::string> plots;
+  // Paths: one block per UAV and stage, from where the stage started.
+  for (std::size_t u = 0; u < r.uavs.size(); ++u) {
+    const FleetUavResult& a = r.uavs[u];
+    const Vec2 base = fleet.uavs.at(u).base;
+    std::size_t first = 0;
+    for (std::size_t m = 0; m < r.stages.size(); ++m) {
+      const std::string name = fmt::format("$p{}s{}", u, m);
+      gp << name << " << EOD\n";
+      const Vec2 start = first == 0 ? base : a.waypoints[first - 1];
+      gp << start[0] << " " << start[1] << "\n";
+      for (int i = 0; i < r.stages[m].waypoints; ++i)
+        gp << a.waypoints[first + i][0] << " " << a.waypoints[first + i][1] << "\n";
+      gp << "EOD\n";
+      first += static_cast<std::size_t>(r.stages[m].waypoints);
+      plots.push_back(
+          fmt::format("{} with linespoints lw 1.5 pt 7 ps 0.4 dt {} lc rgb '{}' {}", name,
+                      m % 5 + 1, cycle(kUavColours, u),
+                      m == 0 ? "title " + gnuplot_quoted(fmt::format("UAV {} (user {})", u, a.user))
+                             : std::string("notitle")));
+    }
+    gp << fmt::format("$h{} << EOD\n", u);
+    for (int i : a.hover_indices)
+      gp << a.waypoints[i - 1][0] << " " << a.waypoints[i - 1][1] << "\n";
+    gp << "EOD\n";
+    plots.push_back(fmt::format("$h{} with points pt 6 ps 1.4 lc rgb '{}' {}", u,
+                                cycle(kUavColours, u),
+                                u == 0 ? "title 'hovering points'" : "notitle"));
+    plots.push_back(
+        fmt::format("'+' using ({}):({}) every ::0::0 with points pt 5 ps 2 lc rgb "
+                    "'{}' {}",
+                    base[0], base[1], cycle(kUavColours, u), u == 0 ? "title 'bases'" : "notitle"));
+  }
+  for (std::size_t m = 1; m < r.stages.size() && m < 5; ++m) {
+    plots.push_back(
+        fmt::format("keyentry with lines dt {} lw 1.5 lc rgb '#555555' title "
+                    "'stage {}{}'",
+                    m % 5 + 1, m + 1, m == 4 && r.stages.size() > 5 ? " (cycles)" : ""));
+  }
+  // Users, and the track of a moving one over the mission.
+  const int slots = r.uavs.empty() ? 0 : static_cast<int>(r.uavs[0].waypoints.size());
+  for (std::size_t i = 0; i < fleet.users.size(); ++i) {
+    const UserParams& user = fleet.users[i];
+    if (user.velocity_mps[0] != 0.0 || user.velocity_mps[1] != 0.0) {
+      gp << fmt::format("$u{} << EOD\n", i);
+      for (int n = 0; n <= slots; ++n) {
+        const Vec2 p = user_position_at(user, scene, n == 0 ? 0.0 : waypoint_time_s(scene, n));
+        gp << p[0] << " " << p[1] << "\n";
+      }
+      gp << "EOD\n";
+      plots.push_back(fmt::format("$u{} with lines lw 1 dt 3 lc rgb '#2ca02c' notitle", i));
+    }
+    plots.push_back(
+        fmt::format("'+' using ({}):({}) every ::0::0 with points pt 9 ps 2.5 lc rgb "
+                    "'#2ca02c' title {}",
+                    user.position[0], user.position[1], gnuplot_quoted(fmt::format("user {}", i))));
+  }
+  // Targets: the true position, and the guess then every stage's estimate.
+  for (std::size_t j = 0; j < r.targets.size(); ++j) {
+    const FleetTargetResult& t = r.targets[j];
+    gp << fmt::format("$e{} << EOD\n", j) << t.guess[0] << " " << t.guess[1] << "\n";
+    for (const FleetStageRecord& st : r.stages)
+      gp << st.target_estimates_after[j][0] << " " << st.target_estimates_after[j][1] << "\n";
+    gp << "EOD\n";
+    plots.push_back(fmt::format("$e{} with linespoints pt 2 ps 1.5 dt 2 lc rgb '{}' title {}", j,
+                                cycle(kTargetColours, j),
+                                gnuplot_quoted(fmt::format("target {}: guess, estimates", j))));
+    plots.push_back(
+        fmt::format("'+' using ({}):({}) every ::0::0 with points pt 3 ps 2.5 lw 2 "
+                    "lc rgb '{}' title {}",
+                    t.true_position[0], t.true_position[1], cycle(kTargetColours, j),
+                    gnuplot_quoted(fmt::format("target {}: true", j))));
+  }
+  gp << "plot ";
+  for (std::size_t i = 0; i < plots.size(); ++i) gp << (i ? ", \\\n  " : "") << plots[i];
+  gp << "\n";
+  return run_gnuplot(gp.str(), png);
+}
+
 bool plot_panels(const std::vector<Panel>& panels, const std::string& xlabel, const fs::path& png) {
   std::ostringstream gp;
   gp.precision(10);

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "isac/estimation/atomic_file.hpp"
+#include "isac/estimation/fleet_mission.hpp"
 #include "isac/estimation/mission.hpp"
 
 namespace isac::app {
@@ -38,6 +39,13 @@ constexpr double kGnuplotTimeoutS = 120.0;
 // The mission map: area, base, user, true target, estimates after each stage, the path and
 // its hovering points.
 bool plot_mission(const MissionResult& r, const Scenario& s, const std::filesystem::path& png);
+// The map of a fleet mission: every UAV's path in its own colour (one line per stage, the
+// stages told apart by dash type: solid, dashed, dotted, ...; a grey key entry per stage), its
+// base and hovering points in that colour; every user (labelled with its index and, when it
+// moves, its track); every target's true position and its estimates (the guess, then after
+// each stage), one colour per target. All with a legend below the map.
+bool plot_fleet_mission(const FleetMissionResult& r, const Scenario& s,
+                        const std::filesystem::path& png);
 
 // Lines y(x) for named series; several panels stacked in one PNG.
 struct Series {

@@ -8,6 +8,7 @@
 
 #include "cli_common.hpp"
 #include "isac/estimation/pareto.hpp"
+#include "isac/problems/fleet.hpp"
 #include "isac/problems/scenario_io.hpp"
 #include "output.hpp"
 
@@ -122,6 +123,13 @@ Command add_pareto_command(CLI::App& root) {
       cmd, [f] {
         check_scope(*f);
         const Scenario s = load_scenario(f->scenario);
+        if (const Fleet fleet = fleet_of(s); !fleet.single()) {
+          throw UsageError(
+              fmt::format("isac pareto: the scenario is a fleet ({} UAVs, {} users, {} targets); "
+                          "the Pareto front designs one UAV's stage (run_pareto has no fleet "
+                          "designs yet); fly a fleet mission with `isac mission` at each eta",
+                          fleet.uavs.size(), fleet.users.size(), fleet.targets.size()));
+        }
         ParetoOptions o;
         o.points = f->points;
         o.etas = f->etas;
