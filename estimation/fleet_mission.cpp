@@ -26,9 +26,12 @@ void check_options(const FleetMissionOptions& o) {
   if (!(o.eta >= 0.0 && o.eta <= 1.0)) {
     throw MissionOptionError("eta", "eta = " + std::to_string(o.eta) + " must lie in [0, 1]");
   }
-  if (o.method != "direct" && o.method != "sca") {
+  const auto methods = fleet_design_methods();
+  if (std::find(methods.begin(), methods.end(), o.method) == methods.end()) {
+    std::string list;
+    for (const std::string& m : methods) list += (list.empty() ? "" : ", ") + m;
     throw MissionOptionError("method", "method = '" + printable(o.method) +
-                                           "' is not one of the fleet designers: direct, sca");
+                                           "' is not one of the fleet designers: " + list);
   }
 }
 
@@ -181,6 +184,10 @@ void design_and_fly(const Fleet& fleet, const FleetMissionOptions& o, int n, Fle
   rec.design = design_fleet_stage(st, d);
   const std::string number = std::to_string(result.stages.size() + 1);
   if (!rec.design.success) result.solver_failure = true;
+  if (!rec.design.feasible) {
+    result.warnings.push_back("stage " + number + ": no feasible design met (" +
+                              rec.design.status + "); its least-violating point was flown");
+  }
   if (rec.design.fell_back) {
     result.warnings.push_back("stage " + number + ": " + rec.design.method + " ended on (" +
                               rec.design.status + "); its best feasible point was used");
