@@ -97,15 +97,6 @@ nlohmann::json certificate_json(const DesignCertificate& dc) {
 
 // ---- Fleets (issue 10) ------------------------------------------------------------------------
 
-// "2 UAVs, 2 users, 1 target", for errors that refuse a fleet.
-std::string fleet_size(const Fleet& fleet) {
-  const auto count = [](std::size_t n, const char* what) {
-    return fmt::format("{} {}{}", n, what, n == 1 ? "" : "s");
-  };
-  return count(fleet.uavs.size(), "UAV") + ", " + count(fleet.users.size(), "user") + ", " +
-         count(fleet.targets.size(), "target");
-}
-
 FleetMissionOptions fleet_mission_options(const MissionOptions& o) {
   FleetMissionOptions f;
   f.approach = o.approach;
@@ -138,10 +129,13 @@ std::string fleet_summary(const FleetMissionResult& r) {
     iterations += s.design.iterations;
     solve_s += s.design.solve_s;
   }
-  std::string out =
-      fmt::format("{} (eta {}, {}): {} UAVs, {} targets, {} stages, {} waypoints each", r.approach,
-                  r.eta, r.method, r.uavs.size(), r.targets.size(), r.stages.size(),
-                  r.uavs.empty() ? 0 : r.uavs[0].waypoints.size());
+  const auto count = [](std::size_t n, const char* what) {
+    return fmt::format("{} {}{}", n, what, n == 1 ? "" : "s");
+  };
+  std::string out = fmt::format("{} (eta {}, {}): {}, {}, {}, {} each", r.approach, r.eta, r.method,
+                                count(r.uavs.size(), "UAV"), count(r.targets.size(), "target"),
+                                count(r.stages.size(), "stage"),
+                                count(r.uavs.empty() ? 0 : r.uavs[0].waypoints.size(), "waypoint"));
   for (std::size_t j = 0; j < r.targets.size(); ++j) {
     out +=
         fmt::format("\n  target {}: CRB {:.6g} m^2 at the true position, estimate error {:.4g} m",
@@ -162,7 +156,7 @@ int run_fleet_mission_command(const Scenario& s, const Fleet& fleet, const Missi
     throw UsageError(fmt::format(
         "--n-total = {}: a fleet mission ({}) flies as many waypoints as its energy allows; a "
         "total waypoint count is single-UAV only (give the UAVs less energy: uav[u].energy_j)",
-        flags.n_total, fleet_size(fleet)));
+        flags.n_total, fleet_description(fleet)));
   }
   FleetMissionOptions o = fleet_mission_options(mo);
   check_fleet_mission(s, o);
@@ -192,7 +186,7 @@ void refuse_fleet(const Scenario& s, std::string_view command, std::string_view 
   const Fleet fleet = fleet_of(s);
   if (fleet.single()) return;
   throw UsageError(fmt::format("isac {}: the scenario is a fleet ({}); {}", command,
-                               fleet_size(fleet), missing));
+                               fleet_description(fleet), missing));
 }
 
 }  // namespace

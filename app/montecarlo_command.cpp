@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "cli_common.hpp"
+#include "isac/estimation/fleet_mission.hpp"
 #include "isac/estimation/monte_carlo.hpp"
 #include "isac/estimation/result_json.hpp"
 #include "isac/estimation/sweep_file.hpp"
@@ -267,10 +268,10 @@ Command add_montecarlo_command(CLI::App& root) {
             const Scenario s = load_scenario(f->scenario);
             if (const Fleet fleet = fleet_of(s); !fleet.single()) {
               throw UsageError(fmt::format(
-                  "isac montecarlo: the scenario is a fleet ({} UAVs, {} users, {} targets); the "
+                  "isac montecarlo: the scenario is a fleet ({}); the "
                   "Monte Carlo runs single-UAV missions only (run_monte_carlo has no fleet "
                   "missions yet); fly a fleet mission with `isac mission`",
-                  fleet.uavs.size(), fleet.users.size(), fleet.targets.size()));
+                  fleet_description(fleet)));
             }
             MissionOptions o = mission_options(s, f->mission);
             o.total_waypoints = f->n_total;
@@ -340,10 +341,10 @@ Command add_sweep_command(CLI::App& root) {
         const Scenario base = load_scenario(f->scenario);
         if (const Fleet fleet = fleet_of(base); !fleet.single()) {
           throw UsageError(
-              fmt::format("isac sweep: the scenario is a fleet ({} UAVs, {} users, {} targets); a "
+              fmt::format("isac sweep: the scenario is a fleet ({}); a "
                           "sweep runs single-UAV Monte Carlo missions only (run_monte_carlo has no "
                           "fleet missions yet); fly a fleet mission with `isac mission`",
-                          fleet.uavs.size(), fleet.users.size(), fleet.targets.size()));
+                          fleet_description(fleet)));
         }
         try {
           scenario_value(base, f->key);

@@ -116,6 +116,9 @@ namespace {
 
 const char* const kUavColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd",
                                    "#8c564b", "#e377c2", "#17becf", "#bcbd22"};
+// Stage m (0-based) of every UAV: dash type m % 5 + 1 and this point type (short segments of
+// a slow stage hide a dash, a point type shows).
+const int kStagePoints[] = {7, 5, 9, 11, 13};
 const char* const kTargetColours[] = {"#ff7f0e", "#7f7f7f", "#000000", "#aa8800"};
 
 template <std::size_t N>
@@ -131,8 +134,9 @@ bool plot_fleet_mission(const FleetMissionResult& r, const Scenario& s, const fs
   std::ostringstream gp;
   gp.precision(10);
   gp << "set title "
-     << gnuplot_quoted(fmt::format("ISAC fleet mission: {} UAVs, {} targets; {}, eta = {}, {}",
-                                   r.uavs.size(), r.targets.size(), r.approach, r.eta, r.method))
+     << gnuplot_quoted(fmt::format("ISAC fleet mission: {} UAV{}, {} target{}; {}, eta = {}, {}",
+                                   r.uavs.size(), r.uavs.size() == 1 ? "" : "s", r.targets.size(),
+                                   r.targets.size() == 1 ? "" : "s", r.approach, r.eta, r.method))
      << "\n"
      << "set xrange [0:" << s.area.lx_m << "]\nset yrange [0:" << s.area.ly_m << "]\n"
      << "set size ratio -1\nset xlabel 'x (m)'\nset ylabel 'y (m)'\n"

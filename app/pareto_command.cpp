@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "cli_common.hpp"
+#include "isac/estimation/fleet_mission.hpp"
 #include "isac/estimation/pareto.hpp"
 #include "isac/problems/fleet.hpp"
 #include "isac/problems/scenario_io.hpp"
@@ -125,10 +126,10 @@ Command add_pareto_command(CLI::App& root) {
         const Scenario s = load_scenario(f->scenario);
         if (const Fleet fleet = fleet_of(s); !fleet.single()) {
           throw UsageError(
-              fmt::format("isac pareto: the scenario is a fleet ({} UAVs, {} users, {} targets); "
+              fmt::format("isac pareto: the scenario is a fleet ({}); "
                           "the Pareto front designs one UAV's stage (run_pareto has no fleet "
                           "designs yet); fly a fleet mission with `isac mission` at each eta",
-                          fleet.uavs.size(), fleet.users.size(), fleet.targets.size()));
+                          fleet_description(fleet)));
         }
         ParetoOptions o;
         o.points = f->points;

@@ -185,8 +185,8 @@ void design_and_fly(const Fleet& fleet, const FleetMissionOptions& o, int n, Fle
   const std::string number = std::to_string(result.stages.size() + 1);
   if (!rec.design.success) result.solver_failure = true;
   if (!rec.design.feasible) {
-    result.warnings.push_back("stage " + number + ": no feasible design met (" +
-                              rec.design.status + "); its least-violating point was flown");
+    result.warnings.push_back("stage " + number + ": no feasible design met (" + rec.design.status +
+                              "); its least-violating point was flown");
   }
   if (rec.design.fell_back) {
     result.warnings.push_back("stage " + number + ": " + rec.design.method + " ended on (" +
@@ -301,6 +301,14 @@ void finish(const Fleet& fleet, const FleetFlight& f, FleetMissionResult& r) {
 }
 
 }  // namespace
+
+std::string fleet_description(const Fleet& fleet) {
+  const auto count = [](std::size_t n, const char* what) {
+    return std::to_string(n) + " " + what + (n == 1 ? "" : "s");
+  };
+  return count(fleet.uavs.size(), "UAV") + ", " + count(fleet.users.size(), "user") + ", " +
+         count(fleet.targets.size(), "target");
+}
 
 std::uint64_t stream_seed(std::uint64_t seed, int uav, int target) {
   if (uav == 0 && target == 0) return seed;

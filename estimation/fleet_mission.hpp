@@ -122,6 +122,9 @@ struct FleetMissionResult {
   std::vector<std::string> warnings;
 };
 
+// "2 UAVs, 2 users, 1 target": the fleet's size, for messages (a command refusing a fleet).
+std::string fleet_description(const Fleet& fleet);
+
 // The seed of the noise stream of UAV u's measurements of target j (see the top).
 std::uint64_t stream_seed(std::uint64_t seed, int uav, int target);
 

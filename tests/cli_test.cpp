@@ -1096,4 +1096,55 @@ TEST_F(Cli, CheckPassesAndPrintsATable) {
   EXPECT_EQ(r.output.find("FAILED"), std::string::npos) << r.output;
 }
 
+// ---- fleets (issue 10) -------------------------------------------------------------------
+
+// scenarios/two-uav.toml with small batteries: two stages of 10 waypoints per UAV.
+std::string small_fleet() {
+  return fmt::format(
+      "--scenario '{}/scenarios/two-uav.toml' --set 'uav[0].energy_j=8000' "
+      "--set 'uav[1].energy_j=8000' --set design.n_stage=10 --method direct",
+      ISAC_SOURCE_DIR);
+}
+
+TEST_F(Cli, FleetMissionWritesEveryUav) {
+  const RunResult r = isac("mission --quiet " + small_fleet() + " --out " + out("f"));
+  ASSERT_EQ(r.rc, 0) << r.output;
+  EXPECT_NE(r.output.find("2 UAVs, 1 target, 2 stages"), std::string::npos) << r.output;
+  const json j = json::parse(read_text(dir_ / "f" / "result.json"));
+  EXPECT_EQ(j.at("schema_version"), 2);
+  ASSERT_EQ(j.at("uavs").size(), 2u);
+  EXPECT_EQ(j.at("uavs")[1].at("user"), 1);
+  EXPECT_EQ(j.at("uavs")[0].at("waypoints").size(), 20u);
+  EXPECT_EQ(j.at("targets").size(), 1u);
+  EXPECT_GE(j.at("metrics").at("min_distance_m").get<double>(), 50.0 * (1 - 1e-6));
+  const auto lines = lines_of(read_text(dir_ / "f" / "trajectory.csv"));
+  ASSERT_EQ(lines.size(), 41u);  // header, 20 rows per UAV
+  EXPECT_EQ(lines[0], "uav,index,x_m,y_m,stage,hover,range_target0_m");
+  EXPECT_EQ(cells_of(lines[21])[0], "1");
+  EXPECT_EQ(cells_of(lines[21])[1], "1");
+  if (has_gnuplot()) {
+    EXPECT_TRUE(is_png(dir_ / "f" / "trajectory.png"));
+  }
+}
+
+TEST_F(Cli, SingleUavCommandsRefuseAFleet) {
+  const std::string fleet = small_fleet();
+  for (const std::string& command :
+       {std::string("montecarlo --runs 2"), std::string("pareto --points 3"), std::string("solve"),
+        std::string("sweep --key design.eta --values 0.5,0.8")}) {
+    const std::string name = command.substr(0, command.find(' '));
+    const RunResult r = isac(command + " " + fleet + " --out " + out(name));
+    EXPECT_EQ(r.rc, 2) << command << ": " << r.output;
+    EXPECT_NE(r.output.find("isac " + name +
+                            ": the scenario is a fleet (2 UAVs, 2 users, 1 "
+                            "target"),
+              std::string::npos)
+        << r.output;
+    EXPECT_FALSE(fs::exists(dir_ / name)) << command;
+  }
+  const RunResult n = isac("mission --n-total 20 " + fleet + " --out " + out("n"));
+  EXPECT_EQ(n.rc, 2) << n.output;
+  EXPECT_NE(n.output.find("--n-total = 20: a fleet mission"), std::string::npos) << n.output;
+}
+
 }  // namespace

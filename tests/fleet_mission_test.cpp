@@ -2,12 +2,13 @@
 // single-UAV mission, energy and separation of a two-UAV mission under the exact model, the
 // benchmarks, option errors, and result.json / trajectory.csv of both kinds of mission.
 //
-// Missions are short (a few kJ per UAV, stages of 10 waypoints) so the file runs in seconds.
+// Missions are short (8 kJ per UAV, stages of 10 waypoints) so the file runs in seconds.
 #include "isac/estimation/fleet_mission.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <set>
 #include <sstream>
 #include <string>
@@ -25,11 +26,11 @@ namespace {
 
 double distance(const Vec2& a, const Vec2& b) { return std::hypot(a[0] - b[0], a[1] - b[1]); }
 
-Scenario small_scenario() { return load_scenario("", {"uav.energy_j=4500", "design.n_stage=10"}); }
+Scenario small_scenario() { return load_scenario("", {"uav.energy_j=8000", "design.n_stage=10"}); }
 
-// Two UAVs from opposite corners of the south edge, each serving its own user in the north,
-// one target between them (its guess off by ~100 m), kept 150 m apart.
-Scenario two_uav_scenario(double energy_j = 4500.0) {
+// Two UAVs from the south edge, each serving its own user in the north (the users 100 m apart),
+// one target between them (its guess off by ~100 m); no separation yet.
+Scenario two_uav_scenario(double energy_j = 8000.0) {
   Scenario s = small_scenario();
   FleetUavParams a;
   static_cast<UavParams&>(a) = s.uav;
@@ -44,7 +45,6 @@ Scenario two_uav_scenario(double energy_j = 4500.0) {
   s.fleet.users = {UserParams{{400.0, 1100.0}, {0.0, 0.0}},
                    UserParams{{1100.0, 1100.0}, {0.0, 0.0}}};
   s.fleet.targets = {TargetParams{{750.0, 500.0}, {820.0, 430.0}}};
-  s.design.min_separation_m = 150.0;
   return s;
 }
 
@@ -135,20 +135,25 @@ TEST(FleetMission, OneUavIsTheSingleUavMission) {
     EXPECT_EQ(b.stages[m].waypoints, a.stages[m].waypoints) << "stage " << m + 1;
     EXPECT_EQ(b.stages[m].hover_points, a.stages[m].hover_points) << "stage " << m + 1;
   }
-  // ... the same paths, to the solvers' tolerance (two NLPs of the same problem) ...
+  // ... the same paths (two NLPs of the same problem, solved from the same starts: equal to
+  // round-off; measured bit-equal in the release build, asked to 1e-6 m) ...
   ASSERT_EQ(b.uavs[0].waypoints.size(), a.waypoints.size());
   double worst = 0.0;
   for (std::size_t i = 0; i < a.waypoints.size(); ++i)
     worst = std::max(worst, distance(a.waypoints[i], b.uavs[0].waypoints[i]));
-  EXPECT_LT(worst, 1e-2) << "the fleet path leaves the single-UAV one by " << worst << " m";
+  EXPECT_LT(worst, 1e-6) << "the fleet path leaves the single-UAV one by " << worst << " m";
+  std::printf("[ info     ] U = 1 fleet mission vs run_mission (direct): waypoints within %.3g m, "
+              "CRB %.3g relative, estimate %.3g m apart\n",
+              worst, std::abs(b.targets[0].crb_m2 / a.metrics.crb_m2 - 1),
+              distance(b.targets[0].estimate, a.target_estimate));
   EXPECT_EQ(b.uavs[0].hover_indices, a.hover_indices);
   // ... the same noise (stream (0, 0) is the mission's seed), so the same metrics.
   for (std::size_t k = 0; k < a.measurements.size(); ++k)
-    EXPECT_NEAR(b.uavs[0].measurements[0][k], a.measurements[k], 1e-3);
-  EXPECT_NEAR(b.uavs[0].energy_j, a.metrics.energy_j, 1e-4 * a.metrics.energy_j);
-  EXPECT_NEAR(b.uavs[0].rate_avg_bps, a.metrics.rate_avg_bps, 1e-4 * a.metrics.rate_avg_bps);
-  EXPECT_NEAR(b.targets[0].crb_m2, a.metrics.crb_m2, 1e-3 * a.metrics.crb_m2);
-  EXPECT_NEAR(b.targets[0].estimate_error_m, a.metrics.estimate_error_m, 1e-2);
+    EXPECT_NEAR(b.uavs[0].measurements[0][k], a.measurements[k], 1e-6);
+  EXPECT_NEAR(b.uavs[0].energy_j, a.metrics.energy_j, 1e-9 * a.metrics.energy_j);
+  EXPECT_NEAR(b.uavs[0].rate_avg_bps, a.metrics.rate_avg_bps, 1e-9 * a.metrics.rate_avg_bps);
+  EXPECT_NEAR(b.targets[0].crb_m2, a.metrics.crb_m2, 1e-6 * a.metrics.crb_m2);
+  EXPECT_LT(distance(b.targets[0].estimate, a.target_estimate), 1e-6);
   EXPECT_EQ(b.users.size(), 1u);
   EXPECT_EQ(b.users[0].received_rate_bps, b.uavs[0].rate_avg_bps);
   EXPECT_TRUE(std::isinf(b.metrics.min_distance_m));
@@ -174,7 +179,11 @@ TEST(FleetMission, OneUavStraightIsTheSingleUavStraightExactly) {
 // ------------------------------------------------------------------------------------
 
 TEST(FleetMission, TwoUavsFlyToTheEndWithinEnergyAndApart) {
-  const Scenario sc = two_uav_scenario();
+  // A separation 100 m beyond the least distance of the mission without one: it must bind.
+  Scenario sc = two_uav_scenario();
+  const FleetMissionResult free = run_fleet_mission(sc, direct_options());
+  expect_consistent(sc, free);
+  sc.design.min_separation_m = free.metrics.min_distance_m + 100.0;
   const FleetMissionResult r = run_fleet_mission(sc, direct_options());
   expect_consistent(sc, r);
   EXPECT_FALSE(r.solver_failure);
@@ -197,6 +206,7 @@ TEST(FleetMission, TwoUavsFlyToTheEndWithinEnergyAndApart) {
     least = std::min(least, d);
   }
   EXPECT_DOUBLE_EQ(r.metrics.min_distance_m, least);
+  EXPECT_LT(least, sc.design.min_separation_m * 1.01);  // it binds: the check is not idle
   // Each user gets its own UAV's rate; the fused estimate beats the guess.
   EXPECT_EQ(r.users[0].uavs, std::vector<int>{0});
   EXPECT_EQ(r.users[1].uavs, std::vector<int>{1});
@@ -216,7 +226,7 @@ TEST(FleetMission, TwoUavsFlyToTheEndWithinEnergyAndApart) {
 
 TEST(FleetMission, StraightFleetFliesInStepAsFarAsThePoorestUav) {
   Scenario sc = two_uav_scenario();
-  sc.fleet.uavs[1].energy_j = 3000.0;  // the poorer UAV
+  sc.fleet.uavs[1].energy_j = 4000.0;  // the poorer UAV
   const FleetMissionResult r = run_fleet_mission(sc, direct_options("straight"));
   expect_consistent(sc, r);
   ASSERT_EQ(r.stages.size(), 1u);
