@@ -142,10 +142,12 @@ bool plot_fleet_mission(const FleetMissionResult& r, const Scenario& s, const fs
      << "set size ratio -1\nset xlabel 'x (m)'\nset ylabel 'y (m)'\n"
      << "set key below font ',9' maxrows 6\nset grid\n";
   std::vector<std::string> plots;
-  // Paths: one block per UAV and stage, from where the stage started.
+  // Paths: one block per UAV and stage, from where the stage started; the base labelled.
   for (std::size_t u = 0; u < r.uavs.size(); ++u) {
     const FleetUavResult& a = r.uavs[u];
     const Vec2 base = fleet.uavs.at(u).base;
+    gp << "set label " << gnuplot_quoted(fmt::format("UAV {}", u)) << " at " << base[0] << ","
+       << base[1] << " offset char 1.2,-0.6 font ',9' tc rgb '" << cycle(kUavColours, u) << "'\n";
     std::size_t first = 0;
     for (std::size_t m = 0; m < r.stages.size(); ++m) {
       const std::string name = fmt::format("$p{}s{}", u, m);
@@ -157,8 +159,8 @@ bool plot_fleet_mission(const FleetMissionResult& r, const Scenario& s, const fs
       gp << "EOD\n";
       first += static_cast<std::size_t>(r.stages[m].waypoints);
       plots.push_back(
-          fmt::format("{} with linespoints lw 1.5 pt 7 ps 0.4 dt {} lc rgb '{}' {}", name,
-                      m % 5 + 1, cycle(kUavColours, u),
+          fmt::format("{} with linespoints lw 1.5 pt {} ps 0.5 dt {} lc rgb '{}' {}", name,
+                      kStagePoints[m % 5], m % 5 + 1, cycle(kUavColours, u),
                       m == 0 ? "title " + gnuplot_quoted(fmt::format("UAV {} (user {})", u, a.user))
                              : std::string("notitle")));
     }
@@ -174,11 +176,12 @@ bool plot_fleet_mission(const FleetMissionResult& r, const Scenario& s, const fs
                     "'{}' {}",
                     base[0], base[1], cycle(kUavColours, u), u == 0 ? "title 'bases'" : "notitle"));
   }
-  for (std::size_t m = 1; m < r.stages.size() && m < 5; ++m) {
-    plots.push_back(
-        fmt::format("keyentry with lines dt {} lw 1.5 lc rgb '#555555' title "
-                    "'stage {}{}'",
-                    m % 5 + 1, m + 1, m == 4 && r.stages.size() > 5 ? " (cycles)" : ""));
+  // The stages' styles, in grey, when there are several (after the fifth they repeat).
+  for (std::size_t m = 0; r.stages.size() > 1 && m < r.stages.size() && m < 5; ++m) {
+    plots.push_back(fmt::format(
+        "keyentry with linespoints pt {} ps 0.5 dt {} lw 1.5 lc rgb '#555555' title 'stage {}{}'",
+        kStagePoints[m % 5], m % 5 + 1, m + 1,
+        r.stages.size() > 5 ? fmt::format(", {}, ...", m + 6) : ""));
   }
   // Users, and the track of a moving one over the mission.
   const int slots = r.uavs.empty() ? 0 : static_cast<int>(r.uavs[0].waypoints.size());
@@ -193,10 +196,12 @@ bool plot_fleet_mission(const FleetMissionResult& r, const Scenario& s, const fs
       gp << "EOD\n";
       plots.push_back(fmt::format("$u{} with lines lw 1 dt 3 lc rgb '#2ca02c' notitle", i));
     }
-    plots.push_back(
-        fmt::format("'+' using ({}):({}) every ::0::0 with points pt 9 ps 2.5 lc rgb "
-                    "'#2ca02c' title {}",
-                    user.position[0], user.position[1], gnuplot_quoted(fmt::format("user {}", i))));
+    plots.push_back(fmt::format(
+        "'+' using ({}):({}) every ::0::0 with points pt 9 ps 2.5 lc rgb '#2ca02c' {}",
+        user.position[0], user.position[1],
+        i == 0 ? std::string("title 'users (moving: dotted track)'") : std::string("notitle")));
+    gp << "set label " << gnuplot_quoted(fmt::format("user {}", i)) << " at " << user.position[0]
+       << "," << user.position[1] << " offset char 1.2,0.6 font ',9' tc rgb '#2ca02c'\n";
   }
   // Targets: the true position, and the guess then every stage's estimate.
   for (std::size_t j = 0; j < r.targets.size(); ++j) {
