@@ -142,10 +142,11 @@ TEST(FleetMission, OneUavIsTheSingleUavMission) {
   for (std::size_t i = 0; i < a.waypoints.size(); ++i)
     worst = std::max(worst, distance(a.waypoints[i], b.uavs[0].waypoints[i]));
   EXPECT_LT(worst, 1e-6) << "the fleet path leaves the single-UAV one by " << worst << " m";
-  std::printf("[ info     ] U = 1 fleet mission vs run_mission (direct): waypoints within %.3g m, "
-              "CRB %.3g relative, estimate %.3g m apart\n",
-              worst, std::abs(b.targets[0].crb_m2 / a.metrics.crb_m2 - 1),
-              distance(b.targets[0].estimate, a.target_estimate));
+  std::printf(
+      "[ info     ] U = 1 fleet mission vs run_mission (direct): waypoints within %.3g m, "
+      "CRB %.3g relative, estimate %.3g m apart\n",
+      worst, std::abs(b.targets[0].crb_m2 / a.metrics.crb_m2 - 1),
+      distance(b.targets[0].estimate, a.target_estimate));
   EXPECT_EQ(b.uavs[0].hover_indices, a.hover_indices);
   // ... the same noise (stream (0, 0) is the mission's seed), so the same metrics.
   for (std::size_t k = 0; k < a.measurements.size(); ++k)
@@ -173,6 +174,33 @@ TEST(FleetMission, OneUavStraightIsTheSingleUavStraightExactly) {
   EXPECT_EQ(b.targets[0].estimate, a.target_estimate);
   EXPECT_EQ(b.targets[0].crb_m2, a.metrics.crb_m2);
   EXPECT_EQ(b.uavs[0].rate_avg_bps, a.metrics.rate_avg_bps);
+}
+
+TEST(FleetMission, OneUavScaIsTheSingleUavScaMission) {
+  const Scenario sc = small_scenario();
+  MissionOptions single;
+  single.method = "sca";
+  single.seed = 7;
+  const MissionResult a = run_mission(sc, single);
+  FleetMissionOptions o = direct_options();
+  o.method = "sca";
+  const FleetMissionResult b = run_fleet_mission(sc, o);
+  expect_consistent(sc, b);
+  ASSERT_EQ(b.stages.size(), a.stages.size());
+  ASSERT_EQ(b.uavs[0].waypoints.size(), a.waypoints.size());
+  double worst = 0.0;
+  for (std::size_t i = 0; i < a.waypoints.size(); ++i)
+    worst = std::max(worst, distance(a.waypoints[i], b.uavs[0].waypoints[i]));
+  std::printf(
+      "[ info     ] U = 1 fleet mission vs run_mission (sca): waypoints within %.3g m, "
+      "CRB %.3g relative\n",
+      worst, std::abs(b.targets[0].crb_m2 / a.metrics.crb_m2 - 1));
+  // Measured 2.4e-10 m: the fleet SCA with U = 1 is the single-UAV SCA to round-off.
+  EXPECT_LT(worst, 1e-6);
+  EXPECT_EQ(b.uavs[0].hover_indices, a.hover_indices);
+  EXPECT_NEAR(b.targets[0].crb_m2, a.metrics.crb_m2, 1e-6 * a.metrics.crb_m2);
+  EXPECT_NEAR(b.uavs[0].rate_avg_bps, a.metrics.rate_avg_bps, 1e-9 * a.metrics.rate_avg_bps);
+  EXPECT_LT(distance(b.targets[0].estimate, a.target_estimate), 1e-6);
 }
 
 // ---- Two UAVs
@@ -246,6 +274,60 @@ TEST(FleetMission, StraightFleetFliesInStepAsFarAsThePoorestUav) {
   const Vec2 goal{(fleet.users[0].position[0] + fleet.targets[0].guess[0]) / 2,
                   (fleet.users[0].position[1] + fleet.targets[0].guess[1]) / 2};
   EXPECT_LT(distance(r.uavs[0].waypoints.back(), goal), distance(fleet.uavs[0].base, goal) - 100.0);
+}
+
+TEST(FleetMission, BenchmarksOfAFleet) {
+  const Scenario sc = two_uav_scenario();
+  const FleetMissionResult comm = run_fleet_mission(sc, direct_options("comm-only"));
+  const FleetMissionResult sense = run_fleet_mission(sc, direct_options("sensing-only"));
+  const FleetMissionResult one = run_fleet_mission(sc, direct_options("one-stage"));
+  for (const FleetMissionResult* r : {&comm, &sense, &one}) {
+    expect_consistent(sc, *r);
+    EXPECT_FALSE(r->solver_failure) << r->approach;
+  }
+  EXPECT_EQ(comm.eta, 0.0);
+  EXPECT_EQ(sense.eta, 1.0);
+  // Each benchmark wins on its own measure.
+  EXPECT_GT(comm.metrics.rate_sum_bps, sense.metrics.rate_sum_bps);
+  EXPECT_LT(sense.metrics.crb_sum_m2, comm.metrics.crb_sum_m2);
+  // One-stage: a single design of as many waypoints as the poorer UAV affords.
+  ASSERT_EQ(one.stages.size(), 1u);
+  const Fleet fleet = fleet_of(sc);
+  EXPECT_EQ(
+      one.stages[0].waypoints,
+      std::min(largest_affordable_stage(fleet.uavs[0], fleet.uavs[0].energy_j - kEnergyMarginJ),
+               largest_affordable_stage(fleet.uavs[1], fleet.uavs[1].energy_j - kEnergyMarginJ)));
+}
+
+TEST(FleetMission, ASharedMovingUserReceivesBothRates) {
+  Scenario sc = two_uav_scenario();
+  sc.fleet.uavs[1].user = 0;
+  sc.fleet.users = {UserParams{{750.0, 1000.0}, {-4.0, 2.0}}};
+  sc.design.min_separation_m = 100.0;
+  const FleetMissionResult r = run_fleet_mission(sc, direct_options());
+  EXPECT_FALSE(r.solver_failure);
+  ASSERT_EQ(r.users.size(), 1u);
+  EXPECT_EQ(r.users[0].uavs, (std::vector<int>{0, 1}));
+  EXPECT_DOUBLE_EQ(r.users[0].received_rate_bps, r.uavs[0].rate_avg_bps + r.uavs[1].rate_avg_bps);
+  // Rates are to the user where it is at each waypoint's time (it moves 4.5 m/s).
+  const Fleet fleet = fleet_of(sc);
+  const SceneConstants scene = scene_constants(sc, fleet);
+  for (int u = 0; u < 2; ++u) {
+    UavConstants k = uav_constants(fleet, u);
+    double sum = 0.0, fixed = 0.0;
+    const auto& w = r.uavs[u].waypoints;
+    for (std::size_t i = 0; i < w.size(); ++i) {
+      fixed += rate_bps(scene, k, w[i][0], w[i][1]);
+      UavConstants at = k;
+      at.user =
+          user_position_at(fleet.users[0], scene, waypoint_time_s(scene, static_cast<int>(i) + 1));
+      sum += rate_bps(scene, at, w[i][0], w[i][1]);
+    }
+    EXPECT_NEAR(r.uavs[u].rate_avg_bps, sum / w.size(), 1e-9 * sum / w.size()) << "UAV " << u;
+    EXPECT_GT(std::abs(sum - fixed), 1e-6 * sum) << "the track is used";
+  }
+  for (std::size_t i = 0; i < r.uavs[0].waypoints.size(); ++i)
+    EXPECT_GE(distance(r.uavs[0].waypoints[i], r.uavs[1].waypoints[i]), 100.0 * (1 - 1e-6));
 }
 
 TEST(FleetMission, NoiseStreamsArePerUavAndTarget) {
