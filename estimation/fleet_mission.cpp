@@ -341,7 +341,7 @@ FleetMissionResult run_fleet_mission(const Scenario& sc, const FleetMissionOptio
   FleetMissionResult result;
   result.approach = o.approach;
   result.eta = fleet_eta(o);
-  result.method = o.approach == "straight" ? "none" : o.method;
+  result.method = o.method;  // as run_mission (straight designs nothing; its stage says so)
   result.solver = o.design.solver;
   result.seed = o.seed;
 
