@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "isac/estimation/measurements.hpp"
+#include "isac/problems/fleet_stage.hpp"
 #include "isac/problems/printable.hpp"
 #include "isac/problems/propulsion.hpp"
 #include "isac/problems/scenario_io.hpp"
@@ -54,7 +55,8 @@ struct UavFlight {
 
 // Where the fleet stands between stages.
 struct FleetFlight {
-  SceneConstants scene;
+  MultiUavStage first_stage;  // first_fleet_stage(scenario)
+  SceneConstants scene;       // first_stage's
   std::vector<UavConstants> uavs;
   std::vector<UavFlight> flights;
   std::vector<Vec2> estimates;  // per target
@@ -87,19 +89,19 @@ bool any_user_moves(const Fleet& fleet) {
 }
 
 // The stage problem of n waypoints at the fleet's state.
+// What does not change between stages (constants, Vstr of the start paths, separation, target
+// objective) is first_fleet_stage's, the one reading of a scenario into a stage.
 MultiUavStage stage_problem(const Fleet& fleet, const FleetFlight& f, int n,
                             const std::vector<double>& budgets, double eta) {
   const int n_uavs = fleet.n_uavs();
-  MultiUavStage st;
-  st.scene = f.scene;
-  st.uavs = f.uavs;
+  MultiUavStage st = f.first_stage;
   st.energy_budgets_j = budgets;
   st.target_estimates = f.estimates;
   st.n_waypoints = n;
   st.eta = eta;
-  st.min_separation_m = fleet.min_separation_m;
-  st.target_objective = fleet.target_objective;
+  st.user_tracks.clear();
   const int earlier = static_cast<int>(f.flights[0].waypoints.size());
+  st.starts.clear();
   for (int u = 0; u < n_uavs; ++u) st.starts.push_back(f.flights[u].position);
   if (earlier > 0) {
     st.earlier_waypoints = earlier;
@@ -346,9 +348,10 @@ FleetMissionResult run_fleet_mission(const Scenario& sc, const FleetMissionOptio
   result.seed = o.seed;
 
   FleetFlight f;
-  f.scene = scene_constants(sc, fleet);
+  f.first_stage = first_fleet_stage(sc);
+  f.scene = f.first_stage.scene;
+  f.uavs = f.first_stage.uavs;
   for (int u = 0; u < n_uavs; ++u) {
-    f.uavs.push_back(uav_constants(fleet, u));
     UavFlight uf;
     uf.position = fleet.uavs[u].base;
     uf.energy_left_j = fleet.uavs[u].energy_j;

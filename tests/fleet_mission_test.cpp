@@ -121,8 +121,8 @@ void expect_consistent(const Scenario& sc, const FleetMissionResult& r) {
 // ---- U = 1: the single-UAV mission
 // ---------------------------------------------------------------
 
-TEST(FleetMission, OneUavIsTheSingleUavMission) {
-  const Scenario sc = small_scenario();
+// U = 1 against run_mission with the same method, on `sc`.
+void expect_single_uav_mission(const Scenario& sc) {
   MissionOptions single;
   single.method = "direct";
   single.seed = 7;
@@ -159,6 +159,15 @@ TEST(FleetMission, OneUavIsTheSingleUavMission) {
   EXPECT_EQ(b.users[0].received_rate_bps, b.uavs[0].rate_avg_bps);
   EXPECT_TRUE(std::isinf(b.metrics.min_distance_m));
   EXPECT_FALSE(b.solver_failure);
+}
+
+TEST(FleetMission, OneUavIsTheSingleUavMission) {
+  expect_single_uav_mission(small_scenario());
+  // Every UAV constant reaches the stage problems (here the straight start's Vstr, and H).
+  Scenario other = small_scenario();
+  other.uav.vstr_mps = 12.0;
+  other.uav.altitude_m = 150.0;
+  expect_single_uav_mission(other);
 }
 
 TEST(FleetMission, OneUavStraightIsTheSingleUavStraightExactly) {
