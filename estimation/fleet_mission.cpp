@@ -191,8 +191,9 @@ void design_and_fly(const Fleet& fleet, const FleetMissionOptions& o, int n, Fle
                               "); its least-violating point was flown");
   }
   if (rec.design.fell_back) {
-    result.warnings.push_back("stage " + number + ": " + rec.design.method + " ended on (" +
-                              rec.design.status + "); its best feasible point was used");
+    result.warnings.push_back("stage " + number + ": " + rec.design.method +
+                              " did not end on a feasible point (" + rec.design.status +
+                              "); the best feasible point met was flown");
   }
   fly_stage(fleet, o, rec.design.waypoints, f, rec, result);
   result.stages.push_back(std::move(rec));
@@ -392,12 +393,12 @@ FleetMissionResult run_fleet_mission(const Scenario& sc, const FleetMissionOptio
   if (o.approach == "one-stage") {
     const int n = fewest([&](int u) { return fleet.uavs[u].energy_j - kEnergyMarginJ; });
     if (n > kMaxDesignWaypoints) {
-      throw std::invalid_argument(
-          "one-stage designs all " + std::to_string(n) +
-          " waypoints of every UAV at once, more "
-          "than the " +
-          std::to_string(kMaxDesignWaypoints) +
-          " of the design budget; give the UAVs less energy (uav[u].energy_j) or use stages");
+      throw std::invalid_argument("one-stage designs all " + std::to_string(n) +
+                                  " waypoints of every UAV at once, more "
+                                  "than the " +
+                                  std::to_string(kMaxDesignWaypoints) +
+                                  " of the design budget; give the "
+                                  "UAVs less energy (uav[K].energy_j) or use stages");
     }
     if (n > 0) design_and_fly(fleet, o, n, f, result);
     finish(fleet, f, result);

@@ -130,11 +130,12 @@ std::uint64_t stream_seed(std::uint64_t seed, int uav, int target);
 
 // The checks run_fleet_mission makes before it flies: ScenarioError for the scenario
 // (validate_scenario, and design.objective / design.scaling other than the fleet model's),
-// MissionOptionError for an unknown approach or method, eta outside [0, 1]; std::invalid_argument
-// for a one-stage design of more than kMaxDesignWaypoints.
+// MissionOptionError for an unknown approach or method, eta outside [0, 1].
 void check_fleet_mission(const Scenario& scenario, const FleetMissionOptions& options);
 
-// Throws as check_fleet_mission does. Any scenario (U = 1 too: the same stages as run_mission).
+// Throws as check_fleet_mission does, and std::invalid_argument for a one-stage design of more
+// than kMaxDesignWaypoints per UAV or a method design_fleet_stage lacks in this build. Any
+// scenario (U = 1 too: the same stages as run_mission).
 FleetMissionResult run_fleet_mission(const Scenario& scenario, const FleetMissionOptions& options);
 
 }  // namespace isac
