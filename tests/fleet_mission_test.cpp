@@ -339,6 +339,32 @@ TEST(FleetMission, ASharedMovingUserReceivesBothRates) {
     EXPECT_GE(distance(r.uavs[0].waypoints[i], r.uavs[1].waypoints[i]), 100.0 * (1 - 1e-6));
 }
 
+TEST(FleetMission, MirrorSymmetricFleetFliesAMirrorSymmetricFirstStage) {
+  // scenarios/two-uav-mirror.toml: everything mirrored about x = 750 m, the target on the axis.
+  const Scenario sc =
+      load_scenario(std::string(ISAC_SOURCE_DIR) + "/scenarios/two-uav-mirror.toml",
+                    {"uav[0].energy_j=8000", "uav[1].energy_j=8000", "design.n_stage=10"});
+  const double lx = sc.area.lx_m;
+  // Straight flies no design: mirrored to round-off over the whole mission.
+  const FleetMissionResult straight = run_fleet_mission(sc, direct_options("straight"));
+  ASSERT_EQ(straight.uavs[0].waypoints.size(), straight.uavs[1].waypoints.size());
+  for (std::size_t i = 0; i < straight.uavs[0].waypoints.size(); ++i) {
+    EXPECT_NEAR(straight.uavs[1].waypoints[i][0], lx - straight.uavs[0].waypoints[i][0], 1e-9);
+    EXPECT_NEAR(straight.uavs[1].waypoints[i][1], straight.uavs[0].waypoints[i][1], 1e-9);
+  }
+  // The first stage is designed at the guess on the axis: mirrored to the solver's tolerance
+  // (later stages are not: each UAV draws its own noise, so the estimate leaves the axis).
+  const FleetMissionResult r = run_fleet_mission(sc, direct_options());
+  expect_consistent(sc, r);
+  ASSERT_GE(r.stages.size(), 2u);
+  for (int i = 0; i < r.stages[0].waypoints; ++i) {
+    EXPECT_NEAR(r.uavs[1].waypoints[i][0], lx - r.uavs[0].waypoints[i][0], 1e-4) << i + 1;
+    EXPECT_NEAR(r.uavs[1].waypoints[i][1], r.uavs[0].waypoints[i][1], 1e-4) << i + 1;
+  }
+  EXPECT_NEAR(r.stages[0].energy_j[0], r.stages[0].energy_j[1], 1e-6 * r.stages[0].energy_j[0]);
+  EXPECT_NE(r.uavs[0].measurements[0], r.uavs[1].measurements[0]);  // independent noise
+}
+
 TEST(FleetMission, NoiseStreamsArePerUavAndTarget) {
   EXPECT_EQ(stream_seed(7, 0, 0), 7u);  // U = 1 draws run_mission's noise
   std::set<std::uint64_t> seeds;
