@@ -14,9 +14,11 @@
 #include <sstream>
 
 #include "cli_common.hpp"
+#include "isac/estimation/fleet_mission.hpp"
 #include "isac/estimation/monte_carlo.hpp"
 #include "isac/estimation/result_json.hpp"
 #include "isac/estimation/sweep_file.hpp"
+#include "isac/problems/fleet.hpp"
 #include "isac/problems/printable.hpp"
 #include "isac/problems/scenario_io.hpp"
 #include "output.hpp"
@@ -264,6 +266,13 @@ Command add_montecarlo_command(CLI::App& root) {
       ->capture_default_str();
   return {cmd, [f] {
             const Scenario s = load_scenario(f->scenario);
+            if (const Fleet fleet = fleet_of(s); !fleet.single()) {
+              throw UsageError(fmt::format(
+                  "isac montecarlo: the scenario is a fleet ({}); the "
+                  "Monte Carlo runs single-UAV missions only (run_monte_carlo has no fleet "
+                  "missions yet); fly a fleet mission with `isac mission`",
+                  fleet_description(fleet)));
+            }
             MissionOptions o = mission_options(s, f->mission);
             o.total_waypoints = f->n_total;
             check_mission_flags(s, o, "--n-total");
@@ -330,6 +339,13 @@ Command add_sweep_command(CLI::App& root) {
         // Parse and check everything (values, shard, every point's scenario) before the
         // first (long) run and before any file is written.
         const Scenario base = load_scenario(f->scenario);
+        if (const Fleet fleet = fleet_of(base); !fleet.single()) {
+          throw UsageError(
+              fmt::format("isac sweep: the scenario is a fleet ({}); a "
+                          "sweep runs single-UAV Monte Carlo missions only (run_monte_carlo has no "
+                          "fleet missions yet); fly a fleet mission with `isac mission`",
+                          fleet_description(fleet)));
+        }
         try {
           scenario_value(base, f->key);
         } catch (const UnknownKeyError& e) {
