@@ -7,7 +7,6 @@
 #include <string>
 
 #include "isac/problems/fleet.hpp"
-#include "isac/problems/fleet_stage.hpp"
 #include "isac/problems/stage.hpp"
 
 namespace isac {
@@ -138,8 +137,6 @@ void check_multi_uav_stage(const MultiUavStage& s) {
     }
   }
 }
-
-MultiUavStage first_multi_uav_stage(const Scenario& sc) { return first_fleet_stage(sc); }
 
 std::string multi_uav_shape_key(const MultiUavStage& s) {
   // Appended piece by piece: GCC 12 warns (-Wrestrict, a false positive) on a chain of

@@ -62,10 +62,6 @@ struct MultiUavStage {
   std::vector<double> vstr_mps;
 };
 
-// Stage 1 of a scenario's fleet: problems/fleet_stage.hpp first_fleet_stage (the one
-// definition; this name is kept for callers written before it).
-MultiUavStage first_multi_uav_stage(const Scenario& scenario);
-
 // The weights of the objective above, the one definition every formulation and evaluation
 // uses: crb = eta, rate = (1 - eta) / (U B), 1/(bit/s).
 struct FleetObjectiveWeights {

@@ -22,7 +22,8 @@
 // earlier family), else the best feasible one. One compiled NLP per stage shape and thread is
 // reused (options.design.reuse_compiled_nlp). With U = 1, T = 1, a fixed user and "sum" it is
 // the single-UAV direct designer without its last rung (the SCA rescue).
-// Method "sca": the fleet SCA (branch fleet-sca; until it is merged, a named error).
+// Method "sca": the fleet SCA (solvers/fleet_sca.hpp, design_fleet_stage_sca) from each start
+// family of options.design.starts ("straight" by default), the best kept by the same rule.
 #pragma once
 
 #include <string>

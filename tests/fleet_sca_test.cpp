@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "isac/problems/fleet_stage.hpp"
 #include "isac/problems/multi_uav_sca_problem.hpp"
 #include "isac/problems/multi_uav_stage_nlp.hpp"
 #include "isac/problems/nlp_checker.hpp"
@@ -256,7 +257,7 @@ TEST(FleetSca, MovingUsersAndAnEarlierStageAgreeWithDirect) {
 
 TEST(FleetSca, CrossingUavsOfAFleetScenarioKeepTheSeparation) {
   // examples/two_uav_stage.cpp's fleet: each UAV serves the user on the far side, so their
-  // paths cross and the 100 m separation binds; stage 1 from first_multi_uav_stage.
+  // paths cross and the 100 m separation binds; stage 1 from first_fleet_stage.
   Scenario sc = default_scenario();
   FleetUavParams a, b;
   static_cast<UavParams&>(a) = sc.uav;
@@ -269,7 +270,7 @@ TEST(FleetSca, CrossingUavsOfAFleetScenarioKeepTheSeparation) {
   sc.fleet.targets = {TargetParams{{1100.0, 650.0}, {1200.0, 700.0}},
                       TargetParams{{450.0, 950.0}, {400.0, 900.0}}};
   sc.design.min_separation_m = 100.0;
-  const MultiUavStage stage = first_multi_uav_stage(sc);
+  const MultiUavStage stage = first_fleet_stage(sc);
   FleetDesignOptions o;
   o.method = "sca";
   const FleetStageDesign sca = design_fleet_stage(stage, o);
