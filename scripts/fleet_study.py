@@ -10,7 +10,8 @@ target at [200, 1300] m, initial guess [1200, 700] m, eta 0.8, N_stg 25), one us
 every UAV (each UAV its own channel of B Hz, so the user receives the sum of the UAVs' rates:
 the table gives that sum and the rate per channel), the UAVs leaving one depot from bases
 100 m apart along y = 100 m, and the total energy split evenly (E_tot / U each).
-  - UAVs: U = 1, 2, 3 at a separation of 50 m.
+  - UAVs: U = 1, 2, 3 at a separation of 50 m, N_stg = 25; and again with N_stg = 25, 15, 10
+    (about as many hovering points per stage for the fleet, so about as many re-plans).
   - Separation: U = 2 from bases 600 m apart, d_min = 0 ... 600 m.
 Every point flies R missions (`isac mission`, measurement seeds of its own: a fresh seed per
 point), and reports the mean CRB at the true target (m^2), the MSE of the fused estimate (m^2),
@@ -19,7 +20,7 @@ UAVs (m), with 95% percentile-bootstrap intervals (2000 resamples); missions wit
 failure are counted apart and left out of the means (and shown).
 
 Writes DIR/fleet_study.csv (one row per mission), DIR/fleet_study.md (the tables) and the
-PNGs DIR/fleet_uavs.png and DIR/fleet_separation.png (gnuplot); --docs also copies the
+PNGs DIR/fleet_uavs.png, DIR/fleet_uavs_replan.png and DIR/fleet_separation.png (gnuplot); --docs also copies the
 tables to docs/results/fleet_study.md and the PNGs to docs/figures/.
 Exit 2: bad usage; 1: an isac command failed (exit other than 0 or 3).
 """
@@ -46,15 +47,20 @@ DEPOT_X0 = 100.0
 DEPOT_STEP = 100.0  # m between neighbouring bases at the depot
 UAV_COUNTS = [1, 2, 3]
 UAV_COUNT_SEPARATION = 50.0  # m
+# The same study with shorter stages for more UAVs: about as many hovering points per stage
+# (U = 1: 5, U = 2: 2 x 3, U = 3: 3 x 2), so the fleet re-plans about as often as one UAV
+# (with N_stg = 25 each, three UAVs of 20 kJ fly two stages and re-plan once; one of 60 kJ six).
+REPLAN_STAGE = {1: 25, 2: 15, 3: 10}
 SEPARATION_BASES = [[100.0, 100.0], [700.0, 100.0]]  # 600 m apart: room for every d_min below
 SEPARATIONS = [0.0, 100.0, 200.0, 300.0, 450.0, 600.0]
 BOOTSTRAP_RESAMPLES = 2000
 
 
-def scenario_toml(bases: list[list[float]], energy_each: float, separation: float) -> str:
+def scenario_toml(bases: list[list[float]], energy_each: float, separation: float,
+                  n_stage: int) -> str:
     """A fleet scenario: the default scene with U UAVs at `bases` serving user 0."""
     lines = ["# written by scripts/fleet_study.py", "[design]",
-             f"min_separation_m = {separation!r}", ""]
+             f"min_separation_m = {separation!r}", f"n_stage = {n_stage}", ""]
     for b in bases:
         lines += ["[[uav]]", f"base = [{b[0]!r}, {b[1]!r}]", f"energy_j = {energy_each!r}",
                   "user = 0", ""]
@@ -88,6 +94,7 @@ def run_row(result_path: Path, point: dict, run: int, seed: int) -> dict:
     min_distance = r["metrics"].get("min_distance_m")  # a fleet's; none for one UAV
     return {
         "study": point["study"], "uavs": n_uavs, "separation_m": point["separation"],
+        "n_stage": point["n_stage"],
         "energy_each_j": point["energy_each"], "run": run, "seed": seed,
         "solver_failure": int(bool(r["solver_failure"])),
         "crb_m2": target["crb_m2"] if target["crb_m2"] is not None else math.inf,
@@ -191,19 +198,22 @@ def main() -> int:
     for u in UAV_COUNTS:
         bases = [[DEPOT_X0 + i * DEPOT_STEP, DEPOT_Y] for i in range(u)]
         points.append({"study": "uavs", "uavs": u, "separation": UAV_COUNT_SEPARATION,
-                       "bases": bases})
+                       "bases": bases, "n_stage": 25})
+        points.append({"study": "uavs-replan", "uavs": u, "separation": UAV_COUNT_SEPARATION,
+                       "bases": bases, "n_stage": REPLAN_STAGE[u]})
     for d in SEPARATIONS:
         points.append({"study": "separation", "uavs": 2, "separation": d,
-                       "bases": SEPARATION_BASES})
+                       "bases": SEPARATION_BASES, "n_stage": 25})
     tasks, plan = [], []
     for p in points:
         p["energy_each"] = args.energy_total / p["uavs"]
-        label = f"{p['study']}-u{p['uavs']}-d{p['separation']:g}"
+        label = f"{p['study']}-u{p['uavs']}-d{p['separation']:g}-n{p['n_stage']}"
         p["label"] = label
         folder = out / label
         folder.mkdir(parents=True, exist_ok=True)
         scenario = folder / "scenario.toml"
-        scenario.write_text(scenario_toml(p["bases"], p["energy_each"], p["separation"]))
+        scenario.write_text(scenario_toml(p["bases"], p["energy_each"], p["separation"],
+                                          p["n_stage"]))
         base_seed = point_seed(f"{label};energy={args.energy_total!r};method={args.method}")
         for run in range(args.runs):
             seed = base_seed + run
@@ -238,11 +248,12 @@ def main() -> int:
             if p["study"] != study:
                 continue
             s = p["summary"]
-            body.append([fmt(p[key]), fmt(p["energy_each"]), with_ci(s, "crb_m2"),
+            body.append([fmt(p[key]), fmt(p["energy_each"]), p["n_stage"], fmt(s["stages"]),
+                         with_ci(s, "crb_m2"),
                          with_ci(s, "sq_error_m2"), with_ci(s, "received_rate_bps", 1e-6),
                          with_ci(s, "rate_per_channel_bps", 1e-6), with_ci(s, "min_distance_m"),
                          f"{s['runs'] - s['failures']}/{s['runs']}", s["failures"]])
-        return md_table([first, "energy per UAV (J)", "CRB (m^2)", "MSE (m^2)",
+        return md_table([first, "energy per UAV (J)", "N_stg", "stages", "CRB (m^2)", "MSE (m^2)",
                          "received rate (Mbit/s)", "per channel (Mbit/s)",
                          "least distance (m)", "runs used", "solver failures"], body)
 
@@ -261,18 +272,25 @@ def main() -> int:
         f"{UAV_COUNT_SEPARATION:g} m)", "",
         table("uavs", "UAVs", "uavs"), "",
         "![CRB, MSE and rate against the number of UAVs](../figures/fleet_uavs.png)", "",
+        "## Number of UAVs, re-planning about as often (N_stg 25, 15, 10: about 5-6 hovering "
+        "points per stage for the whole fleet)", "",
+        table("uavs-replan", "UAVs", "uavs"), "",
+        "![CRB, MSE and rate against the number of UAVs, shorter stages]"
+        "(../figures/fleet_uavs_replan.png)", "",
         "## Separation (two UAVs from bases 600 m apart)", "",
         table("separation", "d_min (m)", "separation"), "",
         "![CRB, MSE and rate against the separation](../figures/fleet_separation.png)", ""])
     (out / "fleet_study.md").write_text(md)
     plot(points, "uavs", "uavs", "number of UAVs", out / "fleet_uavs.png")
+    plot(points, "uavs-replan", "uavs", "number of UAVs (N_stg 25, 15, 10)",
+         out / "fleet_uavs_replan.png")
     plot(points, "separation", "separation", "least separation between the UAVs (m)",
          out / "fleet_separation.png")
     print(md)
     if args.docs:
         (ROOT / "docs" / "results").mkdir(parents=True, exist_ok=True)
         (ROOT / "docs" / "results" / "fleet_study.md").write_text(md)
-        for name in ["fleet_uavs.png", "fleet_separation.png"]:
+        for name in ["fleet_uavs.png", "fleet_uavs_replan.png", "fleet_separation.png"]:
             if (out / name).is_file():
                 shutil.copy(out / name, ROOT / "docs" / "figures" / name)
     return 0
