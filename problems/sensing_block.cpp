@@ -45,7 +45,12 @@ Expr SensingBlock::crb(int j, const std::vector<HoverPoints>& hovers) const {
 
 void SensingBlock::set(ParameterValues& p, int j, const Vec2& estimate,
                        const Fim<double>& earlier) const {
-  p.set(targets_.at(static_cast<std::size_t>(j)), {estimate[0], estimate[1]});
+  if (j < 0 || j >= n_targets()) {
+    throw std::invalid_argument("SensingBlock::set: target " + std::to_string(j) +
+                                " does not exist: the block has " + std::to_string(n_targets()) +
+                                " target(s), 0 to " + std::to_string(n_targets() - 1));
+  }
+  p.set(targets_[static_cast<std::size_t>(j)], {estimate[0], estimate[1]});
   p.set(earlier_[static_cast<std::size_t>(j)], {earlier.a, earlier.b, earlier.c, earlier.det});
 }
 

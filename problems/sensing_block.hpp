@@ -35,7 +35,10 @@ class SensingBlock {
   Fim<expr::Expr> fim(int j, const std::vector<HoverPoints>& hovers) const;
   expr::Expr crb(int j, const std::vector<HoverPoints>& hovers) const;
 
-  // Parameter values of target j: its estimate (m) and the earlier FIM at it (with prior).
+  // Parameter values of target j: its estimate (m) and the earlier FIM at it, which the caller
+  // passes with the design prior already added (with_design_prior(scene, fim of the earlier
+  // hovering points); nothing adds it here). Throws std::invalid_argument for a j outside
+  // 0 .. n_targets() - 1.
   void set(ParameterValues& p, int j, const Vec2& estimate, const Fim<double>& earlier) const;
 
   const ParameterBlock& target_block(int j) const { return targets_[j]; }

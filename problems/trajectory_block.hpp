@@ -73,7 +73,10 @@ class TrajectoryBlock {
   const expr::Expr& energy_budget() const { return energy_budget_; }
   // This stage's hovering points (waypoints mu, 2 mu, ...).
   HoverPoints hovers() const;
-  // R at waypoint i to this UAV's user, bit/s.
+  // R at waypoint i to this UAV's user at UavConstants::user (fixed), bit/s. A moving user is
+  // not the block's: MultiUavStageNlp adds a `user_track` parameter block and evaluates the
+  // rate at each slot's position itself (problems/multi_uav_stage_nlp.cpp), so a variant built
+  // from the blocks alone serves the user where it stands at time 0.
   expr::Expr rate(int i) const;
   // Rbar of this UAV's user over all its waypoints so far, bit/s; with the stage's
   // per-waypoint rates given (the SCA's lower bounds).

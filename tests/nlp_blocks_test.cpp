@@ -152,6 +152,16 @@ TEST(StageBlocks, SensingSumsTheHoveringPointsOfSeveralTrajectories) {
   EXPECT_NEAR(a.waypoints(x)[2][1], 150.0, 1e-12);
   EXPECT_NEAR(b.waypoints(x)[4][0], 820.0, 1e-12);
   EXPECT_EQ(nlp.expr(b.start_block())[0].name(), "uav2.start_x");
+  // A target the block does not hold is a named error (it was std::vector's range check).
+  try {
+    sensing.set(p, 2, target, prior);
+    FAIL() << "set target 2 of 2";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("target 2 does not exist: the block has 2 target(s)"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(sensing.set(p, -1, target, prior), std::invalid_argument);
 }
 
 }  // namespace
