@@ -1137,6 +1137,12 @@ void check_cross_keys(const Scenario& s, const UavRef& u) {
             fmt::format("must be >= {}.mu = {} (a stage needs a hovering point): raise "
                         "design.n_stage or lower {}.mu",
                         p, u.params->mu, p));
+  // The model reads H only as H^2 (slant ranges, rates; the fused MLE refuses H^2 = 0): below
+  // 1e-150 m the square would underflow towards 0, a UAV on the ground.
+  constexpr double kMinAltitudeM = 1e-150;
+  if (!(u.params->altitude_m >= kMinAltitudeM))
+    invalid(u.key("uav.altitude_m"), s,
+            fmt::format("must be >= {:g} (H^2 would underflow)", kMinAltitudeM));
   if (u.params->vstr_mps > u.params->vmax_mps)
     invalid(u.key("uav.vstr_mps"), s,
             fmt::format("must be <= {}.vmax_mps = {}: lower {}.vstr_mps or raise {}.vmax_mps", p,

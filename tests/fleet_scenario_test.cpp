@@ -393,6 +393,9 @@ TEST(FleetScenarioValidate, EveryRuleNamesTheElement) {
   EXPECT_EQ(set_error(s, {"uav[1].mu=0"}), "uav[1].mu = 0 must be >= 1");
   EXPECT_EQ(set_error(s, {"uav[1].altitude_m=1e6"}),
             "uav[1].altitude_m = 1000000 must be <= 100000");
+  // An altitude whose square underflows: the fused MLE would refuse H^2 = 0 after a stage.
+  EXPECT_EQ(set_error(s, {"uav[0].altitude_m=1e-200"}),
+            "uav[0].altitude_m = 1e-200 must be >= 1e-150 (H^2 would underflow)");
   EXPECT_EQ(set_error(s, {"uav[1].power.parasite_exponent=4"}),
             "uav[1].power.parasite_exponent = 4 must be 2 or 3");
   EXPECT_EQ(set_error(s, {"uav[1].base=[1600, 100]"}),
