@@ -15,7 +15,7 @@
 // growth of the time with N (log-log slope over the "first" cases).
 //
 //   build/release/bench/stage_solve_bench [--methods sca,direct,sca+direct] [--seeds S]
-//       [--sizes 25,80,400,2000] [--families first,mission] [--list-failures]
+//       [--sizes 25,80,400,2000] [--families first,mission] [--list-failures] [--reuse on|off]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -117,6 +117,9 @@ int main(int argc, char** argv) {
       design.sca_crb_curvature = value() == "on";
     } else if (a == "--starts") {
       design.starts = split(value());
+    } else if (a == "--reuse") {
+      // The compiled-problem caches of direct and sca (DesignOptions::reuse_compiled_nlp).
+      design.reuse_compiled_nlp = value() == "on";
     } else if (a == "--sca-warm-start") {
       design.sca.warm_start = value() == "on";
     } else if (a == "--solver") {
@@ -138,7 +141,8 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "usage: stage_solve_bench %s [--sca-proximal RHO] [--sca-curvature on|off] "
-                   "[--sca-warm-start on|off] [--starts straight,user,estimate,loop] [--ipopt "
+                   "[--sca-warm-start on|off] [--reuse on|off] [--starts "
+                   "straight,user,estimate,loop] [--ipopt "
                    "NAME=VALUE] [--list-failures]\n",
                    isac_bench::CaseFlags::kUsage);
       return a == "--help" || a == "-h" ? 0 : 2;

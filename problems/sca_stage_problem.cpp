@@ -4,6 +4,8 @@
 #include <cmath>
 
 #include <Eigen/Eigenvalues>
+#include <span>
+#include <stdexcept>
 #include <string>
 
 #include "isac/expr/derivatives.hpp"
@@ -31,11 +33,25 @@ Expr rate_lower_bound(const ModelConstants& k, const Expr& x, const Expr& y, con
   return r_lin + slope * (z - z_lin);
 }
 
+// delta's start at a path: delta(V) of each leg, at least delta_min (xi starts at its square).
+std::vector<double> start_deltas(const ModelConstants& k, const Vec2& start,
+                                 const std::vector<Vec2>& path, double delta_min) {
+  std::vector<double> d0(path.size());
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    const Vec2 prev = i == 0 ? start : path[i - 1];
+    const double vx = (path[i][0] - prev[0]) / k.flight_s;
+    const double vy = (path[i][1] - prev[1]) / k.flight_s;
+    d0[i] = std::max(induced_factor(k.power, vx * vx + vy * vy), delta_min);
+  }
+  return d0;
+}
+
 }  // namespace
 
 ScaStageProblem::ScaStageProblem(const ModelConstants& k, const StageSetup& setup,
                                  ScaStageOptions options)
     : k_(k),
+      options_(options),
       setup_(setup),
       data_(stage_data(k, setup)),
       nlp_("sca_P2'''"),
@@ -51,14 +67,12 @@ ScaStageProblem::ScaStageProblem(const ModelConstants& k, const StageSetup& setu
   // bound near 0 did not (1e-3 allowed 6e12: Ipopt then regularised the Hessian by up to 1e2
   // and crawled, hundreds of iterations per subproblem).
   const double delta_min = kDeltaMinFraction * induced_factor(k.power, k.vmax_mps * k.vmax_mps);
+  delta_min_ = delta_min;
+  const std::vector<double> d0 = start_deltas(k, setup.start, start_path, delta_min);
   std::vector<VariableSpec> delta_specs, xi_specs;
   for (int i = 0; i < n; ++i) {
-    const Vec2 prev = i == 0 ? setup.start : start_path[i - 1];
-    const double vx = (start_path[i][0] - prev[0]) / k.flight_s;
-    const double vy = (start_path[i][1] - prev[1]) / k.flight_s;
-    const double d0 = std::max(induced_factor(k.power, vx * vx + vy * vy), delta_min);
-    delta_specs.push_back({"delta" + std::to_string(i + 1), delta_min, kInfinity, d0});
-    xi_specs.push_back({"xi" + std::to_string(i + 1), 0.0, kInfinity, d0 * d0});
+    delta_specs.push_back({"delta" + std::to_string(i + 1), delta_min, kInfinity, d0[i]});
+    xi_specs.push_back({"xi" + std::to_string(i + 1), 0.0, kInfinity, d0[i] * d0[i]});
   }
   delta_ = nlp_.add_variables("delta", delta_specs);
   xi_ = nlp_.add_variables("xi", xi_specs);
@@ -143,8 +157,6 @@ ScaStageProblem::ScaStageProblem(const ModelConstants& k, const StageSetup& setu
       squares.push_back(expr::square(delta[i] - pdelta[i]));
     }
     objective = objective + weight * expr::sum(squares);
-    const StageMetrics m0 = evaluate_stage(k, setup, data_, start_path);
-    proximal_weight_ = options.proximal * objective_magnitude(data_.weights, m0);
   }
   nlp_.minimize(objective);
 
@@ -180,10 +192,44 @@ ScaStageProblem::ScaStageProblem(const ModelConstants& k, const StageSetup& setu
     nlp_.add_constraint(pdelta[i] * pdelta[i] + 2.0 * pdelta[i] * (delta[i] - pdelta[i]) - xi[i],
                         0.0, kInfinity, "lifting_51b_" + std::to_string(i + 1));
   }
-  initial_ = nlp_.x_start();
-  stage_parameters_ = nlp_.parameter_values();
-  s.set_parameters(stage_parameters_, setup, data_);
-  if (has_proximal_) stage_parameters_.set(proximal_block_, {proximal_weight_});
+  defaults_ = nlp_.parameter_values();
+  bind(k, setup);
+}
+
+void ScaStageProblem::rebind(const ModelConstants& k, const StageSetup& setup) {
+  if (setup.n_waypoints != symbols_.n() || setup.objective != setup_.objective) {
+    throw std::invalid_argument(
+        "ScaStageProblem::rebind: built for " + std::to_string(symbols_.n()) + " waypoints, " +
+        setup_.objective + " objective; got " + std::to_string(setup.n_waypoints) + " waypoints, " +
+        setup.objective + " objective (a new problem is needed)");
+  }
+  bind(k, setup);
+}
+
+void ScaStageProblem::bind(const ModelConstants& k, const StageSetup& setup) {
+  k_ = k;
+  setup_ = setup;
+  data_ = stage_data(k, setup);
+  // The start as the constructor's variable specs give it: the start path in units of U (and
+  // back to m for delta's start, as the constructor reads it from x_start), delta and xi tight.
+  std::vector<double> x = nlp_.x_start();
+  symbols_.store(design_start_path(k, setup), x);
+  const std::vector<Vec2> path = symbols_.waypoints(x);
+  const std::vector<double> d0 = start_deltas(k, setup.start, path, delta_min_);
+  const std::span<double> delta = delta_.of(x), xi = xi_.of(x);
+  for (std::size_t i = 0; i < d0.size(); ++i) {
+    delta[i] = d0[i];
+    xi[i] = d0[i] * d0[i];
+  }
+  nlp_.x_start() = x;
+  initial_ = std::move(x);
+  stage_parameters_ = defaults_;
+  symbols_.set_parameters(stage_parameters_, setup, data_);
+  if (has_proximal_) {
+    const StageMetrics m0 = evaluate_stage(k, setup, data_, path);
+    proximal_weight_ = options_.proximal * objective_magnitude(data_.weights, m0);
+    stage_parameters_.set(proximal_block_, {proximal_weight_});
+  }
   nlp_.set_parameter_values(subproblem_parameter_values(initial_));
 }
 

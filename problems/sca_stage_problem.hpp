@@ -53,6 +53,14 @@ class ScaStageProblem : public ScaProblem {
  public:
   ScaStageProblem(const ModelConstants& k, const StageSetup& setup, ScaStageOptions options = {});
 
+  // Makes this the problem of another stage of the same shape without rebuilding a graph: the
+  // state afterwards (initial point, every parameter value, the subproblem's x_start) is what
+  // ScaStageProblem(k, setup, options) would have, and the subproblem's graphs are the ones it
+  // would build, provided k builds the same graph as the constants this was built with (the
+  // compiled-problem cache keys by model_key(k); base and energy_j may differ). Throws
+  // std::invalid_argument when the stage length or the objective's form differs.
+  void rebind(const ModelConstants& k, const StageSetup& setup);
+
   const Nlp& subproblem() const override { return nlp_; }
   std::vector<double> initial_point() const override { return initial_; }
   std::vector<double> subproblem_parameters(const std::vector<double>& z) const override;
@@ -70,7 +78,11 @@ class ScaStageProblem : public ScaProblem {
   const StageData& data() const { return data_; }
 
  private:
+  // The per-stage state (everything but the graph), set by the constructor and by rebind.
+  void bind(const ModelConstants& k, const StageSetup& setup);
+
   ModelConstants k_;
+  ScaStageOptions options_;
   StageSetup setup_;
   StageData data_;
   Nlp nlp_;
@@ -79,6 +91,8 @@ class ScaStageProblem : public ScaProblem {
   ParameterBlock lin_waypoints_, lin_delta_, curvature_, proximal_block_;
   // Every parameter but the linearisation point and the curvature: the stage's and rho |J|_ref.
   ParameterValues stage_parameters_;
+  ParameterValues defaults_;  // every parameter's value as the graph was built
+  double delta_min_ = 0.0;
   std::vector<double> initial_;
   double proximal_weight_ = 0.0;  // rho |J|_ref
   bool has_proximal_ = false;

@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
 
 namespace isac {
 namespace {
@@ -85,10 +87,28 @@ void add_cost(ScaResult& result, ScaIteration& it, const SolveResult& s) {
 ScaResult ScaSolver::solve(const ScaProblem& problem, const NlpSolver& inner,
                            const SolveHints& hints) const {
   const auto t0 = std::chrono::steady_clock::now();
-  ScaResult result;
-  result.status = "Iteration_Limit";
   // Compiled once; iterations only set parameters.
   CompiledNlp sub(problem.subproblem(), {.hessian = inner.uses_hessian()});
+  ScaResult result = solve(problem, sub, inner, hints);
+  // The compilation is part of this solve's time, as it always was.
+  result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return result;
+}
+
+ScaResult ScaSolver::solve(const ScaProblem& problem, CompiledNlp& sub, const NlpSolver& inner,
+                           const SolveHints& hints) const {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (sub.has_hessian() != inner.uses_hessian() || sub.n() != problem.subproblem().n_variables() ||
+      sub.m() != problem.subproblem().n_constraints()) {
+    throw std::invalid_argument(
+        "ScaSolver: the compiled subproblem (" + std::to_string(sub.n()) + " variables, " +
+        std::to_string(sub.m()) + " constraints, Hessian " + (sub.has_hessian() ? "yes" : "no") +
+        ") does not match the problem's (" + std::to_string(problem.subproblem().n_variables()) +
+        ", " + std::to_string(problem.subproblem().n_constraints()) + ", the inner solver " +
+        (inner.uses_hessian() ? "uses" : "does not use") + " a Hessian)");
+  }
+  ScaResult result;
+  result.status = "Iteration_Limit";
   const auto cold = [&](const std::vector<double>& x0) {
     SolveRequest request;
     request.start.x = x0;

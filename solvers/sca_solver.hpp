@@ -75,6 +75,14 @@ class ScaSolver {
   // inner.uses_hessian().
   ScaResult solve(const ScaProblem& problem, const NlpSolver& inner,
                   const SolveHints& hints = {}) const;
+  // The same on a subproblem compiled by the caller (one compiled problem reused for many
+  // stages: solvers/stage_nlp_cache.hpp): `subproblem` must be compiled from
+  // problem.subproblem() or an Nlp built the same way, with a Hessian exactly when
+  // inner.uses_hessian() (else std::invalid_argument). Every parameter is set from
+  // problem.subproblem_parameters before each inner solve, so its earlier values do not
+  // matter; the result is the one the overload above gives.
+  ScaResult solve(const ScaProblem& problem, CompiledNlp& subproblem, const NlpSolver& inner,
+                  const SolveHints& hints = {}) const;
   const ScaOptions& options() const { return options_; }
 
  private:

@@ -422,8 +422,19 @@ StageDesign ScaDesigner::design(const ModelConstants& k, const StageSetup& given
       }
     }
   }
-  const ScaStageProblem problem(
-      k, setup, {.proximal = options_.sca_proximal, .crb_curvature = options_.sca_crb_curvature});
+  const std::unique_ptr<NlpSolver> solver = make_solver(options_.solver, options_.solver_options);
+  // The subproblem of this stage's shape, compiled once per thread and rebound to this setup
+  // (solvers/stage_nlp_cache.hpp); without reuse, one built and compiled for this design.
+  const ScaStageOptions sca_options{.proximal = options_.sca_proximal,
+                                    .crb_curvature = options_.sca_crb_curvature};
+  std::shared_ptr<CachedScaProblem> cached;
+  std::optional<ScaStageProblem> own;
+  if (options_.reuse_compiled_nlp) {
+    cached = sca_stage_problem(k, setup, sca_options, solver->uses_hessian());
+  } else {
+    own.emplace(k, setup, sca_options);
+  }
+  const ScaStageProblem& problem = cached ? cached->problem : *own;
   const StageMetrics m0 =
       evaluate_stage(k, setup, problem.data(), problem.waypoints(problem.initial_point()));
   SolveHints hints;
@@ -442,8 +453,9 @@ StageDesign ScaDesigner::design(const ModelConstants& k, const StageSetup& given
   // stage_solve_bench, the same designs). Later subproblems start from the previous
   // multipliers (ScaOptions::warm_start).
   hints.zero_initial_multipliers = true;
-  const std::unique_ptr<NlpSolver> solver = make_solver(options_.solver, options_.solver_options);
-  const ScaResult r = ScaSolver(options_.sca).solve(problem, *solver, hints);
+  const ScaSolver sca(options_.sca);
+  const ScaResult r = cached ? sca.solve(problem, cached->compiled, *solver, hints)
+                             : sca.solve(problem, *solver, hints);
 
   StageDesign d;
   d.method = name();

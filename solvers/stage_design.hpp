@@ -68,10 +68,11 @@ struct DesignOptions {
   bool exact_hessian = true;
   double sca_proximal = 0.0;      // sca: proximal weight rho of the subproblem (ScaStageOptions)
   bool sca_crb_curvature = true;  // sca: the CRB model's convex curvature (ScaStageOptions)
-  // direct: reuse this thread's compiled NLP of the stage's shape (length, constants,
-  // objective form) across starts and stages, setting only its parameters
-  // (solvers/stage_nlp_cache.hpp); false compiles one per design. The same functions either
-  // way; measured: the set-up was ~30% of a direct stage solve at N = 25 before (the default).
+  // direct and sca: reuse this thread's compiled NLP (direct) or SCA subproblem (sca) of the
+  // stage's shape (length, constants, objective form; sca also its options) across starts and
+  // stages, setting only its parameters (solvers/stage_nlp_cache.hpp); false compiles one per
+  // design. The same functions either way, bitwise the same designs (tested); measured: the
+  // set-up was ~30% of a direct stage solve at N = 25 and 7.4% of an SCA mission before.
   bool reuse_compiled_nlp = true;
   // direct: when Ipopt fails from the start path, solve again from the SCA design (the last
   // rung of DirectDesigner's ladder).

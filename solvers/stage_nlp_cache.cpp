@@ -1,5 +1,6 @@
 #include "isac/solvers/stage_nlp_cache.hpp"
 
+#include <cstdio>
 #include <map>
 #include <memory>
 #include <string>
@@ -57,5 +58,51 @@ std::unique_ptr<CachedDirectNlp> build_direct_stage_nlp(const ModelConstants& k,
 }
 
 int direct_stage_nlp_builds() { return cache().builds; }
+
+namespace {
+
+struct ScaCache {
+  std::map<std::string, std::shared_ptr<CachedScaProblem>> entries;
+  int builds = 0;
+};
+
+ScaCache& sca_cache() {
+  thread_local ScaCache c;
+  return c;
+}
+
+}  // namespace
+
+std::shared_ptr<CachedScaProblem> sca_stage_problem(const ModelConstants& k,
+                                                    const StageSetup& setup,
+                                                    const ScaStageOptions& options, bool hessian) {
+  ScaCache& c = sca_cache();
+  char proximal[32];
+  std::snprintf(proximal, sizeof proximal, "%a", options.proximal);
+  const std::string key = model_key(k) + "|" + std::to_string(setup.n_waypoints) + "|" +
+                          setup.objective + "|" + setup.scaling + "|" + proximal + "|" +
+                          (options.crb_curvature ? "C" : "-") + (hessian ? "H" : "-");
+  auto it = c.entries.find(key);
+  if (it != c.entries.end() && it->second.use_count() > 1) {
+    return build_sca_stage_problem(k, setup, options, hessian);  // in use up the stack
+  }
+  if (it == c.entries.end()) {
+    if (c.entries.size() >= kMaxShapes) c.entries.clear();
+    it = c.entries.emplace(key, build_sca_stage_problem(k, setup, options, hessian)).first;
+    return it->second;
+  }
+  it->second->problem.rebind(k, setup);
+  return it->second;
+}
+
+std::unique_ptr<CachedScaProblem> build_sca_stage_problem(const ModelConstants& k,
+                                                          const StageSetup& setup,
+                                                          const ScaStageOptions& options,
+                                                          bool hessian) {
+  ++sca_cache().builds;
+  return std::make_unique<CachedScaProblem>(k, setup, options, hessian);
+}
+
+int sca_stage_problem_builds() { return sca_cache().builds; }
 
 }  // namespace isac

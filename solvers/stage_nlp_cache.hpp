@@ -1,4 +1,5 @@
-// The compiled direct NLP of a stage, reused by every design of the same shape.
+// The compiled direct NLP and SCA subproblem of a stage, reused by every design of the same
+// shape.
 //
 // Building P2(m)'s graphs and compiling f, its gradient, g, the Jacobian and the Hessian of
 // the Lagrangian costs as much as a whole Ipopt solve at N = 25 (docs/PERFORMANCE.md), and
@@ -15,12 +16,26 @@
 //  - Results do not depend on the cache: the compiled functions are those a new build would
 //    make (the same graphs), and every evaluation reads only x and the parameters.
 //  - One cache per thread (a CompiledNlp is one thread's): no locking, no sharing.
+//
+// The SCA subproblem (problems/sca_stage_problem.hpp) likewise: building P2'''(m)'s graphs and
+// compiling them was 7.4% of an SCA mission (docs/PERFORMANCE.md), once per stage design. Its
+// stage data, linearisation point and curvature are parameters, so one ScaStageProblem of a
+// shape is rebound to each new stage (ScaStageProblem::rebind: initial point and parameter
+// values as a new build would have them) and ScaSolver sets all its parameters before every
+// inner solve.
+//  - sca_stage_problem(k, setup, options, hessian) returns this thread's problem for the key
+//    (model_key(k), setup.n_waypoints, setup.objective, setup.scaling, options.proximal (exact),
+//    options.crb_curvature, hessian), rebound to `setup`. Shared: an entry still held by a
+//    caller survives the cache starting afresh, and one that is in use (a caller up the stack
+//    holds it) is not handed out again: a new, uncached problem is built instead.
+//  - Designs do not depend on it (tests/solve_engine_speed_test.cpp: bitwise the same).
 #pragma once
 
 #include <memory>
 
 #include "isac/problems/direct_stage_nlp.hpp"
 #include "isac/problems/nlp.hpp"
+#include "isac/problems/sca_stage_problem.hpp"
 #include "isac/problems/stage.hpp"
 
 namespace isac {
@@ -40,5 +55,28 @@ std::unique_ptr<CachedDirectNlp> build_direct_stage_nlp(const ModelConstants& k,
 // Compiled problems built so far on this thread (for tests: a second design of the same shape
 // adds none).
 int direct_stage_nlp_builds();
+
+struct CachedScaProblem {
+  CachedScaProblem(const ModelConstants& k, const StageSetup& setup, const ScaStageOptions& options,
+                   bool hessian)
+      : problem(k, setup, options), compiled(problem.subproblem(), {.hessian = hessian}) {}
+  ScaStageProblem problem;  // rebound to the last setup
+  CompiledNlp compiled;     // of problem.subproblem(); ScaSolver sets its parameters
+};
+
+std::shared_ptr<CachedScaProblem> sca_stage_problem(const ModelConstants& k,
+                                                    const StageSetup& setup,
+                                                    const ScaStageOptions& options, bool hessian);
+
+// A new problem for `setup` (what the cache builds). DesignOptions::reuse_compiled_nlp false
+// does not come here: ScaDesigner then builds a ScaStageProblem and lets ScaSolver compile it,
+// the path from before the cache.
+std::unique_ptr<CachedScaProblem> build_sca_stage_problem(const ModelConstants& k,
+                                                          const StageSetup& setup,
+                                                          const ScaStageOptions& options,
+                                                          bool hessian);
+
+// SCA problems built so far on this thread by the cache (for tests, as direct_stage_nlp_builds).
+int sca_stage_problem_builds();
 
 }  // namespace isac

@@ -1,7 +1,7 @@
 // The stage solve engine's speed options (issue 8, item 3): the project's LDL^T behind
 // Ipopt's MA27 interface (solvers/ldl_kkt), its MUMPS retry, and the reused compiled direct
-// NLP (solvers/stage_nlp_cache.hpp). Each option must give successful, exactly feasible
-// designs that agree with the plain method; nothing here is timed.
+// NLP and SCA subproblem (solvers/stage_nlp_cache.hpp). Each option must give successful, exactly
+// feasible designs that agree with the plain method; nothing here is timed.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -129,6 +129,89 @@ TEST(DirectNlpReuse, SameDesignsAndOneBuildPerShape) {
   const int builds1 = direct_stage_nlp_builds();
   expect_exactly_feasible(k, shorter, reuse->design(k, shorter), "N = 20");
   EXPECT_EQ(direct_stage_nlp_builds() - builds1, 1);
+}
+
+// Bit for bit: the reused subproblem is the same graph, compiled the same way, with every
+// parameter and the start set as a new build sets them, so Ipopt sees the same numbers.
+void expect_same_design(const StageDesign& a, const StageDesign& b, const std::string& what) {
+  EXPECT_EQ(a.status, b.status) << what;
+  EXPECT_EQ(a.success, b.success) << what;
+  EXPECT_EQ(a.iterations, b.iterations) << what;
+  EXPECT_EQ(a.inner_iterations, b.inner_iterations) << what;
+  EXPECT_EQ(a.objective_history, b.objective_history) << what;
+  EXPECT_EQ(a.crb_history, b.crb_history) << what;
+  EXPECT_EQ(a.rate_history, b.rate_history) << what;
+  ASSERT_EQ(a.waypoints.size(), b.waypoints.size()) << what;
+  for (std::size_t i = 0; i < a.waypoints.size(); ++i) {
+    EXPECT_EQ(a.waypoints[i][0], b.waypoints[i][0]) << what << ", waypoint " << i;
+    EXPECT_EQ(a.waypoints[i][1], b.waypoints[i][1]) << what << ", waypoint " << i;
+  }
+}
+
+// The reused compiled SCA subproblem gives bitwise the designs a new one per design gives
+// (DesignOptions::reuse_compiled_nlp false, the path before the cache), over stages that
+// differ in start, budget, estimate, earlier path, objective form (a rate floor and a CRB cap
+// the start path misses: phase-1 designs of another shape first) and length, and builds each
+// shape once: a second pass over the same stages builds nothing.
+TEST(ScaSubproblemReuse, BitwiseSameDesignsAndOneBuildPerShape) {
+  const ModelConstants k = constants();
+  DesignOptions fresh;
+  fresh.reuse_compiled_nlp = false;
+  const auto reuse = make_stage_designer("sca", {});
+  const auto plain = make_stage_designer("sca", fresh);
+  const StageSetup first = stage(25, 0.5);
+  StageSetup later = first;  // another stage of the same shape
+  later.start = {700.0, 600.0};
+  later.energy_budget_j = 0.7 * first.energy_budget_j;
+  later.target_estimate = {1000.0, 800.0};
+  later.earlier_waypoints = {{300.0, 300.0}, {400.0, 380.0}};
+  later.earlier_hover_points = {{400.0, 380.0}};
+  // A floor and a cap the start path misses (so the constrained stages make their phase-1
+  // designs, of another shape, first).
+  const auto at_start = [&](const StageSetup& setup) {
+    return evaluate_stage(k, setup, stage_data(k, setup), design_start_path(k, setup));
+  };
+  StageSetup floor = later;
+  floor.objective = "rate-floor";
+  floor.rate_floor_bps = 1.05 * at_start(later).rate_avg_bps;
+  StageSetup cap = first;
+  cap.objective = "crb-cap";
+  cap.crb_cap_m2 = 0.5 * at_start(cap).crb_design_m2;
+  ASSERT_FALSE(at_start(floor).constraint_met);
+  ASSERT_FALSE(at_start(cap).constraint_met);
+  StageSetup shorter = later;
+  shorter.n_waypoints = 12;
+  shorter.eta = 0.8;
+  const std::vector<std::pair<std::string, StageSetup>> stages{{"first", first},
+                                                               {"later", later},
+                                                               {"rate floor", floor},
+                                                               {"CRB cap", cap},
+                                                               {"N = 12", shorter}};
+  const int before_first = sca_stage_problem_builds();
+  bool floor_constrained = false, cap_constrained = false;
+  for (const auto& [what, setup] : stages) {
+    const StageDesign b = plain->design(k, setup);
+    const StageDesign a = reuse->design(k, setup);
+    expect_exactly_feasible(k, setup, a, what);
+    EXPECT_FALSE(a.infeasible) << what << ": " << a.status;
+    expect_same_design(a, b, what);
+    if (what == "rate floor")
+      floor_constrained = a.status.find("started from") != std::string::npos;
+    if (what == "CRB cap") cap_constrained = a.status.find("started from") != std::string::npos;
+  }
+  EXPECT_TRUE(floor_constrained);
+  EXPECT_TRUE(cap_constrained);
+  // Four shapes (N = 25: weighted, rate-floor, crb-cap; N = 12: weighted), fewer when an
+  // earlier test on this thread built them; reuse off builds in the design, not the cache.
+  EXPECT_LE(sca_stage_problem_builds() - before_first, 4);
+  // Second pass, reuse only: every shape is cached now, and the designs are the same again.
+  const int before_second = sca_stage_problem_builds();
+  for (const auto& [what, setup] : stages) {
+    const StageDesign a = reuse->design(k, setup);
+    const StageDesign again = reuse->design(k, setup);
+    expect_same_design(a, again, what + " (second pass)");
+  }
+  EXPECT_EQ(sca_stage_problem_builds() - before_second, 0);
 }
 
 }  // namespace
