@@ -60,6 +60,34 @@ std::mutex& ipopt_mutex() {
   return mutex;
 }
 
+// Ipopt's registered options (every option's name, type, range and default), made once.
+// IpoptApplication's default constructor registers all of them anew (RegisterAllIpoptOptions,
+// and as much again to free them: 6.7% of an SCA mission, once per inner solve; measured in
+// docs/PERFORMANCE.md); nothing writes to them afterwards, so every application shares one set
+// through Ipopt's own three-argument constructor. Never freed (no static destruction order).
+Ipopt::SmartPtr<Ipopt::RegisteredOptions> registered_options() {
+  static const auto* const options = [] {
+    const Ipopt::SmartPtr<Ipopt::IpoptApplication> app = new Ipopt::IpoptApplication(false);
+    return new Ipopt::SmartPtr<Ipopt::RegisteredOptions>(app->RegOptions());
+  }();
+  return *options;
+}
+
+// What IpoptApplication(console) makes (a journalist, with a console journal when asked for;
+// an options list on the registered options), on the shared registered options.
+Ipopt::SmartPtr<Ipopt::IpoptApplication> new_application(bool console) {
+  const Ipopt::SmartPtr<Ipopt::Journalist> journalist = new Ipopt::Journalist();
+  if (console) {
+    const Ipopt::SmartPtr<Ipopt::Journal> out =
+        journalist->AddFileJournal("console", "stdout", Ipopt::J_ITERSUMMARY);
+    out->SetPrintLevel(Ipopt::J_DBG, Ipopt::J_NONE);
+  }
+  const Ipopt::SmartPtr<Ipopt::OptionsList> options = new Ipopt::OptionsList();
+  options->SetJournalist(journalist);
+  options->SetRegisteredOptions(registered_options());
+  return new Ipopt::IpoptApplication(registered_options(), options, journalist);
+}
+
 // Every ApplicationReturnStatus of Ipopt 3.11 under its own name.
 constexpr std::pair<Ipopt::ApplicationReturnStatus, const char*> kStatusNames[] = {
     {Ipopt::Solve_Succeeded, "Solve_Succeeded"},
@@ -512,8 +540,7 @@ bool IpoptSolver::is_option(const std::string& name) {
   }
   if (name == kLdlAttemptOption) return true;
   std::lock_guard<std::mutex> lock(ipopt_mutex());
-  const Ipopt::SmartPtr<Ipopt::IpoptApplication> app = new Ipopt::IpoptApplication(false);
-  return Ipopt::IsValid(app->RegOptions()->GetOption(name));
+  return Ipopt::IsValid(registered_options()->GetOption(name));
 }
 
 SolveResult IpoptSolver::solve_request(const CompiledNlp& nlp, const SolveRequest& request) const {
@@ -610,7 +637,7 @@ SolveResult IpoptSolver::run(const CompiledNlp& nlp, WarmStart start,
   const auto t0 = std::chrono::steady_clock::now();
   {
     // A console journal only when output is asked for: otherwise nothing reaches stdout.
-    Ipopt::SmartPtr<Ipopt::IpoptApplication> app = new Ipopt::IpoptApplication(verbose(options));
+    Ipopt::SmartPtr<Ipopt::IpoptApplication> app = new_application(verbose(options));
     app->RethrowNonIpoptException(true);
     result.status = run_ipopt(*app, options, adapter, nlp.has_hessian(), result);
   }
