@@ -5,11 +5,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "isac/estimation/mission.hpp"
+#include "isac/problems/sca_stage_problem.hpp"
 #include "isac/solvers/ipopt_solver.hpp"
+#include "isac/solvers/sca_solver.hpp"
 #include "isac/solvers/stage_design.hpp"
 #include "isac/solvers/stage_nlp_cache.hpp"
 #include "test_problems.hpp"
@@ -212,6 +215,25 @@ TEST(ScaSubproblemReuse, BitwiseSameDesignsAndOneBuildPerShape) {
     expect_same_design(a, again, what + " (second pass)");
   }
   EXPECT_EQ(sca_stage_problem_builds() - before_second, 0);
+}
+
+// A problem of another shape is refused by name, not silently reused.
+TEST(ScaSubproblemReuse, RebindToAnotherShapeAndAMismatchedSubproblemAreRefused) {
+  const ModelConstants k = constants();
+  ScaStageProblem problem(k, stage(12, 0.5));
+  try {
+    problem.rebind(k, stage(13, 0.5));
+    FAIL() << "rebind to 13 waypoints accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("13 waypoints"), std::string::npos) << e.what();
+  }
+  StageSetup floor = stage(12, 0.5);
+  floor.objective = "rate-floor";
+  EXPECT_THROW(problem.rebind(k, floor), std::invalid_argument);
+  const ScaStageProblem other(k, stage(13, 0.5));
+  CompiledNlp wrong(other.subproblem());
+  const IpoptSolver inner;
+  EXPECT_THROW(ScaSolver().solve(problem, wrong, inner), std::invalid_argument);
 }
 
 }  // namespace
