@@ -1111,6 +1111,20 @@ void check_derived(const Scenario& s) {
   check_linear("channel.beta0_db", s.beta0(), s);
   check_linear("channel.power_dbm", s.tx_power_w(), s);
   check_linear("channel.n0_dbm_per_hz", s.noise_power_w(), s);
+  // Each factor finite, the products can still overflow: N0 B of a tiny bandwidth is 0 or
+  // denormal, the SNR at 1 m then inf, and a fleet mission's earlier rates inf (it stopped on
+  // an internal check naming no key). The bandwidth is the key the noise power moves with.
+  for (const auto& [what, value] :
+       {std::pair{"the comm SNR at 1 m P alpha0 / (N0 B)", s.comm_snr_at_1m()},
+        std::pair{"the sensing gain P Gp beta0 / (a N0 B)", s.sensing_gamma()},
+        std::pair{"the range-noise coefficient a N0 B / (P Gp beta0)", s.range_noise_coeff()}}) {
+    if (std::isfinite(value) && value > 0) continue;
+    invalid(section_ref("channel.bandwidth_hz"), s,
+            fmt::format("makes {} = {} (with channel.n0_dbm_per_hz, channel.power_dbm, "
+                        "channel.alpha0_db, channel.beta0_db, channel.processing_gain and "
+                        "channel.a): it must be a positive finite number",
+                        what, value));
+  }
 }
 
 // One UAV of the scenario: the [uav] section, or element k of [[uav]].

@@ -370,6 +370,8 @@ TEST(ScenarioValidate, EveryRuleNamesKeyAndValue) {
       {"channel.a=-3", "channel.a = -3 must be > 0"},
       {"channel.alpha0_db=nan", "channel.alpha0_db = nan must be a finite number"},
       {"channel.n0_dbm_per_hz=-4000", "channel.n0_dbm_per_hz = -4000 gives 0 in linear units"},
+      {"channel.bandwidth_hz=1e-300",
+       "channel.bandwidth_hz = 1e-300 makes the comm SNR at 1 m P alpha0 / (N0 B) = inf"},
       {"uav.altitude_m=0", "uav.altitude_m = 0 must be > 0"},
       {"uav.hover_s=0", "uav.hover_s = 0 must be > 0"},
       {"uav.power.v0=nan", "uav.power.v0 = nan must be a finite number"},
