@@ -61,7 +61,7 @@ double delta_min_of(const UavConstants& u) {
 }
 
 std::string uav_prefix(std::size_t n_uav, std::size_t u) {
-  return n_uav == 1 ? "" : "uav" + std::to_string(u + 1) + ".";
+  return n_uav == 1 ? "" : "uav" + std::to_string(u) + ".";  // uav0., as the scenario's uav[0]
 }
 
 }  // namespace

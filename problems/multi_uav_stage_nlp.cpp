@@ -240,8 +240,9 @@ MultiUavStageNlp::MultiUavStageNlp(const MultiUavStage& stage,
   const std::size_t n_uav = stage.uavs.size();
   const int n = stage.n_waypoints;
   for (std::size_t u = 0; u < n_uav; ++u) {
-    // One UAV keeps the single-UAV names; several are prefixed uav1., uav2., ...
-    const std::string prefix = n_uav == 1 ? "" : "uav" + std::to_string(u + 1) + ".";
+    // One UAV keeps the single-UAV names; several are prefixed uav0., uav1., ... (0-based, as
+    // the scenario's uav[0], uav[1] and result.json's uavs, so isac check's rows name them alike)
+    const std::string prefix = n_uav == 1 ? "" : "uav" + std::to_string(u) + ".";
     uavs_.push_back(TrajectoryBlock::add(nlp_, stage.scene, stage.uavs[u], start_paths[u], prefix));
   }
   const int n_targets = static_cast<int>(stage.target_estimates.size());

@@ -354,7 +354,7 @@ TEST(MultiUavStage, MovingUserRatesUseTheUserOfEachSlot) {
   EXPECT_NE(multi_uav_shape_key(fixed), multi_uav_shape_key(standing));
   const MultiUavStageNlp a(fixed, paths), b(standing, paths);
   ASSERT_EQ(b.user_track_blocks().size(), 2u);
-  EXPECT_EQ(b.user_track_blocks()[1].name, "uav2.user_track");
+  EXPECT_EQ(b.user_track_blocks()[1].name, "uav1.user_track");  // uav[1], 0-based
   expect_same_functions(CompiledNlp(a.nlp()), CompiledNlp(b.nlp()), a.nlp().x_start(), 1e-14);
   // A moving user: the objective is the sum of the rates to the user where it is at each slot.
   MultiUavStage moving = fixed;
