@@ -18,15 +18,7 @@ namespace {
 double distance(const Vec2& a, const Vec2& b) { return std::hypot(a[0] - b[0], a[1] - b[1]); }
 
 void check_options(const FleetMissionOptions& o) {
-  const auto approaches = mission_approaches();
-  if (std::find(approaches.begin(), approaches.end(), o.approach) == approaches.end()) {
-    throw MissionOptionError("approach", "approach = '" + printable(o.approach) +
-                                             "' is not one of: tradeoff, comm-only, "
-                                             "sensing-only, straight, one-stage");
-  }
-  if (!(o.eta >= 0.0 && o.eta <= 1.0)) {
-    throw MissionOptionError("eta", "eta = " + std::to_string(o.eta) + " must lie in [0, 1]");
-  }
+  check_approach_and_eta(o.approach, o.eta);
   const auto methods = fleet_design_methods();
   if (std::find(methods.begin(), methods.end(), o.method) == methods.end()) {
     std::string list;
@@ -34,12 +26,6 @@ void check_options(const FleetMissionOptions& o) {
     throw MissionOptionError("method", "method = '" + printable(o.method) +
                                            "' is not one of the fleet designers: " + list);
   }
-}
-
-double fleet_eta(const FleetMissionOptions& o) {
-  if (o.approach == "comm-only") return 0.0;
-  if (o.approach == "sensing-only") return 1.0;
-  return o.eta;
 }
 
 // One UAV between stages.
@@ -343,7 +329,7 @@ FleetMissionResult run_fleet_mission(const Scenario& sc, const FleetMissionOptio
   const int n_uavs = fleet.n_uavs();
   FleetMissionResult result;
   result.approach = o.approach;
-  result.eta = fleet_eta(o);
+  result.eta = approach_eta(o.approach, o.eta);
   result.method = o.method;  // as run_mission (straight designs nothing; its stage says so)
   result.solver = o.design.solver;
   result.seed = o.seed;

@@ -16,15 +16,7 @@ namespace {
 double distance(const Vec2& a, const Vec2& b) { return std::hypot(a[0] - b[0], a[1] - b[1]); }
 
 void check_options(const MissionOptions& o) {
-  const auto approaches = mission_approaches();
-  if (std::find(approaches.begin(), approaches.end(), o.approach) == approaches.end()) {
-    throw MissionOptionError("approach", "approach = '" + printable(o.approach) +
-                                             "' is not one of: tradeoff, comm-only, "
-                                             "sensing-only, straight, one-stage");
-  }
-  if (!(o.eta >= 0.0 && o.eta <= 1.0)) {
-    throw MissionOptionError("eta", "eta = " + std::to_string(o.eta) + " must lie in [0, 1]");
-  }
+  check_approach_and_eta(o.approach, o.eta);
   if (o.total_waypoints < 0 || o.total_waypoints > kMaxMissionWaypoints) {
     throw MissionOptionError("total_waypoints",
                              "total waypoints = " + std::to_string(o.total_waypoints) +
@@ -229,10 +221,25 @@ void finish(const ModelConstants& k, const Scenario& sc, const Flight& f, Missio
 
 }  // namespace
 
-double approach_eta(const MissionOptions& o) {
-  if (o.approach == "comm-only") return 0.0;
-  if (o.approach == "sensing-only") return 1.0;
-  return o.eta;
+double approach_eta(const std::string& approach, double eta) {
+  if (approach == "comm-only") return 0.0;
+  if (approach == "sensing-only") return 1.0;
+  return eta;
+}
+
+double approach_eta(const MissionOptions& o) { return approach_eta(o.approach, o.eta); }
+
+void check_approach_and_eta(const std::string& approach, double eta) {
+  const auto approaches = mission_approaches();
+  if (std::find(approaches.begin(), approaches.end(), approach) == approaches.end()) {
+    std::string list;
+    for (const std::string& a : approaches) list += (list.empty() ? "" : ", ") + a;
+    throw MissionOptionError("approach",
+                             "approach = '" + printable(approach) + "' is not one of: " + list);
+  }
+  if (!(eta >= 0.0 && eta <= 1.0)) {
+    throw MissionOptionError("eta", "eta = " + std::to_string(eta) + " must lie in [0, 1]");
+  }
 }
 
 std::vector<std::string> mission_approaches() {

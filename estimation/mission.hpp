@@ -67,6 +67,11 @@ std::vector<std::string> mission_approaches();
 // The weight an approach designs with: 0 for comm-only, 1 for sensing-only, else options.eta
 // (straight does not design; its eta is reported as given).
 double approach_eta(const MissionOptions& options);
+// The same for any mission (one UAV or a fleet): the weight `approach` designs with.
+double approach_eta(const std::string& approach, double eta);
+// Throws MissionOptionError naming "approach" (not one of mission_approaches()) or "eta"
+// (outside [0, 1]); the checks every mission runner shares.
+void check_approach_and_eta(const std::string& approach, double eta);
 
 struct StageRecord {
   int waypoints = 0;     // N_m
