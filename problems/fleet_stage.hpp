@@ -11,11 +11,19 @@
 //  - A single-UAV scenario gives U = T = 1 with UavConstants::from's numbers (fleet_of).
 #pragma once
 
+#include "isac/problems/isac_model.hpp"
 #include "isac/problems/multi_uav_stage_nlp.hpp"
 #include "isac/problems/scenario.hpp"
+#include "isac/problems/stage.hpp"
 
 namespace isac {
 
 MultiUavStage first_fleet_stage(const Scenario& scenario);
+
+// A single-UAV stage (StageSetup, weighted objective) as the U = T = 1 MultiUavStage: the same
+// start, budget, estimate, length, eta and start-path speed; its earlier waypoints become the
+// earlier FIM at the estimate (without the prior), the earlier rate sum and count. The
+// comparisons of the fleet formulations with the single-UAV ones are made on this.
+MultiUavStage fleet_stage_of(const ModelConstants& k, const StageSetup& setup);
 
 }  // namespace isac

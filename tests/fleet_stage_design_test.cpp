@@ -15,6 +15,7 @@
 
 #include "isac/problems/fleet.hpp"
 #include "isac/problems/fleet_paths.hpp"
+#include "isac/problems/fleet_stage.hpp"
 #include "isac/problems/stage.hpp"
 
 namespace isac {
@@ -25,24 +26,6 @@ double distance(const Vec2& a, const Vec2& b) { return std::hypot(a[0] - b[0], a
 Vec2 mirrored(const Vec2& p, double lx) { return {lx - p[0], p[1]}; }
 
 ModelConstants constants() { return ModelConstants::from(default_scenario()); }
-
-MultiUavStage single_as_fleet(const ModelConstants& k, const StageSetup& s) {
-  MultiUavStage m;
-  m.scene = k.scene();
-  m.uavs = {k.uav()};
-  m.starts = {s.start};
-  m.energy_budgets_j = {s.energy_budget_j};
-  m.target_estimates = {s.target_estimate};
-  m.n_waypoints = s.n_waypoints;
-  m.eta = s.eta;
-  m.vstr_mps = {s.vstr_mps};
-  if (!s.earlier_waypoints.empty()) {
-    m.earlier_fims = {fim_of_points(k, s.earlier_hover_points, s.target_estimate)};
-    m.earlier_rate_sums_bps = {rate_sum_bps(k, s.earlier_waypoints)};
-    m.earlier_waypoints = static_cast<int>(s.earlier_waypoints.size());
-  }
-  return m;
-}
 
 // Stage 2 of a mission whose stage 1 flew its straight path (N = 25), N = 20 here.
 StageSetup second_stage(const ModelConstants& k) {
@@ -99,7 +82,7 @@ void expect_exactly_feasible(const MultiUavStage& stage, const FleetStageDesign&
 TEST(FleetPaths, OneUavGetsTheSingleUavStartPaths) {
   const ModelConstants k = constants();
   const StageSetup s = second_stage(k);
-  const MultiUavStage stage = single_as_fleet(k, s);
+  const MultiUavStage stage = fleet_stage_of(k, s);
   for (const std::string& family : fleet_start_families()) {
     const FleetStartPaths p = fleet_start_paths(stage, family);
     ASSERT_EQ(p.paths.size(), 1u);
@@ -147,7 +130,7 @@ TEST(FleetStageDesign, OneUavIsTheSingleUavDirectDesign) {
   for (const StageSetup& s : {first_stage_setup(default_scenario()), second_stage(k)}) {
     const StageDesign single = make_stage_designer("direct")->design(k, s);
     ASSERT_TRUE(single.success) << single.status;
-    const MultiUavStage stage = single_as_fleet(k, s);
+    const MultiUavStage stage = fleet_stage_of(k, s);
     const FleetStageDesign fleet = design_fleet_stage(stage, {});
     ASSERT_TRUE(fleet.success) << fleet.status;
     EXPECT_EQ(fleet.method, "direct");

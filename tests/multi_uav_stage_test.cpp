@@ -196,22 +196,6 @@ StageSetup later_stage(const ModelConstants& k, int n_first, int n_second) {
   return s;
 }
 
-// The single-UAV later stage as a MultiUavStage (earlier data by field, not by path).
-MultiUavStage as_multi(const ModelConstants& k, const StageSetup& s) {
-  MultiUavStage m;
-  m.scene = k.scene();
-  m.uavs = {k.uav()};
-  m.starts = {s.start};
-  m.energy_budgets_j = {s.energy_budget_j};
-  m.target_estimates = {s.target_estimate};
-  m.n_waypoints = s.n_waypoints;
-  m.eta = s.eta;
-  m.earlier_fims = {fim_of_points(k, s.earlier_hover_points, s.target_estimate)};
-  m.earlier_rate_sums_bps = {rate_sum_bps(k, s.earlier_waypoints)};
-  m.earlier_waypoints = static_cast<int>(s.earlier_waypoints.size());
-  return m;
-}
-
 // f and g of two compiled NLPs agree to `tol` relative at x and at noisy points around it.
 void expect_same_functions(const CompiledNlp& a, const CompiledNlp& b, std::vector<double> x,
                            double tol) {
@@ -237,7 +221,7 @@ TEST(MultiUavStage, OneUavWithEarlierStagesIsTheSingleUavDirectNlp) {
   ASSERT_GT(setup.earlier_hover_points.size(), 2u);
   const std::vector<Vec2> path = initial_stage_path(k, setup);
   const DirectStageNlp single(k, setup, path);
-  const MultiUavStage stage = as_multi(k, setup);
+  const MultiUavStage stage = fleet_stage_of(k, setup);
   const MultiUavStageNlp multi(stage, {path});
   const CompiledNlp a(single.nlp()), b(multi.nlp());
   expect_same_functions(a, b, single.nlp().x_start(), 1e-9);
@@ -261,7 +245,7 @@ TEST(MultiUavStage, OneCompiledNlpServesEveryStageOfItsShape) {
     return s;
   }();
   const StageSetup later = later_stage(k, 25, 20);
-  MultiUavStage a = as_multi(k, first), b = as_multi(k, later);
+  MultiUavStage a = fleet_stage_of(k, first), b = fleet_stage_of(k, later);
   a.earlier_fims.clear(), a.earlier_rate_sums_bps.clear(), a.earlier_waypoints = 0;
   a.min_separation_m = b.min_separation_m = 0.0;
   a.eta = 0.3;  // the weights are parameters too
