@@ -26,18 +26,6 @@ namespace {
 
 double relative(double a, double b) { return std::abs(a - b) / std::max(std::abs(b), 1e-300); }
 
-MultiUavStage one_uav_stage(const ModelConstants& k, const StageSetup& setup) {
-  MultiUavStage stage;
-  stage.scene = k.scene();
-  stage.uavs = {k.uav()};
-  stage.starts = {setup.start};
-  stage.energy_budgets_j = {setup.energy_budget_j};
-  stage.target_estimates = {setup.target_estimate};
-  stage.n_waypoints = setup.n_waypoints;
-  stage.eta = setup.eta;
-  return stage;
-}
-
 TEST(FleetSca, OneUavIsTheSingleUavSca) {
   const Scenario sc = default_scenario();
   const ModelConstants k = ModelConstants::from(sc);
@@ -45,7 +33,7 @@ TEST(FleetSca, OneUavIsTheSingleUavSca) {
   ASSERT_EQ(setup.scaling, "paper");
   const StageDesign single = make_stage_designer("sca")->design(k, setup);
   ASSERT_TRUE(single.success) << single.status;
-  const MultiUavStage stage = one_uav_stage(k, setup);
+  const MultiUavStage stage = fleet_stage_of(k, setup);
   ScaResult trace;
   const FleetStageDesign fleet =
       design_fleet_stage_sca(stage, {design_start_path(k, setup)}, DesignOptions{}, &trace);
@@ -300,10 +288,7 @@ TEST(FleetSca, LaterStageEvaluationIsTheSingleUavOne) {
     second.earlier_hover_points.push_back(flown[i]);
   }
   second.target_estimate = {first.target_estimate[0] + 20.0, first.target_estimate[1] - 10.0};
-  MultiUavStage stage = one_uav_stage(k, second);
-  stage.earlier_fims = {fim_of_points(k, second.earlier_hover_points, second.target_estimate)};
-  stage.earlier_rate_sums_bps = {rate_sum_bps(k, flown)};
-  stage.earlier_waypoints = static_cast<int>(flown.size());
+  const MultiUavStage stage = fleet_stage_of(k, second);  // earlier FIM, rate sum and count
   const std::vector<Vec2> path = initial_stage_path(k, second);
   const MultiUavScaProblem problem(stage, {path});
   const StageData data = stage_data(k, second);
