@@ -3,10 +3,15 @@ project(isac_uav VERSION 0.1.0 LANGUAGES CXX)
 
 # ISAC-UAV: trajectory design for integrated sensing and communication, on a
 # small symbolic optimisation framework (expr/). Layering, bottom to top:
+#   support/     subprocesses, atomic files, thread and process pools, printable text
 #   expr/        expression graph, exact sparse derivatives, compiled functions
-#   problems/    NLPs written with expr/ (generic Nlp type, ISAC model, scenario)
-#   solvers/     Ipopt adapter, SCA driver
-#   estimation/  range measurements, MLE, Monte Carlo, the multi-stage mission
+#   problems/    nlp/ (generic Nlp type, checker), model/ (ISAC blocks and stages),
+#                scenario/ (scenario types and files), testset/ (the problem set)
+#   solvers/     generic: solver registry and catalog (Ipopt, NLopt), SCA driver,
+#                certificates, the KKT factorisation
+#   design/      the ISAC stage designers and their caches
+#   estimation/  range measurements, MLE, Monte Carlo, the multi-stage mission;
+#                studies/ (sweeps, fronts, comparisons, result files)
 #   app/         the `isac` command-line program
 # Each library folder compiles every .cpp it holds (see isac_add_library).
 
@@ -56,9 +61,11 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 
+add_subdirectory(support)
 add_subdirectory(expr)
 add_subdirectory(problems)
 add_subdirectory(solvers)
+add_subdirectory(design)
 add_subdirectory(estimation)
 add_subdirectory(app)
 

@@ -4,7 +4,7 @@ file(GLOB headers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.hpp)
 if(sources)
   add_executable(isac ${sources} ${headers})
   target_link_libraries(isac PRIVATE
-    isac::isac_estimation
+    isac::isac_studies
     CLI11::CLI11
     fmt::fmt
     nlohmann_json::nlohmann_json

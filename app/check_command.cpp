@@ -10,12 +10,12 @@
 #include <random>
 
 #include "cli_common.hpp"
-#include "isac/problems/direct_stage_nlp.hpp"
-#include "isac/problems/fleet_paths.hpp"
-#include "isac/problems/fleet_stage.hpp"
-#include "isac/problems/multi_uav_stage_nlp.hpp"
-#include "isac/problems/nlp_checker.hpp"
-#include "isac/problems/sca_stage_problem.hpp"
+#include "isac/problems/model/direct_stage_nlp.hpp"
+#include "isac/problems/model/fleet_paths.hpp"
+#include "isac/problems/model/fleet_stage.hpp"
+#include "isac/problems/model/multi_uav_stage_nlp.hpp"
+#include "isac/problems/model/sca_stage_problem.hpp"
+#include "isac/problems/nlp/nlp_checker.hpp"
 
 namespace isac::app {
 

@@ -6,11 +6,12 @@
 #include <cmath>
 #include <limits>
 
-#include "isac/problems/printable.hpp"
-#include "isac/problems/scenario_io.hpp"
-#include "isac/problems/solver_catalog.hpp"
+#include "isac/design/design_keys.hpp"
+#include "isac/design/stage_design.hpp"
+#include "isac/problems/scenario/scenario_io.hpp"
+#include "isac/solvers/solver_catalog.hpp"
 #include "isac/solvers/solver_registry.hpp"
-#include "isac/solvers/stage_design.hpp"
+#include "isac/support/printable.hpp"
 
 namespace isac::app {
 
@@ -40,10 +41,13 @@ Scenario load_scenario(const ScenarioFlags& flags) {
     try {
       apply_override(s, f.key + "=" + f.value);
       validate_scenario(s);
+      if (f.key == "design.solver") check_design_solver(s);
     } catch (const ScenarioError& e) {
       throw UsageError(fmt::format("{} {}: {}", f.flag, printable(f.value), e.what()));
     }
   }
+  // The solver catalog lives with the solvers, above the scenario layer's own checks.
+  check_design_solver(s);
   return s;
 }
 

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "isac/estimation/mission.hpp"
-#include "isac/problems/scenario.hpp"
+#include "isac/problems/scenario/scenario.hpp"
 
 namespace isac::app {
 

@@ -1,6 +1,6 @@
 // `isac compare`: problems of the problem set through NLP solvers and the SCA method, from
-// several starts (estimation/solver_compare.hpp); compare.csv, profiles.csv and the Dolan-More
-// performance profiles as profiles.png.
+// several starts (estimation/studies/solver_compare.hpp); compare.csv, profiles.csv and the
+// Dolan-More performance profiles as profiles.png.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -11,8 +11,8 @@
 #include <sstream>
 
 #include "cli_common.hpp"
-#include "isac/estimation/solver_compare.hpp"
-#include "isac/problems/problem_set.hpp"
+#include "isac/estimation/studies/solver_compare.hpp"
+#include "isac/problems/testset/problem_set.hpp"
 #include "isac/solvers/solver_registry.hpp"
 #include "output.hpp"
 

@@ -13,9 +13,9 @@
 #include <string>
 
 #include "cli_common.hpp"
-#include "isac/estimation/atomic_file.hpp"
-#include "isac/problems/printable.hpp"
-#include "isac/problems/scenario_io.hpp"
+#include "isac/problems/scenario/scenario_io.hpp"
+#include "isac/support/atomic_file.hpp"
+#include "isac/support/printable.hpp"
 
 namespace {
 

@@ -9,10 +9,10 @@
 
 #include "cli_common.hpp"
 #include "isac/estimation/fleet_mission.hpp"
-#include "isac/estimation/result_json.hpp"
-#include "isac/problems/direct_stage_nlp.hpp"
-#include "isac/problems/fleet.hpp"
-#include "isac/problems/scenario_io.hpp"
+#include "isac/estimation/studies/result_json.hpp"
+#include "isac/problems/model/direct_stage_nlp.hpp"
+#include "isac/problems/model/fleet.hpp"
+#include "isac/problems/scenario/scenario_io.hpp"
 #include "isac/solvers/kkt_certificate.hpp"
 #include "output.hpp"
 

@@ -7,7 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "isac/estimation/subprocess.hpp"
+#include "isac/support/subprocess.hpp"
 
 namespace isac::app {
 

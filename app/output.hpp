@@ -1,5 +1,5 @@
 // Files the `isac` program writes: every file goes through isac::write_file_atomically
-// (estimation/atomic_file.hpp), so a failed or interrupted run never leaves a half-written
+// (support/atomic_file.hpp), so a failed or interrupted run never leaves a half-written
 // result; the plots are drawn by gnuplot, started through isac::run_program (no shell).
 //
 // Plots: gnuplot gets its script on standard input and writes the PNG to its standard output;
@@ -17,9 +17,9 @@
 #include <string_view>
 #include <vector>
 
-#include "isac/estimation/atomic_file.hpp"
 #include "isac/estimation/fleet_mission.hpp"
 #include "isac/estimation/mission.hpp"
+#include "isac/support/atomic_file.hpp"
 
 namespace isac::app {
 

@@ -1,5 +1,5 @@
 // `isac pareto`: the CRB-rate fronts (rate floor, CRB cap) of the first stage or of whole
-// missions (estimation/pareto.hpp), with the weighted-sum designs of every scaling, as
+// missions (estimation/studies/pareto.hpp), with the weighted-sum designs of every scaling, as
 // pareto.csv and pareto.png.
 #include <fmt/format.h>
 
@@ -8,9 +8,9 @@
 
 #include "cli_common.hpp"
 #include "isac/estimation/fleet_mission.hpp"
-#include "isac/estimation/pareto.hpp"
-#include "isac/problems/fleet.hpp"
-#include "isac/problems/scenario_io.hpp"
+#include "isac/estimation/studies/pareto.hpp"
+#include "isac/problems/model/fleet.hpp"
+#include "isac/problems/scenario/scenario_io.hpp"
 #include "output.hpp"
 
 namespace isac::app {

@@ -9,7 +9,7 @@
 #include <optional>
 #include <string>
 
-#include "isac/estimation/sweep_file.hpp"
+#include "isac/estimation/studies/sweep_file.hpp"
 
 namespace isac::app {
 

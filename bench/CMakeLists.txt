@@ -59,7 +59,7 @@ if(ISAC_BENCH_BASELINE)
   set(base_src ${CMAKE_CURRENT_BINARY_DIR}/baseline-${ISAC_BENCH_BASELINE})
   # solvers/ is checked apart: build trees configured before ab_stage_bench hold only expr/
   # and problems/.
-  foreach(base_dir_file IN ITEMS expr/expr.cpp problems/stage.cpp solvers/stage_design.cpp)
+  foreach(base_dir_file IN ITEMS expr/expr.cpp problems/model/stage.cpp design/stage_design.cpp)
     if(NOT EXISTS ${base_src}/${base_dir_file})
       get_filename_component(base_dir ${base_dir_file} DIRECTORY)
       file(MAKE_DIRECTORY ${base_src})
@@ -102,7 +102,7 @@ if(ISAC_BENCH_BASELINE)
   target_include_directories(ab_stage_bench PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(ab_stage_bench PRIVATE
     ISAC_AB_BASELINE_NAME="${ISAC_BENCH_BASELINE}")
-  target_link_libraries(ab_stage_bench PRIVATE isac_ab_base_solvers isac_estimation
+  target_link_libraries(ab_stage_bench PRIVATE isac_ab_base_solvers isac_studies
     isac_solvers isac_problems isac_expr Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json
     tomlplusplus::tomlplusplus Threads::Threads ${CMAKE_DL_LIBS})
   target_compile_options(ab_stage_bench PRIVATE -Wall -Wextra)

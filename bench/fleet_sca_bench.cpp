@@ -1,4 +1,4 @@
-// Fleet SCA benchmark: the multi-UAV SCA (solvers/fleet_sca.hpp) against the single-UAV SCA
+// Fleet SCA benchmark: the multi-UAV SCA (design/fleet_sca.hpp) against the single-UAV SCA
 // (U = 1) and against the exact multi-UAV NLP solved directly by Ipopt (U > 1), from the same
 // start paths, side by side in one run.
 //
@@ -13,7 +13,7 @@
 //    25 kJ (N = 25) each; start paths the single-UAV "user" paths clipped to their side of
 //    the axis (separated);
 //  - "3 UAVs, 2 targets": three UAVs and two targets, N = 25, d_min = 150 m, start paths
-//    problems/fleet_paths.hpp "straight".
+//    problems/model/fleet_paths.hpp "straight".
 // Direct: MultiUavStageNlp by Ipopt (DesignOptions' tolerances) from the same start, with the
 // objective scale hint of the single-UAV direct designer.
 //
@@ -30,11 +30,11 @@
 #include <string>
 #include <vector>
 
-#include "isac/problems/fleet_paths.hpp"
-#include "isac/problems/multi_uav_stage_nlp.hpp"
-#include "isac/solvers/fleet_sca.hpp"
+#include "isac/design/fleet_sca.hpp"
+#include "isac/design/stage_design.hpp"
+#include "isac/problems/model/fleet_paths.hpp"
+#include "isac/problems/model/multi_uav_stage_nlp.hpp"
 #include "isac/solvers/ipopt_solver.hpp"
-#include "isac/solvers/stage_design.hpp"
 
 namespace {
 

@@ -25,8 +25,8 @@
 #include <string>
 #include <vector>
 
-#include "isac/solvers/fleet_stage_design.hpp"
-#include "isac/solvers/stage_design.hpp"
+#include "isac/design/fleet_stage_design.hpp"
+#include "isac/design/stage_design.hpp"
 
 namespace {
 

@@ -51,11 +51,11 @@
 
 #include "isac/expr/derivatives.hpp"
 #include "isac/expr/function.hpp"
-#include "isac/problems/direct_stage_nlp.hpp"
-#include "isac/problems/isac_model.hpp"
-#include "isac/problems/nlp.hpp"
-#include "isac/problems/scenario.hpp"
-#include "isac/problems/stage.hpp"
+#include "isac/problems/model/direct_stage_nlp.hpp"
+#include "isac/problems/model/isac_model.hpp"
+#include "isac/problems/model/stage.hpp"
+#include "isac/problems/nlp/nlp.hpp"
+#include "isac/problems/scenario/scenario.hpp"
 
 #ifdef ISAC_HAVE_ADOLC
 #include <adolc/adolc.h>

@@ -14,11 +14,11 @@
 #include <string>
 #include <vector>
 
-#include "isac/estimation/atomic_file.hpp"
 #include "isac/estimation/mission.hpp"
-#include "isac/problems/propulsion.hpp"
-#include "isac/problems/scenario_io.hpp"
-#include "isac/problems/stage.hpp"
+#include "isac/problems/model/propulsion.hpp"
+#include "isac/problems/model/stage.hpp"
+#include "isac/problems/scenario/scenario_io.hpp"
+#include "isac/support/atomic_file.hpp"
 
 namespace isac_bench {
 

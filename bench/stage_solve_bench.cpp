@@ -26,7 +26,7 @@
 #include <string>
 #include <vector>
 
-#include "isac/solvers/stage_design.hpp"
+#include "isac/design/stage_design.hpp"
 #include "stage_cases.hpp"
 
 namespace {

@@ -6,11 +6,12 @@
 #include <random>
 #include <stdexcept>
 
+#include "isac/design/design_keys.hpp"
 #include "isac/estimation/measurements.hpp"
-#include "isac/problems/fleet_stage.hpp"
-#include "isac/problems/printable.hpp"
-#include "isac/problems/propulsion.hpp"
-#include "isac/problems/scenario_io.hpp"
+#include "isac/problems/model/fleet_stage.hpp"
+#include "isac/problems/model/propulsion.hpp"
+#include "isac/problems/scenario/scenario_io.hpp"
+#include "isac/support/printable.hpp"
 
 namespace isac {
 namespace {
@@ -310,6 +311,7 @@ std::uint64_t stream_seed(std::uint64_t seed, int uav, int target) {
 
 void check_fleet_mission(const Scenario& sc, const FleetMissionOptions& o) {
   validate_scenario(sc);
+  check_design_solver(sc);
   if (sc.design.objective != "weighted") {
     throw ScenarioError("design.objective = '" + printable(sc.design.objective) +
                         "': a fleet mission designs with 'weighted' only (rate-floor and crb-cap "

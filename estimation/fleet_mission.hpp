@@ -3,7 +3,7 @@
 //
 // Stages (the single-UAV rule of estimation/mission.hpp, per UAV, in step)
 //  - Every stage, every UAV flies the same number of waypoints (the time slots are common,
-//    problems/fleet.hpp), each with its own budget: the energy it has left minus
+//    problems/model/fleet.hpp), each with its own budget: the energy it has left minus
 //    kEnergyMarginJ. Stages of N_stg = design.n_stage continue while EVERY UAV has more left
 //    than E_min,u(N_stg) (its least energy of a stage, MODEL.md clarification 6); then one last
 //    stage of N_lst = min over u of the largest N whose least energy fits in what UAV u has left
@@ -28,7 +28,7 @@
 // design, no separation constraint), one-stage (all waypoints in one design, N = the same min
 // over UAVs of what each can afford, no update).
 //
-// Designs go through design_fleet_stage (solvers/fleet_stage_design.hpp) with design.objective
+// Designs go through design_fleet_stage (design/fleet_stage_design.hpp) with design.objective
 // "weighted" only and design.scaling "paper" (the fleet model, docs/MULTI_UAV.md).
 #pragma once
 
@@ -37,11 +37,11 @@
 #include <string>
 #include <vector>
 
+#include "isac/design/fleet_stage_design.hpp"
 #include "isac/estimation/mission.hpp"
 #include "isac/estimation/mle.hpp"
-#include "isac/problems/fleet.hpp"
-#include "isac/problems/scenario.hpp"
-#include "isac/solvers/fleet_stage_design.hpp"
+#include "isac/problems/model/fleet.hpp"
+#include "isac/problems/scenario/scenario.hpp"
 
 namespace isac {
 

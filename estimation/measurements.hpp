@@ -18,8 +18,8 @@
 #include <random>
 #include <vector>
 
-#include "isac/problems/isac_model.hpp"
-#include "isac/problems/scenario.hpp"
+#include "isac/problems/model/isac_model.hpp"
+#include "isac/problems/scenario/scenario.hpp"
 
 namespace isac {
 

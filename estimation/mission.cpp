@@ -6,9 +6,10 @@
 #include <random>
 #include <stdexcept>
 
-#include "isac/problems/printable.hpp"
-#include "isac/problems/propulsion.hpp"
-#include "isac/problems/scenario_io.hpp"
+#include "isac/design/design_keys.hpp"
+#include "isac/problems/model/propulsion.hpp"
+#include "isac/problems/scenario/scenario_io.hpp"
+#include "isac/support/printable.hpp"
 
 namespace isac {
 namespace {
@@ -281,6 +282,7 @@ std::vector<StageSetup> stage_setups_of(const Scenario& sc, const MissionResult&
 
 void check_mission(const Scenario& sc, const MissionOptions& o) {
   validate_scenario(sc);
+  check_design_solver(sc);
   check_options(o);
   if (o.approach != "straight" && o.total_waypoints > 0) {
     check_total_affordable(sc.uav, o.total_waypoints,

@@ -35,11 +35,11 @@
 #include <string>
 #include <vector>
 
+#include "isac/design/design_cache.hpp"
+#include "isac/design/stage_design.hpp"
 #include "isac/estimation/measurements.hpp"
 #include "isac/estimation/mle.hpp"
-#include "isac/problems/scenario.hpp"
-#include "isac/solvers/design_cache.hpp"
-#include "isac/solvers/stage_design.hpp"
+#include "isac/problems/scenario/scenario.hpp"
 
 namespace isac {
 

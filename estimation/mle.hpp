@@ -44,8 +44,8 @@
 #include <vector>
 
 #include "isac/estimation/measurements.hpp"
-#include "isac/problems/isac_model.hpp"
-#include "isac/problems/scenario.hpp"
+#include "isac/problems/model/isac_model.hpp"
+#include "isac/problems/scenario/scenario.hpp"
 
 namespace isac {
 

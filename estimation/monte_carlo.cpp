@@ -9,8 +9,8 @@
 #include <type_traits>
 #include <variant>
 
-#include "isac/estimation/process_pool.hpp"
-#include "isac/problems/scenario_io.hpp"
+#include "isac/problems/scenario/scenario_io.hpp"
+#include "isac/support/process_pool.hpp"
 
 namespace isac {
 

@@ -2,9 +2,9 @@
 // own noise; run r uses the seed task_seed(base seed, r), so results do not depend on the
 // number of workers.
 //
-// Workers are processes (estimation/process_pool.hpp: Ipopt 3.11's MUMPS is not thread-safe);
+// Workers are processes (support/process_pool.hpp: Ipopt 3.11's MUMPS is not thread-safe);
 // `threads` is their number (<= 0: one per core, 1: this process). Stage designs are memoised
-// per worker (solvers/design_cache.hpp): the first stage of every run is the same problem.
+// per worker (design/design_cache.hpp): the first stage of every run is the same problem.
 #pragma once
 
 #include <cstdint>
@@ -13,7 +13,7 @@
 
 #include "isac/estimation/bootstrap.hpp"
 #include "isac/estimation/mission.hpp"
-#include "isac/estimation/parallel.hpp"
+#include "isac/support/parallel.hpp"
 
 namespace isac {
 

@@ -15,8 +15,8 @@
 //   isac solve --method direct --set design.objective=rate-floor --set design.rate_floor_bps=6.6e6
 #include <cstdio>
 
-#include "isac/problems/scenario.hpp"
-#include "isac/solvers/stage_design.hpp"
+#include "isac/design/stage_design.hpp"
+#include "isac/problems/scenario/scenario.hpp"
 
 int main() {
   using namespace isac;

@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "isac/problems/nlp.hpp"
+#include "isac/problems/nlp/nlp.hpp"
 #include "isac/solvers/ipopt_solver.hpp"
 
 namespace {

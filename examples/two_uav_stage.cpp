@@ -1,6 +1,6 @@
 // Two UAVs, two users, two targets: one stage designed by the direct method.
 //
-// The scenario is the default one with a fleet (problems/scenario.hpp FleetParams, the
+// The scenario is the default one with a fleet (problems/scenario/scenario.hpp FleetParams, the
 // [[uav]] / [[user]] / [[target]] tables of a TOML scenario): UAV 1 from (100, 100) serves the
 // user at (1300, 1200), UAV 2 from (1400, 100) the user at (200, 1300); both sense the targets
 // guessed at (1200, 700) and (400, 900), and stay 100 m apart at every time slot.
@@ -9,9 +9,9 @@
 // UAV's rate goes to its own user, J = eta sum_j CRB~_j - (1 - eta) / B sum_u Rbar_u.
 #include <cstdio>
 
-#include "isac/problems/fleet_stage.hpp"
-#include "isac/problems/multi_uav_stage_nlp.hpp"
-#include "isac/solvers/fleet_stage_design.hpp"
+#include "isac/design/fleet_stage_design.hpp"
+#include "isac/problems/model/fleet_stage.hpp"
+#include "isac/problems/model/multi_uav_stage_nlp.hpp"
 
 int main() {
   using namespace isac;

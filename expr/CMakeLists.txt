@@ -1,1 +1,1 @@
-isac_add_library(isac_expr DEPS Eigen3::Eigen fmt::fmt Threads::Threads ${CMAKE_DL_LIBS})
+isac_add_library(isac_expr DEPS isac_support Eigen3::Eigen fmt::fmt Threads::Threads ${CMAKE_DL_LIBS})

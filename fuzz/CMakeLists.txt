@@ -19,7 +19,7 @@ isac_add_fuzzer(set_override_fuzz)
 target_link_libraries(set_override_fuzz PRIVATE isac::isac_problems)
 
 isac_add_fuzzer(run_row_fuzz)
-target_link_libraries(run_row_fuzz PRIVATE isac::isac_estimation)
+target_link_libraries(run_row_fuzz PRIVATE isac::isac_studies)
 
 isac_add_fuzzer(sweep_shard_fuzz)
-target_link_libraries(sweep_shard_fuzz PRIVATE isac::isac_estimation)
+target_link_libraries(sweep_shard_fuzz PRIVATE isac::isac_studies)

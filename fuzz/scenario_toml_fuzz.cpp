@@ -1,11 +1,11 @@
-// Fuzzes the scenario TOML loader (problems/scenario_io.hpp): any bytes either load (and then
-// validate or not) or throw ScenarioError; any other exception, a crash, a hang or a leak is a
+// Fuzzes the scenario TOML loader (problems/scenario/scenario_io.hpp): any bytes either load (and
+// then validate or not) or throw ScenarioError; any other exception, a crash, a hang or a leak is a
 // finding.
 #include <cstddef>
 #include <cstdint>
 #include <string_view>
 
-#include "isac/problems/scenario_io.hpp"
+#include "isac/problems/scenario/scenario_io.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);

@@ -1,5 +1,5 @@
-// Fuzzes the `--set section.key=value` parser (apply_override, problems/scenario_io.hpp): each
-// line of the input is one assignment, applied in order to the default scenario and to a fleet
+// Fuzzes the `--set section.key=value` parser (apply_override, problems/scenario/scenario_io.hpp):
+// each line of the input is one assignment, applied in order to the default scenario and to a fleet
 // scenario (two [[uav]], two [[user]], one [[target]]: element names such as uav[1].energy_j
 // reach real elements), each then validated. Bad input must throw ScenarioError; anything else
 // is a finding.
@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <string_view>
 
-#include "isac/problems/scenario_io.hpp"
+#include "isac/problems/scenario/scenario_io.hpp"
 
 namespace {
 

@@ -1,5 +1,5 @@
-// Fuzzes the sweep shard reader (read_sweep_shard, estimation/sweep_file.hpp: what `isac merge`
-// reads) and the merge of the one shard read. Malformed text must throw SweepFileError; a
+// Fuzzes the sweep shard reader (read_sweep_shard, estimation/studies/sweep_file.hpp: what `isac
+// merge` reads) and the merge of the one shard read. Malformed text must throw SweepFileError; a
 // shard that reads must survive write -> read unchanged (the writer and the reader are one
 // column table), and merging it must either give its rows or name what is missing.
 #include <cstddef>
@@ -10,7 +10,7 @@
 #include <utility>
 #include <vector>
 
-#include "isac/estimation/sweep_file.hpp"
+#include "isac/estimation/studies/sweep_file.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   std::istringstream in(std::string(reinterpret_cast<const char*>(data), size));

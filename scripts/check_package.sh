@@ -26,8 +26,28 @@ PKG_CONFIG_LIBDIR=/nonexistent PKG_CONFIG_PATH= \
 cmake --build "$prefix/consumer-expr-build" -j2 >/dev/null
 "$prefix/consumer-expr-build/consumer_expr"
 
+# The include layout of the layers (README "Layout"): headers by their path from the project root,
+# the sub-folders of problems/ and estimation/ included, none left at a path from before the
+# layers were folders.
+for header in support/subprocess.hpp expr/expr.hpp problems/nlp/nlp.hpp \
+    problems/model/stage.hpp problems/scenario/scenario_io.hpp problems/testset/problem_set.hpp \
+    solvers/solver_catalog.hpp design/stage_design.hpp estimation/mission.hpp \
+    estimation/studies/sweep_file.hpp; do
+  if [[ ! -f "$prefix/install/include/isac/$header" ]]; then
+    echo "check_package: isac/$header is not installed" >&2
+    exit 1
+  fi
+done
+for old in problems/nlp.hpp problems/stage.hpp estimation/subprocess.hpp solvers/stage_design.hpp \
+    estimation/sweep_file.hpp; do
+  if [[ -e "$prefix/install/include/isac/$old" ]]; then
+    echo "check_package: isac/$old is installed at its old path" >&2
+    exit 1
+  fi
+done
+
 # The include layout: nothing installed is reachable as a bare <expr/...>.
-if grep -rqE '#include [<"](expr|problems|solvers|estimation)/' "$prefix/install/include"; then
+if grep -rqE '#include [<"](support|expr|problems|solvers|design|estimation)/' "$prefix/install/include"; then
   echo "check_package: an installed header includes a bare <layer/...> path" >&2
   exit 1
 fi

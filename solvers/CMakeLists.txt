@@ -1,3 +1,6 @@
+# The project's sparse LDL^T behind Ipopt's MA27 interface is a library of its own (ldl_kkt/).
+add_subdirectory(ldl_kkt)
+
 set(_isac_solver_deps PkgConfig::IPOPT ${ISAC_SPQR_LIBRARY} ${ISAC_CHOLMOD_LIBRARY}
     ${ISAC_SUITESPARSECONFIG_LIBRARY})
 if(ISAC_WITH_NLOPT)
@@ -9,20 +12,7 @@ if(ISAC_WITH_NLOPT)
   target_compile_definitions(isac_solvers PRIVATE ISAC_HAVE_NLOPT=1)
 endif()
 
-# The project's sparse LDL^T behind Ipopt's MA27 interface (ldl_kkt/ldl_ma27.cpp): a shared
-# library named libhsl.so, which Ipopt's HSL loader dlopen()s by that name and finds already
-# loaded because isac_solvers links it. Needs SuiteSparse's LDL and AMD; without them Ipopt
-# keeps MUMPS (IpoptSolver's linear_solver "ldl" then falls back to it).
-find_library(ISAC_LDL_LIBRARY ldl)
-find_library(ISAC_AMD_LIBRARY amd)
-if(ISAC_LDL_LIBRARY AND ISAC_AMD_LIBRARY)
-  add_library(isac_hsl SHARED ldl_kkt/ldl_ma27.cpp)
-  set_target_properties(isac_hsl PROPERTIES OUTPUT_NAME hsl EXPORT_NAME isac_hsl)
-  target_include_directories(isac_hsl PRIVATE ${ISAC_SUITESPARSE_INCLUDE_DIR})
-  target_link_libraries(isac_hsl PRIVATE ${ISAC_LDL_LIBRARY} ${ISAC_AMD_LIBRARY})
-  target_compile_options(isac_hsl PRIVATE -Wall -Wextra)
-  add_library(isac::isac_hsl ALIAS isac_hsl)
-  set_property(GLOBAL APPEND PROPERTY ISAC_EXPORTED_TARGETS isac_hsl)
+if(TARGET isac_hsl)
   target_link_libraries(isac_solvers PRIVATE isac_hsl ${CMAKE_DL_LIBS})
   target_compile_definitions(isac_solvers PRIVATE ISAC_HAVE_LDL_KKT=1)
 endif()

@@ -45,7 +45,7 @@
 #include <string>
 #include <vector>
 
-#include "isac/problems/nlp.hpp"
+#include "isac/problems/nlp/nlp.hpp"
 #include "isac/solvers/nlp_solver.hpp"
 
 namespace isac {

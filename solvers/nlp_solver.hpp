@@ -31,7 +31,7 @@
 #include <variant>
 #include <vector>
 
-#include "isac/problems/nlp.hpp"
+#include "isac/problems/nlp/nlp.hpp"
 
 namespace isac {
 

@@ -20,7 +20,7 @@
 #include <string>
 #include <vector>
 
-#include "isac/problems/sca_problem.hpp"
+#include "isac/problems/nlp/sca_problem.hpp"
 #include "isac/solvers/nlp_solver.hpp"
 
 namespace isac {
@@ -76,7 +76,7 @@ class ScaSolver {
   ScaResult solve(const ScaProblem& problem, const NlpSolver& inner,
                   const SolveHints& hints = {}) const;
   // The same on a subproblem compiled by the caller (one compiled problem reused for many
-  // stages: solvers/stage_nlp_cache.hpp): `subproblem` must be compiled from
+  // stages: design/stage_nlp_cache.hpp): `subproblem` must be compiled from
   // problem.subproblem() or an Nlp built the same way, with a Hessian exactly when
   // inner.uses_hessian() (else std::invalid_argument). Every parameter is set from
   // problem.subproblem_parameters before each inner solve, so its earlier values do not

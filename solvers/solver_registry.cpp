@@ -5,9 +5,9 @@
 #include <algorithm>
 #include <stdexcept>
 
-#include "isac/problems/solver_catalog.hpp"
 #include "isac/solvers/ipopt_solver.hpp"
 #include "isac/solvers/nlopt_solver.hpp"
+#include "isac/solvers/solver_catalog.hpp"
 
 namespace isac {
 namespace {

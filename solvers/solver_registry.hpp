@@ -1,4 +1,4 @@
-// The solver registry: NLP solvers made by name (problems/solver_catalog.hpp) with a table of
+// The solver registry: NLP solvers made by name (solvers/solver_catalog.hpp) with a table of
 // options, checked per solver when the solver is made.
 //
 // Contract

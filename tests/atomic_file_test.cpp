@@ -1,8 +1,8 @@
-// write_file_atomically and AtomicFile (estimation/atomic_file.hpp): the target is whole or
+// write_file_atomically and AtomicFile (support/atomic_file.hpp): the target is whole or
 // absent (an older one untouched), and no temporary is left after any failure: a directory in
 // place of the target, a folder that cannot be made or written, a full disk (simulated by a
 // file-size limit), and a file abandoned without commit.
-#include "isac/estimation/atomic_file.hpp"
+#include "isac/support/atomic_file.hpp"
 
 #include <gtest/gtest.h>
 #include <sys/resource.h>

@@ -7,11 +7,11 @@
 
 #include <cmath>
 
-#include "isac/problems/direct_stage_nlp.hpp"
-#include "isac/problems/scenario.hpp"
-#include "isac/problems/stage.hpp"
+#include "isac/design/stage_design.hpp"
+#include "isac/problems/model/direct_stage_nlp.hpp"
+#include "isac/problems/model/stage.hpp"
+#include "isac/problems/scenario/scenario.hpp"
 #include "isac/solvers/solver_registry.hpp"
-#include "isac/solvers/stage_design.hpp"
 #include "test_problems.hpp"
 
 namespace isac {

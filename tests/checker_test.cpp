@@ -14,8 +14,8 @@
 
 #include "isac/expr/derivatives.hpp"
 #include "isac/expr/function.hpp"
-#include "isac/problems/nlp.hpp"
-#include "isac/problems/nlp_checker.hpp"
+#include "isac/problems/nlp/nlp.hpp"
+#include "isac/problems/nlp/nlp_checker.hpp"
 
 namespace isac::expr {
 namespace {

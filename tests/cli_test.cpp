@@ -21,13 +21,13 @@
 #include <string>
 #include <vector>
 
-#include "isac/estimation/parallel.hpp"
-#include "isac/estimation/subprocess.hpp"
-#include "isac/estimation/sweep_file.hpp"
-#include "isac/problems/propulsion.hpp"
-#include "isac/problems/scenario.hpp"
-#include "isac/problems/scenario_io.hpp"
+#include "isac/estimation/studies/sweep_file.hpp"
+#include "isac/problems/model/propulsion.hpp"
+#include "isac/problems/scenario/scenario.hpp"
+#include "isac/problems/scenario/scenario_io.hpp"
 #include "isac/solvers/solver_registry.hpp"
+#include "isac/support/parallel.hpp"
+#include "isac/support/subprocess.hpp"
 
 #ifndef ISAC_BINARY
 #error "ISAC_BINARY (the path of the isac program) must be defined by the build"

@@ -7,9 +7,9 @@
 
 #include "isac/expr/codegen.hpp"
 #include "isac/expr/derivatives.hpp"
-#include "isac/problems/direct_stage_nlp.hpp"
-#include "isac/problems/nlp.hpp"
-#include "isac/problems/scenario.hpp"
+#include "isac/problems/model/direct_stage_nlp.hpp"
+#include "isac/problems/nlp/nlp.hpp"
+#include "isac/problems/scenario/scenario.hpp"
 
 namespace isac::expr {
 namespace {

@@ -10,10 +10,10 @@
 #include <cmath>
 #include <string>
 
+#include "isac/design/stage_design.hpp"
 #include "isac/estimation/mission.hpp"
-#include "isac/estimation/pareto.hpp"
-#include "isac/problems/scenario_io.hpp"
-#include "isac/solvers/stage_design.hpp"
+#include "isac/estimation/studies/pareto.hpp"
+#include "isac/problems/scenario/scenario_io.hpp"
 
 namespace isac {
 namespace {

@@ -5,12 +5,12 @@
 
 #include <cmath>
 
-#include "isac/problems/direct_stage_nlp.hpp"
-#include "isac/problems/isac_model.hpp"
-#include "isac/problems/nlp_checker.hpp"
-#include "isac/problems/sca_stage_problem.hpp"
-#include "isac/problems/scenario_io.hpp"
-#include "isac/problems/stage.hpp"
+#include "isac/problems/model/direct_stage_nlp.hpp"
+#include "isac/problems/model/isac_model.hpp"
+#include "isac/problems/model/sca_stage_problem.hpp"
+#include "isac/problems/model/stage.hpp"
+#include "isac/problems/nlp/nlp_checker.hpp"
+#include "isac/problems/scenario/scenario_io.hpp"
 
 namespace isac {
 namespace {

@@ -1,4 +1,4 @@
-// The keys of the design and compiled-problem caches (solvers/design_cache.hpp): a design may
+// The keys of the design and compiled-problem caches (design/design_cache.hpp): a design may
 // only be shared by problems that give the same design, so every number that shapes one must
 // change the key, and the numbers a stage takes from its setup (base, battery) must not.
 #include <gtest/gtest.h>
@@ -8,8 +8,8 @@
 #include <utility>
 #include <vector>
 
-#include "isac/problems/isac_model.hpp"
-#include "isac/solvers/design_cache.hpp"
+#include "isac/design/design_cache.hpp"
+#include "isac/problems/model/isac_model.hpp"
 
 namespace isac {
 namespace {

@@ -15,11 +15,11 @@
 #include <vector>
 
 #include "isac/estimation/mission.hpp"
-#include "isac/estimation/result_json.hpp"
-#include "isac/problems/fleet.hpp"
-#include "isac/problems/isac_model.hpp"
-#include "isac/problems/propulsion.hpp"
-#include "isac/problems/scenario_io.hpp"
+#include "isac/estimation/studies/result_json.hpp"
+#include "isac/problems/model/fleet.hpp"
+#include "isac/problems/model/isac_model.hpp"
+#include "isac/problems/model/propulsion.hpp"
+#include "isac/problems/scenario/scenario_io.hpp"
 
 namespace isac {
 namespace {

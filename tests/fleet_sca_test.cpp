@@ -1,4 +1,4 @@
-// SCA for several UAVs (solvers/fleet_sca.hpp, problems/multi_uav_sca_problem.hpp): with one
+// SCA for several UAVs (design/fleet_sca.hpp, problems/model/multi_uav_sca_problem.hpp): with one
 // UAV it is the single-UAV SCA; with two UAVs and a binding separation every iterate keeps the
 // separation under the exact model and J never increases; SCA and the direct NLP agree on a
 // two-UAV stage; the exact evaluation of a later stage is the single-UAV one; the subproblem's
@@ -12,14 +12,14 @@
 #include <string>
 #include <vector>
 
-#include "isac/problems/fleet_stage.hpp"
-#include "isac/problems/multi_uav_sca_problem.hpp"
-#include "isac/problems/multi_uav_stage_nlp.hpp"
-#include "isac/problems/nlp_checker.hpp"
-#include "isac/solvers/fleet_sca.hpp"
-#include "isac/solvers/fleet_stage_design.hpp"
+#include "isac/design/fleet_sca.hpp"
+#include "isac/design/fleet_stage_design.hpp"
+#include "isac/design/stage_design.hpp"
+#include "isac/problems/model/fleet_stage.hpp"
+#include "isac/problems/model/multi_uav_sca_problem.hpp"
+#include "isac/problems/model/multi_uav_stage_nlp.hpp"
+#include "isac/problems/nlp/nlp_checker.hpp"
 #include "isac/solvers/ipopt_solver.hpp"
-#include "isac/solvers/stage_design.hpp"
 
 namespace isac {
 namespace {
@@ -163,7 +163,7 @@ TEST(FleetSca, AgreesWithTheDirectNlpOnATwoUavStage) {
   const TwoUavCase c = two_uav_case("sum", 1);
   const FleetStageDesign sca = design_fleet_stage_sca(c.stage, c.paths, DesignOptions{});
   ASSERT_TRUE(sca.success) << sca.status;
-  // The exact NLP (problems/multi_uav_stage_nlp.hpp) solved by Ipopt from the same start.
+  // The exact NLP (problems/model/multi_uav_stage_nlp.hpp) solved by Ipopt from the same start.
   const MultiUavStageNlp direct(c.stage, c.paths);
   const CompiledNlp compiled(direct.nlp());
   const SolveResult r = IpoptSolver(DesignOptions::default_solver_options())
@@ -179,7 +179,7 @@ TEST(FleetSca, AgreesWithTheDirectNlpOnATwoUavStage) {
 
 TEST(FleetSca, DesignFleetStageDispatchesScaAndAgreesWithDirect) {
   // Through design_fleet_stage, both methods from the fleet start family "straight"
-  // (problems/fleet_paths.hpp: pushed apart where they meet the separation).
+  // (problems/model/fleet_paths.hpp: pushed apart where they meet the separation).
   const TwoUavCase c = two_uav_case("sum", 1);
   FleetDesignOptions o;
   o.design.starts = {"straight"};

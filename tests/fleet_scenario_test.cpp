@@ -13,12 +13,12 @@
 #include <string>
 #include <vector>
 
-#include "isac/problems/fleet.hpp"
-#include "isac/problems/fleet_stage.hpp"
-#include "isac/problems/isac_model.hpp"
-#include "isac/problems/scenario_io.hpp"
-#include "isac/problems/stage.hpp"
-#include "isac/solvers/fleet_stage_design.hpp"
+#include "isac/design/fleet_stage_design.hpp"
+#include "isac/problems/model/fleet.hpp"
+#include "isac/problems/model/fleet_stage.hpp"
+#include "isac/problems/model/isac_model.hpp"
+#include "isac/problems/model/stage.hpp"
+#include "isac/problems/scenario/scenario_io.hpp"
 
 namespace isac {
 namespace {
@@ -169,7 +169,7 @@ TEST(FleetScenarioToml, UavElementsTakeEveryUavKey) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The first stage of a fleet scenario (problems/fleet_stage.hpp), and its design.
+// The first stage of a fleet scenario (problems/model/fleet_stage.hpp), and its design.
 
 TEST(FleetScenarioStage, FirstStageOfTheFiles) {
   const Scenario two = two_uav();

@@ -1,9 +1,9 @@
-// design_fleet_stage (solvers/fleet_stage_design.hpp) and the fleet start paths
-// (problems/fleet_paths.hpp): U = 1 is the single-UAV direct design; a mirror-symmetric
+// design_fleet_stage (design/fleet_stage_design.hpp) and the fleet start paths
+// (problems/model/fleet_paths.hpp): U = 1 is the single-UAV direct design; a mirror-symmetric
 // two-UAV scene gives a mirror-symmetric design whose separation binds and holds under the
 // exact model; a shared user; the worst-CRB objective against the sum; the fall-back on a
 // solver failure; named errors.
-#include "isac/solvers/fleet_stage_design.hpp"
+#include "isac/design/fleet_stage_design.hpp"
 
 #include <gtest/gtest.h>
 
@@ -13,10 +13,10 @@
 #include <string>
 #include <vector>
 
-#include "isac/problems/fleet.hpp"
-#include "isac/problems/fleet_paths.hpp"
-#include "isac/problems/fleet_stage.hpp"
-#include "isac/problems/stage.hpp"
+#include "isac/problems/model/fleet.hpp"
+#include "isac/problems/model/fleet_paths.hpp"
+#include "isac/problems/model/fleet_stage.hpp"
+#include "isac/problems/model/stage.hpp"
 
 namespace isac {
 namespace {

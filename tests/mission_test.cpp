@@ -15,9 +15,9 @@
 #include "isac/estimation/mission.hpp"
 #include "isac/estimation/mle.hpp"
 #include "isac/estimation/monte_carlo.hpp"
-#include "isac/problems/isac_model.hpp"
-#include "isac/problems/propulsion.hpp"
-#include "isac/problems/scenario_io.hpp"
+#include "isac/problems/model/isac_model.hpp"
+#include "isac/problems/model/propulsion.hpp"
+#include "isac/problems/scenario/scenario_io.hpp"
 
 namespace isac {
 namespace {
@@ -268,8 +268,8 @@ TEST(Mission, OneStageSizeLeavesTheEnergyMargin) {
   EXPECT_FALSE(r.solver_failure);
 }
 
-// The budgets (problems/scenario_io.hpp): a one-stage design of more than kMaxDesignWaypoints
-// and a total beyond kMaxMissionWaypoints are refused before any design starts.
+// The budgets (problems/scenario/scenario_io.hpp): a one-stage design of more than
+// kMaxDesignWaypoints and a total beyond kMaxMissionWaypoints are refused before any design starts.
 TEST(Mission, OneStageAndTotalWaypointsStayWithinTheBudgets) {
   Scenario sc = default_scenario();
   sc.uav.energy_j = least_stage_energy_j(sc.uav, kMaxDesignWaypoints + 1) + 1.0;

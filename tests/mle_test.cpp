@@ -13,9 +13,9 @@
 #include <vector>
 
 #include "isac/estimation/measurements.hpp"
-#include "isac/estimation/parallel.hpp"
-#include "isac/problems/isac_model.hpp"
-#include "isac/problems/scenario.hpp"
+#include "isac/problems/model/isac_model.hpp"
+#include "isac/problems/scenario/scenario.hpp"
+#include "isac/support/parallel.hpp"
 
 namespace isac {
 namespace {

@@ -2,7 +2,7 @@
 // the default scenario's straight path (energy and mean rate), the closed-form CRB of hovering
 // points on a circle, the singular FIM (clarification 10), and the claim of isac_model.hpp that
 // the one templated model gives the same numbers as doubles and as compiled expressions.
-#include "isac/problems/isac_model.hpp"
+#include "isac/problems/model/isac_model.hpp"
 
 #include <gtest/gtest.h>
 
@@ -12,9 +12,9 @@
 #include <vector>
 
 #include "isac/expr/function.hpp"
-#include "isac/problems/direct_stage_nlp.hpp"
-#include "isac/problems/propulsion.hpp"
-#include "isac/problems/stage.hpp"
+#include "isac/problems/model/direct_stage_nlp.hpp"
+#include "isac/problems/model/propulsion.hpp"
+#include "isac/problems/model/stage.hpp"
 
 namespace isac {
 namespace {

@@ -13,8 +13,8 @@
 #include <vector>
 
 #include "isac/estimation/monte_carlo.hpp"
-#include "isac/estimation/parallel.hpp"
-#include "isac/problems/scenario_io.hpp"
+#include "isac/problems/scenario/scenario_io.hpp"
+#include "isac/support/parallel.hpp"
 
 namespace isac {
 namespace {

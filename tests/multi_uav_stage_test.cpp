@@ -1,4 +1,4 @@
-// The multi-UAV stage NLP (problems/multi_uav_stage_nlp.hpp): with one UAV and one target it
+// The multi-UAV stage NLP (problems/model/multi_uav_stage_nlp.hpp): with one UAV and one target it
 // is the single-UAV direct NLP (objective and constraints to 1e-9 relative), also for a later
 // stage with earlier data; one compiled NLP serves every stage of its shape; moving users,
 // a shared user and the worst-CRB epigraph are what the model says; a mirror-symmetric
@@ -13,12 +13,12 @@
 #include <string>
 #include <vector>
 
-#include "isac/problems/direct_stage_nlp.hpp"
-#include "isac/problems/fleet_stage.hpp"
-#include "isac/problems/multi_uav_stage_nlp.hpp"
-#include "isac/problems/nlp_checker.hpp"
+#include "isac/design/stage_design.hpp"
+#include "isac/problems/model/direct_stage_nlp.hpp"
+#include "isac/problems/model/fleet_stage.hpp"
+#include "isac/problems/model/multi_uav_stage_nlp.hpp"
+#include "isac/problems/nlp/nlp_checker.hpp"
 #include "isac/solvers/ipopt_solver.hpp"
-#include "isac/solvers/stage_design.hpp"
 
 namespace isac {
 namespace {

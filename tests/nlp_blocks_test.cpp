@@ -1,6 +1,6 @@
-// Named blocks and handles of Nlp (problems/nlp.hpp), and the stage blocks built on them
-// (problems/trajectory_block.hpp, problems/sensing_block.hpp): values set and read by handle
-// land where the handle says, wrong handles are named errors, and the single-UAV stage's
+// Named blocks and handles of Nlp (problems/nlp/nlp.hpp), and the stage blocks built on them
+// (problems/model/trajectory_block.hpp, problems/model/sensing_block.hpp): values set and read by
+// handle land where the handle says, wrong handles are named errors, and the single-UAV stage's
 // parameters set by handle equal the exact model's numbers.
 #include <gtest/gtest.h>
 
@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "isac/problems/direct_stage_nlp.hpp"
-#include "isac/problems/nlp.hpp"
-#include "isac/problems/sensing_block.hpp"
-#include "isac/problems/trajectory_block.hpp"
+#include "isac/problems/model/direct_stage_nlp.hpp"
+#include "isac/problems/model/sensing_block.hpp"
+#include "isac/problems/model/trajectory_block.hpp"
+#include "isac/problems/nlp/nlp.hpp"
 
 namespace isac {
 namespace {

@@ -1,6 +1,6 @@
 // The Monte Carlo runner: every task once, results independent of the thread count, the first
 // exception rethrown, well-separated task seeds, and the progress reporter's output.
-#include "isac/estimation/parallel.hpp"
+#include "isac/support/parallel.hpp"
 
 #include <gtest/gtest.h>
 
@@ -17,8 +17,8 @@
 
 #include "isac/estimation/measurements.hpp"
 #include "isac/estimation/mle.hpp"
-#include "isac/problems/isac_model.hpp"
-#include "isac/problems/scenario.hpp"
+#include "isac/problems/model/isac_model.hpp"
+#include "isac/problems/scenario/scenario.hpp"
 
 namespace isac {
 namespace {

@@ -1,6 +1,6 @@
-// run_in_processes (estimation/process_pool.hpp): a worker holds only its own pipe ends, and
+// run_in_processes (support/process_pool.hpp): a worker holds only its own pipe ends, and
 // the pool detects a worker that dies.
-#include "isac/estimation/process_pool.hpp"
+#include "isac/support/process_pool.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>

@@ -8,10 +8,10 @@
 #include <string>
 #include <vector>
 
+#include "isac/design/stage_design.hpp"
 #include "isac/estimation/mission.hpp"
-#include "isac/problems/isac_model.hpp"
-#include "isac/problems/scenario_io.hpp"
-#include "isac/solvers/stage_design.hpp"
+#include "isac/problems/model/isac_model.hpp"
+#include "isac/problems/scenario/scenario_io.hpp"
 
 namespace isac {
 namespace {

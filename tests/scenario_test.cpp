@@ -1,6 +1,6 @@
 // Scenario defaults, derived quantities, propulsion power (Table I reference values), TOML/JSON
 // input and output, overrides, and every validation error.
-#include "isac/problems/scenario.hpp"
+#include "isac/problems/scenario/scenario.hpp"
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -15,9 +15,9 @@
 #include <sstream>
 #include <string>
 
-#include "isac/problems/printable.hpp"
-#include "isac/problems/propulsion.hpp"
-#include "isac/problems/scenario_io.hpp"
+#include "isac/problems/model/propulsion.hpp"
+#include "isac/problems/scenario/scenario_io.hpp"
+#include "isac/support/printable.hpp"
 
 namespace isac {
 namespace {

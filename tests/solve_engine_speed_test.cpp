@@ -1,6 +1,6 @@
 // The stage solve engine's speed options (issue 8, item 3): the project's LDL^T behind
 // Ipopt's MA27 interface (solvers/ldl_kkt), its MUMPS retry, and the reused compiled direct
-// NLP and SCA subproblem (solvers/stage_nlp_cache.hpp). Each option must give successful, exactly
+// NLP and SCA subproblem (design/stage_nlp_cache.hpp). Each option must give successful, exactly
 // feasible designs that agree with the plain method; nothing here is timed.
 #include <gtest/gtest.h>
 
@@ -9,12 +9,12 @@
 #include <string>
 #include <vector>
 
+#include "isac/design/stage_design.hpp"
+#include "isac/design/stage_nlp_cache.hpp"
 #include "isac/estimation/mission.hpp"
-#include "isac/problems/sca_stage_problem.hpp"
+#include "isac/problems/model/sca_stage_problem.hpp"
 #include "isac/solvers/ipopt_solver.hpp"
 #include "isac/solvers/sca_solver.hpp"
-#include "isac/solvers/stage_design.hpp"
-#include "isac/solvers/stage_nlp_cache.hpp"
 #include "test_problems.hpp"
 
 namespace isac {

@@ -1,5 +1,5 @@
-// The problem set (problems/problem_set.hpp, problems/hock_schittkowski.hpp) and the comparison
-// driver of `isac compare` (estimation/solver_compare.hpp) on a tiny subset.
+// The problem set (problems/testset/problem_set.hpp, problems/testset/hock_schittkowski.hpp) and
+// the comparison driver of `isac compare` (estimation/studies/solver_compare.hpp) on a tiny subset.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,11 +10,11 @@
 #include <sstream>
 #include <string>
 
-#include "isac/estimation/solver_compare.hpp"
-#include "isac/problems/hock_schittkowski.hpp"
-#include "isac/problems/problem_set.hpp"
-#include "isac/problems/propulsion.hpp"
-#include "isac/problems/scenario.hpp"
+#include "isac/estimation/studies/solver_compare.hpp"
+#include "isac/problems/model/propulsion.hpp"
+#include "isac/problems/scenario/scenario.hpp"
+#include "isac/problems/testset/hock_schittkowski.hpp"
+#include "isac/problems/testset/problem_set.hpp"
 #include "isac/solvers/solver_registry.hpp"
 
 namespace isac {

@@ -11,10 +11,11 @@
 #include <string>
 #include <thread>
 
-#include "isac/problems/hock_schittkowski.hpp"
-#include "isac/problems/scenario_io.hpp"
-#include "isac/problems/solver_catalog.hpp"
+#include "isac/design/design_keys.hpp"
+#include "isac/problems/scenario/scenario_io.hpp"
+#include "isac/problems/testset/hock_schittkowski.hpp"
 #include "isac/solvers/nlopt_solver.hpp"
+#include "isac/solvers/solver_catalog.hpp"
 #include "isac/solvers/solver_registry.hpp"
 #include "test_problems.hpp"
 
@@ -122,8 +123,9 @@ TEST(SolverRegistry, GenericAndIpoptSpellingsOfOneOptionConflict) {
 TEST(SolverRegistry, DesignSolverKeyTakesTheCatalogNames) {
   const Scenario s = load_scenario("", {"design.solver=nlopt-slsqp"});
   EXPECT_EQ(s.design.solver, "nlopt-slsqp");
+  EXPECT_NO_THROW(check_design_solver(s));
   try {
-    load_scenario("", {"design.solver=snopt"});
+    check_design_solver(load_scenario("", {"design.solver=snopt"}));
     FAIL() << "no error";
   } catch (const ScenarioError& e) {
     EXPECT_TRUE(contains(e.what(), "design.solver")) << e.what();

@@ -3,7 +3,7 @@
 // ends of the trade-off (eta = 0 flies to the user, eta = 1 spreads the hovering points around
 // the target estimate), a late short stage with a budget near the least energy, and the
 // "reference" objective scaling (clarification 3).
-#include "isac/solvers/stage_design.hpp"
+#include "isac/design/stage_design.hpp"
 
 #include <gtest/gtest.h>
 
@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "isac/estimation/mission.hpp"
-#include "isac/problems/propulsion.hpp"
+#include "isac/problems/model/propulsion.hpp"
 
 namespace isac {
 namespace {

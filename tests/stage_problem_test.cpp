@@ -13,12 +13,12 @@
 #include <utility>
 #include <vector>
 
-#include "isac/problems/direct_stage_nlp.hpp"
-#include "isac/problems/nlp_checker.hpp"
-#include "isac/problems/propulsion.hpp"
-#include "isac/problems/sca_stage_problem.hpp"
+#include "isac/design/stage_design.hpp"
+#include "isac/problems/model/direct_stage_nlp.hpp"
+#include "isac/problems/model/propulsion.hpp"
+#include "isac/problems/model/sca_stage_problem.hpp"
+#include "isac/problems/nlp/nlp_checker.hpp"
 #include "isac/solvers/ipopt_solver.hpp"
-#include "isac/solvers/stage_design.hpp"
 
 namespace isac {
 namespace {

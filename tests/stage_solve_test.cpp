@@ -15,14 +15,14 @@
 #include <string>
 #include <vector>
 
+#include "isac/design/stage_design.hpp"
 #include "isac/estimation/mission.hpp"
-#include "isac/problems/isac_model.hpp"
-#include "isac/problems/propulsion.hpp"
-#include "isac/problems/scenario_io.hpp"
-#include "isac/problems/stage.hpp"
+#include "isac/problems/model/isac_model.hpp"
+#include "isac/problems/model/propulsion.hpp"
+#include "isac/problems/model/stage.hpp"
+#include "isac/problems/scenario/scenario_io.hpp"
 #include "isac/solvers/allocator_tuning.hpp"
 #include "isac/solvers/ipopt_solver.hpp"
-#include "isac/solvers/stage_design.hpp"
 #include "test_problems.hpp"
 
 namespace isac {

@@ -1,7 +1,7 @@
-// run_program (estimation/subprocess.hpp): arguments reach the program unchanged (no shell),
+// run_program (support/subprocess.hpp): arguments reach the program unchanged (no shell),
 // input and output round-trip, exit codes, signals, a missing program, the timeout, the capture
 // limit, and no inherited file descriptors.
-#include "isac/estimation/subprocess.hpp"
+#include "isac/support/subprocess.hpp"
 
 #include <fcntl.h>
 #include <gtest/gtest.h>

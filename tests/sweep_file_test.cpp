@@ -1,8 +1,8 @@
-// The sweep and shard files (estimation/sweep_file.hpp): what the writer writes the reader
+// The sweep and shard files (estimation/studies/sweep_file.hpp): what the writer writes the reader
 // reads back; the reader refuses every cut of the last row (isac merge once crashed on one and
 // merged others silently), wrong column counts, unparsable numbers and foreign headers, naming
 // file, line and column; merge names a missing or duplicate shard and shards of another sweep.
-#include "isac/estimation/sweep_file.hpp"
+#include "isac/estimation/studies/sweep_file.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

@@ -9,13 +9,13 @@
 #include <string_view>
 #include <vector>
 
-#include "isac/problems/hock_schittkowski.hpp"
-#include "isac/problems/nlp.hpp"
+#include "isac/problems/nlp/nlp.hpp"
+#include "isac/problems/testset/hock_schittkowski.hpp"
 
 namespace isac::test_problems {
 
-// The Hock-Schittkowski problems live in the library (problems/hock_schittkowski.hpp, with their
-// published optima); the tests reach them by these names.
+// The Hock-Schittkowski problems live in the library (problems/testset/hock_schittkowski.hpp, with
+// their published optima); the tests reach them by these names.
 inline Nlp hs(std::string_view name) { return hock_schittkowski_problem(name).build(); }
 inline Nlp hs071() { return hs("hs071"); }
 inline Nlp hs006() { return hs("hs006"); }

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <iostream>
 
-#include <isac/problems/nlp.hpp>
+#include <isac/problems/nlp/nlp.hpp>
 #include <isac/solvers/ipopt_solver.hpp>
 
 int main() {

@@ -1,0 +1,359 @@
+#include "isac/estimation/studies/pareto.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <stdexcept>
+
+#include "isac/estimation/monte_carlo.hpp"
+#include "isac/support/parallel.hpp"
+
+namespace isac {
+namespace {
+
+void check_options(const ParetoOptions& o) {
+  if (o.points < 2) {
+    throw std::invalid_argument("pareto: points = " + std::to_string(o.points) +
+                                " must be >= 2 (the two ends of the front)");
+  }
+  for (double eta : o.etas) {
+    if (!(eta >= 0.0 && eta <= 1.0)) {
+      throw std::invalid_argument(fmt::format("pareto: eta = {} must lie in [0, 1]", eta));
+    }
+  }
+  const std::vector<std::string> known = pareto_bounds();
+  if (o.bounds.empty()) {
+    throw std::invalid_argument("pareto: no front asked for; give rate-floor, crb-cap or both");
+  }
+  for (std::size_t i = 0; i < o.bounds.size(); ++i) {
+    const std::string& b = o.bounds[i];
+    if (std::find(known.begin(), known.end(), b) == known.end()) {
+      throw std::invalid_argument("pareto: unknown front '" + b + "'; use rate-floor or crb-cap");
+    }
+    if (std::find(o.bounds.begin(), o.bounds.begin() + static_cast<std::ptrdiff_t>(i), b) !=
+        o.bounds.begin() + static_cast<std::ptrdiff_t>(i)) {
+      throw std::invalid_argument("pareto: front '" + b + "' asked for twice");
+    }
+  }
+}
+
+std::vector<double> etas_of(const ParetoOptions& o) {
+  if (!o.etas.empty()) return o.etas;
+  std::vector<double> etas;
+  for (int i = 0; i <= 10; ++i) etas.push_back(i / 10.0);
+  return etas;
+}
+
+int knee_of(const std::vector<ParetoPoint>& front) {
+  if (front.size() < 3) return -1;
+  const ParetoPoint& a = front.front();
+  const ParetoPoint& b = front.back();
+  const double dx = b.rate_avg_bps - a.rate_avg_bps;
+  const double dy = std::log(b.crb_m2) - std::log(a.crb_m2);
+  if (!(dx > 0.0) || !(dy > 0.0)) return -1;  // no trade-off to have a knee
+  int best = -1;
+  double gain = -INFINITY;
+  for (std::size_t i = 0; i < front.size(); ++i) {
+    const double x = (front[i].rate_avg_bps - a.rate_avg_bps) / dx;
+    const double y = (std::log(front[i].crb_m2) - std::log(a.crb_m2)) / dy;
+    if (x - y > gain) gain = x - y, best = static_cast<int>(i);
+  }
+  return best;
+}
+
+// The K - 2 bounds inside a front, in increasing rate: floors evenly spaced in rate between
+// the ends' rates, caps evenly spaced in ln CRB~ between the ends' CRB~ at the design estimate
+// (what a cap binds).
+std::vector<double> interior_bounds(const std::string& bound, const ParetoPoint& sensing,
+                                    const ParetoPoint& comm, double crb_sensing, double crb_comm,
+                                    int points) {
+  std::vector<double> values;
+  for (int i = 1; i + 1 < points; ++i) {
+    const double t = static_cast<double>(i) / (points - 1);
+    if (bound == "rate-floor") {
+      values.push_back(sensing.rate_avg_bps + (comm.rate_avg_bps - sensing.rate_avg_bps) * t);
+    } else {
+      values.push_back(
+          std::exp(std::log(crb_sensing) + (std::log(crb_comm) - std::log(crb_sensing)) * t));
+    }
+  }
+  return values;
+}
+
+// The CRB~ a mission's cap binds at its end: the last stage's, at that stage's estimate.
+double final_design_crb(const Scenario& sc, const MissionOptions& m) {
+  const MissionResult r = run_mission(sc, m);
+  return r.stages.empty() ? r.metrics.crb_m2 : r.stages.back().design.metrics.crb_design_m2;
+}
+
+// A front point inside the front, before its design: kind, bound and the bound's value.
+ParetoPoint inner_point(const std::string& bound, double value) {
+  ParetoPoint p;
+  p.kind = "front";
+  p.bound = bound;
+  p.eta = NAN;
+  (bound == "rate-floor" ? p.rate_floor_bps : p.crb_cap_m2) = value;
+  return p;
+}
+
+ParetoFront assemble(const std::string& bound, ParetoPoint sensing, std::vector<ParetoPoint> inner,
+                     ParetoPoint comm) {
+  ParetoFront f;
+  f.bound = bound;
+  sensing.bound = bound;
+  comm.bound = bound;
+  f.points.push_back(std::move(sensing));
+  for (ParetoPoint& p : inner) f.points.push_back(std::move(p));
+  f.points.push_back(std::move(comm));
+  f.knee = knee_of(f.points);
+  return f;
+}
+
+// ---- stage scope ------------------------------------------------------------------------------
+
+void fill_from_design(ParetoPoint& p, const ModelConstants& k, const StageSetup& setup,
+                      const StageDesign& d, const Vec2& true_target) {
+  p.rate_avg_bps = d.metrics.rate_avg_bps;
+  p.crb_m2 = d.metrics.crb_design_m2;
+  std::vector<Vec2> hovers = setup.earlier_hover_points;
+  for (int i : hover_indices(static_cast<int>(d.waypoints.size()), k.mu)) {
+    hovers.push_back(d.waypoints[i]);
+  }
+  p.crb_true_m2 = reported_crb(fim_of_points(k, hovers, true_target));
+  p.energy_j = d.metrics.energy_j;
+  p.success = d.success;
+  p.infeasible = d.infeasible;
+  p.status = d.status;
+  p.waypoints = d.waypoints;
+}
+
+// ---- mission scope ----------------------------------------------------------------------------
+
+void fill_from_monte_carlo(ParetoPoint& p, const MonteCarloResult& r) {
+  const MonteCarloSummary& s = r.summary;
+  p.runs = s.runs;
+  p.rate_avg_bps = s.rate_avg_bps_mean;
+  p.crb_m2 = s.crb_m2_mean;
+  p.crb_true_m2 = s.crb_m2_mean;
+  p.energy_j = s.energy_j_mean;
+  p.solver_failures = s.solver_failures;
+  p.infeasible_runs = s.infeasible_runs;
+  p.success = s.solver_failures == 0;
+  p.infeasible = s.infeasible_runs > 0;
+  double sum = 0.0;
+  for (const RunRow& row : r.rows) sum += row.error_sq_m2;
+  const double n = static_cast<double>(r.rows.size());
+  p.mse_m2 = n > 0 ? sum / n : NAN;
+  if (r.rows.size() >= 2) {
+    double ss = 0.0;
+    for (const RunRow& row : r.rows)
+      ss += (row.error_sq_m2 - p.mse_m2) * (row.error_sq_m2 - p.mse_m2);
+    const double half = 1.96 * std::sqrt(ss / (n - 1.0)) / std::sqrt(n);
+    p.mse_ci_low_m2 = p.mse_m2 - half;
+    p.mse_ci_high_m2 = p.mse_m2 + half;
+  }
+  p.status = fmt::format("{} runs, {} with a solver failure, {} missed the bound", s.runs,
+                         s.solver_failures, s.infeasible_runs);
+}
+
+std::string number(double x) {
+  if (std::isnan(x)) return "";
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  return fmt::format("{:.10g}", x);
+}
+
+// The columns of pareto.csv: name and cell (one definition drives the header and the rows).
+struct Column {
+  const char* name;
+  std::function<std::string(const ParetoResult&, const ParetoPoint&, bool knee)> cell;
+};
+
+const std::vector<Column>& columns() {
+  static const std::vector<Column> table = {
+      {"kind", [](auto&, const ParetoPoint& p, bool) { return p.kind; }},
+      {"eta",
+       [](auto&, const ParetoPoint& p, bool) {
+         return std::isnan(p.eta) ? std::string() : fmt::format("{:.6g}", p.eta);
+       }},
+      {"rate_floor_bps",
+       [](auto&, const ParetoPoint& p, bool) { return number(p.rate_floor_bps); }},
+      {"rate_avg_bps", [](auto&, const ParetoPoint& p, bool) { return number(p.rate_avg_bps); }},
+      {"crb_m2", [](auto&, const ParetoPoint& p, bool) { return number(p.crb_m2); }},
+      {"crb_true_m2", [](auto&, const ParetoPoint& p, bool) { return number(p.crb_true_m2); }},
+      {"energy_j", [](auto&, const ParetoPoint& p, bool) { return number(p.energy_j); }},
+      {"success",
+       [](auto&, const ParetoPoint& p, bool) { return std::string(p.success ? "1" : "0"); }},
+      {"infeasible",
+       [](auto&, const ParetoPoint& p, bool) { return std::string(p.infeasible ? "1" : "0"); }},
+      {"knee", [](auto&, const ParetoPoint&, bool knee) { return std::string(knee ? "1" : "0"); }},
+      {"scope", [](const ParetoResult& r, const ParetoPoint&, bool) { return r.scope; }},
+      {"bound", [](auto&, const ParetoPoint& p, bool) { return p.bound; }},
+      {"crb_cap_m2", [](auto&, const ParetoPoint& p, bool) { return number(p.crb_cap_m2); }},
+      {"runs", [](auto&, const ParetoPoint& p, bool) { return std::to_string(p.runs); }},
+      {"mse_m2", [](auto&, const ParetoPoint& p, bool) { return number(p.mse_m2); }},
+      {"mse_ci_low_m2", [](auto&, const ParetoPoint& p, bool) { return number(p.mse_ci_low_m2); }},
+      {"mse_ci_high_m2",
+       [](auto&, const ParetoPoint& p, bool) { return number(p.mse_ci_high_m2); }},
+      {"solver_failures",
+       [](auto&, const ParetoPoint& p, bool) { return std::to_string(p.solver_failures); }},
+      {"infeasible_runs",
+       [](auto&, const ParetoPoint& p, bool) { return std::to_string(p.infeasible_runs); }},
+  };
+  return table;
+}
+
+}  // namespace
+
+std::vector<std::string> pareto_bounds() { return {"rate-floor", "crb-cap"}; }
+
+ParetoResult trace_stage_front(const ModelConstants& k, const StageSetup& setup,
+                               const ParetoOptions& o) {
+  check_options(o);
+  const auto designer = make_stage_designer(o.method, o.design);
+  StageSetup weighted = setup;
+  weighted.objective = "weighted";
+  weighted.scaling = "paper";
+  const auto design_at = [&](double eta, const std::string& kind, const std::string& scaling) {
+    StageSetup s = weighted;
+    s.eta = eta;
+    s.scaling = scaling;
+    ParetoPoint p;
+    p.kind = kind;
+    p.eta = eta;
+    fill_from_design(p, k, s, designer->design(k, s), o.true_target);
+    return p;
+  };
+  ParetoResult r;
+  r.scope = "stage";
+  const ParetoPoint sensing = design_at(1.0, "front", "paper");
+  const ParetoPoint comm = design_at(0.0, "front", "paper");
+  for (const std::string& bound : o.bounds) {
+    const bool floor = bound == "rate-floor";
+    const std::vector<double> values =
+        interior_bounds(bound, sensing, comm, sensing.crb_m2, comm.crb_m2, o.points);
+    std::vector<ParetoPoint> inner;
+    for (double v : values) inner.push_back(inner_point(bound, v));
+    // Floors from the comm-only end down, caps from the sensing-only end up: the neighbour's
+    // path then meets the bound (pareto.hpp).
+    std::vector<Vec2> previous = floor ? comm.waypoints : sensing.waypoints;
+    for (std::size_t step = 0; step < inner.size(); ++step) {
+      ParetoPoint& p = inner[floor ? inner.size() - 1 - step : step];
+      StageSetup s = setup;
+      s.objective = bound;
+      s.rate_floor_bps = p.rate_floor_bps;
+      s.crb_cap_m2 = floor ? setup.crb_cap_m2 : p.crb_cap_m2;
+      s.initial_waypoints = previous;
+      fill_from_design(p, k, s, designer->design(k, s), o.true_target);
+      if (!p.infeasible) previous = p.waypoints;
+    }
+    r.fronts.push_back(assemble(bound, sensing, std::move(inner), comm));
+  }
+  for (const std::string& scaling : objective_scalings()) {
+    for (double eta : etas_of(o)) {
+      r.weighted.push_back(design_at(eta, "weighted:" + scaling, scaling));
+    }
+  }
+  return r;
+}
+
+ParetoResult trace_mission_front(const Scenario& scenario, const MissionOptions& mission,
+                                 const ParetoOptions& o) {
+  check_options(o);
+  if (o.runs < 1) {
+    throw std::invalid_argument("pareto: runs = " + std::to_string(o.runs) + " must be >= 1");
+  }
+  int index = 0;  // the point's number: its seed is task_seed(mission.seed, index)
+  const auto run_point = [&](Scenario sc, MissionOptions m, ParetoPoint p) {
+    m.seed = task_seed(mission.seed, index++);
+    m.cache.reset();
+    fill_from_monte_carlo(p, run_monte_carlo(sc, m, o.runs, o.threads, nullptr));
+    return p;
+  };
+  Scenario ends = scenario;
+  ends.design.objective = "weighted";
+  ends.design.scaling = "paper";
+  MissionOptions m = mission;
+  // Fail before any mission flies (an unknown method, an unaffordable N_tot).
+  m.approach = "tradeoff";
+  check_mission(ends, m);
+  ParetoPoint end;
+  end.kind = "front";
+  m.approach = "sensing-only";
+  end.eta = 1.0;
+  const ParetoPoint sensing = run_point(ends, m, end);
+  m.approach = "comm-only";
+  end.eta = 0.0;
+  const ParetoPoint comm = run_point(ends, m, end);
+  // The caps span the ends' final CRB~ (at the design estimate, what a cap binds; the CRB at
+  // the true target can differ by a factor when an estimate is off), from one mission each.
+  double crb_sensing = sensing.crb_m2;
+  double crb_comm = comm.crb_m2;
+  if (std::find(o.bounds.begin(), o.bounds.end(), "crb-cap") != o.bounds.end()) {
+    m.approach = "sensing-only";
+    crb_sensing = final_design_crb(ends, m);
+    m.approach = "comm-only";
+    crb_comm = final_design_crb(ends, m);
+  }
+  ParetoResult r;
+  r.scope = "mission";
+  m.approach = "tradeoff";
+  for (const std::string& bound : o.bounds) {
+    std::vector<ParetoPoint> inner;
+    for (double v : interior_bounds(bound, sensing, comm, crb_sensing, crb_comm, o.points)) {
+      Scenario sc = scenario;
+      sc.design.objective = bound;
+      (bound == "rate-floor" ? sc.design.rate_floor_bps : sc.design.crb_cap_m2) = v;
+      inner.push_back(run_point(sc, m, inner_point(bound, v)));
+    }
+    r.fronts.push_back(assemble(bound, sensing, std::move(inner), comm));
+  }
+  for (const std::string& scaling : objective_scalings()) {
+    for (double eta : etas_of(o)) {
+      Scenario sc = scenario;
+      sc.design.objective = "weighted";
+      sc.design.scaling = scaling;
+      m.eta = eta;
+      ParetoPoint p;
+      p.kind = "weighted:" + scaling;
+      p.eta = eta;
+      r.weighted.push_back(run_point(sc, m, p));
+    }
+  }
+  return r;
+}
+
+std::vector<std::string> pareto_columns() {
+  std::vector<std::string> names;
+  for (const Column& c : columns()) names.emplace_back(c.name);
+  return names;
+}
+
+std::string pareto_csv(const ParetoResult& r) {
+  std::string out;
+  // One line of cells, comma-separated (appended one by one: GCC 12 warns falsely on
+  // `"," + std::string`).
+  const auto line = [&](const std::function<std::string(const Column&)>& cell) {
+    bool first = true;
+    for (const Column& c : columns()) {
+      if (!first) out += ',';
+      out += cell(c);
+      first = false;
+    }
+    out += '\n';
+  };
+  line([](const Column& c) { return std::string(c.name); });
+  const auto row = [&](const ParetoPoint& p, bool knee) {
+    line([&](const Column& c) { return c.cell(r, p, knee); });
+  };
+  for (const ParetoFront& f : r.fronts) {
+    for (std::size_t i = 0; i < f.points.size(); ++i) {
+      row(f.points[i], static_cast<int>(i) == f.knee);
+    }
+  }
+  for (const ParetoPoint& p : r.weighted) row(p, false);
+  return out;
+}
+
+}  // namespace isac

@@ -1,0 +1,29 @@
+// The first stage of a fleet scenario as a MultiUavStage (problems/model/multi_uav_stage_nlp.hpp):
+// the one place that reads a Scenario's fleet into the stage a fleet design starts from.
+//
+// Contract
+//  - `scenario` is valid (validate_scenario). Every UAV starts at its base with all its energy
+//    (uav[k].energy_j) as the stage's budget and its vstr_mps as the straight start's speed;
+//    the targets' estimates are their guesses; n_waypoints = design.n_stage, eta, separation
+//    and target objective from the design keys.
+//  - Moving users (a velocity != 0): user_tracks holds every UAV's user at each slot n = 1..N,
+//    user_position_at(user, scene, waypoint_time_s(scene, n)); with fixed users it is empty.
+//  - A single-UAV scenario gives U = T = 1 with UavConstants::from's numbers (fleet_of).
+#pragma once
+
+#include "isac/problems/model/isac_model.hpp"
+#include "isac/problems/model/multi_uav_stage_nlp.hpp"
+#include "isac/problems/model/stage.hpp"
+#include "isac/problems/scenario/scenario.hpp"
+
+namespace isac {
+
+MultiUavStage first_fleet_stage(const Scenario& scenario);
+
+// A single-UAV stage (StageSetup, weighted objective) as the U = T = 1 MultiUavStage: the same
+// start, budget, estimate, length, eta and start-path speed; its earlier waypoints become the
+// earlier FIM at the estimate (without the prior), the earlier rate sum and count. The
+// comparisons of the fleet formulations with the single-UAV ones are made on this.
+MultiUavStage fleet_stage_of(const ModelConstants& k, const StageSetup& setup);
+
+}  // namespace isac

@@ -1,0 +1,111 @@
+// The paper's SCA (Section IV) for the multi-UAV stage (problems/model/multi_uav_stage_nlp.hpp):
+// the convex subproblem around an iterate z of every UAV's waypoints, and the exact numbers around
+// it. The single-UAV subproblem (problems/model/sca_stage_problem.hpp) per UAV and per target,
+// built from the same blocks (TrajectoryBlock per UAV, one SensingBlock), plus the separation.
+//
+// Variables: per UAV u (prefix "uav<u>." when U > 1) its waypoints (units of U_u), "delta" and
+// "xi" (1..N); with target_objective "worst" also "crb_worst" (tau, the epigraph variable in
+// units of the largest CRB~ of the start paths). Parameters, all set by handle in
+// subproblem_parameter_values: the blocks' (start, budget, earlier rate sum and count; target
+// estimates and earlier FIMs), per UAV "user_track" (its user at each slot, m), "lin_waypoints"
+// and "lin_delta" (the linearisation point), per target "crb_curvature<j>", "weights" and
+// "proximal_weight".
+//
+//   min   eta [sum_j or max_j] CRB~_j,model(h) - (1 - eta) / (U B) sum_u Rbar_u,lb(S_u)
+//         (+ rho |J|_ref sum_u (||S_u - S_u'||^2 / U_u^2 + ||delta_u - delta_u'||^2))
+//   s.t.  per UAV: speed (40a), box (bounds), energy with PI delta (44), liftings (51a, 51b)
+//         per pair a < b, slot i:
+//           (||d'||^2 + 2 d'^T (d - d')) / d_min^2 >= 1,   d = s_a(i) - s_b(i), d' at z
+//         "worst": CRB~_j,model / C_ref - tau <= 0 for every j (objective eta C_ref tau)
+// CRB~_j,model(h) = CRB~_j(h') + grad^T (h - h') + 1/2 (h - h')^T [Hess CRB~_j(h')]_+ (h - h'),
+// where h holds the hovering points of every UAV (each with its own altitude) and CRB~_j sums
+// their information with the earlier stages' and the design prior (SensingBlock). Rbar_u,lb
+// replaces each R_u(n) by its first-order expansion in ||s_u(n) - c_u(n)||^2 (c_u(n): the
+// user's position at slot n), a global under-estimate.
+//
+// Why every SCA step keeps the separation: ||d||^2 is convex, so its first-order expansion at
+// d' is below it everywhere; a point that meets the linearised constraint meets the exact one.
+// The linearised constraint is linear in the waypoints, so the subproblem stays convex, and at
+// d = d' it is the exact constraint: a separated iterate z is feasible for its own subproblem
+// (with the liftings tight), and the whole segment from z to the subproblem's solution is
+// separated (a half-space is convex). Together with the paper's bounds (51a, 51b, the rate
+// bound) the subproblem's feasible set lies inside the exact one, which ScaSolver's contract
+// (problems/nlp/sca_problem.hpp) asks.
+//
+// Supported: the paper's scaling and the weighted objective (the fleet model's only ones:
+// issue 10's plan); the constructor throws std::invalid_argument naming the field for a stage
+// that check_multi_uav_stage refuses or start paths whose sizes do not agree.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "isac/expr/function.hpp"
+#include "isac/problems/model/multi_uav_stage_nlp.hpp"
+#include "isac/problems/nlp/sca_problem.hpp"
+
+namespace isac {
+
+struct MultiUavScaOptions {
+  double proximal = 0.0;      // rho (ScaStageOptions::proximal)
+  bool crb_curvature = true;  // the CRB models' convex curvature (ScaStageOptions)
+};
+
+class MultiUavScaProblem : public ScaProblem {
+ public:
+  // start_paths: one path of n_waypoints per UAV (m), the SCA's initial point.
+  MultiUavScaProblem(const MultiUavStage& stage, const std::vector<std::vector<Vec2>>& start_paths,
+                     MultiUavScaOptions options = {});
+
+  const Nlp& subproblem() const override { return nlp_; }
+  std::vector<double> initial_point() const override { return initial_; }
+  std::vector<double> subproblem_parameters(const std::vector<double>& z) const override {
+    return subproblem_parameter_values(z).values();
+  }
+  double objective(const std::vector<double>& z) const override;
+  // "objective", "crb_m2" (the sum or the worst over targets), "rate_sum_bps" (sum over UAVs),
+  // "crb_m2_<j>", "rate_avg_bps_<u>", "energy_j_<u>", "min_distance_m" (1-based indices).
+  std::map<std::string, double> metrics(const std::vector<double>& z) const override;
+  double violation(const std::vector<double>& z) const override;
+
+  ParameterValues subproblem_parameter_values(const std::vector<double>& z) const;
+
+  // Every UAV's waypoints (m) from a point of the subproblem, and a point for given paths
+  // (delta and xi tight, tau = the worst model value).
+  std::vector<std::vector<Vec2>> waypoints(const std::vector<double>& z) const;
+  std::vector<double> point_of(const std::vector<std::vector<Vec2>>& paths) const;
+  // evaluate_multi_uav_stage of this stage (the exact model: J, feasibility, separation).
+  MultiUavStageMetrics evaluate(const std::vector<std::vector<Vec2>>& paths) const {
+    return evaluate_multi_uav_stage(stage_, paths);
+  }
+  // |J|_ref = eta [sum_j|max_j] CRB~_j + (1 - eta) / (U B) sum_u Rbar_u at the start paths: the
+  // size of the objective's terms (the proximal weight's and the solver's objective scale).
+  double objective_magnitude() const { return magnitude_; }
+  const MultiUavStage& stage() const { return stage_; }
+
+ private:
+  struct Uav {
+    TrajectoryBlock trajectory;
+    VariableBlock delta, xi;
+    ParameterBlock user_track, lin_waypoints, lin_delta;
+  };
+  MultiUavStage stage_;
+  Nlp nlp_;
+  std::vector<Uav> uavs_;
+  SensingBlock sensing_;
+  VariableBlock tau_;  // "worst" only
+  double crb_ref_m2_ = 1.0;
+  ParameterBlock weights_, proximal_block_;
+  std::vector<ParameterBlock> curvature_;  // per target (empty: no curvature terms)
+  ParameterValues fixed_;  // every parameter but the linearisation point and the curvature
+  std::vector<double> initial_;
+  double magnitude_ = 0.0;
+  // Per target, the Hessian of CRB~_j in the hovering points' linearisation parameters (units
+  // of each UAV's U) as a function of all parameters; m of them. Evaluated in the const
+  // subproblem_parameter_values with the Function's own work vector: one problem per thread.
+  mutable std::vector<expr::Function> crb_hessians_;
+  int n_hover_coordinates_ = 0;
+};
+
+}  // namespace isac

@@ -1,0 +1,376 @@
+#include "isac/problems/model/multi_uav_stage_nlp.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+
+#include "isac/problems/model/fleet.hpp"
+#include "isac/problems/model/stage.hpp"
+
+namespace isac {
+
+using expr::Expr;
+
+namespace {
+
+[[noreturn]] void fail(const std::string& what) {
+  throw std::invalid_argument("multi-UAV stage: " + what);
+}
+
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+std::string idx(const std::string& field, std::size_t i) {
+  return field + "[" + std::to_string(i) + "]";
+}
+
+void check_paths(const MultiUavStage& s, const std::vector<std::vector<Vec2>>& paths) {
+  if (paths.size() != s.uavs.size()) {
+    fail("start paths: " + std::to_string(paths.size()) + " given, expected one per UAV (" +
+         std::to_string(s.uavs.size()) + ")");
+  }
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    if (static_cast<int>(paths[i].size()) != s.n_waypoints) {
+      fail("start path of uav[" + std::to_string(i) + "] has " + std::to_string(paths[i].size()) +
+           " waypoints, expected n_waypoints = " + std::to_string(s.n_waypoints));
+    }
+  }
+}
+
+void put(std::string& key, double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%a,", v);
+  key += buf;
+}
+
+// The UAV of a moving user, for the rate formula of isac_model.hpp written once: the rate at
+// (x - ux, y - uy) to a user at the origin is the rate at (x, y) to a user at (ux, uy).
+UavConstants user_at_origin(UavConstants u) {
+  u.user = {0.0, 0.0};
+  return u;
+}
+
+// The user of UAV u at slot i: its track when there are tracks, else UavConstants::user.
+Vec2 user_at(const MultiUavStage& s, std::size_t u, int i) {
+  return s.user_tracks.empty() ? s.uavs[u].user : s.user_tracks[u][static_cast<std::size_t>(i)];
+}
+
+double worst_or_sum(const std::string& objective, const std::vector<double>& crbs) {
+  if (objective == "worst") return *std::max_element(crbs.begin(), crbs.end());
+  double sum = 0.0;
+  for (double c : crbs) sum += c;
+  return sum;
+}
+
+}  // namespace
+
+void check_multi_uav_stage(const MultiUavStage& s) {
+  const std::size_t u = s.uavs.size();
+  if (u == 0) fail("uavs is empty: expected at least one UAV");
+  if (s.starts.size() != u || s.energy_budgets_j.size() != u) {
+    fail("starts and energy_budgets_j must have one entry per UAV (" + std::to_string(u) +
+         "), got " + std::to_string(s.starts.size()) + " and " +
+         std::to_string(s.energy_budgets_j.size()));
+  }
+  for (std::size_t i = 0; i < u; ++i) {
+    if (!(std::isfinite(s.energy_budgets_j[i]) && s.energy_budgets_j[i] > 0.0)) {
+      fail(idx("energy_budgets_j", i) + " = " + num(s.energy_budgets_j[i]) + ": expected > 0");
+    }
+  }
+  if (s.target_estimates.empty()) fail("target_estimates is empty: expected at least one target");
+  if (s.n_waypoints < 1) {
+    fail("n_waypoints = " + std::to_string(s.n_waypoints) + ": expected >= 1");
+  }
+  if (!(s.eta >= 0.0 && s.eta <= 1.0)) fail("eta = " + num(s.eta) + ": expected in [0, 1]");
+  if (!(s.min_separation_m >= 0.0) || !std::isfinite(s.min_separation_m)) {
+    fail("min_separation_m = " + num(s.min_separation_m) + ": expected >= 0");
+  }
+  const std::vector<std::string> objectives = target_objectives();
+  if (std::find(objectives.begin(), objectives.end(), s.target_objective) == objectives.end()) {
+    fail("target_objective = '" + s.target_objective + "': expected sum or worst");
+  }
+  if (!s.earlier_fims.empty() && s.earlier_fims.size() != s.target_estimates.size()) {
+    fail("earlier_fims has " + std::to_string(s.earlier_fims.size()) +
+         " entries, expected none (first stage) or one per target (" +
+         std::to_string(s.target_estimates.size()) + ")");
+  }
+  if (!s.earlier_rate_sums_bps.empty() && s.earlier_rate_sums_bps.size() != u) {
+    fail("earlier_rate_sums_bps has " + std::to_string(s.earlier_rate_sums_bps.size()) +
+         " entries, expected none (first stage) or one per UAV (" + std::to_string(u) + ")");
+  }
+  for (std::size_t i = 0; i < s.earlier_rate_sums_bps.size(); ++i) {
+    if (!(std::isfinite(s.earlier_rate_sums_bps[i]) && s.earlier_rate_sums_bps[i] >= 0.0)) {
+      fail(idx("earlier_rate_sums_bps", i) + " = " + num(s.earlier_rate_sums_bps[i]) +
+           ": expected >= 0");
+    }
+  }
+  if (s.earlier_waypoints < 0) {
+    fail("earlier_waypoints = " + std::to_string(s.earlier_waypoints) + ": expected >= 0");
+  }
+  if (!s.user_tracks.empty()) {
+    if (s.user_tracks.size() != u) {
+      fail("user_tracks has " + std::to_string(s.user_tracks.size()) +
+           " entries, expected none (fixed users) or one per UAV (" + std::to_string(u) + ")");
+    }
+    for (std::size_t i = 0; i < u; ++i) {
+      if (static_cast<int>(s.user_tracks[i].size()) != s.n_waypoints) {
+        fail(idx("user_tracks", i) + " has " + std::to_string(s.user_tracks[i].size()) +
+             " positions, expected n_waypoints = " + std::to_string(s.n_waypoints));
+      }
+    }
+  }
+  if (!s.vstr_mps.empty()) {
+    if (s.vstr_mps.size() != u) {
+      fail("vstr_mps has " + std::to_string(s.vstr_mps.size()) +
+           " entries, expected none (20 m/s) or one per UAV (" + std::to_string(u) + ")");
+    }
+    for (std::size_t i = 0; i < u; ++i) {
+      if (!(s.vstr_mps[i] > 0.0 && s.vstr_mps[i] <= s.uavs[i].vmax_mps)) {
+        fail(idx("vstr_mps", i) + " = " + num(s.vstr_mps[i]) +
+             ": expected in (0, vmax = " + num(s.uavs[i].vmax_mps) + "] m/s");
+      }
+    }
+  }
+}
+
+std::string multi_uav_shape_key(const MultiUavStage& s) {
+  // Appended piece by piece: GCC 12 warns (-Wrestrict, a false positive) on a chain of
+  // operator+ that starts from a literal.
+  std::string key;
+  for (const std::string& part :
+       {std::string("U"), std::to_string(s.uavs.size()), std::string("|T"),
+        std::to_string(s.target_estimates.size()), std::string("|N"), std::to_string(s.n_waypoints),
+        "|" + s.target_objective, std::string(s.min_separation_m > 0.0 ? "|sep|" : "|-|"),
+        std::string(s.user_tracks.empty() ? "fixed|" : "tracks|")}) {
+    key += part;
+  }
+  // Every constant, from the one field list beside the fields (isac_model.hpp), as model_key
+  // does; with user tracks the user of UavConstants is unused by the graph (a stricter key).
+  const auto add = [&key](double v) { put(key, v); };
+  s.scene.for_each_field(add);
+  for (const UavConstants& u : s.uavs) {
+    key += "|";
+    u.for_each_design_field(add);
+  }
+  return key;
+}
+
+MultiUavStageMetrics evaluate_multi_uav_stage(const MultiUavStage& s,
+                                              const std::vector<std::vector<Vec2>>& paths) {
+  check_multi_uav_stage(s);
+  check_paths(s, paths);
+  const SceneConstants& k = s.scene;
+  const std::size_t n_uav = s.uavs.size();
+  const std::vector<int> hovers = hover_indices(s.n_waypoints, k.mu);
+  MultiUavStageMetrics m;
+  double worst = 0.0;
+  for (std::size_t u = 0; u < n_uav; ++u) {
+    const UavConstants& uav = s.uavs[u];
+    const std::vector<Vec2>& w = paths[u];
+    double rate_sum = s.earlier_rate_sums_bps.empty() ? 0.0 : s.earlier_rate_sums_bps[u];
+    for (int i = 0; i < s.n_waypoints; ++i) {
+      UavConstants served = uav;
+      served.user = user_at(s, u, i);
+      rate_sum += rate_bps(k, served, w[i][0], w[i][1]);
+    }
+    m.rate_avg_bps.push_back(rate_sum / static_cast<double>(s.earlier_waypoints + s.n_waypoints));
+    m.energy_j.push_back(path_energy_j(k, uav, s.starts[u], w, static_cast<int>(hovers.size())));
+    worst = std::max(worst, m.energy_j.back() / s.energy_budgets_j[u] - 1.0);
+    double vmax = 0.0;
+    Vec2 prev = s.starts[u];
+    for (const Vec2& p : w) {
+      const double speed = std::hypot(p[0] - prev[0], p[1] - prev[1]) / k.flight_s;
+      vmax = std::max(vmax, speed);
+      worst = std::max({worst, speed / uav.vmax_mps - 1.0, -p[0] / k.lx, p[0] / k.lx - 1.0,
+                        -p[1] / k.ly, p[1] / k.ly - 1.0});
+      prev = p;
+    }
+    m.max_speed_mps.push_back(vmax);
+  }
+  for (std::size_t j = 0; j < s.target_estimates.size(); ++j) {
+    // In the order of SensingBlock::fim: the earlier FIM with prior, then every UAV's points.
+    Fim<double> f =
+        with_design_prior(k, s.earlier_fims.empty() ? Fim<double>{} : s.earlier_fims[j]);
+    for (std::size_t u = 0; u < n_uav; ++u) {
+      for (int i : hovers) {
+        f += fim_of_hover_point(k, s.uavs[u], paths[u][i][0], paths[u][i][1],
+                                s.target_estimates[j][0], s.target_estimates[j][1]);
+      }
+    }
+    m.crb_m2.push_back(crb_of_fim(f));
+  }
+  m.min_distance_m = kInfinity;
+  for (std::size_t a = 0; a < n_uav; ++a) {
+    for (std::size_t b = a + 1; b < n_uav; ++b) {
+      for (int i = 0; i < s.n_waypoints; ++i) {
+        m.min_distance_m = std::min(m.min_distance_m, std::hypot(paths[a][i][0] - paths[b][i][0],
+                                                                 paths[a][i][1] - paths[b][i][1]));
+      }
+    }
+  }
+  if (s.min_separation_m > 0.0 && n_uav > 1) {
+    m.separation_violation = 1.0 - m.min_distance_m / s.min_separation_m;
+    worst = std::max(worst, m.separation_violation);
+  }
+  double rates = 0.0;
+  for (double r : m.rate_avg_bps) rates += r;
+  const FleetObjectiveWeights w = objective_weights(s);
+  m.objective = w.crb * worst_or_sum(s.target_objective, m.crb_m2) - w.rate * rates;
+  m.max_relative_violation = std::isfinite(m.objective) ? worst : kInfinity;
+  m.feasible = m.max_relative_violation <= kFeasibilityTolerance;
+  return m;
+}
+
+FleetObjectiveWeights objective_weights(const MultiUavStage& s) {
+  const double n_uavs = static_cast<double>(std::max<std::size_t>(s.uavs.size(), 1));
+  return {s.eta, (1.0 - s.eta) / (n_uavs * s.scene.bandwidth_hz)};
+}
+
+MultiUavStageNlp::MultiUavStageNlp(const MultiUavStage& stage,
+                                   const std::vector<std::vector<Vec2>>& start_paths,
+                                   const std::string& name)
+    : stage_(stage), shape_(multi_uav_shape_key(stage)), nlp_(name) {
+  check_multi_uav_stage(stage);
+  check_paths(stage, start_paths);
+  const std::size_t n_uav = stage.uavs.size();
+  const int n = stage.n_waypoints;
+  for (std::size_t u = 0; u < n_uav; ++u) {
+    // One UAV keeps the single-UAV names; several are prefixed uav0., uav1., ... (0-based, as
+    // the scenario's uav[0], uav[1] and result.json's uavs, so isac check's rows name them alike)
+    const std::string prefix = n_uav == 1 ? "" : "uav" + std::to_string(u) + ".";
+    uavs_.push_back(TrajectoryBlock::add(nlp_, stage.scene, stage.uavs[u], start_paths[u], prefix));
+  }
+  const int n_targets = static_cast<int>(stage.target_estimates.size());
+  sensing_ = SensingBlock::add(nlp_, stage.scene, n_targets);
+  weights_ = nlp_.add_parameters("weights", {"weight_crb", "weight_rate"}, {0.0, 0.0});
+  const std::vector<Expr> w = nlp_.expr(weights_);
+
+  std::vector<HoverPoints> hovers;
+  for (const TrajectoryBlock& t : uavs_) hovers.push_back(t.hovers());
+  std::vector<Expr> crbs, rates;
+  for (int j = 0; j < n_targets; ++j) crbs.push_back(sensing_.crb(j, hovers));
+  for (std::size_t u = 0; u < n_uav; ++u) {
+    const TrajectoryBlock& t = uavs_[u];
+    if (stage.user_tracks.empty()) {
+      rates.push_back(t.rate_avg());
+      continue;
+    }
+    // A moving user: its position at each slot is a parameter (user_x1, user_y1, ...).
+    std::vector<std::string> names;
+    for (int i = 1; i <= n; ++i) {
+      names.push_back(t.prefix() + "user_x" + std::to_string(i));
+      names.push_back(t.prefix() + "user_y" + std::to_string(i));
+    }
+    tracks_.push_back(nlp_.add_parameters(t.prefix() + "user_track", names,
+                                          std::vector<double>(names.size(), 0.0)));
+    const std::vector<Expr> track = nlp_.expr(tracks_.back());
+    const UavConstants at_origin = user_at_origin(t.uav());
+    std::vector<Expr> slot_rates;
+    for (int i = 0; i < n; ++i) {
+      slot_rates.push_back(
+          rate_bps(stage.scene, at_origin, t.x(i) - track[2 * i], t.y(i) - track[2 * i + 1]));
+    }
+    rates.push_back(t.rate_avg_of(slot_rates));
+  }
+  Expr sensing_term;
+  if (stage.target_objective == "worst") {
+    worst_ = nlp_.add_variables("worst_crb", {{"worst_crb", 0.0, kInfinity, 0.0}});
+    sensing_term = nlp_.expr(*worst_)[0];
+  } else {
+    sensing_term = expr::sum(crbs);
+  }
+  nlp_.minimize(w[0] * sensing_term - w[1] * expr::sum(rates));
+  for (const TrajectoryBlock& t : uavs_) {
+    t.add_speed_limits(nlp_);
+    t.add_energy_limit(nlp_);
+  }
+  if (worst_) {
+    for (int j = 0; j < n_targets; ++j) {
+      nlp_.add_constraint(crbs[j] - sensing_term, -kInfinity, 0.0,
+                          "worst_crb_" + std::to_string(j + 1));
+    }
+  }
+  if (stage.min_separation_m > 0.0 && n_uav > 1) {
+    separation_ = nlp_.add_parameters("min_separation", {"inverse_min_separation_sq"}, {0.0});
+    const Expr inv_d_sq = nlp_.expr(separation_)[0];
+    for (std::size_t a = 0; a < n_uav; ++a) {
+      for (std::size_t b = a + 1; b < n_uav; ++b) {
+        for (int i = 0; i < n; ++i) {
+          const Expr dx = uavs_[a].x(i) - uavs_[b].x(i), dy = uavs_[a].y(i) - uavs_[b].y(i);
+          nlp_.add_constraint((dx * dx + dy * dy) * inv_d_sq, 1.0, kInfinity,
+                              "separation_" + std::to_string(a + 1) + "_" + std::to_string(b + 1) +
+                                  "_" + std::to_string(i + 1));
+        }
+      }
+    }
+  }
+  nlp_.set_parameter_values(parameters(stage));
+  nlp_.x_start() = variables(start_paths, stage);
+}
+
+ParameterValues MultiUavStageNlp::parameters(const MultiUavStage& stage) const {
+  check_multi_uav_stage(stage);
+  const std::string shape = multi_uav_shape_key(stage);
+  if (shape != shape_) {
+    fail(
+        "parameters: the stage's shape (U, T, N, constants, objective, separation, tracks) "
+        "differs from this NLP's: " +
+        shape + " vs " + shape_);
+  }
+  ParameterValues p = nlp_.parameter_values();
+  for (std::size_t u = 0; u < uavs_.size(); ++u) {
+    uavs_[u].set(p, stage.starts[u], stage.energy_budgets_j[u],
+                 stage.earlier_rate_sums_bps.empty() ? 0.0 : stage.earlier_rate_sums_bps[u],
+                 stage.earlier_waypoints);
+  }
+  for (int j = 0; j < sensing_.n_targets(); ++j) {
+    const Fim<double> earlier = stage.earlier_fims.empty()
+                                    ? Fim<double>{}
+                                    : stage.earlier_fims[static_cast<std::size_t>(j)];
+    sensing_.set(p, j, stage.target_estimates[static_cast<std::size_t>(j)],
+                 with_design_prior(stage.scene, earlier));
+  }
+  const FleetObjectiveWeights w = objective_weights(stage);
+  p.set(weights_, {w.crb, w.rate});
+  if (!separation_.name.empty()) {
+    p.set(separation_, {1.0 / (stage.min_separation_m * stage.min_separation_m)});
+  }
+  for (std::size_t u = 0; u < tracks_.size(); ++u) {
+    std::vector<double> v;
+    for (const Vec2& q : stage.user_tracks[u]) v.push_back(q[0]), v.push_back(q[1]);
+    p.set(tracks_[u], v);
+  }
+  return p;
+}
+
+std::vector<std::vector<Vec2>> MultiUavStageNlp::waypoints(const std::vector<double>& x) const {
+  std::vector<std::vector<Vec2>> w;
+  for (const TrajectoryBlock& t : uavs_) w.push_back(t.waypoints(x));
+  return w;
+}
+
+std::vector<double> MultiUavStageNlp::variables(const std::vector<std::vector<Vec2>>& paths) const {
+  return variables(paths, stage_);
+}
+
+std::vector<double> MultiUavStageNlp::variables(const std::vector<std::vector<Vec2>>& paths,
+                                                const MultiUavStage& stage) const {
+  if (paths.size() != uavs_.size()) {
+    fail("variables: " + std::to_string(paths.size()) + " paths, expected one per UAV (" +
+         std::to_string(uavs_.size()) + ")");
+  }
+  std::vector<double> x(static_cast<std::size_t>(nlp_.n_variables()));
+  for (std::size_t u = 0; u < uavs_.size(); ++u) uavs_[u].store(paths[u], x);
+  if (worst_) {
+    const std::vector<double> crbs = evaluate_multi_uav_stage(stage, paths).crb_m2;
+    worst_->of(x)[0] = *std::max_element(crbs.begin(), crbs.end());
+  }
+  return x;
+}
+
+}  // namespace isac

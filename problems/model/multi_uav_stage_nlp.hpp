@@ -1,0 +1,142 @@
+// One stage of several UAVs (issue 10) as one exact NLP: U trajectory blocks, one shared
+// sensing block over T targets (docs/MULTI_UAV.md, "The model").
+//
+//   target_objective "sum":
+//     min   w_crb sum_j CRB~_j(S_1..S_U) - w_rate sum_u Rbar_u(S_u)
+//   target_objective "worst" (epigraph variable t, the block "worst_crb", m^2):
+//     min   w_crb t - w_rate sum_u Rbar_u(S_u)    s.t.  CRB~_j(S_1..S_U) - t <= 0 for every j
+//   s.t.  per UAV u: speed_1..N, energy (TrajectoryBlock::add_speed_limits / add_energy_limit),
+//         box as bounds
+//         per pair a < b and slot i: ||s_a(i) - s_b(i)||^2 / d_min^2 >= 1  (min_separation_m > 0)
+// with w_crb = eta, w_rate = (1 - eta) / (U B) (objective_weights): the rate term is the mean
+// over the UAVs of their running mean rates, so that eta weighs the same two quantities for
+// any number of UAVs (with the sum, a second UAV doubled the rate's weight and a fleet's
+// design at eta leaned to communication: docs/MULTI_UAV.md). U = 1 is the paper scaling, the
+// only one for a fleet.
+// CRB~_j sums the hovering points of every UAV about target j (SensingBlock) with the earlier
+// FIM of target j and the design prior. Rbar_u is UAV u's running mean rate to the user it
+// serves, over its earlier waypoints and this stage's; with user_tracks the rate at slot i
+// uses the user's position at slot i. A user served by several UAVs receives the sum of their
+// rates (each UAV its own channel), so sum_u Rbar_u is also what the users receive.
+//
+// Everything except the waypoints (and t) is a parameter: starts, budgets, target estimates,
+// earlier FIMs, earlier rate sums and counts, the weights, 1 / d_min^2 and the user tracks.
+// One compiled NLP therefore serves every stage of the same shape (shape_key): a new stage
+// only changes parameter values (parameters()). With U = 1, T = 1, no tracks and "sum" the
+// objective and constraints are the single-UAV direct NLP's with the paper scaling
+// (tests/multi_uav_stage_test.cpp).
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "isac/problems/model/sensing_block.hpp"
+#include "isac/problems/model/trajectory_block.hpp"
+#include "isac/problems/nlp/nlp.hpp"
+
+namespace isac {
+
+struct MultiUavStage {
+  SceneConstants scene;
+  std::vector<UavConstants> uavs;        // UavConstants::user: the user it serves (fixed user)
+  std::vector<Vec2> starts;              // s_u(0), m, one per UAV
+  std::vector<double> energy_budgets_j;  // E_u, J, one per UAV
+  std::vector<Vec2> target_estimates;    // m, one per target
+  int n_waypoints = 0;
+  double eta = 0.5;
+  double min_separation_m = 0.0;  // 0: no separation constraint
+  // "sum": eta sum_j CRB~_j; "worst": eta max_j CRB~_j (an epigraph variable).
+  std::string target_objective = "sum";
+  // Earlier stages (empty: the first stage). Per target: the FIM of every UAV's earlier
+  // hovering points at its estimate, without the design prior (the NLP adds it). Per UAV: the
+  // sum of R(n) over its earlier waypoints, bit/s. Every UAV flew earlier_waypoints before.
+  std::vector<Fim<double>> earlier_fims;
+  std::vector<double> earlier_rate_sums_bps;
+  int earlier_waypoints = 0;
+  // Moving users (optional): per UAV, its user's position at each of the stage's n_waypoints
+  // slots, m (problems/model/fleet.hpp user_position_at). Empty: every user at UavConstants::user.
+  std::vector<std::vector<Vec2>> user_tracks;
+  // Per UAV, the speed of its straight start path (problems/model/fleet_paths.hpp), m/s. Empty:
+  // StageSetup's default (20 m/s) for every UAV.
+  std::vector<double> vstr_mps;
+};
+
+// The weights of the objective above, the one definition every formulation and evaluation
+// uses: crb = eta, rate = (1 - eta) / (U B), 1/(bit/s).
+struct FleetObjectiveWeights {
+  double crb = 0.0;
+  double rate = 0.0;
+};
+FleetObjectiveWeights objective_weights(const MultiUavStage& stage);
+
+// Throws std::invalid_argument naming the field, its value and what is allowed, for a stage
+// whose sizes or values do not fit (uavs empty, one entry per UAV / target / slot, eta in
+// [0, 1], min_separation_m >= 0, target_objective "sum" | "worst", ...).
+void check_multi_uav_stage(const MultiUavStage& stage);
+
+// What a compiled MultiUavStageNlp depends on beyond its parameters: U, T, N, every constant of
+// the scene and of each UAV (exact, hexadecimal), the target objective, whether there is a
+// separation constraint and whether there are user tracks. Equal keys: one compiled NLP
+// serves both stages (set parameters(stage)).
+std::string multi_uav_shape_key(const MultiUavStage& stage);
+
+// The stage under the exact model (P(V) without smoothing), at the design target estimates.
+struct MultiUavStageMetrics {
+  double objective = 0.0;             // J as above (t = the largest CRB~ for "worst")
+  std::vector<double> crb_m2;         // per target: CRB~ with earlier stages and prior, m^2
+  std::vector<double> rate_avg_bps;   // per UAV: Rbar, bit/s
+  std::vector<double> energy_j;       // per UAV: this stage's exact energy, J
+  std::vector<double> max_speed_mps;  // per UAV
+  double min_distance_m = 0.0;        // least distance of two UAVs over the slots (inf: U = 1)
+  // Of speed, box and energy of every UAV and of the separation (0 when feasible); relative:
+  // v / Vmax - 1, E / E_u - 1, 1 - d / d_min, the box relative to the area.
+  double max_relative_violation = 0.0;
+  double separation_violation = 0.0;  // 1 - min_distance / d_min (<= 0 when kept)
+  bool feasible = false;              // violation <= kFeasibilityTolerance
+};
+
+MultiUavStageMetrics evaluate_multi_uav_stage(const MultiUavStage& stage,
+                                              const std::vector<std::vector<Vec2>>& paths);
+
+class MultiUavStageNlp {
+ public:
+  // start_paths: one path of n_waypoints per UAV (m). Throws std::invalid_argument naming the
+  // field when the stage does not pass check_multi_uav_stage or the paths' sizes do not agree.
+  // `name`: the Nlp's (the problem set names its entries' NLPs after the entry).
+  MultiUavStageNlp(const MultiUavStage& stage, const std::vector<std::vector<Vec2>>& start_paths,
+                   const std::string& name = "multi_uav_P2");
+
+  const Nlp& nlp() const { return nlp_; }
+  const std::vector<TrajectoryBlock>& trajectories() const { return uavs_; }
+  const SensingBlock& sensing() const { return sensing_; }
+  // The epigraph variable t of "worst" (none for "sum").
+  const std::optional<VariableBlock>& worst_crb_block() const { return worst_; }
+  const ParameterBlock& weights_block() const { return weights_; }
+  // Per UAV, its user's positions per slot (only with user tracks).
+  const std::vector<ParameterBlock>& user_track_blocks() const { return tracks_; }
+
+  // The parameter values of `stage` (by handle), which must have this NLP's shape (throws
+  // std::invalid_argument naming the difference otherwise): CompiledNlp::set_parameters.
+  ParameterValues parameters(const MultiUavStage& stage) const;
+
+  // Waypoints of every UAV (m) from a variable vector, and back. `variables` sets t of "worst"
+  // to the largest CRB~ of `paths` for `stage` (the constructor's stage when not given), so
+  // the start point is feasible for the epigraph constraints.
+  std::vector<std::vector<Vec2>> waypoints(const std::vector<double>& x) const;
+  std::vector<double> variables(const std::vector<std::vector<Vec2>>& paths) const;
+  std::vector<double> variables(const std::vector<std::vector<Vec2>>& paths,
+                                const MultiUavStage& stage) const;
+
+ private:
+  MultiUavStage stage_;
+  std::string shape_;
+  Nlp nlp_;
+  std::vector<TrajectoryBlock> uavs_;
+  SensingBlock sensing_;
+  std::optional<VariableBlock> worst_;
+  ParameterBlock weights_, separation_;
+  std::vector<ParameterBlock> tracks_;
+};
+
+}  // namespace isac

@@ -1,0 +1,54 @@
+// SensingBlock: the targets of a scene in an Nlp, shared by every UAV that senses them.
+//
+// For each target j the block holds, as parameters, the position estimate used in design and
+// the FIM of all earlier hovering points at it (with the design prior of clarification 10);
+// `fim(j, hovers)` adds the information of any hovering points, of any number of trajectory
+// blocks (each with its own UAV's altitude), and `crb(j, hovers)` is CRB~ = tr(F^-1) of the
+// sum, eq. (28), m^2. Every UAV's points about a target add up in one FIM: that is what
+// several UAVs sensing one target means (eqs. 22-25 summed over UAVs).
+//
+// Blocks added (names carry the prefix given to `add`; with one target "target" and
+// "earlier_fim", with several "target1", "earlier_fim1", ...):
+//   target       the estimate (target_x, target_y), m
+//   earlier_fim  a, b, c, det of the earlier FIM [a c; c b] (det = a b - c^2), 1/m^2, 1/m^4
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "isac/expr/expr.hpp"
+#include "isac/problems/model/isac_model.hpp"
+#include "isac/problems/model/trajectory_block.hpp"
+#include "isac/problems/nlp/nlp.hpp"
+
+namespace isac {
+
+class SensingBlock {
+ public:
+  static SensingBlock add(Nlp& nlp, const SceneConstants& scene, int n_targets = 1,
+                          const std::string& prefix = "");
+
+  int n_targets() const { return static_cast<int>(targets_.size()); }
+  const expr::Expr& target_x(int j) const { return tx_[j]; }
+  const expr::Expr& target_y(int j) const { return ty_[j]; }
+  // The earlier FIM of target j plus that of every hovering point in `hovers`.
+  Fim<expr::Expr> fim(int j, const std::vector<HoverPoints>& hovers) const;
+  expr::Expr crb(int j, const std::vector<HoverPoints>& hovers) const;
+
+  // Parameter values of target j: its estimate (m) and the earlier FIM at it, which the caller
+  // passes with the design prior already added (with_design_prior(scene, fim of the earlier
+  // hovering points); nothing adds it here). Throws std::invalid_argument for a j outside
+  // 0 .. n_targets() - 1.
+  void set(ParameterValues& p, int j, const Vec2& estimate, const Fim<double>& earlier) const;
+
+  const ParameterBlock& target_block(int j) const { return targets_[j]; }
+  const ParameterBlock& earlier_fim_block(int j) const { return earlier_[j]; }
+
+ private:
+  SceneConstants scene_;
+  std::vector<ParameterBlock> targets_, earlier_;
+  std::vector<expr::Expr> tx_, ty_;
+  std::vector<Fim<expr::Expr>> earlier_fim_;
+};
+
+}  // namespace isac

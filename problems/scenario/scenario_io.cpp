@@ -1,0 +1,1492 @@
+#include "isac/problems/scenario/scenario_io.hpp"
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <array>
+#include <cerrno>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <optional>
+#include <sstream>
+#include <variant>
+
+#include "isac/problems/model/fleet.hpp"
+#include "isac/problems/model/propulsion.hpp"
+#include "isac/problems/model/stage.hpp"
+#include "isac/support/printable.hpp"
+
+namespace isac {
+namespace {
+
+// A pointer to the field a key names; the variant's alternative is the key's kind
+// (number, integer, point, string).
+using FieldRef = std::variant<double*, int*, Vec2*, std::string*>;
+
+// Where a key's field lives, as a captureless accessor of its record. A scenario key is a field
+// of the Scenario; a uav key a field of one UAV, read from [uav] or from each [[uav]] element
+// under the same name; the others exist in array elements only ([[uav]]'s user, [[user]],
+// [[target]]).
+using ScenarioAccess = FieldRef (*)(Scenario&);
+using UavAccess = FieldRef (*)(UavParams&);
+using FleetUavAccess = FieldRef (*)(FleetUavParams&);
+using UserAccess = FieldRef (*)(UserParams&);
+using TargetAccess = FieldRef (*)(TargetParams&);
+using Access = std::variant<ScenarioAccess, UavAccess, FleetUavAccess, UserAccess, TargetAccess>;
+
+// The arrays of tables (scenario.hpp FleetParams); `none`: a key outside them.
+enum class Array { none, uav, user, target };
+constexpr std::array<Array, 3> kArrays = {Array::uav, Array::user, Array::target};
+
+// The check validate_scenario applies to one key on its own (cross-key checks are separate).
+enum class Rule {
+  finite,
+  positive,
+  nonnegative,
+  unit_interval,
+  at_least_one,
+  two_or_three,  // an integer exponent: 2 or 3 (its range [2, 3])
+  in_area,
+  choice,
+  choice_list,  // a comma-separated list of distinct choices, at least one
+  // A name whose list lives in a layer above the scenarios (design.solver: the solver catalog
+  // of solvers/solver_catalog.hpp, which check_design_solver applies): here only its form.
+  name
+};
+
+constexpr double kNoMax = std::numeric_limits<double>::infinity();
+
+struct KeyInfo {
+  std::string_view name;  // "section.key"; an element key "array.key" ("user.position")
+  Access field;
+  Rule rule;
+  // Upper limit of a number or integer key (kNoMax: none); with the rule's lower limit it is the
+  // key's documented range (docs/CLI.md "Ranges and budgets"). The limits keep every derived
+  // quantity finite; the run's time and memory are bounded by the waypoint budgets
+  // (kMaxMissionWaypoints, kMaxDesignWaypoints), checked in validate_scenario.
+  double max;
+  std::string_view description;
+  std::vector<std::string_view> choices = {};  // allowed values of a Rule::choice string
+  // An element key every element must give (a user's position); the others default.
+  bool required = false;
+  // A single-UAV key that an array replaces, named by the element key that takes its place
+  // ("user.position" for scene.user): when that array has elements the key is not used, and
+  // giving it is an error (docs/CLI.md "Several UAVs").
+  std::string_view replaced_by = {};
+};
+
+// A captureless accessor per key keeps the table a plain list; reads and writes share it.
+#define ISAC_FIELD(member) +[](Scenario& s) -> FieldRef { return &s.member; }
+#define ISAC_UAV(member) +[](UavParams& u) -> FieldRef { return &u.member; }
+#define ISAC_ELEMENT(Record, member) +[](Record& e) -> FieldRef { return &e.member; }
+
+// The one key table (MODEL.md "Scenario keys"), in the order of that table.
+const std::vector<KeyInfo>& key_table() {
+  static const std::vector<KeyInfo> table = {
+      {"channel.alpha0_db", ISAC_FIELD(channel.alpha0_db), Rule::finite, 300,
+       "comm reference channel gain at 1 m, dB"},
+      {"channel.beta0_db", ISAC_FIELD(channel.beta0_db), Rule::finite, 300,
+       "radar reference channel gain at 1 m, dB"},
+      {"channel.n0_dbm_per_hz", ISAC_FIELD(channel.n0_dbm_per_hz), Rule::finite, 300,
+       "noise power spectral density N0, dBm/Hz; sigma0^2 = N0 B"},
+      {"channel.bandwidth_hz", ISAC_FIELD(channel.bandwidth_hz), Rule::positive, 1e12,
+       "bandwidth B, Hz"},
+      {"channel.power_dbm", ISAC_FIELD(channel.power_dbm), Rule::finite, 300,
+       "transmit power P, dBm"},
+      {"channel.processing_gain", ISAC_FIELD(channel.processing_gain), Rule::positive, 1e6,
+       "radar processing gain Gp as a fraction of B"},
+      {"channel.a", ISAC_FIELD(channel.a), Rule::positive, 1e12,
+       "range-noise constant a of eq. 19"},
+      {"uav.altitude_m", ISAC_UAV(altitude_m), Rule::positive, 1e5, "flight altitude H, m"},
+      {"uav.vmax_mps", ISAC_UAV(vmax_mps), Rule::positive, 1e4, "maximum speed Vmax, m/s"},
+      {"uav.flight_s", ISAC_UAV(flight_s), Rule::positive, 1e5,
+       "flight time Tf between waypoints, s"},
+      {"uav.hover_s", ISAC_UAV(hover_s), Rule::positive, 1e5,
+       "hover time Th at a hovering point, s"},
+      {"uav.vstr_mps", ISAC_UAV(vstr_mps), Rule::positive, 1e4,
+       "speed Vstr of the straight initial path, m/s (<= Vmax)"},
+      {"uav.mu", ISAC_UAV(mu), Rule::at_least_one, kMaxDesignWaypoints,
+       "every mu-th waypoint is a hovering point"},
+      {"uav.base", ISAC_UAV(base), Rule::in_area, kNoMax, "charging base b [x, y], m"},
+      {"uav.energy_j", ISAC_UAV(energy_j), Rule::positive, 1e9, "mission energy E_tot, J"},
+      {"uav.power.p0", ISAC_UAV(power.p0), Rule::positive, 1e6,
+       "blade profile power in hover P0, W"},
+      {"uav.power.pi", ISAC_UAV(power.pi), Rule::positive, 1e6, "induced power in hover PI, W"},
+      {"uav.power.utip", ISAC_UAV(power.utip), Rule::positive, 1e6,
+       "rotor blade tip speed Utip, m/s"},
+      {"uav.power.v0", ISAC_UAV(power.v0), Rule::positive, 1e6,
+       "mean rotor induced velocity in hover v0, m/s"},
+      {"uav.power.d0", ISAC_UAV(power.d0), Rule::positive, 1e6, "fuselage drag ratio D0"},
+      {"uav.power.rho", ISAC_UAV(power.rho), Rule::positive, 1e6, "air density rho, kg/m^3"},
+      {"uav.power.s", ISAC_UAV(power.s), Rule::positive, 1e6,
+       "rotor solidity s (dimensionless, clarification 1)"},
+      {"uav.power.a", ISAC_UAV(power.a), Rule::positive, 1e6, "rotor disc area A, m^2"},
+      {"uav.power.parasite_exponent", ISAC_UAV(power.parasite_exponent), Rule::two_or_three, 3,
+       "speed exponent e of the parasite power 0.5 D0 rho s A V^e: 3 (eq. 29) or 2"},
+      {"area.lx_m", ISAC_FIELD(area.lx_m), Rule::positive, 2e4, "area size Lx, m"},
+      {"area.ly_m", ISAC_FIELD(area.ly_m), Rule::positive, 2e4, "area size Ly, m"},
+      {"scene.user",
+       ISAC_FIELD(scene.user),
+       Rule::in_area,
+       kNoMax,
+       "communication user c [x, y], m",
+       {},
+       false,
+       "user.position"},
+      {"scene.target",
+       ISAC_FIELD(scene.target),
+       Rule::in_area,
+       kNoMax,
+       "true target t [x, y], m (evaluation only)",
+       {},
+       false,
+       "target.position"},
+      {"scene.target_guess",
+       ISAC_FIELD(scene.target_guess),
+       Rule::in_area,
+       kNoMax,
+       "initial target estimate [x, y], m (design)",
+       {},
+       false,
+       "target.guess"},
+      {"design.eta", ISAC_FIELD(design.eta), Rule::unit_interval, 1,
+       "weight of the CRB in the objective, [0, 1]"},
+      {"design.n_stage", ISAC_FIELD(design.n_stage), Rule::at_least_one, kMaxDesignWaypoints,
+       "waypoints per stage N_stg (>= mu)"},
+      {"design.method",
+       ISAC_FIELD(design.method),
+       Rule::choice,
+       kNoMax,
+       "stage solver: SCA (Section IV), the direct NLP, or SCA then direct",
+       {"sca", "direct", "sca+direct"}},
+      {"design.scaling", ISAC_FIELD(design.scaling), Rule::choice, kNoMax,
+       "weighted objective's scaling (clarification 3; log: eta ln CRB~ - (1 - eta) ln Rbar)",
+       [] {
+         std::vector<std::string_view> choices;
+         for (const std::string& c : objective_scalings()) choices.emplace_back(c);
+         return choices;
+       }()},
+      {"design.objective", ISAC_FIELD(design.objective), Rule::choice, kNoMax,
+       "what a stage design optimises: the weighted objective, min CRB~ under a mean-rate "
+       "floor, or max mean rate under a CRB~ cap (mission: running whole-mission values; a stage "
+       "out of reach is clipped)",
+       [] {
+         std::vector<std::string_view> choices;
+         for (const std::string& c : design_objectives()) choices.emplace_back(c);
+         return choices;
+       }()},
+      {"design.rate_floor_bps", ISAC_FIELD(design.rate_floor_bps), Rule::nonnegative, 1e13,
+       "rate-floor: least mean rate Rbar, bit/s"},
+      {"design.rate_floor_fraction", ISAC_FIELD(design.rate_floor_fraction), Rule::unit_interval, 1,
+       "rate-floor: when > 0, each stage's floor is this fraction of its comm-only design's "
+       "running mean rate (design.rate_floor_bps ignored); 0: the fixed floor"},
+      {"design.crb_cap_m2", ISAC_FIELD(design.crb_cap_m2), Rule::positive, 1e12,
+       "crb-cap: largest CRB~ at the design estimate, m^2"},
+      {"design.starts", ISAC_FIELD(design.starts), Rule::choice_list, kNoMax,
+       "multistart: start families tried per stage design, comma-separated (the best is kept), "
+       "or auto (direct: straight,user; sca, sca+direct: straight)",
+       [] {
+         std::vector<std::string_view> choices{"auto"};
+         for (const std::string& f : start_families()) choices.emplace_back(f);
+         return choices;
+       }()},
+      {"design.solver", ISAC_FIELD(design.solver), Rule::name, kNoMax,
+       "NLP solver of the stage methods (isac solvers lists them)"},
+      {"design.min_separation_m", ISAC_FIELD(design.min_separation_m), Rule::nonnegative, 1e5,
+       "several UAVs: least distance between any two at every time slot, m (0: none; the "
+       "bases too)"},
+      {"design.target_objective", ISAC_FIELD(design.target_objective), Rule::choice, kNoMax,
+       "several targets: minimise the sum of their CRB~ or the worst (largest) one",
+       [] {
+         static const std::vector<std::string> names = target_objectives();  // outlives the views
+         std::vector<std::string_view> choices;
+         for (const std::string& c : names) choices.emplace_back(c);
+         return choices;
+       }()},
+      {"estimation.runs", ISAC_FIELD(estimation.runs), Rule::at_least_one, kMaxRuns,
+       "Monte Carlo runs"},
+      {"estimation.seed", ISAC_FIELD(estimation.seed), Rule::nonnegative, kNoMax, "RNG seed"},
+      // The keys of array elements only; [[uav]] also takes every uav key above.
+      {"uav.user", ISAC_ELEMENT(FleetUavParams, user), Rule::nonnegative, kMaxFleetElements - 1,
+       "[[uav]]: the user this UAV serves, 0-based into the users"},
+      {"user.position",
+       ISAC_ELEMENT(UserParams, position),
+       Rule::in_area,
+       kNoMax,
+       "[[user]]: position [x, y] at mission time 0, m",
+       {},
+       true},
+      {"user.velocity_mps", ISAC_ELEMENT(UserParams, velocity_mps), Rule::finite, kNoMax,
+       "[[user]]: velocity [vx, vy], m/s: at position + velocity t, held in the area"},
+      {"target.position",
+       ISAC_ELEMENT(TargetParams, position),
+       Rule::in_area,
+       kNoMax,
+       "[[target]]: true position [x, y], m (evaluation only)",
+       {},
+       true},
+      {"target.guess",
+       ISAC_ELEMENT(TargetParams, guess),
+       Rule::in_area,
+       kNoMax,
+       "[[target]]: initial estimate [x, y], m (design)",
+       {},
+       true},
+  };
+  return table;
+}
+
+#undef ISAC_FIELD
+#undef ISAC_UAV
+#undef ISAC_ELEMENT
+
+template <class... F>
+struct Overloaded : F... {
+  using F::operator()...;
+};
+template <class... F>
+Overloaded(F...) -> Overloaded<F...>;
+
+// ---------------------------------------------------------------------------------------------
+// Records: which array a key belongs to, and the field one key names in one scenario.
+
+Array array_of(const KeyInfo& key) {
+  return std::visit(
+      Overloaded{[](ScenarioAccess) { return Array::none; }, [](UavAccess) { return Array::uav; },
+                 [](FleetUavAccess) { return Array::uav; }, [](UserAccess) { return Array::user; },
+                 [](TargetAccess) { return Array::target; }},
+      key.field);
+}
+
+// A key of the scenario's sections, [uav] included; the others are element keys only.
+bool section_key(const KeyInfo& key) {
+  return std::holds_alternative<ScenarioAccess>(key.field) ||
+         std::holds_alternative<UavAccess>(key.field);
+}
+
+// A key of the elements of array `a`: every uav key for [[uav]].
+bool element_key(const KeyInfo& key, Array a) { return a != Array::none && array_of(key) == a; }
+
+std::string_view array_name(Array a) {
+  switch (a) {
+    case Array::uav:
+      return "uav";
+    case Array::user:
+      return "user";
+    case Array::target:
+      return "target";
+    case Array::none:
+      break;
+  }
+  return "";
+}
+
+std::optional<Array> array_named(std::string_view name) {
+  for (const Array a : kArrays)
+    if (array_name(a) == name) return a;
+  return std::nullopt;
+}
+
+std::size_t array_size(const Scenario& s, Array a) {
+  switch (a) {
+    case Array::uav:
+      return s.fleet.uavs.size();
+    case Array::user:
+      return s.fleet.users.size();
+    case Array::target:
+      return s.fleet.targets.size();
+    case Array::none:
+      break;
+  }
+  return 0;
+}
+
+// An element key's name inside its element: "power.p0" for uav.power.p0.
+std::string_view element_tail(const KeyInfo& key) {
+  return key.name.substr(key.name.find('.') + 1);
+}
+
+// One field of one scenario: a key, and for a field of an array element its index (0-based).
+// A uav key without an element is the [uav] section's.
+struct KeyRef {
+  const KeyInfo* key = nullptr;
+  std::optional<std::size_t> element;
+
+  // "uav[1].energy_j", or the key's own name outside the arrays.
+  std::string name() const {
+    if (!element) return std::string(key->name);
+    return fmt::format("{}[{}].{}", array_name(array_of(*key)), *element, element_tail(*key));
+  }
+};
+
+FieldRef field_of(const KeyRef& ref, Scenario& s) {
+  // The element exists: every KeyRef is made for an index inside its array.
+  const std::size_t i = ref.element.value_or(0);
+  return std::visit(
+      Overloaded{[&](ScenarioAccess f) { return f(s); },
+                 [&](UavAccess f) { return ref.element ? f(s.fleet.uavs.at(i)) : f(s.uav); },
+                 [&](FleetUavAccess f) { return f(s.fleet.uavs.at(i)); },
+                 [&](UserAccess f) { return f(s.fleet.users.at(i)); },
+                 [&](TargetAccess f) { return f(s.fleet.targets.at(i)); }},
+      ref.key->field);
+}
+
+// Reads share the writers' accessor; nothing is written through the pointer it returns.
+FieldRef field_of(const KeyRef& ref, const Scenario& s) {
+  return field_of(ref, const_cast<Scenario&>(s));
+}
+
+// The key's field in a default record: its kind, and the default an element that does not give
+// the key gets.
+FieldRef default_field(const KeyInfo& key) {
+  static Scenario scenario = default_scenario();
+  static FleetUavParams uav;
+  static UserParams user;
+  static TargetParams target;
+  return std::visit(
+      Overloaded{[](ScenarioAccess f) { return f(scenario); }, [](UavAccess f) { return f(uav); },
+                 [](FleetUavAccess f) { return f(uav); }, [](UserAccess f) { return f(user); },
+                 [](TargetAccess f) { return f(target); }},
+      key.field);
+}
+
+// Whether a section key is used by the scenario: [uav] is not when [[uav]] has elements, nor a
+// single-UAV key that an array with elements replaces.
+bool replaced(const KeyInfo& key, const Scenario& s);
+
+bool in_use(const KeyInfo& key, const Scenario& s) {
+  if (!section_key(key)) return false;
+  if (std::holds_alternative<UavAccess>(key.field) && !s.fleet.uavs.empty()) return false;
+  return !replaced(key, s);
+}
+
+// The fields the scenario uses outside the arrays, in table order.
+std::vector<KeyRef> section_fields(const Scenario& s) {
+  std::vector<KeyRef> out;
+  for (const KeyInfo& key : key_table())
+    if (in_use(key, s)) out.push_back({&key, std::nullopt});
+  return out;
+}
+
+// The fields of element i of array a, in table order.
+std::vector<KeyRef> element_fields(Array a, std::size_t i) {
+  std::vector<KeyRef> out;
+  for (const KeyInfo& key : key_table())
+    if (element_key(key, a)) out.push_back({&key, i});
+  return out;
+}
+
+// Every field the scenario uses: the sections', then every element's.
+std::vector<KeyRef> fields_in_use(const Scenario& s) {
+  std::vector<KeyRef> out = section_fields(s);
+  for (const Array a : kArrays)
+    for (std::size_t i = 0; i < array_size(s, a); ++i) {
+      const std::vector<KeyRef> element = element_fields(a, i);
+      out.insert(out.end(), element.begin(), element.end());
+    }
+  return out;
+}
+
+// "this scenario has 2 [[uav]] elements, uav[0] to uav[1]", or what stands for an empty array.
+std::string count_text(const Scenario& s, Array a) {
+  const std::size_t n = array_size(s, a);
+  const std::string_view an = array_name(a);
+  if (n == 0) {
+    const std::string_view single = a == Array::uav    ? "the [uav] section"
+                                    : a == Array::user ? "scene.user"
+                                                       : "scene.target with scene.target_guess";
+    return fmt::format("this scenario has no [[{}]] elements (its one {} is {})", an, an, single);
+  }
+  if (n == 1) return fmt::format("this scenario has 1 [[{}]] element, {}[0]", an, an);
+  return fmt::format("this scenario has {} [[{}]] elements, {}[0] to {}[{}]", n, an, an, an, n - 1);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Formatting. fmt's "{}" is the shortest round-trip form, and it switches to an exponent before
+// an integral double could overflow a TOML (int64) integer, so its output always reads back.
+
+// A TOML basic string; written by hand because toml++ prints literal ('...') strings.
+std::string toml_quoted(std::string_view text) {
+  std::string out = "\"";
+  for (const char c : text) {
+    const auto code = static_cast<unsigned char>(c);
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (code < 0x20 || code == 0x7f) {
+      out += fmt::format("\\u{:04X}", code);
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+std::string format_point(const Vec2& p) { return fmt::format("[{}, {}]", p[0], p[1]); }
+
+std::string format_value(const FieldRef& ref) {
+  return std::visit(Overloaded{[](double* x) { return fmt::format("{}", *x); },
+                               [](int* x) { return fmt::format("{}", *x); },
+                               [](Vec2* p) { return format_point(*p); },
+                               [](std::string* t) { return toml_quoted(*t); }},
+                    ref);
+}
+
+std::string_view kind_name(const FieldRef& ref) {
+  return std::visit(
+      Overloaded{[](double*) { return "number"; }, [](int*) { return "integer"; },
+                 [](Vec2*) { return "[x, y]"; }, [](std::string*) { return "string"; }},
+      ref);
+}
+
+std::string format_choices(const KeyInfo& key) {
+  std::string out;
+  for (std::string_view c : key.choices) out += (out.empty() ? "" : ", ") + toml_quoted(c);
+  return out;
+}
+
+// What a key accepts, for "expected ..." messages.
+std::string expected_text(const KeyInfo& key) {
+  return std::visit(Overloaded{[](double*) -> std::string { return "a number"; },
+                               [](int*) -> std::string { return "an integer"; },
+                               [](Vec2*) -> std::string { return "a point [x, y] of two numbers"; },
+                               [&](std::string*) {
+                                 return std::string(key.rule == Rule::choice_list
+                                                        ? "a comma-separated list of "
+                                                        : "a string, one of ") +
+                                        format_choices(key);
+                               }},
+                    default_field(key));
+}
+
+// A TOML value as the user wrote it, in the same style as format_value.
+std::string node_text(const toml::node& node) {
+  if (const auto* v = node.as_floating_point()) return fmt::format("{}", v->get());
+  if (const auto* v = node.as_integer()) return fmt::format("{}", v->get());
+  if (const auto* v = node.as_string()) return toml_quoted(v->get());
+  if (const auto* v = node.as_array()) {
+    std::string out;
+    for (const toml::node& e : *v) out += (out.empty() ? "" : ", ") + node_text(e);
+    return "[" + out + "]";
+  }
+  std::ostringstream os;
+  os << toml::node_view<const toml::node>(node);
+  return os.str();
+}
+
+// The allowed range of a number or integer key, "(0, 1e+09]", from its rule and max; empty for
+// points and strings (their rules say what is allowed).
+std::string range_text(const KeyInfo& key) {
+  const std::string max = key.max == kNoMax ? "inf)" : fmt::format("{:g}]", key.max);
+  switch (key.rule) {
+    case Rule::finite:
+      return key.max == kNoMax ? "" : "(-inf, " + max;
+    case Rule::positive:
+      return "(0, " + max;
+    case Rule::nonnegative:
+      return "[0, " + max;
+    case Rule::unit_interval:
+      return "[0, 1]";
+    case Rule::at_least_one:
+      return "[1, " + max;
+    case Rule::two_or_three:
+      return "[2, " + max;
+    case Rule::in_area:
+    case Rule::choice:
+    case Rule::choice_list:
+    case Rule::name:
+      return "";
+  }
+  return "";
+}
+
+// ---------------------------------------------------------------------------------------------
+// Key lookup. A name is a key's ("uav.energy_j", "scene.user"), or an element's: the array, the
+// index in brackets and the key inside the element ("uav[1].energy_j", "uav[0].power.p0").
+
+// Any key of the table by its name, element keys ("user.position") included.
+const KeyInfo* find_key(std::string_view name) {
+  for (const KeyInfo& key : key_table())
+    if (key.name == name) return &key;
+  return nullptr;
+}
+
+// The key of array a's elements named `tail` inside the element ("energy_j", "power.p0").
+const KeyInfo* find_element_key(Array a, std::string_view tail) {
+  for (const KeyInfo& key : key_table())
+    if (element_key(key, a) && element_tail(key) == tail) return &key;
+  return nullptr;
+}
+
+// Whether `name` is a section of the keys `names` ("uav", "uav.power"; "power" in an element).
+template <class Names>
+bool is_prefix_of_any(std::string_view name, const Names& names) {
+  for (std::string_view key : names)
+    if (key.size() > name.size() && key.starts_with(name) && key[name.size()] == '.') return true;
+  return false;
+}
+
+std::vector<std::string_view> section_key_names() {
+  std::vector<std::string_view> names;
+  for (const KeyInfo& key : key_table())
+    if (section_key(key)) names.push_back(key.name);
+  return names;
+}
+
+std::vector<std::string_view> element_key_tails(Array a) {
+  std::vector<std::string_view> tails;
+  for (const KeyInfo& key : key_table())
+    if (element_key(key, a)) tails.push_back(element_tail(key));
+  return tails;
+}
+
+bool is_section(std::string_view name) { return is_prefix_of_any(name, section_key_names()); }
+
+bool replaced(const KeyInfo& key, const Scenario& s) {
+  if (key.replaced_by.empty()) return false;
+  const KeyInfo* by = find_key(key.replaced_by);
+  return by != nullptr && array_size(s, array_of(*by)) > 0;
+}
+
+std::size_t levenshtein(std::string_view a, std::string_view b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];  // row[i-1][j-1]
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// How far `name` is from `key`: the edit distance to the key or to one of its dotted tails
+// ("energy_j" and "power.p0" are tails of "uav.energy_j" and "uav.power.p0"), where a name that
+// a tail starts with counts as one edit ("uav.energy" and "vmax" are cut-short names).
+std::size_t key_distance(std::string_view name, std::string_view key) {
+  std::size_t best = std::numeric_limits<std::size_t>::max();
+  for (std::string_view tail = key;;) {
+    std::size_t d = levenshtein(name, tail);
+    if (tail.size() > name.size() && tail.starts_with(name) && name.size() >= 2)
+      d = std::min<std::size_t>(d, 1);
+    best = std::min(best, d);
+    const std::size_t dot = tail.find('.');
+    if (dot == std::string_view::npos) return best;
+    tail.remove_prefix(dot + 1);
+  }
+}
+
+// The names among `candidates` nearest to `name` (up to three tied ones, those of the name's own
+// section first), or none when even the nearest differs in more than about half of the name.
+std::vector<std::string_view> nearest_names(std::string_view name,
+                                            const std::vector<std::string_view>& candidates) {
+  // Keys are short: a long name is far from all of them, and its edit distances would take
+  // minutes (a 75 MB key from a file).
+  if (name.size() > 100) return {};
+  std::size_t best = std::numeric_limits<std::size_t>::max();
+  std::vector<std::string_view> keys;
+  for (std::string_view key : candidates) {
+    const std::size_t d = key_distance(name, key);
+    if (d < best) keys.clear(), best = d;
+    if (d == best) keys.push_back(key);
+  }
+  if (best > std::max<std::size_t>(2, name.size() / 2)) return {};
+  const std::string_view section = name.substr(0, name.find('.') + 1);
+  std::stable_partition(keys.begin(), keys.end(), [&](std::string_view k) {
+    return !section.empty() && k.starts_with(section);
+  });
+  if (keys.size() > 3) keys.resize(3);
+  return keys;
+}
+
+// "unknown key 'x'; did you mean 'a', 'b' or 'c'?"; `shown` turns a candidate into its name.
+template <class Shown>
+std::string unknown_message(std::string_view name, const std::vector<std::string_view>& near,
+                            Shown shown) {
+  std::string out = fmt::format("unknown key '{}'", printable(name));
+  if (near.empty()) return out + " (no key has a similar name)";
+  for (std::size_t i = 0; i < near.size(); ++i)
+    out += fmt::format("{}'{}'",
+                       i == 0                ? "; did you mean "
+                       : i + 1 < near.size() ? ", "
+                                             : " or ",
+                       shown(near[i]));
+  return out + "?";
+}
+
+std::string unknown_key_message(std::string_view name) {
+  if (is_section(name)) {
+    std::string_view first;
+    for (std::string_view key : section_key_names())
+      if (first.empty() && key.starts_with(std::string(name) + ".")) first = key;
+    return fmt::format("'{}' is a section of keys, not a key; name one of its keys, e.g. '{}'",
+                       printable(name), first);
+  }
+  if (const std::optional<Array> a = array_named(name))
+    return fmt::format(
+        "'{}' is an array of elements [[{}]], not a key; name a key of one, e.g. "
+        "'{}[0].{}'",
+        printable(name), array_name(*a), array_name(*a), element_key_tails(*a).front());
+  const std::vector<std::string_view> near = nearest_names(name, section_key_names());
+  return unknown_message(name, near, [](std::string_view k) { return std::string(k); });
+}
+
+const KeyInfo& key_or_throw(std::string_view name) {
+  if (const KeyInfo* key = find_key(name)) return *key;
+  throw UnknownKeyError(unknown_key_message(name));
+}
+
+// An element name taken apart: "uav[1].power.p0" -> {uav, 1, "power.p0"}.
+struct ElementName {
+  Array array = Array::none;
+  std::size_t index = 0;
+  std::string_view tail;
+};
+
+// std::nullopt for a name without '[' (a section key's); throws for a malformed element name.
+std::optional<ElementName> parse_element_name(std::string_view name) {
+  const std::size_t open = name.find('[');
+  if (open == std::string_view::npos) return std::nullopt;
+  const std::optional<Array> array = array_named(name.substr(0, open));
+  if (!array)
+    throw UnknownKeyError(
+        fmt::format("unknown key '{}': only the arrays uav, user and target have elements, as in "
+                    "'uav[1].energy_j' (0-based)",
+                    printable(name)));
+  const std::size_t close = name.find(']', open);
+  const std::string_view digits = close == std::string_view::npos
+                                      ? name.substr(open + 1)
+                                      : name.substr(open + 1, close - open - 1);
+  if (close == std::string_view::npos || digits.empty() || digits.size() > 6 ||
+      digits.find_first_not_of("0123456789") != std::string_view::npos)
+    throw ScenarioError(
+        fmt::format("'{}': the element index must be a whole number 0, 1, 2, ... (0-based), as in "
+                    "'{}[1].{}'",
+                    printable(name), array_name(*array), element_key_tails(*array).front()));
+  const std::string_view rest = name.substr(close + 1);
+  if (rest.empty())
+    throw ScenarioError(
+        fmt::format("'{}' is an element, not a key; name one of its keys, e.g. '{}.{}'",
+                    printable(name), name.substr(0, close + 1), element_key_tails(*array).front()));
+  if (rest.front() != '.' || rest.size() == 1)
+    throw ScenarioError(fmt::format(
+        "'{}' is not of the form array[index].key, as in 'uav[1].energy_j'", printable(name)));
+  std::size_t index = 0;
+  for (const char c : digits) index = index * 10 + static_cast<std::size_t>(c - '0');
+  return ElementName{*array, index, rest.substr(1)};
+}
+
+std::string unknown_element_key_message(Array a, std::size_t i, std::string_view tail) {
+  const std::string element = fmt::format("{}[{}]", array_name(a), i);
+  const std::vector<std::string_view> tails = element_key_tails(a);
+  if (is_prefix_of_any(tail, tails)) {
+    std::string_view first;
+    for (std::string_view k : tails)
+      if (first.empty() && k.starts_with(std::string(tail) + ".")) first = k;
+    return fmt::format(
+        "'{}.{}' is a section of keys, not a key; name one of its keys, e.g. "
+        "'{}.{}'",
+        element, printable(tail), element, first);
+  }
+  const std::vector<std::string_view> near = nearest_names(tail, tails);
+  return unknown_message(element + "." + std::string(tail), near,
+                         [&](std::string_view k) { return element + "." + std::string(k); });
+}
+
+// The field an element name names in `s`: an unknown key or an index past the end of the array
+// throws, saying which keys or elements there are.
+KeyRef element_ref_or_throw(const ElementName& e, std::string_view name, const Scenario& s) {
+  const KeyInfo* key = find_element_key(e.array, e.tail);
+  if (key == nullptr) throw UnknownKeyError(unknown_element_key_message(e.array, e.index, e.tail));
+  if (e.index >= array_size(s, e.array))
+    throw ScenarioError(fmt::format("{}: there is no {}[{}]: {}", printable(name),
+                                    array_name(e.array), e.index, count_text(s, e.array)));
+  return {key, e.index};
+}
+
+// A section key that is not the scenario's own field: an element key named without an element,
+// or a single-UAV key an array replaces. Empty when the key is in use.
+std::string not_in_use_message(const KeyInfo& key, const Scenario& s) {
+  if (!section_key(key)) {
+    const Array a = array_of(key);
+    return fmt::format(
+        "'{}' is a key of the [[{}]] elements: name the element, e.g. '{}[0].{}' (0-based); {}",
+        key.name, array_name(a), array_name(a), element_tail(key), count_text(s, a));
+  }
+  if (replaced(key, s)) {
+    const KeyInfo& by = key_or_throw(key.replaced_by);
+    const Array a = array_of(by);
+    return fmt::format(
+        "{} is the single-{} key and {}, which replace it: give {}[K].{} instead (K = 0, 1, ...)",
+        key.name, array_name(a), count_text(s, a), array_name(a), element_tail(by));
+  }
+  return {};
+}
+
+// ---------------------------------------------------------------------------------------------
+// Assignment of a parsed TOML value to a key.
+
+[[noreturn]] void throw_type_error(const KeyRef& ref, const toml::node& node) {
+  throw ScenarioError(fmt::format("{} = {}: expected {}", ref.name(), printable(node_text(node)),
+                                  expected_text(*ref.key)));
+}
+
+std::optional<double> as_number(const toml::node& node) {
+  if (const auto* v = node.as_floating_point()) return v->get();
+  if (const auto* v = node.as_integer()) return static_cast<double>(v->get());
+  return std::nullopt;
+}
+
+// An integer, or a float with an integral value (a computed "5.0" means 5), inside int range.
+std::optional<int> as_int(const toml::node& node) {
+  const std::optional<double> x = as_number(node);
+  constexpr double kLowest = std::numeric_limits<int>::min();
+  constexpr double kHighest = std::numeric_limits<int>::max();
+  if (!x || !std::isfinite(*x) || std::trunc(*x) != *x || *x < kLowest || *x > kHighest)
+    return std::nullopt;
+  return static_cast<int>(*x);
+}
+
+std::optional<Vec2> as_point(const toml::node& node) {
+  const toml::array* a = node.as_array();
+  if (a == nullptr || a->size() != 2) return std::nullopt;
+  const std::optional<double> x = as_number(*a->get(0));
+  const std::optional<double> y = as_number(*a->get(1));
+  if (!x || !y) return std::nullopt;
+  return Vec2{*x, *y};
+}
+
+template <class T>
+void store(std::optional<T> value, T* field, const KeyRef& ref, const toml::node& node) {
+  if (!value) throw_type_error(ref, node);
+  *field = *value;
+}
+
+void assign(const KeyRef& ref, const toml::node& node, Scenario& s) {
+  std::visit(
+      Overloaded{[&](double* f) { store(as_number(node), f, ref, node); },
+                 [&](int* f) {
+                   if (const auto x = as_number(node);
+                       x && std::isfinite(*x) && std::trunc(*x) == *x && !as_int(node))
+                     throw ScenarioError(fmt::format("{} = {}: expected an integer from {} to {}",
+                                                     ref.name(), printable(node_text(node)),
+                                                     std::numeric_limits<int>::min(),
+                                                     std::numeric_limits<int>::max()));
+                   store(as_int(node), f, ref, node);
+                 },
+                 [&](Vec2* f) { store(as_point(node), f, ref, node); },
+                 [&](std::string* f) { store(node.value_exact<std::string>(), f, ref, node); }},
+      field_of(ref, s));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Files.
+
+std::string location(const toml::source_region& where, std::string_view source) {
+  return fmt::format("{}:{}:{}: ", printable(source, 200), where.begin.line, where.begin.column);
+}
+
+// Runs `apply`, prefixing a ScenarioError with the node's place in the file.
+template <class Apply>
+void at_node(const toml::node& node, std::string_view source, Apply apply) {
+  try {
+    apply();
+  } catch (const UnknownKeyError& e) {
+    throw UnknownKeyError(location(node.source(), source) + e.what());
+  } catch (const ScenarioError& e) {
+    throw ScenarioError(location(node.source(), source) + e.what());
+  }
+}
+
+void apply_table(const toml::table& table, const std::string& prefix, std::string_view source,
+                 Scenario& s);
+
+void apply_node(const std::string& name, const toml::node& node, std::string_view source,
+                Scenario& s) {
+  const KeyInfo* key = find_key(name);
+  const toml::table* sub = node.as_table();
+  // Recurse into sections, and into unknown non-empty tables so that a misspelt section
+  // reports its keys with suggestions ("uavv.vmax_mps" -> "uav.vmax_mps").
+  if (key == nullptr && sub != nullptr && (is_section(name) || !sub->empty())) {
+    apply_table(*sub, name, source, s);
+    return;
+  }
+  at_node(node, source, [&] {
+    if (key == nullptr && is_section(name))
+      throw ScenarioError(fmt::format("{} = {}: '{}' is a section of keys, not a value", name,
+                                      printable(node_text(node)), name));
+    if (key == nullptr) throw UnknownKeyError(unknown_key_message(name));
+    if (!section_key(*key)) throw ScenarioError(not_in_use_message(*key, s));  // [uav] user = 1
+    assign({key, std::nullopt}, node, s);
+  });
+}
+
+void apply_table(const toml::table& table, const std::string& prefix, std::string_view source,
+                 Scenario& s) {
+  for (const auto& [k, node] : table) {
+    const std::string name =
+        prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    apply_node(name, node, source, s);
+  }
+}
+
+// The keys of element i of array a, from its table (`prefix`: the subtable, "power").
+void apply_element_table(const toml::table& table, Array a, std::size_t i,
+                         const std::string& prefix, std::string_view source, Scenario& s) {
+  for (const auto& [k, node] : table) {
+    const std::string tail =
+        prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    const KeyInfo* key = find_element_key(a, tail);
+    const toml::table* sub = node.as_table();
+    if (key == nullptr && sub != nullptr &&
+        (is_prefix_of_any(tail, element_key_tails(a)) || !sub->empty())) {
+      apply_element_table(*sub, a, i, tail, source, s);
+      continue;
+    }
+    const toml::node& where = node;
+    at_node(where, source, [&] {
+      if (key == nullptr) throw UnknownKeyError(unknown_element_key_message(a, i, tail));
+      assign({key, i}, where, s);
+    });
+  }
+}
+
+template <class Record>
+void resize_array(std::vector<Record>& list, std::size_t n) {
+  list.assign(n, Record{});
+}
+
+// An array of tables [[uav]], [[user]] or [[target]]: one element per table, each key of it
+// applied, the required keys present.
+void apply_array(Array a, const toml::node& node, std::string_view source, Scenario& s) {
+  const std::string_view an = array_name(a);
+  const toml::array* list = node.as_array();
+  at_node(node, source, [&] {
+    if (node.is_table())
+      throw ScenarioError(fmt::format(
+          "[{}] is a table: the {}s are an array of tables, write [[{}]] (one table per {})", an,
+          an, an, an));
+    if (list == nullptr)
+      throw ScenarioError(
+          fmt::format("{} = {}: expected an array of tables, one [[{}]] table per {}{}", an,
+                      printable(node_text(node)), an, an,
+                      a == Array::uav ? " (or the one UAV's [uav] table)" : ""));
+    if (list->size() > static_cast<std::size_t>(kMaxFleetElements))
+      throw ScenarioError(fmt::format("{}: {} [[{}]] elements, more than the {} allowed", an,
+                                      list->size(), an, kMaxFleetElements));
+  });
+  if (a == Array::uav) resize_array(s.fleet.uavs, list->size());
+  if (a == Array::user) resize_array(s.fleet.users, list->size());
+  if (a == Array::target) resize_array(s.fleet.targets, list->size());
+  for (std::size_t i = 0; i < list->size(); ++i) {
+    const toml::node& item = *list->get(i);
+    const toml::table* table = item.as_table();
+    at_node(item, source, [&] {
+      if (table == nullptr)
+        throw ScenarioError(fmt::format("{}[{}] = {}: expected a table of {} keys, [[{}]]", an, i,
+                                        printable(node_text(item)), an, an));
+    });
+    apply_element_table(*table, a, i, "", source, s);
+    for (const KeyInfo& key : key_table()) {
+      if (!element_key(key, a) || !key.required || table->contains(element_tail(key))) continue;
+      at_node(item, source, [&] {
+        throw ScenarioError(fmt::format("{}[{}] lacks {} ({}): every [[{}]] element gives it", an,
+                                        i, element_tail(key), key.description, an));
+      });
+    }
+  }
+}
+
+// A single-UAV key given next to the array that replaces it (scene.user with [[user]]).
+void check_replaced_keys(const toml::table& doc, std::string_view source, const Scenario& s) {
+  for (const KeyInfo& key : key_table()) {
+    if (!replaced(key, s)) continue;
+    const toml::node_view<const toml::node> given = doc.at_path(key.name);
+    if (!given) continue;
+    const toml::node& node = *given.node();
+    at_node(node, source, [&] { throw ScenarioError(not_in_use_message(key, s)); });
+  }
+}
+
+void apply_document(const toml::table& doc, std::string_view source, Scenario& s) {
+  for (const auto& [k, node] : doc) {
+    const std::string name(k.str());
+    const std::optional<Array> a = array_named(name);
+    // [uav] is the one UAV's table (uav = 3 a section given as a value); every other value of
+    // these names is an array of tables.
+    if (a && (*a != Array::uav || node.is_array()))
+      apply_array(*a, node, source, s);
+    else
+      apply_node(name, node, source, s);
+  }
+  check_replaced_keys(doc, source, s);
+}
+
+toml::table parse_toml(std::string_view text, std::string_view source) {
+  try {
+    return toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    throw ScenarioError(location(e.source(), source) + printable(e.description(), 200));
+  }
+}
+
+// A scenario is a few kB; a bigger file is a mistake (a data file, /dev/zero), refused before
+// it is read whole.
+constexpr std::size_t kMaxScenarioBytes = 1 << 20;
+
+std::string read_text_file(const std::string& path) {
+  std::error_code ec;
+  const std::string shown = printable(path, 200);
+  if (!std::filesystem::exists(path, ec))
+    throw ScenarioError(fmt::format("scenario file '{}' does not exist", shown));
+  if (std::filesystem::is_directory(path, ec))
+    throw ScenarioError(fmt::format("scenario file '{}' is a directory", shown));
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ScenarioError(fmt::format("cannot read scenario file '{}'", shown));
+  std::string text(kMaxScenarioBytes + 1, '\0');  // read one byte more to see an excess
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  if (in.bad()) throw ScenarioError(fmt::format("cannot read scenario file '{}'", shown));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (text.size() > kMaxScenarioBytes)
+    throw ScenarioError(
+        fmt::format("scenario file '{}' is larger than {} bytes (1 MiB); a "
+                    "scenario is a TOML file of a few kB",
+                    shown, kMaxScenarioBytes));
+  return text;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Overrides.
+
+std::string_view trim(std::string_view text) {
+  const auto first = text.find_first_not_of(" \t\r\n");
+  if (first == std::string_view::npos) return {};
+  return text.substr(first, text.find_last_not_of(" \t\r\n") - first + 1);
+}
+
+bool is_quoted(std::string_view text) {
+  return text.size() >= 2 && (text.front() == '"' || text.front() == '\'') &&
+         text.back() == text.front();
+}
+
+// The value of an override parsed as the TOML value of a one-key document.
+toml::table parse_override_value(const KeyRef& ref, std::string_view text) {
+  const auto fail = [&] {
+    std::string why = expected_text(*ref.key);
+    // TOML has no literal for a number beyond the doubles, and "expected a number" would puzzle.
+    const std::string copy(text);
+    char* end = nullptr;
+    errno = 0;
+    const double x = std::strtod(copy.c_str(), &end);
+    if (!copy.empty() && end == copy.c_str() + copy.size() && errno == ERANGE && std::isinf(x))
+      why += fmt::format(" (it is beyond the largest double, {:.3g})",
+                         std::numeric_limits<double>::max());
+    return ScenarioError(fmt::format("{} = {}: expected {}", ref.name(), printable(text), why));
+  };
+  toml::table doc;
+  try {
+    const std::string doc_text = "v = " + std::string(text);
+    doc = toml::parse(std::string_view(doc_text), std::string_view("--set"));
+  } catch (const toml::parse_error&) {
+    throw fail();
+  }
+  if (doc.size() != 1 || !doc.contains("v")) throw fail();  // "1\nw = 2" smuggles in keys
+  return doc;
+}
+
+// One field set from the text of an override.
+void assign_text(const KeyRef& ref, std::string_view text, Scenario& s) {
+  // A shell eats the quotes of --set design.method="direct", so bare strings are taken as is.
+  const FieldRef field = field_of(ref, s);
+  if (std::string* const* text_field = std::get_if<std::string*>(&field);
+      text_field != nullptr && !is_quoted(text)) {
+    **text_field = std::string(text);
+    return;
+  }
+  const toml::table doc = parse_override_value(ref, text);
+  assign(ref, *doc.get("v"), s);
+}
+
+// *to = *from for two fields of one kind.
+void copy_value(const FieldRef& from, const FieldRef& to) {
+  std::visit([&](auto* target) { *target = *std::get<decltype(target)>(from); }, to);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Validation.
+
+[[noreturn]] void invalid(const KeyRef& ref, const Scenario& s, std::string_view what) {
+  // A string is shown as typed (escaped and cut by printable), the rest as in a dump.
+  const FieldRef field = field_of(ref, s);
+  const std::string* const* text = std::get_if<std::string*>(&field);
+  const std::string value = text != nullptr ? "\"" + printable(**text) + "\"" : format_value(field);
+  throw ScenarioError(fmt::format("{} = {} {}", ref.name(), value, what));
+}
+
+KeyRef section_ref(std::string_view name) { return {&key_or_throw(name), std::nullopt}; }
+
+void check_number(const KeyRef& ref, double x, const Scenario& s) {
+  const KeyInfo& key = *ref.key;
+  if (!std::isfinite(x)) invalid(ref, s, "must be a finite number");
+  if (key.rule == Rule::positive && !(x > 0)) invalid(ref, s, "must be > 0");
+  if (key.rule == Rule::nonnegative && !(x >= 0)) invalid(ref, s, "must be >= 0");
+  if (key.rule == Rule::unit_interval && !(x >= 0 && x <= 1)) invalid(ref, s, "must lie in [0, 1]");
+  if (x > key.max) invalid(ref, s, fmt::format("must be <= {:g}", key.max));
+}
+
+void check_int(const KeyRef& ref, int n, const Scenario& s) {
+  const KeyInfo& key = *ref.key;
+  if (key.rule == Rule::at_least_one && n < 1) invalid(ref, s, "must be >= 1");
+  if (key.rule == Rule::two_or_three && (n < 2 || n > 3)) invalid(ref, s, "must be 2 or 3");
+  if (key.rule == Rule::nonnegative && n < 0) invalid(ref, s, "must be >= 0");
+  if (n > key.max) invalid(ref, s, fmt::format("must be <= {:g}", key.max));
+}
+
+void check_point(const KeyRef& ref, const Vec2& p, const Scenario& s) {
+  if (!std::isfinite(p[0]) || !std::isfinite(p[1])) invalid(ref, s, "must be finite");
+  const double lx = s.area.lx_m;
+  const double ly = s.area.ly_m;
+  if (ref.key->rule == Rule::in_area && !(p[0] >= 0 && p[0] <= lx && p[1] >= 0 && p[1] <= ly))
+    invalid(ref, s,
+            fmt::format("lies outside the area [0, {}] x [0, {}] (area.lx_m x area.ly_m)", lx, ly));
+}
+
+void check_choice(const KeyRef& ref, const std::string& text, const Scenario& s) {
+  const KeyInfo& key = *ref.key;
+  const auto allowed = [&](std::string_view item) {
+    return std::find(key.choices.begin(), key.choices.end(), item) != key.choices.end();
+  };
+  if (key.rule == Rule::choice && !allowed(text))
+    invalid(ref, s, "is not allowed; use one of " + format_choices(key));
+  if (key.rule == Rule::name) {
+    const bool well_formed =
+        !text.empty() && text.size() <= 64 && std::all_of(text.begin(), text.end(), [](char c) {
+          return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '-' || c == '+' ||
+                 c == '_';
+        });
+    if (!well_formed) invalid(ref, s, "is not a name: use 1 to 64 of a-z, 0-9, '-', '+' and '_'");
+  }
+  if (key.rule != Rule::choice_list) return;
+  const std::vector<std::string> items = split_list(text);
+  if (items.empty()) invalid(ref, s, "is empty; give one or more of " + format_choices(key));
+  if (items.size() > 1 && std::find(items.begin(), items.end(), "auto") != items.end())
+    invalid(ref, s, "mixes \"auto\" with start families; give either \"auto\" or a list");
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    if (!allowed(items[i]))
+      invalid(ref, s,
+              fmt::format("has '{}', which is not allowed; use a comma-separated list of {}",
+                          printable(items[i]), format_choices(key)));
+    if (std::find(items.begin(), items.begin() + static_cast<std::ptrdiff_t>(i), items[i]) !=
+        items.begin() + static_cast<std::ptrdiff_t>(i))
+      invalid(ref, s, fmt::format("names '{}' twice", printable(items[i])));
+  }
+}
+
+void check_key(const KeyRef& ref, const Scenario& s) {
+  std::visit(
+      Overloaded{[&](double* x) { check_number(ref, *x, s); },
+                 [&](int* n) { check_int(ref, *n, s); }, [&](Vec2* p) { check_point(ref, *p, s); },
+                 [&](std::string* t) { check_choice(ref, *t, s); }},
+      field_of(ref, s));
+}
+
+// The arrays' lengths first: every later check is at most quadratic in them.
+void check_array_sizes(const Scenario& s) {
+  for (const Array a : kArrays)
+    if (array_size(s, a) > static_cast<std::size_t>(kMaxFleetElements))
+      throw ScenarioError(fmt::format("{}: {} [[{}]] elements, more than the {} allowed",
+                                      array_name(a), array_size(s, a), array_name(a),
+                                      kMaxFleetElements));
+}
+
+// dB values that are finite can still under/overflow in linear units, which would turn the
+// SNR or gamma into 0 or inf.
+void check_linear(std::string_view key_name, double linear, const Scenario& s) {
+  if (std::isfinite(linear) && linear > 0) return;
+  invalid(section_ref(key_name), s, fmt::format("gives {} in linear units", linear));
+}
+
+void check_derived(const Scenario& s) {
+  check_linear("channel.alpha0_db", s.alpha0(), s);
+  check_linear("channel.beta0_db", s.beta0(), s);
+  check_linear("channel.power_dbm", s.tx_power_w(), s);
+  check_linear("channel.n0_dbm_per_hz", s.noise_power_w(), s);
+  // Each factor finite, the products can still overflow: N0 B of a tiny bandwidth is 0 or
+  // denormal, the SNR at 1 m then inf, and a fleet mission's earlier rates inf (it stopped on
+  // an internal check naming no key). The bandwidth is the key the noise power moves with.
+  for (const auto& [what, value] :
+       {std::pair{"the comm SNR at 1 m P alpha0 / (N0 B)", s.comm_snr_at_1m()},
+        std::pair{"the sensing gain P Gp beta0 / (a N0 B)", s.sensing_gamma()},
+        std::pair{"the range-noise coefficient a N0 B / (P Gp beta0)", s.range_noise_coeff()}}) {
+    if (std::isfinite(value) && value > 0) continue;
+    invalid(section_ref("channel.bandwidth_hz"), s,
+            fmt::format("makes {} = {} (with channel.n0_dbm_per_hz, channel.power_dbm, "
+                        "channel.alpha0_db, channel.beta0_db, channel.processing_gain and "
+                        "channel.a): it must be a positive finite number",
+                        what, value));
+  }
+}
+
+// One UAV of the scenario: the [uav] section, or element k of [[uav]].
+struct UavRef {
+  const UavParams* params = nullptr;
+  std::optional<std::size_t> element;
+
+  KeyRef key(std::string_view uav_key) const { return {&key_or_throw(uav_key), element}; }
+  // The keys' prefix in messages: "uav" or "uav[1]".
+  std::string prefix() const { return element ? fmt::format("uav[{}]", *element) : "uav"; }
+};
+
+std::vector<UavRef> uavs_of(const Scenario& s) {
+  if (s.fleet.uavs.empty()) return {UavRef{&s.uav, std::nullopt}};
+  std::vector<UavRef> out;
+  for (std::size_t i = 0; i < s.fleet.uavs.size(); ++i) out.push_back({&s.fleet.uavs[i], i});
+  return out;
+}
+
+void check_cross_keys(const Scenario& s, const UavRef& u) {
+  const std::string p = u.prefix();
+  if (s.design.n_stage < u.params->mu)
+    invalid(section_ref("design.n_stage"), s,
+            fmt::format("must be >= {}.mu = {} (a stage needs a hovering point): raise "
+                        "design.n_stage or lower {}.mu",
+                        p, u.params->mu, p));
+  // The model reads H only as H^2 (slant ranges, rates; the fused MLE refuses H^2 = 0): below
+  // 1e-150 m the square would underflow towards 0, a UAV on the ground.
+  constexpr double kMinAltitudeM = 1e-150;
+  if (!(u.params->altitude_m >= kMinAltitudeM))
+    invalid(u.key("uav.altitude_m"), s,
+            fmt::format("must be >= {:g} (H^2 would underflow)", kMinAltitudeM));
+  if (u.params->vstr_mps > u.params->vmax_mps)
+    invalid(u.key("uav.vstr_mps"), s,
+            fmt::format("must be <= {}.vmax_mps = {}: lower {}.vstr_mps or raise {}.vmax_mps", p,
+                        u.params->vmax_mps, p, p));
+}
+
+// `x` with `decimals` fixed decimals, or in exponent form once that would print hundreds of
+// digits (uav.power.p0 = 1e300 is a valid number).
+std::string readable(double x, int decimals) {
+  if (std::abs(x) < 1e9) return fmt::format("{:.{}f}", x, decimals);
+  return fmt::format("{:.6g}", x);
+}
+
+// Clarification 6: the mission must afford 3 hovering points, i.e. 3 mu waypoints flown at the
+// power-minimising speed plus 3 hovers. This is least_stage_energy_j(uav, 3 mu), written out
+// in doubles so that a huge mu cannot overflow 3 mu.
+void check_three_hover_energy(const Scenario& s, const UavRef& u) {
+  const UavParams& uav = *u.params;
+  const std::string p = u.prefix();
+  double v_best = 0;
+  const double p_fly = min_propulsion_power_w(uav.power, uav.vmax_mps, &v_best);
+  const double p_hover = propulsion_power_w(uav.power, 0.0);
+  const double n_fly = 3.0 * uav.mu;
+  const double needed = uav.flight_s * n_fly * p_fly + uav.hover_s * 3.0 * p_hover;
+  if (uav.energy_j >= needed) return;
+  invalid(u.key("uav.energy_j"), s,
+          fmt::format("cannot buy 3 hovering points: that needs at least {} J ({} waypoints "
+                      "at the least power {} W at {:.4g} m/s for {} s each, plus 3 hovers "
+                      "of {} s at P(0) = {} W); raise {p}.energy_j, or lower {p}.mu, "
+                      "{p}.flight_s, {p}.hover_s or the power constants {p}.power.*",
+                      readable(needed, 1), n_fly, readable(p_fly, 2), v_best, uav.flight_s,
+                      uav.hover_s, readable(p_hover, 1), fmt::arg("p", p)));
+}
+
+// The mission budget: no approach flies more waypoints than the energy buys at the least power
+// (every waypoint costs at least Tf P_min), so E_tot below the least energy of
+// kMaxMissionWaypoints + 1 waypoints bounds every mission's length, time and memory. Each UAV
+// of a fleet flies its own mission of at most that many.
+void check_waypoint_budget(const Scenario& s, const UavRef& u) {
+  const double too_many = least_stage_energy_j(*u.params, kMaxMissionWaypoints + 1);
+  if (u.params->energy_j < too_many) return;
+  invalid(
+      u.key("uav.energy_j"), s,
+      fmt::format("buys more than {} waypoints (the mission budget; {} waypoints need only "
+                  "{:.1f} J at the least power): must be < {:.1f} J with these {} keys",
+                  kMaxMissionWaypoints, kMaxMissionWaypoints + 1, too_many, too_many, u.prefix()));
+}
+
+// The UAVs fly in common time slots (problems/model/fleet.hpp): waypoint n of every UAV at one
+// time.
+void check_time_slots(const Scenario& s) {
+  const std::vector<UavRef> uavs = uavs_of(s);
+  for (std::size_t u = 1; u < uavs.size(); ++u)
+    for (const std::string_view name : {"uav.flight_s", "uav.hover_s", "uav.mu"}) {
+      const std::string first = format_value(field_of(uavs[0].key(name), s));
+      if (format_value(field_of(uavs[u].key(name), s)) != first)
+        invalid(uavs[u].key(name), s,
+                fmt::format("must equal uav[0].{} = {}: the UAVs fly in common time slots "
+                            "(waypoint n of every UAV at the same time)",
+                            name.substr(4), first));
+    }
+}
+
+void check_user_indices(const Scenario& s) {
+  const std::size_t users = std::max<std::size_t>(1, s.fleet.users.size());
+  for (std::size_t i = 0; i < s.fleet.uavs.size(); ++i) {
+    if (static_cast<std::size_t>(s.fleet.uavs[i].user) < users) continue;  // >= 0: its rule
+    invalid({&key_or_throw("uav.user"), i}, s,
+            fmt::format("names no user: {}; the users are 0-based",
+                        s.fleet.users.empty() ? "this scenario has one user, scene.user (user 0)"
+                                              : count_text(s, Array::user)));
+  }
+}
+
+// The fleet designs (several UAVs, users or targets, or a moving user) use the paper's weighted
+// objective only (docs/MULTI_UAV.md "The model").
+void check_fleet_design(const Scenario& s) {
+  const Fleet f = fleet_of(s);
+  if (f.single()) return;
+  const std::string fleet = fmt::format(
+      "a fleet ({} UAV{}, {} user{}, {} target{}{}) is designed with ", f.uavs.size(),
+      f.uavs.size() == 1 ? "" : "s", f.users.size(), f.users.size() == 1 ? "" : "s",
+      f.targets.size(), f.targets.size() == 1 ? "" : "s",
+      f.users.size() == 1 && f.uavs.size() == 1 && f.targets.size() == 1 ? ", a moving user" : "");
+  if (s.design.scaling != "paper")
+    invalid(section_ref("design.scaling"), s,
+            "is for one UAV only: " + fleet + "the paper scaling; use \"paper\"");
+  if (s.design.objective != "weighted")
+    invalid(section_ref("design.objective"), s,
+            "is for one UAV only: " + fleet + "the weighted objective; use \"weighted\"");
+}
+
+// The UAVs are at their bases at mission time 0, the first slot the separation holds at.
+void check_base_separation(const Scenario& s) {
+  const double d_min = s.design.min_separation_m;
+  const std::vector<UavRef> uavs = uavs_of(s);
+  for (std::size_t b = 1; b < uavs.size(); ++b)
+    for (std::size_t a = 0; a < b; ++a) {
+      const Vec2& pa = uavs[a].params->base;
+      const Vec2& pb = uavs[b].params->base;
+      const double d = std::hypot(pa[0] - pb[0], pa[1] - pb[1]);
+      if (d >= d_min) continue;
+      invalid(uavs[b].key("uav.base"), s,
+              fmt::format("is {:.6g} m from uav[{}].base = {}, less than design.min_separation_m "
+                          "= {}: the UAVs start at their bases, so the bases must be that far "
+                          "apart",
+                          d, a, format_point(pa), d_min));
+    }
+}
+
+// A fleet that is the single-UAV model (fleet.hpp Fleet::single: one UAV serving user 0, one
+// fixed user, one target) written in the single-UAV keys.
+void to_single_uav_keys(Scenario& s) {
+  if (s.fleet.empty() || !fleet_of(s).single()) return;
+  if (!s.fleet.uavs.empty()) s.uav = static_cast<const UavParams&>(s.fleet.uavs[0]);
+  if (!s.fleet.users.empty()) s.scene.user = s.fleet.users[0].position;
+  if (!s.fleet.targets.empty()) {
+    s.scene.target = s.fleet.targets[0].position;
+    s.scene.target_guess = s.fleet.targets[0].guess;
+  }
+  s.fleet = FleetParams{};
+}
+
+// "/uav/power/p0" for "uav.power.p0".
+nlohmann::json::json_pointer json_pointer_of(std::string_view dotted) {
+  std::string pointer(1, '/');  // "/" + name trips a GCC 12 -Wrestrict false positive
+  pointer += dotted;
+  std::replace(pointer.begin(), pointer.end(), '.', '/');
+  return nlohmann::json::json_pointer(pointer);
+}
+
+nlohmann::json json_value(const FieldRef& field) {
+  return std::visit([](auto* value) { return nlohmann::json(*value); }, field);
+}
+
+}  // namespace
+
+// -------------------------------------------------------------------------------------------
+// Public API.
+
+Scenario parse_scenario_toml(std::string_view toml_text, std::string_view source_name) {
+  Scenario s = default_scenario();
+  apply_document(parse_toml(toml_text, source_name), source_name, s);
+  return s;
+}
+
+Scenario load_scenario_file(const std::string& path) {
+  return parse_scenario_toml(read_text_file(path), path);
+}
+
+std::vector<std::string> split_list(std::string_view text) {
+  std::vector<std::string> items;
+  std::size_t begin = 0;
+  while (begin <= text.size()) {
+    std::size_t end = text.find(',', begin);
+    if (end == std::string_view::npos) end = text.size();
+    std::string_view item = text.substr(begin, end - begin);
+    while (!item.empty() && item.front() == ' ') item.remove_prefix(1);
+    while (!item.empty() && item.back() == ' ') item.remove_suffix(1);
+    if (!item.empty()) items.emplace_back(item);
+    begin = end + 1;
+  }
+  return items;
+}
+
+void apply_override(Scenario& scenario, std::string_view assignment) {
+  const std::size_t eq = assignment.find('=');
+  if (eq == std::string_view::npos || trim(assignment.substr(0, eq)).empty())
+    throw ScenarioError(
+        fmt::format("override '{}' is not of the form section.key=value", printable(assignment)));
+  const std::string_view name = trim(assignment.substr(0, eq));
+  const std::string_view text = trim(assignment.substr(eq + 1));
+  if (const std::optional<ElementName> element = parse_element_name(name)) {
+    assign_text(element_ref_or_throw(*element, name, scenario), text, scenario);
+    return;
+  }
+  const KeyInfo& key = key_or_throw(name);
+  if (const std::string why = not_in_use_message(key, scenario); !why.empty())
+    throw ScenarioError(why);
+  const KeyRef ref{&key, std::nullopt};
+  if (!std::holds_alternative<UavAccess>(key.field) || scenario.fleet.uavs.empty()) {
+    assign_text(ref, text, scenario);
+    return;
+  }
+  // A uav key on a [[uav]] scenario sets every element: parsed once (a bad value is named by the
+  // key as given), then copied.
+  Scenario parsed = default_scenario();
+  assign_text(ref, text, parsed);
+  for (std::size_t i = 0; i < scenario.fleet.uavs.size(); ++i)
+    copy_value(field_of(ref, parsed), field_of(KeyRef{&key, i}, scenario));
+}
+
+void validate_scenario(const Scenario& scenario) {
+  check_array_sizes(scenario);
+  // Points are checked after the area sizes they are compared with.
+  const std::vector<KeyRef> fields = fields_in_use(scenario);
+  for (const KeyRef& ref : fields)
+    if (ref.key->rule != Rule::in_area) check_key(ref, scenario);
+  for (const KeyRef& ref : fields)
+    if (ref.key->rule == Rule::in_area) check_key(ref, scenario);
+  check_derived(scenario);
+  const std::vector<UavRef> uavs = uavs_of(scenario);
+  for (const UavRef& u : uavs) check_cross_keys(scenario, u);
+  check_time_slots(scenario);
+  check_user_indices(scenario);
+  for (const UavRef& u : uavs) {
+    check_three_hover_energy(scenario, u);
+    check_waypoint_budget(scenario, u);
+  }
+  check_fleet_design(scenario);
+  check_base_separation(scenario);
+}
+
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
+  Scenario s = path.empty() ? default_scenario() : load_scenario_file(path);
+  for (const std::string& assignment : overrides) apply_override(s, assignment);
+  validate_scenario(s);
+  to_single_uav_keys(s);
+  return s;
+}
+
+nlohmann::json scenario_to_json(const Scenario& scenario) {
+  nlohmann::json out = nlohmann::json::object();
+  for (const KeyRef& ref : section_fields(scenario))
+    out[json_pointer_of(ref.key->name)] = json_value(field_of(ref, scenario));
+  for (const Array a : kArrays) {
+    if (array_size(scenario, a) == 0) continue;
+    nlohmann::json list = nlohmann::json::array();
+    for (std::size_t i = 0; i < array_size(scenario, a); ++i) {
+      nlohmann::json element = nlohmann::json::object();
+      for (const KeyRef& ref : element_fields(a, i))
+        element[json_pointer_of(element_tail(*ref.key))] = json_value(field_of(ref, scenario));
+      list.push_back(std::move(element));
+    }
+    out[std::string(array_name(a))] = std::move(list);
+  }
+  return out;
+}
+
+std::string scenario_to_toml(const Scenario& scenario) {
+  std::string out = "# ISAC-UAV scenario: every key of the MODEL.md table, SI units.\n";
+  std::string_view section;
+  for (const KeyRef& ref : section_fields(scenario)) {
+    const KeyInfo& key = *ref.key;
+    const std::size_t dot = key.name.rfind('.');
+    if (key.name.substr(0, dot) != section) {
+      section = key.name.substr(0, dot);
+      out += fmt::format("\n[{}]\n", section);
+    }
+    const std::string line =
+        fmt::format("{} = {}", key.name.substr(dot + 1), format_value(field_of(ref, scenario)));
+    out += fmt::format("{:<32}# {}\n", line, key.description);
+  }
+  // The arrays last: a table header after them would open a table inside their last element.
+  for (const Array a : kArrays)
+    for (std::size_t i = 0; i < array_size(scenario, a); ++i) {
+      out += fmt::format("\n[[{}]]  # {}[{}]\n", array_name(a), array_name(a), i);
+      for (const KeyRef& ref : element_fields(a, i)) {
+        const std::string line =
+            fmt::format("{} = {}", element_tail(*ref.key), format_value(field_of(ref, scenario)));
+        out += fmt::format("{:<32}# {}\n", line, ref.key->description);
+      }
+    }
+  return out;
+}
+
+std::vector<std::string> scenario_keys() {
+  std::vector<std::string> keys;
+  for (const KeyInfo& key : key_table())
+    if (section_key(key)) keys.emplace_back(key.name);
+  return keys;
+}
+
+std::vector<std::string> scenario_element_keys() {
+  std::vector<std::string> keys;
+  for (const Array a : kArrays)
+    for (const KeyInfo& key : key_table())
+      if (element_key(key, a))
+        keys.push_back(fmt::format("{}[K].{}", array_name(a), element_tail(key)));
+  return keys;
+}
+
+std::string scenario_value(const Scenario& scenario, std::string_view key) {
+  if (const std::optional<ElementName> element = parse_element_name(key))
+    return format_value(field_of(element_ref_or_throw(*element, key, scenario), scenario));
+  const KeyInfo& info = key_or_throw(key);
+  if (const std::string why = not_in_use_message(info, scenario); !why.empty())
+    throw ScenarioError(why);
+  const KeyRef ref{&info, std::nullopt};
+  if (!std::holds_alternative<UavAccess>(info.field) || scenario.fleet.uavs.empty())
+    return format_value(field_of(ref, scenario));
+  // A uav key of a [[uav]] scenario: the elements' common value.
+  const std::string first = format_value(field_of(KeyRef{&info, 0}, scenario));
+  for (std::size_t i = 1; i < scenario.fleet.uavs.size(); ++i) {
+    const KeyRef other{&info, i};
+    const std::string value = format_value(field_of(other, scenario));
+    if (value != first)
+      throw ScenarioError(fmt::format(
+          "{} differs between the [[uav]] elements ({}[0].{} = {}, {} = {}): name one, e.g. {}",
+          info.name, "uav", element_tail(info), first, other.name(), value, other.name()));
+  }
+  return first;
+}
+
+std::string scenario_key_help() {
+  // 33: the longest name (uav[K].power.parasite_exponent, 30 characters) and three spaces.
+  const auto row = [](std::string_view name, const KeyInfo& key) {
+    const FieldRef ref = default_field(key);
+    std::string line = fmt::format("{:<33}{:<9}{:<14}{}", name, kind_name(ref),
+                                   key.required ? "required" : format_value(ref), key.description);
+    if (const std::string range = range_text(key); !range.empty()) line += ", range " + range;
+    if (key.rule == Rule::choice) line += " (" + format_choices(key) + ")";
+    if (key.rule == Rule::choice_list) line += " (comma-separated: " + format_choices(key) + ")";
+    return line + "\n";
+  };
+  std::string out = fmt::format("{:<33}{:<9}{:<14}{}\n", "key", "kind", "default", "meaning");
+  for (const KeyInfo& key : key_table())
+    if (section_key(key)) out += row(key.name, key);
+  // Element K (0-based) of [[uav]], [[user]] and [[target]]; `--set uav[1].energy_j=20000`.
+  for (const Array a : kArrays)
+    for (const KeyInfo& key : key_table())
+      if (element_key(key, a))
+        out += row(fmt::format("{}[K].{}", array_name(a), element_tail(key)), key);
+  return out;
+}
+
+}  // namespace isac
