@@ -52,19 +52,10 @@ CachedFleetNlp& cached_fleet_nlp(const MultiUavStage& stage, bool hessian) {
   return *it->second;
 }
 
-// The size of the objective's terms at a point (objective_magnitude of the single-UAV code):
-// the scale for the solver's objective-scaling hint.
+// The size of the objective's terms at a point (objective_magnitude of the stage model): the
+// scale for the solver's objective-scaling hint.
 double magnitude(const MultiUavStage& s, const MultiUavStageMetrics& m) {
-  double sensing = 0.0;
-  if (s.target_objective == "worst") {
-    sensing = *std::max_element(m.crb_m2.begin(), m.crb_m2.end());
-  } else {
-    for (double c : m.crb_m2) sensing += c;
-  }
-  double rates = 0.0;
-  for (double r : m.rate_avg_bps) rates += r;
-  const FleetObjectiveWeights w = objective_weights(s);
-  return std::abs(w.crb * sensing) + std::abs(w.rate * rates);
+  return objective_magnitude(objective_weights(s), m.sensing_m2, m.rate_avg_bps);
 }
 
 // A success of a solver without a first-order test of its own (NLopt's tests are on changes

@@ -312,15 +312,13 @@ std::uint64_t stream_seed(std::uint64_t seed, int uav, int target) {
 void check_fleet_mission(const Scenario& sc, const FleetMissionOptions& o) {
   validate_scenario(sc);
   check_design_solver(sc);
+  // Every scaling is the stage model's; the floor and the cap also need the designer's bound
+  // handling (comm-only or sensing-only first, a bound out of reach clipped), which the fleet
+  // designer does not have yet (docs/MULTI_UAV.md "Objective").
   if (sc.design.objective != "weighted") {
     throw ScenarioError("design.objective = '" + printable(sc.design.objective) +
                         "': a fleet mission designs with 'weighted' only (rate-floor and crb-cap "
-                        "are single-UAV)");
-  }
-  if (sc.design.scaling != "paper") {
-    throw ScenarioError("design.scaling = '" + printable(sc.design.scaling) +
-                        "': a fleet mission designs with 'paper' only (the other scalings are "
-                        "single-UAV)");
+                        "need the single-UAV designer's bound handling)");
   }
   check_options(o);
 }

@@ -129,7 +129,7 @@ std::string fleet_description(const Fleet& fleet);
 std::uint64_t stream_seed(std::uint64_t seed, int uav, int target);
 
 // The checks run_fleet_mission makes before it flies: ScenarioError for the scenario
-// (validate_scenario, and design.objective / design.scaling other than the fleet model's),
+// (validate_scenario, and design.objective other than "weighted"),
 // MissionOptionError for an unknown approach or method, eta outside [0, 1].
 void check_fleet_mission(const Scenario& scenario, const FleetMissionOptions& options);
 

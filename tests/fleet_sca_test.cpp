@@ -409,3 +409,63 @@ TEST(FleetSca, BadStagesAreNamedErrors) {
 
 }  // namespace
 }  // namespace isac
+
+// ---- Every scaling, and the constrained objectives (issue 19: one SCA subproblem for U >= 1)
+
+namespace isac {
+namespace {
+
+TEST(FleetSca, OneUavIsTheSingleUavScaForTheReferenceAndLogScalings) {
+  // The weighted objective with the other two scalings: the one SCA subproblem at U = 1 makes
+  // the single-UAV SCA's design to rounding (its subproblem differs from the single-UAV one only
+  // in the order of a few operations).
+  const Scenario sc = default_scenario();
+  const ModelConstants k = ModelConstants::from(sc);
+  for (const std::string scaling : {"reference", "log"}) {
+    SCOPED_TRACE(scaling);
+    StageSetup setup = first_stage_setup(sc);
+    setup.scaling = scaling;
+    const StageDesign single = make_stage_designer("sca")->design(k, setup);
+    ASSERT_TRUE(single.success) << single.status;
+    const MultiUavStage stage = fleet_stage_of(k, setup);
+    const FleetStageDesign fleet =
+        design_fleet_stage_sca(stage, {design_start_path(k, setup)}, DesignOptions{});
+    ASSERT_TRUE(fleet.success) << fleet.status;
+    EXPECT_LT(relative(fleet.objective, single.metrics.objective), 1e-6)
+        << fleet.objective << " vs " << single.metrics.objective;
+    for (int i = 0; i < setup.n_waypoints; ++i) {
+      EXPECT_NEAR(fleet.waypoints[0][i][0], single.waypoints[i][0], 1e-3) << i;
+      EXPECT_NEAR(fleet.waypoints[0][i][1], single.waypoints[i][1], 1e-3) << i;
+    }
+  }
+}
+
+TEST(FleetSca, TwoUavRateFloorAndCrbCapAreMetByTheDesign) {
+  // From separated start paths that meet the bound, every SCA iterate is feasible for the exact
+  // model, the bound included (the floor on the rate models is conservative; the exact cap is
+  // checked by the line search): the design meets it and improves the objective.
+  TwoUavCase c = two_uav_case("sum", 1);
+  const MultiUavStageMetrics start = evaluate_multi_uav_stage(c.stage, c.paths);
+  ASSERT_TRUE(start.feasible);
+  MultiUavStage floor = c.stage;
+  floor.objective = "rate-floor";
+  floor.rate_floor_bps = 0.999 * start.rate_mean_bps;
+  MultiUavStage cap = c.stage;
+  cap.objective = "crb-cap";
+  cap.crb_cap_m2 = 1.001 * start.sensing_m2;
+  for (const MultiUavStage& stage : {floor, cap}) {
+    SCOPED_TRACE(stage.objective);
+    const MultiUavStageMetrics m0 = evaluate_multi_uav_stage(stage, c.paths);
+    ASSERT_TRUE(m0.feasible) << m0.max_relative_violation;
+    const FleetStageDesign d = design_fleet_stage_sca(stage, c.paths, DesignOptions{});
+    ASSERT_TRUE(d.success) << d.status;
+    const MultiUavStageMetrics m = evaluate_multi_uav_stage(stage, d.waypoints);
+    EXPECT_TRUE(m.feasible) << m.max_relative_violation;
+    EXPECT_TRUE(m.constraint_met) << m.constraint_violation;
+    EXPECT_LT(m.objective, m0.objective);
+    EXPECT_GE(m.min_distance_m, stage.min_separation_m * (1.0 - kFeasibilityTolerance));
+  }
+}
+
+}  // namespace
+}  // namespace isac

@@ -15,6 +15,7 @@
 
 #include "isac/design/stage_design.hpp"
 #include "isac/problems/model/direct_stage_nlp.hpp"
+#include "isac/problems/model/fleet_paths.hpp"
 #include "isac/problems/model/fleet_stage.hpp"
 #include "isac/problems/model/multi_uav_stage_nlp.hpp"
 #include "isac/problems/nlp/nlp_checker.hpp"
@@ -531,5 +532,177 @@ TEST(MultiUavStage, FirstStageOfAScenario) {
   EXPECT_NO_THROW(MultiUavStageNlp(
       two, std::vector<std::vector<Vec2>>(2, std::vector<Vec2>(two.n_waypoints, {750.0, 750.0}))));
 }
+}  // namespace
+}  // namespace isac
+
+// ---- Every objective and scaling (issue 19: one stage model for U >= 1)
+
+namespace isac {
+namespace {
+
+struct ObjectiveCase {
+  std::string objective, scaling;
+};
+
+std::vector<ObjectiveCase> every_objective() {
+  return {{"weighted", "paper"},   {"weighted", "reference"}, {"weighted", "log"},
+          {"rate-floor", "paper"}, {"crb-cap", "paper"},      {"rate-floor", "log"},
+          {"crb-cap", "reference"}};
+}
+
+// The single-UAV stage of `c` after a flown first stage, with a floor and cap that bind.
+StageSetup later_stage_with(const ModelConstants& k, const ObjectiveCase& c) {
+  StageSetup s = later_stage(k, 25, 20);
+  s.objective = c.objective;
+  s.scaling = c.scaling;
+  s.rate_floor_bps = 7.5e6;
+  s.crb_cap_m2 = 0.05;
+  return s;
+}
+
+TEST(MultiUavStage, OneUavIsTheSingleUavModelForEveryObjectiveAndScaling) {
+  // The stage model of any U, T at U = T = 1 covers every single-UAV objective and scaling:
+  // the same NLP functions (f, g) and the same exact evaluation (J, the floor's or cap's
+  // violation, feasibility).
+  const ModelConstants k = ModelConstants::from(default_scenario());
+  for (const ObjectiveCase& c : every_objective()) {
+    SCOPED_TRACE(c.objective + " / " + c.scaling);
+    const StageSetup setup = later_stage_with(k, c);
+    const std::vector<Vec2> path = initial_stage_path(k, setup);
+    const DirectStageNlp single(k, setup, path);
+    const MultiUavStage stage = fleet_stage_of(k, setup);
+    EXPECT_EQ(stage.objective, c.objective);
+    EXPECT_EQ(stage.scaling, c.scaling);
+    const MultiUavStageNlp multi(stage, {path});
+    expect_same_functions(CompiledNlp(single.nlp()), CompiledNlp(multi.nlp()),
+                          single.nlp().x_start(), 1e-9);
+    const StageMetrics m = evaluate_stage(k, setup, stage_data(k, setup), path);
+    const MultiUavStageMetrics mm = evaluate_multi_uav_stage(stage, {path});
+    EXPECT_LT(relative(mm.objective, m.objective), 1e-12) << mm.objective << " " << m.objective;
+    EXPECT_NEAR(mm.constraint_violation, m.constraint_violation, 1e-12);
+    EXPECT_EQ(mm.constraint_met, m.constraint_met);
+    EXPECT_EQ(mm.feasible, m.feasible);
+    EXPECT_EQ(mm.sensing_m2, mm.crb_m2[0]);
+    EXPECT_EQ(mm.rate_mean_bps, mm.rate_avg_bps[0]);
+  }
+}
+
+TEST(MultiUavStage, FleetObjectivesAreTheMeanRateAndTheSumOrWorstCrb) {
+  // Two UAVs, two targets: R is the mean of the UAVs' rates, C the sum or the largest CRB~;
+  // the floor binds R, the cap C (every target's CRB~ for "worst"), as docs/MULTI_UAV.md says.
+  const ModelConstants k = ModelConstants::from(default_scenario());
+  for (const std::string target_objective : {"sum", "worst"}) {
+    MultiUavStage stage = two_by_two(k);
+    stage.target_objective = target_objective;
+    const std::vector<std::vector<Vec2>> paths = straight_paths(stage);
+    const MultiUavStageMetrics plain = evaluate_multi_uav_stage(stage, paths);
+    const double c = target_objective == "worst" ? std::max(plain.crb_m2[0], plain.crb_m2[1])
+                                                 : plain.crb_m2[0] + plain.crb_m2[1];
+    const double r = (plain.rate_avg_bps[0] + plain.rate_avg_bps[1]) / 2.0;
+    EXPECT_DOUBLE_EQ(plain.sensing_m2, c);
+    EXPECT_DOUBLE_EQ(plain.rate_mean_bps, r);
+    EXPECT_DOUBLE_EQ(plain.objective, 0.6 * c - 0.4 * r / k.bandwidth_hz);
+    MultiUavStage log = stage;
+    log.scaling = "log";
+    EXPECT_DOUBLE_EQ(evaluate_multi_uav_stage(log, paths).objective,
+                     0.6 * std::log(c) - 0.4 * std::log(r));
+    MultiUavStage floor = stage;
+    floor.objective = "rate-floor";
+    floor.rate_floor_bps = 2.0 * r;
+    const MultiUavStageMetrics missed = evaluate_multi_uav_stage(floor, paths);
+    EXPECT_DOUBLE_EQ(missed.objective, c);
+    EXPECT_NEAR(missed.constraint_violation, 0.5, 1e-12);
+    EXPECT_FALSE(missed.constraint_met);
+    EXPECT_FALSE(missed.feasible);
+    MultiUavStage cap = stage;
+    cap.objective = "crb-cap";
+    cap.crb_cap_m2 = 2.0 * c;
+    const MultiUavStageMetrics met = evaluate_multi_uav_stage(cap, paths);
+    EXPECT_DOUBLE_EQ(met.objective, -r * 2.0 / (2.0 * k.bandwidth_hz));
+    EXPECT_NEAR(met.constraint_violation, -0.5, 1e-12);
+    EXPECT_TRUE(met.constraint_met);
+    // The reference scaling's refs are the straight start paths' C and R: J = 0 there when
+    // the stage's paths are those (up to rounding), since eta C / C - (1 - eta) R / R + ... is
+    // eta - (1 - eta) at the refs themselves.
+    MultiUavStage reference = stage;
+    reference.scaling = "reference";
+    const std::vector<std::vector<Vec2>> straight = fleet_start_paths(stage, "straight").paths;
+    EXPECT_NEAR(evaluate_multi_uav_stage(reference, straight).objective, 0.6 - 0.4, 1e-12);
+  }
+}
+
+TEST(MultiUavStage, DerivativesPassTheCheckerForEveryObjectiveAndScaling) {
+  const ModelConstants k = ModelConstants::from(default_scenario());
+  for (const std::string target_objective : {"sum", "worst"}) {
+    for (const ObjectiveCase& c : every_objective()) {
+      SCOPED_TRACE(target_objective + " " + c.objective + " / " + c.scaling);
+      MultiUavStage stage = two_by_two(k);
+      stage.target_objective = target_objective;
+      stage.objective = c.objective;
+      stage.scaling = c.scaling;
+      stage.rate_floor_bps = 7.5e6;
+      stage.crb_cap_m2 = 0.5;
+      const MultiUavStageNlp problem(stage, straight_paths(stage));
+      const CompiledNlp compiled(problem.nlp());
+      std::mt19937_64 rng(23);
+      std::uniform_real_distribution<double> u(-1.0, 1.0);
+      std::vector<double> lambda(static_cast<std::size_t>(compiled.m()));
+      for (double& l : lambda) l = u(rng);
+      std::vector<double> x = problem.nlp().x_start();
+      for (double& v : x) v += 0.01 * u(rng);
+      for (const CheckReport& r : check_nlp(compiled, x, lambda, 1.0, 1e-4)) {
+        EXPECT_TRUE(r.passed) << r.what << ": " << r.max_rel_error;
+      }
+      // The floor or cap is one row (per target for a "worst" cap), named.
+      int bound_rows = 0;
+      for (const std::string& name : problem.nlp().constraint_names())
+        bound_rows += name.starts_with("rate_floor") || name.starts_with("crb_cap");
+      const int expected = c.objective == "weighted"     ? 0
+                           : c.objective == "rate-floor" ? 1
+                           : target_objective == "worst" ? 2
+                                                         : 1;
+      EXPECT_EQ(bound_rows, expected);
+    }
+  }
+}
+
+TEST(MultiUavStage, ObjectiveAndScalingAreValidatedAndInTheShape) {
+  const ModelConstants k = ModelConstants::from(default_scenario());
+  MultiUavStage stage = two_by_two(k);
+  const std::string base = multi_uav_shape_key(stage);
+  MultiUavStage reference = stage;
+  reference.scaling = "reference";  // other weights, the same graph
+  EXPECT_EQ(multi_uav_shape_key(reference), base);
+  MultiUavStage log = stage;
+  log.scaling = "log";
+  EXPECT_NE(multi_uav_shape_key(log), base);
+  MultiUavStage floor = stage;
+  floor.objective = "rate-floor";
+  EXPECT_NE(multi_uav_shape_key(floor), base);
+  const auto error = [&](MultiUavStage s) -> std::string {
+    try {
+      check_multi_uav_stage(s);
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "";
+  };
+  MultiUavStage bad = stage;
+  bad.objective = "max-rate";
+  EXPECT_NE(error(bad).find("objective = 'max-rate'"), std::string::npos) << error(bad);
+  bad = stage;
+  bad.scaling = "linear";
+  EXPECT_NE(error(bad).find("scaling = 'linear'"), std::string::npos) << error(bad);
+  bad = stage;
+  bad.crb_cap_m2 = 0.0;
+  EXPECT_NE(error(bad).find("crb_cap_m2 = 0"), std::string::npos) << error(bad);
+  bad = stage;
+  bad.rate_floor_bps = -1.0;
+  EXPECT_NE(error(bad).find("rate_floor_bps = -1"), std::string::npos) << error(bad);
+  bad = stage;
+  bad.initial_paths = {{}};
+  EXPECT_NE(error(bad).find("initial_paths has 1 entries"), std::string::npos) << error(bad);
+}
+
 }  // namespace
 }  // namespace isac

@@ -29,6 +29,11 @@ MultiUavStage first_fleet_stage(const Scenario& s) {
   stage.eta = s.design.eta;
   stage.min_separation_m = fleet.min_separation_m;
   stage.target_objective = fleet.target_objective;
+  stage.objective = s.design.objective;
+  stage.scaling = s.design.scaling;
+  stage.rate_floor_bps = s.design.rate_floor_bps;
+  stage.rate_floor_fraction = s.design.rate_floor_fraction;
+  stage.crb_cap_m2 = s.design.crb_cap_m2;
   return stage;
 }
 
@@ -42,6 +47,12 @@ MultiUavStage fleet_stage_of(const ModelConstants& k, const StageSetup& s) {
   m.n_waypoints = s.n_waypoints;
   m.eta = s.eta;
   m.vstr_mps = {s.vstr_mps};
+  m.objective = s.objective;
+  m.scaling = s.scaling;
+  m.rate_floor_bps = s.rate_floor_bps;
+  m.rate_floor_fraction = s.rate_floor_fraction;
+  m.crb_cap_m2 = s.crb_cap_m2;
+  if (!s.initial_waypoints.empty()) m.initial_paths = {s.initial_waypoints};
   if (!s.earlier_waypoints.empty()) {
     m.earlier_fims = {fim_of_points(k, s.earlier_hover_points, s.target_estimate)};
     m.earlier_rate_sums_bps = {rate_sum_bps(k, s.earlier_waypoints)};

@@ -4,8 +4,8 @@
 // Contract
 //  - `scenario` is valid (validate_scenario). Every UAV starts at its base with all its energy
 //    (uav[k].energy_j) as the stage's budget and its vstr_mps as the straight start's speed;
-//    the targets' estimates are their guesses; n_waypoints = design.n_stage, eta, separation
-//    and target objective from the design keys.
+//    the targets' estimates are their guesses; n_waypoints = design.n_stage, eta, separation,
+//    target objective, objective, scaling, floor and cap from the design keys.
 //  - Moving users (a velocity != 0): user_tracks holds every UAV's user at each slot n = 1..N,
 //    user_position_at(user, scene, waypoint_time_s(scene, n)); with fixed users it is empty.
 //  - A single-UAV scenario gives U = T = 1 with UavConstants::from's numbers (fleet_of).
@@ -20,10 +20,11 @@ namespace isac {
 
 MultiUavStage first_fleet_stage(const Scenario& scenario);
 
-// A single-UAV stage (StageSetup, weighted objective) as the U = T = 1 MultiUavStage: the same
-// start, budget, estimate, length, eta and start-path speed; its earlier waypoints become the
-// earlier FIM at the estimate (without the prior), the earlier rate sum and count. The
-// comparisons of the fleet formulations with the single-UAV ones are made on this.
+// A single-UAV stage (StageSetup) as the U = T = 1 MultiUavStage: the same start, budget,
+// estimate, length, eta, objective (scaling, floor, cap), start path and start-path speed; its
+// earlier waypoints become the earlier FIM at the estimate (without the prior), the earlier rate
+// sum and count. The comparisons of the fleet formulations with the single-UAV ones are made on
+// this.
 MultiUavStage fleet_stage_of(const ModelConstants& k, const StageSetup& setup);
 
 }  // namespace isac

@@ -108,8 +108,12 @@ MultiUavScaProblem::MultiUavScaProblem(const MultiUavStage& stage,
     b.lin_waypoints = nlp_.add_parameters(prefix + "lin_waypoints", lin_names,
                                           std::vector<double>(lin_names.size(), 0.0));
     b.lin_delta = nlp_.add_parameters(prefix + "lin_delta", n);
-    b.user_track = nlp_.add_parameters(prefix + "user_track", track_names,
-                                       std::vector<double>(track_names.size(), 0.0));
+    // A moving user's positions are parameters; a fixed user is a constant of the graph (as in
+    // the exact NLP: fewer parameters, and the rate is the same expression as there).
+    if (!stage.user_tracks.empty()) {
+      b.user_track = nlp_.add_parameters(prefix + "user_track", track_names,
+                                         std::vector<double>(track_names.size(), 0.0));
+    }
     uavs_.push_back(std::move(b));
   }
   sensing_ = SensingBlock::add(nlp_, scene, n_targets);
@@ -180,7 +184,8 @@ MultiUavScaProblem::MultiUavScaProblem(const MultiUavStage& stage,
 
   // The exact numbers at the start paths: the epigraph's scale and |J|_ref.
   const MultiUavStageMetrics m0 = evaluate(start_paths);
-  const bool worst = stage.target_objective == "worst";
+  const bool cap = stage.objective == "crb-cap";
+  const bool worst = stage.target_objective == "worst" && !cap;  // crb-cap has no sensing term
   const double crb_max0 = *std::max_element(m0.crb_m2.begin(), m0.crb_m2.end());
   crb_ref_m2_ = std::isfinite(crb_max0) && crb_max0 > 0.0 ? crb_max0 : 1.0;
   Expr crb_term;
@@ -190,16 +195,22 @@ MultiUavScaProblem::MultiUavScaProblem(const MultiUavStage& stage,
   } else {
     crb_term = expr::sum(crb_models);
   }
-  double crb_size = 0.0, rate_size = 0.0;
-  for (double c : m0.crb_m2) crb_size = worst ? std::max(crb_size, c) : crb_size + c;
-  for (double r : m0.rate_avg_bps) rate_size += r;
   const FleetObjectiveWeights weights = objective_weights(stage);
-  magnitude_ = weights.crb * crb_size + weights.rate * rate_size;
+  weights_form_ = weights;
+  magnitude_ = isac::objective_magnitude(weights, m0.sensing_m2, m0.rate_avg_bps);
 
   std::vector<Expr> rate_models;
   for (std::size_t u = 0; u < n_uav; ++u) {
     const TrajectoryBlock& t = uavs_[u].trajectory;
-    const std::vector<Expr> user = nlp_.expr(uavs_[u].user_track);
+    std::vector<Expr> user;
+    if (stage.user_tracks.empty()) {
+      for (int i = 0; i < n; ++i) {
+        user.emplace_back(stage.uavs[u].user[0]);
+        user.emplace_back(stage.uavs[u].user[1]);
+      }
+    } else {
+      user = nlp_.expr(uavs_[u].user_track);
+    }
     std::vector<Expr> lb;
     for (int i = 0; i < n; ++i) {
       lb.push_back(rate_lower_bound(scene, stage.uavs[u], t.x(i), t.y(i), lin_x[u][i], lin_y[u][i],
@@ -245,6 +256,28 @@ MultiUavScaProblem::MultiUavScaProblem(const MultiUavStage& stage,
           (lvx * lvx + lvy * lvy + 2.0 * (lvx * (vx - lvx) + lvy * (vy - lvy))) / v0_sq;
       nlp_.add_constraint(lin - 1.0 / (delta[i] * delta[i]) + xi[i], 0.0, kInfinity,
                           t.prefix() + "lifting_51a_" + std::to_string(i + 1));
+    }
+  }
+  // The floor on the rate models is conservative (Rbar_lb <= Rbar: a point that meets it meets
+  // the exact floor); the cap on the CRB~ models is convex but not conservative (the CRB is not
+  // convex), so ScaSolver's line search checks the exact cap. Between (51a) and (51b): with one
+  // UAV the single-UAV subproblem's order.
+  if (stage.objective == "rate-floor") {
+    bounds_ = nlp_.add_parameters("rate_floor", {"rate_floor_bps"}, {0.0});
+    const Expr mean =
+        n_uav == 1 ? rate_models[0] : expr::sum(rate_models) * (1.0 / static_cast<double>(n_uav));
+    nlp_.add_constraint((mean - nlp_.expr(bounds_)[0]) / scene.bandwidth_hz, 0.0, kInfinity,
+                        "rate_floor");
+  } else if (cap) {
+    bounds_ = nlp_.add_parameters("crb_cap", {"crb_cap_m2"}, {1.0});
+    const Expr c_max = nlp_.expr(bounds_)[0];
+    if (stage.target_objective == "worst") {
+      for (int j = 0; j < n_targets; ++j) {
+        nlp_.add_constraint(crb_models[j] / c_max - 1.0, -kInfinity, 0.0,
+                            n_targets == 1 ? "crb_cap" : "crb_cap_" + std::to_string(j + 1));
+      }
+    } else {
+      nlp_.add_constraint(expr::sum(crb_models) / c_max - 1.0, -kInfinity, 0.0, "crb_cap");
     }
   }
   for (std::size_t u = 0; u < n_uav; ++u) {
@@ -294,18 +327,19 @@ MultiUavScaProblem::MultiUavScaProblem(const MultiUavStage& stage,
         stage.earlier_rate_sums_bps.empty() ? 0.0 : stage.earlier_rate_sums_bps[u];
     uavs_[u].trajectory.set(fixed_, stage.starts[u], stage.energy_budgets_j[u], earlier_rate,
                             stage.earlier_waypoints);
-    std::vector<double> track;
-    for (int i = 0; i < n; ++i) {
-      const Vec2 c = stage.user_tracks.empty() ? stage.uavs[u].user : stage.user_tracks[u][i];
-      track.push_back(c[0]), track.push_back(c[1]);
+    if (!stage.user_tracks.empty()) {
+      std::vector<double> track;
+      for (const Vec2& c : stage.user_tracks[u]) track.push_back(c[0]), track.push_back(c[1]);
+      fixed_.set(uavs_[u].user_track, track);
     }
-    fixed_.set(uavs_[u].user_track, track);
   }
   for (int j = 0; j < n_targets; ++j) {
     const Fim<double> earlier = stage.earlier_fims.empty() ? Fim<double>{} : stage.earlier_fims[j];
     sensing_.set(fixed_, j, stage.target_estimates[j], with_design_prior(scene, earlier));
   }
   fixed_.set(weights_, {weights.crb, weights.rate});
+  if (stage.objective == "rate-floor") fixed_.set(bounds_, {stage.rate_floor_bps});
+  if (cap) fixed_.set(bounds_, {stage.crb_cap_m2});
   if (has_proximal) fixed_.set(proximal_block_, {options.proximal * magnitude_});
   initial_ = point_of(start_paths);
   nlp_.x_start() = initial_;
@@ -315,6 +349,14 @@ MultiUavScaProblem::MultiUavScaProblem(const MultiUavStage& stage,
 ParameterValues MultiUavScaProblem::subproblem_parameter_values(
     const std::vector<double>& z) const {
   ParameterValues p = fixed_;
+  if (weights_form_.logarithmic) {
+    // The log objective's first-order model at z: w_crb C / C' - w_rate sum_u Rbar_u / sum',
+    // (d ln R = d sum / sum): its value's gradient at z, so the same fixed points, and convex.
+    const MultiUavStageMetrics at = evaluate(waypoints(z));
+    double rate_sum = 0.0;
+    for (double r : at.rate_avg_bps) rate_sum += r;
+    p.set(weights_, {weights_form_.crb / at.sensing_m2, weights_form_.rate / rate_sum});
+  }
   for (const Uav& u : uavs_) {
     p.set(u.lin_waypoints, u.trajectory.waypoint_block().of(z));
     p.set(u.lin_delta, u.delta.of(z));
@@ -395,18 +437,18 @@ std::map<std::string, double> MultiUavScaProblem::metrics(const std::vector<doub
   const MultiUavStageMetrics m = evaluate(waypoints(z));
   std::map<std::string, double> out{{"objective", m.objective},
                                     {"min_distance_m", m.min_distance_m}};
-  double crb = 0.0, rate = 0.0;
+  double rate = 0.0;
   for (std::size_t j = 0; j < m.crb_m2.size(); ++j) {
     out["crb_m2_" + std::to_string(j + 1)] = m.crb_m2[j];
-    crb = stage_.target_objective == "worst" ? std::max(crb, m.crb_m2[j]) : crb + m.crb_m2[j];
   }
   for (std::size_t u = 0; u < m.rate_avg_bps.size(); ++u) {
     out["rate_avg_bps_" + std::to_string(u + 1)] = m.rate_avg_bps[u];
     out["energy_j_" + std::to_string(u + 1)] = m.energy_j[u];
     rate += m.rate_avg_bps[u];
   }
-  out["crb_m2"] = crb;
+  out["crb_m2"] = m.sensing_m2;
   out["rate_sum_bps"] = rate;
+  out["rate_avg_bps"] = m.rate_mean_bps;
   return out;
 }
 

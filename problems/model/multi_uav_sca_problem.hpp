@@ -11,7 +11,7 @@
 // and "lin_delta" (the linearisation point), per target "crb_curvature<j>", "weights" and
 // "proximal_weight".
 //
-//   min   eta [sum_j or max_j] CRB~_j,model(h) - (1 - eta) / (U B) sum_u Rbar_u,lb(S_u)
+//   min   w_crb [sum_j or max_j] CRB~_j,model(h) - w_rate sum_u Rbar_u,lb(S_u)
 //         (+ rho |J|_ref sum_u (||S_u - S_u'||^2 / U_u^2 + ||delta_u - delta_u'||^2))
 //   s.t.  per UAV: speed (40a), box (bounds), energy with PI delta (44), liftings (51a, 51b)
 //         per pair a < b, slot i:
@@ -32,9 +32,15 @@
 // bound) the subproblem's feasible set lies inside the exact one, which ScaSolver's contract
 // (problems/nlp/sca_problem.hpp) asks.
 //
-// Supported: the paper's scaling and the weighted objective (the fleet model's only ones:
-// issue 10's plan); the constructor throws std::invalid_argument naming the field for a stage
-// that check_multi_uav_stage refuses or start paths whose sizes do not agree.
+// Objectives and scalings (MultiUavStage): "reference" is the paper form with other weights;
+// "log" enters as its first-order model at z, w_crb C / C' - w_rate sum_u Rbar_u / sum' (the
+// weights reset at every linearisation point: the same value gradient there, so the same fixed
+// points, and the subproblem stays convex); "rate-floor" adds (R_lb - R_min) / B >= 0 on the
+// rate models (conservative), "crb-cap" C_model / C_max - 1 <= 0 (per target for "worst"; convex,
+// not conservative: the line search checks the exact cap). A fixed user is a constant of the
+// graph, a moving user's positions are the parameters "user_track".
+// The constructor throws std::invalid_argument naming the field for a stage that
+// check_multi_uav_stage refuses or start paths whose sizes do not agree.
 #pragma once
 
 #include <map>
@@ -64,7 +70,8 @@ class MultiUavScaProblem : public ScaProblem {
     return subproblem_parameter_values(z).values();
   }
   double objective(const std::vector<double>& z) const override;
-  // "objective", "crb_m2" (the sum or the worst over targets), "rate_sum_bps" (sum over UAVs),
+  // "objective", "crb_m2" (C: the sum or the worst over targets), "rate_sum_bps" (sum over
+  // UAVs), "rate_avg_bps" (R: their mean),
   // "crb_m2_<j>", "rate_avg_bps_<u>", "energy_j_<u>", "min_distance_m" (1-based indices).
   std::map<std::string, double> metrics(const std::vector<double>& z) const override;
   double violation(const std::vector<double>& z) const override;
@@ -96,7 +103,8 @@ class MultiUavScaProblem : public ScaProblem {
   SensingBlock sensing_;
   VariableBlock tau_;  // "worst" only
   double crb_ref_m2_ = 1.0;
-  ParameterBlock weights_, proximal_block_;
+  FleetObjectiveWeights weights_form_;  // objective_weights(stage_); log: reset per point
+  ParameterBlock weights_, proximal_block_, bounds_;
   std::vector<ParameterBlock> curvature_;  // per target (empty: no curvature terms)
   ParameterValues fixed_;  // every parameter but the linearisation point and the curvature
   std::vector<double> initial_;

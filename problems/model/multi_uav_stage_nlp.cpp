@@ -7,6 +7,7 @@
 #include <string>
 
 #include "isac/problems/model/fleet.hpp"
+#include "isac/problems/model/fleet_paths.hpp"
 #include "isac/problems/model/stage.hpp"
 
 namespace isac {
@@ -58,6 +59,14 @@ UavConstants user_at_origin(UavConstants u) {
 // The user of UAV u at slot i: its track when there are tracks, else UavConstants::user.
 Vec2 user_at(const MultiUavStage& s, std::size_t u, int i) {
   return s.user_tracks.empty() ? s.uavs[u].user : s.user_tracks[u][static_cast<std::size_t>(i)];
+}
+
+// R: the mean of the UAVs' rates (one UAV: its rate, exactly).
+double mean_of(const std::vector<double>& rates) {
+  if (rates.size() == 1) return rates[0];
+  double sum = 0.0;
+  for (double r : rates) sum += r;
+  return sum / static_cast<double>(rates.size());
 }
 
 double worst_or_sum(const std::string& objective, const std::vector<double>& crbs) {
@@ -124,6 +133,37 @@ void check_multi_uav_stage(const MultiUavStage& s) {
       }
     }
   }
+  const std::vector<std::string>& objectives_list = design_objectives();
+  if (std::find(objectives_list.begin(), objectives_list.end(), s.objective) ==
+      objectives_list.end()) {
+    fail("objective = '" + s.objective + "': expected weighted, rate-floor or crb-cap");
+  }
+  const std::vector<std::string>& scalings = objective_scalings();
+  if (std::find(scalings.begin(), scalings.end(), s.scaling) == scalings.end()) {
+    fail("scaling = '" + s.scaling + "': expected paper, reference or log");
+  }
+  if (!(std::isfinite(s.rate_floor_bps) && s.rate_floor_bps >= 0.0)) {
+    fail("rate_floor_bps = " + num(s.rate_floor_bps) + ": expected a number >= 0");
+  }
+  if (!(std::isfinite(s.crb_cap_m2) && s.crb_cap_m2 > 0.0)) {
+    fail("crb_cap_m2 = " + num(s.crb_cap_m2) + ": expected a number > 0");
+  }
+  if (!(s.rate_floor_fraction >= 0.0 && s.rate_floor_fraction <= 1.0)) {
+    fail("rate_floor_fraction = " + num(s.rate_floor_fraction) + ": expected in [0, 1]");
+  }
+  if (!s.initial_paths.empty()) {
+    if (s.initial_paths.size() != u) {
+      fail("initial_paths has " + std::to_string(s.initial_paths.size()) +
+           " entries, expected none (the start families) or one per UAV (" + std::to_string(u) +
+           ")");
+    }
+    for (std::size_t i = 0; i < u; ++i) {
+      if (static_cast<int>(s.initial_paths[i].size()) != s.n_waypoints) {
+        fail(idx("initial_paths", i) + " has " + std::to_string(s.initial_paths[i].size()) +
+             " waypoints, expected n_waypoints = " + std::to_string(s.n_waypoints));
+      }
+    }
+  }
   if (!s.vstr_mps.empty()) {
     if (s.vstr_mps.size() != u) {
       fail("vstr_mps has " + std::to_string(s.vstr_mps.size()) +
@@ -145,7 +185,9 @@ std::string multi_uav_shape_key(const MultiUavStage& s) {
   for (const std::string& part :
        {std::string("U"), std::to_string(s.uavs.size()), std::string("|T"),
         std::to_string(s.target_estimates.size()), std::string("|N"), std::to_string(s.n_waypoints),
-        "|" + s.target_objective, std::string(s.min_separation_m > 0.0 ? "|sep|" : "|-|"),
+        "|" + s.target_objective, "|" + s.objective,
+        std::string(s.scaling == "log" ? "|log" : "|lin"),
+        std::string(s.min_separation_m > 0.0 ? "|sep|" : "|-|"),
         std::string(s.user_tracks.empty() ? "fixed|" : "tracks|")}) {
     key += part;
   }
@@ -217,10 +259,17 @@ MultiUavStageMetrics evaluate_multi_uav_stage(const MultiUavStage& s,
     m.separation_violation = 1.0 - m.min_distance_m / s.min_separation_m;
     worst = std::max(worst, m.separation_violation);
   }
-  double rates = 0.0;
-  for (double r : m.rate_avg_bps) rates += r;
-  const FleetObjectiveWeights w = objective_weights(s);
-  m.objective = w.crb * worst_or_sum(s.target_objective, m.crb_m2) - w.rate * rates;
+  m.sensing_m2 = worst_or_sum(s.target_objective, m.crb_m2);
+  m.rate_mean_bps = mean_of(m.rate_avg_bps);
+  if (s.objective == "rate-floor") {
+    m.constraint_violation = 1.0 - m.rate_mean_bps / s.rate_floor_bps;
+  } else if (s.objective == "crb-cap") {
+    m.constraint_violation = m.sensing_m2 / s.crb_cap_m2 - 1.0;
+  }
+  if (!std::isfinite(m.constraint_violation)) m.constraint_violation = kInfinity;
+  m.constraint_met = m.constraint_violation <= kFeasibilityTolerance;
+  worst = std::max(worst, m.constraint_violation);
+  m.objective = objective_value(objective_weights(s), m.sensing_m2, m.rate_avg_bps);
   m.max_relative_violation = std::isfinite(m.objective) ? worst : kInfinity;
   m.feasible = m.max_relative_violation <= kFeasibilityTolerance;
   return m;
@@ -228,7 +277,36 @@ MultiUavStageMetrics evaluate_multi_uav_stage(const MultiUavStage& s,
 
 FleetObjectiveWeights objective_weights(const MultiUavStage& s) {
   const double n_uavs = static_cast<double>(std::max<std::size_t>(s.uavs.size(), 1));
-  return {s.eta, (1.0 - s.eta) / (n_uavs * s.scene.bandwidth_hz)};
+  if (s.objective == "rate-floor") return {1.0, 0.0};
+  if (s.objective == "crb-cap") return {0.0, 1.0 / (n_uavs * s.scene.bandwidth_hz)};
+  if (s.scaling == "log") return {s.eta, 1.0 - s.eta, true};
+  if (s.scaling != "reference") return {s.eta, (1.0 - s.eta) / (n_uavs * s.scene.bandwidth_hz)};
+  // The refs at the straight start paths, with the earlier stages: evaluated for the paper
+  // weighted form of the same stage (the start paths and C, R do not depend on the weights).
+  MultiUavStage plain = s;
+  plain.objective = "weighted";
+  plain.scaling = "paper";
+  const MultiUavStageMetrics ref =
+      evaluate_multi_uav_stage(plain, fleet_start_paths(plain, "straight").paths);
+  return {s.eta / ref.sensing_m2, (1.0 - s.eta) / (n_uavs * ref.rate_mean_bps)};
+}
+
+double objective_value(const FleetObjectiveWeights& w, double sensing_m2,
+                       const std::vector<double>& rates_bps) {
+  if (w.logarithmic) return w.crb * std::log(sensing_m2) - w.rate * std::log(mean_of(rates_bps));
+  double rates = 0.0;
+  for (double r : rates_bps) rates += r;
+  return w.crb * sensing_m2 - w.rate * rates;
+}
+
+double objective_magnitude(const FleetObjectiveWeights& w, double sensing_m2,
+                           const std::vector<double>& rates_bps) {
+  // ln C and ln R can be near 0; the log objective's gradient is that of
+  // w_crb C / C' - w_rate R / R', whose terms are of size w_crb + w_rate.
+  if (w.logarithmic) return std::abs(w.crb) + std::abs(w.rate);
+  double rates = 0.0;
+  for (double r : rates_bps) rates += r;
+  return std::abs(w.crb * sensing_m2) + std::abs(w.rate * rates);
 }
 
 MultiUavStageNlp::MultiUavStageNlp(const MultiUavStage& stage,
@@ -277,17 +355,42 @@ MultiUavStageNlp::MultiUavStageNlp(const MultiUavStage& stage,
     }
     rates.push_back(t.rate_avg_of(slot_rates));
   }
+  // R: the mean rate over the UAVs (one UAV: its rate).
+  const Expr rate_mean =
+      n_uav == 1 ? rates[0] : expr::sum(rates) * (1.0 / static_cast<double>(n_uav));
   Expr sensing_term;
-  if (stage.target_objective == "worst") {
+  const bool cap = stage.objective == "crb-cap";
+  if (stage.target_objective == "worst" && !cap) {
     worst_ = nlp_.add_variables("worst_crb", {{"worst_crb", 0.0, kInfinity, 0.0}});
     sensing_term = nlp_.expr(*worst_)[0];
   } else {
     sensing_term = expr::sum(crbs);
   }
-  nlp_.minimize(w[0] * sensing_term - w[1] * expr::sum(rates));
+  if (objective_weights(stage).logarithmic) {
+    nlp_.minimize(w[0] * expr::log(sensing_term) - w[1] * expr::log(rate_mean));
+  } else {
+    nlp_.minimize(w[0] * sensing_term - w[1] * expr::sum(rates));
+  }
   for (const TrajectoryBlock& t : uavs_) {
     t.add_speed_limits(nlp_);
     t.add_energy_limit(nlp_);
+  }
+  // The exact R and C: a point that meets these meets the floor or cap exactly.
+  if (stage.objective == "rate-floor") {
+    bounds_ = nlp_.add_parameters("rate_floor", {"rate_floor_bps"}, {0.0});
+    nlp_.add_constraint((rate_mean - nlp_.expr(bounds_)[0]) / stage.scene.bandwidth_hz, 0.0,
+                        kInfinity, "rate_floor");
+  } else if (cap) {
+    bounds_ = nlp_.add_parameters("crb_cap", {"crb_cap_m2"}, {1.0});
+    const Expr c_max = nlp_.expr(bounds_)[0];
+    if (stage.target_objective == "worst") {
+      for (int j = 0; j < n_targets; ++j) {
+        nlp_.add_constraint(crbs[j] / c_max - 1.0, -kInfinity, 0.0,
+                            n_targets == 1 ? "crb_cap" : "crb_cap_" + std::to_string(j + 1));
+      }
+    } else {
+      nlp_.add_constraint(sensing_term / c_max - 1.0, -kInfinity, 0.0, "crb_cap");
+    }
   }
   if (worst_) {
     for (int j = 0; j < n_targets; ++j) {
@@ -337,6 +440,8 @@ ParameterValues MultiUavStageNlp::parameters(const MultiUavStage& stage) const {
   }
   const FleetObjectiveWeights w = objective_weights(stage);
   p.set(weights_, {w.crb, w.rate});
+  if (stage.objective == "rate-floor") p.set(bounds_, {stage.rate_floor_bps});
+  if (stage.objective == "crb-cap") p.set(bounds_, {stage.crb_cap_m2});
   if (!separation_.name.empty()) {
     p.set(separation_, {1.0 / (stage.min_separation_m * stage.min_separation_m)});
   }

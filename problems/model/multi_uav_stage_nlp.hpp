@@ -1,18 +1,21 @@
-// One stage of several UAVs (issue 10) as one exact NLP: U trajectory blocks, one shared
-// sensing block over T targets (docs/MULTI_UAV.md, "The model").
+// One stage of U >= 1 UAVs and T >= 1 targets as one exact NLP: U trajectory blocks, one
+// shared sensing block over T targets (docs/MULTI_UAV.md, "The model"). The single UAV is the
+// case U = T = 1: this is the direct P2(m) of eq. (40) for every scaling and objective.
 //
-//   target_objective "sum":
-//     min   w_crb sum_j CRB~_j(S_1..S_U) - w_rate sum_u Rbar_u(S_u)
+//   target_objective "sum" (C = sum_j CRB~_j):
+//     min   w_crb C(S_1..S_U) - w_rate sum_u Rbar_u(S_u)
 //   target_objective "worst" (epigraph variable t, the block "worst_crb", m^2):
 //     min   w_crb t - w_rate sum_u Rbar_u(S_u)    s.t.  CRB~_j(S_1..S_U) - t <= 0 for every j
+//   scaling "log": w_crb ln C (or ln t) - w_rate ln R, R = (1/U) sum_u Rbar_u
 //   s.t.  per UAV u: speed_1..N, energy (TrajectoryBlock::add_speed_limits / add_energy_limit),
 //         box as bounds
+//         objective "rate-floor": (R - R_min) / B >= 0;  "crb-cap": C / C_max - 1 <= 0 (per
+//         target for "worst"), on the exact R and C
 //         per pair a < b and slot i: ||s_a(i) - s_b(i)||^2 / d_min^2 >= 1  (min_separation_m > 0)
-// with w_crb = eta, w_rate = (1 - eta) / (U B) (objective_weights): the rate term is the mean
-// over the UAVs of their running mean rates, so that eta weighs the same two quantities for
-// any number of UAVs (with the sum, a second UAV doubled the rate's weight and a fleet's
-// design at eta leaned to communication: docs/MULTI_UAV.md). U = 1 is the paper scaling, the
-// only one for a fleet.
+// with the weights of objective_weights: the rate term is the mean over the UAVs of their
+// running mean rates, so that eta weighs the same two quantities for any number of UAVs (with
+// the sum, a second UAV doubled the rate's weight and a fleet's design at eta leaned to
+// communication: docs/MULTI_UAV.md).
 // CRB~_j sums the hovering points of every UAV about target j (SensingBlock) with the earlier
 // FIM of target j and the design prior. Rbar_u is UAV u's running mean rate to the user it
 // serves, over its earlier waypoints and this stage's; with user_tracks the rate at slot i
@@ -20,11 +23,10 @@
 // rates (each UAV its own channel), so sum_u Rbar_u is also what the users receive.
 //
 // Everything except the waypoints (and t) is a parameter: starts, budgets, target estimates,
-// earlier FIMs, earlier rate sums and counts, the weights, 1 / d_min^2 and the user tracks.
+// earlier FIMs, earlier rate sums and counts, the weights, the floor and cap, 1 / d_min^2 and
+// the user tracks.
 // One compiled NLP therefore serves every stage of the same shape (shape_key): a new stage
-// only changes parameter values (parameters()). With U = 1, T = 1, no tracks and "sum" the
-// objective and constraints are the single-UAV direct NLP's with the paper scaling
-// (tests/multi_uav_stage_test.cpp).
+// only changes parameter values (parameters()).
 #pragma once
 
 #include <optional>
@@ -60,24 +62,66 @@ struct MultiUavStage {
   // Per UAV, the speed of its straight start path (problems/model/fleet_paths.hpp), m/s. Empty:
   // StageSetup's default (20 m/s) for every UAV.
   std::vector<double> vstr_mps;
+
+  // The objective (docs/MULTI_UAV.md "Objectives"), for U = 1, T = 1 the single UAV's of
+  // problems/model/stage.hpp. With the sensing term C = sum_j CRB~_j ("sum") or max_j CRB~_j
+  // ("worst") and the rate term R = (1/U) sum_u Rbar_u (the mean over the UAVs):
+  //   "weighted", scaling "paper":      J = eta C - (1 - eta) R / B
+  //   "weighted", scaling "reference":  J = eta C / C_ref - (1 - eta) R / R_ref, both refs at
+  //                                     the stage's straight start paths (fleet_start_paths),
+  //                                     earlier stages included
+  //   "weighted", scaling "log":        J = eta ln(C / 1 m^2) - (1 - eta) ln(R / 1 bit/s)
+  //   "rate-floor":  min C  s.t.  R >= rate_floor_bps  (the fleet's mean rate)
+  //   "crb-cap":     max R  s.t.  C <= crb_cap_m2      ("worst": every CRB~_j <= C_max)
+  // In a mission R and C are the running whole-mission values (earlier stages are data).
+  std::string objective = "weighted";  // design_objectives()
+  std::string scaling = "paper";       // objective_scalings()
+  double rate_floor_bps = 0.0;         // R_min of "rate-floor", bit/s, >= 0
+  double crb_cap_m2 = 1.0;             // C_max of "crb-cap", m^2, > 0
+  // "rate-floor", when > 0: R_min = this fraction of the stage's comm-only design's R (the
+  // designer makes that design first; rate_floor_bps is then ignored), in [0, 1].
+  double rate_floor_fraction = 0.0;
+  // Optional start paths for the designer, one per UAV of n_waypoints (empty: the start
+  // families'). Not part of the shape.
+  std::vector<std::vector<Vec2>> initial_paths;
 };
 
 // The weights of the objective above, the one definition every formulation and evaluation
-// uses: crb = eta, rate = (1 - eta) / (U B), 1/(bit/s).
+// uses. J = crb C - rate sum_u Rbar_u, or with `logarithmic` J = crb ln C - rate ln R:
+//   weighted paper      crb = eta,          rate = (1 - eta) / (U B)
+//   weighted reference  crb = eta / C_ref,  rate = (1 - eta) / (U R_ref)
+//   weighted log        crb = eta,          rate = 1 - eta            (logarithmic)
+//   rate-floor          crb = 1,            rate = 0
+//   crb-cap             crb = 0,            rate = 1 / (U B)
+// (the rate weight of the linear forms applies to the sum over the UAVs: (1 - eta) / (U B) on
+// the sum is (1 - eta) / B on the mean).
 struct FleetObjectiveWeights {
-  double crb = 0.0;
-  double rate = 0.0;
+  double crb = 0.0;   // 1/m^2 (dimensionless when logarithmic)
+  double rate = 0.0;  // 1/(bit/s) (dimensionless when logarithmic)
+  bool logarithmic = false;
 };
 FleetObjectiveWeights objective_weights(const MultiUavStage& stage);
 
+// J of the weights at the sensing term C (m^2) and the rates of the UAVs (bit/s).
+double objective_value(const FleetObjectiveWeights& w, double sensing_m2,
+                       const std::vector<double>& rates_bps);
+
+// The size of the objective's terms, |crb C| + |rate sum_u Rbar_u| (|crb| + |rate| when
+// logarithmic: the terms of its first-order model): the scale for solver tolerances and the
+// SCA's proximal weight. J itself can be 0 (reference scaling on its start path).
+double objective_magnitude(const FleetObjectiveWeights& w, double sensing_m2,
+                           const std::vector<double>& rates_bps);
+
 // Throws std::invalid_argument naming the field, its value and what is allowed, for a stage
 // whose sizes or values do not fit (uavs empty, one entry per UAV / target / slot, eta in
-// [0, 1], min_separation_m >= 0, target_objective "sum" | "worst", ...).
+// [0, 1], min_separation_m >= 0, target_objective "sum" | "worst", objective and scaling
+// among design_objectives() and objective_scalings(), a floor >= 0, a cap > 0, ...).
 void check_multi_uav_stage(const MultiUavStage& stage);
 
 // What a compiled MultiUavStageNlp depends on beyond its parameters: U, T, N, every constant of
-// the scene and of each UAV (exact, hexadecimal), the target objective, whether there is a
-// separation constraint and whether there are user tracks. Equal keys: one compiled NLP
+// the scene and of each UAV (exact, hexadecimal), the target objective, the objective (weighted,
+// rate-floor, crb-cap) and whether it is logarithmic, whether there is a separation constraint
+// and whether there are user tracks. Equal keys: one compiled NLP
 // serves both stages (set parameters(stage)).
 std::string multi_uav_shape_key(const MultiUavStage& stage);
 
@@ -86,6 +130,8 @@ struct MultiUavStageMetrics {
   double objective = 0.0;             // J as above (t = the largest CRB~ for "worst")
   std::vector<double> crb_m2;         // per target: CRB~ with earlier stages and prior, m^2
   std::vector<double> rate_avg_bps;   // per UAV: Rbar, bit/s
+  double sensing_m2 = 0.0;            // C: the sum or the largest of crb_m2, m^2
+  double rate_mean_bps = 0.0;         // R: the mean of rate_avg_bps, bit/s
   std::vector<double> energy_j;       // per UAV: this stage's exact energy, J
   std::vector<double> max_speed_mps;  // per UAV
   double min_distance_m = 0.0;        // least distance of two UAVs over the slots (inf: U = 1)
@@ -93,7 +139,11 @@ struct MultiUavStageMetrics {
   // v / Vmax - 1, E / E_u - 1, 1 - d / d_min, the box relative to the area.
   double max_relative_violation = 0.0;
   double separation_violation = 0.0;  // 1 - min_distance / d_min (<= 0 when kept)
-  bool feasible = false;              // violation <= kFeasibilityTolerance
+  // The floor or cap alone: 1 - R / R_min or C / C_max - 1 (<= 0 when met; 0 for "weighted"),
+  // and whether it is met within kFeasibilityTolerance. Part of max_relative_violation.
+  double constraint_violation = 0.0;
+  bool constraint_met = true;
+  bool feasible = false;  // max_relative_violation <= kFeasibilityTolerance
 };
 
 MultiUavStageMetrics evaluate_multi_uav_stage(const MultiUavStage& stage,
@@ -110,7 +160,8 @@ class MultiUavStageNlp {
   const Nlp& nlp() const { return nlp_; }
   const std::vector<TrajectoryBlock>& trajectories() const { return uavs_; }
   const SensingBlock& sensing() const { return sensing_; }
-  // The epigraph variable t of "worst" (none for "sum").
+  // The epigraph variable t of "worst" (none for "sum", nor for "crb-cap", whose objective has
+  // no sensing term).
   const std::optional<VariableBlock>& worst_crb_block() const { return worst_; }
   const ParameterBlock& weights_block() const { return weights_; }
   // Per UAV, its user's positions per slot (only with user tracks).
@@ -135,7 +186,7 @@ class MultiUavStageNlp {
   std::vector<TrajectoryBlock> uavs_;
   SensingBlock sensing_;
   std::optional<VariableBlock> worst_;
-  ParameterBlock weights_, separation_;
+  ParameterBlock weights_, separation_, bounds_;
   std::vector<ParameterBlock> tracks_;
 };
 
