@@ -10,7 +10,8 @@
 #include "cli_common.hpp"
 #include "isac/estimation/fleet_mission.hpp"
 #include "isac/estimation/studies/result_json.hpp"
-#include "isac/problems/model/direct_stage_nlp.hpp"
+#include "isac/problems/model/fleet_stage.hpp"
+#include "isac/problems/model/multi_uav_stage_nlp.hpp"
 #include "isac/problems/model/fleet.hpp"
 #include "isac/problems/scenario/scenario_io.hpp"
 #include "isac/solvers/kkt_certificate.hpp"
@@ -66,12 +67,14 @@ DesignCertificate certify_design(const Scenario& s, const MissionResult& r) {
   const StageSetup setup = stage_setups_of(s, r).front();
   const ModelConstants k = ModelConstants::from(s);
   const StageDesign& d = r.stages.front().design;
-  const DirectStageNlp problem(k, setup, d.waypoints);
+  const MultiUavStage stage = fleet_stage_of(k, setup);
+  const MultiUavStageNlp problem(stage, d.paths);
   const CompiledNlp nlp(problem.nlp());
   CertificateOptions o;
-  const double magnitude = objective_magnitude(stage_data(k, setup).weights, d.metrics);
+  const double magnitude =
+      objective_magnitude(objective_weights(stage), d.metrics.sensing_m2, d.metrics.rate_avg_bps);
   if (std::isfinite(magnitude) && magnitude > 0.0) o.objective_scale = 1.0 / magnitude;
-  return {certify(nlp, problem.variables(d.waypoints), {}, {}, {}, o), o.objective_scale};
+  return {certify(nlp, problem.variables(d.paths, stage), {}, {}, {}, o), o.objective_scale};
 }
 
 nlohmann::json certificate_json(const DesignCertificate& dc) {
@@ -231,7 +234,7 @@ Command add_solve_command(CLI::App& root) {
                 : s.design.objective == "crb-cap"
                     ? fmt::format("CRB cap {:.6g} m^2", s.design.crb_cap_m2)
                     : fmt::format("eta {}", r.eta),
-                d.status, r.metrics.crb_m2, d.metrics.crb_design_m2, r.metrics.rate_avg_bps,
+                d.status, r.metrics.crb_m2, d.metrics.sensing_m2, r.metrics.rate_avg_bps,
                 r.metrics.energy_j, s.uav.energy_j, d.iterations, d.inner_iterations, r.solver,
                 d.solve_s);
             nlohmann::json json = mission_to_json(r, s);

@@ -26,29 +26,39 @@ std::string model_key(const ModelConstants& k) {
   return key;
 }
 
-std::string design_key(const std::string& method, const ModelConstants& k, const StageSetup& s) {
-  std::string key = method + "|" + model_key(k) + "|";
-  put(key, s.start);
-  put(key, static_cast<double>(s.n_waypoints));
-  put(key, s.energy_budget_j);
-  put(key, s.target_estimate);
+std::string design_key(const std::string& method, const MultiUavStage& s) {
+  // The shape (U, T, N, every constant, the objectives' forms), then every number of the stage.
+  std::string key = method + "|" + multi_uav_shape_key(s) + "|" + s.objective + "|" + s.scaling +
+                    "|" + s.target_objective + "|";
+  for (const Vec2& p : s.starts) put(key, p);
+  for (double e : s.energy_budgets_j) put(key, e);
+  for (const Vec2& p : s.target_estimates) put(key, p);
   put(key, s.eta);
-  put(key, s.vstr_mps);
+  put(key, s.min_separation_m);
   put(key, s.rate_floor_bps);
   put(key, s.rate_floor_fraction);
   put(key, s.crb_cap_m2);
-  key += s.scaling + "|" + s.objective + "|";
-  for (const Vec2& p : s.earlier_waypoints) put(key, p);
   key += "|";
-  for (const Vec2& p : s.earlier_hover_points) put(key, p);
+  for (const Fim<double>& f : s.earlier_fims)
+    put(key, f.a), put(key, f.b), put(key, f.c), put(key, f.det);
   key += "|";
-  for (const Vec2& p : s.initial_waypoints) put(key, p);
+  for (double r : s.earlier_rate_sums_bps) put(key, r);
+  put(key, static_cast<double>(s.earlier_waypoints));
+  key += "|";
+  for (double v : s.vstr_mps) put(key, v);
+  for (const std::vector<Vec2>& track : s.user_tracks) {
+    key += "|";
+    for (const Vec2& p : track) put(key, p);
+  }
+  for (const std::vector<Vec2>& path : s.initial_paths) {
+    key += "|";
+    for (const Vec2& p : path) put(key, p);
+  }
   return key;
 }
 
-StageDesign DesignCache::design(const StageDesigner& designer, const ModelConstants& k,
-                                const StageSetup& setup) {
-  const std::string key = design_key(designer.name(), k, setup);
+StageDesign DesignCache::design(const StageDesigner& designer, const MultiUavStage& stage) {
+  const std::string key = design_key(designer.name(), stage);
   {
     std::lock_guard lock(mutex_);
     auto it = designs_.find(key);
@@ -59,7 +69,7 @@ StageDesign DesignCache::design(const StageDesigner& designer, const ModelConsta
       return d;
     }
   }
-  StageDesign d = designer.design(k, setup);
+  StageDesign d = designer.design(stage);
   std::lock_guard lock(mutex_);
   designs_.emplace(key, d);
   return d;

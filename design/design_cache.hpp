@@ -2,9 +2,10 @@
 //
 // In a Monte Carlo over missions every run designs the same first stage (same start, energy
 // and initial estimate), and an approach whose design ignores the estimate (comm-only) designs
-// the same stages in every run. The cache returns the stored design for a setup it has seen,
-// bit for bit the same as a new design would be. Keys hold every number of the setup and of
-// the model constants in hexadecimal floating point (exact), plus the method's name.
+// the same stages in every run. The cache returns the stored design for a stage it has seen,
+// bit for bit the same as a new design would be. Keys hold every number of the stage and of
+// the model constants in hexadecimal floating point (exact), plus the method's name; one cache
+// serves a single UAV and a fleet alike.
 // Thread-safe. A design returned from the cache has `from_cache` set; its solve_s is the
 // time of the original design.
 #pragma once
@@ -14,13 +15,13 @@
 #include <string>
 
 #include "isac/design/stage_design.hpp"
+#include "isac/problems/model/stage.hpp"
 
 namespace isac {
 
 class DesignCache {
  public:
-  StageDesign design(const StageDesigner& designer, const ModelConstants& k,
-                     const StageSetup& setup);
+  StageDesign design(const StageDesigner& designer, const MultiUavStage& stage);
   std::size_t size() const;
   int hits() const;
 
@@ -36,7 +37,9 @@ class DesignCache {
 // they list (base and energy_j are not: a stage takes its start and budget from the setup).
 std::string model_key(const ModelConstants& k);
 
-// The exact key of a design problem (exposed for tests).
-std::string design_key(const std::string& method, const ModelConstants& k, const StageSetup& setup);
+// The exact key of a design problem (exposed for tests): the method's name, the stage's shape
+// and every number of the stage (starts, budgets, estimates, weights, bounds, earlier data,
+// tracks, start paths).
+std::string design_key(const std::string& method, const MultiUavStage& stage);
 
 }  // namespace isac

@@ -4,46 +4,40 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
+#include <mutex>
 #include <optional>
 #include <stdexcept>
 
 #include "isac/design/stage_nlp_cache.hpp"
-#include "isac/problems/model/direct_stage_nlp.hpp"
-#include "isac/problems/model/sca_stage_problem.hpp"
+#include "isac/problems/model/fleet_paths.hpp"
+#include "isac/problems/model/stage.hpp"
 #include "isac/solvers/kkt_certificate.hpp"
 #include "isac/solvers/solver_registry.hpp"
 
 namespace isac {
 namespace {
 
-void check_setup(const StageSetup& setup) {
-  check_objective(setup);
-  if (setup.n_waypoints < 1) {
-    throw std::invalid_argument("stage design: n_waypoints = " + std::to_string(setup.n_waypoints) +
-                                ", must be at least 1");
-  }
-  if (!setup.initial_waypoints.empty() &&
-      static_cast<int>(setup.initial_waypoints.size()) != setup.n_waypoints) {
-    throw std::invalid_argument("stage design: " + std::to_string(setup.initial_waypoints.size()) +
-                                " initial waypoints for a stage of " +
-                                std::to_string(setup.n_waypoints));
-  }
-}
+using Paths = std::vector<std::vector<Vec2>>;
 
 // Solvers' tolerances are absolute, and the objective's size varies by orders of magnitude
 // (a CRB of 1e-3 m^2 at eta = 1, a rate term of 10 at eta = 0): scale a small one up to order
 // one at the start (the solver's objective_scale intent; a scaling the user set on the solver
 // wins). The size is objective_magnitude, not |J|: with reference scaling J is 0 at the start
 // (up to rounding), which once gave a factor 1e6.
-double objective_scale_for(double objective_at_start, bool scale_down) {
-  if (!std::isfinite(objective_at_start)) return 0.0;
+double objective_scale_for(double magnitude, bool scale_down) {
+  if (!std::isfinite(magnitude)) return 0.0;
   // Measured on default missions (Ipopt): scaling to order one both ways halves the SCA's
   // inner iterations (convex subproblems), while for the direct NLP scaling an objective of
   // order one or more down made Ipopt slower (19 -> 562 iterations at N = 25, eta = 0.5);
   // there only small objectives are scaled up.
-  const double scale = std::abs(objective_at_start);
+  const double scale = std::abs(magnitude);
   if (scale > 0.0 && (scale_down || scale < 1.0)) return std::clamp(1.0 / scale, 1e-4, 1e6);
   return 0.0;
+}
+
+double magnitude_at(const MultiUavStage& stage, const MultiUavStageMetrics& m) {
+  return objective_magnitude(objective_weights(stage), m.sensing_m2, m.rate_avg_bps);
 }
 
 std::string join(const std::vector<std::string>& items) {
@@ -60,7 +54,7 @@ void add_evaluations(EvaluationCounts& total, const EvaluationCounts& e) {
   total.hessian += e.hessian;
 }
 
-// The solver cost of a part (an Ipopt run, or another design) added to a design's totals.
+// The solver cost of a part (a solver run, or another design) added to a design's totals.
 void add_cost(StageDesign& d, const SolveResult& s) {
   add_evaluations(d.evaluations, s.evaluations);
   d.inner_iterations += s.iterations;
@@ -77,38 +71,41 @@ void add_cost(StageDesign& d, const StageDesign& part) {
   d.linear_solver_s += part.linear_solver_s;
 }
 
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
 // The contract's treatment of a floor or cap that the design returned does not meet.
-void mark_constraint(StageDesign& d, const StageSetup& setup) {
+void mark_constraint(StageDesign& d, const MultiUavStage& stage) {
   d.infeasible = !d.metrics.constraint_met;
   if (!d.infeasible) return;
   d.success = false;
   static const std::string kPrefix = "Infeasible_Constraint: ";
   if (d.status.rfind(kPrefix, 0) == 0) return;
   char what[160];
-  if (setup.objective == "rate-floor") {
+  if (stage.objective == "rate-floor") {
     std::snprintf(what, sizeof what, "rate floor %.6g bit/s not met (mean rate %.6g bit/s)",
-                  setup.rate_floor_bps, d.metrics.rate_avg_bps);
+                  stage.rate_floor_bps, d.metrics.rate_mean_bps);
   } else {
-    std::snprintf(what, sizeof what, "CRB cap %.6g m^2 not met (CRB~ %.6g m^2)", setup.crb_cap_m2,
-                  d.metrics.crb_design_m2);
+    std::snprintf(what, sizeof what, "CRB cap %.6g m^2 not met (CRB~ %.6g m^2)", stage.crb_cap_m2,
+                  d.metrics.sensing_m2);
   }
   d.status = kPrefix + what + "; " + d.status;
 }
 
-void record(StageDesign& d, const StageMetrics& m) {
+void record(StageDesign& d, const MultiUavStageMetrics& m) {
   d.objective_history.push_back(m.objective);
-  d.crb_history.push_back(m.crb_design_m2);
-  d.rate_history.push_back(m.rate_avg_bps);
+  d.crb_history.push_back(m.sensing_m2);
+  d.rate_history.push_back(m.rate_mean_bps);
 }
 
 // A solver's success, confirmed where the solver has no first-order test of its own. NLopt's
 // tests are on changes of f and x: SLSQP reports FTOL_REACHED where its first steps are too
 // short to change f, at the start path of the default stage (J = 5.855, stationarity 1:
 // docs/SOLVERS.md). The result of a solver without a first-order test
-// (NlpSolver::tests_first_order) is therefore certified on the same NLP (at the objective's
-// order-one scale and kDesignKktTolerance) before it counts; a point that is not KKT is a
-// failure, and the status says so. Ipopt's results carry its own KKT test. (SCA:
-// its final design, on the exact stage NLP.)
+// (NlpSolver::tests_first_order) is therefore certified on the exact stage NLP (at the
+// objective's order-one scale and kDesignKktTolerance) before it counts; a point that is not
+// KKT is a failure, and the status says so. Ipopt's results carry its own KKT test.
 constexpr double kDesignKktTolerance = 1e-4;
 
 bool certified(const NlpSolver& solver, const CompiledNlp& nlp, const std::vector<double>& x,
@@ -125,77 +122,60 @@ bool certified(const NlpSolver& solver, const CompiledNlp& nlp, const std::vecto
   return false;
 }
 
-}  // namespace
-
-SolverOptions DesignOptions::default_solver_options() {
-  return {{"tolerance", 1e-8}, {"constraint_tolerance", 1e-9}, {"max_iterations", 1000}};
+// The weighted design at the end of the trade-off that pushes towards the bound: comm-only
+// (eta 0) for a floor, sensing-only (eta 1) for a cap.
+MultiUavStage extreme_of(const MultiUavStage& stage) {
+  MultiUavStage e = stage;
+  e.objective = "weighted";
+  e.scaling = "paper";
+  e.eta = stage.objective == "rate-floor" ? 0.0 : 1.0;
+  e.rate_floor_fraction = 0.0;
+  return e;
 }
 
-double direct_objective_scale(double magnitude) { return objective_scale_for(magnitude, false); }
-
-std::vector<std::string> stage_designer_names() { return {"sca", "direct", "sca+direct"}; }
-
-std::unique_ptr<StageDesigner> make_unconstrained(const std::string& method,
-                                                  const DesignOptions& options);
-
-namespace {
-
-std::unique_ptr<StageDesigner> make_single(const std::string& method,
-                                           const DesignOptions& options) {
-  if (method == "direct") return std::make_unique<DirectDesigner>(options);
-  if (method == "sca") return std::make_unique<ScaDesigner>(options);
-  if (method == "sca+direct") return std::make_unique<PolishedDesigner>(options);
-  throw std::invalid_argument("unknown design method '" + method +
-                              "'; valid: sca, direct, sca+direct");
+MultiUavStage from_paths(const MultiUavStage& stage, const Paths& paths) {
+  MultiUavStage s = stage;
+  s.initial_paths = paths;
+  return s;
 }
 
-}  // namespace
-
-namespace {
-
-// The constrained objectives around any designer. When the start path misses the floor (cap),
+// The constrained objectives around any designer. When the start paths miss the floor (cap),
 // the comm-only (sensing-only) design of the same designer is made first: if even it misses
-// the bound, the stage is infeasible and that design, the best rate (CRB~) found, is returned
-// as such without a constrained solve (which would only spend Ipopt's iteration limit on an
+// the bound, the stage is infeasible and that design, the best rate (C) found, is returned as
+// such without a constrained solve (which would only spend Ipopt's iteration limit on an
 // empty feasible set: a 30 kJ mission with an unreachable floor took 446 s); otherwise the
 // constrained design starts from it.
 class ConstrainedDesigner : public StageDesigner {
  public:
   explicit ConstrainedDesigner(std::unique_ptr<StageDesigner> base) : base_(std::move(base)) {}
   std::string name() const override { return base_->name(); }
-  StageDesign design(const ModelConstants& k, const StageSetup& setup) const override {
-    check_setup(setup);
-    if (setup.objective == "weighted") return base_->design(k, setup);
+  StageDesign design(const MultiUavStage& stage) const override {
+    check_multi_uav_stage(stage);
+    if (stage.objective == "weighted") return base_->design(stage);
     const auto t0 = std::chrono::steady_clock::now();
-    const bool floor = setup.objective == "rate-floor";
-    StageSetup extreme = setup;
-    extreme.objective = "weighted";
-    extreme.scaling = "paper";
-    extreme.eta = floor ? 0.0 : 1.0;
-    extreme.rate_floor_fraction = 0.0;
+    const bool floor = stage.objective == "rate-floor";
+    const MultiUavStage extreme = extreme_of(stage);
     // A relative floor: the comm-only design first, then the absolute floor it gives (which
     // that design meets, so the stage is never infeasible for want of rate).
     std::optional<StageDesign> first;
-    StageSetup bound = setup;
+    MultiUavStage bound = stage;
     std::string relative;
-    if (floor && setup.rate_floor_fraction > 0.0) {
-      first = base_->design(k, extreme);
-      const double comm_rate =
-          evaluate_stage(k, extreme, stage_data(k, extreme), first->waypoints).rate_avg_bps;
-      bound.rate_floor_bps = setup.rate_floor_fraction * comm_rate;
+    if (floor && stage.rate_floor_fraction > 0.0) {
+      first = base_->design(extreme);
+      const double comm_rate = evaluate_multi_uav_stage(extreme, first->paths).rate_mean_bps;
+      bound.rate_floor_bps = stage.rate_floor_fraction * comm_rate;
       bound.rate_floor_fraction = 0.0;
       char text[160];
       std::snprintf(text, sizeof text, "; floor %.6g bit/s = %g x the comm-only design's %.6g",
-                    bound.rate_floor_bps, setup.rate_floor_fraction, comm_rate);
+                    bound.rate_floor_bps, stage.rate_floor_fraction, comm_rate);
       relative = text;
     }
-    const StageData data = stage_data(k, bound);
-    if (!first && evaluate_stage(k, bound, data, design_start_path(k, bound)).constraint_met) {
-      return base_->design(k, bound);
+    if (!first && evaluate_multi_uav_stage(bound, design_start_paths(bound)).constraint_met) {
+      return base_->design(bound);
     }
-    if (!first) first = base_->design(k, extreme);
+    if (!first) first = base_->design(extreme);
     const std::string what = floor ? "comm-only" : "sensing-only";
-    first->metrics = evaluate_stage(k, bound, data, first->waypoints);
+    first->metrics = evaluate_multi_uav_stage(bound, first->paths);
     if (!first->metrics.constraint_met) {
       first->status = "the " + what + " design misses it too (" + first->status + ")";
       first->bound_unreachable = true;
@@ -203,13 +183,11 @@ class ConstrainedDesigner : public StageDesigner {
       mark_constraint(*first, bound);
       return *first;
     }
-    StageSetup from = bound;
-    from.initial_waypoints = first->waypoints;
-    StageDesign d = base_->design(k, from);
+    StageDesign d = base_->design(from_paths(bound, first->paths));
     d.iterations += first->iterations;
     add_cost(d, *first);
     d.status += " (started from the " + what + " design" + relative + ")";
-    d.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    d.solve_s = seconds_since(t0);
     return d;
   }
 
@@ -217,16 +195,106 @@ class ConstrainedDesigner : public StageDesigner {
   std::unique_ptr<StageDesigner> base_;
 };
 
+std::unique_ptr<StageDesigner> make_builtin(const std::string& method,
+                                            const DesignOptions& options) {
+  if (method == "direct") return std::make_unique<DirectDesigner>(options);
+  if (method == "sca") return std::make_unique<ScaDesigner>(options);
+  if (method == "sca+direct") return std::make_unique<PolishedDesigner>(options);
+  return nullptr;
+}
+
+const std::vector<std::string>& builtin_names() {
+  static const std::vector<std::string> names{"sca", "direct", "sca+direct"};
+  return names;
+}
+
+struct Registry {
+  std::mutex mutex;
+  std::vector<std::pair<std::string, StageDesignerFactory>> entries;
+};
+
+Registry& registry() {
+  static Registry r;
+  return r;
+}
+
 }  // namespace
+
+int design_rank(const MultiUavStageMetrics& m, bool success) {
+  return m.feasible ? (success ? 0 : 1) : 2;
+}
+
+bool ranks_before(const MultiUavStageMetrics& a, bool a_success, const MultiUavStageMetrics& b,
+                  bool b_success) {
+  const int ra = design_rank(a, a_success), rb = design_rank(b, b_success);
+  if (ra != rb) return ra < rb;
+  if (ra == 2) return a.max_relative_violation < b.max_relative_violation;
+  return a.objective < b.objective;
+}
+
+SolverOptions DesignOptions::default_solver_options() {
+  return {{"tolerance", 1e-8}, {"constraint_tolerance", 1e-9}, {"max_iterations", 1000}};
+}
+
+double direct_objective_scale(double magnitude) { return objective_scale_for(magnitude, false); }
+
+std::vector<std::vector<Vec2>> design_start_paths(const MultiUavStage& stage) {
+  if (!stage.initial_paths.empty()) return stage.initial_paths;
+  Paths best = fleet_start_paths(stage, "straight").paths;
+  if (stage.objective == "weighted") return best;
+  double least = evaluate_multi_uav_stage(stage, best).constraint_violation;
+  for (const std::string& family : start_families()) {
+    if (least <= kFeasibilityTolerance) break;
+    Paths paths = fleet_start_paths(stage, family).paths;
+    const double v = evaluate_multi_uav_stage(stage, paths).constraint_violation;
+    if (v < least) least = v, best = std::move(paths);
+  }
+  return best;
+}
+
+std::vector<std::string> stage_designer_names() {
+  std::vector<std::string> names = builtin_names();
+  Registry& r = registry();
+  std::lock_guard lock(r.mutex);
+  for (const auto& [name, factory] : r.entries) names.push_back(name);
+  return names;
+}
+
+void register_stage_designer(const std::string& name, StageDesignerFactory factory) {
+  if (name.empty() || !factory) {
+    throw std::invalid_argument("register_stage_designer: a name and a factory are needed");
+  }
+  const std::vector<std::string>& builtin = builtin_names();
+  if (std::find(builtin.begin(), builtin.end(), name) != builtin.end()) {
+    throw std::invalid_argument("register_stage_designer: '" + name + "' is a built-in method");
+  }
+  Registry& r = registry();
+  std::lock_guard lock(r.mutex);
+  for (const auto& entry : r.entries) {
+    if (entry.first == name) {
+      throw std::invalid_argument("register_stage_designer: '" + name + "' is registered already");
+    }
+  }
+  r.entries.emplace_back(name, std::move(factory));
+}
 
 std::unique_ptr<StageDesigner> make_stage_designer(const std::string& method,
                                                    const DesignOptions& options) {
-  return std::make_unique<ConstrainedDesigner>(make_unconstrained(method, options));
-}
-
-std::unique_ptr<StageDesigner> make_unconstrained(const std::string& method,
-                                                  const DesignOptions& options) {
-  std::unique_ptr<StageDesigner> base = make_single(method, options);
+  std::unique_ptr<StageDesigner> base = make_builtin(method, options);
+  if (!base) {
+    StageDesignerFactory factory;
+    {
+      Registry& r = registry();
+      std::lock_guard lock(r.mutex);
+      for (const auto& [name, f] : r.entries)
+        if (name == method) factory = f;
+    }
+    if (!factory) {
+      throw std::invalid_argument("unknown design method '" + method +
+                                  "'; valid: " + join(stage_designer_names()));
+    }
+    return std::make_unique<ConstrainedDesigner>(factory(options));
+  }
   const std::vector<std::string>& families = start_families();
   const std::vector<std::string> starts =
       options.starts.empty() ? default_starts(method) : options.starts;
@@ -235,8 +303,10 @@ std::unique_ptr<StageDesigner> make_unconstrained(const std::string& method,
       throw std::invalid_argument("design starts: '" + f + "' is not one of: " + join(families));
     }
   }
-  if (starts == std::vector<std::string>{"straight"}) return base;
-  return std::make_unique<MultistartDesigner>(std::move(base), starts, !options.starts.empty());
+  if (starts != std::vector<std::string>{"straight"}) {
+    base = std::make_unique<MultistartDesigner>(std::move(base), starts, !options.starts.empty());
+  }
+  return std::make_unique<ConstrainedDesigner>(std::move(base));
 }
 
 std::vector<std::string> default_starts(const std::string& method) {
@@ -250,84 +320,95 @@ MultistartDesigner::MultistartDesigner(std::unique_ptr<StageDesigner> base,
 
 std::string MultistartDesigner::name() const { return base_->name() + "[" + join(starts_) + "]"; }
 
-StageDesign MultistartDesigner::design(const ModelConstants& k, const StageSetup& setup) const {
-  check_setup(setup);
-  if (!setup.initial_waypoints.empty() && !explicit_starts_) {
-    StageDesign d = base_->design(k, setup);
+StageDesign MultistartDesigner::design(const MultiUavStage& stage) const {
+  check_multi_uav_stage(stage);
+  if (!stage.initial_paths.empty() && !explicit_starts_) {
+    StageDesign d = base_->design(stage);
     d.start = "given";
     return d;
   }
   const auto t0 = std::chrono::steady_clock::now();
-  std::vector<std::pair<std::string, std::vector<Vec2>>> paths;
-  if (!setup.initial_waypoints.empty()) paths.emplace_back("given", setup.initial_waypoints);
+  std::vector<std::pair<std::string, Paths>> paths;
+  std::vector<std::string> notes;
+  if (!stage.initial_paths.empty()) {
+    paths.emplace_back("given", stage.initial_paths);
+    notes.emplace_back();
+  }
   for (const std::string& f : starts_) {
-    StageSetup plain = setup;
-    plain.initial_waypoints.clear();
-    paths.emplace_back(f, start_path(k, plain, f));
+    MultiUavStage plain = stage;
+    plain.initial_paths.clear();
+    FleetStartPaths start = fleet_start_paths(plain, f);
+    paths.emplace_back(f, std::move(start.paths));
+    notes.push_back(start.note);
   }
   StageDesign best;
   bool have = false;
   std::string status;
   StageDesign cost;  // the sums over all starts
-  for (const auto& [family, path] : paths) {
-    StageSetup from = setup;
-    from.initial_waypoints = path;
-    StageDesign d = base_->design(k, from);
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    const auto& [family, path] = paths[i];
+    StageDesign d = base_->design(from_paths(stage, path));
     d.start = family;
-    status += (status.empty() ? "" : "; ") + family + ": " + d.status;
+    status += (status.empty() ? "" : "; ") + family + ": " +
+              (notes[i].empty() ? "" : notes[i] + "; ") + d.status;
     cost.iterations += d.iterations;
     add_cost(cost, d);
-    const auto rank = [](const StageDesign& x) {
-      return x.metrics.feasible ? (x.success ? 0 : 1) : 2;
-    };
-    if (!have || rank(d) < rank(best) ||
-        (rank(d) == rank(best) && d.metrics.objective < best.metrics.objective)) {
+    if (!have || ranks_before(d.metrics, d.success, best.metrics, best.success)) {
       best = std::move(d);
       have = true;
     }
   }
-  best.status = "kept " + best.start + " (" + status + ")";
-  mark_constraint(best, setup);
+  best.status = "kept " + best.start + (best.metrics.feasible ? "" : " (no feasible point met)") +
+                " (" + status + ")";
+  mark_constraint(best, stage);
   best.iterations = cost.iterations;
   best.inner_iterations = cost.inner_iterations;
   best.inner_solve_s = cost.inner_solve_s;
   best.evaluation_s = cost.evaluation_s;
   best.linear_solver_s = cost.linear_solver_s;
-  best.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  best.evaluations = cost.evaluations;
+  best.solve_s = seconds_since(t0);
   return best;
 }
 
-StageDesign DirectDesigner::design(const ModelConstants& k, const StageSetup& setup) const {
-  check_setup(setup);
+StageDesign DirectDesigner::design(const MultiUavStage& stage) const {
+  check_multi_uav_stage(stage);
   const auto t0 = std::chrono::steady_clock::now();
-  const std::vector<Vec2> start =
-      setup.initial_waypoints.empty() ? initial_stage_path(k, setup) : setup.initial_waypoints;
-  const StageData data = stage_data(k, setup);
+  std::string start_note;
+  Paths start = stage.initial_paths;
+  if (start.empty()) {
+    FleetStartPaths straight = fleet_start_paths(stage, "straight");
+    start = std::move(straight.paths);
+    start_note = straight.note;
+  }
   const std::unique_ptr<NlpSolver> solver = make_solver(options_.solver, options_.solver_options);
   // The compiled NLP of this stage's shape, shared with every earlier design of it on this
-  // thread (design/stage_nlp_cache.hpp); its parameters are this setup's.
+  // thread (design/stage_nlp_cache.hpp); its parameters are this stage's.
   const bool hessian = options_.exact_hessian && solver->uses_hessian();
   std::unique_ptr<CachedDirectNlp> own;
-  if (!options_.reuse_compiled_nlp) own = build_direct_stage_nlp(k, setup, hessian);
-  CachedDirectNlp& cached = own ? *own : direct_stage_nlp(k, setup, hessian);
-  const DirectStageNlp& problem = cached.problem;
+  if (!options_.reuse_compiled_nlp) own = build_direct_stage_nlp(stage, hessian);
+  CachedDirectNlp& cached = own ? *own : direct_stage_nlp(stage, hessian);
+  const MultiUavStageNlp& problem = cached.problem;
   const CompiledNlp& compiled = cached.compiled;
-  const StageMetrics m0 = evaluate_stage(k, setup, data, start);
+  const MultiUavStageMetrics m0 = evaluate_multi_uav_stage(stage, start);
 
   StageDesign d;
   d.method = name();
+  d.status = start_note.empty() ? "" : start_note + "; ";
   record(d, m0);
-  d.waypoints = start;
+  d.paths = start;
   d.metrics = m0;
+  bool kept_success = false;  // the kept point is a solver's (certified) success
   // P2(m) is not convex, and Ipopt can stall on it: multiplier estimates of the wrong sign
   // give the speed and energy constraints negative curvature, Ipopt regularises and crawls,
   // then hits the iteration limit or a failed restoration (docs/METHODS.md; the waypoint unit
-  // of StageSymbols removed most of it). The ladder: the solver's default strategy from the
+  // of TrajectoryBlock removed most of it). The ladder: the solver's default strategy from the
   // start, its robust one from the start (Ipopt: the adaptive barrier update; only for a solver
   // that has one), and when both fail, the default from the SCA design of the same stage (a
   // feasible point near a KKT point, where Ipopt converges in a few iterations). The status
-  // names every attempt; the best feasible point found is kept (the start if none).
-  const double magnitude = objective_magnitude(data.weights, m0);
+  // names every attempt; the best point met by the one ranking rule is kept (the start if no
+  // other ranks before it).
+  const double magnitude = magnitude_at(stage, m0);
   SolveHints first;
   first.objective_scale = direct_objective_scale(magnitude);
   struct Attempt {
@@ -343,20 +424,22 @@ StageDesign DirectDesigner::design(const ModelConstants& k, const StageSetup& se
   }
   if (options_.direct_sca_rescue) attempts.push_back({first, " (from the SCA design)", true});
   bool improved = false;
-  bool kept_sca = false, sca_success = false;  // the kept point is the rescue's SCA design
+  bool kept_sca = false;  // the kept point is the rescue's SCA design
+  bool any_success = false;
+  std::string attempts_status;
   for (const Attempt& a : attempts) {
-    std::vector<double> x0 = problem.variables(start);
+    std::vector<double> x0 = problem.variables(start, stage);
     if (a.from_sca) {
-      const StageDesign sca = ScaDesigner(options_).design(k, setup);
+      const StageDesign sca = ScaDesigner(options_).design(stage);
       add_cost(d, sca);
-      x0 = problem.variables(sca.waypoints);
-      if (sca.metrics.feasible && (!improved || sca.metrics.objective < d.metrics.objective)) {
-        // Not a direct result yet, but a feasible design no worse than what we have.
-        d.waypoints = sca.waypoints;
+      x0 = problem.variables(sca.paths, stage);
+      if (ranks_before(sca.metrics, sca.success, d.metrics, kept_success)) {
+        // Not a direct result yet, but a design that ranks before what we have.
+        d.paths = sca.paths;
         d.metrics = sca.metrics;
+        kept_success = sca.success;
         improved = true;
         kept_sca = true;
-        sca_success = sca.success;
       }
     }
     SolveRequest request;
@@ -365,36 +448,36 @@ StageDesign DirectDesigner::design(const ModelConstants& k, const StageSetup& se
     const SolveResult s = solver->solve_request(compiled, request);
     d.iterations += s.iterations;
     add_cost(d, s);
-    d.status += (d.status.empty() ? "" : ", then ") + s.status + a.note;
-    const bool success = s.success && certified(*solver, compiled, s.x, magnitude, d.status);
+    attempts_status += (attempts_status.empty() ? "" : ", then ") + s.status + a.note;
+    const bool success = s.success && certified(*solver, compiled, s.x, magnitude, attempts_status);
     if (!s.x.empty()) {
-      const std::vector<Vec2> w = problem.waypoints(s.x);
-      const StageMetrics m = evaluate_stage(k, setup, data, w);
-      if (m.feasible && (!improved || m.objective < d.metrics.objective || success)) {
-        d.waypoints = w;
+      const Paths w = problem.waypoints(s.x);
+      const MultiUavStageMetrics m = evaluate_multi_uav_stage(stage, w);
+      if (ranks_before(m, success, d.metrics, kept_success)) {
+        d.paths = w;
         d.metrics = m;
+        kept_success = success;
         improved = true;
         kept_sca = false;
       }
     }
-    d.success = success;
+    any_success = any_success || success;
     if (success) break;
   }
-  if (!d.success && kept_sca) {
-    // Every solver run failed, but the design returned is the rescue's SCA design: its
-    // outcome is the design's.
-    d.success = sca_success;
-    d.status += " (the SCA design kept)";
-  }
+  d.status += attempts_status;
+  d.success = kept_success;
+  if (kept_sca) d.status += " (the SCA design kept)";
+  if (any_success && !kept_success) d.status += " (a success not feasible under the exact model)";
   d.fell_back = !improved;
-  mark_constraint(d, setup);
+  if (d.fell_back && !d.metrics.feasible) d.status += " (no feasible point met)";
+  mark_constraint(d, stage);
   record(d, d.metrics);
-  d.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  d.solve_s = seconds_since(t0);
   return d;
 }
 
-StageDesign ScaDesigner::design(const ModelConstants& k, const StageSetup& given) const {
-  check_setup(given);
+StageDesign ScaDesigner::design(const MultiUavStage& given) const {
+  check_multi_uav_stage(given);
   const auto t0 = std::chrono::steady_clock::now();
   // Phase 1 for a constrained objective whose start misses its floor or cap: the weighted
   // extreme design that pushes towards it (comm-only for a floor, sensing-only for a cap)
@@ -402,44 +485,39 @@ StageDesign ScaDesigner::design(const ModelConstants& k, const StageSetup& given
   // infeasible (the rate bound and the CRB model are tight only near their point) and Ipopt
   // spends its whole iteration limit on each, or fails (measured on stage 1 at a 6.58 Mbit/s
   // floor: 1083 inner iterations and a verdict that flipped with a 0.01 J change of budget).
-  StageSetup setup = given;
+  MultiUavStage stage = given;
   StageDesign phase1;
   bool have_phase1 = false;
-  if (setup.objective != "weighted") {
-    const std::vector<Vec2> start = design_start_path(k, setup);
-    const StageData data = stage_data(k, setup);
-    if (!evaluate_stage(k, setup, data, start).constraint_met) {
-      StageSetup extreme = setup;
-      extreme.objective = "weighted";
-      extreme.scaling = "paper";
-      extreme.eta = setup.objective == "rate-floor" ? 0.0 : 1.0;
-      extreme.initial_waypoints = start;
-      phase1 = design(k, extreme);
+  if (stage.objective != "weighted") {
+    const Paths start = design_start_paths(stage);
+    const MultiUavStageMetrics at_start = evaluate_multi_uav_stage(stage, start);
+    if (!at_start.constraint_met) {
+      phase1 = design(from_paths(extreme_of(stage), start));
       have_phase1 = true;
-      if (evaluate_stage(k, setup, data, phase1.waypoints).constraint_violation <
-          evaluate_stage(k, setup, data, start).constraint_violation) {
-        setup.initial_waypoints = phase1.waypoints;
+      if (evaluate_multi_uav_stage(stage, phase1.paths).constraint_violation <
+          at_start.constraint_violation) {
+        stage.initial_paths = phase1.paths;
       }
     }
   }
   const std::unique_ptr<NlpSolver> solver = make_solver(options_.solver, options_.solver_options);
-  // The subproblem of this stage's shape, compiled once per thread and rebound to this setup
+  // The subproblem of this stage's shape, compiled once per thread and rebound to this stage
   // (design/stage_nlp_cache.hpp); without reuse, one built and compiled for this design.
-  const ScaStageOptions sca_options{.proximal = options_.sca_proximal,
-                                    .crb_curvature = options_.sca_crb_curvature};
+  const MultiUavScaOptions sca_options{.proximal = options_.sca_proximal,
+                                       .crb_curvature = options_.sca_crb_curvature};
+  const Paths start = design_start_paths(stage);
   std::shared_ptr<CachedScaProblem> cached;
-  std::optional<ScaStageProblem> own;
+  std::optional<MultiUavScaProblem> own;
   if (options_.reuse_compiled_nlp) {
-    cached = sca_stage_problem(k, setup, sca_options, solver->uses_hessian());
+    cached = sca_stage_problem(stage, start, sca_options, solver->uses_hessian());
   } else {
-    own.emplace(k, setup, sca_options);
+    own.emplace(stage, start, sca_options);
   }
-  const ScaStageProblem& problem = cached ? cached->problem : *own;
-  const StageMetrics m0 =
-      evaluate_stage(k, setup, problem.data(), problem.waypoints(problem.initial_point()));
+  const MultiUavScaProblem& problem = cached ? cached->problem : *own;
+  const MultiUavStageMetrics m0 = problem.evaluate(problem.waypoints(problem.initial_point()));
+  const double magnitude = magnitude_at(stage, m0);
   SolveHints hints;
-  hints.objective_scale =
-      objective_scale_for(objective_magnitude(problem.data().weights, m0), true);
+  hints.objective_scale = objective_scale_for(magnitude, true);
   // Each subproblem starts from the previous iterate, a feasible point near its solution: a
   // small initial barrier parameter halves Ipopt's iterations on the default scenario at the
   // same optima (measured: 1546 -> 893 inner iterations per mission). (Warm-started
@@ -461,13 +539,14 @@ StageDesign ScaDesigner::design(const ModelConstants& k, const StageSetup& given
   d.method = name();
   d.status = r.status;
   // Reaching the iteration cap is not a failure: every iterate is feasible and no worse than the
-  // one before. Only an inner solver failure is.
+  // one before. Only an inner solver failure, or an end that is not feasible, is.
   d.success = r.feasible && (r.converged || r.status == "Iteration_Limit");
+  d.paths = problem.waypoints(r.point);
   if (d.success && !solver->tests_first_order()) {
-    const DirectStageNlp exact(k, setup, problem.waypoints(r.point));
-    d.success =
-        certified(*solver, CompiledNlp(exact.nlp()), exact.variables(problem.waypoints(r.point)),
-                  objective_magnitude(problem.data().weights, m0), d.status);
+    // On the exact stage NLP: at a fixed point its KKT conditions are the subproblem's.
+    const MultiUavStageNlp exact(stage, d.paths);
+    d.success = certified(*solver, CompiledNlp(exact.nlp()), exact.variables(d.paths, stage),
+                          magnitude, d.status);
   }
   d.iterations = r.iterations;
   d.inner_solve_s = r.inner_wall_s;  // inner_iterations: summed over the history below
@@ -482,42 +561,38 @@ StageDesign ScaDesigner::design(const ModelConstants& k, const StageSetup& given
   }
   // Every SCA iterate after a feasible one passed the exact feasibility check of the line
   // search (omega = 0 keeps the previous iterate), so the final point is the last feasible
-  // iterate by construction; only a floor or cap never met leaves it infeasible (marked).
-  d.waypoints = problem.waypoints(r.point);
-  d.metrics = evaluate_stage(k, setup, problem.data(), d.waypoints);
+  // iterate by construction; only a start that was not feasible (a floor or cap never met, a
+  // separation the start paths could not keep) leaves it infeasible.
+  d.metrics = problem.evaluate(d.paths);
   if (have_phase1) {
     d.iterations += phase1.iterations;
     add_cost(d, phase1);
     d.status += " (started from the " +
-                std::string(setup.objective == "rate-floor" ? "comm" : "sensing") +
+                std::string(stage.objective == "rate-floor" ? "comm" : "sensing") +
                 "-only design: " + phase1.status + ")";
   }
-  mark_constraint(d, setup);
-  d.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  mark_constraint(d, stage);
+  d.solve_s = seconds_since(t0);
   return d;
 }
 
-StageDesign PolishedDesigner::design(const ModelConstants& k, const StageSetup& setup) const {
+StageDesign PolishedDesigner::design(const MultiUavStage& stage) const {
   const auto t0 = std::chrono::steady_clock::now();
-  StageDesign sca = ScaDesigner(options_).design(k, setup);
-  StageSetup polish = setup;
-  polish.initial_waypoints = sca.waypoints;
+  StageDesign sca = ScaDesigner(options_).design(stage);
   DesignOptions direct_options = options_;
   direct_options.direct_sca_rescue = false;  // its start is the SCA design already
-  const StageDesign direct = DirectDesigner(direct_options).design(k, polish);
-  const bool direct_better =
-      direct.metrics.feasible &&
-      (!sca.metrics.feasible || direct.metrics.objective < sca.metrics.objective);
+  const StageDesign direct = DirectDesigner(direct_options).design(from_paths(stage, sca.paths));
+  const bool direct_better = ranks_before(direct.metrics, direct.success, sca.metrics, sca.success);
   StageDesign d = sca;
   d.method = name();
   if (direct_better) {
-    d.waypoints = direct.waypoints;
+    d.paths = direct.paths;
     d.metrics = direct.metrics;
   }
   // The histories run on: SCA's iterations, then direct's final point.
   d.objective_history.push_back(direct.metrics.objective);
-  d.crb_history.push_back(direct.metrics.crb_design_m2);
-  d.rate_history.push_back(direct.metrics.rate_avg_bps);
+  d.crb_history.push_back(direct.metrics.sensing_m2);
+  d.rate_history.push_back(direct.metrics.rate_mean_bps);
   d.iterations = sca.iterations + direct.iterations;
   add_cost(d, direct);  // d started as the SCA design, with its cost
   d.status = "sca: " + sca.status + "; direct: " + direct.status +
@@ -527,8 +602,8 @@ StageDesign PolishedDesigner::design(const ModelConstants& k, const StageSetup& 
   d.success = direct_better ? direct.success : sca.success;
   d.fell_back = sca.fell_back && !direct_better;
   d.infeasible = false;  // re-judged for the design kept
-  mark_constraint(d, setup);
-  d.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  mark_constraint(d, stage);
+  d.solve_s = seconds_since(t0);
   return d;
 }
 

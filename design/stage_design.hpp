@@ -1,24 +1,41 @@
-// StageDesigner: one interface for the methods that solve P2(m); `direct` and `sca` today.
+// StageDesigner: one interface for the methods that solve a stage P2(m) of U >= 1 UAVs and
+// T >= 1 targets (problems/model/multi_uav_stage_nlp.hpp, MultiUavStage): `sca`, `direct` and
+// `sca+direct`, each with multistart, the certificate, the robust retry, the constrained
+// objectives' bound handling and a compiled-problem cache. A single UAV is the case U = T = 1
+// (fleet_stage_of in problems/model/fleet_stage.hpp turns a StageSetup into it); there is no
+// second designer.
 //
 // Contract
-//  - `design` returns waypoints feasible under the exact model (speed, box, energy with the
-//    exact P(V), within kFeasibilityTolerance relative). When the solver ends on an infeasible
-//    point, the method returns its last feasible iterate instead and sets `fell_back`.
+//  - `design` returns paths feasible under the exact model (every UAV's speed, box and energy
+//    with the exact P(V), the separation of every pair at every slot, and a rate floor or CRB
+//    cap, within kFeasibilityTolerance relative) whenever it met such a point. The points met
+//    are the start paths and every solver end point (SCA: every iterate, which its line search
+//    keeps feasible). When the solver ends on a point that is not feasible, the best point met
+//    is returned and `fell_back` is set. Only when no feasible point was met is an infeasible
+//    one returned: the one of least violation, with metrics.feasible false and `success` false.
+//  - One ranking rule everywhere (starts, ladder rungs, families): feasible points that a solver
+//    reported as successes first, then feasible points, each by the exact objective J; then the
+//    rest by their violation (rank_designs below). Ties keep the earlier.
 //  - A solver failure is never hidden: `status` carries the solver's own status text and
 //    `success` is false. design() throws only for invalid input (std::invalid_argument).
-//  - Constrained objectives (StageSetup::objective "rate-floor" or "crb-cap"): a design that
+//  - A solver without a first-order test of its own (NlpSolver::tests_first_order, NLopt) counts
+//    a success only when the point is certified KKT on the exact stage NLP at the objective's
+//    order-one scale (kDesignKktTolerance); a point that is not is a failure, and the status
+//    says so.
+//  - Constrained objectives (MultiUavStage::objective "rate-floor" or "crb-cap"): a design that
 //    does not meet its floor or cap under the exact model is returned as the best point found,
 //    with `infeasible` set, `success` false and a status that starts with
 //    "Infeasible_Constraint: " and names the bound and the value reached. It is never relaxed.
-//  - A new method (another NLP solver, another convexification) implements StageDesigner and
-//    registers a name in make_stage_designer.
+//  - A new method or variant implements StageDesigner and registers a name with
+//    register_stage_designer (examples/ shows one); make_stage_designer finds it by name.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
-#include "isac/problems/model/stage.hpp"
+#include "isac/problems/model/multi_uav_stage_nlp.hpp"
 #include "isac/solvers/nlp_solver.hpp"
 #include "isac/solvers/sca_solver.hpp"
 
@@ -26,13 +43,13 @@ namespace isac {
 
 struct StageDesign {
   std::string method;
-  std::vector<Vec2> waypoints;            // s(1..N_m), m
-  StageMetrics metrics;                   // exact model, at the design target estimate
+  std::vector<std::vector<Vec2>> paths;   // per UAV, s_u(1..N_m), m
+  MultiUavStageMetrics metrics;           // exact model, at the design target estimates
   int iterations = 0;                     // SCA iterations, or NLP solver iterations for direct
   int inner_iterations = 0;               // NLP solver iterations in total
   std::vector<double> objective_history;  // J at the start and after every iteration
-  std::vector<double> crb_history;        // CRB~ (m^2), same indexing
-  std::vector<double> rate_history;       // Rbar (bit/s), same indexing
+  std::vector<double> crb_history;        // C, the sensing term (m^2), same indexing
+  std::vector<double> rate_history;       // R, the mean rate over the UAVs (bit/s), same indexing
   std::string status;
   bool success = false;
   bool fell_back = false;
@@ -45,13 +62,16 @@ struct StageDesign {
   bool extreme_success = false;
   bool from_cache = false;  // returned by a DesignCache (solve_s is the original design's)
   double solve_s = 0.0;
+  std::string start = "straight";  // the start family of the design kept (multistart)
   // Where solve_s went (s): inside the NLP solver runs, and of that in the project's
   // evaluations and in the solver's linear algebra (SolveResult's split, summed).
-  std::string start = "straight";  // the start family of the design kept (multistart)
   double inner_solve_s = 0.0;
   double evaluation_s = 0.0;
   double linear_solver_s = 0.0;
   EvaluationCounts evaluations;  // of the NLP solver runs, summed (SCA: of its subproblems)
+
+  // The one UAV's path (U = 1).
+  const std::vector<Vec2>& waypoints() const { return paths.front(); }
 };
 
 struct DesignOptions {
@@ -66,21 +86,21 @@ struct DesignOptions {
   // approximation: Ipopt's limited-memory BFGS). A solver with uses_hessian() false never
   // gets one.
   bool exact_hessian = true;
-  double sca_proximal = 0.0;      // sca: proximal weight rho of the subproblem (ScaStageOptions)
-  bool sca_crb_curvature = true;  // sca: the CRB model's convex curvature (ScaStageOptions)
+  double sca_proximal = 0.0;      // sca: proximal weight rho of the subproblem
+  bool sca_crb_curvature = true;  // sca: the CRB models' convex curvature
   // direct and sca: reuse this thread's compiled NLP (direct) or SCA subproblem (sca) of the
-  // stage's shape (length, constants, objective form; sca also its options) across starts and
-  // stages, setting only its parameters (design/stage_nlp_cache.hpp); false compiles one per
-  // design. The same functions either way, bitwise the same designs (tested); measured: the
-  // set-up was ~30% of a direct stage solve at N = 25 and 7.4% of an SCA mission before.
+  // stage's shape across starts and stages, setting only its parameters
+  // (design/stage_nlp_cache.hpp); false compiles one per design. The same functions either
+  // way, bitwise the same designs (tested); measured: the set-up was ~30% of a direct stage
+  // solve at N = 25 and 7.4% of an SCA mission before.
   bool reuse_compiled_nlp = true;
-  // direct: when Ipopt fails from the start path, solve again from the SCA design (the last
-  // rung of DirectDesigner's ladder).
+  // direct: when the solver fails from the start paths, solve again from the SCA design (the
+  // last rung of DirectDesigner's ladder).
   bool direct_sca_rescue = true;
   // Multistart (design.starts): the start families tried, in this order (start_families() in
-  // problems/model/stage.hpp). One entry: a single solve from it. Several: the method runs from
-  // each, and the best feasible design that reports success is kept (ties: the earlier
-  // family), else the best feasible one.
+  // problems/model/stage.hpp; per UAV, problems/model/fleet_paths.hpp). One entry: a single
+  // solve from it. Several: the method runs from each, and the best by the one ranking rule is
+  // kept (ties: the earlier family).
   // Empty: the method's default, what measured best (docs/METHODS.md): {"straight"} for sca
   // and sca+direct, {"straight", "user"} for direct (from the straight start alone, direct
   // ends in a sensing-heavy local optimum of late, energy-tight stages; the user start finds
@@ -93,6 +113,14 @@ struct DesignOptions {
   static SolverOptions default_ipopt_options() { return default_solver_options(); }
 };
 
+// Lower is better: 0 a feasible point a solver reported as a success, 1 another feasible
+// point, 2 an infeasible one (the one ranking rule of the contract).
+int design_rank(const MultiUavStageMetrics& m, bool success);
+// Whether (a, a_success) ranks strictly before (b, b_success): by rank, then J (ranks 0 and 1)
+// or the violation (rank 2).
+bool ranks_before(const MultiUavStageMetrics& a, bool a_success, const MultiUavStageMetrics& b,
+                  bool b_success);
+
 // The objective scale the direct designer asks its solver for (SolveHints::objective_scale;
 // 0: none), for an objective whose terms have the size `magnitude` at the start
 // (objective_magnitude): small objectives are scaled up to order one, larger ones left alone.
@@ -100,43 +128,50 @@ struct DesignOptions {
 // N = 25, eta = 0.5), and did not help SLSQP either (docs/SOLVERS.md, "SLSQP and the scale").
 double direct_objective_scale(double magnitude);
 
+// The start paths of a design: stage.initial_paths when given, else the straight family's,
+// except that for a constrained objective whose straight paths miss its floor or cap, the start
+// family that misses it least (start_families() order on ties; none misses it: the first that
+// meets it). SCA needs this: from a start far below a rate floor its convex subproblems are
+// infeasible (the rate bound is tight only near the start) and each costs Ipopt's whole
+// iteration limit (docs/METHODS.md, "Constrained designs").
+std::vector<std::vector<Vec2>> design_start_paths(const MultiUavStage& stage);
+
 class StageDesigner {
  public:
   virtual ~StageDesigner() = default;
+  // The name a DesignCache keys by: distinct for designers that design differently.
   virtual std::string name() const = 0;
-  virtual StageDesign design(const ModelConstants& k, const StageSetup& setup) const = 0;
+  virtual StageDesign design(const MultiUavStage& stage) const = 0;
 };
 
-// "sca", "direct" or "sca+direct", wrapped in a MultistartDesigner unless the starts
-// (options.starts, or default_starts(method) when empty) are {"straight"}; throws
-// std::invalid_argument naming the valid methods or start families otherwise. Every designer
-// it returns handles the constrained objectives the same way: for a rate floor (CRB cap) that
-// the start path misses, the comm-only (sensing-only) design is made first; when it misses the
-// bound too, the stage is infeasible and that design (the most rate, or least CRB~, found) is
-// returned as such without a constrained solve; otherwise the constrained design starts from it.
+// A designer by name: "sca", "direct", "sca+direct", or one registered with
+// register_stage_designer. The built-in three are wrapped in a MultistartDesigner unless the
+// starts (options.starts, or default_starts(method) when empty) are {"straight"}, and every
+// designer it returns handles the constrained objectives the same way: for a rate floor (CRB
+// cap) that the start paths miss, the comm-only (sensing-only) design is made first; when it
+// misses the bound too, the stage is infeasible and that design (the most rate, or least C,
+// found) is returned as such without a constrained solve; otherwise the constrained design
+// starts from it. Throws std::invalid_argument naming the valid methods or start families.
 std::unique_ptr<StageDesigner> make_stage_designer(const std::string& method,
                                                    const DesignOptions& options = {});
+// The built-in methods, then the registered ones, in registration order.
 std::vector<std::string> stage_designer_names();
 // The start families a method uses when DesignOptions::starts is empty.
 std::vector<std::string> default_starts(const std::string& method);
+
+// A variant registered by name (e.g. a worst-case CRB with a rate floor per UAV): the factory
+// gets the options make_stage_designer was called with; make_stage_designer wraps what it makes
+// in the constrained objectives' handling as for the built-in methods. Registering a name twice,
+// or a built-in name, throws std::invalid_argument. Thread-safe.
+using StageDesignerFactory =
+    std::function<std::unique_ptr<StageDesigner>(const DesignOptions& options)>;
+void register_stage_designer(const std::string& name, StageDesignerFactory factory);
 
 class DirectDesigner : public StageDesigner {
  public:
   explicit DirectDesigner(DesignOptions options) : options_(std::move(options)) {}
   std::string name() const override { return "direct"; }
-  StageDesign design(const ModelConstants& k, const StageSetup& setup) const override;
-
- private:
-  DesignOptions options_;
-};
-
-// SCA, then the direct NLP started from the SCA path; the better feasible design is kept.
-// The SCA gets to a good basin robustly, the exact NLP then finishes it (docs/METHODS.md).
-class PolishedDesigner : public StageDesigner {
- public:
-  explicit PolishedDesigner(DesignOptions options) : options_(std::move(options)) {}
-  std::string name() const override { return "sca+direct"; }
-  StageDesign design(const ModelConstants& k, const StageSetup& setup) const override;
+  StageDesign design(const MultiUavStage& stage) const override;
 
  private:
   DesignOptions options_;
@@ -146,23 +181,36 @@ class ScaDesigner : public StageDesigner {
  public:
   explicit ScaDesigner(DesignOptions options) : options_(std::move(options)) {}
   std::string name() const override { return "sca"; }
-  StageDesign design(const ModelConstants& k, const StageSetup& setup) const override;
+  StageDesign design(const MultiUavStage& stage) const override;
 
  private:
   DesignOptions options_;
 };
 
-// Runs `base` from every start family of `starts` and keeps the best (see
-// DesignOptions::starts). A setup with initial_waypoints given: with `explicit_starts` (the
-// user listed the families) that path is tried first, as "given", beside them; otherwise (the
-// method's default starts) only that path is used, as a plain designer would. The design's
-// status names every start's outcome; its iteration counts and times are the sums.
+// SCA, then the direct NLP started from the SCA paths; the better design is kept (the one
+// ranking rule). The SCA gets to a good basin robustly, the exact NLP then finishes it
+// (docs/METHODS.md).
+class PolishedDesigner : public StageDesigner {
+ public:
+  explicit PolishedDesigner(DesignOptions options) : options_(std::move(options)) {}
+  std::string name() const override { return "sca+direct"; }
+  StageDesign design(const MultiUavStage& stage) const override;
+
+ private:
+  DesignOptions options_;
+};
+
+// Runs `base` from every start family of `starts` and keeps the best by the one ranking rule.
+// A stage with initial_paths given: with `explicit_starts` (the user listed the families) those
+// paths are tried first, as "given", beside them; otherwise (the method's default starts) only
+// they are used, as a plain designer would. The design's status names every start's outcome;
+// its iteration counts and times are the sums.
 class MultistartDesigner : public StageDesigner {
  public:
   MultistartDesigner(std::unique_ptr<StageDesigner> base, std::vector<std::string> starts,
                      bool explicit_starts = true);
   std::string name() const override;  // e.g. "direct[straight,user]" (distinct cache keys)
-  StageDesign design(const ModelConstants& k, const StageSetup& setup) const override;
+  StageDesign design(const MultiUavStage& stage) const override;
 
  private:
   std::unique_ptr<StageDesigner> base_;

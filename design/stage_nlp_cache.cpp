@@ -5,8 +5,6 @@
 #include <memory>
 #include <string>
 
-#include "isac/design/design_cache.hpp"
-
 namespace isac {
 namespace {
 
@@ -27,33 +25,31 @@ Cache& cache() {
 
 }  // namespace
 
-CachedDirectNlp& direct_stage_nlp(const ModelConstants& k, const StageSetup& setup, bool hessian) {
+CachedDirectNlp& direct_stage_nlp(const MultiUavStage& stage, bool hessian) {
   Cache& c = cache();
-  const std::string key = model_key(k) + "|" + std::to_string(setup.n_waypoints) + "|" +
-                          setup.objective + "|" + setup.scaling + "|" + (hessian ? "H" : "-");
+  const std::string key = multi_uav_shape_key(stage) + (hessian ? "|H" : "|-");
   auto it = c.entries.find(key);
   if (it == c.entries.end()) {
     if (c.entries.size() >= kMaxShapes) c.entries.clear();
-    it = c.entries.emplace(key, build_direct_stage_nlp(k, setup, hessian)).first;
+    it = c.entries.emplace(key, build_direct_stage_nlp(stage, hessian)).first;
     ++c.builds;
   }
   CachedDirectNlp& entry = *it->second;
-  entry.compiled.set_parameters(
-      entry.problem.symbols().parameter_values(setup, stage_data(k, setup)));
+  entry.compiled.set_parameters(entry.problem.parameters(stage));
   return entry;
 }
 
-std::unique_ptr<CachedDirectNlp> build_direct_stage_nlp(const ModelConstants& k,
-                                                        const StageSetup& setup, bool hessian) {
-  // The start path only gives the Nlp its x_start, which the designers never use (they pass
+std::unique_ptr<CachedDirectNlp> build_direct_stage_nlp(const MultiUavStage& stage, bool hessian) {
+  // The start paths only give the Nlp its x_start, which the designers never use (they pass
   // their own start to the solver).
-  const std::vector<Vec2> start(static_cast<std::size_t>(setup.n_waypoints), setup.start);
-  DirectStageNlp problem(k, setup, start);
+  std::vector<std::vector<Vec2>> start;
+  for (const Vec2& s : stage.starts)
+    start.emplace_back(static_cast<std::size_t>(stage.n_waypoints), s);
+  MultiUavStageNlp problem(stage, start);
   CompiledNlp compiled(problem.nlp(), {.hessian = hessian});
   auto entry =
       std::make_unique<CachedDirectNlp>(CachedDirectNlp{std::move(problem), std::move(compiled)});
-  entry->compiled.set_parameters(
-      entry->problem.symbols().parameter_values(setup, stage_data(k, setup)));
+  entry->compiled.set_parameters(entry->problem.parameters(stage));
   return entry;
 }
 
@@ -73,34 +69,33 @@ ScaCache& sca_cache() {
 
 }  // namespace
 
-std::shared_ptr<CachedScaProblem> sca_stage_problem(const ModelConstants& k,
-                                                    const StageSetup& setup,
-                                                    const ScaStageOptions& options, bool hessian) {
+std::shared_ptr<CachedScaProblem> sca_stage_problem(const MultiUavStage& stage,
+                                                    const std::vector<std::vector<Vec2>>& start,
+                                                    const MultiUavScaOptions& options,
+                                                    bool hessian) {
   ScaCache& c = sca_cache();
   char proximal[32];
   std::snprintf(proximal, sizeof proximal, "%a", options.proximal);
-  const std::string key = model_key(k) + "|" + std::to_string(setup.n_waypoints) + "|" +
-                          setup.objective + "|" + setup.scaling + "|" + proximal + "|" +
+  const std::string key = multi_uav_shape_key(stage) + "|" + proximal + "|" +
                           (options.crb_curvature ? "C" : "-") + (hessian ? "H" : "-");
   auto it = c.entries.find(key);
   if (it != c.entries.end() && it->second.use_count() > 1) {
-    return build_sca_stage_problem(k, setup, options, hessian);  // in use up the stack
+    return build_sca_stage_problem(stage, start, options, hessian);  // in use up the stack
   }
   if (it == c.entries.end()) {
     if (c.entries.size() >= kMaxShapes) c.entries.clear();
-    it = c.entries.emplace(key, build_sca_stage_problem(k, setup, options, hessian)).first;
+    it = c.entries.emplace(key, build_sca_stage_problem(stage, start, options, hessian)).first;
     return it->second;
   }
-  it->second->problem.rebind(k, setup);
+  it->second->problem.rebind(stage, start);
   return it->second;
 }
 
-std::unique_ptr<CachedScaProblem> build_sca_stage_problem(const ModelConstants& k,
-                                                          const StageSetup& setup,
-                                                          const ScaStageOptions& options,
-                                                          bool hessian) {
+std::unique_ptr<CachedScaProblem> build_sca_stage_problem(
+    const MultiUavStage& stage, const std::vector<std::vector<Vec2>>& start,
+    const MultiUavScaOptions& options, bool hessian) {
   ++sca_cache().builds;
-  return std::make_unique<CachedScaProblem>(k, setup, options, hessian);
+  return std::make_unique<CachedScaProblem>(stage, start, options, hessian);
 }
 
 int sca_stage_problem_builds() { return sca_cache().builds; }

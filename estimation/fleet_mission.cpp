@@ -20,12 +20,12 @@ double distance(const Vec2& a, const Vec2& b) { return std::hypot(a[0] - b[0], a
 
 void check_options(const FleetMissionOptions& o) {
   check_approach_and_eta(o.approach, o.eta);
-  const auto methods = fleet_design_methods();
+  const std::vector<std::string> methods = stage_designer_names();
   if (std::find(methods.begin(), methods.end(), o.method) == methods.end()) {
     std::string list;
     for (const std::string& m : methods) list += (list.empty() ? "" : ", ") + m;
     throw MissionOptionError("method", "method = '" + printable(o.method) +
-                                           "' is not one of the fleet designers: " + list);
+                                           "' is not one of the stage designers: " + list);
   }
 }
 
@@ -167,13 +167,10 @@ void design_and_fly(const Fleet& fleet, const FleetMissionOptions& o, int n, Fle
   for (const UavFlight& uf : f.flights)
     rec.energy_budgets_j.push_back(uf.energy_left_j - kEnergyMarginJ);
   const MultiUavStage st = stage_problem(fleet, f, n, rec.energy_budgets_j, result.eta);
-  FleetDesignOptions d;
-  d.method = o.method;
-  d.design = o.design;
-  rec.design = design_fleet_stage(st, d);
+  rec.design = make_stage_designer(o.method, o.design)->design(st);
   const std::string number = std::to_string(result.stages.size() + 1);
   if (!rec.design.success) result.solver_failure = true;
-  if (!rec.design.feasible) {
+  if (!rec.design.metrics.feasible) {
     result.warnings.push_back("stage " + number + ": no feasible design met (" + rec.design.status +
                               "); its least-violating point was flown");
   }
@@ -182,7 +179,7 @@ void design_and_fly(const Fleet& fleet, const FleetMissionOptions& o, int n, Fle
                               " did not end on a feasible point (" + rec.design.status +
                               "); the best feasible point met was flown");
   }
-  fly_stage(fleet, o, rec.design.waypoints, f, rec, result);
+  fly_stage(fleet, o, rec.design.paths, f, rec, result);
   result.stages.push_back(std::move(rec));
   if (o.on_stage) {
     std::vector<double> left;
@@ -369,7 +366,7 @@ FleetMissionResult run_fleet_mission(const Scenario& sc, const FleetMissionOptio
     rec.design.method = "straight";
     rec.design.status = "Not_Optimised";
     rec.design.success = true;
-    rec.design.waypoints = paths;
+    rec.design.paths = paths;
     fly_stage(fleet, o, paths, f, rec, result);
     result.stages.push_back(std::move(rec));
     finish(fleet, f, result);

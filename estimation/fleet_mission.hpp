@@ -28,7 +28,7 @@
 // design, no separation constraint), one-stage (all waypoints in one design, N = the same min
 // over UAVs of what each can afford, no update).
 //
-// Designs go through design_fleet_stage (design/fleet_stage_design.hpp) with design.objective
+// Designs go through make_stage_designer (design/stage_design.hpp) with design.objective
 // "weighted" only and design.scaling "paper" (the fleet model, docs/MULTI_UAV.md).
 #pragma once
 
@@ -37,7 +37,7 @@
 #include <string>
 #include <vector>
 
-#include "isac/design/fleet_stage_design.hpp"
+#include "isac/design/stage_design.hpp"
 #include "isac/estimation/mission.hpp"
 #include "isac/estimation/mle.hpp"
 #include "isac/problems/model/fleet.hpp"
@@ -50,7 +50,7 @@ struct FleetStageRecord;
 struct FleetMissionOptions {
   std::string approach = "tradeoff";  // mission_approaches()
   double eta = 0.8;                   // for tradeoff (the others fix their own)
-  std::string method = "direct";      // direct | sca (design_fleet_stage)
+  std::string method = "direct";      // stage_designer_names(): sca, direct, sca+direct, ...
   std::uint64_t seed = 1;             // measurement noise (see the top of the file)
   DesignOptions design;
   MleOptions mle;
@@ -68,7 +68,7 @@ struct FleetStageRecord {
   std::vector<Vec2> target_estimates_before, target_estimates_after, grid_estimates_after;
   std::vector<double> energy_budgets_j;  // per UAV, handed to the designer
   std::vector<double> energy_j;          // per UAV, exact P(V)
-  FleetStageDesign design;               // straight: method "straight", nothing solved
+  StageDesign design;                    // straight: method "straight", nothing solved
 };
 
 struct FleetUavResult {
@@ -134,7 +134,7 @@ std::uint64_t stream_seed(std::uint64_t seed, int uav, int target);
 void check_fleet_mission(const Scenario& scenario, const FleetMissionOptions& options);
 
 // Throws as check_fleet_mission does, and std::invalid_argument for a one-stage design of more
-// than kMaxDesignWaypoints per UAV or a method design_fleet_stage lacks in this build. Any
+// than kMaxDesignWaypoints per UAV or a method the designers lack in this build. Any
 // scenario (U = 1 too: the same stages as run_mission).
 FleetMissionResult run_fleet_mission(const Scenario& scenario, const FleetMissionOptions& options);
 

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "isac/design/design_keys.hpp"
+#include "isac/problems/model/fleet_stage.hpp"
 #include "isac/problems/model/propulsion.hpp"
 #include "isac/problems/scenario/scenario_io.hpp"
 #include "isac/support/printable.hpp"
@@ -131,7 +132,9 @@ void design_and_fly(const ModelConstants& k, const Scenario& sc, const MissionOp
   StageRecord rec;
   rec.energy_budget_j = f.energy_left_j - reserve_j - kEnergyMarginJ;
   const StageSetup setup = stage_setup(sc, f, n, rec.energy_budget_j, result.eta, o.approach);
-  rec.design = o.cache ? o.cache->design(designer, k, setup) : designer.design(k, setup);
+  // The single UAV is the U = T = 1 stage of the one designer.
+  const MultiUavStage stage = fleet_stage_of(k, setup);
+  rec.design = o.cache ? o.cache->design(designer, stage) : designer.design(stage);
   if (rec.design.bound_unreachable) {
     // Out of this stage's reach: clipped to the extreme design flown (finish() re-counts it as
     // infeasible if it is the last stage, whose running value is the mission's).
@@ -150,7 +153,7 @@ void design_and_fly(const ModelConstants& k, const Scenario& sc, const MissionOp
                               rec.design.method + " ended infeasible (" + rec.design.status +
                               "); its last feasible iterate was used");
   }
-  fly_stage(k, sc, o, rec.design.waypoints, f, rec, rng, result);
+  fly_stage(k, sc, o, rec.design.waypoints(), f, rec, rng, result);
   result.stages.push_back(std::move(rec));
   if (o.on_stage)
     o.on_stage(result.stages.back(), static_cast<int>(result.stages.size()), f.energy_left_j);

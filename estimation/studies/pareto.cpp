@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "isac/estimation/monte_carlo.hpp"
+#include "isac/problems/model/fleet_stage.hpp"
 #include "isac/support/parallel.hpp"
 
 namespace isac {
@@ -85,7 +86,7 @@ std::vector<double> interior_bounds(const std::string& bound, const ParetoPoint&
 // The CRB~ a mission's cap binds at its end: the last stage's, at that stage's estimate.
 double final_design_crb(const Scenario& sc, const MissionOptions& m) {
   const MissionResult r = run_mission(sc, m);
-  return r.stages.empty() ? r.metrics.crb_m2 : r.stages.back().design.metrics.crb_design_m2;
+  return r.stages.empty() ? r.metrics.crb_m2 : r.stages.back().design.metrics.sensing_m2;
 }
 
 // A front point inside the front, before its design: kind, bound and the bound's value.
@@ -115,18 +116,18 @@ ParetoFront assemble(const std::string& bound, ParetoPoint sensing, std::vector<
 
 void fill_from_design(ParetoPoint& p, const ModelConstants& k, const StageSetup& setup,
                       const StageDesign& d, const Vec2& true_target) {
-  p.rate_avg_bps = d.metrics.rate_avg_bps;
-  p.crb_m2 = d.metrics.crb_design_m2;
+  p.rate_avg_bps = d.metrics.rate_mean_bps;
+  p.crb_m2 = d.metrics.sensing_m2;
   std::vector<Vec2> hovers = setup.earlier_hover_points;
-  for (int i : hover_indices(static_cast<int>(d.waypoints.size()), k.mu)) {
-    hovers.push_back(d.waypoints[i]);
+  for (int i : hover_indices(static_cast<int>(d.waypoints().size()), k.mu)) {
+    hovers.push_back(d.waypoints()[i]);
   }
   p.crb_true_m2 = reported_crb(fim_of_points(k, hovers, true_target));
-  p.energy_j = d.metrics.energy_j;
+  p.energy_j = d.metrics.energy_j[0];
   p.success = d.success;
   p.infeasible = d.infeasible;
   p.status = d.status;
-  p.waypoints = d.waypoints;
+  p.waypoints = d.waypoints();
 }
 
 // ---- mission scope ----------------------------------------------------------------------------
@@ -222,7 +223,7 @@ ParetoResult trace_stage_front(const ModelConstants& k, const StageSetup& setup,
     ParetoPoint p;
     p.kind = kind;
     p.eta = eta;
-    fill_from_design(p, k, s, designer->design(k, s), o.true_target);
+    fill_from_design(p, k, s, designer->design(fleet_stage_of(k, s)), o.true_target);
     return p;
   };
   ParetoResult r;
@@ -245,7 +246,7 @@ ParetoResult trace_stage_front(const ModelConstants& k, const StageSetup& setup,
       s.rate_floor_bps = p.rate_floor_bps;
       s.crb_cap_m2 = floor ? setup.crb_cap_m2 : p.crb_cap_m2;
       s.initial_waypoints = previous;
-      fill_from_design(p, k, s, designer->design(k, s), o.true_target);
+      fill_from_design(p, k, s, designer->design(fleet_stage_of(k, s)), o.true_target);
       if (!p.infeasible) previous = p.waypoints;
     }
     r.fronts.push_back(assemble(bound, sensing, std::move(inner), comm));

@@ -139,7 +139,7 @@ json mission_to_json(const FleetMissionResult& r, const Scenario& scenario) {
   }
   json stages = json::array();
   for (const FleetStageRecord& s : r.stages) {
-    const FleetStageDesign& d = s.design;
+    const StageDesign& d = s.design;
     stages.push_back({{"waypoints", s.waypoints},
                       {"hover_points", s.hover_points},
                       {"target_estimates_before", points(s.target_estimates_before)},
@@ -147,10 +147,10 @@ json mission_to_json(const FleetMissionResult& r, const Scenario& scenario) {
                       {"grid_estimates_after", points(s.grid_estimates_after)},
                       {"energy_budgets_j", s.energy_budgets_j},
                       {"energy_j", s.energy_j},
-                      {"objective", finite_or_null(d.objective)},
-                      {"design_crb_m2", numbers(d.crb_m2)},
-                      {"design_rate_avg_bps", numbers(d.rate_avg_bps)},
-                      {"design_min_distance_m", finite_or_null(d.min_distance_m)},
+                      {"objective", finite_or_null(d.metrics.objective)},
+                      {"design_crb_m2", numbers(d.metrics.crb_m2)},
+                      {"design_rate_avg_bps", numbers(d.metrics.rate_avg_bps)},
+                      {"design_min_distance_m", finite_or_null(d.metrics.min_distance_m)},
                       {"iterations", d.iterations},
                       {"inner_iterations", d.inner_iterations},
                       {"solve_s", d.solve_s},

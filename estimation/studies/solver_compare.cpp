@@ -14,6 +14,7 @@
 
 #include "isac/design/stage_design.hpp"
 #include "isac/problems/model/direct_stage_nlp.hpp"
+#include "isac/problems/model/fleet_stage.hpp"
 #include "isac/problems/testset/problem_set.hpp"
 #include "isac/solvers/kkt_certificate.hpp"
 #include "isac/solvers/solver_catalog.hpp"
@@ -143,7 +144,7 @@ CompareRow sca_row(Compiled& p, int k, const std::vector<double>& x0, const Comp
   StageSetup setup = st.setup;
   const DirectStageNlp problem(st.constants, setup, initial_stage_path(st.constants, setup));
   if (k > 0) setup.initial_waypoints = problem.waypoints(x0);
-  const StageDesign design = make_stage_designer(kSca, d)->design(st.constants, setup);
+  const StageDesign design = make_stage_designer(kSca, d)->design(fleet_stage_of(st.constants, setup));
   row.status = design.status;
   row.success = design.success;
   row.objective = design.metrics.objective;
@@ -151,7 +152,7 @@ CompareRow sca_row(Compiled& p, int k, const std::vector<double>& x0, const Comp
   row.iterations = design.iterations;
   row.evaluations = design.evaluations.objective;
   row.wall_s = design.solve_s;
-  const std::vector<double> x = problem.variables(design.waypoints);
+  const std::vector<double> x = problem.variables(design.waypoints());
   finish_row(row, certify(p.get(true), x, {}, {}, {}, certificate_options(e, o)),
              o.objective_tolerance);
   return row;

@@ -99,10 +99,7 @@ void push_apart(const MultiUavStage& s, std::vector<std::vector<Vec2>>& paths) {
 
 }  // namespace
 
-const std::vector<std::string>& fleet_start_families() {
-  static const std::vector<std::string> families{"straight", "user"};
-  return families;
-}
+const std::vector<std::string>& fleet_start_families() { return start_families(); }
 
 FleetStartPaths fleet_start_paths(const MultiUavStage& s, const std::string& family) {
   const std::vector<std::string>& families = fleet_start_families();

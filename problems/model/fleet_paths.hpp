@@ -2,10 +2,13 @@
 // every UAV gets the single-UAV start path of the family (problems/model/stage.hpp start_path),
 // then the paths are pushed apart where two UAVs come closer than min_separation_m.
 //
-// Families (fleet_start_families()):
+// Families (fleet_start_families(), the single UAV's start_families() of stage.hpp), per UAV
+// with the target estimate nearest its start:
 //   "straight"  eq. (60) per UAV: from its start towards the midpoint of its user and the
-//               target estimate nearest its start, at its Vstr (MultiUavStage::vstr_mps)
+//               target estimate, at its Vstr (MultiUavStage::vstr_mps)
 //   "user"      towards its user, then back and forth near it
+//   "estimate"  towards the target estimate, then back and forth near it
+//   "loop"      towards the estimate, then round a circle of radius H about it
 // A moving user (user_tracks) is aimed at where it is at the middle slot of the stage.
 // With one UAV, one target and a fixed user the paths are exactly the single-UAV
 // start_path(k, setup, family) of the same stage (so U = 1 designs start where the single-UAV

@@ -69,7 +69,10 @@ std::string uav_prefix(std::size_t n_uav, std::size_t u) {
 MultiUavScaProblem::MultiUavScaProblem(const MultiUavStage& stage,
                                        const std::vector<std::vector<Vec2>>& start_paths,
                                        MultiUavScaOptions options)
-    : stage_(stage), nlp_("multi_uav_sca_P2'''") {
+    : stage_(stage),
+      shape_(multi_uav_shape_key(stage)),
+      options_(options),
+      nlp_("multi_uav_sca_P2'''") {
   check_multi_uav_stage(stage);
   check_paths(stage, start_paths);
   const std::size_t n_uav = stage.uavs.size();
@@ -182,22 +185,19 @@ MultiUavScaProblem::MultiUavScaProblem(const MultiUavStage& stage,
   }
   if (!curvature_.empty()) n_hover_coordinates_ = m;
 
-  // The exact numbers at the start paths: the epigraph's scale and |J|_ref.
-  const MultiUavStageMetrics m0 = evaluate(start_paths);
+  // "worst": the epigraph variable tau in units of C_ref (the largest CRB~ at the start paths,
+  // a parameter set by bind).
   const bool cap = stage.objective == "crb-cap";
   const bool worst = stage.target_objective == "worst" && !cap;  // crb-cap has no sensing term
-  const double crb_max0 = *std::max_element(m0.crb_m2.begin(), m0.crb_m2.end());
-  crb_ref_m2_ = std::isfinite(crb_max0) && crb_max0 > 0.0 ? crb_max0 : 1.0;
-  Expr crb_term;
+  Expr crb_term, crb_scale;
   if (worst) {
-    tau_ = nlp_.add_variables("crb_worst", {{"crb_worst", 0.0, kInfinity, crb_max0 / crb_ref_m2_}});
-    crb_term = crb_ref_m2_ * nlp_.expr(tau_)[0];
+    tau_ = nlp_.add_variables("crb_worst", {{"crb_worst", 0.0, kInfinity, 1.0}});
+    worst_scale_ = nlp_.add_parameters("crb_worst_scale", {"crb_worst_scale_m2"}, {1.0});
+    crb_scale = nlp_.expr(worst_scale_)[0];
+    crb_term = crb_scale * nlp_.expr(tau_)[0];
   } else {
     crb_term = expr::sum(crb_models);
   }
-  const FleetObjectiveWeights weights = objective_weights(stage);
-  weights_form_ = weights;
-  magnitude_ = isac::objective_magnitude(weights, m0.sensing_m2, m0.rate_avg_bps);
 
   std::vector<Expr> rate_models;
   for (std::size_t u = 0; u < n_uav; ++u) {
@@ -309,7 +309,7 @@ MultiUavScaProblem::MultiUavScaProblem(const MultiUavStage& stage,
   if (worst) {
     const Expr tau = nlp_.expr(tau_)[0];
     for (int j = 0; j < n_targets; ++j) {
-      nlp_.add_constraint(crb_models[j] / crb_ref_m2_ - tau, -kInfinity, 0.0,
+      nlp_.add_constraint(crb_models[j] / crb_scale - tau, -kInfinity, 0.0,
                           "crb_worst_" + std::to_string(j + 1));
     }
   }
@@ -321,7 +321,36 @@ MultiUavScaProblem::MultiUavScaProblem(const MultiUavStage& stage,
         std::vector<expr::FunctionOutput>{expr::FunctionOutput::sparse_matrix("hessian", h)});
   }
 
-  fixed_ = nlp_.parameter_values();
+  defaults_ = nlp_.parameter_values();
+  bind(stage, start_paths);
+}
+
+void MultiUavScaProblem::rebind(const MultiUavStage& stage,
+                                const std::vector<std::vector<Vec2>>& start_paths) {
+  check_multi_uav_stage(stage);
+  check_paths(stage, start_paths);
+  const std::string shape = multi_uav_shape_key(stage);
+  if (shape != shape_) {
+    fail(
+        "rebind: the stage's shape (U, T, N, constants, objectives, separation, tracks) differs "
+        "from this subproblem's (a new problem is needed): " +
+        shape + " vs " + shape_);
+  }
+  bind(stage, start_paths);
+}
+
+void MultiUavScaProblem::bind(const MultiUavStage& stage,
+                              const std::vector<std::vector<Vec2>>& start_paths) {
+  stage_ = stage;
+  const std::size_t n_uav = stage.uavs.size();
+  const int n_targets = static_cast<int>(stage.target_estimates.size());
+  // The exact numbers at the start paths: the epigraph's scale and |J|_ref.
+  const MultiUavStageMetrics m0 = evaluate(start_paths);
+  const double crb_max0 = *std::max_element(m0.crb_m2.begin(), m0.crb_m2.end());
+  crb_ref_m2_ = std::isfinite(crb_max0) && crb_max0 > 0.0 ? crb_max0 : 1.0;
+  weights_form_ = objective_weights(stage);
+  magnitude_ = isac::objective_magnitude(weights_form_, m0.sensing_m2, m0.rate_avg_bps);
+  fixed_ = defaults_;
   for (std::size_t u = 0; u < n_uav; ++u) {
     const double earlier_rate =
         stage.earlier_rate_sums_bps.empty() ? 0.0 : stage.earlier_rate_sums_bps[u];
@@ -335,12 +364,13 @@ MultiUavScaProblem::MultiUavScaProblem(const MultiUavStage& stage,
   }
   for (int j = 0; j < n_targets; ++j) {
     const Fim<double> earlier = stage.earlier_fims.empty() ? Fim<double>{} : stage.earlier_fims[j];
-    sensing_.set(fixed_, j, stage.target_estimates[j], with_design_prior(scene, earlier));
+    sensing_.set(fixed_, j, stage.target_estimates[j], with_design_prior(stage.scene, earlier));
   }
-  fixed_.set(weights_, {weights.crb, weights.rate});
+  fixed_.set(weights_, {weights_form_.crb, weights_form_.rate});
   if (stage.objective == "rate-floor") fixed_.set(bounds_, {stage.rate_floor_bps});
-  if (cap) fixed_.set(bounds_, {stage.crb_cap_m2});
-  if (has_proximal) fixed_.set(proximal_block_, {options.proximal * magnitude_});
+  if (stage.objective == "crb-cap") fixed_.set(bounds_, {stage.crb_cap_m2});
+  if (tau_.size > 0) fixed_.set(worst_scale_, {crb_ref_m2_});
+  if (options_.proximal > 0.0) fixed_.set(proximal_block_, {options_.proximal * magnitude_});
   initial_ = point_of(start_paths);
   nlp_.x_start() = initial_;
   nlp_.set_parameter_values(subproblem_parameter_values(initial_));

@@ -64,6 +64,13 @@ class MultiUavScaProblem : public ScaProblem {
   MultiUavScaProblem(const MultiUavStage& stage, const std::vector<std::vector<Vec2>>& start_paths,
                      MultiUavScaOptions options = {});
 
+  // Makes this the subproblem of another stage of the same shape (multi_uav_shape_key) from
+  // other start paths without rebuilding a graph: the state afterwards (initial point, every
+  // parameter value, the subproblem's x_start) is what the constructor would give. Throws
+  // std::invalid_argument naming the difference when the shape differs. (The options are the
+  // constructor's.)
+  void rebind(const MultiUavStage& stage, const std::vector<std::vector<Vec2>>& start_paths);
+
   const Nlp& subproblem() const override { return nlp_; }
   std::vector<double> initial_point() const override { return initial_; }
   std::vector<double> subproblem_parameters(const std::vector<double>& z) const override {
@@ -97,14 +104,20 @@ class MultiUavScaProblem : public ScaProblem {
     VariableBlock delta, xi;
     ParameterBlock user_track, lin_waypoints, lin_delta;
   };
+  // The per-stage state (everything but the graph), set by the constructor and by rebind.
+  void bind(const MultiUavStage& stage, const std::vector<std::vector<Vec2>>& start_paths);
+
   MultiUavStage stage_;
+  std::string shape_;  // multi_uav_shape_key of the stage the graph was built for
+  MultiUavScaOptions options_;
   Nlp nlp_;
   std::vector<Uav> uavs_;
   SensingBlock sensing_;
   VariableBlock tau_;  // "worst" only
   double crb_ref_m2_ = 1.0;
   FleetObjectiveWeights weights_form_;  // objective_weights(stage_); log: reset per point
-  ParameterBlock weights_, proximal_block_, bounds_;
+  ParameterBlock weights_, proximal_block_, bounds_, worst_scale_;
+  ParameterValues defaults_;               // every parameter's value as the graph was built
   std::vector<ParameterBlock> curvature_;  // per target (empty: no curvature terms)
   ParameterValues fixed_;  // every parameter but the linearisation point and the curvature
   std::vector<double> initial_;
