@@ -1,0 +1,486 @@
+#!/usr/bin/env python3
+"""The golden battery: record today's outputs of `isac`, or check a build against them.
+
+    tests/golden/golden.py --record --isac build/release/app/isac     # write tests/golden/expected/
+    tests/golden/golden.py --check  --isac build/release/app/isac     # compare (ctest golden_battery)
+
+The cases are defined once, in tests/golden/cases.toml: `[[case]]` (recorded and asserted) and
+`[[refused]]` (what today's code refuses; recorded, reported, never asserted). Each case runs
+`isac <subcommand> <args...>` with an output flag added (`--out DIR`, for `solve` `--out
+DIR/result.json`; `--quiet` where the subcommand has it), with the repository root as the
+working directory (so args name files as `scenarios/two-uav.toml`) and gnuplot hidden (PATH
+empty: plots are no part of the battery, and skipping them halves its time).
+
+What is stored per case (tests/golden/expected/<group>.json, group = the name up to the first
+'/'): the exit code and the output files of the subcommand (OUTPUTS below) with every field
+whose name is in TIME_FIELDS removed (wall times); JSON files as parsed, CSV files as
+{"columns": [...], "rows": [[...], ...]} with the time columns removed, cells as integers,
+reals or strings. Non-finite reals (CSV `inf`, `nan`) are stored as {"$nonfinite": "inf"}
+(strict JSON has no such numbers; isac's own JSON writes them as null, stored as null).
+Reals are written in Python's shortest round-trip form, so the stored numbers are the output's
+bit for bit.
+
+The check compares every stored value with the new output (README.md "Tolerance"):
+  - reals: |got - expected| <= RTOL max(|expected|, |got|) + ATOL scale, RTOL = 1e-9,
+    ATOL = 1e-12, scale = the largest magnitude the same quantity takes in the case's file
+    (the same JSON path with array indices replaced by *: all coordinates of `waypoints`, every
+    stage's `objective_history`, one CSV column), so a value near 0 in a vector of size 1e3 is
+    compared at 1e-9 of 1e3, while a lone scalar that is 0 must stay 0; integers (counts, seeds,
+    exit codes) exactly; `--exact`: every real bit for bit;
+  - strings, booleans and null exactly, array lengths exactly, every stored key must be present
+    (keys the new output adds are listed, not failed: the switch may add fields);
+  - every mismatch is reported with the case, the file, the JSON path, expected and got.
+Exit status: 0 when every [[case]] agrees, 1 on a mismatch, 2 on bad usage or a broken case file.
+"""
+
+from __future__ import annotations
+
+import argparse
+import concurrent.futures
+import csv
+import io
+import json
+import math
+import os
+import re
+import subprocess
+import sys
+import tempfile
+import time
+import tomllib
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+REPO = HERE.parent.parent
+RTOL = 1e-9
+ATOL = 1e-12
+
+# The files each subcommand's case stores, by name in its output folder.
+OUTPUTS = {
+    "mission": ["result.json"],
+    "solve": ["result.json"],
+    "montecarlo": ["summary.json", "runs.csv"],
+    "sweep": ["sweep.csv"],
+    "pareto": ["pareto.csv"],
+}
+# Subcommands that take --quiet.
+QUIET = {"mission", "montecarlo", "sweep"}
+# Fields (JSON keys, CSV columns) that are wall times: never stored, never compared.
+TIME_FIELDS = {"solve_s", "solve_s_mean"}
+# A case that runs longer than this is a failure (a hang must not eat the CI's time).
+CASE_TIMEOUT_S = 300
+
+
+class CaseFileError(Exception):
+    pass
+
+
+# ---- the cases ---------------------------------------------------------------------------------
+
+
+def load_cases(path: Path) -> tuple[list[dict], list[dict]]:
+    with open(path, "rb") as f:
+        data = tomllib.load(f)
+    unknown = set(data) - {"case", "refused"}
+    if unknown:
+        raise CaseFileError(f"{path}: unknown tables {sorted(unknown)} (only [[case]], [[refused]])")
+    cases, refused = data.get("case", []), data.get("refused", [])
+    seen = set()
+    for c in cases + refused:
+        for key in ("name", "subcommand", "args"):
+            if key not in c:
+                raise CaseFileError(f"{path}: a case without '{key}': {c}")
+        if set(c) - {"name", "subcommand", "args"}:
+            raise CaseFileError(f"{path}: case {c['name']}: unknown keys {sorted(set(c) - {'name', 'subcommand', 'args'})}")
+        if c["name"] in seen:
+            raise CaseFileError(f"{path}: case {c['name']} defined twice")
+        seen.add(c["name"])
+        if c["subcommand"] not in OUTPUTS:
+            raise CaseFileError(f"{path}: case {c['name']}: subcommand '{c['subcommand']}' is not one of {sorted(OUTPUTS)}")
+        if not all(isinstance(a, str) for a in c["args"]):
+            raise CaseFileError(f"{path}: case {c['name']}: args must be strings")
+        if "--out" in c["args"] or "--quiet" in c["args"]:
+            raise CaseFileError(f"{path}: case {c['name']}: golden.py adds --out and --quiet itself")
+        if "/" not in c["name"]:
+            raise CaseFileError(f"{path}: case {c['name']}: names are <group>/<rest>")
+    for c in refused:
+        if not c["name"].startswith("refused/"):
+            raise CaseFileError(f"{path}: refused case {c['name']} must be in the group 'refused'")
+    for c in cases:
+        if c["name"].startswith("refused/"):
+            raise CaseFileError(f"{path}: case {c['name']}: the group 'refused' is for [[refused]]")
+    return cases, refused
+
+
+def group_of(name: str) -> str:
+    return name.split("/", 1)[0]
+
+
+def with_threads(args: list[str], threads: int | None) -> list[str]:
+    """args with the value of --threads replaced (for the thread-count determinism check)."""
+    if threads is None:
+        return list(args)
+    out = list(args)
+    for i, a in enumerate(out[:-1]):
+        if a == "--threads":
+            out[i + 1] = str(threads)
+    return out
+
+
+# ---- running one case ----------------------------------------------------------------------------
+
+
+def command_of(isac: str, case: dict, out_dir: Path, threads: int | None) -> list[str]:
+    sub = case["subcommand"]
+    cmd = [isac, sub] + with_threads(case["args"], threads)
+    cmd += ["--out", str(out_dir / "result.json") if sub == "solve" else str(out_dir)]
+    if sub in QUIET:
+        cmd.append("--quiet")
+    return cmd
+
+
+def parse_cell(text: str):
+    if re.fullmatch(r"-?[0-9]+", text):
+        return int(text)
+    try:
+        return float(text)  # also inf, -inf, nan
+    except ValueError:
+        return text
+
+
+def read_csv(path: Path) -> dict:
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    if not rows:
+        return {"columns": [], "rows": []}
+    header = rows[0]
+    keep = [i for i, c in enumerate(header) if c not in TIME_FIELDS]
+    return {"columns": [header[i] for i in keep],
+            "rows": [[parse_cell(r[i]) if i < len(r) else None for i in keep] for r in rows[1:]]}
+
+
+def without_times(x):
+    if isinstance(x, dict):
+        return {k: without_times(v) for k, v in x.items() if k not in TIME_FIELDS}
+    if isinstance(x, list):
+        return [without_times(v) for v in x]
+    return x
+
+
+def read_output(path: Path):
+    if path.suffix == ".csv":
+        return read_csv(path)
+    with open(path) as f:
+        return without_times(json.load(f))
+
+
+def run_case(isac: str, case: dict, threads: int | None, env: dict) -> dict:
+    """Runs the case; returns {"exit", "files", "stderr_first_line", "seconds", "missing"}."""
+    with tempfile.TemporaryDirectory(prefix="isac-golden-") as tmp:
+        out_dir = Path(tmp) / "out"
+        start = time.monotonic()
+        try:
+            p = subprocess.run(command_of(isac, case, out_dir, threads), cwd=REPO, env=env,
+                               stdin=subprocess.DEVNULL, capture_output=True, text=True,
+                               timeout=CASE_TIMEOUT_S)
+            code, stderr = p.returncode, p.stderr
+        except subprocess.TimeoutExpired:
+            code, stderr = "timeout", f"golden.py: timed out after {CASE_TIMEOUT_S} s"
+        seconds = time.monotonic() - start
+        files, missing = {}, []
+        for name in OUTPUTS[case["subcommand"]]:
+            path = out_dir / name
+            if path.exists():
+                files[name] = read_output(path)
+            else:
+                missing.append(name)
+    first = next((line for line in stderr.splitlines() if line.strip()), "")
+    return {"exit": code, "files": files, "missing": missing, "stderr_first_line": first,
+            "stderr": stderr, "seconds": seconds}
+
+
+def run_all(isac: str, cases: list[dict], jobs: int, threads: int | None) -> dict[str, dict]:
+    env = dict(os.environ)
+    with tempfile.TemporaryDirectory(prefix="isac-golden-path-") as empty_path:
+        env["PATH"] = empty_path  # no gnuplot: plots are skipped (a warning on stderr)
+        with concurrent.futures.ThreadPoolExecutor(max_workers=jobs) as pool:
+            futures = {c["name"]: pool.submit(run_case, isac, c, threads, env) for c in cases}
+            return {name: f.result() for name, f in futures.items()}
+
+
+# ---- stored form -------------------------------------------------------------------------------
+
+
+def encode(x):
+    if isinstance(x, float) and not math.isfinite(x):
+        return {"$nonfinite": "nan" if math.isnan(x) else ("inf" if x > 0 else "-inf")}
+    if isinstance(x, dict):
+        return {k: encode(v) for k, v in x.items()}
+    if isinstance(x, list):
+        return [encode(v) for v in x]
+    return x
+
+
+def decode_hook(d: dict):
+    if set(d) == {"$nonfinite"}:
+        return float(d["$nonfinite"])
+    return d
+
+
+def write_group(path: Path, entries: dict[str, dict]) -> None:
+    """One case a line (readable diffs), compact, keys in case order."""
+    lines = [json.dumps(name) + ":" + json.dumps(encode(entries[name]), separators=(",", ":"),
+                                                allow_nan=False) for name in entries]
+    text = "{\n" + ",\n".join(lines) + "\n}\n"
+    tmp = path.with_suffix(".json.tmp")
+    tmp.write_text(text)
+    tmp.replace(path)
+
+
+def read_group(path: Path) -> dict[str, dict]:
+    if not path.exists():
+        return {}
+    with open(path) as f:
+        return json.load(f, object_hook=decode_hook)
+
+
+# ---- comparison ----------------------------------------------------------------------------------
+
+
+def pattern_of(path: tuple) -> tuple:
+    return tuple("*" if isinstance(p, int) else p for p in path)
+
+
+def scales_of(x, path=(), scales=None) -> dict:
+    """The largest finite magnitude of each quantity (path pattern) in x."""
+    if scales is None:
+        scales = {}
+    if isinstance(x, dict):
+        for k, v in x.items():
+            scales_of(v, path + (k,), scales)
+    elif isinstance(x, list):
+        for i, v in enumerate(x):
+            scales_of(v, path + (i,), scales)
+    elif isinstance(x, float) and math.isfinite(x) or (isinstance(x, int) and not isinstance(x, bool)):
+        pat = pattern_of(path)
+        scales[pat] = max(scales.get(pat, 0.0), abs(float(x)))
+    return scales
+
+
+def show_path(path: tuple) -> str:
+    return "".join(f"[{p}]" if isinstance(p, int) else f"/{p}" for p in path) or "/"
+
+
+def kind(x) -> str:
+    if x is None:
+        return "null"
+    if isinstance(x, bool):
+        return "bool"
+    if isinstance(x, int):
+        return "int"
+    if isinstance(x, float):
+        return "real"
+    if isinstance(x, str):
+        return "string"
+    if isinstance(x, list):
+        return "array"
+    return "object"
+
+
+def reals_agree(e: float, g: float, scale: float, exact: bool) -> bool:
+    if math.isnan(e) or math.isnan(g):
+        return math.isnan(e) and math.isnan(g)
+    if math.isinf(e) or math.isinf(g):
+        return e == g
+    if exact:
+        return e == g and math.copysign(1.0, e) == math.copysign(1.0, g)
+    return abs(g - e) <= RTOL * max(abs(e), abs(g)) + ATOL * scale
+
+
+def compare(e, g, path: tuple, scales: dict, exact: bool, out: list, extra: list) -> None:
+    ke, kg = kind(e), kind(g)
+    numeric = {"int", "real"}
+    if ke in numeric and kg in numeric:
+        if ke == "int" and kg == "int":
+            if e != g:
+                out.append((path, e, g))
+        elif not reals_agree(float(e), float(g), scales.get(pattern_of(path), 0.0), exact):
+            out.append((path, e, g))
+        return
+    if ke != kg:
+        out.append((path, e, g))
+        return
+    if ke == "object":
+        for k, v in e.items():
+            if k not in g:
+                out.append((path + (k,), v, "<missing>"))
+            else:
+                compare(v, g[k], path + (k,), scales, exact, out, extra)
+        extra.extend(show_path(path + (k,)) for k in g if k not in e)
+    elif ke == "array":
+        if len(e) != len(g):
+            out.append((path, f"<array of {len(e)}>", f"<array of {len(g)}>"))
+            return
+        for i, (a, b) in enumerate(zip(e, g)):
+            compare(a, b, path + (i,), scales, exact, out, extra)
+    elif e != g:
+        out.append((path, e, g))
+
+
+def short(x, width=60) -> str:
+    text = x if isinstance(x, str) else json.dumps(encode(x), allow_nan=False)
+    return text if len(text) <= width else text[: width - 3] + "..."
+
+
+def relative(e, g) -> str:
+    if isinstance(e, (int, float)) and isinstance(g, (int, float)) and not isinstance(e, bool) \
+            and not isinstance(g, bool) and math.isfinite(e) and math.isfinite(g):
+        d = abs(g - e) / max(abs(e), abs(g)) if max(abs(e), abs(g)) > 0 else 0.0
+        return f" (relative {d:.3g})"
+    return ""
+
+
+# ---- modes ---------------------------------------------------------------------------------------
+
+
+def stored_entry(r: dict) -> dict:
+    return {"exit": r["exit"], "files": r["files"]}
+
+
+def record(args, cases, refused) -> int:
+    results = run_all(args.isac, cases + refused, args.jobs, args.threads_override)
+    bad = []
+    for c in cases:
+        r = results[c["name"]]
+        if r["exit"] not in (0, 3) or r["missing"]:
+            bad.append(f"{c['name']}: exit {r['exit']}, missing {r['missing']}: {r['stderr_first_line']}")
+    for c in refused:
+        r = results[c["name"]]
+        if r["exit"] in (0, 3):
+            bad.append(f"{c['name']}: listed as refused but exit {r['exit']}: move it to [[case]]")
+    if bad:
+        print("golden.py: not recorded:\n  " + "\n  ".join(bad), file=sys.stderr)
+        return 1
+    groups: dict[str, dict] = {}
+    for c in cases:
+        groups.setdefault(group_of(c["name"]), {})[c["name"]] = stored_entry(results[c["name"]])
+    groups["refused"] = {c["name"]: {"exit": results[c["name"]]["exit"],
+                                     "message": results[c["name"]]["stderr_first_line"]}
+                         for c in refused}
+    out = Path(args.expected)
+    out.mkdir(parents=True, exist_ok=True)
+    if not args.only:  # a full record replaces the folder's records (a group may have gone)
+        for stale in out.glob("*.json"):
+            if stale.stem not in groups:
+                stale.unlink()
+    for g, entries in groups.items():
+        path = out / f"{g}.json"
+        if args.only:  # keep the cases not rerun
+            old = read_group(path)
+            old.update(entries)
+            entries = old
+        write_group(path, entries)
+    total = sum(r["seconds"] for r in results.values())
+    slowest = sorted(results.items(), key=lambda kv: -kv[1]["seconds"])[:5]
+    print(f"recorded {len(cases)} cases and {len(refused)} refusals into {out}/ "
+          f"({total:.1f} s of case time)")
+    for name, r in slowest:
+        print(f"  {r['seconds']:6.2f} s  {name}")
+    return 0
+
+
+def check(args, cases, refused) -> int:
+    expected: dict[str, dict] = {}
+    for g in sorted({group_of(c["name"]) for c in cases} | {"refused"}):
+        expected.update(read_group(Path(args.expected) / f"{g}.json"))
+    unrecorded = [c["name"] for c in cases + refused if c["name"] not in expected]
+    if unrecorded:
+        print("golden.py: cases without a record (run --record): " + ", ".join(unrecorded),
+              file=sys.stderr)
+        return 1
+    results = run_all(args.isac, cases + refused, args.jobs, args.threads_override)
+    failed, n_mismatches, extras = [], 0, set()
+    for c in cases:
+        name, r, e = c["name"], results[c["name"]], expected[c["name"]]
+        mismatches = []
+        if r["exit"] != e["exit"]:
+            mismatches.append(f"exit code: expected {e['exit']}, got {r['exit']} ({r['stderr_first_line']})")
+        for fname, exp in e["files"].items():
+            if fname not in r["files"]:
+                mismatches.append(f"{fname}: not written")
+                continue
+            found, extra = [], []
+            compare(exp, r["files"][fname], (), scales_of(exp), args.exact, found, extra)
+            extras.update(f"{fname}{p}" for p in extra)
+            for path, a, b in found:
+                mismatches.append(f"{fname}{show_path(path)}: expected {short(a)}, got {short(b)}{relative(a, b)}")
+        if mismatches:
+            failed.append(name)
+            n_mismatches += len(mismatches)
+            print(f"MISMATCH {name}: {len(mismatches)} difference(s)")
+            for m in mismatches[: args.max_report]:
+                print(f"  {name}: {m}")
+            if len(mismatches) > args.max_report:
+                print(f"  {name}: ... {len(mismatches) - args.max_report} more (--max-report)")
+    if extras:
+        print(f"note: the output has {len(extras)} field(s) the record lacks (not failed), e.g. "
+              + ", ".join(sorted(extras)[:5]))
+    # Refused today: reported, never failed (they are expected to change with the switch).
+    changed = []
+    for c in refused:
+        r, e = results[c["name"]], expected[c["name"]]
+        if r["exit"] != e["exit"] or r["stderr_first_line"] != e["message"]:
+            changed.append(f"{c['name']}: recorded exit {e['exit']} '{e['message']}', now exit "
+                           f"{r['exit']} '{r['stderr_first_line']}'")
+    print(f"refused today: {len(refused) - len(changed)} of {len(refused)} still refused as "
+          "recorded (not asserted)")
+    for line in changed:
+        print(f"  changed (not failed; move it to [[case]] once it runs): {line}")
+    total = sum(r["seconds"] for r in results.values())
+    if failed:
+        print(f"golden battery: {len(failed)} of {len(cases)} cases differ ({n_mismatches} "
+              f"differences, tolerance {'bit for bit' if args.exact else f'{RTOL:g} relative'})")
+        return 1
+    print(f"golden battery: all {len(cases)} cases agree "
+          f"({'bit for bit' if args.exact else f'tolerance {RTOL:g} relative'}; {total:.1f} s of case time)")
+    return 0
+
+
+def main() -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    mode = p.add_mutually_exclusive_group(required=True)
+    mode.add_argument("--record", action="store_true", help="run every case and write the records")
+    mode.add_argument("--check", action="store_true", help="run every case and compare with the records")
+    p.add_argument("--isac", required=True, help="path of the isac program")
+    p.add_argument("--cases", default=str(HERE / "cases.toml"), help="case file (default: %(default)s)")
+    p.add_argument("--expected", default=str(HERE / "expected"), help="record folder (default: %(default)s)")
+    p.add_argument("--jobs", type=int, default=2, help="cases run at once (default: %(default)s)")
+    p.add_argument("--only", help="run only the cases whose name matches this regular expression")
+    p.add_argument("--exact", action="store_true", help="check: reals bit for bit (no tolerance)")
+    p.add_argument("--threads-override", type=int, metavar="N",
+                   help="replace the --threads value of every case that gives one (determinism check)")
+    p.add_argument("--max-report", type=int, default=20, help="mismatches printed per case (default: %(default)s)")
+    args = p.parse_args()
+    if args.jobs < 1:
+        p.error("--jobs must be >= 1")
+    isac = Path(args.isac)
+    if not (isac.is_file() and os.access(isac, os.X_OK)):
+        p.error(f"--isac {args.isac}: not an executable file")
+    args.isac = str(isac.resolve())
+    try:
+        cases, refused = load_cases(Path(args.cases))
+    except (CaseFileError, tomllib.TOMLDecodeError, OSError) as e:
+        print(f"golden.py: {e}", file=sys.stderr)
+        return 2
+    if args.only:
+        rx = re.compile(args.only)
+        cases = [c for c in cases if rx.search(c["name"])]
+        refused = [c for c in refused if rx.search(c["name"])]
+    start = time.monotonic()
+    rc = record(args, cases, refused) if args.record else check(args, cases, refused)
+    print(f"wall time {time.monotonic() - start:.1f} s with {args.jobs} job(s)")
+    return rc
+
+
+if __name__ == "__main__":
+    sys.exit(main())
