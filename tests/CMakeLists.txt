@@ -42,3 +42,27 @@ if(Python3_Interpreter_FOUND)
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/reproduce_slurm_test.py)
   set_tests_properties(reproduce_slurm_dry_run PROPERTIES TIMEOUT 120)
 endif()
+
+# ---- The golden battery (issue 19; tests/golden/README.md) -------------------------------------
+# Runs every case of tests/golden/cases.toml through the isac program and compares its outputs
+# with tests/golden/expected/ (1e-9 relative). Release builds only: it checks numbers, not memory,
+# and under the asan preset (RelWithDebInfo, -O1, sanitizers) it would take minutes; the numbers
+# of another build type may also differ in the last bits. ISAC_GOLDEN_BATTERY overrides the
+# choice. Label `golden` (ctest -L golden / -LE golden); PROCESSORS 2: it runs two cases at once.
+if(CMAKE_BUILD_TYPE STREQUAL "Release")
+  set(_isac_golden_default ON)
+else()
+  set(_isac_golden_default OFF)
+endif()
+option(ISAC_GOLDEN_BATTERY "Register the golden battery test (default: Release builds only)"
+       ${_isac_golden_default})
+if(ISAC_GOLDEN_BATTERY AND TARGET isac AND Python3_Interpreter_FOUND)
+  set(_isac_golden_skip "")
+  if(NOT ISAC_WITH_NLOPT)  # the cases of the nlopt-* solvers need them
+    set(_isac_golden_skip --skip nlopt)
+  endif()
+  add_test(NAME golden_battery
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden.py --check
+                   --isac $<TARGET_FILE:isac> --jobs 2 ${_isac_golden_skip})
+  set_tests_properties(golden_battery PROPERTIES LABELS golden PROCESSORS 2 TIMEOUT 300)
+endif()

@@ -369,13 +369,13 @@ def record(args, cases, refused) -> int:
                          for c in refused}
     out = Path(args.expected)
     out.mkdir(parents=True, exist_ok=True)
-    if not args.only:  # a full record replaces the folder's records (a group may have gone)
+    if not (args.only or args.skip):  # a full record replaces the folder's records (a group may have gone)
         for stale in out.glob("*.json"):
             if stale.stem not in groups:
                 stale.unlink()
     for g, entries in groups.items():
         path = out / f"{g}.json"
-        if args.only:  # keep the cases not rerun
+        if args.only or args.skip:  # keep the cases not rerun
             old = read_group(path)
             old.update(entries)
             entries = old
@@ -456,6 +456,8 @@ def main() -> int:
     p.add_argument("--expected", default=str(HERE / "expected"), help="record folder (default: %(default)s)")
     p.add_argument("--jobs", type=int, default=2, help="cases run at once (default: %(default)s)")
     p.add_argument("--only", help="run only the cases whose name matches this regular expression")
+    p.add_argument("--skip", help="leave out the cases whose name matches this regular expression "
+                                  "(tests/CMakeLists.txt: 'nlopt' in a build without NLopt)")
     p.add_argument("--exact", action="store_true", help="check: reals bit for bit (no tolerance)")
     p.add_argument("--threads-override", type=int, metavar="N",
                    help="replace the --threads value of every case that gives one (determinism check)")
@@ -476,6 +478,10 @@ def main() -> int:
         rx = re.compile(args.only)
         cases = [c for c in cases if rx.search(c["name"])]
         refused = [c for c in refused if rx.search(c["name"])]
+    if args.skip:
+        rx = re.compile(args.skip)
+        cases = [c for c in cases if not rx.search(c["name"])]
+        refused = [c for c in refused if not rx.search(c["name"])]
     start = time.monotonic()
     rc = record(args, cases, refused) if args.record else check(args, cases, refused)
     print(f"wall time {time.monotonic() - start:.1f} s with {args.jobs} job(s)")
