@@ -66,3 +66,9 @@ if(ISAC_GOLDEN_BATTERY AND TARGET isac AND Python3_Interpreter_FOUND)
                    --isac $<TARGET_FILE:isac> --jobs 2 ${_isac_golden_skip})
   set_tests_properties(golden_battery PROPERTIES LABELS golden PROCESSORS 2 TIMEOUT 300)
 endif()
+# The comparison itself (no isac; a few seconds): every mutation of the records is reported.
+if(Python3_Interpreter_FOUND)
+  add_test(NAME golden_battery_self_test
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden.py --self-test)
+  set_tests_properties(golden_battery_self_test PROPERTIES LABELS golden TIMEOUT 120)
+endif()

@@ -3,6 +3,7 @@
 
     tests/golden/golden.py --record --isac build/release/app/isac     # write tests/golden/expected/
     tests/golden/golden.py --check  --isac build/release/app/isac     # compare (ctest golden_battery)
+    tests/golden/golden.py --self-test     # the comparison reports mutations of the records
 
 The cases are defined once, in tests/golden/cases.toml: `[[case]]` (recorded and asserted) and
 `[[refused]]` (what today's code refuses; recorded, reported, never asserted). Each case runs
@@ -13,10 +14,10 @@ empty: plots are no part of the battery, and skipping them halves its time).
 
 What is stored per case (tests/golden/expected/<group>.json, group = the name up to the first
 '/'): the exit code and the output files of the subcommand (OUTPUTS below) with every field
-whose name is in TIME_FIELDS removed (wall times); JSON files as parsed, CSV files as
-{"columns": [...], "rows": [[...], ...]} with the time columns removed, cells as integers,
-reals or strings. Non-finite reals (CSV `inf`, `nan`) are stored as {"$nonfinite": "inf"}
-(strict JSON has no such numbers; isac's own JSON writes them as null, stored as null).
+whose name is in TIME_FIELDS removed (wall times); JSON files as parsed, CSV files by column,
+{"columns": [...], "values": {column: [cells]}}, cells as integers, reals or strings.
+Non-finite reals (CSV `inf`, `nan`) are stored as {"$nonfinite": "inf"} (strict JSON has no
+such numbers; isac's own JSON writes them as null, stored as null).
 Reals are written in Python's shortest round-trip form, so the stored numbers are the output's
 bit for bit.
 
@@ -24,9 +25,10 @@ The check compares every stored value with the new output (README.md "Tolerance"
   - reals: |got - expected| <= RTOL max(|expected|, |got|) + ATOL scale, RTOL = 1e-9,
     ATOL = 1e-12, scale = the largest magnitude the same quantity takes in the case's file
     (the same JSON path with array indices replaced by *: all coordinates of `waypoints`, every
-    stage's `objective_history`, one CSV column), so a value near 0 in a vector of size 1e3 is
-    compared at 1e-9 of 1e3, while a lone scalar that is 0 must stay 0; integers (counts, seeds,
-    exit codes) exactly; `--exact`: every real bit for bit;
+    stage's `objective_history`, one CSV column): a coordinate near 0 among coordinates of
+    1e3 m may move by 1e-9 m, while a lone scalar that is 0 must stay 0; integers (counts,
+    seeds, exit codes) exactly, an integer against a real as reals; `--exact`: every real bit
+    for bit;
   - strings, booleans and null exactly, array lengths exactly, every stored key must be present
     (keys the new output adds are listed, not failed: the switch may add fields);
   - every mismatch is reported with the case, the file, the JSON path, expected and got.
@@ -38,7 +40,6 @@ from __future__ import annotations
 import argparse
 import concurrent.futures
 import csv
-import io
 import json
 import math
 import os
@@ -149,14 +150,16 @@ def parse_cell(text: str):
 
 
 def read_csv(path: Path) -> dict:
+    """{"columns": [names in order], "values": {name: [the column's cells, row by row]}}:
+    stored by column, so that a cell's JSON path names its column (/values/crb_m2[2]) and the
+    scale of the tolerance is the column's (a seed column of 1e19 must not widen the others)."""
     with open(path, newline="") as f:
         rows = list(csv.reader(f))
-    if not rows:
-        return {"columns": [], "rows": []}
-    header = rows[0]
+    header = rows[0] if rows else []
     keep = [i for i, c in enumerate(header) if c not in TIME_FIELDS]
     return {"columns": [header[i] for i in keep],
-            "rows": [[parse_cell(r[i]) if i < len(r) else None for i in keep] for r in rows[1:]]}
+            "values": {header[i]: [parse_cell(r[i]) if i < len(r) else None for r in rows[1:]]
+                       for i in keep}}
 
 
 def without_times(x):
@@ -340,6 +343,125 @@ def relative(e, g) -> str:
     return ""
 
 
+# ---- self-test: the check can fail, and where its tolerance is wider than 1e-8 -------------------
+
+
+def real_leaves(x, path=()):
+    """(path, value) of every finite real (not an integer, not a bool) in x."""
+    if isinstance(x, dict):
+        for k, v in x.items():
+            yield from real_leaves(v, path + (k,))
+    elif isinstance(x, list):
+        for i, v in enumerate(x):
+            yield from real_leaves(v, path + (i,))
+    elif isinstance(x, float) and math.isfinite(x):
+        yield path, x
+
+
+def leaves_of_kind(x, want, path=()):
+    if isinstance(x, dict):
+        for k, v in x.items():
+            yield from leaves_of_kind(v, want, path + (k,))
+    elif isinstance(x, list):
+        if want is list:
+            yield path, x
+        for i, v in enumerate(x):
+            yield from leaves_of_kind(v, want, path + (i,))
+    elif want is not list and type(x) is want:
+        yield path, x
+
+
+def replaced(x, path: tuple, fn):
+    """A copy of x with the value at path replaced by fn(value)."""
+    if not path:
+        return fn(x)
+    head, rest = path[0], path[1:]
+    if isinstance(x, dict):
+        return {k: (replaced(v, rest, fn) if k == head else v) for k, v in x.items()}
+    return [replaced(v, rest, fn) if i == head else v for i, v in enumerate(x)]
+
+
+def self_test(args) -> int:
+    """Mutates the records and checks that compare() reports exactly the mutation; lists the
+    stored reals whose tolerance is wider than 1e-8 relative (scale of their quantity). No isac."""
+    failures, mutations, blind, n_reals = [], 0, [], 0
+
+    def expect(name, fname, what, exp, got, n_expected):
+        nonlocal mutations
+        mutations += 1
+        found, extra = [], []
+        compare(exp, got, (), scales_of(exp), False, found, extra)
+        if len(found) != n_expected:
+            failures.append(f"{name} {fname}: {what}: {len(found)} mismatch(es) reported, "
+                            f"expected {n_expected}: {[show_path(f[0]) for f in found][:3]}")
+        return extra
+
+    groups = sorted(Path(args.expected).glob("*.json"))
+    if not groups:
+        print(f"golden.py: no records in {args.expected}", file=sys.stderr)
+        return 2
+    for group in groups:
+        if group.stem == "refused":
+            continue
+        for name, entry in read_group(group).items():
+            for fname, exp in entry["files"].items():
+                scales = scales_of(exp)
+                reals = list(real_leaves(exp))
+                n_reals += len(reals)
+                for path, v in reals:
+                    scale = scales.get(pattern_of(path), 0.0)
+                    if v != 0.0 and reals_agree(v, v * (1 + 1e-8), scale, False):
+                        blind.append(f"{name} {fname}{show_path(path)} = {v!r} (scale of "
+                                     f"{fname}{show_path(pattern_of(path))}: {scale:.6g})")
+                # A real at the start, the middle and the end: 1e-8 relative must be reported
+                # (where the scale allows: the blind list), 1e-10 must not.
+                for path, v in ({0: reals[0], 1: reals[len(reals) // 2], 2: reals[-1]}.values()
+                                if reals else []):
+                    scale = scales.get(pattern_of(path), 0.0)
+                    bumped = v * (1 + 1e-8) if v != 0.0 else 1e-8 * max(scale, 1.0)
+                    if v == 0.0 or not reals_agree(v, bumped, scale, False):
+                        expect(name, fname, f"{show_path(path)} * (1 + 1e-8)", exp,
+                               replaced(exp, path, lambda _: bumped), 1)
+                    expect(name, fname, f"{show_path(path)} * (1 + 1e-10)", exp,
+                           replaced(exp, path, lambda x: x * (1 + 1e-10)), 0)
+                for path, v in list(leaves_of_kind(exp, str))[:1]:
+                    expect(name, fname, f"{show_path(path)} + 'x'", exp,
+                           replaced(exp, path, lambda x: x + "x"), 1)
+                for path, v in list(leaves_of_kind(exp, int))[:1]:
+                    expect(name, fname, f"{show_path(path)} + 1", exp,
+                           replaced(exp, path, lambda x: x + 1), 1)
+                for path, v in list(leaves_of_kind(exp, bool))[:1]:
+                    expect(name, fname, f"{show_path(path)} negated", exp,
+                           replaced(exp, path, lambda x: not x), 1)
+                for path, v in [lv for lv in leaves_of_kind(exp, list) if lv[1]][:1]:
+                    expect(name, fname, f"{show_path(path)} one shorter", exp,
+                           replaced(exp, path, lambda x: x[:-1]), 1)
+                if isinstance(exp, dict) and exp:
+                    key = next(iter(exp))
+                    expect(name, fname, f"/{key} removed", exp,
+                           {k: v for k, v in exp.items() if k != key}, 1)
+                    extra = expect(name, fname, "a key added", exp, dict(exp, golden_extra=1), 0)
+                    if extra != ["/golden_extra"]:
+                        failures.append(f"{name} {fname}: an added key listed as {extra}")
+    # Non-finite reals: stored tagged, read back as floats, compared by kind.
+    for v in (math.inf, -math.inf, math.nan):
+        back = json.loads(json.dumps(encode([v])), object_hook=decode_hook)[0]
+        if not reals_agree(v, back, 0.0, True):
+            failures.append(f"non-finite {v!r} stored and read back as {back!r}")
+    for e, g, same in ((math.inf, 1e308, False), (math.nan, 0.0, False), (math.nan, math.nan, True),
+                       (0.0, -0.0, True), (1.0, 1.0 + 2e-9, False), (1.0, 1.0 + 5e-10, True)):
+        if reals_agree(e, g, 1.0, False) != same:
+            failures.append(f"reals_agree({e!r}, {g!r}) is {not same}")
+    print(f"self-test: {mutations} mutations of the records, {len(failures)} not reported as "
+          f"they should be; {n_reals} stored reals, {len(blind)} of them compared more loosely "
+          "than 1e-8 relative (their quantity's scale is > 1e4 times their size):")
+    for line in blind[: args.max_report]:
+        print(f"  {line}")
+    for line in failures[: args.max_report]:
+        print(f"FAILED {line}")
+    return 1 if failures else 0
+
+
 # ---- modes ---------------------------------------------------------------------------------------
 
 
@@ -451,7 +573,10 @@ def main() -> int:
     mode = p.add_mutually_exclusive_group(required=True)
     mode.add_argument("--record", action="store_true", help="run every case and write the records")
     mode.add_argument("--check", action="store_true", help="run every case and compare with the records")
-    p.add_argument("--isac", required=True, help="path of the isac program")
+    mode.add_argument("--self-test", action="store_true",
+                      help="mutate the records and check that the comparison reports each mutation "
+                           "(no isac needed); list the reals compared more loosely than 1e-8")
+    p.add_argument("--isac", help="path of the isac program (--record, --check)")
     p.add_argument("--cases", default=str(HERE / "cases.toml"), help="case file (default: %(default)s)")
     p.add_argument("--expected", default=str(HERE / "expected"), help="record folder (default: %(default)s)")
     p.add_argument("--jobs", type=int, default=2, help="cases run at once (default: %(default)s)")
@@ -465,6 +590,10 @@ def main() -> int:
     args = p.parse_args()
     if args.jobs < 1:
         p.error("--jobs must be >= 1")
+    if args.self_test:
+        return self_test(args)
+    if not args.isac:
+        p.error("--record and --check need --isac")
     isac = Path(args.isac)
     if not (isac.is_file() and os.access(isac, os.X_OK)):
         p.error(f"--isac {args.isac}: not an executable file")
