@@ -197,7 +197,9 @@ def run_case(isac: str, case: dict, threads: int | None, env: dict) -> dict:
                 files[name] = read_output(path)
             else:
                 missing.append(name)
-    first = next((line for line in stderr.splitlines() if line.strip()), "")
+    # The first line that says something: not the warning of the plot golden.py suppresses.
+    first = next((line for line in stderr.splitlines()
+                  if line.strip() and "not drawn: cannot run 'gnuplot'" not in line), "")
     return {"exit": code, "files": files, "missing": missing, "stderr_first_line": first,
             "stderr": stderr, "seconds": seconds}
 
@@ -497,10 +499,13 @@ def record(args, cases, refused) -> int:
                 stale.unlink()
     for g, entries in groups.items():
         path = out / f"{g}.json"
-        if args.only or args.skip:  # keep the cases not rerun
-            old = read_group(path)
-            old.update(entries)
-            entries = old
+        if args.only or args.skip:  # keep the cases not rerun, in the order of cases.toml
+            merged = read_group(path)
+            merged.update(entries)
+            dropped = [n for n in merged if n not in args.all_names]
+            if dropped:
+                print(f"dropped the records of cases no longer in {args.cases}: {', '.join(dropped)}")
+            entries = {n: merged[n] for n in args.all_names if n in merged}
         write_group(path, entries)
     total = sum(r["seconds"] for r in results.values())
     slowest = sorted(results.items(), key=lambda kv: -kv[1]["seconds"])[:5]
@@ -603,6 +608,7 @@ def main() -> int:
     except (CaseFileError, tomllib.TOMLDecodeError, OSError) as e:
         print(f"golden.py: {e}", file=sys.stderr)
         return 2
+    args.all_names = [c["name"] for c in cases + refused]
     if args.only:
         rx = re.compile(args.only)
         cases = [c for c in cases if rx.search(c["name"])]
