@@ -23,10 +23,11 @@ bit for bit.
 
 The check compares every stored value with the new output (README.md "Tolerance"):
   - reals: |got - expected| <= RTOL max(|expected|, |got|) + ATOL scale, RTOL = 1e-9,
-    ATOL = 1e-12, scale = the largest magnitude the same quantity takes in the case's file
-    (the same JSON path with array indices replaced by *: all coordinates of `waypoints`, every
-    stage's `objective_history`, one CSV column): a coordinate near 0 among coordinates of
-    1e3 m may move by 1e-9 m, while a lone scalar that is 0 must stay 0; integers (counts,
+    ATOL = 1e-12, scale = the typical size of the same quantity in the case's file (the lower
+    median of its nonzero magnitudes; a quantity is a JSON path with array indices replaced by
+    *: all coordinates of `waypoints`, every stage's `objective_history`, one CSV column): a
+    coordinate near 0 among coordinates of 1e3 m may move by 1e-9 m, while a lone scalar that
+    is 0 must stay 0; integers (counts,
     seeds, exit codes) exactly, an integer against a real as reals; `--exact`: every real bit
     for bit;
   - strings, booleans and null exactly, array lengths exactly, every stored key must be present
@@ -44,6 +45,7 @@ import json
 import math
 import os
 import re
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -256,20 +258,26 @@ def pattern_of(path: tuple) -> tuple:
     return tuple("*" if isinstance(p, int) else p for p in path)
 
 
-def scales_of(x, path=(), scales=None) -> dict:
-    """The largest finite magnitude of each quantity (path pattern) in x."""
-    if scales is None:
-        scales = {}
+def magnitudes_of(x, path=(), out=None) -> dict:
+    """The nonzero finite magnitudes of each quantity (path pattern) in x."""
+    if out is None:
+        out = {}
     if isinstance(x, dict):
         for k, v in x.items():
-            scales_of(v, path + (k,), scales)
+            magnitudes_of(v, path + (k,), out)
     elif isinstance(x, list):
         for i, v in enumerate(x):
-            scales_of(v, path + (i,), scales)
-    elif isinstance(x, float) and math.isfinite(x) or (isinstance(x, int) and not isinstance(x, bool)):
-        pat = pattern_of(path)
-        scales[pat] = max(scales.get(pat, 0.0), abs(float(x)))
-    return scales
+            magnitudes_of(v, path + (i,), out)
+    elif isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) and x != 0:
+        out.setdefault(pattern_of(path), []).append(abs(float(x)))
+    return out
+
+
+def scales_of(x) -> dict:
+    """The scale of each quantity (path pattern) in x: the lower median of its nonzero
+    magnitudes, its typical size. Not the largest: a history that starts at a prior-bounded
+    CRB~ of 2e6 m^2 and ends at 0.04 m^2 must not give its last entries a floor of 2e-6."""
+    return {pat: statistics.median_low(m) for pat, m in magnitudes_of(x).items()}
 
 
 def show_path(path: tuple) -> str:
@@ -456,7 +464,7 @@ def self_test(args) -> int:
             failures.append(f"reals_agree({e!r}, {g!r}) is {not same}")
     print(f"self-test: {mutations} mutations of the records, {len(failures)} not reported as "
           f"they should be; {n_reals} stored reals, {len(blind)} of them compared more loosely "
-          "than 1e-8 relative (their quantity's scale is > 1e4 times their size):")
+          "than 1e-8 relative (their quantity's typical size is > 1e4 times theirs):")
     for line in blind[: args.max_report]:
         print(f"  {line}")
     for line in failures[: args.max_report]:
