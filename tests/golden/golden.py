@@ -2,7 +2,7 @@
 """The golden battery: record today's outputs of `isac`, or check a build against them.
 
     tests/golden/golden.py --record --isac build/release/app/isac     # write tests/golden/expected/
-    tests/golden/golden.py --check  --isac build/release/app/isac     # compare (ctest golden_battery)
+    tests/golden/golden.py --check  --isac build/release/app/isac     # ctest golden_battery
     tests/golden/golden.py --self-test     # the comparison reports mutations of the records
 
 The cases are defined once, in tests/golden/cases.toml: `[[case]]` (recorded and asserted) and
@@ -86,7 +86,8 @@ def load_cases(path: Path) -> tuple[list[dict], list[dict]]:
         data = tomllib.load(f)
     unknown = set(data) - {"case", "refused"}
     if unknown:
-        raise CaseFileError(f"{path}: unknown tables {sorted(unknown)} (only [[case]], [[refused]])")
+        raise CaseFileError(f"{path}: unknown tables {sorted(unknown)} "
+                            "(only [[case]] and [[refused]])")
     cases, refused = data.get("case", []), data.get("refused", [])
     seen = set()
     for c in cases + refused:
@@ -94,16 +95,19 @@ def load_cases(path: Path) -> tuple[list[dict], list[dict]]:
             if key not in c:
                 raise CaseFileError(f"{path}: a case without '{key}': {c}")
         if set(c) - {"name", "subcommand", "args"}:
-            raise CaseFileError(f"{path}: case {c['name']}: unknown keys {sorted(set(c) - {'name', 'subcommand', 'args'})}")
+            unknown = sorted(set(c) - {"name", "subcommand", "args"})
+            raise CaseFileError(f"{path}: case {c['name']}: unknown keys {unknown}")
         if c["name"] in seen:
             raise CaseFileError(f"{path}: case {c['name']} defined twice")
         seen.add(c["name"])
         if c["subcommand"] not in OUTPUTS:
-            raise CaseFileError(f"{path}: case {c['name']}: subcommand '{c['subcommand']}' is not one of {sorted(OUTPUTS)}")
+            raise CaseFileError(f"{path}: case {c['name']}: subcommand '{c['subcommand']}' "
+                                f"is not one of {sorted(OUTPUTS)}")
         if not all(isinstance(a, str) for a in c["args"]):
             raise CaseFileError(f"{path}: case {c['name']}: args must be strings")
         if "--out" in c["args"] or "--quiet" in c["args"]:
-            raise CaseFileError(f"{path}: case {c['name']}: golden.py adds --out and --quiet itself")
+            raise CaseFileError(f"{path}: case {c['name']}: golden.py adds --out and --quiet "
+                                "itself")
         if "/" not in c["name"]:
             raise CaseFileError(f"{path}: case {c['name']}: names are <group>/<rest>")
     for c in refused:
@@ -464,7 +468,8 @@ def self_test(args) -> int:
             failures.append(f"reals_agree({e!r}, {g!r}) is {not same}")
     print(f"self-test: {mutations} mutations of the records, {len(failures)} not reported as "
           f"they should be; {n_reals} stored reals, {len(blind)} of them compared more loosely "
-          "than 1e-8 relative (their quantity's typical size is > 1e4 times theirs):")
+          "than 1e-8 relative (their quantity's typical size is > 1e4 times theirs)"
+          + (":" if blind else ""))
     for line in blind[: args.max_report]:
         print(f"  {line}")
     for line in failures[: args.max_report]:
@@ -485,7 +490,8 @@ def record(args, cases, refused) -> int:
     for c in cases:
         r = results[c["name"]]
         if r["exit"] not in (0, 3) or r["missing"]:
-            bad.append(f"{c['name']}: exit {r['exit']}, missing {r['missing']}: {r['stderr_first_line']}")
+            bad.append(f"{c['name']}: exit {r['exit']}, missing {r['missing']}: "
+                       f"{r['stderr_first_line']}")
     for c in refused:
         r = results[c["name"]]
         if r["exit"] in (0, 3):
@@ -501,7 +507,7 @@ def record(args, cases, refused) -> int:
                          for c in refused}
     out = Path(args.expected)
     out.mkdir(parents=True, exist_ok=True)
-    if not (args.only or args.skip):  # a full record replaces the folder's records (a group may have gone)
+    if not (args.only or args.skip):  # a full record replaces the folder's (a group may be gone)
         for stale in out.glob("*.json"):
             if stale.stem not in groups:
                 stale.unlink()
@@ -512,7 +518,8 @@ def record(args, cases, refused) -> int:
             merged.update(entries)
             dropped = [n for n in merged if n not in args.all_names]
             if dropped:
-                print(f"dropped the records of cases no longer in {args.cases}: {', '.join(dropped)}")
+                print(f"dropped the records of cases no longer in {args.cases}: "
+                      + ", ".join(dropped))
             entries = {n: merged[n] for n in args.all_names if n in merged}
         write_group(path, entries)
     total = sum(r["seconds"] for r in results.values())
@@ -539,7 +546,8 @@ def check(args, cases, refused) -> int:
         name, r, e = c["name"], results[c["name"]], expected[c["name"]]
         mismatches = []
         if r["exit"] != e["exit"]:
-            mismatches.append(f"exit code: expected {e['exit']}, got {r['exit']} ({r['stderr_first_line']})")
+            mismatches.append(f"exit code: expected {e['exit']}, got {r['exit']} "
+                              f"({r['stderr_first_line']})")
         for fname, exp in e["files"].items():
             if fname not in r["files"]:
                 mismatches.append(f"{fname}: not written")
@@ -548,7 +556,8 @@ def check(args, cases, refused) -> int:
             compare(exp, r["files"][fname], (), scales_of(exp), args.exact, found, extra)
             extras.update(f"{fname}{p}" for p in extra)
             for path, a, b in found:
-                mismatches.append(f"{fname}{show_path(path)}: expected {short(a)}, got {short(b)}{relative(a, b)}")
+                mismatches.append(f"{fname}{show_path(path)}: expected {short(a)}, "
+                                  f"got {short(b)}{relative(a, b)}")
         if mismatches:
             failed.append(name)
             n_mismatches += len(mismatches)
@@ -572,12 +581,12 @@ def check(args, cases, refused) -> int:
     for line in changed:
         print(f"  changed (not failed; move it to [[case]] once it runs): {line}")
     total = sum(r["seconds"] for r in results.values())
+    tolerance = "bit for bit" if args.exact else f"tolerance {RTOL:g} relative"
     if failed:
         print(f"golden battery: {len(failed)} of {len(cases)} cases differ ({n_mismatches} "
-              f"differences, tolerance {'bit for bit' if args.exact else f'{RTOL:g} relative'})")
+              f"differences, {tolerance})")
         return 1
-    print(f"golden battery: all {len(cases)} cases agree "
-          f"({'bit for bit' if args.exact else f'tolerance {RTOL:g} relative'}; {total:.1f} s of case time)")
+    print(f"golden battery: all {len(cases)} cases agree ({tolerance}; {total:.1f} s of case time)")
     return 0
 
 
@@ -585,21 +594,26 @@ def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     mode = p.add_mutually_exclusive_group(required=True)
     mode.add_argument("--record", action="store_true", help="run every case and write the records")
-    mode.add_argument("--check", action="store_true", help="run every case and compare with the records")
+    mode.add_argument("--check", action="store_true",
+                      help="run every case and compare with the records")
     mode.add_argument("--self-test", action="store_true",
                       help="mutate the records and check that the comparison reports each mutation "
                            "(no isac needed); list the reals compared more loosely than 1e-8")
     p.add_argument("--isac", help="path of the isac program (--record, --check)")
-    p.add_argument("--cases", default=str(HERE / "cases.toml"), help="case file (default: %(default)s)")
-    p.add_argument("--expected", default=str(HERE / "expected"), help="record folder (default: %(default)s)")
+    p.add_argument("--cases", default=str(HERE / "cases.toml"),
+                   help="case file (default: %(default)s)")
+    p.add_argument("--expected", default=str(HERE / "expected"),
+                   help="record folder (default: %(default)s)")
     p.add_argument("--jobs", type=int, default=2, help="cases run at once (default: %(default)s)")
     p.add_argument("--only", help="run only the cases whose name matches this regular expression")
     p.add_argument("--skip", help="leave out the cases whose name matches this regular expression "
                                   "(tests/CMakeLists.txt: 'nlopt' in a build without NLopt)")
     p.add_argument("--exact", action="store_true", help="check: reals bit for bit (no tolerance)")
     p.add_argument("--threads-override", type=int, metavar="N",
-                   help="replace the --threads value of every case that gives one (determinism check)")
-    p.add_argument("--max-report", type=int, default=20, help="mismatches printed per case (default: %(default)s)")
+                   help="replace the --threads value of every case that gives one "
+                        "(determinism check)")
+    p.add_argument("--max-report", type=int, default=20,
+                   help="mismatches printed per case (default: %(default)s)")
     args = p.parse_args()
     if args.jobs < 1:
         p.error("--jobs must be >= 1")
