@@ -349,12 +349,17 @@ def short(x, width=60) -> str:
     return text if len(text) <= width else text[: width - 3] + "..."
 
 
-def relative(e, g) -> str:
+def relative_difference(e, g) -> float | None:
+    """|g - e| / max(|e|, |g|) of two finite numbers, else None."""
     if isinstance(e, (int, float)) and isinstance(g, (int, float)) and not isinstance(e, bool) \
             and not isinstance(g, bool) and math.isfinite(e) and math.isfinite(g):
-        d = abs(g - e) / max(abs(e), abs(g)) if max(abs(e), abs(g)) > 0 else 0.0
-        return f" (relative {d:.3g})"
-    return ""
+        return abs(g - e) / max(abs(e), abs(g)) if max(abs(e), abs(g)) > 0 else 0.0
+    return None
+
+
+def relative(e, g) -> str:
+    d = relative_difference(e, g)
+    return "" if d is None else f" (relative {d:.3g})"
 
 
 # ---- self-test: the check can fail, and where its tolerance is wider than 1e-8 -------------------
@@ -544,7 +549,7 @@ def check(args, cases, refused) -> int:
     failed, n_mismatches, extras = [], 0, set()
     for c in cases:
         name, r, e = c["name"], results[c["name"]], expected[c["name"]]
-        mismatches = []
+        mismatches, largest = [], None
         if r["exit"] != e["exit"]:
             mismatches.append(f"exit code: expected {e['exit']}, got {r['exit']} "
                               f"({r['stderr_first_line']})")
@@ -558,10 +563,15 @@ def check(args, cases, refused) -> int:
             for path, a, b in found:
                 mismatches.append(f"{fname}{show_path(path)}: expected {short(a)}, "
                                   f"got {short(b)}{relative(a, b)}")
+                d = relative_difference(a, b)
+                if d is not None and (largest is None or d > largest[0]):
+                    largest = (d, f"{fname}{show_path(path)}")
         if mismatches:
             failed.append(name)
             n_mismatches += len(mismatches)
-            print(f"MISMATCH {name}: {len(mismatches)} difference(s)")
+            worst = (f"; largest relative difference {largest[0]:.3g} at {largest[1]}"
+                     if largest else "")
+            print(f"MISMATCH {name}: {len(mismatches)} difference(s){worst}")
             for m in mismatches[: args.max_report]:
                 print(f"  {name}: {m}")
             if len(mismatches) > args.max_report:
