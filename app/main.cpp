@@ -1,7 +1,7 @@
 // isac: trajectory design for a UAV that serves a user and localises a target (ISAC).
 //
-//   isac solve | mission | montecarlo | sweep | merge | check | pareto | compare  [flags]     (isac
-//   --help)
+//   isac solve | mission | montecarlo | sweep | merge | check | pareto | compare | keys  [flags]
+//   (isac --help)
 //
 // Exit codes: 0 success, 2 bad input (also an output file that cannot be written), 3 solver
 // failure (or a failed derivative check, or another run-time error).
@@ -16,6 +16,7 @@
 #include "isac/estimation/atomic_file.hpp"
 #include "isac/problems/printable.hpp"
 #include "isac/problems/scenario_io.hpp"
+#include "keys_command.hpp"
 
 namespace {
 
@@ -33,11 +34,10 @@ int run(int argc, char** argv) {
       "isac: UAV trajectory design for integrated sensing and communication.\n"
       "Scenario keys (for --set section.key=value and TOML files): isac keys"};
   root.require_subcommand(1);
-  std::vector<Command> commands{add_solve_command(root),      add_mission_command(root),
-                                add_montecarlo_command(root), add_sweep_command(root),
-                                add_merge_command(root),      add_check_command(root),
-                                add_pareto_command(root),     add_compare_command(root)};
-  CLI::App* keys = root.add_subcommand("keys", "List the scenario keys with defaults and meaning");
+  std::vector<Command> commands{
+      add_solve_command(root),  add_mission_command(root), add_montecarlo_command(root),
+      add_sweep_command(root),  add_merge_command(root),   add_check_command(root),
+      add_pareto_command(root), add_compare_command(root), add_keys_command(root)};
   CLI::App* solvers = root.add_subcommand(
       "solvers", "List the NLP solvers (for design.solver and --solver), one a line");
   try {
@@ -48,10 +48,6 @@ int run(int argc, char** argv) {
     std::cerr << "isac: error: " << isac::printable(e.what(), 300)
               << "\nRun with --help for more information.\n";
     return kExitBadInput;
-  }
-  if (keys->parsed()) {
-    std::cout << isac::scenario_key_help();
-    return kExitOk;
   }
   if (solvers->parsed()) {
     std::cout << solver_list();

@@ -25,7 +25,8 @@ foreach(src IN LISTS test_sources)
     target_compile_definitions(${name} PRIVATE ISAC_TEST_WITH_NLOPT=0)
   endif()
   target_compile_options(${name} PRIVATE -Wall -Wextra)
-  if(name STREQUAL "cli_test" AND TARGET isac)  # cli_test runs the isac program
+  # cli_test and keys_json_test run the isac program
+  if((name STREQUAL "cli_test" OR name STREQUAL "keys_json_test") AND TARGET isac)
     target_compile_definitions(${name} PRIVATE ISAC_BINARY="$<TARGET_FILE:isac>")
     add_dependencies(${name} isac)
   endif()
