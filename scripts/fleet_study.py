@@ -40,7 +40,10 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from reproduce import ROOT, CommandFailed, Task, fmt, gp_num, md_table, run_tasks, uptime_text  # noqa: E402
+from repro.common import ROOT  # noqa: E402
+from repro.plot import gp_num  # noqa: E402
+from repro.run import CommandFailed, Task, run_tasks, uptime_text  # noqa: E402
+from repro.tables import fmt, md_table  # noqa: E402
 
 DEPOT_Y = 100.0
 DEPOT_X0 = 100.0
