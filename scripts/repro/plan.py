@@ -209,7 +209,9 @@ def plan_missions(fig: Figure) -> list[tuple]:
                 extra[entry["key"]] = v  # already TOML text
                 cmd += fig.sets(extra) + ["--out", str(out)]
                 label = f"fig{fig.number} mission {entry['name']} {method} {entry['key']}={v}"
-                fig.tasks.append(Task(label, cmd, out.with_suffix(".log"), 5.0, per_run=False))
+                # (not out.with_suffix: a value like 0.75 would lose its ".75")
+                log = out.parent / f"{out.name}.log"
+                fig.tasks.append(Task(label, cmd, log, 5.0, per_run=False))
                 out_list.append((entry, method, v, out))
     return out_list
 
