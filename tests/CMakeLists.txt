@@ -35,11 +35,19 @@ foreach(src IN LISTS test_sources)
     PROPERTIES TIMEOUT 300)
 endforeach()
 
-# scripts/reproduce.py --slurm against a fake sbatch and a fake isac (no Slurm needed); the
-# test against a real single-node Slurm is scripts/test_slurm.sh (.ci/run).
+# scripts/reproduce.py --slurm against a fake sbatch and a fake isac (no Slurm needed; the
+# scenario values come from the real `isac keys --json`); the test against a real single-node
+# Slurm is scripts/test_slurm.sh (.ci/run).
 find_package(Python3 COMPONENTS Interpreter)
-if(Python3_Interpreter_FOUND)
+if(Python3_Interpreter_FOUND AND TARGET isac)
   add_test(NAME reproduce_slurm_dry_run
-           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/reproduce_slurm_test.py)
+           COMMAND ${CMAKE_COMMAND} -E env ISAC_BINARY=$<TARGET_FILE:isac>
+                   ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/reproduce_slurm_test.py)
   set_tests_properties(reproduce_slurm_dry_run PROPERTIES TIMEOUT 120)
+  # scripts/repro/isac.py against the real isac: scenario values and sweep values as isac reads
+  # and writes them.
+  add_test(NAME reproduce_isac_values
+           COMMAND ${CMAKE_COMMAND} -E env ISAC_BINARY=$<TARGET_FILE:isac>
+                   ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/reproduce_isac_test.py)
+  set_tests_properties(reproduce_isac_values PROPERTIES TIMEOUT 120)
 endif()

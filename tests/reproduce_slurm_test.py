@@ -2,7 +2,8 @@
 """Dry run of `scripts/reproduce.py --slurm` (no Slurm needed; ctest runs it).
 
 A fake sbatch records its arguments and prints job ids; a fake isac records its argument
-vector. Checks: one job array per figure with as many tasks as the figure has isac commands,
+vector, except for `isac keys`, which it hands to the real isac (ISAC_BINARY, set by ctest; else
+build/release/app/isac): reproduce takes every scenario value from `isac keys --json`. Checks: one job array per figure with as many tasks as the figure has isac commands,
 merge jobs afterok on their array naming all n shards, the report job afterok on all of them,
 the user's sbatch options passed as arguments (not written into a script), the generated
 scripts valid bash, and an output path full of shell syntax reaching isac as one unchanged
@@ -18,6 +19,7 @@ import unittest
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
+REAL_ISAC = Path(os.environ.get("ISAC_BINARY", ROOT / "build/release/app/isac"))
 
 FAKE_SBATCH = """#!/usr/bin/env python3
 import json, os, sys
@@ -28,18 +30,23 @@ json.dump(calls, open(log, "w"))
 print(f"{100 + len(calls)};cluster")
 """
 
-FAKE_ISAC = """#!/usr/bin/env python3
+FAKE_ISAC = """#!/bin/bash
+[ "$*" = "--help" ] && exit 0
+if [ "$1" = keys ]; then  # the scenario values: the real isac's
+  exec "$REAL_ISAC" "$@"
+fi
+exec python3 -c '
 import json, os, sys
-if sys.argv[1:] == ["--help"]:
-    sys.exit(0)
 with open(os.environ["FAKE_ISAC_LOG"], "a") as f:
     f.write(json.dumps(sys.argv[1:]) + "\\n")
 sys.exit(3)  # solver failures: still a success for the job
+' "$@"
 """
 
 
 class ReproduceSlurmDryRun(unittest.TestCase):
     def setUp(self):
+        self.assertTrue(REAL_ISAC.exists(), f"{REAL_ISAC} not built (set ISAC_BINARY)")
         self.tmp = Path(tempfile.mkdtemp(prefix="isac-slurm-dry-"))
         self.bin = self.tmp / "bin"
         self.bin.mkdir()
@@ -49,7 +56,7 @@ class ReproduceSlurmDryRun(unittest.TestCase):
         # An output folder whose name is shell syntax: must reach isac unchanged.
         self.out = self.tmp / "out dir $(touch INJECTED) `touch INJECTED2` 'q' \"d\" %a"
         self.env = dict(os.environ, FAKE_SBATCH_LOG=str(self.tmp / "sbatch.json"),
-                        FAKE_ISAC_LOG=str(self.tmp / "isac.log"))
+                        FAKE_ISAC_LOG=str(self.tmp / "isac.log"), REAL_ISAC=str(REAL_ISAC))
 
     def tearDown(self):
         subprocess.run(["rm", "-rf", str(self.tmp)])

@@ -8,6 +8,8 @@
     plot.py         the PNGs (gnuplot)
     report.py       RESULTS.md (and docs/RESULTS.md)
     main.py         the command line and the order of the jobs
+    isac.py         the isac program as the one reader and writer of values: every scenario
+                    value through `isac keys --json`, isac's number formats read back
     common.py, tables.py   paths and numeric helpers; Markdown numbers and tables
 
 scripts/reproduce_slurm.py submits the planned commands to Slurm instead of run.py.

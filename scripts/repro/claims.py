@@ -8,7 +8,8 @@ from __future__ import annotations
 import math
 
 from .collect import write_csv
-from .common import median, num
+from .isac import json_number
+from .common import median
 from .plan import Figure, variant_of
 from .tables import fmt, md_table
 
@@ -94,9 +95,9 @@ def claims_fig4(fig: Figure, V: Verdicts) -> str:
             if res is None:
                 continue
             st = res["stages"][0]
-            hist = {"objective": [num(x) for x in st["objective_history"]],
-                    "design CRB": [num(x) for x in st["crb_history_m2"]],
-                    "rate": [num(x) for x in st["rate_history_bps"]]}
+            hist = {"objective": [json_number(x) for x in st["objective_history"]],
+                    "design CRB": [json_number(x) for x in st["crb_history_m2"]],
+                    "rate": [json_number(x) for x in st["rate_history_bps"]]}
             for name, h in hist.items():
                 final = h[-1]
                 dev = [abs(x - final) / abs(final) for x in h]
@@ -119,10 +120,10 @@ def claims_fig4(fig: Figure, V: Verdicts) -> str:
             for i, (o, c, r) in enumerate(zip(st["objective_history"], st["crb_history_m2"],
                                               st["rate_history_bps"])):
                 csv_rows.append({"variant": var, "method": method, "iteration": i,
-                                 "objective": num(o), "crb_design_m2": num(c), "rate_bps": num(r),
+                                 "objective": json_number(o), "crb_design_m2": json_number(c), "rate_bps": json_number(r),
                                  "kind": "history" if method == "sca" else
                                  ("start" if i == 0 else "final"),
-                                 "crb_true_m2": num(res["metrics"]["crb_m2"]),
+                                 "crb_true_m2": json_number(res["metrics"]["crb_m2"]),
                                  "status": st["status"], "solver_iterations": st["iterations"],
                                  "solve_s": st["solve_s"]})
         if ok_metrics:
@@ -136,8 +137,8 @@ def claims_fig4(fig: Figure, V: Verdicts) -> str:
         s_res = fig.solves.get((entry["name"], "sca"))
         d_res = fig.solves.get((entry["name"], "direct"))
         if s_res and d_res:
-            js = num(s_res["stages"][0]["objective_history"][-1])
-            jd = num(d_res["stages"][0]["objective_history"][-1])
+            js = json_number(s_res["stages"][0]["objective_history"][-1])
+            jd = json_number(d_res["stages"][0]["objective_history"][-1])
             text.append(f"{var}: final objective sca {js:.6g}, direct {jd:.6g} (sca - direct = "
                         f"{100 * (js - jd) / abs(jd):.3g}% of |direct|); solve time sca "
                         f"{s_res['stages'][0]['solve_s']:.3g} s, direct "

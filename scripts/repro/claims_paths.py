@@ -7,7 +7,8 @@ import math
 from .claims import T, Verdicts, arrow, falls, rises, share_falling, steps, verdict_of
 from .collect import (MISSION_COLUMNS, fig9_pairs, mission_rows, sweep_series, variants,
                       write_csv, write_paths_csv)
-from .common import num, ratio
+from .common import ratio
+from .isac import number
 from .plan import Figure, variant_of
 from .tables import fmt, mission_table, sweep_table
 
@@ -35,7 +36,7 @@ def claims_fig7(fig: Figure, V: Verdicts) -> str:
                     "see the previous row", verdict_of(sum(closer), len(closer)),
                     "mean horizontal distance of the waypoints to the user non-increasing, per "
                     "method", variant_of(e))
-    rows = sorted(fig.missions, key=lambda r: (r["variant"], r["method"], num(r["value"])))
+    rows = sorted(fig.missions, key=lambda r: (r["variant"], r["method"], number(r["value"])))
     write_csv(fig.dir / "fig7.csv", MISSION_COLUMNS, rows)
     write_paths_csv(fig, fig.dir / "fig7_paths.csv")
     return "One mission per energy and method (seed 1).\n\n" + mission_table(rows, "E_tot (kJ)",
@@ -114,7 +115,7 @@ def claims_fig8(fig: Figure, V: Verdicts) -> str:
                     variant_of(e))
     rows = sorted(fig.sweep_rows, key=lambda r: (r["variant"], r["sweep"], r["method"],
                                                  float(r["value"])))
-    mrows = sorted(fig.missions, key=lambda r: (r["variant"], r["method"], num(r["value"])))
+    mrows = sorted(fig.missions, key=lambda r: (r["variant"], r["method"], number(r["value"])))
     write_csv(fig.dir / "fig8_missions.csv", MISSION_COLUMNS, mrows)
     write_paths_csv(fig, fig.dir / "fig8_paths.csv")
     return (sweep_table(rows, "eta") + "\n\nPaths at E_tot = 30 kJ (one mission each, seed 1):\n\n"

@@ -1,6 +1,8 @@
 """Collecting: the outputs of the isac commands (sweep.csv after `isac merge`, result.json)
 read into the rows of a figure, the figure's CSVs written from them, and the selections of
-rows that the claims and the plots share."""
+rows that the claims and the plots share. Numbers are read as isac writes them (isac.number
+for CSV cells and value texts, isac.json_number for JSON); a sweep's points are checked against
+the planned ones (isac expanded its --values)."""
 from __future__ import annotations
 
 import csv
@@ -9,7 +11,8 @@ import math
 import subprocess
 from pathlib import Path
 
-from .common import ROOT, num, ratio
+from .common import ROOT, ratio
+from .isac import json_number, number
 from .plan import Figure, variant_of
 from .run import CommandFailed
 
@@ -38,7 +41,7 @@ def sweep_stats(r: dict) -> dict:
            "successful_runs": int(r["successful_runs"]) if r.get("successful_runs") else -1,
            "seed": r.get("seed", "")}
     for f in STAT_FIELDS:
-        out[f] = num(r[f]) if r.get(f) not in (None, "") else math.nan
+        out[f] = number(r[f]) if r.get(f) not in (None, "") else math.nan
     return out
 
 
@@ -52,20 +55,26 @@ def collect_sweep(fig: Figure, entry, method, out: Path, n_points: int) -> None:
         rows = list(csv.DictReader(f))
     if len(rows) != n_points:
         raise CommandFailed(f"{out}/sweep.csv has {len(rows)} rows, expected {n_points}")
+    # isac sweep expanded the spec itself: its points must be the planned ones (the labels).
+    planned = [(v, a) for v in fig.values(entry) for a in entry["approaches"]]
+    got = [(r["value"], r["approach"]) for r in sorted(rows, key=lambda r: int(r["point"]))]
+    if got != planned:
+        raise CommandFailed(f"{out}/sweep.csv: isac sweep --values {fig.spec(entry)!r} gave the "
+                            f"points {got}, reproduce planned {planned}")
     for r in rows:
-        mse, crb = num(r["mse_m2"]), num(r["crb_m2_mean"])
+        mse, crb = number(r["mse_m2"]), number(r["crb_m2_mean"])
         fig.failures += int(r["solver_failures"])
         fig.sweep_rows.append({
             "figure": fig.number, "sweep": entry["name"], "variant": variant_of(entry),
             "label": entry.get("label", entry["name"]), "key": r["key"], "value": r["value"],
             "approach": r["approach"],
             "method": "-" if entry.get("method_independent") else r["method"],
-            "eta": num(r["eta"]), "runs": int(r["runs"]), "mse_m2": mse,
-            "grid_mse_m2": num(r["grid_mse_m2"]), "crb_m2_mean": crb,
-            "mse_over_crb": ratio(mse, crb), "rate_avg_bps_mean": num(r["rate_avg_bps_mean"]),
-            "energy_j_mean": num(r["energy_j_mean"]),
-            "hover_points_mean": num(r["hover_points_mean"]),
-            "waypoints_mean": num(r["waypoints_mean"]), "solve_s_mean": num(r["solve_s_mean"]),
+            "eta": number(r["eta"]), "runs": int(r["runs"]), "mse_m2": mse,
+            "grid_mse_m2": number(r["grid_mse_m2"]), "crb_m2_mean": crb,
+            "mse_over_crb": ratio(mse, crb), "rate_avg_bps_mean": number(r["rate_avg_bps_mean"]),
+            "energy_j_mean": number(r["energy_j_mean"]),
+            "hover_points_mean": number(r["hover_points_mean"]),
+            "waypoints_mean": number(r["waypoints_mean"]), "solve_s_mean": number(r["solve_s_mean"]),
             "solver_failures": int(r["solver_failures"]),
             "source": str(out.relative_to(fig.args.out)) + "/sweep.csv", **sweep_stats(r)})
 
@@ -108,8 +117,8 @@ def collect_mission(fig: Figure, entry, method, value, out: Path) -> None:
            "key": entry["key"], "value": value,
            "approach": res["approach"], "method": method, "eta": res["eta"], "seed": res["seed"],
            "waypoints": m["waypoints"], "hover_points": m["hover_points"],
-           "stages": len(res["stages"]), "crb_m2": num(m["crb_m2"]),
-           "estimate_error_m": num(m["estimate_error_m"]), "rate_avg_bps": m["rate_avg_bps"],
+           "stages": len(res["stages"]), "crb_m2": json_number(m["crb_m2"]),
+           "estimate_error_m": json_number(m["estimate_error_m"]), "rate_avg_bps": m["rate_avg_bps"],
            "energy_j": m["energy_j"],
            "iterations": sum(s["iterations"] for s in res["stages"]),
            "solve_s": sum(s["solve_s"] for s in res["stages"]),
@@ -194,7 +203,7 @@ def fig9_pairs(fig: Figure) -> list[tuple[str, dict, dict]]:
 
 def mission_rows(fig: Figure, entry: dict, method: str) -> list[dict]:
     return sorted([r for r in fig.missions if r["mission"] == entry["name"]
-                   and r["method"] == method], key=lambda r: num(r["value"]))
+                   and r["method"] == method], key=lambda r: number(r["value"]))
 
 
 def paths_of(fig: Figure, entry: dict, method: str, label) -> list[tuple[str, dict]]:

@@ -13,19 +13,6 @@ ORDER = [4, 6, 5, 7, 8, 9]
 SMOKE_RUNS = 3
 
 
-def num(s) -> float:
-    if s is None:
-        return math.inf
-    if isinstance(s, (int, float)):
-        return float(s)
-    s = s.strip()
-    if s in ("", "null"):
-        return math.nan
-    if s in ("inf", "+inf", "Infinity"):
-        return math.inf
-    return float(s)
-
-
 def ratio(a, b) -> float:
     if b == 0 or not math.isfinite(b) or not math.isfinite(a):
         return math.inf if (math.isinf(a) and math.isfinite(b)) else math.nan

@@ -1,6 +1,7 @@
 """The command line of scripts/reproduce.py and the order of the jobs: for each figure plan
 (plan.py), run (run.py; or submit to Slurm, scripts/reproduce_slurm.py), collect (collect.py),
-claims (claims*.py), plot (plot.py); then the report (report.py) and the summary on stdout."""
+claims (claims*.py), plot (plot.py); then the report (report.py) and the summary on stdout.
+The isac program (its private copy in DIR/bin) reads every scenario value (isac.py)."""
 from __future__ import annotations
 
 import argparse
@@ -20,6 +21,7 @@ from . import claims, claims_energy, claims_paths
 from .claims import Verdicts, efficiency_section
 from .collect import collect_mission, collect_solve, collect_sweep, write_sweep_csv
 from .common import ALL_FIGURES, ORDER, ROOT, SMOKE_RUNS
+from .isac import Program
 from .plan import Figure, plan_missions, plan_solves, plan_sweeps
 from .plot import PLOTS
 from .report import report, with_kept_sections
@@ -250,6 +252,7 @@ def main(description: str = __doc__) -> int:
     isac_src = private_isac(args)
     if isac_src is None:
         return 2
+    args.program = Program(args.isac)  # every scenario value: isac's (isac.py)
     info = run_info(isac_src)
     print(f"reproduce: figures {wanted}, {args.runs} runs, out {args.out_rel}"
           f"{' (smoke)' if args.smoke else ''}; load {info['load_start']}", flush=True)

@@ -1,6 +1,14 @@
 """Planning: a figure's configuration (experiments/figN.toml) turned into the isac commands
 that produce it (sweep shards, missions, solves), each a run.Task, and what to collect from
-their outputs afterwards."""
+their outputs afterwards.
+
+Every scenario value of a command is isac's own (isac.py): the figure's [scenario] overrides,
+an entry's `set`, a mission's value and the key flags' values (--eta, --n) are read by
+`isac keys --json` and written into the command in the text isac gives back; two entries have
+the same configuration when isac reads the same scenario from them; the energy and eta of a
+command's cost estimate are the scenario's. Nothing here formats, parses or defaults a value
+by itself; the one exception, the expansion of a sweep's first:last:step for the labels and
+the shard count, is isac.sweep_values, checked against isac's sweep.csv by collect."""
 from __future__ import annotations
 
 import shutil
@@ -8,20 +16,8 @@ import tomllib
 from pathlib import Path
 
 from .common import EXPERIMENTS
+from .isac import Scenario, sweep_values, toml_literal, values_argument
 from .run import Task, load_times
-
-
-def toml_value(v) -> str:
-    """A Python value from tomllib back to TOML text for `--set key=value`."""
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, (int, float)):
-        return repr(v)
-    if isinstance(v, str):
-        return v
-    if isinstance(v, (list, tuple)):
-        return "[" + ",".join(toml_value(x) for x in v) + "]"
-    raise ValueError(f"cannot pass {v!r} as a scenario value")
 
 
 def flatten(table: dict, prefix="") -> dict:
@@ -33,21 +29,6 @@ def flatten(table: dict, prefix="") -> dict:
         else:
             out[key] = v
     return out
-
-
-def parse_values(text) -> list[str]:
-    """The value list of a sweep, as isac parses --values (a,b,c or first:last:step)."""
-    if isinstance(text, list):
-        return [toml_value(v) for v in text]
-    text = str(text)
-    if text.count(":") == 2:
-        first, last, step = (float(p) for p in text.split(":"))
-        out, v = [], first
-        while v <= last + 1e-9 * abs(step):
-            out.append(f"{v:g}")
-            v += step
-        return out
-    return [p for p in text.split(",") if p]
 
 
 class Figure:
@@ -71,39 +52,51 @@ class Figure:
         self.seconds = 0.0
         self.notes: list[str] = []
 
-    def sets(self, extra: dict | None = None) -> list[str]:
-        merged = dict(self.overrides)
-        merged.update(extra or {})
-        out = []
-        for k, v in merged.items():
-            out += ["--set", f"{k}={toml_value(v)}"]
-        return out
+    def assignments(self, extra: dict | None = None, texts: dict | None = None) -> dict:
+        """key -> TOML text: the figure's [scenario] overrides, then `extra` (values as tomllib
+        read them), then `texts` (TOML text already: a sweep's value), in that order."""
+        merged = {k: toml_literal(v) for k, v in self.overrides.items()}
+        merged.update({k: toml_literal(v) for k, v in (extra or {}).items()})
+        merged.update(texts or {})
+        return merged
 
-    def effective(self, extra: dict | None = None) -> dict:
-        merged = dict(self.overrides)
-        merged.update(extra or {})
-        return {k: toml_value(v) for k, v in merged.items()}
+    def resolve(self, extra: dict | None = None, texts: dict | None = None,
+                flags: dict | None = None) -> tuple[Scenario, list[str]]:
+        """The --set arguments of the assignments in isac's text, and isac's reading of the
+        command's scenario: the assignments, then the key flags' values (key -> value, e.g.
+        {"design.eta": 0.5} for --eta), applied after --set as isac applies a key flag."""
+        assigned = self.assignments(extra, texts)
+        scenario = self.args.program.scenario(assigned)
+        sets = []
+        for k in assigned:
+            sets += ["--set", f"{k}={scenario.text(k)}"]
+        if flags:
+            full = dict(assigned)
+            full.update({k: toml_literal(v) for k, v in flags.items()})
+            scenario = self.args.program.scenario(full)
+        return scenario, sets
+
+    def spec(self, entry: dict):
+        """The values of a sweep entry as written (smoke_values in a smoke run)."""
+        return entry.get("smoke_values", entry["values"]) if self.args.smoke else entry["values"]
 
     def values(self, entry: dict) -> list[str]:
-        text = entry.get("smoke_values", entry["values"]) if self.args.smoke else entry["values"]
-        return parse_values(text)
+        return sweep_values(self.spec(entry))
 
 
 def variant_of(entry: dict) -> str:
     return entry.get("variant", "paper scaling")
 
 
-def estimate_cost(key_text: str, approach: str, method: str, key: str, value: str, extra: dict,
-                  entry: dict, fig: Figure, runs: int) -> float:
-    """Seconds: measured by an earlier run if known, else a rough guess (sensing-heavy SCA
-    designs are the slowest), only to start the long shards first."""
+def estimate_cost(key_text: str, approach: str, method: str, scenario: Scenario,
+                  runs: int) -> float:
+    """Seconds: measured by an earlier run if known, else a rough guess from the command's
+    scenario (sensing-heavy SCA designs are the slowest), only to start the long shards first."""
     known = load_times().get(key_text)
     if known is not None:
         return known * runs
-    energy = float(extra.get("uav.energy_j", fig.overrides.get("uav.energy_j", 35000)))
-    if key == "uav.energy_j":
-        energy = float(value)
-    eta = float(value) if key == "design.eta" else float(entry.get("eta", 0.8))
+    energy = float(scenario.value("uav.energy_j"))
+    eta = float(scenario.value("design.eta"))
     if approach == "sensing-only" or (approach == "tradeoff" and eta >= 0.99):
         weight = 10.0 if method == "sca" else 1.0
     else:
@@ -128,7 +121,7 @@ def reusable(fig: Figure, entry: dict, done: dict) -> list[dict] | None:
     src = next((e for e in other.cfg.get("sweep", []) if e["name"] == reuse["sweep"]), None)
     if src is None:
         return None
-    same = (fig.effective(entry.get("set")) == other.effective(src.get("set"))
+    same = (fig.resolve(entry.get("set"))[0] == other.resolve(src.get("set"))[0]
             and entry["key"] == src["key"] and fig.values(entry) == other.values(src)
             and entry.get("n_total", 0) == src.get("n_total", 0)
             and set(entry["methods"]) <= set(src["methods"])
@@ -164,20 +157,22 @@ def plan_sweeps(fig: Figure, done: dict) -> list[tuple]:
         values = fig.values(entry)
         approaches = entry["approaches"]
         n_points = len(values) * len(approaches)
+        flags = {"design.eta": entry["eta"]} if "eta" in entry else {}
+        scenario, sets = fig.resolve(entry.get("set"), flags=flags)
         for method in entry["methods"]:
             out = sweep_dir(fig, entry, method)
             if out.exists() and not fig.args.report_only:
                 shutil.rmtree(out)
             base = [isac, "sweep", "--quiet", "--threads", "1", "--runs", str(runs),
-                    "--key", entry["key"], "--values", ",".join(values),
+                    "--key", entry["key"], "--values", values_argument(fig.spec(entry)),
                     "--approaches", ",".join(approaches), "--method", method]
             if "eta" in entry:
-                base += ["--eta", repr(float(entry["eta"]))]
+                base += ["--eta", scenario.text("design.eta")]
             if entry.get("n_total"):
                 base += ["--n-total", str(entry["n_total"])]
             if "seed" in entry:
                 base += ["--seed", str(entry["seed"])]
-            base += fig.sets(entry.get("set"))
+            base += sets
             for p in range(n_points):
                 v, a = values[p // len(approaches)], approaches[p % len(approaches)]
                 # (one point: no shard, the sweep writes sweep.csv itself)
@@ -185,8 +180,8 @@ def plan_sweeps(fig: Figure, done: dict) -> list[tuple]:
                 cmd = base + shard + ["--out", str(out)]
                 label = f"fig{fig.number} {entry['name']} {method} {a} {entry['key']}={v}"
                 key = label + (" smoke" if fig.args.smoke else "")
-                cost = estimate_cost(key, a, method, entry["key"], v, entry.get("set", {}),
-                                     entry, fig, runs)
+                point = fig.resolve(entry.get("set"), {entry["key"]: v}, flags)[0]
+                cost = estimate_cost(key, a, method, point, runs)
                 fig.tasks.append(Task(label, cmd, out / "logs" / f"point-{p}.log", cost, key))
             merges.append((entry, method, out, n_points))
     return merges
@@ -196,18 +191,19 @@ def plan_missions(fig: Figure) -> list[tuple]:
     isac = str(fig.args.isac)
     out_list = []
     for entry in fig.cfg.get("missions", []):
+        flags = {"design.eta": entry["eta"]} if "eta" in entry else {}
         for method in entry["methods"]:
-            for v in parse_values(entry["values"]):
+            for text in sweep_values(entry["values"]):
+                scenario, sets = fig.resolve(entry.get("set"), {entry["key"]: text}, flags)
+                v = scenario.text(entry["key"])  # the value as isac writes it
                 out = fig.raw / f"mission-{entry['name']}-{method}-{v}"
                 cmd = [isac, "mission", "--approach", entry.get("approach", "tradeoff"),
                        "--method", method, "--seed", str(entry.get("seed", 1))]
                 if "eta" in entry:
-                    cmd += ["--eta", repr(float(entry["eta"]))]
+                    cmd += ["--eta", scenario.text("design.eta")]
                 if entry.get("n_total"):
                     cmd += ["--n-total", str(entry["n_total"])]
-                extra = dict(entry.get("set", {}))
-                extra[entry["key"]] = v  # already TOML text
-                cmd += fig.sets(extra) + ["--out", str(out)]
+                cmd += sets + ["--out", str(out)]
                 label = f"fig{fig.number} mission {entry['name']} {method} {entry['key']}={v}"
                 # (not out.with_suffix: a value like 0.75 would lose its ".75")
                 log = out.parent / f"{out.name}.log"
@@ -222,8 +218,12 @@ def plan_solves(fig: Figure) -> list[tuple]:
     for entry in fig.cfg.get("solve", []):
         for method in entry["methods"]:
             out = fig.raw / f"solve-{entry['name']}-{method}.json"  # noqa
-            cmd = [isac, "solve", "--n", str(entry["n"]), "--eta", repr(float(entry["eta"])),
-                   "--method", method] + fig.sets(entry.get("set")) + ["--out", str(out)]
+            scenario, sets = fig.resolve(entry.get("set"),
+                                         flags={"design.n_stage": entry["n"],
+                                                "design.eta": entry["eta"]})
+            cmd = [isac, "solve", "--n", scenario.text("design.n_stage"),
+                   "--eta", scenario.text("design.eta"), "--method", method] + sets + [
+                       "--out", str(out)]
             fig.tasks.append(Task(f"fig{fig.number} solve {entry['name']} {method}", cmd,
                                   out.with_suffix(".log"), 1.0, per_run=False))
             out_list.append((entry, method, out))

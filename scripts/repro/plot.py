@@ -9,7 +9,7 @@ import sys
 from pathlib import Path
 
 from .collect import fig9_pairs, paths_of, sweep_series, tradeoff_entries
-from .common import num
+from .isac import json_number
 from .plan import Figure, variant_of
 
 APPROACH_COLOR = {"tradeoff": "#0060c0", "comm-only": "#d02020", "sensing-only": "#108010",
@@ -92,7 +92,7 @@ def plot_fig4(fig: Figure) -> None:
     files = {}
     for (name, method), res in fig.solves.items():
         st = res["stages"][0]
-        rows = [[i, num(c), num(r) / 1e6, num(o)] for i, (c, r, o) in
+        rows = [[i, json_number(c), json_number(r) / 1e6, json_number(o)] for i, (c, r, o) in
                 enumerate(zip(st["crb_history_m2"], st["rate_history_bps"],
                               st["objective_history"]))]
         files[(name, method)] = (write_dat(fig.dir / f"fig4_{name}_{method}.dat", rows), rows,

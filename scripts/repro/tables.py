@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import math
 
-from .common import num
+from .isac import number
 
 
 def fmt(x, digits=4) -> str:
@@ -71,7 +71,7 @@ def mission_table(rows: list[dict], key_title: str, scale=1.0) -> str:
                      "error (m)", "rate (Mbit/s)", "energy (kJ)", "path (m)",
                      "mean dist. user (m)", "mean hover dist. target (m)",
                      "hover angle spread (deg)", "failure"],
-                    [[fmt(num(r["value"]) * scale), r["variant"], r["method"], r["waypoints"],
+                    [[fmt(number(r["value"]) * scale), r["variant"], r["method"], r["waypoints"],
                       r["hover_points"], r["crb_m2"], r["estimate_error_m"],
                       r["rate_avg_bps"] / 1e6, r["energy_j"] / 1e3, r["path_length_m"],
                       r["mean_dist_user_m"], r["mean_hover_dist_target_m"],
