@@ -106,7 +106,7 @@ def report(figs: dict, V: Verdicts, args, info: dict, image_prefix: str) -> str:
                "(grid search, then Levenberg-Marquardt).\n")
 
     out.append("## Claims of the paper against the measurements\n")
-    out.append("Thresholds (in `scripts/reproduce.py`, `T`): " + ", ".join(
+    out.append("Thresholds (in `scripts/repro/claims.py`, `T`): " + ", ".join(
         f"{k} = {v:.3g}" for k, v in T.items()) + ".\n")
     out.append(md_table(["fig.", "claim", "measured", "verdict", "reason"],
                         [[c["figure"], c["claim"], c["measured"], f"**{c['verdict']}**",
