@@ -93,6 +93,13 @@ std::string row_of(const json& k, std::size_t kind_at, std::size_t default_at,
   return row;
 }
 
+TEST(KeysJson, HelpNamesTheFlags) {
+  const RunResult r = isac("keys --help");
+  EXPECT_EQ(r.rc, 0) << r.all;
+  for (const char* flag : {"--json", "--scenario", "--set"})
+    EXPECT_NE(r.out.find(flag), std::string::npos) << flag << " missing from:\n" << r.out;
+}
+
 TEST(KeysJson, AgreesWithTheTextListingKeyByKey) {
   const RunResult text = isac("keys");
   ASSERT_EQ(text.rc, 0) << text.all;
