@@ -115,7 +115,9 @@ class Program:
                 cmd += ["--set", f"{k}={v}"]
             p = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
             if p.returncode != 0:
+                old = " (an isac older than `isac keys --json`: rebuild it)" if (
+                    "not expected" in p.stderr and "--json" in p.stderr) else ""
                 raise ScenarioRefused(f"{' '.join(cmd)} exited with {p.returncode}: "
-                                      f"{p.stderr.strip()}")
+                                      f"{p.stderr.strip()}{old}")
             self._scenarios[key] = Scenario(json.loads(p.stdout)["values"])
         return self._scenarios[key]
