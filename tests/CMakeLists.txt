@@ -25,7 +25,8 @@ foreach(src IN LISTS test_sources)
     target_compile_definitions(${name} PRIVATE ISAC_TEST_WITH_NLOPT=0)
   endif()
   target_compile_options(${name} PRIVATE -Wall -Wextra)
-  if(name STREQUAL "cli_test" AND TARGET isac)  # cli_test runs the isac program
+  # cli_test and keys_json_test run the isac program
+  if((name STREQUAL "cli_test" OR name STREQUAL "keys_json_test") AND TARGET isac)
     target_compile_definitions(${name} PRIVATE ISAC_BINARY="$<TARGET_FILE:isac>")
     add_dependencies(${name} isac)
   endif()
@@ -34,11 +35,49 @@ foreach(src IN LISTS test_sources)
     PROPERTIES TIMEOUT 300)
 endforeach()
 
-# scripts/reproduce.py --slurm against a fake sbatch and a fake isac (no Slurm needed); the
-# test against a real single-node Slurm is scripts/test_slurm.sh (.ci/run).
+# scripts/reproduce.py --slurm against a fake sbatch and a fake isac (no Slurm needed; the
+# scenario values come from the real `isac keys --json`); the test against a real single-node
+# Slurm is scripts/test_slurm.sh (.ci/run).
 find_package(Python3 COMPONENTS Interpreter)
-if(Python3_Interpreter_FOUND)
+if(Python3_Interpreter_FOUND AND TARGET isac)
   add_test(NAME reproduce_slurm_dry_run
-           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/reproduce_slurm_test.py)
+           COMMAND ${CMAKE_COMMAND} -E env ISAC_BINARY=$<TARGET_FILE:isac>
+                   ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/reproduce_slurm_test.py)
   set_tests_properties(reproduce_slurm_dry_run PROPERTIES TIMEOUT 120)
+  # scripts/repro/isac.py against the real isac: scenario values and sweep values as isac reads
+  # and writes them.
+  add_test(NAME reproduce_isac_values
+           COMMAND ${CMAKE_COMMAND} -E env ISAC_BINARY=$<TARGET_FILE:isac>
+                   ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/reproduce_isac_test.py)
+  set_tests_properties(reproduce_isac_values PROPERTIES TIMEOUT 120)
+endif()
+
+# ---- The golden battery (issue 19; tests/golden/README.md) -------------------------------------
+# Runs every case of tests/golden/cases.toml through the isac program and compares its outputs
+# with tests/golden/expected/ (1e-9 relative). Release builds only: it checks numbers, not memory,
+# and under the asan preset (RelWithDebInfo, -O1, sanitizers) it would take minutes; the numbers
+# of another build type may also differ in the last bits. ISAC_GOLDEN_BATTERY overrides the
+# choice. Label `golden` (ctest -L golden / -LE golden); PROCESSORS 2: it runs two cases at once.
+if(CMAKE_BUILD_TYPE STREQUAL "Release")
+  set(_isac_golden_default ON)
+else()
+  set(_isac_golden_default OFF)
+endif()
+option(ISAC_GOLDEN_BATTERY "Register the golden battery test (default: Release builds only)"
+       ${_isac_golden_default})
+if(ISAC_GOLDEN_BATTERY AND TARGET isac AND Python3_Interpreter_FOUND)
+  set(_isac_golden_skip "")
+  if(NOT ISAC_WITH_NLOPT)  # the cases of the nlopt-* solvers need them
+    set(_isac_golden_skip --skip nlopt)
+  endif()
+  add_test(NAME golden_battery
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden.py --check
+                   --isac $<TARGET_FILE:isac> --jobs 2 ${_isac_golden_skip})
+  set_tests_properties(golden_battery PROPERTIES LABELS golden PROCESSORS 2 TIMEOUT 300)
+endif()
+# The comparison itself (no isac; a few seconds): every mutation of the records is reported.
+if(Python3_Interpreter_FOUND)
+  add_test(NAME golden_battery_self_test
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden.py --self-test)
+  set_tests_properties(golden_battery_self_test PROPERTIES LABELS golden TIMEOUT 120)
 endif()
