@@ -16,11 +16,9 @@
 //    problems/model/fleet_paths.hpp "straight".
 // Direct: MultiUavStageNlp by Ipopt (DesignOptions' tolerances) from the same start, with the
 // objective scale hint of the single-UAV direct designer.
+// SCA: the one ScaDesigner from those start paths (MultiUavStage::initial_paths).
 //
-// --trace prints every SCA iterate (J, step omega, Ipopt iterations, status) of the last
-// repeat, above its case's rows.
-//
-//   build/release/bench/fleet_sca_bench [--repeats R] [--trace]
+//   build/release/bench/fleet_sca_bench [--repeats R]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -30,9 +28,9 @@
 #include <string>
 #include <vector>
 
-#include "isac/design/fleet_sca.hpp"
 #include "isac/design/stage_design.hpp"
 #include "isac/problems/model/fleet_paths.hpp"
+#include "isac/problems/model/fleet_stage.hpp"
 #include "isac/problems/model/multi_uav_stage_nlp.hpp"
 #include "isac/solvers/ipopt_solver.hpp"
 
@@ -127,25 +125,18 @@ Case single_case() {
   return c;
 }
 
-bool g_trace = false;  // --trace: every SCA iterate of the last repeat
-
-Run run_fleet_sca(const Case& c, bool last) {
+Run run_fleet_sca(const Case& c) {
   const auto t0 = std::chrono::steady_clock::now();
-  ScaResult trace;
-  const FleetStageDesign d = design_fleet_stage_sca(c.stage, c.paths, DesignOptions{}, &trace);
-  if (g_trace && last) {
-    for (const ScaIteration& it : trace.history) {
-      std::printf("   J %.10g omega %.3f inner %d %s\n", it.objective, it.omega,
-                  it.inner_iterations, it.inner_status.c_str());
-    }
-  }
+  MultiUavStage from = c.stage;
+  from.initial_paths = c.paths;
+  const StageDesign d = ScaDesigner(DesignOptions{}).design(from);
   Run r;
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  r.objective = d.objective;
+  r.objective = d.metrics.objective;
   r.iterations = d.iterations;
   r.inner_iterations = d.inner_iterations;
   r.success = d.success;
-  r.min_distance_m = d.min_distance_m;
+  r.min_distance_m = d.metrics.min_distance_m;
   return r;
 }
 
@@ -154,7 +145,7 @@ Run run_reference(const Case& c) {
   const auto t0 = std::chrono::steady_clock::now();
   if (c.single) {
     const ModelConstants k(c.stage.scene, c.stage.uavs[0]);
-    const StageDesign d = make_stage_designer("sca")->design(k, c.setup);
+    const StageDesign d = make_stage_designer("sca")->design(fleet_stage_of(k, c.setup));
     r.objective = d.metrics.objective;
     r.iterations = d.iterations;
     r.inner_iterations = d.inner_iterations;
@@ -196,10 +187,8 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--repeats") == 0 && i + 1 < argc) {
       repeats = std::atoi(argv[++i]);
-    } else if (std::strcmp(argv[i], "--trace") == 0) {
-      g_trace = true;
     } else {
-      std::fprintf(stderr, "usage: %s [--repeats R] [--trace]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--repeats R]\n", argv[0]);
       return 2;
     }
   }
@@ -216,7 +205,7 @@ int main(int argc, char** argv) {
     std::vector<double> t_sca, t_ref;
     Run sca, ref;
     for (int k = 0; k < repeats; ++k) {
-      sca = run_fleet_sca(c, k + 1 == repeats);
+      sca = run_fleet_sca(c);
       ref = run_reference(c);
       t_sca.push_back(sca.seconds);
       t_ref.push_back(ref.seconds);

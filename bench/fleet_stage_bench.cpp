@@ -25,8 +25,8 @@
 #include <string>
 #include <vector>
 
-#include "isac/design/fleet_stage_design.hpp"
 #include "isac/design/stage_design.hpp"
+#include "isac/problems/model/fleet_stage.hpp"
 
 namespace {
 
@@ -72,13 +72,12 @@ Case single_case(const Scenario& sc, int n) {
   Case c;
   c.label = "1 UAV x 1 target, N = " + std::to_string(n);
   c.n = n;
-  StageSetup setup = first_stage_setup(sc);
-  setup.n_waypoints = n;
-  const ModelConstants k = ModelConstants::from(sc);
+  MultiUavStage stage = first_fleet_stage(sc);  // one UAV: a fleet of one
+  stage.n_waypoints = n;
   c.variables = 2 * n;
   c.constraints = n + 1;
-  c.design = [k, setup] {
-    const StageDesign d = make_stage_designer("direct")->design(k, setup);
+  c.design = [stage] {
+    const StageDesign d = make_stage_designer("direct")->design(stage);
     return Run{d.solve_s, d.inner_iterations, d.success, d.start};
   };
   return c;
@@ -98,7 +97,7 @@ Case fleet_case(const MultiUavStage& stage, const std::string& reference) {
   c.variables = nlp.nlp().n_variables();
   c.constraints = nlp.nlp().n_constraints();
   c.design = [stage] {
-    const FleetStageDesign d = design_fleet_stage(stage, {});
+    const StageDesign d = make_stage_designer("direct")->design(stage);
     return Run{d.solve_s, d.inner_iterations, d.success, d.start};
   };
   return c;

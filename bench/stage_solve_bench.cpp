@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "isac/design/stage_design.hpp"
+#include "isac/problems/model/fleet_stage.hpp"
 #include "stage_cases.hpp"
 
 namespace {
@@ -160,7 +161,7 @@ int main(int argc, char** argv) {
     const auto designer = make_stage_designer(method, design);
     for (const Case& c : cases) {
       const ModelConstants k = ModelConstants::from(c.scenario);
-      results[method].push_back({&c, designer->design(k, c.setup)});
+      results[method].push_back({&c, designer->design(fleet_stage_of(k, c.setup))});
     }
   }
 

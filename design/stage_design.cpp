@@ -469,7 +469,9 @@ StageDesign DirectDesigner::design(const MultiUavStage& stage) const {
   if (kept_sca) d.status += " (the SCA design kept)";
   if (any_success && !kept_success) d.status += " (a success not feasible under the exact model)";
   d.fell_back = !improved;
-  if (d.fell_back && !d.metrics.feasible) d.status += " (no feasible point met)";
+  if (d.fell_back) {
+    d.status += d.metrics.feasible ? " (kept the start path)" : " (no feasible point met)";
+  }
   mark_constraint(d, stage);
   record(d, d.metrics);
   d.solve_s = seconds_since(t0);

@@ -1,6 +1,7 @@
 // The solver-independent certificate (solvers/kkt_certificate.hpp) on points whose nature is
 // known: strict minima, a saddle, a constrained maximum, a degenerate minimum, a non-KKT point,
 // and the stage problem's designs.
+#include "isac/problems/model/fleet_stage.hpp"
 #include "isac/solvers/kkt_certificate.hpp"
 
 #include <gtest/gtest.h>
@@ -155,14 +156,15 @@ TEST(Certificate, StageDesignsOnTheExactProblem) {
   const ModelConstants k = ModelConstants::from(sc);
   const StageSetup setup = first_stage_setup(sc);
   for (const char* method : {"direct", "sca"}) {
-    const StageDesign d = make_stage_designer(method)->design(k, setup);
+    const StageDesign d = make_stage_designer(method)->design(fleet_stage_of(k, setup));
     ASSERT_TRUE(d.success) << method << ": " << d.status;
-    const DirectStageNlp problem(k, setup, d.waypoints);
+    const DirectStageNlp problem(k, setup, d.waypoints());
     const CompiledNlp nlp(problem.nlp());
     CertificateOptions o;
     const StageData data = stage_data(k, setup);
-    o.objective_scale = 1.0 / objective_magnitude(data.weights, d.metrics);
-    const Certificate c = certify(nlp, problem.variables(d.waypoints), {}, {}, {}, o);
+    o.objective_scale = 1.0 / objective_magnitude(data.weights, evaluate_stage(k, setup, data,
+                                                                             d.waypoints()));
+    const Certificate c = certify(nlp, problem.variables(d.waypoints()), {}, {}, {}, o);
     SCOPED_TRACE(std::string(method) + ": " + describe(c));
     EXPECT_LT(c.primal_feasibility, 1e-8);
     EXPECT_GT(c.min_reduced_eigenvalue, 0.0);
@@ -215,7 +217,7 @@ TEST(Certificate, DesignersDoNotCallAStalledSlsqpStartASuccess) {
   o.starts = {"straight"};
   o.direct_sca_rescue = false;
   for (const char* method : {"direct", "sca"}) {
-    const StageDesign d = make_stage_designer(method, o)->design(k, setup);
+    const StageDesign d = make_stage_designer(method, o)->design(fleet_stage_of(k, setup));
     SCOPED_TRACE(std::string(method) + ": " + d.status);
     EXPECT_FALSE(d.success);
     EXPECT_NE(d.status.find("(not a KKT point: stationarity 1)"), std::string::npos);

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <string>
 
+#include "isac/problems/model/fleet_stage.hpp"
 #include "isac/design/stage_design.hpp"
 #include "isac/estimation/mission.hpp"
 #include "isac/estimation/studies/pareto.hpp"
@@ -32,7 +33,7 @@ StageSetup stage(const std::string& objective, double eta = 0.5) {
 
 // The design's numbers recomputed with the exact model from its waypoints alone.
 StageMetrics exact(const StageSetup& setup, const StageDesign& d) {
-  return evaluate_stage(constants(), setup, stage_data(constants(), setup), d.waypoints);
+  return evaluate_stage(constants(), setup, stage_data(constants(), setup), d.waypoints());
 }
 
 class Constrained : public ::testing::TestWithParam<std::string> {};
@@ -42,7 +43,7 @@ class Constrained : public ::testing::TestWithParam<std::string> {};
 TEST_P(Constrained, RateFloorHoldsUnderTheExactModel) {
   StageSetup setup = stage("rate-floor");
   setup.rate_floor_bps = 6.58e6;
-  const StageDesign d = make_stage_designer(GetParam())->design(constants(), setup);
+  const StageDesign d = make_stage_designer(GetParam())->design(fleet_stage_of(constants(), setup));
   const StageMetrics m = exact(setup, d);
   EXPECT_TRUE(d.success) << d.status;
   EXPECT_FALSE(d.infeasible);
@@ -54,7 +55,7 @@ TEST_P(Constrained, RateFloorHoldsUnderTheExactModel) {
 TEST_P(Constrained, CrbCapHoldsUnderTheExactModel) {
   StageSetup setup = stage("crb-cap");
   setup.crb_cap_m2 = 0.06;  // between the sensing-only 0.0531 and the comm-only CRB~
-  const StageDesign d = make_stage_designer(GetParam())->design(constants(), setup);
+  const StageDesign d = make_stage_designer(GetParam())->design(fleet_stage_of(constants(), setup));
   const StageMetrics m = exact(setup, d);
   EXPECT_TRUE(d.success) << d.status;
   EXPECT_TRUE(m.feasible) << m.max_relative_violation;
@@ -66,12 +67,12 @@ TEST_P(Constrained, FloorBelowTheSensingOnlyRateGivesTheSensingOnlyDesign) {
   StageSetup setup = stage("rate-floor");
   setup.rate_floor_bps = 6.0e6;
   const auto designer = make_stage_designer(GetParam());
-  const StageDesign floor = designer->design(constants(), setup);
-  const StageDesign sensing = designer->design(constants(), stage("weighted", 1.0));
+  const StageDesign floor = designer->design(fleet_stage_of(constants(), setup));
+  const StageDesign sensing = designer->design(fleet_stage_of(constants(), stage("weighted", 1.0)));
   EXPECT_TRUE(floor.success) << floor.status;
-  EXPECT_NEAR(floor.metrics.crb_design_m2, sensing.metrics.crb_design_m2,
-              1e-3 * sensing.metrics.crb_design_m2);
-  EXPECT_NEAR(floor.metrics.rate_avg_bps, sensing.metrics.rate_avg_bps, 1e3);
+  EXPECT_NEAR(floor.metrics.sensing_m2, sensing.metrics.sensing_m2,
+              1e-3 * sensing.metrics.sensing_m2);
+  EXPECT_NEAR(floor.metrics.rate_mean_bps, sensing.metrics.rate_mean_bps, 1e3);
 }
 
 // The knee: the weighted design at eta = 0.5 (paper scaling) has some rate R_w and CRB~ C_w;
@@ -79,17 +80,17 @@ TEST_P(Constrained, FloorBelowTheSensingOnlyRateGivesTheSensingOnlyDesign) {
 // smaller (the weighted design is one feasible point of each).
 TEST_P(Constrained, BeatsOrMatchesTheWeightedDesignAtTheSameRate) {
   const auto designer = make_stage_designer(GetParam());
-  const StageDesign w = designer->design(constants(), stage("weighted", 0.5));
+  const StageDesign w = designer->design(fleet_stage_of(constants(), stage("weighted", 0.5)));
   StageSetup floor = stage("rate-floor");
-  floor.rate_floor_bps = w.metrics.rate_avg_bps;
-  const StageDesign f = designer->design(constants(), floor);
+  floor.rate_floor_bps = w.metrics.rate_mean_bps;
+  const StageDesign f = designer->design(fleet_stage_of(constants(), floor));
   EXPECT_TRUE(f.success) << f.status;
-  EXPECT_LE(f.metrics.crb_design_m2, w.metrics.crb_design_m2 * (1.0 + 1e-4));
+  EXPECT_LE(f.metrics.sensing_m2, w.metrics.sensing_m2 * (1.0 + 1e-4));
   StageSetup cap = stage("crb-cap");
-  cap.crb_cap_m2 = w.metrics.crb_design_m2;
-  const StageDesign c = designer->design(constants(), cap);
+  cap.crb_cap_m2 = w.metrics.sensing_m2;
+  const StageDesign c = designer->design(fleet_stage_of(constants(), cap));
   EXPECT_TRUE(c.success) << c.status;
-  EXPECT_GE(c.metrics.rate_avg_bps, w.metrics.rate_avg_bps * (1.0 - 1e-6));
+  EXPECT_GE(c.metrics.rate_mean_bps, w.metrics.rate_mean_bps * (1.0 - 1e-6));
 }
 
 // Above the comm-only optimum's 6.62 Mbit/s no first stage can meet the floor.
@@ -100,7 +101,7 @@ TEST_P(Constrained, UnreachableFloorIsReportedInfeasible) {
   o.sca.max_iterations = 5;     // the verdict, not the effort, is under test
   o.direct_sca_rescue = false;  // (the ladder would only repeat it)
   o.starts = {"straight"};
-  const StageDesign d = make_stage_designer(GetParam(), o)->design(constants(), setup);
+  const StageDesign d = make_stage_designer(GetParam(), o)->design(fleet_stage_of(constants(), setup));
   EXPECT_TRUE(d.infeasible);
   EXPECT_FALSE(d.success);
   EXPECT_EQ(d.status.rfind("Infeasible_Constraint: rate floor 8e+06 bit/s not met", 0), 0u)
@@ -117,7 +118,7 @@ TEST(ConstrainedSca, UnreachableFloorEndsInfeasibleWithoutTheWrapper) {
   setup.rate_floor_bps = 8e6;
   DesignOptions o;
   o.sca.max_iterations = 5;
-  const StageDesign d = ScaDesigner(o).design(constants(), setup);
+  const StageDesign d = ScaDesigner(o).design(fleet_stage_of(constants(), setup));
   EXPECT_TRUE(d.infeasible);
   EXPECT_FALSE(d.success);
   EXPECT_NE(d.status.find("Infeasible_Constraint: rate floor 8e+06"), std::string::npos)
@@ -238,7 +239,7 @@ TEST(ConstrainedKeys, AreValidatedLikeEveryKey) {
   EXPECT_NE(message("design.scaling=logs").find("\"log\""), std::string::npos);
   StageSetup bad = stage("rate-floor");
   bad.rate_floor_bps = NAN;
-  EXPECT_THROW(make_stage_designer("direct")->design(constants(), bad), std::invalid_argument);
+  EXPECT_THROW(make_stage_designer("direct")->design(fleet_stage_of(constants(), bad)), std::invalid_argument);
 }
 
 // Where a weighted design sits on the stage's front, by rate: 0 at the sensing-only design,
@@ -252,7 +253,7 @@ double front_position(double energy_j, const std::string& scaling, double eta) {
     StageSetup s = first_stage_setup(sc);
     s.eta = e;
     s.scaling = scale;
-    return designer->design(k, s).metrics.rate_avg_bps;
+    return designer->design(fleet_stage_of(k, s)).metrics.rate_mean_bps;
   };
   const double sensing = rate(1.0, "paper"), comm = rate(0.0, "paper");
   return (rate(eta, scaling) - sensing) / (comm - sensing);
@@ -311,9 +312,9 @@ TEST(Pareto, FrontsAreMonotoneAgreeAndTheCsvHasItsColumns) {
     StageSetup at = setup;
     at.objective = "rate-floor";
     at.rate_floor_bps = cap.rate_avg_bps * (1.0 - kFeasibilityTolerance);
-    const StageDesign d = designer->design(constants(), at);
+    const StageDesign d = designer->design(fleet_stage_of(constants(), at));
     EXPECT_TRUE(d.success) << d.status;
-    EXPECT_NEAR(d.metrics.crb_design_m2 / cap.crb_m2, 1.0, 1e-3) << "cap " << cap.crb_cap_m2;
+    EXPECT_NEAR(d.metrics.sensing_m2 / cap.crb_m2, 1.0, 1e-3) << "cap " << cap.crb_cap_m2;
   }
   // One weighted point per scaling, none better than the rate-floor front: the front point with
   // the largest rate not above the weighted point's has a CRB~ no larger (it is monotone).

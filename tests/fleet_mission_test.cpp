@@ -252,8 +252,8 @@ TEST(FleetMission, TwoUavsFlyToTheEndWithinEnergyAndApart) {
             distance(r.targets[0].guess, r.targets[0].true_position));
   // Every stage's design reports one CRB per target (with the earlier stages and the prior).
   for (const FleetStageRecord& st : r.stages) {
-    ASSERT_EQ(st.design.crb_m2.size(), 1u);
-    EXPECT_TRUE(std::isfinite(st.design.crb_m2[0]));
+    ASSERT_EQ(st.design.metrics.crb_m2.size(), 1u);
+    EXPECT_TRUE(std::isfinite(st.design.metrics.crb_m2[0]));
   }
   // Reproducible: the same seed, the same mission.
   const FleetMissionResult again = run_fleet_mission(sc, direct_options());
@@ -392,8 +392,12 @@ TEST(FleetMission, BadOptionsAreNamed) {
   o.eta = 1.5;
   EXPECT_EQ(option_of(o).rfind("eta: ", 0), 0u) << option_of(o);
   o = direct_options();
-  o.method = "sca+direct";
-  EXPECT_EQ(option_of(o).rfind("method: method = 'sca+direct'", 0), 0u) << option_of(o);
+  o.method = "gradient";  // every method of the one designer is a fleet's (sca+direct too)
+  EXPECT_EQ(option_of(o).rfind("method: method = 'gradient' is not one of the stage designers: "
+                               "sca, direct, sca+direct",
+                               0),
+            0u)
+      << option_of(o);
   Scenario floor = sc;
   floor.design.objective = "rate-floor";
   floor.design.rate_floor_bps = 1e6;

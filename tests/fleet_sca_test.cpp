@@ -12,9 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "isac/design/fleet_sca.hpp"
-#include "isac/design/fleet_stage_design.hpp"
 #include "isac/design/stage_design.hpp"
+#include "isac/problems/model/fleet_paths.hpp"
 #include "isac/problems/model/fleet_stage.hpp"
 #include "isac/problems/model/multi_uav_sca_problem.hpp"
 #include "isac/problems/model/multi_uav_stage_nlp.hpp"
@@ -24,34 +23,35 @@
 namespace isac {
 namespace {
 
-double relative(double a, double b) { return std::abs(a - b) / std::max(std::abs(b), 1e-300); }
-
-TEST(FleetSca, OneUavIsTheSingleUavSca) {
-  const Scenario sc = default_scenario();
-  const ModelConstants k = ModelConstants::from(sc);
-  const StageSetup setup = first_stage_setup(sc);  // paper scaling, eta 0.8, N = 25
-  ASSERT_EQ(setup.scaling, "paper");
-  const StageDesign single = make_stage_designer("sca")->design(k, setup);
-  ASSERT_TRUE(single.success) << single.status;
-  const MultiUavStage stage = fleet_stage_of(k, setup);
-  ScaResult trace;
-  const FleetStageDesign fleet =
-      design_fleet_stage_sca(stage, {design_start_path(k, setup)}, DesignOptions{}, &trace);
-  ASSERT_TRUE(fleet.success) << fleet.status;
-  // The same subproblem built from the same blocks in the same order: the same iterates up to
-  // rounding. Tolerance 1e-9 relative on J (measured: 0, the same bits; docs/MULTI_UAV.md).
-  EXPECT_LT(relative(fleet.objective, single.metrics.objective), 1e-9)
-      << fleet.objective << " vs " << single.metrics.objective;
-  EXPECT_EQ(fleet.iterations, single.iterations);
-  ASSERT_EQ(fleet.crb_m2.size(), 1u);
-  EXPECT_LT(relative(fleet.crb_m2[0], single.metrics.crb_design_m2), 1e-9);
-  EXPECT_LT(relative(fleet.rate_avg_bps[0], single.metrics.rate_avg_bps), 1e-9);
-  EXPECT_TRUE(std::isinf(fleet.min_distance_m));
-  for (int i = 0; i < setup.n_waypoints; ++i) {
-    EXPECT_NEAR(fleet.waypoints[0][i][0], single.waypoints[i][0], 1e-6) << i;
-    EXPECT_NEAR(fleet.waypoints[0][i][1], single.waypoints[i][1], 1e-6) << i;
-  }
+// The one stage designer, by method name (the fleet tests' former design_fleet_stage).
+struct Method {
+  std::string method = "direct";
+  DesignOptions design;
+};
+StageDesign design_with(const MultiUavStage& stage, const Method& m) {
+  return make_stage_designer(m.method, m.design)->design(stage);
 }
+
+// The SCA designer from given start paths; `trace`, when given, receives the SCA run of the
+// same subproblem with the designer's hints (every iterate's J and metrics).
+StageDesign sca_from(const MultiUavStage& stage, const std::vector<std::vector<Vec2>>& paths,
+                     ScaResult* trace = nullptr) {
+  MultiUavStage from = stage;
+  from.initial_paths = paths;
+  const StageDesign d = ScaDesigner(DesignOptions{}).design(from);
+  if (trace) {
+    const MultiUavScaProblem problem(stage, paths);
+    SolveHints hints;
+    hints.objective_scale = std::clamp(1.0 / problem.objective_magnitude(), 1e-4, 1e6);
+    hints.initial_barrier = 1e-3;
+    hints.zero_initial_multipliers = true;
+    const IpoptSolver solver(DesignOptions::default_solver_options());
+    *trace = ScaSolver(ScaOptions{}).solve(problem, solver, hints);
+  }
+  return d;
+}
+
+double relative(double a, double b) { return std::abs(a - b) / std::max(std::abs(b), 1e-300); }
 
 // Mirror x -> Lx - x.
 Vec2 mirrored(const Vec2& p, double lx) { return {lx - p[0], p[1]}; }
@@ -103,25 +103,25 @@ TEST(FleetSca, TwoUavsKeepABindingSeparationAndJNeverIncreases) {
   const MultiUavStageMetrics start = problem.evaluate(c.paths);
   ASSERT_TRUE(start.feasible) << start.max_relative_violation;  // the test's premise
   ScaResult trace;
-  const FleetStageDesign d = design_fleet_stage_sca(c.stage, c.paths, DesignOptions{}, &trace);
+  const StageDesign d = sca_from(c.stage, c.paths, &trace);
   ASSERT_TRUE(d.success) << d.status;
   EXPECT_EQ(d.status, "Converged");
   EXPECT_GT(d.iterations, 1);
   EXPECT_GT(d.inner_iterations, d.iterations);
-  EXPECT_LT(d.objective, start.objective);
+  EXPECT_LT(d.metrics.objective, start.objective);
   const double d_min = c.stage.min_separation_m;
   double closest = kInfinity;
   for (int i = 0; i < c.stage.n_waypoints; ++i) {
-    const double dist = std::hypot(d.waypoints[0][i][0] - d.waypoints[1][i][0],
-                                   d.waypoints[0][i][1] - d.waypoints[1][i][1]);
+    const double dist =
+        std::hypot(d.paths[0][i][0] - d.paths[1][i][0], d.paths[0][i][1] - d.paths[1][i][1]);
     EXPECT_GE(dist, d_min * (1.0 - 1e-9)) << "slot " << i + 1;
     closest = std::min(closest, dist);
   }
-  EXPECT_DOUBLE_EQ(closest, d.min_distance_m);
+  EXPECT_DOUBLE_EQ(closest, d.metrics.min_distance_m);
   EXPECT_LT(closest, d_min * (1.0 + 1e-3));  // the separation binds
-  EXPECT_TRUE(problem.evaluate(d.waypoints).feasible);
-  EXPECT_TRUE(d.feasible);
-  EXPECT_LE(d.max_relative_violation, kFeasibilityTolerance);
+  EXPECT_TRUE(problem.evaluate(d.paths).feasible);
+  EXPECT_TRUE(d.metrics.feasible);
+  EXPECT_LE(d.metrics.max_relative_violation, kFeasibilityTolerance);
   // Every iterate: the separation under the exact model (the line search accepts only
   // exactly feasible points, and the linearised bound is below ||.||^2), J monotone.
   ASSERT_GE(trace.history.size(), 3u);
@@ -130,38 +130,38 @@ TEST(FleetSca, TwoUavsKeepABindingSeparationAndJNeverIncreases) {
     EXPECT_GE(trace.history[l].metrics.at("min_distance_m"), d_min * (1.0 - 1e-9)) << l;
   }
   EXPECT_DOUBLE_EQ(trace.history.front().objective, start.objective);
-  EXPECT_DOUBLE_EQ(trace.history.back().objective, d.objective);
+  EXPECT_DOUBLE_EQ(trace.history.back().objective, d.metrics.objective);
   // Mirror-symmetric data, a mirror-symmetric design (SCA's iterates keep the symmetry).
   for (int i = 0; i < c.stage.n_waypoints; ++i) {
-    const Vec2 m = mirrored(d.waypoints[0][i], c.stage.scene.lx);
-    EXPECT_NEAR(d.waypoints[1][i][0], m[0], 1e-3) << i;
-    EXPECT_NEAR(d.waypoints[1][i][1], m[1], 1e-3) << i;
+    const Vec2 m = mirrored(d.paths[0][i], c.stage.scene.lx);
+    EXPECT_NEAR(d.paths[1][i][0], m[0], 1e-3) << i;
+    EXPECT_NEAR(d.paths[1][i][1], m[1], 1e-3) << i;
   }
 }
 
 TEST(FleetSca, WorstOfTwoTargetsIsMonotoneAndSeparated) {
   const TwoUavCase c = two_uav_case("worst", 2);
   ScaResult trace;
-  const FleetStageDesign d = design_fleet_stage_sca(c.stage, c.paths, DesignOptions{}, &trace);
+  const StageDesign d = sca_from(c.stage, c.paths, &trace);
   ASSERT_TRUE(d.success) << d.status;
-  ASSERT_EQ(d.crb_m2.size(), 2u);
-  const double worst = std::max(d.crb_m2[0], d.crb_m2[1]);
-  double rates = d.rate_avg_bps[0] + d.rate_avg_bps[1];
+  ASSERT_EQ(d.metrics.crb_m2.size(), 2u);
+  const double worst = std::max(d.metrics.crb_m2[0], d.metrics.crb_m2[1]);
+  double rates = d.metrics.rate_avg_bps[0] + d.metrics.rate_avg_bps[1];
   EXPECT_NEAR(
-      d.objective,
+      d.metrics.objective,
       // the rate term is the mean over the two UAVs (MultiUavStage's objective)
       c.stage.eta * worst - (1.0 - c.stage.eta) / (2.0 * c.stage.scene.bandwidth_hz) * rates,
-      1e-12 * std::abs(d.objective));
-  EXPECT_GE(d.min_distance_m, c.stage.min_separation_m * (1.0 - 1e-9));
+      1e-12 * std::abs(d.metrics.objective));
+  EXPECT_GE(d.metrics.min_distance_m, c.stage.min_separation_m * (1.0 - 1e-9));
   for (std::size_t l = 1; l < trace.history.size(); ++l) {
     EXPECT_LE(trace.history[l].objective, trace.history[l - 1].objective) << "iteration " << l;
   }
-  EXPECT_LT(d.objective, trace.history.front().objective);
+  EXPECT_LT(d.metrics.objective, trace.history.front().objective);
 }
 
 TEST(FleetSca, AgreesWithTheDirectNlpOnATwoUavStage) {
   const TwoUavCase c = two_uav_case("sum", 1);
-  const FleetStageDesign sca = design_fleet_stage_sca(c.stage, c.paths, DesignOptions{});
+  const StageDesign sca = sca_from(c.stage, c.paths);
   ASSERT_TRUE(sca.success) << sca.status;
   // The exact NLP (problems/model/multi_uav_stage_nlp.hpp) solved by Ipopt from the same start.
   const MultiUavStageNlp direct(c.stage, c.paths);
@@ -173,36 +173,36 @@ TEST(FleetSca, AgreesWithTheDirectNlpOnATwoUavStage) {
   ASSERT_TRUE(exact.feasible);
   // Both are local solutions of the same stage from the same start; 1e-6 relative on J
   // (measured 4e-9: both stop at the same KKT point within their tolerances; docs/MULTI_UAV.md).
-  EXPECT_LT(relative(sca.objective, exact.objective), 1e-6)
-      << "sca " << sca.objective << ", direct " << exact.objective;
+  EXPECT_LT(relative(sca.metrics.objective, exact.objective), 1e-6)
+      << "sca " << sca.metrics.objective << ", direct " << exact.objective;
 }
 
 TEST(FleetSca, DesignFleetStageDispatchesScaAndAgreesWithDirect) {
   // Through design_fleet_stage, both methods from the fleet start family "straight"
   // (problems/model/fleet_paths.hpp: pushed apart where they meet the separation).
   const TwoUavCase c = two_uav_case("sum", 1);
-  FleetDesignOptions o;
+  Method o;
   o.design.starts = {"straight"};
   o.method = "sca";
-  const FleetStageDesign sca = design_fleet_stage(c.stage, o);
+  const StageDesign sca = design_with(c.stage, o);
   o.method = "direct";
-  const FleetStageDesign direct = design_fleet_stage(c.stage, o);
+  const StageDesign direct = design_with(c.stage, o);
   ASSERT_TRUE(sca.success) << sca.status;
   ASSERT_TRUE(direct.success) << direct.status;
   EXPECT_EQ(sca.method, "sca");
   EXPECT_EQ(sca.start, "straight");
-  EXPECT_TRUE(sca.feasible);
-  EXPECT_GE(sca.min_distance_m, c.stage.min_separation_m * (1.0 - 1e-9));
+  EXPECT_TRUE(sca.metrics.feasible);
+  EXPECT_GE(sca.metrics.min_distance_m, c.stage.min_separation_m * (1.0 - 1e-9));
   EXPECT_GT(sca.iterations, 1);
-  EXPECT_LT(relative(sca.objective, direct.objective), 1e-6)  // measured 4e-9
-      << "sca " << sca.objective << ", direct " << direct.objective;
+  EXPECT_LT(relative(sca.metrics.objective, direct.metrics.objective), 1e-6)  // measured 4e-9
+      << "sca " << sca.metrics.objective << ", direct " << direct.metrics.objective;
   o.method = "sca";
-  o.design.starts = {"straight", "loop"};
+  o.design.starts = {"straight", "spiral"};
   try {
-    design_fleet_stage(c.stage, o);
-    FAIL() << "accepted start family loop";
+    design_with(c.stage, o);
+    FAIL() << "accepted start family spiral";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("start family 'loop' is not one of: straight, user"),
+    EXPECT_NE(std::string(e.what()).find("'spiral' is not one of: straight,user,estimate,loop"),
               std::string::npos)
         << e.what();
   }
@@ -225,22 +225,22 @@ TEST(FleetSca, MovingUsersAndAnEarlierStageAgreeWithDirect) {
     for (int i = 0; i < s.n_waypoints; ++i) track.push_back({u.user[0] + dir * 8.0 * i, u.user[1]});
     s.user_tracks.push_back(track);
   }
-  FleetDesignOptions o;
+  Method o;
   o.design.starts = {"straight"};
   o.method = "sca";
-  const FleetStageDesign sca = design_fleet_stage(s, o);
+  const StageDesign sca = design_with(s, o);
   o.method = "direct";
-  const FleetStageDesign direct = design_fleet_stage(s, o);
+  const StageDesign direct = design_with(s, o);
   ASSERT_TRUE(sca.success) << sca.status;
   ASSERT_TRUE(direct.success) << direct.status;
-  EXPECT_TRUE(sca.feasible);
-  EXPECT_LT(relative(sca.objective, direct.objective), 1e-6)  // measured 4e-9
-      << "sca " << sca.objective << ", direct " << direct.objective;
+  EXPECT_TRUE(sca.metrics.feasible);
+  EXPECT_LT(relative(sca.metrics.objective, direct.metrics.objective), 1e-6)  // measured 4e-9
+      << "sca " << sca.metrics.objective << ", direct " << direct.metrics.objective;
   // The tracks matter: the same stage with fixed users has another optimum (measured 1.6e-3
   // relative apart).
   MultiUavStage fixed = s;
   fixed.user_tracks.clear();
-  EXPECT_GT(relative(design_fleet_stage(fixed, o).objective, direct.objective), 1e-4);
+  EXPECT_GT(relative(design_with(fixed, o).metrics.objective, direct.metrics.objective), 1e-4);
 }
 
 TEST(FleetSca, CrossingUavsOfAFleetScenarioKeepTheSeparation) {
@@ -259,18 +259,18 @@ TEST(FleetSca, CrossingUavsOfAFleetScenarioKeepTheSeparation) {
                       TargetParams{{450.0, 950.0}, {400.0, 900.0}}};
   sc.design.min_separation_m = 100.0;
   const MultiUavStage stage = first_fleet_stage(sc);
-  FleetDesignOptions o;
+  Method o;
   o.method = "sca";
-  const FleetStageDesign sca = design_fleet_stage(stage, o);
+  const StageDesign sca = design_with(stage, o);
   o.method = "direct";
-  const FleetStageDesign direct = design_fleet_stage(stage, o);
+  const StageDesign direct = design_with(stage, o);
   ASSERT_TRUE(sca.success) << sca.status;
   ASSERT_TRUE(direct.success) << direct.status;
-  EXPECT_TRUE(sca.feasible);
-  EXPECT_GE(sca.min_distance_m, stage.min_separation_m * (1.0 - 1e-9));
-  EXPECT_LT(sca.min_distance_m, stage.min_separation_m * (1.0 + 1e-3));  // it binds
-  EXPECT_LT(relative(sca.objective, direct.objective), 1e-6)
-      << "sca " << sca.objective << ", direct " << direct.objective;
+  EXPECT_TRUE(sca.metrics.feasible);
+  EXPECT_GE(sca.metrics.min_distance_m, stage.min_separation_m * (1.0 - 1e-9));
+  EXPECT_LT(sca.metrics.min_distance_m, stage.min_separation_m * (1.0 + 1e-3));  // it binds
+  EXPECT_LT(relative(sca.metrics.objective, direct.metrics.objective), 1e-6)
+      << "sca " << sca.metrics.objective << ", direct " << direct.metrics.objective;
 }
 
 TEST(FleetSca, LaterStageEvaluationIsTheSingleUavOne) {
@@ -415,31 +415,6 @@ TEST(FleetSca, BadStagesAreNamedErrors) {
 namespace isac {
 namespace {
 
-TEST(FleetSca, OneUavIsTheSingleUavScaForTheReferenceAndLogScalings) {
-  // The weighted objective with the other two scalings: the one SCA subproblem at U = 1 makes
-  // the single-UAV SCA's design to rounding (its subproblem differs from the single-UAV one only
-  // in the order of a few operations).
-  const Scenario sc = default_scenario();
-  const ModelConstants k = ModelConstants::from(sc);
-  for (const std::string scaling : {"reference", "log"}) {
-    SCOPED_TRACE(scaling);
-    StageSetup setup = first_stage_setup(sc);
-    setup.scaling = scaling;
-    const StageDesign single = make_stage_designer("sca")->design(k, setup);
-    ASSERT_TRUE(single.success) << single.status;
-    const MultiUavStage stage = fleet_stage_of(k, setup);
-    const FleetStageDesign fleet =
-        design_fleet_stage_sca(stage, {design_start_path(k, setup)}, DesignOptions{});
-    ASSERT_TRUE(fleet.success) << fleet.status;
-    EXPECT_LT(relative(fleet.objective, single.metrics.objective), 1e-6)
-        << fleet.objective << " vs " << single.metrics.objective;
-    for (int i = 0; i < setup.n_waypoints; ++i) {
-      EXPECT_NEAR(fleet.waypoints[0][i][0], single.waypoints[i][0], 1e-3) << i;
-      EXPECT_NEAR(fleet.waypoints[0][i][1], single.waypoints[i][1], 1e-3) << i;
-    }
-  }
-}
-
 TEST(FleetSca, TwoUavRateFloorAndCrbCapAreMetByTheDesign) {
   // From separated start paths that meet the bound, every SCA iterate is feasible for the exact
   // model, the bound included (the floor on the rate models is conservative; the exact cap is
@@ -457,9 +432,9 @@ TEST(FleetSca, TwoUavRateFloorAndCrbCapAreMetByTheDesign) {
     SCOPED_TRACE(stage.objective);
     const MultiUavStageMetrics m0 = evaluate_multi_uav_stage(stage, c.paths);
     ASSERT_TRUE(m0.feasible) << m0.max_relative_violation;
-    const FleetStageDesign d = design_fleet_stage_sca(stage, c.paths, DesignOptions{});
+    const StageDesign d = sca_from(stage, c.paths);
     ASSERT_TRUE(d.success) << d.status;
-    const MultiUavStageMetrics m = evaluate_multi_uav_stage(stage, d.waypoints);
+    const MultiUavStageMetrics m = evaluate_multi_uav_stage(stage, d.paths);
     EXPECT_TRUE(m.feasible) << m.max_relative_violation;
     EXPECT_TRUE(m.constraint_met) << m.constraint_violation;
     EXPECT_LT(m.objective, m0.objective);

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "isac/design/fleet_stage_design.hpp"
+#include "isac/design/stage_design.hpp"
 #include "isac/problems/model/fleet.hpp"
 #include "isac/problems/model/fleet_stage.hpp"
 #include "isac/problems/model/isac_model.hpp"
@@ -211,19 +211,20 @@ TEST(FleetScenarioStage, TheFilesDesign) {
     SCOPED_TRACE(name);
     const Scenario s = load_scenario(scenario_path(name), {});
     const MultiUavStage stage = first_fleet_stage(s);
-    const FleetStageDesign d = design_fleet_stage(stage, {});
+    const StageDesign d = make_stage_designer("direct")->design(stage);
     ASSERT_TRUE(d.success) << d.status;
-    EXPECT_TRUE(d.feasible);
-    EXPECT_GE(d.min_distance_m, s.design.min_separation_m * (1.0 - 1e-6));
+    EXPECT_TRUE(d.metrics.feasible);
+    EXPECT_GE(d.metrics.min_distance_m, s.design.min_separation_m * (1.0 - 1e-6));
     if (std::string(name) != "two-uav-mirror.toml") continue;
     const double lx = s.area.lx_m;
     for (int i = 0; i < stage.n_waypoints; ++i) {
-      const Vec2& w0 = d.waypoints[0][static_cast<std::size_t>(i)];
-      const Vec2& w1 = d.waypoints[1][static_cast<std::size_t>(i)];
+      const Vec2& w0 = d.paths[0][static_cast<std::size_t>(i)];
+      const Vec2& w1 = d.paths[1][static_cast<std::size_t>(i)];
       EXPECT_NEAR(w1[0], lx - w0[0], 1e-4) << "waypoint " << i + 1;
       EXPECT_NEAR(w1[1], w0[1], 1e-4) << "waypoint " << i + 1;
     }
-    EXPECT_NEAR(d.rate_avg_bps[0], d.rate_avg_bps[1], 1e-6 * d.rate_avg_bps[0]);
+    EXPECT_NEAR(d.metrics.rate_avg_bps[0], d.metrics.rate_avg_bps[1],
+                1e-6 * d.metrics.rate_avg_bps[0]);
   }
 }
 

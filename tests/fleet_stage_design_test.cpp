@@ -3,7 +3,7 @@
 // two-UAV scene gives a mirror-symmetric design whose separation binds and holds under the
 // exact model; a shared user; the worst-CRB objective against the sum; the fall-back on a
 // solver failure; named errors.
-#include "isac/design/fleet_stage_design.hpp"
+#include "isac/design/stage_design.hpp"
 
 #include <gtest/gtest.h>
 
@@ -16,10 +16,40 @@
 #include "isac/problems/model/fleet.hpp"
 #include "isac/problems/model/fleet_paths.hpp"
 #include "isac/problems/model/fleet_stage.hpp"
+#include "isac/problems/model/multi_uav_sca_problem.hpp"
 #include "isac/problems/model/stage.hpp"
+#include "isac/solvers/ipopt_solver.hpp"
 
 namespace isac {
 namespace {
+
+// The one stage designer, by method name (the fleet tests' former design_fleet_stage).
+struct Method {
+  std::string method = "direct";
+  DesignOptions design;
+};
+StageDesign design_with(const MultiUavStage& stage, const Method& m) {
+  return make_stage_designer(m.method, m.design)->design(stage);
+}
+
+// The SCA designer from given start paths; `trace`, when given, receives the SCA run of the
+// same subproblem with the designer's hints (every iterate's J and metrics).
+StageDesign sca_from(const MultiUavStage& stage, const std::vector<std::vector<Vec2>>& paths,
+                     ScaResult* trace = nullptr) {
+  MultiUavStage from = stage;
+  from.initial_paths = paths;
+  const StageDesign d = ScaDesigner(DesignOptions{}).design(from);
+  if (trace) {
+    const MultiUavScaProblem problem(stage, paths);
+    SolveHints hints;
+    hints.objective_scale = std::clamp(1.0 / problem.objective_magnitude(), 1e-4, 1e6);
+    hints.initial_barrier = 1e-3;
+    hints.zero_initial_multipliers = true;
+    const IpoptSolver solver(DesignOptions::default_solver_options());
+    *trace = ScaSolver(ScaOptions{}).solve(problem, solver, hints);
+  }
+  return d;
+}
 
 double relative(double a, double b) { return std::abs(a - b) / std::max(std::abs(b), 1e-300); }
 double distance(const Vec2& a, const Vec2& b) { return std::hypot(a[0] - b[0], a[1] - b[1]); }
@@ -62,27 +92,29 @@ MultiUavStage mirror_scene(const ModelConstants& k) {
   return stage;
 }
 
-void expect_exactly_feasible(const MultiUavStage& stage, const FleetStageDesign& d) {
-  const MultiUavStageMetrics m = evaluate_multi_uav_stage(stage, d.waypoints);
+void expect_exactly_feasible(const MultiUavStage& stage, const StageDesign& d) {
+  const MultiUavStageMetrics m = evaluate_multi_uav_stage(stage, d.paths);
   EXPECT_TRUE(m.feasible) << "violation " << m.max_relative_violation;
-  EXPECT_TRUE(d.feasible);
+  EXPECT_TRUE(d.metrics.feasible);
   for (std::size_t u = 0; u < stage.uavs.size(); ++u) {
     EXPECT_LE(m.max_speed_mps[u], stage.uavs[u].vmax_mps * (1.0 + kFeasibilityTolerance)) << u;
     EXPECT_LE(m.energy_j[u], stage.energy_budgets_j[u] * (1.0 + kFeasibilityTolerance)) << u;
-    EXPECT_EQ(m.energy_j[u], d.energy_j[u]) << u;
-    EXPECT_EQ(m.rate_avg_bps[u], d.rate_avg_bps[u]) << u;
+    EXPECT_EQ(m.energy_j[u], d.metrics.energy_j[u]) << u;
+    EXPECT_EQ(m.rate_avg_bps[u], d.metrics.rate_avg_bps[u]) << u;
   }
   if (stage.uavs.size() > 1 && stage.min_separation_m > 0.0) {
     EXPECT_GE(m.min_distance_m, stage.min_separation_m * (1.0 - kFeasibilityTolerance));
   }
-  EXPECT_EQ(m.objective, d.objective);
-  EXPECT_EQ(m.crb_m2, d.crb_m2);
+  EXPECT_EQ(m.objective, d.metrics.objective);
+  EXPECT_EQ(m.crb_m2, d.metrics.crb_m2);
 }
 
 TEST(FleetPaths, OneUavGetsTheSingleUavStartPaths) {
   const ModelConstants k = constants();
   const StageSetup s = second_stage(k);
   const MultiUavStage stage = fleet_stage_of(k, s);
+  // Every family of the single UAV (the one list, start_families()).
+  EXPECT_EQ(fleet_start_families(), start_families());
   for (const std::string& family : fleet_start_families()) {
     const FleetStartPaths p = fleet_start_paths(stage, family);
     ASSERT_EQ(p.paths.size(), 1u);
@@ -90,7 +122,7 @@ TEST(FleetPaths, OneUavGetsTheSingleUavStartPaths) {
     EXPECT_TRUE(p.separated);
     EXPECT_FALSE(p.pushed);
   }
-  EXPECT_THROW(fleet_start_paths(stage, "loop"), std::invalid_argument);
+  EXPECT_THROW(fleet_start_paths(stage, "spiral"), std::invalid_argument);
 }
 
 TEST(FleetPaths, PathsThatMeetArePushedApartWithinTheirLimits) {
@@ -121,56 +153,31 @@ TEST(FleetPaths, PathsThatMeetArePushedApartWithinTheirLimits) {
       << q.note;
 }
 
-TEST(FleetStageDesign, OneUavIsTheSingleUavDirectDesign) {
-  // Same NLP values (tests/multi_uav_stage_test.cpp: to 1e-9), same start paths, same solver
-  // options and hints: Ipopt takes the same steps, so the objectives agree to the rounding of
-  // the two graphs' evaluation order (measured: 0 on stage 1, 1.5e-16 relative on stage 2),
-  // far inside Ipopt's tolerance (1e-8 on the scaled problem). 1e-9 relative is asserted.
-  const ModelConstants k = constants();
-  for (const StageSetup& s : {first_stage_setup(default_scenario()), second_stage(k)}) {
-    const StageDesign single = make_stage_designer("direct")->design(k, s);
-    ASSERT_TRUE(single.success) << single.status;
-    const MultiUavStage stage = fleet_stage_of(k, s);
-    const FleetStageDesign fleet = design_fleet_stage(stage, {});
-    ASSERT_TRUE(fleet.success) << fleet.status;
-    EXPECT_EQ(fleet.method, "direct");
-    EXPECT_EQ(fleet.start, single.start);
-    EXPECT_LT(relative(fleet.objective, single.metrics.objective), 1e-9)
-        << fleet.objective << " vs " << single.metrics.objective;
-    EXPECT_LT(relative(fleet.crb_m2[0], single.metrics.crb_design_m2), 1e-6);
-    EXPECT_LT(relative(fleet.rate_avg_bps[0], single.metrics.rate_avg_bps), 1e-6);
-    EXPECT_TRUE(std::isinf(fleet.min_distance_m));
-    EXPECT_FALSE(fleet.fell_back);
-    EXPECT_GT(fleet.iterations, 0);
-    EXPECT_GT(fleet.solve_s, 0.0);
-    expect_exactly_feasible(stage, fleet);
-  }
-}
-
 TEST(FleetStageDesign, MirrorSymmetricSceneGivesAMirrorSymmetricDesignWithABindingSeparation) {
   const ModelConstants k = constants();
   const MultiUavStage stage = mirror_scene(k);
-  const FleetStageDesign d = design_fleet_stage(stage, {});
+  const StageDesign d = design_with(stage, {});
   ASSERT_TRUE(d.success) << d.status;
   expect_exactly_feasible(stage, d);
-  ASSERT_EQ(d.waypoints.size(), 2u);
+  ASSERT_EQ(d.paths.size(), 2u);
   for (int i = 0; i < stage.n_waypoints; ++i) {
-    const Vec2 m = mirrored(d.waypoints[0][i], k.lx);
-    EXPECT_NEAR(d.waypoints[1][i][0], m[0], 1e-4) << "waypoint " << i + 1;
-    EXPECT_NEAR(d.waypoints[1][i][1], m[1], 1e-4) << "waypoint " << i + 1;
+    const Vec2 m = mirrored(d.paths[0][i], k.lx);
+    EXPECT_NEAR(d.paths[1][i][0], m[0], 1e-4) << "waypoint " << i + 1;
+    EXPECT_NEAR(d.paths[1][i][1], m[1], 1e-4) << "waypoint " << i + 1;
   }
-  EXPECT_NEAR(d.rate_avg_bps[0], d.rate_avg_bps[1], 1e-6 * d.rate_avg_bps[0]);
-  EXPECT_NEAR(d.energy_j[0], d.energy_j[1], 1e-6 * d.energy_j[0]);
+  EXPECT_NEAR(d.metrics.rate_avg_bps[0], d.metrics.rate_avg_bps[1],
+              1e-6 * d.metrics.rate_avg_bps[0]);
+  EXPECT_NEAR(d.metrics.energy_j[0], d.metrics.energy_j[1], 1e-6 * d.metrics.energy_j[0]);
   // The separation binds (to Ipopt's tolerance) and holds under the exact model.
-  EXPECT_GE(d.min_distance_m, 200.0 * (1.0 - kFeasibilityTolerance));
-  EXPECT_LT(d.min_distance_m, 200.0 * (1.0 + 1e-4));
+  EXPECT_GE(d.metrics.min_distance_m, 200.0 * (1.0 - kFeasibilityTolerance));
+  EXPECT_LT(d.metrics.min_distance_m, 200.0 * (1.0 + 1e-4));
   // Without it the UAVs come closer: the constraint is what keeps them apart.
   MultiUavStage free = stage;
   free.min_separation_m = 0.0;
-  const FleetStageDesign f = design_fleet_stage(free, {});
+  const StageDesign f = design_with(free, {});
   ASSERT_TRUE(f.success) << f.status;
-  EXPECT_LT(f.min_distance_m, 190.0);
-  EXPECT_LT(f.objective, d.objective);
+  EXPECT_LT(f.metrics.min_distance_m, 190.0);
+  EXPECT_LT(f.metrics.objective, d.metrics.objective);
 }
 
 TEST(FleetStageDesign, ASharedUserGetsBothUavsAndTheSeparationHolds) {
@@ -183,18 +190,19 @@ TEST(FleetStageDesign, ASharedUserGetsBothUavsAndTheSeparationHolds) {
   stage.eta = 0.0;
   stage.n_waypoints = 15;
   stage.min_separation_m = 100.0;
-  const FleetStageDesign d = design_fleet_stage(stage, {});
+  const StageDesign d = design_with(stage, {});
   ASSERT_TRUE(d.success) << d.status;
   expect_exactly_feasible(stage, d);
-  EXPECT_GE(d.min_distance_m, 100.0 * (1.0 - kFeasibilityTolerance));
-  EXPECT_LT(d.min_distance_m, 100.0 * (1.0 + 1e-4));  // they would meet on the user otherwise
-  for (const std::vector<Vec2>& w : d.waypoints) {
+  EXPECT_GE(d.metrics.min_distance_m, 100.0 * (1.0 - kFeasibilityTolerance));
+  EXPECT_LT(d.metrics.min_distance_m,
+            100.0 * (1.0 + 1e-4));  // they would meet on the user otherwise
+  for (const std::vector<Vec2>& w : d.paths) {
     EXPECT_LT(distance(w.back(), user), 50.0 + 1.0);  // at the user, half the separation off
   }
   // The user receives the sum; J is minus the mean over the two UAVs, 1/B-scaled.
-  EXPECT_LT(
-      relative(d.objective, -(d.rate_avg_bps[0] + d.rate_avg_bps[1]) / (2.0 * k.bandwidth_hz)),
-      1e-12);
+  EXPECT_LT(relative(d.metrics.objective, -(d.metrics.rate_avg_bps[0] + d.metrics.rate_avg_bps[1]) /
+                                              (2.0 * k.bandwidth_hz)),
+            1e-12);
 }
 
 TEST(FleetStageDesign, AMovingUserIsFollowed) {
@@ -217,17 +225,18 @@ TEST(FleetStageDesign, AMovingUserIsFollowed) {
     stage.user_tracks[0].push_back(
         user_position_at(walker, stage.scene, waypoint_time_s(stage.scene, n)));
   }
-  const FleetStageDesign d = design_fleet_stage(stage, {});
+  const StageDesign d = design_with(stage, {});
   ASSERT_TRUE(d.success) << d.status;
   expect_exactly_feasible(stage, d);
   for (int i = 4; i < stage.n_waypoints; ++i) {  // caught up after a few slots
-    EXPECT_LT(distance(d.waypoints[0][i], stage.user_tracks[0][i]), 1.0) << "slot " << i + 1;
+    EXPECT_LT(distance(d.paths[0][i], stage.user_tracks[0][i]), 1.0) << "slot " << i + 1;
   }
   MultiUavStage standing = stage;
   standing.user_tracks.clear();
-  const FleetStageDesign s = design_fleet_stage(standing, {});
+  const StageDesign s = design_with(standing, {});
   ASSERT_TRUE(s.success) << s.status;
-  EXPECT_GT(d.rate_avg_bps[0], 1.01 * evaluate_multi_uav_stage(stage, s.waypoints).rate_avg_bps[0]);
+  EXPECT_GT(d.metrics.rate_avg_bps[0],
+            1.01 * evaluate_multi_uav_stage(stage, s.paths).rate_avg_bps[0]);
 }
 
 TEST(FleetStageDesign, WorstCrbDesignLowersTheLargestCrb) {
@@ -249,7 +258,7 @@ TEST(FleetStageDesign, WorstCrbDesignLowersTheLargestCrb) {
   sum.min_separation_m = 50.0;
   MultiUavStage worst = sum;
   worst.target_objective = "worst";
-  const FleetStageDesign ds = design_fleet_stage(sum, {}), dw = design_fleet_stage(worst, {});
+  const StageDesign ds = design_with(sum, {}), dw = design_with(worst, {});
   ASSERT_TRUE(ds.success) << ds.status;
   ASSERT_TRUE(dw.success) << dw.status;
   expect_exactly_feasible(sum, ds);
@@ -257,10 +266,10 @@ TEST(FleetStageDesign, WorstCrbDesignLowersTheLargestCrb) {
   const auto largest = [](const std::vector<double>& v) {
     return *std::max_element(v.begin(), v.end());
   };
-  EXPECT_LT(largest(dw.crb_m2), largest(ds.crb_m2));
+  EXPECT_LT(largest(dw.metrics.crb_m2), largest(ds.metrics.crb_m2));
   // And each design is the better one under its own objective.
-  EXPECT_LE(dw.objective, evaluate_multi_uav_stage(worst, ds.waypoints).objective);
-  EXPECT_LE(ds.objective, evaluate_multi_uav_stage(sum, dw.waypoints).objective);
+  EXPECT_LE(dw.metrics.objective, evaluate_multi_uav_stage(worst, ds.paths).objective);
+  EXPECT_LE(ds.metrics.objective, evaluate_multi_uav_stage(sum, dw.paths).objective);
 }
 
 TEST(FleetStageDesign, ASolverFailureFallsBackToTheBestFeasiblePointMet) {
@@ -271,15 +280,15 @@ TEST(FleetStageDesign, ASolverFailureFallsBackToTheBestFeasiblePointMet) {
   const MultiUavStage stage = mirror_scene(k);
   int fell_back = 0;
   for (int iterations : {1, 2, 3, 4, 5, 6, 7, 8}) {
-    FleetDesignOptions o;
+    Method o;
     o.design.solver_options["max_iterations"] = iterations;
-    const FleetStageDesign d = design_fleet_stage(stage, o);
+    const StageDesign d = design_with(stage, o);
     EXPECT_FALSE(d.success) << d.status;
     EXPECT_NE(d.status.find("Maximum_Iterations_Exceeded"), std::string::npos) << d.status;
     expect_exactly_feasible(stage, d);
     if (d.fell_back) {  // the kept point is the start path of its family
       ++fell_back;
-      EXPECT_EQ(d.waypoints, fleet_start_paths(stage, d.start).paths);
+      EXPECT_EQ(d.paths, fleet_start_paths(stage, d.start).paths);
       EXPECT_NE(d.status.find("(kept the start path)"), std::string::npos) << d.status;
     }
   }
@@ -289,25 +298,25 @@ TEST(FleetStageDesign, ASolverFailureFallsBackToTheBestFeasiblePointMet) {
 TEST(FleetStageDesign, UnknownMethodsStartsAndBadStagesAreNamedErrors) {
   const ModelConstants k = constants();
   const MultiUavStage stage = mirror_scene(k);
-  const auto message = [&](const FleetDesignOptions& o, const MultiUavStage& s) {
+  const auto message = [&](const Method& o, const MultiUavStage& s) {
     try {
-      design_fleet_stage(s, o);
+      design_with(s, o);
     } catch (const std::invalid_argument& e) {
       return std::string(e.what());
     }
     return std::string("no error");
   };
-  // (Method sca is the fleet SCA's, tested by tests/fleet_sca_test.cpp once it is wired in;
-  // before that it is a named error starting "method sca: ".)
-  EXPECT_EQ(fleet_design_methods(), (std::vector<std::string>{"direct", "sca"}));
-  FleetDesignOptions o;
+  // A fleet takes every method of the one designer.
+  EXPECT_EQ(stage_designer_names().front(), "sca");
+  Method o;
   o.method = "gradient";
-  EXPECT_NE(message(o, stage).find("method 'gradient' is not one of: direct, sca"),
-            std::string::npos)
+  EXPECT_NE(
+      message(o, stage).find("unknown design method 'gradient'; valid: sca,direct,sca+direct"),
+      std::string::npos)
       << message(o, stage);
   o.method = "direct";
-  o.design.starts = {"straight", "loop"};
-  EXPECT_NE(message(o, stage).find("start family 'loop' is not one of: straight, user"),
+  o.design.starts = {"straight", "spiral"};
+  EXPECT_NE(message(o, stage).find("'spiral' is not one of: straight,user,estimate,loop"),
             std::string::npos)
       << message(o, stage);
   MultiUavStage bad = stage;

@@ -63,7 +63,7 @@ void expect_consistent_mission(const Scenario& sc, const MissionResult& r) {
     const std::vector<Vec2> path(first, first + s.waypoints);
     const Vec2 start = m == 0 ? sc.uav.base : r.waypoints[offsets[m] - 1];
     if (r.approach != "straight") {
-      EXPECT_EQ(s.design.waypoints, path) << "stage " << m + 1;
+      EXPECT_EQ(s.design.waypoints(), path) << "stage " << m + 1;
     }
     EXPECT_NEAR(path_energy_j(k, start, path, s.hover_points), s.energy_j, 1e-9 * s.energy_j)
         << "stage " << m + 1;

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "isac/problems/model/fleet_stage.hpp"
 #include "isac/design/stage_design.hpp"
 #include "isac/estimation/mission.hpp"
 #include "isac/problems/model/isac_model.hpp"
@@ -30,21 +31,21 @@ StageSetup weighted(StageSetup s, double eta) {
 }
 
 StageMetrics exact(const StageSetup& setup, const StageDesign& d) {
-  return evaluate_stage(constants(), setup, stage_data(constants(), setup), d.waypoints);
+  return evaluate_stage(constants(), setup, stage_data(constants(), setup), d.waypoints());
 }
 
 // Stage 1 (35 kJ): comm-only 6.62 Mbit/s, sensing-only 6.536 Mbit/s (METHODS.md).
 TEST(RateFloorFraction, StageOneMeetsTheFractionOfItsCommOnlyRate) {
   const auto designer = make_stage_designer("direct");
   StageSetup setup = first_stage_setup(default_scenario());
-  const StageDesign comm = designer->design(constants(), weighted(setup, 0.0));
-  const StageDesign sensing = designer->design(constants(), weighted(setup, 1.0));
+  const StageDesign comm = designer->design(fleet_stage_of(constants(), weighted(setup, 0.0)));
+  const StageDesign sensing = designer->design(fleet_stage_of(constants(), weighted(setup, 1.0)));
   const double comm_rate = exact(weighted(setup, 0.0), comm).rate_avg_bps;
   setup.objective = "rate-floor";
   setup.rate_floor_bps = 1e12;  // ignored when the fraction is set
   for (const double f : {0.995, 1.0}) {
     setup.rate_floor_fraction = f;
-    const StageDesign d = designer->design(constants(), setup);
+    const StageDesign d = designer->design(fleet_stage_of(constants(), setup));
     SCOPED_TRACE(d.status);
     EXPECT_TRUE(d.success);
     EXPECT_FALSE(d.infeasible);
@@ -58,12 +59,12 @@ TEST(RateFloorFraction, StageOneMeetsTheFractionOfItsCommOnlyRate) {
   }
   // 0.95 x 6.62 Mbit/s lies below the sensing-only rate: the sensing-only design.
   setup.rate_floor_fraction = 0.95;
-  const StageDesign low = designer->design(constants(), setup);
-  EXPECT_NEAR(low.metrics.crb_design_m2, sensing.metrics.crb_design_m2,
-              1e-3 * sensing.metrics.crb_design_m2);
+  const StageDesign low = designer->design(fleet_stage_of(constants(), setup));
+  EXPECT_NEAR(low.metrics.sensing_m2, sensing.metrics.sensing_m2,
+              1e-3 * sensing.metrics.sensing_m2);
   // Out of range.
   setup.rate_floor_fraction = 1.5;
-  EXPECT_THROW(designer->design(constants(), setup), std::invalid_argument);
+  EXPECT_THROW(designer->design(fleet_stage_of(constants(), setup)), std::invalid_argument);
 }
 
 // Every stage's running mean rate is at least f times that of the stage's comm-only design
@@ -90,9 +91,9 @@ TEST(RateFloorFraction, EveryStageOfAMissionCanMeetIt) {
     const std::vector<Vec2> so_far(r.waypoints.begin(),
                                    r.waypoints.begin() + static_cast<std::ptrdiff_t>(flown));
     const StageSetup comm_setup = weighted(setups[i], 0.0);
-    const StageDesign comm = designer->design(k, comm_setup);
+    const StageDesign comm = designer->design(fleet_stage_of(k, comm_setup));
     const double comm_rate =
-        evaluate_stage(k, comm_setup, stage_data(k, comm_setup), comm.waypoints).rate_avg_bps;
+        evaluate_stage(k, comm_setup, stage_data(k, comm_setup), comm.waypoints()).rate_avg_bps;
     EXPECT_GE(rate_sum_bps(k, so_far) / static_cast<double>(flown),
               0.95 * comm_rate * (1.0 - kFeasibilityTolerance));
   }

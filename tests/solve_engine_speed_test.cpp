@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "isac/problems/model/fleet_stage.hpp"
 #include "isac/design/stage_design.hpp"
 #include "isac/design/stage_nlp_cache.hpp"
 #include "isac/estimation/mission.hpp"
@@ -33,8 +34,8 @@ StageSetup stage(int n, double eta) {
 
 void expect_exactly_feasible(const ModelConstants& k, const StageSetup& setup, const StageDesign& d,
                              const std::string& what) {
-  ASSERT_EQ(static_cast<int>(d.waypoints.size()), setup.n_waypoints) << what;
-  const StageMetrics m = evaluate_stage(k, setup, stage_data(k, setup), d.waypoints);
+  ASSERT_EQ(static_cast<int>(d.waypoints().size()), setup.n_waypoints) << what;
+  const StageMetrics m = evaluate_stage(k, setup, stage_data(k, setup), d.waypoints());
   EXPECT_TRUE(d.success) << what << ": " << d.status;
   EXPECT_FALSE(d.fell_back) << what;
   EXPECT_EQ(d.status.find("Iteration_Limit"), std::string::npos) << what << ": " << d.status;
@@ -93,8 +94,8 @@ TEST(LdlKkt, StageDesignsMatchMumps) {
       DesignOptions ldl, mumps;
       ldl.solver_options["linear_solver"] = std::string("ldl");
       mumps.solver_options["linear_solver"] = std::string("mumps");
-      const StageDesign a = make_stage_designer(method, ldl)->design(k, setup);
-      const StageDesign b = make_stage_designer(method, mumps)->design(k, setup);
+      const StageDesign a = make_stage_designer(method, ldl)->design(fleet_stage_of(k, setup));
+      const StageDesign b = make_stage_designer(method, mumps)->design(fleet_stage_of(k, setup));
       const std::string what = method + " eta " + std::to_string(eta);
       expect_exactly_feasible(k, setup, a, what + " (ldl)");
       expect_exactly_feasible(k, setup, b, what + " (mumps)");
@@ -120,8 +121,8 @@ TEST(DirectNlpReuse, SameDesignsAndOneBuildPerShape) {
   later.earlier_hover_points = {{400.0, 380.0}};
   const int builds0 = direct_stage_nlp_builds();
   for (const StageSetup& setup : {first, later, first}) {
-    const StageDesign a = reuse->design(k, setup);
-    const StageDesign b = plain->design(k, setup);
+    const StageDesign a = reuse->design(fleet_stage_of(k, setup));
+    const StageDesign b = plain->design(fleet_stage_of(k, setup));
     expect_exactly_feasible(k, setup, a, "reused");
     expect_exactly_feasible(k, setup, b, "fresh");
     EXPECT_NEAR(a.metrics.objective, b.metrics.objective, 1e-9 * std::abs(b.metrics.objective));
@@ -130,7 +131,7 @@ TEST(DirectNlpReuse, SameDesignsAndOneBuildPerShape) {
   StageSetup shorter = first;
   shorter.n_waypoints = 20;
   const int builds1 = direct_stage_nlp_builds();
-  expect_exactly_feasible(k, shorter, reuse->design(k, shorter), "N = 20");
+  expect_exactly_feasible(k, shorter, reuse->design(fleet_stage_of(k, shorter)), "N = 20");
   EXPECT_EQ(direct_stage_nlp_builds() - builds1, 1);
 }
 
@@ -144,10 +145,10 @@ void expect_same_design(const StageDesign& a, const StageDesign& b, const std::s
   EXPECT_EQ(a.objective_history, b.objective_history) << what;
   EXPECT_EQ(a.crb_history, b.crb_history) << what;
   EXPECT_EQ(a.rate_history, b.rate_history) << what;
-  ASSERT_EQ(a.waypoints.size(), b.waypoints.size()) << what;
-  for (std::size_t i = 0; i < a.waypoints.size(); ++i) {
-    EXPECT_EQ(a.waypoints[i][0], b.waypoints[i][0]) << what << ", waypoint " << i;
-    EXPECT_EQ(a.waypoints[i][1], b.waypoints[i][1]) << what << ", waypoint " << i;
+  ASSERT_EQ(a.waypoints().size(), b.waypoints().size()) << what;
+  for (std::size_t i = 0; i < a.waypoints().size(); ++i) {
+    EXPECT_EQ(a.waypoints()[i][0], b.waypoints()[i][0]) << what << ", waypoint " << i;
+    EXPECT_EQ(a.waypoints()[i][1], b.waypoints()[i][1]) << what << ", waypoint " << i;
   }
 }
 
@@ -193,8 +194,8 @@ TEST(ScaSubproblemReuse, BitwiseSameDesignsAndOneBuildPerShape) {
   const int before_first = sca_stage_problem_builds();
   bool floor_constrained = false, cap_constrained = false;
   for (const auto& [what, setup] : stages) {
-    const StageDesign b = plain->design(k, setup);
-    const StageDesign a = reuse->design(k, setup);
+    const StageDesign b = plain->design(fleet_stage_of(k, setup));
+    const StageDesign a = reuse->design(fleet_stage_of(k, setup));
     expect_exactly_feasible(k, setup, a, what);
     EXPECT_FALSE(a.infeasible) << what << ": " << a.status;
     expect_same_design(a, b, what);
@@ -210,8 +211,8 @@ TEST(ScaSubproblemReuse, BitwiseSameDesignsAndOneBuildPerShape) {
   // Second pass, reuse only: every shape is cached now, and the designs are the same again.
   const int before_second = sca_stage_problem_builds();
   for (const auto& [what, setup] : stages) {
-    const StageDesign a = reuse->design(k, setup);
-    const StageDesign again = reuse->design(k, setup);
+    const StageDesign a = reuse->design(fleet_stage_of(k, setup));
+    const StageDesign again = reuse->design(fleet_stage_of(k, setup));
     expect_same_design(a, again, what + " (second pass)");
   }
   EXPECT_EQ(sca_stage_problem_builds() - before_second, 0);

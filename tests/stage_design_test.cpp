@@ -3,6 +3,7 @@
 // ends of the trade-off (eta = 0 flies to the user, eta = 1 spreads the hovering points around
 // the target estimate), a late short stage with a budget near the least energy, and the
 // "reference" objective scaling (clarification 3).
+#include "isac/problems/model/fleet_stage.hpp"
 #include "isac/design/stage_design.hpp"
 
 #include <gtest/gtest.h>
@@ -58,8 +59,8 @@ std::vector<Vec2> hovering_points(const ModelConstants& k, const std::vector<Vec
 
 void expect_feasible(const ModelConstants& k, const StageSetup& setup, const StageDesign& d,
                      const std::string& what) {
-  ASSERT_EQ(static_cast<int>(d.waypoints.size()), setup.n_waypoints) << what;
-  const StageMetrics m = evaluate_stage(k, setup, stage_data(k, setup), d.waypoints);
+  ASSERT_EQ(static_cast<int>(d.waypoints().size()), setup.n_waypoints) << what;
+  const StageMetrics m = evaluate_stage(k, setup, stage_data(k, setup), d.waypoints());
   EXPECT_TRUE(m.feasible) << what << ": violation " << m.max_relative_violation;
   // Ipopt may end a hair outside its constraint (constr_viol_tol, bound_relax_factor): the
   // mission keeps kEnergyMarginJ back from every stage budget for exactly this.
@@ -88,7 +89,7 @@ TEST_P(TradeoffDesign, BothMethodsFeasibleAndDirectPolishesSca) {
   StageSetup setup = first_stage(25, eta);
   const std::string what = "eta " + std::to_string(eta);
 
-  const StageDesign sca = make_stage_designer("sca")->design(k, setup);
+  const StageDesign sca = make_stage_designer("sca")->design(fleet_stage_of(k, setup));
   EXPECT_TRUE(sca.success) << what << ": " << sca.status;
   EXPECT_EQ(sca.method, "sca");
   EXPECT_GT(sca.iterations, 0);
@@ -99,15 +100,15 @@ TEST_P(TradeoffDesign, BothMethodsFeasibleAndDirectPolishesSca) {
   // A real improvement over the straight start.
   EXPECT_LT(sca.objective_history.back(), sca.objective_history.front()) << what;
 
-  const StageDesign direct = make_stage_designer("direct")->design(k, setup);
+  const StageDesign direct = make_stage_designer("direct")->design(fleet_stage_of(k, setup));
   EXPECT_TRUE(direct.success) << what << ": " << direct.status;
   EXPECT_FALSE(direct.fell_back) << what;
   expect_feasible(k, setup, direct, what + ", direct");
   EXPECT_LT(direct.metrics.objective, direct.objective_history.front()) << what;
 
   // Direct started from the SCA solution ends no worse than SCA.
-  setup.initial_waypoints = sca.waypoints;
-  const StageDesign polished = make_stage_designer("direct")->design(k, setup);
+  setup.initial_waypoints = sca.waypoints();
+  const StageDesign polished = make_stage_designer("direct")->design(fleet_stage_of(k, setup));
   EXPECT_TRUE(polished.success) << what << ": " << polished.status;
   expect_feasible(k, setup, polished, what + ", direct from sca");
   const double j_sca = sca.metrics.objective;
@@ -125,17 +126,17 @@ TEST(StageDesign, CommunicationOnlyHeadsForTheUser) {
   const StageSetup setup = first_stage(25, 0.0);
   const std::vector<Vec2> straight = initial_stage_path(k, setup);
   for (const std::string method : {"sca", "direct"}) {
-    const StageDesign d = make_stage_designer(method)->design(k, setup);
+    const StageDesign d = make_stage_designer(method)->design(fleet_stage_of(k, setup));
     EXPECT_TRUE(d.success) << method << ": " << d.status;
     expect_feasible(k, setup, d, method);
     const double start = distance(setup.start, k.user);
-    const double end = distance(d.waypoints.back(), k.user);
+    const double end = distance(d.waypoints().back(), k.user);
     // 25 waypoints at up to 45 m each cover 1125 m of the 1628 m to the user.
     EXPECT_LT(end, 0.4 * start) << method;
-    EXPECT_LT(mean_distance(d.waypoints, k.user), mean_distance(straight, k.user)) << method;
+    EXPECT_LT(mean_distance(d.waypoints(), k.user), mean_distance(straight, k.user)) << method;
     // Distance to the user never increases along the path (it flies straight at it).
-    for (std::size_t i = 1; i < d.waypoints.size(); ++i) {
-      EXPECT_LE(distance(d.waypoints[i], k.user), distance(d.waypoints[i - 1], k.user) + 1e-6)
+    for (std::size_t i = 1; i < d.waypoints().size(); ++i) {
+      EXPECT_LE(distance(d.waypoints()[i], k.user), distance(d.waypoints()[i - 1], k.user) + 1e-6)
           << method << ", waypoint " << i + 1;
     }
   }
@@ -164,14 +165,14 @@ TEST(StageDesign, SensingOnlySpreadsTheHoveringPointsAroundTheEstimate) {
   const double straight_span =
       angular_span_deg(hovering_points(k, straight), setup.target_estimate);
   for (const std::string method : {"sca", "direct"}) {
-    const StageDesign d = make_stage_designer(method)->design(k, setup);
+    const StageDesign d = make_stage_designer(method)->design(fleet_stage_of(k, setup));
     EXPECT_TRUE(d.success) << method << ": " << d.status;
     expect_feasible(k, setup, d, method);
-    const double span = angular_span_deg(hovering_points(k, d.waypoints), setup.target_estimate);
+    const double span = angular_span_deg(hovering_points(k, d.waypoints()), setup.target_estimate);
     EXPECT_GT(span, 90.0) << method << " (straight path: " << straight_span << " degrees)";
     EXPECT_GT(span, straight_span) << method;
     // Much better localisation than the straight path.
-    EXPECT_LT(d.metrics.crb_design_m2, 0.5 * d.crb_history.front()) << method;
+    EXPECT_LT(d.metrics.sensing_m2, 0.5 * d.crb_history.front()) << method;
   }
 }
 
@@ -203,7 +204,7 @@ TEST(StageDesign, LateShortStageNearTheLeastEnergyStaysFeasible) {
     EXPECT_TRUE(m0.feasible) << what << ": energy " << m0.energy_j << " of "
                              << setup.energy_budget_j;
     for (const std::string method : {"sca", "direct"}) {
-      const StageDesign d = make_stage_designer(method)->design(k, setup);
+      const StageDesign d = make_stage_designer(method)->design(fleet_stage_of(k, setup));
       expect_feasible(k, setup, d, what + ", " + method);
       EXPECT_LE(d.metrics.objective, m0.objective + 1e-9 * std::abs(m0.objective))
           << what << ", " << method << ": " << d.status;
@@ -241,7 +242,7 @@ TEST(StageDesign, ReferenceScalingWorksForBothMethods) {
   EXPECT_NEAR(data.weights.rate * m0.rate_avg_bps, 0.5, 1e-12);
   EXPECT_NEAR(m0.objective, 0.0, 1e-12);
   for (const std::string method : {"sca", "direct"}) {
-    const StageDesign d = make_stage_designer(method)->design(k, setup);
+    const StageDesign d = make_stage_designer(method)->design(fleet_stage_of(k, setup));
     EXPECT_TRUE(d.success) << method << ": " << d.status;
     expect_feasible(k, setup, d, method);
     EXPECT_LT(d.metrics.objective, -0.1) << method;
@@ -253,10 +254,10 @@ TEST(StageDesign, UnknownMethodAndBadSetupAreRejected) {
   EXPECT_THROW(make_stage_designer("newton"), std::invalid_argument);
   const ModelConstants k = default_constants();
   StageSetup setup = first_stage(0, 0.5);
-  EXPECT_THROW(make_stage_designer("sca")->design(k, setup), std::invalid_argument);
+  EXPECT_THROW(make_stage_designer("sca")->design(fleet_stage_of(k, setup)), std::invalid_argument);
   setup = first_stage(5, 0.5);
   setup.initial_waypoints = {{100.0, 100.0}};
-  EXPECT_THROW(make_stage_designer("direct")->design(k, setup), std::invalid_argument);
+  EXPECT_THROW(make_stage_designer("direct")->design(fleet_stage_of(k, setup)), std::invalid_argument);
 }
 
 }  // namespace

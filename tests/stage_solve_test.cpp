@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "isac/problems/model/fleet_stage.hpp"
 #include "isac/design/stage_design.hpp"
 #include "isac/estimation/mission.hpp"
 #include "isac/problems/model/isac_model.hpp"
@@ -107,14 +108,14 @@ TEST(StageSolveSample, LateTightStagesSolveWithEveryMethod) {
   for (const std::string& method : stage_designer_names()) {
     const auto designer = make_stage_designer(method);
     for (std::size_t i = 0; i < setups.size(); ++i) {
-      const StageDesign d = designer->design(k, setups[i]);
+      const StageDesign d = designer->design(fleet_stage_of(k, setups[i]));
       const std::string what =
           method + " case " + std::to_string(i) + " (N = " + std::to_string(setups[i].n_waypoints) +
           ", E_m = " + std::to_string(setups[i].energy_budget_j) + " J): " + d.status;
       EXPECT_TRUE(d.success) << what;
       EXPECT_FALSE(d.fell_back) << what;
       EXPECT_FALSE(contains(d.status, "Iteration_Limit")) << what;
-      const StageMetrics m = evaluate_stage(k, setups[i], stage_data(k, setups[i]), d.waypoints);
+      const StageMetrics m = evaluate_stage(k, setups[i], stage_data(k, setups[i]), d.waypoints());
       EXPECT_TRUE(m.feasible) << what << ", violation " << m.max_relative_violation;
       EXPECT_LE(m.energy_j, setups[i].energy_budget_j * (1 + kFeasibilityTolerance)) << what;
     }
@@ -133,13 +134,13 @@ TEST(StageSetupsOf, ReplaysTheMissionsOwnStageProblems) {
     EXPECT_EQ(setups[m].energy_budget_j, r.stages[m].energy_budget_j);
     EXPECT_EQ(setups[m].earlier_waypoints.size(), offset);
     // Designs are deterministic: the replay gives the flown path bit for bit.
-    const StageDesign d = designer->design(k, setups[m]);
-    ASSERT_EQ(static_cast<int>(d.waypoints.size()), r.stages[m].waypoints);
-    for (std::size_t i = 0; i < d.waypoints.size(); ++i) {
-      EXPECT_EQ(d.waypoints[i][0], r.waypoints[offset + i][0]);
-      EXPECT_EQ(d.waypoints[i][1], r.waypoints[offset + i][1]);
+    const StageDesign d = designer->design(fleet_stage_of(k, setups[m]));
+    ASSERT_EQ(static_cast<int>(d.waypoints().size()), r.stages[m].waypoints);
+    for (std::size_t i = 0; i < d.waypoints().size(); ++i) {
+      EXPECT_EQ(d.waypoints()[i][0], r.waypoints[offset + i][0]);
+      EXPECT_EQ(d.waypoints()[i][1], r.waypoints[offset + i][1]);
     }
-    offset += d.waypoints.size();
+    offset += d.waypoints().size();
   }
   EXPECT_TRUE(stage_setups_of(sc, fly("sca", 1, 35000.0, "straight")).empty());
 }
@@ -175,8 +176,8 @@ TEST(WarmStart, ScaWithWarmStartsReachesTheSameDesignInFewerInnerIterations) {
   const StageSetup setup = first_stage_setup(sc);
   DesignOptions cold;
   cold.sca.warm_start = false;
-  const StageDesign a = make_stage_designer("sca", cold)->design(k, setup);
-  const StageDesign b = make_stage_designer("sca")->design(k, setup);
+  const StageDesign a = make_stage_designer("sca", cold)->design(fleet_stage_of(k, setup));
+  const StageDesign b = make_stage_designer("sca")->design(fleet_stage_of(k, setup));
   ASSERT_TRUE(a.success && b.success) << a.status << " / " << b.status;
   EXPECT_NEAR(b.metrics.objective, a.metrics.objective, 1e-4 * std::abs(a.metrics.objective));
   EXPECT_LT(b.inner_iterations, a.inner_iterations);
@@ -230,10 +231,10 @@ TEST(Multistart, KeepsTheBestStartAndNamesEveryOutcome) {
   several.starts = {"straight", "user", "loop"};
   DesignOptions one;
   one.starts = {"straight"};
-  const StageDesign single = make_stage_designer("direct", one)->design(k, setup);
+  const StageDesign single = make_stage_designer("direct", one)->design(fleet_stage_of(k, setup));
   const auto multi = make_stage_designer("direct", several);
   EXPECT_EQ(multi->name(), "direct[straight,user,loop]");
-  const StageDesign best = multi->design(k, setup);
+  const StageDesign best = multi->design(fleet_stage_of(k, setup));
   ASSERT_TRUE(best.success) << best.status;
   EXPECT_LE(best.metrics.objective, single.metrics.objective);
   for (const char* f : {"straight: ", "user: ", "loop: "}) EXPECT_TRUE(contains(best.status, f));

@@ -214,13 +214,16 @@ MultiUavStageMetrics evaluate_multi_uav_stage(const MultiUavStage& s,
   for (std::size_t u = 0; u < n_uav; ++u) {
     const UavConstants& uav = s.uavs[u];
     const std::vector<Vec2>& w = paths[u];
-    double rate_sum = s.earlier_rate_sums_bps.empty() ? 0.0 : s.earlier_rate_sums_bps[u];
+    // The earlier stages' sum plus this stage's (in this order: rate_sum_bps's).
+    double stage_sum = 0.0;
     for (int i = 0; i < s.n_waypoints; ++i) {
       UavConstants served = uav;
       served.user = user_at(s, u, i);
-      rate_sum += rate_bps(k, served, w[i][0], w[i][1]);
+      stage_sum += rate_bps(k, served, w[i][0], w[i][1]);
     }
-    m.rate_avg_bps.push_back(rate_sum / static_cast<double>(s.earlier_waypoints + s.n_waypoints));
+    const double earlier = s.earlier_rate_sums_bps.empty() ? 0.0 : s.earlier_rate_sums_bps[u];
+    m.rate_avg_bps.push_back((earlier + stage_sum) /
+                             static_cast<double>(s.earlier_waypoints + s.n_waypoints));
     m.energy_j.push_back(path_energy_j(k, uav, s.starts[u], w, static_cast<int>(hovers.size())));
     worst = std::max(worst, m.energy_j.back() / s.energy_budgets_j[u] - 1.0);
     double vmax = 0.0;
