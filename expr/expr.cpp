@@ -6,58 +6,14 @@
 #include <cmath>
 #include <mutex>
 #include <ostream>
+#include <stdexcept>
+#include <string>
 #include <unordered_map>
 
 namespace isac::expr {
 
-const char* op_name(Op op) {
-  switch (op) {
-    case Op::constant:
-      return "constant";
-    case Op::variable:
-      return "variable";
-    case Op::parameter:
-      return "parameter";
-    case Op::add:
-      return "add";
-    case Op::sub:
-      return "sub";
-    case Op::mul:
-      return "mul";
-    case Op::div:
-      return "div";
-    case Op::neg:
-      return "neg";
-    case Op::pow:
-      return "pow";
-    case Op::square:
-      return "square";
-    case Op::sqrt:
-      return "sqrt";
-    case Op::exp:
-      return "exp";
-    case Op::log:
-      return "log";
-    case Op::log2:
-      return "log2";
-    case Op::sin:
-      return "sin";
-    case Op::cos:
-      return "cos";
-    case Op::tanh:
-      return "tanh";
-    case Op::abs:
-      return "abs";
-    case Op::sign:
-      return "sign";
-    case Op::output:
-      return "output";
-    case Op::muladd:
-      return "muladd";
-    case Op::dot2:
-      return "dot2";
-  }
-  return "?";
+void throw_wrong_op(Op op, const char* what) {
+  throw std::invalid_argument(std::string(what) + ", not '" + op_name(op) + "'");
 }
 
 namespace {
@@ -275,9 +231,24 @@ bool simplify(Op op, const Expr& a, const Expr& b, Expr& out) {
     case Op::abs:
       if (a.op() == Op::abs || a.op() == Op::square) return out = a, true;
       return false;
-    default:
+    case Op::square:  // no identities
+    case Op::exp:
+    case Op::log:
+    case Op::log2:
+    case Op::sin:
+    case Op::cos:
+    case Op::tanh:
+    case Op::sign:
+      return false;
+    case Op::constant:  // not operations: Expr::make refuses them
+    case Op::variable:
+    case Op::parameter:
+    case Op::output:
+    case Op::muladd:
+    case Op::dot2:
       return false;
   }
+  return false;
 }
 
 }  // namespace
@@ -346,6 +317,11 @@ Expr Expr::arg(int i) const {
 }
 
 Expr Expr::make(Op op, const Expr& a, const Expr& b) {
+  if (op_info(op).kind != OpKind::operation) {
+    throw_wrong_op(op,
+                   "Expr::make takes an operation (a leaf is Expr(value), Expr::variable or "
+                   "Expr::parameter; fused instructions are made by Function)");
+  }
   const int arity = op_arity(op);
   Expr out;
   if (simplify(op, a, b, out)) return out;
