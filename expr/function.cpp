@@ -395,11 +395,40 @@ std::vector<std::vector<double>> Function::operator()(
   return result;
 }
 
+namespace {
+
+// An arithmetic instruction's right-hand side over work slots, by the op's notation: w1 + w2,
+// -w1, sqrt(w1), muladd(w1, w2, w3).
+void print_arithmetic(std::ostream& os, const OpInfo& info, const Instruction& ins) {
+  const int operands[] = {ins.a, ins.b, ins.c, ins.d};
+  switch (info.notation) {
+    case Notation::infix:
+    case Notation::infix_left:
+    case Notation::infix_right:
+      os << "w" << ins.a << info.symbol << "w" << ins.b;
+      return;
+    case Notation::prefix:
+      os << info.symbol << "w" << ins.a;
+      return;
+    case Notation::call:
+      os << info.name << "(";
+      for (int k = 0; k < info.arity; ++k) os << (k ? ", w" : "w") << operands[k];
+      os << ")";
+      return;
+    case Notation::atom:  // leaves and the output copy are not arithmetic
+    case Notation::none:
+      return;
+  }
+}
+
+}  // namespace
+
 void Function::print(std::ostream& os) const {
   os << "Function " << name_ << ": " << program_.size() << " instructions, " << work_size_
      << " work slots\n";
   for (const Instruction& ins : program_) {
-    if (ins.op == kOutput) {
+    const OpInfo& info = op_info(ins.op);
+    if (info.kind == OpKind::output) {
       os << "  " << outputs_[ins.a].name << "[" << ins.b << "] = w" << ins.out << "\n";
       continue;
     }
@@ -409,40 +438,19 @@ void Function::print(std::ostream& os) const {
     } else {
       os << "w" << ins.out << " = ";
     }
-    switch (ins.op) {
-      case Op::constant:
+    switch (info.kind) {
+      case OpKind::constant:
         os << constants_[ins.a];
         break;
-      case Op::variable:
-      case Op::parameter:
+      case OpKind::symbol:
         os << input_names_[ins.a] << "[" << ins.b << "]";
         break;
-      case Op::add:
-        os << "w" << ins.a << " + w" << ins.b;
+      case OpKind::operation:
+      case OpKind::fused:
+        print_arithmetic(os, info, ins);
         break;
-      case Op::sub:
-        os << "w" << ins.a << " - w" << ins.b;
+      case OpKind::output:  // printed above
         break;
-      case Op::mul:
-        os << "w" << ins.a << " * w" << ins.b;
-        break;
-      case Op::muladd:
-        os << "w" << ins.a << " * w" << ins.b << " + w" << ins.c;
-        break;
-      case Op::dot2:
-        os << "w" << ins.a << " * w" << ins.b << " + w" << ins.c << " * w" << ins.d;
-        break;
-      case Op::div:
-        os << "w" << ins.a << " / w" << ins.b;
-        break;
-      case Op::neg:
-        os << "-w" << ins.a;
-        break;
-      case Op::pow:
-        os << "w" << ins.a << " ^ w" << ins.b;
-        break;
-      default:
-        os << op_name(ins.op) << "(w" << ins.a << ")";
     }
     os << "\n";
   }

@@ -8,24 +8,6 @@
 namespace isac::expr {
 namespace {
 
-// Binding strength: higher binds tighter.
-int precedence(Op op) {
-  switch (op) {
-    case Op::add:
-    case Op::sub:
-      return 1;
-    case Op::mul:
-    case Op::div:
-      return 2;
-    case Op::neg:
-      return 3;
-    case Op::pow:
-      return 4;
-    default:
-      return 5;  // atoms and function calls
-  }
-}
-
 std::string number(double v) {
   std::ostringstream os;
   os.precision(17);
@@ -70,57 +52,59 @@ std::string to_string(const Expr& e) {
       out += t.text;
       continue;
     }
-    if (n->op == Op::constant) {  // a negative number binds as a negation
-      const bool paren = n->value < 0 && 3 < t.min_prec;
-      if (paren) out += '(';
-      out += number(n->value);
-      if (paren) out += ')';
-      continue;
-    }
-    if (n->op == Op::variable || n->op == Op::parameter) {
-      out += n->name;  // atoms bind tightest
-      continue;
-    }
-    const int prec = precedence(n->op);
-    const bool paren = prec < t.min_prec;
-    // Pushed in reverse: the last pushed is printed first.
-    if (paren) push_text(")");
-    switch (n->op) {
-      case Op::add:
-      case Op::sub:
-      case Op::mul:
-      case Op::div: {
-        static const char* sym[] = {" + ", " - ", " * ", " / "};
-        const int k = static_cast<int>(n->op) - static_cast<int>(Op::add);
-        // Left-associative: the right operand of - and / needs parentheses at equal precedence.
-        const bool strict = n->op == Op::sub || n->op == Op::div;
+    const OpInfo& info = op_info(n->op);
+    const int prec = info.precedence;
+    // The operands' binding strengths: at equal precedence, the right operand of a
+    // left-associative op and the left one of a right-associative op need parentheses.
+    const int left = info.notation == Notation::infix_right ? prec + 1 : prec;
+    const int right = info.notation == Notation::infix_left ? prec + 1 : prec;
+    switch (info.notation) {
+      case Notation::atom:
+        if (n->op == Op::constant) {  // a negative number binds as a negation
+          const bool paren = n->value < 0 && op_info(Op::neg).precedence < t.min_prec;
+          if (paren) out += '(';
+          out += number(n->value);
+          if (paren) out += ')';
+        } else {
+          out += n->name;  // atoms bind tightest
+        }
+        continue;
+      case Notation::infix:
+      case Notation::infix_left:
+      case Notation::infix_right: {
         // A sum reads better with its constant last (x + 1); operands are stored by creation
         // order, which puts long-lived constants first.
         const bool swap = n->op == Op::add && n->a->op == Op::constant && n->b->op != Op::constant;
-        const Node* left = swap ? n->b : n->a;
-        const Node* right = swap ? n->a : n->b;
-        push_node(right, strict ? prec + 1 : prec);
-        push_text(sym[k]);
-        push_node(left, prec);
-        break;
+        // Pushed in reverse: the last pushed is printed first.
+        const bool paren = prec < t.min_prec;
+        if (paren) push_text(")");
+        push_node(swap ? n->a : n->b, right);
+        push_text(info.symbol);
+        push_node(swap ? n->b : n->a, left);
+        if (paren) push_text("(");
+        continue;
       }
-      case Op::neg:
+      case Notation::prefix: {
+        const bool paren = prec < t.min_prec;
+        if (paren) push_text(")");
         push_node(n->a, prec + 1);
-        push_text("-");
-        break;
-      case Op::pow:
-        push_node(n->b, prec);
-        push_text("^");
-        push_node(n->a, prec + 1);
-        break;
-      default:  // function calls
+        push_text(info.symbol);
+        if (paren) push_text("(");
+        continue;
+      }
+      case Notation::call:  // binds tightest; the arguments need no parentheses
         push_text(")");
+        if (info.arity == 2) {
+          push_node(n->b, 0);
+          push_text(", ");
+        }
         push_node(n->a, 0);
         push_text("(");
-        push_text(op_name(n->op));
-        break;
+        push_text(info.name);
+        continue;
+      case Notation::none:  // not an expression (Expr::make makes no such node)
+        throw_wrong_op(n->op, "to_string prints expressions");
     }
-    if (paren) push_text("(");
   }
   return out;
 }
