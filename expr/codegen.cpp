@@ -24,29 +24,6 @@
 namespace isac::expr {
 namespace {
 
-const char* c_function(Op op) {
-  switch (op) {
-    case Op::sqrt:
-      return "sqrt";
-    case Op::exp:
-      return "exp";
-    case Op::log:
-      return "log";
-    case Op::log2:
-      return "log2";
-    case Op::sin:
-      return "sin";
-    case Op::cos:
-      return "cos";
-    case Op::tanh:
-      return "tanh";
-    case Op::abs:
-      return "fabs";
-    default:
-      return nullptr;
-  }
-}
-
 // A C expression with exactly the value v. Finite numbers (denormals, -0.0 and DBL_MAX
 // included) print exactly as hexadecimal floating literals; C has no literal for an infinity or
 // a NaN, so those are rebuilt from their bits (which also keeps a NaN's sign and payload).
@@ -78,62 +55,40 @@ std::string generate_c(const Function& f, const std::string& symbol) {
     return name;
   };
   for (const Instruction& ins : f.instructions()) {
-    const std::string a = ins.a >= 0 ? w(ins.a) : "", b = ins.b >= 0 ? w(ins.b) : "";
+    const OpInfo& info = op_info(ins.op);
     std::string dst;  // where the result goes: a work slot, or an output entry
     if (ins.to_output) {
       const std::string o = "out[" + std::to_string(ins.o) + "]";
       dst = "if (" + o + ") " + o + "[" + std::to_string(ins.out) + "]";
-    } else if (ins.op != Op::output) {
+    } else if (info.kind != OpKind::output) {
       dst = w(ins.out);
     }
     c << "  ";
-    switch (ins.op) {
-      case Op::constant:
+    switch (info.kind) {
+      case OpKind::constant:
         c << dst << " = " << c_number(f.constants()[ins.a]);
         break;
-      case Op::variable:
-      case Op::parameter:
+      case OpKind::symbol:
         c << dst << " = in[" << ins.a << "][" << ins.b << "]";
         break;
-      case Op::output:
+      case OpKind::output:
         c << "if (out[" << ins.a << "]) out[" << ins.a << "][" << ins.b << "] = " << w(ins.out);
         break;
-      case Op::add:
-        c << dst << " = " << a << " + " << b;
+      case OpKind::operation:
+      case OpKind::fused: {
+        // The table's C spelling with $a .. $d replaced by the operands' work slots. muladd and
+        // dot2 round once per operation because JitFunction compiles with -ffp-contract=off.
+        const int operands[] = {ins.a, ins.b, ins.c, ins.d};
+        c << dst << " = ";
+        for (const char* p = info.c_spelling; *p; ++p) {
+          if (*p == '$') {
+            c << w(operands[*++p - 'a']);
+          } else {
+            c << *p;
+          }
+        }
         break;
-      case Op::sub:
-        c << dst << " = " << a << " - " << b;
-        break;
-      case Op::mul:
-        c << dst << " = " << a << " * " << b;
-        break;
-      case Op::muladd:  // one rounding each: JitFunction compiles with -ffp-contract=off
-        c << dst << " = " << a << " * " << b << " + " << w(ins.c);
-        break;
-      case Op::dot2:
-        c << dst << " = " << a << " * " << b << " + " << w(ins.c) << " * " << w(ins.d);
-        break;
-      case Op::div:
-        c << dst << " = " << a << " / " << b;
-        break;
-      case Op::neg:
-        c << dst << " = -" << a;
-        break;
-      case Op::square:
-        c << dst << " = " << a << " * " << a;
-        break;
-      case Op::pow:
-        c << dst << " = pow(" << a << ", " << b << ")";
-        break;
-      case Op::log2:  // as the table computes it (ops.hpp), so results are bit-equal
-        c << dst << " = log(" << a << ") / " << c_number(M_LN2);
-        break;
-      case Op::sign:
-        c << dst << " = (" << a << " > 0) - (" << a << " < 0)";
-        break;
-      default:
-        c << dst << " = " << c_function(ins.op) << "(" << a << ")";
-        break;
+      }
     }
     c << ";\n";
   }
