@@ -178,7 +178,7 @@ Function::Function(std::string name, std::vector<FunctionInput> inputs,
     const Node* n = order[i];
     Instruction ins{n->op, 0, 0, -1, -1, -1, -1, -1};
     bool arithmetic = false;
-    if (n->op == Op::variable || n->op == Op::parameter) {
+    if (op_info(n->op).kind == OpKind::symbol) {
       auto it = input_of.find(n);
       if (it == input_of.end()) {
         throw std::invalid_argument(
@@ -262,112 +262,18 @@ int Function::output_index(const std::string& name) const {
   throw std::out_of_range("Function '" + name_ + "' has no output '" + name + "'");
 }
 
-namespace {
-
-// The dispatch key of an instruction: its operation, and whether it writes to an output.
-constexpr unsigned key(Op op, bool to_output) {
-  return static_cast<unsigned>(op) | (to_output ? 0x80u : 0u);
-}
-
-}  // namespace
-
-// The most frequent operations are spelled out here rather than going through op_value (the
-// table in ops.hpp, which computes the same): measured 8-15% faster gradients (grad/project /
-// grad/hand 5.9 -> 6.4 at N = 80, 5.5 -> 6.5 at N = 400 without them). They must stay equal to
-// the table's entries: the checker tests compare eval with AutoDiff replaying op_value.
-// Op::muladd and Op::dot2 round the products before the sum (separate statements: no
-// contraction to a fused multiply-add, so the result is the unfused graph's, bit for bit).
+// The replay of detail::run_step (function.hpp): a jump per instruction to its op's case, whose
+// value is the table's (op_value with the op a template argument, its switch folded away).
+// Until the table served it, the frequent ops were written out here a second time, because
+// op_value's run-time switch behind a `default:` made gradients 8-15% slower; the generated
+// cases are as fast (issue 19: 12-14% fewer machine instructions per call than the written-out
+// cases, same time within noise). Op::muladd and Op::dot2 round the products before the sum
+// (separate statements: no contraction to a fused multiply-add, so the result is the unfused
+// graph's, bit for bit).
 void Function::eval(const double* const* inputs, double* const* outputs) const {
-  using std::abs, std::cos, std::exp, std::log, std::sin, std::sqrt, std::tanh;
   double* w = work_.data();
   const double* c = constants_.data();
-  const auto store = [outputs](const Instruction& ins, double value) {
-    if (double* o = outputs[ins.o]) o[ins.out] = value;
-  };
-  for (const Instruction& ins : program_) {
-    switch (key(ins.op, ins.to_output)) {
-      case key(Op::constant, false):
-        w[ins.out] = c[ins.a];
-        break;
-      case key(Op::variable, false):
-      case key(Op::parameter, false):
-        w[ins.out] = inputs[ins.a][ins.b];
-        break;
-      case key(kOutput, false):
-        if (outputs[ins.a]) outputs[ins.a][ins.b] = w[ins.out];
-        break;
-      case key(Op::add, false):
-        w[ins.out] = w[ins.a] + w[ins.b];
-        break;
-      case key(Op::sub, false):
-        w[ins.out] = w[ins.a] - w[ins.b];
-        break;
-      case key(Op::mul, false):
-        w[ins.out] = w[ins.a] * w[ins.b];
-        break;
-      case key(Op::muladd, false): {
-        const double product = w[ins.a] * w[ins.b];
-        w[ins.out] = product + w[ins.c];
-        break;
-      }
-      case key(Op::dot2, false): {
-        const double p = w[ins.a] * w[ins.b], q = w[ins.c] * w[ins.d];
-        w[ins.out] = p + q;
-        break;
-      }
-      case key(Op::div, false):
-        w[ins.out] = w[ins.a] / w[ins.b];
-        break;
-      case key(Op::neg, false):
-        w[ins.out] = -w[ins.a];
-        break;
-      case key(Op::square, false):
-        w[ins.out] = w[ins.a] * w[ins.a];
-        break;
-      case key(Op::sqrt, false):
-        w[ins.out] = sqrt(w[ins.a]);
-        break;
-      case key(Op::exp, false):
-        w[ins.out] = exp(w[ins.a]);
-        break;
-      case key(Op::log, false):
-        w[ins.out] = log(w[ins.a]);
-        break;
-      case key(Op::add, true):
-        store(ins, w[ins.a] + w[ins.b]);
-        break;
-      case key(Op::sub, true):
-        store(ins, w[ins.a] - w[ins.b]);
-        break;
-      case key(Op::mul, true):
-        store(ins, w[ins.a] * w[ins.b]);
-        break;
-      case key(Op::muladd, true): {
-        const double product = w[ins.a] * w[ins.b];
-        store(ins, product + w[ins.c]);
-        break;
-      }
-      case key(Op::dot2, true): {
-        const double p = w[ins.a] * w[ins.b], q = w[ins.c] * w[ins.d];
-        store(ins, p + q);
-        break;
-      }
-      case key(Op::div, true):
-        store(ins, w[ins.a] / w[ins.b]);
-        break;
-      case key(Op::neg, true):
-        store(ins, -w[ins.a]);
-        break;
-      default: {
-        const double value = op_value<double>(ins.op, w[ins.a], ins.b < 0 ? 0.0 : w[ins.b]);
-        if (ins.to_output) {
-          store(ins, value);
-        } else {
-          w[ins.out] = value;
-        }
-      }
-    }
-  }
+  for (const Instruction& ins : program_) detail::run_step<double>(ins, w, c, inputs, outputs);
 }
 
 std::vector<std::vector<double>> Function::operator()(

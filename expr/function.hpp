@@ -118,42 +118,68 @@ class Function {
   mutable std::vector<double> work_;
 };
 
+namespace detail {
+
+// One instruction, its op known at compile time: what Function::eval (T = double) and
+// eval_generic replay for every op. Arithmetic takes its value from the table (op_value), reading
+// only the operands the op has.
+template <class T, Op op, bool to_output>
+inline void step(const Instruction& ins, T* w, const double* constants, const T* const* inputs,
+                 T* const* outputs) {
+  constexpr OpInfo info = op_info(op);
+  if constexpr (info.kind == OpKind::constant) {
+    w[ins.out] = T(constants[ins.a]);
+  } else if constexpr (info.kind == OpKind::symbol) {
+    w[ins.out] = inputs[ins.a][ins.b];
+  } else if constexpr (info.kind == OpKind::output) {
+    if (outputs[ins.a]) outputs[ins.a][ins.b] = w[ins.out];
+  } else {
+    static_assert(info.arity >= 1 && info.arity <= 4);
+    const T& a = w[ins.a];
+    const T& b = info.arity >= 2 ? w[ins.b] : a;
+    const T& c = info.arity >= 3 ? w[ins.c] : a;
+    const T& d = info.arity >= 4 ? w[ins.d] : a;
+    const T value = op_value<T>(op, a, b, c, d);
+    if constexpr (to_output) {
+      if (T* o = outputs[ins.o]) o[ins.out] = value;
+    } else {
+      w[ins.out] = value;
+    }
+  }
+}
+
+// The dispatch key of an instruction: its op, and whether it writes to an output.
+constexpr unsigned step_key(Op op, bool to_output) {
+  return static_cast<unsigned>(op) | (to_output ? 0x80u : 0u);
+}
+static_assert(kOpCount <= 0x80, "step_key keeps the op in 7 bits");
+
+// Runs one instruction: one jump, to step<T, op, to_output>, with the cases expanded from the
+// list of ops (ISAC_EXPR_OPS), so that no op is spelled out here.
+template <class T>
+inline void run_step(const Instruction& ins, T* w, const double* constants, const T* const* inputs,
+                     T* const* outputs) {
+  switch (step_key(ins.op, ins.to_output != 0)) {
+#define ISAC_EXPR_STEP_CASES(name, ...)                           \
+  case step_key(Op::name, false):                                 \
+    step<T, Op::name, false>(ins, w, constants, inputs, outputs); \
+    return;                                                       \
+  case step_key(Op::name, true):                                  \
+    step<T, Op::name, true>(ins, w, constants, inputs, outputs);  \
+    return;
+    ISAC_EXPR_OPS(ISAC_EXPR_STEP_CASES)
+#undef ISAC_EXPR_STEP_CASES
+  }
+}
+
+}  // namespace detail
+
 template <class T>
 void Function::eval_generic(const T* const* inputs, T* const* outputs, std::vector<T>& work) const {
   work.resize(work_size_);
-  for (const Instruction& ins : program_) {
-    T value;
-    switch (ins.op) {
-      case Op::constant:
-        value = T(constants_[ins.a]);
-        break;
-      case Op::variable:
-      case Op::parameter:
-        value = inputs[ins.a][ins.b];
-        break;
-      case kOutput:
-        if (outputs[ins.a]) outputs[ins.a][ins.b] = work[ins.out];
-        continue;
-      case Op::muladd: {
-        const T product = op_value<T>(Op::mul, work[ins.a], work[ins.b]);
-        value = op_value<T>(Op::add, product, work[ins.c]);
-        break;
-      }
-      case Op::dot2: {
-        const T p = op_value<T>(Op::mul, work[ins.a], work[ins.b]);
-        const T q = op_value<T>(Op::mul, work[ins.c], work[ins.d]);
-        value = op_value<T>(Op::add, p, q);
-        break;
-      }
-      default:
-        value = op_value<T>(ins.op, work[ins.a], work[ins.b < 0 ? ins.a : ins.b]);
-    }
-    if (ins.to_output) {
-      if (outputs[ins.o]) outputs[ins.o][ins.out] = value;
-    } else {
-      work[ins.out] = value;
-    }
-  }
+  T* w = work.data();
+  const double* c = constants_.data();
+  for (const Instruction& ins : program_) detail::run_step<T>(ins, w, c, inputs, outputs);
 }
 
 }  // namespace isac::expr
