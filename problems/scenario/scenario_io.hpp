@@ -2,7 +2,7 @@
 // validation, and the JSON/TOML dumps.
 //
 // Contract
-//  - One key table (scenario_io.cpp) names every parameter of MODEL.md's key table as
+//  - One key table (key_table.cpp) names every parameter of MODEL.md's key table as
 //    "section.key" (e.g. "uav.vmax_mps", "uav.power.p0"). It drives loading, overrides,
 //    validation, the key listing and both dumps, so they cannot disagree.
 //  - Every bad input throws ScenarioError. The message names the key, the offending value and
