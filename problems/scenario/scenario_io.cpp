@@ -20,6 +20,8 @@
 #include "isac/problems/scenario/key_names.hpp"
 #include "isac/problems/scenario/key_table.hpp"
 #include "isac/problems/scenario/spelling.hpp"
+#include "isac/problems/scenario/toml_value.hpp"
+#include "isac/problems/scenario/value_text.hpp"
 #include "isac/support/printable.hpp"
 
 namespace isac {
@@ -28,77 +30,11 @@ using namespace scenario_detail;  // this folder's internal headers (key_table.h
 
 namespace {
 
-// ---------------------------------------------------------------------------------------------
-// Formatting. fmt's "{}" is the shortest round-trip form, and it switches to an exponent before
-// an integral double could overflow a TOML (int64) integer, so its output always reads back.
-
-// A TOML basic string; written by hand because toml++ prints literal ('...') strings.
-std::string toml_quoted(std::string_view text) {
-  std::string out = "\"";
-  for (const char c : text) {
-    const auto code = static_cast<unsigned char>(c);
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (code < 0x20 || code == 0x7f) {
-      out += fmt::format("\\u{:04X}", code);
-    } else {
-      out += c;
-    }
-  }
-  return out + "\"";
-}
-
-std::string format_point(const Vec2& p) { return fmt::format("[{}, {}]", p[0], p[1]); }
-
-std::string format_value(const FieldRef& ref) {
-  return std::visit(Overloaded{[](double* x) { return fmt::format("{}", *x); },
-                               [](int* x) { return fmt::format("{}", *x); },
-                               [](Vec2* p) { return format_point(*p); },
-                               [](std::string* t) { return toml_quoted(*t); }},
-                    ref);
-}
-
 std::string_view kind_name(const FieldRef& ref) {
   return std::visit(
       Overloaded{[](double*) { return "number"; }, [](int*) { return "integer"; },
                  [](Vec2*) { return "[x, y]"; }, [](std::string*) { return "string"; }},
       ref);
-}
-
-std::string format_choices(const KeyInfo& key) {
-  std::string out;
-  for (std::string_view c : key.choices) out += (out.empty() ? "" : ", ") + toml_quoted(c);
-  return out;
-}
-
-// What a key accepts, for "expected ..." messages.
-std::string expected_text(const KeyInfo& key) {
-  return std::visit(Overloaded{[](double*) -> std::string { return "a number"; },
-                               [](int*) -> std::string { return "an integer"; },
-                               [](Vec2*) -> std::string { return "a point [x, y] of two numbers"; },
-                               [&](std::string*) {
-                                 return std::string(key.rule == Rule::choice_list
-                                                        ? "a comma-separated list of "
-                                                        : "a string, one of ") +
-                                        format_choices(key);
-                               }},
-                    default_field(key));
-}
-
-// A TOML value as the user wrote it, in the same style as format_value.
-std::string node_text(const toml::node& node) {
-  if (const auto* v = node.as_floating_point()) return fmt::format("{}", v->get());
-  if (const auto* v = node.as_integer()) return fmt::format("{}", v->get());
-  if (const auto* v = node.as_string()) return toml_quoted(v->get());
-  if (const auto* v = node.as_array()) {
-    std::string out;
-    for (const toml::node& e : *v) out += (out.empty() ? "" : ", ") + node_text(e);
-    return "[" + out + "]";
-  }
-  std::ostringstream os;
-  os << toml::node_view<const toml::node>(node);
-  return os.str();
 }
 
 // The allowed range of a number or integer key, "(0, 1e+09]", from its rule and max; empty for
@@ -125,62 +61,6 @@ std::string range_text(const KeyInfo& key) {
       return "";
   }
   return "";
-}
-
-// ---------------------------------------------------------------------------------------------
-// Assignment of a parsed TOML value to a key.
-
-[[noreturn]] void throw_type_error(const KeyRef& ref, const toml::node& node) {
-  throw ScenarioError(fmt::format("{} = {}: expected {}", ref.name(), printable(node_text(node)),
-                                  expected_text(*ref.key)));
-}
-
-std::optional<double> as_number(const toml::node& node) {
-  if (const auto* v = node.as_floating_point()) return v->get();
-  if (const auto* v = node.as_integer()) return static_cast<double>(v->get());
-  return std::nullopt;
-}
-
-// An integer, or a float with an integral value (a computed "5.0" means 5), inside int range.
-std::optional<int> as_int(const toml::node& node) {
-  const std::optional<double> x = as_number(node);
-  constexpr double kLowest = std::numeric_limits<int>::min();
-  constexpr double kHighest = std::numeric_limits<int>::max();
-  if (!x || !std::isfinite(*x) || std::trunc(*x) != *x || *x < kLowest || *x > kHighest)
-    return std::nullopt;
-  return static_cast<int>(*x);
-}
-
-std::optional<Vec2> as_point(const toml::node& node) {
-  const toml::array* a = node.as_array();
-  if (a == nullptr || a->size() != 2) return std::nullopt;
-  const std::optional<double> x = as_number(*a->get(0));
-  const std::optional<double> y = as_number(*a->get(1));
-  if (!x || !y) return std::nullopt;
-  return Vec2{*x, *y};
-}
-
-template <class T>
-void store(std::optional<T> value, T* field, const KeyRef& ref, const toml::node& node) {
-  if (!value) throw_type_error(ref, node);
-  *field = *value;
-}
-
-void assign(const KeyRef& ref, const toml::node& node, Scenario& s) {
-  std::visit(
-      Overloaded{[&](double* f) { store(as_number(node), f, ref, node); },
-                 [&](int* f) {
-                   if (const auto x = as_number(node);
-                       x && std::isfinite(*x) && std::trunc(*x) == *x && !as_int(node))
-                     throw ScenarioError(fmt::format("{} = {}: expected an integer from {} to {}",
-                                                     ref.name(), printable(node_text(node)),
-                                                     std::numeric_limits<int>::min(),
-                                                     std::numeric_limits<int>::max()));
-                   store(as_int(node), f, ref, node);
-                 },
-                 [&](Vec2* f) { store(as_point(node), f, ref, node); },
-                 [&](std::string* f) { store(node.value_exact<std::string>(), f, ref, node); }},
-      field_of(ref, s));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -709,21 +589,6 @@ Scenario parse_scenario_toml(std::string_view toml_text, std::string_view source
 
 Scenario load_scenario_file(const std::string& path) {
   return parse_scenario_toml(read_text_file(path), path);
-}
-
-std::vector<std::string> split_list(std::string_view text) {
-  std::vector<std::string> items;
-  std::size_t begin = 0;
-  while (begin <= text.size()) {
-    std::size_t end = text.find(',', begin);
-    if (end == std::string_view::npos) end = text.size();
-    std::string_view item = text.substr(begin, end - begin);
-    while (!item.empty() && item.front() == ' ') item.remove_prefix(1);
-    while (!item.empty() && item.back() == ' ') item.remove_suffix(1);
-    if (!item.empty()) items.emplace_back(item);
-    begin = end + 1;
-  }
-  return items;
 }
 
 void apply_override(Scenario& scenario, std::string_view assignment) {

@@ -1,0 +1,90 @@
+// A parsed TOML value and a key's field (toml_value.hpp, internal): the value as text, and the
+// value stored in the field when it is of the key's kind (number, integer, point, string).
+#include "isac/problems/scenario/toml_value.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <sstream>
+#include <variant>
+
+#include "isac/problems/scenario/scenario_io.hpp"
+#include "isac/problems/scenario/value_text.hpp"
+#include "isac/support/printable.hpp"
+
+namespace isac::scenario_detail {
+
+std::string node_text(const toml::node& node) {
+  if (const auto* v = node.as_floating_point()) return fmt::format("{}", v->get());
+  if (const auto* v = node.as_integer()) return fmt::format("{}", v->get());
+  if (const auto* v = node.as_string()) return toml_quoted(v->get());
+  if (const auto* v = node.as_array()) {
+    std::string out;
+    for (const toml::node& e : *v) out += (out.empty() ? "" : ", ") + node_text(e);
+    return "[" + out + "]";
+  }
+  std::ostringstream os;
+  os << toml::node_view<const toml::node>(node);
+  return os.str();
+}
+
+namespace {
+
+[[noreturn]] void throw_type_error(const KeyRef& ref, const toml::node& node) {
+  throw ScenarioError(fmt::format("{} = {}: expected {}", ref.name(), printable(node_text(node)),
+                                  expected_text(*ref.key)));
+}
+
+std::optional<double> as_number(const toml::node& node) {
+  if (const auto* v = node.as_floating_point()) return v->get();
+  if (const auto* v = node.as_integer()) return static_cast<double>(v->get());
+  return std::nullopt;
+}
+
+// An integer, or a float with an integral value (a computed "5.0" means 5), inside int range.
+std::optional<int> as_int(const toml::node& node) {
+  const std::optional<double> x = as_number(node);
+  constexpr double kLowest = std::numeric_limits<int>::min();
+  constexpr double kHighest = std::numeric_limits<int>::max();
+  if (!x || !std::isfinite(*x) || std::trunc(*x) != *x || *x < kLowest || *x > kHighest)
+    return std::nullopt;
+  return static_cast<int>(*x);
+}
+
+std::optional<Vec2> as_point(const toml::node& node) {
+  const toml::array* a = node.as_array();
+  if (a == nullptr || a->size() != 2) return std::nullopt;
+  const std::optional<double> x = as_number(*a->get(0));
+  const std::optional<double> y = as_number(*a->get(1));
+  if (!x || !y) return std::nullopt;
+  return Vec2{*x, *y};
+}
+
+template <class T>
+void store(std::optional<T> value, T* field, const KeyRef& ref, const toml::node& node) {
+  if (!value) throw_type_error(ref, node);
+  *field = *value;
+}
+
+}  // namespace
+
+void assign(const KeyRef& ref, const toml::node& node, Scenario& s) {
+  std::visit(
+      Overloaded{[&](double* f) { store(as_number(node), f, ref, node); },
+                 [&](int* f) {
+                   if (const auto x = as_number(node);
+                       x && std::isfinite(*x) && std::trunc(*x) == *x && !as_int(node))
+                     throw ScenarioError(fmt::format("{} = {}: expected an integer from {} to {}",
+                                                     ref.name(), printable(node_text(node)),
+                                                     std::numeric_limits<int>::min(),
+                                                     std::numeric_limits<int>::max()));
+                   store(as_int(node), f, ref, node);
+                 },
+                 [&](Vec2* f) { store(as_point(node), f, ref, node); },
+                 [&](std::string* f) { store(node.value_exact<std::string>(), f, ref, node); }},
+      field_of(ref, s));
+}
+
+}  // namespace isac::scenario_detail
