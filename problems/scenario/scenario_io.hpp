@@ -22,6 +22,15 @@
 //    the element keys as "uav[K].energy_j". With [[uav]] elements the [uav] section is unused
 //    and `--set uav.energy_j=...` sets every element; with [[user]] (or [[target]]) elements
 //    scene.user (or scene.target and scene.target_guess) is refused, in a file and in --set.
+//
+// Files (this header is the public one; the other headers of this folder are internal)
+//  - key_table.hpp/.cpp: the key table, its rules and the field each key names; key_names.hpp/.cpp:
+//    keys by name, element names ("uav[1].energy_j"); spelling.hpp/.cpp: the nearest-key hints
+//    of UnknownKeyError; value_text.hpp/.cpp: values as text, split_list; toml_value.hpp/.cpp:
+//    a TOML value stored in a key's field.
+//  - toml_reader.cpp: load_scenario_file, parse_scenario_toml; overrides.cpp: apply_override;
+//    validation.cpp: validate_scenario; dump.cpp: scenario_to_json, scenario_to_toml,
+//    scenario_value and the key listing; scenario_io.cpp: load_scenario.
 #pragma once
 
 #include <nlohmann/json.hpp>

@@ -1,0 +1,306 @@
+// Validation of a scenario (validate_scenario; scenario_io.hpp): every key in use by its rule and
+// range, then the derived quantities (linear units, SNR), the checks across keys (n_stage >= mu,
+// vstr <= vmax), the energy budgets, and a fleet's common time slots, user indices, design
+// options and base separation.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <variant>
+#include <vector>
+
+#include "isac/problems/model/fleet.hpp"
+#include "isac/problems/model/propulsion.hpp"
+#include "isac/problems/scenario/key_names.hpp"
+#include "isac/problems/scenario/key_table.hpp"
+#include "isac/problems/scenario/scenario_io.hpp"
+#include "isac/problems/scenario/value_text.hpp"
+#include "isac/support/printable.hpp"
+
+namespace isac {
+
+using namespace scenario_detail;  // this folder's internal headers (key_table.hpp, ...)
+
+namespace {
+
+[[noreturn]] void invalid(const KeyRef& ref, const Scenario& s, std::string_view what) {
+  // A string is shown as typed (escaped and cut by printable), the rest as in a dump.
+  const FieldRef field = field_of(ref, s);
+  const std::string* const* text = std::get_if<std::string*>(&field);
+  const std::string value = text != nullptr ? "\"" + printable(**text) + "\"" : format_value(field);
+  throw ScenarioError(fmt::format("{} = {} {}", ref.name(), value, what));
+}
+
+KeyRef section_ref(std::string_view name) { return {&key_or_throw(name), std::nullopt}; }
+
+void check_number(const KeyRef& ref, double x, const Scenario& s) {
+  const KeyInfo& key = *ref.key;
+  if (!std::isfinite(x)) invalid(ref, s, "must be a finite number");
+  if (key.rule == Rule::positive && !(x > 0)) invalid(ref, s, "must be > 0");
+  if (key.rule == Rule::nonnegative && !(x >= 0)) invalid(ref, s, "must be >= 0");
+  if (key.rule == Rule::unit_interval && !(x >= 0 && x <= 1)) invalid(ref, s, "must lie in [0, 1]");
+  if (x > key.max) invalid(ref, s, fmt::format("must be <= {:g}", key.max));
+}
+
+void check_int(const KeyRef& ref, int n, const Scenario& s) {
+  const KeyInfo& key = *ref.key;
+  if (key.rule == Rule::at_least_one && n < 1) invalid(ref, s, "must be >= 1");
+  if (key.rule == Rule::two_or_three && (n < 2 || n > 3)) invalid(ref, s, "must be 2 or 3");
+  if (key.rule == Rule::nonnegative && n < 0) invalid(ref, s, "must be >= 0");
+  if (n > key.max) invalid(ref, s, fmt::format("must be <= {:g}", key.max));
+}
+
+void check_point(const KeyRef& ref, const Vec2& p, const Scenario& s) {
+  if (!std::isfinite(p[0]) || !std::isfinite(p[1])) invalid(ref, s, "must be finite");
+  const double lx = s.area.lx_m;
+  const double ly = s.area.ly_m;
+  if (ref.key->rule == Rule::in_area && !(p[0] >= 0 && p[0] <= lx && p[1] >= 0 && p[1] <= ly))
+    invalid(ref, s,
+            fmt::format("lies outside the area [0, {}] x [0, {}] (area.lx_m x area.ly_m)", lx, ly));
+}
+
+void check_choice(const KeyRef& ref, const std::string& text, const Scenario& s) {
+  const KeyInfo& key = *ref.key;
+  const auto allowed = [&](std::string_view item) {
+    return std::find(key.choices.begin(), key.choices.end(), item) != key.choices.end();
+  };
+  if (key.rule == Rule::choice && !allowed(text))
+    invalid(ref, s, "is not allowed; use one of " + format_choices(key));
+  if (key.rule == Rule::name) {
+    const bool well_formed =
+        !text.empty() && text.size() <= 64 && std::all_of(text.begin(), text.end(), [](char c) {
+          return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '-' || c == '+' ||
+                 c == '_';
+        });
+    if (!well_formed) invalid(ref, s, "is not a name: use 1 to 64 of a-z, 0-9, '-', '+' and '_'");
+  }
+  if (key.rule != Rule::choice_list) return;
+  const std::vector<std::string> items = split_list(text);
+  if (items.empty()) invalid(ref, s, "is empty; give one or more of " + format_choices(key));
+  if (items.size() > 1 && std::find(items.begin(), items.end(), "auto") != items.end())
+    invalid(ref, s, "mixes \"auto\" with start families; give either \"auto\" or a list");
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    if (!allowed(items[i]))
+      invalid(ref, s,
+              fmt::format("has '{}', which is not allowed; use a comma-separated list of {}",
+                          printable(items[i]), format_choices(key)));
+    if (std::find(items.begin(), items.begin() + static_cast<std::ptrdiff_t>(i), items[i]) !=
+        items.begin() + static_cast<std::ptrdiff_t>(i))
+      invalid(ref, s, fmt::format("names '{}' twice", printable(items[i])));
+  }
+}
+
+void check_key(const KeyRef& ref, const Scenario& s) {
+  std::visit(
+      Overloaded{[&](double* x) { check_number(ref, *x, s); },
+                 [&](int* n) { check_int(ref, *n, s); }, [&](Vec2* p) { check_point(ref, *p, s); },
+                 [&](std::string* t) { check_choice(ref, *t, s); }},
+      field_of(ref, s));
+}
+
+// The arrays' lengths first: every later check is at most quadratic in them.
+void check_array_sizes(const Scenario& s) {
+  for (const Array a : kArrays)
+    if (array_size(s, a) > static_cast<std::size_t>(kMaxFleetElements))
+      throw ScenarioError(fmt::format("{}: {} [[{}]] elements, more than the {} allowed",
+                                      array_name(a), array_size(s, a), array_name(a),
+                                      kMaxFleetElements));
+}
+
+// dB values that are finite can still under/overflow in linear units, which would turn the
+// SNR or gamma into 0 or inf.
+void check_linear(std::string_view key_name, double linear, const Scenario& s) {
+  if (std::isfinite(linear) && linear > 0) return;
+  invalid(section_ref(key_name), s, fmt::format("gives {} in linear units", linear));
+}
+
+void check_derived(const Scenario& s) {
+  check_linear("channel.alpha0_db", s.alpha0(), s);
+  check_linear("channel.beta0_db", s.beta0(), s);
+  check_linear("channel.power_dbm", s.tx_power_w(), s);
+  check_linear("channel.n0_dbm_per_hz", s.noise_power_w(), s);
+  // Each factor finite, the products can still overflow: N0 B of a tiny bandwidth is 0 or
+  // denormal, the SNR at 1 m then inf, and a fleet mission's earlier rates inf (it stopped on
+  // an internal check naming no key). The bandwidth is the key the noise power moves with.
+  for (const auto& [what, value] :
+       {std::pair{"the comm SNR at 1 m P alpha0 / (N0 B)", s.comm_snr_at_1m()},
+        std::pair{"the sensing gain P Gp beta0 / (a N0 B)", s.sensing_gamma()},
+        std::pair{"the range-noise coefficient a N0 B / (P Gp beta0)", s.range_noise_coeff()}}) {
+    if (std::isfinite(value) && value > 0) continue;
+    invalid(section_ref("channel.bandwidth_hz"), s,
+            fmt::format("makes {} = {} (with channel.n0_dbm_per_hz, channel.power_dbm, "
+                        "channel.alpha0_db, channel.beta0_db, channel.processing_gain and "
+                        "channel.a): it must be a positive finite number",
+                        what, value));
+  }
+}
+
+// One UAV of the scenario: the [uav] section, or element k of [[uav]].
+struct UavRef {
+  const UavParams* params = nullptr;
+  std::optional<std::size_t> element;
+
+  KeyRef key(std::string_view uav_key) const { return {&key_or_throw(uav_key), element}; }
+  // The keys' prefix in messages: "uav" or "uav[1]".
+  std::string prefix() const { return element ? fmt::format("uav[{}]", *element) : "uav"; }
+};
+
+std::vector<UavRef> uavs_of(const Scenario& s) {
+  if (s.fleet.uavs.empty()) return {UavRef{&s.uav, std::nullopt}};
+  std::vector<UavRef> out;
+  for (std::size_t i = 0; i < s.fleet.uavs.size(); ++i) out.push_back({&s.fleet.uavs[i], i});
+  return out;
+}
+
+void check_cross_keys(const Scenario& s, const UavRef& u) {
+  const std::string p = u.prefix();
+  if (s.design.n_stage < u.params->mu)
+    invalid(section_ref("design.n_stage"), s,
+            fmt::format("must be >= {}.mu = {} (a stage needs a hovering point): raise "
+                        "design.n_stage or lower {}.mu",
+                        p, u.params->mu, p));
+  // The model reads H only as H^2 (slant ranges, rates; the fused MLE refuses H^2 = 0): below
+  // 1e-150 m the square would underflow towards 0, a UAV on the ground.
+  constexpr double kMinAltitudeM = 1e-150;
+  if (!(u.params->altitude_m >= kMinAltitudeM))
+    invalid(u.key("uav.altitude_m"), s,
+            fmt::format("must be >= {:g} (H^2 would underflow)", kMinAltitudeM));
+  if (u.params->vstr_mps > u.params->vmax_mps)
+    invalid(u.key("uav.vstr_mps"), s,
+            fmt::format("must be <= {}.vmax_mps = {}: lower {}.vstr_mps or raise {}.vmax_mps", p,
+                        u.params->vmax_mps, p, p));
+}
+
+// `x` with `decimals` fixed decimals, or in exponent form once that would print hundreds of
+// digits (uav.power.p0 = 1e300 is a valid number).
+std::string readable(double x, int decimals) {
+  if (std::abs(x) < 1e9) return fmt::format("{:.{}f}", x, decimals);
+  return fmt::format("{:.6g}", x);
+}
+
+// Clarification 6: the mission must afford 3 hovering points, i.e. 3 mu waypoints flown at the
+// power-minimising speed plus 3 hovers. This is least_stage_energy_j(uav, 3 mu), written out
+// in doubles so that a huge mu cannot overflow 3 mu.
+void check_three_hover_energy(const Scenario& s, const UavRef& u) {
+  const UavParams& uav = *u.params;
+  const std::string p = u.prefix();
+  double v_best = 0;
+  const double p_fly = min_propulsion_power_w(uav.power, uav.vmax_mps, &v_best);
+  const double p_hover = propulsion_power_w(uav.power, 0.0);
+  const double n_fly = 3.0 * uav.mu;
+  const double needed = uav.flight_s * n_fly * p_fly + uav.hover_s * 3.0 * p_hover;
+  if (uav.energy_j >= needed) return;
+  invalid(u.key("uav.energy_j"), s,
+          fmt::format("cannot buy 3 hovering points: that needs at least {} J ({} waypoints "
+                      "at the least power {} W at {:.4g} m/s for {} s each, plus 3 hovers "
+                      "of {} s at P(0) = {} W); raise {p}.energy_j, or lower {p}.mu, "
+                      "{p}.flight_s, {p}.hover_s or the power constants {p}.power.*",
+                      readable(needed, 1), n_fly, readable(p_fly, 2), v_best, uav.flight_s,
+                      uav.hover_s, readable(p_hover, 1), fmt::arg("p", p)));
+}
+
+// The mission budget: no approach flies more waypoints than the energy buys at the least power
+// (every waypoint costs at least Tf P_min), so E_tot below the least energy of
+// kMaxMissionWaypoints + 1 waypoints bounds every mission's length, time and memory. Each UAV
+// of a fleet flies its own mission of at most that many.
+void check_waypoint_budget(const Scenario& s, const UavRef& u) {
+  const double too_many = least_stage_energy_j(*u.params, kMaxMissionWaypoints + 1);
+  if (u.params->energy_j < too_many) return;
+  invalid(
+      u.key("uav.energy_j"), s,
+      fmt::format("buys more than {} waypoints (the mission budget; {} waypoints need only "
+                  "{:.1f} J at the least power): must be < {:.1f} J with these {} keys",
+                  kMaxMissionWaypoints, kMaxMissionWaypoints + 1, too_many, too_many, u.prefix()));
+}
+
+// The UAVs fly in common time slots (problems/model/fleet.hpp): waypoint n of every UAV at one
+// time.
+void check_time_slots(const Scenario& s) {
+  const std::vector<UavRef> uavs = uavs_of(s);
+  for (std::size_t u = 1; u < uavs.size(); ++u)
+    for (const std::string_view name : {"uav.flight_s", "uav.hover_s", "uav.mu"}) {
+      const std::string first = format_value(field_of(uavs[0].key(name), s));
+      if (format_value(field_of(uavs[u].key(name), s)) != first)
+        invalid(uavs[u].key(name), s,
+                fmt::format("must equal uav[0].{} = {}: the UAVs fly in common time slots "
+                            "(waypoint n of every UAV at the same time)",
+                            name.substr(4), first));
+    }
+}
+
+void check_user_indices(const Scenario& s) {
+  const std::size_t users = std::max<std::size_t>(1, s.fleet.users.size());
+  for (std::size_t i = 0; i < s.fleet.uavs.size(); ++i) {
+    if (static_cast<std::size_t>(s.fleet.uavs[i].user) < users) continue;  // >= 0: its rule
+    invalid({&key_or_throw("uav.user"), i}, s,
+            fmt::format("names no user: {}; the users are 0-based",
+                        s.fleet.users.empty() ? "this scenario has one user, scene.user (user 0)"
+                                              : count_text(s, Array::user)));
+  }
+}
+
+// The fleet designs (several UAVs, users or targets, or a moving user) use the paper's weighted
+// objective only (docs/MULTI_UAV.md "The model").
+void check_fleet_design(const Scenario& s) {
+  const Fleet f = fleet_of(s);
+  if (f.single()) return;
+  const std::string fleet = fmt::format(
+      "a fleet ({} UAV{}, {} user{}, {} target{}{}) is designed with ", f.uavs.size(),
+      f.uavs.size() == 1 ? "" : "s", f.users.size(), f.users.size() == 1 ? "" : "s",
+      f.targets.size(), f.targets.size() == 1 ? "" : "s",
+      f.users.size() == 1 && f.uavs.size() == 1 && f.targets.size() == 1 ? ", a moving user" : "");
+  if (s.design.scaling != "paper")
+    invalid(section_ref("design.scaling"), s,
+            "is for one UAV only: " + fleet + "the paper scaling; use \"paper\"");
+  if (s.design.objective != "weighted")
+    invalid(section_ref("design.objective"), s,
+            "is for one UAV only: " + fleet + "the weighted objective; use \"weighted\"");
+}
+
+// The UAVs are at their bases at mission time 0, the first slot the separation holds at.
+void check_base_separation(const Scenario& s) {
+  const double d_min = s.design.min_separation_m;
+  const std::vector<UavRef> uavs = uavs_of(s);
+  for (std::size_t b = 1; b < uavs.size(); ++b)
+    for (std::size_t a = 0; a < b; ++a) {
+      const Vec2& pa = uavs[a].params->base;
+      const Vec2& pb = uavs[b].params->base;
+      const double d = std::hypot(pa[0] - pb[0], pa[1] - pb[1]);
+      if (d >= d_min) continue;
+      invalid(uavs[b].key("uav.base"), s,
+              fmt::format("is {:.6g} m from uav[{}].base = {}, less than design.min_separation_m "
+                          "= {}: the UAVs start at their bases, so the bases must be that far "
+                          "apart",
+                          d, a, format_point(pa), d_min));
+    }
+}
+
+}  // namespace
+
+void validate_scenario(const Scenario& scenario) {
+  check_array_sizes(scenario);
+  // Points are checked after the area sizes they are compared with.
+  const std::vector<KeyRef> fields = fields_in_use(scenario);
+  for (const KeyRef& ref : fields)
+    if (ref.key->rule != Rule::in_area) check_key(ref, scenario);
+  for (const KeyRef& ref : fields)
+    if (ref.key->rule == Rule::in_area) check_key(ref, scenario);
+  check_derived(scenario);
+  const std::vector<UavRef> uavs = uavs_of(scenario);
+  for (const UavRef& u : uavs) check_cross_keys(scenario, u);
+  check_time_slots(scenario);
+  check_user_indices(scenario);
+  for (const UavRef& u : uavs) {
+    check_three_hover_energy(scenario, u);
+    check_waypoint_budget(scenario, u);
+  }
+  check_fleet_design(scenario);
+  check_base_separation(scenario);
+}
+
+}  // namespace isac
