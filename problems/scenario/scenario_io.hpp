@@ -23,7 +23,7 @@
 //    and `--set uav.energy_j=...` sets every element; with [[user]] (or [[target]]) elements
 //    scene.user (or scene.target and scene.target_guess) is refused, in a file and in --set.
 //
-// Files (this header is the public one; the other headers of this folder are internal)
+// Files (this header and scenario.hpp are public; the folder's other headers are internal)
 //  - key_table.hpp/.cpp: the key table, its rules and the field each key names; key_names.hpp/.cpp:
 //    keys by name, element names ("uav[1].energy_j"); spelling.hpp/.cpp: the nearest-key hints
 //    of UnknownKeyError; value_text.hpp/.cpp: values as text, split_list; toml_value.hpp/.cpp:
