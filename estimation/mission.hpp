@@ -37,9 +37,9 @@
 
 #include "isac/design/design_cache.hpp"
 #include "isac/design/stage_design.hpp"
-#include "isac/problems/model/stage.hpp"
 #include "isac/estimation/measurements.hpp"
 #include "isac/estimation/mle.hpp"
+#include "isac/problems/model/stage.hpp"
 #include "isac/problems/scenario/scenario.hpp"
 
 namespace isac {

@@ -162,8 +162,8 @@ TEST(Certificate, StageDesignsOnTheExactProblem) {
     const CompiledNlp nlp(problem.nlp());
     CertificateOptions o;
     const StageData data = stage_data(k, setup);
-    o.objective_scale = 1.0 / objective_magnitude(data.weights, evaluate_stage(k, setup, data,
-                                                                             d.waypoints()));
+    o.objective_scale =
+        1.0 / objective_magnitude(data.weights, evaluate_stage(k, setup, data, d.waypoints()));
     const Certificate c = certify(nlp, problem.variables(d.waypoints()), {}, {}, {}, o);
     SCOPED_TRACE(std::string(method) + ": " + describe(c));
     EXPECT_LT(c.primal_feasibility, 1e-8);

@@ -10,10 +10,10 @@
 #include <cmath>
 #include <string>
 
-#include "isac/problems/model/fleet_stage.hpp"
 #include "isac/design/stage_design.hpp"
 #include "isac/estimation/mission.hpp"
 #include "isac/estimation/studies/pareto.hpp"
+#include "isac/problems/model/fleet_stage.hpp"
 #include "isac/problems/scenario/scenario_io.hpp"
 
 namespace isac {
@@ -101,7 +101,8 @@ TEST_P(Constrained, UnreachableFloorIsReportedInfeasible) {
   o.sca.max_iterations = 5;     // the verdict, not the effort, is under test
   o.direct_sca_rescue = false;  // (the ladder would only repeat it)
   o.starts = {"straight"};
-  const StageDesign d = make_stage_designer(GetParam(), o)->design(fleet_stage_of(constants(), setup));
+  const StageDesign d =
+      make_stage_designer(GetParam(), o)->design(fleet_stage_of(constants(), setup));
   EXPECT_TRUE(d.infeasible);
   EXPECT_FALSE(d.success);
   EXPECT_EQ(d.status.rfind("Infeasible_Constraint: rate floor 8e+06 bit/s not met", 0), 0u)
@@ -239,7 +240,8 @@ TEST(ConstrainedKeys, AreValidatedLikeEveryKey) {
   EXPECT_NE(message("design.scaling=logs").find("\"log\""), std::string::npos);
   StageSetup bad = stage("rate-floor");
   bad.rate_floor_bps = NAN;
-  EXPECT_THROW(make_stage_designer("direct")->design(fleet_stage_of(constants(), bad)), std::invalid_argument);
+  EXPECT_THROW(make_stage_designer("direct")->design(fleet_stage_of(constants(), bad)),
+               std::invalid_argument);
 }
 
 // Where a weighted design sits on the stage's front, by rate: 0 at the sensing-only design,

@@ -462,11 +462,13 @@ TEST(FleetScenarioValidate, UsersOfTheUavs) {
   EXPECT_NO_THROW(validate_scenario(shared));
 }
 
-TEST(FleetScenarioValidate, FleetsUseThePaperWeightedObjective) {
+TEST(FleetScenarioValidate, FleetsTakeEveryScalingAndTheWeightedObjective) {
   const Scenario s = two_uav();
-  EXPECT_EQ(set_error(s, {"design.scaling=log"}),
-            "design.scaling = \"log\" is for one UAV only: a fleet (2 UAVs, 2 users, 1 target) is "
-            "designed with the paper scaling; use \"paper\"");
+  for (const char* scaling : {"paper", "reference", "log"}) {
+    Scenario scaled = s;
+    apply_override(scaled, std::string("design.scaling=") + scaling);
+    EXPECT_NO_THROW(validate_scenario(scaled)) << scaling;
+  }
   EXPECT_EQ(set_error(s, {"design.objective=rate-floor"}),
             "design.objective = \"rate-floor\" is for one UAV only: a fleet (2 UAVs, 2 users, 1 "
             "target) is designed with the weighted objective; use \"weighted\"");
@@ -474,7 +476,7 @@ TEST(FleetScenarioValidate, FleetsUseThePaperWeightedObjective) {
   const Scenario two_targets = parse_scenario_toml(
       "[[target]]\nposition = [200, 1300]\nguess = [1200, 700]\n"
       "[[target]]\nposition = [900, 1300]\nguess = [800, 700]\n");
-  EXPECT_TRUE(contains(set_error(two_targets, {"design.scaling=reference"}),
+  EXPECT_TRUE(contains(set_error(two_targets, {"design.objective=rate-floor"}),
                        "a fleet (1 UAV, 1 user, 2 targets)"));
   const Scenario moving =
       parse_scenario_toml("[[user]]\nposition = [1300, 1200]\nvelocity_mps = [1, 0]\n");

@@ -32,25 +32,6 @@ StageDesign design_with(const MultiUavStage& stage, const Method& m) {
   return make_stage_designer(m.method, m.design)->design(stage);
 }
 
-// The SCA designer from given start paths; `trace`, when given, receives the SCA run of the
-// same subproblem with the designer's hints (every iterate's J and metrics).
-StageDesign sca_from(const MultiUavStage& stage, const std::vector<std::vector<Vec2>>& paths,
-                     ScaResult* trace = nullptr) {
-  MultiUavStage from = stage;
-  from.initial_paths = paths;
-  const StageDesign d = ScaDesigner(DesignOptions{}).design(from);
-  if (trace) {
-    const MultiUavScaProblem problem(stage, paths);
-    SolveHints hints;
-    hints.objective_scale = std::clamp(1.0 / problem.objective_magnitude(), 1e-4, 1e6);
-    hints.initial_barrier = 1e-3;
-    hints.zero_initial_multipliers = true;
-    const IpoptSolver solver(DesignOptions::default_solver_options());
-    *trace = ScaSolver(ScaOptions{}).solve(problem, solver, hints);
-  }
-  return d;
-}
-
 double relative(double a, double b) { return std::abs(a - b) / std::max(std::abs(b), 1e-300); }
 double distance(const Vec2& a, const Vec2& b) { return std::hypot(a[0] - b[0], a[1] - b[1]); }
 Vec2 mirrored(const Vec2& p, double lx) { return {lx - p[0], p[1]}; }

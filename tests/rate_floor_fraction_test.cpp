@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "isac/problems/model/fleet_stage.hpp"
 #include "isac/design/stage_design.hpp"
 #include "isac/estimation/mission.hpp"
+#include "isac/problems/model/fleet_stage.hpp"
 #include "isac/problems/model/isac_model.hpp"
 #include "isac/problems/scenario/scenario_io.hpp"
 

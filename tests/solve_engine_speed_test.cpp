@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "isac/problems/model/fleet_stage.hpp"
 #include "isac/design/stage_design.hpp"
 #include "isac/design/stage_nlp_cache.hpp"
 #include "isac/estimation/mission.hpp"
+#include "isac/problems/model/fleet_stage.hpp"
 #include "isac/problems/model/sca_stage_problem.hpp"
 #include "isac/solvers/ipopt_solver.hpp"
 #include "isac/solvers/sca_solver.hpp"

@@ -3,8 +3,8 @@
 // ends of the trade-off (eta = 0 flies to the user, eta = 1 spreads the hovering points around
 // the target estimate), a late short stage with a budget near the least energy, and the
 // "reference" objective scaling (clarification 3).
-#include "isac/problems/model/fleet_stage.hpp"
 #include "isac/design/stage_design.hpp"
+#include "isac/problems/model/fleet_stage.hpp"
 
 #include <gtest/gtest.h>
 
@@ -257,7 +257,8 @@ TEST(StageDesign, UnknownMethodAndBadSetupAreRejected) {
   EXPECT_THROW(make_stage_designer("sca")->design(fleet_stage_of(k, setup)), std::invalid_argument);
   setup = first_stage(5, 0.5);
   setup.initial_waypoints = {{100.0, 100.0}};
-  EXPECT_THROW(make_stage_designer("direct")->design(fleet_stage_of(k, setup)), std::invalid_argument);
+  EXPECT_THROW(make_stage_designer("direct")->design(fleet_stage_of(k, setup)),
+               std::invalid_argument);
 }
 
 }  // namespace

@@ -144,7 +144,8 @@ CompareRow sca_row(Compiled& p, int k, const std::vector<double>& x0, const Comp
   StageSetup setup = st.setup;
   const DirectStageNlp problem(st.constants, setup, initial_stage_path(st.constants, setup));
   if (k > 0) setup.initial_waypoints = problem.waypoints(x0);
-  const StageDesign design = make_stage_designer(kSca, d)->design(fleet_stage_of(st.constants, setup));
+  const StageDesign design =
+      make_stage_designer(kSca, d)->design(fleet_stage_of(st.constants, setup));
   row.status = design.status;
   row.success = design.success;
   row.objective = design.metrics.objective;

@@ -262,24 +262,7 @@ MultiUavScaProblem::MultiUavScaProblem(const MultiUavStage& stage,
   // the exact floor); the cap on the CRB~ models is convex but not conservative (the CRB is not
   // convex), so ScaSolver's line search checks the exact cap. Between (51a) and (51b): with one
   // UAV the single-UAV subproblem's order.
-  if (stage.objective == "rate-floor") {
-    bounds_ = nlp_.add_parameters("rate_floor", {"rate_floor_bps"}, {0.0});
-    const Expr mean =
-        n_uav == 1 ? rate_models[0] : expr::sum(rate_models) * (1.0 / static_cast<double>(n_uav));
-    nlp_.add_constraint((mean - nlp_.expr(bounds_)[0]) / scene.bandwidth_hz, 0.0, kInfinity,
-                        "rate_floor");
-  } else if (cap) {
-    bounds_ = nlp_.add_parameters("crb_cap", {"crb_cap_m2"}, {1.0});
-    const Expr c_max = nlp_.expr(bounds_)[0];
-    if (stage.target_objective == "worst") {
-      for (int j = 0; j < n_targets; ++j) {
-        nlp_.add_constraint(crb_models[j] / c_max - 1.0, -kInfinity, 0.0,
-                            n_targets == 1 ? "crb_cap" : "crb_cap_" + std::to_string(j + 1));
-      }
-    } else {
-      nlp_.add_constraint(expr::sum(crb_models) / c_max - 1.0, -kInfinity, 0.0, "crb_cap");
-    }
-  }
+  bounds_ = add_objective_bound(nlp_, stage, rate_mean_of(rate_models), crb_models);
   for (std::size_t u = 0; u < n_uav; ++u) {
     const std::vector<Expr> delta = nlp_.expr(uavs_[u].delta), xi = nlp_.expr(uavs_[u].xi);
     const std::vector<Expr> pdelta = nlp_.expr(uavs_[u].lin_delta);
@@ -367,8 +350,7 @@ void MultiUavScaProblem::bind(const MultiUavStage& stage,
     sensing_.set(fixed_, j, stage.target_estimates[j], with_design_prior(stage.scene, earlier));
   }
   fixed_.set(weights_, {weights_form_.crb, weights_form_.rate});
-  if (stage.objective == "rate-floor") fixed_.set(bounds_, {stage.rate_floor_bps});
-  if (stage.objective == "crb-cap") fixed_.set(bounds_, {stage.crb_cap_m2});
+  set_objective_bound(fixed_, bounds_, stage);
   if (tau_.size > 0) fixed_.set(worst_scale_, {crb_ref_m2_});
   if (options_.proximal > 0.0) fixed_.set(proximal_block_, {options_.proximal * magnitude_});
   initial_ = point_of(start_paths);

@@ -278,6 +278,40 @@ MultiUavStageMetrics evaluate_multi_uav_stage(const MultiUavStage& s,
   return m;
 }
 
+expr::Expr rate_mean_of(const std::vector<expr::Expr>& rates) {
+  if (rates.size() == 1) return rates[0];
+  return expr::sum(rates) * (1.0 / static_cast<double>(rates.size()));
+}
+
+ParameterBlock add_objective_bound(Nlp& nlp, const MultiUavStage& stage,
+                                   const expr::Expr& rate_mean,
+                                   const std::vector<expr::Expr>& crbs) {
+  if (stage.objective == "rate-floor") {
+    const ParameterBlock floor = nlp.add_parameters("rate_floor", {"rate_floor_bps"}, {0.0});
+    nlp.add_constraint((rate_mean - nlp.expr(floor)[0]) / stage.scene.bandwidth_hz, 0.0, kInfinity,
+                       "rate_floor");
+    return floor;
+  }
+  if (stage.objective != "crb-cap") return {};
+  const ParameterBlock cap = nlp.add_parameters("crb_cap", {"crb_cap_m2"}, {1.0});
+  const expr::Expr c_max = nlp.expr(cap)[0];
+  if (stage.target_objective == "worst") {
+    for (std::size_t j = 0; j < crbs.size(); ++j) {
+      nlp.add_constraint(crbs[j] / c_max - 1.0, -kInfinity, 0.0,
+                         crbs.size() == 1 ? "crb_cap" : "crb_cap_" + std::to_string(j + 1));
+    }
+  } else {
+    nlp.add_constraint(expr::sum(crbs) / c_max - 1.0, -kInfinity, 0.0, "crb_cap");
+  }
+  return cap;
+}
+
+void set_objective_bound(ParameterValues& p, const ParameterBlock& block,
+                         const MultiUavStage& stage) {
+  if (stage.objective == "rate-floor") p.set(block, {stage.rate_floor_bps});
+  if (stage.objective == "crb-cap") p.set(block, {stage.crb_cap_m2});
+}
+
 FleetObjectiveWeights objective_weights(const MultiUavStage& s) {
   const double n_uavs = static_cast<double>(std::max<std::size_t>(s.uavs.size(), 1));
   if (s.objective == "rate-floor") return {1.0, 0.0};
@@ -359,8 +393,7 @@ MultiUavStageNlp::MultiUavStageNlp(const MultiUavStage& stage,
     rates.push_back(t.rate_avg_of(slot_rates));
   }
   // R: the mean rate over the UAVs (one UAV: its rate).
-  const Expr rate_mean =
-      n_uav == 1 ? rates[0] : expr::sum(rates) * (1.0 / static_cast<double>(n_uav));
+  const Expr rate_mean = rate_mean_of(rates);
   Expr sensing_term;
   const bool cap = stage.objective == "crb-cap";
   if (stage.target_objective == "worst" && !cap) {
@@ -379,22 +412,7 @@ MultiUavStageNlp::MultiUavStageNlp(const MultiUavStage& stage,
     t.add_energy_limit(nlp_);
   }
   // The exact R and C: a point that meets these meets the floor or cap exactly.
-  if (stage.objective == "rate-floor") {
-    bounds_ = nlp_.add_parameters("rate_floor", {"rate_floor_bps"}, {0.0});
-    nlp_.add_constraint((rate_mean - nlp_.expr(bounds_)[0]) / stage.scene.bandwidth_hz, 0.0,
-                        kInfinity, "rate_floor");
-  } else if (cap) {
-    bounds_ = nlp_.add_parameters("crb_cap", {"crb_cap_m2"}, {1.0});
-    const Expr c_max = nlp_.expr(bounds_)[0];
-    if (stage.target_objective == "worst") {
-      for (int j = 0; j < n_targets; ++j) {
-        nlp_.add_constraint(crbs[j] / c_max - 1.0, -kInfinity, 0.0,
-                            n_targets == 1 ? "crb_cap" : "crb_cap_" + std::to_string(j + 1));
-      }
-    } else {
-      nlp_.add_constraint(sensing_term / c_max - 1.0, -kInfinity, 0.0, "crb_cap");
-    }
-  }
+  bounds_ = add_objective_bound(nlp_, stage, rate_mean, crbs);
   if (worst_) {
     for (int j = 0; j < n_targets; ++j) {
       nlp_.add_constraint(crbs[j] - sensing_term, -kInfinity, 0.0,
@@ -443,8 +461,7 @@ ParameterValues MultiUavStageNlp::parameters(const MultiUavStage& stage) const {
   }
   const FleetObjectiveWeights w = objective_weights(stage);
   p.set(weights_, {w.crb, w.rate});
-  if (stage.objective == "rate-floor") p.set(bounds_, {stage.rate_floor_bps});
-  if (stage.objective == "crb-cap") p.set(bounds_, {stage.crb_cap_m2});
+  set_objective_bound(p, bounds_, stage);
   if (!separation_.name.empty()) {
     p.set(separation_, {1.0 / (stage.min_separation_m * stage.min_separation_m)});
   }

@@ -102,6 +102,19 @@ struct FleetObjectiveWeights {
 };
 FleetObjectiveWeights objective_weights(const MultiUavStage& stage);
 
+// The pieces of the objectives that the exact NLP and the SCA subproblem share (each on its
+// own R and CRB~: the exact ones, or their models):
+//  - R as an expression: one UAV's rate, or the mean of several.
+//  - The floor or cap of stage.objective: (R - R_min) / B >= 0 ("rate_floor"), or
+//    C / C_max - 1 <= 0 ("crb_cap"; per target, "crb_cap_<j>", for "worst"), with R_min or
+//    C_max the block returned (empty for "weighted"), whose value set_objective_bound sets.
+expr::Expr rate_mean_of(const std::vector<expr::Expr>& rates);
+ParameterBlock add_objective_bound(Nlp& nlp, const MultiUavStage& stage,
+                                   const expr::Expr& rate_mean,
+                                   const std::vector<expr::Expr>& crbs);
+void set_objective_bound(ParameterValues& p, const ParameterBlock& block,
+                         const MultiUavStage& stage);
+
 // J of the weights at the sensing term C (m^2) and the rates of the UAVs (bit/s).
 double objective_value(const FleetObjectiveWeights& w, double sensing_m2,
                        const std::vector<double>& rates_bps);

@@ -244,8 +244,9 @@ void check_user_indices(const Scenario& s) {
   }
 }
 
-// The fleet designs (several UAVs, users or targets, or a moving user) use the paper's weighted
-// objective only (docs/MULTI_UAV.md "The model").
+// Fleet missions (several UAVs, users or targets, or a moving user) take every scaling of the
+// one stage model, and the weighted objective only until the fleet mission has the single
+// UAV's handling of a floor or cap out of a stage's reach (docs/MULTI_UAV.md "Objective").
 void check_fleet_design(const Scenario& s) {
   const Fleet f = fleet_of(s);
   if (f.single()) return;
@@ -254,9 +255,6 @@ void check_fleet_design(const Scenario& s) {
       f.uavs.size() == 1 ? "" : "s", f.users.size(), f.users.size() == 1 ? "" : "s",
       f.targets.size(), f.targets.size() == 1 ? "" : "s",
       f.users.size() == 1 && f.uavs.size() == 1 && f.targets.size() == 1 ? ", a moving user" : "");
-  if (s.design.scaling != "paper")
-    invalid(section_ref("design.scaling"), s,
-            "is for one UAV only: " + fleet + "the paper scaling; use \"paper\"");
   if (s.design.objective != "weighted")
     invalid(section_ref("design.objective"), s,
             "is for one UAV only: " + fleet + "the weighted objective; use \"weighted\"");
