@@ -1,14 +1,10 @@
 #include "isac/expr/codegen.hpp"
 
 #include <dlfcn.h>
-#include <fcntl.h>
 #include <unistd.h>
 
-#include <spawn.h>
-#include <sys/wait.h>
 
 #include <atomic>
-#include <cerrno>
 #include <cinttypes>
 #include <cmath>
 #include <cstdint>
@@ -20,6 +16,8 @@
 #include <sstream>
 #include <stdexcept>
 #include <vector>
+
+#include "isac/support/subprocess.hpp"
 
 namespace isac::expr {
 namespace {
@@ -112,47 +110,6 @@ std::string join(const std::vector<std::string>& argv) {
   return s;
 }
 
-// Runs argv[0] (looked up in PATH) with the argument vector, no shell; its standard output and
-// error go to one pipe, returned as text. status: the wait status, or -1 when it cannot start
-// (the text then says why).
-std::string run_and_capture(const std::vector<std::string>& argv, int& status) {
-  status = -1;
-  std::vector<char*> args;
-  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  int fds[2];
-  if (::pipe2(fds, O_CLOEXEC) != 0)
-    return std::string("cannot make a pipe: ") + std::strerror(errno);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);  // dup2 clears CLOEXEC
-  posix_spawn_file_actions_adddup2(&actions, fds[1], STDERR_FILENO);
-  pid_t pid = -1;
-  const int rc = ::posix_spawnp(&pid, args[0], &actions, nullptr, args.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  ::close(fds[1]);
-  if (rc != 0) {
-    ::close(fds[0]);
-    return "cannot start " + argv[0] + ": " + std::strerror(rc);
-  }
-  std::string text;
-  char buf[4096];
-  for (;;) {
-    const ssize_t got = ::read(fds[0], buf, sizeof buf);
-    if (got > 0) {
-      text.append(buf, static_cast<std::size_t>(got));
-    } else if (got == 0 || errno != EINTR) {
-      break;
-    }
-  }
-  ::close(fds[0]);
-  int ws = 0;
-  while (::waitpid(pid, &ws, 0) < 0 && errno == EINTR) {
-  }
-  status = ws;
-  return text;
-}
-
 }  // namespace
 
 JitFunction::JitFunction(const Function& f, const std::string& compiler_flags) : name_(f.name()) {
@@ -175,10 +132,12 @@ JitFunction::JitFunction(const Function& f, const std::string& compiler_flags) :
   argv.push_back(library.string());
   argv.push_back(source.string());
   argv.emplace_back("-lm");
-  int status = 0;
-  const std::string log = run_and_capture(argv, status);
-  if (status != 0) {
-    error = "JitFunction '" + name_ + "': the C compiler failed (" + join(argv) + "):\n" + log;
+  // The one way the project starts a program (support/subprocess.hpp: an argument vector, no
+  // shell, no inherited descriptors).
+  const ProgramResult compiled = run_program(argv);
+  if (!compiled.succeeded()) {
+    error = "JitFunction '" + name_ + "': the C compiler failed (" + join(argv) + ", " +
+            compiled.status_text() + "):\n" + compiled.stdout_text + compiled.stderr_text;
   } else {
     library_ = ::dlopen(library.c_str(), RTLD_NOW | RTLD_LOCAL);
     if (!library_) {
