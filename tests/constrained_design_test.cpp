@@ -10,6 +10,7 @@
 #include <cmath>
 #include <string>
 
+#include "fixtures.hpp"
 #include "isac/design/stage_design.hpp"
 #include "isac/estimation/mission.hpp"
 #include "isac/estimation/studies/pareto.hpp"
@@ -19,8 +20,10 @@
 namespace isac {
 namespace {
 
+using test::default_constants;
+
 const ModelConstants& constants() {
-  static const ModelConstants k = ModelConstants::from(default_scenario());
+  static const ModelConstants k = default_constants();
   return k;
 }
 

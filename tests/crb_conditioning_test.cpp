@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "fixtures.hpp"
 #include "isac/problems/model/direct_stage_nlp.hpp"
 #include "isac/problems/model/isac_model.hpp"
 #include "isac/problems/model/sca_stage_problem.hpp"
@@ -15,10 +16,12 @@
 namespace isac {
 namespace {
 
+using test::default_constants;
+
 // One point plus the prior p I: det = p (a + b) + p^2 and CRB = (w |v|^2 + 2p) / (p (w |v|^2 +
 // p)) in closed form, to rounding.
 TEST(CrbConditioning, OnePointAndThePriorMatchTheClosedForm) {
-  const ModelConstants k = ModelConstants::from(default_scenario());
+  const ModelConstants k = default_constants();
   const double p = k.prior_information;
   const Vec2 t{700.0, 800.0};
   for (const Vec2& h : {Vec2{900.0, 950.0}, Vec2{100.0, 1400.0}, Vec2{701.0, 799.0}}) {

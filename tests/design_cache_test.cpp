@@ -8,11 +8,14 @@
 #include <utility>
 #include <vector>
 
+#include "fixtures.hpp"
 #include "isac/design/design_cache.hpp"
 #include "isac/problems/model/isac_model.hpp"
 
 namespace isac {
 namespace {
+
+using test::default_constants;
 
 using Edit = std::pair<std::string, std::function<void(ModelConstants&)>>;
 
@@ -47,7 +50,7 @@ std::vector<Edit> design_shaping_fields() {
 }
 
 TEST(DesignCacheKey, EveryNumberThatShapesADesignChangesTheModelKey) {
-  const ModelConstants k = ModelConstants::from(default_scenario());
+  const ModelConstants k = default_constants();
   const std::string base_key = model_key(k);
   for (const auto& [name, edit] : design_shaping_fields()) {
     ModelConstants changed = k;
@@ -59,7 +62,7 @@ TEST(DesignCacheKey, EveryNumberThatShapesADesignChangesTheModelKey) {
 TEST(DesignCacheKey, TheBaseAndTheBatteryDoNotChangeIt) {
   // A stage takes its start and budget from its StageSetup: UAVs that differ only in the
   // base or the battery share their stage designs.
-  const ModelConstants k = ModelConstants::from(default_scenario());
+  const ModelConstants k = default_constants();
   ModelConstants changed = k;
   changed.base = {700.0, 300.0};
   changed.energy_j *= 2.0;

@@ -4,6 +4,7 @@
 //
 // Missions are short (8 kJ per UAV, stages of 10 waypoints) so the file runs in seconds.
 #include "isac/estimation/fleet_mission.hpp"
+#include "fixtures.hpp"
 
 #include <gtest/gtest.h>
 
@@ -24,7 +25,7 @@
 namespace isac {
 namespace {
 
-double distance(const Vec2& a, const Vec2& b) { return std::hypot(a[0] - b[0], a[1] - b[1]); }
+using test::distance;
 
 Scenario small_scenario() { return load_scenario("", {"uav.energy_j=8000", "design.n_stage=10"}); }
 

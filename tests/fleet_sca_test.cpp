@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "fixtures.hpp"
 #include "isac/design/stage_design.hpp"
 #include "isac/problems/model/fleet_paths.hpp"
 #include "isac/problems/model/fleet_stage.hpp"
@@ -22,6 +23,10 @@
 
 namespace isac {
 namespace {
+
+using test::default_constants;
+using test::mirrored;
+using test::relative;
 
 // The one stage designer, by method name (the fleet tests' former design_fleet_stage).
 struct Method {
@@ -50,11 +55,6 @@ StageDesign sca_from(const MultiUavStage& stage, const std::vector<std::vector<V
   }
   return d;
 }
-
-double relative(double a, double b) { return std::abs(a - b) / std::max(std::abs(b), 1e-300); }
-
-// Mirror x -> Lx - x.
-Vec2 mirrored(const Vec2& p, double lx) { return {lx - p[0], p[1]}; }
 
 // Two UAVs from bases 500 m apart towards users 100 m apart, the target on the axis: both
 // head for the axis, and the 300 m separation binds. The start paths are the single-UAV "user"
@@ -345,7 +345,7 @@ MultiUavStage checker_stage(const ModelConstants& k, std::vector<std::vector<Vec
 // The reports of check_nlp on the subproblem linearised at a point off the start paths,
 // checked at another one.
 std::vector<CheckReport> subproblem_reports(double proximal, int& n_constraints) {
-  const ModelConstants k = ModelConstants::from(default_scenario());
+  const ModelConstants k = default_constants();
   std::vector<std::vector<Vec2>> paths;
   const MultiUavStage stage = checker_stage(k, paths);
   const MultiUavScaProblem problem(stage, paths, {.proximal = proximal, .crb_curvature = true});

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "fixtures.hpp"
 #include "isac/design/stage_design.hpp"
 #include "isac/problems/model/fleet.hpp"
 #include "isac/problems/model/fleet_stage.hpp"
@@ -22,6 +23,8 @@
 
 namespace isac {
 namespace {
+
+using test::contains;
 
 #ifndef ISAC_SOURCE_DIR
 #define ISAC_SOURCE_DIR "."
@@ -40,10 +43,6 @@ std::string error_of(const std::function<void()>& f) {
   }
   ADD_FAILURE() << "no ScenarioError thrown";
   return {};
-}
-
-bool contains(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
 }
 
 Scenario two_uav() { return load_scenario_file(scenario_path("two-uav.toml")); }

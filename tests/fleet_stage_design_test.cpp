@@ -3,6 +3,7 @@
 // two-UAV scene gives a mirror-symmetric design whose separation binds and holds under the
 // exact model; a shared user; the worst-CRB objective against the sum; the fall-back on a
 // solver failure; named errors.
+#include "fixtures.hpp"
 #include "isac/design/stage_design.hpp"
 
 #include <gtest/gtest.h>
@@ -23,6 +24,11 @@
 namespace isac {
 namespace {
 
+using test::default_constants;
+using test::distance;
+using test::mirrored;
+using test::relative;
+
 // The one stage designer, by method name (the fleet tests' former design_fleet_stage).
 struct Method {
   std::string method = "direct";
@@ -31,12 +37,6 @@ struct Method {
 StageDesign design_with(const MultiUavStage& stage, const Method& m) {
   return make_stage_designer(m.method, m.design)->design(stage);
 }
-
-double relative(double a, double b) { return std::abs(a - b) / std::max(std::abs(b), 1e-300); }
-double distance(const Vec2& a, const Vec2& b) { return std::hypot(a[0] - b[0], a[1] - b[1]); }
-Vec2 mirrored(const Vec2& p, double lx) { return {lx - p[0], p[1]}; }
-
-ModelConstants constants() { return ModelConstants::from(default_scenario()); }
 
 // Stage 2 of a mission whose stage 1 flew its straight path (N = 25), N = 20 here.
 StageSetup second_stage(const ModelConstants& k) {
@@ -91,7 +91,7 @@ void expect_exactly_feasible(const MultiUavStage& stage, const StageDesign& d) {
 }
 
 TEST(FleetPaths, OneUavGetsTheSingleUavStartPaths) {
-  const ModelConstants k = constants();
+  const ModelConstants k = default_constants();
   const StageSetup s = second_stage(k);
   const MultiUavStage stage = fleet_stage_of(k, s);
   // Every family of the single UAV (the one list, start_families()).
@@ -108,7 +108,7 @@ TEST(FleetPaths, OneUavGetsTheSingleUavStartPaths) {
 
 TEST(FleetPaths, PathsThatMeetArePushedApartWithinTheirLimits) {
   // Two UAVs 120 m apart serving one user at x = 750 m: their user paths converge on it.
-  const ModelConstants k = constants();
+  const ModelConstants k = default_constants();
   MultiUavStage stage = mirror_scene(k);
   stage.uavs[0].user = stage.uavs[1].user = {750.0, 1200.0};
   stage.starts = {{690.0, 600.0}, {810.0, 600.0}};
@@ -135,7 +135,7 @@ TEST(FleetPaths, PathsThatMeetArePushedApartWithinTheirLimits) {
 }
 
 TEST(FleetStageDesign, MirrorSymmetricSceneGivesAMirrorSymmetricDesignWithABindingSeparation) {
-  const ModelConstants k = constants();
+  const ModelConstants k = default_constants();
   const MultiUavStage stage = mirror_scene(k);
   const StageDesign d = design_with(stage, {});
   ASSERT_TRUE(d.success) << d.status;
@@ -164,7 +164,7 @@ TEST(FleetStageDesign, MirrorSymmetricSceneGivesAMirrorSymmetricDesignWithABindi
 TEST(FleetStageDesign, ASharedUserGetsBothUavsAndTheSeparationHolds) {
   // Communication only (eta = 0), both UAVs serve the same user: each flies to it on its own
   // channel, and the separation keeps them apart around it.
-  const ModelConstants k = constants();
+  const ModelConstants k = default_constants();
   MultiUavStage stage = mirror_scene(k);
   const Vec2 user{750.0, 700.0};
   stage.uavs[0].user = stage.uavs[1].user = user;
@@ -190,7 +190,7 @@ TEST(FleetStageDesign, AMovingUserIsFollowed) {
   // Communication only, one UAV, its user walking +x at 8 m/s: the design follows it (the rate
   // at slot i is to where the user is then), and serves it better than the design for a user
   // standing at its first position.
-  const ModelConstants k = constants();
+  const ModelConstants k = default_constants();
   MultiUavStage stage;
   stage.scene = k.scene();
   stage.uavs = {k.uav()};
@@ -223,7 +223,7 @@ TEST(FleetStageDesign, AMovingUserIsFollowed) {
 TEST(FleetStageDesign, WorstCrbDesignLowersTheLargestCrb) {
   // Two UAVs, two targets, one far from both starts: the sum design serves the near target
   // well and leaves the far one with the larger CRB~; the worst-CRB design lowers the largest.
-  const ModelConstants k = constants();
+  const ModelConstants k = default_constants();
   UavConstants a = k.uav(), b = k.uav();
   a.user = {300.0, 1200.0};
   b.user = {1200.0, 1200.0};
@@ -257,7 +257,7 @@ TEST(FleetStageDesign, ASolverFailureFallsBackToTheBestFeasiblePointMet) {
   // Ipopt stopped after a few iterations: its end points are feasible but worse than the start
   // path (the start is kept, a fall-back) or better than it (kept); which, depends on the
   // iteration count, so a few are tried and the fall-back must happen at least once.
-  const ModelConstants k = constants();
+  const ModelConstants k = default_constants();
   const MultiUavStage stage = mirror_scene(k);
   int fell_back = 0;
   for (int iterations : {1, 2, 3, 4, 5, 6, 7, 8}) {
@@ -277,7 +277,7 @@ TEST(FleetStageDesign, ASolverFailureFallsBackToTheBestFeasiblePointMet) {
 }
 
 TEST(FleetStageDesign, UnknownMethodsStartsAndBadStagesAreNamedErrors) {
-  const ModelConstants k = constants();
+  const ModelConstants k = default_constants();
   const MultiUavStage stage = mirror_scene(k);
   const auto message = [&](const Method& o, const MultiUavStage& s) {
     try {

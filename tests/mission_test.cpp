@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "fixtures.hpp"
 #include "isac/estimation/mission.hpp"
 #include "isac/estimation/mle.hpp"
 #include "isac/estimation/monte_carlo.hpp"
@@ -22,11 +23,11 @@
 namespace isac {
 namespace {
 
+using test::distance;
+
 Scenario scenario_with(const std::vector<std::string>& overrides) {
   return load_scenario("", overrides);
 }
-
-double distance(const Vec2& a, const Vec2& b) { return std::hypot(a[0] - b[0], a[1] - b[1]); }
 
 // First waypoint index (0-based into result.waypoints) of each stage.
 std::vector<int> stage_offsets(const MissionResult& r) {

@@ -2,6 +2,7 @@
 // branch-and-bound grid search with the exhaustive scan, efficiency against the CRB, the geometry
 // checks, and the speed of one call.
 #include "isac/estimation/mle.hpp"
+#include "fixtures.hpp"
 
 #include <gtest/gtest.h>
 
@@ -20,9 +21,8 @@
 namespace isac {
 namespace {
 
-ModelConstants default_constants() { return ModelConstants::from(default_scenario()); }
-
-double distance(const Vec2& a, const Vec2& b) { return std::hypot(a[0] - b[0], a[1] - b[1]); }
+using test::default_constants;
+using test::distance;
 
 // Exact ranges (no noise) from each hovering point.
 std::vector<RangeMeasurement> exact_ranges(const ModelConstants& k, const std::vector<Vec2>& hs,

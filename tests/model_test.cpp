@@ -2,6 +2,7 @@
 // the default scenario's straight path (energy and mean rate), the closed-form CRB of hovering
 // points on a circle, the singular FIM (clarification 10), and the claim of isac_model.hpp that
 // the one templated model gives the same numbers as doubles and as compiled expressions.
+#include "fixtures.hpp"
 #include "isac/problems/model/isac_model.hpp"
 
 #include <gtest/gtest.h>
@@ -19,11 +20,12 @@
 namespace isac {
 namespace {
 
+using test::default_constants;
+using test::relative;
+
 using expr::Expr;
 
 constexpr double kPi = std::numbers::pi;
-
-ModelConstants default_constants() { return ModelConstants::from(default_scenario()); }
 
 // K points on a circle of radius r around c, equally spaced, starting at angle phase.
 std::vector<Vec2> circle(const Vec2& c, double r, int count, double phase = 0.0) {
@@ -48,8 +50,6 @@ StageSetup default_first_stage(int n) {
   setup.vstr_mps = s.uav.vstr_mps;
   return setup;
 }
-
-double relative(double a, double b) { return std::abs(a - b) / std::abs(b); }
 
 // ---------------------------------------------------------------------------------------------
 // Propulsion power, Table I.

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "fixtures.hpp"
 #include "isac/design/stage_design.hpp"
 #include "isac/problems/model/direct_stage_nlp.hpp"
 #include "isac/problems/model/fleet_paths.hpp"
@@ -24,7 +25,9 @@
 namespace isac {
 namespace {
 
-double relative(double a, double b) { return std::abs(a - b) / std::max(std::abs(b), 1e-300); }
+using test::default_constants;
+using test::mirrored;
+using test::relative;
 
 TEST(MultiUavStage, OneUavIsTheSingleUavDirectNlp) {
   const Scenario sc = default_scenario();
@@ -59,9 +62,6 @@ TEST(MultiUavStage, OneUavIsTheSingleUavDirectNlp) {
     for (double& v : x) v += noise(rng);
   }
 }
-
-// Mirror x -> Lx - x.
-Vec2 mirrored(const Vec2& p, double lx) { return {lx - p[0], p[1]}; }
 
 TEST(MultiUavStage, MirrorSymmetricSceneGivesAMirrorSymmetricDesign) {
   const Scenario sc = default_scenario();
@@ -152,7 +152,7 @@ TEST(MultiUavStage, DerivativesPassTheChecker) {
 }
 
 TEST(MultiUavStage, MismatchedSizesAreNamedErrors) {
-  const ModelConstants k = ModelConstants::from(default_scenario());
+  const ModelConstants k = default_constants();
   MultiUavStage stage;
   stage.scene = k.scene();
   stage.uavs = {k.uav(), k.uav()};
@@ -217,7 +217,7 @@ void expect_same_functions(const CompiledNlp& a, const CompiledNlp& b, std::vect
 }
 
 TEST(MultiUavStage, OneUavWithEarlierStagesIsTheSingleUavDirectNlp) {
-  const ModelConstants k = ModelConstants::from(default_scenario());
+  const ModelConstants k = default_constants();
   const StageSetup setup = later_stage(k, 25, 20);
   ASSERT_GT(setup.earlier_hover_points.size(), 2u);
   const std::vector<Vec2> path = initial_stage_path(k, setup);
@@ -239,7 +239,7 @@ TEST(MultiUavStage, OneUavWithEarlierStagesIsTheSingleUavDirectNlp) {
 }
 
 TEST(MultiUavStage, OneCompiledNlpServesEveryStageOfItsShape) {
-  const ModelConstants k = ModelConstants::from(default_scenario());
+  const ModelConstants k = default_constants();
   const StageSetup first = [] {
     StageSetup s = first_stage_setup(default_scenario());
     s.n_waypoints = 20;
@@ -304,7 +304,7 @@ std::vector<std::vector<Vec2>> straight_paths(const MultiUavStage& stage) {
 }
 
 TEST(MultiUavStage, ShapeKeyHoldsEveryConstantOfEveryUav) {
-  const ModelConstants k = ModelConstants::from(default_scenario());
+  const ModelConstants k = default_constants();
   const MultiUavStage a = two_by_two(k);
   MultiUavStage b = a;
   b.uavs[1].power.parasite_exponent = 2;  // once missed by a hand-written key
@@ -328,7 +328,7 @@ TEST(MultiUavStage, ShapeKeyHoldsEveryConstantOfEveryUav) {
 }
 
 TEST(MultiUavStage, MovingUserRatesUseTheUserOfEachSlot) {
-  const ModelConstants k = ModelConstants::from(default_scenario());
+  const ModelConstants k = default_constants();
   MultiUavStage fixed = two_by_two(k);
   const std::vector<std::vector<Vec2>> paths = straight_paths(fixed);
   // Tracks that stand at the fixed users: the same functions as without tracks.
@@ -372,7 +372,7 @@ TEST(MultiUavStage, MovingUserRatesUseTheUserOfEachSlot) {
 }
 
 TEST(MultiUavStage, ASharedUserReceivesTheSumOfBothUavsRates) {
-  const ModelConstants k = ModelConstants::from(default_scenario());
+  const ModelConstants k = default_constants();
   MultiUavStage stage = two_by_two(k);
   stage.uavs[1].user = stage.uavs[0].user;  // both serve user 0, each on its own channel
   stage.earlier_rate_sums_bps.clear();
@@ -394,7 +394,7 @@ TEST(MultiUavStage, ASharedUserReceivesTheSumOfBothUavsRates) {
 }
 
 TEST(MultiUavStage, WorstCrbIsAnEpigraphVariable) {
-  const ModelConstants k = ModelConstants::from(default_scenario());
+  const ModelConstants k = default_constants();
   MultiUavStage stage = two_by_two(k);
   stage.target_objective = "worst";
   const std::vector<std::vector<Vec2>> paths = straight_paths(stage);
@@ -425,7 +425,7 @@ TEST(MultiUavStage, WorstCrbIsAnEpigraphVariable) {
 }
 
 TEST(MultiUavStage, DerivativesPassTheCheckerWithEarlierStagesWorstCrbAndTracks) {
-  const ModelConstants k = ModelConstants::from(default_scenario());
+  const ModelConstants k = default_constants();
   MultiUavStage stage = two_by_two(k);
   stage.target_objective = "worst";
   stage.user_tracks.assign(2, {});
@@ -450,7 +450,7 @@ TEST(MultiUavStage, DerivativesPassTheCheckerWithEarlierStagesWorstCrbAndTracks)
 }
 
 TEST(MultiUavStage, BadEarlierDataTracksAndObjectiveAreNamedErrors) {
-  const ModelConstants k = ModelConstants::from(default_scenario());
+  const ModelConstants k = default_constants();
   const MultiUavStage good = two_by_two(k);
   const std::vector<std::vector<Vec2>> paths = straight_paths(good);
   const auto expect_error = [&](MultiUavStage s, const std::string& needle) {
@@ -564,7 +564,7 @@ TEST(MultiUavStage, OneUavIsTheSingleUavModelForEveryObjectiveAndScaling) {
   // The stage model of any U, T at U = T = 1 covers every single-UAV objective and scaling:
   // the same NLP functions (f, g) and the same exact evaluation (J, the floor's or cap's
   // violation, feasibility).
-  const ModelConstants k = ModelConstants::from(default_scenario());
+  const ModelConstants k = default_constants();
   for (const ObjectiveCase& c : every_objective()) {
     SCOPED_TRACE(c.objective + " / " + c.scaling);
     const StageSetup setup = later_stage_with(k, c);
@@ -590,7 +590,7 @@ TEST(MultiUavStage, OneUavIsTheSingleUavModelForEveryObjectiveAndScaling) {
 TEST(MultiUavStage, FleetObjectivesAreTheMeanRateAndTheSumOrWorstCrb) {
   // Two UAVs, two targets: R is the mean of the UAVs' rates, C the sum or the largest CRB~;
   // the floor binds R, the cap C (every target's CRB~ for "worst"), as docs/MULTI_UAV.md says.
-  const ModelConstants k = ModelConstants::from(default_scenario());
+  const ModelConstants k = default_constants();
   for (const std::string target_objective : {"sum", "worst"}) {
     MultiUavStage stage = two_by_two(k);
     stage.target_objective = target_objective;
@@ -632,7 +632,7 @@ TEST(MultiUavStage, FleetObjectivesAreTheMeanRateAndTheSumOrWorstCrb) {
 }
 
 TEST(MultiUavStage, DerivativesPassTheCheckerForEveryObjectiveAndScaling) {
-  const ModelConstants k = ModelConstants::from(default_scenario());
+  const ModelConstants k = default_constants();
   for (const std::string target_objective : {"sum", "worst"}) {
     for (const ObjectiveCase& c : every_objective()) {
       SCOPED_TRACE(target_objective + " " + c.objective + " / " + c.scaling);
@@ -667,7 +667,7 @@ TEST(MultiUavStage, DerivativesPassTheCheckerForEveryObjectiveAndScaling) {
 }
 
 TEST(MultiUavStage, ObjectiveAndScalingAreValidatedAndInTheShape) {
-  const ModelConstants k = ModelConstants::from(default_scenario());
+  const ModelConstants k = default_constants();
   MultiUavStage stage = two_by_two(k);
   const std::string base = multi_uav_shape_key(stage);
   MultiUavStage reference = stage;

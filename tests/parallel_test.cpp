@@ -1,6 +1,7 @@
 // The Monte Carlo runner: every task once, results independent of the thread count, the first
 // exception rethrown, well-separated task seeds, and the progress reporter's output.
 #include "isac/support/parallel.hpp"
+#include "fixtures.hpp"
 
 #include <gtest/gtest.h>
 
@@ -23,6 +24,8 @@
 namespace isac {
 namespace {
 
+using test::default_constants;
+
 // A seeded random task: its result depends on the task index only.
 std::vector<double> random_results(int n_tasks, int n_threads) {
   std::vector<double> out(n_tasks);
@@ -44,7 +47,7 @@ TEST(RunParallel, ResultsDoNotDependOnTheThreadCount) {
 }
 
 TEST(RunParallel, MleMonteCarloDoesNotDependOnTheThreadCount) {
-  const ModelConstants k = ModelConstants::from(default_scenario());
+  const ModelConstants k = default_constants();
   const std::vector<Vec2> hs = {{300, 300}, {1200, 250}, {1250, 1200}, {250, 1150}, {760, 740}};
   auto run = [&](int n_threads) {
     std::vector<Vec2> est(40);

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "fixtures.hpp"
 #include "isac/design/stage_design.hpp"
 #include "isac/estimation/mission.hpp"
 #include "isac/problems/model/fleet_stage.hpp"
@@ -17,8 +18,10 @@
 namespace isac {
 namespace {
 
+using test::default_constants;
+
 const ModelConstants& constants() {
-  static const ModelConstants k = ModelConstants::from(default_scenario());
+  static const ModelConstants k = default_constants();
   return k;
 }
 

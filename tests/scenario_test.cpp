@@ -1,6 +1,7 @@
 // Scenario defaults, derived quantities, propulsion power (Table I reference values), TOML/JSON
 // input and output, overrides, and every validation error.
 #include "isac/problems/scenario/scenario.hpp"
+#include "fixtures.hpp"
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -22,6 +23,8 @@
 namespace isac {
 namespace {
 
+using test::contains;
+
 #ifndef ISAC_SOURCE_DIR
 #define ISAC_SOURCE_DIR "."
 #endif
@@ -35,10 +38,6 @@ std::string error_of(const std::function<void()>& f) {
   }
   ADD_FAILURE() << "no ScenarioError thrown";
   return {};
-}
-
-bool contains(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
 }
 
 std::string override_error(const std::string& assignment) {

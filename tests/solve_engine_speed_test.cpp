@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "fixtures.hpp"
 #include "isac/design/stage_design.hpp"
 #include "isac/design/stage_nlp_cache.hpp"
 #include "isac/estimation/mission.hpp"
@@ -21,9 +22,9 @@
 namespace isac {
 namespace {
 
-namespace tp = test_problems;
+using test::default_constants;
 
-ModelConstants constants() { return ModelConstants::from(default_scenario()); }
+namespace tp = test_problems;
 
 StageSetup stage(int n, double eta) {
   StageSetup setup = first_stage_setup(default_scenario());
@@ -87,7 +88,7 @@ TEST(LdlKkt, ABadAttemptLimitIsRejectedByName) {
 
 // Both methods with the LDL^T and with MUMPS: successful, exactly feasible, the same optimum.
 TEST(LdlKkt, StageDesignsMatchMumps) {
-  const ModelConstants k = constants();
+  const ModelConstants k = default_constants();
   for (const double eta : {0.0, 0.5, 1.0}) {
     const StageSetup setup = stage(25, eta);
     for (const std::string method : {"sca", "direct"}) {
@@ -107,7 +108,7 @@ TEST(LdlKkt, StageDesignsMatchMumps) {
 
 // The reused compiled NLP gives the designs a fresh one gives, and is built once per shape.
 TEST(DirectNlpReuse, SameDesignsAndOneBuildPerShape) {
-  const ModelConstants k = constants();
+  const ModelConstants k = default_constants();
   DesignOptions fresh;
   fresh.reuse_compiled_nlp = false;
   const auto reuse = make_stage_designer("direct", {});
@@ -158,7 +159,7 @@ void expect_same_design(const StageDesign& a, const StageDesign& b, const std::s
 // the start path misses: phase-1 designs of another shape first) and length, and builds each
 // shape once: a second pass over the same stages builds nothing.
 TEST(ScaSubproblemReuse, BitwiseSameDesignsAndOneBuildPerShape) {
-  const ModelConstants k = constants();
+  const ModelConstants k = default_constants();
   DesignOptions fresh;
   fresh.reuse_compiled_nlp = false;
   const auto reuse = make_stage_designer("sca", {});
@@ -220,7 +221,7 @@ TEST(ScaSubproblemReuse, BitwiseSameDesignsAndOneBuildPerShape) {
 
 // A problem of another shape is refused by name, not silently reused.
 TEST(ScaSubproblemReuse, RebindToAnotherShapeAndAMismatchedSubproblemAreRefused) {
-  const ModelConstants k = constants();
+  const ModelConstants k = default_constants();
   ScaStageProblem problem(k, stage(12, 0.5));
   try {
     problem.rebind(k, stage(13, 0.5));

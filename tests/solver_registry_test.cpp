@@ -11,6 +11,7 @@
 #include <string>
 #include <thread>
 
+#include "fixtures.hpp"
 #include "isac/design/design_keys.hpp"
 #include "isac/problems/scenario/scenario_io.hpp"
 #include "isac/problems/testset/hock_schittkowski.hpp"
@@ -22,11 +23,9 @@
 namespace isac {
 namespace {
 
-namespace tp = test_problems;
+using test::contains;
 
-bool contains(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
-}
+namespace tp = test_problems;
 
 std::string invalid_argument_of(const std::function<void()>& f) {
   try {

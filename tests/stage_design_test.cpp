@@ -4,6 +4,7 @@
 // the target estimate), a late short stage with a budget near the least energy, and the
 // "reference" objective scaling (clarification 3).
 #include "isac/design/stage_design.hpp"
+#include "fixtures.hpp"
 #include "isac/problems/model/fleet_stage.hpp"
 
 #include <gtest/gtest.h>
@@ -21,9 +22,10 @@
 namespace isac {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
+using test::default_constants;
+using test::distance;
 
-ModelConstants default_constants() { return ModelConstants::from(default_scenario()); }
+constexpr double kPi = std::numbers::pi;
 
 StageSetup first_stage(int n, double eta) {
   StageSetup setup = first_stage_setup(default_scenario());
@@ -31,8 +33,6 @@ StageSetup first_stage(int n, double eta) {
   setup.eta = eta;
   return setup;
 }
-
-double distance(const Vec2& a, const Vec2& b) { return std::hypot(a[0] - b[0], a[1] - b[1]); }
 
 double mean_distance(const std::vector<Vec2>& path, const Vec2& c) {
   double sum = 0.0;

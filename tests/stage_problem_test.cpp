@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "fixtures.hpp"
 #include "isac/design/stage_design.hpp"
 #include "isac/problems/model/direct_stage_nlp.hpp"
 #include "isac/problems/model/propulsion.hpp"
@@ -23,7 +24,7 @@
 namespace isac {
 namespace {
 
-ModelConstants default_constants() { return ModelConstants::from(default_scenario()); }
+using test::default_constants;
 
 StageSetup first_stage(int n, double eta) {
   StageSetup setup = first_stage_setup(default_scenario());

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "fixtures.hpp"
 #include "isac/design/stage_design.hpp"
 #include "isac/estimation/mission.hpp"
 #include "isac/problems/model/fleet_stage.hpp"
@@ -29,11 +30,10 @@
 namespace isac {
 namespace {
 
-namespace tp = test_problems;
+using test::contains;
+using test::default_constants;
 
-bool contains(const std::string& s, const std::string& part) {
-  return s.find(part) != std::string::npos;
-}
+namespace tp = test_problems;
 
 // Every stage of a mission reported success, kept a feasible design and did not stop at the
 // SCA iteration cap.
@@ -97,7 +97,7 @@ std::vector<StageSetup> late_tight_stages() {
 }
 
 TEST(StageSolveSample, LateTightStagesSolveWithEveryMethod) {
-  const ModelConstants k = ModelConstants::from(default_scenario());
+  const ModelConstants k = default_constants();
   const std::vector<StageSetup> setups = late_tight_stages();
   ASSERT_GE(setups.size(), 15u);  // 10 kJ missions have one stage only
   int tight = 0;
