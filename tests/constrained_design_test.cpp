@@ -19,6 +19,7 @@
 
 namespace isac {
 namespace {
+using test::first_stage;
 
 using test::default_constants;
 
@@ -28,7 +29,7 @@ const ModelConstants& constants() {
 }
 
 StageSetup stage(const std::string& objective, double eta = 0.5) {
-  StageSetup s = first_stage_setup(default_scenario());  // N = 25 from the base, 35 kJ
+  StageSetup s = first_stage();  // N = 25 from the base, 35 kJ
   s.objective = objective;
   s.eta = eta;
   return s;
@@ -280,7 +281,7 @@ TEST(LogScaling, EtaMeansTheSameAtTwoEnergies) {
 // model, the knee inside; the two fronts agree (a cap point's CRB~ is within 1% of the
 // rate-floor front's, interpolated in ln CRB~ at its rate); no weighted design beats them.
 TEST(Pareto, FrontsAreMonotoneAgreeAndTheCsvHasItsColumns) {
-  StageSetup setup = first_stage_setup(default_scenario());
+  StageSetup setup = first_stage();
   ParetoOptions o;
   o.points = 5;
   o.etas = {0.5};

@@ -1,9 +1,8 @@
-// Shared test fixtures: the scenarios, stages and fleets that many tests start from, and the
-// small comparisons they make. One definition each, so a test file says only what it tests.
+// Shared test fixtures: the constants and stages that many tests start from, and the small
+// comparisons they make. One definition each, so a test file says only what it tests.
 //
 //  - default_constants(): the model constants of the embedded default scenario (Tables I, II).
-//  - first_stage() / first_fleet_stage_of(file): stage 1 of the default scenario (the single
-//    UAV, as a StageSetup and as the U = 1 MultiUavStage) and of a scenario file of scenarios/.
+//  - first_stage(): stage 1 of the default scenario (the single UAV's StageSetup).
 //  - distance, relative, mirrored, contains: the geometric and numeric helpers.
 #pragma once
 
@@ -11,12 +10,9 @@
 #include <cmath>
 #include <string>
 
-#include "isac/problems/model/fleet_stage.hpp"
 #include "isac/problems/model/isac_model.hpp"
-#include "isac/problems/model/multi_uav_stage_nlp.hpp"
 #include "isac/problems/model/stage.hpp"
 #include "isac/problems/scenario/scenario.hpp"
-#include "isac/problems/scenario/scenario_io.hpp"
 
 namespace isac::test {
 
@@ -24,11 +20,6 @@ inline ModelConstants default_constants() { return ModelConstants::from(default_
 
 // Stage 1 of the default scenario: from the base with all the energy, N = design.n_stage.
 inline StageSetup first_stage() { return first_stage_setup(default_scenario()); }
-
-// Stage 1 of a scenario file of the project's scenarios/ folder ("two-uav.toml", ...).
-inline MultiUavStage first_fleet_stage_of(const std::string& file) {
-  return first_fleet_stage(load_scenario(std::string(ISAC_SOURCE_DIR) + "/scenarios/" + file, {}));
-}
 
 inline double distance(const Vec2& a, const Vec2& b) {
   return std::hypot(a[0] - b[0], a[1] - b[1]);

@@ -23,6 +23,7 @@
 
 namespace isac {
 namespace {
+using test::first_stage;
 
 using test::default_constants;
 using test::distance;
@@ -40,7 +41,7 @@ StageDesign design_with(const MultiUavStage& stage, const Method& m) {
 
 // Stage 2 of a mission whose stage 1 flew its straight path (N = 25), N = 20 here.
 StageSetup second_stage(const ModelConstants& k) {
-  StageSetup first = first_stage_setup(default_scenario());
+  StageSetup first = first_stage();
   const std::vector<Vec2> flown = initial_stage_path(k, first);
   StageSetup s = first;
   s.n_waypoints = 20;

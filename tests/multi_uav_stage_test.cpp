@@ -24,6 +24,7 @@
 
 namespace isac {
 namespace {
+using test::first_stage;
 
 using test::default_constants;
 using test::mirrored;
@@ -183,7 +184,7 @@ TEST(MultiUavStage, MismatchedSizesAreNamedErrors) {
 
 // A later single-UAV stage: stage 1's straight path flown, the second stage from its end.
 StageSetup later_stage(const ModelConstants& k, int n_first, int n_second) {
-  StageSetup first = first_stage_setup(default_scenario());
+  StageSetup first = first_stage();
   first.n_waypoints = n_first;
   const std::vector<Vec2> flown = initial_stage_path(k, first);
   StageSetup s = first;
@@ -241,7 +242,7 @@ TEST(MultiUavStage, OneUavWithEarlierStagesIsTheSingleUavDirectNlp) {
 TEST(MultiUavStage, OneCompiledNlpServesEveryStageOfItsShape) {
   const ModelConstants k = default_constants();
   const StageSetup first = [] {
-    StageSetup s = first_stage_setup(default_scenario());
+    StageSetup s = first_stage();
     s.n_waypoints = 20;
     return s;
   }();

@@ -17,6 +17,7 @@
 
 namespace isac {
 namespace {
+using test::first_stage;
 
 using test::default_constants;
 
@@ -40,7 +41,7 @@ StageMetrics exact(const StageSetup& setup, const StageDesign& d) {
 // Stage 1 (35 kJ): comm-only 6.62 Mbit/s, sensing-only 6.536 Mbit/s (METHODS.md).
 TEST(RateFloorFraction, StageOneMeetsTheFractionOfItsCommOnlyRate) {
   const auto designer = make_stage_designer("direct");
-  StageSetup setup = first_stage_setup(default_scenario());
+  StageSetup setup = first_stage();
   const StageDesign comm = designer->design(fleet_stage_of(constants(), weighted(setup, 0.0)));
   const StageDesign sensing = designer->design(fleet_stage_of(constants(), weighted(setup, 1.0)));
   const double comm_rate = exact(weighted(setup, 0.0), comm).rate_avg_bps;

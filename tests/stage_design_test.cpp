@@ -21,6 +21,7 @@
 
 namespace isac {
 namespace {
+using test::first_stage;
 
 using test::default_constants;
 using test::distance;
@@ -28,7 +29,7 @@ using test::distance;
 constexpr double kPi = std::numbers::pi;
 
 StageSetup first_stage(int n, double eta) {
-  StageSetup setup = first_stage_setup(default_scenario());
+  StageSetup setup = first_stage();
   setup.n_waypoints = n;
   setup.eta = eta;
   return setup;

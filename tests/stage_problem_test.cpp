@@ -23,11 +23,12 @@
 
 namespace isac {
 namespace {
+using test::first_stage;
 
 using test::default_constants;
 
 StageSetup first_stage(int n, double eta) {
-  StageSetup setup = first_stage_setup(default_scenario());
+  StageSetup setup = first_stage();
   setup.n_waypoints = n;
   setup.eta = eta;
   return setup;
