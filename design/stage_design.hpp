@@ -159,9 +159,12 @@ std::vector<std::string> stage_designer_names();
 // The start families a method uses when DesignOptions::starts is empty.
 std::vector<std::string> default_starts(const std::string& method);
 
-// A variant registered by name (e.g. a worst-case CRB with a rate floor per UAV): the factory
-// gets the options make_stage_designer was called with; make_stage_designer wraps what it makes
-// in the constrained objectives' handling as for the built-in methods. Registering a name twice,
+// A variant registered by name (e.g. a worst-case CRB with a rate floor per UAV,
+// examples/per_uav_rate_floor.cpp): the factory gets the options make_stage_designer was called
+// with; make_stage_designer wraps what it makes in the constrained objectives' handling as for
+// the built-in methods. A registered designer gets every stage a mission or a front designs:
+// its own objective's, and the weighted extremes (eta 0 or 1, any scaling) of missions,
+// fronts and that handling. Registering a name twice,
 // or a built-in name, throws std::invalid_argument. Thread-safe.
 using StageDesignerFactory =
     std::function<std::unique_ptr<StageDesigner>(const DesignOptions& options)>;

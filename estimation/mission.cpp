@@ -7,6 +7,8 @@
 #include <stdexcept>
 
 #include "isac/design/design_keys.hpp"
+#include "isac/estimation/fleet_mission.hpp"
+#include "isac/problems/model/fleet.hpp"
 #include "isac/problems/model/fleet_stage.hpp"
 #include "isac/problems/model/propulsion.hpp"
 #include "isac/problems/scenario/scenario_io.hpp"
@@ -286,6 +288,14 @@ std::vector<StageSetup> stage_setups_of(const Scenario& sc, const MissionResult&
 void check_mission(const Scenario& sc, const MissionOptions& o) {
   validate_scenario(sc);
   check_design_solver(sc);
+  // The single-UAV runner flies the scenario's single-UAV keys; a fleet's arrays would be
+  // ignored without a word (found by a newcomer's try). Until there is one mission runner, a
+  // fleet goes to run_fleet_mission.
+  if (const Fleet fleet = fleet_of(sc); !fleet.single()) {
+    throw ScenarioError("the scenario is a fleet (" + fleet_description(fleet) +
+                        "): run_mission flies one UAV; fly it with run_fleet_mission "
+                        "(estimation/fleet_mission.hpp)");
+  }
   check_options(o);
   if (o.approach != "straight" && o.total_waypoints > 0) {
     check_total_affordable(sc.uav, o.total_waypoints,

@@ -51,7 +51,7 @@ struct StageRecord;
 struct MissionOptions {
   std::string approach = "tradeoff";  // tradeoff | comm-only | sensing-only | straight | one-stage
   double eta = 0.8;                   // for tradeoff (the others fix their own)
-  std::string method = "sca";         // sca | direct
+  std::string method = "sca";         // stage_designer_names(): sca, direct, sca+direct, ...
   std::uint64_t seed = 1;             // measurement noise
   int total_waypoints = 0;            // N_tot; 0: as many as the energy allows
   DesignOptions design;

@@ -466,3 +466,26 @@ TEST(MonteCarlo, RowsDoNotDependOnTheWorkerCount) {
 
 }  // namespace
 }  // namespace isac
+
+namespace isac {
+namespace {
+
+TEST(Mission, RunMissionRefusesAFleetInsteadOfFlyingItsSingleUavKeys) {
+  // Found by a newcomer's try: a fleet scenario went through run_mission and flew the
+  // single-UAV keys, ignoring the [[uav]] arrays. Until there is one mission runner it is a
+  // named error that points to run_fleet_mission.
+  const Scenario fleet =
+      load_scenario(std::string(ISAC_SOURCE_DIR) + "/scenarios/two-uav.toml", {});
+  try {
+    run_mission(fleet, MissionOptions{});
+    FAIL() << "flew a fleet as one UAV";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("is a fleet (2 UAVs, 2 users, 1 target)"),
+              std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("run_fleet_mission"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace isac

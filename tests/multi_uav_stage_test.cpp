@@ -615,6 +615,11 @@ TEST(MultiUavStage, FleetObjectivesAreTheMeanRateAndTheSumOrWorstCrb) {
     EXPECT_NEAR(missed.constraint_violation, 0.5, 1e-12);
     EXPECT_FALSE(missed.constraint_met);
     EXPECT_FALSE(missed.feasible);
+    // A floor of 0 asks nothing: met, not infeasible (a newcomer's try found 1 - R / 0 = -inf
+    // turned into an infinite violation).
+    floor.rate_floor_bps = 0.0;
+    EXPECT_TRUE(evaluate_multi_uav_stage(floor, paths).constraint_met);
+    EXPECT_TRUE(evaluate_multi_uav_stage(floor, paths).feasible);
     MultiUavStage cap = stage;
     cap.objective = "crb-cap";
     cap.crb_cap_m2 = 2.0 * c;

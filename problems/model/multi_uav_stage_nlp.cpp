@@ -264,7 +264,8 @@ MultiUavStageMetrics evaluate_multi_uav_stage(const MultiUavStage& s,
   }
   m.sensing_m2 = worst_or_sum(s.target_objective, m.crb_m2);
   m.rate_mean_bps = mean_of(m.rate_avg_bps);
-  if (s.objective == "rate-floor") {
+  // A floor of 0 asks nothing (every rate meets it), as in the single-UAV model before.
+  if (s.objective == "rate-floor" && s.rate_floor_bps > 0.0) {
     m.constraint_violation = 1.0 - m.rate_mean_bps / s.rate_floor_bps;
   } else if (s.objective == "crb-cap") {
     m.constraint_violation = m.sensing_m2 / s.crb_cap_m2 - 1.0;
