@@ -12,9 +12,7 @@
 #pragma once
 
 #include <string_view>
-
 #include <vector>
-#include "isac/problems/scenario/scenario.hpp"
 
 namespace isac {
 
