@@ -22,6 +22,7 @@
 
 #include "isac/problems/scenario/scenario.hpp"
 #include "isac/problems/scenario/scenario_io.hpp"
+#include "isac/support/subprocess.hpp"
 
 #ifndef ISAC_BINARY
 #error "ISAC_BINARY (the path of the isac program) must be defined by the build"
@@ -38,22 +39,15 @@ struct RunResult {
   std::string all;  // stdout and stderr
 };
 
-// `isac <args>` through the shell (args as written); stdout apart, for the JSON.
-RunResult isac(const std::string& args) {
-  const fs::path err = fs::temp_directory_path() / fmt::format("keys_json_test_{}.err", ::getpid());
-  const std::string cmd = fmt::format("'{}' {} 2>'{}'", ISAC_BINARY, args, err.string());
+// `isac <args>` with an argument vector (support/subprocess.hpp: no shell); stdout apart, for
+// the JSON.
+RunResult isac(std::vector<std::string> args) {
+  args.insert(args.begin(), ISAC_BINARY);
+  const isac::ProgramResult p = isac::run_program(args);
   RunResult r;
-  FILE* pipe = ::popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return r;
-  char buf[4096];
-  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, pipe)) > 0;) r.out.append(buf, n);
-  const int status = ::pclose(pipe);
-  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(err);
-  std::ostringstream os;
-  os << in.rdbuf();
-  r.all = r.out + os.str();
-  fs::remove(err);
+  r.rc = p.started && p.signal == 0 && !p.timed_out ? p.exit_code : -1;
+  r.out = p.stdout_text;
+  r.all = p.stdout_text + p.stderr_text;
   return r;
 }
 
@@ -64,8 +58,9 @@ std::vector<std::string> lines_of(const std::string& text) {
   return lines;
 }
 
-json keys_json(const std::string& flags = "") {
-  const RunResult r = isac("keys --json " + flags);
+json keys_json(std::vector<std::string> flags = {}) {
+  flags.insert(flags.begin(), {"keys", "--json"});
+  const RunResult r = isac(flags);
   EXPECT_EQ(r.rc, 0) << r.all;
   return json::parse(r.out);  // throws (fails the test) unless it is JSON
 }
@@ -94,14 +89,14 @@ std::string row_of(const json& k, std::size_t kind_at, std::size_t default_at,
 }
 
 TEST(KeysJson, HelpNamesTheFlags) {
-  const RunResult r = isac("keys --help");
+  const RunResult r = isac({"keys", "--help"});
   EXPECT_EQ(r.rc, 0) << r.all;
   for (const char* flag : {"--json", "--scenario", "--set"})
     EXPECT_NE(r.out.find(flag), std::string::npos) << flag << " missing from:\n" << r.out;
 }
 
 TEST(KeysJson, AgreesWithTheTextListingKeyByKey) {
-  const RunResult text = isac("keys");
+  const RunResult text = isac({"keys"});
   ASSERT_EQ(text.rc, 0) << text.all;
   const std::vector<std::string> rows = lines_of(text.out);
   ASSERT_GE(rows.size(), 2u);
@@ -214,9 +209,9 @@ TEST(KeysJson, ValuesAreTheScenarioOfTheFlagsAsIsacReadsIt) {
   EXPECT_EQ(plain.size(), isac::scenario_keys().size()) << "every key in the default scenario";
   EXPECT_EQ(plain.at("uav.energy_j"), json({{"text", "35000"}, {"value", 35000.0}}));
 
-  const json v =
-      keys_json("--set uav.energy_j=2e4 --set design.scaling=reference --set 'uav.base=[50,60]'")
-          .at("values");
+  const json v = keys_json({"--set", "uav.energy_j=2e4", "--set", "design.scaling=reference",
+                            "--set", "uav.base=[50,60]"})
+                     .at("values");
   EXPECT_EQ(v.at("uav.energy_j"), json({{"text", "20000"}, {"value", 20000.0}}));
   EXPECT_EQ(v.at("design.scaling"), json({{"text", "\"reference\""}, {"value", "reference"}}));
   EXPECT_EQ(v.at("uav.base"), json({{"text", "[50, 60]"}, {"value", {50.0, 60.0}}}));
@@ -228,7 +223,7 @@ TEST(KeysJson, ValuesOfAFleetNameItsElements) {
   std::ofstream(file) << "[[uav]]\nbase = [100, 100]\n[[uav]]\nbase = [100, 400]\n"
                          "energy_j = 20000\n[[user]]\nposition = [1300, 1200]\n"
                          "[[target]]\nposition = [200, 1300]\nguess = [1200, 700]\n";
-  const json v = keys_json("--scenario '" + file.string() + "'").at("values");
+  const json v = keys_json({"--scenario", file.string()}).at("values");
   fs::remove(file);
   EXPECT_EQ(v.at("uav[1].energy_j").at("value"), 20000.0);
   EXPECT_EQ(v.at("uav[0].energy_j").at("value"), 35000.0);
@@ -242,14 +237,14 @@ TEST(KeysJson, ValuesOfAFleetNameItsElements) {
 }
 
 TEST(KeysJson, BadKeysAndValuesAreRefusedAsByEveryCommand) {
-  const RunResult unknown = isac("keys --json --set energy_j=1");
+  const RunResult unknown = isac({"keys", "--json", "--set", "energy_j=1"});
   EXPECT_EQ(unknown.rc, 2);
   EXPECT_NE(unknown.all.find("did you mean 'uav.energy_j'"), std::string::npos) << unknown.all;
   EXPECT_TRUE(unknown.out.empty()) << "no partial JSON";
-  const RunResult bad = isac("keys --json --set uav.energy_j=-1");
+  const RunResult bad = isac({"keys", "--json", "--set", "uav.energy_j=-1"});
   EXPECT_EQ(bad.rc, 2);
   EXPECT_NE(bad.all.find("uav.energy_j = -1 must be > 0"), std::string::npos) << bad.all;
-  const RunResult text = isac("keys --set uav.energy_j=1");
+  const RunResult text = isac({"keys", "--set", "uav.energy_j=1"});
   EXPECT_EQ(text.rc, 2) << "the text listing takes no scenario";
   EXPECT_NE(text.all.find("need --json"), std::string::npos) << text.all;
 }
