@@ -180,13 +180,35 @@ std::string mission_summary(const MissionResult& r) {
     iterations += s.design.iterations;
     solve_s += s.design.solve_s;
   }
-  return fmt::format(
-      "{} (eta {}, {}): {} stages, {} waypoints, {} hovering points\n"
-      "  CRB {:.6g} m^2 at the true target, estimate error {:.4g} m (grid {:.4g} m)\n"
-      "  mean rate {:.6g} bit/s, energy {:.1f} J, {} design iterations, {:.3f} s",
-      r.approach, r.eta, r.method, r.stages.size(), r.waypoints.size(), r.hover_indices.size(),
-      r.metrics.crb_m2, r.metrics.estimate_error_m, r.metrics.grid_estimate_error_m,
-      r.metrics.rate_avg_bps, r.metrics.energy_j, iterations, solve_s);
+  const MissionMetrics& m = r.metrics;
+  if (r.uavs.size() == 1 && r.targets.size() == 1) {
+    return fmt::format(
+        "{} (eta {}, {}): {} stages, {} waypoints, {} hovering points\n"
+        "  CRB {:.6g} m^2 at the true target, estimate error {:.4g} m (grid {:.4g} m)\n"
+        "  mean rate {:.6g} bit/s, energy {:.1f} J, {} design iterations, {:.3f} s",
+        r.approach, r.eta, r.method, r.stages.size(), m.waypoints, m.hover_points, m.crb_sum_m2,
+        r.targets[0].estimate_error_m, r.targets[0].grid_estimate_error_m, m.rate_mean_bps,
+        m.energy_j, iterations, solve_s);
+  }
+  const auto count = [](std::size_t n, const char* what) {
+    return fmt::format("{} {}{}", n, what, n == 1 ? "" : "s");
+  };
+  std::string out = fmt::format("{} (eta {}, {}): {}, {}, {}, {} each", r.approach, r.eta, r.method,
+                                count(r.uavs.size(), "UAV"), count(r.targets.size(), "target"),
+                                count(r.stages.size(), "stage"),
+                                count(static_cast<std::size_t>(m.waypoints), "waypoint"));
+  for (std::size_t j = 0; j < r.targets.size(); ++j) {
+    out +=
+        fmt::format("\n  target {}: CRB {:.6g} m^2 at the true position, estimate error {:.4g} m",
+                    j, r.targets[j].crb_m2, r.targets[j].estimate_error_m);
+  }
+  for (std::size_t u = 0; u < r.uavs.size(); ++u) {
+    out += fmt::format("\n  UAV {} (user {}): mean rate {:.6g} bit/s, energy {:.1f} J", u,
+                       r.uavs[u].user, r.uavs[u].rate_avg_bps, r.uavs[u].energy_j);
+  }
+  out += fmt::format("\n  least distance between UAVs {:.4g} m, {} design iterations, {:.3f} s",
+                     m.min_distance_m, iterations, solve_s);
+  return out;
 }
 
 }  // namespace isac::app

@@ -8,7 +8,7 @@
 #include <memory>
 
 #include "cli_common.hpp"
-#include "isac/estimation/fleet_mission.hpp"
+#include "isac/estimation/mission.hpp"
 #include "isac/estimation/studies/result_json.hpp"
 #include "isac/problems/model/fleet.hpp"
 #include "isac/problems/model/fleet_stage.hpp"
@@ -35,6 +35,13 @@ struct MissionCommandFlags {
   bool quiet = false;
   std::string out = "results/mission";
 };
+
+// The energy of every UAV together, J (uav.energy_j for one UAV).
+double total_energy_j(const Scenario& s) {
+  double total = 0.0;
+  for (const FleetUavParams& u : fleet_of(s).uavs) total += u.energy_j;
+  return total;
+}
 
 // A stage that missed its rate floor or CRB cap fails the run like a solver failure (exit 3);
 // the message says which.
@@ -64,10 +71,8 @@ struct DesignCertificate {
 };
 
 DesignCertificate certify_design(const Scenario& s, const MissionResult& r) {
-  const StageSetup setup = stage_setups_of(s, r).front();
-  const ModelConstants k = ModelConstants::from(s);
+  const MultiUavStage stage = stage_problems_of(s, r).front();
   const StageDesign& d = r.stages.front().design;
-  const MultiUavStage stage = fleet_stage_of(k, setup);
   const MultiUavStageNlp problem(stage, d.paths);
   const CompiledNlp nlp(problem.nlp());
   CertificateOptions o;
@@ -98,100 +103,6 @@ nlohmann::json certificate_json(const DesignCertificate& dc) {
           {"min_reduced_eigenvalue", finite_or_null(c.min_reduced_eigenvalue)}};
 }
 
-// ---- Fleets (issue 10) ------------------------------------------------------------------------
-
-FleetMissionOptions fleet_mission_options(const MissionOptions& o) {
-  FleetMissionOptions f;
-  f.approach = o.approach;
-  f.eta = o.eta;
-  f.method = o.method;
-  f.seed = o.seed;
-  f.design = o.design;
-  f.mle = o.mle;
-  return f;
-}
-
-int exit_code(const FleetMissionResult& r) {
-  return r.solver_failure ? kExitSolverFailure : kExitOk;
-}
-
-void report_problems(const FleetMissionResult& r) {
-  for (const std::string& w : r.warnings) std::cerr << "isac: warning: " << w << "\n";
-  for (std::size_t i = 0; i < r.stages.size(); ++i) {
-    if (!r.stages[i].design.success) {
-      std::cerr << "isac: solver failure in stage " << i + 1 << ": " << r.stages[i].design.status
-                << "\n";
-    }
-  }
-}
-
-std::string fleet_summary(const FleetMissionResult& r) {
-  int iterations = 0;
-  double solve_s = 0.0;
-  for (const FleetStageRecord& s : r.stages) {
-    iterations += s.design.iterations;
-    solve_s += s.design.solve_s;
-  }
-  const auto count = [](std::size_t n, const char* what) {
-    return fmt::format("{} {}{}", n, what, n == 1 ? "" : "s");
-  };
-  std::string out = fmt::format("{} (eta {}, {}): {}, {}, {}, {} each", r.approach, r.eta, r.method,
-                                count(r.uavs.size(), "UAV"), count(r.targets.size(), "target"),
-                                count(r.stages.size(), "stage"),
-                                count(r.uavs.empty() ? 0 : r.uavs[0].waypoints.size(), "waypoint"));
-  for (std::size_t j = 0; j < r.targets.size(); ++j) {
-    out +=
-        fmt::format("\n  target {}: CRB {:.6g} m^2 at the true position, estimate error {:.4g} m",
-                    j, r.targets[j].crb_m2, r.targets[j].estimate_error_m);
-  }
-  for (std::size_t u = 0; u < r.uavs.size(); ++u) {
-    out += fmt::format("\n  UAV {} (user {}): mean rate {:.6g} bit/s, energy {:.1f} J", u,
-                       r.uavs[u].user, r.uavs[u].rate_avg_bps, r.uavs[u].energy_j);
-  }
-  out += fmt::format("\n  least distance between UAVs {:.4g} m, {} design iterations, {:.3f} s",
-                     r.metrics.min_distance_m, iterations, solve_s);
-  return out;
-}
-
-int run_fleet_mission_command(const Scenario& s, const Fleet& fleet, const MissionOptions& mo,
-                              const MissionCommandFlags& flags) {
-  if (flags.n_total != 0) {
-    throw UsageError(fmt::format(
-        "--n-total = {}: a fleet mission ({}) flies as many waypoints as its energy allows; a "
-        "total waypoint count is single-UAV only (give the UAVs less energy: uav[u].energy_j)",
-        flags.n_total, fleet_description(fleet)));
-  }
-  FleetMissionOptions o = fleet_mission_options(mo);
-  check_fleet_mission(s, o);
-  if (!flags.quiet) {
-    o.on_stage = [](const FleetStageRecord& st, int number, const std::vector<double>& left_j) {
-      std::string left;
-      for (std::size_t u = 0; u < left_j.size(); ++u)
-        left += fmt::format("{}{:.1f}", u ? ", " : "", left_j[u]);
-      std::cerr << fmt::format(
-          "mission: stage {} flown ({} waypoints, {} hovering points per UAV, {:.3f} s), "
-          "J left per UAV: {}\n",
-          number, st.waypoints, st.hover_points, st.design.solve_s, left);
-    };
-  }
-  const FleetMissionResult r = run_fleet_mission(s, o);
-  const std::filesystem::path dir(flags.out);
-  write_file_atomically(dir / "result.json", mission_to_json(r, s).dump(2) + "\n");
-  write_file_atomically(dir / "trajectory.csv", trajectory_csv(r));
-  plot_fleet_mission(r, s, dir / "trajectory.png");
-  std::cout << fleet_summary(r) << "\n  results in " << dir.string() << "/\n";
-  report_problems(r);
-  return exit_code(r);
-}
-
-// A command that designs one UAV refuses a fleet scenario (exit 2), naming what it lacks.
-void refuse_fleet(const Scenario& s, std::string_view command, std::string_view missing) {
-  const Fleet fleet = fleet_of(s);
-  if (fleet.single()) return;
-  throw UsageError(fmt::format("isac {}: the scenario is a fleet ({}); {}", command,
-                               fleet_description(fleet), missing));
-}
-
 }  // namespace
 
 Command add_solve_command(CLI::App& root) {
@@ -212,9 +123,6 @@ Command add_solve_command(CLI::App& root) {
                 "gets it as `certificate`");
   return {cmd, [f] {
             const Scenario s = load_scenario(f->scenario);
-            refuse_fleet(s, "solve",
-                         "solve designs one UAV's stage; fly a fleet with `isac mission` "
-                         "(--approach one-stage designs all its waypoints at once)");
             MissionOptions o = mission_options(s, f->mission);
             o.approach = "one-stage";
             o.total_waypoints = s.design.n_stage;
@@ -228,14 +136,14 @@ Command add_solve_command(CLI::App& root) {
                 "{} on {} waypoints ({}): {}\n"
                 "  CRB {:.6g} m^2 (design estimate {:.6g} m^2), mean rate {:.6g} bit/s\n"
                 "  energy {:.1f} of {:.1f} J, {} iterations ({} {}), {:.3f} s\n",
-                d.method, r.waypoints.size(),
+                d.method, r.metrics.waypoints,
                 s.design.objective == "rate-floor"
                     ? fmt::format("rate floor {:.6g} bit/s", s.design.rate_floor_bps)
                 : s.design.objective == "crb-cap"
                     ? fmt::format("CRB cap {:.6g} m^2", s.design.crb_cap_m2)
                     : fmt::format("eta {}", r.eta),
-                d.status, r.metrics.crb_m2, d.metrics.sensing_m2, r.metrics.rate_avg_bps,
-                r.metrics.energy_j, s.uav.energy_j, d.iterations, d.inner_iterations, r.solver,
+                d.status, r.metrics.crb_sum_m2, d.metrics.sensing_m2, r.metrics.rate_mean_bps,
+                r.metrics.energy_j, total_energy_j(s), d.iterations, d.inner_iterations, r.solver,
                 d.solve_s);
             nlohmann::json json = mission_to_json(r, s);
             if (f->certify) {
@@ -266,19 +174,24 @@ Command add_mission_command(CLI::App& root) {
       ->capture_default_str();
   return {cmd, [f] {
             const Scenario s = load_scenario(f->scenario);
-            if (const Fleet fleet = fleet_of(s); !fleet.single()) {
-              return run_fleet_mission_command(s, fleet, mission_options(s, f->mission), *f);
-            }
             MissionOptions o = mission_options(s, f->mission);
             o.total_waypoints = f->n_total;
             check_mission_flags(s, o, "--n-total");
             if (!f->quiet) {
-              o.on_stage = [total = s.uav.energy_j](const StageRecord& st, int number,
-                                                    double left_j) {
+              o.on_stage = [total = total_energy_j(s)](const StageRecord& st, int number,
+                                                       const std::vector<double>& left_j) {
+                double left = 0.0;
+                std::string each;
+                for (std::size_t u = 0; u < left_j.size(); ++u) {
+                  left += left_j[u];
+                  each += fmt::format("{}{:.1f}", u ? ", " : "", left_j[u]);
+                }
                 std::cerr << fmt::format(
-                    "mission: stage {} flown ({} waypoints, {} hovering points, {:.3f} s), "
-                    "{:.1f} of {:.1f} J left\n",
-                    number, st.waypoints, st.hover_points, st.design.solve_s, left_j, total);
+                    "mission: stage {} flown ({} waypoints, {} hovering points{}, {:.3f} s), "
+                    "{:.1f} of {:.1f} J left{}\n",
+                    number, st.waypoints, st.hover_points, left_j.size() > 1 ? " per UAV" : "",
+                    st.design.solve_s, left, total,
+                    left_j.size() > 1 ? " (per UAV: " + each + ")" : std::string());
               };
             }
             const MissionResult r = run_mission(s, o);

@@ -14,7 +14,6 @@
 #include <sstream>
 
 #include "cli_common.hpp"
-#include "isac/estimation/fleet_mission.hpp"
 #include "isac/estimation/monte_carlo.hpp"
 #include "isac/estimation/studies/result_json.hpp"
 #include "isac/estimation/studies/sweep_file.hpp"
@@ -40,6 +39,12 @@ struct MonteCarloFlags {
 
 nlohmann::json interval_json(const Interval& ci) {
   return {{"lo", finite_or_null(ci.lo)}, {"hi", finite_or_null(ci.hi)}};
+}
+
+nlohmann::json numbers_or_null(const std::vector<double>& v) {
+  nlohmann::json a = nlohmann::json::array();
+  for (double x : v) a.push_back(finite_or_null(x));
+  return a;
 }
 
 // Means over all runs, the counts, the 95% bootstrap intervals (over all runs) and the means
@@ -71,7 +76,14 @@ nlohmann::json summary_json(const MonteCarloSummary& s) {
             {"mse_m2", finite_or_null(s.mse_m2_successful)},
             {"crb_m2_mean", finite_or_null(s.crb_m2_mean_successful)},
             {"mse_over_crb", finite_or_null(s.mse_over_crb_successful)},
-            {"rate_avg_bps_mean", finite_or_null(s.rate_avg_bps_mean_successful)}}}};
+            {"rate_avg_bps_mean", finite_or_null(s.rate_avg_bps_mean_successful)}}},
+          {"fleet",
+           {{"crb_worst_m2_mean", finite_or_null(s.crb_worst_m2_mean)},
+            {"rate_sum_bps_mean", s.rate_sum_bps_mean},
+            {"min_distance_m", finite_or_null(s.min_distance_m)},
+            {"uav_rates_bps_mean", s.uav_rates_bps_mean},
+            {"user_rates_bps_mean", s.user_rates_bps_mean},
+            {"target_crbs_m2_mean", numbers_or_null(s.target_crbs_m2_mean)}}}};
 }
 
 // "[lo, hi]" with 4 significant digits, or "[undefined]" (fewer than 2 runs).
@@ -266,13 +278,6 @@ Command add_montecarlo_command(CLI::App& root) {
       ->capture_default_str();
   return {cmd, [f] {
             const Scenario s = load_scenario(f->scenario);
-            if (const Fleet fleet = fleet_of(s); !fleet.single()) {
-              throw UsageError(fmt::format(
-                  "isac montecarlo: the scenario is a fleet ({}); the "
-                  "Monte Carlo runs single-UAV missions only (run_monte_carlo has no fleet "
-                  "missions yet); fly a fleet mission with `isac mission`",
-                  fleet_description(fleet)));
-            }
             MissionOptions o = mission_options(s, f->mission);
             o.total_waypoints = f->n_total;
             check_mission_flags(s, o, "--n-total");
@@ -339,13 +344,6 @@ Command add_sweep_command(CLI::App& root) {
         // Parse and check everything (values, shard, every point's scenario) before the
         // first (long) run and before any file is written.
         const Scenario base = load_scenario(f->scenario);
-        if (const Fleet fleet = fleet_of(base); !fleet.single()) {
-          throw UsageError(
-              fmt::format("isac sweep: the scenario is a fleet ({}); a "
-                          "sweep runs single-UAV Monte Carlo missions only (run_monte_carlo has no "
-                          "fleet missions yet); fly a fleet mission with `isac mission`",
-                          fleet_description(fleet)));
-        }
         try {
           scenario_value(base, f->key);
         } catch (const UnknownKeyError& e) {

@@ -80,38 +80,6 @@ bool run_gnuplot(const std::string& script, const fs::path& png) {
   return false;
 }
 
-bool plot_mission(const MissionResult& r, const Scenario& s, const fs::path& png) {
-  std::ostringstream gp;
-  gp.precision(10);
-  gp << "set title "
-     << gnuplot_quoted(
-            fmt::format("ISAC-UAV mission: {}, eta = {}, {}", r.approach, r.eta, r.method))
-     << "\n"
-     << "set xrange [0:" << s.area.lx_m << "]\nset yrange [0:" << s.area.ly_m << "]\n"
-     << "set size ratio -1\nset xlabel 'x (m)'\nset ylabel 'y (m)'\nset key below font ',9'\n"
-     << "set grid\n";
-  gp << "$path << EOD\n" << s.uav.base[0] << " " << s.uav.base[1] << "\n";
-  for (const Vec2& p : r.waypoints) gp << p[0] << " " << p[1] << "\n";
-  gp << "EOD\n$hover << EOD\n";
-  for (int i : r.hover_indices) gp << r.waypoints[i - 1][0] << " " << r.waypoints[i - 1][1] << "\n";
-  gp << "EOD\n$est << EOD\n" << s.scene.target_guess[0] << " " << s.scene.target_guess[1] << "\n";
-  for (const StageRecord& st : r.stages) {
-    gp << st.target_estimate_after[0] << " " << st.target_estimate_after[1] << "\n";
-  }
-  gp << "EOD\n";
-  gp << "plot $path with linespoints lw 1.5 pt 7 ps 0.4 lc rgb '#1f77b4' title 'path', "
-     << "$hover with points pt 6 ps 1.6 lc rgb '#d62728' title 'hovering points', "
-     << "$est with linespoints pt 2 ps 1.5 dt 2 lc rgb '#9467bd' title 'estimate (initial, after "
-        "each stage)', "
-     << "'-' with points pt 5 ps 2 lc rgb 'black' title 'base', "
-     << "'-' with points pt 9 ps 2.5 lc rgb '#2ca02c' title 'user', "
-     << "'-' with points pt 3 ps 2.5 lw 2 lc rgb '#ff7f0e' title 'true target'\n"
-     << s.uav.base[0] << " " << s.uav.base[1] << "\ne\n"
-     << s.scene.user[0] << " " << s.scene.user[1] << "\ne\n"
-     << s.scene.target[0] << " " << s.scene.target[1] << "\ne\n";
-  return run_gnuplot(gp.str(), png);
-}
-
 namespace {
 
 const char* const kUavColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd",
@@ -128,13 +96,13 @@ const char* cycle(const char* const (&colours)[N], std::size_t i) {
 
 }  // namespace
 
-bool plot_fleet_mission(const FleetMissionResult& r, const Scenario& s, const fs::path& png) {
+bool plot_mission(const MissionResult& r, const Scenario& s, const fs::path& png) {
   const Fleet fleet = fleet_of(s);
   const SceneConstants scene = scene_constants(s, fleet);
   std::ostringstream gp;
   gp.precision(10);
   gp << "set title "
-     << gnuplot_quoted(fmt::format("ISAC fleet mission: {} UAV{}, {} target{}; {}, eta = {}, {}",
+     << gnuplot_quoted(fmt::format("ISAC mission: {} UAV{}, {} target{}; {}, eta = {}, {}",
                                    r.uavs.size(), r.uavs.size() == 1 ? "" : "s", r.targets.size(),
                                    r.targets.size() == 1 ? "" : "s", r.approach, r.eta, r.method))
      << "\n"
@@ -144,7 +112,7 @@ bool plot_fleet_mission(const FleetMissionResult& r, const Scenario& s, const fs
   std::vector<std::string> plots;
   // Paths: one block per UAV and stage, from where the stage started; the base labelled.
   for (std::size_t u = 0; u < r.uavs.size(); ++u) {
-    const FleetUavResult& a = r.uavs[u];
+    const MissionUav& a = r.uavs[u];
     const Vec2 base = fleet.uavs.at(u).base;
     gp << "set label " << gnuplot_quoted(fmt::format("UAV {}", u)) << " at " << base[0] << ","
        << base[1] << " offset char 1.2,-0.6 font ',9' tc rgb '" << cycle(kUavColours, u) << "'\n";
@@ -205,9 +173,9 @@ bool plot_fleet_mission(const FleetMissionResult& r, const Scenario& s, const fs
   }
   // Targets: the true position, and the guess then every stage's estimate.
   for (std::size_t j = 0; j < r.targets.size(); ++j) {
-    const FleetTargetResult& t = r.targets[j];
+    const MissionTarget& t = r.targets[j];
     gp << fmt::format("$e{} << EOD\n", j) << t.guess[0] << " " << t.guess[1] << "\n";
-    for (const FleetStageRecord& st : r.stages)
+    for (const StageRecord& st : r.stages)
       gp << st.target_estimates_after[j][0] << " " << st.target_estimates_after[j][1] << "\n";
     gp << "EOD\n";
     plots.push_back(fmt::format("$e{} with linespoints pt 2 ps 1.5 dt 2 lc rgb '{}' title {}", j,

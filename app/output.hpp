@@ -17,7 +17,6 @@
 #include <string_view>
 #include <vector>
 
-#include "isac/estimation/fleet_mission.hpp"
 #include "isac/estimation/mission.hpp"
 #include "isac/support/atomic_file.hpp"
 
@@ -36,16 +35,12 @@ bool run_gnuplot(const std::string& script, const std::filesystem::path& png);
 // How long gnuplot may take for one plot before it is killed, s.
 constexpr double kGnuplotTimeoutS = 120.0;
 
-// The mission map: area, base, user, true target, estimates after each stage, the path and
-// its hovering points.
+// The map of a mission (any fleet; a single UAV is the fleet of one): every UAV's path in its own
+// colour (one line per stage, the stages told apart by dash type: solid, dashed, dotted, ...; a
+// grey key entry per stage), its base and hovering points in that colour; every user (labelled with
+// its index and, when it moves, its track); every target's true position and its estimates (the
+// guess, then after each stage), one colour per target. All with a legend below the map.
 bool plot_mission(const MissionResult& r, const Scenario& s, const std::filesystem::path& png);
-// The map of a fleet mission: every UAV's path in its own colour (one line per stage, the
-// stages told apart by dash type: solid, dashed, dotted, ...; a grey key entry per stage), its
-// base and hovering points in that colour; every user (labelled with its index and, when it
-// moves, its track); every target's true position and its estimates (the guess, then after
-// each stage), one colour per target. All with a legend below the map.
-bool plot_fleet_mission(const FleetMissionResult& r, const Scenario& s,
-                        const std::filesystem::path& png);
 
 // Lines y(x) for named series; several panels stacked in one PNG.
 struct Series {

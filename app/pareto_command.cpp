@@ -7,9 +7,9 @@
 #include <memory>
 
 #include "cli_common.hpp"
-#include "isac/estimation/fleet_mission.hpp"
 #include "isac/estimation/studies/pareto.hpp"
 #include "isac/problems/model/fleet.hpp"
+#include "isac/problems/model/fleet_stage.hpp"
 #include "isac/problems/scenario/scenario_io.hpp"
 #include "output.hpp"
 
@@ -124,20 +124,12 @@ Command add_pareto_command(CLI::App& root) {
       cmd, [f] {
         check_scope(*f);
         const Scenario s = load_scenario(f->scenario);
-        if (const Fleet fleet = fleet_of(s); !fleet.single()) {
-          throw UsageError(
-              fmt::format("isac pareto: the scenario is a fleet ({}); "
-                          "the Pareto front designs one UAV's stage (run_pareto has no fleet "
-                          "designs yet); fly a fleet mission with `isac mission` at each eta",
-                          fleet_description(fleet)));
-        }
         ParetoOptions o;
         o.points = f->points;
         o.etas = f->etas;
         o.bounds = f->fronts;
         o.method = s.design.method;
         o.design = design_options(s, f->limited_memory);
-        o.true_target = s.scene.target;
         ParetoResult r;
         if (f->scope == "mission") {
           MissionFlags mf;
@@ -148,7 +140,9 @@ Command add_pareto_command(CLI::App& root) {
           o.threads = f->threads;
           r = trace_mission_front(s, m, o);
         } else {
-          r = trace_stage_front(ModelConstants::from(s), first_stage_setup(s), o);
+          std::vector<Vec2> truth;
+          for (const TargetParams& t : fleet_of(s).targets) truth.push_back(t.position);
+          r = trace_stage_front(first_fleet_stage(s), truth, o);
         }
         const std::filesystem::path dir(f->out);
         write_file_atomically(dir / "pareto.csv", pareto_csv(r));

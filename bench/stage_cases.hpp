@@ -1,5 +1,7 @@
 // The cases of the stage-solve benchmarks (bench/stage_solve_bench.cpp and
-// bench/ab/ab_stage_bench.cpp): every case is a StageSetup plus the scenario it belongs to.
+// bench/ab/ab_stage_bench.cpp): every case is a stage problem (MultiUavStage, one UAV) plus the
+// scenario it belongs to and, for the A/B harness (which rebuilds the stage in an older
+// version's terms), the waypoints and hovering points flown before it.
 //  - "first":   stage 1 from the base on the default scenario, N = --sizes, eta = 0, 0.5, 1,
 //               budgets 1.1 E_min(N) (tight) and 1.6 E_min(N).
 //  - "mission": every stage of missions flown with `sca` on the default scenario at
@@ -15,8 +17,8 @@
 #include <vector>
 
 #include "isac/estimation/mission.hpp"
+#include "isac/problems/model/fleet_stage.hpp"
 #include "isac/problems/model/propulsion.hpp"
-#include "isac/problems/model/stage.hpp"
 #include "isac/problems/scenario/scenario_io.hpp"
 #include "isac/support/atomic_file.hpp"
 
@@ -26,7 +28,8 @@ struct Case {
   std::string family;
   std::string label;
   isac::Scenario scenario;
-  isac::StageSetup setup;
+  isac::MultiUavStage stage;
+  std::vector<isac::Vec2> earlier_waypoints, earlier_hover_points;  // m
 };
 
 inline std::vector<std::string> split(const std::string& text) {
@@ -50,7 +53,7 @@ inline std::vector<Case> first_stage_cases(const std::vector<int>& sizes) {
         sc.uav.energy_j = factor * least_stage_energy_j(sc.uav, n);
         char label[96];
         std::snprintf(label, sizeof label, "N=%d eta=%.1f E=%.1fxEmin", n, eta, factor);
-        cases.push_back({"first", label, sc, first_stage_setup(sc)});
+        cases.push_back({"first", label, sc, first_fleet_stage(sc), {}, {}});
       }
     }
   }
@@ -71,15 +74,23 @@ inline std::vector<Case> mission_cases(int seeds) {
         o.method = "sca";
         o.seed = static_cast<std::uint64_t>(seed);
         const MissionResult r = run_mission(sc, o);
-        const std::vector<StageSetup> setups = stage_setups_of(sc, r);
-        for (std::size_t m = 0; m < setups.size(); ++m) {
+        const std::vector<MultiUavStage> stages = stage_problems_of(sc, r);
+        const std::vector<Vec2>& flown = r.uavs[0].waypoints;
+        std::size_t before = 0;
+        for (std::size_t m = 0; m < stages.size(); ++m) {
+          const std::vector<Vec2> earlier(flown.begin(),
+                                          flown.begin() + static_cast<std::ptrdiff_t>(before));
+          std::vector<Vec2> hovers;
+          for (int i : r.uavs[0].hover_indices)
+            if (static_cast<std::size_t>(i) <= before) hovers.push_back(flown[i - 1]);
+          before += static_cast<std::size_t>(stages[m].n_waypoints);
           // Stage 1 is the same problem in every seed: keep it once.
           if (m == 0 && seed > 1) continue;
           char label[128];
           std::snprintf(label, sizeof label, "E=%.0fJ %s seed=%d stage=%zu/%zu (N=%d, E_m=%.0fJ)",
-                        energy, approach, seed, m + 1, setups.size(), setups[m].n_waypoints,
-                        setups[m].energy_budget_j);
-          cases.push_back({"mission", label, sc, setups[m]});
+                        energy, approach, seed, m + 1, stages.size(), stages[m].n_waypoints,
+                        stages[m].energy_budgets_j[0]);
+          cases.push_back({"mission", label, sc, stages[m], earlier, hovers});
         }
       }
     }

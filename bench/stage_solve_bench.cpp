@@ -82,7 +82,7 @@ double log_log_slope(const std::vector<Outcome>& outcomes) {
   std::map<int, std::pair<double, int>> by_n;
   for (const Outcome& o : outcomes) {
     if (o.c->family != "first") continue;
-    auto& [sum, count] = by_n[o.c->setup.n_waypoints];
+    auto& [sum, count] = by_n[o.c->stage.n_waypoints];
     sum += o.d.solve_s;
     ++count;
   }
@@ -160,8 +160,7 @@ int main(int argc, char** argv) {
   for (const std::string& method : flags.methods) {
     const auto designer = make_stage_designer(method, design);
     for (const Case& c : cases) {
-      const ModelConstants k = ModelConstants::from(c.scenario);
-      results[method].push_back({&c, designer->design(fleet_stage_of(k, c.setup))});
+      results[method].push_back({&c, designer->design(c.stage)});
     }
   }
 
@@ -173,7 +172,7 @@ int main(int argc, char** argv) {
     for (const Outcome& o : results[method]) {
       all.add(o.d);
       by_family[o.c->family].add(o.d);
-      if (o.c->family == "first") by_n[o.c->setup.n_waypoints].add(o.d);
+      if (o.c->family == "first") by_n[o.c->stage.n_waypoints].add(o.d);
     }
     for (const auto& [f, t] : by_family) print_totals(method, f, t);
     for (const auto& [n, t] : by_n) print_totals(method, "first N=" + std::to_string(n), t);

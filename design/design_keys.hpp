@@ -10,7 +10,7 @@ namespace isac {
 
 // Throws ScenarioError naming design.solver, its value and the catalog's names when the
 // scenario's solver is not in the catalog. Every front end that takes a scenario calls it after
-// validate_scenario (check_mission and check_fleet_mission do; the isac program does for every
+// validate_scenario (check_mission does; the isac program does for every
 // command).
 void check_design_solver(const Scenario& scenario);
 

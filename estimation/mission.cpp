@@ -3,12 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <random>
 #include <stdexcept>
 
 #include "isac/design/design_keys.hpp"
-#include "isac/estimation/fleet_mission.hpp"
-#include "isac/problems/model/fleet.hpp"
+#include "isac/estimation/measurements.hpp"
 #include "isac/problems/model/fleet_stage.hpp"
 #include "isac/problems/model/propulsion.hpp"
 #include "isac/problems/scenario/scenario_io.hpp"
@@ -43,61 +43,82 @@ double least_total_energy_j(const UavParams& uav, int total, int n_first) {
   return least_stage_energy_j(uav, n) + (total > n ? least_stage_energy_j(uav, total - n) : 0.0);
 }
 
-// An N_tot that E_tot cannot fly is bad input, not a design problem with a negative budget.
-void check_total_affordable(const UavParams& uav, int total, int n_first) {
-  const double usable = uav.energy_j - kEnergyMarginJ;
-  const double needed = least_total_energy_j(uav, total, n_first);
-  if (needed <= usable) return;
-  int most = 0;
-  while (least_total_energy_j(uav, most + 1, n_first) <= usable) ++most;
-  char text[400];
-  std::snprintf(text, sizeof text,
-                "total waypoints = %d need at least %.1f J (flown at the least power, with their "
-                "hovers), more than uav.energy_j = %g J; at most %d waypoints fit (0: as many as "
-                "the energy allows)",
-                total, needed, uav.energy_j, most);
-  throw MissionOptionError("total_waypoints", text);
+// An N_tot that some UAV's E_tot cannot fly is bad input, not a design problem with a negative
+// budget.
+void check_total_affordable(const Fleet& fleet, int total, int n_first) {
+  for (int u = 0; u < fleet.n_uavs(); ++u) {
+    const UavParams& uav = fleet.uavs[static_cast<std::size_t>(u)];
+    const double usable = uav.energy_j - kEnergyMarginJ;
+    const double needed = least_total_energy_j(uav, total, n_first);
+    if (needed <= usable) continue;
+    int most = 0;
+    while (least_total_energy_j(uav, most + 1, n_first) <= usable) ++most;
+    const std::string key =
+        fleet.n_uavs() == 1 ? "uav.energy_j" : "uav[" + std::to_string(u) + "].energy_j";
+    char text[400];
+    std::snprintf(text, sizeof text,
+                  "total waypoints = %d need at least %.1f J (flown at the least power, with "
+                  "their hovers), more than %s = %g J; at most %d waypoints fit (0: as many as "
+                  "the energy allows)",
+                  total, needed, key.c_str(), uav.energy_j, most);
+    throw MissionOptionError("total_waypoints", text);
+  }
 }
 
-// Where the mission stands between stages.
-struct Flight {
+// One UAV between stages.
+struct UavFlight {
   Vec2 position{};
   double energy_left_j = 0.0;
-  Vec2 estimate{};
   std::vector<Vec2> waypoints;
   std::vector<Vec2> hover_points;
-  std::vector<int> hover_indices;  // 1-based into waypoints; counted inside each stage (eq. 32)
-  std::vector<RangeMeasurement> measurements;
+  std::vector<int> hover_indices;                        // 1-based into waypoints
+  std::vector<std::vector<RangeMeasurement>> by_target;  // all its measurements, per target
+  std::vector<std::mt19937_64> streams;                  // per target
 };
 
-// Flies one designed stage: appends its points, measures, re-estimates.
-void fly_stage(const ModelConstants& k, const Scenario& sc, const MissionOptions& o,
-               const std::vector<Vec2>& path, Flight& f, StageRecord& rec, std::mt19937_64& rng,
-               MissionResult& result) {
-  std::vector<Vec2> hovers;
-  for (int i : hover_indices(static_cast<int>(path.size()), k.mu)) {
-    hovers.push_back(path[i]);
-    f.hover_indices.push_back(static_cast<int>(f.waypoints.size()) + i + 1);
+// Where the fleet stands between stages.
+struct Flight {
+  Fleet fleet;
+  MultiUavStage first_stage;  // first_fleet_stage(scenario): the one reading of the scenario
+  std::vector<UavFlight> uavs;
+  std::vector<Vec2> estimates;  // per target
+  const SceneConstants& scene() const { return first_stage.scene; }
+  const UavConstants& constants(int u) const { return first_stage.uavs[u]; }
+};
+
+Flight take_off(const Scenario& sc, std::uint64_t seed) {
+  Flight f;
+  f.fleet = fleet_of(sc);
+  f.first_stage = first_fleet_stage(sc);
+  for (int u = 0; u < f.fleet.n_uavs(); ++u) {
+    UavFlight uf;
+    uf.position = f.fleet.uavs[u].base;
+    uf.energy_left_j = f.fleet.uavs[u].energy_j;
+    uf.by_target.resize(f.fleet.targets.size());
+    for (int j = 0; j < f.fleet.n_targets(); ++j) uf.streams.emplace_back(stream_seed(seed, u, j));
+    f.uavs.push_back(std::move(uf));
   }
-  rec.waypoints = static_cast<int>(path.size());
-  rec.hover_points = static_cast<int>(hovers.size());
-  rec.energy_j = path_energy_j(k, f.position, path, rec.hover_points);
-  rec.target_estimate_before = f.estimate;
-  f.energy_left_j -= rec.energy_j;
-  f.position = path.empty() ? f.position : path.back();
-  f.waypoints.insert(f.waypoints.end(), path.begin(), path.end());
-  f.hover_points.insert(f.hover_points.end(), hovers.begin(), hovers.end());
-  const auto m = measure_ranges(k, hovers, sc.scene.target, rng);
-  f.measurements.insert(f.measurements.end(), m.begin(), m.end());
-  const MleResult mle = estimate_target(k, f.measurements, o.mle);
-  if (!mle.identifiable) {
-    result.warnings.push_back("after stage " + std::to_string(result.stages.size() + 1) + ": " +
-                              mle.geometry_warning);
-  }
-  f.estimate = mle.estimate;
-  rec.target_estimate_after = mle.estimate;
-  rec.grid_estimate_after = mle.grid_estimate;
-  result.grid_estimate = mle.grid_estimate;
+  for (const TargetParams& t : f.fleet.targets) f.estimates.push_back(t.guess);
+  return f;
+}
+
+bool moves(const UserParams& u) { return u.velocity_mps[0] != 0.0 || u.velocity_mps[1] != 0.0; }
+
+// UAV u's constants with its user where it is at waypoint n (1-based over the mission).
+UavConstants serving_at(const Flight& f, int u, int n) {
+  UavConstants c = f.constants(u);
+  const UserParams& user = f.fleet.users.at(static_cast<std::size_t>(f.fleet.uavs[u].user));
+  if (moves(user)) c.user = user_position_at(user, f.scene(), waypoint_time_s(f.scene(), n));
+  return c;
+}
+
+// Sum of UAV u's rates over all its waypoints so far, its user where it was then.
+double rate_sum_of(const Flight& f, int u) {
+  double r = 0.0;
+  const std::vector<Vec2>& w = f.uavs[u].waypoints;
+  for (std::size_t i = 0; i < w.size(); ++i)
+    r += rate_bps(f.scene(), serving_at(f, u, static_cast<int>(i) + 1), w[i][0], w[i][1]);
+  return r;
 }
 
 // The benchmarks comm-only and sensing-only are weighted designs at eta 0 and 1 whatever the
@@ -106,37 +127,112 @@ bool uses_objective(const std::string& approach) {
   return approach != "comm-only" && approach != "sensing-only";
 }
 
-StageSetup stage_setup(const Scenario& sc, const Flight& f, int n, double budget, double eta,
-                       const std::string& approach) {
-  StageSetup s;
-  s.start = f.position;
-  s.n_waypoints = n;
-  s.energy_budget_j = budget;
-  s.target_estimate = f.estimate;
-  s.earlier_waypoints = f.waypoints;
-  s.earlier_hover_points = f.hover_points;
-  s.eta = eta;
-  s.scaling = sc.design.scaling;
-  if (uses_objective(approach)) {
-    // The floor and cap bind the running mission values at every stage (stage.hpp).
-    s.objective = sc.design.objective;
-    s.rate_floor_bps = sc.design.rate_floor_bps;
-    s.rate_floor_fraction = sc.design.rate_floor_fraction;
-    s.crb_cap_m2 = sc.design.crb_cap_m2;
+// The stage problem of n waypoints at the fleet's state. What does not change between stages
+// (constants, Vstr of the start paths, separation, target objective, objective) is
+// first_fleet_stage's.
+MultiUavStage stage_problem(const Flight& f, int n, const std::vector<double>& budgets, double eta,
+                            const std::string& approach) {
+  const int n_uavs = f.fleet.n_uavs();
+  MultiUavStage st = f.first_stage;
+  st.energy_budgets_j = budgets;
+  st.target_estimates = f.estimates;
+  st.n_waypoints = n;
+  st.eta = eta;
+  if (!uses_objective(approach)) {
+    st.objective = "weighted";
+    st.rate_floor_fraction = 0.0;
   }
-  s.vstr_mps = sc.uav.vstr_mps;
-  return s;
+  st.user_tracks.clear();
+  st.starts.clear();
+  for (int u = 0; u < n_uavs; ++u) st.starts.push_back(f.uavs[u].position);
+  const int earlier = static_cast<int>(f.uavs[0].waypoints.size());
+  if (earlier > 0) {
+    st.earlier_waypoints = earlier;
+    for (const Vec2& t : f.estimates) {
+      Fim<double> fim;
+      for (int u = 0; u < n_uavs; ++u)
+        fim += fim_of_points(f.scene(), f.constants(u), f.uavs[u].hover_points, t);
+      st.earlier_fims.push_back(fim);
+    }
+    for (int u = 0; u < n_uavs; ++u) st.earlier_rate_sums_bps.push_back(rate_sum_of(f, u));
+  }
+  if (std::any_of(f.fleet.users.begin(), f.fleet.users.end(), moves)) {
+    for (int u = 0; u < n_uavs; ++u) {
+      std::vector<Vec2> track;
+      for (int i = 1; i <= n; ++i) track.push_back(serving_at(f, u, earlier + i).user);
+      st.user_tracks.push_back(track);
+    }
+  }
+  return st;
 }
 
-void design_and_fly(const ModelConstants& k, const Scenario& sc, const MissionOptions& o,
-                    const StageDesigner& designer, int n, double reserve_j, Flight& f,
-                    std::mt19937_64& rng, MissionResult& result) {
+// Flies the stage's paths (one per UAV, all of the same length): appends them, measures every
+// target from every UAV's hovering points, and re-estimates each target by the fused MLE.
+void fly_stage(const MissionOptions& o, const std::vector<std::vector<Vec2>>& paths, Flight& f,
+               StageRecord& rec, MissionResult& result) {
+  const int n_uavs = f.fleet.n_uavs();
+  const int n = paths.empty() ? 0 : static_cast<int>(paths[0].size());
+  const std::vector<int> hovers = hover_indices(n, f.scene().mu);
+  rec.waypoints = n;
+  rec.hover_points = static_cast<int>(hovers.size());
+  rec.target_estimates_before = f.estimates;
+  for (int u = 0; u < n_uavs; ++u) {
+    UavFlight& uf = f.uavs[u];
+    const std::vector<Vec2>& path = paths[u];
+    if (static_cast<int>(path.size()) != n)
+      throw std::logic_error("run_mission: the stage's paths differ in length");
+    std::vector<Vec2> points;
+    for (int i : hovers) {
+      points.push_back(path[i]);
+      uf.hover_indices.push_back(static_cast<int>(uf.waypoints.size()) + i + 1);
+    }
+    const double energy =
+        path_energy_j(f.scene(), f.constants(u), uf.position, path, rec.hover_points);
+    rec.energy_j.push_back(energy);
+    uf.energy_left_j -= energy;
+    if (!path.empty()) uf.position = path.back();
+    uf.waypoints.insert(uf.waypoints.end(), path.begin(), path.end());
+    uf.hover_points.insert(uf.hover_points.end(), points.begin(), points.end());
+    const ModelConstants k(f.scene(), f.constants(u));
+    for (int j = 0; j < f.fleet.n_targets(); ++j) {
+      const auto m = measure_ranges(k, points, f.fleet.targets[j].position, uf.streams[j]);
+      uf.by_target[j].insert(uf.by_target[j].end(), m.begin(), m.end());
+    }
+  }
+  for (int j = 0; j < f.fleet.n_targets(); ++j) {
+    std::vector<UavMeasurements> all;
+    for (int u = 0; u < n_uavs; ++u)
+      all.push_back({f.constants(u).altitude_sq, f.uavs[u].by_target[j]});
+    const MleResult mle = estimate_target_fused(f.scene(), all, o.mle);
+    if (!mle.identifiable) {
+      result.warnings.push_back("after stage " + std::to_string(result.stages.size() + 1) +
+                                (f.fleet.single() ? "" : ", target " + std::to_string(j)) + ": " +
+                                mle.geometry_warning);
+    }
+    f.estimates[j] = mle.estimate;
+    rec.target_estimates_after.push_back(mle.estimate);
+    rec.grid_estimates_after.push_back(mle.grid_estimate);
+  }
+}
+
+void report_stage(const MissionOptions& o, const Flight& f, const MissionResult& result) {
+  if (!o.on_stage) return;
+  std::vector<double> left;
+  for (const UavFlight& uf : f.uavs) left.push_back(uf.energy_left_j);
+  o.on_stage(result.stages.back(), static_cast<int>(result.stages.size()), left);
+}
+
+// Designs a stage of n waypoints, every UAV keeping back reserve_j[u] for the waypoints still to
+// come (empty: nothing), and flies it.
+void design_and_fly(const MissionOptions& o, const StageDesigner& designer, int n,
+                    const std::vector<double>& reserve_j, Flight& f, MissionResult& result) {
   StageRecord rec;
-  rec.energy_budget_j = f.energy_left_j - reserve_j - kEnergyMarginJ;
-  const StageSetup setup = stage_setup(sc, f, n, rec.energy_budget_j, result.eta, o.approach);
-  // The single UAV is the U = T = 1 stage of the one designer.
-  const MultiUavStage stage = fleet_stage_of(k, setup);
-  rec.design = o.cache ? o.cache->design(designer, stage) : designer.design(stage);
+  for (std::size_t u = 0; u < f.uavs.size(); ++u)
+    rec.energy_budgets_j.push_back(f.uavs[u].energy_left_j -
+                                   (reserve_j.empty() ? 0.0 : reserve_j[u]) - kEnergyMarginJ);
+  const MultiUavStage st = stage_problem(f, n, rec.energy_budgets_j, result.eta, o.approach);
+  rec.design = o.cache ? o.cache->design(designer, st) : designer.design(st);
+  const std::string number = std::to_string(result.stages.size() + 1);
   if (rec.design.bound_unreachable) {
     // Out of this stage's reach: clipped to the extreme design flown (finish() re-counts it as
     // infeasible if it is the last stage, whose running value is the mission's).
@@ -150,36 +246,43 @@ void design_and_fly(const ModelConstants& k, const Scenario& sc, const MissionOp
   } else if (!rec.design.success) {
     result.solver_failure = true;
   }
-  if (rec.design.fell_back && !rec.design.infeasible) {
-    result.warnings.push_back("stage " + std::to_string(result.stages.size() + 1) + ": " +
-                              rec.design.method + " ended infeasible (" + rec.design.status +
-                              "); its last feasible iterate was used");
+  if (!rec.design.metrics.feasible && !rec.design.infeasible && !rec.design.bound_unreachable) {
+    result.warnings.push_back("stage " + number + ": no feasible design met (" + rec.design.status +
+                              "); its least-violating point was flown");
   }
-  fly_stage(k, sc, o, rec.design.waypoints(), f, rec, rng, result);
+  if (rec.design.fell_back && !rec.design.infeasible) {
+    result.warnings.push_back("stage " + number + ": " + rec.design.method + " ended infeasible (" +
+                              rec.design.status + "); its last feasible iterate was used");
+  }
+  fly_stage(o, rec.design.paths, f, rec, result);
   result.stages.push_back(std::move(rec));
-  if (o.on_stage)
-    o.on_stage(result.stages.back(), static_cast<int>(result.stages.size()), f.energy_left_j);
+  report_stage(o, f, result);
 }
 
-// Clarification 7: towards the midpoint at Vstr, then stay, every mu-th waypoint a hover,
-// until the next waypoint no longer fits in the energy.
-std::vector<Vec2> straight_benchmark_path(const ModelConstants& k, const Scenario& sc) {
-  const Vec2 goal{(sc.scene.target_guess[0] + k.user[0]) / 2,
-                  (sc.scene.target_guess[1] + k.user[1]) / 2};
-  const Vec2 base = sc.uav.base;
+// Clarification 7 for UAV u: towards the midpoint of its user and the target guess nearest its
+// base at Vstr, then stay; as many waypoints as its energy affords.
+std::vector<Vec2> straight_path(const Flight& f, int u) {
+  const FleetUavParams& p = f.fleet.uavs[u];
+  const UavConstants& k = f.constants(u);
+  const Vec2 base = p.base;
+  Vec2 guess = f.fleet.targets[0].guess;
+  for (const TargetParams& t : f.fleet.targets)
+    if (distance(t.guess, base) < distance(guess, base)) guess = t.guess;
+  const Vec2 goal{(guess[0] + k.user[0]) / 2, (guess[1] + k.user[1]) / 2};
   const double length = distance(goal, base);
-  const Vec2 u = length > 0 ? Vec2{(goal[0] - base[0]) / length, (goal[1] - base[1]) / length}
-                            : Vec2{0.0, 0.0};
+  const Vec2 dir = length > 0 ? Vec2{(goal[0] - base[0]) / length, (goal[1] - base[1]) / length}
+                              : Vec2{0.0, 0.0};
   std::vector<Vec2> path;
   double energy = 0.0;
   Vec2 prev = base;
+  const SceneConstants& scene = f.scene();
   for (int i = 1;; ++i) {
-    const double along = std::min(i * sc.uav.vstr_mps * k.flight_s, length);
-    const Vec2 s{base[0] + along * u[0], base[1] + along * u[1]};
-    const double speed = distance(s, prev) / k.flight_s;
-    double step = k.flight_s * propulsion_power_w(k.power, speed);
-    if (i % k.mu == 0) step += k.hover_s * k.hover_power_w();
-    if (energy + step > sc.uav.energy_j) break;
+    const double along = std::min(i * p.vstr_mps * scene.flight_s, length);
+    const Vec2 s{base[0] + along * dir[0], base[1] + along * dir[1]};
+    const double speed = distance(s, prev) / scene.flight_s;
+    double step = scene.flight_s * propulsion_power_w(k.power, speed);
+    if (i % scene.mu == 0) step += scene.hover_s * k.hover_power_w();
+    if (energy + step > p.energy_j) break;
     energy += step;
     path.push_back(s);
     prev = s;
@@ -187,19 +290,38 @@ std::vector<Vec2> straight_benchmark_path(const ModelConstants& k, const Scenari
   return path;
 }
 
-void finish(const ModelConstants& k, const Scenario& sc, const Flight& f, MissionResult& r) {
+void fly_straight(const MissionOptions& o, Flight& f, MissionResult& result) {
+  std::vector<std::vector<Vec2>> paths;
+  std::size_t n = std::numeric_limits<std::size_t>::max();
+  for (int u = 0; u < f.fleet.n_uavs(); ++u) {
+    paths.push_back(straight_path(f, u));
+    n = std::min(n, paths.back().size());
+  }
+  for (auto& p : paths) p.resize(n);  // in step: as far as the UAV with the fewest
+  StageRecord rec;
+  for (const FleetUavParams& u : f.fleet.uavs) rec.energy_budgets_j.push_back(u.energy_j);
+  rec.design.method = "straight";
+  rec.design.status = "Not_Optimised";
+  rec.design.success = true;
+  rec.design.paths = paths;
+  fly_stage(o, paths, f, rec, result);
+  result.stages.push_back(std::move(rec));
+}
+
+// The clipped stages before the last get a warning; a clipped last stage misses the mission's
+// bound (its running value is the mission's) and counts as infeasible.
+void settle_clipped_stages(const Scenario& sc, MissionResult& r) {
   for (std::size_t i = 0; i < r.stages.size(); ++i) {
     StageRecord& s = r.stages[i];
     if (!s.clipped) continue;
-    const bool last = i + 1 == r.stages.size();
-    if (last) {
-      // The last stage's running value is the mission's: the mission misses its bound.
+    if (i + 1 == r.stages.size()) {
       s.clipped = false;
       --r.clipped_stages;
       ++r.infeasible_stages;
       continue;
     }
-    // "Infeasible_Constraint: rate floor X bit/s not met (mean rate Y bit/s); ..."
+    // The status reads "Infeasible_Constraint: <the bound and the value reached>; ..."
+    // (StageDesign's contract).
     const std::string& status = s.design.status;
     const std::size_t from = status.find(": ") + 2;
     const std::string what = status.substr(from, status.find(';') - from);
@@ -208,20 +330,73 @@ void finish(const ModelConstants& k, const Scenario& sc, const Flight& f, Missio
                          (sc.design.objective == "rate-floor" ? "comm-only" : "sensing-only") +
                          " design (bound clipped)");
   }
-  r.waypoints = f.waypoints;
-  r.hover_indices = f.hover_indices;
-  for (const RangeMeasurement& m : f.measurements) r.measurements.push_back(m.range_m);
-  r.target_true = sc.scene.target;
-  r.target_estimate = f.estimate;
-  r.metrics.crb_m2 = reported_crb(fim_of_points(k, f.hover_points, sc.scene.target));
-  r.metrics.rate_avg_bps =
-      f.waypoints.empty() ? 0.0 : rate_sum_bps(k, f.waypoints) / f.waypoints.size();
-  r.metrics.energy_j = 0.0;
-  for (const StageRecord& s : r.stages) r.metrics.energy_j += s.energy_j;
-  r.metrics.estimate_error_m = distance(f.estimate, sc.scene.target);
-  r.metrics.grid_estimate_error_m = distance(r.grid_estimate, sc.scene.target);
-  if (!std::isfinite(r.metrics.crb_m2)) {
-    r.warnings.push_back("the FIM at the true target is singular: the CRB is infinite");
+}
+
+void finish(const Scenario& sc, const Flight& f, MissionResult& r) {
+  settle_clipped_stages(sc, r);
+  const int n_uavs = f.fleet.n_uavs();
+  r.metrics = {};
+  for (int u = 0; u < n_uavs; ++u) {
+    const UavFlight& uf = f.uavs[u];
+    MissionUav out;
+    out.user = f.fleet.uavs[u].user;
+    out.waypoints = uf.waypoints;
+    out.hover_indices = uf.hover_indices;
+    for (const auto& ms : uf.by_target) {
+      std::vector<double> ranges;
+      for (const RangeMeasurement& m : ms) ranges.push_back(m.range_m);
+      out.measurements.push_back(ranges);
+    }
+    for (const StageRecord& s : r.stages) out.energy_j += s.energy_j[u];
+    out.rate_avg_bps = uf.waypoints.empty() ? 0.0 : rate_sum_of(f, u) / uf.waypoints.size();
+    r.metrics.energy_j += out.energy_j;
+    r.metrics.rate_sum_bps += out.rate_avg_bps;
+    r.uavs.push_back(std::move(out));
+  }
+  r.metrics.rate_mean_bps = r.metrics.rate_sum_bps / n_uavs;
+  r.metrics.waypoints = static_cast<int>(f.uavs[0].waypoints.size());
+  r.metrics.hover_points = static_cast<int>(f.uavs[0].hover_indices.size());
+  r.users.assign(f.fleet.users.size(), {});
+  for (int u = 0; u < n_uavs; ++u) {
+    MissionUser& user = r.users.at(static_cast<std::size_t>(f.fleet.uavs[u].user));
+    user.uavs.push_back(u);
+    user.received_rate_bps += r.uavs[u].rate_avg_bps;
+  }
+  for (int j = 0; j < f.fleet.n_targets(); ++j) {
+    MissionTarget t;
+    t.true_position = f.fleet.targets[j].position;
+    t.guess = f.fleet.targets[j].guess;
+    t.estimate = f.estimates[j];
+    t.grid_estimate = r.stages.empty() ? t.guess : r.stages.back().grid_estimates_after[j];
+    Fim<double> fim;
+    for (int u = 0; u < n_uavs; ++u)
+      fim += fim_of_points(f.scene(), f.constants(u), f.uavs[u].hover_points, t.true_position);
+    t.crb_m2 = reported_crb(fim);
+    t.estimate_error_m = distance(t.estimate, t.true_position);
+    t.grid_estimate_error_m = distance(t.grid_estimate, t.true_position);
+    if (!std::isfinite(t.crb_m2)) {
+      r.warnings.push_back((f.fleet.single() ? "" : "target " + std::to_string(j) + ": ") +
+                           "the FIM at the true target is singular: the CRB is infinite");
+    }
+    r.metrics.crb_sum_m2 += t.crb_m2;
+    r.metrics.crb_worst_m2 = std::max(r.metrics.crb_worst_m2, t.crb_m2);
+    r.metrics.error_sq_m2 += t.estimate_error_m * t.estimate_error_m;
+    r.metrics.grid_error_sq_m2 += t.grid_estimate_error_m * t.grid_estimate_error_m;
+    r.targets.push_back(t);
+  }
+  r.metrics.min_distance_m = std::numeric_limits<double>::infinity();
+  const std::size_t slots = f.uavs[0].waypoints.size();
+  for (int a = 0; a < n_uavs; ++a)
+    for (int b = a + 1; b < n_uavs; ++b)
+      for (std::size_t i = 0; i < slots; ++i)
+        r.metrics.min_distance_m = std::min(
+            r.metrics.min_distance_m, distance(f.uavs[a].waypoints[i], f.uavs[b].waypoints[i]));
+  if (n_uavs > 1 && slots > 0 && f.fleet.min_separation_m > 0.0 &&
+      r.metrics.min_distance_m < f.fleet.min_separation_m * (1.0 - kFeasibilityTolerance)) {
+    r.warnings.push_back("two UAVs came within " + std::to_string(r.metrics.min_distance_m) +
+                         " m of each other, less than design.min_separation_m = " +
+                         std::to_string(f.fleet.min_separation_m) + " m" +
+                         (r.approach == "straight" ? " (straight keeps no separation)" : ""));
   }
 }
 
@@ -258,115 +433,133 @@ int largest_affordable_stage(const UavParams& uav, double energy_j) {
   return n;
 }
 
-std::vector<StageSetup> stage_setups_of(const Scenario& sc, const MissionResult& r) {
-  std::vector<StageSetup> setups;
-  if (r.approach == "straight") return setups;
-  const ModelConstants k = ModelConstants::from(sc);
-  std::size_t total = 0;
-  for (const StageRecord& rec : r.stages) total += static_cast<std::size_t>(rec.waypoints);
-  if (total != r.waypoints.size()) {
-    throw std::invalid_argument("stage_setups_of: the stages hold " + std::to_string(total) +
-                                " waypoints, the mission " + std::to_string(r.waypoints.size()));
-  }
-  Flight f;
-  f.position = sc.uav.base;
+std::string fleet_description(const Fleet& fleet) {
+  const auto count = [](std::size_t n, const char* what) {
+    return std::to_string(n) + " " + what + (n == 1 ? "" : "s");
+  };
+  return count(fleet.uavs.size(), "UAV") + ", " + count(fleet.users.size(), "user") + ", " +
+         count(fleet.targets.size(), "target");
+}
+
+std::uint64_t stream_seed(std::uint64_t seed, int uav, int target) {
+  if (uav == 0 && target == 0) return seed;
+  std::seed_seq seq{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32),
+                    static_cast<std::uint32_t>(uav), static_cast<std::uint32_t>(target)};
+  std::uint32_t words[2];
+  seq.generate(words, words + 2);
+  return (static_cast<std::uint64_t>(words[0]) << 32) | words[1];
+}
+
+std::vector<MultiUavStage> stage_problems_of(const Scenario& sc, const MissionResult& r) {
+  std::vector<MultiUavStage> stages;
+  if (r.approach == "straight") return stages;
+  Flight f = take_off(sc, r.seed);
+  if (r.uavs.size() != f.uavs.size())
+    throw std::invalid_argument("stage_problems_of: the mission has " +
+                                std::to_string(r.uavs.size()) + " UAVs, the scenario " +
+                                std::to_string(f.uavs.size()));
   std::size_t next = 0;
   for (const StageRecord& rec : r.stages) {
-    f.estimate = rec.target_estimate_before;
-    setups.push_back(stage_setup(sc, f, rec.waypoints, rec.energy_budget_j, r.eta, r.approach));
-    const std::vector<Vec2> path(
-        r.waypoints.begin() + static_cast<std::ptrdiff_t>(next),
-        r.waypoints.begin() + static_cast<std::ptrdiff_t>(next + rec.waypoints));
-    for (int i : hover_indices(rec.waypoints, k.mu)) f.hover_points.push_back(path[i]);
-    f.waypoints.insert(f.waypoints.end(), path.begin(), path.end());
-    if (!path.empty()) f.position = path.back();
+    f.estimates = rec.target_estimates_before;
+    stages.push_back(stage_problem(f, rec.waypoints, rec.energy_budgets_j, r.eta, r.approach));
+    for (std::size_t u = 0; u < f.uavs.size(); ++u) {
+      const std::vector<Vec2>& all = r.uavs[u].waypoints;
+      if (next + static_cast<std::size_t>(rec.waypoints) > all.size())
+        throw std::invalid_argument("stage_problems_of: the stages hold more waypoints than UAV " +
+                                    std::to_string(u) + "'s " + std::to_string(all.size()));
+      const std::vector<Vec2> path(all.begin() + static_cast<std::ptrdiff_t>(next),
+                                   all.begin() + static_cast<std::ptrdiff_t>(next + rec.waypoints));
+      UavFlight& uf = f.uavs[u];
+      for (int i : hover_indices(rec.waypoints, f.scene().mu)) uf.hover_points.push_back(path[i]);
+      uf.waypoints.insert(uf.waypoints.end(), path.begin(), path.end());
+      if (!path.empty()) uf.position = path.back();
+    }
     next += static_cast<std::size_t>(rec.waypoints);
   }
-  return setups;
+  return stages;
 }
 
 void check_mission(const Scenario& sc, const MissionOptions& o) {
   validate_scenario(sc);
   check_design_solver(sc);
-  // The single-UAV runner flies the scenario's single-UAV keys; a fleet's arrays would be
-  // ignored without a word (found by a newcomer's try). Until there is one mission runner, a
-  // fleet goes to run_fleet_mission.
-  if (const Fleet fleet = fleet_of(sc); !fleet.single()) {
-    throw ScenarioError("the scenario is a fleet (" + fleet_description(fleet) +
-                        "): run_mission flies one UAV; fly it with run_fleet_mission "
-                        "(estimation/fleet_mission.hpp)");
-  }
   check_options(o);
   if (o.approach != "straight" && o.total_waypoints > 0) {
-    check_total_affordable(sc.uav, o.total_waypoints,
+    check_total_affordable(fleet_of(sc), o.total_waypoints,
                            o.approach == "one-stage" ? o.total_waypoints : sc.design.n_stage);
   }
 }
 
 MissionResult run_mission(const Scenario& sc, const MissionOptions& o) {
   check_mission(sc, o);
-  const ModelConstants k = ModelConstants::from(sc);
   MissionResult result;
   result.approach = o.approach;
   result.eta = approach_eta(o);
-  result.method = o.method;
+  result.method = o.method;  // straight designs nothing; its stage says so
   result.solver = o.design.solver;
   result.seed = o.seed;
-  std::mt19937_64 rng(o.seed);
-  Flight f;
-  f.position = sc.uav.base;
-  f.energy_left_j = sc.uav.energy_j;
-  f.estimate = sc.scene.target_guess;
+  Flight f = take_off(sc, o.seed);
+  const Fleet& fleet = f.fleet;
+  const int n_uavs = fleet.n_uavs();
 
   if (o.approach == "straight") {
-    StageRecord rec;
-    rec.energy_budget_j = sc.uav.energy_j;
-    rec.design.method = "straight";
-    rec.design.status = "Not_Optimised";
-    rec.design.success = true;
-    fly_stage(k, sc, o, straight_benchmark_path(k, sc), f, rec, rng, result);
-    result.stages.push_back(std::move(rec));
-    finish(k, sc, f, result);
+    fly_straight(o, f, result);
+    finish(sc, f, result);
     return result;
   }
 
+  // The fewest waypoints any UAV can afford with left(u) J.
+  const auto fewest = [&](auto left) {
+    int n = std::numeric_limits<int>::max();
+    for (int u = 0; u < n_uavs; ++u)
+      n = std::min(n, largest_affordable_stage(fleet.uavs[u], left(u)));
+    return n;
+  };
   const auto designer = make_stage_designer(o.method, o.design);
   const int n_stage = sc.design.n_stage;
   if (o.approach == "one-stage") {
     // The same margin as the stage budget, so the least-energy path of n fits the budget.
     const int n = o.total_waypoints > 0
                       ? o.total_waypoints
-                      : largest_affordable_stage(sc.uav, sc.uav.energy_j - kEnergyMarginJ);
+                      : fewest([&](int u) { return fleet.uavs[u].energy_j - kEnergyMarginJ; });
     if (n > kMaxDesignWaypoints) {
       throw std::invalid_argument(
-          "one-stage designs all " + std::to_string(n) + " waypoints at once, more than the " +
+          "one-stage designs all " + std::to_string(n) + " waypoints" +
+          (n_uavs > 1 ? " of every UAV" : "") + " at once, more than the " +
           std::to_string(kMaxDesignWaypoints) + " of the design budget; fly fewer (--n-total <= " +
-          std::to_string(kMaxDesignWaypoints) + ", a smaller uav.energy_j) or use stages");
+          std::to_string(kMaxDesignWaypoints) + ", less energy: uav.energy_j) or use stages");
     }
-    design_and_fly(k, sc, o, *designer, n, 0.0, f, rng, result);
+    if (n > 0) design_and_fly(o, *designer, n, {}, f, result);
   } else if (o.total_waypoints > 0) {
     for (int done = 0; done < o.total_waypoints;) {
       const int n = std::min(n_stage, o.total_waypoints - done);
       const int rest = o.total_waypoints - done - n;
-      const double reserve = rest > 0 ? least_stage_energy_j(sc.uav, rest) : 0.0;
-      design_and_fly(k, sc, o, *designer, n, reserve, f, rng, result);
+      std::vector<double> reserve;
+      for (const FleetUavParams& u : fleet.uavs)
+        reserve.push_back(rest > 0 ? least_stage_energy_j(u, rest) : 0.0);
+      design_and_fly(o, *designer, n, reserve, f, result);
       done += n;
     }
   } else {
-    const double e_min = least_stage_energy_j(sc.uav, n_stage);
-    while (f.energy_left_j > e_min) {
-      // Every stage spends at least e_min > 0, and validate_scenario bounds E_tot by the
-      // mission budget, so this cannot loop forever; the check guards that reasoning (1e308 J
-      // once did: E - e_min == E in doubles).
+    std::vector<double> e_min;
+    for (const FleetUavParams& u : fleet.uavs) e_min.push_back(least_stage_energy_j(u, n_stage));
+    const auto every_uav_affords_a_stage = [&] {
+      for (int u = 0; u < n_uavs; ++u)
+        if (!(f.uavs[u].energy_left_j > e_min[u])) return false;
+      return true;
+    };
+    while (every_uav_affords_a_stage()) {
+      // Every stage spends at least min_u e_min > 0 per UAV, and validate_scenario bounds each
+      // E_tot by the mission budget, so this cannot loop forever; the check guards that
+      // reasoning (1e308 J once did: E - e_min == E in doubles).
       if (result.stages.size() * static_cast<std::size_t>(n_stage) >
           static_cast<std::size_t>(kMaxMissionWaypoints))
         throw std::logic_error("run_mission: more stages than the waypoint budget allows");
-      design_and_fly(k, sc, o, *designer, n_stage, 0.0, f, rng, result);
+      design_and_fly(o, *designer, n_stage, {}, f, result);
     }
-    const int n_last = largest_affordable_stage(sc.uav, f.energy_left_j - kEnergyMarginJ);
-    if (n_last > 0) design_and_fly(k, sc, o, *designer, n_last, 0.0, f, rng, result);
+    const int n_last = fewest([&](int u) { return f.uavs[u].energy_left_j - kEnergyMarginJ; });
+    if (n_last > 0) design_and_fly(o, *designer, n_last, {}, f, result);
   }
-  finish(k, sc, f, result);
+  finish(sc, f, result);
   return result;
 }
 

@@ -1,27 +1,42 @@
-// The multi-stage mission (the paper's Algorithm 1) and its benchmarks (Section V).
+// The multi-stage mission (the paper's Algorithm 1) of U >= 1 UAVs and T >= 1 targets, and its
+// benchmarks (Section V). A single UAV is the fleet of one: there is one runner and one record.
 //
-// Algorithm 1 with clarification 6: stages of N_stg waypoints, each designed by P2(m) with the
-// energy left E_m, flown, measured at its hovering points, and followed by an MLE update of the
-// target estimate, until E_m <= E_min = least energy of an N_stg stage; then a last stage of
-// N_lst waypoints, the largest N whose least energy fits in what is left.
-// With a total waypoint count given (Fig. 9), stages of N_stg waypoints until N_tot is reached,
-// each stage keeping back the least energy of the waypoints still to come.
+// Stages (MODEL.md clarification 6, per UAV, in step)
+//  - Every stage, every UAV flies the same number of waypoints (the time slots are common,
+//    problems/model/fleet.hpp), each with its own budget: the energy it has left minus
+//    kEnergyMarginJ (and minus the reserve of the waypoints still to come with N_tot). Stages of
+//    N_stg = design.n_stage continue while EVERY UAV has more left than E_min,u(N_stg), its
+//    least energy of a stage; then one last stage of N_lst = min over u of the largest N whose
+//    least energy fits in what UAV u has left minus the margin (0: none).
+//  - With a total waypoint count N_tot (Fig. 9): stages of N_stg waypoints until N_tot is
+//    reached, each UAV keeping back the least energy of the waypoints still to come.
+//  - After a stage every UAV measures, at its hovering points of the stage, the range to every
+//    target (eq. 17-19 with its own altitude), and each target gets one fused MLE
+//    (estimate_target_fused) from all measurements of all UAVs so far.
+//  - The next stage is designed at the new estimates, with the earlier stages as data: per
+//    target the FIM of every UAV's earlier hovering points at the new estimate, per UAV the sum
+//    of its earlier rates (with a moving user: at the user's position at each waypoint's time).
+//  - Noise: one seed per mission; UAV u's measurements of target j come from their own stream
+//    std::mt19937_64(stream_seed(seed, u, j)), drawn in flight order, so a draw never depends on
+//    how many UAVs or targets there are. Stream (0, 0) is seeded with `seed` itself.
 //
-// Approaches:  tradeoff (the given eta), comm-only (eta = 0), sensing-only (eta = 1), straight
-// (clarification 7: fly at Vstr towards the midpoint of the initial estimate and the user,
-// then stay, until the energy runs out), one-stage (all waypoints designed at once, no update).
+// Approaches: tradeoff (the given eta), comm-only (eta 0), sensing-only (eta 1), straight (each
+// UAV flies at its Vstr towards the midpoint of its user (at time 0) and the target guess
+// nearest its base, then stays; a hover at every mu-th waypoint; all UAVs fly as many waypoints
+// as the UAV that can afford the fewest: clarification 7 per UAV, no design), one-stage (all
+// waypoints in one design, no update).
 //
-// Objectives: tradeoff and one-stage design with the scenario's design.objective (weighted, or
-// a rate floor / CRB cap on the running whole-mission Rbar / CRB~ at every stage: earlier
-// stages are data, so the mission meets the bound whenever it ends); comm-only and
-// sensing-only stay weighted at eta 0 and 1.
+// Objectives: tradeoff and one-stage design with the scenario's design.objective (weighted, or a
+// rate floor / CRB cap on the running whole-mission R and C at every stage: earlier stages are
+// data, so the mission meets the bound whenever it ends; for a fleet R is the mean over the UAVs
+// of their mean rates and C the sum or the worst of the targets' CRB~, docs/MULTI_UAV.md);
+// comm-only and sensing-only stay weighted at eta 0 and 1.
 // A stage whose bound is out of its reach (even its comm-only design misses the floor, or its
-// sensing-only design the cap: StageDesign::bound_unreachable) has its bound clipped to what
-// it reaches: it flies that extreme design, which is the optimum of the clipped problem, and
-// is counted in clipped_stages, not as infeasible. The mission's verdict is its last stage's:
-// the last stage's running Rbar (CRB~) is the mission's, so a mission whose last stage cannot
-// reach the bound misses it and that stage counts in infeasible_stages (docs/METHODS.md
-// "Missions: how the bound is shared").
+// sensing-only design the cap: StageDesign::bound_unreachable) has its bound clipped to what it
+// reaches: it flies that extreme design, which is the optimum of the clipped problem, and is
+// counted in clipped_stages, not as infeasible. The mission's verdict is its last stage's: a
+// mission whose last stage cannot reach the bound misses it and that stage counts in
+// infeasible_stages (docs/METHODS.md "Missions: how the bound is shared").
 //
 // Energy accounting: every stage's energy is evaluated with the exact P(V); the stage budget
 // handed to the designer is the energy left minus kEnergyMarginJ, so round-off in a solver's
@@ -39,7 +54,8 @@
 #include "isac/design/stage_design.hpp"
 #include "isac/estimation/measurements.hpp"
 #include "isac/estimation/mle.hpp"
-#include "isac/problems/model/stage.hpp"
+#include "isac/problems/model/fleet.hpp"
+#include "isac/problems/model/multi_uav_stage_nlp.hpp"
 #include "isac/problems/scenario/scenario.hpp"
 
 namespace isac {
@@ -52,48 +68,85 @@ struct MissionOptions {
   std::string approach = "tradeoff";  // tradeoff | comm-only | sensing-only | straight | one-stage
   double eta = 0.8;                   // for tradeoff (the others fix their own)
   std::string method = "sca";         // stage_designer_names(): sca, direct, sca+direct, ...
-  std::uint64_t seed = 1;             // measurement noise
-  int total_waypoints = 0;            // N_tot; 0: as many as the energy allows
+  std::uint64_t seed = 1;             // measurement noise (see the top of the file)
+  int total_waypoints = 0;            // N_tot per UAV; 0: as many as the energy allows
   DesignOptions design;
   MleOptions mle;
   // Optional memo of stage designs shared by missions of one scenario (a Monte Carlo point);
   // it must only ever see the same scenario and design options.
   std::shared_ptr<DesignCache> cache;
-  // Optional progress: called after each stage is flown with the stage, its 1-based number and
-  // the energy left, J.
-  std::function<void(const StageRecord& stage, int number, double energy_left_j)> on_stage;
+  // Optional progress: after each stage is flown, with its 1-based number and the energy each
+  // UAV has left, J.
+  std::function<void(const StageRecord& stage, int number,
+                     const std::vector<double>& energy_left_j)>
+      on_stage;
 };
 
 std::vector<std::string> mission_approaches();
 // The weight an approach designs with: 0 for comm-only, 1 for sensing-only, else options.eta
 // (straight does not design; its eta is reported as given).
 double approach_eta(const MissionOptions& options);
-// The same for any mission (one UAV or a fleet): the weight `approach` designs with.
 double approach_eta(const std::string& approach, double eta);
 // Throws MissionOptionError naming "approach" (not one of mission_approaches()) or "eta"
-// (outside [0, 1]); the checks every mission runner shares.
+// (outside [0, 1]).
 void check_approach_and_eta(const std::string& approach, double eta);
 
 struct StageRecord {
-  int waypoints = 0;     // N_m
-  int hover_points = 0;  // K_m
-  Vec2 target_estimate_before{};
-  Vec2 target_estimate_after{};
-  Vec2 grid_estimate_after{};
-  double energy_budget_j = 0.0;
-  double energy_j = 0.0;
-  StageDesign design;  // iterations, histories, status, solve time
+  int waypoints = 0;     // N_m, flown by every UAV
+  int hover_points = 0;  // K_m of every UAV
+  // Per target, before and after the stage's fused MLE (grid: its grid search alone).
+  std::vector<Vec2> target_estimates_before, target_estimates_after, grid_estimates_after;
+  std::vector<double> energy_budgets_j;  // per UAV, handed to the designer
+  std::vector<double> energy_j;          // per UAV, exact P(V)
+  StageDesign design;                    // straight: method "straight", nothing solved
   // The stage's bound was out of its reach and clipped (see the objectives above): the design
   // is infeasible for the mission's bound, but no design of the stage could meet it.
   bool clipped = false;
 };
 
+struct MissionUav {
+  int user = 0;                    // index of the user it serves
+  std::vector<Vec2> waypoints;     // s_u(1..N_tot), base excluded, m
+  std::vector<int> hover_indices;  // 1-based into waypoints
+  // Per target: one measured range per hovering point, in flight order, m.
+  std::vector<std::vector<double>> measurements;
+  double energy_j = 0.0;      // exact, all stages
+  double rate_avg_bps = 0.0;  // mean over its waypoints of its rate to its user
+};
+
+struct MissionTarget {
+  Vec2 true_position{};
+  Vec2 guess{};
+  Vec2 estimate{};       // the last fused MLE (refined)
+  Vec2 grid_estimate{};  // its grid search alone
+  // At the true position over every UAV's hovering points, no prior (inf when singular).
+  double crb_m2 = 0.0;
+  double estimate_error_m = 0.0;
+  double grid_estimate_error_m = 0.0;
+};
+
+struct MissionUser {
+  std::vector<int> uavs;           // the UAVs serving it
+  double received_rate_bps = 0.0;  // sum of their mean rates (one channel each, FDMA)
+};
+
+// The mission's numbers. With one UAV and one target crb_sum_m2 = crb_worst_m2 is MODEL.md's
+// crb_m2 and rate_mean_bps = rate_sum_bps its rate_avg_bps.
 struct MissionMetrics {
-  double crb_m2 = 0.0;  // at the true target over all hovering points, no prior (inf if singular)
-  double rate_avg_bps = 0.0;
-  double energy_j = 0.0;
-  double estimate_error_m = 0.0;       // refined MLE
-  double grid_estimate_error_m = 0.0;  // grid-only MLE
+  double crb_sum_m2 = 0.0;     // C: sum over targets of their CRB (inf if one is)
+  double crb_worst_m2 = 0.0;   // max over targets
+  double rate_mean_bps = 0.0;  // R: mean over UAVs of their mean rates
+  double rate_sum_bps = 0.0;   // sum over UAVs (= over users, received)
+  double energy_j = 0.0;       // all UAVs
+  // sum over targets of ||u_hat_j - u_j||^2 (refined MLE, and its grid search alone), m^2: the
+  // squared error whose mean the CRB sum bounds.
+  double error_sq_m2 = 0.0;
+  double grid_error_sq_m2 = 0.0;
+  // Least distance between two UAVs at a common slot (waypoints 1..N_tot; the bases are not a
+  // slot), m; +inf with one UAV.
+  double min_distance_m = 0.0;
+  int waypoints = 0;     // per UAV
+  int hover_points = 0;  // per UAV
 };
 
 struct MissionResult {
@@ -102,12 +155,9 @@ struct MissionResult {
   std::string method;
   std::string solver;  // the NLP solver of the designs (DesignOptions::solver)
   std::uint64_t seed = 0;
-  std::vector<Vec2> waypoints;       // s(1..N_tot), base excluded
-  std::vector<int> hover_indices;    // 1-based indices into waypoints
-  std::vector<double> measurements;  // one range per hovering point, in flight order, m
-  Vec2 target_true{};
-  Vec2 target_estimate{};
-  Vec2 grid_estimate{};
+  std::vector<MissionUav> uavs;
+  std::vector<MissionTarget> targets;
+  std::vector<MissionUser> users;
   std::vector<StageRecord> stages;
   MissionMetrics metrics;
   bool solver_failure = false;  // a stage's solver did not report success (not infeasible)
@@ -131,23 +181,30 @@ class MissionOptionError : public std::invalid_argument {
   std::string option_;
 };
 
+// "2 UAVs, 2 users, 1 target": the fleet's size, for messages.
+std::string fleet_description(const Fleet& fleet);
+
+// The seed of the noise stream of UAV u's measurements of target j (see the top).
+std::uint64_t stream_seed(std::uint64_t seed, int uav, int target);
+
 // The checks run_mission makes before it flies, for callers that must fail before they start
-// (run_monte_carlo, before its workers): ScenarioError for the scenario (validate_scenario),
-// MissionOptionError for an unknown approach or method, eta outside [0, 1], N_tot outside
-// [0, kMaxMissionWaypoints] or an N_tot the energy cannot fly (straight ignores N_tot), a
-// one-stage design of more than kMaxDesignWaypoints; ScenarioError also for more waypoints
-// than kMaxMissionWaypoints from the energy.
+// (run_monte_carlo, before its workers): ScenarioError for the scenario (validate_scenario,
+// check_design_solver), MissionOptionError for an unknown approach or method, eta outside
+// [0, 1], N_tot outside [0, kMaxMissionWaypoints] or an N_tot that some UAV's energy cannot fly
+// (straight ignores N_tot).
 void check_mission(const Scenario& scenario, const MissionOptions& options);
 
-// Throws as check_mission does.
+// Throws as check_mission does, and std::invalid_argument for a one-stage design of more than
+// kMaxDesignWaypoints per UAV.
 MissionResult run_mission(const Scenario& scenario, const MissionOptions& options);
 
 // The stage problems a flown mission solved, in order, rebuilt from its record: stage m starts
-// at the last waypoint of stage m-1 with the budget and target estimate it was designed with,
-// and earlier stages as data. Designing them again with the same method gives the same paths
+// where stage m-1 ended, with the budgets and target estimates it was designed with and the
+// earlier stages as data. Designing them again with the same method gives the same paths
 // (designs are deterministic); with another method it replays the mission's problems (for
 // benchmarks and regression tests of late, energy-tight stages). Empty for `straight`.
-std::vector<StageSetup> stage_setups_of(const Scenario& scenario, const MissionResult& mission);
+std::vector<MultiUavStage> stage_problems_of(const Scenario& scenario,
+                                             const MissionResult& mission);
 
 // N_lst: the largest number of waypoints whose least energy fits in `energy_j` (0 if none).
 int largest_affordable_stage(const UavParams& uav, double energy_j);

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <charconv>
 #include <limits>
 #include <stdexcept>
@@ -18,13 +19,13 @@ RunRow run_row(int run, const MissionResult& m) {
   RunRow row;
   row.run = run;
   row.seed = m.seed;
-  row.error_sq_m2 = m.metrics.estimate_error_m * m.metrics.estimate_error_m;
-  row.grid_error_sq_m2 = m.metrics.grid_estimate_error_m * m.metrics.grid_estimate_error_m;
-  row.crb_m2 = m.metrics.crb_m2;
-  row.rate_avg_bps = m.metrics.rate_avg_bps;
+  row.error_sq_m2 = m.metrics.error_sq_m2;
+  row.grid_error_sq_m2 = m.metrics.grid_error_sq_m2;
+  row.crb_m2 = m.metrics.crb_sum_m2;
+  row.rate_avg_bps = m.metrics.rate_mean_bps;
   row.energy_j = m.metrics.energy_j;
-  row.waypoints = static_cast<int>(m.waypoints.size());
-  row.hover_points = static_cast<int>(m.hover_indices.size());
+  row.waypoints = m.metrics.waypoints;
+  row.hover_points = m.metrics.hover_points;
   row.stages = static_cast<int>(m.stages.size());
   for (const StageRecord& s : m.stages) {
     row.iterations += s.design.iterations;
@@ -32,6 +33,12 @@ RunRow run_row(int run, const MissionResult& m) {
   }
   row.solver_failure = m.solver_failure;
   row.infeasible = m.infeasible_stages > 0;
+  row.crb_worst_m2 = m.metrics.crb_worst_m2;
+  row.rate_sum_bps = m.metrics.rate_sum_bps;
+  row.min_distance_m = m.metrics.min_distance_m;
+  for (const MissionUav& u : m.uavs) row.uav_rates_bps.push_back(u.rate_avg_bps);
+  for (const MissionUser& u : m.users) row.user_rates_bps.push_back(u.received_rate_bps);
+  for (const MissionTarget& t : m.targets) row.target_crbs_m2.push_back(t.crb_m2);
   return row;
 }
 
@@ -39,7 +46,9 @@ namespace {
 
 // ---- the run-row column table --------------------------------------------------------------
 
-using RunField = std::variant<int*, std::uint64_t*, double*, bool*>;
+// A list (per UAV, user or target) is one cell, its numbers joined by ';' (no ' ' or ',', so a
+// record line and a CSV row stay one field per column).
+using RunField = std::variant<int*, std::uint64_t*, double*, bool*, std::vector<double>*>;
 
 struct RunColumn {
   const char* name;
@@ -62,6 +71,12 @@ const std::vector<RunColumn>& run_table() {
       {"solve_s", [](RunRow& r) -> RunField { return &r.solve_s; }},
       {"solver_failure", [](RunRow& r) -> RunField { return &r.solver_failure; }},
       {"infeasible", [](RunRow& r) -> RunField { return &r.infeasible; }},
+      {"crb_worst_m2", [](RunRow& r) -> RunField { return &r.crb_worst_m2; }},
+      {"rate_sum_bps", [](RunRow& r) -> RunField { return &r.rate_sum_bps; }},
+      {"min_distance_m", [](RunRow& r) -> RunField { return &r.min_distance_m; }},
+      {"uav_rates_bps", [](RunRow& r) -> RunField { return &r.uav_rates_bps; }},
+      {"user_rates_bps", [](RunRow& r) -> RunField { return &r.user_rates_bps; }},
+      {"target_crbs_m2", [](RunRow& r) -> RunField { return &r.target_crbs_m2; }},
   };
   return table;
 }
@@ -75,6 +90,9 @@ std::string join_row(const RunRow& row, char separator) {
         [&](auto* p) {
           if constexpr (std::is_same_v<decltype(p), bool*>) {
             line += *p ? '1' : '0';
+          } else if constexpr (std::is_same_v<decltype(p), std::vector<double>*>) {
+            for (std::size_t i = 0; i < p->size(); ++i)
+              line += fmt::format("{}{}", i ? ";" : "", (*p)[i]);
           } else {
             line += fmt::format("{}", *p);  // doubles: shortest exact form, inf, nan
           }
@@ -89,6 +107,21 @@ bool read_whole(std::string_view s, T& out) {
   if (s.empty()) return false;
   const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
   return ec == std::errc() && p == s.data() + s.size();
+}
+
+// A ';'-joined list, each number read whole (an empty cell is the empty list).
+bool read_whole(std::string_view s, std::vector<double>& out) {
+  out.clear();
+  if (s.empty()) return true;
+  for (std::size_t from = 0;;) {
+    const std::size_t end = s.find(';', from);
+    double v = 0.0;
+    if (!read_whole(s.substr(from, end == std::string_view::npos ? end : end - from), v))
+      return false;
+    out.push_back(v);
+    if (end == std::string_view::npos) return true;
+    from = end + 1;
+  }
 }
 
 }  // namespace
@@ -176,7 +209,19 @@ MonteCarloSummary summarise(const std::vector<RunRow>& rows) {
   if (rows.empty()) return s;
   std::vector<double> err, crb, rate;
   double ok_err = 0.0, ok_crb = 0.0, ok_rate = 0.0;
+  s.min_distance_m = std::numeric_limits<double>::infinity();
+  // Every run of one scenario has as many UAVs, users and targets; sums per entry.
+  const auto add_to = [](std::vector<double>& sum, const std::vector<double>& v) {
+    if (sum.size() < v.size()) sum.resize(v.size(), 0.0);
+    for (std::size_t i = 0; i < v.size(); ++i) sum[i] += v[i];
+  };
   for (const RunRow& r : rows) {
+    s.crb_worst_m2_mean += r.crb_worst_m2;
+    s.rate_sum_bps_mean += r.rate_sum_bps;
+    s.min_distance_m = std::min(s.min_distance_m, r.min_distance_m);
+    add_to(s.uav_rates_bps_mean, r.uav_rates_bps);
+    add_to(s.user_rates_bps_mean, r.user_rates_bps);
+    add_to(s.target_crbs_m2_mean, r.target_crbs_m2);
     s.mse_m2 += r.error_sq_m2;
     s.grid_mse_m2 += r.grid_error_sq_m2;
     s.crb_m2_mean += r.crb_m2;
@@ -205,6 +250,10 @@ MonteCarloSummary summarise(const std::vector<RunRow>& rows) {
   s.hover_points_mean /= n;
   s.waypoints_mean /= n;
   s.solve_s_mean /= n;
+  s.crb_worst_m2_mean /= n;
+  s.rate_sum_bps_mean /= n;
+  for (auto* v : {&s.uav_rates_bps_mean, &s.user_rates_bps_mean, &s.target_crbs_m2_mean})
+    for (double& x : *v) x /= n;
   s.mse_over_crb = s.mse_m2 / s.crb_m2_mean;
   const double k = s.successful_runs;  // 0: the means below are 0/0 = NaN, as documented
   const double nan = std::numeric_limits<double>::quiet_NaN();

@@ -17,13 +17,15 @@
 
 namespace isac {
 
+// One mission of any fleet (a single UAV is the fleet of one: then crb_m2 is its CRB and
+// rate_avg_bps its mean rate, MODEL.md's numbers).
 struct RunRow {
   int run = 0;
   std::uint64_t seed = 0;
-  double error_sq_m2 = 0.0;       // ||u_hat - u||^2, refined MLE
-  double grid_error_sq_m2 = 0.0;  // grid-only MLE
-  double crb_m2 = 0.0;
-  double rate_avg_bps = 0.0;
+  double error_sq_m2 = 0.0;       // sum over targets of ||u_hat_j - u_j||^2, refined MLE, m^2
+  double grid_error_sq_m2 = 0.0;  // the same of the grid-only MLE
+  double crb_m2 = 0.0;            // C: sum over targets of their CRB, m^2
+  double rate_avg_bps = 0.0;      // R: mean over UAVs of their mean rates, bit/s
   double energy_j = 0.0;
   int waypoints = 0;
   int hover_points = 0;
@@ -31,7 +33,13 @@ struct RunRow {
   int iterations = 0;    // design iterations summed over stages
   double solve_s = 0.0;  // design time summed over the stages designed (not from the cache)
   bool solver_failure = false;
-  bool infeasible = false;  // a stage missed its rate floor or CRB cap (counted apart)
+  bool infeasible = false;             // a stage missed its rate floor or CRB cap (counted apart)
+  double crb_worst_m2 = 0.0;           // max over targets, m^2
+  double rate_sum_bps = 0.0;           // sum over UAVs, bit/s
+  double min_distance_m = 0.0;         // least distance of two UAVs at a slot (inf: one UAV), m
+  std::vector<double> uav_rates_bps;   // per UAV: its mean rate, bit/s
+  std::vector<double> user_rates_bps;  // per user: received (sum of its UAVs'), bit/s
+  std::vector<double> target_crbs_m2;  // per target: its CRB, m^2
 };
 
 // A run is successful when it had neither a solver failure nor an infeasible stage. Means are
@@ -63,6 +71,14 @@ struct MonteCarloSummary {
   double crb_m2_mean_successful = 0.0;
   double mse_over_crb_successful = 0.0;
   double rate_avg_bps_mean_successful = 0.0;
+  // The fleet's numbers (one UAV, one target: crb_worst = crb, rate_sum = rate_avg, no
+  // distance): means over all runs, and the least UAV distance of any run (inf: one UAV).
+  double crb_worst_m2_mean = 0.0;
+  double rate_sum_bps_mean = 0.0;
+  double min_distance_m = 0.0;
+  std::vector<double> uav_rates_bps_mean;   // per UAV
+  std::vector<double> user_rates_bps_mean;  // per user
+  std::vector<double> target_crbs_m2_mean;  // per target
 };
 
 inline constexpr int kBootstrapResamples = 2000;

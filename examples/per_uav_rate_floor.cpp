@@ -154,14 +154,14 @@ int main() {
   for (std::size_t i = 0; i < mission.stages.size(); ++i) {
     const StageDesign& d = mission.stages[i].design;
     std::printf("%5zu  %11.4g  %12.6g  %10.1f  %s\n", i + 1, d.metrics.sensing_m2,
-                d.metrics.rate_mean_bps, mission.stages[i].energy_j,
+                d.metrics.rate_mean_bps, mission.stages[i].energy_j[0],
                 d.success ? "ok" : d.status.c_str());
   }
   std::printf(
       "mission: CRB %.4g m^2, rate %.6g bit/s, energy %.1f J, error %.3f m, %d infeasible,"
       " %s\n",
-      mission.metrics.crb_m2, mission.metrics.rate_avg_bps, mission.metrics.energy_j,
-      mission.metrics.estimate_error_m, mission.infeasible_stages,
+      mission.metrics.crb_sum_m2, mission.metrics.rate_mean_bps, mission.metrics.energy_j,
+      std::sqrt(mission.metrics.error_sq_m2), mission.infeasible_stages,
       mission.solver_failure ? "solver failure" : "no failure");
 
   const MonteCarloSummary mc = run_monte_carlo(sc, mo, 4, 2, nullptr).summary;
@@ -173,8 +173,7 @@ int main() {
 
   ParetoOptions po;
   po.points = 5, po.bounds = {"rate-floor"}, po.etas = {0.8}, po.method = "per-uav-floor";
-  po.true_target = sc.scene.target;
-  const ParetoResult front = trace_stage_front(ModelConstants::from(sc), first_stage_setup(sc), po);
+  const ParetoResult front = trace_stage_front(first_fleet_stage(sc), {sc.scene.target}, po);
   std::printf("stage-1 front\nR_min (bit/s)  CRB~ (m^2)  rate (bit/s)  energy (J)  status\n");
   for (const ParetoPoint& q : front.fronts[0].points) {
     char floor[32];
@@ -184,7 +183,7 @@ int main() {
                 q.rate_avg_bps, q.energy_j, q.success ? "ok" : q.status.c_str());
   }
 
-  // Two UAVs (run from the project root): stage 1 only, as no fleet mission takes a floor.
+  // Two UAVs (run from the project root): stage 1 here; a fleet mission takes the floor too.
   MultiUavStage two = first_fleet_stage(load_scenario_file("scenarios/two-uav.toml"));
   two.objective = "rate-floor", two.rate_floor_bps = 6.6e6;
   std::printf(

@@ -268,18 +268,19 @@ TEST_F(Cli, MissionWritesTheResultFiles) {
   EXPECT_LE(metrics.at("energy_j").get<double>(), 12000.0);
   EXPECT_GE(metrics.at("estimate_error_m").get<double>(), 0.0);
 
-  // trajectory.csv: one row per waypoint.
+  // trajectory.csv: one row per waypoint (of UAV 0, the only one), one range per target.
   const auto csv = lines_of(read_text(m / "trajectory.csv"));
   ASSERT_EQ(csv.size(), waypoints.size() + 1);
-  EXPECT_EQ(csv[0], "index,x_m,y_m,stage,hover,range_m");
+  EXPECT_EQ(csv[0], "uav,index,x_m,y_m,stage,hover,range_target0_m");
   int hover_rows = 0;
   for (std::size_t i = 1; i < csv.size(); ++i) {
     const auto c = cells_of(csv[i]);
-    ASSERT_EQ(c.size(), 6u) << csv[i];
-    EXPECT_EQ(std::stoul(c[0]), i);
-    if (c[4] == "1") {
+    ASSERT_EQ(c.size(), 7u) << csv[i];
+    EXPECT_EQ(c[0], "0");
+    EXPECT_EQ(std::stoul(c[1]), i);
+    if (c[5] == "1") {
       ++hover_rows;
-      EXPECT_FALSE(c[5].empty());
+      EXPECT_FALSE(c[6].empty());
     }
   }
   EXPECT_EQ(hover_rows, static_cast<int>(hovers.size()));
@@ -604,8 +605,9 @@ TEST_F(Cli, BadInputIsNamedAndLeavesNoFiles) {
 // and a backquote command is the x label, not a command.
 TEST_F(Cli, TextFromAShardIsQuotedForGnuplot) {
   if (!has_gnuplot()) GTEST_SKIP() << "needs gnuplot";
-  // The intervals (none: nan) and the means over the successful runs of a row.
-  const std::string stats = ",nan,nan,nan,nan,nan,nan,nan,nan,1,1,1,1000000\n";
+  // The intervals (none: nan), the means over the successful runs and the fleet's numbers of a
+  // row (one UAV: no distance).
+  const std::string stats = ",nan,nan,nan,nan,nan,nan,nan,nan,1,1,1,1000000,1,1000000,inf\n";
   const auto write_shard = [&](const std::string& key) {
     std::ofstream(dir_ / "shard.csv")
         << "#isac-sweep-shard,index=1,count=1,points=2,sweep=0123456789abcdef\n"
@@ -1127,24 +1129,63 @@ TEST_F(Cli, FleetMissionWritesEveryUav) {
   }
 }
 
-TEST_F(Cli, SingleUavCommandsRefuseAFleet) {
+// Every command runs a fleet (one stack: a single UAV is the fleet of one), and the Monte Carlo
+// outputs carry the fleet's numbers.
+TEST_F(Cli, EveryCommandRunsAFleet) {
   const std::string fleet = small_fleet();
-  for (const std::string& command :
-       {std::string("montecarlo --runs 2"), std::string("pareto --points 3"), std::string("solve"),
-        std::string("sweep --key design.eta --values 0.5,0.8")}) {
-    const std::string name = command.substr(0, command.find(' '));
-    const RunResult r = isac(command + " " + fleet + " --out " + out(name));
-    EXPECT_EQ(r.rc, 2) << command << ": " << r.output;
-    EXPECT_NE(r.output.find("isac " + name +
-                            ": the scenario is a fleet (2 UAVs, 2 users, 1 "
-                            "target"),
-              std::string::npos)
-        << r.output;
-    EXPECT_FALSE(fs::exists(dir_ / name)) << command;
-  }
-  const RunResult n = isac("mission --n-total 20 " + fleet + " --out " + out("n"));
-  EXPECT_EQ(n.rc, 2) << n.output;
-  EXPECT_NE(n.output.find("--n-total = 20: a fleet mission"), std::string::npos) << n.output;
+  const RunResult mc =
+      isac("montecarlo --runs 2 --threads 1 --quiet " + fleet + " --out " + out("montecarlo"));
+  ASSERT_EQ(mc.rc, 0) << mc.output;
+  const auto runs = lines_of(read_text(dir_ / "montecarlo" / "runs.csv"));
+  ASSERT_EQ(runs.size(), 3u);
+  const auto header = cells_of(runs[0]);
+  const auto column = [&](const std::string& name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    EXPECT_NE(it, header.end()) << name;
+    return static_cast<std::size_t>(it - header.begin());
+  };
+  const auto row = cells_of(runs[1]);
+  // Per UAV and per user: two each (UAV u serves user u); per target: one.
+  EXPECT_EQ(
+      std::count(row[column("uav_rates_bps")].begin(), row[column("uav_rates_bps")].end(), ';'), 1)
+      << runs[1];
+  EXPECT_EQ(
+      std::count(row[column("user_rates_bps")].begin(), row[column("user_rates_bps")].end(), ';'),
+      1);
+  EXPECT_GE(std::stod(row[column("min_distance_m")]), 50.0 * (1 - 1e-6));
+  EXPECT_EQ(std::stod(row[column("crb_worst_m2")]), std::stod(row[column("crb_m2")]));
+  const json summary = json::parse(read_text(dir_ / "montecarlo" / "summary.json"));
+  EXPECT_EQ(summary.at("fleet").at("uav_rates_bps_mean").size(), 2u);
+  EXPECT_GT(summary.at("fleet").at("rate_sum_bps_mean").get<double>(),
+            summary.at("rate_avg_bps_mean").get<double>());
+
+  const RunResult sweep = isac(
+      "sweep --key design.eta --values 0.5,0.8 --approaches tradeoff "
+      "--runs 1 --threads 1 --quiet " +
+      fleet + " --out " + out("sweep"));
+  ASSERT_EQ(sweep.rc, 0) << sweep.output;
+  const auto points = lines_of(read_text(dir_ / "sweep" / "sweep.csv"));
+  ASSERT_EQ(points.size(), 3u);
+  EXPECT_NE(points[0].find("min_distance_m"), std::string::npos);
+
+  const RunResult pareto = isac("pareto --points 3 --etas 0.5 " + fleet + " --out " + out("p"));
+  ASSERT_EQ(pareto.rc, 0) << pareto.output;
+  EXPECT_TRUE(fs::exists(dir_ / "p" / "pareto.csv"));
+
+  const RunResult solve = isac("solve --certify " + fleet + " --out " + out("s.json"));
+  ASSERT_EQ(solve.rc, 0) << solve.output;
+  const json s = json::parse(read_text(dir_ / "s.json"));
+  EXPECT_EQ(s.at("uavs").size(), 2u);
+  EXPECT_EQ(s.at("uavs")[0].at("waypoints").size(), 10u);
+  EXPECT_TRUE(s.contains("certificate"));
+
+  const RunResult n = isac("mission --quiet --n-total 15 " + fleet + " --out " + out("n"));
+  ASSERT_EQ(n.rc, 0) << n.output;
+  const json m = json::parse(read_text(dir_ / "n" / "result.json"));
+  EXPECT_EQ(m.at("uavs")[0].at("waypoints").size(), 15u);
+  EXPECT_EQ(m.at("uavs")[1].at("waypoints").size(), 15u);
+  ASSERT_EQ(m.at("stages").size(), 2u);  // 10 + 5
+  EXPECT_EQ(m.at("stages")[1].at("waypoints"), 5);
 }
 
 }  // namespace

@@ -163,8 +163,9 @@ TEST(ConstrainedMission, StagesOutOfReachAreClippedAndTheMissionMeetsItsFloor) {
             std::string::npos)
       << clipped[0];
   // The floor holds at mission level under the exact model.
-  EXPECT_GE(rate_sum_bps(ModelConstants::from(sc), r.waypoints) / r.waypoints.size(),
-            sc.design.rate_floor_bps * (1.0 - kFeasibilityTolerance));
+  EXPECT_GE(
+      rate_sum_bps(ModelConstants::from(sc), r.uavs[0].waypoints) / r.uavs[0].waypoints.size(),
+      sc.design.rate_floor_bps * (1.0 - kFeasibilityTolerance));
 }
 
 // Above the comm-only mission's 9.53 Mbit/s no stage reaches the floor: the earlier ones are
@@ -183,7 +184,7 @@ TEST(ConstrainedMission, AFloorNoStageReachesMakesTheLastStageInfeasible) {
   EXPECT_EQ(r.infeasible_stages, 1);
   EXPECT_FALSE(r.stages.back().clipped);
   EXPECT_TRUE(r.stages.back().design.infeasible);
-  EXPECT_LT(r.metrics.rate_avg_bps, sc.design.rate_floor_bps);
+  EXPECT_LT(r.metrics.rate_mean_bps, sc.design.rate_floor_bps);
 }
 
 // In a mission the floor binds the running whole-mission mean rate (eq. 33) at every stage.
@@ -203,16 +204,17 @@ TEST(ConstrainedMission, RateFloorHoldsForTheRunningMeanOfEveryStage) {
   std::size_t flown = 0;
   for (const StageRecord& s : r.stages) {
     flown += static_cast<std::size_t>(s.waypoints);
-    const std::vector<Vec2> so_far(r.waypoints.begin(),
-                                   r.waypoints.begin() + static_cast<std::ptrdiff_t>(flown));
+    const std::vector<Vec2> so_far(
+        r.uavs[0].waypoints.begin(),
+        r.uavs[0].waypoints.begin() + static_cast<std::ptrdiff_t>(flown));
     EXPECT_GE(rate_sum_bps(k, so_far) / static_cast<double>(flown),
               sc.design.rate_floor_bps * (1.0 - kFeasibilityTolerance));
   }
-  EXPECT_GE(r.metrics.rate_avg_bps, sc.design.rate_floor_bps * (1.0 - kFeasibilityTolerance));
-  for (const StageSetup& s : stage_setups_of(sc, r)) EXPECT_EQ(s.objective, "rate-floor");
+  EXPECT_GE(r.metrics.rate_mean_bps, sc.design.rate_floor_bps * (1.0 - kFeasibilityTolerance));
+  for (const MultiUavStage& s : stage_problems_of(sc, r)) EXPECT_EQ(s.objective, "rate-floor");
   // comm-only and sensing-only stay the weighted benchmarks.
   o.approach = "sensing-only";
-  for (const StageSetup& s : stage_setups_of(sc, run_mission(sc, o))) {
+  for (const MultiUavStage& s : stage_problems_of(sc, run_mission(sc, o))) {
     EXPECT_EQ(s.objective, "weighted");
   }
 }
@@ -281,12 +283,12 @@ TEST(LogScaling, EtaMeansTheSameAtTwoEnergies) {
 // model, the knee inside; the two fronts agree (a cap point's CRB~ is within 1% of the
 // rate-floor front's, interpolated in ln CRB~ at its rate); no weighted design beats them.
 TEST(Pareto, FrontsAreMonotoneAgreeAndTheCsvHasItsColumns) {
-  StageSetup setup = first_stage();
+  const MultiUavStage setup = first_fleet_stage(default_scenario());
+  const std::vector<Vec2> truth{default_scenario().scene.target};
   ParetoOptions o;
   o.points = 5;
   o.etas = {0.5};
-  o.true_target = default_scenario().scene.target;
-  const ParetoResult r = trace_stage_front(constants(), setup, o);
+  const ParetoResult r = trace_stage_front(setup, truth, o);
   ASSERT_EQ(r.fronts.size(), 2u);
   for (const ParetoFront& f : r.fronts) {
     SCOPED_TRACE(f.bound);
@@ -295,12 +297,11 @@ TEST(Pareto, FrontsAreMonotoneAgreeAndTheCsvHasItsColumns) {
       const ParetoPoint& p = f.points[i];
       EXPECT_EQ(p.bound, f.bound);
       EXPECT_TRUE(p.success && !p.infeasible) << i << ": " << p.status;
-      const StageMetrics m =
-          evaluate_stage(constants(), setup, stage_data(constants(), setup), p.waypoints);
+      const MultiUavStageMetrics m = evaluate_multi_uav_stage(setup, p.paths);
       EXPECT_TRUE(m.feasible) << i;
-      EXPECT_GE(m.rate_avg_bps, p.rate_floor_bps * (1.0 - kFeasibilityTolerance)) << i;
+      EXPECT_GE(m.rate_mean_bps, p.rate_floor_bps * (1.0 - kFeasibilityTolerance)) << i;
       if (p.crb_cap_m2 > 0) {
-        EXPECT_LE(m.crb_design_m2, p.crb_cap_m2 * (1.0 + kFeasibilityTolerance)) << i;
+        EXPECT_LE(m.sensing_m2, p.crb_cap_m2 * (1.0 + kFeasibilityTolerance)) << i;
       }
       if (i == 0) continue;
       EXPECT_GT(p.rate_avg_bps, f.points[i - 1].rate_avg_bps) << i;
@@ -315,10 +316,10 @@ TEST(Pareto, FrontsAreMonotoneAgreeAndTheCsvHasItsColumns) {
   const auto designer = make_stage_designer("direct");
   for (std::size_t i = 1; i + 1 < r.fronts[1].points.size(); ++i) {
     const ParetoPoint& cap = r.fronts[1].points[i];
-    StageSetup at = setup;
+    MultiUavStage at = setup;
     at.objective = "rate-floor";
     at.rate_floor_bps = cap.rate_avg_bps * (1.0 - kFeasibilityTolerance);
-    const StageDesign d = designer->design(fleet_stage_of(constants(), at));
+    const StageDesign d = designer->design(at);
     EXPECT_TRUE(d.success) << d.status;
     EXPECT_NEAR(d.metrics.sensing_m2 / cap.crb_m2, 1.0, 1e-3) << "cap " << cap.crb_cap_m2;
   }
@@ -340,12 +341,12 @@ TEST(Pareto, FrontsAreMonotoneAgreeAndTheCsvHasItsColumns) {
   EXPECT_NE(csv.find("\nweighted:log,0.5,"), std::string::npos);
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 5 + 5 + 3);
   o.points = 1;
-  EXPECT_THROW(trace_stage_front(constants(), setup, o), std::invalid_argument);
+  EXPECT_THROW(trace_stage_front(setup, truth, o), std::invalid_argument);
   o.points = 5;
   o.bounds = {"rate-floor", "rate-floor"};
-  EXPECT_THROW(trace_stage_front(constants(), setup, o), std::invalid_argument);
+  EXPECT_THROW(trace_stage_front(setup, truth, o), std::invalid_argument);
   o.bounds = {};
-  EXPECT_THROW(trace_stage_front(constants(), setup, o), std::invalid_argument);
+  EXPECT_THROW(trace_stage_front(setup, truth, o), std::invalid_argument);
 }
 
 // The rate-floor front of whole missions (30 kJ, one noisy mission a point): the mean rate rises

@@ -3,8 +3,8 @@
 // benchmarks, option errors, and result.json / trajectory.csv of both kinds of mission.
 //
 // Missions are short (8 kJ per UAV, stages of 10 waypoints) so the file runs in seconds.
-#include "isac/estimation/fleet_mission.hpp"
 #include "fixtures.hpp"
+#include "isac/estimation/mission.hpp"
 
 #include <gtest/gtest.h>
 
@@ -49,8 +49,8 @@ Scenario two_uav_scenario(double energy_j = 8000.0) {
   return s;
 }
 
-FleetMissionOptions direct_options(const std::string& approach = "tradeoff") {
-  FleetMissionOptions o;
+MissionOptions direct_options(const std::string& approach = "tradeoff") {
+  MissionOptions o;
   o.approach = approach;
   o.method = "direct";
   o.seed = 7;
@@ -60,7 +60,7 @@ FleetMissionOptions direct_options(const std::string& approach = "tradeoff") {
 // Every invariant of a flown fleet mission: stages add up per UAV, each UAV's energy is the
 // exact energy of its path and within its budget, hovering points are every mu-th waypoint of
 // each stage, one measurement per hovering point and target, the metrics are recomputable.
-void expect_consistent(const Scenario& sc, const FleetMissionResult& r) {
+void expect_consistent(const Scenario& sc, const MissionResult& r) {
   const Fleet fleet = fleet_of(sc);
   const SceneConstants scene = scene_constants(sc, fleet);
   ASSERT_EQ(r.uavs.size(), fleet.uavs.size());
@@ -68,13 +68,13 @@ void expect_consistent(const Scenario& sc, const FleetMissionResult& r) {
   ASSERT_FALSE(r.stages.empty());
   double total = 0.0;
   for (std::size_t u = 0; u < r.uavs.size(); ++u) {
-    const FleetUavResult& a = r.uavs[u];
+    const MissionUav& a = r.uavs[u];
     const UavConstants k = uav_constants(fleet, static_cast<int>(u));
     std::size_t offset = 0;
     double energy = 0.0;
     std::vector<int> hovers;
     for (std::size_t m = 0; m < r.stages.size(); ++m) {
-      const FleetStageRecord& st = r.stages[m];
+      const StageRecord& st = r.stages[m];
       ASSERT_EQ(st.energy_j.size(), r.uavs.size());
       const std::vector<Vec2> path(a.waypoints.begin() + offset,
                                    a.waypoints.begin() + offset + st.waypoints);
@@ -102,7 +102,7 @@ void expect_consistent(const Scenario& sc, const FleetMissionResult& r) {
   }
   EXPECT_NEAR(r.metrics.energy_j, total, 1e-9 * total);
   for (std::size_t j = 0; j < r.targets.size(); ++j) {
-    const FleetTargetResult& t = r.targets[j];
+    const MissionTarget& t = r.targets[j];
     Fim<double> fim;
     for (std::size_t u = 0; u < r.uavs.size(); ++u) {
       std::vector<Vec2> points;
@@ -119,110 +119,16 @@ void expect_consistent(const Scenario& sc, const FleetMissionResult& r) {
   }
 }
 
-// ---- U = 1: the single-UAV mission
-// ---------------------------------------------------------------
-
-// U = 1 against run_mission with the same method, on `sc`.
-void expect_single_uav_mission(const Scenario& sc) {
-  MissionOptions single;
-  single.method = "direct";
-  single.seed = 7;
-  const MissionResult a = run_mission(sc, single);
-  const FleetMissionResult b = run_fleet_mission(sc, direct_options());
-  expect_consistent(sc, b);
-  // The same stages (the rule is run_mission's for U = 1) ...
-  ASSERT_EQ(b.stages.size(), a.stages.size());
-  for (std::size_t m = 0; m < a.stages.size(); ++m) {
-    EXPECT_EQ(b.stages[m].waypoints, a.stages[m].waypoints) << "stage " << m + 1;
-    EXPECT_EQ(b.stages[m].hover_points, a.stages[m].hover_points) << "stage " << m + 1;
-  }
-  // ... the same paths (two NLPs of the same problem, solved from the same starts: equal to
-  // round-off; measured bit-equal in the release build, asked to 1e-6 m) ...
-  ASSERT_EQ(b.uavs[0].waypoints.size(), a.waypoints.size());
-  double worst = 0.0;
-  for (std::size_t i = 0; i < a.waypoints.size(); ++i)
-    worst = std::max(worst, distance(a.waypoints[i], b.uavs[0].waypoints[i]));
-  EXPECT_LT(worst, 1e-6) << "the fleet path leaves the single-UAV one by " << worst << " m";
-  std::printf(
-      "[ info     ] U = 1 fleet mission vs run_mission (direct): waypoints within %.3g m, "
-      "CRB %.3g relative, estimate %.3g m apart\n",
-      worst, std::abs(b.targets[0].crb_m2 / a.metrics.crb_m2 - 1),
-      distance(b.targets[0].estimate, a.target_estimate));
-  EXPECT_EQ(b.uavs[0].hover_indices, a.hover_indices);
-  // ... the same noise (stream (0, 0) is the mission's seed), so the same metrics.
-  for (std::size_t k = 0; k < a.measurements.size(); ++k)
-    EXPECT_NEAR(b.uavs[0].measurements[0][k], a.measurements[k], 1e-6);
-  EXPECT_NEAR(b.uavs[0].energy_j, a.metrics.energy_j, 1e-9 * a.metrics.energy_j);
-  EXPECT_NEAR(b.uavs[0].rate_avg_bps, a.metrics.rate_avg_bps, 1e-9 * a.metrics.rate_avg_bps);
-  EXPECT_NEAR(b.targets[0].crb_m2, a.metrics.crb_m2, 1e-6 * a.metrics.crb_m2);
-  EXPECT_LT(distance(b.targets[0].estimate, a.target_estimate), 1e-6);
-  EXPECT_EQ(b.users.size(), 1u);
-  EXPECT_EQ(b.users[0].received_rate_bps, b.uavs[0].rate_avg_bps);
-  EXPECT_TRUE(std::isinf(b.metrics.min_distance_m));
-  EXPECT_FALSE(b.solver_failure);
-}
-
-TEST(FleetMission, OneUavIsTheSingleUavMission) {
-  expect_single_uav_mission(small_scenario());
-  // Every UAV constant reaches the stage problems (here the straight start's Vstr, and H).
-  Scenario other = small_scenario();
-  other.uav.vstr_mps = 12.0;
-  other.uav.altitude_m = 150.0;
-  expect_single_uav_mission(other);
-}
-
-TEST(FleetMission, OneUavStraightIsTheSingleUavStraightExactly) {
-  const Scenario sc = small_scenario();
-  MissionOptions single;
-  single.approach = "straight";
-  single.seed = 7;
-  const MissionResult a = run_mission(sc, single);
-  const FleetMissionResult b = run_fleet_mission(sc, direct_options("straight"));
-  expect_consistent(sc, b);
-  EXPECT_EQ(b.uavs[0].waypoints, a.waypoints);
-  EXPECT_EQ(b.uavs[0].measurements[0], a.measurements);
-  EXPECT_EQ(b.targets[0].estimate, a.target_estimate);
-  EXPECT_EQ(b.targets[0].crb_m2, a.metrics.crb_m2);
-  EXPECT_EQ(b.uavs[0].rate_avg_bps, a.metrics.rate_avg_bps);
-}
-
-TEST(FleetMission, OneUavScaIsTheSingleUavScaMission) {
-  const Scenario sc = small_scenario();
-  MissionOptions single;
-  single.method = "sca";
-  single.seed = 7;
-  const MissionResult a = run_mission(sc, single);
-  FleetMissionOptions o = direct_options();
-  o.method = "sca";
-  const FleetMissionResult b = run_fleet_mission(sc, o);
-  expect_consistent(sc, b);
-  ASSERT_EQ(b.stages.size(), a.stages.size());
-  ASSERT_EQ(b.uavs[0].waypoints.size(), a.waypoints.size());
-  double worst = 0.0;
-  for (std::size_t i = 0; i < a.waypoints.size(); ++i)
-    worst = std::max(worst, distance(a.waypoints[i], b.uavs[0].waypoints[i]));
-  std::printf(
-      "[ info     ] U = 1 fleet mission vs run_mission (sca): waypoints within %.3g m, "
-      "CRB %.3g relative\n",
-      worst, std::abs(b.targets[0].crb_m2 / a.metrics.crb_m2 - 1));
-  // Measured 2.4e-10 m: the fleet SCA with U = 1 is the single-UAV SCA to round-off.
-  EXPECT_LT(worst, 1e-6);
-  EXPECT_EQ(b.uavs[0].hover_indices, a.hover_indices);
-  EXPECT_NEAR(b.targets[0].crb_m2, a.metrics.crb_m2, 1e-6 * a.metrics.crb_m2);
-  EXPECT_NEAR(b.uavs[0].rate_avg_bps, a.metrics.rate_avg_bps, 1e-9 * a.metrics.rate_avg_bps);
-  EXPECT_LT(distance(b.targets[0].estimate, a.target_estimate), 1e-6);
-}
-
 // ---- Two UAVs
 // ------------------------------------------------------------------------------------
 
 TEST(FleetMission, TwoUavsFlyToTheEndWithinEnergyAndApart) {
   // A separation 100 m beyond the least distance of the mission without one: it must bind.
   Scenario sc = two_uav_scenario();
-  const FleetMissionResult free = run_fleet_mission(sc, direct_options());
+  const MissionResult free = run_mission(sc, direct_options());
   expect_consistent(sc, free);
   sc.design.min_separation_m = free.metrics.min_distance_m + 100.0;
-  const FleetMissionResult r = run_fleet_mission(sc, direct_options());
+  const MissionResult r = run_mission(sc, direct_options());
   expect_consistent(sc, r);
   EXPECT_FALSE(r.solver_failure);
   EXPECT_GE(r.stages.size(), 2u);  // at least one update of the estimate
@@ -252,12 +158,12 @@ TEST(FleetMission, TwoUavsFlyToTheEndWithinEnergyAndApart) {
   EXPECT_LT(r.targets[0].estimate_error_m,
             distance(r.targets[0].guess, r.targets[0].true_position));
   // Every stage's design reports one CRB per target (with the earlier stages and the prior).
-  for (const FleetStageRecord& st : r.stages) {
+  for (const StageRecord& st : r.stages) {
     ASSERT_EQ(st.design.metrics.crb_m2.size(), 1u);
     EXPECT_TRUE(std::isfinite(st.design.metrics.crb_m2[0]));
   }
   // Reproducible: the same seed, the same mission.
-  const FleetMissionResult again = run_fleet_mission(sc, direct_options());
+  const MissionResult again = run_mission(sc, direct_options());
   EXPECT_EQ(again.uavs[1].waypoints, r.uavs[1].waypoints);
   EXPECT_EQ(again.uavs[1].measurements, r.uavs[1].measurements);
 }
@@ -265,7 +171,7 @@ TEST(FleetMission, TwoUavsFlyToTheEndWithinEnergyAndApart) {
 TEST(FleetMission, StraightFleetFliesInStepAsFarAsThePoorestUav) {
   Scenario sc = two_uav_scenario();
   sc.fleet.uavs[1].energy_j = 4000.0;  // the poorer UAV
-  const FleetMissionResult r = run_fleet_mission(sc, direct_options("straight"));
+  const MissionResult r = run_mission(sc, direct_options("straight"));
   expect_consistent(sc, r);
   ASSERT_EQ(r.stages.size(), 1u);
   EXPECT_EQ(r.uavs[0].waypoints.size(), r.uavs[1].waypoints.size());
@@ -279,7 +185,7 @@ TEST(FleetMission, StraightFleetFliesInStepAsFarAsThePoorestUav) {
   MissionOptions single;
   single.approach = "straight";
   const MissionResult poor = run_mission(alone, single);
-  EXPECT_EQ(r.uavs[1].waypoints, poor.waypoints);
+  EXPECT_EQ(r.uavs[1].waypoints, poor.uavs[0].waypoints);
   // Towards the midpoint of its user and the guess.
   const Vec2 goal{(fleet.users[0].position[0] + fleet.targets[0].guess[0]) / 2,
                   (fleet.users[0].position[1] + fleet.targets[0].guess[1]) / 2};
@@ -288,10 +194,10 @@ TEST(FleetMission, StraightFleetFliesInStepAsFarAsThePoorestUav) {
 
 TEST(FleetMission, BenchmarksOfAFleet) {
   const Scenario sc = two_uav_scenario();
-  const FleetMissionResult comm = run_fleet_mission(sc, direct_options("comm-only"));
-  const FleetMissionResult sense = run_fleet_mission(sc, direct_options("sensing-only"));
-  const FleetMissionResult one = run_fleet_mission(sc, direct_options("one-stage"));
-  for (const FleetMissionResult* r : {&comm, &sense, &one}) {
+  const MissionResult comm = run_mission(sc, direct_options("comm-only"));
+  const MissionResult sense = run_mission(sc, direct_options("sensing-only"));
+  const MissionResult one = run_mission(sc, direct_options("one-stage"));
+  for (const MissionResult* r : {&comm, &sense, &one}) {
     expect_consistent(sc, *r);
     EXPECT_FALSE(r->solver_failure) << r->approach;
   }
@@ -314,7 +220,7 @@ TEST(FleetMission, ASharedMovingUserReceivesBothRates) {
   sc.fleet.uavs[1].user = 0;
   sc.fleet.users = {UserParams{{750.0, 1000.0}, {-4.0, 2.0}}};
   sc.design.min_separation_m = 100.0;
-  const FleetMissionResult r = run_fleet_mission(sc, direct_options());
+  const MissionResult r = run_mission(sc, direct_options());
   EXPECT_FALSE(r.solver_failure);
   ASSERT_EQ(r.users.size(), 1u);
   EXPECT_EQ(r.users[0].uavs, (std::vector<int>{0, 1}));
@@ -347,7 +253,7 @@ TEST(FleetMission, MirrorSymmetricFleetFliesAMirrorSymmetricFirstStage) {
                     {"uav[0].energy_j=8000", "uav[1].energy_j=8000", "design.n_stage=10"});
   const double lx = sc.area.lx_m;
   // Straight flies no design: mirrored to round-off over the whole mission.
-  const FleetMissionResult straight = run_fleet_mission(sc, direct_options("straight"));
+  const MissionResult straight = run_mission(sc, direct_options("straight"));
   ASSERT_EQ(straight.uavs[0].waypoints.size(), straight.uavs[1].waypoints.size());
   for (std::size_t i = 0; i < straight.uavs[0].waypoints.size(); ++i) {
     EXPECT_NEAR(straight.uavs[1].waypoints[i][0], lx - straight.uavs[0].waypoints[i][0], 1e-9);
@@ -355,7 +261,7 @@ TEST(FleetMission, MirrorSymmetricFleetFliesAMirrorSymmetricFirstStage) {
   }
   // The first stage is designed at the guess on the axis: mirrored to the solver's tolerance
   // (later stages are not: each UAV draws its own noise, so the estimate leaves the axis).
-  const FleetMissionResult r = run_fleet_mission(sc, direct_options());
+  const MissionResult r = run_mission(sc, direct_options());
   expect_consistent(sc, r);
   ASSERT_GE(r.stages.size(), 2u);
   for (int i = 0; i < r.stages[0].waypoints; ++i) {
@@ -376,17 +282,59 @@ TEST(FleetMission, NoiseStreamsArePerUavAndTarget) {
   EXPECT_EQ(stream_seed(7, 2, 1), stream_seed(7, 2, 1));
 }
 
+// A fleet's rate floor binds R, the mean over the UAVs of their running mean rates, at every
+// stage (the single UAV's rule, one runner): a floor between the sensing-only and the comm-only
+// missions' R is met at the mission's end, by a CRB no worse than comm-only's; and --n-total
+// flies exactly N_tot waypoints per UAV.
+TEST(FleetMission, ARateFloorBindsTheFleetsMeanRateAndNTotalIsKept) {
+  const Scenario sc = two_uav_scenario(12000.0);
+  const MissionResult comm = run_mission(sc, direct_options("comm-only"));
+  const MissionResult sense = run_mission(sc, direct_options("sensing-only"));
+  ASSERT_GT(comm.metrics.rate_mean_bps, sense.metrics.rate_mean_bps);
+  Scenario floored = sc;
+  floored.design.objective = "rate-floor";
+  floored.design.rate_floor_bps = 0.5 * (comm.metrics.rate_mean_bps + sense.metrics.rate_mean_bps);
+  const MissionResult r = run_mission(floored, direct_options());
+  expect_consistent(floored, r);
+  EXPECT_EQ(r.infeasible_stages, 0);
+  EXPECT_FALSE(r.solver_failure);
+  EXPECT_GE(r.metrics.rate_mean_bps, floored.design.rate_floor_bps * (1 - kFeasibilityTolerance));
+  EXPECT_LT(r.metrics.rate_mean_bps, comm.metrics.rate_mean_bps);
+  EXPECT_LE(r.stages.back().design.metrics.sensing_m2,
+            comm.stages.back().design.metrics.sensing_m2);
+  // A stage meets the floor, or it was out of the stage's reach and clipped (flown comm-only).
+  for (const StageRecord& st : r.stages)
+    EXPECT_TRUE(st.design.metrics.constraint_met || st.clipped) << st.design.status;
+
+  MissionOptions fixed = direct_options();
+  fixed.total_waypoints = 15;
+  const MissionResult n = run_mission(sc, fixed);
+  expect_consistent(sc, n);
+  ASSERT_EQ(n.stages.size(), 2u);
+  EXPECT_EQ(n.stages[1].waypoints, 5);
+  for (const MissionUav& u : n.uavs) EXPECT_EQ(u.waypoints.size(), 15u);
+  fixed.total_waypoints = 400;  // more than 12 kJ can fly: named, per UAV
+  try {
+    check_mission(sc, fixed);
+    ADD_FAILURE() << "400 waypoints accepted";
+  } catch (const MissionOptionError& e) {
+    EXPECT_EQ(e.option(), "total_waypoints");
+    EXPECT_NE(std::string(e.what()).find("uav[0].energy_j = 12000 J"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(FleetMission, BadOptionsAreNamed) {
   const Scenario sc = two_uav_scenario();
-  const auto option_of = [&](FleetMissionOptions o) -> std::string {
+  const auto option_of = [&](MissionOptions o) -> std::string {
     try {
-      check_fleet_mission(sc, o);
+      check_mission(sc, o);
     } catch (const MissionOptionError& e) {
       return e.option() + ": " + e.what();
     }
     return "no error";
   };
-  FleetMissionOptions o = direct_options();
+  MissionOptions o = direct_options();
   o.approach = "zigzag";
   EXPECT_EQ(option_of(o).rfind("approach: approach = 'zigzag'", 0), 0u) << option_of(o);
   o = direct_options();
@@ -394,15 +342,14 @@ TEST(FleetMission, BadOptionsAreNamed) {
   EXPECT_EQ(option_of(o).rfind("eta: ", 0), 0u) << option_of(o);
   o = direct_options();
   o.method = "gradient";  // every method of the one designer is a fleet's (sca+direct too)
-  EXPECT_EQ(option_of(o).rfind("method: method = 'gradient' is not one of the stage designers: "
-                               "sca, direct, sca+direct",
-                               0),
+  EXPECT_EQ(option_of(o).rfind(
+                "method: unknown design method 'gradient'; valid: sca,direct,sca+direct", 0),
             0u)
       << option_of(o);
-  Scenario floor = sc;
+  Scenario floor = sc;  // a fleet takes every objective (docs/MULTI_UAV.md "Objectives")
   floor.design.objective = "rate-floor";
   floor.design.rate_floor_bps = 1e6;
-  EXPECT_THROW(check_fleet_mission(floor, direct_options()), ScenarioError);
+  EXPECT_NO_THROW(check_mission(floor, direct_options()));
 }
 
 // ---- result.json and trajectory.csv
@@ -410,7 +357,7 @@ TEST(FleetMission, BadOptionsAreNamed) {
 
 TEST(FleetMission, ResultJsonOfAFleetMission) {
   const Scenario sc = two_uav_scenario();
-  const FleetMissionResult r = run_fleet_mission(sc, direct_options("straight"));
+  const MissionResult r = run_mission(sc, direct_options("straight"));
   const nlohmann::json j = mission_to_json(r, sc);
   EXPECT_EQ(j.at("schema_version"), kResultSchemaVersion);
   ASSERT_EQ(j.at("uavs").size(), 2u);

@@ -461,31 +461,22 @@ TEST(FleetScenarioValidate, UsersOfTheUavs) {
   EXPECT_NO_THROW(validate_scenario(shared));
 }
 
-TEST(FleetScenarioValidate, FleetsTakeEveryScalingAndTheWeightedObjective) {
+// One stack: a fleet takes every scaling and every objective, as a single UAV does.
+TEST(FleetScenarioValidate, FleetsTakeEveryScalingAndEveryObjective) {
   const Scenario s = two_uav();
   for (const char* scaling : {"paper", "reference", "log"}) {
-    Scenario scaled = s;
-    apply_override(scaled, std::string("design.scaling=") + scaling);
-    EXPECT_NO_THROW(validate_scenario(scaled)) << scaling;
+    for (const char* objective : {"weighted", "rate-floor", "crb-cap"}) {
+      Scenario scaled = s;
+      apply_override(scaled, std::string("design.scaling=") + scaling);
+      apply_override(scaled, std::string("design.objective=") + objective);
+      EXPECT_NO_THROW(validate_scenario(scaled)) << scaling << " " << objective;
+    }
   }
-  EXPECT_EQ(set_error(s, {"design.objective=rate-floor"}),
-            "design.objective = \"rate-floor\" is for one UAV only: a fleet (2 UAVs, 2 users, 1 "
-            "target) is designed with the weighted objective; use \"weighted\"");
-  // A fleet of one UAV with two targets, or with a moving user, is a fleet too.
-  const Scenario two_targets = parse_scenario_toml(
+  Scenario two_targets = parse_scenario_toml(
       "[[target]]\nposition = [200, 1300]\nguess = [1200, 700]\n"
       "[[target]]\nposition = [900, 1300]\nguess = [800, 700]\n");
-  EXPECT_TRUE(contains(set_error(two_targets, {"design.objective=rate-floor"}),
-                       "a fleet (1 UAV, 1 user, 2 targets)"));
-  const Scenario moving =
-      parse_scenario_toml("[[user]]\nposition = [1300, 1200]\nvelocity_mps = [1, 0]\n");
-  EXPECT_TRUE(contains(set_error(moving, {"design.objective=crb-cap"}),
-                       "a fleet (1 UAV, 1 user, 1 target, a moving user)"));
-  // The single-UAV scenario keeps every scaling and objective.
-  Scenario single = default_scenario();
-  apply_override(single, "design.scaling=log");
-  apply_override(single, "design.objective=rate-floor");
-  EXPECT_NO_THROW(validate_scenario(single));
+  apply_override(two_targets, "design.objective=crb-cap");
+  EXPECT_NO_THROW(validate_scenario(two_targets));
 }
 
 TEST(FleetScenarioValidate, BasesKeepTheSeparation) {

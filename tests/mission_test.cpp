@@ -47,7 +47,7 @@ void expect_consistent_mission(const Scenario& sc, const MissionResult& r) {
 
   // Energy: the stages add up to the total, which stays within E_tot.
   double sum = 0.0;
-  for (const StageRecord& s : r.stages) sum += s.energy_j;
+  for (const StageRecord& s : r.stages) sum += s.energy_j[0];
   EXPECT_NEAR(r.metrics.energy_j, sum, 1e-9 * sum);
   EXPECT_LE(r.metrics.energy_j, sc.uav.energy_j);
 
@@ -57,16 +57,16 @@ void expect_consistent_mission(const Scenario& sc, const MissionResult& r) {
   const std::vector<int> offsets = stage_offsets(r);
   int total = 0;
   for (const StageRecord& s : r.stages) total += s.waypoints;
-  ASSERT_EQ(total, static_cast<int>(r.waypoints.size()));
+  ASSERT_EQ(total, static_cast<int>(r.uavs[0].waypoints.size()));
   for (std::size_t m = 0; m < r.stages.size(); ++m) {
     const StageRecord& s = r.stages[m];
-    const auto first = r.waypoints.begin() + offsets[m];
+    const auto first = r.uavs[0].waypoints.begin() + offsets[m];
     const std::vector<Vec2> path(first, first + s.waypoints);
-    const Vec2 start = m == 0 ? sc.uav.base : r.waypoints[offsets[m] - 1];
+    const Vec2 start = m == 0 ? sc.uav.base : r.uavs[0].waypoints[offsets[m] - 1];
     if (r.approach != "straight") {
       EXPECT_EQ(s.design.waypoints(), path) << "stage " << m + 1;
     }
-    EXPECT_NEAR(path_energy_j(k, start, path, s.hover_points), s.energy_j, 1e-9 * s.energy_j)
+    EXPECT_NEAR(path_energy_j(k, start, path, s.hover_points), s.energy_j[0], 1e-9 * s.energy_j[0])
         << "stage " << m + 1;
     if (!path.empty()) {
       EXPECT_LE(distance(start, path.front()), sc.uav.vmax_mps * sc.uav.flight_s * (1 + 1e-6))
@@ -84,50 +84,55 @@ void expect_consistent_mission(const Scenario& sc, const MissionResult& r) {
       expected_hovers.push_back(offsets[m] + i);
     }
   }
-  EXPECT_EQ(r.hover_indices, expected_hovers);
-  EXPECT_EQ(static_cast<int>(r.hover_indices.size()), hover_total);
+  EXPECT_EQ(r.uavs[0].hover_indices, expected_hovers);
+  EXPECT_EQ(static_cast<int>(r.uavs[0].hover_indices.size()), hover_total);
 
   // One measurement per hovering point, in flight order: each is the true slant range from
   // its hovering point plus noise of standard deviation sigma_k (eq. 19); 8 sigma is far out.
-  ASSERT_EQ(r.measurements.size(), r.hover_indices.size());
+  ASSERT_EQ(r.uavs[0].measurements[0].size(), r.uavs[0].hover_indices.size());
   std::vector<Vec2> hover_points;
-  for (std::size_t i = 0; i < r.hover_indices.size(); ++i) {
-    const Vec2& h = r.waypoints[r.hover_indices[i] - 1];
+  for (std::size_t i = 0; i < r.uavs[0].hover_indices.size(); ++i) {
+    const Vec2& h = r.uavs[0].waypoints[r.uavs[0].hover_indices[i] - 1];
     hover_points.push_back(h);
     const double d = slant_range(k, h[0], h[1], sc.scene.target[0], sc.scene.target[1]);
-    EXPECT_NEAR(r.measurements[i], d, 8 * range_noise_sigma_m(k, d)) << "measurement " << i;
+    EXPECT_NEAR(r.uavs[0].measurements[0][i], d, 8 * range_noise_sigma_m(k, d))
+        << "measurement " << i;
   }
 
   // Estimates: the initial guess before stage 1, each stage's "after" is the next one's
   // "before", the last is the mission's estimate, and each is the MLE of the measurements
   // taken so far.
-  EXPECT_EQ(r.stages.front().target_estimate_before, sc.scene.target_guess);
+  EXPECT_EQ(r.stages.front().target_estimates_before[0], sc.scene.target_guess);
   for (std::size_t m = 1; m < r.stages.size(); ++m) {
-    EXPECT_EQ(r.stages[m].target_estimate_before, r.stages[m - 1].target_estimate_after);
+    EXPECT_EQ(r.stages[m].target_estimates_before[0], r.stages[m - 1].target_estimates_after[0]);
   }
-  EXPECT_EQ(r.stages.back().target_estimate_after, r.target_estimate);
+  EXPECT_EQ(r.stages.back().target_estimates_after[0], r.targets[0].estimate);
   std::vector<RangeMeasurement> so_far;
   std::size_t next = 0;
   for (std::size_t m = 0; m < r.stages.size(); ++m) {
     for (int j = 0; j < r.stages[m].hover_points; ++j, ++next) {
-      so_far.push_back({hover_points[next], r.measurements[next], 0.0});
+      so_far.push_back({hover_points[next], r.uavs[0].measurements[0][next], 0.0});
     }
     const MleResult mle = estimate_target(k, so_far);
-    EXPECT_NEAR(mle.estimate[0], r.stages[m].target_estimate_after[0], 1e-9) << "stage " << m + 1;
-    EXPECT_NEAR(mle.estimate[1], r.stages[m].target_estimate_after[1], 1e-9) << "stage " << m + 1;
+    EXPECT_NEAR(mle.estimate[0], r.stages[m].target_estimates_after[0][0], 1e-9)
+        << "stage " << m + 1;
+    EXPECT_NEAR(mle.estimate[1], r.stages[m].target_estimates_after[0][1], 1e-9)
+        << "stage " << m + 1;
   }
 
   // Metrics are those of the flown path at the true target.
-  EXPECT_EQ(r.target_true, sc.scene.target);
-  EXPECT_NEAR(r.metrics.estimate_error_m, distance(r.target_estimate, sc.scene.target), 1e-12);
+  EXPECT_EQ(r.targets[0].true_position, sc.scene.target);
+  EXPECT_NEAR(r.targets[0].estimate_error_m, distance(r.targets[0].estimate, sc.scene.target),
+              1e-12);
   const double crb = reported_crb(fim_of_points(k, hover_points, sc.scene.target));
   if (std::isfinite(crb)) {
-    EXPECT_NEAR(r.metrics.crb_m2, crb, 1e-9 * crb);
+    EXPECT_NEAR(r.metrics.crb_sum_m2, crb, 1e-9 * crb);
   } else {
-    EXPECT_FALSE(std::isfinite(r.metrics.crb_m2));
+    EXPECT_FALSE(std::isfinite(r.metrics.crb_sum_m2));
   }
-  EXPECT_NEAR(r.metrics.rate_avg_bps, rate_sum_bps(k, r.waypoints) / r.waypoints.size(),
-              1e-9 * r.metrics.rate_avg_bps);
+  EXPECT_NEAR(r.metrics.rate_mean_bps,
+              rate_sum_bps(k, r.uavs[0].waypoints) / r.uavs[0].waypoints.size(),
+              1e-9 * r.metrics.rate_mean_bps);
 }
 
 // ---- Algorithm 1 -------------------------------------------------------------------------
@@ -148,7 +153,7 @@ TEST(Mission, EnergyLimitedStagesAddUpAndChain) {
   ASSERT_NE(last.waypoints % sc.uav.mu, 0)
       << "the scenario no longer produces a last stage that is not a multiple of mu; pick another "
          "uav.energy_j";
-  EXPECT_EQ(r.hover_indices, (std::vector<int>{5, 10, 17}));
+  EXPECT_EQ(r.uavs[0].hover_indices, (std::vector<int>{5, 10, 17}));
 
   // Algorithm 1 with clarification 6: full stages while the energy left exceeds E_min, then
   // the largest stage that fits in what is left.
@@ -157,7 +162,7 @@ TEST(Mission, EnergyLimitedStagesAddUpAndChain) {
   for (std::size_t m = 0; m + 1 < r.stages.size(); ++m) {
     EXPECT_EQ(r.stages[m].waypoints, sc.design.n_stage);
     EXPECT_GT(left, e_min);
-    left -= r.stages[m].energy_j;
+    left -= r.stages[m].energy_j[0];
   }
   EXPECT_LE(left, e_min);
   EXPECT_EQ(last.waypoints, largest_affordable_stage(sc.uav, left - kEnergyMarginJ));
@@ -185,7 +190,7 @@ TEST(Mission, RefusesEnergyBelowThreeHoveringPoints) {
   sc.uav.energy_j = needed + 0.5;
   const MissionResult r = run_mission(sc, MissionOptions{});
   expect_consistent_mission(sc, r);
-  EXPECT_EQ(r.hover_indices.size(), 3u);
+  EXPECT_EQ(r.uavs[0].hover_indices.size(), 3u);
 }
 
 // Bad options are refused before any worker starts, with the option named (issue 12: with
@@ -252,7 +257,7 @@ TEST(Mission, RefusesMoreWaypointsThanTheEnergyBuys) {
   o.total_waypoints = most;
   const MissionResult r = run_mission(sc, o);
   expect_consistent_mission(sc, r);
-  EXPECT_EQ(static_cast<int>(r.waypoints.size()), most);
+  EXPECT_EQ(static_cast<int>(r.uavs[0].waypoints.size()), most);
 }
 
 // One-stage without N_tot takes the largest N whose least energy fits the stage budget
@@ -265,7 +270,7 @@ TEST(Mission, OneStageSizeLeavesTheEnergyMargin) {
   o.approach = "one-stage";
   const MissionResult r = run_mission(sc, o);
   expect_consistent_mission(sc, r);
-  EXPECT_EQ(r.waypoints.size(), 19u);
+  EXPECT_EQ(r.uavs[0].waypoints.size(), 19u);
   EXPECT_FALSE(r.solver_failure);
 }
 
@@ -311,8 +316,8 @@ TEST(Mission, ApproachesFixTheirWeight) {
     expect_consistent_mission(sc, *r);
   }
   // Serving the user alone gives the best rate.
-  EXPECT_GT(comm.metrics.rate_avg_bps, sensing.metrics.rate_avg_bps);
-  EXPECT_GE(comm.metrics.rate_avg_bps, tradeoff.metrics.rate_avg_bps);
+  EXPECT_GT(comm.metrics.rate_mean_bps, sensing.metrics.rate_mean_bps);
+  EXPECT_GE(comm.metrics.rate_mean_bps, tradeoff.metrics.rate_mean_bps);
 
   o.approach = "hover-forever";
   EXPECT_THROW(run_mission(sc, o), std::invalid_argument);
@@ -338,18 +343,18 @@ TEST(Mission, StraightFliesToTheMidpointAndStaysUntilTheEnergyRunsOut) {
   const double length = distance(sc.uav.base, goal);
   const double step = sc.uav.vstr_mps * sc.uav.flight_s;
   const int arrival = static_cast<int>(std::ceil(length / step));  // first waypoint on the goal
-  ASSERT_GT(static_cast<int>(r.waypoints.size()), arrival) << "35 kJ reaches the midpoint";
-  for (int i = 1; i <= static_cast<int>(r.waypoints.size()); ++i) {
-    const Vec2& s = r.waypoints[i - 1];
+  ASSERT_GT(static_cast<int>(r.uavs[0].waypoints.size()), arrival) << "35 kJ reaches the midpoint";
+  for (int i = 1; i <= static_cast<int>(r.uavs[0].waypoints.size()); ++i) {
+    const Vec2& s = r.uavs[0].waypoints[i - 1];
     const double along = std::min(i * step, length);
     EXPECT_NEAR(distance(s, sc.uav.base), along, 1e-9) << "waypoint " << i;
     EXPECT_NEAR(distance(s, goal), length - along, 1e-9) << "waypoint " << i;
   }
-  EXPECT_EQ(r.waypoints.back(), r.waypoints[arrival - 1]);  // stays on the midpoint
+  EXPECT_EQ(r.uavs[0].waypoints.back(), r.uavs[0].waypoints[arrival - 1]);  // stays on the midpoint
 
   // The energy runs out: the next (stationary) waypoint would cost Tf P(0), plus a hover if it
   // is a hovering point, and that no longer fits.
-  const int n = static_cast<int>(r.waypoints.size());
+  const int n = static_cast<int>(r.uavs[0].waypoints.size());
   const double next_cost = k.flight_s * k.hover_power_w() +
                            ((n + 1) % sc.uav.mu == 0 ? k.hover_s * k.hover_power_w() : 0);
   EXPECT_LE(r.metrics.energy_j, sc.uav.energy_j);
@@ -365,8 +370,8 @@ TEST(Mission, OneStageDesignsTheGivenWaypointsAtOnce) {
   expect_consistent_mission(sc, r);
   ASSERT_EQ(r.stages.size(), 1u);
   EXPECT_EQ(r.stages[0].waypoints, 30);
-  EXPECT_EQ(r.waypoints.size(), 30u);
-  EXPECT_EQ(r.hover_indices, (std::vector<int>{5, 10, 15, 20, 25, 30}));
+  EXPECT_EQ(r.uavs[0].waypoints.size(), 30u);
+  EXPECT_EQ(r.uavs[0].hover_indices, (std::vector<int>{5, 10, 15, 20, 25, 30}));
   EXPECT_FALSE(r.solver_failure);
 }
 
@@ -380,8 +385,8 @@ TEST(Mission, TotalWaypointsSplitIntoStages) {
   std::vector<int> sizes;
   for (const StageRecord& s : r.stages) sizes.push_back(s.waypoints);
   EXPECT_EQ(sizes, (std::vector<int>{25, 25, 25, 5}));
-  EXPECT_EQ(r.waypoints.size(), 80u);
-  EXPECT_EQ(r.hover_indices.size(), 16u);
+  EXPECT_EQ(r.uavs[0].waypoints.size(), 80u);
+  EXPECT_EQ(r.uavs[0].hover_indices.size(), 16u);
 }
 
 // N_tot = 31 in stages of 12: 12, 12, 7, hovering points counted inside each stage.
@@ -393,8 +398,8 @@ TEST(Mission, HoveringPointsAreCountedInsideEachStage) {
   expect_consistent_mission(sc, r);
   ASSERT_EQ(r.stages.size(), 3u);
   EXPECT_EQ(r.stages[2].waypoints, 7);
-  EXPECT_EQ(r.hover_indices, (std::vector<int>{5, 10, 17, 22, 29}));
-  EXPECT_EQ(r.measurements.size(), 5u);
+  EXPECT_EQ(r.uavs[0].hover_indices, (std::vector<int>{5, 10, 17, 22, 29}));
+  EXPECT_EQ(r.uavs[0].measurements[0].size(), 5u);
 }
 
 // ---- Reproducibility ---------------------------------------------------------------------
@@ -406,20 +411,20 @@ TEST(Mission, SameSeedSameMissionBitForBit) {
   const MissionResult a = run_mission(sc, o);
   const MissionResult b = run_mission(sc, o);
   ASSERT_GE(a.stages.size(), 2u);  // the second stage depends on the first stage's noise
-  EXPECT_EQ(a.waypoints, b.waypoints);
-  EXPECT_EQ(a.measurements, b.measurements);
-  EXPECT_EQ(a.target_estimate, b.target_estimate);
+  EXPECT_EQ(a.uavs[0].waypoints, b.uavs[0].waypoints);
+  EXPECT_EQ(a.uavs[0].measurements[0], b.uavs[0].measurements[0]);
+  EXPECT_EQ(a.targets[0].estimate, b.targets[0].estimate);
   EXPECT_EQ(a.metrics.energy_j, b.metrics.energy_j);
-  EXPECT_EQ(a.metrics.crb_m2, b.metrics.crb_m2);
-  EXPECT_EQ(a.metrics.rate_avg_bps, b.metrics.rate_avg_bps);
+  EXPECT_EQ(a.metrics.crb_sum_m2, b.metrics.crb_sum_m2);
+  EXPECT_EQ(a.metrics.rate_mean_bps, b.metrics.rate_mean_bps);
   for (std::size_t m = 0; m < a.stages.size(); ++m) {
     EXPECT_EQ(a.stages[m].design.objective_history, b.stages[m].design.objective_history);
   }
 
   o.seed = 43;
   const MissionResult c = run_mission(sc, o);
-  EXPECT_NE(a.measurements, c.measurements);
-  EXPECT_NE(a.target_estimate, c.target_estimate);
+  EXPECT_NE(a.uavs[0].measurements[0], c.uavs[0].measurements[0]);
+  EXPECT_NE(a.targets[0].estimate, c.targets[0].estimate);
 }
 
 bool same_outcome(const RunRow& a, const RunRow& b) {
@@ -470,20 +475,24 @@ TEST(MonteCarlo, RowsDoNotDependOnTheWorkerCount) {
 namespace isac {
 namespace {
 
-TEST(Mission, RunMissionRefusesAFleetInsteadOfFlyingItsSingleUavKeys) {
-  // Found by a newcomer's try: a fleet scenario went through run_mission and flew the
-  // single-UAV keys, ignoring the [[uav]] arrays. Until there is one mission runner it is a
-  // named error that points to run_fleet_mission.
+TEST(Mission, RunMissionFliesAFleetsArraysNotItsSingleUavKeys) {
+  // Found by a newcomer's try: a fleet scenario once went through the single-UAV runner and
+  // flew the single-UAV keys, ignoring the [[uav]] arrays. There is one runner now: it flies
+  // every UAV from its own base with its own battery.
   const Scenario fleet =
-      load_scenario(std::string(ISAC_SOURCE_DIR) + "/scenarios/two-uav.toml", {});
-  try {
-    run_mission(fleet, MissionOptions{});
-    FAIL() << "flew a fleet as one UAV";
-  } catch (const ScenarioError& e) {
-    EXPECT_NE(std::string(e.what()).find("is a fleet (2 UAVs, 2 users, 1 target)"),
-              std::string::npos)
-        << e.what();
-    EXPECT_NE(std::string(e.what()).find("run_fleet_mission"), std::string::npos) << e.what();
+      load_scenario(std::string(ISAC_SOURCE_DIR) + "/scenarios/two-uav.toml",
+                    {"uav[0].energy_j=8000", "uav[1].energy_j=8000", "design.n_stage=10"});
+  MissionOptions o;
+  o.approach = "straight";
+  const MissionResult r = run_mission(fleet, o);
+  ASSERT_EQ(r.uavs.size(), 2u);
+  for (std::size_t u = 0; u < 2; ++u) {
+    ASSERT_FALSE(r.uavs[u].waypoints.empty());
+    const Vec2 base = fleet.fleet.uavs[u].base;
+    EXPECT_LE(distance(r.uavs[u].waypoints.front(), base),
+              fleet.fleet.uavs[u].vstr_mps * ModelConstants::from(fleet).flight_s * (1 + 1e-12))
+        << "UAV " << u << " starts at its base";
+    EXPECT_LE(r.uavs[u].energy_j, 8000.0);
   }
 }
 

@@ -35,6 +35,12 @@ RunRow sample_row(int run) {
   r.solve_s = 5e-324;  // the least subnormal
   r.solver_failure = run % 3 == 1;
   r.infeasible = run % 4 == 2;
+  r.crb_worst_m2 = 0.04 + 0.01 * run;
+  r.rate_sum_bps = 2 * 9.377e6 + run;
+  r.min_distance_m = run == 0 ? std::numeric_limits<double>::infinity() : 87.5 + 1e-13;
+  r.uav_rates_bps = {9.377e6 + run, 9.377e6 + 1.0 / 3.0};  // a list cell, ';'-joined
+  r.user_rates_bps = {2 * 9.377e6 + run};
+  r.target_crbs_m2 = run == 1 ? std::vector<double>{} : std::vector<double>{0.01, 0.04 + 1e-17};
   return r;
 }
 
@@ -54,6 +60,12 @@ void expect_same(const RunRow& a, const RunRow& b) {
   EXPECT_EQ(a.solve_s, b.solve_s);
   EXPECT_EQ(a.solver_failure, b.solver_failure);
   EXPECT_EQ(a.infeasible, b.infeasible);
+  EXPECT_EQ(a.crb_worst_m2, b.crb_worst_m2);
+  EXPECT_EQ(a.rate_sum_bps, b.rate_sum_bps);
+  EXPECT_EQ(a.min_distance_m, b.min_distance_m);
+  EXPECT_EQ(a.uav_rates_bps, b.uav_rates_bps);
+  EXPECT_EQ(a.user_rates_bps, b.user_rates_bps);
+  EXPECT_EQ(a.target_crbs_m2, b.target_crbs_m2);
 }
 
 TEST(RunRows, RecordAndCsvRoundTripEveryFieldExactly) {
@@ -76,7 +88,8 @@ TEST(RunRows, RecordAndCsvRoundTripEveryFieldExactly) {
   EXPECT_EQ(csv.substr(0, csv.find('\n')), header);
   EXPECT_EQ(header,
             "run,seed,error_sq_m2,grid_error_sq_m2,crb_m2,rate_avg_bps,energy_j,waypoints,"
-            "hover_points,stages,iterations,solve_s,solver_failure,infeasible");
+            "hover_points,stages,iterations,solve_s,solver_failure,infeasible,crb_worst_m2,"
+            "rate_sum_bps,min_distance_m,uav_rates_bps,user_rates_bps,target_crbs_m2");
   std::string line = csv.substr(csv.find('\n') + 1);
   line = line.substr(0, line.find('\n'));
   for (char& c : line) c = c == ',' ? ' ' : c;
@@ -93,12 +106,19 @@ TEST(RunRows, MalformedRecordsNameTheField) {
     }
     return std::string("(no error)");
   };
-  EXPECT_NE(error_of(good.substr(0, good.rfind(' '))).find("13 fields, expected 14"),
+  EXPECT_NE(error_of(good.substr(0, good.rfind(' '))).find("19 fields, expected 20"),
             std::string::npos);
-  EXPECT_NE(error_of(good + " 0").find("15 fields"), std::string::npos);
+  EXPECT_NE(error_of(good + " 0").find("21 fields"), std::string::npos);
+  // Field 14 (infeasible), a flag: only 0 or 1.
   std::string bad_flag = good;
-  bad_flag.back() = '2';
+  std::size_t at = 0;
+  for (int i = 0; i < 13; ++i) at = bad_flag.find(' ', at) + 1;
+  bad_flag[at] = '2';
   EXPECT_NE(error_of(bad_flag).find("field 14 (infeasible) = '2'"), std::string::npos);
+  // A list cell: every number read whole.
+  std::string bad_list = good;
+  bad_list.replace(bad_list.rfind(';') + 1, 1, "z");
+  EXPECT_NE(error_of(bad_list).find("(uav_rates_bps)"), std::string::npos) << error_of(bad_list);
   std::string bad_number = good;
   bad_number.replace(bad_number.find(' ', bad_number.find(' ') + 1) + 1, 1, "x");
   EXPECT_NE(error_of(bad_number).find("(error_sq_m2)"), std::string::npos);

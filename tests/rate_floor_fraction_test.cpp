@@ -87,17 +87,21 @@ TEST(RateFloorFraction, EveryStageOfAMissionCanMeetIt) {
   EXPECT_FALSE(r.solver_failure);
   const ModelConstants k = ModelConstants::from(sc);
   const auto designer = make_stage_designer("direct");
-  const std::vector<StageSetup> setups = stage_setups_of(sc, r);
+  const std::vector<MultiUavStage> setups = stage_problems_of(sc, r);
   std::size_t flown = 0;
   for (std::size_t i = 0; i < r.stages.size(); ++i) {
     SCOPED_TRACE("stage " + std::to_string(i + 1) + ": " + r.stages[i].design.status);
     flown += static_cast<std::size_t>(r.stages[i].waypoints);
-    const std::vector<Vec2> so_far(r.waypoints.begin(),
-                                   r.waypoints.begin() + static_cast<std::ptrdiff_t>(flown));
-    const StageSetup comm_setup = weighted(setups[i], 0.0);
-    const StageDesign comm = designer->design(fleet_stage_of(k, comm_setup));
-    const double comm_rate =
-        evaluate_stage(k, comm_setup, stage_data(k, comm_setup), comm.waypoints()).rate_avg_bps;
+    const std::vector<Vec2> so_far(
+        r.uavs[0].waypoints.begin(),
+        r.uavs[0].waypoints.begin() + static_cast<std::ptrdiff_t>(flown));
+    MultiUavStage comm_setup = setups[i];
+    comm_setup.objective = "weighted";
+    comm_setup.rate_floor_fraction = 0.0;
+    comm_setup.scaling = "paper";
+    comm_setup.eta = 0.0;
+    const StageDesign comm = designer->design(comm_setup);
+    const double comm_rate = evaluate_multi_uav_stage(comm_setup, comm.paths).rate_mean_bps;
     EXPECT_GE(rate_sum_bps(k, so_far) / static_cast<double>(flown),
               0.95 * comm_rate * (1.0 - kFeasibilityTolerance));
   }

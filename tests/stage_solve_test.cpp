@@ -45,7 +45,8 @@ void expect_clean(const MissionResult& r, const std::string& what) {
     EXPECT_FALSE(d.fell_back) << what << " stage " << i + 1 << ": " << d.status;
     EXPECT_FALSE(contains(d.status, "Iteration_Limit")) << what << " stage " << i + 1;
     EXPECT_TRUE(d.metrics.feasible) << what << " stage " << i + 1;
-    EXPECT_LE(r.stages[i].energy_j, r.stages[i].energy_budget_j * (1 + kFeasibilityTolerance))
+    EXPECT_LE(r.stages[i].energy_j[0],
+              r.stages[i].energy_budgets_j[0] * (1 + kFeasibilityTolerance))
         << what << " stage " << i + 1;
   }
 }
@@ -77,8 +78,8 @@ TEST(StageSolveReproducers, DirectMissionSeed10451216379200822465HasNoFailedStag
 // The last two stages of missions flown at several energies and approaches: the budgets that
 // are tight (the stage after the first takes what is left; the last one is N_lst), replayed
 // with every method.
-std::vector<StageSetup> late_tight_stages() {
-  std::vector<StageSetup> setups;
+std::vector<MultiUavStage> late_tight_stages() {
+  std::vector<MultiUavStage> setups;
   const Scenario base = default_scenario();
   for (double energy : {10000.0, 20000.0, 35000.0}) {
     for (const char* approach : {"tradeoff", "comm-only", "sensing-only"}) {
@@ -86,7 +87,7 @@ std::vector<StageSetup> late_tight_stages() {
         Scenario sc = base;
         sc.uav.energy_j = energy;
         const MissionResult r = fly("sca", seed, energy, approach);
-        const std::vector<StageSetup> all = stage_setups_of(sc, r);
+        const std::vector<MultiUavStage> all = stage_problems_of(sc, r);
         for (std::size_t m = all.size() >= 2 ? all.size() - 2 : 0; m < all.size(); ++m) {
           if (m > 0) setups.push_back(all[m]);  // stage 1 is not late
         }
@@ -97,52 +98,51 @@ std::vector<StageSetup> late_tight_stages() {
 }
 
 TEST(StageSolveSample, LateTightStagesSolveWithEveryMethod) {
-  const ModelConstants k = default_constants();
-  const std::vector<StageSetup> setups = late_tight_stages();
+  const std::vector<MultiUavStage> setups = late_tight_stages();
   ASSERT_GE(setups.size(), 15u);  // 10 kJ missions have one stage only
   int tight = 0;
-  for (const StageSetup& s : setups) {
-    tight += s.energy_budget_j < 1.5 * least_stage_energy_j(default_scenario().uav, s.n_waypoints);
+  for (const MultiUavStage& s : setups) {
+    tight +=
+        s.energy_budgets_j[0] < 1.5 * least_stage_energy_j(default_scenario().uav, s.n_waypoints);
   }
   EXPECT_GE(tight, 5) << "the sample should hold energy-tight stages";
   for (const std::string& method : stage_designer_names()) {
     const auto designer = make_stage_designer(method);
     for (std::size_t i = 0; i < setups.size(); ++i) {
-      const StageDesign d = designer->design(fleet_stage_of(k, setups[i]));
+      const StageDesign d = designer->design(setups[i]);
       const std::string what =
           method + " case " + std::to_string(i) + " (N = " + std::to_string(setups[i].n_waypoints) +
-          ", E_m = " + std::to_string(setups[i].energy_budget_j) + " J): " + d.status;
+          ", E_m = " + std::to_string(setups[i].energy_budgets_j[0]) + " J): " + d.status;
       EXPECT_TRUE(d.success) << what;
       EXPECT_FALSE(d.fell_back) << what;
       EXPECT_FALSE(contains(d.status, "Iteration_Limit")) << what;
-      const StageMetrics m = evaluate_stage(k, setups[i], stage_data(k, setups[i]), d.waypoints());
+      const MultiUavStageMetrics m = evaluate_multi_uav_stage(setups[i], d.paths);
       EXPECT_TRUE(m.feasible) << what << ", violation " << m.max_relative_violation;
-      EXPECT_LE(m.energy_j, setups[i].energy_budget_j * (1 + kFeasibilityTolerance)) << what;
+      EXPECT_LE(m.energy_j[0], setups[i].energy_budgets_j[0] * (1 + kFeasibilityTolerance)) << what;
     }
   }
 }
 
-TEST(StageSetupsOf, ReplaysTheMissionsOwnStageProblems) {
+TEST(StageProblemsOf, ReplaysTheMissionsOwnStageProblems) {
   const Scenario sc = default_scenario();
   const MissionResult r = fly("direct", 5);
-  const std::vector<StageSetup> setups = stage_setups_of(sc, r);
+  const std::vector<MultiUavStage> setups = stage_problems_of(sc, r);
   ASSERT_EQ(setups.size(), r.stages.size());
-  const ModelConstants k = ModelConstants::from(sc);
   const auto designer = make_stage_designer("direct");
   std::size_t offset = 0;
   for (std::size_t m = 0; m < setups.size(); ++m) {
-    EXPECT_EQ(setups[m].energy_budget_j, r.stages[m].energy_budget_j);
-    EXPECT_EQ(setups[m].earlier_waypoints.size(), offset);
+    EXPECT_EQ(setups[m].energy_budgets_j[0], r.stages[m].energy_budgets_j[0]);
+    EXPECT_EQ(static_cast<std::size_t>(setups[m].earlier_waypoints), offset);
     // Designs are deterministic: the replay gives the flown path bit for bit.
-    const StageDesign d = designer->design(fleet_stage_of(k, setups[m]));
+    const StageDesign d = designer->design(setups[m]);
     ASSERT_EQ(static_cast<int>(d.waypoints().size()), r.stages[m].waypoints);
     for (std::size_t i = 0; i < d.waypoints().size(); ++i) {
-      EXPECT_EQ(d.waypoints()[i][0], r.waypoints[offset + i][0]);
-      EXPECT_EQ(d.waypoints()[i][1], r.waypoints[offset + i][1]);
+      EXPECT_EQ(d.waypoints()[i][0], r.uavs[0].waypoints[offset + i][0]);
+      EXPECT_EQ(d.waypoints()[i][1], r.uavs[0].waypoints[offset + i][1]);
     }
     offset += d.waypoints().size();
   }
-  EXPECT_TRUE(stage_setups_of(sc, fly("sca", 1, 35000.0, "straight")).empty());
+  EXPECT_TRUE(stage_problems_of(sc, fly("sca", 1, 35000.0, "straight")).empty());
 }
 
 TEST(WarmStart, FromItsOwnSolutionIpoptConvergesAtOnceToTheSamePoint) {

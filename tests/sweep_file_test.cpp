@@ -109,7 +109,7 @@ TEST(SweepFile, HeaderIsTheColumnTable) {
             "mse_m2_ci_hi,crb_m2_mean_ci_lo,crb_m2_mean_ci_hi,mse_over_crb_ci_lo,"
             "mse_over_crb_ci_hi,rate_avg_bps_mean_ci_lo,rate_avg_bps_mean_ci_hi,"
             "mse_m2_successful,crb_m2_mean_successful,mse_over_crb_successful,"
-            "rate_avg_bps_mean_successful\n");
+            "rate_avg_bps_mean_successful,crb_worst_m2_mean,rate_sum_bps_mean,min_distance_m\n");
   std::istringstream in(sweep_csv({row(0), row(1)}));
   const auto rows = read_sweep_csv(in, "sweep.csv");
   ASSERT_EQ(rows.size(), 2u);
@@ -154,9 +154,9 @@ TEST(SweepFile, BadFieldsNameLineAndColumn) {
   EXPECT_THAT(error_of(replaced(",0.125,", ",,")), HasSubstr("column 9 (mse_m2) = ''"));
   EXPECT_THAT(error_of(replaced(",0.125,", ",0.125,9,")), HasSubstr("s.csv:3:"));
   EXPECT_THAT(error_of(replaced(",0.125,", ",0.125,9,")),
-              HasSubstr("33 columns, a sweep row has 32"));
+              HasSubstr("36 columns, a sweep row has 35"));
   EXPECT_THAT(error_of(replaced(",0.125,0.5,", ",0.5,")),
-              HasSubstr("31 columns, a sweep row has 32"));
+              HasSubstr("34 columns, a sweep row has 35"));
   EXPECT_THAT(error_of(replaced("0,uav.energy_j", "-1,uav.energy_j")),
               HasSubstr("column 1 (point) = '-1'"));
   EXPECT_THAT(

@@ -51,17 +51,17 @@ isac_ab::StageCase to_plain(const Case& c) {
   p.uav_energy_j = c.scenario.uav.energy_j;
   p.design_n_stage = c.scenario.design.n_stage;
   p.design_eta = c.scenario.design.eta;
-  const isac::StageSetup& s = c.setup;
-  p.start = s.start;
+  const isac::MultiUavStage& s = c.stage;
+  p.start = s.starts.at(0);
   p.n_waypoints = s.n_waypoints;
-  p.energy_budget_j = s.energy_budget_j;
-  p.target_estimate = s.target_estimate;
-  p.earlier_waypoints = s.earlier_waypoints;
-  p.earlier_hover_points = s.earlier_hover_points;
+  p.energy_budget_j = s.energy_budgets_j.at(0);
+  p.target_estimate = s.target_estimates.at(0);
+  p.earlier_waypoints = c.earlier_waypoints;
+  p.earlier_hover_points = c.earlier_hover_points;
   p.eta = s.eta;
   p.scaling = s.scaling;
-  p.vstr_mps = s.vstr_mps;
-  p.initial_waypoints = s.initial_waypoints;
+  p.vstr_mps = s.vstr_mps.empty() ? 20.0 : s.vstr_mps.at(0);
+  if (!s.initial_paths.empty()) p.initial_waypoints = s.initial_paths.at(0);
   return p;
 }
 
@@ -214,7 +214,7 @@ int main(int argc, char** argv) {
     for (const Pair& p : results[method]) {
       all.add(p);
       by_family[p.c->family].add(p);
-      if (p.c->family == "first") by_n[p.c->setup.n_waypoints].add(p);
+      if (p.c->family == "first") by_n[p.c->stage.n_waypoints].add(p);
     }
     for (const auto& [f, r] : by_family) {
       print_row(method, f, r);

@@ -8,7 +8,6 @@
 #include <stdexcept>
 
 #include "isac/estimation/monte_carlo.hpp"
-#include "isac/problems/model/fleet_stage.hpp"
 #include "isac/support/parallel.hpp"
 
 namespace isac {
@@ -86,7 +85,7 @@ std::vector<double> interior_bounds(const std::string& bound, const ParetoPoint&
 // The CRB~ a mission's cap binds at its end: the last stage's, at that stage's estimate.
 double final_design_crb(const Scenario& sc, const MissionOptions& m) {
   const MissionResult r = run_mission(sc, m);
-  return r.stages.empty() ? r.metrics.crb_m2 : r.stages.back().design.metrics.sensing_m2;
+  return r.stages.empty() ? r.metrics.crb_sum_m2 : r.stages.back().design.metrics.sensing_m2;
 }
 
 // A front point inside the front, before its design: kind, bound and the bound's value.
@@ -114,20 +113,30 @@ ParetoFront assemble(const std::string& bound, ParetoPoint sensing, std::vector<
 
 // ---- stage scope ------------------------------------------------------------------------------
 
-void fill_from_design(ParetoPoint& p, const ModelConstants& k, const StageSetup& setup,
-                      const StageDesign& d, const Vec2& true_target) {
+// A stage's design as a point: R and C of the design (at the design estimates), and the CRB at
+// the true targets of this stage's hovering points of every UAV (the stage front designs stage
+// 1: no earlier stages), summed over the targets as C is.
+void fill_from_design(ParetoPoint& p, const MultiUavStage& stage, const StageDesign& d,
+                      const std::vector<Vec2>& true_targets) {
   p.rate_avg_bps = d.metrics.rate_mean_bps;
   p.crb_m2 = d.metrics.sensing_m2;
-  std::vector<Vec2> hovers = setup.earlier_hover_points;
-  for (int i : hover_indices(static_cast<int>(d.waypoints().size()), k.mu)) {
-    hovers.push_back(d.waypoints()[i]);
+  p.crb_true_m2 = 0.0;
+  for (const Vec2& target : true_targets) {
+    Fim<double> fim;
+    for (std::size_t u = 0; u < d.paths.size(); ++u) {
+      std::vector<Vec2> hovers;
+      for (int i : hover_indices(static_cast<int>(d.paths[u].size()), stage.scene.mu))
+        hovers.push_back(d.paths[u][i]);
+      fim += fim_of_points(stage.scene, stage.uavs[u], hovers, target);
+    }
+    p.crb_true_m2 += reported_crb(fim);
   }
-  p.crb_true_m2 = reported_crb(fim_of_points(k, hovers, true_target));
-  p.energy_j = d.metrics.energy_j[0];
+  p.energy_j = 0.0;
+  for (double e : d.metrics.energy_j) p.energy_j += e;
   p.success = d.success;
   p.infeasible = d.infeasible;
   p.status = d.status;
-  p.waypoints = d.waypoints();
+  p.paths = d.paths;
 }
 
 // ---- mission scope ----------------------------------------------------------------------------
@@ -209,21 +218,22 @@ const std::vector<Column>& columns() {
 
 std::vector<std::string> pareto_bounds() { return {"rate-floor", "crb-cap"}; }
 
-ParetoResult trace_stage_front(const ModelConstants& k, const StageSetup& setup,
+ParetoResult trace_stage_front(const MultiUavStage& stage, const std::vector<Vec2>& true_targets,
                                const ParetoOptions& o) {
   check_options(o);
   const auto designer = make_stage_designer(o.method, o.design);
-  StageSetup weighted = setup;
+  MultiUavStage weighted = stage;
   weighted.objective = "weighted";
   weighted.scaling = "paper";
+  weighted.rate_floor_fraction = 0.0;
   const auto design_at = [&](double eta, const std::string& kind, const std::string& scaling) {
-    StageSetup s = weighted;
+    MultiUavStage s = weighted;
     s.eta = eta;
     s.scaling = scaling;
     ParetoPoint p;
     p.kind = kind;
     p.eta = eta;
-    fill_from_design(p, k, s, designer->design(fleet_stage_of(k, s)), o.true_target);
+    fill_from_design(p, s, designer->design(s), true_targets);
     return p;
   };
   ParetoResult r;
@@ -237,17 +247,18 @@ ParetoResult trace_stage_front(const ModelConstants& k, const StageSetup& setup,
     std::vector<ParetoPoint> inner;
     for (double v : values) inner.push_back(inner_point(bound, v));
     // Floors from the comm-only end down, caps from the sensing-only end up: the neighbour's
-    // path then meets the bound (pareto.hpp).
-    std::vector<Vec2> previous = floor ? comm.waypoints : sensing.waypoints;
+    // paths then meet the bound (pareto.hpp).
+    std::vector<std::vector<Vec2>> previous = floor ? comm.paths : sensing.paths;
     for (std::size_t step = 0; step < inner.size(); ++step) {
       ParetoPoint& p = inner[floor ? inner.size() - 1 - step : step];
-      StageSetup s = setup;
+      MultiUavStage s = stage;
       s.objective = bound;
       s.rate_floor_bps = p.rate_floor_bps;
-      s.crb_cap_m2 = floor ? setup.crb_cap_m2 : p.crb_cap_m2;
-      s.initial_waypoints = previous;
-      fill_from_design(p, k, s, designer->design(fleet_stage_of(k, s)), o.true_target);
-      if (!p.infeasible) previous = p.waypoints;
+      s.rate_floor_fraction = 0.0;
+      s.crb_cap_m2 = floor ? stage.crb_cap_m2 : p.crb_cap_m2;
+      s.initial_paths = previous;
+      fill_from_design(p, s, designer->design(s), true_targets);
+      if (!p.infeasible) previous = p.paths;
     }
     r.fronts.push_back(assemble(bound, sensing, std::move(inner), comm));
   }

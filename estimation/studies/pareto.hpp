@@ -44,7 +44,7 @@
 
 #include "isac/design/stage_design.hpp"
 #include "isac/estimation/mission.hpp"
-#include "isac/problems/model/stage.hpp"
+#include "isac/problems/model/multi_uav_stage_nlp.hpp"
 
 namespace isac {
 
@@ -61,7 +61,7 @@ struct ParetoPoint {
   bool success = false;     // mission: no run had a solver failure
   bool infeasible = false;  // the bound was missed (mission: by any run)
   std::string status;
-  std::vector<Vec2> waypoints;  // stage scope only
+  std::vector<std::vector<Vec2>> paths;  // stage scope only: per UAV
   // Mission scope (0 runs for a stage design).
   int runs = 0;
   double mse_m2 = NAN;
@@ -86,7 +86,6 @@ struct ParetoOptions {
   std::vector<std::string> bounds = pareto_bounds();  // fronts to trace (at least one)
   std::string method = "direct";                      // stage designer (make_stage_designer)
   DesignOptions design;  // stage scope (mission scope: MissionOptions::design)
-  Vec2 true_target{};    // stage scope: for crb_true_m2
   int runs = 1;          // mission scope: Monte Carlo runs per point (>= 1)
   int threads = 1;       // mission scope: run_monte_carlo's workers
 };
@@ -97,10 +96,11 @@ struct ParetoResult {
   std::vector<ParetoPoint> weighted;  // scaling by scaling, eta increasing
 };
 
-// The front of one stage (stage 1 from isac pareto). Throws std::invalid_argument for
-// points < 2, an eta outside [0, 1], an unknown or repeated bound, no bound, or an unknown
+// The front of one stage of any fleet (stage 1, first_fleet_stage, from isac pareto), its
+// crb_true_m2 at `true_targets` (per target, m; summed as C is). Throws std::invalid_argument
+// for points < 2, an eta outside [0, 1], an unknown or repeated bound, no bound, or an unknown
 // method.
-ParetoResult trace_stage_front(const ModelConstants& k, const StageSetup& setup,
+ParetoResult trace_stage_front(const MultiUavStage& stage, const std::vector<Vec2>& true_targets,
                                const ParetoOptions& options);
 
 // The front of whole missions of `scenario`: mission.method, mission.design and mission.seed

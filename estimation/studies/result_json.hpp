@@ -5,16 +5,18 @@
 //
 // schema_version (an integer, in every result.json since issue 10; a file without it is
 // version 1): 2 added "uavs" (per UAV: waypoints, hover_indices, energy_j, user,
-// rate_avg_bps, base, measurements per target) and "targets" (per target: true, guess,
-// estimate, grid_estimate, crb_m2, estimate_error_m). A single-UAV mission writes them with one
-// entry each next to its version-1 fields, unchanged; a fleet mission writes the fleet form
-// (docs/MULTI_UAV.md "Missions and fused estimation").
+// rate_avg_bps, base, measurements per target), "targets" (per target: true, guess,
+// estimate, grid_estimate, crb_m2, estimate_error_m, grid_estimate_error_m) and "users".
+// One writer for every mission (a single UAV is the fleet of one): the fleet form always, and
+// for one UAV and one target also MODEL.md's version-1 fields (waypoints, hover_indices,
+// measurements, target_true, target_estimate, target_grid_estimate, the stages' scalar
+// estimates and budget, metrics.crb_m2 / rate_avg_bps / estimate_error_m /
+// grid_estimate_error_m), unchanged (docs/MULTI_UAV.md "Missions and fused estimation").
 #pragma once
 
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "isac/estimation/fleet_mission.hpp"
 #include "isac/estimation/mission.hpp"
 #include "isac/problems/scenario/scenario.hpp"
 
@@ -22,19 +24,15 @@ namespace isac {
 
 constexpr int kResultSchemaVersion = 2;
 
+// schema_version, approach, eta, method, solver, seed, scenario, uavs, targets, users, stages
+// (per-UAV and per-target arrays inside), metrics, solver_failure, infeasible_stages,
+// clipped_stages, warnings; and the version-1 fields above for one UAV and one target.
 nlohmann::json mission_to_json(const MissionResult& result, const Scenario& scenario);
-// A fleet mission: schema_version, approach, eta, method, solver, seed, scenario, uavs,
-// targets, users, stages (per-UAV and per-target arrays inside), metrics, solver_failure,
-// warnings.
-nlohmann::json mission_to_json(const FleetMissionResult& result, const Scenario& scenario);
 
-// One row per waypoint: index (1-based), x_m, y_m, stage (1-based), hover (0/1),
-// measured range (m, empty when not a hovering point).
+// One row per UAV and waypoint, UAV by UAV: uav (0-based, as in scenario indices), index
+// (1-based), x_m, y_m, stage (1-based), hover (0/1), then range_target<j>_m for every target j
+// (0-based; empty when not a hovering point).
 std::string trajectory_csv(const MissionResult& result);
-// A fleet mission, one file: one row per UAV and waypoint, UAV by UAV: uav (0-based, as in
-// scenario indices), index (1-based), x_m, y_m, stage (1-based), hover (0/1), then
-// range_target<j>_m for every target j (0-based; empty when not a hovering point).
-std::string trajectory_csv(const FleetMissionResult& result);
 
 // A number for JSON: null when not finite.
 nlohmann::json finite_or_null(double v);

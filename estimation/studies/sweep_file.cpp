@@ -79,6 +79,11 @@ const std::vector<Column>& columns() {
        [](SweepRow& r) -> FieldRef { return &r.summary.mse_over_crb_successful; }, 10},
       {"rate_avg_bps_mean_successful",
        [](SweepRow& r) -> FieldRef { return &r.summary.rate_avg_bps_mean_successful; }, 10},
+      {"crb_worst_m2_mean", [](SweepRow& r) -> FieldRef { return &r.summary.crb_worst_m2_mean; },
+       10},
+      {"rate_sum_bps_mean", [](SweepRow& r) -> FieldRef { return &r.summary.rate_sum_bps_mean; },
+       10},
+      {"min_distance_m", [](SweepRow& r) -> FieldRef { return &r.summary.min_distance_m; }, 10},
   };
   return table;
 }

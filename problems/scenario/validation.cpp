@@ -244,22 +244,6 @@ void check_user_indices(const Scenario& s) {
   }
 }
 
-// Fleet missions (several UAVs, users or targets, or a moving user) take every scaling of the
-// one stage model, and the weighted objective only until the fleet mission has the single
-// UAV's handling of a floor or cap out of a stage's reach (docs/MULTI_UAV.md "Objective").
-void check_fleet_design(const Scenario& s) {
-  const Fleet f = fleet_of(s);
-  if (f.single()) return;
-  const std::string fleet = fmt::format(
-      "a fleet ({} UAV{}, {} user{}, {} target{}{}) is designed with ", f.uavs.size(),
-      f.uavs.size() == 1 ? "" : "s", f.users.size(), f.users.size() == 1 ? "" : "s",
-      f.targets.size(), f.targets.size() == 1 ? "" : "s",
-      f.users.size() == 1 && f.uavs.size() == 1 && f.targets.size() == 1 ? ", a moving user" : "");
-  if (s.design.objective != "weighted")
-    invalid(section_ref("design.objective"), s,
-            "is for one UAV only: " + fleet + "the weighted objective; use \"weighted\"");
-}
-
 // The UAVs are at their bases at mission time 0, the first slot the separation holds at.
 void check_base_separation(const Scenario& s) {
   const double d_min = s.design.min_separation_m;
@@ -297,7 +281,6 @@ void validate_scenario(const Scenario& scenario) {
     check_three_hover_energy(scenario, u);
     check_waypoint_budget(scenario, u);
   }
-  check_fleet_design(scenario);
   check_base_separation(scenario);
 }
 
