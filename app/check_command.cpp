@@ -1,7 +1,6 @@
-// `isac check`: the derivative checker on the scenario's problems (stage 1, direct NLP and the
-// SCA subproblem), at the initial path and at seeded random feasible-ish points. A fleet
-// scenario ([[uav]], [[user]], [[target]]; docs/MULTI_UAV.md) checks its first-stage
-// multi-UAV direct NLP from the straight fleet start paths.
+// `isac check`: the derivative checker on the scenario's problems (stage 1 of any fleet, a
+// single UAV being the fleet of one: the direct NLP and the SCA subproblem, from the straight
+// start paths), at the start and at seeded random feasible-ish points.
 #include <fmt/format.h>
 
 #include <iostream>
@@ -10,11 +9,10 @@
 #include <random>
 
 #include "cli_common.hpp"
-#include "isac/problems/model/direct_stage_nlp.hpp"
 #include "isac/problems/model/fleet_paths.hpp"
 #include "isac/problems/model/fleet_stage.hpp"
+#include "isac/problems/model/multi_uav_sca_problem.hpp"
 #include "isac/problems/model/multi_uav_stage_nlp.hpp"
-#include "isac/problems/model/sca_stage_problem.hpp"
 #include "isac/problems/nlp/nlp_checker.hpp"
 
 namespace isac::app {
@@ -76,24 +74,19 @@ Command add_check_command(CLI::App& root) {
   return {cmd, [f] {
             const Scenario s = load_scenario(f->scenario);
             std::mt19937_64 rng(f->seed);
-            if (!s.fleet.empty()) {  // load_scenario leaves a one-UAV fleet in the [uav] keys
-              const MultiUavStage stage = first_fleet_stage(s);
-              const MultiUavStageNlp nlp(stage, fleet_start_paths(stage, "straight").paths);
-              const bool ok =
-                  check_problem(fmt::format("multi-UAV direct P2(1) ({} UAVs, {} target{}, {})",
-                                            stage.uavs.size(), stage.target_estimates.size(),
-                                            stage.target_estimates.size() == 1 ? "" : "s",
-                                            stage.target_objective),
-                                nlp.nlp(), *f, rng);
-              std::cout << (ok ? "\nall derivative checks passed\n" : "\nSOME CHECKS FAILED\n");
-              return ok ? kExitOk : kExitSolverFailure;
-            }
-            const ModelConstants k = ModelConstants::from(s);
-            const StageSetup setup = first_stage_setup(s);
-            const DirectStageNlp direct(k, setup, initial_stage_path(k, setup));
-            const ScaStageProblem sca(k, setup);
-            bool ok = check_problem("direct P2(1)", direct.nlp(), *f, rng);
-            ok = check_problem("SCA subproblem P2'''(1)", sca.subproblem(), *f, rng) && ok;
+            const MultiUavStage stage = first_fleet_stage(s);
+            const std::vector<std::vector<Vec2>> start = fleet_start_paths(stage, "straight").paths;
+            const std::string what =
+                stage.uavs.size() == 1 && stage.target_estimates.size() == 1
+                    ? std::string()
+                    : fmt::format(" ({} UAVs, {} target{}, {})", stage.uavs.size(),
+                                  stage.target_estimates.size(),
+                                  stage.target_estimates.size() == 1 ? "" : "s",
+                                  stage.target_objective);
+            const MultiUavStageNlp direct(stage, start);
+            const MultiUavScaProblem sca(stage, start);
+            bool ok = check_problem("direct P2(1)" + what, direct.nlp(), *f, rng);
+            ok = check_problem("SCA subproblem P2'''(1)" + what, sca.subproblem(), *f, rng) && ok;
             std::cout << (ok ? "\nall derivative checks passed\n" : "\nSOME CHECKS FAILED\n");
             return ok ? kExitOk : kExitSolverFailure;
           }};

@@ -1,14 +1,15 @@
 // Cost of the stage objective, its gradient and the Hessian of its Lagrangian, four ways.
 //
 //   J(u) = eta CRB~(u) - (1 - eta) Rbar(u) / B          (MODEL.md, clarification 3 "paper")
-//   L(u) = sigma J(u) + sum_i lambda_i speed_i(u) + lambda_E energy(u)   (DirectStageNlp)
+//   L(u) = sigma J(u) + sum_i lambda_i speed_i(u) + lambda_E energy(u)   (MultiUavStageNlp, one
+//   UAV)
 //
 // u are the 2N waypoint variables in the waypoint unit U (TrajectoryBlock), the default
 // scenario, target estimate (1200, 700), every mu = 5th waypoint a hovering point, on a smooth
 // loop from the base past the user and back (inside the area, below Vmax at N = 80).
 //
 // Methods, for N = 80 and N = 400:
-//  - project  DirectStageNlp + CompiledNlp: compiled instruction lists of expr/ (f, grad f,
+//  - project  MultiUavStageNlp + CompiledNlp: compiled instruction lists of expr/ (f, grad f,
 //             the lower triangle of the Hessian of the Lagrangian); plus the one-time set-up
 //             (building the graphs, differentiating, compiling).
 //  - hand     plain C++: f, and the analytic gradient (CRB via Ta, Tb, Tc and the chain rule;
@@ -51,8 +52,9 @@
 
 #include "isac/expr/derivatives.hpp"
 #include "isac/expr/function.hpp"
-#include "isac/problems/model/direct_stage_nlp.hpp"
+#include "isac/problems/model/fleet_stage.hpp"
 #include "isac/problems/model/isac_model.hpp"
+#include "isac/problems/model/multi_uav_stage_nlp.hpp"
 #include "isac/problems/model/stage.hpp"
 #include "isac/problems/nlp/nlp.hpp"
 #include "isac/problems/scenario/scenario.hpp"
@@ -77,7 +79,7 @@ struct PlainStage {
   double h2 = 0.0, bandwidth = 0.0, snr = 0.0, gamma = 0.0;
   double tf = 0.0, th = 0.0, vmax = 0.0;
   double cx = 0.0, cy = 0.0;  // user
-  // Stage parameters (StageSymbols' blocks).
+  // Stage parameters (the blocks', by handle).
   double sx = 0.0, sy = 0.0, tx = 0.0, ty = 0.0, fa = 0.0, fb = 0.0, fc = 0.0;
   double rate_sum = 0.0, inv_count = 0.0, w_crb = 0.0, w_rate = 0.0, energy_budget = 0.0;
   isac::PropulsionParams power;
@@ -111,7 +113,8 @@ T objective_t(const PlainStage& d, const T* u) {
   return d.w_crb * crb - d.w_rate * (rate * d.inv_count);
 }
 
-// ||s(i) - s(i-1)||^2 / (Tf Vmax)^2 and the scaled stage energy, as in DirectStageNlp.
+// ||s(i) - s(i-1)||^2 / (Tf Vmax)^2 and the scaled stage energy, as in MultiUavStageNlp
+// (TrajectoryBlock).
 template <class T>
 T speed_constraint_t(const PlainStage& d, const T* u, int i) {
   const T px = i == 0 ? T(d.sx) : T(d.length * u[2 * i - 2]);
@@ -240,28 +243,28 @@ using AD2 = Eigen::AutoDiffScalar<ADVector>;
 
 using isac_bench::loop_path;
 
-isac::StageSetup stage_setup(const isac::ModelConstants& k, const isac::Scenario& sc,
+// Stage 1 of the default scenario (one UAV) with N = the path's length, the estimate at the
+// guess and paper scaling.
+isac::MultiUavStage stage_of(const isac::ModelConstants& k, const isac::Scenario& sc,
                              const std::vector<Vec2>& path) {
-  isac::StageSetup setup;
-  setup.start = sc.uav.base;
-  setup.n_waypoints = static_cast<int>(path.size());
-  setup.target_estimate = {1200.0, 700.0};
-  setup.eta = sc.design.eta;
-  setup.scaling = "paper";
-  setup.vstr_mps = sc.uav.vstr_mps;
-  const int n_hover = static_cast<int>(isac::hover_indices(setup.n_waypoints, k.mu).size());
+  isac::Scenario s = sc;
+  s.design.n_stage = static_cast<int>(path.size());
+  s.design.scaling = "paper";
+  isac::MultiUavStage stage = isac::first_fleet_stage(s);
+  stage.target_estimates = {{1200.0, 700.0}};
+  const int n_hover = static_cast<int>(isac::hover_indices(stage.n_waypoints, k.mu).size());
   // Budget 10% above what the loop needs: the energy constraint is realistic but inactive.
-  setup.energy_budget_j = 1.1 * isac::path_energy_j(k, setup.start, path, n_hover);
-  setup.initial_waypoints = path;
-  return setup;
+  stage.energy_budgets_j = {1.1 * isac::path_energy_j(k, sc.uav.base, path, n_hover)};
+  stage.initial_paths = {path};
+  return stage;
 }
 
 struct Case {
   int n = 0;
   isac::ModelConstants k;
-  isac::StageSetup setup;
+  isac::MultiUavStage stage;
   std::vector<Vec2> path;
-  std::unique_ptr<isac::DirectStageNlp> problem;
+  std::unique_ptr<isac::MultiUavStageNlp> problem;
   std::unique_ptr<isac::CompiledNlp> compiled;
   std::unique_ptr<isac::CompiledNlp> jit;  // the same functions as generated, compiled C
   double jit_compile_s = 0.0;
@@ -281,7 +284,8 @@ PlainStage plain_stage(const Case& c) {
   PlainStage d;
   d.n = c.n;
   d.mu = k.mu;
-  d.length = c.problem->symbols().length_scale_m();
+  const isac::TrajectoryBlock& t = c.problem->trajectories()[0];
+  d.length = t.length_scale_m();
   d.h2 = k.altitude_sq;
   d.bandwidth = k.bandwidth_hz;
   d.snr = k.comm_snr_at_1m;
@@ -292,18 +296,17 @@ PlainStage plain_stage(const Case& c) {
   d.cx = k.user[0];
   d.cy = k.user[1];
   // The stage's parameters, read by handle.
-  const isac::StageSymbols& s = c.problem->symbols();
   const isac::ParameterValues p = c.compiled->parameter_values();
-  const auto start = p.get(s.trajectory().start_block());
-  const auto target = p.get(s.sensing().target_block(0));
-  const auto fim = p.get(s.sensing().earlier_fim_block(0));
-  const auto weights = p.get(s.weights_block());
+  const auto start = p.get(t.start_block());
+  const auto target = p.get(c.problem->sensing().target_block(0));
+  const auto fim = p.get(c.problem->sensing().earlier_fim_block(0));
+  const auto weights = p.get(c.problem->weights_block());
   d.sx = start[0], d.sy = start[1], d.tx = target[0], d.ty = target[1];
   d.fa = fim[0], d.fb = fim[1], d.fc = fim[2];
-  d.rate_sum = p.get(s.trajectory().earlier_rate_sum_block())[0];
-  d.inv_count = p.get(s.trajectory().inverse_waypoint_count_block())[0];
+  d.rate_sum = p.get(t.earlier_rate_sum_block())[0];
+  d.inv_count = p.get(t.inverse_waypoint_count_block())[0];
   d.w_crb = weights[0], d.w_rate = weights[1];
-  d.energy_budget = p.get(s.trajectory().energy_budget_block())[0];
+  d.energy_budget = p.get(t.energy_budget_block())[0];
   d.power = k.power;
   d.smoothing = k.cubic_smoothing_mps;
   d.n_hover = static_cast<int>(isac::hover_indices(c.n, k.mu).size());
@@ -528,8 +531,9 @@ Case make_case(int n, bool with_adolc) {
   const isac::Scenario sc = isac::default_scenario();
   c.k = isac::ModelConstants::from(sc);
   c.path = loop_path(n);
-  c.setup = stage_setup(c.k, sc, c.path);
-  c.problem = std::make_unique<isac::DirectStageNlp>(c.k, c.setup, c.path);
+  c.stage = stage_of(c.k, sc, c.path);
+  c.problem =
+      std::make_unique<isac::MultiUavStageNlp>(c.stage, std::vector<std::vector<Vec2>>{c.path});
   c.compiled = std::make_unique<isac::CompiledNlp>(c.problem->nlp());
   {
     const auto t0 = std::chrono::steady_clock::now();
@@ -538,7 +542,7 @@ Case make_case(int n, bool with_adolc) {
     c.jit_compile_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   c.plain = plain_stage(c);
-  c.x = c.problem->variables(c.path);
+  c.x = c.problem->variables({c.path});
   const int m = c.compiled->m();
   if (m != n + 1) die("expected N speed constraints and one energy constraint");
   // Positive multipliers of the order Ipopt produces near an optimum.
@@ -548,7 +552,7 @@ Case make_case(int n, bool with_adolc) {
   c.hess.resize(static_cast<std::size_t>(c.compiled->hessian_nnz()));
   c.compiled->objective_gradient(c.x.data(), c.grad.data());
   c.compiled->hessian_values(c.x.data(), c.sigma, c.lambda.data(), c.hess.data());
-  Vec2 prev = c.setup.start;
+  Vec2 prev = c.stage.starts[0];
   for (const Vec2& s : c.path) {
     c.max_speed_mps =
         std::max(c.max_speed_mps, std::hypot(s[0] - prev[0], s[1] - prev[1]) / c.k.flight_s);
@@ -781,13 +785,13 @@ std::vector<Kernel> kernels(Case& cs) {
   // halves (symbolic differentiation, compilation).
   const int reps_heavy = c->n > 80 ? 3 : 0;
   Kernel* s = &add("setup/project", [c] {
-    isac::DirectStageNlp p(c->k, c->setup, c->path);
+    isac::MultiUavStageNlp p(c->stage, {c->path});
     isac::CompiledNlp compiled(p.nlp());
     benchmark::DoNotOptimize(&compiled);
   });
   s->milliseconds = true, s->repetitions = reps_heavy;
   s = &add("setup_build/project", [c] {
-    isac::DirectStageNlp p(c->k, c->setup, c->path);
+    isac::MultiUavStageNlp p(c->stage, {c->path});
     benchmark::DoNotOptimize(&p);
   });
   s->milliseconds = true;

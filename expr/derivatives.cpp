@@ -146,13 +146,13 @@ namespace {
 //     sweeps reach it too. The gradients of the cuts are built bottom-up, each by a sweep
 //     that uses the cuts below it.
 //
-// The shapes this is for (DirectStageNlp): the CRB = phi(Ta, Tb, Tc), Ta = sum_k ta(x_k, y_k),
-// has a dense block over the hovering coordinates. Every row of the block reaches every
-// point's ta, tb, tc (narrow: 2 variables, a dozen operations): each becomes a cut, and entry
-// (i, j) costs 3 products and 3 sums with the shared dta/dx_j, where a plain sweep went
-// through point j's whole graph per row (the Hessian at N = 400: 296k -> 161k instructions).
-// The energy's segment terms P(s_k) of s_k = |s(k) - s(k - 1)|^2 / Tf^2: the four rows of a
-// segment share the cut P'(s_k), whose gradient P''(s_k) ds_k/dx is built once.
+// The shapes this is for (the stage NLP, problems/model/multi_uav_stage_nlp.hpp): the CRB = phi(Ta,
+// Tb, Tc), Ta = sum_k ta(x_k, y_k), has a dense block over the hovering coordinates. Every row of
+// the block reaches every point's ta, tb, tc (narrow: 2 variables, a dozen operations): each
+// becomes a cut, and entry (i, j) costs 3 products and 3 sums with the shared dta/dx_j, where a
+// plain sweep went through point j's whole graph per row (the Hessian at N = 400: 296k -> 161k
+// instructions). The energy's segment terms P(s_k) of s_k = |s(k) - s(k - 1)|^2 / Tf^2: the four
+// rows of a segment share the cut P'(s_k), whose gradient P''(s_k) ds_k/dx is built once.
 class HessianRows {
  public:
   static constexpr int kCutWidth = 8;

@@ -170,7 +170,7 @@ print("\nOne-time set-up (median CPU time; N = 400 heavy parts: 3 runs, ADOL-C: 
 print("| step | " + " | ".join(f"N = {n}" for n in sizes) + " |")
 print("|---|" + "---|" * len(sizes))
 for label, key in (("project: build graphs + CompiledNlp (all)", "setup/project"),
-                   ("  building the stage graphs (DirectStageNlp)", "setup_build/project"),
+                   ("  building the stage graphs (MultiUavStageNlp)", "setup_build/project"),
                    ("  CompiledNlp without Hessian", "setup_nohess/project"),
                    ("  Hessian: symbolic differentiation", "setup_hess_diff/project"),
                    ("  Hessian: compilation", "setup_hess_compile/project"),

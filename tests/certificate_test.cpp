@@ -9,7 +9,8 @@
 #include <cmath>
 
 #include "isac/design/stage_design.hpp"
-#include "isac/problems/model/direct_stage_nlp.hpp"
+#include "isac/problems/model/fleet_stage.hpp"
+#include "isac/problems/model/multi_uav_stage_nlp.hpp"
 #include "isac/problems/model/stage.hpp"
 #include "isac/problems/scenario/scenario.hpp"
 #include "isac/solvers/solver_registry.hpp"
@@ -158,13 +159,13 @@ TEST(Certificate, StageDesignsOnTheExactProblem) {
   for (const char* method : {"direct", "sca"}) {
     const StageDesign d = make_stage_designer(method)->design(fleet_stage_of(k, setup));
     ASSERT_TRUE(d.success) << method << ": " << d.status;
-    const DirectStageNlp problem(k, setup, d.waypoints());
+    const MultiUavStage stage = fleet_stage_of(k, setup);
+    const MultiUavStageNlp problem(stage, d.paths);
     const CompiledNlp nlp(problem.nlp());
     CertificateOptions o;
-    const StageData data = stage_data(k, setup);
-    o.objective_scale =
-        1.0 / objective_magnitude(data.weights, evaluate_stage(k, setup, data, d.waypoints()));
-    const Certificate c = certify(nlp, problem.variables(d.waypoints()), {}, {}, {}, o);
+    o.objective_scale = 1.0 / objective_magnitude(objective_weights(stage), d.metrics.sensing_m2,
+                                                  d.metrics.rate_avg_bps);
+    const Certificate c = certify(nlp, problem.variables(d.paths), {}, {}, {}, o);
     SCOPED_TRACE(std::string(method) + ": " + describe(c));
     EXPECT_LT(c.primal_feasibility, 1e-8);
     EXPECT_GT(c.min_reduced_eigenvalue, 0.0);
@@ -190,7 +191,7 @@ TEST(Certificate, InteriorPointSlacksOfSmallMultipliersStillCertifyWithoutThem) 
   StageSetup setup = first_stage_setup(sc);
   setup.n_waypoints = 80;
   const std::vector<Vec2> start = initial_stage_path(k, setup);
-  const DirectStageNlp problem(k, setup, start);
+  const MultiUavStageNlp problem(fleet_stage_of(k, setup), {start});
   const CompiledNlp nlp(problem.nlp());
   const SolveResult r =
       make_solver("ipopt", DesignOptions::default_solver_options())->solve(nlp, {});

@@ -7,7 +7,9 @@
 
 #include "isac/expr/codegen.hpp"
 #include "isac/expr/derivatives.hpp"
-#include "isac/problems/model/direct_stage_nlp.hpp"
+#include "isac/problems/model/fleet_stage.hpp"
+#include "isac/problems/model/multi_uav_stage_nlp.hpp"
+#include "isac/problems/model/stage.hpp"
 #include "isac/problems/nlp/nlp.hpp"
 #include "isac/problems/scenario/scenario.hpp"
 
@@ -45,7 +47,7 @@ TEST(Codegen, StageNlpDerivativesEqualTheInterpreter) {
   const Scenario sc = default_scenario();
   const ModelConstants k = ModelConstants::from(sc);
   const StageSetup setup = first_stage_setup(sc);
-  const DirectStageNlp problem(k, setup, initial_stage_path(k, setup));
+  const MultiUavStageNlp problem(fleet_stage_of(k, setup), {initial_stage_path(k, setup)});
   const CompiledNlp plain(problem.nlp());
   const CompiledNlp jit(problem.nlp(), {.hessian = true, .jit = true});
   std::mt19937_64 rng(7);

@@ -6,9 +6,10 @@
 #include <cmath>
 
 #include "fixtures.hpp"
-#include "isac/problems/model/direct_stage_nlp.hpp"
+#include "isac/problems/model/fleet_stage.hpp"
 #include "isac/problems/model/isac_model.hpp"
-#include "isac/problems/model/sca_stage_problem.hpp"
+#include "isac/problems/model/multi_uav_sca_problem.hpp"
+#include "isac/problems/model/multi_uav_stage_nlp.hpp"
 #include "isac/problems/model/stage.hpp"
 #include "isac/problems/nlp/nlp_checker.hpp"
 #include "isac/problems/scenario/scenario_io.hpp"
@@ -45,8 +46,9 @@ TEST(CrbConditioning, StageDerivativesCheckWithOneHoveringPoint) {
           "", {"design.n_stage=" + std::to_string(n_stage), std::string("design.eta=") + eta});
       const ModelConstants k = ModelConstants::from(sc);
       const StageSetup setup = first_stage_setup(sc);
-      const DirectStageNlp direct(k, setup, initial_stage_path(k, setup));
-      const ScaStageProblem sca(k, setup);
+      const MultiUavStage stage = fleet_stage_of(k, setup);
+      const MultiUavStageNlp direct(stage, {initial_stage_path(k, setup)});
+      const MultiUavScaProblem sca(stage, {initial_stage_path(k, setup)});
       for (const Nlp* nlp : {&direct.nlp(), &sca.subproblem()}) {
         const CompiledNlp compiled(*nlp);
         std::vector<double> x = nlp->x_start();

@@ -13,7 +13,8 @@
 #include <vector>
 
 #include "isac/expr/function.hpp"
-#include "isac/problems/model/direct_stage_nlp.hpp"
+#include "isac/problems/model/fleet_stage.hpp"
+#include "isac/problems/model/multi_uav_stage_nlp.hpp"
 #include "isac/problems/model/propulsion.hpp"
 #include "isac/problems/model/stage.hpp"
 
@@ -254,7 +255,7 @@ TEST(TemplatedModel, DirectProblemObjectiveEqualsEvaluation) {
   for (const char* scaling : {"paper", "reference"}) {
     setup.scaling = scaling;
     const std::vector<Vec2> start = initial_stage_path(k, setup);
-    const DirectStageNlp problem(k, setup, start);
+    const MultiUavStageNlp problem(fleet_stage_of(k, setup), {start});
     const CompiledNlp nlp(problem.nlp());
     const StageData data = stage_data(k, setup);
     std::mt19937_64 rng(11);
@@ -262,7 +263,7 @@ TEST(TemplatedModel, DirectProblemObjectiveEqualsEvaluation) {
     for (int trial = 0; trial < 5; ++trial) {
       std::vector<Vec2> path = start;
       for (Vec2& s : path) s = {s[0] + noise(rng), s[1] + noise(rng)};
-      const std::vector<double> x = problem.variables(path);
+      const std::vector<double> x = problem.variables({path});
       const StageMetrics m = evaluate_stage(k, setup, data, path);
       EXPECT_LT(relative(nlp.objective(x.data()), m.objective), 1e-12) << scaling;
       std::vector<double> g(static_cast<std::size_t>(nlp.m()));

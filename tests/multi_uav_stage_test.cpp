@@ -15,7 +15,6 @@
 
 #include "fixtures.hpp"
 #include "isac/design/stage_design.hpp"
-#include "isac/problems/model/direct_stage_nlp.hpp"
 #include "isac/problems/model/fleet_paths.hpp"
 #include "isac/problems/model/fleet_stage.hpp"
 #include "isac/problems/model/multi_uav_stage_nlp.hpp"
@@ -29,40 +28,6 @@ using test::first_stage;
 using test::default_constants;
 using test::mirrored;
 using test::relative;
-
-TEST(MultiUavStage, OneUavIsTheSingleUavDirectNlp) {
-  const Scenario sc = default_scenario();
-  const ModelConstants k = ModelConstants::from(sc);
-  const StageSetup setup = first_stage_setup(sc);  // paper scaling, eta 0.8, N = 25
-  const std::vector<Vec2> path = initial_stage_path(k, setup);
-  const DirectStageNlp single(k, setup, path);
-  MultiUavStage stage;
-  stage.scene = k.scene();
-  stage.uavs = {k.uav()};
-  stage.starts = {setup.start};
-  stage.energy_budgets_j = {setup.energy_budget_j};
-  stage.target_estimates = {setup.target_estimate};
-  stage.n_waypoints = setup.n_waypoints;
-  stage.eta = setup.eta;
-  stage.min_separation_m = 0.0;
-  const MultiUavStageNlp multi(stage, {path});
-  const CompiledNlp a(single.nlp()), b(multi.nlp());
-  ASSERT_EQ(a.n(), b.n());
-  ASSERT_EQ(a.m(), b.m());
-  std::mt19937_64 rng(3);
-  std::normal_distribution<double> noise(0.0, 0.02);
-  std::vector<double> x = single.nlp().x_start();
-  for (int trial = 0; trial < 4; ++trial) {
-    EXPECT_LT(relative(b.objective(x.data()), a.objective(x.data())), 1e-9) << trial;
-    std::vector<double> ga(static_cast<std::size_t>(a.m())), gb(ga.size());
-    a.constraints(x.data(), ga.data());
-    b.constraints(x.data(), gb.data());
-    for (std::size_t i = 0; i < ga.size(); ++i) {
-      EXPECT_NEAR(gb[i], ga[i], 1e-9 * std::max(1.0, std::abs(ga[i]))) << i;
-    }
-    for (double& v : x) v += noise(rng);
-  }
-}
 
 TEST(MultiUavStage, MirrorSymmetricSceneGivesAMirrorSymmetricDesign) {
   const Scenario sc = default_scenario();
@@ -217,17 +182,16 @@ void expect_same_functions(const CompiledNlp& a, const CompiledNlp& b, std::vect
   }
 }
 
-TEST(MultiUavStage, OneUavWithEarlierStagesIsTheSingleUavDirectNlp) {
+// The exact evaluation of a stage with earlier stages agrees with the single-UAV evaluation of
+// problems/model/stage.hpp, and the NLP's objective at a path with the exact one.
+TEST(MultiUavStage, OneUavWithEarlierStagesEvaluatesAsTheSingleUavStage) {
   const ModelConstants k = default_constants();
   const StageSetup setup = later_stage(k, 25, 20);
   ASSERT_GT(setup.earlier_hover_points.size(), 2u);
   const std::vector<Vec2> path = initial_stage_path(k, setup);
-  const DirectStageNlp single(k, setup, path);
   const MultiUavStage stage = fleet_stage_of(k, setup);
   const MultiUavStageNlp multi(stage, {path});
-  const CompiledNlp a(single.nlp()), b(multi.nlp());
-  expect_same_functions(a, b, single.nlp().x_start(), 1e-9);
-  // The exact evaluation agrees with the single-UAV one.
+  const CompiledNlp b(multi.nlp());
   const StageMetrics m = evaluate_stage(k, setup, stage_data(k, setup), path);
   const MultiUavStageMetrics mm = evaluate_multi_uav_stage(stage, {path});
   EXPECT_LT(relative(mm.objective, m.objective), 1e-12);
@@ -561,22 +525,19 @@ StageSetup later_stage_with(const ModelConstants& k, const ObjectiveCase& c) {
   return s;
 }
 
-TEST(MultiUavStage, OneUavIsTheSingleUavModelForEveryObjectiveAndScaling) {
+TEST(MultiUavStage, OneUavEvaluatesAsTheSingleUavStageForEveryObjectiveAndScaling) {
   // The stage model of any U, T at U = T = 1 covers every single-UAV objective and scaling:
-  // the same NLP functions (f, g) and the same exact evaluation (J, the floor's or cap's
-  // violation, feasibility).
+  // the same exact evaluation (J, the floor's or cap's violation, feasibility), and the NLP's
+  // objective at the path is that J.
   const ModelConstants k = default_constants();
   for (const ObjectiveCase& c : every_objective()) {
     SCOPED_TRACE(c.objective + " / " + c.scaling);
     const StageSetup setup = later_stage_with(k, c);
     const std::vector<Vec2> path = initial_stage_path(k, setup);
-    const DirectStageNlp single(k, setup, path);
     const MultiUavStage stage = fleet_stage_of(k, setup);
     EXPECT_EQ(stage.objective, c.objective);
     EXPECT_EQ(stage.scaling, c.scaling);
     const MultiUavStageNlp multi(stage, {path});
-    expect_same_functions(CompiledNlp(single.nlp()), CompiledNlp(multi.nlp()),
-                          single.nlp().x_start(), 1e-9);
     const StageMetrics m = evaluate_stage(k, setup, stage_data(k, setup), path);
     const MultiUavStageMetrics mm = evaluate_multi_uav_stage(stage, {path});
     EXPECT_LT(relative(mm.objective, m.objective), 1e-12) << mm.objective << " " << m.objective;
@@ -585,6 +546,8 @@ TEST(MultiUavStage, OneUavIsTheSingleUavModelForEveryObjectiveAndScaling) {
     EXPECT_EQ(mm.feasible, m.feasible);
     EXPECT_EQ(mm.sensing_m2, mm.crb_m2[0]);
     EXPECT_EQ(mm.rate_mean_bps, mm.rate_avg_bps[0]);
+    const CompiledNlp nlp(multi.nlp());
+    EXPECT_LT(relative(nlp.objective(multi.variables({path}, stage).data()), mm.objective), 1e-12);
   }
 }
 

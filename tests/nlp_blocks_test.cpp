@@ -9,7 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "isac/problems/model/direct_stage_nlp.hpp"
+#include "isac/problems/model/fleet_stage.hpp"
+#include "isac/problems/model/multi_uav_stage_nlp.hpp"
 #include "isac/problems/model/sensing_block.hpp"
 #include "isac/problems/model/trajectory_block.hpp"
 #include "isac/problems/nlp/nlp.hpp"
@@ -101,26 +102,27 @@ TEST(StageBlocks, DirectStageParametersByHandleMatchTheSetup) {
   setup.start = {300.0, 250.0};
   setup.target_estimate = {900.0, 1100.0};
   const std::vector<Vec2> path = initial_stage_path(k, setup);
-  const DirectStageNlp problem(k, setup, path);
+  const MultiUavStage stage = fleet_stage_of(k, setup);
+  const MultiUavStageNlp problem(stage, {path});
   CompiledNlp c(problem.nlp());
-  const StageSymbols& s = problem.symbols();
+  const TrajectoryBlock& t = problem.trajectories()[0];
   const ParameterValues p = c.parameter_values();
-  EXPECT_EQ(p.get(s.trajectory().start_block())[1], 250.0);
-  EXPECT_EQ(p.get(s.sensing().target_block(0))[0], 900.0);
-  EXPECT_EQ(p.get(s.trajectory().energy_budget_block())[0], setup.energy_budget_j);
-  EXPECT_EQ(p.get(s.trajectory().inverse_waypoint_count_block())[0], 0.1);
-  EXPECT_EQ(s.parameter_values(setup, stage_data(k, setup)), c.parameters());
+  EXPECT_EQ(p.get(t.start_block())[1], 250.0);
+  EXPECT_EQ(p.get(problem.sensing().target_block(0))[0], 900.0);
+  EXPECT_EQ(p.get(t.energy_budget_block())[0], setup.energy_budget_j);
+  EXPECT_EQ(p.get(t.inverse_waypoint_count_block())[0], 0.1);
+  EXPECT_EQ(problem.parameters(stage).values(), c.parameters());
 
   const StageMetrics m = evaluate_stage(k, setup, stage_data(k, setup), path);
-  const std::vector<double> x = problem.variables(path);
+  const std::vector<double> x = problem.variables({path});
   EXPECT_NEAR(c.objective(x.data()), m.objective, 1e-12 * std::abs(m.objective));
   // Another stage of the same length through the same compiled problem, by handle.
   StageSetup other = setup;
   other.target_estimate = {400.0, 600.0};
-  c.set_parameters(problem.parameters(other));
+  c.set_parameters(problem.parameters(fleet_stage_of(k, other)).values());
   const StageMetrics m2 = evaluate_stage(k, other, stage_data(k, other), path);
   EXPECT_NEAR(c.objective(x.data()), m2.objective, 1e-12 * std::abs(m2.objective));
-  EXPECT_EQ(problem.waypoints(x)[3][0], path[3][0]);
+  EXPECT_EQ(problem.waypoints(x)[0][3][0], path[3][0]);
 }
 
 // The FIM of a sensing block sums the hovering points of every trajectory block given, each

@@ -14,7 +14,7 @@
 #include "isac/design/stage_nlp_cache.hpp"
 #include "isac/estimation/mission.hpp"
 #include "isac/problems/model/fleet_stage.hpp"
-#include "isac/problems/model/sca_stage_problem.hpp"
+#include "isac/problems/model/multi_uav_sca_problem.hpp"
 #include "isac/solvers/ipopt_solver.hpp"
 #include "isac/solvers/sca_solver.hpp"
 #include "test_problems.hpp"
@@ -223,17 +223,21 @@ TEST(ScaSubproblemReuse, BitwiseSameDesignsAndOneBuildPerShape) {
 // A problem of another shape is refused by name, not silently reused.
 TEST(ScaSubproblemReuse, RebindToAnotherShapeAndAMismatchedSubproblemAreRefused) {
   const ModelConstants k = default_constants();
-  ScaStageProblem problem(k, stage(12, 0.5));
+  const StageSetup twelve = stage(12, 0.5), thirteen = stage(13, 0.5);
+  const std::vector<Vec2> path12 = initial_stage_path(k, twelve);
+  const std::vector<Vec2> path13 = initial_stage_path(k, thirteen);
+  MultiUavScaProblem problem(fleet_stage_of(k, twelve), {path12});
   try {
-    problem.rebind(k, stage(13, 0.5));
+    problem.rebind(fleet_stage_of(k, thirteen), {path13});
     FAIL() << "rebind to 13 waypoints accepted";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("13 waypoints"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("shape"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("differs"), std::string::npos) << e.what();
   }
-  StageSetup floor = stage(12, 0.5);
+  MultiUavStage floor = fleet_stage_of(k, twelve);
   floor.objective = "rate-floor";
-  EXPECT_THROW(problem.rebind(k, floor), std::invalid_argument);
-  const ScaStageProblem other(k, stage(13, 0.5));
+  EXPECT_THROW(problem.rebind(floor, {path12}), std::invalid_argument);
+  const MultiUavScaProblem other(fleet_stage_of(k, thirteen), {path13});
   CompiledNlp wrong(other.subproblem());
   const IpoptSolver inner;
   EXPECT_THROW(ScaSolver().solve(problem, wrong, inner), std::invalid_argument);

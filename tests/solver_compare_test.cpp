@@ -34,8 +34,7 @@ TEST(ProblemSet, HasHs071AndTenMoreHockSchittkowskiProblemsAndTheStageSizes) {
     EXPECT_TRUE(names.insert(e.name).second) << "duplicate " << e.name;
     EXPECT_EQ(e.name.find(','), std::string::npos);
     if (e.family == "hock-schittkowski") ++hs;
-    EXPECT_EQ(e.build().name(), e.family == "stage" ? "direct_P2" : e.name)
-        << "the Nlp is named as the entry";
+    EXPECT_EQ(e.build().name(), e.name) << "the Nlp is named as the entry";
   }
   EXPECT_TRUE(names.count("hs071"));
   EXPECT_GE(hs, 11);
@@ -64,8 +63,8 @@ TEST(ProblemSet, StageProblemsHaveEnergyForTheirSize) {
   for (const ProblemEntry& e : problem_set()) {
     if (e.family != "stage") continue;
     ASSERT_TRUE(e.stage) << e.name;
-    const int n = e.stage->setup.n_waypoints;
-    EXPECT_GE(e.stage->setup.energy_budget_j,
+    const int n = e.stage->n_waypoints;
+    EXPECT_GE(e.stage->energy_budgets_j.at(0),
               1.25 * least_stage_energy_j(default_scenario().uav, n) - 1e-6)
         << e.name;
     EXPECT_GT(e.objective_scale, 0.0);

@@ -1,8 +1,10 @@
-// The two formulations of a stage, P2(m) as one NLP (DirectStageNlp) and the SCA subproblem
-// P2'''(m) (ScaStageProblem): every derivative through the checker (finite differences and
-// AutoDiff) at seeded random feasible points, with and without earlier stages; the exactness
-// of the Hessian and Jacobian patterns; the subproblem's tightness at its own linearisation
-// (eqs. 51a, 51b) and its inner approximation of the energy constraint (eq. 44).
+// The two formulations of a stage of one UAV (the U = T = 1 case of the one stage model), P2(m)
+// as one NLP (MultiUavStageNlp) and the SCA subproblem P2'''(m) (MultiUavScaProblem): every
+// derivative through the checker (finite differences and AutoDiff) at seeded random feasible
+// points, with and without earlier stages; the exactness of the Hessian and Jacobian patterns;
+// the subproblem's tightness at its own linearisation (eqs. 51a, 51b) and its inner
+// approximation of the energy constraint (eq. 44). The fleet cases are in
+// tests/multi_uav_stage_test.cpp and tests/fleet_sca_test.cpp.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -15,9 +17,10 @@
 
 #include "fixtures.hpp"
 #include "isac/design/stage_design.hpp"
-#include "isac/problems/model/direct_stage_nlp.hpp"
+#include "isac/problems/model/fleet_stage.hpp"
+#include "isac/problems/model/multi_uav_sca_problem.hpp"
+#include "isac/problems/model/multi_uav_stage_nlp.hpp"
 #include "isac/problems/model/propulsion.hpp"
-#include "isac/problems/model/sca_stage_problem.hpp"
 #include "isac/problems/nlp/nlp_checker.hpp"
 #include "isac/solvers/ipopt_solver.hpp"
 
@@ -54,14 +57,14 @@ StageSetup second_stage(int n, double eta) {
 std::vector<Vec2> perturbed_path(const ModelConstants& k, const StageSetup& setup,
                                  std::mt19937_64& rng, double sigma_m) {
   std::vector<Vec2> straight = initial_stage_path(k, setup);
-  const StageData data = stage_data(k, setup);
+  const MultiUavStage stage = fleet_stage_of(k, setup);
   std::normal_distribution<double> noise(0.0, sigma_m);
   for (int attempt = 0; attempt < 100; ++attempt) {
     std::vector<Vec2> path = straight;
     for (Vec2& s : path) {
       s = {std::clamp(s[0] + noise(rng), 0.0, k.lx), std::clamp(s[1] + noise(rng), 0.0, k.ly)};
     }
-    if (evaluate_stage(k, setup, data, path).feasible) return path;
+    if (evaluate_multi_uav_stage(stage, {path}).feasible) return path;
   }
   ADD_FAILURE() << "no feasible perturbation of the straight path";
   return straight;
@@ -114,6 +117,26 @@ ModelConstants constants_of(const Case& c) {
   return k;
 }
 
+// The stage as the one model's U = T = 1 stage.
+MultiUavStage stage_of(const ModelConstants& k, const StageSetup& setup) {
+  return fleet_stage_of(k, setup);
+}
+
+// The direct NLP and the SCA subproblem of the stage, from its straight path.
+MultiUavStageNlp direct_of(const ModelConstants& k, const StageSetup& setup) {
+  return MultiUavStageNlp(stage_of(k, setup), {initial_stage_path(k, setup)});
+}
+MultiUavScaProblem sca_of(const ModelConstants& k, const StageSetup& setup,
+                          MultiUavScaOptions options = {}) {
+  return MultiUavScaProblem(stage_of(k, setup), {initial_stage_path(k, setup)}, options);
+}
+
+// The exact energy of one UAV's path in the stage, J.
+double exact_energy_j(const ModelConstants& k, const StageSetup& setup,
+                      const std::vector<Vec2>& path) {
+  return evaluate_multi_uav_stage(stage_of(k, setup), {path}).energy_j[0];
+}
+
 std::vector<Case> cases() {
   std::vector<Case> c;
   c.push_back({"stage 1, eta 0.8", first_stage(25, 0.8)});
@@ -130,34 +153,33 @@ std::vector<Case> cases() {
 // ---------------------------------------------------------------------------------------------
 // Derivatives.
 
-TEST(DirectStageNlp, DerivativesPassTheCheckerAtRandomFeasiblePoints) {
+TEST(DirectStageNlpOfOneUav, DerivativesPassTheCheckerAtRandomFeasiblePoints) {
   std::mt19937_64 rng(2024);
   for (const Case& c : cases()) {
     const ModelConstants k = constants_of(c);
-    const DirectStageNlp problem(k, c.setup, initial_stage_path(k, c.setup));
+    const MultiUavStageNlp problem = direct_of(k, c.setup);
     const CompiledNlp nlp(problem.nlp());
-    const StageData data = stage_data(k, c.setup);
     for (int trial = 0; trial < 3; ++trial) {
       const std::vector<Vec2> path = perturbed_path(k, c.setup, rng, 4.0);
-      ASSERT_TRUE(evaluate_stage(k, c.setup, data, path).feasible) << c.name;
+      ASSERT_TRUE(evaluate_multi_uav_stage(stage_of(k, c.setup), {path}).feasible) << c.name;
       const double sigma = trial == 0 ? 1.0 : 0.37 * trial;
-      expect_derivatives_pass(nlp, problem.variables(path), random_multipliers(nlp.m(), rng), sigma,
-                              c.name + ", trial " + std::to_string(trial));
+      expect_derivatives_pass(nlp, problem.variables({path}), random_multipliers(nlp.m(), rng),
+                              sigma, c.name + ", trial " + std::to_string(trial));
     }
   }
 }
 
-TEST(ScaStageProblem, SubproblemDerivativesPassTheCheckerAtRandomPoints) {
+TEST(ScaSubproblemOfOneUav, SubproblemDerivativesPassTheCheckerAtRandomPoints) {
   std::mt19937_64 rng(99);
   for (const Case& c : cases()) {
     const ModelConstants k = constants_of(c);
-    const ScaStageProblem sca(k, c.setup);
+    const MultiUavScaProblem sca = sca_of(k, c.setup);
     CompiledNlp nlp(sca.subproblem());
     for (int trial = 0; trial < 3; ++trial) {
       // Linearise at one feasible path, check at another (delta and xi moved off the curve).
-      const std::vector<double> z_lin = sca.point_of(perturbed_path(k, c.setup, rng, 4.0));
+      const std::vector<double> z_lin = sca.point_of({perturbed_path(k, c.setup, rng, 4.0)});
       nlp.set_parameters(sca.subproblem_parameters(z_lin));
-      std::vector<double> x = sca.point_of(perturbed_path(k, c.setup, rng, 4.0));
+      std::vector<double> x = sca.point_of({perturbed_path(k, c.setup, rng, 4.0)});
       std::uniform_real_distribution<double> stretch(1.0, 1.2);
       const int n = c.setup.n_waypoints;
       for (int i = 2 * n; i < 4 * n; ++i) x[i] *= stretch(rng);
@@ -193,11 +215,11 @@ int zero_jacobian_entries(const CompiledNlp& nlp, const std::vector<double>& x) 
   return static_cast<int>(std::count(j.begin(), j.end(), 0.0));
 }
 
-TEST(DirectStageNlp, HessianPatternIsExact) {
+TEST(DirectStageNlpOfOneUav, HessianPatternIsExact) {
   std::mt19937_64 rng(5);
   for (const Case& c : cases()) {
     const ModelConstants k = constants_of(c);
-    const DirectStageNlp problem(k, c.setup, initial_stage_path(k, c.setup));
+    const MultiUavStageNlp problem = direct_of(k, c.setup);
     const CompiledNlp nlp(problem.nlp());
     const int n = c.setup.n_waypoints;
     // Variables 2i, 2i + 1 are waypoint i. The speed and energy terms couple neighbours, the
@@ -212,7 +234,7 @@ TEST(DirectStageNlp, HessianPatternIsExact) {
       }
     }
     EXPECT_EQ(pattern_of(nlp.hessian_rows(), nlp.hessian_cols()), expected) << c.name;
-    const std::vector<double> x = problem.variables(perturbed_path(k, c.setup, rng, 4.0));
+    const std::vector<double> x = problem.variables({perturbed_path(k, c.setup, rng, 4.0)});
     EXPECT_EQ(zero_hessian_entries(nlp, x, random_multipliers(nlp.m(), rng)), 0) << c.name;
     EXPECT_EQ(zero_jacobian_entries(nlp, x), 0) << c.name;
     // Jacobian: speed i touches waypoints i - 1 and i, energy touches all.
@@ -220,16 +242,16 @@ TEST(DirectStageNlp, HessianPatternIsExact) {
   }
 }
 
-TEST(ScaStageProblem, SubproblemPatternsHaveNoStructuralZeros) {
+TEST(ScaSubproblemOfOneUav, SubproblemPatternsHaveNoStructuralZeros) {
   std::mt19937_64 rng(6);
   for (const Case& c : cases()) {
     const ModelConstants k = constants_of(c);
     for (const bool curvature : {false, true}) {
-      const ScaStageProblem sca(k, c.setup, {.crb_curvature = curvature});
+      const MultiUavScaProblem sca = sca_of(k, c.setup, {.crb_curvature = curvature});
       CompiledNlp nlp(sca.subproblem());
-      const std::vector<double> z_lin = sca.point_of(perturbed_path(k, c.setup, rng, 4.0));
+      const std::vector<double> z_lin = sca.point_of({perturbed_path(k, c.setup, rng, 4.0)});
       nlp.set_parameters(sca.subproblem_parameters(z_lin));
-      const std::vector<double> x = sca.point_of(perturbed_path(k, c.setup, rng, 4.0));
+      const std::vector<double> x = sca.point_of({perturbed_path(k, c.setup, rng, 4.0)});
       EXPECT_EQ(zero_hessian_entries(nlp, x, random_multipliers(nlp.m(), rng)), 0) << c.name;
       EXPECT_EQ(zero_jacobian_entries(nlp, x), 0) << c.name;
       // The paper's objective is linear in the hovering points (eq. 53) and the rate bound
@@ -278,11 +300,11 @@ Rows rows_of(const Nlp& nlp) {
   return r;
 }
 
-TEST(ScaStageProblem, PointOfAPathIsTightAtItsOwnLinearisation) {
+TEST(ScaSubproblemOfOneUav, PointOfAPathIsTightAtItsOwnLinearisation) {
   std::mt19937_64 rng(17);
   for (const Case& c : cases()) {
     const ModelConstants k = constants_of(c);
-    const ScaStageProblem sca(k, c.setup);
+    const MultiUavScaProblem sca = sca_of(k, c.setup);
     CompiledNlp nlp(sca.subproblem());
     const Rows rows = rows_of(sca.subproblem());
     const int n = c.setup.n_waypoints;
@@ -292,9 +314,9 @@ TEST(ScaStageProblem, PointOfAPathIsTightAtItsOwnLinearisation) {
     ASSERT_GE(rows.energy, 0);
     for (int trial = 0; trial < 3; ++trial) {
       const std::vector<Vec2> path = perturbed_path(k, c.setup, rng, 4.0);
-      const std::vector<double> z = sca.point_of(path);
+      const std::vector<double> z = sca.point_of({path});
       ASSERT_EQ(static_cast<int>(z.size()), nlp.n());
-      const std::vector<Vec2> back = sca.waypoints(z);
+      const std::vector<Vec2> back = sca.waypoints(z)[0];
       for (int i = 0; i < n; ++i) {
         EXPECT_NEAR(back[i][0], path[i][0], 1e-9);
         EXPECT_NEAR(back[i][1], path[i][1], 1e-9);
@@ -311,7 +333,7 @@ TEST(ScaStageProblem, PointOfAPathIsTightAtItsOwnLinearisation) {
       EXPECT_LE(nlp.max_violation(z.data()), 1e-9) << c.name;
       // The lifted energy (eq. 44) at a tight point is the exact energy (up to the V^3
       // smoothing of clarification 5, an upper bound).
-      const double exact = evaluate_stage(k, c.setup, sca.data(), path).energy_j;
+      const double exact = exact_energy_j(k, c.setup, path);
       const double lifted = g[rows.energy] * kEnergyScaleJ + c.setup.energy_budget_j;
       EXPECT_GE(lifted, exact - 1e-9) << c.name;
       EXPECT_LT(lifted - exact, 1e-3) << c.name;
@@ -324,28 +346,29 @@ TEST(ScaStageProblem, PointOfAPathIsTightAtItsOwnLinearisation) {
   }
 }
 
-TEST(ScaStageProblem, LiftedEnergyBoundsTheExactEnergyOnTheFeasibleSet) {
+TEST(ScaSubproblemOfOneUav, LiftedEnergyBoundsTheExactEnergyOnTheFeasibleSet) {
   // Any (S, delta, xi) that satisfies 51a and 51b at any linearisation point has
   // delta >= delta(V) (the constraints are inner approximations), so the lifted energy is at
   // least the exact energy: a subproblem-feasible point is feasible for P2(m).
   const ModelConstants k = default_constants();
   std::mt19937_64 rng(23);
   const StageSetup setup = second_stage(10, 0.8);
-  const ScaStageProblem sca(k, setup);
+  const MultiUavScaProblem sca = sca_of(k, setup);
   CompiledNlp nlp(sca.subproblem());
   const Rows rows = rows_of(sca.subproblem());
   const int n = setup.n_waypoints;
   int feasible_points = 0;
   for (int trial = 0; trial < 40; ++trial) {
     const std::vector<Vec2> path = perturbed_path(k, setup, rng, 6.0);
-    nlp.set_parameters(sca.subproblem_parameters(sca.point_of(jittered(path, rng, 0.5))));
-    std::vector<double> z = sca.point_of(path);
+    // The linearisation point, whose delta is the subproblem's delta' (variables: waypoints,
+    // then delta, then xi, of the one UAV).
+    const std::vector<double> z_lin = sca.point_of({jittered(path, rng, 0.5)});
+    nlp.set_parameters(sca.subproblem_parameters(z_lin));
+    std::vector<double> z = sca.point_of({path});
     // Raise delta a little; xi as large as 51b allows (the best choice for 51a).
     std::uniform_real_distribution<double> raise(1.0, 1.05);
-    const std::vector<double> p = nlp.parameters();
-    const int lin_delta0 = static_cast<int>(p.size()) - n;
     for (int i = 0; i < n; ++i) {
-      const double d_lin = p[lin_delta0 + i];
+      const double d_lin = z_lin[2 * n + i];
       z[2 * n + i] *= raise(rng);
       z[3 * n + i] = std::max(0.0, d_lin * d_lin + 2.0 * d_lin * (z[2 * n + i] - d_lin));
     }
@@ -362,28 +385,28 @@ TEST(ScaStageProblem, LiftedEnergyBoundsTheExactEnergyOnTheFeasibleSet) {
       EXPECT_GE(z[2 * n + i], induced_factor(k.power, vx * vx + vy * vy) * (1.0 - 1e-12));
     }
     const double lifted = g[rows.energy] * kEnergyScaleJ + setup.energy_budget_j;
-    EXPECT_GE(lifted, evaluate_stage(k, setup, sca.data(), path).energy_j - 1e-9);
+    EXPECT_GE(lifted, exact_energy_j(k, setup, path) - 1e-9);
   }
   EXPECT_GE(feasible_points, 10);
 }
 
-TEST(ScaStageProblem, SubproblemSolutionIsFeasibleForTheExactProblem) {
+TEST(ScaSubproblemOfOneUav, SubproblemSolutionIsFeasibleForTheExactProblem) {
   // With a tight budget (the energy constraint active), one subproblem solved by Ipopt from
   // the straight path: its waypoints keep the exact energy within the budget.
   const ModelConstants k = default_constants();
   StageSetup setup = first_stage(25, 0.8);
   const std::vector<Vec2> straight = initial_stage_path(k, setup);
   setup.energy_budget_j = path_energy_j(k, setup.start, straight, 5) + 200.0;
-  const ScaStageProblem sca(k, setup);
+  const MultiUavScaProblem sca = sca_of(k, setup);
   CompiledNlp nlp(sca.subproblem());
   const std::vector<double> z0 = sca.initial_point();
   nlp.set_parameters(sca.subproblem_parameters(z0));
   const SolveResult s = IpoptSolver(DesignOptions::default_ipopt_options()).solve(nlp, z0);
   ASSERT_TRUE(s.success) << describe(s);
   EXPECT_LE(nlp.objective(s.x.data()), nlp.objective(z0.data()));
-  const StageMetrics m = evaluate_stage(k, setup, sca.data(), sca.waypoints(s.x));
+  const MultiUavStageMetrics m = evaluate_multi_uav_stage(stage_of(k, setup), sca.waypoints(s.x));
   EXPECT_TRUE(m.feasible) << "violation " << m.max_relative_violation;
-  EXPECT_LE(m.energy_j, setup.energy_budget_j * (1.0 + 1e-9));
+  EXPECT_LE(m.energy_j[0], setup.energy_budget_j * (1.0 + 1e-9));
 }
 
 }  // namespace

@@ -13,8 +13,9 @@
 #include <variant>
 
 #include "isac/design/stage_design.hpp"
-#include "isac/problems/model/direct_stage_nlp.hpp"
+#include "isac/problems/model/fleet_paths.hpp"
 #include "isac/problems/model/fleet_stage.hpp"
+#include "isac/problems/model/multi_uav_stage_nlp.hpp"
 #include "isac/problems/testset/problem_set.hpp"
 #include "isac/solvers/kkt_certificate.hpp"
 #include "isac/solvers/solver_catalog.hpp"
@@ -133,7 +134,6 @@ CompareRow solver_row(Compiled& p, const std::string& solver, int k, const std::
 
 CompareRow sca_row(Compiled& p, int k, const std::vector<double>& x0, const CompareOptions& o) {
   const ProblemEntry& e = *p.entry;
-  const StageInstance& st = *e.stage;
   CompareRow row = new_row(e, kSca, k);
   row.f_star = e.f_star;
   DesignOptions d;
@@ -141,11 +141,10 @@ CompareRow sca_row(Compiled& p, int k, const std::vector<double>& x0, const Comp
   d.solver_options["max_cpu_time"] = o.time_limit_s;
   d.solver_options["max_iterations"] = o.max_evaluations;
   d.starts = {"straight"};
-  StageSetup setup = st.setup;
-  const DirectStageNlp problem(st.constants, setup, initial_stage_path(st.constants, setup));
-  if (k > 0) setup.initial_waypoints = problem.waypoints(x0);
-  const StageDesign design =
-      make_stage_designer(kSca, d)->design(fleet_stage_of(st.constants, setup));
+  MultiUavStage stage = *e.stage;
+  const MultiUavStageNlp problem(stage, fleet_start_paths(stage, "straight").paths);
+  if (k > 0) stage.initial_paths = problem.waypoints(x0);
+  const StageDesign design = make_stage_designer(kSca, d)->design(stage);
   row.status = design.status;
   row.success = design.success;
   row.objective = design.metrics.objective;
@@ -153,7 +152,7 @@ CompareRow sca_row(Compiled& p, int k, const std::vector<double>& x0, const Comp
   row.iterations = design.iterations;
   row.evaluations = design.evaluations.objective;
   row.wall_s = design.solve_s;
-  const std::vector<double> x = problem.variables(design.waypoints());
+  const std::vector<double> x = problem.variables(design.paths, stage);
   finish_row(row, certify(p.get(true), x, {}, {}, {}, certificate_options(e, o)),
              o.objective_tolerance);
   return row;

@@ -5,8 +5,9 @@
 //
 // Contract
 //  - Contenders: every solver name of the catalog, and "sca" (the SCA stage designer of
-//    design/stage_design.hpp with its inner solver ipopt), which runs on the stage problems
-//    only (it is a method for P2(m), not a general NLP solver); compare_contenders() lists them.
+//    design/stage_design.hpp with its inner solver ipopt), which runs on the stage and fleet
+//    problems only (it is a method for P2(m), not a general NLP solver); compare_contenders() lists
+//    them.
 //  - Starts: start 0 is the problem's standard start; start k >= 1 moves each coordinate by
 //    0.1 max(1, |x0_i|) u_i, u_i uniform in [-1, 1] from a generator seeded by the problem's
 //    name and k (the same starts in every run and for every solver), then clamps into the
@@ -55,7 +56,7 @@ struct CompareOptions {
 
 struct CompareRow {
   std::string problem;
-  std::string family;  // "hock-schittkowski" or "stage"
+  std::string family;  // "hock-schittkowski", "stage" or "fleet"
   std::string solver;
   int start = 0;
   std::string status;  // the solver's (method's) own status text

@@ -8,8 +8,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "isac/expr/derivatives.hpp"
-#include "isac/problems/model/sca_stage_problem.hpp"  // kDeltaMinFraction
-#include "isac/problems/model/stage.hpp"              // kFeasibilityTolerance
+#include "isac/problems/model/stage.hpp"  // kFeasibilityTolerance
 
 namespace isac {
 
@@ -45,7 +44,7 @@ T rate_to(const SceneConstants& k, const UavConstants& u, const T& x, const T& y
 }
 
 // The rate's first-order expansion in z = ||s - c||^2 at the linearisation point (clarification
-// 4; ScaStageProblem's rate_lower_bound with the user at (cx, cy)): a global under-estimate.
+// 4; the paper's rate lower bound with the user at (cx, cy)): a global under-estimate.
 Expr rate_lower_bound(const SceneConstants& k, const UavConstants& u, const Expr& x, const Expr& y,
                       const Expr& x_lin, const Expr& y_lin, const Expr& cx, const Expr& cy) {
   const Expr z = (x - cx) * (x - cx) + (y - cy) * (y - cy);
@@ -86,8 +85,11 @@ MultiUavScaProblem::MultiUavScaProblem(const MultiUavStage& stage,
     const std::string prefix = uav_prefix(n_uav, u);
     const UavConstants& k = stage.uavs[u];
     Uav b{TrajectoryBlock::add(nlp_, scene, k, start_paths[u], prefix), {}, {}, {}, {}, {}};
-    // delta >= 0.99 delta(Vmax): implied by (51a), (51b) and the speed limit
-    // (sca_stage_problem.cpp), it bounds the curvature of (51a).
+    // delta >= 0.99 delta(Vmax): implied by (51a), (51b) and the speed limit (they give
+    // delta^4 + delta^2 V^2 / v0^2 >= 1, so delta >= delta(V) >= delta(Vmax)), so the bound
+    // removes no feasible point; it keeps the curvature 6 / delta^4 of (51a) bounded, which a
+    // bound near 0 did not (1e-3 allowed 6e12: Ipopt then regularised the Hessian by up to 1e2
+    // and crawled, hundreds of iterations per subproblem).
     const double delta_min = delta_min_of(k);
     std::vector<VariableSpec> delta_specs, xi_specs;
     for (int i = 0; i < n; ++i) {
@@ -221,7 +223,7 @@ MultiUavScaProblem::MultiUavScaProblem(const MultiUavStage& stage,
   Expr objective = w[0] * crb_term - w[1] * expr::sum(rate_models);
   const bool has_proximal = options.proximal > 0.0;
   if (has_proximal) {
-    // rho |J|_ref (||S - S'||^2 / U^2 + ||delta - delta'||^2) over all UAVs (ScaStageOptions:
+    // rho |J|_ref (||S - S'||^2 / U^2 + ||delta - delta'||^2) over all UAVs (MultiUavScaOptions:
     // the linear CRB model and delta give the subproblem no curvature along them).
     proximal_block_ = nlp_.add_parameters("proximal_weight", 1);
     std::vector<Expr> squares;

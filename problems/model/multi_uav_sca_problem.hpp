@@ -1,6 +1,6 @@
 // The paper's SCA (Section IV) for the multi-UAV stage (problems/model/multi_uav_stage_nlp.hpp):
 // the convex subproblem around an iterate z of every UAV's waypoints, and the exact numbers around
-// it. The single-UAV subproblem (problems/model/sca_stage_problem.hpp) per UAV and per target,
+// it. The paper's single-UAV subproblem written per UAV and per target (a single UAV is U = 1),
 // built from the same blocks (TrajectoryBlock per UAV, one SensingBlock), plus the separation.
 //
 // Variables: per UAV u (prefix "uav<u>." when U > 1) its waypoints (units of U_u), "delta" and
@@ -54,9 +54,27 @@
 namespace isac {
 
 struct MultiUavScaOptions {
-  double proximal = 0.0;      // rho (ScaStageOptions::proximal)
-  bool crb_curvature = true;  // the CRB models' convex curvature (ScaStageOptions)
+  // rho |J|_ref (||S - S'||^2 / U^2 + ||delta - delta'||^2) in the objective (a project option
+  // beyond the paper; 0: the paper's subproblem). The linearised CRB is linear in the hovering
+  // points and delta enters only the energy constraint, so without it the subproblem has no
+  // curvature along those directions: its minimiser sits far out on the speed/energy boundary
+  // or is not unique, and Ipopt needs hundreds of iterations. The term vanishes at a fixed
+  // point, so the limit points are the same.
+  double proximal = 0.0;
+  // The convex part of each CRB's curvature at the linearisation point in its model,
+  //   CRB~(h') + grad^T (h - h') + 1/2 (h - h')^T [Hess CRB~(h')]_+ (h - h')
+  // ([.]_+: eigenvalues below 0 set to 0). Without it the model is linear in the hovering
+  // points and SCA crawls where the CRB is curved (27 iterations for 3% at eta = 1). A project
+  // option beyond the paper (docs/METHODS.md); the model still matches the CRB's value and
+  // gradient at h', so the fixed points are the same. The default of
+  // DesignOptions::sca_crb_curvature too.
+  bool crb_curvature = true;
 };
+
+// Lower bound of the induced-power factor delta in the subproblem, as a fraction of
+// delta(Vmax) (~0.13 for the default UAV), which the constraints imply
+// (multi_uav_sca_problem.cpp).
+constexpr double kDeltaMinFraction = 0.99;
 
 class MultiUavScaProblem : public ScaProblem {
  public:

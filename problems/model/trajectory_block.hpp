@@ -1,10 +1,10 @@
 // TrajectoryBlock: one UAV's stage in an Nlp, its waypoint variables and the parameters of its
 // flight, and the model terms that belong to one UAV (speed, area, energy, rate to its user).
 //
-// A problem with several UAVs adds one block per UAV; the single-UAV stage (StageSymbols) is
-// the case of one. Everything is reached by handle: the block knows where its variables and
-// parameters sit in the Nlp, so `waypoints(x)` reads a solution and `set(p, ...)` fills the
-// parameters wherever the block lies.
+// A problem with several UAVs adds one block per UAV; a single UAV's stage is the case of one
+// (problems/model/multi_uav_stage_nlp.hpp). Everything is reached by handle: the block knows where
+// its variables and parameters sit in the Nlp, so `waypoints(x)` reads a solution and `set(p, ...)`
+// fills the parameters wherever the block lies.
 //
 // Waypoints are decision variables in units of U = kWaypointUnitSteps Vmax Tf, two of the
 // longest steps (90 m for the default UAV). The unit sets the size of the Hessian the solver

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "isac/problems/model/direct_stage_nlp.hpp"
 #include "isac/problems/model/fleet_paths.hpp"
 #include "isac/problems/model/fleet_stage.hpp"
 #include "isac/problems/model/multi_uav_stage_nlp.hpp"
@@ -22,29 +21,36 @@ namespace {
 // E_min the only feasible path is the power-minimising one (no room to trade).
 constexpr double kEnergyMargin = 1.25;
 
+// An entry of a stage problem of any fleet, started from the straight start paths (those the
+// designers start from), its objective scaled to order one there (objective_magnitude).
+ProblemEntry stage_problem_entry(const std::string& name, const std::string& family,
+                                 const std::string& description, const MultiUavStage& stage) {
+  ProblemEntry e;
+  e.name = name;
+  e.family = family;
+  e.description = description;
+  const std::vector<std::vector<Vec2>> start = fleet_start_paths(stage, "straight").paths;
+  const MultiUavStageMetrics m0 = evaluate_multi_uav_stage(stage, start);
+  const double magnitude =
+      objective_magnitude(objective_weights(stage), m0.sensing_m2, m0.rate_avg_bps);
+  e.objective_scale = std::isfinite(magnitude) && magnitude > 0.0 ? 1.0 / magnitude : 1.0;
+  e.stage = std::make_shared<const MultiUavStage>(stage);
+  e.build = [stage, start, name] { return MultiUavStageNlp(stage, start, name).nlp(); };
+  return e;
+}
+
 ProblemEntry stage_entry(int n, double eta) {
   Scenario s = default_scenario();
   s.design.n_stage = n;
   s.design.eta = eta;
   const double least = least_stage_energy_j(s.uav, n);
   s.uav.energy_j = std::max(s.uav.energy_j, kEnergyMargin * least);
-  auto stage = std::make_shared<StageInstance>();
-  stage->constants = ModelConstants::from(s);
-  stage->setup = first_stage_setup(s);
-  ProblemEntry e;
-  e.name = fmt::format("stage-n{}-eta{}", n, eta);
-  e.family = "stage";
-  e.description = fmt::format(
-      "direct stage NLP P2(1), default scenario, N = {}, eta = {}, E = {:.0f} J; {} variables", n,
-      eta, s.uav.energy_j, 2 * n);
-  const std::vector<Vec2> start = initial_stage_path(stage->constants, stage->setup);
-  const StageData data = stage_data(stage->constants, stage->setup);
-  const StageMetrics m0 = evaluate_stage(stage->constants, stage->setup, data, start);
-  const double magnitude = objective_magnitude(data.weights, m0);
-  e.objective_scale = std::isfinite(magnitude) && magnitude > 0.0 ? 1.0 / magnitude : 1.0;
-  e.stage = stage;
-  e.build = [stage, start] { return DirectStageNlp(stage->constants, stage->setup, start).nlp(); };
-  return e;
+  return stage_problem_entry(
+      fmt::format("stage-n{}-eta{}", n, eta), "stage",
+      fmt::format(
+          "direct stage NLP P2(1), default scenario, N = {}, eta = {}, E = {:.0f} J; {} variables",
+          n, eta, s.uav.energy_j, 2 * n),
+      first_fleet_stage(s));
 }
 
 // A fleet on the default scenario's constants: UAV u from bases[u] serves users[u]; all sense
@@ -68,28 +74,16 @@ MultiUavStage fleet_stage(const std::vector<Vec2>& bases, const std::vector<Vec2
 }
 
 ProblemEntry fleet_entry(const std::string& name, const MultiUavStage& stage) {
-  ProblemEntry e;
-  e.name = name;
-  e.family = "fleet";
-  const std::size_t u = stage.uavs.size(), t = stage.target_estimates.size();
-  const std::vector<std::vector<Vec2>> start = fleet_start_paths(stage, "straight").paths;
-  const MultiUavStageNlp probe(stage, start, name);
-  e.description = fmt::format(
-      "multi-UAV stage NLP, {} UAVs x {} targets, N = {} each, eta = {}, {} CRB~, separation "
-      "{:.0f} m; {} variables, {} constraints",
-      u, t, stage.n_waypoints, stage.eta, stage.target_objective, stage.min_separation_m,
-      probe.nlp().n_variables(), probe.nlp().n_constraints());
-  const MultiUavStageMetrics m0 = evaluate_multi_uav_stage(stage, start);
-  double rates = 0.0, sensing = 0.0;
-  for (double r : m0.rate_avg_bps) rates += r;
-  for (double c : m0.crb_m2) {
-    sensing = stage.target_objective == "worst" ? std::max(sensing, c) : sensing + c;
-  }
-  const double magnitude =
-      stage.eta * sensing + (1.0 - stage.eta) / stage.scene.bandwidth_hz * rates;
-  e.objective_scale = std::isfinite(magnitude) && magnitude > 0.0 ? 1.0 / magnitude : 1.0;
-  e.build = [stage, start, name] { return MultiUavStageNlp(stage, start, name).nlp(); };
-  return e;
+  const MultiUavStageNlp probe(stage, fleet_start_paths(stage, "straight").paths, name);
+  return stage_problem_entry(
+      name, "fleet",
+      fmt::format(
+          "multi-UAV stage NLP, {} UAVs x {} targets, N = {} each, eta = {}, {} CRB~, separation "
+          "{:.0f} m; {} variables, {} constraints",
+          stage.uavs.size(), stage.target_estimates.size(), stage.n_waypoints, stage.eta,
+          stage.target_objective, stage.min_separation_m, probe.nlp().n_variables(),
+          probe.nlp().n_constraints()),
+      stage);
 }
 
 std::vector<ProblemEntry> make_set() {

@@ -1,6 +1,7 @@
 // The problem set of solver comparisons (`isac compare`, docs/SOLVERS.md): the Hock-Schittkowski
 // problems with published optima (problems/testset/hock_schittkowski.hpp) and the project's own
-// stage problem P2(1) (problems/model/direct_stage_nlp.hpp) at several sizes and weights.
+// stage problem P2(1) (problems/model/multi_uav_stage_nlp.hpp, one UAV) at several sizes and
+// weights, and two fleet stages.
 //
 // Contract
 //  - One list, problem_set(), drives the `--problems` choices of `isac compare`, its listing
@@ -10,19 +11,19 @@
 //    (NaN for the stage problems: none is known); x_star the published minimiser (may be
 //    empty).
 //  - Stage entries ("stage-n25-eta0.8") are the first stage of the default scenario with
-//    design.n_stage = N and design.eta = eta, started from the straight path the designers
-//    start from (initial_stage_path). The stage energy is the scenario's E_tot = 35 kJ, raised
-//    to 1.25 E_min(N) where that is more (N = 400 needs E_min = 89 kJ: least_stage_energy_j).
-//    `stage` holds the model and the setup, so that a method (the SCA designer) can be run on
-//    the same problem; HS entries have none.
-//  - Fleet entries ("fleet-u2-n25", family "fleet", issue 10) are multi-UAV first stages
-//    (problems/model/multi_uav_stage_nlp.hpp) on the default scenario's constants, started from the
-//    fleet's straight start paths (problems/model/fleet_paths.hpp); their Nlp carries the entry's
-//    name. No method runs on them (`stage` is empty): the NLP solvers only.
+//    design.n_stage = N and design.eta = eta. The stage energy is the scenario's E_tot = 35 kJ,
+//    raised to 1.25 E_min(N) where that is more (N = 400 needs E_min = 89 kJ:
+//    least_stage_energy_j).
+//  - Fleet entries ("fleet-u2-n25", family "fleet", issue 10) are multi-UAV first stages on the
+//    default scenario's constants.
+//  - Both start from the straight start paths the designers start from
+//    (problems/model/fleet_paths.hpp); their Nlp carries the entry's name. `stage` holds the
+//    stage problem, so that a method (the SCA designer) runs on the same problem; HS entries
+//    have none.
 //  - objective_scale: the factor that brings the objective to order one at the start (1 for
-//    the HS problems, 1 / (w_crb CRB~ + w_rate Rbar) at the start path for the stage problems,
-//    objective_magnitude): certificates of results are computed at that scale, so that their
-//    tolerances mean the same on every problem.
+//    the HS problems, 1 / objective_magnitude at the start paths for the stage problems):
+//    certificates of results are computed at that scale, so that their tolerances mean the same
+//    on every problem.
 #pragma once
 
 #include <functional>
@@ -31,15 +32,10 @@
 #include <vector>
 
 #include "isac/problems/model/isac_model.hpp"
-#include "isac/problems/model/stage.hpp"
+#include "isac/problems/model/multi_uav_stage_nlp.hpp"
 #include "isac/problems/nlp/nlp.hpp"
 
 namespace isac {
-
-struct StageInstance {
-  ModelConstants constants;
-  StageSetup setup;
-};
 
 struct ProblemEntry {
   std::string name;         // "hs071", "stage-n80-eta0.5"
@@ -49,7 +45,7 @@ struct ProblemEntry {
   double f_star = std::numeric_limits<double>::quiet_NaN();
   std::vector<double> x_star;
   double objective_scale = 1.0;
-  std::shared_ptr<const StageInstance> stage;  // stage problems only
+  std::shared_ptr<const MultiUavStage> stage;  // stage and fleet problems only
 };
 
 const std::vector<ProblemEntry>& problem_set();
