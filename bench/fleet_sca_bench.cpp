@@ -1,13 +1,13 @@
-// Fleet SCA benchmark: the multi-UAV SCA (design/fleet_sca.hpp) against the single-UAV SCA
-// (U = 1) and against the exact multi-UAV NLP solved directly by Ipopt (U > 1), from the same
-// start paths, side by side in one run.
+// SCA benchmark of the one stage model: the SCA designer against the exact stage NLP solved
+// directly by Ipopt, for one UAV and for fleets, from the same start paths, side by side in one
+// run.
 //
 // A timed run that prints a table (not Google Benchmark: one design is the unit). Each case is
 // designed --repeats times by each method, the methods alternating, and the median wall time
 // is printed with the ratio of the medians (one run, so both methods see the same machine
 // load). Cases:
-//  - "1 UAV, stage 1": the default scenario's first stage (N = 25, eta 0.8): fleet SCA with one
-//    UAV against the single-UAV ScaDesigner (the same subproblem: J should agree to rounding);
+//  - "1 UAV, stage 1": the default scenario's first stage (N = 25, eta 0.8), from the designers'
+//    start paths;
 //  - "2 UAVs, mirror": two UAVs from bases 500 m apart towards users 100 m apart, the target on
 //    the axis, d_min = 300 m (binding), N = 10 and N = 25, eta 0.8, 12 kJ (N = 10) or
 //    25 kJ (N = 25) each; start paths the single-UAV "user" paths clipped to their side of
@@ -32,6 +32,7 @@
 #include "isac/problems/model/fleet_paths.hpp"
 #include "isac/problems/model/fleet_stage.hpp"
 #include "isac/problems/model/multi_uav_stage_nlp.hpp"
+#include "isac/problems/model/start_paths.hpp"
 #include "isac/solvers/ipopt_solver.hpp"
 
 namespace {
@@ -50,8 +51,6 @@ struct Case {
   std::string name;
   MultiUavStage stage;
   std::vector<std::vector<Vec2>> paths;
-  bool single = false;  // compare with the single-UAV ScaDesigner (U = 1)
-  StageSetup setup;     // its setup when `single`
 };
 
 Vec2 mirrored(const Vec2& p, double lx) { return {lx - p[0], p[1]}; }
@@ -73,7 +72,7 @@ Case mirror_case(int n, double budget_j) {
   s.n_waypoints = n;
   s.eta = 0.8;
   s.min_separation_m = 300.0;
-  StageSetup setup;
+  UavStageStart setup;
   setup.start = s.starts[0];
   setup.n_waypoints = n;
   setup.energy_budget_j = budget_j;
@@ -107,21 +106,10 @@ Case three_uav_case() {
 }
 
 Case single_case() {
-  const Scenario sc = default_scenario();
-  const ModelConstants k = ModelConstants::from(sc);
   Case c;
   c.name = "1 UAV, stage 1, N = 25";
-  c.single = true;
-  c.setup = first_stage_setup(sc);
-  MultiUavStage& s = c.stage;
-  s.scene = k.scene();
-  s.uavs = {k.uav()};
-  s.starts = {c.setup.start};
-  s.energy_budgets_j = {c.setup.energy_budget_j};
-  s.target_estimates = {c.setup.target_estimate};
-  s.n_waypoints = c.setup.n_waypoints;
-  s.eta = c.setup.eta;
-  c.paths = {design_start_path(k, c.setup)};
+  c.stage = first_fleet_stage(default_scenario());
+  c.paths = design_start_paths(c.stage);
   return c;
 }
 
@@ -143,21 +131,13 @@ Run run_fleet_sca(const Case& c) {
 Run run_reference(const Case& c) {
   Run r;
   const auto t0 = std::chrono::steady_clock::now();
-  if (c.single) {
-    const ModelConstants k(c.stage.scene, c.stage.uavs[0]);
-    const StageDesign d = make_stage_designer("sca")->design(fleet_stage_of(k, c.setup));
-    r.objective = d.metrics.objective;
-    r.iterations = d.iterations;
-    r.inner_iterations = d.inner_iterations;
-    r.success = d.success;
-  } else {
+  {
     const MultiUavStageNlp nlp(c.stage, c.paths);
     const CompiledNlp compiled(nlp.nlp());
     const std::vector<double> x0 = nlp.variables(c.paths);
     const MultiUavStageMetrics m0 = evaluate_multi_uav_stage(c.stage, c.paths);
-    double size = 0.0;
-    for (double v : m0.crb_m2) size += c.stage.eta * v;
-    for (double v : m0.rate_avg_bps) size += (1.0 - c.stage.eta) / c.stage.scene.bandwidth_hz * v;
+    const double size =
+        objective_magnitude(objective_weights(c.stage), m0.sensing_m2, m0.rate_avg_bps);
     SolveRequest request;
     request.start.x = x0;
     request.hints.objective_scale = direct_objective_scale(size);
@@ -210,7 +190,7 @@ int main(int argc, char** argv) {
       t_sca.push_back(sca.seconds);
       t_ref.push_back(ref.seconds);
     }
-    const char* ref_name = c.single ? "single-sca" : "direct";
+    const char* ref_name = "direct";
     const double ms_sca = 1e3 * median(t_sca), ms_ref = 1e3 * median(t_ref);
     std::printf("%-28s %-10s %14.8g %5s %6s %6s %10s %8s %9.1f\n", c.name.c_str(), "start",
                 start.objective, start.feasible ? "feas" : "INFEAS", "", "", "", "",

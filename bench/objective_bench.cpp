@@ -55,7 +55,6 @@
 #include "isac/problems/model/fleet_stage.hpp"
 #include "isac/problems/model/isac_model.hpp"
 #include "isac/problems/model/multi_uav_stage_nlp.hpp"
-#include "isac/problems/model/stage.hpp"
 #include "isac/problems/nlp/nlp.hpp"
 #include "isac/problems/scenario/scenario.hpp"
 

@@ -3,7 +3,7 @@
 // A timed run that prints tables (not Google Benchmark: one solve is the unit, and the point
 // is the success count and the split of the time, not a statistical timing of a tiny loop).
 //
-// Cases (bench/stage_cases.hpp; every case is a StageSetup plus the scenario it belongs to):
+// Cases (bench/stage_cases.hpp; every case is a stage problem plus the scenario it belongs to):
 //  - "first":  stage 1 from the base on the default scenario, N = 25, 80, 400 (--sizes), eta = 0,
 //  0.5, 1, budgets 1.1 E_min(N) (tight) and 1.6 E_min(N).
 //  - "mission": every stage of missions flown with `sca` on the default scenario at

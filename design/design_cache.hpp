@@ -15,7 +15,6 @@
 #include <string>
 
 #include "isac/design/stage_design.hpp"
-#include "isac/problems/model/stage.hpp"
 
 namespace isac {
 

@@ -11,7 +11,7 @@
 
 #include "isac/design/stage_nlp_cache.hpp"
 #include "isac/problems/model/fleet_paths.hpp"
-#include "isac/problems/model/stage.hpp"
+#include "isac/problems/model/start_paths.hpp"
 #include "isac/solvers/kkt_certificate.hpp"
 #include "isac/solvers/solver_registry.hpp"
 

@@ -1,9 +1,8 @@
 // StageDesigner: one interface for the methods that solve a stage P2(m) of U >= 1 UAVs and
 // T >= 1 targets (problems/model/multi_uav_stage_nlp.hpp, MultiUavStage): `sca`, `direct` and
 // `sca+direct`, each with multistart, the certificate, the robust retry, the constrained
-// objectives' bound handling and a compiled-problem cache. A single UAV is the case U = T = 1
-// (fleet_stage_of in problems/model/fleet_stage.hpp turns a StageSetup into it); there is no
-// second designer.
+// objectives' bound handling and a compiled-problem cache. A single UAV is the case U = T = 1;
+// there is no second designer.
 //
 // Contract
 //  - `design` returns paths feasible under the exact model (every UAV's speed, box and energy
@@ -98,7 +97,7 @@ struct DesignOptions {
   // last rung of DirectDesigner's ladder).
   bool direct_sca_rescue = true;
   // Multistart (design.starts): the start families tried, in this order (start_families() in
-  // problems/model/stage.hpp; per UAV, problems/model/fleet_paths.hpp). One entry: a single
+  // problems/model/start_paths.hpp; per UAV, problems/model/fleet_paths.hpp). One entry: a single
   // solve from it. Several: the method runs from each, and the best by the one ranking rule is
   // kept (ties: the earlier family).
   // Empty: the method's default, what measured best (docs/METHODS.md): {"straight"} for sca

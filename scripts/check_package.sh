@@ -30,7 +30,7 @@ cmake --build "$prefix/consumer-expr-build" -j2 >/dev/null
 # the sub-folders of problems/ and estimation/ included, none left at a path from before the
 # layers were folders.
 for header in support/subprocess.hpp expr/expr.hpp problems/nlp/nlp.hpp \
-    problems/model/stage.hpp problems/scenario/scenario_io.hpp problems/testset/problem_set.hpp \
+    problems/model/start_paths.hpp problems/scenario/scenario_io.hpp problems/testset/problem_set.hpp \
     solvers/solver_catalog.hpp design/stage_design.hpp estimation/mission.hpp \
     estimation/studies/sweep_file.hpp; do
   if [[ ! -f "$prefix/install/include/isac/$header" ]]; then

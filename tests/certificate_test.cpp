@@ -1,6 +1,7 @@
 // The solver-independent certificate (solvers/kkt_certificate.hpp) on points whose nature is
 // known: strict minima, a saddle, a constrained maximum, a degenerate minimum, a non-KKT point,
 // and the stage problem's designs.
+#include "fixtures.hpp"
 #include "isac/problems/model/fleet_stage.hpp"
 #include "isac/solvers/kkt_certificate.hpp"
 
@@ -11,7 +12,7 @@
 #include "isac/design/stage_design.hpp"
 #include "isac/problems/model/fleet_stage.hpp"
 #include "isac/problems/model/multi_uav_stage_nlp.hpp"
-#include "isac/problems/model/stage.hpp"
+#include "isac/problems/model/start_paths.hpp"
 #include "isac/problems/scenario/scenario.hpp"
 #include "isac/solvers/solver_registry.hpp"
 #include "test_problems.hpp"
@@ -154,12 +155,11 @@ TEST(Certificate, WrongSizesThrow) {
 // both certified on the exact NLP with least-squares multipliers.
 TEST(Certificate, StageDesignsOnTheExactProblem) {
   const Scenario sc = default_scenario();
-  const ModelConstants k = ModelConstants::from(sc);
-  const StageSetup setup = first_stage_setup(sc);
+  const MultiUavStage setup = first_fleet_stage(sc);
   for (const char* method : {"direct", "sca"}) {
-    const StageDesign d = make_stage_designer(method)->design(fleet_stage_of(k, setup));
+    const StageDesign d = make_stage_designer(method)->design(setup);
     ASSERT_TRUE(d.success) << method << ": " << d.status;
-    const MultiUavStage stage = fleet_stage_of(k, setup);
+    const MultiUavStage stage = setup;
     const MultiUavStageNlp problem(stage, d.paths);
     const CompiledNlp nlp(problem.nlp());
     CertificateOptions o;
@@ -187,11 +187,10 @@ TEST(Certificate, InteriorPointSlacksOfSmallMultipliersStillCertifyWithoutThem) 
   // 8e-5 (mu / multiplier); at the tightest active tolerance least squares misses them
   // (stationarity 6e-4, once reported not-kkt). The widened tolerance finds them.
   const Scenario sc = default_scenario();
-  const ModelConstants k = ModelConstants::from(sc);
-  StageSetup setup = first_stage_setup(sc);
+  MultiUavStage setup = first_fleet_stage(sc);
   setup.n_waypoints = 80;
-  const std::vector<Vec2> start = initial_stage_path(k, setup);
-  const MultiUavStageNlp problem(fleet_stage_of(k, setup), {start});
+  const std::vector<Vec2> start = test::straight_path(setup);
+  const MultiUavStageNlp problem(setup, {start});
   const CompiledNlp nlp(problem.nlp());
   const SolveResult r =
       make_solver("ipopt", DesignOptions::default_solver_options())->solve(nlp, {});
@@ -211,14 +210,13 @@ TEST(Certificate, InteriorPointSlacksOfSmallMultipliersStillCertifyWithoutThem) 
 TEST(Certificate, DesignersDoNotCallAStalledSlsqpStartASuccess) {
   if (!solver_available("nlopt-slsqp")) GTEST_SKIP() << "built without NLopt";
   const Scenario sc = default_scenario();
-  const ModelConstants k = ModelConstants::from(sc);
-  const StageSetup setup = first_stage_setup(sc);
+  const MultiUavStage setup = first_fleet_stage(sc);
   DesignOptions o;
   o.solver = "nlopt-slsqp";
   o.starts = {"straight"};
   o.direct_sca_rescue = false;
   for (const char* method : {"direct", "sca"}) {
-    const StageDesign d = make_stage_designer(method, o)->design(fleet_stage_of(k, setup));
+    const StageDesign d = make_stage_designer(method, o)->design(setup);
     SCOPED_TRACE(std::string(method) + ": " + d.status);
     EXPECT_FALSE(d.success);
     EXPECT_NE(d.status.find("(not a KKT point: stationarity 1)"), std::string::npos);

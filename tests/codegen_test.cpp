@@ -5,11 +5,12 @@
 #include <cstdlib>
 #include <random>
 
+#include "fixtures.hpp"
 #include "isac/expr/codegen.hpp"
 #include "isac/expr/derivatives.hpp"
 #include "isac/problems/model/fleet_stage.hpp"
 #include "isac/problems/model/multi_uav_stage_nlp.hpp"
-#include "isac/problems/model/stage.hpp"
+#include "isac/problems/model/start_paths.hpp"
 #include "isac/problems/nlp/nlp.hpp"
 #include "isac/problems/scenario/scenario.hpp"
 
@@ -45,9 +46,8 @@ TEST(Codegen, SourceDeclaresTheEntryAndEveryOperation) {
 
 TEST(Codegen, StageNlpDerivativesEqualTheInterpreter) {
   const Scenario sc = default_scenario();
-  const ModelConstants k = ModelConstants::from(sc);
-  const StageSetup setup = first_stage_setup(sc);
-  const MultiUavStageNlp problem(fleet_stage_of(k, setup), {initial_stage_path(k, setup)});
+  const MultiUavStage setup = first_fleet_stage(sc);
+  const MultiUavStageNlp problem(setup, {test::straight_path(setup)});
   const CompiledNlp plain(problem.nlp());
   const CompiledNlp jit(problem.nlp(), {.hessian = true, .jit = true});
   std::mt19937_64 rng(7);

@@ -23,21 +23,16 @@ using test::first_stage;
 
 using test::default_constants;
 
-const ModelConstants& constants() {
-  static const ModelConstants k = default_constants();
-  return k;
-}
-
-StageSetup stage(const std::string& objective, double eta = 0.5) {
-  StageSetup s = first_stage();  // N = 25 from the base, 35 kJ
+MultiUavStage stage(const std::string& objective, double eta = 0.5) {
+  MultiUavStage s = first_stage();  // N = 25 from the base, 35 kJ
   s.objective = objective;
   s.eta = eta;
   return s;
 }
 
 // The design's numbers recomputed with the exact model from its waypoints alone.
-StageMetrics exact(const StageSetup& setup, const StageDesign& d) {
-  return evaluate_stage(constants(), setup, stage_data(constants(), setup), d.waypoints());
+MultiUavStageMetrics exact(const MultiUavStage& setup, const StageDesign& d) {
+  return evaluate_multi_uav_stage(setup, d.paths);
 }
 
 class Constrained : public ::testing::TestWithParam<std::string> {};
@@ -45,34 +40,34 @@ class Constrained : public ::testing::TestWithParam<std::string> {};
 // The sensing-only optimum of stage 1 flies at 6.536 Mbit/s, the comm-only one at 6.62 Mbit/s
 // (examples/crb_with_rate_floor): 6.58 Mbit/s lies between, so the floor binds.
 TEST_P(Constrained, RateFloorHoldsUnderTheExactModel) {
-  StageSetup setup = stage("rate-floor");
+  MultiUavStage setup = stage("rate-floor");
   setup.rate_floor_bps = 6.58e6;
-  const StageDesign d = make_stage_designer(GetParam())->design(fleet_stage_of(constants(), setup));
-  const StageMetrics m = exact(setup, d);
+  const StageDesign d = make_stage_designer(GetParam())->design(setup);
+  const MultiUavStageMetrics m = exact(setup, d);
   EXPECT_TRUE(d.success) << d.status;
   EXPECT_FALSE(d.infeasible);
   EXPECT_TRUE(m.feasible) << m.max_relative_violation;
-  EXPECT_GE(m.rate_avg_bps, setup.rate_floor_bps * (1.0 - kFeasibilityTolerance));
-  EXPECT_LE(m.rate_avg_bps, setup.rate_floor_bps * 1.001);  // active: sensing wants less
+  EXPECT_GE(m.rate_mean_bps, setup.rate_floor_bps * (1.0 - kFeasibilityTolerance));
+  EXPECT_LE(m.rate_mean_bps, setup.rate_floor_bps * 1.001);  // active: sensing wants less
 }
 
 TEST_P(Constrained, CrbCapHoldsUnderTheExactModel) {
-  StageSetup setup = stage("crb-cap");
+  MultiUavStage setup = stage("crb-cap");
   setup.crb_cap_m2 = 0.06;  // between the sensing-only 0.0531 and the comm-only CRB~
-  const StageDesign d = make_stage_designer(GetParam())->design(fleet_stage_of(constants(), setup));
-  const StageMetrics m = exact(setup, d);
+  const StageDesign d = make_stage_designer(GetParam())->design(setup);
+  const MultiUavStageMetrics m = exact(setup, d);
   EXPECT_TRUE(d.success) << d.status;
   EXPECT_TRUE(m.feasible) << m.max_relative_violation;
-  EXPECT_LE(m.crb_design_m2, setup.crb_cap_m2 * (1.0 + kFeasibilityTolerance));
-  EXPECT_GT(m.rate_avg_bps, 6.54e6);  // more than the sensing-only design's rate
+  EXPECT_LE(m.sensing_m2, setup.crb_cap_m2 * (1.0 + kFeasibilityTolerance));
+  EXPECT_GT(m.rate_mean_bps, 6.54e6);  // more than the sensing-only design's rate
 }
 
 TEST_P(Constrained, FloorBelowTheSensingOnlyRateGivesTheSensingOnlyDesign) {
-  StageSetup setup = stage("rate-floor");
+  MultiUavStage setup = stage("rate-floor");
   setup.rate_floor_bps = 6.0e6;
   const auto designer = make_stage_designer(GetParam());
-  const StageDesign floor = designer->design(fleet_stage_of(constants(), setup));
-  const StageDesign sensing = designer->design(fleet_stage_of(constants(), stage("weighted", 1.0)));
+  const StageDesign floor = designer->design(setup);
+  const StageDesign sensing = designer->design(stage("weighted", 1.0));
   EXPECT_TRUE(floor.success) << floor.status;
   EXPECT_NEAR(floor.metrics.sensing_m2, sensing.metrics.sensing_m2,
               1e-3 * sensing.metrics.sensing_m2);
@@ -84,34 +79,33 @@ TEST_P(Constrained, FloorBelowTheSensingOnlyRateGivesTheSensingOnlyDesign) {
 // smaller (the weighted design is one feasible point of each).
 TEST_P(Constrained, BeatsOrMatchesTheWeightedDesignAtTheSameRate) {
   const auto designer = make_stage_designer(GetParam());
-  const StageDesign w = designer->design(fleet_stage_of(constants(), stage("weighted", 0.5)));
-  StageSetup floor = stage("rate-floor");
+  const StageDesign w = designer->design(stage("weighted", 0.5));
+  MultiUavStage floor = stage("rate-floor");
   floor.rate_floor_bps = w.metrics.rate_mean_bps;
-  const StageDesign f = designer->design(fleet_stage_of(constants(), floor));
+  const StageDesign f = designer->design(floor);
   EXPECT_TRUE(f.success) << f.status;
   EXPECT_LE(f.metrics.sensing_m2, w.metrics.sensing_m2 * (1.0 + 1e-4));
-  StageSetup cap = stage("crb-cap");
+  MultiUavStage cap = stage("crb-cap");
   cap.crb_cap_m2 = w.metrics.sensing_m2;
-  const StageDesign c = designer->design(fleet_stage_of(constants(), cap));
+  const StageDesign c = designer->design(cap);
   EXPECT_TRUE(c.success) << c.status;
   EXPECT_GE(c.metrics.rate_mean_bps, w.metrics.rate_mean_bps * (1.0 - 1e-6));
 }
 
 // Above the comm-only optimum's 6.62 Mbit/s no first stage can meet the floor.
 TEST_P(Constrained, UnreachableFloorIsReportedInfeasible) {
-  StageSetup setup = stage("rate-floor");
+  MultiUavStage setup = stage("rate-floor");
   setup.rate_floor_bps = 8e6;
   DesignOptions o;
   o.sca.max_iterations = 5;     // the verdict, not the effort, is under test
   o.direct_sca_rescue = false;  // (the ladder would only repeat it)
   o.starts = {"straight"};
-  const StageDesign d =
-      make_stage_designer(GetParam(), o)->design(fleet_stage_of(constants(), setup));
+  const StageDesign d = make_stage_designer(GetParam(), o)->design(setup);
   EXPECT_TRUE(d.infeasible);
   EXPECT_FALSE(d.success);
   EXPECT_EQ(d.status.rfind("Infeasible_Constraint: rate floor 8e+06 bit/s not met", 0), 0u)
       << d.status;
-  EXPECT_LT(exact(setup, d).rate_avg_bps, setup.rate_floor_bps);
+  EXPECT_LT(exact(setup, d).rate_mean_bps, setup.rate_floor_bps);
 }
 
 INSTANTIATE_TEST_SUITE_P(Methods, Constrained, ::testing::Values("direct", "sca"));
@@ -119,11 +113,11 @@ INSTANTIATE_TEST_SUITE_P(Methods, Constrained, ::testing::Values("direct", "sca"
 // The SCA designer on its own (without make_stage_designer's comm-only check): its line
 // search ranks violation first, and a floor it never meets ends "Infeasible".
 TEST(ConstrainedSca, UnreachableFloorEndsInfeasibleWithoutTheWrapper) {
-  StageSetup setup = stage("rate-floor");
+  MultiUavStage setup = stage("rate-floor");
   setup.rate_floor_bps = 8e6;
   DesignOptions o;
   o.sca.max_iterations = 5;
-  const StageDesign d = ScaDesigner(o).design(fleet_stage_of(constants(), setup));
+  const StageDesign d = ScaDesigner(o).design(setup);
   EXPECT_TRUE(d.infeasible);
   EXPECT_FALSE(d.success);
   EXPECT_NE(d.status.find("Infeasible_Constraint: rate floor 8e+06"), std::string::npos)
@@ -224,8 +218,8 @@ TEST(ConstrainedKeys, AreValidatedLikeEveryKey) {
   apply_override(s, "design.objective=rate-floor");
   apply_override(s, "design.rate_floor_bps=6.5e6");
   EXPECT_NO_THROW(validate_scenario(s));
-  EXPECT_EQ(first_stage_setup(s).objective, "rate-floor");
-  EXPECT_EQ(first_stage_setup(s).rate_floor_bps, 6.5e6);
+  EXPECT_EQ(first_fleet_stage(s).objective, "rate-floor");
+  EXPECT_EQ(first_fleet_stage(s).rate_floor_bps, 6.5e6);
   const auto message = [](const std::string& assignment) {
     Scenario t = default_scenario();
     try {
@@ -244,10 +238,9 @@ TEST(ConstrainedKeys, AreValidatedLikeEveryKey) {
   EXPECT_NE(message("design.crb_cap_m2=0").find("design.crb_cap_m2 = 0 must be > 0"),
             std::string::npos);
   EXPECT_NE(message("design.scaling=logs").find("\"log\""), std::string::npos);
-  StageSetup bad = stage("rate-floor");
+  MultiUavStage bad = stage("rate-floor");
   bad.rate_floor_bps = NAN;
-  EXPECT_THROW(make_stage_designer("direct")->design(fleet_stage_of(constants(), bad)),
-               std::invalid_argument);
+  EXPECT_THROW(make_stage_designer("direct")->design(bad), std::invalid_argument);
 }
 
 // Where a weighted design sits on the stage's front, by rate: 0 at the sensing-only design,
@@ -255,13 +248,12 @@ TEST(ConstrainedKeys, AreValidatedLikeEveryKey) {
 double front_position(double energy_j, const std::string& scaling, double eta) {
   Scenario sc = default_scenario();
   sc.uav.energy_j = energy_j;
-  const ModelConstants k = ModelConstants::from(sc);
   const auto designer = make_stage_designer("direct");
   const auto rate = [&](double e, const std::string& scale) {
-    StageSetup s = first_stage_setup(sc);
+    MultiUavStage s = first_fleet_stage(sc);
     s.eta = e;
     s.scaling = scale;
-    return designer->design(fleet_stage_of(k, s)).metrics.rate_mean_bps;
+    return designer->design(s).metrics.rate_mean_bps;
   };
   const double sensing = rate(1.0, "paper"), comm = rate(0.0, "paper");
   return (rate(eta, scaling) - sensing) / (comm - sensing);

@@ -10,7 +10,7 @@
 #include "isac/problems/model/isac_model.hpp"
 #include "isac/problems/model/multi_uav_sca_problem.hpp"
 #include "isac/problems/model/multi_uav_stage_nlp.hpp"
-#include "isac/problems/model/stage.hpp"
+#include "isac/problems/model/start_paths.hpp"
 #include "isac/problems/nlp/nlp_checker.hpp"
 #include "isac/problems/scenario/scenario_io.hpp"
 
@@ -44,11 +44,10 @@ TEST(CrbConditioning, StageDerivativesCheckWithOneHoveringPoint) {
     for (const char* eta : {"0.8", "1"}) {
       const Scenario sc = load_scenario(
           "", {"design.n_stage=" + std::to_string(n_stage), std::string("design.eta=") + eta});
-      const ModelConstants k = ModelConstants::from(sc);
-      const StageSetup setup = first_stage_setup(sc);
-      const MultiUavStage stage = fleet_stage_of(k, setup);
-      const MultiUavStageNlp direct(stage, {initial_stage_path(k, setup)});
-      const MultiUavScaProblem sca(stage, {initial_stage_path(k, setup)});
+      const MultiUavStage setup = first_fleet_stage(sc);
+      const MultiUavStage stage = setup;
+      const MultiUavStageNlp direct(stage, {test::straight_path(setup)});
+      const MultiUavScaProblem sca(stage, {test::straight_path(setup)});
       for (const Nlp* nlp : {&direct.nlp(), &sca.subproblem()}) {
         const CompiledNlp compiled(*nlp);
         std::vector<double> x = nlp->x_start();

@@ -60,7 +60,7 @@ TEST(DesignCacheKey, EveryNumberThatShapesADesignChangesTheModelKey) {
 }
 
 TEST(DesignCacheKey, TheBaseAndTheBatteryDoNotChangeIt) {
-  // A stage takes its start and budget from its StageSetup: UAVs that differ only in the
+  // A stage takes its start and budget from its MultiUavStage: UAVs that differ only in the
   // base or the battery share their stage designs.
   const ModelConstants k = default_constants();
   ModelConstants changed = k;

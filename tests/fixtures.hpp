@@ -2,16 +2,23 @@
 // comparisons they make. One definition each, so a test file says only what it tests.
 //
 //  - default_constants(): the model constants of the embedded default scenario (Tables I, II).
-//  - first_stage(): stage 1 of the default scenario (the single UAV's StageSetup).
+//  - first_stage(): stage 1 of the default scenario (one UAV, one target: a MultiUavStage);
+//    first_stage(n, eta) with N and eta set.
+//  - straight_path(stage): UAV 0's straight start path (the designers' default start).
+//  - after_flight(stage, flown): the stage after one UAV flew `flown` (the earlier FIM at the
+//    stage's estimate, the earlier rate sum and count; the start moved to the path's end).
 //  - distance, relative, mirrored, contains: the geometric and numeric helpers.
 #pragma once
 
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <vector>
 
+#include "isac/problems/model/fleet_paths.hpp"
+#include "isac/problems/model/fleet_stage.hpp"
 #include "isac/problems/model/isac_model.hpp"
-#include "isac/problems/model/stage.hpp"
+#include "isac/problems/model/multi_uav_stage_nlp.hpp"
 #include "isac/problems/scenario/scenario.hpp"
 
 namespace isac::test {
@@ -19,7 +26,36 @@ namespace isac::test {
 inline ModelConstants default_constants() { return ModelConstants::from(default_scenario()); }
 
 // Stage 1 of the default scenario: from the base with all the energy, N = design.n_stage.
-inline StageSetup first_stage() { return first_stage_setup(default_scenario()); }
+inline MultiUavStage first_stage() { return first_fleet_stage(default_scenario()); }
+inline MultiUavStage first_stage(int n, double eta) {
+  MultiUavStage s = first_stage();
+  s.n_waypoints = n;
+  s.eta = eta;
+  return s;
+}
+
+// UAV 0's straight start path of the stage, m.
+inline std::vector<Vec2> straight_path(const MultiUavStage& stage) {
+  return fleet_start_paths(stage, "straight").paths.at(0);
+}
+
+// The stage of one UAV with a fixed user after it flew `flown` (every mu-th waypoint a hover):
+// the earlier FIM of the hovering points at the stage's target estimate (without the prior,
+// which the NLP adds), the earlier rate sum and count, and the start at the path's end.
+inline MultiUavStage after_flight(MultiUavStage stage, const std::vector<Vec2>& flown) {
+  std::vector<Vec2> hovers;
+  for (int i : hover_indices(static_cast<int>(flown.size()), stage.scene.mu))
+    hovers.push_back(flown[i]);
+  Fim<double> fim = stage.earlier_fims.empty() ? Fim<double>{} : stage.earlier_fims[0];
+  fim += fim_of_points(stage.scene, stage.uavs[0], hovers, stage.target_estimates[0]);
+  double rates = stage.earlier_rate_sums_bps.empty() ? 0.0 : stage.earlier_rate_sums_bps[0];
+  rates += rate_sum_bps(stage.scene, stage.uavs[0], flown);
+  stage.earlier_fims = {fim};
+  stage.earlier_rate_sums_bps = {rates};
+  stage.earlier_waypoints += static_cast<int>(flown.size());
+  if (!flown.empty()) stage.starts = {flown.back()};
+  return stage;
+}
 
 inline double distance(const Vec2& a, const Vec2& b) {
   return std::hypot(a[0] - b[0], a[1] - b[1]);

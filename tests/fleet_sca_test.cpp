@@ -18,6 +18,7 @@
 #include "isac/problems/model/fleet_stage.hpp"
 #include "isac/problems/model/multi_uav_sca_problem.hpp"
 #include "isac/problems/model/multi_uav_stage_nlp.hpp"
+#include "isac/problems/model/start_paths.hpp"
 #include "isac/problems/nlp/nlp_checker.hpp"
 #include "isac/solvers/ipopt_solver.hpp"
 
@@ -85,11 +86,7 @@ TwoUavCase two_uav_case(const std::string& target_objective, int n_targets) {
   stage.eta = 0.8;
   stage.min_separation_m = 300.0;
   stage.target_objective = target_objective;
-  StageSetup s;
-  s.start = stage.starts[0];
-  s.n_waypoints = n;
-  s.energy_budget_j = 12000.0;
-  s.target_estimate = stage.target_estimates[0];
+  const UavStageStart s{stage.starts[0], n, 12000.0, stage.target_estimates[0]};
   std::vector<Vec2> path_left = start_path(ModelConstants(k.scene(), left), s, "user"), path_right;
   for (Vec2& p : path_left) p[0] = std::min(p[0], lx / 2.0 - 160.0);
   for (const Vec2& p : path_left) path_right.push_back(mirrored(p, lx));
@@ -273,39 +270,6 @@ TEST(FleetSca, CrossingUavsOfAFleetScenarioKeepTheSeparation) {
       << "sca " << sca.metrics.objective << ", direct " << direct.metrics.objective;
 }
 
-TEST(FleetSca, LaterStageEvaluationIsTheSingleUavOne) {
-  // One UAV, a second stage: earlier_fims (no prior), earlier_rate_sums_bps and
-  // earlier_waypoints mean what StageSetup's earlier waypoints mean.
-  const Scenario sc = default_scenario();
-  const ModelConstants k = ModelConstants::from(sc);
-  StageSetup first = first_stage_setup(sc);
-  const std::vector<Vec2> flown = initial_stage_path(k, first);
-  StageSetup second = first;
-  second.start = flown.back();
-  second.energy_budget_j = first.energy_budget_j - path_energy_j(k, first.start, flown, 5);
-  second.earlier_waypoints = flown;
-  for (int i : hover_indices(first.n_waypoints, k.mu)) {
-    second.earlier_hover_points.push_back(flown[i]);
-  }
-  second.target_estimate = {first.target_estimate[0] + 20.0, first.target_estimate[1] - 10.0};
-  const MultiUavStage stage = fleet_stage_of(k, second);  // earlier FIM, rate sum and count
-  const std::vector<Vec2> path = initial_stage_path(k, second);
-  const MultiUavScaProblem problem(stage, {path});
-  const StageData data = stage_data(k, second);
-  std::mt19937_64 rng(5);
-  std::normal_distribution<double> noise(0.0, 15.0);
-  std::vector<Vec2> p = path;
-  for (int trial = 0; trial < 3; ++trial) {
-    const StageMetrics single = evaluate_stage(k, second, data, p);
-    const MultiUavStageMetrics fleet = problem.evaluate({p});
-    EXPECT_LT(relative(fleet.objective, single.objective), 1e-12) << trial;
-    EXPECT_LT(relative(fleet.crb_m2[0], single.crb_design_m2), 1e-12) << trial;
-    EXPECT_LT(relative(fleet.rate_avg_bps[0], single.rate_avg_bps), 1e-12) << trial;
-    EXPECT_NEAR(fleet.max_relative_violation, single.max_relative_violation, 1e-12) << trial;
-    for (Vec2& w : p) w[0] += noise(rng), w[1] += noise(rng);
-  }
-}
-
 // 2 UAVs (different altitudes and users) x 2 targets, separation, the worst-CRB epigraph, an
 // earlier stage and moving users: every term of the subproblem.
 MultiUavStage checker_stage(const ModelConstants& k, std::vector<std::vector<Vec2>>& paths) {
@@ -331,14 +295,10 @@ MultiUavStage checker_stage(const ModelConstants& k, std::vector<std::vector<Vec
     for (int i = 0; i < stage.n_waypoints; ++i) track.push_back({u.user[0] + 5.0 * i, u.user[1]});
     stage.user_tracks.push_back(track);
   }
-  StageSetup s;
-  s.n_waypoints = 10;
-  s.energy_budget_j = 9000.0;
-  s.target_estimate = {1200.0, 700.0};
-  s.start = stage.starts[0];
-  paths = {initial_stage_path(k, s)};
+  UavStageStart s{stage.starts[0], 10, 9000.0, {1200.0, 700.0}};
+  paths = {start_path(k, s, "straight")};
   s.start = stage.starts[1];
-  paths.push_back(initial_stage_path(ModelConstants(k.scene(), other), s));
+  paths.push_back(start_path(ModelConstants(k.scene(), other), s, "straight"));
   return stage;
 }
 

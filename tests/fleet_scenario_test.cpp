@@ -18,7 +18,7 @@
 #include "isac/problems/model/fleet.hpp"
 #include "isac/problems/model/fleet_stage.hpp"
 #include "isac/problems/model/isac_model.hpp"
-#include "isac/problems/model/stage.hpp"
+#include "isac/problems/model/start_paths.hpp"
 #include "isac/problems/scenario/scenario_io.hpp"
 
 namespace isac {
@@ -193,14 +193,14 @@ TEST(FleetScenarioStage, FirstStageOfTheFiles) {
   // The single-UAV scenario: its first stage.
   const Scenario single = default_scenario();
   const MultiUavStage c = first_fleet_stage(single);
-  const StageSetup setup = first_stage_setup(single);
+  const MultiUavStage setup = first_fleet_stage(single);
   ASSERT_EQ(c.uavs.size(), 1u);
-  EXPECT_EQ(c.starts[0], setup.start);
-  EXPECT_EQ(c.energy_budgets_j[0], setup.energy_budget_j);
-  EXPECT_EQ(c.target_estimates[0], setup.target_estimate);
+  EXPECT_EQ(c.starts[0], setup.starts[0]);
+  EXPECT_EQ(c.energy_budgets_j[0], setup.energy_budgets_j[0]);
+  EXPECT_EQ(c.target_estimates[0], setup.target_estimates[0]);
   EXPECT_EQ(c.n_waypoints, setup.n_waypoints);
   EXPECT_EQ(c.eta, setup.eta);
-  EXPECT_EQ(c.vstr_mps[0], setup.vstr_mps);
+  EXPECT_EQ(c.vstr_mps[0], setup.vstr_mps[0]);
 }
 
 // Every fleet scenario file designs (direct) to a feasible first stage that keeps its

@@ -18,7 +18,7 @@
 #include "isac/problems/model/fleet_paths.hpp"
 #include "isac/problems/model/fleet_stage.hpp"
 #include "isac/problems/model/multi_uav_sca_problem.hpp"
-#include "isac/problems/model/stage.hpp"
+#include "isac/problems/model/start_paths.hpp"
 #include "isac/solvers/ipopt_solver.hpp"
 
 namespace isac {
@@ -40,18 +40,17 @@ StageDesign design_with(const MultiUavStage& stage, const Method& m) {
 }
 
 // Stage 2 of a mission whose stage 1 flew its straight path (N = 25), N = 20 here.
-StageSetup second_stage(const ModelConstants& k) {
-  StageSetup first = first_stage();
-  const std::vector<Vec2> flown = initial_stage_path(k, first);
-  StageSetup s = first;
+MultiUavStage second_stage(const ModelConstants& k) {
+  MultiUavStage first = first_stage();
+  const std::vector<Vec2> flown = test::straight_path(first);
+  MultiUavStage s = first;
+  s.target_estimates[0] = {1100.0, 800.0};
+  s = test::after_flight(s, flown);
   s.n_waypoints = 20;
-  s.start = flown.back();
-  s.earlier_waypoints = flown;
-  for (int i : hover_indices(first.n_waypoints, k.mu)) s.earlier_hover_points.push_back(flown[i]);
-  s.energy_budget_j =
-      first.energy_budget_j -
-      path_energy_j(k, first.start, flown, static_cast<int>(s.earlier_hover_points.size()));
-  s.target_estimate = {1100.0, 800.0};
+  s.energy_budgets_j[0] =
+      first.energy_budgets_j[0] -
+      path_energy_j(k, first.starts[0], flown,
+                    static_cast<int>(hover_indices(first.n_waypoints, k.mu).size()));
   return s;
 }
 
@@ -93,14 +92,16 @@ void expect_exactly_feasible(const MultiUavStage& stage, const StageDesign& d) {
 
 TEST(FleetPaths, OneUavGetsTheSingleUavStartPaths) {
   const ModelConstants k = default_constants();
-  const StageSetup s = second_stage(k);
-  const MultiUavStage stage = fleet_stage_of(k, s);
+  const MultiUavStage s = second_stage(k);
+  const MultiUavStage stage = s;
   // Every family of the single UAV (the one list, start_families()).
   EXPECT_EQ(fleet_start_families(), start_families());
   for (const std::string& family : fleet_start_families()) {
     const FleetStartPaths p = fleet_start_paths(stage, family);
     ASSERT_EQ(p.paths.size(), 1u);
-    EXPECT_EQ(p.paths[0], start_path(k, s, family)) << family;
+    const UavStageStart one{s.starts[0], s.n_waypoints, s.energy_budgets_j[0],
+                            s.target_estimates[0], s.vstr_mps.empty() ? 20.0 : s.vstr_mps[0]};
+    EXPECT_EQ(p.paths[0], start_path(k, one, family)) << family;
     EXPECT_TRUE(p.separated);
     EXPECT_FALSE(p.pushed);
   }

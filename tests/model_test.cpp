@@ -16,7 +16,7 @@
 #include "isac/problems/model/fleet_stage.hpp"
 #include "isac/problems/model/multi_uav_stage_nlp.hpp"
 #include "isac/problems/model/propulsion.hpp"
-#include "isac/problems/model/stage.hpp"
+#include "isac/problems/model/start_paths.hpp"
 
 namespace isac {
 namespace {
@@ -40,16 +40,10 @@ std::vector<Vec2> circle(const Vec2& c, double r, int count, double phase = 0.0)
 
 // The first stage of the default scenario: from the base towards the midpoint of the initial
 // estimate and the user (clarification 2).
-StageSetup default_first_stage(int n) {
-  const Scenario s = default_scenario();
-  StageSetup setup;
-  setup.start = s.uav.base;
-  setup.n_waypoints = n;
-  setup.energy_budget_j = s.uav.energy_j;
-  setup.target_estimate = s.scene.target_guess;
-  setup.eta = s.design.eta;
-  setup.vstr_mps = s.uav.vstr_mps;
-  return setup;
+MultiUavStage default_first_stage(int n) {
+  Scenario s = default_scenario();
+  s.design.n_stage = n;
+  return first_fleet_stage(s);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -80,15 +74,15 @@ TEST(Propulsion, MinimumPowerAndLeastStageEnergy) {
 
 TEST(StraightPath, DefaultScenarioEnergyAndRate) {
   const ModelConstants k = default_constants();
-  const StageSetup setup = default_first_stage(25);
-  const std::vector<Vec2> path = initial_stage_path(k, setup);
+  const MultiUavStage setup = default_first_stage(25);
+  const std::vector<Vec2> path = test::straight_path(setup);
   ASSERT_EQ(path.size(), 25u);
   const int n_hover = static_cast<int>(hover_indices(25, k.mu).size());
   EXPECT_EQ(n_hover, 5);
-  EXPECT_NEAR(path_energy_j(k, setup.start, path, n_hover), 7534.72, 0.01);
+  EXPECT_NEAR(path_energy_j(k, setup.starts[0], path, n_hover), 7534.72, 0.01);
   EXPECT_NEAR(rate_sum_bps(k, path) / 25.0 / 6.0475e6, 1.0, 1e-4);
   // Every segment is Vstr Tf = 30 m long (the midpoint is 1430 m away: never reached).
-  Vec2 prev = setup.start;
+  Vec2 prev = setup.starts[0];
   for (const Vec2& s : path) {
     EXPECT_NEAR(std::hypot(s[0] - prev[0], s[1] - prev[1]), 30.0, 1e-9);
     prev = s;
@@ -243,39 +237,35 @@ TEST(TemplatedModel, CompiledExpressionsEqualDoubles) {
 }
 
 TEST(TemplatedModel, DirectProblemObjectiveEqualsEvaluation) {
-  // The stage problem's compiled objective and energy constraint against evaluate_stage at
-  // random paths, with earlier stages as data.
+  // The stage problem's compiled objective and energy constraint against the exact evaluation
+  // at random paths, with earlier stages as data.
   const ModelConstants k = default_constants();
-  StageSetup setup = default_first_stage(25);
-  const std::vector<Vec2> first = initial_stage_path(k, setup);
-  setup.earlier_waypoints = first;
-  for (int i : hover_indices(25, k.mu)) setup.earlier_hover_points.push_back(first[i]);
-  setup.start = first.back();
+  MultiUavStage setup = default_first_stage(25);
+  setup = test::after_flight(setup, test::straight_path(setup));
   setup.n_waypoints = 10;
   for (const char* scaling : {"paper", "reference"}) {
     setup.scaling = scaling;
-    const std::vector<Vec2> start = initial_stage_path(k, setup);
-    const MultiUavStageNlp problem(fleet_stage_of(k, setup), {start});
+    const std::vector<Vec2> start = test::straight_path(setup);
+    const MultiUavStageNlp problem(setup, {start});
     const CompiledNlp nlp(problem.nlp());
-    const StageData data = stage_data(k, setup);
     std::mt19937_64 rng(11);
     std::normal_distribution<double> noise(0.0, 5.0);
     for (int trial = 0; trial < 5; ++trial) {
       std::vector<Vec2> path = start;
       for (Vec2& s : path) s = {s[0] + noise(rng), s[1] + noise(rng)};
       const std::vector<double> x = problem.variables({path});
-      const StageMetrics m = evaluate_stage(k, setup, data, path);
+      const MultiUavStageMetrics m = evaluate_multi_uav_stage(setup, {path});
       EXPECT_LT(relative(nlp.objective(x.data()), m.objective), 1e-12) << scaling;
       std::vector<double> g(static_cast<std::size_t>(nlp.m()));
       nlp.constraints(x.data(), g.data());
-      const double energy = g.back() * kEnergyScaleJ + setup.energy_budget_j;
-      EXPECT_GE(energy, m.energy_j - 1e-9);  // the smoothed energy bounds the exact one
+      const double energy = g.back() * kEnergyScaleJ + setup.energy_budgets_j[0];
+      EXPECT_GE(energy, m.energy_j[0] - 1e-9);  // the smoothed energy bounds the exact one
       // ... by at most Tf sum_n c 1.5 eps^2 V_n, c = 0.5 D0 rho s A (clarification 5).
       const PropulsionParams& p = k.power;
       const double eps = k.cubic_smoothing_mps;
       const double gap = setup.n_waypoints * k.flight_s * 0.5 * p.d0 * p.rho * p.s * p.a * 1.5 *
                          eps * eps * k.vmax_mps;
-      EXPECT_LT(energy - m.energy_j, gap);
+      EXPECT_LT(energy - m.energy_j[0], gap);
     }
   }
 }

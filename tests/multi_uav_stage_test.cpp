@@ -18,6 +18,7 @@
 #include "isac/problems/model/fleet_paths.hpp"
 #include "isac/problems/model/fleet_stage.hpp"
 #include "isac/problems/model/multi_uav_stage_nlp.hpp"
+#include "isac/problems/model/start_paths.hpp"
 #include "isac/problems/nlp/nlp_checker.hpp"
 #include "isac/solvers/ipopt_solver.hpp"
 
@@ -49,11 +50,7 @@ TEST(MultiUavStage, MirrorSymmetricSceneGivesAMirrorSymmetricDesign) {
   stage.eta = 0.8;
   stage.min_separation_m = 200.0;
   // A start path towards the user for the left UAV, and its mirror image for the right one.
-  StageSetup s;
-  s.start = stage.starts[0];
-  s.n_waypoints = n;
-  s.energy_budget_j = 12000.0;
-  s.target_estimate = stage.target_estimates[0];
+  const UavStageStart s{stage.starts[0], n, 12000.0, stage.target_estimates[0]};
   ModelConstants kl(k.scene(), left);
   std::vector<Vec2> path_left = start_path(kl, s, "user"), path_right;
   for (const Vec2& p : path_left) path_right.push_back(mirrored(p, lx));
@@ -97,14 +94,10 @@ TEST(MultiUavStage, DerivativesPassTheChecker) {
   stage.n_waypoints = 10;
   stage.eta = 0.6;
   stage.min_separation_m = 150.0;
-  StageSetup s;
-  s.n_waypoints = 10;
-  s.energy_budget_j = 9000.0;
-  s.target_estimate = {1200.0, 700.0};
-  s.start = stage.starts[0];
-  const std::vector<Vec2> a = initial_stage_path(k, s);
+  UavStageStart s{stage.starts[0], 10, 9000.0, {1200.0, 700.0}};
+  const std::vector<Vec2> a = start_path(k, s, "straight");
   s.start = stage.starts[1];
-  const std::vector<Vec2> b = initial_stage_path(ModelConstants(k.scene(), other), s);
+  const std::vector<Vec2> b = start_path(ModelConstants(k.scene(), other), s, "straight");
   const MultiUavStageNlp problem(stage, {a, b});
   const CompiledNlp c(problem.nlp());
   std::mt19937_64 rng(11);
@@ -148,18 +141,17 @@ TEST(MultiUavStage, MismatchedSizesAreNamedErrors) {
 // ---- Earlier stages, worst CRB, moving and shared users, parameters (issue 10, deliverable 2)
 
 // A later single-UAV stage: stage 1's straight path flown, the second stage from its end.
-StageSetup later_stage(const ModelConstants& k, int n_first, int n_second) {
-  StageSetup first = first_stage();
+MultiUavStage later_stage(const ModelConstants& k, int n_first, int n_second) {
+  MultiUavStage first = first_stage();
   first.n_waypoints = n_first;
-  const std::vector<Vec2> flown = initial_stage_path(k, first);
-  StageSetup s = first;
+  const std::vector<Vec2> flown = test::straight_path(first);
+  MultiUavStage s = first;
+  s.target_estimates[0] = {1100.0, 800.0};  // a new estimate after stage 1
+  s = test::after_flight(s, flown);
   s.n_waypoints = n_second;
-  s.start = flown.back();
-  s.earlier_waypoints = flown;
-  for (int i : hover_indices(n_first, k.mu)) s.earlier_hover_points.push_back(flown[i]);
-  const int n_hover = static_cast<int>(s.earlier_hover_points.size());
-  s.energy_budget_j = first.energy_budget_j - path_energy_j(k, first.start, flown, n_hover);
-  s.target_estimate = {1100.0, 800.0};  // a new estimate after stage 1
+  const int n_hover = static_cast<int>(hover_indices(n_first, k.mu).size());
+  s.energy_budgets_j[0] =
+      first.energy_budgets_j[0] - path_energy_j(k, first.starts[0], flown, n_hover);
   return s;
 }
 
@@ -182,41 +174,40 @@ void expect_same_functions(const CompiledNlp& a, const CompiledNlp& b, std::vect
   }
 }
 
-// The exact evaluation of a stage with earlier stages agrees with the single-UAV evaluation of
-// problems/model/stage.hpp, and the NLP's objective at a path with the exact one.
-TEST(MultiUavStage, OneUavWithEarlierStagesEvaluatesAsTheSingleUavStage) {
+// A stage with earlier stages: the NLP's objective at a path is the exact evaluation's (no
+// energy in J), and the evaluation's numbers are those of the earlier data plus the path's.
+TEST(MultiUavStage, OneUavWithEarlierStagesEvaluatesItsEarlierData) {
   const ModelConstants k = default_constants();
-  const StageSetup setup = later_stage(k, 25, 20);
-  ASSERT_GT(setup.earlier_hover_points.size(), 2u);
-  const std::vector<Vec2> path = initial_stage_path(k, setup);
-  const MultiUavStage stage = fleet_stage_of(k, setup);
+  const MultiUavStage stage = later_stage(k, 25, 20);
+  ASSERT_EQ(stage.earlier_waypoints, 25);
+  const std::vector<Vec2> path = test::straight_path(stage);
   const MultiUavStageNlp multi(stage, {path});
   const CompiledNlp b(multi.nlp());
-  const StageMetrics m = evaluate_stage(k, setup, stage_data(k, setup), path);
   const MultiUavStageMetrics mm = evaluate_multi_uav_stage(stage, {path});
-  EXPECT_LT(relative(mm.objective, m.objective), 1e-12);
-  EXPECT_LT(relative(mm.crb_m2[0], m.crb_design_m2), 1e-12);
-  EXPECT_LT(relative(mm.rate_avg_bps[0], m.rate_avg_bps), 1e-12);
-  EXPECT_EQ(mm.energy_j[0], m.energy_j);
-  EXPECT_EQ(mm.feasible, m.feasible);
-  // The NLP's objective at the path is the exact evaluation's (no energy in J).
+  const double rate = (stage.earlier_rate_sums_bps[0] + rate_sum_bps(k, path)) / 45.0;
+  EXPECT_LT(relative(mm.rate_avg_bps[0], rate), 1e-12);
+  std::vector<Vec2> hovers;
+  for (int i : hover_indices(20, k.mu)) hovers.push_back(path[i]);
+  Fim<double> fim = stage.earlier_fims[0];
+  fim += fim_of_points(k, hovers, stage.target_estimates[0]);
+  EXPECT_LT(relative(mm.crb_m2[0], crb_of_fim(with_design_prior(k, fim))), 1e-12);
   EXPECT_LT(relative(b.objective(multi.variables({path}).data()), mm.objective), 1e-12);
 }
 
 TEST(MultiUavStage, OneCompiledNlpServesEveryStageOfItsShape) {
   const ModelConstants k = default_constants();
-  const StageSetup first = [] {
-    StageSetup s = first_stage();
+  const MultiUavStage first = [] {
+    MultiUavStage s = first_stage();
     s.n_waypoints = 20;
     return s;
   }();
-  const StageSetup later = later_stage(k, 25, 20);
-  MultiUavStage a = fleet_stage_of(k, first), b = fleet_stage_of(k, later);
+  const MultiUavStage later = later_stage(k, 25, 20);
+  MultiUavStage a = first, b = later;
   a.earlier_fims.clear(), a.earlier_rate_sums_bps.clear(), a.earlier_waypoints = 0;
   a.min_separation_m = b.min_separation_m = 0.0;
   a.eta = 0.3;  // the weights are parameters too
   EXPECT_EQ(multi_uav_shape_key(a), multi_uav_shape_key(b));
-  const std::vector<Vec2> path = initial_stage_path(k, later);
+  const std::vector<Vec2> path = test::straight_path(later);
   const MultiUavStageNlp built_a(a, {path}), built_b(b, {path});
   CompiledNlp reused(built_a.nlp());
   reused.set_parameters(built_a.parameters(b));
@@ -258,12 +249,9 @@ MultiUavStage two_by_two(const ModelConstants& k) {
 std::vector<std::vector<Vec2>> straight_paths(const MultiUavStage& stage) {
   std::vector<std::vector<Vec2>> paths;
   for (std::size_t u = 0; u < stage.uavs.size(); ++u) {
-    StageSetup s;
-    s.start = stage.starts[u];
-    s.n_waypoints = stage.n_waypoints;
-    s.energy_budget_j = stage.energy_budgets_j[u];
-    s.target_estimate = stage.target_estimates[0];
-    paths.push_back(initial_stage_path(ModelConstants(stage.scene, stage.uavs[u]), s));
+    const UavStageStart s{stage.starts[u], stage.n_waypoints, stage.energy_budgets_j[u],
+                          stage.target_estimates[0]};
+    paths.push_back(start_path(ModelConstants(stage.scene, stage.uavs[u]), s, "straight"));
   }
   return paths;
 }
@@ -463,17 +451,16 @@ TEST(MultiUavStage, BadEarlierDataTracksAndObjectiveAreNamedErrors) {
 }
 
 TEST(MultiUavStage, FirstStageOfAScenario) {
-  // The single-UAV keys: the stage of first_stage_setup.
+  // The single-UAV keys: one UAV from the base with all its energy, at the guess.
   const Scenario sc = default_scenario();
-  const StageSetup single = first_stage_setup(sc);
   const MultiUavStage one = first_fleet_stage(sc);
   ASSERT_EQ(one.uavs.size(), 1u);
-  EXPECT_EQ(one.starts[0], single.start);
-  EXPECT_EQ(one.energy_budgets_j[0], single.energy_budget_j);
-  EXPECT_EQ(one.target_estimates, std::vector<Vec2>{single.target_estimate});
-  EXPECT_EQ(one.n_waypoints, single.n_waypoints);
-  EXPECT_EQ(one.eta, single.eta);
-  EXPECT_EQ(one.vstr_mps, std::vector<double>{single.vstr_mps});
+  EXPECT_EQ(one.starts[0], sc.uav.base);
+  EXPECT_EQ(one.energy_budgets_j[0], sc.uav.energy_j);
+  EXPECT_EQ(one.target_estimates, std::vector<Vec2>{sc.scene.target_guess});
+  EXPECT_EQ(one.n_waypoints, sc.design.n_stage);
+  EXPECT_EQ(one.eta, sc.design.eta);
+  EXPECT_EQ(one.vstr_mps, std::vector<double>{sc.uav.vstr_mps});
   EXPECT_TRUE(one.user_tracks.empty());
   EXPECT_EQ(one.uavs[0].user, ModelConstants::from(sc).user);
   // A fleet with a moving user: tracks at the waypoints' times.
@@ -516,8 +503,8 @@ std::vector<ObjectiveCase> every_objective() {
 }
 
 // The single-UAV stage of `c` after a flown first stage, with a floor and cap that bind.
-StageSetup later_stage_with(const ModelConstants& k, const ObjectiveCase& c) {
-  StageSetup s = later_stage(k, 25, 20);
+MultiUavStage later_stage_with(const ModelConstants& k, const ObjectiveCase& c) {
+  MultiUavStage s = later_stage(k, 25, 20);
   s.objective = c.objective;
   s.scaling = c.scaling;
   s.rate_floor_bps = 7.5e6;
@@ -525,25 +512,25 @@ StageSetup later_stage_with(const ModelConstants& k, const ObjectiveCase& c) {
   return s;
 }
 
-TEST(MultiUavStage, OneUavEvaluatesAsTheSingleUavStageForEveryObjectiveAndScaling) {
-  // The stage model of any U, T at U = T = 1 covers every single-UAV objective and scaling:
-  // the same exact evaluation (J, the floor's or cap's violation, feasibility), and the NLP's
-  // objective at the path is that J.
+TEST(MultiUavStage, OneUavTakesEveryObjectiveAndScaling) {
+  // The stage model at U = T = 1 covers every objective and scaling: the floor's or cap's
+  // violation is 1 - R / R_min or C / C_max - 1, and the NLP's objective at the path is the
+  // exact J.
   const ModelConstants k = default_constants();
   for (const ObjectiveCase& c : every_objective()) {
     SCOPED_TRACE(c.objective + " / " + c.scaling);
-    const StageSetup setup = later_stage_with(k, c);
-    const std::vector<Vec2> path = initial_stage_path(k, setup);
-    const MultiUavStage stage = fleet_stage_of(k, setup);
+    const MultiUavStage setup = later_stage_with(k, c);
+    const std::vector<Vec2> path = test::straight_path(setup);
+    const MultiUavStage stage = setup;
     EXPECT_EQ(stage.objective, c.objective);
     EXPECT_EQ(stage.scaling, c.scaling);
     const MultiUavStageNlp multi(stage, {path});
-    const StageMetrics m = evaluate_stage(k, setup, stage_data(k, setup), path);
     const MultiUavStageMetrics mm = evaluate_multi_uav_stage(stage, {path});
-    EXPECT_LT(relative(mm.objective, m.objective), 1e-12) << mm.objective << " " << m.objective;
-    EXPECT_NEAR(mm.constraint_violation, m.constraint_violation, 1e-12);
-    EXPECT_EQ(mm.constraint_met, m.constraint_met);
-    EXPECT_EQ(mm.feasible, m.feasible);
+    const double violation = c.objective == "rate-floor" ? 1.0 - mm.rate_mean_bps / 7.5e6
+                             : c.objective == "crb-cap"  ? mm.sensing_m2 / 0.05 - 1.0
+                                                         : 0.0;
+    EXPECT_NEAR(mm.constraint_violation, violation, 1e-12);
+    EXPECT_EQ(mm.constraint_met, violation <= kFeasibilityTolerance);
     EXPECT_EQ(mm.sensing_m2, mm.crb_m2[0]);
     EXPECT_EQ(mm.rate_mean_bps, mm.rate_avg_bps[0]);
     const CompiledNlp nlp(multi.nlp());

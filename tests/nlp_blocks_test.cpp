@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "fixtures.hpp"
 #include "isac/problems/model/fleet_stage.hpp"
 #include "isac/problems/model/multi_uav_stage_nlp.hpp"
 #include "isac/problems/model/sensing_block.hpp"
@@ -96,31 +97,30 @@ TEST(NlpBlocks, WrongHandlesAndSizesAreNamedErrors) {
 // and its objective at the start path is the exact model's J there.
 TEST(StageBlocks, DirectStageParametersByHandleMatchTheSetup) {
   const Scenario sc = default_scenario();
-  const ModelConstants k = ModelConstants::from(sc);
-  StageSetup setup = first_stage_setup(sc);
+  MultiUavStage setup = first_fleet_stage(sc);
   setup.n_waypoints = 10;
-  setup.start = {300.0, 250.0};
-  setup.target_estimate = {900.0, 1100.0};
-  const std::vector<Vec2> path = initial_stage_path(k, setup);
-  const MultiUavStage stage = fleet_stage_of(k, setup);
+  setup.starts = {{300.0, 250.0}};
+  setup.target_estimates[0] = {900.0, 1100.0};
+  const std::vector<Vec2> path = test::straight_path(setup);
+  const MultiUavStage stage = setup;
   const MultiUavStageNlp problem(stage, {path});
   CompiledNlp c(problem.nlp());
   const TrajectoryBlock& t = problem.trajectories()[0];
   const ParameterValues p = c.parameter_values();
   EXPECT_EQ(p.get(t.start_block())[1], 250.0);
   EXPECT_EQ(p.get(problem.sensing().target_block(0))[0], 900.0);
-  EXPECT_EQ(p.get(t.energy_budget_block())[0], setup.energy_budget_j);
+  EXPECT_EQ(p.get(t.energy_budget_block())[0], setup.energy_budgets_j[0]);
   EXPECT_EQ(p.get(t.inverse_waypoint_count_block())[0], 0.1);
   EXPECT_EQ(problem.parameters(stage).values(), c.parameters());
 
-  const StageMetrics m = evaluate_stage(k, setup, stage_data(k, setup), path);
+  const MultiUavStageMetrics m = evaluate_multi_uav_stage(stage, {path});
   const std::vector<double> x = problem.variables({path});
   EXPECT_NEAR(c.objective(x.data()), m.objective, 1e-12 * std::abs(m.objective));
   // Another stage of the same length through the same compiled problem, by handle.
-  StageSetup other = setup;
-  other.target_estimate = {400.0, 600.0};
-  c.set_parameters(problem.parameters(fleet_stage_of(k, other)).values());
-  const StageMetrics m2 = evaluate_stage(k, other, stage_data(k, other), path);
+  MultiUavStage other = setup;
+  other.target_estimates[0] = {400.0, 600.0};
+  c.set_parameters(problem.parameters(other).values());
+  const MultiUavStageMetrics m2 = evaluate_multi_uav_stage(other, {path});
   EXPECT_NEAR(c.objective(x.data()), m2.objective, 1e-12 * std::abs(m2.objective));
   EXPECT_EQ(problem.waypoints(x)[0][3][0], path[3][0]);
 }

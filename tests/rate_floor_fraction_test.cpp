@@ -21,12 +21,7 @@ using test::first_stage;
 
 using test::default_constants;
 
-const ModelConstants& constants() {
-  static const ModelConstants k = default_constants();
-  return k;
-}
-
-StageSetup weighted(StageSetup s, double eta) {
+MultiUavStage weighted(MultiUavStage s, double eta) {
   s.objective = "weighted";
   s.scaling = "paper";
   s.eta = eta;
@@ -34,41 +29,41 @@ StageSetup weighted(StageSetup s, double eta) {
   return s;
 }
 
-StageMetrics exact(const StageSetup& setup, const StageDesign& d) {
-  return evaluate_stage(constants(), setup, stage_data(constants(), setup), d.waypoints());
+MultiUavStageMetrics exact(const MultiUavStage& setup, const StageDesign& d) {
+  return evaluate_multi_uav_stage(setup, d.paths);
 }
 
 // Stage 1 (35 kJ): comm-only 6.62 Mbit/s, sensing-only 6.536 Mbit/s (METHODS.md).
 TEST(RateFloorFraction, StageOneMeetsTheFractionOfItsCommOnlyRate) {
   const auto designer = make_stage_designer("direct");
-  StageSetup setup = first_stage();
-  const StageDesign comm = designer->design(fleet_stage_of(constants(), weighted(setup, 0.0)));
-  const StageDesign sensing = designer->design(fleet_stage_of(constants(), weighted(setup, 1.0)));
-  const double comm_rate = exact(weighted(setup, 0.0), comm).rate_avg_bps;
+  MultiUavStage setup = first_stage();
+  const StageDesign comm = designer->design(weighted(setup, 0.0));
+  const StageDesign sensing = designer->design(weighted(setup, 1.0));
+  const double comm_rate = exact(weighted(setup, 0.0), comm).rate_mean_bps;
   setup.objective = "rate-floor";
   setup.rate_floor_bps = 1e12;  // ignored when the fraction is set
   for (const double f : {0.995, 1.0}) {
     setup.rate_floor_fraction = f;
-    const StageDesign d = designer->design(fleet_stage_of(constants(), setup));
+    const StageDesign d = designer->design(setup);
     SCOPED_TRACE(d.status);
     EXPECT_TRUE(d.success);
     EXPECT_FALSE(d.infeasible);
     EXPECT_NE(d.status.find("x the comm-only design's"), std::string::npos);
-    const StageMetrics m = exact(weighted(setup, 0.0), d);
-    EXPECT_GE(m.rate_avg_bps, f * comm_rate * (1.0 - kFeasibilityTolerance));
-    EXPECT_LE(m.crb_design_m2, exact(weighted(setup, 0.0), comm).crb_design_m2 * (1 + 1e-6));
+    const MultiUavStageMetrics m = exact(weighted(setup, 0.0), d);
+    EXPECT_GE(m.rate_mean_bps, f * comm_rate * (1.0 - kFeasibilityTolerance));
+    EXPECT_LE(m.sensing_m2, exact(weighted(setup, 0.0), comm).sensing_m2 * (1 + 1e-6));
     if (f < 1.0) {  // the floor binds: sensing wants less rate
-      EXPECT_LE(m.rate_avg_bps, f * comm_rate * 1.001);
+      EXPECT_LE(m.rate_mean_bps, f * comm_rate * 1.001);
     }
   }
   // 0.95 x 6.62 Mbit/s lies below the sensing-only rate: the sensing-only design.
   setup.rate_floor_fraction = 0.95;
-  const StageDesign low = designer->design(fleet_stage_of(constants(), setup));
+  const StageDesign low = designer->design(setup);
   EXPECT_NEAR(low.metrics.sensing_m2, sensing.metrics.sensing_m2,
               1e-3 * sensing.metrics.sensing_m2);
   // Out of range.
   setup.rate_floor_fraction = 1.5;
-  EXPECT_THROW(designer->design(fleet_stage_of(constants(), setup)), std::invalid_argument);
+  EXPECT_THROW(designer->design(setup), std::invalid_argument);
 }
 
 // Every stage's running mean rate is at least f times that of the stage's comm-only design

@@ -27,23 +27,38 @@ using test::default_constants;
 
 namespace tp = test_problems;
 
-StageSetup stage(int n, double eta) {
-  StageSetup setup = first_stage();
+MultiUavStage stage(int n, double eta) {
+  MultiUavStage setup = first_stage();
   setup.n_waypoints = n;
   setup.eta = eta;
   return setup;
 }
 
-void expect_exactly_feasible(const ModelConstants& k, const StageSetup& setup, const StageDesign& d,
-                             const std::string& what) {
+// Another stage of the same shape as `first`: another start, budget and estimate, and two
+// earlier waypoints, the second a hovering point.
+MultiUavStage later_stage(const MultiUavStage& first) {
+  MultiUavStage later = first;
+  later.starts = {{700.0, 600.0}};
+  later.energy_budgets_j[0] = 0.7 * first.energy_budgets_j[0];
+  later.target_estimates[0] = {1000.0, 800.0};
+  later.earlier_waypoints = 2;
+  later.earlier_fims = {
+      fim_of_points(later.scene, later.uavs[0], {{400.0, 380.0}}, later.target_estimates[0])};
+  later.earlier_rate_sums_bps = {
+      rate_sum_bps(later.scene, later.uavs[0], {{300.0, 300.0}, {400.0, 380.0}})};
+  return later;
+}
+
+void expect_exactly_feasible(const ModelConstants& k, const MultiUavStage& setup,
+                             const StageDesign& d, const std::string& what) {
   ASSERT_EQ(static_cast<int>(d.waypoints().size()), setup.n_waypoints) << what;
-  const StageMetrics m = evaluate_stage(k, setup, stage_data(k, setup), d.waypoints());
+  const MultiUavStageMetrics m = evaluate_multi_uav_stage(setup, d.paths);
   EXPECT_TRUE(d.success) << what << ": " << d.status;
   EXPECT_FALSE(d.fell_back) << what;
   EXPECT_EQ(d.status.find("Iteration_Limit"), std::string::npos) << what << ": " << d.status;
   EXPECT_TRUE(m.feasible) << what << ": violation " << m.max_relative_violation;
-  EXPECT_LE(m.energy_j, setup.energy_budget_j + kEnergyMarginJ) << what;
-  EXPECT_LE(m.max_speed_mps, k.vmax_mps * (1.0 + kFeasibilityTolerance)) << what;
+  EXPECT_LE(m.energy_j[0], setup.energy_budgets_j[0] + kEnergyMarginJ) << what;
+  EXPECT_LE(m.max_speed_mps[0], k.vmax_mps * (1.0 + kFeasibilityTolerance)) << what;
 }
 
 TEST(LdlKkt, IsLinkedAndAgreesWithMumpsOnHs071) {
@@ -91,13 +106,13 @@ TEST(LdlKkt, ABadAttemptLimitIsRejectedByName) {
 TEST(LdlKkt, StageDesignsMatchMumps) {
   const ModelConstants k = default_constants();
   for (const double eta : {0.0, 0.5, 1.0}) {
-    const StageSetup setup = stage(25, eta);
+    const MultiUavStage setup = stage(25, eta);
     for (const std::string method : {"sca", "direct"}) {
       DesignOptions ldl, mumps;
       ldl.solver_options["linear_solver"] = std::string("ldl");
       mumps.solver_options["linear_solver"] = std::string("mumps");
-      const StageDesign a = make_stage_designer(method, ldl)->design(fleet_stage_of(k, setup));
-      const StageDesign b = make_stage_designer(method, mumps)->design(fleet_stage_of(k, setup));
+      const StageDesign a = make_stage_designer(method, ldl)->design(setup);
+      const StageDesign b = make_stage_designer(method, mumps)->design(setup);
       const std::string what = method + " eta " + std::to_string(eta);
       expect_exactly_feasible(k, setup, a, what + " (ldl)");
       expect_exactly_feasible(k, setup, b, what + " (mumps)");
@@ -114,26 +129,21 @@ TEST(DirectNlpReuse, SameDesignsAndOneBuildPerShape) {
   fresh.reuse_compiled_nlp = false;
   const auto reuse = make_stage_designer("direct", {});
   const auto plain = make_stage_designer("direct", fresh);
-  StageSetup first = stage(25, 0.5);
-  StageSetup later = first;  // another stage of the same shape: other start, budget, estimate
-  later.start = {700.0, 600.0};
-  later.energy_budget_j = 0.7 * first.energy_budget_j;
-  later.target_estimate = {1000.0, 800.0};
-  later.earlier_waypoints = {{300.0, 300.0}, {400.0, 380.0}};
-  later.earlier_hover_points = {{400.0, 380.0}};
+  MultiUavStage first = stage(25, 0.5);
+  const MultiUavStage later = later_stage(first);
   const int builds0 = direct_stage_nlp_builds();
-  for (const StageSetup& setup : {first, later, first}) {
-    const StageDesign a = reuse->design(fleet_stage_of(k, setup));
-    const StageDesign b = plain->design(fleet_stage_of(k, setup));
+  for (const MultiUavStage& setup : {first, later, first}) {
+    const StageDesign a = reuse->design(setup);
+    const StageDesign b = plain->design(setup);
     expect_exactly_feasible(k, setup, a, "reused");
     expect_exactly_feasible(k, setup, b, "fresh");
     EXPECT_NEAR(a.metrics.objective, b.metrics.objective, 1e-9 * std::abs(b.metrics.objective));
   }
   EXPECT_LE(direct_stage_nlp_builds() - builds0, 1);  // one shape (0 if built before)
-  StageSetup shorter = first;
+  MultiUavStage shorter = first;
   shorter.n_waypoints = 20;
   const int builds1 = direct_stage_nlp_builds();
-  expect_exactly_feasible(k, shorter, reuse->design(fleet_stage_of(k, shorter)), "N = 20");
+  expect_exactly_feasible(k, shorter, reuse->design(shorter), "N = 20");
   EXPECT_EQ(direct_stage_nlp_builds() - builds1, 1);
 }
 
@@ -165,39 +175,34 @@ TEST(ScaSubproblemReuse, BitwiseSameDesignsAndOneBuildPerShape) {
   fresh.reuse_compiled_nlp = false;
   const auto reuse = make_stage_designer("sca", {});
   const auto plain = make_stage_designer("sca", fresh);
-  const StageSetup first = stage(25, 0.5);
-  StageSetup later = first;  // another stage of the same shape
-  later.start = {700.0, 600.0};
-  later.energy_budget_j = 0.7 * first.energy_budget_j;
-  later.target_estimate = {1000.0, 800.0};
-  later.earlier_waypoints = {{300.0, 300.0}, {400.0, 380.0}};
-  later.earlier_hover_points = {{400.0, 380.0}};
+  const MultiUavStage first = stage(25, 0.5);
+  const MultiUavStage later = later_stage(first);
   // A floor and a cap the start path misses (so the constrained stages make their phase-1
   // designs, of another shape, first).
-  const auto at_start = [&](const StageSetup& setup) {
-    return evaluate_stage(k, setup, stage_data(k, setup), design_start_path(k, setup));
+  const auto at_start = [&](const MultiUavStage& setup) {
+    return evaluate_multi_uav_stage(setup, design_start_paths(setup));
   };
-  StageSetup floor = later;
+  MultiUavStage floor = later;
   floor.objective = "rate-floor";
-  floor.rate_floor_bps = 1.05 * at_start(later).rate_avg_bps;
-  StageSetup cap = first;
+  floor.rate_floor_bps = 1.05 * at_start(later).rate_mean_bps;
+  MultiUavStage cap = first;
   cap.objective = "crb-cap";
-  cap.crb_cap_m2 = 0.5 * at_start(cap).crb_design_m2;
+  cap.crb_cap_m2 = 0.5 * at_start(cap).sensing_m2;
   ASSERT_FALSE(at_start(floor).constraint_met);
   ASSERT_FALSE(at_start(cap).constraint_met);
-  StageSetup shorter = later;
+  MultiUavStage shorter = later;
   shorter.n_waypoints = 12;
   shorter.eta = 0.8;
-  const std::vector<std::pair<std::string, StageSetup>> stages{{"first", first},
-                                                               {"later", later},
-                                                               {"rate floor", floor},
-                                                               {"CRB cap", cap},
-                                                               {"N = 12", shorter}};
+  const std::vector<std::pair<std::string, MultiUavStage>> stages{{"first", first},
+                                                                  {"later", later},
+                                                                  {"rate floor", floor},
+                                                                  {"CRB cap", cap},
+                                                                  {"N = 12", shorter}};
   const int before_first = sca_stage_problem_builds();
   bool floor_constrained = false, cap_constrained = false;
   for (const auto& [what, setup] : stages) {
-    const StageDesign b = plain->design(fleet_stage_of(k, setup));
-    const StageDesign a = reuse->design(fleet_stage_of(k, setup));
+    const StageDesign b = plain->design(setup);
+    const StageDesign a = reuse->design(setup);
     expect_exactly_feasible(k, setup, a, what);
     EXPECT_FALSE(a.infeasible) << what << ": " << a.status;
     expect_same_design(a, b, what);
@@ -213,8 +218,8 @@ TEST(ScaSubproblemReuse, BitwiseSameDesignsAndOneBuildPerShape) {
   // Second pass, reuse only: every shape is cached now, and the designs are the same again.
   const int before_second = sca_stage_problem_builds();
   for (const auto& [what, setup] : stages) {
-    const StageDesign a = reuse->design(fleet_stage_of(k, setup));
-    const StageDesign again = reuse->design(fleet_stage_of(k, setup));
+    const StageDesign a = reuse->design(setup);
+    const StageDesign again = reuse->design(setup);
     expect_same_design(a, again, what + " (second pass)");
   }
   EXPECT_EQ(sca_stage_problem_builds() - before_second, 0);
@@ -222,22 +227,21 @@ TEST(ScaSubproblemReuse, BitwiseSameDesignsAndOneBuildPerShape) {
 
 // A problem of another shape is refused by name, not silently reused.
 TEST(ScaSubproblemReuse, RebindToAnotherShapeAndAMismatchedSubproblemAreRefused) {
-  const ModelConstants k = default_constants();
-  const StageSetup twelve = stage(12, 0.5), thirteen = stage(13, 0.5);
-  const std::vector<Vec2> path12 = initial_stage_path(k, twelve);
-  const std::vector<Vec2> path13 = initial_stage_path(k, thirteen);
-  MultiUavScaProblem problem(fleet_stage_of(k, twelve), {path12});
+  const MultiUavStage twelve = stage(12, 0.5), thirteen = stage(13, 0.5);
+  const std::vector<Vec2> path12 = test::straight_path(twelve);
+  const std::vector<Vec2> path13 = test::straight_path(thirteen);
+  MultiUavScaProblem problem(twelve, {path12});
   try {
-    problem.rebind(fleet_stage_of(k, thirteen), {path13});
+    problem.rebind(thirteen, {path13});
     FAIL() << "rebind to 13 waypoints accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("shape"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("differs"), std::string::npos) << e.what();
   }
-  MultiUavStage floor = fleet_stage_of(k, twelve);
+  MultiUavStage floor = twelve;
   floor.objective = "rate-floor";
   EXPECT_THROW(problem.rebind(floor, {path12}), std::invalid_argument);
-  const MultiUavScaProblem other(fleet_stage_of(k, thirteen), {path13});
+  const MultiUavScaProblem other(thirteen, {path13});
   CompiledNlp wrong(other.subproblem());
   const IpoptSolver inner;
   EXPECT_THROW(ScaSolver().solve(problem, wrong, inner), std::invalid_argument);

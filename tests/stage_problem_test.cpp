@@ -30,34 +30,32 @@ using test::first_stage;
 
 using test::default_constants;
 
-StageSetup first_stage(int n, double eta) {
-  StageSetup setup = first_stage();
+// Stage 2 after a straight first stage of 25 waypoints: earlier waypoints and hovers as data.
+MultiUavStage second_stage(int n, double eta) {
+  const ModelConstants k = default_constants();
+  const MultiUavStage first = first_stage(25, eta);
+  const std::vector<Vec2> path = test::straight_path(first);
+  MultiUavStage setup = first;
+  setup.target_estimates[0] = {1000.0, 900.0};  // as if the MLE had moved it
+  setup = test::after_flight(setup, path);
   setup.n_waypoints = n;
-  setup.eta = eta;
+  setup.energy_budgets_j[0] =
+      first.energy_budgets_j[0] - path_energy_j(k, first.starts[0], path, 5);
   return setup;
 }
 
-// Stage 2 after a straight first stage of 25 waypoints: earlier waypoints and hovers as data.
-StageSetup second_stage(int n, double eta) {
-  const ModelConstants k = default_constants();
-  const StageSetup first = first_stage(25, eta);
-  const std::vector<Vec2> path = initial_stage_path(k, first);
-  StageSetup setup = first;
-  setup.earlier_waypoints = path;
-  for (int i : hover_indices(25, k.mu)) setup.earlier_hover_points.push_back(path[i]);
-  setup.start = path.back();
-  setup.n_waypoints = n;
-  setup.energy_budget_j = first.energy_budget_j - path_energy_j(k, first.start, path, 5);
-  setup.target_estimate = {1000.0, 900.0};  // as if the MLE had moved it
+// The stage with UAV 0's constants those of k (the cases vary the parasite exponent).
+MultiUavStage stage_of(const ModelConstants& k, MultiUavStage setup) {
+  setup.uavs = {k.uav()};
   return setup;
 }
 
 // The straight path with every waypoint moved by N(0, sigma^2) per coordinate, drawn again
 // until the path is feasible under the exact model (speed, box, energy).
-std::vector<Vec2> perturbed_path(const ModelConstants& k, const StageSetup& setup,
+std::vector<Vec2> perturbed_path(const ModelConstants& k, const MultiUavStage& setup,
                                  std::mt19937_64& rng, double sigma_m) {
-  std::vector<Vec2> straight = initial_stage_path(k, setup);
-  const MultiUavStage stage = fleet_stage_of(k, setup);
+  const MultiUavStage stage = stage_of(k, setup);
+  std::vector<Vec2> straight = test::straight_path(stage);
   std::normal_distribution<double> noise(0.0, sigma_m);
   for (int attempt = 0; attempt < 100; ++attempt) {
     std::vector<Vec2> path = straight;
@@ -107,7 +105,7 @@ void expect_derivatives_pass(const CompiledNlp& nlp, const std::vector<double>& 
 
 struct Case {
   std::string name;
-  StageSetup setup;
+  MultiUavStage setup;
   int parasite_exponent = 3;  // uav.power.parasite_exponent
 };
 
@@ -117,22 +115,17 @@ ModelConstants constants_of(const Case& c) {
   return k;
 }
 
-// The stage as the one model's U = T = 1 stage.
-MultiUavStage stage_of(const ModelConstants& k, const StageSetup& setup) {
-  return fleet_stage_of(k, setup);
-}
-
 // The direct NLP and the SCA subproblem of the stage, from its straight path.
-MultiUavStageNlp direct_of(const ModelConstants& k, const StageSetup& setup) {
-  return MultiUavStageNlp(stage_of(k, setup), {initial_stage_path(k, setup)});
+MultiUavStageNlp direct_of(const ModelConstants& k, const MultiUavStage& setup) {
+  return MultiUavStageNlp(stage_of(k, setup), {test::straight_path(stage_of(k, setup))});
 }
-MultiUavScaProblem sca_of(const ModelConstants& k, const StageSetup& setup,
+MultiUavScaProblem sca_of(const ModelConstants& k, const MultiUavStage& setup,
                           MultiUavScaOptions options = {}) {
-  return MultiUavScaProblem(stage_of(k, setup), {initial_stage_path(k, setup)}, options);
+  return MultiUavScaProblem(stage_of(k, setup), {test::straight_path(stage_of(k, setup))}, options);
 }
 
 // The exact energy of one UAV's path in the stage, J.
-double exact_energy_j(const ModelConstants& k, const StageSetup& setup,
+double exact_energy_j(const ModelConstants& k, const MultiUavStage& setup,
                       const std::vector<Vec2>& path) {
   return evaluate_multi_uav_stage(stage_of(k, setup), {path}).energy_j[0];
 }
@@ -142,7 +135,7 @@ std::vector<Case> cases() {
   c.push_back({"stage 1, eta 0.8", first_stage(25, 0.8)});
   c.push_back({"stage 1, eta 0.3, 12 waypoints", first_stage(12, 0.3)});
   c.push_back({"stage 2, eta 0.8", second_stage(10, 0.8)});
-  StageSetup ref = second_stage(7, 0.5);
+  MultiUavStage ref = second_stage(7, 0.5);
   ref.scaling = "reference";
   c.push_back({"stage 2, eta 0.5, reference scaling", ref});
   c.push_back({"stage 1, eta 0.8, parasite V^2", first_stage(12, 0.8), 2});
@@ -334,7 +327,7 @@ TEST(ScaSubproblemOfOneUav, PointOfAPathIsTightAtItsOwnLinearisation) {
       // The lifted energy (eq. 44) at a tight point is the exact energy (up to the V^3
       // smoothing of clarification 5, an upper bound).
       const double exact = exact_energy_j(k, c.setup, path);
-      const double lifted = g[rows.energy] * kEnergyScaleJ + c.setup.energy_budget_j;
+      const double lifted = g[rows.energy] * kEnergyScaleJ + c.setup.energy_budgets_j[0];
       EXPECT_GE(lifted, exact - 1e-9) << c.name;
       EXPECT_LT(lifted - exact, 1e-3) << c.name;
       // The subproblem's objective at its own linearisation point is the true objective:
@@ -352,7 +345,7 @@ TEST(ScaSubproblemOfOneUav, LiftedEnergyBoundsTheExactEnergyOnTheFeasibleSet) {
   // least the exact energy: a subproblem-feasible point is feasible for P2(m).
   const ModelConstants k = default_constants();
   std::mt19937_64 rng(23);
-  const StageSetup setup = second_stage(10, 0.8);
+  const MultiUavStage setup = second_stage(10, 0.8);
   const MultiUavScaProblem sca = sca_of(k, setup);
   CompiledNlp nlp(sca.subproblem());
   const Rows rows = rows_of(sca.subproblem());
@@ -379,12 +372,12 @@ TEST(ScaSubproblemOfOneUav, LiftedEnergyBoundsTheExactEnergyOnTheFeasibleSet) {
     if (!lifting_ok) continue;
     ++feasible_points;
     for (int i = 0; i < n; ++i) {
-      const Vec2 prev = i == 0 ? setup.start : path[i - 1];
+      const Vec2 prev = i == 0 ? setup.starts[0] : path[i - 1];
       const double vx = (path[i][0] - prev[0]) / k.flight_s,
                    vy = (path[i][1] - prev[1]) / k.flight_s;
       EXPECT_GE(z[2 * n + i], induced_factor(k.power, vx * vx + vy * vy) * (1.0 - 1e-12));
     }
-    const double lifted = g[rows.energy] * kEnergyScaleJ + setup.energy_budget_j;
+    const double lifted = g[rows.energy] * kEnergyScaleJ + setup.energy_budgets_j[0];
     EXPECT_GE(lifted, exact_energy_j(k, setup, path) - 1e-9);
   }
   EXPECT_GE(feasible_points, 10);
@@ -394,9 +387,9 @@ TEST(ScaSubproblemOfOneUav, SubproblemSolutionIsFeasibleForTheExactProblem) {
   // With a tight budget (the energy constraint active), one subproblem solved by Ipopt from
   // the straight path: its waypoints keep the exact energy within the budget.
   const ModelConstants k = default_constants();
-  StageSetup setup = first_stage(25, 0.8);
-  const std::vector<Vec2> straight = initial_stage_path(k, setup);
-  setup.energy_budget_j = path_energy_j(k, setup.start, straight, 5) + 200.0;
+  MultiUavStage setup = first_stage(25, 0.8);
+  const std::vector<Vec2> straight = test::straight_path(setup);
+  setup.energy_budgets_j[0] = path_energy_j(k, setup.starts[0], straight, 5) + 200.0;
   const MultiUavScaProblem sca = sca_of(k, setup);
   CompiledNlp nlp(sca.subproblem());
   const std::vector<double> z0 = sca.initial_point();
@@ -406,7 +399,7 @@ TEST(ScaSubproblemOfOneUav, SubproblemSolutionIsFeasibleForTheExactProblem) {
   EXPECT_LE(nlp.objective(s.x.data()), nlp.objective(z0.data()));
   const MultiUavStageMetrics m = evaluate_multi_uav_stage(stage_of(k, setup), sca.waypoints(s.x));
   EXPECT_TRUE(m.feasible) << "violation " << m.max_relative_violation;
-  EXPECT_LE(m.energy_j[0], setup.energy_budget_j * (1.0 + 1e-9));
+  EXPECT_LE(m.energy_j[0], setup.energy_budgets_j[0] * (1.0 + 1e-9));
 }
 
 }  // namespace

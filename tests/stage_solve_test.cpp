@@ -21,7 +21,7 @@
 #include "isac/problems/model/fleet_stage.hpp"
 #include "isac/problems/model/isac_model.hpp"
 #include "isac/problems/model/propulsion.hpp"
-#include "isac/problems/model/stage.hpp"
+#include "isac/problems/model/start_paths.hpp"
 #include "isac/problems/scenario/scenario_io.hpp"
 #include "isac/solvers/allocator_tuning.hpp"
 #include "isac/solvers/ipopt_solver.hpp"
@@ -172,12 +172,11 @@ TEST(WarmStart, WrongSizesThrowNamingTheEntry) {
 
 TEST(WarmStart, ScaWithWarmStartsReachesTheSameDesignInFewerInnerIterations) {
   const Scenario sc = default_scenario();
-  const ModelConstants k = ModelConstants::from(sc);
-  const StageSetup setup = first_stage_setup(sc);
+  const MultiUavStage setup = first_fleet_stage(sc);
   DesignOptions cold;
   cold.sca.warm_start = false;
-  const StageDesign a = make_stage_designer("sca", cold)->design(fleet_stage_of(k, setup));
-  const StageDesign b = make_stage_designer("sca")->design(fleet_stage_of(k, setup));
+  const StageDesign a = make_stage_designer("sca", cold)->design(setup);
+  const StageDesign b = make_stage_designer("sca")->design(setup);
   ASSERT_TRUE(a.success && b.success) << a.status << " / " << b.status;
   EXPECT_NEAR(b.metrics.objective, a.metrics.objective, 1e-4 * std::abs(a.metrics.objective));
   EXPECT_LT(b.inner_iterations, a.inner_iterations);
@@ -186,32 +185,31 @@ TEST(WarmStart, ScaWithWarmStartsReachesTheSameDesignInFewerInnerIterations) {
 // Every start family keeps the speed limit and the box and fits the budget, tight or not.
 TEST(StartFamilies, EveryPathIsFeasibleForLooseAndTightBudgets) {
   const Scenario sc = default_scenario();
-  const ModelConstants k = ModelConstants::from(sc);
   for (int n : {10, 25, 80}) {
     for (double factor : {1.001, 1.2, 3.0}) {
-      StageSetup s = first_stage_setup(sc);
+      MultiUavStage s = first_fleet_stage(sc);
       s.n_waypoints = n;
-      s.energy_budget_j = factor * least_stage_energy_j(sc.uav, n);
+      s.energy_budgets_j[0] = factor * least_stage_energy_j(sc.uav, n);
       for (const Vec2& start : {sc.uav.base, Vec2{1400.0, 1400.0}, Vec2{250.0, 1250.0}}) {
-        s.start = start;
+        s.starts = {start};
         for (const Vec2& estimate : {Vec2{1200.0, 700.0}, Vec2{0.0, 0.0}, Vec2{1500.0, 1500.0}}) {
-          s.target_estimate = estimate;
+          s.target_estimates[0] = estimate;
           for (const std::string& f : start_families()) {
-            const std::vector<Vec2> path = start_path(k, s, f);
+            const std::vector<Vec2> path = fleet_start_paths(s, f).paths[0];
             for (std::size_t i = 1; i < path.size(); ++i) {
               EXPECT_FALSE(path[i] == path[i - 1] && f == "loop") << f << ": a standing waypoint";
             }
-            const StageMetrics m = evaluate_stage(k, s, stage_data(k, s), path);
+            const MultiUavStageMetrics m = evaluate_multi_uav_stage(s, {path});
             EXPECT_TRUE(m.feasible)
                 << f << " n " << n << " factor " << factor << " estimate (" << estimate[0] << ", "
                 << estimate[1] << "): violation " << m.max_relative_violation;
           }
         }
-        s.target_estimate = sc.scene.target_guess;
+        s.target_estimates[0] = sc.scene.target_guess;
         for (const std::string& f : start_families()) {
-          const std::vector<Vec2> path = start_path(k, s, f);
+          const std::vector<Vec2> path = fleet_start_paths(s, f).paths[0];
           ASSERT_EQ(static_cast<int>(path.size()), n) << f;
-          const StageMetrics m = evaluate_stage(k, s, stage_data(k, s), path);
+          const MultiUavStageMetrics m = evaluate_multi_uav_stage(s, {path});
           EXPECT_TRUE(m.feasible) << f << " n " << n << " factor " << factor << " start ("
                                   << start[0] << ", " << start[1] << "): violation "
                                   << m.max_relative_violation;
@@ -219,22 +217,21 @@ TEST(StartFamilies, EveryPathIsFeasibleForLooseAndTightBudgets) {
       }
     }
   }
-  EXPECT_THROW(start_path(k, first_stage_setup(sc), "spiral"), std::invalid_argument);
+  EXPECT_THROW(fleet_start_paths(first_fleet_stage(sc), "spiral"), std::invalid_argument);
 }
 
 TEST(Multistart, KeepsTheBestStartAndNamesEveryOutcome) {
   const Scenario sc = default_scenario();
-  const ModelConstants k = ModelConstants::from(sc);
-  StageSetup setup = first_stage_setup(sc);
-  setup.energy_budget_j = 10000.0;
+  MultiUavStage setup = first_fleet_stage(sc);
+  setup.energy_budgets_j[0] = 10000.0;
   DesignOptions several;
   several.starts = {"straight", "user", "loop"};
   DesignOptions one;
   one.starts = {"straight"};
-  const StageDesign single = make_stage_designer("direct", one)->design(fleet_stage_of(k, setup));
+  const StageDesign single = make_stage_designer("direct", one)->design(setup);
   const auto multi = make_stage_designer("direct", several);
   EXPECT_EQ(multi->name(), "direct[straight,user,loop]");
-  const StageDesign best = multi->design(fleet_stage_of(k, setup));
+  const StageDesign best = multi->design(setup);
   ASSERT_TRUE(best.success) << best.status;
   EXPECT_LE(best.metrics.objective, single.metrics.objective);
   for (const char* f : {"straight: ", "user: ", "loop: "}) EXPECT_TRUE(contains(best.status, f));

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "isac/problems/model/stage.hpp"
+#include "isac/problems/model/start_paths.hpp"
 
 namespace isac {
 namespace {
@@ -33,8 +33,8 @@ ModelConstants single_constants(const MultiUavStage& s, std::size_t u) {
   return k;
 }
 
-StageSetup single_setup(const MultiUavStage& s, std::size_t u) {
-  StageSetup setup;
+UavStageStart single_setup(const MultiUavStage& s, std::size_t u) {
+  UavStageStart setup;
   setup.start = s.starts[u];
   setup.n_waypoints = s.n_waypoints;
   setup.energy_budget_j = s.energy_budgets_j[u];

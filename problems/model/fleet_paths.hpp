@@ -1,8 +1,8 @@
 // Start paths of a multi-UAV stage (problems/model/multi_uav_stage_nlp.hpp), one family at a time:
-// every UAV gets the single-UAV start path of the family (problems/model/stage.hpp start_path),
+// every UAV gets its start path of the family (problems/model/start_paths.hpp start_path),
 // then the paths are pushed apart where two UAVs come closer than min_separation_m.
 //
-// Families (fleet_start_families(), the single UAV's start_families() of stage.hpp), per UAV
+// Families (fleet_start_families(), start_families() of start_paths.hpp), per UAV
 // with the target estimate nearest its start:
 //   "straight"  eq. (60) per UAV: from its start towards the midpoint of its user and the
 //               target estimate, at its Vstr (MultiUavStage::vstr_mps)
@@ -10,9 +10,6 @@
 //   "estimate"  towards the target estimate, then back and forth near it
 //   "loop"      towards the estimate, then round a circle of radius H about it
 // A moving user (user_tracks) is aimed at where it is at the middle slot of the stage.
-// With one UAV, one target and a fixed user the paths are exactly the single-UAV
-// start_path(k, setup, family) of the same stage (so U = 1 designs start where the single-UAV
-// designer starts).
 //
 // Separation (min_separation_m > 0, U > 1): slot by slot, a pair closer than d_min (1 + 1e-3)
 // is pushed apart along the line joining them (along x when they coincide), each UAV by half
@@ -23,7 +20,7 @@
 // UAV's pushed path does not (its steps were at Vmax, or its budget was tight), its own
 // family path is kept and `separated` is false: the solver then starts from a point that
 // violates the separation (Ipopt accepts infeasible starts) and the designer's fall-back has
-// no feasible start to fall back to (design/fleet_stage_design.hpp).
+// no feasible start to fall back to (design/stage_design.hpp).
 #pragma once
 
 #include <string>

@@ -37,28 +37,4 @@ MultiUavStage first_fleet_stage(const Scenario& s) {
   return stage;
 }
 
-MultiUavStage fleet_stage_of(const ModelConstants& k, const StageSetup& s) {
-  MultiUavStage m;
-  m.scene = k.scene();
-  m.uavs = {k.uav()};
-  m.starts = {s.start};
-  m.energy_budgets_j = {s.energy_budget_j};
-  m.target_estimates = {s.target_estimate};
-  m.n_waypoints = s.n_waypoints;
-  m.eta = s.eta;
-  m.vstr_mps = {s.vstr_mps};
-  m.objective = s.objective;
-  m.scaling = s.scaling;
-  m.rate_floor_bps = s.rate_floor_bps;
-  m.rate_floor_fraction = s.rate_floor_fraction;
-  m.crb_cap_m2 = s.crb_cap_m2;
-  if (!s.initial_waypoints.empty()) m.initial_paths = {s.initial_waypoints};
-  if (!s.earlier_waypoints.empty()) {
-    m.earlier_fims = {fim_of_points(k, s.earlier_hover_points, s.target_estimate)};
-    m.earlier_rate_sums_bps = {rate_sum_bps(k, s.earlier_waypoints)};
-    m.earlier_waypoints = static_cast<int>(s.earlier_waypoints.size());
-  }
-  return m;
-}
-
 }  // namespace isac

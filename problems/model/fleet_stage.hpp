@@ -13,18 +13,10 @@
 
 #include "isac/problems/model/isac_model.hpp"
 #include "isac/problems/model/multi_uav_stage_nlp.hpp"
-#include "isac/problems/model/stage.hpp"
 #include "isac/problems/scenario/scenario.hpp"
 
 namespace isac {
 
 MultiUavStage first_fleet_stage(const Scenario& scenario);
-
-// A single-UAV stage (StageSetup) as the U = T = 1 MultiUavStage: the same start, budget,
-// estimate, length, eta, objective (scaling, floor, cap), start path and start-path speed; its
-// earlier waypoints become the earlier FIM at the estimate (without the prior), the earlier rate
-// sum and count. The comparisons of the fleet formulations with the single-UAV ones are made on
-// this.
-MultiUavStage fleet_stage_of(const ModelConstants& k, const StageSetup& setup);
 
 }  // namespace isac

@@ -61,7 +61,8 @@ struct UavConstants {
   // at V = 0; exact energy checks use eps = 0.
   double cubic_smoothing_mps = 1e-3;
   // The mission's data of this UAV (its first stage starts there with all of it). A stage
-  // problem takes its start and budget from StageSetup, so stage designs do not depend on them.
+  // problem takes its start and budget from its MultiUavStage, so stage designs do not depend on
+  // them.
   Vec2 base{};            // m
   double energy_j = 0.0;  // E_tot, J
 
@@ -70,7 +71,7 @@ struct UavConstants {
   double hover_power_w() const { return power.p0 + power.pi; }  // P(0)
 
   // The fields that shape a stage design, for the cache keys (see SceneConstants): all but
-  // base and energy_j, which a stage takes from its StageSetup (start, budget), so designs of
+  // base and energy_j, which a stage takes from its MultiUavStage (starts, budgets), so designs of
   // UAVs that differ only there are the same.
   template <class F>
   void for_each_design_field(F&& f) const {

@@ -8,7 +8,6 @@
 #include <Eigen/Eigenvalues>
 
 #include "isac/expr/derivatives.hpp"
-#include "isac/problems/model/stage.hpp"  // kFeasibilityTolerance
 
 namespace isac {
 

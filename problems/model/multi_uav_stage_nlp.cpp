@@ -8,9 +8,18 @@
 
 #include "isac/problems/model/fleet.hpp"
 #include "isac/problems/model/fleet_paths.hpp"
-#include "isac/problems/model/stage.hpp"
 
 namespace isac {
+
+const std::vector<std::string>& objective_scalings() {
+  static const std::vector<std::string> scalings{"paper", "reference", "log"};
+  return scalings;
+}
+
+const std::vector<std::string>& design_objectives() {
+  static const std::vector<std::string> objectives{"weighted", "rate-floor", "crb-cap"};
+  return objectives;
+}
 
 using expr::Expr;
 

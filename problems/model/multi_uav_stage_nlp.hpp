@@ -33,11 +33,15 @@
 #include <string>
 #include <vector>
 
+#include "isac/problems/model/objective_names.hpp"
 #include "isac/problems/model/sensing_block.hpp"
 #include "isac/problems/model/trajectory_block.hpp"
 #include "isac/problems/nlp/nlp.hpp"
 
 namespace isac {
+
+// Relative tolerance of the exact feasibility checks (evaluate_multi_uav_stage).
+constexpr double kFeasibilityTolerance = 1e-6;
 
 struct MultiUavStage {
   SceneConstants scene;
@@ -60,11 +64,12 @@ struct MultiUavStage {
   // slots, m (problems/model/fleet.hpp user_position_at). Empty: every user at UavConstants::user.
   std::vector<std::vector<Vec2>> user_tracks;
   // Per UAV, the speed of its straight start path (problems/model/fleet_paths.hpp), m/s. Empty:
-  // StageSetup's default (20 m/s) for every UAV.
+  // UavStageStart's default (20 m/s) for every UAV.
   std::vector<double> vstr_mps;
 
-  // The objective (docs/MULTI_UAV.md "Objectives"), for U = 1, T = 1 the single UAV's of
-  // problems/model/stage.hpp. With the sensing term C = sum_j CRB~_j ("sum") or max_j CRB~_j
+  // The objective (docs/MULTI_UAV.md "Objectives"; for U = T = 1 the paper's, with clarification
+  // 3's scalings and the project's log scaling of docs/METHODS.md). With the sensing term C = sum_j
+  // CRB~_j ("sum") or max_j CRB~_j
   // ("worst") and the rate term R = (1/U) sum_u Rbar_u (the mean over the UAVs):
   //   "weighted", scaling "paper":      J = eta C - (1 - eta) R / B
   //   "weighted", scaling "reference":  J = eta C / C_ref - (1 - eta) R / R_ref, both refs at

@@ -6,7 +6,8 @@
 #include <fmt/format.h>
 
 #include "isac/problems/model/fleet.hpp"
-#include "isac/problems/model/stage.hpp"
+#include "isac/problems/model/objective_names.hpp"
+#include "isac/problems/model/start_paths.hpp"
 #include "isac/problems/scenario/key_names.hpp"
 #include "isac/problems/scenario/scenario_io.hpp"
 

@@ -81,9 +81,9 @@ struct DesignParams {
   int n_stage = 25;               // N_stg, waypoints per stage
   std::string method = "sca";     // "sca", "direct" or "sca+direct"
   std::string scaling = "paper";  // "paper", "reference" (clarification 3) or "log"
-  // What a stage design optimises (problems/model/stage.hpp design_objectives()): "weighted" (J of
-  // the scaling above), "rate-floor" (min CRB~ s.t. Rbar >= rate_floor_bps) or "crb-cap"
-  // (max Rbar s.t. CRB~ <= crb_cap_m2); in a mission both bind the running whole-mission
+  // What a stage design optimises (problems/model/objective_names.hpp design_objectives()):
+  // "weighted" (J of the scaling above), "rate-floor" (min CRB~ s.t. Rbar >= rate_floor_bps) or
+  // "crb-cap" (max Rbar s.t. CRB~ <= crb_cap_m2); in a mission both bind the running whole-mission
   // quantities (eqs. 33, 35-39) at every stage.
   std::string objective = "weighted";
   double rate_floor_bps = 0.0;  // R_min, bit/s (rate-floor only)
@@ -92,8 +92,8 @@ struct DesignParams {
   // floor every stage can meet, unlike a fixed floor above stage 1's comm-only rate.
   double rate_floor_fraction = 0.0;
   double crb_cap_m2 = 1.0;  // C_max, m^2 (crb-cap only)
-  // Multistart: comma-separated start families (problems/model/stage.hpp start_families()), or
-  // "auto": the method's default (design/stage_design.hpp default_starts).
+  // Multistart: comma-separated start families (problems/model/start_paths.hpp start_families()),
+  // or "auto": the method's default (design/stage_design.hpp default_starts).
   std::string starts = "auto";
   // The NLP solver of the stage methods (solvers/solver_catalog.hpp).
   std::string solver = "ipopt";
