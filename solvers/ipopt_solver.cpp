@@ -11,14 +11,20 @@
 #include <coin/IpTNLP.hpp>
 #include <coin/IpTimingStatistics.hpp>
 
-#include <dlfcn.h>
+#include <coin/HSLLoader.h>
+
+#ifdef ISAC_HAVE_LDL_KKT
+#include "isac/solvers/ldl_kkt/ldl_kkt.h"
+#endif
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <exception>
 #include <mutex>
 #include <optional>
+#include <shared_mutex>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -26,51 +32,41 @@
 #include <utility>
 #include <variant>
 
-#include <time.h>
-
-// Ipopt's clocks for its timing statistics. Ipopt 3.11 reads CpuTime() and SysTime() (each a
-// getrusage(RUSAGE_SELF) system call, which sums the CPU time of all threads under a lock) at
-// the start and end of every timed task, dozens of times per iteration: measured ~20% of an
-// SCA stage solve once the linear algebra was fast (perf, docs/PERFORMANCE.md). This program
-// reads none of Ipopt's CPU-time statistics (only the wall-clock time of its linear algebra),
-// so these definitions replace Ipopt's (libipopt calls them through its PLT, and a program's
-// own definitions come first in the dynamic symbol lookup): CpuTime() is the monotonic clock
-// (a vDSO read, no system call) and SysTime() is 0. Ipopt's max_cpu_time, if a user sets it,
-// therefore limits wall-clock time.
-namespace Ipopt {
-Number CpuTime() {
-  timespec t{};
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return static_cast<Number>(t.tv_sec) + 1e-9 * static_cast<Number>(t.tv_nsec);
-}
-Number SysTime() { return 0.0; }
-}  // namespace Ipopt
-
 namespace isac {
 namespace {
 
 using Ipopt::Index;
 using Ipopt::Number;
 
-// Ipopt 3.11 + sequential MUMPS is not thread-safe (see the header): one solve at a time.
-// Without this lock, two threads solving HS071 abort in MUMPS ("Attempt to DEALLOCATE
-// unallocated 'load_flops'" in dmumps_load.F) or segfault, in 10 runs out of 10.
-std::mutex& ipopt_mutex() {
-  static std::mutex mutex;
+// What may run at once (see the header). Ipopt 3.11 + sequential MUMPS is not thread-safe:
+// without a lock, two threads solving HS071 with MUMPS abort in MUMPS ("Attempt to DEALLOCATE
+// unallocated 'load_flops'" in dmumps_load.F) or segfault, in 10 runs out of 10. HSL's MA27/MA57
+// keep state in COMMON blocks, and Ipopt's HSL loader (LSL_loadHSL) rewrites process-wide
+// function pointers. So every solve that does not run on the project's factorisation holds
+// this lock exclusively; solves on the project's factorisation (reentrant: ldl_kkt.h) hold it
+// shared and run concurrently with each other.
+std::shared_mutex& ipopt_mutex() {
+  static std::shared_mutex mutex;
   return mutex;
 }
 
-// Ipopt's registered options (every option's name, type, range and default), made once.
-// IpoptApplication's default constructor registers all of them anew (RegisterAllIpoptOptions,
-// and as much again to free them: 6.7% of an SCA mission, once per inner solve; measured in
-// docs/PERFORMANCE.md); nothing writes to them afterwards, so every application shares one set
-// through Ipopt's own three-argument constructor. Never freed (no static destruction order).
+// Ipopt's registered options (every option's name, type, range and default), made once per
+// thread. IpoptApplication's default constructor registers all of them anew
+// (RegisterAllIpoptOptions, and as much again to free them: 6.7% of an SCA mission, once per
+// inner solve; measured in docs/PERFORMANCE.md); nothing writes to them afterwards, so the
+// applications of a thread share one set through Ipopt's own three-argument constructor. Per
+// thread, not per process: Ipopt's reference counts (ReferencedObject) are plain integers, and
+// two threads copying SmartPtrs to one RegisteredOptions (or to its RegisteredOption entries,
+// which GetOption returns) would race on them.
 Ipopt::SmartPtr<Ipopt::RegisteredOptions> registered_options() {
-  static const auto* const options = [] {
+  thread_local const Ipopt::SmartPtr<Ipopt::RegisteredOptions> options = [] {
+    // RegisterAllIpoptOptions bumps a static counter (RegisteredOption::next_counter_).
+    static std::mutex registering;
+    const std::lock_guard<std::mutex> lock(registering);
     const Ipopt::SmartPtr<Ipopt::IpoptApplication> app = new Ipopt::IpoptApplication(false);
-    return new Ipopt::SmartPtr<Ipopt::RegisteredOptions>(app->RegOptions());
+    return app->RegOptions();
   }();
-  return *options;
+  return options;
 }
 
 // What IpoptApplication(console) makes (a journalist, with a console journal when asked for;
@@ -188,27 +184,72 @@ constexpr std::pair<const char*, const char*> kGenericNames[] = {
     {"max_iterations", "max_iter"},
 };
 
-#ifdef ISAC_HAVE_LDL_KKT
-extern "C" int isac_ldl_kkt_version();  // solvers/ldl_kkt/ldl_ma27.cpp
-#endif
+// How Ipopt reaches the project's factorisation. Ipopt 3.11 has no option naming a linear
+// solver library (3.14's hsllib does not exist here) and its installed headers have no custom
+// linear-solver interface; what it does install is HSLLoader.h, whose LSL_setMA27 hands its MA27
+// interface the four MA27 routines as function pointers, and whose LSL_isMA27available then
+// tells Ipopt's algorithm builder not to dlopen libhsl.so. So the project's library keeps its own
+// name (libisac_ldl_kkt.so, linked by this library like any other) and its own symbol names, and
+// Ipopt gets its routines through that documented call: no file or symbol of the project
+// answers to HSL's names. The pointers are process-wide, so they are set only for the solves
+// that run on the factorisation (which hold ipopt_mutex() shared, so nothing else runs that
+// could change them), and cleared again when a solve holding it exclusively starts: with them
+// cleared, linear_solver "ma27" (or ma57, ma86, ma97, mc19 scaling) finds a real HSL by Ipopt's
+// own route, LSL_loadHSL("libhsl.so"), exactly as in a program without this project.
+std::mutex& loader_mutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+bool ldl_kkt_routines_set = false;  // guarded by loader_mutex()
 
-// True when the project's LDL^T (solvers/ldl_kkt) is what Ipopt's HSL loader will find: linked
-// into this program and loaded under the soname Ipopt asks for.
 bool ldl_kkt_loaded() {
 #ifdef ISAC_HAVE_LDL_KKT
-  static const bool loaded = [] {
-    if (isac_ldl_kkt_version() < 1) return false;  // a reference, so the link keeps the library
-    void* handle = dlopen("libhsl.so", RTLD_LAZY | RTLD_NOLOAD);
-    if (!handle) return false;
-    const bool ours = dlsym(handle, "isac_ldl_kkt_version") != nullptr;
-    dlclose(handle);
-    return ours;
-  }();
-  return loaded;
+  return isac_ldl_kkt_version() >= 2;
 #else
   return false;
 #endif
 }
+
+// Called with ipopt_mutex() held shared.
+void hand_ldl_kkt_to_ipopt() {
+#ifdef ISAC_HAVE_LDL_KKT
+  const std::lock_guard<std::mutex> lock(loader_mutex());
+  if (ldl_kkt_routines_set) return;
+  LSL_setMA27(&isac_ldl_kkt_ma27ad, &isac_ldl_kkt_ma27bd, &isac_ldl_kkt_ma27cd,
+              &isac_ldl_kkt_ma27id);
+  ldl_kkt_routines_set = true;
+#endif
+}
+
+// Called with ipopt_mutex() held exclusively.
+void take_ldl_kkt_from_ipopt() {
+  const std::lock_guard<std::mutex> lock(loader_mutex());
+  if (!ldl_kkt_routines_set) return;
+  LSL_setMA27(nullptr, nullptr, nullptr, nullptr);
+  ldl_kkt_routines_set = false;
+}
+
+// The factorisation's counters of the calling thread (zero without it).
+struct LdlCounters {
+  long long factorisations = 0, inaccurate_solves = 0, last_inaccurate = 0;
+};
+LdlCounters ldl_counters() {
+  LdlCounters c;
+#ifdef ISAC_HAVE_LDL_KKT
+  isac_ldl_kkt_counters raw{};
+  isac_ldl_kkt_thread_counters(&raw);
+  c.factorisations = raw.factorisations;
+  c.inaccurate_solves = raw.inaccurate_solves;
+  c.last_inaccurate = raw.last_inaccurate;
+#endif
+  return c;
+}
+
+std::atomic<long long> retries_after_failure{0};
+std::atomic<long long> retries_after_inaccurate_success{0};
+
+constexpr double kLdlPivotThreshold = 1e-8;
+constexpr double kLdlPivotThresholdMax = 1e-4;
 
 // linear_solver "ldl" (this project's, the default) becomes Ipopt's MA27 interface with no
 // linear-system scaling (MC19 would be looked up in the same library, which has none), or
@@ -226,14 +267,12 @@ void resolve_linear_solver(SolverOptions& options) {
     if (!options.count(key)) options[key] = std::move(value);
   };
   set_default("linear_system_scaling", std::string("none"));
-  // The pivot test of the LDL^T (relative to the pivot's column): only pivots that are zero up
-  // to rounding count as singular, and Ipopt does not raise the threshold when a residual is
-  // poor (it regularises instead). Measured on stage_solve_bench (37 stages, N = 25): 1e-16
-  // gives MUMPS's iteration counts (96.8 and 48.5 Ipopt iterations per SCA and direct solve,
-  // MUMPS 96.1 and 48.5); MA27's default 1e-8 (raised up to 1e-4) gave 147 per SCA solve,
-  // 1e-6 and 1e-4 made SCA subproblems fail (Restoration_Failed).
-  set_default("ma27_pivtol", 1e-16);
-  set_default("ma27_pivtolmax", 1e-16);
+  // u of the factorisation's threshold test (ldl_kkt.cpp): the static sparse order is accepted
+  // when every multiplier |l_ij| <= 1/u, otherwise the system is factorised by dense
+  // Bunch-Kaufman. Ipopt raises u (ma27_pivtol -> ma27_pivtolmax) when a solution's residual is
+  // poor. Measured on stage_solve_bench (docs/PERFORMANCE.md).
+  set_default("ma27_pivtol", kLdlPivotThreshold);
+  set_default("ma27_pivtolmax", kLdlPivotThresholdMax);
 }
 
 // True when a solve with these options runs on the project's LDL^T ("ldl", the default).
@@ -528,6 +567,10 @@ std::string run_ipopt(Ipopt::IpoptApplication& app, const SolverOptions& options
 
 bool IpoptSolver::ldl_available() { return ldl_kkt_loaded(); }
 
+IpoptSolver::MumpsRetries IpoptSolver::mumps_retries() {
+  return {retries_after_failure.load(), retries_after_inaccurate_success.load()};
+}
+
 bool IpoptSolver::uses_hessian() const {
   const auto it = options_.find("hessian_approximation");
   const auto* approx = it == options_.end() ? nullptr : std::get_if<std::string>(&it->second);
@@ -539,7 +582,6 @@ bool IpoptSolver::is_option(const std::string& name) {
     if (name == generic) return true;
   }
   if (name == kLdlAttemptOption) return true;
-  std::lock_guard<std::mutex> lock(ipopt_mutex());
   return Ipopt::IsValid(registered_options()->GetOption(name));
 }
 
@@ -597,12 +639,23 @@ SolveResult IpoptSolver::solve_request(const CompiledNlp& nlp, const SolveReques
   const std::optional<Limit> limit = iteration_limit(options);
   const bool capped = limit && limit->value > attempt_cap;
   if (capped) first[limit->key] = attempt_cap;
+  const LdlCounters before = ldl_counters();
   SolveResult r = run(nlp, start, first);
-  const bool retry = r.status == "Restoration_Failed" ||
-                     r.status == "Search_Direction_Becomes_Too_Small" ||
-                     r.status == "Error_In_Step_Computation" || r.status == "Diverging_Iterates" ||
-                     (capped && r.status == "Maximum_Iterations_Exceeded");
-  if (!retry) return r;
+  const LdlCounters after = ldl_counters();
+  const bool failed = r.status == "Restoration_Failed" ||
+                      r.status == "Search_Direction_Becomes_Too_Small" ||
+                      r.status == "Error_In_Step_Computation" || r.status == "Diverging_Iterates" ||
+                      (capped && r.status == "Maximum_Iterations_Exceeded");
+  // An inaccurate success: Ipopt's test passed, but the last factorisation's solves were not
+  // refined to a backward error of 1e-10, so the final steps (and the inertia behind them)
+  // are not to be trusted.
+  const bool inaccurate = (r.success || r.acceptable) &&
+                          after.factorisations > before.factorisations && after.last_inaccurate > 0;
+  if (!failed && !inaccurate) return r;
+  ++(failed ? retries_after_failure : retries_after_inaccurate_success);
+  if (inaccurate)
+    r.status += " (inaccurate: " + std::to_string(after.last_inaccurate) +
+                " solves of the last factorisation above 1e-10)";
   SolverOptions again = options;
   again["linear_solver"] = std::string("mumps");
   SolveResult m = run(nlp, std::move(start), again);
@@ -633,7 +686,16 @@ SolveResult IpoptSolver::run(const CompiledNlp& nlp, WarmStart start,
   Ipopt::SmartPtr<Adapter> adapter = new Adapter(nlp, std::move(start), lower_inf, upper_inf);
 
   SolveResult result;
-  std::lock_guard<std::mutex> lock(ipopt_mutex());
+  const bool ldl = uses_ldl_kkt(options);
+  std::shared_lock<std::shared_mutex> shared(ipopt_mutex(), std::defer_lock);
+  std::unique_lock<std::shared_mutex> exclusive(ipopt_mutex(), std::defer_lock);
+  if (ldl) {
+    shared.lock();
+    hand_ldl_kkt_to_ipopt();
+  } else {
+    exclusive.lock();
+    take_ldl_kkt_from_ipopt();
+  }
   const auto t0 = std::chrono::steady_clock::now();
   {
     // A console journal only when output is asked for: otherwise nothing reaches stdout.

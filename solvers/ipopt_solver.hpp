@@ -88,8 +88,19 @@ class IpoptSolver : public NlpSolver {
   // True when `name` is one of Ipopt's registered options, a generic name it maps, or this
   // solver's own ldl_attempt_max_iter.
   static bool is_option(const std::string& name);
-  // True when linear_solver "ldl" runs the project's LDL^T (it is linked into this program).
+  // True when linear_solver "ldl" runs the project's factorisation (it is linked into this
+  // program).
   static bool ldl_available();
+
+  // How often, in this process, a solve on the project's factorisation was solved again with
+  // MUMPS: after a failure status, and after an inaccurate success (a solve of the final
+  // factorisation that refinement could not bring to a backward error of 1e-10). Counters only
+  // grow; take differences around a piece of work. A retried solve's status also says so.
+  struct MumpsRetries {
+    long long after_failure = 0;
+    long long after_inaccurate_success = 0;
+  };
+  static MumpsRetries mumps_retries();
 
   const SolverOptions& options() const { return options_; }
   SolverOptions& options() { return options_; }
