@@ -248,6 +248,18 @@ LdlCounters ldl_counters() {
 std::atomic<long long> retries_after_failure{0};
 std::atomic<long long> retries_after_inaccurate_success{0};
 
+// The order of Ipopt's KKT system for `nlp` (at most: Ipopt removes fixed variables): x, a
+// slack per inequality, a multiplier per constraint.
+int kkt_rows(const CompiledNlp& nlp) {
+  const Nlp& p = nlp.nlp();
+  int inequalities = 0;
+  for (int i = 0; i < nlp.m(); ++i) inequalities += p.g_lower()[i] != p.g_upper()[i];
+  return nlp.n() + nlp.m() + inequalities;
+}
+// The largest KKT system "ldl" puts on the project's factorisation: its dense limit
+// (kDenseLimit in ldl_kkt.cpp), so that every system has the dense Bunch-Kaufman fallback.
+constexpr int kLdlMaxKktRows = 1000;
+
 constexpr double kLdlPivotThreshold = 1e-8;
 constexpr double kLdlPivotThresholdMax = 1e-4;
 
@@ -605,14 +617,21 @@ SolveResult IpoptSolver::solve_request(const CompiledNlp& nlp, const SolveReques
     set_default("warm_start_mult_bound_push", 1e-6);
     set_default("mu_init", 1e-6);
   }
+  // Beyond kLdlMaxKktRows the project's factorisation could not fall back to a dense
+  // Bunch-Kaufman factorisation for a system its sparse order cannot factorise stably (ldl_kkt.h:
+  // it would refuse, and the whole solve would run again with MUMPS), and MUMPS's per-call
+  // overhead no longer dominates: "ldl" means MUMPS there.
+  if (uses_ldl_kkt(options) && kkt_rows(nlp) > kLdlMaxKktRows) {
+    options["linear_solver"] = std::string("mumps");
+  }
   if (!uses_ldl_kkt(options)) {
     options.erase(kLdlAttemptOption);
     return run(nlp, std::move(start), options);
   }
-  // The LDL^T without pivoting is fast but can be less accurate than MUMPS on ill-conditioned
-  // systems: a solve that fails with it in a way the linear algebra can cause is solved again
-  // with MUMPS from the same start (both costs counted; the status then says so), so the
-  // result is never worse off than MUMPS's alone. The first attempt stops after
+  // A solve that fails with the project's factorisation in a way the linear algebra can cause,
+  // or succeeds with an inaccurate last factorisation, is solved again with MUMPS from the same
+  // start (both costs counted; the status then says so), so the result is never worse off than
+  // MUMPS's alone. The first attempt stops after
   // kLdlIterationCap iterations (the stage designs' solves take 10-300) unless the caller's
   // own limit is lower: a solve that crawls costs at most that before MUMPS takes over.
   int attempt_cap = kLdlIterationCap;

@@ -5,36 +5,42 @@
 // stage solve (docs/PERFORMANCE.md). A sparse LDL^T in a fill-reducing order costs a few
 // microseconds there. What Ipopt needs from it besides the solution is the inertia (the number
 // of negative eigenvalues), read from the signs of D (Sylvester's law of inertia); that count is
-// only as good as the factorisation is stable. So every factorisation takes one of two paths,
-// and neither trusts a pivot it cannot vouch for:
+// only as good as the factorisation is stable, so no pivot is used that cannot be vouched for.
 //
-// 1. Sparse, static order (SuiteSparse AMD + LDL, Davis 2005). The AMD order of the pattern
-//    (MA27AD) is adjusted to the values (MA27BD): a row whose diagonal fails the threshold test
-//    |a_jj| > u max_i |a_ij| (the zero diagonal of an equality constraint's row) is deferred
-//    until one of its neighbours has been eliminated, which makes its diagonal nonzero. Then
-//    LDL^T with 1x1 pivots in that order, ACCEPTED only when every multiplier satisfies
-//    |l_ij| <= 1/u and every pivot is finite and above the rounding level N eps max|a_ij|.
-//    That is MA27's own threshold-pivoting test with u = CNTL(1) (Ipopt's ma27_pivtol), passed
-//    by the static order: the factor is then as stable (element growth bounded by (1 + 1/u) per
-//    step) and its inertia as trustworthy as MA27's, without a pivot search.
-// 2. Dense Bunch-Kaufman (LAPACK dsytrf: 1x1 and 2x2 pivots, growth bounded independently of
-//    the values) when the static order is refused, for N <= kDenseLimit. The inertia is counted
-//    from D's 1x1 blocks and the eigenvalue signs of its 2x2 blocks. Beyond kDenseLimit the
-//    factorisation is refused (INFO -5): Ipopt stops with Error_In_Step_Computation and
-//    IpoptSolver solves again with MUMPS (ipopt_solver.hpp), which pivots sparsely.
+// The method: a two-level symmetric indefinite LDL^T of P A P^T,
 //
-// A pivot at the rounding level (|d| <= N eps max|a_ij|, for a 2x2 block its smaller
-// eigenvalue) is a singular matrix (INFO 3): its sign is not determined by the data, so no
-// inertia is reported; Ipopt then regularises (delta_c, delta_w), as it does for MA27's
-// singular matrices. Every solve (MA27CD) is refined against the matrix itself (residual in the
-// triplets, corrections with the factor) to a normwise backward error |b - A x| / (|A| |x| + |b|)
-// (infinity norms) of 1e-14 when reachable; solves that stay above 1e-10 are counted per
-// thread, and IpoptSolver retries a "successful" solve with MUMPS when its final factorisation
-// had such a solve (its direction was not to be trusted).
+//     [A11 A12]   [L11  0] [D1  0] [L11^T L21^T]
+//     [A21 A22] = [L21  I] [ 0  S] [ 0      I  ],   S = A22 - L21 D1 L21^T,
+//
+// 1. A11: the accepted pivots, in SuiteSparse's AMD order (MA27AD) adjusted to the values
+//    (MA27BD: a row whose diagonal fails |a_jj| > u max_i |a_ij|, the zero diagonal of an
+//    equality constraint's row, waits until a neighbour has been eliminated), factorised by
+//    SuiteSparse's LDL with 1x1 pivots (Davis 2005). A pivot is accepted when every multiplier
+//    of its column, in L11 and in L21, satisfies |l_ij| <= 1/u and it is above its rounding
+//    level: MA27's own threshold test with u = CNTL(1) (Ipopt's ma27_pivtol), so element growth
+//    is bounded by (1 + 1/u) per step as in MA27, without a pivot search.
+// 2. A22 / S: the delayed pivots (those that failed the test; they are moved behind all others
+//    and the factorisation is repeated, at most kAttempts times), whose Schur complement S is
+//    factorised densely by Bunch-Kaufman (LAPACK dsytrf: 1x1 and 2x2 pivots, growth bounded
+//    whatever the values). This is MA27's treatment of delayed pivots with one dense root front.
+//    When nothing passes (or in the last attempt), S is all of A. At most kDenseLimit delayed
+//    pivots: beyond, the factorisation is refused (INFO -5): Ipopt stops with
+//    Error_In_Step_Computation and IpoptSolver solves again with MUMPS (ipopt_solver.hpp).
+//
+// Inertia: the negative pivots of D1 plus the negative eigenvalues of S's 1x1 and 2x2 blocks
+// (Haynsworth's inertia additivity: In(A) = In(A11) + In(S)). A pivot at its rounding level
+// (|d_k| <= n eps s_k, s_k the size of the terms whose sum is d_k) is not accepted in A11; in S
+// it makes the matrix singular (INFO 3): its sign is not determined by the data, so no inertia
+// is reported, and Ipopt regularises (delta_c, delta_w) as for MA27's singular matrices.
+//
+// Solves (MA27CD) are refined against the matrix itself (the residual over the triplets,
+// corrections with the factor) to a normwise backward error |b - A x| / (|A| |x| + |b|)
+// (infinity norms) of 1e-14 when reachable; a solve left above 1e-10 is counted per thread, and
+// IpoptSolver retries a "successful" solve with MUMPS when its final factorisation had one.
 //
 // State between the calls lives in the arrays Ipopt owns, as MA27 keeps it: MA27AD stores the
-// AMD order in IKEEP; MA27BD stores the matrix norm and the factor in A after the NZ values, and
-// the path, the order, the factor's pattern and a copy of the triplets' indices (for the
+// AMD order in IKEEP; MA27BD stores |A|, D1, L11, Y = L11^-1 A12 and S's factor in A after the NZ
+// values, and the order, L11's pattern, S's pivots and a copy of the triplets' indices (for the
 // residuals) in IW. No global state: the calls are reentrant.
 #include "isac/solvers/ldl_kkt/ldl_kkt.h"
 
@@ -42,10 +48,14 @@ extern "C" {  // SuiteSparse's C headers (ldl.h has no extern "C" of its own)
 #include <amd.h>
 #include <ldl.h>
 
+// LAPACK / BLAS (Fortran calling convention).
 void dsytrf_(const char* uplo, const int* n, double* a, const int* lda, int* ipiv, double* work,
              const int* lwork, int* info);
 void dsytrs_(const char* uplo, const int* n, const int* nrhs, const double* a, const int* lda,
              const int* ipiv, double* b, const int* ldb, int* info);
+void dgemm_(const char* transa, const char* transb, const int* m, const int* n, const int* k,
+            const double* alpha, const double* a, const int* lda, const double* b, const int* ldb,
+            const double* beta, double* c, const int* ldc);
 }
 
 #include <algorithm>
@@ -55,15 +65,15 @@ void dsytrs_(const char* uplo, const int* n, const int* nrhs, const double* a, c
 
 namespace {
 
-constexpr int kMagic = 0x1d127b;
-// IW: [magic, N, NZ, path, lnz, ...]; sparse: P (N), Lp (N + 1), Li (lnz); dense: IPIV (N);
-// then IRN (NZ), ICN (NZ). A: [values (NZ), |A|_inf, sparse: D (N), Lx (lnz); dense: F (N^2)].
-constexpr int kHeader = 5;
-constexpr int kSparse = 1;
-constexpr int kDense = 2;
-// The largest order factorised densely: dsytrf with the reference BLAS takes 1.2 ms at N = 250
-// and 69 ms at N = 1000 on the 2-core machine of docs/PERFORMANCE.md.
+constexpr int kMagic = 0x1d127c;
+// IW: [magic, N, NZ, n1, lnz, m, P (N), Lp (n1 + 1), Li (lnz), IPIV (m), IRN (NZ), ICN (NZ)].
+// A:  [values (NZ), |A|_inf, D1 (n1), Lx (lnz), Y (n1 x m), S's factor (m x m)].
+constexpr int kHeader = 6;
+// The largest dense block: dsytrf with the reference BLAS takes 1.2 ms at N = 250 and 69 ms at
+// N = 1000 on the 2-core machine of docs/PERFORMANCE.md.
 constexpr int kDenseLimit = 1000;
+// Orders tried (each delays the failed pivots of the last); the last one is dense throughout.
+constexpr int kAttempts = 8;
 constexpr int kMaxRefinements = 4;
 constexpr double kTargetBackwardError = 1e-14;
 constexpr double kInaccurate = 1e-10;
@@ -100,12 +110,17 @@ bool compress(int n, int nz, const int* irn, const int* icn, const double* value
   return true;
 }
 
-// The AMD order adjusted to the values: a row that fails the threshold test on its diagonal
-// waits until a neighbour has been eliminated (then fill gives it a nonzero diagonal).
-void defer_weak_pivots(int n, const std::vector<int>& ap, const std::vector<int>& ai,
-                       const std::vector<double>& diag, const std::vector<double>& column_max,
-                       double u, const int* amd, int* perm) {
-  std::vector<char> placed(static_cast<std::size_t>(n), 0), waiting(static_cast<std::size_t>(n), 0);
+// The order `order` (count nodes) adjusted to the values, into `out`: a node that fails the
+// threshold test on its diagonal waits until a neighbour has been eliminated (fill then gives it
+// a nonzero diagonal); those that never get such a neighbour come last. `candidate` marks the
+// nodes of `order` (the others are delayed: they are not eliminated before any of these).
+// Returns how many come before those last ones (which MA27BD delays at once: each would fail).
+int defer_weak_pivots(const std::vector<int>& ap, const std::vector<int>& ai,
+                      const std::vector<double>& diag, const std::vector<double>& column_max,
+                      double u, const int* order, int count, const std::vector<char>& candidate,
+                      int* out) {
+  const std::size_t n = diag.size();
+  std::vector<char> placed(n, 0), waiting(n, 0);
   std::vector<int> ready;
   int k = 0;
   const auto place = [&](int first) {
@@ -116,15 +131,15 @@ void defer_weak_pivots(int n, const std::vector<int>& ap, const std::vector<int>
       if (placed[j]) continue;
       placed[j] = 1;
       waiting[j] = 0;
-      perm[k++] = j;
+      out[k++] = j;
       for (int p = ap[j]; p < ap[j + 1]; ++p) {
         if (waiting[ai[p]]) ready.push_back(ai[p]);
       }
     }
   };
-  for (int t = 0; t < n; ++t) {
-    const int j = amd[t];
-    if (placed[j]) continue;
+  for (int t = 0; t < count; ++t) {
+    const int j = order[t];
+    if (placed[j] || !candidate[j]) continue;
     const bool weak = !(std::abs(diag[j]) > u * column_max[j]);
     bool neighbour_done = false;
     for (int p = ap[j]; p < ap[j + 1] && weak && !neighbour_done; ++p) {
@@ -136,34 +151,68 @@ void defer_weak_pivots(int n, const std::vector<int>& ap, const std::vector<int>
       place(j);
     }
   }
-  for (int t = 0; t < n; ++t) {
-    if (!placed[amd[t]]) place(amd[t]);
+  const int normal = k;
+  for (int t = 0; t < count; ++t) {
+    if (!placed[order[t]] && candidate[order[t]]) place(order[t]);
   }
+  return normal;
 }
 
 struct Scratch {
-  std::vector<int> ap, ai, lp, parent, lnz, flag, pattern, pinv;
-  std::vector<double> ax, y, diag, column_max, work, x, r, dx;
+  std::vector<int> ap, ai, lp, parent, lnz, flag, pattern, pinv, perm, next, row;
+  std::vector<char> bad, candidate;
+  std::vector<double> ax, y, diag, column_max, work, x, r, dx, w1, base, dmag;
 };
 thread_local Scratch scratch;
 
-// Inertia of the dense Bunch-Kaufman factor (lower, column-major); false when a pivot is at
-// the rounding level `tiny` (singular).
-bool dense_inertia(int n, const double* f, const int* ipiv, double tiny, int& negative) {
-  negative = 0;
-  for (int k = 0; k < n; ++k) {
+// Inertia of a dense Bunch-Kaufman factor of order m (lower, column-major: LAPACK's D and L in
+// F, with IPIV). False when a pivot is at its rounding level (singular): a 1x1 pivot d_k with
+// |d_k| <= n eps s_k, s_k = base of the row that became row k + sum_j |l_kj|^2 |D_j|, or a 2x2
+// block whose smaller eigenvalue is that small against the larger s of its two rows.
+bool dense_inertia(int m, int n, const double* f, const int* ipiv, const std::vector<double>& base,
+                   int& negative) {
+  Scratch& s = scratch;
+  const auto at = [&](int i, int j) { return f[i + static_cast<long>(j) * m]; };
+  s.row.resize(static_cast<std::size_t>(m));  // which row sits at each position after the swaps
+  for (int k = 0; k < m; ++k) s.row[k] = k;
+  for (int k = 0; k < m; ++k) {
     if (ipiv[k] > 0) {
-      const double d = f[k + static_cast<long>(k) * n];
-      if (!std::isfinite(d) || std::abs(d) <= tiny) return false;
+      std::swap(s.row[k], s.row[ipiv[k] - 1]);
+    } else {
+      std::swap(s.row[k + 1], s.row[-ipiv[k] - 1]);
+      ++k;
+    }
+  }
+  s.dmag.resize(static_cast<std::size_t>(m));  // |D_j|: the pivot, or its 2x2 block's largest
+  for (int k = 0; k < m; ++k) {
+    if (ipiv[k] > 0) {
+      s.dmag[k] = std::abs(at(k, k));
+    } else {
+      s.dmag[k] = s.dmag[k + 1] =
+          std::max({std::abs(at(k, k)), std::abs(at(k + 1, k)), std::abs(at(k + 1, k + 1))});
+      ++k;
+    }
+  }
+  const auto scale = [&](int k, int partner) {
+    double sum = base[s.row[k]];
+    for (int j = 0; j < k; ++j) {
+      if (j != partner) sum += at(k, j) * at(k, j) * s.dmag[j];
+    }
+    return sum;
+  };
+  negative = 0;
+  for (int k = 0; k < m; ++k) {
+    if (ipiv[k] > 0) {
+      const double d = at(k, k);
+      if (!std::isfinite(d) || !(std::abs(d) > n * kEps * scale(k, -1))) return false;
       negative += d < 0.0;
     } else {
-      const double a = f[k + static_cast<long>(k) * n];
-      const double b = f[k + 1 + static_cast<long>(k) * n];
-      const double c = f[k + 1 + static_cast<long>(k + 1) * n];
+      const double a = at(k, k), b = at(k + 1, k), c = at(k + 1, k + 1);
       const double mean = 0.5 * (a + c), radius = std::hypot(0.5 * (a - c), b);
       const double l1 = mean - radius, l2 = mean + radius;  // the block's eigenvalues
       if (!std::isfinite(l1) || !std::isfinite(l2)) return false;
-      if (std::min(std::abs(l1), std::abs(l2)) <= tiny) return false;
+      const double tiny = n * kEps * std::max(scale(k, -1), scale(k + 1, k));
+      if (!(std::min(std::abs(l1), std::abs(l2)) > tiny)) return false;
       negative += (l1 < 0.0) + (l2 < 0.0);
       ++k;
     }
@@ -171,27 +220,62 @@ bool dense_inertia(int n, const double* f, const int* ipiv, double tiny, int& ne
   return true;
 }
 
-void apply_factor(int n, const double* a, const int* iw, double* x, double* w) {
-  const int nz = iw[2];
-  const double* factor = a + nz + 1;
-  if (iw[3] == kSparse) {
-    const int lnz = iw[4];
-    (void)lnz;
-    const int* perm = iw + kHeader;
-    const int* lp = perm + n;
-    const int* li = lp + n + 1;
-    const double* d = factor;
-    const double* lx = d + n;
-    ldl_perm(n, w, x, const_cast<int*>(perm));
-    ldl_lsolve(n, w, const_cast<int*>(lp), const_cast<int*>(li), const_cast<double*>(lx));
-    ldl_dsolve(n, w, const_cast<double*>(d));
-    ldl_ltsolve(n, w, const_cast<int*>(lp), const_cast<int*>(li), const_cast<double*>(lx));
-    ldl_permt(n, x, w, const_cast<int*>(perm));
-  } else {
+// The parts of the factor in A and IW.
+struct Factor {
+  int n, nz, n1, lnz, m;
+  const int *perm, *lp, *li, *ipiv, *irn, *icn;
+  const double *anorm, *d, *lx, *y, *sf;
+};
+Factor view(const double* a, const int* iw) {
+  Factor f{};
+  f.n = iw[1];
+  f.nz = iw[2];
+  f.n1 = iw[3];
+  f.lnz = iw[4];
+  f.m = iw[5];
+  f.perm = iw + kHeader;
+  f.lp = f.perm + f.n;
+  f.li = f.lp + f.n1 + 1;
+  f.ipiv = f.li + f.lnz;
+  f.irn = f.ipiv + f.m;
+  f.icn = f.irn + f.nz;
+  f.anorm = a + f.nz;
+  f.d = f.anorm + 1;
+  f.lx = f.d + f.n1;
+  f.y = f.lx + f.lnz;
+  f.sf = f.y + static_cast<long>(f.n1) * f.m;
+  return f;
+}
+
+// x := A^-1 x with the factor (w: n entries of work space).
+void apply_factor(const Factor& f, double* x, double* w) {
+  const int n = f.n, n1 = f.n1, m = f.m;
+  auto* lp = const_cast<int*>(f.lp);
+  auto* li = const_cast<int*>(f.li);
+  auto* lx = const_cast<double*>(f.lx);
+  ldl_perm(n, w, x, const_cast<int*>(f.perm));
+  ldl_lsolve(n1, w, lp, li, lx);  // w1 = L11^-1 b1
+  double* w2 = w + n1;
+  for (int t = 0; t < m; ++t) {  // w2 = b2 - L21 w1 = b2 - Y^T D1^-1 w1
+    const double* yt = f.y + static_cast<long>(t) * n1;
+    double sum = 0.0;
+    for (int j = 0; j < n1; ++j) sum += yt[j] * w[j] / f.d[j];
+    w2[t] -= sum;
+  }
+  ldl_dsolve(n1, w, const_cast<double*>(f.d));  // v1 = D1^-1 w1
+  if (m > 0) {                                  // v2 = S^-1 w2
     const int one = 1;
     int info = 0;
-    dsytrs_("L", &n, &one, factor, &n, iw + kHeader, x, &n, &info);
+    dsytrs_("L", &m, &one, f.sf, &m, f.ipiv, w2, &m, &info);
   }
+  for (int t = 0; t < m; ++t) {  // v1 -= L21^T v2 = D1^-1 Y v2
+    const double* yt = f.y + static_cast<long>(t) * n1;
+    const double v = w2[t];
+    if (v == 0.0) continue;
+    for (int j = 0; j < n1; ++j) w[j] -= yt[j] * v / f.d[j];
+  }
+  ldl_ltsolve(n1, w, lp, li, lx);  // x1 = L11^-T v1
+  ldl_permt(n, x, w, const_cast<int*>(f.perm));
 }
 
 }  // namespace
@@ -209,7 +293,7 @@ void isac_ldl_kkt_thread_counters(isac_ldl_kkt_counters* out) {
 void isac_ldl_kkt_ma27id(int* icntl, double* cntl) {
   std::fill(icntl, icntl + 30, 0);
   std::fill(cntl, cntl + 5, 0.0);
-  cntl[0] = 0.01;
+  cntl[0] = 1e-8;
 }
 
 void isac_ldl_kkt_ma27ad(int* n_, int* nz_, const int* irn, const int* icn, int* /*iw*/,
@@ -230,7 +314,7 @@ void isac_ldl_kkt_ma27ad(int* n_, int* nz_, const int* irn, const int* icn, int*
     info[0] = -1;
     return;
   }
-  // The factor's size in the AMD order (MA27BD asks for more if deferred rows add fill).
+  // The factor's size in the AMD order with nothing delayed (MA27BD asks for more if needed).
   s.pinv.resize(static_cast<std::size_t>(n));
   for (int k = 0; k < n; ++k) s.pinv[ikeep[k]] = k;
   s.lp.resize(static_cast<std::size_t>(n) + 1);
@@ -261,135 +345,189 @@ void isac_ldl_kkt_ma27bd(int* n_, int* nz_, const int* irn, const int* icn, doub
   iw[0] = 0;  // no usable factor until one is accepted
   *maxfrt = n;
   const double u = std::min(std::max(cntl[0], 1e-12), 0.5);
-  // Diagonal (duplicates summed), largest entry of each column, |A|_inf and max |a_ij|.
+  const double bound = 1.0 / u;
+  // Diagonal (duplicates summed), the largest entry of each column, and |A|_inf.
   s.diag.assign(static_cast<std::size_t>(n), 0.0);
   s.column_max.assign(static_cast<std::size_t>(n), 0.0);
-  double anorm = 0.0, amax = 0.0;
+  double anorm = 0.0;
   for (int j = 0; j < n; ++j) {
-    double row_sum = 0.0;
+    double sum = 0.0;  // of column j = of row j (symmetric)
     for (int p = s.ap[j]; p < s.ap[j + 1]; ++p) {
-      const double v = std::abs(s.ax[p]);
       if (s.ai[p] == j) s.diag[j] += s.ax[p];
-      s.column_max[j] = std::max(s.column_max[j], v);
-      row_sum += v;
+      s.column_max[j] = std::max(s.column_max[j], std::abs(s.ax[p]));
+      sum += std::abs(s.ax[p]);
     }
-    anorm = std::max(anorm, row_sum);
-  }
-  for (int j = 0; j < n; ++j) {
     s.column_max[j] = std::max(s.column_max[j], std::abs(s.diag[j]));
-    amax = std::max(amax, s.column_max[j]);
+    anorm = std::max(anorm, sum);
   }
   if (!std::isfinite(anorm)) {
-    info[0] = -5;
+    info[0] = -5;  // Ipopt checks its values first; this is a matrix no factor can serve
     return;
   }
-  const double tiny = n * kEps * amax;
-  ++counters.factorisations;
-  counters.last_inaccurate = 0;
-
-  // 1. Sparse, in the AMD order with weak diagonals deferred; accepted on MA27's threshold test.
+  s.perm.resize(static_cast<std::size_t>(n));
+  s.candidate.assign(static_cast<std::size_t>(n), 1);
+  int n1 = defer_weak_pivots(s.ap, s.ai, s.diag, s.column_max, u, ikeep, n, s.candidate,
+                             s.perm.data());  // the leading part of perm; perm[n1..n) delayed
   s.pinv.resize(static_cast<std::size_t>(n));
-  std::vector<int> perm(static_cast<std::size_t>(n));
-  defer_weak_pivots(n, s.ap, s.ai, s.diag, s.column_max, u, ikeep, perm.data());
-  for (int k = 0; k < n; ++k) s.pinv[perm[k]] = k;
   s.lp.resize(static_cast<std::size_t>(n) + 1);
   s.parent.resize(static_cast<std::size_t>(n));
   s.lnz.resize(static_cast<std::size_t>(n));
   s.flag.resize(static_cast<std::size_t>(n));
-  ldl_symbolic(n, s.ap.data(), s.ai.data(), s.lp.data(), s.parent.data(), s.lnz.data(),
-               s.flag.data(), perm.data(), s.pinv.data());
-  const int l = s.lp[n];
-  const long need_iw = kHeader + 2L * n + 1 + l + 2L * nz;
-  const long need_a = static_cast<long>(nz) + 1 + n + l;
-  if (*liw < need_iw) {
-    info[0] = -3;
-    info[1] = static_cast<int>(need_iw);
-    --counters.factorisations;
-    return;
-  }
-  if (*la < need_a) {
-    info[0] = -4;
-    info[1] = static_cast<int>(need_a);
-    --counters.factorisations;
-    return;
-  }
-  a[nz] = anorm;
-  double* d = a + nz + 1;
-  double* lx = d + n;
-  int* li = iw + kHeader + 2 * n + 1;
   s.y.resize(static_cast<std::size_t>(n));
   s.pattern.resize(static_cast<std::size_t>(n));
-  const int done = ldl_numeric(n, s.ap.data(), s.ai.data(), s.ax.data(), s.lp.data(),
-                               s.parent.data(), s.lnz.data(), li, lx, d, s.y.data(),
-                               s.pattern.data(), s.flag.data(), perm.data(), s.pinv.data());
-  bool accepted = done == n;
-  int negative = 0;
-  for (int k = 0; k < n && accepted; ++k) {
-    accepted = std::isfinite(d[k]) && std::abs(d[k]) > tiny;
-    negative += d[k] < 0.0;
-  }
-  const double bound = 1.0 / u;
-  for (int p = 0; p < l && accepted; ++p) accepted = std::abs(lx[p]) <= bound;  // NaN fails
-  if (accepted) {
+  s.bad.assign(static_cast<std::size_t>(n), 0);
+  for (int attempt = 0; attempt < kAttempts; ++attempt) {
+    // The last attempt: Bunch-Kaufman throughout, when the matrix is small enough.
+    if (attempt == kAttempts - 1 && n <= kDenseLimit) n1 = 0;
+    const int m = n - n1;
+    if (m > kDenseLimit) {
+      info[0] = -5;
+      ++counters.refused;
+      ++counters.factorisations;
+      return;
+    }
+    for (int k = 0; k < n; ++k) s.pinv[s.perm[k]] = k;
+    // The leading block: LDL looks only at entries whose rows come before the current pivot's,
+    // so an order of n1 pivots factorises A11 and ignores the delayed rows.
+    ldl_symbolic(n1, s.ap.data(), s.ai.data(), s.lp.data(), s.parent.data(), s.lnz.data(),
+                 s.flag.data(), s.perm.data(), s.pinv.data());
+    const int l = s.lp[n1];
+    const long need_iw = kHeader + n + (n1 + 1L) + l + m + 2L * nz;
+    const long need_a = nz + 1L + n1 + l + static_cast<long>(n1) * m + static_cast<long>(m) * m;
+    if (*liw < need_iw || *la < need_a) {
+      info[0] = *liw < need_iw ? -3 : -4;
+      info[1] = static_cast<int>(*liw < need_iw ? need_iw : need_a);
+      return;
+    }
     iw[1] = n;
     iw[2] = nz;
-    iw[3] = kSparse;
+    iw[3] = n1;
     iw[4] = l;
-    std::copy(perm.begin(), perm.end(), iw + kHeader);
-    std::copy(s.lp.begin(), s.lp.end(), iw + kHeader + n);
-    std::copy(irn, irn + nz, li + l);
-    std::copy(icn, icn + nz, li + l + nz);
+    iw[5] = m;
+    std::copy(s.perm.begin(), s.perm.end(), iw + kHeader);
+    std::copy(s.lp.begin(), s.lp.begin() + n1 + 1, iw + kHeader + n);
+    a[nz] = anorm;
+    const Factor f = view(a, iw);
+    auto* d = const_cast<double*>(f.d);
+    auto* lx = const_cast<double*>(f.lx);
+    auto* li = const_cast<int*>(f.li);
+    const int done = ldl_numeric(n1, s.ap.data(), s.ai.data(), s.ax.data(), s.lp.data(),
+                                 s.parent.data(), s.lnz.data(), li, lx, d, s.y.data(),
+                                 s.pattern.data(), s.flag.data(), s.perm.data(), s.pinv.data());
+    // Failed pivots of A11: a multiplier above 1/u in their column (NaN too), or a pivot at its
+    // rounding level: |d_k| <= n eps s_k, s_k = |a_kk| + sum_j l_kj^2 |d_j|. (LDL computes L
+    // by rows: when it stops at a zero pivot, column j holds its first Lnz[j] entries only.)
+    std::fill(s.bad.begin(), s.bad.end(), 0);
+    std::fill(s.y.begin(), s.y.end(), 0.0);
+    for (int j = 0; j < done; ++j) {
+      for (int p = s.lp[j]; p < s.lp[j] + s.lnz[j]; ++p) {
+        if (!(std::abs(lx[p]) <= bound)) s.bad[j] = 1;
+        s.y[li[p]] += lx[p] * lx[p] * std::abs(d[j]);
+      }
+    }
+    int failed = 0;
+    for (int k = 0; k < n1; ++k) {
+      const double scale = s.y[k] + std::abs(s.diag[s.perm[k]]);
+      if (k >= done || !std::isfinite(d[k]) || !(std::abs(d[k]) > n * kEps * scale)) s.bad[k] = 1;
+      failed += s.bad[k];
+      if (k == done) break;  // nothing after a zero pivot was computed
+    }
+    // Y = L11^-1 A12 (column t for the delayed row perm[n1 + t]), its multipliers
+    // L21 = Y^T D1^-1 checked against 1/u, and S = A22 - Y^T D1^-1 Y.
+    auto* yv = const_cast<double*>(f.y);
+    auto* sf = const_cast<double*>(f.sf);
+    if (!failed && m > 0) {
+      std::fill(sf, sf + static_cast<long>(m) * m, 0.0);
+      s.base.assign(static_cast<std::size_t>(m), 0.0);
+      for (int t = 0; t < m; ++t) {
+        double* yt = yv + static_cast<long>(t) * n1;
+        std::fill(yt, yt + n1, 0.0);
+        const int b = s.perm[n1 + t];
+        for (int p = s.ap[b]; p < s.ap[b + 1]; ++p) {
+          const int k = s.pinv[s.ai[p]];
+          if (k < n1) {
+            yt[k] += s.ax[p];
+          } else {
+            sf[(k - n1) + static_cast<long>(t) * m] += s.ax[p];
+          }
+        }
+        ldl_lsolve(n1, yt, s.lp.data(), li, lx);
+        double terms = 0.0;
+        for (int j = 0; j < n1; ++j) {
+          if (!(std::abs(yt[j]) <= bound * std::abs(d[j]))) {
+            s.bad[j] = 1;
+            ++failed;
+          }
+          terms += yt[j] * yt[j] / std::abs(d[j]);
+        }
+        s.base[t] = s.column_max[b] + terms;
+      }
+      if (!failed && n1 > 0) {
+        // S -= Y^T W with W = D1^-1 Y (in the work array).
+        s.work.resize(static_cast<std::size_t>(n1) * m);
+        for (int t = 0; t < m; ++t) {
+          for (int j = 0; j < n1; ++j) {
+            s.work[j + static_cast<std::size_t>(t) * n1] = yv[j + static_cast<long>(t) * n1] / d[j];
+          }
+        }
+        const double minus_one = -1.0, one = 1.0;
+        dgemm_("T", "N", &m, &m, &n1, &minus_one, yv, &n1, s.work.data(), &n1, &one, sf, &m);
+      }
+    }
+    if (failed) {
+      // Delay the failed pivots behind all others; the accepted ones keep their order, adjusted
+      // again so that no weak diagonal comes before its first neighbour (a delayed neighbour
+      // no longer counts).
+      s.next.clear();
+      for (int k = 0; k < n1; ++k) {
+        if (!s.bad[k]) s.next.push_back(s.perm[k]);
+      }
+      const int kept = static_cast<int>(s.next.size());
+      for (int k = 0; k < n1; ++k) {
+        if (s.bad[k]) s.next.push_back(s.perm[k]);
+      }
+      for (int k = n1; k < n; ++k) s.next.push_back(s.perm[k]);
+      std::fill(s.candidate.begin(), s.candidate.end(), 0);
+      for (int k = 0; k < kept; ++k) s.candidate[s.next[k]] = 1;
+      n1 = defer_weak_pivots(s.ap, s.ai, s.diag, s.column_max, u, s.next.data(), kept, s.candidate,
+                             s.perm.data());
+      std::copy(s.next.begin() + kept, s.next.end(), s.perm.begin() + kept);
+      continue;
+    }
+    int negative = 0;
+    for (int k = 0; k < n1; ++k) negative += d[k] < 0.0;
+    if (m > 0) {
+      int lapack_info = 0, negative_s = 0;
+      const int lwork = 64 * m;
+      s.work.resize(static_cast<std::size_t>(lwork));
+      auto* ipiv = const_cast<int*>(f.ipiv);
+      dsytrf_("L", &m, sf, &m, ipiv, s.work.data(), &lwork, &lapack_info);
+      if (n1 == 0) {  // S = A: its rows' own sizes
+        for (int t = 0; t < m; ++t) s.base[t] = s.column_max[s.perm[t]];
+      }
+      s.base.resize(static_cast<std::size_t>(m));
+      if (lapack_info < 0 || !dense_inertia(m, n, sf, ipiv, s.base, negative_s)) {
+        info[0] = 3;
+        ++counters.singular;
+        ++counters.factorisations;
+        counters.last_inaccurate = 0;
+        return;
+      }
+      negative += negative_s;
+    }
+    std::copy(irn, irn + nz, const_cast<int*>(f.irn));
+    std::copy(icn, icn + nz, const_cast<int*>(f.icn));
     iw[0] = kMagic;
     info[14] = negative;
-    ++counters.sparse;
+    ++counters.factorisations;
+    ++(m == 0 ? counters.sparse : counters.dense);
+    counters.last_inaccurate = 0;
     return;
   }
-
-  // 2. Dense Bunch-Kaufman.
-  if (n > kDenseLimit) {
-    info[0] = -5;
-    ++counters.refused;
-    return;
-  }
-  const long need_a_dense = static_cast<long>(nz) + 1 + static_cast<long>(n) * n;
-  const long need_iw_dense = kHeader + static_cast<long>(n) + 2L * nz;
-  if (*la < need_a_dense) {
-    info[0] = -4;
-    info[1] = static_cast<int>(need_a_dense);
-    --counters.factorisations;
-    return;
-  }
-  if (*liw < need_iw_dense) {
-    info[0] = -3;
-    info[1] = static_cast<int>(need_iw_dense);
-    --counters.factorisations;
-    return;
-  }
-  double* f = a + nz + 1;
-  std::fill(f, f + static_cast<long>(n) * n, 0.0);
-  for (int e = 0; e < nz; ++e) {
-    const int i = std::max(irn[e], icn[e]) - 1, j = std::min(irn[e], icn[e]) - 1;
-    f[i + static_cast<long>(j) * n] += a[e];  // the lower triangle
-  }
-  int* ipiv = iw + kHeader;
-  const int lwork = 64 * n;
-  s.work.resize(static_cast<std::size_t>(lwork));
-  int lapack_info = 0;
-  dsytrf_("L", &n, f, &n, ipiv, s.work.data(), &lwork, &lapack_info);
-  if (lapack_info < 0 || !dense_inertia(n, f, ipiv, tiny, negative)) {
-    info[0] = 3;
-    ++counters.singular;
-    return;
-  }
-  iw[1] = n;
-  iw[2] = nz;
-  iw[3] = kDense;
-  iw[4] = 0;
-  std::copy(irn, irn + nz, iw + kHeader + n);
-  std::copy(icn, icn + nz, iw + kHeader + n + nz);
-  iw[0] = kMagic;
-  info[14] = negative;
-  ++counters.dense;
+  // Too large for a dense factorisation, and the delays did not settle in kAttempts orders.
+  info[0] = -5;
+  ++counters.refused;
+  ++counters.factorisations;
 }
 
 void isac_ldl_kkt_ma27cd(int* n_, double* a, int* /*la*/, int* iw, int* /*liw*/, double* w,
@@ -403,23 +541,20 @@ void isac_ldl_kkt_ma27cd(int* n_, double* a, int* /*la*/, int* iw, int* /*liw*/,
     ++counters.last_inaccurate;
     return;
   }
-  const int nz = iw[2];
-  const int* irn = iw + kHeader + (iw[3] == kSparse ? 2 * n + 1 + iw[4] : n);
-  const int* icn = irn + nz;
-  const double anorm = a[nz];
+  const Factor f = view(a, iw);
   Scratch& s = scratch;
   s.x.assign(rhs, rhs + n);  // b
   s.r.resize(static_cast<std::size_t>(n));
-  s.dx.resize(static_cast<std::size_t>(n));
-  apply_factor(n, a, iw, rhs, w);  // rhs now holds x
+  s.dx.assign(static_cast<std::size_t>(n), 0.0);
+  apply_factor(f, rhs, w);  // rhs now holds x
   double bnorm = 0.0;
   for (int i = 0; i < n; ++i) bnorm = std::max(bnorm, std::abs(s.x[i]));
   double best = std::numeric_limits<double>::infinity();
   for (int step = 0;; ++step) {
-    // r = b - A x over the triplets (one triangle, symmetric).
+    // r = b - A x over the triplets (one triangle of a symmetric matrix).
     std::copy(s.x.begin(), s.x.end(), s.r.begin());
-    for (int e = 0; e < nz; ++e) {
-      const int i = irn[e] - 1, j = icn[e] - 1;
+    for (int e = 0; e < f.nz; ++e) {
+      const int i = f.irn[e] - 1, j = f.icn[e] - 1;
       s.r[i] -= a[e] * rhs[j];
       if (i != j) s.r[j] -= a[e] * rhs[i];
     }
@@ -428,21 +563,18 @@ void isac_ldl_kkt_ma27cd(int* n_, double* a, int* /*la*/, int* iw, int* /*liw*/,
       rnorm = std::max(rnorm, std::abs(s.r[i]));
       xnorm = std::max(xnorm, std::abs(rhs[i]));
     }
-    const double denominator = anorm * xnorm + bnorm;
+    const double denominator = *f.anorm * xnorm + bnorm;
     double omega = denominator > 0.0 ? rnorm / denominator : 0.0;
-    if (!std::isfinite(omega) || !std::isfinite(xnorm))
-      omega = std::numeric_limits<double>::infinity();
+    if (!std::isfinite(omega)) omega = std::numeric_limits<double>::infinity();
     if (step > 0 && !(omega < 0.5 * best)) {
       // The last correction did not halve the error: undo it and stop.
       for (int i = 0; i < n; ++i) rhs[i] -= s.dx[i];
-      omega = best;
-      best = omega;
       break;
     }
     best = omega;
     if (omega <= kTargetBackwardError || step == kMaxRefinements) break;
     std::copy(s.r.begin(), s.r.end(), s.dx.begin());
-    apply_factor(n, a, iw, s.dx.data(), w);
+    apply_factor(f, s.dx.data(), w);
     for (int i = 0; i < n; ++i) rhs[i] += s.dx[i];
     ++counters.refinements;
   }
