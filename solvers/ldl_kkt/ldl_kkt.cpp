@@ -67,7 +67,7 @@ namespace {
 
 constexpr int kMagic = 0x1d127c;
 // IW: [magic, N, NZ, n1, lnz, m, P (N), Lp (n1 + 1), Li (lnz), IPIV (m), IRN (NZ), ICN (NZ)].
-// A:  [values (NZ), |A|_inf, D1 (n1), Lx (lnz), Y (n1 x m), S's factor (m x m)].
+// A:  [values (NZ), |A|_inf, D1 (n1), Lx (lnz), Y (n1 x m), S's factor (m x m), E (m)].
 constexpr int kHeader = 6;
 // The largest dense block: dsytrf with the reference BLAS takes 1.2 ms at N = 250 and 69 ms at
 // N = 1000 on the 2-core machine of docs/PERFORMANCE.md.
@@ -159,59 +159,29 @@ int defer_weak_pivots(const std::vector<int>& ap, const std::vector<int>& ai,
 }
 
 struct Scratch {
-  std::vector<int> ap, ai, lp, parent, lnz, flag, pattern, pinv, perm, next, row;
+  std::vector<int> ap, ai, lp, parent, lnz, flag, pattern, pinv, perm, next;
   std::vector<char> bad, candidate;
-  std::vector<double> ax, y, diag, column_max, work, x, r, dx, w1, base, dmag;
+  std::vector<double> ax, y, diag, column_max, work, x, r, dx, base;
 };
 thread_local Scratch scratch;
 
 // Inertia of a dense Bunch-Kaufman factor of order m (lower, column-major: LAPACK's D and L in
-// F, with IPIV). False when a pivot is at its rounding level (singular): a 1x1 pivot d_k with
-// |d_k| <= n eps s_k, s_k = base of the row that became row k + sum_j |l_kj|^2 |D_j|, or a 2x2
-// block whose smaller eigenvalue is that small against the larger s of its two rows.
-bool dense_inertia(int m, int n, const double* f, const int* ipiv, const std::vector<double>& base,
-                   int& negative) {
-  Scratch& s = scratch;
+// F, with IPIV) of an equilibrated matrix (entries and rounding errors <= 1). False when a
+// pivot, or the smaller eigenvalue of a 2x2 block, is at the rounding level n eps (singular).
+bool dense_inertia(int m, int n, const double* f, const int* ipiv, int& negative) {
   const auto at = [&](int i, int j) { return f[i + static_cast<long>(j) * m]; };
-  s.row.resize(static_cast<std::size_t>(m));  // which row sits at each position after the swaps
-  for (int k = 0; k < m; ++k) s.row[k] = k;
-  for (int k = 0; k < m; ++k) {
-    if (ipiv[k] > 0) {
-      std::swap(s.row[k], s.row[ipiv[k] - 1]);
-    } else {
-      std::swap(s.row[k + 1], s.row[-ipiv[k] - 1]);
-      ++k;
-    }
-  }
-  s.dmag.resize(static_cast<std::size_t>(m));  // |D_j|: the pivot, or its 2x2 block's largest
-  for (int k = 0; k < m; ++k) {
-    if (ipiv[k] > 0) {
-      s.dmag[k] = std::abs(at(k, k));
-    } else {
-      s.dmag[k] = s.dmag[k + 1] =
-          std::max({std::abs(at(k, k)), std::abs(at(k + 1, k)), std::abs(at(k + 1, k + 1))});
-      ++k;
-    }
-  }
-  const auto scale = [&](int k, int partner) {
-    double sum = base[s.row[k]];
-    for (int j = 0; j < k; ++j) {
-      if (j != partner) sum += at(k, j) * at(k, j) * s.dmag[j];
-    }
-    return sum;
-  };
+  const double tiny = n * kEps;
   negative = 0;
   for (int k = 0; k < m; ++k) {
     if (ipiv[k] > 0) {
       const double d = at(k, k);
-      if (!std::isfinite(d) || !(std::abs(d) > n * kEps * scale(k, -1))) return false;
+      if (!std::isfinite(d) || !(std::abs(d) > tiny)) return false;
       negative += d < 0.0;
     } else {
       const double a = at(k, k), b = at(k + 1, k), c = at(k + 1, k + 1);
       const double mean = 0.5 * (a + c), radius = std::hypot(0.5 * (a - c), b);
       const double l1 = mean - radius, l2 = mean + radius;  // the block's eigenvalues
       if (!std::isfinite(l1) || !std::isfinite(l2)) return false;
-      const double tiny = n * kEps * std::max(scale(k, -1), scale(k + 1, k));
       if (!(std::min(std::abs(l1), std::abs(l2)) > tiny)) return false;
       negative += (l1 < 0.0) + (l2 < 0.0);
       ++k;
@@ -224,7 +194,7 @@ bool dense_inertia(int m, int n, const double* f, const int* ipiv, const std::ve
 struct Factor {
   int n, nz, n1, lnz, m;
   const int *perm, *lp, *li, *ipiv, *irn, *icn;
-  const double *anorm, *d, *lx, *y, *sf;
+  const double *anorm, *d, *lx, *y, *sf, *ss;
 };
 Factor view(const double* a, const int* iw) {
   Factor f{};
@@ -244,6 +214,7 @@ Factor view(const double* a, const int* iw) {
   f.lx = f.d + f.n1;
   f.y = f.lx + f.lnz;
   f.sf = f.y + static_cast<long>(f.n1) * f.m;
+  f.ss = f.sf + static_cast<long>(f.m) * f.m;
   return f;
 }
 
@@ -263,10 +234,12 @@ void apply_factor(const Factor& f, double* x, double* w) {
     w2[t] -= sum;
   }
   ldl_dsolve(n1, w, const_cast<double*>(f.d));  // v1 = D1^-1 w1
-  if (m > 0) {                                  // v2 = S^-1 w2
+  if (m > 0) {                                  // v2 = S^-1 w2 = E (E S E)^-1 E w2
     const int one = 1;
     int info = 0;
+    for (int t = 0; t < m; ++t) w2[t] *= f.ss[t];
     dsytrs_("L", &m, &one, f.sf, &m, f.ipiv, w2, &m, &info);
+    for (int t = 0; t < m; ++t) w2[t] *= f.ss[t];
   }
   for (int t = 0; t < m; ++t) {  // v1 -= L21^T v2 = D1^-1 Y v2
     const double* yt = f.y + static_cast<long>(t) * n1;
@@ -393,7 +366,7 @@ void isac_ldl_kkt_ma27bd(int* n_, int* nz_, const int* irn, const int* icn, doub
                  s.flag.data(), s.perm.data(), s.pinv.data());
     const int l = s.lp[n1];
     const long need_iw = kHeader + n + (n1 + 1L) + l + m + 2L * nz;
-    const long need_a = nz + 1L + n1 + l + static_cast<long>(n1) * m + static_cast<long>(m) * m;
+    const long need_a = nz + 1L + n1 + l + static_cast<long>(n1) * m + static_cast<long>(m) * m + m;
     if (*liw < need_iw || *la < need_a) {
       info[0] = *liw < need_iw ? -3 : -4;
       info[1] = static_cast<int>(*liw < need_iw ? need_iw : need_a);
@@ -497,16 +470,29 @@ void isac_ldl_kkt_ma27bd(int* n_, int* nz_, const int* irn, const int* icn, doub
     int negative = 0;
     for (int k = 0; k < n1; ++k) negative += d[k] < 0.0;
     if (m > 0) {
+      // S's factor is that of E S E, E = diag(1 / sqrt(max(max_j |s_tj|, base_t))): the same
+      // inertia (Sylvester), entries <= 1, and the rounding errors of forming S (<= eps times
+      // the terms that cancelled, base_t on the diagonal and, by Cauchy-Schwarz, at most
+      // sqrt(base_t base_r) off it) <= eps: so n eps is the rounding level of every pivot,
+      // however the rows of the matrix are graded.
+      auto* ss = const_cast<double*>(f.ss);
+      if (n1 == 0) {  // S = A: the rows' own sizes
+        for (int t = 0; t < m; ++t) s.base[t] = s.column_max[s.perm[t]];
+      }
+      for (int t = 0; t < m; ++t) {
+        double big = s.base[t];
+        for (int r = 0; r < m; ++r) big = std::max(big, std::abs(sf[r + static_cast<long>(t) * m]));
+        ss[t] = (big > 0.0 && std::isfinite(big) ? 1.0 / std::sqrt(big) : 1.0);
+      }
+      for (int t = 0; t < m; ++t) {
+        for (int r = 0; r < m; ++r) sf[r + static_cast<long>(t) * m] *= ss[r] * ss[t];
+      }
       int lapack_info = 0, negative_s = 0;
       const int lwork = 64 * m;
       s.work.resize(static_cast<std::size_t>(lwork));
       auto* ipiv = const_cast<int*>(f.ipiv);
       dsytrf_("L", &m, sf, &m, ipiv, s.work.data(), &lwork, &lapack_info);
-      if (n1 == 0) {  // S = A: its rows' own sizes
-        for (int t = 0; t < m; ++t) s.base[t] = s.column_max[s.perm[t]];
-      }
-      s.base.resize(static_cast<std::size_t>(m));
-      if (lapack_info < 0 || !dense_inertia(m, n, sf, ipiv, s.base, negative_s)) {
+      if (lapack_info < 0 || !dense_inertia(m, n, sf, ipiv, negative_s)) {
         info[0] = 3;
         ++counters.singular;
         ++counters.factorisations;
