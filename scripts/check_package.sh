@@ -12,6 +12,18 @@ trap 'rm -rf "$prefix"' EXIT
 
 cmake --install "$build" --prefix "$prefix/install" >/dev/null
 
+# Nothing of the project is installed under another package's name (issue 20): no libhsl*
+# (the KKT factorisation is libisac_ldl_kkt.so, which Ipopt gets through HSLLoader.h's
+# LSL_setMA27, so a real HSL elsewhere on the machine keeps its name and its meaning).
+if found=$(find "$prefix/install" -name 'libhsl*' -print -quit) && [[ -n "$found" ]]; then
+  echo "check_package: $found is installed under HSL's name" >&2
+  exit 1
+fi
+if [[ -z "$(find "$prefix/install" -name 'libisac_ldl_kkt.so*' -print -quit)" ]]; then
+  echo "check_package: libisac_ldl_kkt.so (the KKT factorisation) is not installed" >&2
+  exit 1
+fi
+
 cmake -S "$root/examples/consumer" -B "$prefix/consumer-build" \
   -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="$prefix/install" >/dev/null
 cmake --build "$prefix/consumer-build" -j2 >/dev/null

@@ -229,6 +229,18 @@ void take_ldl_kkt_from_ipopt() {
   ldl_kkt_routines_set = false;
 }
 
+// Ipopt reports an HSL solver it cannot load as a bare Invalid_Option (its message goes to the
+// journal, which is silent): say which library it looked for. Called with ipopt_mutex() held.
+void explain_missing_hsl(const SolverOptions& options, std::string& status) {
+  const auto it = options.find("linear_solver");
+  const auto* name = it == options.end() ? nullptr : std::get_if<std::string>(&it->second);
+  if (!name || name->size() != 4 || name->rfind("ma", 0) != 0 || LSL_isHSLLoaded()) return;
+  status += ": linear_solver = \"" + *name + "\" needs HSL, which Ipopt loads from " +
+            std::string(LSL_HSLLibraryName()) +
+            " on the library path (not found); \"ldl\" (the project's factorisation) and "
+            "\"mumps\" need none";
+}
+
 // The factorisation's counters of the calling thread (zero without it).
 struct LdlCounters {
   long long factorisations = 0, inaccurate_solves = 0, last_inaccurate = 0;
@@ -722,6 +734,7 @@ SolveResult IpoptSolver::run(const CompiledNlp& nlp, WarmStart start,
     app->RethrowNonIpoptException(true);
     result.status = run_ipopt(*app, options, adapter, nlp.has_hessian(), result);
   }
+  if (result.status == "Invalid_Option" && !ldl) explain_missing_hsl(options, result.status);
   adapter->fill(result);
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;

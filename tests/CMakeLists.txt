@@ -81,3 +81,18 @@ if(Python3_Interpreter_FOUND)
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden.py --self-test)
   set_tests_properties(golden_battery_self_test PROPERTIES LABELS golden TIMEOUT 120)
 endif()
+
+# ---- The stand-in "real HSL" of ipopt_hsl_loading_test (issue 20) -----------------------------
+# tests/standin_hsl/: a libhsl.so with MA27's routines under HSL's names (a dense LAPACK
+# factorisation, no HSL code) that counts its calls. Built into its own folder of the build tree
+# only, which the test puts on the library path of a child process; never installed.
+if(TARGET ipopt_hsl_loading_test AND ISAC_LAPACK_LIBRARY)
+  add_library(isac_test_standin_hsl SHARED standin_hsl/standin_hsl.cpp)
+  set_target_properties(isac_test_standin_hsl PROPERTIES OUTPUT_NAME hsl
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/standin_hsl)
+  target_link_libraries(isac_test_standin_hsl PRIVATE ${ISAC_LAPACK_LIBRARY})
+  add_dependencies(ipopt_hsl_loading_test isac_test_standin_hsl)
+  target_compile_definitions(ipopt_hsl_loading_test PRIVATE
+    ISAC_STANDIN_HSL_DIR="${CMAKE_CURRENT_BINARY_DIR}/standin_hsl")
+  target_link_libraries(ipopt_hsl_loading_test PRIVATE ${CMAKE_DL_LIBS})
+endif()
