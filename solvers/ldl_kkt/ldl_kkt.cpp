@@ -66,9 +66,11 @@ void dgemm_(const char* transa, const char* transb, const int* m, const int* n, 
 namespace {
 
 constexpr int kMagic = 0x1d127c;
-// IW: [magic, N, NZ, n1, lnz, m, P (N), Lp (n1 + 1), Li (lnz), IPIV (m), IRN (NZ), ICN (NZ)].
-// A:  [values (NZ), |A|_inf, D1 (n1), Lx (lnz), Y (n1 x m), S's factor (m x m), E (m)].
-constexpr int kHeader = 6;
+// IW: [magic, N, NZ, n1, lnz, m, nj, P (N), Lp (n1 + 1), Li (lnz), IPIV (m), IRN (NZ), ICN (NZ),
+//      J (nj <= n1)].
+// A:  [values (NZ), |A|_inf, D1 (n1), Lx (lnz), S's factor (m x m), E (m), Y (nj x m)], Y's rows
+// the nj rows J of L11^-1 A12 that are not zero.
+constexpr int kHeader = 7;
 // The largest dense block: dsytrf with the reference BLAS takes 1.2 ms at N = 250 and 69 ms at
 // N = 1000 on the 2-core machine of docs/PERFORMANCE.md.
 constexpr int kDenseLimit = 1000;
@@ -120,8 +122,10 @@ int defer_weak_pivots(const std::vector<int>& ap, const std::vector<int>& ai,
                       double u, const int* order, int count, const std::vector<char>& candidate,
                       int* out) {
   const std::size_t n = diag.size();
-  std::vector<char> placed(n, 0), waiting(n, 0);
-  std::vector<int> ready;
+  thread_local std::vector<char> placed, waiting;
+  thread_local std::vector<int> ready;
+  placed.assign(n, 0);
+  waiting.assign(n, 0);
   int k = 0;
   const auto place = [&](int first) {
     ready.assign(1, first);
@@ -192,8 +196,8 @@ bool dense_inertia(int m, int n, const double* f, const int* ipiv, int& negative
 
 // The parts of the factor in A and IW.
 struct Factor {
-  int n, nz, n1, lnz, m;
-  const int *perm, *lp, *li, *ipiv, *irn, *icn;
+  int n, nz, n1, lnz, m, nj;
+  const int *perm, *lp, *li, *ipiv, *irn, *icn, *rows;
   const double *anorm, *d, *lx, *y, *sf, *ss;
 };
 Factor view(const double* a, const int* iw) {
@@ -203,18 +207,20 @@ Factor view(const double* a, const int* iw) {
   f.n1 = iw[3];
   f.lnz = iw[4];
   f.m = iw[5];
+  f.nj = iw[6];
   f.perm = iw + kHeader;
   f.lp = f.perm + f.n;
   f.li = f.lp + f.n1 + 1;
   f.ipiv = f.li + f.lnz;
   f.irn = f.ipiv + f.m;
   f.icn = f.irn + f.nz;
+  f.rows = f.icn + f.nz;
   f.anorm = a + f.nz;
   f.d = f.anorm + 1;
   f.lx = f.d + f.n1;
-  f.y = f.lx + f.lnz;
-  f.sf = f.y + static_cast<long>(f.n1) * f.m;
+  f.sf = f.lx + f.lnz;
   f.ss = f.sf + static_cast<long>(f.m) * f.m;
+  f.y = f.ss + f.m;
   return f;
 }
 
@@ -227,10 +233,11 @@ void apply_factor(const Factor& f, double* x, double* w) {
   ldl_perm(n, w, x, const_cast<int*>(f.perm));
   ldl_lsolve(n1, w, lp, li, lx);  // w1 = L11^-1 b1
   double* w2 = w + n1;
+  const int nj = f.nj;
   for (int t = 0; t < m; ++t) {  // w2 = b2 - L21 w1 = b2 - Y^T D1^-1 w1
-    const double* yt = f.y + static_cast<long>(t) * n1;
+    const double* yt = f.y + static_cast<long>(t) * nj;
     double sum = 0.0;
-    for (int j = 0; j < n1; ++j) sum += yt[j] * w[j] / f.d[j];
+    for (int q = 0; q < nj; ++q) sum += yt[q] * w[f.rows[q]] / f.d[f.rows[q]];
     w2[t] -= sum;
   }
   ldl_dsolve(n1, w, const_cast<double*>(f.d));  // v1 = D1^-1 w1
@@ -242,10 +249,10 @@ void apply_factor(const Factor& f, double* x, double* w) {
     for (int t = 0; t < m; ++t) w2[t] *= f.ss[t];
   }
   for (int t = 0; t < m; ++t) {  // v1 -= L21^T v2 = D1^-1 Y v2
-    const double* yt = f.y + static_cast<long>(t) * n1;
+    const double* yt = f.y + static_cast<long>(t) * nj;
     const double v = w2[t];
     if (v == 0.0) continue;
-    for (int j = 0; j < n1; ++j) w[j] -= yt[j] * v / f.d[j];
+    for (int q = 0; q < nj; ++q) w[f.rows[q]] -= yt[q] * v / f.d[f.rows[q]];
   }
   ldl_ltsolve(n1, w, lp, li, lx);  // x1 = L11^-T v1
   ldl_permt(n, x, w, const_cast<int*>(f.perm));
@@ -365,7 +372,7 @@ void isac_ldl_kkt_ma27bd(int* n_, int* nz_, const int* irn, const int* icn, doub
     ldl_symbolic(n1, s.ap.data(), s.ai.data(), s.lp.data(), s.parent.data(), s.lnz.data(),
                  s.flag.data(), s.perm.data(), s.pinv.data());
     const int l = s.lp[n1];
-    const long need_iw = kHeader + n + (n1 + 1L) + l + m + 2L * nz;
+    const long need_iw = kHeader + n + (n1 + 1L) + l + m + 2L * nz + n1;
     const long need_a = nz + 1L + n1 + l + static_cast<long>(n1) * m + static_cast<long>(m) * m + m;
     if (*liw < need_iw || *la < need_a) {
       info[0] = *liw < need_iw ? -3 : -4;
@@ -377,6 +384,7 @@ void isac_ldl_kkt_ma27bd(int* n_, int* nz_, const int* irn, const int* icn, doub
     iw[3] = n1;
     iw[4] = l;
     iw[5] = m;
+    iw[6] = n1;  // Y's rows until they are compacted
     std::copy(s.perm.begin(), s.perm.end(), iw + kHeader);
     std::copy(s.lp.begin(), s.lp.begin() + n1 + 1, iw + kHeader + n);
     a[nz] = anorm;
@@ -435,16 +443,34 @@ void isac_ldl_kkt_ma27bd(int* n_, int* nz_, const int* irn, const int* icn, doub
         }
         s.base[t] = s.column_max[b] + terms;
       }
-      if (!failed && n1 > 0) {
-        // S -= Y^T W with W = D1^-1 Y (in the work array).
-        s.work.resize(static_cast<std::size_t>(n1) * m);
+      if (!failed) {
+        // Y keeps its nonzero rows J only (in place: row q of column t moves to an earlier
+        // place); then S -= Y^T W with W = D1^-1 Y over those rows.
+        auto* rows = const_cast<int*>(f.rows);
+        int nj = 0;
+        for (int j = 0; j < n1; ++j) {
+          bool nonzero = false;
+          for (int t = 0; t < m && !nonzero; ++t)
+            nonzero = yv[j + static_cast<long>(t) * n1] != 0.0;
+          if (nonzero) rows[nj++] = j;
+        }
         for (int t = 0; t < m; ++t) {
-          for (int j = 0; j < n1; ++j) {
-            s.work[j + static_cast<std::size_t>(t) * n1] = yv[j + static_cast<long>(t) * n1] / d[j];
+          for (int q = 0; q < nj; ++q) {
+            yv[q + static_cast<long>(t) * nj] = yv[rows[q] + static_cast<long>(t) * n1];
           }
         }
-        const double minus_one = -1.0, one = 1.0;
-        dgemm_("T", "N", &m, &m, &n1, &minus_one, yv, &n1, s.work.data(), &n1, &one, sf, &m);
+        iw[6] = nj;
+        if (nj > 0) {
+          s.work.resize(static_cast<std::size_t>(nj) * m);
+          for (int t = 0; t < m; ++t) {
+            for (int q = 0; q < nj; ++q) {
+              s.work[q + static_cast<std::size_t>(t) * nj] =
+                  yv[q + static_cast<long>(t) * nj] / d[rows[q]];
+            }
+          }
+          const double minus_one = -1.0, one = 1.0;
+          dgemm_("T", "N", &m, &m, &nj, &minus_one, yv, &nj, s.work.data(), &nj, &one, sf, &m);
+        }
       }
     }
     if (failed) {
