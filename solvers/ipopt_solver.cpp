@@ -309,6 +309,8 @@ bool uses_ldl_kkt(const SolverOptions& options) {
 constexpr int kLdlIterationCap = 300;
 // This solver's own option (not Ipopt's): the iteration limit of the LDL^T attempt.
 constexpr const char* kLdlAttemptOption = "ldl_attempt_max_iter";
+// This solver's own option: the largest KKT system (kkt_rows) "ldl" runs on the factorisation.
+constexpr const char* kLdlMaxRowsOption = "ldl_max_kkt_rows";
 constexpr int kIpoptDefaultMaxIter = 3000;
 
 // The iteration limit of the options: the key it is set under (max_iter or the generic
@@ -605,7 +607,7 @@ bool IpoptSolver::is_option(const std::string& name) {
   for (const auto& [generic, own] : kGenericNames) {
     if (name == generic) return true;
   }
-  if (name == kLdlAttemptOption) return true;
+  if (name == kLdlAttemptOption || name == kLdlMaxRowsOption) return true;
   return Ipopt::IsValid(registered_options()->GetOption(name));
 }
 
@@ -629,33 +631,20 @@ SolveResult IpoptSolver::solve_request(const CompiledNlp& nlp, const SolveReques
     set_default("warm_start_mult_bound_push", 1e-6);
     set_default("mu_init", 1e-6);
   }
-  // Beyond kLdlMaxKktRows the project's factorisation could not fall back to a dense
-  // Bunch-Kaufman factorisation for a system its sparse order cannot factorise stably (ldl_kkt.h:
-  // it would refuse, and the whole solve would run again with MUMPS), and MUMPS's per-call
-  // overhead no longer dominates: "ldl" means MUMPS there.
-  if (uses_ldl_kkt(options) && kkt_rows(nlp) > kLdlMaxKktRows) {
-    options["linear_solver"] = std::string("mumps");
-  }
-  if (!uses_ldl_kkt(options)) {
-    options.erase(kLdlAttemptOption);
-    return run(nlp, std::move(start), options);
-  }
-  // A solve that fails with the project's factorisation in a way the linear algebra can cause,
-  // or succeeds with an inaccurate last factorisation, is solved again with MUMPS from the same
-  // start (both costs counted; the status then says so), so the result is never worse off than
-  // MUMPS's alone. The first attempt stops after
-  // kLdlIterationCap iterations (the stage designs' solves take 10-300) unless the caller's
-  // own limit is lower: a solve that crawls costs at most that before MUMPS takes over.
-  int attempt_cap = kLdlIterationCap;
-  if (const auto it = options.find(kLdlAttemptOption); it != options.end()) {
+  // This solver's own options (not Ipopt's), checked and taken out before Ipopt sees the rest.
+  int attempt_cap = kLdlIterationCap, max_rows = kLdlMaxKktRows;
+  for (const auto& [key, target] : {std::pair<const char*, int*>{kLdlAttemptOption, &attempt_cap},
+                                    std::pair<const char*, int*>{kLdlMaxRowsOption, &max_rows}}) {
+    const auto it = options.find(key);
+    if (it == options.end()) continue;
     const auto* i = std::get_if<int>(&it->second);
     const auto* d = std::get_if<double>(&it->second);
-    if (i) attempt_cap = *i;
-    if (d && std::nearbyint(*d) == *d && std::abs(*d) < 2e9) attempt_cap = static_cast<int>(*d);
-    if ((!i && !(d && std::nearbyint(*d) == *d && std::abs(*d) < 2e9)) || attempt_cap < 0) {
+    const bool integral = i || (d && std::nearbyint(*d) == *d && std::abs(*d) < 2e9);
+    const int value = i ? *i : integral ? static_cast<int>(*d) : -1;
+    if (value < 0) {
       SolveResult bad;
-      bad.status = "Invalid_Option: " + std::string(kLdlAttemptOption) + " = " +
-                   value_text(it->second) + ": takes an integer >= 0";
+      bad.status = "Invalid_Option: " + std::string(key) + " = " + value_text(it->second) +
+                   ": takes an integer >= 0";
       bad.x = start.x;
       bad.lambda.assign(static_cast<std::size_t>(nlp.m()), 0.0);
       bad.z_lower.assign(static_cast<std::size_t>(nlp.n()), 0.0);
@@ -664,8 +653,23 @@ SolveResult IpoptSolver::solve_request(const CompiledNlp& nlp, const SolveReques
       bad.max_violation = evaluate_or_nan([&] { return nlp.max_violation(bad.x.data()); });
       return bad;
     }
+    *target = value;
     options.erase(it);
   }
+  // Above max_rows (ldl_max_kkt_rows, default the factorisation's dense limit) a system whose
+  // sparse order the factorisation cannot certify has no dense Bunch-Kaufman fallback (it is
+  // refused, ldl_kkt.h, and the whole solve runs again with MUMPS), and MUMPS's per-call
+  // overhead no longer dominates: "ldl" means MUMPS there. Measured in docs/PERFORMANCE.md.
+  if (uses_ldl_kkt(options) && kkt_rows(nlp) > max_rows) {
+    options["linear_solver"] = std::string("mumps");
+  }
+  if (!uses_ldl_kkt(options)) return run(nlp, std::move(start), options);
+  // A solve that fails with the project's factorisation in a way the linear algebra can cause,
+  // or succeeds with an inaccurate last factorisation, is solved again with MUMPS from the same
+  // start (both costs counted; the status then says so), so the result is never worse off than
+  // MUMPS's alone. The first attempt stops after attempt_cap iterations (the stage designs'
+  // solves take 10-300) unless the caller's own limit is lower: a solve that crawls costs at
+  // most that before MUMPS takes over.
   SolverOptions first = options;
   const std::optional<Limit> limit = iteration_limit(options);
   const bool capped = limit && limit->value > attempt_cap;

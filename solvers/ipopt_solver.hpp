@@ -1,5 +1,5 @@
 // IpoptSolver: the NlpSolver that hands a CompiledNlp to Ipopt 3.11 (interior point; its
-// linear systems on the project's sparse LDL^T, or MUMPS).
+// linear systems on the project's KKT factorisation, or MUMPS).
 //
 // Contract
 //  - Ipopt gets the exact derivatives of the CompiledNlp: the gradient, the sparse Jacobian of g
@@ -20,21 +20,29 @@
 //      hessian_approximation      "exact" when the CompiledNlp has its Hessian, otherwise
 //                                   "limited-memory" (asking for "exact" without a Hessian is
 //                                   an Invalid_Option error)
-//      linear_solver "ldl"        (the project's sparse LDL^T, solvers/ldl_kkt/ldl_ma27.cpp,
-//                                   which Ipopt runs through its MA27 interface: 2-3x less
-//                                   time per Ipopt iteration than MUMPS on the stage problems,
-//                                   docs/PERFORMANCE.md; with it linear_system_scaling "none"
-//                                   and ma27_pivtol = ma27_pivtolmax = 1e-16 unless set).
-//                                   "mumps" (or any Ipopt linear solver) by name. Without the
-//                                   LDL^T in the program (SuiteSparse's LDL missing at build
-//                                   time), "ldl" means MUMPS.
-//    With "ldl", a solve whose LDL^T attempt ends in Restoration_Failed,
+//      linear_solver "ldl"        (the project's KKT factorisation, libisac_ldl_kkt.so,
+//                                   solvers/ldl_kkt/ldl_kkt.h: a threshold-certified sparse
+//                                   LDL^T with the delayed pivots' Schur complement factorised
+//                                   by Bunch-Kaufman, so its inertia is trustworthy; Ipopt runs
+//                                   it through its MA27 interface, handed over by HSLLoader.h's
+//                                   LSL_setMA27, never under HSL's name; with it
+//                                   linear_system_scaling "none", ma27_pivtol 1e-8 and
+//                                   ma27_pivtolmax 1e-4 unless set). It applies to KKT systems
+//                                   of at most ldl_max_kkt_rows rows (this solver's own option,
+//                                   default 1000: n + m + the inequalities), larger ones run on
+//                                   MUMPS. "mumps" (or any Ipopt linear solver, e.g. a real
+//                                   HSL's "ma27" / "ma57" from libhsl.so on the library path,
+//                                   exactly as without this project) by name. Without the
+//                                   factorisation in the program (SuiteSparse's LDL or LAPACK
+//                                   missing at build time), "ldl" means MUMPS.
+//    With "ldl", a solve whose attempt on the factorisation ends in Restoration_Failed,
 //    Search_Direction_Becomes_Too_Small, Error_In_Step_Computation or Diverging_Iterates, or
 //    hits the attempt's limit (this solver's own option ldl_attempt_max_iter, default 300,
-//    applied only when the caller's limit is higher), is solved again with MUMPS from the same
-//    start: the result is MUMPS's, its status gets " (MUMPS, after <status> with the LDL^T)", and
-//    iterations, times and evaluations count both runs. (A factorisation without pivoting can be
-//    less accurate than MUMPS's on ill-conditioned systems.) No options file is read unless the
+//    applied only when the caller's limit is higher), or succeeds while a solve of its last
+//    factorisation stayed above a backward error of 1e-10 (an inaccurate success), is solved
+//    again with MUMPS from the same start: the result is MUMPS's, its status gets " (MUMPS,
+//    after <status> with the LDL^T)", and iterations, times and evaluations count both runs;
+//    mumps_retries() counts how often, by reason. No options file is read unless the
 //    option "option_file_name" is given (a stray ipopt.opt in the working directory does not change
 //    results). `uses_hessian()` is false when the options ask for hessian_approximation =
 //    "limited-memory" (the registry's ipopt-lbfgs).
@@ -53,11 +61,16 @@
 //    `iterations` is Ipopt's iteration count, `evaluations` counts this adapter's calls and
 //    `wall_s` is the wall time of the Ipopt run (not of waiting for the lock below).
 //  - Threads: `solve` may be called from several threads at once (on different or the same
-//    CompiledNlp). Ipopt 3.11 with Debian's sequential MUMPS is not thread-safe: MUMPS keeps
-//    global state, and concurrent solves abort or crash (Ipopt 3.14 added its own lock for the
-//    same reason). So every solve of the process holds one global mutex while Ipopt runs:
-//    concurrent solves are correct but run one at a time. Parallel Monte Carlo gains only in
-//    the work outside `solve`.
+//    CompiledNlp). Solves on the project's factorisation are reentrant and run concurrently:
+//    they hold a process-wide lock shared. Everything else holds it exclusively: Ipopt 3.11
+//    with Debian's sequential MUMPS is not thread-safe (MUMPS keeps global state, and
+//    concurrent solves abort or crash; Ipopt 3.14 added its own lock for the same reason), HSL's
+//    routines keep COMMON blocks, and Ipopt's HSL loader rewrites process-wide pointers. So a
+//    MUMPS solve runs alone, LDL^T solves beside each other (tests/ipopt_concurrency_test.cpp).
+//    Ipopt's registered options are made once per thread (its reference counts are not atomic).
+//  - Ipopt's own timers are Ipopt's: this solver replaces no Ipopt function (Ipopt 3.11 reads
+//    getrusage twice per timed task, ~100-190 times per iteration; the cost is measured in
+//    docs/PERFORMANCE.md), and max_cpu_time means CPU time, as Ipopt documents.
 //  - Warm starts (a SolveRequest with multipliers, or solve_warm) hand Ipopt the multipliers too
 //    and set, unless the user set them, warm_start_init_point = yes, warm_start_bound_push =
 //    1e-6, warm_start_mult_bound_push = 1e-6 and mu_init = 1e-6 (or the initial_barrier hint;
@@ -81,12 +94,12 @@ class IpoptSolver : public NlpSolver {
 
   std::string name() const override { return name_; }
   bool uses_hessian() const override;
-  bool thread_safe() const override { return true; }  // serialised by a global lock
+  bool thread_safe() const override { return true; }  // see Threads above
   bool has_robust_strategy() const override { return !options_.count("mu_strategy"); }
   SolveResult solve_request(const CompiledNlp& nlp, const SolveRequest& request) const override;
 
-  // True when `name` is one of Ipopt's registered options, a generic name it maps, or this
-  // solver's own ldl_attempt_max_iter.
+  // True when `name` is one of Ipopt's registered options, a generic name it maps, or one of
+  // this solver's own ldl_attempt_max_iter and ldl_max_kkt_rows.
   static bool is_option(const std::string& name);
   // True when linear_solver "ldl" runs the project's factorisation (it is linked into this
   // program).
