@@ -128,7 +128,9 @@ ScaResult ScaSolver::solve(const ScaProblem& problem, CompiledNlp& sub, const Nl
     SolveResult s;
     if (options_.warm_start && have_warm) {
       warm.x = z;
-      s = inner.solve_request(sub, {warm, hints});
+      SolveHints warm_hints = hints;
+      if (options_.warm_barrier > 0.0) warm_hints.initial_barrier = options_.warm_barrier;
+      s = inner.solve_request(sub, {warm, warm_hints});
       // A warm start that fails must not fail where a cold one would not: retry cold once.
       if (!s.success && !s.acceptable) {
         add_cost(result, it, s);

@@ -42,6 +42,14 @@ struct ScaOptions {
   // squares, often with the wrong signs on the concave liftings, and Ipopt then spends its
   // iterations on regularisation (docs/METHODS.md).
   bool warm_start = true;
+  // The initial barrier parameter of every warm-started subproblem (> 0: it replaces the hints'
+  // SolveHints::initial_barrier for them; 0: the hints' value). The previous subproblem's
+  // primal-dual point is near the new solution, and a larger barrier first pushes it back into
+  // the interior. Measured (issue 20) on stage_solve_bench --sizes 25 --seeds 2 --methods sca
+  // with the designer's 1e-3 for all subproblems: 134.4 Ipopt iterations per stage solve; with
+  // 1e-6 / 1e-7 / 1e-8 for the warm ones: 98.9 / 91.8 / 89.1, all 37 solved; isac montecarlo
+  // --runs 40 --method sca --seed 3 at 1e-7: mean J -1.6417099 (1e-3: -1.6417098), 0 failures.
+  double warm_barrier = 1e-7;
 };
 
 struct ScaIteration {
