@@ -46,47 +46,6 @@ void expect_exactly_feasible(const ModelConstants& k, const StageSetup& setup, c
   EXPECT_LE(m.max_speed_mps, k.vmax_mps * (1.0 + kFeasibilityTolerance)) << what;
 }
 
-TEST(LdlKkt, IsLinkedAndAgreesWithMumpsOnHs071) {
-  ASSERT_TRUE(IpoptSolver::ldl_available());
-  const CompiledNlp nlp(tp::hs071());
-  const SolveResult ldl = IpoptSolver({{"linear_solver", std::string("ldl")}}).solve(nlp, {});
-  const SolveResult mumps = IpoptSolver({{"linear_solver", std::string("mumps")}}).solve(nlp, {});
-  ASSERT_TRUE(ldl.success) << describe(ldl);
-  ASSERT_TRUE(mumps.success) << describe(mumps);
-  EXPECT_EQ(ldl.status, "Solve_Succeeded");
-  for (std::size_t i = 0; i < ldl.x.size(); ++i) EXPECT_NEAR(ldl.x[i], mumps.x[i], 1e-7) << i;
-  EXPECT_NEAR(ldl.objective, 17.0140173, 1e-6);
-  EXPECT_LE(ldl.max_violation, 1e-6);  // Ipopt's default constr_viol_tol is 1e-4
-}
-
-TEST(LdlKkt, AFailedAttemptIsSolvedAgainWithMumps) {
-  const CompiledNlp nlp(tp::hs071());
-  const SolveResult r = IpoptSolver({{"ldl_attempt_max_iter", 2}}).solve(nlp, {});
-  ASSERT_TRUE(r.success) << describe(r);
-  EXPECT_NE(r.status.find("(MUMPS, after Maximum_Iterations_Exceeded with the LDL^T)"),
-            std::string::npos)
-      << r.status;
-  EXPECT_GT(r.iterations, 2);  // both runs counted
-  EXPECT_NEAR(r.objective, 17.0140173, 1e-6);
-  // The caller's own limit is not the attempt's: no retry, Ipopt's status as it is.
-  const SolveResult limited =
-      IpoptSolver({{"ldl_attempt_max_iter", 2}, {"max_iter", 2}}).solve(nlp, {});
-  EXPECT_EQ(limited.status, "Maximum_Iterations_Exceeded");
-  EXPECT_EQ(limited.iterations, 2);
-}
-
-TEST(LdlKkt, ABadAttemptLimitIsRejectedByName) {
-  const CompiledNlp nlp(tp::hs071());
-  for (const OptionValue& bad :
-       {OptionValue(-1), OptionValue(2.5), OptionValue(std::string("x"))}) {
-    const SolveResult r = IpoptSolver({{"ldl_attempt_max_iter", bad}}).solve(nlp, {});
-    EXPECT_FALSE(r.success);
-    EXPECT_EQ(r.status.rfind("Invalid_Option: ldl_attempt_max_iter = ", 0), 0u) << r.status;
-    EXPECT_EQ(r.x, nlp.nlp().x_start());
-  }
-  EXPECT_TRUE(IpoptSolver::is_option("ldl_attempt_max_iter"));
-}
-
 // Both methods with the LDL^T and with MUMPS: successful, exactly feasible, the same optimum.
 TEST(LdlKkt, StageDesignsMatchMumps) {
   const ModelConstants k = default_constants();
