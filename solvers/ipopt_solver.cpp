@@ -259,6 +259,7 @@ LdlCounters ldl_counters() {
 
 std::atomic<long long> retries_after_failure{0};
 std::atomic<long long> retries_after_inaccurate_success{0};
+thread_local IpoptSolver::MumpsRetries thread_retries;
 
 // The order of Ipopt's KKT system for `nlp` (at most: Ipopt removes fixed variables): x, a
 // slack per inequality, a multiplier per constraint.
@@ -597,6 +598,8 @@ IpoptSolver::MumpsRetries IpoptSolver::mumps_retries() {
   return {retries_after_failure.load(), retries_after_inaccurate_success.load()};
 }
 
+IpoptSolver::MumpsRetries IpoptSolver::thread_mumps_retries() { return thread_retries; }
+
 bool IpoptSolver::uses_hessian() const {
   const auto it = options_.find("hessian_approximation");
   const auto* approx = it == options_.end() ? nullptr : std::get_if<std::string>(&it->second);
@@ -688,6 +691,7 @@ SolveResult IpoptSolver::solve_request(const CompiledNlp& nlp, const SolveReques
                           after.factorisations > before.factorisations && after.last_inaccurate > 0;
   if (!failed && !inaccurate) return r;
   ++(failed ? retries_after_failure : retries_after_inaccurate_success);
+  ++(failed ? thread_retries.after_failure : thread_retries.after_inaccurate_success);
   if (inaccurate)
     r.status += " (inaccurate: " + std::to_string(after.last_inaccurate) +
                 " solves of the last factorisation above 1e-10)";

@@ -114,6 +114,9 @@ class IpoptSolver : public NlpSolver {
     long long after_inaccurate_success = 0;
   };
   static MumpsRetries mumps_retries();
+  // The same for the solves of the calling thread only (a Monte Carlo run solves in one
+  // thread: the difference around the run is that run's count, whatever other threads do).
+  static MumpsRetries thread_mumps_retries();
 
   const SolverOptions& options() const { return options_; }
   SolverOptions& options() { return options_; }

@@ -40,6 +40,7 @@ TEST(LdlKkt, IsLinkedAndAgreesWithMumpsOnHs071) {
 TEST(LdlKkt, AFailedAttemptIsSolvedAgainWithMumpsAndCounted) {
   const CompiledNlp nlp(tp::hs071());
   const IpoptSolver::MumpsRetries before = IpoptSolver::mumps_retries();
+  const IpoptSolver::MumpsRetries mine = IpoptSolver::thread_mumps_retries();
   const SolveResult r = IpoptSolver({{"ldl_attempt_max_iter", 2}}).solve(nlp, {});
   ASSERT_TRUE(r.success) << describe(r);
   EXPECT_NE(r.status.find("(MUMPS, after Maximum_Iterations_Exceeded with the LDL^T)"),
@@ -50,6 +51,7 @@ TEST(LdlKkt, AFailedAttemptIsSolvedAgainWithMumpsAndCounted) {
   const IpoptSolver::MumpsRetries after = IpoptSolver::mumps_retries();
   EXPECT_EQ(after.after_failure - before.after_failure, 1);
   EXPECT_EQ(after.after_inaccurate_success, before.after_inaccurate_success);
+  EXPECT_EQ(IpoptSolver::thread_mumps_retries().after_failure - mine.after_failure, 1);
   // The caller's own limit is not the attempt's: no retry, Ipopt's status as it is.
   const SolveResult limited =
       IpoptSolver({{"ldl_attempt_max_iter", 2}, {"max_iter", 2}}).solve(nlp, {});
