@@ -522,8 +522,9 @@ StageDesign ScaDesigner::design(const MultiUavStage& given) const {
   hints.objective_scale = objective_scale_for(magnitude, true);
   // Each subproblem starts from the previous iterate, a feasible point near its solution: a
   // small initial barrier parameter halves Ipopt's iterations on the default scenario at the
-  // same optima (measured: 1546 -> 893 inner iterations per mission). (Warm-started
-  // subproblems use it too: it is what was measured.)
+  // same optima (measured: 1546 -> 893 inner iterations per mission). The warm-started
+  // subproblems after the first start lower still (ScaOptions::warm_barrier, 1e-7: 134 -> 92
+  // Ipopt iterations per stage solve, the same mean J; docs/PERFORMANCE.md).
   hints.initial_barrier = 1e-3;
   // The subproblem is convex, but Ipopt's least-squares multiplier estimate at a cold start
   // can give its concave liftings (51a) the wrong sign, hence negative curvature and heavy

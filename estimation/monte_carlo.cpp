@@ -11,6 +11,7 @@
 #include <variant>
 
 #include "isac/problems/scenario/scenario_io.hpp"
+#include "isac/solvers/ipopt_solver.hpp"
 #include "isac/support/process_pool.hpp"
 
 namespace isac {
@@ -39,6 +40,17 @@ RunRow run_row(int run, const MissionResult& m) {
   for (const MissionUav& u : m.uavs) row.uav_rates_bps.push_back(u.rate_avg_bps);
   for (const MissionUser& u : m.users) row.user_rates_bps.push_back(u.received_rate_bps);
   for (const MissionTarget& t : m.targets) row.target_crbs_m2.push_back(t.crb_m2);
+  return row;
+}
+
+RunRow run_and_count(int run, const Scenario& scenario, const MissionOptions& options) {
+  // A run designs in this thread only, so the thread's counters around it are the run's.
+  const IpoptSolver::MumpsRetries before = IpoptSolver::thread_mumps_retries();
+  RunRow row = run_row(run, run_mission(scenario, options));
+  const IpoptSolver::MumpsRetries after = IpoptSolver::thread_mumps_retries();
+  row.mumps_retries_failure = static_cast<int>(after.after_failure - before.after_failure);
+  row.mumps_retries_inaccurate =
+      static_cast<int>(after.after_inaccurate_success - before.after_inaccurate_success);
   return row;
 }
 
@@ -77,6 +89,9 @@ const std::vector<RunColumn>& run_table() {
       {"uav_rates_bps", [](RunRow& r) -> RunField { return &r.uav_rates_bps; }},
       {"user_rates_bps", [](RunRow& r) -> RunField { return &r.user_rates_bps; }},
       {"target_crbs_m2", [](RunRow& r) -> RunField { return &r.target_crbs_m2; }},
+      {"mumps_retries_failure", [](RunRow& r) -> RunField { return &r.mumps_retries_failure; }},
+      {"mumps_retries_inaccurate",
+       [](RunRow& r) -> RunField { return &r.mumps_retries_inaccurate; }},
   };
   return table;
 }
@@ -193,7 +208,7 @@ MonteCarloResult run_monte_carlo(const Scenario& scenario, const MissionOptions&
       [&](int r) {
         MissionOptions o = shared;
         o.seed = task_seed(options.seed, r);
-        return serialise(run_row(r, run_mission(scenario, o)));
+        return serialise(run_and_count(r, scenario, o));
       },
       progress);
   MonteCarloResult result;
@@ -231,6 +246,8 @@ MonteCarloSummary summarise(const std::vector<RunRow>& rows) {
     s.waypoints_mean += r.waypoints;
     s.solve_s_mean += r.solve_s;
     s.solver_failures += r.solver_failure ? 1 : 0;
+    s.mumps_retries_failure += r.mumps_retries_failure;
+    s.mumps_retries_inaccurate += r.mumps_retries_inaccurate;
     s.infeasible_runs += r.infeasible ? 1 : 0;
     err.push_back(r.error_sq_m2);
     crb.push_back(r.crb_m2);

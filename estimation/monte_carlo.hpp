@@ -40,6 +40,10 @@ struct RunRow {
   std::vector<double> uav_rates_bps;   // per UAV: its mean rate, bit/s
   std::vector<double> user_rates_bps;  // per user: received (sum of its UAVs'), bit/s
   std::vector<double> target_crbs_m2;  // per target: its CRB, m^2
+  // Solves on the project's LDL^T that Ipopt ran again with MUMPS during the run
+  // (IpoptSolver::thread_mumps_retries): after a failure status, after an inaccurate success.
+  int mumps_retries_failure = 0;
+  int mumps_retries_inaccurate = 0;
 };
 
 // A run is successful when it had neither a solver failure nor an infeasible stage. Means are
@@ -79,6 +83,9 @@ struct MonteCarloSummary {
   std::vector<double> uav_rates_bps_mean;   // per UAV
   std::vector<double> user_rates_bps_mean;  // per user
   std::vector<double> target_crbs_m2_mean;  // per target
+  // Over all runs: solves retried with MUMPS (RunRow).
+  int mumps_retries_failure = 0;
+  int mumps_retries_inaccurate = 0;
 };
 
 inline constexpr int kBootstrapResamples = 2000;
@@ -95,6 +102,8 @@ MonteCarloResult run_monte_carlo(const Scenario& scenario, const MissionOptions&
 
 MonteCarloSummary summarise(const std::vector<RunRow>& rows);
 RunRow run_row(int run, const MissionResult& m);
+// run_mission(scenario, options) as a row, with the MUMPS retries of its solves.
+RunRow run_and_count(int run, const Scenario& scenario, const MissionOptions& options);
 
 // One column table (monte_carlo.cpp) drives the three below: a worker's record, runs.csv and
 // the reader. Real fields are written in the shortest form that reads back exactly (so a record

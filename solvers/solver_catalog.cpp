@@ -4,7 +4,9 @@ namespace isac {
 
 const std::vector<SolverEntry>& solver_catalog() {
   static const std::vector<SolverEntry> catalog = {
-      {"ipopt", "Ipopt 3.11 interior point, exact Hessian of the Lagrangian, MUMPS"},
+      {"ipopt",
+       "Ipopt 3.11 interior point, exact Hessian of the Lagrangian, the project's pivoting LDL^T "
+       "(MUMPS for large systems and on a retry)"},
       {"ipopt-lbfgs", "Ipopt 3.11 interior point, limited-memory BFGS Hessian (no Hessian built)"},
       {"nlopt-slsqp", "NLopt SLSQP: sequential quadratic programming, BFGS, equalities"},
       {"nlopt-mma", "NLopt MMA: method of moving asymptotes, inequalities only"},

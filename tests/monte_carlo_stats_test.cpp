@@ -41,6 +41,8 @@ RunRow sample_row(int run) {
   r.uav_rates_bps = {9.377e6 + run, 9.377e6 + 1.0 / 3.0};  // a list cell, ';'-joined
   r.user_rates_bps = {2 * 9.377e6 + run};
   r.target_crbs_m2 = run == 1 ? std::vector<double>{} : std::vector<double>{0.01, 0.04 + 1e-17};
+  r.mumps_retries_failure = run % 2;
+  r.mumps_retries_inaccurate = run;
   return r;
 }
 
@@ -66,6 +68,8 @@ void expect_same(const RunRow& a, const RunRow& b) {
   EXPECT_EQ(a.uav_rates_bps, b.uav_rates_bps);
   EXPECT_EQ(a.user_rates_bps, b.user_rates_bps);
   EXPECT_EQ(a.target_crbs_m2, b.target_crbs_m2);
+  EXPECT_EQ(a.mumps_retries_failure, b.mumps_retries_failure);
+  EXPECT_EQ(a.mumps_retries_inaccurate, b.mumps_retries_inaccurate);
 }
 
 TEST(RunRows, RecordAndCsvRoundTripEveryFieldExactly) {
@@ -89,7 +93,8 @@ TEST(RunRows, RecordAndCsvRoundTripEveryFieldExactly) {
   EXPECT_EQ(header,
             "run,seed,error_sq_m2,grid_error_sq_m2,crb_m2,rate_avg_bps,energy_j,waypoints,"
             "hover_points,stages,iterations,solve_s,solver_failure,infeasible,crb_worst_m2,"
-            "rate_sum_bps,min_distance_m,uav_rates_bps,user_rates_bps,target_crbs_m2");
+            "rate_sum_bps,min_distance_m,uav_rates_bps,user_rates_bps,target_crbs_m2,"
+            "mumps_retries_failure,mumps_retries_inaccurate");
   std::string line = csv.substr(csv.find('\n') + 1);
   line = line.substr(0, line.find('\n'));
   for (char& c : line) c = c == ',' ? ' ' : c;
@@ -106,9 +111,9 @@ TEST(RunRows, MalformedRecordsNameTheField) {
     }
     return std::string("(no error)");
   };
-  EXPECT_NE(error_of(good.substr(0, good.rfind(' '))).find("19 fields, expected 20"),
+  EXPECT_NE(error_of(good.substr(0, good.rfind(' '))).find("21 fields, expected 22"),
             std::string::npos);
-  EXPECT_NE(error_of(good + " 0").find("21 fields"), std::string::npos);
+  EXPECT_NE(error_of(good + " 0").find("23 fields"), std::string::npos);
   // Field 14 (infeasible), a flag: only 0 or 1.
   std::string bad_flag = good;
   std::size_t at = 0;
