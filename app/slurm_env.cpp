@@ -6,6 +6,7 @@
 #include <string_view>
 
 #include "cli_common.hpp"
+#include "isac/support/printable.hpp"
 
 namespace isac::app {
 
@@ -22,7 +23,7 @@ std::optional<long> read_var(const std::function<const char*(const char*)>& gete
     throw UsageError(
         fmt::format("{} = '{}': expected a non-negative integer (set by Slurm for a "
                     "job array; unset it or pass --shard)",
-                    name, s.substr(0, 40)));
+                    name, printable(s, 40)));
   }
   return v;
 }
@@ -35,14 +36,22 @@ std::optional<SlurmShard> slurm_array_shard(const std::function<const char*(cons
   const auto min = read_var(getenv, "SLURM_ARRAY_TASK_MIN");
   const auto max = read_var(getenv, "SLURM_ARRAY_TASK_MAX");
   const auto count = read_var(getenv, "SLURM_ARRAY_TASK_COUNT");
-  const auto step = read_var(getenv, "SLURM_ARRAY_TASK_STEP").value_or(1);
+  const auto step_var = read_var(getenv, "SLURM_ARRAY_TASK_STEP");
+  const long step = step_var.value_or(1);
+  const auto text = [](const std::optional<long>& v) {
+    return v ? std::to_string(*v) : std::string("unset");
+  };
   const std::string seen =
-      fmt::format("SLURM_ARRAY_TASK_ID={}, _MIN={}, _MAX={}, _COUNT={}", *id,
-                  min ? std::to_string(*min) : "unset", max ? std::to_string(*max) : "unset",
-                  count ? std::to_string(*count) : "unset");
+      fmt::format("SLURM_ARRAY_TASK_ID={}, _MIN={}, _MAX={}, _COUNT={}, _STEP={}", *id, text(min),
+                  text(max), text(count), text(step_var));
+  // The step divides below (the shard index is (id - first) / step), whichever variables are
+  // set: a step of 0 is refused here, not met as a division by zero.
+  if (step < 1) {
+    throw UsageError(seen + ": SLURM_ARRAY_TASK_STEP must be at least 1; pass --shard i/n");
+  }
   long first = 0, n = 0;
   if (min && max) {
-    if (step < 1 || *max < *min || (*max - *min) % step != 0) {
+    if (*max < *min || (*max - *min) % step != 0) {
       throw UsageError(seen + ": not an evenly stepped array range; pass --shard i/n");
     }
     first = *min;
