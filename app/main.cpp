@@ -65,6 +65,8 @@ int main(int argc, char** argv) {
   // Past a file-size limit (ulimit -f) a write fails with EFBIG and is reported like a full
   // disk, instead of SIGXFSZ ending the program with a core dump.
   std::signal(SIGXFSZ, SIG_IGN);
+  // Ctrl-C, kill or a closed terminal leave no temporary and no part of a result folder.
+  isac::install_signal_cleanup();
   try {
     return run(argc, argv);
   } catch (const isac::UnknownKeyError& e) {
