@@ -57,8 +57,15 @@ std::vector<std::string> solver_option_names(const std::string& name) {
   return names;
 }
 
-std::unique_ptr<NlpSolver> make_solver(const std::string& name, const SolverOptions& options) {
+std::string solver_time_limit_option(const std::string& name) {
   check_known(name);
+  return is_ipopt(name) ? "max_cpu_time" : "max_time_s";
+}
+
+std::unique_ptr<NlpSolver> make_solver(const std::string& name, const SolverOptions& given) {
+  check_known(name);
+  SolverOptions options = given;
+  options.try_emplace(solver_time_limit_option(name), kDefaultSolveTimeLimitS);
   if (!solver_available(name)) {
     throw std::invalid_argument("solver '" + name +
                                 "' needs NLopt, and this build has none (configure with "

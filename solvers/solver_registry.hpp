@@ -12,6 +12,10 @@
 //    max_iterations (for NLopt, which counts evaluations, the evaluation limit). Beside those:
 //    ipopt and ipopt-lbfgs take every Ipopt option by Ipopt's name; the nlopt-* solvers take
 //    the names of solver_option_names(name).
+//  - Every solve has a time limit: without the solver's own time option (Ipopt's max_cpu_time,
+//    which this program's Ipopt clock makes wall-clock time; NLopt's max_time_s) make_solver
+//    sets it to kDefaultSolveTimeLimitS. NLopt's mma and ccsaq took more than 10 minutes on a
+//    10-waypoint stage without one; a solve that hits the limit ends without success.
 //  - Solvers are const and may be shared between threads (NlpSolver::thread_safe).
 #pragma once
 
@@ -24,6 +28,12 @@
 namespace isac {
 
 std::unique_ptr<NlpSolver> make_solver(const std::string& name, const SolverOptions& options = {});
+
+// The default time limit of one solve, s, and the most a user may ask (--time-limit).
+constexpr double kDefaultSolveTimeLimitS = 300.0;
+constexpr double kMaxSolveTimeLimitS = 86400.0;
+// The option that holds `name`'s time limit: "max_cpu_time" (Ipopt) or "max_time_s" (NLopt).
+std::string solver_time_limit_option(const std::string& name);
 
 // The catalog's names, in its order.
 std::vector<std::string> solver_names();
