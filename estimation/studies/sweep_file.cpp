@@ -302,7 +302,7 @@ std::string_view record_field(Lines& in, std::string_view cell, int col, std::st
   return cell.substr(name.size() + 1);
 }
 
-ShardRecord read_record(Lines& in) {
+ShardRecord read_record(Lines& in, std::string& rows_id) {
   const std::string_view line = in.next();
   std::vector<int> starts;
   const auto cells = split(line, starts);
@@ -312,8 +312,8 @@ ShardRecord read_record(Lines& in) {
                            "is not a shard)",
                            shown(line), kRecordTag));
   }
-  if (cells.size() != 5) {
-    in.fail(1, fmt::format("shard record: {} fields, expected 5", cells.size()));
+  if (cells.size() != 5 && cells.size() != 6) {
+    in.fail(1, fmt::format("shard record: {} fields, expected 6", cells.size()));
   }
   ShardRecord r;
   const auto integer = [&](int i, std::string_view name, int& out) {
@@ -330,14 +330,18 @@ ShardRecord read_record(Lines& in) {
     in.fail(starts[1],
             fmt::format("shard record: index {} exceeds count {}", r.shard.index, r.shard.count));
   }
-  const std::string_view id = record_field(in, cells[4], starts[4], "sweep");
-  if (id.size() != 16 || !std::all_of(id.begin(), id.end(), [](char c) {
-        return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f');
-      })) {
-    in.fail(starts[4],
-            fmt::format("shard record: sweep = '{}': expected 16 hex digits", shown(id)));
-  }
-  r.sweep_id = std::string(id);
+  const auto hex_id = [&](int i, std::string_view name) {
+    const std::string_view id = record_field(in, cells[i], starts[i], name);
+    if (id.size() != 16 || !std::all_of(id.begin(), id.end(), [](char c) {
+          return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f');
+        })) {
+      in.fail(starts[i],
+              fmt::format("shard record: {} = '{}': expected 16 hex digits", name, shown(id)));
+    }
+    return std::string(id);
+  };
+  r.sweep_id = hex_id(4, "sweep");
+  if (cells.size() == 6) rows_id = hex_id(5, "rows");
   return r;
 }
 
@@ -347,6 +351,12 @@ bool in_shard(int point, SweepShard shard) { return point % shard.count == shard
 
 std::string shard_file_name(SweepShard shard) {
   return fmt::format("sweep-shard-{}-of-{}.csv", shard.index, shard.count);
+}
+
+std::string sweep_rows_id(const std::vector<SweepRow>& rows) {
+  std::string text;
+  for (const SweepRow& r : rows) text += format_row(r);
+  return sweep_id(text);
 }
 
 std::string sweep_id(std::string_view description) {
@@ -374,8 +384,9 @@ std::string sweep_csv(const std::vector<SweepRow>& rows) {
 }
 
 std::string sweep_shard_csv(const ShardRecord& record, const std::vector<SweepRow>& rows) {
-  return fmt::format("{},index={},count={},points={},sweep={}\n", kRecordTag, record.shard.index,
-                     record.shard.count, record.points, record.sweep_id) +
+  return fmt::format("{},index={},count={},points={},sweep={},rows={}\n", kRecordTag,
+                     record.shard.index, record.shard.count, record.points, record.sweep_id,
+                     sweep_rows_id(rows)) +
          sweep_csv(rows);
 }
 
@@ -388,7 +399,7 @@ std::vector<SweepRow> read_sweep_csv(std::istream& in, const std::string& name) 
 SweepShardFile read_sweep_shard(std::istream& in, const std::string& name) {
   Lines lines(in, name);
   SweepShardFile f;
-  f.record = read_record(lines);
+  f.record = read_record(lines, f.rows_id);
   read_header(lines);
   const int first_row_line = lines.line() + 1;
   f.rows = read_rows(lines);
@@ -417,6 +428,12 @@ SweepShardFile read_sweep_shard(std::istream& in, const std::string& name) {
                       name, lines.line() + 1, f.record.shard.index, f.record.shard.count, p));
     }
   }
+  if (!f.rows_id.empty() && f.rows_id != sweep_rows_id(f.rows)) {
+    throw SweepFileError(fmt::format(
+        "{}:1:1: the rows do not match the shard record (rows = {}, the rows read give {}): "
+        "a row was edited after isac sweep wrote it; rerun shard {}/{}",
+        name, f.rows_id, sweep_rows_id(f.rows), f.record.shard.index, f.record.shard.count));
+  }
   return f;
 }
 
@@ -441,6 +458,16 @@ std::vector<SweepRow> merge_sweep_shards(
     if (!fresh) {
       throw SweepFileError(fmt::format("{}: shard {}/{} given twice (also {})", name, r.shard.index,
                                        r.shard.count, it->second));
+    }
+    for (const SweepRow& row : f.rows) {
+      const SweepRow& model = first.rows.empty() ? row : first.rows.front();
+      if (row.key != model.key || row.summary.runs != model.summary.runs) {
+        throw SweepFileError(fmt::format(
+            "{}: point {} has key {} and {} runs, but point {} of {} has key {} and {} runs: "
+            "every point of a sweep has one key and one run count",
+            name, row.point, row.key, row.summary.runs, model.point, first_name, model.key,
+            model.summary.runs));
+      }
     }
     rows.insert(rows.end(), f.rows.begin(), f.rows.end());
   }

@@ -4,8 +4,13 @@
 //
 // sweep.csv:   the header line (sweep_columns() joined by ','), then one row per point.
 // shard file:  a record line first, naming which shard of which sweep the file holds,
-//                #isac-sweep-shard,index=<i>,count=<n>,points=<P>,sweep=<16 hex digits>
-//              then the header and the rows of the points p with p % n == i - 1.
+//                #isac-sweep-shard,index=<i>,count=<n>,points=<P>,sweep=<16 hex digits>,
+//                rows=<16 hex digits>
+//              then the header and the rows of the points p with p % n == i - 1. `rows` is the
+//              FNV-1a 64 of the rows' text as written (sweep_rows_id): a row edited after isac
+//              sweep wrote it (its value, runs, seed, any number) no longer matches its record
+//              and the reader refuses the file. A record without `rows=` (hand-made) is read
+//              unchecked; the writer always writes it.
 // Every line ends with '\n' (a missing final newline is how a cut-off file shows); fields
 // hold no ',' or quote (values are numbers, keys and names are identifiers), so no quoting.
 //
@@ -56,6 +61,9 @@ struct ShardRecord {
 struct SweepShardFile {
   ShardRecord record;
   std::vector<SweepRow> rows;
+  // The record's rows= as read (empty when absent), checked against `rows` by the reader. The
+  // writer writes the digest of the rows it is given.
+  std::string rows_id;
 };
 
 // Bad sweep or shard file (bad input: exit 2 in the CLI).
@@ -77,10 +85,14 @@ std::string sweep_shard_csv(const ShardRecord& record, const std::vector<SweepRo
 std::vector<SweepRow> read_sweep_csv(std::istream& in, const std::string& name);
 SweepShardFile read_sweep_shard(std::istream& in, const std::string& name);
 
+// The digest of a shard's rows for its record: FNV-1a 64 of their text as sweep_csv writes it.
+std::string sweep_rows_id(const std::vector<SweepRow>& rows);
+
 // Joins shard files (name, contents) into the whole sweep's rows, by point. Throws
 // SweepFileError naming the file when shards belong to different sweeps, when a shard is given
-// twice or is missing, or when a shard lacks one of its points or holds a foreign one: a
-// partial sweep is never returned.
+// twice or is missing, when a shard lacks one of its points or holds a foreign one, or when a
+// row's key or runs differ from the sweep's (every point of a sweep has the one key and the
+// one --runs): a partial or mixed sweep is never returned.
 std::vector<SweepRow> merge_sweep_shards(
     const std::vector<std::pair<std::string, SweepShardFile>>& files);
 
