@@ -47,7 +47,17 @@ const KeyInfo& key_or_throw(std::string_view name) {
 std::optional<ElementName> parse_element_name(std::string_view name) {
   const std::size_t open = name.find('[');
   if (open == std::string_view::npos) return std::nullopt;
-  const std::optional<Array> array = array_named(name.substr(0, open));
+  const std::string_view head = name.substr(0, open);
+  // A name with other characters before its '[' is no key at all (a control sequence pasted
+  // into --set), not an array that has no elements.
+  if (head.empty() ||
+      head.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_.") != std::string_view::npos)
+    throw UnknownKeyError(
+        fmt::format("unknown key '{}': a key name has only a-z, 0-9, '_' and '.' (as in "
+                    "'uav.energy_j'), and an element's index follows uav, user or target (as "
+                    "in 'uav[1].energy_j')",
+                    printable(name)));
+  const std::optional<Array> array = array_named(head);
   if (!array)
     throw UnknownKeyError(
         fmt::format("unknown key '{}': only the arrays uav, user and target have elements, as in "

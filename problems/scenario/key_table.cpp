@@ -153,7 +153,9 @@ const std::vector<KeyInfo>& key_table() {
        "[[user]]: position [x, y] at mission time 0, m",
        {},
        true},
-      {"user.velocity_mps", ISAC_ELEMENT(UserParams, velocity_mps), Rule::finite, kNoMax,
+      // 1e4 m/s, as uav.vmax_mps: a user's position over a mission (velocity times up to
+      // 5000 waypoints of 1e5 s) stays finite; 1e308 made it inf.
+      {"user.velocity_mps", ISAC_ELEMENT(UserParams, velocity_mps), Rule::finite, 1e4,
        "[[user]]: velocity [vx, vy], m/s: at position + velocity t, held in the area"},
       {"target.position",
        ISAC_ELEMENT(TargetParams, position),

@@ -113,6 +113,13 @@ void apply_array(Array a, const toml::node& node, std::string_view source, Scena
           fmt::format("{} = {}: expected an array of tables, one [[{}]] table per {}{}", an,
                       printable(node_text(node)), an, an,
                       a == Array::uav ? " (or the one UAV's [uav] table)" : ""));
+    // An empty array would leave the single-UAV defaults in place, silently: a file that names
+    // the array means to list its elements.
+    if (list->empty())
+      throw ScenarioError(fmt::format(
+          "{} = []: an empty array; give at least one [[{}]] table, or leave {} out for the "
+          "default",
+          an, an, an));
     if (list->size() > static_cast<std::size_t>(kMaxFleetElements))
       throw ScenarioError(fmt::format("{}: {} [[{}]] elements, more than the {} allowed", an,
                                       list->size(), an, kMaxFleetElements));
@@ -168,6 +175,12 @@ toml::table parse_toml(std::string_view text, std::string_view source) {
   try {
     return toml::parse(text, source);
   } catch (const toml::parse_error& e) {
+    // toml++ names its compile-time limit; the user needs the limit and that it is the nesting.
+    if (e.description().find("TOML_MAX_NESTED_VALUES") != std::string_view::npos) {
+      throw ScenarioError(location(e.source(), source) +
+                          "arrays or tables nested too deeply (toml++ allows 256 levels; a "
+                          "scenario nests at most 3: [[uav]], its [power], a position array)");
+    }
     throw ScenarioError(location(e.source(), source) + printable(e.description(), 200));
   }
 }

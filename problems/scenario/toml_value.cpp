@@ -62,6 +62,22 @@ std::optional<Vec2> as_point(const toml::node& node) {
   return Vec2{*x, *y};
 }
 
+// The integers a key takes, by its rule and limit (not the int type's range, which is what
+// the field happens to be stored in): "expected 2 or 3", "expected an integer from 0 to ...".
+std::string int_range_text(const KeyInfo& key) {
+  if (key.rule == Rule::two_or_three) return "expected 2 or 3";
+  const long long lo = key.rule == Rule::at_least_one  ? 1
+                       : key.rule == Rule::nonnegative ? 0
+                                                       : std::numeric_limits<int>::min();
+  const long long hi = key.max < static_cast<double>(std::numeric_limits<int>::max())
+                           ? static_cast<long long>(key.max)
+                           : std::numeric_limits<int>::max();
+  std::string text = fmt::format("expected an integer from {} to {}", lo, hi);
+  if (key.name == "estimation.seed")
+    text += " (the scenario's seed is an int; the --seed flag takes 0 to 2^64 - 1)";
+  return text;
+}
+
 template <class T>
 void store(std::optional<T> value, T* field, const KeyRef& ref, const toml::node& node) {
   if (!value) throw_type_error(ref, node);
@@ -76,10 +92,9 @@ void assign(const KeyRef& ref, const toml::node& node, Scenario& s) {
                  [&](int* f) {
                    if (const auto x = as_number(node);
                        x && std::isfinite(*x) && std::trunc(*x) == *x && !as_int(node))
-                     throw ScenarioError(fmt::format("{} = {}: expected an integer from {} to {}",
-                                                     ref.name(), printable(node_text(node)),
-                                                     std::numeric_limits<int>::min(),
-                                                     std::numeric_limits<int>::max()));
+                     throw ScenarioError(fmt::format("{} = {}: {}", ref.name(),
+                                                     printable(node_text(node)),
+                                                     int_range_text(*ref.key)));
                    store(as_int(node), f, ref, node);
                  },
                  [&](Vec2* f) { store(as_point(node), f, ref, node); },

@@ -57,6 +57,9 @@ void check_int(const KeyRef& ref, int n, const Scenario& s) {
 
 void check_point(const KeyRef& ref, const Vec2& p, const Scenario& s) {
   if (!std::isfinite(p[0]) || !std::isfinite(p[1])) invalid(ref, s, "must be finite");
+  const double max = ref.key->max;
+  if (std::abs(p[0]) > max || std::abs(p[1]) > max)
+    invalid(ref, s, fmt::format("must have both components in [-{:g}, {:g}]", max, max));
   const double lx = s.area.lx_m;
   const double ly = s.area.ly_m;
   if (ref.key->rule == Rule::in_area && !(p[0] >= 0 && p[0] <= lx && p[1] >= 0 && p[1] <= ly))
@@ -119,27 +122,6 @@ void check_linear(std::string_view key_name, double linear, const Scenario& s) {
   invalid(section_ref(key_name), s, fmt::format("gives {} in linear units", linear));
 }
 
-void check_derived(const Scenario& s) {
-  check_linear("channel.alpha0_db", s.alpha0(), s);
-  check_linear("channel.beta0_db", s.beta0(), s);
-  check_linear("channel.power_dbm", s.tx_power_w(), s);
-  check_linear("channel.n0_dbm_per_hz", s.noise_power_w(), s);
-  // Each factor finite, the products can still overflow: N0 B of a tiny bandwidth is 0 or
-  // denormal, the SNR at 1 m then inf, and a fleet mission's earlier rates inf (it stopped on
-  // an internal check naming no key). The bandwidth is the key the noise power moves with.
-  for (const auto& [what, value] :
-       {std::pair{"the comm SNR at 1 m P alpha0 / (N0 B)", s.comm_snr_at_1m()},
-        std::pair{"the sensing gain P Gp beta0 / (a N0 B)", s.sensing_gamma()},
-        std::pair{"the range-noise coefficient a N0 B / (P Gp beta0)", s.range_noise_coeff()}}) {
-    if (std::isfinite(value) && value > 0) continue;
-    invalid(section_ref("channel.bandwidth_hz"), s,
-            fmt::format("makes {} = {} (with channel.n0_dbm_per_hz, channel.power_dbm, "
-                        "channel.alpha0_db, channel.beta0_db, channel.processing_gain and "
-                        "channel.a): it must be a positive finite number",
-                        what, value));
-  }
-}
-
 // One UAV of the scenario: the [uav] section, or element k of [[uav]].
 struct UavRef {
   const UavParams* params = nullptr;
@@ -155,6 +137,122 @@ std::vector<UavRef> uavs_of(const Scenario& s) {
   std::vector<UavRef> out;
   for (std::size_t i = 0; i < s.fleet.uavs.size(); ++i) out.push_back({&s.fleet.uavs[i], i});
   return out;
+}
+
+// How far a key's value is from its default, in decades of the linear quantity it enters a
+// product as (a dB key: tenths of its dB; an int: its difference). The key farthest from its
+// default is the one a derived-quantity error leads with: bandwidth 1e-300 next to default
+// powers is the bandwidth's fault, channel.a = 1e-300 the range-noise constant's.
+double decades_from_default(const KeyRef& ref, const Scenario& s) {
+  const FieldRef given = field_of(ref, s);
+  const FieldRef fallback = default_field(*ref.key);
+  const Scenario defaults = default_scenario();
+  const FieldRef base = ref.element ? fallback : field_of(KeyRef{ref.key, std::nullopt}, defaults);
+  const double* x = std::get_if<double*>(&given) ? *std::get_if<double*>(&given) : nullptr;
+  const double* x0 = std::get_if<double*>(&base) ? *std::get_if<double*>(&base) : nullptr;
+  if (const int* const* n = std::get_if<int*>(&given); n != nullptr) {
+    const int* const* n0 = std::get_if<int*>(&base);
+    return n0 != nullptr ? std::abs(**n - **n0) : 0.0;
+  }
+  if (x == nullptr || x0 == nullptr) return 0.0;
+  const std::string_view name = ref.key->name;
+  if (name.ends_with("_db") || name.ends_with("_dbm") || name.ends_with("_dbm_per_hz"))
+    return std::abs(*x - *x0) / 10.0;
+  if (*x > 0 && *x0 > 0) return std::abs(std::log10(*x / *x0));
+  return 0.0;
+}
+
+// A quantity derived from several keys out of its range: the error leads with the key farthest
+// from its default and names every key of the product with its value.
+[[noreturn]] void invalid_product(const Scenario& s, const std::vector<KeyRef>& keys,
+                                  std::string_view what, double value, std::string_view allowed) {
+  std::size_t lead = 0;
+  std::string all;
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    if (decades_from_default(keys[i], s) > decades_from_default(keys[lead], s)) lead = i;
+    all +=
+        fmt::format("{}{} = {}", i ? ", " : "", keys[i].name(), format_value(field_of(keys[i], s)));
+  }
+  invalid(keys[lead], s,
+          fmt::format("makes {} = {:.6g}, {} (it is the product of {}); change {} or another of "
+                      "these keys",
+                      what, value, allowed, all, keys[lead].name()));
+}
+
+std::vector<KeyRef> refs(std::initializer_list<std::string_view> names) {
+  std::vector<KeyRef> out;
+  for (const std::string_view n : names) out.push_back(section_ref(n));
+  return out;
+}
+
+// The channel's derived quantities, each a product of several keys: every key alone is in its
+// range, and still the product can overflow, underflow or leave the range in which the model's
+// arithmetic (squares of SNRs, FIM entries ~ 1/sigma^4) stays finite. Measured before these
+// checks: channel.processing_gain = 1e-300 ended in the estimator with a range of -1e149 m,
+// channel.n0_dbm_per_hz = -3000 in Ipopt's Invalid_Number_Detected.
+constexpr double kMaxDerivedMagnitude = 1e100;  // and 1 / it: the defaults are within 1e13
+
+void check_derived(const Scenario& s) {
+  check_linear("channel.alpha0_db", s.alpha0(), s);
+  check_linear("channel.beta0_db", s.beta0(), s);
+  check_linear("channel.power_dbm", s.tx_power_w(), s);
+  check_linear("channel.n0_dbm_per_hz", s.noise_power_w(), s);
+  const std::string allowed = fmt::format("which must lie in [{:g}, {:g}]",
+                                          1.0 / kMaxDerivedMagnitude, kMaxDerivedMagnitude);
+  const auto in_range = [](double v) {
+    return std::isfinite(v) && v >= 1.0 / kMaxDerivedMagnitude && v <= kMaxDerivedMagnitude;
+  };
+  const std::vector<KeyRef> comm = refs(
+      {"channel.power_dbm", "channel.alpha0_db", "channel.n0_dbm_per_hz", "channel.bandwidth_hz"});
+  const std::vector<KeyRef> sensing =
+      refs({"channel.power_dbm", "channel.processing_gain", "channel.beta0_db", "channel.a",
+            "channel.n0_dbm_per_hz", "channel.bandwidth_hz"});
+  if (!in_range(s.comm_snr_at_1m()))
+    invalid_product(s, comm, "the comm SNR at 1 m P alpha0 / (N0 B)", s.comm_snr_at_1m(), allowed);
+  if (!in_range(s.sensing_gamma()))
+    invalid_product(s, sensing, "the sensing gain P Gp beta0 / (a N0 B)", s.sensing_gamma(),
+                    allowed);
+  if (!in_range(s.range_noise_coeff()))
+    invalid_product(s, sensing, "the range-noise coefficient a N0 B / (P Gp beta0)",
+                    s.range_noise_coeff(), allowed);
+  // A range measurement must be far more than noise: its standard deviation sqrt(coeff) d^2
+  // at the farthest slant range of the area (the diagonal at the highest UAV) at most a tenth
+  // of that range, so that a negative measured range (which the estimator refuses) has
+  // probability below 1e-23. The defaults give 1/600 of it.
+  double h = s.uav.altitude_m;
+  for (const FleetUavParams& u : s.fleet.uavs) h = std::max(h, u.altitude_m);
+  const double d_max = std::sqrt(s.area.lx_m * s.area.lx_m + s.area.ly_m * s.area.ly_m + h * h);
+  const double sigma = std::sqrt(s.range_noise_coeff()) * d_max * d_max;
+  if (!(sigma <= 0.1 * d_max)) {
+    std::vector<KeyRef> keys = sensing;
+    for (const std::string_view k : {"area.lx_m", "area.ly_m"}) keys.push_back(section_ref(k));
+    if (s.fleet.uavs.empty()) keys.push_back(section_ref("uav.altitude_m"));
+    invalid_product(s, keys,
+                    fmt::format("the range-noise standard deviation sqrt(a N0 B / (P Gp beta0)) "
+                                "d^2 at the farthest slant range d = {:.6g} m",
+                                d_max),
+                    sigma, fmt::format("which must be at most a tenth of d, {:.6g} m", d_max / 10));
+  }
+}
+
+// The propulsion model's least power (flying, at its best speed up to vmax, and hovering) is
+// a product of the power keys: each in range, 1/utip^2 or 1/v0^2 of a tiny utip or v0 is inf.
+void check_least_power(const Scenario& s, const UavRef& u) {
+  const UavParams& uav = *u.params;
+  const double p_fly = min_propulsion_power_w(uav.power, uav.vmax_mps);
+  const double p_hover = propulsion_power_w(uav.power, 0.0);
+  std::vector<KeyRef> keys;
+  for (const std::string_view k :
+       {"uav.power.p0", "uav.power.pi", "uav.power.utip", "uav.power.v0", "uav.power.d0",
+        "uav.power.rho", "uav.power.s", "uav.power.a", "uav.vmax_mps"})
+    keys.push_back(u.key(k));
+  const std::string allowed = fmt::format("which must lie in (0, {:g}] W", kMaxDerivedMagnitude);
+  const auto in_range = [](double v) {
+    return std::isfinite(v) && v > 0 && v <= kMaxDerivedMagnitude;
+  };
+  if (!in_range(p_fly))
+    invalid_product(s, keys, "the least flying power min_V P(V)", p_fly, allowed);
+  if (!in_range(p_hover)) invalid_product(s, keys, "the hovering power P(0)", p_hover, allowed);
 }
 
 void check_cross_keys(const Scenario& s, const UavRef& u) {
@@ -194,6 +292,14 @@ void check_three_hover_energy(const Scenario& s, const UavRef& u) {
   const double p_hover = propulsion_power_w(uav.power, 0.0);
   const double n_fly = 3.0 * uav.mu;
   const double needed = uav.flight_s * n_fly * p_fly + uav.hover_s * 3.0 * p_hover;
+  if (!std::isfinite(needed)) {
+    std::vector<KeyRef> keys;
+    for (const std::string_view k : {"uav.flight_s", "uav.hover_s", "uav.mu", "uav.power.p0",
+                                     "uav.power.pi", "uav.power.utip", "uav.power.v0"})
+      keys.push_back(u.key(k));
+    invalid_product(s, keys, "the least energy of 3 hovering points", needed,
+                    "which must be finite");
+  }
   if (uav.energy_j >= needed) return;
   invalid(u.key("uav.energy_j"), s,
           fmt::format("cannot buy 3 hovering points: that needs at least {} J ({} waypoints "
@@ -278,6 +384,7 @@ void validate_scenario(const Scenario& scenario) {
   check_time_slots(scenario);
   check_user_indices(scenario);
   for (const UavRef& u : uavs) {
+    check_least_power(scenario, u);
     check_three_hover_energy(scenario, u);
     check_waypoint_budget(scenario, u);
   }
