@@ -8,6 +8,7 @@
 #include <memory>
 #include <random>
 
+#include "budget.hpp"
 #include "cli_common.hpp"
 #include "isac/problems/model/fleet_paths.hpp"
 #include "isac/problems/model/fleet_stage.hpp"
@@ -71,6 +72,7 @@ Command add_check_command(CLI::App& root) {
                   "Relative tolerance against finite differences, 1e-15 to 1")
       ->check(number_in(1e-15, 1.0))
       ->capture_default_str();
+  cmd->footer(budget_line("check"));
   return {cmd, [f] {
             const Scenario s = load_scenario(f->scenario);
             std::mt19937_64 rng(f->seed);

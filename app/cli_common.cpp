@@ -116,7 +116,8 @@ void add_design_flags(CLI::App& cmd, ScenarioFlags& scenario) {
       cmd, scenario, "--method", "design.method",
       "sca | direct | sca+direct (SCA, then direct from its solution; the better is kept)");
   add_key_flag(cmd, scenario, "--solver", "design.solver",
-               "NLP solver of the method (isac solvers lists them)");
+               "NLP solver of the method (isac solvers lists them; nlopt-mma and nlopt-ccsaq are "
+               "slow: minutes per stage design, up to --time-limit)");
 }
 
 void add_mission_flags(CLI::App& cmd, MissionFlags& flags, ScenarioFlags& scenario,
@@ -133,14 +134,43 @@ void add_mission_flags(CLI::App& cmd, MissionFlags& flags, ScenarioFlags& scenar
       ->check(seed_value());
   cmd.add_flag("--limited-memory", flags.limited_memory,
                "direct: limited-memory quasi-Newton instead of the exact Hessian");
+  add_time_limit_flag(cmd, flags.time_limit_s);
 }
 
-DesignOptions design_options(const Scenario& s, bool limited_memory) {
+void check_limited_memory(const Scenario& s, bool limited_memory) {
+  if (!limited_memory) return;
+  if (s.design.method == "sca") {
+    throw UsageError(
+        "--limited-memory applies to the direct NLP (design.method = direct or sca+direct), "
+        "not to design.method = sca, whose subproblems are convex with their exact Hessian");
+  }
+  if (s.design.solver != "ipopt") {
+    throw UsageError(fmt::format(
+        "--limited-memory applies to the solver ipopt only, not to design.solver = {} ({})",
+        printable(s.design.solver),
+        s.design.solver == "ipopt-lbfgs" ? "limited memory already"
+                                         : "its algorithm uses no Hessian"));
+  }
+}
+
+void add_time_limit_flag(CLI::App& cmd, std::optional<double>& seconds) {
+  cmd.add_option("--time-limit", seconds,
+                 fmt::format("Time limit of one solve, s, 0.01 to {:g} (default {:g}; NLopt's "
+                             "mma and ccsaq may need more on large stages)",
+                             kMaxSolveTimeLimitS, kDefaultSolveTimeLimitS))
+      ->check(number_in(0.01, kMaxSolveTimeLimitS));
+}
+
+DesignOptions design_options(const Scenario& s, bool limited_memory,
+                             std::optional<double> time_limit_s) {
+  check_limited_memory(s, limited_memory);
   DesignOptions d;
   d.exact_hessian = !limited_memory;
   d.solver = s.design.solver;  // --solver is a key flag: already in the scenario
   const std::vector<std::string> starts = split_list(s.design.starts);
   if (starts != std::vector<std::string>{"auto"}) d.starts = starts;
+  // Without the flag make_solver applies its default limit.
+  if (time_limit_s) d.solver_options[solver_time_limit_option(d.solver)] = *time_limit_s;
   return d;
 }
 
@@ -150,7 +180,7 @@ MissionOptions mission_options(const Scenario& s, const MissionFlags& flags) {
   o.eta = s.design.eta;
   o.method = s.design.method;
   o.seed = flags.seed.value_or(static_cast<std::uint64_t>(s.estimation.seed));
-  o.design = design_options(s, flags.limited_memory);
+  o.design = design_options(s, flags.limited_memory, flags.time_limit_s);
   return o;
 }
 

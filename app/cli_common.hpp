@@ -68,17 +68,30 @@ struct MissionFlags {
   std::string approach = "tradeoff";
   std::optional<std::uint64_t> seed;  // default: estimation.seed
   bool limited_memory = false;
+  std::optional<double> time_limit_s;  // --time-limit; default: kDefaultSolveTimeLimitS
 };
+
+// --limited-memory changes only the direct NLP's Hessian with Ipopt: refused (naming the method
+// or solver) with design.method = sca, or a solver other than ipopt (ipopt-lbfgs is limited
+// memory already; the NLopt solvers use no Hessian), instead of being ignored.
+void check_limited_memory(const Scenario& s, bool limited_memory);
+
+// --time-limit of the commands that design: seconds per solve, for every solver (Ipopt's
+// max_cpu_time, which this program makes a wall-clock limit, or NLopt's max_time_s).
+// Default: kDefaultSolveTimeLimitS (solvers/solver_registry.hpp).
+void add_time_limit_flag(CLI::App& cmd, std::optional<double>& seconds);
 // The key flags of the stage designers: --method (design.method) and --solver
 // (design.solver); every command that designs has them (add_mission_flags, pareto).
 void add_design_flags(CLI::App& cmd, ScenarioFlags& scenario);
-// --approach (when with_approach), --seed, --limited-memory, the key flag --eta (design.eta)
-// and the design flags.
+// --approach (when with_approach), --seed, --limited-memory, --time-limit, the key flag --eta
+// (design.eta) and the design flags.
 void add_mission_flags(CLI::App& cmd, MissionFlags& flags, ScenarioFlags& scenario,
                        bool with_approach);
 // The stage designers' options of the scenario (design.solver, design.starts), one definition
 // for every subcommand that designs.
-DesignOptions design_options(const Scenario& s, bool limited_memory);
+// Checks --limited-memory (check_limited_memory) and sets the time limit of every solve.
+DesignOptions design_options(const Scenario& s, bool limited_memory,
+                             std::optional<double> time_limit_s = std::nullopt);
 MissionOptions mission_options(const Scenario& s, const MissionFlags& flags);
 
 // check_mission, with an error about N_tot told as the flag that set it (`total_flag`,

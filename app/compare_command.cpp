@@ -10,10 +10,12 @@
 #include <memory>
 #include <sstream>
 
+#include "budget.hpp"
 #include "cli_common.hpp"
 #include "isac/estimation/studies/solver_compare.hpp"
 #include "isac/problems/testset/problem_set.hpp"
 #include "isac/solvers/solver_registry.hpp"
+#include "isac/support/printable.hpp"
 #include "output.hpp"
 
 namespace isac::app {
@@ -43,9 +45,15 @@ std::string join(const std::vector<std::string>& items) {
 // allowed names.
 void check_names(const std::string& flag, const std::vector<std::string>& given,
                  const std::vector<std::string>& valid) {
-  for (const std::string& g : given) {
+  for (std::size_t i = 0; i < given.size(); ++i) {
+    const std::string& g = given[i];
     if (std::find(valid.begin(), valid.end(), g) == valid.end()) {
-      throw UsageError(fmt::format("{}: unknown name '{}'; allowed: {}", flag, g, join(valid)));
+      throw UsageError(
+          fmt::format("{}: unknown name '{}'; allowed: {}", flag, printable(g), join(valid)));
+    }
+    // A name twice would run twice and count twice in the profiles (fractions above 1).
+    if (std::find(given.begin(), given.begin() + i, g) != given.begin() + i) {
+      throw UsageError(fmt::format("{}: '{}' is given twice; each name once", flag, g));
     }
   }
 }
@@ -151,6 +159,7 @@ Command add_compare_command(CLI::App& root) {
   cmd->add_option("--out", f->out, "Output folder: compare.csv, profiles.csv, profiles.png")
       ->check(non_empty_path())
       ->capture_default_str();
+  cmd->footer(budget_line("compare"));
   return {
       cmd, [f] {
         if (f->list) {
@@ -165,6 +174,20 @@ Command add_compare_command(CLI::App& root) {
                 "--solvers: '{}' is not in this build (configure with -DISAC_WITH_NLOPT=ON)", s));
           }
         }
+        // The worst case: every solve runs to its time limit (the defaults: all problems and
+        // every contender of this build, an upper bound since sca takes only stage problems).
+        std::size_t contenders = f->solvers.size();
+        if (contenders == 0) {
+          for (const std::string& c : compare_contenders())
+            contenders += compare_is_method(c) || solver_available(c) ? 1 : 0;
+        }
+        const std::size_t problems =
+            f->problems.empty() ? problem_set().size() : f->problems.size();
+        check_budget("compare",
+                     fmt::format("{} problems x {} solvers x {} starts x {:g} s", problems,
+                                 contenders, f->starts, f->time_limit_s),
+                     static_cast<double>(problems * contenders) * f->starts * f->time_limit_s,
+                     "lower --starts or --time-limit, or name fewer --problems or --solvers");
         CompareOptions o;
         o.problems = f->problems;
         o.solvers = f->solvers;
@@ -182,9 +205,11 @@ Command add_compare_command(CLI::App& root) {
         });
         const std::vector<PerformanceProfile> profiles = performance_profiles(rows);
         const std::filesystem::path dir(f->out);
-        write_file_atomically(dir / "compare.csv", compare_csv(rows));
-        write_file_atomically(dir / "profiles.csv", profiles_csv(profiles));
+        ResultFiles files({dir / "compare.csv", dir / "profiles.csv", dir / "profiles.png"});
+        files.write(dir / "compare.csv", compare_csv(rows));
+        files.write(dir / "profiles.csv", profiles_csv(profiles));
         plot_profiles(profiles, dir / "profiles.png");
+        files.commit();
         std::map<std::string, std::pair<int, int>> tally;  // solver: solved, runs
         std::vector<std::string> order;
         for (const CompareRow& r : rows) {

@@ -5,12 +5,15 @@
 //
 // Exit codes: 0 success, 2 bad input (also an output file that cannot be written), 3 solver
 // failure (or a failed derivative check, or another run-time error).
+#include <algorithm>
 #include <csignal>
 #include <filesystem>
 #include <iostream>
 #include <new>
 #include <stdexcept>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "cli_common.hpp"
 #include "isac/problems/scenario/scenario_io.hpp"
@@ -25,6 +28,52 @@ using namespace isac::app;
 int error(const std::string& message, int code) {
   std::cerr << "isac: error: " << message << "\n";
   return code;
+}
+
+// Levenshtein distance, for "did you mean" (the names are short).
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// CLI11's message, where it is vague, told as what the user typed: a misspelt subcommand
+// ("A subcommand is required" for `isac solv`) gets the nearest names; an option given twice
+// ("At Most 1 required but received 2") is said so.
+std::string parse_error_text(const CLI::App& root, int argc, char** argv,
+                             const CLI::ParseError& e) {
+  const std::string what = e.what();
+  if (argc >= 2 && argv[1][0] != '-' && root.get_subcommands({}).size() > 0) {
+    const std::string_view given(argv[1]);
+    bool known = false;
+    std::string near;
+    for (const CLI::App* sub : root.get_subcommands({})) {
+      const std::string& name = sub->get_name();
+      known = known || name == given;
+      if (name.starts_with(given) || given.starts_with(name) || edit_distance(given, name) <= 2)
+        near += (near.empty() ? "" : "' or '") + name;
+    }
+    if (!known) {
+      return "unknown subcommand '" + std::string(given) + "'" +
+             (near.empty() ? "" : "; did you mean '" + near + "'?") + " (isac --help lists them)";
+    }
+  }
+  if (const std::size_t at = what.find(": At Most 1 required but received ");
+      at != std::string::npos) {
+    return what.substr(0, at) + " is given " +
+           what.substr(at + std::string_view(": At Most 1 required but received ").size()) +
+           " times; give it once";
+  }
+  return what;
 }
 
 // Parses the command line and runs the chosen subcommand. Every bad input is meant to be
@@ -45,7 +94,7 @@ int run(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return root.exit(e);  // --help
     // CLI11 echoes the offending argument as given; it may hold control bytes.
-    std::cerr << "isac: error: " << isac::printable(e.what(), 300)
+    std::cerr << "isac: error: " << isac::printable(parse_error_text(root, argc, argv, e), 300)
               << "\nRun with --help for more information.\n";
     return kExitBadInput;
   }

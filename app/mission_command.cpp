@@ -7,6 +7,7 @@
 #include <limits>
 #include <memory>
 
+#include "budget.hpp"
 #include "cli_common.hpp"
 #include "isac/estimation/mission.hpp"
 #include "isac/estimation/studies/result_json.hpp"
@@ -121,6 +122,7 @@ Command add_solve_command(CLI::App& root) {
                 "Certify the design on the exact stage NLP: scaled KKT residuals and the reduced "
                 "Hessian (verdict strict-local-minimum, first-order-point or not-kkt); result.json "
                 "gets it as `certificate`");
+  cmd->footer(budget_line("solve"));
   return {cmd, [f] {
             const Scenario s = load_scenario(f->scenario);
             MissionOptions o = mission_options(s, f->mission);
@@ -172,37 +174,41 @@ Command add_mission_command(CLI::App& root) {
   cmd->add_option("--out", f->out, "Output folder: result.json, trajectory.csv, trajectory.png")
       ->check(non_empty_path())
       ->capture_default_str();
-  return {cmd, [f] {
-            const Scenario s = load_scenario(f->scenario);
-            MissionOptions o = mission_options(s, f->mission);
-            o.total_waypoints = f->n_total;
-            check_mission_flags(s, o, "--n-total");
-            if (!f->quiet) {
-              o.on_stage = [total = total_energy_j(s)](const StageRecord& st, int number,
-                                                       const std::vector<double>& left_j) {
-                double left = 0.0;
-                std::string each;
-                for (std::size_t u = 0; u < left_j.size(); ++u) {
-                  left += left_j[u];
-                  each += fmt::format("{}{:.1f}", u ? ", " : "", left_j[u]);
-                }
-                std::cerr << fmt::format(
-                    "mission: stage {} flown ({} waypoints, {} hovering points{}, {:.3f} s), "
-                    "{:.1f} of {:.1f} J left{}\n",
-                    number, st.waypoints, st.hover_points, left_j.size() > 1 ? " per UAV" : "",
-                    st.design.solve_s, left, total,
-                    left_j.size() > 1 ? " (per UAV: " + each + ")" : std::string());
-              };
+  cmd->footer(budget_line("mission"));
+  return {
+      cmd, [f] {
+        const Scenario s = load_scenario(f->scenario);
+        MissionOptions o = mission_options(s, f->mission);
+        o.total_waypoints = f->n_total;
+        check_mission_flags(s, o, "--n-total");
+        if (!f->quiet) {
+          o.on_stage = [total = total_energy_j(s)](const StageRecord& st, int number,
+                                                   const std::vector<double>& left_j) {
+            double left = 0.0;
+            std::string each;
+            for (std::size_t u = 0; u < left_j.size(); ++u) {
+              left += left_j[u];
+              each += fmt::format("{}{:.1f}", u ? ", " : "", left_j[u]);
             }
-            const MissionResult r = run_mission(s, o);
-            const std::filesystem::path dir(f->out);
-            write_file_atomically(dir / "result.json", mission_to_json(r, s).dump(2) + "\n");
-            write_file_atomically(dir / "trajectory.csv", trajectory_csv(r));
-            plot_mission(r, s, dir / "trajectory.png");
-            std::cout << mission_summary(r) << "\n  results in " << dir.string() << "/\n";
-            report_problems(r);
-            return exit_code(r);
-          }};
+            std::cerr << fmt::format(
+                "mission: stage {} flown ({} waypoints, {} hovering points{}, {:.3f} s), "
+                "{:.1f} of {:.1f} J left{}\n",
+                number, st.waypoints, st.hover_points, left_j.size() > 1 ? " per UAV" : "",
+                st.design.solve_s, left, total,
+                left_j.size() > 1 ? " (per UAV: " + each + ")" : std::string());
+          };
+        }
+        const MissionResult r = run_mission(s, o);
+        const std::filesystem::path dir(f->out);
+        ResultFiles files({dir / "result.json", dir / "trajectory.csv", dir / "trajectory.png"});
+        files.write(dir / "result.json", mission_to_json(r, s).dump(2) + "\n");
+        files.write(dir / "trajectory.csv", trajectory_csv(r));
+        plot_mission(r, s, dir / "trajectory.png");
+        files.commit();
+        std::cout << mission_summary(r) << "\n  results in " << dir.string() << "/\n";
+        report_problems(r);
+        return exit_code(r);
+      }};
 }
 
 }  // namespace isac::app

@@ -13,6 +13,7 @@
 #include <memory>
 #include <sstream>
 
+#include "budget.hpp"
 #include "cli_common.hpp"
 #include "isac/estimation/monte_carlo.hpp"
 #include "isac/estimation/studies/result_json.hpp"
@@ -124,7 +125,6 @@ struct SweepFlags : MonteCarloFlags {
 // Budgets of a sweep (docs/CLI.md "Ranges and budgets"): values of the swept key, and mission
 // runs in all (values x approaches x runs), both refused up front with the count.
 constexpr long kMaxSweepValues = 1000;
-constexpr double kMaxSweepRuns = 1e6;
 
 [[noreturn]] void too_many_values(const std::string& text, double count) {
   throw UsageError(fmt::format("--values = '{}' gives {:.6g} values, more than the limit of {}",
@@ -155,11 +155,29 @@ std::vector<std::string> parse_values(const std::string& text) {
   }
   const auto commas = std::count(text.begin(), text.end(), ',');
   if (commas >= kMaxSweepValues) too_many_values(text, static_cast<double>(commas + 1));
-  std::stringstream ss(text);
-  for (std::string item; std::getline(ss, item, ',');) {
-    if (!item.empty()) out.push_back(item);
+  // Items end at commas outside brackets, so that an array value ([200,1300]) stays one item
+  // (and is then refused whole as not a number, instead of as its first half).
+  int depth = 0;
+  std::string item;
+  const auto finish = [&] {
+    if (item.empty()) {
+      throw UsageError(
+          fmt::format("--values = '{}': item {} is empty; give values separated by "
+                      "single commas",
+                      printable(text), out.size() + 1));
+    }
+    out.push_back(item);
+    item.clear();
+  };
+  for (const char c : text) {
+    depth += c == '[' ? 1 : c == ']' ? -1 : 0;
+    if (c == ',' && depth <= 0) {
+      finish();
+    } else {
+      item += c;
+    }
   }
-  if (out.empty()) throw UsageError("--values = '" + printable(text) + "' lists no value");
+  finish();
   return out;
 }
 
@@ -182,8 +200,30 @@ void check_numeric(const std::string& key, const std::vector<std::string>& value
       throw UsageError(
           fmt::format("--values: '{}' for {} is not a finite number (a sweep plots "
                       "its values on an axis)",
-                      v.substr(0, 40), key));
+                      printable(v, 40), key));
     }
+  }
+  // A value twice is the same point twice (one seed, identical rows): refused, not run twice.
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      if (std::stod(values[j]) == std::stod(values[i])) {
+        throw UsageError(
+            fmt::format("--values: {} = {} is given twice (items {} and {}); each "
+                        "value once",
+                        key, values[i], j + 1, i + 1));
+      }
+    }
+  }
+}
+
+// Keys that every point of a sweep shares whatever the key says, so a sweep over them would
+// be ignored: refused with the flag that sets them.
+void check_sweepable(const std::string& key) {
+  if (key == "estimation.runs") {
+    throw UsageError(
+        "--key estimation.runs: a sweep runs every point --runs times (default: the base "
+        "scenario's estimation.runs), so the key cannot vary between points; run one sweep per "
+        "run count, or give --runs");
   }
 }
 
@@ -201,6 +241,8 @@ std::string sweep_description(const SweepFlags& f, const Scenario& base,
   const MissionFlags& m = f.mission;
   d += fmt::format("\nseed={}\nlimited_memory={}\ncommon_noise={}",
                    m.seed ? std::to_string(*m.seed) : "-", m.limited_memory, f.common_noise);
+  // Only when given, so that the ids of sweeps without it stay those they had.
+  if (m.time_limit_s) d += fmt::format("\ntime_limit_s={:.17g}", *m.time_limit_s);
   return d;
 }
 
@@ -255,7 +297,8 @@ void write_sweep(const std::string& key, const std::vector<SweepRow>& rows,
     add(rate, name, r.summary.rate_avg_bps_mean / 1e6);
     add(hovers, name, r.summary.hover_points_mean);
   }
-  write_file_atomically(dir / "sweep.csv", csv);
+  ResultFiles files({dir / "sweep.csv", dir / "sweep.png"});
+  files.write(dir / "sweep.csv", csv);
   Panel sensing{"Sensing: MSE of the MLE and CRB", "m^2", true, {}};
   Panel comm{"Communication: mean rate", "Mbit/s", false, {}};
   Panel hover{"Hovering points", "count", false, {}};
@@ -266,6 +309,7 @@ void write_sweep(const std::string& key, const std::vector<SweepRow>& rows,
     hover.series.push_back(hovers[n]);
   }
   plot_panels({sensing, comm, hover}, key, dir / "sweep.png");
+  files.commit();
 }
 
 }  // namespace
@@ -279,12 +323,14 @@ Command add_montecarlo_command(CLI::App& root) {
   cmd->add_option("--out", f->out, "Output folder: summary.json, runs.csv")
       ->check(non_empty_path())
       ->capture_default_str();
+  cmd->footer(budget_line("montecarlo"));
   return {cmd, [f] {
             const Scenario s = load_scenario(f->scenario);
             MissionOptions o = mission_options(s, f->mission);
             o.total_waypoints = f->n_total;
             check_mission_flags(s, o, "--n-total");
             const int runs = f->runs > 0 ? f->runs : s.estimation.runs;
+            check_budget("montecarlo", fmt::format("{} runs", runs), runs, "lower --runs");
             ProgressReporter progress(runs, {.label = "montecarlo", .quiet = f->quiet});
             const MonteCarloResult r = run_monte_carlo(s, o, runs, f->threads, &progress);
             const std::filesystem::path dir(f->out);
@@ -294,8 +340,10 @@ Command add_montecarlo_command(CLI::App& root) {
             j["eta"] = r.eta;
             j["seed"] = o.seed;
             j["scenario"] = scenario_to_json(s);
-            write_file_atomically(dir / "summary.json", j.dump(2) + "\n");
-            write_file_atomically(dir / "runs.csv", runs_csv(r.rows));
+            ResultFiles files({dir / "summary.json", dir / "runs.csv"});
+            files.write(dir / "summary.json", j.dump(2) + "\n");
+            files.write(dir / "runs.csv", runs_csv(r.rows));
+            files.commit();
             const MonteCarloSummary& m = r.summary;
             // One line with every mean over all runs and its 95% bootstrap interval (the
             // first line's layout is what scripts/compare_baseline.sh reads), then the means
@@ -342,6 +390,7 @@ Command add_sweep_command(CLI::App& root) {
                 "the value and the approach (independent samples)");
   cmd->add_option("--out", f->out, "Output folder: sweep.csv and sweep.png (or a shard's CSV)")
       ->check(non_empty_path());
+  cmd->footer(budget_line("sweep"));
   return {
       cmd, [f] {
         // Parse and check everything (values, shard, every point's scenario) before the
@@ -352,6 +401,7 @@ Command add_sweep_command(CLI::App& root) {
         } catch (const UnknownKeyError& e) {
           throw UsageError(std::string("--key: ") + e.what());
         }
+        check_sweepable(f->key);
         for (const KeyFlag& k : f->scenario.key_flags) {
           if (k.key == f->key)
             throw UsageError(fmt::format(
@@ -380,13 +430,11 @@ Command add_sweep_command(CLI::App& root) {
           scenarios.push_back(s);
         }
         const int runs = f->runs > 0 ? f->runs : base.estimation.runs;
-        const double total_runs = static_cast<double>(values.size()) * f->approaches.size() * runs;
-        if (total_runs > kMaxSweepRuns) {
-          throw UsageError(fmt::format(
-              "sweep of {} values x {} approaches x {} runs = {:.6g} mission runs, more "
-              "than the limit of {:.6g}; sweep fewer values or runs",
-              values.size(), f->approaches.size(), runs, total_runs, kMaxSweepRuns));
-        }
+        check_budget("sweep",
+                     fmt::format("{} values x {} approaches x {} runs", values.size(),
+                                 f->approaches.size(), runs),
+                     static_cast<double>(values.size()) * f->approaches.size() * runs,
+                     "sweep fewer values, approaches or runs");
         const int points = static_cast<int>(values.size() * f->approaches.size());
         if (!shard_note.empty()) std::cout << shard_note << "\n" << std::flush;
         std::vector<SweepRow> rows;

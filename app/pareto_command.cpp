@@ -3,14 +3,17 @@
 // pareto.csv and pareto.png.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <iostream>
 #include <memory>
 
+#include "budget.hpp"
 #include "cli_common.hpp"
 #include "isac/estimation/studies/pareto.hpp"
 #include "isac/problems/model/fleet.hpp"
 #include "isac/problems/model/fleet_stage.hpp"
 #include "isac/problems/scenario/scenario_io.hpp"
+#include "isac/support/printable.hpp"
 #include "output.hpp"
 
 namespace isac::app {
@@ -22,11 +25,12 @@ struct ParetoFlags {
   std::string scope = "stage";
   std::vector<std::string> fronts = pareto_bounds();
   int points = 9;
-  std::vector<double> etas;
+  std::string etas;  // "a,b,c"; empty: the default weights
   std::optional<int> runs;
   std::optional<std::uint64_t> seed;
   int threads = 1;
   bool limited_memory = false;
+  std::optional<double> time_limit_s;
   std::string out = "results/pareto";
 };
 
@@ -75,6 +79,37 @@ void check_scope(const ParetoFlags& f) {
   if (f.seed) refuse("--seed", std::to_string(*f.seed));
 }
 
+// --etas read whole: every item a number in [0, 1], none empty, none twice (a repeated weight
+// would be a second design of the same point).
+std::vector<double> parse_etas(const std::string& text) {
+  std::vector<double> etas;
+  if (text.empty()) return etas;
+  std::size_t begin = 0;
+  while (true) {
+    const std::size_t end = std::min(text.find(',', begin), text.size());
+    const std::string item = text.substr(begin, end - begin);
+    const std::optional<double> eta = read_number(item);
+    if (item.empty()) {
+      throw UsageError(
+          fmt::format("--etas {}: item {} is empty; give numbers in [0, 1] "
+                      "separated by single commas",
+                      printable(text), etas.size() + 1));
+    }
+    if (!eta || *eta < 0.0 || *eta > 1.0) {
+      throw UsageError(fmt::format("--etas {}: '{}' is not a number in [0, 1]", printable(text),
+                                   printable(item)));
+    }
+    if (std::find(etas.begin(), etas.end(), *eta) != etas.end()) {
+      throw UsageError(
+          fmt::format("--etas {}: {} is given twice; each weight once", printable(text), item));
+    }
+    etas.push_back(*eta);
+    if (end == text.size()) break;
+    begin = end + 1;
+  }
+  return etas;
+}
+
 }  // namespace
 
 Command add_pareto_command(CLI::App& root) {
@@ -99,9 +134,9 @@ Command add_pareto_command(CLI::App& root) {
   cmd->add_option("--points", f->points, "Points of each front K, including both ends (>= 2)")
       ->check(integer_in(2, 1000))
       ->capture_default_str();
-  cmd->add_option("--etas", f->etas, "Weights of the weighted points (default 0,0.1,...,1)")
-      ->delimiter(',')
-      ->check(number_in(0.0, 1.0));
+  cmd->add_option("--etas", f->etas,
+                  "Weights of the weighted points in [0, 1], comma-separated, each once "
+                  "(default 0,0.1,...,1)");
   cmd->add_option("--runs", f->runs,
                   fmt::format("--scope mission: missions per point, 1 to {} (default 1)", kMaxRuns))
       ->check(integer_in(1, kMaxRuns));
@@ -117,24 +152,42 @@ Command add_pareto_command(CLI::App& root) {
       ->capture_default_str();
   cmd->add_flag("--limited-memory", f->limited_memory,
                 "direct: limited-memory quasi-Newton instead of the exact Hessian");
+  add_time_limit_flag(*cmd, f->time_limit_s);
   cmd->add_option("--out", f->out, "Output folder: pareto.csv, pareto.png")
       ->check(non_empty_path())
       ->capture_default_str();
+  cmd->footer(budget_line("pareto"));
   return {
       cmd, [f] {
         check_scope(*f);
+        const std::vector<double> etas = parse_etas(f->etas);
+        std::vector<std::string> fronts = f->fronts;
+        for (std::size_t i = 0; i < fronts.size(); ++i) {
+          if (std::find(fronts.begin(), fronts.begin() + i, fronts[i]) != fronts.begin() + i)
+            throw UsageError("--fronts: " + fronts[i] + " is given twice; each front once");
+        }
         const Scenario s = load_scenario(f->scenario);
+        const int runs = f->scope == "mission" ? f->runs.value_or(1) : 1;
+        const std::size_t n_etas = f->etas.empty() ? 11 : etas.size();
+        const double points = 2.0 + static_cast<double>(fronts.size()) * (f->points - 2) +
+                              static_cast<double>(objective_scalings().size() * n_etas);
+        check_budget("pareto",
+                     fmt::format("(2 + {} fronts x ({} points - 2) + {} etas x 3 scalings) x {} "
+                                 "runs",
+                                 fronts.size(), f->points, n_etas, runs),
+                     points * runs, "lower --points, --runs or the number of --etas");
         ParetoOptions o;
         o.points = f->points;
-        o.etas = f->etas;
-        o.bounds = f->fronts;
+        o.etas = etas;
+        o.bounds = fronts;
         o.method = s.design.method;
-        o.design = design_options(s, f->limited_memory);
+        o.design = design_options(s, f->limited_memory, f->time_limit_s);
         ParetoResult r;
         if (f->scope == "mission") {
           MissionFlags mf;
           mf.seed = f->seed;
           mf.limited_memory = f->limited_memory;
+          mf.time_limit_s = f->time_limit_s;
           const MissionOptions m = mission_options(s, mf);
           o.runs = f->runs.value_or(1);
           o.threads = f->threads;
@@ -145,8 +198,10 @@ Command add_pareto_command(CLI::App& root) {
           r = trace_stage_front(first_fleet_stage(s), truth, o);
         }
         const std::filesystem::path dir(f->out);
-        write_file_atomically(dir / "pareto.csv", pareto_csv(r));
+        ResultFiles files({dir / "pareto.csv", dir / "pareto.png"});
+        files.write(dir / "pareto.csv", pareto_csv(r));
         plot_fronts(r, dir / "pareto.png");
+        files.commit();
         int failures = 0;
         int infeasible = 0;
         for (const ParetoFront& front : r.fronts) {
