@@ -409,6 +409,13 @@ Command add_sweep_command(CLI::App& root) {
         }
         const auto values = parse_values(f->values);
         check_numeric(f->key, values);
+        // The budget before the points' scenarios are made and checked (cheap, but 1000 of them).
+        const int runs = f->runs > 0 ? f->runs : base.estimation.runs;
+        check_budget("sweep",
+                     fmt::format("{} values x {} approaches x {} runs", values.size(),
+                                 f->approaches.size(), runs),
+                     static_cast<double>(values.size()) * f->approaches.size() * runs,
+                     "sweep fewer values, approaches or runs");
         std::string shard_note;
         const SweepShard shard = resolve_shard(f->shard, shard_note);
         std::vector<Scenario> scenarios;
@@ -429,12 +436,6 @@ Command add_sweep_command(CLI::App& root) {
           }
           scenarios.push_back(s);
         }
-        const int runs = f->runs > 0 ? f->runs : base.estimation.runs;
-        check_budget("sweep",
-                     fmt::format("{} values x {} approaches x {} runs", values.size(),
-                                 f->approaches.size(), runs),
-                     static_cast<double>(values.size()) * f->approaches.size() * runs,
-                     "sweep fewer values, approaches or runs");
         const int points = static_cast<int>(values.size() * f->approaches.size());
         if (!shard_note.empty()) std::cout << shard_note << "\n" << std::flush;
         std::vector<SweepRow> rows;

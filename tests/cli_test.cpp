@@ -5,20 +5,27 @@
 //
 // The binary is ISAC_BINARY (tests/CMakeLists.txt); every test writes to its own temporary
 // folder. Scenarios are small (uav.energy_j = 12 kJ, stages of 10 waypoints) to stay fast.
+#include <fcntl.h>
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <regex>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "isac/estimation/studies/sweep_file.hpp"
@@ -371,7 +378,10 @@ TEST_F(Cli, AFullDiskLeavesNoHalfFile) {
   EXPECT_NE(r.output.find("cannot write full/trajectory.png"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("File too large"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir_ / "full" / "trajectory.png"));
-  EXPECT_TRUE(fs::exists(dir_ / "full" / "result.json"));  // written whole before the plot
+  // Issue 23: the result folder is all or nothing; result.json, written before the plot, is
+  // removed with the rest when the plot cannot be written.
+  EXPECT_FALSE(fs::exists(dir_ / "full" / "result.json"));
+  EXPECT_FALSE(fs::exists(dir_ / "full" / "trajectory.csv"));
   EXPECT_TRUE(leftovers(dir_).empty());
 
   const RunResult tiny = isac_argv(args, dir_, "ulimit -f 1; ");  // not even result.json
@@ -664,7 +674,7 @@ TEST_F(Cli, UnboundedValuesAreRefusedUpFront) {
       {"sweep --key design.eta --values 0:1e18:1e-9", {"--values", "1e+27 values", "1000"}},
       {"sweep --values 10000:40000:1 --runs 1", {"30001 values", "limit of 1000"}},
       {"sweep --values 10000:40000:100 --runs 1000",
-       {"301 values x 4 approaches x 1000 runs", "1.204e+06", "limit of 1e+06"}},
+       {"301 values x 4 approaches x 1000 runs", "1.204e+06", "work budget of 1e+06"}},
   };
   int i = 0;
   for (const Case& c : cases) {
@@ -746,7 +756,8 @@ TEST_F(Cli, FlagAndValueErrorsNameTheCulpritAndTheRange) {
       // --n is design.n_stage: the same rules
       {"solve", {"--n 2", {"--n 2", "design.n_stage = 2", "uav.mu = 5"}}},
       {"solve", {"--n 0", {"--n 0", "design.n_stage = 0", ">= 1"}}},
-      {"solve", {"--n 99999999999", {"--n 99999999999", "2147483647"}}},
+      // The key's own range (issue 23), not the int type's.
+      {"solve", {"--n 99999999999", {"--n 99999999999", "from 1 to 1000"}}},
       {"solve", {"--n 1000" + small, {"--n:", "total waypoints = 1000", "at most 54"}}},
       // --tol: positive, finite, at most 1
       {"check", {"--tol -1", {"--tol", "'-1'", "from 1e-15 to 1"}}},
@@ -799,7 +810,7 @@ TEST_F(Cli, FlagAndValueErrorsNameTheCulpritAndTheRange) {
       {"mission", {"--set uav.energy_j=" + long_value, {"uav.energy_j", "(100000 bytes)"}}},
       {"mission", {"--set uav.energy_j=1e999", {"uav.energy_j = 1e999", "largest double"}}},
       {"mission",
-       {"--set estimation.seed=2147483648", {"estimation.seed", "from -2147483648 to 2147483647"}}},
+       {"--set estimation.seed=2147483648", {"estimation.seed", "from 0 to 2147483647"}}},
       {"mission",
        {"--scenario '" + big_toml.string() + "'", {"big.toml", "larger than 1048576 bytes"}}},
       // sweep's own flags
@@ -1186,6 +1197,363 @@ TEST_F(Cli, EveryCommandRunsAFleet) {
   EXPECT_EQ(m.at("uavs")[1].at("waypoints").size(), 15u);
   ASSERT_EQ(m.at("stages").size(), 2u);  // 10 + 5
   EXPECT_EQ(m.at("stages")[1].at("waypoints"), 5);
+}
+
+// ---- issue 23: hardening, second pass ------------------------------------------------------
+// Every case runs isac with an argument vector (support/subprocess.hpp; environment variables
+// through env(1)): no shell sees any of it.
+
+struct IsacRun {
+  int rc = -1;  // exit status; -1 when a signal ended it (then `signal`)
+  int signal = 0;
+  std::string output;  // stdout and stderr
+};
+
+IsacRun run_isac(const std::vector<std::string>& args, const fs::path& cwd,
+                 const std::vector<std::string>& env = {}, double timeout_s = 120) {
+  std::vector<std::string> argv{"env"};
+  argv.insert(argv.end(), env.begin(), env.end());
+  argv.push_back(ISAC_BINARY);
+  argv.insert(argv.end(), args.begin(), args.end());
+  isac::ProgramOptions o;
+  o.cwd = cwd.string();
+  o.timeout_s = timeout_s;
+  const isac::ProgramResult p = isac::run_program(argv, o);
+  return {p.signal == 0 && !p.timed_out ? p.exit_code : -1, p.signal,
+          p.stdout_text + p.stderr_text};
+}
+
+bool has(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+// A bad-input case: exit 2, each of `message` in the error, no raw control byte echoed, and no
+// file written (the folder `out` absent or empty).
+struct BadInput {
+  std::vector<std::string> args;
+  std::vector<std::string> message;
+  std::vector<std::string> env = {};
+};
+
+void expect_refused(const BadInput& c, const fs::path& cwd, const fs::path& out) {
+  SCOPED_TRACE(fmt::format("{}", fmt::join(c.args, " ")));
+  const auto start = std::chrono::steady_clock::now();
+  const IsacRun r = run_isac(c.args, cwd, c.env, 60);
+  EXPECT_EQ(r.rc, 2) << r.output;
+  EXPECT_EQ(r.signal, 0) << r.output;
+  for (const std::string& m : c.message) EXPECT_TRUE(has(r.output, m)) << m << " in: " << r.output;
+  EXPECT_FALSE(has(r.output, "\x1b[")) << "a raw escape sequence was echoed: " << r.output;
+  EXPECT_TRUE(!fs::exists(out) || fs::is_empty(out)) << out;
+  // Refused before anything runs: well under a design's time.
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 20);
+}
+
+TEST_F(Cli, SlurmStepZeroAndControlBytesAreNamedNotACrash) {
+  const std::vector<std::string> sweep{"sweep",  "--values", "8000",    "--approaches", "straight",
+                                       "--runs", "1",        "--quiet", "--out",        "o"};
+  const std::vector<BadInput> cases{
+      {sweep,
+       {"SLURM_ARRAY_TASK_STEP must be at least 1", "_STEP=0"},
+       {"SLURM_ARRAY_TASK_ID=1", "SLURM_ARRAY_TASK_COUNT=2", "SLURM_ARRAY_TASK_STEP=0"}},
+      {sweep,
+       {"SLURM_ARRAY_TASK_STEP must be at least 1"},
+       {"SLURM_ARRAY_TASK_ID=1", "SLURM_ARRAY_TASK_MIN=1", "SLURM_ARRAY_TASK_MAX=3",
+        "SLURM_ARRAY_TASK_STEP=0"}},
+      {sweep, {"SLURM_ARRAY_TASK_ID = '\\x1b[31m'"}, {"SLURM_ARRAY_TASK_ID=\x1b[31m"}},
+      {sweep,
+       {"SLURM_ARRAY_TASK_STEP = '\\x1b[31m'"},
+       {"SLURM_ARRAY_TASK_ID=1", "SLURM_ARRAY_TASK_COUNT=2", "SLURM_ARRAY_TASK_STEP=\x1b[31m"}},
+  };
+  for (const BadInput& c : cases) expect_refused(c, dir_, dir_ / "o");
+  // _COUNT alone with a step: ids 1, 1 + step, ...; id 3 of --array=1-5:2 is shard 2 of 3.
+  const IsacRun ok = run_isac(
+      {"sweep", "--values", "8000,9000,10000", "--approaches", "straight", "--runs", "1", "--quiet",
+       "--out", "s"},
+      dir_, {"SLURM_ARRAY_TASK_ID=3", "SLURM_ARRAY_TASK_COUNT=3", "SLURM_ARRAY_TASK_STEP=2"});
+  ASSERT_EQ(ok.rc, 0) << ok.output;
+  EXPECT_TRUE(has(ok.output, "shard 2/3")) << ok.output;
+}
+
+TEST_F(Cli, WorkBudgetsAreRefusedUpFrontWithTheProduct) {
+  const std::vector<BadInput> cases{
+      {{"pareto", "--scope", "mission", "--runs", "100000", "--points", "1000", "--out", "o"},
+       {"pareto: ", "1000 points", "100000 runs", "= 2.031e+08", "work budget of 100000"}},
+      {{"pareto", "--points", "1000", "--etas", "0,0.5,1", "--scope", "mission", "--runs", "50",
+        "--out", "o"},
+       {"(2 + 2 fronts x (1000 points - 2) + 3 etas x 3 scalings) x 50 runs = 100350"}},
+      {{"compare", "--starts", "100", "--time-limit", "86400", "--max-evaluations", "10000000",
+        "--out", "o"},
+       {"compare: ", "100 starts", "86400 s", "work budget of 86400"}},
+      {{"sweep", "--values", "10000:49000:100", "--runs", "1000", "--out", "o"},
+       {"sweep: 391 values x 4 approaches x 1000 runs", "work budget of 1e+06"}},
+  };
+  for (const BadInput& c : cases) expect_refused(c, dir_, dir_ / "o");
+}
+
+// docs/CLI.md "Work budgets" has each command's --help budget line verbatim.
+TEST_F(Cli, WorkBudgetsInTheDocsAreTheHelp) {
+  const std::string docs = read_text(fs::path(ISAC_SOURCE_DIR) / "docs" / "CLI.md");
+  for (const std::string command :
+       {"solve", "mission", "montecarlo", "sweep", "pareto", "compare", "check"}) {
+    SCOPED_TRACE(command);
+    const IsacRun help = run_isac({command, "--help"}, dir_);
+    ASSERT_EQ(help.rc, 0) << help.output;
+    std::string line;
+    for (const std::string& l : lines_of(help.output)) {
+      if (l.rfind("Work budget: ", 0) == 0) line = l;
+    }
+    ASSERT_FALSE(line.empty()) << help.output;
+    EXPECT_TRUE(has(docs, fmt::format("| `{}` | {} |", command, line))) << line;
+  }
+}
+
+TEST_F(Cli, DerivedQuantitiesNameEveryKeyOfTheProduct) {
+  const std::vector<std::string> sensing{"channel.power_dbm",     "channel.processing_gain",
+                                         "channel.beta0_db",      "channel.a",
+                                         "channel.n0_dbm_per_hz", "channel.bandwidth_hz"};
+  const std::vector<std::string> comm{"channel.power_dbm", "channel.alpha0_db",
+                                      "channel.n0_dbm_per_hz", "channel.bandwidth_hz"};
+  const std::vector<std::string> power{"uav.power.p0", "uav.power.pi", "uav.power.utip",
+                                       "uav.power.v0", "uav.vmax_mps"};
+  struct Case {
+    std::string set;   // the override
+    std::string lead;  // the key the error leads with
+    std::vector<std::string> keys;
+  };
+  const std::vector<Case> cases{
+      {"uav.power.utip=1e-300", "uav.power.utip = 1e-300 makes the least flying power", power},
+      {"uav.power.v0=1e-300", "uav.power.v0 = 1e-300 makes the hovering power", power},
+      {"channel.processing_gain=1e-300", "channel.processing_gain = 1e-300 makes", sensing},
+      {"channel.beta0_db=-3000", "channel.beta0_db = -3000 makes", sensing},
+      {"channel.n0_dbm_per_hz=-3000", "channel.n0_dbm_per_hz = -3000 makes", comm},
+      {"channel.a=1e-300", "channel.a = 1e-300 makes", sensing},
+      {"channel.a=1e12", "channel.a = 1000000000000 makes the range-noise standard deviation",
+       sensing},
+  };
+  for (const Case& c : cases) {
+    BadInput b{{"solve", "--n", "25", "--set", c.set, "--out", "o/r.json"}, {c.lead}};
+    for (const std::string& k : c.keys) b.message.push_back(k + " = ");
+    expect_refused(b, dir_, dir_ / "o");
+    // Never blamed on the energy (the old message for utip) or on the bandwidth.
+    const IsacRun r = run_isac(b.args, dir_);
+    EXPECT_FALSE(has(r.output, "uav.energy_j = ")) << r.output;
+    EXPECT_FALSE(has(r.output, "nan J")) << r.output;
+  }
+}
+
+TEST_F(Cli, SilentAcceptanceIsRefusedByName) {
+  for (const std::string array : {"uav", "user", "target"}) {
+    std::ofstream(dir_ / (array + ".toml")) << array << " = []\n";
+  }
+  std::ofstream(dir_ / "moving.toml") << "[[user]]\nposition = [100, 100]\n"
+                                      << "velocity_mps = [1e308, 0]\n";
+  const std::vector<BadInput> cases{
+      {{"mission", "--scenario", "uav.toml", "--out", "o"}, {"uav = []", "empty array"}},
+      {{"mission", "--scenario", "user.toml", "--out", "o"}, {"user = []", "empty array"}},
+      {{"mission", "--scenario", "target.toml", "--out", "o"}, {"target = []", "empty array"}},
+      {{"compare", "--problems", "hs071,hs071", "--out", "o"},
+       {"--problems", "'hs071' is given twice"}},
+      {{"compare", "--solvers", "ipopt,ipopt", "--out", "o"},
+       {"--solvers", "'ipopt' is given twice"}},
+      {{"compare", "--problems", "\x1b[31mred", "--out", "o"}, {"unknown name '\\x1b[31mred'"}},
+      {{"compare", "--solvers", "\x1b[31mred", "--out", "o"}, {"unknown name '\\x1b[31mred'"}},
+      {{"sweep", "--values", "8000,8000", "--out", "o"}, {"uav.energy_j = 8000 is given twice"}},
+      {{"sweep", "--values", "8000,8000.0", "--out", "o"}, {"is given twice"}},
+      {{"sweep", "--values", "8000,,9000", "--out", "o"}, {"item 2 is empty"}},
+      {{"sweep", "--values", "\x1b[31m", "--out", "o"}, {"'\\x1b[31m'", "not a finite number"}},
+      {{"sweep", "--key", "estimation.runs", "--values", "1,3", "--out", "o"},
+       {"--key estimation.runs", "--runs"}},
+      {{"sweep", "--key", "scene.target", "--values", "[200,1300]", "--out", "o"},
+       {"'[200,1300]' for scene.target is not a finite number"}},
+      {{"pareto", "--etas", "0.5,,0.6", "--out", "o"}, {"--etas 0.5,,0.6", "item 2 is empty"}},
+      {{"pareto", "--etas", "0.5,0.5", "--out", "o"}, {"0.5 is given twice"}},
+      {{"pareto", "--etas", "0.5,2", "--out", "o"}, {"'2' is not a number in [0, 1]"}},
+      {{"pareto", "--fronts", "crb-cap,crb-cap", "--out", "o"}, {"crb-cap is given twice"}},
+      {{"mission", "--method", "sca", "--limited-memory", "--out", "o"},
+       {"--limited-memory", "design.method = sca"}},
+      {{"pareto", "--method", "sca", "--limited-memory", "--out", "o"},
+       {"--limited-memory", "design.method = sca"}},
+      {{"mission", "--method", "direct", "--solver", "nlopt-slsqp", "--limited-memory", "--out",
+        "o"},
+       {"--limited-memory", "design.solver = nlopt-slsqp"}},
+      {{"mission", "--method", "direct", "--solver", "ipopt-lbfgs", "--limited-memory", "--out",
+        "o"},
+       {"limited memory already"}},
+      {{"mission", "--scenario", "moving.toml", "--out", "o"},
+       {"user[0].velocity_mps", "[-10000, 10000]"}},
+      {{"mission", "--set", "estimation.seed=2147483648", "--out", "o"},
+       {"estimation.seed = 2147483648", "from 0 to 2147483647", "--seed"}},
+      {{"mission", "--set", "uav.power.parasite_exponent=1e300", "--out", "o"},
+       {"uav.power.parasite_exponent", "expected 2 or 3"}},
+      {{"mission", "--set", "\x1b[2Jfoo=1", "--out", "o"}, {"a key name has only"}},
+      {{"solv"}, {"unknown subcommand 'solv'", "did you mean 'solve'"}},
+      {{"mission", "--out", "a", "--out", "o"}, {"--out is given 2 times; give it once"}},
+  };
+  for (const BadInput& c : cases) expect_refused(c, dir_, dir_ / "o");
+  EXPECT_FALSE(fs::exists(dir_ / "a"));
+}
+
+TEST_F(Cli, DeeplyNestedTomlIsToldPlainly) {
+  std::ofstream(dir_ / "deep.toml")
+      << "x = " << std::string(5000, '[') << std::string(5000, ']') << "\n";
+  const IsacRun r = run_isac({"mission", "--scenario", "deep.toml", "--out", "o"}, dir_);
+  EXPECT_EQ(r.rc, 2) << r.output;
+  EXPECT_TRUE(has(r.output, "nested too deeply")) << r.output;
+  EXPECT_FALSE(has(r.output, "TOML_MAX_NESTED_VALUES")) << r.output;
+}
+
+// The NLopt solvers that ran for more than 10 minutes stop at the time limit of a solve.
+TEST_F(Cli, EverySolveHasATimeLimit) {
+  if (!isac::solver_available("nlopt-mma")) GTEST_SKIP() << "needs NLopt";
+  const auto start = std::chrono::steady_clock::now();
+  const IsacRun r = run_isac({"solve", "--set", "design.n_stage=10", "--set", "uav.energy_j=8000",
+                              "--set", "design.starts=straight", "--solver", "nlopt-mma",
+                              "--method", "direct", "--time-limit", "0.5", "--out", "s.json"},
+                             dir_, {}, 240);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_TRUE(r.rc == 0 || r.rc == 3) << r.output;
+  // The direct solve and the rescue from SCA (each SCA iteration a solve) each end at 0.5 s:
+  // measured 12 s in all, against more than 10 minutes without a limit.
+  EXPECT_LT(s, 60) << r.output;
+  const IsacRun help = run_isac({"solvers"}, dir_);
+  for (const std::string& line : lines_of(help.output)) {
+    if (line.rfind("nlopt-mma", 0) == 0 || line.rfind("nlopt-ccsaq", 0) == 0) {
+      EXPECT_TRUE(has(line, "slow")) << line;
+    }
+  }
+}
+
+// A shard row whose value or runs were edited no longer matches its record.
+TEST_F(Cli, MergeRefusesEditedShardRows) {
+  for (const std::string shard : {"1/2", "2/2"}) {
+    const IsacRun r = run_isac({"sweep", "--values", "8000,9000", "--approaches", "straight",
+                                "--runs", "1", "--quiet", "--shard", shard, "--out", "sh"},
+                               dir_);
+    ASSERT_EQ(r.rc, 0) << r.output;
+  }
+  const fs::path one = dir_ / "sh" / "sweep-shard-1-of-2.csv";
+  const fs::path two = dir_ / "sh" / "sweep-shard-2-of-2.csv";
+  const std::string original = read_text(one);
+  const IsacRun ok = run_isac({"merge", one.string(), two.string(), "--out", "m"}, dir_);
+  ASSERT_EQ(ok.rc, 0) << ok.output;
+  std::vector<std::string> lines = lines_of(original);
+  ASSERT_EQ(lines.size(), 3u);
+  auto cells = cells_of(lines[2]);
+  const std::vector<std::string> names = isac::sweep_columns();
+  const auto column = [&](const std::string& n) {
+    return static_cast<std::size_t>(std::find(names.begin(), names.end(), n) - names.begin());
+  };
+  for (const auto& [name, value] : std::vector<std::pair<std::string, std::string>>{
+           {"value", "8500"}, {"runs", "3"}, {"mse_m2", "0.5"}}) {
+    SCOPED_TRACE(name);
+    auto edited = cells;
+    ASSERT_LT(column(name), edited.size());
+    edited[column(name)] = value;
+    std::string text =
+        lines[0] + "\n" + lines[1] + "\n" + fmt::format("{}", fmt::join(edited, ",")) + "\n";
+    std::ofstream(one, std::ios::trunc) << text;
+    fs::remove_all(dir_ / "m2");
+    const IsacRun r = run_isac({"merge", one.string(), two.string(), "--out", "m2"}, dir_);
+    EXPECT_EQ(r.rc, 2) << r.output;
+    EXPECT_TRUE(has(r.output, "a row was edited after isac sweep wrote it")) << r.output;
+    EXPECT_TRUE(has(r.output, one.string())) << r.output;
+    EXPECT_FALSE(fs::exists(dir_ / "m2"));
+  }
+}
+
+// The result folder is all or nothing when a later file fails: the earlier ones go too.
+TEST_F(Cli, AFailedLaterFileTakesTheEarlierOnesWithIt) {
+  fs::create_directories(dir_ / "m" / "trajectory.csv" / "keep");
+  std::ofstream(dir_ / "m" / "result.json") << "an older result";
+  IsacRun r = run_isac({"mission", "--set", "uav.energy_j=8000", "--set", "design.n_stage=10",
+                        "--quiet", "--out", "m"},
+                       dir_);
+  EXPECT_EQ(r.rc, 2) << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "m" / "result.json"));          // this run's and the older one
+  EXPECT_TRUE(fs::is_directory(dir_ / "m" / "trajectory.csv"));  // the user's folder stays
+  EXPECT_TRUE(leftovers(dir_).empty());
+
+  fs::create_directories(dir_ / "mc" / "runs.csv" / "keep");
+  r = run_isac(
+      {"montecarlo", "--set", "uav.energy_j=8000", "--set", "design.n_stage=10", "--approach",
+       "straight", "--runs", "1", "--threads", "1", "--quiet", "--out", "mc"},
+      dir_);
+  EXPECT_EQ(r.rc, 2) << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "mc" / "summary.json"));
+  EXPECT_TRUE(leftovers(dir_).empty());
+
+  if (has_gnuplot()) {
+    fs::create_directories(dir_ / "p" / "pareto.png" / "keep");
+    r = run_isac({"pareto", "--points", "2", "--etas", "0.5", "--fronts", "rate-floor", "--set",
+                  "design.n_stage=10", "--set", "uav.energy_j=8000", "--out", "p"},
+                 dir_);
+    EXPECT_EQ(r.rc, 2) << r.output;
+    EXPECT_FALSE(fs::exists(dir_ / "p" / "pareto.csv"));
+    EXPECT_TRUE(leftovers(dir_).empty());
+  }
+}
+
+// SIGINT, SIGTERM or SIGHUP at 20 random times of a mission: never a temporary, and the result
+// is all three files or none.
+TEST_F(Cli, SignalsAtRandomTimesLeaveNoTemporaryAndNoPartResult) {
+  const std::vector<std::string> args{"mission", "--set", "uav.energy_j=8000", "--quiet", "--out"};
+  const auto spawn = [&](const std::string& out) {
+    std::vector<std::string> words{ISAC_BINARY};
+    words.insert(words.end(), args.begin(), args.end());
+    words.push_back((dir_ / out).string());
+    std::vector<char*> argv;
+    for (std::string& w : words) argv.push_back(w.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
+    pid_t pid = -1;
+    EXPECT_EQ(posix_spawn(&pid, ISAC_BINARY, &actions, nullptr, argv.data(), environ), 0);
+    posix_spawn_file_actions_destroy(&actions);
+    return pid;
+  };
+  // How long the whole run takes, to spread the signals over it.
+  const auto start = std::chrono::steady_clock::now();
+  int status = 0;
+  ASSERT_EQ(::waitpid(spawn("timing"), &status, 0) > 0, true);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  const double run_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::mt19937_64 rng(std::random_device{}());
+  std::uniform_real_distribution<double> when(0.0, 1.1 * run_s);
+  const int signals[] = {SIGINT, SIGTERM, SIGHUP};
+  int killed = 0;
+  for (int i = 0; i < 20; ++i) {
+    const std::string out = "s" + std::to_string(i);
+    const int sig = signals[i % 3];
+    const double delay = when(rng);
+    SCOPED_TRACE(fmt::format("signal {} after {:.3f} s of {:.3f} s", sig, delay, run_s));
+    const pid_t pid = spawn(out);
+    ASSERT_GT(pid, 0);
+    std::this_thread::sleep_for(std::chrono::duration<double>(delay));
+    ::kill(pid, sig);
+    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+    if (WIFSIGNALED(status)) {
+      EXPECT_EQ(WTERMSIG(status), sig);
+      ++killed;
+    } else {
+      EXPECT_EQ(WEXITSTATUS(status), 0);
+    }
+    EXPECT_TRUE(leftovers(dir_ / out).empty())
+        << fmt::format("{}", fmt::join(leftovers(dir_ / out), " "));
+    int present = 0;
+    for (const char* f : {"result.json", "trajectory.csv"})
+      present += fs::exists(dir_ / out / f) ? 1 : 0;
+    EXPECT_TRUE(present == 0 || present == 2) << present;
+    if (present == 2) {
+      if (has_gnuplot()) {
+        EXPECT_TRUE(fs::exists(dir_ / out / "trajectory.png"));
+      }
+      EXPECT_NO_THROW(static_cast<void>(json::parse(read_text(dir_ / out / "result.json"))));
+    }
+  }
+  EXPECT_GT(killed, 0);  // the signals did land during the runs
 }
 
 }  // namespace

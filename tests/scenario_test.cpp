@@ -617,10 +617,16 @@ TEST(ScenarioMessages, NumbersBeyondTheirTypeNameTheRange) {
   std::string e = override_error("uav.energy_j=1e999");
   EXPECT_EQ(e,
             "uav.energy_j = 1e999: expected a number (it is beyond the largest double, 1.8e+308)");
+  // The key's own range, not the int type's (issue 23).
   e = override_error("estimation.seed=2147483648");
-  EXPECT_EQ(e, "estimation.seed = 2147483648: expected an integer from -2147483648 to 2147483647");
+  EXPECT_EQ(e,
+            "estimation.seed = 2147483648: expected an integer from 0 to 2147483647 (the "
+            "scenario's seed is an int; the --seed flag takes 0 to 2^64 - 1)");
   e = override_error("uav.mu=-9223372036854775808");
-  EXPECT_TRUE(contains(e, "expected an integer from -2147483648 to 2147483647")) << e;
+  EXPECT_TRUE(contains(e, "uav.mu = -9223372036854775808: expected an integer from 1 to 1000"))
+      << e;
+  e = override_error("uav.power.parasite_exponent=1e300");
+  EXPECT_EQ(e, "uav.power.parasite_exponent = 1e+300: expected 2 or 3");
   e = override_error("uav.mu=2.5");
   EXPECT_EQ(e, "uav.mu = 2.5: expected an integer");
   // A huge power constant is refused by its range; at the top of the range the energy message
