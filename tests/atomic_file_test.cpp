@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 #include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <csignal>
@@ -145,6 +146,59 @@ TEST_F(AtomicFileTest, TwoWritersOfOnePathUseDistinctTemporaries) {
   b.commit();
   EXPECT_EQ(read_text(dir_ / "x"), "b");
   EXPECT_EQ(names_in(dir_), std::vector<std::string>{"x"});
+}
+
+// ResultFiles (issue 23): a result set abandoned before commit() takes every file of it with it,
+// an older file of one of its names too; committed, they stay.
+TEST_F(AtomicFileTest, AResultSetIsAllOrNothing) {
+  std::ofstream(dir_ / "c") << "an older c";
+  {
+    isac::ResultFiles files({dir_ / "a", dir_ / "b", dir_ / "c"});
+    files.write(dir_ / "a", "new a");
+    files.write(dir_ / "b", "new b");
+    EXPECT_THROW(files.write(dir_ / "other", "x"), std::logic_error);
+  }  // no commit: a later file failed
+  EXPECT_TRUE(names_in(dir_).empty());
+  {
+    isac::ResultFiles files({dir_ / "a", dir_ / "b"});
+    files.write(dir_ / "a", "new a");
+    files.write(dir_ / "b", "new b");
+    files.commit();
+  }
+  EXPECT_EQ(names_in(dir_), (std::vector<std::string>{"a", "b"}));
+  // A folder in a file's place is the user's: not removed.
+  fs::create_directories(dir_ / "d");
+  { isac::ResultFiles files({dir_ / "d"}); }
+  EXPECT_TRUE(fs::is_directory(dir_ / "d"));
+}
+
+// The signal cleanup: SIGTERM in a process with a live temporary and an uncommitted result set
+// leaves neither, and ends the process of SIGTERM; a forked worker that gets the signal removes
+// nothing of its parent's.
+TEST_F(AtomicFileTest, ASignalRemovesTheTemporariesAndTheUnfinishedResult) {
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    isac::install_signal_cleanup();
+    isac::ResultFiles files({dir_ / "r1", dir_ / "r2"});
+    files.write(dir_ / "r1", "written");
+    AtomicFile half(dir_ / "r2");
+    half.write("half");
+    // A worker forked now: its own SIGTERM must not touch the parent's files.
+    const pid_t worker = ::fork();
+    if (worker == 0) ::raise(SIGTERM);
+    int status = 0;
+    ::waitpid(worker, &status, 0);
+    const bool kept = fs::exists(dir_ / "r1") && fs::exists(half.temporary());
+    if (!kept) ::_exit(7);
+    ::raise(SIGTERM);
+    ::_exit(8);  // not reached
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "exit " << WEXITSTATUS(status);
+  EXPECT_EQ(WTERMSIG(status), SIGTERM);
+  EXPECT_TRUE(names_in(dir_).empty()) << names_in(dir_).size();
 }
 
 }  // namespace

@@ -260,5 +260,39 @@ TEST(SweepFile, WriterRefusesFieldsItCouldNotReadBack) {
   EXPECT_THROW(sweep_csv({r}), std::invalid_argument);
 }
 
+// Issue 23: a row edited after isac sweep wrote it no longer matches its record's rows= digest
+// (merge once took a shard whose value or runs had been changed); a hand-made record without
+// rows= is read unchecked; merge refuses rows of another run count.
+TEST(SweepShardRows, AnEditedRowIsRefusedByTheRecord) {
+  const std::string text = shard_text(1, 1);
+  EXPECT_THAT(text.substr(0, text.find('\n')), HasSubstr(",rows="));
+  EXPECT_NO_THROW(read_shard(text));
+  for (const auto& [from, to] : std::vector<std::pair<std::string, std::string>>{
+           {",10000,", ",10500,"}, {",0.125,", ",0.5,"}}) {
+    std::string edited = text;
+    const std::size_t at = edited.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    edited.replace(at, from.size(), to);
+    EXPECT_THAT(error_of(edited, "e.csv"), HasSubstr("e.csv:1:1: the rows do not match the shard "
+                                                     "record"));
+  }
+  // Without rows= (hand-made): read as before.
+  std::string bare = text;
+  bare.erase(bare.find(",rows="), std::string(",rows=").size() + 16);
+  EXPECT_NO_THROW(read_shard(bare));
+  std::string bad = text;
+  bad.replace(bad.find(",rows=") + 6, 16, "zz");
+  EXPECT_THAT(error_of(bad), HasSubstr("rows = 'zz': expected 16 hex digits"));
+}
+
+TEST(SweepShardRows, MergeRefusesRowsOfAnotherRunCount) {
+  std::vector<SweepRow> first{row(0)}, second{row(1)};
+  second[0].summary.runs = 5;
+  std::vector<std::pair<std::string, SweepShardFile>> files;
+  files.emplace_back("one.csv", read_shard(sweep_shard_csv({{1, 2}, 2, kId}, first)));
+  files.emplace_back("two.csv", read_shard(sweep_shard_csv({{2, 2}, 2, kId}, second)));
+  EXPECT_THAT(merge_error(files), HasSubstr("two.csv: point 1 has key uav.energy_j and 5 runs"));
+}
+
 }  // namespace
 }  // namespace isac
