@@ -20,6 +20,8 @@ namespace isac::app {
 
 namespace {
 
+constexpr double kMinCheckTolerance = 1e-6;
+
 struct CheckFlags {
   ScenarioFlags scenario;
   int points = 3;
@@ -67,10 +69,15 @@ Command add_check_command(CLI::App& root) {
   cmd->add_option("--points", f->points, "Points per problem, 1 to 100")->check(integer_in(1, 100));
   cmd->add_option("--seed", f->seed, "Seed of the random points, 0 to 2^64 - 1")
       ->check(seed_value());
-  // Below 1e-15 even a perfect derivative fails on rounding; above 1 a wrong one passes.
+  // The floor is where a correct derivative still passes: central differences carry truncation
+  // and rounding errors, measured up to 3e-8 relative on 25-waypoint stages (isac check --set
+  // design.n_stage=25 --points 10 --seed 7), so 1e-15 failed correct derivatives (issue 23);
+  // AutoDiff agrees to 1e-13. Above 1 a wrong derivative passes.
   cmd->add_option("--tol", f->tolerance,
-                  "Relative tolerance against finite differences, 1e-15 to 1")
-      ->check(number_in(1e-15, 1.0))
+                  fmt::format("Relative tolerance against finite differences and AutoDiff, {:g} "
+                              "to 1 (below, finite differences fail correct derivatives)",
+                              kMinCheckTolerance))
+      ->check(number_in(kMinCheckTolerance, 1.0))
       ->capture_default_str();
   cmd->footer(budget_line("check"));
   return {cmd, [f] {

@@ -149,8 +149,9 @@ ResultFiles::ResultFiles(std::vector<fs::path> files) : files_(std::move(files))
 
 ResultFiles::~ResultFiles() {
   if (!committed_) {
-    std::error_code ec;
-    for (const fs::path& f : files_) fs::remove(f, ec);
+    // Files only, as the signal handler's unlink: a folder in a result file's place is the
+    // user's, and the reason the write failed.
+    for (const fs::path& f : files_) ::unlink(f.c_str());
   }
   for (int& slot : slots_) release_slot(slot);
 }

@@ -760,8 +760,11 @@ TEST_F(Cli, FlagAndValueErrorsNameTheCulpritAndTheRange) {
       {"solve", {"--n 99999999999", {"--n 99999999999", "from 1 to 1000"}}},
       {"solve", {"--n 1000" + small, {"--n:", "total waypoints = 1000", "at most 54"}}},
       // --tol: positive, finite, at most 1
-      {"check", {"--tol -1", {"--tol", "'-1'", "from 1e-15 to 1"}}},
-      {"check", {"--tol 0", {"--tol", "'0'", "from 1e-15 to 1"}}},
+      // The floor where finite differences still pass correct derivatives (issue 23: 1e-15
+      // failed them).
+      {"check", {"--tol -1", {"--tol", "'-1'", "from 1e-06 to 1"}}},
+      {"check", {"--tol 0", {"--tol", "'0'", "from 1e-06 to 1"}}},
+      {"check", {"--tol 1e-15", {"--tol", "'1e-15'", "from 1e-06 to 1"}}},
       {"check", {"--tol nan", {"--tol", "'nan'"}}},
       {"check", {"--tol 1e999", {"--tol", "'1e999'"}}},
       {"check", {"--tol 2", {"--tol", "'2'"}}},
@@ -1393,6 +1396,21 @@ TEST_F(Cli, SilentAcceptanceIsRefusedByName) {
   EXPECT_FALSE(fs::exists(dir_ / "a"));
 }
 
+// The --tol floor passes correct derivatives (1e-15 failed 9 of them on rounding, issue 23).
+TEST_F(Cli, CheckAtItsTightestToleranceFailsNoCorrectDerivative) {
+  for (const std::string& scenario : {std::string(""), std::string("two-uav.toml")}) {
+    std::vector<std::string> args{"check", "--set", "design.n_stage=10", "--points", "3",
+                                  "--tol", "1e-6"};
+    if (!scenario.empty()) {
+      args.push_back("--scenario");
+      args.push_back((fs::path(ISAC_SOURCE_DIR) / "scenarios" / scenario).string());
+    }
+    const IsacRun r = run_isac(args, dir_);
+    EXPECT_EQ(r.rc, 0) << r.output;
+    EXPECT_TRUE(has(r.output, "all derivative checks passed")) << r.output;
+  }
+}
+
 TEST_F(Cli, DeeplyNestedTomlIsToldPlainly) {
   std::ofstream(dir_ / "deep.toml")
       << "x = " << std::string(5000, '[') << std::string(5000, ']') << "\n";
@@ -1525,7 +1543,7 @@ TEST_F(Cli, SignalsAtRandomTimesLeaveNoTemporaryAndNoPartResult) {
   const int signals[] = {SIGINT, SIGTERM, SIGHUP};
   int killed = 0;
   for (int i = 0; i < 20; ++i) {
-    const std::string out = "s" + std::to_string(i);
+    const std::string out = fmt::format("s{}", i);
     const int sig = signals[i % 3];
     const double delay = when(rng);
     SCOPED_TRACE(fmt::format("signal {} after {:.3f} s of {:.3f} s", sig, delay, run_s));
@@ -1550,7 +1568,7 @@ TEST_F(Cli, SignalsAtRandomTimesLeaveNoTemporaryAndNoPartResult) {
       if (has_gnuplot()) {
         EXPECT_TRUE(fs::exists(dir_ / out / "trajectory.png"));
       }
-      EXPECT_NO_THROW(static_cast<void>(json::parse(read_text(dir_ / out / "result.json"))));
+      EXPECT_TRUE(json::accept(read_text(dir_ / out / "result.json")));
     }
   }
   EXPECT_GT(killed, 0);  // the signals did land during the runs
