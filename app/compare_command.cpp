@@ -16,6 +16,7 @@
 #include "isac/problems/testset/problem_set.hpp"
 #include "isac/solvers/solver_registry.hpp"
 #include "isac/support/printable.hpp"
+#include "list_flags.hpp"
 #include "output.hpp"
 
 namespace isac::app {
@@ -34,29 +35,6 @@ struct CompareFlags {
   bool quiet = false;
   std::string out = "results/compare";
 };
-
-std::string join(const std::vector<std::string>& items) {
-  std::string out;
-  for (const std::string& i : items) out += (out.empty() ? "" : ", ") + i;
-  return out;
-}
-
-// Every name in `given` must be in `valid`; the error names the flag, the value and the
-// allowed names.
-void check_names(const std::string& flag, const std::vector<std::string>& given,
-                 const std::vector<std::string>& valid) {
-  for (std::size_t i = 0; i < given.size(); ++i) {
-    const std::string& g = given[i];
-    if (std::find(valid.begin(), valid.end(), g) == valid.end()) {
-      throw UsageError(
-          fmt::format("{}: unknown name '{}'; allowed: {}", flag, printable(g), join(valid)));
-    }
-    // A name twice would run twice and count twice in the profiles (fractions above 1).
-    if (std::find(given.begin(), given.begin() + i, g) != given.begin() + i) {
-      throw UsageError(fmt::format("{}: '{}' is given twice; each name once", flag, g));
-    }
-  }
-}
 
 std::string problem_list() {
   std::string out;

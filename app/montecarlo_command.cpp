@@ -21,6 +21,7 @@
 #include "isac/problems/model/fleet.hpp"
 #include "isac/problems/scenario/scenario_io.hpp"
 #include "isac/support/printable.hpp"
+#include "list_flags.hpp"
 #include "output.hpp"
 #include "slurm_env.hpp"
 
@@ -122,65 +123,6 @@ struct SweepFlags : MonteCarloFlags {
   bool common_noise = false;  // every point takes the base seed (common random numbers)
 };
 
-// Budgets of a sweep (docs/CLI.md "Ranges and budgets"): values of the swept key, and mission
-// runs in all (values x approaches x runs), both refused up front with the count.
-constexpr long kMaxSweepValues = 1000;
-
-[[noreturn]] void too_many_values(const std::string& text, double count) {
-  throw UsageError(fmt::format("--values = '{}' gives {:.6g} values, more than the limit of {}",
-                               printable(text), count, kMaxSweepValues));
-}
-
-// "a,b,c" or "first:last:step" (three finite numbers, read whole).
-std::vector<std::string> parse_values(const std::string& text) {
-  std::vector<std::string> out;
-  if (std::count(text.begin(), text.end(), ':') == 2) {
-    const std::size_t c1 = text.find(':'), c2 = text.find(':', c1 + 1);
-    const std::optional<double> first = read_number(text.substr(0, c1));
-    const std::optional<double> last = read_number(text.substr(c1 + 1, c2 - c1 - 1));
-    const std::optional<double> step = read_number(text.substr(c2 + 1));
-    if (!first || !last || !step || !(*step > 0) || *last < *first) {
-      throw UsageError("--values = '" + printable(text) +
-                       "': a range is first:last:step of finite numbers with step > 0 and "
-                       "last >= first");
-    }
-    // first + i step, not a running sum (which drifts: 0:1:0.1 gave 0.30000000000000004 and
-    // 0.9999999999999999), written with 12 significant digits so that 0.1 steps stay 0.3, 1.
-    // The count is checked before anything is made (0:1e18:1 would fill the memory).
-    const double count = std::floor((*last - *first) / *step + 1e-9) + 1;
-    if (!(count <= kMaxSweepValues)) too_many_values(text, count);
-    const auto n = static_cast<long>(count) - 1;
-    for (long i = 0; i <= n; ++i) out.push_back(fmt::format("{:.12g}", *first + i * *step));
-    return out;
-  }
-  const auto commas = std::count(text.begin(), text.end(), ',');
-  if (commas >= kMaxSweepValues) too_many_values(text, static_cast<double>(commas + 1));
-  // Items end at commas outside brackets, so that an array value ([200,1300]) stays one item
-  // (and is then refused whole as not a number, instead of as its first half).
-  int depth = 0;
-  std::string item;
-  const auto finish = [&] {
-    if (item.empty()) {
-      throw UsageError(
-          fmt::format("--values = '{}': item {} is empty; give values separated by "
-                      "single commas",
-                      printable(text), out.size() + 1));
-    }
-    out.push_back(item);
-    item.clear();
-  };
-  for (const char c : text) {
-    depth += c == '[' ? 1 : c == ']' ? -1 : 0;
-    if (c == ',' && depth <= 0) {
-      finish();
-    } else {
-      item += c;
-    }
-  }
-  finish();
-  return out;
-}
-
 SweepShard parse_shard(const std::string& text) {
   int i = 0, n = 0;
   char slash = 0;
@@ -189,31 +131,6 @@ SweepShard parse_shard(const std::string& text) {
     throw UsageError("--shard = '" + printable(text) + "': expected i/n with 1 <= i <= n");
   }
   return {i, n};
-}
-
-// The swept values must be numbers: sweep.csv and the plots put them on an axis.
-void check_numeric(const std::string& key, const std::vector<std::string>& values) {
-  for (const std::string& v : values) {
-    double x = 0.0;
-    const auto [p, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
-    if (ec != std::errc() || p != v.data() + v.size() || !std::isfinite(x)) {
-      throw UsageError(
-          fmt::format("--values: '{}' for {} is not a finite number (a sweep plots "
-                      "its values on an axis)",
-                      printable(v, 40), key));
-    }
-  }
-  // A value twice is the same point twice (one seed, identical rows): refused, not run twice.
-  for (std::size_t i = 0; i < values.size(); ++i) {
-    for (std::size_t j = 0; j < i; ++j) {
-      if (std::stod(values[j]) == std::stod(values[i])) {
-        throw UsageError(
-            fmt::format("--values: {} = {} is given twice (items {} and {}); each "
-                        "value once",
-                        key, values[i], j + 1, i + 1));
-      }
-    }
-  }
 }
 
 // Keys that every point of a sweep shares whatever the key says, so a sweep over them would

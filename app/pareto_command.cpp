@@ -14,6 +14,7 @@
 #include "isac/problems/model/fleet_stage.hpp"
 #include "isac/problems/scenario/scenario_io.hpp"
 #include "isac/support/printable.hpp"
+#include "list_flags.hpp"
 #include "output.hpp"
 
 namespace isac::app {
@@ -77,37 +78,6 @@ void check_scope(const ParetoFlags& f) {
   };
   if (f.runs) refuse("--runs", std::to_string(*f.runs));
   if (f.seed) refuse("--seed", std::to_string(*f.seed));
-}
-
-// --etas read whole: every item a number in [0, 1], none empty, none twice (a repeated weight
-// would be a second design of the same point).
-std::vector<double> parse_etas(const std::string& text) {
-  std::vector<double> etas;
-  if (text.empty()) return etas;
-  std::size_t begin = 0;
-  while (true) {
-    const std::size_t end = std::min(text.find(',', begin), text.size());
-    const std::string item = text.substr(begin, end - begin);
-    const std::optional<double> eta = read_number(item);
-    if (item.empty()) {
-      throw UsageError(
-          fmt::format("--etas {}: item {} is empty; give numbers in [0, 1] "
-                      "separated by single commas",
-                      printable(text), etas.size() + 1));
-    }
-    if (!eta || *eta < 0.0 || *eta > 1.0) {
-      throw UsageError(fmt::format("--etas {}: '{}' is not a number in [0, 1]", printable(text),
-                                   printable(item)));
-    }
-    if (std::find(etas.begin(), etas.end(), *eta) != etas.end()) {
-      throw UsageError(
-          fmt::format("--etas {}: {} is given twice; each weight once", printable(text), item));
-    }
-    etas.push_back(*eta);
-    if (end == text.size()) break;
-    begin = end + 1;
-  }
-  return etas;
 }
 
 }  // namespace

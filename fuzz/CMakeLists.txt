@@ -23,3 +23,13 @@ target_link_libraries(run_row_fuzz PRIVATE isac::isac_studies)
 
 isac_add_fuzzer(sweep_shard_fuzz)
 target_link_libraries(sweep_shard_fuzz PRIVATE isac::isac_studies)
+
+# The newer inputs (issue 23): the Slurm array variables and the list-valued flags of sweep,
+# pareto and compare. Their readers live in app/ (the program, not a library), so the harnesses
+# compile those sources themselves; cli_common.cpp brings read_number and UsageError.
+isac_add_fuzzer(slurm_env_fuzz ${PROJECT_SOURCE_DIR}/app/slurm_env.cpp)
+target_link_libraries(slurm_env_fuzz PRIVATE isac::isac_studies CLI11::CLI11)
+
+isac_add_fuzzer(flag_lists_fuzz ${PROJECT_SOURCE_DIR}/app/list_flags.cpp
+                ${PROJECT_SOURCE_DIR}/app/cli_common.cpp)
+target_link_libraries(flag_lists_fuzz PRIVATE isac::isac_studies CLI11::CLI11)

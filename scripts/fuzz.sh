@@ -7,7 +7,7 @@
 # regression.
 #
 #   scripts/fuzz.sh [--seconds N] [--no-build] [harness...]
-#   harnesses: scenario_toml set_override run_row sweep_shard (default: all)
+#   harnesses: scenario_toml set_override run_row sweep_shard slurm_env flag_lists (default: all)
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
@@ -23,7 +23,7 @@ while (( $# > 0 )); do
     *) harnesses+=("$1"); shift ;;
   esac
 done
-all=(scenario_toml set_override run_row sweep_shard)
+all=(scenario_toml set_override run_row sweep_shard slurm_env flag_lists)
 (( ${#harnesses[@]} > 0 )) || harnesses=("${all[@]}")
 for h in "${harnesses[@]}"; do
   [[ " ${all[*]} " == *" $h "* ]] || { echo "fuzz.sh: unknown harness '$h' (one of: ${all[*]})" >&2; exit 2; }
