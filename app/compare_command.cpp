@@ -63,7 +63,12 @@ bool plot_profiles(const std::vector<PerformanceProfile>& profiles,
     if (std::find(panels.begin(), panels.end(), key) == panels.end()) panels.push_back(key);
     tau_max = std::max(tau_max, 2.0 * p.tau.back());
   }
-  if (panels.empty()) return false;
+  if (panels.empty()) {
+    // No profile to draw: an older profiles.png must not pass for this run's.
+    std::error_code ec;
+    std::filesystem::remove(png, ec);
+    return false;
+  }
   std::ostringstream gp;
   gp.precision(10);
   int block = 0;
