@@ -135,7 +135,13 @@ SweepShard parse_shard(const std::string& text) {
 
 // Keys that every point of a sweep shares whatever the key says, so a sweep over them would
 // be ignored: refused with the flag that sets them.
-void check_sweepable(const std::string& key) {
+void check_sweepable(const std::string& key, const SweepFlags& f) {
+  if (key == "estimation.seed" && f.mission.seed) {
+    throw UsageError(fmt::format(
+        "--key estimation.seed with --seed {}: --seed gives every point its base seed, so the "
+        "key would not vary; drop --seed to sweep the scenario's seed",
+        *f.mission.seed));
+  }
   if (key == "estimation.runs") {
     throw UsageError(
         "--key estimation.runs: a sweep runs every point --runs times (default: the base "
@@ -318,7 +324,7 @@ Command add_sweep_command(CLI::App& root) {
         } catch (const UnknownKeyError& e) {
           throw UsageError(std::string("--key: ") + e.what());
         }
-        check_sweepable(f->key);
+        check_sweepable(f->key, *f);
         for (const KeyFlag& k : f->scenario.key_flags) {
           if (k.key == f->key)
             throw UsageError(fmt::format(

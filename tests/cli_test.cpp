@@ -1366,6 +1366,8 @@ TEST_F(Cli, SilentAcceptanceIsRefusedByName) {
       {{"sweep", "--values", "\x1b[31m", "--out", "o"}, {"'\\x1b[31m'", "not a finite number"}},
       {{"sweep", "--key", "estimation.runs", "--values", "1,3", "--out", "o"},
        {"--key estimation.runs", "--runs"}},
+      {{"sweep", "--key", "estimation.seed", "--values", "1,3", "--seed", "5", "--out", "o"},
+       {"--key estimation.seed with --seed 5"}},
       {{"sweep", "--key", "scene.target", "--values", "[200,1300]", "--out", "o"},
        {"'[200,1300]' for scene.target is not a finite number"}},
       {{"pareto", "--etas", "0.5,,0.6", "--out", "o"}, {"--etas 0.5,,0.6", "item 2 is empty"}},
