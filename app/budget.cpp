@@ -4,7 +4,7 @@
 
 #include <stdexcept>
 
-#include "cli_common.hpp"
+#include "flag_values.hpp"
 #include "isac/problems/scenario/scenario_io.hpp"
 
 namespace isac::app {

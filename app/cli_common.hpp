@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "flag_values.hpp"
 #include "isac/estimation/mission.hpp"
 #include "isac/problems/scenario/scenario.hpp"
 
@@ -21,11 +22,6 @@ constexpr int kExitSolverFailure = 3;
 
 // --threads: worker processes at most (each is a process with its own solver).
 constexpr int kMaxWorkers = 256;
-
-// A bad-input error raised by a command (exit code 2).
-struct UsageError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
 
 // A flag that stands for a scenario key (--eta for design.eta, --n for design.n_stage). Its
 // value is applied as that key's override after the --set ones, so it is read and checked by
@@ -61,8 +57,6 @@ CLI::Validator seed_value();
 CLI::Validator non_empty_path();
 // A finite number, lo <= x <= hi.
 CLI::Validator number_in(double lo, double hi);
-// `text` as a finite number, read whole (no spaces or trailing characters), or nothing.
-std::optional<double> read_number(const std::string& text);
 
 struct MissionFlags {
   std::string approach = "tradeoff";

@@ -8,7 +8,7 @@
 #include <optional>
 #include <string>
 
-#include "cli_common.hpp"
+#include "flag_values.hpp"
 #include "isac/support/printable.hpp"
 
 namespace isac::app {

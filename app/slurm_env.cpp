@@ -5,7 +5,7 @@
 #include <charconv>
 #include <string_view>
 
-#include "cli_common.hpp"
+#include "flag_values.hpp"
 #include "isac/support/printable.hpp"
 
 namespace isac::app {

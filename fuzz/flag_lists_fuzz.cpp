@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "../app/cli_common.hpp"
+#include "../app/flag_values.hpp"
 #include "../app/list_flags.hpp"
 
 namespace {

@@ -10,7 +10,7 @@
 #include <string_view>
 #include <vector>
 
-#include "../app/cli_common.hpp"
+#include "../app/flag_values.hpp"
 #include "../app/slurm_env.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
