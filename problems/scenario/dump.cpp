@@ -34,8 +34,14 @@ std::string_view kind_name(const FieldRef& ref) {
 std::string range_text(const KeyInfo& key) {
   const std::string max = key.max == kNoMax ? "inf)" : fmt::format("{:g}]", key.max);
   switch (key.rule) {
-    case Rule::finite:
-      return key.max == kNoMax ? "" : "(-inf, " + max;
+    case Rule::finite: {
+      if (key.max == kNoMax) return "";
+      // A point's limit bounds each component (user.velocity_mps): [-max, max].
+      const FieldRef field = default_field(key);
+      if (std::holds_alternative<Vec2*>(field))
+        return fmt::format("[-{:g}, {:g}]", key.max, key.max);
+      return "(-inf, " + max;
+    }
     case Rule::positive:
       return "(0, " + max;
     case Rule::nonnegative:
