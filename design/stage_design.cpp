@@ -80,8 +80,6 @@ void mark_constraint(StageDesign& d, const MultiUavStage& stage) {
   d.infeasible = !d.metrics.constraint_met;
   if (!d.infeasible) return;
   d.success = false;
-  static const std::string kPrefix = "Infeasible_Constraint: ";
-  if (d.status.rfind(kPrefix, 0) == 0) return;
   char what[160];
   if (stage.objective == "rate-floor") {
     std::snprintf(what, sizeof what, "rate floor %.6g bit/s not met (mean rate %.6g bit/s)",
@@ -90,7 +88,10 @@ void mark_constraint(StageDesign& d, const MultiUavStage& stage) {
     std::snprintf(what, sizeof what, "CRB cap %.6g m^2 not met (CRB~ %.6g m^2)", stage.crb_cap_m2,
                   d.metrics.sensing_m2);
   }
-  d.status = kPrefix + what + "; " + d.status;
+  d.bound_missed = what;
+  static const std::string kPrefix = "Infeasible_Constraint: ";
+  if (d.status.rfind(kPrefix, 0) == 0) return;  // said already (the same bound, by a part)
+  d.status = kPrefix + d.bound_missed + "; " + d.status;
 }
 
 void record(StageDesign& d, const MultiUavStageMetrics& m) {

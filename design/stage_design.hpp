@@ -53,6 +53,9 @@ struct StageDesign {
   bool success = false;
   bool fell_back = false;
   bool infeasible = false;  // the objective's rate floor or CRB cap is not met (see above)
+  // When infeasible: the bound and the value reached, e.g. "rate floor 6e+06 bit/s not met
+  // (mean rate 5.9e+06 bit/s)", the text `status` starts with after "Infeasible_Constraint: ".
+  std::string bound_missed;
   // Infeasible because even the extreme design (comm-only for a floor, sensing-only for a cap)
   // misses the bound: no design of this stage reaches it, and that design is returned.
   // `extreme_success` is its own solver verdict (`success` is false, as for every infeasible

@@ -320,12 +320,7 @@ void settle_clipped_stages(const Scenario& sc, MissionResult& r) {
       ++r.infeasible_stages;
       continue;
     }
-    // The status reads "Infeasible_Constraint: <the bound and the value reached>; ..."
-    // (StageDesign's contract).
-    const std::string& status = s.design.status;
-    const std::size_t from = status.find(": ") + 2;
-    const std::string what = status.substr(from, status.find(';') - from);
-    r.warnings.push_back("stage " + std::to_string(i + 1) + ": " + what +
+    r.warnings.push_back("stage " + std::to_string(i + 1) + ": " + s.design.bound_missed +
                          ": out of this stage's reach, flown as its " +
                          (sc.design.objective == "rate-floor" ? "comm-only" : "sensing-only") +
                          " design (bound clipped)");
