@@ -43,12 +43,6 @@ nlohmann::json interval_json(const Interval& ci) {
   return {{"lo", finite_or_null(ci.lo)}, {"hi", finite_or_null(ci.hi)}};
 }
 
-nlohmann::json numbers_or_null(const std::vector<double>& v) {
-  nlohmann::json a = nlohmann::json::array();
-  for (double x : v) a.push_back(finite_or_null(x));
-  return a;
-}
-
 // Means over all runs, the counts, the 95% bootstrap intervals (over all runs) and the means
 // over the successful runs (monte_carlo.hpp). Non-finite values are null.
 nlohmann::json summary_json(const MonteCarloSummary& s) {

@@ -7,6 +7,7 @@
 //  - straight_path(stage): UAV 0's straight start path (the designers' default start).
 //  - after_flight(stage, flown): the stage after one UAV flew `flown` (the earlier FIM at the
 //    stage's estimate, the earlier rate sum and count; the start moved to the path's end).
+//  - ldl_factorisations(): the project's LDL^T factorisations so far on this thread.
 //  - distance, relative, mirrored, contains: the geometric and numeric helpers.
 #pragma once
 
@@ -20,6 +21,7 @@
 #include "isac/problems/model/isac_model.hpp"
 #include "isac/problems/model/multi_uav_stage_nlp.hpp"
 #include "isac/problems/scenario/scenario.hpp"
+#include "isac/solvers/ldl_kkt/ldl_kkt.h"
 
 namespace isac::test {
 
@@ -55,6 +57,13 @@ inline MultiUavStage after_flight(MultiUavStage stage, const std::vector<Vec2>& 
   stage.earlier_waypoints += static_cast<int>(flown.size());
   if (!flown.empty()) stage.starts = {flown.back()};
   return stage;
+}
+
+// The project's LDL^T factorisations so far on this thread (solvers/ldl_kkt/ldl_kkt.h).
+inline long long ldl_factorisations() {
+  isac_ldl_kkt_counters c{};
+  isac_ldl_kkt_thread_counters(&c);
+  return c.factorisations;
 }
 
 inline double distance(const Vec2& a, const Vec2& b) {

@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <string>
 
+#include "fixtures.hpp"
 #include "isac/solvers/ipopt_solver.hpp"
 #include "isac/solvers/ldl_kkt/ldl_kkt.h"
 #include "isac/support/subprocess.hpp"
@@ -25,11 +26,7 @@ namespace {
 
 namespace tp = test_problems;
 
-long long ldl_factorisations() {
-  isac_ldl_kkt_counters c{};
-  isac_ldl_kkt_thread_counters(&c);
-  return c.factorisations;
-}
+using test::ldl_factorisations;
 
 // The stand-in's call counter, or -1 when no libhsl.so is loaded in this process.
 long long standin_calls() {

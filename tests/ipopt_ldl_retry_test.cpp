@@ -6,6 +6,7 @@
 
 #include <string>
 
+#include "fixtures.hpp"
 #include "isac/solvers/ipopt_solver.hpp"
 #include "isac/solvers/ldl_kkt/ldl_kkt.h"
 #include "test_problems.hpp"
@@ -15,11 +16,7 @@ namespace {
 
 namespace tp = test_problems;
 
-long long ldl_factorisations() {
-  isac_ldl_kkt_counters c{};
-  isac_ldl_kkt_thread_counters(&c);
-  return c.factorisations;
-}
+using test::ldl_factorisations;
 
 TEST(LdlKkt, IsLinkedAndAgreesWithMumpsOnHs071) {
   ASSERT_TRUE(IpoptSolver::ldl_available());

@@ -12,15 +12,15 @@ using nlohmann::json;
 
 json finite_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
-namespace {
-
-json point(const Vec2& p) { return json::array({p[0], p[1]}); }
-
-json numbers(const std::vector<double>& v) {
+json numbers_or_null(const std::vector<double>& v) {
   json a = json::array();
   for (double x : v) a.push_back(finite_or_null(x));
   return a;
 }
+
+namespace {
+
+json point(const Vec2& p) { return json::array({p[0], p[1]}); }
 
 json points(const std::vector<Vec2>& v) {
   json a = json::array();
@@ -65,13 +65,13 @@ json stage_json(const StageRecord& s, bool one_uav_one_target) {
             {"energies_j", s.energy_j},
             {"energy_j", energy_j},
             {"objective", finite_or_null(d.metrics.objective)},
-            {"design_crb_m2", numbers(d.metrics.crb_m2)},
-            {"design_rate_avg_bps", numbers(d.metrics.rate_avg_bps)},
+            {"design_crb_m2", numbers_or_null(d.metrics.crb_m2)},
+            {"design_rate_avg_bps", numbers_or_null(d.metrics.rate_avg_bps)},
             {"design_min_distance_m", finite_or_null(d.metrics.min_distance_m)},
             {"iterations", d.iterations},
-            {"objective_history", numbers(d.objective_history)},
-            {"crb_history_m2", numbers(d.crb_history)},
-            {"rate_history_bps", numbers(d.rate_history)},
+            {"objective_history", numbers_or_null(d.objective_history)},
+            {"crb_history_m2", numbers_or_null(d.crb_history)},
+            {"rate_history_bps", numbers_or_null(d.rate_history)},
             {"solve_s", d.solve_s},
             {"from_cache", d.from_cache},
             {"method", d.method},

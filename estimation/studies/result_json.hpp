@@ -16,6 +16,7 @@
 
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "isac/estimation/mission.hpp"
 #include "isac/problems/scenario/scenario.hpp"
@@ -34,7 +35,8 @@ nlohmann::json mission_to_json(const MissionResult& result, const Scenario& scen
 // (0-based; empty when not a hovering point).
 std::string trajectory_csv(const MissionResult& result);
 
-// A number for JSON: null when not finite.
+// A number for JSON: null when not finite; and an array of them.
 nlohmann::json finite_or_null(double v);
+nlohmann::json numbers_or_null(const std::vector<double>& v);
 
 }  // namespace isac
