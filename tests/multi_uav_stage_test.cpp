@@ -184,10 +184,11 @@ TEST(MultiUavStage, OneUavWithEarlierStagesEvaluatesItsEarlierData) {
   const MultiUavStageNlp multi(stage, {path});
   const CompiledNlp b(multi.nlp());
   const MultiUavStageMetrics mm = evaluate_multi_uav_stage(stage, {path});
-  const double rate = (stage.earlier_rate_sums_bps[0] + rate_sum_bps(k, path)) / 45.0;
+  const double rate = (stage.earlier_rate_sums_bps[0] + rate_sum_bps(k, path)) /
+                      static_cast<double>(stage.earlier_waypoints + path.size());
   EXPECT_LT(relative(mm.rate_avg_bps[0], rate), 1e-12);
   std::vector<Vec2> hovers;
-  for (int i : hover_indices(20, k.mu)) hovers.push_back(path[i]);
+  for (int i : hover_indices(static_cast<int>(path.size()), k.mu)) hovers.push_back(path[i]);
   Fim<double> fim = stage.earlier_fims[0];
   fim += fim_of_points(k, hovers, stage.target_estimates[0]);
   EXPECT_LT(relative(mm.crb_m2[0], crb_of_fim(with_design_prior(k, fim))), 1e-12);
@@ -526,9 +527,10 @@ TEST(MultiUavStage, OneUavTakesEveryObjectiveAndScaling) {
     EXPECT_EQ(stage.scaling, c.scaling);
     const MultiUavStageNlp multi(stage, {path});
     const MultiUavStageMetrics mm = evaluate_multi_uav_stage(stage, {path});
-    const double violation = c.objective == "rate-floor" ? 1.0 - mm.rate_mean_bps / 7.5e6
-                             : c.objective == "crb-cap"  ? mm.sensing_m2 / 0.05 - 1.0
-                                                         : 0.0;
+    const double violation = c.objective == "rate-floor"
+                                 ? 1.0 - mm.rate_mean_bps / stage.rate_floor_bps
+                             : c.objective == "crb-cap" ? mm.sensing_m2 / stage.crb_cap_m2 - 1.0
+                                                        : 0.0;
     EXPECT_NEAR(mm.constraint_violation, violation, 1e-12);
     EXPECT_EQ(mm.constraint_met, violation <= kFeasibilityTolerance);
     EXPECT_EQ(mm.sensing_m2, mm.crb_m2[0]);
