@@ -19,6 +19,9 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# nlohmann::json would write an enum as its number; the project's enums are written by name
+# (support/named_enum.hpp), so a json(enum) that forgot name_of is a compile error.
+add_compile_definitions(JSON_DISABLE_ENUM_SERIALIZATION=1)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()

@@ -123,9 +123,7 @@ void add_design_flags(CLI::App& cmd, ScenarioFlags& scenario) {
 void add_mission_flags(CLI::App& cmd, MissionFlags& flags, ScenarioFlags& scenario,
                        bool with_approach) {
   if (with_approach) {
-    cmd.add_option("--approach", flags.approach,
-                   "tradeoff | comm-only | sensing-only | straight | one-stage")
-        ->check(CLI::IsMember(mission_approaches()));
+    add_enum_option(cmd, "--approach", flags.approach, names_text<Approach>(" | "));
   }
   add_key_flag(cmd, scenario, "--eta", "design.eta", "Weight of the CRB in [0, 1]");
   add_design_flags(cmd, scenario);

@@ -23,6 +23,47 @@ constexpr int kExitSolverFailure = 3;
 // --threads: worker processes at most (each is a process with its own solver).
 constexpr int kMaxWorkers = 256;
 
+// A flag whose value is one of an enum's names (support/named_enum.hpp), parsed into `value` once
+// CLI11 has checked it against `allowed` (default: every name); the error lists the names.
+template <NamedEnum E>
+CLI::Option* add_enum_option(CLI::App& cmd, const std::string& flag, E& value,
+                             const std::string& help,
+                             const std::vector<E>& allowed = values_of<E>()) {
+  std::vector<std::string> names;
+  for (E e : allowed) names.emplace_back(name_of(e));
+  return cmd
+      .add_option_function<std::string>(
+          flag, [&value](const std::string& text) { value = *enum_named<E>(text); }, help)
+      ->check(CLI::IsMember(names));
+}
+
+// The same for a comma-separated list of names ("--fronts rate-floor,crb-cap").
+template <NamedEnum E>
+CLI::Option* add_enum_list_option(CLI::App& cmd, const std::string& flag, std::vector<E>& values,
+                                  const std::string& help,
+                                  const std::vector<E>& allowed = values_of<E>()) {
+  std::vector<std::string> names;
+  for (E e : allowed) names.emplace_back(name_of(e));
+  return cmd
+      .add_option_function<std::vector<std::string>>(
+          flag,
+          [&values](const std::vector<std::string>& texts) {
+            values.clear();
+            for (const std::string& text : texts) values.push_back(*enum_named<E>(text));
+          },
+          help)
+      ->delimiter(',')
+      ->check(CLI::IsMember(names));
+}
+
+// "a,b,c": the names of `values`, in order (a list flag's default in its help).
+template <NamedEnum E>
+std::string names_of_list(const std::vector<E>& values) {
+  std::string text;
+  for (E e : values) text += (text.empty() ? "" : ",") + std::string(name_of(e));
+  return text;
+}
+
 // A flag that stands for a scenario key (--eta for design.eta, --n for design.n_stage). Its
 // value is applied as that key's override after the --set ones, so it is read and checked by
 // the key's own rules (one rule for the flag and the key), and an error names the flag too:
@@ -59,7 +100,7 @@ CLI::Validator non_empty_path();
 CLI::Validator number_in(double lo, double hi);
 
 struct MissionFlags {
-  std::string approach = "tradeoff";
+  Approach approach = Approach::tradeoff;
   std::optional<std::uint64_t> seed;  // default: estimation.seed
   bool limited_memory = false;
   std::optional<double> time_limit_s;  // --time-limit; default: kDefaultSolveTimeLimitS

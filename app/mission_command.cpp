@@ -126,7 +126,7 @@ Command add_solve_command(CLI::App& root) {
   return {cmd, [f] {
             const Scenario s = load_scenario(f->scenario);
             MissionOptions o = mission_options(s, f->mission);
-            o.approach = "one-stage";
+            o.approach = Approach::one_stage;
             o.total_waypoints = s.design.n_stage;
             const bool n_given =
                 std::any_of(f->scenario.key_flags.begin(), f->scenario.key_flags.end(),
@@ -139,9 +139,9 @@ Command add_solve_command(CLI::App& root) {
                 "  CRB {:.6g} m^2 (design estimate {:.6g} m^2), mean rate {:.6g} bit/s\n"
                 "  energy {:.1f} of {:.1f} J, {} iterations ({} {}), {:.3f} s\n",
                 d.method, r.metrics.waypoints,
-                s.design.objective == "rate-floor"
+                s.design.objective == DesignObjective::rate_floor
                     ? fmt::format("rate floor {:.6g} bit/s", s.design.rate_floor_bps)
-                : s.design.objective == "crb-cap"
+                : s.design.objective == DesignObjective::crb_cap
                     ? fmt::format("CRB cap {:.6g} m^2", s.design.crb_cap_m2)
                     : fmt::format("eta {}", r.eta),
                 d.status, r.metrics.crb_sum_m2, d.metrics.sensing_m2, r.metrics.rate_mean_bps,

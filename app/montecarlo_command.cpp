@@ -112,7 +112,8 @@ void add_monte_carlo_flags(CLI::App& cmd, MonteCarloFlags& f) {
 struct SweepFlags : MonteCarloFlags {
   std::string key = "uav.energy_j";
   std::string values = "10000:40000:5000";
-  std::vector<std::string> approaches{"tradeoff", "comm-only", "sensing-only", "straight"};
+  std::vector<Approach> approaches{Approach::tradeoff, Approach::comm_only, Approach::sensing_only,
+                                   Approach::straight};
   std::string shard;          // "i/n"; empty: the Slurm job array's task, else the whole sweep
   bool common_noise = false;  // every point takes the base seed (common random numbers)
 };
@@ -153,7 +154,7 @@ std::string sweep_description(const SweepFlags& f, const Scenario& base,
        "\nn_total=" + std::to_string(f.n_total) + "\nvalues=";
   for (const std::string& v : values) d += v + ",";
   d += "\napproaches=";
-  for (const std::string& a : f.approaches) d += a + ",";
+  for (const Approach a : f.approaches) d += fmt::format("{},", a);
   // --eta and --method are key flags: already in the scenario (design.eta, design.method).
   const MissionFlags& m = f.mission;
   d += fmt::format("\nseed={}\nlimited_memory={}\ncommon_noise={}",
@@ -199,7 +200,7 @@ void write_sweep(const std::string& key, const std::vector<SweepRow>& rows,
   std::map<std::string, Series> mse, crb, rate, hovers;
   std::vector<std::string> order;
   for (const SweepRow& r : rows) {
-    const std::string name = r.approach + " (" + r.method + ")";
+    const std::string name = fmt::format("{} ({})", r.approach, r.method);
     if (!mse.count(name)) order.push_back(name);
     double x = 0.0;
     std::from_chars(r.value.data(), r.value.data() + r.value.size(), x);
@@ -252,7 +253,7 @@ Command add_montecarlo_command(CLI::App& root) {
             const MonteCarloResult r = run_monte_carlo(s, o, runs, f->threads, &progress);
             const std::filesystem::path dir(f->out);
             nlohmann::json j = summary_json(r.summary);
-            j["approach"] = o.approach;
+            j["approach"] = name_of(o.approach);
             j["method"] = o.method;
             j["eta"] = r.eta;
             j["seed"] = o.seed;
@@ -294,10 +295,8 @@ Command add_sweep_command(CLI::App& root) {
   add_mission_flags(*cmd, f->mission, f->scenario, false);
   cmd->add_option("--key", f->key, "Scenario key to sweep")->capture_default_str();
   cmd->add_option("--values", f->values, "Values: a,b,c or first:last:step")->capture_default_str();
-  cmd->add_option("--approaches", f->approaches, "Approaches to compare")
-      ->delimiter(',')
-      ->check(CLI::IsMember(mission_approaches()))
-      ->capture_default_str();
+  add_enum_list_option(*cmd, "--approaches", f->approaches, "Approaches to compare")
+      ->default_str("[" + names_of_list(f->approaches) + "]");
   cmd->add_option("--shard", f->shard,
                   "Run only part i of n (i/n); default: the Slurm job array task's "
                   "(SLURM_ARRAY_TASK_ID/_MIN/_MAX), else all");
@@ -344,7 +343,7 @@ Command add_sweep_command(CLI::App& root) {
           } catch (const ScenarioError& e) {
             throw UsageError("--values item '" + printable(v) + "': " + e.what());
           }
-          for (const std::string& a : f->approaches) {
+          for (const Approach a : f->approaches) {
             MissionFlags mf = f->mission;
             mf.approach = a;
             MissionOptions o = mission_options(s, mf);
@@ -367,7 +366,7 @@ Command add_sweep_command(CLI::App& root) {
           if (!f->common_noise) {
             double value = 0.0;  // checked to read whole by check_numeric
             std::from_chars(values[vi].data(), values[vi].data() + values[vi].size(), value);
-            o.seed = point_seed(o.seed, f->key, value, o.approach);
+            o.seed = point_seed(o.seed, f->key, value, name_of(o.approach));
           }
           ProgressReporter progress(
               runs, {.label = fmt::format("sweep point {}/{} ({} = {}, {})", p + 1, points, f->key,

@@ -24,7 +24,7 @@ namespace {
 struct ParetoFlags {
   ScenarioFlags scenario;
   std::string scope = "stage";
-  std::vector<std::string> fronts = pareto_bounds();
+  std::vector<DesignObjective> fronts = pareto_bounds();
   int points = 9;
   std::string etas;  // "a,b,c"; empty: the default weights
   std::optional<int> runs;
@@ -43,7 +43,7 @@ bool plot_fronts(const ParetoResult& r, const std::filesystem::path& png) {
               true,
               {}};
   for (const ParetoFront& f : r.fronts) {
-    Series s{"front (" + f.bound + ")", {}, {}};
+    Series s{fmt::format("front ({})", f.bound), {}, {}};
     for (const ParetoPoint& p : f.points) {
       if (p.infeasible) continue;
       s.x.push_back(p.rate_avg_bps / 1e6);
@@ -51,8 +51,8 @@ bool plot_fronts(const ParetoResult& r, const std::filesystem::path& png) {
     }
     panel.series.push_back(s);
   }
-  for (const std::string& scaling : objective_scalings()) {
-    Series s{"weighted:" + scaling, {}, {}};
+  for (const ObjectiveScaling scaling : values_of<ObjectiveScaling>()) {
+    Series s{fmt::format("weighted:{}", scaling), {}, {}};
     for (const ParetoPoint& p : r.weighted) {
       if (p.kind != s.name) continue;
       s.x.push_back(p.rate_avg_bps / 1e6);
@@ -63,7 +63,7 @@ bool plot_fronts(const ParetoResult& r, const std::filesystem::path& png) {
   for (const ParetoFront& f : r.fronts) {
     if (f.knee < 0) continue;
     const ParetoPoint& k = f.points[static_cast<std::size_t>(f.knee)];
-    panel.series.push_back({"knee (" + f.bound + ")", {k.rate_avg_bps / 1e6}, {k.crb_m2}});
+    panel.series.push_back({fmt::format("knee ({})", f.bound), {k.rate_avg_bps / 1e6}, {k.crb_m2}});
   }
   return plot_panels({panel}, "mean rate (Mbit/s)", png);
 }
@@ -98,9 +98,8 @@ Command add_pareto_command(CLI::App& root) {
                   "points of --runs missions with measurement noise)")
       ->check(CLI::IsMember({"stage", "mission"}))
       ->capture_default_str();
-  cmd->add_option("--fronts", f->fronts, "Fronts to trace: rate-floor, crb-cap (default both)")
-      ->delimiter(',')
-      ->check(CLI::IsMember(pareto_bounds()));
+  add_enum_list_option(*cmd, "--fronts", f->fronts,
+                       "Fronts to trace: rate-floor, crb-cap (default both)", pareto_bounds());
   cmd->add_option("--points", f->points, "Points of each front K, including both ends (>= 2)")
       ->check(integer_in(2, 1000))
       ->capture_default_str();
@@ -131,16 +130,17 @@ Command add_pareto_command(CLI::App& root) {
       cmd, [f] {
         check_scope(*f);
         const std::vector<double> etas = parse_etas(f->etas);
-        std::vector<std::string> fronts = f->fronts;
+        const std::vector<DesignObjective> fronts = f->fronts;
         for (std::size_t i = 0; i < fronts.size(); ++i) {
           if (std::find(fronts.begin(), fronts.begin() + i, fronts[i]) != fronts.begin() + i)
-            throw UsageError("--fronts: " + fronts[i] + " is given twice; each front once");
+            throw UsageError(
+                fmt::format("--fronts: {} is given twice; each front once", fronts[i]));
         }
         const Scenario s = load_scenario(f->scenario);
         const int runs = f->scope == "mission" ? f->runs.value_or(1) : 1;
         const std::size_t n_etas = f->etas.empty() ? 11 : etas.size();
         const double points = 2.0 + static_cast<double>(fronts.size()) * (f->points - 2) +
-                              static_cast<double>(objective_scalings().size() * n_etas);
+                              static_cast<double>(values_of<ObjectiveScaling>().size() * n_etas);
         check_budget("pareto",
                      fmt::format("(2 + {} fronts x ({} points - 2) + {} etas x 3 scalings) x {} "
                                  "runs",

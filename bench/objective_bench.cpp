@@ -248,7 +248,7 @@ isac::MultiUavStage stage_of(const isac::ModelConstants& k, const isac::Scenario
                              const std::vector<Vec2>& path) {
   isac::Scenario s = sc;
   s.design.n_stage = static_cast<int>(path.size());
-  s.design.scaling = "paper";
+  s.design.scaling = isac::ObjectiveScaling::paper;
   isac::MultiUavStage stage = isac::first_fleet_stage(s);
   stage.target_estimates = {{1200.0, 700.0}};
   const int n_hover = static_cast<int>(isac::hover_indices(stage.n_waypoints, k.mu).size());
@@ -688,7 +688,8 @@ double instruction_count(const isac::expr::Function& fn) {
 
 std::vector<Kernel> kernels(Case& cs) {
   Case* c = &cs;
-  const std::string sn = "/" + std::to_string(c->n);
+  std::string sn = "/";  // "/" + to_string trips a GCC 12 -Wrestrict false positive
+  sn += std::to_string(c->n);
   const auto nv = static_cast<std::size_t>(2 * c->n);
   auto g = std::make_shared<std::vector<double>>(nv);
   auto h = std::make_shared<std::vector<double>>(c->hess.size());

@@ -9,6 +9,8 @@
 //               sensing-only, seeds 1..--seeds: late, energy-tight stages included.
 #pragma once
 
+#include <fmt/format.h>
+
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -64,7 +66,8 @@ inline std::vector<Case> mission_cases(int seeds) {
   using namespace isac;
   std::vector<Case> cases;
   for (double energy : {10000.0, 20000.0, 35000.0}) {
-    for (const char* approach : {"tradeoff", "comm-only", "sensing-only"}) {
+    for (const Approach approach :
+         {Approach::tradeoff, Approach::comm_only, Approach::sensing_only}) {
       for (int seed = 1; seed <= seeds; ++seed) {
         Scenario sc = default_scenario();
         sc.uav.energy_j = energy;
@@ -86,10 +89,9 @@ inline std::vector<Case> mission_cases(int seeds) {
           before += static_cast<std::size_t>(stages[m].n_waypoints);
           // Stage 1 is the same problem in every seed: keep it once.
           if (m == 0 && seed > 1) continue;
-          char label[128];
-          std::snprintf(label, sizeof label, "E=%.0fJ %s seed=%d stage=%zu/%zu (N=%d, E_m=%.0fJ)",
-                        energy, approach, seed, m + 1, stages.size(), stages[m].n_waypoints,
-                        stages[m].energy_budgets_j[0]);
+          const std::string label = fmt::format(
+              "E={:.0f}J {} seed={} stage={}/{} (N={}, E_m={:.0f}J)", energy, approach, seed, m + 1,
+              stages.size(), stages[m].n_waypoints, stages[m].energy_budgets_j[0]);
           cases.push_back({"mission", label, sc, stages[m], earlier, hovers});
         }
       }

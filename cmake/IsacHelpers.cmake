@@ -36,7 +36,8 @@ function(isac_add_library name)
       $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
       $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
     target_link_libraries(${name} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
-    target_compile_options(${name} PRIVATE -Wall -Wextra)
+    # A switch over an enum that misses a value does not compile (the enums of named_enum.hpp).
+    target_compile_options(${name} PRIVATE -Wall -Wextra -Werror=switch)
     set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
   else()
     message(STATUS "isac: ${name} has no .cpp yet; building it as an INTERFACE library")

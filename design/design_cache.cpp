@@ -1,5 +1,7 @@
 #include "isac/design/design_cache.hpp"
 
+#include <fmt/format.h>
+
 #include <cstdio>
 
 namespace isac {
@@ -28,8 +30,8 @@ std::string model_key(const ModelConstants& k) {
 
 std::string design_key(const std::string& method, const MultiUavStage& s) {
   // The shape (U, T, N, every constant, the objectives' forms), then every number of the stage.
-  std::string key = method + "|" + multi_uav_shape_key(s) + "|" + s.objective + "|" + s.scaling +
-                    "|" + s.target_objective + "|";
+  std::string key = fmt::format("{}|{}|{}|{}|{}|", method, multi_uav_shape_key(s), s.objective,
+                                s.scaling, s.target_objective);
   for (const Vec2& p : s.starts) put(key, p);
   for (double e : s.energy_budgets_j) put(key, e);
   for (const Vec2& p : s.target_estimates) put(key, p);

@@ -81,7 +81,7 @@ void mark_constraint(StageDesign& d, const MultiUavStage& stage) {
   if (!d.infeasible) return;
   d.success = false;
   char what[160];
-  if (stage.objective == "rate-floor") {
+  if (stage.objective == DesignObjective::rate_floor) {
     std::snprintf(what, sizeof what, "rate floor %.6g bit/s not met (mean rate %.6g bit/s)",
                   stage.rate_floor_bps, d.metrics.rate_mean_bps);
   } else {
@@ -127,9 +127,9 @@ bool certified(const NlpSolver& solver, const CompiledNlp& nlp, const std::vecto
 // (eta 0) for a floor, sensing-only (eta 1) for a cap.
 MultiUavStage extreme_of(const MultiUavStage& stage) {
   MultiUavStage e = stage;
-  e.objective = "weighted";
-  e.scaling = "paper";
-  e.eta = stage.objective == "rate-floor" ? 0.0 : 1.0;
+  e.objective = DesignObjective::weighted;
+  e.scaling = ObjectiveScaling::paper;
+  e.eta = stage.objective == DesignObjective::rate_floor ? 0.0 : 1.0;
   e.rate_floor_fraction = 0.0;
   return e;
 }
@@ -152,9 +152,9 @@ class ConstrainedDesigner : public StageDesigner {
   std::string name() const override { return base_->name(); }
   StageDesign design(const MultiUavStage& stage) const override {
     check_multi_uav_stage(stage);
-    if (stage.objective == "weighted") return base_->design(stage);
+    if (stage.objective == DesignObjective::weighted) return base_->design(stage);
     const auto t0 = std::chrono::steady_clock::now();
-    const bool floor = stage.objective == "rate-floor";
+    const bool floor = stage.objective == DesignObjective::rate_floor;
     const MultiUavStage extreme = extreme_of(stage);
     // A relative floor: the comm-only design first, then the absolute floor it gives (which
     // that design meets, so the stage is never infeasible for want of rate).
@@ -242,7 +242,7 @@ double direct_objective_scale(double magnitude) { return objective_scale_for(mag
 std::vector<std::vector<Vec2>> design_start_paths(const MultiUavStage& stage) {
   if (!stage.initial_paths.empty()) return stage.initial_paths;
   Paths best = fleet_start_paths(stage, "straight").paths;
-  if (stage.objective == "weighted") return best;
+  if (stage.objective == DesignObjective::weighted) return best;
   double least = evaluate_multi_uav_stage(stage, best).constraint_violation;
   for (const std::string& family : start_families()) {
     if (least <= kFeasibilityTolerance) break;
@@ -491,7 +491,7 @@ StageDesign ScaDesigner::design(const MultiUavStage& given) const {
   MultiUavStage stage = given;
   StageDesign phase1;
   bool have_phase1 = false;
-  if (stage.objective != "weighted") {
+  if (stage.objective != DesignObjective::weighted) {
     const Paths start = design_start_paths(stage);
     const MultiUavStageMetrics at_start = evaluate_multi_uav_stage(stage, start);
     if (!at_start.constraint_met) {
@@ -572,7 +572,7 @@ StageDesign ScaDesigner::design(const MultiUavStage& given) const {
     d.iterations += phase1.iterations;
     add_cost(d, phase1);
     d.status += " (started from the " +
-                std::string(stage.objective == "rate-floor" ? "comm" : "sensing") +
+                std::string(stage.objective == DesignObjective::rate_floor ? "comm" : "sensing") +
                 "-only design: " + phase1.status + ")";
   }
   mark_constraint(d, stage);

@@ -20,7 +20,7 @@ namespace {
 double distance(const Vec2& a, const Vec2& b) { return std::hypot(a[0] - b[0], a[1] - b[1]); }
 
 void check_options(const MissionOptions& o) {
-  check_approach_and_eta(o.approach, o.eta);
+  check_eta(o.eta);
   if (o.total_waypoints < 0 || o.total_waypoints > kMaxMissionWaypoints) {
     throw MissionOptionError("total_waypoints",
                              "total waypoints = " + std::to_string(o.total_waypoints) +
@@ -123,15 +123,15 @@ double rate_sum_of(const Flight& f, int u) {
 
 // The benchmarks comm-only and sensing-only are weighted designs at eta 0 and 1 whatever the
 // scenario's design.objective; tradeoff and one-stage use it.
-bool uses_objective(const std::string& approach) {
-  return approach != "comm-only" && approach != "sensing-only";
+bool uses_objective(Approach approach) {
+  return approach != Approach::comm_only && approach != Approach::sensing_only;
 }
 
 // The stage problem of n waypoints at the fleet's state. What does not change between stages
 // (constants, Vstr of the start paths, separation, target objective, objective) is
 // first_fleet_stage's.
 MultiUavStage stage_problem(const Flight& f, int n, const std::vector<double>& budgets, double eta,
-                            const std::string& approach) {
+                            Approach approach) {
   const int n_uavs = f.fleet.n_uavs();
   MultiUavStage st = f.first_stage;
   st.energy_budgets_j = budgets;
@@ -139,7 +139,7 @@ MultiUavStage stage_problem(const Flight& f, int n, const std::vector<double>& b
   st.n_waypoints = n;
   st.eta = eta;
   if (!uses_objective(approach)) {
-    st.objective = "weighted";
+    st.objective = DesignObjective::weighted;
     st.rate_floor_fraction = 0.0;
   }
   st.user_tracks.clear();
@@ -320,10 +320,11 @@ void settle_clipped_stages(const Scenario& sc, MissionResult& r) {
       ++r.infeasible_stages;
       continue;
     }
-    r.warnings.push_back("stage " + std::to_string(i + 1) + ": " + s.design.bound_missed +
-                         ": out of this stage's reach, flown as its " +
-                         (sc.design.objective == "rate-floor" ? "comm-only" : "sensing-only") +
-                         " design (bound clipped)");
+    r.warnings.push_back(
+        "stage " + std::to_string(i + 1) + ": " + s.design.bound_missed +
+        ": out of this stage's reach, flown as its " +
+        (sc.design.objective == DesignObjective::rate_floor ? "comm-only" : "sensing-only") +
+        " design (bound clipped)");
   }
 }
 
@@ -388,38 +389,36 @@ void finish(const Scenario& sc, const Flight& f, MissionResult& r) {
             r.metrics.min_distance_m, distance(f.uavs[a].waypoints[i], f.uavs[b].waypoints[i]));
   if (n_uavs > 1 && slots > 0 && f.fleet.min_separation_m > 0.0 &&
       r.metrics.min_distance_m < f.fleet.min_separation_m * (1.0 - kFeasibilityTolerance)) {
-    r.warnings.push_back("two UAVs came within " + std::to_string(r.metrics.min_distance_m) +
-                         " m of each other, less than design.min_separation_m = " +
-                         std::to_string(f.fleet.min_separation_m) + " m" +
-                         (r.approach == "straight" ? " (straight keeps no separation)" : ""));
+    r.warnings.push_back(
+        "two UAVs came within " + std::to_string(r.metrics.min_distance_m) +
+        " m of each other, less than design.min_separation_m = " +
+        std::to_string(f.fleet.min_separation_m) + " m" +
+        (r.approach == Approach::straight ? " (straight keeps no separation)" : ""));
   }
 }
 
 }  // namespace
 
-double approach_eta(const std::string& approach, double eta) {
-  if (approach == "comm-only") return 0.0;
-  if (approach == "sensing-only") return 1.0;
+double approach_eta(Approach approach, double eta) {
+  switch (approach) {
+    case Approach::comm_only:
+      return 0.0;
+    case Approach::sensing_only:
+      return 1.0;
+    case Approach::tradeoff:
+    case Approach::straight:
+    case Approach::one_stage:
+      break;
+  }
   return eta;
 }
 
 double approach_eta(const MissionOptions& o) { return approach_eta(o.approach, o.eta); }
 
-void check_approach_and_eta(const std::string& approach, double eta) {
-  const auto approaches = mission_approaches();
-  if (std::find(approaches.begin(), approaches.end(), approach) == approaches.end()) {
-    std::string list;
-    for (const std::string& a : approaches) list += (list.empty() ? "" : ", ") + a;
-    throw MissionOptionError("approach",
-                             "approach = '" + printable(approach) + "' is not one of: " + list);
-  }
+void check_eta(double eta) {
   if (!(eta >= 0.0 && eta <= 1.0)) {
     throw MissionOptionError("eta", "eta = " + std::to_string(eta) + " must lie in [0, 1]");
   }
-}
-
-std::vector<std::string> mission_approaches() {
-  return {"tradeoff", "comm-only", "sensing-only", "straight", "one-stage"};
 }
 
 int largest_affordable_stage(const UavParams& uav, double energy_j) {
@@ -447,7 +446,7 @@ std::uint64_t stream_seed(std::uint64_t seed, int uav, int target) {
 
 std::vector<MultiUavStage> stage_problems_of(const Scenario& sc, const MissionResult& r) {
   std::vector<MultiUavStage> stages;
-  if (r.approach == "straight") return stages;
+  if (r.approach == Approach::straight) return stages;
   Flight f = take_off(sc, r.seed);
   if (r.uavs.size() != f.uavs.size())
     throw std::invalid_argument("stage_problems_of: the mission has " +
@@ -478,9 +477,10 @@ void check_mission(const Scenario& sc, const MissionOptions& o) {
   validate_scenario(sc);
   check_design_solver(sc);
   check_options(o);
-  if (o.approach != "straight" && o.total_waypoints > 0) {
-    check_total_affordable(fleet_of(sc), o.total_waypoints,
-                           o.approach == "one-stage" ? o.total_waypoints : sc.design.n_stage);
+  if (o.approach != Approach::straight && o.total_waypoints > 0) {
+    check_total_affordable(
+        fleet_of(sc), o.total_waypoints,
+        o.approach == Approach::one_stage ? o.total_waypoints : sc.design.n_stage);
   }
 }
 
@@ -496,7 +496,7 @@ MissionResult run_mission(const Scenario& sc, const MissionOptions& o) {
   const Fleet& fleet = f.fleet;
   const int n_uavs = fleet.n_uavs();
 
-  if (o.approach == "straight") {
+  if (o.approach == Approach::straight) {
     fly_straight(o, f, result);
     finish(sc, f, result);
     return result;
@@ -511,7 +511,7 @@ MissionResult run_mission(const Scenario& sc, const MissionOptions& o) {
   };
   const auto designer = make_stage_designer(o.method, o.design);
   const int n_stage = sc.design.n_stage;
-  if (o.approach == "one-stage") {
+  if (o.approach == Approach::one_stage) {
     // The same margin as the stage budget, so the least-energy path of n fits the budget.
     const int n = o.total_waypoints > 0
                       ? o.total_waypoints

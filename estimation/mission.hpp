@@ -52,6 +52,7 @@
 
 #include "isac/design/design_cache.hpp"
 #include "isac/design/stage_design.hpp"
+#include "isac/estimation/approach.hpp"
 #include "isac/estimation/measurements.hpp"
 #include "isac/estimation/mle.hpp"
 #include "isac/problems/model/fleet.hpp"
@@ -65,11 +66,11 @@ constexpr double kEnergyMarginJ = 1e-2;
 struct StageRecord;
 
 struct MissionOptions {
-  std::string approach = "tradeoff";  // tradeoff | comm-only | sensing-only | straight | one-stage
-  double eta = 0.8;                   // for tradeoff (the others fix their own)
-  std::string method = "sca";         // stage_designer_names(): sca, direct, sca+direct, ...
-  std::uint64_t seed = 1;             // measurement noise (see the top of the file)
-  int total_waypoints = 0;            // N_tot per UAV; 0: as many as the energy allows
+  Approach approach = Approach::tradeoff;
+  double eta = 0.8;            // for tradeoff (the others fix their own)
+  std::string method = "sca";  // stage_designer_names(): sca, direct, sca+direct, ...
+  std::uint64_t seed = 1;      // measurement noise (see the top of the file)
+  int total_waypoints = 0;     // N_tot per UAV; 0: as many as the energy allows
   DesignOptions design;
   MleOptions mle;
   // Optional memo of stage designs shared by missions of one scenario (a Monte Carlo point);
@@ -82,14 +83,12 @@ struct MissionOptions {
       on_stage;
 };
 
-std::vector<std::string> mission_approaches();
 // The weight an approach designs with: 0 for comm-only, 1 for sensing-only, else options.eta
 // (straight does not design; its eta is reported as given).
 double approach_eta(const MissionOptions& options);
-double approach_eta(const std::string& approach, double eta);
-// Throws MissionOptionError naming "approach" (not one of mission_approaches()) or "eta"
-// (outside [0, 1]).
-void check_approach_and_eta(const std::string& approach, double eta);
+double approach_eta(Approach approach, double eta);
+// Throws MissionOptionError naming "eta" when it lies outside [0, 1].
+void check_eta(double eta);
 
 struct StageRecord {
   int waypoints = 0;     // N_m, flown by every UAV
@@ -150,7 +149,7 @@ struct MissionMetrics {
 };
 
 struct MissionResult {
-  std::string approach;
+  Approach approach = Approach::tradeoff;
   double eta = 0.0;
   std::string method;
   std::string solver;  // the NLP solver of the designs (DesignOptions::solver)
@@ -169,7 +168,7 @@ struct MissionResult {
   std::vector<std::string> warnings;
 };
 
-// An option run_mission refuses. option() names the member ("approach", "eta", "method",
+// An option run_mission refuses. option() names the member ("eta", "method",
 // "total_waypoints"), so that a front end can name the flag that set it.
 class MissionOptionError : public std::invalid_argument {
  public:
@@ -189,7 +188,7 @@ std::uint64_t stream_seed(std::uint64_t seed, int uav, int target);
 
 // The checks run_mission makes before it flies, for callers that must fail before they start
 // (run_monte_carlo, before its workers): ScenarioError for the scenario (validate_scenario,
-// check_design_solver), MissionOptionError for an unknown approach or method, eta outside
+// check_design_solver), MissionOptionError for an unknown method, eta outside
 // [0, 1], N_tot outside [0, kMaxMissionWaypoints] or an N_tot that some UAV's energy cannot fly
 // (straight ignores N_tot).
 void check_mission(const Scenario& scenario, const MissionOptions& options);

@@ -4,8 +4,8 @@
 //   subject to  Rbar(S) >= R_min                         (the user keeps R_min bit/s on average)
 //               speed, box and energy limits of P2(1)
 //
-// design.objective = "rate-floor" (MultiUavStage::objective) states this problem for every
-// designer: the direct NLP adds the exact floor, SCA the floor on its rate lower bound
+// design.objective = DesignObjective::rate_floor (MultiUavStage::objective) states this problem for
+// every designer: the direct NLP adds the exact floor, SCA the floor on its rate lower bound
 // (conservative), and both report a floor they cannot meet as infeasible. Here both run side
 // by side. Expected on the default scenario (N = 25, E = 35 kJ, estimate (1200, 700)): the CRB
 // stays at the sensing-only optimum (0.0531 m^2, whose path already gives 6.54 Mbit/s) while the
@@ -23,7 +23,7 @@ int main() {
   using namespace isac;
   // Stage 1 of the default scenario: one UAV (a fleet of one), N = 25 from the base, 35 kJ.
   MultiUavStage stage = first_fleet_stage(default_scenario());
-  stage.objective = "rate-floor";
+  stage.objective = DesignObjective::rate_floor;
 
   std::printf("method  rate floor (Mbit/s)  CRB (m^2)   mean rate (Mbit/s)  status\n");
   for (const char* method : {"direct", "sca"}) {

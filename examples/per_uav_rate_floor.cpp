@@ -41,7 +41,7 @@ using Paths = std::vector<std::vector<Vec2>>;
 
 // The exact model with the variant's floor: C the worst CRB~, the violation the worst UAV's.
 MultiUavStageMetrics exact(MultiUavStage st, const Paths& paths) {
-  st.target_objective = "worst";
+  st.target_objective = TargetObjective::worst;
   MultiUavStageMetrics m = evaluate_multi_uav_stage(st, paths);
   for (double r : m.rate_avg_bps)
     m.constraint_violation = std::max(m.constraint_violation, 1.0 - r / st.rate_floor_bps);
@@ -56,7 +56,7 @@ class PerUavFloorDesigner : public StageDesigner {
   explicit PerUavFloorDesigner(DesignOptions o) : o_(o), ends_(make_stage_designer("direct", o)) {}
   std::string name() const override { return "per-uav-floor"; }
   StageDesign design(const MultiUavStage& st) const override {
-    if (st.objective != "rate-floor") return ends_->design(st);
+    if (st.objective != DesignObjective::rate_floor) return ends_->design(st);
     if (!st.user_tracks.empty() || !(st.rate_floor_bps > 0.0))
       throw std::invalid_argument("per-uav-floor: needs fixed users and rate_floor_bps > 0");
     const auto t0 = std::chrono::steady_clock::now();
@@ -143,7 +143,7 @@ int main() {
     return std::make_unique<PerUavFloorDesigner>(o);
   });
   Scenario sc = default_scenario();
-  sc.design.objective = "rate-floor";
+  sc.design.objective = DesignObjective::rate_floor;
   sc.design.rate_floor_bps = 6.6e6;
   MissionOptions mo;
   mo.method = "per-uav-floor";
@@ -172,7 +172,8 @@ int main() {
       mc.solver_failures, mc.infeasible_runs);
 
   ParetoOptions po;
-  po.points = 5, po.bounds = {"rate-floor"}, po.etas = {0.8}, po.method = "per-uav-floor";
+  po.points = 5, po.bounds = {DesignObjective::rate_floor}, po.etas = {0.8},
+  po.method = "per-uav-floor";
   const ParetoResult front = trace_stage_front(first_fleet_stage(sc), {sc.scene.target}, po);
   std::printf("stage-1 front\nR_min (bit/s)  CRB~ (m^2)  rate (bit/s)  energy (J)  status\n");
   for (const ParetoPoint& q : front.fronts[0].points) {
@@ -185,7 +186,7 @@ int main() {
 
   // Two UAVs (run from the project root): stage 1 here; a fleet mission takes the floor too.
   MultiUavStage two = first_fleet_stage(load_scenario_file("scenarios/two-uav.toml"));
-  two.objective = "rate-floor", two.rate_floor_bps = 6.6e6;
+  two.objective = DesignObjective::rate_floor, two.rate_floor_bps = 6.6e6;
   std::printf(
       "two-UAV stage 1, R_min %.3g bit/s\nmethod         CRB~ (m^2)  rate 0 (bit/s)  "
       "rate 1 (bit/s)  energy 0, 1 (J)    status\n",

@@ -23,7 +23,7 @@ using test::first_stage;
 
 using test::default_constants;
 
-MultiUavStage stage(const std::string& objective, double eta = 0.5) {
+MultiUavStage stage(DesignObjective objective, double eta = 0.5) {
   MultiUavStage s = first_stage();  // N = 25 from the base, 35 kJ
   s.objective = objective;
   s.eta = eta;
@@ -40,7 +40,7 @@ class Constrained : public ::testing::TestWithParam<std::string> {};
 // The sensing-only optimum of stage 1 flies at 6.536 Mbit/s, the comm-only one at 6.62 Mbit/s
 // (examples/crb_with_rate_floor): 6.58 Mbit/s lies between, so the floor binds.
 TEST_P(Constrained, RateFloorHoldsUnderTheExactModel) {
-  MultiUavStage setup = stage("rate-floor");
+  MultiUavStage setup = stage(DesignObjective::rate_floor);
   setup.rate_floor_bps = 6.58e6;
   const StageDesign d = make_stage_designer(GetParam())->design(setup);
   const MultiUavStageMetrics m = exact(setup, d);
@@ -52,7 +52,7 @@ TEST_P(Constrained, RateFloorHoldsUnderTheExactModel) {
 }
 
 TEST_P(Constrained, CrbCapHoldsUnderTheExactModel) {
-  MultiUavStage setup = stage("crb-cap");
+  MultiUavStage setup = stage(DesignObjective::crb_cap);
   setup.crb_cap_m2 = 0.06;  // between the sensing-only 0.0531 and the comm-only CRB~
   const StageDesign d = make_stage_designer(GetParam())->design(setup);
   const MultiUavStageMetrics m = exact(setup, d);
@@ -63,11 +63,11 @@ TEST_P(Constrained, CrbCapHoldsUnderTheExactModel) {
 }
 
 TEST_P(Constrained, FloorBelowTheSensingOnlyRateGivesTheSensingOnlyDesign) {
-  MultiUavStage setup = stage("rate-floor");
+  MultiUavStage setup = stage(DesignObjective::rate_floor);
   setup.rate_floor_bps = 6.0e6;
   const auto designer = make_stage_designer(GetParam());
   const StageDesign floor = designer->design(setup);
-  const StageDesign sensing = designer->design(stage("weighted", 1.0));
+  const StageDesign sensing = designer->design(stage(DesignObjective::weighted, 1.0));
   EXPECT_TRUE(floor.success) << floor.status;
   EXPECT_NEAR(floor.metrics.sensing_m2, sensing.metrics.sensing_m2,
               1e-3 * sensing.metrics.sensing_m2);
@@ -79,13 +79,13 @@ TEST_P(Constrained, FloorBelowTheSensingOnlyRateGivesTheSensingOnlyDesign) {
 // smaller (the weighted design is one feasible point of each).
 TEST_P(Constrained, BeatsOrMatchesTheWeightedDesignAtTheSameRate) {
   const auto designer = make_stage_designer(GetParam());
-  const StageDesign w = designer->design(stage("weighted", 0.5));
-  MultiUavStage floor = stage("rate-floor");
+  const StageDesign w = designer->design(stage(DesignObjective::weighted, 0.5));
+  MultiUavStage floor = stage(DesignObjective::rate_floor);
   floor.rate_floor_bps = w.metrics.rate_mean_bps;
   const StageDesign f = designer->design(floor);
   EXPECT_TRUE(f.success) << f.status;
   EXPECT_LE(f.metrics.sensing_m2, w.metrics.sensing_m2 * (1.0 + 1e-4));
-  MultiUavStage cap = stage("crb-cap");
+  MultiUavStage cap = stage(DesignObjective::crb_cap);
   cap.crb_cap_m2 = w.metrics.sensing_m2;
   const StageDesign c = designer->design(cap);
   EXPECT_TRUE(c.success) << c.status;
@@ -94,7 +94,7 @@ TEST_P(Constrained, BeatsOrMatchesTheWeightedDesignAtTheSameRate) {
 
 // Above the comm-only optimum's 6.62 Mbit/s no first stage can meet the floor.
 TEST_P(Constrained, UnreachableFloorIsReportedInfeasible) {
-  MultiUavStage setup = stage("rate-floor");
+  MultiUavStage setup = stage(DesignObjective::rate_floor);
   setup.rate_floor_bps = 8e6;
   DesignOptions o;
   o.sca.max_iterations = 5;     // the verdict, not the effort, is under test
@@ -113,7 +113,7 @@ INSTANTIATE_TEST_SUITE_P(Methods, Constrained, ::testing::Values("direct", "sca"
 // The SCA designer on its own (without make_stage_designer's comm-only check): its line
 // search ranks violation first, and a floor it never meets ends "Infeasible".
 TEST(ConstrainedSca, UnreachableFloorEndsInfeasibleWithoutTheWrapper) {
-  MultiUavStage setup = stage("rate-floor");
+  MultiUavStage setup = stage(DesignObjective::rate_floor);
   setup.rate_floor_bps = 8e6;
   DesignOptions o;
   o.sca.max_iterations = 5;
@@ -131,7 +131,7 @@ TEST(ConstrainedSca, UnreachableFloorEndsInfeasibleWithoutTheWrapper) {
 TEST(ConstrainedMission, StagesOutOfReachAreClippedAndTheMissionMeetsItsFloor) {
   Scenario sc = default_scenario();
   sc.uav.energy_j = 30000.0;
-  sc.design.objective = "rate-floor";
+  sc.design.objective = DesignObjective::rate_floor;
   sc.design.rate_floor_bps = 9.05e6;
   MissionOptions o;
   o.method = "direct";
@@ -167,7 +167,7 @@ TEST(ConstrainedMission, StagesOutOfReachAreClippedAndTheMissionMeetsItsFloor) {
 TEST(ConstrainedMission, AFloorNoStageReachesMakesTheLastStageInfeasible) {
   Scenario sc = default_scenario();
   sc.uav.energy_j = 30000.0;
-  sc.design.objective = "rate-floor";
+  sc.design.objective = DesignObjective::rate_floor;
   sc.design.rate_floor_bps = 9.6e6;
   MissionOptions o;
   o.method = "direct";
@@ -185,10 +185,10 @@ TEST(ConstrainedMission, AFloorNoStageReachesMakesTheLastStageInfeasible) {
 TEST(ConstrainedMission, RateFloorHoldsForTheRunningMeanOfEveryStage) {
   Scenario sc = default_scenario();
   sc.uav.energy_j = 20000.0;
-  sc.design.objective = "rate-floor";
+  sc.design.objective = DesignObjective::rate_floor;
   sc.design.rate_floor_bps = 6.5e6;
   MissionOptions o;
-  o.approach = "tradeoff";
+  o.approach = Approach::tradeoff;
   o.method = "direct";
   const MissionResult r = run_mission(sc, o);
   ASSERT_GE(r.stages.size(), 2u);
@@ -205,11 +205,12 @@ TEST(ConstrainedMission, RateFloorHoldsForTheRunningMeanOfEveryStage) {
               sc.design.rate_floor_bps * (1.0 - kFeasibilityTolerance));
   }
   EXPECT_GE(r.metrics.rate_mean_bps, sc.design.rate_floor_bps * (1.0 - kFeasibilityTolerance));
-  for (const MultiUavStage& s : stage_problems_of(sc, r)) EXPECT_EQ(s.objective, "rate-floor");
+  for (const MultiUavStage& s : stage_problems_of(sc, r))
+    EXPECT_EQ(s.objective, DesignObjective::rate_floor);
   // comm-only and sensing-only stay the weighted benchmarks.
-  o.approach = "sensing-only";
+  o.approach = Approach::sensing_only;
   for (const MultiUavStage& s : stage_problems_of(sc, run_mission(sc, o))) {
-    EXPECT_EQ(s.objective, "weighted");
+    EXPECT_EQ(s.objective, DesignObjective::weighted);
   }
 }
 
@@ -218,7 +219,7 @@ TEST(ConstrainedKeys, AreValidatedLikeEveryKey) {
   apply_override(s, "design.objective=rate-floor");
   apply_override(s, "design.rate_floor_bps=6.5e6");
   EXPECT_NO_THROW(validate_scenario(s));
-  EXPECT_EQ(first_fleet_stage(s).objective, "rate-floor");
+  EXPECT_EQ(first_fleet_stage(s).objective, DesignObjective::rate_floor);
   EXPECT_EQ(first_fleet_stage(s).rate_floor_bps, 6.5e6);
   const auto message = [](const std::string& assignment) {
     Scenario t = default_scenario();
@@ -238,36 +239,37 @@ TEST(ConstrainedKeys, AreValidatedLikeEveryKey) {
   EXPECT_NE(message("design.crb_cap_m2=0").find("design.crb_cap_m2 = 0 must be > 0"),
             std::string::npos);
   EXPECT_NE(message("design.scaling=logs").find("\"log\""), std::string::npos);
-  MultiUavStage bad = stage("rate-floor");
+  MultiUavStage bad = stage(DesignObjective::rate_floor);
   bad.rate_floor_bps = NAN;
   EXPECT_THROW(make_stage_designer("direct")->design(bad), std::invalid_argument);
 }
 
 // Where a weighted design sits on the stage's front, by rate: 0 at the sensing-only design,
 // 1 at the comm-only design.
-double front_position(double energy_j, const std::string& scaling, double eta) {
+double front_position(double energy_j, ObjectiveScaling scaling, double eta) {
   Scenario sc = default_scenario();
   sc.uav.energy_j = energy_j;
   const auto designer = make_stage_designer("direct");
-  const auto rate = [&](double e, const std::string& scale) {
+  const auto rate = [&](double e, ObjectiveScaling scale) {
     MultiUavStage s = first_fleet_stage(sc);
     s.eta = e;
     s.scaling = scale;
     return designer->design(s).metrics.rate_mean_bps;
   };
-  const double sensing = rate(1.0, "paper"), comm = rate(0.0, "paper");
+  const double sensing = rate(1.0, ObjectiveScaling::paper),
+               comm = rate(0.0, ObjectiveScaling::paper);
   return (rate(eta, scaling) - sensing) / (comm - sensing);
 }
 
 // Measured (docs/METHODS.md): at eta = 0.5 the paper scaling sits at 0.43 of the front at
 // 10 kJ and at 0.88 at 40 kJ; the log scaling at 0.045 and 0.032.
 TEST(LogScaling, EtaMeansTheSameAtTwoEnergies) {
-  const double log_low = front_position(10000.0, "log", 0.5);
-  const double log_high = front_position(40000.0, "log", 0.5);
+  const double log_low = front_position(10000.0, ObjectiveScaling::log, 0.5);
+  const double log_high = front_position(40000.0, ObjectiveScaling::log, 0.5);
   EXPECT_NEAR(log_low, log_high, 0.05);
   EXPECT_GT(log_low, 0.0);
-  const double paper_low = front_position(10000.0, "paper", 0.5);
-  const double paper_high = front_position(40000.0, "paper", 0.5);
+  const double paper_low = front_position(10000.0, ObjectiveScaling::paper, 0.5);
+  const double paper_high = front_position(40000.0, ObjectiveScaling::paper, 0.5);
   EXPECT_GT(std::abs(paper_low - paper_high), 0.3);  // what the log scaling removes
 }
 
@@ -309,7 +311,7 @@ TEST(Pareto, FrontsAreMonotoneAgreeAndTheCsvHasItsColumns) {
   for (std::size_t i = 1; i + 1 < r.fronts[1].points.size(); ++i) {
     const ParetoPoint& cap = r.fronts[1].points[i];
     MultiUavStage at = setup;
-    at.objective = "rate-floor";
+    at.objective = DesignObjective::rate_floor;
     at.rate_floor_bps = cap.rate_avg_bps * (1.0 - kFeasibilityTolerance);
     const StageDesign d = designer->design(at);
     EXPECT_TRUE(d.success) << d.status;
@@ -317,7 +319,7 @@ TEST(Pareto, FrontsAreMonotoneAgreeAndTheCsvHasItsColumns) {
   }
   // One weighted point per scaling, none better than the rate-floor front: the front point with
   // the largest rate not above the weighted point's has a CRB~ no larger (it is monotone).
-  ASSERT_EQ(r.weighted.size(), objective_scalings().size());
+  ASSERT_EQ(r.weighted.size(), values_of<ObjectiveScaling>().size());
   for (const ParetoPoint& w : r.weighted) {
     const ParetoPoint* below = &floor.front();
     for (const ParetoPoint& f : floor) {
@@ -335,7 +337,7 @@ TEST(Pareto, FrontsAreMonotoneAgreeAndTheCsvHasItsColumns) {
   o.points = 1;
   EXPECT_THROW(trace_stage_front(setup, truth, o), std::invalid_argument);
   o.points = 5;
-  o.bounds = {"rate-floor", "rate-floor"};
+  o.bounds = {DesignObjective::rate_floor, DesignObjective::rate_floor};
   EXPECT_THROW(trace_stage_front(setup, truth, o), std::invalid_argument);
   o.bounds = {};
   EXPECT_THROW(trace_stage_front(setup, truth, o), std::invalid_argument);
@@ -354,7 +356,7 @@ TEST(Pareto, MissionFrontIsMonotoneAndItsFloorsHoldOrAreCounted) {
   ParetoOptions o;
   o.points = 5;
   o.etas = {0.5};
-  o.bounds = {"rate-floor"};
+  o.bounds = {DesignObjective::rate_floor};
   o.runs = 1;
   const ParetoResult r = trace_mission_front(sc, m, o);
   EXPECT_EQ(r.scope, "mission");
@@ -376,7 +378,7 @@ TEST(Pareto, MissionFrontIsMonotoneAndItsFloorsHoldOrAreCounted) {
     EXPECT_GE(f[i].crb_m2, f[i - 1].crb_m2);
   }
   EXPECT_GE(met, 4);  // the ends (no floor) and at least two of the three floors
-  ASSERT_EQ(r.weighted.size(), objective_scalings().size());
+  ASSERT_EQ(r.weighted.size(), values_of<ObjectiveScaling>().size());
   const std::string csv = pareto_csv(r);
   EXPECT_NE(csv.find(",mission,rate-floor,"), std::string::npos) << csv;
   o.runs = 0;

@@ -49,7 +49,7 @@ Scenario two_uav_scenario(double energy_j = 8000.0) {
   return s;
 }
 
-MissionOptions direct_options(const std::string& approach = "tradeoff") {
+MissionOptions direct_options(Approach approach = Approach::tradeoff) {
   MissionOptions o;
   o.approach = approach;
   o.method = "direct";
@@ -82,7 +82,7 @@ void expect_consistent(const Scenario& sc, const MissionResult& r) {
       EXPECT_NEAR(path_energy_j(scene, k, start, path, st.hover_points), st.energy_j[u],
                   1e-9 * st.energy_j[u])
           << "UAV " << u << " stage " << m + 1;
-      if (r.approach != "straight") {
+      if (r.approach != Approach::straight) {
         EXPECT_LE(st.energy_j[u], st.energy_budgets_j[u] * (1 + 1e-6) + 1e-6)
             << "UAV " << u << " stage " << m + 1;
       }
@@ -171,7 +171,7 @@ TEST(FleetMission, TwoUavsFlyToTheEndWithinEnergyAndApart) {
 TEST(FleetMission, StraightFleetFliesInStepAsFarAsThePoorestUav) {
   Scenario sc = two_uav_scenario();
   sc.fleet.uavs[1].energy_j = 4000.0;  // the poorer UAV
-  const MissionResult r = run_mission(sc, direct_options("straight"));
+  const MissionResult r = run_mission(sc, direct_options(Approach::straight));
   expect_consistent(sc, r);
   ASSERT_EQ(r.stages.size(), 1u);
   EXPECT_EQ(r.uavs[0].waypoints.size(), r.uavs[1].waypoints.size());
@@ -183,7 +183,7 @@ TEST(FleetMission, StraightFleetFliesInStepAsFarAsThePoorestUav) {
   alone.scene.target_guess = fleet.targets[0].guess;
   alone.scene.target = fleet.targets[0].position;
   MissionOptions single;
-  single.approach = "straight";
+  single.approach = Approach::straight;
   const MissionResult poor = run_mission(alone, single);
   EXPECT_EQ(r.uavs[1].waypoints, poor.uavs[0].waypoints);
   // Towards the midpoint of its user and the guess.
@@ -194,9 +194,9 @@ TEST(FleetMission, StraightFleetFliesInStepAsFarAsThePoorestUav) {
 
 TEST(FleetMission, BenchmarksOfAFleet) {
   const Scenario sc = two_uav_scenario();
-  const MissionResult comm = run_mission(sc, direct_options("comm-only"));
-  const MissionResult sense = run_mission(sc, direct_options("sensing-only"));
-  const MissionResult one = run_mission(sc, direct_options("one-stage"));
+  const MissionResult comm = run_mission(sc, direct_options(Approach::comm_only));
+  const MissionResult sense = run_mission(sc, direct_options(Approach::sensing_only));
+  const MissionResult one = run_mission(sc, direct_options(Approach::one_stage));
   for (const MissionResult* r : {&comm, &sense, &one}) {
     expect_consistent(sc, *r);
     EXPECT_FALSE(r->solver_failure) << r->approach;
@@ -253,7 +253,7 @@ TEST(FleetMission, MirrorSymmetricFleetFliesAMirrorSymmetricFirstStage) {
                     {"uav[0].energy_j=8000", "uav[1].energy_j=8000", "design.n_stage=10"});
   const double lx = sc.area.lx_m;
   // Straight flies no design: mirrored to round-off over the whole mission.
-  const MissionResult straight = run_mission(sc, direct_options("straight"));
+  const MissionResult straight = run_mission(sc, direct_options(Approach::straight));
   ASSERT_EQ(straight.uavs[0].waypoints.size(), straight.uavs[1].waypoints.size());
   for (std::size_t i = 0; i < straight.uavs[0].waypoints.size(); ++i) {
     EXPECT_NEAR(straight.uavs[1].waypoints[i][0], lx - straight.uavs[0].waypoints[i][0], 1e-9);
@@ -288,11 +288,11 @@ TEST(FleetMission, NoiseStreamsArePerUavAndTarget) {
 // flies exactly N_tot waypoints per UAV.
 TEST(FleetMission, ARateFloorBindsTheFleetsMeanRateAndNTotalIsKept) {
   const Scenario sc = two_uav_scenario(12000.0);
-  const MissionResult comm = run_mission(sc, direct_options("comm-only"));
-  const MissionResult sense = run_mission(sc, direct_options("sensing-only"));
+  const MissionResult comm = run_mission(sc, direct_options(Approach::comm_only));
+  const MissionResult sense = run_mission(sc, direct_options(Approach::sensing_only));
   ASSERT_GT(comm.metrics.rate_mean_bps, sense.metrics.rate_mean_bps);
   Scenario floored = sc;
-  floored.design.objective = "rate-floor";
+  floored.design.objective = DesignObjective::rate_floor;
   floored.design.rate_floor_bps = 0.5 * (comm.metrics.rate_mean_bps + sense.metrics.rate_mean_bps);
   const MissionResult r = run_mission(floored, direct_options());
   expect_consistent(floored, r);
@@ -335,9 +335,6 @@ TEST(FleetMission, BadOptionsAreNamed) {
     return "no error";
   };
   MissionOptions o = direct_options();
-  o.approach = "zigzag";
-  EXPECT_EQ(option_of(o).rfind("approach: approach = 'zigzag'", 0), 0u) << option_of(o);
-  o = direct_options();
   o.eta = 1.5;
   EXPECT_EQ(option_of(o).rfind("eta: ", 0), 0u) << option_of(o);
   o = direct_options();
@@ -347,7 +344,7 @@ TEST(FleetMission, BadOptionsAreNamed) {
             0u)
       << option_of(o);
   Scenario floor = sc;  // a fleet takes every objective (docs/MULTI_UAV.md "Objectives")
-  floor.design.objective = "rate-floor";
+  floor.design.objective = DesignObjective::rate_floor;
   floor.design.rate_floor_bps = 1e6;
   EXPECT_NO_THROW(check_mission(floor, direct_options()));
 }
@@ -357,7 +354,7 @@ TEST(FleetMission, BadOptionsAreNamed) {
 
 TEST(FleetMission, ResultJsonOfAFleetMission) {
   const Scenario sc = two_uav_scenario();
-  const MissionResult r = run_mission(sc, direct_options("straight"));
+  const MissionResult r = run_mission(sc, direct_options(Approach::straight));
   const nlohmann::json j = mission_to_json(r, sc);
   EXPECT_EQ(j.at("schema_version"), kResultSchemaVersion);
   ASSERT_EQ(j.at("uavs").size(), 2u);
@@ -402,7 +399,7 @@ TEST(FleetMission, ResultJsonOfAFleetMission) {
 TEST(FleetMission, ResultJsonOfASingleUavMissionHasBothForms) {
   const Scenario sc = small_scenario();
   MissionOptions o;
-  o.approach = "straight";
+  o.approach = Approach::straight;
   const MissionResult r = run_mission(sc, o);
   const nlohmann::json j = mission_to_json(r, sc);
   EXPECT_EQ(j.at("schema_version"), kResultSchemaVersion);

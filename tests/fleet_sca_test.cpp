@@ -66,7 +66,7 @@ struct TwoUavCase {
   std::vector<std::vector<Vec2>> paths;
 };
 
-TwoUavCase two_uav_case(const std::string& target_objective, int n_targets) {
+TwoUavCase two_uav_case(TargetObjective target_objective, int n_targets) {
   const Scenario sc = default_scenario();
   const ModelConstants k = ModelConstants::from(sc);
   const double lx = k.lx;
@@ -95,7 +95,7 @@ TwoUavCase two_uav_case(const std::string& target_objective, int n_targets) {
 }
 
 TEST(FleetSca, TwoUavsKeepABindingSeparationAndJNeverIncreases) {
-  const TwoUavCase c = two_uav_case("sum", 1);
+  const TwoUavCase c = two_uav_case(TargetObjective::sum, 1);
   const MultiUavScaProblem problem(c.stage, c.paths);
   const MultiUavStageMetrics start = problem.evaluate(c.paths);
   ASSERT_TRUE(start.feasible) << start.max_relative_violation;  // the test's premise
@@ -137,7 +137,7 @@ TEST(FleetSca, TwoUavsKeepABindingSeparationAndJNeverIncreases) {
 }
 
 TEST(FleetSca, WorstOfTwoTargetsIsMonotoneAndSeparated) {
-  const TwoUavCase c = two_uav_case("worst", 2);
+  const TwoUavCase c = two_uav_case(TargetObjective::worst, 2);
   ScaResult trace;
   const StageDesign d = sca_from(c.stage, c.paths, &trace);
   ASSERT_TRUE(d.success) << d.status;
@@ -157,7 +157,7 @@ TEST(FleetSca, WorstOfTwoTargetsIsMonotoneAndSeparated) {
 }
 
 TEST(FleetSca, AgreesWithTheDirectNlpOnATwoUavStage) {
-  const TwoUavCase c = two_uav_case("sum", 1);
+  const TwoUavCase c = two_uav_case(TargetObjective::sum, 1);
   const StageDesign sca = sca_from(c.stage, c.paths);
   ASSERT_TRUE(sca.success) << sca.status;
   // The exact NLP (problems/model/multi_uav_stage_nlp.hpp) solved by Ipopt from the same start.
@@ -177,7 +177,7 @@ TEST(FleetSca, AgreesWithTheDirectNlpOnATwoUavStage) {
 TEST(FleetSca, DesignFleetStageDispatchesScaAndAgreesWithDirect) {
   // Through design_fleet_stage, both methods from the fleet start family "straight"
   // (problems/model/fleet_paths.hpp: pushed apart where they meet the separation).
-  const TwoUavCase c = two_uav_case("sum", 1);
+  const TwoUavCase c = two_uav_case(TargetObjective::sum, 1);
   Method o;
   o.design.starts = {"straight"};
   o.method = "sca";
@@ -209,7 +209,7 @@ TEST(FleetSca, MovingUsersAndAnEarlierStageAgreeWithDirect) {
   // A later stage (earlier FIM, earlier rates) with users that move during it: the SCA's
   // parameters (user_track, earlier FIMs with the prior, the running rate) mean what the
   // exact NLP's mean, so both methods reach the same design from the same start family.
-  TwoUavCase c = two_uav_case("sum", 1);
+  TwoUavCase c = two_uav_case(TargetObjective::sum, 1);
   MultiUavStage& s = c.stage;
   const UavConstants& u0 = s.uavs[0];
   s.earlier_fims = {
@@ -285,7 +285,7 @@ MultiUavStage checker_stage(const ModelConstants& k, std::vector<std::vector<Vec
   stage.n_waypoints = 10;
   stage.eta = 0.6;
   stage.min_separation_m = 150.0;
-  stage.target_objective = "worst";
+  stage.target_objective = TargetObjective::worst;
   stage.earlier_fims = {fim_of_points(k, {{900.0, 500.0}}, {1200.0, 700.0}),
                         fim_of_points(k, {{900.0, 500.0}}, {400.0, 900.0})};
   stage.earlier_rate_sums_bps = {3e6, 2e6};
@@ -349,14 +349,14 @@ TEST(FleetSca, SubproblemWithProximalTermPassesTheChecker) {
 }
 
 TEST(FleetSca, BadStagesAreNamedErrors) {
-  const TwoUavCase c = two_uav_case("sum", 1);
+  const TwoUavCase c = two_uav_case(TargetObjective::sum, 1);
   MultiUavStage bad = c.stage;
-  bad.target_objective = "mean";
+  bad.eta = 1.5;
   try {
     MultiUavScaProblem p(bad, c.paths);
-    FAIL() << "accepted target_objective = mean";
+    FAIL() << "accepted eta = 1.5";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("target_objective"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("eta = 1.5"), std::string::npos) << e.what();
   }
   bad = c.stage;
   bad.earlier_fims = {Fim<double>{}, Fim<double>{}};
@@ -379,14 +379,14 @@ TEST(FleetSca, TwoUavRateFloorAndCrbCapAreMetByTheDesign) {
   // From separated start paths that meet the bound, every SCA iterate is feasible for the exact
   // model, the bound included (the floor on the rate models is conservative; the exact cap is
   // checked by the line search): the design meets it and improves the objective.
-  TwoUavCase c = two_uav_case("sum", 1);
+  TwoUavCase c = two_uav_case(TargetObjective::sum, 1);
   const MultiUavStageMetrics start = evaluate_multi_uav_stage(c.stage, c.paths);
   ASSERT_TRUE(start.feasible);
   MultiUavStage floor = c.stage;
-  floor.objective = "rate-floor";
+  floor.objective = DesignObjective::rate_floor;
   floor.rate_floor_bps = 0.999 * start.rate_mean_bps;
   MultiUavStage cap = c.stage;
-  cap.objective = "crb-cap";
+  cap.objective = DesignObjective::crb_cap;
   cap.crb_cap_m2 = 1.001 * start.sensing_m2;
   for (const MultiUavStage& stage : {floor, cap}) {
     SCOPED_TRACE(stage.objective);

@@ -85,7 +85,7 @@ TEST(FleetScenarioFiles, TwoUav) {
   EXPECT_EQ(s.fleet.targets[0].position, (Vec2{750, 1300}));
   EXPECT_EQ(s.fleet.targets[0].guess, (Vec2{700, 800}));
   EXPECT_EQ(s.design.min_separation_m, 50);
-  EXPECT_EQ(s.design.target_objective, "sum");
+  EXPECT_EQ(s.design.target_objective, TargetObjective::sum);
 
   const Fleet f = fleet_of(s);
   EXPECT_EQ(f.n_uavs(), 2);
@@ -108,7 +108,7 @@ TEST(FleetScenarioFiles, ThreeUavTwoTargets) {
   EXPECT_EQ(s.fleet.uavs[2].user, 1);
   EXPECT_EQ(s.fleet.users[1].velocity_mps, (Vec2{1, 0}));  // a moving user
   EXPECT_EQ(s.fleet.targets[1].guess, (Vec2{1000, 1000}));
-  EXPECT_EQ(s.design.target_objective, "worst");
+  EXPECT_EQ(s.design.target_objective, TargetObjective::worst);
   EXPECT_EQ(s.design.min_separation_m, 100);
   const Fleet f = fleet_of(s);
   const SceneConstants scene = scene_constants(s, f);
@@ -188,7 +188,7 @@ TEST(FleetScenarioStage, FirstStageOfTheFiles) {
   EXPECT_EQ(b.user_tracks[0][0], (Vec2{1300, 1200}));  // user 0 stands still
   // uav[2] serves user 1, walking east at 1 m/s: at slot 1 (t = Tf = 1.5 s) x = 201.5 m.
   EXPECT_EQ(b.user_tracks[2][0], (Vec2{201.5, 1200}));
-  EXPECT_EQ(b.target_objective, "worst");
+  EXPECT_EQ(b.target_objective, TargetObjective::worst);
   EXPECT_EQ(b.target_estimates.size(), 2u);
   // The single-UAV scenario: its first stage.
   const Scenario single = default_scenario();

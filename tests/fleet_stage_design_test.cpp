@@ -240,7 +240,7 @@ TEST(FleetStageDesign, WorstCrbDesignLowersTheLargestCrb) {
       1.0;  // CRB~ of 0.01-0.1 m^2 against rate terms of ~8: sensing only, or the rate decides
   sum.min_separation_m = 50.0;
   MultiUavStage worst = sum;
-  worst.target_objective = "worst";
+  worst.target_objective = TargetObjective::worst;
   const StageDesign ds = design_with(sum, {}), dw = design_with(worst, {});
   ASSERT_TRUE(ds.success) << ds.status;
   ASSERT_TRUE(dw.success) << dw.status;

@@ -63,7 +63,7 @@ void expect_consistent_mission(const Scenario& sc, const MissionResult& r) {
     const auto first = r.uavs[0].waypoints.begin() + offsets[m];
     const std::vector<Vec2> path(first, first + s.waypoints);
     const Vec2 start = m == 0 ? sc.uav.base : r.uavs[0].waypoints[offsets[m] - 1];
-    if (r.approach != "straight") {
+    if (r.approach != Approach::straight) {
       EXPECT_EQ(s.design.waypoints(), path) << "stage " << m + 1;
     }
     EXPECT_NEAR(path_energy_j(k, start, path, s.hover_points), s.energy_j[0], 1e-9 * s.energy_j[0])
@@ -209,7 +209,7 @@ TEST(Mission, CheckMissionNamesTheOptionBeforeWorkersStart) {
   };
   EXPECT_EQ(option_of([&] { check_mission(sc, o); }), "total_waypoints");
   EXPECT_EQ(option_of([&] { run_monte_carlo(sc, o, 2, 2, nullptr); }), "total_waypoints");
-  o.approach = "straight";  // ignores N_tot
+  o.approach = Approach::straight;  // ignores N_tot
   EXPECT_NO_THROW(check_mission(sc, o));
   o = MissionOptions{};
   o.eta = std::nan("");
@@ -217,9 +217,8 @@ TEST(Mission, CheckMissionNamesTheOptionBeforeWorkersStart) {
   o = MissionOptions{};
   o.method = "newton";
   EXPECT_EQ(option_of([&] { check_mission(sc, o); }), "method");
-  o = MissionOptions{};
-  o.approach = "zigzag";
-  EXPECT_EQ(option_of([&] { check_mission(sc, o); }), "approach");
+  // An approach is an enum: a name that is none of them is refused where text is parsed
+  // (tests/named_enum_test.cpp), and cannot reach check_mission.
 }
 
 // N_tot beyond what E_tot can fly is refused up front (it used to be designed with negative
@@ -234,7 +233,7 @@ TEST(Mission, RefusesMoreWaypointsThanTheEnergyBuys) {
   };
   int most = 0;
   while (least(most + 1, n_stage) <= sc.uav.energy_j - kEnergyMarginJ) ++most;
-  for (const char* approach : {"tradeoff", "one-stage"}) {
+  for (const Approach approach : {Approach::tradeoff, Approach::one_stage}) {
     SCOPED_TRACE(approach);
     MissionOptions o;
     o.approach = approach;
@@ -249,7 +248,7 @@ TEST(Mission, RefusesMoreWaypointsThanTheEnergyBuys) {
     }
   }
   MissionOptions o;
-  o.approach = "one-stage";
+  o.approach = Approach::one_stage;
   o.total_waypoints = most + 1;
   if (least(most + 1, most + 1) > sc.uav.energy_j - kEnergyMarginJ) {
     EXPECT_THROW(run_mission(sc, o), std::invalid_argument);
@@ -267,7 +266,7 @@ TEST(Mission, OneStageSizeLeavesTheEnergyMargin) {
   Scenario sc = default_scenario();
   sc.uav.energy_j = least_stage_energy_j(sc.uav, 20) + 0.5 * kEnergyMarginJ;
   MissionOptions o;
-  o.approach = "one-stage";
+  o.approach = Approach::one_stage;
   const MissionResult r = run_mission(sc, o);
   expect_consistent_mission(sc, r);
   EXPECT_EQ(r.uavs[0].waypoints.size(), 19u);
@@ -280,7 +279,7 @@ TEST(Mission, OneStageAndTotalWaypointsStayWithinTheBudgets) {
   Scenario sc = default_scenario();
   sc.uav.energy_j = least_stage_energy_j(sc.uav, kMaxDesignWaypoints + 1) + 1.0;
   MissionOptions o;
-  o.approach = "one-stage";
+  o.approach = Approach::one_stage;
   try {
     run_mission(sc, o);
     FAIL() << "no error";
@@ -289,7 +288,7 @@ TEST(Mission, OneStageAndTotalWaypointsStayWithinTheBudgets) {
               std::string::npos)
         << e.what();
   }
-  o.approach = "tradeoff";
+  o.approach = Approach::tradeoff;
   o.total_waypoints = kMaxMissionWaypoints + 1;
   EXPECT_THROW(run_mission(sc, o), std::invalid_argument);
 }
@@ -300,15 +299,15 @@ TEST(Mission, ApproachesFixTheirWeight) {
   const Scenario sc = scenario_with({"uav.energy_j=9000", "design.n_stage=10"});
   MissionOptions o;
   o.eta = 0.3;  // ignored by comm-only and sensing-only
-  o.approach = "comm-only";
+  o.approach = Approach::comm_only;
   const MissionResult comm = run_mission(sc, o);
-  o.approach = "sensing-only";
+  o.approach = Approach::sensing_only;
   const MissionResult sensing = run_mission(sc, o);
-  o.approach = "tradeoff";
+  o.approach = Approach::tradeoff;
   const MissionResult tradeoff = run_mission(sc, o);
-  EXPECT_EQ(comm.approach, "comm-only");
+  EXPECT_EQ(comm.approach, Approach::comm_only);
   EXPECT_EQ(comm.eta, 0.0);
-  EXPECT_EQ(sensing.approach, "sensing-only");
+  EXPECT_EQ(sensing.approach, Approach::sensing_only);
   EXPECT_EQ(sensing.eta, 1.0);
   EXPECT_EQ(tradeoff.eta, 0.3);
   for (const MissionResult* r : {&comm, &sensing, &tradeoff}) {
@@ -319,9 +318,7 @@ TEST(Mission, ApproachesFixTheirWeight) {
   EXPECT_GT(comm.metrics.rate_mean_bps, sensing.metrics.rate_mean_bps);
   EXPECT_GE(comm.metrics.rate_mean_bps, tradeoff.metrics.rate_mean_bps);
 
-  o.approach = "hover-forever";
-  EXPECT_THROW(run_mission(sc, o), std::invalid_argument);
-  o.approach = "tradeoff";
+  o.approach = Approach::tradeoff;
   o.eta = 1.5;
   EXPECT_THROW(run_mission(sc, o), std::invalid_argument);
 }
@@ -333,7 +330,7 @@ TEST(Mission, StraightFliesToTheMidpointAndStaysUntilTheEnergyRunsOut) {
   const Scenario sc = default_scenario();
   const ModelConstants k = ModelConstants::from(sc);
   MissionOptions o;
-  o.approach = "straight";
+  o.approach = Approach::straight;
   const MissionResult r = run_mission(sc, o);
   expect_consistent_mission(sc, r);
   ASSERT_EQ(r.stages.size(), 1u);
@@ -364,7 +361,7 @@ TEST(Mission, StraightFliesToTheMidpointAndStaysUntilTheEnergyRunsOut) {
 TEST(Mission, OneStageDesignsTheGivenWaypointsAtOnce) {
   const Scenario sc = scenario_with({"uav.energy_j=12000"});
   MissionOptions o;
-  o.approach = "one-stage";
+  o.approach = Approach::one_stage;
   o.total_waypoints = 30;
   const MissionResult r = run_mission(sc, o);
   expect_consistent_mission(sc, r);
@@ -483,7 +480,7 @@ TEST(Mission, RunMissionFliesAFleetsArraysNotItsSingleUavKeys) {
       load_scenario(std::string(ISAC_SOURCE_DIR) + "/scenarios/two-uav.toml",
                     {"uav[0].energy_j=8000", "uav[1].energy_j=8000", "design.n_stage=10"});
   MissionOptions o;
-  o.approach = "straight";
+  o.approach = Approach::straight;
   const MissionResult r = run_mission(fleet, o);
   ASSERT_EQ(r.uavs.size(), 2u);
   for (std::size_t u = 0; u < 2; ++u) {

@@ -243,7 +243,7 @@ TEST(TemplatedModel, DirectProblemObjectiveEqualsEvaluation) {
   MultiUavStage setup = default_first_stage(25);
   setup = test::after_flight(setup, test::straight_path(setup));
   setup.n_waypoints = 10;
-  for (const char* scaling : {"paper", "reference"}) {
+  for (const ObjectiveScaling scaling : {ObjectiveScaling::paper, ObjectiveScaling::reference}) {
     setup.scaling = scaling;
     const std::vector<Vec2> start = test::straight_path(setup);
     const MultiUavStageNlp problem(setup, {start});

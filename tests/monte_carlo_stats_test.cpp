@@ -122,10 +122,10 @@ TEST(RunRows, MalformedRecordsNameTheField) {
   EXPECT_NE(error_of(bad_flag).find("field 14 (infeasible) = '2'"), std::string::npos);
   // A list cell: every number read whole.
   std::string bad_list = good;
-  bad_list.replace(bad_list.rfind(';') + 1, 1, "z");
+  bad_list.at(bad_list.rfind(';') + 1) = 'z';
   EXPECT_NE(error_of(bad_list).find("(uav_rates_bps)"), std::string::npos) << error_of(bad_list);
   std::string bad_number = good;
-  bad_number.replace(bad_number.find(' ', bad_number.find(' ') + 1) + 1, 1, "x");
+  bad_number.at(bad_number.find(' ', bad_number.find(' ') + 1) + 1) = 'x';
   EXPECT_NE(error_of(bad_number).find("(error_sq_m2)"), std::string::npos);
   EXPECT_NE(error_of("").find("1 fields"), std::string::npos);
 }
@@ -212,7 +212,7 @@ TEST(PointSeed, DependsOnThePointAlone) {
 TEST(Estimator, MseOverCrbOfTheStraightPathIsCloseToOne) {
   const Scenario sc = load_scenario("", {"uav.energy_j=12000", "design.n_stage=10"});
   MissionOptions o;
-  o.approach = "straight";
+  o.approach = Approach::straight;
   o.seed = 11;
   const MonteCarloResult r = run_monte_carlo(sc, o, 300, 1, nullptr);
   const MonteCarloSummary& s = r.summary;

@@ -4,6 +4,7 @@
 // a shared user and the worst-CRB epigraph are what the model says; a mirror-symmetric
 // two-UAV scene gives a mirror-symmetric design that keeps its separation; the derivatives
 // pass the checker; bad sizes are named errors.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -215,7 +216,7 @@ TEST(MultiUavStage, OneCompiledNlpServesEveryStageOfItsShape) {
   expect_same_functions(CompiledNlp(built_b.nlp()), reused, built_b.nlp().x_start(), 1e-15);
   // Another shape is refused by name.
   MultiUavStage c = b;
-  c.target_objective = "worst";
+  c.target_objective = TargetObjective::worst;
   try {
     built_a.parameters(c);
     ADD_FAILURE() << "no error";
@@ -350,7 +351,7 @@ TEST(MultiUavStage, ASharedUserReceivesTheSumOfBothUavsRates) {
 TEST(MultiUavStage, WorstCrbIsAnEpigraphVariable) {
   const ModelConstants k = default_constants();
   MultiUavStage stage = two_by_two(k);
-  stage.target_objective = "worst";
+  stage.target_objective = TargetObjective::worst;
   const std::vector<std::vector<Vec2>> paths = straight_paths(stage);
   const MultiUavStageNlp problem(stage, paths);
   ASSERT_TRUE(problem.worst_crb_block().has_value());
@@ -381,7 +382,7 @@ TEST(MultiUavStage, WorstCrbIsAnEpigraphVariable) {
 TEST(MultiUavStage, DerivativesPassTheCheckerWithEarlierStagesWorstCrbAndTracks) {
   const ModelConstants k = default_constants();
   MultiUavStage stage = two_by_two(k);
-  stage.target_objective = "worst";
+  stage.target_objective = TargetObjective::worst;
   stage.user_tracks.assign(2, {});
   for (int i = 0; i < stage.n_waypoints; ++i) {
     stage.user_tracks[0].push_back({1300.0 - 25.0 * i, 1200.0 - 10.0 * i});
@@ -433,9 +434,6 @@ TEST(MultiUavStage, BadEarlierDataTracksAndObjectiveAreNamedErrors) {
   s = good;
   s.user_tracks = {std::vector<Vec2>(8)};
   expect_error(s, "user_tracks has 1 entries");
-  s = good;
-  s.target_objective = "mean";
-  expect_error(s, "target_objective = 'mean': expected sum or worst");
   s = good;
   s.eta = 1.5;
   expect_error(s, "eta = 1.5: expected in [0, 1]");
@@ -494,13 +492,18 @@ namespace isac {
 namespace {
 
 struct ObjectiveCase {
-  std::string objective, scaling;
+  DesignObjective objective;
+  ObjectiveScaling scaling;
 };
 
 std::vector<ObjectiveCase> every_objective() {
-  return {{"weighted", "paper"},   {"weighted", "reference"}, {"weighted", "log"},
-          {"rate-floor", "paper"}, {"crb-cap", "paper"},      {"rate-floor", "log"},
-          {"crb-cap", "reference"}};
+  return {{DesignObjective::weighted, ObjectiveScaling::paper},
+          {DesignObjective::weighted, ObjectiveScaling::reference},
+          {DesignObjective::weighted, ObjectiveScaling::log},
+          {DesignObjective::rate_floor, ObjectiveScaling::paper},
+          {DesignObjective::crb_cap, ObjectiveScaling::paper},
+          {DesignObjective::rate_floor, ObjectiveScaling::log},
+          {DesignObjective::crb_cap, ObjectiveScaling::reference}};
 }
 
 // The single-UAV stage of `c` after a flown first stage, with a floor and cap that bind.
@@ -519,7 +522,7 @@ TEST(MultiUavStage, OneUavTakesEveryObjectiveAndScaling) {
   // exact J.
   const ModelConstants k = default_constants();
   for (const ObjectiveCase& c : every_objective()) {
-    SCOPED_TRACE(c.objective + " / " + c.scaling);
+    SCOPED_TRACE(fmt::format("{} / {}", c.objective, c.scaling));
     const MultiUavStage setup = later_stage_with(k, c);
     const std::vector<Vec2> path = test::straight_path(setup);
     const MultiUavStage stage = setup;
@@ -527,10 +530,10 @@ TEST(MultiUavStage, OneUavTakesEveryObjectiveAndScaling) {
     EXPECT_EQ(stage.scaling, c.scaling);
     const MultiUavStageNlp multi(stage, {path});
     const MultiUavStageMetrics mm = evaluate_multi_uav_stage(stage, {path});
-    const double violation = c.objective == "rate-floor"
-                                 ? 1.0 - mm.rate_mean_bps / stage.rate_floor_bps
-                             : c.objective == "crb-cap" ? mm.sensing_m2 / stage.crb_cap_m2 - 1.0
-                                                        : 0.0;
+    const double violation =
+        c.objective == DesignObjective::rate_floor ? 1.0 - mm.rate_mean_bps / stage.rate_floor_bps
+        : c.objective == DesignObjective::crb_cap  ? mm.sensing_m2 / stage.crb_cap_m2 - 1.0
+                                                   : 0.0;
     EXPECT_NEAR(mm.constraint_violation, violation, 1e-12);
     EXPECT_EQ(mm.constraint_met, violation <= kFeasibilityTolerance);
     EXPECT_EQ(mm.sensing_m2, mm.crb_m2[0]);
@@ -544,23 +547,24 @@ TEST(MultiUavStage, FleetObjectivesAreTheMeanRateAndTheSumOrWorstCrb) {
   // Two UAVs, two targets: R is the mean of the UAVs' rates, C the sum or the largest CRB~;
   // the floor binds R, the cap C (every target's CRB~ for "worst"), as docs/MULTI_UAV.md says.
   const ModelConstants k = default_constants();
-  for (const std::string target_objective : {"sum", "worst"}) {
+  for (const TargetObjective target_objective : {TargetObjective::sum, TargetObjective::worst}) {
     MultiUavStage stage = two_by_two(k);
     stage.target_objective = target_objective;
     const std::vector<std::vector<Vec2>> paths = straight_paths(stage);
     const MultiUavStageMetrics plain = evaluate_multi_uav_stage(stage, paths);
-    const double c = target_objective == "worst" ? std::max(plain.crb_m2[0], plain.crb_m2[1])
-                                                 : plain.crb_m2[0] + plain.crb_m2[1];
+    const double c = target_objective == TargetObjective::worst
+                         ? std::max(plain.crb_m2[0], plain.crb_m2[1])
+                         : plain.crb_m2[0] + plain.crb_m2[1];
     const double r = (plain.rate_avg_bps[0] + plain.rate_avg_bps[1]) / 2.0;
     EXPECT_DOUBLE_EQ(plain.sensing_m2, c);
     EXPECT_DOUBLE_EQ(plain.rate_mean_bps, r);
     EXPECT_DOUBLE_EQ(plain.objective, 0.6 * c - 0.4 * r / k.bandwidth_hz);
     MultiUavStage log = stage;
-    log.scaling = "log";
+    log.scaling = ObjectiveScaling::log;
     EXPECT_DOUBLE_EQ(evaluate_multi_uav_stage(log, paths).objective,
                      0.6 * std::log(c) - 0.4 * std::log(r));
     MultiUavStage floor = stage;
-    floor.objective = "rate-floor";
+    floor.objective = DesignObjective::rate_floor;
     floor.rate_floor_bps = 2.0 * r;
     const MultiUavStageMetrics missed = evaluate_multi_uav_stage(floor, paths);
     EXPECT_DOUBLE_EQ(missed.objective, c);
@@ -573,7 +577,7 @@ TEST(MultiUavStage, FleetObjectivesAreTheMeanRateAndTheSumOrWorstCrb) {
     EXPECT_TRUE(evaluate_multi_uav_stage(floor, paths).constraint_met);
     EXPECT_TRUE(evaluate_multi_uav_stage(floor, paths).feasible);
     MultiUavStage cap = stage;
-    cap.objective = "crb-cap";
+    cap.objective = DesignObjective::crb_cap;
     cap.crb_cap_m2 = 2.0 * c;
     const MultiUavStageMetrics met = evaluate_multi_uav_stage(cap, paths);
     EXPECT_DOUBLE_EQ(met.objective, -r * 2.0 / (2.0 * k.bandwidth_hz));
@@ -583,7 +587,7 @@ TEST(MultiUavStage, FleetObjectivesAreTheMeanRateAndTheSumOrWorstCrb) {
     // the stage's paths are those (up to rounding), since eta C / C - (1 - eta) R / R + ... is
     // eta - (1 - eta) at the refs themselves.
     MultiUavStage reference = stage;
-    reference.scaling = "reference";
+    reference.scaling = ObjectiveScaling::reference;
     const std::vector<std::vector<Vec2>> straight = fleet_start_paths(stage, "straight").paths;
     EXPECT_NEAR(evaluate_multi_uav_stage(reference, straight).objective, 0.6 - 0.4, 1e-12);
   }
@@ -591,9 +595,9 @@ TEST(MultiUavStage, FleetObjectivesAreTheMeanRateAndTheSumOrWorstCrb) {
 
 TEST(MultiUavStage, DerivativesPassTheCheckerForEveryObjectiveAndScaling) {
   const ModelConstants k = default_constants();
-  for (const std::string target_objective : {"sum", "worst"}) {
+  for (const TargetObjective target_objective : {TargetObjective::sum, TargetObjective::worst}) {
     for (const ObjectiveCase& c : every_objective()) {
-      SCOPED_TRACE(target_objective + " " + c.objective + " / " + c.scaling);
+      SCOPED_TRACE(fmt::format("{} {} / {}", target_objective, c.objective, c.scaling));
       MultiUavStage stage = two_by_two(k);
       stage.target_objective = target_objective;
       stage.objective = c.objective;
@@ -615,10 +619,10 @@ TEST(MultiUavStage, DerivativesPassTheCheckerForEveryObjectiveAndScaling) {
       int bound_rows = 0;
       for (const std::string& name : problem.nlp().constraint_names())
         bound_rows += name.starts_with("rate_floor") || name.starts_with("crb_cap");
-      const int expected = c.objective == "weighted"     ? 0
-                           : c.objective == "rate-floor" ? 1
-                           : target_objective == "worst" ? 2
-                                                         : 1;
+      const int expected = c.objective == DesignObjective::weighted     ? 0
+                           : c.objective == DesignObjective::rate_floor ? 1
+                           : target_objective == TargetObjective::worst ? 2
+                                                                        : 1;
       EXPECT_EQ(bound_rows, expected);
     }
   }
@@ -629,13 +633,13 @@ TEST(MultiUavStage, ObjectiveAndScalingAreValidatedAndInTheShape) {
   MultiUavStage stage = two_by_two(k);
   const std::string base = multi_uav_shape_key(stage);
   MultiUavStage reference = stage;
-  reference.scaling = "reference";  // other weights, the same graph
+  reference.scaling = ObjectiveScaling::reference;  // other weights, the same graph
   EXPECT_EQ(multi_uav_shape_key(reference), base);
   MultiUavStage log = stage;
-  log.scaling = "log";
+  log.scaling = ObjectiveScaling::log;
   EXPECT_NE(multi_uav_shape_key(log), base);
   MultiUavStage floor = stage;
-  floor.objective = "rate-floor";
+  floor.objective = DesignObjective::rate_floor;
   EXPECT_NE(multi_uav_shape_key(floor), base);
   const auto error = [&](MultiUavStage s) -> std::string {
     try {
@@ -646,12 +650,6 @@ TEST(MultiUavStage, ObjectiveAndScalingAreValidatedAndInTheShape) {
     return "";
   };
   MultiUavStage bad = stage;
-  bad.objective = "max-rate";
-  EXPECT_NE(error(bad).find("objective = 'max-rate'"), std::string::npos) << error(bad);
-  bad = stage;
-  bad.scaling = "linear";
-  EXPECT_NE(error(bad).find("scaling = 'linear'"), std::string::npos) << error(bad);
-  bad = stage;
   bad.crb_cap_m2 = 0.0;
   EXPECT_NE(error(bad).find("crb_cap_m2 = 0"), std::string::npos) << error(bad);
   bad = stage;

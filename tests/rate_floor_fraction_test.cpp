@@ -22,8 +22,8 @@ using test::first_stage;
 using test::default_constants;
 
 MultiUavStage weighted(MultiUavStage s, double eta) {
-  s.objective = "weighted";
-  s.scaling = "paper";
+  s.objective = DesignObjective::weighted;
+  s.scaling = ObjectiveScaling::paper;
   s.eta = eta;
   s.rate_floor_fraction = 0.0;
   return s;
@@ -40,7 +40,7 @@ TEST(RateFloorFraction, StageOneMeetsTheFractionOfItsCommOnlyRate) {
   const StageDesign comm = designer->design(weighted(setup, 0.0));
   const StageDesign sensing = designer->design(weighted(setup, 1.0));
   const double comm_rate = exact(weighted(setup, 0.0), comm).rate_mean_bps;
-  setup.objective = "rate-floor";
+  setup.objective = DesignObjective::rate_floor;
   setup.rate_floor_bps = 1e12;  // ignored when the fraction is set
   for (const double f : {0.995, 1.0}) {
     setup.rate_floor_fraction = f;
@@ -71,7 +71,7 @@ TEST(RateFloorFraction, StageOneMeetsTheFractionOfItsCommOnlyRate) {
 TEST(RateFloorFraction, EveryStageOfAMissionCanMeetIt) {
   Scenario sc = default_scenario();
   sc.uav.energy_j = 30000.0;
-  sc.design.objective = "rate-floor";
+  sc.design.objective = DesignObjective::rate_floor;
   sc.design.rate_floor_fraction = 0.95;
   MissionOptions o;
   o.method = "direct";
@@ -91,9 +91,9 @@ TEST(RateFloorFraction, EveryStageOfAMissionCanMeetIt) {
         r.uavs[0].waypoints.begin(),
         r.uavs[0].waypoints.begin() + static_cast<std::ptrdiff_t>(flown));
     MultiUavStage comm_setup = setups[i];
-    comm_setup.objective = "weighted";
+    comm_setup.objective = DesignObjective::weighted;
     comm_setup.rate_floor_fraction = 0.0;
-    comm_setup.scaling = "paper";
+    comm_setup.scaling = ObjectiveScaling::paper;
     comm_setup.eta = 0.0;
     const StageDesign comm = designer->design(comm_setup);
     const double comm_rate = evaluate_multi_uav_stage(comm_setup, comm.paths).rate_mean_bps;

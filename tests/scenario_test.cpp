@@ -96,7 +96,7 @@ TEST(ScenarioDefaults, MatchTheModelTable) {
   EXPECT_EQ(s.design.eta, 0.8);
   EXPECT_EQ(s.design.n_stage, 25);
   EXPECT_EQ(s.design.method, "sca");
-  EXPECT_EQ(s.design.scaling, "paper");
+  EXPECT_EQ(s.design.scaling, ObjectiveScaling::paper);
   EXPECT_EQ(s.estimation.runs, 100);
   EXPECT_EQ(s.estimation.seed, 1);
   EXPECT_NO_THROW(validate_scenario(s));
@@ -226,7 +226,7 @@ TEST(ScenarioToml, DumpRoundTrips) {
   s.uav.mu = 4;
   s.scene.user = {1234.5678901234567, 0};
   s.design.method = "direct";
-  s.design.scaling = "reference";
+  s.design.scaling = ObjectiveScaling::reference;
   s.estimation.seed = 0;
   const std::string path = temp_path("isac_scenario_round_trip.toml");
   write_file(path, scenario_to_toml(s));
@@ -334,7 +334,7 @@ TEST(ScenarioOverride, NumbersArraysStrings) {
   EXPECT_EQ(s.scene.user, (Vec2{1300, 1200.5}));
   EXPECT_EQ(s.scene.target, (Vec2{10, 20}));
   EXPECT_EQ(s.design.method, "direct");
-  EXPECT_EQ(s.design.scaling, "reference");
+  EXPECT_EQ(s.design.scaling, ObjectiveScaling::reference);
   apply_override(s, "design.method='sca'");
   EXPECT_EQ(s.design.method, "sca");
 }

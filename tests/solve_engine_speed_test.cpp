@@ -142,10 +142,10 @@ TEST(ScaSubproblemReuse, BitwiseSameDesignsAndOneBuildPerShape) {
     return evaluate_multi_uav_stage(setup, design_start_paths(setup));
   };
   MultiUavStage floor = later;
-  floor.objective = "rate-floor";
+  floor.objective = DesignObjective::rate_floor;
   floor.rate_floor_bps = 1.05 * at_start(later).rate_mean_bps;
   MultiUavStage cap = first;
-  cap.objective = "crb-cap";
+  cap.objective = DesignObjective::crb_cap;
   cap.crb_cap_m2 = 0.5 * at_start(cap).sensing_m2;
   ASSERT_FALSE(at_start(floor).constraint_met);
   ASSERT_FALSE(at_start(cap).constraint_met);
@@ -198,7 +198,7 @@ TEST(ScaSubproblemReuse, RebindToAnotherShapeAndAMismatchedSubproblemAreRefused)
     EXPECT_NE(std::string(e.what()).find("differs"), std::string::npos) << e.what();
   }
   MultiUavStage floor = twelve;
-  floor.objective = "rate-floor";
+  floor.objective = DesignObjective::rate_floor;
   EXPECT_THROW(problem.rebind(floor, {path12}), std::invalid_argument);
   const MultiUavScaProblem other(thirteen, {path13});
   CompiledNlp wrong(other.subproblem());

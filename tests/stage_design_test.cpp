@@ -227,7 +227,7 @@ TEST(StageDesign, FallbackPathFitsAtExactlyTheLeastEnergy) {
 TEST(StageDesign, ReferenceScalingWorksForBothMethods) {
   const ModelConstants k = default_constants();
   MultiUavStage setup = first_stage(25, 0.5);
-  setup.scaling = "reference";
+  setup.scaling = ObjectiveScaling::reference;
   const FleetObjectiveWeights w = objective_weights(setup);
   // The weights make the straight path's terms 0.5 and -0.5 (clarification 3).
   const MultiUavStageMetrics m0 = evaluate_multi_uav_stage(setup, {test::straight_path(setup)});

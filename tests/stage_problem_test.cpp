@@ -136,7 +136,7 @@ std::vector<Case> cases() {
   c.push_back({"stage 1, eta 0.3, 12 waypoints", first_stage(12, 0.3)});
   c.push_back({"stage 2, eta 0.8", second_stage(10, 0.8)});
   MultiUavStage ref = second_stage(7, 0.5);
-  ref.scaling = "reference";
+  ref.scaling = ObjectiveScaling::reference;
   c.push_back({"stage 2, eta 0.5, reference scaling", ref});
   c.push_back({"stage 1, eta 0.8, parasite V^2", first_stage(12, 0.8), 2});
   c.push_back({"stage 2, eta 0.5, parasite V^2", second_stage(7, 0.5), 2});

@@ -52,7 +52,7 @@ void expect_clean(const MissionResult& r, const std::string& what) {
 }
 
 MissionResult fly(const std::string& method, std::uint64_t seed, double energy_j = 35000.0,
-                  const std::string& approach = "tradeoff") {
+                  Approach approach = Approach::tradeoff) {
   Scenario sc = default_scenario();
   sc.uav.energy_j = energy_j;
   MissionOptions o;
@@ -82,7 +82,8 @@ std::vector<MultiUavStage> late_tight_stages() {
   std::vector<MultiUavStage> setups;
   const Scenario base = default_scenario();
   for (double energy : {10000.0, 20000.0, 35000.0}) {
-    for (const char* approach : {"tradeoff", "comm-only", "sensing-only"}) {
+    for (const Approach approach :
+         {Approach::tradeoff, Approach::comm_only, Approach::sensing_only}) {
       for (std::uint64_t seed : {11ull, 12ull}) {
         Scenario sc = base;
         sc.uav.energy_j = energy;
@@ -142,7 +143,7 @@ TEST(StageProblemsOf, ReplaysTheMissionsOwnStageProblems) {
     }
     offset += d.waypoints().size();
   }
-  EXPECT_TRUE(stage_problems_of(sc, fly("sca", 1, 35000.0, "straight")).empty());
+  EXPECT_TRUE(stage_problems_of(sc, fly("sca", 1, 35000.0, Approach::straight)).empty());
 }
 
 TEST(WarmStart, FromItsOwnSolutionIpoptConvergesAtOnceToTheSamePoint) {

@@ -22,7 +22,7 @@ SweepRow row(int point) {
   r.point = point;
   r.key = "uav.energy_j";
   r.value = std::to_string(10000 + 1000 * (point / 2));
-  r.approach = point % 2 == 0 ? "straight" : "tradeoff";
+  r.approach = point % 2 == 0 ? Approach::straight : Approach::tradeoff;
   r.method = "sca";
   r.eta = 0.8;
   r.seed = 1000 + point;
@@ -96,7 +96,7 @@ TEST(SweepFile, ShardRoundTrips) {
   EXPECT_EQ(f.rows[1].point, 4);
   EXPECT_TRUE(std::isinf(f.rows[0].summary.crb_m2_mean));
   EXPECT_TRUE(same(f.rows[1], row(4)));
-  EXPECT_EQ(f.rows[1].approach, "straight");
+  EXPECT_EQ(f.rows[1].approach, Approach::straight);
   EXPECT_DOUBLE_EQ(f.rows[1].summary.mse_m2, 4.125);
 }
 

@@ -23,18 +23,21 @@ void check_options(const ParetoOptions& o) {
       throw std::invalid_argument(fmt::format("pareto: eta = {} must lie in [0, 1]", eta));
     }
   }
-  const std::vector<std::string> known = pareto_bounds();
+  const std::vector<DesignObjective> known = pareto_bounds();
   if (o.bounds.empty()) {
     throw std::invalid_argument("pareto: no front asked for; give rate-floor, crb-cap or both");
   }
   for (std::size_t i = 0; i < o.bounds.size(); ++i) {
-    const std::string& b = o.bounds[i];
+    const DesignObjective b = o.bounds[i];
     if (std::find(known.begin(), known.end(), b) == known.end()) {
-      throw std::invalid_argument("pareto: unknown front '" + b + "'; use rate-floor or crb-cap");
+      throw std::invalid_argument(
+          fmt::format("pareto: a front of the {} objective has no bound to trace; use rate-floor "
+                      "or crb-cap",
+                      b));
     }
     if (std::find(o.bounds.begin(), o.bounds.begin() + static_cast<std::ptrdiff_t>(i), b) !=
         o.bounds.begin() + static_cast<std::ptrdiff_t>(i)) {
-      throw std::invalid_argument("pareto: front '" + b + "' asked for twice");
+      throw std::invalid_argument(fmt::format("pareto: front '{}' asked for twice", b));
     }
   }
 }
@@ -66,13 +69,13 @@ int knee_of(const std::vector<ParetoPoint>& front) {
 // The K - 2 bounds inside a front, in increasing rate: floors evenly spaced in rate between
 // the ends' rates, caps evenly spaced in ln CRB~ between the ends' CRB~ at the design estimate
 // (what a cap binds).
-std::vector<double> interior_bounds(const std::string& bound, const ParetoPoint& sensing,
+std::vector<double> interior_bounds(DesignObjective bound, const ParetoPoint& sensing,
                                     const ParetoPoint& comm, double crb_sensing, double crb_comm,
                                     int points) {
   std::vector<double> values;
   for (int i = 1; i + 1 < points; ++i) {
     const double t = static_cast<double>(i) / (points - 1);
-    if (bound == "rate-floor") {
+    if (bound == DesignObjective::rate_floor) {
       values.push_back(sensing.rate_avg_bps + (comm.rate_avg_bps - sensing.rate_avg_bps) * t);
     } else {
       values.push_back(
@@ -89,16 +92,16 @@ double final_design_crb(const Scenario& sc, const MissionOptions& m) {
 }
 
 // A front point inside the front, before its design: kind, bound and the bound's value.
-ParetoPoint inner_point(const std::string& bound, double value) {
+ParetoPoint inner_point(DesignObjective bound, double value) {
   ParetoPoint p;
   p.kind = "front";
   p.bound = bound;
   p.eta = NAN;
-  (bound == "rate-floor" ? p.rate_floor_bps : p.crb_cap_m2) = value;
+  (bound == DesignObjective::rate_floor ? p.rate_floor_bps : p.crb_cap_m2) = value;
   return p;
 }
 
-ParetoFront assemble(const std::string& bound, ParetoPoint sensing, std::vector<ParetoPoint> inner,
+ParetoFront assemble(DesignObjective bound, ParetoPoint sensing, std::vector<ParetoPoint> inner,
                      ParetoPoint comm) {
   ParetoFront f;
   f.bound = bound;
@@ -199,7 +202,8 @@ const std::vector<Column>& columns() {
        [](auto&, const ParetoPoint& p, bool) { return std::string(p.infeasible ? "1" : "0"); }},
       {"knee", [](auto&, const ParetoPoint&, bool knee) { return std::string(knee ? "1" : "0"); }},
       {"scope", [](const ParetoResult& r, const ParetoPoint&, bool) { return r.scope; }},
-      {"bound", [](auto&, const ParetoPoint& p, bool) { return p.bound; }},
+      {"bound", [](auto&, const ParetoPoint& p,
+                   bool) { return p.bound ? std::string(name_of(*p.bound)) : std::string(); }},
       {"crb_cap_m2", [](auto&, const ParetoPoint& p, bool) { return number(p.crb_cap_m2); }},
       {"runs", [](auto&, const ParetoPoint& p, bool) { return std::to_string(p.runs); }},
       {"mse_m2", [](auto&, const ParetoPoint& p, bool) { return number(p.mse_m2); }},
@@ -216,17 +220,19 @@ const std::vector<Column>& columns() {
 
 }  // namespace
 
-std::vector<std::string> pareto_bounds() { return {"rate-floor", "crb-cap"}; }
+std::vector<DesignObjective> pareto_bounds() {
+  return {DesignObjective::rate_floor, DesignObjective::crb_cap};
+}
 
 ParetoResult trace_stage_front(const MultiUavStage& stage, const std::vector<Vec2>& true_targets,
                                const ParetoOptions& o) {
   check_options(o);
   const auto designer = make_stage_designer(o.method, o.design);
   MultiUavStage weighted = stage;
-  weighted.objective = "weighted";
-  weighted.scaling = "paper";
+  weighted.objective = DesignObjective::weighted;
+  weighted.scaling = ObjectiveScaling::paper;
   weighted.rate_floor_fraction = 0.0;
-  const auto design_at = [&](double eta, const std::string& kind, const std::string& scaling) {
+  const auto design_at = [&](double eta, const std::string& kind, ObjectiveScaling scaling) {
     MultiUavStage s = weighted;
     s.eta = eta;
     s.scaling = scaling;
@@ -238,10 +244,10 @@ ParetoResult trace_stage_front(const MultiUavStage& stage, const std::vector<Vec
   };
   ParetoResult r;
   r.scope = "stage";
-  const ParetoPoint sensing = design_at(1.0, "front", "paper");
-  const ParetoPoint comm = design_at(0.0, "front", "paper");
-  for (const std::string& bound : o.bounds) {
-    const bool floor = bound == "rate-floor";
+  const ParetoPoint sensing = design_at(1.0, "front", ObjectiveScaling::paper);
+  const ParetoPoint comm = design_at(0.0, "front", ObjectiveScaling::paper);
+  for (const DesignObjective bound : o.bounds) {
+    const bool floor = bound == DesignObjective::rate_floor;
     const std::vector<double> values =
         interior_bounds(bound, sensing, comm, sensing.crb_m2, comm.crb_m2, o.points);
     std::vector<ParetoPoint> inner;
@@ -262,9 +268,9 @@ ParetoResult trace_stage_front(const MultiUavStage& stage, const std::vector<Vec
     }
     r.fronts.push_back(assemble(bound, sensing, std::move(inner), comm));
   }
-  for (const std::string& scaling : objective_scalings()) {
+  for (const ObjectiveScaling scaling : values_of<ObjectiveScaling>()) {
     for (double eta : etas_of(o)) {
-      r.weighted.push_back(design_at(eta, "weighted:" + scaling, scaling));
+      r.weighted.push_back(design_at(eta, fmt::format("weighted:{}", scaling), scaling));
     }
   }
   return r;
@@ -284,51 +290,51 @@ ParetoResult trace_mission_front(const Scenario& scenario, const MissionOptions&
     return p;
   };
   Scenario ends = scenario;
-  ends.design.objective = "weighted";
-  ends.design.scaling = "paper";
+  ends.design.objective = DesignObjective::weighted;
+  ends.design.scaling = ObjectiveScaling::paper;
   MissionOptions m = mission;
   // Fail before any mission flies (an unknown method, an unaffordable N_tot).
-  m.approach = "tradeoff";
+  m.approach = Approach::tradeoff;
   check_mission(ends, m);
   ParetoPoint end;
   end.kind = "front";
-  m.approach = "sensing-only";
+  m.approach = Approach::sensing_only;
   end.eta = 1.0;
   const ParetoPoint sensing = run_point(ends, m, end);
-  m.approach = "comm-only";
+  m.approach = Approach::comm_only;
   end.eta = 0.0;
   const ParetoPoint comm = run_point(ends, m, end);
   // The caps span the ends' final CRB~ (at the design estimate, what a cap binds; the CRB at
   // the true target can differ by a factor when an estimate is off), from one mission each.
   double crb_sensing = sensing.crb_m2;
   double crb_comm = comm.crb_m2;
-  if (std::find(o.bounds.begin(), o.bounds.end(), "crb-cap") != o.bounds.end()) {
-    m.approach = "sensing-only";
+  if (std::find(o.bounds.begin(), o.bounds.end(), DesignObjective::crb_cap) != o.bounds.end()) {
+    m.approach = Approach::sensing_only;
     crb_sensing = final_design_crb(ends, m);
-    m.approach = "comm-only";
+    m.approach = Approach::comm_only;
     crb_comm = final_design_crb(ends, m);
   }
   ParetoResult r;
   r.scope = "mission";
-  m.approach = "tradeoff";
-  for (const std::string& bound : o.bounds) {
+  m.approach = Approach::tradeoff;
+  for (const DesignObjective bound : o.bounds) {
     std::vector<ParetoPoint> inner;
     for (double v : interior_bounds(bound, sensing, comm, crb_sensing, crb_comm, o.points)) {
       Scenario sc = scenario;
       sc.design.objective = bound;
-      (bound == "rate-floor" ? sc.design.rate_floor_bps : sc.design.crb_cap_m2) = v;
+      (bound == DesignObjective::rate_floor ? sc.design.rate_floor_bps : sc.design.crb_cap_m2) = v;
       inner.push_back(run_point(sc, m, inner_point(bound, v)));
     }
     r.fronts.push_back(assemble(bound, sensing, std::move(inner), comm));
   }
-  for (const std::string& scaling : objective_scalings()) {
+  for (const ObjectiveScaling scaling : values_of<ObjectiveScaling>()) {
     for (double eta : etas_of(o)) {
       Scenario sc = scenario;
-      sc.design.objective = "weighted";
+      sc.design.objective = DesignObjective::weighted;
       sc.design.scaling = scaling;
       m.eta = eta;
       ParetoPoint p;
-      p.kind = "weighted:" + scaling;
+      p.kind = fmt::format("weighted:{}", scaling);
       p.eta = eta;
       r.weighted.push_back(run_point(sc, m, p));
     }

@@ -39,6 +39,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -49,8 +50,8 @@
 namespace isac {
 
 struct ParetoPoint {
-  std::string kind;             // "front" or "weighted:<scaling>"
-  std::string bound;            // a front's point: "rate-floor" or "crb-cap"; weighted: empty
+  std::string kind;                      // "front" or "weighted:<scaling>"
+  std::optional<DesignObjective> bound;  // a front's point: rate_floor or crb_cap; weighted: none
   double eta = 0.0;             // weighted points (and the front's ends: 1 and 0); NAN inside
   double rate_floor_bps = 0.0;  // the floor of a rate-floor point inside the front, else 0
   double crb_cap_m2 = 0.0;      // the cap of a crb-cap point inside the front, else 0
@@ -72,19 +73,19 @@ struct ParetoPoint {
 };
 
 struct ParetoFront {
-  std::string bound;                // "rate-floor" or "crb-cap"
+  DesignObjective bound = DesignObjective::rate_floor;  // rate_floor or crb_cap
   std::vector<ParetoPoint> points;  // the ends and the K - 2 bounds, in increasing rate
   int knee = -1;                    // index into points (-1: fewer than 3, or no trade-off)
 };
 
-// The fronts `isac pareto` can trace: "rate-floor", "crb-cap".
-std::vector<std::string> pareto_bounds();
+// The fronts `isac pareto` can trace: the constrained objectives rate-floor and crb-cap.
+std::vector<DesignObjective> pareto_bounds();
 
 struct ParetoOptions {
   int points = 9;            // K: points of each front including the two ends (>= 2)
   std::vector<double> etas;  // weighted points per scaling (empty: 0, 0.1, ..., 1)
-  std::vector<std::string> bounds = pareto_bounds();  // fronts to trace (at least one)
-  std::string method = "direct";                      // stage designer (make_stage_designer)
+  std::vector<DesignObjective> bounds = pareto_bounds();  // fronts to trace (at least one)
+  std::string method = "direct";                          // stage designer (make_stage_designer)
   DesignOptions design;  // stage scope (mission scope: MissionOptions::design)
   int runs = 1;          // mission scope: Monte Carlo runs per point (>= 1)
   int threads = 1;       // mission scope: run_monte_carlo's workers

@@ -121,7 +121,7 @@ json mission_to_json(const MissionResult& r, const Scenario& scenario) {
   const MissionMetrics& m = r.metrics;
   const std::size_t n_uavs = r.uavs.size();
   json out = {{"schema_version", kResultSchemaVersion},
-              {"approach", r.approach},
+              {"approach", name_of(r.approach)},
               {"eta", r.eta},
               {"method", r.method},
               {"solver", r.solver},

@@ -20,9 +20,9 @@ namespace {
 
 // ---- the column table ----------------------------------------------------------------------
 
-using FieldRef = std::variant<int*, std::uint64_t*, double*, std::string*>;
+using FieldRef = std::variant<int*, std::uint64_t*, double*, std::string*, Approach*>;
 
-enum class Text { kAny, kApproach, kMethod, kNumber };  // what a text field must hold
+enum class Text { kAny, kMethod, kNumber };  // what a text field must hold
 
 struct Column {
   const char* name;
@@ -36,7 +36,7 @@ const std::vector<Column>& columns() {
       {"point", [](SweepRow& r) -> FieldRef { return &r.point; }},
       {"key", [](SweepRow& r) -> FieldRef { return &r.key; }},
       {"value", [](SweepRow& r) -> FieldRef { return &r.value; }, 0, Text::kNumber},
-      {"approach", [](SweepRow& r) -> FieldRef { return &r.approach; }, 0, Text::kApproach},
+      {"approach", [](SweepRow& r) -> FieldRef { return &r.approach; }},
       {"method", [](SweepRow& r) -> FieldRef { return &r.method; }, 0, Text::kMethod},
       {"eta", [](SweepRow& r) -> FieldRef { return &r.eta; }},
       {"runs", [](SweepRow& r) -> FieldRef { return &r.summary.runs; }},
@@ -109,6 +109,8 @@ std::string format_row(const SweepRow& row) {
       line += fmt::format("{}", **u);
     } else if (const auto* d = std::get_if<double*>(&f)) {
       line += c.digits > 0 ? fmt::format("{:.{}g}", **d, c.digits) : fmt::format("{}", **d);
+    } else if (const auto* a = std::get_if<Approach*>(&f)) {
+      line += name_of(**a);
     } else {
       const std::string& s = *std::get<std::string*>(f);
       if (s.empty() || !plain_text(s)) {
@@ -219,7 +221,6 @@ void read_header(Lines& in) {
 }
 
 SweepRow read_row(Lines& in, std::string_view line) {
-  static const std::vector<std::string> approaches = mission_approaches();
   static const std::vector<std::string> methods = stage_designer_names();
   std::vector<int> starts;
   const auto cells = split(line, starts);
@@ -244,11 +245,14 @@ SweepRow read_row(Lines& in, std::string_view line) {
       if (!parse_whole(s, **up)) bad("an integer from 0 to 2^64 - 1");
     } else if (auto* const* dp = std::get_if<double*>(&f)) {
       if (!parse_whole(s, **dp)) bad("a number");
+    } else if (auto* const* ap = std::get_if<Approach*>(&f)) {
+      const std::optional<Approach> a = enum_named<Approach>(s);
+      if (!a) bad("an isac sweep approach");
+      **ap = *a;
     } else {
       if (s.empty() || !plain_text(s)) bad("a name without spaces, commas or quotes");
       double number = 0.0;
       if (c.text == Text::kNumber && !parse_whole(s, number)) bad("a number");
-      if (c.text == Text::kApproach && !member(approaches, s)) bad("an isac sweep approach");
       if (c.text == Text::kMethod && !member(methods, s)) bad("a stage design method");
       *std::get<std::string*>(f) = std::string(s);
     }

@@ -27,6 +27,7 @@
 #include <utility>
 #include <vector>
 
+#include "isac/estimation/approach.hpp"
 #include "isac/estimation/monte_carlo.hpp"
 
 namespace isac {
@@ -36,7 +37,7 @@ struct SweepRow {
   int point = 0;  // index in value-major, approach-minor order
   std::string key;
   std::string value;  // as the user gave it (a number)
-  std::string approach;
+  Approach approach = Approach::tradeoff;
   std::string method;
   double eta = 0.0;
   std::uint64_t seed = 0;  // the point's base seed: run r took task_seed(seed, r)

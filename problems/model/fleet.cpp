@@ -27,8 +27,6 @@ Fleet fleet_of(const Scenario& s) {
   return f;
 }
 
-std::vector<std::string> target_objectives() { return {"sum", "worst"}; }
-
 SceneConstants scene_constants(const Scenario& scenario, const Fleet& fleet) {
   Scenario s = scenario;
   s.uav = fleet.uavs.at(0);  // the time slots are every UAV's (validate_scenario)

@@ -23,11 +23,11 @@
 namespace isac {
 
 struct Fleet {
-  std::vector<FleetUavParams> uavs;   // U >= 1
-  std::vector<UserParams> users;      // >= 1
-  std::vector<TargetParams> targets;  // T >= 1
-  double min_separation_m = 0.0;      // design.min_separation_m
-  std::string target_objective;       // design.target_objective: "sum" | "worst"
+  std::vector<FleetUavParams> uavs;                         // U >= 1
+  std::vector<UserParams> users;                            // >= 1
+  std::vector<TargetParams> targets;                        // T >= 1
+  double min_separation_m = 0.0;                            // design.min_separation_m
+  TargetObjective target_objective = TargetObjective::sum;  // design.target_objective
 
   int n_uavs() const { return static_cast<int>(uavs.size()); }
   int n_targets() const { return static_cast<int>(targets.size()); }
@@ -36,9 +36,6 @@ struct Fleet {
 };
 
 Fleet fleet_of(const Scenario& scenario);
-
-// The objectives over several targets (design.target_objective), "sum" first.
-std::vector<std::string> target_objectives();
 
 // The constants shared by the fleet (time slots from uavs[0], equal for all when valid) and
 // UAV u's own, with its user's position at mission time 0.

@@ -188,8 +188,9 @@ MultiUavScaProblem::MultiUavScaProblem(const MultiUavStage& stage,
 
   // "worst": the epigraph variable tau in units of C_ref (the largest CRB~ at the start paths,
   // a parameter set by bind).
-  const bool cap = stage.objective == "crb-cap";
-  const bool worst = stage.target_objective == "worst" && !cap;  // crb-cap has no sensing term
+  const bool cap = stage.objective == DesignObjective::crb_cap;
+  const bool worst =
+      stage.target_objective == TargetObjective::worst && !cap;  // crb-cap has no sensing term
   Expr crb_term, crb_scale;
   if (worst) {
     tau_ = nlp_.add_variables("crb_worst", {{"crb_worst", 0.0, kInfinity, 1.0}});

@@ -1,5 +1,7 @@
 #include "isac/problems/model/multi_uav_stage_nlp.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -10,16 +12,6 @@
 #include "isac/problems/model/fleet_paths.hpp"
 
 namespace isac {
-
-const std::vector<std::string>& objective_scalings() {
-  static const std::vector<std::string> scalings{"paper", "reference", "log"};
-  return scalings;
-}
-
-const std::vector<std::string>& design_objectives() {
-  static const std::vector<std::string> objectives{"weighted", "rate-floor", "crb-cap"};
-  return objectives;
-}
 
 using expr::Expr;
 
@@ -78,8 +70,8 @@ double mean_of(const std::vector<double>& rates) {
   return sum / static_cast<double>(rates.size());
 }
 
-double worst_or_sum(const std::string& objective, const std::vector<double>& crbs) {
-  if (objective == "worst") return *std::max_element(crbs.begin(), crbs.end());
+double worst_or_sum(TargetObjective objective, const std::vector<double>& crbs) {
+  if (objective == TargetObjective::worst) return *std::max_element(crbs.begin(), crbs.end());
   double sum = 0.0;
   for (double c : crbs) sum += c;
   return sum;
@@ -107,10 +99,6 @@ void check_multi_uav_stage(const MultiUavStage& s) {
   if (!(s.eta >= 0.0 && s.eta <= 1.0)) fail("eta = " + num(s.eta) + ": expected in [0, 1]");
   if (!(s.min_separation_m >= 0.0) || !std::isfinite(s.min_separation_m)) {
     fail("min_separation_m = " + num(s.min_separation_m) + ": expected >= 0");
-  }
-  const std::vector<std::string> objectives = target_objectives();
-  if (std::find(objectives.begin(), objectives.end(), s.target_objective) == objectives.end()) {
-    fail("target_objective = '" + s.target_objective + "': expected sum or worst");
   }
   if (!s.earlier_fims.empty() && s.earlier_fims.size() != s.target_estimates.size()) {
     fail("earlier_fims has " + std::to_string(s.earlier_fims.size()) +
@@ -141,15 +129,6 @@ void check_multi_uav_stage(const MultiUavStage& s) {
              " positions, expected n_waypoints = " + std::to_string(s.n_waypoints));
       }
     }
-  }
-  const std::vector<std::string>& objectives_list = design_objectives();
-  if (std::find(objectives_list.begin(), objectives_list.end(), s.objective) ==
-      objectives_list.end()) {
-    fail("objective = '" + s.objective + "': expected weighted, rate-floor or crb-cap");
-  }
-  const std::vector<std::string>& scalings = objective_scalings();
-  if (std::find(scalings.begin(), scalings.end(), s.scaling) == scalings.end()) {
-    fail("scaling = '" + s.scaling + "': expected paper, reference or log");
   }
   if (!(std::isfinite(s.rate_floor_bps) && s.rate_floor_bps >= 0.0)) {
     fail("rate_floor_bps = " + num(s.rate_floor_bps) + ": expected a number >= 0");
@@ -188,18 +167,12 @@ void check_multi_uav_stage(const MultiUavStage& s) {
 }
 
 std::string multi_uav_shape_key(const MultiUavStage& s) {
-  // Appended piece by piece: GCC 12 warns (-Wrestrict, a false positive) on a chain of
-  // operator+ that starts from a literal.
-  std::string key;
-  for (const std::string& part :
-       {std::string("U"), std::to_string(s.uavs.size()), std::string("|T"),
-        std::to_string(s.target_estimates.size()), std::string("|N"), std::to_string(s.n_waypoints),
-        "|" + s.target_objective, "|" + s.objective,
-        std::string(s.scaling == "log" ? "|log" : "|lin"),
-        std::string(s.min_separation_m > 0.0 ? "|sep|" : "|-|"),
-        std::string(s.user_tracks.empty() ? "fixed|" : "tracks|")}) {
-    key += part;
-  }
+  // One format (GCC 12 warns, -Wrestrict, a false positive, on a chain of operator+ that starts
+  // from a literal).
+  std::string key = fmt::format(
+      "U{}|T{}|N{}|{}|{}|{}|{}|{}|", s.uavs.size(), s.target_estimates.size(), s.n_waypoints,
+      s.target_objective, s.objective, s.scaling == ObjectiveScaling::log ? "log" : "lin",
+      s.min_separation_m > 0.0 ? "sep" : "-", s.user_tracks.empty() ? "fixed" : "tracks");
   // Every constant, from the one field list beside the fields (isac_model.hpp), as model_key
   // does; with user tracks the user of UavConstants is unused by the graph (a stricter key).
   const auto add = [&key](double v) { put(key, v); };
@@ -274,9 +247,9 @@ MultiUavStageMetrics evaluate_multi_uav_stage(const MultiUavStage& s,
   m.sensing_m2 = worst_or_sum(s.target_objective, m.crb_m2);
   m.rate_mean_bps = mean_of(m.rate_avg_bps);
   // A floor of 0 asks nothing (every rate meets it), as in the single-UAV model before.
-  if (s.objective == "rate-floor" && s.rate_floor_bps > 0.0) {
+  if (s.objective == DesignObjective::rate_floor && s.rate_floor_bps > 0.0) {
     m.constraint_violation = 1.0 - m.rate_mean_bps / s.rate_floor_bps;
-  } else if (s.objective == "crb-cap") {
+  } else if (s.objective == DesignObjective::crb_cap) {
     m.constraint_violation = m.sensing_m2 / s.crb_cap_m2 - 1.0;
   }
   if (!std::isfinite(m.constraint_violation)) m.constraint_violation = kInfinity;
@@ -296,16 +269,16 @@ expr::Expr rate_mean_of(const std::vector<expr::Expr>& rates) {
 ParameterBlock add_objective_bound(Nlp& nlp, const MultiUavStage& stage,
                                    const expr::Expr& rate_mean,
                                    const std::vector<expr::Expr>& crbs) {
-  if (stage.objective == "rate-floor") {
+  if (stage.objective == DesignObjective::rate_floor) {
     const ParameterBlock floor = nlp.add_parameters("rate_floor", {"rate_floor_bps"}, {0.0});
     nlp.add_constraint((rate_mean - nlp.expr(floor)[0]) / stage.scene.bandwidth_hz, 0.0, kInfinity,
                        "rate_floor");
     return floor;
   }
-  if (stage.objective != "crb-cap") return {};
+  if (stage.objective != DesignObjective::crb_cap) return {};
   const ParameterBlock cap = nlp.add_parameters("crb_cap", {"crb_cap_m2"}, {1.0});
   const expr::Expr c_max = nlp.expr(cap)[0];
-  if (stage.target_objective == "worst") {
+  if (stage.target_objective == TargetObjective::worst) {
     for (std::size_t j = 0; j < crbs.size(); ++j) {
       nlp.add_constraint(crbs[j] / c_max - 1.0, -kInfinity, 0.0,
                          crbs.size() == 1 ? "crb_cap" : "crb_cap_" + std::to_string(j + 1));
@@ -318,21 +291,33 @@ ParameterBlock add_objective_bound(Nlp& nlp, const MultiUavStage& stage,
 
 void set_objective_bound(ParameterValues& p, const ParameterBlock& block,
                          const MultiUavStage& stage) {
-  if (stage.objective == "rate-floor") p.set(block, {stage.rate_floor_bps});
-  if (stage.objective == "crb-cap") p.set(block, {stage.crb_cap_m2});
+  if (stage.objective == DesignObjective::rate_floor) p.set(block, {stage.rate_floor_bps});
+  if (stage.objective == DesignObjective::crb_cap) p.set(block, {stage.crb_cap_m2});
 }
 
 FleetObjectiveWeights objective_weights(const MultiUavStage& s) {
   const double n_uavs = static_cast<double>(std::max<std::size_t>(s.uavs.size(), 1));
-  if (s.objective == "rate-floor") return {1.0, 0.0};
-  if (s.objective == "crb-cap") return {0.0, 1.0 / (n_uavs * s.scene.bandwidth_hz)};
-  if (s.scaling == "log") return {s.eta, 1.0 - s.eta, true};
-  if (s.scaling != "reference") return {s.eta, (1.0 - s.eta) / (n_uavs * s.scene.bandwidth_hz)};
+  switch (s.objective) {
+    case DesignObjective::rate_floor:
+      return {1.0, 0.0};
+    case DesignObjective::crb_cap:
+      return {0.0, 1.0 / (n_uavs * s.scene.bandwidth_hz)};
+    case DesignObjective::weighted:
+      break;
+  }
+  switch (s.scaling) {
+    case ObjectiveScaling::log:
+      return {s.eta, 1.0 - s.eta, true};
+    case ObjectiveScaling::paper:
+      return {s.eta, (1.0 - s.eta) / (n_uavs * s.scene.bandwidth_hz)};
+    case ObjectiveScaling::reference:
+      break;
+  }
   // The refs at the straight start paths, with the earlier stages: evaluated for the paper
   // weighted form of the same stage (the start paths and C, R do not depend on the weights).
   MultiUavStage plain = s;
-  plain.objective = "weighted";
-  plain.scaling = "paper";
+  plain.objective = DesignObjective::weighted;
+  plain.scaling = ObjectiveScaling::paper;
   const MultiUavStageMetrics ref =
       evaluate_multi_uav_stage(plain, fleet_start_paths(plain, "straight").paths);
   return {s.eta / ref.sensing_m2, (1.0 - s.eta) / (n_uavs * ref.rate_mean_bps)};
@@ -405,8 +390,8 @@ MultiUavStageNlp::MultiUavStageNlp(const MultiUavStage& stage,
   // R: the mean rate over the UAVs (one UAV: its rate).
   const Expr rate_mean = rate_mean_of(rates);
   Expr sensing_term;
-  const bool cap = stage.objective == "crb-cap";
-  if (stage.target_objective == "worst" && !cap) {
+  const bool cap = stage.objective == DesignObjective::crb_cap;
+  if (stage.target_objective == TargetObjective::worst && !cap) {
     worst_ = nlp_.add_variables("worst_crb", {{"worst_crb", 0.0, kInfinity, 0.0}});
     sensing_term = nlp_.expr(*worst_)[0];
   } else {

@@ -53,7 +53,7 @@ struct MultiUavStage {
   double eta = 0.5;
   double min_separation_m = 0.0;  // 0: no separation constraint
   // "sum": eta sum_j CRB~_j; "worst": eta max_j CRB~_j (an epigraph variable).
-  std::string target_objective = "sum";
+  TargetObjective target_objective = TargetObjective::sum;
   // Earlier stages (empty: the first stage). Per target: the FIM of every UAV's earlier
   // hovering points at its estimate, without the design prior (the NLP adds it). Per UAV: the
   // sum of R(n) over its earlier waypoints, bit/s. Every UAV flew earlier_waypoints before.
@@ -79,10 +79,10 @@ struct MultiUavStage {
   //   "rate-floor":  min C  s.t.  R >= rate_floor_bps  (the fleet's mean rate)
   //   "crb-cap":     max R  s.t.  C <= crb_cap_m2      ("worst": every CRB~_j <= C_max)
   // In a mission R and C are the running whole-mission values (earlier stages are data).
-  std::string objective = "weighted";  // design_objectives()
-  std::string scaling = "paper";       // objective_scalings()
-  double rate_floor_bps = 0.0;         // R_min of "rate-floor", bit/s, >= 0
-  double crb_cap_m2 = 1.0;             // C_max of "crb-cap", m^2, > 0
+  DesignObjective objective = DesignObjective::weighted;
+  ObjectiveScaling scaling = ObjectiveScaling::paper;
+  double rate_floor_bps = 0.0;  // R_min of "rate-floor", bit/s, >= 0
+  double crb_cap_m2 = 1.0;      // C_max of "crb-cap", m^2, > 0
   // "rate-floor", when > 0: R_min = this fraction of the stage's comm-only design's R (the
   // designer makes that design first; rate_floor_bps is then ignored), in [0, 1].
   double rate_floor_fraction = 0.0;
@@ -132,8 +132,7 @@ double objective_magnitude(const FleetObjectiveWeights& w, double sensing_m2,
 
 // Throws std::invalid_argument naming the field, its value and what is allowed, for a stage
 // whose sizes or values do not fit (uavs empty, one entry per UAV / target / slot, eta in
-// [0, 1], min_separation_m >= 0, target_objective "sum" | "worst", objective and scaling
-// among design_objectives() and objective_scalings(), a floor >= 0, a cap > 0, ...).
+// [0, 1], min_separation_m >= 0, a floor >= 0, a cap > 0, ...).
 void check_multi_uav_stage(const MultiUavStage& stage);
 
 // What a compiled MultiUavStageNlp depends on beyond its parameters: U, T, N, every constant of

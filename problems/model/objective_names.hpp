@@ -1,14 +1,48 @@
-// The names of a stage design's objectives and scalings (MultiUavStage::objective, ::scaling;
-// problems/model/multi_uav_stage_nlp.hpp defines what each means). One list of each: the
-// scenario keys' choices (design.objective, design.scaling) and every check are built from them.
+// What a stage design optimises, as enums with one name table each (support/named_enum.hpp):
+// the objective (MultiUavStage::objective, design.objective), the scaling of the weighted
+// objective (::scaling, design.scaling) and the sensing term over several targets
+// (::target_objective, design.target_objective). problems/model/multi_uav_stage_nlp.hpp defines
+// what each means. The scenario keys' choices, every parser and every writer read these tables.
 #pragma once
 
-#include <string>
-#include <vector>
+#include <array>
+#include <string_view>
+#include <utility>
+
+#include "isac/support/named_enum.hpp"
 
 namespace isac {
 
-const std::vector<std::string>& design_objectives();   // weighted, rate-floor, crb-cap
-const std::vector<std::string>& objective_scalings();  // paper, reference, log
+enum class DesignObjective {
+  weighted,    // eta C - (1 - eta) R in the scaling's units
+  rate_floor,  // min C subject to R >= R_min
+  crb_cap,     // max R subject to C <= C_max
+};
+constexpr std::array<std::pair<DesignObjective, std::string_view>, 3> enum_names(DesignObjective) {
+  return {{{DesignObjective::weighted, "weighted"},
+           {DesignObjective::rate_floor, "rate-floor"},
+           {DesignObjective::crb_cap, "crb-cap"}}};
+}
+
+enum class ObjectiveScaling {
+  paper,      // the paper's units: m^2 and the bandwidth
+  reference,  // both terms relative to the stage's straight start paths (clarification 3)
+  log,        // eta ln C - (1 - eta) ln R
+};
+constexpr std::array<std::pair<ObjectiveScaling, std::string_view>, 3> enum_names(
+    ObjectiveScaling) {
+  return {{{ObjectiveScaling::paper, "paper"},
+           {ObjectiveScaling::reference, "reference"},
+           {ObjectiveScaling::log, "log"}}};
+}
+
+// The sensing term C over the targets' CRB~_j.
+enum class TargetObjective {
+  sum,    // sum_j CRB~_j
+  worst,  // max_j CRB~_j (an epigraph variable)
+};
+constexpr std::array<std::pair<TargetObjective, std::string_view>, 2> enum_names(TargetObjective) {
+  return {{{TargetObjective::sum, "sum"}, {TargetObjective::worst, "worst"}}};
+}
 
 }  // namespace isac

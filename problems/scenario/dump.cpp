@@ -25,7 +25,8 @@ namespace {
 std::string_view kind_name(const FieldRef& ref) {
   return std::visit(
       Overloaded{[](double*) { return "number"; }, [](int*) { return "integer"; },
-                 [](Vec2*) { return "[x, y]"; }, [](std::string*) { return "string"; }},
+                 [](Vec2*) { return "[x, y]"; }, [](std::string*) { return "string"; },
+                 [](const ChoiceRef&) { return "string"; }},
       ref);
 }
 
@@ -70,7 +71,10 @@ nlohmann::json::json_pointer json_pointer_of(std::string_view dotted) {
 }
 
 nlohmann::json json_value(const FieldRef& field) {
-  return std::visit([](auto* value) { return nlohmann::json(*value); }, field);
+  return std::visit(
+      Overloaded{[](auto* value) { return nlohmann::json(*value); },
+                 [](const ChoiceRef& c) { return nlohmann::json(std::string(c.get(c.field))); }},
+      field);
 }
 
 }  // namespace

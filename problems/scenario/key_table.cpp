@@ -98,20 +98,12 @@ const std::vector<KeyInfo>& key_table() {
        {"sca", "direct", "sca+direct"}},
       {"design.scaling", ISAC_FIELD(design.scaling), Rule::choice, kNoMax,
        "weighted objective's scaling (clarification 3; log: eta ln CRB~ - (1 - eta) ln Rbar)",
-       [] {
-         std::vector<std::string_view> choices;
-         for (const std::string& c : objective_scalings()) choices.emplace_back(c);
-         return choices;
-       }()},
+       names_of<ObjectiveScaling>()},
       {"design.objective", ISAC_FIELD(design.objective), Rule::choice, kNoMax,
        "what a stage design optimises: the weighted objective, min CRB~ under a mean-rate "
        "floor, or max mean rate under a CRB~ cap (mission: running whole-mission values; a stage "
        "out of reach is clipped)",
-       [] {
-         std::vector<std::string_view> choices;
-         for (const std::string& c : design_objectives()) choices.emplace_back(c);
-         return choices;
-       }()},
+       names_of<DesignObjective>()},
       {"design.rate_floor_bps", ISAC_FIELD(design.rate_floor_bps), Rule::nonnegative, 1e13,
        "rate-floor: least mean rate Rbar, bit/s"},
       {"design.rate_floor_fraction", ISAC_FIELD(design.rate_floor_fraction), Rule::unit_interval, 1,
@@ -134,12 +126,7 @@ const std::vector<KeyInfo>& key_table() {
        "bases too)"},
       {"design.target_objective", ISAC_FIELD(design.target_objective), Rule::choice, kNoMax,
        "several targets: minimise the sum of their CRB~ or the worst (largest) one",
-       [] {
-         static const std::vector<std::string> names = target_objectives();  // outlives the views
-         std::vector<std::string_view> choices;
-         for (const std::string& c : names) choices.emplace_back(c);
-         return choices;
-       }()},
+       names_of<TargetObjective>()},
       {"estimation.runs", ISAC_FIELD(estimation.runs), Rule::at_least_one, kMaxRuns,
        "Monte Carlo runs"},
       {"estimation.seed", ISAC_FIELD(estimation.seed), Rule::nonnegative, kNoMax, "RNG seed"},

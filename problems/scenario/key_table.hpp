@@ -15,12 +15,31 @@
 #include <vector>
 
 #include "isac/problems/scenario/scenario.hpp"
+#include "isac/support/named_enum.hpp"
 
 namespace isac::scenario_detail {
 
+// A field that holds one of an enum's names (support/named_enum.hpp), with the enum's table
+// behind captureless functions so that a FieldRef stays a plain value for every enum.
+struct ChoiceRef {
+  template <NamedEnum E>
+  ChoiceRef(E* f)  // NOLINT(google-explicit-constructor): a FieldRef alternative like E* itself
+      : field(f),
+        get([](const void* p) { return name_of(*static_cast<const E*>(p)); }),
+        set([](void* p, std::string_view name) {
+          const std::optional<E> value = enum_named<E>(name);
+          if (value) *static_cast<E*>(p) = *value;
+          return value.has_value();
+        }) {}
+
+  void* field;
+  std::string_view (*get)(const void* field);       // the field's name
+  bool (*set)(void* field, std::string_view name);  // false: not one of the names
+};
+
 // A pointer to the field a key names; the variant's alternative is the key's kind
-// (number, integer, point, string).
-using FieldRef = std::variant<double*, int*, Vec2*, std::string*>;
+// (number, integer, point, string, or one of an enum's names).
+using FieldRef = std::variant<double*, int*, Vec2*, std::string*, ChoiceRef>;
 
 // Where a key's field lives, as a captureless accessor of its record. A scenario key is a field
 // of the Scenario; a uav key a field of one UAV, read from [uav] or from each [[uav]] element
@@ -65,7 +84,8 @@ struct KeyInfo {
   // (kMaxMissionWaypoints, kMaxDesignWaypoints), checked in validate_scenario.
   double max;
   std::string_view description;
-  std::vector<std::string_view> choices = {};  // allowed values of a Rule::choice string
+  // Allowed values of a Rule::choice string; a ChoiceRef key's are its enum's (names_of<E>()).
+  std::vector<std::string_view> choices = {};
   // An element key every element must give (a user's position); the others default.
   bool required = false;
   // A single-UAV key that an array replaces, named by the element key that takes its place

@@ -71,13 +71,23 @@ void assign_text(const KeyRef& ref, std::string_view text, Scenario& s) {
     **text_field = std::string(text);
     return;
   }
+  if (const ChoiceRef* choice = std::get_if<ChoiceRef>(&field);
+      choice != nullptr && !is_quoted(text)) {
+    assign_choice(ref, *choice, text);
+    return;
+  }
   const toml::table doc = parse_override_value(ref, text);
   assign(ref, *doc.get("v"), s);
 }
 
 // *to = *from for two fields of one kind.
 void copy_value(const FieldRef& from, const FieldRef& to) {
-  std::visit([&](auto* target) { *target = *std::get<decltype(target)>(from); }, to);
+  std::visit(Overloaded{[&](auto* target) { *target = *std::get<decltype(target)>(from); },
+                        [&](const ChoiceRef& target) {
+                          const ChoiceRef& source = std::get<ChoiceRef>(from);
+                          target.set(target.field, source.get(source.field));
+                        }},
+             to);
 }
 
 }  // namespace

@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "isac/problems/model/objective_names.hpp"
+
 namespace isac {
 
 using Vec2 = std::array<double, 2>;  // a ground position [x, y] in m
@@ -77,15 +79,15 @@ struct SceneParams {
 };
 
 struct DesignParams {
-  double eta = 0.8;               // weight of the CRB in the objective, [0, 1]
-  int n_stage = 25;               // N_stg, waypoints per stage
-  std::string method = "sca";     // "sca", "direct" or "sca+direct"
-  std::string scaling = "paper";  // "paper", "reference" (clarification 3) or "log"
-  // What a stage design optimises (problems/model/objective_names.hpp design_objectives()):
-  // "weighted" (J of the scaling above), "rate-floor" (min CRB~ s.t. Rbar >= rate_floor_bps) or
-  // "crb-cap" (max Rbar s.t. CRB~ <= crb_cap_m2); in a mission both bind the running whole-mission
+  double eta = 0.8;                                    // weight of the CRB in the objective, [0, 1]
+  int n_stage = 25;                                    // N_stg, waypoints per stage
+  std::string method = "sca";                          // "sca", "direct" or "sca+direct"
+  ObjectiveScaling scaling = ObjectiveScaling::paper;  // clarification 3; log: docs/METHODS.md
+  // What a stage design optimises (problems/model/objective_names.hpp): weighted (J of the
+  // scaling above), rate-floor (min CRB~ s.t. Rbar >= rate_floor_bps) or crb-cap (max Rbar
+  // s.t. CRB~ <= crb_cap_m2); in a mission both bind the running whole-mission
   // quantities (eqs. 33, 35-39) at every stage.
-  std::string objective = "weighted";
+  DesignObjective objective = DesignObjective::weighted;
   double rate_floor_bps = 0.0;  // R_min, bit/s (rate-floor only)
   // rate-floor only, when > 0: each stage's floor is this fraction of the running mean rate of
   // that stage's comm-only design (the same earlier stages), and rate_floor_bps is ignored. A
@@ -98,10 +100,10 @@ struct DesignParams {
   // The NLP solver of the stage methods (solvers/solver_catalog.hpp).
   std::string solver = "ipopt";
   // Several UAVs (issue 10, problems/model/fleet.hpp): the least distance between any two UAVs at
-  // every time slot, m (0: none), and the objective over several targets: "sum" of their CRB~
-  // or the "worst" (largest) one.
+  // every time slot, m (0: none), and the objective over several targets: the sum of their CRB~
+  // or the worst (largest) one.
   double min_separation_m = 0.0;
-  std::string target_objective = "sum";
+  TargetObjective target_objective = TargetObjective::sum;
 };
 
 // The fleet (issue 10): TOML arrays of tables [[uav]], [[user]] and [[target]]. An empty array

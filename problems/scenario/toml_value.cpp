@@ -86,6 +86,12 @@ void store(std::optional<T> value, T* field, const KeyRef& ref, const toml::node
 
 }  // namespace
 
+void assign_choice(const KeyRef& ref, const ChoiceRef& field, std::string_view text) {
+  if (!field.set(field.field, text))
+    throw ScenarioError(fmt::format("{} = \"{}\" is not allowed; use one of {}", ref.name(),
+                                    printable(text), format_choices(*ref.key)));
+}
+
 void assign(const KeyRef& ref, const toml::node& node, Scenario& s) {
   std::visit(
       Overloaded{[&](double* f) { store(as_number(node), f, ref, node); },
@@ -98,7 +104,12 @@ void assign(const KeyRef& ref, const toml::node& node, Scenario& s) {
                    store(as_int(node), f, ref, node);
                  },
                  [&](Vec2* f) { store(as_point(node), f, ref, node); },
-                 [&](std::string* f) { store(node.value_exact<std::string>(), f, ref, node); }},
+                 [&](std::string* f) { store(node.value_exact<std::string>(), f, ref, node); },
+                 [&](const ChoiceRef& f) {
+                   const std::optional<std::string> text = node.value_exact<std::string>();
+                   if (!text) throw_type_error(ref, node);
+                   assign_choice(ref, f, *text);
+                 }},
       field_of(ref, s));
 }
 

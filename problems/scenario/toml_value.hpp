@@ -19,4 +19,8 @@ std::string node_text(const toml::node& node);
 // ScenarioError "key = value: expected ..." (expected_text), an integer beyond int says so.
 void assign(const KeyRef& ref, const toml::node& node, Scenario& s);
 
+// Stores the name `text` in a ChoiceRef field; a name not of the key's enum throws ScenarioError
+// "key = "text" is not allowed; use one of ..." (the choices of format_choices).
+void assign_choice(const KeyRef& ref, const ChoiceRef& field, std::string_view text);
+
 }  // namespace isac::scenario_detail

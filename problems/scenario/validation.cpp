@@ -102,7 +102,8 @@ void check_key(const KeyRef& ref, const Scenario& s) {
   std::visit(
       Overloaded{[&](double* x) { check_number(ref, *x, s); },
                  [&](int* n) { check_int(ref, *n, s); }, [&](Vec2* p) { check_point(ref, *p, s); },
-                 [&](std::string* t) { check_choice(ref, *t, s); }},
+                 [&](std::string* t) { check_choice(ref, *t, s); },
+                 [](const ChoiceRef&) {}},  // an enum holds one of its names by construction
       field_of(ref, s));
 }
 

@@ -33,7 +33,8 @@ std::string format_value(const FieldRef& ref) {
   return std::visit(Overloaded{[](double* x) { return fmt::format("{}", *x); },
                                [](int* x) { return fmt::format("{}", *x); },
                                [](Vec2* p) { return format_point(*p); },
-                               [](std::string* t) { return toml_quoted(*t); }},
+                               [](std::string* t) { return toml_quoted(*t); },
+                               [](const ChoiceRef& c) { return toml_quoted(c.get(c.field)); }},
                     ref);
 }
 
@@ -44,16 +45,17 @@ std::string format_choices(const KeyInfo& key) {
 }
 
 std::string expected_text(const KeyInfo& key) {
-  return std::visit(Overloaded{[](double*) -> std::string { return "a number"; },
-                               [](int*) -> std::string { return "an integer"; },
-                               [](Vec2*) -> std::string { return "a point [x, y] of two numbers"; },
-                               [&](std::string*) {
-                                 return std::string(key.rule == Rule::choice_list
-                                                        ? "a comma-separated list of "
-                                                        : "a string, one of ") +
-                                        format_choices(key);
-                               }},
-                    default_field(key));
+  return std::visit(
+      Overloaded{[](double*) -> std::string { return "a number"; },
+                 [](int*) -> std::string { return "an integer"; },
+                 [](Vec2*) -> std::string { return "a point [x, y] of two numbers"; },
+                 [&](std::string*) {
+                   return std::string(key.rule == Rule::choice_list ? "a comma-separated list of "
+                                                                    : "a string, one of ") +
+                          format_choices(key);
+                 },
+                 [&](const ChoiceRef&) { return "a string, one of " + format_choices(key); }},
+      default_field(key));
 }
 
 }  // namespace isac::scenario_detail

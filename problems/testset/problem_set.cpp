@@ -56,7 +56,7 @@ ProblemEntry stage_entry(int n, double eta) {
 // A fleet on the default scenario's constants: UAV u from bases[u] serves users[u]; all sense
 // the targets (estimates = positions here); 35 kJ per UAV, separation 100 m.
 MultiUavStage fleet_stage(const std::vector<Vec2>& bases, const std::vector<Vec2>& users,
-                          const std::vector<Vec2>& targets, int n, const std::string& objective) {
+                          const std::vector<Vec2>& targets, int n, TargetObjective objective) {
   Scenario s = default_scenario();
   for (std::size_t u = 0; u < bases.size(); ++u) {
     FleetUavParams p;
@@ -106,11 +106,12 @@ std::vector<ProblemEntry> make_set() {
   set.push_back(fleet_entry(
       "fleet-u2-n25",
       fleet_stage({{100.0, 100.0}, {1400.0, 100.0}}, {{1300.0, 1200.0}, {200.0, 1300.0}},
-                  {{1200.0, 700.0}, {400.0, 900.0}}, 25, "sum")));
-  set.push_back(fleet_entry("fleet-u3-n25-worst",
-                            fleet_stage({{100.0, 100.0}, {750.0, 100.0}, {1400.0, 100.0}},
-                                        {{1300.0, 1200.0}, {200.0, 1300.0}, {750.0, 1400.0}},
-                                        {{1200.0, 700.0}, {400.0, 900.0}}, 25, "worst")));
+                  {{1200.0, 700.0}, {400.0, 900.0}}, 25, TargetObjective::sum)));
+  set.push_back(
+      fleet_entry("fleet-u3-n25-worst",
+                  fleet_stage({{100.0, 100.0}, {750.0, 100.0}, {1400.0, 100.0}},
+                              {{1300.0, 1200.0}, {200.0, 1300.0}, {750.0, 1400.0}},
+                              {{1200.0, 700.0}, {400.0, 900.0}}, 25, TargetObjective::worst)));
   return set;
 }
 
