@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -116,6 +117,25 @@ bool drain(int fd, std::string& text, bool& truncated, std::size_t limit) {
   return true;
 }
 
+// This process's environment with each "NAME=value" of `set` in it (replacing NAME).
+std::vector<std::string> child_environment(const std::vector<std::string>& set) {
+  const auto name_of = [](const std::string& entry) { return entry.substr(0, entry.find('=')); };
+  std::vector<std::string> names;
+  for (const std::string& e : set) {
+    const std::size_t eq = e.find('=');
+    if (eq == 0 || eq == std::string::npos)
+      throw std::invalid_argument("run_program: environment entry '" + e + "' is not NAME=value");
+    names.push_back(name_of(e));
+  }
+  std::vector<std::string> env;
+  for (char** v = environ; *v != nullptr; ++v) {
+    const std::string entry = *v;
+    if (std::find(names.begin(), names.end(), name_of(entry)) == names.end()) env.push_back(entry);
+  }
+  env.insert(env.end(), set.begin(), set.end());
+  return env;
+}
+
 }  // namespace
 
 std::string ProgramResult::status_text() const {
@@ -131,13 +151,17 @@ ProgramResult run_program(const std::vector<std::string>& argv, const ProgramOpt
     throw std::invalid_argument("run_program: no program given");
   ProgramResult result;
   result.timeout_s = options.timeout_s;
+  const std::vector<std::string> env_entries = options.environment.empty()
+                                                   ? std::vector<std::string>{}
+                                                   : child_environment(options.environment);
   Pipe in = make_pipe(), out = make_pipe(), err = make_pipe();
 
   SpawnSetup spawn;
   // dup2 clears close-on-exec on the target; every other fd of ours is closed in the child.
   posix_spawn_file_actions_adddup2(&spawn.actions, in.read.get(), STDIN_FILENO);
   posix_spawn_file_actions_adddup2(&spawn.actions, out.write.get(), STDOUT_FILENO);
-  posix_spawn_file_actions_adddup2(&spawn.actions, err.write.get(), STDERR_FILENO);
+  posix_spawn_file_actions_adddup2(
+      &spawn.actions, options.stderr_to_stdout ? out.write.get() : err.write.get(), STDERR_FILENO);
   posix_spawn_file_actions_addclosefrom_np(&spawn.actions, STDERR_FILENO + 1);
   if (!options.cwd.empty())
     posix_spawn_file_actions_addchdir_np(&spawn.actions, options.cwd.c_str());
@@ -154,8 +178,12 @@ ProgramResult run_program(const std::vector<std::string>& argv, const ProgramOpt
   args.reserve(argv.size() + 1);
   for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
+  std::vector<char*> envp;
+  for (const std::string& e : env_entries) envp.push_back(const_cast<char*>(e.c_str()));
+  envp.push_back(nullptr);
   pid_t pid = -1;
-  const int rc = ::posix_spawnp(&pid, args[0], &spawn.actions, &spawn.attr, args.data(), environ);
+  const int rc = ::posix_spawnp(&pid, args[0], &spawn.actions, &spawn.attr, args.data(),
+                                options.environment.empty() ? environ : envp.data());
   if (rc != 0) {
     result.error = "cannot run '" + argv.front() + "': " + std::strerror(rc);
     return result;

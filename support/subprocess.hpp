@@ -6,11 +6,16 @@
 // posix_spawnp unchanged, so no character of them is ever interpreted.
 //
 // Contract
-//  - argv[0] is the program, looked up in PATH as execvp does; argv[1..] are its arguments.
+//  - argv[0] is the program, looked up in PATH as execvp does (this process's PATH, not one given
+//    in `environment`); argv[1..] are its arguments.
+//  - The child's environment is this process's, with each "NAME=value" of `environment` set in
+//    it (replacing an inherited NAME): variables reach the child as data, never as shell words.
+//    Throws std::invalid_argument for an entry without a name or without '='.
 //  - The child gets: `stdin_text` on its standard input (then end of file), its standard output
-//    captured into `stdout_text` and its standard error into `stderr_text` (each up to
-//    `capture_limit_bytes`; more is read and dropped, and `*_truncated` set), the working
-//    folder `cwd` (empty: this process's), no other file descriptor of this process (every fd
+//    captured into `stdout_text` and its standard error into `stderr_text` (or, with
+//    `stderr_to_stdout`, into `stdout_text` too, interleaved as written, as `2>&1` would; each up
+//    to `capture_limit_bytes`; more is read and dropped, and `*_truncated` set), the working folder
+//    `cwd` (empty: this process's), no other file descriptor of this process (every fd
 //    >= 3 is closed in the child, so it cannot hold a worker's pipe open), and the default
 //    disposition of SIGPIPE and SIGXFSZ.
 //  - `timeout_s` > 0: a child still running after that many seconds is killed (SIGKILL) and
@@ -34,6 +39,8 @@ struct ProgramOptions {
   std::string cwd;         // working folder of the child; empty: inherited
   double timeout_s = 0.0;  // > 0: kill the child after this many seconds
   std::size_t capture_limit_bytes = std::size_t{256} << 20;  // per stream
+  std::vector<std::string> environment;  // "NAME=value" set in the child's environment
+  bool stderr_to_stdout = false;         // the child's stderr joins stdout_text, in order
 };
 
 struct ProgramResult {

@@ -9,6 +9,7 @@
 
 #include <chrono>
 #include <csignal>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -103,6 +104,40 @@ TEST(RunProgram, TheChildInheritsNoOtherDescriptorAndRunsInCwd) {
   ProgramOptions o;
   o.cwd = "/";
   EXPECT_EQ(run_program({"pwd"}, o).stdout_text, "/\n");
+}
+
+TEST(RunProgram, TheEnvironmentIsGivenAsDataOnTopOfThisProcesss) {
+  ::setenv("ISAC_SUBPROCESS_TEST_KEPT", "kept", 1);
+  ::setenv("ISAC_SUBPROCESS_TEST_REPLACED", "old", 1);
+  ProgramOptions o;
+  o.environment = {"ISAC_SUBPROCESS_TEST_REPLACED=$(echo new) 'x'", "ISAC_SUBPROCESS_TEST_NEW="};
+  const ProgramResult r = run_program({"env"}, o);
+  ::unsetenv("ISAC_SUBPROCESS_TEST_KEPT");
+  ::unsetenv("ISAC_SUBPROCESS_TEST_REPLACED");
+  ASSERT_TRUE(r.succeeded()) << r.status_text();
+  const std::string lines = "\n" + r.stdout_text;
+  const auto count = [&](const std::string& line) {
+    std::size_t n = 0;
+    for (std::size_t at = 0; (at = lines.find(line, at)) != std::string::npos; ++at) ++n;
+    return n;
+  };
+  EXPECT_EQ(count("\nISAC_SUBPROCESS_TEST_KEPT=kept\n"), 1u) << r.stdout_text;
+  EXPECT_EQ(count("\nISAC_SUBPROCESS_TEST_REPLACED=$(echo new) 'x'\n"), 1u) << r.stdout_text;
+  EXPECT_EQ(count("ISAC_SUBPROCESS_TEST_REPLACED="), 1u) << "the old value is replaced";
+  EXPECT_EQ(count("\nISAC_SUBPROCESS_TEST_NEW=\n"), 1u) << r.stdout_text;
+  for (const std::string bad : {"NO_EQUALS", "=value"}) {
+    o.environment = {bad};
+    EXPECT_THROW(run_program({"true"}, o), std::invalid_argument) << bad;
+  }
+}
+
+TEST(RunProgram, StandardErrorJoinsStandardOutputInOrder) {
+  ProgramOptions o;
+  o.stderr_to_stdout = true;
+  const ProgramResult r = run_program({"sh", "-c", "echo 1; echo 2 >&2; echo 3"}, o);
+  ASSERT_TRUE(r.succeeded()) << r.status_text();
+  EXPECT_EQ(r.stdout_text, "1\n2\n3\n");
+  EXPECT_EQ(r.stderr_text, "");
 }
 
 }  // namespace
