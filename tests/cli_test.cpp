@@ -3,20 +3,22 @@
 // half-written files after a failure, Monte Carlo independent of the worker count, and a
 // sharded sweep that merges to the unsharded one.
 //
-// The binary is ISAC_BINARY (tests/CMakeLists.txt); every test writes to its own temporary
-// folder. Scenarios are small (uav.energy_j = 12 kJ, stages of 10 waypoints) to stay fast.
+// The binary is ISAC_BINARY (tests/CMakeLists.txt), run with an argument vector and an explicit
+// environment (support/subprocess.hpp): no shell between a test and the program. Every test
+// writes to its own temporary folder. Scenarios are small (uav.energy_j = 12 kJ, stages of 10
+// waypoints) to stay fast.
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
-#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -45,28 +47,38 @@ using nlohmann::json;
 
 namespace {
 
+using Args = std::vector<std::string>;
+
+// `args` followed by `more`.
+Args with(Args args, const Args& more) {
+  args.insert(args.end(), more.begin(), more.end());
+  return args;
+}
+
 struct RunResult {
-  int rc = -1;
-  std::string output;  // stdout and stderr together
+  int rc = -1;         // exit status; -1 when a signal or the time limit ended it
+  int signal = 0;      // the signal that ended it, else 0
+  std::string output;  // stdout and stderr together, interleaved as a terminal shows them
 };
 
-// Runs `isac <args>` through the shell; args are passed as written (quote as needed).
-RunResult isac_with_prefix(const std::string& prefix, const std::string& args) {
-  const std::string cmd = prefix + "'" + ISAC_BINARY + "' " + args + " 2>&1";
-  RunResult r;
-  FILE* pipe = ::popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return r;
-  char buf[4096];
-  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, pipe)) > 0;) r.output.append(buf, n);
-  const int status = ::pclose(pipe);
-  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-RunResult isac(const std::string& args) { return isac_with_prefix("", args); }
+// How the child runs: its working folder (empty: the test's), the variables set in its
+// environment ("NAME=value", handed over as data: no shell reads them), its time limit.
+struct Child {
+  fs::path cwd = {};
+  Args env = {};
+  double timeout_s = 240;
+};
 
-// The same with environment assignments `env` ("NAME=value ...", shell words) before it.
-RunResult isac_env(const std::string& env, const std::string& args) {
-  return isac_with_prefix(env + " ", args);
+// `isac <args>` with an argument vector (support/subprocess.hpp): no shell between the test and
+// the program, so every argument arrives as written, with no quoting.
+RunResult isac(const Args& args, const Child& child = {}) {
+  isac::ProgramOptions o;
+  o.cwd = child.cwd.string();
+  o.environment = child.env;
+  o.timeout_s = child.timeout_s;
+  o.stderr_to_stdout = true;
+  const isac::ProgramResult p = isac::run_program(with({ISAC_BINARY}, args), o);
+  return {p.signal == 0 && !p.timed_out ? p.exit_code : -1, p.signal, p.stdout_text};
 }
 
 std::string read_text(const fs::path& p) {
@@ -113,7 +125,7 @@ std::vector<std::string> csv_without(const std::string& text,
   return out;
 }
 
-bool has_gnuplot() { return std::system("gnuplot --version > /dev/null 2>&1") == 0; }
+bool has_gnuplot() { return isac::run_program({"gnuplot", "--version"}).succeeded(); }
 
 bool is_png(const fs::path& p) {
   const std::string head = read_text(p).substr(0, 8);
@@ -131,10 +143,8 @@ class Cli : public ::testing::Test {
     std::error_code ec;
     fs::remove_all(dir_, ec);
   }
-  // A folder inside the test's temporary folder, quoted for the shell.
-  std::string out(const std::string& name) const {
-    return fmt::format("'{}'", (dir_ / name).string());
-  }
+  // A folder inside the test's temporary folder.
+  std::string out(const std::string& name) const { return (dir_ / name).string(); }
   fs::path dir_;
 };
 
@@ -144,7 +154,7 @@ const std::vector<std::string> kSubcommands{"solve", "mission", "montecarlo", "s
                                             "check", "keys",    "pareto",     "solvers", "compare"};
 
 TEST_F(Cli, HelpListsTheSubcommands) {
-  const RunResult r = isac("--help");
+  const RunResult r = isac({"--help"});
   EXPECT_EQ(r.rc, 0) << r.output;
   for (const std::string& c : kSubcommands) {
     EXPECT_NE(r.output.find(c), std::string::npos) << c << " missing from:\n" << r.output;
@@ -173,7 +183,7 @@ TEST_F(Cli, EverySubcommandHasHelp) {
        {"--problems", "--solvers", "--starts", "--time-limit", "--max-evaluations", "--list",
         "--out"}}};
   for (const auto& [command, expected] : flags) {
-    const RunResult r = isac(command + " --help");
+    const RunResult r = isac({command, "--help"});
     EXPECT_EQ(r.rc, 0) << command << ":\n" << r.output;
     for (const std::string& f : expected) {
       EXPECT_NE(r.output.find(f), std::string::npos) << command << " --help lacks " << f;
@@ -182,7 +192,7 @@ TEST_F(Cli, EverySubcommandHasHelp) {
 }
 
 TEST_F(Cli, KeysListsEveryScenarioKey) {
-  const RunResult r = isac("keys");
+  const RunResult r = isac({"keys"});
   EXPECT_EQ(r.rc, 0) << r.output;
   for (const std::string& k : isac::scenario_keys()) {
     EXPECT_NE(r.output.find(k), std::string::npos) << k;
@@ -190,9 +200,9 @@ TEST_F(Cli, KeysListsEveryScenarioKey) {
 }
 
 TEST_F(Cli, UsageErrorsExitWithTwo) {
-  EXPECT_EQ(isac("").rc, 2);
-  EXPECT_EQ(isac("fly").rc, 2);
-  EXPECT_EQ(isac("mission --no-such-flag").rc, 2);
+  EXPECT_EQ(isac({}).rc, 2);
+  EXPECT_EQ(isac({"fly"}).rc, 2);
+  EXPECT_EQ(isac({"mission", "--no-such-flag"}).rc, 2);
 }
 
 // ---- mission -----------------------------------------------------------------------------
@@ -205,8 +215,8 @@ void expect_point(const json& p) {
 }
 
 TEST_F(Cli, MissionWritesTheResultFiles) {
-  const RunResult r =
-      isac("mission --set uav.energy_j=12000 --set design.n_stage=10 --out " + out("m"));
+  const RunResult r = isac(
+      {"mission", "--set", "uav.energy_j=12000", "--set", "design.n_stage=10", "--out", out("m")});
   ASSERT_EQ(r.rc, 0) << r.output;
   const fs::path m = dir_ / "m";
   ASSERT_TRUE(fs::exists(m / "result.json")) << r.output;
@@ -305,7 +315,8 @@ TEST_F(Cli, MissionWritesTheResultFiles) {
 
 TEST_F(Cli, SolveWritesOneStage) {
   const fs::path file = dir_ / "solve.json";
-  const RunResult r = isac("solve --n 10 --set uav.energy_j=12000 --out '" + file.string() + "'");
+  const RunResult r =
+      isac({"solve", "--n", "10", "--set", "uav.energy_j=12000", "--out", file.string()});
   ASSERT_EQ(r.rc, 0) << r.output;
   const json j = json::parse(read_text(file));
   EXPECT_EQ(j.at("waypoints").size(), 10u);
@@ -315,18 +326,25 @@ TEST_F(Cli, SolveWritesOneStage) {
 
 // ---- output files: no shell, no script text, no half file --------------------------------
 
-// `isac` run with an argument vector (no shell between the test and the program), in `cwd`;
-// `shell_prefix` (e.g. "ulimit -f 20; ") runs before it in sh, with the arguments untouched.
-RunResult isac_argv(const std::vector<std::string>& args, const fs::path& cwd,
-                    const std::string& shell_prefix = "") {
-  std::vector<std::string> argv{"sh", "-c", shell_prefix + "exec \"$0\" \"$@\" 2>&1", ISAC_BINARY};
-  argv.insert(argv.end(), args.begin(), args.end());
-  isac::ProgramOptions o;
-  o.cwd = cwd.string();
-  o.timeout_s = 240;
-  const isac::ProgramResult p = isac::run_program(argv, o);
-  return {p.exit_code, p.stdout_text + p.stderr_text};
-}
+// This process's file-size limit (RLIMIT_FSIZE) lowered to `kib` KiB while the object lives,
+// so that a child started meanwhile inherits it, as `ulimit -f` in a shell would hand it on.
+// The test writes no file of its own meanwhile (it only reads the child's output), and it is
+// single-threaded, so nothing else of it meets the limit.
+class FileSizeLimit {
+ public:
+  explicit FileSizeLimit(rlim_t kib) {
+    EXPECT_EQ(::getrlimit(RLIMIT_FSIZE, &old_), 0);
+    rlimit lower = old_;
+    lower.rlim_cur = kib * 1024;
+    EXPECT_EQ(::setrlimit(RLIMIT_FSIZE, &lower), 0);
+  }
+  ~FileSizeLimit() { ::setrlimit(RLIMIT_FSIZE, &old_); }
+  FileSizeLimit(const FileSizeLimit&) = delete;
+  FileSizeLimit& operator=(const FileSizeLimit&) = delete;
+
+ private:
+  rlimit old_{};
+};
 
 std::vector<std::string> leftovers(const fs::path& dir) {
   std::vector<std::string> tmp;
@@ -350,7 +368,7 @@ TEST_F(Cli, OutputPathsReachNoShellNorScript) {
     SCOPED_TRACE(name);
     std::vector<std::string> args = kSmallMission;
     args.insert(args.end(), {"--out", name});
-    const RunResult r = isac_argv(args, dir_);
+    const RunResult r = isac(args, {dir_});
     ASSERT_EQ(r.rc, 0) << r.output;
     const fs::path out_dir = dir_ / name;
     EXPECT_TRUE(fs::exists(out_dir / "result.json")) << r.output;
@@ -373,7 +391,10 @@ TEST_F(Cli, AFullDiskLeavesNoHalfFile) {
   if (!has_gnuplot()) GTEST_SKIP() << "needs gnuplot for the PNG";
   std::vector<std::string> args = kSmallMission;
   args.insert(args.end(), {"--out", "full"});
-  const RunResult r = isac_argv(args, dir_, "ulimit -f 20; ");
+  const RunResult r = [&] {
+    const FileSizeLimit limit(20);
+    return isac(args, {dir_});
+  }();
   EXPECT_EQ(r.rc, 2) << r.output;
   EXPECT_NE(r.output.find("cannot write full/trajectory.png"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("File too large"), std::string::npos) << r.output;
@@ -384,7 +405,10 @@ TEST_F(Cli, AFullDiskLeavesNoHalfFile) {
   EXPECT_FALSE(fs::exists(dir_ / "full" / "trajectory.csv"));
   EXPECT_TRUE(leftovers(dir_).empty());
 
-  const RunResult tiny = isac_argv(args, dir_, "ulimit -f 1; ");  // not even result.json
+  const RunResult tiny = [&] {
+    const FileSizeLimit limit(1);  // not even result.json
+    return isac(args, {dir_});
+  }();
   EXPECT_EQ(tiny.rc, 2) << tiny.output;
   EXPECT_NE(tiny.output.find("result.json"), std::string::npos) << tiny.output;
   EXPECT_TRUE(leftovers(dir_).empty());
@@ -392,8 +416,8 @@ TEST_F(Cli, AFullDiskLeavesNoHalfFile) {
 
 TEST_F(Cli, ADirectoryInPlaceOfAResultFileIsNamed) {
   fs::create_directories(dir_ / "m" / "trajectory.csv");
-  const RunResult r =
-      isac("mission --set uav.energy_j=8000 --set design.n_stage=10 --out " + out("m"));
+  const RunResult r = isac(
+      {"mission", "--set", "uav.energy_j=8000", "--set", "design.n_stage=10", "--out", out("m")});
   EXPECT_EQ(r.rc, 2) << r.output;
   EXPECT_NE(r.output.find("cannot write " + (dir_ / "m" / "trajectory.csv").string()),
             std::string::npos)
@@ -402,8 +426,8 @@ TEST_F(Cli, ADirectoryInPlaceOfAResultFileIsNamed) {
   EXPECT_TRUE(leftovers(dir_).empty());
 
   std::ofstream(dir_ / "plain") << "a file";  // an output folder below a file
-  const RunResult below = isac("solve --n 5 --set uav.energy_j=8000 --out '" +
-                               (dir_ / "plain" / "r.json").string() + "'");
+  const RunResult below =
+      isac({"solve", "--n", "5", "--set", "uav.energy_j=8000", "--out", out("plain/r.json")});
   EXPECT_EQ(below.rc, 2) << below.output;
   EXPECT_NE(below.output.find("plain/r.json"), std::string::npos) << below.output;
 }
@@ -424,7 +448,9 @@ TEST_F(Cli, AFailedPlotKeepsNoPngAndSaysSo) {
     std::ofstream(dir_ / "p" / "trajectory.png") << "an older plot";
     std::vector<std::string> args = kSmallMission;
     args.insert(args.end(), {"--out", "p"});
-    const RunResult r = isac_argv(args, dir_, "PATH='" + bin.string() + "':\"$PATH\"; ");
+    std::string path = "PATH=" + bin.string();  // the fake first, then this process's PATH
+    if (const char* inherited = std::getenv("PATH")) path.append(":").append(inherited);
+    const RunResult r = isac(args, {dir_, {path}});
     EXPECT_EQ(r.rc, 0) << r.output;
     EXPECT_NE(r.output.find("warning: p/trajectory.png not drawn"), std::string::npos) << r.output;
     EXPECT_FALSE(fs::exists(dir_ / "p" / "trajectory.png"));
@@ -436,20 +462,18 @@ TEST_F(Cli, AFailedPlotKeepsNoPngAndSaysSo) {
 // A constrained stage that cannot meet its floor exits with 3 and says so; one that can
 // reports the floor met; pareto writes its CSV and plot.
 TEST_F(Cli, ConstrainedSolveAndPareto) {
-  const RunResult ok = isac(
-      "solve --method direct --set design.objective=rate-floor "
-      "--set design.rate_floor_bps=6.58e6");
+  const RunResult ok = isac({"solve", "--method", "direct", "--set", "design.objective=rate-floor",
+                             "--set", "design.rate_floor_bps=6.58e6"});
   EXPECT_EQ(ok.rc, 0) << ok.output;
   EXPECT_NE(ok.output.find("mean rate 6.58e+06 bit/s"), std::string::npos) << ok.output;
-  const RunResult bad = isac(
-      "solve --method sca --set design.objective=rate-floor "
-      "--set design.rate_floor_bps=8e6");
+  const RunResult bad = isac({"solve", "--method", "sca", "--set", "design.objective=rate-floor",
+                              "--set", "design.rate_floor_bps=8e6"});
   EXPECT_EQ(bad.rc, 3) << bad.output;
   EXPECT_NE(bad.output.find("infeasible stage 1: Infeasible_Constraint: rate floor 8e+06"),
             std::string::npos)
       << bad.output;
-  const RunResult p = isac("pareto --method direct --points 3 --etas 0.5 --out '" +
-                           (dir_ / "pareto").string() + "'");
+  const RunResult p = isac(
+      {"pareto", "--method", "direct", "--points", "3", "--etas", "0.5", "--out", out("pareto")});
   ASSERT_EQ(p.rc, 0) << p.output;
   const std::string csv = read_text(dir_ / "pareto" / "pareto.csv");
   EXPECT_EQ(csv.rfind("kind,eta,rate_floor_bps,rate_avg_bps,crb_m2,", 0), 0u) << csv;
@@ -460,10 +484,9 @@ TEST_F(Cli, ConstrainedSolveAndPareto) {
 // Mission fronts: Monte Carlo points with the MSE and its interval beside the mean CRB, and
 // both fronts (the crb-cap one too) in one file.
 TEST_F(Cli, ParetoOfWholeMissions) {
-  const RunResult p = isac(
-      "pareto --scope mission --runs 2 --points 3 --etas 0.5 --method direct "
-      "--set uav.energy_j=12000 --set design.n_stage=10 --out '" +
-      (dir_ / "pm").string() + "'");
+  const RunResult p = isac({"pareto", "--scope", "mission", "--runs", "2", "--points", "3",
+                            "--etas", "0.5", "--method", "direct", "--set", "uav.energy_j=12000",
+                            "--set", "design.n_stage=10", "--out", out("pm")});
   ASSERT_TRUE(p.rc == 0 || p.rc == 3) << p.output;
   EXPECT_NE(p.output.find("rate-floor front of whole missions (2 runs a point, direct)"),
             std::string::npos)
@@ -483,7 +506,7 @@ TEST_F(Cli, ParetoOfWholeMissions) {
 }
 
 TEST_F(Cli, SolversListsOneNameALineFirstWord) {
-  const RunResult r = isac("solvers");
+  const RunResult r = isac({"solvers"});
   ASSERT_EQ(r.rc, 0) << r.output;
   std::vector<std::string> names;
   for (const std::string& line : lines_of(r.output)) {
@@ -495,9 +518,8 @@ TEST_F(Cli, SolversListsOneNameALineFirstWord) {
 }
 
 TEST_F(Cli, CompareWritesTheTableAndTheProfiles) {
-  const RunResult r =
-      isac("compare --problems hs035,hs071 --solvers ipopt,ipopt-lbfgs --starts 2 --quiet --out " +
-           out("cmp"));
+  const RunResult r = isac({"compare", "--problems", "hs035,hs071", "--solvers",
+                            "ipopt,ipopt-lbfgs", "--starts", "2", "--quiet", "--out", out("cmp")});
   ASSERT_EQ(r.rc, 0) << r.output;
   const std::vector<std::string> rows = lines_of(read_text(dir_ / "cmp" / "compare.csv"));
   ASSERT_EQ(rows.size(), 9u);  // 2 problems x 2 starts x 2 solvers
@@ -514,21 +536,21 @@ TEST_F(Cli, CompareWritesTheTableAndTheProfiles) {
 }
 
 TEST_F(Cli, CompareRefusesUnknownNamesListingTheAllowedOnes) {
-  RunResult r = isac("compare --problems hs071,hs999 --out " + out("bad"));
+  RunResult r = isac({"compare", "--problems", "hs071,hs999", "--out", out("bad")});
   EXPECT_EQ(r.rc, 2) << r.output;
   EXPECT_NE(r.output.find("--problems: unknown name 'hs999'; allowed: hs001, hs005"),
             std::string::npos)
       << r.output;
-  r = isac("compare --problems hs071 --solvers ipopt,snopt --out " + out("bad"));
+  r = isac({"compare", "--problems", "hs071", "--solvers", "ipopt,snopt", "--out", out("bad")});
   EXPECT_EQ(r.rc, 2) << r.output;
   EXPECT_NE(r.output.find("--solvers: unknown name 'snopt'; allowed: ipopt, ipopt-lbfgs"),
             std::string::npos)
       << r.output;
   EXPECT_NE(r.output.find(", sca"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir_ / "bad"));  // refused before anything ran
-  r = isac("compare --starts 0");
+  r = isac({"compare", "--starts", "0"});
   EXPECT_EQ(r.rc, 2) << r.output;
-  r = isac("compare --list");
+  r = isac({"compare", "--list"});
   ASSERT_EQ(r.rc, 0) << r.output;
   EXPECT_EQ(lines_of(r.output).front().rfind("hs001 ", 0), 0u) << r.output;
   EXPECT_NE(r.output.find("\nstage-n400-eta0.8 "), std::string::npos) << r.output;
@@ -536,10 +558,9 @@ TEST_F(Cli, CompareRefusesUnknownNamesListingTheAllowedOnes) {
 
 TEST_F(Cli, SolveWithAnotherSolverCertifiesTheDesign) {
   const fs::path file = dir_ / "solve.json";
-  const RunResult r = isac(
-      "solve --n 10 --set uav.energy_j=12000 --method direct --solver "
-      "ipopt-lbfgs --certify --out '" +
-      file.string() + "'");
+  const RunResult r =
+      isac({"solve", "--n", "10", "--set", "uav.energy_j=12000", "--method", "direct", "--solver",
+            "ipopt-lbfgs", "--certify", "--out", file.string()});
   ASSERT_EQ(r.rc, 0) << r.output;
   EXPECT_NE(r.output.find("certificate: strict-local-minimum"), std::string::npos) << r.output;
   const json j = json::parse(read_text(file));
@@ -551,15 +572,16 @@ TEST_F(Cli, SolveWithAnotherSolverCertifiesTheDesign) {
   EXPECT_LT(c.at("stationarity").get<double>(), 1e-6);
   EXPECT_GT(c.at("min_reduced_eigenvalue").get<double>(), 0.0);
   // Without --certify there is none.
-  ASSERT_EQ(isac("solve --n 10 --set uav.energy_j=12000 --out '" + file.string() + "'").rc, 0);
+  ASSERT_EQ(isac({"solve", "--n", "10", "--set", "uav.energy_j=12000", "--out", file.string()}).rc,
+            0);
   EXPECT_FALSE(json::parse(read_text(file)).contains("certificate"));
 }
 
 TEST_F(Cli, UnknownSolverIsBadInput) {
-  RunResult r = isac("solve --n 10 --solver snopt");
+  RunResult r = isac({"solve", "--n", "10", "--solver", "snopt"});
   EXPECT_EQ(r.rc, 2) << r.output;
   EXPECT_NE(r.output.find("--solver"), std::string::npos) << r.output;
-  r = isac("solve --n 10 --set design.solver=snopt");
+  r = isac({"solve", "--n", "10", "--set", "design.solver=snopt"});
   EXPECT_EQ(r.rc, 2) << r.output;
   EXPECT_NE(r.output.find("design.solver"), std::string::npos) << r.output;
 }
@@ -575,26 +597,27 @@ TEST_F(Cli, BadInputIsNamedAndLeavesNoFiles) {
   const double needed = isac::least_stage_energy_j(isac::default_scenario().uav, 15);
 
   struct Case {
-    std::string args;
+    Args args;
     std::vector<std::string> message;  // substrings the error must contain
     std::string pattern = ".";         // and a regular expression it must match
   };
   const std::vector<Case> cases{
-      {"--set uav.enrgy_j=12000", {"uav.enrgy_j", "did you mean", "uav.energy_j"}},
-      {"--set uav.mu=0", {"uav.mu", "0"}},
-      {"--set 'scene.user=[1600,0]'", {"scene.user", "1600", "outside"}},
-      {"--scenario '" + toml.string() + "'", {"bad.toml"}, "bad\\.toml:3:[0-9]+: "},
-      {"--eta 2", {"--eta", "2"}},
-      {"--method foo", {"--method", "foo"}},
-      {"--n-total 1000 --set uav.energy_j=12000", {"total waypoints = 1000", "uav.energy_j"}},
-      {"--set uav.energy_j=3000",
+      {{"--set", "uav.enrgy_j=12000"}, {"uav.enrgy_j", "did you mean", "uav.energy_j"}},
+      {{"--set", "uav.mu=0"}, {"uav.mu", "0"}},
+      {{"--set", "scene.user=[1600,0]"}, {"scene.user", "1600", "outside"}},
+      {{"--scenario", toml.string()}, {"bad.toml"}, "bad\\.toml:3:[0-9]+: "},
+      {{"--eta", "2"}, {"--eta", "2"}},
+      {{"--method", "foo"}, {"--method", "foo"}},
+      {{"--n-total", "1000", "--set", "uav.energy_j=12000"},
+       {"total waypoints = 1000", "uav.energy_j"}},
+      {{"--set", "uav.energy_j=3000"},
        {"uav.energy_j", "3000", "3 hovering points", fmt::format("{:.1f} J", needed)}},
   };
   int i = 0;
   for (const Case& c : cases) {
     const std::string name = "bad" + std::to_string(i++);
-    const RunResult r = isac("mission " + c.args + " --out " + out(name));
-    SCOPED_TRACE(c.args);
+    const RunResult r = isac(with(with({"mission"}, c.args), {"--out", out(name)}));
+    SCOPED_TRACE(fmt::format("{}", fmt::join(c.args, " ")));
     EXPECT_EQ(r.rc, 2) << r.output;
     for (const std::string& s : c.message) {
       EXPECT_NE(r.output.find(s), std::string::npos) << "'" << s << "' missing from: " << r.output;
@@ -633,7 +656,7 @@ TEST_F(Cli, TextFromAShardIsQuotedForGnuplot) {
   };
   // Quotes and spaces never get as far as a plot: the shard reader refuses such a key.
   write_shard("k'`touch INJECTED5`'; system('touch INJECTED6') #");
-  RunResult r = isac_argv({"merge", "shard.csv", "--out", "merged"}, dir_);
+  RunResult r = isac({"merge", "shard.csv", "--out", "merged"}, {dir_});
   EXPECT_EQ(r.rc, 2) << r.output;
   EXPECT_NE(r.output.find("column 2 (key)"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir_ / "merged" / "sweep.csv"));
@@ -641,7 +664,7 @@ TEST_F(Cli, TextFromAShardIsQuotedForGnuplot) {
   // A key the reader takes, with gnuplot's backquote substitution and system() in it, becomes
   // a plain label.
   write_shard("k`touch${IFS}INJECTED5`system(touch${IFS}INJECTED6)");
-  r = isac_argv({"merge", "shard.csv", "--out", "merged"}, dir_);
+  r = isac({"merge", "shard.csv", "--out", "merged"}, {dir_});
   ASSERT_EQ(r.rc, 0) << r.output;
   EXPECT_TRUE(is_png(dir_ / "merged" / "sweep.png")) << r.output;
   EXPECT_EQ(r.output.find("warning"), std::string::npos) << r.output;
@@ -656,31 +679,33 @@ TEST_F(Cli, TextFromAShardIsQuotedForGnuplot) {
 // the limit, in well under the test timeout.
 TEST_F(Cli, UnboundedValuesAreRefusedUpFront) {
   struct Case {
-    std::string args;
+    Args args;
     std::vector<std::string> message;
   };
   const std::vector<Case> cases{
-      {"mission --approach tradeoff --set uav.energy_j=1e308",
+      {{"mission", "--approach", "tradeoff", "--set", "uav.energy_j=1e308"},
        {"uav.energy_j = 1e+308 must be <= 1e+09"}},
-      {"mission --set uav.energy_j=5e6", {"uav.energy_j = 5000000", "more than 5000 waypoints"}},
-      {"mission --approach one-stage --set uav.energy_j=300000",
+      {{"mission", "--set", "uav.energy_j=5e6"},
+       {"uav.energy_j = 5000000", "more than 5000 waypoints"}},
+      {{"mission", "--approach", "one-stage", "--set", "uav.energy_j=300000"},
        {"one-stage", "waypoints at once", "1000"}},
-      {"mission --n-total 1000000", {"--n-total", "1000000", "5000"}},
-      {"solve --n 100000", {"--n", "100000", "1000"}},
-      {"montecarlo --runs 100000000", {"--runs", "100000000"}},
-      {"montecarlo --threads 1000000", {"--threads", "1000000"}},
-      {"mission --set area.lx_m=1e7", {"area.lx_m = 10000000 must be <= 20000"}},
-      {"mission --set design.n_stage=100000", {"design.n_stage = 100000 must be <= 1000"}},
-      {"sweep --key design.eta --values 0:1e18:1e-9", {"--values", "1e+27 values", "1000"}},
-      {"sweep --values 10000:40000:1 --runs 1", {"30001 values", "limit of 1000"}},
-      {"sweep --values 10000:40000:100 --runs 1000",
+      {{"mission", "--n-total", "1000000"}, {"--n-total", "1000000", "5000"}},
+      {{"solve", "--n", "100000"}, {"--n", "100000", "1000"}},
+      {{"montecarlo", "--runs", "100000000"}, {"--runs", "100000000"}},
+      {{"montecarlo", "--threads", "1000000"}, {"--threads", "1000000"}},
+      {{"mission", "--set", "area.lx_m=1e7"}, {"area.lx_m = 10000000 must be <= 20000"}},
+      {{"mission", "--set", "design.n_stage=100000"}, {"design.n_stage = 100000 must be <= 1000"}},
+      {{"sweep", "--key", "design.eta", "--values", "0:1e18:1e-9"},
+       {"--values", "1e+27 values", "1000"}},
+      {{"sweep", "--values", "10000:40000:1", "--runs", "1"}, {"30001 values", "limit of 1000"}},
+      {{"sweep", "--values", "10000:40000:100", "--runs", "1000"},
        {"301 values x 4 approaches x 1000 runs", "1.204e+06", "work budget of 1e+06"}},
   };
   int i = 0;
   for (const Case& c : cases) {
-    SCOPED_TRACE(c.args);
+    SCOPED_TRACE(fmt::format("{}", fmt::join(c.args, " ")));
     const std::string name = "big" + std::to_string(i++);
-    const RunResult r = isac(c.args + " --out " + out(name));
+    const RunResult r = isac(with(c.args, {"--out", out(name)}));
     EXPECT_EQ(r.rc, 2) << r.output;
     for (const std::string& m : c.message)
       EXPECT_NE(r.output.find(m), std::string::npos) << "'" << m << "' missing from " << r.output;
@@ -690,7 +715,7 @@ TEST_F(Cli, UnboundedValuesAreRefusedUpFront) {
 
 // docs/CLI.md's table of ranges says what `isac keys` (the key table) enforces, for every key.
 TEST_F(Cli, TheDocumentedRangesAreTheKeyTables) {
-  const RunResult keys = isac("keys");
+  const RunResult keys = isac({"keys"});
   ASSERT_EQ(keys.rc, 0) << keys.output;
   const std::string doc = read_text(fs::path(ISAC_SOURCE_DIR) / "docs" / "CLI.md");
   const std::regex range(", range ([\\[(][^ ]+, [^ \\])]+[\\])])");
@@ -714,8 +739,8 @@ TEST_F(Cli, TheDocumentedRangesAreTheKeyTables) {
 }
 
 TEST_F(Cli, MissionPrintsALinePerStageUnlessQuiet) {
-  const std::string args =
-      "mission --set uav.energy_j=12000 --set design.n_stage=10 --out " + out("m");
+  const Args args{"mission", "--set", "uav.energy_j=12000", "--set", "design.n_stage=10",
+                  "--out",   out("m")};
   const RunResult loud = isac(args);
   ASSERT_EQ(loud.rc, 0) << loud.output;
   const json j = json::parse(read_text(dir_ / "m" / "result.json"));
@@ -725,7 +750,7 @@ TEST_F(Cli, MissionPrintsALinePerStageUnlessQuiet) {
   for (const std::string& l : lines_of(loud.output)) lines += l.rfind("mission: stage ", 0) == 0;
   EXPECT_EQ(lines, stages) << loud.output;
   EXPECT_NE(loud.output.find(fmt::format("mission: stage {} flown", stages)), std::string::npos);
-  const RunResult quiet = isac(args + " --quiet");
+  const RunResult quiet = isac(with(args, {"--quiet"}));
   ASSERT_EQ(quiet.rc, 0) << quiet.output;
   EXPECT_EQ(quiet.output.find("mission: stage"), std::string::npos) << quiet.output;
 }
@@ -739,106 +764,114 @@ TEST_F(Cli, FlagAndValueErrorsNameTheCulpritAndTheRange) {
   const fs::path big_toml = dir_ / "big.toml";
   std::ofstream(big_toml) << "[design]\nmethod = \"" << std::string(2 << 20, 'x') << "\"\n";
   const std::string long_value(100000, 'x');
-  const std::string esc = "\"$(printf '\\033[2J')\"";  // ESC [ 2 J, through the shell
+  const std::string esc = "\x1b[2J";  // ESC [ 2 J
   struct Case {
-    std::string args;                  // after the subcommand
+    Args args;                         // after the subcommand
     std::vector<std::string> message;  // substrings the error must contain
     int rc = 2;
   };
-  const std::string small = " --set uav.energy_j=12000";
+  const Args small{"--set", "uav.energy_j=12000"};
   const std::vector<std::pair<std::string, Case>> cases{
       // seeds are uint64: no wrap-around of negatives, no silent reading of "1.5" or 2^64
-      {"solve", {"--seed -1", {"--seed", "'-1'", "from 0 to 18446744073709551615"}}},
-      {"solve", {"--seed 1.5", {"--seed", "'1.5'", "18446744073709551615"}}},
-      {"montecarlo", {"--seed 18446744073709551616", {"--seed", "18446744073709551615"}}},
-      {"mission", {"--seed ''", {"--seed", "''"}}},
-      {"check", {"--seed -5", {"--seed", "'-5'"}}},
+      {"solve", {{"--seed", "-1"}, {"--seed", "'-1'", "from 0 to 18446744073709551615"}}},
+      {"solve", {{"--seed", "1.5"}, {"--seed", "'1.5'", "18446744073709551615"}}},
+      {"montecarlo", {{"--seed", "18446744073709551616"}, {"--seed", "18446744073709551615"}}},
+      {"mission", {{"--seed", ""}, {"--seed", "''"}}},
+      {"check", {{"--seed", "-5"}, {"--seed", "'-5'"}}},
       // --n is design.n_stage: the same rules
-      {"solve", {"--n 2", {"--n 2", "design.n_stage = 2", "uav.mu = 5"}}},
-      {"solve", {"--n 0", {"--n 0", "design.n_stage = 0", ">= 1"}}},
+      {"solve", {{"--n", "2"}, {"--n 2", "design.n_stage = 2", "uav.mu = 5"}}},
+      {"solve", {{"--n", "0"}, {"--n 0", "design.n_stage = 0", ">= 1"}}},
       // The key's own range (issue 23), not the int type's.
-      {"solve", {"--n 99999999999", {"--n 99999999999", "from 1 to 1000"}}},
-      {"solve", {"--n 1000" + small, {"--n:", "total waypoints = 1000", "at most 54"}}},
+      {"solve", {{"--n", "99999999999"}, {"--n 99999999999", "from 1 to 1000"}}},
+      {"solve", {with({"--n", "1000"}, small), {"--n:", "total waypoints = 1000", "at most 54"}}},
       // --tol: positive, finite, at most 1
       // The floor where finite differences still pass correct derivatives (issue 23: 1e-15
       // failed them).
-      {"check", {"--tol -1", {"--tol", "'-1'", "from 1e-06 to 1"}}},
-      {"check", {"--tol 0", {"--tol", "'0'", "from 1e-06 to 1"}}},
-      {"check", {"--tol 1e-15", {"--tol", "'1e-15'", "from 1e-06 to 1"}}},
-      {"check", {"--tol nan", {"--tol", "'nan'"}}},
-      {"check", {"--tol 1e999", {"--tol", "'1e999'"}}},
-      {"check", {"--tol 2", {"--tol", "'2'"}}},
-      {"check", {"--tol 1e-6x", {"--tol", "'1e-6x'"}}},
+      {"check", {{"--tol", "-1"}, {"--tol", "'-1'", "from 1e-06 to 1"}}},
+      {"check", {{"--tol", "0"}, {"--tol", "'0'", "from 1e-06 to 1"}}},
+      {"check", {{"--tol", "1e-15"}, {"--tol", "'1e-15'", "from 1e-06 to 1"}}},
+      {"check", {{"--tol", "nan"}, {"--tol", "'nan'"}}},
+      {"check", {{"--tol", "1e999"}, {"--tol", "'1e999'"}}},
+      {"check", {{"--tol", "2"}, {"--tol", "'2'"}}},
+      {"check", {{"--tol", "1e-6x"}, {"--tol", "'1e-6x'"}}},
       // counts: a named integer range, not "Could not convert" or 1.8e308 in 300 digits
-      {"check", {"--points 0", {"--points", "from 1 to 100"}}},
-      {"montecarlo", {"--runs 1e3", {"--runs", "'1e3'", "from 1 to 100000"}}},
-      {"montecarlo", {"--runs -1", {"--runs", "'-1'"}}},
-      {"montecarlo", {"--threads -1", {"--threads", "from 0 to 256"}}},
-      {"mission", {"--n-total -1", {"--n-total", "from 0 to 5000"}}},
-      {"mission", {"--n-total 0x10", {"--n-total", "'0x10'"}}},
+      {"check", {{"--points", "0"}, {"--points", "from 1 to 100"}}},
+      {"montecarlo", {{"--runs", "1e3"}, {"--runs", "'1e3'", "from 1 to 100000"}}},
+      {"montecarlo", {{"--runs", "-1"}, {"--runs", "'-1'"}}},
+      {"montecarlo", {{"--threads", "-1"}, {"--threads", "from 0 to 256"}}},
+      {"mission", {{"--n-total", "-1"}, {"--n-total", "from 0 to 5000"}}},
+      {"mission", {{"--n-total", "0x10"}, {"--n-total", "'0x10'"}}},
       // flags that stand for keys are blamed by name, with the key's rule
-      {"mission", {"--eta nan", {"--eta nan", "design.eta", "finite"}}},
-      {"mission", {"--eta 0.5abc", {"--eta 0.5abc", "design.eta", "expected a number"}}},
-      {"mission", {"--eta 2", {"--eta 2", "design.eta = 2", "[0, 1]"}}},
-      {"mission", {"--method foo", {"--method foo", "design.method", "\"sca\""}}},
+      {"mission", {{"--eta", "nan"}, {"--eta nan", "design.eta", "finite"}}},
+      {"mission", {{"--eta", "0.5abc"}, {"--eta 0.5abc", "design.eta", "expected a number"}}},
+      {"mission", {{"--eta", "2"}, {"--eta 2", "design.eta = 2", "[0, 1]"}}},
+      {"mission", {{"--method", "foo"}, {"--method foo", "design.method", "\"sca\""}}},
       // pareto: the design flags are key flags too; mission-only flags are refused for a stage
-      {"pareto", {"--method foo", {"--method foo", "design.method", "\"sca\""}}},
-      {"pareto", {"--solver nope", {"--solver nope", "design.solver", "\"ipopt\""}}},
-      {"pareto", {"--n 2", {"--n 2", "design.n_stage = 2"}}},
-      {"pareto", {"--runs 3", {"--runs 3", "needs --scope mission"}}},
-      {"pareto", {"--seed 5", {"--seed 5", "needs --scope mission"}}},
-      {"pareto", {"--scope galaxy", {"--scope", "galaxy"}}},
-      {"pareto", {"--fronts rate-floor,knee", {"--fronts", "knee"}}},
-      {"pareto", {"--points 1", {"--points", "from 2 to 1000"}}},
-      {"pareto", {"--scope mission --runs 0", {"--runs", "from 1 to 100000"}}},
+      {"pareto", {{"--method", "foo"}, {"--method foo", "design.method", "\"sca\""}}},
+      {"pareto", {{"--solver", "nope"}, {"--solver nope", "design.solver", "\"ipopt\""}}},
+      {"pareto", {{"--n", "2"}, {"--n 2", "design.n_stage = 2"}}},
+      {"pareto", {{"--runs", "3"}, {"--runs 3", "needs --scope mission"}}},
+      {"pareto", {{"--seed", "5"}, {"--seed 5", "needs --scope mission"}}},
+      {"pareto", {{"--scope", "galaxy"}, {"--scope", "galaxy"}}},
+      {"pareto", {{"--fronts", "rate-floor,knee"}, {"--fronts", "knee"}}},
+      {"pareto", {{"--points", "1"}, {"--points", "from 2 to 1000"}}},
+      {"pareto", {{"--scope", "mission", "--runs", "0"}, {"--runs", "from 1 to 100000"}}},
       {"mission",
-       {"--set uav.power.parasite_exponent=4", {"uav.power.parasite_exponent = 4 must be 2 or 3"}}},
+       {{"--set", "uav.power.parasite_exponent=4"},
+        {"uav.power.parasite_exponent = 4 must be 2 or 3"}}},
       // N_tot that the energy cannot fly: refused before the workers start (was exit 3)
       {"montecarlo",
-       {"--n-total 1000 --runs 2 --threads 2 --quiet" + small, {"--n-total:", "at most 54"}}},
+       {with({"--n-total", "1000", "--runs", "2", "--threads", "2", "--quiet"}, small),
+        {"--n-total:", "at most 54"}}},
       {"sweep",
-       {"--n-total 1000 --values 12000 --approaches tradeoff --runs 1 --quiet",
+       {{"--n-total", "1000", "--values", "12000", "--approaches", "tradeoff", "--runs", "1",
+         "--quiet"},
         {"--n-total:", "total waypoints = 1000"}}},
       // suggestions that know sections and prefixes
-      {"mission", {"--set energy_j=1", {"unknown key 'energy_j'", "did you mean 'uav.energy_j'"}}},
-      {"mission", {"--set uav.energy=1", {"did you mean 'uav.energy_j'"}}},
-      {"mission", {"--set vmax=30", {"did you mean 'uav.vmax_mps'"}}},
-      {"mission", {"--set uav=1", {"'uav' is a section", "uav.altitude_m"}}},
-      {"mission", {"--set no.such=1", {"unknown key 'no.such'", "isac keys"}}},
+      {"mission",
+       {{"--set", "energy_j=1"}, {"unknown key 'energy_j'", "did you mean 'uav.energy_j'"}}},
+      {"mission", {{"--set", "uav.energy=1"}, {"did you mean 'uav.energy_j'"}}},
+      {"mission", {{"--set", "vmax=30"}, {"did you mean 'uav.vmax_mps'"}}},
+      {"mission", {{"--set", "uav=1"}, {"'uav' is a section", "uav.altitude_m"}}},
+      {"mission", {{"--set", "no.such=1"}, {"unknown key 'no.such'", "isac keys"}}},
       // echoed input: control bytes escaped, long values cut with their length
-      {"mission", {"--set " + esc + "=1", {"unknown key '\\x1b[2J'"}}},
-      {"mission", {"--set design.method=" + esc, {"design.method = \"\\x1b[2J\"", "not allowed"}}},
-      {"mission", {"--approach " + esc, {"--approach", "\\x1b[2J"}}},
-      {"mission", {"--set design.method=" + long_value, {"design.method", "(100000 bytes)"}}},
-      {"mission", {"--set uav.energy_j=" + long_value, {"uav.energy_j", "(100000 bytes)"}}},
-      {"mission", {"--set uav.energy_j=1e999", {"uav.energy_j = 1e999", "largest double"}}},
+      {"mission", {{"--set", esc + "=1"}, {"unknown key '\\x1b[2J'"}}},
       {"mission",
-       {"--set estimation.seed=2147483648", {"estimation.seed", "from 0 to 2147483647"}}},
+       {{"--set", "design.method=" + esc}, {"design.method = \"\\x1b[2J\"", "not allowed"}}},
+      {"mission", {{"--approach", esc}, {"--approach", "\\x1b[2J"}}},
+      {"mission", {{"--set", "design.method=" + long_value}, {"design.method", "(100000 bytes)"}}},
+      {"mission", {{"--set", "uav.energy_j=" + long_value}, {"uav.energy_j", "(100000 bytes)"}}},
+      {"mission", {{"--set", "uav.energy_j=1e999"}, {"uav.energy_j = 1e999", "largest double"}}},
       {"mission",
-       {"--scenario '" + big_toml.string() + "'", {"big.toml", "larger than 1048576 bytes"}}},
+       {{"--set", "estimation.seed=2147483648"}, {"estimation.seed", "from 0 to 2147483647"}}},
+      {"mission", {{"--scenario", big_toml.string()}, {"big.toml", "larger than 1048576 bytes"}}},
       // sweep's own flags
-      {"sweep", {"--values 1:2:0.5junk", {"--values = '1:2:0.5junk'", "first:last:step"}}},
-      {"sweep", {"--values nan:1:1", {"--values = 'nan:1:1'", "finite"}}},
-      {"sweep", {"--key energy_j --values 1", {"--key:", "did you mean 'uav.energy_j'"}}},
-      {"sweep", {"--values 12000abc", {"--values", "'12000abc'", "not a finite number"}}},
-      {"sweep", {"--key design.eta --values 0,1 --eta 0.5", {"--eta sets design.eta", "--key"}}},
-      {"mission", {"--out ''", {"--out", "expected a path"}}},
-      {"montecarlo", {"--out ''", {"--out", "expected a path"}}},
-      {"solve", {"--out ''", {"--out", "expected a path"}}},
+      {"sweep", {{"--values", "1:2:0.5junk"}, {"--values = '1:2:0.5junk'", "first:last:step"}}},
+      {"sweep", {{"--values", "nan:1:1"}, {"--values = 'nan:1:1'", "finite"}}},
+      {"sweep",
+       {{"--key", "energy_j", "--values", "1"}, {"--key:", "did you mean 'uav.energy_j'"}}},
+      {"sweep", {{"--values", "12000abc"}, {"--values", "'12000abc'", "not a finite number"}}},
+      {"sweep",
+       {{"--key", "design.eta", "--values", "0,1", "--eta", "0.5"},
+        {"--eta sets design.eta", "--key"}}},
+      {"mission", {{"--out", ""}, {"--out", "expected a path"}}},
+      {"montecarlo", {{"--out", ""}, {"--out", "expected a path"}}},
+      {"solve", {{"--out", ""}, {"--out", "expected a path"}}},
       // an output folder below a file: named, without the "filesystem error:" text
       {"mission",
-       {"--set uav.energy_j=5000 --set design.n_stage=10 --n-total 5 --out '" +
-            (file / "x").string() + "'",
+       {{"--set", "uav.energy_j=5000", "--set", "design.n_stage=10", "--n-total", "5", "--out",
+         (file / "x").string()},
         {"cannot write", "Not a directory", "a-file"},
         2}},
   };
   int i = 0;
   for (const auto& [command, c] : cases) {
     const std::string name = "flag" + std::to_string(i++);
-    const bool has_out = command != "check" && c.args.find("--out") == std::string::npos;
+    const bool has_out =
+        command != "check" && std::find(c.args.begin(), c.args.end(), "--out") == c.args.end();
     const RunResult r =
-        isac(command + " " + c.args + (has_out ? " --out " + out(name) : std::string()));
-    SCOPED_TRACE(command + " " + c.args.substr(0, 120));
+        isac(with(with({command}, c.args), has_out ? Args{"--out", out(name)} : Args{}));
+    SCOPED_TRACE((command + " " + fmt::format("{}", fmt::join(c.args, " "))).substr(0, 120));
     EXPECT_EQ(r.rc, c.rc) << r.output;
     for (const std::string& m : c.message) {
       EXPECT_NE(r.output.find(m), std::string::npos) << "'" << m << "' missing from: " << r.output;
@@ -860,10 +893,10 @@ TEST_F(Cli, FlagAndValueErrorsNameTheCulpritAndTheRange) {
 // ---- montecarlo --------------------------------------------------------------------------
 
 TEST_F(Cli, MonteCarloWritesSummaryAndRunsIndependentOfThreads) {
-  const std::string common =
-      "montecarlo --runs 3 --quiet --set uav.energy_j=12000 "
-      "--set design.n_stage=10 --seed 5 ";
-  const RunResult two = isac(common + "--threads 2 --out " + out("mc2"));
+  const Args common{
+      "montecarlo",        "--runs", "3", "--quiet", "--set", "uav.energy_j=12000", "--set",
+      "design.n_stage=10", "--seed", "5"};
+  const RunResult two = isac(with(common, {"--threads", "2", "--out", out("mc2")}));
   ASSERT_EQ(two.rc, 0) << two.output;
   const json s = json::parse(read_text(dir_ / "mc2" / "summary.json"));
   EXPECT_EQ(s.at("runs"), 3);
@@ -889,7 +922,7 @@ TEST_F(Cli, MonteCarloWritesSummaryAndRunsIndependentOfThreads) {
   }
   EXPECT_NEAR(s.at("mse_m2").get<double>(), mse, 1e-8 * mse);
 
-  const RunResult one = isac(common + "--threads 1 --out " + out("mc1"));
+  const RunResult one = isac(with(common, {"--threads", "1", "--out", out("mc1")}));
   ASSERT_EQ(one.rc, 0) << one.output;
   EXPECT_EQ(csv_without(read_text(dir_ / "mc1" / "runs.csv"), {"solve_s"}),
             csv_without(runs, {"solve_s"}));
@@ -898,20 +931,29 @@ TEST_F(Cli, MonteCarloWritesSummaryAndRunsIndependentOfThreads) {
 // ---- sweep, shards and merge -------------------------------------------------------------
 
 TEST_F(Cli, ShardedSweepMergesToTheUnshardedOne) {
-  const std::string sweep =
-      "sweep --key uav.energy_j --values 10000,12000 --approaches straight,tradeoff --runs 2 "
-      "--quiet --set design.n_stage=10 ";
-  const RunResult whole = isac(sweep + "--out " + out("whole"));
+  const Args sweep{"sweep",
+                   "--key",
+                   "uav.energy_j",
+                   "--values",
+                   "10000,12000",
+                   "--approaches",
+                   "straight,tradeoff",
+                   "--runs",
+                   "2",
+                   "--quiet",
+                   "--set",
+                   "design.n_stage=10"};
+  const RunResult whole = isac(with(sweep, {"--out", out("whole")}));
   ASSERT_EQ(whole.rc, 0) << whole.output;
-  const RunResult s1 = isac(sweep + "--shard 1/2 --out " + out("s1"));
+  const RunResult s1 = isac(with(sweep, {"--shard", "1/2", "--out", out("s1")}));
   ASSERT_EQ(s1.rc, 0) << s1.output;
-  const RunResult s2 = isac(sweep + "--shard 2/2 --out " + out("s2"));
+  const RunResult s2 = isac(with(sweep, {"--shard", "2/2", "--out", out("s2")}));
   ASSERT_EQ(s2.rc, 0) << s2.output;
   const std::string shard1 = (dir_ / "s1" / "sweep-shard-1-of-2.csv").string();
   const std::string shard2 = (dir_ / "s2" / "sweep-shard-2-of-2.csv").string();
   ASSERT_TRUE(fs::exists(shard1)) << s1.output;
   ASSERT_TRUE(fs::exists(shard2)) << s2.output;
-  const RunResult merged = isac("merge '" + shard2 + "' '" + shard1 + "' --out " + out("merged"));
+  const RunResult merged = isac({"merge", shard2, shard1, "--out", out("merged")});
   ASSERT_EQ(merged.rc, 0) << merged.output;
 
   const std::string whole_csv = read_text(dir_ / "whole" / "sweep.csv");
@@ -936,10 +978,10 @@ TEST_F(Cli, ShardedSweepMergesToTheUnshardedOne) {
   }
 
   // A point in two shards, a bad shard spec: bad input.
-  const RunResult twice = isac("merge '" + shard1 + "' '" + shard1 + "' --out " + out("twice"));
+  const RunResult twice = isac({"merge", shard1, shard1, "--out", out("twice")});
   EXPECT_EQ(twice.rc, 2) << twice.output;
   EXPECT_FALSE(fs::exists(dir_ / "twice" / "sweep.csv"));
-  const RunResult bad = isac(sweep + "--shard 3/2 --out " + out("bad"));
+  const RunResult bad = isac(with(sweep, {"--shard", "3/2", "--out", out("bad")}));
   EXPECT_EQ(bad.rc, 2) << bad.output;
   EXPECT_NE(bad.output.find("3/2"), std::string::npos) << bad.output;
 }
@@ -948,12 +990,13 @@ TEST_F(Cli, ShardedSweepMergesToTheUnshardedOne) {
 // approach): distinct between the points, the same when the sweep has other values, and the
 // base seed itself with --common-noise (common random numbers, as before issue 9).
 TEST_F(Cli, SweepPointsTakeTheirOwnSeeds) {
-  const std::string sweep =
-      "sweep --key uav.energy_j --approaches straight --runs 2 --quiet --set design.n_stage=10 "
-      "--seed 4 ";
-  ASSERT_EQ(isac(sweep + "--values 10000,12000 --out " + out("own")).rc, 0);
-  ASSERT_EQ(isac(sweep + "--values 12000 --out " + out("alone")).rc, 0);
-  ASSERT_EQ(isac(sweep + "--values 10000,12000 --common-noise --out " + out("common")).rc, 0);
+  const Args sweep{"sweep", "--key",   "uav.energy_j", "--approaches",      "straight", "--runs",
+                   "2",     "--quiet", "--set",        "design.n_stage=10", "--seed",   "4"};
+  ASSERT_EQ(isac(with(sweep, {"--values", "10000,12000", "--out", out("own")})).rc, 0);
+  ASSERT_EQ(isac(with(sweep, {"--values", "12000", "--out", out("alone")})).rc, 0);
+  ASSERT_EQ(
+      isac(with(sweep, {"--values", "10000,12000", "--common-noise", "--out", out("common")})).rc,
+      0);
   // Column `name` of the data rows of a sweep.csv (found by the header).
   const auto column = [&](const std::string& folder, const std::string& name) {
     const auto lines = lines_of(read_text(dir_ / folder / "sweep.csv"));
@@ -981,50 +1024,56 @@ TEST_F(Cli, SweepPointsTakeTheirOwnSeeds) {
 // The shard from a Slurm job array's variables; an explicit --shard wins (and says so); the
 // three array tasks merge to the unsharded sweep.
 TEST_F(Cli, SweepTakesItsShardFromASlurmJobArray) {
-  const std::string sweep =
-      "sweep --key uav.energy_j --values 10000,12000 --approaches straight,comm-only --runs 1 "
-      "--quiet --set design.n_stage=10 ";
-  const RunResult whole = isac(sweep + "--out " + out("whole"));
+  const Args sweep{"sweep",
+                   "--key",
+                   "uav.energy_j",
+                   "--values",
+                   "10000,12000",
+                   "--approaches",
+                   "straight,comm-only",
+                   "--runs",
+                   "1",
+                   "--quiet",
+                   "--set",
+                   "design.n_stage=10"};
+  const RunResult whole = isac(with(sweep, {"--out", out("whole")}));
   ASSERT_EQ(whole.rc, 0) << whole.output;
-  std::string shards;
+  Args shards;
   for (int id = 4; id <= 6; ++id) {  // --array=4-6: tasks 4, 5, 6 are shards 1..3 of 3
-    const RunResult r =
-        isac_env(fmt::format("SLURM_ARRAY_TASK_ID={} SLURM_ARRAY_TASK_MIN=4 SLURM_ARRAY_TASK_MAX=6 "
-                             "SLURM_ARRAY_TASK_COUNT=3",
-                             id),
-                 sweep + "--out " + out("array"));
+    const RunResult r = isac(with(sweep, {"--out", out("array")}),
+                             {{},
+                              {fmt::format("SLURM_ARRAY_TASK_ID={}", id), "SLURM_ARRAY_TASK_MIN=4",
+                               "SLURM_ARRAY_TASK_MAX=6", "SLURM_ARRAY_TASK_COUNT=3"}});
     ASSERT_EQ(r.rc, 0) << r.output;
     EXPECT_NE(r.output.find(fmt::format("shard {}/3 from the Slurm job array", id - 3)),
               std::string::npos)
         << r.output;
-    shards += fmt::format(
-        " '{}'", (dir_ / "array" / fmt::format("sweep-shard-{}-of-3.csv", id - 3)).string());
+    shards.push_back((dir_ / "array" / fmt::format("sweep-shard-{}-of-3.csv", id - 3)).string());
   }
-  const RunResult merged = isac("merge" + shards + " --out " + out("merged"));
+  const RunResult merged = isac(with(with({"merge"}, shards), {"--out", out("merged")}));
   ASSERT_EQ(merged.rc, 0) << merged.output;
   EXPECT_EQ(csv_without(read_text(dir_ / "merged" / "sweep.csv"), {"solve_s_mean"}),
             csv_without(read_text(dir_ / "whole" / "sweep.csv"), {"solve_s_mean"}));
 
-  const RunResult wins = isac_env(
-      "SLURM_ARRAY_TASK_ID=1 SLURM_ARRAY_TASK_MIN=1 "
-      "SLURM_ARRAY_TASK_MAX=3",
-      sweep + "--shard 2/2 --out " + out("wins"));
+  const RunResult wins =
+      isac(with(sweep, {"--shard", "2/2", "--out", out("wins")}),
+           {{}, {"SLURM_ARRAY_TASK_ID=1", "SLURM_ARRAY_TASK_MIN=1", "SLURM_ARRAY_TASK_MAX=3"}});
   ASSERT_EQ(wins.rc, 0) << wins.output;
   EXPECT_NE(wins.output.find("--shard 2/2 given"), std::string::npos) << wins.output;
   EXPECT_TRUE(fs::exists(dir_ / "wins" / "sweep-shard-2-of-2.csv"));
 
-  const RunResult odd = isac_env(
-      "SLURM_ARRAY_TASK_ID=4 SLURM_ARRAY_TASK_MIN=1 "
-      "SLURM_ARRAY_TASK_MAX=9 SLURM_ARRAY_TASK_COUNT=3",
-      sweep + "--out " + out("odd"));
+  const RunResult odd = isac(with(sweep, {"--out", out("odd")}),
+                             {{},
+                              {"SLURM_ARRAY_TASK_ID=4", "SLURM_ARRAY_TASK_MIN=1",
+                               "SLURM_ARRAY_TASK_MAX=9", "SLURM_ARRAY_TASK_COUNT=3"}});
   EXPECT_EQ(odd.rc, 2) << odd.output;
   EXPECT_NE(odd.output.find("pass --shard"), std::string::npos) << odd.output;
   EXPECT_FALSE(fs::exists(dir_ / "odd"));
-  const RunResult junk = isac_env("SLURM_ARRAY_TASK_ID=x", sweep + "--out " + out("junk"));
+  const RunResult junk = isac(with(sweep, {"--out", out("junk")}), {{}, {"SLURM_ARRAY_TASK_ID=x"}});
   EXPECT_EQ(junk.rc, 2) << junk.output;
   EXPECT_NE(junk.output.find("SLURM_ARRAY_TASK_ID = 'x'"), std::string::npos) << junk.output;
-  const RunResult junk_wins =
-      isac_env("SLURM_ARRAY_TASK_ID=x", sweep + "--shard 1/2 --out " + out("junk_wins"));
+  const RunResult junk_wins = isac(with(sweep, {"--shard", "1/2", "--out", out("junk_wins")}),
+                                   {{}, {"SLURM_ARRAY_TASK_ID=x"}});
   EXPECT_EQ(junk_wins.rc, 0) << junk_wins.output;
   EXPECT_TRUE(fs::exists(dir_ / "junk_wins" / "sweep-shard-1-of-2.csv"));
 }
@@ -1033,13 +1082,24 @@ TEST_F(Cli, SweepTakesItsShardFromASlurmJobArray) {
 // row silently; missing and duplicate shards went unnoticed. Now: exit 2, the file and line
 // named, no sweep.csv.
 TEST_F(Cli, MergeRefusesCutMissingAndDuplicateShards) {
-  const std::string sweep =
-      "sweep --key uav.energy_j --values 10000,11000,12000 --approaches straight --runs 1 "
-      "--quiet --set design.n_stage=10 --out " +
-      out("s") + " --shard ";
+  const Args sweep{"sweep",
+                   "--key",
+                   "uav.energy_j",
+                   "--values",
+                   "10000,11000,12000",
+                   "--approaches",
+                   "straight",
+                   "--runs",
+                   "1",
+                   "--quiet",
+                   "--set",
+                   "design.n_stage=10",
+                   "--out",
+                   out("s"),
+                   "--shard"};
   std::vector<std::string> files;
   for (int i = 1; i <= 2; ++i) {
-    const RunResult r = isac(sweep + fmt::format("{}/2", i));
+    const RunResult r = isac(with(sweep, {fmt::format("{}/2", i)}));
     ASSERT_EQ(r.rc, 0) << r.output;
     files.push_back((dir_ / "s" / fmt::format("sweep-shard-{}-of-2.csv", i)).string());
   }
@@ -1048,28 +1108,24 @@ TEST_F(Cli, MergeRefusesCutMissingAndDuplicateShards) {
   for (const std::size_t cut :
        {last + 1, last + 3, last + 20, last + 40, last + 60, full.size() - 3, full.size() - 1}) {
     std::ofstream(dir_ / "cut.csv", std::ios::binary) << full.substr(0, cut);
-    const RunResult r = isac(
-        fmt::format("merge '{}' '{}' --out {}", (dir_ / "cut.csv").string(), files[1], out("m")));
+    const RunResult r = isac({"merge", (dir_ / "cut.csv").string(), files[1], "--out", out("m")});
     EXPECT_EQ(r.rc, 2) << "cut at " << cut << ": " << r.output;
     EXPECT_NE(r.output.find("cut.csv:4:"), std::string::npos) << r.output;
     EXPECT_FALSE(fs::exists(dir_ / "m")) << "cut at " << cut;
   }
-  const RunResult missing = isac(fmt::format("merge '{}' --out {}", files[0], out("m")));
+  const RunResult missing = isac({"merge", files[0], "--out", out("m")});
   EXPECT_EQ(missing.rc, 2) << missing.output;
   EXPECT_NE(missing.output.find("missing: sweep-shard-2-of-2.csv"), std::string::npos)
       << missing.output;
-  const RunResult twice =
-      isac(fmt::format("merge '{0}' '{1}' '{1}' --out {2}", files[0], files[1], out("m")));
+  const RunResult twice = isac({"merge", files[0], files[1], files[1], "--out", out("m")});
   EXPECT_EQ(twice.rc, 2) << twice.output;
   EXPECT_NE(twice.output.find("shard 2/2 given twice"), std::string::npos) << twice.output;
-  const RunResult other = isac(
-      "sweep --key uav.energy_j --values 10000,11000,12000 --approaches straight --runs 2 "
-      "--quiet --set design.n_stage=10 --out " +
-      out("o") + " --shard 2/2");
+  const RunResult other = isac({"sweep", "--key", "uav.energy_j", "--values", "10000,11000,12000",
+                                "--approaches", "straight", "--runs", "2", "--quiet", "--set",
+                                "design.n_stage=10", "--out", out("o"), "--shard", "2/2"});
   ASSERT_EQ(other.rc, 0) << other.output;
-  const RunResult mixed =
-      isac(fmt::format("merge '{}' '{}' --out {}", files[0],
-                       (dir_ / "o" / "sweep-shard-2-of-2.csv").string(), out("m")));
+  const RunResult mixed = isac(
+      {"merge", files[0], (dir_ / "o" / "sweep-shard-2-of-2.csv").string(), "--out", out("m")});
   EXPECT_EQ(mixed.rc, 2) << mixed.output;
   EXPECT_NE(mixed.output.find("different sweeps"), std::string::npos) << mixed.output;
   EXPECT_FALSE(fs::exists(dir_ / "m"));
@@ -1078,10 +1134,9 @@ TEST_F(Cli, MergeRefusesCutMissingAndDuplicateShards) {
 // A sweep once wrote sweep.csv and then failed on a value it could not parse: now every value
 // is checked before the first run, and nothing is written.
 TEST_F(Cli, SweepChecksItsValuesBeforeWritingAnything) {
-  const RunResult r = isac(
-      "sweep --key design.method --values sca,direct --approaches straight --runs 1 --quiet "
-      "--out " +
-      out("v"));
+  const RunResult r =
+      isac({"sweep", "--key", "design.method", "--values", "sca,direct", "--approaches", "straight",
+            "--runs", "1", "--quiet", "--out", out("v")});
   EXPECT_EQ(r.rc, 2) << r.output;
   EXPECT_NE(r.output.find("'sca' for design.method is not a finite number"), std::string::npos)
       << r.output;
@@ -1091,9 +1146,8 @@ TEST_F(Cli, SweepChecksItsValuesBeforeWritingAnything) {
 // A range first:last:step gives first + i step, written cleanly (no drift from summing
 // steps: 0.1 + 0.1 + 0.1 once gave 0.30000000000000004 and the last value 0.9999999999999999).
 TEST_F(Cli, SweepRangeValuesDoNotDrift) {
-  const RunResult r =
-      isac("sweep --key design.eta --values 0:1:0.1 --approaches straight --runs 1 --quiet --out " +
-           out("range"));
+  const RunResult r = isac({"sweep", "--key", "design.eta", "--values", "0:1:0.1", "--approaches",
+                            "straight", "--runs", "1", "--quiet", "--out", out("range")});
   ASSERT_EQ(r.rc, 0) << r.output;
   const auto rows = lines_of(read_text(dir_ / "range" / "sweep.csv"));
   std::vector<std::string> values;
@@ -1105,7 +1159,7 @@ TEST_F(Cli, SweepRangeValuesDoNotDrift) {
 // ---- check -------------------------------------------------------------------------------
 
 TEST_F(Cli, CheckPassesAndPrintsATable) {
-  const RunResult r = isac("check --set design.n_stage=10");
+  const RunResult r = isac({"check", "--set", "design.n_stage=10"});
   EXPECT_EQ(r.rc, 0) << r.output;
   EXPECT_NE(r.output.find("max rel err"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("passed"), std::string::npos) << r.output;
@@ -1115,15 +1169,16 @@ TEST_F(Cli, CheckPassesAndPrintsATable) {
 // ---- fleets (issue 10) -------------------------------------------------------------------
 
 // scenarios/two-uav.toml with small batteries: two stages of 10 waypoints per UAV.
-std::string small_fleet() {
-  return fmt::format(
-      "--scenario '{}/scenarios/two-uav.toml' --set 'uav[0].energy_j=8000' "
-      "--set 'uav[1].energy_j=8000' --set design.n_stage=10 --method direct",
-      ISAC_SOURCE_DIR);
+Args small_fleet() {
+  return {"--scenario", (fs::path(ISAC_SOURCE_DIR) / "scenarios" / "two-uav.toml").string(),
+          "--set",      "uav[0].energy_j=8000",
+          "--set",      "uav[1].energy_j=8000",
+          "--set",      "design.n_stage=10",
+          "--method",   "direct"};
 }
 
 TEST_F(Cli, FleetMissionWritesEveryUav) {
-  const RunResult r = isac("mission --quiet " + small_fleet() + " --out " + out("f"));
+  const RunResult r = isac(with(with({"mission", "--quiet"}, small_fleet()), {"--out", out("f")}));
   ASSERT_EQ(r.rc, 0) << r.output;
   EXPECT_NE(r.output.find("2 UAVs, 1 target, 2 stages"), std::string::npos) << r.output;
   const json j = json::parse(read_text(dir_ / "f" / "result.json"));
@@ -1146,9 +1201,10 @@ TEST_F(Cli, FleetMissionWritesEveryUav) {
 // Every command runs a fleet (one stack: a single UAV is the fleet of one), and the Monte Carlo
 // outputs carry the fleet's numbers.
 TEST_F(Cli, EveryCommandRunsAFleet) {
-  const std::string fleet = small_fleet();
+  const Args fleet = small_fleet();
   const RunResult mc =
-      isac("montecarlo --runs 2 --threads 1 --quiet " + fleet + " --out " + out("montecarlo"));
+      isac(with(with({"montecarlo", "--runs", "2", "--threads", "1", "--quiet"}, fleet),
+                {"--out", out("montecarlo")}));
   ASSERT_EQ(mc.rc, 0) << mc.output;
   const auto runs = lines_of(read_text(dir_ / "montecarlo" / "runs.csv"));
   ASSERT_EQ(runs.size(), 3u);
@@ -1173,27 +1229,30 @@ TEST_F(Cli, EveryCommandRunsAFleet) {
   EXPECT_GT(summary.at("fleet").at("rate_sum_bps_mean").get<double>(),
             summary.at("rate_avg_bps_mean").get<double>());
 
-  const RunResult sweep = isac(
-      "sweep --key design.eta --values 0.5,0.8 --approaches tradeoff "
-      "--runs 1 --threads 1 --quiet " +
-      fleet + " --out " + out("sweep"));
+  const RunResult sweep =
+      isac(with(with({"sweep", "--key", "design.eta", "--values", "0.5,0.8", "--approaches",
+                      "tradeoff", "--runs", "1", "--threads", "1", "--quiet"},
+                     fleet),
+                {"--out", out("sweep")}));
   ASSERT_EQ(sweep.rc, 0) << sweep.output;
   const auto points = lines_of(read_text(dir_ / "sweep" / "sweep.csv"));
   ASSERT_EQ(points.size(), 3u);
   EXPECT_NE(points[0].find("min_distance_m"), std::string::npos);
 
-  const RunResult pareto = isac("pareto --points 3 --etas 0.5 " + fleet + " --out " + out("p"));
+  const RunResult pareto =
+      isac(with(with({"pareto", "--points", "3", "--etas", "0.5"}, fleet), {"--out", out("p")}));
   ASSERT_EQ(pareto.rc, 0) << pareto.output;
   EXPECT_TRUE(fs::exists(dir_ / "p" / "pareto.csv"));
 
-  const RunResult solve = isac("solve --certify " + fleet + " --out " + out("s.json"));
+  const RunResult solve = isac(with(with({"solve", "--certify"}, fleet), {"--out", out("s.json")}));
   ASSERT_EQ(solve.rc, 0) << solve.output;
   const json s = json::parse(read_text(dir_ / "s.json"));
   EXPECT_EQ(s.at("uavs").size(), 2u);
   EXPECT_EQ(s.at("uavs")[0].at("waypoints").size(), 10u);
   EXPECT_TRUE(s.contains("certificate"));
 
-  const RunResult n = isac("mission --quiet --n-total 15 " + fleet + " --out " + out("n"));
+  const RunResult n =
+      isac(with(with({"mission", "--quiet", "--n-total", "15"}, fleet), {"--out", out("n")}));
   ASSERT_EQ(n.rc, 0) << n.output;
   const json m = json::parse(read_text(dir_ / "n" / "result.json"));
   EXPECT_EQ(m.at("uavs")[0].at("waypoints").size(), 15u);
@@ -1204,27 +1263,7 @@ TEST_F(Cli, EveryCommandRunsAFleet) {
 
 // ---- issue 23: hardening, second pass ------------------------------------------------------
 // Every case runs isac with an argument vector (support/subprocess.hpp; environment variables
-// through env(1)): no shell sees any of it.
-
-struct IsacRun {
-  int rc = -1;  // exit status; -1 when a signal ended it (then `signal`)
-  int signal = 0;
-  std::string output;  // stdout and stderr
-};
-
-IsacRun run_isac(const std::vector<std::string>& args, const fs::path& cwd,
-                 const std::vector<std::string>& env = {}, double timeout_s = 120) {
-  std::vector<std::string> argv{"env"};
-  argv.insert(argv.end(), env.begin(), env.end());
-  argv.push_back(ISAC_BINARY);
-  argv.insert(argv.end(), args.begin(), args.end());
-  isac::ProgramOptions o;
-  o.cwd = cwd.string();
-  o.timeout_s = timeout_s;
-  const isac::ProgramResult p = isac::run_program(argv, o);
-  return {p.signal == 0 && !p.timed_out ? p.exit_code : -1, p.signal,
-          p.stdout_text + p.stderr_text};
-}
+// as data): no shell sees any of it.
 
 bool has(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
@@ -1241,7 +1280,7 @@ struct BadInput {
 void expect_refused(const BadInput& c, const fs::path& cwd, const fs::path& out) {
   SCOPED_TRACE(fmt::format("{}", fmt::join(c.args, " ")));
   const auto start = std::chrono::steady_clock::now();
-  const IsacRun r = run_isac(c.args, cwd, c.env, 60);
+  const RunResult r = isac(c.args, {cwd, c.env, 60});
   EXPECT_EQ(r.rc, 2) << r.output;
   EXPECT_EQ(r.signal, 0) << r.output;
   for (const std::string& m : c.message) EXPECT_TRUE(has(r.output, m)) << m << " in: " << r.output;
@@ -1269,10 +1308,10 @@ TEST_F(Cli, SlurmStepZeroAndControlBytesAreNamedNotACrash) {
   };
   for (const BadInput& c : cases) expect_refused(c, dir_, dir_ / "o");
   // _COUNT alone with a step: ids 1, 1 + step, ...; id 3 of --array=1-5:2 is shard 2 of 3.
-  const IsacRun ok = run_isac(
+  const RunResult ok = isac(
       {"sweep", "--values", "8000,9000,10000", "--approaches", "straight", "--runs", "1", "--quiet",
        "--out", "s"},
-      dir_, {"SLURM_ARRAY_TASK_ID=3", "SLURM_ARRAY_TASK_COUNT=3", "SLURM_ARRAY_TASK_STEP=2"});
+      {dir_, {"SLURM_ARRAY_TASK_ID=3", "SLURM_ARRAY_TASK_COUNT=3", "SLURM_ARRAY_TASK_STEP=2"}});
   ASSERT_EQ(ok.rc, 0) << ok.output;
   EXPECT_TRUE(has(ok.output, "shard 2/3")) << ok.output;
 }
@@ -1299,7 +1338,7 @@ TEST_F(Cli, WorkBudgetsInTheDocsAreTheHelp) {
   for (const std::string command :
        {"solve", "mission", "montecarlo", "sweep", "pareto", "compare", "check"}) {
     SCOPED_TRACE(command);
-    const IsacRun help = run_isac({command, "--help"}, dir_);
+    const RunResult help = isac({command, "--help"}, {dir_});
     ASSERT_EQ(help.rc, 0) << help.output;
     std::string line;
     for (const std::string& l : lines_of(help.output)) {
@@ -1338,7 +1377,7 @@ TEST_F(Cli, DerivedQuantitiesNameEveryKeyOfTheProduct) {
     for (const std::string& k : c.keys) b.message.push_back(k + " = ");
     expect_refused(b, dir_, dir_ / "o");
     // Never blamed on the energy (the old message for utip) or on the bandwidth.
-    const IsacRun r = run_isac(b.args, dir_);
+    const RunResult r = isac(b.args, {dir_});
     EXPECT_FALSE(has(r.output, "uav.energy_j = ")) << r.output;
     EXPECT_FALSE(has(r.output, "nan J")) << r.output;
   }
@@ -1407,7 +1446,7 @@ TEST_F(Cli, CheckAtItsTightestToleranceFailsNoCorrectDerivative) {
       args.push_back("--scenario");
       args.push_back((fs::path(ISAC_SOURCE_DIR) / "scenarios" / scenario).string());
     }
-    const IsacRun r = run_isac(args, dir_);
+    const RunResult r = isac(args, {dir_});
     EXPECT_EQ(r.rc, 0) << r.output;
     EXPECT_TRUE(has(r.output, "all derivative checks passed")) << r.output;
   }
@@ -1416,7 +1455,7 @@ TEST_F(Cli, CheckAtItsTightestToleranceFailsNoCorrectDerivative) {
 TEST_F(Cli, DeeplyNestedTomlIsToldPlainly) {
   std::ofstream(dir_ / "deep.toml")
       << "x = " << std::string(5000, '[') << std::string(5000, ']') << "\n";
-  const IsacRun r = run_isac({"mission", "--scenario", "deep.toml", "--out", "o"}, dir_);
+  const RunResult r = isac({"mission", "--scenario", "deep.toml", "--out", "o"}, {dir_});
   EXPECT_EQ(r.rc, 2) << r.output;
   EXPECT_TRUE(has(r.output, "nested too deeply")) << r.output;
   EXPECT_FALSE(has(r.output, "TOML_MAX_NESTED_VALUES")) << r.output;
@@ -1426,16 +1465,16 @@ TEST_F(Cli, DeeplyNestedTomlIsToldPlainly) {
 TEST_F(Cli, EverySolveHasATimeLimit) {
   if (!isac::solver_available("nlopt-mma")) GTEST_SKIP() << "needs NLopt";
   const auto start = std::chrono::steady_clock::now();
-  const IsacRun r = run_isac({"solve", "--set", "design.n_stage=10", "--set", "uav.energy_j=8000",
-                              "--set", "design.starts=straight", "--solver", "nlopt-mma",
-                              "--method", "direct", "--time-limit", "0.5", "--out", "s.json"},
-                             dir_, {}, 240);
+  const RunResult r = isac({"solve", "--set", "design.n_stage=10", "--set", "uav.energy_j=8000",
+                            "--set", "design.starts=straight", "--solver", "nlopt-mma", "--method",
+                            "direct", "--time-limit", "0.5", "--out", "s.json"},
+                           {dir_, {}, 240});
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_TRUE(r.rc == 0 || r.rc == 3) << r.output;
   // The direct solve and the rescue from SCA (each SCA iteration a solve) each end at 0.5 s:
   // measured 12 s in all, against more than 10 minutes without a limit.
   EXPECT_LT(s, 60) << r.output;
-  const IsacRun help = run_isac({"solvers"}, dir_);
+  const RunResult help = isac({"solvers"}, {dir_});
   for (const std::string& line : lines_of(help.output)) {
     if (line.rfind("nlopt-mma", 0) == 0 || line.rfind("nlopt-ccsaq", 0) == 0) {
       EXPECT_TRUE(has(line, "slow")) << line;
@@ -1446,15 +1485,15 @@ TEST_F(Cli, EverySolveHasATimeLimit) {
 // A shard row whose value or runs were edited no longer matches its record.
 TEST_F(Cli, MergeRefusesEditedShardRows) {
   for (const std::string shard : {"1/2", "2/2"}) {
-    const IsacRun r = run_isac({"sweep", "--values", "8000,9000", "--approaches", "straight",
-                                "--runs", "1", "--quiet", "--shard", shard, "--out", "sh"},
-                               dir_);
+    const RunResult r = isac({"sweep", "--values", "8000,9000", "--approaches", "straight",
+                              "--runs", "1", "--quiet", "--shard", shard, "--out", "sh"},
+                             {dir_});
     ASSERT_EQ(r.rc, 0) << r.output;
   }
   const fs::path one = dir_ / "sh" / "sweep-shard-1-of-2.csv";
   const fs::path two = dir_ / "sh" / "sweep-shard-2-of-2.csv";
   const std::string original = read_text(one);
-  const IsacRun ok = run_isac({"merge", one.string(), two.string(), "--out", "m"}, dir_);
+  const RunResult ok = isac({"merge", one.string(), two.string(), "--out", "m"}, {dir_});
   ASSERT_EQ(ok.rc, 0) << ok.output;
   std::vector<std::string> lines = lines_of(original);
   ASSERT_EQ(lines.size(), 3u);
@@ -1473,7 +1512,7 @@ TEST_F(Cli, MergeRefusesEditedShardRows) {
         lines[0] + "\n" + lines[1] + "\n" + fmt::format("{}", fmt::join(edited, ",")) + "\n";
     std::ofstream(one, std::ios::trunc) << text;
     fs::remove_all(dir_ / "m2");
-    const IsacRun r = run_isac({"merge", one.string(), two.string(), "--out", "m2"}, dir_);
+    const RunResult r = isac({"merge", one.string(), two.string(), "--out", "m2"}, {dir_});
     EXPECT_EQ(r.rc, 2) << r.output;
     EXPECT_TRUE(has(r.output, "a row was edited after isac sweep wrote it")) << r.output;
     EXPECT_TRUE(has(r.output, one.string())) << r.output;
@@ -1485,28 +1524,27 @@ TEST_F(Cli, MergeRefusesEditedShardRows) {
 TEST_F(Cli, AFailedLaterFileTakesTheEarlierOnesWithIt) {
   fs::create_directories(dir_ / "m" / "trajectory.csv" / "keep");
   std::ofstream(dir_ / "m" / "result.json") << "an older result";
-  IsacRun r = run_isac({"mission", "--set", "uav.energy_j=8000", "--set", "design.n_stage=10",
-                        "--quiet", "--out", "m"},
-                       dir_);
+  RunResult r = isac({"mission", "--set", "uav.energy_j=8000", "--set", "design.n_stage=10",
+                      "--quiet", "--out", "m"},
+                     {dir_});
   EXPECT_EQ(r.rc, 2) << r.output;
   EXPECT_FALSE(fs::exists(dir_ / "m" / "result.json"));          // this run's and the older one
   EXPECT_TRUE(fs::is_directory(dir_ / "m" / "trajectory.csv"));  // the user's folder stays
   EXPECT_TRUE(leftovers(dir_).empty());
 
   fs::create_directories(dir_ / "mc" / "runs.csv" / "keep");
-  r = run_isac(
-      {"montecarlo", "--set", "uav.energy_j=8000", "--set", "design.n_stage=10", "--approach",
-       "straight", "--runs", "1", "--threads", "1", "--quiet", "--out", "mc"},
-      dir_);
+  r = isac({"montecarlo", "--set", "uav.energy_j=8000", "--set", "design.n_stage=10", "--approach",
+            "straight", "--runs", "1", "--threads", "1", "--quiet", "--out", "mc"},
+           {dir_});
   EXPECT_EQ(r.rc, 2) << r.output;
   EXPECT_FALSE(fs::exists(dir_ / "mc" / "summary.json"));
   EXPECT_TRUE(leftovers(dir_).empty());
 
   if (has_gnuplot()) {
     fs::create_directories(dir_ / "p" / "pareto.png" / "keep");
-    r = run_isac({"pareto", "--points", "2", "--etas", "0.5", "--fronts", "rate-floor", "--set",
-                  "design.n_stage=10", "--set", "uav.energy_j=8000", "--out", "p"},
-                 dir_);
+    r = isac({"pareto", "--points", "2", "--etas", "0.5", "--fronts", "rate-floor", "--set",
+              "design.n_stage=10", "--set", "uav.energy_j=8000", "--out", "p"},
+             {dir_});
     EXPECT_EQ(r.rc, 2) << r.output;
     EXPECT_FALSE(fs::exists(dir_ / "p" / "pareto.csv"));
     EXPECT_TRUE(leftovers(dir_).empty());
