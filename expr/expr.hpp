@@ -12,11 +12,13 @@
 //    call makes a new symbol, whatever its name (the name is for printing and error messages).
 //  - Building and destroying expressions is thread-safe (one global table behind a mutex,
 //    atomic reference counts).
-//  - `Eigen::Matrix<Expr, ...>` works (see the NumTraits at the end), so models can be written
-//    with Eigen vectors and matrices.
+//  - `Eigen::Matrix<Expr, ...>` works with "isac/expr/eigen.hpp" (Eigen's NumTraits for Expr),
+//    so models can be written with Eigen vectors and matrices. This header does not include
+//    Eigen (<Eigen/Core> alone takes seconds to compile, and ~40 files of the library include
+//    this header without using Eigen); it declares the NumTraits so that a matrix of Exprs without
+//    eigen.hpp is a compile error, not Eigen's generic traits.
 #pragma once
 
-#include <Eigen/Core>
 #include <atomic>
 #include <cstdint>
 #include <iosfwd>
@@ -129,24 +131,10 @@ std::vector<const Node*> topological_order(const std::vector<Expr>& roots);
 
 }  // namespace isac::expr
 
+// Defined in "isac/expr/eigen.hpp".
 namespace Eigen {
+template <typename T>
+struct NumTraits;
 template <>
-struct NumTraits<isac::expr::Expr> : GenericNumTraits<isac::expr::Expr> {
-  using Real = isac::expr::Expr;
-  using NonInteger = isac::expr::Expr;
-  using Nested = isac::expr::Expr;
-  using Literal = isac::expr::Expr;
-  enum {
-    IsComplex = 0,
-    IsInteger = 0,
-    IsSigned = 1,
-    RequireInitialization = 1,
-    ReadCost = 1,
-    AddCost = 3,
-    MulCost = 3
-  };
-  static inline Real epsilon() { return Real(std::numeric_limits<double>::epsilon()); }
-  static inline Real dummy_precision() { return Real(1e-12); }
-  static inline int digits10() { return std::numeric_limits<double>::digits10; }
-};
+struct NumTraits<isac::expr::Expr>;
 }  // namespace Eigen

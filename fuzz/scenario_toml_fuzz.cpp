@@ -3,6 +3,7 @@
 // finding.
 #include <cstddef>
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <string_view>
 
 #include "isac/problems/scenario/scenario_io.hpp"

@@ -4,13 +4,13 @@
 
 #include <gtest/gtest.h>
 
-#include <Eigen/Core>
 #include <cmath>
 #include <sstream>
 #include <thread>
 #include <vector>
 
 #include "isac/expr/derivatives.hpp"
+#include "isac/expr/eigen.hpp"
 #include "isac/expr/function.hpp"
 
 namespace isac::expr {

@@ -3,6 +3,7 @@
 // the single-UAV scenario unchanged, and bad input never crashing.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>

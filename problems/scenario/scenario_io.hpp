@@ -33,7 +33,7 @@
 //    scenario_value and the key listing; scenario_io.cpp: load_scenario.
 #pragma once
 
-#include <nlohmann/json.hpp>
+#include <nlohmann/json_fwd.hpp>  // not json.hpp: seconds of compile in every includer
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -111,7 +111,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
 // key of the table in use; points are [x, y] arrays. An array with elements is a JSON array of
 // objects under its name ("uav": [{"energy_j": 20000, "user": 0, "power": {...}}, ...],
 // "user": [...], "target": [...]) in place of the keys it replaces. For result.json's
-// "scenario" field.
+// "scenario" field. (The caller includes <nlohmann/json.hpp> to use the value.)
 nlohmann::json scenario_to_json(const Scenario& scenario);
 
 // A TOML file with every key in use, one commented line each, the arrays' [[uav]], [[user]]
