@@ -1,8 +1,10 @@
 # The project's sparse LDL^T behind Ipopt's MA27 interface is a library of its own (ldl_kkt/).
 add_subdirectory(ldl_kkt)
 
+# LAPACK (dsyev, for the certificate's reduced Hessian) comes with SuiteSparse.
+find_library(ISAC_LAPACK_LIBRARY lapack REQUIRED)
 set(_isac_solver_deps PkgConfig::IPOPT ${ISAC_SPQR_LIBRARY} ${ISAC_CHOLMOD_LIBRARY}
-    ${ISAC_SUITESPARSECONFIG_LIBRARY})
+    ${ISAC_SUITESPARSECONFIG_LIBRARY} ${ISAC_LAPACK_LIBRARY})
 if(ISAC_WITH_NLOPT)
   list(APPEND _isac_solver_deps PkgConfig::NLOPT)
 endif()

@@ -12,6 +12,10 @@
 #include <optional>
 #include <stdexcept>
 
+// LAPACK (a dependency of SuiteSparse): the eigenvalues of a symmetric matrix.
+extern "C" void dsyev_(const char* jobz, const char* uplo, const int* n, double* a, const int* lda,
+                       double* w, double* work, const int* lwork, int* info);
+
 namespace isac {
 namespace {
 
@@ -344,8 +348,17 @@ Certificate certify_at(const CompiledNlp& compiled, const std::vector<double>& x
       if (a != b) hz.row(b) += hv[e] * z.row(a);
     }
     const Eigen::MatrixXd reduced = z.transpose() * hz;
-    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(reduced, Eigen::EigenvaluesOnly);
-    c.min_reduced_eigenvalue = eig.eigenvalues().minCoeff();
+    // Its eigenvalues by LAPACK's dsyev from the lower triangle (as Eigen's SelfAdjointEigenSolver
+    // read it), in ascending order: Eigen's solver took half of this file's compile time.
+    Eigen::MatrixXd lower = reduced;  // dsyev overwrites its matrix
+    const int dim = static_cast<int>(lower.rows()), lwork = std::max(1, 3 * dim);
+    std::vector<double> eigenvalues(static_cast<std::size_t>(dim)),
+        work(static_cast<std::size_t>(lwork));
+    int info = 0;
+    dsyev_("N", "L", &dim, lower.data(), &dim, eigenvalues.data(), work.data(), &lwork, &info);
+    if (info != 0)
+      throw std::runtime_error(fmt::format("certificate: LAPACK dsyev failed (info {})", info));
+    c.min_reduced_eigenvalue = eigenvalues.front();
     curvature_scale = std::max(1.0, reduced.cwiseAbs().maxCoeff());
   }
   const bool curved = c.min_reduced_eigenvalue > o.curvature_tolerance * curvature_scale;

@@ -25,7 +25,7 @@
 //    the null space of the active constraints' Jacobian, active bounds included (those
 //    variables are fixed, so their rows and columns drop out); the null-space basis Z is
 //    Q(:, r+1:) of the rank-revealing sparse QR of A_free^T (SuiteSparseQR), and the smallest
-//    eigenvalue of Z^T H Z (dense, Eigen) is `min_reduced_eigenvalue` (+inf when the null
+//    eigenvalue of Z^T H Z (dense, LAPACK dsyev) is `min_reduced_eigenvalue` (+inf when the null
 //    space is {0}: a vertex). Why SPQR and not the inertia of [H A^T; A 0]: CHOLMOD's LDL^T
 //    does not pivot, so on that indefinite matrix with its zero block it can break down or
 //    miscount; SPQR's QR is rank-revealing (dependent active constraints, common at degenerate
