@@ -177,7 +177,7 @@ MissionOptions mission_options(const Scenario& s, const MissionFlags& flags) {
   o.approach = flags.approach;
   o.eta = s.design.eta;
   o.method = s.design.method;
-  o.seed = flags.seed.value_or(static_cast<std::uint64_t>(s.estimation.seed));
+  o.seed = flags.seed.value_or(s.estimation.seed);
   o.design = design_options(s, flags.limited_memory, flags.time_limit_s);
   return o;
 }

@@ -99,7 +99,7 @@ TEST(ScenarioDefaults, MatchTheModelTable) {
   EXPECT_EQ(s.design.method, "sca");
   EXPECT_EQ(s.design.scaling, ObjectiveScaling::paper);
   EXPECT_EQ(s.estimation.runs, 100);
-  EXPECT_EQ(s.estimation.seed, 1);
+  EXPECT_EQ(s.estimation.seed, 1u);
   EXPECT_NO_THROW(validate_scenario(s));
 }
 
@@ -389,7 +389,9 @@ TEST(ScenarioValidate, EveryRuleNamesKeyAndValue) {
       {"design.method=ipopt", "design.method = \"ipopt\" is not allowed; use one of \"sca\""},
       {"design.scaling=none", "design.scaling = \"none\" is not allowed"},
       {"estimation.runs=0", "estimation.runs = 0 must be >= 1"},
-      {"estimation.seed=-1", "estimation.seed = -1 must be >= 0"},
+      {"estimation.seed=-1",
+       "estimation.seed = -1: expected an integer from 0 to 9223372036854775807 (TOML's largest; "
+       "the --seed flag takes 0 to 2^64 - 1)"},
       {"uav.vstr_mps=31", "uav.vstr_mps = 31 must be <= uav.vmax_mps = 30"},
   };
   for (const BadValue& c : cases) {
@@ -486,7 +488,7 @@ TEST(ScenarioValidate, EveryNumberHasAnUpperLimit) {
     const std::string line = help.substr(at + 1, help.find('\n', at + 1) - at - 1);
     std::smatch m;
     ASSERT_TRUE(std::regex_search(line, m, range)) << line;
-    if (key == "estimation.seed") {  // an int: its type bounds it
+    if (key == "estimation.seed") {  // a uint64: its type (and TOML's integers) bound it
       EXPECT_EQ(m[2].str(), "inf");
       continue;
     }
@@ -619,10 +621,16 @@ TEST(ScenarioMessages, NumbersBeyondTheirTypeNameTheRange) {
   EXPECT_EQ(e,
             "uav.energy_j = 1e999: expected a number (it is beyond the largest double, 1.8e+308)");
   // The key's own range, not the int type's (issue 23).
-  e = override_error("estimation.seed=2147483648");
+  // The seed is a uint64 (issue 23): beyond int, up to TOML's largest integer.
+  Scenario big = default_scenario();
+  apply_override(big, "estimation.seed=9223372036854775807");
+  EXPECT_EQ(big.estimation.seed, 9223372036854775807ULL);
+  apply_override(big, "estimation.seed=2147483648");
+  EXPECT_EQ(big.estimation.seed, 2147483648ULL);
+  e = override_error("estimation.seed=9223372036854775808");
   EXPECT_EQ(e,
-            "estimation.seed = 2147483648: expected an integer from 0 to 2147483647 (the "
-            "scenario's seed is an int; the --seed flag takes 0 to 2^64 - 1)");
+            "estimation.seed = 9223372036854775808: expected an integer from 0 to "
+            "9223372036854775807 (TOML's largest; the --seed flag takes 0 to 2^64 - 1)");
   e = override_error("uav.mu=-9223372036854775808");
   EXPECT_TRUE(contains(e, "uav.mu = -9223372036854775808: expected an integer from 1 to 1000"))
       << e;

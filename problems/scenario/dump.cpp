@@ -25,8 +25,8 @@ namespace {
 std::string_view kind_name(const FieldRef& ref) {
   return std::visit(
       Overloaded{[](double*) { return "number"; }, [](int*) { return "integer"; },
-                 [](Vec2*) { return "[x, y]"; }, [](std::string*) { return "string"; },
-                 [](const ChoiceRef&) { return "string"; }},
+                 [](std::uint64_t*) { return "integer"; }, [](Vec2*) { return "[x, y]"; },
+                 [](std::string*) { return "string"; }, [](const ChoiceRef&) { return "string"; }},
       ref);
 }
 

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <limits>
 #include <optional>
 #include <string>
@@ -38,8 +39,8 @@ struct ChoiceRef {
 };
 
 // A pointer to the field a key names; the variant's alternative is the key's kind
-// (number, integer, point, string, or one of an enum's names).
-using FieldRef = std::variant<double*, int*, Vec2*, std::string*, ChoiceRef>;
+// (number, integer, seed (an unsigned 64-bit integer), point, string, or one of an enum's names).
+using FieldRef = std::variant<double*, int*, std::uint64_t*, Vec2*, std::string*, ChoiceRef>;
 
 // Where a key's field lives, as a captureless accessor of its record. A scenario key is a field
 // of the Scenario; a uav key a field of one UAV, read from [uav] or from each [[uav]] element

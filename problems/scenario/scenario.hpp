@@ -11,6 +11,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -135,8 +136,8 @@ struct FleetParams {
 };
 
 struct EstimationParams {
-  int runs = 100;  // Monte Carlo runs
-  int seed = 1;    // RNG seed
+  int runs = 100;          // Monte Carlo runs
+  std::uint64_t seed = 1;  // RNG seed (a file or --set: 0 to 2^63 - 1, TOML's integers)
 };
 
 struct Scenario {

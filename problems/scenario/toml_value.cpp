@@ -72,10 +72,20 @@ std::string int_range_text(const KeyInfo& key) {
   const long long hi = key.max < static_cast<double>(std::numeric_limits<int>::max())
                            ? static_cast<long long>(key.max)
                            : std::numeric_limits<int>::max();
-  std::string text = fmt::format("expected an integer from {} to {}", lo, hi);
-  if (key.name == "estimation.seed")
-    text += " (the scenario's seed is an int; the --seed flag takes 0 to 2^64 - 1)";
-  return text;
+  return fmt::format("expected an integer from {} to {}", lo, hi);
+}
+
+// A seed: a non-negative TOML integer (TOML's integers are signed 64-bit, so at most 2^63 - 1;
+// the --seed flag takes the whole uint64 range), or a float with such an integral value.
+std::optional<std::uint64_t> as_seed(const toml::node& node) {
+  if (const auto* v = node.as_integer()) {
+    if (v->get() < 0) return std::nullopt;
+    return static_cast<std::uint64_t>(v->get());
+  }
+  const std::optional<double> x = as_number(node);
+  if (!x || !std::isfinite(*x) || std::trunc(*x) != *x || *x < 0 || *x > 9007199254740992.0)
+    return std::nullopt;  // beyond 2^53 a double is no longer every integer
+  return static_cast<std::uint64_t>(*x);
 }
 
 template <class T>
@@ -103,6 +113,7 @@ void assign(const KeyRef& ref, const toml::node& node, Scenario& s) {
                                                      int_range_text(*ref.key)));
                    store(as_int(node), f, ref, node);
                  },
+                 [&](std::uint64_t* f) { store(as_seed(node), f, ref, node); },
                  [&](Vec2* f) { store(as_point(node), f, ref, node); },
                  [&](std::string* f) { store(node.value_exact<std::string>(), f, ref, node); },
                  [&](const ChoiceRef& f) {

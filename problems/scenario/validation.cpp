@@ -99,12 +99,13 @@ void check_choice(const KeyRef& ref, const std::string& text, const Scenario& s)
 }
 
 void check_key(const KeyRef& ref, const Scenario& s) {
-  std::visit(
-      Overloaded{[&](double* x) { check_number(ref, *x, s); },
-                 [&](int* n) { check_int(ref, *n, s); }, [&](Vec2* p) { check_point(ref, *p, s); },
-                 [&](std::string* t) { check_choice(ref, *t, s); },
-                 [](const ChoiceRef&) {}},  // an enum holds one of its names by construction
-      field_of(ref, s));
+  std::visit(Overloaded{[&](double* x) { check_number(ref, *x, s); },
+                        [&](int* n) { check_int(ref, *n, s); },
+                        [](std::uint64_t*) {},  // a seed: every value its type holds is allowed
+                        [&](Vec2* p) { check_point(ref, *p, s); },
+                        [&](std::string* t) { check_choice(ref, *t, s); },
+                        [](const ChoiceRef&) {}},  // an enum holds one of its names by construction
+             field_of(ref, s));
 }
 
 // The arrays' lengths first: every later check is at most quadratic in them.

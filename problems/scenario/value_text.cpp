@@ -32,6 +32,7 @@ std::string format_point(const Vec2& p) { return fmt::format("[{}, {}]", p[0], p
 std::string format_value(const FieldRef& ref) {
   return std::visit(Overloaded{[](double* x) { return fmt::format("{}", *x); },
                                [](int* x) { return fmt::format("{}", *x); },
+                               [](std::uint64_t* x) { return fmt::format("{}", *x); },
                                [](Vec2* p) { return format_point(*p); },
                                [](std::string* t) { return toml_quoted(*t); },
                                [](const ChoiceRef& c) { return toml_quoted(c.get(c.field)); }},
@@ -48,6 +49,11 @@ std::string expected_text(const KeyInfo& key) {
   return std::visit(
       Overloaded{[](double*) -> std::string { return "a number"; },
                  [](int*) -> std::string { return "an integer"; },
+                 // TOML's integers are signed 64-bit: a file or --set reaches 2^63 - 1.
+                 [](std::uint64_t*) -> std::string {
+                   return "an integer from 0 to 9223372036854775807 (TOML's largest; the --seed "
+                          "flag takes 0 to 2^64 - 1)";
+                 },
                  [](Vec2*) -> std::string { return "a point [x, y] of two numbers"; },
                  [&](std::string*) {
                    return std::string(key.rule == Rule::choice_list ? "a comma-separated list of "
