@@ -298,6 +298,14 @@ void resolve_linear_solver(SolverOptions& options) {
   // poor. Measured on stage_solve_bench (docs/PERFORMANCE.md).
   set_default("ma27_pivtol", kLdlPivotThreshold);
   set_default("ma27_pivtolmax", kLdlPivotThresholdMax);
+  // Ipopt refines every step of its full-space system at least once (min_refinement_steps 1):
+  // one more back-solve, residual and their timers per iteration. The factorisation refines
+  // every solve itself to a backward error of 1e-14 (ldl_kkt.cpp; a solve left above 1e-10
+  // sends the whole solve to MUMPS), so the step Ipopt refines is already exact to rounding.
+  // With 0 Ipopt still computes the residual and refines when it exceeds residual_ratio_max.
+  // Measured (issue 20): the same iterates and results on `isac montecarlo --runs 40`, sca and
+  // direct, 11-13% less CPU time (docs/PERFORMANCE.md).
+  set_default("min_refinement_steps", 0);
 }
 
 // True when a solve with these options runs on the project's LDL^T ("ldl", the default).
