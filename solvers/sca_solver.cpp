@@ -31,7 +31,7 @@ bool better(const Step& a, const Step& b) {
   return a.objective < b.objective;
 }
 
-// The best step on [0, 1] by `better`: a uniform grid, then golden-section search in the
+// The best step on [0, max_step] by `better`: a uniform grid, then golden-section search in the
 // bracket around the best grid point (the objective along the segment is smooth but need not
 // be unimodal, hence the grid first).
 Step line_search(const ScaProblem& problem, const std::vector<double>& from,
@@ -44,16 +44,23 @@ Step line_search(const ScaProblem& problem, const std::vector<double>& from,
       return Step{omega, std::numeric_limits<double>::infinity(),
                   std::numeric_limits<double>::infinity()};
     }
-    return Step{omega, j, std::max(0.0, v - o.feasibility_tolerance)};
+    // On the segment (omega <= 1) every point lies in the subproblem's conservative set, and
+    // the tolerance only absorbs rounding. Beyond it nothing vouches for a point but this check,
+    // so it must be feasible without the tolerance: an extrapolated step could otherwise ride
+    // the energy constraint 1e-6 above its budget.
+    const double tolerance = omega <= 1.0 ? o.feasibility_tolerance : 0.0;
+    return Step{omega, j, std::max(0.0, v - tolerance)};
   };
   Step best = start;
   const int grid = std::max(1, o.line_search_grid);
+  const double top = o.max_step > 0.0 ? o.max_step : 1.0;
+  const double spacing = top / grid;
   for (int k = 1; k <= grid; ++k) {
-    const Step c = value(static_cast<double>(k) / grid);
+    const Step c = value(top * k / grid);  // top 1: the paper's grid exactly
     if (better(c, best)) best = c;
   }
-  double lo = std::max(0.0, best.omega - 1.0 / grid);
-  double hi = std::min(1.0, best.omega + 1.0 / grid);
+  double lo = std::max(0.0, best.omega - spacing);
+  double hi = std::min(top, best.omega + spacing);
   const double r = (std::sqrt(5.0) - 1.0) / 2.0;
   Step c = value(hi - r * (hi - lo)), d = value(lo + r * (hi - lo));
   for (int k = 0; k < o.line_search_refinements; ++k) {

@@ -4,8 +4,9 @@
 //   repeat l = 1, 2, ...
 //     set the subproblem's parameters to the linearisation at z(l-1) (no rebuild)
 //     z*   = argmin of the convex subproblem, by the inner NLP solver, started at z(l-1)
-//     omega* = argmin over omega in [0, 1] of the true objective at z(l-1) + omega (z* - z(l-1))
-//              among feasible points (eqs. 54-55): a grid, then golden-section refinement
+//     omega* = argmin over omega in [0, max_step] of the true objective at
+//              z(l-1) + omega (z* - z(l-1)) among feasible points (eqs. 54-55, there [0, 1]; the
+//              default max_step 2 extrapolates, ScaOptions): a grid, then golden-section refinement
 //     z(l) = z(l-1) + omega* (z* - z(l-1))
 //   until |J(l) - J(l-1)| <= rel_tol |J(l-1)| or l = max_iterations.
 // omega = 0 is always a candidate, so J never increases once an iterate is feasible. From an
@@ -33,7 +34,19 @@ struct ScaOptions {
   // -1.64171 at 1e-6 (910c651: -1.64145), for 33% (1e-5) and 52% (1e-6) more CPU time; SCA's
   // steps shrink near its fixed point, so 1e-4 stopped while J still fell (docs/METHODS.md).
   double relative_tolerance = 1e-6;
-  int line_search_grid = 20;            // omega = 0, 1/grid, ..., 1 before refinement
+  // The step omega is searched in [0, max_step] (the paper, eqs. 54-55: [0, 1]). Beyond 1 the
+  // step extrapolates past the subproblem's solution. The subproblem's models are global
+  // bounds that are tight only at their point (the CRB's, the rate's, the liftings'), so near
+  // SCA's fixed point its steps are too short: on the default scenario the line search picked
+  // omega = 1, the end of the segment, in every iteration, and J converged linearly with
+  // ratio ~0.7. A candidate beyond 1 must be feasible under the exact model without
+  // feasibility_tolerance (nothing else vouches for it), so J still never increases and
+  // every iterate is feasible. Measured (issue 20; docs/PERFORMANCE.md), isac montecarlo
+  // --runs 40 --seed 2: mean mission objective -1.3697186 -> -1.3697783 at 20 kJ,
+  // -1.6416758 -> -1.6419344 at 35 kJ, -1.8476836 -> -1.8477035 at 50 kJ, in fewer SCA
+  // iterations; 0 failures before and after.
+  double max_step = 2.0;
+  int line_search_grid = 20;            // omega = 0, max_step/grid, ..., max_step, then refined
   int line_search_refinements = 20;     // golden-section steps around the best grid point
   double feasibility_tolerance = 1e-6;  // relative, for candidate points
   // Start every subproblem after the first from the new iterate with the previous
