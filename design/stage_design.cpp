@@ -279,6 +279,30 @@ void register_stage_designer(const std::string& name, StageDesignerFactory facto
   r.entries.emplace_back(name, std::move(factory));
 }
 
+// direct's default starts {"straight", "user"}, but the user start alone on the stages where
+// it measured as good (issue 20, docs/METHODS.md "Multistart"): the weighted objective with
+// the paper scaling and eta < 1 (isac montecarlo --runs 40 --method direct at eta 0, 0.2, 0.5,
+// 0.8, 12-50 kJ, seeds 1-3: the same mean J, CRB and rate to 4e-7 relative, no failure, at
+// half the cost). Elsewhere it measured worse (sensing-only: mean CRB 6% higher from the user
+// start, 0.6% from the straight one; the reference and log scalings: a lower mean rate) or
+// was not measured (rate floor, CRB cap), and both starts run. The name is the two-start
+// designer's: one designer, whichever it runs.
+namespace {
+class DirectAutoStarts final : public StageDesigner {
+ public:
+  DirectAutoStarts(std::unique_ptr<StageDesigner> both, std::unique_ptr<StageDesigner> user)
+      : both_(std::move(both)), user_(std::move(user)) {}
+  std::string name() const override { return both_->name(); }
+  StageDesign design(const MultiUavStage& stage) const override {
+    const bool one = stage.objective == "weighted" && stage.scaling == "paper" && stage.eta < 1.0;
+    return (one ? user_ : both_)->design(stage);
+  }
+
+ private:
+  std::unique_ptr<StageDesigner> both_, user_;
+};
+}  // namespace
+
 std::unique_ptr<StageDesigner> make_stage_designer(const std::string& method,
                                                    const DesignOptions& options) {
   std::unique_ptr<StageDesigner> base = make_builtin(method, options);
@@ -306,6 +330,12 @@ std::unique_ptr<StageDesigner> make_stage_designer(const std::string& method,
   }
   if (starts != std::vector<std::string>{"straight"}) {
     base = std::make_unique<MultistartDesigner>(std::move(base), starts, !options.starts.empty());
+  }
+  if (method == "direct" && options.starts.empty()) {
+    base = std::make_unique<DirectAutoStarts>(
+        std::move(base),
+        std::make_unique<MultistartDesigner>(make_builtin(method, options),
+                                             std::vector<std::string>{"user"}, false));
   }
   return std::make_unique<ConstrainedDesigner>(std::move(base));
 }
