@@ -280,13 +280,14 @@ void register_stage_designer(const std::string& name, StageDesignerFactory facto
 }
 
 // direct's default starts {"straight", "user"}, but the user start alone on the stages where
-// it measured as good (issue 20, docs/METHODS.md "Multistart"): the weighted objective with
-// the paper scaling and eta < 1 (isac montecarlo --runs 40 --method direct at eta 0, 0.2, 0.5,
-// 0.8, 12-50 kJ, seeds 1-3: the same mean J, CRB and rate to 4e-7 relative, no failure, at
-// half the cost). Elsewhere it measured worse (sensing-only: mean CRB 6% higher from the user
-// start, 0.6% from the straight one; the reference and log scalings: a lower mean rate) or
-// was not measured (rate floor, CRB cap), and both starts run. The name is the two-start
-// designer's: one designer, whichever it runs.
+// it measured as good (issue 20, docs/METHODS.md "Multistart"): one UAV, the weighted
+// objective with the paper scaling and eta < 1 (isac montecarlo --runs 40 --method direct at
+// eta 0, 0.2, 0.5, 0.8, 12-50 kJ, seeds 1-3: the same mean J, CRB and rate to 4e-7 relative,
+// no failure, at half the cost). Elsewhere it measured worse (sensing-only: mean CRB 6% higher
+// from the user start, 0.6% from the straight one; the reference and log scalings: a lower
+// mean rate; the golden two-UAV one-stage case: the user start alone broke the separation and
+// ended 2.7e-4 worse) or was not measured (rate floor, CRB cap), and both starts run. The name
+// is the two-start designer's: one designer, whichever it runs.
 namespace {
 class DirectAutoStarts final : public StageDesigner {
  public:
@@ -294,7 +295,8 @@ class DirectAutoStarts final : public StageDesigner {
       : both_(std::move(both)), user_(std::move(user)) {}
   std::string name() const override { return both_->name(); }
   StageDesign design(const MultiUavStage& stage) const override {
-    const bool one = stage.objective == "weighted" && stage.scaling == "paper" && stage.eta < 1.0;
+    const bool one = stage.uavs.size() == 1 && stage.objective == "weighted" &&
+                     stage.scaling == "paper" && stage.eta < 1.0;
     return (one ? user_ : both_)->design(stage);
   }
 
