@@ -295,8 +295,8 @@ class DirectAutoStarts final : public StageDesigner {
       : both_(std::move(both)), user_(std::move(user)) {}
   std::string name() const override { return both_->name(); }
   StageDesign design(const MultiUavStage& stage) const override {
-    const bool one = stage.uavs.size() == 1 && stage.objective == "weighted" &&
-                     stage.scaling == "paper" && stage.eta < 1.0;
+    const bool one = stage.uavs.size() == 1 && stage.objective == DesignObjective::weighted &&
+                     stage.scaling == ObjectiveScaling::paper && stage.eta < 1.0;
     return (one ? user_ : both_)->design(stage);
   }
 
