@@ -204,7 +204,7 @@ bool ldl_kkt_routines_set = false;  // guarded by loader_mutex()
 
 bool ldl_kkt_loaded() {
 #ifdef ISAC_HAVE_LDL_KKT
-  return isac_ldl_kkt_version() >= 2;
+  return isac_ldl_kkt_version() >= 3;
 #else
   return false;
 #endif
@@ -320,6 +320,10 @@ constexpr int kLdlIterationCap = 300;
 constexpr const char* kLdlAttemptOption = "ldl_attempt_max_iter";
 // This solver's own option: the largest KKT system (kkt_rows) "ldl" runs on the factorisation.
 constexpr const char* kLdlMaxRowsOption = "ldl_max_kkt_rows";
+// This solver's own option: the backward error above which a solve of the factorisation counts
+// as inaccurate (a successful run whose last factorisation had one is solved again with MUMPS).
+constexpr const char* kLdlInaccurateOption = "ldl_inaccurate_above";
+constexpr double kLdlInaccurateAbove = 1e-10;
 constexpr int kIpoptDefaultMaxIter = 3000;
 
 // The iteration limit of the options: the key it is set under (max_iter or the generic
@@ -618,7 +622,8 @@ bool IpoptSolver::is_option(const std::string& name) {
   for (const auto& [generic, own] : kGenericNames) {
     if (name == generic) return true;
   }
-  if (name == kLdlAttemptOption || name == kLdlMaxRowsOption) return true;
+  if (name == kLdlAttemptOption || name == kLdlMaxRowsOption || name == kLdlInaccurateOption)
+    return true;
   return Ipopt::IsValid(registered_options()->GetOption(name));
 }
 
@@ -644,6 +649,28 @@ SolveResult IpoptSolver::solve_request(const CompiledNlp& nlp, const SolveReques
   }
   // This solver's own options (not Ipopt's), checked and taken out before Ipopt sees the rest.
   int attempt_cap = kLdlIterationCap, max_rows = kLdlMaxKktRows;
+  double inaccurate_above = kLdlInaccurateAbove;
+  const auto refuse = [&](const std::string& why) {
+    SolveResult bad;
+    bad.status = "Invalid_Option: " + why;
+    bad.x = start.x;
+    bad.lambda.assign(static_cast<std::size_t>(nlp.m()), 0.0);
+    bad.z_lower.assign(static_cast<std::size_t>(nlp.n()), 0.0);
+    bad.z_upper.assign(static_cast<std::size_t>(nlp.n()), 0.0);
+    bad.objective = evaluate_or_nan([&] { return nlp.objective(bad.x.data()); });
+    bad.max_violation = evaluate_or_nan([&] { return nlp.max_violation(bad.x.data()); });
+    return bad;
+  };
+  if (const auto it = options.find(kLdlInaccurateOption); it != options.end()) {
+    const auto* i = std::get_if<int>(&it->second);
+    const auto* d = std::get_if<double>(&it->second);
+    const double value = i ? *i : d ? *d : -1.0;
+    if (!(value > 0.0) || !std::isfinite(value))
+      return refuse(std::string(kLdlInaccurateOption) + " = " + value_text(it->second) +
+                    ": takes a finite number > 0");
+    inaccurate_above = value;
+    options.erase(it);
+  }
   for (const auto& [key, target] : {std::pair<const char*, int*>{kLdlAttemptOption, &attempt_cap},
                                     std::pair<const char*, int*>{kLdlMaxRowsOption, &max_rows}}) {
     const auto it = options.find(key);
@@ -652,18 +679,8 @@ SolveResult IpoptSolver::solve_request(const CompiledNlp& nlp, const SolveReques
     const auto* d = std::get_if<double>(&it->second);
     const bool integral = i || (d && std::nearbyint(*d) == *d && std::abs(*d) < 2e9);
     const int value = i ? *i : integral ? static_cast<int>(*d) : -1;
-    if (value < 0) {
-      SolveResult bad;
-      bad.status = "Invalid_Option: " + std::string(key) + " = " + value_text(it->second) +
-                   ": takes an integer >= 0";
-      bad.x = start.x;
-      bad.lambda.assign(static_cast<std::size_t>(nlp.m()), 0.0);
-      bad.z_lower.assign(static_cast<std::size_t>(nlp.n()), 0.0);
-      bad.z_upper.assign(static_cast<std::size_t>(nlp.n()), 0.0);
-      bad.objective = evaluate_or_nan([&] { return nlp.objective(bad.x.data()); });
-      bad.max_violation = evaluate_or_nan([&] { return nlp.max_violation(bad.x.data()); });
-      return bad;
-    }
+    if (value < 0)
+      return refuse(std::string(key) + " = " + value_text(it->second) + ": takes an integer >= 0");
     *target = value;
     options.erase(it);
   }
@@ -686,15 +703,27 @@ SolveResult IpoptSolver::solve_request(const CompiledNlp& nlp, const SolveReques
   const bool capped = limit && limit->value > attempt_cap;
   if (capped) first[limit->key] = attempt_cap;
   const LdlCounters before = ldl_counters();
-  SolveResult r = run(nlp, start, first);
+  // The limit for this thread's attempt only (restored if the run throws, too).
+  struct InaccurateLimit {
+    double previous;
+    explicit InaccurateLimit(double limit) : previous(isac_ldl_kkt_set_inaccurate_above(limit)) {}
+    ~InaccurateLimit() { isac_ldl_kkt_set_inaccurate_above(previous); }
+    InaccurateLimit(const InaccurateLimit&) = delete;
+    InaccurateLimit& operator=(const InaccurateLimit&) = delete;
+  };
+  SolveResult r;
+  {
+    const InaccurateLimit scoped(inaccurate_above);
+    r = run(nlp, start, first);
+  }
   const LdlCounters after = ldl_counters();
   const bool failed = r.status == "Restoration_Failed" ||
                       r.status == "Search_Direction_Becomes_Too_Small" ||
                       r.status == "Error_In_Step_Computation" || r.status == "Diverging_Iterates" ||
                       (capped && r.status == "Maximum_Iterations_Exceeded");
   // An inaccurate success: Ipopt's test passed, but the last factorisation's solves were not
-  // refined to a backward error of 1e-10, so the final steps (and the inertia behind them)
-  // are not to be trusted.
+  // refined to a backward error of ldl_inaccurate_above (1e-10), so the final steps (and the
+  // inertia behind them) are not to be trusted.
   const bool inaccurate = (r.success || r.acceptable) &&
                           after.factorisations > before.factorisations && after.last_inaccurate > 0;
   if (!failed && !inaccurate) return r;
@@ -702,7 +731,7 @@ SolveResult IpoptSolver::solve_request(const CompiledNlp& nlp, const SolveReques
   ++(failed ? thread_retries.after_failure : thread_retries.after_inaccurate_success);
   if (inaccurate)
     r.status += " (inaccurate: " + std::to_string(after.last_inaccurate) +
-                " solves of the last factorisation above 1e-10)";
+                " solves of the last factorisation above " + value_text(inaccurate_above) + ")";
   SolverOptions again = options;
   again["linear_solver"] = std::string("mumps");
   SolveResult m = run(nlp, std::move(start), again);

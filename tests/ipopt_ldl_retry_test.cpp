@@ -4,6 +4,8 @@
 // ldl_max_kkt_rows run on MUMPS. (Moved from tests/solve_engine_speed_test.cpp, issue 20.)
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <string>
 
 #include "fixtures.hpp"
@@ -55,6 +57,44 @@ TEST(LdlKkt, AFailedAttemptIsSolvedAgainWithMumpsAndCounted) {
   EXPECT_EQ(limited.status, "Maximum_Iterations_Exceeded");
   EXPECT_EQ(limited.iterations, 2);
   EXPECT_EQ(IpoptSolver::mumps_retries().after_failure, after.after_failure);
+}
+
+// The inaccurate-success path: with ldl_inaccurate_above far below any backward error that
+// refinement reaches, hs071 still succeeds on the LDL^T (its solves are fine), but its last
+// factorisation counts inaccurate solves, so the solve is run again with MUMPS, says why, and is
+// counted apart from the retries after a failure. The limit is the attempt's alone.
+TEST(LdlKkt, AnInaccurateSuccessIsSolvedAgainWithMumpsAndCounted) {
+  const CompiledNlp nlp(tp::hs071());
+  const IpoptSolver::MumpsRetries before = IpoptSolver::mumps_retries();
+  const IpoptSolver::MumpsRetries mine = IpoptSolver::thread_mumps_retries();
+  const SolveResult r = IpoptSolver({{"ldl_inaccurate_above", 1e-300}}).solve(nlp, {});
+  ASSERT_TRUE(r.success) << describe(r);
+  EXPECT_EQ(r.status.rfind("Solve_Succeeded (MUMPS, after Solve_Succeeded (inaccurate: ", 0), 0u)
+      << r.status;
+  EXPECT_NE(r.status.find("solves of the last factorisation above 1e-300) with the LDL^T)"),
+            std::string::npos)
+      << r.status;
+  EXPECT_NEAR(r.objective, 17.0140173, 1e-6);
+  const IpoptSolver::MumpsRetries after = IpoptSolver::mumps_retries();
+  EXPECT_EQ(after.after_inaccurate_success - before.after_inaccurate_success, 1);
+  EXPECT_EQ(after.after_failure, before.after_failure);
+  EXPECT_EQ(
+      IpoptSolver::thread_mumps_retries().after_inaccurate_success - mine.after_inaccurate_success,
+      1);
+  // The default limit is back for the next solve: no retry.
+  const SolveResult plain = IpoptSolver().solve(nlp, {});
+  EXPECT_EQ(plain.status, "Solve_Succeeded");
+  EXPECT_EQ(IpoptSolver::mumps_retries().after_inaccurate_success, after.after_inaccurate_success);
+  for (const OptionValue& bad : {OptionValue(0.0), OptionValue(-1e-10), OptionValue(std::nan("")),
+                                 OptionValue(std::string("x"))}) {
+    const SolveResult refused = IpoptSolver({{"ldl_inaccurate_above", bad}}).solve(nlp, {});
+    EXPECT_FALSE(refused.success);
+    EXPECT_EQ(refused.status.rfind("Invalid_Option: ldl_inaccurate_above = ", 0), 0u)
+        << refused.status;
+    EXPECT_NE(refused.status.find("takes a finite number > 0"), std::string::npos)
+        << refused.status;
+  }
+  EXPECT_TRUE(IpoptSolver::is_option("ldl_inaccurate_above"));
 }
 
 TEST(LdlKkt, BadValuesOfItsOwnOptionsAreRejectedByName) {

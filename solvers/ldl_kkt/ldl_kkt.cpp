@@ -82,6 +82,7 @@ constexpr double kInaccurate = 1e-10;
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 
 thread_local isac_ldl_kkt_counters counters{};
+thread_local double inaccurate_above = kInaccurate;  // isac_ldl_kkt_set_inaccurate_above
 
 // The full symmetric pattern (both triangles, duplicates kept) of the triplets, 0-based, in
 // compressed columns; with `values`, their values. False for an index out of range.
@@ -262,10 +263,16 @@ void apply_factor(const Factor& f, double* x, double* w) {
 
 extern "C" {
 
-int isac_ldl_kkt_version() { return 2; }
+int isac_ldl_kkt_version() { return 3; }
 
 void isac_ldl_kkt_thread_counters(isac_ldl_kkt_counters* out) {
   if (out) *out = counters;
+}
+
+double isac_ldl_kkt_set_inaccurate_above(double limit) {
+  const double previous = inaccurate_above;
+  if (limit > 0.0) inaccurate_above = limit;  // NaN and <= 0 are ignored
+  return previous;
 }
 
 // Controls: ICNTL(1..30) unused, CNTL(1) the threshold u (Ipopt overwrites it with ma27_pivtol
@@ -591,7 +598,7 @@ void isac_ldl_kkt_ma27cd(int* n_, double* a, int* /*la*/, int* iw, int* /*liw*/,
     ++counters.refinements;
   }
   counters.worst_backward_error = std::max(counters.worst_backward_error, best);
-  if (!(best <= kInaccurate)) {
+  if (!(best <= inaccurate_above)) {
     ++counters.inaccurate_solves;
     ++counters.last_inaccurate;
   }

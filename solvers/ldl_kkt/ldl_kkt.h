@@ -58,12 +58,17 @@ typedef struct isac_ldl_kkt_counters {
   long long refused;           /* ... too large for the dense path (INFO(1) = -5) */
   long long solves;            /* MA27CD calls */
   long long refinements;       /* correction steps of iterative refinement */
-  long long inaccurate_solves; /* solves whose backward error stayed above 1e-10 */
+  long long inaccurate_solves; /* solves whose backward error stayed above the limit (1e-10) */
   long long last_inaccurate;   /* inaccurate solves since the latest factorisation */
   double worst_backward_error; /* the largest final backward error of any solve */
 } isac_ldl_kkt_counters;
 
 ISAC_LDL_KKT_API void isac_ldl_kkt_thread_counters(isac_ldl_kkt_counters* out);
+
+/* The backward error above which a solve of the calling thread counts as inaccurate
+ * (inaccurate_solves, last_inaccurate): 1e-10 until set; a value that is not > 0 is ignored.
+ * Returns the limit in force before the call. Since version 3. */
+ISAC_LDL_KKT_API double isac_ldl_kkt_set_inaccurate_above(double limit);
 
 #ifdef __cplusplus
 }
