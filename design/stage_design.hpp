@@ -106,7 +106,9 @@ struct DesignOptions {
   // Empty: the method's default, what measured best (docs/METHODS.md): {"straight"} for sca
   // and sca+direct, {"straight", "user"} for direct (from the straight start alone, direct
   // ends in a sensing-heavy local optimum of late, energy-tight stages; the user start finds
-  // the better one at twice the cost).
+  // the better one at twice the cost), except {"user"} alone where that measured as good: one
+  // UAV, the weighted objective with the paper scaling, eta < 1 (DirectAutoStarts in
+  // stage_design.cpp).
   std::vector<std::string> starts;
   // The designs' tolerances, by the generic names every solver takes: tolerance 1e-8,
   // constraint_tolerance 1e-9, max_iterations 1000.
