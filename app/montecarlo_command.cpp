@@ -61,6 +61,7 @@ nlohmann::json summary_json(const MonteCarloSummary& s) {
            {{"after_failure", s.mumps_retries_failure},
             {"after_inaccurate_success", s.mumps_retries_inaccurate}}},
           {"infeasible_runs", s.infeasible_runs},
+          {"clipped_runs", s.clipped_runs},
           {"successful_runs", s.successful_runs},
           {"confidence_intervals",
            {{"confidence", kConfidence},

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 #include <random>
 #include <stdexcept>
 
@@ -222,16 +223,48 @@ void report_stage(const MissionOptions& o, const Flight& f, const MissionResult&
   o.on_stage(result.stages.back(), static_cast<int>(result.stages.size()), left);
 }
 
-// Designs a stage of n waypoints, every UAV keeping back reserve_j[u] for the waypoints still to
-// come (empty: nothing), and flies it.
-void design_and_fly(const MissionOptions& o, const StageDesigner& designer, int n,
-                    const std::vector<double>& reserve_j, Flight& f, MissionResult& result) {
+// Designs a stage with the given energy budgets (per UAV, J) once per plan length in `plans`
+// (waypoints; several: the mission horizon's candidate tails), keeps the best plan, and flies
+// its first n_flown waypoints (the rest: the forecast tail). Plans of different lengths are
+// ranked by the one ranking rule (ranks_before) on the objective with the first plan's weights,
+// so that a reference scaling, whose references depend on the length, compares them on one
+// scale; the kept design's iterations and times are those of all the plans.
+void design_and_fly(const MissionOptions& o, const StageDesigner& designer,
+                    const std::vector<int>& plans, int n_flown, std::vector<double> budgets_j,
+                    Flight& f, MissionResult& result) {
   StageRecord rec;
-  for (std::size_t u = 0; u < f.uavs.size(); ++u)
-    rec.energy_budgets_j.push_back(f.uavs[u].energy_left_j -
-                                   (reserve_j.empty() ? 0.0 : reserve_j[u]) - kEnergyMarginJ);
-  const MultiUavStage st = stage_problem(f, n, rec.energy_budgets_j, result.eta, o.approach);
-  rec.design = o.cache ? o.cache->design(designer, st) : designer.design(st);
+  rec.energy_budgets_j = std::move(budgets_j);
+  rec.plans_tried = plans;
+  std::optional<FleetObjectiveWeights> weights;
+  std::optional<MultiUavStageMetrics> best_metrics;
+  std::string tried;
+  for (const int n_planned : plans) {
+    const MultiUavStage st =
+        stage_problem(f, n_planned, rec.energy_budgets_j, result.eta, o.approach);
+    StageDesign d = o.cache ? o.cache->design(designer, st) : designer.design(st);
+    if (!weights) weights = objective_weights(st);
+    MultiUavStageMetrics m = d.metrics;
+    m.objective = objective_value(*weights, m.sensing_m2, m.rate_avg_bps);
+    tried += (tried.empty() ? "" : ",") + std::to_string(n_planned);
+    if (!best_metrics || ranks_before(m, d.success, *best_metrics, rec.design.success)) {
+      if (best_metrics) {
+        d.iterations += rec.design.iterations;
+        d.inner_iterations += rec.design.inner_iterations;
+        d.solve_s += rec.design.solve_s;
+      }
+      rec.design = std::move(d);
+      rec.planned_waypoints = n_planned;
+      best_metrics = m;
+    } else {
+      rec.design.iterations += d.iterations;
+      rec.design.inner_iterations += d.inner_iterations;
+      rec.design.solve_s += d.solve_s;
+    }
+  }
+  if (plans.size() > 1) {
+    rec.design.status = "plan of " + std::to_string(rec.planned_waypoints) + " kept (" + tried +
+                        " tried): " + rec.design.status;
+  }
   const std::string number = std::to_string(result.stages.size() + 1);
   if (rec.design.bound_unreachable) {
     // Out of this stage's reach: clipped to the extreme design flown (finish() re-counts it as
@@ -254,9 +287,22 @@ void design_and_fly(const MissionOptions& o, const StageDesigner& designer, int 
     result.warnings.push_back("stage " + number + ": " + rec.design.method + " ended infeasible (" +
                               rec.design.status + "); its last feasible iterate was used");
   }
-  fly_stage(o, rec.design.paths, f, rec, result);
+  std::vector<std::vector<Vec2>> flown = rec.design.paths;
+  for (std::vector<Vec2>& path : flown) path.resize(static_cast<std::size_t>(n_flown));
+  fly_stage(o, flown, f, rec, result);
   result.stages.push_back(std::move(rec));
   report_stage(o, f, result);
+}
+
+// Designs a stage of n waypoints, every UAV keeping back reserve_j[u] for the waypoints still to
+// come (empty: nothing) and kEnergyMarginJ, and flies it.
+void design_and_fly(const MissionOptions& o, const StageDesigner& designer, int n,
+                    const std::vector<double>& reserve_j, Flight& f, MissionResult& result) {
+  std::vector<double> budgets;
+  for (std::size_t u = 0; u < f.uavs.size(); ++u)
+    budgets.push_back(f.uavs[u].energy_left_j - (reserve_j.empty() ? 0.0 : reserve_j[u]) -
+                      kEnergyMarginJ);
+  design_and_fly(o, designer, {n}, n, std::move(budgets), f, result);
 }
 
 // Clarification 7 for UAV u: towards the midpoint of its user and the target guess nearest its
@@ -304,6 +350,8 @@ void fly_straight(const MissionOptions& o, Flight& f, MissionResult& result) {
   rec.design.status = "Not_Optimised";
   rec.design.success = true;
   rec.design.paths = paths;
+  rec.planned_waypoints = static_cast<int>(n);
+  rec.plans_tried = {rec.planned_waypoints};
   fly_stage(o, paths, f, rec, result);
   result.stages.push_back(std::move(rec));
 }
@@ -397,6 +445,81 @@ void finish(const Scenario& sc, const Flight& f, MissionResult& r) {
   }
 }
 
+// The most waypoints `energy_j` buys when every segment is flown at the speed `share` of the way
+// from the least-power speed V* to Vmax (0: V*, E_min's count; 1: Vmax), with the hovers.
+int waypoints_at_cruise(const UavParams& uav, double share, double energy_j) {
+  double v_star = 0.0;
+  min_propulsion_power_w(uav.power, uav.vmax_mps, &v_star);
+  const double speed = v_star + share * (uav.vmax_mps - v_star);
+  const double fly = uav.flight_s * propulsion_power_w(uav.power, speed);
+  const double hover = uav.hover_s * propulsion_power_w(uav.power, 0.0);
+  int n = 0;
+  while (fly * (n + 1) + hover * ((n + 1) / uav.mu) <= energy_j) ++n;
+  return n;
+}
+
+// design.horizon "mission" (the top of mission.hpp): every stage designs the rest of the mission
+// and flies its first min(N_stg, plan) waypoints, until nothing more is affordable.
+void fly_mission_horizon(const MissionOptions& o, const StageDesigner& designer, int n_stage,
+                         Flight& f, MissionResult& result) {
+  const Fleet& fleet = f.fleet;
+  const int n_uavs = fleet.n_uavs();
+  // The tail the previous plan promised. A plan that spent its whole budget leaves, after its
+  // stage, exactly the tail's energy plus kEnergyMarginJ; an energy-tight tail (every waypoint at
+  // the least power) then costs E_min of the tail to round-off, and the next stage, keeping the
+  // margin back again, would afford one waypoint fewer than the plan that was flown (seen: a
+  // rate floor met by the plan, missed by 0.3% when its last waypoint was dropped). Such a tail
+  // is honoured when it fits in half the margin, with a budget of its least energy: the margin
+  // is eaten into by less than kEnergyMarginJ / 2 once, never beyond it.
+  int promised = 0;
+  for (;;) {
+    int n_plan = std::numeric_limits<int>::max();
+    for (int u = 0; u < n_uavs; ++u) {
+      n_plan = std::min(
+          n_plan,
+          o.total_waypoints > 0
+              ? o.total_waypoints - static_cast<int>(f.uavs[0].waypoints.size())
+              : largest_affordable_stage(fleet.uavs[u], f.uavs[u].energy_left_j - kEnergyMarginJ));
+    }
+    std::vector<double> budgets;
+    for (int u = 0; u < n_uavs; ++u) budgets.push_back(f.uavs[u].energy_left_j - kEnergyMarginJ);
+    if (o.total_waypoints == 0 && n_plan < promised &&
+        std::all_of(fleet.uavs.begin(), fleet.uavs.end(), [&](const FleetUavParams& uav) {
+          const std::size_t u = static_cast<std::size_t>(&uav - fleet.uavs.data());
+          return least_stage_energy_j(uav, promised) <=
+                 f.uavs[u].energy_left_j - kEnergyMarginJ / 2;
+        })) {
+      n_plan = promised;
+      for (int u = 0; u < n_uavs; ++u)
+        budgets[u] = std::max(budgets[u], least_stage_energy_j(fleet.uavs[u], promised));
+    }
+    if (n_plan <= 0) return;
+    if (n_plan > kMaxDesignWaypoints) {
+      throw std::invalid_argument(
+          "design.horizon = \"mission\" designs each stage with the rest of the mission, " +
+          std::to_string(n_plan) + " waypoints" + (n_uavs > 1 ? " of every UAV" : "") +
+          " at the first stage, more than the " + std::to_string(kMaxDesignWaypoints) +
+          " of the design budget; fly fewer (--n-total <= " + std::to_string(kMaxDesignWaypoints) +
+          ", less energy: uav.energy_j) or design.horizon = \"stage\"");
+    }
+    // Each stage flies at least one waypoint, which costs energy (or counts against N_tot), so
+    // the plan shrinks and the loop ends.
+    const int n_flown = std::min(n_stage, n_plan);
+    std::vector<int> plans{n_plan};
+    if (o.total_waypoints == 0 && n_plan > n_stage) {
+      for (const double share : {0.5, 1.0}) {
+        int n = std::numeric_limits<int>::max();
+        for (int u = 0; u < n_uavs; ++u)
+          n = std::min(n, waypoints_at_cruise(fleet.uavs[u], share, budgets[u]));
+        n = std::max(n, n_stage);
+        if (std::find(plans.begin(), plans.end(), n) == plans.end()) plans.push_back(n);
+      }
+    }
+    design_and_fly(o, designer, plans, n_flown, budgets, f, result);
+    promised = result.stages.back().planned_waypoints - n_flown;
+  }
+}
+
 }  // namespace
 
 double approach_eta(Approach approach, double eta) {
@@ -455,7 +578,8 @@ std::vector<MultiUavStage> stage_problems_of(const Scenario& sc, const MissionRe
   std::size_t next = 0;
   for (const StageRecord& rec : r.stages) {
     f.estimates = rec.target_estimates_before;
-    stages.push_back(stage_problem(f, rec.waypoints, rec.energy_budgets_j, r.eta, r.approach));
+    stages.push_back(
+        stage_problem(f, rec.planned_waypoints, rec.energy_budgets_j, r.eta, r.approach));
     for (std::size_t u = 0; u < f.uavs.size(); ++u) {
       const std::vector<Vec2>& all = r.uavs[u].waypoints;
       if (next + static_cast<std::size_t>(rec.waypoints) > all.size())
@@ -524,6 +648,8 @@ MissionResult run_mission(const Scenario& sc, const MissionOptions& o) {
           std::to_string(kMaxDesignWaypoints) + ", less energy: uav.energy_j) or use stages");
     }
     if (n > 0) design_and_fly(o, *designer, n, {}, f, result);
+  } else if (sc.design.horizon == DesignHorizon::mission) {
+    fly_mission_horizon(o, *designer, n_stage, f, result);
   } else if (o.total_waypoints > 0) {
     for (int done = 0; done < o.total_waypoints;) {
       const int n = std::min(n_stage, o.total_waypoints - done);

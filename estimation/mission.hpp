@@ -26,6 +26,20 @@
 // as the UAV that can afford the fewest: clarification 7 per UAV, no design), one-stage (all
 // waypoints in one design, no update).
 //
+// Horizon (design.horizon, docs/METHODS.md "Mission-level design"): with "stage" each stage is
+// designed alone, as above. With "mission" stage m is designed jointly with a forecast of the
+// rest of the mission: the plan holds every waypoint the energy left still buys (the largest N
+// whose least energy fits in what every UAV has left minus kEnergyMarginJ; with N_tot the
+// waypoints still to come), at the current target estimates, with stage + tail energy within
+// what is left. The tail's hovering points enter the FIM and its waypoints the mean rate, so a
+// floor or cap binds the forecast final mission value. Only the first min(N_stg, N_plan)
+// waypoints are flown; then the mission re-plans with the new estimates, until nothing more is
+// affordable. The plan hovers at every mu-th waypoint from the stage's start: the tail's hovers
+// are where Algorithm 1 puts them when mu divides N_stg (the default, 25 and 5), and a forecast
+// off by less than mu waypoints per later stage otherwise; what is flown always hovers at every
+// mu-th waypoint of its own stage. one-stage and straight have no later stages: the horizon
+// does not apply.
+//
 // Objectives: tradeoff and one-stage design with the scenario's design.objective (weighted, or a
 // rate floor / CRB cap on the running whole-mission R and C at every stage: earlier stages are
 // data, so the mission meets the bound whenever it ends; for a fleet R is the mean over the UAVs
@@ -91,7 +105,13 @@ double approach_eta(Approach approach, double eta);
 void check_eta(double eta);
 
 struct StageRecord {
-  int waypoints = 0;     // N_m, flown by every UAV
+  int waypoints = 0;  // N_m, flown by every UAV
+  // The waypoints designed with the stage: N_m, or with design.horizon "mission" N_m and the
+  // forecast tail (design.paths holds them all; the first N_m are flown).
+  int planned_waypoints = 0;
+  // The plan lengths designed, in order (one: N_m; the mission horizon tries several and keeps
+  // the best, planned_waypoints).
+  std::vector<int> plans_tried;
   int hover_points = 0;  // K_m of every UAV
   // Per target, before and after the stage's fused MLE (grid: its grid search alone).
   std::vector<Vec2> target_estimates_before, target_estimates_after, grid_estimates_after;

@@ -34,6 +34,7 @@ RunRow run_row(int run, const MissionResult& m) {
   }
   row.solver_failure = m.solver_failure;
   row.infeasible = m.infeasible_stages > 0;
+  row.clipped_stages = m.clipped_stages;
   row.crb_worst_m2 = m.metrics.crb_worst_m2;
   row.rate_sum_bps = m.metrics.rate_sum_bps;
   row.min_distance_m = m.metrics.min_distance_m;
@@ -92,6 +93,7 @@ const std::vector<RunColumn>& run_table() {
       {"mumps_retries_failure", [](RunRow& r) -> RunField { return &r.mumps_retries_failure; }},
       {"mumps_retries_inaccurate",
        [](RunRow& r) -> RunField { return &r.mumps_retries_inaccurate; }},
+      {"clipped_stages", [](RunRow& r) -> RunField { return &r.clipped_stages; }},
   };
   return table;
 }
@@ -249,6 +251,7 @@ MonteCarloSummary summarise(const std::vector<RunRow>& rows) {
     s.mumps_retries_failure += r.mumps_retries_failure;
     s.mumps_retries_inaccurate += r.mumps_retries_inaccurate;
     s.infeasible_runs += r.infeasible ? 1 : 0;
+    s.clipped_runs += r.clipped_stages > 0 ? 1 : 0;
     err.push_back(r.error_sq_m2);
     crb.push_back(r.crb_m2);
     rate.push_back(r.rate_avg_bps);

@@ -44,6 +44,9 @@ struct RunRow {
   // (IpoptSolver::thread_mumps_retries): after a failure status, after an inaccurate success.
   int mumps_retries_failure = 0;
   int mumps_retries_inaccurate = 0;
+  // Stages whose rate floor or CRB cap was out of their reach and clipped (not infeasible:
+  // estimation/mission.hpp).
+  int clipped_stages = 0;
 };
 
 // A run is successful when it had neither a solver failure nor an infeasible stage. Means are
@@ -65,6 +68,7 @@ struct MonteCarloSummary {
   double solve_s_mean = 0.0;
   int solver_failures = 0;
   int infeasible_runs = 0;  // runs with a stage that missed its rate floor or CRB cap
+  int clipped_runs = 0;     // runs with a clipped stage (not infeasible; counted apart)
   int successful_runs = 0;  // runs with neither a solver failure nor an infeasible stage
   double mse_over_crb = 0.0;
   Interval mse_m2_ci;

@@ -8,7 +8,7 @@
 //  - after_flight(stage, flown): the stage after one UAV flew `flown` (the earlier FIM at the
 //    stage's estimate, the earlier rate sum and count; the start moved to the path's end).
 //  - ldl_factorisations(): the project's LDL^T factorisations so far on this thread.
-//  - distance, relative, mirrored, contains: the geometric and numeric helpers.
+//  - distance, relative, mirrored, contains (text or a list): the geometric and numeric helpers.
 #pragma once
 
 #include <algorithm>
@@ -80,6 +80,10 @@ inline Vec2 mirrored(const Vec2& p, double lx) { return {lx - p[0], p[1]}; }
 
 inline bool contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
+}
+template <class T>
+bool contains(const std::vector<T>& items, const T& item) {
+  return std::find(items.begin(), items.end(), item) != items.end();
 }
 
 }  // namespace isac::test

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <string>
@@ -23,6 +24,7 @@
 namespace isac {
 namespace {
 
+using test::contains;
 using test::distance;
 
 Scenario scenario_with(const std::vector<std::string>& overrides) {
@@ -64,7 +66,13 @@ void expect_consistent_mission(const Scenario& sc, const MissionResult& r) {
     const std::vector<Vec2> path(first, first + s.waypoints);
     const Vec2 start = m == 0 ? sc.uav.base : r.uavs[0].waypoints[offsets[m] - 1];
     if (r.approach != Approach::straight) {
-      EXPECT_EQ(s.design.waypoints(), path) << "stage " << m + 1;
+      // The design holds the plan (with design.horizon "mission", the stage and its forecast
+      // tail); the stage flies its first waypoints.
+      const std::vector<Vec2> planned = s.design.waypoints();
+      ASSERT_EQ(static_cast<int>(planned.size()), s.planned_waypoints) << "stage " << m + 1;
+      ASSERT_GE(s.planned_waypoints, s.waypoints) << "stage " << m + 1;
+      EXPECT_EQ(std::vector<Vec2>(planned.begin(), planned.begin() + s.waypoints), path)
+          << "stage " << m + 1;
     }
     EXPECT_NEAR(path_energy_j(k, start, path, s.hover_points), s.energy_j[0], 1e-9 * s.energy_j[0])
         << "stage " << m + 1;
@@ -471,6 +479,198 @@ TEST(MonteCarlo, RowsDoNotDependOnTheWorkerCount) {
 
 namespace isac {
 namespace {
+
+// ---- Mission horizon (design.horizon = "mission") ----------------------------------------
+
+// A direct mission of the default scenario with `keys` and the mission horizon.
+struct HorizonMission {
+  Scenario scenario;
+  MissionResult result;
+};
+HorizonMission direct_with_horizon(std::vector<std::string> keys, int total_waypoints = 0) {
+  keys.push_back("design.horizon=mission");
+  HorizonMission h{scenario_with(keys), {}};
+  MissionOptions o;
+  o.method = "direct";
+  o.eta = h.scenario.design.eta;
+  o.total_waypoints = total_waypoints;
+  h.result = run_mission(h.scenario, o);
+  return h;
+}
+
+// E_tot = 9 kJ buys 40 waypoints at the least power; N_stg = 10: every stage plans the rest of
+// the mission (one of the candidate lengths, at most what the energy left buys, at least N_stg
+// until the last stage) and flies its first min(10, plan); the plans shrink, each keeps the tail
+// the previous one promised, and the mission ends when nothing more is affordable.
+TEST(MissionHorizon, EveryStagePlansTheRestAndFliesItsFirstWaypoints) {
+  const auto [sc, r] = direct_with_horizon({"uav.energy_j=9000", "design.n_stage=10"});
+  ASSERT_EQ(sc.design.horizon, DesignHorizon::mission);
+  expect_consistent_mission(sc, r);
+  EXPECT_FALSE(r.solver_failure);
+  ASSERT_GE(r.stages.size(), 3u);
+  const int first_plan = largest_affordable_stage(sc.uav, sc.uav.energy_j - kEnergyMarginJ);
+  ASSERT_EQ(first_plan, 40);
+  EXPECT_LE(r.stages[0].planned_waypoints, first_plan);
+  EXPECT_GT(r.stages[0].planned_waypoints, sc.design.n_stage);
+  double left = sc.uav.energy_j;
+  for (std::size_t m = 0; m < r.stages.size(); ++m) {
+    const StageRecord& s = r.stages[m];
+    EXPECT_EQ(s.waypoints, std::min(sc.design.n_stage, s.planned_waypoints)) << "stage " << m + 1;
+    EXPECT_LE(s.planned_waypoints, largest_affordable_stage(sc.uav, left)) << "stage " << m + 1;
+    if (m + 1 < r.stages.size()) EXPECT_GE(s.planned_waypoints, sc.design.n_stage);
+    EXPECT_NEAR(s.energy_budgets_j[0], left - kEnergyMarginJ, kEnergyMarginJ / 2)
+        << "stage " << m + 1;
+    if (m > 0) {
+      // The tail the previous plan promised is among the lengths tried (a re-plan at the new
+      // estimate may keep a shorter one).
+      const int promised = r.stages[m - 1].planned_waypoints - r.stages[m - 1].waypoints;
+      EXPECT_TRUE(contains(s.plans_tried, promised))
+          << "stage " << m + 1 << " never tried the " << promised << " waypoints stage " << m
+          << "'s plan promised";
+      EXPECT_TRUE(contains(s.plans_tried, s.planned_waypoints)) << "stage " << m + 1;
+    }
+    // The plan is feasible for the energy left: stage and tail together.
+    EXPECT_TRUE(s.design.metrics.feasible) << "stage " << m + 1;
+    EXPECT_LE(s.design.metrics.energy_j[0], s.energy_budgets_j[0] * (1 + kFeasibilityTolerance));
+    left -= s.energy_j[0];
+  }
+  EXPECT_EQ(r.stages.back().planned_waypoints, r.stages.back().waypoints);
+  EXPECT_EQ(largest_affordable_stage(sc.uav, left - kEnergyMarginJ), 0);
+  // At least the first plan is flown: every later plan kept the tail promised to it.
+  EXPECT_GE(r.metrics.waypoints, r.stages[0].planned_waypoints);
+}
+
+// A plan's length is a design choice: at the most the energy buys every waypoint flies at the
+// least power, slowly; the candidate lengths (the most at half-way and at full speed too) let
+// a mission reach its user sooner. The kept plan is the best of them by the one ranking rule,
+// and no worse than the longest plan alone.
+TEST(MissionHorizon, ThePlanLengthIsChosenAmongCandidates) {
+  const auto [sc, r] = direct_with_horizon({"uav.energy_j=20000", "design.eta=0.5"});
+  ASSERT_FALSE(r.stages.empty());
+  const StageRecord& first = r.stages.front();
+  EXPECT_NE(first.design.status.find("tried"), std::string::npos) << first.design.status;
+  // Designing the kept length and the longest alone: the kept one ranks no worse.
+  const std::vector<MultiUavStage> replay = stage_problems_of(sc, r);
+  MultiUavStage longest = replay.front();
+  longest.n_waypoints = largest_affordable_stage(sc.uav, first.energy_budgets_j[0]);
+  const StageDesign d = make_stage_designer("direct")->design(longest);
+  MultiUavStageMetrics m = d.metrics;
+  const FleetObjectiveWeights w = objective_weights(longest);
+  m.objective = objective_value(w, m.sensing_m2, m.rate_avg_bps);
+  MultiUavStageMetrics kept = first.design.metrics;
+  kept.objective = objective_value(w, kept.sensing_m2, kept.rate_avg_bps);
+  EXPECT_FALSE(ranks_before(m, d.success, kept, first.design.success))
+      << "the longest plan (" << longest.n_waypoints << ") J = " << m.objective
+      << " beats the kept one (" << first.planned_waypoints << ") J = " << kept.objective;
+}
+
+// With N_tot the plan is the waypoints still to come, in stages of N_stg.
+TEST(MissionHorizon, TotalWaypointsArePlannedAsTheRestOfTheMission) {
+  const auto [sc, r] = direct_with_horizon({"uav.energy_j=9000", "design.n_stage=10"}, 24);
+  expect_consistent_mission(sc, r);
+  ASSERT_EQ(r.stages.size(), 3u);
+  EXPECT_EQ(r.stages[0].planned_waypoints, 24);
+  EXPECT_EQ(r.stages[1].planned_waypoints, 14);
+  EXPECT_EQ(r.stages[2].planned_waypoints, 4);
+  EXPECT_EQ(r.stages[2].waypoints, 4);
+  EXPECT_EQ(r.metrics.waypoints, 24);
+}
+
+// Replaying a mission's stage problems (stage_problems_of) gives its plans: the same sizes,
+// budgets and estimates, so designing them again gives the same paths.
+TEST(MissionHorizon, StageProblemsOfReplayThePlans) {
+  const auto [sc, r] = direct_with_horizon({"uav.energy_j=7000", "design.n_stage=10"});
+  const std::vector<MultiUavStage> stages = stage_problems_of(sc, r);
+  ASSERT_EQ(stages.size(), r.stages.size());
+  const auto designer = make_stage_designer("direct");
+  for (std::size_t m = 0; m < stages.size(); ++m) {
+    EXPECT_EQ(stages[m].n_waypoints, r.stages[m].planned_waypoints) << "stage " << m + 1;
+    EXPECT_EQ(designer->design(stages[m]).paths, r.stages[m].design.paths) << "stage " << m + 1;
+  }
+}
+
+// The rate floor binds the forecast final mission value, not the running mean: with the V^2
+// parasite term at 20 kJ a floor of 8.88 Mbit/s is missed by every greedy mission (issue 21:
+// the floor is met by early stages far from the user, and the short last stage cannot keep the
+// mean), and met with the horizon. The seed is the run of a 10-run Monte Carlo whose plan was
+// energy-tight at its fourth stage: the next stage then once dropped the plan's last waypoint
+// to round-off and missed the floor by 0.3% (fly_mission_horizon's promised tail).
+TEST(MissionHorizon, RateFloorBindsTheForecastFinalMeanRate) {
+  const std::vector<std::string> keys{"uav.power.parasite_exponent=2", "uav.energy_j=20000",
+                                      "design.objective=rate-floor",
+                                      "design.rate_floor_bps=8.88e6"};
+  MissionOptions o;
+  o.method = "direct";
+  o.seed = 17911839290282890590ULL;
+  const Scenario greedy = scenario_with(keys);
+  o.eta = greedy.design.eta;
+  const MissionResult g = run_mission(greedy, o);
+  EXPECT_GT(g.infeasible_stages, 0);
+  EXPECT_LT(g.metrics.rate_mean_bps, 8.88e6);
+
+  std::vector<std::string> with_horizon = keys;
+  with_horizon.push_back("design.horizon=mission");
+  const Scenario sc = scenario_with(with_horizon);
+  const MissionResult r = run_mission(sc, o);
+  EXPECT_EQ(r.infeasible_stages, 0);
+  EXPECT_EQ(r.clipped_stages, 0);
+  EXPECT_FALSE(r.solver_failure);
+  EXPECT_GE(r.metrics.rate_mean_bps, 8.88e6 * (1 - kFeasibilityTolerance));
+  // Each plan met the floor as a forecast of the final mean rate.
+  for (const StageRecord& s : r.stages) EXPECT_TRUE(s.design.metrics.constraint_met);
+}
+
+// A fleet takes the horizon on the one runner: every UAV plans at most what the UAV with the
+// least energy left can still buy, and all fly in step.
+TEST(MissionHorizon, AFleetPlansInStep) {
+  const Scenario sc = load_scenario(std::string(ISAC_SOURCE_DIR) + "/scenarios/two-uav.toml",
+                                    {"uav[0].energy_j=7000", "uav[1].energy_j=6000",
+                                     "design.n_stage=10", "design.horizon=mission"});
+  MissionOptions o;
+  o.method = "direct";
+  o.eta = sc.design.eta;
+  const MissionResult r = run_mission(sc, o);
+  ASSERT_EQ(r.uavs.size(), 2u);
+  EXPECT_FALSE(r.solver_failure);
+  const Fleet fleet = fleet_of(sc);
+  EXPECT_LE(r.stages.front().planned_waypoints,
+            largest_affordable_stage(fleet.uavs[1], 6000.0 - kEnergyMarginJ));
+  EXPECT_GT(r.stages.front().planned_waypoints, sc.design.n_stage);
+  for (std::size_t u = 0; u < 2; ++u) {
+    EXPECT_EQ(r.uavs[u].waypoints.size(), r.uavs[0].waypoints.size());
+    EXPECT_LE(r.uavs[u].energy_j, fleet.uavs[u].energy_j);
+  }
+  EXPECT_GE(r.metrics.waypoints, r.stages.front().planned_waypoints);
+}
+
+// A plan beyond the design budget is refused with the key that asked for it.
+TEST(MissionHorizon, APlanBeyondTheDesignBudgetIsRefused) {
+  Scenario sc = scenario_with({"design.horizon=mission"});
+  sc.uav.energy_j = least_stage_energy_j(sc.uav, kMaxDesignWaypoints + 1) + 1.0;
+  MissionOptions o;
+  try {
+    run_mission(sc, o);
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("design.horizon"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(std::to_string(kMaxDesignWaypoints + 1) + " waypoints"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(MissionHorizon, AnUnknownHorizonNamesTheAllowedOnes) {
+  try {
+    scenario_with({"design.horizon=sideways"});
+    FAIL() << "no error";
+  } catch (const ScenarioError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("design.horizon"), std::string::npos) << what;
+    EXPECT_NE(what.find("sideways"), std::string::npos) << what;
+    EXPECT_NE(what.find("stage"), std::string::npos) << what;
+    EXPECT_NE(what.find("mission"), std::string::npos) << what;
+  }
+}
 
 TEST(Mission, RunMissionFliesAFleetsArraysNotItsSingleUavKeys) {
   // Found by a newcomer's try: a fleet scenario once went through the single-UAV runner and

@@ -3,6 +3,7 @@
 // and infeasible runs apart, gives means over all and over the successful runs, and bootstrap
 // intervals; sweep points get their own seeds; and the estimator check: on the straight path
 // the MLE's MSE comes close to the CRB.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -43,6 +44,7 @@ RunRow sample_row(int run) {
   r.target_crbs_m2 = run == 1 ? std::vector<double>{} : std::vector<double>{0.01, 0.04 + 1e-17};
   r.mumps_retries_failure = run % 2;
   r.mumps_retries_inaccurate = run;
+  r.clipped_stages = run % 5 == 3 ? 2 : 0;
   return r;
 }
 
@@ -70,6 +72,7 @@ void expect_same(const RunRow& a, const RunRow& b) {
   EXPECT_EQ(a.target_crbs_m2, b.target_crbs_m2);
   EXPECT_EQ(a.mumps_retries_failure, b.mumps_retries_failure);
   EXPECT_EQ(a.mumps_retries_inaccurate, b.mumps_retries_inaccurate);
+  EXPECT_EQ(a.clipped_stages, b.clipped_stages);
 }
 
 TEST(RunRows, RecordAndCsvRoundTripEveryFieldExactly) {
@@ -94,7 +97,7 @@ TEST(RunRows, RecordAndCsvRoundTripEveryFieldExactly) {
             "run,seed,error_sq_m2,grid_error_sq_m2,crb_m2,rate_avg_bps,energy_j,waypoints,"
             "hover_points,stages,iterations,solve_s,solver_failure,infeasible,crb_worst_m2,"
             "rate_sum_bps,min_distance_m,uav_rates_bps,user_rates_bps,target_crbs_m2,"
-            "mumps_retries_failure,mumps_retries_inaccurate");
+            "mumps_retries_failure,mumps_retries_inaccurate,clipped_stages");
   std::string line = csv.substr(csv.find('\n') + 1);
   line = line.substr(0, line.find('\n'));
   for (char& c : line) c = c == ',' ? ' ' : c;
@@ -111,9 +114,13 @@ TEST(RunRows, MalformedRecordsNameTheField) {
     }
     return std::string("(no error)");
   };
-  EXPECT_NE(error_of(good.substr(0, good.rfind(' '))).find("21 fields, expected 22"),
-            std::string::npos);
-  EXPECT_NE(error_of(good + " 0").find("23 fields"), std::string::npos);
+  // One field short or one too many, named by count against the column table's.
+  const std::size_t n = run_columns().size();
+  EXPECT_NE(error_of(good.substr(0, good.rfind(' ')))
+                .find(fmt::format("{} fields, expected {}", n - 1, n)),
+            std::string::npos)
+      << error_of(good.substr(0, good.rfind(' ')));
+  EXPECT_NE(error_of(good + " 0").find(fmt::format("{} fields", n + 1)), std::string::npos);
   // Field 14 (infeasible), a flag: only 0 or 1.
   std::string bad_flag = good;
   std::size_t at = 0;
@@ -139,6 +146,7 @@ TEST(MonteCarloSummary, FailuresApartMeansOverAllAndSuccessfulRuns) {
   EXPECT_EQ(s.solver_failures, 3);
   EXPECT_EQ(s.infeasible_runs, 2);
   EXPECT_EQ(s.successful_runs, 3);
+  EXPECT_EQ(s.clipped_runs, 1);  // run 3: clipped, not infeasible, so still successful
   double mse = 0, crb = 0, ok_mse = 0, ok_crb = 0, ok_rate = 0;
   for (const RunRow& r : rows) {
     mse += r.error_sq_m2 / 8;

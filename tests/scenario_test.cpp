@@ -500,10 +500,10 @@ TEST(ScenarioValidate, EveryNumberHasAnUpperLimit) {
     EXPECT_TRUE(contains(e, fmt::format("{:g}", max))) << e;
     ++checked;
   }
-  // Every number and integer key but the seed (4 points and 6 strings are the others:
-  // design.method, design.scaling, design.objective, design.solver, design.starts,
-  // design.target_objective).
-  EXPECT_EQ(checked, static_cast<int>(scenario_keys().size()) - 4 - 6 - 1);
+  // Every number and integer key but the seed (4 points and 7 strings are the others:
+  // design.method, design.scaling, design.objective, design.horizon, design.solver,
+  // design.starts, design.target_objective).
+  EXPECT_EQ(checked, static_cast<int>(scenario_keys().size()) - 4 - 7 - 1);
   EXPECT_TRUE(
       contains(override_error("uav.energy_j=1e308"), "uav.energy_j = 1e+308 must be <= 1e+09"));
 }
@@ -685,9 +685,9 @@ TEST(ScenarioJson, NestedObjectWithEveryKey) {
 TEST(ScenarioKeys, TableListsModelKeys) {
   const std::vector<std::string> keys = scenario_keys();
   // MODEL.md's 34 keys, and design.starts, objective, rate_floor_bps, rate_floor_fraction,
-  // crb_cap_m2, solver, uav.power.parasite_exponent, and (issue 10) design.min_separation_m and
-  // design.target_objective
-  EXPECT_EQ(keys.size(), 34u + 9u);
+  // crb_cap_m2, solver, uav.power.parasite_exponent, (issue 10) design.min_separation_m and
+  // design.target_objective, and (issue 21) design.horizon
+  EXPECT_EQ(keys.size(), 34u + 10u);
   EXPECT_EQ(keys.front(), "channel.alpha0_db");
   EXPECT_EQ(keys.back(), "estimation.seed");
   const std::string help = scenario_key_help();

@@ -57,6 +57,8 @@ json stage_json(const StageRecord& s, bool one_uav_one_target) {
   double energy_j = 0.0;
   for (double e : s.energy_j) energy_j += e;
   json j = {{"waypoints", s.waypoints},
+            {"planned_waypoints", s.planned_waypoints},
+            {"plans_tried", s.plans_tried},
             {"hover_points", s.hover_points},
             {"target_estimates_before", points(s.target_estimates_before)},
             {"target_estimates_after", points(s.target_estimates_after)},

@@ -1,8 +1,10 @@
 // What a stage design optimises, as enums with one name table each (support/named_enum.hpp):
 // the objective (MultiUavStage::objective, design.objective), the scaling of the weighted
 // objective (::scaling, design.scaling) and the sensing term over several targets
-// (::target_objective, design.target_objective). problems/model/multi_uav_stage_nlp.hpp defines
-// what each means. The scenario keys' choices, every parser and every writer read these tables.
+// (::target_objective, design.target_objective), and the horizon a mission designs each stage
+// over (design.horizon, estimation/mission.hpp). problems/model/multi_uav_stage_nlp.hpp defines
+// what the first three mean. The scenario keys' choices, every parser and every writer read these
+// tables.
 #pragma once
 
 #include <array>
@@ -43,6 +45,16 @@ enum class TargetObjective {
 };
 constexpr std::array<std::pair<TargetObjective, std::string_view>, 2> enum_names(TargetObjective) {
   return {{{TargetObjective::sum, "sum"}, {TargetObjective::worst, "worst"}}};
+}
+
+// The horizon of a mission's stage designs (estimation/mission.hpp, docs/METHODS.md "Mission-level
+// design").
+enum class DesignHorizon {
+  stage,    // each stage alone, the later stages never enter (the paper's Algorithm 1)
+  mission,  // each stage with a forecast tail of every waypoint the energy left still buys
+};
+constexpr std::array<std::pair<DesignHorizon, std::string_view>, 2> enum_names(DesignHorizon) {
+  return {{{DesignHorizon::stage, "stage"}, {DesignHorizon::mission, "mission"}}};
 }
 
 }  // namespace isac

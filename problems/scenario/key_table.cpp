@@ -111,9 +111,15 @@ const std::vector<KeyInfo>& key_table() {
        "running mean rate (design.rate_floor_bps ignored); 0: the fixed floor"},
       {"design.crb_cap_m2", ISAC_FIELD(design.crb_cap_m2), Rule::positive, 1e12,
        "crb-cap: largest CRB~ at the design estimate, m^2"},
+      {"design.horizon", ISAC_FIELD(design.horizon), Rule::choice, kNoMax,
+       "what a mission designs at each stage: the stage alone, or the stage with a forecast tail "
+       "of every waypoint the energy left buys (only the stage is flown; floors and caps bind "
+       "the forecast final mission values)",
+       names_of<DesignHorizon>()},
       {"design.starts", ISAC_FIELD(design.starts), Rule::choice_list, kNoMax,
        "multistart: start families tried per stage design, comma-separated (the best is kept), "
-       "or auto (direct: straight,user; sca, sca+direct: straight)",
+       "or auto (the method's default: straight for sca and sca+direct; straight,user for direct, "
+       "the user start alone for one UAV, weighted, paper scaling, eta < 1)",
        [] {
          std::vector<std::string_view> choices{"auto"};
          for (const std::string& f : start_families()) choices.emplace_back(f);

@@ -95,6 +95,10 @@ struct DesignParams {
   // floor every stage can meet, unlike a fixed floor above stage 1's comm-only rate.
   double rate_floor_fraction = 0.0;
   double crb_cap_m2 = 1.0;  // C_max, m^2 (crb-cap only)
+  // What a mission designs at each stage: the stage alone, or the stage with a forecast of the
+  // rest of the mission (estimation/mission.hpp); floors and caps then bind the forecast final
+  // mission values.
+  DesignHorizon horizon = DesignHorizon::stage;
   // Multistart: comma-separated start families (problems/model/start_paths.hpp start_families()),
   // or "auto": the method's default (design/stage_design.hpp default_starts).
   std::string starts = "auto";
