@@ -105,6 +105,14 @@ Flight take_off(const Scenario& sc, std::uint64_t seed) {
 
 bool moves(const UserParams& u) { return u.velocity_mps[0] != 0.0 || u.velocity_mps[1] != 0.0; }
 
+// UAV u's constants for what a flown stage is charged (uav.energy_charging): the design's, or
+// with the V^2 parasite term.
+UavConstants charged_constants(const Flight& f, int u) {
+  UavConstants c = f.constants(u);
+  if (f.fleet.uavs[u].energy_charging == EnergyCharging::v2) c.power.parasite_exponent = 2;
+  return c;
+}
+
 // UAV u's constants with its user where it is at waypoint n (1-based over the mission).
 UavConstants serving_at(const Flight& f, int u, int n) {
   UavConstants c = f.constants(u);
@@ -189,8 +197,13 @@ void fly_stage(const MissionOptions& o, const std::vector<std::vector<Vec2>>& pa
     }
     const double energy =
         path_energy_j(f.scene(), f.constants(u), uf.position, path, rec.hover_points);
+    const double charged = f.fleet.uavs[u].energy_charging == EnergyCharging::exact
+                               ? energy
+                               : path_energy_j(f.scene(), charged_constants(f, u), uf.position,
+                                               path, rec.hover_points);
     rec.energy_j.push_back(energy);
-    uf.energy_left_j -= energy;
+    rec.charged_energy_j.push_back(charged);
+    uf.energy_left_j -= charged;
     if (!path.empty()) uf.position = path.back();
     uf.waypoints.insert(uf.waypoints.end(), path.begin(), path.end());
     uf.hover_points.insert(uf.hover_points.end(), points.begin(), points.end());
@@ -309,7 +322,7 @@ void design_and_fly(const MissionOptions& o, const StageDesigner& designer, int 
 // base at Vstr, then stay; as many waypoints as its energy affords.
 std::vector<Vec2> straight_path(const Flight& f, int u) {
   const FleetUavParams& p = f.fleet.uavs[u];
-  const UavConstants& k = f.constants(u);
+  const UavConstants k = charged_constants(f, u);  // it flies until the charged energy runs out
   const Vec2 base = p.base;
   Vec2 guess = f.fleet.targets[0].guess;
   for (const TargetParams& t : f.fleet.targets)
@@ -391,9 +404,21 @@ void finish(const Scenario& sc, const Flight& f, MissionResult& r) {
       for (const RangeMeasurement& m : ms) ranges.push_back(m.range_m);
       out.measurements.push_back(ranges);
     }
-    for (const StageRecord& s : r.stages) out.energy_j += s.energy_j[u];
+    for (const StageRecord& s : r.stages) {
+      out.energy_j += s.energy_j[u];
+      out.charged_energy_j += s.charged_energy_j[u];
+    }
     out.rate_avg_bps = uf.waypoints.empty() ? 0.0 : rate_sum_of(f, u) / uf.waypoints.size();
     r.metrics.energy_j += out.energy_j;
+    r.metrics.charged_energy_j += out.charged_energy_j;
+    if (f.fleet.uavs[u].energy_charging == EnergyCharging::v2) {
+      r.warnings.push_back(
+          (n_uavs > 1 ? "UAV " + std::to_string(u) + ": " : std::string()) +
+          "flown stages charged with the V^2 parasite term (uav.energy_charging = v2): " +
+          std::to_string(out.charged_energy_j) + " J charged, " + std::to_string(out.energy_j) +
+          " J flown under the exact P(V) of the designs, of uav.energy_j = " +
+          std::to_string(f.fleet.uavs[u].energy_j) + " J");
+    }
     r.metrics.rate_sum_bps += out.rate_avg_bps;
     r.uavs.push_back(std::move(out));
   }

@@ -52,7 +52,10 @@
 // mission whose last stage cannot reach the bound misses it and that stage counts in
 // infeasible_stages (docs/METHODS.md "Missions: how the bound is shared").
 //
-// Energy accounting: every stage's energy is evaluated with the exact P(V); the stage budget
+// Energy accounting: every stage's energy is evaluated with the exact P(V) and charged so
+// (uav.energy_charging = exact), or charged with the V^2 parasite term (v2: public code's
+// accounting, MODEL.md; designs still use the exact P(V), and the energy left, budgets, stage
+// counts and straight's length follow the charged energy; a warning names both); the stage budget
 // handed to the designer is the energy left minus kEnergyMarginJ, so round-off in a solver's
 // constraint never makes the sum of the stages exceed E_tot.
 #pragma once
@@ -117,7 +120,10 @@ struct StageRecord {
   std::vector<Vec2> target_estimates_before, target_estimates_after, grid_estimates_after;
   std::vector<double> energy_budgets_j;  // per UAV, handed to the designer
   std::vector<double> energy_j;          // per UAV, exact P(V)
-  StageDesign design;                    // straight: method "straight", nothing solved
+  // Per UAV, what the battery was charged: energy_j, or with uav.energy_charging = v2 the
+  // stage's energy with the V^2 parasite term.
+  std::vector<double> charged_energy_j;
+  StageDesign design;  // straight: method "straight", nothing solved
   // The stage's bound was out of its reach and clipped (see the objectives above): the design
   // is infeasible for the mission's bound, but no design of the stage could meet it.
   bool clipped = false;
@@ -129,8 +135,9 @@ struct MissionUav {
   std::vector<int> hover_indices;  // 1-based into waypoints
   // Per target: one measured range per hovering point, in flight order, m.
   std::vector<std::vector<double>> measurements;
-  double energy_j = 0.0;      // exact, all stages
-  double rate_avg_bps = 0.0;  // mean over its waypoints of its rate to its user
+  double energy_j = 0.0;          // exact, all stages
+  double charged_energy_j = 0.0;  // what the battery was charged, all stages (uav.energy_charging)
+  double rate_avg_bps = 0.0;      // mean over its waypoints of its rate to its user
 };
 
 struct MissionTarget {
@@ -152,11 +159,12 @@ struct MissionUser {
 // The mission's numbers. With one UAV and one target crb_sum_m2 = crb_worst_m2 is MODEL.md's
 // crb_m2 and rate_mean_bps = rate_sum_bps its rate_avg_bps.
 struct MissionMetrics {
-  double crb_sum_m2 = 0.0;     // C: sum over targets of their CRB (inf if one is)
-  double crb_worst_m2 = 0.0;   // max over targets
-  double rate_mean_bps = 0.0;  // R: mean over UAVs of their mean rates
-  double rate_sum_bps = 0.0;   // sum over UAVs (= over users, received)
-  double energy_j = 0.0;       // all UAVs
+  double crb_sum_m2 = 0.0;        // C: sum over targets of their CRB (inf if one is)
+  double crb_worst_m2 = 0.0;      // max over targets
+  double rate_mean_bps = 0.0;     // R: mean over UAVs of their mean rates
+  double rate_sum_bps = 0.0;      // sum over UAVs (= over users, received)
+  double energy_j = 0.0;          // all UAVs, exact P(V)
+  double charged_energy_j = 0.0;  // all UAVs, as charged (= energy_j unless uav.energy_charging)
   // sum over targets of ||u_hat_j - u_j||^2 (refined MLE, and its grid search alone), m^2: the
   // squared error whose mean the CRB sum bounds.
   double error_sq_m2 = 0.0;

@@ -25,6 +25,7 @@ RunRow run_row(int run, const MissionResult& m) {
   row.crb_m2 = m.metrics.crb_sum_m2;
   row.rate_avg_bps = m.metrics.rate_mean_bps;
   row.energy_j = m.metrics.energy_j;
+  row.charged_energy_j = m.metrics.charged_energy_j;
   row.waypoints = m.metrics.waypoints;
   row.hover_points = m.metrics.hover_points;
   row.stages = static_cast<int>(m.stages.size());
@@ -94,6 +95,7 @@ const std::vector<RunColumn>& run_table() {
       {"mumps_retries_inaccurate",
        [](RunRow& r) -> RunField { return &r.mumps_retries_inaccurate; }},
       {"clipped_stages", [](RunRow& r) -> RunField { return &r.clipped_stages; }},
+      {"charged_energy_j", [](RunRow& r) -> RunField { return &r.charged_energy_j; }},
   };
   return table;
 }

@@ -26,7 +26,8 @@ struct RunRow {
   double grid_error_sq_m2 = 0.0;  // the same of the grid-only MLE
   double crb_m2 = 0.0;            // C: sum over targets of their CRB, m^2
   double rate_avg_bps = 0.0;      // R: mean over UAVs of their mean rates, bit/s
-  double energy_j = 0.0;
+  double energy_j = 0.0;          // exact P(V), J
+  double charged_energy_j = 0.0;  // as charged (uav.energy_charging), J
   int waypoints = 0;
   int hover_points = 0;
   int stages = 0;

@@ -4,7 +4,7 @@ and "mission" side by side at 10, 20, 30 and 35 kJ, with the parasite exponent 2
 weighted objective in every scaling (paper, reference, log; eta = 0.5), a rate floor and a CRB
 cap, each point a Monte Carlo of --runs missions.
 
-    python3 scripts/horizon_study.py [--runs R] [--method M] [--threads T] [--out DIR]
+    python3 scripts/horizon_study.py [--runs R] [--method M (default sca)] [--threads T] [--out DIR]
                                      [--isac PATH] [--reuse]
 
 Floors and caps: per energy and exponent, the floor is the midpoint of the mean rates of the
@@ -107,10 +107,18 @@ def ci(s: dict, name: str, scale: float, fmt: str) -> str:
     return text
 
 
+def write_table(out: Path, lines: list[str]) -> str:
+    text = "\n".join(lines) + "\n"
+    tmp = out / "horizon.md.tmp"
+    tmp.write_text(text)
+    tmp.replace(out / "horizon.md")
+    return text
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--runs", type=int, default=100)
-    ap.add_argument("--method", default="direct")
+    ap.add_argument("--method", default="sca")
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--out", type=Path, default=ROOT / "results" / "horizon")
     ap.add_argument("--isac", default=str(ROOT / "build" / "release" / "app" / "isac"))
@@ -153,15 +161,12 @@ def main() -> int:
                             f"{s['infeasible_runs']} | {s.get('clipped_runs', 0)} | "
                             f"{s['solver_failures']} | "
                             f"{s['wall_s'] * a.threads / s['runs']:.2f} |")
+                        write_table(a.out, lines)  # so far: a stopped study keeps its rows
             lines.append("")
     except RuntimeError as e:
         print(f"horizon_study: {e}", file=sys.stderr)
         return 1
-    text = "\n".join(lines) + "\n"
-    tmp = a.out / "horizon.md.tmp"
-    tmp.write_text(text)
-    tmp.replace(a.out / "horizon.md")
-    print(text)
+    print(write_table(a.out, lines))
     return 0
 
 

@@ -500,7 +500,9 @@ TEST(FleetScenarioValidate, BasesKeepTheSeparation) {
 
 TEST(FleetScenarioToml, NamedErrors) {
   std::string e = toml_error("[[uav]]\nenergy = 3\n");
-  EXPECT_EQ(e, "f.toml:2:10: unknown key 'uav[0].energy'; did you mean 'uav[0].energy_j'?");
+  EXPECT_EQ(e,
+            "f.toml:2:10: unknown key 'uav[0].energy'; did you mean 'uav[0].energy_j' or "
+            "'uav[0].energy_charging'?");
   e = toml_error(std::string("[[uav]]\n[[uav]]\nenergy_j = -3\n") + kTwoUsersOneTarget);
   EXPECT_EQ(e, "uav[1].energy_j = -3 must be > 0");
   e = toml_error("[[uav]]\nenergy_j = \"lots\"\n");

@@ -517,7 +517,9 @@ TEST(MissionHorizon, EveryStagePlansTheRestAndFliesItsFirstWaypoints) {
     const StageRecord& s = r.stages[m];
     EXPECT_EQ(s.waypoints, std::min(sc.design.n_stage, s.planned_waypoints)) << "stage " << m + 1;
     EXPECT_LE(s.planned_waypoints, largest_affordable_stage(sc.uav, left)) << "stage " << m + 1;
-    if (m + 1 < r.stages.size()) EXPECT_GE(s.planned_waypoints, sc.design.n_stage);
+    if (m + 1 < r.stages.size()) {
+      EXPECT_GE(s.planned_waypoints, sc.design.n_stage);
+    }
     EXPECT_NEAR(s.energy_budgets_j[0], left - kEnergyMarginJ, kEnergyMarginJ / 2)
         << "stage " << m + 1;
     if (m > 0) {
@@ -670,6 +672,49 @@ TEST(MissionHorizon, AnUnknownHorizonNamesTheAllowedOnes) {
     EXPECT_NE(what.find("stage"), std::string::npos) << what;
     EXPECT_NE(what.find("mission"), std::string::npos) << what;
   }
+}
+
+// ---- Energy charging (uav.energy_charging = v2) ----------------------------------------
+
+// The authors' accounting: every design keeps the exact P(V) (V^3 parasite term), a flown stage is
+// charged with the V^2 term. Stage 1 is the same design under both; the mission then flies on
+// after its true budget, the charged energy stays within E_tot, and each stage's charge is its
+// path's energy with the V^2 term.
+TEST(EnergyCharging, VTwoChargesFlownStagesWithTheVSquaredTermOnly) {
+  const Scenario exact = scenario_with({"uav.energy_j=20000"});
+  const Scenario v2 = scenario_with({"uav.energy_j=20000", "uav.energy_charging=v2"});
+  ASSERT_EQ(v2.uav.energy_charging, EnergyCharging::v2);
+  MissionOptions o;
+  o.method = "direct";
+  o.eta = exact.design.eta;
+  const MissionResult a = run_mission(exact, o);
+  const MissionResult b = run_mission(v2, o);
+  ASSERT_FALSE(a.stages.empty());
+  ASSERT_FALSE(b.stages.empty());
+  EXPECT_EQ(a.stages[0].design.paths, b.stages[0].design.paths);
+  EXPECT_EQ(a.metrics.charged_energy_j, a.metrics.energy_j);
+  EXPECT_LE(b.metrics.charged_energy_j, 20000.0);
+  EXPECT_GT(b.metrics.energy_j, 20000.0) << "the V^2 accounting flies on after the true budget";
+  EXPECT_GT(b.metrics.waypoints, a.metrics.waypoints);
+  ModelConstants charged = ModelConstants::from(v2);
+  charged.power.parasite_exponent = 2;
+  const ModelConstants k = ModelConstants::from(v2);
+  Vec2 start = v2.uav.base;
+  for (const StageRecord& s : b.stages) {
+    const std::vector<Vec2> path(s.design.paths[0].begin(),
+                                 s.design.paths[0].begin() + s.waypoints);
+    EXPECT_NEAR(s.charged_energy_j[0], path_energy_j(charged, start, path, s.hover_points),
+                1e-9 * s.charged_energy_j[0]);
+    EXPECT_NEAR(s.energy_j[0], path_energy_j(k, start, path, s.hover_points), 1e-9 * s.energy_j[0]);
+    EXPECT_LT(s.charged_energy_j[0], s.energy_j[0]);
+    start = path.back();
+  }
+  EXPECT_TRUE(std::any_of(b.warnings.begin(), b.warnings.end(), [](const std::string& w) {
+    return contains(w, "uav.energy_charging = v2");
+  }));
+  // Straight flies until the charged energy runs out.
+  o.approach = Approach::straight;
+  EXPECT_GT(run_mission(v2, o).metrics.waypoints, run_mission(exact, o).metrics.waypoints);
 }
 
 TEST(Mission, RunMissionFliesAFleetsArraysNotItsSingleUavKeys) {

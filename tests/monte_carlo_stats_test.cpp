@@ -45,6 +45,7 @@ RunRow sample_row(int run) {
   r.mumps_retries_failure = run % 2;
   r.mumps_retries_inaccurate = run;
   r.clipped_stages = run % 5 == 3 ? 2 : 0;
+  r.charged_energy_j = 9876.5 + run / 7.0;
   return r;
 }
 
@@ -73,6 +74,7 @@ void expect_same(const RunRow& a, const RunRow& b) {
   EXPECT_EQ(a.mumps_retries_failure, b.mumps_retries_failure);
   EXPECT_EQ(a.mumps_retries_inaccurate, b.mumps_retries_inaccurate);
   EXPECT_EQ(a.clipped_stages, b.clipped_stages);
+  EXPECT_EQ(a.charged_energy_j, b.charged_energy_j);
 }
 
 TEST(RunRows, RecordAndCsvRoundTripEveryFieldExactly) {
@@ -97,7 +99,8 @@ TEST(RunRows, RecordAndCsvRoundTripEveryFieldExactly) {
             "run,seed,error_sq_m2,grid_error_sq_m2,crb_m2,rate_avg_bps,energy_j,waypoints,"
             "hover_points,stages,iterations,solve_s,solver_failure,infeasible,crb_worst_m2,"
             "rate_sum_bps,min_distance_m,uav_rates_bps,user_rates_bps,target_crbs_m2,"
-            "mumps_retries_failure,mumps_retries_inaccurate,clipped_stages");
+            "mumps_retries_failure,mumps_retries_inaccurate,clipped_stages,"
+            "charged_energy_j");
   std::string line = csv.substr(csv.find('\n') + 1);
   line = line.substr(0, line.find('\n'));
   for (char& c : line) c = c == ',' ? ' ' : c;

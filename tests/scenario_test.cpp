@@ -500,10 +500,10 @@ TEST(ScenarioValidate, EveryNumberHasAnUpperLimit) {
     EXPECT_TRUE(contains(e, fmt::format("{:g}", max))) << e;
     ++checked;
   }
-  // Every number and integer key but the seed (4 points and 7 strings are the others:
-  // design.method, design.scaling, design.objective, design.horizon, design.solver,
-  // design.starts, design.target_objective).
-  EXPECT_EQ(checked, static_cast<int>(scenario_keys().size()) - 4 - 7 - 1);
+  // Every number and integer key but the seed (4 points and 8 strings are the others:
+  // uav.energy_charging, design.method, design.scaling, design.objective, design.horizon,
+  // design.solver, design.starts, design.target_objective).
+  EXPECT_EQ(checked, static_cast<int>(scenario_keys().size()) - 4 - 8 - 1);
   EXPECT_TRUE(
       contains(override_error("uav.energy_j=1e308"), "uav.energy_j = 1e+308 must be <= 1e+09"));
 }
@@ -575,7 +575,9 @@ TEST(ScenarioMessages, SuggestionsKnowSectionsAndPrefixes) {
     return std::string();
   };
   EXPECT_EQ(unknown("energy_j=1"), "unknown key 'energy_j'; did you mean 'uav.energy_j'?");
-  EXPECT_EQ(unknown("uav.energy=1"), "unknown key 'uav.energy'; did you mean 'uav.energy_j'?");
+  // Both keys that the unknown name starts (issue 21 added uav.energy_charging).
+  EXPECT_EQ(unknown("uav.energy=1"),
+            "unknown key 'uav.energy'; did you mean 'uav.energy_j' or 'uav.energy_charging'?");
   EXPECT_EQ(unknown("vmax=1"), "unknown key 'vmax'; did you mean 'uav.vmax_mps'?");
   EXPECT_EQ(unknown("power.p0=1"), "unknown key 'power.p0'; did you mean 'uav.power.p0'?");
   EXPECT_EQ(unknown("seed=1"), "unknown key 'seed'; did you mean 'estimation.seed'?");
@@ -686,8 +688,8 @@ TEST(ScenarioKeys, TableListsModelKeys) {
   const std::vector<std::string> keys = scenario_keys();
   // MODEL.md's 34 keys, and design.starts, objective, rate_floor_bps, rate_floor_fraction,
   // crb_cap_m2, solver, uav.power.parasite_exponent, (issue 10) design.min_separation_m and
-  // design.target_objective, and (issue 21) design.horizon
-  EXPECT_EQ(keys.size(), 34u + 10u);
+  // design.target_objective, and (issue 21) design.horizon and uav.energy_charging
+  EXPECT_EQ(keys.size(), 34u + 11u);
   EXPECT_EQ(keys.front(), "channel.alpha0_db");
   EXPECT_EQ(keys.back(), "estimation.seed");
   const std::string help = scenario_key_help();

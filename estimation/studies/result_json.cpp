@@ -54,8 +54,9 @@ json target_json(const Vec2& truth, const Vec2& guess, const Vec2& estimate,
 
 json stage_json(const StageRecord& s, bool one_uav_one_target) {
   const StageDesign& d = s.design;
-  double energy_j = 0.0;
+  double energy_j = 0.0, charged_j = 0.0;
   for (double e : s.energy_j) energy_j += e;
+  for (double e : s.charged_energy_j) charged_j += e;
   json j = {{"waypoints", s.waypoints},
             {"planned_waypoints", s.planned_waypoints},
             {"plans_tried", s.plans_tried},
@@ -66,6 +67,8 @@ json stage_json(const StageRecord& s, bool one_uav_one_target) {
             {"energy_budgets_j", s.energy_budgets_j},
             {"energies_j", s.energy_j},
             {"energy_j", energy_j},
+            {"charged_energies_j", s.charged_energy_j},
+            {"charged_energy_j", charged_j},
             {"objective", finite_or_null(d.metrics.objective)},
             {"design_crb_m2", numbers_or_null(d.metrics.crb_m2)},
             {"design_rate_avg_bps", numbers_or_null(d.metrics.rate_avg_bps)},
@@ -103,6 +106,7 @@ json mission_to_json(const MissionResult& r, const Scenario& scenario) {
     const MissionUav& a = r.uavs[u];
     uavs.push_back(uav_json(a.waypoints, a.hover_indices, a.energy_j, a.user, a.rate_avg_bps,
                             fleet.uavs.at(u).base, a.measurements));
+    uavs.back()["charged_energy_j"] = a.charged_energy_j;
   }
   json targets = json::array();
   for (const MissionTarget& t : r.targets) {
@@ -143,6 +147,7 @@ json mission_to_json(const MissionResult& r, const Scenario& scenario) {
                 {"rate_avg_bps", m.rate_mean_bps},
                 {"rate_sum_bps", m.rate_sum_bps},
                 {"energy_j", m.energy_j},
+                {"charged_energy_j", m.charged_energy_j},
                 {"estimate_error_m", std::sqrt(m.error_sq_m2)},
                 {"grid_estimate_error_m", std::sqrt(m.grid_error_sq_m2)},
                 {"min_distance_m", finite_or_null(m.min_distance_m)},

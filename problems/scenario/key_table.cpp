@@ -46,6 +46,11 @@ const std::vector<KeyInfo>& key_table() {
        "every mu-th waypoint is a hovering point"},
       {"uav.base", ISAC_UAV(base), Rule::in_area, kNoMax, "charging base b [x, y], m"},
       {"uav.energy_j", ISAC_UAV(energy_j), Rule::positive, 1e9, "mission energy E_tot, J"},
+      {"uav.energy_charging", ISAC_UAV(energy_charging), Rule::choice, kNoMax,
+       "what a flown stage is charged: exact (its energy under the P(V) of the designs) or v2 "
+       "(public code's accounting: the V^2 parasite term; designs keep the exact P(V), so the "
+       "mission flies on after its true budget; the true energy is reported beside it)",
+       names_of<EnergyCharging>()},
       {"uav.power.p0", ISAC_UAV(power.p0), Rule::positive, 1e6,
        "blade profile power in hover P0, W"},
       {"uav.power.pi", ISAC_UAV(power.pi), Rule::positive, 1e6, "induced power in hover PI, W"},

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "isac/problems/model/energy_charging.hpp"
 #include "isac/problems/model/objective_names.hpp"
 
 namespace isac {
@@ -66,6 +67,9 @@ struct UavParams {
   Vec2 base{100.0, 100.0};    // charging base b, m
   double energy_j = 35000.0;  // E_tot, J
   PropulsionParams power;
+  // What a flown stage is charged (problems/model/energy_charging.hpp): its exact energy, or
+  // the V^2 variant's (designs use the exact P(V) either way).
+  EnergyCharging energy_charging = EnergyCharging::exact;
 };
 
 struct AreaParams {
