@@ -236,6 +236,26 @@ void report_stage(const MissionOptions& o, const Flight& f, const MissionResult&
   o.on_stage(result.stages.back(), static_cast<int>(result.stages.size()), left);
 }
 
+// The waypoints of a stage's plan that it did not fly (per UAV; empty without a tail).
+std::vector<std::vector<Vec2>> plan_tail(const StageRecord& rec) {
+  std::vector<std::vector<Vec2>> tail;
+  if (rec.planned_waypoints <= rec.waypoints) return tail;
+  for (const std::vector<Vec2>& p : rec.design.paths)
+    tail.emplace_back(p.begin() + rec.waypoints, p.end());
+  return tail;
+}
+
+// A re-plan starts from the plan it revises: the previous plan's tail, cut or extended (by
+// staying at its end) to the stage's length (nothing without a tail).
+void start_from(MultiUavStage& st, const std::vector<std::vector<Vec2>>& tail) {
+  if (tail.empty()) return;
+  st.initial_paths = tail;
+  for (std::size_t u = 0; u < st.initial_paths.size(); ++u) {
+    std::vector<Vec2>& p = st.initial_paths[u];
+    p.resize(static_cast<std::size_t>(st.n_waypoints), p.empty() ? st.starts.at(u) : p.back());
+  }
+}
+
 // Designs a stage with the given energy budgets (per UAV, J) once per plan length in `plans`
 // (waypoints; several: the mission horizon's candidate tails), keeps the best plan, and flies
 // its first n_flown waypoints (the rest: the forecast tail). Plans of different lengths are
@@ -244,7 +264,8 @@ void report_stage(const MissionOptions& o, const Flight& f, const MissionResult&
 // scale; the kept design's iterations and times are those of all the plans.
 void design_and_fly(const MissionOptions& o, const StageDesigner& designer,
                     const std::vector<int>& plans, int n_flown, std::vector<double> budgets_j,
-                    Flight& f, MissionResult& result) {
+                    Flight& f, MissionResult& result,
+                    const std::vector<std::vector<Vec2>>& start_paths = {}) {
   StageRecord rec;
   rec.energy_budgets_j = std::move(budgets_j);
   rec.plans_tried = plans;
@@ -252,8 +273,8 @@ void design_and_fly(const MissionOptions& o, const StageDesigner& designer,
   std::optional<MultiUavStageMetrics> best_metrics;
   std::string tried;
   for (const int n_planned : plans) {
-    const MultiUavStage st =
-        stage_problem(f, n_planned, rec.energy_budgets_j, result.eta, o.approach);
+    MultiUavStage st = stage_problem(f, n_planned, rec.energy_budgets_j, result.eta, o.approach);
+    start_from(st, start_paths);
     StageDesign d = o.cache ? o.cache->design(designer, st) : designer.design(st);
     if (!weights) weights = objective_weights(st);
     MultiUavStageMetrics m = d.metrics;
@@ -497,6 +518,10 @@ void fly_mission_horizon(const MissionOptions& o, const StageDesigner& designer,
   // is honoured when it fits in half the margin, with a budget of its least energy: the margin
   // is eaten into by less than kEnergyMarginJ / 2 once, never beyond it.
   int promised = 0;
+  // The re-plan starts from the plan it revises: the previous plan's tail (seen: without it, a
+  // CRB cap the previous plan met was missed by its last stage, whose sensing-only design from
+  // the straight start ended at 2.3x the cap).
+  std::vector<std::vector<Vec2>> tail;
   for (;;) {
     int n_plan = std::numeric_limits<int>::max();
     for (int u = 0; u < n_uavs; ++u) {
@@ -540,8 +565,15 @@ void fly_mission_horizon(const MissionOptions& o, const StageDesigner& designer,
         if (std::find(plans.begin(), plans.end(), n) == plans.end()) plans.push_back(n);
       }
     }
-    design_and_fly(o, designer, plans, n_flown, budgets, f, result);
-    promised = result.stages.back().planned_waypoints - n_flown;
+    design_and_fly(o, designer, plans, n_flown, budgets, f, result, tail);
+    const StageRecord& flown = result.stages.back();
+    // The last stage: nothing more than N_stg was affordable (Algorithm 1's N_lst), so its plan
+    // was the rest of the mission and is flown whole; energy it left unspent is not flown as a
+    // further stage of leftover waypoints (seen: one such waypoint, far from the user, pulled
+    // a rate floor the plan met below it in 81 of 100 runs).
+    if (plans.front() <= n_stage) return;
+    promised = flown.planned_waypoints - n_flown;
+    tail = plan_tail(flown);
   }
 }
 
@@ -601,10 +633,13 @@ std::vector<MultiUavStage> stage_problems_of(const Scenario& sc, const MissionRe
                                 std::to_string(r.uavs.size()) + " UAVs, the scenario " +
                                 std::to_string(f.uavs.size()));
   std::size_t next = 0;
+  std::vector<std::vector<Vec2>> tail;  // the previous plan's (the mission horizon's start)
   for (const StageRecord& rec : r.stages) {
     f.estimates = rec.target_estimates_before;
     stages.push_back(
         stage_problem(f, rec.planned_waypoints, rec.energy_budgets_j, r.eta, r.approach));
+    start_from(stages.back(), tail);
+    tail = plan_tail(rec);
     for (std::size_t u = 0; u < f.uavs.size(); ++u) {
       const std::vector<Vec2>& all = r.uavs[u].waypoints;
       if (next + static_cast<std::size_t>(rec.waypoints) > all.size())

@@ -33,12 +33,14 @@
 // waypoints still to come), at the current target estimates, with stage + tail energy within
 // what is left. The tail's hovering points enter the FIM and its waypoints the mean rate, so a
 // floor or cap binds the forecast final mission value. Only the first min(N_stg, N_plan)
-// waypoints are flown; then the mission re-plans with the new estimates, until nothing more is
-// affordable. The plan hovers at every mu-th waypoint from the stage's start: the tail's hovers
-// are where Algorithm 1 puts them when mu divides N_stg (the default, 25 and 5), and a forecast
-// off by less than mu waypoints per later stage otherwise; what is flown always hovers at every
-// mu-th waypoint of its own stage. one-stage and straight have no later stages: the horizon
-// does not apply.
+// waypoints are flown; then the mission re-plans with the new estimates, starting from the
+// previous plan's tail, until the last stage (the plan no longer than N_stg, flown whole, as
+// Algorithm 1's N_lst). Each stage designs three plan lengths and keeps the best (mission.cpp
+// fly_mission_horizon, docs/METHODS.md). The plan hovers at every mu-th waypoint from the stage's
+// start: the tail's hovers are where Algorithm 1 puts them when mu divides N_stg (the default, 25
+// and 5), and a forecast off by less than mu waypoints per later stage otherwise; what is flown
+// always hovers at every mu-th waypoint of its own stage. one-stage and straight have no later
+// stages: the horizon does not apply.
 //
 // Objectives: tradeoff and one-stage design with the scenario's design.objective (weighted, or a
 // rate floor / CRB cap on the running whole-mission R and C at every stage: earlier stages are
@@ -228,7 +230,8 @@ MissionResult run_mission(const Scenario& scenario, const MissionOptions& option
 // The stage problems a flown mission solved, in order, rebuilt from its record: stage m starts
 // where stage m-1 ended, with the budgets and target estimates it was designed with and the
 // earlier stages as data. Designing them again with the same method gives the same paths
-// (designs are deterministic); with another method it replays the mission's problems (for
+// (designs are deterministic; with design.horizon "mission" each is the kept plan, started from
+// the previous plan's tail); with another method it replays the mission's problems (for
 // benchmarks and regression tests of late, energy-tight stages). Empty for `straight`.
 std::vector<MultiUavStage> stage_problems_of(const Scenario& scenario,
                                              const MissionResult& mission);

@@ -536,8 +536,15 @@ TEST(MissionHorizon, EveryStagePlansTheRestAndFliesItsFirstWaypoints) {
     EXPECT_LE(s.design.metrics.energy_j[0], s.energy_budgets_j[0] * (1 + kFeasibilityTolerance));
     left -= s.energy_j[0];
   }
+  // A stage whose longest plan is no longer than N_stg is the last (flown whole; energy it
+  // leaves is not flown as a further stage); otherwise the mission ended when nothing more was
+  // affordable.
+  for (std::size_t m = 0; m + 1 < r.stages.size(); ++m)
+    EXPECT_GT(r.stages[m].plans_tried.front(), sc.design.n_stage) << "stage " << m + 1;
   EXPECT_EQ(r.stages.back().planned_waypoints, r.stages.back().waypoints);
-  EXPECT_EQ(largest_affordable_stage(sc.uav, left - kEnergyMarginJ), 0);
+  if (r.stages.back().plans_tried.front() > sc.design.n_stage) {
+    EXPECT_EQ(largest_affordable_stage(sc.uav, left - kEnergyMarginJ), 0);
+  }
   // At least the first plan is flown: every later plan kept the tail promised to it.
   EXPECT_GE(r.metrics.waypoints, r.stages[0].planned_waypoints);
 }
