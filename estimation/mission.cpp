@@ -245,15 +245,14 @@ std::vector<std::vector<Vec2>> plan_tail(const StageRecord& rec) {
   return tail;
 }
 
-// A re-plan starts from the plan it revises: the previous plan's tail, cut or extended (by
-// staying at its end) to the stage's length (nothing without a tail).
+// A re-plan no longer than the previous plan's tail starts from that tail, cut to its length
+// (nothing without a tail, or for a longer plan, which takes the designer's start families: a
+// tail extended by staying at its end costs P(0) a waypoint and made SCA's first subproblem
+// infeasible on an energy-tight last stage).
 void start_from(MultiUavStage& st, const std::vector<std::vector<Vec2>>& tail) {
-  if (tail.empty()) return;
+  if (tail.empty() || static_cast<int>(tail.front().size()) < st.n_waypoints) return;
   st.initial_paths = tail;
-  for (std::size_t u = 0; u < st.initial_paths.size(); ++u) {
-    std::vector<Vec2>& p = st.initial_paths[u];
-    p.resize(static_cast<std::size_t>(st.n_waypoints), p.empty() ? st.starts.at(u) : p.back());
-  }
+  for (std::vector<Vec2>& p : st.initial_paths) p.resize(static_cast<std::size_t>(st.n_waypoints));
 }
 
 // Designs a stage with the given energy budgets (per UAV, J) once per plan length in `plans`
@@ -556,6 +555,7 @@ void fly_mission_horizon(const MissionOptions& o, const StageDesigner& designer,
     // the plan shrinks and the loop ends.
     const int n_flown = std::min(n_stage, n_plan);
     std::vector<int> plans{n_plan};
+    if (promised > 0 && promised < n_plan) plans.push_back(promised);
     if (o.total_waypoints == 0 && n_plan > n_stage) {
       for (const double share : {0.5, 1.0}) {
         int n = std::numeric_limits<int>::max();
