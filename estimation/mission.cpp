@@ -320,8 +320,14 @@ void design_and_fly(const MissionOptions& o, const StageDesigner& designer,
     result.warnings.push_back("stage " + number + ": " + rec.design.method + " ended infeasible (" +
                               rec.design.status + "); its last feasible iterate was used");
   }
+  // A kept plan shorter than n_flown (the promised tail of a last stage) is flown whole.
+  n_flown = std::min(n_flown, rec.planned_waypoints);
   std::vector<std::vector<Vec2>> flown = rec.design.paths;
-  for (std::vector<Vec2>& path : flown) path.resize(static_cast<std::size_t>(n_flown));
+  for (std::vector<Vec2>& path : flown) {
+    if (static_cast<int>(path.size()) < n_flown)
+      throw std::logic_error("run_mission: a design holds fewer waypoints than are flown");
+    path.resize(static_cast<std::size_t>(n_flown));
+  }
   fly_stage(o, flown, f, rec, result);
   result.stages.push_back(std::move(rec));
   report_stage(o, f, result);
@@ -572,7 +578,7 @@ void fly_mission_horizon(const MissionOptions& o, const StageDesigner& designer,
     // further stage of leftover waypoints (seen: one such waypoint, far from the user, pulled
     // a rate floor the plan met below it in 81 of 100 runs).
     if (plans.front() <= n_stage) return;
-    promised = flown.planned_waypoints - n_flown;
+    promised = flown.planned_waypoints - flown.waypoints;
     tail = plan_tail(flown);
   }
 }

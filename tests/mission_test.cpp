@@ -629,6 +629,29 @@ TEST(MissionHorizon, RateFloorBindsTheForecastFinalMeanRate) {
   for (const StageRecord& s : r.stages) EXPECT_TRUE(s.design.metrics.constraint_met);
 }
 
+// Every approach that designs keeps the mission's invariants with the horizon (energy within
+// E_tot, stages chained, hovers, measurements, estimates). Found by the study: a last stage
+// whose kept plan (the promised tail, 8 waypoints) was shorter than the 9 then affordable flew
+// 9, the ninth at (0, 0): 5.3 MJ at 10 kJ, sensing-only.
+TEST(MissionHorizon, EveryDesigningApproachKeepsTheMissionsInvariants) {
+  const Scenario sc = scenario_with({"uav.energy_j=10000", "design.horizon=mission"});
+  for (const Approach approach :
+       {Approach::tradeoff, Approach::comm_only, Approach::sensing_only}) {
+    for (const char* method : {"sca", "direct"}) {
+      SCOPED_TRACE(fmt::format("{} {}", name_of(approach), method));
+      MissionOptions o;
+      o.approach = approach;
+      o.method = method;
+      o.eta = sc.design.eta;
+      const MissionResult r = run_mission(sc, o);
+      expect_consistent_mission(sc, r);
+      EXPECT_FALSE(r.solver_failure);
+      for (const StageRecord& s : r.stages)
+        EXPECT_TRUE(contains(s.plans_tried, s.planned_waypoints));
+    }
+  }
+}
+
 // A fleet takes the horizon on the one runner: every UAV plans at most what the UAV with the
 // least energy left can still buy, and all fly in step.
 TEST(MissionHorizon, AFleetPlansInStep) {
