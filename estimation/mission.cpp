@@ -236,6 +236,17 @@ void report_stage(const MissionOptions& o, const Flight& f, const MissionResult&
   o.on_stage(result.stages.back(), static_cast<int>(result.stages.size()), left);
 }
 
+// Adds the work of a plan designed and not kept to the kept one's (iterations and times; the
+// histories and evaluation counts stay the kept plan's own).
+void add_work(const StageDesign& from, StageDesign& to) {
+  to.iterations += from.iterations;
+  to.inner_iterations += from.inner_iterations;
+  if (!from.from_cache) to.solve_s += from.solve_s;
+  to.inner_solve_s += from.inner_solve_s;
+  to.evaluation_s += from.evaluation_s;
+  to.linear_solver_s += from.linear_solver_s;
+}
+
 // The waypoints of a stage's plan that it did not fly (per UAV; empty without a tail).
 std::vector<std::vector<Vec2>> plan_tail(const StageRecord& rec) {
   std::vector<std::vector<Vec2>> tail;
@@ -280,18 +291,12 @@ void design_and_fly(const MissionOptions& o, const StageDesigner& designer,
     m.objective = objective_value(*weights, m.sensing_m2, m.rate_avg_bps);
     tried += (tried.empty() ? "" : ",") + std::to_string(n_planned);
     if (!best_metrics || ranks_before(m, d.success, *best_metrics, rec.design.success)) {
-      if (best_metrics) {
-        d.iterations += rec.design.iterations;
-        d.inner_iterations += rec.design.inner_iterations;
-        d.solve_s += rec.design.solve_s;
-      }
+      if (best_metrics) add_work(rec.design, d);
       rec.design = std::move(d);
       rec.planned_waypoints = n_planned;
       best_metrics = m;
     } else {
-      rec.design.iterations += d.iterations;
-      rec.design.inner_iterations += d.inner_iterations;
-      rec.design.solve_s += d.solve_s;
+      add_work(d, rec.design);
     }
   }
   if (plans.size() > 1) {
@@ -562,7 +567,11 @@ void fly_mission_horizon(const MissionOptions& o, const StageDesigner& designer,
     const int n_flown = std::min(n_stage, n_plan);
     std::vector<int> plans{n_plan};
     if (promised > 0 && promised < n_plan) plans.push_back(promised);
-    if (o.total_waypoints == 0 && n_plan > n_stage) {
+    // The fraction floor is each design's own (f times its comm-only design's rate): plans of
+    // several lengths would be ranked against different floors, so it plans the longest alone.
+    const bool own_floor = uses_objective(o.approach) && f.first_stage.rate_floor_fraction > 0.0;
+    if (own_floor) plans.resize(1);
+    if (!own_floor && o.total_waypoints == 0 && n_plan > n_stage) {
       for (const double share : {0.5, 1.0}) {
         int n = std::numeric_limits<int>::max();
         for (int u = 0; u < n_uavs; ++u)
@@ -573,11 +582,10 @@ void fly_mission_horizon(const MissionOptions& o, const StageDesigner& designer,
     }
     design_and_fly(o, designer, plans, n_flown, budgets, f, result, tail);
     const StageRecord& flown = result.stages.back();
-    // The last stage: nothing more than N_stg was affordable (Algorithm 1's N_lst), so its plan
-    // was the rest of the mission and is flown whole; energy it left unspent is not flown as a
-    // further stage of leftover waypoints (seen: one such waypoint, far from the user, pulled
-    // a rate floor the plan met below it in 81 of 100 runs).
-    if (plans.front() <= n_stage) return;
+    // A plan flown whole was the rest of the mission (the last stage, as Algorithm 1's N_lst);
+    // energy it left unspent is not flown as a further stage of leftover waypoints (seen: one such
+    // waypoint, far from the user, pulled a rate floor the plan met below it in 81 of 100 runs).
+    if (flown.planned_waypoints <= flown.waypoints) return;
     promised = flown.planned_waypoints - flown.waypoints;
     tail = plan_tail(flown);
   }
@@ -668,9 +676,12 @@ void check_mission(const Scenario& sc, const MissionOptions& o) {
   check_design_solver(sc);
   check_options(o);
   if (o.approach != Approach::straight && o.total_waypoints > 0) {
+    // one-stage and the mission horizon design all N_tot waypoints at once.
     check_total_affordable(
         fleet_of(sc), o.total_waypoints,
-        o.approach == Approach::one_stage ? o.total_waypoints : sc.design.n_stage);
+        o.approach == Approach::one_stage || sc.design.horizon == DesignHorizon::mission
+            ? o.total_waypoints
+            : sc.design.n_stage);
   }
 }
 

@@ -28,15 +28,19 @@
 //
 // Horizon (design.horizon, docs/METHODS.md "Mission-level design"): with "stage" each stage is
 // designed alone, as above. With "mission" stage m is designed jointly with a forecast of the
-// rest of the mission: the plan holds every waypoint the energy left still buys (the largest N
-// whose least energy fits in what every UAV has left minus kEnergyMarginJ; with N_tot the
-// waypoints still to come), at the current target estimates, with stage + tail energy within
+// rest of the mission: the plan holds at most every waypoint the energy left still buys (the
+// largest N whose least energy fits in what every UAV has left minus kEnergyMarginJ; with N_tot
+// the waypoints still to come), at the current target estimates, with stage + tail energy within
 // what is left. The tail's hovering points enter the FIM and its waypoints the mean rate, so a
 // floor or cap binds the forecast final mission value. Only the first min(N_stg, N_plan)
 // waypoints are flown; then the mission re-plans with the new estimates, starting from the
-// previous plan's tail, until the last stage (the plan no longer than N_stg, flown whole, as
-// Algorithm 1's N_lst). Each stage designs three plan lengths and keeps the best (mission.cpp
-// fly_mission_horizon, docs/METHODS.md). The plan hovers at every mu-th waypoint from the stage's
+// previous plan's tail, until a plan is flown whole (the last stage, as Algorithm 1's N_lst).
+// Each stage designs up to four plan lengths (the most the energy left buys at the least-power
+// speed, at half-way to Vmax and at Vmax, and the tail the previous plan promised; one with
+// design.rate_floor_fraction, whose floor is each design's own) and keeps the best (mission.cpp
+// fly_mission_horizon, docs/METHODS.md); a promised tail that round-off alone would make
+// unaffordable gets a budget of its least energy (at most kEnergyMarginJ / 2 above the usual
+// one). The plan hovers at every mu-th waypoint from the stage's
 // start: the tail's hovers are where Algorithm 1 puts them when mu divides N_stg (the default, 25
 // and 5), and a forecast off by less than mu waypoints per later stage otherwise; what is flown
 // always hovers at every mu-th waypoint of its own stage. one-stage and straight have no later

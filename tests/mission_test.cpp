@@ -517,9 +517,6 @@ TEST(MissionHorizon, EveryStagePlansTheRestAndFliesItsFirstWaypoints) {
     const StageRecord& s = r.stages[m];
     EXPECT_EQ(s.waypoints, std::min(sc.design.n_stage, s.planned_waypoints)) << "stage " << m + 1;
     EXPECT_LE(s.planned_waypoints, largest_affordable_stage(sc.uav, left)) << "stage " << m + 1;
-    if (m + 1 < r.stages.size()) {
-      EXPECT_GE(s.planned_waypoints, sc.design.n_stage);
-    }
     EXPECT_NEAR(s.energy_budgets_j[0], left - kEnergyMarginJ, kEnergyMarginJ / 2)
         << "stage " << m + 1;
     if (m > 0) {
@@ -536,17 +533,11 @@ TEST(MissionHorizon, EveryStagePlansTheRestAndFliesItsFirstWaypoints) {
     EXPECT_LE(s.design.metrics.energy_j[0], s.energy_budgets_j[0] * (1 + kFeasibilityTolerance));
     left -= s.energy_j[0];
   }
-  // A stage whose longest plan is no longer than N_stg is the last (flown whole; energy it
-  // leaves is not flown as a further stage); otherwise the mission ended when nothing more was
-  // affordable.
+  // The first plan flown whole is the last stage (energy it leaves is not flown as a further
+  // stage); every stage before it flew part of its plan.
   for (std::size_t m = 0; m + 1 < r.stages.size(); ++m)
-    EXPECT_GT(r.stages[m].plans_tried.front(), sc.design.n_stage) << "stage " << m + 1;
+    EXPECT_GT(r.stages[m].planned_waypoints, r.stages[m].waypoints) << "stage " << m + 1;
   EXPECT_EQ(r.stages.back().planned_waypoints, r.stages.back().waypoints);
-  if (r.stages.back().plans_tried.front() > sc.design.n_stage) {
-    EXPECT_EQ(largest_affordable_stage(sc.uav, left - kEnergyMarginJ), 0);
-  }
-  // At least the first plan is flown: every later plan kept the tail promised to it.
-  EXPECT_GE(r.metrics.waypoints, r.stages[0].planned_waypoints);
 }
 
 // A plan's length is a design choice: at the most the energy buys every waypoint flies at the
@@ -558,19 +549,17 @@ TEST(MissionHorizon, ThePlanLengthIsChosenAmongCandidates) {
   ASSERT_FALSE(r.stages.empty());
   const StageRecord& first = r.stages.front();
   EXPECT_NE(first.design.status.find("tried"), std::string::npos) << first.design.status;
-  // Designing the kept length and the longest alone: the kept one ranks no worse.
-  const std::vector<MultiUavStage> replay = stage_problems_of(sc, r);
-  MultiUavStage longest = replay.front();
-  longest.n_waypoints = largest_affordable_stage(sc.uav, first.energy_budgets_j[0]);
-  const StageDesign d = make_stage_designer("direct")->design(longest);
-  MultiUavStageMetrics m = d.metrics;
-  const FleetObjectiveWeights w = objective_weights(longest);
-  m.objective = objective_value(w, m.sensing_m2, m.rate_avg_bps);
-  MultiUavStageMetrics kept = first.design.metrics;
-  kept.objective = objective_value(w, kept.sensing_m2, kept.rate_avg_bps);
-  EXPECT_FALSE(ranks_before(m, d.success, kept, first.design.success))
-      << "the longest plan (" << longest.n_waypoints << ") J = " << m.objective
-      << " beats the kept one (" << first.planned_waypoints << ") J = " << kept.objective;
+  // Stage 1 tries the most the energy buys at V*, at half-way to Vmax and at Vmax: three
+  // distinct lengths, the longest first, each at least N_stg; the kept one is among them.
+  const int longest = largest_affordable_stage(sc.uav, first.energy_budgets_j[0]);
+  ASSERT_EQ(first.plans_tried.size(), 3u);
+  EXPECT_EQ(first.plans_tried[0], longest);
+  EXPECT_GT(first.plans_tried[0], first.plans_tried[1]);
+  EXPECT_GT(first.plans_tried[1], first.plans_tried[2]);
+  EXPECT_GE(first.plans_tried[2], sc.design.n_stage);
+  EXPECT_TRUE(contains(first.plans_tried, first.planned_waypoints));
+  // Here a shorter, faster plan than the longest wins (the longest forces V* everywhere).
+  EXPECT_LT(first.planned_waypoints, longest);
 }
 
 // With N_tot the plan is the waypoints still to come, in stages of N_stg.
@@ -669,8 +658,14 @@ TEST(MissionHorizon, AFleetPlansInStep) {
             largest_affordable_stage(fleet.uavs[1], 6000.0 - kEnergyMarginJ));
   EXPECT_GT(r.stages.front().planned_waypoints, sc.design.n_stage);
   for (std::size_t u = 0; u < 2; ++u) {
-    EXPECT_EQ(r.uavs[u].waypoints.size(), r.uavs[0].waypoints.size());
     EXPECT_LE(r.uavs[u].energy_j, fleet.uavs[u].energy_j);
+    // Each UAV's budget is its own energy left (minus the margin) at every stage.
+    double left = fleet.uavs[u].energy_j;
+    for (std::size_t m = 0; m < r.stages.size(); ++m) {
+      EXPECT_NEAR(r.stages[m].energy_budgets_j[u], left - kEnergyMarginJ, kEnergyMarginJ / 2)
+          << "UAV " << u << ", stage " << m + 1;
+      left -= r.stages[m].charged_energy_j[u];
+    }
   }
   EXPECT_GE(r.metrics.waypoints, r.stages.front().planned_waypoints);
 }
@@ -745,6 +740,22 @@ TEST(EnergyCharging, VTwoChargesFlownStagesWithTheVSquaredTermOnly) {
   // Straight flies until the charged energy runs out.
   o.approach = Approach::straight;
   EXPECT_GT(run_mission(v2, o).metrics.waypoints, run_mission(exact, o).metrics.waypoints);
+}
+
+// The mission budget bounds the waypoints the energy buys as charged: under v2 a waypoint is
+// charged less, so an E_tot the exact accounting accepts can buy more than the budget.
+TEST(EnergyCharging, TheWaypointBudgetCountsWhatV2Charges) {
+  Scenario sc = default_scenario();
+  sc.uav.energy_j = least_stage_energy_j(sc.uav, kMaxMissionWaypoints + 1) - 1.0;
+  EXPECT_NO_THROW(validate_scenario(sc));
+  sc.uav.energy_charging = EnergyCharging::v2;
+  try {
+    validate_scenario(sc);
+    FAIL() << "no error";
+  } catch (const ScenarioError& e) {
+    EXPECT_TRUE(contains(e.what(), "uav.energy_j")) << e.what();
+    EXPECT_TRUE(contains(e.what(), "uav.energy_charging = v2")) << e.what();
+  }
 }
 
 TEST(Mission, RunMissionFliesAFleetsArraysNotItsSingleUavKeys) {

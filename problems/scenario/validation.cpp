@@ -316,14 +316,22 @@ void check_three_hover_energy(const Scenario& s, const UavRef& u) {
 // (every waypoint costs at least Tf P_min), so E_tot below the least energy of
 // kMaxMissionWaypoints + 1 waypoints bounds every mission's length, time and memory. Each UAV
 // of a fleet flies its own mission of at most that many.
+// With uav.energy_charging = v2 a waypoint is charged with the V^2 parasite term, whose least
+// power is lower, so the same E_tot buys more waypoints: the bound takes the charged power.
 void check_waypoint_budget(const Scenario& s, const UavRef& u) {
-  const double too_many = least_stage_energy_j(*u.params, kMaxMissionWaypoints + 1);
+  UavParams charged = *u.params;
+  if (charged.energy_charging == EnergyCharging::v2) charged.power.parasite_exponent = 2;
+  const double too_many = std::min(least_stage_energy_j(*u.params, kMaxMissionWaypoints + 1),
+                                   least_stage_energy_j(charged, kMaxMissionWaypoints + 1));
   if (u.params->energy_j < too_many) return;
-  invalid(
-      u.key("uav.energy_j"), s,
-      fmt::format("buys more than {} waypoints (the mission budget; {} waypoints need only "
-                  "{:.1f} J at the least power): must be < {:.1f} J with these {} keys",
-                  kMaxMissionWaypoints, kMaxMissionWaypoints + 1, too_many, too_many, u.prefix()));
+  invalid(u.key("uav.energy_j"), s,
+          fmt::format("buys more than {} waypoints (the mission budget; {} waypoints need only "
+                      "{:.1f} J at the least power{}): must be < {:.1f} J with these {} keys",
+                      kMaxMissionWaypoints, kMaxMissionWaypoints + 1, too_many,
+                      charged.energy_charging == EnergyCharging::v2
+                          ? ", charged with the V^2 term (uav.energy_charging = v2)"
+                          : "",
+                      too_many, u.prefix()));
 }
 
 // The UAVs fly in common time slots (problems/model/fleet.hpp): waypoint n of every UAV at one
