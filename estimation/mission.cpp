@@ -281,7 +281,6 @@ void design_and_fly(const MissionOptions& o, const StageDesigner& designer,
   rec.plans_tried = plans;
   std::optional<FleetObjectiveWeights> weights;
   std::optional<MultiUavStageMetrics> best_metrics;
-  std::string tried;
   for (const int n_planned : plans) {
     MultiUavStage st = stage_problem(f, n_planned, rec.energy_budgets_j, result.eta, o.approach);
     start_from(st, start_paths);
@@ -289,7 +288,6 @@ void design_and_fly(const MissionOptions& o, const StageDesigner& designer,
     if (!weights) weights = objective_weights(st);
     MultiUavStageMetrics m = d.metrics;
     m.objective = objective_value(*weights, m.sensing_m2, m.rate_avg_bps);
-    tried += (tried.empty() ? "" : ",") + std::to_string(n_planned);
     if (!best_metrics || ranks_before(m, d.success, *best_metrics, rec.design.success)) {
       if (best_metrics) add_work(rec.design, d);
       rec.design = std::move(d);
@@ -300,6 +298,8 @@ void design_and_fly(const MissionOptions& o, const StageDesigner& designer,
     }
   }
   if (plans.size() > 1) {
+    std::string tried;
+    for (const int n : plans) tried += (tried.empty() ? "" : ",") + std::to_string(n);
     rec.design.status = "plan of " + std::to_string(rec.planned_waypoints) + " kept (" + tried +
                         " tried): " + rec.design.status;
   }
@@ -543,12 +543,11 @@ void fly_mission_horizon(const MissionOptions& o, const StageDesigner& designer,
     }
     std::vector<double> budgets;
     for (int u = 0; u < n_uavs; ++u) budgets.push_back(f.uavs[u].energy_left_j - kEnergyMarginJ);
-    if (o.total_waypoints == 0 && n_plan < promised &&
-        std::all_of(fleet.uavs.begin(), fleet.uavs.end(), [&](const FleetUavParams& uav) {
-          const std::size_t u = static_cast<std::size_t>(&uav - fleet.uavs.data());
-          return least_stage_energy_j(uav, promised) <=
-                 f.uavs[u].energy_left_j - kEnergyMarginJ / 2;
-        })) {
+    bool promise_fits = o.total_waypoints == 0 && n_plan < promised;
+    for (int u = 0; u < n_uavs && promise_fits; ++u)
+      promise_fits = least_stage_energy_j(fleet.uavs[u], promised) <=
+                     f.uavs[u].energy_left_j - kEnergyMarginJ / 2;
+    if (promise_fits) {
       n_plan = promised;
       for (int u = 0; u < n_uavs; ++u)
         budgets[u] = std::max(budgets[u], least_stage_energy_j(fleet.uavs[u], promised));
