@@ -62,6 +62,11 @@ nlohmann::json summary_json(const MonteCarloSummary& s) {
             {"after_inaccurate_success", s.mumps_retries_inaccurate}}},
           {"infeasible_runs", s.infeasible_runs},
           {"clipped_runs", s.clipped_runs},
+          {"gross_errors",
+           {{"factor", kGrossErrorFactor},
+            {"rule", "squared error > factor x the run's CRB (e.g. a mirror-image estimate)"},
+            {"runs", s.gross_error_runs},
+            {"mse_m2_without", finite_or_null(s.mse_m2_without_gross)}}},
           {"successful_runs", s.successful_runs},
           {"confidence_intervals",
            {{"confidence", kConfidence},
@@ -282,6 +287,12 @@ Command add_montecarlo_command(CLI::App& root) {
                   "{:.4g}, mean rate {:.6g} bit/s\n",
                   m.successful_runs, m.mse_m2_successful, m.crb_m2_mean_successful,
                   m.mse_over_crb_successful, m.rate_avg_bps_mean_successful);
+            }
+            if (m.gross_error_runs > 0) {
+              std::cout << fmt::format(
+                  "  {} runs with a gross error (squared error > {:g} x their CRB, e.g. the "
+                  "mirror image); MSE without them {:.6g} m^2\n",
+                  m.gross_error_runs, kGrossErrorFactor, m.mse_m2_without_gross);
             }
             std::cout << "  results in " << dir.string() << "/\n";
             return m.solver_failures + m.infeasible_runs > 0 ? kExitSolverFailure : kExitOk;

@@ -168,8 +168,11 @@ Command add_pareto_command(CLI::App& root) {
           r = trace_stage_front(first_fleet_stage(s), truth, o);
         }
         const std::filesystem::path dir(f->out);
-        ResultFiles files({dir / "pareto.csv", dir / "pareto.png"});
+        std::vector<std::filesystem::path> outputs{dir / "pareto.csv", dir / "pareto.png"};
+        if (r.scope == "mission") outputs.push_back(dir / "pareto_runs.csv");
+        ResultFiles files(outputs);
         files.write(dir / "pareto.csv", pareto_csv(r));
+        if (r.scope == "mission") files.write(dir / "pareto_runs.csv", pareto_runs_csv(r));
         plot_fronts(r, dir / "pareto.png");
         files.commit();
         int failures = 0;

@@ -222,12 +222,14 @@ MonteCarloResult run_monte_carlo(const Scenario& scenario, const MissionOptions&
   return result;
 }
 
+bool is_gross_error(const RunRow& row) { return row.error_sq_m2 > kGrossErrorFactor * row.crb_m2; }
+
 MonteCarloSummary summarise(const std::vector<RunRow>& rows) {
   MonteCarloSummary s;
   s.runs = static_cast<int>(rows.size());
   if (rows.empty()) return s;
   std::vector<double> err, crb, rate;
-  double ok_err = 0.0, ok_crb = 0.0, ok_rate = 0.0;
+  double ok_err = 0.0, ok_crb = 0.0, ok_rate = 0.0, fine_err = 0.0;
   s.min_distance_m = std::numeric_limits<double>::infinity();
   // Every run of one scenario has as many UAVs, users and targets; sums per entry.
   const auto add_to = [](std::vector<double>& sum, const std::vector<double>& v) {
@@ -254,6 +256,11 @@ MonteCarloSummary summarise(const std::vector<RunRow>& rows) {
     s.mumps_retries_inaccurate += r.mumps_retries_inaccurate;
     s.infeasible_runs += r.infeasible ? 1 : 0;
     s.clipped_runs += r.clipped_stages > 0 ? 1 : 0;
+    if (is_gross_error(r)) {
+      ++s.gross_error_runs;
+    } else {
+      fine_err += r.error_sq_m2;
+    }
     err.push_back(r.error_sq_m2);
     crb.push_back(r.crb_m2);
     rate.push_back(r.rate_avg_bps);
@@ -283,6 +290,8 @@ MonteCarloSummary summarise(const std::vector<RunRow>& rows) {
   s.crb_m2_mean_successful = k > 0 ? ok_crb / k : nan;
   s.rate_avg_bps_mean_successful = k > 0 ? ok_rate / k : nan;
   s.mse_over_crb_successful = k > 0 ? ok_err / ok_crb : nan;
+  const double fine = n - s.gross_error_runs;
+  s.mse_m2_without_gross = fine > 0 ? fine_err / fine : nan;
   const auto cis = bootstrap_percentile(
       rows.size(), {mean_of(err), mean_of(crb), ratio_of_means(err, crb), mean_of(rate)},
       {.resamples = kBootstrapResamples, .confidence = kConfidence});

@@ -91,7 +91,20 @@ struct MonteCarloSummary {
   // Over all runs: solves retried with MUMPS (RunRow).
   int mumps_retries_failure = 0;
   int mumps_retries_inaccurate = 0;
+  // Gross errors, counted apart so that one cannot decide a mean unseen: runs whose squared
+  // error exceeds kGrossErrorFactor times their own CRB (is_gross_error), typically an MLE on
+  // the target's mirror image across the line of the hovering points. mse_m2_without_gross is
+  // the MSE of the other runs (NaN when every run is one).
+  int gross_error_runs = 0;
+  double mse_m2_without_gross = 0.0;
 };
+
+// 25 x the CRB is a 5-sigma error: a run of an efficient estimator exceeds it with probability
+// at most P(chi^2_1 > 25) = 5.7e-7 (all the variance along one axis; less when it is spread),
+// so in 10^4 runs a false count is unlikely (0.006 expected), while a mirror image lies
+// 10^3-10^6 CRBs away.
+inline constexpr double kGrossErrorFactor = 25.0;
+bool is_gross_error(const RunRow& row);
 
 inline constexpr int kBootstrapResamples = 2000;
 inline constexpr double kConfidence = 0.95;

@@ -4,6 +4,7 @@
 // sensing-only rate gives the sensing-only design, an unreachable floor is reported as
 // infeasible; in a mission the floor binds the running mean rate of every stage. Also the
 // "log" scaling: eta means the same at two energies.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -331,7 +332,8 @@ TEST(Pareto, FrontsAreMonotoneAgreeAndTheCsvHasItsColumns) {
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "kind,eta,rate_floor_bps,rate_avg_bps,crb_m2,crb_true_m2,energy_j,success,infeasible,"
             "knee,scope,bound,crb_cap_m2,runs,mse_m2,mse_ci_low_m2,mse_ci_high_m2,solver_failures,"
-            "infeasible_runs");
+            "infeasible_runs,rate_ci_low_bps,rate_ci_high_bps,crb_ci_low_m2,crb_ci_high_m2,"
+            "clipped_runs,gross_error_runs");
   EXPECT_NE(csv.find("\nweighted:log,0.5,"), std::string::npos);
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 5 + 5 + 3);
   o.points = 1;
@@ -381,6 +383,23 @@ TEST(Pareto, MissionFrontIsMonotoneAndItsFloorsHoldOrAreCounted) {
   ASSERT_EQ(r.weighted.size(), values_of<ObjectiveScaling>().size());
   const std::string csv = pareto_csv(r);
   EXPECT_NE(csv.find(",mission,rate-floor,"), std::string::npos) << csv;
+  // pareto_runs.csv: a row per mission, each naming its point's data row in pareto.csv, and
+  // the point's run rows as runs.csv has them.
+  const std::string runs = pareto_runs_csv(r);
+  std::vector<std::string> lines;
+  for (std::size_t at = 0; at < runs.size();) {
+    const std::size_t end = runs.find('\n', at);
+    lines.push_back(runs.substr(at, end - at));
+    at = end + 1;
+  }
+  ASSERT_EQ(lines.size(), 1 + f.size() + r.weighted.size());  // one run a point
+  EXPECT_EQ(lines[0].rfind("point,kind,bound,eta,run,seed,error_sq_m2,", 0), 0u) << lines[0];
+  EXPECT_EQ(lines[1].rfind("1,front,rate-floor,1,0,", 0), 0u) << lines[1];
+  EXPECT_EQ(lines[2].rfind("2,front,rate-floor,,0,", 0), 0u) << lines[2];
+  const std::string row_runs = runs_csv(f[1].run_rows);
+  EXPECT_EQ(lines[2].substr(lines[2].size() - (row_runs.size() - row_runs.find('\n') - 2)),
+            row_runs.substr(row_runs.find('\n') + 1, row_runs.size() - row_runs.find('\n') - 2));
+  EXPECT_EQ(lines.back().rfind(fmt::format("{},weighted:", lines.size() - 1), 0), 0u);
   o.runs = 0;
   EXPECT_THROW(trace_mission_front(sc, m, o), std::invalid_argument);
 }

@@ -177,6 +177,31 @@ TEST(MonteCarloSummary, FailuresApartMeansOverAllAndSuccessfulRuns) {
   }
 }
 
+// A run whose squared error passes kGrossErrorFactor x its own CRB is counted apart, and the
+// MSE of the other runs is given beside the MSE over all of them; at the factor itself a run
+// still counts as an ordinary one.
+TEST(MonteCarloSummary, GrossErrorsCountedApart) {
+  std::vector<RunRow> rows;
+  for (int r = 0; r < 6; ++r) rows.push_back(sample_row(r));
+  EXPECT_EQ(summarise(rows).gross_error_runs, 0);            // the sample errors are 2-7 CRBs
+  rows[1].error_sq_m2 = 2.67e6;                              // a mirror image (Fig. 8, 10 kJ)
+  rows[4].error_sq_m2 = kGrossErrorFactor * rows[4].crb_m2;  // on the factor: ordinary
+  rows[5].error_sq_m2 = std::nextafter(kGrossErrorFactor * rows[5].crb_m2, 1e300);
+  EXPECT_TRUE(is_gross_error(rows[1]));
+  EXPECT_FALSE(is_gross_error(rows[4]));
+  EXPECT_TRUE(is_gross_error(rows[5]));
+  const MonteCarloSummary s = summarise(rows);
+  EXPECT_EQ(s.gross_error_runs, 2);
+  double fine = 0.0, all = 0.0;
+  for (const int r : {0, 2, 3, 4}) fine += rows[r].error_sq_m2 / 4;
+  for (const RunRow& r : rows) all += r.error_sq_m2 / 6;
+  EXPECT_NEAR(s.mse_m2_without_gross, fine, 1e-15);
+  EXPECT_NEAR(s.mse_m2, all, 1e-9);
+  // Every run gross: no MSE without them.
+  for (RunRow& r : rows) r.error_sq_m2 = 1e6;
+  EXPECT_TRUE(std::isnan(summarise(rows).mse_m2_without_gross));
+}
+
 TEST(MonteCarloSummary, DegenerateCases) {
   // One run: means, but no interval.
   const MonteCarloSummary one = summarise({sample_row(0)});

@@ -4,6 +4,7 @@
 // file, line and column; merge names a missing or duplicate shard and shards of another sweep.
 #include "isac/estimation/studies/sweep_file.hpp"
 
+#include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -109,7 +110,8 @@ TEST(SweepFile, HeaderIsTheColumnTable) {
             "mse_m2_ci_hi,crb_m2_mean_ci_lo,crb_m2_mean_ci_hi,mse_over_crb_ci_lo,"
             "mse_over_crb_ci_hi,rate_avg_bps_mean_ci_lo,rate_avg_bps_mean_ci_hi,"
             "mse_m2_successful,crb_m2_mean_successful,mse_over_crb_successful,"
-            "rate_avg_bps_mean_successful,crb_worst_m2_mean,rate_sum_bps_mean,min_distance_m\n");
+            "rate_avg_bps_mean_successful,crb_worst_m2_mean,rate_sum_bps_mean,min_distance_m,"
+            "clipped_runs,gross_error_runs,mse_m2_without_gross\n");
   std::istringstream in(sweep_csv({row(0), row(1)}));
   const auto rows = read_sweep_csv(in, "sweep.csv");
   ASSERT_EQ(rows.size(), 2u);
@@ -153,10 +155,11 @@ TEST(SweepFile, BadFieldsNameLineAndColumn) {
   EXPECT_THAT(error_of(replaced(",sca,", ",scb,")), HasSubstr("column 5 (method) = 'scb'"));
   EXPECT_THAT(error_of(replaced(",0.125,", ",,")), HasSubstr("column 9 (mse_m2) = ''"));
   EXPECT_THAT(error_of(replaced(",0.125,", ",0.125,9,")), HasSubstr("s.csv:3:"));
+  const std::size_t n = sweep_columns().size();  // the table, pinned in HeaderIsTheColumnTable
   EXPECT_THAT(error_of(replaced(",0.125,", ",0.125,9,")),
-              HasSubstr("36 columns, a sweep row has 35"));
+              HasSubstr(fmt::format("{} columns, a sweep row has {}", n + 1, n)));
   EXPECT_THAT(error_of(replaced(",0.125,0.5,", ",0.5,")),
-              HasSubstr("34 columns, a sweep row has 35"));
+              HasSubstr(fmt::format("{} columns, a sweep row has {}", n - 1, n)));
   EXPECT_THAT(error_of(replaced("0,uav.energy_j", "-1,uav.energy_j")),
               HasSubstr("column 1 (point) = '-1'"));
   EXPECT_THAT(

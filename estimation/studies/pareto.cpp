@@ -167,6 +167,11 @@ void fill_from_monte_carlo(ParetoPoint& p, const MonteCarloResult& r) {
     p.mse_ci_low_m2 = p.mse_m2 - half;
     p.mse_ci_high_m2 = p.mse_m2 + half;
   }
+  p.clipped_runs = s.clipped_runs;
+  p.gross_error_runs = s.gross_error_runs;
+  p.rate_ci = s.rate_avg_bps_mean_ci;
+  p.crb_ci = s.crb_m2_mean_ci;
+  p.run_rows = r.rows;
   p.status = fmt::format("{} runs, {} with a solver failure, {} missed the bound", s.runs,
                          s.solver_failures, s.infeasible_runs);
 }
@@ -214,6 +219,14 @@ const std::vector<Column>& columns() {
        [](auto&, const ParetoPoint& p, bool) { return std::to_string(p.solver_failures); }},
       {"infeasible_runs",
        [](auto&, const ParetoPoint& p, bool) { return std::to_string(p.infeasible_runs); }},
+      {"rate_ci_low_bps", [](auto&, const ParetoPoint& p, bool) { return number(p.rate_ci.lo); }},
+      {"rate_ci_high_bps", [](auto&, const ParetoPoint& p, bool) { return number(p.rate_ci.hi); }},
+      {"crb_ci_low_m2", [](auto&, const ParetoPoint& p, bool) { return number(p.crb_ci.lo); }},
+      {"crb_ci_high_m2", [](auto&, const ParetoPoint& p, bool) { return number(p.crb_ci.hi); }},
+      {"clipped_runs",
+       [](auto&, const ParetoPoint& p, bool) { return std::to_string(p.clipped_runs); }},
+      {"gross_error_runs",
+       [](auto&, const ParetoPoint& p, bool) { return std::to_string(p.gross_error_runs); }},
   };
   return table;
 }
@@ -346,6 +359,41 @@ std::vector<std::string> pareto_columns() {
   std::vector<std::string> names;
   for (const Column& c : columns()) names.emplace_back(c.name);
   return names;
+}
+
+namespace {
+
+// Every point in pareto.csv's order: the fronts' points, then the weighted ones.
+std::vector<const ParetoPoint*> points_in_order(const ParetoResult& r) {
+  std::vector<const ParetoPoint*> all;
+  for (const ParetoFront& f : r.fronts)
+    for (const ParetoPoint& p : f.points) all.push_back(&p);
+  for (const ParetoPoint& p : r.weighted) all.push_back(&p);
+  return all;
+}
+
+}  // namespace
+
+std::string pareto_runs_csv(const ParetoResult& r) {
+  std::string out = "point,kind,bound,eta";
+  for (const std::string& c : run_columns()) out += "," + c;
+  out += '\n';
+  // runs_csv's rows after its header line, each prefixed with the point's cells.
+  int point = 0;
+  for (const ParetoPoint* p : points_in_order(r)) {
+    ++point;
+    const std::string runs = runs_csv(p->run_rows);
+    const std::string prefix =
+        fmt::format("{},{},{},{},", point, p->kind, p->bound ? name_of(*p->bound) : "",
+                    std::isnan(p->eta) ? std::string() : fmt::format("{:.6g}", p->eta));
+    for (std::size_t at = runs.find('\n') + 1; at < runs.size();) {
+      const std::size_t end = runs.find('\n', at);
+      out += prefix;
+      out.append(runs, at, end + 1 - at);
+      at = end + 1;
+    }
+  }
+  return out;
 }
 
 std::string pareto_csv(const ParetoResult& r) {

@@ -27,9 +27,12 @@
 // rate_avg_bps and crb_m2 are means over all runs (crb_m2 at the true target, as isac
 // montecarlo reports it), mse_m2 the mean squared error of the final estimate, with the normal
 // approximation of its 95% confidence interval, mse +- 1.96 s / sqrt(R) (s the sample standard
-// deviation of the squared errors; none for R < 2). Runs with a solver failure and runs that
-// missed the bound are counted apart (solver_failures, infeasible_runs), and included in the
-// means.
+// deviation of the squared errors; none for R < 2), and the 95% percentile bootstrap intervals
+// of the mean rate and the mean CRB (monte_carlo.hpp). Runs with a solver failure, runs that
+// missed the bound, runs with a clipped stage and runs with a gross error are counted apart
+// (solver_failures, infeasible_runs, clipped_runs, gross_error_runs), and included in the
+// means. Every run's row is kept (run_rows), for pareto_runs.csv: which branch of a front a
+// seed takes is read from them (scripts/mission_fronts.py).
 //
 // Knee (per front): with x = (Rbar - Rbar_sens) / (Rbar_comm - Rbar_sens) and y = (ln CRB~ -
 // ln CRB~_sens) / (ln CRB~_comm - ln CRB~_sens), both 0 at the sensing end and 1 at the comm
@@ -45,6 +48,7 @@
 
 #include "isac/design/stage_design.hpp"
 #include "isac/estimation/mission.hpp"
+#include "isac/estimation/monte_carlo.hpp"
 #include "isac/problems/model/multi_uav_stage_nlp.hpp"
 
 namespace isac {
@@ -70,6 +74,11 @@ struct ParetoPoint {
   double mse_ci_high_m2 = NAN;
   int solver_failures = 0;
   int infeasible_runs = 0;
+  int clipped_runs = 0;
+  int gross_error_runs = 0;      // is_gross_error (monte_carlo.hpp)
+  Interval rate_ci;              // of rate_avg_bps (undefined: a stage design, or R < 2)
+  Interval crb_ci;               // of crb_m2
+  std::vector<RunRow> run_rows;  // the missions of the point, in run order
 };
 
 struct ParetoFront {
@@ -114,8 +123,14 @@ ParetoResult trace_mission_front(const Scenario& scenario, const MissionOptions&
 // columns of pareto_columns(): kind,eta,rate_floor_bps,rate_avg_bps,crb_m2,crb_true_m2,
 // energy_j,success,infeasible,knee,scope,bound,crb_cap_m2,runs,mse_m2,mse_ci_low_m2,
 // mse_ci_high_m2,solver_failures,infeasible_runs (the first ten as before the crb-cap and
-// mission fronts). Empty cells: a NaN (eta inside a front, the MSE of a stage design).
+// mission fronts), then rate_ci_low_bps,rate_ci_high_bps,crb_ci_low_m2,crb_ci_high_m2,
+// clipped_runs,gross_error_runs. Empty cells: a NaN (eta inside a front, the MSE or an
+// interval of a stage design).
 std::vector<std::string> pareto_columns();
 std::string pareto_csv(const ParetoResult& r);
+
+// pareto_runs.csv (mission scope): one row per mission, `point` (the point's row in
+// pareto.csv, 1 for the first), its kind, bound and eta, then run_columns() (monte_carlo.hpp).
+std::string pareto_runs_csv(const ParetoResult& r);
 
 }  // namespace isac

@@ -84,6 +84,10 @@ const std::vector<Column>& columns() {
       {"rate_sum_bps_mean", [](SweepRow& r) -> FieldRef { return &r.summary.rate_sum_bps_mean; },
        10},
       {"min_distance_m", [](SweepRow& r) -> FieldRef { return &r.summary.min_distance_m; }, 10},
+      {"clipped_runs", [](SweepRow& r) -> FieldRef { return &r.summary.clipped_runs; }},
+      {"gross_error_runs", [](SweepRow& r) -> FieldRef { return &r.summary.gross_error_runs; }},
+      {"mse_m2_without_gross",
+       [](SweepRow& r) -> FieldRef { return &r.summary.mse_m2_without_gross; }, 10},
   };
   return table;
 }
