@@ -638,9 +638,10 @@ TEST_F(Cli, BadInputIsNamedAndLeavesNoFiles) {
 // and a backquote command is the x label, not a command.
 TEST_F(Cli, TextFromAShardIsQuotedForGnuplot) {
   if (!has_gnuplot()) GTEST_SKIP() << "needs gnuplot";
-  // The intervals (none: nan), the means over the successful runs and the fleet's numbers of a
-  // row (one UAV: no distance).
-  const std::string stats = ",nan,nan,nan,nan,nan,nan,nan,nan,1,1,1,1000000,1,1000000,inf\n";
+  // The intervals (none: nan), the means over the successful runs, the fleet's numbers of a
+  // row (one UAV: no distance), the clipped and gross-error counts and the MSE without them.
+  const std::string stats =
+      ",nan,nan,nan,nan,nan,nan,nan,nan,1,1,1,1000000,1,1000000,inf,0,0,1\n";
   const auto write_shard = [&](const std::string& key) {
     std::ofstream(dir_ / "shard.csv")
         << "#isac-sweep-shard,index=1,count=1,points=2,sweep=0123456789abcdef\n"
