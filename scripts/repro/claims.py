@@ -19,8 +19,9 @@ T = {
     "order_low": 3.0, "order_high": 30.0,
     # "more than two orders of magnitude": straight / trade-off MSE ratio at least this
     "two_orders": 100.0,
-    # "small loss in rate": the trade-off loses at most this fraction of comm-only's rate
-    "small_rate_loss": 0.20,
+    # the paper's "slight" loss in rate: the trade-off loses at most this fraction of
+    # comm-only's rate at every energy (issue 21 item 6)
+    "small_rate_loss": 0.05,
     # monotone trends: steps against the trend smaller than this relative size are ignored
     "flat_tol": 0.01,
     # a noisy Monte Carlo trend (MSE) counts as falling when at least this share of steps fall
@@ -199,11 +200,15 @@ def efficiency_section(figs: dict, V: Verdicts) -> str:
         text += ("\n\nPoints with MSE/CRB > 10: the CRB is a local bound; with hovering points "
                  "nearly on one line the range measurements cannot tell the target from its "
                  "mirror image across that line (isac warns), and a single run whose MLE lands on "
-                 "the mirror image dominates the mean:\n\n" + md_table(
+                 "the mirror image dominates the mean. isac counts such runs apart (gross errors: "
+                 "squared error > 25 x the run's CRB) and gives the MSE of the others:\n\n"
+                 + md_table(
                      ["fig.", "sweep", "scaling", "key", "value", "approach", "method", "runs",
-                      "MSE (m^2)", "CRB (m^2)", "MSE/CRB"],
+                      "MSE (m^2)", "CRB (m^2)", "MSE/CRB", "gross-error runs",
+                      "MSE without them (m^2)"],
                      [[r["figure"], r["sweep"], r["variant"], r["key"], r["value"], r["approach"],
-                       r["method"], r["runs"], r["mse_m2"], r["crb_m2_mean"], r["mse_over_crb"]]
+                       r["method"], r["runs"], r["mse_m2"], r["crb_m2_mean"], r["mse_over_crb"],
+                       r.get("gross_error_runs", -1), r.get("mse_m2_without_gross", math.nan)]
                       for r in outliers]))
     return text
 

@@ -156,12 +156,16 @@ def claims_fig6(fig: Figure, V: Verdicts) -> str:
                     f"confirmed: every ratio >= {T['two_orders']:g}; partly: the median is, or "
                     "every ratio > 10", var)
         if losses:
-            V.claim(6, "the trade-off costs a (small) loss in rate against comm-only",
+            # The paper says "slight": judged at <= 5% (issue 21 item 6), the largest loss, not
+            # the median, so that a series with losses of 18-29% is not "slight".
+            slight = 100 * T["small_rate_loss"]
+            V.claim(6, "the trade-off costs a slight loss in rate against comm-only",
                     "rate loss 1 - R(trade-off)/R(comm-only): " + "; ".join(meas_loss),
-                    "confirmed" if min(losses) >= -1e-4 and 0 < median(losses) <= T["small_rate_loss"]
-                    else "partly confirmed" if median(losses) > 0 else "not confirmed",
-                    f"confirmed: loss >= 0 everywhere, median in (0, "
-                    f"{100 * T['small_rate_loss']:g}%]; partly: median loss > 0", var)
+                    "confirmed" if min(losses) >= -1e-4 and max(losses) <= T["small_rate_loss"]
+                    and median(losses) > 0 else "partly confirmed"
+                    if 0 < median(losses) <= T["small_rate_loss"] else "not confirmed",
+                    f"confirmed: loss >= 0 at every energy and at most {slight:g}% (slight), "
+                    f"median > 0; partly: median in (0, {slight:g}%]", var)
         if sens_ok:
             V.claim(6, "the trade-off's sensing improves as E_tot grows", "; ".join(sens_meas),
                     verdict_of(sum(sens_ok), len(sens_ok)),

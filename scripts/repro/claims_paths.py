@@ -43,7 +43,19 @@ def claims_fig7(fig: Figure, V: Verdicts) -> str:
                                                                             1e-3)
 
 
+def gross_note(rows: list[dict]) -> str:
+    """The runs with a gross error (isac: squared error > 25 x the run's CRB, a mirror image),
+    counted apart per eta with the MSE of the other runs; '' when there is none."""
+    odd = [f"eta = {r['value']}: {r['gross_error_runs']} of {r['runs']} (MSE {fmt(r['mse_m2'])} "
+           f"with, {fmt(r['mse_m2_without_gross'])} m^2 without)"
+           for r in rows if r.get("gross_error_runs", -1) > 0]
+    return f" [gross errors, counted apart: {'; '.join(odd)}]" if odd else ""
+
+
 def claims_fig8(fig: Figure, V: Verdicts) -> str:
+    # Verdicts by the mean CRB (issue 21 item 6): the design's own figure, which one run cannot
+    # move; the MSE is beside it, with the gross-error runs counted apart (one mirror-image run
+    # at 10 kJ made the MSE's "sharp change" alone).
     factor = fig.checks_cfg.get("sharp_factor", 3.0)
     for var in variants(fig.cfg["sweep"]):
         entries = [e for e in fig.cfg["sweep"] if variant_of(e) == var]
@@ -54,28 +66,34 @@ def claims_fig8(fig: Figure, V: Verdicts) -> str:
                 if len(rows) < 3:
                     continue
                 eta = [float(r["value"]) for r in rows]
+                lc = [math.log10(r["crb_m2_mean"]) if r["crb_m2_mean"] > 0 else math.nan
+                      for r in rows]
                 lm = [math.log10(r["mse_m2"]) if r["mse_m2"] > 0 else math.nan for r in rows]
                 rate = [r["rate_avg_bps_mean"] for r in rows]
                 lab = f"{entry.get('label')} {method}"
                 if eta[0] == 0 and eta[1] == 0.25:
-                    first = abs(lm[1] - lm[0])
-                    later = max(abs(d) for d in steps(lm[1:])) if len(lm) > 2 else 0.0
+                    first = abs(lc[1] - lc[0])
+                    later = max(abs(d) for d in steps(lc[1:])) if len(lc) > 2 else 0.0
                     sharp.append(first >= factor * later)
+                    first_m = abs(lm[1] - lm[0])
+                    later_m = max(abs(d) for d in steps(lm[1:])) if len(lm) > 2 else 0.0
                     drop1 = 1 - rate[1] / rate[0]
                     later_r = max(abs(d) for d in steps(rate[1:])) / rate[0] if len(rate) > 2 else 0
-                    odd = [f"eta = {r['value']} (MSE/CRB {fmt(r['mse_over_crb'], 3)})"
-                           for r in rows if r["mse_over_crb"] > 10]
                     meas_sharp.append(
-                        f"{lab}: |dlog10 MSE| {first:.2f} from eta 0 to 0.25, at most {later:.2f} "
-                        f"per later step; rate change {-100 * drop1:+.2g}% from 0 to 0.25, at most "
-                        f"{100 * later_r:.2g}% per later step"
-                        + (f" [MSE dominated by a mirror-image run at {', '.join(odd)}: see 'How "
-                           "close the MLE comes to the CRB']" if odd else ""))
-                tradeoff_ok.append(rate[0] > rate[-1] and rows[0]["mse_m2"] > rows[-1]["mse_m2"])
+                        f"{lab}: CRB {fmt(rows[0]['crb_m2_mean'])} -> "
+                        f"{fmt(rows[1]['crb_m2_mean'])} m^2 from eta 0 to 0.25, |dlog10 CRB| "
+                        f"{first:.2f} against at most {later:.2f} per later step; beside it "
+                        f"|dlog10 MSE| {first_m:.2f} against at most {later_m:.2f}; rate change "
+                        f"{-100 * drop1:+.2g}% from 0 to 0.25, at most {100 * later_r:.2g}% per "
+                        "later step" + gross_note(rows))
+                tradeoff_ok.append(rate[0] > rate[-1] and
+                                   rows[0]["crb_m2_mean"] > rows[-1]["crb_m2_mean"])
                 spread[lab] = (max(rate) - min(rate)) / max(rate)
                 meas_tr.append(f"{lab}: rate {fmt(rate[0] / 1e6)} -> {fmt(rate[-1] / 1e6)} Mbit/s, "
-                               f"MSE {fmt(rows[0]['mse_m2'])} -> {fmt(rows[-1]['mse_m2'])} m^2 "
-                               "(eta 0 -> 1)")
+                               f"CRB {fmt(rows[0]['crb_m2_mean'])} -> "
+                               f"{fmt(rows[-1]['crb_m2_mean'])} m^2 (MSE {fmt(rows[0]['mse_m2'])} "
+                               f"-> {fmt(rows[-1]['mse_m2'])} m^2; eta 0 -> 1)"
+                               + gross_note(rows))
         if tradeoff_ok:
             small, large = entries[0], entries[-1]
             small_more = all(spread.get(f"{small.get('label')} {m}", 0) >=
@@ -85,14 +103,16 @@ def claims_fig8(fig: Figure, V: Verdicts) -> str:
                     ", ".join(f"{k} {100 * v:.2g}%" for k, v in spread.items()),
                     "confirmed" if all(tradeoff_ok) and small_more else "partly confirmed"
                     if any(tradeoff_ok) else "not confirmed",
-                    "rate and MSE both lower at eta = 1 than at eta = 0 in every series "
-                    f"(partly: in some), and the rate spread at {small.get('label')} >= at "
-                    f"{large.get('label')}", var)
+                    "by the mean CRB: rate and CRB both lower at eta = 1 than at eta = 0 in every "
+                    f"series (partly: in some), and the rate spread at {small.get('label')} >= "
+                    f"at {large.get('label')}; the MSE beside it, gross errors counted apart",
+                    var)
         if sharp:
             V.claim(8, "sharp change from eta = 0 to 0.25, smooth from 0.25 to 1",
                     "; ".join(meas_sharp), verdict_of(sum(sharp), len(sharp)),
-                    f"per series, the |log10 MSE| step 0 -> 0.25 >= {factor:g} x the largest "
-                    f"later step: {sum(sharp)}/{len(sharp)} series", var)
+                    f"by the mean CRB, per series: the |log10 CRB| step 0 -> 0.25 >= {factor:g} x "
+                    f"the largest later step: {sum(sharp)}/{len(sharp)} series; the MSE beside "
+                    "it, gross errors counted apart", var)
     for e in fig.cfg.get("missions", []):
         closer, meas = [], []
         for method in ("sca", "direct"):

@@ -24,14 +24,16 @@ SWEEP_COLUMNS = ["figure", "sweep", "variant", "label", "key", "value", "approac
                      "mse_m2_ci_lo", "mse_m2_ci_hi", "crb_m2_mean_ci_lo", "crb_m2_mean_ci_hi",
                      "mse_over_crb_ci_lo", "mse_over_crb_ci_hi", "rate_avg_bps_mean_ci_lo",
                      "rate_avg_bps_mean_ci_hi", "mse_m2_successful", "crb_m2_mean_successful",
-                     "mse_over_crb_successful", "rate_avg_bps_mean_successful"]
+                     "mse_over_crb_successful", "rate_avg_bps_mean_successful",
+                     "gross_error_runs", "mse_m2_without_gross"]
 
 # ---- the statistics of a sweep row (issue 9: intervals, failures apart) -----------------------
 
 STAT_FIELDS = ["mse_m2_ci_lo", "mse_m2_ci_hi", "crb_m2_mean_ci_lo", "crb_m2_mean_ci_hi",
                "mse_over_crb_ci_lo", "mse_over_crb_ci_hi", "rate_avg_bps_mean_ci_lo",
                "rate_avg_bps_mean_ci_hi", "mse_m2_successful", "crb_m2_mean_successful",
-               "mse_over_crb_successful", "rate_avg_bps_mean_successful"]
+               "mse_over_crb_successful", "rate_avg_bps_mean_successful",
+               "mse_m2_without_gross"]
 
 
 def sweep_stats(r: dict) -> dict:
@@ -39,7 +41,9 @@ def sweep_stats(r: dict) -> dict:
     (nan when the row comes from an older sweep.csv without them)."""
     out = {"infeasible_runs": int(r.get("infeasible_runs") or 0),
            "successful_runs": int(r["successful_runs"]) if r.get("successful_runs") else -1,
-           "seed": r.get("seed", "")}
+           "seed": r.get("seed", ""),
+           # runs whose squared error passed 25 x their CRB (isac counts them: a mirror image)
+           "gross_error_runs": int(r["gross_error_runs"]) if r.get("gross_error_runs") else -1}
     for f in STAT_FIELDS:
         out[f] = number(r[f]) if r.get(f) not in (None, "") else math.nan
     return out

@@ -51,8 +51,13 @@ def report(figs: dict, V: Verdicts, args, info: dict, image_prefix: str) -> str:
     out.append(f"- Monte Carlo runs per point: {args.runs}; base seed 1, each sweep point its own "
                "noise (isac sweep's per-point seed from the base seed, the key, the value and the "
                "approach: docs/CLI.md); both stage solvers, `sca` and `direct`. Brackets: 95% "
-               "percentile bootstrap intervals over the point's runs (2000 resamples); means "
-               "over all runs, solver failures and infeasible runs counted apart")
+               "percentile bootstrap intervals over the point's runs (2000 resamples), "
+               "**conditional on the scenario**: they cover the measurement noise for one "
+               "target, one initial guess and the design branch that guess selects, not the "
+               "design's variability, which is measured apart ('Design variability', at the "
+               "end, `scripts/design_spread.py`); means over all runs, solver failures, "
+               "infeasible runs and gross errors (squared error > 25 x the run's CRB, a mirror "
+               "image) counted apart")
     out.append(f"- Figures: {', '.join(str(n) for n in sorted(figs))}")
     out.append(f"- Date: {info['date']}; isac `{info['isac']}`; git `{info['git']}`"
                + (f" (report regenerated {info['regenerated']} with `--report-only` from that "

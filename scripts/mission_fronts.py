@@ -1,0 +1,302 @@
+#!/usr/bin/env python3
+"""Mission fronts with the horizon (issue 21 items 3 and 4): `isac pareto --scope mission` with
+design.horizon = "mission" beside the greedy design (horizon "stage"), per energy and energy
+model, each point a Monte Carlo of --runs missions; then, from pareto.csv and pareto_runs.csv:
+
+- the front: the non-dominated points of the rate-floor and crb-cap fronts (their shared ends
+  included); a traced point that another front point beats on both rate and CRB is listed as
+  dominated, not as part of the front;
+- gaps: neighbours on the front whose mean CRBs differ by more than GAP_FACTOR;
+- branches, per point: its runs (seeds) sorted by ln CRB at the true target; a step between
+  neighbours wider than ln GAP_FACTOR splits them into a low-CRB and a high-CRB branch, and the
+  point says how many runs took which;
+- jumps of the weighted designs: per scaling and horizon, neighbouring etas whose mean CRBs
+  differ by more than GAP_FACTOR (the hole the greedy front showed: every scaling jumped from
+  one branch to the other within one small eta step);
+- dominance: a design beats a front point when its 95% intervals of the mean rate and of the
+  mean CRB both lie strictly on the better side of the front point's (more rate, less CRB).
+  Checked for every weighted design of every scaling (both horizons) and every greedy
+  constrained design against the horizon front.
+
+    python3 scripts/mission_fronts.py [--runs R] [--method M] [--energies kJ,...]
+                                      [--models v3,v2,authors] [--threads T] [--out DIR]
+                                      [--isac PATH] [--reuse] [--strict] [--docs]
+
+Models: v3 is MODEL.md's P(V) (eq. 29); v2 sets uav.power.parasite_exponent = 2 (design and
+charge); authors designs with V^3 and charges with V^2 (uav.energy_charging = v2). Seeds: one
+base seed (--seed) for every pareto call, so the points of both horizons and of every model
+share the noise of the same point index (`isac pareto` seeds point i with task_seed(seed, i)).
+Writes DIR/fronts.md, with --docs also docs/results/mission_fronts.md (appended to RESULTS.md by
+scripts/reproduce.py), and exits 0, or 1 when an isac command failed (an exit code other than 0
+or 3) or, with --strict, when a design beats a front point.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import sys
+import time
+from pathlib import Path
+
+from study_tools import ISAC, ROOT, run_isac, write_atomically, write_docs_results
+
+GAP_FACTOR = 3.0
+MODELS = {
+    "v3": [],
+    "v2": ["uav.power.parasite_exponent=2"],
+    "authors": ["uav.energy_charging=v2"],
+}
+MODEL_LABEL = {"v3": "V^3 (eq. 29)", "v2": "V^2 in design and charge",
+               "authors": "V^3 design, V^2 charge (the authors' accounting)"}
+HORIZONS = ["mission", "stage"]
+ETAS = "0,0.25,0.5,0.75,1"
+
+
+def num(text: str) -> float:
+    return float(text) if text not in ("", None) else math.nan
+
+
+def read_points(folder: Path) -> list[dict]:
+    with open(folder / "pareto.csv") as f:
+        rows = list(csv.DictReader(f))
+    for i, r in enumerate(rows, start=1):
+        r["point"] = i
+        for k in ("rate_avg_bps", "crb_m2", "mse_m2", "rate_ci_low_bps", "rate_ci_high_bps",
+                  "crb_ci_low_m2", "crb_ci_high_m2", "rate_floor_bps", "crb_cap_m2"):
+            r[k] = num(r[k])
+        for k in ("runs", "solver_failures", "infeasible_runs", "clipped_runs",
+                  "gross_error_runs"):
+            r[k] = int(r[k])
+        # A point of one run has no interval: its mean stands for both ends.
+        for lo, hi, v in (("rate_ci_low_bps", "rate_ci_high_bps", "rate_avg_bps"),
+                          ("crb_ci_low_m2", "crb_ci_high_m2", "crb_m2")):
+            if math.isnan(r[lo]):
+                r[lo] = r[hi] = r[v]
+    return rows
+
+
+def read_runs(folder: Path) -> dict[int, list[dict]]:
+    out: dict[int, list[dict]] = {}
+    with open(folder / "pareto_runs.csv") as f:
+        for r in csv.DictReader(f):
+            out.setdefault(int(r["point"]), []).append(
+                {"crb_m2": float(r["crb_m2"]), "rate_avg_bps": float(r["rate_avg_bps"]),
+                 "solve_s": float(r["solve_s"]), "error_sq_m2": float(r["error_sq_m2"])})
+    return out
+
+
+def beats(a: dict, b: dict) -> bool:
+    """a beats b beyond both intervals: more rate and less CRB, the intervals apart."""
+    return a["rate_ci_low_bps"] > b["rate_ci_high_bps"] and a["crb_ci_high_m2"] < b["crb_ci_low_m2"]
+
+
+def dominated_by_mean(a: dict, b: dict) -> bool:
+    """b is at least as good as a on both means and better on one."""
+    return (b["rate_avg_bps"] >= a["rate_avg_bps"] and b["crb_m2"] <= a["crb_m2"] and
+            (b["rate_avg_bps"] > a["rate_avg_bps"] or b["crb_m2"] < a["crb_m2"]))
+
+
+def front_of(points: list[dict]) -> tuple[list[dict], list[dict]]:
+    """The traced front points (kind front; the shared ends once), split into the
+    non-dominated ones in increasing rate and the dominated ones."""
+    traced, ends = [], set()
+    for p in points:
+        if p["kind"] != "front":
+            continue
+        if p["eta"] in ("0", "1"):  # the shared ends: in both fronts, the same missions
+            if p["eta"] in ends:
+                continue
+            ends.add(p["eta"])
+        traced.append(p)
+    front = [p for p in traced if not any(dominated_by_mean(p, q) for q in traced if q is not p)]
+    dominated = [p for p in traced if p not in front]
+    return sorted(front, key=lambda p: p["rate_avg_bps"]), dominated
+
+
+def label(p: dict) -> str:
+    if p["kind"] != "front":
+        return f"{p['kind'].split(':')[1]} eta {p['eta']}"
+    if p["eta"] == "1":
+        return "sensing-only"
+    if p["eta"] == "0":
+        return "comm-only"
+    if p["bound"] == "rate-floor":
+        return f"floor {p['rate_floor_bps'] / 1e6:.3f} Mbit/s"
+    return f"cap {p['crb_cap_m2']:.3g} m^2"
+
+
+def point_split(rs: list[dict]) -> tuple[int, int] | None:
+    """(runs on the low-CRB branch, runs) when the point's runs split (a step in ln CRB wider
+    than ln GAP_FACTOR), else None."""
+    logs = sorted(math.log(r["crb_m2"]) for r in rs if r["crb_m2"] > 0)
+    if len(logs) < 2:
+        return None
+    step, at = max((logs[i + 1] - logs[i], i) for i in range(len(logs) - 1))
+    return (at + 1, len(logs)) if step > math.log(GAP_FACTOR) else None
+
+
+def split_text(rs: list[dict]) -> str:
+    sp = point_split(rs)
+    return "-" if sp is None else f"{sp[0]} / {sp[1] - sp[0]}"
+
+
+def jumps(points: list[dict]) -> list[str]:
+    """Neighbouring etas of one scaling whose mean CRBs differ by more than GAP_FACTOR."""
+    out = []
+    for scaling in sorted({p["kind"] for p in points if p["kind"] != "front"}):
+        series = sorted((p for p in points if p["kind"] == scaling), key=lambda p: float(p["eta"]))
+        for a, b in zip(series, series[1:]):
+            r = max(a["crb_m2"], b["crb_m2"]) / min(a["crb_m2"], b["crb_m2"])
+            if r > GAP_FACTOR:
+                out.append(f"{scaling.split(':')[1]} eta {a['eta']} -> {b['eta']}: x{r:.3g}")
+    return out
+
+
+def fmt_ci(v: float, lo: float, hi: float, scale: float = 1.0, digits: int = 4) -> str:
+    if lo == hi:
+        return f"{v * scale:.{digits}g}"
+    return f"{v * scale:.{digits}g} [{lo * scale:.{digits}g}, {hi * scale:.{digits}g}]"
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--runs", type=int, default=4)
+    ap.add_argument("--method", default="direct")
+    ap.add_argument("--energies", default="10,20,30,35")
+    ap.add_argument("--models", default="v3")
+    ap.add_argument("--points", type=int, default=9)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--out", default=str(ROOT / "results" / "mission_fronts"))
+    ap.add_argument("--isac", default=ISAC)
+    ap.add_argument("--reuse", action="store_true", help="keep folders that have pareto.csv")
+    ap.add_argument("--strict", action="store_true", help="exit 1 when a dominance is found")
+    ap.add_argument("--docs", action="store_true", help="also write docs/results/mission_fronts.md")
+    a = ap.parse_args()
+    out = Path(a.out)
+    energies = [int(float(e) * 1000) for e in a.energies.split(",")]
+    models = a.models.split(",")
+    for m in models:
+        if m not in MODELS:
+            sys.exit(f"--models: '{m}' is not one of {', '.join(MODELS)}")
+    t_start = time.monotonic()
+    wall: dict[tuple, float] = {}
+    for model in models:
+        for energy in energies:
+            for horizon in HORIZONS:
+                d = out / model / f"{energy}J" / horizon
+                if a.reuse and (d / "pareto_runs.csv").exists():
+                    continue
+                keys = [f"uav.energy_j={energy}", f"design.horizon={horizon}", *MODELS[model]]
+                cmd = [a.isac, "pareto", "--scope", "mission", "--method", a.method, "--points",
+                       str(a.points), "--etas", ETAS, "--runs", str(a.runs), "--seed",
+                       str(a.seed), "--threads", str(a.threads), "--out", str(d)]
+                for k in keys:
+                    cmd += ["--set", k]
+                wall[(model, energy, horizon)] = run_isac(cmd)
+    md = report(out, models, energies, a)
+    write_atomically(out / "fronts.md", md)
+    if a.docs:  # appended to RESULTS.md by scripts/reproduce.py
+        write_docs_results("mission_fronts.md", "## Mission fronts with the horizon, under three energy models (issue 21 "
+                           "items 3 and 4)\n\n" + md.replace("## Summary", "### Summary") + "\n")
+    print(md)
+    print(f"wall time {time.monotonic() - t_start:.0f} s; tables in {out / 'fronts.md'}",
+          file=sys.stderr)
+    return 1 if a.strict and "**beat**" in md else 0
+
+
+def report(out: Path, models: list[str], energies: list[int], a) -> str:
+    lines = [f"Generated by `python3 scripts/mission_fronts.py --runs {a.runs} --method {a.method} "
+             f"--energies {a.energies} --models {a.models}`; {a.points} points per front, "
+             f"weighted etas {ETAS} in every scaling; base seed {a.seed}. Brackets: 95% percentile "
+             "bootstrap intervals over the point's runs (the measurement noise of this scenario, "
+             "conditional on it; they say nothing of the spread over guesses). CRB at the true "
+             "target, m^2; rates Mbit/s; time: design seconds per mission (the design cache "
+             "serves repeated stages).", ""]
+    summary = ["| model | E_tot (kJ) | horizon front: points (of traced) | sensing end: CRB, rate "
+               "| comm end: CRB, rate | gaps (CRB x > 3 between neighbours) | points whose runs "
+               "split | weighted jumps, horizon / greedy | greedy front: points, gaps | designs "
+               "that beat a front point | design s per mission, horizon / greedy |",
+               "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for model in models:
+        for energy in energies:
+            base = out / model / f"{energy}J"
+            pts = {h: read_points(base / h) for h in HORIZONS}
+            runs = {h: read_runs(base / h) for h in HORIZONS}
+            front, dominated = front_of(pts["mission"])
+            g_front, _ = front_of(pts["stage"])
+
+            def gaps_of(f: list[dict]) -> list[tuple[dict, dict]]:
+                return [(f[i], f[i + 1]) for i in range(len(f) - 1)
+                        if f[i + 1]["crb_m2"] > GAP_FACTOR * f[i]["crb_m2"]]
+
+            gaps = gaps_of(front)
+            challengers = [(h, p) for h in HORIZONS for p in pts[h] if p["kind"] != "front"]
+            challengers += [("stage", p) for p in pts["stage"] if p["kind"] == "front"]
+            wins = [(h, p, f) for h, p in challengers for f in front if beats(p, f)]
+            split = [p for p in pts["mission"] if point_split(runs["mission"].get(p["point"], []))]
+
+            def per_mission(h: str) -> float:
+                n = sum(len(rs) for rs in runs[h].values())
+                return sum(r["solve_s"] for rs in runs[h].values() for r in rs) / max(1, n)
+
+            s, c = front[0], front[-1]
+            summary.append(
+                f"| {model} | {energy / 1000:g} | {len(front)} (of "
+                f"{len(front) + len(dominated)}) | {s['crb_m2']:.4g}, "
+                f"{s['rate_avg_bps'] / 1e6:.4g} | {c['crb_m2']:.4g}, "
+                f"{c['rate_avg_bps'] / 1e6:.4g} | {len(gaps)} | {len(split)} of "
+                f"{len(pts['mission'])} | {len(jumps(pts['mission']))} / "
+                f"{len(jumps(pts['stage']))} | {len(g_front)}, {len(gaps_of(g_front))} | "
+                f"{len(wins)} | {per_mission('mission'):.2f} / {per_mission('stage'):.2f} |")
+            lines += [f"#### {MODEL_LABEL[model]}, E_tot = {energy / 1000:g} kJ", ""]
+            lines += ["| front point | rate (Mbit/s) | CRB (m^2) | MSE (m^2) | runs split low / "
+                      "high branch | infeasible / clipped / gross-error runs |",
+                      "|---|---|---|---|---|---|"]
+            for p in front:
+                lines.append(
+                    f"| {label(p)} | "
+                    f"{fmt_ci(p['rate_avg_bps'], p['rate_ci_low_bps'], p['rate_ci_high_bps'], 1e-6)}"
+                    f" | {fmt_ci(p['crb_m2'], p['crb_ci_low_m2'], p['crb_ci_high_m2'])} | "
+                    f"{p['mse_m2']:.4g} | {split_text(runs['mission'].get(p['point'], []))} | "
+                    f"{p['infeasible_runs']} / {p['clipped_runs']} / {p['gross_error_runs']} |")
+            lines.append("")
+            if dominated:
+                lines += ["Traced but dominated (another front point has at least its rate and "
+                          "at most its CRB): " + "; ".join(
+                              f"{label(p)} ({p['rate_avg_bps'] / 1e6:.4g} Mbit/s, "
+                              f"{p['crb_m2']:.4g} m^2)" for p in dominated) + ".", ""]
+            lines += ["Greedy front (horizon stage), non-dominated points, CRB m^2 at Mbit/s: "
+                      + ", ".join(f"{p['crb_m2']:.4g} at {p['rate_avg_bps'] / 1e6:.4g}"
+                                  for p in g_front) + ".", ""]
+            for lo_p, hi_p in gaps:
+                lines.append(f"Gap: from {label(lo_p)} ({lo_p['crb_m2']:.4g} m^2) to "
+                             f"{label(hi_p)} ({hi_p['crb_m2']:.4g} m^2), x"
+                             f"{hi_p['crb_m2'] / lo_p['crb_m2']:.3g} in CRB for "
+                             f"{(hi_p['rate_avg_bps'] - lo_p['rate_avg_bps']) / 1e6:.3g} Mbit/s.")
+            for p in split:
+                lines.append(f"Runs split: {label(p)} (horizon): "
+                             f"{split_text(runs['mission'][p['point']])} runs on the low / high "
+                             "CRB branch.")
+            for h in HORIZONS:
+                j = jumps(pts[h])
+                if j:
+                    lines.append(f"Weighted jumps, horizon {h}: {'; '.join(j)}.")
+            lines.append("")
+            if wins:
+                lines.append("Designs that **beat** a front point beyond both intervals:")
+                lines += [f"- horizon {h}, {label(p)} ({p['rate_avg_bps'] / 1e6:.4g} Mbit/s, "
+                          f"{p['crb_m2']:.4g} m^2) beats {label(f)} "
+                          f"({f['rate_avg_bps'] / 1e6:.4g} Mbit/s, {f['crb_m2']:.4g} m^2)"
+                          for h, p, f in wins]
+            else:
+                lines.append(f"No weighted design (either horizon, every scaling) and no greedy "
+                             f"constrained design beats a front point beyond both intervals "
+                             f"({len(challengers)} designs checked).")
+            lines.append("")
+    return "\n".join(["## Summary", "", *summary, "", *lines])
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,47 @@
+"""What the study scripts (mission_fronts.py, headline_horizon.py, design_spread.py) share:
+running one isac command with its wall time, and writing a study's section for docs/results/
+(appended to docs/RESULTS.md by scripts/reproduce.py) all at once."""
+from __future__ import annotations
+
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+ISAC = str(ROOT / "build" / "release" / "app" / "isac")
+
+
+def run_isac(cmd: list[str]) -> float:
+    """Runs cmd (an argument vector, no shell) and returns its wall time (s). Exit 0 and 3
+    (solver failures or missed bounds, which the studies count) pass; any other raises
+    RuntimeError with the end of its stderr."""
+    t0 = time.monotonic()
+    rc = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    wall = time.monotonic() - t0
+    print(f"  {wall:7.1f} s  exit {rc.returncode}  {' '.join(cmd[1:])}", file=sys.stderr)
+    if rc.returncode not in (0, 3):
+        raise RuntimeError(f"exit {rc.returncode}: {' '.join(cmd)}\n{rc.stderr[-2000:]}")
+    return wall
+
+
+def write_atomically(path: Path, text: str) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text)
+    tmp.replace(path)
+
+
+def write_docs_results(name: str, text: str) -> Path:
+    """docs/results/<name>, whole or not at all."""
+    path = ROOT / "docs" / "results" / name
+    write_atomically(path, text)
+    return path
+
+
+def publish(lines: list[str], docs_name: str | None) -> int:
+    """Prints a study's section and, when docs_name is given, writes it to docs/results/."""
+    text = "\n".join(lines) + "\n"
+    print(text)
+    if docs_name:
+        write_docs_results(docs_name, text)
+    return 0
