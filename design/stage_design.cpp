@@ -287,8 +287,15 @@ void register_stage_designer(const std::string& name, StageDesignerFactory facto
 // from the user start, 0.6% from the straight one; the reference and log scalings: a lower
 // mean rate; the golden two-UAV one-stage case: the user start alone broke the separation and
 // ended 2.7e-4 worse) or was not measured (rate floor, CRB cap), and both starts run. The name
-// is the two-start designer's: one designer, whichever it runs.
+// is the two-start designer's: one designer, whichever it runs. The measurement covered stages
+// of at most N_stg = 25 waypoints (kSingleStartMaxWaypoints); longer problems (the mission
+// horizon's plans, one-stage missions, a larger design.n_stage) run both starts: on the mission
+// horizon's plans the user start alone kept a worse local optimum (35 kJ, comm-only, seed 1:
+// 10.003 against 10.080 Mbit/s from both; scripts/mission_fronts.py found comm-only, the
+// front's end, beaten on both rate and CRB by the same objective in another scaling).
 namespace {
+constexpr int kSingleStartMaxWaypoints = 25;
+
 class DirectAutoStarts final : public StageDesigner {
  public:
   DirectAutoStarts(std::unique_ptr<StageDesigner> both, std::unique_ptr<StageDesigner> user)
@@ -296,7 +303,8 @@ class DirectAutoStarts final : public StageDesigner {
   std::string name() const override { return both_->name(); }
   StageDesign design(const MultiUavStage& stage) const override {
     const bool one = stage.uavs.size() == 1 && stage.objective == DesignObjective::weighted &&
-                     stage.scaling == ObjectiveScaling::paper && stage.eta < 1.0;
+                     stage.scaling == ObjectiveScaling::paper && stage.eta < 1.0 &&
+                     stage.n_waypoints <= kSingleStartMaxWaypoints;
     return (one ? user_ : both_)->design(stage);
   }
 

@@ -20,7 +20,8 @@ model, each point a Monte Carlo of --runs missions; then, from pareto.csv and pa
 
     python3 scripts/mission_fronts.py [--runs R] [--method M] [--energies kJ,...]
                                       [--models v3,v2,authors] [--threads T] [--out DIR]
-                                      [--isac PATH] [--reuse] [--strict] [--docs]
+                                      [--isac PATH] [--reuse | --report-only] [--strict]
+                                      [--docs]
 
 Models: v3 is MODEL.md's P(V) (eq. 29); v2 sets uav.power.parasite_exponent = 2 (design and
 charge); authors designs with V^3 and charges with V^2 (uav.energy_charging = v2). Seeds: one
@@ -171,6 +172,8 @@ def main() -> int:
     ap.add_argument("--out", default=str(ROOT / "results" / "mission_fronts"))
     ap.add_argument("--isac", default=ISAC)
     ap.add_argument("--reuse", action="store_true", help="keep folders that have pareto.csv")
+    ap.add_argument("--report-only", action="store_true",
+                    help="run nothing: report the folders there are (the others are skipped)")
     ap.add_argument("--strict", action="store_true", help="exit 1 when a dominance is found")
     ap.add_argument("--docs", action="store_true", help="also write docs/results/mission_fronts.md")
     a = ap.parse_args()
@@ -186,7 +189,7 @@ def main() -> int:
         for energy in energies:
             for horizon in HORIZONS:
                 d = out / model / f"{energy}J" / horizon
-                if a.reuse and (d / "pareto_runs.csv").exists():
+                if a.report_only or (a.reuse and (d / "pareto_runs.csv").exists()):
                     continue
                 keys = [f"uav.energy_j={energy}", f"design.horizon={horizon}", *MODELS[model]]
                 cmd = [a.isac, "pareto", "--scope", "mission", "--method", a.method, "--points",
@@ -222,6 +225,8 @@ def report(out: Path, models: list[str], energies: list[int], a) -> str:
     for model in models:
         for energy in energies:
             base = out / model / f"{energy}J"
+            if not all((base / h / "pareto_runs.csv").exists() for h in HORIZONS):
+                continue  # --report-only: not run
             pts = {h: read_points(base / h) for h in HORIZONS}
             runs = {h: read_runs(base / h) for h in HORIZONS}
             front, dominated = front_of(pts["mission"])
