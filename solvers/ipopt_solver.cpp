@@ -323,7 +323,7 @@ constexpr const char* kLdlMaxRowsOption = "ldl_max_kkt_rows";
 // This solver's own option: the backward error above which a solve of the factorisation counts
 // as inaccurate (a successful run whose last factorisation had one is solved again with MUMPS).
 constexpr const char* kLdlInaccurateOption = "ldl_inaccurate_above";
-constexpr double kLdlInaccurateAbove = 1e-10;
+constexpr double kLdlInaccurateAbove = ISAC_LDL_KKT_DEFAULT_INACCURATE_ABOVE;
 constexpr int kIpoptDefaultMaxIter = 3000;
 
 // The iteration limit of the options: the key it is set under (max_iter or the generic

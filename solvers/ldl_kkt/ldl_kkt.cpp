@@ -78,7 +78,7 @@ constexpr int kDenseLimit = 1000;
 constexpr int kAttempts = 8;
 constexpr int kMaxRefinements = 4;
 constexpr double kTargetBackwardError = 1e-14;
-constexpr double kInaccurate = 1e-10;
+constexpr double kInaccurate = ISAC_LDL_KKT_DEFAULT_INACCURATE_ABOVE;
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 
 thread_local isac_ldl_kkt_counters counters{};

@@ -65,9 +65,14 @@ typedef struct isac_ldl_kkt_counters {
 
 ISAC_LDL_KKT_API void isac_ldl_kkt_thread_counters(isac_ldl_kkt_counters* out);
 
+/* The default of isac_ldl_kkt_set_inaccurate_above's limit (and of the ipopt solver's
+ * ldl_inaccurate_above option, which sets it): one definition for both. */
+#define ISAC_LDL_KKT_DEFAULT_INACCURATE_ABOVE 1e-10
+
 /* The backward error above which a solve of the calling thread counts as inaccurate
- * (inaccurate_solves, last_inaccurate): 1e-10 until set; a value that is not > 0 is ignored.
- * Returns the limit in force before the call. Since version 3. */
+ * (inaccurate_solves, last_inaccurate): ISAC_LDL_KKT_DEFAULT_INACCURATE_ABOVE until set; a
+ * value that is not > 0 is ignored. Returns the limit in force before the call. Since
+ * version 3. */
 ISAC_LDL_KKT_API double isac_ldl_kkt_set_inaccurate_above(double limit);
 
 #ifdef __cplusplus
