@@ -507,11 +507,7 @@ int waypoints_at_cruise(const UavParams& uav, double share, double energy_j) {
   double v_star = 0.0;
   min_propulsion_power_w(uav.power, uav.vmax_mps, &v_star);
   const double speed = v_star + share * (uav.vmax_mps - v_star);
-  const double fly = uav.flight_s * propulsion_power_w(uav.power, speed);
-  const double hover = uav.hover_s * propulsion_power_w(uav.power, 0.0);
-  int n = 0;
-  while (fly * (n + 1) + hover * ((n + 1) / uav.mu) <= energy_j) ++n;
-  return n;
+  return waypoints_affordable_at_power(uav, propulsion_power_w(uav.power, speed), energy_j);
 }
 
 // design.horizon "mission" (the top of mission.hpp): every stage designs the rest of the mission
@@ -615,9 +611,8 @@ void check_eta(double eta) {
 }
 
 int largest_affordable_stage(const UavParams& uav, double energy_j) {
-  int n = 0;
-  while (least_stage_energy_j(uav, n + 1) <= energy_j) ++n;
-  return n;
+  return waypoints_affordable_at_power(uav, min_propulsion_power_w(uav.power, uav.vmax_mps),
+                                       energy_j);
 }
 
 std::string fleet_description(const Fleet& fleet) {

@@ -46,11 +46,20 @@ double min_propulsion_power_w(const PropulsionParams& p, double vmax_mps, double
   return best_p;
 }
 
-double least_stage_energy_j(const UavParams& uav, int n_waypoints) {
-  const double p_fly = min_propulsion_power_w(uav.power, uav.vmax_mps);
+double stage_energy_at_power_j(const UavParams& uav, int n_waypoints, double flight_power_w) {
   const double p_hover = propulsion_power_w(uav.power, 0.0);
   const int n_hover = n_waypoints / uav.mu;
-  return uav.flight_s * n_waypoints * p_fly + uav.hover_s * n_hover * p_hover;
+  return uav.flight_s * n_waypoints * flight_power_w + uav.hover_s * n_hover * p_hover;
+}
+
+double least_stage_energy_j(const UavParams& uav, int n_waypoints) {
+  return stage_energy_at_power_j(uav, n_waypoints, min_propulsion_power_w(uav.power, uav.vmax_mps));
+}
+
+int waypoints_affordable_at_power(const UavParams& uav, double flight_power_w, double energy_j) {
+  int n = 0;
+  while (stage_energy_at_power_j(uav, n + 1, flight_power_w) <= energy_j) ++n;
+  return n;
 }
 
 }  // namespace isac

@@ -55,4 +55,12 @@ double min_propulsion_power_w(const PropulsionParams& p, double vmax_mps, double
 //   E_min = Tf n min_V P(V) + Th floor(n / mu) P(0)
 double least_stage_energy_j(const UavParams& uav, int n_waypoints);
 
+// The energy (J) of n_waypoints waypoints with every segment flown at the power flight_power_w
+// (W), plus floor(n_waypoints / mu) hovers at P(0): least_stage_energy_j at min_V P(V).
+double stage_energy_at_power_j(const UavParams& uav, int n_waypoints, double flight_power_w);
+
+// The most waypoints `energy_j` buys at stage_energy_at_power_j (0 if none): at min_V P(V)
+// Algorithm 1's N_lst, at the power of a faster cruise the plan lengths of the mission horizon.
+int waypoints_affordable_at_power(const UavParams& uav, double flight_power_w, double energy_j);
+
 }  // namespace isac
