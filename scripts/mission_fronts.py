@@ -6,7 +6,10 @@ model, each point a Monte Carlo of --runs missions; then, from pareto.csv and pa
 - the front: the non-dominated points of the rate-floor and crb-cap fronts (their shared ends
   included); a traced point that another front point beats on both rate and CRB is listed as
   dominated, not as part of the front;
-- gaps: neighbours on the front whose mean CRBs differ by more than GAP_FACTOR;
+- gaps: neighbours on the front farther apart than twice the spacing of K evenly spaced points,
+  2 / (K - 1), in the plane of the knee (pareto.hpp): x = the rate and y = ln CRB, both scaled
+  to run from 0 at the sensing end to 1 at the comm end (a flat stretch, much CRB for little
+  rate, is a gap only when it is long);
 - branches, per point: its runs (seeds) sorted by ln CRB at the true target; a step between
   neighbours wider than ln GAP_FACTOR splits them into a low-CRB and a high-CRB branch, and the
   point says how many runs took which;
@@ -14,7 +17,8 @@ model, each point a Monte Carlo of --runs missions; then, from pareto.csv and pa
   differ by more than GAP_FACTOR (the hole the greedy front showed: every scaling jumped from
   one branch to the other within one small eta step);
 - dominance: a design beats a front point when its 95% intervals of the mean rate and of the
-  mean CRB both lie strictly on the better side of the front point's (more rate, less CRB).
+  mean CRB both lie on the better side of the front point's (more rate, less CRB), apart by
+  more than REL_TOL = 1e-4 relative (designs of one problem agree to about that).
   Checked for every weighted design of every scaling (both horizons) and every greedy
   constrained design against the horizon front.
 
@@ -83,13 +87,24 @@ def read_runs(folder: Path) -> dict[int, list[dict]]:
         for r in csv.DictReader(f):
             out.setdefault(int(r["point"]), []).append(
                 {"crb_m2": float(r["crb_m2"]), "rate_avg_bps": float(r["rate_avg_bps"]),
-                 "solve_s": float(r["solve_s"]), "error_sq_m2": float(r["error_sq_m2"])})
+                 "solve_s": float(r["solve_s"]), "error_sq_m2": float(r["error_sq_m2"]),
+                 "infeasible": int(r["infeasible"])})
     return out
 
 
+# Designs agree to about this relative size when they solve the same problem differently (one
+# objective in another scaling: 35 kJ comm-only, 10080219.64 against 10080219.66 bit/s, 2e-9):
+# a design beats another only by more than this on both numbers, whatever the intervals: well
+# above that agreement and the designs' feasibility tolerance (kFeasibilityTolerance, 1e-6),
+# well below the differences the study reports (0.4% and more).
+REL_TOL = 1e-4
+
+
 def beats(a: dict, b: dict) -> bool:
-    """a beats b beyond both intervals: more rate and less CRB, the intervals apart."""
-    return a["rate_ci_low_bps"] > b["rate_ci_high_bps"] and a["crb_ci_high_m2"] < b["crb_ci_low_m2"]
+    """a beats b beyond both intervals: more rate and less CRB, the intervals apart by more than
+    REL_TOL relative."""
+    return (a["rate_ci_low_bps"] > b["rate_ci_high_bps"] * (1 + REL_TOL) and
+            a["crb_ci_high_m2"] < b["crb_ci_low_m2"] * (1 - REL_TOL))
 
 
 def dominated_by_mean(a: dict, b: dict) -> bool:
@@ -140,6 +155,22 @@ def point_split(rs: list[dict]) -> tuple[int, int] | None:
 def split_text(rs: list[dict]) -> str:
     sp = point_split(rs)
     return "-" if sp is None else f"{sp[0]} / {sp[1] - sp[0]}"
+
+
+def branch_detail(rs: list[dict]) -> str:
+    """The two branches of a split point: runs, mean CRB and rate, missed bounds of each."""
+    sp = point_split(rs)
+    if sp is None:
+        return f"its runs agree ({sum(r['infeasible'] for r in rs)} of {len(rs)} missed the bound)"
+    ordered = sorted(rs, key=lambda r: r["crb_m2"])
+    parts = []
+    for name, group in (("low", ordered[:sp[0]]), ("high", ordered[sp[0]:])):
+        n = len(group)
+        parts.append(f"{name}-CRB branch {n} run{'s' if n > 1 else ''} at "
+                     f"{sum(r['crb_m2'] for r in group) / n:.4g} m^2, "
+                     f"{sum(r['rate_avg_bps'] for r in group) / n / 1e6:.4g} Mbit/s "
+                     f"({sum(r['infeasible'] for r in group)} missed the bound)")
+    return "; ".join(parts)
 
 
 def jumps(points: list[dict]) -> list[str]:
@@ -218,7 +249,7 @@ def report(out: Path, models: list[str], energies: list[int], a) -> str:
              "target, m^2; rates Mbit/s; time: design seconds per mission (the design cache "
              "serves repeated stages).", ""]
     summary = ["| model | E_tot (kJ) | horizon front: points (of traced) | sensing end: CRB, rate "
-               "| comm end: CRB, rate | gaps (CRB x > 3 between neighbours) | points whose runs "
+               "| comm end: CRB, rate | gaps | points whose runs "
                "split | weighted jumps, horizon / greedy | greedy front: points, gaps | designs "
                "that beat a front point | design s per mission, horizon / greedy |",
                "|---|---|---|---|---|---|---|---|---|---|---|"]
@@ -233,8 +264,19 @@ def report(out: Path, models: list[str], energies: list[int], a) -> str:
             g_front, _ = front_of(pts["stage"])
 
             def gaps_of(f: list[dict]) -> list[tuple[dict, dict]]:
+                if len(f) < 3:  # two points: no trade-off to have a gap in
+                    return []
+                dx = f[-1]["rate_avg_bps"] - f[0]["rate_avg_bps"]
+                dy = math.log(f[-1]["crb_m2"] / f[0]["crb_m2"])
+                if dx <= 0 or dy <= 0:
+                    return []
+
+                def xy(p: dict) -> tuple[float, float]:
+                    return ((p["rate_avg_bps"] - f[0]["rate_avg_bps"]) / dx,
+                            math.log(p["crb_m2"] / f[0]["crb_m2"]) / dy)
+
                 return [(f[i], f[i + 1]) for i in range(len(f) - 1)
-                        if f[i + 1]["crb_m2"] > GAP_FACTOR * f[i]["crb_m2"]]
+                        if math.dist(xy(f[i]), xy(f[i + 1])) > 2 / (a.points - 1)]
 
             gaps = gaps_of(front)
             challengers = [(h, p) for h in HORIZONS for p in pts[h] if p["kind"] != "front"]
@@ -276,14 +318,21 @@ def report(out: Path, models: list[str], energies: list[int], a) -> str:
                       + ", ".join(f"{p['crb_m2']:.4g} at {p['rate_avg_bps'] / 1e6:.4g}"
                                   for p in g_front) + ".", ""]
             for lo_p, hi_p in gaps:
-                lines.append(f"Gap: from {label(lo_p)} ({lo_p['crb_m2']:.4g} m^2) to "
-                             f"{label(hi_p)} ({hi_p['crb_m2']:.4g} m^2), x"
-                             f"{hi_p['crb_m2'] / lo_p['crb_m2']:.3g} in CRB for "
-                             f"{(hi_p['rate_avg_bps'] - lo_p['rate_avg_bps']) / 1e6:.3g} Mbit/s.")
+                lines.append(f"Gap: from {label(lo_p)} ({lo_p['crb_m2']:.4g} m^2 at "
+                             f"{lo_p['rate_avg_bps'] / 1e6:.4g} Mbit/s) to {label(hi_p)} "
+                             f"({hi_p['crb_m2']:.4g} m^2 at {hi_p['rate_avg_bps'] / 1e6:.4g} "
+                             f"Mbit/s): x{hi_p['crb_m2'] / lo_p['crb_m2']:.3g} in CRB for "
+                             f"{(hi_p['rate_avg_bps'] - lo_p['rate_avg_bps']) / 1e6:.3g} Mbit/s."
+                             + "".join(
+                                 f" Between them, {label(p)} was traced and is dominated: "
+                                 f"{branch_detail(runs['mission'].get(p['point'], []))}."
+                                 for p in dominated
+                                 if lo_p["rate_avg_bps"] < p["rate_avg_bps"] < hi_p["rate_avg_bps"])
+                             + f" Runs that missed their bound at the ends: "
+                             f"{lo_p['infeasible_runs']} and {hi_p['infeasible_runs']}.")
             for p in split:
                 lines.append(f"Runs split: {label(p)} (horizon): "
-                             f"{split_text(runs['mission'][p['point']])} runs on the low / high "
-                             "CRB branch.")
+                             f"{branch_detail(runs['mission'][p['point']])}.")
             for h in HORIZONS:
                 j = jumps(pts[h])
                 if j:
