@@ -175,6 +175,12 @@ Command add_pareto_command(CLI::App& root) {
         if (r.scope == "mission") files.write(dir / "pareto_runs.csv", pareto_runs_csv(r));
         plot_fronts(r, dir / "pareto.png");
         files.commit();
+        // A stage front has no missions: a pareto_runs.csv left by an earlier mission front in
+        // this folder is not this result's, so it goes.
+        if (r.scope != "mission") {
+          std::error_code ignored;
+          std::filesystem::remove(dir / "pareto_runs.csv", ignored);
+        }
         int failures = 0;
         int infeasible = 0;
         for (const ParetoFront& front : r.fronts) {

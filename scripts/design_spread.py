@@ -11,9 +11,9 @@ guesses around the default one and measures the spread of the point's means acro
 
 Per energy and method: the trade-off design (eta 0.5, paper scaling, Fig. 6's point) at the
 default guess, (1200, 700) m, and at K guesses drawn uniformly in the disc of --radius m around
-it (clipped to the area; fixed draws, random.Random(2026)). Each guess is one `isac montecarlo`
-of R runs with its own seed (1000 + the guess's index), so the guesses are independent
-samples. The table gives, per energy and method, the default guess's means with their 95%
+it (a draw outside the area is drawn again; fixed draws, random.Random(2026)). Each guess is one
+`isac montecarlo` of R runs with its own seed (the default guess 1000, guess i 1001 + i), so the
+guesses are independent samples. The table gives, per energy and method, the default guess's means with their 95%
 bootstrap intervals, then the spread of the guesses' means: median, 10-90% range, min-max, and
 how wide that range is against the default guess's interval. With --docs the table goes to
 docs/results/design_spread.md (appended to RESULTS.md by scripts/reproduce.py).
@@ -28,7 +28,7 @@ import statistics
 import sys
 from pathlib import Path
 
-from study_tools import ISAC, ROOT, run_isac, publish
+from study_tools import ISAC, ROOT, energies_j, publish, run_isac
 
 DEFAULT_GUESS = (1200.0, 700.0)
 AREA = (1500.0, 1500.0)
@@ -46,8 +46,13 @@ def guesses(k: int, radius: float) -> list[tuple[float, float]]:
 
 
 def montecarlo(a, d: Path, energy: int, method: str, guess, seed: int) -> dict:
-    if not (d / "summary.json").exists() or json.loads((d / "summary.json").read_text())[
-            "runs"] != a.runs:
+    """The point's summary.json, run again unless the stored one is of these runs, method, seed,
+    energy and guess."""
+    stored = json.loads((d / "summary.json").read_text()) if (d / "summary.json").exists() else {}
+    sc = stored.get("scenario", {})
+    if (stored.get("runs"), stored.get("method"), stored.get("seed"),
+            sc.get("uav", {}).get("energy_j"), sc.get("scene", {}).get("target_guess")) != (
+            a.runs, method, seed, float(energy), [guess[0], guess[1]]):
         cmd = [a.isac, "montecarlo", "--quiet", "--runs", str(a.runs), "--threads",
                str(a.threads), "--method", method, "--seed", str(seed), "--approach", "tradeoff",
                "--set", f"uav.energy_j={energy}", "--set", "design.eta=0.5",
@@ -58,6 +63,8 @@ def montecarlo(a, d: Path, energy: int, method: str, guess, seed: int) -> dict:
 
 def spread(values: list[float]) -> tuple[float, float, float, float, float]:
     v = sorted(values)
+    if not v:  # every guess's value undefined (an infinite CRB): nothing to spread
+        return (math.nan,) * 5
     q = statistics.quantiles(v, n=10, method="inclusive") if len(v) >= 2 else [v[0]] * 9
     return statistics.median(v), q[0], q[-1], v[0], v[-1]
 
@@ -86,13 +93,16 @@ def main() -> int:
              f"guesses drawn uniformly within {a.radius:g} m of it, each a Monte Carlo of "
              f"{a.runs} runs with its own seed; the spread of the guesses' means is what the "
              "design's variability adds. Gross errors (squared error > 25 x the run's CRB: a "
-             "mirror image) are counted over all the guesses' runs.", "",
+             "mirror image) are counted over all the guesses' runs. The last column's baseline: "
+             f"with no design effect at all, {a.guesses} independent replicates of a mean span "
+             "about 0.95 times its 95% interval's width (the expected range of 20 normal "
+             "draws, 3.7 standard errors, against the interval's 3.92), so values near 1 are "
+             "the noise alone and values far above it the design's variability.", "",
              "| E_tot (kJ) | method | metric | default guess [95% CI] | over the guesses: median "
              "| 10-90% | min-max | (max - min) / CI width |",
              "|---|---|---|---|---|---|---|---|"]
     try:
-        for e in a.energies.split(","):
-            energy = int(float(e) * 1000)
+        for energy in energies_j(a.energies):
             for method in a.methods.split(","):
                 base = a.out / f"{energy}J" / method
                 ref = montecarlo(a, base / "default", energy, method, DEFAULT_GUESS, 1000)

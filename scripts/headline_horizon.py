@@ -10,15 +10,19 @@ Per energy and horizon ("mission", and "stage" beside it): the comm-only mission
 gives the mean CRB C0 (at the true target) and the mean rate R0. The least rate loss at CRB <=
 C0 / 10 is then the crb-cap design's, with the cap at C0 / 10: it maximises the forecast final
 mean rate subject to the forecast final CRB~ (at the estimate) under the cap. The cap binds the
-CRB at the estimate, not at the truth, so when the mean CRB at the true target ends above C0 /
-10 (by more than 1e-3 relative) the cap is lowered by a factor 1.5 and the point run again, up to three times; the first cap
-whose mean CRB meets C0 / 10 is the answer. Loss = 1 - R / R0. Intervals: the 95% bootstrap
-intervals of isac per point; a ratio or loss between two points gets the interval from the
-ends of the two (conservative). The verdict of the paper's claim (10x at <= 5% loss): yes when
-the loss's interval lies within 5% and the CRB ratio's above 10, no when the loss's lies above
-5% or no cap reached 10x, else undecided. Each (energy, horizon) point has its own seed, shared
-by its comm-only and cap runs (paired noise). Writes DIR/headline_horizon.md; --docs also
-writes docs/results/headline_horizon.md (appended to RESULTS.md by scripts/reproduce.py).
+CRB at the estimate, not at the truth, so when the mean CRB at the true target ends above
+C0 / 10 (by more than MEETS_TOLERANCE relative) the cap is lowered by a factor 1.5 and the point
+run again, up to three times; the first cap whose mean CRB meets C0 / 10 is the answer. When
+that mean lies well below C0 / 10 (a clipped stage flies under its cap), the loss is an upper
+bound of the least loss at 10x, and the verdict says so. Loss = 1 - R / R0. Intervals: the 95%
+bootstrap intervals of isac per point; a ratio or loss between two points gets the interval
+from the ends of the two (Bonferroni: its coverage is at least about 90%). The verdict of the
+paper's claim (10x at <= 5% loss, 10x within MEETS_TOLERANCE): yes when the loss's interval
+lies within 5% and the CRB ratio's above 10x, no when no cap reached 10x or the loss's interval
+lies above 5% or the ratio's below 10x, else undecided. Each (energy, horizon) point has its
+own seed, shared by its comm-only and cap runs (paired noise); a stored point is reused only
+when its runs, method, seed and approach are these. Writes DIR/headline_horizon.md; --docs
+also writes docs/results/headline_horizon.md (appended to RESULTS.md by scripts/reproduce.py).
 """
 from __future__ import annotations
 
@@ -27,7 +31,7 @@ import json
 import sys
 from pathlib import Path
 
-from study_tools import ISAC, ROOT, run_isac, write_atomically, publish
+from study_tools import ISAC, ROOT, energies_j, publish, run_isac, write_atomically
 
 HORIZONS = ["mission", "stage"]
 CRB_FACTOR = 10.0
@@ -40,7 +44,11 @@ MEETS_TOLERANCE = 1e-3
 
 
 def montecarlo(a, d: Path, keys: list[str], approach: str, seed: int) -> dict:
-    if not (d / "summary.json").exists():
+    """The point's summary.json, run again unless the stored one has these runs, method, seed
+    and approach (a folder from another invocation is not silently reused)."""
+    stored = json.loads((d / "summary.json").read_text()) if (d / "summary.json").exists() else {}
+    if (stored.get("runs"), stored.get("method"), stored.get("seed"), stored.get("approach")) != (
+            a.runs, a.method, seed, approach) or not (d / "time.json").exists():
         cmd = [a.isac, "montecarlo", "--quiet", "--runs", str(a.runs), "--threads", str(a.threads),
                "--method", a.method, "--seed", str(seed), "--approach", approach, "--out", str(d)]
         for k in keys:
@@ -77,16 +85,16 @@ def main() -> int:
              f"10 by more than {MEETS_TOLERANCE:g} relative, at most {CAP_TRIES} caps): the least rate loss at which the CRB is 10x below "
              "comm-only's. CRB at the true target; brackets: 95% bootstrap intervals over the "
              f"point's {a.runs} runs (conditional on the scenario), and for the loss and the "
-             "CRB ratio the conservative interval from the ends of the two points'. Each energy "
-             "and horizon its own seed, shared by its comm-only and cap runs.", "",
+             "CRB ratio the interval from the ends of the two points' (coverage at least about "
+             "90%). Each energy and horizon its own seed, shared by its comm-only and cap "
+             "runs.", "",
              "| E_tot (kJ) | horizon | comm-only CRB (m^2) | comm-only rate (Mbit/s) | cap (m^2) "
              "| CRB (m^2) | rate (Mbit/s) | C0 / CRB | rate loss | infeasible / clipped / gross "
              "| s per mission | 10x at <= 5% loss |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     seed = 3000
     try:
-        for e in a.energies.split(","):
-            energy = int(float(e) * 1000)
+        for energy in energies_j(a.energies):
             for horizon in HORIZONS:
                 seed += 1
                 base = a.out / f"{energy}J" / horizon
@@ -106,17 +114,29 @@ def main() -> int:
                         break
                     if s["infeasible_runs"] == s["runs"]:
                         break  # out of reach in every run: a lower cap cannot do better
+                if s["crb_m2_mean"] is None or c0 is None:  # a singular FIM in some run
+                    lines.append(f"| {energy / 1000:g} | {horizon} | an infinite mean CRB: not "
+                                 "judged | | | | | | | | | |")
+                    continue
                 c_lo, c_hi = ci(s, "crb_m2_mean")
                 r_lo, r_hi = ci(s, "rate_avg_bps_mean")
                 crb, rate = s["crb_m2_mean"], s["rate_avg_bps_mean"]
                 ratio, ratio_lo, ratio_hi = c0 / crb, c0_lo / c_hi, c0_hi / c_lo
                 loss, loss_lo, loss_hi = 1 - rate / r0, 1 - r_hi / r0_lo, 1 - r_lo / r0_hi
-                if ratio_lo >= CRB_FACTOR and loss_hi <= LOSS_MAX:
+                # 10x is reached within the tolerance the cap loop accepts.
+                tenfold = CRB_FACTOR * (1 - MEETS_TOLERANCE)
+                if crb > c0 / CRB_FACTOR * (1 + MEETS_TOLERANCE):
+                    verdict = "no (no cap reached 10x)"
+                elif ratio_lo >= tenfold and loss_hi <= LOSS_MAX:
                     verdict = "yes"
-                elif loss_lo > LOSS_MAX or ratio_hi < CRB_FACTOR:
+                elif loss_lo > LOSS_MAX or ratio_hi < tenfold:
                     verdict = "no"
                 else:
                     verdict = "undecided"
+                if ratio_lo > CRB_FACTOR * 1.01:
+                    # The cap met the truth's C0 / 10 with room to spare (a clipped stage
+                    # flies below its cap): the loss is an upper bound of the least loss at 10x.
+                    verdict += "; overshoots 10x, the loss an upper bound"
                 per = s["wall_s"] * a.threads / s["runs"]
                 lines.append(
                     f"| {energy / 1000:g} | {horizon} | {c0:.4g} [{c0_lo:.4g}, {c0_hi:.4g}] | "

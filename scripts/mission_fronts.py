@@ -4,8 +4,8 @@ design.horizon = "mission" beside the greedy design (horizon "stage"), per energ
 model, each point a Monte Carlo of --runs missions; then, from pareto.csv and pareto_runs.csv:
 
 - the front: the non-dominated points of the rate-floor and crb-cap fronts (their shared ends
-  included); a traced point that another front point beats on both rate and CRB is listed as
-  dominated, not as part of the front;
+  included, once); a traced point that another front point matches or betters on both mean
+  rate and mean CRB (and betters on one) is listed as dominated, not as part of the front;
 - gaps: neighbours on the front farther apart than twice the spacing of K evenly spaced points,
   2 / (K - 1), in the plane of the knee (pareto.hpp): x = the rate and y = ln CRB, both scaled
   to run from 0 at the sensing end to 1 at the comm end (a flat stretch, much CRB for little
@@ -44,7 +44,7 @@ import sys
 import time
 from pathlib import Path
 
-from study_tools import ISAC, ROOT, run_isac, write_atomically, write_docs_results
+from study_tools import ISAC, ROOT, energies_j, run_isac, write_atomically, write_docs_results
 
 GAP_FACTOR = 3.0
 MODELS = {
@@ -78,7 +78,17 @@ def read_points(folder: Path) -> list[dict]:
                           ("crb_ci_low_m2", "crb_ci_high_m2", "crb_m2")):
             if math.isnan(r[lo]):
                 r[lo] = r[hi] = r[v]
-    return rows
+    # The fronts' shared ends (sensing-only, eta 1; comm-only, eta 0) are one Monte Carlo each,
+    # listed once per front: kept once, so that nothing below counts them twice.
+    ends: set[str] = set()
+    distinct = []
+    for r in rows:
+        if r["kind"] == "front" and r["eta"] in ("0", "1"):
+            if r["eta"] in ends:
+                continue
+            ends.add(r["eta"])
+        distinct.append(r)
+    return distinct
 
 
 def read_runs(folder: Path) -> dict[int, list[dict]]:
@@ -116,15 +126,7 @@ def dominated_by_mean(a: dict, b: dict) -> bool:
 def front_of(points: list[dict]) -> tuple[list[dict], list[dict]]:
     """The traced front points (kind front; the shared ends once), split into the
     non-dominated ones in increasing rate and the dominated ones."""
-    traced, ends = [], set()
-    for p in points:
-        if p["kind"] != "front":
-            continue
-        if p["eta"] in ("0", "1"):  # the shared ends: in both fronts, the same missions
-            if p["eta"] in ends:
-                continue
-            ends.add(p["eta"])
-        traced.append(p)
+    traced = [p for p in points if p["kind"] == "front"]  # read_points keeps each end once
     front = [p for p in traced if not any(dominated_by_mean(p, q) for q in traced if q is not p)]
     dominated = [p for p in traced if p not in front]
     return sorted(front, key=lambda p: p["rate_avg_bps"]), dominated
@@ -142,10 +144,15 @@ def label(p: dict) -> str:
     return f"cap {p['crb_cap_m2']:.3g} m^2"
 
 
+def judged(rs: list[dict]) -> list[dict]:
+    """The runs whose CRB has a logarithm (finite and > 0), in increasing CRB."""
+    return sorted((r for r in rs if 0 < r["crb_m2"] < math.inf), key=lambda r: r["crb_m2"])
+
+
 def point_split(rs: list[dict]) -> tuple[int, int] | None:
-    """(runs on the low-CRB branch, runs) when the point's runs split (a step in ln CRB wider
-    than ln GAP_FACTOR), else None."""
-    logs = sorted(math.log(r["crb_m2"]) for r in rs if r["crb_m2"] > 0)
+    """(runs on the low-CRB branch, runs judged) when the point's runs split (a step in ln CRB
+    wider than ln GAP_FACTOR), else None."""
+    logs = [math.log(r["crb_m2"]) for r in judged(rs)]
     if len(logs) < 2:
         return None
     step, at = max((logs[i + 1] - logs[i], i) for i in range(len(logs) - 1))
@@ -162,7 +169,7 @@ def branch_detail(rs: list[dict]) -> str:
     sp = point_split(rs)
     if sp is None:
         return f"its runs agree ({sum(r['infeasible'] for r in rs)} of {len(rs)} missed the bound)"
-    ordered = sorted(rs, key=lambda r: r["crb_m2"])
+    ordered = judged(rs)  # the runs point_split counted, in its order
     parts = []
     for name, group in (("low", ordered[:sp[0]]), ("high", ordered[sp[0]:])):
         n = len(group)
@@ -179,6 +186,8 @@ def jumps(points: list[dict]) -> list[str]:
     for scaling in sorted({p["kind"] for p in points if p["kind"] != "front"}):
         series = sorted((p for p in points if p["kind"] == scaling), key=lambda p: float(p["eta"]))
         for a, b in zip(series, series[1:]):
+            if not (0 < min(a["crb_m2"], b["crb_m2"]) and max(a["crb_m2"], b["crb_m2"]) < math.inf):
+                continue
             r = max(a["crb_m2"], b["crb_m2"]) / min(a["crb_m2"], b["crb_m2"])
             if r > GAP_FACTOR:
                 out.append(f"{scaling.split(':')[1]} eta {a['eta']} -> {b['eta']}: x{r:.3g}")
@@ -209,7 +218,7 @@ def main() -> int:
     ap.add_argument("--docs", action="store_true", help="also write docs/results/mission_fronts.md")
     a = ap.parse_args()
     out = Path(a.out)
-    energies = [int(float(e) * 1000) for e in a.energies.split(",")]
+    energies = energies_j(a.energies)
     models = a.models.split(",")
     for m in models:
         if m not in MODELS:
@@ -285,8 +294,10 @@ def report(out: Path, models: list[str], energies: list[int], a) -> str:
             split = [p for p in pts["mission"] if point_split(runs["mission"].get(p["point"], []))]
 
             def per_mission(h: str) -> float:
-                n = sum(len(rs) for rs in runs[h].values())
-                return sum(r["solve_s"] for rs in runs[h].values() for r in rs) / max(1, n)
+                kept = [rs for point, rs in runs[h].items()
+                        if any(p["point"] == point for p in pts[h])]
+                n = sum(len(rs) for rs in kept)
+                return sum(r["solve_s"] for rs in kept for r in rs) / max(1, n)
 
             s, c = front[0], front[-1]
             summary.append(

@@ -45,3 +45,8 @@ def publish(lines: list[str], docs_name: str | None) -> int:
     if docs_name:
         write_docs_results(docs_name, text)
     return 0
+
+
+def energies_j(kilojoules: str) -> list[int]:
+    """'10,20.5' (kJ, as the studies' --energies take them) -> [10000, 20500] (J)."""
+    return [round(float(e) * 1000) for e in kilojoules.split(",")]

@@ -503,6 +503,14 @@ TEST_F(Cli, ParetoOfWholeMissions) {
   if (has_gnuplot()) {
     EXPECT_TRUE(is_png(dir_ / "pm" / "pareto.png"));
   }
+  // One row per mission (2 runs x 9 points, the shared ends listed per front), then a stage
+  // front into the same folder takes the mission's pareto_runs.csv with it.
+  EXPECT_EQ(lines_of(read_text(dir_ / "pm" / "pareto_runs.csv")).size(), 1u + 2 * 9);
+  const RunResult st =
+      isac({"pareto", "--points", "3", "--etas", "0.5", "--method", "direct", "--set",
+            "uav.energy_j=12000", "--set", "design.n_stage=10", "--out", out("pm")});
+  ASSERT_TRUE(st.rc == 0 || st.rc == 3) << st.output;
+  EXPECT_FALSE(fs::exists(dir_ / "pm" / "pareto_runs.csv"));
 }
 
 TEST_F(Cli, SolversListsOneNameALineFirstWord) {
@@ -640,8 +648,7 @@ TEST_F(Cli, TextFromAShardIsQuotedForGnuplot) {
   if (!has_gnuplot()) GTEST_SKIP() << "needs gnuplot";
   // The intervals (none: nan), the means over the successful runs, the fleet's numbers of a
   // row (one UAV: no distance), the clipped and gross-error counts and the MSE without them.
-  const std::string stats =
-      ",nan,nan,nan,nan,nan,nan,nan,nan,1,1,1,1000000,1,1000000,inf,0,0,1\n";
+  const std::string stats = ",nan,nan,nan,nan,nan,nan,nan,nan,1,1,1,1000000,1,1000000,inf,0,0,1\n";
   const auto write_shard = [&](const std::string& key) {
     std::ofstream(dir_ / "shard.csv")
         << "#isac-sweep-shard,index=1,count=1,points=2,sweep=0123456789abcdef\n"

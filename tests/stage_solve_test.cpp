@@ -240,6 +240,22 @@ TEST(Multistart, KeepsTheBestStartAndNamesEveryOutcome) {
   EXPECT_GE(best.inner_iterations, single.inner_iterations);
 }
 
+// Direct's auto starts: the user start alone for one UAV, weighted, paper scaling, eta < 1 on
+// stages of at most 25 waypoints (where it was measured), both starts on longer ones (the
+// mission horizon's plans: stage_design.cpp, kSingleStartMaxWaypoints).
+TEST(Multistart, DirectRunsTheUserStartAloneOnlyUpTo25Waypoints) {
+  const auto direct = make_stage_designer("direct");
+  for (const int n : {25, 26}) {
+    SCOPED_TRACE(n);
+    MultiUavStage stage = test::first_stage(n, 0.5);
+    stage.energy_budgets_j[0] = 20000.0;
+    const StageDesign d = direct->design(stage);
+    ASSERT_TRUE(d.success) << d.status;
+    EXPECT_TRUE(contains(d.status, "user: ")) << d.status;
+    EXPECT_EQ(contains(d.status, "straight: "), n > 25) << d.status;
+  }
+}
+
 TEST(Multistart, BadStartListsAreRefusedByNameAndAsAScenarioKey) {
   DesignOptions o;
   o.starts = {"straight", "spiral"};

@@ -253,6 +253,24 @@ TEST(SweepFile, StatisticsColumnsRoundTripAndCountsAreChecked) {
   } catch (const SweepFileError& e) {
     EXPECT_THAT(e.what(), HasSubstr("column 19 (successful_runs) = 4 exceeds runs = 3"));
   }
+  // The clipped and gross-error counts (issue 21) are bounded by the runs as well.
+  r.summary.successful_runs = 2;
+  for (int* count : {&r.summary.clipped_runs, &r.summary.gross_error_runs}) {
+    *count = 3;
+    std::istringstream fine(sweep_csv({r}));
+    EXPECT_NO_THROW(read_sweep_csv(fine, "sweep.csv"));
+    *count = 4;
+    std::istringstream over(sweep_csv({r}));
+    try {
+      read_sweep_csv(over, "sweep.csv");
+      ADD_FAILURE() << "a count of 4 in 3 runs was read";
+    } catch (const SweepFileError& e) {
+      EXPECT_THAT(e.what(), HasSubstr(count == &r.summary.clipped_runs
+                                          ? "(clipped_runs) = 4 exceeds runs = 3"
+                                          : "(gross_error_runs) = 4 exceeds runs = 3"));
+    }
+    *count = 0;
+  }
 }
 
 TEST(SweepFile, WriterRefusesFieldsItCouldNotReadBack) {

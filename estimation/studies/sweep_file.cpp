@@ -275,7 +275,9 @@ SweepRow read_row(Lines& in, std::string_view line) {
   // Counts of runs cannot exceed the runs.
   for (const auto& counted : {std::pair{"solver_failures", r.summary.solver_failures},
                               std::pair{"infeasible_runs", r.summary.infeasible_runs},
-                              std::pair{"successful_runs", r.summary.successful_runs}}) {
+                              std::pair{"successful_runs", r.summary.successful_runs},
+                              std::pair{"clipped_runs", r.summary.clipped_runs},
+                              std::pair{"gross_error_runs", r.summary.gross_error_runs}}) {
     const std::string_view name = counted.first;
     const int count = counted.second;
     if (count <= r.summary.runs) continue;

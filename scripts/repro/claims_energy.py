@@ -2,12 +2,22 @@
 benchmarks, against E_tot)."""
 from __future__ import annotations
 
+import math
+
 from .claims import (CHECK_MIN_ENERGY, T, Verdicts, arrow, falls, rises, share_falling,
                      trend_falls, verdict_of)
 from .collect import by_value, sweep_series, tradeoff_entries
 from .common import median, ratio
 from .plan import Figure, variant_of
 from .tables import fmt, sweep_table
+
+
+
+def mse_apart(r: dict) -> float:
+    """A point's MSE without its gross-error runs (isac's mse_m2_without_gross), or over all
+    runs when the sweep.csv predates the column or every run was one."""
+    v = r.get("mse_m2_without_gross", math.nan)
+    return v if math.isfinite(v) else r["mse_m2"]
 
 def claims_fig5(fig: Figure, V: Verdicts) -> str:
     labels = {e["name"]: e.get("label", e["name"]) for e in fig.cfg["sweep"]}
@@ -99,19 +109,33 @@ def claims_fig6(fig: Figure, V: Verdicts) -> str:
             if not tr:
                 continue
             vals = [v for v in sorted(tr, key=float)]
-            rc = [ratio(co[v]["mse_m2"], tr[v]["mse_m2"]) for v in vals if v in co]
+            # The MSE ratios with the gross-error runs (mirror images) counted apart (issue 21
+            # item 6): one such run in 100 moves a point's MSE by 10^3-10^5; the ratios over
+            # all runs are given beside.
+            rc = [ratio(mse_apart(co[v]), mse_apart(tr[v])) for v in vals if v in co]
+            rc_all = [ratio(co[v]["mse_m2"], tr[v]["mse_m2"]) for v in vals if v in co]
             rcc = [ratio(co[v]["crb_m2_mean"], tr[v]["crb_m2_mean"]) for v in vals if v in co]
-            rs = [ratio(straight[v]["mse_m2"], tr[v]["mse_m2"]) for v in vals if v in straight]
+            rs = [ratio(mse_apart(straight[v]), mse_apart(tr[v])) for v in vals if v in straight]
+            def gross(other: dict) -> int:
+                return sum(max(0, r.get("gross_error_runs", 0)) for r in
+                           [tr[v] for v in vals] + [other[v] for v in vals if v in other])
+
             lo = [1 - tr[v]["rate_avg_bps_mean"] / co[v]["rate_avg_bps_mean"]
                   for v in vals if v in co]
             r_comm += rc
             r_str += rs
             losses += lo
+            def note(other: dict) -> str:
+                g = gross(other)
+                return f"; {g} gross-error runs counted apart" if g else ""
+
             if rc:
                 meas_comm.append(f"{method}: median x{median(rc):.3g} ({min(rc):.3g}..{max(rc):.3g});"
-                                 f" CRB ratio median x{median(rcc):.3g}")
+                                 f" over all runs median x{median(rc_all):.3g}; CRB ratio median "
+                                 f"x{median(rcc):.3g}{note(co)}")
             if rs:
-                meas_str.append(f"{method}: median x{median(rs):.3g} ({min(rs):.3g}..{max(rs):.3g})")
+                meas_str.append(f"{method}: median x{median(rs):.3g} ({min(rs):.3g}..{max(rs):.3g})"
+                                f"{note(straight)}")
             if lo:
                 meas_loss.append(f"{method}: {100 * min(lo):.3g}%..{100 * max(lo):.3g}% "
                                  f"(median {100 * median(lo):.3g}%)")
@@ -143,18 +167,20 @@ def claims_fig6(fig: Figure, V: Verdicts) -> str:
         if r_comm:
             m = median(r_comm)
             V.claim(6, "trade-off's estimation error about an order of magnitude below comm-only",
-                    "MSE(comm-only)/MSE(trade-off) " + "; ".join(meas_comm),
+                    "MSE(comm-only)/MSE(trade-off), gross errors apart: " + "; ".join(meas_comm),
                     "confirmed" if T["order_low"] <= m <= T["order_high"] and min(r_comm) > 1
                     else "partly confirmed" if m > 1.5 else "not confirmed",
-                    f"confirmed: median ratio in [{T['order_low']:g}, {T['order_high']:g}] and "
-                    "every ratio > 1; partly: median > 1.5 but outside the band", var)
+                    f"by the MSE without gross errors: confirmed: median ratio in "
+                    f"[{T['order_low']:g}, {T['order_high']:g}] and every ratio > 1; partly: "
+                    "median > 1.5 but outside the band", var)
         if r_str:
             V.claim(6, "trade-off's estimation error more than two orders of magnitude below "
-                    "straight", "MSE(straight)/MSE(trade-off) " + "; ".join(meas_str),
+                    "straight", "MSE(straight)/MSE(trade-off), gross errors apart: " +
+                    "; ".join(meas_str),
                     "confirmed" if min(r_str) >= T["two_orders"] else "partly confirmed"
                     if median(r_str) >= T["two_orders"] or min(r_str) > 10 else "not confirmed",
-                    f"confirmed: every ratio >= {T['two_orders']:g}; partly: the median is, or "
-                    "every ratio > 10", var)
+                    f"by the MSE without gross errors: confirmed: every ratio >= "
+                    f"{T['two_orders']:g}; partly: the median is, or every ratio > 10", var)
         if losses:
             # The paper says "slight": judged at <= 5% (issue 21 item 6), the largest loss, not
             # the median, so that a series with losses of 18-29% is not "slight".

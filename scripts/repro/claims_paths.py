@@ -71,10 +71,12 @@ def claims_fig8(fig: Figure, V: Verdicts) -> str:
                 lm = [math.log10(r["mse_m2"]) if r["mse_m2"] > 0 else math.nan for r in rows]
                 rate = [r["rate_avg_bps_mean"] for r in rows]
                 lab = f"{entry.get('label')} {method}"
-                if eta[0] == 0 and eta[1] == 0.25:
+                if eta[0] == 0 and eta[1] == 0.25 and not all(map(math.isfinite, lc)):
+                    meas_sharp.append(f"{lab}: a CRB that is 0 or not finite, not judged")
+                elif eta[0] == 0 and eta[1] == 0.25:
                     first = abs(lc[1] - lc[0])
                     later = max(abs(d) for d in steps(lc[1:])) if len(lc) > 2 else 0.0
-                    sharp.append(first >= factor * later)
+                    sharp.append(first > 0 and first >= factor * later)
                     first_m = abs(lm[1] - lm[0])
                     later_m = max(abs(d) for d in steps(lm[1:])) if len(lm) > 2 else 0.0
                     drop1 = 1 - rate[1] / rate[0]

@@ -54,8 +54,8 @@ def report(figs: dict, V: Verdicts, args, info: dict, image_prefix: str) -> str:
                "percentile bootstrap intervals over the point's runs (2000 resamples), "
                "**conditional on the scenario**: they cover the measurement noise for one "
                "target, one initial guess and the design branch that guess selects, not the "
-               "design's variability, which is measured apart ('Design variability', at the "
-               "end, `scripts/design_spread.py`); means over all runs, solver failures, "
+               "design's variability, which is measured apart (its own section, 'Design "
+               "variability', `scripts/design_spread.py`); means over all runs, solver failures, "
                "infeasible runs and gross errors (squared error > 25 x the run's CRB, a mirror "
                "image) counted apart")
     out.append(f"- Figures: {', '.join(str(n) for n in sorted(figs))}")

@@ -58,7 +58,7 @@ typedef struct isac_ldl_kkt_counters {
   long long refused;           /* ... too large for the dense path (INFO(1) = -5) */
   long long solves;            /* MA27CD calls */
   long long refinements;       /* correction steps of iterative refinement */
-  long long inaccurate_solves; /* solves whose backward error stayed above the limit (1e-10) */
+  long long inaccurate_solves; /* solves whose backward error stayed above the limit in force */
   long long last_inaccurate;   /* inaccurate solves since the latest factorisation */
   double worst_backward_error; /* the largest final backward error of any solve */
 } isac_ldl_kkt_counters;
