@@ -28,7 +28,7 @@ import statistics
 import sys
 from pathlib import Path
 
-from study_tools import ISAC, ROOT, energies_j, publish, run_isac
+from study_tools import add_study_options, energies_j, publish, run_isac
 
 DEFAULT_GUESS = (1200.0, 700.0)
 AREA = (1500.0, 1500.0)
@@ -76,10 +76,7 @@ def main() -> int:
     ap.add_argument("--radius", type=float, default=300.0)
     ap.add_argument("--energies", default="10,30")
     ap.add_argument("--methods", default="sca,direct")
-    ap.add_argument("--threads", type=int, default=1)
-    ap.add_argument("--out", type=Path, default=ROOT / "results" / "design_spread")
-    ap.add_argument("--isac", default=ISAC)
-    ap.add_argument("--docs", action="store_true")
+    add_study_options(ap, "design_spread")
     a = ap.parse_args()
     gs = guesses(a.guesses, a.radius)
     cmd = (f"python3 scripts/design_spread.py --guesses {a.guesses} --runs {a.runs} --radius "

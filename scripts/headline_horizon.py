@@ -31,7 +31,7 @@ import json
 import sys
 from pathlib import Path
 
-from study_tools import ISAC, ROOT, energies_j, publish, run_isac, write_atomically
+from study_tools import add_study_options, energies_j, publish, run_isac, write_atomically
 
 HORIZONS = ["mission", "stage"]
 CRB_FACTOR = 10.0
@@ -71,10 +71,7 @@ def main() -> int:
     ap.add_argument("--runs", type=int, default=20)
     ap.add_argument("--energies", default="10,15,20,25,30,35,40")
     ap.add_argument("--method", default="direct")
-    ap.add_argument("--threads", type=int, default=1)
-    ap.add_argument("--out", type=Path, default=ROOT / "results" / "headline_horizon")
-    ap.add_argument("--isac", default=ISAC)
-    ap.add_argument("--docs", action="store_true")
+    add_study_options(ap, "headline_horizon")
     a = ap.parse_args()
     cmd = (f"python3 scripts/headline_horizon.py --runs {a.runs} --energies {a.energies} "
            f"--method {a.method}")

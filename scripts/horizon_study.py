@@ -25,12 +25,11 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import subprocess
 import sys
-import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
+from study_tools import add_study_options, run_isac
+
 ENERGIES = [10000, 20000, 30000, 35000]
 EXPONENTS = [2, 3]
 HORIZONS = ["stage", "mission"]
@@ -52,22 +51,13 @@ def sets(keys: list[str]) -> list[str]:
     return out
 
 
-def run(cmd: list[str]) -> int:
-    t0 = time.monotonic()
-    rc = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL).returncode
-    print(f"  {time.monotonic() - t0:7.1f} s  exit {rc}  {' '.join(cmd[1:])}", file=sys.stderr)
-    if rc not in (0, 3):
-        raise RuntimeError(f"exit {rc}: {' '.join(cmd)}")
-    return rc
-
-
 def bounds(isac: str, out: Path, energy: int, exponent: int, method: str) -> tuple[float, float]:
     """The floor (bit/s) and cap (m^2) of one energy and exponent (the top of the file)."""
     metrics = {}
     for approach in ("comm-only", "sensing-only"):
         d = out / "bounds" / f"{energy}J-e{exponent}-{approach}"
         if not (d / "result.json").exists():
-            run([isac, "mission", "--quiet", "--approach", approach, "--method", method,
+            run_isac([isac, "mission", "--quiet", "--approach", approach, "--method", method,
                  "--seed", "1", *sets([f"uav.energy_j={energy}",
                                       f"uav.power.parasite_exponent={exponent}"]),
                  "--out", str(d)])
@@ -85,10 +75,8 @@ def point(isac: str, d: Path, keys: list[str], runs: int, seed: int, method: str
         if s["runs"] == runs:
             s["wall_s"] = json.loads((d / "time.json").read_text())["wall_s"]
             return s
-    t0 = time.monotonic()
-    run([isac, "montecarlo", "--quiet", "--runs", str(runs), "--threads", str(threads),
-         "--method", method, "--seed", str(seed), *sets(keys), "--out", str(d)])
-    wall = time.monotonic() - t0
+    wall = run_isac([isac, "montecarlo", "--quiet", "--runs", str(runs), "--threads", str(threads),
+                     "--method", method, "--seed", str(seed), *sets(keys), "--out", str(d)])
     (d / "time.json").write_text(json.dumps({"wall_s": wall, "threads": threads}))
     s = json.loads((d / "summary.json").read_text())
     s["wall_s"] = wall
@@ -119,9 +107,7 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--runs", type=int, default=100)
     ap.add_argument("--method", default="sca")
-    ap.add_argument("--threads", type=int, default=2)
-    ap.add_argument("--out", type=Path, default=ROOT / "results" / "horizon")
-    ap.add_argument("--isac", default=str(ROOT / "build" / "release" / "app" / "isac"))
+    add_study_options(ap, "horizon", threads=2, docs=False)
     ap.add_argument("--reuse", action="store_true", help="keep points already run with --runs")
     a = ap.parse_args()
     a.out.mkdir(parents=True, exist_ok=True)

@@ -44,7 +44,7 @@ import sys
 import time
 from pathlib import Path
 
-from study_tools import ISAC, ROOT, energies_j, run_isac, write_atomically, write_docs_results
+from study_tools import add_study_options, energies_j, run_isac, write_atomically, write_docs_results
 
 GAP_FACTOR = 3.0
 MODELS = {
@@ -208,14 +208,11 @@ def main() -> int:
     ap.add_argument("--models", default="v3")
     ap.add_argument("--points", type=int, default=9)
     ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--threads", type=int, default=1)
-    ap.add_argument("--out", default=str(ROOT / "results" / "mission_fronts"))
-    ap.add_argument("--isac", default=ISAC)
+    add_study_options(ap, "mission_fronts")
     ap.add_argument("--reuse", action="store_true", help="keep folders that have pareto.csv")
     ap.add_argument("--report-only", action="store_true",
                     help="run nothing: report the folders there are (the others are skipped)")
     ap.add_argument("--strict", action="store_true", help="exit 1 when a dominance is found")
-    ap.add_argument("--docs", action="store_true", help="also write docs/results/mission_fronts.md")
     a = ap.parse_args()
     out = Path(a.out)
     energies = energies_j(a.energies)

@@ -50,3 +50,14 @@ def publish(lines: list[str], docs_name: str | None) -> int:
 def energies_j(kilojoules: str) -> list[int]:
     """'10,20.5' (kJ, as the studies' --energies take them) -> [10000, 20500] (J)."""
     return [round(float(e) * 1000) for e in kilojoules.split(",")]
+
+
+def add_study_options(ap, name: str, threads: int = 1, docs: bool = True) -> None:
+    """The options every study takes: --threads, --out (results/<name>), --isac and, for a
+    study with a docs/results/ section, --docs."""
+    ap.add_argument("--threads", type=int, default=threads)
+    ap.add_argument("--out", type=Path, default=ROOT / "results" / name)
+    ap.add_argument("--isac", default=ISAC)
+    if docs:
+        ap.add_argument("--docs", action="store_true",
+                        help=f"also write docs/results/{name}.md")
