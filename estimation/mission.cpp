@@ -109,7 +109,7 @@ bool moves(const UserParams& u) { return u.velocity_mps[0] != 0.0 || u.velocity_
 // with the V^2 parasite term.
 UavConstants charged_constants(const Flight& f, int u) {
   UavConstants c = f.constants(u);
-  if (f.fleet.uavs[u].energy_charging == EnergyCharging::v2) c.power.parasite_exponent = 2;
+  c.power = charged_propulsion(c.power, f.fleet.uavs[u].energy_charging);
   return c;
 }
 

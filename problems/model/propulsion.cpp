@@ -46,6 +46,11 @@ double min_propulsion_power_w(const PropulsionParams& p, double vmax_mps, double
   return best_p;
 }
 
+PropulsionParams charged_propulsion(PropulsionParams power, EnergyCharging charging) {
+  if (charging == EnergyCharging::v2) power.parasite_exponent = 2;
+  return power;
+}
+
 double stage_energy_at_power_j(const UavParams& uav, int n_waypoints, double flight_power_w) {
   const double p_hover = propulsion_power_w(uav.power, 0.0);
   const int n_hover = n_waypoints / uav.mu;

@@ -55,6 +55,11 @@ double min_propulsion_power_w(const PropulsionParams& p, double vmax_mps, double
 //   E_min = Tf n min_V P(V) + Th floor(n / mu) P(0)
 double least_stage_energy_j(const UavParams& uav, int n_waypoints);
 
+// The propulsion model a flown stage is charged with (uav.energy_charging): the design's
+// `power`, or with EnergyCharging::v2 the same with the V^2 parasite term (MODEL.md "The V^2
+// variant"). One definition for the mission's charge and the scenario's waypoint budget.
+PropulsionParams charged_propulsion(PropulsionParams power, EnergyCharging charging);
+
 // The energy (J) of n_waypoints waypoints with every segment flown at the power flight_power_w
 // (W), plus floor(n_waypoints / mu) hovers at P(0): least_stage_energy_j at min_V P(V).
 double stage_energy_at_power_j(const UavParams& uav, int n_waypoints, double flight_power_w);

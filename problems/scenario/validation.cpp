@@ -320,7 +320,7 @@ void check_three_hover_energy(const Scenario& s, const UavRef& u) {
 // power is lower, so the same E_tot buys more waypoints: the bound takes the charged power.
 void check_waypoint_budget(const Scenario& s, const UavRef& u) {
   UavParams charged = *u.params;
-  if (charged.energy_charging == EnergyCharging::v2) charged.power.parasite_exponent = 2;
+  charged.power = charged_propulsion(charged.power, charged.energy_charging);
   const double too_many = std::min(least_stage_energy_j(*u.params, kMaxMissionWaypoints + 1),
                                    least_stage_energy_j(charged, kMaxMissionWaypoints + 1));
   if (u.params->energy_j < too_many) return;
