@@ -11,7 +11,11 @@
 //    algorithm of normal_distribution to the implementation, so the same seed gives the same
 //    numbers with every build on libstdc++ (GCC's library, used by this project) but may give
 //    other numbers with libc++ or MSVC. Statistics do not depend on this; golden values do.
-//  - Units: m.
+//  - A moving target (MODEL.md "Moving targets") is where its TargetMotion puts it at the
+//    measurement's time: a range taken at mission time t measures the distance to
+//    position + velocity t. A still target (velocity 0) is at its position at every time, with
+//    the same arithmetic as before motion existed (position + 0 t is the position exactly).
+//  - Units: m, s.
 #pragma once
 
 #include <cmath>
@@ -31,6 +35,19 @@ struct RangeMeasurement {
   // (simulation truth, for diagnostics). The estimator does not read it: a receiver does not
   // know d_k, so estimate_target weighs by eq. (19) at the measured range instead.
   double sigma_m = 0;
+  // When it was taken: the mission time of the hover, s (the tracker's t_k; 0 when unknown, which
+  // only a still target allows).
+  double time_s = 0;
+};
+
+// A target moving with a constant velocity: at(t) = position + velocity_mps t, m.
+struct TargetMotion {
+  Vec2 position{};  // at mission time 0, m
+  Vec2 velocity_mps{};
+  Vec2 at(double time_s) const {
+    return {position[0] + velocity_mps[0] * time_s, position[1] + velocity_mps[1] * time_s};
+  }
+  bool moves() const { return velocity_mps[0] != 0.0 || velocity_mps[1] != 0.0; }
 };
 
 // d_k = sqrt(H^2 + (hx - tx)^2 + (hy - ty)^2), eq. (17). Templated so that the estimator's
@@ -46,7 +63,14 @@ T slant_range(const ModelConstants& k, const T& hx, const T& hy, const T& tx, co
 // sigma = sqrt(coeff) d^2, the range-noise standard deviation at range d, eq. (19), m.
 double range_noise_sigma_m(const ModelConstants& k, double range_m);
 
-// One noisy range per hovering point, in the order given (see the contract above).
+// One noisy range per hovering point, in the order given (see the contract above); hovering
+// point i is visited at hover_times_s[i] (the same length), when the target is at
+// target.at(hover_times_s[i]).
+std::vector<RangeMeasurement> measure_ranges(const ModelConstants& k,
+                                             const std::vector<Vec2>& hover_points,
+                                             const std::vector<double>& hover_times_s,
+                                             const TargetMotion& target, std::mt19937_64& rng);
+// A still target, times unknown (0).
 std::vector<RangeMeasurement> measure_ranges(const ModelConstants& k,
                                              const std::vector<Vec2>& hover_points,
                                              const Vec2& true_target, std::mt19937_64& rng);

@@ -82,10 +82,43 @@ struct Flight {
   Fleet fleet;
   MultiUavStage first_stage;  // first_fleet_stage(scenario): the one reading of the scenario
   std::vector<UavFlight> uavs;
-  std::vector<Vec2> estimates;  // per target
+  // Per target: the track (p0, v) the tracker holds (the prior's mean before any range), its grid
+  // search's, the prior, and where the next design puts the target (the track at design_time_s).
+  std::vector<TargetMotion> tracks, grid_tracks;
+  std::vector<TargetPrior> priors;
+  std::vector<Vec2> estimates;
   const SceneConstants& scene() const { return first_stage.scene; }
   const UavConstants& constants(int u) const { return first_stage.uavs[u]; }
 };
+
+// When the next stage's design looks at a moving target: the middle of a stage of N_stg
+// waypoints from where the fleet stands (a still target is where it is at any time). Until the
+// design takes the FIM along the predicted track (issue 22 item 3), it sees the target at the
+// track's position then.
+double design_time_s(const Flight& f) {
+  const int earlier = static_cast<int>(f.uavs[0].waypoints.size());
+  return waypoint_time_s(f.scene(), earlier + std::max(1, f.first_stage.n_waypoints / 2));
+}
+
+void place_targets_for_design(Flight& f) {
+  const double t = design_time_s(f);
+  f.estimates.clear();
+  for (const TargetMotion& track : f.tracks) f.estimates.push_back(track.at(t));
+}
+
+// UAV u's hovering points as seen from a target standing still at the track's p0: each moved by
+// -v t_k (tracking.hpp; the points themselves, bit for bit, when v = 0).
+std::vector<Vec2> hover_points_seen_from(const Flight& f, int u, const TargetMotion& track) {
+  const UavFlight& uf = f.uavs[u];
+  std::vector<Vec2> pts;
+  pts.reserve(uf.hover_points.size());
+  for (std::size_t i = 0; i < uf.hover_points.size(); ++i) {
+    const double t = hover_time_s(f.scene(), uf.hover_indices[i]);
+    pts.push_back({uf.hover_points[i][0] - track.velocity_mps[0] * t,
+                   uf.hover_points[i][1] - track.velocity_mps[1] * t});
+  }
+  return pts;
+}
 
 Flight take_off(const Scenario& sc, std::uint64_t seed) {
   Flight f;
@@ -99,7 +132,12 @@ Flight take_off(const Scenario& sc, std::uint64_t seed) {
     for (int j = 0; j < f.fleet.n_targets(); ++j) uf.streams.emplace_back(stream_seed(seed, u, j));
     f.uavs.push_back(std::move(uf));
   }
-  for (const TargetParams& t : f.fleet.targets) f.estimates.push_back(t.guess);
+  for (const TargetParams& t : f.fleet.targets) {
+    f.priors.push_back(prior_of(t));
+    f.tracks.push_back({t.guess, t.guess_velocity_mps});
+  }
+  f.grid_tracks = f.tracks;
+  place_targets_for_design(f);
   return f;
 }
 
@@ -157,10 +195,12 @@ MultiUavStage stage_problem(const Flight& f, int n, const std::vector<double>& b
   const int earlier = static_cast<int>(f.uavs[0].waypoints.size());
   if (earlier > 0) {
     st.earlier_waypoints = earlier;
-    for (const Vec2& t : f.estimates) {
+    // The earlier hovering points' information along the track (the velocity taken as known).
+    for (const TargetMotion& track : f.tracks) {
       Fim<double> fim;
       for (int u = 0; u < n_uavs; ++u)
-        fim += fim_of_points(f.scene(), f.constants(u), f.uavs[u].hover_points, t);
+        fim += fim_of_points(f.scene(), f.constants(u), hover_points_seen_from(f, u, track),
+                             track.position);
       st.earlier_fims.push_back(fim);
     }
     for (int u = 0; u < n_uavs; ++u) st.earlier_rate_sums_bps.push_back(rate_sum_of(f, u));
@@ -185,15 +225,18 @@ void fly_stage(const MissionOptions& o, const std::vector<std::vector<Vec2>>& pa
   rec.waypoints = n;
   rec.hover_points = static_cast<int>(hovers.size());
   rec.target_estimates_before = f.estimates;
+  rec.target_tracks_before = f.tracks;
   for (int u = 0; u < n_uavs; ++u) {
     UavFlight& uf = f.uavs[u];
     const std::vector<Vec2>& path = paths[u];
     if (static_cast<int>(path.size()) != n)
       throw std::logic_error("run_mission: the stage's paths differ in length");
     std::vector<Vec2> points;
+    std::vector<double> times;
     for (int i : hovers) {
       points.push_back(path[i]);
       uf.hover_indices.push_back(static_cast<int>(uf.waypoints.size()) + i + 1);
+      times.push_back(hover_time_s(f.scene(), uf.hover_indices.back()));
     }
     const double energy =
         path_energy_j(f.scene(), f.constants(u), uf.position, path, rec.hover_points);
@@ -209,7 +252,9 @@ void fly_stage(const MissionOptions& o, const std::vector<std::vector<Vec2>>& pa
     uf.hover_points.insert(uf.hover_points.end(), points.begin(), points.end());
     const ModelConstants k(f.scene(), f.constants(u));
     for (int j = 0; j < f.fleet.n_targets(); ++j) {
-      const auto m = measure_ranges(k, points, f.fleet.targets[j].position, uf.streams[j]);
+      const TargetParams& target = f.fleet.targets[j];
+      const auto m =
+          measure_ranges(k, points, times, {target.position, target.velocity_mps}, uf.streams[j]);
       uf.by_target[j].insert(uf.by_target[j].end(), m.begin(), m.end());
     }
   }
@@ -217,15 +262,23 @@ void fly_stage(const MissionOptions& o, const std::vector<std::vector<Vec2>>& pa
     std::vector<UavMeasurements> all;
     for (int u = 0; u < n_uavs; ++u)
       all.push_back({f.constants(u).altitude_sq, f.uavs[u].by_target[j]});
-    const MleResult mle = estimate_target_fused(f.scene(), all, o.mle);
-    if (!mle.identifiable) {
+    TrackOptions track_options;
+    track_options.mle = o.mle;
+    const TrackEstimate track =
+        estimate_track(f.scene(), all, f.priors[j], {f.scene().lx, f.scene().ly}, track_options);
+    if (!track.identifiable) {
       result.warnings.push_back("after stage " + std::to_string(result.stages.size() + 1) +
                                 (f.fleet.single() ? "" : ", target " + std::to_string(j)) + ": " +
-                                mle.geometry_warning);
+                                track.geometry_warning);
     }
-    f.estimates[j] = mle.estimate;
-    rec.target_estimates_after.push_back(mle.estimate);
-    rec.grid_estimates_after.push_back(mle.grid_estimate);
+    f.tracks[j] = {track.position_m, track.velocity_mps};
+    f.grid_tracks[j] = {track.grid_position_m, track.grid_velocity_mps};
+  }
+  place_targets_for_design(f);
+  const double t = design_time_s(f);
+  for (int j = 0; j < f.fleet.n_targets(); ++j) {
+    rec.target_estimates_after.push_back(f.estimates[j]);
+    rec.grid_estimates_after.push_back(f.grid_tracks[j].at(t));
   }
 }
 
@@ -464,14 +517,42 @@ void finish(const Scenario& sc, const Flight& f, MissionResult& r) {
   }
   for (int j = 0; j < f.fleet.n_targets(); ++j) {
     MissionTarget t;
-    t.true_position = f.fleet.targets[j].position;
-    t.guess = f.fleet.targets[j].guess;
-    t.estimate = f.estimates[j];
-    t.grid_estimate = r.stages.empty() ? t.guess : r.stages.back().grid_estimates_after[j];
-    Fim<double> fim;
-    for (int u = 0; u < n_uavs; ++u)
-      fim += fim_of_points(f.scene(), f.constants(u), f.uavs[u].hover_points, t.true_position);
-    t.crb_m2 = reported_crb(fim);
+    const TargetParams& target = f.fleet.targets[j];
+    t.truth = {target.position, target.velocity_mps};
+    t.prior = f.priors[j];
+    t.tracked = !target.plain();
+    t.estimated_velocity_mps = f.tracks[j].velocity_mps;
+    // At the end of the mission (a still target: its position, and its estimate, exactly).
+    const double t_end =
+        r.metrics.waypoints > 0 ? waypoint_time_s(f.scene(), r.metrics.waypoints) : 0.0;
+    t.true_position = t.truth.at(t_end);
+    t.guess = target.guess;
+    t.estimate = f.tracks[j].at(t_end);
+    t.grid_estimate = f.grid_tracks[j].at(t_end);
+    if (t.prior.estimates_velocity()) {
+      std::vector<TimedHover> hovers;
+      for (int u = 0; u < n_uavs; ++u) {
+        const UavFlight& uf = f.uavs[u];
+        for (std::size_t i = 0; i < uf.hover_points.size(); ++i)
+          hovers.push_back({uf.hover_points[i], hover_time_s(f.scene(), uf.hover_indices[i]),
+                            f.constants(u).altitude_sq});
+      }
+      const Eigen::Matrix4d info = track_information(f.scene(), hovers, t.truth);
+      t.crb_m2 = position_crb_m2(info, true, t_end);
+      t.posterior_crb_m2 = position_crb_m2(info + prior_information(t.prior), true, t_end);
+    } else {
+      Fim<double> fim;
+      for (int u = 0; u < n_uavs; ++u)
+        fim += fim_of_points(f.scene(), f.constants(u), hover_points_seen_from(f, u, t.truth),
+                             t.truth.position);
+      t.crb_m2 = reported_crb(fim);
+      t.posterior_crb_m2 = t.crb_m2;
+      if (t.prior.position_std_m > 0.0) {
+        Eigen::Matrix4d info = Eigen::Matrix4d::Zero();
+        info(0, 0) = fim.a, info(1, 1) = fim.b, info(0, 1) = info(1, 0) = fim.c;
+        t.posterior_crb_m2 = position_crb_m2(info + prior_information(t.prior), false, t_end);
+      }
+    }
     t.estimate_error_m = distance(t.estimate, t.true_position);
     t.grid_estimate_error_m = distance(t.grid_estimate, t.true_position);
     if (!std::isfinite(t.crb_m2)) {
@@ -644,6 +725,7 @@ std::vector<MultiUavStage> stage_problems_of(const Scenario& sc, const MissionRe
   std::vector<std::vector<Vec2>> tail;  // the previous plan's (the mission horizon's start)
   for (const StageRecord& rec : r.stages) {
     f.estimates = rec.target_estimates_before;
+    if (!rec.target_tracks_before.empty()) f.tracks = rec.target_tracks_before;
     stages.push_back(
         stage_problem(f, rec.planned_waypoints, rec.energy_budgets_j, r.eta, r.approach));
     start_from(stages.back(), tail);
@@ -656,7 +738,10 @@ std::vector<MultiUavStage> stage_problems_of(const Scenario& sc, const MissionRe
       const std::vector<Vec2> path(all.begin() + static_cast<std::ptrdiff_t>(next),
                                    all.begin() + static_cast<std::ptrdiff_t>(next + rec.waypoints));
       UavFlight& uf = f.uavs[u];
-      for (int i : hover_indices(rec.waypoints, f.scene().mu)) uf.hover_points.push_back(path[i]);
+      for (int i : hover_indices(rec.waypoints, f.scene().mu)) {
+        uf.hover_points.push_back(path[i]);
+        uf.hover_indices.push_back(static_cast<int>(uf.waypoints.size()) + i + 1);
+      }
       uf.waypoints.insert(uf.waypoints.end(), path.begin(), path.end());
       if (!path.empty()) uf.position = path.back();
     }

@@ -78,6 +78,7 @@
 #include "isac/estimation/approach.hpp"
 #include "isac/estimation/measurements.hpp"
 #include "isac/estimation/mle.hpp"
+#include "isac/estimation/tracking.hpp"
 #include "isac/problems/model/fleet.hpp"
 #include "isac/problems/model/multi_uav_stage_nlp.hpp"
 #include "isac/problems/scenario/scenario.hpp"
@@ -122,8 +123,13 @@ struct StageRecord {
   // the best, planned_waypoints).
   std::vector<int> plans_tried;
   int hover_points = 0;  // K_m of every UAV
-  // Per target, before and after the stage's fused MLE (grid: its grid search alone).
+  // Per target, before and after the stage's fused MLE (grid: its grid search alone): where the
+  // design puts it, the track's position at the design time of the next stage (a still target's
+  // estimate; tracking.hpp and the top of the file).
   std::vector<Vec2> target_estimates_before, target_estimates_after, grid_estimates_after;
+  // Per target, the track (p0 and v at mission time 0) the stage was designed with: the prior's
+  // mean at stage 1, then the tracker's estimate after the stage before.
+  std::vector<TargetMotion> target_tracks_before;
   std::vector<double> energy_budgets_j;  // per UAV, handed to the designer
   std::vector<double> energy_j;          // per UAV, exact P(V)
   // Per UAV, what the battery was charged: energy_j, or with uav.energy_charging = v2 the
@@ -146,13 +152,26 @@ struct MissionUav {
   double rate_avg_bps = 0.0;      // mean over its waypoints of its rate to its user
 };
 
+// A still target's positions are its only position; a moving one's (scenario.hpp TargetParams)
+// are taken at the end of the mission, the time of the last waypoint (what a tracker reports:
+// where the target is now).
 struct MissionTarget {
   Vec2 true_position{};
   Vec2 guess{};
   Vec2 estimate{};       // the last fused MLE (refined)
   Vec2 grid_estimate{};  // its grid search alone
-  // At the true position over every UAV's hovering points, no prior (inf when singular).
+  // The CRB of the position the tracker estimates, at the true track over every UAV's hovering
+  // points, no prior (inf when singular): of p0 alone when the velocity is known (a still
+  // target: eq. 28), of the position at the end from (p0, v) when it is estimated.
   double crb_m2 = 0.0;
+  // The same with the prior's information (tracking.hpp position_crb_m2 of J0 + F): the posterior
+  // (Bayesian) CRB; crb_m2 when there is no prior.
+  double posterior_crb_m2 = 0.0;
+  // The motion and what was known of it: the true velocity, the tracker's, and its prior.
+  TargetMotion truth;  // position at mission time 0 and velocity
+  Vec2 estimated_velocity_mps{};
+  TargetPrior prior;
+  bool tracked = false;  // not a plain still target (TargetParams with motion or a prior)
   double estimate_error_m = 0.0;
   double grid_estimate_error_m = 0.0;
 };

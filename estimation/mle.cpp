@@ -24,6 +24,10 @@ struct Weighted {
   int n = 0;
   std::vector<double> p;
   std::vector<double> h2;  // H^2 per measurement, m^2
+  // A Gaussian prior on the position (PositionPrior): cost += prior_weight ||u - prior_mean||^2;
+  // weight 0: none (then no term is added at all, so the cost is the likelihood's bit for bit).
+  Vec2 prior_mean{};
+  double prior_weight = 0.0;  // 1 / std^2, 1/m^2
   const double* of(int i) const { return &p[4 * i]; }
   double hx(int i) const { return p[4 * i]; }
   double hy(int i) const { return p[4 * i + 1]; }
@@ -63,6 +67,18 @@ Weighted weigh(const ModelConstants& k, const std::vector<RangeMeasurement>& ms)
   return w;
 }
 
+void set_prior(const PositionPrior& prior, Weighted& w) {
+  if (!(prior.std_m >= 0.0) || !std::isfinite(prior.std_m)) {
+    throw std::invalid_argument(
+        "estimate_target_fused: prior std_m = " + std::to_string(prior.std_m) +
+        " m; it must be finite and >= 0 (0: no prior)");
+  }
+  if (prior.std_m > 0.0) {
+    w.prior_mean = prior.mean_m;
+    w.prior_weight = 1.0 / (prior.std_m * prior.std_m);
+  }
+}
+
 Weighted weigh(const SceneConstants& scene, const std::vector<UavMeasurements>& by_uav) {
   Weighted w;
   for (std::size_t u = 0; u < by_uav.size(); ++u) {
@@ -82,6 +98,10 @@ double cost_at(const Weighted& w, double tx, double ty) {
   for (int i = 0; i < w.n; ++i) {
     const double r = (w.range(i) - slant_range_of(w, i, tx, ty)) * w.inv_sigma(i);
     c += r * r;
+  }
+  if (w.prior_weight > 0.0) {
+    const double ex = tx - w.prior_mean[0], ey = ty - w.prior_mean[1];
+    c += w.prior_weight * (ex * ex + ey * ey);
   }
   return c;
 }
@@ -138,6 +158,11 @@ double block_bound(const Grid& g, const Block& b) {
     const double d_max = slant_range_of(g.w, m, far_x, far_y);
     const double gap = std::max({d_min - dhat, dhat - d_max, 0.0}) - 1e-10 * dhat;
     if (gap > 0.0) bound += gap * gap * g.w.inv_sigma(m) * g.w.inv_sigma(m);
+  }
+  if (g.w.prior_weight > 0.0) {  // the prior at the rectangle's point nearest its mean
+    const double ex = std::max({x0 - g.w.prior_mean[0], g.w.prior_mean[0] - x1, 0.0});
+    const double ey = std::max({y0 - g.w.prior_mean[1], g.w.prior_mean[1] - y1, 0.0});
+    bound += (1.0 - 1e-10) * g.w.prior_weight * (ex * ex + ey * ey);
   }
   return bound;
 }
@@ -237,6 +262,13 @@ void evaluate(const std::vector<const expr::Function*>& f, const Weighted& w, co
     f[i]->eval(in, out);
     e.hess[0] += h[0], e.hess[1] += h[1], e.hess[2] += h[2];
     e.cost += e.r[i] * e.r[i];
+  }
+  if (w.prior_weight > 0.0) {  // two linear residuals sqrt(weight) (u - mean)
+    const double s = std::sqrt(w.prior_weight);
+    e.r.insert(e.r.end(), {s * (u[0] - w.prior_mean[0]), s * (u[1] - w.prior_mean[1])});
+    e.jac.insert(e.jac.end(), {s, 0.0, 0.0, s});
+    e.hess[0] += w.prior_weight, e.hess[2] += w.prior_weight;
+    e.cost += e.r[w.n] * e.r[w.n] + e.r[w.n + 1] * e.r[w.n + 1];
   }
 }
 
@@ -397,8 +429,9 @@ MleResult estimate_target(const ModelConstants& k,
 
 MleResult estimate_target_fused(const SceneConstants& scene,
                                 const std::vector<UavMeasurements>& by_uav, const AreaParams& area,
-                                const MleOptions& options) {
-  const Weighted w = weigh(scene, by_uav);
+                                const MleOptions& options, const PositionPrior& prior) {
+  Weighted w = weigh(scene, by_uav);
+  set_prior(prior, w);
   std::vector<Vec2> hover_points;
   for (const UavMeasurements& u : by_uav) {
     for (const RangeMeasurement& m : u.ranges) hover_points.push_back(m.hover_point);
@@ -413,8 +446,10 @@ MleResult estimate_target_fused(const SceneConstants& scene,
 }
 
 double fused_mle_cost(const SceneConstants& scene, const std::vector<UavMeasurements>& by_uav,
-                      const Vec2& u) {
-  return cost_at(weigh(scene, by_uav), u[0], u[1]);
+                      const Vec2& u, const PositionPrior& prior) {
+  Weighted w = weigh(scene, by_uav);
+  set_prior(prior, w);
+  return cost_at(w, u[0], u[1]);
 }
 
 }  // namespace isac

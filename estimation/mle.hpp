@@ -92,14 +92,23 @@ struct UavMeasurements {
 // (UAVs at other altitudes do not break the mirror symmetry across a common line). With one
 // UAV the estimate is estimate_target's with that UAV's constants, bit for bit (the same
 // arithmetic per measurement, in the same order: UAVs in the order given).
+//
+// With a PositionPrior of std_m > 0 the estimate is the maximum a posteriori point: the cost
+// gains ||u - mean_m||^2 / std_m^2 (the grid's bounds and the refinement's model include it;
+// it is the tracker's position prior, estimation/tracking.hpp). std_m = 0: no prior, and the
+// estimate is the likelihood's bit for bit.
+struct PositionPrior {
+  Vec2 mean_m{};
+  double std_m = 0.0;  // per axis, m; 0: none
+};
 MleResult estimate_target_fused(const SceneConstants& scene,
                                 const std::vector<UavMeasurements>& by_uav, const AreaParams& area,
-                                const MleOptions& options = {});
+                                const MleOptions& options = {}, const PositionPrior& prior = {});
 MleResult estimate_target_fused(const SceneConstants& scene,
                                 const std::vector<UavMeasurements>& by_uav,
                                 const MleOptions& options = {});
 double fused_mle_cost(const SceneConstants& scene, const std::vector<UavMeasurements>& by_uav,
-                      const Vec2& u);
+                      const Vec2& u, const PositionPrior& prior = {});
 
 // cost(u) = sum_k ((dhat_k - d_k(u)) / sigma_k)^2 with sigma_k at the measured range.
 double mle_cost(const ModelConstants& k, const std::vector<RangeMeasurement>& measurements,

@@ -41,7 +41,10 @@ RunRow run_row(int run, const MissionResult& m) {
   row.min_distance_m = m.metrics.min_distance_m;
   for (const MissionUav& u : m.uavs) row.uav_rates_bps.push_back(u.rate_avg_bps);
   for (const MissionUser& u : m.users) row.user_rates_bps.push_back(u.received_rate_bps);
-  for (const MissionTarget& t : m.targets) row.target_crbs_m2.push_back(t.crb_m2);
+  for (const MissionTarget& t : m.targets) {
+    row.target_crbs_m2.push_back(t.crb_m2);
+    row.posterior_crb_m2 += t.posterior_crb_m2;
+  }
   return row;
 }
 
@@ -96,6 +99,7 @@ const std::vector<RunColumn>& run_table() {
        [](RunRow& r) -> RunField { return &r.mumps_retries_inaccurate; }},
       {"clipped_stages", [](RunRow& r) -> RunField { return &r.clipped_stages; }},
       {"charged_energy_j", [](RunRow& r) -> RunField { return &r.charged_energy_j; }},
+      {"posterior_crb_m2", [](RunRow& r) -> RunField { return &r.posterior_crb_m2; }},
   };
   return table;
 }
@@ -228,7 +232,7 @@ MonteCarloSummary summarise(const std::vector<RunRow>& rows) {
   MonteCarloSummary s;
   s.runs = static_cast<int>(rows.size());
   if (rows.empty()) return s;
-  std::vector<double> err, crb, rate;
+  std::vector<double> err, crb, rate, posterior;
   double ok_err = 0.0, ok_crb = 0.0, ok_rate = 0.0, fine_err = 0.0;
   s.min_distance_m = std::numeric_limits<double>::infinity();
   // Every run of one scenario has as many UAVs, users and targets; sums per entry.
@@ -264,6 +268,8 @@ MonteCarloSummary summarise(const std::vector<RunRow>& rows) {
     err.push_back(r.error_sq_m2);
     crb.push_back(r.crb_m2);
     rate.push_back(r.rate_avg_bps);
+    posterior.push_back(r.posterior_crb_m2);
+    s.posterior_crb_m2_mean += r.posterior_crb_m2;
     if (r.solver_failure || r.infeasible) continue;
     ++s.successful_runs;
     ok_err += r.error_sq_m2;
@@ -274,6 +280,8 @@ MonteCarloSummary summarise(const std::vector<RunRow>& rows) {
   s.mse_m2 /= n;
   s.grid_mse_m2 /= n;
   s.crb_m2_mean /= n;
+  s.posterior_crb_m2_mean /= n;
+  s.mse_over_posterior_crb = s.mse_m2 / s.posterior_crb_m2_mean;
   s.rate_avg_bps_mean /= n;
   s.energy_j_mean /= n;
   s.hover_points_mean /= n;
@@ -292,13 +300,16 @@ MonteCarloSummary summarise(const std::vector<RunRow>& rows) {
   s.mse_over_crb_successful = k > 0 ? ok_err / ok_crb : nan;
   const double fine = n - s.gross_error_runs;
   s.mse_m2_without_gross = fine > 0 ? fine_err / fine : nan;
-  const auto cis = bootstrap_percentile(
-      rows.size(), {mean_of(err), mean_of(crb), ratio_of_means(err, crb), mean_of(rate)},
-      {.resamples = kBootstrapResamples, .confidence = kConfidence});
+  const auto cis =
+      bootstrap_percentile(rows.size(),
+                           {mean_of(err), mean_of(crb), ratio_of_means(err, crb), mean_of(rate),
+                            ratio_of_means(err, posterior)},
+                           {.resamples = kBootstrapResamples, .confidence = kConfidence});
   s.mse_m2_ci = cis[0];
   s.crb_m2_mean_ci = cis[1];
   s.mse_over_crb_ci = cis[2];
   s.rate_avg_bps_mean_ci = cis[3];
+  s.mse_over_posterior_crb_ci = cis[4];
   return s;
 }
 

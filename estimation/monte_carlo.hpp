@@ -48,6 +48,9 @@ struct RunRow {
   // Stages whose rate floor or CRB cap was out of their reach and clipped (not infeasible:
   // estimation/mission.hpp).
   int clipped_stages = 0;
+  // Sum over targets of their posterior (Bayesian) CRB, with the prior's information
+  // (estimation/tracking.hpp; crb_m2 when no target has a prior), m^2.
+  double posterior_crb_m2 = 0.0;
 };
 
 // A run is successful when it had neither a solver failure nor an infeasible stage. Means are
@@ -97,6 +100,11 @@ struct MonteCarloSummary {
   // the MSE of the other runs (NaN when every run is one).
   int gross_error_runs = 0;
   double mse_m2_without_gross = 0.0;
+  // The posterior CRB (RunRow::posterior_crb_m2): its mean over all runs and MSE over it (the
+  // ratio of the means), with bootstrap intervals as above; crb_m2's figures without a prior.
+  double posterior_crb_m2_mean = 0.0;
+  double mse_over_posterior_crb = 0.0;
+  Interval mse_over_posterior_crb_ci;
 };
 
 // 25 x the CRB is a 5-sigma error: a run of an efficient estimator exceeds it with probability

@@ -46,6 +46,7 @@ RunRow sample_row(int run) {
   r.mumps_retries_inaccurate = run;
   r.clipped_stages = run % 5 == 3 ? 2 : 0;
   r.charged_energy_j = 9876.5 + run / 7.0;
+  r.posterior_crb_m2 = 0.0123 + run / 11.0;
   return r;
 }
 
@@ -75,6 +76,7 @@ void expect_same(const RunRow& a, const RunRow& b) {
   EXPECT_EQ(a.mumps_retries_inaccurate, b.mumps_retries_inaccurate);
   EXPECT_EQ(a.clipped_stages, b.clipped_stages);
   EXPECT_EQ(a.charged_energy_j, b.charged_energy_j);
+  EXPECT_EQ(a.posterior_crb_m2, b.posterior_crb_m2);
 }
 
 TEST(RunRows, RecordAndCsvRoundTripEveryFieldExactly) {
@@ -100,7 +102,7 @@ TEST(RunRows, RecordAndCsvRoundTripEveryFieldExactly) {
             "hover_points,stages,iterations,solve_s,solver_failure,infeasible,crb_worst_m2,"
             "rate_sum_bps,min_distance_m,uav_rates_bps,user_rates_bps,target_crbs_m2,"
             "mumps_retries_failure,mumps_retries_inaccurate,clipped_stages,"
-            "charged_energy_j");
+            "charged_energy_j,posterior_crb_m2");
   std::string line = csv.substr(csv.find('\n') + 1);
   line = line.substr(0, line.find('\n'));
   for (char& c : line) c = c == ',' ? ' ' : c;

@@ -113,6 +113,14 @@ json mission_to_json(const MissionResult& r, const Scenario& scenario) {
     json j = target_json(t.true_position, t.guess, t.estimate, t.grid_estimate, t.crb_m2,
                          t.estimate_error_m);
     j["grid_estimate_error_m"] = t.grid_estimate_error_m;
+    if (t.tracked) {  // a moving target or one with a prior (a plain one's record is as it was)
+      j["positions_at"] = "end of the mission";
+      j["position_at_time_0"] = point(t.truth.position);
+      j["velocity_mps"] = point(t.truth.velocity_mps);
+      j["estimated_velocity_mps"] = point(t.estimated_velocity_mps);
+      j["velocity_estimated"] = t.prior.estimates_velocity();
+      j["posterior_crb_m2"] = finite_or_null(t.posterior_crb_m2);
+    }
     targets.push_back(j);
   }
   json users = json::array();

@@ -6,7 +6,7 @@ namespace isac {
 
 bool Fleet::single() const {
   return uavs.size() == 1 && users.size() == 1 && targets.size() == 1 &&
-         users[0].velocity_mps[0] == 0.0 && users[0].velocity_mps[1] == 0.0;
+         users[0].velocity_mps[0] == 0.0 && users[0].velocity_mps[1] == 0.0 && targets[0].plain();
 }
 
 Fleet fleet_of(const Scenario& s) {
@@ -47,6 +47,10 @@ UavConstants uav_constants(const Fleet& fleet, int u) {
 
 double waypoint_time_s(const SceneConstants& scene, int n) {
   return n * scene.flight_s + ((n - 1) / scene.mu) * scene.hover_s;
+}
+
+double hover_time_s(const SceneConstants& scene, int n) {
+  return waypoint_time_s(scene, n) + 0.5 * scene.hover_s;
 }
 
 Vec2 user_position_at(const UserParams& user, const SceneConstants& scene, double t) {

@@ -31,7 +31,7 @@ struct Fleet {
 
   int n_uavs() const { return static_cast<int>(uavs.size()); }
   int n_targets() const { return static_cast<int>(targets.size()); }
-  // One UAV, one fixed user, one target: the single-UAV model of the paper.
+  // One UAV, one fixed user, one plain target (TargetParams::plain): the paper's model.
   bool single() const;
 };
 
@@ -44,6 +44,9 @@ UavConstants uav_constants(const Fleet& fleet, int u);
 
 // Mission time at waypoint n (1-based), s; a user's position then, m.
 double waypoint_time_s(const SceneConstants& scene, int waypoint_number);
+// The time of the range taken at hovering waypoint n: the middle of its hover,
+// waypoint_time_s(n) + Th / 2, s (a moving target is measured where it is then).
+double hover_time_s(const SceneConstants& scene, int waypoint_number);
 Vec2 user_position_at(const UserParams& user, const SceneConstants& scene, double time_s);
 
 }  // namespace isac

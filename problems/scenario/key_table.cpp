@@ -169,6 +169,19 @@ const std::vector<KeyInfo>& key_table() {
        "[[target]]: initial estimate [x, y], m (design)",
        {},
        true},
+      // A moving target (issue 22): 1e4 m/s as user.velocity_mps (positions stay finite).
+      {"target.velocity_mps", ISAC_ELEMENT(TargetParams, velocity_mps), Rule::finite, 1e4,
+       "[[target]]: true velocity [vx, vy], m/s: at position + velocity t (evaluation only)"},
+      {"target.guess_velocity_mps", ISAC_ELEMENT(TargetParams, guess_velocity_mps), Rule::finite,
+       1e4, "[[target]]: the prior's mean velocity [vx, vy], m/s (design and tracking)"},
+      {"target.prior_position_std_m", ISAC_ELEMENT(TargetParams, prior_position_std_m),
+       Rule::nonnegative, 1e7,
+       "[[target]]: prior standard deviation of the position per axis about the guess, m "
+       "(0: no prior, flat over the area)"},
+      {"target.prior_velocity_std_mps", ISAC_ELEMENT(TargetParams, prior_velocity_std_mps),
+       Rule::nonnegative, 1e4,
+       "[[target]]: prior standard deviation of the velocity per axis, m/s (0: the velocity is "
+       "known to be guess_velocity_mps and not estimated)"},
   };
   return table;
 }

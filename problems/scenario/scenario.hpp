@@ -131,9 +131,27 @@ struct UserParams {
   Vec2 velocity_mps{0.0, 0.0};
 };
 
+// A target: where it is, how it moves, and what the design and the tracker know of it
+// (issue 22, MODEL.md "Moving targets"). It moves with a constant velocity, p(t) = position +
+// velocity_mps t (t the mission time, s; it may leave the area). The prior is Gaussian: its
+// mean is (guess, guess_velocity_mps) at mission time 0, its standard deviations the two
+// prior_*_std keys. The defaults are the paper's still target, tracked as it always was: the
+// velocity known (prior_velocity_std_mps = 0: the tracker and the design take
+// guess_velocity_mps as exact, and with it 0 the results are today's bit for bit) and no prior
+// on the position (prior_position_std_m = 0: a flat prior over the area).
 struct TargetParams {
-  Vec2 position{200.0, 1300.0};  // true position, m (evaluation only)
-  Vec2 guess{1200.0, 700.0};     // initial estimate, m (design)
+  Vec2 position{200.0, 1300.0};         // true position at mission time 0, m (evaluation only)
+  Vec2 guess{1200.0, 700.0};            // initial estimate, m (design; the prior's mean)
+  Vec2 velocity_mps{0.0, 0.0};          // true velocity, m/s (evaluation only)
+  Vec2 guess_velocity_mps{0.0, 0.0};    // the prior's mean velocity, m/s
+  double prior_position_std_m = 0.0;    // per axis, m; 0: no prior on the position (flat)
+  double prior_velocity_std_mps = 0.0;  // per axis, m/s; 0: the velocity is known (the guess's)
+
+  // The paper's target: still, known to be, no position prior (every motion key at its default).
+  bool plain() const {
+    return velocity_mps == Vec2{0.0, 0.0} && guess_velocity_mps == Vec2{0.0, 0.0} &&
+           prior_position_std_m == 0.0 && prior_velocity_std_mps == 0.0;
+  }
 };
 
 struct FleetParams {

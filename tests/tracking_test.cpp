@@ -1,0 +1,404 @@
+// The tracker of a moving target (estimation/tracking.hpp): a still target is today's MLE bit for
+// bit; its estimates against an independent brute-force likelihood on a dense grid (issue 22
+// item 6); its information against a finite-difference Gaussian FIM; its efficiency against the
+// CRB over a Monte Carlo.
+#include "isac/estimation/tracking.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <numbers>
+#include <random>
+#include <vector>
+
+#include "isac/estimation/measurements.hpp"
+#include "isac/estimation/mission.hpp"
+#include "isac/estimation/mle.hpp"
+#include "isac/problems/model/fleet.hpp"
+#include "isac/problems/model/isac_model.hpp"
+#include "isac/problems/scenario/scenario.hpp"
+
+namespace isac {
+namespace {
+
+constexpr double kAltitudeSq = 200.0 * 200.0;
+
+// The default scene with the range noise `noise_factor` times larger in standard deviation (so
+// that a brute-force grid of a few metres resolves the likelihood).
+SceneConstants noisy_scene(double noise_factor) {
+  SceneConstants s = SceneConstants::from(default_scenario());
+  s.range_noise_coeff *= noise_factor * noise_factor;
+  s.gamma /= noise_factor * noise_factor;
+  return s;
+}
+
+ModelConstants constants_of(const SceneConstants& s) {
+  UavConstants u;
+  u.altitude_sq = kAltitudeSq;
+  return ModelConstants(s, u);
+}
+
+// n hovering points on a circle about `centre`, one every dt seconds from t = dt.
+struct Hovers {
+  std::vector<Vec2> points;
+  std::vector<double> times;
+};
+Hovers circle(const Vec2& centre, double radius, int n, double dt) {
+  Hovers h;
+  for (int i = 0; i < n; ++i) {
+    const double phi = 2.0 * std::numbers::pi * i / n;
+    h.points.push_back({centre[0] + radius * std::cos(phi), centre[1] + radius * std::sin(phi)});
+    h.times.push_back(dt * (i + 1));
+  }
+  return h;
+}
+
+std::vector<UavMeasurements> one_uav(const std::vector<RangeMeasurement>& ms) {
+  return {{kAltitudeSq, ms}};
+}
+
+// The cost of tracking.hpp's top, written out from its formula alone (no code shared with the
+// tracker): the weighted range residuals at the target's position at each measurement's time,
+// sigma at the measured range, plus the prior's quadratic terms.
+double independent_cost(const SceneConstants& s, const std::vector<RangeMeasurement>& ms,
+                        const TargetPrior& prior, double px, double py, double vx, double vy) {
+  double c = 0.0;
+  for (const RangeMeasurement& m : ms) {
+    const double tx = px + vx * m.time_s, ty = py + vy * m.time_s;
+    const double d = std::sqrt(kAltitudeSq + (m.hover_point[0] - tx) * (m.hover_point[0] - tx) +
+                               (m.hover_point[1] - ty) * (m.hover_point[1] - ty));
+    const double sigma = std::sqrt(s.range_noise_coeff) * m.range_m * m.range_m;
+    c += (m.range_m - d) * (m.range_m - d) / (sigma * sigma);
+  }
+  if (prior.position_std_m > 0.0) {
+    const double ex = px - prior.position_m[0], ey = py - prior.position_m[1];
+    c += (ex * ex + ey * ey) / (prior.position_std_m * prior.position_std_m);
+  }
+  if (prior.velocity_std_mps > 0.0) {
+    const double ex = vx - prior.velocity_mps[0], ey = vy - prior.velocity_mps[1];
+    c += (ex * ex + ey * ey) / (prior.velocity_std_mps * prior.velocity_std_mps);
+  }
+  return c;
+}
+
+TEST(Tracking, AStillTargetIsTodaysMleBitForBit) {
+  const SceneConstants s = SceneConstants::from(default_scenario());
+  const ModelConstants k = constants_of(s);
+  const Hovers h = circle({500.0, 900.0}, 350.0, 9, 12.0);
+  std::mt19937_64 rng(7);
+  const std::vector<RangeMeasurement> ms =
+      measure_ranges(k, h.points, h.times, TargetMotion{{420.0, 1010.0}, {0.0, 0.0}}, rng);
+  const AreaParams area{s.lx, s.ly};
+  const MleResult mle = estimate_target_fused(s, one_uav(ms), area);
+  TargetPrior still;
+  still.position_m = {1200.0, 700.0};  // a guess, unused without a position std
+  const TrackEstimate track = estimate_track(s, one_uav(ms), still, area);
+  EXPECT_EQ(track.position_m, mle.estimate);
+  EXPECT_EQ(track.grid_position_m, mle.grid_estimate);
+  EXPECT_EQ(track.cost, mle.cost);
+  EXPECT_EQ(track.velocity_mps, (Vec2{0.0, 0.0}));
+  EXPECT_EQ(track.position_at(1e3), mle.estimate);
+  // The times of a still target's ranges change nothing: the same draws as without them.
+  std::mt19937_64 rng2(7);
+  const std::vector<RangeMeasurement> untimed = measure_ranges(k, h.points, {420.0, 1010.0}, rng2);
+  ASSERT_EQ(untimed.size(), ms.size());
+  for (std::size_t i = 0; i < ms.size(); ++i) EXPECT_EQ(untimed[i].range_m, ms[i].range_m);
+}
+
+TEST(Tracking, AMovingTargetIsWhereItsTrackPutsItWhenMeasured) {
+  const SceneConstants s = SceneConstants::from(default_scenario());
+  const ModelConstants k = constants_of(s);
+  const Hovers h = circle({500.0, 900.0}, 350.0, 5, 20.0);
+  const TargetMotion target{{420.0, 1010.0}, {3.0, -2.0}};
+  std::mt19937_64 rng(1);
+  const std::vector<RangeMeasurement> ms = measure_ranges(k, h.points, h.times, target, rng);
+  for (std::size_t i = 0; i < ms.size(); ++i) {
+    const Vec2 at{420.0 + 3.0 * h.times[i], 1010.0 - 2.0 * h.times[i]};
+    const double d = slant_range(k, h.points[i][0], h.points[i][1], at[0], at[1]);
+    EXPECT_NEAR(ms[i].range_m, d, 6.0 * ms[i].sigma_m);
+    EXPECT_EQ(ms[i].time_s, h.times[i]);
+  }
+  EXPECT_THROW(measure_ranges(k, h.points, {1.0}, target, rng), std::invalid_argument);
+}
+
+// A known velocity: the estimate is where the independent cost is least among a fine grid
+// about it, and it recovers the truth within a few CRB standard deviations.
+TEST(Tracking, AKnownVelocityIsTrackedAtTheLikelihoodsMinimum) {
+  const SceneConstants s = noisy_scene(100.0);
+  const ModelConstants k = constants_of(s);
+  const Hovers h = circle({600.0, 600.0}, 300.0, 10, 15.0);
+  const TargetMotion target{{550.0, 640.0}, {2.5, 1.0}};
+  std::mt19937_64 rng(3);
+  const std::vector<RangeMeasurement> ms = measure_ranges(k, h.points, h.times, target, rng);
+  TargetPrior prior;
+  prior.velocity_mps = target.velocity_mps;
+  const TrackEstimate e = estimate_track(s, one_uav(ms), prior, {1500.0, 1500.0});
+  EXPECT_TRUE(e.converged);
+  const double at_estimate =
+      independent_cost(s, ms, prior, e.position_m[0], e.position_m[1], 2.5, 1.0);
+  EXPECT_NEAR(e.cost, at_estimate, 1e-9 * at_estimate);
+  for (int i = -10; i <= 10; ++i)
+    for (int j = -10; j <= 10; ++j) {
+      if (i == 0 && j == 0) continue;
+      EXPECT_GE(independent_cost(s, ms, prior, e.position_m[0] + 0.05 * i,
+                                 e.position_m[1] + 0.05 * j, 2.5, 1.0),
+                at_estimate * (1.0 - 1e-12))
+          << i << ", " << j;
+    }
+  std::vector<TimedHover> th;
+  for (std::size_t i = 0; i < h.points.size(); ++i)
+    th.push_back({h.points[i], h.times[i], kAltitudeSq});
+  const double crb = position_crb_m2(track_information(s, th, target), false, 0.0);
+  EXPECT_LT(std::pow(e.position_m[0] - 550.0, 2) + std::pow(e.position_m[1] - 640.0, 2),
+            25.0 * crb);
+}
+
+// Issue 22 item 6: the estimated state against a dense brute-force grid of the independent cost
+// over the whole (small) area and the velocity prior's +-3 sigma box. The tracker's cost is at
+// most the grid's least (it refines continuously from a grid of its own), its estimate lies in
+// the brute-force minimum's cell neighbourhood, and no point of a fine grid about it is lower.
+TEST(Tracking, AnEstimatedVelocityMatchesABruteForceLikelihoodGrid) {
+  const SceneConstants s = noisy_scene(300.0);
+  const ModelConstants k = constants_of(s);
+  const AreaParams area{400.0, 400.0};
+  struct Case {
+    TargetMotion truth;
+    std::uint64_t seed;
+  };
+  const std::vector<Case> cases = {{{{180.0, 220.0}, {1.5, -0.8}}, 1},
+                                   {{{90.0, 300.0}, {-0.5, 1.2}}, 2},
+                                   {{{260.0, 140.0}, {0.8, 0.4}}, 3}};
+  for (const Case& c : cases) {
+    const Hovers h = circle({200.0, 200.0}, 260.0, 12, 8.0);
+    std::mt19937_64 rng(c.seed);
+    const std::vector<RangeMeasurement> ms = measure_ranges(k, h.points, h.times, c.truth, rng);
+    TargetPrior prior;
+    prior.position_m = {200.0, 200.0};
+    prior.position_std_m = 300.0;
+    prior.velocity_mps = {0.5, 0.0};
+    prior.velocity_std_mps = 1.0;
+    const TrackEstimate e = estimate_track(s, one_uav(ms), prior, area);
+    const double tracked = independent_cost(s, ms, prior, e.position_m[0], e.position_m[1],
+                                            e.velocity_mps[0], e.velocity_mps[1]);
+    EXPECT_NEAR(e.cost, tracked, 1e-9 * tracked);
+    // The brute force: p0 on a 5 m grid of the area, v on a 0.25 m/s grid of +-3 sigma.
+    double best = std::numeric_limits<double>::infinity();
+    double bp[4] = {0, 0, 0, 0};
+    for (int a = 0; a <= 24; ++a)
+      for (int b = 0; b <= 24; ++b) {
+        const double vx = -2.5 + 0.25 * a, vy = -3.0 + 0.25 * b;
+        for (int i = 0; i <= 80; ++i)
+          for (int j = 0; j <= 80; ++j) {
+            const double cost = independent_cost(s, ms, prior, 5.0 * i, 5.0 * j, vx, vy);
+            if (cost < best) best = cost, bp[0] = 5.0 * i, bp[1] = 5.0 * j, bp[2] = vx, bp[3] = vy;
+          }
+      }
+    SCOPED_TRACE(::testing::Message()
+                 << "seed " << c.seed << ": brute force (" << bp[0] << ", " << bp[1] << ", "
+                 << bp[2] << ", " << bp[3] << ") cost " << best << "; tracker (" << e.position_m[0]
+                 << ", " << e.position_m[1] << ", " << e.velocity_mps[0] << ", "
+                 << e.velocity_mps[1] << ") cost " << tracked);
+    EXPECT_LE(tracked, best * (1.0 + 1e-12));
+    // The position of the minimum's neighbourhood moves v t along the valley: 2 cells of
+    // velocity times the mean time (52 s) plus 2 cells of position.
+    EXPECT_LT(std::hypot(e.position_m[0] - bp[0], e.position_m[1] - bp[1]), 10.0 + 0.5 * 52.0);
+    EXPECT_LT(std::hypot(e.velocity_mps[0] - bp[2], e.velocity_mps[1] - bp[3]), 0.5);
+    // Locally least: a fine grid (0.2 m, 0.005 m/s) about the estimate.
+    for (int i = -2; i <= 2; ++i)
+      for (int j = -2; j <= 2; ++j)
+        for (int a = -2; a <= 2; ++a)
+          for (int b = -2; b <= 2; ++b) {
+            if (i == 0 && j == 0 && a == 0 && b == 0) continue;
+            const double px = e.position_m[0] + 0.2 * i, py = e.position_m[1] + 0.2 * j;
+            if (px < 0.0 || py < 0.0 || px > area.lx_m || py > area.ly_m) continue;
+            EXPECT_GE(independent_cost(s, ms, prior, px, py, e.velocity_mps[0] + 0.005 * a,
+                                       e.velocity_mps[1] + 0.005 * b),
+                      tracked * (1.0 - 1e-12));
+          }
+  }
+}
+
+// The information against the Gaussian FIM of the range model, by finite differences of the
+// mean range d_k(theta) (MODEL.md: mu = d, sigma^2 = coeff d^4, so FIM = sum (1/sigma^2 +
+// 8 / d^2) grad d grad d^T).
+TEST(Tracking, InformationIsTheGaussianFimOfTheMovingState) {
+  const SceneConstants s = noisy_scene(1.0);
+  const Hovers h = circle({700.0, 800.0}, 320.0, 7, 11.0);
+  const TargetMotion target{{650.0, 760.0}, {-1.2, 2.1}};
+  std::vector<TimedHover> th;
+  for (std::size_t i = 0; i < h.points.size(); ++i)
+    th.push_back({h.points[i], h.times[i], kAltitudeSq});
+  const Eigen::Matrix4d f = track_information(s, th, target);
+  Eigen::Matrix4d expected = Eigen::Matrix4d::Zero();
+  for (const TimedHover& hv : th) {
+    auto range = [&](const Eigen::Vector4d& x) {
+      const double tx = x[0] + x[2] * hv.time_s, ty = x[1] + x[3] * hv.time_s;
+      return std::sqrt(kAltitudeSq + std::pow(hv.point[0] - tx, 2) + std::pow(hv.point[1] - ty, 2));
+    };
+    const Eigen::Vector4d x0(650.0, 760.0, -1.2, 2.1);
+    Eigen::Vector4d grad;
+    for (int i = 0; i < 4; ++i) {
+      Eigen::Vector4d e = Eigen::Vector4d::Zero();
+      e[i] = 1e-4;
+      grad[i] = (range(x0 + e) - range(x0 - e)) / 2e-4;
+    }
+    const double d = range(x0);
+    const double w = 1.0 / (s.range_noise_coeff * std::pow(d, 4)) + 8.0 / (d * d);
+    expected += w * grad * grad.transpose();
+  }
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j)
+      EXPECT_NEAR(f(i, j), expected(i, j),
+                  1e-6 * std::abs(expected(i, i) * expected(j, j)) /
+                      std::sqrt(std::abs(expected(i, i) * expected(j, j))))
+          << i << ", " << j;
+  // A still state (v known) is the position block: reported_crb of the 2 x 2 FIM.
+  std::vector<Vec2> moved;
+  for (const TimedHover& hv : th)
+    moved.push_back({hv.point[0] + 1.2 * hv.time_s, hv.point[1] - 2.1 * hv.time_s});
+  UavConstants u;
+  u.altitude_sq = kAltitudeSq;
+  EXPECT_DOUBLE_EQ(position_crb_m2(f, false, 50.0),
+                   reported_crb(fim_of_points(s, u, moved, target.position)));
+  // Fewer points than the state has parameters: singular without a prior, finite with one.
+  const std::vector<TimedHover> three(th.begin(), th.begin() + 3);
+  const Eigen::Matrix4d f3 = track_information(s, three, target);
+  EXPECT_TRUE(std::isinf(position_crb_m2(f3, true, 0.0)));
+  TargetPrior prior;
+  prior.velocity_std_mps = 1.0;
+  EXPECT_TRUE(std::isfinite(position_crb_m2(f3 + prior_information(prior), true, 0.0)));
+}
+
+// Efficiency: over 400 runs the mean squared error of the position at the last measurement
+// comes within the Monte Carlo's spread of the CRB at the truth (a weak prior).
+TEST(Tracking, ErrorAttainsThePosteriorCrb) {
+  const SceneConstants s = noisy_scene(30.0);
+  const ModelConstants k = constants_of(s);
+  const Hovers h = circle({700.0, 700.0}, 300.0, 10, 12.0);
+  const TargetMotion truth{{650.0, 720.0}, {2.0, -1.0}};
+  TargetPrior prior;
+  prior.position_m = {700.0, 700.0};
+  prior.position_std_m = 1000.0;
+  prior.velocity_mps = {0.0, 0.0};
+  prior.velocity_std_mps = 5.0;
+  std::vector<TimedHover> th;
+  for (std::size_t i = 0; i < h.points.size(); ++i)
+    th.push_back({h.points[i], h.times[i], kAltitudeSq});
+  const double t_end = h.times.back();
+  const double crb =
+      position_crb_m2(track_information(s, th, truth) + prior_information(prior), true, t_end);
+  ASSERT_TRUE(std::isfinite(crb));
+  const int runs = 400;
+  double sse = 0.0;
+  std::mt19937_64 rng(11);
+  for (int r = 0; r < runs; ++r) {
+    const std::vector<RangeMeasurement> ms = measure_ranges(k, h.points, h.times, truth, rng);
+    const TrackEstimate e = estimate_track(s, one_uav(ms), prior, {1500.0, 1500.0});
+    const Vec2 at = e.position_at(t_end), real = truth.at(t_end);
+    sse += std::pow(at[0] - real[0], 2) + std::pow(at[1] - real[1], 2);
+  }
+  const double ratio = sse / runs / crb;
+  RecordProperty("mse_over_crb", std::to_string(ratio));
+  std::printf("MSE / posterior CRB over %d runs: %.3f\n", runs, ratio);
+  // 2 x 400 squared Gaussian components: the ratio's standard error is about 5%.
+  EXPECT_GT(ratio, 0.8);
+  EXPECT_LT(ratio, 1.25);
+}
+
+
+// ---- Missions with a moving target -------------------------------------------------------------
+
+namespace mission_cases {
+
+Scenario moving_scenario(double vx, double vy, double velocity_std) {
+  Scenario s = default_scenario();  // 35 kJ: 15 hovering points over 3 stages (at 15 kJ one
+                                     // stage's 5 leave the velocity to the prior)
+  TargetParams t;
+  t.position = {300.0, 1200.0};
+  t.guess = {700.0, 800.0};
+  t.velocity_mps = {vx, vy};
+  t.prior_position_std_m = 800.0;
+  t.prior_velocity_std_mps = velocity_std;
+  s.fleet.targets = {t};
+  return s;
+}
+
+}  // namespace mission_cases
+
+TEST(TrackingMission, AMovingTargetIsTrackedToTheEndOfTheMission) {
+  const Scenario s = mission_cases::moving_scenario(2.0, -1.5, 3.0);
+  MissionOptions o;
+  o.seed = 5;
+  const MissionResult r = run_mission(s, o);
+  ASSERT_EQ(r.targets.size(), 1u);
+  const MissionTarget& t = r.targets[0];
+  EXPECT_TRUE(t.tracked);
+  EXPECT_TRUE(t.prior.estimates_velocity());
+  // Positions at the end of the mission: the truth moved by v t_end.
+  const double t_end = waypoint_time_s(SceneConstants::from(s), r.metrics.waypoints);
+  EXPECT_NEAR(t.true_position[0], 300.0 + 2.0 * t_end, 1e-9);
+  EXPECT_NEAR(t.true_position[1], 1200.0 - 1.5 * t_end, 1e-9);
+  ASSERT_TRUE(std::isfinite(t.crb_m2));
+  EXPECT_LE(t.posterior_crb_m2, t.crb_m2);  // the prior only adds information
+  EXPECT_LT(t.estimate_error_m * t.estimate_error_m, 25.0 * t.crb_m2);
+  EXPECT_NEAR(t.estimated_velocity_mps[0], 2.0, 0.5);
+  EXPECT_NEAR(t.estimated_velocity_mps[1], -1.5, 0.5);
+  // Every stage records the track it was designed with: the prior's mean first.
+  ASSERT_FALSE(r.stages.empty());
+  EXPECT_EQ(r.stages[0].target_tracks_before.at(0).position, (Vec2{700.0, 800.0}));
+  EXPECT_EQ(r.stages[0].target_tracks_before.at(0).velocity_mps, (Vec2{0.0, 0.0}));
+  // The stage problems replay from the record (stage_problems_of uses the recorded tracks).
+  EXPECT_EQ(stage_problems_of(s, r).size(), r.stages.size());
+}
+
+// Designing as if the target stood still (a known velocity of 0) while it drives: the tracker's
+// model is wrong and its error is far above the CRB it believes in.
+TEST(TrackingMission, IgnoringTheMotionCostsTheEstimate) {
+  Scenario ignoring = mission_cases::moving_scenario(3.0, 0.0, 0.0);
+  ignoring.fleet.targets[0].prior_position_std_m = 0.0;
+  MissionOptions o;
+  o.seed = 9;
+  const MissionResult wrong = run_mission(ignoring, o);
+  const MissionResult tracked = run_mission(mission_cases::moving_scenario(3.0, 0.0, 3.0), o);
+  EXPECT_GT(wrong.targets[0].estimate_error_m, 10.0 * tracked.targets[0].estimate_error_m);
+  EXPECT_GT(wrong.targets[0].estimate_error_m * wrong.targets[0].estimate_error_m,
+            25.0 * wrong.targets[0].crb_m2);
+}
+
+// A still target given only a prior (no motion) is no longer plain, but with a known velocity of
+// 0 and no position prior it is the plain target: the same mission, bit for bit.
+TEST(TrackingMission, APlainTargetWrittenAsAnArrayIsTheSingleUavMission) {
+  Scenario array = default_scenario();
+  array.uav.energy_j = 12000.0;
+  Scenario single = array;
+  array.fleet.targets = {TargetParams{single.scene.target, single.scene.target_guess}};
+  MissionOptions o;
+  o.seed = 3;
+  const MissionResult a = run_mission(array, o), b = run_mission(single, o);
+  EXPECT_EQ(a.targets[0].estimate, b.targets[0].estimate);
+  EXPECT_EQ(a.targets[0].crb_m2, b.targets[0].crb_m2);
+  EXPECT_EQ(a.metrics.rate_mean_bps, b.metrics.rate_mean_bps);
+  EXPECT_FALSE(a.targets[0].tracked);
+}
+
+// Two UAVs: one fused track from both UAVs' ranges.
+TEST(TrackingMission, TwoUavsFuseOneTrack) {
+  Scenario s = mission_cases::moving_scenario(-1.0, 2.0, 3.0);
+  FleetUavParams a, b;
+  static_cast<UavParams&>(a) = s.uav;
+  static_cast<UavParams&>(b) = s.uav;
+  b.base = {1400.0, 100.0};
+  s.fleet.uavs = {a, b};
+  MissionOptions o;
+  o.seed = 4;
+  const MissionResult r = run_mission(s, o);
+  ASSERT_EQ(r.uavs.size(), 2u);
+  ASSERT_TRUE(std::isfinite(r.targets[0].crb_m2));
+  EXPECT_LT(r.targets[0].estimate_error_m * r.targets[0].estimate_error_m,
+            25.0 * r.targets[0].crb_m2);
+}
+
+}  // namespace
+}  // namespace isac
