@@ -52,6 +52,10 @@ std::string design_key(const std::string& method, const MultiUavStage& s) {
     key += "|";
     for (const Vec2& p : track) put(key, p);
   }
+  for (const std::vector<Vec2>& track : s.target_tracks) {
+    key += "|t";
+    for (const Vec2& p : track) put(key, p);
+  }
   for (const std::vector<Vec2>& path : s.initial_paths) {
     key += "|";
     for (const Vec2& p : path) put(key, p);

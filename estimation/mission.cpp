@@ -91,10 +91,10 @@ struct Flight {
   const UavConstants& constants(int u) const { return first_stage.uavs[u]; }
 };
 
-// When the next stage's design looks at a moving target: the middle of a stage of N_stg
-// waypoints from where the fleet stands (a still target is where it is at any time). Until the
-// design takes the FIM along the predicted track (issue 22 item 3), it sees the target at the
-// track's position then.
+// Where the next stage's design aims a moving target's start paths and reports its estimate: the
+// track at the middle of a stage of N_stg waypoints from where the fleet stands (a still target is
+// where it is at any time). The design's FIM takes each hovering slot against the track at that
+// slot's time (stage_problem's target_tracks).
 double design_time_s(const Flight& f) {
   const int earlier = static_cast<int>(f.uavs[0].waypoints.size());
   return waypoint_time_s(f.scene(), earlier + std::max(1, f.first_stage.n_waypoints / 2));
@@ -190,6 +190,7 @@ MultiUavStage stage_problem(const Flight& f, int n, const std::vector<double>& b
     st.rate_floor_fraction = 0.0;
   }
   st.user_tracks.clear();
+  st.target_tracks.clear();
   st.starts.clear();
   for (int u = 0; u < n_uavs; ++u) st.starts.push_back(f.uavs[u].position);
   const int earlier = static_cast<int>(f.uavs[0].waypoints.size());
@@ -204,6 +205,17 @@ MultiUavStage stage_problem(const Flight& f, int n, const std::vector<double>& b
       st.earlier_fims.push_back(fim);
     }
     for (int u = 0; u < n_uavs; ++u) st.earlier_rate_sums_bps.push_back(rate_sum_of(f, u));
+  }
+  // Moving targets: each hovering slot of the stage sees every target where its track puts it at
+  // that slot's time (none when every track stands still: the still stage, bit for bit).
+  if (std::any_of(f.tracks.begin(), f.tracks.end(),
+                  [](const TargetMotion& t) { return t.moves(); })) {
+    for (const TargetMotion& track : f.tracks) {
+      std::vector<Vec2> at;
+      for (int i : hover_indices(n, f.scene().mu))
+        at.push_back(track.at(hover_time_s(f.scene(), earlier + i + 1)));
+      st.target_tracks.push_back(at);
+    }
   }
   if (std::any_of(f.fleet.users.begin(), f.fleet.users.end(), moves)) {
     for (int u = 0; u < n_uavs; ++u) {

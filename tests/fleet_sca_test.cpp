@@ -304,10 +304,20 @@ MultiUavStage checker_stage(const ModelConstants& k, std::vector<std::vector<Vec
 
 // The reports of check_nlp on the subproblem linearised at a point off the start paths,
 // checked at another one.
-std::vector<CheckReport> subproblem_reports(double proximal, int& n_constraints) {
+std::vector<CheckReport> subproblem_reports(double proximal, int& n_constraints,
+                                            bool moving_targets = false) {
   const ModelConstants k = default_constants();
   std::vector<std::vector<Vec2>> paths;
-  const MultiUavStage stage = checker_stage(k, paths);
+  MultiUavStage stage = checker_stage(k, paths);
+  if (moving_targets) {  // each hovering slot sees the targets elsewhere (issue 22)
+    for (const Vec2& t : stage.target_estimates) {
+      std::vector<Vec2> track;
+      for (std::size_t i = 0; i < hover_indices(stage.n_waypoints, k.mu).size(); ++i)
+        track.push_back(
+            {t[0] + 40.0 * static_cast<double>(i), t[1] - 25.0 * static_cast<double>(i)});
+      stage.target_tracks.push_back(track);
+    }
+  }
   const MultiUavScaProblem problem(stage, paths, {.proximal = proximal, .crb_curvature = true});
   CompiledNlp c(problem.subproblem());
   std::mt19937_64 rng(13);
@@ -336,6 +346,13 @@ TEST(FleetSca, SubproblemDerivativesPassTheChecker) {
   for (const CheckReport& r : reports) expect_passed(r);
   // Per UAV speed, (51a), (51b) per slot and the energy; 10 separations; 2 epigraph rows.
   EXPECT_EQ(m, 2 * (3 * 10 + 1) + 10 + 2);
+}
+
+TEST(FleetSca, SubproblemWithMovingTargetsPassesTheChecker) {
+  int m = 0;
+  const std::vector<CheckReport> reports = subproblem_reports(0.0, m, true);
+  ASSERT_EQ(reports.size(), 6u);
+  for (const CheckReport& r : reports) expect_passed(r);
 }
 
 TEST(FleetSca, SubproblemWithProximalTermPassesTheChecker) {

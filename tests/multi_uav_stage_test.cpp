@@ -404,6 +404,56 @@ TEST(MultiUavStage, DerivativesPassTheCheckerWithEarlierStagesWorstCrbAndTracks)
   }
 }
 
+// Moving targets (issue 22): each hovering slot sees every target at its track's position. The
+// NLP passes the checker; a track that stands at the estimate gives the still stage's CRB; one
+// that moves gives the CRB of the moved positions, and the NLP's objective agrees with the
+// evaluation.
+TEST(MultiUavStage, MovingTargetTracksPassTheCheckerAndMoveTheCrb) {
+  const ModelConstants k = default_constants();
+  MultiUavStage stage = two_by_two(k);
+  stage.n_waypoints = 12;  // 2 hovering slots
+  const std::vector<std::vector<Vec2>> paths = straight_paths(stage);
+  const std::size_t slots = hover_indices(stage.n_waypoints, k.mu).size();
+  ASSERT_EQ(slots, 2u);
+  MultiUavStage standing = stage;
+  for (const Vec2& t : stage.target_estimates)
+    standing.target_tracks.push_back(std::vector<Vec2>(slots, t));
+  const std::vector<double> still = evaluate_multi_uav_stage(stage, paths).crb_m2;
+  const std::vector<double> stood = evaluate_multi_uav_stage(standing, paths).crb_m2;
+  ASSERT_EQ(still.size(), 2u);
+  EXPECT_DOUBLE_EQ(stood[0], still[0]);
+  EXPECT_DOUBLE_EQ(stood[1], still[1]);
+  MultiUavStage moving = stage;
+  moving.target_tracks = {{{1200.0, 700.0}, {1100.0, 760.0}}, {{400.0, 900.0}, {460.0, 980.0}}};
+  const std::vector<double> moved = evaluate_multi_uav_stage(moving, paths).crb_m2;
+  EXPECT_NE(moved[0], still[0]);
+  // The evaluation by hand: the earlier FIM with the prior, then slot k against track[k].
+  const std::vector<int> hovers = hover_indices(stage.n_waypoints, k.mu);
+  Fim<double> f = with_design_prior(k.scene(), moving.earlier_fims[0]);
+  for (std::size_t u = 0; u < 2; ++u)
+    for (std::size_t slot = 0; slot < slots; ++slot)
+      f += fim_of_hover_point(k.scene(), moving.uavs[u], paths[u][hovers[slot]][0],
+                              paths[u][hovers[slot]][1], moving.target_tracks[0][slot][0],
+                              moving.target_tracks[0][slot][1]);
+  EXPECT_DOUBLE_EQ(moved[0], crb_of_fim(f));
+  // The NLP: the checker passes and its objective at the paths is the evaluation's.
+  const MultiUavStageNlp problem(moving, paths);
+  const CompiledNlp c(problem.nlp());
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<double> lambda(static_cast<std::size_t>(c.m()));
+  for (double& l : lambda) l = u(rng);
+  std::vector<double> x = problem.nlp().x_start();
+  for (double& v : x) v += 0.01 * u(rng);
+  for (const CheckReport& r : check_nlp(c, x, lambda, 1.0, 1e-4)) {
+    EXPECT_TRUE(r.passed) << r.what << ": " << r.max_rel_error;
+    EXPECT_GT(r.entries_checked, 0) << r.what;
+  }
+  MultiUavStage bad = moving;
+  bad.target_tracks[1].pop_back();
+  EXPECT_THROW(MultiUavStageNlp(bad, paths), std::invalid_argument);
+}
+
 TEST(MultiUavStage, BadEarlierDataTracksAndObjectiveAreNamedErrors) {
   const ModelConstants k = default_constants();
   const MultiUavStage good = two_by_two(k);

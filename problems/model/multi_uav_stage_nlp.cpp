@@ -130,6 +130,25 @@ void check_multi_uav_stage(const MultiUavStage& s) {
       }
     }
   }
+  if (!s.target_tracks.empty()) {
+    const std::size_t slots = hover_indices(s.n_waypoints, s.scene.mu).size();
+    if (s.target_tracks.size() != s.target_estimates.size()) {
+      fail("target_tracks has " + std::to_string(s.target_tracks.size()) +
+           " entries, expected none (still targets) or one per target (" +
+           std::to_string(s.target_estimates.size()) + ")");
+    }
+    for (std::size_t j = 0; j < s.target_tracks.size(); ++j) {
+      if (s.target_tracks[j].size() != slots) {
+        fail(idx("target_tracks", j) + " has " + std::to_string(s.target_tracks[j].size()) +
+             " positions, expected one per hovering slot (" + std::to_string(slots) + ")");
+      }
+      for (const Vec2& p : s.target_tracks[j]) {
+        if (!std::isfinite(p[0]) || !std::isfinite(p[1])) {
+          fail(idx("target_tracks", j) + " has a position that is not finite");
+        }
+      }
+    }
+  }
   if (!(std::isfinite(s.rate_floor_bps) && s.rate_floor_bps >= 0.0)) {
     fail("rate_floor_bps = " + num(s.rate_floor_bps) + ": expected a number >= 0");
   }
@@ -166,13 +185,20 @@ void check_multi_uav_stage(const MultiUavStage& s) {
   }
 }
 
+int track_slots(const MultiUavStage& s) {
+  return s.target_tracks.empty()
+             ? 0
+             : static_cast<int>(hover_indices(s.n_waypoints, s.scene.mu).size());
+}
+
 std::string multi_uav_shape_key(const MultiUavStage& s) {
   // One format (GCC 12 warns, -Wrestrict, a false positive, on a chain of operator+ that starts
   // from a literal).
   std::string key = fmt::format(
-      "U{}|T{}|N{}|{}|{}|{}|{}|{}|", s.uavs.size(), s.target_estimates.size(), s.n_waypoints,
+      "U{}|T{}|N{}|{}|{}|{}|{}|{}|{}|", s.uavs.size(), s.target_estimates.size(), s.n_waypoints,
       s.target_objective, s.objective, s.scaling == ObjectiveScaling::log ? "log" : "lin",
-      s.min_separation_m > 0.0 ? "sep" : "-", s.user_tracks.empty() ? "fixed" : "tracks");
+      s.min_separation_m > 0.0 ? "sep" : "-", s.user_tracks.empty() ? "fixed" : "tracks",
+      s.target_tracks.empty() ? "still" : "moving");
   // Every constant, from the one field list beside the fields (isac_model.hpp), as model_key
   // does; with user tracks the user of UavConstants is unused by the graph (a stricter key).
   const auto add = [&key](double v) { put(key, v); };
@@ -224,9 +250,10 @@ MultiUavStageMetrics evaluate_multi_uav_stage(const MultiUavStage& s,
     Fim<double> f =
         with_design_prior(k, s.earlier_fims.empty() ? Fim<double>{} : s.earlier_fims[j]);
     for (std::size_t u = 0; u < n_uav; ++u) {
-      for (int i : hovers) {
-        f += fim_of_hover_point(k, s.uavs[u], paths[u][i][0], paths[u][i][1],
-                                s.target_estimates[j][0], s.target_estimates[j][1]);
+      for (std::size_t slot = 0; slot < hovers.size(); ++slot) {
+        const int i = hovers[slot];
+        const Vec2& t = s.target_tracks.empty() ? s.target_estimates[j] : s.target_tracks[j][slot];
+        f += fim_of_hover_point(k, s.uavs[u], paths[u][i][0], paths[u][i][1], t[0], t[1]);
       }
     }
     m.crb_m2.push_back(crb_of_fim(f));
@@ -356,7 +383,7 @@ MultiUavStageNlp::MultiUavStageNlp(const MultiUavStage& stage,
     uavs_.push_back(TrajectoryBlock::add(nlp_, stage.scene, stage.uavs[u], start_paths[u], prefix));
   }
   const int n_targets = static_cast<int>(stage.target_estimates.size());
-  sensing_ = SensingBlock::add(nlp_, stage.scene, n_targets);
+  sensing_ = SensingBlock::add(nlp_, stage.scene, n_targets, "", track_slots(stage));
   weights_ = nlp_.add_parameters("weights", {"weight_crb", "weight_rate"}, {0.0, 0.0});
   const std::vector<Expr> w = nlp_.expr(weights_);
 
@@ -453,6 +480,9 @@ ParameterValues MultiUavStageNlp::parameters(const MultiUavStage& stage) const {
                                     : stage.earlier_fims[static_cast<std::size_t>(j)];
     sensing_.set(p, j, stage.target_estimates[static_cast<std::size_t>(j)],
                  with_design_prior(stage.scene, earlier));
+    if (!stage.target_tracks.empty()) {
+      sensing_.set_track(p, j, stage.target_tracks[static_cast<std::size_t>(j)]);
+    }
   }
   const FleetObjectiveWeights w = objective_weights(stage);
   p.set(weights_, {w.crb, w.rate});

@@ -43,6 +43,10 @@ namespace isac {
 // Relative tolerance of the exact feasibility checks (evaluate_multi_uav_stage).
 constexpr double kFeasibilityTolerance = 1e-6;
 
+struct MultiUavStage;
+// The hovering slots a stage's target tracks give (0: still targets, no tracks).
+int track_slots(const MultiUavStage& stage);
+
 struct MultiUavStage {
   SceneConstants scene;
   std::vector<UavConstants> uavs;        // UavConstants::user: the user it serves (fixed user)
@@ -63,6 +67,10 @@ struct MultiUavStage {
   // Moving users (optional): per UAV, its user's position at each of the stage's n_waypoints
   // slots, m (problems/model/fleet.hpp user_position_at). Empty: every user at UavConstants::user.
   std::vector<std::vector<Vec2>> user_tracks;
+  // Moving targets (optional, issue 22): per target, where the design sees it at each of the
+  // stage's hovering slots (hover_indices(n_waypoints, mu), in order), m: its predicted track.
+  // Empty: every target at its target_estimates entry (still targets).
+  std::vector<std::vector<Vec2>> target_tracks;
   // Per UAV, the speed of its straight start path (problems/model/fleet_paths.hpp), m/s. Empty:
   // UavStageStart's default (20 m/s) for every UAV.
   std::vector<double> vstr_mps;

@@ -11,6 +11,9 @@
 // "earlier_fim", with several "target1", "earlier_fim1", ...):
 //   target       the estimate (target_x, target_y), m
 //   earlier_fim  a, b, c, det of the earlier FIM [a c; c b] (det = a b - c^2), 1/m^2, 1/m^4
+//   target_track with track_slots > 0 (a moving target, issue 22): where the design sees the
+//                target at each hovering slot, x1, y1, x2, y2, ..., m; the k-th hovering point
+//                of every UAV's HoverPoints is seen against slot k (the UAVs hover in step)
 #pragma once
 
 #include <string>
@@ -26,7 +29,7 @@ namespace isac {
 class SensingBlock {
  public:
   static SensingBlock add(Nlp& nlp, const SceneConstants& scene, int n_targets = 1,
-                          const std::string& prefix = "");
+                          const std::string& prefix = "", int track_slots = 0);
 
   int n_targets() const { return static_cast<int>(targets_.size()); }
   const expr::Expr& target_x(int j) const { return tx_[j]; }
@@ -40,13 +43,19 @@ class SensingBlock {
   // hovering points); nothing adds it here). Throws std::invalid_argument for a j outside
   // 0 .. n_targets() - 1.
   void set(ParameterValues& p, int j, const Vec2& estimate, const Fim<double>& earlier) const;
+  // Target j's positions at the hovering slots (track_slots of them). Throws
+  // std::invalid_argument for a block without tracks or a track of another length.
+  void set_track(ParameterValues& p, int j, const std::vector<Vec2>& track) const;
+  int track_slots() const { return track_slots_; }
 
   const ParameterBlock& target_block(int j) const { return targets_[j]; }
   const ParameterBlock& earlier_fim_block(int j) const { return earlier_[j]; }
 
  private:
   SceneConstants scene_;
-  std::vector<ParameterBlock> targets_, earlier_;
+  int track_slots_ = 0;
+  std::vector<ParameterBlock> targets_, earlier_, tracks_;
+  std::vector<std::vector<expr::Expr>> track_xy_;  // per target: x1, y1, x2, y2, ...
   std::vector<expr::Expr> tx_, ty_;
   std::vector<Fim<expr::Expr>> earlier_fim_;
 };
