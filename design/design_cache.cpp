@@ -56,6 +56,14 @@ std::string design_key(const std::string& method, const MultiUavStage& s) {
     key += "|t";
     for (const Vec2& p : track) put(key, p);
   }
+  for (const MultiUavStage::TargetState& t : s.target_states) {
+    key += t.estimated ? "|s" : "|-";
+    if (!t.estimated) continue;
+    for (const Sym2<double>* b : {&t.earlier.p, &t.earlier.q, &t.earlier.r})
+      put(key, b->a), put(key, b->b), put(key, b->c);
+    for (double v : t.slot_times_s) put(key, v);
+    put(key, t.crb_time_s);
+  }
   for (const std::vector<Vec2>& path : s.initial_paths) {
     key += "|";
     for (const Vec2& p : path) put(key, p);

@@ -191,6 +191,7 @@ MultiUavStage stage_problem(const Flight& f, int n, const std::vector<double>& b
   }
   st.user_tracks.clear();
   st.target_tracks.clear();
+  st.target_states.clear();
   st.starts.clear();
   for (int u = 0; u < n_uavs; ++u) st.starts.push_back(f.uavs[u].position);
   const int earlier = static_cast<int>(f.uavs[0].waypoints.size());
@@ -208,13 +209,50 @@ MultiUavStage stage_problem(const Flight& f, int n, const std::vector<double>& b
   }
   // Moving targets: each hovering slot of the stage sees every target where its track puts it at
   // that slot's time (none when every track stands still: the still stage, bit for bit).
-  if (std::any_of(f.tracks.begin(), f.tracks.end(),
-                  [](const TargetMotion& t) { return t.moves(); })) {
+  const bool any_state = std::any_of(f.priors.begin(), f.priors.end(),
+                                     [](const TargetPrior& p) { return p.estimates_velocity(); });
+  if (any_state || std::any_of(f.tracks.begin(), f.tracks.end(),
+                               [](const TargetMotion& t) { return t.moves(); })) {
     for (const TargetMotion& track : f.tracks) {
       std::vector<Vec2> at;
       for (int i : hover_indices(n, f.scene().mu))
         at.push_back(track.at(hover_time_s(f.scene(), earlier + i + 1)));
       st.target_tracks.push_back(at);
+    }
+  }
+  // A target whose velocity is estimated: its CRB~ is the posterior CRB of its position at the
+  // end of what is designed (the stage, or with the mission horizon the plan: the mission's end),
+  // where the mission's CRB is reported; the prior's information, the design prior I / L^2 on
+  // the position and the earlier hovering points along the track come first.
+  if (any_state) {
+    for (std::size_t j = 0; j < f.tracks.size(); ++j) {
+      MultiUavStage::TargetState ts;
+      ts.estimated = f.priors[j].estimates_velocity();
+      if (ts.estimated) {
+        const TargetPrior& prior = f.priors[j];
+        const double pp =
+            f.scene().prior_information + (prior.position_std_m > 0.0
+                                               ? 1.0 / (prior.position_std_m * prior.position_std_m)
+                                               : 0.0);
+        const double pv = 1.0 / (prior.velocity_std_mps * prior.velocity_std_mps);
+        ts.earlier.p = {pp, pp, 0.0};
+        ts.earlier.r = {pv, pv, 0.0};
+        for (int u = 0; u < n_uavs; ++u) {
+          const UavFlight& uf = f.uavs[u];
+          for (std::size_t i = 0; i < uf.hover_points.size(); ++i) {
+            const double t = hover_time_s(f.scene(), uf.hover_indices[i]);
+            const Vec2 at = f.tracks[j].at(t);
+            add_hover(ts.earlier,
+                      fim_of_hover_point(f.scene(), f.constants(u), uf.hover_points[i][0],
+                                         uf.hover_points[i][1], at[0], at[1]),
+                      t);
+          }
+        }
+        for (int i : hover_indices(n, f.scene().mu))
+          ts.slot_times_s.push_back(hover_time_s(f.scene(), earlier + i + 1));
+        ts.crb_time_s = waypoint_time_s(f.scene(), earlier + n);
+      }
+      st.target_states.push_back(ts);
     }
   }
   if (std::any_of(f.fleet.users.begin(), f.fleet.users.end(), moves)) {

@@ -317,6 +317,16 @@ std::vector<CheckReport> subproblem_reports(double proximal, int& n_constraints,
             {t[0] + 40.0 * static_cast<double>(i), t[1] - 25.0 * static_cast<double>(i)});
       stage.target_tracks.push_back(track);
     }
+    // Target 0's velocity estimated: the posterior CRB of its state (moving_target.hpp).
+    MultiUavStage::TargetState state;
+    state.estimated = true;
+    state.earlier.p = {1e-5, 2e-5, 1e-6};
+    state.earlier.q = {1e-4, 1e-4, 0.0};
+    state.earlier.r = {0.5, 0.4, 0.01};
+    for (std::size_t i = 0; i < stage.target_tracks[0].size(); ++i)
+      state.slot_times_s.push_back(30.0 + 8.5 * static_cast<double>(i));
+    state.crb_time_s = 90.0;
+    stage.target_states = {state, MultiUavStage::TargetState{}};
   }
   const MultiUavScaProblem problem(stage, paths, {.proximal = proximal, .crb_curvature = true});
   CompiledNlp c(problem.subproblem());

@@ -452,6 +452,49 @@ TEST(MultiUavStage, MovingTargetTracksPassTheCheckerAndMoveTheCrb) {
   MultiUavStage bad = moving;
   bad.target_tracks[1].pop_back();
   EXPECT_THROW(MultiUavStageNlp(bad, paths), std::invalid_argument);
+
+  // Target 0's velocity estimated: its CRB~ is the posterior CRB of its state at the stage's end.
+  MultiUavStage bayes = moving;
+  MultiUavStage::TargetState state;
+  state.estimated = true;
+  state.earlier.p = {1e-6, 1e-6, 0.0};
+  state.earlier.r = {0.25, 0.25, 0.0};
+  state.slot_times_s = {120.0, 128.5};
+  state.crb_time_s = 140.0;
+  bayes.target_states = {state, MultiUavStage::TargetState{}};
+  StateInformation<double> info = state.earlier;
+  for (std::size_t u = 0; u < 2; ++u)
+    for (std::size_t slot = 0; slot < slots; ++slot)
+      add_hover(info,
+                fim_of_hover_point(k.scene(), bayes.uavs[u], paths[u][hovers[slot]][0],
+                                   paths[u][hovers[slot]][1], bayes.target_tracks[0][slot][0],
+                                   bayes.target_tracks[0][slot][1]),
+                state.slot_times_s[slot]);
+  const std::vector<double> posterior = evaluate_multi_uav_stage(bayes, paths).crb_m2;
+  EXPECT_DOUBLE_EQ(posterior[0], position_crb_at(info, 140.0));
+  EXPECT_DOUBLE_EQ(posterior[1], moved[1]);  // target 1 keeps the position-only CRB~
+  EXPECT_GT(posterior[0], 0.0);
+  const MultiUavStageNlp bayes_problem(bayes, paths);
+  const CompiledNlp cb(bayes_problem.nlp());
+  std::vector<double> lb(static_cast<std::size_t>(cb.m()));
+  for (double& l : lb) l = u(rng);
+  for (const CheckReport& r : check_nlp(cb, x, lb, 1.0, 1e-4)) {
+    EXPECT_TRUE(r.passed) << r.what << ": " << r.max_rel_error;
+    EXPECT_GT(r.entries_checked, 0) << r.what;
+  }
+  // The NLP's objective at the paths is the evaluation's (weighted, paper scaling, sum).
+  const std::vector<double> x0 = bayes_problem.variables(paths);
+  const double f0 = cb.objective(x0.data());
+  const MultiUavStageMetrics m = evaluate_multi_uav_stage(bayes, paths);
+  double rate = 0.0;
+  for (double r : m.rate_avg_bps) rate += r / 2.0;
+  EXPECT_NEAR(
+      f0,
+      bayes.eta * (posterior[0] + posterior[1]) - (1.0 - bayes.eta) * rate / k.scene().bandwidth_hz,
+      1e-9 * std::abs(f0));
+  MultiUavStage no_prior = bayes;
+  no_prior.target_states[0].earlier.r = {0.0, 0.0, 0.0};
+  EXPECT_THROW(MultiUavStageNlp(no_prior, paths), std::invalid_argument);
 }
 
 TEST(MultiUavStage, BadEarlierDataTracksAndObjectiveAreNamedErrors) {

@@ -18,6 +18,7 @@
 #include "isac/estimation/mle.hpp"
 #include "isac/problems/model/fleet.hpp"
 #include "isac/problems/model/isac_model.hpp"
+#include "isac/problems/model/moving_target.hpp"
 #include "isac/problems/scenario/scenario.hpp"
 
 namespace isac {
@@ -271,6 +272,34 @@ TEST(Tracking, InformationIsTheGaussianFimOfTheMovingState) {
   EXPECT_TRUE(std::isfinite(position_crb_m2(f3 + prior_information(prior), true, 0.0)));
 }
 
+// The design's posterior CRB (problems/model/moving_target.hpp, a Schur complement in 2 x 2
+// blocks, for numbers and expressions) against the tracker's (a pivoted 4 x 4 LDL^T solve).
+TEST(Tracking, TheDesignsPosteriorCrbIsTheTrackersAtEveryTime) {
+  const SceneConstants s = noisy_scene(1.0);
+  const Hovers h = circle({700.0, 800.0}, 320.0, 7, 11.0);
+  const TargetMotion target{{650.0, 760.0}, {-1.2, 2.1}};
+  TargetPrior prior;
+  prior.position_std_m = 200.0;
+  prior.velocity_std_mps = 2.0;
+  std::vector<TimedHover> th;
+  StateInformation<double> blocks;
+  blocks.p = {1.0 / (200.0 * 200.0), 1.0 / (200.0 * 200.0), 0.0};
+  blocks.r = {0.25, 0.25, 0.0};
+  UavConstants u;
+  u.altitude_sq = kAltitudeSq;
+  for (std::size_t i = 0; i < h.points.size(); ++i) {
+    th.push_back({h.points[i], h.times[i], kAltitudeSq});
+    const Vec2 at = target.at(h.times[i]);
+    add_hover(blocks, fim_of_hover_point(s, u, h.points[i][0], h.points[i][1], at[0], at[1]),
+              h.times[i]);
+  }
+  const Eigen::Matrix4d j = track_information(s, th, target) + prior_information(prior);
+  for (double t : {0.0, 20.0, 77.0, 300.0}) {
+    const double eigen = position_crb_m2(j, true, t);
+    EXPECT_NEAR(position_crb_at(blocks, t), eigen, 1e-9 * eigen) << "t = " << t;
+  }
+}
+
 // Efficiency: over 400 runs the mean squared error of the position at the last measurement
 // comes within the Monte Carlo's spread of the CRB at the truth (a weak prior).
 TEST(Tracking, ErrorAttainsThePosteriorCrb) {
@@ -307,14 +336,13 @@ TEST(Tracking, ErrorAttainsThePosteriorCrb) {
   EXPECT_LT(ratio, 1.25);
 }
 
-
 // ---- Missions with a moving target -------------------------------------------------------------
 
 namespace mission_cases {
 
 Scenario moving_scenario(double vx, double vy, double velocity_std) {
   Scenario s = default_scenario();  // 35 kJ: 15 hovering points over 3 stages (at 15 kJ one
-                                     // stage's 5 leave the velocity to the prior)
+                                    // stage's 5 leave the velocity to the prior)
   TargetParams t;
   t.position = {300.0, 1200.0};
   t.guess = {700.0, 800.0};

@@ -120,7 +120,8 @@ MultiUavScaProblem::MultiUavScaProblem(const MultiUavStage& stage,
     }
     uavs_.push_back(std::move(b));
   }
-  sensing_ = SensingBlock::add(nlp_, scene, n_targets, "", track_slots(stage));
+  sensing_ =
+      SensingBlock::add(nlp_, scene, n_targets, "", track_slots(stage), state_targets(stage));
   weights_ = nlp_.add_parameters("weights", {"weight_crb", "weight_rate"}, {0.0, 0.0});
   const std::vector<Expr> w = nlp_.expr(weights_);
 
@@ -350,8 +351,8 @@ void MultiUavScaProblem::bind(const MultiUavStage& stage,
   for (int j = 0; j < n_targets; ++j) {
     const Fim<double> earlier = stage.earlier_fims.empty() ? Fim<double>{} : stage.earlier_fims[j];
     sensing_.set(fixed_, j, stage.target_estimates[j], with_design_prior(stage.scene, earlier));
-    if (!stage.target_tracks.empty()) sensing_.set_track(fixed_, j, stage.target_tracks[j]);
   }
+  set_target_motion(sensing_, fixed_, stage);
   fixed_.set(weights_, {weights_form_.crb, weights_form_.rate});
   set_objective_bound(fixed_, bounds_, stage);
   if (tau_.size > 0) fixed_.set(worst_scale_, {crb_ref_m2_});

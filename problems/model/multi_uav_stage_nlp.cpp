@@ -149,6 +149,29 @@ void check_multi_uav_stage(const MultiUavStage& s) {
       }
     }
   }
+  if (!s.target_states.empty()) {
+    const std::size_t slots = hover_indices(s.n_waypoints, s.scene.mu).size();
+    if (s.target_states.size() != s.target_estimates.size()) {
+      fail("target_states has " + std::to_string(s.target_states.size()) +
+           " entries, expected none or one per target (" +
+           std::to_string(s.target_estimates.size()) + ")");
+    }
+    for (std::size_t j = 0; j < s.target_states.size(); ++j) {
+      const MultiUavStage::TargetState& t = s.target_states[j];
+      if (!t.estimated) continue;
+      if (s.target_tracks.empty()) fail(idx("target_states", j) + " needs target_tracks");
+      if (t.slot_times_s.size() != slots) {
+        fail(idx("target_states", j) + " has " + std::to_string(t.slot_times_s.size()) +
+             " slot times, expected one per hovering slot (" + std::to_string(slots) + ")");
+      }
+      if (!(t.earlier.r.a > 0.0 && t.earlier.r.b > 0.0 &&
+            t.earlier.r.a * t.earlier.r.b > t.earlier.r.c * t.earlier.r.c)) {
+        fail(idx("target_states", j) +
+             ": the earlier information about the velocity is not positive definite (a "
+             "velocity prior is needed)");
+      }
+    }
+  }
   if (!(std::isfinite(s.rate_floor_bps) && s.rate_floor_bps >= 0.0)) {
     fail("rate_floor_bps = " + num(s.rate_floor_bps) + ": expected a number >= 0");
   }
@@ -185,20 +208,44 @@ void check_multi_uav_stage(const MultiUavStage& s) {
   }
 }
 
+std::vector<bool> state_targets(const MultiUavStage& s) {
+  std::vector<bool> out;
+  for (const MultiUavStage::TargetState& t : s.target_states) out.push_back(t.estimated);
+  return out;
+}
+
+void set_target_motion(const SensingBlock& sensing, ParameterValues& p, const MultiUavStage& s) {
+  for (std::size_t j = 0; j < s.target_tracks.size(); ++j) {
+    sensing.set_track(p, static_cast<int>(j), s.target_tracks[j]);
+  }
+  for (std::size_t j = 0; j < s.target_states.size(); ++j) {
+    const MultiUavStage::TargetState& t = s.target_states[j];
+    if (t.estimated)
+      sensing.set_state(p, static_cast<int>(j), t.earlier, t.slot_times_s, t.crb_time_s);
+  }
+}
+
 int track_slots(const MultiUavStage& s) {
   return s.target_tracks.empty()
              ? 0
              : static_cast<int>(hover_indices(s.n_waypoints, s.scene.mu).size());
 }
 
+// Which targets take the posterior CRB: "-" for none, else one character per target.
+std::string state_text(const MultiUavStage& s) {
+  std::string t;
+  for (const MultiUavStage::TargetState& st : s.target_states) t += st.estimated ? 'b' : '.';
+  return t.empty() ? "-" : t;
+}
+
 std::string multi_uav_shape_key(const MultiUavStage& s) {
   // One format (GCC 12 warns, -Wrestrict, a false positive, on a chain of operator+ that starts
   // from a literal).
   std::string key = fmt::format(
-      "U{}|T{}|N{}|{}|{}|{}|{}|{}|{}|", s.uavs.size(), s.target_estimates.size(), s.n_waypoints,
+      "U{}|T{}|N{}|{}|{}|{}|{}|{}|{}|{}|", s.uavs.size(), s.target_estimates.size(), s.n_waypoints,
       s.target_objective, s.objective, s.scaling == ObjectiveScaling::log ? "log" : "lin",
       s.min_separation_m > 0.0 ? "sep" : "-", s.user_tracks.empty() ? "fixed" : "tracks",
-      s.target_tracks.empty() ? "still" : "moving");
+      s.target_tracks.empty() ? "still" : "moving", state_text(s));
   // Every constant, from the one field list beside the fields (isac_model.hpp), as model_key
   // does; with user tracks the user of UavConstants is unused by the graph (a stricter key).
   const auto add = [&key](double v) { put(key, v); };
@@ -255,6 +302,22 @@ MultiUavStageMetrics evaluate_multi_uav_stage(const MultiUavStage& s,
         const Vec2& t = s.target_tracks.empty() ? s.target_estimates[j] : s.target_tracks[j][slot];
         f += fim_of_hover_point(k, s.uavs[u], paths[u][i][0], paths[u][i][1], t[0], t[1]);
       }
+    }
+    if (j < s.target_states.size() && s.target_states[j].estimated) {
+      // The posterior CRB of the moving state (SensingBlock::crb's arithmetic, in its order).
+      const MultiUavStage::TargetState& st = s.target_states[j];
+      StateInformation<double> info = st.earlier;
+      for (std::size_t u = 0; u < n_uav; ++u) {
+        for (std::size_t slot = 0; slot < hovers.size(); ++slot) {
+          const int i = hovers[slot];
+          const Vec2& t = s.target_tracks[j][slot];
+          add_hover(info,
+                    fim_of_hover_point(k, s.uavs[u], paths[u][i][0], paths[u][i][1], t[0], t[1]),
+                    st.slot_times_s[slot]);
+        }
+      }
+      m.crb_m2.push_back(position_crb_at(info, st.crb_time_s));
+      continue;
     }
     m.crb_m2.push_back(crb_of_fim(f));
   }
@@ -383,7 +446,8 @@ MultiUavStageNlp::MultiUavStageNlp(const MultiUavStage& stage,
     uavs_.push_back(TrajectoryBlock::add(nlp_, stage.scene, stage.uavs[u], start_paths[u], prefix));
   }
   const int n_targets = static_cast<int>(stage.target_estimates.size());
-  sensing_ = SensingBlock::add(nlp_, stage.scene, n_targets, "", track_slots(stage));
+  sensing_ =
+      SensingBlock::add(nlp_, stage.scene, n_targets, "", track_slots(stage), state_targets(stage));
   weights_ = nlp_.add_parameters("weights", {"weight_crb", "weight_rate"}, {0.0, 0.0});
   const std::vector<Expr> w = nlp_.expr(weights_);
 
@@ -480,10 +544,8 @@ ParameterValues MultiUavStageNlp::parameters(const MultiUavStage& stage) const {
                                     : stage.earlier_fims[static_cast<std::size_t>(j)];
     sensing_.set(p, j, stage.target_estimates[static_cast<std::size_t>(j)],
                  with_design_prior(stage.scene, earlier));
-    if (!stage.target_tracks.empty()) {
-      sensing_.set_track(p, j, stage.target_tracks[static_cast<std::size_t>(j)]);
-    }
   }
+  set_target_motion(sensing_, p, stage);
   const FleetObjectiveWeights w = objective_weights(stage);
   p.set(weights_, {w.crb, w.rate});
   set_objective_bound(p, bounds_, stage);

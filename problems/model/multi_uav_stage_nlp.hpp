@@ -33,6 +33,7 @@
 #include <string>
 #include <vector>
 
+#include "isac/problems/model/moving_target.hpp"
 #include "isac/problems/model/objective_names.hpp"
 #include "isac/problems/model/sensing_block.hpp"
 #include "isac/problems/model/trajectory_block.hpp"
@@ -46,6 +47,11 @@ constexpr double kFeasibilityTolerance = 1e-6;
 struct MultiUavStage;
 // The hovering slots a stage's target tracks give (0: still targets, no tracks).
 int track_slots(const MultiUavStage& stage);
+// Per target, whether its CRB~ is the posterior CRB of its state (target_states; empty: none).
+std::vector<bool> state_targets(const MultiUavStage& stage);
+// Sets the sensing block's tracks and states of `stage` (its target_tracks, target_states):
+// one writer for the direct NLP and the SCA subproblem.
+void set_target_motion(const SensingBlock& sensing, ParameterValues& p, const MultiUavStage& stage);
 
 struct MultiUavStage {
   SceneConstants scene;
@@ -71,6 +77,19 @@ struct MultiUavStage {
   // stage's hovering slots (hover_indices(n_waypoints, mu), in order), m: its predicted track.
   // Empty: every target at its target_estimates entry (still targets).
   std::vector<std::vector<Vec2>> target_tracks;
+  // Targets whose velocity is estimated (optional, with target_tracks): per target, what its
+  // CRB~ is then: the posterior CRB of its position at crb_time_s from the information about
+  // its state (p0, v) (problems/model/moving_target.hpp), `earlier` (the prior's, the design
+  // prior I / L^2 on the position, and every earlier hovering point's along the track) plus the
+  // stage's hovering points, slot k at slot_times_s[k]. A target with estimated false keeps the
+  // position-only CRB~. Empty: every target's CRB~ is the position-only one.
+  struct TargetState {
+    bool estimated = false;
+    StateInformation<double> earlier;
+    std::vector<double> slot_times_s;
+    double crb_time_s = 0.0;
+  };
+  std::vector<TargetState> target_states;
   // Per UAV, the speed of its straight start path (problems/model/fleet_paths.hpp), m/s. Empty:
   // UavStageStart's default (20 m/s) for every UAV.
   std::vector<double> vstr_mps;

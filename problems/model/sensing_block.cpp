@@ -1,5 +1,6 @@
 #include "isac/problems/model/sensing_block.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace isac {
@@ -7,7 +8,8 @@ namespace isac {
 using expr::Expr;
 
 SensingBlock SensingBlock::add(Nlp& nlp, const SceneConstants& scene, int n_targets,
-                               const std::string& prefix, int track_slots) {
+                               const std::string& prefix, int track_slots,
+                               const std::vector<bool>& state_targets) {
   if (n_targets < 1) {
     throw std::invalid_argument("sensing block: n_targets = " + std::to_string(n_targets) +
                                 ", expected >= 1");
@@ -15,6 +17,15 @@ SensingBlock SensingBlock::add(Nlp& nlp, const SceneConstants& scene, int n_targ
   if (track_slots < 0) {
     throw std::invalid_argument("sensing block: track_slots = " + std::to_string(track_slots) +
                                 ", expected >= 0 (0: still targets)");
+  }
+  const bool any_state =
+      std::find(state_targets.begin(), state_targets.end(), true) != state_targets.end();
+  if (!state_targets.empty() &&
+      (static_cast<int>(state_targets.size()) != n_targets || (any_state && track_slots == 0))) {
+    throw std::invalid_argument(
+        "sensing block: state_targets has " + std::to_string(state_targets.size()) +
+        " entries for " + std::to_string(n_targets) +
+        " target(s); expected none or one per target, and tracks (track_slots > 0) with any");
   }
   SensingBlock b;
   b.scene_ = scene;
@@ -39,6 +50,19 @@ SensingBlock SensingBlock::add(Nlp& nlp, const SceneConstants& scene, int n_targ
       }
       b.tracks_.push_back(nlp.add_parameters(tr, names, std::vector<double>(names.size(), 0.0)));
       b.track_xy_.push_back(nlp.expr(b.tracks_.back()));
+    }
+    if (!state_targets.empty() && state_targets[static_cast<std::size_t>(j)]) {
+      const std::string st = prefix + "target_state" + id;
+      std::vector<std::string> names;
+      for (const char* n : {"p_a", "p_b", "p_c", "q_a", "q_b", "q_c", "r_a", "r_b", "r_c"})
+        names.push_back(st + "_" + n);
+      for (int k = 1; k <= track_slots; ++k) names.push_back(st + "_t" + std::to_string(k));
+      names.push_back(st + "_t_crb");
+      b.states_.push_back(nlp.add_parameters(st, names, std::vector<double>(names.size(), 0.0)));
+      b.state_.push_back(nlp.expr(*b.states_.back()));
+    } else {
+      b.states_.push_back(std::nullopt);
+      b.state_.push_back({});
     }
   }
   return b;
@@ -65,7 +89,25 @@ Fim<Expr> SensingBlock::fim(int j, const std::vector<HoverPoints>& hovers) const
 }
 
 Expr SensingBlock::crb(int j, const std::vector<HoverPoints>& hovers) const {
-  return crb_of_fim(fim(j, hovers));
+  const std::vector<Expr>& s = state_.at(static_cast<std::size_t>(j));
+  if (s.empty()) return crb_of_fim(fim(j, hovers));
+  // The posterior CRB of the moving state: the earlier information, every UAV's slot k against
+  // the track at slot k's time.
+  StateInformation<Expr> info;
+  info.p = {s[0], s[1], s[2]}, info.q = {s[3], s[4], s[5]}, info.r = {s[6], s[7], s[8]};
+  const std::vector<Expr>& t = track_xy_.at(static_cast<std::size_t>(j));
+  for (const HoverPoints& h : hovers) {
+    if (static_cast<int>(h.x.size()) != track_slots_) {
+      throw std::invalid_argument("SensingBlock::crb: " + std::to_string(h.x.size()) +
+                                  " hovering points against a track of " +
+                                  std::to_string(track_slots_) + " slots");
+    }
+    for (std::size_t i = 0; i < h.x.size(); ++i) {
+      add_hover(info, fim_of_hover_point(scene_, h.uav, h.x[i], h.y[i], t[2 * i], t[2 * i + 1]),
+                s[9 + i]);
+    }
+  }
+  return position_crb_at(info, s[9 + static_cast<std::size_t>(track_slots_)]);
 }
 
 void SensingBlock::set(ParameterValues& p, int j, const Vec2& estimate,
@@ -77,6 +119,22 @@ void SensingBlock::set(ParameterValues& p, int j, const Vec2& estimate,
   }
   p.set(targets_[static_cast<std::size_t>(j)], {estimate[0], estimate[1]});
   p.set(earlier_[static_cast<std::size_t>(j)], {earlier.a, earlier.b, earlier.c, earlier.det});
+}
+
+void SensingBlock::set_state(ParameterValues& p, int j, const StateInformation<double>& e,
+                             const std::vector<double>& slot_times_s, double crb_time_s) const {
+  if (j < 0 || j >= n_targets() || !states_[static_cast<std::size_t>(j)] ||
+      static_cast<int>(slot_times_s.size()) != track_slots_) {
+    throw std::invalid_argument("SensingBlock::set_state: target " + std::to_string(j) + ", " +
+                                std::to_string(slot_times_s.size()) +
+                                " slot times; expected a state target of the block and one time "
+                                "per track slot (" +
+                                std::to_string(track_slots_) + ")");
+  }
+  std::vector<double> v{e.p.a, e.p.b, e.p.c, e.q.a, e.q.b, e.q.c, e.r.a, e.r.b, e.r.c};
+  v.insert(v.end(), slot_times_s.begin(), slot_times_s.end());
+  v.push_back(crb_time_s);
+  p.set(*states_[static_cast<std::size_t>(j)], v);
 }
 
 void SensingBlock::set_track(ParameterValues& p, int j, const std::vector<Vec2>& track) const {

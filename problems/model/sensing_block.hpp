@@ -14,13 +14,19 @@
 //   target_track with track_slots > 0 (a moving target, issue 22): where the design sees the
 //                target at each hovering slot, x1, y1, x2, y2, ..., m; the k-th hovering point
 //                of every UAV's HoverPoints is seen against slot k (the UAVs hover in step)
+//   target_state for a target whose velocity is estimated (state_targets, with tracks): its
+//                CRB~ is the posterior CRB of moving_target.hpp: the earlier information
+//                p_a, p_b, p_c, q_a, ..., r_c, the slot times t1, t2, ... (s) and the time of
+//                the CRB (s)
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "isac/expr/expr.hpp"
 #include "isac/problems/model/isac_model.hpp"
+#include "isac/problems/model/moving_target.hpp"
 #include "isac/problems/model/trajectory_block.hpp"
 #include "isac/problems/nlp/nlp.hpp"
 
@@ -29,7 +35,8 @@ namespace isac {
 class SensingBlock {
  public:
   static SensingBlock add(Nlp& nlp, const SceneConstants& scene, int n_targets = 1,
-                          const std::string& prefix = "", int track_slots = 0);
+                          const std::string& prefix = "", int track_slots = 0,
+                          const std::vector<bool>& state_targets = {});
 
   int n_targets() const { return static_cast<int>(targets_.size()); }
   const expr::Expr& target_x(int j) const { return tx_[j]; }
@@ -47,6 +54,10 @@ class SensingBlock {
   // std::invalid_argument for a block without tracks or a track of another length.
   void set_track(ParameterValues& p, int j, const std::vector<Vec2>& track) const;
   int track_slots() const { return track_slots_; }
+  // Target j's state information, slot times and CRB time (a state target only; throws
+  // std::invalid_argument otherwise or for slot times of another length).
+  void set_state(ParameterValues& p, int j, const StateInformation<double>& earlier,
+                 const std::vector<double>& slot_times_s, double crb_time_s) const;
 
   const ParameterBlock& target_block(int j) const { return targets_[j]; }
   const ParameterBlock& earlier_fim_block(int j) const { return earlier_[j]; }
@@ -55,7 +66,9 @@ class SensingBlock {
   SceneConstants scene_;
   int track_slots_ = 0;
   std::vector<ParameterBlock> targets_, earlier_, tracks_;
-  std::vector<std::vector<expr::Expr>> track_xy_;  // per target: x1, y1, x2, y2, ...
+  std::vector<std::vector<expr::Expr>> track_xy_;      // per target: x1, y1, x2, y2, ...
+  std::vector<std::optional<ParameterBlock>> states_;  // per target: its target_state block
+  std::vector<std::vector<expr::Expr>> state_;         // 9 information, the slot times, t_crb
   std::vector<expr::Expr> tx_, ty_;
   std::vector<Fim<expr::Expr>> earlier_fim_;
 };
