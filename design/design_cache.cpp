@@ -53,7 +53,7 @@ std::string design_key(const std::string& method, const MultiUavStage& s) {
     for (const Vec2& p : track) put(key, p);
   }
   for (const std::vector<Vec2>& track : s.target_tracks) {
-    key += "|t";
+    key += fmt::format("|t{}", s.target_track_samples);
     for (const Vec2& p : track) put(key, p);
   }
   for (const MultiUavStage::TargetState& t : s.target_states) {

@@ -158,7 +158,7 @@ struct MissionUav {
 struct MissionTarget {
   Vec2 true_position{};
   Vec2 guess{};
-  Vec2 estimate{};       // the last fused MLE (refined)
+  Vec2 estimate{};       // the last fused MLE (refined): the track's position at the end
   Vec2 grid_estimate{};  // its grid search alone
   // The CRB of the position the tracker estimates, at the true track over every UAV's hovering
   // points, no prior (inf when singular): of p0 alone when the velocity is known (a still

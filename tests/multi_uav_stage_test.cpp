@@ -495,6 +495,62 @@ TEST(MultiUavStage, MovingTargetTracksPassTheCheckerAndMoveTheCrb) {
   MultiUavStage no_prior = bayes;
   no_prior.target_states[0].earlier.r = {0.0, 0.0, 0.0};
   EXPECT_THROW(MultiUavStageNlp(no_prior, paths), std::invalid_argument);
+
+  // Robust (design.robust): two tracks per target, the information their mean.
+  MultiUavStage robust = moving;
+  robust.target_track_samples = 2;
+  robust.target_tracks = {{{1200.0, 700.0}, {1100.0, 760.0}, {1250.0, 650.0}, {1150.0, 700.0}},
+                          {{400.0, 900.0}, {460.0, 980.0}, {380.0, 950.0}, {420.0, 1000.0}}};
+  Fim<double> mean = with_design_prior(k.scene(), robust.earlier_fims[0]);
+  for (int sample = 0; sample < 2; ++sample)
+    for (std::size_t uav = 0; uav < 2; ++uav)
+      for (std::size_t slot = 0; slot < slots; ++slot)
+        mean += scaled(fim_of_hover_point(k.scene(), robust.uavs[uav], paths[uav][hovers[slot]][0],
+                                          paths[uav][hovers[slot]][1],
+                                          robust.target_tracks[0][2 * sample + slot][0],
+                                          robust.target_tracks[0][2 * sample + slot][1]),
+                       0.5);
+  EXPECT_DOUBLE_EQ(evaluate_multi_uav_stage(robust, paths).crb_m2[0], crb_of_fim(mean));
+  const MultiUavStageNlp robust_problem(robust, paths);
+  const CompiledNlp cr(robust_problem.nlp());
+  std::vector<double> lr(static_cast<std::size_t>(cr.m()));
+  for (double& l : lr) l = u(rng);
+  for (const CheckReport& r : check_nlp(cr, x, lr, 1.0, 1e-4)) {
+    EXPECT_TRUE(r.passed) << r.what << ": " << r.max_rel_error;
+  }
+  const double f_robust = cr.objective(robust_problem.variables(paths).data());
+  const MultiUavStageMetrics mr = evaluate_multi_uav_stage(robust, paths);
+  EXPECT_NEAR(f_robust,
+              robust.eta * (mr.crb_m2[0] + mr.crb_m2[1]) -
+                  (1.0 - robust.eta) * 0.5 * (mr.rate_avg_bps[0] + mr.rate_avg_bps[1]) /
+                      k.scene().bandwidth_hz,
+              1e-9 * std::abs(f_robust));
+  robust.target_tracks[0].pop_back();
+  EXPECT_THROW(MultiUavStageNlp(robust, paths), std::invalid_argument);
+}
+
+// A stage shorter than mu has no hovering slot: a state target's CRB~ is then its earlier
+// information's (the last stage of a mission can be that short).
+TEST(MultiUavStage, AStateTargetWithoutHoveringSlotsKeepsItsEarlierInformation) {
+  const ModelConstants k = default_constants();
+  MultiUavStage stage = two_by_two(k);
+  stage.n_waypoints = 3;
+  ASSERT_TRUE(hover_indices(stage.n_waypoints, k.mu).empty());
+  stage.target_tracks = {{}, {}};
+  MultiUavStage::TargetState state;
+  state.estimated = true;
+  state.earlier.p = {2e-4, 3e-4, 1e-5};
+  state.earlier.q = {1e-3, 2e-3, 0.0};
+  state.earlier.r = {0.3, 0.4, 0.01};
+  state.crb_time_s = 50.0;
+  stage.target_states = {state, MultiUavStage::TargetState{}};
+  const std::vector<std::vector<Vec2>> paths = straight_paths(stage);
+  EXPECT_DOUBLE_EQ(evaluate_multi_uav_stage(stage, paths).crb_m2[0],
+                   position_crb_at(state.earlier, 50.0));
+  const MultiUavStageNlp problem(stage, paths);
+  const CompiledNlp c(problem.nlp());
+  const double f = c.objective(problem.variables(paths).data());
+  EXPECT_TRUE(std::isfinite(f));
 }
 
 TEST(MultiUavStage, BadEarlierDataTracksAndObjectiveAreNamedErrors) {

@@ -411,6 +411,33 @@ TEST(TrackingMission, APlainTargetWrittenAsAnArrayIsTheSingleUavMission) {
   EXPECT_FALSE(a.targets[0].tracked);
 }
 
+// design.robust: the mean information over points of the posterior, for a moving target (the
+// cubature points of the 4 state parameters, K = 8, and 5 draws) and a still one with a prior
+// (K = 4): missions run and end near the truth.
+TEST(TrackingMission, RobustDesignsRunForMovingAndStillTargets) {
+  for (int k : {8, 5}) {
+    Scenario s = mission_cases::moving_scenario(2.0, -1.5, 3.0);
+    s.design.robust = k;
+    MissionOptions o;
+    o.seed = 6;
+    const MissionResult r = run_mission(s, o);
+    ASSERT_TRUE(std::isfinite(r.targets[0].crb_m2)) << k;
+    EXPECT_LT(r.targets[0].estimate_error_m * r.targets[0].estimate_error_m,
+              25.0 * r.targets[0].crb_m2)
+        << k;
+    EXPECT_EQ(stage_problems_of(s, r).at(1).target_track_samples, k);
+  }
+  Scenario still = mission_cases::moving_scenario(0.0, 0.0, 0.0);
+  still.fleet.targets[0].prior_position_std_m = 500.0;
+  still.design.robust = 4;
+  MissionOptions o;
+  o.seed = 7;
+  const MissionResult r = run_mission(still, o);
+  ASSERT_TRUE(std::isfinite(r.targets[0].crb_m2));
+  EXPECT_LT(r.targets[0].estimate_error_m * r.targets[0].estimate_error_m,
+            25.0 * r.targets[0].crb_m2);
+}
+
 // Two UAVs: one fused track from both UAVs' ranges.
 TEST(TrackingMission, TwoUavsFuseOneTrack) {
   Scenario s = mission_cases::moving_scenario(-1.0, 2.0, 3.0);

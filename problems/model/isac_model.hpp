@@ -145,6 +145,12 @@ Fim<T> fim_of_hover_point(const ModelConstants& k, const T& x, const T& y, const
   return fim_of_hover_point(k.scene(), k.uav(), x, y, tx, ty);
 }
 
+// w F (the determinant scales by w^2): a weighted term of a mean FIM (robust designs).
+template <class T>
+Fim<T> scaled(const Fim<T>& f, double w) {
+  return {f.a * w, f.b * w, f.c * w, f.det * (w * w)};
+}
+
 // CRB_x + CRB_y = (a + b) / (a b - c^2), eq. (28), m^2 (the determinant as accumulated).
 template <class T>
 T crb_of_fim(const Fim<T>& f) {

@@ -130,6 +130,9 @@ void check_multi_uav_stage(const MultiUavStage& s) {
       }
     }
   }
+  if (s.target_track_samples < 1) {
+    fail("target_track_samples = " + std::to_string(s.target_track_samples) + ": expected >= 1");
+  }
   if (!s.target_tracks.empty()) {
     const std::size_t slots = hover_indices(s.n_waypoints, s.scene.mu).size();
     if (s.target_tracks.size() != s.target_estimates.size()) {
@@ -138,9 +141,10 @@ void check_multi_uav_stage(const MultiUavStage& s) {
            std::to_string(s.target_estimates.size()) + ")");
     }
     for (std::size_t j = 0; j < s.target_tracks.size(); ++j) {
-      if (s.target_tracks[j].size() != slots) {
+      if (s.target_tracks[j].size() != slots * static_cast<std::size_t>(s.target_track_samples)) {
         fail(idx("target_tracks", j) + " has " + std::to_string(s.target_tracks[j].size()) +
-             " positions, expected one per hovering slot (" + std::to_string(slots) + ")");
+             " positions, expected one per hovering slot (" + std::to_string(slots) +
+             ") and track (" + std::to_string(s.target_track_samples) + ")");
       }
       for (const Vec2& p : s.target_tracks[j]) {
         if (!std::isfinite(p[0]) || !std::isfinite(p[1])) {
@@ -215,7 +219,7 @@ std::vector<bool> state_targets(const MultiUavStage& s) {
 }
 
 void set_target_motion(const SensingBlock& sensing, ParameterValues& p, const MultiUavStage& s) {
-  for (std::size_t j = 0; j < s.target_tracks.size(); ++j) {
+  for (std::size_t j = 0; j < s.target_tracks.size() && sensing.track_slots() > 0; ++j) {
     sensing.set_track(p, static_cast<int>(j), s.target_tracks[j]);
   }
   for (std::size_t j = 0; j < s.target_states.size(); ++j) {
@@ -245,7 +249,8 @@ std::string multi_uav_shape_key(const MultiUavStage& s) {
       "U{}|T{}|N{}|{}|{}|{}|{}|{}|{}|{}|", s.uavs.size(), s.target_estimates.size(), s.n_waypoints,
       s.target_objective, s.objective, s.scaling == ObjectiveScaling::log ? "log" : "lin",
       s.min_separation_m > 0.0 ? "sep" : "-", s.user_tracks.empty() ? "fixed" : "tracks",
-      s.target_tracks.empty() ? "still" : "moving", state_text(s));
+      s.target_tracks.empty() ? "still" : fmt::format("moving{}", s.target_track_samples),
+      state_text(s));
   // Every constant, from the one field list beside the fields (isac_model.hpp), as model_key
   // does; with user tracks the user of UavConstants is unused by the graph (a stricter key).
   const auto add = [&key](double v) { put(key, v); };
@@ -296,27 +301,37 @@ MultiUavStageMetrics evaluate_multi_uav_stage(const MultiUavStage& s,
     // In the order of SensingBlock::fim: the earlier FIM with prior, then every UAV's points.
     Fim<double> f =
         with_design_prior(k, s.earlier_fims.empty() ? Fim<double>{} : s.earlier_fims[j]);
-    for (std::size_t u = 0; u < n_uav; ++u) {
-      for (std::size_t slot = 0; slot < hovers.size(); ++slot) {
-        const int i = hovers[slot];
-        const Vec2& t = s.target_tracks.empty() ? s.target_estimates[j] : s.target_tracks[j][slot];
-        f += fim_of_hover_point(k, s.uavs[u], paths[u][i][0], paths[u][i][1], t[0], t[1]);
+    // SensingBlock::fim's arithmetic, in its order: the still target per UAV; tracks per track
+    // (robust: their mean), per UAV, per slot.
+    const int samples = s.target_tracks.empty() ? 1 : s.target_track_samples;
+    const double w = 1.0 / samples;
+    if (s.target_tracks.empty()) {
+      for (std::size_t u = 0; u < n_uav; ++u) {
+        for (int i : hovers) {
+          f += fim_of_hover_point(k, s.uavs[u], paths[u][i][0], paths[u][i][1],
+                                  s.target_estimates[j][0], s.target_estimates[j][1]);
+        }
       }
     }
-    if (j < s.target_states.size() && s.target_states[j].estimated) {
-      // The posterior CRB of the moving state (SensingBlock::crb's arithmetic, in its order).
-      const MultiUavStage::TargetState& st = s.target_states[j];
-      StateInformation<double> info = st.earlier;
+    // Against the tracks: each slot's weighted information, in SensingBlock's order, into the
+    // position FIM and, for a state target, into its state information at the slot's time.
+    const bool state = j < s.target_states.size() && s.target_states[j].estimated;
+    StateInformation<double> info = state ? s.target_states[j].earlier : StateInformation<double>{};
+    for (int sample = 0; !s.target_tracks.empty() && sample < samples; ++sample) {
       for (std::size_t u = 0; u < n_uav; ++u) {
         for (std::size_t slot = 0; slot < hovers.size(); ++slot) {
           const int i = hovers[slot];
-          const Vec2& t = s.target_tracks[j][slot];
-          add_hover(info,
-                    fim_of_hover_point(k, s.uavs[u], paths[u][i][0], paths[u][i][1], t[0], t[1]),
-                    st.slot_times_s[slot]);
+          const Vec2& t = s.target_tracks[j][sample * hovers.size() + slot];
+          Fim<double> one =
+              fim_of_hover_point(k, s.uavs[u], paths[u][i][0], paths[u][i][1], t[0], t[1]);
+          if (samples > 1) one = scaled(one, w);
+          f += one;
+          if (state) add_hover(info, one, s.target_states[j].slot_times_s[slot]);
         }
       }
-      m.crb_m2.push_back(position_crb_at(info, st.crb_time_s));
+    }
+    if (state) {  // the posterior CRB of the moving state (SensingBlock::crb)
+      m.crb_m2.push_back(position_crb_at(info, s.target_states[j].crb_time_s));
       continue;
     }
     m.crb_m2.push_back(crb_of_fim(f));
@@ -446,8 +461,8 @@ MultiUavStageNlp::MultiUavStageNlp(const MultiUavStage& stage,
     uavs_.push_back(TrajectoryBlock::add(nlp_, stage.scene, stage.uavs[u], start_paths[u], prefix));
   }
   const int n_targets = static_cast<int>(stage.target_estimates.size());
-  sensing_ =
-      SensingBlock::add(nlp_, stage.scene, n_targets, "", track_slots(stage), state_targets(stage));
+  sensing_ = SensingBlock::add(nlp_, stage.scene, n_targets, "", track_slots(stage),
+                               state_targets(stage), stage.target_track_samples);
   weights_ = nlp_.add_parameters("weights", {"weight_crb", "weight_rate"}, {0.0, 0.0});
   const std::vector<Expr> w = nlp_.expr(weights_);
 

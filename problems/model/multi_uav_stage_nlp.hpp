@@ -77,6 +77,9 @@ struct MultiUavStage {
   // stage's hovering slots (hover_indices(n_waypoints, mu), in order), m: its predicted track.
   // Empty: every target at its target_estimates entry (still targets).
   std::vector<std::vector<Vec2>> target_tracks;
+  // Robust designs: target_tracks[j] holds this many tracks one after the other (each one
+  // position per hovering slot), and the design's information is their mean (weights 1 / this).
+  int target_track_samples = 1;
   // Targets whose velocity is estimated (optional, with target_tracks): per target, what its
   // CRB~ is then: the posterior CRB of its position at crb_time_s from the information about
   // its state (p0, v) (problems/model/moving_target.hpp), `earlier` (the prior's, the design

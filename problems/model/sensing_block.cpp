@@ -9,7 +9,7 @@ using expr::Expr;
 
 SensingBlock SensingBlock::add(Nlp& nlp, const SceneConstants& scene, int n_targets,
                                const std::string& prefix, int track_slots,
-                               const std::vector<bool>& state_targets) {
+                               const std::vector<bool>& state_targets, int track_samples) {
   if (n_targets < 1) {
     throw std::invalid_argument("sensing block: n_targets = " + std::to_string(n_targets) +
                                 ", expected >= 1");
@@ -18,18 +18,20 @@ SensingBlock SensingBlock::add(Nlp& nlp, const SceneConstants& scene, int n_targ
     throw std::invalid_argument("sensing block: track_slots = " + std::to_string(track_slots) +
                                 ", expected >= 0 (0: still targets)");
   }
-  const bool any_state =
-      std::find(state_targets.begin(), state_targets.end(), true) != state_targets.end();
-  if (!state_targets.empty() &&
-      (static_cast<int>(state_targets.size()) != n_targets || (any_state && track_slots == 0))) {
-    throw std::invalid_argument(
-        "sensing block: state_targets has " + std::to_string(state_targets.size()) +
-        " entries for " + std::to_string(n_targets) +
-        " target(s); expected none or one per target, and tracks (track_slots > 0) with any");
+  if (!state_targets.empty() && static_cast<int>(state_targets.size()) != n_targets) {
+    throw std::invalid_argument("sensing block: state_targets has " +
+                                std::to_string(state_targets.size()) + " entries for " +
+                                std::to_string(n_targets) +
+                                " target(s); expected none or one per target");
+  }
+  if (track_samples < 1) {
+    throw std::invalid_argument("sensing block: track_samples = " + std::to_string(track_samples) +
+                                ", expected >= 1");
   }
   SensingBlock b;
   b.scene_ = scene;
   b.track_slots_ = track_slots;
+  b.track_samples_ = track_samples;
   for (int j = 0; j < n_targets; ++j) {
     const std::string id = n_targets == 1 ? "" : std::to_string(j + 1);
     const std::string t = prefix + "target" + id, f = prefix + "earlier_fim" + id;
@@ -44,9 +46,12 @@ SensingBlock SensingBlock::add(Nlp& nlp, const SceneConstants& scene, int n_targ
     if (track_slots > 0) {
       const std::string tr = prefix + "target_track" + id;
       std::vector<std::string> names;
-      for (int k = 1; k <= track_slots; ++k) {
-        names.push_back(tr + "_x" + std::to_string(k));
-        names.push_back(tr + "_y" + std::to_string(k));
+      for (int sample = 1; sample <= track_samples; ++sample) {
+        const std::string of = track_samples == 1 ? "" : "_" + std::to_string(sample);
+        for (int k = 1; k <= track_slots; ++k) {
+          names.push_back(tr + of + "_x" + std::to_string(k));
+          names.push_back(tr + of + "_y" + std::to_string(k));
+        }
       }
       b.tracks_.push_back(nlp.add_parameters(tr, names, std::vector<double>(names.size(), 0.0)));
       b.track_xy_.push_back(nlp.expr(b.tracks_.back()));
@@ -76,12 +81,22 @@ Fim<Expr> SensingBlock::fim(int j, const std::vector<HoverPoints>& hovers) const
                                   " hovering points against a track of " +
                                   std::to_string(track_slots_) + " slots");
     }
+    if (track_slots_ > 0) continue;
     for (std::size_t i = 0; i < h.x.size(); ++i) {
-      if (track_slots_ == 0) {
-        f += fim_of_hover_point(scene_, h.uav, h.x[i], h.y[i], tx_[j], ty_[j]);
-      } else {
-        const std::vector<Expr>& t = track_xy_.at(static_cast<std::size_t>(j));
-        f += fim_of_hover_point(scene_, h.uav, h.x[i], h.y[i], t[2 * i], t[2 * i + 1]);
+      f += fim_of_hover_point(scene_, h.uav, h.x[i], h.y[i], tx_[j], ty_[j]);
+    }
+  }
+  if (track_slots_ == 0) return f;
+  // Per track (robust: their mean), per UAV, per slot: evaluate_multi_uav_stage's order.
+  const std::vector<Expr>& t = track_xy_.at(static_cast<std::size_t>(j));
+  const double w = 1.0 / track_samples_;
+  for (int sample = 0; sample < track_samples_; ++sample) {
+    for (const HoverPoints& h : hovers) {
+      for (std::size_t i = 0; i < h.x.size(); ++i) {
+        const std::size_t at = 2 * (static_cast<std::size_t>(sample) * h.x.size() + i);
+        Fim<Expr> one = fim_of_hover_point(scene_, h.uav, h.x[i], h.y[i], t[at], t[at + 1]);
+        if (track_samples_ > 1) one = scaled(one, w);
+        f += one;
       }
     }
   }
@@ -95,16 +110,23 @@ Expr SensingBlock::crb(int j, const std::vector<HoverPoints>& hovers) const {
   // the track at slot k's time.
   StateInformation<Expr> info;
   info.p = {s[0], s[1], s[2]}, info.q = {s[3], s[4], s[5]}, info.r = {s[6], s[7], s[8]};
+  // A stage without a hovering slot (shorter than mu): the earlier information alone.
+  if (track_slots_ == 0) return position_crb_at(info, s[9]);
   const std::vector<Expr>& t = track_xy_.at(static_cast<std::size_t>(j));
-  for (const HoverPoints& h : hovers) {
-    if (static_cast<int>(h.x.size()) != track_slots_) {
-      throw std::invalid_argument("SensingBlock::crb: " + std::to_string(h.x.size()) +
-                                  " hovering points against a track of " +
-                                  std::to_string(track_slots_) + " slots");
-    }
-    for (std::size_t i = 0; i < h.x.size(); ++i) {
-      add_hover(info, fim_of_hover_point(scene_, h.uav, h.x[i], h.y[i], t[2 * i], t[2 * i + 1]),
-                s[9 + i]);
+  const double w = 1.0 / track_samples_;
+  for (int sample = 0; sample < track_samples_; ++sample) {
+    for (const HoverPoints& h : hovers) {
+      if (static_cast<int>(h.x.size()) != track_slots_) {
+        throw std::invalid_argument("SensingBlock::crb: " + std::to_string(h.x.size()) +
+                                    " hovering points against a track of " +
+                                    std::to_string(track_slots_) + " slots");
+      }
+      for (std::size_t i = 0; i < h.x.size(); ++i) {
+        const std::size_t at = 2 * (static_cast<std::size_t>(sample) * h.x.size() + i);
+        Fim<Expr> one = fim_of_hover_point(scene_, h.uav, h.x[i], h.y[i], t[at], t[at + 1]);
+        if (track_samples_ > 1) one = scaled(one, w);
+        add_hover(info, one, s[9 + i]);
+      }
     }
   }
   return position_crb_at(info, s[9 + static_cast<std::size_t>(track_slots_)]);
@@ -139,7 +161,7 @@ void SensingBlock::set_state(ParameterValues& p, int j, const StateInformation<d
 
 void SensingBlock::set_track(ParameterValues& p, int j, const std::vector<Vec2>& track) const {
   if (track_slots_ == 0 || j < 0 || j >= n_targets() ||
-      static_cast<int>(track.size()) != track_slots_) {
+      static_cast<int>(track.size()) != track_slots_ * track_samples_) {
     throw std::invalid_argument("SensingBlock::set_track: target " + std::to_string(j) + ", " +
                                 std::to_string(track.size()) + " positions; the block has " +
                                 std::to_string(n_targets()) + " target(s) and " +

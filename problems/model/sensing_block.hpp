@@ -13,7 +13,9 @@
 //   earlier_fim  a, b, c, det of the earlier FIM [a c; c b] (det = a b - c^2), 1/m^2, 1/m^4
 //   target_track with track_slots > 0 (a moving target, issue 22): where the design sees the
 //                target at each hovering slot, x1, y1, x2, y2, ..., m; the k-th hovering point
-//                of every UAV's HoverPoints is seen against slot k (the UAVs hover in step)
+//                of every UAV's HoverPoints is seen against slot k (the UAVs hover in step);
+//                with track_samples S > 1, S such tracks one after the other, and the
+//                information is the mean over them (a robust design)
 //   target_state for a target whose velocity is estimated (state_targets, with tracks): its
 //                CRB~ is the posterior CRB of moving_target.hpp: the earlier information
 //                p_a, p_b, p_c, q_a, ..., r_c, the slot times t1, t2, ... (s) and the time of
@@ -36,7 +38,7 @@ class SensingBlock {
  public:
   static SensingBlock add(Nlp& nlp, const SceneConstants& scene, int n_targets = 1,
                           const std::string& prefix = "", int track_slots = 0,
-                          const std::vector<bool>& state_targets = {});
+                          const std::vector<bool>& state_targets = {}, int track_samples = 1);
 
   int n_targets() const { return static_cast<int>(targets_.size()); }
   const expr::Expr& target_x(int j) const { return tx_[j]; }
@@ -65,6 +67,7 @@ class SensingBlock {
  private:
   SceneConstants scene_;
   int track_slots_ = 0;
+  int track_samples_ = 1;  // tracks per target (robust designs: the mean of their information)
   std::vector<ParameterBlock> targets_, earlier_, tracks_;
   std::vector<std::vector<expr::Expr>> track_xy_;      // per target: x1, y1, x2, y2, ...
   std::vector<std::optional<ParameterBlock>> states_;  // per target: its target_state block

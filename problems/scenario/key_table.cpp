@@ -138,6 +138,10 @@ const std::vector<KeyInfo>& key_table() {
       {"design.target_objective", ISAC_FIELD(design.target_objective), Rule::choice, kNoMax,
        "several targets: minimise the sum of their CRB~ or the worst (largest) one",
        names_of<TargetObjective>()},
+      {"design.robust", ISAC_FIELD(design.robust), Rule::nonnegative, 64,
+       "robust design: the mean information over this many points of the targets' posterior "
+       "(2n: cubature points, n = 2, or 4 with an estimated velocity; else draws); 0: the point "
+       "estimate"},
       {"estimation.runs", ISAC_FIELD(estimation.runs), Rule::at_least_one, kMaxRuns,
        "Monte Carlo runs"},
       {"estimation.seed", ISAC_FIELD(estimation.seed), Rule::nonnegative, kNoMax, "RNG seed"},

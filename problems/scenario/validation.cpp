@@ -378,6 +378,23 @@ void check_base_separation(const Scenario& s) {
     }
 }
 
+// A prior's standard deviation is 0 (none, or a known velocity) or at least 1e-6 (m, m/s): its
+// information 1 / std^2 must stay finite, and far smaller stds only stand for "known".
+void check_prior_stds(const Scenario& s) {
+  constexpr double kLeast = 1e-6;
+  for (std::size_t i = 0; i < s.fleet.targets.size(); ++i) {
+    const TargetParams& t = s.fleet.targets[i];
+    for (const auto& [name, std] :
+         {std::pair{"target.prior_position_std_m", t.prior_position_std_m},
+          std::pair{"target.prior_velocity_std_mps", t.prior_velocity_std_mps}}) {
+      if (std == 0.0 || std >= kLeast) continue;
+      invalid({&key_or_throw(name), i}, s,
+              "must be 0 (none; for the velocity: known) or at least 1e-6: its information "
+              "1 / std^2 must stay finite");
+    }
+  }
+}
+
 }  // namespace
 
 void validate_scenario(const Scenario& scenario) {
@@ -399,6 +416,7 @@ void validate_scenario(const Scenario& scenario) {
     check_waypoint_budget(scenario, u);
   }
   check_base_separation(scenario);
+  check_prior_stds(scenario);
 }
 
 }  // namespace isac
