@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "isac/problems/model/isac_model.hpp"
+#include "isac/problems/model/moving_target.hpp"
 #include "isac/problems/scenario/scenario.hpp"
 
 namespace isac {
@@ -38,16 +39,6 @@ struct RangeMeasurement {
   // When it was taken: the mission time of the hover, s (the tracker's t_k; 0 when unknown, which
   // only a still target allows).
   double time_s = 0;
-};
-
-// A target moving with a constant velocity: at(t) = position + velocity_mps t, m.
-struct TargetMotion {
-  Vec2 position{};  // at mission time 0, m
-  Vec2 velocity_mps{};
-  Vec2 at(double time_s) const {
-    return {position[0] + velocity_mps[0] * time_s, position[1] + velocity_mps[1] * time_s};
-  }
-  bool moves() const { return velocity_mps[0] != 0.0 || velocity_mps[1] != 0.0; }
 };
 
 // d_k = sqrt(H^2 + (hx - tx)^2 + (hy - ty)^2), eq. (17). Templated so that the estimator's

@@ -15,6 +15,7 @@
 #include "isac/estimation/measurements.hpp"
 #include "isac/problems/model/fleet_stage.hpp"
 #include "isac/problems/model/propulsion.hpp"
+#include "isac/problems/model/target_design.hpp"
 #include "isac/problems/scenario/scenario_io.hpp"
 #include "isac/support/printable.hpp"
 
@@ -100,8 +101,8 @@ struct Flight {
 // where it is at any time). The design's FIM takes each hovering slot against the track at that
 // slot's time (stage_problem's target_tracks).
 double design_time_s(const Flight& f) {
-  const int earlier = static_cast<int>(f.uavs[0].waypoints.size());
-  return waypoint_time_s(f.scene(), earlier + std::max(1, f.first_stage.n_waypoints / 2));
+  return design_time_s(f.scene(), static_cast<int>(f.uavs[0].waypoints.size()),
+                       f.first_stage.n_waypoints);
 }
 
 void place_targets_for_design(Flight& f) {
@@ -179,143 +180,25 @@ bool uses_objective(Approach approach) {
   return approach != Approach::comm_only && approach != Approach::sensing_only;
 }
 
-// ---- What a stage's design knows of the targets ------------------------------------------------
-
-// The prior's information about target j's state (p0, v) and the design prior I / L^2 on the
-// position (clarification 10).
-StateInformation<double> prior_state_information(const Flight& f, int j) {
-  const TargetPrior& prior = f.priors[static_cast<std::size_t>(j)];
-  const double pp =
-      f.scene().prior_information +
-      (prior.position_std_m > 0.0 ? 1.0 / (prior.position_std_m * prior.position_std_m) : 0.0);
-  const double pv =
-      prior.estimates_velocity() ? 1.0 / (prior.velocity_std_mps * prior.velocity_std_mps) : 0.0;
-  StateInformation<double> info;
-  info.p = {pp, pp, 0.0};
-  info.r = {pv, pv, 0.0};
-  return info;
-}
-
-// Adds w times every earlier hovering point's information about a target moving as `track`.
-void add_earlier_hovers(const Flight& f, const TargetMotion& track, double w,
-                        StateInformation<double>& info) {
+// What the stage's design knows of the targets (problems/model/target_design.hpp): the fleet's
+// hovering points so far with their times, the tracks, the priors and design.robust.
+TargetKnowledge knowledge_of(const Flight& f) {
+  TargetKnowledge k;
+  k.scene = f.scene();
   for (int u = 0; u < f.fleet.n_uavs(); ++u) {
+    k.uavs.push_back(f.constants(u));
+    std::vector<TimedHover> hovers;
     const UavFlight& uf = f.uavs[u];
-    for (std::size_t i = 0; i < uf.hover_points.size(); ++i) {
-      const double t = hover_time_s(f.scene(), uf.hover_indices[i]);
-      const Vec2 at = track.at(t);
-      Fim<double> b = fim_of_hover_point(f.scene(), f.constants(u), uf.hover_points[i][0],
-                                         uf.hover_points[i][1], at[0], at[1]);
-      b.a *= w, b.b *= w, b.c *= w;
-      add_hover(info, b, t);
-    }
+    for (std::size_t i = 0; i < uf.hover_points.size(); ++i)
+      hovers.push_back({uf.hover_points[i], hover_time_s(f.scene(), uf.hover_indices[i]),
+                        f.constants(u).altitude_sq});
+    k.hovers.push_back(std::move(hovers));
   }
-}
-
-// The states a stage designs target j for, each with weight 1 / size: its track alone, or with
-// design.robust = K, K points of its posterior N(track, (J0 + F_earlier)^-1) over (p0, v), or over
-// p0 alone when the velocity is known (n = 4 or 2 parameters): the cubature points
-// track +- sqrt(n) L e_i (L L^T the covariance; they hold its mean and covariance exactly) when
-// K = 2n, else K draws from a generator seeded by the target and the waypoints flown (the same
-// for a replayed stage).
-std::vector<TargetMotion> design_hypotheses(const Flight& f, int j) {
-  const TargetMotion& track = f.tracks[static_cast<std::size_t>(j)];
-  if (f.robust == 0) return {track};
-  const bool velocity = f.priors[static_cast<std::size_t>(j)].estimates_velocity();
-  const int n = velocity ? 4 : 2;
-  StateInformation<double> info = prior_state_information(f, j);
-  add_earlier_hovers(f, track, 1.0, info);
-  Eigen::Matrix4d jm;
-  jm << info.p.a, info.p.c, info.q.a, info.q.c, info.p.c, info.p.b, info.q.c, info.q.b, info.q.a,
-      info.q.c, info.r.a, info.r.c, info.q.c, info.q.b, info.r.c, info.r.b;
-  const Eigen::MatrixXd covariance = jm.topLeftCorner(n, n).inverse();
-  const Eigen::LLT<Eigen::MatrixXd> llt(covariance);
-  if (llt.info() != Eigen::Success) return {track};  // not a covariance: the point estimate
-  const Eigen::MatrixXd l = llt.matrixL();
-  std::vector<Eigen::VectorXd> offsets;
-  if (f.robust == 2 * n) {
-    for (int i = 0; i < n; ++i) {
-      offsets.push_back(std::sqrt(static_cast<double>(n)) * l.col(i));
-      offsets.push_back(-std::sqrt(static_cast<double>(n)) * l.col(i));
-    }
-  } else {
-    std::mt19937_64 rng(
-        stream_seed(0x0b5e55edULL + static_cast<std::uint64_t>(f.uavs[0].waypoints.size()), 0, j));
-    std::normal_distribution<double> z(0.0, 1.0);
-    for (int k = 0; k < f.robust; ++k) {
-      Eigen::VectorXd e(n);
-      for (int i = 0; i < n; ++i) e[i] = z(rng);
-      offsets.push_back(l * e);
-    }
-  }
-  std::vector<TargetMotion> out;
-  for (const Eigen::VectorXd& o : offsets) {
-    TargetMotion h = track;
-    h.position = {track.position[0] + o[0], track.position[1] + o[1]};
-    if (velocity) h.velocity_mps = {track.velocity_mps[0] + o[2], track.velocity_mps[1] + o[3]};
-    out.push_back(h);
-  }
-  return out;
-}
-
-// The stage's targets as its design sees them: per target the earlier hovering points'
-// information (along the track, the velocity taken as known), and for moving or robust targets
-// each hovering slot against the track at the slot's time (target_tracks, one set per
-// hypothesis), for targets whose velocity is estimated the posterior CRB's state information
-// (target_states) at the end of what is designed (the stage, or with the mission horizon the
-// plan: the mission's end), where the mission reports it; the prior's information and the
-// design prior come first. With design.robust every part is the mean over design_hypotheses.
-// Still targets without design.robust: the still stage, bit for bit.
-void design_targets(const Flight& f, int n, MultiUavStage& st) {
-  const int n_uavs = f.fleet.n_uavs(), n_targets = f.fleet.n_targets();
-  const int earlier = static_cast<int>(f.uavs[0].waypoints.size());
-  std::vector<std::vector<TargetMotion>> hypotheses;
-  for (int j = 0; j < n_targets; ++j) hypotheses.push_back(design_hypotheses(f, j));
-  if (earlier > 0) {
-    for (int j = 0; j < n_targets; ++j) {
-      const std::vector<TargetMotion>& hs = hypotheses[static_cast<std::size_t>(j)];
-      Fim<double> fim;
-      for (const TargetMotion& h : hs) {
-        Fim<double> one;
-        for (int u = 0; u < n_uavs; ++u)
-          one +=
-              fim_of_points(f.scene(), f.constants(u), hover_points_seen_from(f, u, h), h.position);
-        if (hs.size() > 1) {
-          const double w = 1.0 / static_cast<double>(hs.size());
-          one.a *= w, one.b *= w, one.c *= w, one.det *= w * w;
-        }
-        fim += one;
-      }
-      st.earlier_fims.push_back(fim);
-    }
-  }
-  const bool any_state = std::any_of(f.priors.begin(), f.priors.end(),
-                                     [](const TargetPrior& p) { return p.estimates_velocity(); });
-  const bool any_moves = std::any_of(f.tracks.begin(), f.tracks.end(),
-                                     [](const TargetMotion& t) { return t.moves(); });
-  if (!any_state && !any_moves && f.robust == 0) return;
-  st.target_track_samples = f.robust == 0 ? 1 : static_cast<int>(hypotheses[0].size());
-  const std::vector<int> slots = hover_indices(n, f.scene().mu);
-  for (int j = 0; j < n_targets; ++j) {
-    std::vector<Vec2> at;
-    for (const TargetMotion& h : hypotheses[static_cast<std::size_t>(j)])
-      for (int i : slots) at.push_back(h.at(hover_time_s(f.scene(), earlier + i + 1)));
-    st.target_tracks.push_back(at);
-  }
-  if (!any_state) return;
-  for (int j = 0; j < n_targets; ++j) {
-    MultiUavStage::TargetState ts;
-    ts.estimated = f.priors[static_cast<std::size_t>(j)].estimates_velocity();
-    if (ts.estimated) {
-      const std::vector<TargetMotion>& hs = hypotheses[static_cast<std::size_t>(j)];
-      ts.earlier = prior_state_information(f, j);
-      for (const TargetMotion& h : hs)
-        add_earlier_hovers(f, h, 1.0 / static_cast<double>(hs.size()), ts.earlier);
-      for (int i : slots) ts.slot_times_s.push_back(hover_time_s(f.scene(), earlier + i + 1));
-      ts.crb_time_s = waypoint_time_s(f.scene(), earlier + n);
-    }
-    st.target_states.push_back(ts);
-  }
+  k.tracks = f.tracks;
+  k.priors = f.priors;
+  k.robust = f.robust;
+  k.earlier_waypoints = static_cast<int>(f.uavs[0].waypoints.size());
+  return k;
 }
 
 // The stage problem of n waypoints at the fleet's state. What does not change between stages
@@ -344,7 +227,7 @@ MultiUavStage stage_problem(const Flight& f, int n, const std::vector<double>& b
     st.earlier_waypoints = earlier;
     for (int u = 0; u < n_uavs; ++u) st.earlier_rate_sums_bps.push_back(rate_sum_of(f, u));
   }
-  design_targets(f, n, st);
+  design_targets(knowledge_of(f), n, st);
   if (std::any_of(f.fleet.users.begin(), f.fleet.users.end(), moves)) {
     for (int u = 0; u < n_uavs; ++u) {
       std::vector<Vec2> track;

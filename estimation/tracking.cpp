@@ -222,10 +222,6 @@ std::vector<Vec2> moved_hover_points(const std::vector<UavMeasurements>& by_uav,
 
 }  // namespace
 
-TargetPrior prior_of(const TargetParams& t) {
-  return {t.guess, t.prior_position_std_m, t.guess_velocity_mps, t.prior_velocity_std_mps};
-}
-
 Vec2 TrackEstimate::position_at(double t) const {
   return {position_m[0] + velocity_mps[0] * t, position_m[1] + velocity_mps[1] * t};
 }

@@ -42,21 +42,10 @@
 #include "isac/estimation/measurements.hpp"
 #include "isac/estimation/mle.hpp"
 #include "isac/problems/model/isac_model.hpp"
+#include "isac/problems/model/moving_target.hpp"
 #include "isac/problems/scenario/scenario.hpp"
 
 namespace isac {
-
-// The Gaussian prior of a target's state at mission time 0.
-struct TargetPrior {
-  Vec2 position_m{};              // mean of p0, m
-  double position_std_m = 0.0;    // per axis, m; 0: no prior on the position (flat over the area)
-  Vec2 velocity_mps{};            // mean of v, m/s
-  double velocity_std_mps = 0.0;  // per axis, m/s; 0: v = velocity_mps is known (not estimated)
-  bool estimates_velocity() const { return velocity_std_mps > 0.0; }
-};
-
-// The prior a scenario's target gives the design and the tracker (scenario.hpp TargetParams).
-TargetPrior prior_of(const TargetParams& target);
 
 struct TrackOptions {
   MleOptions mle;                     // the position grid and the refinement's limits
@@ -90,13 +79,6 @@ TrackEstimate estimate_track(const SceneConstants& scene,
 // cost(p0, v) of the top (with the prior; a known velocity's term is 0 at v = mu_v).
 double track_cost(const SceneConstants& scene, const std::vector<UavMeasurements>& by_uav,
                   const TargetPrior& prior, const Vec2& p0, const Vec2& v);
-
-// One hovering point as the information sees it: where, when, and at which altitude.
-struct TimedHover {
-  Vec2 point{};
-  double time_s = 0.0;
-  double altitude_sq_m2 = 0.0;  // H^2 of the UAV that hovered there
-};
 
 // The 4 x 4 information F of the hovering points about (p0, v) for a target moving as `target`
 // (the top), no prior, in 1/m^2, 1/(m s), 1/(m/s)^2.

@@ -1,6 +1,7 @@
 #include "isac/problems/model/fleet_stage.hpp"
 
 #include "isac/problems/model/fleet.hpp"
+#include "isac/problems/model/target_design.hpp"
 
 namespace isac {
 
@@ -34,6 +35,21 @@ MultiUavStage first_fleet_stage(const Scenario& s) {
   stage.rate_floor_bps = s.design.rate_floor_bps;
   stage.rate_floor_fraction = s.design.rate_floor_fraction;
   stage.crb_cap_m2 = s.design.crb_cap_m2;
+  // Moving targets, priors, design.robust: stage 1 at the priors' means (nothing for plain
+  // targets without design.robust). A moving guess is aimed at where it is mid-stage.
+  TargetKnowledge knowledge;
+  knowledge.scene = stage.scene;
+  knowledge.uavs = stage.uavs;
+  knowledge.hovers.assign(stage.uavs.size(), {});
+  for (const TargetParams& target : fleet.targets) {
+    knowledge.tracks.push_back({target.guess, target.guess_velocity_mps});
+    knowledge.priors.push_back(prior_of(target));
+  }
+  knowledge.robust = s.design.robust;
+  design_targets(knowledge, stage.n_waypoints, stage);
+  const double t = design_time_s(stage.scene, 0, stage.n_waypoints);
+  for (std::size_t j = 0; j < knowledge.tracks.size(); ++j)
+    stage.target_estimates[j] = knowledge.tracks[j].at(t);
   return stage;
 }
 

@@ -9,6 +9,9 @@
 //  - Moving users (a velocity != 0): user_tracks holds every UAV's user at each slot n = 1..N,
 //    user_position_at(user, scene, waypoint_time_s(scene, n)); with fixed users it is empty.
 //  - A single-UAV scenario gives U = T = 1 with UavConstants::from's numbers (fleet_of).
+//  - Moving targets, priors and design.robust (issue 22): target_tracks and target_states as
+//    problems/model/target_design.hpp sets them at the priors' means; each estimate is the guess
+//    moved by its guess velocity to the middle of the stage (plain targets: the guess).
 #pragma once
 
 #include "isac/problems/model/isac_model.hpp"

@@ -1,4 +1,6 @@
-// The information about a moving target's state and the posterior CRB of its position (issue 22,
+// A moving target's motion (TargetMotion), the prior of its state (TargetPrior), hovering points
+// with their times (TimedHover), and the information about its state and the posterior CRB of
+// its position (issue 22,
 // MODEL.md "Moving targets"), for numbers and for expressions alike (one definition: the design's
 // NLPs, their evaluation and the mission use these templates).
 //
@@ -13,8 +15,40 @@
 #pragma once
 
 #include "isac/problems/model/isac_model.hpp"
+#include "isac/problems/scenario/scenario.hpp"
 
 namespace isac {
+
+// A target moving with a constant velocity: at(t) = position + velocity_mps t, m.
+struct TargetMotion {
+  Vec2 position{};  // at mission time 0, m
+  Vec2 velocity_mps{};
+  Vec2 at(double time_s) const {
+    return {position[0] + velocity_mps[0] * time_s, position[1] + velocity_mps[1] * time_s};
+  }
+  bool moves() const { return velocity_mps[0] != 0.0 || velocity_mps[1] != 0.0; }
+};
+
+// The Gaussian prior of a target's state at mission time 0.
+struct TargetPrior {
+  Vec2 position_m{};              // mean of p0, m
+  double position_std_m = 0.0;    // per axis, m; 0: no prior on the position (flat over the area)
+  Vec2 velocity_mps{};            // mean of v, m/s
+  double velocity_std_mps = 0.0;  // per axis, m/s; 0: v = velocity_mps is known (not estimated)
+  bool estimates_velocity() const { return velocity_std_mps > 0.0; }
+};
+
+// The prior a scenario's target gives the design and the tracker (scenario.hpp TargetParams).
+inline TargetPrior prior_of(const TargetParams& t) {
+  return {t.guess, t.prior_position_std_m, t.guess_velocity_mps, t.prior_velocity_std_mps};
+}
+
+// One hovering point as the information sees it: where, when, and at which altitude.
+struct TimedHover {
+  Vec2 point{};
+  double time_s = 0.0;
+  double altitude_sq_m2 = 0.0;  // H^2 of the UAV that hovered there
+};
 
 template <class T>
 struct Sym2 {  // [a c; c b]

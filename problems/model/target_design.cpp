@@ -1,0 +1,159 @@
+#include "isac/problems/model/target_design.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <Eigen/LU>
+
+#include "isac/problems/model/fleet.hpp"
+
+namespace isac {
+namespace {
+
+// The prior's information about target j's state (p0, v) and the design prior I / L^2 on the
+// position (clarification 10).
+StateInformation<double> prior_state_information(const TargetKnowledge& f, int j) {
+  const TargetPrior& prior = f.priors[static_cast<std::size_t>(j)];
+  const double pp =
+      f.scene.prior_information +
+      (prior.position_std_m > 0.0 ? 1.0 / (prior.position_std_m * prior.position_std_m) : 0.0);
+  const double pv =
+      prior.estimates_velocity() ? 1.0 / (prior.velocity_std_mps * prior.velocity_std_mps) : 0.0;
+  StateInformation<double> info;
+  info.p = {pp, pp, 0.0};
+  info.r = {pv, pv, 0.0};
+  return info;
+}
+
+// Adds w times every earlier hovering point's information about a target moving as `track`.
+void add_earlier_hovers(const TargetKnowledge& f, const TargetMotion& track, double w,
+                        StateInformation<double>& info) {
+  for (std::size_t u = 0; u < f.uavs.size(); ++u) {
+    for (const TimedHover& h : f.hovers[u]) {
+      const Vec2 at = track.at(h.time_s);
+      Fim<double> b = fim_of_hover_point(f.scene, f.uavs[u], h.point[0], h.point[1], at[0], at[1]);
+      b.a *= w, b.b *= w, b.c *= w;
+      add_hover(info, b, h.time_s);
+    }
+  }
+}
+
+// UAV u's earlier hovering points as seen from a target standing still at the track's p0: each
+// moved by -v t_k (the points themselves, bit for bit, when v = 0).
+std::vector<Vec2> seen_from(const TargetKnowledge& f, std::size_t u, const TargetMotion& track) {
+  std::vector<Vec2> pts;
+  for (const TimedHover& h : f.hovers[u])
+    pts.push_back({h.point[0] - track.velocity_mps[0] * h.time_s,
+                   h.point[1] - track.velocity_mps[1] * h.time_s});
+  return pts;
+}
+
+// The states a stage designs target j for, each with weight 1 / size: its track alone, or with
+// design.robust = K, K points of its posterior N(track, (J0 + F_earlier)^-1) over (p0, v), or over
+// p0 alone when the velocity is known (n = 4 or 2 parameters): the cubature points
+// track +- sqrt(n) L e_i (L L^T the covariance; they hold its mean and covariance exactly) when
+// K = 2n, else K draws from a generator seeded by the target and the waypoints flown (the same
+// for a replayed stage).
+std::vector<TargetMotion> design_hypotheses(const TargetKnowledge& f, int j) {
+  const TargetMotion& track = f.tracks[static_cast<std::size_t>(j)];
+  if (f.robust == 0) return {track};
+  const bool velocity = f.priors[static_cast<std::size_t>(j)].estimates_velocity();
+  const int n = velocity ? 4 : 2;
+  StateInformation<double> info = prior_state_information(f, j);
+  add_earlier_hovers(f, track, 1.0, info);
+  Eigen::Matrix4d jm;
+  jm << info.p.a, info.p.c, info.q.a, info.q.c, info.p.c, info.p.b, info.q.c, info.q.b, info.q.a,
+      info.q.c, info.r.a, info.r.c, info.q.c, info.q.b, info.r.c, info.r.b;
+  const Eigen::MatrixXd covariance = jm.topLeftCorner(n, n).inverse();
+  const Eigen::LLT<Eigen::MatrixXd> llt(covariance);
+  // Not a covariance (round-off): K copies of the point estimate, so every target has K.
+  if (llt.info() != Eigen::Success) return std::vector<TargetMotion>(f.robust, track);
+  const Eigen::MatrixXd l = llt.matrixL();
+  std::vector<Eigen::VectorXd> offsets;
+  if (f.robust == 2 * n) {
+    for (int i = 0; i < n; ++i) {
+      offsets.push_back(std::sqrt(static_cast<double>(n)) * l.col(i));
+      offsets.push_back(-std::sqrt(static_cast<double>(n)) * l.col(i));
+    }
+  } else {
+    std::seed_seq seq{0x0b5e55edU, static_cast<unsigned>(f.earlier_waypoints),
+                      static_cast<unsigned>(j)};
+    std::mt19937_64 rng(seq);
+    std::normal_distribution<double> z(0.0, 1.0);
+    for (int k = 0; k < f.robust; ++k) {
+      Eigen::VectorXd e(n);
+      for (int i = 0; i < n; ++i) e[i] = z(rng);
+      offsets.push_back(l * e);
+    }
+  }
+  std::vector<TargetMotion> out;
+  for (const Eigen::VectorXd& o : offsets) {
+    TargetMotion h = track;
+    h.position = {track.position[0] + o[0], track.position[1] + o[1]};
+    if (velocity) h.velocity_mps = {track.velocity_mps[0] + o[2], track.velocity_mps[1] + o[3]};
+    out.push_back(h);
+  }
+  return out;
+}
+
+}  // namespace
+
+void design_targets(const TargetKnowledge& f, int n, MultiUavStage& st) {
+  const int n_targets = static_cast<int>(f.tracks.size());
+  const int earlier = f.earlier_waypoints;
+  std::vector<std::vector<TargetMotion>> hypotheses;
+  for (int j = 0; j < n_targets; ++j) hypotheses.push_back(design_hypotheses(f, j));
+  if (earlier > 0) {
+    for (int j = 0; j < n_targets; ++j) {
+      const std::vector<TargetMotion>& hs = hypotheses[static_cast<std::size_t>(j)];
+      Fim<double> fim;
+      for (const TargetMotion& h : hs) {
+        Fim<double> one;
+        for (std::size_t u = 0; u < f.uavs.size(); ++u)
+          one += fim_of_points(f.scene, f.uavs[u], seen_from(f, u, h), h.position);
+        if (hs.size() > 1) {
+          const double w = 1.0 / static_cast<double>(hs.size());
+          one.a *= w, one.b *= w, one.c *= w, one.det *= w * w;
+        }
+        fim += one;
+      }
+      st.earlier_fims.push_back(fim);
+    }
+  }
+  const bool any_state = std::any_of(f.priors.begin(), f.priors.end(),
+                                     [](const TargetPrior& p) { return p.estimates_velocity(); });
+  const bool any_moves = std::any_of(f.tracks.begin(), f.tracks.end(),
+                                     [](const TargetMotion& t) { return t.moves(); });
+  if (!any_state && !any_moves && f.robust == 0) return;
+  st.target_track_samples = f.robust == 0 ? 1 : static_cast<int>(hypotheses[0].size());
+  const std::vector<int> slots = hover_indices(n, f.scene.mu);
+  for (int j = 0; j < n_targets; ++j) {
+    std::vector<Vec2> at;
+    for (const TargetMotion& h : hypotheses[static_cast<std::size_t>(j)])
+      for (int i : slots) at.push_back(h.at(hover_time_s(f.scene, earlier + i + 1)));
+    st.target_tracks.push_back(at);
+  }
+  if (!any_state) return;
+  for (int j = 0; j < n_targets; ++j) {
+    MultiUavStage::TargetState ts;
+    ts.estimated = f.priors[static_cast<std::size_t>(j)].estimates_velocity();
+    if (ts.estimated) {
+      const std::vector<TargetMotion>& hs = hypotheses[static_cast<std::size_t>(j)];
+      ts.earlier = prior_state_information(f, j);
+      for (const TargetMotion& h : hs)
+        add_earlier_hovers(f, h, 1.0 / static_cast<double>(hs.size()), ts.earlier);
+      for (int i : slots) ts.slot_times_s.push_back(hover_time_s(f.scene, earlier + i + 1));
+      ts.crb_time_s = waypoint_time_s(f.scene, earlier + n);
+    }
+    st.target_states.push_back(ts);
+  }
+}
+
+double design_time_s(const SceneConstants& scene, int earlier_waypoints, int n_stage) {
+  return waypoint_time_s(scene, earlier_waypoints + std::max(1, n_stage / 2));
+}
+
+}  // namespace isac
