@@ -9,10 +9,13 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <memory>
 #include <numbers>
 #include <random>
 #include <vector>
 
+#include "isac/design/design_cache.hpp"
+#include "isac/design/stage_design.hpp"
 #include "isac/estimation/measurements.hpp"
 #include "isac/estimation/mission.hpp"
 #include "isac/estimation/mle.hpp"
@@ -377,8 +380,25 @@ TEST(TrackingMission, AMovingTargetIsTrackedToTheEndOfTheMission) {
   ASSERT_FALSE(r.stages.empty());
   EXPECT_EQ(r.stages[0].target_tracks_before.at(0).position, (Vec2{700.0, 800.0}));
   EXPECT_EQ(r.stages[0].target_tracks_before.at(0).velocity_mps, (Vec2{0.0, 0.0}));
-  // The stage problems replay from the record (stage_problems_of uses the recorded tracks).
-  EXPECT_EQ(stage_problems_of(s, r).size(), r.stages.size());
+  // The stage problems replay from the record (stage_problems_of uses the recorded tracks): each
+  // rebuilt stage is the problem the mission designed, key for key (the mission's designs fill a
+  // cache; designing the rebuilt stages with it only hits).
+  MissionOptions cached = o;
+  cached.cache = std::make_shared<DesignCache>();
+  const MissionResult again = run_mission(s, cached);
+  ASSERT_EQ(again.stages.size(), r.stages.size());
+  const std::size_t designed = cached.cache->size();
+  const std::vector<MultiUavStage> rebuilt = stage_problems_of(s, again);
+  ASSERT_EQ(rebuilt.size(), r.stages.size());
+  const auto designer = make_stage_designer(o.method, o.design);
+  const int hits = cached.cache->hits();
+  for (const MultiUavStage& st : rebuilt) {
+    EXPECT_FALSE(st.target_tracks.empty());
+    EXPECT_EQ(st.target_states.size(), 1u);
+    cached.cache->design(*designer, st);
+  }
+  EXPECT_EQ(cached.cache->size(), designed);  // nothing new: every rebuilt key was designed
+  EXPECT_EQ(cached.cache->hits(), hits + static_cast<int>(rebuilt.size()));
 }
 
 // Designing as if the target stood still (a known velocity of 0) while it drives: the tracker's
