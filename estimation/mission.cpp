@@ -111,20 +111,6 @@ void place_targets_for_design(Flight& f) {
   for (const TargetMotion& track : f.tracks) f.estimates.push_back(track.at(t));
 }
 
-// UAV u's hovering points as seen from a target standing still at the track's p0: each moved by
-// -v t_k (tracking.hpp; the points themselves, bit for bit, when v = 0).
-std::vector<Vec2> hover_points_seen_from(const Flight& f, int u, const TargetMotion& track) {
-  const UavFlight& uf = f.uavs[u];
-  std::vector<Vec2> pts;
-  pts.reserve(uf.hover_points.size());
-  for (std::size_t i = 0; i < uf.hover_points.size(); ++i) {
-    const double t = hover_time_s(f.scene(), uf.hover_indices[i]);
-    pts.push_back({uf.hover_points[i][0] - track.velocity_mps[0] * t,
-                   uf.hover_points[i][1] - track.velocity_mps[1] * t});
-  }
-  return pts;
-}
-
 Flight take_off(const Scenario& sc, std::uint64_t seed) {
   Flight f;
   f.fleet = fleet_of(sc);
@@ -538,6 +524,7 @@ void finish(const Scenario& sc, const Flight& f, MissionResult& r) {
     user.uavs.push_back(u);
     user.received_rate_bps += r.uavs[u].rate_avg_bps;
   }
+  const TargetKnowledge flown = knowledge_of(f);  // every hovering point with its time
   for (int j = 0; j < f.fleet.n_targets(); ++j) {
     MissionTarget t;
     const TargetParams& target = f.fleet.targets[j];
@@ -554,19 +541,15 @@ void finish(const Scenario& sc, const Flight& f, MissionResult& r) {
     t.grid_estimate = f.grid_tracks[j].at(t_end);
     if (t.prior.estimates_velocity()) {
       std::vector<TimedHover> hovers;
-      for (int u = 0; u < n_uavs; ++u) {
-        const UavFlight& uf = f.uavs[u];
-        for (std::size_t i = 0; i < uf.hover_points.size(); ++i)
-          hovers.push_back({uf.hover_points[i], hover_time_s(f.scene(), uf.hover_indices[i]),
-                            f.constants(u).altitude_sq});
-      }
+      for (const std::vector<TimedHover>& of_uav : flown.hovers)
+        hovers.insert(hovers.end(), of_uav.begin(), of_uav.end());
       const Eigen::Matrix4d info = track_information(f.scene(), hovers, t.truth);
       t.crb_m2 = position_crb_m2(info, true, t_end);
       t.posterior_crb_m2 = position_crb_m2(info + prior_information(t.prior), true, t_end);
     } else {
       Fim<double> fim;
       for (int u = 0; u < n_uavs; ++u)
-        fim += fim_of_points(f.scene(), f.constants(u), hover_points_seen_from(f, u, t.truth),
+        fim += fim_of_points(f.scene(), f.constants(u), seen_from(flown.hovers[u], t.truth),
                              t.truth.position);
       t.crb_m2 = reported_crb(fim);
       t.posterior_crb_m2 = t.crb_m2;

@@ -178,6 +178,10 @@ void refine(const std::vector<Measured>& ms, const TargetPrior& prior, const Are
   Vec4 x(est.position_m[0], est.position_m[1], est.velocity_mps[0], est.velocity_mps[1]);
   Model4 cur = model_at(ms, prior, x);
   double lambda = 0.0;
+  // Converged when the track moves less than the tolerance over the measurements' span (a
+  // velocity step moves it by v t).
+  double t_max = 0.0;
+  for (const Measured& me : ms) t_max = std::max(t_max, std::abs(me.p[4]));
   while (est.iterations < o.max_iterations && lambda < kMaxDamping) {
     Vec4 s;
     if (!damped_step(cur, x, area, lambda, s)) {
@@ -188,10 +192,6 @@ void refine(const std::vector<Measured>& ms, const TargetPrior& prior, const Are
     Vec4 next = x + s;
     next[0] = std::clamp(next[0], 0.0, area.lx_m);
     next[1] = std::clamp(next[1], 0.0, area.ly_m);
-    // Converged when the position moves less than the tolerance over the measurements' span
-    // (a velocity step moves the track by v t).
-    double t_max = 0.0;
-    for (const Measured& me : ms) t_max = std::max(t_max, std::abs(me.p[4]));
     const double moved = std::hypot(next[0] - x[0], next[1] - x[1]) +
                          t_max * std::hypot(next[2] - x[2], next[3] - x[3]);
     if (moved < o.tolerance_m) {

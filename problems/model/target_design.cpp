@@ -41,16 +41,6 @@ void add_earlier_hovers(const TargetKnowledge& f, const TargetMotion& track, dou
   }
 }
 
-// UAV u's earlier hovering points as seen from a target standing still at the track's p0: each
-// moved by -v t_k (the points themselves, bit for bit, when v = 0).
-std::vector<Vec2> seen_from(const TargetKnowledge& f, std::size_t u, const TargetMotion& track) {
-  std::vector<Vec2> pts;
-  for (const TimedHover& h : f.hovers[u])
-    pts.push_back({h.point[0] - track.velocity_mps[0] * h.time_s,
-                   h.point[1] - track.velocity_mps[1] * h.time_s});
-  return pts;
-}
-
 // The states a stage designs target j for, each with weight 1 / size: its track alone, or with
 // design.robust = K, K points of its posterior N(track, (J0 + F_earlier)^-1) over (p0, v), or over
 // p0 alone when the velocity is known (n = 4 or 2 parameters): the cubature points
@@ -113,7 +103,7 @@ void design_targets(const TargetKnowledge& f, int n, MultiUavStage& st) {
       for (const TargetMotion& h : hs) {
         Fim<double> one;
         for (std::size_t u = 0; u < f.uavs.size(); ++u)
-          one += fim_of_points(f.scene, f.uavs[u], seen_from(f, u, h), h.position);
+          one += fim_of_points(f.scene, f.uavs[u], seen_from(f.hovers[u], h), h.position);
         if (hs.size() > 1) {
           const double w = 1.0 / static_cast<double>(hs.size());
           one.a *= w, one.b *= w, one.c *= w, one.det *= w * w;
@@ -150,6 +140,15 @@ void design_targets(const TargetKnowledge& f, int n, MultiUavStage& st) {
     }
     st.target_states.push_back(ts);
   }
+}
+
+std::vector<Vec2> seen_from(const std::vector<TimedHover>& hovers, const TargetMotion& track) {
+  std::vector<Vec2> pts;
+  pts.reserve(hovers.size());
+  for (const TimedHover& h : hovers)
+    pts.push_back({h.point[0] - track.velocity_mps[0] * h.time_s,
+                   h.point[1] - track.velocity_mps[1] * h.time_s});
+  return pts;
 }
 
 double design_time_s(const SceneConstants& scene, int earlier_waypoints, int n_stage) {

@@ -41,6 +41,11 @@ struct TargetKnowledge {
 
 void design_targets(const TargetKnowledge& knowledge, int n, MultiUavStage& stage);
 
+// Hovering points as seen from a target standing still at the track's p0: each moved by -v t_k
+// (a range at t_k to p0 + v t_k is a range from h_k - v t_k to p0; the points themselves, bit for
+// bit, when v = 0).
+std::vector<Vec2> seen_from(const std::vector<TimedHover>& hovers, const TargetMotion& track);
+
 // When a stage's design looks at a moving target for its start paths and its reported estimate:
 // the middle of a stage of n_stage waypoints after earlier_waypoints, s.
 double design_time_s(const SceneConstants& scene, int earlier_waypoints, int n_stage);
