@@ -61,6 +61,13 @@ std::vector<RangeMeasurement> measure_ranges(const ModelConstants& k,
                                              const std::vector<Vec2>& hover_points,
                                              const std::vector<double>& hover_times_s,
                                              const TargetMotion& target, std::mt19937_64& rng);
+// The same at the target's true position at each point's time (target_positions, one per
+// point): a target whose path is drawn elsewhere (target_truth.hpp, process noise).
+std::vector<RangeMeasurement> measure_ranges(const ModelConstants& k,
+                                             const std::vector<Vec2>& hover_points,
+                                             const std::vector<double>& hover_times_s,
+                                             const std::vector<Vec2>& target_positions,
+                                             std::mt19937_64& rng);
 // A still target, times unknown (0).
 std::vector<RangeMeasurement> measure_ranges(const ModelConstants& k,
                                              const std::vector<Vec2>& hover_points,

@@ -2,9 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-
-#include <Eigen/Cholesky>
-#include <Eigen/LU>
 #include <cstdio>
 #include <limits>
 #include <optional>
@@ -13,6 +10,8 @@
 
 #include "isac/design/design_keys.hpp"
 #include "isac/estimation/measurements.hpp"
+#include "isac/estimation/target_truth.hpp"
+#include "isac/estimation/track_smoother.hpp"
 #include "isac/problems/model/fleet_stage.hpp"
 #include "isac/problems/model/propulsion.hpp"
 #include "isac/problems/model/target_design.hpp"
@@ -90,6 +89,7 @@ struct Flight {
   // search's, the prior, and where the next design puts the target (the track at design_time_s).
   std::vector<TargetMotion> tracks, grid_tracks;
   std::vector<TargetPrior> priors;
+  std::vector<TargetTruth> truths;  // per target: where it really is (drawn as the mission flies)
   std::vector<Vec2> estimates;
   int robust = 0;  // design.robust: the posterior points a stage designs for (0: the track)
   const SceneConstants& scene() const { return first_stage.scene; }
@@ -123,7 +123,9 @@ Flight take_off(const Scenario& sc, std::uint64_t seed) {
     for (int j = 0; j < f.fleet.n_targets(); ++j) uf.streams.emplace_back(stream_seed(seed, u, j));
     f.uavs.push_back(std::move(uf));
   }
-  for (const TargetParams& t : f.fleet.targets) {
+  for (int j = 0; j < f.fleet.n_targets(); ++j) {
+    const TargetParams& t = f.fleet.targets[j];
+    f.truths.emplace_back(t, stream_seed(seed, 0, j));
     f.priors.push_back(prior_of(t));
     f.tracks.push_back({t.guess, t.guess_velocity_mps});
   }
@@ -203,9 +205,6 @@ MultiUavStage stage_problem(const Flight& f, int n, const std::vector<double>& b
     st.rate_floor_fraction = 0.0;
   }
   st.user_tracks.clear();
-  st.target_tracks.clear();
-  st.target_states.clear();
-  st.target_track_samples = 1;
   st.starts.clear();
   for (int u = 0; u < n_uavs; ++u) st.starts.push_back(f.uavs[u].position);
   const int earlier = static_cast<int>(f.uavs[0].waypoints.size());
@@ -261,9 +260,11 @@ void fly_stage(const MissionOptions& o, const std::vector<std::vector<Vec2>>& pa
     uf.hover_points.insert(uf.hover_points.end(), points.begin(), points.end());
     const ModelConstants k(f.scene(), f.constants(u));
     for (int j = 0; j < f.fleet.n_targets(); ++j) {
-      const TargetParams& target = f.fleet.targets[j];
-      const auto m =
-          measure_ranges(k, points, times, {target.position, target.velocity_mps}, uf.streams[j]);
+      TargetTruth& truth = f.truths[j];
+      truth.advance_through(times);
+      std::vector<Vec2> at;
+      for (const double t : times) at.push_back(truth.at(t));
+      const auto m = measure_ranges(k, points, times, at, uf.streams[j]);
       uf.by_target[j].insert(uf.by_target[j].end(), m.begin(), m.end());
     }
   }
@@ -482,7 +483,7 @@ void settle_clipped_stages(const Scenario& sc, MissionResult& r) {
   }
 }
 
-void finish(const Scenario& sc, const Flight& f, MissionResult& r) {
+void finish(const Scenario& sc, Flight& f, MissionResult& r) {
   settle_clipped_stages(sc, r);
   const int n_uavs = f.fleet.n_uavs();
   r.metrics = {};
@@ -528,21 +529,31 @@ void finish(const Scenario& sc, const Flight& f, MissionResult& r) {
   for (int j = 0; j < f.fleet.n_targets(); ++j) {
     MissionTarget t;
     const TargetParams& target = f.fleet.targets[j];
-    t.truth = {target.position, target.velocity_mps};
+    TargetTruth& truth = f.truths[j];
+    t.truth = truth.mean_motion();
     t.prior = f.priors[j];
     t.tracked = !target.plain();
     t.estimated_velocity_mps = f.tracks[j].velocity_mps;
-    // At the end of the mission (a still target: its position, and its estimate, exactly).
-    const double t_end =
-        r.metrics.waypoints > 0 ? waypoint_time_s(f.scene(), r.metrics.waypoints) : 0.0;
-    t.true_position = t.truth.at(t_end);
+    std::vector<TimedHover> hovers;  // every UAV's
+    for (const std::vector<TimedHover>& of_uav : flown.hovers)
+      hovers.insert(hovers.end(), of_uav.begin(), of_uav.end());
+    // At the end of the mission (a still target: its position, and its estimate, exactly); with
+    // process noise not before the last range (the path is drawn forward only).
+    double t_end = r.metrics.waypoints > 0 ? waypoint_time_s(f.scene(), r.metrics.waypoints) : 0.0;
+    if (truth.noisy())
+      for (const TimedHover& h : hovers) t_end = std::max(t_end, h.time_s);
+    t.true_position = truth.at(t_end);
+    t.true_path = truth.drawn();
     t.guess = target.guess;
     t.estimate = f.tracks[j].at(t_end);
     t.grid_estimate = f.grid_tracks[j].at(t_end);
-    if (t.prior.estimates_velocity()) {
-      std::vector<TimedHover> hovers;
-      for (const std::vector<TimedHover>& of_uav : flown.hovers)
-        hovers.insert(hovers.end(), of_uav.begin(), of_uav.end());
+    if (truth.noisy()) {
+      std::vector<Vec2> at;
+      for (const TimedHover& h : hovers) at.push_back(truth.at(h.time_s));
+      const NoisyCrb bound = noisy_position_crb(f.scene(), hovers, at, t.prior, t_end);
+      t.crb_m2 = bound.crb_m2;
+      t.posterior_crb_m2 = bound.posterior_crb_m2;
+    } else if (t.prior.estimates_velocity()) {
       const Eigen::Matrix4d info = track_information(f.scene(), hovers, t.truth);
       t.crb_m2 = position_crb_m2(info, true, t_end);
       t.posterior_crb_m2 = position_crb_m2(info + prior_information(t.prior), true, t_end);

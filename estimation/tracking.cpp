@@ -9,6 +9,7 @@
 
 #include <Eigen/Cholesky>
 
+#include "isac/estimation/track_smoother.hpp"
 #include "isac/expr/derivatives.hpp"
 #include "isac/expr/expr.hpp"
 #include "isac/expr/function.hpp"
@@ -18,7 +19,7 @@ namespace {
 
 void check_std(const char* name, double std) {
   if (!(std >= 0.0) || !std::isfinite(std)) {
-    throw std::invalid_argument(std::string("estimate_track: prior ") + name + " = " +
+    throw std::invalid_argument(std::string("estimate_track: ") + name + " = " +
                                 std::to_string(std) + "; it must be finite and >= 0 (0: none)");
   }
 }
@@ -231,11 +232,13 @@ Vec2 TrackEstimate::grid_position_at(double t) const {
           grid_position_m[1] + grid_velocity_mps[1] * t};
 }
 
-TrackEstimate estimate_track(const SceneConstants& scene,
-                             const std::vector<UavMeasurements>& by_uav, const TargetPrior& prior,
-                             const AreaParams& area, const TrackOptions& o) {
-  check_std("position_std_m", prior.position_std_m);
-  check_std("velocity_std_mps", prior.velocity_std_mps);
+namespace {
+
+// The estimate under the constant-velocity model (the top of tracking.hpp).
+TrackEstimate constant_velocity_estimate(const SceneConstants& scene,
+                                         const std::vector<UavMeasurements>& by_uav,
+                                         const TargetPrior& prior, const AreaParams& area,
+                                         const TrackOptions& o) {
   TrackEstimate est;
   if (!prior.estimates_velocity()) {
     // The known velocity: the still problem on moved hovering points (bit for bit at v = 0).
@@ -305,6 +308,30 @@ TrackEstimate estimate_track(const SceneConstants& scene,
   }
   est.geometry_warning = geometry_warning(moved_hover_points(by_uav, est.velocity_mps));
   est.identifiable = est.geometry_warning.empty();
+  return est;
+}
+
+}  // namespace
+
+TrackEstimate estimate_track(const SceneConstants& scene,
+                             const std::vector<UavMeasurements>& by_uav, const TargetPrior& prior,
+                             const AreaParams& area, const TrackOptions& o) {
+  check_std("prior position_std_m", prior.position_std_m);
+  check_std("prior velocity_std_mps", prior.velocity_std_mps);
+  check_std("accel_noise_mps2", prior.accel_noise_mps2);
+  TrackEstimate est = constant_velocity_estimate(scene, by_uav, prior, area, o);
+  std::size_t ranges = 0;
+  for (const UavMeasurements& u : by_uav) ranges += u.ranges.size();
+  if (!prior.has_process_noise() || ranges == 0) return est;
+  // The path under process noise, from the constant-velocity estimate (track_smoother.hpp).
+  const SmoothedTrack path =
+      smooth_track(scene, by_uav, prior, {est.position_m, est.velocity_mps}, o.mle);
+  est.position_m = path.predicted.position;
+  est.velocity_mps = path.predicted.velocity_mps;
+  est.cost = path.cost;
+  est.iterations += path.iterations;
+  est.converged = est.converged && path.converged;
+  est.smoothed = path.states;
   return est;
 }
 

@@ -31,6 +31,10 @@
 // t is trace(A (J0 + F)^-1 A^T), A = [I, t I]; with a known velocity the state is p0 alone and it
 // is trace((J0_pp + F_pp)^-1).
 //
+// Process noise (TargetPrior::accel_noise_mps2 > 0): the estimate above starts the batch
+// smoother of track_smoother.hpp, which adds a random walk of the velocity between the
+// measurement times; TrackEstimate then reports the path's prediction (below).
+//
 // Thread safety: estimate_track may run on many threads at once.
 #pragma once
 
@@ -65,6 +69,11 @@ struct TrackEstimate {
   bool converged = false;
   bool identifiable = true;
   std::string geometry_warning;  // empty when identifiable
+  // With process noise (TargetPrior::accel_noise_mps2 > 0): the smoothed state at each distinct
+  // measurement time (track_smoother.hpp), and position_m, velocity_mps are the line the last
+  // state predicts (position_at(t) is the prediction for t past the last range; grid_* and the
+  // start of the smoothing stay the constant-velocity estimate). Empty without process noise.
+  std::vector<TargetState> smoothed;
 
   Vec2 position_at(double time_s) const;
   Vec2 grid_position_at(double time_s) const;

@@ -9,10 +9,12 @@
 //    stage's estimate, the earlier rate sum and count; the start moved to the path's end).
 //  - ldl_factorisations(): the project's LDL^T factorisations so far on this thread.
 //  - distance, relative, mirrored, contains (text or a list): the geometric and numeric helpers.
+//  - circle(centre, radius, n, dt): n timed hovering points on a circle (the trackers' tests).
 #pragma once
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -73,6 +75,21 @@ inline double distance(const Vec2& a, const Vec2& b) {
 // |a - b| / |b| (b = 0: |a - b| / 1e-300).
 inline double relative(double a, double b) {
   return std::abs(a - b) / std::max(std::abs(b), 1e-300);
+}
+
+// n hovering points on a circle about `centre`, one every dt seconds from t = dt.
+struct TimedPoints {
+  std::vector<Vec2> points;
+  std::vector<double> times;
+};
+inline TimedPoints circle(const Vec2& centre, double radius, int n, double dt) {
+  TimedPoints h;
+  for (int i = 0; i < n; ++i) {
+    const double phi = 2.0 * std::numbers::pi * i / n;
+    h.points.push_back({centre[0] + radius * std::cos(phi), centre[1] + radius * std::sin(phi)});
+    h.times.push_back(dt * (i + 1));
+  }
+  return h;
 }
 
 // The mirror image x -> Lx - x of a point.

@@ -611,12 +611,14 @@ TEST(FleetScenarioDump, JsonHoldsTheArrays) {
 TEST(FleetScenarioKeys, ElementKeysComeFromTheTable) {
   const std::vector<std::string> keys = scenario_element_keys();
   // Every uav key of the table, plus user; user position and velocity; target position, guess
-  // and the moving target's four (velocity, the prior's mean velocity and its two stds).
+  // and the moving target's five (velocity, the prior's mean velocity and its two stds, the
+  // process noise).
   std::size_t uav_section_keys = 0;
   for (const std::string& key : scenario_keys()) uav_section_keys += key.rfind("uav.", 0) == 0;
-  EXPECT_EQ(keys.size(), uav_section_keys + 1 + 2 + 6);
-  for (const char* key : {"target[K].velocity_mps", "target[K].guess_velocity_mps",
-                          "target[K].prior_position_std_m", "target[K].prior_velocity_std_mps"})
+  EXPECT_EQ(keys.size(), uav_section_keys + 1 + 2 + 7);
+  for (const char* key :
+       {"target[K].velocity_mps", "target[K].guess_velocity_mps", "target[K].prior_position_std_m",
+        "target[K].prior_velocity_std_mps", "target[K].accel_noise_mps2"})
     EXPECT_NE(std::find(keys.begin(), keys.end(), key), keys.end()) << key;
   for (const std::string& key : scenario_keys()) {
     if (key.rfind("uav.", 0) != 0) continue;

@@ -10,16 +10,17 @@
 #include <cstdio>
 #include <limits>
 #include <memory>
-#include <numbers>
 #include <random>
 #include <vector>
 
+#include "fixtures.hpp"
 #include "isac/design/design_cache.hpp"
 #include "isac/design/stage_design.hpp"
 #include "isac/estimation/measurements.hpp"
 #include "isac/estimation/mission.hpp"
 #include "isac/estimation/mle.hpp"
 #include "isac/problems/model/fleet.hpp"
+#include "isac/problems/model/fleet_stage.hpp"
 #include "isac/problems/model/isac_model.hpp"
 #include "isac/problems/model/moving_target.hpp"
 #include "isac/problems/scenario/scenario.hpp"
@@ -44,20 +45,8 @@ ModelConstants constants_of(const SceneConstants& s) {
   return ModelConstants(s, u);
 }
 
-// n hovering points on a circle about `centre`, one every dt seconds from t = dt.
-struct Hovers {
-  std::vector<Vec2> points;
-  std::vector<double> times;
-};
-Hovers circle(const Vec2& centre, double radius, int n, double dt) {
-  Hovers h;
-  for (int i = 0; i < n; ++i) {
-    const double phi = 2.0 * std::numbers::pi * i / n;
-    h.points.push_back({centre[0] + radius * std::cos(phi), centre[1] + radius * std::sin(phi)});
-    h.times.push_back(dt * (i + 1));
-  }
-  return h;
-}
+using test::circle;
+using Hovers = test::TimedPoints;
 
 std::vector<UavMeasurements> one_uav(const std::vector<RangeMeasurement>& ms) {
   return {{kAltitudeSq, ms}};
@@ -301,6 +290,31 @@ TEST(Tracking, TheDesignsPosteriorCrbIsTheTrackersAtEveryTime) {
     const double eigen = position_crb_m2(j, true, t);
     EXPECT_NEAR(position_crb_at(blocks, t), eigen, 1e-9 * eigen) << "t = " << t;
   }
+}
+
+// A known velocity's position prior enters the design's information (its CRB~ is then the
+// posterior CRB of p0, item 3): stage 1 starts from the prior's 1 / s_p^2, and its CRB~ at
+// the straight start path is that of the prior plus the path's FIM. A plain target adds none.
+TEST(TargetDesign, AKnownVelocitysPositionPriorIsInTheDesignsInformation) {
+  Scenario sc = default_scenario();
+  TargetParams t;
+  t.position = {600.0, 900.0};
+  t.guess = {700.0, 800.0};
+  t.prior_position_std_m = 50.0;
+  sc.fleet.targets = {t};
+  const MultiUavStage with = first_fleet_stage(sc);
+  ASSERT_EQ(with.earlier_fims.size(), 1u);
+  EXPECT_DOUBLE_EQ(with.earlier_fims[0].a, 1.0 / 2500.0);
+  EXPECT_DOUBLE_EQ(with.earlier_fims[0].b, 1.0 / 2500.0);
+  EXPECT_EQ(with.earlier_fims[0].c, 0.0);
+  EXPECT_DOUBLE_EQ(with.earlier_fims[0].det, 1.0 / (2500.0 * 2500.0));
+  sc.fleet.targets[0].prior_position_std_m = 0.0;
+  const MultiUavStage without = first_fleet_stage(sc);
+  EXPECT_TRUE(without.earlier_fims.empty());
+  const std::vector<Vec2> path = test::straight_path(without);
+  const double crb_with = evaluate_multi_uav_stage(with, {path}).sensing_m2;
+  const double crb_without = evaluate_multi_uav_stage(without, {path}).sensing_m2;
+  EXPECT_LT(crb_with, crb_without);
 }
 
 // Efficiency: over 400 runs the mean squared error of the position at the last measurement

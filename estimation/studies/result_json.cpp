@@ -120,6 +120,15 @@ json mission_to_json(const MissionResult& r, const Scenario& scenario) {
       j["estimated_velocity_mps"] = point(t.estimated_velocity_mps);
       j["velocity_estimated"] = t.prior.estimates_velocity();
       j["posterior_crb_m2"] = finite_or_null(t.posterior_crb_m2);
+      if (t.prior.has_process_noise()) {
+        j["accel_noise_mps2"] = t.prior.accel_noise_mps2;
+        json path = json::array();  // the true state at every hover time and the end
+        for (const TargetState& x : t.true_path)
+          path.push_back({{"time_s", x.time_s},
+                          {"position", point(x.position_m)},
+                          {"velocity_mps", point(x.velocity_mps)}});
+        j["true_path"] = path;
+      }
     }
     targets.push_back(j);
   }

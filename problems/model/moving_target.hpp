@@ -29,18 +29,31 @@ struct TargetMotion {
   bool moves() const { return velocity_mps[0] != 0.0 || velocity_mps[1] != 0.0; }
 };
 
+// A target's state at one time: where, and how fast (a path with process noise is a list of
+// these: estimation/target_truth.hpp, estimation/track_smoother.hpp).
+struct TargetState {
+  double time_s = 0.0;
+  Vec2 position_m{};
+  Vec2 velocity_mps{};
+};
+
 // The Gaussian prior of a target's state at mission time 0.
 struct TargetPrior {
   Vec2 position_m{};              // mean of p0, m
   double position_std_m = 0.0;    // per axis, m; 0: no prior on the position (flat over the area)
   Vec2 velocity_mps{};            // mean of v, m/s
   double velocity_std_mps = 0.0;  // per axis, m/s; 0: v = velocity_mps is known (not estimated)
+  // The process noise the tracker assumes (TargetParams::accel_noise_mps2), m/s^2 over 1 s: the
+  // state then is (p0, v) plus the random walk (estimation/track_smoother.hpp). 0: none.
+  double accel_noise_mps2 = 0.0;
   bool estimates_velocity() const { return velocity_std_mps > 0.0; }
+  bool has_process_noise() const { return accel_noise_mps2 > 0.0; }
 };
 
 // The prior a scenario's target gives the design and the tracker (scenario.hpp TargetParams).
 inline TargetPrior prior_of(const TargetParams& t) {
-  return {t.guess, t.prior_position_std_m, t.guess_velocity_mps, t.prior_velocity_std_mps};
+  return {t.guess, t.prior_position_std_m, t.guess_velocity_mps, t.prior_velocity_std_mps,
+          t.accel_noise_mps2};
 }
 
 // One hovering point as the information sees it: where, when, and at which altitude.

@@ -94,13 +94,28 @@ std::vector<TargetMotion> design_hypotheses(const TargetKnowledge& f, int j) {
 void design_targets(const TargetKnowledge& f, int n, MultiUavStage& st) {
   const int n_targets = static_cast<int>(f.tracks.size());
   const int earlier = f.earlier_waypoints;
+  // Every part this sets, it sets afresh (a stage copied from stage 1 carries stage 1's).
+  st.earlier_fims.clear();
+  st.target_tracks.clear();
+  st.target_states.clear();
+  st.target_track_samples = 1;
   std::vector<std::vector<TargetMotion>> hypotheses;
   for (int j = 0; j < n_targets; ++j) hypotheses.push_back(design_hypotheses(f, j));
-  if (earlier > 0) {
+  // A known velocity's position prior (the state is p0 alone): its information 1 / s_p^2 joins
+  // the earlier hovering points', so the stage's CRB~ is the posterior CRB (item 3).
+  auto position_prior = [&](int j) {
+    const TargetPrior& prior = f.priors[static_cast<std::size_t>(j)];
+    const double s = prior.position_std_m;
+    return !prior.estimates_velocity() && s > 0.0 ? 1.0 / (s * s) : 0.0;
+  };
+  bool any_position_prior = false;
+  for (int j = 0; j < n_targets; ++j) any_position_prior |= position_prior(j) > 0.0;
+  if (earlier > 0 || any_position_prior) {
     for (int j = 0; j < n_targets; ++j) {
       const std::vector<TargetMotion>& hs = hypotheses[static_cast<std::size_t>(j)];
       Fim<double> fim;
-      for (const TargetMotion& h : hs) {
+      if (const double p = position_prior(j); p > 0.0) fim += Fim<double>{p, p, 0.0, p * p};
+      for (const TargetMotion& h : hs) {  // (no hovering point flown yet: 0)
         Fim<double> one;
         for (std::size_t u = 0; u < f.uavs.size(); ++u)
           one += fim_of_points(f.scene, f.uavs[u], seen_from(f.hovers[u], h), h.position);

@@ -3,10 +3,12 @@
 // from its tracker) and first_fleet_stage (stage 1, from the scenario's priors) both call it, so
 // `isac mission`, `check`, `solve` and a stage `pareto` see a target alike.
 //
-// design_targets(knowledge, n, stage) sets, for a stage of n waypoints after
-// knowledge.earlier_waypoints:
-//  - earlier_fims (when earlier_waypoints > 0): per target the earlier hovering points'
-//    information about its position along its track (the velocity taken as known);
+// design_targets(knowledge, n, stage) sets afresh (whatever the stage held before), for a stage
+// of n waypoints after knowledge.earlier_waypoints:
+//  - earlier_fims (when earlier_waypoints > 0, or a target with a known velocity has a position
+//    prior): per target the earlier hovering points' information about its position along its
+//    track (the velocity taken as known), plus, for a known velocity, the position prior's
+//    1 / s_p^2 (then the stage's CRB~ is the posterior CRB of p0);
 //  - for moving targets, targets whose velocity is estimated, or design.robust > 0:
 //    target_tracks, each hovering slot against the track at the slot's time (hover_time_s);
 //  - for targets whose velocity is estimated: target_states, the posterior CRB's state

@@ -186,6 +186,11 @@ const std::vector<KeyInfo>& key_table() {
        Rule::nonnegative, 1e4,
        "[[target]]: prior standard deviation of the velocity per axis, m/s (0: the velocity is "
        "known to be guess_velocity_mps and not estimated)"},
+      // 100 m/s^2 (10 g) is far beyond a ground target; the tracker's state stays finite.
+      {"target.accel_noise_mps2", ISAC_ELEMENT(TargetParams, accel_noise_mps2), Rule::nonnegative,
+       100.0,
+       "[[target]]: process noise, the standard deviation of a white acceleration per axis over "
+       "1 s, m/s^2: the velocity is a random walk (0: the constant velocity exactly)"},
   };
   return table;
 }

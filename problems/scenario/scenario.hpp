@@ -137,7 +137,8 @@ struct UserParams {
 
 // A target: where it is, how it moves, and what the design and the tracker know of it
 // (issue 22, MODEL.md "Moving targets"). It moves with a constant velocity, p(t) = position +
-// velocity_mps t (t the mission time, s; it may leave the area). The prior is Gaussian: its
+// velocity_mps t (t the mission time, s; it may leave the area), or with accel_noise_mps2 > 0 a
+// random walk of the velocity about it (estimation/target_truth.hpp). The prior is Gaussian: its
 // mean is (guess, guess_velocity_mps) at mission time 0, its standard deviations the two
 // prior_*_std keys. The defaults are the paper's still target, tracked as it always was: the
 // velocity known (prior_velocity_std_mps = 0: the tracker and the design take
@@ -150,11 +151,16 @@ struct TargetParams {
   Vec2 guess_velocity_mps{0.0, 0.0};    // the prior's mean velocity, m/s
   double prior_position_std_m = 0.0;    // per axis, m; 0: no prior on the position (flat)
   double prior_velocity_std_mps = 0.0;  // per axis, m/s; 0: the velocity is known (the guess's)
+  // Process noise: white acceleration of this standard deviation over one second per axis, so
+  // that the velocity is a random walk whose increment over dt has the variance
+  // accel_noise_mps2^2 dt (1 s) (the continuous white-noise acceleration model; the truth and
+  // the tracker share it). 0: the constant velocity above exactly.
+  double accel_noise_mps2 = 0.0;
 
   // The paper's target: still, known to be, no position prior (every motion key at its default).
   bool plain() const {
     return velocity_mps == Vec2{0.0, 0.0} && guess_velocity_mps == Vec2{0.0, 0.0} &&
-           prior_position_std_m == 0.0 && prior_velocity_std_mps == 0.0;
+           prior_position_std_m == 0.0 && prior_velocity_std_mps == 0.0 && accel_noise_mps2 == 0.0;
   }
 };
 
