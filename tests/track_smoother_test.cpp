@@ -303,43 +303,51 @@ TEST(SmoothTrack, ItEndsAtTheCostsMinimum) {
 TEST(SmoothTrack, ItsErrorMeetsThePosteriorCrbOverAMonteCarlo) {
   const SceneConstants s = scene();
   const int runs = 300;
-  double se = 0.0, crb = 0.0;
-  for (int r = 0; r < runs; ++r) {
-    std::mt19937_64 prior_rng(50000 + r);
-    std::normal_distribution<double> unit;
-    TargetParams target;
-    target.guess = {650.0, 650.0};
-    target.guess_velocity_mps = {1.0, -1.0};
-    target.prior_position_std_m = 40.0;
-    target.prior_velocity_std_mps = 1.0;
-    target.accel_noise_mps2 = 0.03;
-    target.position = {650.0 + 40.0 * unit(prior_rng), 650.0 + 40.0 * unit(prior_rng)};
-    target.velocity_mps = {1.0 + unit(prior_rng), -1.0 + unit(prior_rng)};
-    TargetTruth truth(target, 70000 + r);
-    const Hovers h = circle({650.0, 650.0}, 350.0, 12, 8.0);
-    std::vector<Vec2> at;
-    std::vector<TimedHover> timed;
-    for (std::size_t i = 0; i < h.times.size(); ++i) {
-      at.push_back(truth.at(h.times[i]));
-      timed.push_back({h.points[i], h.times[i], kAltitudeSq});
+  // 0: the constant-velocity tracker (tracking.hpp) under the same Bayesian check.
+  for (const double accel : {0.03, 0.0}) {
+    double se = 0.0, crb = 0.0;
+    for (int r = 0; r < runs; ++r) {
+      std::mt19937_64 prior_rng(50000 + r);
+      std::normal_distribution<double> unit;
+      TargetParams target;
+      target.guess = {650.0, 650.0};
+      target.guess_velocity_mps = {1.0, -1.0};
+      target.prior_position_std_m = 40.0;
+      target.prior_velocity_std_mps = 1.0;
+      target.accel_noise_mps2 = accel;
+      target.position = {650.0 + 40.0 * unit(prior_rng), 650.0 + 40.0 * unit(prior_rng)};
+      target.velocity_mps = {1.0 + unit(prior_rng), -1.0 + unit(prior_rng)};
+      TargetTruth truth(target, 70000 + r);
+      const Hovers h = circle({650.0, 650.0}, 350.0, 12, 8.0);
+      std::vector<Vec2> at;
+      std::vector<TimedHover> timed;
+      for (std::size_t i = 0; i < h.times.size(); ++i) {
+        at.push_back(truth.at(h.times[i]));
+        timed.push_back({h.points[i], h.times[i], kAltitudeSq});
+      }
+      std::mt19937_64 rng(90000 + r);
+      const std::vector<UavMeasurements> by_uav{
+          {kAltitudeSq, measure_ranges(constants_of(s), h.points, h.times, at, rng)}};
+      const TargetPrior prior = prior_of(target);
+      const TrackEstimate est = estimate_track(s, by_uav, prior, {1500.0, 1500.0});
+      const double t_end = h.times.back();
+      const Vec2 hat = est.position_at(t_end), real = truth.at(t_end);
+      se += (hat[0] - real[0]) * (hat[0] - real[0]) + (hat[1] - real[1]) * (hat[1] - real[1]);
+      crb += accel > 0.0 ? noisy_position_crb(s, timed, at, prior, t_end).posterior_crb_m2
+                         : position_crb_m2(track_information(s, timed, truth.mean_motion()) +
+                                               prior_information(prior),
+                                           true, t_end);
     }
-    std::mt19937_64 rng(90000 + r);
-    const std::vector<UavMeasurements> by_uav{
-        {kAltitudeSq, measure_ranges(constants_of(s), h.points, h.times, at, rng)}};
-    const TargetPrior prior = prior_of(target);
-    const TrackEstimate est = estimate_track(s, by_uav, prior, {1500.0, 1500.0});
-    const double t_end = h.times.back();
-    const Vec2 hat = est.position_at(t_end), real = truth.at(t_end);
-    se += (hat[0] - real[0]) * (hat[0] - real[0]) + (hat[1] - real[1]) * (hat[1] - real[1]);
-    crb += noisy_position_crb(s, timed, at, prior, t_end).posterior_crb_m2;
+    const double ratio = se / crb;
+    std::printf(
+        "accel noise %g m/s^2, %d runs: MSE %.4g m^2, mean posterior CRB %.4g m^2, "
+        "ratio %.3f\n",
+        accel, runs, se / runs, crb / runs, ratio);
+    // 300 squared errors of 2 axes: the ratio's relative standard error is about 1/sqrt(300)
+    // ~ 6%; [0.8, 1.25] is some 3.5 of them on either side.
+    EXPECT_GT(ratio, 0.8) << accel;
+    EXPECT_LT(ratio, 1.25) << accel;
   }
-  const double ratio = se / crb;
-  std::printf("process noise, %d runs: MSE %.4g m^2, mean posterior CRB %.4g m^2, ratio %.3f\n",
-              runs, se / runs, crb / runs, ratio);
-  // 300 squared errors of 2 axes: the ratio's relative standard error is about 1/sqrt(300) ~
-  // 6%; [0.8, 1.25] is some 3.5 of them on either side.
-  EXPECT_GT(ratio, 0.8);
-  EXPECT_LT(ratio, 1.25);
 }
 
 // A mission with process noise: the truth's path is reported at every hover time, the estimate
