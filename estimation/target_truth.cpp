@@ -17,12 +17,6 @@ std::mt19937_64 truth_stream(std::uint64_t seed) {
 
 }  // namespace
 
-NoiseFactor process_noise_factor(double accel_noise_mps2, double dt_s) {
-  const double q = accel_noise_mps2 * accel_noise_mps2;  // m^2/s^3 (over 1 s)
-  return {std::sqrt(q * dt_s * dt_s * dt_s / 3.0), 0.5 * std::sqrt(3.0 * q * dt_s),
-          0.5 * std::sqrt(q * dt_s)};
-}
-
 TargetTruth::TargetTruth(const TargetParams& target, std::uint64_t seed)
     : motion_{target.position, target.velocity_mps},
       accel_noise_mps2_(target.accel_noise_mps2),

@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "isac/problems/model/moving_target.hpp"
+#include "isac/problems/model/process_noise.hpp"
 #include "isac/problems/scenario/scenario.hpp"
 
 namespace isac {
@@ -50,12 +51,5 @@ class TargetTruth {
   std::mt19937_64 rng_;
   std::vector<TargetState> drawn_;  // increasing times, after time 0
 };
-
-// The lower Cholesky factor (l11, l21, l22) of q [dt^3/3 dt^2/2; dt^2/2 dt] per axis, q =
-// accel_noise_mps2^2 (1 s): l11 = sqrt(q dt^3 / 3), l21 = sqrt(3 q dt) / 2, l22 = sqrt(q dt) / 2.
-struct NoiseFactor {
-  double l11 = 0.0, l21 = 0.0, l22 = 0.0;
-};
-NoiseFactor process_noise_factor(double accel_noise_mps2, double dt_s);
 
 }  // namespace isac

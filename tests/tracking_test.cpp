@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -23,6 +25,7 @@
 #include "isac/problems/model/fleet_stage.hpp"
 #include "isac/problems/model/isac_model.hpp"
 #include "isac/problems/model/moving_target.hpp"
+#include "isac/problems/model/target_design.hpp"
 #include "isac/problems/scenario/scenario.hpp"
 
 namespace isac {
@@ -295,13 +298,21 @@ TEST(Tracking, TheDesignsPosteriorCrbIsTheTrackersAtEveryTime) {
 // A known velocity's position prior enters the design's information (its CRB~ is then the
 // posterior CRB of p0, item 3): stage 1 starts from the prior's 1 / s_p^2, and its CRB~ at
 // the straight start path is that of the prior plus the path's FIM. A plain target adds none.
-TEST(TargetDesign, AKnownVelocitysPositionPriorIsInTheDesignsInformation) {
+// The default system with one still target at (600, 900) m guessed at (700, 800) m, with the
+// prior's stds of position and velocity.
+Scenario scenario_with_prior(double position_std_m, double velocity_std_mps) {
   Scenario sc = default_scenario();
   TargetParams t;
   t.position = {600.0, 900.0};
   t.guess = {700.0, 800.0};
-  t.prior_position_std_m = 50.0;
+  t.prior_position_std_m = position_std_m;
+  t.prior_velocity_std_mps = velocity_std_mps;
   sc.fleet.targets = {t};
+  return sc;
+}
+
+TEST(TargetDesign, AKnownVelocitysPositionPriorIsInTheDesignsInformation) {
+  Scenario sc = scenario_with_prior(50.0, 0.0);
   const MultiUavStage with = first_fleet_stage(sc);
   ASSERT_EQ(with.earlier_fims.size(), 1u);
   EXPECT_DOUBLE_EQ(with.earlier_fims[0].a, 1.0 / 2500.0);
@@ -315,6 +326,41 @@ TEST(TargetDesign, AKnownVelocitysPositionPriorIsInTheDesignsInformation) {
   const double crb_with = evaluate_multi_uav_stage(with, {path}).sensing_m2;
   const double crb_without = evaluate_multi_uav_stage(without, {path}).sensing_m2;
   EXPECT_LT(crb_with, crb_without);
+}
+
+// With process noise the design's earlier information about the state is what the path's
+// model leaves of the old ranges (problems/model/process_noise.hpp): as the noise vanishes it is
+// the constant-velocity information, and with noise it is less (the difference is positive
+// semidefinite), so the design knows that old ranges say less about where the target is now.
+TEST(TargetDesign, ProcessNoiseDiscountsTheEarlierRangesInTheDesign) {
+  const Scenario sc = scenario_with_prior(300.0, 2.0);
+  const TargetParams t = sc.fleet.targets[0];
+  TargetKnowledge k;
+  k.scene = SceneConstants::from(sc);
+  k.uavs = {UavConstants::from(sc)};
+  const Hovers h = circle({650.0, 800.0}, 300.0, 6, 20.0);
+  k.hovers.resize(1);
+  for (std::size_t i = 0; i < h.points.size(); ++i)
+    k.hovers[0].push_back({h.points[i], h.times[i], k.uavs[0].altitude_sq});
+  k.tracks = {{{640.0, 880.0}, {1.0, -0.5}}};
+  k.earlier_waypoints = 30;
+  auto earlier = [&](double accel) {
+    TargetParams with = t;
+    with.accel_noise_mps2 = accel;
+    k.priors = {prior_of(with)};
+    MultiUavStage st = first_fleet_stage(sc);
+    design_targets(k, 25, st);
+    const StateInformation<double>& e = st.target_states.at(0).earlier;
+    Eigen::Matrix4d m;
+    m << e.p.a, e.p.c, e.q.a, e.q.c, e.p.c, e.p.b, e.q.c, e.q.b, e.q.a, e.q.c, e.r.a, e.r.c, e.q.c,
+        e.q.b, e.r.c, e.r.b;
+    return m;
+  };
+  const Eigen::Matrix4d cv = earlier(0.0), tiny = earlier(1e-7), noisy = earlier(0.1);
+  EXPECT_LT((tiny - cv).norm(), 1e-5 * cv.norm());
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> less(cv - noisy);
+  EXPECT_GT(less.eigenvalues().minCoeff(), -1e-9 * cv.norm());
+  EXPECT_GT(less.eigenvalues().maxCoeff(), 1e-3 * cv.norm());  // and really less
 }
 
 // Efficiency: over 400 runs the mean squared error of the position at the last measurement
