@@ -234,6 +234,13 @@ void fly_stage(const MissionOptions& o, const std::vector<std::vector<Vec2>>& pa
   rec.hover_points = static_cast<int>(hovers.size());
   rec.target_estimates_before = f.estimates;
   rec.target_tracks_before = f.tracks;
+  // Every UAV hovers at the same times (the same waypoints flown, the same slots): the true
+  // paths are drawn there, and at the stage's end, in time order (target_truth.hpp).
+  const int before = static_cast<int>(f.uavs[0].waypoints.size());
+  std::vector<double> stage_times;
+  for (int i : hovers) stage_times.push_back(hover_time_s(f.scene(), before + i + 1));
+  if (n > 0) stage_times.push_back(waypoint_time_s(f.scene(), before + n));
+  for (TargetTruth& truth : f.truths) truth.advance_through(stage_times);
   for (int u = 0; u < n_uavs; ++u) {
     UavFlight& uf = f.uavs[u];
     const std::vector<Vec2>& path = paths[u];
@@ -261,7 +268,6 @@ void fly_stage(const MissionOptions& o, const std::vector<std::vector<Vec2>>& pa
     const ModelConstants k(f.scene(), f.constants(u));
     for (int j = 0; j < f.fleet.n_targets(); ++j) {
       TargetTruth& truth = f.truths[j];
-      truth.advance_through(times);
       std::vector<Vec2> at;
       for (const double t : times) at.push_back(truth.at(t));
       const auto m = measure_ranges(k, points, times, at, uf.streams[j]);
@@ -537,11 +543,10 @@ void finish(const Scenario& sc, Flight& f, MissionResult& r) {
     std::vector<TimedHover> hovers;  // every UAV's
     for (const std::vector<TimedHover>& of_uav : flown.hovers)
       hovers.insert(hovers.end(), of_uav.begin(), of_uav.end());
-    // At the end of the mission (a still target: its position, and its estimate, exactly); with
-    // process noise not before the last range (the path is drawn forward only).
-    double t_end = r.metrics.waypoints > 0 ? waypoint_time_s(f.scene(), r.metrics.waypoints) : 0.0;
-    if (truth.noisy())
-      for (const TimedHover& h : hovers) t_end = std::max(t_end, h.time_s);
+    // At the end of the mission (a still target: its position, and its estimate, exactly; with
+    // process noise the path was drawn there with the last stage).
+    const double t_end =
+        r.metrics.waypoints > 0 ? waypoint_time_s(f.scene(), r.metrics.waypoints) : 0.0;
     t.true_position = truth.at(t_end);
     t.true_path = truth.drawn();
     t.guess = target.guess;

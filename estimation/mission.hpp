@@ -169,8 +169,8 @@ struct MissionTarget {
   double posterior_crb_m2 = 0.0;
   // The motion and what was known of it: the true velocity, the tracker's, and its prior.
   TargetMotion truth;  // position at mission time 0 and velocity (with process noise: the mean)
-  // With process noise (TargetParams::accel_noise_mps2): the true state at every hover time
-  // (estimation/target_truth.hpp) and at the end; empty without.
+  // With process noise (TargetParams::accel_noise_mps2): the true state at every hover time and
+  // at every stage's end, the mission's included (estimation/target_truth.hpp); empty without.
   std::vector<TargetState> true_path;
   Vec2 estimated_velocity_mps{};
   TargetPrior prior;

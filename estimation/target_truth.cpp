@@ -23,12 +23,14 @@ TargetTruth::TargetTruth(const TargetParams& target, std::uint64_t seed)
       rng_(truth_stream(seed)) {}
 
 void TargetTruth::advance_through(std::vector<double> times_s) {
-  if (!noisy()) return;
-  std::sort(times_s.begin(), times_s.end());
-  for (const double t : times_s) {
+  for (const double t : times_s)  // before sorting: a NaN cannot be sorted
     if (!std::isfinite(t) || t < 0.0)
       throw std::invalid_argument("TargetTruth: time " + std::to_string(t) +
                                   " s; times are finite and >= 0");
+  if (!noisy()) return;
+  std::sort(times_s.begin(), times_s.end());
+  for (const double t : times_s) {
+    if (t == 0.0) continue;  // the state at time 0 is given
     const double last = drawn_.empty() ? 0.0 : drawn_.back().time_s;
     if (t < last) {
       if (std::any_of(drawn_.begin(), drawn_.end(),
@@ -38,7 +40,7 @@ void TargetTruth::advance_through(std::vector<double> times_s) {
                              " s is before the last drawn, " + std::to_string(last) +
                              " s; the path is drawn forward only");
     }
-    if (t == last && (!drawn_.empty() || t == 0.0)) continue;
+    if (t == last) continue;  // drawn already
     const TargetState from =
         drawn_.empty() ? TargetState{0.0, motion_.position, motion_.velocity_mps} : drawn_.back();
     const double dt = t - from.time_s;

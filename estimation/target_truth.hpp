@@ -12,8 +12,8 @@
 //    every measurement is what it was without process noise, bit for bit).
 //  - at(t) answers any time that was drawn (advance_through) and any time later than all of
 //    them (it draws it); a new time earlier than the last one drawn would need a bridge between
-//    two drawn states and throws std::logic_error (a mission asks each stage's hover times, all
-//    UAVs together, in increasing order: Flight's fly_stage).
+//    two drawn states and throws std::logic_error (a mission draws each stage's hover times and
+//    its end once, for every UAV at once, before it measures: mission.cpp fly_stage).
 //  - Without process noise at(t) is TargetMotion::at(t) with the same arithmetic.
 //  - Units: m, s, m/s.
 #pragma once

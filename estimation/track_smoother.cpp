@@ -111,18 +111,23 @@ SmoothedTrack smooth_track(const SceneConstants& scene, const std::vector<UavMea
   const std::vector<double>& knots = layout.knot_times();
   const double t_last = knots.empty() ? 0.0 : knots.back();
   double lambda = 0.0;
+  bool solved = false;  // the last damped system was positive definite and its step finite
   while (out.iterations < o.max_iterations && lambda < kMaxDamping) {
     Eigen::MatrixXd a = cur.h;
     a.diagonal() += lambda * (cur.h.diagonal().array() + 1e-12 * cur.h.diagonal().sum()).matrix();
     const Eigen::LLT<Eigen::MatrixXd> llt(a);
     const Eigen::VectorXd s = llt.info() == Eigen::Success ? llt.solve(-cur.g) : Eigen::VectorXd();
-    if (s.size() == 0 || !s.allFinite()) {
+    solved = s.size() > 0 && s.allFinite();
+    if (!solved) {
       lambda = std::max(10.0 * lambda, 1e-6);
       continue;
     }
     ++out.iterations;
-    // Converged when no state on the path (time 0 or a knot) moves by the tolerance.
-    double moved = 0.0;
+    // Converged when no state on the path (time 0 or a knot) moves by the tolerance, nor the
+    // prediction over the ranges' span (the last velocity times t_last: the track the design and
+    // the reports read).
+    double moved = t_last * std::hypot(layout.velocity_row(t_last, 0).dot(s),
+                                       layout.velocity_row(t_last, 1).dot(s));
     for (int j = -1; j < layout.knots(); ++j) {
       const double t = j < 0 ? 0.0 : knots[static_cast<std::size_t>(j)];
       moved = std::max(
@@ -142,7 +147,9 @@ SmoothedTrack smooth_track(const SceneConstants& scene, const std::vector<UavMea
       lambda = std::max(10.0 * lambda, 1e-6);
     }
   }
-  if (lambda >= kMaxDamping) out.converged = true;  // no descent left at round-off
+  // Damping exhausted after solvable steps: no descent left at round-off (a minimum); after
+  // systems that could not be solved: not converged.
+  if (lambda >= kMaxDamping) out.converged = solved;
   out.cost = cur.cost;
   out.theta = theta;
   for (const double t : knots)

@@ -9,7 +9,8 @@
 // the likelihood of estimation/mle.hpp (sigma_k at the measured range, clarification 8) at the
 // target's position at each measurement's time t_k (RangeMeasurement::time_s), plus the prior's
 // terms (a std of 0 drops a term: no position prior; for the velocity, 0 means the velocity is
-// known, v = mu_v, and not estimated). p0 is kept inside the area; v is free.
+// known, v = mu_v, and not estimated). p0 is kept inside the area; v is free (with process
+// noise the smoother's predicted line, below, is not held).
 //
 // How (the paper's grid search and refinement, extended):
 //  - A known velocity moves the problem to the still one: a range at t_k to p0 + v t_k is a range
@@ -59,7 +60,7 @@ struct TrackOptions {
 };
 
 struct TrackEstimate {
-  Vec2 position_m{};       // p0, refined, m
+  Vec2 position_m{};       // p0, refined, m (with process noise: of the predicted line)
   Vec2 velocity_mps{};     // v, refined (the prior's mean when the velocity is known), m/s
   Vec2 grid_position_m{};  // the grid search's p0 and v
   Vec2 grid_velocity_mps{};

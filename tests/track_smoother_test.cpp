@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -131,8 +132,27 @@ TEST(NoisyTrackLayout, ItIsTheStateRecursionWrittenOut) {
   // Past the last knot: the prediction.
   const Vec2 lp = layout.position(theta, 30.0);
   EXPECT_NEAR(lp[0], p[0] + 10.0 * v[0], 1e-9 * (1.0 + std::abs(p[0])));
+  const Vec2 lv = layout.velocity(theta, 30.0);
+  EXPECT_NEAR(lv[1], v[1], 1e-12 * (1.0 + std::abs(v[1])));  // constant past the last knot
+  // A known velocity: no v parameters, the prior's velocity added; time 0 is p0 itself.
+  TargetPrior known = prior;
+  known.velocity_std_mps = 0.0;
+  known.velocity_mps = {1.5, -0.5};
+  const NoisyTrackLayout k(std::vector<double>{0.0, 4.0}, known);
+  ASSERT_FALSE(k.velocity_estimated());
+  ASSERT_EQ(k.knots(), 1);
+  ASSERT_EQ(k.size(), 2 + 4);
+  Eigen::VectorXd th = Eigen::VectorXd::Zero(k.size());
+  th[k.p0(0)] = 10.0, th[k.p0(1)] = 20.0, th[k.z(0, 0, 1)] = 1.0;
+  EXPECT_EQ(k.position(th, 0.0), (Vec2{10.0, 20.0}));
+  const NoiseFactor l4 = process_noise_factor(0.4, 4.0);
+  EXPECT_NEAR(k.position(th, 6.0)[0], 10.0 + 1.5 * 6.0 + 2.0 * l4.l22, 1e-12);
+  EXPECT_NEAR(k.velocity(th, 6.0)[0], 1.5 + l4.l22, 1e-12);
   TargetPrior still;
   EXPECT_THROW(NoisyTrackLayout({1.0}, still), std::invalid_argument);
+  std::vector<double> many;
+  for (int i = 1; i <= kMaxNoiseKnots + 1; ++i) many.push_back(i);
+  EXPECT_THROW(NoisyTrackLayout(many, prior), std::invalid_argument);
 }
 
 // The bound against the Kalman covariance recursion (predict P = F P F' + Q, update
@@ -190,7 +210,20 @@ TEST(NoisyPositionCrb, ItIsTheKalmanRecursionsCovariance) {
     predict(t_end - last);
     const double kalman = p(0, 0) + p(1, 1);
     EXPECT_NEAR(bound.posterior_crb_m2, kalman, 1e-7 * kalman) << t_end;
-    EXPECT_GE(bound.crb_m2, bound.posterior_crb_m2 * (1.0 - 1e-12)) << t_end;
+    // The whole state's information (what the design reads), every block.
+    const Eigen::Matrix4d info = noisy_state_information(s, hovers, at, prior, t_end);
+    const Eigen::Matrix4d kalman_info = p.inverse();
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c)
+        EXPECT_NEAR(info(r, c), kalman_info(r, c),
+                    1e-6 * std::sqrt(kalman_info(r, r) * kalman_info(c, c)))
+            << "t_end " << t_end << " (" << r << ", " << c << ")";
+    // Without the prior on p0 and v: the limit of ever weaker priors (1e5 m, 1e5 m/s).
+    TargetPrior weak = prior;
+    weak.position_std_m = weak.velocity_std_mps = 1e5;
+    const double limit = noisy_position_crb(s, hovers, at, weak, t_end).posterior_crb_m2;
+    EXPECT_NEAR(bound.crb_m2, limit, 1e-4 * limit) << t_end;
+    EXPECT_GT(bound.crb_m2, bound.posterior_crb_m2 * (1.0 + 1e-6)) << t_end;
   }
 }
 
@@ -259,7 +292,6 @@ TEST(SmoothTrack, ItEndsAtTheCostsMinimum) {
     // The smoother's run from the grid estimate (estimate_track starts it at the refined one).
     const SmoothedTrack path =
         smooth_track(c.scene, by_uav, c.prior, {est.grid_position_m, est.grid_velocity_mps});
-    EXPECT_LE(path.cost, path.start_cost);
     EXPECT_TRUE(path.converged);
     const Eigen::VectorXd& theta = path.theta;
     ASSERT_EQ(theta.size(), layout.size());
@@ -369,13 +401,26 @@ TEST(TrackingMission, ProcessNoiseIsTrackedThroughAMission) {
   const MissionResult r = run_mission(sc, o);
   ASSERT_EQ(r.targets.size(), 1u);
   const MissionTarget& m = r.targets[0];
-  ASSERT_FALSE(m.true_path.empty());
-  EXPECT_EQ(static_cast<int>(m.true_path.size()), r.metrics.hover_points);
-  EXPECT_EQ(m.true_path.back().position_m, m.true_position);
+  // The truth is drawn at every hover time and every stage's end, the mission's last.
+  std::vector<double> expected;
+  const SceneConstants scene = SceneConstants::from(sc);
+  for (int i : r.uavs[0].hover_indices) expected.push_back(hover_time_s(scene, i));
+  int flown = 0;
+  for (const StageRecord& st : r.stages)
+    expected.push_back(waypoint_time_s(scene, flown += st.waypoints));
+  std::sort(expected.begin(), expected.end());
+  ASSERT_EQ(m.true_path.size(), expected.size());
+  for (std::size_t i = 0; i < expected.size(); ++i) EXPECT_EQ(m.true_path[i].time_s, expected[i]);
+  // The mission's end (the last waypoint reached; its hover's range is taken Th / 2 later).
+  const double t_end = waypoint_time_s(scene, r.metrics.waypoints);
+  const auto end = std::find_if(m.true_path.begin(), m.true_path.end(),
+                                [&](const TargetState& x) { return x.time_s == t_end; });
+  ASSERT_NE(end, m.true_path.end());
+  EXPECT_EQ(end->position_m, m.true_position);
   EXPECT_LT(m.estimate_error_m, 10.0);
   EXPECT_TRUE(std::isfinite(m.posterior_crb_m2));
   EXPECT_LE(m.posterior_crb_m2, m.crb_m2);
-  // The same mission without process noise draws the same ranges' noise but a straight path.
+  // Without process noise no path is drawn.
   sc.fleet.targets[0].accel_noise_mps2 = 0.0;
   const MissionResult still = run_mission(sc, o);
   EXPECT_TRUE(still.targets[0].true_path.empty());

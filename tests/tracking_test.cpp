@@ -343,7 +343,7 @@ TEST(TargetDesign, ProcessNoiseDiscountsTheEarlierRangesInTheDesign) {
   for (std::size_t i = 0; i < h.points.size(); ++i)
     k.hovers[0].push_back({h.points[i], h.times[i], k.uavs[0].altitude_sq});
   k.tracks = {{{640.0, 880.0}, {1.0, -0.5}}};
-  k.earlier_waypoints = 30;
+  k.earlier_waypoints = 75;  // flown at 126.5 s, after the last hover (120 s)
   auto earlier = [&](double accel) {
     TargetParams with = t;
     with.accel_noise_mps2 = accel;
@@ -357,7 +357,11 @@ TEST(TargetDesign, ProcessNoiseDiscountsTheEarlierRangesInTheDesign) {
     return m;
   };
   const Eigen::Matrix4d cv = earlier(0.0), tiny = earlier(1e-7), noisy = earlier(0.1);
-  EXPECT_LT((tiny - cv).norm(), 1e-5 * cv.norm());
+  // Block by block (the velocity block, t^2 times the position's, would hide the position's).
+  for (int r : {0, 2})
+    for (int c : {0, 2})
+      EXPECT_LT(((tiny - cv).block<2, 2>(r, c).norm()), (1e-5 * cv.block<2, 2>(r, c).norm()))
+          << "block (" << r << ", " << c << ")";
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> less(cv - noisy);
   EXPECT_GT(less.eigenvalues().minCoeff(), -1e-9 * cv.norm());
   EXPECT_GT(less.eigenvalues().maxCoeff(), 1e-3 * cv.norm());  // and really less

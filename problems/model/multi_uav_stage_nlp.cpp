@@ -102,7 +102,7 @@ void check_multi_uav_stage(const MultiUavStage& s) {
   }
   if (!s.earlier_fims.empty() && s.earlier_fims.size() != s.target_estimates.size()) {
     fail("earlier_fims has " + std::to_string(s.earlier_fims.size()) +
-         " entries, expected none (first stage) or one per target (" +
+         " entries, expected none (no earlier information) or one per target (" +
          std::to_string(s.target_estimates.size()) + ")");
   }
   if (!s.earlier_rate_sums_bps.empty() && s.earlier_rate_sums_bps.size() != u) {

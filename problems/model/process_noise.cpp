@@ -14,6 +14,14 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+// Positive definite and not singular to round-off: every pivot of the pivoted LDL^T above 1e-14
+// of the largest (tracking.cpp position_crb_m2's test).
+bool regular(const Eigen::LDLT<Eigen::MatrixXd>& ldlt) {
+  if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return false;
+  const Eigen::VectorXd d = ldlt.vectorD();
+  return d.minCoeff() > 1e-14 * d.maxCoeff();
+}
+
 }  // namespace
 
 NoiseFactor process_noise_factor(double accel_noise_mps2, double dt_s) {
@@ -41,6 +49,12 @@ NoisyTrackLayout::NoisyTrackLayout(std::vector<double> times_s, const TargetPrio
     factors_.push_back(process_noise_factor(prior.accel_noise_mps2, t - last));
     last = t;
   }
+  if (knots() > kMaxNoiseKnots)
+    throw std::invalid_argument(
+        "process noise: " + std::to_string(knots()) + " distinct range times, more than " +
+        std::to_string(kMaxNoiseKnots) +
+        " (kMaxNoiseKnots): the dense smoother and bound grow with the cube of their number; use "
+        "fewer hovering points (uav.mu, the energy) or target[K].accel_noise_mps2 = 0");
   if (prior.estimates_velocity()) v_ = 2, z_ = 4;
   size_ = z_ + 4 * knots();
 }
@@ -166,15 +180,15 @@ Eigen::Matrix4d noisy_state_information(const SceneConstants& scene,
   Eigen::MatrixXd j = hover_information(scene, layout, hovers, positions);
   j.diagonal() += layout.prior_precision(true);
   const Eigen::LDLT<Eigen::MatrixXd> ldlt(j);
-  if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return Eigen::Matrix4d::Zero();
+  if (!regular(ldlt)) return Eigen::Matrix4d::Zero();
   Eigen::MatrixXd a(4, layout.size());
   for (int axis = 0; axis < 2; ++axis) {
     a.row(axis) = layout.position_row(time_s, axis);
     a.row(2 + axis) = layout.velocity_row(time_s, axis);
   }
   const Eigen::Matrix4d covariance = a * ldlt.solve(a.transpose());
-  const Eigen::LDLT<Eigen::Matrix4d> c(covariance);
-  if (c.info() != Eigen::Success || !c.isPositive()) return Eigen::Matrix4d::Zero();
+  const Eigen::LDLT<Eigen::MatrixXd> c(Eigen::MatrixXd{covariance});
+  if (!regular(c)) return Eigen::Matrix4d::Zero();
   return c.solve(Eigen::Matrix4d::Identity());
 }
 
@@ -191,9 +205,7 @@ NoisyCrb noisy_position_crb(const SceneConstants& scene, const std::vector<Timed
     Eigen::MatrixXd j = f;
     j.diagonal() += layout.prior_precision(with_prior);
     const Eigen::LDLT<Eigen::MatrixXd> ldlt(j);
-    if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return kInf;
-    const Eigen::VectorXd d = ldlt.vectorD();
-    if (!(d.minCoeff() > 1e-14 * d.maxCoeff())) return kInf;  // position_crb_m2's test
+    if (!regular(ldlt)) return kInf;
     const double c = (a * ldlt.solve(a.transpose())).trace();
     return c > 0.0 && std::isfinite(c) ? c : kInf;
   };

@@ -33,12 +33,21 @@ struct NoiseFactor {
 };
 NoiseFactor process_noise_factor(double accel_noise_mps2, double dt_s);
 
+// The most distinct range times (knots) a path with process noise takes: theta has 2 or 4 + 4M
+// parameters and its information is dense (each range's row reaches every earlier z), so the
+// smoother's and the bound's work grows with M^3 (at 256: 1026 parameters, about 1e9 flops a
+// factorisation). A mission of the default system has 15.
+constexpr int kMaxNoiseKnots = 256;
+
 // Where each parameter of theta sits, for the knots of one set of measurement times.
 class NoisyTrackLayout {
  public:
   // times_s: the measurement times (any order, repeats allowed; the knots are the distinct ones
   // > 0; a time 0 measures the state at time 0 itself). Throws std::invalid_argument for a
-  // negative or non-finite time or a prior without process noise.
+  // negative or non-finite time, more than kMaxNoiseKnots knots, or a prior without process
+  // noise. Between two knots the rows are the prediction from the earlier one (not the mean
+  // given the later ranges); nothing here asks for such a time (a time of interest is made a
+  // knot). size() = (2, or 4 with an estimated velocity) + 4 knots().
   NoisyTrackLayout(std::vector<double> times_s, const TargetPrior& prior);
 
   int size() const { return size_; }

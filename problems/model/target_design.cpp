@@ -91,35 +91,40 @@ std::vector<TargetMotion> design_hypotheses(const TargetKnowledge& f, int j) {
 }
 
 // With process noise, target j's earlier information about (p0, v) of the line `track`: what
-// the prior and the earlier hovering points say about its state at the stage's start t_s
-// (process_noise.hpp: the path's noise discounts old ranges), mapped to (p0, v) by
-// x(t_s) = [I, t_s I; 0, I] (p0, v). The design prior I / L^2 joins the prior's position
-// precision. The cross block is symmetrised (StateInformation's Q is symmetric; with the noise it
-// is so only to round-off and the axes' coupling).
-StateInformation<double> noisy_earlier_information(const TargetKnowledge& f, int j,
-                                                   const TargetMotion& track) {
+// the prior and the earlier hovering points say about its state at t_s, the later of the end of
+// the earlier waypoints and the last earlier range (process_noise.hpp: the path's noise discounts
+// old ranges), mapped to (p0, v) by x(t_s) = [I, t_s I; 0, I] (p0, v). The design prior I / L^2
+// joins the prior's position precision. The old ranges are taken along the line (the design
+// sees the tracker's prediction, not its smoothed path). StateInformation's cross block is
+// symmetric and this one is so only up to the axes' coupling: its symmetric part is taken, and
+// when that is not positive definite the constant-velocity information stands instead (false).
+bool add_noisy_earlier_information(const TargetKnowledge& f, int j, const TargetMotion& track,
+                                   double w, StateInformation<double>& info) {
   TargetPrior prior = f.priors[static_cast<std::size_t>(j)];
   const double sp = prior.position_std_m;
   const double precision = f.scene.prior_information + (sp > 0.0 ? 1.0 / (sp * sp) : 0.0);
   prior.position_std_m = precision > 0.0 ? 1.0 / std::sqrt(precision) : 0.0;
   std::vector<TimedHover> hovers;
   std::vector<Vec2> at;
+  double ts = f.earlier_waypoints > 0 ? waypoint_time_s(f.scene, f.earlier_waypoints) : 0.0;
   for (const std::vector<TimedHover>& of_uav : f.hovers) {
     for (const TimedHover& h : of_uav) {
       hovers.push_back(h);
       at.push_back(track.at(h.time_s));
+      ts = std::max(ts, h.time_s);
     }
   }
-  const double ts = f.earlier_waypoints > 0 ? waypoint_time_s(f.scene, f.earlier_waypoints) : 0.0;
   const Eigen::Matrix4d js = noisy_state_information(f.scene, hovers, at, prior, ts);
   Eigen::Matrix4d a = Eigen::Matrix4d::Identity();
   a(0, 2) = a(1, 3) = ts;
-  const Eigen::Matrix4d jm = a.transpose() * js * a;
-  StateInformation<double> info;
-  info.p = {jm(0, 0), jm(1, 1), 0.5 * (jm(0, 1) + jm(1, 0))};
-  info.q = {jm(0, 2), jm(1, 3), 0.5 * (jm(0, 3) + jm(1, 2))};
-  info.r = {jm(2, 2), jm(3, 3), 0.5 * (jm(2, 3) + jm(3, 2))};
-  return info;
+  Eigen::Matrix4d jm = a.transpose() * js * a;
+  jm = 0.5 * (jm + jm.transpose()).eval();
+  jm(0, 3) = jm(3, 0) = jm(1, 2) = jm(2, 1) = 0.5 * (jm(0, 3) + jm(1, 2));
+  if (Eigen::LLT<Eigen::Matrix4d>(jm).info() != Eigen::Success) return false;
+  info.p.a += w * jm(0, 0), info.p.b += w * jm(1, 1), info.p.c += w * jm(0, 1);
+  info.q.a += w * jm(0, 2), info.q.b += w * jm(1, 3), info.q.c += w * jm(0, 3);
+  info.r.a += w * jm(2, 2), info.r.b += w * jm(3, 3), info.r.c += w * jm(2, 3);
+  return true;
 }
 
 }  // namespace
@@ -181,16 +186,10 @@ void design_targets(const TargetKnowledge& f, int n, MultiUavStage& st) {
     if (ts.estimated) {
       const std::vector<TargetMotion>& hs = hypotheses[static_cast<std::size_t>(j)];
       const double w = 1.0 / static_cast<double>(hs.size());
-      if (f.priors[static_cast<std::size_t>(j)].has_process_noise()) {
-        for (const TargetMotion& h : hs) {
-          const StateInformation<double> one = noisy_earlier_information(f, j, h);
-          for (auto [to, from] :
-               {std::pair{&ts.earlier.p, &one.p}, std::pair{&ts.earlier.q, &one.q},
-                std::pair{&ts.earlier.r, &one.r}}) {
-            to->a += w * from->a, to->b += w * from->b, to->c += w * from->c;
-          }
-        }
-      } else {
+      bool kept = f.priors[static_cast<std::size_t>(j)].has_process_noise();
+      for (std::size_t i = 0; kept && i < hs.size(); ++i)
+        kept = add_noisy_earlier_information(f, j, hs[i], w, ts.earlier);
+      if (!kept) {  // the constant-velocity information
         ts.earlier = prior_state_information(f, j);
         for (const TargetMotion& h : hs) add_earlier_hovers(f, h, w, ts.earlier);
       }
