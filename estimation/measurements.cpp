@@ -5,8 +5,12 @@
 
 namespace isac {
 
+double range_noise_sigma_m(double range_noise_coeff, double range_m) {
+  return std::sqrt(range_noise_coeff) * range_m * range_m;
+}
+
 double range_noise_sigma_m(const ModelConstants& k, double range_m) {
-  return std::sqrt(k.range_noise_coeff) * range_m * range_m;
+  return range_noise_sigma_m(k.range_noise_coeff, range_m);
 }
 
 std::vector<RangeMeasurement> measure_ranges(const ModelConstants& k,

@@ -52,6 +52,7 @@ T slant_range(const ModelConstants& k, const T& hx, const T& hy, const T& tx, co
 }
 
 // sigma = sqrt(coeff) d^2, the range-noise standard deviation at range d, eq. (19), m.
+double range_noise_sigma_m(double range_noise_coeff, double range_m);
 double range_noise_sigma_m(const ModelConstants& k, double range_m);
 
 // One noisy range per hovering point, in the order given (see the contract above); hovering

@@ -43,27 +43,28 @@ double slant_range_of(const Weighted& w, int i, double tx, double ty) {
   return std::sqrt(w.altitude_sq(i) + dx * dx + dy * dy);
 }
 
-// Appends `ms`, taken at altitude^2 `altitude_sq`, to w; `first` numbers them in errors.
-void add_measurements(double range_noise_coeff, double altitude_sq,
-                      const std::vector<RangeMeasurement>& ms, int first, Weighted& w) {
-  for (std::size_t j = 0; j < ms.size(); ++j) {
-    const RangeMeasurement& m = ms[j];
-    if (!(m.range_m > 0.0)) {
-      throw std::invalid_argument("estimate_target: measurement " +
-                                  std::to_string(first + static_cast<int>(j)) + " has range " +
-                                  std::to_string(m.range_m) +
-                                  " m; ranges must be positive (they weigh the residuals)");
-    }
-    const double inv_sigma = 1.0 / (std::sqrt(range_noise_coeff) * m.range_m * m.range_m);
-    w.p.insert(w.p.end(), {m.hover_point[0], m.hover_point[1], m.range_m, inv_sigma});
-    w.h2.push_back(altitude_sq);
-    ++w.n;
+WeighedRange weighed(double range_noise_coeff, double altitude_sq, const RangeMeasurement& m,
+                     const std::string& who, int index) {
+  if (!(m.range_m > 0.0)) {
+    throw std::invalid_argument(who + ": measurement " + std::to_string(index) + " has range " +
+                                std::to_string(m.range_m) +
+                                " m; ranges must be positive (they weigh the residuals)");
   }
+  return {m.hover_point, altitude_sq, m.range_m,
+          1.0 / range_noise_sigma_m(range_noise_coeff, m.range_m), m.time_s};
+}
+
+void add(const WeighedRange& r, Weighted& w) {
+  w.p.insert(w.p.end(), {r.hover_point[0], r.hover_point[1], r.range_m, r.inv_sigma});
+  w.h2.push_back(r.altitude_sq_m2);
+  ++w.n;
 }
 
 Weighted weigh(const ModelConstants& k, const std::vector<RangeMeasurement>& ms) {
   Weighted w;
-  add_measurements(k.range_noise_coeff, k.altitude_sq, ms, 0, w);
+  for (std::size_t j = 0; j < ms.size(); ++j)
+    add(weighed(k.range_noise_coeff, k.altitude_sq, ms[j], "estimate_target", static_cast<int>(j)),
+        w);
   return w;
 }
 
@@ -81,15 +82,7 @@ void set_prior(const PositionPrior& prior, Weighted& w) {
 
 Weighted weigh(const SceneConstants& scene, const std::vector<UavMeasurements>& by_uav) {
   Weighted w;
-  for (std::size_t u = 0; u < by_uav.size(); ++u) {
-    const double h2 = by_uav[u].altitude_sq_m2;
-    if (!(h2 > 0.0) || !std::isfinite(h2)) {
-      throw std::invalid_argument("estimate_target_fused: UAV " + std::to_string(u) +
-                                  " has altitude_sq_m2 = " + std::to_string(h2) +
-                                  "; it must be positive and finite");
-    }
-    add_measurements(scene.range_noise_coeff, h2, by_uav[u].ranges, w.n, w);
-  }
+  for (const WeighedRange& r : weighed_ranges(scene, by_uav, "estimate_target_fused")) add(r, w);
   return w;
 }
 
@@ -358,6 +351,22 @@ void refine(const Weighted& w, const AreaParams& area, const MleOptions& o, MleR
 }
 
 }  // namespace
+
+std::vector<WeighedRange> weighed_ranges(const SceneConstants& scene,
+                                         const std::vector<UavMeasurements>& by_uav,
+                                         const std::string& who) {
+  std::vector<WeighedRange> out;
+  for (std::size_t u = 0; u < by_uav.size(); ++u) {
+    const double h2 = by_uav[u].altitude_sq_m2;
+    if (!(h2 > 0.0) || !std::isfinite(h2)) {
+      throw std::invalid_argument(who + ": UAV " + std::to_string(u) + " has altitude_sq_m2 = " +
+                                  std::to_string(h2) + "; it must be positive and finite");
+    }
+    for (const RangeMeasurement& m : by_uav[u].ranges)
+      out.push_back(weighed(scene.range_noise_coeff, h2, m, who, static_cast<int>(out.size())));
+  }
+  return out;
+}
 
 double mle_cost(const ModelConstants& k, const std::vector<RangeMeasurement>& measurements,
                 const Vec2& u) {

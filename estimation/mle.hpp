@@ -86,6 +86,24 @@ struct UavMeasurements {
   std::vector<RangeMeasurement> ranges;
 };
 
+// One range as every estimator weighs it (this one, tracking.hpp's and track_smoother.hpp's):
+// with its UAV's H^2, its time, and 1 / sigma at the measured range (eq. 19 at dhat: a receiver
+// does not know the true range).
+struct WeighedRange {
+  Vec2 hover_point{};
+  double altitude_sq_m2 = 0.0;
+  double range_m = 0.0;
+  double inv_sigma = 0.0;  // 1 / (sqrt(coeff) dhat^2), 1/m
+  double time_s = 0.0;
+};
+
+// Every UAV's ranges in order, weighed. Throws std::invalid_argument naming `who` and the UAV
+// (an altitude_sq_m2 not positive and finite) or the measurement (numbered over all UAVs; a range
+// not positive).
+std::vector<WeighedRange> weighed_ranges(const SceneConstants& scene,
+                                         const std::vector<UavMeasurements>& by_uav,
+                                         const std::string& who);
+
 // The fused MLE of one target: the cost above summed over every UAV's measurements, each
 // with its own altitude and weight, minimised by the same grid search and refinement over the
 // area (default: the scene's). The identifiability test looks at all hovering points together

@@ -21,32 +21,6 @@ std::vector<double> times_of(const std::vector<UavMeasurements>& by_uav) {
   return t;
 }
 
-// One range as the smoother weighs it: 1 / sigma at the measured range (tracking.hpp).
-struct Range {
-  Vec2 h;
-  double altitude_sq, dhat, inv_sigma, time_s;
-};
-
-std::vector<Range> ranges_of(const SceneConstants& scene,
-                             const std::vector<UavMeasurements>& by_uav) {
-  std::vector<Range> out;
-  for (std::size_t u = 0; u < by_uav.size(); ++u) {
-    const double h2 = by_uav[u].altitude_sq_m2;
-    if (!(h2 > 0.0) || !std::isfinite(h2))
-      throw std::invalid_argument("smooth_track: UAV " + std::to_string(u) +
-                                  " has altitude_sq_m2 = " + std::to_string(h2) +
-                                  "; it must be positive and finite");
-    for (const RangeMeasurement& m : by_uav[u].ranges) {
-      if (!(m.range_m > 0.0))
-        throw std::invalid_argument("smooth_track: a range of " + std::to_string(m.range_m) +
-                                    " m; ranges must be positive (they weigh the residuals)");
-      out.push_back({m.hover_point, h2, m.range_m,
-                     1.0 / (std::sqrt(scene.range_noise_coeff) * m.range_m * m.range_m), m.time_s});
-    }
-  }
-  return out;
-}
-
 // The Gauss-Newton model: cost, the gradient of cost / 2 and J^T J + the prior's precision.
 struct Model {
   double cost = 0.0;
@@ -54,7 +28,7 @@ struct Model {
   Eigen::MatrixXd h;
 };
 
-Model model_at(const std::vector<Range>& ranges, const NoisyTrackLayout& layout,
+Model model_at(const std::vector<WeighedRange>& ranges, const NoisyTrackLayout& layout,
                const Eigen::VectorXd& theta, const Eigen::VectorXd& mean,
                const Eigen::VectorXd& precision, bool with_derivatives) {
   Model m;
@@ -63,11 +37,11 @@ Model model_at(const std::vector<Range>& ranges, const NoisyTrackLayout& layout,
     m.g = Eigen::VectorXd::Zero(n);
     m.h = Eigen::MatrixXd::Zero(n, n);
   }
-  for (const Range& r : ranges) {
+  for (const WeighedRange& r : ranges) {
     const Vec2 p = layout.position(theta, r.time_s);
-    const double dx = p[0] - r.h[0], dy = p[1] - r.h[1];
-    const double d = std::sqrt(r.altitude_sq + dx * dx + dy * dy);
-    const double res = (r.dhat - d) * r.inv_sigma;
+    const double dx = p[0] - r.hover_point[0], dy = p[1] - r.hover_point[1];
+    const double d = std::sqrt(r.altitude_sq_m2 + dx * dx + dy * dy);
+    const double res = (r.range_m - d) * r.inv_sigma;
     m.cost += res * res;
     if (!with_derivatives) continue;
     const Eigen::RowVectorXd row =
@@ -92,7 +66,7 @@ Model model_at(const std::vector<Range>& ranges, const NoisyTrackLayout& layout,
 
 double smoothed_cost(const SceneConstants& scene, const std::vector<UavMeasurements>& by_uav,
                      const NoisyTrackLayout& layout, const Eigen::VectorXd& theta) {
-  return model_at(ranges_of(scene, by_uav), layout, theta, layout.prior_mean(),
+  return model_at(weighed_ranges(scene, by_uav, "smooth_track"), layout, theta, layout.prior_mean(),
                   layout.prior_precision(true), false)
       .cost;
 }
@@ -101,7 +75,7 @@ SmoothedTrack smooth_track(const SceneConstants& scene, const std::vector<UavMea
                            const TargetPrior& prior, const TargetMotion& start,
                            const MleOptions& o) {
   const NoisyTrackLayout layout(times_of(by_uav), prior);
-  const std::vector<Range> ranges = ranges_of(scene, by_uav);
+  const std::vector<WeighedRange> ranges = weighed_ranges(scene, by_uav, "smooth_track");
   const Eigen::VectorXd mean = layout.prior_mean();
   const Eigen::VectorXd precision = layout.prior_precision(true);
   Eigen::VectorXd theta = layout.start_at(start);

@@ -86,22 +86,9 @@ struct Measured {
 std::vector<Measured> measured(const SceneConstants& scene,
                                const std::vector<UavMeasurements>& by_uav) {
   std::vector<Measured> out;
-  for (std::size_t u = 0; u < by_uav.size(); ++u) {
-    const double h2 = by_uav[u].altitude_sq_m2;
-    if (!(h2 > 0.0) || !std::isfinite(h2)) {
-      throw std::invalid_argument("estimate_track: UAV " + std::to_string(u) +
-                                  " has altitude_sq_m2 = " + std::to_string(h2) +
-                                  "; it must be positive and finite");
-    }
-    const expr::Function* f = &track_residual(h2);
-    for (const RangeMeasurement& m : by_uav[u].ranges) {
-      if (!(m.range_m > 0.0)) {
-        throw std::invalid_argument("estimate_track: a range of " + std::to_string(m.range_m) +
-                                    " m; ranges must be positive (they weigh the residuals)");
-      }
-      const double inv_sigma = 1.0 / (std::sqrt(scene.range_noise_coeff) * m.range_m * m.range_m);
-      out.push_back({{m.hover_point[0], m.hover_point[1], m.range_m, inv_sigma, m.time_s}, f});
-    }
+  for (const WeighedRange& r : weighed_ranges(scene, by_uav, "estimate_track")) {
+    out.push_back({{r.hover_point[0], r.hover_point[1], r.range_m, r.inv_sigma, r.time_s},
+                   &track_residual(r.altitude_sq_m2)});
   }
   return out;
 }
