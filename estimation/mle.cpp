@@ -160,15 +160,32 @@ double block_bound(const Grid& g, const Block& b) {
   return bound;
 }
 
-// The grid cut into blocks of size x size points, lowest bound first.
-std::vector<Block> blocks_by_bound(const Grid& g, int size) {
-  std::vector<Block> blocks;
-  for (int i0 = 0; i0 < g.x.n; i0 += size) {
-    for (int j0 = 0; j0 < g.y.n; j0 += size) {
-      Block b{i0, std::min(i0 + size, g.x.n) - 1, j0, std::min(j0 + size, g.y.n) - 1, 0.0};
+// The blocks of size x size points inside [i0, i1] x [j0, j1] whose bound does not exceed
+// `cutoff`, appended to `out`.
+void add_blocks(const Grid& g, int size, int i0, int i1, int j0, int j1, double cutoff,
+                std::vector<Block>& out) {
+  for (int i = i0; i <= i1; i += size) {
+    for (int j = j0; j <= j1; j += size) {
+      Block b{i, std::min(i + size - 1, i1), j, std::min(j + size - 1, j1), 0.0};
       b.bound = block_bound(g, b);
-      blocks.push_back(b);
+      if (b.bound <= cutoff) out.push_back(b);
     }
+  }
+}
+
+// The grid cut into blocks of size x size points, lowest bound first, without those whose bound
+// exceeds `cutoff` (they cannot hold a point below it). With a finite cutoff, blocks of
+// 4 size x 4 size points are bounded first and only those that may hold such a point are cut
+// finer: a caller's incumbent then spares most bounds. The scan's result does not depend on the
+// blocks' order (grid_search: ties go to the least (i, j) whatever the order).
+std::vector<Block> blocks_by_bound(const Grid& g, int size, double cutoff) {
+  std::vector<Block> blocks;
+  if (std::isfinite(cutoff)) {
+    std::vector<Block> coarse;
+    add_blocks(g, 4 * size, 0, g.x.n - 1, 0, g.y.n - 1, cutoff, coarse);
+    for (const Block& c : coarse) add_blocks(g, size, c.i0, c.i1, c.j0, c.j1, cutoff, blocks);
+  } else {
+    add_blocks(g, size, 0, g.x.n - 1, 0, g.y.n - 1, cutoff, blocks);
   }
   std::sort(blocks.begin(), blocks.end(),
             [](const Block& a, const Block& b) { return a.bound < b.bound; });
@@ -179,10 +196,11 @@ std::vector<Block> blocks_by_bound(const Grid& g, int size) {
 // bound, and the scan stops at the first block whose bound exceeds the best cost found. The
 // result is the exhaustive grid minimum, found at a fraction of its cost.
 GridPoint grid_search(const Grid& g, const MleOptions& o) {
-  const std::vector<Block> blocks = o.exhaustive_grid
-                                        ? std::vector<Block>{{0, g.x.n - 1, 0, g.y.n - 1, 0.0}}
-                                        : blocks_by_bound(g, std::max(o.block_points, 1));
+  const std::vector<Block> blocks =
+      o.exhaustive_grid ? std::vector<Block>{{0, g.x.n - 1, 0, g.y.n - 1, 0.0}}
+                        : blocks_by_bound(g, std::max(o.block_points, 1), o.grid_cutoff);
   GridPoint best;
+  best.cost = o.grid_cutoff;  // only a point below it counts (better() is strict)
   for (const Block& b : blocks) {
     if (b.bound > best.cost) break;
     for (int i = b.i0; i <= b.i1; ++i) {
@@ -413,6 +431,11 @@ MleResult estimate(const Weighted& w, const std::vector<Vec2>& hover_points, con
   const Grid g{w, make_axis(area.lx_m, options.grid_step_m),
                make_axis(area.ly_m, options.grid_step_m)};
   const GridPoint best = grid_search(g, options);
+  if (!(best.cost < options.grid_cutoff)) {  // nothing below the caller's cutoff
+    res.grid_estimate = res.estimate = {0.5 * area.lx_m, 0.5 * area.ly_m};
+    res.grid_cost = res.cost = std::numeric_limits<double>::infinity();
+    return res;
+  }
   res.grid_estimate = res.estimate = {g.x.at(best.i), g.y.at(best.j)};
   res.grid_cost = best.cost;
   refine(w, area, options, res);

@@ -40,6 +40,7 @@
 // functions are per thread).
 #pragma once
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -55,6 +56,10 @@ struct MleOptions {
   double tolerance_m = 1e-9;     // converged when a step moves the estimate less than this, m
   int block_points = 8;          // grid search: block side in grid points (branch and bound)
   bool exhaustive_grid = false;  // scan every grid point instead (same result, slower)
+  // The grid search counts only points costing less than this (a caller's incumbent: blocks whose
+  // bound reaches it are not scanned). When no point does, the result's grid_cost is +inf, its
+  // estimates are the area's centre and nothing is refined.
+  double grid_cutoff = std::numeric_limits<double>::infinity();
 };
 
 struct MleResult {

@@ -252,13 +252,30 @@ TrackEstimate constant_velocity_estimate(const SceneConstants& scene,
     double cost;
     Vec2 p0, v;
   };
+  // Only the refine_starts best candidates matter: a velocity's position search is cut off at
+  // the cost that the current refine_starts-th best would need (loosened by 1e-9 of it, so that
+  // round-off in cost - prior never drops a candidate; extra candidates are harmless). The kept
+  // candidates, in scan order, and so their ranking, are those of the full scan.
+  const std::size_t keep = static_cast<std::size_t>(std::max(o.refine_starts, 1));
   std::vector<Candidate> grid;
+  std::vector<double> best_costs;  // the `keep` least totals so far, ascending
   for (int i = -n; i <= n; ++i) {
     for (int j = -n; j <= n; ++j) {
       const Vec2 v{prior.velocity_mps[0] + i * step, prior.velocity_mps[1] + j * step};
+      const double v_cost = velocity_prior_cost(prior, v);
+      grid_only.grid_cutoff = std::numeric_limits<double>::infinity();
+      if (best_costs.size() == keep) {
+        const double t = best_costs.back();
+        if (v_cost > t * (1.0 + 1e-9)) continue;  // cannot rank among the best
+        grid_only.grid_cutoff = t - v_cost + 1e-9 * t;
+      }
       const MleResult r =
           estimate_target_fused(scene, moved_by(by_uav, v), area, grid_only, position_prior(prior));
-      grid.push_back({r.grid_cost + velocity_prior_cost(prior, v), r.grid_estimate, v});
+      if (!std::isfinite(r.grid_cost)) continue;  // nothing below the cutoff
+      const double total = r.grid_cost + v_cost;
+      grid.push_back({total, r.grid_estimate, v});
+      best_costs.insert(std::upper_bound(best_costs.begin(), best_costs.end(), total), total);
+      if (best_costs.size() > keep) best_costs.pop_back();
     }
   }
   // The least costs first (ties: the scan's order); the best is the grid estimate.

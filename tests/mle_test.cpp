@@ -118,6 +118,32 @@ TEST(Mle, BranchAndBoundGridMatchesTheExhaustiveGrid) {
   }
 }
 
+// A cutoff (a caller's incumbent, the tracker's velocity grid) changes nothing above the grid's
+// minimum, with the coarse-to-fine blocks it enables, and finds nothing at or below it.
+TEST(Mle, GridCutoffKeepsTheMinimumAboveItAndNothingBelow) {
+  const ModelConstants k = default_constants();
+  std::mt19937_64 rng(8);
+  std::uniform_real_distribution<double> pos(0.0, 1500.0);
+  for (int trial = 0; trial < 40; ++trial) {
+    std::vector<Vec2> hs(3 + trial % 5);
+    for (Vec2& h : hs) h = {pos(rng), pos(rng)};
+    const auto ms = measure_ranges(k, hs, Vec2{pos(rng), pos(rng)}, rng);
+    MleOptions grid_only;
+    grid_only.max_iterations = 0;
+    const MleResult full = estimate_target(k, ms, AreaParams{}, grid_only);
+    MleOptions above = grid_only;
+    above.grid_cutoff = full.grid_cost * 1.5 + 1e-6;
+    const MleResult cut = estimate_target(k, ms, AreaParams{}, above);
+    EXPECT_EQ(cut.grid_estimate, full.grid_estimate) << "trial " << trial;
+    EXPECT_EQ(cut.grid_cost, full.grid_cost) << "trial " << trial;
+    MleOptions at = grid_only;
+    at.grid_cutoff = full.grid_cost;  // strict: the minimum itself does not count
+    const MleResult none = estimate_target(k, ms, AreaParams{}, at);
+    EXPECT_TRUE(std::isinf(none.grid_cost)) << "trial " << trial;
+    EXPECT_EQ(none.grid_estimate, (Vec2{750.0, 750.0})) << "trial " << trial;
+  }
+}
+
 TEST(Mle, GridStepAndAreaAreHonoured) {
   const ModelConstants k = default_constants();
   const std::vector<Vec2> hs = {{100, 100}, {900, 150}, {500, 800}};
