@@ -237,21 +237,20 @@ void fly_stage(const MissionOptions& o, const std::vector<std::vector<Vec2>>& pa
   // Every UAV hovers at the same times (the same waypoints flown, the same slots): the true
   // paths are drawn there, and at the stage's end, in time order (target_truth.hpp).
   const int before = static_cast<int>(f.uavs[0].waypoints.size());
-  std::vector<double> stage_times;
-  for (int i : hovers) stage_times.push_back(hover_time_s(f.scene(), before + i + 1));
-  if (n > 0) stage_times.push_back(waypoint_time_s(f.scene(), before + n));
-  for (TargetTruth& truth : f.truths) truth.advance_through(stage_times);
+  std::vector<double> times;  // of the stage's hovers, for every UAV
+  for (int i : hovers) times.push_back(hover_time_s(f.scene(), before + i + 1));
+  std::vector<double> drawn = times;
+  if (n > 0) drawn.push_back(waypoint_time_s(f.scene(), before + n));
+  for (TargetTruth& truth : f.truths) truth.advance_through(drawn);
   for (int u = 0; u < n_uavs; ++u) {
     UavFlight& uf = f.uavs[u];
     const std::vector<Vec2>& path = paths[u];
     if (static_cast<int>(path.size()) != n)
       throw std::logic_error("run_mission: the stage's paths differ in length");
     std::vector<Vec2> points;
-    std::vector<double> times;
     for (int i : hovers) {
       points.push_back(path[i]);
-      uf.hover_indices.push_back(static_cast<int>(uf.waypoints.size()) + i + 1);
-      times.push_back(hover_time_s(f.scene(), uf.hover_indices.back()));
+      uf.hover_indices.push_back(before + i + 1);
     }
     const double energy =
         path_energy_j(f.scene(), f.constants(u), uf.position, path, rec.hover_points);
@@ -532,6 +531,9 @@ void finish(const Scenario& sc, Flight& f, MissionResult& r) {
     user.received_rate_bps += r.uavs[u].rate_avg_bps;
   }
   const TargetKnowledge flown = knowledge_of(f);  // every hovering point with its time
+  std::vector<TimedHover> hovers;                 // every UAV's
+  for (const std::vector<TimedHover>& of_uav : flown.hovers)
+    hovers.insert(hovers.end(), of_uav.begin(), of_uav.end());
   for (int j = 0; j < f.fleet.n_targets(); ++j) {
     MissionTarget t;
     const TargetParams& target = f.fleet.targets[j];
@@ -540,9 +542,6 @@ void finish(const Scenario& sc, Flight& f, MissionResult& r) {
     t.prior = f.priors[j];
     t.tracked = !target.plain();
     t.estimated_velocity_mps = f.tracks[j].velocity_mps;
-    std::vector<TimedHover> hovers;  // every UAV's
-    for (const std::vector<TimedHover>& of_uav : flown.hovers)
-      hovers.insert(hovers.end(), of_uav.begin(), of_uav.end());
     // At the end of the mission (a still target: its position, and its estimate, exactly; with
     // process noise the path was drawn there with the last stage).
     const double t_end =

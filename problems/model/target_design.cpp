@@ -35,9 +35,10 @@ void add_earlier_hovers(const TargetKnowledge& f, const TargetMotion& track, dou
   for (std::size_t u = 0; u < f.uavs.size(); ++u) {
     for (const TimedHover& h : f.hovers[u]) {
       const Vec2 at = track.at(h.time_s);
-      Fim<double> b = fim_of_hover_point(f.scene, f.uavs[u], h.point[0], h.point[1], at[0], at[1]);
-      b.a *= w, b.b *= w, b.c *= w;
-      add_hover(info, b, h.time_s);
+      add_hover(
+          info,
+          scaled(fim_of_hover_point(f.scene, f.uavs[u], h.point[0], h.point[1], at[0], at[1]), w),
+          h.time_s);
     }
   }
 }
@@ -157,11 +158,7 @@ void design_targets(const TargetKnowledge& f, int n, MultiUavStage& st) {
         Fim<double> one;
         for (std::size_t u = 0; u < f.uavs.size(); ++u)
           one += fim_of_points(f.scene, f.uavs[u], seen_from(f.hovers[u], h), h.position);
-        if (hs.size() > 1) {
-          const double w = 1.0 / static_cast<double>(hs.size());
-          one.a *= w, one.b *= w, one.c *= w, one.det *= w * w;
-        }
-        fim += one;
+        fim += hs.size() > 1 ? scaled(one, 1.0 / static_cast<double>(hs.size())) : one;
       }
       st.earlier_fims.push_back(fim);
     }
