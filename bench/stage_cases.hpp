@@ -4,9 +4,9 @@
 // version's terms), the waypoints and hovering points flown before it.
 //  - "first":   stage 1 from the base on the default scenario, N = --sizes, eta = 0, 0.5, 1,
 //               budgets 1.1 E_min(N) (tight) and 1.6 E_min(N).
-//  - "mission": every stage of missions flown with `sca` on the default scenario at
-//               E_tot = 10, 20 and 35 kJ, approaches tradeoff (eta 0.8), comm-only and
-//               sensing-only, seeds 1..--seeds: late, energy-tight stages included.
+//  - "mission": every stage of greedy missions (design.horizon = "stage") flown with `sca` on the
+//               default scenario at E_tot = 10, 20 and 35 kJ, approaches tradeoff (eta 0.8),
+//               comm-only and sensing-only, seeds 1..--seeds: late, energy-tight stages included.
 #pragma once
 
 #include <fmt/format.h>
@@ -71,6 +71,9 @@ inline std::vector<Case> mission_cases(int seeds) {
       for (int seed = 1; seed <= seeds; ++seed) {
         Scenario sc = default_scenario();
         sc.uav.energy_j = energy;
+        // Algorithm 1's stages, each flown whole (the walk below counts flown waypoints by the
+        // stage's length), as every figure of the bench was measured.
+        sc.design.horizon = DesignHorizon::stage;
         MissionOptions o;
         o.approach = approach;
         o.eta = sc.design.eta;

@@ -27,7 +27,8 @@
 // waypoints in one design, no update).
 //
 // Horizon (design.horizon, docs/METHODS.md "Mission-level design"): with "stage" each stage is
-// designed alone, as above. With "mission" stage m is designed jointly with a forecast of the
+// designed alone, as above. With "mission" (the default: it measures better on the default
+// objective) stage m is designed jointly with a forecast of the
 // rest of the mission: the plan holds at most every waypoint the energy left still buys (the
 // largest N whose least energy fits in what every UAV has left minus kEnergyMarginJ; with N_tot
 // the waypoints still to come), at the current target estimates, with stage + tail energy within

@@ -46,8 +46,10 @@ for ((r = 0; r < rounds; ++r)); do
   done
   if [[ -n "$base" ]]; then
     for s in "${sides[@]}"; do
-      bin="$isac"; [[ "$s" == off ]] && bin="$base"
-      timed "mc_$s" "$bin" montecarlo --runs "$runs" --threads 1 --seed 3 --method sca --out "$tmp/out_$s"
+      # This tree's binary runs the greedy stage horizon, the only one the baseline knows.
+      bin=("$isac" --set design.horizon=stage); [[ "$s" == off ]] && bin=("$base")
+      timed "mc_$s" "${bin[0]}" montecarlo --runs "$runs" --threads 1 --seed 3 --method sca \
+        "${bin[@]:1}" --out "$tmp/out_$s"
     done
     col=$(head -1 "$tmp/out_on/runs.csv" | tr ',' '\n' | grep -n '^solve_s$' | cut -d: -f1)
     if ! cmp -s <(cut -d, -f"$col" --complement "$tmp/out_on/runs.csv") \

@@ -28,7 +28,7 @@ import statistics
 import sys
 from pathlib import Path
 
-from study_tools import add_study_options, energies_j, publish, run_isac
+from study_tools import GREEDY, add_study_options, energies_j, publish, run_isac
 
 DEFAULT_GUESS = (1200.0, 700.0)
 AREA = (1500.0, 1500.0)
@@ -56,7 +56,8 @@ def montecarlo(a, d: Path, energy: int, method: str, guess, seed: int) -> dict:
         cmd = [a.isac, "montecarlo", "--quiet", "--runs", str(a.runs), "--threads",
                str(a.threads), "--method", method, "--seed", str(seed), "--approach", "tradeoff",
                "--set", f"uav.energy_j={energy}", "--set", "design.eta=0.5",
-               "--set", f"scene.target_guess=[{guess[0]}, {guess[1]}]", "--out", str(d)]
+               "--set", f"scene.target_guess=[{guess[0]}, {guess[1]}]", *GREEDY,
+               "--out", str(d)]
         run_isac(cmd)
     return json.loads((d / "summary.json").read_text())
 

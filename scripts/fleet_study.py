@@ -222,7 +222,8 @@ def main() -> int:
             seed = base_seed + run
             run_dir = folder / f"run{run:04d}"
             cmd = [args.isac, "mission", "--scenario", str(scenario), "--method", args.method,
-                   "--seed", str(seed), "--quiet", "--out", str(run_dir)]
+                   "--seed", str(seed), "--set", "design.horizon=stage",  # as measured
+                   "--quiet", "--out", str(run_dir)]
             tasks.append(Task(f"{label} run {run}", cmd, run_dir / "log.txt",
                               cost=p["uavs"]))
             plan.append((p, run, seed, run_dir))

@@ -49,7 +49,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 # Fig. 6's scenario (experiments/fig6.toml): N_stg = 25, a = 10.
-SCENARIO = {"design.n_stage": "25", "channel.a": "10"}
+# The paper's headline with its greedy Algorithm 1 (scripts/headline_horizon.py: the horizon's).
+SCENARIO = {"design.n_stage": "25", "channel.a": "10", "design.horizon": "stage"}
 ETA_GRID = {
     # Probed with one mission each at 30 kJ (direct, seed 11): every scaling jumps from designs
     # near comm-only (loss <= 5%) to sensing-heavy ones (loss 15-25%) within a small eta step;

@@ -21,7 +21,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from study_tools import ISAC, ROOT, run_isac
+from study_tools import GREEDY, ISAC, ROOT, run_isac
 
 SCENARIO = ROOT / "scenarios" / "moving-target.toml"
 DIRECTION = (3.0 / math.hypot(3.0, 2.0), -2.0 / math.hypot(3.0, 2.0))
@@ -63,7 +63,8 @@ def main() -> int:
         for i, (title, keys) in enumerate(VARIANTS.items()):
             d = a.out / f"variant{i}"
             cmd = [a.isac, "mission", "--quiet", "--scenario", str(SCENARIO), "--seed", str(a.seed),
-                   "--set", f"target[0].velocity_mps=[{v[0]:.6g}, {v[1]:.6g}]", "--out", str(d)]
+                   "--set", f"target[0].velocity_mps=[{v[0]:.6g}, {v[1]:.6g}]", *GREEDY,
+                   "--out", str(d)]
             for k in keys:
                 cmd += ["--set", k]
             run_isac(cmd)

@@ -29,7 +29,7 @@ import math
 import sys
 from pathlib import Path
 
-from study_tools import ROOT, add_study_options, publish, run_isac, write_atomically
+from study_tools import GREEDY, ROOT, add_study_options, publish, run_isac, write_atomically
 
 SCENARIO = ROOT / "scenarios" / "moving-target.toml"
 DIRECTION = (3.0 / math.hypot(3.0, 2.0), -2.0 / math.hypot(3.0, 2.0))
@@ -66,7 +66,7 @@ def main() -> int:
                 d = a.out / f"{speed:g}mps" / variant
                 cmd = [a.isac, "montecarlo", "--quiet", "--scenario", str(SCENARIO),
                        "--runs", str(a.runs), "--threads", str(a.threads), "--method", a.method,
-                       "--seed", str(2200 + 10 * si + vi), "--out", str(d)]
+                       "--seed", str(2200 + 10 * si + vi), *GREEDY, "--out", str(d)]
                 for k in keys(variant, velocity):
                     cmd += ["--set", k]
                 wall = run_isac(cmd)

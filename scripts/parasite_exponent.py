@@ -33,7 +33,8 @@ EXPONENTS = [3, 2]
 ENERGIES = [10000, 30000]
 ETAS = ["0", "0.25", "0.5", "0.75", "1"]
 APPROACHES = ["tradeoff", "comm-only", "sensing-only", "straight"]
-COMMON = ["--set", "design.n_stage=25", "--set", "channel.a=10"]
+# The paper's greedy Algorithm 1 (design.horizon = "stage"; the default is the mission horizon).
+COMMON = ["--set", "design.n_stage=25", "--set", "channel.a=10", "--set", "design.horizon=stage"]
 
 
 def sweep(isac: str, out: Path, args: list[str], runs: int, method: str, threads: int,

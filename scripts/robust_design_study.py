@@ -22,7 +22,7 @@ import json
 import math
 import sys
 
-from study_tools import add_study_options, publish, run_isac, write_atomically
+from study_tools import GREEDY, add_study_options, publish, run_isac, write_atomically
 
 TRUTH = (200.0, 1300.0)
 TOWARDS = (1200.0, 700.0)
@@ -55,7 +55,8 @@ def main() -> int:
                 wall = run_isac([a.isac, "montecarlo", "--quiet", "--scenario", str(scenario),
                                  "--runs", str(a.runs), "--threads", str(a.threads),
                                  "--method", a.method, "--seed", str(3300 + oi),
-                                 "--set", f"design.robust={robust}", "--out", str(d)])
+                                 "--set", f"design.robust={robust}", *GREEDY,
+                                 "--out", str(d)])
                 rows.append((offset, robust, json.loads((d / "summary.json").read_text()), wall))
     except RuntimeError as e:
         print(e, file=sys.stderr)

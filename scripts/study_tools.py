@@ -10,6 +10,10 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 ISAC = str(ROOT / "build" / "release" / "app" / "isac")
+# The studies whose figures were measured with the paper's greedy Algorithm 1 (design_spread,
+# the moving-target and robust-design studies) pass this: the mission horizon has been the
+# default since issue 21 item 1, and their docs say "stage horizon".
+GREEDY = ["--set", "design.horizon=stage"]
 
 
 def run_isac(cmd: list[str]) -> float:

@@ -1186,8 +1186,10 @@ Args small_fleet() {
           "--method",   "direct"};
 }
 
+// The greedy stage horizon, whose stages are exactly two of 10 waypoints per UAV.
 TEST_F(Cli, FleetMissionWritesEveryUav) {
-  const RunResult r = isac(with(with({"mission", "--quiet"}, small_fleet()), {"--out", out("f")}));
+  const RunResult r = isac(with(with({"mission", "--quiet"}, small_fleet()),
+                                {"--set", "design.horizon=stage", "--out", out("f")}));
   ASSERT_EQ(r.rc, 0) << r.output;
   EXPECT_NE(r.output.find("2 UAVs, 1 target, 2 stages"), std::string::npos) << r.output;
   const json j = json::parse(read_text(dir_ / "f" / "result.json"));

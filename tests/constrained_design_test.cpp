@@ -131,6 +131,7 @@ TEST(ConstrainedSca, UnreachableFloorEndsInfeasibleWithoutTheWrapper) {
 // stage 3 brings the mission to the floor.
 TEST(ConstrainedMission, StagesOutOfReachAreClippedAndTheMissionMeetsItsFloor) {
   Scenario sc = default_scenario();
+  sc.design.horizon = DesignHorizon::stage;  // the greedy horizon binds the running mean
   sc.uav.energy_j = 30000.0;
   sc.design.objective = DesignObjective::rate_floor;
   sc.design.rate_floor_bps = 9.05e6;
@@ -167,6 +168,7 @@ TEST(ConstrainedMission, StagesOutOfReachAreClippedAndTheMissionMeetsItsFloor) {
 // clipped, and the last one, whose running mean is the mission's, makes the mission infeasible.
 TEST(ConstrainedMission, AFloorNoStageReachesMakesTheLastStageInfeasible) {
   Scenario sc = default_scenario();
+  sc.design.horizon = DesignHorizon::stage;  // the greedy horizon binds the running mean
   sc.uav.energy_j = 30000.0;
   sc.design.objective = DesignObjective::rate_floor;
   sc.design.rate_floor_bps = 9.6e6;
@@ -185,6 +187,7 @@ TEST(ConstrainedMission, AFloorNoStageReachesMakesTheLastStageInfeasible) {
 // In a mission the floor binds the running whole-mission mean rate (eq. 33) at every stage.
 TEST(ConstrainedMission, RateFloorHoldsForTheRunningMeanOfEveryStage) {
   Scenario sc = default_scenario();
+  sc.design.horizon = DesignHorizon::stage;  // the greedy horizon binds the running mean
   sc.uav.energy_j = 20000.0;
   sc.design.objective = DesignObjective::rate_floor;
   sc.design.rate_floor_bps = 6.5e6;
@@ -352,6 +355,9 @@ TEST(Pareto, FrontsAreMonotoneAgreeAndTheCsvHasItsColumns) {
 TEST(Pareto, MissionFrontIsMonotoneAndItsFloorsHoldOrAreCounted) {
   Scenario sc = default_scenario();
   sc.uav.energy_j = 30000.0;
+  // The greedy horizon: its running-mean floors can be missed, which this test counts (and it
+  // is 10x faster than the mission horizon's energy-tight plans at 30 kJ).
+  sc.design.horizon = DesignHorizon::stage;
   MissionOptions m;
   m.method = "direct";
   m.seed = 11;

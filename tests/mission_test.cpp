@@ -149,7 +149,9 @@ void expect_consistent_mission(const Scenario& sc, const MissionResult& r) {
 // N_lst (8) is not a multiple of mu. Hovering points: 5, 10 in stage 1 and 12 + 5 = 17 in
 // stage 2 (not a multiple of mu as a mission index).
 TEST(Mission, EnergyLimitedStagesAddUpAndChain) {
-  const Scenario sc = scenario_with({"uav.energy_j=8500", "design.n_stage=12"});
+  // Algorithm 1's stages: the greedy stage horizon (the mission horizon's plans are longer).
+  const Scenario sc =
+      scenario_with({"uav.energy_j=8500", "design.n_stage=12", "design.horizon=stage"});
   MissionOptions o;
   o.eta = sc.design.eta;
   const MissionResult r = run_mission(sc, o);
@@ -600,7 +602,9 @@ TEST(MissionHorizon, RateFloorBindsTheForecastFinalMeanRate) {
   MissionOptions o;
   o.method = "direct";
   o.seed = 17911839290282890590ULL;
-  const Scenario greedy = scenario_with(keys);
+  std::vector<std::string> greedy_keys = keys;
+  greedy_keys.push_back("design.horizon=stage");
+  const Scenario greedy = scenario_with(greedy_keys);
   o.eta = greedy.design.eta;
   const MissionResult g = run_mission(greedy, o);
   EXPECT_GT(g.infeasible_stages, 0);

@@ -567,7 +567,9 @@ TEST(MultiUavStage, BadEarlierDataTracksAndObjectiveAreNamedErrors) {
   };
   MultiUavStage s = good;
   s.earlier_fims.pop_back();
-  expect_error(s, "earlier_fims has 1 entries, expected none (no earlier information) or one per target (2)");
+  expect_error(
+      s,
+      "earlier_fims has 1 entries, expected none (no earlier information) or one per target (2)");
   s = good;
   s.earlier_rate_sums_bps = {1.0, 2.0, 3.0};
   expect_error(s, "earlier_rate_sums_bps has 3 entries");

@@ -70,6 +70,9 @@ TEST(RateFloorFraction, StageOneMeetsTheFractionOfItsCommOnlyRate) {
 // (re-made here from the stage's setup as flown), and no stage is infeasible.
 TEST(RateFloorFraction, EveryStageOfAMissionCanMeetIt) {
   Scenario sc = default_scenario();
+  // The greedy stage horizon: each stage's floor binds the running mean of what is flown (with
+  // the mission horizon it binds the plan's forecast final mean instead).
+  sc.design.horizon = DesignHorizon::stage;
   sc.uav.energy_j = 30000.0;
   sc.design.objective = DesignObjective::rate_floor;
   sc.design.rate_floor_fraction = 0.95;

@@ -98,6 +98,9 @@ TEST(ScenarioDefaults, MatchTheModelTable) {
   EXPECT_EQ(s.design.n_stage, 25);
   EXPECT_EQ(s.design.method, "sca");
   EXPECT_EQ(s.design.scaling, ObjectiveScaling::paper);
+  // Not the paper's greedy Algorithm 1: the mission horizon measures better on the default
+  // objective (docs/METHODS.md "Mission-level design", issue 21 item 1).
+  EXPECT_EQ(s.design.horizon, DesignHorizon::mission);
   EXPECT_EQ(s.estimation.runs, 100);
   EXPECT_EQ(s.estimation.seed, 1u);
   EXPECT_NO_THROW(validate_scenario(s));

@@ -55,6 +55,8 @@ MissionResult fly(const std::string& method, std::uint64_t seed, double energy_j
                   Approach approach = Approach::tradeoff) {
   Scenario sc = default_scenario();
   sc.uav.energy_j = energy_j;
+  // The seeds reproduce failed stages of greedy missions (the default horizon until issue 21).
+  sc.design.horizon = DesignHorizon::stage;
   MissionOptions o;
   o.approach = approach;
   o.eta = sc.design.eta;
@@ -125,7 +127,9 @@ TEST(StageSolveSample, LateTightStagesSolveWithEveryMethod) {
 }
 
 TEST(StageProblemsOf, ReplaysTheMissionsOwnStageProblems) {
-  const Scenario sc = default_scenario();
+  // The greedy stages (MissionHorizon.StageProblemsOfReplayThePlans replays the horizon's plans).
+  Scenario sc = default_scenario();
+  sc.design.horizon = DesignHorizon::stage;
   const MissionResult r = fly("direct", 5);
   const std::vector<MultiUavStage> setups = stage_problems_of(sc, r);
   ASSERT_EQ(setups.size(), r.stages.size());

@@ -99,10 +99,11 @@ struct DesignParams {
   // floor every stage can meet, unlike a fixed floor above stage 1's comm-only rate.
   double rate_floor_fraction = 0.0;
   double crb_cap_m2 = 1.0;  // C_max, m^2 (crb-cap only)
-  // What a mission designs at each stage: the stage alone, or the stage with a forecast of the
-  // rest of the mission (estimation/mission.hpp); floors and caps then bind the forecast final
-  // mission values.
-  DesignHorizon horizon = DesignHorizon::stage;
+  // What a mission designs at each stage: the stage alone (the paper's Algorithm 1), or the
+  // stage with a forecast of the rest of the mission (estimation/mission.hpp); floors and caps
+  // then bind the forecast final mission values. The default because it measures better on the
+  // default objective (docs/METHODS.md "Mission-level design").
+  DesignHorizon horizon = DesignHorizon::mission;
   // Multistart: comma-separated start families (problems/model/start_paths.hpp start_families()),
   // or "auto": the method's default (design/stage_design.hpp default_starts).
   std::string starts = "auto";

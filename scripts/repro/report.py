@@ -58,6 +58,9 @@ def report(figs: dict, V: Verdicts, args, info: dict, image_prefix: str) -> str:
                "variability', `scripts/design_spread.py`); means over all runs, solver failures, "
                "infeasible runs and gross errors (squared error > 25 x the run's CRB, a mirror "
                "image) counted apart")
+    out.append("- Algorithm: the paper's greedy Algorithm 1 (`design.horizon = \"stage\"`, set in "
+               "every `experiments/figN.toml`); the default of `isac` is the mission horizon, "
+               "measured against it in docs/METHODS.md \"Mission-level design\"")
     out.append(f"- Figures: {', '.join(str(n) for n in sorted(figs))}")
     out.append(f"- Date: {info['date']}; isac `{info['isac']}`; git `{info['git']}`"
                + (f" (report regenerated {info['regenerated']} with `--report-only` from that "

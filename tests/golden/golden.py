@@ -84,10 +84,17 @@ class CaseFileError(Exception):
 def load_cases(path: Path) -> tuple[list[dict], list[dict]]:
     with open(path, "rb") as f:
         data = tomllib.load(f)
-    unknown = set(data) - {"case", "refused"}
+    unknown = set(data) - {"battery", "case", "refused"}
     if unknown:
         raise CaseFileError(f"{path}: unknown tables {sorted(unknown)} "
-                            "(only [[case]] and [[refused]])")
+                            "(only [battery], [[case]] and [[refused]])")
+    battery = data.get("battery", {})
+    if set(battery) - {"set"}:
+        raise CaseFileError(f"{path}: [battery]: unknown keys {sorted(set(battery) - {'set'})} "
+                            "(only 'set')")
+    pinned = battery.get("set", [])
+    if not all(isinstance(a, str) and "=" in a for a in pinned):
+        raise CaseFileError(f"{path}: [battery] set: a list of 'key=value' strings")
     cases, refused = data.get("case", []), data.get("refused", [])
     seen = set()
     for c in cases + refused:
@@ -116,6 +123,9 @@ def load_cases(path: Path) -> tuple[list[dict], list[dict]]:
     for c in cases:
         if c["name"].startswith("refused/"):
             raise CaseFileError(f"{path}: case {c['name']}: the group 'refused' is for [[refused]]")
+    # The battery's settings come first, so that a case's own --set of the same key wins.
+    for c in cases + refused:
+        c["args"] = [a for kv in pinned for a in ("--set", kv)] + c["args"]
     return cases, refused
 
 
