@@ -254,6 +254,19 @@ TEST(ScenarioToml, SampleFileIsTheDefault) {
   EXPECT_EQ(scenario_to_json(s), scenario_to_json(default_scenario()));
 }
 
+// Every scenario the project ships loads (reading validates every key and the physics), so a
+// file the docs point to cannot rot when a key changes.
+TEST(ScenarioToml, EveryShippedScenarioLoads) {
+  int files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(ISAC_SOURCE_DIR "/scenarios")) {
+    if (e.path().extension() != ".toml") continue;
+    SCOPED_TRACE(e.path().string());
+    EXPECT_NO_THROW(validate_scenario(load_scenario_file(e.path().string())));
+    ++files;
+  }
+  EXPECT_GE(files, 7);
+}
+
 TEST(ScenarioToml, FileKeysOverrideDefaults) {
   const Scenario s = parse_scenario_toml(R"(
 uav.energy_j = 20000     # a dotted key at top level
