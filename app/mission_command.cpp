@@ -162,7 +162,9 @@ Command add_solve_command(CLI::App& root) {
 Command add_mission_command(CLI::App& root) {
   auto f = std::make_shared<MissionCommandFlags>();
   CLI::App* cmd = root.add_subcommand(
-      "mission", "Fly one multi-stage mission (Algorithm 1) or a benchmark approach");
+      "mission",
+      "Fly one multi-stage mission (Algorithm 1, each stage designed with the rest of the "
+      "mission unless design.horizon = stage) or a benchmark approach");
   add_scenario_flags(*cmd, f->scenario);
   add_mission_flags(*cmd, f->mission, f->scenario, true);
   cmd->add_option("--n-total", f->n_total,

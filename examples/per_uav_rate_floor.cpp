@@ -12,10 +12,11 @@
 // objectives (the weighted ends a mission's bound handling or a front asks for) go to the
 // built-in direct designer. Moving users are refused (TrajectoryBlock::rate serves the user at
 // time 0). For one UAV the per-UAV floor is the mean floor: the built-in designs are the check.
-// Expected (measured; N = 25, default scenario, 35 kJ; run from the project root):
+// Expected (measured; N = 25, default scenario, 35 kJ, design.horizon = stage; run from the
+// project root; the mission line measured again 2026-12-25):
 //   mission at R_min = 6.6 Mbit/s: 4 stages, CRB~ 0.0637 m^2 at stage 1 (the built-in floor's
-//     0.0637, examples/crb_with_rate_floor.cpp), final CRB 0.00223 m^2 at the true target,
-//     running rate 6.76 Mbit/s, 35000 J, error 0.031 m, no failure, no infeasible stage;
+//     0.0637, examples/crb_with_rate_floor.cpp), final CRB 0.002737 m^2 at the true target,
+//     running rate 6.785 Mbit/s, 34842 J, error 0.095 m, no failure, no infeasible stage;
 //   Monte Carlo, 4 runs: MSE 6.74e-4 m^2, CRB 2.34e-3 m^2, rate 6.72 Mbit/s, 34993 J;
 //   stage-1 front (trace_stage_front, 5 points): CRB~ 0.0531, 0.0539, 0.0568, 0.0641, 0.0995 m^2
 //     at 6.536 .. 6.622 Mbit/s, the floor active at each interior point;
@@ -143,6 +144,7 @@ int main() {
     return std::make_unique<PerUavFloorDesigner>(o);
   });
   Scenario sc = default_scenario();
+  sc.design.horizon = DesignHorizon::stage;  // the greedy stages the numbers above measured
   sc.design.objective = DesignObjective::rate_floor;
   sc.design.rate_floor_bps = 6.6e6;
   MissionOptions mo;

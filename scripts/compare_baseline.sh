@@ -94,14 +94,17 @@ echo "== load before: $(cut -d' ' -f1-3 /proc/loadavg)"
 for c in "${cases[@]}"; do
   method=${c%%:*} seed=${c##*:}
   args=(--runs 40 --threads 2 --seed "$seed" --method "$method")
-  # The baseline knows only the greedy stage horizon; this tree's default is the mission
-  # horizon (issue 21 item 1), so the new binary is pinned to the same algorithm.
+  # A baseline from before design.horizon knows only the greedy stage horizon; this tree's
+  # default is the mission horizon (issue 21 item 1): both run the stage horizon, the baseline
+  # by saying so when it knows the key.
   greedy=(--set design.horizon=stage)
+  base_greedy=()
+  "$base" keys | grep -q '^design\.horizon ' && base_greedy=("${greedy[@]}")
   for (( r = 0; r < rounds; ++r )); do
     if (( r % 2 == 0 )); then
-      run "$base" "base-$method-$seed" "${args[@]}"; run "$new" "new-$method-$seed" "${args[@]}" "${greedy[@]}"
+      run "$base" "base-$method-$seed" "${args[@]}" "${base_greedy[@]}"; run "$new" "new-$method-$seed" "${args[@]}" "${greedy[@]}"
     else
-      run "$new" "new-$method-$seed" "${args[@]}" "${greedy[@]}"; run "$base" "base-$method-$seed" "${args[@]}"
+      run "$new" "new-$method-$seed" "${args[@]}" "${greedy[@]}"; run "$base" "base-$method-$seed" "${args[@]}" "${base_greedy[@]}"
     fi
   done
 done

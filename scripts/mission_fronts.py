@@ -44,7 +44,8 @@ import sys
 import time
 from pathlib import Path
 
-from study_tools import add_study_options, energies_j, run_isac, write_atomically, write_docs_results
+from study_tools import (ROOT, add_study_options, energies_j, run_isac, write_atomically,
+                         write_docs_results)
 
 GAP_FACTOR = 3.0
 MODELS = {
@@ -216,6 +217,14 @@ def main() -> int:
                     help="run nothing: report the folders there are (the others are skipped)")
     ap.add_argument("--strict", action="store_true", help="exit 1 when a dominance is found")
     a = ap.parse_args()
+    if a.scenario:
+        # Another scenario's fronts are not docs/results/mission_fronts.md's, and must not mix
+        # with the default scenario's folders under --reuse or --report-only.
+        if a.docs:
+            sys.exit("--docs writes the default scenario's fronts (docs/results/mission_fronts.md); "
+                     "not with --scenario")
+        if a.out == ROOT / "results" / "mission_fronts":
+            a.out = ROOT / "results" / f"mission_fronts-{Path(a.scenario).stem}"
     out = Path(a.out)
     energies = energies_j(a.energies)
     models = a.models.split(",")

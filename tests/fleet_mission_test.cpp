@@ -124,7 +124,10 @@ void expect_consistent(const Scenario& sc, const MissionResult& r) {
 
 TEST(FleetMission, TwoUavsFlyToTheEndWithinEnergyAndApart) {
   // A separation 100 m beyond the least distance of the mission without one: it must bind.
+  // The greedy stage horizon, whose stage rule is checked below (MissionHorizon.AFleetPlansInStep
+  // covers the mission horizon's fleet).
   Scenario sc = two_uav_scenario();
+  sc.design.horizon = DesignHorizon::stage;
   const MissionResult free = run_mission(sc, direct_options());
   expect_consistent(sc, free);
   sc.design.min_separation_m = free.metrics.min_distance_m + 100.0;
@@ -287,7 +290,8 @@ TEST(FleetMission, NoiseStreamsArePerUavAndTarget) {
 // missions' R is met at the mission's end, by a CRB no worse than comm-only's; and --n-total
 // flies exactly N_tot waypoints per UAV.
 TEST(FleetMission, ARateFloorBindsTheFleetsMeanRateAndNTotalIsKept) {
-  const Scenario sc = two_uav_scenario(12000.0);
+  Scenario sc = two_uav_scenario(12000.0);
+  sc.design.horizon = DesignHorizon::stage;  // the running-mean rule (greedy stages)
   const MissionResult comm = run_mission(sc, direct_options(Approach::comm_only));
   const MissionResult sense = run_mission(sc, direct_options(Approach::sensing_only));
   ASSERT_GT(comm.metrics.rate_mean_bps, sense.metrics.rate_mean_bps);

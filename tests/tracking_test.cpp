@@ -408,8 +408,10 @@ TEST(Tracking, ErrorAttainsThePosteriorCrb) {
 namespace mission_cases {
 
 Scenario moving_scenario(double vx, double vy, double velocity_std) {
-  Scenario s = default_scenario();  // 35 kJ: 15 hovering points over 3 stages (at 15 kJ one
-                                    // stage's 5 leave the velocity to the prior)
+  Scenario s = default_scenario();          // 35 kJ: 15 hovering points over 3 stages (at 15 kJ one
+                                            // stage's 5 leave the velocity to the prior)
+  s.design.horizon = DesignHorizon::stage;  // those 3 greedy stages (the test below that
+                                            // tracks through the horizon's re-plans says so)
   TargetParams t;
   t.position = {300.0, 1200.0};
   t.guess = {700.0, 800.0};
@@ -423,7 +425,8 @@ Scenario moving_scenario(double vx, double vy, double velocity_std) {
 }  // namespace mission_cases
 
 TEST(TrackingMission, AMovingTargetIsTrackedToTheEndOfTheMission) {
-  const Scenario s = mission_cases::moving_scenario(2.0, -1.5, 3.0);
+  Scenario s = mission_cases::moving_scenario(2.0, -1.5, 3.0);
+  s.design.horizon = DesignHorizon::mission;  // the default: the track through every re-plan
   MissionOptions o;
   o.seed = 5;
   const MissionResult r = run_mission(s, o);

@@ -106,7 +106,8 @@ const std::vector<KeyInfo>& key_table() {
        names_of<ObjectiveScaling>()},
       {"design.objective", ISAC_FIELD(design.objective), Rule::choice, kNoMax,
        "what a stage design optimises: the weighted objective, min CRB~ under a mean-rate "
-       "floor, or max mean rate under a CRB~ cap (mission: running whole-mission values; a stage "
+       "floor, or max mean rate under a CRB~ cap (mission: the forecast final values with "
+       "design.horizon = mission, the running whole-mission values with stage, where a stage "
        "out of reach is clipped)",
        names_of<DesignObjective>()},
       {"design.rate_floor_bps", ISAC_FIELD(design.rate_floor_bps), Rule::nonnegative, 1e13,

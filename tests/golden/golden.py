@@ -6,8 +6,9 @@
     tests/golden/golden.py --self-test     # the comparison reports mutations of the records
 
 The cases are defined once, in tests/golden/cases.toml: `[[case]]` (recorded and asserted) and
-`[[refused]]` (what today's code refuses; recorded, reported, never asserted). Each case runs
-`isac <subcommand> <args...>` with an output flag added (`--out DIR`, for `solve` `--out
+`[[refused]]` (what today's code refuses; recorded, reported, never asserted), and `[battery]
+set`, settings every case runs with first. Each case runs `isac <subcommand> --set <battery
+setting>... <args...>` with an output flag added (`--out DIR`, for `solve` `--out
 DIR/result.json`; `--quiet` where the subcommand has it), with the repository root as the
 working directory (so args name files as `scenarios/two-uav.toml`) and gnuplot hidden (PATH
 empty: plots are no part of the battery, and skipping them halves its time).
