@@ -62,9 +62,9 @@ void add(const WeighedRange& r, Weighted& w) {
 
 Weighted weigh(const ModelConstants& k, const std::vector<RangeMeasurement>& ms) {
   Weighted w;
+  const std::string who = "estimate_target";  // named once, not per measurement
   for (std::size_t j = 0; j < ms.size(); ++j)
-    add(weighed(k.range_noise_coeff, k.altitude_sq, ms[j], "estimate_target", static_cast<int>(j)),
-        w);
+    add(weighed(k.range_noise_coeff, k.altitude_sq, ms[j], who, static_cast<int>(j)), w);
   return w;
 }
 

@@ -44,7 +44,7 @@ import sys
 import time
 from pathlib import Path
 
-from study_tools import (ROOT, add_study_options, energies_j, run_isac, write_atomically,
+from study_tools import (add_study_options, energies_j, run_isac, write_atomically,
                          write_docs_results)
 
 GAP_FACTOR = 3.0
@@ -223,8 +223,8 @@ def main() -> int:
         if a.docs:
             sys.exit("--docs writes the default scenario's fronts (docs/results/mission_fronts.md); "
                      "not with --scenario")
-        if a.out == ROOT / "results" / "mission_fronts":
-            a.out = ROOT / "results" / f"mission_fronts-{Path(a.scenario).stem}"
+        if a.out == ap.get_default("out"):
+            a.out = a.out.with_name(f"mission_fronts-{Path(a.scenario).stem}")
     out = Path(a.out)
     energies = energies_j(a.energies)
     models = a.models.split(",")
@@ -249,6 +249,7 @@ def main() -> int:
                     cmd += ["--set", k]
                 wall[(model, energy, horizon)] = run_isac(cmd)
     md = report(out, models, energies, a)
+    out.mkdir(parents=True, exist_ok=True)  # --report-only on folders not run yet
     write_atomically(out / "fronts.md", md)
     if a.docs:  # appended to RESULTS.md by scripts/reproduce.py
         write_docs_results("mission_fronts.md", "## Mission fronts with the horizon, under three energy models (issue 21 "
