@@ -29,6 +29,7 @@ struct ParetoFlags {
   std::string etas;  // "a,b,c"; empty: the default weights
   std::optional<int> runs;
   std::optional<std::uint64_t> seed;
+  std::optional<double> end_slack;
   int threads = 1;
   bool limited_memory = false;
   std::optional<double> time_limit_s;
@@ -78,6 +79,11 @@ void check_scope(const ParetoFlags& f) {
   };
   if (f.runs) refuse("--runs", std::to_string(*f.runs));
   if (f.seed) refuse("--seed", std::to_string(*f.seed));
+  if (f.end_slack)
+    throw UsageError(
+        fmt::format("--end-slack {}: needs --scope mission (a stage front's ends are "
+                    "the weighted designs at eta 1 and 0)",
+                    *f.end_slack));
 }
 
 }  // namespace
@@ -113,6 +119,12 @@ Command add_pareto_command(CLI::App& root) {
                   "--scope mission: base seed, point i uses task_seed(seed, i) (default: "
                   "estimation.seed)")
       ->check(seed_value());
+  cmd->add_option("--end-slack", f->end_slack,
+                  "--scope mission: the ends completed lexicographically, the most rate at a "
+                  "CRB~ within (1 + slack) x the sensing-only design's and the least CRB~ at a "
+                  "rate within (1 - slack) x the comm-only design's, stage by stage; 0: the "
+                  "weighted ends, eta 1 and 0 (default 0.001)")
+      ->check(number_in(0.0, 0.499));
   cmd->add_option("--threads", f->threads,
                   fmt::format("--scope mission: worker processes, 0 to {} (default 1: this "
                               "process; 0: one per core)",
@@ -161,6 +173,7 @@ Command add_pareto_command(CLI::App& root) {
           const MissionOptions m = mission_options(s, mf);
           o.runs = f->runs.value_or(1);
           o.threads = f->threads;
+          if (f->end_slack) o.end_slack = *f->end_slack;
           r = trace_mission_front(s, m, o);
         } else {
           std::vector<Vec2> truth;

@@ -40,6 +40,8 @@ std::string design_key(const std::string& method, const MultiUavStage& s) {
   put(key, s.rate_floor_bps);
   put(key, s.rate_floor_fraction);
   put(key, s.crb_cap_m2);
+  put(key, s.crb_cap_factor);
+  put(key, s.held_bound);
   key += "|";
   for (const Fim<double>& f : s.earlier_fims)
     put(key, f.a), put(key, f.b), put(key, f.c), put(key, f.det);

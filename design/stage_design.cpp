@@ -9,6 +9,8 @@
 #include <optional>
 #include <stdexcept>
 
+#include <fmt/format.h>
+
 #include "isac/design/stage_nlp_cache.hpp"
 #include "isac/problems/model/fleet_paths.hpp"
 #include "isac/problems/model/start_paths.hpp"
@@ -131,6 +133,7 @@ MultiUavStage extreme_of(const MultiUavStage& stage) {
   e.scaling = ObjectiveScaling::paper;
   e.eta = stage.objective == DesignObjective::rate_floor ? 0.0 : 1.0;
   e.rate_floor_fraction = 0.0;
+  e.crb_cap_factor = 0.0;
   return e;
 }
 
@@ -156,26 +159,42 @@ class ConstrainedDesigner : public StageDesigner {
     const auto t0 = std::chrono::steady_clock::now();
     const bool floor = stage.objective == DesignObjective::rate_floor;
     const MultiUavStage extreme = extreme_of(stage);
-    // A relative floor: the comm-only design first, then the absolute floor it gives (which
-    // that design meets, so the stage is never infeasible for want of rate).
+    const std::string what = floor ? "comm-only" : "sensing-only";
+    // A relative bound: the extreme design first, then the absolute floor (cap) it gives,
+    // which that design meets, so the stage is never infeasible for want of rate (of CRB~).
     std::optional<StageDesign> first;
     MultiUavStage bound = stage;
     std::string relative;
-    if (floor && stage.rate_floor_fraction > 0.0) {
+    if (floor ? stage.rate_floor_fraction > 0.0 : stage.crb_cap_factor > 0.0) {
       first = base_->design(extreme);
-      const double comm_rate = evaluate_multi_uav_stage(extreme, first->paths).rate_mean_bps;
-      bound.rate_floor_bps = stage.rate_floor_fraction * comm_rate;
+      const MultiUavStageMetrics at = evaluate_multi_uav_stage(extreme, first->paths);
+      const double reached = floor ? at.rate_mean_bps : at.sensing_m2;
+      const double k = floor ? stage.rate_floor_fraction : stage.crb_cap_factor;
+      const double own = k * reached;
+      double value = own;
+      if (std::isfinite(stage.held_bound)) {
+        value = floor ? std::min(reached, std::max(stage.held_bound, own))
+                      : std::max(reached, std::min(stage.held_bound, own));
+      }
+      (floor ? bound.rate_floor_bps : bound.crb_cap_m2) = value;
+      const std::string head =
+          floor ? fmt::format("floor {:.6g} bit/s", value) : fmt::format("cap {:.6g} m^2", value);
+      if (value == own) {
+        relative = fmt::format("; {} = {:g} x the {} design's {:.6g}", head, k, what, reached);
+      } else if (value == stage.held_bound) {
+        relative = fmt::format("; {} held from the previous stage ({:g} x the {} design's {:.6g})",
+                               head, k, what, reached);
+      } else {
+        relative = fmt::format("; {}, the {} design's (the held bound {:.6g} is out of reach)",
+                               head, what, stage.held_bound);
+      }
       bound.rate_floor_fraction = 0.0;
-      char text[160];
-      std::snprintf(text, sizeof text, "; floor %.6g bit/s = %g x the comm-only design's %.6g",
-                    bound.rate_floor_bps, stage.rate_floor_fraction, comm_rate);
-      relative = text;
+      bound.crb_cap_factor = 0.0;
     }
     if (!first && evaluate_multi_uav_stage(bound, design_start_paths(bound)).constraint_met) {
       return base_->design(bound);
     }
     if (!first) first = base_->design(extreme);
-    const std::string what = floor ? "comm-only" : "sensing-only";
     first->metrics = evaluate_multi_uav_stage(bound, first->paths);
     if (!first->metrics.constraint_met) {
       first->status = "the " + what + " design misses it too (" + first->status + ")";
@@ -188,6 +207,7 @@ class ConstrainedDesigner : public StageDesigner {
     d.iterations += first->iterations;
     add_cost(d, *first);
     d.status += " (started from the " + what + " design" + relative + ")";
+    if (!relative.empty()) d.relative_bound = floor ? bound.rate_floor_bps : bound.crb_cap_m2;
     d.solve_s = seconds_since(t0);
     return d;
   }

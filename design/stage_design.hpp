@@ -30,6 +30,7 @@
 #pragma once
 
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -62,6 +63,9 @@ struct StageDesign {
   // design). A mission clips such a stage's bound to what it reaches (estimation/mission.hpp).
   bool bound_unreachable = false;
   bool extreme_success = false;
+  // A relative bound (design.rate_floor_fraction, design.crb_cap_factor): the absolute floor
+  // (bit/s) or cap (m^2) its extreme design set; NAN for a fixed bound and "weighted".
+  double relative_bound = std::numeric_limits<double>::quiet_NaN();
   bool from_cache = false;  // returned by a DesignCache (solve_s is the original design's)
   double solve_s = 0.0;
   std::string start = "straight";  // the start family of the design kept (multistart)

@@ -203,6 +203,7 @@ MultiUavStage stage_problem(const Flight& f, int n, const std::vector<double>& b
   if (!uses_objective(approach)) {
     st.objective = DesignObjective::weighted;
     st.rate_floor_fraction = 0.0;
+    st.crb_cap_factor = 0.0;
   }
   st.user_tracks.clear();
   st.starts.clear();
@@ -334,6 +335,21 @@ void start_from(MultiUavStage& st, const std::vector<std::vector<Vec2>>& tail) {
   for (std::vector<Vec2>& p : st.initial_paths) p.resize(static_cast<std::size_t>(st.n_waypoints));
 }
 
+// Whether plan a's design is kept before plan b's (their metrics m with one objective's
+// weights). Plans of a relative bound (design.rate_floor_fraction, design.crb_cap_factor) meet
+// bounds of their own: the plan whose extreme design set the better bound (the higher floor, the
+// lower cap) is kept, as the bound asks the most of the best extreme plan (a lower floor would
+// always buy a lower CRB~); between equal bounds, and for fixed ones, the one ranking rule.
+bool plan_before(const MultiUavStage& stage, const StageDesign& a, const MultiUavStageMetrics& ma,
+                 const StageDesign& b, const MultiUavStageMetrics& mb) {
+  if (std::isfinite(a.relative_bound) && std::isfinite(b.relative_bound) &&
+      a.relative_bound != b.relative_bound) {
+    const bool floor = stage.objective == DesignObjective::rate_floor;
+    return floor ? a.relative_bound > b.relative_bound : a.relative_bound < b.relative_bound;
+  }
+  return ranks_before(ma, a.success, mb, b.success);
+}
+
 // Designs a stage with the given energy budgets (per UAV, J) once per plan length in `plans`
 // (waypoints; several: the mission horizon's candidate tails), keeps the best plan, and flies
 // its first n_flown waypoints (the rest: the forecast tail). Plans of different lengths are
@@ -343,7 +359,8 @@ void start_from(MultiUavStage& st, const std::vector<std::vector<Vec2>>& tail) {
 void design_and_fly(const MissionOptions& o, const StageDesigner& designer,
                     const std::vector<int>& plans, int n_flown, std::vector<double> budgets_j,
                     Flight& f, MissionResult& result,
-                    const std::vector<std::vector<Vec2>>& start_paths = {}) {
+                    const std::vector<std::vector<Vec2>>& start_paths = {},
+                    double held_bound = std::numeric_limits<double>::quiet_NaN()) {
   StageRecord rec;
   rec.energy_budgets_j = std::move(budgets_j);
   rec.plans_tried = plans;
@@ -352,11 +369,12 @@ void design_and_fly(const MissionOptions& o, const StageDesigner& designer,
   for (const int n_planned : plans) {
     MultiUavStage st = stage_problem(f, n_planned, rec.energy_budgets_j, result.eta, o.approach);
     start_from(st, start_paths);
+    st.held_bound = held_bound;
     StageDesign d = o.cache ? o.cache->design(designer, st) : designer.design(st);
     if (!weights) weights = objective_weights(st);
     MultiUavStageMetrics m = d.metrics;
     m.objective = objective_value(*weights, m.sensing_m2, m.rate_avg_bps);
-    if (!best_metrics || ranks_before(m, d.success, *best_metrics, rec.design.success)) {
+    if (!best_metrics || plan_before(st, d, m, rec.design, *best_metrics)) {
       if (best_metrics) add_work(rec.design, d);
       rec.design = std::move(d);
       rec.planned_waypoints = n_planned;
@@ -630,6 +648,8 @@ void fly_mission_horizon(const MissionOptions& o, const StageDesigner& designer,
   // CRB cap the previous plan met was missed by its last stage, whose sensing-only design from
   // the straight start ended at 2.3x the cap).
   std::vector<std::vector<Vec2>> tail;
+  // A relative floor (cap) the previous stage met, which the re-plan holds (MultiUavStage).
+  double held_bound = std::numeric_limits<double>::quiet_NaN();
   for (;;) {
     int n_plan = std::numeric_limits<int>::max();
     for (int u = 0; u < n_uavs; ++u) {
@@ -664,11 +684,9 @@ void fly_mission_horizon(const MissionOptions& o, const StageDesigner& designer,
     const int n_flown = std::min(n_stage, n_plan);
     std::vector<int> plans{n_plan};
     if (promised > 0 && promised < n_plan) plans.push_back(promised);
-    // The fraction floor is each design's own (f times its comm-only design's rate): plans of
-    // several lengths would be ranked against different floors, so it plans the longest alone.
-    const bool own_floor = uses_objective(o.approach) && f.first_stage.rate_floor_fraction > 0.0;
-    if (own_floor) plans.resize(1);
-    if (!own_floor && o.total_waypoints == 0 && n_plan > n_stage) {
+    // A relative floor (cap) is each plan's own (f times its comm-only design's rate, its
+    // sensing-only design's CRB~): plan_before keeps the plan of the best extreme design.
+    if (o.total_waypoints == 0 && n_plan > n_stage) {
       for (const double share : {0.5, 1.0}) {
         int n = std::numeric_limits<int>::max();
         for (int u = 0; u < n_uavs; ++u)
@@ -677,8 +695,9 @@ void fly_mission_horizon(const MissionOptions& o, const StageDesigner& designer,
         if (std::find(plans.begin(), plans.end(), n) == plans.end()) plans.push_back(n);
       }
     }
-    design_and_fly(o, designer, plans, n_flown, budgets, f, result, tail);
+    design_and_fly(o, designer, plans, n_flown, budgets, f, result, tail, held_bound);
     const StageRecord& flown = result.stages.back();
+    held_bound = flown.design.relative_bound;
     // A plan flown whole was the rest of the mission (the last stage, as Algorithm 1's N_lst);
     // energy it left unspent is not flown as a further stage of leftover waypoints (seen: one such
     // waypoint, far from the user, pulled a rate floor the plan met below it in 81 of 100 runs).

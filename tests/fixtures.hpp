@@ -4,6 +4,8 @@
 //  - default_constants(): the model constants of the embedded default scenario (Tables I, II).
 //  - first_stage(): stage 1 of the default scenario (one UAV, one target: a MultiUavStage);
 //    first_stage(n, eta) with N and eta set.
+//  - weighted(stage, eta): the stage with the weighted objective, paper scaling, at eta (no
+//    relative floor or cap): the extreme designs of the constrained ones at eta 0 and 1.
 //  - straight_path(stage): UAV 0's straight start path (the designers' default start).
 //  - after_flight(stage, flown): the stage after one UAV flew `flown` (the earlier FIM at the
 //    stage's estimate, the earlier rate sum and count; the start moved to the path's end).
@@ -35,6 +37,15 @@ inline MultiUavStage first_stage(int n, double eta) {
   MultiUavStage s = first_stage();
   s.n_waypoints = n;
   s.eta = eta;
+  return s;
+}
+
+inline MultiUavStage weighted(MultiUavStage s, double eta) {
+  s.objective = DesignObjective::weighted;
+  s.scaling = ObjectiveScaling::paper;
+  s.eta = eta;
+  s.rate_floor_fraction = 0.0;
+  s.crb_cap_factor = 0.0;
   return s;
 }
 

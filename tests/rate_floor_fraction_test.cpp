@@ -18,16 +18,9 @@
 namespace isac {
 namespace {
 using test::first_stage;
+using test::weighted;
 
 using test::default_constants;
-
-MultiUavStage weighted(MultiUavStage s, double eta) {
-  s.objective = DesignObjective::weighted;
-  s.scaling = ObjectiveScaling::paper;
-  s.eta = eta;
-  s.rate_floor_fraction = 0.0;
-  return s;
-}
 
 MultiUavStageMetrics exact(const MultiUavStage& setup, const StageDesign& d) {
   return evaluate_multi_uav_stage(setup, d.paths);

@@ -704,9 +704,9 @@ TEST(ScenarioKeys, TableListsModelKeys) {
   const std::vector<std::string> keys = scenario_keys();
   // MODEL.md's 34 keys, and design.starts, objective, rate_floor_bps, rate_floor_fraction,
   // crb_cap_m2, solver, uav.power.parasite_exponent, (issue 10) design.min_separation_m and
-  // design.target_objective, (issue 21) design.horizon and uav.energy_charging, and (issue 22)
-  // design.robust
-  EXPECT_EQ(keys.size(), 34u + 12u);
+  // design.target_objective, (issue 21) design.horizon, uav.energy_charging and
+  // design.crb_cap_factor, and (issue 22) design.robust
+  EXPECT_EQ(keys.size(), 34u + 13u);
   EXPECT_EQ(keys.front(), "channel.alpha0_db");
   EXPECT_EQ(keys.back(), "estimation.seed");
   const std::string help = scenario_key_help();

@@ -18,6 +18,10 @@ void check_options(const ParetoOptions& o) {
     throw std::invalid_argument("pareto: points = " + std::to_string(o.points) +
                                 " must be >= 2 (the two ends of the front)");
   }
+  if (!(o.end_slack >= 0.0 && o.end_slack < 0.5)) {
+    throw std::invalid_argument(fmt::format(
+        "pareto: end slack = {} must lie in [0, 0.5) (0: the weighted ends)", o.end_slack));
+  }
   for (double eta : o.etas) {
     if (!(eta >= 0.0 && eta <= 1.0)) {
       throw std::invalid_argument(fmt::format("pareto: eta = {} must lie in [0, 1]", eta));
@@ -245,6 +249,7 @@ ParetoResult trace_stage_front(const MultiUavStage& stage, const std::vector<Vec
   weighted.objective = DesignObjective::weighted;
   weighted.scaling = ObjectiveScaling::paper;
   weighted.rate_floor_fraction = 0.0;
+  weighted.crb_cap_factor = 0.0;
   const auto design_at = [&](double eta, const std::string& kind, ObjectiveScaling scaling) {
     MultiUavStage s = weighted;
     s.eta = eta;
@@ -274,6 +279,7 @@ ParetoResult trace_stage_front(const MultiUavStage& stage, const std::vector<Vec
       s.objective = bound;
       s.rate_floor_bps = p.rate_floor_bps;
       s.rate_floor_fraction = 0.0;
+      s.crb_cap_factor = 0.0;
       s.crb_cap_m2 = floor ? stage.crb_cap_m2 : p.crb_cap_m2;
       s.initial_paths = previous;
       fill_from_design(p, s, designer->design(s), true_targets);
@@ -302,34 +308,50 @@ ParetoResult trace_mission_front(const Scenario& scenario, const MissionOptions&
     fill_from_monte_carlo(p, run_monte_carlo(sc, m, o.runs, o.threads, nullptr));
     return p;
   };
-  Scenario ends = scenario;
-  ends.design.objective = DesignObjective::weighted;
-  ends.design.scaling = ObjectiveScaling::paper;
   MissionOptions m = mission;
   // Fail before any mission flies (an unknown method, an unaffordable N_tot).
   m.approach = Approach::tradeoff;
-  check_mission(ends, m);
+  check_mission(scenario, m);
+  // The ends: sensing-only (eta 1) and comm-only (eta 0), or with a slack their lexicographic
+  // completions (ParetoOptions::end_slack), as tradeoff missions of a relative cap and floor.
+  const auto end_of = [&](bool sensing_end) {
+    Scenario sc = scenario;
+    sc.design.objective = DesignObjective::weighted;
+    sc.design.scaling = ObjectiveScaling::paper;
+    sc.design.rate_floor_fraction = 0.0;
+    sc.design.crb_cap_factor = 0.0;
+    MissionOptions e = m;
+    e.approach = sensing_end ? Approach::sensing_only : Approach::comm_only;
+    if (o.end_slack > 0.0) {
+      e.approach = Approach::tradeoff;
+      if (sensing_end) {
+        sc.design.objective = DesignObjective::crb_cap;
+        sc.design.crb_cap_factor = 1.0 + o.end_slack;
+      } else {
+        sc.design.objective = DesignObjective::rate_floor;
+        sc.design.rate_floor_fraction = 1.0 - o.end_slack;
+      }
+    }
+    return std::make_pair(sc, e);
+  };
+  const auto [sensing_scenario, sensing_mission] = end_of(true);
+  const auto [comm_scenario, comm_mission] = end_of(false);
   ParetoPoint end;
   end.kind = "front";
-  m.approach = Approach::sensing_only;
   end.eta = 1.0;
-  const ParetoPoint sensing = run_point(ends, m, end);
-  m.approach = Approach::comm_only;
+  const ParetoPoint sensing = run_point(sensing_scenario, sensing_mission, end);
   end.eta = 0.0;
-  const ParetoPoint comm = run_point(ends, m, end);
+  const ParetoPoint comm = run_point(comm_scenario, comm_mission, end);
   // The caps span the ends' final CRB~ (at the design estimate, what a cap binds; the CRB at
   // the true target can differ by a factor when an estimate is off), from one mission each.
   double crb_sensing = sensing.crb_m2;
   double crb_comm = comm.crb_m2;
   if (std::find(o.bounds.begin(), o.bounds.end(), DesignObjective::crb_cap) != o.bounds.end()) {
-    m.approach = Approach::sensing_only;
-    crb_sensing = final_design_crb(ends, m);
-    m.approach = Approach::comm_only;
-    crb_comm = final_design_crb(ends, m);
+    crb_sensing = final_design_crb(sensing_scenario, sensing_mission);
+    crb_comm = final_design_crb(comm_scenario, comm_mission);
   }
   ParetoResult r;
   r.scope = "mission";
-  m.approach = Approach::tradeoff;
   for (const DesignObjective bound : o.bounds) {
     std::vector<ParetoPoint> inner;
     for (double v : interior_bounds(bound, sensing, comm, crb_sensing, crb_comm, o.points)) {

@@ -98,6 +98,13 @@ struct ParetoOptions {
   DesignOptions design;  // stage scope (mission scope: MissionOptions::design)
   int runs = 1;          // mission scope: Monte Carlo runs per point (>= 1)
   int threads = 1;       // mission scope: run_monte_carlo's workers
+  // Mission scope: the ends completed lexicographically. The sensing end is the crb-cap design
+  // at (1 + end_slack) x its sensing-only design's CRB~ (design.crb_cap_factor), the comm end
+  // the rate-floor design at (1 - end_slack) x its comm-only design's rate
+  // (design.rate_floor_fraction), stage by stage: an end is then the most rate at (nearly) the
+  // least CRB~, not one of the many designs that tie on CRB~ with any rate (eta = 1 weighs the
+  // rate by nothing). 0: the weighted designs at eta 1 and 0 themselves. In [0, 0.5).
+  double end_slack = 1e-3;
 };
 
 struct ParetoResult {

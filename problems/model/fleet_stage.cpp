@@ -35,6 +35,7 @@ MultiUavStage first_fleet_stage(const Scenario& s) {
   stage.rate_floor_bps = s.design.rate_floor_bps;
   stage.rate_floor_fraction = s.design.rate_floor_fraction;
   stage.crb_cap_m2 = s.design.crb_cap_m2;
+  stage.crb_cap_factor = s.design.crb_cap_factor;
   // Moving targets, priors, design.robust: stage 1 at the priors' means (nothing for plain
   // targets without design.robust). A moving guess is aimed at where it is mid-stage.
   TargetKnowledge knowledge;

@@ -185,6 +185,13 @@ void check_multi_uav_stage(const MultiUavStage& s) {
   if (!(s.rate_floor_fraction >= 0.0 && s.rate_floor_fraction <= 1.0)) {
     fail("rate_floor_fraction = " + num(s.rate_floor_fraction) + ": expected in [0, 1]");
   }
+  if (!(std::isnan(s.held_bound) || (std::isfinite(s.held_bound) && s.held_bound >= 0.0))) {
+    fail("held_bound = " + num(s.held_bound) + ": expected NAN (none) or a number >= 0");
+  }
+  if (!(s.crb_cap_factor == 0.0 || (s.crb_cap_factor >= 1.0 && s.crb_cap_factor <= 1e6))) {
+    fail("crb_cap_factor = " + num(s.crb_cap_factor) +
+         ": expected 0 (the fixed cap) or in [1, 1e6]");
+  }
   if (!s.initial_paths.empty()) {
     if (s.initial_paths.size() != u) {
       fail("initial_paths has " + std::to_string(s.initial_paths.size()) +

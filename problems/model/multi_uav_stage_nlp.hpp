@@ -29,6 +29,7 @@
 // only changes parameter values (parameters()).
 #pragma once
 
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -116,6 +117,14 @@ struct MultiUavStage {
   // "rate-floor", when > 0: R_min = this fraction of the stage's comm-only design's R (the
   // designer makes that design first; rate_floor_bps is then ignored), in [0, 1].
   double rate_floor_fraction = 0.0;
+  // "crb-cap", when > 0: C_max = this factor times the stage's sensing-only design's C (the
+  // designer makes that design first; crb_cap_m2 is then ignored), 0 or >= 1.
+  double crb_cap_factor = 0.0;
+  // A relative bound held from the previous stage (the mission horizon; NAN: none): the bound is
+  // then the tighter of its own and this, within what the extreme design reaches (the floor
+  // min(R, max(held, f R)), the cap max(C, min(held, k C))), so that a lexicographic end's
+  // slack is spent once per mission, not once per stage.
+  double held_bound = std::numeric_limits<double>::quiet_NaN();
   // Optional start paths for the designer, one per UAV of n_waypoints (empty: the start
   // families'). Not part of the shape.
   std::vector<std::vector<Vec2>> initial_paths;

@@ -117,6 +117,9 @@ const std::vector<KeyInfo>& key_table() {
        "running mean rate (design.rate_floor_bps ignored); 0: the fixed floor"},
       {"design.crb_cap_m2", ISAC_FIELD(design.crb_cap_m2), Rule::positive, 1e12,
        "crb-cap: largest CRB~ at the design estimate, m^2"},
+      {"design.crb_cap_factor", ISAC_FIELD(design.crb_cap_factor), Rule::nonnegative, 1e6,
+       "crb-cap: when > 0 (then >= 1), each stage's cap is this factor times its sensing-only "
+       "design's CRB~ (design.crb_cap_m2 ignored); 0: the fixed cap"},
       {"design.horizon", ISAC_FIELD(design.horizon), Rule::choice, kNoMax,
        "what a mission designs at each stage: the stage alone, or the stage with a forecast tail "
        "of every waypoint the energy left buys (only the stage is flown; floors and caps bind "

@@ -99,6 +99,10 @@ struct DesignParams {
   // floor every stage can meet, unlike a fixed floor above stage 1's comm-only rate.
   double rate_floor_fraction = 0.0;
   double crb_cap_m2 = 1.0;  // C_max, m^2 (crb-cap only)
+  // crb-cap only, when > 0 (then >= 1): each stage's cap is this factor times the CRB~ of that
+  // stage's sensing-only design, and crb_cap_m2 is ignored. Just above 1 it is the sensing end
+  // completed lexicographically: the most rate at (nearly) the least CRB~.
+  double crb_cap_factor = 0.0;
   // What a mission designs at each stage: the stage alone (the paper's Algorithm 1), or the
   // stage with a forecast of the rest of the mission (estimation/mission.hpp); floors and caps
   // then bind the forecast final mission values. The default because it measures better on the

@@ -417,6 +417,12 @@ void validate_scenario(const Scenario& scenario) {
   }
   check_base_separation(scenario);
   check_prior_stds(scenario);
+  // A factor below 1 would cap the CRB~ below the least one found: no stage could meet it.
+  const double factor = scenario.design.crb_cap_factor;
+  if (factor > 0.0 && factor < 1.0)
+    invalid(section_ref("design.crb_cap_factor"), scenario,
+            "must be 0 (the fixed cap, design.crb_cap_m2) or >= 1 (a factor of the sensing-only "
+            "design's CRB~)");
 }
 
 }  // namespace isac
