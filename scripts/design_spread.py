@@ -6,8 +6,8 @@ design, and with it, often, the design branch of the whole mission. This study d
 guesses around the default one and measures the spread of the point's means across them.
 
     python3 scripts/design_spread.py [--guesses K (20)] [--runs R (100)] [--radius M] [--energies kJ,...]
-                                     [--methods sca,direct] [--threads T] [--out DIR]
-                                     [--isac PATH] [--docs]
+                                     [--methods sca,direct] [--horizon stage|mission]
+                                     [--threads T] [--out DIR] [--isac PATH] [--docs]
 
 Per energy and method: the trade-off design (eta 0.5, paper scaling, Fig. 6's point) at the
 default guess, (1200, 700) m, and at K guesses drawn uniformly in the disc of --radius m around
@@ -15,7 +15,10 @@ it (a draw outside the area is drawn again; fixed draws, random.Random(2026)). E
 `isac montecarlo` of R runs with its own seed (the default guess 1000, guess i 1001 + i), so the
 guesses are independent samples. The table gives, per energy and method, the default guess's means with their 95%
 bootstrap intervals, then the spread of the guesses' means: median, 10-90% range, min-max, and
-how wide that range is against the default guess's interval. With --docs the table goes to
+how wide that range is against the default guess's interval. --horizon: design.horizon of every
+mission (default stage, the greedy design the first table was measured with; mission, isac's
+default since 2026-12-25, writes to results/design_spread-mission and
+docs/results/design_spread_mission.md). With --docs the table goes to
 docs/results/design_spread.md (appended to RESULTS.md by scripts/reproduce.py).
 """
 from __future__ import annotations
@@ -23,27 +26,11 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import random
 import statistics
 import sys
 from pathlib import Path
 
-from study_tools import GREEDY, add_study_options, energies_j, publish, run_isac
-
-DEFAULT_GUESS = (1200.0, 700.0)
-AREA = (1500.0, 1500.0)
-
-
-def guesses(k: int, radius: float) -> list[tuple[float, float]]:
-    rnd = random.Random(2026)
-    out = []
-    while len(out) < k:
-        r, a = radius * math.sqrt(rnd.random()), 2 * math.pi * rnd.random()
-        x, y = DEFAULT_GUESS[0] + r * math.cos(a), DEFAULT_GUESS[1] + r * math.sin(a)
-        if 0 <= x <= AREA[0] and 0 <= y <= AREA[1]:
-            out.append((round(x, 1), round(y, 1)))
-    return out
-
+from study_tools import DEFAULT_GUESS, add_study_options, energies_j, guesses, publish, run_isac
 
 def montecarlo(a, d: Path, energy: int, method: str, guess, seed: int) -> dict:
     """The point's summary.json, run again unless the stored one is of these runs, method, seed,
@@ -51,12 +38,14 @@ def montecarlo(a, d: Path, energy: int, method: str, guess, seed: int) -> dict:
     stored = json.loads((d / "summary.json").read_text()) if (d / "summary.json").exists() else {}
     sc = stored.get("scenario", {})
     if (stored.get("runs"), stored.get("method"), stored.get("seed"),
-            sc.get("uav", {}).get("energy_j"), sc.get("scene", {}).get("target_guess")) != (
-            a.runs, method, seed, float(energy), [guess[0], guess[1]]):
+            sc.get("uav", {}).get("energy_j"), sc.get("scene", {}).get("target_guess"),
+            sc.get("design", {}).get("horizon")) != (
+            a.runs, method, seed, float(energy), [guess[0], guess[1]], a.horizon):
         cmd = [a.isac, "montecarlo", "--quiet", "--runs", str(a.runs), "--threads",
                str(a.threads), "--method", method, "--seed", str(seed), "--approach", "tradeoff",
                "--set", f"uav.energy_j={energy}", "--set", "design.eta=0.5",
-               "--set", f"scene.target_guess=[{guess[0]}, {guess[1]}]", *GREEDY,
+               "--set", f"scene.target_guess=[{guess[0]}, {guess[1]}]",
+               "--set", f"design.horizon={a.horizon}",
                "--out", str(d)]
         run_isac(cmd)
     return json.loads((d / "summary.json").read_text())
@@ -77,17 +66,29 @@ def main() -> int:
     ap.add_argument("--radius", type=float, default=300.0)
     ap.add_argument("--energies", default="10,30")
     ap.add_argument("--methods", default="sca,direct")
+    ap.add_argument("--horizon", choices=["stage", "mission"], default="stage",
+                    help="design.horizon of every mission (default stage, the greedy design)")
     add_study_options(ap, "design_spread")
     a = ap.parse_args()
+    mission = a.horizon == "mission"
+    if mission and a.out == ap.get_default("out"):
+        a.out = a.out.with_name("design_spread-mission")  # not the greedy runs' folder
     gs = guesses(a.guesses, a.radius)
     cmd = (f"python3 scripts/design_spread.py --guesses {a.guesses} --runs {a.runs} --radius "
-           f"{a.radius:g} --energies {a.energies} --methods {a.methods}")
-    lines = ["## Design variability: the spread over initial guesses (issue 21 item 6)", "",
+           f"{a.radius:g} --energies {a.energies} --methods {a.methods}"
+           + (" --horizon mission" if mission else ""))
+    title = ("## Design variability with the mission horizon: the spread over initial guesses "
+             "(issue 21 item 6)" if mission else
+             "## Design variability: the spread over initial guesses (issue 21 item 6)")
+    horizon_text = ("every mission designed with `design.horizon = \"mission\"` (isac's default), "
+                    if mission else "every mission designed with `design.horizon = \"stage\"` "
+                    "(the greedy design), ")
+    lines = [title, "",
              f"Generated by `{cmd}` (do not edit by hand; rerun). The intervals elsewhere in "
              "this file are **conditional on the scenario**: a point's Monte Carlo redraws the "
              "measurement noise for one target, one initial guess and one design branch, and its "
              "bootstrap interval covers that noise only. Here the trade-off (eta 0.5, paper "
-             f"scaling) is designed from the default guess (1200, 700) m and from {a.guesses} "
+             f"scaling), {horizon_text}is designed from the default guess (1200, 700) m and from {a.guesses} "
              f"guesses drawn uniformly within {a.radius:g} m of it, each a Monte Carlo of "
              f"{a.runs} runs with its own seed; the spread of the guesses' means is what the "
              "design's variability adds. Gross errors (squared error > 25 x the run's CRB: a "
@@ -141,7 +142,8 @@ def main() -> int:
     except RuntimeError as err:
         print(f"design_spread: {err}", file=sys.stderr)
         return 1
-    return publish(lines, "design_spread.md" if a.docs else None)
+    docs_name = "design_spread_mission.md" if mission else "design_spread.md"
+    return publish(lines, docs_name if a.docs else None)
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -24,28 +24,42 @@ model, each point a Monte Carlo of --runs missions; then, from pareto.csv and pa
 
     python3 scripts/mission_fronts.py [--runs R] [--method M] [--energies kJ,...]
                                       [--models v3,v2,authors] [--scenario FILE] [--end-slack S]
-                                      [--threads T] [--out DIR]
+                                      [--guesses K [--radius M]] [--jobs J] [--threads T]
+                                      [--out DIR]
                                       [--isac PATH] [--reuse | --report-only] [--strict]
                                       [--docs]
+
+With --guesses K (the embedded default scenario only) every pareto call is made K times, from K
+first guesses of the target drawn uniformly within --radius m (300) of the paper's (1200, 700) m
+(study_tools.guesses, the draws of design_spread.py), guess i with base seed --seed + 1000 (i + 1);
+a point is then the same design rule (the i-th row of pareto.csv: an end, the i-th floor or cap
+between the ends, a weighted design) over all K guesses, its runs pooled, and its intervals are
+cluster-bootstrap intervals that resample guesses: they cover the design's spread over guesses
+(issue 21 item 6) as well as the measurement noise, so "beats" means better in expectation over
+the guess, not luckier at one guess. The pooled files are written to the horizon's folder, each
+guess's to its guess<i> sub-folder.
 
 Models: v3 is MODEL.md's P(V) (eq. 29); v2 sets uav.power.parasite_exponent = 2 (design and
 charge); authors designs with V^3 and charges with V^2 (uav.energy_charging = v2). Seeds: one
 base seed (--seed) for every pareto call, so the points of both horizons and of every model
 share the noise of the same point index (`isac pareto` seeds point i with task_seed(seed, i)).
-Writes DIR/fronts.md, with --docs also docs/results/mission_fronts.md (appended to RESULTS.md by
-scripts/reproduce.py), and exits 0, or 1 when an isac command failed (an exit code other than 0
-or 3) or, with --strict, when a design beats a front point.
+Writes DIR/fronts.md, with --docs also docs/results/mission_fronts.md (with --guesses:
+mission_fronts_over_guesses.md; appended to RESULTS.md by scripts/reproduce.py), and exits 0,
+or 1 when an isac command failed (an exit code other than 0 or 3) or, with --strict, when a
+design beats a front point.
 """
 from __future__ import annotations
 
 import argparse
 import csv
 import math
+import random
 import sys
 import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from study_tools import (add_study_options, energies_j, run_isac, write_atomically,
+from study_tools import (add_study_options, energies_j, guesses, run_isac, write_atomically,
                          write_docs_results)
 
 GAP_FACTOR = 3.0
@@ -204,6 +218,60 @@ def fmt_ci(v: float, lo: float, hi: float, scale: float = 1.0, digits: int = 4) 
     return f"{v * scale:.{digits}g} [{lo * scale:.{digits}g}, {hi * scale:.{digits}g}]"
 
 
+def pool(d: Path, folders: list[Path], resamples: int = 2000) -> None:
+    """d/pareto.csv and d/pareto_runs.csv: each row of the guesses' pareto.csv (the same design
+    rule in every guess) over all their runs: means over the pooled runs, 95% percentile
+    intervals of a cluster bootstrap that resamples guesses (random.Random(1), `resamples`
+    draws), counts summed, a floor's or cap's value the guesses' mean (for its label)."""
+    tables, runs = [], []
+    for f in folders:
+        with open(f / "pareto.csv") as fh:
+            tables.append(list(csv.DictReader(fh)))
+        with open(f / "pareto_runs.csv") as fh:
+            runs.append(list(csv.DictReader(fh)))
+    n_rows = len(tables[0])
+    if any(len(t) != n_rows or [r["kind"] for r in t] != [r["kind"] for r in tables[0]]
+           for t in tables):
+        raise RuntimeError(f"{d}: the guesses' pareto.csv do not list the same points")
+    rnd = random.Random(1)
+    pooled_rows, pooled_runs = [], []
+    for i in range(n_rows):
+        point = str(i + 1)
+        per_guess = [[r for r in rs if r["point"] == point] for rs in runs]
+        everything = [r for rs in per_guess for r in rs]
+        row = dict(tables[0][i])
+
+        def mean_of(key: str, clusters: list[list[dict]]) -> float:
+            vals = [float(r[key]) for rs in clusters for r in rs]
+            return sum(vals) / len(vals) if vals else math.nan
+
+        for key, lo, hi in (("rate_avg_bps", "rate_ci_low_bps", "rate_ci_high_bps"),
+                            ("crb_m2", "crb_ci_low_m2", "crb_ci_high_m2")):
+            boot = sorted(mean_of(key, [per_guess[rnd.randrange(len(per_guess))]
+                                        for _ in per_guess]) for _ in range(resamples))
+            row[key] = repr(mean_of(key, per_guess))
+            row[lo] = repr(boot[int(0.025 * (resamples - 1))])
+            row[hi] = repr(boot[int(0.975 * (resamples - 1))])
+        row["crb_true_m2"] = row["crb_m2"]
+        row["mse_m2"] = repr(mean_of("error_sq_m2", per_guess))
+        row["mse_ci_low_m2"] = row["mse_ci_high_m2"] = ""
+        row["runs"] = str(len(everything))
+        for key in ("solver_failures", "infeasible_runs", "clipped_runs", "gross_error_runs"):
+            row[key] = str(sum(int(t[i][key]) for t in tables))
+        for key in ("rate_floor_bps", "crb_cap_m2"):
+            row[key] = repr(sum(float(t[i][key] or 0) for t in tables) / len(tables))
+        pooled_rows.append(row)
+        pooled_runs += everything
+    d.mkdir(parents=True, exist_ok=True)
+    for name, rows in (("pareto.csv", pooled_rows), ("pareto_runs.csv", pooled_runs)):
+        tmp = d / (name + ".tmp")
+        with open(tmp, "w", newline="") as fh:
+            w = csv.DictWriter(fh, fieldnames=list(rows[0].keys()))
+            w.writeheader()
+            w.writerows(rows)
+        tmp.replace(d / name)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--runs", type=int, default=4)
@@ -214,6 +282,13 @@ def main() -> int:
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--end-slack", type=float, help="isac pareto --end-slack (default: isac's, "
                     "the lexicographic ends; 0: the weighted ends, eta 1 and 0)")
+    ap.add_argument("--guesses", type=int, default=0,
+                    help="pool every point over this many first guesses about the paper's "
+                    "(0: the scenario's own guess alone)")
+    ap.add_argument("--jobs", type=int, default=1,
+                    help="pareto calls run side by side (each with --threads workers)")
+    ap.add_argument("--radius", type=float, default=300.0,
+                    help="--guesses: the disc about the paper's guess they are drawn in, m")
     ap.add_argument("--scenario", help="a scenario file for every pareto call (default: the "
                     "embedded default scenario)")
     add_study_options(ap, "mission_fronts")
@@ -222,6 +297,13 @@ def main() -> int:
                     help="run nothing: report the folders there are (the others are skipped)")
     ap.add_argument("--strict", action="store_true", help="exit 1 when a dominance is found")
     a = ap.parse_args()
+    if a.jobs < 1:
+        sys.exit(f"--jobs: {a.jobs} is not a count >= 1")
+    if a.guesses < 0 or (a.guesses > 0 and a.scenario):
+        sys.exit("--guesses: a count >= 0, drawn about the embedded default scenario's guess "
+                 "(not with --scenario)")
+    if a.guesses > 0 and a.out == ap.get_default("out"):
+        a.out = a.out.with_name(f"mission_fronts-guesses{a.guesses}")
     if a.scenario:
         # Another scenario's fronts are not docs/results/mission_fronts.md's, and must not mix
         # with the default scenario's folders under --reuse or --report-only.
@@ -237,7 +319,8 @@ def main() -> int:
         if m not in MODELS:
             sys.exit(f"--models: '{m}' is not one of {', '.join(MODELS)}")
     t_start = time.monotonic()
-    wall: dict[tuple, float] = {}
+    commands: list[list[str]] = []  # every pareto call, run --jobs at a time
+    pools: list[tuple[Path, list[Path]]] = []  # with --guesses: (the pooled folder, its guesses')
     for model in models:
         for energy in energies:
             for horizon in HORIZONS:
@@ -245,22 +328,40 @@ def main() -> int:
                 if a.report_only or (a.reuse and (d / "pareto_runs.csv").exists()):
                     continue
                 keys = [f"uav.energy_j={energy}", f"design.horizon={horizon}", *MODELS[model]]
-                cmd = [a.isac, "pareto", "--scope", "mission", "--method", a.method, "--points",
-                       str(a.points), "--etas", ETAS, "--runs", str(a.runs), "--seed",
-                       str(a.seed), "--threads", str(a.threads), "--out", str(d)]
-                if a.scenario:
-                    cmd += ["--scenario", a.scenario]
-                if a.end_slack is not None:
-                    cmd += ["--end-slack", str(a.end_slack)]
-                for k in keys:
-                    cmd += ["--set", k]
-                wall[(model, energy, horizon)] = run_isac(cmd)
+                calls = [(d, a.seed, [])] if a.guesses == 0 else [
+                    (d / f"guess{i}", a.seed + 1000 * (i + 1), [f"scene.target_guess=[{x}, {y}]"])
+                    for i, (x, y) in enumerate(guesses(a.guesses, a.radius))]
+                for folder, seed, guess_keys in calls:
+                    cmd = [a.isac, "pareto", "--scope", "mission", "--method", a.method,
+                           "--points", str(a.points), "--etas", ETAS, "--runs", str(a.runs),
+                           "--seed", str(seed), "--threads", str(a.threads), "--out", str(folder)]
+                    if a.scenario:
+                        cmd += ["--scenario", a.scenario]
+                    if a.end_slack is not None:
+                        cmd += ["--end-slack", str(a.end_slack)]
+                    for k in keys + guess_keys:
+                        cmd += ["--set", k]
+                    commands.append(cmd)
+                if a.guesses > 0:
+                    pools.append((d, [folder for folder, _, _ in calls]))
+    # One point of one run is one process's work whatever --threads says, so --jobs runs whole
+    # pareto calls side by side (each its own folder and seed: the results do not depend on it).
+    with ThreadPoolExecutor(max_workers=a.jobs) as ex:
+        list(ex.map(run_isac, commands))
+    for d, folders in pools:
+        pool(d, folders)
     md = report(out, models, energies, a)
     out.mkdir(parents=True, exist_ok=True)  # --report-only on folders not run yet
     write_atomically(out / "fronts.md", md)
     if a.docs:  # appended to RESULTS.md by scripts/reproduce.py
-        write_docs_results("mission_fronts.md", "## Mission fronts with the horizon, under three energy models (issue 21 "
-                           "items 3 and 4)\n\n" + md.replace("## Summary", "### Summary") + "\n")
+        if a.guesses > 0:  # beside the one-guess fronts, not over them
+            name = "mission_fronts_over_guesses.md"
+            title = (f"## Mission fronts over {a.guesses} first guesses (issue 21 items 3 and 6)")
+        else:
+            name = "mission_fronts.md"
+            title = ("## Mission fronts with the horizon, under three energy models (issue 21 "
+                     "items 3 and 4)")
+        write_docs_results(name, title + "\n\n" + md.replace("## Summary", "### Summary") + "\n")
     print(md)
     print(f"wall time {time.monotonic() - t_start:.0f} s; tables in {out / 'fronts.md'}",
           file=sys.stderr)
@@ -270,13 +371,20 @@ def main() -> int:
 def report(out: Path, models: list[str], energies: list[int], a) -> str:
     scenario = f" --scenario {a.scenario}" if a.scenario else ""
     slack = "" if a.end_slack is None else f" --end-slack {a.end_slack:g}"
+    pooled = "" if a.guesses == 0 else f" --guesses {a.guesses} --radius {a.radius:g}"
+    brackets = ("Brackets: 95% percentile bootstrap intervals over the point's runs (the "
+                "measurement noise of this scenario, conditional on it; they say nothing of the "
+                "spread over guesses)." if a.guesses == 0 else
+                f"Each point pools its runs over {a.guesses} first guesses drawn uniformly within "
+                f"{a.radius:g} m of the paper's (1200, 700) m, each its own seed; a floor or cap "
+                "is the i-th between that guess's ends, labelled with the guesses' mean value. "
+                "Brackets: 95% intervals of a cluster bootstrap that resamples the guesses: they "
+                "cover the design's spread over guesses and the measurement noise.")
     lines = [f"Generated by `python3 scripts/mission_fronts.py --runs {a.runs} --method {a.method} "
-             f"--energies {a.energies} --models {a.models}{scenario}{slack} --docs`; {a.points} points "
-             "per front, "
-             f"weighted etas {ETAS} in every scaling; base seed {a.seed}. Brackets: 95% percentile "
-             "bootstrap intervals over the point's runs (the measurement noise of this scenario, "
-             "conditional on it; they say nothing of the spread over guesses). CRB at the true "
-             "target, m^2; rates Mbit/s; time: design seconds per mission (the design cache "
+             f"--energies {a.energies} --models {a.models}{scenario}{slack}{pooled} --docs`; "
+             f"{a.points} points per front, "
+             f"weighted etas {ETAS} in every scaling; base seed {a.seed}. {brackets} CRB at the "
+             "true target, m^2; rates Mbit/s; time: design seconds per mission (the design cache "
              "serves repeated stages).", ""]
     summary = ["| model | E_tot (kJ) | horizon front: points (of traced) | sensing end: CRB, rate "
                "| comm end: CRB, rate | gaps | points whose runs "

@@ -3,6 +3,8 @@ running one isac command with its wall time, and writing a study's section for d
 (appended to docs/RESULTS.md by scripts/reproduce.py) all at once."""
 from __future__ import annotations
 
+import math
+import random
 import subprocess
 import sys
 import time
@@ -10,10 +12,29 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 ISAC = str(ROOT / "build" / "release" / "app" / "isac")
-# The studies whose figures were measured with the paper's greedy Algorithm 1 (design_spread,
-# the moving-target and robust-design studies) pass this: the mission horizon has been the
+# The studies whose figures were measured with the paper's greedy Algorithm 1 (the
+# moving-target and robust-design studies, design_spread's default --horizon) pass this: the mission horizon has been the
 # default since issue 21 item 1, and their docs say "stage horizon".
 GREEDY = ["--set", "design.horizon=stage"]
+
+
+# The default scenario's first guess of the target and its area (m), about which the studies of
+# the design's spread over guesses (design_spread.py, mission_fronts.py --guesses) draw theirs.
+DEFAULT_GUESS = (1200.0, 700.0)
+AREA = (1500.0, 1500.0)
+
+
+def guesses(k: int, radius: float) -> list[tuple[float, float]]:
+    """k guesses drawn uniformly in the disc of `radius` m about DEFAULT_GUESS (a draw outside
+    the area is drawn again), the same k for every call: random.Random(2026)."""
+    rnd = random.Random(2026)
+    out = []
+    while len(out) < k:
+        r, a = radius * math.sqrt(rnd.random()), 2 * math.pi * rnd.random()
+        x, y = DEFAULT_GUESS[0] + r * math.cos(a), DEFAULT_GUESS[1] + r * math.sin(a)
+        if 0 <= x <= AREA[0] and 0 <= y <= AREA[1]:
+            out.append((round(x, 1), round(y, 1)))
+    return out
 
 
 def run_isac(cmd: list[str]) -> float:

@@ -79,18 +79,27 @@ endif()
 # mission horizon at 10 and 20 kJ (9 points a front, one run a point), and no weighted design of
 # any scaling (either horizon) and no greedy constrained design beats any of its points on both
 # the mean rate and the mean CRB at the true target (scripts/mission_fronts.py --strict: exit 1
-# when one does, or when an isac command fails). The scenario puts the first guess at the
-# target (tests/fronts/guess-at-target.toml says why). About 20 s on two cores; Release builds
-# only, with the golden battery (numbers of a front, label golden).
+# when one does, or when an isac command fails). Two scenarios:
+#  - mission_front_beats_nothing: the first guess at the target (tests/fronts/guess-at-target.toml
+#    says why), about 12 s on two cores;
+#  - mission_front_beats_nothing_over_guesses: the paper's scenario, every point pooled over 8
+#    first guesses within 300 m of the paper's, its intervals a bootstrap over the guesses (they
+#    cover the design's spread over guesses, issue 21 item 6), about 90 s on two cores.
+# Release builds only, with the golden battery (numbers of a front, label golden).
 if(ISAC_GOLDEN_BATTERY AND TARGET isac AND Python3_Interpreter_FOUND)
   add_test(NAME mission_front_beats_nothing
            COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/mission_fronts.py --strict
-                   --runs 1 --energies 10,20 --models v3 --threads 2
+                   --runs 1 --energies 10,20 --models v3 --threads 1 --jobs 2
                    --scenario ${CMAKE_CURRENT_SOURCE_DIR}/fronts/guess-at-target.toml
                    --out ${CMAKE_CURRENT_BINARY_DIR}/mission_front_beats_nothing
                    --isac $<TARGET_FILE:isac>)
-  set_tests_properties(mission_front_beats_nothing PROPERTIES LABELS golden PROCESSORS 2
-                       TIMEOUT 300)
+  add_test(NAME mission_front_beats_nothing_over_guesses
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/mission_fronts.py --strict
+                   --runs 1 --energies 10,20 --models v3 --threads 1 --jobs 2 --guesses 8
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/mission_front_beats_nothing_over_guesses
+                   --isac $<TARGET_FILE:isac>)
+  set_tests_properties(mission_front_beats_nothing mission_front_beats_nothing_over_guesses
+                       PROPERTIES LABELS golden PROCESSORS 2 TIMEOUT 600)
 endif()
 # The comparison itself (no isac; a few seconds): every mutation of the records is reported.
 if(Python3_Interpreter_FOUND)

@@ -366,9 +366,6 @@ TEST(Pareto, MissionFrontIsMonotoneAndItsFloorsHoldOrAreCounted) {
   o.etas = {0.5};
   o.bounds = {DesignObjective::rate_floor};
   o.runs = 1;
-  // The weighted ends this test measured its floors between (the lexicographic ends move them:
-  // Pareto.LexicographicEndsBeatTheWeightedEnds).
-  o.end_slack = 0.0;
   const ParetoResult r = trace_mission_front(sc, m, o);
   EXPECT_EQ(r.scope, "mission");
   ASSERT_EQ(r.fronts.size(), 1u);

@@ -133,9 +133,9 @@ TEST(HeldBound, ANearCommOnlyFloorKeepsTheCommOnlyMissionsRate) {
   }
 }
 
-// isac pareto --scope mission: the lexicographic ends (the default) against the weighted ends
-// (end slack 0) at 8 kJ, one mission a point with the same seed: the sensing end gains rate, the
-// comm end loses at most twice the slack of rate.
+// isac pareto --scope mission: the lexicographic ends (end slack 0.001) against the weighted
+// ends (0, the default) at 8 kJ, one mission a point with the same seed: the sensing end gains
+// rate, the comm end loses at most twice the slack of rate.
 TEST(Pareto, LexicographicEndsBeatTheWeightedEnds) {
   Scenario sc = default_scenario();
   sc.uav.energy_j = 8000.0;
@@ -146,9 +146,10 @@ TEST(Pareto, LexicographicEndsBeatTheWeightedEnds) {
   o.points = 2;
   o.etas = {0.5};
   o.bounds = {DesignObjective::rate_floor};
-  const ParetoResult lexicographic = trace_mission_front(sc, m, o);
-  o.end_slack = 0.0;
+  ASSERT_EQ(o.end_slack, 0.0);  // the default: the weighted ends
   const ParetoResult weighted_ends = trace_mission_front(sc, m, o);
+  o.end_slack = 1e-3;
+  const ParetoResult lexicographic = trace_mission_front(sc, m, o);
   const ParetoPoint& ls = lexicographic.fronts[0].points.front();
   const ParetoPoint& lc = lexicographic.fronts[0].points.back();
   const ParetoPoint& ws = weighted_ends.fronts[0].points.front();

@@ -98,13 +98,16 @@ struct ParetoOptions {
   DesignOptions design;  // stage scope (mission scope: MissionOptions::design)
   int runs = 1;          // mission scope: Monte Carlo runs per point (>= 1)
   int threads = 1;       // mission scope: run_monte_carlo's workers
-  // Mission scope: the ends completed lexicographically. The sensing end is the crb-cap design
-  // at (1 + end_slack) x its sensing-only design's CRB~ (design.crb_cap_factor), the comm end
-  // the rate-floor design at (1 - end_slack) x its comm-only design's rate
+  // Mission scope, when > 0: the ends completed lexicographically. The sensing end is the
+  // crb-cap design at (1 + end_slack) x its sensing-only design's CRB~ (design.crb_cap_factor),
+  // the comm end the rate-floor design at (1 - end_slack) x its comm-only design's rate
   // (design.rate_floor_fraction), stage by stage: an end is then the most rate at (nearly) the
   // least CRB~, not one of the many designs that tie on CRB~ with any rate (eta = 1 weighs the
-  // rate by nothing). 0: the weighted designs at eta 1 and 0 themselves. In [0, 0.5).
-  double end_slack = 1e-3;
+  // rate by nothing). 0, the default: the weighted designs at eta 1 and 0 themselves, which
+  // measure better at the truth when the stages design at a guess far off (the comm end's
+  // second step then lowers the CRB~ at the guess, not at the target; docs/METHODS.md "The
+  // ends completed lexicographically"). In [0, 0.5).
+  double end_slack = 0.0;
 };
 
 struct ParetoResult {
