@@ -124,7 +124,7 @@ Command add_pareto_command(CLI::App& root) {
                   "CRB~ within (1 + slack) x the sensing-only design's and the least CRB~ at a "
                   "rate within (1 - slack) x the comm-only design's, stage by stage; 0: the "
                   "weighted ends, eta 1 and 0 (the default)")
-      ->check(number_in(0.0, 0.499));
+      ->check(number_in(0.0, kMaxEndSlack));
   cmd->add_option("--threads", f->threads,
                   fmt::format("--scope mission: worker processes, 0 to {} (default 1: this "
                               "process; 0: one per core)",

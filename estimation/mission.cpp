@@ -336,12 +336,17 @@ void start_from(MultiUavStage& st, const std::vector<std::vector<Vec2>>& tail) {
 }
 
 // Whether plan a's design is kept before plan b's (their metrics m with one objective's
-// weights). Plans of a relative bound (design.rate_floor_fraction, design.crb_cap_factor) meet
-// bounds of their own: the plan whose extreme design set the better bound (the higher floor, the
-// lower cap) is kept, as the bound asks the most of the best extreme plan (a lower floor would
-// always buy a lower CRB~); between equal bounds, and for fixed ones, the one ranking rule.
+// weights). The design's rank first (a solver success before another feasible point before an
+// infeasible one, design_rank). Among equal ranks, plans of a relative bound
+// (design.rate_floor_fraction, design.crb_cap_factor) meet bounds of their own: the plan whose
+// extreme design set the better bound (the higher floor, the lower cap) is kept, as the bound
+// asks the most of the best extreme plan (a lower floor would always buy a lower CRB~); between
+// equal bounds, and for fixed ones, the one ranking rule.
 bool plan_before(const MultiUavStage& stage, const StageDesign& a, const MultiUavStageMetrics& ma,
                  const StageDesign& b, const MultiUavStageMetrics& mb) {
+  const int rank_a = design_rank(ma, a.success);
+  const int rank_b = design_rank(mb, b.success);
+  if (rank_a != rank_b) return rank_a < rank_b;
   if (std::isfinite(a.relative_bound) && std::isfinite(b.relative_bound) &&
       a.relative_bound != b.relative_bound) {
     const bool floor = stage.objective == DesignObjective::rate_floor;
@@ -353,9 +358,10 @@ bool plan_before(const MultiUavStage& stage, const StageDesign& a, const MultiUa
 // Designs a stage with the given energy budgets (per UAV, J) once per plan length in `plans`
 // (waypoints; several: the mission horizon's candidate tails), keeps the best plan, and flies
 // its first n_flown waypoints (the rest: the forecast tail). Plans of different lengths are
-// ranked by the one ranking rule (ranks_before) on the objective with the first plan's weights,
-// so that a reference scaling, whose references depend on the length, compares them on one
-// scale; the kept design's iterations and times are those of all the plans.
+// ranked by plan_before (the one ranking rule, ranks_before, on the objective with the first
+// plan's weights, so that a reference scaling, whose references depend on the length, compares
+// them on one scale; a relative bound by its extreme design first); the kept design's
+// iterations and times are those of all the plans.
 void design_and_fly(const MissionOptions& o, const StageDesigner& designer,
                     const std::vector<int>& plans, int n_flown, std::vector<double> budgets_j,
                     Flight& f, MissionResult& result,
@@ -697,7 +703,8 @@ void fly_mission_horizon(const MissionOptions& o, const StageDesigner& designer,
     }
     design_and_fly(o, designer, plans, n_flown, budgets, f, result, tail, held_bound);
     const StageRecord& flown = result.stages.back();
-    held_bound = flown.design.relative_bound;
+    // A stage without a relative bound of its own (clipped, out of reach) keeps the held one.
+    if (std::isfinite(flown.design.relative_bound)) held_bound = flown.design.relative_bound;
     // A plan flown whole was the rest of the mission (the last stage, as Algorithm 1's N_lst);
     // energy it left unspent is not flown as a further stage of leftover waypoints (seen: one such
     // waypoint, far from the user, pulled a rate floor the plan met below it in 81 of 100 runs).

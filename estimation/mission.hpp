@@ -37,15 +37,16 @@
 // waypoints are flown; then the mission re-plans with the new estimates, starting from the
 // previous plan's tail, until a plan is flown whole (the last stage, as Algorithm 1's N_lst).
 // Each stage designs up to four plan lengths (the most the energy left buys at the least-power
-// speed, at half-way to Vmax and at Vmax, and the tail the previous plan promised; one with
-// design.rate_floor_fraction, whose floor is each design's own) and keeps the best (mission.cpp
-// fly_mission_horizon, docs/METHODS.md); a promised tail that round-off alone would make
-// unaffordable gets a budget of its least energy (at most kEnergyMarginJ / 2 above the usual
-// one). The plan hovers at every mu-th waypoint from the stage's
-// start: the tail's hovers are where Algorithm 1 puts them when mu divides N_stg (the default, 25
-// and 5), and a forecast off by less than mu waypoints per later stage otherwise; what is flown
-// always hovers at every mu-th waypoint of its own stage. one-stage and straight have no later
-// stages: the horizon does not apply.
+// speed, at half-way to Vmax and at Vmax, and the tail the previous plan promised) and keeps
+// the best (mission.cpp plan_before: with design.rate_floor_fraction or design.crb_cap_factor,
+// whose bound is each plan's own, the plan of the best extreme design; such a bound is held
+// from stage to stage, MultiUavStage::held_bound; docs/METHODS.md); a promised tail that round-off
+// alone would make unaffordable gets a budget of its least energy (at most kEnergyMarginJ / 2 above
+// the usual one). The plan hovers at every mu-th waypoint from the stage's start: the tail's hovers
+// are where Algorithm 1 puts them when mu divides N_stg (the default, 25 and 5), and a forecast off
+// by less than mu waypoints per later stage otherwise; what is flown always hovers at every mu-th
+// waypoint of its own stage. one-stage and straight have no later stages: the horizon does not
+// apply.
 //
 // Objectives: tradeoff and one-stage design with the scenario's design.objective (weighted, or a
 // rate floor / CRB cap on the running whole-mission R and C at every stage: earlier stages are

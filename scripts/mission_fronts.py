@@ -24,8 +24,8 @@ model, each point a Monte Carlo of --runs missions; then, from pareto.csv and pa
 
     python3 scripts/mission_fronts.py [--runs R] [--method M] [--energies kJ,...]
                                       [--models v3,v2,authors] [--scenario FILE] [--end-slack S]
-                                      [--guesses K [--radius M]] [--jobs J] [--threads T]
-                                      [--out DIR]
+                                      [--guesses K [--radius M]] [--examine-gaps] [--jobs J]
+                                      [--threads T] [--out DIR]
                                       [--isac PATH] [--reuse | --report-only] [--strict]
                                       [--docs]
 
@@ -44,7 +44,7 @@ charge); authors designs with V^3 and charges with V^2 (uav.energy_charging = v2
 base seed (--seed) for every pareto call, so the points of both horizons and of every model
 share the noise of the same point index (`isac pareto` seeds point i with task_seed(seed, i)).
 Writes DIR/fronts.md, with --docs also docs/results/mission_fronts.md (with --guesses:
-mission_fronts_over_guesses.md; appended to RESULTS.md by scripts/reproduce.py), and exits 0,
+mission_fronts_over_guesses.md, with --examine-gaps: mission_front_gaps.md; appended to RESULTS.md by scripts/reproduce.py), and exits 0,
 or 1 when an isac command failed (an exit code other than 0 or 3) or, with --strict, when a
 design beats a front point.
 """
@@ -52,11 +52,12 @@ from __future__ import annotations
 
 import argparse
 import csv
+import json
 import math
 import random
 import sys
 import time
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 
 from study_tools import (add_study_options, energies_j, guesses, run_isac, write_atomically,
@@ -151,8 +152,8 @@ def front_of(points: list[dict]) -> tuple[list[dict], list[dict]]:
 def label(p: dict) -> str:
     if p["kind"] != "front":
         return f"{p['kind'].split(':')[1]} eta {p['eta']}"
-    # The ends: the lexicographic ones (isac pareto's default) or, with --end-slack 0, the
-    # weighted designs at eta 1 and 0 themselves.
+    # The ends: the weighted designs at eta 1 and 0 (isac pareto's default) or, with
+    # --end-slack S > 0, their lexicographic completions.
     if p["eta"] == "1":
         return "sensing end"
     if p["eta"] == "0":
@@ -238,6 +239,10 @@ def pool(d: Path, folders: list[Path], resamples: int = 2000) -> None:
     for i in range(n_rows):
         point = str(i + 1)
         per_guess = [[r for r in rs if r["point"] == point] for rs in runs]
+        for f, t, rs in zip(folders, tables, per_guess):
+            if len(rs) != int(t[i]["runs"]) or not rs:
+                raise RuntimeError(f"{f}: point {point} lists {len(rs)} runs in pareto_runs.csv "
+                                   f"and {t[i]['runs']} in pareto.csv")
         everything = [r for rs in per_guess for r in rs]
         row = dict(tables[0][i])
 
@@ -259,7 +264,12 @@ def pool(d: Path, folders: list[Path], resamples: int = 2000) -> None:
         for key in ("solver_failures", "infeasible_runs", "clipped_runs", "gross_error_runs"):
             row[key] = str(sum(int(t[i][key]) for t in tables))
         for key in ("rate_floor_bps", "crb_cap_m2"):
-            row[key] = repr(sum(float(t[i][key] or 0) for t in tables) / len(tables))
+            vals = [float(t[i][key]) for t in tables if t[i][key] != ""]
+            row[key] = repr(sum(vals) / len(vals)) if vals else ""
+        row["energy_j"] = repr(mean_of("energy_j", per_guess))
+        row["success"] = str(int(all(t[i]["success"] == "1" for t in tables)))
+        row["infeasible"] = str(int(any(t[i]["infeasible"] == "1" for t in tables)))
+        row["knee"] = "0"  # the knee is of one guess's front; a pooled front has none marked
         pooled_rows.append(row)
         pooled_runs += everything
     d.mkdir(parents=True, exist_ok=True)
@@ -281,7 +291,7 @@ def main() -> int:
     ap.add_argument("--points", type=int, default=9)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--end-slack", type=float, help="isac pareto --end-slack (default: isac's, "
-                    "the lexicographic ends; 0: the weighted ends, eta 1 and 0)")
+                    "0, the weighted ends at eta 1 and 0; S > 0: the lexicographic ends)")
     ap.add_argument("--guesses", type=int, default=0,
                     help="pool every point over this many first guesses about the paper's "
                     "(0: the scenario's own guess alone)")
@@ -296,12 +306,19 @@ def main() -> int:
     ap.add_argument("--report-only", action="store_true",
                     help="run nothing: report the folders there are (the others are skipped)")
     ap.add_argument("--strict", action="store_true", help="exit 1 when a dominance is found")
+    ap.add_argument("--examine-gaps", action="store_true",
+                    help="design each gap's middle floor from every start family alone "
+                    "(one Monte Carlo of --runs each) and say where each lands")
     a = ap.parse_args()
     if a.jobs < 1:
         sys.exit(f"--jobs: {a.jobs} is not a count >= 1")
+    if a.guesses > 0 and a.examine_gaps:
+        sys.exit("--examine-gaps: at one guess (not with --guesses)")
     if a.guesses < 0 or (a.guesses > 0 and a.scenario):
-        sys.exit("--guesses: a count >= 0, drawn about the embedded default scenario's guess "
-                 "(not with --scenario)")
+        sys.exit(f"--guesses {a.guesses}: a count >= 0, drawn about the embedded default "
+                 "scenario's guess (not with --scenario)")
+    if not a.radius > 0:
+        sys.exit(f"--radius {a.radius}: a distance > 0 (m)")
     if a.guesses > 0 and a.out == ap.get_default("out"):
         a.out = a.out.with_name(f"mission_fronts-guesses{a.guesses}")
     if a.scenario:
@@ -346,10 +363,18 @@ def main() -> int:
                     pools.append((d, [folder for folder, _, _ in calls]))
     # One point of one run is one process's work whatever --threads says, so --jobs runs whole
     # pareto calls side by side (each its own folder and seed: the results do not depend on it).
-    with ThreadPoolExecutor(max_workers=a.jobs) as ex:
-        list(ex.map(run_isac, commands))
-    for d, folders in pools:
-        pool(d, folders)
+    try:
+        with ThreadPoolExecutor(max_workers=a.jobs) as ex:
+            futures = [ex.submit(run_isac, cmd) for cmd in commands]
+            for done in as_completed(futures):
+                if done.exception() is not None:  # the first failure ends the study
+                    ex.shutdown(wait=True, cancel_futures=True)
+                    raise done.exception()
+        for d, folders in pools:
+            pool(d, folders)
+    except RuntimeError as err:
+        print(f"mission_fronts: {err}", file=sys.stderr)
+        return 1
     md = report(out, models, energies, a)
     out.mkdir(parents=True, exist_ok=True)  # --report-only on folders not run yet
     write_atomically(out / "fronts.md", md)
@@ -357,6 +382,9 @@ def main() -> int:
         if a.guesses > 0:  # beside the one-guess fronts, not over them
             name = "mission_fronts_over_guesses.md"
             title = (f"## Mission fronts over {a.guesses} first guesses (issue 21 items 3 and 6)")
+        elif a.examine_gaps:
+            name = "mission_front_gaps.md"
+            title = "## The mission fronts' gaps examined (issue 21 item 3)"
         else:
             name = "mission_fronts.md"
             title = ("## Mission fronts with the horizon, under three energy models (issue 21 "
@@ -366,6 +394,83 @@ def main() -> int:
     print(f"wall time {time.monotonic() - t_start:.0f} s; tables in {out / 'fronts.md'}",
           file=sys.stderr)
     return 1 if a.strict and "**beat**" in md else 0
+
+
+START_FAMILIES = ["straight", "user", "estimate", "loop"]
+
+
+def examine_gap(a, base: Path, model: str, energy: int, lo_p: dict, hi_p: dict,
+                front: list[dict]) -> str:
+    """Why a gap is there, measured: the gap's middle designed with both bounds (the rate floor
+    at the middle of its ends' rates, the CRB cap at the geometric middle of their CRBs) from
+    each start family alone (design.starts; the horizon; one Monte Carlo of --runs with one seed
+    for all, so they share the noise), and where each lands: in the gap (a design the tracer's
+    start missed), or dominated by the front (at or beyond the high end's CRB, or below another
+    point). Runs the missions unless --report-only (then reads what is there)."""
+    mid_rate = (lo_p["rate_avg_bps"] + hi_p["rate_avg_bps"]) / 2
+    mid_crb = math.sqrt(lo_p["crb_m2"] * hi_p["crb_m2"])
+    seed = a.seed + 500
+    parts, verdicts = [], []
+    for bound, keys, text in (
+            ("floor", ["design.objective=rate-floor", f"design.rate_floor_bps={mid_rate:.0f}"],
+             f"floor {mid_rate / 1e6:.4g} Mbit/s"),
+            ("cap", ["design.objective=crb-cap", f"design.crb_cap_m2={mid_crb:.6g}"],
+             f"cap {mid_crb:.4g} m^2")):
+        found, landed = [], []
+        for start in START_FAMILIES:
+            folder = base / "gaps" / f"{bound}{mid_rate:.0f}" / start
+            summary = folder / "summary.json"
+            if not a.report_only:
+                stored = json.loads(summary.read_text()) if summary.exists() else {}
+                design = stored.get("scenario", {}).get("design", {})
+                if (stored.get("runs"), stored.get("seed"), stored.get("method"),
+                        stored.get("scenario", {}).get("uav", {}).get("energy_j"),
+                        design.get("objective"), design.get("starts"),
+                        design.get("rate_floor_bps" if bound == "floor" else "crb_cap_m2")) != (
+                        a.runs, seed, a.method, float(energy),
+                        "rate-floor" if bound == "floor" else "crb-cap", start,
+                        round(mid_rate) if bound == "floor" else float(f"{mid_crb:.6g}")):
+                    cmd = [a.isac, "montecarlo", "--quiet", "--runs", str(a.runs), "--threads",
+                           str(a.threads), "--method", a.method, "--seed", str(seed),
+                           "--approach", "tradeoff", "--out", str(folder)]
+                    if a.scenario:
+                        cmd += ["--scenario", a.scenario]
+                    for k in [f"uav.energy_j={energy}", "design.horizon=mission", *MODELS[model],
+                              *keys, f"design.starts={start}"]:
+                        cmd += ["--set", k]
+                    run_isac(cmd)
+            if not summary.exists():
+                continue
+            s = json.loads(summary.read_text())
+            point = {"rate_avg_bps": s["rate_avg_bps_mean"], "crb_m2": s["crb_m2_mean"]}
+            if s["infeasible_runs"] == s["runs"]:
+                where = "misses its bound in every run"
+            elif any(dominated_by_mean(point, f) for f in front):
+                where = ("dominated, at or beyond the high end's CRB"
+                         if point["crb_m2"] >= hi_p["crb_m2"] else "dominated by a front point")
+            else:
+                where = "**in the gap**, beside the front"
+                landed.append(start)
+            found.append(f"{start} {point['crb_m2']:.4g} m^2 at "
+                         f"{point['rate_avg_bps'] / 1e6:.4g} Mbit/s ({s['infeasible_runs']} of "
+                         f"{s['runs']} infeasible, {where})")
+        if found:
+            parts.append(f"the {text}: " + "; ".join(found))
+            if len(landed) == len(found):
+                verdicts.append(f"the {text} fills it from every start: the gap is unsampled, "
+                                "not empty (the tracer's bounds did not fall there)")
+            elif landed:
+                verdicts.append(f"the {text} has two local optima: from {', '.join(landed)} it "
+                                "lands in the gap, from the other starts not")
+            else:
+                verdicts.append(f"the {text} lands outside it from every start")
+    if not parts:
+        return "  Examined: not run (--report-only, nothing there)."
+    verdict = "; ".join(verdicts)
+    if all("outside" in v for v in verdicts):
+        verdict += " (no design these bounds and starts reach fills the gap: it is the front's own)"
+    return (f"  Examined, the gap's middle from every start family alone ({a.runs} run(s), seed "
+            f"{seed}): " + "; ".join(parts) + f". So {verdict}.")
 
 
 def report(out: Path, models: list[str], energies: list[int], a) -> str:
@@ -472,6 +577,8 @@ def report(out: Path, models: list[str], energies: list[int], a) -> str:
                                  if lo_p["rate_avg_bps"] < p["rate_avg_bps"] < hi_p["rate_avg_bps"])
                              + f" Runs that missed their bound at the ends: "
                              f"{lo_p['infeasible_runs']} and {hi_p['infeasible_runs']}.")
+                if a.examine_gaps:
+                    lines.append(examine_gap(a, base, model, energy, lo_p, hi_p, front))
             for p in split:
                 lines.append(f"Runs split: {label(p)} (horizon): "
                              f"{branch_detail(runs['mission'][p['point']])}.")

@@ -156,14 +156,17 @@ TEST(Pareto, LexicographicEndsBeatTheWeightedEnds) {
   const ParetoPoint& wc = weighted_ends.fronts[0].points.back();
   EXPECT_EQ(ls.eta, 1.0);
   EXPECT_EQ(lc.eta, 0.0);
-  EXPECT_TRUE(contains(ls.status, "0 missed the bound")) << ls.status;
-  EXPECT_TRUE(contains(lc.status, "0 missed the bound")) << lc.status;
+  EXPECT_EQ(ls.infeasible_runs, 0) << ls.status;
+  EXPECT_EQ(lc.infeasible_runs, 0) << lc.status;
+  EXPECT_EQ(ls.solver_failures + lc.solver_failures, 0);
   EXPECT_GT(ls.rate_avg_bps, ws.rate_avg_bps);
   EXPECT_GE(lc.rate_avg_bps, (1.0 - 2e-3) * wc.rate_avg_bps);
   o.end_slack = 0.5;
   EXPECT_THROW(trace_mission_front(sc, m, o), std::invalid_argument);
   o.end_slack = -0.1;
   EXPECT_THROW(trace_mission_front(sc, m, o), std::invalid_argument);
+  o.end_slack = 1e-3;  // a stage front's ends are the weighted designs
+  EXPECT_THROW(trace_stage_front(first_stage(), {sc.scene.target}, o), std::invalid_argument);
 }
 
 }  // namespace

@@ -18,9 +18,10 @@ void check_options(const ParetoOptions& o) {
     throw std::invalid_argument("pareto: points = " + std::to_string(o.points) +
                                 " must be >= 2 (the two ends of the front)");
   }
-  if (!(o.end_slack >= 0.0 && o.end_slack < 0.5)) {
-    throw std::invalid_argument(fmt::format(
-        "pareto: end slack = {} must lie in [0, 0.5) (0: the weighted ends)", o.end_slack));
+  if (!(o.end_slack >= 0.0 && o.end_slack <= kMaxEndSlack)) {
+    throw std::invalid_argument(
+        fmt::format("pareto: end slack = {} must lie in [0, {}] (0: the weighted ends)",
+                    o.end_slack, kMaxEndSlack));
   }
   for (double eta : o.etas) {
     if (!(eta >= 0.0 && eta <= 1.0)) {
@@ -244,6 +245,12 @@ std::vector<DesignObjective> pareto_bounds() {
 ParetoResult trace_stage_front(const MultiUavStage& stage, const std::vector<Vec2>& true_targets,
                                const ParetoOptions& o) {
   check_options(o);
+  if (o.end_slack != 0.0) {
+    throw std::invalid_argument(fmt::format(
+        "pareto: end slack = {}: the ends of a stage front are the weighted designs at eta 1 "
+        "and 0 (the slack is the mission scope's)",
+        o.end_slack));
+  }
   const auto designer = make_stage_designer(o.method, o.design);
   MultiUavStage weighted = stage;
   weighted.objective = DesignObjective::weighted;
@@ -357,6 +364,8 @@ ParetoResult trace_mission_front(const Scenario& scenario, const MissionOptions&
     for (double v : interior_bounds(bound, sensing, comm, crb_sensing, crb_comm, o.points)) {
       Scenario sc = scenario;
       sc.design.objective = bound;
+      sc.design.rate_floor_fraction = 0.0;  // the point's own bound v, not a relative one
+      sc.design.crb_cap_factor = 0.0;
       (bound == DesignObjective::rate_floor ? sc.design.rate_floor_bps : sc.design.crb_cap_m2) = v;
       inner.push_back(run_point(sc, m, inner_point(bound, v)));
     }

@@ -90,6 +90,10 @@ struct ParetoFront {
 // The fronts `isac pareto` can trace: the constrained objectives rate-floor and crb-cap.
 std::vector<DesignObjective> pareto_bounds();
 
+// The largest ParetoOptions::end_slack (isac pareto --end-slack): a floor of half the comm-only
+// rate is no longer an end.
+inline constexpr double kMaxEndSlack = 0.499;
+
 struct ParetoOptions {
   int points = 9;            // K: points of each front including the two ends (>= 2)
   std::vector<double> etas;  // weighted points per scaling (empty: 0, 0.1, ..., 1)
@@ -106,7 +110,7 @@ struct ParetoOptions {
   // rate by nothing). 0, the default: the weighted designs at eta 1 and 0 themselves, which
   // measure better at the truth when the stages design at a guess far off (the comm end's
   // second step then lowers the CRB~ at the guess, not at the target; docs/METHODS.md "The
-  // ends completed lexicographically"). In [0, 0.5).
+  // ends completed lexicographically"). In [0, kMaxEndSlack]; the stage scope takes 0 only.
   double end_slack = 0.0;
 };
 
