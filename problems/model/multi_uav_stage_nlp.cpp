@@ -188,9 +188,10 @@ void check_multi_uav_stage(const MultiUavStage& s) {
   if (!(std::isnan(s.held_bound) || (std::isfinite(s.held_bound) && s.held_bound >= 0.0))) {
     fail("held_bound = " + num(s.held_bound) + ": expected NAN (none) or a number >= 0");
   }
-  if (!(s.crb_cap_factor == 0.0 || (s.crb_cap_factor >= 1.0 && s.crb_cap_factor <= 1e6))) {
-    fail("crb_cap_factor = " + num(s.crb_cap_factor) +
-         ": expected 0 (the fixed cap) or in [1, 1e6]");
+  if (!(s.crb_cap_factor == 0.0 ||
+        (s.crb_cap_factor >= 1.0 && s.crb_cap_factor <= kMaxCrbCapFactor))) {
+    fail("crb_cap_factor = " + num(s.crb_cap_factor) + ": expected 0 (the fixed cap) or in [1, " +
+         num(kMaxCrbCapFactor) + "]");
   }
   if (!s.initial_paths.empty()) {
     if (s.initial_paths.size() != u) {

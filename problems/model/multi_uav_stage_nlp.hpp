@@ -118,7 +118,7 @@ struct MultiUavStage {
   // designer makes that design first; rate_floor_bps is then ignored), in [0, 1].
   double rate_floor_fraction = 0.0;
   // "crb-cap", when > 0: C_max = this factor times the stage's sensing-only design's C (the
-  // designer makes that design first; crb_cap_m2 is then ignored), 0 or >= 1.
+  // designer makes that design first; crb_cap_m2 is then ignored), 0 or in [1, kMaxCrbCapFactor].
   double crb_cap_factor = 0.0;
   // A relative bound held from the previous stage (the mission horizon; NAN: none): the bound is
   // then the tighter of its own and this, within what the extreme design reaches (the floor
@@ -182,6 +182,9 @@ void check_multi_uav_stage(const MultiUavStage& stage);
 std::string multi_uav_shape_key(const MultiUavStage& stage);
 
 // The stage under the exact model (P(V) without smoothing), at the design target estimates.
+// The largest MultiUavStage::crb_cap_factor (and design.crb_cap_factor's range in the key table).
+inline constexpr double kMaxCrbCapFactor = 1e6;
+
 struct MultiUavStageMetrics {
   double objective = 0.0;             // J as above (t = the largest CRB~ for "worst")
   std::vector<double> crb_m2;         // per target: CRB~ with earlier stages and prior, m^2

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "isac/problems/model/fleet.hpp"
+#include "isac/problems/model/multi_uav_stage_nlp.hpp"
 #include "isac/problems/model/objective_names.hpp"
 #include "isac/problems/model/start_paths.hpp"
 #include "isac/problems/scenario/key_names.hpp"
@@ -117,7 +118,8 @@ const std::vector<KeyInfo>& key_table() {
        "running mean rate (design.rate_floor_bps ignored); 0: the fixed floor"},
       {"design.crb_cap_m2", ISAC_FIELD(design.crb_cap_m2), Rule::positive, 1e12,
        "crb-cap: largest CRB~ at the design estimate, m^2"},
-      {"design.crb_cap_factor", ISAC_FIELD(design.crb_cap_factor), Rule::nonnegative, 1e6,
+      {"design.crb_cap_factor", ISAC_FIELD(design.crb_cap_factor), Rule::nonnegative,
+       kMaxCrbCapFactor,
        "crb-cap: when > 0 (then >= 1), each stage's cap is this factor times its sensing-only "
        "design's CRB~ (design.crb_cap_m2 ignored); 0: the fixed cap"},
       {"design.horizon", ISAC_FIELD(design.horizon), Rule::choice, kNoMax,
