@@ -207,23 +207,42 @@ std::string runs_csv(const std::vector<RunRow>& rows) {
 
 MonteCarloResult run_monte_carlo(const Scenario& scenario, const MissionOptions& options, int runs,
                                  int threads, ProgressReporter* progress) {
-  if (runs < 1) throw std::invalid_argument("runs = " + std::to_string(runs) + " must be >= 1");
-  check_mission(scenario, options);  // bad input fails here, with its own type, not in a worker
-  MissionOptions shared = options;
-  if (!shared.cache) shared.cache = std::make_shared<DesignCache>();
+  return std::move(run_monte_carlos({{scenario, options, runs}}, threads, progress).front());
+}
+
+std::vector<MonteCarloResult> run_monte_carlos(const std::vector<MonteCarloJob>& jobs, int threads,
+                                               ProgressReporter* progress) {
+  // Bad input fails here, with its own type, not in a worker.
+  std::vector<MissionOptions> shared;
+  std::vector<std::pair<std::size_t, int>> tasks;  // (job, run), in job order then run order
+  for (std::size_t j = 0; j < jobs.size(); ++j) {
+    const MonteCarloJob& job = jobs[j];
+    if (job.runs < 1) {
+      throw std::invalid_argument("runs = " + std::to_string(job.runs) + " must be >= 1");
+    }
+    check_mission(job.scenario, job.options);
+    shared.push_back(job.options);
+    if (!shared.back().cache) shared.back().cache = std::make_shared<DesignCache>();
+    for (int r = 0; r < job.runs; ++r) tasks.emplace_back(j, r);
+  }
   const auto texts = run_in_processes(
-      runs, threads,
-      [&](int r) {
-        MissionOptions o = shared;
-        o.seed = task_seed(options.seed, r);
-        return serialise(run_and_count(r, scenario, o));
+      static_cast<int>(tasks.size()), threads,
+      [&](int t) {
+        const auto [j, r] = tasks[static_cast<std::size_t>(t)];
+        MissionOptions o = shared[j];
+        o.seed = task_seed(jobs[j].options.seed, r);
+        return serialise(run_and_count(r, jobs[j].scenario, o));
       },
       progress);
-  MonteCarloResult result;
-  for (const std::string& t : texts) result.rows.push_back(deserialise_run_row(t));
-  result.summary = summarise(result.rows);
-  result.eta = approach_eta(options);
-  return result;
+  std::vector<MonteCarloResult> results(jobs.size());
+  for (std::size_t t = 0; t < tasks.size(); ++t) {
+    results[tasks[t].first].rows.push_back(deserialise_run_row(texts[t]));
+  }
+  for (std::size_t j = 0; j < jobs.size(); ++j) {
+    results[j].summary = summarise(results[j].rows);
+    results[j].eta = approach_eta(jobs[j].options);
+  }
+  return results;
 }
 
 bool is_gross_error(const RunRow& row) { return row.error_sq_m2 > kGrossErrorFactor * row.crb_m2; }

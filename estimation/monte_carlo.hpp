@@ -126,6 +126,21 @@ struct MonteCarloResult {
 MonteCarloResult run_monte_carlo(const Scenario& scenario, const MissionOptions& options, int runs,
                                  int threads, ProgressReporter* progress);
 
+// One Monte Carlo of a batch: `runs` missions of `options` on `scenario`.
+struct MonteCarloJob {
+  Scenario scenario;
+  MissionOptions options;
+  int runs = 1;
+};
+
+// Several Monte Carlos whose runs share one pool of `threads` workers, so that a batch of
+// small ones (a front of one run a point) keeps every worker busy. Result j equals
+// run_monte_carlo(jobs[j].scenario, jobs[j].options, jobs[j].runs, ...) whatever the worker
+// count: run r of job j is seeded task_seed(jobs[j].options.seed, r). Every job is checked
+// (check_mission) before any mission flies; progress advances once per run.
+std::vector<MonteCarloResult> run_monte_carlos(const std::vector<MonteCarloJob>& jobs, int threads,
+                                               ProgressReporter* progress);
+
 MonteCarloSummary summarise(const std::vector<RunRow>& rows);
 RunRow run_row(int run, const MissionResult& m);
 // run_mission(scenario, options) as a row, with the MUMPS retries of its solves.

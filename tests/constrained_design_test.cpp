@@ -406,6 +406,10 @@ TEST(Pareto, MissionFrontIsMonotoneAndItsFloorsHoldOrAreCounted) {
   EXPECT_EQ(lines[2].substr(lines[2].size() - (row_runs.size() - row_runs.find('\n') - 2)),
             row_runs.substr(row_runs.find('\n') + 1, row_runs.size() - row_runs.find('\n') - 2));
   EXPECT_EQ(lines.back().rfind(fmt::format("{},weighted:", lines.size() - 1), 0), 0u);
+  // The points fly as one pool of runs (run_monte_carlos): with two workers, the same numbers.
+  o.threads = 2;
+  const ParetoResult two = trace_mission_front(sc, m, o);
+  EXPECT_EQ(pareto_csv(two), csv);
   o.runs = 0;
   EXPECT_THROW(trace_mission_front(sc, m, o), std::invalid_argument);
 }

@@ -476,6 +476,34 @@ TEST(MonteCarlo, RowsDoNotDependOnTheWorkerCount) {
   EXPECT_EQ(s.crb_m2_mean, two.summary.crb_m2_mean);
 }
 
+// A batch (run_monte_carlos: the runs of several Monte Carlos in one pool, as a mission front
+// flies its points) gives each Monte Carlo the rows it gets alone, whatever the worker count.
+TEST(MonteCarlo, ABatchGivesEveryMonteCarloItsOwnRows) {
+  const Scenario sc = scenario_with({"uav.energy_j=9000", "design.n_stage=10"});
+  MissionOptions a;
+  a.seed = 7;
+  MissionOptions b = a;
+  b.seed = 8;
+  b.eta = 0.3;
+  const MonteCarloResult alone_a = run_monte_carlo(sc, a, 2, 1, nullptr);
+  const MonteCarloResult alone_b = run_monte_carlo(sc, b, 1, 1, nullptr);
+  for (const int workers : {1, 2}) {
+    SCOPED_TRACE("workers " + std::to_string(workers));
+    const std::vector<MonteCarloResult> batch =
+        run_monte_carlos({{sc, a, 2}, {sc, b, 1}}, workers, nullptr);
+    ASSERT_EQ(batch.size(), 2u);
+    ASSERT_EQ(batch[0].rows.size(), 2u);
+    ASSERT_EQ(batch[1].rows.size(), 1u);
+    for (int r = 0; r < 2; ++r) EXPECT_TRUE(same_outcome(batch[0].rows[r], alone_a.rows[r]));
+    EXPECT_TRUE(same_outcome(batch[1].rows[0], alone_b.rows[0]));
+    EXPECT_EQ(batch[1].rows[0].seed, task_seed(b.seed, 0));
+    EXPECT_EQ(batch[0].summary.crb_m2_mean, alone_a.summary.crb_m2_mean);
+    EXPECT_EQ(batch[1].eta, alone_b.eta);
+  }
+  // Every job is checked before any mission flies.
+  EXPECT_THROW(run_monte_carlos({{sc, a, 1}, {sc, b, 0}}, 1, nullptr), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace isac
 

@@ -308,12 +308,26 @@ ParetoResult trace_mission_front(const Scenario& scenario, const MissionOptions&
   if (o.runs < 1) {
     throw std::invalid_argument("pareto: runs = " + std::to_string(o.runs) + " must be >= 1");
   }
-  int index = 0;  // the point's number: its seed is task_seed(mission.seed, index)
-  const auto run_point = [&](Scenario sc, MissionOptions m, ParetoPoint p) {
+  // Points are numbered in the order they are added (the ends, every front's interior, the
+  // weighted designs): point i's runs are seeded task_seed(mission.seed, i). A batch of points
+  // flies as one pool of runs (run_monte_carlos), so a front of one run a point keeps every
+  // worker busy, with the same numbers as one point after another.
+  int index = 0;
+  std::vector<MonteCarloJob> jobs;
+  std::vector<ParetoPoint> pending;
+  const auto add_point = [&](Scenario sc, MissionOptions m, ParetoPoint p) {
     m.seed = task_seed(mission.seed, index++);
     m.cache.reset();
-    fill_from_monte_carlo(p, run_monte_carlo(sc, m, o.runs, o.threads, nullptr));
-    return p;
+    jobs.push_back({std::move(sc), std::move(m), o.runs});
+    pending.push_back(std::move(p));
+  };
+  const auto run_points = [&] {
+    const std::vector<MonteCarloResult> results = run_monte_carlos(jobs, o.threads, nullptr);
+    std::vector<ParetoPoint> done = std::move(pending);
+    for (std::size_t j = 0; j < done.size(); ++j) fill_from_monte_carlo(done[j], results[j]);
+    jobs.clear();
+    pending.clear();
+    return done;
   };
   MissionOptions m = mission;
   // Fail before any mission flies (an unknown method, an unaffordable N_tot).
@@ -346,9 +360,12 @@ ParetoResult trace_mission_front(const Scenario& scenario, const MissionOptions&
   ParetoPoint end;
   end.kind = "front";
   end.eta = 1.0;
-  const ParetoPoint sensing = run_point(sensing_scenario, sensing_mission, end);
+  add_point(sensing_scenario, sensing_mission, end);
   end.eta = 0.0;
-  const ParetoPoint comm = run_point(comm_scenario, comm_mission, end);
+  add_point(comm_scenario, comm_mission, end);
+  const std::vector<ParetoPoint> ends = run_points();
+  const ParetoPoint& sensing = ends[0];
+  const ParetoPoint& comm = ends[1];
   // The caps span the ends' final CRB~ (at the design estimate, what a cap binds; the CRB at
   // the true target can differ by a factor when an estimate is off), from one mission each.
   double crb_sensing = sensing.crb_m2;
@@ -357,32 +374,46 @@ ParetoResult trace_mission_front(const Scenario& scenario, const MissionOptions&
     crb_sensing = final_design_crb(sensing_scenario, sensing_mission);
     crb_comm = final_design_crb(comm_scenario, comm_mission);
   }
-  ParetoResult r;
-  r.scope = "mission";
+  std::vector<std::size_t> front_sizes;  // interior points of each bound, in o.bounds' order
   for (const DesignObjective bound : o.bounds) {
-    std::vector<ParetoPoint> inner;
-    for (double v : interior_bounds(bound, sensing, comm, crb_sensing, crb_comm, o.points)) {
+    const std::vector<double> values =
+        interior_bounds(bound, sensing, comm, crb_sensing, crb_comm, o.points);
+    for (double v : values) {
       Scenario sc = scenario;
       sc.design.objective = bound;
       sc.design.rate_floor_fraction = 0.0;  // the point's own bound v, not a relative one
       sc.design.crb_cap_factor = 0.0;
       (bound == DesignObjective::rate_floor ? sc.design.rate_floor_bps : sc.design.crb_cap_m2) = v;
-      inner.push_back(run_point(sc, m, inner_point(bound, v)));
+      add_point(sc, m, inner_point(bound, v));
     }
-    r.fronts.push_back(assemble(bound, sensing, std::move(inner), comm));
+    front_sizes.push_back(values.size());
   }
   for (const ObjectiveScaling scaling : values_of<ObjectiveScaling>()) {
     for (double eta : etas_of(o)) {
       Scenario sc = scenario;
       sc.design.objective = DesignObjective::weighted;
       sc.design.scaling = scaling;
-      m.eta = eta;
+      MissionOptions weighted = m;
+      weighted.eta = eta;
       ParetoPoint p;
       p.kind = fmt::format("weighted:{}", scaling);
       p.eta = eta;
-      r.weighted.push_back(run_point(sc, m, p));
+      add_point(sc, weighted, p);
     }
   }
+  std::vector<ParetoPoint> points = run_points();
+  ParetoResult r;
+  r.scope = "mission";
+  auto next = points.begin();
+  for (std::size_t b = 0; b < o.bounds.size(); ++b) {
+    const auto last = next + static_cast<std::ptrdiff_t>(front_sizes[b]);
+    r.fronts.push_back(assemble(
+        o.bounds[b], sensing,
+        std::vector<ParetoPoint>(std::make_move_iterator(next), std::make_move_iterator(last)),
+        comm));
+    next = last;
+  }
+  r.weighted.assign(std::make_move_iterator(next), std::make_move_iterator(points.end()));
   return r;
 }
 
