@@ -24,19 +24,24 @@ model, each point a Monte Carlo of --runs missions; then, from pareto.csv and pa
 
     python3 scripts/mission_fronts.py [--runs R] [--method M] [--energies kJ,...]
                                       [--models v3,v2,authors] [--scenario FILE] [--end-slack S]
-                                      [--guesses K [--radius M]] [--examine-gaps] [--jobs J]
+                                      [--set KEY=VALUE ...]
+                                      [--guesses K [--draw guess|target] [--radius M]]
+                                      [--examine-gaps] [--check-greedy] [--jobs J]
                                       [--threads T] [--out DIR]
                                       [--isac PATH] [--reuse | --report-only] [--strict]
                                       [--docs]
 
-With --guesses K (the embedded default scenario only) every pareto call is made K times, from K
-first guesses of the target drawn uniformly within --radius m (300) of the paper's (1200, 700) m
-(study_tools.guesses, the draws of design_spread.py), guess i with base seed --seed + 1000 (i + 1);
+With --guesses K every pareto call is made K times, from K first guesses of the target drawn
+uniformly within --radius m (300) of the scenario's own (the paper's (1200, 700) m by default;
+a scenario's first [[target]] guess, its prior moving with it: guess_of), the draws of
+design_spread.py (study_tools.guesses), guess i with base seed --seed + 1000 (i + 1);
 a point is then the same design rule (the i-th row of pareto.csv: an end, the i-th floor or cap
 between the ends, a weighted design) over all K guesses, its runs pooled, and its intervals are
 cluster-bootstrap intervals that resample guesses: they cover the design's spread over guesses
-(issue 21 item 6) as well as the measurement noise, so "beats" means better in expectation over
-the guess, not luckier at one guess. The pooled files are written to the horizon's folder, each
+(issue 21 item 6) as well as the measurement noise. "Beats" is then paired: the per-guess
+differences of a design and a front point (guess i of both) must have bootstrap intervals above
+zero in rate and in CRB (paired_margins), so it means better in expectation over the guess, not
+luckier at one guess, and a guess that puts both on a poor branch does not widen it. The pooled files are written to the horizon's folder, each
 guess's to its guess<i> sub-folder.
 
 Models: v3 is MODEL.md's P(V) (eq. 29); v2 sets uav.power.parasite_exponent = 2 (design and
@@ -52,18 +57,21 @@ from __future__ import annotations
 
 import argparse
 import csv
+import hashlib
 import json
 import math
 import random
 import sys
 import time
+import tomllib
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 
-from study_tools import (add_study_options, energies_j, guesses, run_isac, write_atomically,
-                         write_docs_results)
+from study_tools import (DEFAULT_GUESS, add_study_options, energies_j, guesses, prior_draws,
+                         run_isac, write_atomically, write_docs_results)
 
 GAP_FACTOR = 3.0
+TRADE_SPAN = 0.01  # a front with less relative span in rate or in CRB has no gaps (gaps_of)
 MODELS = {
     "v3": [],
     "v2": ["uav.power.parasite_exponent=2"],
@@ -132,6 +140,36 @@ def beats(a: dict, b: dict) -> bool:
     REL_TOL relative."""
     return (a["rate_ci_low_bps"] > b["rate_ci_high_bps"] * (1 + REL_TOL) and
             a["crb_ci_high_m2"] < b["crb_ci_low_m2"] * (1 - REL_TOL))
+
+
+PAIRED_RESAMPLES = 2000
+
+
+def paired_margins(challenger: list[dict],
+                   point: list[dict]) -> tuple[float, float, float, float] | None:
+    """With --guesses: the challenger's rows and the front point's, one per draw (draw i of
+    both). The lower ends of the 95% percentile intervals (a bootstrap that resamples draws,
+    random.Random(1), PAIRED_RESAMPLES draws) of the mean per-draw differences, more rate and
+    less CRB, then the mean differences themselves, each relative to the point's mean; None
+    when a run has no CRB to judge. Paired: a
+    draw that puts both on a poor branch moves neither difference, so this is sharper than
+    comparing the pooled intervals (which cover that spread twice)."""
+    k = len(point)
+    rate = [c["rate_avg_bps"] - f["rate_avg_bps"] for c, f in zip(challenger, point)]
+    crb = [f["crb_m2"] - c["crb_m2"] for c, f in zip(challenger, point)]
+    if not all(math.isfinite(v) for v in rate + crb):
+        return None
+    rnd = random.Random(1)
+    draws = [[rnd.randrange(k) for _ in range(k)] for _ in range(PAIRED_RESAMPLES)]
+
+    def low(d: list[float]) -> float:
+        means = sorted(sum(d[i] for i in draw) / k for draw in draws)
+        return means[int(0.025 * (PAIRED_RESAMPLES - 1))]
+
+    rate_scale = sum(f["rate_avg_bps"] for f in point) / k
+    crb_scale = sum(f["crb_m2"] for f in point) / k
+    return (low(rate) / rate_scale, low(crb) / crb_scale,
+            sum(rate) / k / rate_scale, sum(crb) / k / crb_scale)
 
 
 def dominated_by_mean(a: dict, b: dict) -> bool:
@@ -282,6 +320,35 @@ def pool(d: Path, folders: list[Path], resamples: int = 2000) -> None:
         tmp.replace(d / name)
 
 
+def guess_of(scenario: str | None) -> tuple[str, tuple[float, float]]:
+    """The scenario's first guess of the target, as (the key that sets it, its value in m): its
+    first [[target]]'s guess when it lists targets (a prior is stated about it, and moves with
+    it), else scene.target_guess (the embedded default's when the file leaves it out)."""
+    table = tomllib.loads(Path(scenario).read_text()) if scenario else {}
+    if table.get("target"):
+        return "target[0].guess", tuple(table["target"][0]["guess"])
+    return "scene.target_guess", tuple(table.get("scene", {}).get("target_guess", DEFAULT_GUESS))
+
+
+def draws_of(a) -> tuple[str, list[tuple[float, float]]]:
+    """With --guesses K: the key each pareto call sets and its K values. --draw guess: first
+    guesses uniformly within --radius of the scenario's (the target stays where it is). --draw
+    target: true targets from the scenario's stated prior about its guess (the guess stays):
+    then an expectation over the draws is the one the robust design (design.robust) is made
+    for, and "better in expectation" cannot come from where the one true target happens to lie
+    relative to the guess."""
+    key, about = guess_of(a.scenario)
+    if a.draw == "guess":
+        return key, guesses(a.guesses, a.radius, about)
+    table = tomllib.loads(Path(a.scenario).read_text()) if a.scenario else {}
+    std = table.get("target", [{}])[0].get("prior_position_std_m", 0.0)
+    if not std > 0:
+        sys.exit(f"--draw target: the scenario ({a.scenario or 'the embedded default'}) states no "
+                 "prior; it needs a [[target]] with prior_position_std_m > 0 (e.g. "
+                 "scenarios/uncertain-guess.toml)")
+    return "target[0].position", prior_draws(a.guesses, about, std)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--runs", type=int, default=4)
@@ -297,8 +364,14 @@ def main() -> int:
                     "(0: the scenario's own guess alone)")
     ap.add_argument("--jobs", type=int, default=1,
                     help="pareto calls run side by side (each with --threads workers)")
+    ap.add_argument("--draw", choices=["guess", "target"], default="guess",
+                    help="--guesses: what is drawn, the first guess (within --radius) or the true "
+                    "target (from the scenario's stated prior)")
     ap.add_argument("--radius", type=float, default=300.0,
                     help="--guesses: the disc about the paper's guess they are drawn in, m")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a scenario key for every isac call (isac keys), before the study's own "
+                    "(energy, horizon, model); repeatable")
     ap.add_argument("--scenario", help="a scenario file for every pareto call (default: the "
                     "embedded default scenario)")
     add_study_options(ap, "mission_fronts")
@@ -306,6 +379,9 @@ def main() -> int:
     ap.add_argument("--report-only", action="store_true",
                     help="run nothing: report the folders there are (the others are skipped)")
     ap.add_argument("--strict", action="store_true", help="exit 1 when a dominance is found")
+    ap.add_argument("--check-greedy", action="store_true",
+                    help="check the greedy front (horizon stage) instead, against every design "
+                    "of the horizon: the check's power (it should fail)")
     ap.add_argument("--examine-gaps", action="store_true",
                     help="design each gap's middle floor from every start family alone "
                     "(one Monte Carlo of --runs each) and say where each lands")
@@ -314,27 +390,29 @@ def main() -> int:
         sys.exit(f"--jobs: {a.jobs} is not a count >= 1")
     if a.guesses > 0 and a.examine_gaps:
         sys.exit("--examine-gaps: at one guess (not with --guesses)")
-    if a.guesses < 0 or (a.guesses > 0 and a.scenario):
-        sys.exit(f"--guesses {a.guesses}: a count >= 0, drawn about the embedded default "
-                 "scenario's guess (not with --scenario)")
+    if a.guesses < 0:
+        sys.exit(f"--guesses {a.guesses}: not a count >= 0")
     if not a.radius > 0:
         sys.exit(f"--radius {a.radius}: a distance > 0 (m)")
-    if a.guesses > 0 and a.out == ap.get_default("out"):
-        a.out = a.out.with_name(f"mission_fronts-guesses{a.guesses}")
-    if a.scenario:
-        # Another scenario's fronts are not docs/results/mission_fronts.md's, and must not mix
-        # with the default scenario's folders under --reuse or --report-only.
-        if a.docs:
-            sys.exit("--docs writes the default scenario's fronts (docs/results/mission_fronts.md); "
-                     "not with --scenario")
-        if a.out == ap.get_default("out"):
-            a.out = a.out.with_name(f"mission_fronts-{Path(a.scenario).stem}")
+    if a.set and a.docs:
+        sys.exit("--docs writes the default scenario's fronts; not with --set")
+    if a.scenario and a.docs:
+        sys.exit("--docs writes the default scenario's fronts (docs/results/mission_fronts.md); "
+                 "not with --scenario")
+    if a.out == ap.get_default("out"):
+        # Another scenario's fronts, or pooled ones, must not mix with the default scenario's
+        # one-guess folders under --reuse or --report-only.
+        a.out = a.out.with_name(
+            "mission_fronts" + (f"-{Path(a.scenario).stem}" if a.scenario else "")
+            + (f"-{a.draw}s{a.guesses}" if a.guesses > 0 else "")
+            + (f"-set{hashlib.sha1(' '.join(a.set).encode()).hexdigest()[:8]}" if a.set else ""))
     out = Path(a.out)
     energies = energies_j(a.energies)
     models = a.models.split(",")
     for m in models:
         if m not in MODELS:
             sys.exit(f"--models: '{m}' is not one of {', '.join(MODELS)}")
+    draw_key, draws = draws_of(a) if a.guesses > 0 else ("", [])
     t_start = time.monotonic()
     commands: list[list[str]] = []  # every pareto call, run --jobs at a time
     pools: list[tuple[Path, list[Path]]] = []  # with --guesses: (the pooled folder, its guesses')
@@ -344,10 +422,11 @@ def main() -> int:
                 d = out / model / f"{energy}J" / horizon
                 if a.report_only or (a.reuse and (d / "pareto_runs.csv").exists()):
                     continue
-                keys = [f"uav.energy_j={energy}", f"design.horizon={horizon}", *MODELS[model]]
+                keys = [*a.set, f"uav.energy_j={energy}", f"design.horizon={horizon}",
+                        *MODELS[model]]
                 calls = [(d, a.seed, [])] if a.guesses == 0 else [
-                    (d / f"guess{i}", a.seed + 1000 * (i + 1), [f"scene.target_guess=[{x}, {y}]"])
-                    for i, (x, y) in enumerate(guesses(a.guesses, a.radius))]
+                    (d / f"guess{i}", a.seed + 1000 * (i + 1), [f"{draw_key}=[{x}, {y}]"])
+                    for i, (x, y) in enumerate(draws)]
                 for folder, seed, guess_keys in calls:
                     cmd = [a.isac, "pareto", "--scope", "mission", "--method", a.method,
                            "--points", str(a.points), "--etas", ETAS, "--runs", str(a.runs),
@@ -361,8 +440,8 @@ def main() -> int:
                     commands.append(cmd)
                 if a.guesses > 0:
                     pools.append((d, [folder for folder, _, _ in calls]))
-    # One point of one run is one process's work whatever --threads says, so --jobs runs whole
-    # pareto calls side by side (each its own folder and seed: the results do not depend on it).
+    # --jobs runs whole pareto calls side by side (each its own folder and seed: the results do
+    # not depend on it), each with --threads workers that its points' runs share.
     try:
         with ThreadPoolExecutor(max_workers=a.jobs) as ex:
             futures = [ex.submit(run_isac, cmd) for cmd in commands]
@@ -435,7 +514,8 @@ def examine_gap(a, base: Path, model: str, energy: int, lo_p: dict, hi_p: dict,
                            "--approach", "tradeoff", "--out", str(folder)]
                     if a.scenario:
                         cmd += ["--scenario", a.scenario]
-                    for k in [f"uav.energy_j={energy}", "design.horizon=mission", *MODELS[model],
+                    for k in [*a.set, f"uav.energy_j={energy}", "design.horizon=mission",
+                              *MODELS[model],
                               *keys, f"design.starts={start}"]:
                         cmd += ["--set", k]
                     run_isac(cmd)
@@ -474,17 +554,25 @@ def examine_gap(a, base: Path, model: str, energy: int, lo_p: dict, hi_p: dict,
 
 
 def report(out: Path, models: list[str], energies: list[int], a) -> str:
-    scenario = f" --scenario {a.scenario}" if a.scenario else ""
+    scenario = (f" --scenario {a.scenario}" if a.scenario else "") + "".join(
+        f" --set {k}" for k in a.set)
     slack = "" if a.end_slack is None else f" --end-slack {a.end_slack:g}"
-    pooled = "" if a.guesses == 0 else f" --guesses {a.guesses} --radius {a.radius:g}"
+    pooled = ("" if a.guesses == 0 else f" --guesses {a.guesses} --radius {a.radius:g}"
+              if a.draw == "guess" else f" --guesses {a.guesses} --draw target")
+    gx, gy = guess_of(a.scenario)[1]
+    drawn = (f"{a.guesses} first guesses drawn uniformly within {a.radius:g} m of the "
+             f"scenario's ({gx:g}, {gy:g}) m (the target where it is)" if a.draw == "guess" else
+             f"{a.guesses} true targets drawn from the scenario's stated prior about its guess "
+             f"({gx:g}, {gy:g}) m (study_tools.prior_draws)")
     brackets = ("Brackets: 95% percentile bootstrap intervals over the point's runs (the "
                 "measurement noise of this scenario, conditional on it; they say nothing of the "
                 "spread over guesses)." if a.guesses == 0 else
-                f"Each point pools its runs over {a.guesses} first guesses drawn uniformly within "
-                f"{a.radius:g} m of the paper's (1200, 700) m, each its own seed; a floor or cap "
-                "is the i-th between that guess's ends, labelled with the guesses' mean value. "
-                "Brackets: 95% intervals of a cluster bootstrap that resamples the guesses: they "
-                "cover the design's spread over guesses and the measurement noise.")
+                f"Each point pools its runs over {drawn}, each draw its own seed; a floor or cap "
+                "is the i-th between that draw's ends, labelled with the draws' mean value. "
+                "Brackets: 95% intervals of a cluster bootstrap that resamples the draws: they "
+                "cover the design's spread over them and the measurement noise. A design "
+                "beats a front point when the per-draw differences (draw i of both) have "
+                "95% bootstrap intervals above zero in rate and in CRB (paired_margins).")
     lines = [f"Generated by `python3 scripts/mission_fronts.py --runs {a.runs} --method {a.method} "
              f"--energies {a.energies} --models {a.models}{scenario}{slack}{pooled} --docs`; "
              f"{a.points} points per front, "
@@ -505,15 +593,21 @@ def report(out: Path, models: list[str], energies: list[int], a) -> str:
                 continue
             pts = {h: read_points(base / h) for h in HORIZONS}
             runs = {h: read_runs(base / h) for h in HORIZONS}
-            front, dominated = front_of(pts["mission"])
-            g_front, _ = front_of(pts["stage"])
+            # --check-greedy swaps the roles: the same check on the greedy front, every design
+            # of the horizon its challenger (it shows the check can fail: that front is inside).
+            checked, other = ("stage", "mission") if a.check_greedy else ("mission", "stage")
+            front, dominated = front_of(pts[checked])
+            g_front, _ = front_of(pts[other])
 
             def gaps_of(f: list[dict]) -> list[tuple[dict, dict]]:
                 if len(f) < 3:  # two points: no trade-off to have a gap in
                     return []
                 dx = f[-1]["rate_avg_bps"] - f[0]["rate_avg_bps"]
                 dy = math.log(f[-1]["crb_m2"] / f[0]["crb_m2"])
-                if dx <= 0 or dy <= 0:
+                # A front that spans less than TRADE_SPAN in rate or in CRB trades nothing to
+                # have a gap in (V^3 at 10 kJ: 0.003% in rate and 0.4% in CRB, whose
+                # normalised plane would call noise a gap).
+                if dx <= TRADE_SPAN * f[-1]["rate_avg_bps"] or dy <= math.log1p(TRADE_SPAN):
                     return []
 
                 def xy(p: dict) -> tuple[float, float]:
@@ -525,9 +619,25 @@ def report(out: Path, models: list[str], energies: list[int], a) -> str:
 
             gaps = gaps_of(front)
             challengers = [(h, p) for h in HORIZONS for p in pts[h] if p["kind"] != "front"]
-            challengers += [("stage", p) for p in pts["stage"] if p["kind"] == "front"]
-            wins = [(h, p, f) for h, p in challengers for f in front if beats(p, f)]
-            split = [p for p in pts["mission"] if point_split(runs["mission"].get(p["point"], []))]
+            challengers += [(other, p) for p in pts[other] if p["kind"] == "front"]
+            if a.guesses > 0:  # paired over the guesses: guess i of the challenger and the point
+                per_guess = {h: [{p["point"]: p for p in read_points(base / h / f"guess{i}")}
+                                 for i in range(a.guesses)] for h in HORIZONS}
+                margins = {(id(p), id(f)): paired_margins(
+                    [g[p["point"]] for g in per_guess[h]],
+                    [g[f["point"]] for g in per_guess[checked]])
+                    for h, p in challengers for f in front}
+                wins = [(h, p, f) for h, p in challengers for f in front
+                        if (m := margins[(id(p), id(f))]) is not None and min(m[:2]) > REL_TOL]
+                # Better by the paired means on both, not beyond the intervals: what the
+                # draws' spread leaves undecided (the check's power), said beside the beats.
+                by_means = [(h, p, f) for h, p in challengers for f in front
+                            if (m := margins[(id(p), id(f))]) is not None
+                            and min(m[2:]) > REL_TOL and (h, p, f) not in wins]
+            else:
+                wins = [(h, p, f) for h, p in challengers for f in front if beats(p, f)]
+                by_means = []
+            split = [p for p in pts[checked] if point_split(runs[checked].get(p["point"], []))]
 
             def per_mission(h: str) -> float:
                 kept = [rs for point, rs in runs[h].items()
@@ -541,7 +651,7 @@ def report(out: Path, models: list[str], energies: list[int], a) -> str:
                 f"{len(front) + len(dominated)}) | {s['crb_m2']:.4g}, "
                 f"{s['rate_avg_bps'] / 1e6:.4g} | {c['crb_m2']:.4g}, "
                 f"{c['rate_avg_bps'] / 1e6:.4g} | {len(gaps)} | {len(split)} of "
-                f"{len(pts['mission'])} | {len(jumps(pts['mission']))} / "
+                f"{len(pts[checked])} | {len(jumps(pts[checked]))} / "
                 f"{len(jumps(pts['stage']))} | {len(g_front)}, {len(gaps_of(g_front))} | "
                 f"{len(wins)} | {per_mission('mission'):.2f} / {per_mission('stage'):.2f} |")
             lines += [f"#### {MODEL_LABEL[model]}, E_tot = {energy / 1000:g} kJ", ""]
@@ -553,7 +663,7 @@ def report(out: Path, models: list[str], energies: list[int], a) -> str:
                     f"| {label(p)} | "
                     f"{fmt_ci(p['rate_avg_bps'], p['rate_ci_low_bps'], p['rate_ci_high_bps'], 1e-6)}"
                     f" | {fmt_ci(p['crb_m2'], p['crb_ci_low_m2'], p['crb_ci_high_m2'])} | "
-                    f"{p['mse_m2']:.4g} | {split_text(runs['mission'].get(p['point'], []))} | "
+                    f"{p['mse_m2']:.4g} | {split_text(runs[checked].get(p['point'], []))} | "
                     f"{p['infeasible_runs']} / {p['clipped_runs']} / {p['gross_error_runs']} |")
             lines.append("")
             if dominated:
@@ -572,7 +682,7 @@ def report(out: Path, models: list[str], energies: list[int], a) -> str:
                              f"{(hi_p['rate_avg_bps'] - lo_p['rate_avg_bps']) / 1e6:.3g} Mbit/s."
                              + "".join(
                                  f" Between them, {label(p)} was traced and is dominated: "
-                                 f"{branch_detail(runs['mission'].get(p['point'], []))}."
+                                 f"{branch_detail(runs[checked].get(p['point'], []))}."
                                  for p in dominated
                                  if lo_p["rate_avg_bps"] < p["rate_avg_bps"] < hi_p["rate_avg_bps"])
                              + f" Runs that missed their bound at the ends: "
@@ -581,26 +691,41 @@ def report(out: Path, models: list[str], energies: list[int], a) -> str:
                     lines.append(examine_gap(a, base, model, energy, lo_p, hi_p, front))
             for p in split:
                 lines.append(f"Runs split: {label(p)} (horizon): "
-                             f"{branch_detail(runs['mission'][p['point']])}.")
+                             f"{branch_detail(runs[checked][p['point']])}.")
             for h in HORIZONS:
                 j = jumps(pts[h])
                 if j:
                     lines.append(f"Weighted jumps, horizon {h}: {'; '.join(j)}.")
             lines.append("")
+            how = ("in expectation over the draws (paired per-draw differences, both "
+                   "95% intervals above zero)" if a.guesses > 0 else "beyond both intervals")
             if wins:
-                lines.append("Designs that **beat** a front point beyond both intervals:")
+                lines.append(f"Designs that **beat** a front point {how}:")
                 lines += [f"- horizon {h}, {label(p)} ({p['rate_avg_bps'] / 1e6:.4g} Mbit/s, "
                           f"{p['crb_m2']:.4g} m^2) beats {label(f)} "
                           f"({f['rate_avg_bps'] / 1e6:.4g} Mbit/s, {f['crb_m2']:.4g} m^2)"
+                          + ("" if a.guesses == 0 else
+                             " by at least {:.2%} in rate and {:.2%} in CRB (the paired "
+                             "intervals' lower ends)".format(*margins[(id(p), id(f))][:2]))
                           for h, p, f in wins]
             else:
                 lines.append(f"No weighted design (either horizon, every scaling) and no greedy "
-                             f"constrained design beats a front point beyond both intervals "
+                             f"constrained design beats a front point {how} "
                              f"({len(challengers)} designs checked).")
+            if a.guesses > 0 and by_means:
+                lines.append("")
+                lines.append(f"Better on both by the paired means but not beyond the intervals "
+                             f"({len(by_means)} pairs; undecided at {a.guesses} draws): " + "; ".join(
+                                 f"horizon {h}, {label(p)} than {label(f)} by {{:.2%}} in rate "
+                                 f"and {{:.2%}} in CRB".format(*margins[(id(p), id(f))][2:])
+                                 for h, p, f in by_means) + ".")
             lines.append("")
     if skipped:
         summary += ["", f"Not run (asked for, no results in {out.name}/): {', '.join(skipped)}."]
-    return "\n".join(["## Summary", "", *summary, "", *lines])
+    swapped = (["**--check-greedy**: below, \"horizon front\" is the greedy front (horizon "
+                "stage) and \"greedy front\" the horizon's; every design of both horizons is "
+                "checked against the greedy front.", ""] if a.check_greedy else [])
+    return "\n".join([*swapped, "## Summary", "", *summary, "", *lines])
 
 
 if __name__ == "__main__":

@@ -24,14 +24,28 @@ DEFAULT_GUESS = (1200.0, 700.0)
 AREA = (1500.0, 1500.0)
 
 
-def guesses(k: int, radius: float) -> list[tuple[float, float]]:
-    """k guesses drawn uniformly in the disc of `radius` m about DEFAULT_GUESS (a draw outside
-    the area is drawn again), the same k for every call: random.Random(2026)."""
+def guesses(k: int, radius: float,
+            about: tuple[float, float] = DEFAULT_GUESS) -> list[tuple[float, float]]:
+    """k guesses drawn uniformly in the disc of `radius` m about `about` (a draw outside the
+    area is drawn again), the same k for every call: random.Random(2026)."""
     rnd = random.Random(2026)
     out = []
     while len(out) < k:
         r, a = radius * math.sqrt(rnd.random()), 2 * math.pi * rnd.random()
-        x, y = DEFAULT_GUESS[0] + r * math.cos(a), DEFAULT_GUESS[1] + r * math.sin(a)
+        x, y = about[0] + r * math.cos(a), about[1] + r * math.sin(a)
+        if 0 <= x <= AREA[0] and 0 <= y <= AREA[1]:
+            out.append((round(x, 1), round(y, 1)))
+    return out
+
+
+def prior_draws(k: int, about: tuple[float, float], std: float) -> list[tuple[float, float]]:
+    """k positions drawn from the Gaussian of `std` m per axis about `about` (a scenario's
+    stated prior; a draw outside the area is drawn again), the same k for every call:
+    random.Random(2027)."""
+    rnd = random.Random(2027)
+    out = []
+    while len(out) < k:
+        x, y = rnd.gauss(about[0], std), rnd.gauss(about[1], std)
         if 0 <= x <= AREA[0] and 0 <= y <= AREA[1]:
             out.append((round(x, 1), round(y, 1)))
     return out
