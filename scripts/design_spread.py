@@ -24,31 +24,22 @@ docs/results/design_spread.md (appended to RESULTS.md by scripts/reproduce.py).
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import statistics
 import sys
 from pathlib import Path
 
-from study_tools import DEFAULT_GUESS, add_study_options, energies_j, guesses, publish, run_isac
+import study_tools
+from study_tools import DEFAULT_GUESS, add_study_options, energies_j, guesses, publish
+
 
 def montecarlo(a, d: Path, energy: int, method: str, guess, seed: int) -> dict:
-    """The point's summary.json, run again unless the stored one is of these runs, method, seed,
-    energy and guess."""
-    stored = json.loads((d / "summary.json").read_text()) if (d / "summary.json").exists() else {}
-    sc = stored.get("scenario", {})
-    if (stored.get("runs"), stored.get("method"), stored.get("seed"),
-            sc.get("uav", {}).get("energy_j"), sc.get("scene", {}).get("target_guess"),
-            sc.get("design", {}).get("horizon")) != (
-            a.runs, method, seed, float(energy), [guess[0], guess[1]], a.horizon):
-        cmd = [a.isac, "montecarlo", "--quiet", "--runs", str(a.runs), "--threads",
-               str(a.threads), "--method", method, "--seed", str(seed), "--approach", "tradeoff",
-               "--set", f"uav.energy_j={energy}", "--set", "design.eta=0.5",
-               "--set", f"scene.target_guess=[{guess[0]}, {guess[1]}]",
-               "--set", f"design.horizon={a.horizon}",
-               "--out", str(d)]
-        run_isac(cmd)
-    return json.loads((d / "summary.json").read_text())
+    """The point's summary.json (study_tools.montecarlo: run unless stored for these args)."""
+    return study_tools.montecarlo(a.isac, d, [
+        "--runs", str(a.runs), "--method", method, "--seed", str(seed), "--approach", "tradeoff",
+        "--set", f"uav.energy_j={energy}", "--set", "design.eta=0.5",
+        "--set", f"scene.target_guess=[{guess[0]}, {guess[1]}]",
+        "--set", f"design.horizon={a.horizon}"], a.threads)
 
 
 def spread(values: list[float]) -> tuple[float, float, float, float, float]:
@@ -122,8 +113,11 @@ def main() -> int:
                         vals = [s[key] for s in per if s[key] is not None]
                         v0 = ref[key]
                         c = ref["confidence_intervals"][key]
-                        ci_text = f"[{c['lo'] * scale:.4g}, {c['hi'] * scale:.4g}]"
-                        width = c["hi"] - c["lo"]
+                        if c["lo"] is None:  # one run: no interval (summary.json's null)
+                            ci_text, width = "-", math.nan
+                        else:
+                            ci_text = f"[{c['lo'] * scale:.4g}, {c['hi'] * scale:.4g}]"
+                            width = c["hi"] - c["lo"]
                     med, q1, q9, lo, hi = spread(vals)
                     if math.isnan(width):
                         ratio = "-"

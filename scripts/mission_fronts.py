@@ -38,10 +38,11 @@ design_spread.py (study_tools.guesses), guess i with base seed --seed + 1000 (i 
 a point is then the same design rule (the i-th row of pareto.csv: an end, the i-th floor or cap
 between the ends, a weighted design) over all K guesses, its runs pooled, and its intervals are
 cluster-bootstrap intervals that resample guesses: they cover the design's spread over guesses
-(issue 21 item 6) as well as the measurement noise. "Beats" is then paired: the per-guess
-differences of a design and a front point (guess i of both) must have bootstrap intervals above
-zero in rate and in CRB (paired_margins), so it means better in expectation over the guess, not
-luckier at one guess, and a guess that puts both on a poor branch does not widen it. The pooled files are written to the horizon's folder, each
+(issue 21 item 6) as well as the measurement noise. "Beats" is then paired: the per-draw
+differences of a design and a front point (draw i of both) must favour the design on both mean
+rate and mean CRB, each with a one-sided sign-flip p below PAIRED_P (paired_test; per pair, not
+corrected for the number of pairs: exploratory), so it means better in expectation over the
+draws, not luckier at one of them; pairs better on both means but not significantly are listed. The pooled files are written to the horizon's folder, each
 guess's to its guess<i> sub-folder.
 
 Models: v3 is MODEL.md's P(V) (eq. 29); v2 sets uav.power.parasite_exponent = 2 (design and
@@ -67,8 +68,8 @@ import tomllib
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 
-from study_tools import (DEFAULT_GUESS, add_study_options, energies_j, guesses, prior_draws,
-                         run_isac, write_atomically, write_docs_results)
+from study_tools import (DEFAULT_GUESS, add_study_options, energies_j, guesses, montecarlo,
+                         prior_draws, run_isac, write_atomically, write_docs_results)
 
 GAP_FACTOR = 3.0
 TRADE_SPAN = 0.01  # a front with less relative span in rate or in CRB has no gaps (gaps_of)
@@ -142,34 +143,48 @@ def beats(a: dict, b: dict) -> bool:
             a["crb_ci_high_m2"] < b["crb_ci_low_m2"] * (1 - REL_TOL))
 
 
-PAIRED_RESAMPLES = 2000
+# The paired test over draws (--guesses): one-sided sign-flip p-values, exact (every one of
+# the 2^k sign patterns) up to EXACT_FLIPS draws, else FLIPS random patterns (random.Random(1)).
+PAIRED_P = 0.025
+EXACT_FLIPS = 12
+FLIPS = 4096
+MIN_DRAWS = 6  # 2^6 = 64 patterns: the least p, 1/64, is below PAIRED_P; 5 draws could not
 
 
-def paired_margins(challenger: list[dict],
-                   point: list[dict]) -> tuple[float, float, float, float] | None:
+def sign_flip_p(d: list[float]) -> float:
+    """The one-sided p-value of mean(d) > 0 against the null that each per-draw difference is
+    as likely negative as positive (symmetric about 0): the share of sign patterns, the
+    observed one included, whose mean is at least the observed mean."""
+    k = len(d)
+    observed = sum(d)
+    if k <= EXACT_FLIPS:
+        patterns = range(1 << k)
+    else:
+        rnd = random.Random(1)
+        patterns = [0] + [rnd.getrandbits(k) for _ in range(FLIPS - 1)]
+    at_least = 0
+    for bits in patterns:
+        total = sum(-v if bits >> i & 1 else v for i, v in enumerate(d))
+        at_least += total >= observed - 1e-12 * (abs(observed) + 1.0)
+    return at_least / len(patterns)
+
+
+def paired_test(challenger: list[dict],
+                point: list[dict]) -> tuple[float, float, float, float] | None:
     """With --guesses: the challenger's rows and the front point's, one per draw (draw i of
-    both). The lower ends of the 95% percentile intervals (a bootstrap that resamples draws,
-    random.Random(1), PAIRED_RESAMPLES draws) of the mean per-draw differences, more rate and
-    less CRB, then the mean differences themselves, each relative to the point's mean; None
-    when a run has no CRB to judge. Paired: a
-    draw that puts both on a poor branch moves neither difference, so this is sharper than
-    comparing the pooled intervals (which cover that spread twice)."""
+    both). The sign-flip p-values (sign_flip_p) of more rate and of less CRB, then the mean
+    per-draw differences themselves relative to the point's means; None when a run has no CRB
+    to judge. Paired: the draw (its guess or target, and the branch it selects) is shared, so
+    what separates the two is what the test sees. The differences are absolute (bit/s, m^2),
+    as the front's means are: draws on a high-CRB branch weigh more in the CRB's."""
     k = len(point)
     rate = [c["rate_avg_bps"] - f["rate_avg_bps"] for c, f in zip(challenger, point)]
     crb = [f["crb_m2"] - c["crb_m2"] for c, f in zip(challenger, point)]
     if not all(math.isfinite(v) for v in rate + crb):
         return None
-    rnd = random.Random(1)
-    draws = [[rnd.randrange(k) for _ in range(k)] for _ in range(PAIRED_RESAMPLES)]
-
-    def low(d: list[float]) -> float:
-        means = sorted(sum(d[i] for i in draw) / k for draw in draws)
-        return means[int(0.025 * (PAIRED_RESAMPLES - 1))]
-
-    rate_scale = sum(f["rate_avg_bps"] for f in point) / k
-    crb_scale = sum(f["crb_m2"] for f in point) / k
-    return (low(rate) / rate_scale, low(crb) / crb_scale,
-            sum(rate) / k / rate_scale, sum(crb) / k / crb_scale)
+    return (sign_flip_p(rate), sign_flip_p(crb),
+            sum(rate) / k / (sum(f["rate_avg_bps"] for f in point) / k),
+            sum(crb) / k / (sum(f["crb_m2"] for f in point) / k))
 
 
 def dominated_by_mean(a: dict, b: dict) -> bool:
@@ -320,28 +335,45 @@ def pool(d: Path, folders: list[Path], resamples: int = 2000) -> None:
         tmp.replace(d / name)
 
 
-def guess_of(scenario: str | None) -> tuple[str, tuple[float, float]]:
-    """The scenario's first guess of the target, as (the key that sets it, its value in m): its
-    first [[target]]'s guess when it lists targets (a prior is stated about it, and moves with
-    it), else scene.target_guess (the embedded default's when the file leaves it out)."""
-    table = tomllib.loads(Path(scenario).read_text()) if scenario else {}
+def set_value(a, key: str):
+    """The value the study's --set gives `key` (the last one wins), parsed as TOML, or None."""
+    value = None
+    for k in a.set:
+        name, _, text = k.partition("=")
+        if name.strip() == key:
+            value = tomllib.loads(f"v = {text}")["v"]
+    return value
+
+
+def guess_of(a) -> tuple[str, tuple[float, float]]:
+    """The scenario's first guess of the target, as (the key that sets it, its value in m), a
+    --set of that key included: its first [[target]]'s guess when it lists targets (a prior is
+    stated about it, and moves with it), else scene.target_guess (the embedded default's when
+    the file leaves it out)."""
+    table = tomllib.loads(Path(a.scenario).read_text()) if a.scenario else {}
     if table.get("target"):
-        return "target[0].guess", tuple(table["target"][0]["guess"])
-    return "scene.target_guess", tuple(table.get("scene", {}).get("target_guess", DEFAULT_GUESS))
+        key, value = "target[0].guess", table["target"][0]["guess"]
+    else:
+        key, value = "scene.target_guess", table.get("scene", {}).get("target_guess", DEFAULT_GUESS)
+    given = set_value(a, key)
+    return key, tuple(given if given is not None else value)
 
 
 def draws_of(a) -> tuple[str, list[tuple[float, float]]]:
     """With --guesses K: the key each pareto call sets and its K values. --draw guess: first
     guesses uniformly within --radius of the scenario's (the target stays where it is). --draw
-    target: true targets from the scenario's stated prior about its guess (the guess stays):
-    then an expectation over the draws is the one the robust design (design.robust) is made
-    for, and "better in expectation" cannot come from where the one true target happens to lie
-    relative to the guess."""
-    key, about = guess_of(a.scenario)
+    target: true targets from the scenario's stated prior about its guess (the guess stays),
+    truncated to the area (a draw outside is drawn again): then an expectation over the draws
+    is, up to that truncation, the one the robust design (design.robust) is made for, and
+    "better in expectation" cannot come from where the one true target lies relative to the
+    guess."""
+    key, about = guess_of(a)
     if a.draw == "guess":
         return key, guesses(a.guesses, a.radius, about)
     table = tomllib.loads(Path(a.scenario).read_text()) if a.scenario else {}
     std = table.get("target", [{}])[0].get("prior_position_std_m", 0.0)
+    given = set_value(a, "target[0].prior_position_std_m")
+    std = given if given is not None else std
     if not std > 0:
         sys.exit(f"--draw target: the scenario ({a.scenario or 'the embedded default'}) states no "
                  "prior; it needs a [[target]] with prior_position_std_m > 0 (e.g. "
@@ -390,10 +422,18 @@ def main() -> int:
         sys.exit(f"--jobs: {a.jobs} is not a count >= 1")
     if a.guesses > 0 and a.examine_gaps:
         sys.exit("--examine-gaps: at one guess (not with --guesses)")
-    if a.guesses < 0:
-        sys.exit(f"--guesses {a.guesses}: not a count >= 0")
+    if a.guesses < 0 or 0 < a.guesses < MIN_DRAWS:
+        sys.exit(f"--guesses {a.guesses}: 0 (the scenario's own guess) or at least {MIN_DRAWS} "
+                 f"(the paired test's least p with k draws is 2^-k; it must be below {PAIRED_P})")
     if not a.radius > 0:
         sys.exit(f"--radius {a.radius}: a distance > 0 (m)")
+    if a.guesses == 0 and (a.draw != "guess" or a.radius != ap.get_default("radius")):
+        sys.exit("--draw and --radius: with --guesses K only")
+    if a.draw == "target" and a.radius != ap.get_default("radius"):
+        sys.exit("--radius: the first guesses' disc (--draw guess), not with --draw target")
+    if a.check_greedy and (a.docs or a.examine_gaps):
+        sys.exit("--check-greedy: a check of the check (its report is not the fronts'); not with "
+                 "--docs or --examine-gaps")
     if a.set and a.docs:
         sys.exit("--docs writes the default scenario's fronts; not with --set")
     if a.scenario and a.docs:
@@ -404,7 +444,9 @@ def main() -> int:
         # one-guess folders under --reuse or --report-only.
         a.out = a.out.with_name(
             "mission_fronts" + (f"-{Path(a.scenario).stem}" if a.scenario else "")
-            + (f"-{a.draw}s{a.guesses}" if a.guesses > 0 else "")
+            + ("" if a.guesses == 0 else f"-guesses{a.guesses}" if a.draw == "guess"
+               else f"-targets{a.guesses}")
+            + (f"-radius{a.radius:g}" if a.radius != ap.get_default("radius") else "")
             + (f"-set{hashlib.sha1(' '.join(a.set).encode()).hexdigest()[:8]}" if a.set else ""))
     out = Path(a.out)
     energies = energies_j(a.energies)
@@ -456,7 +498,9 @@ def main() -> int:
         return 1
     md = report(out, models, energies, a)
     out.mkdir(parents=True, exist_ok=True)  # --report-only on folders not run yet
-    write_atomically(out / "fronts.md", md)
+    # The check of the check beside the fronts' report, not over it (its ctest reads the
+    # folders of another's).
+    write_atomically(out / ("fronts-check-greedy.md" if a.check_greedy else "fronts.md"), md)
     if a.docs:  # appended to RESULTS.md by scripts/reproduce.py
         if a.guesses > 0:  # beside the one-guess fronts, not over them
             name = "mission_fronts_over_guesses.md"
@@ -470,7 +514,7 @@ def main() -> int:
                      "items 3 and 4)")
         write_docs_results(name, title + "\n\n" + md.replace("## Summary", "### Summary") + "\n")
     print(md)
-    print(f"wall time {time.monotonic() - t_start:.0f} s; tables in {out / 'fronts.md'}",
+    print(f"wall time {time.monotonic() - t_start:.0f} s; tables in {out}",
           file=sys.stderr)
     return 1 if a.strict and "**beat**" in md else 0
 
@@ -500,25 +544,14 @@ def examine_gap(a, base: Path, model: str, energy: int, lo_p: dict, hi_p: dict,
             folder = base / "gaps" / f"{bound}{mid_rate:.0f}" / start
             summary = folder / "summary.json"
             if not a.report_only:
-                stored = json.loads(summary.read_text()) if summary.exists() else {}
-                design = stored.get("scenario", {}).get("design", {})
-                if (stored.get("runs"), stored.get("seed"), stored.get("method"),
-                        stored.get("scenario", {}).get("uav", {}).get("energy_j"),
-                        design.get("objective"), design.get("starts"),
-                        design.get("rate_floor_bps" if bound == "floor" else "crb_cap_m2")) != (
-                        a.runs, seed, a.method, float(energy),
-                        "rate-floor" if bound == "floor" else "crb-cap", start,
-                        round(mid_rate) if bound == "floor" else float(f"{mid_crb:.6g}")):
-                    cmd = [a.isac, "montecarlo", "--quiet", "--runs", str(a.runs), "--threads",
-                           str(a.threads), "--method", a.method, "--seed", str(seed),
-                           "--approach", "tradeoff", "--out", str(folder)]
-                    if a.scenario:
-                        cmd += ["--scenario", a.scenario]
-                    for k in [*a.set, f"uav.energy_j={energy}", "design.horizon=mission",
-                              *MODELS[model],
-                              *keys, f"design.starts={start}"]:
-                        cmd += ["--set", k]
-                    run_isac(cmd)
+                args = ["--runs", str(a.runs), "--method", a.method, "--seed", str(seed),
+                        "--approach", "tradeoff"]
+                if a.scenario:
+                    args += ["--scenario", a.scenario]
+                for k in [*a.set, f"uav.energy_j={energy}", "design.horizon=mission",
+                          *MODELS[model], *keys, f"design.starts={start}"]:
+                    args += ["--set", k]
+                montecarlo(a.isac, folder, args, a.threads)
             if not summary.exists():
                 continue
             s = json.loads(summary.read_text())
@@ -559,7 +592,7 @@ def report(out: Path, models: list[str], energies: list[int], a) -> str:
     slack = "" if a.end_slack is None else f" --end-slack {a.end_slack:g}"
     pooled = ("" if a.guesses == 0 else f" --guesses {a.guesses} --radius {a.radius:g}"
               if a.draw == "guess" else f" --guesses {a.guesses} --draw target")
-    gx, gy = guess_of(a.scenario)[1]
+    gx, gy = guess_of(a)[1]
     drawn = (f"{a.guesses} first guesses drawn uniformly within {a.radius:g} m of the "
              f"scenario's ({gx:g}, {gy:g}) m (the target where it is)" if a.draw == "guess" else
              f"{a.guesses} true targets drawn from the scenario's stated prior about its guess "
@@ -571,10 +604,11 @@ def report(out: Path, models: list[str], energies: list[int], a) -> str:
                 "is the i-th between that draw's ends, labelled with the draws' mean value. "
                 "Brackets: 95% intervals of a cluster bootstrap that resamples the draws: they "
                 "cover the design's spread over them and the measurement noise. A design "
-                "beats a front point when the per-draw differences (draw i of both) have "
-                "95% bootstrap intervals above zero in rate and in CRB (paired_margins).")
+                "beats a front point when the per-draw differences (draw i of both) favour it "
+                f"on both means, each with a one-sided sign-flip p < {PAIRED_P} (paired_test).")
     lines = [f"Generated by `python3 scripts/mission_fronts.py --runs {a.runs} --method {a.method} "
-             f"--energies {a.energies} --models {a.models}{scenario}{slack}{pooled} --docs`; "
+             f"--energies {a.energies} --models {a.models}{scenario}{slack}{pooled}"
+             f"{' --check-greedy' if a.check_greedy else ' --docs'}`; "
              f"{a.points} points per front, "
              f"weighted etas {ETAS} in every scaling; base seed {a.seed}. {brackets} CRB at the "
              "true target, m^2; rates Mbit/s; time: design seconds per mission (the design cache "
@@ -588,10 +622,16 @@ def report(out: Path, models: list[str], energies: list[int], a) -> str:
     for model in models:
         for energy in energies:
             base = out / model / f"{energy}J"
-            if not all((base / h / "pareto_runs.csv").exists() for h in HORIZONS):
+            folders = [base / h for h in HORIZONS] + [
+                base / h / f"guess{i}" for h in HORIZONS for i in range(a.guesses)]
+            if not all((f / "pareto_runs.csv").exists() for f in folders):
                 skipped.append(f"{model} at {energy / 1000:g} kJ")  # --report-only: not run
                 continue
             pts = {h: read_points(base / h) for h in HORIZONS}
+            if a.guesses > 0 and any(p["runs"] != a.guesses * a.runs for h in HORIZONS
+                                     for p in pts[h]):
+                sys.exit(f"{base}: the pooled points are not of {a.guesses} draws x {a.runs} "
+                         "run(s) (another --guesses or --runs made them)")
             runs = {h: read_runs(base / h) for h in HORIZONS}
             # --check-greedy swaps the roles: the same check on the greedy front, every design
             # of the horizon its challenger (it shows the check can fail: that front is inside).
@@ -620,20 +660,26 @@ def report(out: Path, models: list[str], energies: list[int], a) -> str:
             gaps = gaps_of(front)
             challengers = [(h, p) for h in HORIZONS for p in pts[h] if p["kind"] != "front"]
             challengers += [(other, p) for p in pts[other] if p["kind"] == "front"]
-            if a.guesses > 0:  # paired over the guesses: guess i of the challenger and the point
+            unjudged = 0
+            if a.guesses > 0:  # paired over the draws: draw i of the challenger and the point
                 per_guess = {h: [{p["point"]: p for p in read_points(base / h / f"guess{i}")}
                                  for i in range(a.guesses)] for h in HORIZONS}
-                margins = {(id(p), id(f)): paired_margins(
+                tests = {(id(p), id(f)): paired_test(
                     [g[p["point"]] for g in per_guess[h]],
                     [g[f["point"]] for g in per_guess[checked]])
                     for h, p in challengers for f in front}
+                unjudged = sum(t is None for t in tests.values())
+
+                def better(h: str, p: dict, f: dict) -> bool:  # on both paired means
+                    t = tests[(id(p), id(f))]
+                    return t is not None and min(t[2:]) > REL_TOL
+
                 wins = [(h, p, f) for h, p in challengers for f in front
-                        if (m := margins[(id(p), id(f))]) is not None and min(m[:2]) > REL_TOL]
-                # Better by the paired means on both, not beyond the intervals: what the
-                # draws' spread leaves undecided (the check's power), said beside the beats.
+                        if better(h, p, f) and max(tests[(id(p), id(f))][:2]) < PAIRED_P]
+                # Better on both paired means but not significantly: what the draws leave
+                # undecided (the check's power), said beside the beats.
                 by_means = [(h, p, f) for h, p in challengers for f in front
-                            if (m := margins[(id(p), id(f))]) is not None
-                            and min(m[2:]) > REL_TOL and (h, p, f) not in wins]
+                            if better(h, p, f) and (h, p, f) not in wins]
             else:
                 wins = [(h, p, f) for h, p in challengers for f in front if beats(p, f)]
                 by_means = []
@@ -652,7 +698,7 @@ def report(out: Path, models: list[str], energies: list[int], a) -> str:
                 f"{s['rate_avg_bps'] / 1e6:.4g} | {c['crb_m2']:.4g}, "
                 f"{c['rate_avg_bps'] / 1e6:.4g} | {len(gaps)} | {len(split)} of "
                 f"{len(pts[checked])} | {len(jumps(pts[checked]))} / "
-                f"{len(jumps(pts['stage']))} | {len(g_front)}, {len(gaps_of(g_front))} | "
+                f"{len(jumps(pts[other]))} | {len(g_front)}, {len(gaps_of(g_front))} | "
                 f"{len(wins)} | {per_mission('mission'):.2f} / {per_mission('stage'):.2f} |")
             lines += [f"#### {MODEL_LABEL[model]}, E_tot = {energy / 1000:g} kJ", ""]
             lines += ["| front point | rate (Mbit/s) | CRB (m^2) | MSE (m^2) | runs split low / "
@@ -697,27 +743,38 @@ def report(out: Path, models: list[str], energies: list[int], a) -> str:
                 if j:
                     lines.append(f"Weighted jumps, horizon {h}: {'; '.join(j)}.")
             lines.append("")
-            how = ("in expectation over the draws (paired per-draw differences, both "
-                   "95% intervals above zero)" if a.guesses > 0 else "beyond both intervals")
+            how = (f"in expectation over the draws (paired: both per-draw mean differences "
+                   f"favour it, each with sign-flip p < {PAIRED_P})" if a.guesses > 0
+                   else "beyond both intervals")
+
+            def paired_text(p: dict, f: dict) -> str:
+                p_rate, p_crb, d_rate, d_crb = tests[(id(p), id(f))]
+                return (f" by {d_rate:.2%} in rate and {d_crb:.2%} in CRB (paired means; p = "
+                        f"{p_rate:.3g} and {p_crb:.3g})")
+
             if wins:
                 lines.append(f"Designs that **beat** a front point {how}:")
                 lines += [f"- horizon {h}, {label(p)} ({p['rate_avg_bps'] / 1e6:.4g} Mbit/s, "
                           f"{p['crb_m2']:.4g} m^2) beats {label(f)} "
                           f"({f['rate_avg_bps'] / 1e6:.4g} Mbit/s, {f['crb_m2']:.4g} m^2)"
-                          + ("" if a.guesses == 0 else
-                             " by at least {:.2%} in rate and {:.2%} in CRB (the paired "
-                             "intervals' lower ends)".format(*margins[(id(p), id(f))][:2]))
+                          + ("" if a.guesses == 0 else paired_text(p, f))
                           for h, p, f in wins]
             else:
                 lines.append(f"No weighted design (either horizon, every scaling) and no greedy "
                              f"constrained design beats a front point {how} "
                              f"({len(challengers)} designs checked).")
-            if a.guesses > 0 and by_means:
+            if a.guesses > 0:
+                lines += ["", f"The p-values are per pair, not corrected for the "
+                          f"{len(tests)} pairs checked: the beats are exploratory (with "
+                          f"{a.guesses} draws the least p is {1 / min(1 << a.guesses, FLIPS):.3g}, "
+                          "so a Holm correction over this many pairs could reach none)."
+                          + (f" {unjudged} pairs were not judged (a run without a CRB)."
+                             if unjudged else "")]
+            if by_means:
                 lines.append("")
-                lines.append(f"Better on both by the paired means but not beyond the intervals "
+                lines.append(f"Better on both by the paired means but not significantly "
                              f"({len(by_means)} pairs; undecided at {a.guesses} draws): " + "; ".join(
-                                 f"horizon {h}, {label(p)} than {label(f)} by {{:.2%}} in rate "
-                                 f"and {{:.2%}} in CRB".format(*margins[(id(p), id(f))][2:])
+                                 f"horizon {h}, {label(p)} than {label(f)}{paired_text(p, f)}"
                                  for h, p, f in by_means) + ".")
             lines.append("")
     if skipped:

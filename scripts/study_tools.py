@@ -3,6 +3,7 @@ running one isac command with its wall time, and writing a study's section for d
 (appended to docs/RESULTS.md by scripts/reproduce.py) all at once."""
 from __future__ import annotations
 
+import json
 import math
 import random
 import subprocess
@@ -62,6 +63,18 @@ def run_isac(cmd: list[str]) -> float:
     if rc.returncode not in (0, 3):
         raise RuntimeError(f"exit {rc.returncode}: {' '.join(cmd)}\n{rc.stderr[-2000:]}")
     return wall
+
+
+def montecarlo(isac: str, folder: Path, args: list[str], threads: int) -> dict:
+    """`isac montecarlo --quiet --threads T --out folder` with `args`, and its summary.json. Run
+    again unless the folder holds the summary of these same args (folder/study_args.json,
+    written after the run; --threads is not part of it, the numbers do not depend on it)."""
+    stamp, summary = folder / "study_args.json", folder / "summary.json"
+    if not (summary.exists() and stamp.exists() and json.loads(stamp.read_text()) == args):
+        run_isac([isac, "montecarlo", "--quiet", "--threads", str(threads), "--out", str(folder),
+                  *args])
+        write_atomically(stamp, json.dumps(args))
+    return json.loads(summary.read_text())
 
 
 def write_atomically(path: Path, text: str) -> None:

@@ -81,9 +81,10 @@ endif()
 # design beats any of its points on both the mean rate and the mean CRB at the true target
 # (scripts/mission_fronts.py --strict: exit 1 when one does, or when an isac command fails).
 # The first guess is at the target (tests/fronts/guess-at-target.toml says why: on the paper's
-# scenario every stage-1 design is made for a target 1.17 km from the true one, and the check
-# fails there, docs/METHODS.md "The test"). About 150 s on two cores (the 30 kJ front's
-# missions plan up to 150 waypoints). mission_front_check_has_power runs the same check on the
+# scenario every stage-1 design is made for a target 1.17 km from the true one; the check
+# fails there at the paper's guess and is undecided over 16 guesses, docs/METHODS.md "The
+# test"). About 150 s on two cores, most of it the 30 kJ front's long missions.
+# mission_front_check_has_power runs the same check on the
 # greedy front of those folders, which the horizon's designs beat: it must report beats.
 # Release builds only, with the golden battery (numbers of a front, label golden).
 if(ISAC_GOLDEN_BATTERY AND TARGET isac AND Python3_Interpreter_FOUND)
