@@ -41,8 +41,8 @@ cluster-bootstrap intervals that resample guesses: they cover the design's sprea
 (issue 21 item 6) as well as the measurement noise. "Beats" is then paired: the per-draw
 differences of a design and a front point (draw i of both) must favour the design on both mean
 rate and mean CRB, each with a one-sided sign-flip p below PAIRED_P (paired_test; per pair, not
-corrected for the number of pairs: exploratory), so it means better in expectation over the
-draws, not luckier at one of them; pairs better on both means but not significantly are listed. The pooled files are written to the horizon's folder, each
+corrected for the number of pairs: exploratory; its null is a per-draw difference symmetric
+about zero), so it means better over the draws, not luckier at one of them; pairs better on both means but not significantly are listed. The pooled files are written to the horizon's folder, each
 guess's to its guess<i> sub-folder.
 
 Models: v3 is MODEL.md's P(V) (eq. 29); v2 sets uav.power.parasite_exponent = 2 (design and
@@ -57,6 +57,7 @@ design beats a front point.
 from __future__ import annotations
 
 import argparse
+import bisect
 import csv
 import hashlib
 import json
@@ -143,30 +144,45 @@ def beats(a: dict, b: dict) -> bool:
             a["crb_ci_high_m2"] < b["crb_ci_low_m2"] * (1 - REL_TOL))
 
 
-# The paired test over draws (--guesses): one-sided sign-flip p-values, exact (every one of
-# the 2^k sign patterns) up to EXACT_FLIPS draws, else FLIPS random patterns (random.Random(1)).
+# The paired test over draws (--guesses): one-sided sign-flip p-values, exact (all 2^k sign
+# patterns, counted by meeting in the middle) up to EXACT_FLIPS draws, else FLIPS random
+# patterns (random.Random(1), the identity among them).
 PAIRED_P = 0.025
-EXACT_FLIPS = 12
+EXACT_FLIPS = 24
 FLIPS = 4096
 MIN_DRAWS = 6  # 2^6 = 64 patterns: the least p, 1/64, is below PAIRED_P; 5 draws could not
 
 
+def least_p(k: int) -> float:
+    """The least p-value sign_flip_p can return with k draws."""
+    return 2.0 ** -k if k <= EXACT_FLIPS else 1.0 / FLIPS
+
+
 def sign_flip_p(d: list[float]) -> float:
     """The one-sided p-value of mean(d) > 0 against the null that each per-draw difference is
-    as likely negative as positive (symmetric about 0): the share of sign patterns, the
-    observed one included, whose mean is at least the observed mean."""
+    symmetric about 0 (as likely d_i as -d_i; not merely of mean 0: a skewed difference of mean
+    0 can look significant): the share of sign patterns, the observed one included, whose sum is
+    at least the observed sum (ties count, within 1e-12 of sum |d_i|)."""
     k = len(d)
     observed = sum(d)
+    floor = observed - 1e-12 * sum(abs(v) for v in d)
     if k <= EXACT_FLIPS:
-        patterns = range(1 << k)
-    else:
-        rnd = random.Random(1)
-        patterns = [0] + [rnd.getrandbits(k) for _ in range(FLIPS - 1)]
-    at_least = 0
-    for bits in patterns:
-        total = sum(-v if bits >> i & 1 else v for i, v in enumerate(d))
-        at_least += total >= observed - 1e-12 * (abs(observed) + 1.0)
-    return at_least / len(patterns)
+        # Every pattern is a sum of one signed half-sum of each half: count the pairs whose
+        # total reaches `floor` by sorting one side and bisecting with the other.
+        def half_sums(part: list[float]) -> list[float]:
+            sums = [0.0]
+            for v in part:
+                sums = [t + v for t in sums] + [t - v for t in sums]
+            return sums
+
+        left, right = half_sums(d[:k // 2]), sorted(half_sums(d[k // 2:]))
+        reach = sum(len(right) - bisect.bisect_left(right, floor - t) for t in left)
+        return reach / (len(left) * len(right))
+    rnd = random.Random(1)
+    patterns = [0] + [rnd.getrandbits(k) for _ in range(FLIPS - 1)]
+    reach = sum(sum(-v if bits >> i & 1 else v for i, v in enumerate(d)) >= floor
+                for bits in patterns)
+    return reach / len(patterns)
 
 
 def paired_test(challenger: list[dict],
@@ -592,6 +608,11 @@ def report(out: Path, models: list[str], energies: list[int], a) -> str:
     slack = "" if a.end_slack is None else f" --end-slack {a.end_slack:g}"
     pooled = ("" if a.guesses == 0 else f" --guesses {a.guesses} --radius {a.radius:g}"
               if a.draw == "guess" else f" --guesses {a.guesses} --draw target")
+    options = "".join(
+        text for on, text in ((a.points != 9, f" --points {a.points}"),
+                              (a.seed != 1, f" --seed {a.seed}"),
+                              (a.examine_gaps, " --examine-gaps"),
+                              (a.check_greedy, " --check-greedy"), (a.docs, " --docs")) if on)
     gx, gy = guess_of(a)[1]
     drawn = (f"{a.guesses} first guesses drawn uniformly within {a.radius:g} m of the "
              f"scenario's ({gx:g}, {gy:g}) m (the target where it is)" if a.draw == "guess" else
@@ -607,8 +628,7 @@ def report(out: Path, models: list[str], energies: list[int], a) -> str:
                 "beats a front point when the per-draw differences (draw i of both) favour it "
                 f"on both means, each with a one-sided sign-flip p < {PAIRED_P} (paired_test).")
     lines = [f"Generated by `python3 scripts/mission_fronts.py --runs {a.runs} --method {a.method} "
-             f"--energies {a.energies} --models {a.models}{scenario}{slack}{pooled}"
-             f"{' --check-greedy' if a.check_greedy else ' --docs'}`; "
+             f"--energies {a.energies} --models {a.models}{scenario}{slack}{pooled}{options}`; "
              f"{a.points} points per front, "
              f"weighted etas {ETAS} in every scaling; base seed {a.seed}. {brackets} CRB at the "
              "true target, m^2; rates Mbit/s; time: design seconds per mission (the design cache "
@@ -743,8 +763,8 @@ def report(out: Path, models: list[str], energies: list[int], a) -> str:
                 if j:
                     lines.append(f"Weighted jumps, horizon {h}: {'; '.join(j)}.")
             lines.append("")
-            how = (f"in expectation over the draws (paired: both per-draw mean differences "
-                   f"favour it, each with sign-flip p < {PAIRED_P})" if a.guesses > 0
+            how = (f"over the draws (paired: both per-draw mean differences favour it, each "
+                   f"with a one-sided sign-flip p < {PAIRED_P})" if a.guesses > 0
                    else "beyond both intervals")
 
             def paired_text(p: dict, f: dict) -> str:
@@ -764,10 +784,13 @@ def report(out: Path, models: list[str], energies: list[int], a) -> str:
                              f"constrained design beats a front point {how} "
                              f"({len(challengers)} designs checked).")
             if a.guesses > 0:
-                lines += ["", f"The p-values are per pair, not corrected for the "
-                          f"{len(tests)} pairs checked: the beats are exploratory (with "
-                          f"{a.guesses} draws the least p is {1 / min(1 << a.guesses, FLIPS):.3g}, "
-                          "so a Holm correction over this many pairs could reach none)."
+                judged_pairs = len(tests) - unjudged
+                holm = (f" (with {a.guesses} draws the least p is {least_p(a.guesses):.3g}, so a "
+                        f"Holm correction over {judged_pairs} pairs could reach none)"
+                        if least_p(a.guesses) >= PAIRED_P / max(1, judged_pairs) else "")
+                lines += ["", f"The p-values are per pair, not corrected for the {judged_pairs} "
+                          f"pairs judged: the beats are exploratory{holm}. The null of each "
+                          "test is a per-draw difference symmetric about zero."
                           + (f" {unjudged} pairs were not judged (a run without a CRB)."
                              if unjudged else "")]
             if by_means:

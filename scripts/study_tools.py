@@ -68,9 +68,12 @@ def run_isac(cmd: list[str]) -> float:
 def montecarlo(isac: str, folder: Path, args: list[str], threads: int) -> dict:
     """`isac montecarlo --quiet --threads T --out folder` with `args`, and its summary.json. Run
     again unless the folder holds the summary of these same args (folder/study_args.json,
-    written after the run; --threads is not part of it, the numbers do not depend on it)."""
+    written after the run; --threads is not part of it, the numbers do not depend on it). The
+    stamp knows the arguments, not a scenario file's contents nor the isac binary: after
+    changing either, use a fresh folder."""
     stamp, summary = folder / "study_args.json", folder / "summary.json"
     if not (summary.exists() and stamp.exists() and json.loads(stamp.read_text()) == args):
+        stamp.unlink(missing_ok=True)  # a run that fails leaves no stamp over another's summary
         run_isac([isac, "montecarlo", "--quiet", "--threads", str(threads), "--out", str(folder),
                   *args])
         write_atomically(stamp, json.dumps(args))
