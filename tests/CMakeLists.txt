@@ -112,6 +112,11 @@ if(Python3_Interpreter_FOUND)
   add_test(NAME golden_battery_self_test
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden.py --self-test)
   set_tests_properties(golden_battery_self_test PROPERTIES LABELS golden TIMEOUT 120)
+  # The paired test of the pooled front studies (scripts/mission_fronts.py --guesses): the
+  # sign-flip p against brute force, its least values and ties, the signs, the level.
+  add_test(NAME mission_front_paired_test
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/fronts/paired_test_check.py)
+  set_tests_properties(mission_front_paired_test PROPERTIES LABELS golden TIMEOUT 120)
 endif()
 
 # ---- The stand-in "real HSL" of ipopt_hsl_loading_test (issue 20) -----------------------------
