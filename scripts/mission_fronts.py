@@ -361,12 +361,17 @@ def set_value(a, key: str):
     return value
 
 
+def scenario_table(a) -> dict:
+    """The --scenario file's TOML ({} for the embedded default scenario)."""
+    return tomllib.loads(Path(a.scenario).read_text()) if a.scenario else {}
+
+
 def guess_of(a) -> tuple[str, tuple[float, float]]:
     """The scenario's first guess of the target, as (the key that sets it, its value in m), a
     --set of that key included: its first [[target]]'s guess when it lists targets (a prior is
     stated about it, and moves with it), else scene.target_guess (the embedded default's when
     the file leaves it out)."""
-    table = tomllib.loads(Path(a.scenario).read_text()) if a.scenario else {}
+    table = scenario_table(a)
     if table.get("target"):
         key, value = "target[0].guess", table["target"][0]["guess"]
     else:
@@ -386,8 +391,7 @@ def draws_of(a) -> tuple[str, list[tuple[float, float]]]:
     key, about = guess_of(a)
     if a.draw == "guess":
         return key, guesses(a.guesses, a.radius, about)
-    table = tomllib.loads(Path(a.scenario).read_text()) if a.scenario else {}
-    std = table.get("target", [{}])[0].get("prior_position_std_m", 0.0)
+    std = scenario_table(a).get("target", [{}])[0].get("prior_position_std_m", 0.0)
     given = set_value(a, "target[0].prior_position_std_m")
     std = given if given is not None else std
     if not std > 0:

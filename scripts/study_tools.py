@@ -10,6 +10,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Callable
 
 ROOT = Path(__file__).resolve().parent.parent
 ISAC = str(ROOT / "build" / "release" / "app" / "isac")
@@ -25,31 +26,34 @@ DEFAULT_GUESS = (1200.0, 700.0)
 AREA = (1500.0, 1500.0)
 
 
-def guesses(k: int, radius: float,
-            about: tuple[float, float] = DEFAULT_GUESS) -> list[tuple[float, float]]:
-    """k guesses drawn uniformly in the disc of `radius` m about `about` (a draw outside the
-    area is drawn again), the same k for every call: random.Random(2026)."""
-    rnd = random.Random(2026)
+def drawn_in_area(k: int, seed: int,
+                  draw: Callable[[random.Random], tuple[float, float]]) -> list[tuple[float, float]]:
+    """k positions from draw(random.Random(seed)), a draw outside the area drawn again, each
+    rounded to 0.1 m: the same k for every call."""
+    rnd = random.Random(seed)
     out = []
     while len(out) < k:
-        r, a = radius * math.sqrt(rnd.random()), 2 * math.pi * rnd.random()
-        x, y = about[0] + r * math.cos(a), about[1] + r * math.sin(a)
+        x, y = draw(rnd)
         if 0 <= x <= AREA[0] and 0 <= y <= AREA[1]:
             out.append((round(x, 1), round(y, 1)))
     return out
+
+
+def guesses(k: int, radius: float,
+            about: tuple[float, float] = DEFAULT_GUESS) -> list[tuple[float, float]]:
+    """k guesses drawn uniformly in the disc of `radius` m about `about` (drawn_in_area, seed
+    2026)."""
+    def draw(rnd: random.Random) -> tuple[float, float]:
+        r, a = radius * math.sqrt(rnd.random()), 2 * math.pi * rnd.random()
+        return about[0] + r * math.cos(a), about[1] + r * math.sin(a)
+
+    return drawn_in_area(k, 2026, draw)
 
 
 def prior_draws(k: int, about: tuple[float, float], std: float) -> list[tuple[float, float]]:
     """k positions drawn from the Gaussian of `std` m per axis about `about` (a scenario's
-    stated prior; a draw outside the area is drawn again), the same k for every call:
-    random.Random(2027)."""
-    rnd = random.Random(2027)
-    out = []
-    while len(out) < k:
-        x, y = rnd.gauss(about[0], std), rnd.gauss(about[1], std)
-        if 0 <= x <= AREA[0] and 0 <= y <= AREA[1]:
-            out.append((round(x, 1), round(y, 1)))
-    return out
+    stated prior; drawn_in_area, seed 2027)."""
+    return drawn_in_area(k, 2027, lambda rnd: (rnd.gauss(about[0], std), rnd.gauss(about[1], std)))
 
 
 def run_isac(cmd: list[str]) -> float:

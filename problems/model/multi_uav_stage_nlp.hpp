@@ -181,10 +181,10 @@ void check_multi_uav_stage(const MultiUavStage& stage);
 // serves both stages (set parameters(stage)).
 std::string multi_uav_shape_key(const MultiUavStage& stage);
 
-// The stage under the exact model (P(V) without smoothing), at the design target estimates.
 // The largest MultiUavStage::crb_cap_factor (and design.crb_cap_factor's range in the key table).
 inline constexpr double kMaxCrbCapFactor = 1e6;
 
+// The stage under the exact model (P(V) without smoothing), at the design target estimates.
 struct MultiUavStageMetrics {
   double objective = 0.0;             // J as above (t = the largest CRB~ for "worst")
   std::vector<double> crb_m2;         // per target: CRB~ with earlier stages and prior, m^2
