@@ -1441,6 +1441,10 @@ TEST_F(Cli, SilentAcceptanceIsRefusedByName) {
       {{"mission", "--set", "uav.power.parasite_exponent=1e300", "--out", "o"},
        {"uav.power.parasite_exponent", "expected 2 or 3"}},
       {{"mission", "--set", "\x1b[2Jfoo=1", "--out", "o"}, {"a key name has only"}},
+      {{"mission", "--set", "design.crb_cap_factor=1.5", "--out", "o"},
+       {"design.crb_cap_factor = 1.5", "applies only with design.objective = \"crb-cap\""}},
+      {{"montecarlo", "--set", "design.rate_floor_fraction=0.9", "--out", "o"},
+       {"design.rate_floor_fraction = 0.9", "(here \"weighted\")"}},
       {{"solv"}, {"unknown subcommand 'solv'", "did you mean 'solve'"}},
       {{"mission", "--out", "a", "--out", "o"}, {"--out is given 2 times; give it once"}},
   };

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "fixtures.hpp"
 #include "isac/design/stage_design.hpp"
@@ -50,16 +51,47 @@ TEST(CrbCapFactor, StageOneIsTheMostRateNearTheLeastCrb) {
 }
 
 TEST(CrbCapFactor, TheScenarioKeyNamesItsRange) {
-  EXPECT_EQ(load_scenario("", {"design.crb_cap_factor=1.01"}).design.crb_cap_factor, 1.01);
+  EXPECT_EQ(load_scenario("", {"design.objective=crb-cap", "design.crb_cap_factor=1.01"})
+                .design.crb_cap_factor,
+            1.01);
   try {
-    load_scenario("", {"design.crb_cap_factor=0.5"});
+    load_scenario("", {"design.objective=crb-cap", "design.crb_cap_factor=0.5"});
     ADD_FAILURE() << "no error for 0.5";
   } catch (const ScenarioError& e) {
     const std::string what = e.what();
     EXPECT_TRUE(contains(what, "design.crb_cap_factor = 0.5")) << what;
     EXPECT_TRUE(contains(what, ">= 1")) << what;
   }
-  EXPECT_THROW(load_scenario("", {"design.crb_cap_factor=-1"}), ScenarioError);
+  EXPECT_THROW(load_scenario("", {"design.objective=crb-cap", "design.crb_cap_factor=-1"}),
+               ScenarioError);
+}
+
+// A relative bound with another objective would be ignored: the scenario is refused, naming the
+// key, its value and the objective it needs (a 0 asks nothing and passes with any objective).
+TEST(RelativeBounds, WithAnotherObjectiveAreRefusedByName) {
+  const struct {
+    std::vector<std::string> set;
+    const char* names;
+  } cases[] = {
+      {{"design.crb_cap_factor=1.5"}, "design.crb_cap_factor = 1.5"},
+      {{"design.objective=rate-floor", "design.crb_cap_factor=2"}, "design.crb_cap_factor = 2"},
+      {{"design.rate_floor_fraction=0.9"}, "design.rate_floor_fraction = 0.9"},
+      {{"design.objective=crb-cap", "design.rate_floor_fraction=0.5"},
+       "design.rate_floor_fraction = 0.5"},
+  };
+  for (const auto& c : cases) {
+    try {
+      load_scenario("", c.set);
+      ADD_FAILURE() << "no error for " << c.names;
+    } catch (const ScenarioError& e) {
+      const std::string what = e.what();
+      EXPECT_TRUE(contains(what, c.names)) << what;
+      EXPECT_TRUE(contains(what, "applies only with design.objective = ")) << what;
+    }
+  }
+  EXPECT_NO_THROW(load_scenario("", {"design.crb_cap_factor=0", "design.rate_floor_fraction=0"}));
+  EXPECT_NO_THROW(
+      load_scenario("", {"design.objective=rate-floor", "design.rate_floor_fraction=0.9"}));
 }
 
 // The held bound: the tighter of the stage's own relative bound and the held one, never beyond

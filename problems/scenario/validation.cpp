@@ -423,6 +423,17 @@ void validate_scenario(const Scenario& scenario) {
     invalid(section_ref("design.crb_cap_factor"), scenario,
             "must be 0 (the fixed cap, design.crb_cap_m2) or >= 1 (a factor of the sensing-only "
             "design's CRB~)");
+  // A relative bound belongs to its objective: with another one it would be ignored silently.
+  const auto relative_needs = [&](std::string_view key, double value, DesignObjective objective) {
+    if (value == 0.0 || scenario.design.objective == objective) return;
+    invalid(section_ref(key), scenario,
+            fmt::format("applies only with design.objective = \"{}\" (here \"{}\"): set it to 0 "
+                        "or choose that objective",
+                        name_of(objective), name_of(scenario.design.objective)));
+  };
+  relative_needs("design.rate_floor_fraction", scenario.design.rate_floor_fraction,
+                 DesignObjective::rate_floor);
+  relative_needs("design.crb_cap_factor", factor, DesignObjective::crb_cap);
 }
 
 }  // namespace isac
