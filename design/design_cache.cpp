@@ -58,6 +58,12 @@ std::string design_key(const std::string& method, const MultiUavStage& s) {
     key += fmt::format("|t{}", s.target_track_samples);
     for (const Vec2& p : track) put(key, p);
   }
+  // (The shape key says expected_crb; these are its per-sample earlier FIMs.)
+  for (const std::vector<Fim<double>>& per_sample : s.earlier_sample_fims) {
+    key += "|e";
+    for (const Fim<double>& f : per_sample)
+      put(key, f.a), put(key, f.b), put(key, f.c), put(key, f.det);
+  }
   for (const MultiUavStage::TargetState& t : s.target_states) {
     key += t.estimated ? "|s" : "|-";
     if (!t.estimated) continue;

@@ -92,6 +92,7 @@ struct Flight {
   std::vector<TargetTruth> truths;  // per target: where it really is (drawn as the mission flies)
   std::vector<Vec2> estimates;
   int robust = 0;  // design.robust: the posterior points a stage designs for (0: the track)
+  RobustCriterion robust_criterion = RobustCriterion::mean_information;  // what it makes of them
   const SceneConstants& scene() const { return first_stage.scene; }
   const UavConstants& constants(int u) const { return first_stage.uavs[u]; }
 };
@@ -131,6 +132,7 @@ Flight take_off(const Scenario& sc, std::uint64_t seed) {
   }
   f.grid_tracks = f.tracks;
   f.robust = sc.design.robust;
+  f.robust_criterion = sc.design.robust_criterion;
   place_targets_for_design(f);
   return f;
 }
@@ -185,6 +187,7 @@ TargetKnowledge knowledge_of(const Flight& f) {
   k.tracks = f.tracks;
   k.priors = f.priors;
   k.robust = f.robust;
+  k.robust_criterion = f.robust_criterion;
   k.earlier_waypoints = static_cast<int>(f.uavs[0].waypoints.size());
   return k;
 }

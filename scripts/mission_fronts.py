@@ -295,6 +295,9 @@ def pool(d: Path, folders: list[Path], resamples: int = 2000) -> None:
     draws), counts summed, a floor's or cap's value the guesses' mean (for its label)."""
     tables, runs = [], []
     for f in folders:
+        if not (f / "pareto.csv").exists():  # exit 3 also stands for an error inside a run
+            raise RuntimeError(f"{f}: no pareto.csv: its isac pareto call ended without results "
+                               f"(exit 3; rerun it alone to see its error)")
         with open(f / "pareto.csv") as fh:
             tables.append(list(csv.DictReader(fh)))
         with open(f / "pareto_runs.csv") as fh:

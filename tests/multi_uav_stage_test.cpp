@@ -525,6 +525,54 @@ TEST(MultiUavStage, MovingTargetTracksPassTheCheckerAndMoveTheCrb) {
                   (1.0 - robust.eta) * 0.5 * (mr.rate_avg_bps[0] + mr.rate_avg_bps[1]) /
                       k.scene().bandwidth_hz,
               1e-9 * std::abs(f_robust));
+
+  // The expected CRB (design.robust_criterion = expected-crb): each sample its own earlier FIM
+  // (here 0.5 and 1.5 times the robust stage's, so their mean is its), the CRB~ the mean of the
+  // samples' CRB~s, which by Jensen (tr F^-1 is convex) is at least the CRB~ of their mean
+  // information, the robust stage's.
+  MultiUavStage expected = robust;
+  expected.robust_criterion = RobustCriterion::expected_crb;
+  for (const Fim<double>& e : robust.earlier_fims)
+    expected.earlier_sample_fims.push_back({scaled(e, 0.5), scaled(e, 1.5)});
+  const MultiUavStageMetrics me = evaluate_multi_uav_stage(expected, paths);
+  for (std::size_t j = 0; j < 2; ++j) {
+    double sum = 0.0;
+    for (int sample = 0; sample < 2; ++sample) {
+      Fim<double> f = with_design_prior(k.scene(), expected.earlier_sample_fims[j][sample]);
+      for (std::size_t uav = 0; uav < 2; ++uav)
+        for (std::size_t slot = 0; slot < slots; ++slot)
+          f += fim_of_hover_point(k.scene(), expected.uavs[uav], paths[uav][hovers[slot]][0],
+                                  paths[uav][hovers[slot]][1],
+                                  expected.target_tracks[j][2 * sample + slot][0],
+                                  expected.target_tracks[j][2 * sample + slot][1]);
+      sum += crb_of_fim(f);
+    }
+    EXPECT_NEAR(me.crb_m2[j], sum / 2.0, 1e-14 * sum) << j;
+    EXPECT_GT(me.crb_m2[j], mr.crb_m2[j] * (1.0 + 1e-9)) << j;  // strictly: the samples differ
+  }
+  const MultiUavStageNlp expected_problem(expected, paths);
+  EXPECT_NE(multi_uav_shape_key(expected), multi_uav_shape_key(robust));
+  const CompiledNlp ce(expected_problem.nlp());
+  std::vector<double> le(static_cast<std::size_t>(ce.m()));
+  for (double& l : le) l = u(rng);
+  for (const CheckReport& r : check_nlp(ce, x, le, 1.0, 1e-4)) {
+    EXPECT_TRUE(r.passed) << r.what << ": " << r.max_rel_error;
+    EXPECT_GT(r.entries_checked, 0) << r.what;
+  }
+  const double f_expected = ce.objective(expected_problem.variables(paths).data());
+  EXPECT_NEAR(f_expected,
+              expected.eta * (me.crb_m2[0] + me.crb_m2[1]) -
+                  (1.0 - expected.eta) * 0.5 * (me.rate_avg_bps[0] + me.rate_avg_bps[1]) /
+                      k.scene().bandwidth_hz,
+              1e-9 * std::abs(f_expected));
+  MultiUavStage short_samples = expected;
+  short_samples.earlier_sample_fims[1].pop_back();
+  EXPECT_THROW(MultiUavStageNlp(short_samples, paths), std::invalid_argument);
+  EXPECT_THROW(evaluate_multi_uav_stage(short_samples, paths), std::invalid_argument);
+  MultiUavStage with_state = expected;
+  with_state.target_states = bayes.target_states;
+  EXPECT_THROW(MultiUavStageNlp(with_state, paths), std::invalid_argument);
+
   robust.target_tracks[0].pop_back();
   EXPECT_THROW(MultiUavStageNlp(robust, paths), std::invalid_argument);
 }
@@ -551,6 +599,29 @@ TEST(MultiUavStage, AStateTargetWithoutHoveringSlotsKeepsItsEarlierInformation) 
   const CompiledNlp c(problem.nlp());
   const double f = c.objective(problem.variables(paths).data());
   EXPECT_TRUE(std::isfinite(f));
+
+  // The expected CRB there: the mean over the samples of each one's earlier CRB~ (a mission's
+  // last, short stage with design.robust_criterion = expected-crb).
+  MultiUavStage expected = two_by_two(k);
+  expected.n_waypoints = 3;
+  expected.target_track_samples = 2;
+  expected.target_tracks = {{}, {}};
+  expected.robust_criterion = RobustCriterion::expected_crb;
+  const Fim<double> one{2e-4, 3e-4, 1e-5, 2e-4 * 3e-4 - 1e-10};
+  const Fim<double> two{5e-4, 1e-4, -2e-5, 5e-4 * 1e-4 - 4e-10};
+  expected.earlier_sample_fims = {{one, two}, {two, two}};
+  const MultiUavStageMetrics m = evaluate_multi_uav_stage(expected, paths);
+  const double crb_one = crb_of_fim(with_design_prior(k.scene(), one));
+  const double crb_two = crb_of_fim(with_design_prior(k.scene(), two));
+  EXPECT_NEAR(m.crb_m2[0], 0.5 * (crb_one + crb_two), 1e-14 * crb_one);
+  EXPECT_NEAR(m.crb_m2[1], crb_two, 1e-14 * crb_two);
+  const MultiUavStageNlp expected_problem(expected, paths);
+  const CompiledNlp ce(expected_problem.nlp());
+  EXPECT_NEAR(ce.objective(expected_problem.variables(paths).data()),
+              expected.eta * (m.crb_m2[0] + m.crb_m2[1]) -
+                  (1.0 - expected.eta) * 0.5 * (m.rate_avg_bps[0] + m.rate_avg_bps[1]) /
+                      k.scene().bandwidth_hz,
+              1e-9 * std::abs(m.objective));
 }
 
 TEST(MultiUavStage, BadEarlierDataTracksAndObjectiveAreNamedErrors) {

@@ -516,10 +516,10 @@ TEST(ScenarioValidate, EveryNumberHasAnUpperLimit) {
     EXPECT_TRUE(contains(e, fmt::format("{:g}", max))) << e;
     ++checked;
   }
-  // Every number and integer key but the seed (4 points and 8 strings are the others:
+  // Every number and integer key but the seed (4 points and 9 strings are the others:
   // uav.energy_charging, design.method, design.scaling, design.objective, design.horizon,
-  // design.solver, design.starts, design.target_objective).
-  EXPECT_EQ(checked, static_cast<int>(scenario_keys().size()) - 4 - 8 - 1);
+  // design.solver, design.starts, design.target_objective, design.robust_criterion).
+  EXPECT_EQ(checked, static_cast<int>(scenario_keys().size()) - 4 - 9 - 1);
   EXPECT_TRUE(
       contains(override_error("uav.energy_j=1e308"), "uav.energy_j = 1e+308 must be <= 1e+09"));
 }
@@ -705,8 +705,8 @@ TEST(ScenarioKeys, TableListsModelKeys) {
   // MODEL.md's 34 keys, and design.starts, objective, rate_floor_bps, rate_floor_fraction,
   // crb_cap_m2, solver, uav.power.parasite_exponent, (issue 10) design.min_separation_m and
   // design.target_objective, (issue 21) design.horizon, uav.energy_charging and
-  // design.crb_cap_factor, and (issue 22) design.robust
-  EXPECT_EQ(keys.size(), 34u + 13u);
+  // design.crb_cap_factor, (issue 22) design.robust, and design.robust_criterion
+  EXPECT_EQ(keys.size(), 34u + 14u);
   EXPECT_EQ(keys.front(), "channel.alpha0_db");
   EXPECT_EQ(keys.back(), "estimation.seed");
   const std::string help = scenario_key_help();

@@ -8,11 +8,14 @@
 
 #include <Eigen/Eigenvalues>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <memory>
 #include <random>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "fixtures.hpp"
@@ -27,6 +30,7 @@
 #include "isac/problems/model/moving_target.hpp"
 #include "isac/problems/model/target_design.hpp"
 #include "isac/problems/scenario/scenario.hpp"
+#include "isac/problems/scenario/scenario_io.hpp"
 
 namespace isac {
 namespace {
@@ -523,6 +527,65 @@ TEST(TrackingMission, RobustDesignsRunForMovingAndStillTargets) {
   ASSERT_TRUE(std::isfinite(r.targets[0].crb_m2));
   EXPECT_LT(r.targets[0].estimate_error_m * r.targets[0].estimate_error_m,
             25.0 * r.targets[0].crb_m2);
+}
+
+// design.robust_criterion = expected-crb (a still target with a prior, K = 4 cubature points):
+// both methods fly the mission; every stage after the first holds each point's own earlier
+// information, whose mean is the mean-information design's earlier FIM.
+TEST(TrackingMission, ExpectedCrbDesignsRunWithEachPointsOwnEarlierInformation) {
+  Scenario s = mission_cases::moving_scenario(0.0, 0.0, 0.0);
+  s.fleet.targets[0].prior_position_std_m = 500.0;
+  s.design.robust = 4;
+  s.design.robust_criterion = RobustCriterion::expected_crb;
+  validate_scenario(s);
+  for (const char* method : {"direct", "sca"}) {
+    MissionOptions o;
+    o.method = method;
+    o.seed = 7;
+    const MissionResult r = run_mission(s, o);
+    ASSERT_TRUE(std::isfinite(r.targets[0].crb_m2)) << method;
+    EXPECT_LT(r.targets[0].estimate_error_m * r.targets[0].estimate_error_m,
+              25.0 * r.targets[0].crb_m2)
+        << method;
+    const MultiUavStage second = stage_problems_of(s, r).at(1);
+    EXPECT_EQ(second.robust_criterion, RobustCriterion::expected_crb) << method;
+    ASSERT_EQ(second.earlier_sample_fims.size(), 1u) << method;
+    ASSERT_EQ(second.earlier_sample_fims[0].size(), 4u) << method;
+    ASSERT_EQ(second.earlier_fims.size(), 1u) << method;
+    Fim<double> mean;
+    double spread = 0.0;  // the points see the earlier hovering points differently
+    for (const Fim<double>& f : second.earlier_sample_fims[0]) {
+      mean.a += f.a / 4.0, mean.b += f.b / 4.0, mean.c += f.c / 4.0;
+      spread = std::max(spread, std::abs(f.a - second.earlier_sample_fims[0][0].a));
+    }
+    EXPECT_GT(spread, 1e-3 * second.earlier_fims[0].a) << method;
+    EXPECT_NEAR(mean.a, second.earlier_fims[0].a, 1e-12 * second.earlier_fims[0].a) << method;
+    EXPECT_NEAR(mean.b, second.earlier_fims[0].b, 1e-12 * second.earlier_fims[0].b) << method;
+    EXPECT_NEAR(mean.c, second.earlier_fims[0].c,
+                1e-12 * (second.earlier_fims[0].a + second.earlier_fims[0].b))
+        << method;
+  }
+}
+
+// The expected CRB is refused where it would be ignored (no robust points) and where it is not
+// built (a target whose velocity is estimated), naming the key.
+TEST(TrackingMission, ExpectedCrbIsRefusedWithoutPointsOrWithAnEstimatedVelocity) {
+  Scenario none = mission_cases::moving_scenario(0.0, 0.0, 0.0);
+  none.design.robust_criterion = RobustCriterion::expected_crb;
+  Scenario velocity = mission_cases::moving_scenario(2.0, -1.5, 3.0);
+  velocity.design.robust = 8;
+  velocity.design.robust_criterion = RobustCriterion::expected_crb;
+  for (const auto& [scenario, says] :
+       {std::pair{none, "set design.robust > 0"}, std::pair{velocity, "target[0]"}}) {
+    try {
+      validate_scenario(scenario);
+      ADD_FAILURE() << "no error: " << says;
+    } catch (const ScenarioError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("design.robust_criterion = \"expected-crb\""), std::string::npos) << what;
+      EXPECT_NE(what.find(says), std::string::npos) << what;
+    }
+  }
 }
 
 // Two UAVs: one fused track from both UAVs' ranges.

@@ -47,6 +47,7 @@ MultiUavStage first_fleet_stage(const Scenario& s) {
     knowledge.priors.push_back(prior_of(target));
   }
   knowledge.robust = s.design.robust;
+  knowledge.robust_criterion = s.design.robust_criterion;
   design_targets(knowledge, stage.n_waypoints, stage);
   const double t = design_time_s(stage.scene, 0, stage.n_waypoints);
   for (std::size_t j = 0; j < knowledge.tracks.size(); ++j)

@@ -121,7 +121,7 @@ MultiUavScaProblem::MultiUavScaProblem(const MultiUavStage& stage,
     uavs_.push_back(std::move(b));
   }
   sensing_ = SensingBlock::add(nlp_, scene, n_targets, "", track_slots(stage), state_targets(stage),
-                               stage.target_track_samples);
+                               stage.target_track_samples, stage.robust_criterion);
   weights_ = nlp_.add_parameters("weights", {"weight_crb", "weight_rate"}, {0.0, 0.0});
   const std::vector<Expr> w = nlp_.expr(weights_);
 

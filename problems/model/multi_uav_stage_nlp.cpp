@@ -153,6 +153,23 @@ void check_multi_uav_stage(const MultiUavStage& s) {
       }
     }
   }
+  if (s.robust_criterion == RobustCriterion::expected_crb) {
+    if (s.target_tracks.empty() || s.target_track_samples < 1)
+      fail("robust_criterion expected-crb needs target_tracks (the robust design's samples)");
+    if (s.earlier_sample_fims.size() != s.target_estimates.size())
+      fail("earlier_sample_fims has " + std::to_string(s.earlier_sample_fims.size()) +
+           " entries for " + std::to_string(s.target_estimates.size()) +
+           " target(s); expected one per target with expected-crb");
+    for (std::size_t j = 0; j < s.earlier_sample_fims.size(); ++j) {
+      if (s.earlier_sample_fims[j].size() != static_cast<std::size_t>(s.target_track_samples))
+        fail(idx("earlier_sample_fims", j) + " has " +
+             std::to_string(s.earlier_sample_fims[j].size()) + " FIMs for " +
+             std::to_string(s.target_track_samples) + " samples; expected one per sample");
+    }
+    for (const MultiUavStage::TargetState& t : s.target_states)
+      if (t.estimated)
+        fail("robust_criterion expected-crb with a target whose velocity is estimated");
+  }
   if (!s.target_states.empty()) {
     const std::size_t slots = hover_indices(s.n_waypoints, s.scene.mu).size();
     if (s.target_states.size() != s.target_estimates.size()) {
@@ -235,6 +252,12 @@ void set_target_motion(const SensingBlock& sensing, ParameterValues& p, const Mu
     if (t.estimated)
       sensing.set_state(p, static_cast<int>(j), t.earlier, t.slot_times_s, t.crb_time_s);
   }
+  for (std::size_t j = 0; j < s.earlier_sample_fims.size() && sensing.expected_crb(); ++j) {
+    std::vector<Fim<double>> with_prior;
+    for (const Fim<double>& f : s.earlier_sample_fims[j])
+      with_prior.push_back(with_design_prior(s.scene, f));
+    sensing.set_earlier_samples(p, static_cast<int>(j), with_prior);
+  }
 }
 
 int track_slots(const MultiUavStage& s) {
@@ -257,7 +280,10 @@ std::string multi_uav_shape_key(const MultiUavStage& s) {
       "U{}|T{}|N{}|{}|{}|{}|{}|{}|{}|{}|", s.uavs.size(), s.target_estimates.size(), s.n_waypoints,
       s.target_objective, s.objective, s.scaling == ObjectiveScaling::log ? "log" : "lin",
       s.min_separation_m > 0.0 ? "sep" : "-", s.user_tracks.empty() ? "fixed" : "tracks",
-      s.target_tracks.empty() ? "still" : fmt::format("moving{}", s.target_track_samples),
+      s.target_tracks.empty()
+          ? "still"
+          : fmt::format("moving{}{}", s.target_track_samples,
+                        s.robust_criterion == RobustCriterion::expected_crb ? "e" : ""),
       state_text(s));
   // Every constant, from the one field list beside the fields (isac_model.hpp), as model_key
   // does; with user tracks the user of UavConstants is unused by the graph (a stricter key).
@@ -340,6 +366,23 @@ MultiUavStageMetrics evaluate_multi_uav_stage(const MultiUavStage& s,
     }
     if (state) {  // the posterior CRB of the moving state (SensingBlock::crb)
       m.crb_m2.push_back(position_crb_at(info, s.target_states[j].crb_time_s));
+      continue;
+    }
+    if (s.robust_criterion == RobustCriterion::expected_crb) {
+      // SensingBlock::crb's: per sample its own earlier FIM with prior, then every UAV's slots.
+      double mean = 0.0;
+      for (int sample = 0; sample < samples; ++sample) {
+        Fim<double> one = with_design_prior(k, s.earlier_sample_fims[j][sample]);
+        for (std::size_t u = 0; u < n_uav; ++u) {
+          for (std::size_t slot = 0; slot < hovers.size(); ++slot) {
+            const int i = hovers[slot];
+            const Vec2& t = s.target_tracks[j][sample * hovers.size() + slot];
+            one += fim_of_hover_point(k, s.uavs[u], paths[u][i][0], paths[u][i][1], t[0], t[1]);
+          }
+        }
+        mean += crb_of_fim(one);
+      }
+      m.crb_m2.push_back(mean * (1.0 / samples));
       continue;
     }
     m.crb_m2.push_back(crb_of_fim(f));
@@ -469,8 +512,9 @@ MultiUavStageNlp::MultiUavStageNlp(const MultiUavStage& stage,
     uavs_.push_back(TrajectoryBlock::add(nlp_, stage.scene, stage.uavs[u], start_paths[u], prefix));
   }
   const int n_targets = static_cast<int>(stage.target_estimates.size());
-  sensing_ = SensingBlock::add(nlp_, stage.scene, n_targets, "", track_slots(stage),
-                               state_targets(stage), stage.target_track_samples);
+  sensing_ =
+      SensingBlock::add(nlp_, stage.scene, n_targets, "", track_slots(stage), state_targets(stage),
+                        stage.target_track_samples, stage.robust_criterion);
   weights_ = nlp_.add_parameters("weights", {"weight_crb", "weight_rate"}, {0.0, 0.0});
   const std::vector<Expr> w = nlp_.expr(weights_);
 

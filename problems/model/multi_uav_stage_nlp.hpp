@@ -81,6 +81,14 @@ struct MultiUavStage {
   // Robust designs: target_tracks[j] holds this many tracks one after the other (each one
   // position per hovering slot), and the design's information is their mean (weights 1 / this).
   int target_track_samples = 1;
+  // Robust designs (target_track_samples > 1): with expected_crb, target j's CRB~ is the mean
+  // over its samples s of tr(F_s^-1), F_s = earlier_sample_fims[j][s] (its own earlier
+  // information, without the design prior: the NLP adds it) plus the stage's hovering points
+  // against track s; earlier_fims is then unused. With mean_information, the CRB~ of the
+  // samples' mean information (earlier_fims[j] plus the mean over the tracks). Targets whose
+  // velocity is estimated take mean_information only.
+  RobustCriterion robust_criterion = RobustCriterion::mean_information;
+  std::vector<std::vector<Fim<double>>> earlier_sample_fims;  // expected_crb: per target, sample
   // Targets whose velocity is estimated (optional, with target_tracks): per target, what its
   // CRB~ is then: the posterior CRB of its position at crb_time_s from the information about
   // its state (p0, v) (problems/model/moving_target.hpp), `earlier` (the prior's, the design

@@ -2,8 +2,9 @@
 // the objective (MultiUavStage::objective, design.objective), the scaling of the weighted
 // objective (::scaling, design.scaling) and the sensing term over several targets
 // (::target_objective, design.target_objective), and the horizon a mission designs each stage
-// over (design.horizon, estimation/mission.hpp). problems/model/multi_uav_stage_nlp.hpp defines
-// what the first three mean. The scenario keys' choices, every parser and every writer read these
+// over (design.horizon, estimation/mission.hpp), and what a robust design minimises
+// (design.robust_criterion). problems/model/multi_uav_stage_nlp.hpp defines what the first three
+// and the last mean. The scenario keys' choices, every parser and every writer read these
 // tables.
 #pragma once
 
@@ -55,6 +56,19 @@ enum class DesignHorizon {
 };
 constexpr std::array<std::pair<DesignHorizon, std::string_view>, 2> enum_names(DesignHorizon) {
   return {{{DesignHorizon::stage, "stage"}, {DesignHorizon::mission, "mission"}}};
+}
+
+// What a robust design (design.robust = K > 0) makes of its K points p_k of the targets'
+// posterior, per target: the CRB~ of their mean information, tr((mean_k F(p_k))^-1) (a Bayesian,
+// van Trees-like bound), or their mean CRB~, mean_k tr(F(p_k)^-1) (the expected CRB at the
+// truth, if the truth is drawn from that posterior); each F(p_k) with its earlier information.
+enum class RobustCriterion {
+  mean_information,  // CRB~ of the mean FIM over the points
+  expected_crb,      // the mean over the points of each point's CRB~
+};
+constexpr std::array<std::pair<RobustCriterion, std::string_view>, 2> enum_names(RobustCriterion) {
+  return {{{RobustCriterion::mean_information, "mean-information"},
+           {RobustCriterion::expected_crb, "expected-crb"}}};
 }
 
 }  // namespace isac

@@ -1,5 +1,7 @@
 #include "isac/problems/model/sensing_block.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <stdexcept>
 
@@ -9,7 +11,8 @@ using expr::Expr;
 
 SensingBlock SensingBlock::add(Nlp& nlp, const SceneConstants& scene, int n_targets,
                                const std::string& prefix, int track_slots,
-                               const std::vector<bool>& state_targets, int track_samples) {
+                               const std::vector<bool>& state_targets, int track_samples,
+                               RobustCriterion criterion) {
   if (n_targets < 1) {
     throw std::invalid_argument("sensing block: n_targets = " + std::to_string(n_targets) +
                                 ", expected >= 1");
@@ -27,6 +30,11 @@ SensingBlock SensingBlock::add(Nlp& nlp, const SceneConstants& scene, int n_targ
   if (track_samples < 1) {
     throw std::invalid_argument("sensing block: track_samples = " + std::to_string(track_samples) +
                                 ", expected >= 1");
+  }
+  const bool expected = criterion == RobustCriterion::expected_crb;
+  if (expected &&
+      std::find(state_targets.begin(), state_targets.end(), true) != state_targets.end()) {
+    throw std::invalid_argument("sensing block: the expected CRB takes no state target");
   }
   SensingBlock b;
   b.scene_ = scene;
@@ -47,7 +55,8 @@ SensingBlock SensingBlock::add(Nlp& nlp, const SceneConstants& scene, int n_targ
       const std::string tr = prefix + "target_track" + id;
       std::vector<std::string> names;
       for (int sample = 1; sample <= track_samples; ++sample) {
-        const std::string of = track_samples == 1 ? "" : "_" + std::to_string(sample);
+        // (fmt: GCC 12 warns, -Wrestrict, a false positive, on "_" + std::to_string here.)
+        const std::string of = track_samples == 1 ? "" : fmt::format("_{}", sample);
         for (int k = 1; k <= track_slots; ++k) {
           names.push_back(tr + of + "_x" + std::to_string(k));
           names.push_back(tr + of + "_y" + std::to_string(k));
@@ -55,6 +64,20 @@ SensingBlock SensingBlock::add(Nlp& nlp, const SceneConstants& scene, int n_targ
       }
       b.tracks_.push_back(nlp.add_parameters(tr, names, std::vector<double>(names.size(), 0.0)));
       b.track_xy_.push_back(nlp.expr(b.tracks_.back()));
+    }
+    if (expected) {
+      const std::string fs = prefix + "earlier_fim_samples" + id;
+      std::vector<std::string> names;
+      for (int sample = 1; sample <= track_samples; ++sample)
+        for (const char* n : {"a", "b", "c", "det"})
+          names.push_back(fmt::format("{}_{}_{}", fs, sample, n));
+      b.earlier_samples_.push_back(
+          nlp.add_parameters(fs, names, std::vector<double>(names.size(), 0.0)));
+      const std::vector<Expr> e = nlp.expr(b.earlier_samples_.back());
+      std::vector<Fim<Expr>> per_sample;
+      for (std::size_t at = 0; at < e.size(); at += 4)
+        per_sample.push_back({e[at], e[at + 1], e[at + 2], e[at + 3]});
+      b.earlier_sample_fim_.push_back(per_sample);
     }
     if (!state_targets.empty() && state_targets[static_cast<std::size_t>(j)]) {
       const std::string st = prefix + "target_state" + id;
@@ -73,14 +96,17 @@ SensingBlock SensingBlock::add(Nlp& nlp, const SceneConstants& scene, int n_targ
   return b;
 }
 
+void SensingBlock::check_slots(const HoverPoints& h, const char* who) const {
+  if (static_cast<int>(h.x.size()) != track_slots_) {
+    throw std::invalid_argument(fmt::format("{}: {} hovering points against a track of {} slots",
+                                            who, h.x.size(), track_slots_));
+  }
+}
+
 Fim<Expr> SensingBlock::fim(int j, const std::vector<HoverPoints>& hovers) const {
   Fim<Expr> f = earlier_fim_.at(static_cast<std::size_t>(j));
   for (const HoverPoints& h : hovers) {
-    if (track_slots_ > 0 && static_cast<int>(h.x.size()) != track_slots_) {
-      throw std::invalid_argument("SensingBlock::fim: " + std::to_string(h.x.size()) +
-                                  " hovering points against a track of " +
-                                  std::to_string(track_slots_) + " slots");
-    }
+    if (track_slots_ > 0) check_slots(h, "SensingBlock::fim");
     if (track_slots_ > 0) continue;
     for (std::size_t i = 0; i < h.x.size(); ++i) {
       f += fim_of_hover_point(scene_, h.uav, h.x[i], h.y[i], tx_[j], ty_[j]);
@@ -104,6 +130,7 @@ Fim<Expr> SensingBlock::fim(int j, const std::vector<HoverPoints>& hovers) const
 }
 
 Expr SensingBlock::crb(int j, const std::vector<HoverPoints>& hovers) const {
+  if (expected_crb()) return expected_crb_of(j, hovers);
   const std::vector<Expr>& s = state_.at(static_cast<std::size_t>(j));
   if (s.empty()) return crb_of_fim(fim(j, hovers));
   // The posterior CRB of the moving state: the earlier information, every UAV's slot k against
@@ -116,11 +143,7 @@ Expr SensingBlock::crb(int j, const std::vector<HoverPoints>& hovers) const {
   const double w = 1.0 / track_samples_;
   for (int sample = 0; sample < track_samples_; ++sample) {
     for (const HoverPoints& h : hovers) {
-      if (static_cast<int>(h.x.size()) != track_slots_) {
-        throw std::invalid_argument("SensingBlock::crb: " + std::to_string(h.x.size()) +
-                                    " hovering points against a track of " +
-                                    std::to_string(track_slots_) + " slots");
-      }
+      check_slots(h, "SensingBlock::crb");
       for (std::size_t i = 0; i < h.x.size(); ++i) {
         const std::size_t at = 2 * (static_cast<std::size_t>(sample) * h.x.size() + i);
         Fim<Expr> one = fim_of_hover_point(scene_, h.uav, h.x[i], h.y[i], t[at], t[at + 1]);
@@ -130,6 +153,40 @@ Expr SensingBlock::crb(int j, const std::vector<HoverPoints>& hovers) const {
     }
   }
   return position_crb_at(info, s[9 + static_cast<std::size_t>(track_slots_)]);
+}
+
+// The mean over the samples of each one's CRB~: its own earlier FIM, then per UAV, per slot,
+// the slot against that sample's track (evaluate_multi_uav_stage's order).
+// A stage without a hovering slot (shorter than mu) has no tracks: the earlier FIMs alone.
+Expr SensingBlock::expected_crb_of(int j, const std::vector<HoverPoints>& hovers) const {
+  std::vector<Expr> crbs;
+  for (int sample = 0; sample < track_samples_; ++sample) {
+    Fim<Expr> f = earlier_sample_fim_.at(static_cast<std::size_t>(j))[sample];
+    for (const HoverPoints& h : hovers) {
+      check_slots(h, "SensingBlock::crb");
+      for (std::size_t i = 0; i < h.x.size(); ++i) {
+        const std::vector<Expr>& t = track_xy_.at(static_cast<std::size_t>(j));
+        const std::size_t at = 2 * (static_cast<std::size_t>(sample) * h.x.size() + i);
+        f += fim_of_hover_point(scene_, h.uav, h.x[i], h.y[i], t[at], t[at + 1]);
+      }
+    }
+    crbs.push_back(crb_of_fim(f));
+  }
+  return expr::sum(crbs) * (1.0 / track_samples_);
+}
+
+void SensingBlock::set_earlier_samples(ParameterValues& p, int j,
+                                       const std::vector<Fim<double>>& earlier) const {
+  if (!expected_crb() || j < 0 || j >= n_targets() ||
+      static_cast<int>(earlier.size()) != track_samples_) {
+    throw std::invalid_argument("SensingBlock::set_earlier_samples: target " + std::to_string(j) +
+                                ", " + std::to_string(earlier.size()) +
+                                " FIMs; expected an expected-CRB block with one per sample (" +
+                                std::to_string(track_samples_) + ")");
+  }
+  std::vector<double> v;
+  for (const Fim<double>& f : earlier) v.insert(v.end(), {f.a, f.b, f.c, f.det});
+  p.set(earlier_samples_[static_cast<std::size_t>(j)], v);
 }
 
 void SensingBlock::set(ParameterValues& p, int j, const Vec2& estimate,

@@ -138,6 +138,8 @@ void design_targets(const TargetKnowledge& f, int n, MultiUavStage& st) {
   st.target_tracks.clear();
   st.target_states.clear();
   st.target_track_samples = 1;
+  st.robust_criterion = RobustCriterion::mean_information;
+  st.earlier_sample_fims.clear();
   std::vector<std::vector<TargetMotion>> hypotheses;
   for (int j = 0; j < n_targets; ++j) hypotheses.push_back(design_hypotheses(f, j));
   // A known velocity's position prior (the state is p0 alone): its information 1 / s_p^2 joins
@@ -149,18 +151,36 @@ void design_targets(const TargetKnowledge& f, int n, MultiUavStage& st) {
   };
   bool any_position_prior = false;
   for (int j = 0; j < n_targets; ++j) any_position_prior |= position_prior(j) > 0.0;
+  // The earlier hovering points' information about a target at point h (every UAV's, seen from
+  // h; none flown yet: 0), weighted by w; the position prior (prior_fim) joins it once.
+  auto earlier_at = [&](const TargetMotion& h, double w) {
+    Fim<double> one;
+    for (std::size_t u = 0; u < f.uavs.size(); ++u)
+      one += fim_of_points(f.scene, f.uavs[u], seen_from(f.hovers[u], h), h.position);
+    return w != 1.0 ? scaled(one, w) : one;
+  };
+  auto prior_fim = [&](int j) {
+    const double p = position_prior(j);
+    return p > 0.0 ? Fim<double>{p, p, 0.0, p * p} : Fim<double>{};
+  };
   if (earlier > 0 || any_position_prior) {
     for (int j = 0; j < n_targets; ++j) {
       const std::vector<TargetMotion>& hs = hypotheses[static_cast<std::size_t>(j)];
-      Fim<double> fim;
-      if (const double p = position_prior(j); p > 0.0) fim += Fim<double>{p, p, 0.0, p * p};
-      for (const TargetMotion& h : hs) {  // (no hovering point flown yet: 0)
-        Fim<double> one;
-        for (std::size_t u = 0; u < f.uavs.size(); ++u)
-          one += fim_of_points(f.scene, f.uavs[u], seen_from(f.hovers[u], h), h.position);
-        fim += hs.size() > 1 ? scaled(one, 1.0 / static_cast<double>(hs.size())) : one;
-      }
+      Fim<double> fim = prior_fim(j);
+      const double w = hs.size() > 1 ? 1.0 / static_cast<double>(hs.size()) : 1.0;
+      for (const TargetMotion& h : hs) fim += earlier_at(h, w);
       st.earlier_fims.push_back(fim);
+    }
+  }
+  if (f.robust > 0 && f.robust_criterion == RobustCriterion::expected_crb) {
+    st.robust_criterion = RobustCriterion::expected_crb;
+    for (int j = 0; j < n_targets; ++j) {
+      std::vector<Fim<double>> per_point;
+      for (const TargetMotion& h : hypotheses[static_cast<std::size_t>(j)]) {
+        per_point.push_back(prior_fim(j));
+        per_point.back() += earlier_at(h, 1.0);
+      }
+      st.earlier_sample_fims.push_back(per_point);
     }
   }
   const bool any_state = std::any_of(f.priors.begin(), f.priors.end(),

@@ -19,7 +19,11 @@
 //    N(track, (J0 + F_earlier)^-1) over (p0, v), or over p0 alone when the velocity is known
 //    (n = 4 or 2 parameters): the cubature points track +- sqrt(n) L e_i (L L^T the covariance;
 //    they hold its mean and covariance exactly) when K = 2n, else K draws from a generator
-//    seeded by the target and earlier_waypoints (a replayed stage draws the same).
+//    seeded by the target and earlier_waypoints (a replayed stage draws the same);
+//  - with design.robust_criterion = expected-crb (targets whose velocity is known):
+//    robust_criterion and earlier_sample_fims, each point's own earlier information (the
+//    position prior and the earlier hovering points seen from that point), so that the stage's
+//    CRB~ is the mean over the points of each point's CRB~.
 // Still targets without design.robust add nothing: the still stage, bit for bit.
 #pragma once
 
@@ -38,7 +42,8 @@ struct TargetKnowledge {
   std::vector<TargetMotion> tracks;             // per target: the track the design sees
   std::vector<TargetPrior> priors;              // per target
   int robust = 0;                               // design.robust
-  int earlier_waypoints = 0;                    // flown by every UAV
+  RobustCriterion robust_criterion = RobustCriterion::mean_information;  // design.robust_criterion
+  int earlier_waypoints = 0;                                             // flown by every UAV
 };
 
 void design_targets(const TargetKnowledge& knowledge, int n, MultiUavStage& stage);

@@ -148,6 +148,10 @@ const std::vector<KeyInfo>& key_table() {
        "robust design: the mean information over this many points of the targets' posterior "
        "(2n: cubature points, n = 2, or 4 with an estimated velocity; else draws); 0: the point "
        "estimate"},
+      {"design.robust_criterion", ISAC_FIELD(design.robust_criterion), Rule::choice, kNoMax,
+       "robust design (design.robust > 0, targets whose velocity is known): minimise the CRB~ of "
+       "the points' mean information, or the mean of their CRB~s (the expected CRB)",
+       names_of<RobustCriterion>()},
       {"estimation.runs", ISAC_FIELD(estimation.runs), Rule::at_least_one, kMaxRuns,
        "Monte Carlo runs"},
       {"estimation.seed", ISAC_FIELD(estimation.seed), Rule::nonnegative, kNoMax, "RNG seed"},

@@ -122,6 +122,9 @@ struct DesignParams {
   // of the targets' posterior (estimation/mission.cpp design_hypotheses; 2n: the cubature points,
   // n = 2, or 4 with an estimated velocity), not at the point estimate. 0: the point estimate.
   int robust = 0;
+  // What a robust design minimises over those points (problems/model/objective_names.hpp): the
+  // CRB~ of their mean information, or the mean of their CRB~s (the expected CRB).
+  RobustCriterion robust_criterion = RobustCriterion::mean_information;
 };
 
 // The fleet (issue 10): TOML arrays of tables [[uav]], [[user]] and [[target]]. An empty array

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "isac/problems/model/fleet.hpp"
+#include "isac/problems/model/moving_target.hpp"
 #include "isac/problems/model/propulsion.hpp"
 #include "isac/problems/scenario/key_names.hpp"
 #include "isac/problems/scenario/key_table.hpp"
@@ -434,6 +435,21 @@ void validate_scenario(const Scenario& scenario) {
   relative_needs("design.rate_floor_fraction", scenario.design.rate_floor_fraction,
                  DesignObjective::rate_floor);
   relative_needs("design.crb_cap_factor", factor, DesignObjective::crb_cap);
+  // The expected CRB is built for position-only CRB~s: a target whose velocity is estimated
+  // (a posterior CRB of its state) keeps the mean information.
+  if (scenario.design.robust_criterion == RobustCriterion::expected_crb) {
+    if (scenario.design.robust == 0)
+      invalid(section_ref("design.robust_criterion"), scenario,
+              "applies only to a robust design: set design.robust > 0 (the points it averages)");
+    for (std::size_t i = 0; i < scenario.fleet.targets.size(); ++i) {
+      if (prior_of(scenario.fleet.targets[i]).estimates_velocity())
+        invalid(section_ref("design.robust_criterion"), scenario,
+                fmt::format("is built for targets whose velocity is known; target[{}] has "
+                            "prior_velocity_std_mps > 0 (its velocity is estimated): use "
+                            "\"mean-information\" there",
+                            i));
+    }
+  }
 }
 
 }  // namespace isac
