@@ -305,10 +305,25 @@ MultiUavStage checker_stage(const ModelConstants& k, std::vector<std::vector<Vec
 // The reports of check_nlp on the subproblem linearised at a point off the start paths,
 // checked at another one.
 std::vector<CheckReport> subproblem_reports(double proximal, int& n_constraints,
-                                            bool moving_targets = false) {
+                                            bool moving_targets = false,
+                                            bool expected_crb = false) {
   const ModelConstants k = default_constants();
   std::vector<std::vector<Vec2>> paths;
   MultiUavStage stage = checker_stage(k, paths);
+  if (expected_crb) {  // two samples per target, each its own earlier FIM (a robust design)
+    stage.target_track_samples = 2;
+    stage.robust_criterion = RobustCriterion::expected_crb;
+    const std::size_t slots = hover_indices(stage.n_waypoints, k.mu).size();
+    for (std::size_t j = 0; j < stage.target_estimates.size(); ++j) {
+      const Vec2& t = stage.target_estimates[j];
+      std::vector<Vec2> tracks;
+      for (const double offset : {-60.0, 80.0})
+        for (std::size_t i = 0; i < slots; ++i) tracks.push_back({t[0] + offset, t[1] - offset});
+      stage.target_tracks.push_back(tracks);
+      stage.earlier_sample_fims.push_back(
+          {scaled(stage.earlier_fims[j], 0.5), scaled(stage.earlier_fims[j], 1.5)});
+    }
+  }
   if (moving_targets) {  // each hovering slot sees the targets elsewhere (issue 22)
     for (const Vec2& t : stage.target_estimates) {
       std::vector<Vec2> track;
@@ -361,6 +376,15 @@ TEST(FleetSca, SubproblemDerivativesPassTheChecker) {
 TEST(FleetSca, SubproblemWithMovingTargetsPassesTheChecker) {
   int m = 0;
   const std::vector<CheckReport> reports = subproblem_reports(0.0, m, true);
+  ASSERT_EQ(reports.size(), 6u);
+  for (const CheckReport& r : reports) expect_passed(r);
+}
+
+// design.robust_criterion = expected-crb: the mean of the samples' CRB~s, linearised with its
+// curvature, for 2 UAVs x 2 targets (worst).
+TEST(FleetSca, SubproblemWithTheExpectedCrbPassesTheChecker) {
+  int m = 0;
+  const std::vector<CheckReport> reports = subproblem_reports(0.0, m, false, true);
   ASSERT_EQ(reports.size(), 6u);
   for (const CheckReport& r : reports) expect_passed(r);
 }

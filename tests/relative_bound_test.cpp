@@ -168,16 +168,25 @@ TEST(HeldBound, ANearCommOnlyFloorKeepsTheCommOnlyMissionsRate) {
 // isac pareto --scope mission: the lexicographic ends (end slack 0.001) against the weighted
 // ends (0, the default) at 8 kJ, one mission a point with the same seed: the sensing end gains
 // rate, the comm end loses at most twice the slack of rate.
+// A small mission front: direct, seed 3, one rate-floor front of 2 points and eta 0.5.
+struct SmallFront {
+  MissionOptions m;
+  ParetoOptions o;
+};
+SmallFront small_front() {
+  SmallFront f;
+  f.m.method = "direct";
+  f.m.seed = 3;
+  f.o.points = 2;
+  f.o.etas = {0.5};
+  f.o.bounds = {DesignObjective::rate_floor};
+  return f;
+}
+
 TEST(Pareto, LexicographicEndsBeatTheWeightedEnds) {
   Scenario sc = default_scenario();
   sc.uav.energy_j = 8000.0;
-  MissionOptions m;
-  m.method = "direct";
-  m.seed = 3;
-  ParetoOptions o;
-  o.points = 2;
-  o.etas = {0.5};
-  o.bounds = {DesignObjective::rate_floor};
+  auto [m, o] = small_front();
   ASSERT_EQ(o.end_slack, 0.0);  // the default: the weighted ends
   const ParetoResult weighted_ends = trace_mission_front(sc, m, o);
   o.end_slack = 1e-3;
@@ -199,6 +208,22 @@ TEST(Pareto, LexicographicEndsBeatTheWeightedEnds) {
   EXPECT_THROW(trace_mission_front(sc, m, o), std::invalid_argument);
   o.end_slack = 1e-3;  // a stage front's ends are the weighted designs
   EXPECT_THROW(trace_stage_front(first_stage(), {sc.scene.target}, o), std::invalid_argument);
+}
+
+// A scenario with a relative bound of its own objective traces a mission front: every point
+// (the ends, the bounds, the weighted designs) sets its own objective and drops the scenario's
+// relative bounds, so none is refused as a bound with another objective.
+TEST(Pareto, AScenariosRelativeBoundStaysWithItsObjective) {
+  Scenario sc = default_scenario();
+  sc.uav.energy_j = 8000.0;
+  sc.design.objective = DesignObjective::rate_floor;
+  sc.design.rate_floor_fraction = 0.95;
+  validate_scenario(sc);
+  const auto [m, o] = small_front();
+  const ParetoResult r = trace_mission_front(sc, m, o);
+  ASSERT_EQ(r.fronts.size(), 1u);
+  EXPECT_EQ(r.fronts[0].points.size(), 2u);
+  EXPECT_EQ(r.weighted.size(), 3u);  // eta 0.5 in every scaling
 }
 
 }  // namespace

@@ -564,6 +564,14 @@ TEST(TrackingMission, ExpectedCrbDesignsRunWithEachPointsOwnEarlierInformation) 
     EXPECT_NEAR(mean.c, second.earlier_fims[0].c,
                 1e-12 * (second.earlier_fims[0].a + second.earlier_fims[0].b))
         << method;
+    // The design cache tells apart stages that differ only in a point's earlier information or
+    // in the criterion.
+    MultiUavStage other_point = second, other_criterion = second;
+    other_point.earlier_sample_fims[0][1].a *= 1.01;
+    other_criterion.robust_criterion = RobustCriterion::mean_information;
+    other_criterion.earlier_sample_fims.clear();
+    EXPECT_NE(design_key(method, second), design_key(method, other_point)) << method;
+    EXPECT_NE(design_key(method, second), design_key(method, other_criterion)) << method;
   }
 }
 

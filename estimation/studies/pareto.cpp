@@ -393,6 +393,9 @@ ParetoResult trace_mission_front(const Scenario& scenario, const MissionOptions&
       Scenario sc = scenario;
       sc.design.objective = DesignObjective::weighted;
       sc.design.scaling = scaling;
+      // The scenario's relative bounds belong to its own objective, not to these.
+      sc.design.rate_floor_fraction = 0.0;
+      sc.design.crb_cap_factor = 0.0;
       MissionOptions weighted = m;
       weighted.eta = eta;
       ParetoPoint p;

@@ -252,6 +252,11 @@ void set_target_motion(const SensingBlock& sensing, ParameterValues& p, const Mu
     if (t.estimated)
       sensing.set_state(p, static_cast<int>(j), t.earlier, t.slot_times_s, t.crb_time_s);
   }
+  if ((s.robust_criterion == RobustCriterion::expected_crb) != sensing.expected_crb()) {
+    throw std::invalid_argument(
+        "set_target_motion: the stage's robust_criterion is not the sensing block's (build the "
+        "block with the stage's criterion)");
+  }
   for (std::size_t j = 0; j < s.earlier_sample_fims.size() && sensing.expected_crb(); ++j) {
     std::vector<Fim<double>> with_prior;
     for (const Fim<double>& f : s.earlier_sample_fims[j])

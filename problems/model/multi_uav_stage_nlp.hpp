@@ -79,7 +79,8 @@ struct MultiUavStage {
   // Empty: every target at its target_estimates entry (still targets).
   std::vector<std::vector<Vec2>> target_tracks;
   // Robust designs: target_tracks[j] holds this many tracks one after the other (each one
-  // position per hovering slot), and the design's information is their mean (weights 1 / this).
+  // position per hovering slot); with mean_information (below) the design's information is
+  // their mean (weights 1 / this).
   int target_track_samples = 1;
   // Robust designs (target_track_samples > 1): with expected_crb, target j's CRB~ is the mean
   // over its samples s of tr(F_s^-1), F_s = earlier_sample_fims[j][s] (its own earlier

@@ -145,9 +145,9 @@ const std::vector<KeyInfo>& key_table() {
        "several targets: minimise the sum of their CRB~ or the worst (largest) one",
        names_of<TargetObjective>()},
       {"design.robust", ISAC_FIELD(design.robust), Rule::nonnegative, 64,
-       "robust design: the mean information over this many points of the targets' posterior "
-       "(2n: cubature points, n = 2, or 4 with an estimated velocity; else draws); 0: the point "
-       "estimate"},
+       "robust design: this many points of the targets' posterior (2n: cubature points, n = 2, "
+       "or 4 with an estimated velocity; else draws), their mean information or mean CRB~ "
+       "(design.robust_criterion); 0: the point estimate"},
       {"design.robust_criterion", ISAC_FIELD(design.robust_criterion), Rule::choice, kNoMax,
        "robust design (design.robust > 0, targets whose velocity is known): minimise the CRB~ of "
        "the points' mean information, or the mean of their CRB~s (the expected CRB)",

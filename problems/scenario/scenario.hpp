@@ -118,9 +118,9 @@ struct DesignParams {
   // or the worst (largest) one.
   double min_separation_m = 0.0;
   TargetObjective target_objective = TargetObjective::sum;
-  // Robust design (issue 22): each stage designs for the mean information over this many points
-  // of the targets' posterior (estimation/mission.cpp design_hypotheses; 2n: the cubature points,
-  // n = 2, or 4 with an estimated velocity), not at the point estimate. 0: the point estimate.
+  // Robust design (issue 22): each stage designs for this many points of the targets' posterior
+  // (problems/model/target_design.cpp design_hypotheses; 2n: the cubature points, n = 2, or 4
+  // with an estimated velocity), not at the point estimate. 0: the point estimate.
   int robust = 0;
   // What a robust design minimises over those points (problems/model/objective_names.hpp): the
   // CRB~ of their mean information, or the mean of their CRB~s (the expected CRB).
