@@ -154,7 +154,7 @@ void check_multi_uav_stage(const MultiUavStage& s) {
     }
   }
   if (s.robust_criterion == RobustCriterion::expected_crb) {
-    if (s.target_tracks.empty() || s.target_track_samples < 1)
+    if (s.target_tracks.empty())
       fail("robust_criterion expected-crb needs target_tracks (the robust design's samples)");
     if (s.earlier_sample_fims.size() != s.target_estimates.size())
       fail("earlier_sample_fims has " + std::to_string(s.earlier_sample_fims.size()) +

@@ -60,8 +60,9 @@ constexpr std::array<std::pair<DesignHorizon, std::string_view>, 2> enum_names(D
 
 // What a robust design (design.robust = K > 0) makes of its K points p_k of the targets'
 // posterior, per target: the CRB~ of their mean information, tr((mean_k F(p_k))^-1) (a Bayesian,
-// van Trees-like bound), or their mean CRB~, mean_k tr(F(p_k)^-1) (the expected CRB at the
-// truth, if the truth is drawn from that posterior); each F(p_k) with its earlier information.
+// van Trees-like bound), or their mean CRB~, mean_k tr(F(p_k)^-1) (a K-point approximation of
+// the expected CRB at a truth drawn from that posterior); each F(p_k) with its own earlier
+// information.
 enum class RobustCriterion {
   mean_information,  // CRB~ of the mean FIM over the points
   expected_crb,      // the mean over the points of each point's CRB~

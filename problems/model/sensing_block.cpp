@@ -106,8 +106,10 @@ void SensingBlock::check_slots(const HoverPoints& h, const char* who) const {
 Fim<Expr> SensingBlock::fim(int j, const std::vector<HoverPoints>& hovers) const {
   Fim<Expr> f = earlier_fim_.at(static_cast<std::size_t>(j));
   for (const HoverPoints& h : hovers) {
-    if (track_slots_ > 0) check_slots(h, "SensingBlock::fim");
-    if (track_slots_ > 0) continue;
+    if (track_slots_ > 0) {  // the tracks below
+      check_slots(h, "SensingBlock::fim");
+      continue;
+    }
     for (std::size_t i = 0; i < h.x.size(); ++i) {
       f += fim_of_hover_point(scene_, h.uav, h.x[i], h.y[i], tx_[j], ty_[j]);
     }
@@ -165,6 +167,7 @@ Expr SensingBlock::expected_crb_of(int j, const std::vector<HoverPoints>& hovers
     for (const HoverPoints& h : hovers) {
       check_slots(h, "SensingBlock::crb");
       for (std::size_t i = 0; i < h.x.size(); ++i) {
+        // (Looked up here: a slot-less stage has no track block, and never gets here.)
         const std::vector<Expr>& t = track_xy_.at(static_cast<std::size_t>(j));
         const std::size_t at = 2 * (static_cast<std::size_t>(sample) * h.x.size() + i);
         f += fim_of_hover_point(scene_, h.uav, h.x[i], h.y[i], t[at], t[at + 1]);
