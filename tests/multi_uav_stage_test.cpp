@@ -25,6 +25,15 @@
 
 namespace isac {
 namespace {
+
+// Every check of the derivative checker passes at x, and checks something.
+void expect_checks_pass(const CompiledNlp& c, const std::vector<double>& x,
+                        const std::vector<double>& lambda) {
+  for (const CheckReport& r : check_nlp(c, x, lambda, 1.0, 1e-4)) {
+    EXPECT_TRUE(r.passed) << r.what << ": " << r.max_rel_error;
+    EXPECT_GT(r.entries_checked, 0) << r.what;
+  }
+}
 using test::first_stage;
 
 using test::default_constants;
@@ -105,10 +114,7 @@ TEST(MultiUavStage, DerivativesPassTheChecker) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::vector<double> lambda(static_cast<std::size_t>(c.m()));
   for (double& l : lambda) l = u(rng);
-  for (const CheckReport& r : check_nlp(c, problem.nlp().x_start(), lambda, 1.0, 1e-4)) {
-    EXPECT_TRUE(r.passed) << r.what << ": " << r.max_rel_error;
-    EXPECT_GT(r.entries_checked, 0) << r.what;
-  }
+  expect_checks_pass(c, problem.nlp().x_start(), lambda);
 }
 
 TEST(MultiUavStage, MismatchedSizesAreNamedErrors) {
@@ -445,10 +451,7 @@ TEST(MultiUavStage, MovingTargetTracksPassTheCheckerAndMoveTheCrb) {
   for (double& l : lambda) l = u(rng);
   std::vector<double> x = problem.nlp().x_start();
   for (double& v : x) v += 0.01 * u(rng);
-  for (const CheckReport& r : check_nlp(c, x, lambda, 1.0, 1e-4)) {
-    EXPECT_TRUE(r.passed) << r.what << ": " << r.max_rel_error;
-    EXPECT_GT(r.entries_checked, 0) << r.what;
-  }
+  expect_checks_pass(c, x, lambda);
   MultiUavStage bad = moving;
   bad.target_tracks[1].pop_back();
   EXPECT_THROW(MultiUavStageNlp(bad, paths), std::invalid_argument);
@@ -478,10 +481,7 @@ TEST(MultiUavStage, MovingTargetTracksPassTheCheckerAndMoveTheCrb) {
   const CompiledNlp cb(bayes_problem.nlp());
   std::vector<double> lb(static_cast<std::size_t>(cb.m()));
   for (double& l : lb) l = u(rng);
-  for (const CheckReport& r : check_nlp(cb, x, lb, 1.0, 1e-4)) {
-    EXPECT_TRUE(r.passed) << r.what << ": " << r.max_rel_error;
-    EXPECT_GT(r.entries_checked, 0) << r.what;
-  }
+  expect_checks_pass(cb, x, lb);
   // The NLP's objective at the paths is the evaluation's (weighted, paper scaling, sum).
   const std::vector<double> x0 = bayes_problem.variables(paths);
   const double f0 = cb.objective(x0.data());
@@ -555,10 +555,7 @@ TEST(MultiUavStage, MovingTargetTracksPassTheCheckerAndMoveTheCrb) {
   const CompiledNlp ce(expected_problem.nlp());
   std::vector<double> le(static_cast<std::size_t>(ce.m()));
   for (double& l : le) l = u(rng);
-  for (const CheckReport& r : check_nlp(ce, x, le, 1.0, 1e-4)) {
-    EXPECT_TRUE(r.passed) << r.what << ": " << r.max_rel_error;
-    EXPECT_GT(r.entries_checked, 0) << r.what;
-  }
+  expect_checks_pass(ce, x, le);
   const double f_expected = ce.objective(expected_problem.variables(paths).data());
   EXPECT_NEAR(f_expected,
               expected.eta * (me.crb_m2[0] + me.crb_m2[1]) -

@@ -428,6 +428,15 @@ Scenario moving_scenario(double vx, double vy, double velocity_std) {
 
 }  // namespace mission_cases
 
+// A mission's (first) target ends tracked: a finite CRB and a squared error below 25 times it
+// (within five standard deviations).
+void expect_within_five_sigma(const MissionResult& r, const std::string& label = "") {
+  ASSERT_TRUE(std::isfinite(r.targets[0].crb_m2)) << label;
+  EXPECT_LT(r.targets[0].estimate_error_m * r.targets[0].estimate_error_m,
+            25.0 * r.targets[0].crb_m2)
+      << label;
+}
+
 TEST(TrackingMission, AMovingTargetIsTrackedToTheEndOfTheMission) {
   Scenario s = mission_cases::moving_scenario(2.0, -1.5, 3.0);
   s.design.horizon = DesignHorizon::mission;  // the default: the track through every re-plan
@@ -512,10 +521,7 @@ TEST(TrackingMission, RobustDesignsRunForMovingAndStillTargets) {
     MissionOptions o;
     o.seed = 6;
     const MissionResult r = run_mission(s, o);
-    ASSERT_TRUE(std::isfinite(r.targets[0].crb_m2)) << k;
-    EXPECT_LT(r.targets[0].estimate_error_m * r.targets[0].estimate_error_m,
-              25.0 * r.targets[0].crb_m2)
-        << k;
+    expect_within_five_sigma(r, std::to_string(k));
     EXPECT_EQ(stage_problems_of(s, r).at(1).target_track_samples, k);
   }
   Scenario still = mission_cases::moving_scenario(0.0, 0.0, 0.0);
@@ -524,9 +530,7 @@ TEST(TrackingMission, RobustDesignsRunForMovingAndStillTargets) {
   MissionOptions o;
   o.seed = 7;
   const MissionResult r = run_mission(still, o);
-  ASSERT_TRUE(std::isfinite(r.targets[0].crb_m2));
-  EXPECT_LT(r.targets[0].estimate_error_m * r.targets[0].estimate_error_m,
-            25.0 * r.targets[0].crb_m2);
+  expect_within_five_sigma(r);
 }
 
 // design.robust_criterion = expected-crb (a still target with a prior, K = 4 cubature points):
@@ -543,10 +547,7 @@ TEST(TrackingMission, ExpectedCrbDesignsRunWithEachPointsOwnEarlierInformation) 
     o.method = method;
     o.seed = 7;
     const MissionResult r = run_mission(s, o);
-    ASSERT_TRUE(std::isfinite(r.targets[0].crb_m2)) << method;
-    EXPECT_LT(r.targets[0].estimate_error_m * r.targets[0].estimate_error_m,
-              25.0 * r.targets[0].crb_m2)
-        << method;
+    expect_within_five_sigma(r, method);
     const MultiUavStage second = stage_problems_of(s, r).at(1);
     EXPECT_EQ(second.robust_criterion, RobustCriterion::expected_crb) << method;
     ASSERT_EQ(second.earlier_sample_fims.size(), 1u) << method;
@@ -608,9 +609,7 @@ TEST(TrackingMission, TwoUavsFuseOneTrack) {
   o.seed = 4;
   const MissionResult r = run_mission(s, o);
   ASSERT_EQ(r.uavs.size(), 2u);
-  ASSERT_TRUE(std::isfinite(r.targets[0].crb_m2));
-  EXPECT_LT(r.targets[0].estimate_error_m * r.targets[0].estimate_error_m,
-            25.0 * r.targets[0].crb_m2);
+  expect_within_five_sigma(r);
 }
 
 }  // namespace
